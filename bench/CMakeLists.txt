@@ -1,0 +1,1 @@
+# Benchmarks (Google Benchmark) and evaluation programs. Not run by CTest.

@@ -1,0 +1,11 @@
+#pragma once
+// Each subcommand of `easel` lives in its own file and registers itself on the app here.
+// A command's callback sets the process exit code through `exit_code`.
+
+#include <CLI/CLI.hpp>
+
+namespace easel::cli {
+
+void register_run(CLI::App& app, int& exit_code);
+
+}  // namespace easel::cli

@@ -1,0 +1,21 @@
+// `easel`: the command-line front end. Subcommands are registered from their own files (commands.hpp).
+
+#include <CLI/CLI.hpp>
+#include <iostream>
+
+#include "commands.hpp"
+#include "easel/pipeline/version.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"Easel: a robot painter. It looks at an object through stereo cameras and paints it."};
+  app.set_version_flag("--version", std::string("easel ") + easel::kVersion);
+  app.require_subcommand(1);
+  int exit_code = 0;
+  easel::cli::register_run(app, exit_code);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  return exit_code;
+}

@@ -1,0 +1,59 @@
+# Shared build settings for Easel's modules.
+#
+# easel_add_module(<name> [DEPENDS <targets>...] [PRIVATE_DEPENDS <targets>...])
+#   Builds library easel_<name> (alias easel::<name>) from <module>/src/**/*.cpp with public headers in
+#   <module>/include/easel/<name>/. Test sources in <module>/tests/unit/*.cpp and
+#   <module>/tests/integration/*.cpp become the executables easel_<name>_unit_tests and
+#   easel_<name>_integration_tests, registered with CTest under the labels "unit" and "integration".
+
+add_library(easel_warnings INTERFACE)
+target_compile_options(easel_warnings INTERFACE
+  -Wall -Wextra -Wpedantic -Wnon-virtual-dtor -Woverloaded-virtual -Wimplicit-fallthrough
+  -Wmisleading-indentation -Wnull-dereference -Wformat=2
+  $<$<BOOL:${EASEL_WERROR}>:-Werror>)
+
+add_library(easel_sanitizers INTERFACE)
+if(EASEL_SANITIZE)
+  target_compile_options(easel_sanitizers INTERFACE -fsanitize=${EASEL_SANITIZE} -fno-omit-frame-pointer
+                                                    -fno-sanitize-recover=all)
+  target_link_options(easel_sanitizers INTERFACE -fsanitize=${EASEL_SANITIZE})
+endif()
+
+# Where tests and benchmarks look for the evaluation data (they skip with a message when it is absent).
+set(EASEL_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "Evaluation data folder (tests, benchmarks)")
+
+function(easel_add_test_executable target label)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${target} ${T_SOURCES})
+  target_link_libraries(${target} PRIVATE ${T_LIBS} GTest::gtest GTest::gmock GTest::gtest_main
+                                          easel_warnings easel_sanitizers easel_test_support)
+  gtest_discover_tests(${target} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60
+                       TEST_PREFIX "${label}.")
+endfunction()
+
+function(easel_add_module name)
+  cmake_parse_arguments(M "" "" "DEPENDS;PRIVATE_DEPENDS" ${ARGN})
+  file(GLOB_RECURSE srcs CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp")
+  if(srcs)
+    add_library(easel_${name} ${srcs})
+    target_include_directories(easel_${name} PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/include"
+                                             PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/src")
+    target_link_libraries(easel_${name} PUBLIC ${M_DEPENDS} easel_sanitizers
+                                        PRIVATE ${M_PRIVATE_DEPENDS} easel_warnings)
+  else()
+    add_library(easel_${name} INTERFACE)
+    target_include_directories(easel_${name} INTERFACE "${CMAKE_CURRENT_SOURCE_DIR}/include")
+    target_link_libraries(easel_${name} INTERFACE ${M_DEPENDS})
+  endif()
+  add_library(easel::${name} ALIAS easel_${name})
+
+  if(EASEL_BUILD_TESTS)
+    foreach(label unit integration)
+      file(GLOB test_srcs CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/tests/${label}/*.cpp")
+      if(test_srcs)
+        easel_add_test_executable(easel_${name}_${label}_tests ${label}
+                                  SOURCES ${test_srcs} LIBS easel::${name} ${M_PRIVATE_DEPENDS})
+      endif()
+    endforeach()
+  endif()
+endfunction()

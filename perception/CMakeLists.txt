@@ -1,0 +1,1 @@
+easel_add_module(perception DEPENDS ${OpenCV_LIBS} Eigen3::Eigen)

@@ -1,0 +1,43 @@
+#pragma once
+// The three ways a job can be refused or stopped, each naming what was wrong.
+
+#include <stdexcept>
+#include <string>
+
+namespace easel::pipeline {
+
+/// A job input (a file given by the user) is missing, unreadable or inconsistent with the others.
+class InputError : public std::runtime_error {
+ public:
+  InputError(std::string input, const std::string& reason)
+      : std::runtime_error("input '" + input + "': " + reason), input_(std::move(input)) {}
+  [[nodiscard]] const std::string& input() const { return input_; }
+
+ private:
+  std::string input_;
+};
+
+/// A parameter is unknown, of the wrong type or out of range. `field` is the dotted path, e.g.
+/// "disparity.num_disparities".
+class ParamError : public std::runtime_error {
+ public:
+  ParamError(std::string field, const std::string& reason)
+      : std::runtime_error("parameter '" + field + "': " + reason), field_(std::move(field)) {}
+  [[nodiscard]] const std::string& field() const { return field_; }
+
+ private:
+  std::string field_;
+};
+
+/// A stage ran and failed.
+class StageError : public std::runtime_error {
+ public:
+  StageError(std::string stage, const std::string& reason)
+      : std::runtime_error("stage '" + stage + "': " + reason), stage_(std::move(stage)) {}
+  [[nodiscard]] const std::string& stage() const { return stage_; }
+
+ private:
+  std::string stage_;
+};
+
+}  // namespace easel::pipeline

@@ -1,0 +1,60 @@
+#pragma once
+// Running one job: validate the inputs and parameters, then run the stages in order, checkpointing every
+// artifact and the manifest to the job directory. The CLI and the server both call run_job.
+
+#include <atomic>
+#include <filesystem>
+#include <optional>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "easel/pipeline/observer.hpp"
+#include "easel/pipeline/stage.hpp"
+
+namespace easel::pipeline {
+
+/// What the user gives: a stereo pair, optionally the empty scene and a calibration, and parameters.
+struct JobInputs {
+  std::filesystem::path left;
+  std::filesystem::path right;
+  std::optional<std::filesystem::path> background_left;
+  std::optional<std::filesystem::path> background_right;
+  std::optional<std::filesystem::path> calibration;  ///< OpenCV FileStorage YAML
+  nlohmann::json params = nlohmann::json::object();  ///< {"<stage>": {<parameter>: value}}
+};
+
+/// Limits applied to every input file before it is decoded.
+struct InputLimits {
+  std::uintmax_t max_file_bytes = 64ULL << 20;  ///< 64 MiB
+  int max_pixels = 40'000'000;                  ///< 40 megapixels per image
+};
+
+struct RunOptions {
+  bool resume = true;  ///< continue after the last finished stage when the job directory matches
+  bool force = false;  ///< replace an existing job directory holding a different job
+  InputLimits limits;
+  const std::atomic<bool>* cancel = nullptr;  ///< checked between stages
+};
+
+/// What run_job returns: the final manifest (also at <dir>/manifest.json).
+struct JobResult {
+  nlohmann::json manifest;
+  bool succeeded = false;
+  std::string error;  ///< one line, when not succeeded
+};
+
+/// Parses a params.json file (an object of stage sections). Throws ParamError.
+[[nodiscard]] nlohmann::json load_params_file(const std::filesystem::path& path);
+
+/// Validates the inputs (existence, size limits, decodable images, consistent sizes) and the parameters
+/// against `stages`, creates or resumes the job directory `out`, and runs. Throws InputError or ParamError
+/// before anything is written when the job cannot start; a stage failure is recorded in the manifest and
+/// returned (succeeded = false).
+JobResult run_job(const JobInputs& inputs, StageList& stages, const std::filesystem::path& out,
+                  Observer& observer, const RunOptions& options = {});
+
+/// The stages of a standard job, in order, as they exist in this build.
+[[nodiscard]] StageList default_stages();
+
+}  // namespace easel::pipeline

@@ -1,0 +1,53 @@
+#pragma once
+// What a running job tells the outside world. The CLI prints it; the server streams it.
+// Callbacks come from the thread that runs the job; an implementation that hands events to other
+// threads copies what it needs.
+
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+namespace easel::pipeline {
+
+enum class StageStatus { pending, running, succeeded, failed, skipped };
+[[nodiscard]] const char* to_string(StageStatus s);
+
+struct StageEvent {
+  std::string stage;
+  int index = 0;  ///< position of the stage in the job, 0-based
+  int count = 0;  ///< number of stages in the job
+  StageStatus status = StageStatus::pending;
+  double ms = 0.0;                     ///< wall time, when finished
+  std::vector<std::string> artifacts;  ///< files written, when finished
+  std::string message;                 ///< the reason, when failed; why, when skipped
+};
+
+enum class LogLevel { debug, info, warning, error };
+[[nodiscard]] const char* to_string(LogLevel l);
+
+class Observer {
+ public:
+  virtual ~Observer() = default;
+  virtual void on_stage(const StageEvent& /*event*/) {}
+  /// `fraction` in [0, 1] of the current stage.
+  virtual void on_progress(const std::string& /*stage*/, double /*fraction*/,
+                           const std::string& /*message*/) {}
+  /// A picture of the work in progress (canvas), 8-bit BGR.
+  virtual void on_snapshot(const std::string& /*stage*/, const cv::Mat& /*bgr*/) {}
+  virtual void on_log(LogLevel /*level*/, const std::string& /*message*/) {}
+};
+
+/// Forwards every event to several observers.
+class FanOutObserver final : public Observer {
+ public:
+  void add(Observer& o) { targets_.push_back(&o); }
+  void on_stage(const StageEvent& e) override;
+  void on_progress(const std::string& stage, double fraction, const std::string& message) override;
+  void on_snapshot(const std::string& stage, const cv::Mat& bgr) override;
+  void on_log(LogLevel level, const std::string& message) override;
+
+ private:
+  std::vector<Observer*> targets_;
+};
+
+}  // namespace easel::pipeline

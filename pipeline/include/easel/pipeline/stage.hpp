@@ -1,0 +1,77 @@
+#pragma once
+// One step of a job. A stage reads named artifacts from the job directory, computes, and writes named
+// artifacts back; it keeps nothing between runs, so a job can resume after any finished stage.
+//
+// A stage's parameters are the section of params.json named after it. `configure` reads and validates
+// them into the stage's options struct (ParamReader) before anything runs, so a bad parameter refuses
+// the whole job up front.
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "easel/pipeline/job_directory.hpp"
+#include "easel/pipeline/observer.hpp"
+
+namespace easel::pipeline {
+
+class StageContext {
+ public:
+  StageContext(JobDirectory& dir, Observer& observer, std::string stage)
+      : dir_(dir), observer_(observer), stage_(std::move(stage)) {}
+
+  [[nodiscard]] JobDirectory& dir() { return dir_; }
+  void progress(double fraction, const std::string& message = "") {
+    observer_.on_progress(stage_, fraction, message);
+  }
+  void snapshot(const cv::Mat& bgr) { observer_.on_snapshot(stage_, bgr); }
+  void log(LogLevel level, const std::string& message) { observer_.on_log(level, message); }
+
+  /// Writes an artifact and records it as this stage's output.
+  void write_image(const std::string& name, const cv::Mat& image) {
+    dir_.write_image(name, image);
+    written_.push_back(name);
+  }
+  void write_json(const std::string& name, const nlohmann::json& value) {
+    dir_.write_json(name, value);
+    written_.push_back(name);
+  }
+  void write_text(const std::string& name, const std::string& text) {
+    dir_.write_text(name, text);
+    written_.push_back(name);
+  }
+  /// Metrics the stage wants in the manifest (e.g. invalid-disparity share, strokes planned).
+  nlohmann::json& metrics() { return metrics_; }
+
+  [[nodiscard]] const std::vector<std::string>& written() const { return written_; }
+  [[nodiscard]] const nlohmann::json& metrics_value() const { return metrics_; }
+
+ private:
+  JobDirectory& dir_;
+  Observer& observer_;
+  std::string stage_;
+  std::vector<std::string> written_;
+  nlohmann::json metrics_ = nlohmann::json::object();
+};
+
+class Stage {
+ public:
+  virtual ~Stage() = default;
+  [[nodiscard]] virtual std::string name() const = 0;
+  /// Reads this stage's section of params.json (null when absent), validates it and keeps the options.
+  /// Returns the parameters with defaults filled in. Throws ParamError naming the field.
+  virtual nlohmann::json configure(const nlohmann::json& section) = 0;
+  /// Whether the stage has what it needs in this job (e.g. background images); a stage that returns
+  /// false is recorded as skipped with `reason`.
+  [[nodiscard]] virtual bool applicable(const JobDirectory& /*dir*/, std::string& /*reason*/) const {
+    return true;
+  }
+  /// Throws (anything) on failure; the message becomes the job's error.
+  virtual void run(StageContext& ctx) = 0;
+};
+
+using StageList = std::vector<std::unique_ptr<Stage>>;
+
+}  // namespace easel::pipeline

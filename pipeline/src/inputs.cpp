@@ -1,0 +1,141 @@
+#include "inputs.hpp"
+
+#include <cstdint>
+#include <cstdio>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <vector>
+
+#include "easel/pipeline/errors.hpp"
+#include "easel/pipeline/job_directory.hpp"
+
+namespace easel::pipeline::detail {
+namespace {
+
+std::string read_bounded(const std::string& name, const std::filesystem::path& path,
+                         const InputLimits& limits) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw InputError(name, "file not found: " + path.string());
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    throw InputError(name, "not a regular file: " + path.string());
+  }
+  const auto size = std::filesystem::file_size(path, ec);
+  if (ec) throw InputError(name, "cannot read " + path.string() + ": " + ec.message());
+  if (size == 0) throw InputError(name, "file is empty: " + path.string());
+  if (size > limits.max_file_bytes) {
+    throw InputError(name, "file is " + std::to_string(size) + " bytes, more than the limit of " +
+                               std::to_string(limits.max_file_bytes));
+  }
+  try {
+    return read_file(path);
+  } catch (const std::exception& e) {
+    throw InputError(name, e.what());
+  }
+}
+
+// Decodes to 8-bit BGR. Grey images are replicated to three channels and an alpha channel is dropped;
+// 16-bit images are scaled to 8 bits (value / 257). Anything else is refused. The conversion is recorded.
+cv::Mat decode_image(const std::string& name, const std::string& bytes, const InputLimits& limits,
+                     nlohmann::json& description) {
+  const std::vector<unsigned char> buf(bytes.begin(), bytes.end());
+  cv::Mat raw;
+  try {
+    raw = cv::imdecode(buf, cv::IMREAD_UNCHANGED);
+  } catch (const cv::Exception& e) {
+    throw InputError(name, std::string("cannot decode the image: ") + e.what());
+  }
+  if (raw.empty()) throw InputError(name, "not an image in a format OpenCV can read (PNG, JPEG, ...)");
+  if (static_cast<double>(raw.rows) * raw.cols > limits.max_pixels) {
+    throw InputError(name, "image has " + std::to_string(raw.cols) + "x" + std::to_string(raw.rows) +
+                               " pixels, more than the limit of " + std::to_string(limits.max_pixels));
+  }
+  std::vector<std::string> conversions;
+  if (raw.depth() == CV_16U) {
+    raw.convertTo(raw, CV_8U, 1.0 / 257.0);
+    conversions.emplace_back("16-bit scaled to 8-bit");
+  } else if (raw.depth() != CV_8U) {
+    throw InputError(name, "unsupported pixel depth (only 8-bit and 16-bit integer images)");
+  }
+  cv::Mat bgr;
+  switch (raw.channels()) {
+    case 1:
+      cv::cvtColor(raw, bgr, cv::COLOR_GRAY2BGR);
+      conversions.emplace_back("grey replicated to BGR");
+      break;
+    case 3: bgr = raw; break;
+    case 4:
+      cv::cvtColor(raw, bgr, cv::COLOR_BGRA2BGR);
+      conversions.emplace_back("alpha dropped");
+      break;
+    default: throw InputError(name, "unsupported number of channels: " + std::to_string(raw.channels()));
+  }
+  description["conversions"] = conversions;
+  description["width"] = bgr.cols;
+  description["height"] = bgr.rows;
+  return bgr;
+}
+
+}  // namespace
+
+std::string fingerprint(const std::string& bytes) {
+  std::uint64_t h = 1469598103934665603ULL;
+  for (const char c : bytes) {
+    h ^= static_cast<unsigned char>(c);
+    h *= 1099511628211ULL;
+  }
+  char out[17];
+  std::snprintf(out, sizeof out, "%016llx", static_cast<unsigned long long>(h));
+  return out;
+}
+
+LoadedInputs load_inputs(const JobInputs& inputs, const InputLimits& limits) {
+  LoadedInputs loaded;
+  loaded.description = nlohmann::json::object();
+  auto image = [&](const std::string& name, const std::filesystem::path& path) {
+    const std::string bytes = read_bounded(name, path, limits);
+    nlohmann::json d = {{"path", path.string()}, {"bytes", bytes.size()},
+                        {"fingerprint", fingerprint(bytes)}};
+    cv::Mat m = decode_image(name, bytes, limits, d);
+    loaded.description[name] = d;
+    return m;
+  };
+  auto same_size = [](const std::string& name, const cv::Mat& m, const std::string& ref_name,
+                      const cv::Mat& ref) {
+    if (m.size() != ref.size()) {
+      throw InputError(name, "size " + std::to_string(m.cols) + "x" + std::to_string(m.rows) +
+                                 " differs from " + ref_name + "'s " + std::to_string(ref.cols) + "x" +
+                                 std::to_string(ref.rows));
+    }
+  };
+
+  loaded.left = image("left", inputs.left);
+  loaded.right = image("right", inputs.right);
+  same_size("right", loaded.right, "left", loaded.left);
+
+  if (inputs.background_left.has_value() != inputs.background_right.has_value()) {
+    throw InputError(inputs.background_left ? "background_right" : "background_left",
+                     "the empty-scene pair needs both background_left and background_right");
+  }
+  if (inputs.background_left) {
+    loaded.background_left = image("background_left", *inputs.background_left);
+    loaded.background_right = image("background_right", *inputs.background_right);
+    same_size("background_left", loaded.background_left, "left", loaded.left);
+    same_size("background_right", loaded.background_right, "left", loaded.left);
+  }
+  if (inputs.calibration) {
+    loaded.calibration_yaml = read_bounded("calibration", *inputs.calibration, limits);
+    try {
+      const cv::FileStorage fs(loaded.calibration_yaml,
+                               cv::FileStorage::READ | cv::FileStorage::MEMORY);
+      if (!fs.isOpened()) throw InputError("calibration", "not an OpenCV FileStorage YAML/XML file");
+    } catch (const cv::Exception& e) {
+      throw InputError("calibration", std::string("cannot parse: ") + e.what());
+    }
+    loaded.description["calibration"] = {{"path", inputs.calibration->string()},
+                                         {"bytes", loaded.calibration_yaml.size()},
+                                         {"fingerprint", fingerprint(loaded.calibration_yaml)}};
+  }
+  return loaded;
+}
+
+}  // namespace easel::pipeline::detail

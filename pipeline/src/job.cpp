@@ -1,0 +1,216 @@
+#include "easel/pipeline/job.hpp"
+
+#include <chrono>
+#include <opencv2/core/version.hpp>
+#include <set>
+
+#include "easel/pipeline/errors.hpp"
+#include "easel/pipeline/job_directory.hpp"
+#include "easel/pipeline/version.hpp"
+#include "inputs.hpp"
+
+namespace easel::pipeline {
+namespace {
+
+constexpr const char* kManifest = "manifest.json";
+constexpr const char* kIngest = "ingest";
+
+std::string now_iso8601() {
+  const auto t = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+nlohmann::json configure_all(StageList& stages, const nlohmann::json& params) {
+  if (!params.is_object()) throw ParamError("params", "must be a JSON object of stage sections");
+  std::set<std::string> names;
+  nlohmann::json resolved = nlohmann::json::object();
+  for (auto& s : stages) {
+    names.insert(s->name());
+    const nlohmann::json section = params.contains(s->name()) ? params.at(s->name()) : nlohmann::json();
+    resolved[s->name()] = s->configure(section);
+  }
+  for (const auto& item : params.items()) {
+    if (!names.contains(item.key())) {
+      std::string known;
+      for (const auto& n : names) known += (known.empty() ? "" : ", ") + n;
+      throw ParamError(item.key(), "is not a stage of this job (stages: " + known + ")");
+    }
+  }
+  return resolved;
+}
+
+nlohmann::json fresh_manifest(const nlohmann::json& inputs, const nlohmann::json& params,
+                              const StageList& stages) {
+  nlohmann::json m = {
+      {"format", "easel-job-manifest/1"},
+      {"state", "running"},
+      {"created", now_iso8601()},
+      {"versions", {{"easel", kVersion}, {"opencv", CV_VERSION}}},
+      {"inputs", inputs},
+      {"parameters", params},
+      {"stages", nlohmann::json::array()},
+  };
+  m["stages"].push_back({{"name", kIngest}, {"status", "pending"}});
+  for (const auto& s : stages) m["stages"].push_back({{"name", s->name()}, {"status", "pending"}});
+  return m;
+}
+
+// The inputs as they identify a job: fingerprints and sizes, not paths (a moved file is the same job).
+nlohmann::json identity(const nlohmann::json& inputs) {
+  nlohmann::json id = nlohmann::json::object();
+  for (const auto& item : inputs.items()) id[item.key()] = item.value().value("fingerprint", "");
+  return id;
+}
+
+bool same_job(const nlohmann::json& old_manifest, const nlohmann::json& inputs,
+              const nlohmann::json& params) {
+  return old_manifest.contains("inputs") && identity(old_manifest["inputs"]) == identity(inputs) &&
+         old_manifest.value("parameters", nlohmann::json()) == params &&
+         old_manifest.value("stages", nlohmann::json::array()).size() > 0;
+}
+
+bool finished_with_artifacts(const nlohmann::json& stage, const JobDirectory& dir) {
+  if (stage.value("status", "") != "succeeded" && stage.value("status", "") != "skipped") return false;
+  for (const auto& a : stage.value("artifacts", nlohmann::json::array())) {
+    if (!dir.has(a.get<std::string>())) return false;
+  }
+  return true;
+}
+
+void write_ingest(const detail::LoadedInputs& in, StageContext& ctx) {
+  ctx.write_image("left.png", in.left);
+  ctx.write_image("right.png", in.right);
+  if (!in.background_left.empty()) {
+    ctx.write_image("background_left.png", in.background_left);
+    ctx.write_image("background_right.png", in.background_right);
+  }
+  if (!in.calibration_yaml.empty()) ctx.write_text("calibration.yml", in.calibration_yaml);
+}
+
+}  // namespace
+
+nlohmann::json load_params_file(const std::filesystem::path& path) {
+  std::string text;
+  try {
+    text = read_file(path);
+  } catch (const std::exception& e) {
+    throw ParamError("params", e.what());
+  }
+  if (text.size() > (1U << 20)) throw ParamError("params", "file is larger than 1 MiB");
+  try {
+    auto j = nlohmann::json::parse(text);
+    if (!j.is_object()) throw ParamError("params", "must be a JSON object of stage sections");
+    return j;
+  } catch (const nlohmann::json::parse_error& e) {
+    throw ParamError("params", std::string("not valid JSON: ") + e.what());
+  }
+}
+
+JobResult run_job(const JobInputs& inputs, StageList& stages, const std::filesystem::path& out,
+                  Observer& observer, const RunOptions& options) {
+  // Everything that can refuse the job happens before the job directory is touched.
+  const detail::LoadedInputs loaded = detail::load_inputs(inputs, options.limits);
+  const nlohmann::json params = configure_all(stages, inputs.params);
+
+  nlohmann::json manifest;
+  std::error_code ec;
+  if (std::filesystem::exists(out / kManifest, ec)) {
+    nlohmann::json old;
+    try {
+      old = nlohmann::json::parse(read_file(out / kManifest));
+    } catch (const std::exception&) {
+      old = nlohmann::json();
+    }
+    if (options.resume && !options.force && same_job(old, loaded.description, params)) {
+      manifest = old;
+      observer.on_log(LogLevel::info, "resuming the job in " + out.string());
+    } else if (options.force) {
+      std::filesystem::remove_all(out);
+    } else {
+      throw InputError("out", out.string() +
+                                  " holds a different job (other inputs or parameters); choose "
+                                  "another folder or pass --force to replace it");
+    }
+  } else if (std::filesystem::exists(out, ec) && !std::filesystem::is_empty(out, ec)) {
+    throw InputError("out", out.string() + " exists, is not empty and is not a job directory");
+  }
+  JobDirectory dir(out);
+  if (manifest.is_null()) manifest = fresh_manifest(loaded.description, params, stages);
+  manifest["state"] = "running";
+  manifest.erase("error");
+  dir.write_json(kManifest, manifest);
+
+  const int count = static_cast<int>(stages.size()) + 1;
+  JobResult result;
+  for (int i = 0; i < count; ++i) {
+    auto& record = manifest["stages"][static_cast<std::size_t>(i)];
+    const std::string name = record["name"];
+    if (finished_with_artifacts(record, dir)) {
+      observer.on_stage({name, i, count, StageStatus::skipped, 0.0, {}, "finished in an earlier run"});
+      continue;
+    }
+    if (options.cancel != nullptr && options.cancel->load()) {
+      manifest["state"] = "cancelled";
+      manifest["error"] = "cancelled before stage '" + name + "'";
+      dir.write_json(kManifest, manifest);
+      result.manifest = manifest;
+      result.error = manifest["error"];
+      return result;
+    }
+    Stage* stage = i == 0 ? nullptr : stages[static_cast<std::size_t>(i - 1)].get();
+    StageContext ctx(dir, observer, name);
+    std::string reason;
+    if (stage != nullptr && !stage->applicable(dir, reason)) {
+      record = {{"name", name}, {"status", "skipped"}, {"reason", reason},
+                {"artifacts", nlohmann::json::array()}};
+      dir.write_json(kManifest, manifest);
+      observer.on_stage({name, i, count, StageStatus::skipped, 0.0, {}, reason});
+      continue;
+    }
+    record["status"] = "running";
+    record["started"] = now_iso8601();
+    dir.write_json(kManifest, manifest);
+    observer.on_stage({name, i, count, StageStatus::running, 0.0, {}, ""});
+    const auto t0 = std::chrono::steady_clock::now();
+    try {
+      if (stage == nullptr) {
+        write_ingest(loaded, ctx);
+      } else {
+        stage->run(ctx);
+      }
+    } catch (const std::exception& e) {
+      const double ms =
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      record["status"] = "failed";
+      record["ms"] = ms;
+      record["error"] = e.what();
+      manifest["state"] = "failed";
+      manifest["error"] = "stage '" + name + "': " + e.what();
+      dir.write_json(kManifest, manifest);
+      observer.on_stage({name, i, count, StageStatus::failed, ms, ctx.written(), e.what()});
+      result.manifest = manifest;
+      result.error = manifest["error"];
+      return result;
+    }
+    const double ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    record["status"] = "succeeded";
+    record["ms"] = ms;
+    record["artifacts"] = ctx.written();
+    if (!ctx.metrics_value().empty()) record["metrics"] = ctx.metrics_value();
+    dir.write_json(kManifest, manifest);
+    observer.on_stage({name, i, count, StageStatus::succeeded, ms, ctx.written(), ""});
+  }
+  manifest["state"] = "succeeded";
+  manifest["finished"] = now_iso8601();
+  dir.write_json(kManifest, manifest);
+  result.manifest = manifest;
+  result.succeeded = true;
+  return result;
+}
+
+}  // namespace easel::pipeline

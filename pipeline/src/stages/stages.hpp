@@ -1,0 +1,12 @@
+#pragma once
+// Factories of the standard stages, one file each under pipeline/src/stages/.
+// Each stage adapts one module function: it reads its options with ParamReader, loads its input
+// artifacts from the job directory, calls the module, and writes its artifacts.
+
+#include "easel/pipeline/stage.hpp"
+
+namespace easel::pipeline::stages {
+
+// (the perception, planning and execution stages are added here as their modules land)
+
+}  // namespace easel::pipeline::stages

@@ -1,0 +1,1 @@
+# Cross-module tests (the CLI end to end). Module tests live in <module>/tests/.
