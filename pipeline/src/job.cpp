@@ -125,11 +125,16 @@ JobResult run_job(const JobInputs& inputs, StageList& stages, const std::filesys
     } catch (const std::exception&) {
       old = nlohmann::json();
     }
-    if (options.resume && !options.force && same_job(old, loaded.description, params)) {
+    const bool same = same_job(old, loaded.description, params);
+    if (same && options.resume) {
       manifest = old;
       observer.on_log(LogLevel::info, "resuming the job in " + out.string());
     } else if (options.force) {
       std::filesystem::remove_all(out);
+    } else if (same) {
+      throw InputError("out", out.string() +
+                                  " already holds this job; allow resuming or pass --force to run it "
+                                  "again from the start");
     } else {
       throw InputError("out", out.string() +
                                   " holds a different job (other inputs or parameters); choose "

@@ -32,7 +32,8 @@ struct InputLimits {
 
 struct RunOptions {
   bool resume = true;  ///< continue after the last finished stage when the job directory matches
-  bool force = false;  ///< replace an existing job directory holding a different job
+  bool force = false;  ///< replace an existing job directory that is not resumed (another job, or
+                       ///< this one when resume is false)
   InputLimits limits;
   const std::atomic<bool>* cancel = nullptr;  ///< checked between stages
 };

@@ -1,0 +1,131 @@
+// `easel run` as a user runs it: the real binary, real files, the bundled sample.
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+#include <string>
+
+#include "easel/pipeline/job_directory.hpp"
+#include "easel/testing/test_support.hpp"
+
+namespace {
+
+struct Outcome {
+  int exit_code = -1;
+  std::string output;  // stdout and stderr
+};
+
+Outcome run_cli(const std::string& args) {
+  const std::string cmd = std::string(EASEL_CLI_PATH) + " " + args + " 2>&1";
+  Outcome o;
+  FILE* pipe = ::popen(cmd.c_str(), "r");
+  if (pipe == nullptr) return o;
+  std::array<char, 4096> buf{};
+  while (std::fgets(buf.data(), buf.size(), pipe) != nullptr) o.output += buf.data();
+  const int status = ::pclose(pipe);
+  o.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return o;
+}
+
+std::string sample(const std::string& name) {
+  return (easel::testing::source_dir() / "assets/samples/vase" / name).string();
+}
+
+std::string sample_pair() { return sample("left.jpg") + " " + sample("right.jpg"); }
+
+std::string full_sample_args() {
+  return sample_pair() + " --background-left " + sample("background_left.jpg") +
+         " --background-right " + sample("background_right.jpg") + " --calibration " +
+         sample("stereo.yml");
+}
+
+int count_lines(const std::string& s) {
+  int n = 0;
+  for (const char c : s) n += c == '\n' ? 1 : 0;
+  return n;
+}
+
+class CliRun : public ::testing::Test {
+ protected:
+  void expect_refused(const std::string& args, const std::string& must_mention) {
+    const auto out = tmp / "job";
+    const Outcome o = run_cli("run " + args + " --out " + out.string());
+    EXPECT_NE(o.exit_code, 0) << o.output;
+    EXPECT_EQ(count_lines(o.output), 1) << "one line saying which input and why:\n" << o.output;
+    EXPECT_NE(o.output.find(must_mention), std::string::npos) << o.output;
+    EXPECT_FALSE(std::filesystem::exists(out)) << "no partial job directory may be left";
+  }
+  easel::testing::ScratchDir tmp;
+};
+
+TEST_F(CliRun, VersionAndHelp) {
+  EXPECT_EQ(run_cli("--version").exit_code, 0);
+  const Outcome help = run_cli("run --help");
+  EXPECT_EQ(help.exit_code, 0);
+  EXPECT_NE(help.output.find("--background-left"), std::string::npos);
+}
+
+TEST_F(CliRun, SampleJobWritesManifestWithEveryStageTimed) {
+  const auto out = tmp / "job";
+  const Outcome o = run_cli("run " + full_sample_args() + " --out " + out.string());
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  const easel::pipeline::JobDirectory dir(out);
+  const auto m = dir.read_json("manifest.json");
+  EXPECT_EQ(m["state"], "succeeded");
+  ASSERT_GE(m["stages"].size(), 1U);
+  for (const auto& stage : m["stages"]) {
+    EXPECT_TRUE(stage["status"] == "succeeded" || stage["status"] == "skipped") << stage.dump();
+    if (stage["status"] == "succeeded") {
+      EXPECT_TRUE(stage["ms"].is_number()) << stage.dump();
+      for (const auto& a : stage["artifacts"]) EXPECT_TRUE(dir.has(a.get<std::string>())) << a;
+    }
+  }
+  EXPECT_EQ(m["inputs"]["left"]["width"], 640);
+  EXPECT_TRUE(m["versions"].contains("easel"));
+  // Plain lines when not on a terminal: no carriage-return redraws.
+  EXPECT_EQ(o.output.find('\r'), std::string::npos);
+
+  // Running again resumes: every stage is reported as finished earlier.
+  const Outcome again = run_cli("run " + full_sample_args() + " --out " + out.string());
+  EXPECT_EQ(again.exit_code, 0) << again.output;
+  EXPECT_NE(again.output.find("resuming"), std::string::npos) << again.output;
+}
+
+TEST_F(CliRun, MissingFile) { expect_refused(sample("left.jpg") + " nowhere.png", "right"); }
+
+TEST_F(CliRun, NotAnImage) {
+  std::ofstream(tmp / "notes.png") << "hello";
+  expect_refused(sample("left.jpg") + " " + (tmp / "notes.png").string(), "not an image");
+}
+
+TEST_F(CliRun, SizesDiffer) {
+  cv::imwrite((tmp / "small.png").string(), cv::Mat(10, 10, CV_8UC3, cv::Scalar::all(9)));
+  expect_refused(sample("left.jpg") + " " + (tmp / "small.png").string(), "differs");
+}
+
+TEST_F(CliRun, UnreadableParams) {
+  std::ofstream(tmp / "p.json") << "{\"trimap\": ";
+  expect_refused(sample_pair() + " --params " + (tmp / "p.json").string(), "params");
+}
+
+TEST_F(CliRun, UnknownParameterName) {
+  std::ofstream(tmp / "p.json") << "{\"no_such_stage\": {\"x\": 1}}";
+  expect_refused(sample_pair() + " --params " + (tmp / "p.json").string(), "no_such_stage");
+}
+
+TEST_F(CliRun, OnlyOneBackgroundImage) {
+  expect_refused(sample_pair() + " --background-left " + sample("background_left.jpg"),
+                 "background_right");
+}
+
+TEST_F(CliRun, MissingRequiredArgument) {
+  const Outcome o = run_cli("run " + sample("left.jpg"));
+  EXPECT_NE(o.exit_code, 0);
+  EXPECT_NE(o.output.find("right"), std::string::npos) << o.output;
+}
+
+}  // namespace

@@ -1,0 +1,4 @@
+# Developer tools that make the project's own data.
+add_executable(easel_make_sample_scene make_sample_scene/main.cpp)
+target_link_libraries(easel_make_sample_scene PRIVATE ${OpenCV_LIBS} CLI11::CLI11 easel_warnings)
+set_target_properties(easel_make_sample_scene PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bin")
