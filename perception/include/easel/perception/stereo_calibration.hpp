@@ -1,0 +1,83 @@
+#pragma once
+// Stereo calibration: the OpenCV FileStorage YAML that OpenCV's stereo calibration sample writes
+// (M1 D1 M2 D2 R T R1 R2 P1 P2 Q) plus the image size it is valid for, rectification, and
+// calibration from chessboard pairs.
+
+#include <filesystem>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+namespace easel::perception {
+
+/// Camera matrices M1/M2 (3×3), distortion D1/D2 (1×N), right-from-left rotation R (3×3) and
+/// translation T (3×1), and the rectification R1 R2 (3×3), P1 P2 (3×4), Q (4×4) of
+/// cv::stereoRectify. All CV_64F.
+struct StereoCalibration {
+  cv::Size image_size;
+  cv::Mat M1, D1, M2, D2, R, T, R1, R2, P1, P2, Q;
+
+  /// Rectified focal length in pixels (P1(0,0)) and baseline (|T|, in the calibration's unit).
+  [[nodiscard]] double rectified_focal_length() const;
+  [[nodiscard]] double baseline() const;
+};
+
+/// Parses FileStorage text (YAML or XML). The image size is `image_width` + `image_height` or
+/// `image_size: [w, h]`. M1 D1 M2 D2 R T are required; when any of R1 R2 P1 P2 Q is missing, all
+/// five are recomputed with stereoRectify (alpha 0). Throws std::invalid_argument naming the
+/// missing or malformed field.
+[[nodiscard]] StereoCalibration parse_stereo_calibration(const std::string& text);
+[[nodiscard]] StereoCalibration read_stereo_calibration(const std::filesystem::path& path);
+
+/// YAML text with every field, readable by parse_stereo_calibration and by OpenCV's FileStorage.
+[[nodiscard]] std::string format_stereo_calibration(const StereoCalibration& calibration);
+void write_stereo_calibration(const std::filesystem::path& path,
+                              const StereoCalibration& calibration);
+
+/// Recomputes R1 R2 P1 P2 Q from the intrinsics and extrinsics (CALIB_ZERO_DISPARITY). alpha as in
+/// stereoRectify: 0 keeps only valid pixels, 1 keeps every source pixel.
+void compute_rectification(StereoCalibration& calibration, double alpha = 0.0);
+
+/// Throws std::invalid_argument when `size` is not the calibration's image size (`what` names the
+/// input).
+void require_image_size(const StereoCalibration& calibration, const cv::Size& size,
+                        const std::string& what);
+
+struct RectificationMaps {
+  cv::Size image_size;
+  cv::Mat left_x, left_y, right_x, right_y;  ///< fixed-point maps for cv::remap
+};
+
+[[nodiscard]] RectificationMaps make_rectification_maps(const StereoCalibration& calibration);
+
+/// Rectified left and right images (bilinear). Throws when a size differs from the maps' size.
+struct RectifiedPair {
+  cv::Mat left, right;
+};
+[[nodiscard]] RectifiedPair rectify_pair(const cv::Mat& left, const cv::Mat& right,
+                                         const RectificationMaps& maps);
+
+struct ChessboardOptions {
+  cv::Size inner_corners{9, 6};  ///< corners per row and per column (not squares)
+  double square_size = 0.025;  ///< edge of one square, in the unit the baseline should come out in
+  double rectify_alpha = 0.0;  ///< see compute_rectification
+  int min_pairs = 3;           ///< pairs in which both views show the whole board
+};
+
+struct StereoCalibrationReport {
+  StereoCalibration calibration;
+  double rms_reprojection_error = 0.0;  ///< pixels, from stereoCalibrate over both views
+  double rectified_epipolar_error =
+      0.0;                          ///< mean |y_left − y_right| of the rectified corners, pixels
+  std::vector<int> used_pairs;      ///< indices into the inputs
+  std::vector<int> rejected_pairs;  ///< board not found in at least one view
+};
+
+/// Calibrates both cameras and their relative pose from chessboard views, pair i being (lefts[i],
+/// rights[i]). Throws std::invalid_argument for mismatched counts or sizes, bad options, or fewer
+/// than min_pairs usable pairs (listing the rejected ones).
+[[nodiscard]] StereoCalibrationReport calibrate_stereo_from_chessboards(
+    const std::vector<cv::Mat>& lefts, const std::vector<cv::Mat>& rights,
+    const ChessboardOptions& options = {});
+
+}  // namespace easel::perception

@@ -1,0 +1,244 @@
+#include "easel/perception/background_subtraction.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+#include "easel/perception/color_space.hpp"
+#include "image_checks.hpp"
+
+namespace easel::perception {
+namespace {
+
+float percentile_of_valid(const cv::Mat& values, const cv::Mat& valid, double q) {
+  std::vector<float> v;
+  v.reserve(static_cast<std::size_t>(cv::countNonZero(valid)));
+  for (int y = 0; y < values.rows; ++y) {
+    const float* d = values.ptr<float>(y);
+    const unsigned char* m = valid.ptr<unsigned char>(y);
+    for (int x = 0; x < values.cols; ++x) {
+      if (m[x] != 0) v.push_back(d[x]);
+    }
+  }
+  if (v.empty()) return DisparityMap::kInvalidDisparity;
+  const auto k = static_cast<std::size_t>(q * static_cast<double>(v.size() - 1));
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+  return v[k];
+}
+
+// Background regions (4-connected) that do not touch the image border are holes of the foreground.
+void fill_enclosed_holes(cv::Mat& mask) {
+  cv::Mat labels;
+  const int n = cv::connectedComponents(~mask, labels, 4, CV_32S);
+  std::vector<char> touches_border(static_cast<std::size_t>(n), 0);
+  const int last_row = labels.rows - 1;
+  const int last_col = labels.cols - 1;
+  for (int x = 0; x <= last_col; ++x) {
+    touches_border[static_cast<std::size_t>(labels.at<int>(0, x))] = 1;
+    touches_border[static_cast<std::size_t>(labels.at<int>(last_row, x))] = 1;
+  }
+  for (int y = 0; y <= last_row; ++y) {
+    touches_border[static_cast<std::size_t>(labels.at<int>(y, 0))] = 1;
+    touches_border[static_cast<std::size_t>(labels.at<int>(y, last_col))] = 1;
+  }
+  for (int y = 0; y < labels.rows; ++y) {
+    const int* l = labels.ptr<int>(y);
+    unsigned char* m = mask.ptr<unsigned char>(y);
+    for (int x = 0; x < labels.cols; ++x) {
+      if (m[x] == 0 && touches_border[static_cast<std::size_t>(l[x])] == 0) m[x] = 255;
+    }
+  }
+}
+
+}  // namespace
+
+BackgroundModel build_background_model(const std::vector<DisparityMap>& frames) {
+  if (frames.empty()) {
+    throw std::invalid_argument("background: the set of empty-scene disparities is empty");
+  }
+  const cv::Size size = frames.front().disparity.size();
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    if (frames[i].empty()) {
+      throw std::invalid_argument("background[" + std::to_string(i) + "]: disparity is empty");
+    }
+    if (frames[i].disparity.size() != size) {
+      throw std::invalid_argument("background[" + std::to_string(i) + "]: size " +
+                                  detail::size_text(frames[i].disparity.size()) +
+                                  " differs from background[0]'s " + detail::size_text(size));
+    }
+  }
+  BackgroundModel model;
+  model.frames = static_cast<int>(frames.size());
+  model.disparity.create(size, CV_32F);
+  model.validity.create(size, CV_32F);
+  std::vector<float> samples;
+  samples.reserve(frames.size());
+  for (int y = 0; y < size.height; ++y) {
+    for (int x = 0; x < size.width; ++x) {
+      samples.clear();
+      for (const auto& f : frames) {
+        if (f.valid.at<unsigned char>(y, x) != 0) samples.push_back(f.disparity.at<float>(y, x));
+      }
+      model.validity.at<float>(y, x) =
+          static_cast<float>(samples.size()) / static_cast<float>(frames.size());
+      if (samples.empty()) {
+        model.disparity.at<float>(y, x) = DisparityMap::kInvalidDisparity;
+        continue;
+      }
+      const auto mid = samples.begin() + static_cast<std::ptrdiff_t>(samples.size() / 2);
+      std::nth_element(samples.begin(), mid, samples.end());
+      model.disparity.at<float>(y, x) = *mid;
+    }
+  }
+  return model;
+}
+
+DisparityGate disparity_gate_from_depth(const cv::Mat& Q, double z_min, double z_max) {
+  if (Q.rows != 4 || Q.cols != 4) throw std::invalid_argument("Q: expected a 4x4 matrix");
+  if (!(z_min > 0.0) || !(z_max > z_min)) {
+    throw std::invalid_argument("workspace depth: need 0 < z_min < z_max (got " +
+                                std::to_string(z_min) + ", " + std::to_string(z_max) + ")");
+  }
+  cv::Mat q;
+  Q.convertTo(q, CV_64F);
+  // stereoRectify's Q gives W = Q32·d + Q33 and Z = f / W, so d = (f / Z - Q33) / Q32.
+  const double f = q.at<double>(2, 3);
+  const double inv_tx = q.at<double>(3, 2);
+  const double offset = q.at<double>(3, 3);
+  if (f == 0.0 || inv_tx == 0.0) throw std::invalid_argument("Q: focal length or baseline is zero");
+  auto disparity_at = [&](double z) { return static_cast<float>((f / z - offset) / inv_tx); };
+  float a = disparity_at(z_max);
+  float b = disparity_at(z_min);
+  if (a > b) std::swap(a, b);
+  return {a, b};
+}
+
+void validate(const BackgroundSubtractionOptions& o) {
+  auto fail = [](const std::string& field, const std::string& what) {
+    throw std::invalid_argument("background option '" + field + "' must be " + what);
+  };
+  if (!(o.margin >= 0.F)) fail("margin", ">= 0");
+  if (!(o.min_background_validity >= 0.0 && o.min_background_validity <= 1.0)) {
+    fail("min_background_validity", "in [0, 1]");
+  }
+  if (o.unseen_gate && !(o.unseen_gate->max_disparity > o.unseen_gate->min_disparity)) {
+    fail("unseen_gate", "a range with max_disparity > min_disparity");
+  }
+  if (!(o.min_delta_e > 0.0)) fail("min_delta_e", "> 0");
+  if (o.open_iterations < 0 || o.open_iterations > 50) fail("open_iterations", "in [0, 50]");
+  if (o.close_iterations < 0 || o.close_iterations > 50) fail("close_iterations", "in [0, 50]");
+  if (!(o.min_component_fraction >= 0.0 && o.min_component_fraction < 1.0)) {
+    fail("min_component_fraction", "in [0, 1)");
+  }
+}
+
+double BackgroundSubtractionResult::foreground_fraction() const {
+  return mask.empty()
+             ? 0.0
+             : static_cast<double>(cv::countNonZero(mask)) / static_cast<double>(mask.total());
+}
+
+BackgroundSubtractionResult subtract_background(const DisparityMap& scene,
+                                                const BackgroundModel& background,
+                                                const cv::Mat& scene_bgr,
+                                                const cv::Mat& background_bgr,
+                                                const BackgroundSubtractionOptions& options) {
+  validate(options);
+  if (scene.empty()) throw std::invalid_argument("scene disparity: map is empty");
+  if (background.disparity.empty() || background.validity.empty()) {
+    throw std::invalid_argument("background: model is empty (no empty-scene disparity)");
+  }
+  const cv::Size size = scene.disparity.size();
+  if (background.disparity.size() != size) {
+    throw std::invalid_argument("background: size " +
+                                detail::size_text(background.disparity.size()) +
+                                " differs from the scene disparity's " + detail::size_text(size));
+  }
+  if (cv::countNonZero(scene.valid) == 0) {
+    throw std::invalid_argument(
+        "scene disparity: invalid everywhere (textureless or unrectified images, or "
+        "num_disparities "
+        "too small for the scene); there is nothing to compare with the background");
+  }
+  if (options.colour_cue) {
+    detail::require_stereo_pair(scene_bgr, background_bgr, "scene image", "background image");
+    if (scene_bgr.channels() != 3 || scene_bgr.size() != size) {
+      throw std::invalid_argument("scene image: the colour cue needs a BGR image of size " +
+                                  detail::size_text(size));
+    }
+  }
+
+  const cv::Mat seen = background.validity >= options.min_background_validity;
+  BackgroundSubtractionResult result;
+  if (options.unseen_gate) {
+    result.gate_used = *options.unseen_gate;
+  } else {
+    const cv::Mat background_valid = background.validity > 0.F;
+    const float far_edge = percentile_of_valid(background.disparity, background_valid, 0.99);
+    if (far_edge == DisparityMap::kInvalidDisparity) {
+      throw std::invalid_argument(
+          "background: the empty-scene disparity is invalid everywhere; give a workspace depth "
+          "gate "
+          "(unseen_gate) or a textured background");
+    }
+    result.gate_used = {far_edge + options.margin, 1e9F};
+  }
+
+  const cv::Mat nearer =
+      scene.valid & seen & ((scene.disparity - background.disparity) > options.margin);
+  const cv::Mat gated = scene.valid & ~seen & (scene.disparity >= result.gate_used.min_disparity) &
+                        (scene.disparity <= result.gate_used.max_disparity);
+  cv::Mat evidence = nearer | gated;
+  result.pixels_nearer = cv::countNonZero(nearer);
+  result.pixels_gated = cv::countNonZero(gated);
+  if (options.colour_cue && cv::countNonZero(scene.valid) < static_cast<int>(scene.valid.total())) {
+    cv::Mat diff;
+    cv::absdiff(bgr_to_lab(scene_bgr), bgr_to_lab(background_bgr), diff);
+    cv::Mat squared = diff.mul(diff);
+    cv::Mat channels[3];
+    cv::split(squared, channels);
+    cv::Mat delta_e;
+    cv::sqrt(channels[0] + channels[1] + channels[2], delta_e);
+    const cv::Mat changed = ~scene.valid & (delta_e > options.min_delta_e);
+    result.pixels_colour = cv::countNonZero(changed);
+    evidence |= changed;
+  }
+
+  const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT, {3, 3});
+  if (options.open_iterations > 0) {
+    cv::morphologyEx(evidence, evidence, cv::MORPH_OPEN, kernel, {-1, -1}, options.open_iterations);
+  }
+  if (options.close_iterations > 0) {
+    cv::morphologyEx(evidence, evidence, cv::MORPH_CLOSE, kernel, {-1, -1},
+                     options.close_iterations);
+  }
+
+  cv::Mat labels, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(evidence, labels, stats, centroids, 8, CV_32S);
+  const double min_area = options.min_component_fraction * static_cast<double>(evidence.total());
+  std::vector<unsigned char> keep(static_cast<std::size_t>(n), 0);
+  for (int i = 1; i < n; ++i) {
+    if (stats.at<int>(i, cv::CC_STAT_AREA) >= min_area) {
+      keep[static_cast<std::size_t>(i)] = 255;
+      ++result.components_kept;
+    }
+  }
+  if (result.components_kept == 0) {
+    throw NoForegroundError(
+        "background subtraction found no object: " + std::to_string(cv::countNonZero(evidence)) +
+        " pixels were nearer than the background by more than " + std::to_string(options.margin) +
+        " px, none in a component of at least " + std::to_string(static_cast<int>(min_area)) +
+        " pixels (min_component_fraction)");
+  }
+  result.mask = cv::Mat::zeros(size, CV_8U);
+  for (int y = 0; y < size.height; ++y) {
+    const int* l = labels.ptr<int>(y);
+    unsigned char* m = result.mask.ptr<unsigned char>(y);
+    for (int x = 0; x < size.width; ++x)
+      m[x] = keep[static_cast<std::size_t>(l[x])];
+  }
+  if (options.fill_holes) fill_enclosed_holes(result.mask);
+  return result;
+}
+
+}  // namespace easel::perception

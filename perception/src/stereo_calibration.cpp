@@ -1,0 +1,278 @@
+#include "easel/perception/stereo_calibration.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+#include <sstream>
+#include <stdexcept>
+
+#include "image_checks.hpp"
+
+namespace easel::perception {
+namespace {
+
+cv::Mat read_matrix(const cv::FileStorage& fs, const std::string& key, int rows, int cols,
+                    bool required) {
+  const cv::FileNode node = fs[key];
+  if (node.empty()) {
+    if (required) throw std::invalid_argument("calibration: field '" + key + "' is missing");
+    return {};
+  }
+  cv::Mat m;
+  try {
+    node >> m;
+  } catch (const cv::Exception& e) {
+    throw std::invalid_argument("calibration: field '" + key + "' is not a matrix: " + e.what());
+  }
+  if (m.empty() || (rows > 0 && m.rows != rows) || (cols > 0 && m.cols != cols)) {
+    throw std::invalid_argument("calibration: field '" + key + "' must be " + std::to_string(rows) +
+                                "x" + std::to_string(cols) + " (got " + std::to_string(m.rows) +
+                                "x" + std::to_string(m.cols) + ")");
+  }
+  m.convertTo(m, CV_64F);
+  if (!cv::checkRange(m)) {
+    throw std::invalid_argument("calibration: field '" + key + "' has non-finite values");
+  }
+  return m;
+}
+
+cv::Mat read_distortion(const cv::FileStorage& fs, const std::string& key) {
+  cv::Mat d = read_matrix(fs, key, -1, -1, true);
+  d = d.reshape(1, 1);
+  const int n = d.cols;
+  if (n != 4 && n != 5 && n != 8 && n != 12 && n != 14) {
+    throw std::invalid_argument("calibration: field '" + key +
+                                "' must have 4, 5, 8, 12 or 14 coefficients (got " +
+                                std::to_string(n) + ")");
+  }
+  return d;
+}
+
+cv::Size read_size(const cv::FileStorage& fs) {
+  int w = 0;
+  int h = 0;
+  if (!fs["image_width"].empty() && !fs["image_height"].empty()) {
+    fs["image_width"] >> w;
+    fs["image_height"] >> h;
+  } else if (fs["image_size"].isSeq() && fs["image_size"].size() == 2) {
+    w = static_cast<int>(fs["image_size"][0]);
+    h = static_cast<int>(fs["image_size"][1]);
+  } else {
+    throw std::invalid_argument(
+        "calibration: the image size is missing (image_width and image_height, or image_size: [w, "
+        "h])");
+  }
+  if (w <= 0 || h <= 0) {
+    throw std::invalid_argument("calibration: image size must be positive (got " +
+                                std::to_string(w) + "x" + std::to_string(h) + ")");
+  }
+  return {w, h};
+}
+
+// Corner positions of the board in its own plane, row by row as findChessboardCorners returns them.
+std::vector<cv::Point3f> board_points(const ChessboardOptions& o) {
+  std::vector<cv::Point3f> pts;
+  for (int r = 0; r < o.inner_corners.height; ++r) {
+    for (int c = 0; c < o.inner_corners.width; ++c) {
+      pts.emplace_back(static_cast<float>(c * o.square_size), static_cast<float>(r * o.square_size),
+                       0.F);
+    }
+  }
+  return pts;
+}
+
+bool find_corners(const cv::Mat& image, const cv::Size& pattern,
+                  std::vector<cv::Point2f>& corners) {
+  cv::Mat grey;
+  if (image.channels() == 3) {
+    cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
+  } else {
+    grey = image;
+  }
+  if (!cv::findChessboardCorners(grey, pattern, corners,
+                                 cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE)) {
+    return false;
+  }
+  cv::cornerSubPix(grey, corners, {5, 5}, {-1, -1},
+                   {cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 50, 1e-3});
+  return true;
+}
+
+}  // namespace
+
+double StereoCalibration::rectified_focal_length() const {
+  return P1.empty() ? 0.0 : P1.at<double>(0, 0);
+}
+
+double StereoCalibration::baseline() const {
+  return T.empty() ? 0.0 : cv::norm(T);
+}
+
+void compute_rectification(StereoCalibration& c, double alpha) {
+  cv::stereoRectify(c.M1, c.D1, c.M2, c.D2, c.image_size, c.R, c.T, c.R1, c.R2, c.P1, c.P2, c.Q,
+                    cv::CALIB_ZERO_DISPARITY, alpha, c.image_size);
+}
+
+StereoCalibration parse_stereo_calibration(const std::string& text) {
+  cv::FileStorage fs;
+  try {
+    fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY);
+  } catch (const cv::Exception& e) {
+    throw std::invalid_argument(std::string("calibration: cannot parse: ") + e.what());
+  }
+  if (!fs.isOpened()) throw std::invalid_argument("calibration: not an OpenCV FileStorage file");
+  StereoCalibration c;
+  c.image_size = read_size(fs);
+  c.M1 = read_matrix(fs, "M1", 3, 3, true);
+  c.D1 = read_distortion(fs, "D1");
+  c.M2 = read_matrix(fs, "M2", 3, 3, true);
+  c.D2 = read_distortion(fs, "D2");
+  c.R = read_matrix(fs, "R", 3, 3, true);
+  c.T = read_matrix(fs, "T", -1, -1, true).reshape(1, 3);
+  if (c.T.rows != 3) throw std::invalid_argument("calibration: field 'T' must have 3 elements");
+  if (c.baseline() <= 0.0)
+    throw std::invalid_argument("calibration: field 'T' is zero (no baseline)");
+  c.R1 = read_matrix(fs, "R1", 3, 3, false);
+  c.R2 = read_matrix(fs, "R2", 3, 3, false);
+  c.P1 = read_matrix(fs, "P1", 3, 4, false);
+  c.P2 = read_matrix(fs, "P2", 3, 4, false);
+  c.Q = read_matrix(fs, "Q", 4, 4, false);
+  if (c.R1.empty() || c.R2.empty() || c.P1.empty() || c.P2.empty() || c.Q.empty()) {
+    compute_rectification(c);
+  }
+  return c;
+}
+
+StereoCalibration read_stereo_calibration(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::invalid_argument("calibration: cannot open " + path.string());
+  std::ostringstream text;
+  text << in.rdbuf();
+  return parse_stereo_calibration(text.str());
+}
+
+std::string format_stereo_calibration(const StereoCalibration& c) {
+  cv::FileStorage fs(".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
+  fs << "image_width" << c.image_size.width << "image_height" << c.image_size.height;
+  fs << "M1" << c.M1 << "D1" << c.D1 << "M2" << c.M2 << "D2" << c.D2 << "R" << c.R << "T" << c.T;
+  fs << "R1" << c.R1 << "R2" << c.R2 << "P1" << c.P1 << "P2" << c.P2 << "Q" << c.Q;
+  return fs.releaseAndGetString();
+}
+
+void write_stereo_calibration(const std::filesystem::path& path, const StereoCalibration& c) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out << format_stereo_calibration(c);
+  if (!out) throw std::runtime_error("cannot write " + path.string());
+}
+
+void require_image_size(const StereoCalibration& c, const cv::Size& size, const std::string& what) {
+  if (size != c.image_size) {
+    throw std::invalid_argument(what + ": size " + detail::size_text(size) +
+                                " differs from the calibration's image size " +
+                                detail::size_text(c.image_size));
+  }
+}
+
+RectificationMaps make_rectification_maps(const StereoCalibration& c) {
+  RectificationMaps maps;
+  maps.image_size = c.image_size;
+  cv::initUndistortRectifyMap(c.M1, c.D1, c.R1, c.P1, c.image_size, CV_16SC2, maps.left_x,
+                              maps.left_y);
+  cv::initUndistortRectifyMap(c.M2, c.D2, c.R2, c.P2, c.image_size, CV_16SC2, maps.right_x,
+                              maps.right_y);
+  return maps;
+}
+
+RectifiedPair rectify_pair(const cv::Mat& left, const cv::Mat& right,
+                           const RectificationMaps& maps) {
+  detail::require_stereo_pair(left, right, "left", "right");
+  if (left.size() != maps.image_size) {
+    throw std::invalid_argument("left: size " + detail::size_text(left.size()) +
+                                " differs from the calibration's image size " +
+                                detail::size_text(maps.image_size));
+  }
+  RectifiedPair out;
+  cv::remap(left, out.left, maps.left_x, maps.left_y, cv::INTER_LINEAR);
+  cv::remap(right, out.right, maps.right_x, maps.right_y, cv::INTER_LINEAR);
+  return out;
+}
+
+StereoCalibrationReport calibrate_stereo_from_chessboards(const std::vector<cv::Mat>& lefts,
+                                                          const std::vector<cv::Mat>& rights,
+                                                          const ChessboardOptions& options) {
+  if (options.inner_corners.width < 2 || options.inner_corners.height < 2) {
+    throw std::invalid_argument("board: needs at least 2x2 inner corners");
+  }
+  if (!(options.square_size > 0.0)) throw std::invalid_argument("square: size must be > 0");
+  if (options.min_pairs < 1) throw std::invalid_argument("min_pairs: must be >= 1");
+  if (lefts.size() != rights.size()) {
+    throw std::invalid_argument("right: " + std::to_string(rights.size()) + " images but " +
+                                std::to_string(lefts.size()) + " left images");
+  }
+  if (lefts.empty()) throw std::invalid_argument("left: no images given");
+  const cv::Size size = lefts.front().size();
+  StereoCalibrationReport report;
+  std::vector<std::vector<cv::Point2f>> left_corners, right_corners;
+  for (std::size_t i = 0; i < lefts.size(); ++i) {
+    std::string n =
+        "[";  // appended piecewise: GCC 12 warns falsely on "[" + to_string(i) (-Wrestrict)
+    n.append(std::to_string(i)).append("]");
+    detail::require_stereo_pair(lefts[i], rights[i], "left" + n, "right" + n);
+    if (lefts[i].size() != size) {
+      throw std::invalid_argument("left" + n + ": size " + detail::size_text(lefts[i].size()) +
+                                  " differs from left[0]'s " + detail::size_text(size));
+    }
+    std::vector<cv::Point2f> l, r;
+    if (find_corners(lefts[i], options.inner_corners, l) &&
+        find_corners(rights[i], options.inner_corners, r)) {
+      left_corners.push_back(std::move(l));
+      right_corners.push_back(std::move(r));
+      report.used_pairs.push_back(static_cast<int>(i));
+    } else {
+      report.rejected_pairs.push_back(static_cast<int>(i));
+    }
+  }
+  if (static_cast<int>(report.used_pairs.size()) < options.min_pairs) {
+    std::string rejected;
+    for (const int i : report.rejected_pairs) {
+      if (!rejected.empty()) rejected.append(", ");
+      rejected.append(std::to_string(i));
+    }
+    throw std::invalid_argument(
+        "board: found the whole " + std::to_string(options.inner_corners.width) + "x" +
+        std::to_string(options.inner_corners.height) + " board in both views of only " +
+        std::to_string(report.used_pairs.size()) + " pairs (need " +
+        std::to_string(options.min_pairs) + "; rejected pairs: " + rejected + ")");
+  }
+  const std::vector<std::vector<cv::Point3f>> object(left_corners.size(), board_points(options));
+  StereoCalibration& c = report.calibration;
+  c.image_size = size;
+  std::vector<cv::Mat> rvecs, tvecs;
+  // Each camera alone first: a joint solve from scratch converges poorly when the views are few.
+  const int mono_flags = cv::CALIB_FIX_K3;
+  cv::calibrateCamera(object, left_corners, size, c.M1, c.D1, rvecs, tvecs, mono_flags);
+  cv::calibrateCamera(object, right_corners, size, c.M2, c.D2, rvecs, tvecs, mono_flags);
+  cv::Mat E, F;
+  report.rms_reprojection_error =
+      cv::stereoCalibrate(object, left_corners, right_corners, c.M1, c.D1, c.M2, c.D2, size, c.R,
+                          c.T, E, F, cv::CALIB_USE_INTRINSIC_GUESS | cv::CALIB_FIX_K3,
+                          {cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 100, 1e-6});
+  c.T = c.T.reshape(1, 3);
+  compute_rectification(c, options.rectify_alpha);
+
+  double sum = 0.0;
+  std::size_t count = 0;
+  for (std::size_t i = 0; i < left_corners.size(); ++i) {
+    std::vector<cv::Point2f> l, r;
+    cv::undistortPoints(left_corners[i], l, c.M1, c.D1, c.R1, c.P1);
+    cv::undistortPoints(right_corners[i], r, c.M2, c.D2, c.R2, c.P2);
+    for (std::size_t k = 0; k < l.size(); ++k)
+      sum += std::abs(l[k].y - r[k].y);
+    count += l.size();
+  }
+  report.rectified_epipolar_error = count > 0 ? sum / static_cast<double>(count) : 0.0;
+  return report;
+}
+
+}  // namespace easel::perception
