@@ -1,0 +1,218 @@
+#include "easel/perception/stereo_calibration.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "easel/testing/test_support.hpp"
+
+namespace easel::perception {
+namespace {
+
+// A rendered stereo rig: pinhole cameras without distortion, the right one `baseline` to the right
+// of the left one and turned slightly, looking at a 9×6-corner chessboard in several poses.
+struct Rig {
+  cv::Size size{640, 480};
+  double focal = 520.0;
+  double baseline = 0.07;
+  cv::Matx33d K() const { return {focal, 0, 319.5, 0, focal, 239.5, 0, 0, 1}; }
+  cv::Matx33d R() const {
+    cv::Matx33d r;
+    cv::Rodrigues(cv::Vec3d(0.004, -0.02, 0.003), r);
+    return r;
+  }
+  // x_right = R · x_left + T, with the right camera centre at (baseline, 0, 0) in the left frame.
+  cv::Vec3d T() const { return -(R() * cv::Vec3d(baseline, 0, 0)); }
+};
+
+constexpr double kSquare = 0.025;
+const cv::Size kCorners(9, 6);
+
+// The board texture: 10×7 squares plus a one-square white margin, `ppm` pixels per metre; texture
+// pixel (u, v) has its centre at board point ((u + 0.5) / ppm − 2·square, (v + 0.5) / ppm −
+// 2·square).
+cv::Mat board_texture(double ppm) {
+  const int w = static_cast<int>(12 * kSquare * ppm);
+  const int h = static_cast<int>(9 * kSquare * ppm);
+  cv::Mat t(h, w, CV_8U, cv::Scalar(255));
+  for (int v = 0; v < h; ++v) {
+    for (int u = 0; u < w; ++u) {
+      const double x = (u + 0.5) / ppm - 2 * kSquare;
+      const double y = (v + 0.5) / ppm - 2 * kSquare;
+      const int i = static_cast<int>(std::floor(x / kSquare));
+      const int j = static_cast<int>(std::floor(y / kSquare));
+      if (i >= -1 && i <= 8 && j >= -1 && j <= 5 && ((i + j) & 1) == 0)
+        t.at<unsigned char>(v, u) = 0;
+    }
+  }
+  return t;
+}
+
+// Renders at twice the resolution and averages down, so edges are anti-aliased like a real
+// sensor's.
+cv::Mat render_view(const cv::Mat& texture, double ppm, const cv::Matx33d& K, const cv::Matx33d& R,
+                    const cv::Vec3d& t, cv::Size size) {
+  const cv::Matx33d up(2, 0, 0.5, 0, 2, 0.5, 0, 0, 1);
+  const cv::Matx33d board_from_texture(1 / ppm, 0, 0.5 / ppm - 2 * kSquare, 0, 1 / ppm,
+                                       0.5 / ppm - 2 * kSquare, 0, 0, 1);
+  const cv::Matx33d plane(R(0, 0), R(0, 1), t[0], R(1, 0), R(1, 1), t[1], R(2, 0), R(2, 1), t[2]);
+  const cv::Matx33d H = up * K * plane * board_from_texture;
+  cv::Mat big;
+  cv::warpPerspective(texture, big, cv::Mat(H), {size.width * 2, size.height * 2}, cv::INTER_LINEAR,
+                      cv::BORDER_CONSTANT, cv::Scalar(110));
+  cv::Mat view;
+  cv::resize(big, view, size, 0, 0, cv::INTER_AREA);
+  cv::Mat bgr;
+  cv::cvtColor(view, bgr, cv::COLOR_GRAY2BGR);
+  return bgr;
+}
+
+bool corners_inside(const cv::Matx33d& K, const cv::Matx33d& R, const cv::Vec3d& t, cv::Size size) {
+  for (const double x : {-2 * kSquare, 10 * kSquare}) {
+    for (const double y : {-2 * kSquare, 7 * kSquare}) {
+      const cv::Vec3d p = K * (R * cv::Vec3d(x, y, 0) + t);
+      const double u = p[0] / p[2], v = p[1] / p[2];
+      if (p[2] <= 0 || u < 8 || v < 8 || u > size.width - 8 || v > size.height - 8) return false;
+    }
+  }
+  return true;
+}
+
+void render_pairs(const Rig& rig, int count, std::vector<cv::Mat>& lefts,
+                  std::vector<cv::Mat>& rights) {
+  const double ppm = 2400.0;  // ~ 3 texture pixels per rendered (2×) pixel at the nearest pose
+  const cv::Mat texture = board_texture(ppm);
+  cv::RNG rng(20261213);
+  while (static_cast<int>(lefts.size()) < count) {
+    cv::Matx33d Rb;
+    cv::Rodrigues(
+        cv::Vec3d(rng.uniform(-0.45, 0.45), rng.uniform(-0.45, 0.45), rng.uniform(-0.3, 0.3)), Rb);
+    const double z = rng.uniform(0.45, 0.75);
+    const cv::Vec3d centre_offset = Rb * cv::Vec3d(4 * kSquare, 2.5 * kSquare, 0);
+    const cv::Vec3d t =
+        cv::Vec3d(rng.uniform(-0.05, 0.08), rng.uniform(-0.04, 0.04), z) - centre_offset;
+    const cv::Matx33d Rr = rig.R() * Rb;
+    const cv::Vec3d tr = rig.R() * t + rig.T();
+    if (!corners_inside(rig.K(), Rb, t, rig.size) || !corners_inside(rig.K(), Rr, tr, rig.size)) {
+      continue;
+    }
+    lefts.push_back(render_view(texture, ppm, rig.K(), Rb, t, rig.size));
+    rights.push_back(render_view(texture, ppm, rig.K(), Rr, tr, rig.size));
+  }
+}
+
+TEST(StereoCalibration, RecoversFocalLengthAndBaselineFromRenderedBoards) {
+  const Rig rig;
+  std::vector<cv::Mat> lefts, rights;
+  render_pairs(rig, 10, lefts, rights);
+  lefts.push_back(cv::Mat(rig.size, CV_8UC3, cv::Scalar::all(90)));  // no board: must be rejected
+  rights.push_back(cv::Mat(rig.size, CV_8UC3, cv::Scalar::all(90)));
+  ChessboardOptions options;
+  options.square_size = kSquare;
+  const auto report = calibrate_stereo_from_chessboards(lefts, rights, options);
+  EXPECT_EQ(report.used_pairs.size(), 10U);
+  ASSERT_EQ(report.rejected_pairs, std::vector<int>{10});
+  const auto& c = report.calibration;
+  EXPECT_NEAR(c.M1.at<double>(0, 0), rig.focal, 0.01 * rig.focal);
+  EXPECT_NEAR(c.M1.at<double>(1, 1), rig.focal, 0.01 * rig.focal);
+  EXPECT_NEAR(c.M2.at<double>(0, 0), rig.focal, 0.01 * rig.focal);
+  EXPECT_NEAR(c.baseline(), rig.baseline, 0.01 * rig.baseline);
+  EXPECT_NEAR(c.T.at<double>(0), rig.T()[0], 0.01 * rig.baseline);
+  std::printf(
+      "calibration: focal %.3f px (true %.1f, %.3f %%), baseline %.5f (true %.3f, %.3f %%), "
+      "RMS %.3f px, rectified epipolar %.3f px\n",
+      c.M1.at<double>(0, 0), rig.focal, 100 * (c.M1.at<double>(0, 0) / rig.focal - 1), c.baseline(),
+      rig.baseline, 100 * (c.baseline() / rig.baseline - 1), report.rms_reprojection_error,
+      report.rectified_epipolar_error);
+  EXPECT_LT(report.rms_reprojection_error, 0.3);
+  EXPECT_LT(report.rectified_epipolar_error, 0.3);
+  EXPECT_EQ(c.image_size, rig.size);
+  EXPECT_EQ(c.Q.rows, 4);
+
+  // The saved file reads back to the same numbers.
+  const auto back = parse_stereo_calibration(format_stereo_calibration(c));
+  EXPECT_EQ(back.image_size, c.image_size);
+  EXPECT_LT(cv::norm(back.M1, c.M1, cv::NORM_INF), 1e-9);
+  EXPECT_LT(cv::norm(back.Q, c.Q, cv::NORM_INF), 1e-9);
+  EXPECT_LT(cv::norm(back.T, c.T, cv::NORM_INF), 1e-12);
+
+  // Rectifying a rendered pair puts the corners of both views on the same rows.
+  const auto maps = make_rectification_maps(c);
+  const auto rectified = rectify_pair(lefts[0], rights[0], maps);
+  std::vector<cv::Point2f> l, r;
+  ASSERT_TRUE(cv::findChessboardCorners(rectified.left, kCorners, l));
+  ASSERT_TRUE(cv::findChessboardCorners(rectified.right, kCorners, r));
+  double worst = 0;
+  for (std::size_t i = 0; i < l.size(); ++i)
+    worst = std::max(worst, std::abs(double(l[i].y - r[i].y)));
+  EXPECT_LT(worst, 1.5);
+}
+
+TEST(StereoCalibration, TooFewBoardsIsAnErrorListingTheRejectedPairs) {
+  const std::vector<cv::Mat> blank(4, cv::Mat(120, 160, CV_8UC3, cv::Scalar::all(90)));
+  try {
+    (void)calibrate_stereo_from_chessboards(blank, blank, {});
+    FAIL() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("rejected pairs: 0, 1, 2, 3"), std::string::npos);
+  }
+  EXPECT_THROW((void)calibrate_stereo_from_chessboards(blank, {blank[0]}, {}),
+               std::invalid_argument);
+  ChessboardOptions bad;
+  bad.square_size = 0;
+  EXPECT_THROW((void)calibrate_stereo_from_chessboards(blank, blank, bad), std::invalid_argument);
+}
+
+std::string minimal_yaml(bool with_size, bool with_t) {
+  cv::FileStorage fs(".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
+  if (with_size) fs << "image_size" << std::vector<int>{320, 240};
+  const cv::Mat K = (cv::Mat_<double>(3, 3) << 300, 0, 160, 0, 300, 120, 0, 0, 1);
+  fs << "M1" << K << "D1" << cv::Mat::zeros(1, 5, CV_64F) << "M2" << K << "D2"
+     << cv::Mat::zeros(1, 5, CV_64F) << "R" << cv::Mat::eye(3, 3, CV_64F);
+  if (with_t) fs << "T" << (cv::Mat_<double>(3, 1) << -0.1, 0, 0);
+  return fs.releaseAndGetString();
+}
+
+TEST(StereoCalibration, MissingRectificationIsComputedAndMissingFieldsAreNamed) {
+  const auto c = parse_stereo_calibration(minimal_yaml(true, true));
+  EXPECT_EQ(c.image_size, cv::Size(320, 240));
+  ASSERT_EQ(c.Q.rows, 4);
+  EXPECT_NEAR(c.rectified_focal_length(), 300.0, 1e-3);
+  EXPECT_NEAR(c.baseline(), 0.1, 1e-12);
+  auto message = [](const std::string& text) {
+    try {
+      (void)parse_stereo_calibration(text);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message(minimal_yaml(true, false)).find("'T' is missing"), std::string::npos);
+  EXPECT_NE(message(minimal_yaml(false, true)).find("image size is missing"), std::string::npos);
+  EXPECT_NE(message("not: [a, calibration").find("calibration"), std::string::npos);
+  try {
+    require_image_size(c, {640, 480}, "left");
+    FAIL() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find(
+                  "left: size 640x480 differs from the calibration's image size 320x240"),
+              std::string::npos);
+  }
+  const auto maps = make_rectification_maps(c);
+  const cv::Mat wrong(480, 640, CV_8UC3, cv::Scalar::all(0));
+  EXPECT_THROW((void)rectify_pair(wrong, wrong, maps), std::invalid_argument);
+}
+
+TEST(StereoCalibration, FileRoundTrip) {
+  const easel::testing::ScratchDir dir;
+  const auto c = parse_stereo_calibration(minimal_yaml(true, true));
+  write_stereo_calibration(dir / "stereo.yml", c);
+  const auto back = read_stereo_calibration(dir / "stereo.yml");
+  EXPECT_LT(cv::norm(back.P2, c.P2, cv::NORM_INF), 1e-9);
+  EXPECT_THROW((void)read_stereo_calibration(dir / "absent.yml"), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace easel::perception
