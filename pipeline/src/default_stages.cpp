@@ -6,6 +6,10 @@ namespace easel::pipeline {
 StageList default_stages() {
   StageList list;
   // Order matters: each stage reads artifacts written by the ones before it.
+  list.push_back(stages::make_rectify_stage());
+  list.push_back(stages::make_disparity_stage());
+  list.push_back(stages::make_background_stage());
+  list.push_back(stages::make_trimap_stage());
   return list;
 }
 

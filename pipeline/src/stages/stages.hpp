@@ -8,5 +8,9 @@
 namespace easel::pipeline::stages {
 
 // (the perception, planning and execution stages are added here as their modules land)
+std::unique_ptr<Stage> make_rectify_stage();
+std::unique_ptr<Stage> make_disparity_stage();
+std::unique_ptr<Stage> make_background_stage();
+std::unique_ptr<Stage> make_trimap_stage();
 
 }  // namespace easel::pipeline::stages

@@ -1,0 +1,24 @@
+#pragma once
+// Artifact names shared by the stereo stages (rectify → disparity → background → trimap).
+
+namespace easel::pipeline::stages::artifacts {
+
+inline constexpr const char* kLeft = "left.png";
+inline constexpr const char* kRight = "right.png";
+inline constexpr const char* kBackgroundLeft = "background_left.png";
+inline constexpr const char* kBackgroundRight = "background_right.png";
+inline constexpr const char* kCalibration = "calibration.yml";
+
+inline constexpr const char* kView = "view.png";
+inline constexpr const char* kRectifiedRight = "rectified_right.png";
+inline constexpr const char* kBackgroundView = "background_view.png";
+inline constexpr const char* kBackgroundRectifiedRight = "background_rectified_right.png";
+
+inline constexpr const char* kDisparity = "disparity.png";
+inline constexpr const char* kDisparityRaw = "disparity_raw.png";
+inline constexpr const char* kBackgroundDisparityRaw = "background_disparity_raw.png";
+
+inline constexpr const char* kRoughMask = "rough_mask.png";
+inline constexpr const char* kTrimap = "trimap.png";
+
+}  // namespace easel::pipeline::stages::artifacts

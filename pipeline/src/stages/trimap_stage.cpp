@@ -1,0 +1,62 @@
+// Stage "trimap": the automatic marking (sure FG / unknown / sure BG) from the rough mask.
+// Not applicable when the background stage did not run: without an empty scene there is no rough
+// mask, and a trimap invented from nothing would mislead the segmentation.
+
+#include "easel/perception/trimap.hpp"
+#include "easel/pipeline/params.hpp"
+#include "stages.hpp"
+#include "stereo_artifacts.hpp"
+
+namespace easel::pipeline::stages {
+namespace {
+
+namespace a = artifacts;
+
+class TrimapStage final : public Stage {
+ public:
+  [[nodiscard]] std::string name() const override { return "trimap"; }
+
+  nlohmann::json configure(const nlohmann::json& section) override {
+    ParamReader r(section, name());
+    perception::TrimapOptions o;
+    const auto count = [](const int& v) { return v >= -1 && v <= 1000; };
+    r.read<int>("erosions", o.erosions, count, "in [0, 1000], or -1 for scaled to the image");
+    r.read<int>("dilations", o.dilations, count, "in [0, 1000], or -1 for scaled to the image");
+    const auto fraction = [](const double& v) { return v > 0.0 && v < 0.5; };
+    r.read<double>("erosion_fraction", o.erosion_fraction, fraction, "in (0, 0.5)");
+    r.read<double>("dilation_fraction", o.dilation_fraction, fraction, "in (0, 0.5)");
+    r.finish();
+    options_ = o;
+    return r.resolved();
+  }
+
+  [[nodiscard]] bool applicable(const JobDirectory& dir, std::string& reason) const override {
+    if (dir.has(a::kRoughMask)) return true;
+    reason =
+        "no rough_mask.png: the background stage did not run (no empty-scene pair), so there is no "
+        "automatic marking to erode and dilate";
+    return false;
+  }
+
+  void run(StageContext& ctx) override {
+    const auto trimap = perception::make_trimap(ctx.dir().read_image(a::kRoughMask), options_);
+    ctx.write_image(a::kTrimap, trimap.labels);
+    auto& m = ctx.metrics();
+    m["erosions"] = trimap.erosions;
+    m["dilations"] = trimap.dilations;
+    m["sure_foreground_share"] = trimap.share(perception::kTrimapForeground);
+    m["unknown_share"] = trimap.share(perception::kTrimapUnknown);
+    m["sure_background_share"] = trimap.share(perception::kTrimapBackground);
+  }
+
+ private:
+  perception::TrimapOptions options_;
+};
+
+}  // namespace
+
+std::unique_ptr<Stage> make_trimap_stage() {
+  return std::make_unique<TrimapStage>();
+}
+
+}  // namespace easel::pipeline::stages

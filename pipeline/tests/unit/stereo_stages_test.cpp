@@ -1,0 +1,194 @@
+// The stereo stages (rectify, disparity, background, trimap) run as a job on project-made pairs.
+
+#include <gtest/gtest.h>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "../../src/stages/stages.hpp"
+#include "easel/perception/stereo_calibration.hpp"
+#include "easel/pipeline/errors.hpp"
+#include "easel/pipeline/job.hpp"
+#include "easel/testing/test_support.hpp"
+
+namespace easel::pipeline {
+namespace {
+
+cv::Mat texture(cv::Size size, unsigned seed) {
+  cv::RNG rng(seed);
+  cv::Mat noise(size, CV_8UC3);
+  rng.fill(noise, cv::RNG::UNIFORM, cv::Scalar::all(0), cv::Scalar::all(256));
+  cv::GaussianBlur(noise, noise, {0, 0}, 0.8);
+  cv::normalize(noise, noise, 0, 255, cv::NORM_MINMAX);
+  return noise;
+}
+
+// Left and right views of a textured wall at disparity `wall`, with (when `object` is non-empty) a
+// textured disc at disparity `near` in front of it.
+struct Views {
+  cv::Mat left, right;
+};
+Views render(cv::Size size, const cv::Mat& object, int wall, int near) {
+  const cv::Mat back = texture({size.width + 64, size.height}, 1U);
+  const cv::Mat front = texture({size.width + 64, size.height}, 2U);
+  Views v{cv::Mat(size, CV_8UC3), cv::Mat(size, CV_8UC3)};
+  auto inside = [&](int x, int y) {
+    return !object.empty() && x < size.width && object.at<unsigned char>(y, x) != 0;
+  };
+  for (int y = 0; y < size.height; ++y) {
+    for (int x = 0; x < size.width; ++x) {
+      v.left.at<cv::Vec3b>(y, x) =
+          inside(x, y) ? front.at<cv::Vec3b>(y, x) : back.at<cv::Vec3b>(y, x);
+      v.right.at<cv::Vec3b>(y, x) =
+          inside(x + near, y) ? front.at<cv::Vec3b>(y, x + near) : back.at<cv::Vec3b>(y, x + wall);
+    }
+  }
+  return v;
+}
+
+StageList stereo_stages() {
+  StageList s;
+  s.push_back(stages::make_rectify_stage());
+  s.push_back(stages::make_disparity_stage());
+  s.push_back(stages::make_background_stage());
+  s.push_back(stages::make_trimap_stage());
+  return s;
+}
+
+class StereoStagesTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    object = cv::Mat::zeros(size, CV_8U);
+    cv::circle(object, {170, 120}, 60, cv::Scalar(255), cv::FILLED);
+    const Views scene = render(size, object, 6, 18);
+    const Views empty = render(size, {}, 6, 0);
+    cv::imwrite((tmp / "l.png").string(), scene.left);
+    cv::imwrite((tmp / "r.png").string(), scene.right);
+    cv::imwrite((tmp / "bl.png").string(), empty.left);
+    cv::imwrite((tmp / "br.png").string(), empty.right);
+    inputs.left = tmp / "l.png";
+    inputs.right = tmp / "r.png";
+    inputs.params = {{"disparity", {{"num_disparities", 32}}}};
+  }
+  const cv::Size size{320, 240};
+  cv::Mat object;
+  testing::ScratchDir tmp;
+  JobInputs inputs;
+  Observer quiet;
+};
+
+TEST_F(StereoStagesTest, FullChainWritesTheMaskAndTrimap) {
+  inputs.background_left = tmp / "bl.png";
+  inputs.background_right = tmp / "br.png";
+  auto s = stereo_stages();
+  const auto result = run_job(inputs, s, tmp / "job", quiet);
+  ASSERT_TRUE(result.succeeded) << result.error;
+  const JobDirectory dir(tmp / "job");
+  for (const char* name :
+       {"view.png", "rectified_right.png", "background_view.png", "disparity.png",
+        "disparity_raw.png", "background_disparity_raw.png", "rough_mask.png", "trimap.png"}) {
+    EXPECT_TRUE(dir.has(name)) << name;
+  }
+  const cv::Mat raw = dir.read_image("disparity_raw.png");
+  EXPECT_EQ(raw.type(), CV_16UC1);
+  EXPECT_NEAR(raw.at<unsigned short>(120, 170) / 16.0, 18.0, 0.5);
+  const cv::Mat mask = dir.read_image("rough_mask.png");
+  const double iou = static_cast<double>(cv::countNonZero(mask & object)) /
+                     static_cast<double>(cv::countNonZero(mask | object));
+  EXPECT_GT(iou, 0.9);
+  const cv::Mat trimap = dir.read_image("trimap.png");
+  EXPECT_EQ(cv::countNonZero((trimap != 0) & (trimap != 128) & (trimap != 255)), 0);
+  EXPECT_EQ(cv::countNonZero((trimap == 255) & ~object), 0) << "sure foreground outside the object";
+  EXPECT_EQ(cv::countNonZero((trimap == 0) & object), 0) << "sure background inside the object";
+  const auto& stages = result.manifest["stages"];
+  EXPECT_EQ(stages[1]["metrics"]["rectified"], false);
+  EXPECT_EQ(stages[4]["metrics"]["erosions"], 5);
+  EXPECT_EQ(result.manifest["parameters"]["disparity"]["matcher"], "sgbm_3way");
+}
+
+TEST_F(StereoStagesTest, WithoutEmptySceneBackgroundAndTrimapAreSkippedWithReasons) {
+  auto s = stereo_stages();
+  const auto result = run_job(inputs, s, tmp / "job", quiet);
+  ASSERT_TRUE(result.succeeded) << result.error;
+  const auto& stages = result.manifest["stages"];
+  EXPECT_EQ(stages[2]["status"], "succeeded");
+  EXPECT_EQ(stages[3]["status"], "skipped");
+  EXPECT_NE(stages[3]["reason"].get<std::string>().find("no empty-scene pair"), std::string::npos);
+  EXPECT_EQ(stages[4]["status"], "skipped");
+  EXPECT_NE(stages[4]["reason"].get<std::string>().find("no rough_mask.png"), std::string::npos);
+  EXPECT_FALSE(JobDirectory(tmp / "job").has("trimap.png"));
+}
+
+perception::StereoCalibration simple_calibration(cv::Size size) {
+  perception::StereoCalibration c;
+  c.image_size = size;
+  c.M1 = (cv::Mat_<double>(3, 3) << 300, 0, size.width / 2.0, 0, 300, size.height / 2.0, 0, 0, 1);
+  c.M2 = c.M1.clone();
+  c.D1 = cv::Mat::zeros(1, 5, CV_64F);
+  c.D2 = cv::Mat::zeros(1, 5, CV_64F);
+  c.R = cv::Mat::eye(3, 3, CV_64F);
+  c.T = (cv::Mat_<double>(3, 1) << -0.1, 0, 0);
+  perception::compute_rectification(c);
+  return c;
+}
+
+TEST_F(StereoStagesTest, CalibrationIsAppliedAndItsImageSizeChecked) {
+  perception::write_stereo_calibration(tmp / "ok.yml", simple_calibration(size));
+  inputs.calibration = tmp / "ok.yml";
+  auto s = stereo_stages();
+  auto result = run_job(inputs, s, tmp / "job", quiet);
+  ASSERT_TRUE(result.succeeded) << result.error;
+  EXPECT_EQ(result.manifest["stages"][1]["metrics"]["rectified"], true);
+
+  perception::write_stereo_calibration(tmp / "wrong.yml", simple_calibration({640, 480}));
+  inputs.calibration = tmp / "wrong.yml";
+  auto s2 = stereo_stages();
+  result = run_job(inputs, s2, tmp / "job2", quiet);
+  EXPECT_FALSE(result.succeeded);
+  EXPECT_NE(
+      result.error.find("left: size 320x240 differs from the calibration's image size 640x480"),
+      std::string::npos)
+      << result.error;
+}
+
+TEST_F(StereoStagesTest, TexturelessPairSaysDisparityIsInvalidEverywhere) {
+  const cv::Mat flat(size, CV_8UC3, cv::Scalar(80, 90, 100));
+  cv::imwrite((tmp / "flat.png").string(), flat);
+  inputs.left = inputs.right = tmp / "flat.png";
+  auto s = stereo_stages();
+  const auto result = run_job(inputs, s, tmp / "job", quiet);
+  EXPECT_FALSE(result.succeeded);
+  EXPECT_NE(result.error.find("invalid everywhere"), std::string::npos) << result.error;
+}
+
+TEST_F(StereoStagesTest, EmptySceneEqualToSceneSaysNoObject) {
+  inputs.background_left = tmp / "l.png";
+  inputs.background_right = tmp / "r.png";
+  auto s = stereo_stages();
+  const auto result = run_job(inputs, s, tmp / "job", quiet);
+  EXPECT_FALSE(result.succeeded);
+  EXPECT_NE(result.error.find("found no object"), std::string::npos) << result.error;
+}
+
+TEST_F(StereoStagesTest, BadParametersAreRefusedNamingTheField) {
+  auto expect_field = [&](const nlohmann::json& params, const std::string& field) {
+    inputs.params = params;
+    auto s = stereo_stages();
+    try {
+      (void)run_job(inputs, s, tmp / "job", quiet);
+      ADD_FAILURE() << "no error for " << params.dump();
+    } catch (const ParamError& e) {
+      EXPECT_EQ(e.field(), field) << e.what();
+    }
+  };
+  expect_field({{"disparity", {{"num_disparities", 40}}}}, "disparity.num_disparities");
+  expect_field({{"disparity", {{"matcher", "sgm"}}}}, "disparity.matcher");
+  expect_field({{"disparity", {{"matcher", "bm"}, {"block_size", 3}}}}, "disparity");
+  expect_field({{"background", {{"margin", -1.0}}}}, "background.margin");
+  expect_field({{"background", {{"workspace_min_depth", 0.5}}}}, "background.workspace_max_depth");
+  expect_field({{"trimap", {{"erosions", 2.5}}}}, "trimap.erosions");
+  expect_field({{"rectify", {{"alpha", 1}}}}, "rectify.alpha");
+}
+
+}  // namespace
+}  // namespace easel::pipeline
