@@ -125,6 +125,7 @@ void validate(const BackgroundSubtractionOptions& o) {
     fail("unseen_gate", "a range with max_disparity > min_disparity");
   }
   if (!(o.min_delta_e > 0.0)) fail("min_delta_e", "> 0");
+  if (!(o.veto_delta_e >= 0.0)) fail("veto_delta_e", ">= 0");
   if (o.open_iterations < 0 || o.open_iterations > 50) fail("open_iterations", "in [0, 50]");
   if (o.close_iterations < 0 || o.close_iterations > 50) fail("close_iterations", "in [0, 50]");
   if (!(o.min_component_fraction >= 0.0 && o.min_component_fraction < 1.0)) {
@@ -160,10 +161,11 @@ BackgroundSubtractionResult subtract_background(const DisparityMap& scene,
         "num_disparities "
         "too small for the scene); there is nothing to compare with the background");
   }
-  if (options.colour_cue) {
+  const bool uses_colour = options.colour_cue || options.colour_veto;
+  if (uses_colour) {
     detail::require_stereo_pair(scene_bgr, background_bgr, "scene image", "background image");
     if (scene_bgr.channels() != 3 || scene_bgr.size() != size) {
-      throw std::invalid_argument("scene image: the colour cue needs a BGR image of size " +
+      throw std::invalid_argument("scene image: the colour cue and veto need a BGR image of size " +
                                   detail::size_text(size));
     }
   }
@@ -189,16 +191,23 @@ BackgroundSubtractionResult subtract_background(const DisparityMap& scene,
   const cv::Mat gated = scene.valid & ~seen & (scene.disparity >= result.gate_used.min_disparity) &
                         (scene.disparity <= result.gate_used.max_disparity);
   cv::Mat evidence = nearer | gated;
-  result.pixels_nearer = cv::countNonZero(nearer);
-  result.pixels_gated = cv::countNonZero(gated);
-  if (options.colour_cue && cv::countNonZero(scene.valid) < static_cast<int>(scene.valid.total())) {
+  cv::Mat delta_e;
+  if (uses_colour) {
     cv::Mat diff;
     cv::absdiff(bgr_to_lab(scene_bgr), bgr_to_lab(background_bgr), diff);
     cv::Mat squared = diff.mul(diff);
     cv::Mat channels[3];
     cv::split(squared, channels);
-    cv::Mat delta_e;
     cv::sqrt(channels[0] + channels[1] + channels[2], delta_e);
+  }
+  if (options.colour_veto) {
+    const cv::Mat unchanged = evidence & (delta_e < options.veto_delta_e);
+    result.pixels_vetoed = cv::countNonZero(unchanged);
+    evidence &= ~unchanged;
+  }
+  result.pixels_nearer = cv::countNonZero(nearer & evidence);
+  result.pixels_gated = cv::countNonZero(gated & evidence);
+  if (options.colour_cue) {
     const cv::Mat changed = ~scene.valid & (delta_e > options.min_delta_e);
     result.pixels_colour = cv::countNonZero(changed);
     evidence |= changed;

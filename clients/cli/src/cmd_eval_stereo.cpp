@@ -171,12 +171,15 @@ nlohmann::json eval_composites(const std::filesystem::path& dir, p::StereoMatche
   if (folders.empty())
     throw std::invalid_argument("--composites: no composite folders in " + dir.string());
 
-  std::vector<Variant> variants(3);
+  std::vector<Variant> variants(4);
   variants[0].name = "default";
-  variants[1].name = "no colour cue";
+  variants[1].name = "disparity only (no colour cue, no veto)";
   variants[1].options.colour_cue = false;
-  variants[2].name = "no hole filling";
-  variants[2].options.fill_holes = false;
+  variants[1].options.colour_veto = false;
+  variants[2].name = "no colour veto";
+  variants[2].options.colour_veto = false;
+  variants[3].name = "with hole filling";
+  variants[3].options.fill_holes = true;
   std::vector<Tally> tallies(variants.size());
   nlohmann::json rows = nlohmann::json::array();
   double ms_total = 0;

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <opencv2/imgproc.hpp>
+
 #include "synthetic_stereo.hpp"
 
 namespace easel::perception {
@@ -60,6 +62,7 @@ TEST(BackgroundSubtraction, UnseenBackgroundUsesTheGate) {
   model.disparity(blind).setTo(DisparityMap::kInvalidDisparity);
   BackgroundSubtractionOptions o;
   o.colour_cue = false;
+  o.colour_veto = false;
   const auto automatic = subtract_background(s.full_disparity, model, {}, {}, o);
   EXPECT_GT(automatic.pixels_gated, 0);
   EXPECT_GT(iou(automatic.mask, object), 0.9);
@@ -87,11 +90,35 @@ TEST(BackgroundSubtraction, ColourCueCoversInvalidDisparity) {
   EXPECT_GT(with_colour.pixels_colour, 1000);
   EXPECT_GT(cv::countNonZero(with_colour.mask(dead)), 0.9 * dead.area());
   o.colour_cue = false;
+  o.colour_veto = false;
   const auto without = subtract_background(scene, model, {}, {}, o);
   EXPECT_LT(cv::countNonZero(without.mask(dead)), 0.2 * dead.area());
   o.fill_holes = true;
   const auto filled = subtract_background(scene, model, {}, {}, o);
   EXPECT_EQ(cv::countNonZero(filled.mask(dead)), dead.area());
+}
+
+TEST(BackgroundSubtraction, ColourVetoRemovesFatteningThatStillShowsTheBackground) {
+  const cv::Size size(320, 240);
+  const cv::Mat object = ellipse_mask(size, {180, 120}, {50, 60});
+  const Scene s = make_scene(size, object, 8, 20);
+  const auto model = build_background_model({s.empty_disparity});
+  // A matcher that fattens the object by 8 pixels all round (block matching near depth edges does).
+  DisparityMap fat{s.full_disparity.disparity.clone(), s.full_disparity.valid.clone()};
+  cv::Mat ring;
+  cv::dilate(object, ring, cv::Mat(), {-1, -1}, 8);
+  ring &= ~object;
+  fat.disparity.setTo(20.F, ring);
+  fat.valid.setTo(255, ring);
+  BackgroundSubtractionOptions o;
+  o.colour_veto = false;
+  const auto fattened = subtract_background(fat, model, s.full.left, s.empty.left, o);
+  EXPECT_GT(cv::countNonZero(fattened.mask & ring), 0.9 * cv::countNonZero(ring));
+  o.colour_veto = true;
+  const auto vetoed = subtract_background(fat, model, s.full.left, s.empty.left, o);
+  EXPECT_GT(vetoed.pixels_vetoed, cv::countNonZero(ring) / 2);
+  EXPECT_LT(cv::countNonZero(vetoed.mask & ring), 0.1 * cv::countNonZero(ring));
+  EXPECT_GT(iou(vetoed.mask, object), 0.95);
 }
 
 TEST(BackgroundSubtraction, ModelIsThePerPixelMedianWithValidity) {

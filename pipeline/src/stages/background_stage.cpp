@@ -80,7 +80,7 @@ class BackgroundStage final : public Stage {
     const auto model = perception::build_background_model(
         {perception::decode_disparity_16u(dir.read_image(a::kBackgroundDisparityRaw))});
     cv::Mat scene_bgr, background_bgr;
-    if (o.colour_cue) {
+    if (o.colour_cue || o.colour_veto) {
       scene_bgr = dir.read_image(a::kView);
       background_bgr = dir.read_image(a::kBackgroundView);
     }
@@ -92,6 +92,7 @@ class BackgroundStage final : public Stage {
     m["pixels_nearer"] = result.pixels_nearer;
     m["pixels_gated"] = result.pixels_gated;
     m["pixels_colour"] = result.pixels_colour;
+    m["pixels_vetoed"] = result.pixels_vetoed;
     m["unseen_gate_disparity"] = {result.gate_used.min_disparity, result.gate_used.max_disparity};
   }
 

@@ -4,6 +4,7 @@
 //
 //   F(p) = valid(D_t) ∧ [ (v_b ≥ v_min ∧ D_t − D_b > margin) ∨ (v_b < v_min ∧ D_t ∈ gate) ]
 //          ∨ (colour cue: ¬valid(D_t) ∧ ΔE76(scene, background) > min_delta_e)
+//   with the disparity evidence vetoed where ΔE76(scene, background) < veto_delta_e (colour veto),
 //
 // then speckle clean-up (opening, closing), components of at least min_component_fraction of the
 // image, and optionally their holes filled. D_b is the per-pixel median over one or more
@@ -47,10 +48,16 @@ struct BackgroundSubtractionOptions {
   std::optional<DisparityGate> unseen_gate;
   bool colour_cue = true;     ///< use the colour difference where the scene disparity is invalid
   double min_delta_e = 15.0;  ///< ΔE76 above which an invalid-disparity pixel counts as changed
-  int open_iterations = 1;    ///< 3×3 openings: remove isolated speckles
-  int close_iterations = 2;   ///< 3×3 closings: bridge cracks between foreground pieces
+  /// Drop disparity evidence where the scene looks like the empty scene (ΔE76 < veto_delta_e): the
+  /// matcher's foreground fattening puts "near" disparities on background pixels next to the
+  /// object, and those pixels still show the background's colour. Needs the images, as the colour
+  /// cue does.
+  bool colour_veto = true;
+  double veto_delta_e = 6.0;
+  int open_iterations = 1;               ///< 3×3 openings: remove isolated speckles
+  int close_iterations = 2;              ///< 3×3 closings: bridge cracks between foreground pieces
   double min_component_fraction = 0.01;  ///< A_min as a fraction of the image area
-  bool fill_holes = true;                ///< fill background regions enclosed by a kept component
+  bool fill_holes = false;               ///< fill background regions enclosed by a kept component
 };
 
 /// Throws std::invalid_argument naming the first bad field.
@@ -68,6 +75,7 @@ struct BackgroundSubtractionResult {
   int pixels_nearer = 0;  ///< evidence from the disparity margin
   int pixels_gated = 0;   ///< evidence from the unseen-background gate
   int pixels_colour = 0;  ///< evidence from the colour cue
+  int pixels_vetoed = 0;  ///< disparity evidence dropped by the colour veto
   int components_kept = 0;
   DisparityGate gate_used;
   [[nodiscard]] double foreground_fraction() const;
