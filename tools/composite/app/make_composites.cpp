@@ -67,6 +67,9 @@ int main(int argc, char** argv) {
   app.add_option("--seed", seed, "Random seed");
   app.add_option("--noise", options.noise_sigma, "Sensor noise sigma (grey levels)")
       ->check(CLI::Range(0.0, 50.0));
+  app.add_option("--exposure-change", options.exposure_change,
+                 "Scene gain relative to the empty scene drawn from [1-e, 1+e]")
+      ->check(CLI::Range(0.0, 0.9));
   app.add_option(
       "--background-search", options.matcher.num_disparities,
       "Disparity search range used to measure the background's far edge (multiple of 16)");
@@ -131,7 +134,8 @@ int main(int argc, char** argv) {
            {"background_right", b.right_path},
            {"seed", seed},
            {"index", i},
-           {"noise_sigma", o.noise_sigma}});
+           {"noise_sigma", o.noise_sigma},
+           {"exposure_change", o.exposure_change}});
       std::cout << name << ": " << std::filesystem::path(s.image).filename().string() << " on "
                 << b.left_path << ", object disparity " << c.object_disparity
                 << " (background far edge " << c.background_max_disparity << ")\n";

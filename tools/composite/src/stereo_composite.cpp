@@ -79,6 +79,9 @@ StereoComposite make_stereo_composite(const cv::Mat& object_bgr, const cv::Mat& 
         options.max_scale <= 1.0)) {
     throw std::invalid_argument("scale: need 0 < min_scale <= max_scale <= 1");
   }
+  if (!(options.exposure_change >= 0.0 && options.exposure_change < 1.0)) {
+    throw std::invalid_argument("exposure_change: must be in [0, 1)");
+  }
   if (options.min_gap < 1 || options.max_gap < options.min_gap) {
     throw std::invalid_argument("gap: need 1 <= min_gap <= max_gap");
   }
@@ -120,6 +123,11 @@ StereoComposite make_stereo_composite(const cv::Mat& object_bgr, const cv::Mat& 
   c.right = background_right.clone();
   paste(c.left, object, alpha, {x, y});
   paste(c.right, object, alpha, {x - c.object_disparity, y});
+  if (options.exposure_change > 0.0) {
+    const double gain = rng.uniform(1.0 - options.exposure_change, 1.0 + options.exposure_change);
+    c.left.convertTo(c.left, CV_8UC3, gain);
+    c.right.convertTo(c.right, CV_8UC3, gain);
+  }
   c.left = with_noise(c.left, options.noise_sigma, rng);
   c.right = with_noise(c.right, options.noise_sigma, rng);
   c.background_left = with_noise(background_left, options.noise_sigma, rng);

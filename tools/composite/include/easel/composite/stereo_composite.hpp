@@ -32,8 +32,11 @@ struct CompositeOptions {
     o.num_disparities = 96;
     return o;
   }();
-  double noise_sigma =
-      2.0;  ///< Gaussian sensor noise (grey levels) added to each of the four images
+  /// Gaussian sensor noise (grey levels) added to each of the four images.
+  double noise_sigma = 2.0;
+  /// The scene's exposure differs from the empty scene's by a gain drawn from [1 − e, 1 + e] (a
+  /// stress test for colour cues; 0 = same exposure).
+  double exposure_change = 0.0;
 };
 
 struct StereoComposite {
