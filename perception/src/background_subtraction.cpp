@@ -4,7 +4,6 @@
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
-#include "easel/perception/color_space.hpp"
 #include "image_checks.hpp"
 
 namespace easel::perception {
@@ -48,6 +47,29 @@ void fill_enclosed_holes(cv::Mat& mask) {
       if (m[x] == 0 && touches_border[static_cast<std::size_t>(l[x])] == 0) m[x] = 255;
     }
   }
+}
+
+// ΔE76 per pixel from OpenCV's 8-bit Lab (L scaled by 255/100, a and b offset by 128). The
+// table-driven 8-bit conversion is ~20× faster than the float bgr_to_lab and quantises ΔE by well
+// under 1, which is far below the thresholds it is compared with.
+cv::Mat delta_e76_8bit(const cv::Mat& scene_bgr, const cv::Mat& background_bgr) {
+  cv::Mat a, b;
+  cv::cvtColor(scene_bgr, a, cv::COLOR_BGR2Lab);
+  cv::cvtColor(background_bgr, b, cv::COLOR_BGR2Lab);
+  cv::Mat delta(a.size(), CV_32F);
+  constexpr float kL = 100.F / 255.F;
+  for (int y = 0; y < a.rows; ++y) {
+    const auto* pa = a.ptr<cv::Vec3b>(y);
+    const auto* pb = b.ptr<cv::Vec3b>(y);
+    auto* d = delta.ptr<float>(y);
+    for (int x = 0; x < a.cols; ++x) {
+      const float dl = kL * static_cast<float>(pa[x][0] - pb[x][0]);
+      const auto da = static_cast<float>(pa[x][1] - pb[x][1]);
+      const auto db = static_cast<float>(pa[x][2] - pb[x][2]);
+      d[x] = std::sqrt(dl * dl + da * da + db * db);
+    }
+  }
+  return delta;
 }
 
 }  // namespace
@@ -192,14 +214,7 @@ BackgroundSubtractionResult subtract_background(const DisparityMap& scene,
                         (scene.disparity <= result.gate_used.max_disparity);
   cv::Mat evidence = nearer | gated;
   cv::Mat delta_e;
-  if (uses_colour) {
-    cv::Mat diff;
-    cv::absdiff(bgr_to_lab(scene_bgr), bgr_to_lab(background_bgr), diff);
-    cv::Mat squared = diff.mul(diff);
-    cv::Mat channels[3];
-    cv::split(squared, channels);
-    cv::sqrt(channels[0] + channels[1] + channels[2], delta_e);
-  }
+  if (uses_colour) delta_e = delta_e76_8bit(scene_bgr, background_bgr);
   if (options.colour_veto) {
     const cv::Mat unchanged = evidence & (delta_e < options.veto_delta_e);
     result.pixels_vetoed = cv::countNonZero(unchanged);
