@@ -64,24 +64,26 @@ cv::Mat read_image(const std::filesystem::path& path, int flags) {
 }
 
 struct BadPixels {
-  double bad1 = 0, bad2 = 0;
+  double bad1 = 0, bad2 = 0, invalid = 0;  ///< percent of the scored pixels
 };
 
 BadPixels score(const p::DisparityMap& map, const cv::Mat& truth, double scale, int border) {
-  long counted = 0, bad1 = 0, bad2 = 0;
+  long counted = 0, bad1 = 0, bad2 = 0, invalid = 0;
   for (int y = border; y < truth.rows - border; ++y) {
     for (int x = border; x < truth.cols - border; ++x) {
       const double t = truth.at<unsigned short>(y, x);
       if (t == 0) continue;
       ++counted;
       const bool valid = map.valid.at<unsigned char>(y, x) != 0;
+      invalid += valid ? 0 : 1;
       const double err = valid ? std::abs(map.disparity.at<float>(y, x) - t / scale) : 1e9;
       bad1 += err > 1.0 ? 1 : 0;
       bad2 += err > 2.0 ? 1 : 0;
     }
   }
   const double n = counted > 0 ? static_cast<double>(counted) : 1.0;
-  return {100.0 * static_cast<double>(bad1) / n, 100.0 * static_cast<double>(bad2) / n};
+  return {100.0 * static_cast<double>(bad1) / n, 100.0 * static_cast<double>(bad2) / n,
+          100.0 * static_cast<double>(invalid) / n};
 }
 
 p::DisparityOptions table_options(p::StereoMatcher matcher, int num_disparities) {
@@ -106,7 +108,9 @@ nlohmann::json eval_middlebury(const std::filesystem::path& dir, std::vector<Sce
                                const std::vector<p::StereoMatcher>& matchers, std::string& md) {
   nlohmann::json out = nlohmann::json::array();
   md += "## Middlebury (GT = 0 and a 10-px border ignored; invalid = bad unless filled)\n\n";
-  md += "| scene | matcher | bad1 % | bad1 fill % | bad2 % | bad2 fill % | invalid % | ms |\n";
+  md +=
+      "| scene | matcher | bad1 % | bad1 fill % | bad2 % | bad2 fill % | invalid % (image / "
+      "scored) | ms |\n";
   md += "| --- | --- | --- | --- | --- | --- | --- | --- |\n";
   for (const auto& s : scenes) {
     const auto folder = dir / s.name;
@@ -139,10 +143,11 @@ nlohmann::json eval_middlebury(const std::filesystem::path& dir, std::vector<Sce
                      {"bad2", raw.bad2},
                      {"bad2_fill", filled.bad2},
                      {"invalid_percent", invalid},
+                     {"invalid_percent_scored", raw.invalid},
                      {"ms", ms}});
       md += "| " + s.name + " | " + p::to_string(m) + " | " + fixed(raw.bad1) + " | " +
             fixed(filled.bad1) + " | " + fixed(raw.bad2) + " | " + fixed(filled.bad2) + " | " +
-            fixed(invalid, 1) + " | " + fixed(ms, 1) + " |\n";
+            fixed(invalid, 1) + " / " + fixed(raw.invalid, 1) + " | " + fixed(ms, 1) + " |\n";
     }
   }
   return out;
