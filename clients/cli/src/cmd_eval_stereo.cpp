@@ -18,6 +18,7 @@
 #include "commands.hpp"
 #include "easel/perception/background_subtraction.hpp"
 #include "easel/perception/disparity.hpp"
+#include "easel/perception/stereo_metrics.hpp"
 #include "easel/perception/trimap.hpp"
 
 namespace easel::cli {
@@ -63,29 +64,6 @@ cv::Mat read_image(const std::filesystem::path& path, int flags) {
   return m;
 }
 
-struct BadPixels {
-  double bad1 = 0, bad2 = 0, invalid = 0;  ///< percent of the scored pixels
-};
-
-BadPixels score(const p::DisparityMap& map, const cv::Mat& truth, double scale, int border) {
-  long counted = 0, bad1 = 0, bad2 = 0, invalid = 0;
-  for (int y = border; y < truth.rows - border; ++y) {
-    for (int x = border; x < truth.cols - border; ++x) {
-      const double t = truth.at<unsigned short>(y, x);
-      if (t == 0) continue;
-      ++counted;
-      const bool valid = map.valid.at<unsigned char>(y, x) != 0;
-      invalid += valid ? 0 : 1;
-      const double err = valid ? std::abs(map.disparity.at<float>(y, x) - t / scale) : 1e9;
-      bad1 += err > 1.0 ? 1 : 0;
-      bad2 += err > 2.0 ? 1 : 0;
-    }
-  }
-  const double n = counted > 0 ? static_cast<double>(counted) : 1.0;
-  return {100.0 * static_cast<double>(bad1) / n, 100.0 * static_cast<double>(bad2) / n,
-          100.0 * static_cast<double>(invalid) / n};
-}
-
 p::DisparityOptions table_options(p::StereoMatcher matcher, int num_disparities) {
   p::DisparityOptions o;  // ALGORITHMS.md §2.4: block 5, P1 = 8·3·25, P2 = 32·3·25, uniqueness 10,
   o.matcher = matcher;  // speckle 100/2, disp12MaxDiff 1, preFilterCap 63; BM with block 15
@@ -126,14 +104,13 @@ nlohmann::json eval_middlebury(const std::filesystem::path& dir, std::vector<Sce
       throw std::invalid_argument(s.name +
                                   ": GT must be one channel and the size of the left image");
     }
-    truth.convertTo(truth, CV_16U);
     for (const auto m : matchers) {
       const auto o = table_options(m, s.num_disparities);
       const auto t0 = Clock::now();
       const auto map = p::compute_disparity(left, right, o);
       const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-      const auto raw = score(map, truth, s.scale, 10);
-      const auto filled = score(p::fill_invalid_disparity(map), truth, s.scale, 10);
+      const auto raw = p::bad_pixel_rates(map, truth, s.scale, 10);
+      const auto filled = p::bad_pixel_rates(p::fill_invalid_disparity(map), truth, s.scale, 10);
       const double invalid = 100.0 * map.invalid_fraction();
       out.push_back({{"scene", s.name},
                      {"matcher", p::to_string(m)},
