@@ -91,6 +91,13 @@ BackgroundModel build_background_model(const std::vector<DisparityMap>& frames) 
   }
   BackgroundModel model;
   model.frames = static_cast<int>(frames.size());
+  if (frames.size() ==
+      1) {  // the common case (one empty-scene pair): the median is the frame itself
+    model.disparity = frames.front().disparity.clone();
+    frames.front().valid.convertTo(model.validity, CV_32F, 1.0 / 255.0);
+    model.disparity.setTo(DisparityMap::kInvalidDisparity, frames.front().valid == 0);
+    return model;
+  }
   model.disparity.create(size, CV_32F);
   model.validity.create(size, CV_32F);
   std::vector<float> samples;
