@@ -125,11 +125,26 @@ void BM_BackgroundAndTrimapOnly(benchmark::State& state) {
   }
 }
 
-BENCHMARK(BM_BareStereoSGBM3WaySingleThread)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_BareStereoSGBM5DirSingleThread)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_DisparityBackgroundTrimapTwoThreads)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_DisparityBackgroundTrimapSingleThread)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_BackgroundAndTrimapOnly)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_BareStereoSGBM3WaySingleThread)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
+BENCHMARK(BM_BareStereoSGBM5DirSingleThread)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
+BENCHMARK(BM_DisparityBackgroundTrimapTwoThreads)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
+BENCHMARK(BM_DisparityBackgroundTrimapSingleThread)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
+BENCHMARK(BM_BackgroundAndTrimapOnly)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
 
 }  // namespace
 
