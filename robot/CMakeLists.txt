@@ -1,0 +1,24 @@
+# Arm drivers: the robot::ArmDriver interface, canvas/brush calibration and the Universal Robots driver
+# (URScript on the secondary interface, RTDE for state, Dashboard server for play/pause/stop).
+easel_add_module(robot DEPENDS easel::planning Eigen3::Eigen Boost::headers Threads::Threads)
+# Asio 1.74's scheduler trips GCC 12's -Wnull-dereference once inlined at -O3 (a false positive inside
+# Boost). Only the files that instantiate Asio get the exemption.
+set(robot_asio_sources "${CMAKE_CURRENT_SOURCE_DIR}/src/timed_socket.cpp")
+set_source_files_properties(${robot_asio_sources} PROPERTIES COMPILE_OPTIONS -Wno-null-dereference)
+
+if(EASEL_BUILD_TESTS)
+  # A fake UR controller that speaks the three protocols on loopback. Tests only: not part of easel::robot.
+  file(GLOB_RECURSE robot_testing_srcs CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/testing/src/*.cpp")
+  if(NOT robot_testing_srcs)
+    return()
+  endif()
+  add_library(easel_robot_testing STATIC ${robot_testing_srcs})
+  set_source_files_properties(${robot_testing_srcs} PROPERTIES COMPILE_OPTIONS -Wno-null-dereference)
+  target_include_directories(easel_robot_testing PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/testing/include")
+  target_link_libraries(easel_robot_testing PUBLIC easel::robot PRIVATE easel_warnings easel_sanitizers)
+  foreach(t easel_robot_unit_tests easel_robot_integration_tests)
+    if(TARGET ${t})
+      target_link_libraries(${t} PRIVATE easel_robot_testing)
+    endif()
+  endforeach()
+endif()

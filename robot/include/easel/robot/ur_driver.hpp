@@ -1,0 +1,88 @@
+#pragma once
+// Universal Robots driver: URScript to the secondary interface, RTDE for state and progress, the
+// Dashboard server for play/pause/stop and the robot's mode. See docs/robot.md for the protocol
+// details and the fault behaviour.
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <string>
+
+#include "easel/robot/arm_driver.hpp"
+#include "easel/robot/execution_plan.hpp"
+#include "easel/robot/studio.hpp"
+#include "easel/robot/urscript.hpp"
+
+namespace easel::robot {
+
+struct UrPorts {
+  std::uint16_t dashboard = 29999;
+  std::uint16_t secondary = 30002;
+  std::uint16_t rtde = 30004;
+};
+
+struct UrDriverOptions {
+  std::string host = "127.0.0.1";
+  UrPorts ports;
+  StudioLayout studio;
+  /// Deadline of every single read and write, and the longest silence tolerated on the RTDE stream.
+  std::chrono::milliseconds io_timeout{1000};
+  /// Time from sending a program until the controller reports it running.
+  std::chrono::milliseconds program_start_timeout{3000};
+  double rtde_frequency_hz = 125.0;
+  /// Reconnection after a lost link: attempts, first wait, doubling up to max_backoff.
+  int reconnect_attempts = 6;
+  std::chrono::milliseconds initial_backoff{50};
+  std::chrono::milliseconds max_backoff{1000};
+  ExecutionPlanOptions plan;
+  UrScriptOptions script;
+  Capabilities capabilities{6, 850.0, true, 250.0, 3.14};  ///< UR5e figures
+};
+
+class UrDriver final : public ArmDriver {
+ public:
+  explicit UrDriver(UrDriverOptions options);
+  ~UrDriver() override;
+
+  Status connect() override;
+  void disconnect() override;
+  [[nodiscard]] Capabilities capabilities() const override { return options_.capabilities; }
+  ExecutionResult execute(const planning::Trajectory& trajectory,
+                          const ExecuteCallbacks& callbacks) override;
+  Status pause() override;
+  Status resume() override;
+  Status stop() override;
+  [[nodiscard]] ArmState state() const override;
+
+ private:
+  struct Links;
+  struct Job;
+
+  void open_links();
+  Status check_robot_ready();
+  ExecutionResult run_job(Job& job);
+  void send_job_program(Job& job, bool resume);
+  void follow_requests(Job& job, int runtime_state);
+  Status reconnect(Job& job);
+  void set_driver_state(DriverState s);
+  void best_effort_stop();
+
+  UrDriverOptions options_;
+  std::unique_ptr<Links> links_;
+  mutable std::mutex
+      dashboard_mutex_;  ///< guards the dashboard link (pause/resume/stop come from other threads)
+  mutable std::mutex state_mutex_;
+  ArmState state_;
+  std::atomic<bool> executing_{false};
+  std::atomic<bool> pause_requested_{false};
+  std::atomic<bool> stop_requested_{false};
+  std::atomic<bool> pause_pending_{false};   ///< asked for, not yet seen PAUSED on the controller
+  std::atomic<bool> resume_pending_{false};  ///< asked for, not yet seen PLAYING
+  std::atomic<int> last_runtime_state_{-1};
+  std::atomic<std::int32_t> last_register_{-1};
+  int next_tag_ = 1;
+};
+
+}  // namespace easel::robot

@@ -1,0 +1,186 @@
+#include "ur_links.hpp"
+
+#include <chrono>
+
+namespace easel::robot::detail {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+Millis remaining(Clock::time_point deadline) {
+  const auto left = std::chrono::duration_cast<Millis>(deadline - Clock::now());
+  return left.count() > 0 ? left : Millis(0);
+}
+
+template <std::size_t N>
+std::array<double, N> take(const rtde::Value& v) {
+  std::array<double, N> a{};
+  for (std::size_t i = 0; i < N && i < v.size(); ++i)
+    a[i] = v[i];
+  return a;
+}
+
+}  // namespace
+
+void DashboardLink::connect(const std::string& host, std::uint16_t port, Millis timeout) {
+  socket_.connect(host, port, timeout);
+  const std::string greeting = socket_.read_line(timeout);
+  if (greeting.rfind("Connected:", 0) != 0) {
+    socket_.close();
+    throw LinkError(ErrorCode::protocol_error,
+                    "dashboard server: unexpected greeting '" + greeting.substr(0, 80) + "'");
+  }
+}
+
+std::string DashboardLink::command(const std::string& line, Millis timeout) {
+  socket_.write(line + "\n", timeout);
+  return socket_.read_line(timeout);
+}
+
+std::string DashboardLink::command_expect(const std::string& line, const std::string& expected,
+                                          Millis timeout) {
+  std::string reply = command(line, timeout);
+  if (reply.rfind(expected, 0) != 0) {
+    throw LinkError(ErrorCode::controller_error,
+                    "dashboard server refused '" + line + "': " + reply);
+  }
+  return reply;
+}
+
+std::vector<std::string> driver_output_recipe(int progress_register) {
+  return {"timestamp",     "actual_TCP_pose",
+          "actual_q",      "actual_TCP_force",
+          "runtime_state", "robot_mode",
+          "safety_mode",   "output_int_register_" + std::to_string(progress_register)};
+}
+
+void RtdeLink::connect(const std::string& host, std::uint16_t port, Millis timeout,
+                       double frequency_hz, int progress_register) {
+  buffer_.clear();
+  socket_.connect(host, port, timeout);
+  try {
+    socket_.write(rtde::encode_request_protocol_version(rtde::kProtocolVersion), timeout);
+    const auto accepted =
+        rtde::parse_accepted(await_reply(rtde::PackageType::request_protocol_version, timeout),
+                             rtde::PackageType::request_protocol_version);
+    if (!accepted.ok()) throw LinkError(ErrorCode::protocol_error, "RTDE: " + accepted.error);
+    if (!*accepted.value) {
+      throw LinkError(ErrorCode::protocol_error, "RTDE: the controller refused protocol version " +
+                                                     std::to_string(rtde::kProtocolVersion) +
+                                                     " (needs software ≥ 3.2.19171)");
+    }
+    socket_.write(rtde::encode_get_urcontrol_version(), timeout);
+    const auto version = rtde::parse_urcontrol_version(
+        await_reply(rtde::PackageType::get_urcontrol_version, timeout));
+    if (!version.ok()) throw LinkError(ErrorCode::protocol_error, "RTDE: " + version.error);
+    version_ = *version.value;
+
+    const auto names = driver_output_recipe(progress_register);
+    socket_.write(rtde::encode_setup_outputs(frequency_hz, names), timeout);
+    const auto recipe = rtde::parse_setup_outputs_reply(
+        await_reply(rtde::PackageType::setup_outputs, timeout), names);
+    if (!recipe.ok()) throw LinkError(ErrorCode::protocol_error, "RTDE: " + recipe.error);
+    recipe_ = *recipe.value;
+    const std::vector<rtde::FieldType> expected = {
+        rtde::FieldType::dbl,      rtde::FieldType::vector6d, rtde::FieldType::vector6d,
+        rtde::FieldType::vector6d, rtde::FieldType::uint32,   rtde::FieldType::int32,
+        rtde::FieldType::int32,    rtde::FieldType::int32};
+    if (recipe_.types != expected) {
+      throw LinkError(ErrorCode::protocol_error,
+                      "RTDE: the output recipe came back with unexpected field types");
+    }
+
+    socket_.write(rtde::encode_start(), timeout);
+    const auto started = rtde::parse_accepted(await_reply(rtde::PackageType::start, timeout),
+                                              rtde::PackageType::start);
+    if (!started.ok()) throw LinkError(ErrorCode::protocol_error, "RTDE: " + started.error);
+    if (!*started.value)
+      throw LinkError(ErrorCode::protocol_error,
+                      "RTDE: the controller refused to start the stream");
+  } catch (const LinkError&) {
+    socket_.close();
+    throw;
+  }
+}
+
+rtde::Frame RtdeLink::read_frame(Millis timeout) {
+  const auto deadline = Clock::now() + timeout;
+  for (;;) {
+    auto r = rtde::next_frame(buffer_);
+    if (r.status == rtde::FrameStatus::complete) {
+      buffer_.erase(buffer_.begin(), buffer_.begin() + static_cast<std::ptrdiff_t>(r.consumed));
+      return std::move(r.frame);
+    }
+    if (r.status == rtde::FrameStatus::malformed) {
+      socket_.close();
+      throw LinkError(ErrorCode::protocol_error, "RTDE: " + r.error);
+    }
+    const Millis left = remaining(deadline);
+    if (left.count() == 0) {
+      throw LinkError(ErrorCode::timeout, "RTDE: no complete package within " +
+                                              std::to_string(timeout.count()) + " ms");
+    }
+    socket_.read_some(buffer_, left);
+  }
+}
+
+rtde::Frame RtdeLink::await_reply(rtde::PackageType type, Millis timeout) {
+  const auto deadline = Clock::now() + timeout;
+  for (;;) {
+    rtde::Frame f = read_frame(remaining(deadline));
+    if (f.type == type) return f;
+    // Text messages and data packages may arrive at any time; other replies out of order are
+    // skipped too.
+    if (f.type == rtde::PackageType::text_message) {
+      const auto m = rtde::parse_text_message(f);
+      if (m.ok()) last_message_ = m.value->source + ": " + m.value->message;
+    }
+  }
+}
+
+RtdeSample RtdeLink::read_sample(Millis timeout) {
+  const auto deadline = Clock::now() + timeout;
+  for (;;) {
+    const rtde::Frame f = read_frame(remaining(deadline));
+    if (f.type == rtde::PackageType::text_message) {
+      const auto m = rtde::parse_text_message(f);
+      if (!m.ok()) throw LinkError(ErrorCode::protocol_error, "RTDE: " + m.error);
+      last_message_ = m.value->source + ": " + m.value->message;
+      continue;
+    }
+    if (f.type != rtde::PackageType::data_package) continue;
+    const auto values = rtde::parse_data_package(f, recipe_);
+    if (!values.ok()) {
+      socket_.close();
+      throw LinkError(ErrorCode::protocol_error, "RTDE: " + values.error);
+    }
+    const auto& v = *values.value;
+    RtdeSample s;
+    s.timestamp_s = v[0][0];
+    s.tcp_pose = take<6>(v[1]);
+    s.q = take<6>(v[2]);
+    s.tcp_force = take<6>(v[3]);
+    s.runtime_state = static_cast<int>(v[4][0]);
+    s.robot_mode = static_cast<int>(v[5][0]);
+    s.safety_mode = static_cast<int>(v[6][0]);
+    s.progress_register = static_cast<std::int32_t>(v[7][0]);
+    return s;
+  }
+}
+
+void RtdeLink::close() {
+  // Polite pause first is pointless on a link we are abandoning; closing ends the stream
+  // server-side.
+  socket_.close();
+  buffer_.clear();
+}
+
+void send_program(const std::string& host, std::uint16_t port, const std::string& script,
+                  Millis timeout) {
+  TimedSocket s("secondary interface");
+  s.connect(host, port, timeout);
+  s.write(script, timeout);
+  s.close();
+}
+
+}  // namespace easel::robot::detail
