@@ -1,0 +1,123 @@
+#pragma once
+// A fake Universal Robots controller for tests: Dashboard server, secondary interface (URScript in)
+// and RTDE (protocol v2) on 127.0.0.1 with ephemeral ports. It parses the URScript moves it is
+// sent, executes them in simulated time (straight lines at the commanded speed; pause decelerates
+// in place), records the executed tool path, streams RTDE, honours dashboard commands and injects
+// faults on request.
+//
+// Simplifications, so tests read correctly: moves start at full speed (no acceleration ramps),
+// blend radii are recorded but not flown (the recorded path goes through every waypoint), movej is
+// flown as a straight line at `joint_move_mm_per_rad` × its joint speed, and actual_q is a
+// placeholder (no kinematics).
+
+#include <Eigen/Core>
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "easel/robot/ur_driver.hpp"
+
+namespace easel::robot::testing {
+
+struct FakeUrOptions {
+  double time_scale = 20.0;  ///< simulated seconds per real second
+  double pause_deceleration_mm_s2 = 2000.0;
+  double joint_move_mm_per_rad = 300.0;
+  Eigen::Vector3d home_mm{300.0, 0.0, 300.0};
+};
+
+enum class FaultKind { none, drop_links, protective_stop, emergency_stop };
+
+/// Fires while move number `move_index` (counted over all programs, from 0) is `fraction` done.
+struct FaultTrigger {
+  FaultKind kind = FaultKind::none;
+  int move_index = 0;
+  double fraction = 0.5;
+  int outage_ms =
+      0;  ///< drop_links: connections are refused (closed on accept) this long afterwards
+};
+
+struct RtdeBehaviour {
+  bool refuse_protocol_version = false;  ///< answer 'V' with "not accepted"
+  bool garble_handshake = false;         ///< answer 'V' with bytes that are not RTDE
+  bool garble_stream = false;            ///< after 'S', send garbage instead of data packages
+  int frame_period_ms = 0;  ///< >0: send data packages this far apart (real time): slow frames
+};
+
+struct PathSample {
+  double time_s = 0.0;  ///< simulated
+  Eigen::Vector3d position_mm = Eigen::Vector3d::Zero();
+  int program = 0;
+  int move = -1;  ///< global move index being flown
+};
+
+struct ExecutedMove {
+  int program = 0;
+  int index = 0;  ///< global move index
+  bool linear = true;
+  Eigen::Vector3d start_mm = Eigen::Vector3d::Zero();
+  Eigen::Vector3d target_mm = Eigen::Vector3d::Zero();
+  double speed_mm_s = 0.0;
+  double blend_mm = 0.0;
+  bool completed = false;
+};
+
+struct RegisterWrite {
+  int program = 0;
+  double time_s = 0.0;
+  std::int32_t value = 0;
+};
+
+struct PauseEvent {
+  double requested_s = 0.0;  ///< simulated time the dashboard 'pause' arrived
+  double halted_s = -1.0;    ///< simulated time the tool stood still (−1 while decelerating)
+  Eigen::Vector3d halted_at_mm = Eigen::Vector3d::Zero();
+  int move = -1;
+};
+
+class FakeUrController {
+ public:
+  explicit FakeUrController(FakeUrOptions options = {});
+  ~FakeUrController();
+  FakeUrController(const FakeUrController&) = delete;
+  FakeUrController& operator=(const FakeUrController&) = delete;
+
+  [[nodiscard]] UrPorts ports() const;
+
+  void set_fault(const FaultTrigger& fault);
+  void set_rtde_behaviour(const RtdeBehaviour& behaviour);
+  /// Accept connections on every port but never write a byte.
+  void set_silent(bool silent);
+
+  [[nodiscard]] double sim_time() const;
+  [[nodiscard]] std::vector<PathSample> path() const;
+  [[nodiscard]] std::vector<ExecutedMove> moves() const;
+  [[nodiscard]] std::vector<RegisterWrite> register_writes() const;
+  [[nodiscard]] std::vector<PauseEvent> pauses() const;
+  [[nodiscard]] std::vector<std::string> dashboard_commands() const;
+  [[nodiscard]] std::vector<std::string> programs() const;
+  [[nodiscard]] int fault_count() const;  ///< faults fired so far
+  [[nodiscard]] std::string last_script_error() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// One parsed URScript statement of the subset the driver emits.
+struct ScriptInstruction {
+  enum class Kind { set_tcp, write_register, movel, movej, lift } kind = Kind::movel;
+  std::array<double, 6> pose{};  ///< target (m, axis·angle); for lift the tool-frame offset
+  double speed = 0.0;            ///< m/s for movel, rad/s for movej
+  double blend_m = 0.0;
+  int register_index = 0;
+  std::int32_t register_value = 0;
+};
+
+/// Parses a `def name(): … end` program. Throws std::invalid_argument naming the offending line.
+[[nodiscard]] std::vector<ScriptInstruction> parse_urscript(const std::string& script);
+
+}  // namespace easel::robot::testing

@@ -1,0 +1,603 @@
+#include "easel/robot/testing/fake_ur_controller.hpp"
+
+#include <Eigen/Geometry>
+#include <boost/asio/io_context.hpp>
+#include <boost/asio/ip/tcp.hpp>
+#include <boost/asio/read_until.hpp>
+#include <boost/asio/steady_timer.hpp>
+#include <boost/asio/write.hpp>
+#include <chrono>
+#include <deque>
+#include <map>
+#include <mutex>
+#include <thread>
+
+#include "easel/robot/rtde.hpp"
+
+namespace easel::robot::testing {
+
+namespace asio = boost::asio;
+using tcp = asio::ip::tcp;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+enum : int { kStopped = 1, kPlaying = 2, kPausing = 3, kPaused = 4 };
+enum : int { kNormal = 1, kProtective = 3, kRobotEstop = 7 };
+constexpr double kSimStep = 0.002;  // s of simulated time per integration step (e-Series: 500 Hz)
+constexpr auto kTick = std::chrono::milliseconds(2);
+
+Eigen::Matrix3d rotation_of(const Eigen::Vector3d& rv) {
+  const double angle = rv.norm();
+  if (angle < 1e-12) return Eigen::Matrix3d::Identity();
+  return Eigen::AngleAxisd(angle, rv / angle).toRotationMatrix();
+}
+
+}  // namespace
+
+struct FakeUrController::Impl {
+  struct Session : std::enable_shared_from_this<Session> {
+    enum class Kind { dashboard, secondary, rtde, silent };
+    Session(Impl& i, tcp::socket s, Kind k) : impl(i), sock(std::move(s)), kind(k) {}
+    Impl& impl;
+    tcp::socket sock;
+    Kind kind;
+    std::deque<std::vector<std::uint8_t>> out;
+    bool writing = false;
+    bool closed = false;
+    std::string text;                 // dashboard line buffer / secondary script buffer
+    std::vector<std::uint8_t> bytes;  // RTDE input buffer
+    std::array<std::uint8_t, 4096> chunk{};
+    // RTDE
+    std::optional<rtde::OutputRecipe> recipe;
+    double frequency_hz = 125.0;
+    bool streaming = false;
+    double last_frame_sim = -1e9;
+    Clock::time_point last_frame_real{};
+
+    void send(std::vector<std::uint8_t> data) {
+      if (closed || impl.silent || out.size() > 4000) return;
+      out.push_back(std::move(data));
+      if (!writing) write_next();
+    }
+    void send_text(const std::string& s) { send(std::vector<std::uint8_t>(s.begin(), s.end())); }
+    void write_next() {
+      writing = true;
+      auto self = shared_from_this();
+      asio::async_write(sock, asio::buffer(out.front()),
+                        [self](const boost::system::error_code& ec, std::size_t) {
+                          std::lock_guard lock(self->impl.m);
+                          if (!self->out.empty()) self->out.pop_front();
+                          if (ec || self->closed) {
+                            self->close();
+                            return;
+                          }
+                          if (self->out.empty()) {
+                            self->writing = false;
+                          } else {
+                            self->write_next();
+                          }
+                        });
+    }
+    void close() {
+      if (closed) return;
+      closed = true;
+      streaming = false;
+      boost::system::error_code ignored;
+      sock.shutdown(tcp::socket::shutdown_both, ignored);
+      sock.close(ignored);
+    }
+    void read_more() {
+      auto self = shared_from_this();
+      sock.async_read_some(asio::buffer(chunk),
+                           [self](const boost::system::error_code& ec, std::size_t n) {
+                             std::lock_guard lock(self->impl.m);
+                             if (ec || self->closed) {
+                               if (self->kind == Kind::secondary && !self->text.empty())
+                                 self->impl.load_program(self->text);
+                               self->text.clear();
+                               self->close();
+                               return;
+                             }
+                             self->impl.on_bytes(*self, n);
+                             if (!self->closed) self->read_more();
+                           });
+    }
+  };
+
+  explicit Impl(FakeUrOptions o)
+      : opt(o),
+        dashboard_acceptor(io, tcp::endpoint(asio::ip::make_address("127.0.0.1"), 0)),
+        secondary_acceptor(io, tcp::endpoint(asio::ip::make_address("127.0.0.1"), 0)),
+        rtde_acceptor(io, tcp::endpoint(asio::ip::make_address("127.0.0.1"), 0)),
+        timer(io) {
+    pos = opt.home_mm;
+    rotvec = Eigen::Vector3d(M_PI, 0.0, 0.0);
+    last_advance = Clock::now();
+    accept(dashboard_acceptor, Session::Kind::dashboard);
+    accept(secondary_acceptor, Session::Kind::secondary);
+    accept(rtde_acceptor, Session::Kind::rtde);
+    schedule_tick();
+    thread = std::thread([this] { io.run(); });
+  }
+
+  ~Impl() {
+    io.stop();
+    if (thread.joinable()) thread.join();
+  }
+
+  void accept(tcp::acceptor& acceptor, Session::Kind kind) {
+    acceptor.async_accept([this, &acceptor, kind](const boost::system::error_code& ec,
+                                                  tcp::socket s) {
+      if (ec) return;  // acceptor closed: the fake is shutting down
+      {
+        std::lock_guard lock(m);
+        if (Clock::now() < refuse_until) {
+          boost::system::error_code ignored;
+          s.close(ignored);
+        } else {
+          auto session =
+              std::make_shared<Session>(*this, std::move(s), silent ? Session::Kind::silent : kind);
+          sessions.push_back(session);
+          if (session->kind == Session::Kind::dashboard) {
+            session->send_text("Connected: Universal Robots Dashboard Server\n");
+          }
+          session->read_more();
+        }
+      }
+      accept(acceptor, kind);
+    });
+  }
+
+  void schedule_tick() {
+    timer.expires_after(kTick);
+    timer.async_wait([this](const boost::system::error_code& ec) {
+      if (ec) return;
+      {
+        std::lock_guard lock(m);
+        advance_to_now();
+        stream_rtde();
+      }
+      schedule_tick();
+    });
+  }
+
+  // ----- input handling (io thread, m held) -----
+  void on_bytes(Session& s, std::size_t n) {
+    switch (s.kind) {
+      case Session::Kind::silent:
+        return;
+      case Session::Kind::dashboard: {
+        s.text.append(reinterpret_cast<const char*>(s.chunk.data()), n);
+        std::size_t nl;
+        while ((nl = s.text.find('\n')) != std::string::npos) {
+          std::string line = s.text.substr(0, nl);
+          s.text.erase(0, nl + 1);
+          if (!line.empty() && line.back() == '\r') line.pop_back();
+          s.send_text(dashboard(line) + "\n");
+          if (line == "quit") s.close();
+        }
+        if (s.text.size() > 4096) s.close();
+        return;
+      }
+      case Session::Kind::secondary: {
+        s.text.append(reinterpret_cast<const char*>(s.chunk.data()), n);
+        const auto end = s.text.find("\nend\n");
+        if (end != std::string::npos) {
+          load_program(s.text.substr(0, end + 5));
+          s.text.erase(0, end + 5);
+        }
+        return;
+      }
+      case Session::Kind::rtde:
+        s.bytes.insert(s.bytes.end(), s.chunk.begin(),
+                       s.chunk.begin() + static_cast<std::ptrdiff_t>(n));
+        for (;;) {
+          auto r = rtde::next_frame(s.bytes);
+          if (r.status == rtde::FrameStatus::need_more) return;
+          if (r.status == rtde::FrameStatus::malformed) {
+            s.close();
+            return;
+          }
+          s.bytes.erase(s.bytes.begin(), s.bytes.begin() + static_cast<std::ptrdiff_t>(r.consumed));
+          on_rtde(s, r.frame);
+        }
+    }
+  }
+
+  void on_rtde(Session& s, const rtde::Frame& f) {
+    using rtde::PackageType;
+    switch (f.type) {
+      case PackageType::request_protocol_version: {
+        if (rtde_behaviour.garble_handshake) {
+          s.send({0x00, 0x01, 0xff, 0x13, 0x37});
+          return;
+        }
+        const auto v = rtde::parse_request_protocol_version(f);
+        const bool ok =
+            v.ok() && *v.value == rtde::kProtocolVersion && !rtde_behaviour.refuse_protocol_version;
+        s.send(rtde::encode_accepted(PackageType::request_protocol_version, ok));
+        return;
+      }
+      case PackageType::get_urcontrol_version:
+        s.send(rtde::encode_urcontrol_version({5, 12, 0, 1}));
+        return;
+      case PackageType::setup_outputs: {
+        const auto req = rtde::parse_setup_outputs_request(f);
+        if (!req.ok()) {
+          s.close();
+          return;
+        }
+        rtde::OutputRecipe recipe;
+        recipe.id = 1;
+        std::vector<std::string> type_names;
+        bool all_found = true;
+        for (const auto& name : req.value->names) {
+          const auto t = field_type(name);
+          type_names.push_back(t ? rtde::to_string(*t) : "NOT_FOUND");
+          all_found = all_found && t.has_value();
+          if (t) recipe.types.push_back(*t);
+        }
+        recipe.names = req.value->names;
+        if (all_found) {
+          s.recipe = recipe;
+          s.frequency_hz = req.value->frequency_hz > 0 ? req.value->frequency_hz : 125.0;
+        }
+        s.send(rtde::encode_setup_outputs_reply(1, type_names));
+        return;
+      }
+      case PackageType::start:
+        s.streaming = s.recipe.has_value();
+        s.send(rtde::encode_accepted(PackageType::start, s.streaming));
+        return;
+      case PackageType::pause:
+        s.streaming = false;
+        s.send(rtde::encode_accepted(PackageType::pause, true));
+        return;
+      default:
+        return;
+    }
+  }
+
+  static std::optional<rtde::FieldType> field_type(const std::string& name) {
+    using rtde::FieldType;
+    static const std::map<std::string, FieldType> known = {
+        {"timestamp", FieldType::dbl},        {"actual_TCP_pose", FieldType::vector6d},
+        {"actual_q", FieldType::vector6d},    {"actual_TCP_force", FieldType::vector6d},
+        {"runtime_state", FieldType::uint32}, {"robot_mode", FieldType::int32},
+        {"safety_mode", FieldType::int32},    {"safety_status_bits", FieldType::uint32},
+    };
+    if (auto it = known.find(name); it != known.end()) return it->second;
+    const std::string reg = "output_int_register_";
+    if (name.rfind(reg, 0) == 0) {
+      const std::string idx = name.substr(reg.size());
+      if (!idx.empty() && idx.size() <= 2 &&
+          idx.find_first_not_of("0123456789") == std::string::npos && std::stoi(idx) < 24) {
+        return FieldType::int32;
+      }
+    }
+    return std::nullopt;
+  }
+
+  rtde::Value field_value(const std::string& name) const {
+    if (name == "timestamp") return {sim_t};
+    if (name == "actual_TCP_pose")
+      return {pos.x() / 1000, pos.y() / 1000, pos.z() / 1000, rotvec.x(), rotvec.y(), rotvec.z()};
+    if (name == "actual_q")
+      return {pos.x() / 1000, pos.y() / 1000, pos.z() / 1000, rotvec.x(), rotvec.y(), rotvec.z()};
+    if (name == "actual_TCP_force") return {0, 0, 0, 0, 0, 0};
+    if (name == "runtime_state") return {static_cast<double>(runtime_state)};
+    if (name == "robot_mode") return {7.0};  // RUNNING
+    if (name == "safety_mode") return {static_cast<double>(safety_mode)};
+    if (name == "safety_status_bits") return {static_cast<double>(1u << (safety_mode - 1))};
+    const int idx = std::stoi(name.substr(std::string("output_int_register_").size()));
+    return {static_cast<double>(registers[static_cast<std::size_t>(idx)])};
+  }
+
+  void stream_rtde() {
+    const auto now = Clock::now();
+    for (auto& weak : sessions) {
+      auto s = weak.lock();
+      if (!s || s->closed || !s->streaming || s->kind != Session::Kind::rtde) continue;
+      if (rtde_behaviour.garble_stream) {
+        s->send({0x00, 0x02, 'U', 0xde, 0xad});
+        continue;
+      }
+      if (rtde_behaviour.frame_period_ms > 0 &&
+          now - s->last_frame_real < std::chrono::milliseconds(rtde_behaviour.frame_period_ms)) {
+        continue;
+      }
+      if (rtde_behaviour.frame_period_ms == 0 &&
+          sim_t - s->last_frame_sim < 1.0 / s->frequency_hz - 1e-9)
+        continue;
+      s->last_frame_sim = sim_t;
+      s->last_frame_real = now;
+      std::vector<rtde::Value> values;
+      for (const auto& name : s->recipe->names)
+        values.push_back(field_value(name));
+      s->send(rtde::encode_data_package(*s->recipe, values));
+    }
+    std::erase_if(sessions, [](const std::weak_ptr<Session>& w) { return w.expired(); });
+  }
+
+  std::string dashboard(const std::string& line) {
+    advance_to_now();  // commands take effect at the simulated instant they arrive
+    commands.push_back(line);
+    if (line == "robotmode") return "Robotmode: RUNNING";
+    if (line == "safetystatus") {
+      return std::string("Safetystatus: ") + (safety_mode == kProtective   ? "PROTECTIVE_STOP"
+                                              : safety_mode == kRobotEstop ? "ROBOT_EMERGENCY_STOP"
+                                                                           : "NORMAL");
+    }
+    if (line == "play") {
+      if (safety_mode != kNormal || !program_loaded) return "Failed to execute: play";
+      if (runtime_state == kPaused || runtime_state == kPausing) {
+        runtime_state = kPlaying;
+        pausing = false;
+      }
+      return "Starting program";
+    }
+    if (line == "pause") {
+      if (!program_loaded || runtime_state != kPlaying) return "Failed to execute: pause";
+      pausing = true;
+      runtime_state = kPausing;
+      pause_events.push_back({sim_t, -1.0, pos, current_move});
+      return "Pausing program";
+    }
+    if (line == "stop") {
+      if (!program_loaded) return "Failed to execute: stop";
+      abort_program();
+      return "Stopped";
+    }
+    if (line == "unlock protective stop") {
+      if (safety_mode == kProtective) safety_mode = kNormal;
+      return "Protective stop releasing";
+    }
+    if (line == "quit") return "Disconnected";
+    return "could not understand: '" + line + "'";
+  }
+
+  void load_program(const std::string& script) {
+    advance_to_now();
+    scripts.push_back(script);
+    std::vector<ScriptInstruction> parsed;
+    try {
+      parsed = parse_urscript(script);
+    } catch (const std::invalid_argument& e) {
+      last_script_error = e.what();
+      return;
+    }
+    if (safety_mode != kNormal) {
+      last_script_error = "program refused: safety system not normal";
+      return;
+    }
+    abort_program();  // a new program replaces the running one, as on the real controller
+    program = std::move(parsed);
+    program_id++;
+    program_loaded = true;
+    pc = 0;
+    runtime_state = kPlaying;
+  }
+
+  void abort_program() {
+    if (in_move && current_move >= 0) executed.back().completed = false;
+    program_loaded = false;
+    in_move = false;
+    pausing = false;
+    speed = 0.0;
+    runtime_state = kStopped;
+  }
+
+  // ----- simulation (io thread, m held) -----
+  void advance_to_now() {
+    const auto now = Clock::now();
+    double dt = std::chrono::duration<double>(now - last_advance).count() * opt.time_scale;
+    last_advance = now;
+    while (dt > 0.0) {
+      const double h = std::min(dt, kSimStep);
+      step(h);
+      dt -= h;
+    }
+  }
+
+  void begin_move(const ScriptInstruction& ins) {
+    ExecutedMove mv;
+    mv.program = program_id;
+    mv.index = move_counter++;
+    mv.start_mm = pos;
+    Eigen::Vector3d target_rv = rotvec;
+    if (ins.kind == ScriptInstruction::Kind::lift) {
+      mv.target_mm = pos + rotation_of(rotvec) *
+                               Eigen::Vector3d(ins.pose[0], ins.pose[1], ins.pose[2]) * 1000.0;
+      mv.speed_mm_s = ins.speed * 1000.0;
+    } else {
+      mv.target_mm = Eigen::Vector3d(ins.pose[0], ins.pose[1], ins.pose[2]) * 1000.0;
+      target_rv = Eigen::Vector3d(ins.pose[3], ins.pose[4], ins.pose[5]);
+      mv.linear = ins.kind == ScriptInstruction::Kind::movel;
+      mv.speed_mm_s = mv.linear ? ins.speed * 1000.0 : ins.speed * opt.joint_move_mm_per_rad;
+    }
+    mv.blend_mm = ins.blend_m * 1000.0;
+    executed.push_back(mv);
+    current_move = mv.index;
+    move_start = mv.start_mm;
+    move_target = mv.target_mm;
+    move_length = (move_target - move_start).norm();
+    move_done = 0.0;
+    move_speed = mv.speed_mm_s;
+    move_rotvec = target_rv;
+    in_move = true;
+  }
+
+  void step(double dt) {
+    sim_t += dt;
+    if (!program_loaded || runtime_state == kPaused) return;
+    while (!in_move && pc < program.size()) {
+      const auto& ins = program[pc];
+      if (ins.kind == ScriptInstruction::Kind::write_register) {
+        registers[static_cast<std::size_t>(ins.register_index)] = ins.register_value;
+        register_log.push_back({program_id, sim_t, ins.register_value});
+        ++pc;
+      } else if (ins.kind == ScriptInstruction::Kind::set_tcp) {
+        ++pc;
+      } else {
+        begin_move(ins);
+      }
+    }
+    if (!in_move) {
+      if (pausing) {
+        finish_pause();
+        return;
+      }
+      program_loaded = false;
+      runtime_state = kStopped;
+      return;
+    }
+    if (pausing) {
+      speed = std::max(0.0, speed - opt.pause_deceleration_mm_s2 * dt);
+    } else {
+      speed = move_speed;
+    }
+    move_done += speed * dt;
+    bool completed = false;
+    if (move_done >= move_length) {
+      pos = move_target;
+      completed = true;
+    } else if (move_length > 0.0) {
+      pos = move_start + (move_target - move_start) * (move_done / move_length);
+    }
+    const double frac = move_length > 0.0 ? std::min(1.0, move_done / move_length) : 1.0;
+    path_log.push_back({sim_t, pos, program_id, current_move});
+    if (completed) {
+      rotvec = move_rotvec;
+      executed.back().completed = true;
+      in_move = false;
+      ++pc;
+    }
+    if (pausing && speed <= 0.0) finish_pause();
+    if (fault.kind != FaultKind::none && current_move == fault.move_index && frac >= fault.fraction)
+      fire();
+  }
+
+  void finish_pause() {
+    pausing = false;
+    runtime_state = kPaused;
+    if (!pause_events.empty() && pause_events.back().halted_s < 0) {
+      pause_events.back().halted_s = sim_t;
+      pause_events.back().halted_at_mm = pos;
+    }
+  }
+
+  void fire() {
+    const FaultTrigger f = fault;
+    fault.kind = FaultKind::none;
+    faults_fired++;
+    abort_program();
+    switch (f.kind) {
+      case FaultKind::drop_links:
+        for (auto& w : sessions) {
+          if (auto s = w.lock()) s->close();
+        }
+        refuse_until = Clock::now() + std::chrono::milliseconds(f.outage_ms);
+        break;
+      case FaultKind::protective_stop:
+        safety_mode = kProtective;
+        break;
+      case FaultKind::emergency_stop:
+        safety_mode = kRobotEstop;
+        break;
+      case FaultKind::none:
+        break;
+    }
+  }
+
+  FakeUrOptions opt;
+  asio::io_context io;
+  tcp::acceptor dashboard_acceptor, secondary_acceptor, rtde_acceptor;
+  asio::steady_timer timer;
+  std::thread thread;
+  mutable std::mutex m;
+
+  FaultTrigger fault;
+  RtdeBehaviour rtde_behaviour;
+  bool silent = false;
+  Clock::time_point refuse_until{};
+  int faults_fired = 0;
+
+  double sim_t = 0.0;
+  Clock::time_point last_advance;
+  Eigen::Vector3d pos = Eigen::Vector3d::Zero();
+  Eigen::Vector3d rotvec = Eigen::Vector3d::Zero();
+  int runtime_state = kStopped;
+  int safety_mode = kNormal;
+  std::array<std::int32_t, 24> registers{};
+
+  std::vector<ScriptInstruction> program;
+  std::size_t pc = 0;
+  int program_id = 0;
+  bool program_loaded = false;
+  bool in_move = false;
+  bool pausing = false;
+  double speed = 0.0;
+  Eigen::Vector3d move_start = Eigen::Vector3d::Zero(), move_target = Eigen::Vector3d::Zero();
+  Eigen::Vector3d move_rotvec = Eigen::Vector3d::Zero();
+  double move_length = 0.0, move_done = 0.0, move_speed = 0.0;
+  int move_counter = 0;
+  int current_move = -1;
+
+  std::vector<PathSample> path_log;
+  std::vector<ExecutedMove> executed;
+  std::vector<RegisterWrite> register_log;
+  std::vector<PauseEvent> pause_events;
+  std::vector<std::string> commands;
+  std::vector<std::string> scripts;
+  std::string last_script_error;
+  std::vector<std::weak_ptr<Session>> sessions;
+};
+
+FakeUrController::FakeUrController(FakeUrOptions options)
+    : impl_(std::make_unique<Impl>(options)) {}
+FakeUrController::~FakeUrController() = default;
+
+UrPorts FakeUrController::ports() const {
+  return {impl_->dashboard_acceptor.local_endpoint().port(),
+          impl_->secondary_acceptor.local_endpoint().port(),
+          impl_->rtde_acceptor.local_endpoint().port()};
+}
+
+void FakeUrController::set_fault(const FaultTrigger& fault) {
+  std::lock_guard lock(impl_->m);
+  impl_->fault = fault;
+}
+
+void FakeUrController::set_rtde_behaviour(const RtdeBehaviour& behaviour) {
+  std::lock_guard lock(impl_->m);
+  impl_->rtde_behaviour = behaviour;
+}
+
+void FakeUrController::set_silent(bool silent) {
+  std::lock_guard lock(impl_->m);
+  impl_->silent = silent;
+}
+
+double FakeUrController::sim_time() const {
+  std::lock_guard lock(impl_->m);
+  return impl_->sim_t + std::chrono::duration<double>(Clock::now() - impl_->last_advance).count() *
+                            impl_->opt.time_scale;
+}
+
+#define EASEL_FAKE_GETTER(type, name, member) \
+  type FakeUrController::name() const {       \
+    std::lock_guard lock(impl_->m);           \
+    return impl_->member;                     \
+  }
+EASEL_FAKE_GETTER(std::vector<PathSample>, path, path_log)
+EASEL_FAKE_GETTER(std::vector<ExecutedMove>, moves, executed)
+EASEL_FAKE_GETTER(std::vector<RegisterWrite>, register_writes, register_log)
+EASEL_FAKE_GETTER(std::vector<PauseEvent>, pauses, pause_events)
+EASEL_FAKE_GETTER(std::vector<std::string>, dashboard_commands, commands)
+EASEL_FAKE_GETTER(std::vector<std::string>, programs, scripts)
+EASEL_FAKE_GETTER(int, fault_count, faults_fired)
+EASEL_FAKE_GETTER(std::string, last_script_error, last_script_error)
+#undef EASEL_FAKE_GETTER
+
+}  // namespace easel::robot::testing

@@ -1,0 +1,59 @@
+#include "easel/robot/make_driver.hpp"
+
+#include <gtest/gtest.h>
+
+namespace easel::robot {
+namespace {
+
+TEST(ArmUri, DefaultsAndExplicitPorts) {
+  const auto a = parse_arm_uri("ur://192.168.1.20");
+  EXPECT_EQ(a.scheme, "ur");
+  EXPECT_EQ(a.host, "192.168.1.20");
+  EXPECT_EQ(a.ports.dashboard, 29999);
+  EXPECT_EQ(a.ports.secondary, 30002);
+  EXPECT_EQ(a.ports.rtde, 30004);
+  const auto b = parse_arm_uri("ur://ursim:39999,40002,40004");
+  EXPECT_EQ(b.host, "ursim");
+  EXPECT_EQ(b.ports.dashboard, 39999);
+  EXPECT_EQ(b.ports.secondary, 40002);
+  EXPECT_EQ(b.ports.rtde, 40004);
+  EXPECT_EQ(parse_arm_uri("sim").scheme, "sim");
+}
+
+TEST(ArmUri, ErrorsNameTheProblem) {
+  auto message = [](const std::string& uri) {
+    try {
+      (void)parse_arm_uri(uri);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_NE(message("ur://").find("host is missing"), std::string::npos);
+  EXPECT_NE(message("ur://h:1,2").find("all three ports"), std::string::npos);
+  EXPECT_NE(message("ur://h:1,2,70000").find("rtde port"), std::string::npos);
+  EXPECT_NE(message("ur://h:x,2,3").find("dashboard port"), std::string::npos);
+  EXPECT_NE(message("franka://h").find("expected"), std::string::npos);
+}
+
+TEST(MakeDriver, SimIsAClearErrorUntilTheSimulatorExists) {
+  try {
+    (void)make_driver("sim");
+    FAIL() << "sim accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("simulated studio"), std::string::npos);
+  }
+}
+
+TEST(MakeDriver, UrDriverStartsDisconnected) {
+  auto driver = make_driver("ur://127.0.0.1:1,2,3");
+  ASSERT_NE(driver, nullptr);
+  EXPECT_EQ(driver->state().driver_state, DriverState::disconnected);
+  EXPECT_EQ(driver->capabilities().degrees_of_freedom, 6);
+  // Not connected: execute refuses without touching the network.
+  const auto r = driver->execute(planning::Trajectory{}, {});
+  EXPECT_EQ(r.status.code, ErrorCode::not_connected);
+}
+
+}  // namespace
+}  // namespace easel::robot
