@@ -335,11 +335,15 @@ ExecutionResult UrDriver::run_job(Job& job) {
   if (n == 0) return finish(Status::success());
   bool link_ok = true;
   std::string link_error;
+  ErrorCode link_code = ErrorCode::connection_failed;
+  int acked_at_last_loss = -1;
+  int losses_without_progress = 0;
   try {
     send_job_program(job, false);
   } catch (const LinkError& e) {
     link_ok = false;
     link_error = e.what();
+    link_code = e.code();
   }
   for (;;) {
     if (stop_requested_) {
@@ -358,10 +362,19 @@ ExecutionResult UrDriver::run_job(Job& job) {
       } catch (const LinkError& e) {
         link_ok = false;
         link_error = e.what();
+        link_code = e.code();
       }
     }
     if (!link_ok) {
       if (stop_requested_) continue;
+      // A link that comes back but fails again before any progress is not worth reconnecting forever.
+      losses_without_progress = job.acked == acked_at_last_loss ? losses_without_progress + 1 : 1;
+      acked_at_last_loss = job.acked;
+      if (losses_without_progress > std::max(1, options_.reconnect_attempts)) {
+        return finish(error(link_code, "the link keeps failing without progress (" +
+                                           std::to_string(losses_without_progress - 1) +
+                                           " reconnects): " + link_error));
+      }
       Status r = reconnect(job);
       if (!r.ok()) {
         return finish(error(r.code, r.message + " (first failure: " + link_error + ")"));
@@ -414,6 +427,7 @@ ExecutionResult UrDriver::run_job(Job& job) {
           "; " + std::to_string(job.result.strokes_done.size()) + " strokes are on the canvas";
       return finish(*failure);
     }
+    if (stop_requested_) continue;  // our own stop: the program ending is expected, not an error
     if (job.awaiting_stopped) {
       if (s.runtime_state == detail::kStopped) {
         job.awaiting_stopped = false;

@@ -10,6 +10,7 @@
 #include <deque>
 #include <map>
 #include <mutex>
+#include <numbers>
 #include <thread>
 
 #include "easel/robot/rtde.hpp"
@@ -112,7 +113,7 @@ struct FakeUrController::Impl {
         rtde_acceptor(io, tcp::endpoint(asio::ip::make_address("127.0.0.1"), 0)),
         timer(io) {
     pos = opt.home_mm;
-    rotvec = Eigen::Vector3d(M_PI, 0.0, 0.0);
+    rotvec = Eigen::Vector3d(std::numbers::pi, 0.0, 0.0);
     last_advance = Clock::now();
     accept(dashboard_acceptor, Session::Kind::dashboard);
     accept(secondary_acceptor, Session::Kind::secondary);

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <numbers>
 
 #include "../test_scenes.hpp"
 #include "easel/robot/testing/fake_ur_controller.hpp"
@@ -27,8 +28,8 @@ TEST(UrScript, PoseIsMetresAndRotationVector) {
   EXPECT_DOUBLE_EQ(p[0], 0.4);
   EXPECT_DOUBLE_EQ(p[1], -0.05);
   EXPECT_DOUBLE_EQ(p[2], 0.12);
-  EXPECT_NEAR(Eigen::Vector3d(p[3], p[4], p[5]).norm(), M_PI, 1e-9);
-  EXPECT_NEAR(std::abs(p[3]), M_PI, 1e-9);
+  EXPECT_NEAR(Eigen::Vector3d(p[3], p[4], p[5]).norm(), std::numbers::pi, 1e-9);
+  EXPECT_NEAR(std::abs(p[3]), std::numbers::pi, 1e-9);
 }
 
 TEST(UrScript, ProgramReproducesThePlanAndReportsEverySegment) {

@@ -1,0 +1,462 @@
+// The UR driver against the fake controller over real TCP on 127.0.0.1: happy path, pause/resume, a
+// dropped link, safety stops and broken peers. Simulated time runs faster than real time
+// (time_scale).
+
+#include "easel/robot/ur_driver.hpp"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cstdio>
+#include <thread>
+
+#include "../test_scenes.hpp"
+#include "easel/robot/testing/fake_ur_controller.hpp"
+
+namespace easel::robot {
+namespace {
+
+using namespace std::chrono_literals;
+using testing::FakeUrController;
+using testing::FakeUrOptions;
+using testing::FaultKind;
+using Clock = std::chrono::steady_clock;
+
+constexpr double kTolerance_mm = 0.1;
+
+UrDriverOptions options_for(const FakeUrController& fake) {
+  UrDriverOptions o;
+  o.host = "127.0.0.1";
+  o.ports = fake.ports();
+  o.studio = test::test_studio();
+  o.io_timeout = 400ms;
+  o.program_start_timeout = 2000ms;
+  o.reconnect_attempts = 5;
+  o.initial_backoff = 20ms;
+  o.max_backoff = 200ms;
+  return o;
+}
+
+double seconds_since(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
+double distance_to_segment(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                           const Eigen::Vector3d& b) {
+  const Eigen::Vector3d ab = b - a;
+  const double len2 = ab.squaredNorm();
+  const double u = len2 > 0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+  return (a + u * ab - p).norm();
+}
+
+/// The planned painted path of one stroke: its waypoints from the first canvas contact to the last.
+std::vector<Eigen::Vector3d> contact_polyline(const Segment& seg, const CanvasCalibration& canvas) {
+  std::vector<Eigen::Vector3d> out;
+  for (const auto& w : seg.waypoints) {
+    if (canvas.to_canvas(w.position_mm).z() <= 1e-6) out.push_back(w.position_mm);
+  }
+  return out;
+}
+
+struct PathFigures {
+  double max_contact_deviation_mm = 0.0;  ///< painted samples vs. the planned stroke polylines, 3-D
+  double max_footprint_deviation_mm = 0.0;  ///< the same in the canvas plane: where paint lands
+  double max_waypoint_miss_mm = 0.0;  ///< planned contact waypoints vs. the nearest executed sample
+  int contact_samples = 0;
+};
+
+bool on_canvas(const CanvasCalibration& canvas, const Eigen::Vector3d& p_mm) {
+  const Eigen::Vector3d c = canvas.to_canvas(p_mm);
+  return c.z() <= 1e-6 && c.x() >= 0.0 && c.x() <= 300.0 && c.y() >= 0.0 && c.y() <= 200.0;
+}
+
+/// Compares what the fake painted (tool on or below the canvas surface, inside it) with the plan.
+PathFigures compare_paths(const ExecutionPlan& plan, const CanvasCalibration& canvas,
+                          const std::vector<testing::PathSample>& path, int skip_move = -1) {
+  // Deviation is measured against each stroke's whole planned polyline (the approach crosses the
+  // surface between waypoints); coverage is checked on the waypoints that touch the canvas.
+  std::vector<std::vector<Eigen::Vector3d>> lines, contacts;
+  for (const auto& seg : plan.segments) {
+    if (seg.stroke < 0) continue;
+    std::vector<Eigen::Vector3d> all;
+    for (const auto& w : seg.waypoints)
+      all.push_back(w.position_mm);
+    lines.push_back(all);
+    contacts.push_back(contact_polyline(seg, canvas));
+  }
+  PathFigures f;
+  for (const auto& s : path) {
+    if (!on_canvas(canvas, s.position_mm)) continue;
+    f.contact_samples++;
+    double best = 1e9, best_plane = 1e9;
+    auto flat = [&](const Eigen::Vector3d& p) {
+      Eigen::Vector3d c = canvas.to_canvas(p);
+      c.z() = 0.0;
+      return c;
+    };
+    for (const auto& line : lines) {
+      for (std::size_t i = 0; i + 1 < line.size(); ++i) {
+        best = std::min(best, distance_to_segment(s.position_mm, line[i], line[i + 1]));
+        best_plane = std::min(
+            best_plane, distance_to_segment(flat(s.position_mm), flat(line[i]), flat(line[i + 1])));
+      }
+    }
+    if (s.move != skip_move)
+      f.max_contact_deviation_mm = std::max(f.max_contact_deviation_mm, best);
+    f.max_footprint_deviation_mm = std::max(f.max_footprint_deviation_mm, best_plane);
+  }
+  for (const auto& line : contacts) {
+    for (const auto& w : line) {
+      double best = 1e9;
+      for (const auto& s : path) {
+        best = std::min(best, (s.position_mm - w).norm());
+      }
+      f.max_waypoint_miss_mm = std::max(f.max_waypoint_miss_mm, best);
+    }
+  }
+  return f;
+}
+
+/// Global move index of waypoint `offset` of segment `segment` in the first program.
+int move_index(const ExecutionPlan& plan, int segment, int offset) {
+  int n = 0;
+  for (int k = 0; k < segment; ++k)
+    n += static_cast<int>(plan.segments[static_cast<std::size_t>(k)].waypoints.size());
+  return n + offset;
+}
+
+int segment_of_stroke(const ExecutionPlan& plan, int stroke) {
+  for (std::size_t k = 0; k < plan.segments.size(); ++k) {
+    if (plan.segments[k].stroke == stroke) return static_cast<int>(k);
+  }
+  return -1;
+}
+
+std::vector<int> iota_strokes(int n) {
+  std::vector<int> v;
+  for (int i = 0; i < n; ++i)
+    v.push_back(i);
+  return v;
+}
+
+TEST(UrDriver, PaintsThePlannedPathAndReportsEveryStrokeOnce) {
+  FakeUrController fake(FakeUrOptions{.time_scale = 40.0});
+  UrDriver driver(options_for(fake));
+  ASSERT_TRUE(driver.connect().ok());
+  EXPECT_EQ(driver.state().driver_state, DriverState::idle);
+  const auto trajectory = test::test_trajectory(10, 2);
+  std::vector<int> reported;
+  int states = 0;
+  ExecuteCallbacks cb;
+  cb.on_stroke_done = [&](const StrokeProgress& p) {
+    reported.push_back(p.stroke);
+    EXPECT_EQ(p.strokes_done, static_cast<int>(reported.size()));
+    EXPECT_EQ(p.strokes_total, 10);
+  };
+  cb.on_state = [&](const ArmState& s) {
+    ++states;
+    EXPECT_EQ(s.joints_rad.size(), 6u);
+  };
+  const auto t0 = Clock::now();
+  const double sim0 = fake.sim_time();
+  const auto result = driver.execute(trajectory, cb);
+  ASSERT_TRUE(result.status.ok()) << result.status.message;
+  EXPECT_EQ(result.strokes_done, iota_strokes(10));
+  EXPECT_EQ(reported, iota_strokes(10));
+  EXPECT_EQ(result.reconnects, 0);
+  EXPECT_GT(states, 10);
+  EXPECT_EQ(driver.state().driver_state, DriverState::idle);
+
+  const auto plan = build_execution_plan(trajectory, test::test_studio());
+  const auto figures = compare_paths(plan, test::test_studio().canvas, fake.path());
+  EXPECT_GT(figures.contact_samples, 100);
+  EXPECT_LE(figures.max_contact_deviation_mm, kTolerance_mm);
+  EXPECT_LE(figures.max_footprint_deviation_mm, kTolerance_mm);
+  EXPECT_LE(figures.max_waypoint_miss_mm, kTolerance_mm);
+  EXPECT_EQ(fake.programs().size(), 1u);
+  std::printf(
+      "[figures] happy path: %zu segments, max painted deviation %.4f mm (footprint %.4f mm), max "
+      "waypoint miss %.4f mm, %.1f s simulated in %.2f s real\n",
+      plan.segments.size(), figures.max_contact_deviation_mm, figures.max_footprint_deviation_mm,
+      figures.max_waypoint_miss_mm, fake.sim_time() - sim0, seconds_since(t0));
+}
+
+TEST(UrDriver, PauseHoldsMidStrokeWithin100msAndResumeContinues) {
+  FakeUrController fake(FakeUrOptions{.time_scale = 2.0});
+  UrDriver driver(options_for(fake));
+  ASSERT_TRUE(driver.connect().ok());
+  const auto studio = test::test_studio();
+  const auto trajectory = test::test_trajectory(3, 1, 8, 60.0);
+  const auto plan = build_execution_plan(trajectory, studio);
+  ExecutionResult result;
+  std::thread job([&] { result = driver.execute(trajectory, {}); });
+
+  // Wait until stroke 1 is being painted (tool on the canvas), then pause from this thread.
+  const auto deadline = Clock::now() + 20s;
+  bool touching = false;
+  while (Clock::now() < deadline && !touching) {
+    const ArmState s = driver.state();
+    touching = s.stroke == 1 && studio.canvas.to_canvas(s.tool_position_mm).z() < 1e-6;
+    if (!touching) std::this_thread::sleep_for(1ms);
+  }
+  ASSERT_TRUE(touching) << "stroke 1 never started";
+  std::this_thread::sleep_for(30ms);  // well inside the paint motion
+  const double asked = fake.sim_time();
+  ASSERT_TRUE(driver.pause().ok());
+  std::this_thread::sleep_for(300ms);
+  const auto pauses = fake.pauses();
+  ASSERT_EQ(pauses.size(), 1u);
+  const auto& p = pauses[0];
+  ASSERT_GE(p.halted_s, 0.0) << "the arm did not come to rest";
+  EXPECT_LE(p.halted_s - p.requested_s, 0.100);  // controller side
+  EXPECT_LE(p.halted_s - asked, 0.100);          // from the pause() call, link latency included
+  // Held in place on stroke 1's painted path, and the stroke is not acknowledged while paused.
+  const auto line = contact_polyline(
+      plan.segments[static_cast<std::size_t>(segment_of_stroke(plan, 1))], studio.canvas);
+  double off = 1e9;
+  for (std::size_t i = 0; i + 1 < line.size(); ++i)
+    off = std::min(off, distance_to_segment(p.halted_at_mm, line[i], line[i + 1]));
+  EXPECT_LE(off, kTolerance_mm);
+  EXPECT_EQ(driver.state().driver_state, DriverState::paused);
+  const Eigen::Vector3d held = driver.state().tool_position_mm;
+  std::this_thread::sleep_for(100ms);
+  EXPECT_LT((driver.state().tool_position_mm - held).norm(), 1e-6);
+  EXPECT_EQ(driver.state().stroke, 1);
+
+  ASSERT_TRUE(driver.resume().ok());
+  job.join();
+  ASSERT_TRUE(result.status.ok()) << result.status.message;
+  EXPECT_EQ(result.strokes_done, iota_strokes(3));
+  const auto figures = compare_paths(plan, studio.canvas, fake.path());
+  EXPECT_LE(figures.max_contact_deviation_mm, kTolerance_mm);
+  EXPECT_LE(figures.max_footprint_deviation_mm, kTolerance_mm);
+  EXPECT_LE(figures.max_waypoint_miss_mm, kTolerance_mm);
+  std::printf(
+      "[figures] pause: halted %.1f ms (controller) / %.1f ms (from pause() call) of simulated "
+      "time "
+      "after the request, %.4f mm off the stroke\n",
+      1000 * (p.halted_s - p.requested_s), 1000 * (p.halted_s - asked), off);
+}
+
+TEST(UrDriver, PauseRequestedBetweenStrokesHoldsBeforeTheNextStroke) {
+  FakeUrController fake(FakeUrOptions{.time_scale = 4.0});
+  UrDriver driver(options_for(fake));
+  ASSERT_TRUE(driver.connect().ok());
+  const auto studio = test::test_studio();
+  const auto trajectory = test::test_trajectory(2, 1);
+  double paused_at = -1.0;
+  std::thread resumer;
+  ExecuteCallbacks cb;
+  cb.on_stroke_done = [&](const StrokeProgress& p) {
+    if (p.stroke != 0) return;
+    paused_at = fake.sim_time();
+    EXPECT_TRUE(driver.pause().ok());
+    resumer = std::thread([&] {
+      std::this_thread::sleep_for(300ms);
+      EXPECT_TRUE(driver.resume().ok());
+    });
+  };
+  const auto result = driver.execute(trajectory, cb);
+  if (resumer.joinable()) resumer.join();
+  ASSERT_TRUE(result.status.ok()) << result.status.message;
+  const auto pauses = fake.pauses();
+  ASSERT_EQ(pauses.size(), 1u);
+  // Between the pause and the halt nothing of stroke 1 touched the canvas.
+  for (const auto& s : fake.path()) {
+    if (s.time_s >= paused_at && s.time_s <= pauses[0].halted_s) {
+      EXPECT_GT(studio.canvas.to_canvas(s.position_mm).z(), 1.0)
+          << "stroke 1 began before the pause held";
+    }
+  }
+  EXPECT_LE(pauses[0].halted_s - paused_at, 0.100);
+}
+
+TEST(UrDriver, DroppedLinkMidStrokeReconnectsAndPaintsEveryStrokeOnce) {
+  FakeUrController fake(FakeUrOptions{.time_scale = 40.0});
+  UrDriver driver(options_for(fake));
+  ASSERT_TRUE(driver.connect().ok());
+  const auto studio = test::test_studio();
+  const auto trajectory = test::test_trajectory(6, 2);
+  const auto plan = build_execution_plan(trajectory, studio);
+  const int seg = segment_of_stroke(plan, 2);
+  // Waypoint 4 of the stroke segment is inside the paint polyline (travel, approach end, paint …).
+  fake.set_fault({FaultKind::drop_links, move_index(plan, seg, 4), 0.5, 150});
+  std::vector<int> reported;
+  ExecuteCallbacks cb;
+  cb.on_stroke_done = [&](const StrokeProgress& p) { reported.push_back(p.stroke); };
+  const auto result = driver.execute(trajectory, cb);
+  ASSERT_TRUE(result.status.ok()) << result.status.message;
+  EXPECT_EQ(fake.fault_count(), 1);
+  EXPECT_GE(result.reconnects, 1);
+  EXPECT_EQ(result.strokes_done, iota_strokes(6));
+  EXPECT_EQ(reported, iota_strokes(6));
+  // The fault struck mid-stroke: the brush was on the canvas, and stroke 2 was not yet
+  // acknowledged.
+  const auto programs = fake.programs();
+  ASSERT_EQ(programs.size(), 2u);
+  const auto second = testing::parse_urscript(programs[1]);
+  ASSERT_GE(second.size(), 3u);
+  EXPECT_EQ(decode_progress(second[1].register_value).segments_done,
+            seg);  // resumed at the interrupted stroke
+  EXPECT_EQ(second[2].kind, testing::ScriptInstruction::Kind::lift);
+  // The interrupted stroke was repainted from its start in the second program.
+  const auto line = contact_polyline(plan.segments[static_cast<std::size_t>(seg)], studio.canvas);
+  double first_point_miss = 1e9;
+  for (const auto& s : fake.path()) {
+    if (s.program == 2)
+      first_point_miss = std::min(first_point_miss, (s.position_mm - line.front()).norm());
+  }
+  EXPECT_LE(first_point_miss, kTolerance_mm);
+  // The recovery lift rises straight off the interrupted point: it is excluded from the 3-D figure
+  // (it leaves the planned polyline along the canvas normal) but not from the footprint figure.
+  int lift_move = -1;
+  for (const auto& m : fake.moves()) {
+    if (m.program == 2) {
+      lift_move = m.index;
+      break;
+    }
+  }
+  const auto figures = compare_paths(plan, studio.canvas, fake.path(), lift_move);
+  EXPECT_LE(figures.max_contact_deviation_mm, kTolerance_mm);
+  EXPECT_LE(figures.max_footprint_deviation_mm, kTolerance_mm);
+  EXPECT_LE(figures.max_waypoint_miss_mm, kTolerance_mm);
+  std::printf(
+      "[figures] dropped link: %d reconnect(s), resumed at segment %d, max painted deviation %.4f "
+      "mm "
+      "(footprint %.4f mm)\n",
+      result.reconnects, seg, figures.max_contact_deviation_mm, figures.max_footprint_deviation_mm);
+}
+
+TEST(UrDriver, ProtectiveStopEndsTheJobWithTheCanvasStateKept) {
+  FakeUrController fake(FakeUrOptions{.time_scale = 40.0});
+  UrDriver driver(options_for(fake));
+  ASSERT_TRUE(driver.connect().ok());
+  const auto trajectory = test::test_trajectory(4, 1);
+  const auto plan = build_execution_plan(trajectory, test::test_studio());
+  fake.set_fault(
+      {FaultKind::protective_stop, move_index(plan, segment_of_stroke(plan, 2), 4), 0.5, 0});
+  const auto result = driver.execute(trajectory, {});
+  EXPECT_EQ(result.status.code, ErrorCode::protective_stop) << result.status.message;
+  EXPECT_NE(result.status.message.find("2 strokes are on the canvas"), std::string::npos)
+      << result.status.message;
+  EXPECT_EQ(result.strokes_done, iota_strokes(2));
+  EXPECT_EQ(driver.state().driver_state, DriverState::faulted);
+  // A new connect reports the stop instead of painting blindly.
+  const Status again = driver.connect();
+  EXPECT_EQ(again.code, ErrorCode::protective_stop) << again.message;
+}
+
+TEST(UrDriver, EmergencyStopIsReportedAsSuch) {
+  FakeUrController fake(FakeUrOptions{.time_scale = 40.0});
+  UrDriver driver(options_for(fake));
+  ASSERT_TRUE(driver.connect().ok());
+  const auto trajectory = test::test_trajectory(3, 1);
+  const auto plan = build_execution_plan(trajectory, test::test_studio());
+  fake.set_fault(
+      {FaultKind::emergency_stop, move_index(plan, segment_of_stroke(plan, 1), 3), 0.2, 0});
+  const auto result = driver.execute(trajectory, {});
+  EXPECT_EQ(result.status.code, ErrorCode::emergency_stop) << result.status.message;
+  EXPECT_EQ(result.strokes_done, iota_strokes(1));
+}
+
+TEST(UrDriver, StopEndsTheJobAndTheProgram) {
+  FakeUrController fake(FakeUrOptions{.time_scale = 4.0});
+  UrDriver driver(options_for(fake));
+  ASSERT_TRUE(driver.connect().ok());
+  ExecutionResult result;
+  std::thread job([&] { result = driver.execute(test::test_trajectory(6, 1), {}); });
+  while (driver.state().completed_segments < 2)
+    std::this_thread::sleep_for(2ms);
+  EXPECT_TRUE(driver.stop().ok());
+  job.join();
+  EXPECT_EQ(result.status.code, ErrorCode::preempted);
+  EXPECT_LT(result.strokes_done.size(), 6u);
+  const auto cmds = fake.dashboard_commands();
+  EXPECT_NE(std::find(cmds.begin(), cmds.end(), "stop"), cmds.end());
+}
+
+TEST(UrDriver, WrongProtocolVersionIsAClearError) {
+  FakeUrController fake;
+  fake.set_rtde_behaviour({.refuse_protocol_version = true});
+  UrDriver driver(options_for(fake));
+  const Status s = driver.connect();
+  EXPECT_EQ(s.code, ErrorCode::protocol_error);
+  EXPECT_NE(s.message.find("protocol version 2"), std::string::npos) << s.message;
+  EXPECT_EQ(driver.state().driver_state, DriverState::disconnected);
+}
+
+TEST(UrDriver, GarbledHandshakeIsAClearError) {
+  FakeUrController fake;
+  fake.set_rtde_behaviour({.garble_handshake = true});
+  UrDriver driver(options_for(fake));
+  const auto t0 = Clock::now();
+  const Status s = driver.connect();
+  EXPECT_EQ(s.code, ErrorCode::protocol_error) << s.message;
+  EXPECT_NE(s.message.find("RTDE"), std::string::npos) << s.message;
+  EXPECT_LT(seconds_since(t0), 5.0);  // hang guard, not a speed figure
+}
+
+TEST(UrDriver, GarbledStreamDuringAJobEndsWithProtocolError) {
+  FakeUrController fake(FakeUrOptions{.time_scale = 20.0});
+  UrDriver driver(options_for(fake));
+  ASSERT_TRUE(driver.connect().ok());
+  fake.set_rtde_behaviour({.garble_stream = true});
+  const auto t0 = Clock::now();
+  const auto result = driver.execute(test::test_trajectory(3, 1), {});
+  EXPECT_EQ(result.status.code, ErrorCode::protocol_error) << result.status.message;
+  EXPECT_NE(result.status.message.find("smaller than its 3-byte header"), std::string::npos)
+      << result.status.message;
+  EXPECT_LT(seconds_since(t0), 10.0);  // bounded by reconnect_attempts × (backoff + timeout)
+  std::printf("[figures] garbled stream: gave up after %.2f s real\n", seconds_since(t0));
+}
+
+TEST(UrDriver, SilentPeerTimesOutWithinTheTimeout) {
+  FakeUrController fake;
+  fake.set_silent(true);
+  UrDriver driver(options_for(fake));
+  const auto t0 = Clock::now();
+  const Status s = driver.connect();
+  const double took = seconds_since(t0);
+  EXPECT_EQ(s.code, ErrorCode::timeout) << s.message;
+  EXPECT_NE(s.message.find("dashboard"), std::string::npos) << s.message;
+  EXPECT_LT(took, 5.0);  // hang guard
+  std::printf("[figures] silent peer: timeout reported after %.3f s (io_timeout 0.4 s)\n", took);
+}
+
+TEST(UrDriver, SlowButTimelyFramesStillPaint) {
+  FakeUrController fake(FakeUrOptions{.time_scale = 20.0});
+  UrDriver driver(options_for(fake));
+  ASSERT_TRUE(driver.connect().ok());
+  fake.set_rtde_behaviour({.frame_period_ms = 60});
+  const auto result = driver.execute(test::test_trajectory(2, 1), {});
+  ASSERT_TRUE(result.status.ok()) << result.status.message;
+  EXPECT_EQ(result.strokes_done, iota_strokes(2));
+}
+
+TEST(UrDriver, FramesSlowerThanTheTimeoutEndInATimeout) {
+  FakeUrController fake(FakeUrOptions{.time_scale = 20.0});
+  auto options = options_for(fake);
+  options.reconnect_attempts = 2;
+  UrDriver driver(options);
+  ASSERT_TRUE(driver.connect().ok());
+  fake.set_rtde_behaviour({.frame_period_ms = 3000});
+  const auto t0 = Clock::now();
+  const auto result = driver.execute(test::test_trajectory(2, 1), {});
+  EXPECT_EQ(result.status.code, ErrorCode::timeout) << result.status.message;
+  EXPECT_LT(seconds_since(t0), 10.0);
+}
+
+TEST(UrDriver, RefusesUnreachableTrajectories) {
+  FakeUrController fake;
+  auto options = options_for(fake);
+  options.capabilities.reach_mm = 300.0;
+  UrDriver driver(options);
+  ASSERT_TRUE(driver.connect().ok());
+  const auto result = driver.execute(test::test_trajectory(1, 1), {});
+  EXPECT_EQ(result.status.code, ErrorCode::invalid_goal);
+  EXPECT_NE(result.status.message.find("reach_mm"), std::string::npos);
+  EXPECT_TRUE(fake.programs().empty());
+}
+
+}  // namespace
+}  // namespace easel::robot
