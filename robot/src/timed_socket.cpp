@@ -137,6 +137,11 @@ std::string TimedSocket::read_line(Millis timeout, std::size_t max_length) {
   return line;
 }
 
+void TimedSocket::shutdown_send() {
+  boost::system::error_code ignored;
+  impl_->socket.shutdown(tcp::socket::shutdown_send, ignored);
+}
+
 void TimedSocket::close() {
   boost::system::error_code ignored;
   if (impl_->socket.is_open()) {

@@ -43,6 +43,8 @@ class TimedSocket {
   void read_some(std::vector<std::uint8_t>& out, Millis timeout);
   /// One line without its terminator; longer lines than max_length are a protocol error.
   std::string read_line(Millis timeout, std::size_t max_length = 1024);
+  /// Half-close: the peer sees end-of-stream while this side can still read.
+  void shutdown_send();
   void close();
   [[nodiscard]] bool is_open() const;
 

@@ -180,6 +180,20 @@ void send_program(const std::string& host, std::uint16_t port, const std::string
   TimedSocket s("secondary interface");
   s.connect(host, port, timeout);
   s.write(script, timeout);
+  // The controller streams state packages on this port that we never read. Closing with them unread
+  // would reset the connection (RST), which may discard the script before the controller has read it;
+  // so end our side first and drain briefly until the controller closes or the drain time is up.
+  s.shutdown_send();
+  const auto deadline = std::chrono::steady_clock::now() + std::min(timeout, Millis(200));
+  std::vector<std::uint8_t> discard;
+  try {
+    while (std::chrono::steady_clock::now() < deadline) {
+      discard.clear();
+      s.read_some(discard, std::max(Millis(1), remaining(deadline)));
+    }
+  } catch (const LinkError&) {
+    // End of stream or the drain time ran out: either way the script has been delivered.
+  }
   s.close();
 }
 
