@@ -367,7 +367,8 @@ ExecutionResult UrDriver::run_job(Job& job) {
     }
     if (!link_ok) {
       if (stop_requested_) continue;
-      // A link that comes back but fails again before any progress is not worth reconnecting forever.
+      // A link that comes back but fails again before any progress is not worth reconnecting
+      // forever.
       losses_without_progress = job.acked == acked_at_last_loss ? losses_without_progress + 1 : 1;
       acked_at_last_loss = job.acked;
       if (losses_without_progress > std::max(1, options_.reconnect_attempts)) {

@@ -20,6 +20,12 @@ std::array<double, N> take(const rtde::Value& v) {
   return a;
 }
 
+// RTDE integers arrive widened to double; a hostile value must not make the conversion undefined.
+int to_int(double v) {
+  if (!(v >= -2147483648.0 && v <= 2147483647.0)) return -1;
+  return static_cast<int>(v);
+}
+
 }  // namespace
 
 void DashboardLink::connect(const std::string& host, std::uint16_t port, Millis timeout) {
@@ -160,10 +166,10 @@ RtdeSample RtdeLink::read_sample(Millis timeout) {
     s.tcp_pose = take<6>(v[1]);
     s.q = take<6>(v[2]);
     s.tcp_force = take<6>(v[3]);
-    s.runtime_state = static_cast<int>(v[4][0]);
-    s.robot_mode = static_cast<int>(v[5][0]);
-    s.safety_mode = static_cast<int>(v[6][0]);
-    s.progress_register = static_cast<std::int32_t>(v[7][0]);
+    s.runtime_state = to_int(v[4][0]);
+    s.robot_mode = to_int(v[5][0]);
+    s.safety_mode = to_int(v[6][0]);
+    s.progress_register = to_int(v[7][0]);
     return s;
   }
 }
@@ -181,8 +187,9 @@ void send_program(const std::string& host, std::uint16_t port, const std::string
   s.connect(host, port, timeout);
   s.write(script, timeout);
   // The controller streams state packages on this port that we never read. Closing with them unread
-  // would reset the connection (RST), which may discard the script before the controller has read it;
-  // so end our side first and drain briefly until the controller closes or the drain time is up.
+  // would reset the connection (RST), which may discard the script before the controller has read
+  // it; so end our side first and drain briefly until the controller closes or the drain time is
+  // up.
   s.shutdown_send();
   const auto deadline = std::chrono::steady_clock::now() + std::min(timeout, Millis(200));
   std::vector<std::uint8_t> discard;

@@ -108,12 +108,15 @@ std::vector<ScriptInstruction> parse_urscript(const std::string& script) {
     } else if (s.rfind("write_output_integer_register(", 0) == 0) {
       pos = 30;
       ins.kind = ScriptInstruction::Kind::write_register;
-      ins.register_index = static_cast<int>(number_at(s, pos, line_no));
+      const double index = number_at(s, pos, line_no);
       expect(s, pos, ",", line_no);
-      ins.register_value = static_cast<std::int32_t>(number_at(s, pos, line_no));
+      const double value = number_at(s, pos, line_no);
       expect(s, pos, ")", line_no);
-      if (ins.register_index < 0 || ins.register_index > 23)
-        bad(line_no, s, "register index out of 0..23");
+      if (!(index >= 0 && index <= 23)) bad(line_no, s, "register index out of 0..23");
+      if (!(value >= -2147483648.0 && value <= 2147483647.0))
+        bad(line_no, s, "register value out of int32");
+      ins.register_index = static_cast<int>(index);
+      ins.register_value = static_cast<std::int32_t>(value);
     } else if (s.rfind("movel(pose_trans(get_actual_tcp_pose(),", 0) == 0) {
       pos = 39;
       ins.kind = ScriptInstruction::Kind::lift;
