@@ -75,8 +75,8 @@ struct ArmState {
   Eigen::Vector3d tool_position_mm = Eigen::Vector3d::Zero();  ///< tool tip in the robot base frame
   Eigen::Vector3d tool_rotation_vector = Eigen::Vector3d::Zero();  ///< axis·angle, base frame
   std::array<double, 6> wrench{};  ///< force (N) and torque (N·m) at the tool
-  int stroke = -1;                 ///< stroke being painted (−1 between strokes)
-  int completed_segments = 0;      ///< program segments the controller has acknowledged
+  int stroke = -1;  ///< stroke of the segment in progress (−1 during dips, washes, after the last)
+  int completed_segments = 0;  ///< program segments the controller has acknowledged
   double controller_time_s = 0.0;
 };
 

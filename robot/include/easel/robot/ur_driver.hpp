@@ -38,7 +38,8 @@ struct UrDriverOptions {
   std::chrono::milliseconds max_backoff{1000};
   ExecutionPlanOptions plan;
   UrScriptOptions script;
-  Capabilities capabilities{6, 850.0, true, 250.0, 3.14};  ///< UR5e figures
+  /// UR5e reach and joint speed; the tool speed is the painting cap, far below the arm's 1 m/s.
+  Capabilities capabilities{6, 850.0, true, 250.0, 3.14};
 };
 
 class UrDriver final : public ArmDriver {
