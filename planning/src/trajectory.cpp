@@ -23,7 +23,8 @@ void require_only(const nlohmann::json& j, std::initializer_list<const char*> al
   if (!j.is_object()) throw std::invalid_argument(where + ": expected an object");
   for (const auto& item : j.items()) {
     bool known = false;
-    for (const char* a : allowed) known = known || item.key() == a;
+    for (const char* a : allowed)
+      known = known || item.key() == a;
     if (!known) throw std::invalid_argument(where + ": unknown field '" + item.key() + "'");
   }
 }
@@ -62,10 +63,13 @@ int Trajectory::stroke_count() const {
   return static_cast<int>(strokes.size());
 }
 
-void to_json(nlohmann::json& j, const ToolPoint& p) { j = nlohmann::json::array({p.x_mm, p.y_mm, p.z_mm}); }
+void to_json(nlohmann::json& j, const ToolPoint& p) {
+  j = nlohmann::json::array({p.x_mm, p.y_mm, p.z_mm});
+}
 
 void from_json(const nlohmann::json& j, ToolPoint& p) {
-  if (!j.is_array() || j.size() != 3 || !j[0].is_number() || !j[1].is_number() || !j[2].is_number()) {
+  if (!j.is_array() || j.size() != 3 || !j[0].is_number() || !j[1].is_number() ||
+      !j[2].is_number()) {
     throw std::invalid_argument("tool point: expected [x_mm, y_mm, z_mm]");
   }
   p = {j[0].get<double>(), j[1].get<double>(), j[2].get<double>()};
@@ -75,11 +79,12 @@ void to_json(nlohmann::json& j, const Motion& m) {
   j = {{"kind", to_string(m.kind)}, {"speed_mm_s", m.speed_mm_s}, {"points", m.points}};
   if (m.stroke >= 0) j["stroke"] = m.stroke;
   if (m.colour >= 0) j["colour"] = m.colour;
+  if (m.radius_mm > 0.0) j["radius_mm"] = m.radius_mm;
 }
 
 void from_json(const nlohmann::json& j, Motion& m) {
   const std::string where = "motion";
-  require_only(j, {"kind", "speed_mm_s", "points", "stroke", "colour"}, where);
+  require_only(j, {"kind", "speed_mm_s", "points", "stroke", "colour", "radius_mm"}, where);
   m.kind = motion_kind_from_string(get_field<std::string>(j, "kind", where));
   m.speed_mm_s = get_field<double>(j, "speed_mm_s", where);
   if (!(m.speed_mm_s > 0.0)) throw std::invalid_argument(where + ": speed_mm_s must be positive");
@@ -87,6 +92,8 @@ void from_json(const nlohmann::json& j, Motion& m) {
                                   : std::vector<ToolPoint>{};
   m.stroke = j.contains("stroke") ? get_field<int>(j, "stroke", where) : -1;
   m.colour = j.contains("colour") ? get_field<int>(j, "colour", where) : -1;
+  m.radius_mm = j.contains("radius_mm") ? get_field<double>(j, "radius_mm", where) : 0.0;
+  if (!(m.radius_mm >= 0.0)) throw std::invalid_argument(where + ": radius_mm must be >= 0");
 }
 
 void to_json(nlohmann::json& j, const Trajectory& t) {

@@ -1,11 +1,12 @@
 #pragma once
-// The tool path handed to an arm driver: what to do at the canvas, in the canvas frame, in millimetres.
+// The tool path handed to an arm driver: what to do at the canvas, in the canvas frame, in
+// millimetres.
 //
-// Canvas frame: origin at the canvas's top-left corner as seen by the painter, x to the right, y down the
-// canvas, z along the canvas normal pointing away from the canvas. z = 0 is the surface; a negative z
-// presses the brush into it (bristles bend, the footprint grows). Where the canvas, the paint pots and the
-// water cup are in the world is the driver's business (scene file or calibration), so dips and washes name
-// a colour, not a place.
+// Canvas frame: origin at the canvas's top-left corner as seen by the painter, x to the right, y
+// down the canvas, z along the canvas normal pointing away from the canvas. z = 0 is the surface; a
+// negative z presses the brush into it (bristles bend, the footprint grows). Where the canvas, the
+// paint pots and the water cup are in the world is the driver's business (scene file or
+// calibration), so dips and washes name a colour, not a place.
 
 #include <nlohmann/json_fwd.hpp>
 #include <string>
@@ -40,6 +41,9 @@ struct Motion {
   double speed_mm_s = 50.0;
   int stroke = -1;  ///< index of the planned stroke this motion belongs to, -1 for none
   int colour = -1;  ///< palette index of the paint, -1 for none
+  /// Footprint radius a paint motion asks for (a driver may realise it by pressing harder); 0 = the
+  /// trajectory's brush_radius_mm. Optional in JSON.
+  double radius_mm = 0.0;
 
   friend bool operator==(const Motion&, const Motion&) = default;
 };
@@ -61,7 +65,8 @@ void from_json(const nlohmann::json& j, ToolPoint& p);
 void to_json(nlohmann::json& j, const Motion& m);
 void from_json(const nlohmann::json& j, Motion& m);
 void to_json(nlohmann::json& j, const Trajectory& t);
-/// Strict: unknown fields, wrong types or negative sizes throw std::invalid_argument naming the field.
+/// Strict: unknown fields, wrong types or negative sizes throw std::invalid_argument naming the
+/// field.
 void from_json(const nlohmann::json& j, Trajectory& t);
 
 }  // namespace easel::planning

@@ -1,0 +1,89 @@
+#include "easel/planning/execution.hpp"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace easel::planning {
+namespace {
+
+const PaletteColour& colour_at(const Palette& palette, int c, const char* what) {
+  if (c < 0 || static_cast<std::size_t>(c) >= palette.size()) {
+    throw std::invalid_argument(std::string("execute: ") + what + " colour " + std::to_string(c) +
+                                " is not a palette index");
+  }
+  return palette[static_cast<std::size_t>(c)];
+}
+
+}  // namespace
+
+void execute(const PaintSchedule& schedule, const Palette& palette, Canvas& canvas) {
+  std::size_t e = 0;
+  for (std::size_t i = 0; i < schedule.strokes.size(); ++i) {
+    while (e < schedule.events.size() && schedule.events[e].before_stroke <= static_cast<int>(i)) {
+      const PaintEvent& ev = schedule.events[e++];
+      if (ev.kind == PaintEventKind::wash) {
+        canvas.wash();
+      } else {
+        canvas.dip(ev.colour, colour_at(palette, ev.colour, "dip").lab);
+      }
+    }
+    const Stroke& s = schedule.strokes[i];
+    (void)colour_at(palette, s.colour, "stroke");
+    canvas.paint_stroke(s.points, s.radius_px);
+  }
+}
+
+cv::Mat wrong_pixels(const Canvas& canvas, const cv::Mat& target, const cv::Mat& mask, double thr) {
+  if (target.size() != canvas.size() || mask.size() != canvas.size() || target.type() != CV_32FC3 ||
+      mask.type() != CV_8UC1) {
+    throw std::invalid_argument("score: canvas, target (CV_32FC3) and mask (CV_8UC1) sizes differ");
+  }
+  cv::Mat out(mask.size(), CV_8UC1, cv::Scalar(0));
+  const auto thr2 = static_cast<float>(thr * thr);
+  for (int y = 0; y < mask.rows; ++y) {
+    const auto* m = mask.ptr<unsigned char>(y);
+    const auto* c = canvas.lab().ptr<cv::Vec3f>(y);
+    const auto* t = target.ptr<cv::Vec3f>(y);
+    auto* o = out.ptr<unsigned char>(y);
+    for (int x = 0; x < mask.cols; ++x) {
+      if (m[x] == 0) continue;
+      const cv::Vec3f d = c[x] - t[x];
+      if (d.dot(d) > thr2) o[x] = 255;
+    }
+  }
+  return out;
+}
+
+CanvasScore score_canvas(const Canvas& canvas, const cv::Mat& target, const cv::Mat& mask,
+                         double thr) {
+  const cv::Mat wrong = wrong_pixels(canvas, target, mask, thr);
+  CanvasScore s;
+  double sum = 0.0;
+  int n = 0, covered = 0, outside = 0;
+  for (int y = 0; y < mask.rows; ++y) {
+    const auto* m = mask.ptr<unsigned char>(y);
+    const auto* p = canvas.painted().ptr<unsigned char>(y);
+    const auto* c = canvas.lab().ptr<cv::Vec3f>(y);
+    const auto* t = target.ptr<cv::Vec3f>(y);
+    for (int x = 0; x < mask.cols; ++x) {
+      if (m[x] == 0) {
+        outside += p[x] != 0;
+        continue;
+      }
+      ++n;
+      covered += p[x] != 0;
+      sum += cv::norm(c[x] - t[x]);
+    }
+  }
+  if (n == 0) throw std::invalid_argument("score: mask is empty");
+  s.mean_delta_e76 = sum / n;
+  s.covered_percent = 100.0 * covered / n;
+  s.uncovered_px = n - covered;
+  s.wrong_px = cv::countNonZero(wrong);
+  s.correct_percent = 100.0 * (n - s.wrong_px) / n;
+  s.outside_percent = 100.0 * outside / n;
+  return s;
+}
+
+}  // namespace easel::planning

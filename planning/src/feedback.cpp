@@ -1,0 +1,73 @@
+#include "easel/planning/feedback.hpp"
+
+#include <stdexcept>
+#include <string>
+
+namespace easel::planning {
+
+void validate(const FeedbackOptions& o) {
+  if (o.max_rounds < 0) throw std::invalid_argument("feedback: max_rounds must be >= 0");
+  if (!(o.delta_e_threshold > 0.0)) {
+    throw std::invalid_argument("feedback: delta_e_threshold must be positive");
+  }
+  validate(o.paint);
+  if (!(o.logistics.dip_interval_mm > 0.0)) {
+    throw std::invalid_argument("feedback: logistics.dip_interval_mm must be positive");
+  }
+}
+
+FeedbackResult paint_with_feedback(const cv::Mat& labels, const cv::Mat& mask,
+                                   const Palette& palette,
+                                   const perception::OrientationField& orientation,
+                                   const CanvasMapping& mapping, const FeedbackOptions& options,
+                                   const PaintSchedule* initial) {
+  validate(options);
+  validate_target(labels, mask, palette);
+  validate(options.planner, mapping);
+  StrokePlannerOptions touch_up = options.planner;
+  if (!options.feedback_radii_mm.empty()) touch_up.radii_mm = options.feedback_radii_mm;
+  touch_up.max_spill_fraction = options.feedback_spill_fraction;
+  try {
+    validate(touch_up, mapping);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("feedback_radii_mm: ") + e.what());
+  }
+  const cv::Mat target = target_lab(labels, mask, palette, options.paint.paper);
+  FeedbackResult result{Canvas(mask.size(), mapping.mm_per_px, options.paint), {}, {}};
+
+  for (int round = 0; round <= options.max_rounds; ++round) {
+    PaintSchedule schedule;
+    if (round == 0 && initial != nullptr) {
+      schedule = *initial;
+    } else {
+      cv::Mat todo;
+      if (round > 0) {
+        // The digital twin also knows where no paint is: a target colour within the threshold of
+        // the paper would otherwise stay bare.
+        todo = wrong_pixels(result.canvas, target, mask, options.delta_e_threshold) |
+               ((result.canvas.painted() == 0) & (mask > 0));
+        if (cv::countNonZero(todo) == 0) break;
+      }
+      auto strokes = plan_strokes(labels, mask, palette, orientation, mapping,
+                                  round == 0 ? options.planner : touch_up, todo);
+      for (auto& s : strokes)
+        s.round = round;
+      schedule = schedule_paint(order_strokes(std::move(strokes), palette, options.ordering),
+                                mapping, options.logistics);
+    }
+    execute(schedule, palette, result.canvas);
+    FeedbackRound r;
+    r.round = round;
+    r.strokes = static_cast<int>(schedule.strokes.size());
+    r.dips = schedule.dips;
+    r.washes = schedule.washes;
+    r.travel_mm = schedule.travel_mm;
+    r.paint_length_mm = schedule.paint_length_mm;
+    r.score = score_canvas(result.canvas, target, mask, options.delta_e_threshold);
+    result.rounds.push_back(r);
+    result.schedules.push_back(std::move(schedule));
+  }
+  return result;
+}
+
+}  // namespace easel::planning
