@@ -46,7 +46,16 @@ std::vector<BoundarySample> boundary_samples(const cv::Mat& mask,
   if (!(options.smoothing_sigma_px >= 0.0)) {
     throw std::invalid_argument("boundary_samples: smoothing_sigma_px must be >= 0");
   }
-  cv::Mat fg = mask > 0;
+  const cv::Mat fg_full = mask > 0;
+  // Only the surroundings of the object matter: work on its bounding box plus the blur's reach.
+  std::vector<cv::Point> nonzero;
+  cv::findNonZero(fg_full, nonzero);
+  if (nonzero.empty()) return {};
+  const int pad = static_cast<int>(std::ceil(3.0 * options.smoothing_sigma_px)) + 3;
+  cv::Rect roi = cv::boundingRect(nonzero);
+  roi = cv::Rect(roi.x - pad, roi.y - pad, roi.width + 2 * pad, roi.height + 2 * pad) &
+        cv::Rect(0, 0, mask.cols, mask.rows);
+  const cv::Mat fg = fg_full(roi).clone();
   const cv::Mat n4 = cv::getStructuringElement(cv::MORPH_CROSS, {3, 3});
   cv::Mat boundary;
   cv::morphologyEx(fg, boundary, cv::MORPH_GRADIENT, n4, {-1, -1}, 1, cv::BORDER_REPLICATE);
@@ -62,17 +71,17 @@ std::vector<BoundarySample> boundary_samples(const cv::Mat& mask,
   cv::Sobel(unit, gy, CV_32F, 0, 1, 3, 1.0 / 8.0, 0, cv::BORDER_REPLICATE);
 
   std::vector<BoundarySample> out;
-  for (int y = 0; y < mask.rows; ++y) {
+  for (int y = 0; y < fg.rows; ++y) {
     const auto* b = boundary.ptr<unsigned char>(y);
     const auto* px = gx.ptr<float>(y);
     const auto* py = gy.ptr<float>(y);
-    for (int x = 0; x < mask.cols; ++x) {
+    for (int x = 0; x < fg.cols; ++x) {
       if (b[x] == 0) continue;
       const float w = std::hypot(px[x], py[x]);
       if (!(w > 1e-6F)) continue;
       // cos 2θ = (gx² − gy²)/w², sin 2θ = 2 gx gy / w²; times w.
       const float inv = 1.F / w;
-      out.push_back({cv::Point2f(static_cast<float>(x), static_cast<float>(y)), w,
+      out.push_back({cv::Point2f(static_cast<float>(x + roi.x), static_cast<float>(y + roi.y)), w,
                      cv::Vec2f((px[x] * px[x] - py[x] * py[x]) * inv, 2.F * px[x] * py[x] * inv)});
     }
   }
