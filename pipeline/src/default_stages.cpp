@@ -6,6 +6,9 @@ namespace easel::pipeline {
 StageList default_stages() {
   StageList list;
   // Order matters: each stage reads artifacts written by the ones before it.
+  list.push_back(stages::make_orientation_stage());
+  list.push_back(stages::make_plan_stage());
+  list.push_back(stages::make_paint_stage());
   return list;
 }
 

@@ -8,5 +8,8 @@
 namespace easel::pipeline::stages {
 
 // (the perception, planning and execution stages are added here as their modules land)
+std::unique_ptr<Stage> make_orientation_stage();
+std::unique_ptr<Stage> make_plan_stage();
+std::unique_ptr<Stage> make_paint_stage();
 
 }  // namespace easel::pipeline::stages

@@ -1,0 +1,159 @@
+// "paint": executes strokes.json on the 2D canvas model and runs the digital visual-feedback loop
+// (compare with the reduced target in Lab inside the mask, replan where ΔE76 exceeds the
+// threshold). Writes canvas.png (final), canvas_round_<k>.png, feedback.json and
+// feedback_strokes.json (the strokes the feedback rounds added, in the strokes.json format).
+
+#include <nlohmann/json.hpp>
+
+#include "easel/pipeline/errors.hpp"
+#include "easel/pipeline/params.hpp"
+#include "easel/planning/feedback.hpp"
+#include "easel/planning/strokes_io.hpp"
+#include "stages/plan_settings.hpp"
+#include "stages/planning_inputs.hpp"
+#include "stages/stages.hpp"
+
+namespace easel::pipeline::stages {
+namespace {
+
+nlohmann::json score_json(const planning::CanvasScore& s) {
+  return {{"mean_delta_e76", s.mean_delta_e76},   {"covered_percent", s.covered_percent},
+          {"correct_percent", s.correct_percent}, {"outside_percent", s.outside_percent},
+          {"uncovered_px", s.uncovered_px},       {"wrong_px", s.wrong_px}};
+}
+
+class PaintStage final : public Stage {
+ public:
+  [[nodiscard]] std::string name() const override { return "paint"; }
+
+  nlohmann::json configure(const nlohmann::json& section) override {
+    ParamReader r(section, name());
+    r.read<int>(
+        "rounds", rounds_, [](const int& v) { return v >= 0 && v <= 20; }, "in [0, 20]");
+    r.read<double>(
+        "delta_e_threshold", delta_e_threshold_, [](const double& v) { return v > 0.0; },
+        "positive");
+    r.read<double>(
+        "capacity_mm", paint_.capacity_mm, [](const double& v) { return v > 0.0; }, "positive");
+    r.read<double>(
+        "opaque_load", paint_.opaque_load, [](const double& v) { return v > 0.0 && v <= 1.0; },
+        "in (0, 1]");
+    r.read<std::vector<double>>("feedback_radii_mm", feedback_radii_mm_);
+    r.read<double>(
+        "feedback_spill_fraction", feedback_spill_fraction_,
+        [](const double& v) { return v >= 0.0 && v <= 1.0; }, "in [0, 1]");
+    r.finish();
+    for (std::size_t i = 0; i < feedback_radii_mm_.size(); ++i) {
+      if (!(feedback_radii_mm_[i] > 0.0) ||
+          (i > 0 && !(feedback_radii_mm_[i] < feedback_radii_mm_[i - 1]))) {
+        throw ParamError(name() + ".feedback_radii_mm", "must be positive and strictly decreasing");
+      }
+    }
+    return r.resolved();
+  }
+
+  [[nodiscard]] bool applicable(const JobDirectory& dir, std::string& reason) const override {
+    return detail::has_all(dir, {"mask.png", "labels.png", "palette.json", "strokes.json"}, reason);
+  }
+
+  void run(StageContext& ctx) override {
+    const auto target = detail::read_paint_target(ctx.dir());
+    const nlohmann::json strokes_json = ctx.dir().read_json("strokes.json");
+    const auto plan = planning::strokes_from_json(strokes_json);
+    if (plan.mapping.image_size != target.mask.size()) {
+      throw std::invalid_argument("strokes.json was planned for another image size than mask.png");
+    }
+    if (plan.palette.size() != target.palette.size()) {
+      throw std::invalid_argument(
+          "strokes.json and palette.json have different numbers of colours");
+    }
+    if (!strokes_json.contains("summary") || !strokes_json["summary"].contains("planner")) {
+      throw std::invalid_argument(
+          "strokes.json: summary.planner is missing (not written by 'plan')");
+    }
+    const auto settings = detail::PlanSettings::from_json(strokes_json["summary"]["planner"]);
+
+    planning::FeedbackOptions fo;
+    fo.max_rounds = rounds_;
+    fo.delta_e_threshold = delta_e_threshold_;
+    fo.planner = settings.planner;
+    fo.ordering = settings.ordering();
+    fo.logistics = settings.logistics;
+    fo.paint = paint_;
+    fo.feedback_spill_fraction = feedback_spill_fraction_;
+    fo.feedback_radii_mm = feedback_radii_mm_.empty()
+                               ? default_feedback_radii(settings, plan.mapping)
+                               : feedback_radii_mm_;
+    const perception::WindowedOrientationField field(target.mask,
+                                                     settings.orientation(plan.mapping));
+    const auto result = planning::paint_with_feedback(target.labels, target.mask, target.palette,
+                                                      field, plan.mapping, fo, &plan.schedule);
+
+    // Only the last canvas exists after the loop; per-round pictures are replayed from the
+    // schedules.
+    planning::Canvas replay(target.mask.size(), plan.mapping.mm_per_px, paint_);
+    nlohmann::json rounds = nlohmann::json::array();
+    planning::PaintSchedule added;
+    for (std::size_t k = 0; k < result.rounds.size(); ++k) {
+      planning::execute(result.schedules[k], target.palette, replay);
+      const cv::Mat bgr = replay.to_bgr();
+      ctx.write_image("canvas_round_" + std::to_string(k) + ".png", bgr);
+      ctx.snapshot(bgr);
+      ctx.progress(static_cast<double>(k + 1) / static_cast<double>(result.rounds.size()),
+                   "round " + std::to_string(k));
+      const auto& r = result.rounds[k];
+      rounds.push_back({{"round", r.round},
+                        {"strokes", r.strokes},
+                        {"dips", r.dips},
+                        {"washes", r.washes},
+                        {"travel_mm", r.travel_mm},
+                        {"paint_length_mm", r.paint_length_mm},
+                        {"score", score_json(r.score)}});
+      if (k == 0) continue;
+      const int offset = static_cast<int>(added.strokes.size());
+      for (auto e : result.schedules[k].events) {
+        e.before_stroke += offset;
+        added.events.push_back(e);
+      }
+      added.strokes.insert(added.strokes.end(), result.schedules[k].strokes.begin(),
+                           result.schedules[k].strokes.end());
+      added.dips += result.schedules[k].dips;
+      added.washes += result.schedules[k].washes;
+    }
+    ctx.write_image("canvas.png", result.canvas.to_bgr());
+    ctx.write_json("feedback.json", {{"delta_e_threshold", delta_e_threshold_},
+                                     {"feedback_radii_mm", fo.feedback_radii_mm},
+                                     {"rounds", rounds}});
+    ctx.write_json(
+        "feedback_strokes.json",
+        planning::strokes_to_json(
+            added, target.palette, plan.mapping,
+            {{"strokes", added.strokes.size()}, {"dips", added.dips}, {"washes", added.washes}}));
+    ctx.metrics()["rounds"] = rounds;
+  }
+
+ private:
+  // The plan's brushes, then ever finer ones (halving) down to half a pixel: what is left after the
+  // open-loop plan is mostly too small for the big brushes.
+  static std::vector<double> default_feedback_radii(const detail::PlanSettings& s,
+                                                    const planning::CanvasMapping& m) {
+    std::vector<double> r = s.planner.radii_mm;
+    while (m.to_px(r.back() / 2.0) >= 0.5)
+      r.push_back(r.back() / 2.0);
+    return r;
+  }
+
+  int rounds_ = 3;
+  double delta_e_threshold_ = 5.0;
+  planning::PaintModelOptions paint_;
+  std::vector<double> feedback_radii_mm_;
+  double feedback_spill_fraction_ = 0.0;
+};
+
+}  // namespace
+
+std::unique_ptr<Stage> make_paint_stage() {
+  return std::make_unique<PaintStage>();
+}
+
+}  // namespace easel::pipeline::stages
