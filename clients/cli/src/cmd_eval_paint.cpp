@@ -7,6 +7,7 @@
 // unchanged.
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -38,6 +39,8 @@ struct PaintEvalArgs {
   int rounds = 3;
   double mm_per_px = 1.0;
   int median = 5;
+  double max_spill = 0.25;
+  double k_region = 0.5;
   std::string dump;
   std::vector<double> feedback_radii_px{8.0, 4.0, 2.0, 1.0, 0.5};
 };
@@ -115,6 +118,8 @@ nlohmann::json evaluate_one(const fs::path& image_path, const fs::path& mask_pat
   planning::FeedbackOptions fo;
   fo.max_rounds = args.rounds;
   fo.planner.radii_mm = {8 * args.mm_per_px, 4 * args.mm_per_px, 2 * args.mm_per_px};
+  fo.planner.max_spill_fraction = args.max_spill;
+  fo.planner.k_region = args.k_region;
   fo.planner.max_stroke_length_mm = fo.logistics.dip_interval_mm - 2 * fo.planner.radii_mm.front();
   fo.feedback_radii_mm.clear();
   for (const double r : args.feedback_radii_px)
@@ -212,7 +217,8 @@ nlohmann::json evaluate_one(const fs::path& image_path, const fs::path& mask_pat
     cv::imwrite((d / "hertzmann.png").string(), hz_canvas.to_bgr());
     cv::imwrite((d / "wrong.png").string(),
                 planning::wrong_pixels(fb.canvas, target_lab, mask, fo.delta_e_threshold));
-    cv::imwrite((d / "orientation.png").string(), perception::render_orientation(field, mask.size()));
+    cv::imwrite((d / "orientation.png").string(),
+                perception::render_orientation(field, mask.size()));
   }
   return out;
 }
@@ -353,7 +359,9 @@ void print_summary(const nlohmann::json& results, int rounds, std::ostream& os) 
 int run_eval_paint(const PaintEvalArgs& args) {
   std::vector<fs::path> images;
   for (const auto& e : fs::directory_iterator(args.images)) {
-    const auto ext = e.path().extension().string();
+    std::string ext = e.path().extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(),
+                   [](unsigned char c) { return std::tolower(c); });
     if (ext == ".jpg" || ext == ".png" || ext == ".bmp" || ext == ".jpeg")
       images.push_back(e.path());
   }
@@ -399,13 +407,17 @@ void register_eval_paint(CLI::App& eval, int& exit_code) {
       ->required()
       ->check(CLI::ExistingDirectory);
   cmd->add_option("--json", args->json, "Write the per-image results here");
-  cmd->add_option("--dump", args->dump, "Write target, canvases and residual images per image here");
+  cmd->add_option("--dump", args->dump,
+                  "Write target, canvases and residual images per image here");
   cmd->add_option("--limit", args->limit, "Evaluate only the first N images (0 = all)")
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--colours", args->colours, "Colours of the stand-in reduction")
       ->check(CLI::Range(2, 64));
   cmd->add_option("--rounds", args->rounds, "Feedback rounds after the open-loop plan")
       ->check(CLI::Range(0, 10));
+  cmd->add_option("--max-spill", args->max_spill, "Planner max_spill_fraction")
+      ->check(CLI::Range(0.0, 1.0));
+  cmd->add_option("--k-region", args->k_region, "Planner k_region");
   cmd->add_option("--median", args->median,
                   "Median filter before the stand-in reduction (1 = none)")
       ->check(CLI::Range(1, 15));

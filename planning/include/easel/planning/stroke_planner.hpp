@@ -29,7 +29,7 @@ struct StrokePlannerOptions {
   /// Largest share of a footprint that may fall outside the mask or on colours painted earlier
   /// (opaque paint would cover them); the smallest radius is exempt so that every pixel stays
   /// reachable.
-  double max_spill_fraction = 0.1;
+  double max_spill_fraction = 0.25;
   /// The order colours are painted in; must match the OrderingOptions used afterwards.
   ColourOrder colour_order = ColourOrder::light_to_dark;
   bool outline = true;             ///< outline strokes along the object boundary
