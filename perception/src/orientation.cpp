@@ -48,11 +48,9 @@ std::vector<BoundarySample> boundary_samples(const cv::Mat& mask,
   }
   const cv::Mat fg_full = mask > 0;
   // Only the surroundings of the object matter: work on its bounding box plus the blur's reach.
-  std::vector<cv::Point> nonzero;
-  cv::findNonZero(fg_full, nonzero);
-  if (nonzero.empty()) return {};
+  cv::Rect roi = cv::boundingRect(fg_full);  // of the nonzero pixels
+  if (roi.empty()) return {};
   const int pad = static_cast<int>(std::ceil(3.0 * options.smoothing_sigma_px)) + 3;
-  cv::Rect roi = cv::boundingRect(nonzero);
   roi = cv::Rect(roi.x - pad, roi.y - pad, roi.width + 2 * pad, roi.height + 2 * pad) &
         cv::Rect(0, 0, mask.cols, mask.rows);
   const cv::Mat fg = fg_full(roi).clone();
