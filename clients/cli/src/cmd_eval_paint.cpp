@@ -281,7 +281,6 @@ void print_summary(const nlohmann::json& results, int rounds, std::ostream& os) 
       max_de = std::max(max_de, last(r)["score"]["mean_delta_e76"].get<double>());
       min_cov = std::min(min_cov, last(r)["score"]["covered_percent"].get<double>());
     }
-    (void)has;
     os << "| " << k << " | "
        << mean_of(results,
                   [&](const auto& r) {

@@ -18,8 +18,8 @@ struct FeedbackOptions {
   int max_rounds = 3;              ///< R, feedback rounds after the open-loop round 0
   double delta_e_threshold = 5.0;  ///< a pixel needs paint while its ΔE76 exceeds this
   StrokePlannerOptions planner;    ///< used for round 0 (and the feedback rounds but for the radii)
-  /// Brush radii of the feedback rounds (strictly decreasing); empty = planner.radii_mm. What is left
-  /// after a round is mostly too small for the big brushes, so finer ones help.
+  /// Brush radii of the feedback rounds (strictly decreasing); empty = planner.radii_mm. What is
+  /// left after a round is mostly too small for the big brushes, so finer ones help.
   std::vector<double> feedback_radii_mm;
   /// max_spill_fraction of the feedback rounds: what a repair stroke covers besides its target is
   /// already right, so by default it may cover none of it.
