@@ -10,6 +10,9 @@ StageList default_stages() {
   list.push_back(stages::make_disparity_stage());
   list.push_back(stages::make_background_stage());
   list.push_back(stages::make_trimap_stage());
+  list.push_back(stages::make_orientation_stage());
+  list.push_back(stages::make_plan_stage());
+  list.push_back(stages::make_paint_stage());
   return list;
 }
 

@@ -10,6 +10,7 @@ void register_eval(CLI::App& app, int& exit_code) {
   eval->require_subcommand(1);
   (void)exit_code;  // each evaluation registers below and sets it
   register_eval_stereo(*eval, exit_code);
+  register_eval_paint(*eval, exit_code);
 }
 
 }  // namespace easel::cli

@@ -10,5 +10,6 @@ void register_run(CLI::App& app, int& exit_code);
 void register_eval(CLI::App& app, int& exit_code);
 void register_calibrate(CLI::App& app, int& exit_code);
 void register_eval_stereo(CLI::App& eval, int& exit_code);
+void register_eval_paint(CLI::App& eval, int& exit_code);
 
 }  // namespace easel::cli

@@ -12,5 +12,8 @@ std::unique_ptr<Stage> make_rectify_stage();
 std::unique_ptr<Stage> make_disparity_stage();
 std::unique_ptr<Stage> make_background_stage();
 std::unique_ptr<Stage> make_trimap_stage();
+std::unique_ptr<Stage> make_orientation_stage();
+std::unique_ptr<Stage> make_plan_stage();
+std::unique_ptr<Stage> make_paint_stage();
 
 }  // namespace easel::pipeline::stages
