@@ -1,0 +1,202 @@
+#include "easel/sim/scene.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+namespace easel::sim {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+void require_only(const json& j, std::initializer_list<const char*> allowed,
+                  const std::string& where) {
+  if (!j.is_object()) throw std::invalid_argument(where + ": expected an object");
+  for (const auto& item : j.items()) {
+    bool known = false;
+    for (const char* a : allowed)
+      known = known || item.key() == a;
+    if (!known) throw std::invalid_argument(where + ": unknown field '" + item.key() + "'");
+  }
+}
+
+const json& field(const json& j, const char* key, const std::string& where) {
+  if (!j.contains(key)) throw std::invalid_argument(where + ": missing field '" + key + "'");
+  return j.at(key);
+}
+
+double number(const json& j, const std::string& where) {
+  if (!j.is_number()) throw std::invalid_argument(where + ": expected a number");
+  const double v = j.get<double>();
+  if (!std::isfinite(v)) throw std::invalid_argument(where + ": not finite");
+  return v;
+}
+
+double positive(const json& j, const std::string& where) {
+  const double v = number(j, where);
+  if (v <= 0.0) throw std::invalid_argument(where + ": must be positive");
+  return v;
+}
+
+std::string text(const json& j, const std::string& where) {
+  if (!j.is_string() || j.get<std::string>().empty()) {
+    throw std::invalid_argument(where + ": expected a non-empty string");
+  }
+  return j.get<std::string>();
+}
+
+template <int N>
+Eigen::Matrix<double, N, 1> vector_of(const json& j, const std::string& where) {
+  if (!j.is_array() || j.size() != N) {
+    throw std::invalid_argument(where + ": expected an array of " + std::to_string(N) + " numbers");
+  }
+  Eigen::Matrix<double, N, 1> v;
+  for (int i = 0; i < N; ++i)
+    v[i] = number(j[static_cast<std::size_t>(i)], where);
+  return v;
+}
+
+Eigen::Isometry3d pose_of(const json& j, const std::string& where) {
+  require_only(j, {"xyz_m", "rpy_rad"}, where);
+  const Eigen::Vector3d xyz = vector_of<3>(field(j, "xyz_m", where), where + ".xyz_m");
+  const Eigen::Vector3d rpy = j.contains("rpy_rad")
+                                  ? vector_of<3>(j.at("rpy_rad"), where + ".rpy_rad")
+                                  : Eigen::Vector3d::Zero();
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.translation() = xyz;
+  t.linear() = (Eigen::AngleAxisd(rpy[2], Eigen::Vector3d::UnitZ()) *
+                Eigen::AngleAxisd(rpy[1], Eigen::Vector3d::UnitY()) *
+                Eigen::AngleAxisd(rpy[0], Eigen::Vector3d::UnitX()))
+                   .toRotationMatrix();
+  return t;
+}
+
+fs::path path_of(const json& j, const std::string& where, const fs::path& base_dir) {
+  const fs::path p = text(j, where);
+  return p.is_absolute() ? p : (base_dir / p).lexically_normal();
+}
+
+Container container_of(const json& j, const std::string& where, const fs::path& base_dir,
+                       bool with_position) {
+  if (with_position) {
+    require_only(j, {"mesh", "position_m", "radius_mm", "depth_mm"}, where);
+  } else {
+    require_only(j, {"mesh", "radius_mm", "depth_mm"}, where);
+  }
+  Container c;
+  if (j.contains("mesh")) c.mesh = path_of(j.at("mesh"), where + ".mesh", base_dir);
+  if (with_position)
+    c.position_m = vector_of<3>(field(j, "position_m", where), where + ".position_m");
+  if (j.contains("radius_mm")) c.radius_mm = positive(j.at("radius_mm"), where + ".radius_mm");
+  if (j.contains("depth_mm")) c.depth_mm = positive(j.at("depth_mm"), where + ".depth_mm");
+  return c;
+}
+
+}  // namespace
+
+Eigen::Vector3d CanvasPlacement::to_world(const planning::ToolPoint& p) const {
+  return pose * Eigen::Vector3d(p.x_mm / 1000.0, p.y_mm / 1000.0, -p.z_mm / 1000.0);
+}
+
+planning::ToolPoint CanvasPlacement::to_canvas(const Eigen::Vector3d& world) const {
+  const Eigen::Vector3d local = pose.inverse() * world;
+  return {local.x() * 1000.0, local.y() * 1000.0, -local.z() * 1000.0};
+}
+
+const PaintPot& Scene::pot_for(int colour) const {
+  for (const auto& p : paint_pots) {
+    if (p.colour == colour) return p;
+  }
+  throw std::invalid_argument("scene has no paint pot for colour " + std::to_string(colour));
+}
+
+Scene parse_scene(const std::string& json_text, const fs::path& base_dir) {
+  json root;
+  try {
+    root = json::parse(json_text);
+  } catch (const json::parse_error& e) {
+    throw std::invalid_argument(std::string("scene: not valid JSON: ") + e.what());
+  }
+  const std::string w = "scene";
+  require_only(root, {"arm", "table", "canvas", "paint_pots", "pot", "water_cup"}, w);
+  Scene scene;
+
+  const json& arm = field(root, "arm", w);
+  require_only(arm, {"urdf", "base_link", "tool_link", "base_pose", "home_joints_rad"}, w + ".arm");
+  scene.arm.urdf = path_of(field(arm, "urdf", w + ".arm"), w + ".arm.urdf", base_dir);
+  scene.arm.base_link = text(field(arm, "base_link", w + ".arm"), w + ".arm.base_link");
+  scene.arm.tool_link = text(field(arm, "tool_link", w + ".arm"), w + ".arm.tool_link");
+  if (arm.contains("base_pose"))
+    scene.arm.base_pose = pose_of(arm.at("base_pose"), w + ".arm.base_pose");
+  if (arm.contains("home_joints_rad")) {
+    const json& home = arm.at("home_joints_rad");
+    if (!home.is_array())
+      throw std::invalid_argument(w + ".arm.home_joints_rad: expected an array");
+    for (const auto& v : home)
+      scene.arm.home_joints_rad.push_back(number(v, w + ".arm.home_joints_rad"));
+  }
+
+  if (root.contains("table")) {
+    const json& t = root.at("table");
+    require_only(t, {"mesh", "top_height_m", "size_m"}, w + ".table");
+    if (t.contains("mesh")) scene.table.mesh = path_of(t.at("mesh"), w + ".table.mesh", base_dir);
+    if (t.contains("top_height_m"))
+      scene.table.top_height_m = number(t.at("top_height_m"), w + ".table.top_height_m");
+    if (t.contains("size_m")) {
+      scene.table.size_m = vector_of<2>(t.at("size_m"), w + ".table.size_m");
+      if ((scene.table.size_m.array() <= 0.0).any())
+        throw std::invalid_argument(w + ".table.size_m: must be positive");
+    }
+  }
+
+  const json& canvas = field(root, "canvas", w);
+  const std::string wc = w + ".canvas";
+  require_only(canvas, {"pose", "width_mm", "height_mm", "thickness_mm"}, wc);
+  scene.canvas.pose = pose_of(field(canvas, "pose", wc), wc + ".pose");
+  scene.canvas.width_mm = positive(field(canvas, "width_mm", wc), wc + ".width_mm");
+  scene.canvas.height_mm = positive(field(canvas, "height_mm", wc), wc + ".height_mm");
+  if (canvas.contains("thickness_mm"))
+    scene.canvas.thickness_mm = positive(canvas.at("thickness_mm"), wc + ".thickness_mm");
+
+  const json& pots = field(root, "paint_pots", w);
+  if (!pots.is_array() || pots.empty())
+    throw std::invalid_argument(w + ".paint_pots: expected a non-empty array");
+  std::set<int> colours;
+  for (std::size_t i = 0; i < pots.size(); ++i) {
+    const std::string wp = w + ".paint_pots[" + std::to_string(i) + "]";
+    require_only(pots[i], {"colour", "rgb", "position_m"}, wp);
+    PaintPot pot;
+    const json& colour = field(pots[i], "colour", wp);
+    if (!colour.is_number_integer() || colour.get<int>() < 0) {
+      throw std::invalid_argument(wp + ".colour: expected a non-negative integer");
+    }
+    pot.colour = colour.get<int>();
+    if (!colours.insert(pot.colour).second) {
+      throw std::invalid_argument(wp + ".colour: colour " + std::to_string(pot.colour) +
+                                  " has two pots");
+    }
+    pot.rgb = vector_of<3>(field(pots[i], "rgb", wp), wp + ".rgb");
+    if ((pot.rgb.array() < 0.0).any() || (pot.rgb.array() > 1.0).any()) {
+      throw std::invalid_argument(wp + ".rgb: components must lie in [0, 1]");
+    }
+    pot.position_m = vector_of<3>(field(pots[i], "position_m", wp), wp + ".position_m");
+    scene.paint_pots.push_back(pot);
+  }
+  if (root.contains("pot")) scene.pot = container_of(root.at("pot"), w + ".pot", base_dir, false);
+  scene.water_cup = container_of(field(root, "water_cup", w), w + ".water_cup", base_dir, true);
+  return scene;
+}
+
+Scene load_scene(const fs::path& scene_file) {
+  std::ifstream in(scene_file);
+  if (!in) throw std::invalid_argument("scene '" + scene_file.string() + "': cannot open file");
+  std::ostringstream s;
+  s << in.rdbuf();
+  return parse_scene(s.str(), scene_file.parent_path());
+}
+
+}  // namespace easel::sim
