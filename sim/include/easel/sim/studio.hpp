@@ -1,0 +1,167 @@
+#pragma once
+// The simulated studio: the scene's arm as a Bullet multibody (btMultiBodyDynamicsWorld at a fixed
+// step), joint motors tracking the IK solution along a planned trajectory, a spring-loaded bristle
+// tip whose contact with the canvas is the force sensor, and paint deposited where the brush
+// touches.
+//
+// This is the simulator's own API; a robot::ArmDriver adapter (SimArm) wraps it.
+
+#include <Eigen/Geometry>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "easel/planning/trajectory.hpp"
+#include "easel/sim/arm.hpp"
+#include "easel/sim/paint_surface.hpp"
+#include "easel/sim/reachability.hpp"
+#include "easel/sim/scene.hpp"
+
+namespace easel::sim {
+
+struct PhysicsOptions {
+  double step_hz = 240.0;
+  Eigen::Vector3d gravity = Eigen::Vector3d(0.0, 0.0, -9.81);
+  /// btMultiBodyJointMotor gains: the share of the position error corrected per step, and of the
+  /// velocity error.
+  double motor_position_gain = 0.5;
+  double motor_velocity_gain = 1.0;
+  /// Motor impulse cap per step is effort × dt × this (URDF effort 0 means 1000 N·m).
+  double motor_effort_scale = 1.0;
+  int solver_iterations = 20;
+  /// Arm links collide with the canvas and table too (off: only the bristle tip touches anything).
+  bool arm_collides = false;
+};
+
+struct BrushOptions {
+  double stiffness_n_per_mm = 0.3;  ///< bristle spring along the brush axis
+  double damping_ratio = 0.7;
+  /// The tip body's mass; a numerical device (its weight is compensated), small but stable at the
+  /// step rate.
+  double tip_mass_kg = 0.01;
+  double max_compression_mm = 8.0;
+  double tip_radius_mm =
+      1.0;  ///< collision sphere at the tip; also the footprint radius when just touching
+  double footprint_growth = 1.2;  ///< footprint radius gained per mm of compression
+  double max_footprint_radius_mm = 8.0;
+  /// Below this normal force the brush counts as off the canvas (no paint, stroke not touching).
+  double contact_threshold_n = 0.01;
+};
+
+struct PaintOptions {
+  double capacity_mm =
+      400.0;  ///< stroke length a full load paints before it runs dry (load falls linearly)
+  double dab_opacity = 0.35;   ///< per step, scaled by the load
+  double dip_depth_mm = 20.0;  ///< how deep the tip goes below a pot's or cup's rim
+  double dwell_s = 0.25;       ///< time spent in the pot or cup
+  double clearance_mm = 40.0;  ///< lift above the canvas or rims for transfers
+  double transfer_speed_mm_s = 250.0;
+  RasterSurfaceOptions surface;
+};
+
+struct StudioOptions {
+  PhysicsOptions physics;
+  BrushOptions brush;
+  PaintOptions paint;
+  ReachabilityOptions reachability;
+  /// IK while tracking: warm-started every step, so no restarts are needed.
+  IkOptions tracking_ik = [] {
+    IkOptions o;
+    o.restarts = 0;
+    o.max_iterations = 20;
+    return o;
+  }();
+  int state_every_n_steps = 24;  ///< how often on_state fires (24 steps = 10 Hz at 240 Hz)
+  /// Makes the canvas's paint model; the default is RasterPaintSurface.
+  std::function<std::unique_ptr<PaintSurface>(double width_mm, double height_mm)> surface_factory;
+};
+
+struct StudioState {
+  double time_s = 0.0;
+  Eigen::VectorXd joints;  ///< measured, chain order
+  Eigen::Isometry3d tool_pose =
+      Eigen::Isometry3d::Identity();    ///< brush tip (uncompressed) in the world
+  double contact_force_n = 0.0;         ///< normal force of the canvas on the bristles
+  double bristle_compression_mm = 0.0;  ///< >= 0
+  double footprint_radius_mm = 0.0;     ///< 0 off the canvas
+  int motion = -1;                      ///< index into the trajectory's motions
+  int stroke = -1;
+  double paint_load = 0.0;  ///< 0..1
+  int colour = -1;          ///< the paint on the brush, -1 for clean
+};
+
+/// What happened during one motion of the trajectory.
+struct MotionTrace {
+  planning::MotionKind kind = planning::MotionKind::travel;
+  int stroke = -1;
+  bool completed = false;
+  double contact_fraction = 0.0;  ///< share of the motion's steps with the brush on the canvas
+  double mean_force_n = 0.0;      ///< over the steps in contact
+  double max_force_n = 0.0;
+  std::vector<planning::ToolPoint>
+      contact_path;  ///< footprint centres in the canvas frame (z = 0), mm
+};
+
+struct ExecutionReport {
+  int strokes_planned = 0;
+  int strokes_executed =
+      0;  ///< paint motions completed with the brush on the canvas for most of their length
+  bool stopped = false;
+  double sim_time_s = 0.0;
+  double wall_time_s = 0.0;
+  long steps = 0;
+  std::vector<MotionTrace> motions;  ///< one per trajectory motion, in order
+
+  [[nodiscard]] double real_time_factor() const {
+    return wall_time_s > 0.0 ? sim_time_s / wall_time_s : 0.0;
+  }
+};
+
+struct ExecutionCallbacks {
+  std::function<void(const StudioState&)> on_state;
+  std::function<void(int motion, const MotionTrace&)> on_motion_done;
+};
+
+/// Mean distance (mm) from the painted footprint centres to the planned paint polylines of their
+/// strokes.
+[[nodiscard]] double mean_centreline_error_mm(const planning::Trajectory& trajectory,
+                                              const ExecutionReport& report);
+
+class Studio {
+ public:
+  /// Builds the physics world from the scene. Throws std::invalid_argument for a bad arm (see
+  /// load_arm).
+  explicit Studio(Scene scene, StudioOptions options = {});
+  [[nodiscard]] static Studio from_scene_file(const std::filesystem::path& scene_file,
+                                              StudioOptions options = {});
+  ~Studio();
+  Studio(Studio&&) noexcept;
+  Studio& operator=(Studio&&) noexcept;
+
+  [[nodiscard]] ReachabilityReport check(const planning::Trajectory& trajectory) const;
+  /// Runs the trajectory to the end (or until stop()). Refuses (std::invalid_argument naming the
+  /// unreachable strokes) when the reachability check fails, and when the trajectory's canvas is
+  /// larger than the scene's.
+  ExecutionReport execute(const planning::Trajectory& trajectory,
+                          const ExecutionCallbacks& callbacks = {});
+
+  /// Thread-safe; take effect at the next physics step.
+  void pause();
+  void resume();
+  void stop();
+
+  [[nodiscard]] StudioState state() const;
+  [[nodiscard]] cv::Mat canvas_image() const;
+  /// Replaces the paint colours (index = palette colour) used instead of the pots' rgb.
+  void set_palette(std::vector<Eigen::Vector3d> rgb);
+  [[nodiscard]] const Scene& scene() const;
+  [[nodiscard]] const Arm& arm() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace easel::sim
