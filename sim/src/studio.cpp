@@ -166,6 +166,13 @@ ExecutionReport Studio::execute(const planning::Trajectory& trajectory,
     s.physics.step(q_cmd, qd);
     time += dt;
     ++report.steps;
+    if (s.options.playback_rate > 0.0) {
+      const auto due =
+          wall_start +
+          std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+              std::chrono::duration<double>(report.steps * dt / s.options.playback_rate));
+      std::this_thread::sleep_until(due);
+    }
 
     const detail::ContactReading contact = s.physics.canvas_contact();
     const double compression_mm = s.physics.bristle_compression_m() * 1000.0;

@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <opencv2/imgproc.hpp>
 #include <thread>
 
@@ -66,6 +68,121 @@ TEST(Studio, ForceIsZeroOffTheCanvasAndRisesWithPressure) {
   EXPECT_LT(forces[1], forces[2]);
   EXPECT_LT(footprints[0], footprints[1]);
   EXPECT_LT(footprints[1], footprints[2]);
+}
+
+TEST(Studio, PaintsEveryStrokeAlongItsCentreline) {
+  Studio studio = Studio::from_scene_file(test::default_scene_file());
+  const auto plan = test::stroke_grid(400.0, 300.0, 2, 3, 50.0, 1.5, 3);
+  std::vector<double> loads;
+  ExecutionCallbacks cb;
+  cb.on_state = [&](const StudioState& s) { loads.push_back(s.paint_load); };
+  const ExecutionReport r = studio.execute(plan, cb);
+  EXPECT_EQ(r.strokes_planned, 6);
+  EXPECT_EQ(r.strokes_executed, 6);
+  EXPECT_FALSE(r.stopped);
+  const double error = mean_centreline_error_mm(plan, r);
+  std::cout << "centreline error " << error << " mm, sim " << r.sim_time_s << " s, rtf "
+            << r.real_time_factor() << "\n";
+  EXPECT_LT(error, 1.0);
+  EXPECT_GT(error, 0.0);
+
+  // Paint lands on the stroke centres (pot 3 is blue) and not between the strokes.
+  const cv::Mat image = studio.canvas_image();
+  const double px = StudioOptions{}.paint.surface.px_per_mm;
+  ASSERT_EQ(image.cols, static_cast<int>(400.0 * px));
+  const auto pixel = [&](double x_mm, double y_mm) {
+    return image.at<cv::Vec3b>(static_cast<int>(y_mm * px), static_cast<int>(x_mm * px));
+  };
+  const cv::Vec3b painted = pixel(400.0 / 6.0, 75.0);  // centre of the first stroke (x0 + 25, y)
+  EXPECT_GT(painted[0], painted[2] + 40) << "blue paint expected, got " << painted;
+  const cv::Vec3b blank = pixel(400.0 / 6.0, 150.0);  // between the rows
+  EXPECT_GT(blank[2], 200);
+  EXPECT_GT(blank[1], 200);
+
+  // Load falls along the strokes (never refilled: one dip at the start) and stays within [0, 1].
+  ASSERT_FALSE(loads.empty());
+  EXPECT_DOUBLE_EQ(*std::max_element(loads.begin(), loads.end()), 1.0);
+  EXPECT_LT(loads.back(), 0.75);
+  EXPECT_GE(*std::min_element(loads.begin(), loads.end()), 0.0);
+}
+
+TEST(Studio, DipRestoresTheLoadAndWashCleansTheBrush) {
+  Studio studio = Studio::from_scene_file(test::default_scene_file());
+  auto plan = single_stroke(1.0);
+  plan.motions.push_back({planning::MotionKind::dip, {}, 60.0, -1, 1});
+  plan.motions.push_back({planning::MotionKind::wash, {}, 60.0, -1, -1});
+  std::vector<StudioState> states;
+  ExecutionCallbacks cb;
+  cb.on_state = [&](const StudioState& s) { states.push_back(s); };
+  (void)studio.execute(plan, cb);
+  double after_stroke = 1.0, after_dip = 0.0;
+  int colour_at_end = 99;
+  for (const auto& s : states) {
+    if (s.motion == 4) after_stroke = std::min(after_stroke, s.paint_load);
+    if (s.motion == 5) after_dip = std::max(after_dip, s.paint_load);
+  }
+  colour_at_end = studio.state().colour;
+  EXPECT_LT(after_stroke, 1.0);
+  EXPECT_DOUBLE_EQ(after_dip, 1.0);
+  EXPECT_EQ(colour_at_end, -1);
+  EXPECT_DOUBLE_EQ(studio.state().paint_load, 0.0);
+}
+
+TEST(Studio, RefusesUnreachableStrokesAndBadTrajectories) {
+  Scene far = load_scene(test::default_scene_file());
+  far.canvas.pose.translation().x() += 1.5;
+  Studio studio(far);
+  try {
+    (void)studio.execute(test::stroke_grid(400.0, 300.0, 1, 2, 20.0));
+    FAIL() << "expected a refusal";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("unreachable strokes: 0 1"), std::string::npos)
+        << e.what();
+  }
+  Studio near = Studio::from_scene_file(test::default_scene_file());
+  EXPECT_THROW((void)near.execute(test::stroke_grid(900.0, 300.0, 1, 1, 20.0)),
+               std::invalid_argument);
+  EXPECT_THROW((void)near.execute(test::stroke_grid(400.0, 300.0, 1, 1, 20.0, 1.0, 42)),
+               std::invalid_argument);
+}
+
+TEST(Studio, StopEndsEarlyAndPauseHoldsTime) {
+  Studio studio = Studio::from_scene_file(test::default_scene_file());
+  const auto plan = test::stroke_grid(400.0, 300.0, 2, 2, 30.0);
+  int calls = 0;
+  ExecutionCallbacks cb;
+  cb.on_state = [&](const StudioState&) {
+    if (++calls == 20) studio.stop();
+  };
+  const ExecutionReport stopped = studio.execute(plan, cb);
+  EXPECT_TRUE(stopped.stopped);
+  EXPECT_LT(stopped.strokes_executed, 4);
+
+  Studio paused_studio = Studio::from_scene_file(test::default_scene_file());
+  std::atomic<bool> was_paused{false};
+  std::thread resumer;
+  double time_at_pause = -1.0;
+  ExecutionCallbacks pcb;
+  pcb.on_state = [&](const StudioState& s) {
+    if (!was_paused && s.time_s > 1.0) {
+      was_paused = true;
+      time_at_pause = s.time_s;
+      paused_studio.pause();
+      resumer = std::thread([&] {
+        std::this_thread::sleep_for(std::chrono::milliseconds(100));
+        // While paused the published state stays at the pause time.
+        EXPECT_NEAR(paused_studio.state().time_s, time_at_pause, 1e-9);
+        paused_studio.resume();
+      });
+    }
+  };
+  const ExecutionReport resumed =
+      paused_studio.execute(test::stroke_grid(400.0, 300.0, 1, 1, 30.0), pcb);
+  resumer.join();
+  EXPECT_TRUE(was_paused);
+  EXPECT_FALSE(resumed.stopped);
+  EXPECT_EQ(resumed.strokes_executed, 1);
+  EXPECT_GT(resumed.wall_time_s, 0.1);
 }
 
 }  // namespace

@@ -73,6 +73,9 @@ struct StudioOptions {
     o.max_iterations = 20;
     return o;
   }();
+  /// Pacing: 0 runs as fast as the machine allows (faster than real time); r > 0 holds simulated
+  /// time to r times wall-clock time (1 = real time, for watching).
+  double playback_rate = 0.0;
   int state_every_n_steps = 24;  ///< how often on_state fires (24 steps = 10 Hz at 240 Hz)
   /// Makes the canvas's paint model; the default is RasterPaintSurface.
   std::function<std::unique_ptr<PaintSurface>(double width_mm, double height_mm)> surface_factory;
