@@ -63,6 +63,8 @@ Shape convert_shape(const urdf::GeometrySharedPtr& geometry, const std::string& 
         if (load_meshes) {
           MeshLoadOptions mesh_options = options.mesh;
           mesh_options.scale = Eigen::Vector3d(m.scale.x, m.scale.y, m.scale.z);
+          if (!mesh_options.scale.allFinite())
+            throw std::invalid_argument("mesh scale is not finite");
           shape.mesh = load_mesh(shape.file, mesh_options);
         }
       } catch (const std::invalid_argument& e) {
@@ -100,6 +102,8 @@ Link convert_link(const urdf::Link& in, const fs::path& urdf_dir, const RobotLoa
     const auto& v = *in.visual_array[i];
     Geometry g;
     g.origin = to_isometry(v.origin);
+    if (!g.origin.matrix().allFinite())
+      throw std::invalid_argument(where + " visual: origin is not finite");
     g.shape = convert_shape(v.geometry, where + " visual " + std::to_string(i),
                             options.load_visual_meshes, urdf_dir, options);
     check_shape(g.shape, where + " visual " + std::to_string(i));
@@ -112,6 +116,8 @@ Link convert_link(const urdf::Link& in, const fs::path& urdf_dir, const RobotLoa
     const auto& c = *in.collision_array[i];
     Geometry g;
     g.origin = to_isometry(c.origin);
+    if (!g.origin.matrix().allFinite())
+      throw std::invalid_argument(where + " collision: origin is not finite");
     g.shape = convert_shape(c.geometry, where + " collision " + std::to_string(i),
                             options.load_collision_meshes, urdf_dir, options);
     check_shape(g.shape, where + " collision " + std::to_string(i));
@@ -124,6 +130,9 @@ Link convert_link(const urdf::Link& in, const fs::path& urdf_dir, const RobotLoa
     }
     link.inertial.mass = i.mass;
     link.inertial.origin = to_isometry(i.origin);
+    if (!link.inertial.origin.matrix().allFinite()) {
+      throw std::invalid_argument(where + ": inertial origin is not finite");
+    }
     link.inertial.inertia << i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz;
     if (!link.inertial.inertia.allFinite()) {
       throw std::invalid_argument(where + ": inertia has a non-finite entry");
@@ -168,6 +177,8 @@ Joint convert_joint(const urdf::Joint& in, const RobotModel& model) {
     throw std::invalid_argument(where + ": " + e.what());
   }
   joint.origin = to_isometry(in.parent_to_joint_origin_transform);
+  if (!joint.origin.matrix().allFinite())
+    throw std::invalid_argument(where + ": origin is not finite");
   if (joint.movable()) {
     const Eigen::Vector3d axis(in.axis.x, in.axis.y, in.axis.z);
     if (!axis.allFinite() || axis.norm() < 1e-9)
@@ -185,6 +196,9 @@ Joint convert_joint(const urdf::Joint& in, const RobotModel& model) {
     }
     joint.limits.velocity = in.limits->velocity;
     joint.limits.effort = in.limits->effort;
+  }
+  if (std::isnan(joint.limits.lower) || std::isnan(joint.limits.upper)) {
+    throw std::invalid_argument(where + ": limits are not numbers");
   }
   if (joint.limits.lower > joint.limits.upper) {
     throw std::invalid_argument(where + ": lower limit " + std::to_string(joint.limits.lower) +
