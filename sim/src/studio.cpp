@@ -14,12 +14,22 @@
 #include "tool_path.hpp"
 
 namespace easel::sim {
+namespace {
+
+// Physics needs collision geometry only; visual meshes (often the heavy ones) are for renderers.
+RobotLoadOptions physics_load_options() {
+  RobotLoadOptions o;
+  o.load_visual_meshes = false;
+  return o;
+}
+
+}  // namespace
 
 struct Studio::Impl {
   Impl(Scene s, StudioOptions o)
       : scene(std::move(s)),
         options(std::move(o)),
-        arm(load_arm(scene)),
+        arm(load_arm(scene, physics_load_options())),
         physics(arm, scene, options.physics, options.brush) {
     reset_surface();
     last_state.joints = arm.home;
