@@ -2,3 +2,12 @@
 easel_add_module(sim
   DEPENDS easel::planning Eigen3::Eigen ${OpenCV_LIBS}
   PRIVATE_DEPENDS PkgConfig::BULLET PkgConfig::URDFDOM assimp::assimp nlohmann_json::nlohmann_json)
+
+# The checked-in studio must be exactly what the generator writes.
+if(EASEL_BUILD_TESTS)
+  add_test(NAME unit.sim.studio_assets_up_to_date
+           COMMAND sh -c "rm -rf \"$1\" && \"$0\" --out \"$1\" >/dev/null && diff -r -x README.md \"$1\" \"$2\""
+                   $<TARGET_FILE:easel_make_studio_assets> ${CMAKE_CURRENT_BINARY_DIR}/studio_assets_check
+                   ${PROJECT_SOURCE_DIR}/assets/studio)
+  set_tests_properties(unit.sim.studio_assets_up_to_date PROPERTIES LABELS unit)
+endif()

@@ -8,7 +8,7 @@
 // Arm layout (metres, z up at the zero pose, all links stacked along z): base yaw (z), shoulder
 // pitch (y), elbow pitch (y), forearm roll (z), wrist pitch (y), flange roll (z). The wrist axes
 // meet in one point, so the arm has a spherical wrist. Visual meshes are OBJ, collision meshes
-// binary-free ASCII STL (both exercised by the loader).
+// ASCII STL (both exercised by the loader).
 
 #include <CLI/CLI.hpp>
 #include <cmath>

@@ -47,17 +47,18 @@ TEST_F(IkTest, ReachesPosesTheArmCanTake) {
 }
 
 TEST_F(IkTest, LimitsAreRespectedWhenTheTargetNeedsMore) {
-  // Tighten the elbow so that the home pose's far targets need more bend than it allows.
-  KinematicChain tight = arm_->chain;
+  // Tighten the elbow so that a target near the shoulder needs more bend than it allows.
   RobotModel model = arm_->model;
   model.joints[static_cast<std::size_t>(model.joint_index("elbow_pitch"))].limits = {-0.2, 0.2, 2.0,
                                                                                      100.0};
-  tight = KinematicChain(model, scene_->arm.base_link, scene_->arm.tool_link);
+  const KinematicChain tight(model, scene_->arm.base_link, scene_->arm.tool_link);
   const Eigen::Isometry3d home = arm_->chain.forward(arm_->home);  // needs elbow 1.4 rad from above
   Eigen::VectorXd seed = arm_->home;
   seed[2] = 0.0;
   const IkResult r = solve_ik(
       tight, {home.translation() - Eigen::Vector3d(0.3, 0, 0.15), home.linear().col(2)}, seed);
+  EXPECT_FALSE(r.converged);
+  EXPECT_GT(r.position_error_m, 0.01);
   EXPECT_GE(r.q[2], -0.2 - 1e-12);
   EXPECT_LE(r.q[2], 0.2 + 1e-12);
   EXPECT_TRUE((r.q.array() >= tight.lower_limits().array()).all());

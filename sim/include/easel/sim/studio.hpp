@@ -157,7 +157,8 @@ class Studio {
 
   [[nodiscard]] StudioState state() const;
   [[nodiscard]] cv::Mat canvas_image() const;
-  /// Replaces the paint colours (index = palette colour) used instead of the pots' rgb.
+  /// Replaces the paint colours (index = palette colour) used instead of the pots' rgb. Call
+  /// between executions.
   void set_palette(std::vector<Eigen::Vector3d> rgb);
   [[nodiscard]] const Scene& scene() const;
   [[nodiscard]] const Arm& arm() const;
