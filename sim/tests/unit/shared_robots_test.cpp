@@ -2,10 +2,11 @@
 // chain and limits agree with values read straight out of the URDF text.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cctype>
 #include <fstream>
 #include <map>
 #include <random>
-#include <regex>
 #include <sstream>
 
 #include "easel/sim/kinematics.hpp"
@@ -32,10 +33,23 @@ std::string read_text(const fs::path& file) {
   return s.str();
 }
 
+// Plain string scanning (std::regex trips GCC 12's -Wmaybe-uninitialized under the sanitizer
+// build).
 std::string attribute(const std::string& element, const std::string& name) {
-  const std::regex re("\\b" + name + "\\s*=\\s*\"([^\"]*)\"");
-  std::smatch m;
-  return std::regex_search(element, m, re) ? m[1].str() : "";
+  for (std::size_t at = element.find(name + "=\""); at != std::string::npos;
+       at = element.find(name + "=\"", at + 1)) {
+    if (at == 0 || !std::isspace(static_cast<unsigned char>(element[at - 1]))) continue;
+    const std::size_t begin = at + name.size() + 2;
+    return element.substr(begin, element.find('"', begin) - begin);
+  }
+  return "";
+}
+
+// The opening tag `<tag ...>` inside `text`, or "" when absent.
+std::string tag(const std::string& text, const std::string& name) {
+  const std::size_t at = text.find("<" + name);
+  if (at == std::string::npos) return "";
+  return text.substr(at, text.find('>', at) - at);
 }
 
 Eigen::Vector3d triple(const std::string& text) {
@@ -49,44 +63,43 @@ Eigen::Vector3d triple(const std::string& text) {
 // have no type).
 std::map<std::string, TextJoint> joints_from_text(const std::string& urdf) {
   std::map<std::string, TextJoint> joints;
-  const std::regex block(R"(<joint\s[^>]*type\s*=[^>]*>([\s\S]*?)</joint>)");
-  for (auto it = std::sregex_iterator(urdf.begin(), urdf.end(), block);
-       it != std::sregex_iterator(); ++it) {
-    const std::string whole = it->str();
-    const std::string head = whole.substr(0, whole.find('>'));
-    const std::string body = (*it)[1].str();
+  for (std::size_t at = urdf.find("<joint"); at != std::string::npos;
+       at = urdf.find("<joint", at + 1)) {
+    const std::size_t head_end = urdf.find('>', at);
+    const std::string head = urdf.substr(at, head_end - at);
+    if (attribute(head, "type").empty()) continue;
+    const std::string body = urdf.substr(head_end, urdf.find("</joint>", head_end) - head_end);
     TextJoint j;
     j.type = attribute(head, "type");
-    std::smatch m;
-    if (std::regex_search(body, m, std::regex(R"(<parent[^>]*>)")))
-      j.parent = attribute(m.str(), "link");
-    if (std::regex_search(body, m, std::regex(R"(<child[^>]*>)")))
-      j.child = attribute(m.str(), "link");
-    if (std::regex_search(body, m, std::regex(R"(<origin[^>]*>)"))) {
-      const Eigen::Vector3d xyz = triple(attribute(m.str(), "xyz"));
-      const Eigen::Vector3d rpy = triple(attribute(m.str(), "rpy"));
+    j.parent = attribute(tag(body, "parent"), "link");
+    j.child = attribute(tag(body, "child"), "link");
+    if (const std::string origin = tag(body, "origin"); !origin.empty()) {
+      const Eigen::Vector3d xyz = triple(attribute(origin, "xyz"));
+      const Eigen::Vector3d rpy = triple(attribute(origin, "rpy"));
       j.origin.translation() = xyz;
       j.origin.linear() = (Eigen::AngleAxisd(rpy[2], Eigen::Vector3d::UnitZ()) *
                            Eigen::AngleAxisd(rpy[1], Eigen::Vector3d::UnitY()) *
                            Eigen::AngleAxisd(rpy[0], Eigen::Vector3d::UnitX()))
                               .toRotationMatrix();
     }
-    if (std::regex_search(body, m, std::regex(R"(<axis[^>]*>)")))
-      j.axis = triple(attribute(m.str(), "xyz")).normalized();
-    if (std::regex_search(body, m, std::regex(R"(<limit[^>]*>)"))) {
+    if (const std::string axis = tag(body, "axis"); !axis.empty()) {
+      j.axis = triple(attribute(axis, "xyz")).normalized();
+    }
+    if (const std::string limit = tag(body, "limit"); !limit.empty()) {
       j.has_limit = true;
-      j.lower = std::stod(attribute(m.str(), "lower").empty() ? "0" : attribute(m.str(), "lower"));
-      j.upper = std::stod(attribute(m.str(), "upper").empty() ? "0" : attribute(m.str(), "upper"));
+      j.lower = attribute(limit, "lower").empty() ? 0.0 : std::stod(attribute(limit, "lower"));
+      j.upper = attribute(limit, "upper").empty() ? 0.0 : std::stod(attribute(limit, "upper"));
     }
     joints[attribute(head, "name")] = j;
   }
   return joints;
 }
 
-std::size_t count_matches(const std::string& text, const std::string& pattern) {
-  const std::regex re(pattern);
-  return static_cast<std::size_t>(
-      std::distance(std::sregex_iterator(text.begin(), text.end(), re), std::sregex_iterator()));
+std::size_t count_occurrences(const std::string& text, const std::string& needle) {
+  std::size_t n = 0;
+  for (std::size_t at = text.find(needle); at != std::string::npos; at = text.find(needle, at + 1))
+    ++n;
+  return n;
 }
 
 void check_robot(const fs::path& urdf_file, const std::string& base, const std::string& tip,
@@ -94,7 +107,7 @@ void check_robot(const fs::path& urdf_file, const std::string& base, const std::
   const std::string text = read_text(urdf_file);
   const RobotModel model = load_robot_model(urdf_file);
 
-  EXPECT_EQ(model.links.size(), count_matches(text, R"(<link\s+name)"));
+  EXPECT_EQ(model.links.size(), count_occurrences(text, "<link name"));
   std::size_t mesh_count = 0;
   for (const Link& link : model.links) {
     for (const auto* list : {&link.visuals, &link.collisions}) {
@@ -106,7 +119,7 @@ void check_robot(const fs::path& urdf_file, const std::string& base, const std::
       }
     }
   }
-  EXPECT_EQ(mesh_count, count_matches(text, R"(<mesh\s)"));
+  EXPECT_EQ(mesh_count, count_occurrences(text, "<mesh "));
 
   const auto text_joints = joints_from_text(text);
   ASSERT_EQ(model.joints.size(), text_joints.size());
