@@ -276,6 +276,20 @@ RobotModel parse_robot_model(const std::string& urdf_text, const fs::path& urdf_
                                 (errors.empty() ? std::string("malformed file") : errors));
   }
 
+  // urdfdom links point at their children with shared_ptrs; a URDF with a loop makes a cycle that
+  // would leak. Cutting those pointers when done (we read only the name-keyed maps) frees every
+  // link and joint.
+  struct CutLinkPointers {
+    urdf::ModelInterface& m;
+    ~CutLinkPointers() {
+      for (auto& [name, link] : m.links_) {
+        link->child_links.clear();
+        link->child_joints.clear();
+        link->parent_joint.reset();
+      }
+    }
+  } cut{*parsed};
+
   RobotModel model;
   model.name = parsed->getName();
   // Links in file-independent (name) order; urdfdom keeps them in a std::map.
