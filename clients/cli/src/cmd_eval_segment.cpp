@@ -1,0 +1,369 @@
+// `easel eval segment`: CIFS against OpenCV GrabCut (and the ablations) on a folder of images with
+// GT masks, on identical trimaps in the same run; or (--matting) CIFS matting against a
+// fixed-erosion band and OpenCV contrib's information-flow matting on composites with known alpha.
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <sstream>
+
+#include "commands.hpp"
+#include "easel/peers/segmentation_peers.hpp"
+#include "easel/perception/segmentation.hpp"
+#include "segment_eval_support.hpp"
+
+namespace easel::cli {
+namespace {
+
+namespace fs = std::filesystem;
+using perception::SegmentationOptions;
+
+struct EvalArgs {
+  std::string images, masks, json;
+  std::vector<std::string> trimaps{"band:10"};
+  std::vector<std::string> methods{"cifs", "grabcut"};
+  std::vector<std::string> settings;
+  std::string subset = "all";
+  int limit = 0;
+  bool matting = false;
+  std::vector<double> feathers{1.0, 2.0, 3.0};
+  int fixed_band_width = 3;
+  int matting_radius = 10;
+  bool alphamat = true;
+};
+
+struct Sample {
+  std::string name;
+  cv::Mat image, gt;
+};
+
+double now_ms() {
+  using clock = std::chrono::steady_clock;
+  return std::chrono::duration<double, std::milli>(clock::now().time_since_epoch()).count();
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const std::size_t m = v.size() / 2;
+  return v.size() % 2 == 1 ? v[m] : 0.5 * (v[m - 1] + v[m]);
+}
+
+double mean(const std::vector<double>& v) {
+  if (v.empty()) return 0;
+  double s = 0;
+  for (const double x : v)
+    s += x;
+  return s / static_cast<double>(v.size());
+}
+
+std::vector<Sample> load_samples(const EvalArgs& a) {
+  std::map<std::string, fs::path> masks;
+  for (const auto& e : fs::directory_iterator(a.masks))
+    masks[e.path().stem().string()] = e.path();
+  std::vector<fs::path> images;
+  for (const auto& e : fs::directory_iterator(a.images)) {
+    if (e.is_regular_file()) images.push_back(e.path());
+  }
+  std::sort(images.begin(), images.end());
+  std::vector<Sample> out;
+  int index = -1;
+  for (const auto& path : images) {
+    const auto it = masks.find(path.stem().string());
+    if (it == masks.end()) continue;
+    ++index;
+    if (a.subset == "even" && index % 2 != 0) continue;
+    if (a.subset == "odd" && index % 2 != 1) continue;
+    Sample s{path.stem().string(), cv::imread(path.string(), cv::IMREAD_COLOR),
+             cv::imread(it->second.string(), cv::IMREAD_GRAYSCALE)};
+    if (s.image.empty() || s.gt.empty() || s.image.size() != s.gt.size()) {
+      std::cerr << "easel eval segment: skipping " << s.name << " (unreadable or size mismatch)\n";
+      continue;
+    }
+    out.push_back(std::move(s));
+    if (a.limit > 0 && static_cast<int>(out.size()) >= a.limit) break;
+  }
+  if (out.empty()) throw std::invalid_argument("--images/--masks: no image with a matching mask");
+  return out;
+}
+
+void apply_setting(SegmentationOptions& o, const std::string& kv) {
+  const auto eq = kv.find('=');
+  if (eq == std::string::npos) throw std::invalid_argument("--set expects key=value, got " + kv);
+  const std::string k = kv.substr(0, eq);
+  const double v = std::stod(kv.substr(eq + 1));
+  std::map<std::string, double*> d{{"edge_sigma", &o.edge_sigma},
+                                   {"edge_gate", &o.edge_gate},
+                                   {"edge_gate_growth", &o.edge_gate_growth},
+                                   {"local_threshold", &o.local_threshold},
+                                   {"local_threshold_growth", &o.local_threshold_growth},
+                                   {"ambiguity_ratio", &o.ambiguity_ratio},
+                                   {"global_threshold", &o.global_threshold},
+                                   {"model_radius", &o.model_radius},
+                                   {"stop_fraction", &o.stop_fraction},
+                                   {"final_edge_weight", &o.final_edge_weight},
+                                   {"final_global_weight", &o.final_global_weight},
+                                   {"hole_fill_fraction", &o.hole_fill_fraction},
+                                   {"cut_border_fraction", &o.cut_border_fraction}};
+  std::map<std::string, int*> i{{"histogram_bins", &o.histogram_bins},
+                                {"max_iterations", &o.max_iterations},
+                                {"smoothing_radius", &o.smoothing_radius},
+                                {"matting_band_dilation", &o.matting_band_dilation},
+                                {"matting_samples", &o.matting_samples},
+                                {"matting_search_radius", &o.matting_search_radius}};
+  if (auto it = d.find(k); it != d.end()) {
+    *it->second = v;
+  } else if (auto jt = i.find(k); jt != i.end()) {
+    *jt->second = static_cast<int>(v);
+  } else {
+    throw std::invalid_argument("--set: unknown CIFS option " + k);
+  }
+}
+
+cv::Mat make_trimap(const std::string& protocol, const Sample& s) {
+  const auto colon = protocol.find(':');
+  const std::string kind = protocol.substr(0, colon);
+  const std::string arg = colon == std::string::npos ? "" : protocol.substr(colon + 1);
+  if (kind == "band") return segeval::band_trimap(s.gt, std::stoi(arg));
+  if (kind == "noisy") return segeval::noisy_trimap(s.gt, static_cast<unsigned>(std::stoul(arg)));
+  if (kind == "file") {
+    for (const auto& e : fs::directory_iterator(arg)) {
+      if (e.path().stem().string() == s.name)
+        return cv::imread(e.path().string(), cv::IMREAD_GRAYSCALE);
+    }
+    throw std::invalid_argument("--trimap file:" + arg + ": no trimap for " + s.name);
+  }
+  throw std::invalid_argument("--trimap must be band:R, noisy:SEED or file:DIR (got " + protocol +
+                              ")");
+}
+
+// A method turns (image, trimap) into a 0/255 mask.
+cv::Mat run_method(const std::string& m, const SegmentationOptions& base, const cv::Mat& image,
+                   const cv::Mat& trimap) {
+  if (m == "grabcut") return peers::grabcut_segment(image, trimap);
+  SegmentationOptions o = base;
+  if (m == "cifs") {
+  } else if (m == "cifs-multi") {
+    o.mode = perception::SegmentationMode::multi_cut;
+  } else if (m == "cifs-no-local") {
+    o.use_local = false;
+  } else if (m == "cifs-no-global") {
+    o.use_global = false;
+  } else if (m == "cifs-no-edge") {
+    o.use_edge_gate = false;
+  } else {
+    throw std::invalid_argument(
+        "--methods: unknown method " + m +
+        " (cifs, cifs-multi, cifs-no-local, cifs-no-global, cifs-no-edge, grabcut)");
+  }
+  return perception::segment(image, trimap, o).mask;
+}
+
+bool usable(const cv::Mat& trimap) {
+  return cv::countNonZero(trimap == 255) > 0 && cv::countNonZero(trimap == 0) > 0;
+}
+
+int evaluate_masks(const EvalArgs& a, const std::vector<Sample>& samples,
+                   const SegmentationOptions& base, nlohmann::json& report) {
+  for (const auto& protocol : a.trimaps) {
+    struct Acc {
+      std::vector<double> band, all, iou, bf, thin, ms, hole_recall;
+    };
+    std::map<std::string, Acc> acc;
+    nlohmann::json per_image = nlohmann::json::array();
+    int skipped = 0;
+    for (const auto& s : samples) {
+      const cv::Mat trimap = make_trimap(protocol, s);
+      if (!usable(trimap)) {
+        ++skipped;
+        continue;
+      }
+      const cv::Mat holes = segeval::gt_holes(s.gt);
+      const int hole_pixels = cv::countNonZero(holes);
+      nlohmann::json row = {{"image", s.name}};
+      for (const auto& m : a.methods) {
+        const double t0 = now_ms();
+        const cv::Mat mask = run_method(m, base, s.image, trimap);
+        const double ms = now_ms() - t0;
+        const auto sc = segeval::score_mask(mask, s.gt, trimap);
+        auto& r = acc[m];
+        r.band.push_back(sc.error_band);
+        r.all.push_back(sc.error_all);
+        r.iou.push_back(sc.iou);
+        r.bf.push_back(sc.boundary_f);
+        r.thin.push_back(sc.thin_recall);
+        r.ms.push_back(ms);
+        row[m] = {{"error_band", sc.error_band}, {"error_all", sc.error_all},     {"iou", sc.iou},
+                  {"boundary_f", sc.boundary_f}, {"thin_recall", sc.thin_recall}, {"ms", ms}};
+        if (hole_pixels > 0) {
+          const double rec = static_cast<double>(cv::countNonZero(holes & (mask == 0))) /
+                             static_cast<double>(hole_pixels);
+          r.hole_recall.push_back(rec);
+          row[m]["hole_recall"] = rec;
+        }
+      }
+      per_image.push_back(row);
+    }
+    std::cout
+        << "\n### trimap " << protocol << " (" << samples.size() - static_cast<std::size_t>(skipped)
+        << " images"
+        << (skipped > 0 ? ", " + std::to_string(skipped) + " skipped: no sure FG/BG" : "")
+        << ")\n\n| method | error in band % | error all % | IoU | boundary F 2px | thin recall | "
+           "median ms | hole recall (n) |\n|---|---|---|---|---|---|---|---|\n";
+    nlohmann::json summary = nlohmann::json::object();
+    for (const auto& m : a.methods) {
+      const auto& r = acc[m];
+      std::cout << std::fixed << "| " << m << " | " << std::setprecision(2) << 100 * mean(r.band)
+                << " | " << 100 * mean(r.all) << " | " << std::setprecision(4) << mean(r.iou)
+                << " | " << mean(r.bf) << " | " << mean(r.thin) << " | " << std::setprecision(1)
+                << median(r.ms) << " | " << std::setprecision(3) << mean(r.hole_recall) << " ("
+                << r.hole_recall.size() << ") |\n";
+      summary[m] = {{"error_band", mean(r.band)},
+                    {"error_all", mean(r.all)},
+                    {"iou", mean(r.iou)},
+                    {"boundary_f", mean(r.bf)},
+                    {"thin_recall", mean(r.thin)},
+                    {"median_ms", median(r.ms)},
+                    {"mean_ms", mean(r.ms)},
+                    {"hole_recall", mean(r.hole_recall)},
+                    {"hole_images", r.hole_recall.size()}};
+    }
+    if (acc.count("grabcut") != 0 && acc.count("cifs") != 0) {
+      const double ratio = median(acc["grabcut"].ms) / std::max(1e-9, median(acc["cifs"].ms));
+      std::cout << "\nmedian time GrabCut / CIFS in this run: " << std::setprecision(1) << ratio
+                << "x\n";
+      summary["grabcut_over_cifs_time"] = ratio;
+    }
+    report["protocols"][protocol] = {{"summary", summary}, {"images", per_image}};
+  }
+  return 0;
+}
+
+int evaluate_matting(const EvalArgs& a, const std::vector<Sample>& samples,
+                     const SegmentationOptions& base, nlohmann::json& report) {
+  struct Acc {
+    std::vector<double> sad, mse, ms;
+  };
+  std::map<std::string, Acc> acc;
+  std::vector<std::string> order{"cifs-state-band", "cifs-fixed-band", "alphamat"};
+  nlohmann::json per_image = nlohmann::json::array();
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    const auto& s = samples[i];
+    const auto& other = samples[(i + 1) % samples.size()].image;
+    const double sigma = a.feathers[i % a.feathers.size()];
+    const auto comp = segeval::make_composite(s.image, s.gt, other, sigma);
+    const cv::Mat trimap =
+        segeval::trimap_from_mask(comp.binary, a.matting_radius, a.matting_radius);
+    if (!usable(trimap)) continue;
+    nlohmann::json row = {{"image", s.name}, {"feather_sigma", sigma}};
+    auto record = [&](const std::string& m, const cv::Mat& alpha, double ms) {
+      const auto sc = segeval::score_alpha(alpha, comp.alpha, trimap);
+      acc[m].sad.push_back(sc.sad);
+      acc[m].mse.push_back(sc.mse);
+      acc[m].ms.push_back(ms);
+      row[m] = {{"sad", sc.sad}, {"mse", sc.mse}, {"ms", ms}};
+    };
+    SegmentationOptions o = base;
+    o.mode = perception::SegmentationMode::matting;
+    double t0 = now_ms();
+    const auto r = perception::segment(comp.image, trimap, o);
+    record("cifs-state-band", r.alpha, now_ms() - t0);
+    // Same cut and same estimator, band from a fixed number of erosions/dilations of the cut.
+    o.mode = perception::SegmentationMode::normal;
+    t0 = now_ms();
+    const auto cut = perception::segment(comp.image, trimap, o);
+    const cv::Mat band = segeval::fixed_band(cut.mask, trimap, a.fixed_band_width);
+    const cv::Mat fixed_alpha = perception::estimate_alpha(
+        comp.image, cut.mask, band, o.matting_samples, o.matting_search_radius);
+    record("cifs-fixed-band", fixed_alpha, now_ms() - t0);
+    if (a.alphamat) {
+      t0 = now_ms();
+      const cv::Mat am = peers::alphamat_alpha(comp.image, trimap);
+      record("alphamat", am, now_ms() - t0);
+    }
+    per_image.push_back(row);
+  }
+  std::cout << "\n### matting on composites (trimap r = " << a.matting_radius << ", fixed band ±"
+            << a.fixed_band_width
+            << " px)\n\n| method | SAD (×1000, mean) | MSE (mean) | median ms |\n"
+            << "|---|---|---|---|\n";
+  nlohmann::json summary = nlohmann::json::object();
+  for (const auto& m : order) {
+    if (acc.count(m) == 0) continue;
+    const auto& r = acc[m];
+    std::cout << std::fixed << "| " << m << " | " << std::setprecision(3) << mean(r.sad) << " | "
+              << std::setprecision(5) << mean(r.mse) << " | " << std::setprecision(1)
+              << median(r.ms) << " |\n";
+    summary[m] = {{"sad", mean(r.sad)}, {"mse", mean(r.mse)}, {"median_ms", median(r.ms)}};
+  }
+  report["matting"] = {{"summary", summary}, {"images", per_image}};
+  return 0;
+}
+
+int run_eval(const EvalArgs& a) {
+  try {
+    SegmentationOptions base;
+    for (const auto& kv : a.settings)
+      apply_setting(base, kv);
+    if (a.subset != "all" && a.subset != "even" && a.subset != "odd") {
+      throw std::invalid_argument("--subset must be all, even or odd");
+    }
+    const auto samples = load_samples(a);
+    nlohmann::json report = {{"images", a.images}, {"subset", a.subset}, {"settings", a.settings}};
+    const int rc = a.matting ? evaluate_matting(a, samples, base, report)
+                             : evaluate_masks(a, samples, base, report);
+    if (!a.json.empty()) {
+      std::ofstream out(a.json);
+      out << report.dump(2) << "\n";
+      if (!out) throw std::runtime_error("--json: cannot write " + a.json);
+    }
+    return rc;
+  } catch (const std::exception& e) {
+    std::cerr << "easel eval segment: " << e.what() << "\n";
+    return 2;
+  }
+}
+
+}  // namespace
+
+void register_eval_segment(CLI::App& eval, int& exit_code) {
+  auto a = std::make_shared<EvalArgs>();
+  CLI::App* cmd =
+      eval.add_subcommand("segment", "CIFS foreground segmentation against GrabCut and ablations");
+  cmd->add_option("--images", a->images, "Folder of images")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  cmd->add_option("--masks", a->masks, "Folder of GT masks (same stem; 0 BG, 255 FG, 128 ignore)")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  cmd->add_option("--trimap", a->trimaps,
+                  "Trimap protocols: band:R, noisy:SEED, file:DIR (comma list)")
+      ->delimiter(',');
+  cmd->add_option(
+         "--methods", a->methods,
+         "cifs, cifs-multi, cifs-no-local, cifs-no-global, cifs-no-edge, grabcut (comma list)")
+      ->delimiter(',');
+  cmd->add_option("--set", a->settings, "CIFS option override key=value (repeatable)");
+  cmd->add_option("--subset", a->subset,
+                  "all, even or odd images (sorted by name): tune on one half");
+  cmd->add_option("--limit", a->limit, "Use at most this many images");
+  cmd->add_option("--json", a->json, "Write per-image and mean figures here");
+  cmd->add_flag("--matting", a->matting,
+                "Matting evaluation on composites with known alpha instead");
+  cmd->add_option("--feather", a->feathers, "Feather sigmas (px) cycled over the composites")
+      ->delimiter(',');
+  cmd->add_option("--fixed-band", a->fixed_band_width, "Half-width (px) of the fixed-erosion band");
+  cmd->add_option("--matting-trimap", a->matting_radius,
+                  "Erosion/dilation radius of the matting trimap");
+  cmd->add_flag("!--no-alphamat", a->alphamat, "Skip the alphamat peer (slow)");
+  cmd->callback([a, &exit_code] { exit_code = run_eval(*a); });
+}
+
+}  // namespace easel::cli

@@ -1,0 +1,132 @@
+#pragma once
+// CIFS: Comprehensive Iterative Foreground Segmentation (paper §II.B; reconstruction in
+// docs/perception-cifs.md).
+//
+// From a trimap (sure background / unknown / sure foreground) the unknown pixels are labelled by an
+// iterative region growing in which, in every iteration, *local* colour similarity (a pixel against
+// its already-labelled neighbours) is tried before *global* similarity (a pixel against the whole
+// foreground and background colour models), and edge strength gates every step. Why a pixel was or
+// was not grown is kept per pixel as its state; the states decide where separate cuts are made
+// (multi-cut mode) and which pixels are matted (matting mode).
+
+#include <cstdint>
+#include <opencv2/core.hpp>
+#include <string>
+
+namespace easel::perception {
+
+/// Trimap values (8-bit single channel), the convention of the whole pipeline.
+inline constexpr std::uint8_t kTrimapBackground = 0;
+inline constexpr std::uint8_t kTrimapUnknown = 128;
+inline constexpr std::uint8_t kTrimapForeground = 255;
+
+enum class SegmentationMode {
+  normal,     ///< one cut: the foreground connected to the sure foreground, small holes filled
+  multi_cut,  ///< also edge-enclosed leftover regions cut as wholes (holes, separate parts)
+  matting,    ///< normal cut, then soft alpha in a band derived from the edge/ambiguity states
+};
+
+/// Why a pixel has its label (the "state indicator" of the paper). Stored as these values in
+/// SegmentationResult::state.
+enum class PixelState : std::uint8_t {
+  seed = 0,       ///< sure foreground or background in the trimap
+  local = 1,      ///< grown because it resembles a labelled neighbour
+  global = 2,     ///< grown because the colour models clearly favour one class
+  edge_stop = 3,  ///< growth was blocked by an edge between it and every labelled neighbour
+  ambiguous = 4,  ///< both classes were about equally close (ratio test failed)
+  resolved = 5,   ///< never confident; labelled by the final competitive pass
+  cut = 6,        ///< part of an edge-enclosed region labelled as a whole (multi-cut mode)
+  matte = 7,      ///< in the matting band: alpha is fractional (matting mode)
+};
+
+struct SegmentationOptions {
+  SegmentationMode mode = SegmentationMode::normal;
+
+  // --- Edge strength E(p) in [0, 1]: Sobel magnitude of the Lab image (max over channels) after a
+  // Gaussian of `edge_sigma`, divided by its 99th percentile so the gate means the same on dull and
+  // contrasty images.
+  double edge_sigma = 1.0;  ///< px; suppresses JPEG and sensor noise before differentiating
+  /// Pair edge max(E(p), E(q)) at or above this blocks growth between p and q. 0.5 blocks roughly
+  /// the strongest few percent of edges.
+  double edge_gate = 0.5;
+  double edge_gate_growth = 1.15;  ///< per iteration, so late iterations may cross weaker edges
+
+  // --- Local step: CIE76 ΔE between a pixel and a labelled 8-neighbour of a class.
+  double local_threshold = 5.0;         ///< ΔE; about "just noticeably different"
+  double local_threshold_growth = 1.3;  ///< per iteration
+  /// When both classes touch a pixel, the closer one must be this much closer (d_c < ratio ·
+  /// d_other).
+  double ambiguity_ratio = 0.7;
+
+  // --- Global step: smoothed Lab histograms of the labelled pixels of each class.
+  int histogram_bins = 16;  ///< per Lab axis
+  /// Log-likelihood ratio magnitude needed to grow a pixel globally (log 2: twice as likely).
+  double global_threshold = 0.6931471805599453;
+  /// Only labelled pixels within this distance (px) of the unknown region feed the colour models
+  /// (0 = the whole image): the background far from the object says little about the band.
+  double model_radius = 0.0;
+
+  // --- Iterations.
+  int max_iterations = 6;
+  double stop_fraction = 0.001;  ///< stop when an iteration labels fewer than this share of unknown
+
+  // --- Final competitive pass (pixels never confidently grown). Each leftover pixel joins the
+  // class whose front reaches it at the lowest cost ΔE(p, q) + final_edge_weight · E(p, q) +
+  // final_global_weight · max(0, −LLR_c(p)), in order of cost, so leftovers stay spatially
+  // coherent.
+  double final_edge_weight = 10.0;   ///< ΔE units per unit of edge strength
+  double final_global_weight = 2.0;  ///< ΔE units per unit of log-likelihood against the class
+  /// Majority filter over the unknown region after the cut (graph-free smoothing). 0 = off.
+  int smoothing_radius = 0;
+
+  double hole_fill_fraction = 0.002;  ///< normal mode fills background holes below this image share
+
+  // --- Multi-cut mode.
+  /// A leftover region bordered by only one class is cut as a whole when at least this share of its
+  /// border pairs lies across an edge (E ≥ the final edge gate) or is colour-stopped.
+  double cut_border_fraction = 0.8;
+
+  // --- Matting mode.
+  int matting_band_dilation =
+      2;                    ///< px around the edge-stopped / ambiguous pixels and the cut line
+  int matting_samples = 8;  ///< nearest foreground and background samples per band pixel
+  int matting_search_radius = 15;  ///< px
+
+  // --- Ablations (all true is CIFS).
+  bool use_local = true;
+  bool use_global = true;
+  bool use_edge_gate = true;
+};
+
+struct SegmentationResult {
+  cv::Mat mask;             ///< CV_8UC1, 255 foreground, 0 background
+  cv::Mat alpha;            ///< CV_8UC1, 0..255; equals `mask` outside matting mode
+  cv::Mat state;            ///< CV_8UC1 of PixelState values
+  int iterations = 0;       ///< outer iterations run
+  int unknown_pixels = 0;   ///< unknown pixels in the trimap
+  int resolved_pixels = 0;  ///< of those, labelled only by the final competitive pass
+};
+
+/// Segments `image` (8-bit BGR, CV_8UC3) given `trimap` (CV_8UC1 of 0 / 128 / 255, same size).
+/// Throws std::invalid_argument naming the input: wrong type or depth, size mismatch, trimap values
+/// other than 0/128/255, a trimap without sure foreground or without sure background, or an
+/// out-of-range option (named by its field).
+[[nodiscard]] SegmentationResult segment(const cv::Mat& image, const cv::Mat& trimap,
+                                         const SegmentationOptions& options = {});
+
+/// Alpha of the pixels of `band` (CV_8UC1, non-zero = estimate) by colour-line sampling: for each
+/// band pixel the `samples` nearest pixels of `mask` foreground and background outside the band,
+/// within `search_radius`, and the pair (F, B) whose line best explains the colour. Outside the
+/// band alpha is `mask`. Exposed so that evaluations can compare bands with the same estimator.
+[[nodiscard]] cv::Mat estimate_alpha(const cv::Mat& image, const cv::Mat& mask, const cv::Mat& band,
+                                     int samples = 8, int search_radius = 15);
+
+/// A colour picture of a state map (CV_8UC3) for people: seed grey, local green, global blue, edge
+/// stop red, ambiguous yellow, resolved magenta, cut cyan, matte white; foreground pixels brighter.
+[[nodiscard]] cv::Mat visualize_states(const cv::Mat& state, const cv::Mat& mask);
+
+[[nodiscard]] std::string to_string(SegmentationMode mode);
+/// "normal", "multi_cut" or "matting"; throws std::invalid_argument otherwise.
+[[nodiscard]] SegmentationMode segmentation_mode_from_string(const std::string& name);
+
+}  // namespace easel::perception

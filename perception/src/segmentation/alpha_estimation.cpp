@@ -1,0 +1,90 @@
+// Colour-line alpha: a mixed pixel I lies near the segment between a foreground colour F and a
+// background colour B; among nearby samples the pair whose segment passes closest to I explains it
+// best, and the projection of I onto that segment is alpha (Wang & Cohen's sampling idea,
+// simplified).
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "easel/perception/segmentation.hpp"
+
+namespace easel::perception {
+namespace {
+
+struct Offset {
+  int dx, dy;
+};
+
+std::vector<Offset> offsets_by_distance(int radius) {
+  std::vector<Offset> out;
+  for (int dy = -radius; dy <= radius; ++dy) {
+    for (int dx = -radius; dx <= radius; ++dx) {
+      if ((dx != 0 || dy != 0) && dx * dx + dy * dy <= radius * radius) out.push_back({dx, dy});
+    }
+  }
+  std::stable_sort(out.begin(), out.end(), [](const Offset& a, const Offset& b) {
+    return a.dx * a.dx + a.dy * a.dy < b.dx * b.dx + b.dy * b.dy;
+  });
+  return out;
+}
+
+}  // namespace
+
+cv::Mat estimate_alpha(const cv::Mat& image, const cv::Mat& mask, const cv::Mat& band, int samples,
+                       int search_radius) {
+  if (image.empty() || image.type() != CV_8UC3) {
+    throw std::invalid_argument("estimate_alpha: image must be a non-empty 8-bit 3-channel image");
+  }
+  if (mask.type() != CV_8UC1 || mask.size() != image.size()) {
+    throw std::invalid_argument("estimate_alpha: mask must be 8-bit single-channel, image-sized");
+  }
+  if (band.type() != CV_8UC1 || band.size() != image.size()) {
+    throw std::invalid_argument("estimate_alpha: band must be 8-bit single-channel, image-sized");
+  }
+  if (samples < 1) throw std::invalid_argument("estimate_alpha: samples must be at least 1");
+  if (search_radius < 1)
+    throw std::invalid_argument("estimate_alpha: search_radius must be at least 1");
+
+  const std::vector<Offset> offsets = offsets_by_distance(search_radius);
+  cv::Mat alpha = mask.clone();
+  std::vector<cv::Vec3f> fg, bg;
+  for (int y = 0; y < image.rows; ++y) {
+    for (int x = 0; x < image.cols; ++x) {
+      if (band.at<std::uint8_t>(y, x) == 0) continue;
+      fg.clear();
+      bg.clear();
+      for (const Offset& o : offsets) {
+        const int xx = x + o.dx;
+        const int yy = y + o.dy;
+        if (xx < 0 || yy < 0 || xx >= image.cols || yy >= image.rows) continue;
+        if (band.at<std::uint8_t>(yy, xx) != 0) continue;
+        auto& list = mask.at<std::uint8_t>(yy, xx) != 0 ? fg : bg;
+        if (static_cast<int>(list.size()) < samples) list.emplace_back(image.at<cv::Vec3b>(yy, xx));
+        if (static_cast<int>(fg.size()) >= samples && static_cast<int>(bg.size()) >= samples) break;
+      }
+      if (fg.empty() || bg.empty()) continue;  // nothing to mix: keep the hard label
+      const cv::Vec3f c(image.at<cv::Vec3b>(y, x));
+      float best_residual = std::numeric_limits<float>::infinity();
+      float best_alpha = mask.at<std::uint8_t>(y, x) != 0 ? 1.F : 0.F;
+      for (const cv::Vec3f& f : fg) {
+        for (const cv::Vec3f& b : bg) {
+          const cv::Vec3f fb = f - b;
+          const float len2 = fb.dot(fb);
+          if (len2 < 1.F) continue;  // the same colour on both sides says nothing about alpha
+          const float a = std::clamp((c - b).dot(fb) / len2, 0.F, 1.F);
+          const cv::Vec3f r = c - (a * f + (1.F - a) * b);
+          const float residual = r.dot(r);
+          if (residual < best_residual) {
+            best_residual = residual;
+            best_alpha = a;
+          }
+        }
+      }
+      alpha.at<std::uint8_t>(y, x) = cv::saturate_cast<std::uint8_t>(best_alpha * 255.F);
+    }
+  }
+  return alpha;
+}
+
+}  // namespace easel::perception

@@ -1,0 +1,167 @@
+// The growing steps of one CIFS iteration (local, then global) and the final competitive pass. All
+// are priority floods (seeded region growing): the most similar frontier pixel is labelled first,
+// so the two classes advance against each other and meet where similarity is lowest.
+
+#include <queue>
+
+#include "easel/perception/segmentation.hpp"
+#include "segmentation/workspace.hpp"
+
+namespace easel::perception::cifs {
+namespace {
+
+struct Entry {
+  float key;
+  int pixel;
+  std::uint8_t label;
+  bool operator>(const Entry& o) const { return key > o.key; }
+};
+using MinHeap = std::priority_queue<Entry, std::vector<Entry>, std::greater<>>;
+
+struct Nearest {
+  float d[3] = {kInfinity, kInfinity, kInfinity};  // indexed by Label
+  bool blocked = false;                            // some labelled neighbour is across an edge
+};
+
+Nearest nearest_labelled(const Workspace& ws, int p, float edge_gate) {
+  Nearest n;
+  ws.for_each_neighbour8(p, [&](int q) {
+    const auto l = ws.label[static_cast<std::size_t>(q)];
+    if (l == kUnknown) return;
+    if (ws.pair_edge(p, q) >= edge_gate) {
+      n.blocked = true;
+      return;
+    }
+    n.d[l] = std::min(n.d[l], ws.colour_distance(p, q));
+  });
+  return n;
+}
+
+std::uint8_t closer(const Nearest& n) {
+  return n.d[kForeground] <= n.d[kBackground] ? kForeground : kBackground;
+}
+
+bool local_accepts(const Nearest& n, const LocalStep& step, std::uint8_t c) {
+  const float dc = n.d[c];
+  const float other_d = n.d[other(c)];
+  return dc < step.colour_threshold && (other_d == kInfinity || dc < step.ratio * other_d);
+}
+
+void set_label(Workspace& ws, int p, std::uint8_t label, PixelState state) {
+  ws.label[static_cast<std::size_t>(p)] = label;
+  ws.state[static_cast<std::size_t>(p)] = static_cast<std::uint8_t>(state);
+}
+
+}  // namespace
+
+int grow_local(Workspace& ws, const LocalStep& step) {
+  MinHeap heap;
+  auto consider = [&](int p) {
+    const Nearest n = nearest_labelled(ws, p, step.edge_gate);
+    const std::uint8_t c = closer(n);
+    if (local_accepts(n, step, c)) heap.push({n.d[c], p, c});
+  };
+  for (int p = 0; p < ws.size(); ++p) {
+    if (ws.label[static_cast<std::size_t>(p)] == kUnknown) consider(p);
+  }
+  int grown = 0;
+  while (!heap.empty()) {
+    const Entry e = heap.top();
+    heap.pop();
+    if (ws.label[static_cast<std::size_t>(e.pixel)] != kUnknown) continue;
+    // Neighbours labelled since the push may have changed the verdict (a closer rival class).
+    const Nearest n = nearest_labelled(ws, e.pixel, step.edge_gate);
+    const std::uint8_t c = closer(n);
+    if (!local_accepts(n, step, c)) continue;
+    set_label(ws, e.pixel, c, PixelState::local);
+    ++grown;
+    ws.for_each_neighbour8(e.pixel, [&](int q) {
+      if (ws.label[static_cast<std::size_t>(q)] == kUnknown) consider(q);
+    });
+  }
+  return grown;
+}
+
+int grow_global(Workspace& ws, float llr_threshold, float edge_gate) {
+  // The class the colour models clearly favour, if an unblocked labelled neighbour has it.
+  auto favoured = [&](int p) -> std::uint8_t {
+    const float llr = ws.llr[static_cast<std::size_t>(p)];
+    std::uint8_t c = kUnknown;
+    if (llr > llr_threshold) c = kForeground;
+    if (llr < -llr_threshold) c = kBackground;
+    if (c == kUnknown) return c;
+    bool touches = false;
+    ws.for_each_neighbour8(p, [&](int q) {
+      if (ws.label[static_cast<std::size_t>(q)] == c && ws.pair_edge(p, q) < edge_gate)
+        touches = true;
+    });
+    return touches ? c : static_cast<std::uint8_t>(kUnknown);
+  };
+  MinHeap heap;
+  for (int p = 0; p < ws.size(); ++p) {
+    if (ws.label[static_cast<std::size_t>(p)] != kUnknown) continue;
+    const std::uint8_t c = favoured(p);
+    if (c != kUnknown) heap.push({-std::abs(ws.llr[static_cast<std::size_t>(p)]), p, c});
+  }
+  int grown = 0;
+  while (!heap.empty()) {
+    const Entry e = heap.top();
+    heap.pop();
+    if (ws.label[static_cast<std::size_t>(e.pixel)] != kUnknown) continue;
+    set_label(ws, e.pixel, e.label, PixelState::global);
+    ++grown;
+    ws.for_each_neighbour8(e.pixel, [&](int q) {
+      if (ws.label[static_cast<std::size_t>(q)] != kUnknown) return;
+      const std::uint8_t c = favoured(q);
+      if (c != kUnknown) heap.push({-std::abs(ws.llr[static_cast<std::size_t>(q)]), q, c});
+    });
+  }
+  return grown;
+}
+
+void record_stop_states(Workspace& ws, float edge_gate, float ratio) {
+  for (int p = 0; p < ws.size(); ++p) {
+    if (ws.label[static_cast<std::size_t>(p)] != kUnknown) continue;
+    const Nearest n = nearest_labelled(ws, p, edge_gate);
+    const bool both = n.d[kForeground] < kInfinity && n.d[kBackground] < kInfinity;
+    const float lo = std::min(n.d[kForeground], n.d[kBackground]);
+    const float hi = std::max(n.d[kForeground], n.d[kBackground]);
+    if (both && lo >= ratio * hi) {
+      ws.state[static_cast<std::size_t>(p)] = static_cast<std::uint8_t>(PixelState::ambiguous);
+    } else if (n.blocked) {
+      ws.state[static_cast<std::size_t>(p)] = static_cast<std::uint8_t>(PixelState::edge_stop);
+    }
+  }
+}
+
+void resolve_remaining(Workspace& ws, const FinalPass& pass) {
+  auto cost = [&](int p, int from, std::uint8_t c) {
+    const float llr = ws.llr.empty() ? 0.F : ws.llr[static_cast<std::size_t>(p)];
+    const float against = c == kForeground ? std::max(0.F, -llr) : std::max(0.F, llr);
+    return pass.local_weight * ws.colour_distance(p, from) +
+           pass.edge_weight * ws.pair_edge(p, from) + pass.global_weight * against;
+  };
+  MinHeap heap;
+  for (int p = 0; p < ws.size(); ++p) {
+    const auto l = ws.label[static_cast<std::size_t>(p)];
+    if (l == kUnknown) continue;
+    ws.for_each_neighbour8(p, [&](int q) {
+      if (ws.label[static_cast<std::size_t>(q)] == kUnknown) heap.push({cost(q, p, l), q, l});
+    });
+  }
+  while (!heap.empty()) {
+    const Entry e = heap.top();
+    heap.pop();
+    const auto p = static_cast<std::size_t>(e.pixel);
+    if (ws.label[p] != kUnknown) continue;
+    ws.label[p] = e.label;
+    if (ws.state[p] == kNoState) ws.state[p] = static_cast<std::uint8_t>(PixelState::resolved);
+    ws.for_each_neighbour8(e.pixel, [&](int q) {
+      if (ws.label[static_cast<std::size_t>(q)] == kUnknown) {
+        heap.push({cost(q, e.pixel, e.label), q, e.label});
+      }
+    });
+  }
+}
+
+}  // namespace easel::perception::cifs
