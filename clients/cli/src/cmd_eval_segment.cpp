@@ -10,6 +10,7 @@
 #include <iostream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
@@ -26,7 +27,7 @@ namespace fs = std::filesystem;
 using perception::SegmentationOptions;
 
 struct EvalArgs {
-  std::string images, masks, json;
+  std::string images, masks, json, dump;
   std::vector<std::string> trimaps{"band:10"};
   std::vector<std::string> methods{"cifs", "grabcut"};
   std::vector<std::string> settings;
@@ -106,6 +107,8 @@ void apply_setting(SegmentationOptions& o, const std::string& kv) {
                                    {"local_threshold_growth", &o.local_threshold_growth},
                                    {"ambiguity_ratio", &o.ambiguity_ratio},
                                    {"global_threshold", &o.global_threshold},
+                                   {"global_veto", &o.global_veto},
+                                   {"reference_blend", &o.reference_blend},
                                    {"model_radius", &o.model_radius},
                                    {"stop_fraction", &o.stop_fraction},
                                    {"final_edge_weight", &o.final_edge_weight},
@@ -113,6 +116,7 @@ void apply_setting(SegmentationOptions& o, const std::string& kv) {
                                    {"hole_fill_fraction", &o.hole_fill_fraction},
                                    {"cut_border_fraction", &o.cut_border_fraction}};
   std::map<std::string, int*> i{{"histogram_bins", &o.histogram_bins},
+                                {"histogram_smoothing", &o.histogram_smoothing},
                                 {"max_iterations", &o.max_iterations},
                                 {"smoothing_radius", &o.smoothing_radius},
                                 {"matting_band_dilation", &o.matting_band_dilation},
@@ -193,6 +197,18 @@ int evaluate_masks(const EvalArgs& a, const std::vector<Sample>& samples,
         const cv::Mat mask = run_method(m, base, s.image, trimap);
         const double ms = now_ms() - t0;
         const auto sc = segeval::score_mask(mask, s.gt, trimap);
+        if (!a.dump.empty()) {
+          // Error picture: red = missed foreground, blue = false foreground, grey = unknown band.
+          cv::Mat vis = s.image / 2;
+          vis.setTo(cv::Scalar(128, 128, 128), (trimap == 128) & (mask == (s.gt == 255)));
+          vis.setTo(cv::Scalar(0, 0, 255), (s.gt == 255) & (mask == 0));
+          vis.setTo(cv::Scalar(255, 0, 0), (s.gt == 0) & (mask != 0));
+          fs::create_directories(a.dump);
+          cv::imwrite((fs::path(a.dump) /
+                       (s.name + "_" + protocol.substr(0, protocol.find(':')) + "_" + m + ".png"))
+                          .string(),
+                      vis);
+        }
         auto& r = acc[m];
         r.band.push_back(sc.error_band);
         r.all.push_back(sc.error_all);
@@ -315,6 +331,8 @@ int run_eval(const EvalArgs& a) {
     if (a.subset != "all" && a.subset != "even" && a.subset != "odd") {
       throw std::invalid_argument("--subset must be all, even or odd");
     }
+    // One thread for every method, as in ALGORITHMS.md §4.4, so times compare algorithms.
+    cv::setNumThreads(1);
     const auto samples = load_samples(a);
     nlohmann::json report = {{"images", a.images}, {"subset", a.subset}, {"settings", a.settings}};
     const int rc = a.matting ? evaluate_matting(a, samples, base, report)
@@ -355,6 +373,8 @@ void register_eval_segment(CLI::App& eval, int& exit_code) {
                   "all, even or odd images (sorted by name): tune on one half");
   cmd->add_option("--limit", a->limit, "Use at most this many images");
   cmd->add_option("--json", a->json, "Write per-image and mean figures here");
+  cmd->add_option("--dump", a->dump,
+                  "Write an error picture per image and method into this folder");
   cmd->add_flag("--matting", a->matting,
                 "Matting evaluation on composites with known alpha instead");
   cmd->add_option("--feather", a->feathers, "Feather sigmas (px) cycled over the composites")

@@ -20,7 +20,9 @@ struct RunArgs {
 };
 
 std::atomic<bool> g_cancel{false};
-extern "C" void on_interrupt(int /*sig*/) { g_cancel.store(true); }
+extern "C" void on_interrupt(int /*sig*/) {
+  g_cancel.store(true);
+}
 
 int run(const RunArgs& a) {
   pipeline::JobInputs in;

@@ -1,4 +1,5 @@
-// `easel`: the command-line front end. Subcommands are registered from their own files (commands.hpp).
+// `easel`: the command-line front end. Subcommands are registered from their own files
+// (commands.hpp).
 
 #include <CLI/CLI.hpp>
 #include <iostream>
@@ -7,7 +8,8 @@
 #include "easel/pipeline/version.hpp"
 
 int main(int argc, char** argv) {
-  CLI::App app{"Easel: a robot painter. It looks at an object through stereo cameras and paints it."};
+  CLI::App app{
+      "Easel: a robot painter. It looks at an object through stereo cameras and paints it."};
   app.set_version_flag("--version", std::string("easel ") + easel::kVersion);
   app.require_subcommand(1);
   int exit_code = 0;

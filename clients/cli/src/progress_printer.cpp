@@ -17,8 +17,8 @@ void ProgressPrinter::draw(const std::string& stage, double fraction, const std:
   const int filled = static_cast<int>(overall * kWidth + 0.5);
   std::string bar(static_cast<std::size_t>(filled), '#');
   bar.resize(kWidth, '.');
-  std::fprintf(out_, "\r\033[K[%s] %3d%%  %s %s", bar.c_str(), static_cast<int>(overall * 100 + 0.5),
-               stage.c_str(), message.c_str());
+  std::fprintf(out_, "\r\033[K[%s] %3d%%  %s %s", bar.c_str(),
+               static_cast<int>(overall * 100 + 0.5), stage.c_str(), message.c_str());
   std::fflush(out_);
   bar_visible_ = true;
 }
@@ -50,7 +50,8 @@ void ProgressPrinter::on_stage(const pipeline::StageEvent& e) {
       std::fprintf(out_, "[%d/%d] %s FAILED: %s\n", e.index + 1, e.count, e.stage.c_str(),
                    e.message.c_str());
       break;
-    default: break;
+    default:
+      break;
   }
   std::fflush(out_);
 }

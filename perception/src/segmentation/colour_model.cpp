@@ -17,59 +17,108 @@ int bin_of(const cv::Vec3f& c, int bins) {
 }
 
 // One 3×3×3 box pass, separable, clamped at the cube's faces.
-std::vector<double> box_smooth(const std::vector<double>& h, int bins) {
-  std::vector<double> a = h;
-  std::vector<double> b(h.size());
+void box_smooth(std::vector<float>& h, std::vector<float>& scratch, int bins) {
   const int strides[3] = {bins * bins, bins, 1};
+  const int n = static_cast<int>(h.size());
   for (const int stride : strides) {
-    for (int i = 0; i < static_cast<int>(a.size()); ++i) {
+    for (int i = 0; i < n; ++i) {
       const int coord = (i / stride) % bins;
-      double s = a[static_cast<std::size_t>(i)];
-      if (coord > 0) s += a[static_cast<std::size_t>(i - stride)];
-      if (coord + 1 < bins) s += a[static_cast<std::size_t>(i + stride)];
-      b[static_cast<std::size_t>(i)] = s;
+      float s = h[static_cast<std::size_t>(i)];
+      if (coord > 0) s += h[static_cast<std::size_t>(i - stride)];
+      if (coord + 1 < bins) s += h[static_cast<std::size_t>(i + stride)];
+      scratch[static_cast<std::size_t>(i)] = s;
     }
-    std::swap(a, b);
+    std::swap(h, scratch);
   }
-  return a;
 }
 
 }  // namespace
 
-void estimate_llr(Workspace& ws, int bins, const std::vector<std::uint8_t>& model_pixels) {
-  const std::size_t cells = static_cast<std::size_t>(bins) * bins * bins;
-  std::vector<double> hf(cells, 0.0), hb(cells, 0.0);
-  std::vector<int> bin(static_cast<std::size_t>(ws.size()));
-  double nf = 0, nb = 0;
-  for (int p = 0; p < ws.size(); ++p) {
-    const int k = bin_of(ws.lab[static_cast<std::size_t>(p)], bins);
-    bin[static_cast<std::size_t>(p)] = k;
-    if (!model_pixels.empty() && model_pixels[static_cast<std::size_t>(p)] == 0) continue;
-    const auto l = ws.label[static_cast<std::size_t>(p)];
-    if (l == kForeground) {
-      hf[static_cast<std::size_t>(k)] += 1;
-      nf += 1;
-    } else if (l == kBackground) {
-      hb[static_cast<std::size_t>(k)] += 1;
-      nb += 1;
+// The 3×3×3 box sum of `h` around cell k, clamped at the cube's faces.
+float box_sum(const std::vector<float>& h, int k, int bins) {
+  const int z = k % bins;
+  const int y = (k / bins) % bins;
+  const int x = k / (bins * bins);
+  float s = 0.F;
+  for (int dx = std::max(0, x - 1); dx <= std::min(bins - 1, x + 1); ++dx) {
+    for (int dy = std::max(0, y - 1); dy <= std::min(bins - 1, y + 1); ++dy) {
+      const int base = (dx * bins + dy) * bins;
+      for (int dz = std::max(0, z - 1); dz <= std::min(bins - 1, z + 1); ++dz) {
+        s += h[static_cast<std::size_t>(base + dz)];
+      }
     }
   }
-  hf = box_smooth(hf, bins);
-  hb = box_smooth(hb, bins);
+  return s;
+}
+
+void estimate_llr(Workspace& ws, int bins, int smoothing) {
+  const std::size_t cells = static_cast<std::size_t>(bins) * bins * bins;
+  if (ws.bin.empty()) {
+    ws.bin.resize(static_cast<std::size_t>(ws.size()));
+    for (int p = 0; p < ws.size(); ++p) {
+      ws.bin[static_cast<std::size_t>(p)] = bin_of(ws.lab[static_cast<std::size_t>(p)], bins);
+    }
+  }
+  // Buffers live in the workspace: the models are re-estimated every iteration.
+  auto& hf = ws.hist_fg;
+  auto& hb = ws.hist_bg;
+  hf.assign(cells, 0.F);
+  hb.assign(cells, 0.F);
+  double nf = 0, nb = 0;
+  auto add = [&](int p) {
+    const auto l = ws.label[static_cast<std::size_t>(p)];
+    const auto k = static_cast<std::size_t>(ws.bin[static_cast<std::size_t>(p)]);
+    if (l == kForeground) {
+      hf[k] += 1.F;
+      nf += 1;
+    } else if (l == kBackground) {
+      hb[k] += 1.F;
+      nb += 1;
+    }
+  };
+  if (ws.model_pixels.empty()) {
+    for (int p = 0; p < ws.size(); ++p)
+      add(p);
+  } else {
+    for (const int p : ws.model_pixels)
+      add(p);
+  }
+  // One smoothing pass is evaluated lazily, only at the cells the unknown pixels use (a few
+  // thousand of the 64³); more passes smooth the whole cube.
+  const bool lazy = smoothing == 1;
+  if (!lazy) {
+    std::vector<float> scratch(cells);
+    for (int i = 0; i < smoothing; ++i) {
+      box_smooth(hf, scratch, bins);
+      box_smooth(hb, scratch, bins);
+    }
+  }
+  const double spread = std::pow(27.0, smoothing);
   // The floor is one sample's worth of mass spread over the whole cube, so an unseen colour is
   // "unlikely" rather than "impossible" and the LLR stays bounded.
   const double ef = 1.0 / (static_cast<double>(cells) * std::max(nf, 1.0));
   const double eb = 1.0 / (static_cast<double>(cells) * std::max(nb, 1.0));
-  std::vector<float> table(cells);
-  for (std::size_t i = 0; i < cells; ++i) {
-    const double pf = hf[i] / (27.0 * std::max(nf, 1.0)) + ef;
-    const double pb = hb[i] / (27.0 * std::max(nb, 1.0)) + eb;
-    table[i] = static_cast<float>(std::log(pf) - std::log(pb));
+  const double sf = 1.0 / (spread * std::max(nf, 1.0));
+  const double sb = 1.0 / (spread * std::max(nb, 1.0));
+  // Only unknown pixels need an LLR; it is computed once per colour cell they use.
+  auto& table = ws.llr_cache;
+  auto& stamp = ws.llr_cache_stamp;
+  if (table.size() != cells) {
+    table.assign(cells, 0.F);
+    stamp.assign(cells, 0);
   }
-  ws.llr.resize(static_cast<std::size_t>(ws.size()));
-  for (int p = 0; p < ws.size(); ++p) {
-    ws.llr[static_cast<std::size_t>(p)] =
-        table[static_cast<std::size_t>(bin[static_cast<std::size_t>(p)])];
+  const int now = ++ws.llr_cache_epoch;
+  ws.llr.resize(static_cast<std::size_t>(ws.size()), 0.F);
+  for (const int p : ws.unknown_pixels) {
+    const int k = ws.bin[static_cast<std::size_t>(p)];
+    const auto ku = static_cast<std::size_t>(k);
+    if (stamp[ku] != now) {
+      const double f = lazy ? box_sum(hf, k, bins) : hf[ku];
+      const double b = lazy ? box_sum(hb, k, bins) : hb[ku];
+      table[ku] = static_cast<float>(std::log(f * sf + ef) - std::log(b * sb + eb));
+      stamp[ku] = now;
+    }
+    ws.llr[static_cast<std::size_t>(p)] = table[ku];
   }
 }
 

@@ -16,7 +16,7 @@ int cut_enclosed_regions(Workspace& ws, float edge_gate, float border_fraction,
   std::vector<int> stack;
   int cuts = 0;
   int next_id = 0;
-  for (int seed = 0; seed < ws.size(); ++seed) {
+  for (const int seed : ws.unknown_pixels) {
     if (ws.label[static_cast<std::size_t>(seed)] != kUnknown ||
         region[static_cast<std::size_t>(seed)] >= 0) {
       continue;

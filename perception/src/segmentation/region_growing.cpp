@@ -20,6 +20,7 @@ using MinHeap = std::priority_queue<Entry, std::vector<Entry>, std::greater<>>;
 
 struct Nearest {
   float d[3] = {kInfinity, kInfinity, kInfinity};  // indexed by Label
+  int from[3] = {-1, -1, -1};                      // the neighbour giving d
   bool blocked = false;                            // some labelled neighbour is across an edge
 };
 
@@ -32,7 +33,11 @@ Nearest nearest_labelled(const Workspace& ws, int p, float edge_gate) {
       n.blocked = true;
       return;
     }
-    n.d[l] = std::min(n.d[l], ws.colour_distance(p, q));
+    const float d = ws.colour_distance(p, q);
+    if (d < n.d[l]) {
+      n.d[l] = d;
+      n.from[l] = q;
+    }
   });
   return n;
 }
@@ -41,10 +46,12 @@ std::uint8_t closer(const Nearest& n) {
   return n.d[kForeground] <= n.d[kBackground] ? kForeground : kBackground;
 }
 
-bool local_accepts(const Nearest& n, const LocalStep& step, std::uint8_t c) {
+bool local_accepts(const Workspace& ws, int p, const Nearest& n, const LocalStep& step,
+                   std::uint8_t c) {
   const float dc = n.d[c];
   const float other_d = n.d[other(c)];
-  return dc < step.colour_threshold && (other_d == kInfinity || dc < step.ratio * other_d);
+  return dc < step.colour_threshold && (other_d == kInfinity || dc < step.ratio * other_d) &&
+         ws.against(p, c) < step.global_veto;
 }
 
 void set_label(Workspace& ws, int p, std::uint8_t label, PixelState state) {
@@ -56,13 +63,11 @@ void set_label(Workspace& ws, int p, std::uint8_t label, PixelState state) {
 
 int grow_local(Workspace& ws, const LocalStep& step) {
   MinHeap heap;
-  auto consider = [&](int p) {
+  for (const int p : ws.unknown_pixels) {
+    if (ws.label[static_cast<std::size_t>(p)] != kUnknown) continue;
     const Nearest n = nearest_labelled(ws, p, step.edge_gate);
     const std::uint8_t c = closer(n);
-    if (local_accepts(n, step, c)) heap.push({n.d[c], p, c});
-  };
-  for (int p = 0; p < ws.size(); ++p) {
-    if (ws.label[static_cast<std::size_t>(p)] == kUnknown) consider(p);
+    if (local_accepts(ws, p, n, step, c)) heap.push({n.d[c], p, c});
   }
   int grown = 0;
   while (!heap.empty()) {
@@ -72,11 +77,17 @@ int grow_local(Workspace& ws, const LocalStep& step) {
     // Neighbours labelled since the push may have changed the verdict (a closer rival class).
     const Nearest n = nearest_labelled(ws, e.pixel, step.edge_gate);
     const std::uint8_t c = closer(n);
-    if (!local_accepts(n, step, c)) continue;
+    if (!local_accepts(ws, e.pixel, n, step, c)) continue;
     set_label(ws, e.pixel, c, PixelState::local);
+    ws.inherit_reference(e.pixel, n.from[c]);
     ++grown;
+    // Only the new pixel's own offer is queued here; the full test runs when the neighbour is
+    // popped.
     ws.for_each_neighbour8(e.pixel, [&](int q) {
-      if (ws.label[static_cast<std::size_t>(q)] == kUnknown) consider(q);
+      if (ws.label[static_cast<std::size_t>(q)] != kUnknown) return;
+      if (ws.pair_edge(q, e.pixel) >= step.edge_gate) return;
+      const float d = ws.colour_distance(q, e.pixel);
+      if (d < step.colour_threshold) heap.push({d, q, c});
     });
   }
   return grown;
@@ -98,7 +109,7 @@ int grow_global(Workspace& ws, float llr_threshold, float edge_gate) {
     return touches ? c : static_cast<std::uint8_t>(kUnknown);
   };
   MinHeap heap;
-  for (int p = 0; p < ws.size(); ++p) {
+  for (const int p : ws.unknown_pixels) {
     if (ws.label[static_cast<std::size_t>(p)] != kUnknown) continue;
     const std::uint8_t c = favoured(p);
     if (c != kUnknown) heap.push({-std::abs(ws.llr[static_cast<std::size_t>(p)]), p, c});
@@ -109,6 +120,7 @@ int grow_global(Workspace& ws, float llr_threshold, float edge_gate) {
     heap.pop();
     if (ws.label[static_cast<std::size_t>(e.pixel)] != kUnknown) continue;
     set_label(ws, e.pixel, e.label, PixelState::global);
+    ws.reference[static_cast<std::size_t>(e.pixel)] = ws.lab[static_cast<std::size_t>(e.pixel)];
     ++grown;
     ws.for_each_neighbour8(e.pixel, [&](int q) {
       if (ws.label[static_cast<std::size_t>(q)] != kUnknown) return;
@@ -120,7 +132,7 @@ int grow_global(Workspace& ws, float llr_threshold, float edge_gate) {
 }
 
 void record_stop_states(Workspace& ws, float edge_gate, float ratio) {
-  for (int p = 0; p < ws.size(); ++p) {
+  for (const int p : ws.unknown_pixels) {
     if (ws.label[static_cast<std::size_t>(p)] != kUnknown) continue;
     const Nearest n = nearest_labelled(ws, p, edge_gate);
     const bool both = n.d[kForeground] < kInfinity && n.d[kBackground] < kInfinity;
@@ -136,30 +148,35 @@ void record_stop_states(Workspace& ws, float edge_gate, float ratio) {
 
 void resolve_remaining(Workspace& ws, const FinalPass& pass) {
   auto cost = [&](int p, int from, std::uint8_t c) {
-    const float llr = ws.llr.empty() ? 0.F : ws.llr[static_cast<std::size_t>(p)];
-    const float against = c == kForeground ? std::max(0.F, -llr) : std::max(0.F, llr);
     return pass.local_weight * ws.colour_distance(p, from) +
-           pass.edge_weight * ws.pair_edge(p, from) + pass.global_weight * against;
+           pass.edge_weight * ws.pair_edge(p, from) + pass.global_weight * ws.against(p, c);
   };
-  MinHeap heap;
-  for (int p = 0; p < ws.size(); ++p) {
-    const auto l = ws.label[static_cast<std::size_t>(p)];
-    if (l == kUnknown) continue;
+  struct Pending {
+    float key;
+    int pixel;
+    int from;
+    bool operator>(const Pending& o) const { return key > o.key; }
+  };
+  std::priority_queue<Pending, std::vector<Pending>, std::greater<>> heap;
+  for (const int p : ws.unknown_pixels) {
+    if (ws.label[static_cast<std::size_t>(p)] != kUnknown) continue;
     ws.for_each_neighbour8(p, [&](int q) {
-      if (ws.label[static_cast<std::size_t>(q)] == kUnknown) heap.push({cost(q, p, l), q, l});
+      const auto l = ws.label[static_cast<std::size_t>(q)];
+      if (l != kUnknown) heap.push({cost(p, q, l), p, q});
     });
   }
   while (!heap.empty()) {
-    const Entry e = heap.top();
+    const Pending e = heap.top();
     heap.pop();
     const auto p = static_cast<std::size_t>(e.pixel);
     if (ws.label[p] != kUnknown) continue;
-    ws.label[p] = e.label;
+    const std::uint8_t l = ws.label[static_cast<std::size_t>(e.from)];
+    ws.label[p] = l;
+    ws.inherit_reference(e.pixel, e.from);
     if (ws.state[p] == kNoState) ws.state[p] = static_cast<std::uint8_t>(PixelState::resolved);
     ws.for_each_neighbour8(e.pixel, [&](int q) {
-      if (ws.label[static_cast<std::size_t>(q)] == kUnknown) {
-        heap.push({cost(q, e.pixel, e.label), q, e.label});
-      }
+      if (ws.label[static_cast<std::size_t>(q)] == kUnknown)
+        heap.push({cost(q, e.pixel, l), q, e.pixel});
     });
   }
 }

@@ -66,7 +66,11 @@ void validate(const cv::Mat& image, const cv::Mat& trimap, const SegmentationOpt
   require(o.local_threshold_growth >= 1, "local_threshold_growth", "at least 1");
   require(o.ambiguity_ratio > 0 && o.ambiguity_ratio <= 1, "ambiguity_ratio", "in (0, 1]");
   require(o.histogram_bins >= 2 && o.histogram_bins <= 64, "histogram_bins", "in [2, 64]");
+  require(o.histogram_smoothing >= 0 && o.histogram_smoothing <= 8, "histogram_smoothing",
+          "in [0, 8]");
   require(o.global_threshold >= 0, "global_threshold", "non-negative");
+  require(o.global_veto > 0, "global_veto", "positive");
+  require(o.reference_blend > 0 && o.reference_blend <= 1, "reference_blend", "in (0, 1]");
   require(o.model_radius >= 0, "model_radius", "non-negative");
   require(o.max_iterations >= 1 && o.max_iterations <= 100, "max_iterations", "in [1, 100]");
   require(o.stop_fraction >= 0 && o.stop_fraction < 1, "stop_fraction", "in [0, 1)");
@@ -90,7 +94,7 @@ cv::Mat as_mat(const std::vector<std::uint8_t>& v, int rows, int cols) {
 
 // Pixels within `radius` of the unknown region: the colour models should describe what the band is
 // likely to contain, not the far corners of the image.
-std::vector<std::uint8_t> model_pixels(const cifs::Workspace& ws, double radius) {
+std::vector<int> model_pixels(const cifs::Workspace& ws, double radius) {
   if (radius <= 0) return {};
   cv::Mat not_unknown(ws.rows, ws.cols, CV_8UC1);
   for (int p = 0; p < ws.size(); ++p) {
@@ -98,10 +102,9 @@ std::vector<std::uint8_t> model_pixels(const cifs::Workspace& ws, double radius)
   }
   cv::Mat dist;
   cv::distanceTransform(not_unknown, dist, cv::DIST_L2, 3);
-  std::vector<std::uint8_t> out(static_cast<std::size_t>(ws.size()));
+  std::vector<int> out;
   for (int p = 0; p < ws.size(); ++p) {
-    out[static_cast<std::size_t>(p)] =
-        reinterpret_cast<const float*>(dist.data)[p] <= radius ? 1 : 0;
+    if (reinterpret_cast<const float*>(dist.data)[p] <= radius) out.push_back(p);
   }
   return out;
 }
@@ -250,7 +253,7 @@ SegmentationResult segment(const cv::Mat& image, const cv::Mat& trimap_in,
   ws.cols = image.cols;
   const auto n = static_cast<std::size_t>(ws.size());
   const cv::Mat lab = bgr_to_lab(image);
-  ws.lab.assign(lab.begin<cv::Vec3f>(), lab.end<cv::Vec3f>());
+  ws.lab = lab.ptr<cv::Vec3f>();
   ws.label.resize(n);
   ws.state.assign(n, cifs::kNoState);
   ws.unknown_in_trimap.resize(n);
@@ -263,6 +266,7 @@ SegmentationResult segment(const cv::Mat& image, const cv::Mat& trimap_in,
     ws.unknown_in_trimap[p] = t == kTrimapUnknown ? 1 : 0;
     if (t == kTrimapUnknown) {
       ++unknown;
+      ws.unknown_pixels.push_back(static_cast<int>(p));
     } else {
       ws.state[p] = static_cast<std::uint8_t>(PixelState::seed);
     }
@@ -272,7 +276,10 @@ SegmentationResult segment(const cv::Mat& image, const cv::Mat& trimap_in,
   } else {
     ws.edge.assign(n, 0.F);
   }
-  const std::vector<std::uint8_t> model_mask = model_pixels(ws, o.model_radius);
+  ws.model_pixels = model_pixels(ws, o.model_radius);
+  ws.reference.assign(ws.lab, ws.lab + n);
+  ws.reference_blend = static_cast<float>(o.reference_blend);
+  if (o.use_global) cifs::estimate_llr(ws, o.histogram_bins, o.histogram_smoothing);
 
   SegmentationResult result;
   result.unknown_pixels = unknown;
@@ -286,12 +293,13 @@ SegmentationResult segment(const cv::Mat& image, const cv::Mat& trimap_in,
     if (o.use_local) {
       const cifs::LocalStep step{
           static_cast<float>(o.local_threshold * std::pow(o.local_threshold_growth, t)), gate_at(t),
-          static_cast<float>(o.ambiguity_ratio)};
+          static_cast<float>(o.ambiguity_ratio),
+          o.use_global ? static_cast<float>(o.global_veto) : cifs::kInfinity};
       grown += cifs::grow_local(ws, step);
     }
     if (o.use_global) {
-      cifs::estimate_llr(ws, o.histogram_bins, model_mask);
       grown += cifs::grow_global(ws, static_cast<float>(o.global_threshold), gate_at(t));
+      cifs::estimate_llr(ws, o.histogram_bins, o.histogram_smoothing);
     }
     if (grown <= o.stop_fraction * unknown) {
       ++t;
@@ -300,7 +308,6 @@ SegmentationResult segment(const cv::Mat& image, const cv::Mat& trimap_in,
   }
   result.iterations = t;
   const float final_gate = gate_at(std::max(0, t - 1));
-  if (o.use_global) cifs::estimate_llr(ws, o.histogram_bins, model_mask);
   cifs::record_stop_states(ws, final_gate, static_cast<float>(o.ambiguity_ratio));
   const std::vector<std::uint8_t> stop_state = ws.state;
 

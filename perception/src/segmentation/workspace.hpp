@@ -21,12 +21,23 @@ inline constexpr float kInfinity = std::numeric_limits<float>::infinity();
 struct Workspace {
   int rows = 0;
   int cols = 0;
-  std::vector<cv::Vec3f> lab;       ///< per pixel, row-major
+  const cv::Vec3f* lab = nullptr;   ///< per pixel, row-major (the caller's continuous Lab image)
   std::vector<float> edge;          ///< E(p) in [0, 1]
   std::vector<std::uint8_t> label;  ///< Label
   std::vector<std::uint8_t> state;  ///< PixelState value or kNoState
   std::vector<std::uint8_t> unknown_in_trimap;
+  std::vector<int>
+      unknown_pixels;             ///< indices of the trimap's unknown pixels (the only ones grown)
+  std::vector<int> model_pixels;  ///< pixels feeding the colour models (empty = all)
+  std::vector<int> bin;           ///< colour-histogram cell of each pixel (filled on first use)
+  std::vector<float> hist_fg, hist_bg, llr_cache;  ///< colour-model buffers reused per iteration
+  std::vector<int> llr_cache_stamp;
+  int llr_cache_epoch = 0;
   std::vector<float> llr;  ///< log P_F − log P_B of each pixel's colour; zero when unused
+  /// Reference colour each labelled pixel hands on to the pixels grown from it: a running blend
+  /// along the growth path, so a chain of small steps cannot drift across a soft boundary.
+  std::vector<cv::Vec3f> reference;
+  float reference_blend = 1.F;  ///< weight of the new pixel's own colour in its reference
 
   [[nodiscard]] int size() const { return rows * cols; }
 
@@ -56,9 +67,19 @@ struct Workspace {
   }
 
   [[nodiscard]] float pair_edge(int p, int q) const { return std::max(edge[p], edge[q]); }
+  /// ΔE between unlabelled p and the reference colour of labelled q.
   [[nodiscard]] float colour_distance(int p, int q) const {
-    const cv::Vec3f d = lab[p] - lab[q];
+    const cv::Vec3f d = lab[p] - reference[q];
     return std::sqrt(d.dot(d));
+  }
+  void inherit_reference(int p, int from) {
+    reference[p] = (1.F - reference_blend) * reference[from] + reference_blend * lab[p];
+  }
+  /// How strongly the colour models speak against class c at p (0 when they favour it).
+  [[nodiscard]] float against(int p, std::uint8_t c) const {
+    if (llr.empty()) return 0.F;
+    const float v = llr[p];
+    return c == kForeground ? std::max(0.F, -v) : std::max(0.F, v);
   }
 };
 
@@ -66,14 +87,15 @@ struct Workspace {
 /// percentile and clipped to [0, 1]. `lab` is CV_32FC3.
 [[nodiscard]] std::vector<float> edge_strength(const cv::Mat& lab, double sigma);
 
-/// Smoothed Lab histograms of the labelled pixels of each class; fills ws.llr.
-/// Only labelled pixels with `model_weight[p]` true contribute (all when the vector is empty).
-void estimate_llr(Workspace& ws, int bins, const std::vector<std::uint8_t>& model_pixels);
+/// Smoothed Lab histograms of the labelled pixels of each class among ws.model_pixels; fills ws.llr
+/// for the unknown pixels.
+void estimate_llr(Workspace& ws, int bins, int smoothing);
 
 struct LocalStep {
   float colour_threshold;  ///< ΔE
   float edge_gate;         ///< pair edge at or above blocks; +inf disables
   float ratio;
+  float global_veto;  ///< reject when the colour models speak against the class by this LLR
 };
 /// Seeded region growing by local colour similarity; returns the number of pixels labelled.
 int grow_local(Workspace& ws, const LocalStep& step);

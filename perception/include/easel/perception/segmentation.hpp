@@ -54,20 +54,26 @@ struct SegmentationOptions {
   // --- Local step: CIE76 ΔE between a pixel and a labelled 8-neighbour of a class.
   double local_threshold = 5.0;         ///< ΔE; about "just noticeably different"
   double local_threshold_growth = 1.3;  ///< per iteration
+  /// A grown pixel's reference colour is this blend of its own colour and its parent's reference
+  /// (1 = compare with the neighbour itself, as plain seeded region growing does).
+  double reference_blend = 0.15;
   /// When both classes touch a pixel, the closer one must be this much closer (d_c < ratio ·
   /// d_other).
   double ambiguity_ratio = 0.7;
 
   // --- Global step: smoothed Lab histograms of the labelled pixels of each class.
-  int histogram_bins = 16;  ///< per Lab axis
+  int histogram_bins = 64;      ///< per Lab axis
+  int histogram_smoothing = 1;  ///< 3×3×3 box passes over the histogram
   /// Log-likelihood ratio magnitude needed to grow a pixel globally (log 2: twice as likely).
   double global_threshold = 0.6931471805599453;
+  /// The local step refuses a class whose colour model is this much less likely (LLR) at the pixel.
+  double global_veto = 4.0;
   /// Only labelled pixels within this distance (px) of the unknown region feed the colour models
   /// (0 = the whole image): the background far from the object says little about the band.
-  double model_radius = 0.0;
+  double model_radius = 40.0;
 
   // --- Iterations.
-  int max_iterations = 6;
+  int max_iterations = 3;
   double stop_fraction = 0.001;  ///< stop when an iteration labels fewer than this share of unknown
 
   // --- Final competitive pass (pixels never confidently grown). Each leftover pixel joins the
