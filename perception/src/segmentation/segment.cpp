@@ -24,7 +24,7 @@ void require(bool ok, const std::string& field, const std::string& expectation) 
   if (!ok) throw std::invalid_argument("segment: options." + field + " must be " + expectation);
 }
 
-void validate(const cv::Mat& image, const cv::Mat& trimap, const SegmentationOptions& o) {
+void validate_inputs(const cv::Mat& image, const cv::Mat& trimap) {
   if (image.empty()) throw std::invalid_argument("segment: image is empty");
   if (image.type() != CV_8UC3) {
     throw std::invalid_argument("segment: image must be 8-bit 3-channel BGR (CV_8UC3), got " +
@@ -58,7 +58,11 @@ void validate(const cv::Mat& image, const cv::Mat& trimap, const SegmentationOpt
   }
   if (fg == 0) throw std::invalid_argument("segment: trimap has no sure-foreground (255) pixel");
   if (bg == 0) throw std::invalid_argument("segment: trimap has no sure-background (0) pixel");
+}
 
+}  // namespace
+
+void validate_options(const SegmentationOptions& o) {
   require(o.edge_sigma >= 0 && o.edge_sigma <= 10, "edge_sigma", "in [0, 10]");
   require(o.edge_gate > 0, "edge_gate", "positive");
   require(o.edge_gate_growth >= 1, "edge_gate_growth", "at least 1");
@@ -87,6 +91,8 @@ void validate(const cv::Mat& image, const cv::Mat& trimap, const SegmentationOpt
   require(o.matting_search_radius >= 1 && o.matting_search_radius <= 100, "matting_search_radius",
           "in [1, 100]");
 }
+
+namespace {
 
 cv::Mat as_mat(const std::vector<std::uint8_t>& v, int rows, int cols) {
   return cv::Mat(rows, cols, CV_8UC1, const_cast<std::uint8_t*>(v.data())).clone();
@@ -245,7 +251,8 @@ SegmentationMode segmentation_mode_from_string(const std::string& name) {
 
 SegmentationResult segment(const cv::Mat& image, const cv::Mat& trimap_in,
                            const SegmentationOptions& o) {
-  validate(image, trimap_in, o);
+  validate_options(o);
+  validate_inputs(image, trimap_in);
   const cv::Mat trimap = trimap_in.isContinuous() ? trimap_in : trimap_in.clone();
 
   cifs::Workspace ws;

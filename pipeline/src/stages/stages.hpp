@@ -8,5 +8,6 @@
 namespace easel::pipeline::stages {
 
 // (the perception, planning and execution stages are added here as their modules land)
+std::unique_ptr<Stage> make_segment_stage();  ///< "segment": view.png + trimap.png → mask, alpha, state
 
 }  // namespace easel::pipeline::stages

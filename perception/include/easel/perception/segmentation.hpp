@@ -120,6 +120,10 @@ struct SegmentationResult {
 [[nodiscard]] SegmentationResult segment(const cv::Mat& image, const cv::Mat& trimap,
                                          const SegmentationOptions& options = {});
 
+/// Throws std::invalid_argument naming the first out-of-range field ("options.<field> must be
+/// ...").
+void validate_options(const SegmentationOptions& options);
+
 /// Alpha of the pixels of `band` (CV_8UC1, non-zero = estimate) by colour-line sampling: for each
 /// band pixel the `samples` nearest pixels of `mask` foreground and background outside the band,
 /// within `search_radius`, and the pair (F, B) whose line best explains the colour. Outside the
