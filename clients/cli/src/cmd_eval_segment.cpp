@@ -2,8 +2,9 @@
 // GT masks, on identical trimaps in the same run; or (--matting) CIFS matting against a
 // fixed-erosion band and OpenCV contrib's information-flow matting on composites with known alpha.
 
+#include <time.h>
+
 #include <algorithm>
-#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -45,9 +46,13 @@ struct Sample {
   cv::Mat image, gt;
 };
 
+// CPU time of the calling thread: OpenCV runs single-threaded here (setNumThreads(1)), so this is
+// the work each method does, and it is not inflated by other jobs on a shared machine as wall time
+// is.
 double now_ms() {
-  using clock = std::chrono::steady_clock;
-  return std::chrono::duration<double, std::milli>(clock::now().time_since_epoch()).count();
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
 }
 
 double median(std::vector<double> v) {
@@ -232,7 +237,7 @@ int evaluate_masks(const EvalArgs& a, const std::vector<Sample>& samples,
         << " images"
         << (skipped > 0 ? ", " + std::to_string(skipped) + " skipped: no sure FG/BG" : "")
         << ")\n\n| method | error in band % | error all % | IoU | boundary F 2px | thin recall | "
-           "median ms | hole recall (n) |\n|---|---|---|---|---|---|---|---|\n";
+           "median CPU ms | hole recall (n) |\n|---|---|---|---|---|---|---|---|\n";
     nlohmann::json summary = nlohmann::json::object();
     for (const auto& m : a.methods) {
       const auto& r = acc[m];
@@ -308,7 +313,7 @@ int evaluate_matting(const EvalArgs& a, const std::vector<Sample>& samples,
   }
   std::cout << "\n### matting on composites (trimap r = " << a.matting_radius << ", fixed band ±"
             << a.fixed_band_width
-            << " px)\n\n| method | SAD (×1000, mean) | MSE (mean) | median ms |\n"
+            << " px)\n\n| method | SAD (×1000, mean) | MSE (mean) | median CPU ms |\n"
             << "|---|---|---|---|\n";
   nlohmann::json summary = nlohmann::json::object();
   for (const auto& m : order) {
