@@ -35,7 +35,7 @@ void box_smooth(std::vector<float>& h, std::vector<float>& scratch, int bins) {
 }  // namespace
 
 // The 3×3×3 box sum of `h` around cell k, clamped at the cube's faces.
-float box_sum(const std::vector<float>& h, int k, int bins) {
+float box_sum(const float* h, int k, int bins) {
   const int z = k % bins;
   const int y = (k / bins) % bins;
   const int x = k / (bins * bins);
@@ -44,7 +44,7 @@ float box_sum(const std::vector<float>& h, int k, int bins) {
     for (int dy = std::max(0, y - 1); dy <= std::min(bins - 1, y + 1); ++dy) {
       const int base = (dx * bins + dy) * bins;
       for (int dz = std::max(0, z - 1); dz <= std::min(bins - 1, z + 1); ++dz) {
-        s += h[static_cast<std::size_t>(base + dz)];
+        s += h[base + dz];
       }
     }
   }
@@ -59,38 +59,52 @@ void estimate_llr(Workspace& ws, int bins, int smoothing) {
       ws.bin[static_cast<std::size_t>(p)] = bin_of(ws.lab[static_cast<std::size_t>(p)], bins);
     }
   }
-  // Buffers live in the workspace: the models are re-estimated every iteration.
-  auto& hf = ws.hist_fg;
-  auto& hb = ws.hist_bg;
-  hf.assign(cells, 0.F);
-  hb.assign(cells, 0.F);
-  double nf = 0, nb = 0;
-  auto add = [&](int p) {
+  // The histograms only grow (labels are never taken back), so each estimation adds the model
+  // pixels labelled since the last one instead of recounting; the buffers are zero pages until
+  // touched.
+  if (ws.hist_fg.empty()) {
+    ws.hist_fg = ZeroedBuffer<float>(cells);
+    ws.hist_bg = ZeroedBuffer<float>(cells);
+    ws.model_counted.assign(
+        ws.model_pixels.empty() ? static_cast<std::size_t>(ws.size()) : ws.model_pixels.size(), 0);
+  }
+  float* hf = ws.hist_fg.data();
+  float* hb = ws.hist_bg.data();
+  auto add = [&](std::size_t slot, int p) {
+    if (ws.model_counted[slot] != 0) return;
     const auto l = ws.label[static_cast<std::size_t>(p)];
     const auto k = static_cast<std::size_t>(ws.bin[static_cast<std::size_t>(p)]);
     if (l == kForeground) {
       hf[k] += 1.F;
-      nf += 1;
+      ws.model_fg += 1;
     } else if (l == kBackground) {
       hb[k] += 1.F;
-      nb += 1;
+      ws.model_bg += 1;
+    } else {
+      return;
     }
+    ws.model_counted[slot] = 1;
   };
   if (ws.model_pixels.empty()) {
     for (int p = 0; p < ws.size(); ++p)
-      add(p);
+      add(static_cast<std::size_t>(p), p);
   } else {
-    for (const int p : ws.model_pixels)
-      add(p);
+    for (std::size_t i = 0; i < ws.model_pixels.size(); ++i)
+      add(i, ws.model_pixels[i]);
   }
+  const double nf = ws.model_fg;
+  const double nb = ws.model_bg;
   // One smoothing pass is evaluated lazily, only at the cells the unknown pixels use (a few
   // thousand of the 64³); more passes smooth the whole cube.
   const bool lazy = smoothing == 1;
+  std::vector<float> sf_cube, sb_cube;
   if (!lazy) {
+    sf_cube.assign(hf, hf + cells);
+    sb_cube.assign(hb, hb + cells);
     std::vector<float> scratch(cells);
     for (int i = 0; i < smoothing; ++i) {
-      box_smooth(hf, scratch, bins);
-      box_smooth(hb, scratch, bins);
+      box_smooth(sf_cube, scratch, bins);
+      box_smooth(sb_cube, scratch, bins);
     }
   }
   const double spread = std::pow(27.0, smoothing);
@@ -101,20 +115,20 @@ void estimate_llr(Workspace& ws, int bins, int smoothing) {
   const double sf = 1.0 / (spread * std::max(nf, 1.0));
   const double sb = 1.0 / (spread * std::max(nb, 1.0));
   // Only unknown pixels need an LLR; it is computed once per colour cell they use.
-  auto& table = ws.llr_cache;
-  auto& stamp = ws.llr_cache_stamp;
-  if (table.size() != cells) {
-    table.assign(cells, 0.F);
-    stamp.assign(cells, 0);
+  if (ws.llr_cache.empty()) {
+    ws.llr_cache = ZeroedBuffer<float>(cells);
+    ws.llr_cache_stamp = ZeroedBuffer<int>(cells);
   }
+  float* table = ws.llr_cache.data();
+  int* stamp = ws.llr_cache_stamp.data();
   const int now = ++ws.llr_cache_epoch;
   ws.llr.resize(static_cast<std::size_t>(ws.size()), 0.F);
   for (const int p : ws.unknown_pixels) {
     const int k = ws.bin[static_cast<std::size_t>(p)];
     const auto ku = static_cast<std::size_t>(k);
     if (stamp[ku] != now) {
-      const double f = lazy ? box_sum(hf, k, bins) : hf[ku];
-      const double b = lazy ? box_sum(hb, k, bins) : hb[ku];
+      const double f = lazy ? box_sum(hf, k, bins) : sf_cube[ku];
+      const double b = lazy ? box_sum(hb, k, bins) : sb_cube[ku];
       table[ku] = static_cast<float>(std::log(f * sf + ef) - std::log(b * sb + eb));
       stamp[ku] = now;
     }

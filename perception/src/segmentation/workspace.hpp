@@ -4,8 +4,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <limits>
+#include <new>
 #include <opencv2/core.hpp>
+#include <utility>
 #include <vector>
 
 namespace easel::perception::cifs {
@@ -17,6 +20,34 @@ inline constexpr float kInfinity = std::numeric_limits<float>::infinity();
 [[nodiscard]] inline std::uint8_t other(std::uint8_t label) {
   return label == kForeground ? kBackground : kForeground;
 }
+
+/// A zero-initialised array from calloc: large ones come as untouched zero pages, so a 64³
+/// histogram costs only the pages its colours touch (a std::vector would write all of it).
+template <typename T>
+class ZeroedBuffer {
+ public:
+  ZeroedBuffer() = default;
+  explicit ZeroedBuffer(std::size_t n)
+      : data_(static_cast<T*>(std::calloc(n, sizeof(T)))), size_(n) {
+    if (data_ == nullptr) throw std::bad_alloc();
+  }
+  ZeroedBuffer(ZeroedBuffer&& o) noexcept
+      : data_(std::exchange(o.data_, nullptr)), size_(o.size_) {}
+  ZeroedBuffer& operator=(ZeroedBuffer&& o) noexcept {
+    std::swap(data_, o.data_);
+    std::swap(size_, o.size_);
+    return *this;
+  }
+  ZeroedBuffer(const ZeroedBuffer&) = delete;
+  ZeroedBuffer& operator=(const ZeroedBuffer&) = delete;
+  ~ZeroedBuffer() { std::free(data_); }
+  [[nodiscard]] T* data() { return data_; }
+  [[nodiscard]] bool empty() const { return data_ == nullptr; }
+
+ private:
+  T* data_ = nullptr;
+  std::size_t size_ = 0;
+};
 
 struct Workspace {
   int rows = 0;
@@ -30,8 +61,11 @@ struct Workspace {
       unknown_pixels;             ///< indices of the trimap's unknown pixels (the only ones grown)
   std::vector<int> model_pixels;  ///< pixels feeding the colour models (empty = all)
   std::vector<int> bin;           ///< colour-histogram cell of each pixel (filled on first use)
-  std::vector<float> hist_fg, hist_bg, llr_cache;  ///< colour-model buffers reused per iteration
-  std::vector<int> llr_cache_stamp;
+  // Colour-model state, kept across iterations (see estimate_llr).
+  ZeroedBuffer<float> hist_fg, hist_bg, llr_cache;
+  ZeroedBuffer<int> llr_cache_stamp;
+  std::vector<std::uint8_t> model_counted;
+  double model_fg = 0, model_bg = 0;
   int llr_cache_epoch = 0;
   std::vector<float> llr;  ///< log P_F − log P_B of each pixel's colour; zero when unused
   /// Reference colour each labelled pixel hands on to the pixels grown from it: a running blend
