@@ -196,7 +196,7 @@ int evaluate_masks(const EvalArgs& a, const std::vector<Sample>& samples,
       }
       const cv::Mat holes = segeval::gt_holes(s.gt);
       const int hole_pixels = cv::countNonZero(holes);
-      nlohmann::json row = {{"image", s.name}};
+      nlohmann::json row = {{"image", s.name}, {"width", s.image.cols}, {"height", s.image.rows}};
       for (const auto& m : a.methods) {
         const double t0 = now_ms();
         const cv::Mat mask = run_method(m, base, s.image, trimap);
