@@ -1,6 +1,7 @@
 // CIFS orchestration: checks the inputs, runs the outer iterations (local growing, then global
 // growing, then re-estimation of the colour models), and finishes according to the mode.
 
+#include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
@@ -95,7 +96,9 @@ void validate_options(const SegmentationOptions& o) {
 namespace {
 
 cv::Mat as_mat(const std::vector<std::uint8_t>& v, int rows, int cols) {
-  return cv::Mat(rows, cols, CV_8UC1, const_cast<std::uint8_t*>(v.data())).clone();
+  cv::Mat m(rows, cols, CV_8UC1);
+  std::copy(v.begin(), v.end(), m.data);
+  return m;
 }
 
 // Pixels within `radius` of the unknown region: the colour models should describe what the band is
