@@ -15,5 +15,6 @@ std::unique_ptr<Stage> make_trimap_stage();
 std::unique_ptr<Stage> make_orientation_stage();
 std::unique_ptr<Stage> make_plan_stage();
 std::unique_ptr<Stage> make_paint_stage();
+std::unique_ptr<Stage> make_segment_stage();  ///< "segment": view.png + trimap.png → mask, alpha, state
 
 }  // namespace easel::pipeline::stages
