@@ -1,9 +1,10 @@
 #pragma once
-// Colour spaces and colour differences shared by segmentation, colour reduction, planning and feedback.
+// Colour spaces and colour differences shared by segmentation, colour reduction, planning and
+// feedback.
 //
-// Lab is CIE L*a*b* with the D65 white point and sRGB companding, at true scale: L in [0, 100], a and b
-// roughly in [-128, 128]. This is what OpenCV's float conversion produces, so ΔE values are comparable with
-// the literature.
+// Lab is CIE L*a*b* with the D65 white point and sRGB companding, at true scale: L in [0, 100], a
+// and b roughly in [-128, 128]. This is what OpenCV's float conversion produces, so ΔE values are
+// comparable with the literature.
 
 #include <opencv2/core.hpp>
 

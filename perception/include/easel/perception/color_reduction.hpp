@@ -1,0 +1,121 @@
+#pragma once
+// Colour reduction of the segmented object (paper Section III; ALGORITHMS.md §5): the robot picks
+// the k colours it will paint with. The seed's method is sub-MDC+K in CIELAB: sub-optimal maximum
+// distance clustering for the initial centres, then one online K-means pass, then a nearest-centre
+// rendering.
+//
+//   ColorReductionOptions opts;            // sub-MDC+K, CIELAB, k = 16
+//   opts.k = 8;
+//   ColorReduction r = reduce_colors(view_bgr, mask, opts);
+//   r.palette[r.labels.at<uchar>(y, x)]    // the colour of pixel (x, y), when inside the mask
+
+#include <cstddef>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "easel/perception/color_clustering.hpp"
+#include "easel/perception/color_space.hpp"
+
+namespace easel::perception {
+
+enum class ColorReductionMethod {
+  kSubMdcKmeans,    ///< sub-MDC + online K-means (the seed's choice)
+  kMdcKmeans,       ///< exact MDC (cached, O(N·k)) + online K-means
+  kMdcKmeansNaive,  ///< exact MDC recomputed per scan (O(N·k²), the seed's Table 1 timing) +
+                    ///< K-means
+  kKmeans,          ///< plain online K-means from the first k distinct colours
+  kQuality,         ///< MDC-seeded, then batch K-means: lower mean error, slower (see docs)
+};
+
+enum class ClusteringSpace { kRgb, kLab };
+
+struct ColorReductionOptions {
+  ColorReductionMethod method = ColorReductionMethod::kSubMdcKmeans;
+  ClusteringSpace space = ClusteringSpace::kLab;
+  /// Number of colours, 1..256 (1..255 with a mask: label 255 marks pixels outside it).
+  int k = 16;
+  /// Online K-means passes after the initial centres (the seed: 1 for the MDC methods; plain
+  /// K-means is run with 1, 2 or 15). At least 1 for kKmeans, at least 0 otherwise.
+  int kmeans_passes = 1;
+  /// Raster order for every pass, or alternate raster / reverse raster (the seed's
+  /// forward/backward).
+  PassOrder order = PassOrder::kForwardBackward;
+  /// Batch K-means iterations of the quality mode after its MDC start.
+  int quality_iterations = 12;
+};
+
+struct PaletteEntry {
+  Lab lab;         ///< the colour in CIELAB (true scale)
+  cv::Vec3b srgb;  ///< the same colour as 8-bit sRGB (R, G, B order), clipped to the gamut
+  std::size_t pixel_count = 0;  ///< pixels (inside the mask) rendered with this colour
+  double share = 0.0;           ///< pixel_count / pixels inside the mask
+};
+
+struct ColorReduction {
+  /// Only colours that render at least one pixel, in the order the method found them.
+  std::vector<PaletteEntry> palette;
+  /// CV_8UC1: palette index per pixel, kOutsideMask outside the mask.
+  cv::Mat labels;
+  /// CV_8UC3 BGR: every pixel in the mask replaced by its palette colour; white (unpainted canvas)
+  /// outside.
+  cv::Mat reduced;
+  static constexpr std::uint8_t kOutsideMask = 255;
+};
+
+/// Reduces the colours of `bgr` (CV_8UC3) inside `mask` (CV_8UC1, non-zero = object; empty cv::Mat
+/// = whole image). Throws std::invalid_argument naming the input or option when k is out of range,
+/// the mask has the wrong size or type, or selects no pixel.
+[[nodiscard]] ColorReduction reduce_colors(const cv::Mat& bgr, const cv::Mat& mask,
+                                           const ColorReductionOptions& options = {});
+
+/// The masked pixels as clustering points in the chosen space (scan order), and the probe pixel MDC
+/// starts from: the first masked pixel at or after the image centre in scan order.
+struct ClusteringInput {
+  ColorPoints points;
+  std::size_t probe = 0;
+};
+[[nodiscard]] ClusteringInput make_clustering_input(const cv::Mat& bgr, const cv::Mat& mask,
+                                                    ClusteringSpace space);
+
+/// The method's centres in the clustering space (no rendering): what the evaluation times.
+[[nodiscard]] std::vector<ColorVec> cluster_colors(const ClusteringInput& input,
+                                                   const ColorReductionOptions& options);
+
+/// Throws std::invalid_argument naming the option when `options` is out of range.
+void validate(const ColorReductionOptions& options);
+
+[[nodiscard]] std::string to_string(ColorReductionMethod method);
+[[nodiscard]] std::string to_string(ClusteringSpace space);
+/// Inverse of to_string ("sub-mdc+k", "mdc+k", "mdc+k-naive", "kmeans", "quality"; "rgb", "lab").
+/// Throws std::invalid_argument listing the accepted names.
+[[nodiscard]] ColorReductionMethod parse_color_reduction_method(const std::string& name);
+[[nodiscard]] ClusteringSpace parse_clustering_space(const std::string& name);
+
+struct AutoColorCountOptions {
+  /// The 99th-percentile CIEDE2000 error (over the masked pixels) must be below this.
+  double target_p99_delta_e2000 = 10.0;
+  int min_k = 1;
+  int max_k = 64;
+};
+
+struct AutoColorCount {
+  int k = 0;  ///< the chosen number of colours (max_k when no k met the target)
+  bool met_target = false;
+  double p99_delta_e2000 = 0.0;  ///< of the returned reduction
+  ColorReduction reduction;
+};
+
+/// The smallest k in [min_k, max_k] whose reduction has p99 ΔE2000 < target (options.k is ignored).
+/// The error is not monotone in k for one-pass methods, so the search is a doubling bracket
+/// followed by a bisection that re-checks its answer; it may therefore miss a smaller k that
+/// happens to pass.
+[[nodiscard]] AutoColorCount reduce_colors_auto(const cv::Mat& bgr, const cv::Mat& mask,
+                                                const ColorReductionOptions& options,
+                                                const AutoColorCountOptions& auto_options = {});
+
+/// Per-pixel CIEDE2000 between the original and the reduced image inside the mask, 99th percentile.
+[[nodiscard]] double p99_delta_e2000(const cv::Mat& original_bgr, const cv::Mat& reduced_bgr,
+                                     const cv::Mat& mask);
+
+}  // namespace easel::perception

@@ -1,0 +1,235 @@
+#include "easel/perception/color_reduction.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "lab_conversion.hpp"
+
+namespace easel::perception {
+namespace {
+
+void check_image_and_mask(const cv::Mat& bgr, const cv::Mat& mask) {
+  if (bgr.empty() || bgr.type() != CV_8UC3) {
+    throw std::invalid_argument(
+        "reduce_colors: image must be a non-empty 8-bit 3-channel (BGR) image");
+  }
+  if (mask.empty()) return;
+  if (mask.type() != CV_8UC1) {
+    throw std::invalid_argument("reduce_colors: mask must be 8-bit single-channel (got type " +
+                                std::to_string(mask.type()) + ")");
+  }
+  if (mask.size() != bgr.size()) {
+    throw std::invalid_argument("reduce_colors: mask is " + std::to_string(mask.cols) + "x" +
+                                std::to_string(mask.rows) + " but the image is " +
+                                std::to_string(bgr.cols) + "x" + std::to_string(bgr.rows));
+  }
+}
+
+PaletteEntry make_entry(const ColorVec& c, ClusteringSpace space) {
+  PaletteEntry e;
+  if (space == ClusteringSpace::kLab) {
+    e.lab = {c[0], c[1], c[2]};
+    e.srgb = lab_to_srgb(e.lab);
+  } else {
+    auto channel = [](float v) {
+      return static_cast<std::uint8_t>(std::clamp(std::lround(v), 0L, 255L));
+    };
+    e.srgb = {channel(c[0]), channel(c[1]), channel(c[2])};
+    e.lab = srgb_to_lab(e.srgb);
+  }
+  return e;
+}
+
+}  // namespace
+
+void validate(const ColorReductionOptions& o) {
+  if (o.k < 1 || o.k > 256) {
+    throw std::invalid_argument("color reduction option k must be in 1..256 (got " +
+                                std::to_string(o.k) + ")");
+  }
+  const int min_passes = o.method == ColorReductionMethod::kKmeans ? 1 : 0;
+  if (o.kmeans_passes < min_passes || o.kmeans_passes > 1000) {
+    throw std::invalid_argument("color reduction option kmeans_passes must be in " +
+                                std::to_string(min_passes) + "..1000 for " + to_string(o.method) +
+                                " (got " + std::to_string(o.kmeans_passes) + ")");
+  }
+  if (o.quality_iterations < 0 || o.quality_iterations > 1000) {
+    throw std::invalid_argument(
+        "color reduction option quality_iterations must be in 0..1000 (got " +
+        std::to_string(o.quality_iterations) + ")");
+  }
+}
+
+ClusteringInput make_clustering_input(const cv::Mat& bgr, const cv::Mat& mask,
+                                      ClusteringSpace space) {
+  check_image_and_mask(bgr, mask);
+  const std::size_t centre_index =
+      static_cast<std::size_t>(bgr.rows / 2) * static_cast<std::size_t>(bgr.cols) +
+      static_cast<std::size_t>(bgr.cols / 2);
+  // Gather the masked pixels contiguously first, so the conversion runs over one long array.
+  std::vector<cv::Vec3b> pixels;
+  ClusteringInput in;
+  bool probe_set = false;
+  if (mask.empty()) {
+    pixels.resize(bgr.total());
+    for (int y = 0; y < bgr.rows; ++y) {
+      const auto* row = bgr.ptr<cv::Vec3b>(y);
+      std::copy(row, row + bgr.cols, pixels.begin() + static_cast<std::ptrdiff_t>(y) * bgr.cols);
+    }
+    in.probe = centre_index;
+    probe_set = true;
+  } else {
+    pixels.reserve(static_cast<std::size_t>(cv::countNonZero(mask)));
+    std::size_t raster = 0;
+    for (int y = 0; y < bgr.rows; ++y) {
+      const auto* row = bgr.ptr<cv::Vec3b>(y);
+      const auto* mrow = mask.ptr<std::uint8_t>(y);
+      for (int x = 0; x < bgr.cols; ++x, ++raster) {
+        if (mrow[x] == 0) continue;
+        if (!probe_set && raster >= centre_index) {
+          in.probe = pixels.size();
+          probe_set = true;
+        }
+        pixels.push_back(row[x]);
+      }
+    }
+  }
+  if (pixels.empty()) throw std::invalid_argument("reduce_colors: the mask selects no pixel");
+  if (!probe_set) in.probe = pixels.size() - 1;
+  const std::size_t n = pixels.size();
+  ColorPoints& p = in.points;
+  p.c0.resize(n);
+  p.c1.resize(n);
+  p.c2.resize(n);
+  if (space == ClusteringSpace::kLab) {
+    detail::bgr_to_lab_planes(pixels.data(), n, p.c0.data(), p.c1.data(), p.c2.data());
+  } else {
+    for (std::size_t i = 0; i < n; ++i) {
+      p.c0[i] = pixels[i][2];
+      p.c1[i] = pixels[i][1];
+      p.c2[i] = pixels[i][0];
+    }
+  }
+  return in;
+}
+
+std::vector<ColorVec> cluster_colors(const ClusteringInput& input,
+                                     const ColorReductionOptions& options) {
+  validate(options);
+  const ColorPoints& p = input.points;
+  OnlineKmeansOptions online;
+  online.passes = options.kmeans_passes;
+  online.order = options.order;
+  std::vector<ColorVec> centres;
+  switch (options.method) {
+    case ColorReductionMethod::kSubMdcKmeans:
+      centres = sub_mdc_centres(p, options.k, input.probe);
+      break;
+    case ColorReductionMethod::kMdcKmeans:
+      centres = mdc_centres(p, options.k, input.probe, MdcVariant::kCached);
+      break;
+    case ColorReductionMethod::kMdcKmeansNaive:
+      centres = mdc_centres(p, options.k, input.probe, MdcVariant::kNaive);
+      break;
+    case ColorReductionMethod::kKmeans:
+      centres = first_distinct_colors(p, options.k);
+      break;
+    case ColorReductionMethod::kQuality: {
+      centres = mdc_centres(p, options.k, input.probe, MdcVariant::kCached);
+      online_kmeans(p, centres, online);
+      LloydOptions lloyd;
+      lloyd.max_iterations = options.quality_iterations;
+      if (lloyd.max_iterations > 0) lloyd_kmeans(p, centres, lloyd);
+      return centres;
+    }
+  }
+  if (online.passes > 0) online_kmeans(p, centres, online);
+  return centres;
+}
+
+ColorReduction reduce_colors(const cv::Mat& bgr, const cv::Mat& mask,
+                             const ColorReductionOptions& options) {
+  validate(options);
+  check_image_and_mask(bgr, mask);
+  if (!mask.empty() && options.k > 255) {
+    throw std::invalid_argument(
+        "color reduction option k must be at most 255 with a mask (label 255 marks outside; got " +
+        std::to_string(options.k) + ")");
+  }
+  const ClusteringInput input = make_clustering_input(bgr, mask, options.space);
+  const std::vector<ColorVec> centres = cluster_colors(input, options);
+  std::vector<std::uint8_t> labels(input.points.size());
+  assign_nearest(input.points, centres, labels);
+
+  std::vector<std::size_t> counts(centres.size(), 0);
+  for (std::uint8_t l : labels)
+    ++counts[l];
+  // Unused centres are dropped: the robot has no use for a paint it never applies.
+  std::vector<std::uint8_t> remap(centres.size(), 0);
+  ColorReduction r;
+  for (std::size_t m = 0; m < centres.size(); ++m) {
+    if (counts[m] == 0) continue;
+    remap[m] = static_cast<std::uint8_t>(r.palette.size());
+    PaletteEntry e = make_entry(centres[m], options.space);
+    e.pixel_count = counts[m];
+    e.share = static_cast<double>(counts[m]) / static_cast<double>(labels.size());
+    r.palette.push_back(e);
+  }
+
+  r.labels = cv::Mat(bgr.size(), CV_8UC1, cv::Scalar(ColorReduction::kOutsideMask));
+  r.reduced = cv::Mat(bgr.size(), CV_8UC3, cv::Scalar::all(255));
+  std::size_t i = 0;
+  for (int y = 0; y < bgr.rows; ++y) {
+    const std::uint8_t* mrow = mask.empty() ? nullptr : mask.ptr<std::uint8_t>(y);
+    auto* lrow = r.labels.ptr<std::uint8_t>(y);
+    auto* orow = r.reduced.ptr<cv::Vec3b>(y);
+    for (int x = 0; x < bgr.cols; ++x) {
+      if (mrow != nullptr && mrow[x] == 0) continue;
+      const std::uint8_t l = remap[labels[i++]];
+      lrow[x] = l;
+      const cv::Vec3b& rgb = r.palette[l].srgb;
+      orow[x] = {rgb[2], rgb[1], rgb[0]};
+    }
+  }
+  return r;
+}
+
+std::string to_string(ColorReductionMethod method) {
+  switch (method) {
+    case ColorReductionMethod::kSubMdcKmeans:
+      return "sub-mdc+k";
+    case ColorReductionMethod::kMdcKmeans:
+      return "mdc+k";
+    case ColorReductionMethod::kMdcKmeansNaive:
+      return "mdc+k-naive";
+    case ColorReductionMethod::kKmeans:
+      return "kmeans";
+    case ColorReductionMethod::kQuality:
+      return "quality";
+  }
+  return "?";
+}
+
+std::string to_string(ClusteringSpace space) {
+  return space == ClusteringSpace::kLab ? "lab" : "rgb";
+}
+
+ColorReductionMethod parse_color_reduction_method(const std::string& name) {
+  for (auto m : {ColorReductionMethod::kSubMdcKmeans, ColorReductionMethod::kMdcKmeans,
+                 ColorReductionMethod::kMdcKmeansNaive, ColorReductionMethod::kKmeans,
+                 ColorReductionMethod::kQuality}) {
+    if (to_string(m) == name) return m;
+  }
+  throw std::invalid_argument("unknown colour reduction method '" + name +
+                              "' (expected sub-mdc+k, mdc+k, mdc+k-naive, kmeans or quality)");
+}
+
+ClusteringSpace parse_clustering_space(const std::string& name) {
+  if (name == "lab") return ClusteringSpace::kLab;
+  if (name == "rgb") return ClusteringSpace::kRgb;
+  throw std::invalid_argument("unknown clustering space '" + name + "' (expected rgb or lab)");
+}
+
+}  // namespace easel::perception

@@ -1,0 +1,273 @@
+// AVX2 build of the clustering loops. Batch loops handle 8 points per register against one
+// broadcast centre at a time. The online K-means pass is inherently sequential (each pixel moves a
+// centre the next pixel sees), so instead of vectorising across pixels it avoids most full
+// nearest-centre searches: after a full search at an anchor pixel a, with winner m and
+// second-nearest distance D2, every centre other than m stays where it was until the next full
+// search (only m moves), so for a later pixel x
+//   |x − c_j| ≥ |a − c_j| − |x − a| ≥ D2 − |x − a|   for all j ≠ m,
+// and |x − c_m| < D2 − |x − a| proves that m is still the unique nearest centre. Results equal the
+// portable loops exactly (same distance arithmetic, a safety margin on the proof for rounding).
+
+#include <immintrin.h>
+
+#include <bit>
+#include <cmath>
+#include <limits>
+
+#include "clustering_kernels.hpp"
+
+#define EASEL_AVX2 __attribute__((target("avx2")))
+
+namespace easel::perception::detail {
+namespace {
+
+EASEL_AVX2 inline __m256 sqdist8(__m256 x0, __m256 x1, __m256 x2, __m256 y0, __m256 y1, __m256 y2) {
+  const __m256 d0 = _mm256_sub_ps(x0, y0);
+  const __m256 d1 = _mm256_sub_ps(x1, y1);
+  const __m256 d2 = _mm256_sub_ps(x2, y2);
+  return _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(d0, d0), _mm256_mul_ps(d1, d1)),
+                       _mm256_mul_ps(d2, d2));
+}
+
+// All lanes get the minimum of the 8.
+EASEL_AVX2 inline __m256 hmin8(__m256 v) {
+  v = _mm256_min_ps(v, _mm256_permute2f128_ps(v, v, 1));
+  v = _mm256_min_ps(v, _mm256_shuffle_ps(v, v, _MM_SHUFFLE(1, 0, 3, 2)));
+  return _mm256_min_ps(v, _mm256_shuffle_ps(v, v, _MM_SHUFFLE(2, 3, 0, 1)));
+}
+
+EASEL_AVX2 inline __m256 hmax8(__m256 v) {
+  v = _mm256_max_ps(v, _mm256_permute2f128_ps(v, v, 1));
+  v = _mm256_max_ps(v, _mm256_shuffle_ps(v, v, _MM_SHUFFLE(1, 0, 3, 2)));
+  return _mm256_max_ps(v, _mm256_shuffle_ps(v, v, _MM_SHUFFLE(2, 3, 0, 1)));
+}
+
+struct Nearest {
+  int index;
+  float d2;
+};
+
+Nearest nearest_scalar(float x0, float x1, float x2, const CentreTable& c) {
+  Nearest best{0, std::numeric_limits<float>::infinity()};
+  for (int m = 0; m < c.size(); ++m) {
+    const float d = squared_distance(x0, x1, x2, c.c0()[m], c.c1()[m], c.c2()[m]);
+    if (d < best.d2) best = {m, d};
+  }
+  return best;
+}
+
+EASEL_AVX2 double nearest_range(const ColorPoints& p, std::size_t begin, std::size_t end,
+                                const CentreTable& c, std::uint8_t* labels, float* d2) {
+  const int k = c.size();
+  const float* c0 = c.c0();
+  const float* c1 = c.c1();
+  const float* c2 = c.c2();
+  __m256d sse_lo = _mm256_setzero_pd();
+  __m256d sse_hi = _mm256_setzero_pd();
+  std::size_t i = begin;
+  alignas(32) int idx[8];
+  for (; i + 8 <= end; i += 8) {
+    const __m256 x0 = _mm256_loadu_ps(p.c0.data() + i);
+    const __m256 x1 = _mm256_loadu_ps(p.c1.data() + i);
+    const __m256 x2 = _mm256_loadu_ps(p.c2.data() + i);
+    __m256 best = _mm256_set1_ps(std::numeric_limits<float>::infinity());
+    __m256 best_index = _mm256_setzero_ps();
+    for (int m = 0; m < k; ++m) {
+      const __m256 d = sqdist8(x0, x1, x2, _mm256_broadcast_ss(c0 + m), _mm256_broadcast_ss(c1 + m),
+                               _mm256_broadcast_ss(c2 + m));
+      const __m256 closer = _mm256_cmp_ps(d, best, _CMP_LT_OQ);
+      best = _mm256_blendv_ps(best, d, closer);
+      best_index = _mm256_blendv_ps(best_index, _mm256_set1_ps(static_cast<float>(m)), closer);
+    }
+    if (labels != nullptr) {
+      _mm256_store_si256(reinterpret_cast<__m256i*>(idx), _mm256_cvttps_epi32(best_index));
+      for (int l = 0; l < 8; ++l)
+        labels[i - begin + l] = static_cast<std::uint8_t>(idx[l]);
+    }
+    if (d2 != nullptr) _mm256_storeu_ps(d2 + (i - begin), best);
+    sse_lo = _mm256_add_pd(sse_lo, _mm256_cvtps_pd(_mm256_castps256_ps128(best)));
+    sse_hi = _mm256_add_pd(sse_hi, _mm256_cvtps_pd(_mm256_extractf128_ps(best, 1)));
+  }
+  alignas(32) double parts[4];
+  _mm256_store_pd(parts, _mm256_add_pd(sse_lo, sse_hi));
+  double sse = (parts[0] + parts[1]) + (parts[2] + parts[3]);
+  for (; i < end; ++i) {
+    const Nearest n = nearest_scalar(p.c0[i], p.c1[i], p.c2[i], c);
+    if (labels != nullptr) labels[i - begin] = static_cast<std::uint8_t>(n.index);
+    if (d2 != nullptr) d2[i - begin] = n.d2;
+    sse += n.d2;
+  }
+  return sse;
+}
+
+EASEL_AVX2 std::size_t first_beyond(const ColorPoints& p, std::size_t begin, std::size_t end,
+                                    const CentreTable& c, float threshold, float* d2) {
+  const int k = c.size();
+  const float* c0 = c.c0();
+  const float* c1 = c.c1();
+  const float* c2 = c.c2();
+  const __m256 limit = _mm256_set1_ps(threshold);
+  std::size_t i = begin;
+  alignas(32) float lanes[8];
+  for (; i + 8 <= end; i += 8) {
+    const __m256 x0 = _mm256_loadu_ps(p.c0.data() + i);
+    const __m256 x1 = _mm256_loadu_ps(p.c1.data() + i);
+    const __m256 x2 = _mm256_loadu_ps(p.c2.data() + i);
+    __m256 best = _mm256_set1_ps(std::numeric_limits<float>::infinity());
+    for (int m = 0; m < k; ++m) {
+      best = _mm256_min_ps(best, sqdist8(x0, x1, x2, _mm256_broadcast_ss(c0 + m),
+                                         _mm256_broadcast_ss(c1 + m), _mm256_broadcast_ss(c2 + m)));
+    }
+    const int hits = _mm256_movemask_ps(_mm256_cmp_ps(best, limit, _CMP_GT_OQ));
+    if (hits != 0) {
+      const int lane = std::countr_zero(static_cast<unsigned>(hits));
+      _mm256_store_ps(lanes, best);
+      *d2 = lanes[lane];
+      return i + static_cast<std::size_t>(lane);
+    }
+  }
+  for (; i < end; ++i) {
+    const Nearest n = nearest_scalar(p.c0[i], p.c1[i], p.c2[i], c);
+    if (n.d2 > threshold) {
+      *d2 = n.d2;
+      return i;
+    }
+  }
+  return end;
+}
+
+EASEL_AVX2 std::size_t relax_and_argmax(const ColorPoints& p, const ColorVec& c, float* dmin) {
+  const std::size_t n = p.size();
+  const __m256 y0 = _mm256_set1_ps(c[0]);
+  const __m256 y1 = _mm256_set1_ps(c[1]);
+  const __m256 y2 = _mm256_set1_ps(c[2]);
+  __m256 best = _mm256_set1_ps(-1.0F);
+  __m256i best_index = _mm256_setzero_si256();
+  __m256i index = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  const __m256i step = _mm256_set1_epi32(8);
+  std::size_t i = 0;
+  for (; i + 8 <= n; i += 8) {
+    const __m256 d = sqdist8(_mm256_loadu_ps(p.c0.data() + i), _mm256_loadu_ps(p.c1.data() + i),
+                             _mm256_loadu_ps(p.c2.data() + i), y0, y1, y2);
+    const __m256 m = _mm256_min_ps(_mm256_loadu_ps(dmin + i), d);
+    _mm256_storeu_ps(dmin + i, m);
+    const __m256 larger = _mm256_cmp_ps(m, best, _CMP_GT_OQ);
+    best = _mm256_blendv_ps(best, m, larger);
+    best_index = _mm256_castps_si256(
+        _mm256_blendv_ps(_mm256_castsi256_ps(best_index), _mm256_castsi256_ps(index), larger));
+    index = _mm256_add_epi32(index, step);
+  }
+  // Each lane holds its first maximum; the overall first maximum is the smallest index among the
+  // lanes that reach the overall maximum.
+  alignas(32) float lane_best[8];
+  alignas(32) int lane_index[8];
+  _mm256_store_ps(lane_best, best);
+  _mm256_store_si256(reinterpret_cast<__m256i*>(lane_index), best_index);
+  const float top = _mm256_cvtss_f32(hmax8(best));
+  float best_value = -1.0F;
+  std::size_t arg = 0;
+  if (i > 0) {
+    best_value = top;
+    arg = std::numeric_limits<std::size_t>::max();
+    for (int l = 0; l < 8; ++l) {
+      if (lane_best[l] == top && static_cast<std::size_t>(lane_index[l]) < arg) {
+        arg = static_cast<std::size_t>(lane_index[l]);
+      }
+    }
+  }
+  for (; i < n; ++i) {
+    const float d = squared_distance(p.c0[i], p.c1[i], p.c2[i], c[0], c[1], c[2]);
+    if (d < dmin[i]) dmin[i] = d;
+    if (dmin[i] > best_value) {
+      best_value = dmin[i];
+      arg = i;
+    }
+  }
+  return arg;
+}
+
+struct FullSearch {
+  int winner;
+  float second_d2;  // squared distance to the second-nearest centre (+inf with one centre)
+};
+
+EASEL_AVX2 FullSearch full_search(float x0, float x1, float x2, const CentreTable& c) {
+  const int blocks = c.padded() / 8;
+  const __m256 v0 = _mm256_set1_ps(x0);
+  const __m256 v1 = _mm256_set1_ps(x1);
+  const __m256 v2 = _mm256_set1_ps(x2);
+  alignas(32) float dist[256];
+  __m256 low = _mm256_set1_ps(std::numeric_limits<float>::infinity());
+  for (int b = 0; b < blocks; ++b) {
+    const __m256 d = sqdist8(v0, v1, v2, _mm256_loadu_ps(c.c0() + 8 * b),
+                             _mm256_loadu_ps(c.c1() + 8 * b), _mm256_loadu_ps(c.c2() + 8 * b));
+    _mm256_store_ps(dist + 8 * b, d);
+    low = _mm256_min_ps(low, d);
+  }
+  const __m256 first = hmin8(low);
+  int winner = 0;
+  for (int b = 0; b < blocks; ++b) {
+    const int eq =
+        _mm256_movemask_ps(_mm256_cmp_ps(_mm256_load_ps(dist + 8 * b), first, _CMP_EQ_OQ));
+    if (eq != 0) {
+      winner = 8 * b + std::countr_zero(static_cast<unsigned>(eq));
+      break;
+    }
+  }
+  dist[winner] = std::numeric_limits<float>::infinity();
+  __m256 second = _mm256_set1_ps(std::numeric_limits<float>::infinity());
+  for (int b = 0; b < blocks; ++b)
+    second = _mm256_min_ps(second, _mm256_load_ps(dist + 8 * b));
+  float second_d2 = _mm256_cvtss_f32(hmin8(second));
+  // Padding lanes are not centres: with one real centre there is no second one.
+  if (c.size() == 1) second_d2 = std::numeric_limits<float>::infinity();
+  return {winner, second_d2};
+}
+
+EASEL_AVX2 void online_pass(const ColorPoints& p, bool reverse, CentreTable& c,
+                            std::vector<float>& counts) {
+  const std::size_t n = p.size();
+  int m = -1;                          // the current winner, kept in registers
+  float m0 = 0.F, m1 = 0.F, m2 = 0.F;  // its centre
+  float a0 = 0.F, a1 = 0.F, a2 = 0.F;  // the anchor pixel of the last full search
+  float bound = -1.0F;                 // D2 minus a rounding margin
+  for (std::size_t step = 0; step < n; ++step) {
+    const std::size_t i = reverse ? n - 1 - step : step;
+    const float x0 = p.c0[i];
+    const float x1 = p.c1[i];
+    const float x2 = p.c2[i];
+    const float dm2 = squared_distance(x0, x1, x2, m0, m1, m2);
+    const float da2 = squared_distance(x0, x1, x2, a0, a1, a2);
+    const __m128 roots = _mm_sqrt_ps(_mm_setr_ps(dm2, da2, 0.F, 0.F));
+    const float proof = _mm_cvtss_f32(_mm_add_ss(roots, _mm_movehdup_ps(roots)));
+    if (!(proof < bound)) {
+      if (m >= 0) c.set(m, {m0, m1, m2});
+      const FullSearch s = full_search(x0, x1, x2, c);
+      m = s.winner;
+      m0 = c.c0()[m];
+      m1 = c.c1()[m];
+      m2 = c.c2()[m];
+      a0 = x0;
+      a1 = x1;
+      a2 = x2;
+      const float d2nd = std::sqrt(s.second_d2);
+      bound = std::isinf(d2nd) ? d2nd : d2nd - (1e-3F + 1e-5F * d2nd);
+    }
+    counts[m] += 1.0F;
+    const float inv = 1.0F / counts[m];
+    m0 += (x0 - m0) * inv;
+    m1 += (x1 - m1) * inv;
+    m2 += (x2 - m2) * inv;
+  }
+  if (m >= 0) c.set(m, {m0, m1, m2});
+}
+
+}  // namespace
+
+const Kernels* avx2_kernels() {
+  static const Kernels k{nearest_range, first_beyond, relax_and_argmax, online_pass};
+  static const bool supported = __builtin_cpu_supports("avx2") != 0;
+  return supported ? &k : nullptr;
+}
+
+}  // namespace easel::perception::detail

@@ -1,0 +1,103 @@
+// Online (MacQueen) and batch (Lloyd) K-means, and the final nearest-centre assignment.
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "clustering_kernels.hpp"
+
+namespace easel::perception {
+
+ColorPoints make_color_points(std::span<const ColorVec> colors) {
+  ColorPoints p;
+  p.c0.reserve(colors.size());
+  p.c1.reserve(colors.size());
+  p.c2.reserve(colors.size());
+  for (const ColorVec& c : colors) {
+    p.c0.push_back(c[0]);
+    p.c1.push_back(c[1]);
+    p.c2.push_back(c[2]);
+  }
+  return p;
+}
+
+bool clustering_uses_simd() {
+  return detail::avx2_kernels() != nullptr;
+}
+
+void online_kmeans(const ColorPoints& points, std::vector<ColorVec>& centres,
+                   const OnlineKmeansOptions& options) {
+  if (options.passes < 0) {
+    throw std::invalid_argument("online_kmeans: passes must be >= 0 (got " +
+                                std::to_string(options.passes) + ")");
+  }
+  if (centres.empty() || centres.size() > 256) {
+    throw std::invalid_argument("online_kmeans: needs 1..256 centres (got " +
+                                std::to_string(centres.size()) + ")");
+  }
+  detail::CentreTable table(centres, static_cast<int>(centres.size()));
+  const float start = options.counts == CountPolicy::kRestartAtZero ? 0.0F : 1.0F;
+  std::vector<float> counts(centres.size(), start);
+  for (int pass = 0; pass < options.passes; ++pass) {
+    if (pass > 0 && options.counts != CountPolicy::kAccumulate)
+      counts.assign(centres.size(), start);
+    const bool reverse = options.order == PassOrder::kForwardBackward && pass % 2 == 1;
+    detail::kernels().online_pass(points, reverse, table, counts);
+  }
+  centres = table.to_vector();
+}
+
+int lloyd_kmeans(const ColorPoints& points, std::vector<ColorVec>& centres,
+                 const LloydOptions& options) {
+  if (centres.empty() || centres.size() > 256) {
+    throw std::invalid_argument("lloyd_kmeans: needs 1..256 centres (got " +
+                                std::to_string(centres.size()) + ")");
+  }
+  const std::size_t n = points.size();
+  const std::size_t k = centres.size();
+  std::vector<std::uint8_t> labels(n);
+  std::vector<double> sums(4 * k);
+  int iteration = 0;
+  while (iteration < options.max_iterations) {
+    ++iteration;
+    const detail::CentreTable table(centres, static_cast<int>(k));
+    detail::kernels().nearest_range(points, 0, n, table, labels.data(), nullptr);
+    sums.assign(4 * k, 0.0);
+    for (std::size_t i = 0; i < n; ++i) {
+      double* s = &sums[4 * labels[i]];
+      s[0] += points.c0[i];
+      s[1] += points.c1[i];
+      s[2] += points.c2[i];
+      s[3] += 1.0;
+    }
+    float moved = 0.0F;
+    for (std::size_t m = 0; m < k; ++m) {
+      const double* s = &sums[4 * m];
+      if (s[3] == 0.0) continue;  // an empty cluster keeps its centre
+      const ColorVec c{static_cast<float>(s[0] / s[3]), static_cast<float>(s[1] / s[3]),
+                       static_cast<float>(s[2] / s[3])};
+      const float d = std::sqrt(
+          detail::squared_distance(c[0], c[1], c[2], centres[m][0], centres[m][1], centres[m][2]));
+      moved = std::max(moved, d);
+      centres[m] = c;
+    }
+    if (moved <= options.tolerance) break;
+  }
+  return iteration;
+}
+
+double assign_nearest(const ColorPoints& points, std::span<const ColorVec> centres,
+                      std::span<std::uint8_t> labels) {
+  if (centres.empty() || centres.size() > 256) {
+    throw std::invalid_argument("assign_nearest: needs 1..256 centres (got " +
+                                std::to_string(centres.size()) + ")");
+  }
+  if (labels.size() != points.size()) {
+    throw std::invalid_argument("assign_nearest: labels has " + std::to_string(labels.size()) +
+                                " entries for " + std::to_string(points.size()) + " points");
+  }
+  const detail::CentreTable table(centres, static_cast<int>(centres.size()));
+  return detail::kernels().nearest_range(points, 0, points.size(), table, labels.data(), nullptr);
+}
+
+}  // namespace easel::perception

@@ -1,0 +1,138 @@
+#include "lab_conversion.hpp"
+
+#include <immintrin.h>
+
+#include <array>
+#include <cmath>
+
+#define EASEL_AVX2 __attribute__((target("avx2,fma")))
+
+namespace easel::perception::detail {
+namespace {
+
+// OpenCV's sRGB→XYZ (D65) matrix with each row divided by the white point, so X, Y, Z are relative.
+constexpr double kWx = 0.950456;
+constexpr double kWz = 1.088754;
+constexpr float kM[9] = {static_cast<float>(0.412453 / kWx),
+                         static_cast<float>(0.357580 / kWx),
+                         static_cast<float>(0.180423 / kWx),
+                         0.212671F,
+                         0.715160F,
+                         0.072169F,
+                         static_cast<float>(0.019334 / kWz),
+                         static_cast<float>(0.119193 / kWz),
+                         static_cast<float>(0.950227 / kWz)};
+constexpr float kThreshold = 0.008856F;
+constexpr float kSlope = 7.787F;
+constexpr float kBias = 16.0F / 116.0F;
+
+const std::array<float, 256>& linear_table() {
+  static const std::array<float, 256> table = [] {
+    std::array<float, 256> t{};
+    for (int i = 0; i < 256; ++i) {
+      const double v = i / 255.0;
+      t[static_cast<std::size_t>(i)] =
+          static_cast<float>(v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4));
+    }
+    return t;
+  }();
+  return table;
+}
+
+inline float f_lab(float t) {
+  return t > kThreshold ? std::cbrt(t) : kSlope * t + kBias;
+}
+
+void convert_portable(const cv::Vec3b* bgr, std::size_t n, float* L, float* a, float* b) {
+  const auto& lin = linear_table();
+  for (std::size_t i = 0; i < n; ++i) {
+    const float bl = lin[bgr[i][0]];
+    const float gl = lin[bgr[i][1]];
+    const float rl = lin[bgr[i][2]];
+    const float x = kM[0] * rl + kM[1] * gl + kM[2] * bl;
+    const float y = kM[3] * rl + kM[4] * gl + kM[5] * bl;
+    const float z = kM[6] * rl + kM[7] * gl + kM[8] * bl;
+    const float fx = f_lab(x);
+    const float fy = f_lab(y);
+    const float fz = f_lab(z);
+    L[i] = y > kThreshold ? 116.0F * fy - 16.0F : 903.3F * y;
+    a[i] = 500.0F * (fx - fy);
+    b[i] = 200.0F * (fy - fz);
+  }
+}
+
+// Cube root for t in [0, ~1.1]: exponent-third bit trick (about 3 % off), then three Newton steps.
+EASEL_AVX2 inline __m256 cbrt8(__m256 t) {
+  const __m256 safe = _mm256_max_ps(t, _mm256_set1_ps(1e-6F));
+  __m256i bits = _mm256_castps_si256(safe);
+  // bits/3 + bias, with the division done as a multiply-high on the exponent-scaled integer.
+  const __m256 approx_int = _mm256_fmadd_ps(_mm256_cvtepi32_ps(bits), _mm256_set1_ps(1.0F / 3.0F),
+                                            _mm256_set1_ps(709921077.0F));
+  __m256 y = _mm256_castsi256_ps(_mm256_cvtps_epi32(approx_int));
+  const __m256 third = _mm256_set1_ps(1.0F / 3.0F);
+  const __m256 two = _mm256_set1_ps(2.0F);
+  for (int it = 0; it < 3; ++it) {
+    const __m256 y2 = _mm256_mul_ps(y, y);
+    y = _mm256_mul_ps(_mm256_fmadd_ps(two, y, _mm256_div_ps(safe, y2)), third);
+  }
+  return y;
+}
+
+EASEL_AVX2 inline __m256 f_lab8(__m256 t) {
+  const __m256 linear = _mm256_fmadd_ps(_mm256_set1_ps(kSlope), t, _mm256_set1_ps(kBias));
+  const __m256 above = _mm256_cmp_ps(t, _mm256_set1_ps(kThreshold), _CMP_GT_OQ);
+  return _mm256_blendv_ps(linear, cbrt8(t), above);
+}
+
+EASEL_AVX2 inline __m256 matrix_row(int k, __m256 r, __m256 g, __m256 b) {
+  return _mm256_fmadd_ps(
+      _mm256_set1_ps(kM[k]), r,
+      _mm256_fmadd_ps(_mm256_set1_ps(kM[k + 1]), g, _mm256_mul_ps(_mm256_set1_ps(kM[k + 2]), b)));
+}
+
+EASEL_AVX2 void convert_avx2(const cv::Vec3b* bgr, std::size_t n, float* L, float* a, float* b) {
+  const auto& lin = linear_table();
+  alignas(32) float rl[8], gl[8], bl[8];
+  std::size_t i = 0;
+  for (; i + 8 <= n; i += 8) {
+    for (int l = 0; l < 8; ++l) {
+      bl[l] = lin[bgr[i + l][0]];
+      gl[l] = lin[bgr[i + l][1]];
+      rl[l] = lin[bgr[i + l][2]];
+    }
+    const __m256 r = _mm256_load_ps(rl);
+    const __m256 g = _mm256_load_ps(gl);
+    const __m256 bb = _mm256_load_ps(bl);
+    const __m256 x = matrix_row(0, r, g, bb);
+    const __m256 y = matrix_row(3, r, g, bb);
+    const __m256 z = matrix_row(6, r, g, bb);
+    const __m256 fx = f_lab8(x);
+    const __m256 fy = f_lab8(y);
+    const __m256 fz = f_lab8(z);
+    const __m256 l_cbrt = _mm256_fmsub_ps(_mm256_set1_ps(116.0F), fy, _mm256_set1_ps(16.0F));
+    const __m256 l_lin = _mm256_mul_ps(_mm256_set1_ps(903.3F), y);
+    const __m256 above = _mm256_cmp_ps(y, _mm256_set1_ps(kThreshold), _CMP_GT_OQ);
+    _mm256_storeu_ps(L + i, _mm256_blendv_ps(l_lin, l_cbrt, above));
+    _mm256_storeu_ps(a + i, _mm256_mul_ps(_mm256_set1_ps(500.0F), _mm256_sub_ps(fx, fy)));
+    _mm256_storeu_ps(b + i, _mm256_mul_ps(_mm256_set1_ps(200.0F), _mm256_sub_ps(fy, fz)));
+  }
+  convert_portable(bgr + i, n - i, L + i, a + i, b + i);
+}
+
+}  // namespace
+
+void bgr_to_lab_planes_portable(const cv::Vec3b* bgr, std::size_t n, float* L, float* a, float* b) {
+  convert_portable(bgr, n, L, a, b);
+}
+
+void bgr_to_lab_planes(const cv::Vec3b* bgr, std::size_t n, float* L, float* a, float* b) {
+  static const bool avx2 =
+      __builtin_cpu_supports("avx2") != 0 && __builtin_cpu_supports("fma") != 0;
+  if (avx2) {
+    convert_avx2(bgr, n, L, a, b);
+  } else {
+    convert_portable(bgr, n, L, a, b);
+  }
+}
+
+}  // namespace easel::perception::detail

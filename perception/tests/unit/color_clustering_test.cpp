@@ -1,0 +1,269 @@
+#include "easel/perception/color_clustering.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "../../src/color/clustering_kernels.hpp"
+#include "../../src/color/lab_conversion.hpp"
+#include "easel/perception/color_space.hpp"
+
+namespace easel::perception {
+namespace {
+
+using ::testing::ElementsAre;
+
+ColorPoints line(std::initializer_list<float> xs) {
+  std::vector<ColorVec> v;
+  for (float x : xs)
+    v.push_back({x, 0.F, 0.F});
+  return make_color_points(v);
+}
+
+std::vector<float> first_channel(const std::vector<ColorVec>& c) {
+  std::vector<float> out;
+  for (const auto& v : c)
+    out.push_back(v[0]);
+  return out;
+}
+
+// Clustered random colours, the shape of a natural image's colour cloud.
+ColorPoints random_cloud(std::size_t n, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<float> noise(0.F, 6.F);
+  std::uniform_int_distribution<int> which(0, 5);
+  const ColorVec modes[6] = {{20, 5, 5}, {50, -20, 30}, {70, 10, -40},
+                             {90, 0, 0}, {40, 60, 20},  {55, 0, 0}};
+  std::vector<ColorVec> v;
+  for (std::size_t i = 0; i < n; ++i) {
+    const ColorVec& m = modes[which(rng)];
+    v.push_back({m[0] + noise(rng), m[1] + noise(rng), m[2] + noise(rng)});
+  }
+  return make_color_points(v);
+}
+
+TEST(Mdc, EachNewCentreIsThePixelFarthestFromItsNearestCentre) {
+  // Probe 0 → c1 = 100 (farthest from the probe), c2 = 0 (farthest from 100). For c3 the distances
+  // to the nearest centre are 10→10, 50→50, 60→40, so 50 wins; "farthest from the latest centre"
+  // would pick 60 and "largest summed distance" would pick 10 or 60.
+  const ColorPoints p = line({0, 10, 100, 50, 60});
+  for (MdcVariant v : {MdcVariant::kNaive, MdcVariant::kCached}) {
+    EXPECT_THAT(first_channel(mdc_centres(p, 3, 0, v)), ElementsAre(100.F, 0.F, 50.F));
+  }
+}
+
+TEST(Mdc, StopsWhenEveryPixelEqualsACentre) {
+  const ColorPoints p = line({5, 7, 5, 7, 5});
+  EXPECT_EQ(mdc_centres(p, 8, 0, MdcVariant::kCached).size(), 2U);
+  EXPECT_EQ(mdc_centres(p, 8, 0, MdcVariant::kNaive).size(), 2U);
+}
+
+TEST(Mdc, NaiveAndCachedAgreeOnACloud) {
+  const ColorPoints p = random_cloud(3000, 1);
+  EXPECT_EQ(mdc_centres(p, 12, 1500, MdcVariant::kNaive),
+            mdc_centres(p, 12, 1500, MdcVariant::kCached));
+}
+
+TEST(Mdc, RejectsBadArguments) {
+  const ColorPoints p = line({1, 2});
+  EXPECT_THROW((void)mdc_centres(p, 0, 0), std::invalid_argument);
+  EXPECT_THROW((void)mdc_centres(p, 257, 0), std::invalid_argument);
+  EXPECT_THROW((void)mdc_centres(p, 2, 5), std::invalid_argument);
+  EXPECT_THROW((void)mdc_centres(ColorPoints{}, 2, 0), std::invalid_argument);
+}
+
+TEST(SubMdc, ReplacesTheWeakestCentreWhenAPixelIsFartherThanItsRadius) {
+  // c1 = 100. Scan: 0 is added (radius 100), 2 is added (radius 2, now full), 10 is 8 from its
+  // nearest centre > 2 → replaces 2; 50 is 40 away > 8 → replaces 10. 100 itself is at distance 0.
+  const ColorPoints p = line({0, 2, 10, 100, 50});
+  EXPECT_THAT(first_channel(sub_mdc_centres(p, 3, 0)), ElementsAre(100.F, 0.F, 50.F));
+}
+
+TEST(SubMdc, NeverExceedsKAndNeverAddsADuplicate) {
+  const ColorPoints p = random_cloud(4000, 2);
+  for (int k : {1, 2, 5, 16, 64}) {
+    const auto c = sub_mdc_centres(p, k, 0);
+    EXPECT_LE(static_cast<int>(c.size()), k);
+    EXPECT_EQ(static_cast<int>(c.size()), k);  // 4000 distinct colours: it fills up
+    for (std::size_t i = 0; i < c.size(); ++i) {
+      for (std::size_t j = i + 1; j < c.size(); ++j)
+        EXPECT_NE(c[i], c[j]);
+    }
+  }
+  EXPECT_EQ(sub_mdc_centres(line({3, 3, 9, 9}), 5, 0).size(), 2U);
+}
+
+TEST(FirstDistinct, TakesTheFirstKDistinctColoursInScanOrder) {
+  EXPECT_THAT(first_channel(first_distinct_colors(line({4, 4, 1, 4, 7, 1, 9}), 3)),
+              ElementsAre(4.F, 1.F, 7.F));
+}
+
+TEST(OnlineKmeans, EachPixelMovesItsNearestCentreToTheRunningMean) {
+  std::vector<ColorVec> c{{0, 0, 0}, {10, 0, 0}};
+  online_kmeans(line({1, 9, 2}), c);
+  // The centre counts as one sample: 0 → (0+1)/2 = 0.5 → (0+1+2)/3 = 1; 10 → (10+9)/2 = 9.5.
+  EXPECT_THAT(first_channel(c), ElementsAre(1.F, 9.5F));
+}
+
+TEST(OnlineKmeans, RestartAtZeroLetsTheFirstMemberOverwriteTheCentre) {
+  std::vector<ColorVec> c{{0, 0, 0}, {10, 0, 0}};
+  OnlineKmeansOptions o;
+  o.counts = CountPolicy::kRestartAtZero;
+  online_kmeans(line({1, 9, 2}), c, o);
+  EXPECT_THAT(first_channel(c), ElementsAre(1.5F, 9.F));
+}
+
+TEST(OnlineKmeans, ForwardBackwardDiffersFromForwardForward) {
+  // A ramp: the second pass sees the pixels in the other order, so the running means end elsewhere.
+  const ColorPoints p = line({0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11});
+  const std::vector<ColorVec> start{{0, 0, 0}, {11, 0, 0}};
+  OnlineKmeansOptions ff;
+  ff.passes = 2;
+  ff.order = PassOrder::kForward;
+  OnlineKmeansOptions fb = ff;
+  fb.order = PassOrder::kForwardBackward;
+  auto a = start;
+  auto b = start;
+  online_kmeans(p, a, ff);
+  online_kmeans(p, b, fb);
+  EXPECT_NE(a, b);
+  // One pass is the same in both orders' first step.
+  OnlineKmeansOptions one = fb;
+  one.passes = 1;
+  auto c = start;
+  auto d = start;
+  online_kmeans(p, c, one);
+  one.order = PassOrder::kForward;
+  online_kmeans(p, d, one);
+  EXPECT_EQ(c, d);
+}
+
+TEST(OnlineKmeans, AccumulatingCountsDifferFromPerPassRestart) {
+  const ColorPoints p = random_cloud(500, 3);
+  std::vector<ColorVec> a = first_distinct_colors(p, 4);
+  std::vector<ColorVec> b = a;
+  OnlineKmeansOptions o;
+  o.passes = 2;
+  online_kmeans(p, a, o);
+  o.counts = CountPolicy::kAccumulate;
+  online_kmeans(p, b, o);
+  EXPECT_NE(a, b);
+}
+
+TEST(Lloyd, LowersTheSquaredErrorOfItsStart) {
+  const ColorPoints p = random_cloud(3000, 4);
+  std::vector<ColorVec> c = first_distinct_colors(p, 6);
+  std::vector<std::uint8_t> labels(p.size());
+  const double before = assign_nearest(p, c, labels);
+  EXPECT_GT(lloyd_kmeans(p, c), 1);
+  const double after = assign_nearest(p, c, labels);
+  EXPECT_LT(after, 0.5 * before);
+}
+
+TEST(AssignNearest, PicksTheLowestIndexOnTiesAndChecksSizes) {
+  const ColorPoints p = line({5, 0, 10});
+  const std::vector<ColorVec> c{{0, 0, 0}, {10, 0, 0}};
+  std::vector<std::uint8_t> labels(3);
+  EXPECT_FLOAT_EQ(static_cast<float>(assign_nearest(p, c, labels)), 25.F);
+  EXPECT_THAT(labels, ElementsAre(0, 0, 1));
+  std::vector<std::uint8_t> short_labels(2);
+  EXPECT_THROW((void)assign_nearest(p, c, short_labels), std::invalid_argument);
+}
+
+// The AVX2 kernels must give bit-identical results to the portable ones.
+class SimdKernels : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (detail::avx2_kernels() == nullptr) GTEST_SKIP() << "no AVX2 on this machine";
+  }
+  const detail::Kernels& simd() { return *detail::avx2_kernels(); }
+  const detail::Kernels& portable() { return detail::portable_kernels(); }
+};
+
+TEST_F(SimdKernels, OnlinePassMatchesPortable) {
+  const ColorPoints p = random_cloud(20001, 5);
+  for (int k : {1, 3, 16, 40}) {
+    for (bool reverse : {false, true}) {
+      const auto start = first_distinct_colors(p, k);
+      detail::CentreTable a(start, k);
+      detail::CentreTable b(start, k);
+      std::vector<float> na(start.size(), 1.F);
+      std::vector<float> nb(start.size(), 1.F);
+      simd().online_pass(p, reverse, a, na);
+      portable().online_pass(p, reverse, b, nb);
+      EXPECT_EQ(a.to_vector(), b.to_vector()) << "k " << k;
+      EXPECT_EQ(na, nb);
+    }
+  }
+}
+
+TEST_F(SimdKernels, BatchKernelsMatchPortable) {
+  const ColorPoints p = random_cloud(1003, 6);
+  const auto centres = first_distinct_colors(p, 13);
+  const detail::CentreTable t(centres, 13);
+  std::vector<std::uint8_t> la(p.size()), lb(p.size());
+  std::vector<float> da(p.size()), db(p.size());
+  const double sa = simd().nearest_range(p, 0, p.size(), t, la.data(), da.data());
+  const double sb = portable().nearest_range(p, 0, p.size(), t, lb.data(), db.data());
+  EXPECT_EQ(la, lb);
+  EXPECT_EQ(da, db);
+  EXPECT_NEAR(sa, sb, 1e-6 * sb);
+  float xa = 0, xb = 0;
+  EXPECT_EQ(simd().first_beyond(p, 3, p.size(), t, 100.F, &xa),
+            portable().first_beyond(p, 3, p.size(), t, 100.F, &xb));
+  EXPECT_EQ(xa, xb);
+  std::vector<float> ma(p.size(), 1e30F), mb(p.size(), 1e30F);
+  EXPECT_EQ(simd().relax_and_argmax(p, centres[2], ma.data()),
+            portable().relax_and_argmax(p, centres[2], mb.data()));
+  EXPECT_EQ(ma, mb);
+}
+
+// Textbook CIELAB (D65, sRGB companding) in double precision, OpenCV's matrix and constants.
+cv::Vec3d reference_lab(const cv::Vec3b& bgr) {
+  auto lin = [](int c) {
+    const double v = c / 255.0;
+    return v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4);
+  };
+  const double r = lin(bgr[2]), g = lin(bgr[1]), b = lin(bgr[0]);
+  const double x = (0.412453 * r + 0.357580 * g + 0.180423 * b) / 0.950456;
+  const double y = 0.212671 * r + 0.715160 * g + 0.072169 * b;
+  const double z = (0.019334 * r + 0.119193 * g + 0.950227 * b) / 1.088754;
+  auto f = [](double t) { return t > 0.008856 ? std::cbrt(t) : 7.787 * t + 16.0 / 116.0; };
+  const double L = y > 0.008856 ? 116.0 * std::cbrt(y) - 16.0 : 903.3 * y;
+  return {L, 500.0 * (f(x) - f(y)), 200.0 * (f(y) - f(z))};
+}
+
+TEST(LabPlanes, AgreeWithTheFormulaAndWithOpenCv) {
+  std::vector<cv::Vec3b> colors;
+  for (int b = 0; b < 256; b += 15) {
+    for (int g = 0; g < 256; g += 15) {
+      for (int r = 0; r < 256; r += 15)
+        colors.emplace_back(b, g, r);
+    }
+  }
+  colors.emplace_back(255, 255, 255);
+  colors.emplace_back(0, 0, 0);
+  colors.emplace_back(1, 2, 3);
+  const std::size_t n = colors.size();
+  std::vector<float> L(n), a(n), b(n), Lp(n), ap(n), bp(n);
+  detail::bgr_to_lab_planes(colors.data(), n, L.data(), a.data(), b.data());
+  detail::bgr_to_lab_planes_portable(colors.data(), n, Lp.data(), ap.data(), bp.data());
+  // OpenCV's float conversion interpolates a lookup table, so it is only close (a few tenths).
+  const cv::Mat ocv = bgr_to_lab(cv::Mat(1, static_cast<int>(n), CV_8UC3, colors.data()));
+  for (std::size_t i = 0; i < n; ++i) {
+    const cv::Vec3d r = reference_lab(colors[i]);
+    EXPECT_NEAR(L[i], r[0], 2e-3) << i;
+    EXPECT_NEAR(a[i], r[1], 5e-3) << i;
+    EXPECT_NEAR(b[i], r[2], 5e-3) << i;
+    EXPECT_NEAR(Lp[i], r[0], 2e-3) << i;
+    EXPECT_NEAR(ap[i], r[1], 5e-3) << i;
+    EXPECT_NEAR(bp[i], r[2], 5e-3) << i;
+    const cv::Vec3f o = ocv.at<cv::Vec3f>(0, static_cast<int>(i));
+    EXPECT_LT(delta_e76({L[i], a[i], b[i]}, {o[0], o[1], o[2]}), 1.0) << i;
+  }
+}
+
+}  // namespace
+}  // namespace easel::perception

@@ -1,0 +1,156 @@
+#include "easel/perception/color_reduction.hpp"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+namespace easel::perception {
+namespace {
+
+// Four flat quadrants (BGR) with mild noise.
+cv::Mat quadrants(int w = 64, int h = 48) {
+  cv::Mat img(h, w, CV_8UC3);
+  const cv::Vec3b colors[4] = {{200, 30, 30}, {30, 200, 30}, {30, 30, 200}, {220, 220, 220}};
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<int> noise(-3, 3);
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      const cv::Vec3b c = colors[(y >= h / 2 ? 2 : 0) + (x >= w / 2 ? 1 : 0)];
+      img.at<cv::Vec3b>(y, x) = {cv::saturate_cast<uchar>(c[0] + noise(rng)),
+                                 cv::saturate_cast<uchar>(c[1] + noise(rng)),
+                                 cv::saturate_cast<uchar>(c[2] + noise(rng))};
+    }
+  }
+  return img;
+}
+
+TEST(ReduceColors, FindsTheFourQuadrantColoursWithEveryMethodAndSpace) {
+  const cv::Mat img = quadrants();
+  for (auto method : {ColorReductionMethod::kSubMdcKmeans, ColorReductionMethod::kMdcKmeans,
+                      ColorReductionMethod::kMdcKmeansNaive, ColorReductionMethod::kQuality}) {
+    for (auto space : {ClusteringSpace::kRgb, ClusteringSpace::kLab}) {
+      ColorReductionOptions o;
+      o.method = method;
+      o.space = space;
+      o.k = 4;
+      const ColorReduction r = reduce_colors(img, cv::Mat(), o);
+      ASSERT_EQ(r.palette.size(), 4U) << to_string(method) << " " << to_string(space);
+      double share = 0.0;
+      for (const auto& e : r.palette)
+        share += e.share;
+      EXPECT_NEAR(share, 1.0, 1e-9);
+      // Every pixel is rendered with its quadrant's colour: within the noise of the original.
+      cv::Mat diff;
+      cv::absdiff(img, r.reduced, diff);
+      double max_diff = 0;
+      cv::minMaxLoc(diff.reshape(1), nullptr, &max_diff);
+      EXPECT_LE(max_diff, 6.0) << to_string(method) << " " << to_string(space);
+      // Labels index the palette colour the reduced image shows.
+      const auto& p = r.palette[r.labels.at<uchar>(40, 60)].srgb;
+      EXPECT_EQ(r.reduced.at<cv::Vec3b>(40, 60), cv::Vec3b(p[2], p[1], p[0]));
+    }
+  }
+}
+
+TEST(ReduceColors, OnlyMaskedPixelsCount) {
+  cv::Mat img = quadrants();
+  cv::Mat mask(img.size(), CV_8UC1, cv::Scalar(0));
+  mask(cv::Rect(0, 0, 32, 48)).setTo(255);  // the left half: two colours
+  ColorReductionOptions o;
+  o.k = 2;
+  const ColorReduction r = reduce_colors(img, mask, o);
+  ASSERT_EQ(r.palette.size(), 2U);
+  EXPECT_EQ(r.palette[0].pixel_count + r.palette[1].pixel_count, 32U * 48U);
+  EXPECT_EQ(r.labels.at<uchar>(10, 50), ColorReduction::kOutsideMask);
+  EXPECT_EQ(r.reduced.at<cv::Vec3b>(10, 50), cv::Vec3b(255, 255, 255));
+  EXPECT_LT(r.labels.at<uchar>(10, 10), 2);
+}
+
+TEST(ReduceColors, SubMdcKeepsARareContrastingColourThatKmeansMerges) {
+  // A grey ramp with a tiny saturated red patch (0.2 % of the pixels).
+  cv::Mat img(100, 100, CV_8UC3);
+  for (int y = 0; y < 100; ++y) {
+    for (int x = 0; x < 100; ++x)
+      img.at<cv::Vec3b>(y, x) = cv::Vec3b::all(static_cast<uchar>(x * 2));
+  }
+  img(cv::Rect(50, 50, 4, 5)).setTo(cv::Scalar(0, 0, 255));
+  ColorReductionOptions o;
+  o.k = 4;
+  const Lab red = srgb_to_lab({255, 0, 0});
+  auto closest_to_red = [&](const ColorReduction& r) {
+    double best = 1e9;
+    for (const auto& e : r.palette)
+      best = std::min(best, delta_e2000(e.lab, red));
+    return best;
+  };
+  EXPECT_LT(closest_to_red(reduce_colors(img, cv::Mat(), o)), 5.0);
+  o.method = ColorReductionMethod::kKmeans;
+  EXPECT_GT(closest_to_red(reduce_colors(img, cv::Mat(), o)), 20.0);
+}
+
+TEST(ReduceColors, RejectsBadInputNamingIt) {
+  const cv::Mat img = quadrants();
+  auto message = [&](const cv::Mat& image, const cv::Mat& mask, ColorReductionOptions o) {
+    try {
+      (void)reduce_colors(image, mask, o);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  ColorReductionOptions o;
+  o.k = 0;
+  EXPECT_NE(message(img, cv::Mat(), o).find("k must be in 1..256"), std::string::npos);
+  o.k = 257;
+  EXPECT_NE(message(img, cv::Mat(), o).find("k must be in 1..256"), std::string::npos);
+  o.k = 256;
+  const cv::Mat full(img.size(), CV_8UC1, cv::Scalar(255));
+  EXPECT_NE(message(img, full, o).find("at most 255 with a mask"), std::string::npos);
+  o.k = 4;
+  EXPECT_NE(message(img, cv::Mat(img.size(), CV_8UC1, cv::Scalar(0)), o).find("selects no pixel"),
+            std::string::npos);
+  EXPECT_NE(message(img, cv::Mat(10, 10, CV_8UC1, cv::Scalar(255)), o).find("mask is 10x10"),
+            std::string::npos);
+  EXPECT_NE(message(img, cv::Mat(img.size(), CV_32FC1, cv::Scalar(1)), o).find("single-channel"),
+            std::string::npos);
+  EXPECT_NE(message(cv::Mat(4, 4, CV_8UC1), cv::Mat(), o).find("3-channel"), std::string::npos);
+  o.method = ColorReductionMethod::kKmeans;
+  o.kmeans_passes = 0;
+  EXPECT_NE(message(img, cv::Mat(), o).find("kmeans_passes"), std::string::npos);
+}
+
+TEST(ReduceColors, NamesRoundTrip) {
+  for (auto m : {ColorReductionMethod::kSubMdcKmeans, ColorReductionMethod::kMdcKmeans,
+                 ColorReductionMethod::kMdcKmeansNaive, ColorReductionMethod::kKmeans,
+                 ColorReductionMethod::kQuality}) {
+    EXPECT_EQ(parse_color_reduction_method(to_string(m)), m);
+  }
+  EXPECT_EQ(parse_clustering_space("rgb"), ClusteringSpace::kRgb);
+  EXPECT_THROW((void)parse_color_reduction_method("octree"), std::invalid_argument);
+  EXPECT_THROW((void)parse_clustering_space("hsv"), std::invalid_argument);
+}
+
+TEST(ReduceColorsAuto, PicksTheSmallestKThatMeetsTheTarget) {
+  // Five well-separated flat colours in stripes: k = 5 renders them exactly, k = 4 cannot.
+  cv::Mat img(40, 50, CV_8UC3);
+  const cv::Vec3b colors[5] = {{0, 0, 0}, {255, 255, 255}, {0, 0, 255}, {0, 255, 0}, {255, 0, 0}};
+  for (int x = 0; x < 50; ++x)
+    img.col(x).setTo(cv::Scalar(colors[x / 10]));
+  AutoColorCountOptions a;
+  a.target_p99_delta_e2000 = 1.0;
+  a.max_k = 32;
+  const AutoColorCount r = reduce_colors_auto(img, cv::Mat(), ColorReductionOptions{}, a);
+  EXPECT_TRUE(r.met_target);
+  EXPECT_EQ(r.k, 5);
+  EXPECT_LT(r.p99_delta_e2000, 1.0);
+  a.max_k = 3;
+  const AutoColorCount capped = reduce_colors_auto(img, cv::Mat(), ColorReductionOptions{}, a);
+  EXPECT_FALSE(capped.met_target);
+  EXPECT_EQ(capped.k, 3);
+  a.min_k = 0;
+  EXPECT_THROW((void)reduce_colors_auto(img, cv::Mat(), ColorReductionOptions{}, a),
+               std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace easel::perception
