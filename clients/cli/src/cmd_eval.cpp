@@ -9,6 +9,7 @@ void register_eval(CLI::App& app, int& exit_code) {
   CLI::App* eval = app.add_subcommand("eval", "Evaluate a stage against ground truth and its peers");
   eval->require_subcommand(1);
   (void)exit_code;  // each evaluation registers below and sets it
+  register_eval_colour(*eval, exit_code);
 }
 
 }  // namespace easel::cli

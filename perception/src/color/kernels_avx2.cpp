@@ -191,16 +191,27 @@ struct FullSearch {
   float second_d2;  // squared distance to the second-nearest centre (+inf with one centre)
 };
 
-EASEL_AVX2 FullSearch full_search(float x0, float x1, float x2, const CentreTable& c) {
+// Nearest and second-nearest centre of x. The table's entry for centre `m` may be stale (its
+// current value lives in registers); `dm2` is x's exact squared distance to it, substituted for the
+// stale lane so the table need not be written (a scalar store followed by a vector load of it
+// stalls).
+EASEL_AVX2 FullSearch full_search(float x0, float x1, float x2, const CentreTable& c, int m,
+                                  float dm2) {
   const int blocks = c.padded() / 8;
   const __m256 v0 = _mm256_set1_ps(x0);
   const __m256 v1 = _mm256_set1_ps(x1);
   const __m256 v2 = _mm256_set1_ps(x2);
+  const __m256 inf = _mm256_set1_ps(std::numeric_limits<float>::infinity());
+  const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  const __m256i own = _mm256_set1_epi32(m);
+  const __m256 own_d2 = _mm256_set1_ps(dm2);
   alignas(32) float dist[256];
-  __m256 low = _mm256_set1_ps(std::numeric_limits<float>::infinity());
+  __m256 low = inf;
   for (int b = 0; b < blocks; ++b) {
-    const __m256 d = sqdist8(v0, v1, v2, _mm256_loadu_ps(c.c0() + 8 * b),
-                             _mm256_loadu_ps(c.c1() + 8 * b), _mm256_loadu_ps(c.c2() + 8 * b));
+    __m256 d = sqdist8(v0, v1, v2, _mm256_loadu_ps(c.c0() + 8 * b), _mm256_loadu_ps(c.c1() + 8 * b),
+                       _mm256_loadu_ps(c.c2() + 8 * b));
+    const __m256i index = _mm256_add_epi32(lane, _mm256_set1_epi32(8 * b));
+    d = _mm256_blendv_ps(d, own_d2, _mm256_castsi256_ps(_mm256_cmpeq_epi32(index, own)));
     _mm256_store_ps(dist + 8 * b, d);
     low = _mm256_min_ps(low, d);
   }
@@ -214,10 +225,14 @@ EASEL_AVX2 FullSearch full_search(float x0, float x1, float x2, const CentreTabl
       break;
     }
   }
-  dist[winner] = std::numeric_limits<float>::infinity();
-  __m256 second = _mm256_set1_ps(std::numeric_limits<float>::infinity());
-  for (int b = 0; b < blocks; ++b)
-    second = _mm256_min_ps(second, _mm256_load_ps(dist + 8 * b));
+  const __m256i win = _mm256_set1_epi32(winner);
+  __m256 second = inf;
+  for (int b = 0; b < blocks; ++b) {
+    const __m256i index = _mm256_add_epi32(lane, _mm256_set1_epi32(8 * b));
+    const __m256 d = _mm256_blendv_ps(_mm256_load_ps(dist + 8 * b), inf,
+                                      _mm256_castsi256_ps(_mm256_cmpeq_epi32(index, win)));
+    second = _mm256_min_ps(second, d);
+  }
   float second_d2 = _mm256_cvtss_f32(hmin8(second));
   // Padding lanes are not centres: with one real centre there is no second one.
   if (c.size() == 1) second_d2 = std::numeric_limits<float>::infinity();
@@ -227,10 +242,11 @@ EASEL_AVX2 FullSearch full_search(float x0, float x1, float x2, const CentreTabl
 EASEL_AVX2 void online_pass(const ColorPoints& p, bool reverse, CentreTable& c,
                             std::vector<float>& counts) {
   const std::size_t n = p.size();
-  int m = -1;                          // the current winner, kept in registers
-  float m0 = 0.F, m1 = 0.F, m2 = 0.F;  // its centre
+  // The current winner's centre and count live in registers; the table holds everyone else's.
+  int m = 0;
+  float m0 = c.c0()[0], m1 = c.c1()[0], m2 = c.c2()[0], count = counts[0];
   float a0 = 0.F, a1 = 0.F, a2 = 0.F;  // the anchor pixel of the last full search
-  float bound = -1.0F;                 // D2 minus a rounding margin
+  float bound = -1.0F;                 // (D2 minus a rounding margin)²
   for (std::size_t step = 0; step < n; ++step) {
     const std::size_t i = reverse ? n - 1 - step : step;
     const float x0 = p.c0[i];
@@ -238,28 +254,33 @@ EASEL_AVX2 void online_pass(const ColorPoints& p, bool reverse, CentreTable& c,
     const float x2 = p.c2[i];
     const float dm2 = squared_distance(x0, x1, x2, m0, m1, m2);
     const float da2 = squared_distance(x0, x1, x2, a0, a1, a2);
-    const __m128 roots = _mm_sqrt_ps(_mm_setr_ps(dm2, da2, 0.F, 0.F));
-    const float proof = _mm_cvtss_f32(_mm_add_ss(roots, _mm_movehdup_ps(roots)));
-    if (!(proof < bound)) {
-      if (m >= 0) c.set(m, {m0, m1, m2});
-      const FullSearch s = full_search(x0, x1, x2, c);
-      m = s.winner;
-      m0 = c.c0()[m];
-      m1 = c.c1()[m];
-      m2 = c.c2()[m];
+    // (|x−c_m| + |x−a|)² ≤ 2(|x−c_m|² + |x−a|²): a proof without square roots on the branch's path.
+    if (!(2.0F * (dm2 + da2) < bound)) {
+      const FullSearch s = full_search(x0, x1, x2, c, m, dm2);
+      if (s.winner != m) {
+        c.set(m, {m0, m1, m2});
+        counts[m] = count;
+        m = s.winner;
+        m0 = c.c0()[m];
+        m1 = c.c1()[m];
+        m2 = c.c2()[m];
+        count = counts[m];
+      }
       a0 = x0;
       a1 = x1;
       a2 = x2;
       const float d2nd = std::sqrt(s.second_d2);
-      bound = std::isinf(d2nd) ? d2nd : d2nd - (1e-3F + 1e-5F * d2nd);
+      const float margin = d2nd - (1e-3F + 1e-5F * d2nd);
+      bound = std::isinf(d2nd) ? d2nd : (margin > 0.F ? margin * margin : -1.0F);
     }
-    counts[m] += 1.0F;
-    const float inv = 1.0F / counts[m];
+    count += 1.0F;
+    const float inv = 1.0F / count;
     m0 += (x0 - m0) * inv;
     m1 += (x1 - m1) * inv;
     m2 += (x2 - m2) * inv;
   }
-  if (m >= 0) c.set(m, {m0, m1, m2});
+  c.set(m, {m0, m1, m2});
+  counts[m] = count;
 }
 
 }  // namespace

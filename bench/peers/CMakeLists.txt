@@ -1,0 +1,12 @@
+# Peers the evaluation programs compare against (a small library the CLI links).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(IMAGEQUANT REQUIRED IMPORTED_TARGET imagequant)
+
+file(GLOB peer_srcs CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp")
+add_library(easel_bench_peers STATIC ${peer_srcs})
+add_library(easel::bench_peers ALIAS easel_bench_peers)
+target_include_directories(easel_bench_peers PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/include")
+target_link_libraries(easel_bench_peers PUBLIC easel::perception ${OpenCV_LIBS}
+                                        PRIVATE PkgConfig::IMAGEQUANT easel_warnings)
+# The CLI's evaluation programs run the peers in the same run as Easel's methods.
+target_link_libraries(easel PRIVATE easel_bench_peers)
