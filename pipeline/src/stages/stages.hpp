@@ -8,5 +8,6 @@
 namespace easel::pipeline::stages {
 
 // (the perception, planning and execution stages are added here as their modules land)
+std::unique_ptr<Stage> make_colours_stage();  ///< "colours": palette.json, reduced.png, labels.png
 
 }  // namespace easel::pipeline::stages
