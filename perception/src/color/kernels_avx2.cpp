@@ -186,101 +186,107 @@ EASEL_AVX2 std::size_t relax_and_argmax(const ColorPoints& p, const ColorVec& c,
   return arg;
 }
 
-struct FullSearch {
-  int winner;
-  float second_d2;  // squared distance to the second-nearest centre (+inf with one centre)
-};
-
-// Nearest and second-nearest centre of x. The table's entry for centre `m` may be stale (its
-// current value lives in registers); `dm2` is x's exact squared distance to it, substituted for the
-// stale lane so the table need not be written (a scalar store followed by a vector load of it
-// stalls).
-EASEL_AVX2 FullSearch full_search(float x0, float x1, float x2, const CentreTable& c, int m,
-                                  float dm2) {
-  const int blocks = c.padded() / 8;
-  const __m256 v0 = _mm256_set1_ps(x0);
-  const __m256 v1 = _mm256_set1_ps(x1);
-  const __m256 v2 = _mm256_set1_ps(x2);
-  const __m256 inf = _mm256_set1_ps(std::numeric_limits<float>::infinity());
-  const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-  const __m256i own = _mm256_set1_epi32(m);
-  const __m256 own_d2 = _mm256_set1_ps(dm2);
-  alignas(32) float dist[256];
-  __m256 low = inf;
-  for (int b = 0; b < blocks; ++b) {
-    __m256 d = sqdist8(v0, v1, v2, _mm256_loadu_ps(c.c0() + 8 * b), _mm256_loadu_ps(c.c1() + 8 * b),
-                       _mm256_loadu_ps(c.c2() + 8 * b));
-    const __m256i index = _mm256_add_epi32(lane, _mm256_set1_epi32(8 * b));
-    d = _mm256_blendv_ps(d, own_d2, _mm256_castsi256_ps(_mm256_cmpeq_epi32(index, own)));
-    _mm256_store_ps(dist + 8 * b, d);
-    low = _mm256_min_ps(low, d);
-  }
-  const __m256 first = hmin8(low);
-  int winner = 0;
-  for (int b = 0; b < blocks; ++b) {
-    const int eq =
-        _mm256_movemask_ps(_mm256_cmp_ps(_mm256_load_ps(dist + 8 * b), first, _CMP_EQ_OQ));
-    if (eq != 0) {
-      winner = 8 * b + std::countr_zero(static_cast<unsigned>(eq));
-      break;
+// Exact nearest centre of x given the block's top-2 (computed before any centre in `dirty` moved).
+inline Nearest nearest_with_dirty(float x0, float x1, float x2, const CentreTable& c, float d1,
+                                  int b1, float d2, int b2, const int* dirty, int dirty_count,
+                                  unsigned dirty_mask_small) {
+  auto is_dirty = [&](int j) {
+    if (j < 32) return ((dirty_mask_small >> j) & 1U) != 0;
+    for (int q = 0; q < dirty_count; ++q) {
+      if (dirty[q] == j) return true;
     }
+    return false;
+  };
+  Nearest best{0, std::numeric_limits<float>::infinity()};
+  if (!is_dirty(b1)) {
+    best = {b1, d1};
+  } else if (!is_dirty(b2)) {
+    best = {b2, d2};
+  } else {
+    return nearest_scalar(x0, x1, x2, c);  // both top candidates moved: search everything
   }
-  const __m256i win = _mm256_set1_epi32(winner);
-  __m256 second = inf;
-  for (int b = 0; b < blocks; ++b) {
-    const __m256i index = _mm256_add_epi32(lane, _mm256_set1_epi32(8 * b));
-    const __m256 d = _mm256_blendv_ps(_mm256_load_ps(dist + 8 * b), inf,
-                                      _mm256_castsi256_ps(_mm256_cmpeq_epi32(index, win)));
-    second = _mm256_min_ps(second, d);
+  for (int q = 0; q < dirty_count; ++q) {
+    const int j = dirty[q];
+    const float d = squared_distance(x0, x1, x2, c.c0()[j], c.c1()[j], c.c2()[j]);
+    if (d < best.d2 || (d == best.d2 && j < best.index)) best = {j, d};
   }
-  float second_d2 = _mm256_cvtss_f32(hmin8(second));
-  // Padding lanes are not centres: with one real centre there is no second one.
-  if (c.size() == 1) second_d2 = std::numeric_limits<float>::infinity();
-  return {winner, second_d2};
+  return best;
 }
 
 EASEL_AVX2 void online_pass(const ColorPoints& p, bool reverse, CentreTable& c,
                             std::vector<float>& counts) {
+  // Blocks of 8 pixels in visiting order. For each block the batch loop finds every pixel's nearest
+  // and second-nearest centre as the centres stand at the block's start; then the pixels are
+  // visited one by one, and only the centres moved earlier in the block ("dirty", at most 8) need
+  // exact distances.
   const std::size_t n = p.size();
-  // The current winner's centre and count live in registers; the table holds everyone else's.
-  int m = 0;
-  float m0 = c.c0()[0], m1 = c.c1()[0], m2 = c.c2()[0], count = counts[0];
-  float a0 = 0.F, a1 = 0.F, a2 = 0.F;  // the anchor pixel of the last full search
-  float bound = -1.0F;                 // (D2 minus a rounding margin)²
-  for (std::size_t step = 0; step < n; ++step) {
-    const std::size_t i = reverse ? n - 1 - step : step;
-    const float x0 = p.c0[i];
-    const float x1 = p.c1[i];
-    const float x2 = p.c2[i];
-    const float dm2 = squared_distance(x0, x1, x2, m0, m1, m2);
-    const float da2 = squared_distance(x0, x1, x2, a0, a1, a2);
-    // (|x−c_m| + |x−a|)² ≤ 2(|x−c_m|² + |x−a|²): a proof without square roots on the branch's path.
-    if (!(2.0F * (dm2 + da2) < bound)) {
-      const FullSearch s = full_search(x0, x1, x2, c, m, dm2);
-      if (s.winner != m) {
-        c.set(m, {m0, m1, m2});
-        counts[m] = count;
-        m = s.winner;
-        m0 = c.c0()[m];
-        m1 = c.c1()[m];
-        m2 = c.c2()[m];
-        count = counts[m];
-      }
-      a0 = x0;
-      a1 = x1;
-      a2 = x2;
-      const float d2nd = std::sqrt(s.second_d2);
-      const float margin = d2nd - (1e-3F + 1e-5F * d2nd);
-      bound = std::isinf(d2nd) ? d2nd : (margin > 0.F ? margin * margin : -1.0F);
+  const int k = c.size();
+  const float* c0 = c.c0();
+  const float* c1 = c.c1();
+  const float* c2 = c.c2();
+  alignas(32) float D1[8], D2[8], B1[8], B2[8], X0[8], X1[8], X2[8];
+  const __m256 inf = _mm256_set1_ps(std::numeric_limits<float>::infinity());
+  std::size_t done = 0;
+  while (n - done >= 8) {
+    // Lanes hold points [lo, lo + 8); forward visits lanes 0..7, reverse visits 7..0.
+    const std::size_t lo = reverse ? n - done - 8 : done;
+    const __m256 x0 = _mm256_loadu_ps(p.c0.data() + lo);
+    const __m256 x1 = _mm256_loadu_ps(p.c1.data() + lo);
+    const __m256 x2 = _mm256_loadu_ps(p.c2.data() + lo);
+    __m256 d1 = inf, d2 = inf, b1 = _mm256_setzero_ps(), b2 = _mm256_setzero_ps();
+    for (int m = 0; m < k; ++m) {
+      const __m256 d = sqdist8(x0, x1, x2, _mm256_broadcast_ss(c0 + m), _mm256_broadcast_ss(c1 + m),
+                               _mm256_broadcast_ss(c2 + m));
+      const __m256 idx = _mm256_set1_ps(static_cast<float>(m));
+      const __m256 first = _mm256_cmp_ps(d, d1, _CMP_LT_OQ);
+      const __m256 second = _mm256_cmp_ps(d, d2, _CMP_LT_OQ);
+      // New best: the old best becomes second. Else a new second.
+      d2 = _mm256_blendv_ps(_mm256_blendv_ps(d2, d, second), d1, first);
+      b2 = _mm256_blendv_ps(_mm256_blendv_ps(b2, idx, second), b1, first);
+      d1 = _mm256_blendv_ps(d1, d, first);
+      b1 = _mm256_blendv_ps(b1, idx, first);
     }
-    count += 1.0F;
-    const float inv = 1.0F / count;
-    m0 += (x0 - m0) * inv;
-    m1 += (x1 - m1) * inv;
-    m2 += (x2 - m2) * inv;
+    _mm256_store_ps(D1, d1);
+    _mm256_store_ps(D2, d2);
+    _mm256_store_ps(B1, b1);
+    _mm256_store_ps(B2, b2);
+    _mm256_store_ps(X0, x0);
+    _mm256_store_ps(X1, x1);
+    _mm256_store_ps(X2, x2);
+    int dirty[8];
+    int dirty_count = 0;
+    unsigned dirty_small = 0;
+    for (int t = 0; t < 8; ++t) {
+      const int l = reverse ? 7 - t : t;
+      const Nearest w =
+          nearest_with_dirty(X0[l], X1[l], X2[l], c, D1[l], static_cast<int>(B1[l]), D2[l],
+                             static_cast<int>(B2[l]), dirty, dirty_count, dirty_small);
+      const int m = w.index;
+      counts[m] += 1.0F;
+      const float inv = 1.0F / counts[m];
+      c.c0()[m] += (X0[l] - c.c0()[m]) * inv;
+      c.c1()[m] += (X1[l] - c.c1()[m]) * inv;
+      c.c2()[m] += (X2[l] - c.c2()[m]) * inv;
+      bool known = false;
+      for (int q = 0; q < dirty_count; ++q)
+        known = known || dirty[q] == m;
+      if (!known) {
+        dirty[dirty_count++] = m;
+        if (m < 32) dirty_small |= 1U << m;
+      }
+    }
+    done += 8;
   }
-  c.set(m, {m0, m1, m2});
-  counts[m] = count;
+  for (; done < n; ++done) {
+    const std::size_t i = reverse ? n - 1 - done : done;
+    const Nearest w = nearest_scalar(p.c0[i], p.c1[i], p.c2[i], c);
+    const int m = w.index;
+    counts[m] += 1.0F;
+    const float inv = 1.0F / counts[m];
+    c.c0()[m] += (p.c0[i] - c.c0()[m]) * inv;
+    c.c1()[m] += (p.c1[i] - c.c1()[m]) * inv;
+    c.c2()[m] += (p.c2[i] - c.c2()[m]) * inv;
+  }
 }
 
 }  // namespace
