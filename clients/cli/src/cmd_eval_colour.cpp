@@ -166,7 +166,8 @@ cv::Mat prepare(const cv::Mat& img) {
 }
 
 struct Metrics {
-  double mse_lab = 0, mean_de2000 = 0, p99_de2000 = 0, max_de76 = 0, psnr_rgb = 0, ms = 0;
+  double mse_lab = 0, mean_de2000 = 0, p99_de2000 = 0, p99_de76 = 0, max_de76 = 0, psnr_rgb = 0,
+         ms = 0;
   std::size_t colours = 0;
 };
 
@@ -180,6 +181,7 @@ Metrics measure(const cv::Mat& bgr, const perception::ColorPoints& lab,
   const perception::ColorPoints pl =
       perception::make_clustering_input(pal, cv::Mat(), ClusteringSpace::kLab).points;
   std::vector<double> de2000(lab.size());
+  std::vector<double> de76(lab.size());
   std::set<std::uint8_t> used;
   double se = 0, rgb_se = 0;
   std::size_t i = 0;
@@ -191,6 +193,7 @@ Metrics measure(const cv::Mat& bgr, const perception::ColorPoints& lab,
       const perception::Lab a{lab.c0[i], lab.c1[i], lab.c2[i]};
       const perception::Lab b{pl.c0[l], pl.c1[l], pl.c2[l]};
       const double d76 = perception::delta_e76(a, b);
+      de76[i] = d76;
       se += d76 * d76;
       m.max_de76 = std::max(m.max_de76, d76);
       de2000[i] = perception::delta_e2000(a, b);
@@ -209,6 +212,8 @@ Metrics measure(const cv::Mat& bgr, const perception::ColorPoints& lab,
   const auto rank = static_cast<std::ptrdiff_t>(0.99 * (n - 1));
   std::nth_element(de2000.begin(), de2000.begin() + rank, de2000.end());
   m.p99_de2000 = de2000[static_cast<std::size_t>(rank)];
+  std::nth_element(de76.begin(), de76.begin() + rank, de76.end());
+  m.p99_de76 = de76[static_cast<std::size_t>(rank)];
   const double rgb_mse = rgb_se / (3 * n);
   m.psnr_rgb = rgb_mse > 0 ? 10 * std::log10(255.0 * 255.0 / rgb_mse) : 99.0;
   m.colours = used.size();
@@ -242,6 +247,7 @@ Metrics mean_metrics(const std::vector<Metrics>& v, std::size_t first_n = 0) {
     m.mse_lab += v[i].mse_lab / n;
     m.mean_de2000 += v[i].mean_de2000 / n;
     m.p99_de2000 += v[i].p99_de2000 / n;
+    m.p99_de76 += v[i].p99_de76 / n;
     m.max_de76 += v[i].max_de76 / n;
     m.psnr_rgb += v[i].psnr_rgb / n;
     m.ms += v[i].ms / n;
@@ -252,8 +258,13 @@ Metrics mean_metrics(const std::vector<Metrics>& v, std::size_t first_n = 0) {
 }
 
 nlohmann::json to_json(const Metrics& m) {
-  return {{"mse_lab", m.mse_lab},   {"mean_de2000", m.mean_de2000}, {"p99_de2000", m.p99_de2000},
-          {"max_de76", m.max_de76}, {"psnr_rgb", m.psnr_rgb},       {"ms", m.ms},
+  return {{"mse_lab", m.mse_lab},
+          {"mean_de2000", m.mean_de2000},
+          {"p99_de2000", m.p99_de2000},
+          {"p99_de76", m.p99_de76},
+          {"max_de76", m.max_de76},
+          {"psnr_rgb", m.psnr_rgb},
+          {"ms", m.ms},
           {"colours", m.colours}};
 }
 
@@ -277,18 +288,19 @@ void report(const std::map<Key, std::vector<Metrics>>& results, const nlohmann::
             << " ms per image here). Errors in CIELAB "
                "against the rendered 8-bit image; MSE = mean dE76^2. Means over the images.\n\n";
   for (int k : ks) {
-    std::cout
-        << "## k = " << k
-        << "\n\n| method | space | Lab MSE | mean dE00 | p99 dE00 | max dE76 | "
-           "PSNR dB | colours | ms |\n| --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
+    std::cout << "## k = " << k
+              << "\n\n| method | space | Lab MSE | mean dE00 | p99 dE00 | p99 dE76 | max dE76 | "
+                 "PSNR dB | colours | ms |\n| --- | --- | --- | --- | --- | --- | --- | --- | --- "
+                 "| --- |\n";
     for (const Method& method : methods) {
       for (ClusteringSpace space : spaces) {
         const Metrics* m = find(method.name, perception::to_string(space), k);
         if (m == nullptr) continue;
         std::cout << "| " << method.name << " | " << perception::to_string(space) << " | "
                   << fmt(m->mse_lab) << " | " << fmt(m->mean_de2000, 2) << " | "
-                  << fmt(m->p99_de2000, 2) << " | " << fmt(m->max_de76) << " | "
-                  << fmt(m->psnr_rgb, 2) << " | " << m->colours << " | " << fmt(m->ms, 2) << " |\n";
+                  << fmt(m->p99_de2000, 2) << " | " << fmt(m->p99_de76, 1) << " | "
+                  << fmt(m->max_de76) << " | " << fmt(m->psnr_rgb, 2) << " | " << m->colours
+                  << " | " << fmt(m->ms, 2) << " |\n";
       }
     }
     std::cout << "\n";
@@ -524,6 +536,7 @@ int run_eval_colour(const EvalColourArgs& args) {
                                {"mse_lab", m.mse_lab},
                                {"mean_de2000", m.mean_de2000},
                                {"p99_de2000", m.p99_de2000},
+                               {"p99_de76", m.p99_de76},
                                {"max_de76", m.max_de76},
                                {"psnr_rgb", m.psnr_rgb},
                                {"ms", m.ms},

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "lab_conversion.hpp"
+#include "quality_refinement.hpp"
 
 namespace easel::perception {
 namespace {
@@ -138,10 +139,7 @@ std::vector<ColorVec> cluster_colors(const ClusteringInput& input,
       break;
     case ColorReductionMethod::kQuality: {
       centres = mdc_centres(p, options.k, input.probe, MdcVariant::kCached);
-      online_kmeans(p, centres, online);
-      LloydOptions lloyd;
-      lloyd.max_iterations = options.quality_iterations;
-      if (lloyd.max_iterations > 0) lloyd_kmeans(p, centres, lloyd);
+      detail::refine_for_quality(p, centres, options.quality_iterations);
       return centres;
     }
   }

@@ -25,7 +25,7 @@ enum class ColorReductionMethod {
   kMdcKmeansNaive,  ///< exact MDC recomputed per scan (O(N·k²), the seed's Table 1 timing) +
                     ///< K-means
   kKmeans,          ///< plain online K-means from the first k distinct colours
-  kQuality,         ///< MDC-seeded, then batch K-means: lower mean error, slower (see docs)
+  kQuality,         ///< MDC start, batch K-means with relocation moves: lower mean error, slower
 };
 
 enum class ClusteringSpace { kRgb, kLab };
@@ -41,8 +41,9 @@ struct ColorReductionOptions {
   /// Raster order for every pass, or alternate raster / reverse raster (the seed's
   /// forward/backward).
   PassOrder order = PassOrder::kForwardBackward;
-  /// Batch K-means iterations of the quality mode after its MDC start.
-  int quality_iterations = 12;
+  /// The quality mode's final batch K-means iterations over every pixel (after Lloyd and relocation
+  /// moves on a 1-in-8 subsample).
+  int quality_iterations = 3;
 };
 
 struct PaletteEntry {
