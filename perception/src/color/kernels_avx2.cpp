@@ -1,17 +1,14 @@
 // AVX2 build of the clustering loops. Batch loops handle 8 points per register against one
 // broadcast centre at a time. The online K-means pass is inherently sequential (each pixel moves a
-// centre the next pixel sees), so instead of vectorising across pixels it avoids most full
-// nearest-centre searches: after a full search at an anchor pixel a, with winner m and
-// second-nearest distance D2, every centre other than m stays where it was until the next full
-// search (only m moves), so for a later pixel x
-//   |x − c_j| ≥ |a − c_j| − |x − a| ≥ D2 − |x − a|   for all j ≠ m,
-// and |x − c_m| < D2 − |x − a| proves that m is still the unique nearest centre. Results equal the
-// portable loops exactly (same distance arithmetic, a safety margin on the proof for rounding).
+// centre the next pixel sees), so it vectorises what does not depend on the order: for a block of 8
+// pixels the batch loop finds each pixel's nearest and second-nearest centre as the centres stand
+// at the block's start; the pixels are then visited in order, and only the (at most 8) centres
+// moved earlier in the block need exact distances. Results equal the portable loops bit for bit
+// (same distance arithmetic, same lowest-index tie rule).
 
 #include <immintrin.h>
 
 #include <bit>
-#include <cmath>
 #include <limits>
 
 #include "clustering_kernels.hpp"
@@ -29,13 +26,7 @@ EASEL_AVX2 inline __m256 sqdist8(__m256 x0, __m256 x1, __m256 x2, __m256 y0, __m
                        _mm256_mul_ps(d2, d2));
 }
 
-// All lanes get the minimum of the 8.
-EASEL_AVX2 inline __m256 hmin8(__m256 v) {
-  v = _mm256_min_ps(v, _mm256_permute2f128_ps(v, v, 1));
-  v = _mm256_min_ps(v, _mm256_shuffle_ps(v, v, _MM_SHUFFLE(1, 0, 3, 2)));
-  return _mm256_min_ps(v, _mm256_shuffle_ps(v, v, _MM_SHUFFLE(2, 3, 0, 1)));
-}
-
+// All lanes get the maximum of the 8.
 EASEL_AVX2 inline __m256 hmax8(__m256 v) {
   v = _mm256_max_ps(v, _mm256_permute2f128_ps(v, v, 1));
   v = _mm256_max_ps(v, _mm256_shuffle_ps(v, v, _MM_SHUFFLE(1, 0, 3, 2)));
