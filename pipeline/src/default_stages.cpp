@@ -11,6 +11,7 @@ StageList default_stages() {
   list.push_back(stages::make_background_stage());
   list.push_back(stages::make_trimap_stage());
   list.push_back(stages::make_segment_stage());
+  list.push_back(stages::make_colours_stage());
   list.push_back(stages::make_orientation_stage());
   list.push_back(stages::make_plan_stage());
   list.push_back(stages::make_paint_stage());

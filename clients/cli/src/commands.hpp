@@ -12,5 +12,6 @@ void register_calibrate(CLI::App& app, int& exit_code);
 void register_eval_stereo(CLI::App& eval, int& exit_code);
 void register_eval_paint(CLI::App& eval, int& exit_code);
 void register_eval_segment(CLI::App& eval, int& exit_code);
+void register_eval_colour(CLI::App& eval, int& exit_code);
 
 }  // namespace easel::cli
