@@ -8,5 +8,6 @@ namespace easel::cli {
 
 void register_run(CLI::App& app, int& exit_code);
 void register_eval(CLI::App& app, int& exit_code);
+void register_serve(CLI::App& app, int& exit_code);
 
 }  // namespace easel::cli

@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   int exit_code = 0;
   easel::cli::register_run(app, exit_code);
   easel::cli::register_eval(app, exit_code);
+  easel::cli::register_serve(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

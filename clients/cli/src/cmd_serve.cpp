@@ -1,0 +1,83 @@
+// `easel serve`: the HTTP + WebSocket server. Works with no configuration: port 8080 on 127.0.0.1,
+// data in ./easel-data. SIGINT/SIGTERM stop it gracefully (running jobs stop at a stage boundary
+// and resume on the next start).
+
+#include <pthread.h>
+
+#include <csignal>
+#include <cstdlib>
+#include <iostream>
+
+#include "commands.hpp"
+#include "easel/server/server.hpp"
+
+namespace easel::cli {
+namespace {
+
+struct ServeArgs {
+  server::ServerOptions options;
+  std::size_t max_upload_mib = 128;
+  long retry_after_s = 10;
+};
+
+int serve(ServeArgs& a) {
+  if (a.options.token.empty()) {
+    if (const char* env = std::getenv("EASEL_TOKEN"); env != nullptr) a.options.token = env;
+  }
+  a.options.http.upload_body_bytes = a.max_upload_mib << 20;
+  a.options.jobs.retry_after = std::chrono::seconds(a.retry_after_s);
+  // Block the stop signals in every thread (the server's threads inherit the mask) and wait for
+  // them here, so no handler runs in signal context.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGINT);
+  sigaddset(&signals, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+  try {
+    server::Server srv(a.options);
+    srv.start();
+    std::cerr << "easel: serving on http://" << a.options.bind_address << ":" << srv.port()
+              << "/ (data in " << a.options.data_dir.string() << ")" << std::endl;
+    int sig = 0;
+    sigwait(&signals, &sig);
+    std::cerr << "easel: " << (sig == SIGTERM ? "SIGTERM" : "SIGINT")
+              << ": stopping (running jobs stop at the next stage boundary)" << std::endl;
+    srv.stop();
+    std::cerr << "easel: stopped" << std::endl;
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << "easel: cannot serve: " << e.what() << "\n";
+    return 2;
+  }
+}
+
+}  // namespace
+
+void register_serve(CLI::App& app, int& exit_code) {
+  auto args = std::make_shared<ServeArgs>();
+  auto& o = args->options;
+  CLI::App* cmd = app.add_subcommand("serve", "Run the HTTP + WebSocket API server");
+  cmd->add_option("--port", o.port, "TCP port (0 picks a free one)")->capture_default_str();
+  cmd->add_option("--bind", o.bind_address, "Address to listen on")->capture_default_str();
+  cmd->add_option("--data-dir", o.data_dir, "Job store and job directories")->capture_default_str();
+  cmd->add_option("--token", o.token,
+                  "Require 'Authorization: Bearer <token>' under /v1 (or set EASEL_TOKEN)");
+  cmd->add_option("--workers", o.jobs.workers, "Jobs running at once")->capture_default_str();
+  cmd->add_option("--queue", o.jobs.queue_capacity, "Jobs waiting before 429")
+      ->capture_default_str();
+  cmd->add_option("--retry-after", args->retry_after_s, "Retry-After seconds sent with 429")
+      ->capture_default_str();
+  cmd->add_option("--io-threads", o.io_threads, "I/O threads")->capture_default_str();
+  cmd->add_option("--max-upload-mib", args->max_upload_mib, "Largest POST /v1/jobs body")
+      ->capture_default_str();
+  cmd->add_option("--max-connections", o.http.max_connections, "Open connections at most")
+      ->capture_default_str();
+  cmd->add_option("--max-image-pixels", o.jobs.images.max_pixels, "Pixels per uploaded image")
+      ->capture_default_str();
+  cmd->add_flag("--no-resume{false}", o.resume_interrupted_jobs,
+                "Mark jobs interrupted by a stop as interrupted instead of resuming them");
+  o.data_dir = "easel-data";
+  cmd->callback([args, &exit_code] { exit_code = serve(*args); });
+}
+
+}  // namespace easel::cli

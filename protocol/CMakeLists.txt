@@ -1,0 +1,8 @@
+easel_add_module(protocol DEPENDS nlohmann_json::nlohmann_json)
+if(EASEL_BUILD_TESTS)
+  # The OpenAPI document is linted with the pinned @redocly/cli (protocol/package.json, installed by
+  # scripts/install-deps with `npm ci`). When the tools are absent the test reports itself as skipped.
+  add_test(NAME unit.protocol.openapi_lint
+           COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/tests/lint-openapi.sh" "${CMAKE_CURRENT_SOURCE_DIR}")
+  set_tests_properties(unit.protocol.openapi_lint PROPERTIES LABELS unit SKIP_RETURN_CODE 77 TIMEOUT 120)
+endif()

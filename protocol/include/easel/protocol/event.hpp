@@ -1,0 +1,76 @@
+#pragma once
+// Live events of jobs (WebSocket /v1/jobs/{id}/events and /v1/events). Each is one JSON text frame
+// with a sequence number that strictly increases across the whole server; a client reconnects with
+// ?since=<seq> and receives every stage, progress, log and job event after it. A snapshot event is
+// followed immediately by one binary frame holding the PNG it describes; snapshots are latest-wins,
+// so a slow client may see fewer of them (and their seqs are then absent).
+
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "easel/protocol/job.hpp"
+
+namespace easel::protocol {
+
+struct StageEventData {
+  std::string stage;
+  int index = 0;
+  int count = 0;
+  std::string status;  ///< running | succeeded | failed | skipped
+  double ms = 0.0;
+  std::vector<std::string> artifacts;
+  std::string message;
+};
+
+struct ProgressEventData {
+  std::string stage;
+  double fraction = 0.0;  ///< of the stage, in [0, 1]
+  double job_progress = 0.0;
+  std::string message;
+};
+
+struct LogEventData {
+  std::string level;  ///< debug | info | warning | error
+  std::string message;
+};
+
+struct JobEventData {
+  JobState state = JobState::queued;
+  std::string error;
+};
+
+struct SnapshotEventData {
+  std::string stage;
+  std::uint64_t bytes = 0;  ///< size of the PNG in the binary frame that follows
+  int width = 0;
+  int height = 0;
+};
+
+/// Sent once when a client asks to resume from a seq older than the server still holds.
+struct ResyncEventData {
+  std::uint64_t oldest_seq = 0;
+  std::string reason;
+};
+
+using EventData = std::variant<StageEventData, ProgressEventData, LogEventData, JobEventData,
+                               SnapshotEventData, ResyncEventData>;
+
+struct Event {
+  std::uint64_t seq = 0;
+  std::string job;   ///< job id; empty for server-wide events
+  std::string time;  ///< RFC 3339 UTC with milliseconds
+  EventData data;
+};
+
+/// "stage", "progress", "log", "job", "snapshot" or "resync".
+[[nodiscard]] const char* event_type(const EventData& data);
+
+/// Flat objects: {"seq", "job", "time", "type", ...fields of the data}.
+void to_json(nlohmann::json& j, const Event& e);
+/// Strict about "type" and the fields each type requires.
+void from_json(const nlohmann::json& j, Event& e);
+
+}  // namespace easel::protocol

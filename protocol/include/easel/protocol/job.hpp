@@ -1,0 +1,51 @@
+#pragma once
+// The job as the API shows it (GET /v1/jobs/{id}). The server's store keeps the same fields, so the
+// wire type and the stored row cannot drift apart.
+
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace easel::protocol {
+
+/// queued → running → succeeded | failed | cancelled; interrupted when a restart could not resume
+/// it.
+enum class JobState { queued, running, succeeded, failed, cancelled, interrupted };
+
+[[nodiscard]] const char* to_string(JobState s);
+/// Throws std::invalid_argument naming the unknown value.
+[[nodiscard]] JobState job_state_from_string(const std::string& s);
+/// succeeded, failed, cancelled and interrupted never change again.
+[[nodiscard]] bool is_terminal(JobState s);
+
+struct Job {
+  std::string id;
+  JobState state = JobState::queued;
+  std::string stage;                  ///< the current stage, or the last one that ran
+  int stage_index = 0;                ///< 0-based position of `stage`
+  int stage_count = 0;                ///< stages in this job (0 until it starts)
+  double progress = 0.0;              ///< whole job, in [0, 1]
+  std::optional<double> eta_seconds;  ///< estimate while running
+  std::string created;                ///< RFC 3339 UTC
+  std::string updated;                ///< RFC 3339 UTC
+  std::string error;  ///< why it failed, was cancelled or interrupted; empty otherwise
+  std::vector<std::string> artifacts;  ///< names fetchable under /v1/jobs/{id}/artifacts/
+  std::uint64_t last_seq = 0;          ///< sequence number of the job's latest event
+};
+
+/// Adds "links" (self, events, artifacts) when serialising; from_json ignores them.
+void to_json(nlohmann::json& j, const Job& job);
+/// Strict: missing required fields, wrong types and unknown states throw nlohmann::json::exception
+/// or std::invalid_argument naming the field.
+void from_json(const nlohmann::json& j, Job& job);
+
+/// GET /v1/jobs: newest first.
+struct JobList {
+  std::vector<Job> jobs;
+};
+void to_json(nlohmann::json& j, const JobList& list);
+void from_json(const nlohmann::json& j, JobList& list);
+
+}  // namespace easel::protocol

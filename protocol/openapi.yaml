@@ -1,0 +1,607 @@
+openapi: 3.1.0
+info:
+  title: Easel API
+  version: 0.1.0
+  summary: Submit stereo pairs, follow jobs live, fetch their artifacts.
+  description: |
+    Easel turns a stereo pair of an object into a painting. A job is submitted as
+    multipart/form-data, runs through the pipeline's stages on a worker pool, and leaves a
+    directory of artifacts. Every error is an RFC 9457 problem (application/problem+json).
+
+    Live events are WebSocket streams (`/v1/jobs/{id}/events`, `/v1/events`): JSON text frames
+    with a strictly increasing `seq`; a `snapshot` event is followed by one binary frame holding
+    the PNG it describes. Reconnect with `?since=<seq>` to receive everything after it.
+  license:
+    name: Proprietary
+    identifier: LicenseRef-Easel
+servers:
+  - url: http://127.0.0.1:8080
+    description: The default of `easel serve`
+security:
+  - {}
+  - bearer: []
+tags:
+  - name: jobs
+    description: Painting jobs and their artifacts
+  - name: events
+    description: Live WebSocket streams
+  - name: service
+    description: Health, metrics and the arm
+paths:
+  /healthz:
+    get:
+      tags: [service]
+      operationId: getHealth
+      summary: Liveness probe
+      security: []
+      responses:
+        "200":
+          description: The server is up.
+          content:
+            application/json:
+              schema:
+                type: object
+                required: [status, queued]
+                properties:
+                  status:
+                    type: string
+                    const: ok
+                  queued:
+                    type: integer
+                    minimum: 0
+        "405":
+          $ref: "#/components/responses/MethodNotAllowed"
+  /metrics:
+    get:
+      tags: [service]
+      operationId: getMetrics
+      summary: Prometheus metrics
+      description: Jobs by state, stage-duration histograms, WebSocket clients, dropped snapshots.
+      security: []
+      responses:
+        "200":
+          description: Prometheus text exposition format 0.0.4.
+          content:
+            text/plain:
+              schema:
+                type: string
+        "405":
+          $ref: "#/components/responses/MethodNotAllowed"
+  /v1/robot:
+    get:
+      tags: [service]
+      operationId: getRobot
+      summary: The arm behind the server
+      responses:
+        "200":
+          description: Driver and connection state. No arm driver exists yet; `driver` is null.
+          content:
+            application/json:
+              schema:
+                $ref: "#/components/schemas/Robot"
+        "401":
+          $ref: "#/components/responses/Unauthorized"
+  /v1/jobs:
+    post:
+      tags: [jobs]
+      operationId: createJob
+      summary: Submit a job
+      parameters:
+        - name: Idempotency-Key
+          in: header
+          required: false
+          description: |
+            A Structured-Field string (e.g. `"2f1c..."`). A retry with the same key and the same
+            parts gets the original job back (header `Idempotent-Replayed: true`); the same key with
+            different parts is refused with 422; while the first request is still being processed, 409.
+          schema:
+            type: string
+            maxLength: 257
+      requestBody:
+        required: true
+        content:
+          multipart/form-data:
+            schema:
+              type: object
+              required: [left, right]
+              properties:
+                left:
+                  type: string
+                  contentMediaType: image/png
+                  description: Left image, PNG or JPEG (checked from its header before decoding).
+                right:
+                  type: string
+                  contentMediaType: image/png
+                  description: Right image, same size as the left one.
+                background_left:
+                  type: string
+                  contentMediaType: image/png
+                  description: The empty scene from the left camera (with background_right).
+                background_right:
+                  type: string
+                  contentMediaType: image/png
+                  description: The empty scene from the right camera (with background_left).
+                calibration:
+                  type: string
+                  description: Stereo calibration, OpenCV FileStorage YAML.
+                params:
+                  type: object
+                  description: Parameters, one section per stage name; validated before queueing.
+            encoding:
+              left:
+                contentType: image/png, image/jpeg
+              right:
+                contentType: image/png, image/jpeg
+              background_left:
+                contentType: image/png, image/jpeg
+              background_right:
+                contentType: image/png, image/jpeg
+              params:
+                contentType: application/json
+      responses:
+        "202":
+          description: Accepted and queued.
+          headers:
+            Location:
+              description: The job's URL.
+              schema:
+                type: string
+          content:
+            application/json:
+              schema:
+                $ref: "#/components/schemas/Job"
+        "400":
+          $ref: "#/components/responses/BadRequest"
+        "401":
+          $ref: "#/components/responses/Unauthorized"
+        "409":
+          $ref: "#/components/responses/Conflict"
+        "413":
+          $ref: "#/components/responses/TooLarge"
+        "415":
+          $ref: "#/components/responses/UnsupportedMediaType"
+        "422":
+          $ref: "#/components/responses/Unprocessable"
+        "429":
+          $ref: "#/components/responses/TooManyJobs"
+        "503":
+          $ref: "#/components/responses/Unavailable"
+    get:
+      tags: [jobs]
+      operationId: listJobs
+      summary: List jobs, newest first
+      parameters:
+        - name: limit
+          in: query
+          schema:
+            type: integer
+            minimum: 1
+            maximum: 1000
+            default: 100
+        - name: state
+          in: query
+          schema:
+            $ref: "#/components/schemas/JobState"
+      responses:
+        "200":
+          description: The jobs.
+          content:
+            application/json:
+              schema:
+                type: object
+                required: [jobs]
+                properties:
+                  jobs:
+                    type: array
+                    items:
+                      $ref: "#/components/schemas/Job"
+        "400":
+          $ref: "#/components/responses/BadRequest"
+        "401":
+          $ref: "#/components/responses/Unauthorized"
+  /v1/jobs/{id}:
+    parameters:
+      - $ref: "#/components/parameters/JobId"
+    get:
+      tags: [jobs]
+      operationId: getJob
+      summary: A job's state, stage, progress and ETA
+      responses:
+        "200":
+          description: The job. While it is not finished, `Retry-After` suggests a polling interval.
+          headers:
+            Retry-After:
+              description: Seconds until it is worth asking again (unfinished jobs only).
+              schema:
+                type: integer
+          content:
+            application/json:
+              schema:
+                $ref: "#/components/schemas/Job"
+        "401":
+          $ref: "#/components/responses/Unauthorized"
+        "404":
+          $ref: "#/components/responses/NotFound"
+  /v1/jobs/{id}:cancel:
+    parameters:
+      - $ref: "#/components/parameters/JobId"
+    post:
+      tags: [jobs]
+      operationId: cancelJob
+      summary: Cancel a job
+      description: A queued job is cancelled at once (200); a running one stops at its next stage boundary (202).
+      responses:
+        "200":
+          description: Cancelled.
+          content:
+            application/json:
+              schema:
+                $ref: "#/components/schemas/Job"
+        "202":
+          description: Cancellation requested; the job stops at its next stage boundary.
+          content:
+            application/json:
+              schema:
+                $ref: "#/components/schemas/Job"
+        "401":
+          $ref: "#/components/responses/Unauthorized"
+        "404":
+          $ref: "#/components/responses/NotFound"
+        "409":
+          $ref: "#/components/responses/Conflict"
+  /v1/jobs/{id}/artifacts/{name}:
+    parameters:
+      - $ref: "#/components/parameters/JobId"
+      - name: name
+        in: path
+        required: true
+        description: A plain file name of [A-Za-z0-9_.-], not starting with a dot.
+        schema:
+          type: string
+          pattern: "^[A-Za-z0-9_-][A-Za-z0-9_.-]{0,127}$"
+    get:
+      tags: [jobs]
+      operationId: getArtifact
+      summary: One artifact of a job
+      responses:
+        "200":
+          description: The file, with its media type.
+          content:
+            image/png:
+              schema:
+                type: string
+                contentMediaType: image/png
+            application/json:
+              schema:
+                type: object
+            image/svg+xml:
+              schema:
+                type: string
+            application/yaml:
+              schema:
+                type: string
+            application/octet-stream:
+              schema:
+                type: string
+        "400":
+          $ref: "#/components/responses/BadRequest"
+        "401":
+          $ref: "#/components/responses/Unauthorized"
+        "404":
+          $ref: "#/components/responses/NotFound"
+  /v1/jobs/{id}/events:
+    parameters:
+      - $ref: "#/components/parameters/JobId"
+      - $ref: "#/components/parameters/Since"
+      - $ref: "#/components/parameters/AccessToken"
+    get:
+      tags: [events]
+      operationId: streamJobEvents
+      summary: WebSocket stream of one job's events
+      description: |
+        Upgrade to WebSocket. Text frames are `Event` objects; a `snapshot` event is followed by a
+        binary frame with the PNG. Slow clients lose intermediate snapshots (latest-wins), never
+        stage, progress, log or job events: a client too far behind is closed with code 1008 and a
+        reason naming the seq to resume from.
+      responses:
+        "101":
+          description: Switching to the WebSocket protocol.
+          content:
+            application/json:
+              schema:
+                $ref: "#/components/schemas/Event"
+        "401":
+          $ref: "#/components/responses/Unauthorized"
+        "403":
+          $ref: "#/components/responses/Forbidden"
+        "404":
+          $ref: "#/components/responses/NotFound"
+        "426":
+          $ref: "#/components/responses/UpgradeRequired"
+  /v1/events:
+    parameters:
+      - $ref: "#/components/parameters/Since"
+      - $ref: "#/components/parameters/AccessToken"
+    get:
+      tags: [events]
+      operationId: streamAllEvents
+      summary: WebSocket stream of every job's events
+      responses:
+        "101":
+          description: Switching to the WebSocket protocol.
+          content:
+            application/json:
+              schema:
+                $ref: "#/components/schemas/Event"
+        "401":
+          $ref: "#/components/responses/Unauthorized"
+        "403":
+          $ref: "#/components/responses/Forbidden"
+        "426":
+          $ref: "#/components/responses/UpgradeRequired"
+components:
+  securitySchemes:
+    bearer:
+      type: http
+      scheme: bearer
+      description: Required under /v1 when the server was started with --token (or EASEL_TOKEN).
+  parameters:
+    JobId:
+      name: id
+      in: path
+      required: true
+      schema:
+        type: string
+        pattern: "^[0-9a-f]{32}$"
+    Since:
+      name: since
+      in: query
+      required: false
+      description: Replay retained events with a larger seq before live ones.
+      schema:
+        type: integer
+        minimum: 0
+    AccessToken:
+      name: access_token
+      in: query
+      required: false
+      description: The bearer token, for browsers that cannot set headers on a WebSocket.
+      schema:
+        type: string
+  schemas:
+    JobState:
+      type: string
+      enum: [queued, running, succeeded, failed, cancelled, interrupted]
+    Job:
+      type: object
+      required: [id, state, stage, stage_index, stage_count, progress, created, updated, artifacts, last_seq, links]
+      properties:
+        id:
+          type: string
+          pattern: "^[0-9a-f]{32}$"
+        state:
+          $ref: "#/components/schemas/JobState"
+        stage:
+          type: string
+          description: The current stage, or the last one that ran.
+        stage_index:
+          type: integer
+          minimum: 0
+        stage_count:
+          type: integer
+          minimum: 0
+        progress:
+          type: number
+          minimum: 0
+          maximum: 1
+        eta_seconds:
+          type: number
+          minimum: 0
+        created:
+          type: string
+          format: date-time
+        updated:
+          type: string
+          format: date-time
+        error:
+          type: string
+        artifacts:
+          type: array
+          items:
+            type: string
+        last_seq:
+          type: integer
+          minimum: 0
+        links:
+          type: object
+          required: [self, events, artifacts]
+          properties:
+            self:
+              type: string
+            events:
+              type: string
+            artifacts:
+              type: string
+    Event:
+      type: object
+      required: [seq, job, time, type]
+      properties:
+        seq:
+          type: integer
+          minimum: 0
+        job:
+          type: string
+        time:
+          type: string
+          format: date-time
+        type:
+          type: string
+          enum: [stage, progress, log, job, snapshot, resync]
+        stage:
+          type: string
+        index:
+          type: integer
+        count:
+          type: integer
+        status:
+          type: string
+          enum: [running, succeeded, failed, skipped]
+        ms:
+          type: number
+        artifacts:
+          type: array
+          items:
+            type: string
+        message:
+          type: string
+        fraction:
+          type: number
+        job_progress:
+          type: number
+        level:
+          type: string
+          enum: [debug, info, warning, error]
+        state:
+          $ref: "#/components/schemas/JobState"
+        error:
+          type: string
+        bytes:
+          type: integer
+        width:
+          type: integer
+        height:
+          type: integer
+        oldest_seq:
+          type: integer
+        reason:
+          type: string
+    Robot:
+      type: object
+      required: [driver, connected, state, detail]
+      properties:
+        driver:
+          type: [string, "null"]
+        connected:
+          type: boolean
+        state:
+          type: string
+        detail:
+          type: string
+    Problem:
+      type: object
+      description: RFC 9457 problem details.
+      required: [type, title, status]
+      properties:
+        type:
+          type: string
+          format: uri-reference
+        title:
+          type: string
+        status:
+          type: integer
+          minimum: 400
+          maximum: 599
+        detail:
+          type: string
+        instance:
+          type: string
+          format: uri-reference
+        errors:
+          type: array
+          items:
+            type: object
+            required: [field, reason]
+            properties:
+              field:
+                type: string
+              reason:
+                type: string
+  responses:
+    BadRequest:
+      description: Malformed request (framing, multipart, query).
+      content:
+        application/problem+json:
+          schema:
+            $ref: "#/components/schemas/Problem"
+    Unauthorized:
+      description: A bearer token is required or wrong.
+      headers:
+        WWW-Authenticate:
+          schema:
+            type: string
+      content:
+        application/problem+json:
+          schema:
+            $ref: "#/components/schemas/Problem"
+    Forbidden:
+      description: The WebSocket Origin does not match the Host.
+      content:
+        application/problem+json:
+          schema:
+            $ref: "#/components/schemas/Problem"
+    NotFound:
+      description: No such job or artifact.
+      content:
+        application/problem+json:
+          schema:
+            $ref: "#/components/schemas/Problem"
+    Conflict:
+      description: The job already finished, or the Idempotency-Key is still in flight.
+      content:
+        application/problem+json:
+          schema:
+            $ref: "#/components/schemas/Problem"
+    TooLarge:
+      description: The body is larger than the limit.
+      content:
+        application/problem+json:
+          schema:
+            $ref: "#/components/schemas/Problem"
+    UnsupportedMediaType:
+      description: Not multipart/form-data.
+      content:
+        application/problem+json:
+          schema:
+            $ref: "#/components/schemas/Problem"
+    Unprocessable:
+      description: A field is missing or invalid (`errors` names it).
+      content:
+        application/problem+json:
+          schema:
+            $ref: "#/components/schemas/Problem"
+    UpgradeRequired:
+      description: This is a WebSocket endpoint.
+      content:
+        application/problem+json:
+          schema:
+            $ref: "#/components/schemas/Problem"
+    MethodNotAllowed:
+      description: The resource does not support this method (see Allow).
+      headers:
+        Allow:
+          schema:
+            type: string
+      content:
+        application/problem+json:
+          schema:
+            $ref: "#/components/schemas/Problem"
+    TooManyJobs:
+      description: The queue is full.
+      headers:
+        Retry-After:
+          schema:
+            type: integer
+      content:
+        application/problem+json:
+          schema:
+            $ref: "#/components/schemas/Problem"
+    Unavailable:
+      description: The server is shutting down.
+      headers:
+        Retry-After:
+          schema:
+            type: integer
+      content:
+        application/problem+json:
+          schema:
+            $ref: "#/components/schemas/Problem"

@@ -1,0 +1,103 @@
+#include "easel/protocol/event.hpp"
+
+#include <stdexcept>
+
+namespace easel::protocol {
+namespace {
+
+struct TypeName {
+  const char* operator()(const StageEventData&) const { return "stage"; }
+  const char* operator()(const ProgressEventData&) const { return "progress"; }
+  const char* operator()(const LogEventData&) const { return "log"; }
+  const char* operator()(const JobEventData&) const { return "job"; }
+  const char* operator()(const SnapshotEventData&) const { return "snapshot"; }
+  const char* operator()(const ResyncEventData&) const { return "resync"; }
+};
+
+struct Writer {
+  nlohmann::json& j;
+  void operator()(const StageEventData& d) const {
+    j["stage"] = d.stage;
+    j["index"] = d.index;
+    j["count"] = d.count;
+    j["status"] = d.status;
+    j["ms"] = d.ms;
+    j["artifacts"] = d.artifacts;
+    if (!d.message.empty()) j["message"] = d.message;
+  }
+  void operator()(const ProgressEventData& d) const {
+    j["stage"] = d.stage;
+    j["fraction"] = d.fraction;
+    j["job_progress"] = d.job_progress;
+    if (!d.message.empty()) j["message"] = d.message;
+  }
+  void operator()(const LogEventData& d) const {
+    j["level"] = d.level;
+    j["message"] = d.message;
+  }
+  void operator()(const JobEventData& d) const {
+    j["state"] = to_string(d.state);
+    if (!d.error.empty()) j["error"] = d.error;
+  }
+  void operator()(const SnapshotEventData& d) const {
+    j["stage"] = d.stage;
+    j["bytes"] = d.bytes;
+    j["width"] = d.width;
+    j["height"] = d.height;
+  }
+  void operator()(const ResyncEventData& d) const {
+    j["oldest_seq"] = d.oldest_seq;
+    j["reason"] = d.reason;
+  }
+};
+
+}  // namespace
+
+const char* event_type(const EventData& data) {
+  return std::visit(TypeName{}, data);
+}
+
+void to_json(nlohmann::json& j, const Event& e) {
+  j = {{"seq", e.seq}, {"job", e.job}, {"time", e.time}, {"type", event_type(e.data)}};
+  std::visit(Writer{j}, e.data);
+}
+
+void from_json(const nlohmann::json& j, Event& e) {
+  e.seq = j.at("seq").get<std::uint64_t>();
+  e.job = j.at("job").get<std::string>();
+  e.time = j.at("time").get<std::string>();
+  const auto type = j.at("type").get<std::string>();
+  if (type == "stage") {
+    StageEventData d;
+    d.stage = j.at("stage").get<std::string>();
+    d.index = j.at("index").get<int>();
+    d.count = j.at("count").get<int>();
+    d.status = j.at("status").get<std::string>();
+    d.ms = j.at("ms").get<double>();
+    d.artifacts = j.at("artifacts").get<std::vector<std::string>>();
+    d.message = j.value("message", std::string());
+    e.data = d;
+  } else if (type == "progress") {
+    ProgressEventData d;
+    d.stage = j.at("stage").get<std::string>();
+    d.fraction = j.at("fraction").get<double>();
+    d.job_progress = j.at("job_progress").get<double>();
+    d.message = j.value("message", std::string());
+    e.data = d;
+  } else if (type == "log") {
+    e.data = LogEventData{j.at("level").get<std::string>(), j.at("message").get<std::string>()};
+  } else if (type == "job") {
+    e.data = JobEventData{job_state_from_string(j.at("state").get<std::string>()),
+                          j.value("error", std::string())};
+  } else if (type == "snapshot") {
+    e.data = SnapshotEventData{j.at("stage").get<std::string>(), j.at("bytes").get<std::uint64_t>(),
+                               j.at("width").get<int>(), j.at("height").get<int>()};
+  } else if (type == "resync") {
+    e.data =
+        ResyncEventData{j.at("oldest_seq").get<std::uint64_t>(), j.at("reason").get<std::string>()};
+  } else {
+    throw std::invalid_argument("type: unknown event type '" + type + "'");
+  }
+}
+
+}  // namespace easel::protocol

@@ -1,0 +1,83 @@
+#include "easel/protocol/job.hpp"
+
+#include <array>
+#include <stdexcept>
+
+namespace easel::protocol {
+namespace {
+
+constexpr std::array<std::pair<JobState, const char*>, 6> kStates{{
+    {JobState::queued, "queued"},
+    {JobState::running, "running"},
+    {JobState::succeeded, "succeeded"},
+    {JobState::failed, "failed"},
+    {JobState::cancelled, "cancelled"},
+    {JobState::interrupted, "interrupted"},
+}};
+
+}  // namespace
+
+const char* to_string(JobState s) {
+  for (const auto& [state, name] : kStates) {
+    if (state == s) return name;
+  }
+  return "unknown";
+}
+
+JobState job_state_from_string(const std::string& s) {
+  for (const auto& [state, name] : kStates) {
+    if (s == name) return state;
+  }
+  throw std::invalid_argument("state: unknown job state '" + s + "'");
+}
+
+bool is_terminal(JobState s) {
+  return s == JobState::succeeded || s == JobState::failed || s == JobState::cancelled ||
+         s == JobState::interrupted;
+}
+
+void to_json(nlohmann::json& j, const Job& job) {
+  const std::string self = "/v1/jobs/" + job.id;
+  j = {
+      {"id", job.id},
+      {"state", to_string(job.state)},
+      {"stage", job.stage},
+      {"stage_index", job.stage_index},
+      {"stage_count", job.stage_count},
+      {"progress", job.progress},
+      {"created", job.created},
+      {"updated", job.updated},
+      {"artifacts", job.artifacts},
+      {"last_seq", job.last_seq},
+      {"links",
+       {{"self", self}, {"events", self + "/events"}, {"artifacts", self + "/artifacts/"}}},
+  };
+  if (job.eta_seconds) j["eta_seconds"] = *job.eta_seconds;
+  if (!job.error.empty()) j["error"] = job.error;
+}
+
+void from_json(const nlohmann::json& j, Job& job) {
+  job.id = j.at("id").get<std::string>();
+  job.state = job_state_from_string(j.at("state").get<std::string>());
+  job.stage = j.at("stage").get<std::string>();
+  job.stage_index = j.at("stage_index").get<int>();
+  job.stage_count = j.at("stage_count").get<int>();
+  job.progress = j.at("progress").get<double>();
+  job.created = j.at("created").get<std::string>();
+  job.updated = j.at("updated").get<std::string>();
+  job.artifacts = j.at("artifacts").get<std::vector<std::string>>();
+  job.last_seq = j.at("last_seq").get<std::uint64_t>();
+  job.eta_seconds.reset();
+  if (j.contains("eta_seconds")) job.eta_seconds = j.at("eta_seconds").get<double>();
+  job.error = j.value("error", std::string());
+}
+
+void to_json(nlohmann::json& j, const JobList& list) {
+  j = {{"jobs", list.jobs}};
+}
+
+void from_json(const nlohmann::json& j, JobList& list) {
+  list.jobs = j.at("jobs").get<std::vector<Job>>();
+}
+
+}  // namespace easel::protocol

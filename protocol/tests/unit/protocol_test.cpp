@@ -1,0 +1,112 @@
+#include <gtest/gtest.h>
+
+#include "easel/protocol/event.hpp"
+#include "easel/protocol/job.hpp"
+#include "easel/protocol/problem.hpp"
+
+namespace easel::protocol {
+namespace {
+
+TEST(JobJson, RoundTripsEveryFieldAndAddsLinks) {
+  Job job;
+  job.id = "0123abcd";
+  job.state = JobState::running;
+  job.stage = "segment";
+  job.stage_index = 5;
+  job.stage_count = 9;
+  job.progress = 0.5;
+  job.eta_seconds = 12.5;
+  job.created = "2026-01-01T00:00:00Z";
+  job.updated = "2026-01-01T00:00:01Z";
+  job.artifacts = {"left.png", "mask.png"};
+  job.last_seq = 42;
+  const nlohmann::json j = job;
+  EXPECT_EQ(j.at("links").at("events"), "/v1/jobs/0123abcd/events");
+  EXPECT_EQ(j.at("state"), "running");
+  const Job back = j.get<Job>();
+  EXPECT_EQ(back.id, job.id);
+  EXPECT_EQ(back.state, job.state);
+  EXPECT_EQ(back.stage_index, 5);
+  EXPECT_EQ(back.artifacts, job.artifacts);
+  ASSERT_TRUE(back.eta_seconds.has_value());
+  EXPECT_DOUBLE_EQ(*back.eta_seconds, 12.5);
+  EXPECT_EQ(back.last_seq, 42U);
+  EXPECT_TRUE(back.error.empty());
+}
+
+TEST(JobJson, RejectsUnknownStateNamingIt) {
+  nlohmann::json j = Job{};
+  j["state"] = "sleeping";
+  try {
+    (void)j.get<Job>();
+    FAIL() << "expected an exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("sleeping"), std::string::npos);
+  }
+}
+
+TEST(JobJson, RejectsMissingField) {
+  nlohmann::json j = Job{};
+  j.erase("progress");
+  EXPECT_THROW((void)j.get<Job>(), nlohmann::json::exception);
+}
+
+TEST(JobState, TerminalStates) {
+  EXPECT_FALSE(is_terminal(JobState::queued));
+  EXPECT_FALSE(is_terminal(JobState::running));
+  EXPECT_TRUE(is_terminal(JobState::succeeded));
+  EXPECT_TRUE(is_terminal(JobState::interrupted));
+  for (const char* s : {"queued", "running", "succeeded", "failed", "cancelled", "interrupted"}) {
+    EXPECT_STREQ(to_string(job_state_from_string(s)), s);
+  }
+}
+
+TEST(EventJson, EveryTypeRoundTrips) {
+  const std::vector<EventData> all = {
+      StageEventData{"plan", 3, 9, "succeeded", 12.0, {"strokes.json"}, ""},
+      ProgressEventData{"plan", 0.25, 0.4, "routing"},
+      LogEventData{"info", "hello"},
+      JobEventData{JobState::failed, "stage 'plan': boom"},
+      SnapshotEventData{"paint", 1234, 64, 48},
+      ResyncEventData{17, "older events were discarded"},
+  };
+  std::uint64_t seq = 1;
+  for (const auto& data : all) {
+    const Event e{seq++, "job1", "2026-01-01T00:00:00.000Z", data};
+    const nlohmann::json j = e;
+    EXPECT_EQ(j.at("type"), event_type(data));
+    const Event back = j.get<Event>();
+    EXPECT_EQ(back.seq, e.seq);
+    EXPECT_EQ(back.data.index(), data.index());
+    EXPECT_EQ(nlohmann::json(back), j);
+  }
+}
+
+TEST(EventJson, RejectsUnknownTypeAndMissingFields) {
+  nlohmann::json j = Event{1, "j", "t", LogEventData{"info", "x"}};
+  j["type"] = "telepathy";
+  EXPECT_THROW((void)j.get<Event>(), std::invalid_argument);
+  nlohmann::json k = Event{1, "j", "t", StageEventData{}};
+  k.erase("status");
+  EXPECT_THROW((void)k.get<Event>(), nlohmann::json::exception);
+}
+
+TEST(ProblemJson, FollowsRfc9457) {
+  Problem p = make_problem(413, "body-too-large", "Request body too large", "limit is 10 bytes");
+  p.instance = "/v1/jobs";
+  p.errors.push_back({"left", "too big"});
+  const nlohmann::json j = p;
+  EXPECT_EQ(j.at("type"), "/problems/body-too-large");
+  EXPECT_EQ(j.at("status"), 413);
+  EXPECT_EQ(j.at("errors").at(0).at("field"), "left");
+  const Problem back = j.get<Problem>();
+  EXPECT_EQ(back.detail, p.detail);
+  EXPECT_EQ(back.errors.size(), 1U);
+  // RFC 9457 §3.1.1: an absent type means about:blank.
+  const Problem minimal = nlohmann::json{{"title", "Not Found"}, {"status", 404}}.get<Problem>();
+  EXPECT_EQ(minimal.type, "about:blank");
+  EXPECT_FALSE(nlohmann::json(minimal).contains("errors"));
+}
+
+}  // namespace
+}  // namespace easel::protocol

@@ -1,0 +1,27 @@
+easel_add_module(server
+  DEPENDS easel::pipeline easel::protocol
+  PRIVATE_DEPENDS Boost::headers SQLite::SQLite3 Threads::Threads)
+# Asio without the deprecated interfaces keeps the strand/executor model explicit (ECOSYSTEM.md §1.3).
+target_compile_definitions(easel_server PRIVATE BOOST_ASIO_NO_DEPRECATED BOOST_BEAST_USE_STD_STRING_VIEW)
+# GCC 12 at -O3 reports -Wnull-dereference inside Asio's scheduler and nlohmann's getters after
+# inlining (the pointers are checked on other paths); the warning stays on for every other module.
+# Set per source so it comes after the shared warning flags on the command line.
+file(GLOB_RECURSE server_all_srcs CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp"
+     "${CMAKE_CURRENT_SOURCE_DIR}/tests/*.cpp")
+set_source_files_properties(${server_all_srcs} PROPERTIES COMPILE_OPTIONS -Wno-null-dereference)
+# The tests build many strings as "literal" + std::to_string(...), on which GCC 12 at -O3 warns
+# falsely (-Wrestrict, GCC PR 105651).
+file(GLOB_RECURSE server_test_srcs CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/tests/*.cpp")
+set_source_files_properties(${server_test_srcs} PROPERTIES COMPILE_OPTIONS
+                            "-Wno-null-dereference;-Wno-restrict")
+if(TARGET easel_server_integration_tests)
+  target_compile_definitions(easel_server_integration_tests PRIVATE BOOST_ASIO_NO_DEPRECATED
+                                                                    BOOST_BEAST_USE_STD_STRING_VIEW)
+  target_link_libraries(easel_server_integration_tests PRIVATE Boost::headers)
+endif()
+if(TARGET easel_server_unit_tests)
+  target_compile_definitions(easel_server_unit_tests PRIVATE BOOST_BEAST_USE_STD_STRING_VIEW)
+  # The unit tests also cover internal pieces (event hub, framing checks, router).
+  target_include_directories(easel_server_unit_tests PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/src")
+  target_link_libraries(easel_server_unit_tests PRIVATE Boost::headers)
+endif()

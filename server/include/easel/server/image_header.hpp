@@ -1,0 +1,36 @@
+#pragma once
+// Reads an uploaded image's format and size from its first bytes, so an image that is not PNG or
+// JPEG, or that would decode to too many pixels, is refused before any decoder sees it
+// (decompression bombs).
+
+#include <cstdint>
+#include <stdexcept>
+#include <string_view>
+
+namespace easel::server {
+
+enum class ImageFormat { png, jpeg };
+[[nodiscard]] const char* to_string(ImageFormat f);
+
+struct ImageInfo {
+  ImageFormat format = ImageFormat::png;
+  int width = 0;
+  int height = 0;
+};
+
+struct ImageLimits {
+  int max_width = 8192;
+  int max_height = 8192;
+  std::int64_t max_pixels = 40'000'000;
+};
+
+class ImageHeaderError : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
+
+/// Throws ImageHeaderError when the bytes are not a PNG (signature + IHDR) or a JPEG (SOI, then a
+/// SOF marker before the scan), or the size is zero or over the limits.
+[[nodiscard]] ImageInfo read_image_header(std::string_view bytes, const ImageLimits& limits = {});
+
+}  // namespace easel::server

@@ -1,0 +1,66 @@
+#pragma once
+// Everything the server can be told, with the defaults `easel serve` uses when told nothing.
+
+#include <chrono>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <string>
+
+#include "easel/pipeline/job.hpp"
+#include "easel/server/image_header.hpp"
+#include "easel/server/multipart.hpp"
+
+namespace easel::server {
+
+struct HttpLimits {
+  std::size_t header_bytes = 16 * 1024;             ///< request line + headers; more → 431
+  std::size_t upload_body_bytes = 128ULL << 20;     ///< POST /v1/jobs; more → 413
+  std::size_t small_body_bytes = 64 * 1024;         ///< every other request; more → 413
+  std::chrono::milliseconds read_timeout{30'000};   ///< idle keep-alive and header read
+  std::chrono::milliseconds body_timeout{120'000};  ///< reading a request body
+  std::chrono::milliseconds write_timeout{30'000};  ///< one HTTP response
+  std::size_t max_connections = 1024;  ///< HTTP + WebSocket; beyond it new sockets are closed
+};
+
+struct WebSocketLimits {
+  std::size_t max_message_bytes = 64 * 1024;  ///< client → server messages
+  std::size_t max_queued_bytes = 8ULL << 20;  ///< pending stage/progress/log frames per client
+  std::chrono::milliseconds write_timeout{10'000};  ///< one frame; a stalled client is closed
+  std::chrono::milliseconds idle_timeout{30'000};   ///< pings at half of it; silence → closed
+};
+
+struct JobLimits {
+  int workers = 1;  ///< jobs running at once (each is CPU-heavy; the host has few cores)
+  std::size_t queue_capacity = 16;       ///< queued (not running) jobs; more → 429
+  std::chrono::seconds retry_after{10};  ///< advertised with 429
+  std::size_t replay_events = 20'000;    ///< events kept in memory for ?since= resumption
+  std::chrono::milliseconds snapshot_interval{
+      100};                      ///< at most one PNG snapshot per job per interval
+  pipeline::InputLimits inputs;  ///< passed to run_job
+  ImageLimits images;            ///< checked on the upload, before anything is decoded
+  MultipartLimits multipart;
+  std::size_t max_params_bytes = 256 * 1024;
+  std::size_t max_calibration_bytes = 256 * 1024;
+};
+
+/// Builds the stages of a new job. The default is pipeline::default_stages(); tests substitute
+/// their own.
+using StageFactory = std::function<pipeline::StageList()>;
+
+struct ServerOptions {
+  std::string bind_address = "127.0.0.1";
+  std::uint16_t port = 8080;                      ///< 0 picks a free port (see Server::port())
+  std::filesystem::path data_dir = "easel-data";  ///< easel.db and jobs/<id>/
+  std::string token;  ///< when not empty, /v1 requires "Authorization: Bearer <token>"
+  int io_threads = 2;
+  HttpLimits http;
+  WebSocketLimits websocket;
+  JobLimits jobs;
+  StageFactory stages = pipeline::default_stages;
+  /// On start, a job found queued or running is queued again and resumes from its last finished
+  /// stage (true), or is marked interrupted with the reason (false).
+  bool resume_interrupted_jobs = true;
+};
+
+}  // namespace easel::server

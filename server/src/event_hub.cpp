@@ -1,0 +1,119 @@
+#include "event_hub.hpp"
+
+#include <algorithm>
+
+#include "clock.hpp"
+
+namespace easel::server {
+
+EventHub::EventHub(std::uint64_t last_seq, std::size_t replay_capacity)
+    : seq_(last_seq), capacity_(replay_capacity == 0 ? 1 : replay_capacity) {
+  // Events retained before a restart are gone; a client resuming from an older seq must resync.
+  discarded_up_to_ = last_seq;
+}
+
+FramePtr EventHub::make_frame(const std::string& job, const protocol::EventData& data,
+                              std::uint64_t seq) {
+  const protocol::Event event{seq, job, rfc3339_now(true), data};
+  auto frame = std::make_shared<OutFrame>();
+  frame->seq = seq;
+  frame->job = job;
+  frame->text = std::make_shared<const std::string>(nlohmann::json(event).dump());
+  return frame;
+}
+
+void EventHub::fan_out(const FramePtr& frame) {
+  std::size_t live = 0;
+  for (auto& s : subscribers_) {
+    auto sink = s.sink.lock();
+    if (!sink) continue;
+    subscribers_[live++] = s;
+    if (s.job.empty() || s.job == frame->job) sink->deliver(frame);
+  }
+  subscribers_.resize(live);
+}
+
+FramePtr EventHub::publish(const std::string& job, protocol::EventData data) {
+  const std::lock_guard lock(mutex_);
+  auto frame = make_frame(job, data, ++seq_);
+  recent_.push_back(frame);
+  while (recent_.size() > capacity_) {
+    discarded_up_to_ = recent_.front()->seq;
+    recent_.pop_front();
+  }
+  fan_out(frame);
+  return frame;
+}
+
+FramePtr EventHub::publish_snapshot(const std::string& job, const std::string& stage,
+                                    std::string png, int width, int height) {
+  const std::lock_guard lock(mutex_);
+  const auto bytes = static_cast<std::uint64_t>(png.size());
+  auto base = make_frame(job, protocol::SnapshotEventData{stage, bytes, width, height}, ++seq_);
+  auto frame = std::make_shared<OutFrame>(*base);
+  frame->snapshot = true;
+  frame->binary = std::make_shared<const std::string>(std::move(png));
+  snapshots_[job] = frame;
+  fan_out(frame);
+  return frame;
+}
+
+void EventHub::forget_snapshot(const std::string& job) {
+  const std::lock_guard lock(mutex_);
+  snapshots_.erase(job);
+}
+
+EventHub::Subscription EventHub::subscribe(const std::shared_ptr<EventSink>& sink,
+                                           const std::string& job,
+                                           std::optional<std::uint64_t> since) {
+  const std::lock_guard lock(mutex_);
+  Subscription sub;
+  if (since) {
+    if (*since < discarded_up_to_) {
+      const std::uint64_t oldest = recent_.empty() ? seq_ + 1 : recent_.front()->seq;
+      sub.replay.push_back(make_frame(
+          job,
+          protocol::ResyncEventData{oldest, "events up to seq " + std::to_string(discarded_up_to_) +
+                                                " are no longer retained; read the job state "
+                                                "over HTTP"},
+          0));
+    }
+    // Snapshots are latest-wins: only the newest one per job is replayed, in seq order.
+    std::vector<FramePtr> snaps;
+    for (const auto& [id, f] : snapshots_) {
+      if (f->seq > *since && (job.empty() || id == job)) snaps.push_back(f);
+    }
+    std::sort(snaps.begin(), snaps.end(),
+              [](const FramePtr& a, const FramePtr& b) { return a->seq < b->seq; });
+    auto s = snaps.begin();
+    for (const auto& f : recent_) {
+      if (f->seq <= *since || !(job.empty() || f->job == job)) continue;
+      while (s != snaps.end() && (*s)->seq < f->seq)
+        sub.replay.push_back(*s++);
+      sub.replay.push_back(f);
+    }
+    while (s != snaps.end())
+      sub.replay.push_back(*s++);
+  }
+  subscribers_.push_back({sink, job});
+  return sub;
+}
+
+std::uint64_t EventHub::last_seq() const {
+  const std::lock_guard lock(mutex_);
+  return seq_;
+}
+
+void EventHub::close_all() {
+  std::vector<std::shared_ptr<EventSink>> sinks;
+  {
+    const std::lock_guard lock(mutex_);
+    for (auto& s : subscribers_) {
+      if (auto p = s.sink.lock()) sinks.push_back(std::move(p));
+    }
+  }
+  for (auto& s : sinks)
+    s->go_away();
+}
+
+}  // namespace easel::server

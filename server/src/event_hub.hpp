@@ -1,0 +1,79 @@
+#pragma once
+// Fan-out of job events to WebSocket clients. Every event is serialised once into an immutable
+// frame that all clients share; each client keeps its own bounded queue (websocket_session.cpp).
+// The hub also keeps the most recent events so a client can resume from a sequence number.
+
+#include <cstdint>
+#include <deque>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "easel/protocol/event.hpp"
+
+namespace easel::server {
+
+struct OutFrame {
+  std::uint64_t seq = 0;
+  std::string job;
+  bool snapshot = false;
+  std::shared_ptr<const std::string> text;    ///< the JSON event
+  std::shared_ptr<const std::string> binary;  ///< the PNG, for snapshots
+};
+using FramePtr = std::shared_ptr<const OutFrame>;
+
+/// A client of the hub. Both calls come from any thread and must only post onto the client's
+/// strand.
+class EventSink {
+ public:
+  virtual ~EventSink() = default;
+  virtual void deliver(FramePtr frame) = 0;
+  /// The server is shutting down: close with 1001 once pending frames are written.
+  virtual void go_away() = 0;
+};
+
+class EventHub {
+ public:
+  EventHub(std::uint64_t last_seq, std::size_t replay_capacity);
+
+  /// Assigns the next sequence number, serialises, remembers (except snapshots) and delivers.
+  FramePtr publish(const std::string& job, protocol::EventData data);
+  FramePtr publish_snapshot(const std::string& job, const std::string& stage, std::string png,
+                            int width, int height);
+  /// Forgets the job's latest snapshot (called when it finishes).
+  void forget_snapshot(const std::string& job);
+
+  struct Subscription {
+    std::vector<FramePtr> replay;  ///< events after `since`, in order, to send before live ones
+  };
+  /// `job` empty = every job. `since`: replay retained events with seq > since (and the latest
+  /// snapshot); when events after `since` were already discarded, the replay starts with a resync
+  /// event.
+  Subscription subscribe(const std::shared_ptr<EventSink>& sink, const std::string& job,
+                         std::optional<std::uint64_t> since);
+
+  [[nodiscard]] std::uint64_t last_seq() const;
+  /// Asks every client to go away (shutdown).
+  void close_all();
+
+ private:
+  FramePtr make_frame(const std::string& job, const protocol::EventData& data, std::uint64_t seq);
+  void fan_out(const FramePtr& frame);  // under mutex_
+
+  struct Subscriber {
+    std::weak_ptr<EventSink> sink;
+    std::string job;
+  };
+  mutable std::mutex mutex_;
+  std::uint64_t seq_;
+  std::size_t capacity_;
+  std::deque<FramePtr> recent_;
+  std::uint64_t discarded_up_to_ = 0;  // highest seq dropped from recent_
+  std::map<std::string, FramePtr> snapshots_;
+  std::vector<Subscriber> subscribers_;
+};
+
+}  // namespace easel::server

@@ -1,0 +1,446 @@
+#include "job_manager.hpp"
+
+#include <algorithm>
+#include <opencv2/imgcodecs.hpp>
+
+#include "clock.hpp"
+#include "easel/pipeline/errors.hpp"
+#include "easel/pipeline/job_directory.hpp"
+
+namespace easel::server {
+namespace {
+
+using protocol::JobState;
+
+const char* const kInputNames[] = {"left", "right", "background_left", "background_right",
+                                   "calibration"};
+
+// The same checks run_job makes, done at submission so a bad parameter is a 422, not a failed job.
+void validate_params(const StageFactory& factory, const nlohmann::json& params) {
+  auto stages = factory();
+  std::set<std::string> names;
+  for (auto& s : stages) {
+    names.insert(s->name());
+    (void)s->configure(params.contains(s->name()) ? params.at(s->name()) : nlohmann::json());
+  }
+  for (const auto& item : params.items()) {
+    if (!names.contains(item.key())) {
+      throw pipeline::ParamError(item.key(), "is not a stage of this job");
+    }
+  }
+}
+
+}  // namespace
+
+// Turns the pipeline's callbacks (on the worker thread) into job state and hub events.
+class JobManager::Reporter final : public pipeline::Observer {
+ public:
+  Reporter(JobManager& m, std::string id) : m_(m), id_(std::move(id)) {}
+
+  void on_stage(const pipeline::StageEvent& e) override {
+    const bool finished =
+        e.status == pipeline::StageStatus::succeeded || e.status == pipeline::StageStatus::skipped;
+    index_ = e.index;
+    count_ = std::max(1, e.count);
+    auto frame = m_.hub_.publish(
+        id_, protocol::StageEventData{e.stage, e.index, e.count, pipeline::to_string(e.status),
+                                      e.ms, e.artifacts, e.message});
+    m_.mutate(
+        id_,
+        [&](protocol::Job& j) {
+          j.stage = e.stage;
+          j.stage_index = e.index;
+          j.stage_count = e.count;
+          j.progress = (e.index + (finished ? 1.0 : 0.0)) / count_;
+          for (const auto& a : e.artifacts) {
+            if (std::find(j.artifacts.begin(), j.artifacts.end(), a) == j.artifacts.end()) {
+              j.artifacts.push_back(a);
+            }
+          }
+          j.last_seq = frame->seq;
+        },
+        true);
+    if (e.status == pipeline::StageStatus::succeeded)
+      m_.metrics_.observe_stage(e.stage, e.ms / 1000.0);
+  }
+
+  void on_progress(const std::string& stage, double fraction, const std::string& message) override {
+    fraction = std::clamp(fraction, 0.0, 1.0);
+    const double job_progress = (index_ + fraction) / count_;
+    auto frame =
+        m_.hub_.publish(id_, protocol::ProgressEventData{stage, fraction, job_progress, message});
+    m_.mutate(
+        id_,
+        [&](protocol::Job& j) {
+          j.progress = job_progress;
+          j.last_seq = frame->seq;
+        },
+        false);
+  }
+
+  void on_snapshot(const std::string& stage, const cv::Mat& bgr) override {
+    const auto now = std::chrono::steady_clock::now();
+    if (bgr.empty() || now - last_snapshot_ < m_.options_.jobs.snapshot_interval) return;
+    last_snapshot_ = now;
+    std::vector<unsigned char> png;
+    // Fast compression: the live view values latency over bytes.
+    if (!cv::imencode(".png", bgr, png, {cv::IMWRITE_PNG_COMPRESSION, 1})) return;
+    auto frame = m_.hub_.publish_snapshot(id_, stage, std::string(png.begin(), png.end()), bgr.cols,
+                                          bgr.rows);
+    m_.mutate(
+        id_, [&](protocol::Job& j) { j.last_seq = frame->seq; }, false);
+  }
+
+  void on_log(pipeline::LogLevel level, const std::string& message) override {
+    auto frame = m_.hub_.publish(id_, protocol::LogEventData{pipeline::to_string(level), message});
+    m_.mutate(
+        id_, [&](protocol::Job& j) { j.last_seq = frame->seq; }, false);
+  }
+
+ private:
+  JobManager& m_;
+  std::string id_;
+  int index_ = 0;
+  int count_ = 1;
+  std::chrono::steady_clock::time_point last_snapshot_{};
+};
+
+JobManager::JobManager(const ServerOptions& options, JobStore& store, EventHub& hub,
+                       Metrics& metrics)
+    : options_(options),
+      store_(store),
+      hub_(hub),
+      metrics_(metrics),
+      rng_(std::random_device{}()) {}
+
+JobManager::~JobManager() {
+  stop();
+}
+
+template <class Change>
+protocol::Job JobManager::mutate(const std::string& id, Change&& change, bool persist) {
+  protocol::Job copy;
+  {
+    const std::lock_guard lock(mutex_);
+    auto& live = jobs_.at(id);
+    change(live.job);
+    live.job.updated = rfc3339_now();
+    if (live.job.state == JobState::running && live.job.progress > 0.02) {
+      const double elapsed =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - live.started).count();
+      live.job.eta_seconds = elapsed / live.job.progress * (1.0 - live.job.progress);
+    } else {
+      live.job.eta_seconds.reset();
+    }
+    copy = live.job;
+  }
+  if (persist) store_.update(copy);
+  return copy;
+}
+
+void JobManager::publish_state(const protocol::Job& job) {
+  auto frame = hub_.publish(job.id, protocol::JobEventData{job.state, job.error});
+  mutate(
+      job.id, [&](protocol::Job& j) { j.last_seq = frame->seq; }, true);
+}
+
+std::filesystem::path JobManager::work_dir(const std::string& id) const {
+  return options_.data_dir / "jobs" / id / "work";
+}
+
+void JobManager::start() {
+  std::vector<protocol::Job> requeued, interrupted;
+  {
+    const std::lock_guard lock(mutex_);
+    stopping_ = false;
+    for (auto& stored : store_.all()) {
+      Live live;
+      live.job = stored.job;
+      const bool unfinished = !protocol::is_terminal(live.job.state);
+      if (unfinished && options_.resume_interrupted_jobs) {
+        live.job.state = JobState::queued;
+        live.job.error.clear();
+        queue_.push_back(live.job.id);
+        requeued.push_back(live.job);
+      } else if (unfinished) {
+        live.job.error = std::string("the server stopped while the job was ") +
+                         protocol::to_string(live.job.state) + "; it was not resumed";
+        live.job.state = JobState::interrupted;
+        interrupted.push_back(live.job);
+      }
+      order_.push_back(live.job.id);
+      jobs_[live.job.id] = std::move(live);
+    }
+  }
+  for (const auto& j : requeued) {
+    hub_.publish(j.id, protocol::LogEventData{"info",
+                                              "queued again after a server restart; it "
+                                              "resumes after its last finished stage"});
+    publish_state(j);
+  }
+  for (const auto& j : interrupted)
+    publish_state(j);
+  for (int i = 0; i < std::max(1, options_.jobs.workers); ++i) {
+    workers_.emplace_back([this] { worker_loop(); });
+  }
+}
+
+void JobManager::stop() {
+  {
+    const std::lock_guard lock(mutex_);
+    if (stopping_ && workers_.empty()) return;
+    stopping_ = true;
+    for (auto& [id, live] : jobs_) {
+      if (live.job.state == JobState::running) live.cancel->store(true);
+    }
+  }
+  wake_.notify_all();
+  for (auto& w : workers_) {
+    if (w.joinable()) w.join();
+  }
+  workers_.clear();
+}
+
+std::string JobManager::new_id() {
+  static constexpr char kHex[] = "0123456789abcdef";
+  std::string id;
+  for (int i = 0; i < 2; ++i) {
+    auto v = rng_();
+    for (int k = 0; k < 16; ++k, v >>= 4)
+      id.push_back(kHex[v & 0xF]);
+  }
+  return id;
+}
+
+SubmitResult JobManager::submit(const Submission& submission) {
+  const std::string& key = submission.idempotency_key;
+  if (!key.empty()) {
+    if (auto existing = store_.find_by_idempotency_key(key)) {
+      if (existing->fingerprint != submission.fingerprint) {
+        throw SubmitError(422, "idempotency-key-reused",
+                          "Idempotency-Key was already used for a different request");
+      }
+      const std::lock_guard lock(mutex_);
+      return {jobs_.at(existing->job.id).job, true};
+    }
+  }
+  try {
+    validate_params(options_.stages, submission.params);
+  } catch (const pipeline::ParamError& e) {
+    throw SubmitError(422, "invalid-params", e.what());
+  } catch (const std::exception& e) {
+    throw SubmitError(422, "invalid-params", std::string("params: ") + e.what());
+  }
+
+  std::string id;
+  {
+    const std::lock_guard lock(mutex_);
+    if (stopping_) throw SubmitError(503, "shutting-down", "the server is shutting down");
+    if (queue_.size() >= options_.jobs.queue_capacity) {
+      throw SubmitError(429, "queue-full",
+                        "the job queue is full (" + std::to_string(queue_.size()) +
+                            " jobs waiting); retry later");
+    }
+    if (!key.empty() && !submitting_keys_.insert(key).second) {
+      throw SubmitError(409, "idempotency-key-in-flight",
+                        "a request with this Idempotency-Key is still being processed");
+    }
+    id = new_id();
+  }
+  struct KeyRelease {
+    JobManager& m;
+    const std::string& key;
+    ~KeyRelease() {
+      if (key.empty()) return;
+      const std::lock_guard lock(m.mutex_);
+      m.submitting_keys_.erase(key);
+    }
+  } release{*this, key};
+
+  StoredJob stored;
+  stored.job.id = id;
+  stored.job.state = JobState::queued;
+  stored.job.created = stored.job.updated = rfc3339_now();
+  stored.idempotency_key = key;
+  stored.fingerprint = submission.fingerprint;
+  const auto uploads = options_.data_dir / "jobs" / id / "uploads";
+  std::filesystem::create_directories(uploads);
+  for (const auto& f : submission.files) {
+    pipeline::write_file_atomic(uploads / f.filename, std::string(f.bytes));
+    stored.inputs[f.name] = f.filename;
+  }
+  stored.inputs["params"] = submission.params;
+  store_.insert(stored);
+  {
+    const std::lock_guard lock(mutex_);
+    Live live;
+    live.job = stored.job;
+    jobs_[id] = std::move(live);
+    order_.push_back(id);
+    queue_.push_back(id);
+  }
+  wake_.notify_one();
+  publish_state(stored.job);
+  const std::lock_guard lock(mutex_);
+  return {jobs_.at(id).job, false};
+}
+
+std::optional<protocol::Job> JobManager::get(const std::string& id) const {
+  const std::lock_guard lock(mutex_);
+  const auto it = jobs_.find(id);
+  if (it == jobs_.end()) return std::nullopt;
+  return it->second.job;
+}
+
+std::vector<protocol::Job> JobManager::list(std::size_t limit,
+                                            std::optional<protocol::JobState> state) const {
+  const std::lock_guard lock(mutex_);
+  std::vector<protocol::Job> out;
+  for (auto it = order_.rbegin(); it != order_.rend() && out.size() < limit; ++it) {
+    const auto& job = jobs_.at(*it).job;
+    if (!state || job.state == *state) out.push_back(job);
+  }
+  return out;
+}
+
+std::map<std::string, long> JobManager::counts_by_state() const {
+  std::map<std::string, long> counts;
+  for (const auto s : {JobState::queued, JobState::running, JobState::succeeded, JobState::failed,
+                       JobState::cancelled, JobState::interrupted}) {
+    counts[protocol::to_string(s)] = 0;
+  }
+  const std::lock_guard lock(mutex_);
+  for (const auto& [id, live] : jobs_)
+    ++counts[protocol::to_string(live.job.state)];
+  return counts;
+}
+
+std::size_t JobManager::queued() const {
+  const std::lock_guard lock(mutex_);
+  return queue_.size();
+}
+
+CancelOutcome JobManager::cancel(const std::string& id, protocol::Job& job) {
+  bool was_queued = false;
+  {
+    const std::lock_guard lock(mutex_);
+    const auto it = jobs_.find(id);
+    if (it == jobs_.end()) return CancelOutcome::not_found;
+    auto& live = it->second;
+    if (protocol::is_terminal(live.job.state)) {
+      job = live.job;
+      return CancelOutcome::already_finished;
+    }
+    live.user_cancelled = true;
+    live.cancel->store(true);
+    const auto q = std::find(queue_.begin(), queue_.end(), id);
+    if (q != queue_.end()) {
+      queue_.erase(q);
+      was_queued = true;
+    }
+  }
+  if (!was_queued) {
+    job = *get(id);
+    return CancelOutcome::requested;
+  }
+  job = mutate(
+      id,
+      [](protocol::Job& j) {
+        j.state = JobState::cancelled;
+        j.error = "cancelled before it started";
+      },
+      true);
+  publish_state(job);
+  job = *get(id);
+  return CancelOutcome::cancelled;
+}
+
+void JobManager::worker_loop() {
+  while (true) {
+    std::string id;
+    {
+      std::unique_lock lock(mutex_);
+      wake_.wait(lock, [this] { return stopping_ || !queue_.empty(); });
+      if (stopping_) return;
+      id = queue_.front();
+      queue_.pop_front();
+      auto& live = jobs_.at(id);
+      live.job.state = JobState::running;
+      live.started = std::chrono::steady_clock::now();
+    }
+    run_one(id);
+  }
+}
+
+void JobManager::run_one(const std::string& id) {
+  const auto stored = store_.get(id);
+  std::shared_ptr<std::atomic<bool>> cancel;
+  {
+    const std::lock_guard lock(mutex_);
+    cancel = jobs_.at(id).cancel;
+  }
+  publish_state(mutate(
+      id, [](protocol::Job& j) { j.error.clear(); }, true));
+
+  pipeline::JobInputs inputs;
+  const auto uploads = options_.data_dir / "jobs" / id / "uploads";
+  const nlohmann::json spec = stored ? stored->inputs : nlohmann::json::object();
+  auto file = [&](const char* name) -> std::optional<std::filesystem::path> {
+    if (!spec.contains(name)) return std::nullopt;
+    return uploads / spec.at(name).get<std::string>();
+  };
+  inputs.left = file("left").value_or(uploads / "left.png");
+  inputs.right = file("right").value_or(uploads / "right.png");
+  inputs.background_left = file("background_left");
+  inputs.background_right = file("background_right");
+  inputs.calibration = file("calibration");
+  inputs.params = spec.value("params", nlohmann::json::object());
+
+  pipeline::RunOptions run;
+  run.resume = true;
+  run.limits = options_.jobs.inputs;
+  run.cancel = cancel.get();
+  Reporter reporter(*this, id);
+  JobState final_state = JobState::failed;
+  std::string error;
+  try {
+    auto stages = options_.stages();
+    const auto result = pipeline::run_job(inputs, stages, work_dir(id), reporter, run);
+    if (result.succeeded) {
+      final_state = JobState::succeeded;
+    } else if (result.manifest.value("state", "") == "cancelled") {
+      final_state = JobState::cancelled;
+      error = result.error;
+    } else {
+      error = result.error;
+    }
+  } catch (const std::exception& e) {
+    error = e.what();
+  }
+
+  bool user_cancelled = false;
+  bool stopping = false;
+  {
+    const std::lock_guard lock(mutex_);
+    user_cancelled = jobs_.at(id).user_cancelled;
+    stopping = stopping_;
+  }
+  if (final_state == JobState::cancelled && !user_cancelled && stopping) {
+    // Stopped by shutdown at a stage boundary: the job directory holds every finished stage, and
+    // the next start resumes it. Not a user-visible failure.
+    final_state = JobState::queued;
+    error.clear();
+  }
+  const auto job = mutate(
+      id,
+      [&](protocol::Job& j) {
+        j.state = final_state;
+        j.error = error;
+        if (final_state == JobState::succeeded) j.progress = 1.0;
+      },
+      true);
+  if (protocol::is_terminal(final_state)) hub_.forget_snapshot(id);
+  publish_state(job);
+}
+
+}  // namespace easel::server

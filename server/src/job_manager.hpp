@@ -1,0 +1,119 @@
+#pragma once
+// Jobs from submission to a finished job directory: a bounded FIFO feeds a small pool of worker
+// threads that call pipeline::run_job. The I/O threads only enqueue and read; they never run a
+// stage.
+
+#include <atomic>
+#include <condition_variable>
+#include <deque>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <random>
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "easel/protocol/job.hpp"
+#include "easel/server/job_store.hpp"
+#include "easel/server/options.hpp"
+#include "event_hub.hpp"
+#include "metrics.hpp"
+
+namespace easel::server {
+
+/// Why a submission was refused; `status` is the HTTP status to answer with.
+class SubmitError : public std::runtime_error {
+ public:
+  SubmitError(int status, std::string slug, const std::string& detail)
+      : std::runtime_error(detail), status_(status), slug_(std::move(slug)) {}
+  [[nodiscard]] int status() const { return status_; }
+  [[nodiscard]] const std::string& slug() const { return slug_; }
+
+ private:
+  int status_;
+  std::string slug_;
+};
+
+struct UploadFile {
+  std::string name;  ///< form field: left, right, background_left, background_right, calibration
+  std::string filename;  ///< stored as, e.g. left.png
+  std::string_view bytes;
+};
+
+struct Submission {
+  std::vector<UploadFile> files;
+  nlohmann::json params = nlohmann::json::object();
+  std::string idempotency_key;
+  std::string fingerprint;
+};
+
+struct SubmitResult {
+  protocol::Job job;
+  bool replayed = false;  ///< an earlier request with the same Idempotency-Key made this job
+};
+
+enum class CancelOutcome { cancelled, requested, not_found, already_finished };
+
+class JobManager {
+ public:
+  JobManager(const ServerOptions& options, JobStore& store, EventHub& hub, Metrics& metrics);
+  ~JobManager();
+  JobManager(const JobManager&) = delete;
+  JobManager& operator=(const JobManager&) = delete;
+
+  /// Loads the store, re-queues (or marks interrupted) unfinished jobs, starts the workers.
+  void start();
+  /// Refuses new jobs, asks running ones to stop at the next stage boundary (they are left queued,
+  /// so they resume on the next start) and joins the workers.
+  void stop();
+
+  /// Throws SubmitError (429 queue full, 409 / 422 idempotency conflicts, 503 shutting down).
+  SubmitResult submit(const Submission& submission);
+  [[nodiscard]] std::optional<protocol::Job> get(const std::string& id) const;
+  /// Newest first; `state` filters when given.
+  [[nodiscard]] std::vector<protocol::Job> list(std::size_t limit,
+                                                std::optional<protocol::JobState> state) const;
+  CancelOutcome cancel(const std::string& id, protocol::Job& job);
+  [[nodiscard]] std::filesystem::path work_dir(const std::string& id) const;
+  [[nodiscard]] std::map<std::string, long> counts_by_state() const;
+  [[nodiscard]] std::size_t queued() const;
+
+ private:
+  struct Live {
+    protocol::Job job;
+    std::shared_ptr<std::atomic<bool>> cancel = std::make_shared<std::atomic<bool>>(false);
+    bool user_cancelled = false;
+    std::chrono::steady_clock::time_point started{};
+  };
+  class Reporter;
+
+  void worker_loop();
+  void run_one(const std::string& id);
+  std::string new_id();
+  /// Applies `change` to the in-memory job under the lock, then persists and returns a copy.
+  template <class Change>
+  protocol::Job mutate(const std::string& id, Change&& change, bool persist);
+  void publish_state(const protocol::Job& job);
+
+  const ServerOptions& options_;
+  JobStore& store_;
+  EventHub& hub_;
+  Metrics& metrics_;
+
+  mutable std::mutex mutex_;
+  std::condition_variable wake_;
+  std::map<std::string, Live> jobs_;
+  std::vector<std::string> order_;  // submission order
+  std::deque<std::string> queue_;
+  std::set<std::string> submitting_keys_;
+  bool stopping_ = false;
+  std::mt19937_64 rng_;
+  std::vector<std::thread> workers_;
+};
+
+}  // namespace easel::server

@@ -1,0 +1,44 @@
+#pragma once
+// What a route answers, independent of Beast's message types so routes can be tested as functions.
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "easel/protocol/problem.hpp"
+
+namespace easel::server {
+
+struct Reply {
+  int status = 200;
+  std::string content_type = "application/json";
+  std::string body;
+  std::vector<std::pair<std::string, std::string>> headers;
+  std::optional<std::filesystem::path> file;  ///< sent as the body instead of `body`
+  bool close = false;                         ///< close the connection after this reply
+};
+
+inline Reply json_reply(int status, const nlohmann::json& j) {
+  Reply r;
+  r.status = status;
+  r.body = j.dump();
+  return r;
+}
+
+inline Reply problem_reply(protocol::Problem p, const std::string& instance) {
+  p.instance = instance;
+  Reply r;
+  r.status = p.status;
+  r.content_type = protocol::kProblemMediaType;
+  r.body = nlohmann::json(p).dump();
+  return r;
+}
+
+inline Reply problem_reply(int status, const std::string& slug, const std::string& title,
+                           const std::string& detail, const std::string& instance) {
+  return problem_reply(protocol::make_problem(status, slug, title, detail), instance);
+}
+
+}  // namespace easel::server

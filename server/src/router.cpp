@@ -1,0 +1,464 @@
+#include "router.hpp"
+
+#include <algorithm>
+#include <boost/beast/http/field.hpp>
+#include <boost/beast/websocket/rfc6455.hpp>
+#include <charconv>
+#include <map>
+
+#include "easel/pipeline/job_directory.hpp"
+#include "easel/server/image_header.hpp"
+#include "easel/server/multipart.hpp"
+
+namespace easel::server {
+namespace http = boost::beast::http;
+
+namespace {
+
+struct Target {
+  std::string path;
+  std::string query;
+};
+
+Target split_target(std::string_view target) {
+  const auto q = target.find('?');
+  return {std::string(target.substr(0, q)),
+          q == std::string_view::npos ? std::string() : std::string(target.substr(q + 1))};
+}
+
+// Only the simple key=value&... shape; no percent-decoding is needed by any parameter we accept.
+std::optional<std::map<std::string, std::string>> parse_query(const std::string& query) {
+  std::map<std::string, std::string> out;
+  std::string_view rest = query;
+  while (!rest.empty()) {
+    const auto amp = rest.find('&');
+    const std::string_view item = rest.substr(0, amp);
+    rest.remove_prefix(amp == std::string_view::npos ? rest.size() : amp + 1);
+    if (item.empty()) continue;
+    const auto eq = item.find('=');
+    if (eq == std::string_view::npos || eq == 0) return std::nullopt;
+    if (!out.emplace(std::string(item.substr(0, eq)), std::string(item.substr(eq + 1))).second) {
+      return std::nullopt;
+    }
+  }
+  return out;
+}
+
+std::optional<std::uint64_t> parse_uint(const std::string& s) {
+  std::uint64_t v = 0;
+  const auto* end = s.data() + s.size();
+  const auto [p, ec] = std::from_chars(s.data(), end, v);
+  if (s.empty() || ec != std::errc() || p != end) return std::nullopt;
+  return v;
+}
+
+bool is_job_id(const std::string& s) {
+  return s.size() == 32 && std::all_of(s.begin(), s.end(), [](char c) {
+           return (c >= '0' && c <= '9') || (c >= 'a' && c <= 'f');
+         });
+}
+
+bool constant_time_equal(std::string_view a, std::string_view b) {
+  unsigned char diff = a.size() == b.size() ? 0 : 1;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    diff |= static_cast<unsigned char>(a[i] ^ (i < b.size() ? b[i] : 0));
+  }
+  return diff == 0;
+}
+
+std::string fnv1a(std::string_view bytes, std::uint64_t h = 1469598103934665603ULL) {
+  for (const unsigned char c : bytes) {
+    h ^= c;
+    h *= 1099511628211ULL;
+  }
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+Reply not_found(const std::string& instance, const std::string& detail = "no such resource") {
+  return problem_reply(404, "not-found", "Not found", detail, instance);
+}
+
+Reply method_not_allowed(const std::string& instance, const std::string& allow) {
+  Reply r = problem_reply(405, "method-not-allowed", "Method not allowed",
+                          "this resource supports " + allow, instance);
+  r.headers.emplace_back("Allow", allow);
+  return r;
+}
+
+Reply unprocessable(const std::string& instance, const std::string& field,
+                    const std::string& reason) {
+  auto p = protocol::make_problem(422, "invalid-input", "Invalid job input", field + ": " + reason);
+  p.errors.push_back({field, reason});
+  return problem_reply(p, instance);
+}
+
+// Idempotency-Key is a Structured Field string ("...") by the draft; a bare token is accepted too.
+std::optional<std::string> idempotency_key(std::string_view raw) {
+  if (raw.size() >= 2 && raw.front() == '"' && raw.back() == '"') {
+    raw = raw.substr(1, raw.size() - 2);
+  }
+  if (raw.empty() || raw.size() > 255) return std::nullopt;
+  for (const char c : raw) {
+    if (c < 0x21 || c > 0x7e || c == '"' || c == '\\') return std::nullopt;
+  }
+  return std::string(raw);
+}
+
+nlohmann::json robot_status() {
+  return {{"driver", nullptr},
+          {"connected", false},
+          {"state", "unavailable"},
+          {"detail", "no arm driver configured yet: jobs run the image pipeline only"}};
+}
+
+}  // namespace
+
+std::string media_type_for(const std::string& name) {
+  static const std::map<std::string, std::string> types = {{".png", "image/png"},
+                                                           {".jpg", "image/jpeg"},
+                                                           {".jpeg", "image/jpeg"},
+                                                           {".json", "application/json"},
+                                                           {".svg", "image/svg+xml"},
+                                                           {".yml", "application/yaml"},
+                                                           {".yaml", "application/yaml"},
+                                                           {".txt", "text/plain; charset=utf-8"},
+                                                           {".csv", "text/csv"},
+                                                           {".tif", "image/tiff"},
+                                                           {".tiff", "image/tiff"},
+                                                           {".glb", "model/gltf-binary"},
+                                                           {".gltf", "model/gltf+json"},
+                                                           {".mcap", "application/vnd.mcap"},
+                                                           {".html", "text/html; charset=utf-8"}};
+  const auto dot = name.rfind('.');
+  if (dot != std::string::npos) {
+    const auto it = types.find(name.substr(dot));
+    if (it != types.end()) return it->second;
+  }
+  return "application/octet-stream";
+}
+
+std::optional<Reply> Router::authorize(const http::request_header<>& req,
+                                       const std::string& query) const {
+  if (options_.token.empty()) return std::nullopt;
+  const std::string_view auth = req[http::field::authorization];
+  const std::string expected = "Bearer " + options_.token;
+  if (constant_time_equal(auth, expected)) return std::nullopt;
+  // Browsers cannot set headers on a WebSocket: the token may come as a query parameter there.
+  if (boost::beast::websocket::is_upgrade(req)) {
+    if (const auto q = parse_query(query);
+        q && q->contains("access_token") &&
+        constant_time_equal(q->at("access_token"), options_.token)) {
+      return std::nullopt;
+    }
+  }
+  Reply r = problem_reply(
+      401, "unauthorized", "Unauthorized",
+      auth.empty() ? "this server requires a bearer token" : "the bearer token is not valid",
+      split_target(req.target()).path);
+  r.headers.emplace_back("WWW-Authenticate", "Bearer realm=\"easel\"");
+  return r;
+}
+
+Reply Router::handle(const Request& req) const {
+  const auto [path, query] = split_target(req.target());
+  const auto method = req.method();
+  if (path.empty() || path.front() != '/') {
+    return problem_reply(400, "bad-target", "Bad request target",
+                         "the request target must be an absolute path", std::string(req.target()));
+  }
+  if (path == "/healthz") {
+    if (method != http::verb::get) return method_not_allowed(path, "GET");
+    return json_reply(200, {{"status", "ok"}, {"queued", jobs_.queued()}});
+  }
+  if (path == "/metrics") {
+    if (method != http::verb::get) return method_not_allowed(path, "GET");
+    Reply r;
+    r.content_type = "text/plain; version=0.0.4; charset=utf-8";
+    r.body = metrics_.render(jobs_.counts_by_state());
+    return r;
+  }
+  if (path == "/") {
+    if (method != http::verb::get) return method_not_allowed(path, "GET");
+    Reply r;
+    r.content_type = "text/html; charset=utf-8";
+    r.body =
+        "<!doctype html><title>Easel</title><h1>Easel server</h1><p>API under <code>/v1</code>: "
+        "<a href=\"/v1/jobs\">/v1/jobs</a>, <a href=\"/v1/robot\">/v1/robot</a>, "
+        "<a href=\"/healthz\">/healthz</a>, <a href=\"/metrics\">/metrics</a>.</p>";
+    return r;
+  }
+  if (path != "/v1" && !path.starts_with("/v1/")) return not_found(path);
+  if (auto denied = authorize(req, query)) return *denied;
+
+  if (path == "/v1/robot") {
+    if (method != http::verb::get) return method_not_allowed(path, "GET");
+    return json_reply(200, robot_status());
+  }
+  if (path == "/v1/events") {
+    return problem_reply(426, "upgrade-required", "Upgrade required",
+                         "this is a WebSocket endpoint", path);
+  }
+  if (path == "/v1/jobs") {
+    if (method == http::verb::post) return submit(req);
+    if (method == http::verb::get) return list(req, query);
+    return method_not_allowed(path, "GET, POST");
+  }
+  if (!path.starts_with("/v1/jobs/")) return not_found(path);
+  std::string rest = path.substr(9);
+  // /v1/jobs/{id}, /v1/jobs/{id}:cancel, /v1/jobs/{id}/events, /v1/jobs/{id}/artifacts/{name}
+  const auto slash = rest.find('/');
+  std::string head = rest.substr(0, slash);
+  const std::string tail = slash == std::string::npos ? std::string() : rest.substr(slash);
+  std::string action;
+  if (const auto colon = head.find(':'); colon != std::string::npos) {
+    action = head.substr(colon + 1);
+    head = head.substr(0, colon);
+  }
+  const std::string id = head;
+  if (!is_job_id(id) || !jobs_.get(id)) return not_found(path, "no job '" + id + "'");
+  if (!action.empty()) {
+    if (!tail.empty() || action != "cancel") return not_found(path);
+    if (method != http::verb::post) return method_not_allowed(path, "POST");
+    protocol::Job job;
+    switch (jobs_.cancel(id, job)) {
+      case CancelOutcome::not_found:
+        return not_found(path, "no job '" + id + "'");
+      case CancelOutcome::already_finished:
+        return problem_reply(409, "job-finished", "Job already finished",
+                             std::string("the job is ") + protocol::to_string(job.state), path);
+      case CancelOutcome::cancelled:
+        return json_reply(200, job);
+      case CancelOutcome::requested:
+        return json_reply(202, job);
+    }
+  }
+  if (tail.empty()) {
+    if (method != http::verb::get) return method_not_allowed(path, "GET");
+    const auto job = jobs_.get(id);
+    Reply r = json_reply(200, *job);
+    if (!protocol::is_terminal(job->state)) r.headers.emplace_back("Retry-After", "1");
+    return r;
+  }
+  if (tail == "/events") {
+    return problem_reply(426, "upgrade-required", "Upgrade required",
+                         "this is a WebSocket endpoint", path);
+  }
+  if (tail.starts_with("/artifacts/")) {
+    if (method != http::verb::get) return method_not_allowed(path, "GET");
+    return artifact(id, tail.substr(11), path);
+  }
+  return not_found(path);
+}
+
+Reply Router::list(const Request& req, const std::string& query) const {
+  const std::string path = split_target(req.target()).path;
+  const auto q = parse_query(query);
+  if (!q) {
+    return problem_reply(400, "bad-query", "Bad query string", "malformed or repeated parameter",
+                         path);
+  }
+  std::size_t limit = 100;
+  std::optional<protocol::JobState> state;
+  for (const auto& [key, value] : *q) {
+    if (key == "limit") {
+      const auto v = parse_uint(value);
+      if (!v || *v == 0 || *v > 1000) {
+        return problem_reply(400, "bad-query", "Bad query string",
+                             "limit must be an integer in [1, 1000]", path);
+      }
+      limit = *v;
+    } else if (key == "state") {
+      try {
+        state = protocol::job_state_from_string(value);
+      } catch (const std::invalid_argument& e) {
+        return problem_reply(400, "bad-query", "Bad query string", e.what(), path);
+      }
+    } else {
+      return problem_reply(400, "bad-query", "Bad query string",
+                           "unknown query parameter '" + key + "'", path);
+    }
+  }
+  return json_reply(200, protocol::JobList{jobs_.list(limit, state)});
+}
+
+Reply Router::artifact(const std::string& id, const std::string& name,
+                       const std::string& instance) const {
+  if (!pipeline::is_valid_artifact_name(name)) {
+    return problem_reply(400, "bad-artifact-name", "Invalid artifact name",
+                         "artifact names are plain file names of [A-Za-z0-9_.-]", instance);
+  }
+  const auto file = jobs_.work_dir(id) / name;
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(file, ec)) {
+    return not_found(instance, "job '" + id + "' has no artifact '" + name + "' (yet)");
+  }
+  Reply r;
+  r.content_type = media_type_for(name);
+  r.file = file;
+  return r;
+}
+
+Reply Router::submit(const Request& req) const {
+  const std::string instance = "/v1/jobs";
+  const std::string content_type(req[http::field::content_type]);
+  std::string boundary;
+  try {
+    boundary = multipart_boundary(content_type);
+  } catch (const MultipartError& e) {
+    const bool not_multipart = content_type.find("multipart/form-data") == std::string::npos;
+    if (not_multipart) {
+      return problem_reply(415, "unsupported-media-type", "Unsupported media type",
+                           "POST /v1/jobs takes multipart/form-data", instance);
+    }
+    return problem_reply(400, "bad-multipart", "Malformed multipart body", e.what(), instance);
+  }
+  std::string key;
+  if (const auto raw = req["Idempotency-Key"]; !raw.empty()) {
+    const auto k = idempotency_key(raw);
+    if (!k) {
+      return problem_reply(400, "bad-idempotency-key", "Invalid Idempotency-Key",
+                           "Idempotency-Key must be 1-255 visible ASCII characters", instance);
+    }
+    key = *k;
+  }
+  std::vector<FormPart> parts;
+  try {
+    parts = parse_multipart(req.body(), boundary, options_.jobs.multipart);
+  } catch (const MultipartError& e) {
+    return problem_reply(400, "bad-multipart", "Malformed multipart body", e.what(), instance);
+  }
+
+  Submission sub;
+  sub.idempotency_key = key;
+  std::string fingerprint_bytes;
+  std::map<std::string, ImageInfo> images;
+  bool have_params = false;
+  for (const auto& part : parts) {
+    fingerprint_bytes += part.name + '\0' + fnv1a(part.body) + '\0';
+    if (part.name == "left" || part.name == "right" || part.name == "background_left" ||
+        part.name == "background_right") {
+      ImageInfo info;
+      try {
+        info = read_image_header(part.body, options_.jobs.images);
+      } catch (const ImageHeaderError& e) {
+        return unprocessable(instance, part.name, e.what());
+      }
+      images[part.name] = info;
+      const char* ext = info.format == ImageFormat::png ? ".png" : ".jpg";
+      sub.files.push_back({part.name, part.name + ext, part.body});
+    } else if (part.name == "calibration") {
+      if (part.body.size() > options_.jobs.max_calibration_bytes) {
+        return unprocessable(instance, "calibration", "larger than the calibration limit");
+      }
+      if (part.body.find('\0') != std::string_view::npos || part.body.empty()) {
+        return unprocessable(instance, "calibration", "must be OpenCV YAML text");
+      }
+      sub.files.push_back({part.name, "calibration.yml", part.body});
+    } else if (part.name == "params") {
+      if (part.body.size() > options_.jobs.max_params_bytes) {
+        return unprocessable(instance, "params", "larger than the params limit");
+      }
+      try {
+        sub.params = nlohmann::json::parse(part.body);
+      } catch (const nlohmann::json::parse_error& e) {
+        return unprocessable(instance, "params", std::string("not valid JSON: ") + e.what());
+      }
+      if (!sub.params.is_object()) {
+        return unprocessable(instance, "params", "must be a JSON object of stage sections");
+      }
+      have_params = true;
+    } else {
+      return unprocessable(instance, part.name,
+                           "unknown form field (expected left, right, background_left, "
+                           "background_right, calibration, params)");
+    }
+  }
+  (void)have_params;
+  for (const char* required : {"left", "right"}) {
+    if (!images.contains(required)) return unprocessable(instance, required, "is required");
+  }
+  if (images.contains("background_left") != images.contains("background_right")) {
+    return unprocessable(
+        instance, images.contains("background_left") ? "background_right" : "background_left",
+        "background images come in pairs");
+  }
+  const auto& left = images.at("left");
+  for (const auto& [name, info] : images) {
+    if (info.width != left.width || info.height != left.height) {
+      return unprocessable(instance, name,
+                           "is " + std::to_string(info.width) + "x" + std::to_string(info.height) +
+                               " but left is " + std::to_string(left.width) + "x" +
+                               std::to_string(left.height));
+    }
+  }
+  sub.fingerprint = fnv1a(fingerprint_bytes);
+
+  try {
+    const auto result = jobs_.submit(sub);
+    Reply r = json_reply(202, result.job);
+    r.headers.emplace_back("Location", "/v1/jobs/" + result.job.id);
+    if (result.replayed) r.headers.emplace_back("Idempotent-Replayed", "true");
+    return r;
+  } catch (const SubmitError& e) {
+    Reply r = problem_reply(e.status(), e.slug(),
+                            e.status() == 429   ? "Too many jobs"
+                            : e.status() == 503 ? "Service unavailable"
+                                                : "Cannot accept the job",
+                            e.what(), instance);
+    if (e.status() == 429 || e.status() == 503) {
+      r.headers.emplace_back("Retry-After", std::to_string(options_.jobs.retry_after.count()));
+    }
+    return r;
+  } catch (const std::exception& e) {
+    return problem_reply(500, "internal", "Internal error", e.what(), instance);
+  }
+}
+
+std::variant<Reply, EventStreamTarget> Router::upgrade_target(
+    const http::request_header<>& req) const {
+  const auto [path, query] = split_target(req.target());
+  if (auto denied = authorize(req, query)) return *denied;
+  // Cross-site WebSocket hijacking: a browser page from another origin must not attach.
+  if (const auto origin = req[http::field::origin]; !origin.empty()) {
+    const std::string host(req[http::field::host]);
+    const std::string o(origin);
+    const auto scheme_end = o.find("://");
+    const std::string origin_host = scheme_end == std::string::npos ? o : o.substr(scheme_end + 3);
+    if (origin_host != host) {
+      return problem_reply(403, "bad-origin", "Origin not allowed",
+                           "the Origin does not match the Host", path);
+    }
+  }
+  EventStreamTarget target;
+  const auto q = parse_query(query);
+  if (!q) {
+    return problem_reply(400, "bad-query", "Bad query string", "malformed or repeated parameter",
+                         path);
+  }
+  for (const auto& [key, value] : *q) {
+    if (key == "since") {
+      target.since = parse_uint(value);
+      if (!target.since) {
+        return problem_reply(400, "bad-query", "Bad query string",
+                             "since must be a non-negative integer", path);
+      }
+    } else if (key != "access_token") {
+      return problem_reply(400, "bad-query", "Bad query string",
+                           "unknown query parameter '" + key + "'", path);
+    }
+  }
+  if (req.method() != http::verb::get) return method_not_allowed(path, "GET");
+  if (path == "/v1/events") return target;
+  if (path.starts_with("/v1/jobs/") && path.ends_with("/events")) {
+    const std::string id = path.substr(9, path.size() - 9 - 7);
+    if (!is_job_id(id) || !jobs_.get(id)) return not_found(path, "no job '" + id + "'");
+    target.job = id;
+    return target;
+  }
+  return problem_reply(400, "no-websocket-here", "WebSocket not offered here",
+                       "WebSocket streams are /v1/events and /v1/jobs/{id}/events", path);
+}
+
+}  // namespace easel::server

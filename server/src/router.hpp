@@ -1,0 +1,53 @@
+#pragma once
+// Maps requests to answers. Runs on the I/O threads: every route is quick (reads of in-memory
+// state, enqueueing a job, opening a file); no stage ever runs here.
+
+#include <boost/beast/http/message.hpp>
+#include <boost/beast/http/string_body.hpp>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <variant>
+
+#include "easel/server/options.hpp"
+#include "job_manager.hpp"
+#include "metrics.hpp"
+#include "reply.hpp"
+
+namespace easel::server {
+
+using Request = boost::beast::http::request<boost::beast::http::string_body>;
+
+/// Where a WebSocket client wants events from.
+struct EventStreamTarget {
+  std::string job;  ///< empty: every job
+  std::optional<std::uint64_t> since;
+};
+
+class Router {
+ public:
+  Router(const ServerOptions& options, JobManager& jobs, Metrics& metrics)
+      : options_(options), jobs_(jobs), metrics_(metrics) {}
+
+  [[nodiscard]] Reply handle(const Request& req) const;
+  /// For a WebSocket upgrade request: the stream to attach, or the reply refusing it.
+  [[nodiscard]] std::variant<Reply, EventStreamTarget> upgrade_target(
+      const boost::beast::http::request_header<>& req) const;
+
+ private:
+  [[nodiscard]] Reply submit(const Request& req) const;
+  [[nodiscard]] Reply list(const Request& req, const std::string& query) const;
+  [[nodiscard]] Reply artifact(const std::string& id, const std::string& name,
+                               const std::string& instance) const;
+  [[nodiscard]] std::optional<Reply> authorize(const boost::beast::http::request_header<>& req,
+                                               const std::string& query) const;
+
+  const ServerOptions& options_;
+  JobManager& jobs_;
+  Metrics& metrics_;
+};
+
+/// The media type of an artifact, by extension.
+[[nodiscard]] std::string media_type_for(const std::string& name);
+
+}  // namespace easel::server

@@ -1,0 +1,107 @@
+#include "easel/server/server.hpp"
+
+#include <boost/asio/executor_work_guard.hpp>
+#include <boost/asio/io_context.hpp>
+#include <boost/asio/ip/address.hpp>
+#include <condition_variable>
+#include <thread>
+
+#include "context.hpp"
+#include "easel/server/job_store.hpp"
+#include "job_manager.hpp"
+#include "listener.hpp"
+
+namespace easel::server {
+namespace net = boost::asio;
+
+namespace {
+std::filesystem::path prepared(const std::filesystem::path& data_dir) {
+  std::filesystem::create_directories(data_dir / "jobs");
+  return data_dir / "easel.db";
+}
+}  // namespace
+
+struct Server::Impl {
+  explicit Impl(ServerOptions o)
+      : options(std::move(o)),
+        store(prepared(options.data_dir)),
+        hub(store.max_seq(), options.jobs.replay_events),
+        jobs(options, store, hub, metrics),
+        router(options, jobs, metrics),
+        ioc(std::max(1, options.io_threads)),
+        ctx(options, router, hub, metrics, connections),
+        listener(std::make_shared<Listener>(
+            ioc, net::ip::tcp::endpoint(net::ip::make_address(options.bind_address), options.port),
+            ctx)) {}
+
+  ServerOptions options;
+  Metrics metrics;
+  JobStore store;
+  EventHub hub;
+  JobManager jobs;
+  Router router;
+  ConnectionRegistry connections;
+  net::io_context ioc;
+  ServerContext ctx;
+  std::shared_ptr<Listener> listener;
+  std::optional<net::executor_work_guard<net::io_context::executor_type>> guard;
+  std::vector<std::thread> threads;
+  std::mutex mutex;
+  std::condition_variable done;
+  int running_threads = 0;
+  bool started = false;
+  bool stopped = false;
+};
+
+Server::Server(ServerOptions options) : impl_(std::make_unique<Impl>(std::move(options))) {}
+
+Server::~Server() {
+  stop();
+}
+
+std::uint16_t Server::port() const {
+  return impl_->listener->port();
+}
+
+void Server::start() {
+  auto& d = *impl_;
+  if (d.started) return;
+  d.started = true;
+  d.jobs.start();
+  d.guard.emplace(d.ioc.get_executor());
+  d.listener->run();
+  const int n = std::max(1, d.options.io_threads);
+  d.running_threads = n;
+  for (int i = 0; i < n; ++i) {
+    d.threads.emplace_back([&d] {
+      d.ioc.run();
+      const std::lock_guard lock(d.mutex);
+      --d.running_threads;
+      d.done.notify_all();
+    });
+  }
+}
+
+void Server::stop() {
+  auto& d = *impl_;
+  if (!d.started || d.stopped) return;
+  d.stopped = true;
+  d.ctx.stopping = true;
+  d.listener->stop();
+  d.jobs.stop();  // waits for the running stages to reach a boundary
+  d.hub.close_all();
+  d.connections.shut_all();
+  d.guard.reset();
+  {
+    // Sessions finish their last write and close; a peer that does not cooperate is cut after 3 s.
+    std::unique_lock lock(d.mutex);
+    if (!d.done.wait_for(lock, std::chrono::seconds(3), [&d] { return d.running_threads == 0; })) {
+      d.ioc.stop();
+    }
+  }
+  for (auto& t : d.threads)
+    t.join();
+  d.threads.clear();
+}
+
+}  // namespace easel::server

@@ -1,0 +1,82 @@
+#include "event_hub.hpp"
+
+#include <gtest/gtest.h>
+
+namespace easel::server {
+namespace {
+
+struct Collector final : EventSink {
+  std::vector<FramePtr> frames;
+  int went_away = 0;
+  void deliver(FramePtr f) override { frames.push_back(std::move(f)); }
+  void go_away() override { ++went_away; }
+};
+
+protocol::Event parse(const FramePtr& f) {
+  return nlohmann::json::parse(*f->text).get<protocol::Event>();
+}
+
+TEST(EventHub, NumbersEventsAndFiltersByJob) {
+  EventHub hub(100, 50);
+  auto all = std::make_shared<Collector>();
+  auto one = std::make_shared<Collector>();
+  (void)hub.subscribe(all, "", std::nullopt);
+  (void)hub.subscribe(one, "j1", std::nullopt);
+  hub.publish("j1", protocol::LogEventData{"info", "a"});
+  hub.publish("j2", protocol::LogEventData{"info", "b"});
+  hub.publish("j1", protocol::ProgressEventData{"s", 0.5, 0.1, ""});
+  ASSERT_EQ(all->frames.size(), 3U);
+  ASSERT_EQ(one->frames.size(), 2U);
+  EXPECT_EQ(parse(all->frames[0]).seq, 101U);  // continues after the restored sequence number
+  EXPECT_EQ(parse(one->frames[1]).seq, 103U);
+  EXPECT_EQ(parse(one->frames[1]).job, "j1");
+  EXPECT_EQ(hub.last_seq(), 103U);
+}
+
+TEST(EventHub, ReplaysAfterSinceWithLatestSnapshotOnly) {
+  EventHub hub(0, 50);
+  hub.publish("j", protocol::LogEventData{"info", "1"});                              // seq 1
+  hub.publish_snapshot("j", "paint", "PNG-A", 2, 2);                                  // seq 2
+  hub.publish("j", protocol::StageEventData{"paint", 1, 2, "running", 0.0, {}, ""});  // seq 3
+  hub.publish_snapshot("j", "paint", "PNG-B", 2, 2);                                  // seq 4
+  hub.publish("other", protocol::LogEventData{"info", "x"});                          // seq 5
+  auto c = std::make_shared<Collector>();
+  const auto sub = hub.subscribe(c, "j", 1);
+  ASSERT_EQ(sub.replay.size(), 2U);
+  EXPECT_EQ(sub.replay[0]->seq, 3U);
+  EXPECT_TRUE(sub.replay[1]->snapshot);
+  EXPECT_EQ(*sub.replay[1]->binary, "PNG-B");
+  const auto none = hub.subscribe(std::make_shared<Collector>(), "j", std::nullopt);
+  EXPECT_TRUE(none.replay.empty());
+}
+
+TEST(EventHub, AsksForResyncWhenEventsWereDiscarded) {
+  EventHub hub(0, 3);
+  for (int i = 0; i < 6; ++i)
+    hub.publish("j", protocol::LogEventData{"info", std::to_string(i)});
+  const auto sub = hub.subscribe(std::make_shared<Collector>(), "j", 1);
+  ASSERT_EQ(sub.replay.size(), 4U);
+  const auto first = parse(sub.replay[0]);
+  ASSERT_TRUE(std::holds_alternative<protocol::ResyncEventData>(first.data));
+  EXPECT_EQ(std::get<protocol::ResyncEventData>(first.data).oldest_seq, 4U);
+  EXPECT_EQ(sub.replay[1]->seq, 4U);
+  // Nothing was lost after seq 3: no resync.
+  EXPECT_EQ(hub.subscribe(std::make_shared<Collector>(), "j", 3).replay.size(), 3U);
+}
+
+TEST(EventHub, DropsExpiredSubscribersAndTellsLiveOnesToGoAway) {
+  EventHub hub(0, 10);
+  auto keep = std::make_shared<Collector>();
+  (void)hub.subscribe(keep, "", std::nullopt);
+  {
+    auto gone = std::make_shared<Collector>();
+    (void)hub.subscribe(gone, "", std::nullopt);
+  }
+  hub.publish("j", protocol::LogEventData{"info", "x"});
+  hub.close_all();
+  EXPECT_EQ(keep->frames.size(), 1U);
+  EXPECT_EQ(keep->went_away, 1);
+}
+
+}  // namespace
+}  // namespace easel::server

@@ -1,0 +1,76 @@
+#include "easel/server/image_header.hpp"
+
+#include <gtest/gtest.h>
+
+#include <opencv2/imgcodecs.hpp>
+
+namespace easel::server {
+namespace {
+
+std::string encode(const cv::Mat& m, const std::string& ext) {
+  std::vector<unsigned char> buf;
+  EXPECT_TRUE(cv::imencode(ext, m, buf));
+  return {buf.begin(), buf.end()};
+}
+
+// A PNG signature and IHDR claiming the given size (no pixel data): what a decompression bomb
+// starts as.
+std::string png_header(std::uint32_t w, std::uint32_t h) {
+  std::string s("\x89PNG\r\n\x1a\n", 8);
+  auto be = [&](std::uint32_t v) {
+    for (int i = 3; i >= 0; --i)
+      s.push_back(static_cast<char>((v >> (8 * i)) & 0xFF));
+  };
+  be(13);
+  s += "IHDR";
+  be(w);
+  be(h);
+  s += std::string("\x08\x02\x00\x00\x00", 5);
+  be(0);  // CRC (not checked: the decoder checks it)
+  return s;
+}
+
+TEST(ImageHeader, ReadsRealPngAndJpegSizes) {
+  const cv::Mat img(37, 53, CV_8UC3, cv::Scalar(10, 20, 30));
+  const auto png = read_image_header(encode(img, ".png"));
+  EXPECT_EQ(png.format, ImageFormat::png);
+  EXPECT_EQ(png.width, 53);
+  EXPECT_EQ(png.height, 37);
+  const auto jpg = read_image_header(encode(img, ".jpg"));
+  EXPECT_EQ(jpg.format, ImageFormat::jpeg);
+  EXPECT_EQ(jpg.width, 53);
+  EXPECT_EQ(jpg.height, 37);
+}
+
+TEST(ImageHeader, RefusesBombsBeforeDecoding) {
+  EXPECT_THROW((void)read_image_header(png_header(30000, 30000)), ImageHeaderError);
+  EXPECT_THROW((void)read_image_header(png_header(8000, 8000)), ImageHeaderError);  // 64 MP > 40 MP
+  EXPECT_NO_THROW((void)read_image_header(png_header(6000, 6000)));
+  ImageLimits small;
+  small.max_width = 100;
+  EXPECT_THROW((void)read_image_header(png_header(101, 10), small), ImageHeaderError);
+  EXPECT_THROW((void)read_image_header(png_header(0, 10)), ImageHeaderError);
+  EXPECT_THROW((void)read_image_header(png_header(0x80000000U, 1)), ImageHeaderError);
+}
+
+TEST(ImageHeader, RefusesOtherFormatsAndTruncations) {
+  EXPECT_THROW((void)read_image_header(""), ImageHeaderError);
+  EXPECT_THROW((void)read_image_header("GIF89a......"), ImageHeaderError);
+  EXPECT_THROW((void)read_image_header(encode(cv::Mat(4, 4, CV_8UC3), ".bmp")), ImageHeaderError);
+  const auto png = png_header(10, 10);
+  for (std::size_t n = 0; n < 24; ++n) {
+    EXPECT_THROW((void)read_image_header(png.substr(0, n)), ImageHeaderError) << n;
+  }
+  const auto jpg = encode(cv::Mat(9, 9, CV_8UC3, cv::Scalar(1, 2, 3)), ".jpg");
+  const auto sof = jpg.find("\xFF\xC0");
+  ASSERT_NE(sof, std::string::npos);
+  for (std::size_t n = 0; n < sof + 9; ++n) {
+    EXPECT_THROW((void)read_image_header(jpg.substr(0, n)), ImageHeaderError) << n;
+  }
+  // SOI followed directly by the scan: no frame header.
+  EXPECT_THROW((void)read_image_header(std::string("\xFF\xD8\xFF\xDA\x00\x02", 6)),
+               ImageHeaderError);
+}
+
+}  // namespace
+}  // namespace easel::server
