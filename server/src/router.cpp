@@ -334,7 +334,6 @@ Reply Router::submit(const Request& req) const {
   sub.idempotency_key = key;
   std::string fingerprint_bytes;
   std::map<std::string, ImageInfo> images;
-  bool have_params = false;
   for (const auto& part : parts) {
     fingerprint_bytes += part.name + '\0' + fnv1a(part.body) + '\0';
     if (part.name == "left" || part.name == "right" || part.name == "background_left" ||
@@ -368,14 +367,12 @@ Reply Router::submit(const Request& req) const {
       if (!sub.params.is_object()) {
         return unprocessable(instance, "params", "must be a JSON object of stage sections");
       }
-      have_params = true;
     } else {
       return unprocessable(instance, part.name,
                            "unknown form field (expected left, right, background_left, "
                            "background_right, calibration, params)");
     }
   }
-  (void)have_params;
   for (const char* required : {"left", "right"}) {
     if (!images.contains(required)) return unprocessable(instance, required, "is required");
   }

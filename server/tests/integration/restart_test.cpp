@@ -7,9 +7,8 @@ namespace easel::server::testing {
 namespace {
 
 // Starts a job, holds it in the gated stage and stops the server while it waits there.
-std::string stop_mid_job(ServerTest& t, std::uint16_t& port, std::shared_ptr<StageControl>& control,
+std::string stop_mid_job(std::uint16_t& port, std::shared_ptr<StageControl>& control,
                          const std::function<void()>& stop) {
-  (void)t;
   control->gate_open = false;
   const auto sub = submit_job(port);
   EXPECT_EQ(sub.status, 202);
@@ -35,7 +34,7 @@ std::string stop_mid_job(ServerTest& t, std::uint16_t& port, std::shared_ptr<Sta
 
 TEST_F(ServerTest, RestartResumesAfterTheLastFinishedStage) {
   start();
-  const std::string id = stop_mid_job(*this, port_, control_, [this] { stop(); });
+  const std::string id = stop_mid_job(port_, control_, [this] { stop(); });
   EXPECT_EQ(control_->sketch_runs.load(), 1);
   EXPECT_EQ(control_->gated_runs.load(), 1);
 
@@ -56,7 +55,7 @@ TEST_F(ServerTest, RestartResumesAfterTheLastFinishedStage) {
 
 TEST_F(ServerTest, RestartWithoutResumeMarksTheJobInterrupted) {
   start();
-  const std::string id = stop_mid_job(*this, port_, control_, [this] { stop(); });
+  const std::string id = stop_mid_job(port_, control_, [this] { stop(); });
   auto o = options();
   o.resume_interrupted_jobs = false;
   start(o);
