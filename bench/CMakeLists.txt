@@ -9,3 +9,9 @@ foreach(sim_bench sim_ik sim_studio)
   target_link_libraries(easel_${sim_bench}_bench PRIVATE easel::sim benchmark::benchmark easel_warnings)
   target_compile_definitions(easel_${sim_bench}_bench PRIVATE EASEL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
+# Server on loopback: wrk against GET /v1/jobs/{id}, WebSocket fan-out (docs/server.md).
+add_executable(easel_server_bench server_bench.cpp)
+target_link_libraries(easel_server_bench PRIVATE easel::server Boost::headers easel_warnings)
+target_compile_definitions(easel_server_bench PRIVATE BOOST_BEAST_USE_STD_STRING_VIEW)
+set_source_files_properties(server_bench.cpp PROPERTIES COMPILE_OPTIONS
+                            "-Wno-null-dereference;-Wno-restrict")
