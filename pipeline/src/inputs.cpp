@@ -15,7 +15,8 @@ namespace {
 std::string read_bounded(const std::string& name, const std::filesystem::path& path,
                          const InputLimits& limits) {
   std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) throw InputError(name, "file not found: " + path.string());
+  if (!std::filesystem::exists(path, ec))
+    throw InputError(name, "file not found: " + path.string());
   if (!std::filesystem::is_regular_file(path, ec)) {
     throw InputError(name, "not a regular file: " + path.string());
   }
@@ -33,8 +34,9 @@ std::string read_bounded(const std::string& name, const std::filesystem::path& p
   }
 }
 
-// Decodes to 8-bit BGR. Grey images are replicated to three channels and an alpha channel is dropped;
-// 16-bit images are scaled to 8 bits (value / 257). Anything else is refused. The conversion is recorded.
+// Decodes to 8-bit BGR. Grey images are replicated to three channels and an alpha channel is
+// dropped; 16-bit images are scaled to 8 bits (value / 257). Anything else is refused. The
+// conversion is recorded.
 cv::Mat decode_image(const std::string& name, const std::string& bytes, const InputLimits& limits,
                      nlohmann::json& description) {
   const std::vector<unsigned char> buf(bytes.begin(), bytes.end());
@@ -44,10 +46,12 @@ cv::Mat decode_image(const std::string& name, const std::string& bytes, const In
   } catch (const cv::Exception& e) {
     throw InputError(name, std::string("cannot decode the image: ") + e.what());
   }
-  if (raw.empty()) throw InputError(name, "not an image in a format OpenCV can read (PNG, JPEG, ...)");
+  if (raw.empty())
+    throw InputError(name, "not an image in a format OpenCV can read (PNG, JPEG, ...)");
   if (static_cast<double>(raw.rows) * raw.cols > limits.max_pixels) {
-    throw InputError(name, "image has " + std::to_string(raw.cols) + "x" + std::to_string(raw.rows) +
-                               " pixels, more than the limit of " + std::to_string(limits.max_pixels));
+    throw InputError(name, "image has " + std::to_string(raw.cols) + "x" +
+                               std::to_string(raw.rows) + " pixels, more than the limit of " +
+                               std::to_string(limits.max_pixels));
   }
   std::vector<std::string> conversions;
   if (raw.depth() == CV_16U) {
@@ -62,12 +66,15 @@ cv::Mat decode_image(const std::string& name, const std::string& bytes, const In
       cv::cvtColor(raw, bgr, cv::COLOR_GRAY2BGR);
       conversions.emplace_back("grey replicated to BGR");
       break;
-    case 3: bgr = raw; break;
+    case 3:
+      bgr = raw;
+      break;
     case 4:
       cv::cvtColor(raw, bgr, cv::COLOR_BGRA2BGR);
       conversions.emplace_back("alpha dropped");
       break;
-    default: throw InputError(name, "unsupported number of channels: " + std::to_string(raw.channels()));
+    default:
+      throw InputError(name, "unsupported number of channels: " + std::to_string(raw.channels()));
   }
   description["conversions"] = conversions;
   description["width"] = bgr.cols;
@@ -93,8 +100,8 @@ LoadedInputs load_inputs(const JobInputs& inputs, const InputLimits& limits) {
   loaded.description = nlohmann::json::object();
   auto image = [&](const std::string& name, const std::filesystem::path& path) {
     const std::string bytes = read_bounded(name, path, limits);
-    nlohmann::json d = {{"path", path.string()}, {"bytes", bytes.size()},
-                        {"fingerprint", fingerprint(bytes)}};
+    nlohmann::json d = {
+        {"path", path.string()}, {"bytes", bytes.size()}, {"fingerprint", fingerprint(bytes)}};
     cv::Mat m = decode_image(name, bytes, limits, d);
     loaded.description[name] = d;
     return m;
@@ -103,8 +110,8 @@ LoadedInputs load_inputs(const JobInputs& inputs, const InputLimits& limits) {
                       const cv::Mat& ref) {
     if (m.size() != ref.size()) {
       throw InputError(name, "size " + std::to_string(m.cols) + "x" + std::to_string(m.rows) +
-                                 " differs from " + ref_name + "'s " + std::to_string(ref.cols) + "x" +
-                                 std::to_string(ref.rows));
+                                 " differs from " + ref_name + "'s " + std::to_string(ref.cols) +
+                                 "x" + std::to_string(ref.rows));
     }
   };
 
@@ -127,7 +134,8 @@ LoadedInputs load_inputs(const JobInputs& inputs, const InputLimits& limits) {
     try {
       const cv::FileStorage fs(loaded.calibration_yaml,
                                cv::FileStorage::READ | cv::FileStorage::MEMORY);
-      if (!fs.isOpened()) throw InputError("calibration", "not an OpenCV FileStorage YAML/XML file");
+      if (!fs.isOpened())
+        throw InputError("calibration", "not an OpenCV FileStorage YAML/XML file");
     } catch (const cv::Exception& e) {
       throw InputError("calibration", std::string("cannot parse: ") + e.what());
     }

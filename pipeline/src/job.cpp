@@ -30,13 +30,15 @@ nlohmann::json configure_all(StageList& stages, const nlohmann::json& params) {
   nlohmann::json resolved = nlohmann::json::object();
   for (auto& s : stages) {
     names.insert(s->name());
-    const nlohmann::json section = params.contains(s->name()) ? params.at(s->name()) : nlohmann::json();
+    const nlohmann::json section =
+        params.contains(s->name()) ? params.at(s->name()) : nlohmann::json();
     resolved[s->name()] = s->configure(section);
   }
   for (const auto& item : params.items()) {
     if (!names.contains(item.key())) {
       std::string known;
-      for (const auto& n : names) known += (known.empty() ? "" : ", ") + n;
+      for (const auto& n : names)
+        known += (known.empty() ? "" : ", ") + n;
       throw ParamError(item.key(), "is not a stage of this job (stages: " + known + ")");
     }
   }
@@ -55,14 +57,17 @@ nlohmann::json fresh_manifest(const nlohmann::json& inputs, const nlohmann::json
       {"stages", nlohmann::json::array()},
   };
   m["stages"].push_back({{"name", kIngest}, {"status", "pending"}});
-  for (const auto& s : stages) m["stages"].push_back({{"name", s->name()}, {"status", "pending"}});
+  for (const auto& s : stages)
+    m["stages"].push_back({{"name", s->name()}, {"status", "pending"}});
   return m;
 }
 
-// The inputs as they identify a job: fingerprints and sizes, not paths (a moved file is the same job).
+// The inputs as they identify a job: fingerprints and sizes, not paths (a moved file is the same
+// job).
 nlohmann::json identity(const nlohmann::json& inputs) {
   nlohmann::json id = nlohmann::json::object();
-  for (const auto& item : inputs.items()) id[item.key()] = item.value().value("fingerprint", "");
+  for (const auto& item : inputs.items())
+    id[item.key()] = item.value().value("fingerprint", "");
   return id;
 }
 
@@ -74,7 +79,8 @@ bool same_job(const nlohmann::json& old_manifest, const nlohmann::json& inputs,
 }
 
 bool finished_with_artifacts(const nlohmann::json& stage, const JobDirectory& dir) {
-  if (stage.value("status", "") != "succeeded" && stage.value("status", "") != "skipped") return false;
+  if (stage.value("status", "") != "succeeded" && stage.value("status", "") != "skipped")
+    return false;
   for (const auto& a : stage.value("artifacts", nlohmann::json::array())) {
     if (!dir.has(a.get<std::string>())) return false;
   }
@@ -132,9 +138,10 @@ JobResult run_job(const JobInputs& inputs, StageList& stages, const std::filesys
     } else if (options.force) {
       std::filesystem::remove_all(out);
     } else if (same) {
-      throw InputError("out", out.string() +
-                                  " already holds this job; allow resuming or pass --force to run it "
-                                  "again from the start");
+      throw InputError("out",
+                       out.string() +
+                           " already holds this job; allow resuming or pass --force to run it "
+                           "again from the start");
     } else {
       throw InputError("out", out.string() +
                                   " holds a different job (other inputs or parameters); choose "
@@ -155,7 +162,8 @@ JobResult run_job(const JobInputs& inputs, StageList& stages, const std::filesys
     auto& record = manifest["stages"][static_cast<std::size_t>(i)];
     const std::string name = record["name"];
     if (finished_with_artifacts(record, dir)) {
-      observer.on_stage({name, i, count, StageStatus::skipped, 0.0, {}, "finished in an earlier run"});
+      observer.on_stage(
+          {name, i, count, StageStatus::skipped, 0.0, {}, "finished in an earlier run"});
       continue;
     }
     if (options.cancel != nullptr && options.cancel->load()) {
@@ -170,7 +178,9 @@ JobResult run_job(const JobInputs& inputs, StageList& stages, const std::filesys
     StageContext ctx(dir, observer, name);
     std::string reason;
     if (stage != nullptr && !stage->applicable(dir, reason)) {
-      record = {{"name", name}, {"status", "skipped"}, {"reason", reason},
+      record = {{"name", name},
+                {"status", "skipped"},
+                {"reason", reason},
                 {"artifacts", nlohmann::json::array()}};
       dir.write_json(kManifest, manifest);
       observer.on_stage({name, i, count, StageStatus::skipped, 0.0, {}, reason});

@@ -75,7 +75,8 @@ void write_file_atomic(const std::filesystem::path& path, std::span<const unsign
 }
 
 void write_file_atomic(const std::filesystem::path& path, const std::string& text) {
-  write_file_atomic(path, std::span(reinterpret_cast<const unsigned char*>(text.data()), text.size()));
+  write_file_atomic(path,
+                    std::span(reinterpret_cast<const unsigned char*>(text.data()), text.size()));
 }
 
 std::string read_file(const std::filesystem::path& path) {
@@ -108,7 +109,9 @@ std::filesystem::path JobDirectory::path(const std::string& name) const {
   return root_ / name;
 }
 
-bool JobDirectory::has(const std::string& name) const { return std::filesystem::exists(path(name)); }
+bool JobDirectory::has(const std::string& name) const {
+  return std::filesystem::exists(path(name));
+}
 
 void JobDirectory::write_image(const std::string& name, const cv::Mat& image) {
   const auto p = path(name);
@@ -146,6 +149,8 @@ void JobDirectory::write_text(const std::string& name, const std::string& text) 
   write_file_atomic(path(name), text);
 }
 
-std::string JobDirectory::read_text(const std::string& name) const { return read_file(path(name)); }
+std::string JobDirectory::read_text(const std::string& name) const {
+  return read_file(path(name));
+}
 
 }  // namespace easel::pipeline

@@ -4,36 +4,50 @@ namespace easel::pipeline {
 
 const char* to_string(StageStatus s) {
   switch (s) {
-    case StageStatus::pending: return "pending";
-    case StageStatus::running: return "running";
-    case StageStatus::succeeded: return "succeeded";
-    case StageStatus::failed: return "failed";
-    case StageStatus::skipped: return "skipped";
+    case StageStatus::pending:
+      return "pending";
+    case StageStatus::running:
+      return "running";
+    case StageStatus::succeeded:
+      return "succeeded";
+    case StageStatus::failed:
+      return "failed";
+    case StageStatus::skipped:
+      return "skipped";
   }
   return "unknown";
 }
 
 const char* to_string(LogLevel l) {
   switch (l) {
-    case LogLevel::debug: return "debug";
-    case LogLevel::info: return "info";
-    case LogLevel::warning: return "warning";
-    case LogLevel::error: return "error";
+    case LogLevel::debug:
+      return "debug";
+    case LogLevel::info:
+      return "info";
+    case LogLevel::warning:
+      return "warning";
+    case LogLevel::error:
+      return "error";
   }
   return "unknown";
 }
 
 void FanOutObserver::on_stage(const StageEvent& e) {
-  for (auto* t : targets_) t->on_stage(e);
+  for (auto* t : targets_)
+    t->on_stage(e);
 }
-void FanOutObserver::on_progress(const std::string& stage, double fraction, const std::string& message) {
-  for (auto* t : targets_) t->on_progress(stage, fraction, message);
+void FanOutObserver::on_progress(const std::string& stage, double fraction,
+                                 const std::string& message) {
+  for (auto* t : targets_)
+    t->on_progress(stage, fraction, message);
 }
 void FanOutObserver::on_snapshot(const std::string& stage, const cv::Mat& bgr) {
-  for (auto* t : targets_) t->on_snapshot(stage, bgr);
+  for (auto* t : targets_)
+    t->on_snapshot(stage, bgr);
 }
 void FanOutObserver::on_log(LogLevel level, const std::string& message) {
-  for (auto* t : targets_) t->on_log(level, message);
+  for (auto* t : targets_)
+    t->on_log(level, message);
 }
 
 }  // namespace easel::pipeline

@@ -25,7 +25,8 @@ Outcome run_cli(const std::string& args) {
   FILE* pipe = ::popen(cmd.c_str(), "r");
   if (pipe == nullptr) return o;
   std::array<char, 4096> buf{};
-  while (std::fgets(buf.data(), buf.size(), pipe) != nullptr) o.output += buf.data();
+  while (std::fgets(buf.data(), buf.size(), pipe) != nullptr)
+    o.output += buf.data();
   const int status = ::pclose(pipe);
   o.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return o;
@@ -35,7 +36,9 @@ std::string sample(const std::string& name) {
   return (easel::testing::source_dir() / "assets/samples/vase" / name).string();
 }
 
-std::string sample_pair() { return sample("left.jpg") + " " + sample("right.jpg"); }
+std::string sample_pair() {
+  return sample("left.jpg") + " " + sample("right.jpg");
+}
 
 std::string full_sample_args() {
   return sample_pair() + " --background-left " + sample("background_left.jpg") +
@@ -45,7 +48,8 @@ std::string full_sample_args() {
 
 int count_lines(const std::string& s) {
   int n = 0;
-  for (const char c : s) n += c == '\n' ? 1 : 0;
+  for (const char c : s)
+    n += c == '\n' ? 1 : 0;
   return n;
 }
 
@@ -81,10 +85,21 @@ TEST_F(CliRun, SampleJobWritesManifestWithEveryStageTimed) {
     EXPECT_TRUE(stage["status"] == "succeeded" || stage["status"] == "skipped") << stage.dump();
     if (stage["status"] == "succeeded") {
       EXPECT_TRUE(stage["ms"].is_number()) << stage.dump();
-      for (const auto& a : stage["artifacts"]) EXPECT_TRUE(dir.has(a.get<std::string>())) << a;
+      for (const auto& a : stage["artifacts"])
+        EXPECT_TRUE(dir.has(a.get<std::string>())) << a;
     }
   }
   EXPECT_EQ(m["inputs"]["left"]["width"], 640);
+
+  // The object is found: the segmentation matches the sample's ground truth, and paint lands on it.
+  if (dir.has("mask.png")) {
+    const cv::Mat mask = dir.read_image("mask.png") > 127;
+    const cv::Mat truth = cv::imread(sample("mask_gt.png"), cv::IMREAD_GRAYSCALE) > 127;
+    ASSERT_EQ(mask.size(), truth.size());
+    const double inter = cv::countNonZero(mask & truth);
+    const double uni = cv::countNonZero(mask | truth);
+    EXPECT_GE(inter / uni, 0.95) << "mask IoU against mask_gt.png";
+  }
   EXPECT_TRUE(m["versions"].contains("easel"));
   // Plain lines when not on a terminal: no carriage-return redraws.
   EXPECT_EQ(o.output.find('\r'), std::string::npos);
@@ -95,7 +110,9 @@ TEST_F(CliRun, SampleJobWritesManifestWithEveryStageTimed) {
   EXPECT_NE(again.output.find("resuming"), std::string::npos) << again.output;
 }
 
-TEST_F(CliRun, MissingFile) { expect_refused(sample("left.jpg") + " nowhere.png", "right"); }
+TEST_F(CliRun, MissingFile) {
+  expect_refused(sample("left.jpg") + " nowhere.png", "right");
+}
 
 TEST_F(CliRun, NotAnImage) {
   std::ofstream(tmp / "notes.png") << "hello";

@@ -1,9 +1,11 @@
-// Renders Easel's bundled sample scene: a painted vase standing on a table in front of a textured wall,
-// seen by an ideal rectified stereo pair, plus the same view without the vase, the calibration and the
-// ground-truth mask. Everything is procedural (no outside images), deterministic for a given seed.
+// Renders Easel's bundled sample scene: a painted vase standing on a table in front of a textured
+// wall, seen by an ideal rectified stereo pair, plus the same view without the vase, the
+// calibration and the ground-truth mask. Everything is procedural (no outside images),
+// deterministic for a given seed.
 //
-// Geometry (camera frame of the left camera, metres): x right, y down, z forward. The right camera sits
-// at x = +baseline. Both share the intrinsics; the pair is already rectified, so disparity d = f·B / z.
+// Geometry (camera frame of the left camera, metres): x right, y down, z forward. The right camera
+// sits at x = +baseline. Both share the intrinsics; the pair is already rectified, so disparity d =
+// f·B / z.
 //
 //   easel_make_sample_scene --out assets/samples/vase [--width 640 --height 480 --seed 7]
 
@@ -25,9 +27,9 @@ struct Settings {
   int height = 480;
   double focal_px = 520.0;
   double baseline_m = 0.06;
-  double wall_z = 1.4;     // textured wall, fronto-parallel
-  double table_y = 0.16;   // horizontal table top (y down), from the camera's height
-  double vase_x = -0.01;   // vase axis
+  double wall_z = 1.4;    // textured wall, fronto-parallel
+  double table_y = 0.16;  // horizontal table top (y down), from the camera's height
+  double vase_x = -0.01;  // vase axis
   double vase_z = 0.60;
   double vase_height = 0.32;
   unsigned seed = 7;
@@ -38,7 +40,8 @@ struct Settings {
 using Vec3 = cv::Vec3d;
 
 double hash01(int x, int y, int z, unsigned seed) {
-  std::uint32_t h = static_cast<std::uint32_t>(x) * 374761393U + static_cast<std::uint32_t>(y) * 668265263U +
+  std::uint32_t h = static_cast<std::uint32_t>(x) * 374761393U +
+                    static_cast<std::uint32_t>(y) * 668265263U +
                     static_cast<std::uint32_t>(z) * 2147483647U + seed * 2246822519U;
   h = (h ^ (h >> 13U)) * 1274126177U;
   h ^= h >> 16U;
@@ -89,7 +92,8 @@ class Scene {
     return std::max(neck, 0.03 + belly);
   }
 
-  [[nodiscard]] std::optional<Hit> trace(const Vec3& origin, const Vec3& dir, bool with_vase) const {
+  [[nodiscard]] std::optional<Hit> trace(const Vec3& origin, const Vec3& dir,
+                                         bool with_vase) const {
     std::optional<Hit> best;
     // Wall.
     if (dir[2] > 1e-9) {
@@ -105,10 +109,12 @@ class Scene {
       const double t = (s_.table_y - origin[1]) / dir[1];
       const Vec3 p = origin + t * dir;
       if (t > 0 && p[2] < s_.wall_z && (!best || t < best->t)) {
-        const double grain = value_noise(p[0] * 4.0, p[2] * 40.0, s_.seed + 17);
-        const double fine = value_noise(p[0] * 60.0, p[2] * 60.0, s_.seed + 29);
-        const Vec3 wood(0.45 + 0.2 * grain + 0.08 * fine, 0.30 + 0.12 * grain + 0.05 * fine,
-                        0.18 + 0.06 * grain);
+        // Grain runs towards the wall (across the image rows), never along them: texture parallel
+        // to the epipolar lines gives a stereo matcher nothing to match.
+        const double grain = value_noise(p[0] * 40.0, p[2] * 4.0, s_.seed + 17);
+        const double fine = value_noise(p[0] * 70.0, p[2] * 70.0, s_.seed + 29);
+        const Vec3 wood(0.42 + 0.16 * grain + 0.16 * fine, 0.28 + 0.10 * grain + 0.10 * fine,
+                        0.16 + 0.05 * grain + 0.05 * fine);
         best = Hit{t, wood, Vec3(0, -1, 0), false};
       }
     }
@@ -150,7 +156,8 @@ class Scene {
         const double dx = p[0] - s_.vase_x;
         const double dz = p[2] - s_.vase_z;
         const double rr = std::hypot(dx, dz);
-        Vec3 n(dx / rr, slope, dz / rr);  // y component: the surface leans outwards as radius grows upwards
+        Vec3 n(dx / rr, slope,
+               dz / rr);  // y component: the surface leans outwards as radius grows upwards
         n /= cv::norm(n);
         return Hit{hi, vase_colour(std::atan2(dz, dx), h), n, true};
       }
@@ -163,10 +170,11 @@ class Scene {
   [[nodiscard]] Vec3 vase_colour(double angle, double h) const {
     const double grain = value_noise(angle * 8.0, h * 30.0, s_.seed + 41);
     const double jitter = 0.9 + 0.2 * grain;  // matching texture without changing the hue
-    Vec3 c(0.78, 0.36, 0.20);                  // terracotta
+    Vec3 c(0.78, 0.36, 0.20);                 // terracotta
     if (h > 0.28 && h < 0.46) {
       c = Vec3(0.16, 0.28, 0.62);  // blue band
-      const double u = std::fmod(angle + std::numbers::pi, std::numbers::pi / 6.0) / (std::numbers::pi / 6.0);
+      const double u =
+          std::fmod(angle + std::numbers::pi, std::numbers::pi / 6.0) / (std::numbers::pi / 6.0);
       const double v = (h - 0.37) / 0.05;
       if (std::pow(u - 0.5, 2.0) * 4.0 + v * v < 0.5) c = Vec3(0.92, 0.86, 0.70);  // dots
     } else if (h > 0.70 && h < 0.93) {
@@ -207,8 +215,8 @@ cv::Mat render(const Scene& scene, const Settings& s, double camera_x, bool with
       }
       acc /= static_cast<double>(ss * ss);
       auto to8 = [&](double c) {
-        return cv::saturate_cast<unsigned char>(255.0 * std::pow(std::clamp(c, 0.0, 1.0), 1.0 / 1.1) +
-                                                noise(rng));
+        return cv::saturate_cast<unsigned char>(
+            255.0 * std::pow(std::clamp(c, 0.0, 1.0), 1.0 / 1.1) + noise(rng));
       };
       img.at<cv::Vec3b>(y, x) = cv::Vec3b(to8(acc[2]), to8(acc[1]), to8(acc[0]));
       if (mask != nullptr && 2 * vase_samples > ss * ss) mask->at<unsigned char>(y, x) = 255;
@@ -228,8 +236,8 @@ void write_calibration(const std::filesystem::path& path, const Settings& s) {
   m.copyTo(p1(cv::Rect(0, 0, 3, 3)));
   cv::Mat p2 = p1.clone();
   p2.at<double>(0, 3) = -s.focal_px * s.baseline_m;
-  const cv::Mat q = (cv::Mat_<double>(4, 4) << 1, 0, 0, -cx, 0, 1, 0, -cy, 0, 0, 0, s.focal_px, 0, 0,
-                     1.0 / s.baseline_m, 0);
+  const cv::Mat q = (cv::Mat_<double>(4, 4) << 1, 0, 0, -cx, 0, 1, 0, -cy, 0, 0, 0, s.focal_px, 0,
+                     0, 1.0 / s.baseline_m, 0);
   cv::FileStorage fs(path.string(), cv::FileStorage::WRITE);
   fs << "image_width" << s.width << "image_height" << s.height;
   fs << "M1" << m << "D1" << d << "M2" << m << "D2" << d;
@@ -256,14 +264,17 @@ int main(int argc, char** argv) {
   cv::Mat mask;
   const std::vector<int> jpeg = {cv::IMWRITE_JPEG_QUALITY, 95};
   cv::imwrite((dir / "left.jpg").string(), render(scene, s, 0.0, true, &mask, rng), jpeg);
-  cv::imwrite((dir / "right.jpg").string(), render(scene, s, s.baseline_m, true, nullptr, rng), jpeg);
-  cv::imwrite((dir / "background_left.jpg").string(), render(scene, s, 0.0, false, nullptr, rng), jpeg);
+  cv::imwrite((dir / "right.jpg").string(), render(scene, s, s.baseline_m, true, nullptr, rng),
+              jpeg);
+  cv::imwrite((dir / "background_left.jpg").string(), render(scene, s, 0.0, false, nullptr, rng),
+              jpeg);
   cv::imwrite((dir / "background_right.jpg").string(),
               render(scene, s, s.baseline_m, false, nullptr, rng), jpeg);
   cv::imwrite((dir / "mask_gt.png").string(), mask);
   write_calibration(dir / "stereo.yml", s);
   std::cout << "wrote the sample scene to " << dir << " (vase covers " << cv::countNonZero(mask)
-            << " pixels; disparity " << s.focal_px * s.baseline_m / s.vase_z << " px at the vase axis, "
-            << s.focal_px * s.baseline_m / s.wall_z << " px at the wall)\n";
+            << " pixels; disparity " << s.focal_px * s.baseline_m / s.vase_z
+            << " px at the vase axis, " << s.focal_px * s.baseline_m / s.wall_z
+            << " px at the wall)\n";
   return 0;
 }

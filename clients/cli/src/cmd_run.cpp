@@ -70,7 +70,8 @@ void register_run(CLI::App& app, int& exit_code) {
   cmd->add_option("--params", args->params, "Parameters: JSON object of stage sections");
   cmd->add_option("--out", args->out, "Job directory to write (created)")->required();
   cmd->add_flag("--force", args->force, "Replace the job directory when it is not resumed");
-  cmd->add_flag("--no-resume", args->no_resume, "Start from the first stage even if the job directory holds this job");
+  cmd->add_flag("--no-resume", args->no_resume,
+                "Start from the first stage even if the job directory holds this job");
   cmd->callback([args, &exit_code] { exit_code = run(*args); });
 }
 

@@ -15,7 +15,8 @@ std::unique_ptr<Stage> make_trimap_stage();
 std::unique_ptr<Stage> make_orientation_stage();
 std::unique_ptr<Stage> make_plan_stage();
 std::unique_ptr<Stage> make_paint_stage();
-std::unique_ptr<Stage> make_segment_stage();  ///< "segment": view.png + trimap.png → mask, alpha, state
+std::unique_ptr<Stage>
+make_segment_stage();  ///< "segment": view.png + trimap.png → mask, alpha, state
 std::unique_ptr<Stage> make_colours_stage();  ///< "colours": palette.json, reduced.png, labels.png
 
 }  // namespace easel::pipeline::stages
