@@ -10,7 +10,6 @@
 
 #include <iostream>
 #include <opencv2/imgcodecs.hpp>
-#include <regex>
 
 #include "commands.hpp"
 #include "easel/perception/stereo_calibration.hpp"
@@ -37,14 +36,19 @@ std::vector<std::string> expand(const std::string& pattern, const std::string& o
   return files;  // glob sorts
 }
 
+// COLSxROWS with 1-3 digits each. Parsed by hand: std::regex trips GCC 12's -Wmaybe-uninitialized
+// under the sanitizer build.
 cv::Size parse_board(const std::string& text) {
-  static const std::regex form(R"((\d{1,3})x(\d{1,3}))");
-  std::smatch m;
-  if (!std::regex_match(text, m, form)) {
+  const auto x = text.find('x');
+  auto digits = [](const std::string& part) {
+    return !part.empty() && part.size() <= 3 &&
+           part.find_first_not_of("0123456789") == std::string::npos;
+  };
+  if (x == std::string::npos || !digits(text.substr(0, x)) || !digits(text.substr(x + 1))) {
     throw std::invalid_argument("--board: expected COLSxROWS of inner corners, e.g. 9x6 (got \"" +
                                 text + "\")");
   }
-  return {std::stoi(m[1]), std::stoi(m[2])};
+  return {std::stoi(text.substr(0, x)), std::stoi(text.substr(x + 1))};
 }
 
 int run(const CalibrateArgs& a) {
