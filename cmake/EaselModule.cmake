@@ -10,10 +10,12 @@ add_library(easel_warnings INTERFACE)
 target_compile_options(easel_warnings INTERFACE
   -Wall -Wextra -Wpedantic -Wnon-virtual-dtor -Woverloaded-virtual -Wimplicit-fallthrough
   -Wmisleading-indentation -Wnull-dereference -Wformat=2
-  $<$<BOOL:${EASEL_WERROR}>:-Werror>
+  $<$<BOOL:${EASEL_WERROR}>:-Werror>)
+if(EASEL_SANITIZE)
   # Sanitizer instrumentation makes GCC 12 report -Wmaybe-uninitialized inside libstdc++ and Boost
   # (std::regex, beast::http::basic_parser) where release builds see nothing; release keeps the check.
-  $<$<BOOL:${EASEL_SANITIZE}>:-Wno-maybe-uninitialized>)
+  target_compile_options(easel_warnings INTERFACE -Wno-maybe-uninitialized)
+endif()
 
 add_library(easel_sanitizers INTERFACE)
 if(EASEL_SANITIZE)
