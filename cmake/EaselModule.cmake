@@ -12,9 +12,11 @@ target_compile_options(easel_warnings INTERFACE
   -Wmisleading-indentation -Wnull-dereference -Wformat=2
   $<$<BOOL:${EASEL_WERROR}>:-Werror>)
 if(EASEL_SANITIZE)
-  # Sanitizer instrumentation makes GCC 12 report -Wmaybe-uninitialized inside libstdc++ and Boost
-  # (std::regex, beast::http::basic_parser) where release builds see nothing; release keeps the check.
-  target_compile_options(easel_warnings INTERFACE -Wno-maybe-uninitialized)
+  # Sanitizer instrumentation makes GCC 12 report -Wmaybe-uninitialized and -Wnull-dereference inside
+  # libstdc++, CLI11 and Boost (std::regex, CLI::detail::split, beast::http::basic_parser) where release
+  # builds see nothing; release keeps both checks, so our own code is still held to them.
+  target_compile_options(easel_warnings INTERFACE -Wno-maybe-uninitialized -Wno-null-dereference
+                                                  -Wno-restrict)
 endif()
 
 add_library(easel_sanitizers INTERFACE)
