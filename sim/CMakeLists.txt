@@ -1,6 +1,6 @@
-# The simulated studio: robot models from URDF, kinematics and IK, Bullet multibody physics, paint deposit.
+# The simulated studio (and SimArm, its robot::ArmDriver): robot models from URDF, kinematics and IK, Bullet multibody physics, paint deposit.
 easel_add_module(sim
-  DEPENDS easel::planning Eigen3::Eigen ${OpenCV_LIBS}
+  DEPENDS easel::robot easel::planning Eigen3::Eigen ${OpenCV_LIBS}
   PRIVATE_DEPENDS PkgConfig::BULLET PkgConfig::URDFDOM assimp::assimp nlohmann_json::nlohmann_json)
 
 # The checked-in studio must be exactly what the generator writes.

@@ -66,19 +66,26 @@ double Canvas::load() const {
   return std::max(0.0, 1.0 - used_mm_ / options_.capacity_mm);
 }
 
-double Canvas::coverage() const {
-  return std::min(1.0, load() / options_.opaque_load);
+double Canvas::coverage_at(double load) const {
+  return std::clamp(load / options_.opaque_load, 0.0, 1.0);
 }
 
 void Canvas::stamp(cv::Point2d c, double r) {
-  const double cover = coverage();
-  if (cover <= 0.0 || !(r > 0.0)) return;
+  cover(c, r, paint_, coverage());
+}
+
+void Canvas::deposit(cv::Point2d c, double r, const perception::Lab& paint, double load) {
+  cover(c, r, paint, coverage_at(load));
+}
+
+void Canvas::cover(cv::Point2d c, double r, const perception::Lab& paint_lab, double fraction) {
+  if (!(fraction > 0.0) || !(r > 0.0)) return;
   const int x0 = std::max(0, static_cast<int>(std::floor(c.x - r)));
   const int x1 = std::min(lab_.cols - 1, static_cast<int>(std::ceil(c.x + r)));
   const int y0 = std::max(0, static_cast<int>(std::floor(c.y - r)));
   const int y1 = std::min(lab_.rows - 1, static_cast<int>(std::ceil(c.y + r)));
-  const cv::Vec3f paint(paint_.L, paint_.a, paint_.b);
-  const auto cover_f = static_cast<float>(cover);
+  const cv::Vec3f paint(paint_lab.L, paint_lab.a, paint_lab.b);
+  const auto cover_f = static_cast<float>(fraction);
   for (int y = y0; y <= y1; ++y) {
     auto* lab = lab_.ptr<cv::Vec3f>(y);
     auto* painted = painted_.ptr<unsigned char>(y);

@@ -39,7 +39,7 @@ struct Studio::Impl {
   void reset_surface() {
     surface = options.surface_factory
                   ? options.surface_factory(scene.canvas.width_mm, scene.canvas.height_mm)
-                  : std::make_unique<RasterPaintSurface>(
+                  : std::make_unique<ModelPaintSurface>(
                         scene.canvas.width_mm, scene.canvas.height_mm, options.paint.surface);
     if (!surface) throw std::invalid_argument("StudioOptions.surface_factory returned no surface");
   }
@@ -117,6 +117,11 @@ StudioState Studio::state() const {
 cv::Mat Studio::canvas_image() const {
   const std::lock_guard lock(impl_->surface_mutex);
   return impl_->surface->image_bgr8();
+}
+
+void Studio::clear_canvas() {
+  const std::lock_guard lock(impl_->surface_mutex);
+  impl_->reset_surface();
 }
 
 ReachabilityReport Studio::check(const planning::Trajectory& trajectory) const {
@@ -205,7 +210,7 @@ ExecutionReport Studio::execute(const planning::Trajectory& trajectory,
       if (state.paint_load > 0.0 && state.colour >= 0) {
         const std::lock_guard lock(s.surface_mutex);
         s.surface->deposit({at.x_mm, at.y_mm, state.footprint_radius_mm, s.paint_rgb(state.colour),
-                            s.options.paint.dab_opacity * state.paint_load});
+                            s.options.paint.dab_opacity * state.paint_load, state.paint_load});
       }
       state.paint_load = std::max(0.0, state.paint_load - moved / s.options.paint.capacity_mm);
       if (motion >= 0 && is_motion) {

@@ -45,6 +45,10 @@ class Canvas {
 
   /// One footprint at the current load (does not use up paint).
   void stamp(cv::Point2d centre_px, double footprint_radius_px);
+  /// One footprint of `paint` at paint load `load` (0..1), by the same coverage rule, for a
+  /// simulator that tracks the brush's paint itself; the canvas's own brush is left as it is.
+  void deposit(cv::Point2d centre_px, double footprint_radius_px, const perception::Lab& paint,
+               double load);
   /// Drags the brush along the polyline, using up paint with the distance (in mm).
   void paint_stroke(const std::vector<cv::Point2d>& points_px, double footprint_radius_px);
   /// The same with a footprint radius per point (e.g. from pressure); sizes must match.
@@ -58,7 +62,10 @@ class Canvas {
   [[nodiscard]] cv::Size size() const { return lab_.size(); }
 
  private:
-  [[nodiscard]] double coverage() const;
+  [[nodiscard]] double coverage() const { return coverage_at(load()); }
+  [[nodiscard]] double coverage_at(double load) const;
+  void cover(cv::Point2d centre_px, double radius_px, const perception::Lab& paint,
+             double fraction);
 
   PaintModelOptions options_;
   double mm_per_px_ = 1.0;

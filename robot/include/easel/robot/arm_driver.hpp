@@ -66,6 +66,10 @@ struct Capabilities {
   bool force_sensing = false;
   double max_tool_speed_mm_s = 250.0;
   double max_joint_speed_rad_s = 1.0;
+  /// The brush's footprint radii the arm can paint (0 = not known). Feedback strokes finer than the
+  /// smallest footprint cannot be painted, so planners cap their brushes to this range.
+  double min_footprint_radius_mm = 0.0;
+  double max_footprint_radius_mm = 0.0;
 };
 
 /// A snapshot of the arm, published on every state sample.

@@ -1,7 +1,8 @@
 #pragma once
-// Where the simulated brush leaves paint. The studio only talks to this interface, so the raster
-// model here can be swapped for planning's 2D paint model (an adapter implementing PaintSurface)
-// without touching the physics.
+// Where the simulated brush leaves paint. The studio only talks to this interface; the default is
+// ModelPaintSurface (planning's 2D paint model, model_paint_surface.hpp), so the simulated canvas
+// and the planner's digital twin deposit paint by the same rule. RasterPaintSurface is a
+// translucent alternative.
 
 #include <Eigen/Core>
 #include <memory>
@@ -16,6 +17,7 @@ struct Dab {
   double radius_mm = 1.0;
   Eigen::Vector3d rgb = Eigen::Vector3d::Zero();  ///< 0..1
   double opacity = 1.0;  ///< 0..1, already scaled by the brush's paint load
+  double load = 1.0;     ///< 0..1, the brush's paint load (what planning's paint model uses)
 };
 
 class PaintSurface {

@@ -15,6 +15,7 @@
 
 #include "easel/planning/trajectory.hpp"
 #include "easel/sim/arm.hpp"
+#include "easel/sim/model_paint_surface.hpp"
 #include "easel/sim/paint_surface.hpp"
 #include "easel/sim/reachability.hpp"
 #include "easel/sim/scene.hpp"
@@ -51,14 +52,15 @@ struct BrushOptions {
 };
 
 struct PaintOptions {
-  double capacity_mm =
-      400.0;  ///< stroke length a full load paints before it runs dry (load falls linearly)
+  /// Stroke length a full load paints before it runs dry (load falls linearly); the 2D paint
+  /// model's default, so both run dry alike.
+  double capacity_mm = planning::PaintModelOptions{}.capacity_mm;
   double dab_opacity = 0.35;   ///< per step, scaled by the load
   double dip_depth_mm = 20.0;  ///< how deep the tip goes below a pot's or cup's rim
   double dwell_s = 0.25;       ///< time spent in the pot or cup
   double clearance_mm = 40.0;  ///< lift above the canvas or rims for transfers
   double transfer_speed_mm_s = 250.0;
-  RasterSurfaceOptions surface;
+  ModelSurfaceOptions surface;  ///< the default surface: planning's 2D paint model
 };
 
 struct StudioOptions {
@@ -77,7 +79,7 @@ struct StudioOptions {
   /// time to r times wall-clock time (1 = real time, for watching).
   double playback_rate = 0.0;
   int state_every_n_steps = 24;  ///< how often on_state fires (24 steps = 10 Hz at 240 Hz)
-  /// Makes the canvas's paint model; the default is RasterPaintSurface.
+  /// Makes the canvas's paint model; the default is ModelPaintSurface with `paint.surface`.
   std::function<std::unique_ptr<PaintSurface>(double width_mm, double height_mm)> surface_factory;
 };
 
@@ -157,6 +159,8 @@ class Studio {
 
   [[nodiscard]] StudioState state() const;
   [[nodiscard]] cv::Mat canvas_image() const;
+  /// A fresh canvas (a new surface from the factory). Call between executions.
+  void clear_canvas();
   /// Replaces the paint colours (index = palette colour) used instead of the pots' rgb. Call
   /// between executions.
   void set_palette(std::vector<Eigen::Vector3d> rgb);
