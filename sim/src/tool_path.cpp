@@ -68,7 +68,16 @@ class PathBuilder {
     s.motion = index;
     s.is_motion = true;
     s.speed_m_s = std::max(m.speed_mm_s, 1.0) / 1000.0;
-    for (const auto& p : m.points) s.points.push_back({scene_.canvas.to_world(p), into});
+    for (const auto& p : m.points)
+      s.points.push_back({scene_.canvas.to_world(p), into});
+    // A dab (a paint motion without length) would take no step on the canvas: hold it there, so
+    // it is pressed, leaves its footprint and is sensed like any stroke.
+    if (m.kind == planning::MotionKind::paint) {
+      double length = 0.0;
+      for (std::size_t i = 1; i < s.points.size(); ++i)
+        length += (s.points[i].position - s.points[i - 1].position).norm();
+      if (length < 1e-4) s.dwell_s = paint_.dab_dwell_s;
+    }
     current_ = {scene_.canvas.to_world(m.points.back()), into};
     segments_.push_back(std::move(s));
     lift_ = normal;

@@ -123,6 +123,17 @@ TEST(SimArm, ExecutesAndReportsStrokesInOrder) {
   EXPECT_EQ(cv::norm(arm->sense_canvas(), blank, cv::NORM_L1), 0.0);
 }
 
+TEST(SimArm, ADabWithoutLengthIsPaintedAndCounted) {
+  auto arm = connected_arm();
+  auto plan = test::stroke_grid(400.0, 300.0, 1, 2, 20.0);
+  plan.motions[3].points.resize(1);  // stroke 0 becomes a dab at its start
+  plan.motions[4].points.front() = plan.motions[3].points.front();
+  const auto r = arm->execute(plan, {});
+  ASSERT_TRUE(r.status.ok()) << r.status.message;
+  EXPECT_EQ(r.strokes_done, (std::vector<int>{0, 1}));
+  EXPECT_GT(arm->last_report().motions[3].contact_fraction, 0.5);
+}
+
 TEST(SimArm, StopPreemptsTheJob) {
   auto arm = connected_arm();
   std::atomic<int> done{0};

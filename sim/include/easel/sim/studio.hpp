@@ -58,6 +58,7 @@ struct PaintOptions {
   double dab_opacity = 0.35;   ///< per step, scaled by the load
   double dip_depth_mm = 20.0;  ///< how deep the tip goes below a pot's or cup's rim
   double dwell_s = 0.25;       ///< time spent in the pot or cup
+  double dab_dwell_s = 0.05;   ///< time a paint motion without length (a dab) holds the brush down
   double clearance_mm = 40.0;  ///< lift above the canvas or rims for transfers
   double transfer_speed_mm_s = 250.0;
   ModelSurfaceOptions surface;  ///< the default surface: planning's 2D paint model
