@@ -14,6 +14,7 @@ namespace {
 
 constexpr const char* kManifest = "manifest.json";
 constexpr const char* kIngest = "ingest";
+constexpr const char* kModelArm = "model";
 
 std::string now_iso8601() {
   const auto t = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
@@ -46,7 +47,7 @@ nlohmann::json configure_all(StageList& stages, const nlohmann::json& params) {
 }
 
 nlohmann::json fresh_manifest(const nlohmann::json& inputs, const nlohmann::json& params,
-                              const StageList& stages) {
+                              const std::string& arm, const StageList& stages) {
   nlohmann::json m = {
       {"format", "easel-job-manifest/1"},
       {"state", "running"},
@@ -54,6 +55,7 @@ nlohmann::json fresh_manifest(const nlohmann::json& inputs, const nlohmann::json
       {"versions", {{"easel", kVersion}, {"opencv", CV_VERSION}}},
       {"inputs", inputs},
       {"parameters", params},
+      {"arm", arm},
       {"stages", nlohmann::json::array()},
   };
   m["stages"].push_back({{"name", kIngest}, {"status", "pending"}});
@@ -71,10 +73,13 @@ nlohmann::json identity(const nlohmann::json& inputs) {
   return id;
 }
 
+// Painting the same plan with another arm is another job (the canvas differs). Manifests written
+// before the arm was recorded painted on the model.
 bool same_job(const nlohmann::json& old_manifest, const nlohmann::json& inputs,
-              const nlohmann::json& params) {
+              const nlohmann::json& params, const std::string& arm) {
   return old_manifest.contains("inputs") && identity(old_manifest["inputs"]) == identity(inputs) &&
          old_manifest.value("parameters", nlohmann::json()) == params &&
+         old_manifest.value("arm", std::string(kModelArm)) == arm &&
          old_manifest.value("stages", nlohmann::json::array()).size() > 0;
 }
 
@@ -121,6 +126,7 @@ JobResult run_job(const JobInputs& inputs, StageList& stages, const std::filesys
   // Everything that can refuse the job happens before the job directory is touched.
   const detail::LoadedInputs loaded = detail::load_inputs(inputs, options.limits);
   const nlohmann::json params = configure_all(stages, inputs.params);
+  const std::string arm = options.arm ? options.arm->spec() : kModelArm;
 
   nlohmann::json manifest;
   std::error_code ec;
@@ -131,7 +137,7 @@ JobResult run_job(const JobInputs& inputs, StageList& stages, const std::filesys
     } catch (const std::exception&) {
       old = nlohmann::json();
     }
-    const bool same = same_job(old, loaded.description, params);
+    const bool same = same_job(old, loaded.description, params, arm);
     if (same && options.resume) {
       manifest = old;
       observer.on_log(LogLevel::info, "resuming the job in " + out.string());
@@ -151,7 +157,7 @@ JobResult run_job(const JobInputs& inputs, StageList& stages, const std::filesys
     throw InputError("out", out.string() + " exists, is not empty and is not a job directory");
   }
   JobDirectory dir(out);
-  if (manifest.is_null()) manifest = fresh_manifest(loaded.description, params, stages);
+  if (manifest.is_null()) manifest = fresh_manifest(loaded.description, params, arm, stages);
   manifest["state"] = "running";
   manifest.erase("error");
   dir.write_json(kManifest, manifest);
@@ -176,6 +182,7 @@ JobResult run_job(const JobInputs& inputs, StageList& stages, const std::filesys
     }
     Stage* stage = i == 0 ? nullptr : stages[static_cast<std::size_t>(i - 1)].get();
     StageContext ctx(dir, observer, name);
+    ctx.set_arm(options.arm.get());
     std::string reason;
     if (stage != nullptr && !stage->applicable(dir, reason)) {
       record = {{"name", name},

@@ -35,15 +35,25 @@ void execute(const PaintSchedule& schedule, const Palette& palette, Canvas& canv
 }
 
 cv::Mat wrong_pixels(const Canvas& canvas, const cv::Mat& target, const cv::Mat& mask, double thr) {
-  if (target.size() != canvas.size() || mask.size() != canvas.size() || target.type() != CV_32FC3 ||
-      mask.type() != CV_8UC1) {
+  return wrong_pixels(canvas.lab(), target, mask, thr);
+}
+
+CanvasScore score_canvas(const Canvas& canvas, const cv::Mat& target, const cv::Mat& mask,
+                         double thr) {
+  return score_canvas(canvas.lab(), canvas.painted(), target, mask, thr);
+}
+
+cv::Mat wrong_pixels(const cv::Mat& canvas_lab, const cv::Mat& target, const cv::Mat& mask,
+                     double thr) {
+  if (target.size() != canvas_lab.size() || mask.size() != canvas_lab.size() ||
+      target.type() != CV_32FC3 || canvas_lab.type() != CV_32FC3 || mask.type() != CV_8UC1) {
     throw std::invalid_argument("score: canvas, target (CV_32FC3) and mask (CV_8UC1) sizes differ");
   }
   cv::Mat out(mask.size(), CV_8UC1, cv::Scalar(0));
   const auto thr2 = static_cast<float>(thr * thr);
   for (int y = 0; y < mask.rows; ++y) {
     const auto* m = mask.ptr<unsigned char>(y);
-    const auto* c = canvas.lab().ptr<cv::Vec3f>(y);
+    const auto* c = canvas_lab.ptr<cv::Vec3f>(y);
     const auto* t = target.ptr<cv::Vec3f>(y);
     auto* o = out.ptr<unsigned char>(y);
     for (int x = 0; x < mask.cols; ++x) {
@@ -55,16 +65,19 @@ cv::Mat wrong_pixels(const Canvas& canvas, const cv::Mat& target, const cv::Mat&
   return out;
 }
 
-CanvasScore score_canvas(const Canvas& canvas, const cv::Mat& target, const cv::Mat& mask,
-                         double thr) {
-  const cv::Mat wrong = wrong_pixels(canvas, target, mask, thr);
+CanvasScore score_canvas(const cv::Mat& canvas_lab, const cv::Mat& painted, const cv::Mat& target,
+                         const cv::Mat& mask, double thr) {
+  const cv::Mat wrong = wrong_pixels(canvas_lab, target, mask, thr);
+  if (painted.size() != mask.size() || painted.type() != CV_8UC1) {
+    throw std::invalid_argument("score: painted (CV_8UC1) and mask sizes differ");
+  }
   CanvasScore s;
   double sum = 0.0;
   int n = 0, covered = 0, outside = 0;
   for (int y = 0; y < mask.rows; ++y) {
     const auto* m = mask.ptr<unsigned char>(y);
-    const auto* p = canvas.painted().ptr<unsigned char>(y);
-    const auto* c = canvas.lab().ptr<cv::Vec3f>(y);
+    const auto* p = painted.ptr<unsigned char>(y);
+    const auto* c = canvas_lab.ptr<cv::Vec3f>(y);
     const auto* t = target.ptr<cv::Vec3f>(y);
     for (int x = 0; x < mask.cols; ++x) {
       if (m[x] == 0) {

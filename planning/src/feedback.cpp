@@ -1,5 +1,6 @@
 #include "easel/planning/feedback.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 #include <string>
 
@@ -10,22 +11,40 @@ void validate(const FeedbackOptions& o) {
   if (!(o.delta_e_threshold > 0.0)) {
     throw std::invalid_argument("feedback: delta_e_threshold must be positive");
   }
+  if (!(o.min_feedback_radius_mm >= 0.0)) {
+    throw std::invalid_argument("feedback: min_feedback_radius_mm must be >= 0");
+  }
   validate(o.paint);
   if (!(o.logistics.dip_interval_mm > 0.0)) {
     throw std::invalid_argument("feedback: logistics.dip_interval_mm must be positive");
   }
 }
 
-FeedbackResult paint_with_feedback(const cv::Mat& labels, const cv::Mat& mask,
-                                   const Palette& palette,
-                                   const perception::OrientationField& orientation,
-                                   const CanvasMapping& mapping, const FeedbackOptions& options,
-                                   const PaintSchedule* initial) {
+SensedCanvas ModelPainter::paint(const PaintSchedule& schedule, int /*round*/) {
+  execute(schedule, palette_, canvas_);
+  return {canvas_.lab(), canvas_.painted()};
+}
+
+std::vector<double> feedback_radii(const FeedbackOptions& o) {
+  std::vector<double> radii =
+      o.feedback_radii_mm.empty() ? o.planner.radii_mm : o.feedback_radii_mm;
+  if (!(o.min_feedback_radius_mm > 0.0)) return radii;
+  std::erase_if(radii, [&](double r) { return r < o.min_feedback_radius_mm; });
+  if (radii.empty()) radii.push_back(o.min_feedback_radius_mm);
+  return radii;
+}
+
+PainterFeedbackResult paint_with_feedback(const cv::Mat& labels, const cv::Mat& mask,
+                                          const Palette& palette,
+                                          const perception::OrientationField& orientation,
+                                          const CanvasMapping& mapping, Painter& painter,
+                                          const FeedbackOptions& options,
+                                          const PaintSchedule* initial) {
   validate(options);
   validate_target(labels, mask, palette);
   validate(options.planner, mapping);
   StrokePlannerOptions touch_up = options.planner;
-  if (!options.feedback_radii_mm.empty()) touch_up.radii_mm = options.feedback_radii_mm;
+  touch_up.radii_mm = feedback_radii(options);
   touch_up.max_spill_fraction = options.feedback_spill_fraction;
   try {
     validate(touch_up, mapping);
@@ -33,7 +52,7 @@ FeedbackResult paint_with_feedback(const cv::Mat& labels, const cv::Mat& mask,
     throw std::invalid_argument(std::string("feedback_radii_mm: ") + e.what());
   }
   const cv::Mat target = target_lab(labels, mask, palette, options.paint.paper);
-  FeedbackResult result{Canvas(mask.size(), mapping.mm_per_px, options.paint), {}, {}};
+  PainterFeedbackResult result;
 
   for (int round = 0; round <= options.max_rounds; ++round) {
     PaintSchedule schedule;
@@ -42,10 +61,10 @@ FeedbackResult paint_with_feedback(const cv::Mat& labels, const cv::Mat& mask,
     } else {
       cv::Mat todo;
       if (round > 0) {
-        // The digital twin also knows where no paint is: a target colour within the threshold of
-        // the paper would otherwise stay bare.
-        todo = wrong_pixels(result.canvas, target, mask, options.delta_e_threshold) |
-               ((result.canvas.painted() == 0) & (mask > 0));
+        // The canvas also shows where no paint is: a target colour within the threshold of the
+        // paper would otherwise stay bare.
+        todo = wrong_pixels(result.canvas.lab, target, mask, options.delta_e_threshold) |
+               ((result.canvas.painted == 0) & (mask > 0));
         if (cv::countNonZero(todo) == 0) break;
       }
       auto strokes = plan_strokes(labels, mask, palette, orientation, mapping,
@@ -55,7 +74,11 @@ FeedbackResult paint_with_feedback(const cv::Mat& labels, const cv::Mat& mask,
       schedule = schedule_paint(order_strokes(std::move(strokes), palette, options.ordering),
                                 mapping, options.logistics);
     }
-    execute(schedule, palette, result.canvas);
+    result.canvas = painter.paint(schedule, round);
+    if (result.canvas.lab.size() != mask.size() || result.canvas.painted.size() != mask.size()) {
+      throw std::invalid_argument(
+          "feedback: the painter sensed a canvas of another size than the mask");
+    }
     FeedbackRound r;
     r.round = round;
     r.strokes = static_cast<int>(schedule.strokes.size());
@@ -63,11 +86,27 @@ FeedbackResult paint_with_feedback(const cv::Mat& labels, const cv::Mat& mask,
     r.washes = schedule.washes;
     r.travel_mm = schedule.travel_mm;
     r.paint_length_mm = schedule.paint_length_mm;
-    r.score = score_canvas(result.canvas, target, mask, options.delta_e_threshold);
+    r.score = score_canvas(result.canvas.lab, result.canvas.painted, target, mask,
+                           options.delta_e_threshold);
     result.rounds.push_back(r);
     result.schedules.push_back(std::move(schedule));
   }
   return result;
+}
+
+FeedbackResult paint_with_feedback(const cv::Mat& labels, const cv::Mat& mask,
+                                   const Palette& palette,
+                                   const perception::OrientationField& orientation,
+                                   const CanvasMapping& mapping, const FeedbackOptions& options,
+                                   const PaintSchedule* initial) {
+  // The inputs are checked before the canvas is made, so the errors name them and not the canvas.
+  validate(options);
+  validate_target(labels, mask, palette);
+  validate(options.planner, mapping);
+  ModelPainter painter(Canvas(mask.size(), mapping.mm_per_px, options.paint), palette);
+  auto run =
+      paint_with_feedback(labels, mask, palette, orientation, mapping, painter, options, initial);
+  return {painter.release(), std::move(run.schedules), std::move(run.rounds)};
 }
 
 }  // namespace easel::planning

@@ -1,14 +1,18 @@
-// "paint": executes strokes.json on the 2D canvas model and runs the digital visual-feedback loop
-// (compare with the reduced target in Lab inside the mask, replan where ΔE76 exceeds the
-// threshold). Writes canvas.png (final), canvas_round_<k>.png, feedback.json and
-// feedback_strokes.json (the strokes the feedback rounds added, in the strokes.json format).
+// "paint": executes strokes.json and runs the visual-feedback loop (compare with the reduced
+// target in Lab inside the mask, replan where ΔE76 exceeds the threshold). Without an arm it paints
+// on the 2D canvas model; with one (StageContext::arm) it paints on the arm and senses its canvas
+// (arm_painter.hpp). Writes canvas.png (final), canvas_round_<k>.png, feedback.json and
+// feedback_strokes.json (the strokes the feedback rounds added, in the strokes.json format); with
+// an arm also execution.json.
 
 #include <nlohmann/json.hpp>
 
+#include "easel/pipeline/arm.hpp"
 #include "easel/pipeline/errors.hpp"
 #include "easel/pipeline/params.hpp"
 #include "easel/planning/feedback.hpp"
 #include "easel/planning/strokes_io.hpp"
+#include "stages/arm_painter.hpp"
 #include "stages/plan_settings.hpp"
 #include "stages/planning_inputs.hpp"
 #include "stages/stages.hpp"
@@ -42,6 +46,9 @@ class PaintStage final : public Stage {
     r.read<double>(
         "feedback_spill_fraction", feedback_spill_fraction_,
         [](const double& v) { return v >= 0.0 && v <= 1.0; }, "in [0, 1]");
+    r.read<int>(
+        "snapshot_every_strokes", snapshot_every_strokes_, [](const int& v) { return v >= 1; },
+        ">= 1");
     r.finish();
     for (std::size_t i = 0; i < feedback_radii_mm_.size(); ++i) {
       if (!(feedback_radii_mm_[i] > 0.0) ||
@@ -86,6 +93,10 @@ class PaintStage final : public Stage {
                                : feedback_radii_mm_;
     const perception::WindowedOrientationField field(target.mask,
                                                      settings.orientation(plan.mapping));
+    if (ctx.arm() != nullptr) {
+      paint_on_arm(ctx, *ctx.arm(), target, plan, settings, field, fo);
+      return;
+    }
     const auto result = planning::paint_with_feedback(target.labels, target.mask, target.palette,
                                                       field, plan.mapping, fo, &plan.schedule);
 
@@ -101,38 +112,106 @@ class PaintStage final : public Stage {
       ctx.snapshot(bgr);
       ctx.progress(static_cast<double>(k + 1) / static_cast<double>(result.rounds.size()),
                    "round " + std::to_string(k));
-      const auto& r = result.rounds[k];
-      rounds.push_back({{"round", r.round},
-                        {"strokes", r.strokes},
-                        {"dips", r.dips},
-                        {"washes", r.washes},
-                        {"travel_mm", r.travel_mm},
-                        {"paint_length_mm", r.paint_length_mm},
-                        {"score", score_json(r.score)}});
-      if (k == 0) continue;
-      const int offset = static_cast<int>(added.strokes.size());
-      for (auto e : result.schedules[k].events) {
-        e.before_stroke += offset;
-        added.events.push_back(e);
-      }
-      added.strokes.insert(added.strokes.end(), result.schedules[k].strokes.begin(),
-                           result.schedules[k].strokes.end());
-      added.dips += result.schedules[k].dips;
-      added.washes += result.schedules[k].washes;
+      rounds.push_back(round_json(result.rounds[k]));
+      if (k > 0) append(added, result.schedules[k]);
     }
     ctx.write_image("canvas.png", result.canvas.to_bgr());
+    write_feedback(ctx, fo, rounds, added, target.palette, plan.mapping);
+    const int planned = planned_strokes(result.rounds);
+    ctx.metrics()["strokes_planned"] = planned;
+    ctx.metrics()["strokes_executed"] = planned;  // the model paints every stroke
+  }
+
+ private:
+  void paint_on_arm(StageContext& ctx, Arm& arm, const detail::PaintTarget& target,
+                    const planning::ParsedStrokes& plan, const detail::PlanSettings& settings,
+                    const perception::OrientationField& field, planning::FeedbackOptions fo) {
+    const robot::Capabilities caps = arm.driver().capabilities();
+    // No feedback stroke finer than the brush can paint.
+    fo.min_feedback_radius_mm = caps.min_footprint_radius_mm;
+    if (!arm.can_sense() && fo.max_rounds > 0) {
+      ctx.log(LogLevel::warning, "arm '" + arm.spec() +
+                                     "' cannot sense the canvas: painting the open-loop plan "
+                                     "only (no feedback rounds)");
+      fo.max_rounds = 0;
+    }
+    arm.begin_job(target.palette);
+    detail::ArmPainterOptions po;
+    po.tool = settings.tool;
+    po.paint = paint_;
+    po.snapshot_every_strokes = snapshot_every_strokes_;
+    po.total_rounds = fo.max_rounds + 1;
+    detail::ArmPainter painter(arm, ctx, target, plan.mapping, po);
+    const auto result =
+        planning::paint_with_feedback(target.labels, target.mask, target.palette, field,
+                                      plan.mapping, painter, fo, &plan.schedule);
+    nlohmann::json rounds = nlohmann::json::array();
+    planning::PaintSchedule added;
+    for (std::size_t k = 0; k < result.rounds.size(); ++k) {
+      ctx.write_image("canvas_round_" + std::to_string(k) + ".png", painter.round_images()[k]);
+      rounds.push_back(round_json(result.rounds[k]));
+      if (k > 0) append(added, result.schedules[k]);
+    }
+    ctx.write_image("canvas.png", painter.round_images().back());
+    write_feedback(ctx, fo, rounds, added, target.palette, plan.mapping);
+    const nlohmann::json execution = painter.execution_json();
+    ctx.write_json("execution.json", execution);
+    ctx.metrics()["arm"] = arm.spec();
+    ctx.metrics()["strokes_planned"] = execution["strokes_planned"];
+    ctx.metrics()["strokes_executed"] = execution["strokes_executed"];
+    ctx.metrics()["real_time_factor"] = execution["real_time_factor"];
+    if (execution["strokes_executed"] != execution["strokes_planned"]) {
+      ctx.log(LogLevel::warning, "arm '" + arm.spec() + "' painted " +
+                                     execution["strokes_executed"].dump() + " of " +
+                                     execution["strokes_planned"].dump() +
+                                     " strokes (the others did not keep the brush on the canvas)");
+    }
+  }
+
+  void write_feedback(StageContext& ctx, const planning::FeedbackOptions& fo,
+                      const nlohmann::json& rounds, const planning::PaintSchedule& added,
+                      const planning::Palette& palette, const planning::CanvasMapping& mapping) {
     ctx.write_json("feedback.json", {{"delta_e_threshold", delta_e_threshold_},
-                                     {"feedback_radii_mm", fo.feedback_radii_mm},
+                                     {"feedback_radii_mm", planning::feedback_radii(fo)},
+                                     {"min_feedback_radius_mm", fo.min_feedback_radius_mm},
                                      {"rounds", rounds}});
     ctx.write_json(
         "feedback_strokes.json",
         planning::strokes_to_json(
-            added, target.palette, plan.mapping,
+            added, palette, mapping,
             {{"strokes", added.strokes.size()}, {"dips", added.dips}, {"washes", added.washes}}));
     ctx.metrics()["rounds"] = rounds;
   }
 
- private:
+  static nlohmann::json round_json(const planning::FeedbackRound& r) {
+    return {{"round", r.round},
+            {"strokes", r.strokes},
+            {"dips", r.dips},
+            {"washes", r.washes},
+            {"travel_mm", r.travel_mm},
+            {"paint_length_mm", r.paint_length_mm},
+            {"score", score_json(r.score)}};
+  }
+
+  static int planned_strokes(const std::vector<planning::FeedbackRound>& rounds) {
+    int n = 0;
+    for (const auto& r : rounds)
+      n += r.strokes;
+    return n;
+  }
+
+  // Appends a feedback round's schedule to the strokes the feedback rounds added.
+  static void append(planning::PaintSchedule& added, const planning::PaintSchedule& round) {
+    const int offset = static_cast<int>(added.strokes.size());
+    for (auto e : round.events) {
+      e.before_stroke += offset;
+      added.events.push_back(e);
+    }
+    added.strokes.insert(added.strokes.end(), round.strokes.begin(), round.strokes.end());
+    added.dips += round.dips;
+    added.washes += round.washes;
+  }
+
   // The plan's brushes, then ever finer ones (halving) down to half a pixel: what is left after the
   // open-loop plan is mostly too small for the big brushes.
   static std::vector<double> default_feedback_radii(const detail::PlanSettings& s,
@@ -148,6 +227,7 @@ class PaintStage final : public Stage {
   planning::PaintModelOptions paint_;
   std::vector<double> feedback_radii_mm_;
   double feedback_spill_fraction_ = 0.0;
+  int snapshot_every_strokes_ = 25;
 };
 
 }  // namespace

@@ -56,7 +56,14 @@ nlohmann::json PlanSettings::to_json(const planning::CanvasMapping& m) const {
           {"colour_order", colour_order},
           {"dip_interval_mm", logistics.dip_interval_mm},
           {"wash_between_colours", logistics.wash_between_colours},
-          {"window_radius_px", orientation(m).window_radius_px}};
+          {"window_radius_px", orientation(m).window_radius_px},
+          {"tool",
+           {{"travel_height_mm", tool.travel_height_mm},
+            {"approach_height_mm", tool.approach_height_mm},
+            {"contact_z_mm", tool.contact_z_mm},
+            {"travel_speed_mm_s", tool.travel_speed_mm_s},
+            {"approach_speed_mm_s", tool.approach_speed_mm_s},
+            {"paint_speed_mm_s", tool.paint_speed_mm_s}}}};
 }
 
 PlanSettings PlanSettings::from_json(const nlohmann::json& j) {
@@ -75,6 +82,16 @@ PlanSettings PlanSettings::from_json(const nlohmann::json& j) {
     s.logistics.dip_interval_mm = j.at("dip_interval_mm").get<double>();
     s.logistics.wash_between_colours = j.at("wash_between_colours").get<bool>();
     s.window_radius_px = j.at("window_radius_px").get<double>();
+    // Plans written before the tool path was recorded used the defaults.
+    if (j.contains("tool")) {
+      const auto& t = j.at("tool");
+      s.tool.travel_height_mm = t.at("travel_height_mm").get<double>();
+      s.tool.approach_height_mm = t.at("approach_height_mm").get<double>();
+      s.tool.contact_z_mm = t.at("contact_z_mm").get<double>();
+      s.tool.travel_speed_mm_s = t.at("travel_speed_mm_s").get<double>();
+      s.tool.approach_speed_mm_s = t.at("approach_speed_mm_s").get<double>();
+      s.tool.paint_speed_mm_s = t.at("paint_speed_mm_s").get<double>();
+    }
   } catch (const nlohmann::json::exception& e) {
     throw std::invalid_argument(std::string("strokes.json: summary.planner: ") + e.what());
   }

@@ -1,20 +1,22 @@
 #pragma once
-// Running one job: validate the inputs and parameters, then run the stages in order, checkpointing every
-// artifact and the manifest to the job directory. The CLI and the server both call run_job.
+// Running one job: validate the inputs and parameters, then run the stages in order, checkpointing
+// every artifact and the manifest to the job directory. The CLI and the server both call run_job.
 
 #include <atomic>
 #include <filesystem>
+#include <memory>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 
-#include <nlohmann/json.hpp>
-
+#include "easel/pipeline/arm.hpp"
 #include "easel/pipeline/observer.hpp"
 #include "easel/pipeline/stage.hpp"
 
 namespace easel::pipeline {
 
-/// What the user gives: a stereo pair, optionally the empty scene and a calibration, and parameters.
+/// What the user gives: a stereo pair, optionally the empty scene and a calibration, and
+/// parameters.
 struct JobInputs {
   std::filesystem::path left;
   std::filesystem::path right;
@@ -36,6 +38,9 @@ struct RunOptions {
                        ///< this one when resume is false)
   InputLimits limits;
   const std::atomic<bool>* cancel = nullptr;  ///< checked between stages
+  /// The arm the paint stage paints with (make_arm); null paints on the 2D paint model. Its spec
+  /// is recorded in the manifest ("arm") and is part of what makes a job the same job.
+  std::shared_ptr<Arm> arm;
 };
 
 /// What run_job returns: the final manifest (also at <dir>/manifest.json).
@@ -48,10 +53,10 @@ struct JobResult {
 /// Parses a params.json file (an object of stage sections). Throws ParamError.
 [[nodiscard]] nlohmann::json load_params_file(const std::filesystem::path& path);
 
-/// Validates the inputs (existence, size limits, decodable images, consistent sizes) and the parameters
-/// against `stages`, creates or resumes the job directory `out`, and runs. Throws InputError or ParamError
-/// before anything is written when the job cannot start; a stage failure is recorded in the manifest and
-/// returned (succeeded = false).
+/// Validates the inputs (existence, size limits, decodable images, consistent sizes) and the
+/// parameters against `stages`, creates or resumes the job directory `out`, and runs. Throws
+/// InputError or ParamError before anything is written when the job cannot start; a stage failure
+/// is recorded in the manifest and returned (succeeded = false).
 JobResult run_job(const JobInputs& inputs, StageList& stages, const std::filesystem::path& out,
                   Observer& observer, const RunOptions& options = {});
 

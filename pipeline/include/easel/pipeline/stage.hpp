@@ -1,21 +1,23 @@
 #pragma once
-// One step of a job. A stage reads named artifacts from the job directory, computes, and writes named
-// artifacts back; it keeps nothing between runs, so a job can resume after any finished stage.
+// One step of a job. A stage reads named artifacts from the job directory, computes, and writes
+// named artifacts back; it keeps nothing between runs, so a job can resume after any finished
+// stage.
 //
-// A stage's parameters are the section of params.json named after it. `configure` reads and validates
-// them into the stage's options struct (ParamReader) before anything runs, so a bad parameter refuses
-// the whole job up front.
+// A stage's parameters are the section of params.json named after it. `configure` reads and
+// validates them into the stage's options struct (ParamReader) before anything runs, so a bad
+// parameter refuses the whole job up front.
 
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "easel/pipeline/job_directory.hpp"
 #include "easel/pipeline/observer.hpp"
 
 namespace easel::pipeline {
+
+class Arm;  // arm.hpp
 
 class StageContext {
  public:
@@ -42,6 +44,10 @@ class StageContext {
     dir_.write_text(name, text);
     written_.push_back(name);
   }
+  /// The arm the job paints with (RunOptions::arm); null for the 2D paint model.
+  [[nodiscard]] Arm* arm() const { return arm_; }
+  void set_arm(Arm* arm) { arm_ = arm; }
+
   /// Metrics the stage wants in the manifest (e.g. invalid-disparity share, strokes planned).
   nlohmann::json& metrics() { return metrics_; }
 
@@ -52,6 +58,7 @@ class StageContext {
   JobDirectory& dir_;
   Observer& observer_;
   std::string stage_;
+  Arm* arm_ = nullptr;
   std::vector<std::string> written_;
   nlohmann::json metrics_ = nlohmann::json::object();
 };
@@ -60,12 +67,13 @@ class Stage {
  public:
   virtual ~Stage() = default;
   [[nodiscard]] virtual std::string name() const = 0;
-  /// Reads this stage's section of params.json (null when absent), validates it and keeps the options.
-  /// Returns the parameters with defaults filled in. Throws ParamError naming the field.
+  /// Reads this stage's section of params.json (null when absent), validates it and keeps the
+  /// options. Returns the parameters with defaults filled in. Throws ParamError naming the field.
   virtual nlohmann::json configure(const nlohmann::json& section) = 0;
   /// Whether the stage has what it needs in this job (e.g. background images); a stage that returns
   /// false is recorded as skipped with `reason`.
-  [[nodiscard]] virtual bool applicable(const JobDirectory& /*dir*/, std::string& /*reason*/) const {
+  [[nodiscard]] virtual bool applicable(const JobDirectory& /*dir*/,
+                                        std::string& /*reason*/) const {
     return true;
   }
   /// Throws (anything) on failure; the message becomes the job's error.

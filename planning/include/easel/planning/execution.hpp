@@ -32,4 +32,12 @@ struct CanvasScore {
 [[nodiscard]] cv::Mat wrong_pixels(const Canvas& canvas, const cv::Mat& target_lab,
                                    const cv::Mat& mask, double delta_e_threshold);
 
+/// The same for a canvas known only by its colours (e.g. sensed by a camera): `canvas_lab`
+/// CV_32FC3 and `painted` CV_8UC1 (255 = has paint), both of the mask's size.
+[[nodiscard]] CanvasScore score_canvas(const cv::Mat& canvas_lab, const cv::Mat& painted,
+                                       const cv::Mat& target_lab, const cv::Mat& mask,
+                                       double delta_e_threshold);
+[[nodiscard]] cv::Mat wrong_pixels(const cv::Mat& canvas_lab, const cv::Mat& target_lab,
+                                   const cv::Mat& mask, double delta_e_threshold);
+
 }  // namespace easel::planning

@@ -1,7 +1,10 @@
 #pragma once
-// Digital visual feedback (the seed's "plan, act, and sense"): execute the plan on the canvas
-// model, compare canvas and reduced target in Lab inside the mask, plan new strokes only where ΔE76
-// exceeds a threshold, and repeat up to R rounds. Round 0 is the open-loop plan.
+// Visual feedback (the seed's "plan, act, and sense"): execute the plan, sense the canvas, compare
+// it with the reduced target in Lab inside the mask, plan new strokes only where ΔE76 exceeds a
+// threshold, and repeat up to R rounds. Round 0 is the open-loop plan.
+//
+// Who executes and senses is a Painter: the 2D paint model (digital feedback, ModelPainter) or an
+// arm with a camera (or the simulated studio's canvas texture).
 
 #include <vector>
 
@@ -24,6 +27,9 @@ struct FeedbackOptions {
   /// max_spill_fraction of the feedback rounds: what a repair stroke covers besides its target is
   /// already right, so by default it may cover none of it.
   double feedback_spill_fraction = 0.0;
+  /// The painter's smallest footprint (mm; 0 = no limit). Feedback radii below it are dropped (a
+  /// brush cannot paint them); when none is left, this radius alone is used.
+  double min_feedback_radius_mm = 0.0;
   OrderingOptions ordering;
   PaintLogisticsOptions logistics;
   PaintModelOptions paint;
@@ -42,13 +48,59 @@ struct FeedbackRound {
   CanvasScore score;  ///< after this round's strokes
 };
 
+/// A canvas as the loop sees it, in the target's pixel grid.
+struct SensedCanvas {
+  cv::Mat lab;      ///< CV_32FC3, true-scale Lab
+  cv::Mat painted;  ///< CV_8UC1, 255 where there is paint
+};
+
+/// Executes one round's schedule on top of what is already on the canvas and senses the result.
+class Painter {
+ public:
+  virtual ~Painter() = default;
+  /// `round` 0 is the open-loop plan. Throws to end the loop (the error names what failed).
+  virtual SensedCanvas paint(const PaintSchedule& schedule, int round) = 0;
+};
+
+/// The 2D paint model as a painter: what paint_with_feedback uses.
+class ModelPainter final : public Painter {
+ public:
+  ModelPainter(Canvas canvas, const Palette& palette)
+      : canvas_(std::move(canvas)), palette_(palette) {}
+  SensedCanvas paint(const PaintSchedule& schedule, int round) override;
+  [[nodiscard]] const Canvas& canvas() const { return canvas_; }
+  [[nodiscard]] Canvas release() { return std::move(canvas_); }
+
+ private:
+  Canvas canvas_;
+  const Palette& palette_;
+};
+
+/// The radii the feedback rounds use: feedback_radii_mm (or planner.radii_mm) without those
+/// below min_feedback_radius_mm (or that radius alone when none is left).
+[[nodiscard]] std::vector<double> feedback_radii(const FeedbackOptions& options);
+
+struct PainterFeedbackResult {
+  SensedCanvas canvas;                   ///< as sensed after the last round
+  std::vector<PaintSchedule> schedules;  ///< one per round executed
+  std::vector<FeedbackRound> rounds;
+};
+
+/// The loop with any painter. Same planning as paint_with_feedback; scores come from what the
+/// painter senses.
+[[nodiscard]] PainterFeedbackResult paint_with_feedback(
+    const cv::Mat& labels, const cv::Mat& mask, const Palette& palette,
+    const perception::OrientationField& orientation, const CanvasMapping& mapping, Painter& painter,
+    const FeedbackOptions& options = {}, const PaintSchedule* initial = nullptr);
+
 struct FeedbackResult {
   Canvas canvas;
   std::vector<PaintSchedule> schedules;  ///< one per round executed
   std::vector<FeedbackRound> rounds;
 };
 
-/// `initial` (optional) replaces round 0's plan, e.g. a plan read back from strokes.json.
+/// On the 2D paint model (ModelPainter). `initial` (optional) replaces round 0's plan, e.g. a plan
+/// read back from strokes.json.
 [[nodiscard]] FeedbackResult paint_with_feedback(const cv::Mat& labels, const cv::Mat& mask,
                                                  const Palette& palette,
                                                  const perception::OrientationField& orientation,

@@ -1,0 +1,96 @@
+#include "easel/pipeline/arm.hpp"
+
+#include <stdexcept>
+
+#include "easel/pipeline/resources.hpp"
+#include "easel/robot/make_driver.hpp"
+#include "easel/sim/sim_arm.hpp"
+
+namespace easel::pipeline {
+namespace {
+
+class SimulatedArm final : public Arm {
+ public:
+  SimulatedArm(std::string spec, const std::filesystem::path& scene_file)
+      : spec_(std::move(spec)), arm_(sim::SimArm::from_scene_file(scene_file)) {}
+
+  [[nodiscard]] std::string spec() const override { return spec_; }
+  [[nodiscard]] std::string driver_name() const override { return "sim"; }
+  [[nodiscard]] robot::ArmDriver& driver() override { return *arm_; }
+  [[nodiscard]] bool can_sense() const override { return true; }
+  [[nodiscard]] CanvasView sense_canvas() override {
+    return {arm_->sense_canvas(), arm_->canvas_px_per_mm()};
+  }
+  void begin_job(const planning::Palette& palette) override {
+    arm_->clear_canvas();
+    std::vector<Eigen::Vector3d> rgb;
+    for (const auto& c : palette)
+      rgb.emplace_back(c.srgb[0] / 255.0, c.srgb[1] / 255.0, c.srgb[2] / 255.0);
+    arm_->set_palette(std::move(rgb));
+  }
+
+ private:
+  std::string spec_;
+  std::unique_ptr<sim::SimArm> arm_;
+};
+
+class RealArm final : public Arm {
+ public:
+  RealArm(std::string spec, std::string name, std::unique_ptr<robot::ArmDriver> driver)
+      : spec_(std::move(spec)), name_(std::move(name)), driver_(std::move(driver)) {}
+  [[nodiscard]] std::string spec() const override { return spec_; }
+  [[nodiscard]] std::string driver_name() const override { return name_; }
+  [[nodiscard]] robot::ArmDriver& driver() override { return *driver_; }
+  [[nodiscard]] bool can_sense() const override { return false; }
+  [[nodiscard]] CanvasView sense_canvas() override {
+    throw std::logic_error("arm '" + spec_ + "' has no camera to sense the canvas");
+  }
+
+ private:
+  std::string spec_;
+  std::string name_;
+  std::unique_ptr<robot::ArmDriver> driver_;
+};
+
+std::shared_ptr<Arm> connected(std::shared_ptr<Arm> arm) {
+  const robot::Status s = arm->driver().connect();
+  if (!s.ok()) {
+    throw std::runtime_error("arm '" + arm->spec() + "': " + robot::to_string(s.code) + ": " +
+                             s.message);
+  }
+  return arm;
+}
+
+}  // namespace
+
+std::string arm_spec_help() {
+  return "model (the 2D paint model, no arm), sim (the default simulated studio), "
+         "sim:<scene.json>, or ur://host[:dashboard,secondary,rtde]";
+}
+
+std::shared_ptr<Arm> make_arm(const std::string& spec) {
+  if (spec == "model") return nullptr;
+  if (spec == "sim" || spec.rfind("sim:", 0) == 0) {
+    std::filesystem::path scene;
+    if (spec == "sim") {
+      scene = find_resource("assets/studio/scene.json");
+    } else {
+      scene = spec.substr(4);
+      if (scene.empty()) throw std::invalid_argument("arm 'sim:': the scene file is missing");
+    }
+    try {
+      return connected(std::make_shared<SimulatedArm>(spec, scene));
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument("arm '" + spec + "': " + e.what());
+    } catch (const std::runtime_error& e) {
+      throw std::invalid_argument("arm '" + spec + "': " + e.what());
+    }
+  }
+  if (spec.rfind("ur://", 0) == 0) {
+    auto driver = robot::make_driver(spec);  // throws invalid_argument naming the URI
+    return connected(std::make_shared<RealArm>(spec, "ur", std::move(driver)));
+  }
+  throw std::invalid_argument("arm '" + spec + "': expected " + arm_spec_help());
+}
+
+}  // namespace easel::pipeline

@@ -1,0 +1,115 @@
+#include "stages/arm_painter.hpp"
+
+#include <chrono>
+#include <opencv2/imgproc.hpp>
+#include <stdexcept>
+
+#include "easel/perception/color_space.hpp"
+#include "easel/planning/execution.hpp"
+
+namespace easel::pipeline::stages::detail {
+
+ArmPainter::ArmPainter(Arm& arm, StageContext& ctx, const PaintTarget& target,
+                       const planning::CanvasMapping& mapping, ArmPainterOptions options)
+    : arm_(arm),
+      ctx_(ctx),
+      target_(target),
+      mapping_(mapping),
+      options_(std::move(options)),
+      twin_(target.mask.size(), mapping.mm_per_px, options_.paint) {}
+
+cv::Mat ArmPainter::sensed_bgr() {
+  if (!arm_.can_sense()) return twin_.to_bgr();
+  const CanvasView view = arm_.sense_canvas();
+  if (view.bgr.empty() || view.bgr.type() != CV_8UC3 || !(view.px_per_mm > 0.0)) {
+    throw std::runtime_error("arm '" + arm_.spec() + "' sensed no usable canvas image");
+  }
+  // Image pixel (x, y) lies at canvas mm mapping.to_canvas(x, y); the view has its pixel centres
+  // at (i + 0.5) / px_per_mm.
+  const double scale = mapping_.mm_per_px * view.px_per_mm;
+  const double ox = (mapping_.offset_mm.x + 0.5 * mapping_.mm_per_px) * view.px_per_mm - 0.5;
+  const double oy = (mapping_.offset_mm.y + 0.5 * mapping_.mm_per_px) * view.px_per_mm - 0.5;
+  const cv::Matx23d image_to_view(scale, 0.0, ox, 0.0, scale, oy);
+  cv::Mat out;
+  cv::warpAffine(view.bgr, out, image_to_view, target_.mask.size(),
+                 cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_REPLICATE);
+  return out;
+}
+
+planning::SensedCanvas ArmPainter::paint(const planning::PaintSchedule& schedule, int round) {
+  const planning::Trajectory trajectory =
+      planning::build_trajectory(schedule, mapping_, options_.tool);
+  const int planned = trajectory.stroke_count();
+  robot::ArmDriver& driver = arm_.driver();
+  const double controller_start = driver.state().controller_time_s;
+  const auto wall_start = std::chrono::steady_clock::now();
+  const std::string what = "round " + std::to_string(round) + ": ";
+
+  robot::ExecuteCallbacks cb;
+  cb.on_stroke_done = [&](const robot::StrokeProgress& p) {
+    const double within =
+        p.strokes_total > 0 ? static_cast<double>(p.strokes_done) / p.strokes_total : 1.0;
+    ctx_.progress((round + within) / std::max(1, options_.total_rounds),
+                  what + "stroke " + std::to_string(p.strokes_done) + " of " +
+                      std::to_string(p.strokes_total));
+    if (arm_.can_sense() && p.strokes_done % options_.snapshot_every_strokes == 0) {
+      ctx_.snapshot(sensed_bgr());
+    }
+  };
+  const robot::ExecutionResult result = driver.execute(trajectory, cb);
+  const double wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  const double controller_s = driver.state().controller_time_s - controller_start;
+  if (!result.status.ok()) {
+    throw std::runtime_error("arm '" + arm_.spec() + "' " + what +
+                             robot::to_string(result.status.code) + ": " + result.status.message +
+                             " (" + std::to_string(result.strokes_done.size()) + " of " +
+                             std::to_string(planned) + " strokes painted)");
+  }
+  if (!arm_.can_sense()) planning::execute(schedule, target_.palette, twin_);
+  rounds_.push_back({{"round", round},
+                     {"strokes_planned", planned},
+                     {"strokes_executed", result.strokes_done.size()},
+                     {"sim_time_s", controller_s},
+                     {"wall_time_s", wall_s}});
+
+  const cv::Mat bgr = sensed_bgr();
+  images_.push_back(bgr);
+  ctx_.snapshot(bgr);
+  planning::SensedCanvas sensed;
+  sensed.lab = perception::bgr_to_lab(bgr);
+  const cv::Scalar paper(options_.paint.paper.L, options_.paint.paper.a, options_.paint.paper.b);
+  cv::Mat diff;
+  cv::absdiff(sensed.lab, paper, diff);
+  diff = diff.mul(diff);
+  cv::Mat channels[3];
+  cv::split(diff, channels);
+  cv::Mat distance;
+  cv::sqrt(channels[0] + channels[1] + channels[2], distance);
+  sensed.painted = distance > options_.paper_tolerance_delta_e;
+  return sensed;
+}
+
+nlohmann::json ArmPainter::execution_json() const {
+  int planned = 0, executed = 0;
+  double sim_s = 0.0, wall_s = 0.0;
+  for (const auto& r : rounds_) {
+    planned += r["strokes_planned"].get<int>();
+    executed += r["strokes_executed"].get<int>();
+    sim_s += r["sim_time_s"].get<double>();
+    wall_s += r["wall_time_s"].get<double>();
+  }
+  const robot::Capabilities caps = arm_.driver().capabilities();
+  return {{"driver", arm_.spec()},
+          {"driver_name", arm_.driver_name()},
+          {"sensed", arm_.can_sense()},
+          {"min_footprint_radius_mm", caps.min_footprint_radius_mm},
+          {"strokes_planned", planned},
+          {"strokes_executed", executed},
+          {"sim_time_s", sim_s},
+          {"wall_time_s", wall_s},
+          {"real_time_factor", wall_s > 0.0 ? sim_s / wall_s : 0.0},
+          {"rounds", rounds_}};
+}
+
+}  // namespace easel::pipeline::stages::detail

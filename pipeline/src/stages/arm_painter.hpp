@@ -1,0 +1,55 @@
+#pragma once
+// The paint stage's painter when the job has an arm: each round's schedule becomes a tool path
+// (planning::build_trajectory with the plan's tool settings), the arm paints it stroke by stroke,
+// and the arm's view of the canvas is resampled into the target's pixel grid for the feedback
+// loop. An arm without a camera is followed by the 2D paint model instead. Private to the
+// pipeline's stages.
+
+#include <nlohmann/json.hpp>
+#include <vector>
+
+#include "easel/pipeline/arm.hpp"
+#include "easel/pipeline/stage.hpp"
+#include "easel/planning/feedback.hpp"
+#include "easel/planning/trajectory_builder.hpp"
+#include "stages/planning_inputs.hpp"
+
+namespace easel::pipeline::stages::detail {
+
+struct ArmPainterOptions {
+  planning::ToolPathOptions tool;
+  planning::PaintModelOptions paint;  ///< paper colour; the twin of an arm that cannot sense
+  int snapshot_every_strokes = 25;
+  int total_rounds = 1;  ///< for progress fractions
+  /// A sensed pixel counts as painted when its ΔE76 to the paper exceeds this (camera noise and
+  /// 8-bit rounding stay below it).
+  double paper_tolerance_delta_e = 2.0;
+};
+
+class ArmPainter final : public planning::Painter {
+ public:
+  ArmPainter(Arm& arm, StageContext& ctx, const PaintTarget& target,
+             const planning::CanvasMapping& mapping, ArmPainterOptions options);
+
+  /// Throws std::runtime_error naming the arm and its error code when the arm refuses or fails.
+  planning::SensedCanvas paint(const planning::PaintSchedule& schedule, int round) override;
+
+  /// The canvas after each round, BGR in the target's pixel grid.
+  [[nodiscard]] const std::vector<cv::Mat>& round_images() const { return images_; }
+  /// driver, strokes planned/executed (total and per round), sim (controller) and wall time.
+  [[nodiscard]] nlohmann::json execution_json() const;
+
+ private:
+  [[nodiscard]] cv::Mat sensed_bgr();
+
+  Arm& arm_;
+  StageContext& ctx_;
+  const PaintTarget& target_;
+  planning::CanvasMapping mapping_;
+  ArmPainterOptions options_;
+  planning::Canvas twin_;
+  std::vector<cv::Mat> images_;
+  nlohmann::json rounds_ = nlohmann::json::array();
+};
+
+}  // namespace easel::pipeline::stages::detail
