@@ -1,6 +1,8 @@
 // Physics + painting speed of the simulated studio on a 400-stroke plan over the default scene, and
 // the acceptance figures of that run: strokes executed, mean painted-centreline error, real-time
-// factor (simulated seconds per wall-clock second; target >= 20).
+// factor (simulated seconds per wall-clock second; target >= 20). The same plan through SimArm
+// (robot::ArmDriver: footprint pressing, callbacks), and with the translucent RasterPaintSurface
+// instead of the default ModelPaintSurface (planning's paint model), measured in the same run.
 //
 //   ./build/release/bench/easel_sim_studio_bench
 #include <benchmark/benchmark.h>
@@ -8,6 +10,7 @@
 #include <cmath>
 #include <random>
 
+#include "easel/sim/sim_arm.hpp"
 #include "easel/sim/studio.hpp"
 
 namespace {
@@ -80,6 +83,52 @@ void BM_Studio400Strokes(benchmark::State& state) {
   state.counters["us_per_step"] = 1e6 * report.wall_time_s / static_cast<double>(report.steps);
 }
 BENCHMARK(BM_Studio400Strokes)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+
+void BM_Studio400StrokesRasterSurface(benchmark::State& state) {
+  const auto scene = sim::load_scene(EASEL_SOURCE_DIR "/assets/studio/scene.json");
+  const auto plan = random_plan(scene.canvas.width_mm, scene.canvas.height_mm, 400, 6, 2026);
+  sim::ExecutionReport report;
+  for (auto _ : state) {
+    sim::StudioOptions options;
+    options.surface_factory = [](double w, double h) {
+      return std::make_unique<sim::RasterPaintSurface>(w, h);
+    };
+    sim::Studio studio(scene, options);
+    report = studio.execute(plan);
+    benchmark::DoNotOptimize(report.steps);
+  }
+  state.counters["strokes_executed"] = report.strokes_executed;
+  state.counters["real_time_factor"] = report.real_time_factor();
+  state.counters["us_per_step"] = 1e6 * report.wall_time_s / static_cast<double>(report.steps);
+}
+BENCHMARK(BM_Studio400StrokesRasterSurface)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+
+// Through robot::ArmDriver: strokes acknowledged by on_stroke_done, force from the state stream.
+void BM_SimArm400Strokes(benchmark::State& state) {
+  const auto scene = sim::load_scene(EASEL_SOURCE_DIR "/assets/studio/scene.json");
+  const auto plan = random_plan(scene.canvas.width_mm, scene.canvas.height_mm, 400, 6, 2026);
+  robot::ExecutionResult result;
+  sim::ExecutionReport report;
+  double max_force_off_canvas = 0.0, planned_error = 0.0;
+  for (auto _ : state) {
+    sim::SimArm arm(scene);
+    (void)arm.connect();
+    robot::ExecuteCallbacks cb;
+    cb.on_state = [&](const robot::ArmState& s) {
+      if (s.stroke < 0)
+        max_force_off_canvas = std::max(max_force_off_canvas, std::abs(s.wrench[2]));
+    };
+    result = arm.execute(plan, cb);
+    report = arm.last_report();
+    planned_error = sim::mean_centreline_error_mm(plan, report);
+  }
+  state.counters["strokes_planned"] = plan.stroke_count();
+  state.counters["strokes_done"] = static_cast<double>(result.strokes_done.size());
+  state.counters["centreline_err_mm"] = planned_error;
+  state.counters["force_off_canvas_n"] = max_force_off_canvas;
+  state.counters["real_time_factor"] = report.real_time_factor();
+}
+BENCHMARK(BM_SimArm400Strokes)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 
 }  // namespace
 

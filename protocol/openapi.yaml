@@ -74,7 +74,9 @@ paths:
       summary: The arm behind the server
       responses:
         "200":
-          description: Driver and connection state. No arm driver exists yet; `driver` is null.
+          description: |
+            The arm jobs paint with (`easel serve --arm`): its spec, connection, state and
+            capabilities. Without one, `driver` is null and jobs paint on the 2D paint model.
           content:
             application/json:
               schema:
@@ -487,6 +489,14 @@ components:
           type: string
         detail:
           type: string
+        driver_name:
+          type: string
+        senses_canvas:
+          type: boolean
+        stroke:
+          type: integer
+        capabilities:
+          type: object
     Problem:
       type: object
       description: RFC 9457 problem details.

@@ -1,9 +1,11 @@
 #include "easel/pipeline/arm.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 
 #include "easel/pipeline/resources.hpp"
 #include "easel/robot/make_driver.hpp"
+#include "easel/sim/pot_layout.hpp"
 #include "easel/sim/sim_arm.hpp"
 
 namespace easel::pipeline {
@@ -22,6 +24,19 @@ class SimulatedArm final : public Arm {
     return {arm_->sense_canvas(), arm_->canvas_px_per_mm()};
   }
   void begin_job(const planning::Palette& palette) override {
+    // A pot per colour: a job with more colours than the scene gets more rows of pots.
+    const int colours = static_cast<int>(palette.size());
+    const sim::Scene& scene = arm_->studio().scene();
+    const bool enough =
+        std::all_of(palette.begin(), palette.end(), [&, c = 0](const auto&) mutable {
+          const int colour = c++;
+          return std::any_of(scene.paint_pots.begin(), scene.paint_pots.end(),
+                             [&](const sim::PaintPot& p) { return p.colour == colour; });
+        });
+    if (!enough) {
+      arm_ = std::make_unique<sim::SimArm>(sim::with_pots_for_colours(scene, colours));
+      (void)arm_->connect();
+    }
     arm_->clear_canvas();
     std::vector<Eigen::Vector3d> rgb;
     for (const auto& c : palette)

@@ -180,7 +180,9 @@ void JobManager::start() {
   }
   for (const auto& j : interrupted)
     publish_state(j);
-  for (int i = 0; i < std::max(1, options_.jobs.workers); ++i) {
+  // One arm paints one job at a time.
+  const int workers = options_.arm ? 1 : std::max(1, options_.jobs.workers);
+  for (int i = 0; i < workers; ++i) {
     workers_.emplace_back([this] { worker_loop(); });
   }
 }
@@ -400,6 +402,7 @@ void JobManager::run_one(const std::string& id) {
   run.resume = true;
   run.limits = options_.jobs.inputs;
   run.cancel = cancel.get();
+  run.arm = options_.arm;
   Reporter reporter(*this, id);
   JobState final_state = JobState::failed;
   std::string error;

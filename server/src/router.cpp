@@ -106,11 +106,33 @@ std::optional<std::string> idempotency_key(std::string_view raw) {
   return std::string(raw);
 }
 
-nlohmann::json robot_status() {
-  return {{"driver", nullptr},
-          {"connected", false},
-          {"state", "unavailable"},
-          {"detail", "no arm driver configured yet: jobs run the image pipeline only"}};
+nlohmann::json robot_status(const std::shared_ptr<pipeline::Arm>& arm) {
+  if (!arm) {
+    return {{"driver", nullptr},
+            {"connected", false},
+            {"state", "unavailable"},
+            {"detail",
+             "no arm driver configured (easel serve --arm): jobs paint on the 2D paint model"}};
+  }
+  const robot::ArmState s = arm->driver().state();
+  const robot::Capabilities c = arm->driver().capabilities();
+  return {{"driver", arm->spec()},
+          {"driver_name", arm->driver_name()},
+          {"connected", s.driver_state != robot::DriverState::disconnected},
+          {"state", robot::to_string(s.driver_state)},
+          {"senses_canvas", arm->can_sense()},
+          {"stroke", s.stroke},
+          {"detail",
+           "jobs paint with '" + arm->spec() + "'" +
+               (arm->can_sense() ? "" : "; it cannot sense the canvas, so no feedback rounds")},
+          {"capabilities",
+           {{"degrees_of_freedom", c.degrees_of_freedom},
+            {"reach_mm", c.reach_mm},
+            {"force_sensing", c.force_sensing},
+            {"max_tool_speed_mm_s", c.max_tool_speed_mm_s},
+            {"max_joint_speed_rad_s", c.max_joint_speed_rad_s},
+            {"min_footprint_radius_mm", c.min_footprint_radius_mm},
+            {"max_footprint_radius_mm", c.max_footprint_radius_mm}}}};
 }
 
 }  // namespace
@@ -194,7 +216,7 @@ Reply Router::handle(const Request& req) const {
 
   if (path == "/v1/robot") {
     if (method != http::verb::get) return method_not_allowed(path, "GET");
-    return json_reply(200, robot_status());
+    return json_reply(200, robot_status(options_.arm));
   }
   if (path == "/v1/events") {
     return problem_reply(426, "upgrade-required", "Upgrade required",

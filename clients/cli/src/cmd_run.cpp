@@ -6,6 +6,7 @@
 #include <iostream>
 
 #include "commands.hpp"
+#include "easel/pipeline/arm.hpp"
 #include "easel/pipeline/errors.hpp"
 #include "easel/pipeline/job.hpp"
 #include "progress_printer.hpp"
@@ -15,6 +16,7 @@ namespace {
 
 struct RunArgs {
   std::string left, right, background_left, background_right, calibration, params, out;
+  std::string arm = "model";
   bool force = false;
   bool no_resume = false;
 };
@@ -34,6 +36,12 @@ int run(const RunArgs& a) {
   try {
     if (!a.params.empty()) in.params = pipeline::load_params_file(a.params);
     pipeline::RunOptions opts;
+    try {
+      opts.arm = pipeline::make_arm(a.arm);
+    } catch (const std::exception& e) {
+      std::cerr << "easel: --arm: " << e.what() << "\n";
+      return 2;
+    }
     opts.force = a.force;
     opts.resume = !a.no_resume;
     opts.cancel = &g_cancel;
@@ -69,6 +77,8 @@ void register_run(CLI::App& app, int& exit_code) {
   cmd->add_option("--calibration", args->calibration, "Stereo calibration (OpenCV YAML)");
   cmd->add_option("--params", args->params, "Parameters: JSON object of stage sections");
   cmd->add_option("--out", args->out, "Job directory to write (created)")->required();
+  cmd->add_option("--arm", args->arm, "What paints the plan: " + pipeline::arm_spec_help())
+      ->capture_default_str();
   cmd->add_flag("--force", args->force, "Replace the job directory when it is not resumed");
   cmd->add_flag("--no-resume", args->no_resume,
                 "Start from the first stage even if the job directory holds this job");

@@ -9,6 +9,7 @@
 #include <iostream>
 
 #include "commands.hpp"
+#include "easel/pipeline/arm.hpp"
 #include "easel/server/server.hpp"
 
 namespace easel::cli {
@@ -18,6 +19,7 @@ struct ServeArgs {
   server::ServerOptions options;
   std::size_t max_upload_mib = 128;
   long retry_after_s = 10;
+  std::string arm = "model";
 };
 
 int serve(ServeArgs& a) {
@@ -33,6 +35,18 @@ int serve(ServeArgs& a) {
   sigaddset(&signals, SIGINT);
   sigaddset(&signals, SIGTERM);
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+  try {
+    a.options.arm = pipeline::make_arm(a.arm);
+  } catch (const std::exception& e) {
+    std::cerr << "easel: --arm: " << e.what() << "\n";
+    return 2;
+  }
+  if (a.options.arm && a.options.jobs.workers != 1) {
+    std::cerr << "easel: --arm " << a.arm
+              << ": one job at a time may use the arm, so 1 worker instead of "
+              << a.options.jobs.workers << std::endl;
+    a.options.jobs.workers = 1;
+  }
   try {
     server::Server srv(a.options);
     srv.start();
@@ -73,6 +87,9 @@ void register_serve(CLI::App& app, int& exit_code) {
   cmd->add_option("--max-connections", o.http.max_connections, "Open connections at most")
       ->capture_default_str();
   cmd->add_option("--max-image-pixels", o.jobs.images.max_pixels, "Pixels per uploaded image")
+      ->capture_default_str();
+  cmd->add_option("--arm", args->arm,
+                  "What jobs paint with: " + pipeline::arm_spec_help() + " (an arm: 1 worker)")
       ->capture_default_str();
   cmd->add_flag("--no-resume{false}", o.resume_interrupted_jobs,
                 "Mark jobs interrupted by a stop as interrupted instead of resuming them");

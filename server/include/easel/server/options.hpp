@@ -5,8 +5,10 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <memory>
 #include <string>
 
+#include "easel/pipeline/arm.hpp"
 #include "easel/pipeline/job.hpp"
 #include "easel/server/image_header.hpp"
 #include "easel/server/multipart.hpp"
@@ -61,6 +63,9 @@ struct ServerOptions {
   /// On start, a job found queued or running is queued again and resumes from its last finished
   /// stage (true), or is marked interrupted with the reason (false).
   bool resume_interrupted_jobs = true;
+  /// What jobs paint with (pipeline::make_arm); null = the 2D paint model. One job at a time may
+  /// use an arm, so with one the server runs a single worker whatever `jobs.workers` says.
+  std::shared_ptr<pipeline::Arm> arm;
 };
 
 }  // namespace easel::server

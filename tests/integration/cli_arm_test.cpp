@@ -1,0 +1,129 @@
+// `easel run --arm` as a user runs it: the bundled sample painted by the simulated studio.
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <string>
+
+#include "easel/perception/color_space.hpp"
+#include "easel/pipeline/job_directory.hpp"
+#include "easel/planning/palette.hpp"
+#include "easel/testing/test_support.hpp"
+
+namespace {
+
+struct Outcome {
+  int exit_code = -1;
+  std::string output;  // stdout and stderr
+};
+
+Outcome run_cli(const std::string& args) {
+  const std::string cmd = std::string(EASEL_CLI_PATH) + " " + args + " 2>&1";
+  Outcome o;
+  FILE* pipe = ::popen(cmd.c_str(), "r");
+  if (pipe == nullptr) return o;
+  std::array<char, 4096> buf{};
+  while (std::fgets(buf.data(), buf.size(), pipe) != nullptr)
+    o.output += buf.data();
+  const int status = ::pclose(pipe);
+  o.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return o;
+}
+
+std::string sample(const std::string& name) {
+  return (easel::testing::source_dir() / "assets/samples/vase" / name).string();
+}
+
+std::string full_sample_args() {
+  return sample("left.jpg") + " " + sample("right.jpg") + " --background-left " +
+         sample("background_left.jpg") + " --background-right " + sample("background_right.jpg") +
+         " --calibration " + sample("stereo.yml");
+}
+
+double mean_delta_e_inside(const cv::Mat& bgr, const cv::Mat& target_lab, const cv::Mat& mask) {
+  const cv::Mat lab = easel::perception::bgr_to_lab(bgr);
+  double sum = 0.0;
+  int n = 0;
+  for (int y = 0; y < mask.rows; ++y) {
+    for (int x = 0; x < mask.cols; ++x) {
+      if (mask.at<unsigned char>(y, x) == 0) continue;
+      sum += cv::norm(lab.at<cv::Vec3f>(y, x) - target_lab.at<cv::Vec3f>(y, x));
+      ++n;
+    }
+  }
+  return n > 0 ? sum / n : 0.0;
+}
+
+const nlohmann::json& stage(const nlohmann::json& manifest, const std::string& name) {
+  for (const auto& s : manifest["stages"]) {
+    if (s["name"] == name) return s;
+  }
+  throw std::runtime_error("no stage " + name);
+}
+
+TEST(CliArm, SimulatedStudioPaintsTheSample) {
+  easel::testing::ScratchDir tmp;
+  const auto out = tmp / "job";
+  // The open-loop plan only: ~700 strokes, about 19 simulated minutes. The feedback rounds through
+  // the arm are covered by the pipeline's unit tests; the full job is measured in docs/sim.md.
+  const auto params = tmp / "params.json";
+  std::ofstream(params) << R"({"paint": {"rounds": 0}})";
+  const Outcome o = run_cli("run " + full_sample_args() + " --arm sim --params " + params.string() +
+                            " --out " + out.string());
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  const easel::pipeline::JobDirectory dir(out);
+  const auto manifest = dir.read_json("manifest.json");
+  EXPECT_EQ(manifest["arm"], "sim");
+  const auto& paint = stage(manifest, "paint");
+  ASSERT_EQ(paint["status"], "succeeded") << paint.dump();
+  const auto& m = paint["metrics"];
+  EXPECT_GT(m["strokes_planned"].get<int>(), 50);
+  EXPECT_EQ(m["strokes_executed"], m["strokes_planned"]);
+
+  const auto ex = dir.read_json("execution.json");
+  EXPECT_EQ(ex["driver"], "sim");
+  EXPECT_EQ(ex["strokes_planned"], m["strokes_planned"]);
+  EXPECT_EQ(ex["strokes_executed"], m["strokes_executed"]);
+  int planned = 0;
+  double sim_s = 0.0;
+  for (const auto& r : ex["rounds"]) {
+    planned += r["strokes_planned"].get<int>();
+    sim_s += r["sim_time_s"].get<double>();
+  }
+  EXPECT_EQ(planned, ex["strokes_planned"].get<int>());
+  EXPECT_NEAR(sim_s, ex["sim_time_s"].get<double>(), 1e-6);
+  EXPECT_EQ(ex["rounds"][0]["strokes_planned"].get<std::size_t>(),
+            dir.read_json("strokes.json")["strokes"].size());
+  EXPECT_NEAR(ex["real_time_factor"].get<double>(),
+              ex["sim_time_s"].get<double>() / ex["wall_time_s"].get<double>(), 1e-6);
+
+  // The painting is not blank and is far closer to the target than the bare canvas.
+  const cv::Mat mask = dir.read_image("mask.png");
+  const cv::Mat labels = dir.read_image("labels.png");
+  const auto palette = easel::planning::palette_from_json(dir.read_json("palette.json"));
+  const cv::Mat target = easel::planning::target_lab(labels, mask, palette, {100.F, 0.F, 0.F});
+  const cv::Mat canvas = dir.read_image("canvas.png");
+  ASSERT_EQ(canvas.size(), mask.size());
+  const double painted = mean_delta_e_inside(canvas, target, mask);
+  const double bare =
+      mean_delta_e_inside(cv::Mat(mask.size(), CV_8UC3, cv::Scalar::all(255)), target, mask);
+  EXPECT_LT(painted, 0.5 * bare) << "painted " << painted << ", bare canvas " << bare;
+}
+
+TEST(CliArm, BadArmIsRefusedNamingTheFlag) {
+  easel::testing::ScratchDir tmp;
+  const auto out = tmp / "job";
+  const Outcome o = run_cli("run " + sample("left.jpg") + " " + sample("right.jpg") +
+                            " --arm robot9000 --out " + out.string());
+  EXPECT_EQ(o.exit_code, 2) << o.output;
+  EXPECT_NE(o.output.find("--arm"), std::string::npos) << o.output;
+  EXPECT_NE(o.output.find("robot9000"), std::string::npos) << o.output;
+  EXPECT_FALSE(std::filesystem::exists(out));
+}
+
+}  // namespace
