@@ -1,6 +1,7 @@
 #include "easel/pipeline/arm.hpp"
 
 #include <algorithm>
+#include <mutex>
 #include <stdexcept>
 
 #include "easel/pipeline/resources.hpp"
@@ -18,15 +19,16 @@ class SimulatedArm final : public Arm {
 
   [[nodiscard]] std::string spec() const override { return spec_; }
   [[nodiscard]] std::string driver_name() const override { return "sim"; }
-  [[nodiscard]] robot::ArmDriver& driver() override { return *arm_; }
+  [[nodiscard]] robot::ArmDriver& driver() override { return current(); }
   [[nodiscard]] bool can_sense() const override { return true; }
   [[nodiscard]] CanvasView sense_canvas() override {
-    return {arm_->sense_canvas(), arm_->canvas_px_per_mm()};
+    sim::SimArm& arm = current();
+    return {arm.sense_canvas(), arm.canvas_px_per_mm()};
   }
   void begin_job(const planning::Palette& palette) override {
     // A pot per colour: a job with more colours than the scene gets more rows of pots.
     const int colours = static_cast<int>(palette.size());
-    const sim::Scene& scene = arm_->studio().scene();
+    const sim::Scene& scene = current().studio().scene();
     const bool enough =
         std::all_of(palette.begin(), palette.end(), [&, c = 0](const auto&) mutable {
           const int colour = c++;
@@ -34,19 +36,30 @@ class SimulatedArm final : public Arm {
                              [&](const sim::PaintPot& p) { return p.colour == colour; });
         });
     if (!enough) {
-      arm_ = std::make_unique<sim::SimArm>(sim::with_pots_for_colours(scene, colours));
-      (void)arm_->connect();
+      auto bigger = std::make_unique<sim::SimArm>(sim::with_pots_for_colours(scene, colours));
+      (void)bigger->connect();
+      // Another thread (the server's /v1/robot) may still hold the old driver: keep it alive.
+      const std::lock_guard lock(mutex_);
+      retired_.push_back(std::move(arm_));
+      arm_ = std::move(bigger);
     }
-    arm_->clear_canvas();
+    current().clear_canvas();
     std::vector<Eigen::Vector3d> rgb;
     for (const auto& c : palette)
       rgb.emplace_back(c.srgb[0] / 255.0, c.srgb[1] / 255.0, c.srgb[2] / 255.0);
-    arm_->set_palette(std::move(rgb));
+    current().set_palette(std::move(rgb));
   }
 
  private:
+  sim::SimArm& current() {
+    const std::lock_guard lock(mutex_);
+    return *arm_;
+  }
+
   std::string spec_;
+  std::mutex mutex_;  // guards arm_ against begin_job swapping it
   std::unique_ptr<sim::SimArm> arm_;
+  std::vector<std::unique_ptr<sim::SimArm>> retired_;
 };
 
 class RealArm final : public Arm {
