@@ -179,17 +179,12 @@ Reply Router::handle(const Request& req) const {
     r.body = metrics_.render(jobs_.counts_by_state());
     return r;
   }
-  if (path == "/") {
-    if (method != http::verb::get) return method_not_allowed(path, "GET");
-    Reply r;
-    r.content_type = "text/html; charset=utf-8";
-    r.body =
-        "<!doctype html><title>Easel</title><h1>Easel server</h1><p>API under <code>/v1</code>: "
-        "<a href=\"/v1/jobs\">/v1/jobs</a>, <a href=\"/v1/robot\">/v1/robot</a>, "
-        "<a href=\"/healthz\">/healthz</a>, <a href=\"/metrics\">/metrics</a>.</p>";
-    return r;
+  if (path != "/v1" && !path.starts_with("/v1/")) {
+    if (auto page = static_files_.handle(method, path, req[http::field::if_none_match])) {
+      return *page;
+    }
+    return not_found(path);
   }
-  if (path != "/v1" && !path.starts_with("/v1/")) return not_found(path);
   if (auto denied = authorize(req, query)) return *denied;
 
   if (path == "/v1/robot") {

@@ -13,6 +13,7 @@
 #include "job_manager.hpp"
 #include "metrics.hpp"
 #include "reply.hpp"
+#include "static_files.hpp"
 
 namespace easel::server {
 
@@ -27,7 +28,10 @@ struct EventStreamTarget {
 class Router {
  public:
   Router(const ServerOptions& options, JobManager& jobs, Metrics& metrics)
-      : options_(options), jobs_(jobs), metrics_(metrics) {}
+      : options_(options),
+        jobs_(jobs),
+        metrics_(metrics),
+        static_files_(options.dashboard, dashboard_bootstrap(options)) {}
 
   [[nodiscard]] Reply handle(const Request& req) const;
   /// For a WebSocket upgrade request: the stream to attach, or the reply refusing it.
@@ -45,6 +49,7 @@ class Router {
   const ServerOptions& options_;
   JobManager& jobs_;
   Metrics& metrics_;
+  StaticFiles static_files_;
 };
 
 /// The media type of an artifact, by extension.

@@ -74,6 +74,9 @@ void register_serve(CLI::App& app, int& exit_code) {
       ->capture_default_str();
   cmd->add_option("--max-image-pixels", o.jobs.images.max_pixels, "Pixels per uploaded image")
       ->capture_default_str();
+  cmd->add_option("--web-dir", o.dashboard.dir,
+                  "Dashboard folder served at / (default: clients/web found as a resource)");
+  cmd->add_flag("--no-dashboard{false}", o.dashboard.enabled, "Serve no dashboard at /");
   cmd->add_flag("--no-resume{false}", o.resume_interrupted_jobs,
                 "Mark jobs interrupted by a stop as interrupted instead of resuming them");
   o.data_dir = "easel-data";

@@ -44,6 +44,15 @@ struct JobLimits {
   std::size_t max_calibration_bytes = 256 * 1024;
 };
 
+/// The dashboard (clients/web) served at `/`, `/ui/...` and `/vendor/...` (docs/dashboard.md).
+struct DashboardOptions {
+  bool enabled = true;
+  /// Empty: pipeline::find_resource("clients/web") when the server starts.
+  std::filesystem::path dir;
+  /// A larger file is refused (the page and its modules need well under 2 MiB each).
+  std::uintmax_t max_file_bytes = 16ULL << 20;
+};
+
 /// Builds the stages of a new job. The default is pipeline::default_stages(); tests substitute
 /// their own.
 using StageFactory = std::function<pipeline::StageList()>;
@@ -57,6 +66,7 @@ struct ServerOptions {
   HttpLimits http;
   WebSocketLimits websocket;
   JobLimits jobs;
+  DashboardOptions dashboard;
   StageFactory stages = pipeline::default_stages;
   /// On start, a job found queued or running is queued again and resumes from its last finished
   /// stage (true), or is marked interrupted with the reason (false).

@@ -1,0 +1,138 @@
+// What every browser test needs: a real `easel serve` on a scratch data dir, headless Debian
+// Chromium through playwright-core, console/page error collection, and a place for screenshots.
+//
+// Environment (set by CMake, see clients/web/CMakeLists.txt):
+//   EASEL_BIN             the easel binary
+//   EASEL_E2E_ARTIFACTS   folder for screenshots (created)
+//   EASEL_CHROMIUM        the browser (default /usr/bin/chromium)
+
+import { spawn } from 'node:child_process';
+import { mkdirSync, mkdtempSync, rmSync } from 'node:fs';
+import { createServer } from 'node:net';
+import { tmpdir } from 'node:os';
+import path from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { chromium } from 'playwright-core';
+
+export const webDir = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..');
+export const repoDir = path.resolve(webDir, '..', '..');
+export const sampleDir = path.join(repoDir, 'assets', 'samples', 'vase');
+export const artifactsDir = process.env.EASEL_E2E_ARTIFACTS || path.join(tmpdir(), 'easel-e2e-artifacts');
+mkdirSync(artifactsDir, { recursive: true });
+
+const easelBin = process.env.EASEL_BIN;
+if (!easelBin) throw new Error('EASEL_BIN is not set: run these tests through ctest (label e2e)');
+
+/** A port that was free a moment ago (for restarting a server on the same one). */
+export function freePort() {
+  return new Promise((resolve, reject) => {
+    const s = createServer();
+    s.once('error', reject);
+    s.listen(0, '127.0.0.1', () => {
+      const { port } = s.address();
+      s.close(() => resolve(port));
+    });
+  });
+}
+
+export function scratchDir(prefix) {
+  const dir = mkdtempSync(path.join(tmpdir(), `easel-e2e-${prefix}-`));
+  return { dir, remove: () => rmSync(dir, { recursive: true, force: true }) };
+}
+
+/**
+ * Starts `easel serve` and resolves once it prints where it listens.
+ * @returns {Promise<{url: string, port: number, process: import('node:child_process').ChildProcess, log: string[], stop: (signal?: string) => Promise<void>}>}
+ */
+export function startServer({ dataDir, port = 0, args = [] }) {
+  const child = spawn(easelBin, ['serve', '--port', String(port), '--data-dir', dataDir, '--web-dir', webDir, ...args], {
+    stdio: ['ignore', 'pipe', 'pipe'],
+  });
+  const log = [];
+  return new Promise((resolve, reject) => {
+    const timer = setTimeout(() => reject(new Error(`easel serve did not start:\n${log.join('')}`)), 20000);
+    child.on('exit', (code, signal) => {
+      clearTimeout(timer);
+      reject(new Error(`easel serve exited (${code ?? signal}):\n${log.join('')}`));
+    });
+    const onData = (chunk) => {
+      log.push(chunk.toString());
+      const m = log.join('').match(/serving on (http:\/\/[^/\s]+:(\d+))\//);
+      if (m) {
+        clearTimeout(timer);
+        child.removeAllListeners('exit');
+        const stop = (signal = 'SIGTERM') => new Promise((done) => {
+          if (child.exitCode !== null || child.signalCode !== null) return done();
+          child.once('exit', () => done());
+          child.kill(signal);
+        });
+        resolve({ url: m[1], port: Number(m[2]), process: child, log, stop });
+      }
+    };
+    child.stdout.on('data', onData);
+    child.stderr.on('data', onData);
+  });
+}
+
+export async function launchBrowser() {
+  return chromium.launch({
+    executablePath: process.env.EASEL_CHROMIUM || '/usr/bin/chromium',
+    headless: true,
+    args: ['--no-sandbox', '--disable-dev-shm-usage', '--enable-unsafe-swiftshader'],
+  });
+}
+
+/**
+ * A page whose console errors and uncaught exceptions are collected. `allow` lists patterns of
+ * console errors a test expects (e.g. refused requests it makes on purpose); `token` is put in
+ * the tab's sessionStorage before the page starts, as if typed into the prompt earlier.
+ */
+export async function openPage(browser, url, { allow = [], token = null } = {}) {
+  const context = await browser.newContext({ viewport: { width: 1280, height: 900 }, deviceScaleFactor: 1 });
+  if (token) await context.addInitScript((t) => sessionStorage.setItem('easel.token', t), token);
+  const page = await context.newPage();
+  const errors = [];
+  page.on('pageerror', (e) => errors.push(`pageerror: ${e.message}`));
+  page.on('console', (m) => {
+    if (m.type() !== 'error') return;
+    const text = m.text();
+    if (!allow.some((re) => re.test(text))) errors.push(`console: ${text}`);
+  });
+  await page.goto(url);
+  await page.waitForFunction(() => window.__ready !== undefined, null, { timeout: 15000 });
+  return { page, context, errors };
+}
+
+export async function screenshot(page, name, options = {}) {
+  const file = path.join(artifactsDir, name);
+  await page.screenshot({ path: file, ...options });
+  return file;
+}
+
+/** Polls `fn` in the page until it returns a truthy value; resolves to it. */
+export async function until(page, fn, arg, { timeout = 60000, polling = 100 } = {}) {
+  const handle = await page.waitForFunction(fn, arg, { timeout, polling });
+  return handle.jsonValue();
+}
+
+/** The sample scene's files, as the form's inputs take them. */
+export const sampleFiles = {
+  left: path.join(sampleDir, 'left.jpg'),
+  right: path.join(sampleDir, 'right.jpg'),
+  background_left: path.join(sampleDir, 'background_left.jpg'),
+  background_right: path.join(sampleDir, 'background_right.jpg'),
+  calibration: path.join(sampleDir, 'stereo.yml'),
+};
+
+/** POST /v1/jobs with the sample's files from Node (for tests whose subject is not the form). */
+export async function submitSample(url, { token, fields = sampleFiles } = {}) {
+  const { readFile } = await import('node:fs/promises');
+  const form = new FormData();
+  for (const [name, file] of Object.entries(fields)) {
+    form.append(name, new Blob([await readFile(file)], { type: file.endsWith('.jpg') ? 'image/jpeg' : 'application/yaml' }), path.basename(file));
+  }
+  const response = await fetch(`${url}/v1/jobs`, { method: 'POST', body: form, headers: token ? { Authorization: `Bearer ${token}` } : {} });
+  const body = await response.json();
+  if (response.status !== 202) throw new Error(`submit: ${response.status} ${JSON.stringify(body)}`);
+  return body;
+}
