@@ -63,7 +63,7 @@ test('the token prompt appears on 401, a wrong token is asked again, the right o
 test('pause, resume and cancel on an unfinished job, through the token-protected WebSocket', async () => {
   // One worker: the first job runs, the second waits behind it, so it is still unfinished when
   // the buttons are pressed however fast this machine is.
-  await submitSample(server.url, { token: TOKEN });
+  const ahead = await submitSample(server.url, { token: TOKEN });
   const job = await submitSample(server.url, { token: TOKEN });
   const { page, context, errors } = await openPage(browser, `${server.url}/#/jobs/${job.id}`, { allow, token: TOKEN });
   try {
@@ -87,6 +87,8 @@ test('pause, resume and cancel on an unfinished job, through the token-protected
     assert.ok(await page.isDisabled('[data-action=cancel]'), 'a finished job cannot be cancelled again');
     await screenshot(page, 'cancelled-job-view.png');
     assert.deepEqual(errors, []);
+    // The job ahead has done its part; stop it so it does not slow the next tests down.
+    await fetch(`${server.url}/v1/jobs/${ahead.id}:cancel`, { method: 'POST', headers: { Authorization: `Bearer ${TOKEN}` } });
   } finally {
     await context.close();
   }

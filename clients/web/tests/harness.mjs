@@ -110,7 +110,7 @@ export async function screenshot(page, name, options = {}) {
 }
 
 /** Polls `fn` in the page until it returns a truthy value; resolves to it. */
-export async function until(page, fn, arg, { timeout = 60000, polling = 100 } = {}) {
+export async function until(page, fn, arg, { timeout = 60000, polling = 50 } = {}) {
   const handle = await page.waitForFunction(fn, arg, { timeout, polling });
   return handle.jsonValue();
 }

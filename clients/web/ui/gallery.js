@@ -163,8 +163,20 @@ export class Gallery {
         (e) => replace(body, h('span', { class: 'error small' }, e.message)));
     } else if (kind === 'glb') {
       replace(body, h('div', { class: 'file-icon' }, '3D'), h('span', { class: 'small' }, 'plays in the 3D view'));
+    } else if (kind === 'json' || kind === 'text') {
+      // A peek at small files (pretty-printed); big ones (trajectories) only on demand.
+      this.urls.get(this.jobId, name, entry.version)
+        .then((url) => fetch(url))
+        .then((r) => r.text())
+        .then((text) => {
+          if (text.length > 64 * 1024) {
+            replace(body, h('div', { class: 'file-icon' }, kind === 'json' ? '{ }' : 'txt'), h('span', { class: 'muted small' }, `${formatBytes(text.length)} · click to open`));
+          } else {
+            replace(body, h('pre', { class: 'peek' }, pretty(text).split('\n').slice(0, 14).join('\n')));
+          }
+        }, (e) => replace(body, h('span', { class: 'error small' }, e.message)));
     } else {
-      replace(body, h('div', { class: 'file-icon' }, kind === 'json' ? '{ }' : kind === 'text' ? 'txt' : 'file'), h('span', { class: 'muted small' }, 'click to open'));
+      replace(body, h('div', { class: 'file-icon' }, 'file'), h('span', { class: 'muted small' }, 'click to download'));
     }
   }
 
