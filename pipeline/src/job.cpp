@@ -78,6 +78,11 @@ bool same_job(const nlohmann::json& old_manifest, const nlohmann::json& inputs,
          old_manifest.value("stages", nlohmann::json::array()).size() > 0;
 }
 
+bool cancel_requested(const RunOptions& options) {
+  return (options.cancel != nullptr && options.cancel->load()) ||
+         (options.control != nullptr && options.control->cancelled());
+}
+
 bool finished_with_artifacts(const nlohmann::json& stage, const JobDirectory& dir) {
   if (stage.value("status", "") != "succeeded" && stage.value("status", "") != "skipped")
     return false;
@@ -166,7 +171,13 @@ JobResult run_job(const JobInputs& inputs, StageList& stages, const std::filesys
           {name, i, count, StageStatus::skipped, 0.0, {}, "finished in an earlier run"});
       continue;
     }
-    if (options.cancel != nullptr && options.cancel->load()) {
+    // A stage boundary is a checkpoint too: a pause asked for during the last stage holds here.
+    if (options.control != nullptr && options.control->paused() && !options.control->cancelled()) {
+      observer.on_pause(name, true);
+      (void)options.control->wait_while_paused();
+      observer.on_pause(name, false);
+    }
+    if (cancel_requested(options)) {
       manifest["state"] = "cancelled";
       manifest["error"] = "cancelled before stage '" + name + "'";
       dir.write_json(kManifest, manifest);
@@ -175,7 +186,7 @@ JobResult run_job(const JobInputs& inputs, StageList& stages, const std::filesys
       return result;
     }
     Stage* stage = i == 0 ? nullptr : stages[static_cast<std::size_t>(i - 1)].get();
-    StageContext ctx(dir, observer, name);
+    StageContext ctx(dir, observer, name, options.control, options.cancel);
     std::string reason;
     if (stage != nullptr && !stage->applicable(dir, reason)) {
       record = {{"name", name},
@@ -197,6 +208,15 @@ JobResult run_job(const JobInputs& inputs, StageList& stages, const std::filesys
       } else {
         stage->run(ctx);
       }
+    } catch (const JobCancelled& e) {
+      // Stopped at a checkpoint inside the stage: nothing of it counts, a resumed run redoes it.
+      record["status"] = "cancelled";
+      manifest["state"] = "cancelled";
+      manifest["error"] = std::string(e.what());
+      dir.write_json(kManifest, manifest);
+      result.manifest = manifest;
+      result.error = manifest["error"];
+      return result;
     } catch (const std::exception& e) {
       const double ms =
           std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

@@ -50,4 +50,9 @@ void FanOutObserver::on_log(LogLevel level, const std::string& message) {
     t->on_log(level, message);
 }
 
+void FanOutObserver::on_pause(const std::string& stage, bool paused) {
+  for (auto* t : targets_)
+    t->on_pause(stage, paused);
+}
+
 }  // namespace easel::pipeline

@@ -1,20 +1,21 @@
 #pragma once
-// Running one job: validate the inputs and parameters, then run the stages in order, checkpointing every
-// artifact and the manifest to the job directory. The CLI and the server both call run_job.
+// Running one job: validate the inputs and parameters, then run the stages in order, checkpointing
+// every artifact and the manifest to the job directory. The CLI and the server both call run_job.
 
 #include <atomic>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 
-#include <nlohmann/json.hpp>
-
+#include "easel/pipeline/job_control.hpp"
 #include "easel/pipeline/observer.hpp"
 #include "easel/pipeline/stage.hpp"
 
 namespace easel::pipeline {
 
-/// What the user gives: a stereo pair, optionally the empty scene and a calibration, and parameters.
+/// What the user gives: a stereo pair, optionally the empty scene and a calibration, and
+/// parameters.
 struct JobInputs {
   std::filesystem::path left;
   std::filesystem::path right;
@@ -35,7 +36,10 @@ struct RunOptions {
   bool force = false;  ///< replace an existing job directory that is not resumed (another job, or
                        ///< this one when resume is false)
   InputLimits limits;
-  const std::atomic<bool>* cancel = nullptr;  ///< checked between stages
+  const std::atomic<bool>* cancel = nullptr;  ///< checked between stages and at checkpoints
+  /// Pause, resume and cancel from another thread (job_control.hpp): consulted between stages and
+  /// at every StageContext::checkpoint(). Either this, `cancel`, both or neither may be given.
+  JobControl* control = nullptr;
 };
 
 /// What run_job returns: the final manifest (also at <dir>/manifest.json).
@@ -48,10 +52,10 @@ struct JobResult {
 /// Parses a params.json file (an object of stage sections). Throws ParamError.
 [[nodiscard]] nlohmann::json load_params_file(const std::filesystem::path& path);
 
-/// Validates the inputs (existence, size limits, decodable images, consistent sizes) and the parameters
-/// against `stages`, creates or resumes the job directory `out`, and runs. Throws InputError or ParamError
-/// before anything is written when the job cannot start; a stage failure is recorded in the manifest and
-/// returned (succeeded = false).
+/// Validates the inputs (existence, size limits, decodable images, consistent sizes) and the
+/// parameters against `stages`, creates or resumes the job directory `out`, and runs. Throws
+/// InputError or ParamError before anything is written when the job cannot start; a stage failure
+/// is recorded in the manifest and returned (succeeded = false).
 JobResult run_job(const JobInputs& inputs, StageList& stages, const std::filesystem::path& out,
                   Observer& observer, const RunOptions& options = {});
 

@@ -35,6 +35,9 @@ class Observer {
   /// A picture of the work in progress (canvas), 8-bit BGR.
   virtual void on_snapshot(const std::string& /*stage*/, const cv::Mat& /*bgr*/) {}
   virtual void on_log(LogLevel /*level*/, const std::string& /*message*/) {}
+  /// The job reached a checkpoint while a pause was asked for and now waits (`paused` true), or
+  /// it was resumed or cancelled there (`paused` false). `stage` is where it waits.
+  virtual void on_pause(const std::string& /*stage*/, bool /*paused*/) {}
 };
 
 /// Forwards every event to several observers.
@@ -45,6 +48,7 @@ class FanOutObserver final : public Observer {
   void on_progress(const std::string& stage, double fraction, const std::string& message) override;
   void on_snapshot(const std::string& stage, const cv::Mat& bgr) override;
   void on_log(LogLevel level, const std::string& message) override;
+  void on_pause(const std::string& stage, bool paused) override;
 
  private:
   std::vector<Observer*> targets_;

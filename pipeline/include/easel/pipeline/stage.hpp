@@ -1,17 +1,19 @@
 #pragma once
-// One step of a job. A stage reads named artifacts from the job directory, computes, and writes named
-// artifacts back; it keeps nothing between runs, so a job can resume after any finished stage.
+// One step of a job. A stage reads named artifacts from the job directory, computes, and writes
+// named artifacts back; it keeps nothing between runs, so a job can resume after any finished
+// stage.
 //
-// A stage's parameters are the section of params.json named after it. `configure` reads and validates
-// them into the stage's options struct (ParamReader) before anything runs, so a bad parameter refuses
-// the whole job up front.
+// A stage's parameters are the section of params.json named after it. `configure` reads and
+// validates them into the stage's options struct (ParamReader) before anything runs, so a bad
+// parameter refuses the whole job up front.
 
+#include <atomic>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
+#include "easel/pipeline/job_control.hpp"
 #include "easel/pipeline/job_directory.hpp"
 #include "easel/pipeline/observer.hpp"
 
@@ -19,8 +21,14 @@ namespace easel::pipeline {
 
 class StageContext {
  public:
-  StageContext(JobDirectory& dir, Observer& observer, std::string stage)
-      : dir_(dir), observer_(observer), stage_(std::move(stage)) {}
+  /// `control` and `cancel` (both optional) are what checkpoint() consults.
+  StageContext(JobDirectory& dir, Observer& observer, std::string stage,
+               JobControl* control = nullptr, const std::atomic<bool>* cancel = nullptr)
+      : dir_(dir),
+        observer_(observer),
+        stage_(std::move(stage)),
+        control_(control),
+        cancel_(cancel) {}
 
   [[nodiscard]] JobDirectory& dir() { return dir_; }
   void progress(double fraction, const std::string& message = "") {
@@ -28,6 +36,21 @@ class StageContext {
   }
   void snapshot(const cv::Mat& bgr) { observer_.on_snapshot(stage_, bgr); }
   void log(LogLevel level, const std::string& message) { observer_.on_log(level, message); }
+
+  /// A safe point to pause or stop, for long stages (e.g. between strokes): returns at once when
+  /// the job is neither paused nor cancelled, blocks while it is paused (the observer hears
+  /// on_pause), and throws JobCancelled when it is cancelled. Cheap enough to call per stroke.
+  void checkpoint() {
+    if (cancel_ != nullptr && cancel_->load()) throw JobCancelled("in stage '" + stage_ + "'");
+    if (control_ == nullptr) return;
+    if (control_->paused() && !control_->cancelled()) {
+      observer_.on_pause(stage_, true);
+      const bool go_on = control_->wait_while_paused();
+      observer_.on_pause(stage_, false);
+      if (!go_on) throw JobCancelled("in stage '" + stage_ + "' while paused");
+    }
+    if (control_->cancelled()) throw JobCancelled("in stage '" + stage_ + "'");
+  }
 
   /// Writes an artifact and records it as this stage's output.
   void write_image(const std::string& name, const cv::Mat& image) {
@@ -52,6 +75,8 @@ class StageContext {
   JobDirectory& dir_;
   Observer& observer_;
   std::string stage_;
+  JobControl* control_;
+  const std::atomic<bool>* cancel_;
   std::vector<std::string> written_;
   nlohmann::json metrics_ = nlohmann::json::object();
 };
@@ -60,12 +85,13 @@ class Stage {
  public:
   virtual ~Stage() = default;
   [[nodiscard]] virtual std::string name() const = 0;
-  /// Reads this stage's section of params.json (null when absent), validates it and keeps the options.
-  /// Returns the parameters with defaults filled in. Throws ParamError naming the field.
+  /// Reads this stage's section of params.json (null when absent), validates it and keeps the
+  /// options. Returns the parameters with defaults filled in. Throws ParamError naming the field.
   virtual nlohmann::json configure(const nlohmann::json& section) = 0;
   /// Whether the stage has what it needs in this job (e.g. background images); a stage that returns
   /// false is recorded as skipped with `reason`.
-  [[nodiscard]] virtual bool applicable(const JobDirectory& /*dir*/, std::string& /*reason*/) const {
+  [[nodiscard]] virtual bool applicable(const JobDirectory& /*dir*/,
+                                        std::string& /*reason*/) const {
     return true;
   }
   /// Throws (anything) on failure; the message becomes the job's error.
