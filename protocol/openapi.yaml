@@ -103,16 +103,25 @@ paths:
           multipart/form-data:
             schema:
               type: object
-              required: [left, right]
+              description: Either `left` + `right` (and optionally the rest), or `sample`.
               properties:
+                sample:
+                  type: string
+                  pattern: "^[a-z0-9_-]{1,64}$"
+                  description: |
+                    A bundled sample scene (see GET /v1/samples) instead of uploaded images: its
+                    left, right, background and calibration files are used. `params` is still
+                    allowed; any uploaded image or calibration with it is refused (422).
                 left:
                   type: string
                   contentMediaType: image/png
-                  description: Left image, PNG or JPEG (checked from its header before decoding).
+                  description: |
+                    Left image, PNG or JPEG (checked from its header before decoding). Required
+                    unless `sample` is given.
                 right:
                   type: string
                   contentMediaType: image/png
-                  description: Right image, same size as the left one.
+                  description: Right image, same size as the left one. Required unless `sample` is given.
                 background_left:
                   type: string
                   contentMediaType: image/png
@@ -229,7 +238,10 @@ paths:
       tags: [jobs]
       operationId: cancelJob
       summary: Cancel a job
-      description: A queued job is cancelled at once (200); a running one stops at its next stage boundary (202).
+      description: |
+        A queued (or queued and paused) job is cancelled at once (200); a running or paused one
+        stops at its next checkpoint — between stages, or between strokes where a stage checks
+        (202).
       responses:
         "200":
           description: Cancelled.
@@ -238,7 +250,7 @@ paths:
               schema:
                 $ref: "#/components/schemas/Job"
         "202":
-          description: Cancellation requested; the job stops at its next stage boundary.
+          description: Cancellation requested; the job stops at its next checkpoint.
           content:
             application/json:
               schema:
@@ -249,6 +261,89 @@ paths:
           $ref: "#/components/responses/NotFound"
         "409":
           $ref: "#/components/responses/Conflict"
+  /v1/jobs/{id}:pause:
+    parameters:
+      - $ref: "#/components/parameters/JobId"
+    post:
+      tags: [jobs]
+      operationId: pauseJob
+      summary: Pause a job
+      description: |
+        A queued job is held in the queue (200, state `paused`; workers pass it over). A running
+        job pauses at its next checkpoint — between stages, or between strokes where a stage
+        checks — and keeps its worker while paused (202; its state becomes `paused` then, with a
+        `job` event). Pausing a paused job changes nothing (200). A job paused when the server
+        stops is still paused after the restart.
+      responses:
+        "200":
+          description: The job is paused.
+          content:
+            application/json:
+              schema:
+                $ref: "#/components/schemas/Job"
+        "202":
+          description: Pause requested; the job pauses at its next checkpoint.
+          content:
+            application/json:
+              schema:
+                $ref: "#/components/schemas/Job"
+        "401":
+          $ref: "#/components/responses/Unauthorized"
+        "404":
+          $ref: "#/components/responses/NotFound"
+        "405":
+          $ref: "#/components/responses/MethodNotAllowed"
+        "409":
+          $ref: "#/components/responses/Conflict"
+  /v1/jobs/{id}:resume:
+    parameters:
+      - $ref: "#/components/parameters/JobId"
+    post:
+      tags: [jobs]
+      operationId: resumeJob
+      summary: Resume a paused job
+      description: |
+        A job held in the queue becomes `queued` again; a job paused at a checkpoint goes on
+        (`running`). Resuming a job that is not paused changes nothing (200) and withdraws a
+        pause it has not reached yet. A finished job answers 409.
+      responses:
+        "200":
+          description: The job is no longer paused.
+          content:
+            application/json:
+              schema:
+                $ref: "#/components/schemas/Job"
+        "401":
+          $ref: "#/components/responses/Unauthorized"
+        "404":
+          $ref: "#/components/responses/NotFound"
+        "405":
+          $ref: "#/components/responses/MethodNotAllowed"
+        "409":
+          $ref: "#/components/responses/Conflict"
+  /v1/samples:
+    get:
+      tags: [jobs]
+      operationId: listSamples
+      summary: The bundled sample scenes
+      description: Names usable as the `sample` field of POST /v1/jobs, with the inputs each has.
+      responses:
+        "200":
+          description: The samples, by name.
+          content:
+            application/json:
+              schema:
+                type: object
+                required: [samples]
+                properties:
+                  samples:
+                    type: array
+                    items:
+                      $ref: "#/components/schemas/Sample"
+        "401":
+          $ref: "#/components/responses/Unauthorized"
+        "405":
+          $ref: "#/components/responses/MethodNotAllowed"
   /v1/jobs/{id}/artifacts/{name}:
     parameters:
       - $ref: "#/components/parameters/JobId"
@@ -371,7 +466,7 @@ components:
   schemas:
     JobState:
       type: string
-      enum: [queued, running, succeeded, failed, cancelled, interrupted]
+      enum: [queued, running, paused, succeeded, failed, cancelled, interrupted]
     Job:
       type: object
       required: [id, state, stage, stage_index, stage_count, progress, created, updated, artifacts, last_seq, links]
@@ -474,6 +569,21 @@ components:
         oldest_seq:
           type: integer
         reason:
+          type: string
+    Sample:
+      type: object
+      required: [name, inputs, description]
+      properties:
+        name:
+          type: string
+          pattern: "^[a-z0-9_-]{1,64}$"
+        inputs:
+          type: array
+          description: The form fields the sample supplies.
+          items:
+            type: string
+            enum: [left, right, background_left, background_right, calibration]
+        description:
           type: string
     Robot:
       type: object

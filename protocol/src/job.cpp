@@ -6,9 +6,10 @@
 namespace easel::protocol {
 namespace {
 
-constexpr std::array<std::pair<JobState, const char*>, 6> kStates{{
+constexpr std::array<std::pair<JobState, const char*>, 7> kStates{{
     {JobState::queued, "queued"},
     {JobState::running, "running"},
+    {JobState::paused, "paused"},
     {JobState::succeeded, "succeeded"},
     {JobState::failed, "failed"},
     {JobState::cancelled, "cancelled"},

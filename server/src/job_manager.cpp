@@ -97,6 +97,10 @@ class JobManager::Reporter final : public pipeline::Observer {
         id_, [&](protocol::Job& j) { j.last_seq = frame->seq; }, false);
   }
 
+  void on_pause(const std::string& /*stage*/, bool paused) override {
+    m_.checkpoint_reached(id_, paused);
+  }
+
  private:
   JobManager& m_;
   std::string id_;
@@ -149,7 +153,7 @@ std::filesystem::path JobManager::work_dir(const std::string& id) const {
 }
 
 void JobManager::start() {
-  std::vector<protocol::Job> requeued, interrupted;
+  std::vector<protocol::Job> requeued, interrupted, held;
   {
     const std::lock_guard lock(mutex_);
     stopping_ = false;
@@ -157,7 +161,14 @@ void JobManager::start() {
       Live live;
       live.job = stored.job;
       const bool unfinished = !protocol::is_terminal(live.job.state);
-      if (unfinished && options_.resume_interrupted_jobs) {
+      if (unfinished && options_.resume_interrupted_jobs && live.job.state == JobState::paused) {
+        // Paused before the stop: it stays paused (held in the queue) until someone resumes it,
+        // and then continues after its last finished stage.
+        live.control->request_pause();
+        live.job.error.clear();
+        queue_.push_back(live.job.id);
+        held.push_back(live.job);
+      } else if (unfinished && options_.resume_interrupted_jobs) {
         live.job.state = JobState::queued;
         live.job.error.clear();
         queue_.push_back(live.job.id);
@@ -180,6 +191,12 @@ void JobManager::start() {
   }
   for (const auto& j : interrupted)
     publish_state(j);
+  for (const auto& j : held) {
+    hub_.publish(j.id, protocol::LogEventData{"info",
+                                              "paused when the server stopped; it stays paused "
+                                              "until resumed"});
+    publish_state(j);
+  }
   for (int i = 0; i < std::max(1, options_.jobs.workers); ++i) {
     workers_.emplace_back([this] { worker_loop(); });
   }
@@ -191,7 +208,12 @@ void JobManager::stop() {
     if (stopping_ && workers_.empty()) return;
     stopping_ = true;
     for (auto& [id, live] : jobs_) {
-      if (live.job.state == JobState::running) live.cancel->store(true);
+      if (live.job.state == JobState::running || live.job.state == JobState::paused) {
+        // Also wakes a job paused at a checkpoint; a held (queued) one is not running at all.
+        if (std::find(queue_.begin(), queue_.end(), id) == queue_.end()) {
+          live.control->request_cancel();
+        }
+      }
     }
   }
   wake_.notify_all();
@@ -305,8 +327,8 @@ std::vector<protocol::Job> JobManager::list(std::size_t limit,
 
 std::map<std::string, long> JobManager::counts_by_state() const {
   std::map<std::string, long> counts;
-  for (const auto s : {JobState::queued, JobState::running, JobState::succeeded, JobState::failed,
-                       JobState::cancelled, JobState::interrupted}) {
+  for (const auto s : {JobState::queued, JobState::running, JobState::paused, JobState::succeeded,
+                       JobState::failed, JobState::cancelled, JobState::interrupted}) {
     counts[protocol::to_string(s)] = 0;
   }
   const std::lock_guard lock(mutex_);
@@ -332,7 +354,7 @@ CancelOutcome JobManager::cancel(const std::string& id, protocol::Job& job) {
       return CancelOutcome::already_finished;
     }
     live.user_cancelled = true;
-    live.cancel->store(true);
+    live.control->request_cancel();
     const auto q = std::find(queue_.begin(), queue_.end(), id);
     if (q != queue_.end()) {
       queue_.erase(q);
@@ -360,10 +382,11 @@ void JobManager::worker_loop() {
     std::string id;
     {
       std::unique_lock lock(mutex_);
-      wake_.wait(lock, [this] { return stopping_ || !queue_.empty(); });
+      wake_.wait(lock, [this] { return stopping_ || next_runnable() != queue_.end(); });
       if (stopping_) return;
-      id = queue_.front();
-      queue_.pop_front();
+      const auto next = next_runnable();
+      id = *next;
+      queue_.erase(next);
       auto& live = jobs_.at(id);
       live.job.state = JobState::running;
       live.started = std::chrono::steady_clock::now();
@@ -374,10 +397,10 @@ void JobManager::worker_loop() {
 
 void JobManager::run_one(const std::string& id) {
   const auto stored = store_.get(id);
-  std::shared_ptr<std::atomic<bool>> cancel;
+  std::shared_ptr<pipeline::JobControl> control;
   {
     const std::lock_guard lock(mutex_);
-    cancel = jobs_.at(id).cancel;
+    control = jobs_.at(id).control;
   }
   publish_state(mutate(
       id, [](protocol::Job& j) { j.error.clear(); }, true));
@@ -399,7 +422,7 @@ void JobManager::run_one(const std::string& id) {
   pipeline::RunOptions run;
   run.resume = true;
   run.limits = options_.jobs.inputs;
-  run.cancel = cancel.get();
+  run.control = control.get();
   Reporter reporter(*this, id);
   JobState final_state = JobState::failed;
   std::string error;
@@ -426,9 +449,9 @@ void JobManager::run_one(const std::string& id) {
     stopping = stopping_;
   }
   if (final_state == JobState::cancelled && !user_cancelled && stopping) {
-    // Stopped by shutdown at a stage boundary: the job directory holds every finished stage, and
-    // the next start resumes it. Not a user-visible failure.
-    final_state = JobState::queued;
+    // Stopped by shutdown at a checkpoint: the job directory holds every finished stage, and
+    // the next start resumes it (a paused job stays paused). Not a user-visible failure.
+    final_state = control->paused() ? JobState::paused : JobState::queued;
     error.clear();
   }
   const auto job = mutate(
@@ -441,6 +464,89 @@ void JobManager::run_one(const std::string& id) {
       true);
   if (protocol::is_terminal(final_state)) hub_.forget_snapshot(id);
   publish_state(job);
+}
+
+std::deque<std::string>::iterator JobManager::next_runnable() {
+  return std::find_if(queue_.begin(), queue_.end(),
+                      [this](const std::string& id) { return !jobs_.at(id).control->paused(); });
+}
+
+void JobManager::checkpoint_reached(const std::string& id, bool paused) {
+  bool changed = false;
+  const auto job = mutate(
+      id,
+      [&](protocol::Job& j) {
+        const auto& control = *jobs_.at(id).control;
+        if (control.cancelled()) return;
+        // Checked under the manager's lock, after resume() withdrew the pause or before it saw
+        // it: both orders end in the state the control says.
+        if (paused && control.paused() && j.state == JobState::running) {
+          j.state = JobState::paused;
+          changed = true;
+        } else if (!paused && j.state == JobState::paused) {
+          j.state = JobState::running;
+          changed = true;
+        }
+      },
+      false);
+  if (changed) {
+    store_.update(job);
+    publish_state(job);
+  }
+}
+
+PauseOutcome JobManager::pause(const std::string& id, protocol::Job& job) {
+  bool now_held = false;
+  {
+    const std::lock_guard lock(mutex_);
+    const auto it = jobs_.find(id);
+    if (it == jobs_.end()) return PauseOutcome::not_found;
+    auto& live = it->second;
+    job = live.job;
+    if (protocol::is_terminal(live.job.state)) return PauseOutcome::already_finished;
+    if (live.job.state == JobState::paused) return PauseOutcome::done;
+    live.control->request_pause();
+    if (live.job.state == JobState::running) return PauseOutcome::requested;
+    now_held = true;  // queued: it stays in the queue, and workers pass it over
+  }
+  if (now_held) {
+    job = mutate(
+        id, [](protocol::Job& j) { j.state = JobState::paused; }, true);
+    publish_state(job);
+    job = *get(id);
+  }
+  return PauseOutcome::done;
+}
+
+PauseOutcome JobManager::resume(const std::string& id, protocol::Job& job) {
+  bool was_held = false;
+  bool was_paused = false;
+  {
+    const std::lock_guard lock(mutex_);
+    const auto it = jobs_.find(id);
+    if (it == jobs_.end()) return PauseOutcome::not_found;
+    auto& live = it->second;
+    job = live.job;
+    if (protocol::is_terminal(live.job.state)) return PauseOutcome::already_finished;
+    // Also withdraws a pause a running job has not reached yet.
+    live.control->resume();
+    was_paused = live.job.state == JobState::paused;
+    was_held = was_paused && std::find(queue_.begin(), queue_.end(), id) != queue_.end();
+  }
+  if (!was_paused) return PauseOutcome::done;
+  if (was_held) wake_.notify_all();
+  bool changed = false;
+  job = mutate(
+      id,
+      [&](protocol::Job& j) {
+        if (j.state != JobState::paused) return;
+        j.state = was_held ? JobState::queued : JobState::running;
+        changed = true;
+      },
+      true);
+  if (changed) publish_state(job);
+  job = *get(id);
+  return PauseOutcome::done;
 }
 
 }  // namespace easel::server

@@ -58,6 +58,9 @@ struct SubmitResult {
 };
 
 enum class CancelOutcome { cancelled, requested, not_found, already_finished };
+/// done: the job is now paused / no longer paused (or already was: both calls are idempotent);
+/// requested: a running job pauses at its next checkpoint.
+enum class PauseOutcome { done, requested, not_found, already_finished };
 
 class JobManager {
  public:
@@ -79,6 +82,11 @@ class JobManager {
   [[nodiscard]] std::vector<protocol::Job> list(std::size_t limit,
                                                 std::optional<protocol::JobState> state) const;
   CancelOutcome cancel(const std::string& id, protocol::Job& job);
+  /// A queued job is held in the queue (paused at once); a running one pauses at its next
+  /// checkpoint (between stages, or where a stage calls StageContext::checkpoint()).
+  PauseOutcome pause(const std::string& id, protocol::Job& job);
+  /// A job held in the queue becomes queued again; a paused running job goes on.
+  PauseOutcome resume(const std::string& id, protocol::Job& job);
   [[nodiscard]] std::filesystem::path work_dir(const std::string& id) const;
   [[nodiscard]] std::map<std::string, long> counts_by_state() const;
   [[nodiscard]] std::size_t queued() const;
@@ -86,7 +94,7 @@ class JobManager {
  private:
   struct Live {
     protocol::Job job;
-    std::shared_ptr<std::atomic<bool>> cancel = std::make_shared<std::atomic<bool>>(false);
+    std::shared_ptr<pipeline::JobControl> control = std::make_shared<pipeline::JobControl>();
     bool user_cancelled = false;
     std::chrono::steady_clock::time_point started{};
   };
@@ -94,6 +102,10 @@ class JobManager {
 
   void worker_loop();
   void run_one(const std::string& id);
+  /// The job thread reached a checkpoint with a pause pending (paused) or left it (resumed).
+  void checkpoint_reached(const std::string& id, bool paused);
+  /// The first queued job that is not held by a pause; queue_.end() when none. Under mutex_.
+  std::deque<std::string>::iterator next_runnable();
   std::string new_id();
   /// Applies `change` to the in-memory job under the lock, then persists and returns a copy.
   template <class Change>

@@ -38,6 +38,10 @@ std::string Metrics::render(const std::map<std::string, long>& jobs_by_state) co
        "behind.\n# TYPE easel_websocket_slow_clients_closed_total counter\n"
        "easel_websocket_slow_clients_closed_total "
     << slow_clients_closed.load() << "\n";
+  o << "# HELP easel_websocket_queued_bytes Event frames waiting in WebSocket clients' queues "
+       "(each queue is bounded).\n# TYPE easel_websocket_queued_bytes gauge\n"
+       "easel_websocket_queued_bytes "
+    << websocket_queued_bytes.load() << "\n";
   o << "# HELP easel_rejected_connections_total Connections closed at the connection limit.\n"
        "# TYPE easel_rejected_connections_total counter\neasel_rejected_connections_total "
     << rejected_connections.load() << "\n";

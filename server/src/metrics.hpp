@@ -16,9 +16,10 @@ class Metrics {
 
   std::atomic<long> websocket_clients{0};
   std::atomic<long> http_connections{0};
-  std::atomic<long> dropped_snapshots{0};     ///< replaced by a newer one before it was sent
-  std::atomic<long> slow_clients_closed{0};   ///< event queue overflowed or a write timed out
-  std::atomic<long> rejected_connections{0};  ///< over the connection limit
+  std::atomic<long> dropped_snapshots{0};       ///< replaced by a newer one before it was sent
+  std::atomic<long> slow_clients_closed{0};     ///< event queue overflowed or a write timed out
+  std::atomic<long> websocket_queued_bytes{0};  ///< event frames waiting in all clients' queues
+  std::atomic<long> rejected_connections{0};    ///< over the connection limit
 
   /// `jobs_by_state`: state name → count.
   [[nodiscard]] std::string render(const std::map<std::string, long>& jobs_by_state) const;

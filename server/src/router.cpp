@@ -9,6 +9,7 @@
 #include "easel/pipeline/job_directory.hpp"
 #include "easel/server/image_header.hpp"
 #include "easel/server/multipart.hpp"
+#include "samples.hpp"
 
 namespace easel::server {
 namespace http = boost::beast::http;
@@ -196,6 +197,10 @@ Reply Router::handle(const Request& req) const {
     if (method != http::verb::get) return method_not_allowed(path, "GET");
     return json_reply(200, robot_status());
   }
+  if (path == "/v1/samples") {
+    if (method != http::verb::get) return method_not_allowed(path, "GET");
+    return json_reply(200, {{"samples", list_samples()}});
+  }
   if (path == "/v1/events") {
     return problem_reply(426, "upgrade-required", "Upgrade required",
                          "this is a WebSocket endpoint", path);
@@ -219,8 +224,11 @@ Reply Router::handle(const Request& req) const {
   const std::string id = head;
   if (!is_job_id(id) || !jobs_.get(id)) return not_found(path, "no job '" + id + "'");
   if (!action.empty()) {
-    if (!tail.empty() || action != "cancel") return not_found(path);
+    if (!tail.empty() || (action != "cancel" && action != "pause" && action != "resume")) {
+      return not_found(path);
+    }
     if (method != http::verb::post) return method_not_allowed(path, "POST");
+    if (action != "cancel") return pause_or_resume(id, action == "pause", path);
     protocol::Job job;
     switch (jobs_.cancel(id, job)) {
       case CancelOutcome::not_found:
@@ -250,6 +258,23 @@ Reply Router::handle(const Request& req) const {
     return artifact(id, tail.substr(11), path);
   }
   return not_found(path);
+}
+
+Reply Router::pause_or_resume(const std::string& id, bool pause,
+                              const std::string& instance) const {
+  protocol::Job job;
+  switch (pause ? jobs_.pause(id, job) : jobs_.resume(id, job)) {
+    case PauseOutcome::not_found:
+      return not_found(instance, "no job '" + id + "'");
+    case PauseOutcome::already_finished:
+      return problem_reply(409, "job-finished", "Job already finished",
+                           std::string("the job is ") + protocol::to_string(job.state), instance);
+    case PauseOutcome::requested:
+      return json_reply(202, job);
+    case PauseOutcome::done:
+      break;
+  }
+  return json_reply(200, job);
 }
 
 Reply Router::list(const Request& req, const std::string& query) const {
@@ -334,6 +359,7 @@ Reply Router::submit(const Request& req) const {
   sub.idempotency_key = key;
   std::string fingerprint_bytes;
   std::map<std::string, ImageInfo> images;
+  std::optional<std::string> sample_name;
   for (const auto& part : parts) {
     fingerprint_bytes += part.name + '\0' + fnv1a(part.body) + '\0';
     if (part.name == "left" || part.name == "right" || part.name == "background_left" ||
@@ -367,10 +393,51 @@ Reply Router::submit(const Request& req) const {
       if (!sub.params.is_object()) {
         return unprocessable(instance, "params", "must be a JSON object of stage sections");
       }
+    } else if (part.name == "sample") {
+      sample_name = std::string(part.body);
     } else {
       return unprocessable(instance, part.name,
                            "unknown form field (expected left, right, background_left, "
-                           "background_right, calibration, params)");
+                           "background_right, calibration, params, sample)");
+    }
+  }
+  // The files of a bundled sample; they must outlive the submission below.
+  std::vector<SampleFile> sample_files;
+  if (sample_name) {
+    if (!sub.files.empty()) {
+      return unprocessable(instance, "sample",
+                           "give either a sample or uploaded images, not both (" +
+                               sub.files.front().name + " was uploaded too)");
+    }
+    if (!is_valid_sample_name(*sample_name)) {
+      return unprocessable(instance, "sample",
+                           "must be a sample name of [a-z0-9_-], at most 64 characters");
+    }
+    try {
+      auto loaded = load_sample(*sample_name);
+      if (!loaded) {
+        std::string known;
+        for (const auto& item : list_samples())
+          known += (known.empty() ? "" : ", ") + item.at("name").get<std::string>();
+        return unprocessable(instance, "sample",
+                             "no sample named '" + *sample_name +
+                                 "' (available: " + (known.empty() ? "none" : known) + ")");
+      }
+      sample_files = std::move(*loaded);
+    } catch (const std::exception& e) {
+      return problem_reply(500, "internal", "Internal error", e.what(), instance);
+    }
+    for (const auto& f : sample_files) {
+      if (f.field != "calibration") {
+        try {
+          images[f.field] = read_image_header(f.bytes, options_.jobs.images);
+        } catch (const ImageHeaderError& e) {
+          return problem_reply(500, "internal", "Internal error",
+                               "sample '" + *sample_name + "' " + f.field + ": " + e.what(),
+                               instance);
+        }
+      }
+      sub.files.push_back({f.field, f.filename, f.bytes});
     }
   }
   for (const char* required : {"left", "right"}) {

@@ -37,6 +37,8 @@ class Router {
  private:
   [[nodiscard]] Reply submit(const Request& req) const;
   [[nodiscard]] Reply list(const Request& req, const std::string& query) const;
+  [[nodiscard]] Reply pause_or_resume(const std::string& id, bool pause,
+                                      const std::string& instance) const;
   [[nodiscard]] Reply artifact(const std::string& id, const std::string& name,
                                const std::string& instance) const;
   [[nodiscard]] std::optional<Reply> authorize(const boost::beast::http::request_header<>& req,

@@ -21,6 +21,7 @@ WebSocketSession::WebSocketSession(net::ip::tcp::socket&& socket, ServerContext&
 }
 
 WebSocketSession::~WebSocketSession() {
+  ctx_.metrics.websocket_queued_bytes -= static_cast<long>(queued_bytes_);
   --ctx_.open_connections;
   if (accepted_) --ctx_.metrics.websocket_clients;
 }
@@ -80,14 +81,20 @@ void WebSocketSession::enqueue(FramePtr frame) {
     // Events are never dropped silently: the client learns where it is and resumes over ?since=.
     ++ctx_.metrics.slow_clients_closed;
     const std::uint64_t resume = events_.empty() ? frame->seq - 1 : events_.front()->seq - 1;
-    events_.clear();
-    queued_bytes_ = 0;
-    snapshot_.reset();
+    drop_queue();
     return start_close(websocket::close_code::policy_error,
                        "client too slow; reconnect with since=" + std::to_string(resume));
   }
   queued_bytes_ += size;
+  ctx_.metrics.websocket_queued_bytes += static_cast<long>(size);
   events_.push_back(std::move(frame));
+}
+
+void WebSocketSession::drop_queue() {
+  ctx_.metrics.websocket_queued_bytes -= static_cast<long>(queued_bytes_);
+  queued_bytes_ = 0;
+  events_.clear();
+  snapshot_.reset();
 }
 
 void WebSocketSession::start_close(websocket::close_code code, const std::string& reason) {
@@ -110,6 +117,7 @@ void WebSocketSession::write_next() {
     next = std::move(events_.front());
     events_.pop_front();
     queued_bytes_ -= next->text->size();
+    ctx_.metrics.websocket_queued_bytes -= static_cast<long>(next->text->size());
   } else if (snapshot_ && !closing_) {
     next = std::move(snapshot_);
     snapshot_.reset();
@@ -135,6 +143,7 @@ void WebSocketSession::write_next() {
     // The client stopped reading: the write would wait for the idle timeout (minutes). Cut it.
     ++self->ctx_.metrics.slow_clients_closed;
     self->closed_ = true;
+    self->drop_queue();
     beast::error_code ignored;
     beast::get_lowest_layer(self->ws_).socket().close(ignored);
   });
@@ -160,6 +169,7 @@ void WebSocketSession::on_write(beast::error_code ec, std::size_t /*bytes*/) {
       if (tec || !self->writing_ || generation != self->write_generation_) return;
       ++self->ctx_.metrics.slow_clients_closed;
       self->closed_ = true;
+      self->drop_queue();
       beast::error_code ignored;
       beast::get_lowest_layer(self->ws_).socket().close(ignored);
     });
@@ -181,8 +191,7 @@ void WebSocketSession::read_loop() {
       // Closed by the peer, by a timeout or by us: stop writing too (the handlers still pending
       // complete with errors and release the session).
       self->closed_ = true;
-      self->events_.clear();
-      self->snapshot_.reset();
+      self->drop_queue();
       if (!self->writing_) self->write_timer_.cancel();
       return;
     }

@@ -34,6 +34,7 @@ class WebSocketSession final : public EventSink,
  private:
   void on_accept(boost::beast::error_code ec);
   void enqueue(FramePtr frame);
+  void drop_queue();
   void write_next();
   void on_write(boost::beast::error_code ec, std::size_t bytes);
   void read_loop();

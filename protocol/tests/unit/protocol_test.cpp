@@ -56,7 +56,9 @@ TEST(JobState, TerminalStates) {
   EXPECT_FALSE(is_terminal(JobState::running));
   EXPECT_TRUE(is_terminal(JobState::succeeded));
   EXPECT_TRUE(is_terminal(JobState::interrupted));
-  for (const char* s : {"queued", "running", "succeeded", "failed", "cancelled", "interrupted"}) {
+  EXPECT_FALSE(is_terminal(JobState::paused));
+  for (const char* s :
+       {"queued", "running", "paused", "succeeded", "failed", "cancelled", "interrupted"}) {
     EXPECT_STREQ(to_string(job_state_from_string(s)), s);
   }
 }

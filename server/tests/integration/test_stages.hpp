@@ -17,6 +17,7 @@ struct StageControl {
   std::atomic<bool> gate_open{true};
   std::atomic<int> gated_runs{0};
   std::atomic<int> sketch_runs{0};
+  std::atomic<int> steps_done{0};
 };
 
 /// Writes sketch.png and sketch.json, reporting progress and a snapshot per step.
@@ -80,6 +81,76 @@ class SummaryStage final : public pipeline::Stage {
   nlohmann::json configure(const nlohmann::json&) override { return nlohmann::json::object(); }
   void run(pipeline::StageContext& ctx) override { ctx.write_json("summary.json", {{"ok", true}}); }
 };
+
+/// Like a painting stage: `steps` short steps with a checkpoint before each (pause and cancel
+/// act between them). Counts the steps done in StageControl::steps_done.
+class SteppingStage final : public pipeline::Stage {
+ public:
+  explicit SteppingStage(std::shared_ptr<StageControl> c) : control_(std::move(c)) {}
+  [[nodiscard]] std::string name() const override { return "strokes"; }
+  nlohmann::json configure(const nlohmann::json& section) override {
+    if (section.is_object() && section.contains("steps")) steps_ = section.at("steps").get<int>();
+    return {{"steps", steps_}};
+  }
+  void run(pipeline::StageContext& ctx) override {
+    for (int i = 0; i < steps_; ++i) {
+      ctx.checkpoint();
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      ++control_->steps_done;
+      ctx.progress(static_cast<double>(i + 1) / steps_);
+    }
+    ctx.write_text("strokes.txt", std::to_string(steps_) + " steps\n");
+  }
+
+ private:
+  std::shared_ptr<StageControl> control_;
+  int steps_ = 200;
+};
+
+/// Floods the event stream: `events` progress events with a message of `bytes` bytes each, about
+/// 12 MB/s (slow-client tests: a client that reads keeps up, one that does not read falls behind).
+class NoisyStage final : public pipeline::Stage {
+ public:
+  [[nodiscard]] std::string name() const override { return "noisy"; }
+  nlohmann::json configure(const nlohmann::json& section) override {
+    if (section.is_object()) {
+      events_ = section.value("events", events_);
+      bytes_ = section.value("bytes", bytes_);
+    }
+    return {{"events", events_}, {"bytes", bytes_}};
+  }
+  void run(pipeline::StageContext& ctx) override {
+    const std::string filler(static_cast<std::size_t>(bytes_), 'x');
+    for (int i = 0; i < events_; ++i) {
+      ctx.progress(static_cast<double>(i + 1) / events_, filler);
+      if (i % 10 == 9) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    ctx.write_text("noisy.txt", "done\n");
+  }
+
+ private:
+  int events_ = 4000;
+  int bytes_ = 1000;
+};
+
+inline StageFactory noisy_stages(const std::shared_ptr<StageControl>& control) {
+  return [control] {
+    pipeline::StageList list;
+    list.push_back(std::make_unique<GatedStage>(control));
+    list.push_back(std::make_unique<NoisyStage>());
+    return list;
+  };
+}
+
+/// stepping, then gated: pause and resume tests.
+inline StageFactory stepping_stages(const std::shared_ptr<StageControl>& control) {
+  return [control] {
+    pipeline::StageList list;
+    list.push_back(std::make_unique<SteppingStage>(control));
+    list.push_back(std::make_unique<GatedStage>(control));
+    return list;
+  };
+}
 
 inline StageFactory test_stages(const std::shared_ptr<StageControl>& control) {
   return [control] {

@@ -11,8 +11,9 @@
 namespace easel::protocol {
 
 /// queued → running → succeeded | failed | cancelled; interrupted when a restart could not resume
-/// it.
-enum class JobState { queued, running, succeeded, failed, cancelled, interrupted };
+/// it. paused: held in the queue (paused before it started) or at a checkpoint of a running stage;
+/// resuming makes it queued or running again.
+enum class JobState { queued, running, paused, succeeded, failed, cancelled, interrupted };
 
 [[nodiscard]] const char* to_string(JobState s);
 /// Throws std::invalid_argument naming the unknown value.
