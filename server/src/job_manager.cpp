@@ -1,5 +1,9 @@
 #include "job_manager.hpp"
 
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <opencv2/imgcodecs.hpp>
 
@@ -378,6 +382,13 @@ CancelOutcome JobManager::cancel(const std::string& id, protocol::Job& job) {
 }
 
 void JobManager::worker_loop() {
+  if (options_.jobs.worker_nice != 0) {
+    // Per thread on Linux: only this worker (and threads it starts) runs at the lower priority.
+    const auto tid = static_cast<id_t>(::syscall(SYS_gettid));
+    const int current = ::getpriority(PRIO_PROCESS, tid);
+    (void)::setpriority(PRIO_PROCESS, tid,
+                        std::clamp(current + options_.jobs.worker_nice, -20, 19));
+  }
   while (true) {
     std::string id;
     {

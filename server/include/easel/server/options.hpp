@@ -32,6 +32,10 @@ struct WebSocketLimits {
 
 struct JobLimits {
   int workers = 1;  ///< jobs running at once (each is CPU-heavy; the host has few cores)
+  /// Added to the worker threads' niceness (Linux, per thread; 0 leaves it): a CPU-bound stage
+  /// then yields the cores to the I/O threads, so answers and event fan-out are not queued behind
+  /// it (docs/server.md, "Latency").
+  int worker_nice = 10;
   std::size_t queue_capacity = 16;       ///< queued (not running) jobs; more → 429
   std::chrono::seconds retry_after{10};  ///< advertised with 429
   std::size_t replay_events = 20'000;    ///< events kept in memory for ?since= resumption
