@@ -50,6 +50,7 @@ add_subdirectory(tools/composite)
 add_subdirectory(protocol)
 add_subdirectory(server)
 add_subdirectory(clients/cli)
+add_subdirectory(clients/python)
 add_subdirectory(tools)
 # The peers that evaluation programs compare against; built in every preset because the CLI links them.
 add_subdirectory(bench/peers)

@@ -1,9 +1,9 @@
 // Server benchmarks on loopback (docs/server.md has the figures):
 //   easel_server_bench http [--seconds 10] [--connections 32]
-//     GET /v1/jobs/{id} with wrk while a CPU-bound job runs on the worker, against GET /healthz in
-//     the same run as the baseline (routing + one JSON object vs. the smallest answer the server
-//     has).
-//   easel_server_bench ws [--clients 200]
+//     GET /v1/jobs/{id} with wrk while a CPU-bound job runs on the worker, against GET /healthz and
+//     a trivial Beast responder (the peer) in the same run; once with the workers at the default
+//     niceness, once at 0.
+//   easel_server_bench ws [--clients 200] [--worker-nice 10]
 //     200 WebSocket watchers of one job plus one client that never reads: every stage event must
 //     reach every watcher; snapshot fan-out latency (event time → receipt) p50/p99; RSS per idle
 //     watcher.
@@ -152,13 +152,75 @@ WrkResult run_wrk(std::uint16_t port, const std::string& target, int seconds, in
   return r;
 }
 
-int bench_http(int seconds, int connections) {
+// The peer: the smallest Beast HTTP server that answers every request with a fixed body (two I/O
+// threads, a strand per connection, keep-alive), run in the same process while the same busy job
+// runs. What it measures is what the machine allows, without routing, locks or JSON.
+class TrivialResponder {
+ public:
+  explicit TrivialResponder(std::string body)
+      : body_(std::move(body)), acceptor_(ioc_, {net::ip::make_address("127.0.0.1"), 0}) {
+    accept();
+    for (int i = 0; i < 2; ++i)
+      threads_.emplace_back([this] { ioc_.run(); });
+  }
+  ~TrivialResponder() {
+    ioc_.stop();
+    for (auto& t : threads_)
+      t.join();
+  }
+  TrivialResponder(const TrivialResponder&) = delete;
+  TrivialResponder& operator=(const TrivialResponder&) = delete;
+  [[nodiscard]] std::uint16_t port() const { return acceptor_.local_endpoint().port(); }
+
+ private:
+  struct Session : std::enable_shared_from_this<Session> {
+    Session(tcp::socket s, const std::string& b) : stream(std::move(s)), body(b) {}
+    void read() {
+      req = {};
+      http::async_read(stream, buf, req,
+                       [self = shared_from_this()](beast::error_code ec, std::size_t) {
+                         if (!ec) self->write();
+                       });
+    }
+    void write() {
+      res = {http::status::ok, req.version()};
+      res.set(http::field::content_type, "application/json");
+      res.body() = body;
+      res.keep_alive(req.keep_alive());
+      res.prepare_payload();
+      http::async_write(stream, res,
+                        [self = shared_from_this()](beast::error_code ec, std::size_t) {
+                          if (!ec && self->res.keep_alive()) self->read();
+                        });
+    }
+    beast::tcp_stream stream;
+    beast::flat_buffer buf;
+    http::request<http::string_body> req;
+    http::response<http::string_body> res;
+    const std::string& body;
+  };
+  void accept() {
+    acceptor_.async_accept(net::make_strand(ioc_), [this](beast::error_code ec, tcp::socket s) {
+      if (!ec) std::make_shared<Session>(std::move(s), body_)->read();
+      accept();
+    });
+  }
+  net::io_context ioc_{2};
+  std::string body_;
+  tcp::acceptor acceptor_;
+  std::vector<std::thread> threads_;
+};
+
+// One server run with the workers at `worker_nice`: GET /v1/jobs/{id}, GET /healthz and the
+// trivial peer (same body as the job) while the busy job runs.
+bool bench_http_once(int seconds, int connections, int worker_nice) {
   easel::server::ServerOptions o;
   o.port = 0;
   o.data_dir = std::filesystem::temp_directory_path() / ("easel-bench-" + std::to_string(getpid()));
+  o.jobs.worker_nice = worker_nice;
   o.stages = [seconds] {
     easel::pipeline::StageList l;
-    l.push_back(std::make_unique<BusyStage>("busy", 4.0 * seconds + 10, 50));
+    l.push_back(std::make_unique<BusyStage>("busy", 6.0 * seconds + 10, 50));
     return l;
   };
   easel::server::Server server(o);
@@ -166,18 +228,36 @@ int bench_http(int seconds, int connections) {
   const auto port = server.port();
   const std::string id = submit(port);
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  const std::string job_body = http_call(port, http::verb::get, "/v1/jobs/" + id);
   const auto job = run_wrk(port, "/v1/jobs/" + id, seconds, connections);
   const auto health = run_wrk(port, "/healthz", seconds, connections);
+  WrkResult peer;
+  {
+    TrivialResponder responder(job_body);
+    peer = run_wrk(responder.port(), "/", seconds, connections);
+  }
   const auto state = nlohmann::json::parse(http_call(port, http::verb::get, "/v1/jobs/" + id));
-  std::cout << "GET /v1/jobs/{id} while job is " << state.at("state").get<std::string>() << ": "
-            << job.rps << " req/s, p50 " << job.p50 << ", p99 " << job.p99 << "\n";
-  std::cout << "GET /healthz (baseline, same run): " << health.rps << " req/s, p50 " << health.p50
+  std::cout << "worker nice " << worker_nice << " (job " << state.at("state").get<std::string>()
+            << " throughout):\n";
+  std::cout << "  GET /v1/jobs/{id}:          " << job.rps << " req/s, p50 " << job.p50 << ", p99 "
+            << job.p99 << "\n";
+  std::cout << "  GET /healthz:               " << health.rps << " req/s, p50 " << health.p50
             << ", p99 " << health.p99 << "\n";
-  if (health.rps > 0) std::cout << "ratio job/healthz: " << job.rps / health.rps << "\n";
+  std::cout << "  trivial Beast peer (" << job_body.size() << " B): " << peer.rps << " req/s, p50 "
+            << peer.p50 << ", p99 " << peer.p99 << "\n";
+  if (peer.rps > 0) std::cout << "  ratio job/peer req/s: " << job.rps / peer.rps << "\n";
   (void)http_call(port, http::verb::post, "/v1/jobs/" + id + ":cancel");
   server.stop();
   std::filesystem::remove_all(o.data_dir);
-  return job.rps > 0 ? 0 : 1;
+  return job.rps > 0;
+}
+
+// Workers at the server's default niceness and at 0 (the I/O threads compete with the CPU-bound
+// stage on equal terms), each with the peer in the same run.
+int bench_http(int seconds, int connections) {
+  const bool a = bench_http_once(seconds, connections, easel::server::JobLimits{}.worker_nice);
+  const bool b = bench_http_once(seconds, connections, 0);
+  return a && b ? 0 : 1;
 }
 
 double wall_ms_now() {
@@ -221,8 +301,9 @@ struct Watcher : std::enable_shared_from_this<Watcher> {
   }
 };
 
-int bench_ws(int clients) {
+int bench_ws(int clients, int worker_nice) {
   easel::server::ServerOptions o;
+  o.jobs.worker_nice = worker_nice;
   o.port = 0;
   o.data_dir =
       std::filesystem::temp_directory_path() / ("easel-bench-ws-" + std::to_string(getpid()));
@@ -309,6 +390,7 @@ int bench_ws(int clients) {
 int main(int argc, char** argv) {
   const std::string mode = argc > 1 ? argv[1] : "";
   int seconds = 10, connections = 32, clients = 200;
+  int worker_nice = easel::server::JobLimits{}.worker_nice;
   for (int i = 2; i + 1 < argc; i += 2) {
     const std::string k = argv[i];
     const int v = std::stoi(argv[i + 1]);
@@ -318,10 +400,12 @@ int main(int argc, char** argv) {
       connections = v;
     else if (k == "--clients")
       clients = v;
+    else if (k == "--worker-nice")
+      worker_nice = v;
   }
   if (mode == "http") return bench_http(seconds, connections);
-  if (mode == "ws") return bench_ws(clients);
-  std::cerr
-      << "usage: easel_server_bench http [--seconds N] [--connections N] | ws [--clients N]\n";
+  if (mode == "ws") return bench_ws(clients, worker_nice);
+  std::cerr << "usage: easel_server_bench http [--seconds N] [--connections N] | ws [--clients N] "
+               "[--worker-nice N]\n";
   return 2;
 }

@@ -25,3 +25,14 @@ if(TARGET easel_server_unit_tests)
   target_include_directories(easel_server_unit_tests PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/src")
   target_link_libraries(easel_server_unit_tests PRIVATE Boost::headers)
 endif()
+if(EASEL_BUILD_TESTS)
+  # README.md's curl examples, run against a live `easel serve` (server/tests/readme_curl_examples.py).
+  find_program(EASEL_CURL curl)
+  if(EASEL_CURL)
+    add_test(NAME integration.server.readme_curl_examples
+             COMMAND python3 "${CMAKE_CURRENT_SOURCE_DIR}/tests/readme_curl_examples.py"
+                     "$<TARGET_FILE:easel>" "${PROJECT_SOURCE_DIR}")
+    set_tests_properties(integration.server.readme_curl_examples PROPERTIES LABELS integration
+                         TIMEOUT 300)
+  endif()
+endif()

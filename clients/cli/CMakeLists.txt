@@ -4,3 +4,15 @@ target_link_libraries(easel PRIVATE easel::pipeline easel::server easel::peer_he
                                     CLI11::CLI11 easel_warnings easel_sanitizers)
 # The CLI binary sits at the top of the build tree so scripts and tests find it in one place.
 set_target_properties(easel PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bin")
+# The client commands (submit, watch, get, cancel, pause, resume) speak HTTP/WebSocket with Beast;
+# GCC 12 at -O3 warns falsely inside Asio there (-Wnull-dereference), as in server/CMakeLists.txt.
+target_link_libraries(easel PRIVATE Boost::headers)
+set_source_files_properties(src/api_client.cpp PROPERTIES
+  COMPILE_DEFINITIONS "BOOST_ASIO_NO_DEPRECATED;BOOST_BEAST_USE_STD_STRING_VIEW"
+  COMPILE_OPTIONS "-Wno-null-dereference;-Wno-restrict")
+if(EASEL_BUILD_TESTS)
+  add_test(NAME integration.cli.client_commands
+           COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/tests/client_commands_test.sh" "$<TARGET_FILE:easel>"
+                   "${PROJECT_SOURCE_DIR}")
+  set_tests_properties(integration.cli.client_commands PROPERTIES LABELS integration TIMEOUT 300)
+endif()

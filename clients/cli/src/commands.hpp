@@ -14,5 +14,11 @@ void register_eval_paint(CLI::App& eval, int& exit_code);
 void register_eval_segment(CLI::App& eval, int& exit_code);
 void register_eval_colour(CLI::App& eval, int& exit_code);
 void register_serve(CLI::App& app, int& exit_code);
+void register_submit(CLI::App& app, int& exit_code);
+void register_watch(CLI::App& app, int& exit_code);
+void register_get(CLI::App& app, int& exit_code);
+void register_cancel(CLI::App& app, int& exit_code);
+void register_pause(CLI::App& app, int& exit_code);
+void register_resume(CLI::App& app, int& exit_code);
 
 }  // namespace easel::cli

@@ -17,6 +17,12 @@ int main(int argc, char** argv) {
   easel::cli::register_eval(app, exit_code);
   easel::cli::register_calibrate(app, exit_code);
   easel::cli::register_serve(app, exit_code);
+  easel::cli::register_submit(app, exit_code);
+  easel::cli::register_watch(app, exit_code);
+  easel::cli::register_get(app, exit_code);
+  easel::cli::register_cancel(app, exit_code);
+  easel::cli::register_pause(app, exit_code);
+  easel::cli::register_resume(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,56 @@
+#!/usr/bin/env bash
+# `easel submit / watch / get / pause / resume / cancel` against a live `easel serve`.
+# Usage: client_commands_test.sh <easel binary> <source dir>
+set -euo pipefail
+easel="$1"
+src="$2"
+source "$src/tests/support/live_server.sh"
+start_live_server "$easel"
+cd "$LIVE_DIR"
+fail() { echo "FAIL: $*" >&2; exit 1; }
+echo '{"paint": {"rounds": 0}}' > params.json
+
+# Submit the sample; stdout is the job id alone.
+id="$("$easel" submit --sample vase --params params.json --server "$EASEL_URL")"
+[[ "$id" =~ ^[0-9a-f]{32}$ ]] || fail "submit printed '$id', not a job id"
+state="$("$easel" pause "$id" --server "$EASEL_URL")"
+[[ "$state" == paused* || "$state" == "running (pause requested)" ]] || fail "pause: '$state'"
+"$easel" resume "$id" --server "$EASEL_URL" >/dev/null
+"$easel" watch "$id" --server "$EASEL_URL" 2>watch.log || fail "watch exited $? ($(tail -3 watch.log))"
+grep -q "succeeded" watch.log || fail "watch did not report success"
+grep -q "paint" watch.log || fail "watch showed no progress of the paint stage"
+
+"$easel" get "$id" canvas.png -o out.png --server "$EASEL_URL" 2>/dev/null
+[ "$(head -c 8 out.png | od -An -tx1 | tr -d ' \n')" = "89504e470d0a1a0a" ] || fail "out.png is not a PNG"
+"$easel" get "$id" manifest.json -o - --server "$EASEL_URL" | grep -q '"state": *"succeeded"' ||
+  fail "manifest.json on stdout does not say succeeded"
+
+# Errors: the server's problem detail, a non-zero exit.
+set +e
+"$easel" cancel "$id" --server "$EASEL_URL" 2>err.log; rc=$?
+set -e
+[ "$rc" -eq 2 ] && grep -q "409" err.log || fail "cancel of a finished job: exit $rc, $(cat err.log)"
+set +e
+"$easel" submit --sample teapot --server "$EASEL_URL" 2>err.log; rc=$?
+set -e
+[ "$rc" -eq 2 ] && grep -q "sample: no sample named 'teapot'" err.log ||
+  fail "unknown sample: exit $rc, $(cat err.log)"
+set +e
+"$easel" get "$id" no-such.png --server "$EASEL_URL" 2>err.log; rc=$?
+set -e
+[ "$rc" -eq 2 ] && grep -q "404" err.log || fail "missing artifact: exit $rc, $(cat err.log)"
+
+# A cancelled job: watch exits 3.
+id2="$("$easel" submit --sample vase --params params.json --server "$EASEL_URL")"
+"$easel" cancel "$id2" --server "$EASEL_URL" >/dev/null
+set +e
+"$easel" watch "$id2" --server "$EASEL_URL" 2>watch2.log; rc=$?
+set -e
+[ "$rc" -eq 3 ] || fail "watch of a cancelled job exited $rc ($(tail -2 watch2.log))"
+
+# No server there: a clear error.
+set +e
+"$easel" watch "$id" --server http://127.0.0.1:1 2>err.log; rc=$?
+set -e
+[ "$rc" -eq 2 ] && grep -q "cannot reach the server" err.log || fail "no server: exit $rc"
+echo "client commands: all checks passed"
