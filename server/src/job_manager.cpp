@@ -1,5 +1,9 @@
 #include "job_manager.hpp"
 
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <opencv2/imgcodecs.hpp>
 
@@ -97,6 +101,10 @@ class JobManager::Reporter final : public pipeline::Observer {
         id_, [&](protocol::Job& j) { j.last_seq = frame->seq; }, false);
   }
 
+  void on_pause(const std::string& /*stage*/, bool paused) override {
+    m_.checkpoint_reached(id_, paused);
+  }
+
  private:
   JobManager& m_;
   std::string id_;
@@ -149,7 +157,7 @@ std::filesystem::path JobManager::work_dir(const std::string& id) const {
 }
 
 void JobManager::start() {
-  std::vector<protocol::Job> requeued, interrupted;
+  std::vector<protocol::Job> requeued, interrupted, held;
   {
     const std::lock_guard lock(mutex_);
     stopping_ = false;
@@ -157,7 +165,14 @@ void JobManager::start() {
       Live live;
       live.job = stored.job;
       const bool unfinished = !protocol::is_terminal(live.job.state);
-      if (unfinished && options_.resume_interrupted_jobs) {
+      if (unfinished && options_.resume_interrupted_jobs && live.job.state == JobState::paused) {
+        // Paused before the stop: it stays paused (held in the queue) until someone resumes it,
+        // and then continues after its last finished stage.
+        live.control->request_pause();
+        live.job.error.clear();
+        queue_.push_back(live.job.id);
+        held.push_back(live.job);
+      } else if (unfinished && options_.resume_interrupted_jobs) {
         live.job.state = JobState::queued;
         live.job.error.clear();
         queue_.push_back(live.job.id);
@@ -180,6 +195,12 @@ void JobManager::start() {
   }
   for (const auto& j : interrupted)
     publish_state(j);
+  for (const auto& j : held) {
+    hub_.publish(j.id, protocol::LogEventData{"info",
+                                              "paused when the server stopped; it stays paused "
+                                              "until resumed"});
+    publish_state(j);
+  }
   // One arm paints one job at a time.
   const int workers = options_.arm ? 1 : std::max(1, options_.jobs.workers);
   for (int i = 0; i < workers; ++i) {
@@ -193,7 +214,12 @@ void JobManager::stop() {
     if (stopping_ && workers_.empty()) return;
     stopping_ = true;
     for (auto& [id, live] : jobs_) {
-      if (live.job.state == JobState::running) live.cancel->store(true);
+      if (live.job.state == JobState::running || live.job.state == JobState::paused) {
+        // Also wakes a job paused at a checkpoint; a held (queued) one is not running at all.
+        if (std::find(queue_.begin(), queue_.end(), id) == queue_.end()) {
+          live.control->request_cancel();
+        }
+      }
     }
   }
   wake_.notify_all();
@@ -307,8 +333,8 @@ std::vector<protocol::Job> JobManager::list(std::size_t limit,
 
 std::map<std::string, long> JobManager::counts_by_state() const {
   std::map<std::string, long> counts;
-  for (const auto s : {JobState::queued, JobState::running, JobState::succeeded, JobState::failed,
-                       JobState::cancelled, JobState::interrupted}) {
+  for (const auto s : {JobState::queued, JobState::running, JobState::paused, JobState::succeeded,
+                       JobState::failed, JobState::cancelled, JobState::interrupted}) {
     counts[protocol::to_string(s)] = 0;
   }
   const std::lock_guard lock(mutex_);
@@ -334,7 +360,7 @@ CancelOutcome JobManager::cancel(const std::string& id, protocol::Job& job) {
       return CancelOutcome::already_finished;
     }
     live.user_cancelled = true;
-    live.cancel->store(true);
+    live.control->request_cancel();
     const auto q = std::find(queue_.begin(), queue_.end(), id);
     if (q != queue_.end()) {
       queue_.erase(q);
@@ -358,14 +384,22 @@ CancelOutcome JobManager::cancel(const std::string& id, protocol::Job& job) {
 }
 
 void JobManager::worker_loop() {
+  if (options_.jobs.worker_nice != 0) {
+    // Per thread on Linux: only this worker (and threads it starts) runs at the lower priority.
+    const auto tid = static_cast<id_t>(::syscall(SYS_gettid));
+    const int current = ::getpriority(PRIO_PROCESS, tid);
+    (void)::setpriority(PRIO_PROCESS, tid,
+                        std::clamp(current + options_.jobs.worker_nice, -20, 19));
+  }
   while (true) {
     std::string id;
     {
       std::unique_lock lock(mutex_);
-      wake_.wait(lock, [this] { return stopping_ || !queue_.empty(); });
+      wake_.wait(lock, [this] { return stopping_ || next_runnable() != queue_.end(); });
       if (stopping_) return;
-      id = queue_.front();
-      queue_.pop_front();
+      const auto next = next_runnable();
+      id = *next;
+      queue_.erase(next);
       auto& live = jobs_.at(id);
       live.job.state = JobState::running;
       live.started = std::chrono::steady_clock::now();
@@ -376,10 +410,10 @@ void JobManager::worker_loop() {
 
 void JobManager::run_one(const std::string& id) {
   const auto stored = store_.get(id);
-  std::shared_ptr<std::atomic<bool>> cancel;
+  std::shared_ptr<pipeline::JobControl> control;
   {
     const std::lock_guard lock(mutex_);
-    cancel = jobs_.at(id).cancel;
+    control = jobs_.at(id).control;
   }
   publish_state(mutate(
       id, [](protocol::Job& j) { j.error.clear(); }, true));
@@ -401,7 +435,7 @@ void JobManager::run_one(const std::string& id) {
   pipeline::RunOptions run;
   run.resume = true;
   run.limits = options_.jobs.inputs;
-  run.cancel = cancel.get();
+  run.control = control.get();
   run.arm = options_.arm;
   Reporter reporter(*this, id);
   JobState final_state = JobState::failed;
@@ -429,9 +463,9 @@ void JobManager::run_one(const std::string& id) {
     stopping = stopping_;
   }
   if (final_state == JobState::cancelled && !user_cancelled && stopping) {
-    // Stopped by shutdown at a stage boundary: the job directory holds every finished stage, and
-    // the next start resumes it. Not a user-visible failure.
-    final_state = JobState::queued;
+    // Stopped by shutdown at a checkpoint: the job directory holds every finished stage, and
+    // the next start resumes it (a paused job stays paused). Not a user-visible failure.
+    final_state = control->paused() ? JobState::paused : JobState::queued;
     error.clear();
   }
   const auto job = mutate(
@@ -444,6 +478,89 @@ void JobManager::run_one(const std::string& id) {
       true);
   if (protocol::is_terminal(final_state)) hub_.forget_snapshot(id);
   publish_state(job);
+}
+
+std::deque<std::string>::iterator JobManager::next_runnable() {
+  return std::find_if(queue_.begin(), queue_.end(),
+                      [this](const std::string& id) { return !jobs_.at(id).control->paused(); });
+}
+
+void JobManager::checkpoint_reached(const std::string& id, bool paused) {
+  bool changed = false;
+  const auto job = mutate(
+      id,
+      [&](protocol::Job& j) {
+        const auto& control = *jobs_.at(id).control;
+        if (control.cancelled()) return;
+        // Checked under the manager's lock, after resume() withdrew the pause or before it saw
+        // it: both orders end in the state the control says.
+        if (paused && control.paused() && j.state == JobState::running) {
+          j.state = JobState::paused;
+          changed = true;
+        } else if (!paused && j.state == JobState::paused) {
+          j.state = JobState::running;
+          changed = true;
+        }
+      },
+      false);
+  if (changed) {
+    store_.update(job);
+    publish_state(job);
+  }
+}
+
+PauseOutcome JobManager::pause(const std::string& id, protocol::Job& job) {
+  bool now_held = false;
+  {
+    const std::lock_guard lock(mutex_);
+    const auto it = jobs_.find(id);
+    if (it == jobs_.end()) return PauseOutcome::not_found;
+    auto& live = it->second;
+    job = live.job;
+    if (protocol::is_terminal(live.job.state)) return PauseOutcome::already_finished;
+    if (live.job.state == JobState::paused) return PauseOutcome::done;
+    live.control->request_pause();
+    if (live.job.state == JobState::running) return PauseOutcome::requested;
+    now_held = true;  // queued: it stays in the queue, and workers pass it over
+  }
+  if (now_held) {
+    job = mutate(
+        id, [](protocol::Job& j) { j.state = JobState::paused; }, true);
+    publish_state(job);
+    job = *get(id);
+  }
+  return PauseOutcome::done;
+}
+
+PauseOutcome JobManager::resume(const std::string& id, protocol::Job& job) {
+  bool was_held = false;
+  bool was_paused = false;
+  {
+    const std::lock_guard lock(mutex_);
+    const auto it = jobs_.find(id);
+    if (it == jobs_.end()) return PauseOutcome::not_found;
+    auto& live = it->second;
+    job = live.job;
+    if (protocol::is_terminal(live.job.state)) return PauseOutcome::already_finished;
+    // Also withdraws a pause a running job has not reached yet.
+    live.control->resume();
+    was_paused = live.job.state == JobState::paused;
+    was_held = was_paused && std::find(queue_.begin(), queue_.end(), id) != queue_.end();
+  }
+  if (!was_paused) return PauseOutcome::done;
+  if (was_held) wake_.notify_all();
+  bool changed = false;
+  job = mutate(
+      id,
+      [&](protocol::Job& j) {
+        if (j.state != JobState::paused) return;
+        j.state = was_held ? JobState::queued : JobState::running;
+        changed = true;
+      },
+      true);
+  if (changed) publish_state(job);
+  job = *get(id);
+  return PauseOutcome::done;
 }
 
 }  // namespace easel::server

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "easel/pipeline/arm.hpp"
+#include "easel/pipeline/job_control.hpp"
 #include "easel/pipeline/observer.hpp"
 #include "easel/pipeline/stage.hpp"
 
@@ -41,6 +42,10 @@ struct RunOptions {
   /// The arm the paint stage paints with (make_arm); null paints on the 2D paint model. Its spec
   /// is recorded in the manifest ("arm") and is part of what makes a job the same job.
   std::shared_ptr<Arm> arm;
+  const std::atomic<bool>* cancel = nullptr;  ///< checked between stages and at checkpoints
+  /// Pause, resume and cancel from another thread (job_control.hpp): consulted between stages and
+  /// at every StageContext::checkpoint(). Either this, `cancel`, both or neither may be given.
+  JobControl* control = nullptr;
 };
 
 /// What run_job returns: the final manifest (also at <dir>/manifest.json).

@@ -7,11 +7,13 @@
 // validates them into the stage's options struct (ParamReader) before anything runs, so a bad
 // parameter refuses the whole job up front.
 
+#include <atomic>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
+#include "easel/pipeline/job_control.hpp"
 #include "easel/pipeline/job_directory.hpp"
 #include "easel/pipeline/observer.hpp"
 
@@ -21,8 +23,14 @@ class Arm;  // arm.hpp
 
 class StageContext {
  public:
-  StageContext(JobDirectory& dir, Observer& observer, std::string stage)
-      : dir_(dir), observer_(observer), stage_(std::move(stage)) {}
+  /// `control` and `cancel` (both optional) are what checkpoint() consults.
+  StageContext(JobDirectory& dir, Observer& observer, std::string stage,
+               JobControl* control = nullptr, const std::atomic<bool>* cancel = nullptr)
+      : dir_(dir),
+        observer_(observer),
+        stage_(std::move(stage)),
+        control_(control),
+        cancel_(cancel) {}
 
   [[nodiscard]] JobDirectory& dir() { return dir_; }
   void progress(double fraction, const std::string& message = "") {
@@ -30,6 +38,21 @@ class StageContext {
   }
   void snapshot(const cv::Mat& bgr) { observer_.on_snapshot(stage_, bgr); }
   void log(LogLevel level, const std::string& message) { observer_.on_log(level, message); }
+
+  /// A safe point to pause or stop, for long stages (e.g. between strokes): returns at once when
+  /// the job is neither paused nor cancelled, blocks while it is paused (the observer hears
+  /// on_pause), and throws JobCancelled when it is cancelled. Cheap enough to call per stroke.
+  void checkpoint() {
+    if (cancel_ != nullptr && cancel_->load()) throw JobCancelled("in stage '" + stage_ + "'");
+    if (control_ == nullptr) return;
+    if (control_->paused() && !control_->cancelled()) {
+      observer_.on_pause(stage_, true);
+      const bool go_on = control_->wait_while_paused();
+      observer_.on_pause(stage_, false);
+      if (!go_on) throw JobCancelled("in stage '" + stage_ + "' while paused");
+    }
+    if (control_->cancelled()) throw JobCancelled("in stage '" + stage_ + "'");
+  }
 
   /// Writes an artifact and records it as this stage's output.
   void write_image(const std::string& name, const cv::Mat& image) {
@@ -59,6 +82,8 @@ class StageContext {
   Observer& observer_;
   std::string stage_;
   Arm* arm_ = nullptr;
+  JobControl* control_;
+  const std::atomic<bool>* cancel_;
   std::vector<std::string> written_;
   nlohmann::json metrics_ = nlohmann::json::object();
 };
