@@ -11,3 +11,12 @@ if(EASEL_BUILD_TESTS)
                    ${PROJECT_SOURCE_DIR}/assets/studio)
   set_tests_properties(unit.sim.studio_assets_up_to_date PROPERTIES LABELS unit)
 endif()
+
+# The Khronos glTF validator (tools/gltf-validate, `npm ci` by scripts/install-deps) must reject a
+# broken file, or the recorder tests' "zero errors" would prove nothing. Skipped when not installed.
+if(EASEL_BUILD_TESTS)
+  add_test(NAME unit.sim.gltf_validator_rejects_broken_files
+           COMMAND ${PROJECT_SOURCE_DIR}/tools/gltf-validate/self-test.sh)
+  set_tests_properties(unit.sim.gltf_validator_rejects_broken_files
+                       PROPERTIES LABELS unit SKIP_RETURN_CODE 77 TIMEOUT 120)
+endif()
