@@ -29,6 +29,8 @@ pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
 pkg_check_modules(URDFDOM REQUIRED IMPORTED_TARGET urdfdom)
 find_package(assimp 5.2 REQUIRED)
 find_package(SQLite3 REQUIRED)
+# The sim renderer compiles against the EGL/GL headers only (it dlopens libEGL at run time).
+find_package(OpenGL REQUIRED COMPONENTS EGL)
 if(EASEL_BUILD_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)

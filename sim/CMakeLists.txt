@@ -1,7 +1,11 @@
 # The simulated studio: robot models from URDF, kinematics and IK, Bullet multibody physics, paint deposit.
 easel_add_module(sim
   DEPENDS easel::planning Eigen3::Eigen ${OpenCV_LIBS}
-  PRIVATE_DEPENDS PkgConfig::BULLET PkgConfig::URDFDOM assimp::assimp nlohmann_json::nlohmann_json)
+  PRIVATE_DEPENDS PkgConfig::BULLET PkgConfig::URDFDOM assimp::assimp nlohmann_json::nlohmann_json
+                  ${CMAKE_DL_LIBS})
+# The renderer needs only the EGL and GL headers (libegl-dev, libgl-dev): libEGL is opened at run
+# time, so a machine without GL still builds and runs everything else.
+target_include_directories(easel_sim PRIVATE ${OPENGL_INCLUDE_DIR} ${OPENGL_EGL_INCLUDE_DIRS})
 
 # The checked-in studio must be exactly what the generator writes.
 if(EASEL_BUILD_TESTS)
