@@ -3,8 +3,8 @@ add_executable(easel_stereo_bench stereo_bench.cpp)
 target_link_libraries(easel_stereo_bench PRIVATE easel::perception benchmark::benchmark easel_warnings)
 add_executable(planning_bench planning_bench.cpp)
 target_link_libraries(planning_bench PRIVATE easel::planning easel::peer_hertzmann benchmark::benchmark easel_warnings)
-# sim: IK per waypoint, physics + painting real-time factor.
-foreach(sim_bench sim_ik sim_studio)
+# sim: IK per waypoint, physics + painting real-time factor, offscreen rendering fps.
+foreach(sim_bench sim_ik sim_studio sim_render)
   add_executable(easel_${sim_bench}_bench ${sim_bench}_bench.cpp)
   target_link_libraries(easel_${sim_bench}_bench PRIVATE easel::sim benchmark::benchmark easel_warnings)
   target_compile_definitions(easel_${sim_bench}_bench PRIVATE EASEL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
