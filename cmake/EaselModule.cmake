@@ -11,7 +11,7 @@ target_compile_options(easel_warnings INTERFACE
   -Wall -Wextra -Wpedantic -Wnon-virtual-dtor -Woverloaded-virtual -Wimplicit-fallthrough
   -Wmisleading-indentation -Wnull-dereference -Wformat=2
   $<$<BOOL:${EASEL_WERROR}>:-Werror>)
-if(EASEL_SANITIZE)
+if(EASEL_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   # Sanitizer instrumentation makes GCC 12 report -Wmaybe-uninitialized and -Wnull-dereference inside
   # libstdc++, CLI11 and Boost (std::regex, CLI::detail::split, beast::http::basic_parser) where release
   # builds see nothing; release keeps both checks, so our own code is still held to them.

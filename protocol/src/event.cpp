@@ -2,6 +2,8 @@
 
 #include <stdexcept>
 
+#include "json_integer.hpp"
+
 namespace easel::protocol {
 namespace {
 
@@ -63,15 +65,15 @@ void to_json(nlohmann::json& j, const Event& e) {
 }
 
 void from_json(const nlohmann::json& j, Event& e) {
-  e.seq = j.at("seq").get<std::uint64_t>();
+  e.seq = detail::integer_field<std::uint64_t>(j, "seq");
   e.job = j.at("job").get<std::string>();
   e.time = j.at("time").get<std::string>();
   const auto type = j.at("type").get<std::string>();
   if (type == "stage") {
     StageEventData d;
     d.stage = j.at("stage").get<std::string>();
-    d.index = j.at("index").get<int>();
-    d.count = j.at("count").get<int>();
+    d.index = detail::integer_field<int>(j, "index");
+    d.count = detail::integer_field<int>(j, "count");
     d.status = j.at("status").get<std::string>();
     d.ms = j.at("ms").get<double>();
     d.artifacts = j.at("artifacts").get<std::vector<std::string>>();
@@ -90,11 +92,12 @@ void from_json(const nlohmann::json& j, Event& e) {
     e.data = JobEventData{job_state_from_string(j.at("state").get<std::string>()),
                           j.value("error", std::string())};
   } else if (type == "snapshot") {
-    e.data = SnapshotEventData{j.at("stage").get<std::string>(), j.at("bytes").get<std::uint64_t>(),
-                               j.at("width").get<int>(), j.at("height").get<int>()};
+    e.data = SnapshotEventData{
+        j.at("stage").get<std::string>(), detail::integer_field<std::uint64_t>(j, "bytes"),
+        detail::integer_field<int>(j, "width"), detail::integer_field<int>(j, "height")};
   } else if (type == "resync") {
-    e.data =
-        ResyncEventData{j.at("oldest_seq").get<std::uint64_t>(), j.at("reason").get<std::string>()};
+    e.data = ResyncEventData{detail::integer_field<std::uint64_t>(j, "oldest_seq"),
+                             j.at("reason").get<std::string>()};
   } else {
     throw std::invalid_argument("type: unknown event type '" + type + "'");
   }

@@ -3,6 +3,8 @@
 #include <array>
 #include <stdexcept>
 
+#include "json_integer.hpp"
+
 namespace easel::protocol {
 namespace {
 
@@ -60,13 +62,13 @@ void from_json(const nlohmann::json& j, Job& job) {
   job.id = j.at("id").get<std::string>();
   job.state = job_state_from_string(j.at("state").get<std::string>());
   job.stage = j.at("stage").get<std::string>();
-  job.stage_index = j.at("stage_index").get<int>();
-  job.stage_count = j.at("stage_count").get<int>();
+  job.stage_index = detail::integer_field<int>(j, "stage_index");
+  job.stage_count = detail::integer_field<int>(j, "stage_count");
   job.progress = j.at("progress").get<double>();
   job.created = j.at("created").get<std::string>();
   job.updated = j.at("updated").get<std::string>();
   job.artifacts = j.at("artifacts").get<std::vector<std::string>>();
-  job.last_seq = j.at("last_seq").get<std::uint64_t>();
+  job.last_seq = detail::integer_field<std::uint64_t>(j, "last_seq");
   job.eta_seconds.reset();
   if (j.contains("eta_seconds")) job.eta_seconds = j.at("eta_seconds").get<double>();
   job.error = j.value("error", std::string());

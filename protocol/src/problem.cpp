@@ -1,5 +1,7 @@
 #include "easel/protocol/problem.hpp"
 
+#include "json_integer.hpp"
+
 namespace easel::protocol {
 
 Problem make_problem(int status, const std::string& slug, const std::string& title,
@@ -31,7 +33,7 @@ void to_json(nlohmann::json& j, const Problem& p) {
 void from_json(const nlohmann::json& j, Problem& p) {
   p.type = j.value("type", std::string("about:blank"));
   p.title = j.at("title").get<std::string>();
-  p.status = j.at("status").get<int>();
+  p.status = detail::integer_field<int>(j, "status");
   p.detail = j.value("detail", std::string());
   p.instance = j.value("instance", std::string());
   p.errors = j.value("errors", std::vector<FieldError>());

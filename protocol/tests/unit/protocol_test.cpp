@@ -91,6 +91,30 @@ TEST(EventJson, RejectsUnknownTypeAndMissingFields) {
   EXPECT_THROW((void)k.get<Event>(), nlohmann::json::exception);
 }
 
+// Integer fields must be JSON integers that fit: a float was cast (1e300 to int is undefined
+// behaviour; found by fuzz/protocol_fuzz.cpp).
+TEST(WireIntegers, RejectFractionsAndOutOfRangeValues) {
+  nlohmann::json stage = Event{1, "j", "t", StageEventData{"plan", 1, 9, "ok", 1.0, {}, ""}};
+  stage["index"] = 1e300;
+  EXPECT_THROW((void)stage.get<Event>(), nlohmann::json::type_error);
+  stage["index"] = 2.5;
+  EXPECT_THROW((void)stage.get<Event>(), nlohmann::json::type_error);
+  stage["index"] = 4294967296LL;
+  EXPECT_THROW((void)stage.get<Event>(), nlohmann::json::out_of_range);
+  stage["index"] = 3;
+  EXPECT_EQ(std::get<StageEventData>(stage.get<Event>().data).index, 3);
+
+  nlohmann::json job = Job{};
+  job["last_seq"] = -1;
+  EXPECT_THROW((void)job.get<Job>(), nlohmann::json::out_of_range);
+  job["last_seq"] = -1.5;
+  EXPECT_THROW((void)job.get<Job>(), nlohmann::json::type_error);
+
+  nlohmann::json problem = make_problem(422, "x", "X", "");
+  problem["status"] = 422.0;
+  EXPECT_THROW((void)problem.get<Problem>(), nlohmann::json::type_error);
+}
+
 TEST(ProblemJson, FollowsRfc9457) {
   Problem p = make_problem(413, "body-too-large", "Request body too large", "limit is 10 bytes");
   p.instance = "/v1/jobs";
