@@ -1,12 +1,15 @@
 # The two commands of the README's quick start, as thin wrappers over the CMake presets.
 #   make run   installs what is missing, builds, and runs the main job on the bundled sample
-#   make test  installs what is missing, builds, and runs every test (release, then the sanitizer unit tests)
+#   make test  installs what is missing, builds, and runs every test (release, then the sanitizer unit tests,
+#              then the fuzzers: corpus replay plus FUZZ_SECONDS of fuzzing per target)
+#   make fuzz  only the fuzzers (FUZZ_SECONDS=600 make fuzz for a longer run)
 
 SAMPLE := assets/samples/vase
 OUT    ?= out/sample
 JOBS   ?= $(shell nproc)
+FUZZ_SECONDS ?= 20
 
-.PHONY: deps build run test test-release test-sanitizers format clean
+.PHONY: deps build run test test-release test-sanitizers fuzz format clean
 
 deps:
 	scripts/install-deps
@@ -28,7 +31,10 @@ test-sanitizers: deps
 	cmake --build --preset asan-ubsan -j $(JOBS)
 	ctest --preset asan-ubsan -j $(JOBS)
 
-test: test-release test-sanitizers
+fuzz: deps
+	JOBS=$(JOBS) scripts/run-fuzzers $(FUZZ_SECONDS)
+
+test: test-release test-sanitizers fuzz
 
 format:
 	git ls-files '*.cpp' '*.hpp' | xargs clang-format -i

@@ -1,4 +1,4 @@
-# libFuzzer targets, one per parser of untrusted input (see fuzz/README.md). Built by the `fuzz`
+# libFuzzer targets, one per parser of untrusted input (see docs/reliability.md). Built by the `fuzz`
 # preset only: clang instruments the libraries with -fsanitize=fuzzer-no-link,address,undefined
 # (EASEL_SANITIZE) and links these executables with the libFuzzer driver.
 if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")

@@ -8,8 +8,8 @@
 //
 // HttpSession itself is bound to a TCP socket; this target repeats its sequence of steps rather
 // than templating the session on its stream type (left for the server's owners, see
-// fuzz/README.md). The first input byte picks the read size (1..32 bytes per read, or unlimited)
-// so partial reads are exercised too.
+// docs/reliability.md). The first input byte picks the read size (1..32 bytes per read, or
+// unlimited) so partial reads are exercised too.
 #include <unistd.h>
 
 #include <boost/beast/_experimental/test/stream.hpp>

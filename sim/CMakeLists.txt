@@ -11,3 +11,6 @@ if(EASEL_BUILD_TESTS)
                    ${PROJECT_SOURCE_DIR}/assets/studio)
   set_tests_properties(unit.sim.studio_assets_up_to_date PROPERTIES LABELS unit)
 endif()
+# robot_model.cpp checks the URDF joint graph with TinyXML (urdfdom's own XML parser, not in its
+# pkg-config libraries) before urdfdom links anything; see check_joint_graph.
+target_link_libraries(easel_sim PRIVATE tinyxml)

@@ -114,6 +114,10 @@ void compute_rectification(StereoCalibration& c, double alpha) {
                     cv::CALIB_ZERO_DISPARITY, alpha, c.image_size);
 }
 
+namespace {
+StereoCalibration read_calibration(const cv::FileStorage& fs);
+}  // namespace
+
 StereoCalibration parse_stereo_calibration(const std::string& text) {
   cv::FileStorage fs;
   try {
@@ -122,6 +126,18 @@ StereoCalibration parse_stereo_calibration(const std::string& text) {
     throw std::invalid_argument(std::string("calibration: cannot parse: ") + e.what());
   }
   if (!fs.isOpened()) throw std::invalid_argument("calibration: not an OpenCV FileStorage file");
+  // FileNode lookups assert (cv::Exception) on a top level that is not a map (found by
+  // fuzz/calibration_fuzz.cpp); other shape errors inside OpenCV are reported the same way below.
+  if (!fs.root().isMap()) throw std::invalid_argument("calibration: the top level must be a map");
+  try {
+    return read_calibration(fs);
+  } catch (const cv::Exception& e) {
+    throw std::invalid_argument(std::string("calibration: malformed field: ") + e.what());
+  }
+}
+
+namespace {
+StereoCalibration read_calibration(const cv::FileStorage& fs) {
   StereoCalibration c;
   c.image_size = read_size(fs);
   c.M1 = read_matrix(fs, "M1", 3, 3, true);
@@ -129,8 +145,13 @@ StereoCalibration parse_stereo_calibration(const std::string& text) {
   c.M2 = read_matrix(fs, "M2", 3, 3, true);
   c.D2 = read_distortion(fs, "D2");
   c.R = read_matrix(fs, "R", 3, 3, true);
-  c.T = read_matrix(fs, "T", -1, -1, true).reshape(1, 3);
-  if (c.T.rows != 3) throw std::invalid_argument("calibration: field 'T' must have 3 elements");
+  c.T = read_matrix(fs, "T", -1, -1, true);
+  // Checked before reshaping: reshape throws cv::Exception for a count not divisible by 3 (found
+  // by fuzz/calibration_fuzz.cpp).
+  if (c.T.total() * static_cast<std::size_t>(c.T.channels()) != 3) {
+    throw std::invalid_argument("calibration: field 'T' must have 3 elements");
+  }
+  c.T = c.T.reshape(1, 3);
   if (c.baseline() <= 0.0)
     throw std::invalid_argument("calibration: field 'T' is zero (no baseline)");
   c.R1 = read_matrix(fs, "R1", 3, 3, false);
@@ -143,6 +164,7 @@ StereoCalibration parse_stereo_calibration(const std::string& text) {
   }
   return c;
 }
+}  // namespace
 
 StereoCalibration read_stereo_calibration(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);

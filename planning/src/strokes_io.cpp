@@ -1,10 +1,12 @@
 #include "easel/planning/strokes_io.hpp"
 
 #include <algorithm>
+#include <cstdint>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
 
 #include "easel/planning/ordering.hpp"
 
@@ -35,14 +37,22 @@ T field(const nlohmann::json& j, const char* key, const std::string& where) {
   if (!j.contains(key)) throw std::invalid_argument(where + ": missing field '" + key + "'");
   const auto& v = j.at(key);
   if constexpr (std::is_integral_v<T>) {
-    if (!v.is_number_integer())
-      throw std::invalid_argument(where + ": '" + key + "' must be an integer");
+    // In range too: 2^32 as int wrapped to 0, a valid palette index.
+    const bool fits = v.is_number_unsigned()  ? std::in_range<T>(v.get<std::uint64_t>())
+                      : v.is_number_integer() ? std::in_range<T>(v.get<std::int64_t>())
+                                              : false;
+    if (!fits) throw std::invalid_argument(where + ": '" + key + "' must be an integer in range");
   } else if constexpr (std::is_floating_point_v<T>) {
     if (!v.is_number()) throw std::invalid_argument(where + ": '" + key + "' must be a number");
   } else if constexpr (std::is_same_v<T, std::string>) {
     if (!v.is_string()) throw std::invalid_argument(where + ": '" + key + "' must be a string");
   }
-  return v.get<T>();
+  try {
+    return v.get<T>();
+  } catch (const nlohmann::json::exception&) {
+    // e.g. an array field given as a string (found by fuzz/strokes_fuzz.cpp)
+    throw std::invalid_argument(where + ": '" + key + "' has the wrong type");
+  }
 }
 
 std::string hex(const cv::Vec3b& rgb) {
@@ -100,6 +110,7 @@ ParsedStrokes strokes_from_json(const nlohmann::json& j) {
     throw std::invalid_argument(top + ": 'schema' must be \"" + std::string(kStrokesSchema) + "\"");
   }
   ParsedStrokes out;
+  if (!j.contains("canvas")) throw std::invalid_argument(top + ": missing field 'canvas'");
   const auto& canvas = j.at("canvas");
   require_only(canvas, {"width_mm", "height_mm"}, top + ": canvas");
   out.mapping.canvas_width_mm = field<double>(canvas, "width_mm", top + ": canvas");
@@ -144,6 +155,8 @@ ParsedStrokes strokes_from_json(const nlohmann::json& j) {
     }
     s.kind = kind == "outline" ? StrokeKind::outline : StrokeKind::fill;
     s.round = field<int>(strokes[i], "round", w);
+    if (!strokes[i].contains("points_mm"))
+      throw std::invalid_argument(w + ": missing field 'points_mm'");
     const auto& pts = strokes[i].at("points_mm");
     if (!pts.is_array() || pts.empty()) {
       throw std::invalid_argument(w + ": 'points_mm' must be a non-empty array");

@@ -1,9 +1,11 @@
 #include "easel/planning/trajectory.hpp"
 
 #include <array>
+#include <cstdint>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <stdexcept>
+#include <type_traits>
 #include <utility>
 
 namespace easel::planning {
@@ -32,6 +34,17 @@ void require_only(const nlohmann::json& j, std::initializer_list<const char*> al
 template <typename T>
 T get_field(const nlohmann::json& j, const char* key, const std::string& where) {
   if (!j.contains(key)) throw std::invalid_argument(where + ": missing field '" + key + "'");
+  if constexpr (std::is_integral_v<T>) {
+    // nlohmann casts any number to an integer unchecked (1e300 as int is undefined behaviour;
+    // found by fuzz/trajectory_fuzz.cpp).
+    const auto& v = j.at(key);
+    const bool fits = v.is_number_unsigned()  ? std::in_range<T>(v.get<std::uint64_t>())
+                      : v.is_number_integer() ? std::in_range<T>(v.get<std::int64_t>())
+                                              : false;
+    if (!fits) {
+      throw std::invalid_argument(where + ": field '" + key + "' must be an integer in range");
+    }
+  }
   try {
     return j.at(key).get<T>();
   } catch (const nlohmann::json::exception&) {
@@ -112,6 +125,7 @@ void from_json(const nlohmann::json& j, Trajectory& t) {
   if (!(t.canvas_width_mm > 0.0) || !(t.canvas_height_mm > 0.0) || !(t.brush_radius_mm > 0.0)) {
     throw std::invalid_argument(where + ": canvas size and brush radius must be positive");
   }
+  if (!j.contains("motions")) throw std::invalid_argument(where + ": missing field 'motions'");
   const auto& motions = j.at("motions");
   if (!motions.is_array()) throw std::invalid_argument(where + ": 'motions' must be an array");
   t.motions.clear();

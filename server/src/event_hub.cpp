@@ -95,6 +95,10 @@ EventHub::Subscription EventHub::subscribe(const std::shared_ptr<EventSink>& sin
     while (s != snaps.end())
       sub.replay.push_back(*s++);
   }
+  // Closed clients are otherwise only dropped by the next publish: on an idle server every
+  // connect/disconnect would leave an entry, and its weak_ptr keeps the session's make_shared
+  // block allocated.
+  std::erase_if(subscribers_, [](const Subscriber& s) { return s.sink.expired(); });
   subscribers_.push_back({sink, job});
   return sub;
 }

@@ -8,8 +8,10 @@
 #include <limits>
 #include <map>
 #include <mutex>
+#include <set>
 #include <sstream>
 #include <stdexcept>
+#include <vector>
 
 namespace easel::sim {
 namespace fs = std::filesystem;
@@ -26,6 +28,52 @@ class CapturingOutput final : public console_bridge::OutputHandler {
   }
   std::string errors;
 };
+
+// urdfdom links the parsed links and joints with shared_ptrs before it checks that they form a
+// tree with one root; when that check fails it returns null and the cycles it made leak (found by
+// fuzz/urdf_fuzz.cpp: a joint making the root a child again). So the joint graph is checked here
+// first: every joint's links exist, no link has two parent joints, exactly one link has none.
+// Malformed elements are left to urdfdom, which refuses them before linking anything.
+void check_joint_graph(const std::string& urdf_text) {
+  TiXmlDocument doc;
+  doc.Parse(urdf_text.c_str());
+  const TiXmlElement* robot = doc.Error() ? nullptr : doc.FirstChildElement("robot");
+  if (robot == nullptr) return;
+  std::set<std::string> links;
+  for (const auto* l = robot->FirstChildElement("link"); l; l = l->NextSiblingElement("link")) {
+    if (const char* name = l->Attribute("name")) links.insert(name);
+  }
+  std::map<std::string, std::string> parent_joint;  // child link -> joint
+  for (const auto* j = robot->FirstChildElement("joint"); j; j = j->NextSiblingElement("joint")) {
+    const auto* p = j->FirstChildElement("parent");
+    const auto* c = j->FirstChildElement("child");
+    const char* name = j->Attribute("name");
+    const char* parent = p ? p->Attribute("link") : nullptr;
+    const char* child = c ? c->Attribute("link") : nullptr;
+    if (!name || !parent || !child) return;
+    const std::string where = std::string("joint '") + name + "'";
+    if (!links.contains(parent))
+      throw std::invalid_argument(where + ": no parent link '" + parent + "'");
+    if (!links.contains(child))
+      throw std::invalid_argument(where + ": no child link '" + child + "'");
+    if (const auto [it, added] = parent_joint.emplace(child, name); !added) {
+      throw std::invalid_argument("link '" + std::string(child) + "' has two parent joints ('" +
+                                  it->second + "' and '" + name + "'): URDF describes a tree");
+    }
+  }
+  std::vector<std::string> roots;
+  for (const auto& l : links) {
+    if (!parent_joint.contains(l)) roots.push_back(l);
+  }
+  if (roots.size() != 1) {
+    std::string list;
+    for (const auto& r : roots)
+      list += (list.empty() ? "" : ", ") + r;
+    throw std::invalid_argument(
+        "URDF needs exactly one root link (a link no joint has as child); " +
+        (roots.empty() ? std::string("every link has a parent (a loop)") : "found " + list));
+  }
+}
 
 std::mutex& parser_mutex() {
   static std::mutex m;
@@ -257,6 +305,7 @@ int RobotModel::joint_index(const std::string& joint_name) const {
 
 RobotModel parse_robot_model(const std::string& urdf_text, const fs::path& urdf_dir,
                              const RobotLoadOptions& options) {
+  check_joint_graph(urdf_text);
   urdf::ModelInterfaceSharedPtr parsed;
   std::string errors;
   {

@@ -205,6 +205,25 @@ TEST(StereoCalibration, MissingRectificationIsComputedAndMissingFieldsAreNamed) 
   EXPECT_THROW((void)rectify_pair(wrong, wrong, maps), std::invalid_argument);
 }
 
+// Found by fuzz/calibration_fuzz.cpp: both escaped as cv::Exception instead of naming the problem.
+TEST(StereoCalibration, MisshapenInputIsAnInvalidArgument) {
+  auto message = [](const std::string& text) {
+    try {
+      (void)parse_stereo_calibration(text);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message("%YAML:1.0\n---\n- 1\n- 2\n").find("top level"), std::string::npos);
+  std::string four = minimal_yaml(true, true);
+  const auto t = four.find("T:");
+  ASSERT_NE(t, std::string::npos);
+  four = four.substr(0, t) +
+         "T: !!opencv-matrix\n   rows: 1\n   cols: 4\n   dt: d\n   data: [ 0.1, 0., 0., 1. ]\n";
+  EXPECT_NE(message(four).find("'T' must have 3 elements"), std::string::npos) << message(four);
+}
+
 TEST(StereoCalibration, FileRoundTrip) {
   const easel::testing::ScratchDir dir;
   const auto c = parse_stereo_calibration(minimal_yaml(true, true));

@@ -14,8 +14,9 @@ struct Options {
 
 nlohmann::json read(const nlohmann::json& section, Options& o) {
   ParamReader r(section, "disparity");
-  r.read<int>("disparities", o.disparities, [](const int& v) { return v > 0 && v % 16 == 0; },
-              "a positive multiple of 16");
+  r.read<int>(
+      "disparities", o.disparities, [](const int& v) { return v > 0 && v % 16 == 0; },
+      "a positive multiple of 16");
   r.read<double>("margin", o.margin);
   r.read<bool>("fill", o.fill);
   r.read<std::string>("mode", o.mode);
@@ -29,6 +30,22 @@ TEST(ParamReader, FillsDefaultsIntoResolved) {
   EXPECT_EQ(resolved["disparities"], 64);
   EXPECT_EQ(resolved["mode"], "sgbm");
   EXPECT_EQ(resolved["fill"], false);
+}
+
+// An integer parameter given as 1e300 or 2^40 was converted unchecked (undefined behaviour for
+// the float; found by fuzz/params_fuzz.cpp). Both are refused naming the field.
+TEST(ParamReader, RefusesIntegersThatDoNotFit) {
+  for (const nlohmann::json& bad : {nlohmann::json(1e300), nlohmann::json(1LL << 40),
+                                    nlohmann::json(-(1LL << 40)), nlohmann::json(16.5)}) {
+    Options o;
+    try {
+      (void)read({{"disparities", bad}}, o);
+      FAIL() << "accepted " << bad.dump();
+    } catch (const ParamError& e) {
+      EXPECT_EQ(e.field(), "disparity.disparities") << bad.dump();
+    }
+    EXPECT_EQ(o.disparities, 64) << "the default must survive a refused value";
+  }
 }
 
 TEST(ParamReader, TakesGivenValues) {

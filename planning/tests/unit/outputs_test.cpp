@@ -65,6 +65,20 @@ TEST(StrokesJson, RoundTripsAndRejectsUnknownFields) {
   bad = j;
   bad["strokes"][1]["colour"] = 9;
   EXPECT_THROW((void)strokes_from_json(bad), std::invalid_argument);
+  // Found by fuzz/strokes_fuzz.cpp: these escaped as nlohmann exceptions, and 2^32 wrapped to
+  // colour 0.
+  bad = j;
+  bad.erase("canvas");
+  EXPECT_THROW((void)strokes_from_json(bad), std::invalid_argument);
+  bad = j;
+  bad["mapping"]["offset_mm"] = "x";
+  EXPECT_THROW((void)strokes_from_json(bad), std::invalid_argument);
+  bad = j;
+  bad["strokes"][0].erase("points_mm");
+  EXPECT_THROW((void)strokes_from_json(bad), std::invalid_argument);
+  bad = j;
+  bad["strokes"][0]["colour"] = 4294967296LL;
+  EXPECT_THROW((void)strokes_from_json(bad), std::invalid_argument);
 }
 
 TEST(StrokesSvg, HasAGroupPerColourAndBrushWideStrokes) {

@@ -50,5 +50,19 @@ TEST(Trajectory, RejectsBadValues) {
   EXPECT_THROW((void)j.get<Trajectory>(), std::invalid_argument);
 }
 
+// Found by fuzz/trajectory_fuzz.cpp: a missing "motions" escaped as nlohmann's out_of_range, and
+// an integer field given as 1e300 was cast to int (undefined behaviour).
+TEST(Trajectory, RefusesMissingMotionsAndNonIntegerIndicesAsInvalidArgument) {
+  nlohmann::json j = two_strokes();
+  j.erase("motions");
+  EXPECT_THROW((void)j.get<Trajectory>(), std::invalid_argument);
+  for (const nlohmann::json& bad : {nlohmann::json(1e300), nlohmann::json(1.5),
+                                    nlohmann::json(1LL << 40), nlohmann::json("1")}) {
+    j = two_strokes();
+    j["motions"][1]["stroke"] = bad;
+    EXPECT_THROW((void)j.get<Trajectory>(), std::invalid_argument) << bad.dump();
+  }
+}
+
 }  // namespace
 }  // namespace easel::planning

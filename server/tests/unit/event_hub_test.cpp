@@ -78,5 +78,36 @@ TEST(EventHub, DropsExpiredSubscribersAndTellsLiveOnesToGoAway) {
   EXPECT_EQ(keep->went_away, 1);
 }
 
+// Counts the blocks allocate_shared gets back: a control block is only freed once no weak_ptr
+// refers to it, so a freed block proves the hub forgot the closed client.
+template <typename T>
+struct CountingAllocator {
+  using value_type = T;
+  int* freed;
+  explicit CountingAllocator(int* f) : freed(f) {}
+  template <typename U>
+  CountingAllocator(const CountingAllocator<U>& o) : freed(o.freed) {}  // NOLINT: rebind
+  T* allocate(std::size_t n) { return std::allocator<T>().allocate(n); }
+  void deallocate(T* p, std::size_t n) {
+    ++*freed;
+    std::allocator<T>().deallocate(p, n);
+  }
+  template <typename U>
+  bool operator==(const CountingAllocator<U>& o) const {
+    return freed == o.freed;
+  }
+};
+
+TEST(EventHub, ForgetsClosedClientsWithoutWaitingForAnEvent) {
+  EventHub hub(0, 10);
+  int freed = 0;
+  (void)hub.subscribe(std::allocate_shared<Collector>(CountingAllocator<Collector>(&freed)), "",
+                      std::nullopt);
+  EXPECT_EQ(freed, 0) << "the hub's weak_ptr keeps the closed client's block";
+  auto next = std::make_shared<Collector>();
+  (void)hub.subscribe(next, "", std::nullopt);  // an idle server: no publish in between
+  EXPECT_EQ(freed, 1);
+}
+
 }  // namespace
 }  // namespace easel::server

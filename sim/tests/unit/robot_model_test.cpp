@@ -105,6 +105,23 @@ TEST_F(RobotModelTest, LoopIsRejected) {
   EXPECT_NE(e.find("upper"), std::string::npos) << e;
 }
 
+// A joint that makes the root a child leaves no root: urdfdom then returns null after linking the
+// links into a cycle, which leaked (found by fuzz/urdf_fuzz.cpp; the ASan build checks the leak).
+TEST_F(RobotModelTest, LoopThroughTheRootIsRejectedWithoutLeaking) {
+  std::string urdf = test::three_joint_urdf();
+  const std::string close_loop =
+      R"(<joint name="back" type="fixed"><parent link="slider"/><child link="base"/></joint></robot>)";
+  urdf.replace(urdf.rfind("</robot>"), 8, close_loop);
+  const std::string e = error_of(urdf);
+  EXPECT_NE(e.find("root"), std::string::npos) << e;
+  std::string dangling = test::three_joint_urdf();
+  dangling.replace(
+      dangling.rfind("</robot>"), 8,
+      R"(<joint name="ghost" type="fixed"><parent link="slider"/><child link="nowhere"/></joint></robot>)");
+  const std::string d = error_of(dangling);
+  EXPECT_NE(d.find("nowhere"), std::string::npos) << d;
+}
+
 TEST_F(RobotModelTest, MalformedXmlAndBadLimitsAreErrors) {
   EXPECT_FALSE(error_of("<robot name='x'><link name='a'>").empty());
   EXPECT_FALSE(error_of("not xml at all").empty());

@@ -1,10 +1,10 @@
 #pragma once
 // Strict reading of one stage's parameter section from params.json.
 //
-// Each stage reads its options struct field by field. A ParamReader remembers which keys were read and
-// what value each field ended with (given or default), so the manifest can record the parameters with
-// defaults filled in, and `finish()` rejects any key no field claimed (a misspelt parameter is an error,
-// not a silent default).
+// Each stage reads its options struct field by field. A ParamReader remembers which keys were read
+// and what value each field ended with (given or default), so the manifest can record the
+// parameters with defaults filled in, and `finish()` rejects any key no field claimed (a misspelt
+// parameter is an error, not a silent default).
 //
 //   ParamReader r(params, "disparity");
 //   r.read("num_disparities", opts.num_disparities, [](int v) { return v > 0 && v % 16 == 0; },
@@ -12,10 +12,13 @@
 //   r.finish();
 //   manifest_section = r.resolved();
 
+#include <cstdint>
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <string>
+#include <type_traits>
+#include <utility>
 
 #include "easel/pipeline/errors.hpp"
 
@@ -31,14 +34,21 @@ class ParamReader {
             const std::string& expectation = "") {
     if (section_.contains(key)) {
       const auto& v = section_.at(key);
+      // The type and range are checked before converting: nlohmann casts a number to an integer
+      // type unchecked, and 1e300 as int is undefined behaviour (found by fuzz/params_fuzz.cpp).
+      if (!check_type(v, value)) {
+        throw ParamError(
+            prefix_ + "." + key,
+            "has the wrong type (got " + std::string(v.type_name()) + ", value " + v.dump() + ")");
+      }
+      if (!in_range(v, value))
+        throw ParamError(prefix_ + "." + key, "is out of range (got " + v.dump() + ")");
       try {
         value = v.get<T>();
       } catch (const nlohmann::json::exception&) {
-        throw ParamError(prefix_ + "." + key, "has the wrong type (got " + std::string(v.type_name()) +
-                                                  ", value " + v.dump() + ")");
-      }
-      if (!check_type(v, value)) {
-        throw ParamError(prefix_ + "." + key, "has the wrong type (got " + v.dump() + ")");
+        throw ParamError(
+            prefix_ + "." + key,
+            "has the wrong type (got " + std::string(v.type_name()) + ", value " + v.dump() + ")");
       }
       seen_.insert(key);
     }
@@ -67,6 +77,17 @@ class ParamReader {
       return v.is_number();
     } else if constexpr (std::is_same_v<T, std::string>) {
       return v.is_string();
+    } else {
+      return true;
+    }
+  }
+
+  // An integer parameter must fit its type; the other types convert without loss of meaning.
+  template <typename T>
+  static bool in_range(const nlohmann::json& v, const T&) {
+    if constexpr (std::is_integral_v<T> && !std::is_same_v<T, bool>) {
+      return v.is_number_unsigned() ? std::in_range<T>(v.get<std::uint64_t>())
+                                    : std::in_range<T>(v.get<std::int64_t>());
     } else {
       return true;
     }
