@@ -12,6 +12,7 @@
 // unlimited) so partial reads are exercised too.
 #include <unistd.h>
 
+#include <algorithm>
 #include <boost/beast/_experimental/test/stream.hpp>
 #include <boost/beast/core/flat_buffer.hpp>
 #include <boost/beast/core/string.hpp>

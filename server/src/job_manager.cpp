@@ -12,9 +12,6 @@ namespace {
 
 using protocol::JobState;
 
-const char* const kInputNames[] = {"left", "right", "background_left", "background_right",
-                                   "calibration"};
-
 // The same checks run_job makes, done at submission so a bad parameter is a 422, not a failed job.
 void validate_params(const StageFactory& factory, const nlohmann::json& params) {
   auto stages = factory();
