@@ -19,6 +19,15 @@ cv::Mat read_matrix(const cv::FileStorage& fs, const std::string& key, int rows,
     if (required) throw std::invalid_argument("calibration: field '" + key + "' is missing");
     return {};
   }
+  // FileStorage allocates rows x cols before it reads the data, so a 1 KB file claiming a huge
+  // matrix asks for gigabytes (found by fuzz/calibration_fuzz.cpp: 80 GB). No calibration matrix
+  // is larger than 16 x 16.
+  if (node.isMap() &&
+      (static_cast<double>(node["rows"]) > 16 || static_cast<double>(node["cols"]) > 16 ||
+       static_cast<double>(node["rows"]) < 0 || static_cast<double>(node["cols"]) < 0)) {
+    throw std::invalid_argument("calibration: field '" + key +
+                                "' claims more rows or columns than a calibration matrix has");
+  }
   cv::Mat m;
   try {
     node >> m;
@@ -124,6 +133,9 @@ StereoCalibration parse_stereo_calibration(const std::string& text) {
     fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY);
   } catch (const cv::Exception& e) {
     throw std::invalid_argument(std::string("calibration: cannot parse: ") + e.what());
+  } catch (const std::length_error& e) {
+    // FileStorage sizes a string from the input (found by fuzz/calibration_fuzz.cpp).
+    throw std::invalid_argument(std::string("calibration: cannot parse: ") + e.what());
   }
   if (!fs.isOpened()) throw std::invalid_argument("calibration: not an OpenCV FileStorage file");
   // FileNode lookups assert (cv::Exception) on a top level that is not a map (found by
@@ -132,6 +144,8 @@ StereoCalibration parse_stereo_calibration(const std::string& text) {
   try {
     return read_calibration(fs);
   } catch (const cv::Exception& e) {
+    throw std::invalid_argument(std::string("calibration: malformed field: ") + e.what());
+  } catch (const std::length_error& e) {
     throw std::invalid_argument(std::string("calibration: malformed field: ") + e.what());
   }
 }

@@ -20,10 +20,17 @@ struct Reply {
   bool close = false;                         ///< close the connection after this reply
 };
 
+// Answers echo request bytes (paths, query keys); nlohmann's dump() throws on invalid UTF-8, which
+// escaped from every route and from HttpSession's own 500 handler (found by fuzz/http_fuzz.cpp:
+// one byte 0x80 in a query key). Invalid sequences are replaced by U+FFFD instead.
+inline std::string dump_json(const nlohmann::json& j) {
+  return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+}
+
 inline Reply json_reply(int status, const nlohmann::json& j) {
   Reply r;
   r.status = status;
-  r.body = j.dump();
+  r.body = dump_json(j);
   return r;
 }
 
@@ -32,7 +39,7 @@ inline Reply problem_reply(protocol::Problem p, const std::string& instance) {
   Reply r;
   r.status = p.status;
   r.content_type = protocol::kProblemMediaType;
-  r.body = nlohmann::json(p).dump();
+  r.body = dump_json(nlohmann::json(p));
   return r;
 }
 
