@@ -24,3 +24,6 @@ if(EASEL_BUILD_TESTS)
   set_tests_properties(unit.sim.gltf_validator_rejects_broken_files
                        PROPERTIES LABELS unit SKIP_RETURN_CODE 77 TIMEOUT 120)
 endif()
+# robot_model.cpp checks the URDF joint graph with TinyXML (urdfdom's own XML parser, not in its
+# pkg-config libraries) before urdfdom links anything; see check_joint_graph.
+target_link_libraries(easel_sim PRIVATE tinyxml)
