@@ -24,6 +24,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <set>
 #include <sstream>
 #include <tuple>
@@ -54,6 +55,7 @@ struct EvalColourArgs {
   std::string json;
   int repeat = 3;
   int limit = 0;
+  bool upscale = false;
 };
 
 /// What a timed run returns. Easel's methods return their centres in the clustering space; they are
@@ -102,8 +104,9 @@ Output peer(peers::QuantizedImage q) {
 
 std::vector<Method> all_methods() {
   std::vector<Method> m;
+  // The paper's rows (Tables 1-2) run the literal methods: every pixel, no batch refinement.
   auto easel = [&](const std::string& name, ColorReductionMethod method, int passes,
-                   perception::PassOrder order) {
+                   perception::PassOrder order, bool literal = true) {
     m.push_back({name, false, [=](const cv::Mat& bgr, int k, ClusteringSpace space) {
                    perception::ColorReductionOptions o;
                    o.method = method;
@@ -111,6 +114,10 @@ std::vector<Method> all_methods() {
                    o.space = space;
                    o.kmeans_passes = passes;
                    o.order = order;
+                   if (literal) {
+                     o.sample_step = 1;
+                     o.refine_iterations = 0;
+                   }
                    return run_easel(bgr, o);
                  }});
   };
@@ -123,7 +130,10 @@ std::vector<Method> all_methods() {
   easel("mdc", ColorReductionMethod::kMdcKmeans, 0, PassOrder::kForward);
   easel("mdc+k", ColorReductionMethod::kMdcKmeans, 1, PassOrder::kForward);
   easel("mdc+k-naive", ColorReductionMethod::kMdcKmeansNaive, 1, PassOrder::kForward);
-  easel("sub-mdc+k", ColorReductionMethod::kSubMdcKmeans, 1, PassOrder::kForward);
+  easel("sub-mdc+k-paper", ColorReductionMethod::kSubMdcKmeans, 1, PassOrder::kForward);
+  // The library's defaults: the clustering on a 1-in-4 sample, then one batch step.
+  easel("sub-mdc+k", ColorReductionMethod::kSubMdcKmeans, 1, PassOrder::kForward, false);
+  easel("mdc+k-fast", ColorReductionMethod::kMdcKmeans, 1, PassOrder::kForward, false);
   easel("quality", ColorReductionMethod::kQuality, 1, PassOrder::kForward);
   m.push_back({"kmeans++", false, [](const cv::Mat& bgr, int k, ClusteringSpace s) {
                  return peer(peers::opencv_kmeans(bgr, k, s, 15));
@@ -156,10 +166,22 @@ std::vector<std::string> split_list(const std::string& s) {
   return out;
 }
 
-/// Landscape, centre 640×480 crop (the seed's image size).
-cv::Mat prepare(const cv::Mat& img) {
+/// Landscape, centre 640×480 crop (the seed's image size). With `upscale`, a smaller image is first
+/// enlarged (bicubic) just enough to cover 640×480, so that sets of smaller photographs can serve
+/// as held-out data; otherwise it is skipped.
+cv::Mat prepare(const cv::Mat& img, bool upscale) {
+  if (img.empty()) return {};
   cv::Mat landscape = img;
   if (img.rows > img.cols) cv::rotate(img, landscape, cv::ROTATE_90_CLOCKWISE);
+  if (upscale && (landscape.cols < 640 || landscape.rows < 480)) {
+    const double scale = std::max(640.0 / landscape.cols, 480.0 / landscape.rows);
+    cv::Mat larger;
+    cv::resize(landscape, larger,
+               cv::Size(std::max(640, static_cast<int>(std::ceil(landscape.cols * scale))),
+                        std::max(480, static_cast<int>(std::ceil(landscape.rows * scale)))),
+               0, 0, cv::INTER_CUBIC);
+    landscape = larger;
+  }
   if (landscape.cols < 640 || landscape.rows < 480) return {};
   const cv::Rect crop((landscape.cols - 640) / 2, (landscape.rows - 480) / 2, 640, 480);
   return landscape(crop).clone();
@@ -322,8 +344,10 @@ void report(const std::map<Key, std::vector<Metrics>>& results, const nlohmann::
     const char* seed64;
   } t1[] = {{"kmeans-15", "K-means (15 iterations)", "O(N k i)", "2.33", "7.64"},
             {"mdc+k-naive", "MDC+K (naive MDC)", "O(N k^2) + O(N k)", "1.21", "15.83"},
-            {"sub-mdc+k", "sub-MDC+K", "O(N k) + O(N k)", "0.29", "1.03"},
-            {"mdc+k", "MDC+K (cached MDC)", "O(N k) + O(N k)", "-", "-"}};
+            {"sub-mdc+k-paper", "sub-MDC+K", "O(N k) + O(N k)", "0.29", "1.03"},
+            {"mdc+k", "MDC+K (cached MDC)", "O(N k) + O(N k)", "-", "-"},
+            {"sub-mdc+k", "sub-MDC+K, library default (1-in-4 sample + 1 batch step)",
+             "O(N k / 4) + O(N k)", "-", "-"}};
   for (const auto& row : t1) {
     for (ClusteringSpace space : spaces) {
       const std::string sp = perception::to_string(space);
@@ -346,7 +370,9 @@ void report(const std::map<Key, std::vector<Metrics>>& results, const nlohmann::
             {"kmeans-15", "K-means, 15 iterations", "95.913", "70.699"},
             {"kmeans-15fb", "K-means, 15 iterations forward-backward", "86.895", "60.762"},
             {"mdc+k", "MDC+K", "84.769", "62.345"},
-            {"sub-mdc+k", "sub-MDC+K", "87.626", "63.718"},
+            {"sub-mdc+k-paper", "sub-MDC+K", "87.626", "63.718"},
+            {"sub-mdc+k", "sub-MDC+K, library default (1-in-4 sample + 1 batch step)", "-", "-"},
+            {"mdc+k-fast", "MDC+K, library default (1-in-4 sample + 1 batch step)", "-", "-"},
             {"mdc", "MDC only (no K-means)", "-", "-"},
             {"quality", "quality mode (MDC + batch K-means)", "-", "-"},
             {"kmeans++", "OpenCV k-means++, 15 iterations", "-", "-"},
@@ -364,8 +390,8 @@ void report(const std::map<Key, std::vector<Metrics>>& results, const nlohmann::
   }
   if (images.size() > 20) {
     std::cout << "\nTable 2 over the first 20 images only (RGB / CIELAB): ";
-    for (const char* m :
-         {"kmeans-1", "kmeans-2", "kmeans-2fb", "kmeans-15", "kmeans-15fb", "mdc+k", "sub-mdc+k"}) {
+    for (const char* m : {"kmeans-1", "kmeans-2", "kmeans-2fb", "kmeans-15", "kmeans-15fb", "mdc+k",
+                          "sub-mdc+k-paper"}) {
       auto r = results.find({m, "rgb", 16});
       auto l = results.find({m, "lab", 16});
       std::cout << m << " "
@@ -495,7 +521,7 @@ int run_eval_colour(const EvalColourArgs& args) {
   std::vector<double> lab_conversion_ms;
   std::vector<std::string> used_images;
   for (const auto& file : files) {
-    const cv::Mat img = prepare(cv::imread(file.string(), cv::IMREAD_COLOR));
+    const cv::Mat img = prepare(cv::imread(file.string(), cv::IMREAD_COLOR), args.upscale);
     if (img.empty()) {
       std::cerr << "easel eval colour: skipping " << file.filename().string()
                 << " (smaller than 640x480 or unreadable)\n";
@@ -569,6 +595,8 @@ void register_eval_colour(CLI::App& eval, int& exit_code) {
   cmd->add_option("--repeat", args->repeat, "Timed runs per method and image (median reported)")
       ->capture_default_str()
       ->check(CLI::Range(1, 50));
+  cmd->add_flag("--upscale", args->upscale,
+                "Enlarge images smaller than 640x480 (bicubic) instead of skipping them");
   cmd->add_option("--limit", args->limit, "Use only the first N images (0 = all)")
       ->check(CLI::NonNegativeNumber);
   cmd->callback([args, &exit_code] {

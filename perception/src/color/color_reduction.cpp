@@ -6,6 +6,7 @@
 #include <string>
 
 #include "lab_conversion.hpp"
+#include "point_sampling.hpp"
 #include "quality_refinement.hpp"
 
 namespace easel::perception {
@@ -60,6 +61,15 @@ void validate(const ColorReductionOptions& o) {
     throw std::invalid_argument(
         "color reduction option quality_iterations must be in 0..1000 (got " +
         std::to_string(o.quality_iterations) + ")");
+  }
+  if (o.sample_step < 1 || o.sample_step > 64) {
+    throw std::invalid_argument("color reduction option sample_step must be in 1..64 (got " +
+                                std::to_string(o.sample_step) + ")");
+  }
+  if (o.refine_iterations < 0 || o.refine_iterations > 1000) {
+    throw std::invalid_argument(
+        "color reduction option refine_iterations must be in 0..1000 (got " +
+        std::to_string(o.refine_iterations) + ")");
   }
 }
 
@@ -119,31 +129,43 @@ ClusteringInput make_clustering_input(const cv::Mat& bgr, const cv::Mat& mask,
 std::vector<ColorVec> cluster_colors(const ClusteringInput& input,
                                      const ColorReductionOptions& options) {
   validate(options);
-  const ColorPoints& p = input.points;
-  OnlineKmeansOptions online;
-  online.passes = options.kmeans_passes;
-  online.order = options.order;
+  if (options.method == ColorReductionMethod::kQuality) {
+    std::vector<ColorVec> centres =
+        mdc_centres(input.points, options.k, input.probe, MdcVariant::kCached);
+    detail::refine_for_quality(input.points, centres, options.quality_iterations);
+    return centres;
+  }
+  const auto step = static_cast<std::size_t>(options.sample_step);
+  const ColorPoints sampled = step > 1 ? detail::every_nth(input.points, step) : ColorPoints{};
+  const ColorPoints& p = step > 1 ? sampled : input.points;
+  const std::size_t probe = std::min(input.probe / step, p.size() - 1);
   std::vector<ColorVec> centres;
   switch (options.method) {
     case ColorReductionMethod::kSubMdcKmeans:
-      centres = sub_mdc_centres(p, options.k, input.probe);
+      centres = sub_mdc_centres(p, options.k, probe);
       break;
     case ColorReductionMethod::kMdcKmeans:
-      centres = mdc_centres(p, options.k, input.probe, MdcVariant::kCached);
+      centres = mdc_centres(p, options.k, probe, MdcVariant::kCached);
       break;
     case ColorReductionMethod::kMdcKmeansNaive:
-      centres = mdc_centres(p, options.k, input.probe, MdcVariant::kNaive);
+      centres = mdc_centres(p, options.k, probe, MdcVariant::kNaive);
       break;
     case ColorReductionMethod::kKmeans:
       centres = first_distinct_colors(p, options.k);
       break;
-    case ColorReductionMethod::kQuality: {
-      centres = mdc_centres(p, options.k, input.probe, MdcVariant::kCached);
-      detail::refine_for_quality(p, centres, options.quality_iterations);
-      return centres;
-    }
+    case ColorReductionMethod::kQuality:
+      break;  // handled above
   }
+  OnlineKmeansOptions online;
+  online.passes = options.kmeans_passes;
+  online.order = options.order;
   if (online.passes > 0) online_kmeans(p, centres, online);
+  if (options.refine_iterations > 0) {
+    LloydOptions lloyd;
+    lloyd.max_iterations = options.refine_iterations;
+    lloyd.tolerance = 0.0F;
+    lloyd_kmeans(p, centres, lloyd);
+  }
   return centres;
 }
 

@@ -9,23 +9,10 @@
 #include <limits>
 
 #include "clustering_kernels.hpp"
+#include "point_sampling.hpp"
 
 namespace easel::perception::detail {
 namespace {
-
-ColorPoints subsample(const ColorPoints& p, std::size_t step) {
-  ColorPoints s;
-  const std::size_t n = (p.size() + step - 1) / step;
-  s.c0.reserve(n);
-  s.c1.reserve(n);
-  s.c2.reserve(n);
-  for (std::size_t i = 0; i < p.size(); i += step) {
-    s.c0.push_back(p.c0[i]);
-    s.c1.push_back(p.c1[i]);
-    s.c2.push_back(p.c2[i]);
-  }
-  return s;
-}
 
 struct ClusterStats {
   std::vector<double>
@@ -73,7 +60,7 @@ void refine_for_quality(const ColorPoints& points, std::vector<ColorVec>& centre
                         int full_iterations) {
   constexpr std::size_t kStep = 8;
   constexpr int kRelocations = 4;
-  const ColorPoints s = subsample(points, kStep);
+  const ColorPoints s = every_nth(points, kStep);
   LloydOptions coarse;
   coarse.max_iterations = 20;
   coarse.tolerance = 0.02F;

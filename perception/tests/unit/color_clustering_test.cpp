@@ -220,6 +220,66 @@ TEST_F(SimdKernels, BatchKernelsMatchPortable) {
   EXPECT_EQ(ma, mb);
 }
 
+// Image-like points: runs of slowly varying colour (where the shortcuts of the AVX2 kernels apply)
+// interleaved with bursts of unrelated colours and exact repeats (where they must fall back).
+ColorPoints coherent_image(std::size_t n, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<float> noise(0.F, 0.7F);
+  std::uniform_real_distribution<float> any(-60.F, 100.F);
+  std::uniform_int_distribution<int> run(1, 120);
+  std::vector<ColorVec> v;
+  ColorVec base{50, 0, 0};
+  while (v.size() < n) {
+    base = {any(rng), any(rng) * 0.6F, any(rng) * 0.6F};
+    const int length = run(rng);
+    for (int t = 0; t < length && v.size() < n; ++t) {
+      base = {base[0] + noise(rng), base[1] + noise(rng), base[2] + noise(rng)};
+      v.push_back(t % 17 == 16 ? v.back() : base);
+    }
+  }
+  return make_color_points(v);
+}
+
+TEST_F(SimdKernels, CoherentNearestSearchReturnsTheExhaustiveAnswer) {
+  const ColorPoints p = coherent_image(50003, 8);
+  for (int k : {1, 2, 7, 16, 64, 256}) {
+    std::vector<ColorVec> centres = first_distinct_colors(p, k);
+    if (k >= 7) {
+      centres[3] = centres[5];                                             // a duplicate centre
+      centres[1] = {centres[2][0] + 1e-4F, centres[2][1], centres[2][2]};  // a near-duplicate
+    }
+    const detail::CentreTable t(centres, k);
+    std::vector<std::uint8_t> la(p.size()), lb(p.size());
+    std::vector<float> da(p.size()), db(p.size());
+    const double sa = simd().nearest_range(p, 0, p.size(), t, la.data(), da.data());
+    const double sb = portable().nearest_range(p, 0, p.size(), t, lb.data(), db.data());
+    EXPECT_EQ(la, lb) << "k " << k;
+    EXPECT_EQ(da, db) << "k " << k;
+    EXPECT_NEAR(sa, sb, 1e-9 * sb) << "k " << k;
+    // Ranges that start mid-block and distances without labels take the same path.
+    std::vector<float> dc(p.size() - 5);
+    simd().nearest_range(p, 5, p.size(), t, nullptr, dc.data());
+    EXPECT_TRUE(std::equal(dc.begin(), dc.end(), db.begin() + 5)) << "k " << k;
+  }
+}
+
+TEST_F(SimdKernels, CoherentOnlinePassMatchesPortable) {
+  const ColorPoints p = coherent_image(60007, 9);
+  for (int k : {1, 2, 16, 64, 200}) {
+    for (bool reverse : {false, true}) {
+      const auto start = first_distinct_colors(p, k);
+      detail::CentreTable a(start, k);
+      detail::CentreTable b(start, k);
+      std::vector<float> na(start.size(), 1.F);
+      std::vector<float> nb(start.size(), 1.F);
+      simd().online_pass(p, reverse, a, na);
+      portable().online_pass(p, reverse, b, nb);
+      EXPECT_EQ(a.to_vector(), b.to_vector()) << "k " << k << " reverse " << reverse;
+      EXPECT_EQ(na, nb);
+    }
+  }
+}
+
 // Textbook CIELAB (D65, sRGB companding) in double precision, OpenCV's matrix and constants.
 cv::Vec3d reference_lab(const cv::Vec3b& bgr) {
   auto lin = [](int c) {

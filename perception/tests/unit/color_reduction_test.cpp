@@ -117,6 +117,65 @@ TEST(ReduceColors, RejectsBadInputNamingIt) {
   o.method = ColorReductionMethod::kKmeans;
   o.kmeans_passes = 0;
   EXPECT_NE(message(img, cv::Mat(), o).find("kmeans_passes"), std::string::npos);
+  o = {};
+  o.sample_step = 0;
+  EXPECT_NE(message(img, cv::Mat(), o).find("sample_step"), std::string::npos);
+  o.sample_step = 65;
+  EXPECT_NE(message(img, cv::Mat(), o).find("sample_step"), std::string::npos);
+  o = {};
+  o.refine_iterations = -1;
+  EXPECT_NE(message(img, cv::Mat(), o).find("refine_iterations"), std::string::npos);
+}
+
+// A smooth image with many colours, for the sampled clustering.
+cv::Mat gradient_image() {
+  cv::Mat img(60, 80, CV_8UC3);
+  for (int y = 0; y < img.rows; ++y) {
+    for (int x = 0; x < img.cols; ++x)
+      img.at<cv::Vec3b>(y, x) = cv::Vec3b(static_cast<uchar>(3 * x), static_cast<uchar>(4 * y),
+                                          static_cast<uchar>((x * y) % 256));
+  }
+  return img;
+}
+
+TEST(ClusterColors, SampleStepOneWithoutRefinementIsThePapersComposition) {
+  const ClusteringInput in =
+      make_clustering_input(gradient_image(), cv::Mat(), ClusteringSpace::kLab);
+  ColorReductionOptions o;
+  o.k = 8;
+  o.sample_step = 1;
+  o.refine_iterations = 0;
+  std::vector<ColorVec> expected = sub_mdc_centres(in.points, 8, in.probe);
+  online_kmeans(in.points, expected);
+  EXPECT_EQ(cluster_colors(in, o), expected);
+}
+
+TEST(ClusterColors, SampledClusteringSeesOnlyTheSampleAndTheBatchStepLowersItsError) {
+  const ClusteringInput in =
+      make_clustering_input(gradient_image(), cv::Mat(), ClusteringSpace::kLab);
+  ColorReductionOptions o;
+  o.k = 8;
+  o.sample_step = 3;
+  o.refine_iterations = 0;
+  // The same centres as clustering the sample on its own.
+  ClusteringInput sample;
+  for (std::size_t i = 0; i < in.points.size(); i += 3) {
+    sample.points.c0.push_back(in.points.c0[i]);
+    sample.points.c1.push_back(in.points.c1[i]);
+    sample.points.c2.push_back(in.points.c2[i]);
+  }
+  sample.probe = in.probe / 3;
+  ColorReductionOptions literal = o;
+  literal.sample_step = 1;
+  const std::vector<ColorVec> unrefined = cluster_colors(in, o);
+  EXPECT_EQ(unrefined, cluster_colors(sample, literal));
+  // One batch step never raises the sample's squared error, and here it lowers it.
+  o.refine_iterations = 1;
+  const std::vector<ColorVec> refined = cluster_colors(in, o);
+  std::vector<std::uint8_t> labels(sample.points.size());
+  const double before = assign_nearest(sample.points, unrefined, labels);
+  const double after = assign_nearest(sample.points, refined, labels);
+  EXPECT_LT(after, before);
 }
 
 TEST(ReduceColors, NamesRoundTrip) {

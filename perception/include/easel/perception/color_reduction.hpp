@@ -44,6 +44,15 @@ struct ColorReductionOptions {
   /// The quality mode's final batch K-means iterations over every pixel (after Lloyd and relocation
   /// moves on a 1-in-8 subsample).
   int quality_iterations = 3;
+  /// The one-pass methods (sub-MDC+K, MDC+K, K-means) find their centres on every sample_step-th
+  /// masked pixel in scan order (1..64); every pixel is still rendered with its nearest centre.
+  /// 1 = every pixel: the paper's literal method (its Tables 1–2). The default 4 makes the
+  /// clustering 4× cheaper; a regular sample keeps the raster order the online pass relies on.
+  int sample_step = 4;
+  /// Batch (Lloyd) iterations on the same sample after the online passes (0..1000): each makes
+  /// every centre the mean of the pixels it is nearest to, which the online pass only approximates
+  /// (its early pixels were assigned to centres that later moved). 0 = the paper's literal method.
+  int refine_iterations = 1;
 };
 
 struct PaletteEntry {
