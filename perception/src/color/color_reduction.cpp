@@ -1,6 +1,7 @@
 #include "easel/perception/color_reduction.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -79,50 +80,66 @@ ClusteringInput make_clustering_input(const cv::Mat& bgr, const cv::Mat& mask,
   const std::size_t centre_index =
       static_cast<std::size_t>(bgr.rows / 2) * static_cast<std::size_t>(bgr.cols) +
       static_cast<std::size_t>(bgr.cols / 2);
-  // Gather the masked pixels contiguously first, so the conversion runs over one long array.
-  std::vector<cv::Vec3b> pixels;
+  const std::size_t n =
+      mask.empty() ? bgr.total() : static_cast<std::size_t>(cv::countNonZero(mask));
+  if (n == 0) throw std::invalid_argument("reduce_colors: the mask selects no pixel");
   ClusteringInput in;
+  ColorPoints& p = in.points;
+  p.c0.reserve(n);
+  p.c1.reserve(n);
+  p.c2.reserve(n);
+  // Pixels are converted a cache-sized chunk at a time and appended: the planes are written once,
+  // with no zero-filling pass and no full-size copy of the gathered pixels.
+  constexpr std::size_t kChunk = 1024;
+  std::array<cv::Vec3b, kChunk> gathered;
+  alignas(32) std::array<float, kChunk> q0, q1, q2;
+  auto append = [&](const cv::Vec3b* px, std::size_t count) {
+    if (space == ClusteringSpace::kLab) {
+      detail::bgr_to_lab_planes(px, count, q0.data(), q1.data(), q2.data());
+    } else {
+      for (std::size_t j = 0; j < count; ++j) {
+        q0[j] = px[j][2];
+        q1[j] = px[j][1];
+        q2[j] = px[j][0];
+      }
+    }
+    p.c0.insert(p.c0.end(), q0.begin(), q0.begin() + static_cast<std::ptrdiff_t>(count));
+    p.c1.insert(p.c1.end(), q1.begin(), q1.begin() + static_cast<std::ptrdiff_t>(count));
+    p.c2.insert(p.c2.end(), q2.begin(), q2.begin() + static_cast<std::ptrdiff_t>(count));
+  };
   bool probe_set = false;
   if (mask.empty()) {
-    pixels.resize(bgr.total());
     for (int y = 0; y < bgr.rows; ++y) {
       const auto* row = bgr.ptr<cv::Vec3b>(y);
-      std::copy(row, row + bgr.cols, pixels.begin() + static_cast<std::ptrdiff_t>(y) * bgr.cols);
+      for (std::size_t x = 0; x < static_cast<std::size_t>(bgr.cols); x += kChunk)
+        append(row + x, std::min(kChunk, static_cast<std::size_t>(bgr.cols) - x));
     }
     in.probe = centre_index;
     probe_set = true;
   } else {
-    pixels.reserve(static_cast<std::size_t>(cv::countNonZero(mask)));
     std::size_t raster = 0;
+    std::size_t pending = 0;
+    std::size_t taken = 0;
     for (int y = 0; y < bgr.rows; ++y) {
       const auto* row = bgr.ptr<cv::Vec3b>(y);
       const auto* mrow = mask.ptr<std::uint8_t>(y);
       for (int x = 0; x < bgr.cols; ++x, ++raster) {
         if (mrow[x] == 0) continue;
         if (!probe_set && raster >= centre_index) {
-          in.probe = pixels.size();
+          in.probe = taken;
           probe_set = true;
         }
-        pixels.push_back(row[x]);
+        gathered[pending++] = row[x];
+        ++taken;
+        if (pending == kChunk) {
+          append(gathered.data(), pending);
+          pending = 0;
+        }
       }
     }
+    append(gathered.data(), pending);
   }
-  if (pixels.empty()) throw std::invalid_argument("reduce_colors: the mask selects no pixel");
-  if (!probe_set) in.probe = pixels.size() - 1;
-  const std::size_t n = pixels.size();
-  ColorPoints& p = in.points;
-  p.c0.resize(n);
-  p.c1.resize(n);
-  p.c2.resize(n);
-  if (space == ClusteringSpace::kLab) {
-    detail::bgr_to_lab_planes(pixels.data(), n, p.c0.data(), p.c1.data(), p.c2.data());
-  } else {
-    for (std::size_t i = 0; i < n; ++i) {
-      p.c0[i] = pixels[i][2];
-      p.c1[i] = pixels[i][1];
-      p.c2[i] = pixels[i][0];
-    }
-  }
+  if (!probe_set) in.probe = n - 1;
   return in;
 }
 
