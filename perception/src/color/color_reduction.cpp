@@ -147,9 +147,11 @@ std::vector<ColorVec> cluster_colors(const ClusteringInput& input,
                                      const ColorReductionOptions& options) {
   validate(options);
   if (options.method == ColorReductionMethod::kQuality) {
+    // MDC's extreme colours are found as well on the sample the refinement starts on.
+    const ColorPoints sample = detail::quality_sample(input.points);
     std::vector<ColorVec> centres =
-        mdc_centres(input.points, options.k, input.probe, MdcVariant::kCached);
-    detail::refine_for_quality(input.points, centres, options.quality_iterations);
+        mdc_centres(sample, options.k, std::min(input.probe / 8, sample.size() - 1));
+    detail::refine_for_quality(input.points, sample, centres, options.quality_iterations);
     return centres;
   }
   const auto step = static_cast<std::size_t>(options.sample_step);

@@ -56,23 +56,33 @@ int lloyd_kmeans(const ColorPoints& points, std::vector<ColorVec>& centres,
   const std::size_t n = points.size();
   const std::size_t k = centres.size();
   std::vector<std::uint8_t> labels(n);
-  std::vector<double> sums(4 * k);
+  constexpr std::size_t kSets = 4;
+  std::vector<double> sums;
   int iteration = 0;
   while (iteration < options.max_iterations) {
     ++iteration;
     const detail::CentreTable table(centres, static_cast<int>(k));
     detail::kernels().nearest_range(points, 0, n, table, labels.data(), nullptr);
-    sums.assign(4 * k, 0.0);
+    // Neighbouring pixels mostly share a label, and adding into the same sums back to back makes
+    // every addition wait for the previous one: four interleaved sets of sums break that chain.
+    sums.assign(4 * kSets * k, 0.0);
     for (std::size_t i = 0; i < n; ++i) {
-      double* s = &sums[4 * labels[i]];
+      double* s = &sums[4 * (kSets * labels[i] + (i % kSets))];
       s[0] += points.c0[i];
       s[1] += points.c1[i];
       s[2] += points.c2[i];
       s[3] += 1.0;
     }
+    for (std::size_t m = 0; m < k; ++m) {
+      double* total = &sums[4 * kSets * m];
+      for (std::size_t set = 1; set < kSets; ++set) {
+        for (std::size_t c = 0; c < 4; ++c)
+          total[c] += total[4 * set + c];
+      }
+    }
     float moved = 0.0F;
     for (std::size_t m = 0; m < k; ++m) {
-      const double* s = &sums[4 * m];
+      const double* s = &sums[4 * kSets * m];
       if (s[3] == 0.0) continue;  // an empty cluster keeps its centre
       const ColorVec c{static_cast<float>(s[0] / s[3]), static_cast<float>(s[1] / s[3]),
                        static_cast<float>(s[2] / s[3])};

@@ -56,11 +56,13 @@ ClusterStats cluster_stats(const ColorPoints& s, const std::vector<ColorVec>& c)
 
 }  // namespace
 
-void refine_for_quality(const ColorPoints& points, std::vector<ColorVec>& centres,
-                        int full_iterations) {
-  constexpr std::size_t kStep = 8;
+ColorPoints quality_sample(const ColorPoints& points) {
+  return every_nth(points, 8);
+}
+
+void refine_for_quality(const ColorPoints& points, const ColorPoints& s,
+                        std::vector<ColorVec>& centres, int full_iterations) {
   constexpr int kRelocations = 4;
-  const ColorPoints s = every_nth(points, kStep);
   LloydOptions coarse;
   coarse.max_iterations = 20;
   coarse.tolerance = 0.02F;
