@@ -38,7 +38,6 @@ struct RunOptions {
   bool force = false;  ///< replace an existing job directory that is not resumed (another job, or
                        ///< this one when resume is false)
   InputLimits limits;
-  const std::atomic<bool>* cancel = nullptr;  ///< checked between stages
   /// The arm the paint stage paints with (make_arm); null paints on the 2D paint model. Its spec
   /// is recorded in the manifest ("arm") and is part of what makes a job the same job.
   std::shared_ptr<Arm> arm;
