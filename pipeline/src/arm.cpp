@@ -3,23 +3,86 @@
 #include <algorithm>
 #include <mutex>
 #include <stdexcept>
+#include <utility>
 
 #include "easel/pipeline/resources.hpp"
 #include "easel/robot/make_driver.hpp"
 #include "easel/sim/pot_layout.hpp"
+#include "easel/sim/recording.hpp"
 #include "easel/sim/sim_arm.hpp"
+#include "session_recording.hpp"
 
 namespace easel::pipeline {
 namespace {
 
-class SimulatedArm final : public Arm {
+class SimulatedArm;
+
+// The driver the pipeline sees: the current SimArm, plus the session recorder fed from inside
+// execute() (the recorder needs the trajectory for each stroke's colour and width).
+class RecordingDriver final : public robot::ArmDriver {
+ public:
+  explicit RecordingDriver(SimulatedArm& owner) : owner_(owner) {}
+  robot::Status connect() override;
+  void disconnect() override;
+  [[nodiscard]] robot::Capabilities capabilities() const override;
+  robot::ExecutionResult execute(const planning::Trajectory& trajectory,
+                                 const robot::ExecuteCallbacks& callbacks) override;
+  robot::Status pause() override;
+  robot::Status resume() override;
+  robot::Status stop() override;
+  [[nodiscard]] robot::ArmState state() const override;
+
+ private:
+  SimulatedArm& owner_;
+};
+
+class SimulatedArm final : public Arm, public SessionRecording {
  public:
   SimulatedArm(std::string spec, const std::filesystem::path& scene_file)
-      : spec_(std::move(spec)), arm_(sim::SimArm::from_scene_file(scene_file)) {}
+      : spec_(std::move(spec)), arm_(sim::SimArm::from_scene_file(scene_file)), driver_(*this) {}
 
   [[nodiscard]] std::string spec() const override { return spec_; }
   [[nodiscard]] std::string driver_name() const override { return "sim"; }
-  [[nodiscard]] robot::ArmDriver& driver() override { return current(); }
+  [[nodiscard]] robot::ArmDriver& driver() override { return driver_; }
+
+  void start_recording() override {
+    sim::SimArm& arm = current();
+    recorder_ = std::make_unique<sim::SessionRecorder>(arm.studio().scene(), arm.studio().arm());
+    // The studio's clock runs on across jobs; the recording starts at 0.
+    record_start_s_ = arm.studio().state().time_s;
+  }
+  [[nodiscard]] std::vector<std::uint8_t> finish_recording() override {
+    if (!recorder_) return {};
+    recorder_->set_canvas_image(current().sense_canvas());
+    std::vector<std::uint8_t> bytes = recorder_->to_glb_bytes();
+    recorder_.reset();
+    return bytes;
+  }
+
+  robot::ExecutionResult execute_recorded(const planning::Trajectory& trajectory,
+                                          const robot::ExecuteCallbacks& callbacks) {
+    sim::SimArm& arm = current();
+    if (!recorder_) return arm.execute(trajectory, callbacks);
+    const sim::ExecutionCallbacks feed = sim::recorder_callbacks(*recorder_, trajectory, palette_);
+    const double start = record_start_s_;
+    arm.set_observers({[feed, start](const sim::StudioState& s) {
+                         sim::StudioState shifted = s;
+                         shifted.time_s = std::max(0.0, s.time_s - start);
+                         feed.on_state(shifted);
+                       },
+                       feed.on_motion_done});
+    robot::ExecutionResult result = arm.execute(trajectory, callbacks);
+    arm.set_observers({});
+    return result;
+  }
+  sim::SimArm& current() {
+    const std::lock_guard lock(mutex_);
+    return *arm_;
+  }
+  [[nodiscard]] const sim::SimArm& current() const {
+    const std::lock_guard lock(mutex_);
+    return *arm_;
+  }
   [[nodiscard]] bool can_sense() const override { return true; }
   [[nodiscard]] CanvasView sense_canvas() override {
     sim::SimArm& arm = current();
@@ -47,20 +110,46 @@ class SimulatedArm final : public Arm {
     std::vector<Eigen::Vector3d> rgb;
     for (const auto& c : palette)
       rgb.emplace_back(c.srgb[0] / 255.0, c.srgb[1] / 255.0, c.srgb[2] / 255.0);
+    palette_ = rgb;
     current().set_palette(std::move(rgb));
   }
 
  private:
-  sim::SimArm& current() {
-    const std::lock_guard lock(mutex_);
-    return *arm_;
-  }
-
   std::string spec_;
-  std::mutex mutex_;  // guards arm_ against begin_job swapping it
+  mutable std::mutex mutex_;  // guards arm_ against begin_job swapping it
   std::unique_ptr<sim::SimArm> arm_;
   std::vector<std::unique_ptr<sim::SimArm>> retired_;
+  RecordingDriver driver_;
+  std::vector<Eigen::Vector3d> palette_;
+  std::unique_ptr<sim::SessionRecorder> recorder_;
+  double record_start_s_ = 0.0;
 };
+
+robot::Status RecordingDriver::connect() {
+  return owner_.current().connect();
+}
+void RecordingDriver::disconnect() {
+  owner_.current().disconnect();
+}
+robot::Capabilities RecordingDriver::capabilities() const {
+  return std::as_const(owner_).current().capabilities();
+}
+robot::ExecutionResult RecordingDriver::execute(const planning::Trajectory& trajectory,
+                                                const robot::ExecuteCallbacks& callbacks) {
+  return owner_.execute_recorded(trajectory, callbacks);
+}
+robot::Status RecordingDriver::pause() {
+  return owner_.current().pause();
+}
+robot::Status RecordingDriver::resume() {
+  return owner_.current().resume();
+}
+robot::Status RecordingDriver::stop() {
+  return owner_.current().stop();
+}
+robot::ArmState RecordingDriver::state() const {
+  return std::as_const(owner_).current().state();
+}
 
 class RealArm final : public Arm {
  public:

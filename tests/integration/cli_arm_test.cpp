@@ -4,7 +4,11 @@
 #include <sys/wait.h>
 
 #include <array>
+#include <cstdint>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -101,6 +105,32 @@ TEST(CliArm, SimulatedStudioPaintsTheSample) {
             dir.read_json("strokes.json")["strokes"].size());
   EXPECT_NEAR(ex["real_time_factor"].get<double>(),
               ex["sim_time_s"].get<double>() / ex["wall_time_s"].get<double>(), 1e-6);
+
+  // The session's 3D replay: a glTF binary whose painted-stroke count is the executed strokes, and
+  // which the Khronos validator accepts (when it is installed).
+  const auto glb_path = out / "recording.glb";
+  ASSERT_TRUE(std::filesystem::exists(glb_path));
+  std::string glb(std::filesystem::file_size(glb_path), '\0');
+  std::ifstream(glb_path, std::ios::binary)
+      .read(glb.data(), static_cast<std::streamsize>(glb.size()));
+  ASSERT_GT(glb.size(), 20U);
+  ASSERT_EQ(glb.substr(0, 4), "glTF");
+  ASSERT_EQ(glb.substr(16, 4), "JSON");
+  std::uint32_t json_bytes = 0;
+  std::memcpy(&json_bytes, glb.data() + 12, sizeof json_bytes);
+  ASSERT_LE(20U + json_bytes, glb.size());
+  const auto gltf = nlohmann::json::parse(glb.substr(20, json_bytes));
+  EXPECT_EQ(gltf["asset"]["extras"]["easel"]["strokes_executed"], m["strokes_executed"]);
+  const auto validator = easel::testing::source_dir() / "tools/gltf-validate/validate.sh";
+  const int validated = std::system((validator.string() + " " + glb_path.string() + " >" +
+                                     (tmp / "validator.txt").string() + " 2>&1")
+                                        .c_str());
+  if (WIFEXITED(validated) && WEXITSTATUS(validated) != 77) {
+    std::string text(std::filesystem::file_size(tmp / "validator.txt"), '\0');
+    std::ifstream(tmp / "validator.txt")
+        .read(text.data(), static_cast<std::streamsize>(text.size()));
+    EXPECT_EQ(WEXITSTATUS(validated), 0) << text;
+  }
 
   // The painting is not blank and is far closer to the target than the bare canvas.
   const cv::Mat mask = dir.read_image("mask.png");

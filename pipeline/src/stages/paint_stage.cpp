@@ -12,6 +12,7 @@
 #include "easel/pipeline/params.hpp"
 #include "easel/planning/feedback.hpp"
 #include "easel/planning/strokes_io.hpp"
+#include "session_recording.hpp"
 #include "stages/arm_painter.hpp"
 #include "stages/plan_settings.hpp"
 #include "stages/planning_inputs.hpp"
@@ -136,6 +137,8 @@ class PaintStage final : public Stage {
       fo.max_rounds = 0;
     }
     arm.begin_job(target.palette);
+    auto* recording = dynamic_cast<SessionRecording*>(&arm);
+    if (recording != nullptr) recording->start_recording();
     detail::ArmPainterOptions po;
     po.tool = settings.tool;
     po.paint = paint_;
@@ -156,6 +159,11 @@ class PaintStage final : public Stage {
     write_feedback(ctx, fo, rounds, added, target.palette, plan.mapping);
     const nlohmann::json execution = painter.execution_json();
     ctx.write_json("execution.json", execution);
+    if (recording != nullptr) {
+      const std::vector<std::uint8_t> glb = recording->finish_recording();
+      ctx.write_text("recording.glb", std::string(glb.begin(), glb.end()));
+      ctx.metrics()["recording_bytes"] = glb.size();
+    }
     ctx.metrics()["arm"] = arm.spec();
     ctx.metrics()["strokes_planned"] = execution["strokes_planned"];
     ctx.metrics()["strokes_executed"] = execution["strokes_executed"];
