@@ -14,6 +14,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <string>
 
+#include "cli_support.hpp"
 #include "easel/perception/color_space.hpp"
 #include "easel/pipeline/job_directory.hpp"
 #include "easel/planning/palette.hpp"
@@ -21,33 +22,10 @@
 
 namespace {
 
-struct Outcome {
-  int exit_code = -1;
-  std::string output;  // stdout and stderr
-};
-
-Outcome run_cli(const std::string& args) {
-  const std::string cmd = std::string(EASEL_CLI_PATH) + " " + args + " 2>&1";
-  Outcome o;
-  FILE* pipe = ::popen(cmd.c_str(), "r");
-  if (pipe == nullptr) return o;
-  std::array<char, 4096> buf{};
-  while (std::fgets(buf.data(), buf.size(), pipe) != nullptr)
-    o.output += buf.data();
-  const int status = ::pclose(pipe);
-  o.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return o;
-}
-
-std::string sample(const std::string& name) {
-  return (easel::testing::source_dir() / "assets/samples/vase" / name).string();
-}
-
-std::string full_sample_args() {
-  return sample("left.jpg") + " " + sample("right.jpg") + " --background-left " +
-         sample("background_left.jpg") + " --background-right " + sample("background_right.jpg") +
-         " --calibration " + sample("stereo.yml");
-}
+using easel::testing::cli::full_sample_args;
+using easel::testing::cli::Outcome;
+using easel::testing::cli::run_cli;
+using easel::testing::cli::sample;
 
 double mean_delta_e_inside(const cv::Mat& bgr, const cv::Mat& target_lab, const cv::Mat& mask) {
   const cv::Mat lab = easel::perception::bgr_to_lab(bgr);

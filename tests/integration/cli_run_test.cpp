@@ -9,42 +9,17 @@
 #include <opencv2/imgcodecs.hpp>
 #include <string>
 
+#include "cli_support.hpp"
 #include "easel/pipeline/job_directory.hpp"
 #include "easel/testing/test_support.hpp"
 
 namespace {
 
-struct Outcome {
-  int exit_code = -1;
-  std::string output;  // stdout and stderr
-};
-
-Outcome run_cli(const std::string& args) {
-  const std::string cmd = std::string(EASEL_CLI_PATH) + " " + args + " 2>&1";
-  Outcome o;
-  FILE* pipe = ::popen(cmd.c_str(), "r");
-  if (pipe == nullptr) return o;
-  std::array<char, 4096> buf{};
-  while (std::fgets(buf.data(), buf.size(), pipe) != nullptr)
-    o.output += buf.data();
-  const int status = ::pclose(pipe);
-  o.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return o;
-}
-
-std::string sample(const std::string& name) {
-  return (easel::testing::source_dir() / "assets/samples/vase" / name).string();
-}
-
-std::string sample_pair() {
-  return sample("left.jpg") + " " + sample("right.jpg");
-}
-
-std::string full_sample_args() {
-  return sample_pair() + " --background-left " + sample("background_left.jpg") +
-         " --background-right " + sample("background_right.jpg") + " --calibration " +
-         sample("stereo.yml");
-}
+using easel::testing::cli::full_sample_args;
+using easel::testing::cli::Outcome;
+using easel::testing::cli::run_cli;
+using easel::testing::cli::sample;
+using easel::testing::cli::sample_pair;
 
 int count_lines(const std::string& s) {
   int n = 0;

@@ -1,0 +1,47 @@
+#pragma once
+// Running the real `easel` binary from the CLI integration tests, and the bundled sample's files.
+
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <string>
+
+#include "easel/testing/test_support.hpp"
+
+namespace easel::testing::cli {
+
+struct Outcome {
+  int exit_code = -1;
+  std::string output;  // stdout and stderr
+};
+
+inline Outcome run_cli(const std::string& args) {
+  const std::string cmd = std::string(EASEL_CLI_PATH) + " " + args + " 2>&1";
+  Outcome o;
+  FILE* pipe = ::popen(cmd.c_str(), "r");
+  if (pipe == nullptr) return o;
+  std::array<char, 4096> buf{};
+  while (std::fgets(buf.data(), buf.size(), pipe) != nullptr)
+    o.output += buf.data();
+  const int status = ::pclose(pipe);
+  o.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return o;
+}
+
+inline std::string sample(const std::string& name) {
+  return (source_dir() / "assets/samples/vase" / name).string();
+}
+
+inline std::string sample_pair() {
+  return sample("left.jpg") + " " + sample("right.jpg");
+}
+
+/// The stereo pair, the empty-scene pair and the calibration, as `easel run` arguments.
+inline std::string full_sample_args() {
+  return sample_pair() + " --background-left " + sample("background_left.jpg") +
+         " --background-right " + sample("background_right.jpg") + " --calibration " +
+         sample("stereo.yml");
+}
+
+}  // namespace easel::testing::cli
