@@ -302,10 +302,16 @@ SubmitResult JobManager::submit(const Submission& submission) {
     live.job = stored.job;
     jobs_[id] = std::move(live);
     order_.push_back(id);
-    queue_.push_back(id);
+  }
+  // The "queued" event goes out before a worker can see the job, so no watcher ever reads
+  // "running" before "queued".
+  publish_state(stored.job);
+  {
+    const std::lock_guard lock(mutex_);
+    const JobState now = jobs_.at(id).job.state;  // a cancel or pause may have come in meanwhile
+    if (now == JobState::queued || now == JobState::paused) queue_.push_back(id);
   }
   wake_.notify_one();
-  publish_state(stored.job);
   const std::lock_guard lock(mutex_);
   return {jobs_.at(id).job, false};
 }
@@ -545,7 +551,6 @@ PauseOutcome JobManager::resume(const std::string& id, protocol::Job& job) {
     was_held = was_paused && std::find(queue_.begin(), queue_.end(), id) != queue_.end();
   }
   if (!was_paused) return PauseOutcome::done;
-  if (was_held) wake_.notify_all();
   bool changed = false;
   job = mutate(
       id,
@@ -557,6 +562,8 @@ PauseOutcome JobManager::resume(const std::string& id, protocol::Job& job) {
       true);
   if (changed) publish_state(job);
   job = *get(id);
+  // Only now may a worker take it: the reply and the events say "queued" before "running".
+  if (was_held) wake_.notify_all();
   return PauseOutcome::done;
 }
 

@@ -121,7 +121,8 @@ def main():
             expect(name, status == 200 and "vase" in names, "200 and vase listed")
         elif name == "submit-sample":
             job = json.loads(body)
-            expect(name, status == 202 and job["state"] == "queued", "202 and a queued job")
+            expect(name, status == 202 and job["state"] in ("queued", "running"),
+                   "202 and a queued (or, with an idle worker, already running) job")
             jobs["sample"] = job["id"]
         elif name == "submit-images":
             job = json.loads(body)
