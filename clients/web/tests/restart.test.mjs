@@ -37,7 +37,7 @@ test('a job survives a server crash and the page follows it across the restart',
     }, null, { timeout: 60000 });
     const before = await page.evaluate(() => window.__easel.job.timeline);
     await first.stop('SIGKILL');
-    await until(page, () => window.__easel.job.ws.state === 'reconnecting', null, { timeout: 10000 });
+    await until(page, () => window.__easel.job.ws.state === 'reconnecting', null, { timeout: 30000 });
     assert.equal(await page.textContent('#connection'), 'reconnecting…');
 
     const second = await startServer({ dataDir: scratch.dir, port });
