@@ -1,5 +1,6 @@
 #include "easel/perception/stereo_calibration.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <opencv2/calib3d.hpp>
@@ -109,6 +110,63 @@ bool find_corners(const cv::Mat& image, const cv::Size& pattern,
 }
 
 }  // namespace
+
+double BoardCoverage::covered_fraction() const {
+  if (views_per_cell.empty()) return 0.0;
+  const auto covered =
+      std::count_if(views_per_cell.begin(), views_per_cell.end(), [](int n) { return n > 0; });
+  return static_cast<double>(covered) / static_cast<double>(views_per_cell.size());
+}
+
+std::vector<std::string> BoardCoverage::missing() const {
+  static const char* const names3x3[] = {"top-left",    "top",    "top-right",
+                                         "left",        "centre", "right",
+                                         "bottom-left", "bottom", "bottom-right"};
+  std::vector<std::string> out;
+  for (std::size_t i = 0; i < views_per_cell.size(); ++i) {
+    if (views_per_cell[i] > 0) continue;
+    if (grid == cv::Size(3, 3)) {
+      out.emplace_back(names3x3[i]);
+    } else {
+      const int w = std::max(grid.width, 1);
+      out.push_back("row " + std::to_string(static_cast<int>(i) / w + 1) + ", column " +
+                    std::to_string(static_cast<int>(i) % w + 1));
+    }
+  }
+  return out;
+}
+
+BoardCoverage board_coverage(const std::vector<std::vector<cv::Point2f>>& views,
+                             cv::Size image_size, cv::Size grid) {
+  if (grid.width < 1 || grid.height < 1)
+    throw std::invalid_argument("coverage grid: needs at least 1x1 cells");
+  if (image_size.width < 1 || image_size.height < 1)
+    throw std::invalid_argument("coverage: image size is empty");
+  BoardCoverage coverage;
+  coverage.grid = grid;
+  coverage.views_per_cell.assign(static_cast<std::size_t>(grid.area()), 0);
+  std::vector<char> seen(coverage.views_per_cell.size());
+  for (const auto& corners : views) {
+    std::fill(seen.begin(), seen.end(), 0);
+    for (const auto& p : corners) {
+      const int col =
+          std::clamp(static_cast<int>(p.x * grid.width / image_size.width), 0, grid.width - 1);
+      const int row =
+          std::clamp(static_cast<int>(p.y * grid.height / image_size.height), 0, grid.height - 1);
+      seen[static_cast<std::size_t>(row * grid.width + col)] = 1;
+    }
+    for (std::size_t i = 0; i < seen.size(); ++i)
+      coverage.views_per_cell[i] += seen[i];
+  }
+  return coverage;
+}
+
+std::vector<cv::Point2f> find_chessboard(const cv::Mat& image, cv::Size inner_corners) {
+  if (image.empty()) throw std::invalid_argument("chessboard: the image is empty");
+  std::vector<cv::Point2f> corners;
+  if (!find_corners(image, inner_corners, corners)) corners.clear();
+  return corners;
+}
 
 double StereoCalibration::rectified_focal_length() const {
   return P1.empty() ? 0.0 : P1.at<double>(0, 0);
@@ -296,6 +354,8 @@ StereoCalibrationReport calibrate_stereo_from_chessboards(const std::vector<cv::
                           {cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 100, 1e-6});
   c.T = c.T.reshape(1, 3);
   compute_rectification(c, options.rectify_alpha);
+  report.left_coverage = board_coverage(left_corners, size);
+  report.right_coverage = board_coverage(right_corners, size);
 
   double sum = 0.0;
   std::size_t count = 0;

@@ -6,101 +6,40 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "easel/testing/chessboard_rig.hpp"
 #include "easel/testing/test_support.hpp"
 
 namespace easel::perception {
 namespace {
 
-// A rendered stereo rig: pinhole cameras without distortion, the right one `baseline` to the right
-// of the left one and turned slightly, looking at a 9×6-corner chessboard in several poses.
-struct Rig {
-  cv::Size size{640, 480};
-  double focal = 520.0;
-  double baseline = 0.07;
-  cv::Matx33d K() const { return {focal, 0, 319.5, 0, focal, 239.5, 0, 0, 1}; }
-  cv::Matx33d R() const {
-    cv::Matx33d r;
-    cv::Rodrigues(cv::Vec3d(0.004, -0.02, 0.003), r);
-    return r;
-  }
-  // x_right = R · x_left + T, with the right camera centre at (baseline, 0, 0) in the left frame.
-  cv::Vec3d T() const { return -(R() * cv::Vec3d(baseline, 0, 0)); }
-};
+using testing::chessboard::kCorners;
+using testing::chessboard::kSquare;
+using testing::chessboard::render_pairs;
+using testing::chessboard::Rig;
 
-constexpr double kSquare = 0.025;
-const cv::Size kCorners(9, 6);
-
-// The board texture: 10×7 squares plus a one-square white margin, `ppm` pixels per metre; texture
-// pixel (u, v) has its centre at board point ((u + 0.5) / ppm − 2·square, (v + 0.5) / ppm −
-// 2·square).
-cv::Mat board_texture(double ppm) {
-  const int w = static_cast<int>(12 * kSquare * ppm);
-  const int h = static_cast<int>(9 * kSquare * ppm);
-  cv::Mat t(h, w, CV_8U, cv::Scalar(255));
-  for (int v = 0; v < h; ++v) {
-    for (int u = 0; u < w; ++u) {
-      const double x = (u + 0.5) / ppm - 2 * kSquare;
-      const double y = (v + 0.5) / ppm - 2 * kSquare;
-      const int i = static_cast<int>(std::floor(x / kSquare));
-      const int j = static_cast<int>(std::floor(y / kSquare));
-      if (i >= -1 && i <= 8 && j >= -1 && j <= 5 && ((i + j) & 1) == 0)
-        t.at<unsigned char>(v, u) = 0;
-    }
-  }
-  return t;
+TEST(BoardCoverage, NamesTheCellsNoViewReached) {
+  const cv::Size image(300, 300);
+  // One view in the top-left cell, one spanning the two bottom-right cells.
+  const std::vector<std::vector<cv::Point2f>> views = {{{10, 10}, {90, 90}},
+                                                       {{150, 250}, {290, 290}, {295, 280}}};
+  const BoardCoverage coverage = board_coverage(views, image);
+  EXPECT_EQ(coverage.views_per_cell, (std::vector<int>{1, 0, 0, 0, 0, 0, 0, 1, 1}));
+  EXPECT_NEAR(coverage.covered_fraction(), 3.0 / 9.0, 1e-12);
+  EXPECT_EQ(coverage.missing(), (std::vector<std::string>{"top", "top-right", "left", "centre",
+                                                          "right", "bottom-left"}));
+  // A corner on the far edge counts in the last cell, not outside the grid.
+  const BoardCoverage edge = board_coverage({{{300, 300}}}, image, {2, 2});
+  EXPECT_EQ(edge.views_per_cell, (std::vector<int>{0, 0, 0, 1}));
+  EXPECT_EQ(edge.missing().front(), "row 1, column 1");
+  EXPECT_THROW((void)board_coverage(views, image, {0, 3}), std::invalid_argument);
 }
 
-// Renders at twice the resolution and averages down, so edges are anti-aliased like a real
-// sensor's.
-cv::Mat render_view(const cv::Mat& texture, double ppm, const cv::Matx33d& K, const cv::Matx33d& R,
-                    const cv::Vec3d& t, cv::Size size) {
-  const cv::Matx33d up(2, 0, 0.5, 0, 2, 0.5, 0, 0, 1);
-  const cv::Matx33d board_from_texture(1 / ppm, 0, 0.5 / ppm - 2 * kSquare, 0, 1 / ppm,
-                                       0.5 / ppm - 2 * kSquare, 0, 0, 1);
-  const cv::Matx33d plane(R(0, 0), R(0, 1), t[0], R(1, 0), R(1, 1), t[1], R(2, 0), R(2, 1), t[2]);
-  const cv::Matx33d H = up * K * plane * board_from_texture;
-  cv::Mat big;
-  cv::warpPerspective(texture, big, cv::Mat(H), {size.width * 2, size.height * 2}, cv::INTER_LINEAR,
-                      cv::BORDER_CONSTANT, cv::Scalar(110));
-  cv::Mat view;
-  cv::resize(big, view, size, 0, 0, cv::INTER_AREA);
-  cv::Mat bgr;
-  cv::cvtColor(view, bgr, cv::COLOR_GRAY2BGR);
-  return bgr;
-}
-
-bool corners_inside(const cv::Matx33d& K, const cv::Matx33d& R, const cv::Vec3d& t, cv::Size size) {
-  for (const double x : {-2 * kSquare, 10 * kSquare}) {
-    for (const double y : {-2 * kSquare, 7 * kSquare}) {
-      const cv::Vec3d p = K * (R * cv::Vec3d(x, y, 0) + t);
-      const double u = p[0] / p[2], v = p[1] / p[2];
-      if (p[2] <= 0 || u < 8 || v < 8 || u > size.width - 8 || v > size.height - 8) return false;
-    }
-  }
-  return true;
-}
-
-void render_pairs(const Rig& rig, int count, std::vector<cv::Mat>& lefts,
-                  std::vector<cv::Mat>& rights) {
-  const double ppm = 2400.0;  // ~ 3 texture pixels per rendered (2×) pixel at the nearest pose
-  const cv::Mat texture = board_texture(ppm);
-  cv::RNG rng(20261213);
-  while (static_cast<int>(lefts.size()) < count) {
-    cv::Matx33d Rb;
-    cv::Rodrigues(
-        cv::Vec3d(rng.uniform(-0.45, 0.45), rng.uniform(-0.45, 0.45), rng.uniform(-0.3, 0.3)), Rb);
-    const double z = rng.uniform(0.45, 0.75);
-    const cv::Vec3d centre_offset = Rb * cv::Vec3d(4 * kSquare, 2.5 * kSquare, 0);
-    const cv::Vec3d t =
-        cv::Vec3d(rng.uniform(-0.05, 0.08), rng.uniform(-0.04, 0.04), z) - centre_offset;
-    const cv::Matx33d Rr = rig.R() * Rb;
-    const cv::Vec3d tr = rig.R() * t + rig.T();
-    if (!corners_inside(rig.K(), Rb, t, rig.size) || !corners_inside(rig.K(), Rr, tr, rig.size)) {
-      continue;
-    }
-    lefts.push_back(render_view(texture, ppm, rig.K(), Rb, t, rig.size));
-    rights.push_back(render_view(texture, ppm, rig.K(), Rr, tr, rig.size));
-  }
+TEST(StereoCalibration, FindsTheBoardOrSaysItIsNotThere) {
+  const Rig rig;
+  std::vector<cv::Mat> lefts, rights;
+  render_pairs(rig, 1, lefts, rights);
+  EXPECT_EQ(find_chessboard(lefts[0], kCorners).size(), static_cast<std::size_t>(kCorners.area()));
+  EXPECT_TRUE(find_chessboard(cv::Mat(rig.size, CV_8UC3, cv::Scalar::all(90)), kCorners).empty());
 }
 
 TEST(StereoCalibration, RecoversFocalLengthAndBaselineFromRenderedBoards) {
@@ -130,6 +69,11 @@ TEST(StereoCalibration, RecoversFocalLengthAndBaselineFromRenderedBoards) {
   EXPECT_LT(report.rectified_epipolar_error, 0.3);
   EXPECT_EQ(c.image_size, rig.size);
   EXPECT_EQ(c.Q.rows, 4);
+  // Coverage counts used views only, so no cell can hold more than the 10 boards.
+  ASSERT_EQ(report.left_coverage.views_per_cell.size(), 9U);
+  for (const int n : report.left_coverage.views_per_cell)
+    EXPECT_LE(n, 10);
+  EXPECT_GT(report.left_coverage.covered_fraction(), 0.0);
 
   // The saved file reads back to the same numbers.
   const auto back = parse_stereo_calibration(format_stereo_calibration(c));

@@ -64,8 +64,30 @@ struct ChessboardOptions {
   int min_pairs = 3;           ///< pairs in which both views show the whole board
 };
 
+/// Which parts of an image the board was seen in: calibration extrapolates badly into regions no
+/// view covered (distortion above all), so a guided calibration tells the user where to hold the
+/// board next. The image is cut into a grid (3×3 by default, named top-left … bottom-right).
+struct BoardCoverage {
+  cv::Size grid{3, 3};
+  std::vector<int> views_per_cell;  ///< row-major, grid.area() entries
+  [[nodiscard]] double covered_fraction() const;
+  /// Names of the cells no view reached: "top-left", "top", "top-right", "left", "centre", ...
+  /// (for other grids: "row R, column C", 1-based).
+  [[nodiscard]] std::vector<std::string> missing() const;
+};
+
+/// Counts, for each cell, the views with at least one board corner in it.
+[[nodiscard]] BoardCoverage board_coverage(const std::vector<std::vector<cv::Point2f>>& views,
+                                           cv::Size image_size, cv::Size grid = {3, 3});
+
+/// The board's inner corners (sub-pixel), or an empty vector when the whole board is not visible.
+[[nodiscard]] std::vector<cv::Point2f> find_chessboard(const cv::Mat& image,
+                                                       cv::Size inner_corners);
+
 struct StereoCalibrationReport {
   StereoCalibration calibration;
+  BoardCoverage left_coverage;          ///< of the used pairs' left views
+  BoardCoverage right_coverage;         ///< of the used pairs' right views
   double rms_reprojection_error = 0.0;  ///< pixels, from stereoCalibrate over both views
   double rectified_epipolar_error =
       0.0;                          ///< mean |y_left − y_right| of the rectified corners, pixels
