@@ -104,5 +104,35 @@ TEST(CliCalibrate, FilesAndTheHeadAreExclusiveAndOneIsRequired) {
   EXPECT_THAT(none.output, HasSubstr("--left and --right (or --stereo) are required"));
 }
 
+TEST(CliCapture, WritesTheStereoPairAndTheEmptyScenePair) {
+  testing::ScratchDir scratch("easel-cli-capture");
+  std::vector<cv::Mat> lefts, rights;
+  board::render_pairs(board::Rig{}, 1, lefts, rights);
+  write_pairs(scratch.path(), lefts, rights);
+  const std::string head =
+      "dir:" + (scratch / "left").string() + "+dir:" + (scratch / "right").string();
+  const fs::path out = scratch / "scene";
+  const auto scene = run_cli("capture --stereo " + head + " --out " + out.string());
+  ASSERT_EQ(scene.exit_code, 0) << scene.output;
+  EXPECT_THAT(scene.output, HasSubstr("captured 640x480"));
+  const cv::Mat left = cv::imread((out / "left.png").string());
+  ASSERT_FALSE(left.empty());
+  EXPECT_EQ(cv::norm(left, lefts[0], cv::NORM_INF), 0.0);
+  const auto background =
+      run_cli("capture --stereo " + head + " --background --out " + out.string());
+  ASSERT_EQ(background.exit_code, 0) << background.output;
+  EXPECT_TRUE(fs::exists(out / "background_left.png"));
+  EXPECT_TRUE(fs::exists(out / "background_right.png"));
+}
+
+TEST(CliCapture, AnAbsentDeviceWritesNothing) {
+  testing::ScratchDir scratch("easel-cli-capture");
+  const auto r =
+      run_cli("capture --stereo sbs:v4l2:/dev/video96 --out " + (scratch / "scene").string());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("easel capture: camera v4l2:/dev/video96: no such device"));
+  EXPECT_FALSE(fs::exists(scratch / "scene"));
+}
+
 }  // namespace
 }  // namespace easel

@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   easel::cli::register_run(app, exit_code);
   easel::cli::register_eval(app, exit_code);
   easel::cli::register_calibrate(app, exit_code);
+  easel::cli::register_capture(app, exit_code);
   easel::cli::register_serve(app, exit_code);
   easel::cli::register_submit(app, exit_code);
   easel::cli::register_watch(app, exit_code);
