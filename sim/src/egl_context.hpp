@@ -59,7 +59,15 @@ struct GlFunctions {
   X(PFNGLBUFFERDATAPROC, BufferData)                           \
   X(PFNGLVERTEXATTRIBPOINTERPROC, VertexAttribPointer)         \
   X(PFNGLENABLEVERTEXATTRIBARRAYPROC, EnableVertexAttribArray) \
-  X(PFNGLDRAWARRAYSPROC, DrawArrays)
+  X(PFNGLDRAWARRAYSPROC, DrawArrays)                           \
+  X(PFNGLGENTEXTURESPROC, GenTextures)                         \
+  X(PFNGLDELETETEXTURESPROC, DeleteTextures)                   \
+  X(PFNGLBINDTEXTUREPROC, BindTexture)                         \
+  X(PFNGLACTIVETEXTUREPROC, ActiveTexture)                     \
+  X(PFNGLTEXIMAGE2DPROC, TexImage2D)                           \
+  X(PFNGLTEXPARAMETERIPROC, TexParameteri)                     \
+  X(PFNGLGENERATEMIPMAPPROC, GenerateMipmap)                   \
+  X(PFNGLUNIFORM1IPROC, Uniform1i)
 #define EASEL_GL_MEMBER(type, name) type name = nullptr;
   EASEL_GL_FUNCTIONS(EASEL_GL_MEMBER)
 #undef EASEL_GL_MEMBER

@@ -13,11 +13,14 @@ namespace {
 constexpr const char* kVertexShader = R"(#version 330 core
 layout(location = 0) in vec3 position;
 layout(location = 1) in vec3 normal;
+layout(location = 2) in vec2 uv;
 uniform mat4 model_view;
 uniform mat4 projection;
 out vec3 n_view;
 out vec3 p_view;
+out vec2 uv_frag;
 void main() {
+  uv_frag = uv;
   vec4 p = model_view * vec4(position, 1.0);
   p_view = p.xyz;
   n_view = mat3(model_view) * normal;  // rigid: no inverse-transpose needed
@@ -29,14 +32,18 @@ void main() {
 constexpr const char* kFragmentShader = R"(#version 330 core
 in vec3 n_view;
 in vec3 p_view;
+in vec2 uv_frag;
 uniform vec3 rgb;
+uniform bool textured;
+uniform sampler2D image;
 uniform uint object_id;
 uniform float ambient;
 layout(location = 0) out vec4 colour;
 layout(location = 1) out uint id;
 void main() {
   float facing = abs(dot(normalize(n_view), normalize(p_view)));
-  colour = vec4(rgb * (ambient + (1.0 - ambient) * facing), 1.0);
+  vec3 albedo = textured ? texture(image, uv_frag).rgb : rgb;
+  colour = vec4(albedo * (ambient + (1.0 - ambient) * facing), 1.0);
   id = object_id;
 }
 )";
@@ -45,6 +52,8 @@ struct GpuMesh {
   GLuint vao = 0;
   GLuint vbo = 0;
   GLsizei vertex_count = 0;
+  GLuint texture = 0;  // 0: flat colour
+  bool has_uv = false;
   Eigen::Vector3f rgb = Eigen::Vector3f::Ones();
   std::uint32_t id = 0;
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
@@ -96,7 +105,8 @@ struct Renderer::Impl {
   detail::EglContext egl;
   std::string gl_renderer;
   GLuint program = 0;
-  GLint u_model_view = -1, u_projection = -1, u_rgb = -1, u_id = -1, u_ambient = -1;
+  GLint u_model_view = -1, u_projection = -1, u_rgb = -1, u_id = -1, u_ambient = -1,
+        u_textured = -1, u_image = -1;
   GLuint fbo = 0;
   GLuint rb_colour = 0, rb_id = 0, rb_depth = 0;
   int fbo_width = 0, fbo_height = 0;
@@ -140,6 +150,8 @@ struct Renderer::Impl {
     u_rgb = gl().GetUniformLocation(program, "rgb");
     u_id = gl().GetUniformLocation(program, "object_id");
     u_ambient = gl().GetUniformLocation(program, "ambient");
+    u_textured = gl().GetUniformLocation(program, "textured");
+    u_image = gl().GetUniformLocation(program, "image");
   }
 
   void release_framebuffer() {
@@ -190,6 +202,7 @@ struct Renderer::Impl {
       for (auto& m : meshes) {
         gl().DeleteBuffers(1, &m.vbo);
         gl().DeleteVertexArrays(1, &m.vao);
+        if (m.texture != 0) gl().DeleteTextures(1, &m.texture);
       }
       if (program != 0) gl().DeleteProgram(program);
     } catch (const RendererUnavailable&) {
@@ -237,13 +250,62 @@ int Renderer::mesh_count() const {
 
 int Renderer::add_mesh(const TriangleMesh& mesh, const Eigen::Vector3d& rgb, std::uint32_t id,
                        const Eigen::Isometry3d& pose) {
-  if (id == 0) throw std::invalid_argument("Renderer::add_mesh: id 0 is the background");
   if (!rgb.allFinite() || rgb.minCoeff() < 0.0 || rgb.maxCoeff() > 1.0) {
     throw std::invalid_argument("Renderer::add_mesh: rgb must lie in [0, 1]");
   }
+  return upload(mesh, nullptr, rgb, id, pose);
+}
+
+int Renderer::add_textured_mesh(const TriangleMesh& mesh, const std::vector<Eigen::Vector2d>& uv,
+                                const cv::Mat& texture_bgr, std::uint32_t id,
+                                const Eigen::Isometry3d& pose) {
+  if (uv.size() != mesh.vertices.size()) {
+    throw std::invalid_argument("Renderer::add_textured_mesh: uv: expected one per vertex (" +
+                                std::to_string(mesh.vertices.size()) + "), got " +
+                                std::to_string(uv.size()));
+  }
+  const int handle = upload(mesh, &uv, Eigen::Vector3d::Ones(), id, pose);
+  try {
+    set_texture(handle, texture_bgr);
+  } catch (...) {
+    impl_->meshes[static_cast<std::size_t>(handle)].visible = false;
+    throw;
+  }
+  return handle;
+}
+
+void Renderer::set_texture(int handle, const cv::Mat& texture_bgr) {
+  GpuMesh& m = impl_->mesh_at(handle);
+  if (texture_bgr.empty() || texture_bgr.type() != CV_8UC3 || texture_bgr.cols > 16384 ||
+      texture_bgr.rows > 16384) {
+    throw std::invalid_argument("Renderer::set_texture: texture must be 8-bit BGR, 1..16384 px");
+  }
+  if (!m.has_uv) throw std::invalid_argument("Renderer::set_texture: the mesh has no uv");
+  impl_->egl.make_current();
+  const auto& gl = impl_->gl();
+  if (m.texture == 0) gl.GenTextures(1, &m.texture);
+  const cv::Mat data = texture_bgr.isContinuous() ? texture_bgr : texture_bgr.clone();
+  gl.BindTexture(GL_TEXTURE_2D, m.texture);
+  gl.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
+  // Row 0 of the image is v = 0.
+  gl.TexImage2D(GL_TEXTURE_2D, 0, GL_RGB8, data.cols, data.rows, 0, GL_BGR, GL_UNSIGNED_BYTE,
+                data.data);
+  gl.GenerateMipmap(GL_TEXTURE_2D);
+  // Mipmaps: a texture seen from afar (markers, the canvas) must not alias.
+  gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
+  gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+  gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+  gl.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+  gl.BindTexture(GL_TEXTURE_2D, 0);
+}
+
+int Renderer::upload(const TriangleMesh& mesh, const std::vector<Eigen::Vector2d>* uv,
+                     const Eigen::Vector3d& rgb, std::uint32_t id, const Eigen::Isometry3d& pose) {
+  if (id == 0) throw std::invalid_argument("Renderer::add_mesh: id 0 is the background");
   // Flat shading: every triangle gets its own three vertices with the face normal.
+  constexpr int kStride = 8;  // position, normal, uv
   std::vector<float> data;
-  data.reserve(mesh.triangles.size() * 18);
+  data.reserve(mesh.triangles.size() * 3 * kStride);
   const auto n = static_cast<int>(mesh.vertices.size());
   for (const auto& t : mesh.triangles) {
     if (t.minCoeff() < 0 || t.maxCoeff() >= n) {
@@ -254,11 +316,18 @@ int Renderer::add_mesh(const TriangleMesh& mesh, const Eigen::Vector3d& rgb, std
     const Eigen::Vector3d& c = mesh.vertices[static_cast<std::size_t>(t[2])];
     Eigen::Vector3d normal = (b - a).cross(c - a);
     if (normal.norm() > 0.0) normal.normalize();
-    for (const Eigen::Vector3d* v : {&a, &b, &c}) {
+    for (int corner = 0; corner < 3; ++corner) {
+      const auto index = static_cast<std::size_t>(t[corner]);
+      const Eigen::Vector3d& v = mesh.vertices[index];
       for (int k = 0; k < 3; ++k)
-        data.push_back(static_cast<float>((*v)[k]));
+        data.push_back(static_cast<float>(v[k]));
       for (int k = 0; k < 3; ++k)
         data.push_back(static_cast<float>(normal[k]));
+      const Eigen::Vector2d st = uv != nullptr ? (*uv)[index] : Eigen::Vector2d::Zero();
+      if (!st.allFinite())
+        throw std::invalid_argument("Renderer::add_textured_mesh: uv not finite");
+      data.push_back(static_cast<float>(st.x()));
+      data.push_back(static_cast<float>(st.y()));
     }
   }
   if (data.empty()) throw std::invalid_argument("Renderer::add_mesh: the mesh has no triangles");
@@ -268,18 +337,20 @@ int Renderer::add_mesh(const TriangleMesh& mesh, const Eigen::Vector3d& rgb, std
   m.rgb = rgb.cast<float>();
   m.id = id;
   m.pose = pose;
-  m.vertex_count = static_cast<GLsizei>(data.size() / 6);
+  m.has_uv = uv != nullptr;
+  m.vertex_count = static_cast<GLsizei>(data.size() / kStride);
   gl.GenVertexArrays(1, &m.vao);
   gl.BindVertexArray(m.vao);
   gl.GenBuffers(1, &m.vbo);
   gl.BindBuffer(GL_ARRAY_BUFFER, m.vbo);
   gl.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(data.size() * sizeof(float)), data.data(),
                 GL_STATIC_DRAW);
-  gl.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float), nullptr);
-  gl.EnableVertexAttribArray(0);
-  gl.VertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float),
-                         reinterpret_cast<const void*>(3 * sizeof(float)));
-  gl.EnableVertexAttribArray(1);
+  for (GLuint attribute = 0; attribute < 3; ++attribute) {
+    const GLint size = attribute == 2 ? 2 : 3;
+    gl.VertexAttribPointer(attribute, size, GL_FLOAT, GL_FALSE, kStride * sizeof(float),
+                           reinterpret_cast<const void*>(3 * attribute * sizeof(float)));
+    gl.EnableVertexAttribArray(attribute);
+  }
   gl.BindVertexArray(0);
   impl_->meshes.push_back(m);
   return static_cast<int>(impl_->meshes.size()) - 1;
@@ -332,6 +403,12 @@ RenderResult Renderer::render(const Camera& camera) {
     gl.UniformMatrix4fv(impl_->u_model_view, 1, GL_FALSE, mv.data());
     gl.Uniform3fv(impl_->u_rgb, 1, m.rgb.data());
     gl.Uniform1ui(impl_->u_id, m.id);
+    gl.Uniform1i(impl_->u_textured, m.texture != 0 ? 1 : 0);
+    if (m.texture != 0) {
+      gl.ActiveTexture(GL_TEXTURE0);
+      gl.BindTexture(GL_TEXTURE_2D, m.texture);
+      gl.Uniform1i(impl_->u_image, 0);
+    }
     gl.BindVertexArray(m.vao);
     gl.DrawArrays(GL_TRIANGLES, 0, m.vertex_count);
   }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iostream>
 #include <stdexcept>
 #include <string>
 
@@ -205,7 +206,41 @@ robot::ArmState SimArm::state() const {
 }
 
 cv::Mat SimArm::sense_canvas() const {
+  cv::Mat truth = studio_.canvas_image();
+  if (options_.canvas_sensing == CanvasSensing::truth) return truth;
+  const std::lock_guard lock(camera_mutex_);
+  if (!camera_tried_) {
+    camera_tried_ = true;
+    try {
+      camera_ = std::make_unique<CanvasCamera>(studio_.scene(), options_.canvas_camera);
+    } catch (const RendererUnavailable& e) {
+      camera_unavailable_ = e.what();
+      if (options_.canvas_sensing == CanvasSensing::camera_when_available) {
+        std::clog << "SimArm: no canvas camera, sense_canvas() returns the simulator's canvas: "
+                  << camera_unavailable_ << '\n';
+      }
+    }
+  }
+  if (!camera_) {
+    if (options_.canvas_sensing == CanvasSensing::camera) {
+      throw RendererUnavailable("SimArm: canvas_sensing = camera: " + camera_unavailable_);
+    }
+    return truth;
+  }
+  return camera_->sense(truth, truth.cols / studio_.scene().canvas.width_mm).rectified;
+}
+
+cv::Mat SimArm::canvas_truth() const {
   return studio_.canvas_image();
+}
+
+std::string SimArm::canvas_sensing_source() const {
+  if (options_.canvas_sensing == CanvasSensing::truth)
+    return "simulator canvas (canvas_sensing = truth)";
+  const std::lock_guard lock(camera_mutex_);
+  if (!camera_tried_) return "camera (not used yet)";
+  if (camera_) return "camera, located by ArUco markers and rectified";
+  return "simulator canvas (no renderer: " + camera_unavailable_ + ")";
 }
 
 double SimArm::canvas_px_per_mm() const {

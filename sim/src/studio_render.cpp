@@ -43,6 +43,41 @@ TriangleMesh container(const Container& c, const TessellationOptions& t) {
 
 }  // namespace
 
+StudioMeshes add_studio_props(Renderer& r, const Scene& scene, std::uint32_t first_id,
+                              const TessellationOptions& tessellation) {
+  if (first_id == 0) throw std::invalid_argument("add_studio_props: first_id 0 is the background");
+  StudioMeshes out;
+  std::uint32_t id = first_id;
+  auto add = [&](const TriangleMesh& m, const Eigen::Vector3d& rgb, const Eigen::Isometry3d& p) {
+    out.triangles += static_cast<long>(m.triangles.size());
+    out.last_id = id;
+    const int handle = r.add_mesh(m, rgb, id, p);
+    return std::pair{handle, id++};
+  };
+  TriangleMesh table;
+  if (!scene.table.mesh.empty()) {
+    table = load_mesh(scene.table.mesh);
+  } else {
+    table =
+        shape_mesh(BoxShape{Eigen::Vector3d(scene.table.size_m.x(), scene.table.size_m.y(), 0.03)});
+    for (auto& v : table.vertices)
+      v.z() += scene.table.top_height_m - 0.015;
+  }
+  out.table = add(table, {0.55, 0.42, 0.30}, Eigen::Isometry3d::Identity()).second;
+  const Eigen::Vector3d board(scene.canvas.width_mm / 1000.0, scene.canvas.height_mm / 1000.0,
+                              scene.canvas.thickness_mm / 1000.0);
+  out.canvas =
+      add(shape_mesh(BoxShape{board}), {0.96, 0.95, 0.92}, scene.canvas.pose * at(0.5 * board))
+          .second;
+  const TriangleMesh pot = container(scene.pot, tessellation);
+  for (const auto& p : scene.paint_pots)
+    out.pots.push_back(add(pot, p.rgb, at(p.position_m)).second);
+  out.water_cup = add(container(scene.water_cup, tessellation), {0.80, 0.86, 0.92},
+                      at(scene.water_cup.position_m))
+                      .second;
+  return out;
+}
+
 StudioMeshes add_studio(Renderer& r, const Scene& scene, const Arm& arm,
                         const Eigen::VectorXd& joints, std::uint32_t first_id,
                         const TessellationOptions& tessellation) {
@@ -69,27 +104,13 @@ StudioMeshes add_studio(Renderer& r, const Scene& scene, const Arm& arm,
       out.arm.push_back({static_cast<int>(l), g.origin, handle, vid});
     }
   }
-  TriangleMesh table;
-  if (!scene.table.mesh.empty()) {
-    table = load_mesh(scene.table.mesh);
-  } else {
-    table =
-        shape_mesh(BoxShape{Eigen::Vector3d(scene.table.size_m.x(), scene.table.size_m.y(), 0.03)});
-    for (auto& v : table.vertices)
-      v.z() += scene.table.top_height_m - 0.015;
-  }
-  out.table = add(table, {0.55, 0.42, 0.30}, Eigen::Isometry3d::Identity()).second;
-  const Eigen::Vector3d board(scene.canvas.width_mm / 1000.0, scene.canvas.height_mm / 1000.0,
-                              scene.canvas.thickness_mm / 1000.0);
-  out.canvas =
-      add(shape_mesh(BoxShape{board}), {0.96, 0.95, 0.92}, scene.canvas.pose * at(0.5 * board))
-          .second;
-  const TriangleMesh pot = container(scene.pot, tessellation);
-  for (const auto& p : scene.paint_pots)
-    out.pots.push_back(add(pot, p.rgb, at(p.position_m)).second);
-  out.water_cup = add(container(scene.water_cup, tessellation), {0.80, 0.86, 0.92},
-                      at(scene.water_cup.position_m))
-                      .second;
+  const StudioMeshes props = add_studio_props(r, scene, id, tessellation);
+  out.table = props.table;
+  out.canvas = props.canvas;
+  out.pots = props.pots;
+  out.water_cup = props.water_cup;
+  out.last_id = props.last_id;
+  out.triangles += props.triangles;
   return out;
 }
 

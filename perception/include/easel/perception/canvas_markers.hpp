@@ -31,8 +31,11 @@ struct CanvasMarkerLayout {
   int dictionary = 0;
   std::array<int, 4> marker_ids{0, 1, 2, 3};  ///< by CanvasCorner
   double marker_size_mm = 40.0;               ///< side of the black marker
-  double gap_mm = 8.0;     ///< from the canvas corner to the marker's nearest corner, along x and y
-  double margin_mm = 5.0;  ///< white quiet zone around each marker (≤ gap_mm)
+  double gap_mm = 12.0;  ///< from the canvas corner to the marker's nearest corner, along x and y
+  /// White quiet zone around each marker (≤ gap_mm). At least a cell and a half: ArUco drops the
+  /// nearer of two candidate squares closer than 5 % of the perimeter, and the tile's own edge on
+  /// a dark table is such a candidate.
+  double margin_mm = 10.0;
   double canvas_width_mm = 400.0;
   double canvas_height_mm = 300.0;
 

@@ -17,6 +17,7 @@
 #include <opencv2/core.hpp>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "easel/sim/mesh.hpp"
 
@@ -82,6 +83,14 @@ class Renderer {
   /// outside [0, 1].
   int add_mesh(const TriangleMesh& mesh, const Eigen::Vector3d& rgb, std::uint32_t id,
                const Eigen::Isometry3d& pose = Eigen::Isometry3d::Identity());
+  /// A mesh coloured by an image: `uv` per vertex (u along the image's columns, v down its rows,
+  /// both 0..1, row 0 at v = 0), bilinear with mipmaps, shaded like add_mesh. Throws
+  /// std::invalid_argument for a uv count that is not the vertex count or a bad texture.
+  int add_textured_mesh(const TriangleMesh& mesh, const std::vector<Eigen::Vector2d>& uv,
+                        const cv::Mat& texture_bgr, std::uint32_t id,
+                        const Eigen::Isometry3d& pose = Eigen::Isometry3d::Identity());
+  /// Replaces a textured mesh's image (8-bit BGR, any size). Throws for a mesh without uv.
+  void set_texture(int handle, const cv::Mat& texture_bgr);
   /// Throws std::invalid_argument for an unknown handle.
   void set_pose(int handle, const Eigen::Isometry3d& pose);
   void set_visible(int handle, bool visible);
@@ -93,6 +102,8 @@ class Renderer {
   [[nodiscard]] const std::string& gl_renderer() const;
 
  private:
+  int upload(const TriangleMesh& mesh, const std::vector<Eigen::Vector2d>* uv,
+             const Eigen::Vector3d& rgb, std::uint32_t id, const Eigen::Isometry3d& pose);
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

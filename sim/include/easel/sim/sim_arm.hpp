@@ -12,14 +12,26 @@
 #include <memory>
 #include <mutex>
 #include <opencv2/core.hpp>
+#include <string>
 
 #include "easel/robot/arm_driver.hpp"
+#include "easel/sim/canvas_camera.hpp"
 #include "easel/sim/studio.hpp"
 
 namespace easel::sim {
 
+/// Where sense_canvas() gets its image.
+enum class CanvasSensing {
+  camera_when_available,  ///< the canvas camera; the simulator's canvas (logged) without GL
+  camera,                 ///< the canvas camera; throws RendererUnavailable without GL
+  truth,                  ///< the simulator's canvas texture (no rendering)
+};
+
 struct SimArmOptions {
   StudioOptions studio;
+  CanvasSensing canvas_sensing = CanvasSensing::camera_when_available;
+  /// The camera over the canvas (the photo is taken with the arm parked out of its view).
+  CanvasCameraOptions canvas_camera;
   /// The shallowest press of a paint motion: enough for the contact force to clear
   /// BrushOptions::contact_threshold_n with margin. Sets the smallest footprint the arm paints.
   double min_press_mm = 0.25;
@@ -54,9 +66,15 @@ class SimArm final : public robot::ArmDriver {
   robot::Status stop() override;
   [[nodiscard]] robot::ArmState state() const override;
 
-  /// The painted canvas as seen from the front (8-bit BGR, row 0 at the canvas's top edge,
-  /// `canvas_px_per_mm()` pixels per mm). The canvas texture, until a camera view exists.
+  /// The painted canvas as the camera sees it (8-bit BGR, row 0 at the canvas's top edge,
+  /// `canvas_px_per_mm()` pixels per mm): rendered by the canvas camera, located by the ArUco
+  /// markers at its corners and rectified (SimArmOptions::canvas_sensing). Throws
+  /// perception::CanvasNotFound when the photo shows no markers.
   [[nodiscard]] cv::Mat sense_canvas() const;
+  /// The simulator's canvas texture (ground truth for sense_canvas()).
+  [[nodiscard]] cv::Mat canvas_truth() const;
+  /// What sense_canvas() uses, and why (e.g. the renderer's reason when there is no GL).
+  [[nodiscard]] std::string canvas_sensing_source() const;
   [[nodiscard]] double canvas_px_per_mm() const;
   /// A fresh canvas, for the next job.
   void clear_canvas();
@@ -88,6 +106,10 @@ class SimArm final : public robot::ArmDriver {
   mutable std::mutex mutex_;  // guards observers_ and report_
   StudioObservers observers_;
   ExecutionReport report_;
+  mutable std::mutex camera_mutex_;  // guards the lazily made canvas camera
+  mutable bool camera_tried_ = false;
+  mutable std::unique_ptr<CanvasCamera> camera_;
+  mutable std::string camera_unavailable_;
 };
 
 }  // namespace easel::sim

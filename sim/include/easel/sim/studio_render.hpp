@@ -37,6 +37,11 @@ StudioMeshes add_studio(Renderer& renderer, const Scene& scene, const Arm& arm,
                         const Eigen::VectorXd& joints, std::uint32_t first_id = 1,
                         const TessellationOptions& tessellation = {});
 
+/// The studio without the arm (table, canvas, pots, cup; `arm` stays empty): what a camera sees
+/// once the arm is parked out of its view.
+StudioMeshes add_studio_props(Renderer& renderer, const Scene& scene, std::uint32_t first_id = 1,
+                              const TessellationOptions& tessellation = {});
+
 /// Moves the arm's meshes to `joints` (chain order).
 void pose_arm(Renderer& renderer, const StudioMeshes& meshes, const Arm& arm,
               const Eigen::VectorXd& joints);
