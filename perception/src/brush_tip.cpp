@@ -25,6 +25,9 @@ void check(const BrushTipOptions& o) {
   if (!(cv::norm(o.pointing_hint) > 0.0)) {
     throw std::invalid_argument("BrushTipOptions.pointing_hint: must not be zero");
   }
+  if (!(o.handle_radius_mm >= 0.0) || !std::isfinite(o.handle_radius_mm)) {
+    throw std::invalid_argument("BrushTipOptions.handle_radius_mm: must be >= 0");
+  }
   if (!std::isfinite(o.handle_to_tip_mm) || !(o.calibration_unit_mm > 0.0)) {
     throw std::invalid_argument(
         "BrushTipOptions: handle_to_tip_mm must be finite and calibration_unit_mm positive");
@@ -152,6 +155,15 @@ BrushTip3D locate_brush_tip(const cv::Mat& left_bgr, const cv::Mat& right_bgr,
     throw BrushNotFound("locate_brush_tip: the handle's two ends triangulate to one point");
   }
   out.axis = along / cv::norm(along);
+  // The end face's rim, not its centre, ends the silhouette (see handle_radius_mm): seen from the
+  // middle of the two cameras.
+  const cv::Vec3d right_centre = -(cv::Matx33d(calibration.R).t() * cv::Vec3d(calibration.T));
+  cv::Vec3d to_eye = 0.5 * right_centre - out.handle_end;
+  to_eye /= cv::norm(to_eye);
+  const double along_axis = std::abs(to_eye.dot(out.axis));
+  const double across = std::sqrt(std::max(1e-12, 1.0 - along_axis * along_axis));
+  out.handle_end -=
+      out.axis * (options.handle_radius_mm / options.calibration_unit_mm * along_axis / across);
   out.tip = out.handle_end + out.axis * (options.handle_to_tip_mm / options.calibration_unit_mm);
   return out;
 }

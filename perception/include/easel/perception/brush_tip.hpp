@@ -32,6 +32,11 @@ struct BrushTipOptions {
   cv::Vec2d pointing_hint{0.0, 1.0};
   /// From the handle's end to the bristle tip along the axis (the default brush: 25 mm).
   double handle_to_tip_mm = 25.0;
+  /// The handle's radius. The lowest point of its silhouette is a point of the end face's rim, not
+  /// of the axis; seen at an angle that rim lies r·|cos θ| / sin θ (θ between the line of sight
+  /// and the axis) beyond the end along the axis, and the stereo estimate is moved back by that.
+  /// 0 turns the correction off.
+  double handle_radius_mm = 6.0;
   /// Length of one calibration unit in mm (1000 for a calibration in metres).
   double calibration_unit_mm = 1000.0;
 };
