@@ -119,6 +119,45 @@ BrushHandle2D detect_brush_handle(const cv::Mat& bgr, const BrushTipOptions& opt
     t_min = std::min(t_min, t);
     t_max = std::max(t_max, t);
   }
+  // PCA over the whole region is pulled by its ends (a flange hiding part of the handle, the end
+  // face's ellipse). Refit the axis as the line through the mid-points across the handle, slice by
+  // slice, in the middle 70 % of its length.
+  const cv::Vec2d normal(-axis[1], axis[0]);
+  const int slices = static_cast<int>(std::ceil(t_max - t_min)) + 1;
+  std::vector<double> sum(static_cast<std::size_t>(slices), 0.0), count(sum.size(), 0.0);
+  for (const auto& p : points) {
+    const cv::Vec2d d(p.x - h.centroid.x, p.y - h.centroid.y);
+    const auto k = static_cast<std::size_t>(std::lround(d.dot(axis) - t_min));
+    sum[k] += d.dot(normal);
+    count[k] += 1.0;
+  }
+  double sw = 0, st = 0, ss = 0, stt = 0, sts = 0;
+  for (int k = 0; k < slices; ++k) {
+    const double t = t_min + k;
+    if (count[static_cast<std::size_t>(k)] == 0.0 || t < t_min + 0.15 * (t_max - t_min) ||
+        t > t_max - 0.15 * (t_max - t_min)) {
+      continue;
+    }
+    const double m = sum[static_cast<std::size_t>(k)] / count[static_cast<std::size_t>(k)];
+    sw += 1;
+    st += t;
+    ss += m;
+    stt += t * t;
+    sts += t * m;
+  }
+  if (sw >= 3 && sw * stt - st * st > 0.0) {
+    const double slope = (sw * sts - st * ss) / (sw * stt - st * st);
+    const double offset = (ss - slope * st) / sw;
+    h.centroid += cv::Point2d(normal[0], normal[1]) * offset;
+    axis = cv::normalize(axis + normal * slope);
+    h.axis = axis;
+    t_min = t_max = 0.0;
+    for (const auto& p : points) {
+      const double t = (p.x - h.centroid.x) * axis[0] + (p.y - h.centroid.y) * axis[1];
+      t_min = std::min(t_min, t);
+      t_max = std::max(t_max, t);
+    }
+  }
   // The silhouette ends half a pixel beyond the last pixel centre inside it.
   h.end_px = h.centroid + cv::Point2d(axis[0], axis[1]) * (t_max + 0.5);
   h.start_px = h.centroid + cv::Point2d(axis[0], axis[1]) * (t_min - 0.5);

@@ -178,3 +178,27 @@ TEST(CanvasCamera, SimArmSensesThroughTheCameraOrTheTruth) {
 
 }  // namespace
 }  // namespace easel::sim
+
+namespace easel::sim {
+namespace {
+
+TEST(CanvasCamera, TexturedMeshBadInputIsAClearError) {
+  EASEL_REQUIRE_RENDERER();
+  Renderer r;
+  TriangleMesh quad;
+  quad.vertices = {{0, 0, 1}, {1, 0, 1}, {1, 1, 1}};
+  quad.triangles = {{0, 1, 2}};
+  const cv::Mat image(4, 4, CV_8UC3, cv::Scalar(0, 0, 255));
+  EXPECT_THAT(
+      [&] {
+        (void)r.add_textured_mesh(quad, {{0, 0}}, image, 1);
+      },
+      ::testing::ThrowsMessage<std::invalid_argument>(::testing::HasSubstr("uv")));
+  const int flat = r.add_mesh(quad, {0.5, 0.5, 0.5}, 2);
+  EXPECT_THROW(r.set_texture(flat, image), std::invalid_argument);
+  const int textured = r.add_textured_mesh(quad, {{0, 0}, {1, 0}, {1, 1}}, image, 3);
+  EXPECT_THROW(r.set_texture(textured, cv::Mat(4, 4, CV_8UC1)), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace easel::sim
