@@ -2,7 +2,9 @@
 // Chromium through playwright-core, console/page error collection, and a place for screenshots.
 //
 // Environment (set by CMake, see clients/web/CMakeLists.txt):
-//   EASEL_BIN             the easel binary
+//   EASEL_BIN             the easel binary (for the tests that start their own servers)
+//   EASEL_URL             an already running server with the simulated arm (`easel serve --arm
+//                         sim`), for the tests that can use one (scripts/e2e, the compose runner)
 //   EASEL_E2E_ARTIFACTS   folder for screenshots (created)
 //   EASEL_CHROMIUM        the browser (default /usr/bin/chromium)
 
@@ -21,7 +23,6 @@ export const artifactsDir = process.env.EASEL_E2E_ARTIFACTS || path.join(tmpdir(
 mkdirSync(artifactsDir, { recursive: true });
 
 const easelBin = process.env.EASEL_BIN;
-if (!easelBin) throw new Error('EASEL_BIN is not set: run these tests through ctest (label e2e)');
 
 /** A port that was free a moment ago (for restarting a server on the same one). */
 export function freePort() {
@@ -45,6 +46,7 @@ export function scratchDir(prefix) {
  * @returns {Promise<{url: string, port: number, process: import('node:child_process').ChildProcess, log: string[], stop: (signal?: string) => Promise<void>}>}
  */
 export function startServer({ dataDir, port = 0, args = [] }) {
+  if (!easelBin) throw new Error('EASEL_BIN is not set: run these tests through ctest (label e2e)');
   const child = spawn(easelBin, ['serve', '--port', String(port), '--data-dir', dataDir, '--web-dir', webDir, ...args], {
     stdio: ['ignore', 'pipe', 'pipe'],
   });
@@ -135,4 +137,43 @@ export async function submitSample(url, { token, fields = sampleFiles } = {}) {
   const body = await response.json();
   if (response.status !== 202) throw new Error(`submit: ${response.status} ${JSON.stringify(body)}`);
   return body;
+}
+
+/**
+ * The server a test paints on: EASEL_URL when it is set (a server someone else runs, with
+ * `--arm sim`), else a new `easel serve` with `args` on a scratch data dir. `stop` ends only what
+ * this function started.
+ */
+export async function serverFor(prefix, args = []) {
+  if (process.env.EASEL_URL) {
+    const url = process.env.EASEL_URL.replace(/\/+$/, '');
+    const health = await fetch(`${url}/healthz`).catch((e) => { throw new Error(`EASEL_URL ${url}: ${e.message}`); });
+    if (!health.ok) throw new Error(`EASEL_URL ${url}/healthz answered ${health.status}`);
+    return { url, external: true, stop: async () => {} };
+  }
+  const scratch = scratchDir(prefix);
+  const server = await startServer({ dataDir: scratch.dir, args });
+  return { ...server, external: false, stop: async () => { await server.stop(); scratch.remove(); } };
+}
+
+/** POST /v1/jobs with the bundled sample (multipart `sample`) and stage parameters. */
+export async function submitBundledSample(url, { sample = 'vase', params = null, token } = {}) {
+  const form = new FormData();
+  form.append('sample', sample);
+  if (params) form.append('params', new Blob([JSON.stringify(params)], { type: 'application/json' }));
+  const response = await fetch(`${url}/v1/jobs`, { method: 'POST', body: form, headers: token ? { Authorization: `Bearer ${token}` } : {} });
+  const body = await response.json();
+  if (response.status !== 202) throw new Error(`submit sample: ${response.status} ${JSON.stringify(body)}`);
+  return body;
+}
+
+/** Polls GET /v1/jobs/{id} until the job is finished; resolves to the job. */
+export async function waitForJob(url, id, { timeout = 120000 } = {}) {
+  const deadline = Date.now() + timeout;
+  for (;;) {
+    const job = await (await fetch(`${url}/v1/jobs/${id}`)).json();
+    if (['succeeded', 'failed', 'cancelled', 'interrupted'].includes(job.state)) return job;
+    if (Date.now() > deadline) throw new Error(`job ${id} still ${job.state} after ${timeout} ms`);
+    await new Promise((r) => setTimeout(r, 250));
+  }
 }

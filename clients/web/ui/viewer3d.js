@@ -118,7 +118,10 @@ export class RecordingViewer {
     const saved = this.strokeNodes.map((n) => n.scale.clone());
     for (const n of this.strokeNodes) n.scale.set(1, 1, 1);
     this.root.updateMatrixWorld(true);
-    const box = new THREE.Box3().setFromObject(this.root);
+    // The painting and the arm, not the whole table, when the recording names them.
+    const focus = ['arm', 'canvas', 'strokes'].map((n) => this.root.getObjectByName(n)).filter(Boolean);
+    const box = new THREE.Box3();
+    for (const node of focus.length ? focus : [this.root]) box.expandByObject(node);
     this.strokeNodes.forEach((n, i) => n.scale.copy(saved[i]));
     this.root.updateMatrixWorld(true);
     if (box.isEmpty()) return;
@@ -127,7 +130,7 @@ export class RecordingViewer {
     const radius = Math.max(size.x, size.y, size.z, 1e-3);
     this.camera.near = radius / 100;
     this.camera.far = radius * 100;
-    this.camera.position.copy(centre).add(new THREE.Vector3(0.9, 0.8, 1.3).multiplyScalar(radius * 0.7));
+    this.camera.position.copy(centre).add(new THREE.Vector3(0.9, 0.8, 1.3).multiplyScalar(radius * 1.0));
     this.camera.updateProjectionMatrix();
     this.controls.target.copy(centre);
     this.controls.update();
