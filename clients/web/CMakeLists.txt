@@ -15,4 +15,15 @@ if(EASEL_BUILD_TESTS)
       RESOURCE_LOCK easel_e2e
       ENVIRONMENT "EASEL_BIN=$<TARGET_FILE:easel>;EASEL_E2E_ARTIFACTS=${easel_e2e_artifacts}")
   endforeach()
+  # scripts/e2e (the Python example and the recording's browser test, as the compose e2e
+  # service runs them) against a local `easel serve --arm sim`.
+  add_test(NAME e2e.script
+           COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/tests/e2e_local_server.sh" "$<TARGET_FILE:easel>"
+                   "${PROJECT_SOURCE_DIR}")
+  set_tests_properties(e2e.script PROPERTIES
+    LABELS e2e
+    SKIP_RETURN_CODE 77
+    TIMEOUT 240
+    RESOURCE_LOCK easel_e2e
+    ENVIRONMENT "EASEL_E2E_ARTIFACTS=${easel_e2e_artifacts}/script")
 endif()
