@@ -55,6 +55,7 @@ add_subdirectory(server)
 add_subdirectory(clients/cli)
 add_subdirectory(clients/web)
 add_subdirectory(clients/python)
+add_subdirectory(docker)
 add_subdirectory(tools)
 # The peers that evaluation programs compare against; built in every preset because the CLI links them.
 add_subdirectory(bench/peers)

@@ -5,6 +5,7 @@
 set -euo pipefail
 easel="$1"
 src="$2"
+# shellcheck source=tests/support/live_server.sh
 source "$src/tests/support/live_server.sh"
 start_live_server "$easel" --arm sim --web-dir "$src/clients/web"
 "$src/scripts/e2e" "$EASEL_URL"
