@@ -87,9 +87,10 @@ export async function launchBrowser() {
 /**
  * A page whose console errors and uncaught exceptions are collected. `allow` lists patterns of
  * console errors a test expects (e.g. refused requests it makes on purpose); `token` is put in
- * the tab's sessionStorage before the page starts, as if typed into the prompt earlier.
+ * the tab's sessionStorage before the page starts, as if typed into the prompt earlier;
+ * `beforeGoto(page, context)` runs before the page loads (e.g. to route its WebSockets).
  */
-export async function openPage(browser, url, { allow = [], token = null } = {}) {
+export async function openPage(browser, url, { allow = [], token = null, beforeGoto = null } = {}) {
   const context = await browser.newContext({ viewport: { width: 1280, height: 900 }, deviceScaleFactor: 1 });
   if (token) await context.addInitScript((t) => sessionStorage.setItem('easel.token', t), token);
   const page = await context.newPage();
@@ -100,6 +101,7 @@ export async function openPage(browser, url, { allow = [], token = null } = {}) 
     const text = m.text();
     if (!allow.some((re) => re.test(text))) errors.push(`console: ${text}`);
   });
+  if (beforeGoto) await beforeGoto(page, context);
   await page.goto(url);
   await page.waitForFunction(() => window.__ready !== undefined, null, { timeout: 15000 });
   return { page, context, errors };

@@ -91,6 +91,12 @@ export class EventStream {
         return;
       }
       pendingSnapshot = event.type === 'snapshot' ? event : null;
+      // Arm state is latest-wins and not kept for replay: its seq neither resumes the stream nor
+      // hides other events; the arm panel drops an arm event older than the one it shows.
+      if (event.type === 'arm') {
+        this.onEvent(event);
+        return;
+      }
       // A replay after reconnecting may repeat the newest snapshot; other events are never repeated.
       if (event.type !== 'snapshot' && this.lastSeq !== null && event.seq <= this.lastSeq) return;
       if (typeof event.seq === 'number') this.lastSeq = Math.max(this.lastSeq ?? 0, event.seq);

@@ -2,6 +2,7 @@
 // 3D replay when the job recorded one, every artifact, and the log. Live through the job's
 // WebSocket (reconnecting with ?since=), with HTTP polling for the ETA and as a fallback.
 
+import { ArmPanel } from './arm_panel.js';
 import { fingerprint, formatSeconds, h, replace, shortId, timeAgo } from './dom.js';
 import { EventStream } from './events.js';
 import { Gallery } from './gallery.js';
@@ -17,7 +18,7 @@ export function mountJob(root, { api, easel, setConnection }, id) {
   const state = {
     id, state: null, stage: '', stageIndex: 0, stageCount: 0, progress: 0, eta: null,
     artifacts: [], lastSeq: null, snapshots: 0, snapshotFingerprints: [], canvasSource: null,
-    ws: { state: 'closed', reconnects: 0 }, log: [], problem: null, timeline: [],
+    ws: { state: 'closed', reconnects: 0 }, log: [], problem: null, timeline: [], arm: {}, ignored: [],
   };
   easel.job = state;
   easel.gallery = {};
@@ -48,6 +49,7 @@ export function mountJob(root, { api, easel, setConnection }, id) {
   const canvasLabel = h('div', { class: 'muted small canvas-label' }, 'waiting for the first picture…');
   const viewerHolder = h('section', { class: 'panel viewer-panel', hidden: true }, h('h2', {}, '3D replay'), h('div', { class: 'viewer' }));
   const logList = h('ol', { class: 'log' });
+  const armPanel = new ArmPanel(state.arm);
 
   replace(root,
     h('div', { class: 'view-head' }, title, badge, meta, h('span', { class: 'spacer' }), buttons.pause, buttons.resume, buttons.cancel),
@@ -57,6 +59,7 @@ export function mountJob(root, { api, easel, setConnection }, id) {
     h('div', { class: 'job-layout' },
       h('section', { class: 'panel canvas-panel' }, h('h2', {}, 'Canvas'), h('div', { class: 'canvas-frame' }, canvas), canvasLabel),
       h('section', { class: 'panel' }, h('h2', {}, 'Stages'), timeline.el)),
+    armPanel.el,
     viewerHolder,
     h('section', { class: 'panel' }, h('h2', {}, 'Artifacts'), gallery.el),
     h('section', { class: 'panel' }, h('details', {}, h('summary', {}, 'Log'), logList)));
@@ -202,7 +205,12 @@ export function mountJob(root, { api, easel, setConnection }, id) {
         log('warning', `resynchronising (${e.reason})`, e.time);
         refresh().then(loadManifest);
         break;
+      case 'arm':
+        armPanel.update(e);
+        break;
       default:
+        // A newer server's event type: counted for the curious, otherwise ignored.
+        if (state.ignored.length < 20 && !state.ignored.includes(String(e.type))) state.ignored.push(String(e.type));
         break;
     }
   }
@@ -240,6 +248,7 @@ export function mountJob(root, { api, easel, setConnection }, id) {
 
   function finish() {
     timeline.settle(job.state);
+    armPanel.settle(job.state);
     publishTimeline();
     stream?.stop();
     stream = null;
@@ -319,6 +328,7 @@ export function mountJob(root, { api, easel, setConnection }, id) {
       timeline.dispose();
       gallery.dispose();
       viewer?.dispose();
+      armPanel.dispose();
       urls.clear();
     },
   };
