@@ -68,4 +68,4 @@ RUN mkdir -p /artifacts && chown node:node /artifacts
 USER node
 ENV EASEL_URL=http://server:8080 \
     EASEL_E2E_ARTIFACTS=/artifacts
-ENTRYPOINT ["scripts/e2e"]
+ENTRYPOINT ["/easel/scripts/e2e"]
