@@ -3,7 +3,7 @@
 # <build>/test-artifacts/e2e/. Skipped (exit 77) without chromium or node_modules.
 if(EASEL_BUILD_TESTS)
   set(easel_e2e_artifacts "${PROJECT_BINARY_DIR}/test-artifacts/e2e")
-  foreach(name dashboard replay restart auth_controls)
+  foreach(name dashboard replay restart auth_controls recording arm_live)
     add_test(NAME e2e.web.${name}
              COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/tests/run-e2e.sh" "${name}.test.mjs")
     set_tests_properties(e2e.web.${name} PROPERTIES
@@ -15,4 +15,15 @@ if(EASEL_BUILD_TESTS)
       RESOURCE_LOCK easel_e2e
       ENVIRONMENT "EASEL_BIN=$<TARGET_FILE:easel>;EASEL_E2E_ARTIFACTS=${easel_e2e_artifacts}")
   endforeach()
+  # scripts/e2e (the Python example and the recording's browser test, as the compose e2e
+  # service runs them) against a local `easel serve --arm sim`.
+  add_test(NAME e2e.script
+           COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/tests/e2e_local_server.sh" "$<TARGET_FILE:easel>"
+                   "${PROJECT_SOURCE_DIR}")
+  set_tests_properties(e2e.script PROPERTIES
+    LABELS e2e
+    SKIP_RETURN_CODE 77
+    TIMEOUT 240
+    RESOURCE_LOCK easel_e2e
+    ENVIRONMENT "EASEL_E2E_ARTIFACTS=${easel_e2e_artifacts}/script")
 endif()
