@@ -64,6 +64,7 @@ endif()
 if(EASEL_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
-if(EASEL_BUILD_FUZZERS)
+# The libFuzzer targets (fuzz preset), or the same targets as CTest smoke replays (fuzz/CMakeLists.txt).
+if(EASEL_BUILD_FUZZERS OR EASEL_BUILD_TESTS)
   add_subdirectory(fuzz)
 endif()

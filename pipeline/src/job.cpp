@@ -121,7 +121,8 @@ nlohmann::json load_params_file(const std::filesystem::path& path) {
     auto j = nlohmann::json::parse(text);
     if (!j.is_object()) throw ParamError("params", "must be a JSON object of stage sections");
     return j;
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {
+    // parse_error, or out_of_range for a number beyond double (1e3000).
     throw ParamError("params", std::string("not valid JSON: ") + e.what());
   }
 }

@@ -140,7 +140,7 @@ nlohmann::json JobDirectory::read_json(const std::string& name) const {
   const std::string text = read_file(path(name));
   try {
     return nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {
     throw std::runtime_error("artifact '" + name + "' is not valid JSON: " + e.what());
   }
 }

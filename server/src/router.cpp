@@ -404,7 +404,8 @@ Reply Router::submit(const Request& req) const {
       }
       try {
         sub.params = nlohmann::json::parse(part.body);
-      } catch (const nlohmann::json::parse_error& e) {
+      } catch (const nlohmann::json::exception& e) {
+        // parse_error, or out_of_range for a number beyond double (1e3000).
         return unprocessable(instance, "params", std::string("not valid JSON: ") + e.what());
       }
       if (!sub.params.is_object()) {

@@ -118,7 +118,8 @@ Scene parse_scene(const std::string& json_text, const fs::path& base_dir) {
   json root;
   try {
     root = json::parse(json_text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
+    // parse_error, or out_of_range for a number beyond double (1e3000).
     throw std::invalid_argument(std::string("scene: not valid JSON: ") + e.what());
   }
   const std::string w = "scene";

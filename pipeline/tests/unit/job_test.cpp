@@ -215,6 +215,9 @@ TEST(LoadParamsFile, ReportsParseErrors) {
   write_file_atomic(tmp / "q.json", std::string("[1]"));
   EXPECT_THROW((void)load_params_file(tmp / "q.json"), ParamError);
   EXPECT_THROW((void)load_params_file(tmp / "none.json"), ParamError);
+  // A number beyond double is nlohmann's out_of_range, not parse_error (fuzz finding).
+  write_file_atomic(tmp / "r.json", std::string(R"({"trimap": {"smoothing_radius": 1e3000}})"));
+  EXPECT_THROW((void)load_params_file(tmp / "r.json"), ParamError);
 }
 
 }  // namespace

@@ -119,6 +119,10 @@ TEST_F(ServerTest, BadRequestsGetTheRightProblem) {
            {{"left", l, "image/png", ""},
             {"right", r, "image/png", ""},
             {"params", "{oops", "", ""}}),
+      form("params with a number beyond double", 422,
+           {{"left", l, "image/png", ""},
+            {"right", r, "image/png", ""},
+            {"params", R"({"sketch": {"steps": 1e3000}})", "", ""}}),
       form(
           "params not an object", 422,
           {{"left", l, "image/png", ""}, {"right", r, "image/png", ""}, {"params", "[1]", "", ""}}),

@@ -119,6 +119,8 @@ TEST(Scene, StrictParsingNamesTheField) {
             }).find("base_pose.xyz_m"),
             std::string::npos);
   EXPECT_THROW((void)parse_scene("{not json", studio_dir()), std::invalid_argument);
+  // nlohmann reports a number beyond double as out_of_range (fuzz/corpus/scene/regress-1e3000).
+  EXPECT_THROW((void)parse_scene(R"({"arm": 1e3000})", studio_dir()), std::invalid_argument);
   EXPECT_THROW((void)load_scene(studio_dir() / "absent.json"), std::invalid_argument);
 }
 
