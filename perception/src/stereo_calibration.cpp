@@ -7,6 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "filestorage_guard.hpp"
 #include "image_checks.hpp"
 
 namespace easel::perception {
@@ -128,6 +129,8 @@ StereoCalibration read_calibration(const cv::FileStorage& fs);
 }  // namespace
 
 StereoCalibration parse_stereo_calibration(const std::string& text) {
+  // Before OpenCV parses anything: its parsers hang or overflow the stack on some inputs.
+  detail::check_filestorage_text(text);
   cv::FileStorage fs;
   try {
     fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY);

@@ -98,7 +98,8 @@ PaintSet load_paint_set(const std::filesystem::path& path) {
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(text.str());
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {
+    // parse_error, or out_of_range for a number beyond double (1e3000).
     throw std::invalid_argument("paint set file '" + path.string() +
                                 "' is not valid JSON: " + e.what());
   }

@@ -224,6 +224,43 @@ TEST(StereoCalibration, MisshapenInputIsAnInvalidArgument) {
   EXPECT_NE(message(four).find("'T' must have 3 elements"), std::string::npos) << message(four);
 }
 
+// Found by fuzz/calibration_fuzz.cpp: OpenCV's own FileStorage parsers hang (a stray '-' where the
+// YAML reader expects a second document) or overflow the stack (deep nesting) on these; they are
+// refused before OpenCV sees them.
+TEST(StereoCalibration, TextOpenCVCannotParseSafelyIsRefusedFirst) {
+  auto message = [](const std::string& text) {
+    try {
+      (void)parse_stereo_calibration(text);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message("%YAML:1.\n---%:1\n.L--\ni").find("text after '---' at line 2"),
+            std::string::npos);
+  EXPECT_NE(message("%YAML:1.0\na: 1\n...\n-x\n").find("'...' at line 3"), std::string::npos);
+  EXPECT_NE(message("%YAML:1.0\n---\nM1: 1\n---\n-x\n").find("only one YAML document"),
+            std::string::npos);
+  EXPECT_NE(message("%YAML:1.0\n   a: 1\n  xy--\n").find("column 0 (line 2)"), std::string::npos);
+  EXPECT_NE(message("%YAML:1.0\n---\nM1: " + std::string(200000, '[') + "\n").find("nested"),
+            std::string::npos);
+  std::string xml = "<?xml version=\"1.0\"?>\n<opencv_storage>\n";
+  for (int i = 0; i < 50000; ++i)
+    xml += "<a>";
+  EXPECT_NE(message(xml).find("nested deeper than 16 levels (line 3)"), std::string::npos);
+  EXPECT_NE(message(std::string("%YAML:1.0\nimage_width: 3\0", 25)).find("control character 0"),
+            std::string::npos);
+  EXPECT_NE(message("%YAML:1.0\na: 1\rb: 2\n").find("carriage return"), std::string::npos);
+  EXPECT_NE(message(std::string(2U << 20, ' ')).find("larger than"), std::string::npos);
+  // What OpenCV writes, with CRLF line ends, a comment and a BOM, still parses.
+  std::string crlf;
+  for (const char c : "\xEF\xBB\xBF" + minimal_yaml(true, true) + "# end\n") {
+    if (c == '\n') crlf += '\r';
+    crlf += c;
+  }
+  EXPECT_EQ(parse_stereo_calibration(crlf).image_size, cv::Size(320, 240));
+}
+
 TEST(StereoCalibration, FileRoundTrip) {
   const easel::testing::ScratchDir dir;
   const auto c = parse_stereo_calibration(minimal_yaml(true, true));
