@@ -54,8 +54,8 @@ endfunction()
 
 set(server_inc "${PROJECT_SOURCE_DIR}/server/include")
 easel_add_fuzzer(multipart MUTATIONS 40000 SOURCES ../server/src/multipart.cpp INCLUDES ${server_inc})
-easel_add_fuzzer(image_header MUTATIONS 40000 SOURCES ../server/src/image_header.cpp
-                 INCLUDES ${server_inc})
+easel_add_fuzzer(image_header MUTATIONS 40000 SOURCES ../pipeline/src/image_header.cpp
+                 INCLUDES "${PROJECT_SOURCE_DIR}/pipeline/include")
 easel_add_fuzzer(rtde MUTATIONS 40000 SOURCES ../robot/src/rtde.cpp
                  INCLUDES "${PROJECT_SOURCE_DIR}/robot/include")
 easel_add_fuzzer(protocol MUTATIONS 20000 LIBS easel::protocol)

@@ -4,19 +4,19 @@
 #include <cstdint>
 #include <string_view>
 
-#include "easel/server/image_header.hpp"
+#include "easel/pipeline/image_header.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string_view bytes(reinterpret_cast<const char*>(data), size);
-  const easel::server::ImageLimits limits;
+  const easel::pipeline::ImageLimits limits;
   try {
-    const auto info = easel::server::read_image_header(bytes, limits);
+    const auto info = easel::pipeline::read_image_header(bytes, limits);
     if (info.width <= 0 || info.height <= 0 || info.width > limits.max_width ||
         info.height > limits.max_height ||
         static_cast<std::int64_t>(info.width) * info.height > limits.max_pixels) {
       __builtin_trap();
     }
-  } catch (const easel::server::ImageHeaderError&) {
+  } catch (const easel::pipeline::ImageHeaderError&) {
   }
   return 0;
 }

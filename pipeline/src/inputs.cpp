@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "easel/pipeline/errors.hpp"
+#include "easel/pipeline/image_header.hpp"
 #include "easel/pipeline/job_directory.hpp"
 
 namespace easel::pipeline::detail {
@@ -34,11 +35,19 @@ std::string read_bounded(const std::string& name, const std::filesystem::path& p
   }
 }
 
-// Decodes to 8-bit BGR. Grey images are replicated to three channels and an alpha channel is
-// dropped; 16-bit images are scaled to 8 bits (value / 257). Anything else is refused. The
-// conversion is recorded.
-cv::Mat decode_image(const std::string& name, const std::string& bytes, const InputLimits& limits,
+// Decodes to 8-bit BGR. The header is read first, so a PNG or JPEG claiming too many pixels (a
+// decompression bomb) or any other format is refused before a decoder allocates anything. Grey
+// images are replicated to three channels and an alpha channel is dropped; 16-bit images are
+// scaled to 8 bits (value / 257). Anything else is refused. The conversion is recorded.
+cv::Mat decode_image(const std::string& name, const std::filesystem::path& path,
+                     const std::string& bytes, const InputLimits& limits,
                      nlohmann::json& description) {
+  ImageInfo header;
+  try {
+    header = read_image_header(bytes, limits.images);
+  } catch (const ImageHeaderError& e) {
+    throw InputError(name, path.string() + ": " + e.what());
+  }
   const std::vector<unsigned char> buf(bytes.begin(), bytes.end());
   cv::Mat raw;
   try {
@@ -46,12 +55,12 @@ cv::Mat decode_image(const std::string& name, const std::string& bytes, const In
   } catch (const cv::Exception& e) {
     throw InputError(name, std::string("cannot decode the image: ") + e.what());
   }
-  if (raw.empty())
-    throw InputError(name, "not an image in a format OpenCV can read (PNG, JPEG, ...)");
-  if (static_cast<double>(raw.rows) * raw.cols > limits.max_pixels) {
-    throw InputError(name, "image has " + std::to_string(raw.cols) + "x" +
-                               std::to_string(raw.rows) + " pixels, more than the limit of " +
-                               std::to_string(limits.max_pixels));
+  if (raw.empty()) throw InputError(name, path.string() + ": the image data cannot be decoded");
+  if (raw.cols != header.width || raw.rows != header.height) {
+    // A decoder that disagrees with the header would bypass the limits checked on it.
+    throw InputError(name, path.string() + ": decodes to " + std::to_string(raw.cols) + "x" +
+                               std::to_string(raw.rows) + ", not the header's " +
+                               std::to_string(header.width) + "x" + std::to_string(header.height));
   }
   std::vector<std::string> conversions;
   if (raw.depth() == CV_16U) {
@@ -102,7 +111,7 @@ LoadedInputs load_inputs(const JobInputs& inputs, const InputLimits& limits) {
     const std::string bytes = read_bounded(name, path, limits);
     nlohmann::json d = {
         {"path", path.string()}, {"bytes", bytes.size()}, {"fingerprint", fingerprint(bytes)}};
-    cv::Mat m = decode_image(name, bytes, limits, d);
+    cv::Mat m = decode_image(name, path, bytes, limits, d);
     loaded.description[name] = d;
     return m;
   };

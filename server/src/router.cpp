@@ -6,13 +6,17 @@
 #include <charconv>
 #include <map>
 
+#include "easel/pipeline/image_header.hpp"
 #include "easel/pipeline/job_directory.hpp"
-#include "easel/server/image_header.hpp"
 #include "easel/server/multipart.hpp"
 #include "samples.hpp"
 
 namespace easel::server {
 namespace http = boost::beast::http;
+using pipeline::ImageFormat;
+using pipeline::ImageHeaderError;
+using pipeline::ImageInfo;
+using pipeline::read_image_header;
 
 namespace {
 
@@ -383,7 +387,7 @@ Reply Router::submit(const Request& req) const {
         part.name == "background_right") {
       ImageInfo info;
       try {
-        info = read_image_header(part.body, options_.jobs.images);
+        info = read_image_header(part.body, options_.jobs.inputs.images);
       } catch (const ImageHeaderError& e) {
         return unprocessable(instance, part.name, e.what());
       }
@@ -448,7 +452,7 @@ Reply Router::submit(const Request& req) const {
     for (const auto& f : sample_files) {
       if (f.field != "calibration") {
         try {
-          images[f.field] = read_image_header(f.bytes, options_.jobs.images);
+          images[f.field] = read_image_header(f.bytes, options_.jobs.inputs.images);
         } catch (const ImageHeaderError& e) {
           return problem_reply(500, "internal", "Internal error",
                                "sample '" + *sample_name + "' " + f.field + ": " + e.what(),

@@ -94,6 +94,17 @@ TEST_F(CliRun, NotAnImage) {
   expect_refused(sample("left.jpg") + " " + (tmp / "notes.png").string(), "not an image");
 }
 
+// A decompression bomb: a PNG header claiming 30000 x 30000 pixels (3.6 GB decoded) and no data.
+// Refused from its header, naming the file and the limit, before any decoder sees it.
+TEST_F(CliRun, ImageOverTheLimitIsRefusedFromItsHeader) {
+  std::string png("\x89PNG\r\n\x1a\n\x00\x00\x00\x0dIHDR\x00\x00\x75\x30\x00\x00\x75\x30", 24);
+  png += std::string("\x08\x02\x00\x00\x00\x00\x00\x00\x00", 9);
+  const auto bomb = tmp / "bomb.png";
+  std::ofstream(bomb, std::ios::binary) << png;
+  expect_refused(bomb.string() + " " + sample("right.jpg"), bomb.string());
+  expect_refused(bomb.string() + " " + sample("right.jpg"), "30000x30000; the limit is 8192x8192");
+}
+
 TEST_F(CliRun, SizesDiffer) {
   cv::imwrite((tmp / "small.png").string(), cv::Mat(10, 10, CV_8UC3, cv::Scalar::all(9)));
   expect_refused(sample("left.jpg") + " " + (tmp / "small.png").string(), "differs");

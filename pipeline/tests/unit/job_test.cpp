@@ -163,6 +163,12 @@ TEST_F(JobTest, BadInputsAreRefusedBeforeAnythingIsWritten) {
   in = inputs;
   in.right = tmp / "small.png";
   expect_input_error(in, s, tmp / "job", "right", "differs");
+  // Over the width limit: refused from the header, before decoding, naming the file and limit.
+  in = inputs;
+  cv::imwrite((tmp / "wide.png").string(), cv::Mat(2, 9000, CV_8UC3, cv::Scalar::all(3)));
+  in.left = tmp / "wide.png";
+  expect_input_error(in, s, tmp / "job", "left",
+                     (tmp / "wide.png").string() + ": PNG is 9000x2; the limit is 8192x8192");
   in = inputs;
   in.background_left = tmp / "l.png";
   expect_input_error(in, s, tmp / "job", "background_right", "both");

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "easel/pipeline/arm.hpp"
+#include "easel/pipeline/image_header.hpp"
 #include "easel/pipeline/job_control.hpp"
 #include "easel/pipeline/observer.hpp"
 #include "easel/pipeline/stage.hpp"
@@ -30,7 +31,7 @@ struct JobInputs {
 /// Limits applied to every input file before it is decoded.
 struct InputLimits {
   std::uintmax_t max_file_bytes = 64ULL << 20;  ///< 64 MiB
-  int max_pixels = 40'000'000;                  ///< 40 megapixels per image
+  ImageLimits images;  ///< width, height and pixels, read from the image header (PNG or JPEG)
 };
 
 struct RunOptions {

@@ -9,8 +9,8 @@
 #include <string>
 
 #include "easel/pipeline/arm.hpp"
+#include "easel/pipeline/image_header.hpp"
 #include "easel/pipeline/job.hpp"
-#include "easel/server/image_header.hpp"
 #include "easel/server/multipart.hpp"
 
 namespace easel::server {
@@ -42,9 +42,9 @@ struct JobLimits {
   std::chrono::seconds retry_after{10};  ///< advertised with 429
   std::size_t replay_events = 20'000;    ///< events kept in memory for ?since= resumption
   std::chrono::milliseconds snapshot_interval{
-      100};                      ///< at most one PNG snapshot per job per interval
-  pipeline::InputLimits inputs;  ///< passed to run_job
-  ImageLimits images;            ///< checked on the upload, before anything is decoded
+      100};  ///< at most one PNG snapshot per job per interval
+  /// Passed to run_job; `inputs.images` is also checked on the upload, before anything is decoded.
+  pipeline::InputLimits inputs;
   MultipartLimits multipart;
   std::size_t max_params_bytes = 256 * 1024;
   std::size_t max_calibration_bytes = 256 * 1024;

@@ -1,9 +1,9 @@
-#include "easel/server/image_header.hpp"
+#include "easel/pipeline/image_header.hpp"
 
 #include <cstring>
 #include <string>
 
-namespace easel::server {
+namespace easel::pipeline {
 namespace {
 
 std::uint32_t be32(std::string_view b, std::size_t at) {
@@ -79,7 +79,7 @@ ImageInfo read_image_header(std::string_view bytes, const ImageLimits& limits) {
              byte(bytes, 2) == 0xFF) {
     info = read_jpeg(bytes);
   } else {
-    throw ImageHeaderError("not a PNG or JPEG image");
+    throw ImageHeaderError("not an image in a format Easel reads (PNG or JPEG)");
   }
   if (info.width <= 0 || info.height <= 0) throw ImageHeaderError("image has a zero dimension");
   if (info.width > limits.max_width || info.height > limits.max_height) {
@@ -89,9 +89,12 @@ ImageInfo read_image_header(std::string_view bytes, const ImageLimits& limits) {
                            std::to_string(limits.max_height));
   }
   if (static_cast<std::int64_t>(info.width) * info.height > limits.max_pixels) {
-    throw ImageHeaderError("image has more than " + std::to_string(limits.max_pixels) + " pixels");
+    throw ImageHeaderError(std::string(to_string(info.format)) + " is " +
+                           std::to_string(info.width) + "x" + std::to_string(info.height) + " = " +
+                           std::to_string(static_cast<std::int64_t>(info.width) * info.height) +
+                           " pixels; the limit is " + std::to_string(limits.max_pixels));
   }
   return info;
 }
 
-}  // namespace easel::server
+}  // namespace easel::pipeline

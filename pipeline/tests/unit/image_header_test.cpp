@@ -1,10 +1,10 @@
-#include "easel/server/image_header.hpp"
+#include "easel/pipeline/image_header.hpp"
 
 #include <gtest/gtest.h>
 
 #include <opencv2/imgcodecs.hpp>
 
-namespace easel::server {
+namespace easel::pipeline {
 namespace {
 
 std::string encode(const cv::Mat& m, const std::string& ext) {
@@ -51,6 +51,12 @@ TEST(ImageHeader, RefusesBombsBeforeDecoding) {
   EXPECT_THROW((void)read_image_header(png_header(101, 10), small), ImageHeaderError);
   EXPECT_THROW((void)read_image_header(png_header(0, 10)), ImageHeaderError);
   EXPECT_THROW((void)read_image_header(png_header(0x80000000U, 1)), ImageHeaderError);
+  try {
+    (void)read_image_header(png_header(7000, 7000));
+    FAIL() << "no error";
+  } catch (const ImageHeaderError& e) {
+    EXPECT_STREQ(e.what(), "PNG is 7000x7000 = 49000000 pixels; the limit is 40000000");
+  }
 }
 
 TEST(ImageHeader, RefusesOtherFormatsAndTruncations) {
@@ -73,4 +79,4 @@ TEST(ImageHeader, RefusesOtherFormatsAndTruncations) {
 }
 
 }  // namespace
-}  // namespace easel::server
+}  // namespace easel::pipeline

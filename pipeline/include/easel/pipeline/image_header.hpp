@@ -1,13 +1,14 @@
 #pragma once
-// Reads an uploaded image's format and size from its first bytes, so an image that is not PNG or
+// Reads an input image's format and size from its first bytes, so an image that is not PNG or
 // JPEG, or that would decode to too many pixels, is refused before any decoder sees it
-// (decompression bombs).
+// (decompression bombs). One reader for every way in: the server checks uploads with it, and
+// run_job checks every input file with it before decoding (`easel run`, the server's worker).
 
 #include <cstdint>
 #include <stdexcept>
 #include <string_view>
 
-namespace easel::server {
+namespace easel::pipeline {
 
 enum class ImageFormat { png, jpeg };
 [[nodiscard]] const char* to_string(ImageFormat f);
@@ -33,4 +34,4 @@ class ImageHeaderError : public std::invalid_argument {
 /// SOF marker before the scan), or the size is zero or over the limits.
 [[nodiscard]] ImageInfo read_image_header(std::string_view bytes, const ImageLimits& limits = {});
 
-}  // namespace easel::server
+}  // namespace easel::pipeline
