@@ -19,6 +19,8 @@ struct ServeArgs {
   server::ServerOptions options;
   std::size_t max_upload_mib = 128;
   long retry_after_s = 10;
+  double read_timeout_s = 30.0;
+  double body_timeout_s = 120.0;
   std::string arm = "model";
 };
 
@@ -28,6 +30,14 @@ int serve(ServeArgs& a) {
   }
   a.options.http.upload_body_bytes = a.max_upload_mib << 20;
   a.options.jobs.retry_after = std::chrono::seconds(a.retry_after_s);
+  if (a.read_timeout_s <= 0.0 || a.body_timeout_s <= 0.0) {
+    std::cerr << "easel: --read-timeout and --body-timeout must be positive\n";
+    return 2;
+  }
+  a.options.http.read_timeout =
+      std::chrono::milliseconds(static_cast<long long>(a.read_timeout_s * 1000.0));
+  a.options.http.body_timeout =
+      std::chrono::milliseconds(static_cast<long long>(a.body_timeout_s * 1000.0));
   // Block the stop signals in every thread (the server's threads inherit the mask) and wait for
   // them here, so no handler runs in signal context.
   sigset_t signals;
@@ -84,9 +94,15 @@ void register_serve(CLI::App& app, int& exit_code) {
   cmd->add_option("--io-threads", o.io_threads, "I/O threads")->capture_default_str();
   cmd->add_option("--max-upload-mib", args->max_upload_mib, "Largest POST /v1/jobs body")
       ->capture_default_str();
+  cmd->add_option("--read-timeout", args->read_timeout_s,
+                  "Seconds to receive a request's header (and idle keep-alive)")
+      ->capture_default_str();
+  cmd->add_option("--body-timeout", args->body_timeout_s, "Seconds to receive a request body")
+      ->capture_default_str();
   cmd->add_option("--max-connections", o.http.max_connections, "Open connections at most")
       ->capture_default_str();
-  cmd->add_option("--max-image-pixels", o.jobs.images.max_pixels, "Pixels per uploaded image")
+  cmd->add_option("--max-image-pixels", o.jobs.inputs.images.max_pixels,
+                  "Pixels per uploaded image")
       ->capture_default_str();
   cmd->add_option("--arm", args->arm,
                   "What jobs paint with: " + pipeline::arm_spec_help() + " (an arm: 1 worker)")

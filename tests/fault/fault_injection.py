@@ -1,0 +1,398 @@
+#!/usr/bin/env python3
+"""Fault injection against a real `easel serve` process: real SQLite, real TCP, real job directories.
+
+    fault_injection.py <easel binary> [test-name...]
+
+Tests (all by default):
+  kill9         SIGKILL in the middle of a job (the bundled vase sample), restart on the same data
+                directory: the job resumes and succeeds; every artifact of a stage finished before
+                the kill has the same sha256 afterwards; PRAGMA integrity_check is "ok".
+  kill9-noresume  the same with --no-resume: the job is marked interrupted with the reason.
+  fsize         the server runs with RLIMIT_FSIZE (SIGXFSZ ignored), as on a full disk: the job
+                fails with a reason naming the write; /healthz, listings and a later job still work.
+  readonly      the job directories made read-only (chmod): the same. Skipped, saying so, when the
+                process can write anyway (root ignores the mode bits).
+  slowloris     a request header sent a byte at a time, and a body that stops halfway: the server
+                closes both at its header/body deadline (--read-timeout / --body-timeout) while
+                answering other clients at once.
+
+Prints one line per test (PASS / SKIP with the reason) and, for the report, the figures measured;
+exits non-zero on the first failure with the server's log tail.
+"""
+
+import hashlib
+import json
+import os
+import re
+import resource
+import shutil
+import signal
+import socket
+import sqlite3
+import subprocess
+import sys
+import tempfile
+import time
+import urllib.error
+import urllib.request
+
+EASEL = None
+FIGURES = {}
+
+
+class Failure(Exception):
+    pass
+
+
+def check(condition, message):
+    if not condition:
+        raise Failure(message)
+
+
+class Server:
+    """One `easel serve` child on a free port; `preexec` runs in the child before exec."""
+
+    def __init__(self, data_dir, extra=(), preexec=None):
+        self.data_dir = data_dir
+        os.makedirs(data_dir, exist_ok=True)
+        self.log_path = os.path.join(os.path.dirname(data_dir), "server-%d.log" % time.time_ns())
+        self.log = open(self.log_path, "w+")
+        self.process = subprocess.Popen(
+            [EASEL, "serve", "--port", "0", "--data-dir", data_dir, "--no-dashboard", *extra],
+            stdout=self.log, stderr=self.log, preexec_fn=preexec)
+        deadline = time.time() + 30
+        while time.time() < deadline:
+            self.log.seek(0)
+            match = re.search(r"serving on http://([0-9.]+):([0-9]+)/", self.log.read())
+            if match:
+                self.host, self.port = match.group(1), int(match.group(2))
+                self.url = "http://%s:%d" % (self.host, self.port)
+                return
+            if self.process.poll() is not None:
+                raise Failure("easel serve exited early:\n" + self.log_tail())
+            time.sleep(0.05)
+        raise Failure("easel serve did not report its port")
+
+    def log_tail(self, lines=30):
+        self.log.seek(0)
+        return "".join(self.log.readlines()[-lines:])
+
+    def request(self, method, path, body=None, headers=None, timeout=10):
+        req = urllib.request.Request(self.url + path, data=body, method=method,
+                                     headers=headers or {})
+        try:
+            with urllib.request.urlopen(req, timeout=timeout) as r:
+                return r.status, r.read()
+        except urllib.error.HTTPError as e:
+            return e.code, e.read()
+
+    def json(self, path):
+        status, body = self.request("GET", path)
+        check(status == 200, "GET %s: %d %s" % (path, status, body[:200]))
+        return json.loads(body)
+
+    def submit(self, fields):
+        boundary = "fault-injection-boundary"
+        body = b""
+        for name, (content, content_type, filename) in fields.items():
+            body += b"--" + boundary.encode() + b"\r\n"
+            disposition = 'form-data; name="%s"' % name
+            if filename:
+                disposition += '; filename="%s"' % filename
+            body += b"Content-Disposition: " + disposition.encode() + b"\r\n"
+            if content_type:
+                body += b"Content-Type: " + content_type.encode() + b"\r\n"
+            body += b"\r\n" + content + b"\r\n"
+        body += b"--" + boundary.encode() + b"--\r\n"
+        return self.request("POST", "/v1/jobs", body,
+                            {"Content-Type": "multipart/form-data; boundary=" + boundary})
+
+    def submit_sample(self):
+        status, body = self.submit({"sample": (b"vase", None, None)})
+        check(status == 202, "submitting the sample: %d %s" % (status, body[:300]))
+        return json.loads(body)["id"]
+
+    def wait(self, job_id, states, timeout=300):
+        deadline = time.time() + timeout
+        while time.time() < deadline:
+            job = self.json("/v1/jobs/" + job_id)
+            if job["state"] in states:
+                return job
+            time.sleep(0.1)
+        raise Failure("job %s not in %s after %d s (last: %s)" % (job_id, states, timeout, job))
+
+    def kill9(self):
+        self.process.send_signal(signal.SIGKILL)
+        self.process.wait(timeout=10)
+
+    def stop(self):
+        if self.process.poll() is None:
+            self.process.send_signal(signal.SIGTERM)
+            try:
+                self.process.wait(timeout=60)
+            except subprocess.TimeoutExpired:
+                self.process.kill()
+                self.process.wait()
+        self.log.close()
+
+
+def integrity(data_dir):
+    db = sqlite3.connect(os.path.join(data_dir, "easel.db"))
+    try:
+        return db.execute("PRAGMA integrity_check").fetchone()[0]
+    finally:
+        db.close()
+
+
+def finished_artifacts(server, job_id):
+    """sha256 of every artifact of every stage the manifest lists as succeeded."""
+    status, body = server.request("GET", "/v1/jobs/%s/artifacts/manifest.json" % job_id)
+    if status != 200:
+        return {}
+    manifest = json.loads(body)
+    sums = {}
+    for stage in manifest.get("stages", []):
+        if stage.get("status") != "succeeded":
+            continue
+        for name in stage.get("artifacts", []):
+            s, data = server.request("GET", "/v1/jobs/%s/artifacts/%s" % (job_id, name))
+            check(s == 200, "artifact %s of a finished stage: %d" % (name, s))
+            sums[name] = hashlib.sha256(data).hexdigest()
+    return sums
+
+
+def kill_mid_job(scratch, resume):
+    data = os.path.join(scratch, "data")
+    server = Server(data)
+    try:
+        job_id = server.submit_sample()
+        # Mid-job: at least two stages finished (ingest and one more), the job still running.
+        deadline = time.time() + 300
+        sums = {}
+        while time.time() < deadline:
+            job = server.json("/v1/jobs/" + job_id)
+            check(job["state"] in ("queued", "running"),
+                  "the job ended (%s) before it could be killed: %s" % (job["state"], job))
+            sums = finished_artifacts(server, job_id)
+            if len(sums) >= 3 and job["state"] == "running":
+                break
+            time.sleep(0.05)
+        check(len(sums) >= 3, "no finished stages to check after 300 s")
+        server.kill9()
+    finally:
+        server.stop()
+    check(integrity(data) == "ok", "integrity_check after SIGKILL: " + integrity(data))
+
+    server = Server(data, [] if resume else ["--no-resume"])
+    try:
+        started = time.time()
+        job = server.wait(job_id, ("succeeded", "failed", "interrupted", "cancelled"))
+        if resume:
+            check(job["state"] == "succeeded", "resumed job ended %s: %s" % (job["state"], job))
+            FIGURES["kill9_resume_to_success_s"] = round(time.time() - started, 1)
+        else:
+            check(job["state"] == "interrupted", "job ended %s, not interrupted" % job["state"])
+            check(job.get("error"), "an interrupted job names why")
+        after = {name: hashlib.sha256(server.request(
+            "GET", "/v1/jobs/%s/artifacts/%s" % (job_id, name))[1]).hexdigest() for name in sums}
+        changed = [n for n in sums if sums[n] != after[n]]
+        check(not changed, "artifacts changed across the kill: %s" % changed)
+        FIGURES["kill9_artifacts_checked" + ("" if resume else "_noresume")] = len(sums)
+        listed = server.json("/v1/jobs/" + job_id)["artifacts"]
+        missing = [n for n in sums if n not in listed]
+        check(not missing, "finished artifacts no longer listed: %s" % missing)
+    finally:
+        server.stop()
+    check(integrity(data) == "ok", "integrity_check after the restart: " + integrity(data))
+
+
+def test_kill9(scratch):
+    kill_mid_job(scratch, resume=True)
+
+
+def test_kill9_noresume(scratch):
+    kill_mid_job(scratch, resume=False)
+
+
+def synthetic_png(width, height, shift):
+    """A gradient with a disc, the disc moved `shift` pixels: a crude stereo pair."""
+    import struct
+    import zlib
+    rows = []
+    cx, cy, r = width // 2 + shift, height // 2, min(width, height) // 4
+    for y in range(height):
+        row = bytearray(b"\x00")
+        for x in range(width):
+            inside = (x - cx) ** 2 + (y - cy) ** 2 < r * r
+            row += bytes((200, 40, 40) if inside else ((x * 2) % 256, (y * 2) % 256, 180))
+        rows.append(bytes(row))
+
+    def chunk(kind, payload):
+        return (struct.pack(">I", len(payload)) + kind + payload +
+                struct.pack(">I", zlib.crc32(kind + payload) & 0xffffffff))
+    return (b"\x89PNG\r\n\x1a\n" +
+            chunk(b"IHDR", struct.pack(">IIBBBBB", width, height, 8, 2, 0, 0, 0)) +
+            chunk(b"IDAT", zlib.compress(b"".join(rows))) + chunk(b"IEND", b""))
+
+
+def still_serving(server):
+    """/healthz, the job list and a small new job (its files under the limit) all still work."""
+    status, _ = server.request("GET", "/healthz")
+    check(status == 200, "/healthz after the failure: %d" % status)
+    server.json("/v1/jobs")
+    status, body = server.submit({"left": (synthetic_png(160, 120, 6), "image/png", "l.png"),
+                                  "right": (synthetic_png(160, 120, 0), "image/png", "r.png")})
+    check(status == 202, "a new job after the failure: %d %s" % (status, body[:200]))
+    job = server.wait(json.loads(body)["id"], ("succeeded", "failed", "cancelled", "interrupted"))
+    check(job["state"] == "succeeded", "the small job after the failure: %s" % job)
+    return job
+
+
+def failing_write_job(server):
+    job_id = server.submit_sample()
+    job = server.wait(job_id, ("succeeded", "failed", "cancelled", "interrupted"))
+    check(job["state"] == "failed", "the job %s although its writes fail" % job["state"])
+    error = job.get("error", "")
+    check(re.search(r"(too large|No space|Read-only|Permission denied|cannot write|write)", error,
+                    re.I), "the job's error does not say what failed: %r" % error)
+    return error
+
+
+def test_fsize(scratch):
+    limit = 256 * 1024  # easel.db and the uploads stay below; the decoded PNGs do not
+
+    def limit_writes():
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)  # write() then fails with EFBIG
+        resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit))
+
+    server = Server(os.path.join(scratch, "data"), preexec=limit_writes)
+    try:
+        FIGURES["fsize_error"] = failing_write_job(server)
+        small = still_serving(server)
+        FIGURES["fsize_small_job_after"] = small["state"] + (
+            ": " + small["error"] if small.get("error") else "")
+    finally:
+        server.stop()
+
+
+def test_readonly(scratch):
+    data = os.path.join(scratch, "data")
+    server = Server(data)
+    jobs = os.path.join(data, "jobs")
+    try:
+        os.makedirs(jobs, exist_ok=True)
+        os.chmod(jobs, 0o555)
+        probe = os.path.join(jobs, "probe")
+        try:
+            open(probe, "w").close()
+            os.remove(probe)
+            return "SKIP: this process writes into a 0555 folder anyway (root); see the fsize test"
+        except PermissionError:
+            pass
+        status, body = server.submit({"sample": (b"vase", None, None)})
+        if status == 202:
+            job = server.wait(json.loads(body)["id"], ("succeeded", "failed", "cancelled"))
+            check(job["state"] == "failed", "job %s in a read-only data directory" % job["state"])
+        else:
+            check(500 <= status < 600 or status == 507, "submission answered %d" % status)
+        status, _ = server.request("GET", "/healthz")
+        check(status == 200, "/healthz with a read-only data directory: %d" % status)
+    finally:
+        os.chmod(jobs, 0o755)
+        server.stop()
+    return None
+
+
+def closed_within(sock, seconds, trickle=None):
+    """Sends `trickle` a byte at a time (0.25 s apart) until the server closes; the elapsed time."""
+    start = time.time()
+    sock.settimeout(0.25)
+    i = 0
+    while time.time() - start < seconds:
+        if trickle is not None and i < len(trickle):
+            try:
+                sock.send(trickle[i:i + 1])
+            except (BrokenPipeError, ConnectionResetError):
+                return time.time() - start
+            i += 1
+        try:
+            data = sock.recv(4096)
+            if data == b"":
+                return time.time() - start
+        except socket.timeout:
+            continue
+        except ConnectionResetError:
+            return time.time() - start
+    return None
+
+
+def test_slowloris(scratch):
+    server = Server(os.path.join(scratch, "data"), ["--read-timeout", "2", "--body-timeout", "3"])
+    try:
+        header = socket.create_connection((server.host, server.port))
+        endless = b"GET /healthz HTTP/1.1\r\nHost: x\r\n" + b"X-Slow: " + b"a" * 4000
+        body = socket.create_connection((server.host, server.port))
+        body_connected = time.time()
+        body.sendall(b"POST /v1/jobs HTTP/1.1\r\nHost: x\r\nContent-Type: multipart/form-data; "
+                     b"boundary=b\r\nContent-Length: 100000\r\n\r\n--b\r\n")
+        # Other clients are answered at once meanwhile.
+        t0 = time.time()
+        status, _ = server.request("GET", "/healthz", timeout=5)
+        check(status == 200, "/healthz while two clients stall: %d" % status)
+        FIGURES["slowloris_healthz_ms"] = round((time.time() - t0) * 1e3, 1)
+        took = closed_within(header, 15, trickle=endless)
+        check(took is not None, "a header trickled a byte per 0.25 s was not cut within 15 s")
+        FIGURES["slowloris_header_closed_after_s"] = round(took, 1)
+        check(closed_within(body, 15) is not None,
+              "a body that stopped halfway was not cut within 15 s")
+        FIGURES["slowloris_body_closed_after_s"] = round(time.time() - body_connected, 1)
+        status, _ = server.request("GET", "/healthz", timeout=5)
+        check(status == 200, "/healthz after the stalled clients: %d" % status)
+        header.close()
+        body.close()
+    finally:
+        server.stop()
+
+
+TESTS = {
+    "kill9": test_kill9,
+    "kill9-noresume": test_kill9_noresume,
+    "fsize": test_fsize,
+    "readonly": test_readonly,
+    "slowloris": test_slowloris,
+}
+
+
+def main():
+    global EASEL
+    if len(sys.argv) < 2:
+        print(__doc__, file=sys.stderr)
+        return 2
+    EASEL = os.path.abspath(sys.argv[1])
+    names = sys.argv[2:] or list(TESTS)
+    for name in names:
+        if name not in TESTS:
+            print("unknown test %r (known: %s)" % (name, ", ".join(TESTS)), file=sys.stderr)
+            return 2
+    for name in names:
+        scratch = tempfile.mkdtemp(prefix="easel-fault-")
+        t0 = time.time()
+        try:
+            note = TESTS[name](scratch)
+        except Failure as e:
+            print("FAIL %s: %s" % (name, e))
+            for log in sorted(f for f in os.listdir(scratch) if f.endswith(".log")):
+                print("--- %s (tail) ---" % log)
+                print("".join(open(os.path.join(scratch, log)).readlines()[-20:]))
+            return 1
+        finally:
+            shutil.rmtree(scratch, ignore_errors=True)
+        took = time.time() - t0
+        print("%s %s (%.1f s)%s" % ("SKIP" if note else "PASS", name, took,
+                                   (": " + note[6:]) if note else ""))
+    print("figures: " + json.dumps(FIGURES, sort_keys=True))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
