@@ -4,6 +4,7 @@
 #   make test  installs what is missing, builds, and runs every test (release, then the sanitizer unit tests)
 #   make fuzz  the libFuzzer targets: corpus replay plus FUZZ_SECONDS of fuzzing per target (not yet part of
 #              `make test`: a complete green pass has not been seen)
+#   make test-tsan  the server's unit + integration tests under ThreadSanitizer (not part of `make test`)
 #   make run-offline  the same sample through `easel run` alone (no server, the 2D paint model)
 
 SAMPLE := assets/samples/vase
@@ -11,7 +12,7 @@ OUT    ?= out/sample
 JOBS   ?= $(shell nproc)
 FUZZ_SECONDS ?= 20
 
-.PHONY: deps build run run-offline test test-release test-sanitizers fuzz format clean
+.PHONY: deps build run run-offline test test-release test-sanitizers test-tsan fuzz format clean
 
 deps:
 	scripts/install-deps
@@ -35,6 +36,11 @@ test-sanitizers: deps
 	cmake --preset asan-ubsan
 	cmake --build --preset asan-ubsan -j $(JOBS)
 	ctest --preset asan-ubsan -j $(JOBS)
+
+test-tsan: deps
+	cmake --preset tsan
+	cmake --build --preset tsan -j $(JOBS)
+	ctest --preset tsan -j $(JOBS)
 
 fuzz: deps
 	JOBS=$(JOBS) scripts/run-fuzzers $(FUZZ_SECONDS)
