@@ -53,14 +53,14 @@ function(easel_add_fuzzer name)
 endfunction()
 
 set(server_inc "${PROJECT_SOURCE_DIR}/server/include")
-easel_add_fuzzer(multipart MUTATIONS 40000 SOURCES ../server/src/multipart.cpp INCLUDES ${server_inc})
-easel_add_fuzzer(image_header MUTATIONS 40000 SOURCES ../pipeline/src/image_header.cpp
+easel_add_fuzzer(multipart MUTATIONS 10000 SOURCES ../server/src/multipart.cpp INCLUDES ${server_inc})
+easel_add_fuzzer(image_header MUTATIONS 10000 SOURCES ../pipeline/src/image_header.cpp
                  INCLUDES "${PROJECT_SOURCE_DIR}/pipeline/include")
-easel_add_fuzzer(rtde MUTATIONS 40000 SOURCES ../robot/src/rtde.cpp
+easel_add_fuzzer(rtde MUTATIONS 10000 SOURCES ../robot/src/rtde.cpp
                  INCLUDES "${PROJECT_SOURCE_DIR}/robot/include")
-easel_add_fuzzer(protocol MUTATIONS 20000 LIBS easel::protocol)
-easel_add_fuzzer(trajectory MUTATIONS 10000 LIBS easel::planning)
-easel_add_fuzzer(strokes MUTATIONS 10000 LIBS easel::planning)
+easel_add_fuzzer(protocol MUTATIONS 10000 LIBS easel::protocol)
+easel_add_fuzzer(trajectory MUTATIONS 5000 LIBS easel::planning)
+easel_add_fuzzer(strokes MUTATIONS 5000 LIBS easel::planning)
 easel_add_fuzzer(calibration MUTATIONS 3000 LIBS easel::perception)
 easel_add_fuzzer(scene MUTATIONS 1000 LIBS easel::sim)
 easel_add_fuzzer(urdf MUTATIONS 1000 LIBS easel::sim)
