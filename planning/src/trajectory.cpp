@@ -105,6 +105,14 @@ void from_json(const nlohmann::json& j, Motion& m) {
                                   : std::vector<ToolPoint>{};
   m.stroke = j.contains("stroke") ? get_field<int>(j, "stroke", where) : -1;
   m.colour = j.contains("colour") ? get_field<int>(j, "colour", where) : -1;
+  // -1 means "none" and is written by leaving the field out, so a given index must be >= 0 (a
+  // negative one would not read back as itself; found by fuzz/trajectory_fuzz.cpp).
+  if (j.contains("stroke") && m.stroke < 0) {
+    throw std::invalid_argument(where + ": stroke must be >= 0 (leave it out for none)");
+  }
+  if (j.contains("colour") && m.colour < 0) {
+    throw std::invalid_argument(where + ": colour must be >= 0 (leave it out for none)");
+  }
   m.radius_mm = j.contains("radius_mm") ? get_field<double>(j, "radius_mm", where) : 0.0;
   if (!(m.radius_mm >= 0.0)) throw std::invalid_argument(where + ": radius_mm must be >= 0");
 }

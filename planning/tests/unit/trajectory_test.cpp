@@ -56,8 +56,9 @@ TEST(Trajectory, RefusesMissingMotionsAndNonIntegerIndicesAsInvalidArgument) {
   nlohmann::json j = two_strokes();
   j.erase("motions");
   EXPECT_THROW((void)j.get<Trajectory>(), std::invalid_argument);
-  for (const nlohmann::json& bad : {nlohmann::json(1e300), nlohmann::json(1.5),
-                                    nlohmann::json(1LL << 40), nlohmann::json("1")}) {
+  for (const nlohmann::json& bad :
+       {nlohmann::json(1e300), nlohmann::json(1.5), nlohmann::json(1LL << 40), nlohmann::json("1"),
+        nlohmann::json(-10)}) {
     j = two_strokes();
     j["motions"][1]["stroke"] = bad;
     EXPECT_THROW((void)j.get<Trajectory>(), std::invalid_argument) << bad.dump();
