@@ -163,6 +163,12 @@ TEST_F(JobTest, BadInputsAreRefusedBeforeAnythingIsWritten) {
   in = inputs;
   in.right = tmp / "small.png";
   expect_input_error(in, s, tmp / "job", "right", "differs");
+  // Over the width limit: refused from the header, before decoding, naming the file and limit.
+  in = inputs;
+  cv::imwrite((tmp / "wide.png").string(), cv::Mat(2, 9000, CV_8UC3, cv::Scalar::all(3)));
+  in.left = tmp / "wide.png";
+  expect_input_error(in, s, tmp / "job", "left",
+                     (tmp / "wide.png").string() + ": PNG is 9000x2; the limit is 8192x8192");
   in = inputs;
   in.background_left = tmp / "l.png";
   expect_input_error(in, s, tmp / "job", "background_right", "both");
@@ -215,6 +221,9 @@ TEST(LoadParamsFile, ReportsParseErrors) {
   write_file_atomic(tmp / "q.json", std::string("[1]"));
   EXPECT_THROW((void)load_params_file(tmp / "q.json"), ParamError);
   EXPECT_THROW((void)load_params_file(tmp / "none.json"), ParamError);
+  // A number beyond double is nlohmann's out_of_range, not parse_error (fuzz finding).
+  write_file_atomic(tmp / "r.json", std::string(R"({"trimap": {"smoothing_radius": 1e3000}})"));
+  EXPECT_THROW((void)load_params_file(tmp / "r.json"), ParamError);
 }
 
 }  // namespace
