@@ -321,6 +321,16 @@ cv::Mat rectify_canvas(const cv::Mat& image, const CanvasLocation& location,
   cv::warpPerspective(image, out, cv::Mat(to_px * location.image_to_canvas), size, cv::INTER_LINEAR,
                       cv::BORDER_REPLICATE);
   if (!options.photometric) return out;
+  for (std::size_t c = 0; c < 4; ++c) {
+    const auto& lv = location.levels[c];
+    for (int k = 0; k < 3; ++k) {
+      if (!(lv.white[k] - lv.black[k] >= 1.0) || !std::isfinite(lv.white[k] + lv.black[k])) {
+        throw std::invalid_argument("rectify_canvas: location.levels[" + std::to_string(c) +
+                                    "]: white must exceed black in every channel (a location "
+                                    "from locate_canvas has them)");
+      }
+    }
+  }
 
   // Bilinear in the rectangle of the four marker centres (which encloses the canvas).
   std::array<cv::Point2d, 4> centre;

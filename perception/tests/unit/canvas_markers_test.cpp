@@ -184,6 +184,15 @@ TEST(CanvasMarkers, APhotoWithoutAMarkerNamesTheMissingIds) {
               testing::ThrowsMessage<CanvasNotFound>(testing::HasSubstr(
                   "id 0 (top-left), 1 (top-right), 2 (bottom-right), 3 (bottom-left)")));
   EXPECT_THROW((void)locate_canvas(cv::Mat(), {}), std::invalid_argument);
+  // A hand-made location without measured levels cannot be corrected photometrically.
+  CanvasLocation bare;
+  bare.image_to_canvas = cv::Matx33d::eye();
+  EXPECT_THAT(
+      [&] {
+        (void)rectify_canvas(blank, bare, l, {2.0, true});
+      },
+      testing::ThrowsMessage<std::invalid_argument>(testing::HasSubstr("levels[0]")));
+  EXPECT_EQ(rectify_canvas(blank, bare, l, {2.0, false}).size(), cv::Size(800, 600));
 }
 
 }  // namespace
