@@ -35,4 +35,10 @@ if(EASEL_BUILD_TESTS)
     set_tests_properties(integration.server.readme_curl_examples PROPERTIES LABELS integration
                          TIMEOUT 300)
   endif()
+  # A real `easel serve` killed with SIGKILL mid-job and restarted: no sequence number repeats.
+  add_test(NAME integration.server.seq_after_sigkill
+           COMMAND python3 "${CMAKE_CURRENT_SOURCE_DIR}/tests/seq_after_sigkill_test.py"
+                   "$<TARGET_FILE:easel>" "${PROJECT_SOURCE_DIR}")
+  set_tests_properties(integration.server.seq_after_sigkill PROPERTIES LABELS integration
+                       SKIP_RETURN_CODE 77 TIMEOUT 300)
 endif()

@@ -6,10 +6,23 @@
 
 namespace easel::server {
 
-EventHub::EventHub(std::uint64_t last_seq, std::size_t replay_capacity)
-    : seq_(last_seq), capacity_(replay_capacity == 0 ? 1 : replay_capacity) {
+EventHub::EventHub(std::uint64_t last_seq, std::size_t replay_capacity, SeqReservation reservation)
+    : seq_(last_seq),
+      reservation_(std::move(reservation)),
+      reserved_up_to_(last_seq),
+      capacity_(replay_capacity == 0 ? 1 : replay_capacity) {
+  if (reservation_.block == 0) reservation_.block = 1;
   // Events retained before a restart are gone; a client resuming from an older seq must resync.
   discarded_up_to_ = last_seq;
+}
+
+std::uint64_t EventHub::next_seq() {
+  if (reservation_.persist && seq_ >= reserved_up_to_) {
+    const std::uint64_t up_to = seq_ + reservation_.block;
+    reservation_.persist(up_to);  // first: a number is only handed out once it is durable
+    reserved_up_to_ = up_to;
+  }
+  return ++seq_;
 }
 
 FramePtr EventHub::make_frame(const std::string& job, const protocol::EventData& data,
@@ -35,7 +48,7 @@ void EventHub::fan_out(const FramePtr& frame) {
 
 FramePtr EventHub::publish(const std::string& job, protocol::EventData data) {
   const std::lock_guard lock(mutex_);
-  auto frame = make_frame(job, data, ++seq_);
+  auto frame = make_frame(job, data, next_seq());
   recent_.push_back(frame);
   while (recent_.size() > capacity_) {
     discarded_up_to_ = recent_.front()->seq;
@@ -49,7 +62,7 @@ FramePtr EventHub::publish_snapshot(const std::string& job, const std::string& s
                                     std::string png, int width, int height) {
   const std::lock_guard lock(mutex_);
   const auto bytes = static_cast<std::uint64_t>(png.size());
-  auto base = make_frame(job, protocol::SnapshotEventData{stage, bytes, width, height}, ++seq_);
+  auto base = make_frame(job, protocol::SnapshotEventData{stage, bytes, width, height}, next_seq());
   auto frame = std::make_shared<OutFrame>(*base);
   frame->snapshot = true;
   frame->binary = std::make_shared<const std::string>(std::move(png));

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -35,9 +36,21 @@ class EventSink {
   virtual void go_away() = 0;
 };
 
+/// Makes sequence numbers durable without a write per event (hi/lo allocation): before the hub
+/// hands out a number above the last reservation it calls `persist(seq + block - 1)`, and a
+/// restarted hub starts above the persisted value. A crash then skips at most `block` numbers and
+/// never repeats one. `persist` runs under the hub's lock and may throw (the publish then throws
+/// and hands out nothing).
+struct SeqReservation {
+  std::function<void(std::uint64_t reserved_up_to)> persist;  ///< empty: nothing is persisted
+  std::uint64_t block = 1024;
+};
+
 class EventHub {
  public:
-  EventHub(std::uint64_t last_seq, std::size_t replay_capacity);
+  /// `last_seq`: the highest number that may have been handed out before (the persisted
+  /// reservation after a restart); the first event gets last_seq + 1.
+  EventHub(std::uint64_t last_seq, std::size_t replay_capacity, SeqReservation reservation = {});
 
   /// Assigns the next sequence number, serialises, remembers (except snapshots) and delivers.
   FramePtr publish(const std::string& job, protocol::EventData data);
@@ -61,6 +74,7 @@ class EventHub {
 
  private:
   FramePtr make_frame(const std::string& job, const protocol::EventData& data, std::uint64_t seq);
+  std::uint64_t next_seq();             // under mutex_
   void fan_out(const FramePtr& frame);  // under mutex_
 
   struct Subscriber {
@@ -69,6 +83,8 @@ class EventHub {
   };
   mutable std::mutex mutex_;
   std::uint64_t seq_;
+  SeqReservation reservation_;
+  std::uint64_t reserved_up_to_;  // numbers up to this one are covered by a persisted reservation
   std::size_t capacity_;
   std::deque<FramePtr> recent_;
   std::uint64_t discarded_up_to_ = 0;  // highest seq dropped from recent_

@@ -97,6 +97,8 @@ JobStore::JobStore(const std::filesystem::path& file) {
          " fingerprint TEXT NOT NULL DEFAULT '',"
          " inputs TEXT NOT NULL,"
          " doc TEXT NOT NULL);");
+    exec(db_,
+         "CREATE TABLE IF NOT EXISTS counters (name TEXT PRIMARY KEY, value INTEGER NOT NULL);");
   } catch (const std::exception& e) {
     sqlite3_close(db_);
     db_ = nullptr;
@@ -162,6 +164,21 @@ std::vector<StoredJob> JobStore::all() const {
 std::uint64_t JobStore::max_seq() const {
   const std::lock_guard lock(mutex_);
   Statement s(db_, "SELECT COALESCE(MAX(last_seq), 0) FROM jobs");
+  return s.step() ? static_cast<std::uint64_t>(s.integer(0)) : 0;
+}
+
+void JobStore::reserve_seq(std::uint64_t up_to) {
+  const std::lock_guard lock(mutex_);
+  Statement s(db_,
+              "INSERT INTO counters (name, value) VALUES ('reserved_seq', ?1) "
+              "ON CONFLICT(name) DO UPDATE SET value = MAX(value, excluded.value)");
+  s.bind(1, static_cast<std::int64_t>(up_to));
+  (void)s.step();
+}
+
+std::uint64_t JobStore::reserved_seq() const {
+  const std::lock_guard lock(mutex_);
+  Statement s(db_, "SELECT value FROM counters WHERE name = 'reserved_seq'");
   return s.step() ? static_cast<std::uint64_t>(s.integer(0)) : 0;
 }
 

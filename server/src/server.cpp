@@ -1,5 +1,6 @@
 #include "easel/server/server.hpp"
 
+#include <algorithm>
 #include <boost/asio/executor_work_guard.hpp>
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/ip/address.hpp>
@@ -25,7 +26,11 @@ struct Server::Impl {
   explicit Impl(ServerOptions o)
       : options(std::move(o)),
         store(prepared(options.data_dir)),
-        hub(store.max_seq(), options.jobs.replay_events),
+        // Above both the persisted reservation and any job's last_seq (a store written before
+        // reservations existed has only the latter).
+        hub(std::max(store.max_seq(), store.reserved_seq()), options.jobs.replay_events,
+            {[this](std::uint64_t up_to) { store.reserve_seq(up_to); },
+             options.jobs.seq_reservation_block}),
         jobs(options, store, hub, metrics),
         router(options, jobs, metrics),
         ioc(std::max(1, options.io_threads)),

@@ -64,6 +64,47 @@ TEST(EventHub, AsksForResyncWhenEventsWereDiscarded) {
   EXPECT_EQ(hub.subscribe(std::make_shared<Collector>(), "j", 3).replay.size(), 3U);
 }
 
+TEST(EventHub, ReservesSequenceNumbersBeforeHandingThemOut) {
+  std::vector<std::uint64_t> reserved;
+  std::uint64_t highest = 0;
+  const auto check_and_record = [&](std::uint64_t up_to) { reserved.push_back(up_to); };
+  {
+    EventHub hub(0, 10, {check_and_record, 100});
+    auto c = std::make_shared<Collector>();
+    (void)hub.subscribe(c, "", std::nullopt);
+    for (int i = 0; i < 250; ++i) {
+      hub.publish("j", protocol::LogEventData{"info", std::to_string(i)});
+      // Every number handed out is covered by a reservation made before it.
+      ASSERT_FALSE(reserved.empty());
+      EXPECT_LE(c->frames.back()->seq, reserved.back());
+    }
+    hub.publish_snapshot("j", "paint", "PNG", 1, 1);
+    highest = c->frames.back()->seq;
+    EXPECT_EQ(highest, 251U);
+  }
+  EXPECT_EQ(reserved, (std::vector<std::uint64_t>{100, 200, 300}));
+  // A hub started from the last reservation (as after a crash) never repeats a number.
+  EventHub restarted(reserved.back(), 10, {check_and_record, 100});
+  auto c = std::make_shared<Collector>();
+  (void)restarted.subscribe(c, "", std::nullopt);
+  restarted.publish("j", protocol::LogEventData{"info", "after"});
+  EXPECT_GT(c->frames.back()->seq, highest);
+  EXPECT_EQ(reserved.back(), 400U);
+}
+
+TEST(EventHub, HandsOutNothingWhenTheReservationFails) {
+  bool fail = true;
+  EventHub hub(5, 10,
+               {[&](std::uint64_t) {
+                  if (fail) throw std::runtime_error("disk full");
+                },
+                10});
+  EXPECT_THROW(hub.publish("j", protocol::LogEventData{"info", "x"}), std::runtime_error);
+  EXPECT_EQ(hub.last_seq(), 5U);
+  fail = false;
+  EXPECT_EQ(hub.publish("j", protocol::LogEventData{"info", "y"})->seq, 6U);
+}
+
 TEST(EventHub, DropsExpiredSubscribersAndTellsLiveOnesToGoAway) {
   EventHub hub(0, 10);
   auto keep = std::make_shared<Collector>();

@@ -55,6 +55,20 @@ TEST(JobStore, UsesWalAndRefusesDuplicates) {
   EXPECT_THROW(store.update(make("missing").job), std::out_of_range);
 }
 
+TEST(JobStore, KeepsTheSequenceReservationAcrossReopen) {
+  testing::ScratchDir dir;
+  {
+    JobStore store(dir / "easel.db");
+    EXPECT_EQ(store.reserved_seq(), 0U);
+    store.reserve_seq(1024);
+    store.reserve_seq(2048);
+    store.reserve_seq(1000);  // never lowered
+    EXPECT_EQ(store.reserved_seq(), 2048U);
+  }
+  JobStore store(dir / "easel.db");
+  EXPECT_EQ(store.reserved_seq(), 2048U);
+}
+
 TEST(JobStore, NamesTheFileItCannotOpen) {
   testing::ScratchDir dir;
   try {

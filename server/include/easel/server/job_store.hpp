@@ -43,6 +43,12 @@ class JobStore {
   [[nodiscard]] std::vector<StoredJob> all() const;
   /// The largest last_seq of any job (so sequence numbers keep increasing across restarts).
   [[nodiscard]] std::uint64_t max_seq() const;
+  /// The event sequence numbers handed out may reach `up_to` before the next reservation (the
+  /// hub's high-water mark). Written through before the hub hands out a number above the last
+  /// one, so a crash can never make a restarted server repeat a number.
+  void reserve_seq(std::uint64_t up_to);
+  /// The last reservation; 0 when none was made.
+  [[nodiscard]] std::uint64_t reserved_seq() const;
 
  private:
   mutable std::mutex mutex_;  // one connection, used by I/O and worker threads

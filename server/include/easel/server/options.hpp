@@ -41,6 +41,9 @@ struct JobLimits {
   std::size_t queue_capacity = 16;       ///< queued (not running) jobs; more → 429
   std::chrono::seconds retry_after{10};  ///< advertised with 429
   std::size_t replay_events = 20'000;    ///< events kept in memory for ?since= resumption
+  /// Sequence numbers are reserved in the store this many at a time (one SQLite write per block);
+  /// a crash skips at most this many and never repeats one.
+  std::uint64_t seq_reservation_block = 1024;
   std::chrono::milliseconds snapshot_interval{
       100};                      ///< at most one PNG snapshot per job per interval
   pipeline::InputLimits inputs;  ///< passed to run_job
