@@ -55,4 +55,9 @@ void FanOutObserver::on_pause(const std::string& stage, bool paused) {
     t->on_pause(stage, paused);
 }
 
+void FanOutObserver::on_arm_state(const std::string& stage, const ArmStateEvent& state) {
+  for (auto* t : targets_)
+    t->on_arm_state(stage, state);
+}
+
 }  // namespace easel::pipeline

@@ -1,11 +1,14 @@
 #include "stages/arm_painter.hpp"
 
+#include <atomic>
 #include <chrono>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
 #include "easel/perception/color_space.hpp"
 #include "easel/planning/execution.hpp"
+#include "stages/arm_job_control.hpp"
+#include "stages/arm_state_sampler.hpp"
 
 namespace easel::pipeline::stages::detail {
 
@@ -37,6 +40,7 @@ cv::Mat ArmPainter::sensed_bgr() {
 }
 
 planning::SensedCanvas ArmPainter::paint(const planning::PaintSchedule& schedule, int round) {
+  ctx_.checkpoint();  // between rounds: waits while paused, throws JobCancelled
   const planning::Trajectory trajectory =
       planning::build_trajectory(schedule, mapping_, options_.tool);
   const int planned = trajectory.stroke_count();
@@ -45,8 +49,24 @@ planning::SensedCanvas ArmPainter::paint(const planning::PaintSchedule& schedule
   const auto wall_start = std::chrono::steady_clock::now();
   const std::string what = "round " + std::to_string(round) + ": ";
 
+  std::atomic<int> done_in_round{0};
+  const int done_before = strokes_done_before_;
+  const int total = strokes_planned_before_ + planned;
+  ArmStateSampler sampler(ctx_, options_.arm_state_interval);
+  const auto sample = [&](const robot::ArmState& s) {
+    sampler.offer(to_arm_state_event(s, done_before + done_in_round.load(), total));
+  };
+  // A held arm may send no samples (the simulated one does not step): then the watcher reads the
+  // state itself, so watchers see it paused.
+  const auto quiet_for = 2 * options_.arm_state_interval;
+  ArmJobControl control(driver, ctx_, [&] {
+    if (std::chrono::steady_clock::now() - sampler.last_offer() > quiet_for) sample(driver.state());
+    sampler.flush_if_due();
+  });
+
   robot::ExecuteCallbacks cb;
   cb.on_stroke_done = [&](const robot::StrokeProgress& p) {
+    done_in_round = p.strokes_done;
     const double within =
         p.strokes_total > 0 ? static_cast<double>(p.strokes_done) / p.strokes_total : 1.0;
     ctx_.progress((round + within) / std::max(1, options_.total_rounds),
@@ -55,21 +75,41 @@ planning::SensedCanvas ArmPainter::paint(const planning::PaintSchedule& schedule
     if (arm_.can_sense() && p.strokes_done % options_.snapshot_every_strokes == 0) {
       ctx_.snapshot(sensed_bgr());
     }
+    control.between_strokes();
+  };
+  cb.on_state = [&](const robot::ArmState& s) {
+    sample(s);
+    if (s.stroke < 0) control.between_strokes();  // in a dip or a wash
   };
   const robot::ExecutionResult result = driver.execute(trajectory, cb);
+  sample(driver.state());
+  sampler.flush();
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   const double controller_s = driver.state().controller_time_s - controller_start;
+  const auto executed = static_cast<int>(result.strokes_done.size());
+  strokes_done_before_ += executed;
+  strokes_planned_before_ += planned;
+  if (!result.status.ok() && control.stopped_for_cancel()) {
+    rounds_.push_back({{"round", round},
+                       {"strokes_planned", planned},
+                       {"strokes_executed", executed},
+                       {"sim_time_s", controller_s},
+                       {"wall_time_s", wall_s},
+                       {"cancelled", true}});
+    throw JobCancelled("in stage 'paint', " + what + "after " + std::to_string(executed) + " of " +
+                       std::to_string(planned) + " strokes");
+  }
   if (!result.status.ok()) {
     throw std::runtime_error("arm '" + arm_.spec() + "' " + what +
                              robot::to_string(result.status.code) + ": " + result.status.message +
-                             " (" + std::to_string(result.strokes_done.size()) + " of " +
-                             std::to_string(planned) + " strokes painted)");
+                             " (" + std::to_string(executed) + " of " + std::to_string(planned) +
+                             " strokes painted)");
   }
   if (!arm_.can_sense()) planning::execute(schedule, target_.palette, twin_);
   rounds_.push_back({{"round", round},
                      {"strokes_planned", planned},
-                     {"strokes_executed", result.strokes_done.size()},
+                     {"strokes_executed", executed},
                      {"sim_time_s", controller_s},
                      {"wall_time_s", wall_s}});
 

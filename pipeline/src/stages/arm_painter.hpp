@@ -2,9 +2,12 @@
 // The paint stage's painter when the job has an arm: each round's schedule becomes a tool path
 // (planning::build_trajectory with the plan's tool settings), the arm paints it stroke by stroke,
 // and the arm's view of the canvas is resampled into the target's pixel grid for the feedback
-// loop. An arm without a camera is followed by the 2D paint model instead. Private to the
+// loop. An arm without a camera is followed by the 2D paint model instead. While a round runs, the
+// job's pause and cancel reach the arm between strokes (arm_job_control.hpp) and the arm's state
+// goes to the observer at most ten times a second (arm_state_sampler.hpp). Private to the
 // pipeline's stages.
 
+#include <chrono>
 #include <nlohmann/json.hpp>
 #include <vector>
 
@@ -24,6 +27,8 @@ struct ArmPainterOptions {
   /// A sensed pixel counts as painted when its ΔE76 to the paper exceeds this (camera noise and
   /// 8-bit rounding stay below it).
   double paper_tolerance_delta_e = 2.0;
+  /// At most one ArmStateEvent per interval (latest wins).
+  std::chrono::milliseconds arm_state_interval{100};
 };
 
 class ArmPainter final : public planning::Painter {
@@ -31,9 +36,14 @@ class ArmPainter final : public planning::Painter {
   ArmPainter(Arm& arm, StageContext& ctx, const PaintTarget& target,
              const planning::CanvasMapping& mapping, ArmPainterOptions options);
 
-  /// Throws std::runtime_error naming the arm and its error code when the arm refuses or fails.
+  /// Throws std::runtime_error naming the arm and its error code when the arm refuses or fails,
+  /// and JobCancelled when the job was cancelled (before the round, or between two of its strokes:
+  /// the arm is stopped there and the strokes done so far stay on the canvas). Holds still while
+  /// the job is paused (before the round, or between two strokes).
   planning::SensedCanvas paint(const planning::PaintSchedule& schedule, int round) override;
 
+  /// The canvas now, BGR in the target's pixel grid (what the arm senses, or the twin).
+  [[nodiscard]] cv::Mat canvas_now() { return sensed_bgr(); }
   /// The canvas after each round, BGR in the target's pixel grid.
   [[nodiscard]] const std::vector<cv::Mat>& round_images() const { return images_; }
   /// driver, strokes planned/executed (total and per round), sim (controller) and wall time.
@@ -50,6 +60,8 @@ class ArmPainter final : public planning::Painter {
   planning::Canvas twin_;
   std::vector<cv::Mat> images_;
   nlohmann::json rounds_ = nlohmann::json::array();
+  int strokes_done_before_ = 0;     // in earlier rounds
+  int strokes_planned_before_ = 0;  // in earlier rounds
 };
 
 }  // namespace easel::pipeline::stages::detail

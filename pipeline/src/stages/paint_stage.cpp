@@ -3,7 +3,8 @@
 // on the 2D canvas model; with one (StageContext::arm) it paints on the arm and senses its canvas
 // (arm_painter.hpp). Writes canvas.png (final), canvas_round_<k>.png, feedback.json and
 // feedback_strokes.json (the strokes the feedback rounds added, in the strokes.json format); with
-// an arm also execution.json.
+// an arm also execution.json (and recording.glb with the simulated one). A cancel while the arm
+// paints stops it between strokes and leaves canvas.png and execution.json of what was painted.
 
 #include <nlohmann/json.hpp>
 
@@ -145,9 +146,25 @@ class PaintStage final : public Stage {
     po.snapshot_every_strokes = snapshot_every_strokes_;
     po.total_rounds = fo.max_rounds + 1;
     detail::ArmPainter painter(arm, ctx, target, plan.mapping, po);
-    const auto result =
-        planning::paint_with_feedback(target.labels, target.mask, target.palette, field,
-                                      plan.mapping, painter, fo, &plan.schedule);
+    planning::PainterFeedbackResult result;
+    try {
+      result = planning::paint_with_feedback(target.labels, target.mask, target.palette, field,
+                                             plan.mapping, painter, fo, &plan.schedule);
+    } catch (const JobCancelled&) {
+      // The arm stopped between strokes: what it painted is the job's canvas for now (the stage
+      // counts as not run, so a resumed job paints again from a fresh canvas).
+      const cv::Mat canvas = painter.canvas_now();
+      ctx.write_image("canvas.png", canvas);
+      ctx.snapshot(canvas);
+      nlohmann::json execution = painter.execution_json();
+      execution["cancelled"] = true;
+      ctx.write_json("execution.json", execution);
+      if (recording != nullptr) {
+        const std::vector<std::uint8_t> glb = recording->finish_recording();
+        ctx.write_text("recording.glb", std::string(glb.begin(), glb.end()));
+      }
+      throw;
+    }
     nlohmann::json rounds = nlohmann::json::array();
     planning::PaintSchedule added;
     for (std::size_t k = 0; k < result.rounds.size(); ++k) {

@@ -3,6 +3,7 @@
 // Callbacks come from the thread that runs the job; an implementation that hands events to other
 // threads copies what it needs.
 
+#include <array>
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
@@ -22,6 +23,19 @@ struct StageEvent {
   std::string message;                 ///< the reason, when failed; why, when skipped
 };
 
+/// A sample of the arm while a stage paints with it: robot::ArmState in plain terms (observers need
+/// no robot headers), plus the job's stroke count.
+struct ArmStateEvent {
+  std::string state;  ///< robot::to_string(DriverState): "executing", "paused", "idle", ...
+  int stroke = -1;    ///< stroke of the current round's plan in progress; −1 during dips, washes
+  int strokes_done = 0;             ///< strokes painted in this job so far, every round included
+  int strokes_total = 0;            ///< strokes planned in the rounds started so far
+  std::vector<double> joints_rad;   ///< empty when unknown
+  std::array<double, 3> tool_mm{};  ///< tool tip, robot base frame
+  std::array<double, 3> tool_rotation{};  ///< axis·angle (rad), robot base frame
+  double force_n = 0.0;                   ///< norm of the force part of the tool wrench
+};
+
 enum class LogLevel { debug, info, warning, error };
 [[nodiscard]] const char* to_string(LogLevel l);
 
@@ -37,7 +51,13 @@ class Observer {
   virtual void on_log(LogLevel /*level*/, const std::string& /*message*/) {}
   /// The job reached a checkpoint while a pause was asked for and now waits (`paused` true), or
   /// it was resumed or cancelled there (`paused` false). `stage` is where it waits.
+  /// Also when the paint stage holds the arm between strokes: that report comes from the stage's
+  /// helper thread while the job thread waits inside the arm's execute().
   virtual void on_pause(const std::string& /*stage*/, bool /*paused*/) {}
+  /// The arm's state while `stage` paints with it, at most ten times a second (latest wins: a
+  /// sample that comes too soon replaces the pending one). May come from the paint stage's helper
+  /// thread.
+  virtual void on_arm_state(const std::string& /*stage*/, const ArmStateEvent& /*state*/) {}
 };
 
 /// Forwards every event to several observers.
@@ -49,6 +69,7 @@ class FanOutObserver final : public Observer {
   void on_snapshot(const std::string& stage, const cv::Mat& bgr) override;
   void on_log(LogLevel level, const std::string& message) override;
   void on_pause(const std::string& stage, bool paused) override;
+  void on_arm_state(const std::string& stage, const ArmStateEvent& state) override;
 
  private:
   std::vector<Observer*> targets_;

@@ -54,6 +54,21 @@ class StageContext {
     if (control_->cancelled()) throw JobCancelled("in stage '" + stage_ + "'");
   }
 
+  /// Non-blocking views of the job's control, for a stage that hands pause and cancel on to
+  /// something that runs by itself (the arm): a cancel was asked for (either flag); a pause is
+  /// pending (and no cancel).
+  [[nodiscard]] bool cancel_requested() const {
+    return (cancel_ != nullptr && cancel_->load()) ||
+           (control_ != nullptr && control_->cancelled());
+  }
+  [[nodiscard]] bool pause_requested() const {
+    return control_ != nullptr && control_->paused() && !control_->cancelled();
+  }
+  /// The stage holds still for a pause outside checkpoint() (the arm is held between strokes) or
+  /// goes on again: tells the observer, as checkpoint() does. Any thread of the stage may call it.
+  void report_pause(bool paused) { observer_.on_pause(stage_, paused); }
+  void arm_state(const ArmStateEvent& state) { observer_.on_arm_state(stage_, state); }
+
   /// Writes an artifact and records it as this stage's output.
   void write_image(const std::string& name, const cv::Mat& image) {
     dir_.write_image(name, image);

@@ -1,0 +1,252 @@
+// The job's pause and cancel reach the arm while it paints a round (between strokes), and the arm's
+// state reaches the observer, thinned to at most ten samples a second. The simulated studio
+// (make_arm("sim:...")) paints a small two-colour disc.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <chrono>
+#include <condition_variable>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgproc.hpp>
+#include <thread>
+
+#include "easel/perception/color_space.hpp"
+#include "easel/pipeline/arm.hpp"
+#include "easel/pipeline/job.hpp"
+#include "easel/testing/test_support.hpp"
+
+namespace easel::pipeline {
+namespace {
+
+using namespace std::chrono_literals;
+
+std::unique_ptr<Stage> take(const std::string& name) {
+  auto list = default_stages();
+  for (auto& s : list) {
+    if (s->name() == name) return std::move(s);
+  }
+  return nullptr;
+}
+
+// A two-colour disc with a plan for it, as the earlier stages would leave them.
+void prepare_job(JobDirectory& dir) {
+  cv::Mat mask(90, 120, CV_8UC1, cv::Scalar(0));
+  cv::circle(mask, {60, 45}, 35, cv::Scalar(255), cv::FILLED);
+  cv::Mat labels(mask.size(), CV_8UC1, cv::Scalar(255));
+  labels.setTo(0, mask);
+  cv::Mat right = mask.clone();
+  right(cv::Rect(0, 0, 60, 90)).setTo(0);
+  labels.setTo(1, right);
+  dir.write_image("mask.png", mask);
+  dir.write_image("labels.png", labels);
+  nlohmann::json colours = nlohmann::json::array();
+  const int rgb[2][3] = {{200, 60, 40}, {40, 60, 140}};
+  for (const auto& c : rgb) {
+    const auto lab = perception::srgb_to_lab(cv::Vec3b(c[0], c[1], c[2]));
+    colours.push_back({{"srgb", {c[0], c[1], c[2]}}, {"lab", {lab.L, lab.a, lab.b}}});
+  }
+  dir.write_json("palette.json", {{"colours", colours}});
+  Observer quiet;
+  for (const auto& [name, params] :
+       {std::pair<std::string, nlohmann::json>{"orientation", nullptr},
+        {"plan",
+         {{"canvas_width_mm", 160.0}, {"canvas_height_mm", 120.0}, {"radii_mm", {5.0, 2.5}}}}}) {
+    auto stage = take(name);
+    (void)stage->configure(params);
+    StageContext ctx(dir, quiet, name);
+    stage->run(ctx);
+  }
+}
+
+std::string sim_spec() {
+  return "sim:" + (easel::testing::source_dir() / "assets/studio/scene.json").string();
+}
+
+// Counts strokes (one progress report per finished stroke), acts on the control at a chosen
+// stroke, and records pauses and arm samples. Called from the job thread and the paint stage's
+// helper thread.
+struct Watcher final : Observer {
+  JobControl* control = nullptr;
+  int pause_at_stroke = -1;
+  int cancel_at_stroke = -1;
+
+  void on_progress(const std::string&, double, const std::string&) override {
+    const std::lock_guard lock(mutex);
+    ++strokes;
+    if (strokes == pause_at_stroke) control->request_pause();
+    if (strokes == cancel_at_stroke) control->request_cancel();
+    changed.notify_all();
+  }
+  void on_pause(const std::string& stage, bool paused) override {
+    const std::lock_guard lock(mutex);
+    EXPECT_EQ(stage, "paint");
+    pauses.push_back(paused);
+    changed.notify_all();
+  }
+  void on_arm_state(const std::string& stage, const ArmStateEvent& e) override {
+    const std::lock_guard lock(mutex);
+    EXPECT_EQ(stage, "paint");
+    arm.push_back(e);
+    changed.notify_all();
+  }
+  template <class Pred>
+  bool wait_for(Pred pred, std::chrono::seconds timeout = 60s) {
+    std::unique_lock lock(mutex);
+    return changed.wait_for(lock, timeout, [&] { return pred(); });
+  }
+
+  std::mutex mutex;
+  std::condition_variable changed;
+  int strokes = 0;
+  std::vector<bool> pauses;
+  std::vector<ArmStateEvent> arm;
+};
+
+struct PaintRun {
+  easel::testing::ScratchDir scratch;
+  JobDirectory dir{scratch.path()};
+  std::shared_ptr<Arm> arm = make_arm(sim_spec());
+  JobControl control;
+  Watcher watcher;
+  std::unique_ptr<Stage> stage = take("paint");
+
+  PaintRun() {
+    prepare_job(dir);
+    (void)stage->configure({{"rounds", 0}});
+    watcher.control = &control;
+  }
+  void run() {
+    StageContext ctx(dir, watcher, "paint", &control);
+    ctx.set_arm(arm.get());
+    stage->run(ctx);
+  }
+  [[nodiscard]] int planned_strokes() const {
+    return static_cast<int>(dir.read_json("strokes.json")["strokes"].size());
+  }
+};
+
+// Paper-white pixels of the canvas inside the disc: painted ones differ.
+int painted_pixels(const cv::Mat& bgr, const cv::Mat& mask) {
+  int n = 0;
+  for (int y = 0; y < bgr.rows; ++y) {
+    for (int x = 0; x < bgr.cols; ++x) {
+      const auto p = bgr.at<cv::Vec3b>(y, x);
+      if (mask.at<unsigned char>(y, x) != 0 && (p[0] < 235 || p[1] < 235 || p[2] < 235)) ++n;
+    }
+  }
+  return n;
+}
+
+TEST(ArmControl, APauseHoldsTheArmBetweenStrokesUntilResumed) {
+  PaintRun r;
+  r.watcher.pause_at_stroke = 3;
+  std::exception_ptr failure;
+  std::thread job([&] {
+    try {
+      r.run();
+    } catch (...) {
+      failure = std::current_exception();
+    }
+  });
+  ASSERT_TRUE(r.watcher.wait_for([&] { return !r.watcher.pauses.empty(); }))
+      << "the observer never heard the pause";
+  EXPECT_TRUE(r.watcher.pauses.front());
+  EXPECT_EQ(r.arm->driver().state().driver_state, robot::DriverState::paused);
+  // Watchers see the held arm: the stage samples the quiet driver itself.
+  EXPECT_TRUE(r.watcher.wait_for(
+      [&] { return !r.watcher.arm.empty() && r.watcher.arm.back().state == "paused"; }, 10s));
+  int held_at = 0;
+  {
+    const std::lock_guard lock(r.watcher.mutex);
+    held_at = r.watcher.strokes;
+  }
+  EXPECT_EQ(held_at, 3) << "the pause took effect before the next stroke";
+  std::this_thread::sleep_for(400ms);
+  {
+    const std::lock_guard lock(r.watcher.mutex);
+    EXPECT_EQ(r.watcher.strokes, held_at) << "no stroke finished while paused";
+    EXPECT_EQ(r.watcher.arm.back().strokes_done, held_at);
+  }
+  r.control.resume();
+  job.join();
+  ASSERT_FALSE(failure) << "the stage failed after the resume";
+  EXPECT_EQ(r.watcher.pauses, (std::vector<bool>{true, false}));
+  const nlohmann::json ex = r.dir.read_json("execution.json");
+  EXPECT_EQ(ex["strokes_executed"], ex["strokes_planned"]);
+  EXPECT_EQ(ex["strokes_planned"].get<int>(), r.planned_strokes());
+  EXPECT_FALSE(ex.contains("cancelled"));
+}
+
+TEST(ArmControl, ACancelStopsTheArmBetweenStrokesAndKeepsTheCanvas) {
+  PaintRun r;
+  r.watcher.cancel_at_stroke = 5;
+  EXPECT_THROW(r.run(), JobCancelled);
+  const nlohmann::json ex = r.dir.read_json("execution.json");
+  EXPECT_TRUE(ex.value("cancelled", false));
+  const int executed = ex["strokes_executed"].get<int>();
+  EXPECT_EQ(executed, 5) << "the stroke under way when the cancel came was finished, no more";
+  EXPECT_LT(executed, r.planned_strokes());
+  // What was painted stays: in canvas.png, and on the arm's own canvas.
+  const cv::Mat mask = r.dir.read_image("mask.png");
+  const cv::Mat canvas = r.dir.read_image("canvas.png");
+  ASSERT_EQ(canvas.size(), mask.size());
+  EXPECT_GT(painted_pixels(canvas, mask), 50);
+  EXPECT_LT(painted_pixels(canvas, mask), cv::countNonZero(mask)) << "not the whole disc";
+  EXPECT_EQ(r.arm->driver().state().driver_state, robot::DriverState::idle);
+  const cv::Mat sensed = r.arm->sense_canvas().bgr;
+  cv::Mat grey;
+  cv::cvtColor(sensed, grey, cv::COLOR_BGR2GRAY);
+  EXPECT_LT(cv::mean(grey)[0], 254.5) << "the arm's canvas was not wiped";
+  EXPECT_TRUE(r.watcher.pauses.empty());
+}
+
+TEST(ArmControl, ACancelWhilePausedStopsTheHeldArm) {
+  PaintRun r;
+  r.watcher.pause_at_stroke = 2;
+  std::exception_ptr failure;
+  std::thread job([&] {
+    try {
+      r.run();
+    } catch (...) {
+      failure = std::current_exception();
+    }
+  });
+  ASSERT_TRUE(r.watcher.wait_for([&] { return !r.watcher.pauses.empty(); }));
+  r.control.request_cancel();
+  job.join();
+  ASSERT_TRUE(failure);
+  EXPECT_THROW(std::rethrow_exception(failure), JobCancelled);
+  EXPECT_EQ(r.watcher.pauses, (std::vector<bool>{true, false}));
+  EXPECT_EQ(r.dir.read_json("execution.json")["strokes_executed"], 2);
+}
+
+TEST(ArmControl, TheObserverSeesTheArmAtMostTenTimesASecond) {
+  PaintRun r;
+  const auto start = std::chrono::steady_clock::now();
+  r.run();
+  const double elapsed_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const auto& arm = r.watcher.arm;
+  ASSERT_GE(arm.size(), 2U);
+  // By construction of the sampler, whatever the machine's speed: one per 100 ms at most.
+  EXPECT_LE(static_cast<double>(arm.size()), elapsed_s * 10.0 + 2.0);
+  const auto dof = static_cast<std::size_t>(r.arm->driver().capabilities().degrees_of_freedom);
+  for (std::size_t i = 0; i < arm.size(); ++i) {
+    EXPECT_EQ(arm[i].joints_rad.size(), dof) << i;
+    EXPECT_EQ(arm[i].strokes_total, r.planned_strokes());
+    EXPECT_GE(arm[i].force_n, 0.0);
+    if (i > 0) {
+      EXPECT_GE(arm[i].strokes_done, arm[i - 1].strokes_done) << i;
+    }
+  }
+  EXPECT_TRUE(std::any_of(arm.begin(), arm.end(),
+                          [](const ArmStateEvent& e) { return e.state == "executing"; }));
+  // The last sample is the finished round.
+  EXPECT_EQ(arm.back().strokes_done, r.planned_strokes());
+  EXPECT_EQ(arm.back().state, "idle");
+}
+
+}  // namespace
+}  // namespace easel::pipeline
