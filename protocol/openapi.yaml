@@ -397,9 +397,10 @@ paths:
       summary: WebSocket stream of one job's events
       description: |
         Upgrade to WebSocket. Text frames are `Event` objects; a `snapshot` event is followed by a
-        binary frame with the PNG. Slow clients lose intermediate snapshots (latest-wins), never
-        stage, progress, log or job events: a client too far behind is closed with code 1008 and a
-        reason naming the seq to resume from.
+        binary frame with the PNG. While the job paints with an arm, `arm` events carry its state
+        (at most 10 a second). Slow clients lose intermediate snapshots and arm states
+        (latest-wins per job), never stage, progress, log or job events: a client too far behind
+        is closed with code 1008 and a reason naming the seq to resume from.
       responses:
         "101":
           description: Switching to the WebSocket protocol.
@@ -533,7 +534,7 @@ components:
           format: date-time
         type:
           type: string
-          enum: [stage, progress, log, job, snapshot, resync]
+          enum: [stage, progress, log, job, snapshot, resync, arm]
         stage:
           type: string
         index:
@@ -559,7 +560,10 @@ components:
           type: string
           enum: [debug, info, warning, error]
         state:
-          $ref: "#/components/schemas/JobState"
+          description: "`job` events: the job's state; `arm` events: the arm driver's state."
+          anyOf:
+            - $ref: "#/components/schemas/JobState"
+            - $ref: "#/components/schemas/DriverState"
         error:
           type: string
         bytes:
@@ -572,6 +576,43 @@ components:
           type: integer
         reason:
           type: string
+        stroke:
+          type: integer
+          minimum: -1
+          description: "`arm`: the stroke of the current round in progress; -1 during dips and washes."
+        strokes_done:
+          type: integer
+          minimum: 0
+          description: "`arm`: strokes painted in this job so far, every round included."
+        strokes_total:
+          type: integer
+          minimum: 0
+          description: "`arm`: strokes planned in the rounds started so far."
+        joints:
+          type: array
+          description: "`arm`: joint positions, rad."
+          items:
+            type: number
+        tool_mm:
+          $ref: "#/components/schemas/Vector3"
+        tool_rotation:
+          $ref: "#/components/schemas/Vector3"
+        force_n:
+          type: number
+          minimum: 0
+          description: "`arm`: norm of the force at the tool, N."
+    DriverState:
+      type: string
+      enum: [disconnected, idle, executing, paused, reconnecting, faulted]
+    Vector3:
+      type: array
+      description: |
+        `arm` events: `tool_mm` is the tool tip in the robot base frame (mm), `tool_rotation` its
+        orientation as an axis-angle vector in the same frame (rad).
+      items:
+        type: number
+      minItems: 3
+      maxItems: 3
     Sample:
       type: object
       required: [name, inputs, description]
@@ -605,6 +646,11 @@ components:
           type: boolean
         stroke:
           type: integer
+        arm:
+          description: The newest `arm` event of any job (as it went out on the stream); null before the first.
+          oneOf:
+            - $ref: "#/components/schemas/Event"
+            - type: "null"
         capabilities:
           type: object
     Problem:

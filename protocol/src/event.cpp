@@ -14,6 +14,7 @@ struct TypeName {
   const char* operator()(const JobEventData&) const { return "job"; }
   const char* operator()(const SnapshotEventData&) const { return "snapshot"; }
   const char* operator()(const ResyncEventData&) const { return "resync"; }
+  const char* operator()(const ArmEventData&) const { return "arm"; }
 };
 
 struct Writer {
@@ -51,7 +52,26 @@ struct Writer {
     j["oldest_seq"] = d.oldest_seq;
     j["reason"] = d.reason;
   }
+  void operator()(const ArmEventData& d) const {
+    j["state"] = d.state;
+    j["stroke"] = d.stroke;
+    j["strokes_done"] = d.strokes_done;
+    j["strokes_total"] = d.strokes_total;
+    j["joints"] = d.joints;
+    j["tool_mm"] = d.tool_mm;
+    j["tool_rotation"] = d.tool_rotation;
+    j["force_n"] = d.force_n;
+  }
 };
+
+std::array<double, 3> vector3_field(const nlohmann::json& j, const char* key) {
+  const nlohmann::json& v = j.at(key);
+  if (!v.is_array() || v.size() != 3) {
+    throw nlohmann::json::type_error::create(
+        302, std::string("field '") + key + "' must be an array of 3 numbers", &v);
+  }
+  return {v.at(0).get<double>(), v.at(1).get<double>(), v.at(2).get<double>()};
+}
 
 }  // namespace
 
@@ -98,6 +118,17 @@ void from_json(const nlohmann::json& j, Event& e) {
   } else if (type == "resync") {
     e.data = ResyncEventData{detail::integer_field<std::uint64_t>(j, "oldest_seq"),
                              j.at("reason").get<std::string>()};
+  } else if (type == "arm") {
+    ArmEventData d;
+    d.state = j.at("state").get<std::string>();
+    d.stroke = detail::integer_field<int>(j, "stroke");
+    d.strokes_done = detail::integer_field<int>(j, "strokes_done");
+    d.strokes_total = detail::integer_field<int>(j, "strokes_total");
+    d.joints = j.at("joints").get<std::vector<double>>();
+    d.tool_mm = vector3_field(j, "tool_mm");
+    d.tool_rotation = vector3_field(j, "tool_rotation");
+    d.force_n = j.at("force_n").get<double>();
+    e.data = d;
   } else {
     throw std::invalid_argument("type: unknown event type '" + type + "'");
   }

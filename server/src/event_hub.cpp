@@ -71,9 +71,20 @@ FramePtr EventHub::publish_snapshot(const std::string& job, const std::string& s
   return frame;
 }
 
-void EventHub::forget_snapshot(const std::string& job) {
+FramePtr EventHub::publish_arm(const std::string& job, protocol::ArmEventData data) {
+  const std::lock_guard lock(mutex_);
+  auto base = make_frame(job, data, next_seq());
+  auto frame = std::make_shared<OutFrame>(*base);
+  frame->arm = true;
+  arm_states_[job] = frame;
+  fan_out(frame);
+  return frame;
+}
+
+void EventHub::forget_latest(const std::string& job) {
   const std::lock_guard lock(mutex_);
   snapshots_.erase(job);
+  arm_states_.erase(job);
 }
 
 EventHub::Subscription EventHub::subscribe(const std::shared_ptr<EventSink>& sink,
@@ -91,10 +102,13 @@ EventHub::Subscription EventHub::subscribe(const std::shared_ptr<EventSink>& sin
                                                 "over HTTP"},
           0));
     }
-    // Snapshots are latest-wins: only the newest one per job is replayed, in seq order.
+    // Snapshots and arm states are latest-wins: only the newest of each per job is replayed, in
+    // seq order.
     std::vector<FramePtr> snaps;
-    for (const auto& [id, f] : snapshots_) {
-      if (f->seq > *since && (job.empty() || id == job)) snaps.push_back(f);
+    for (const auto* latest : {&snapshots_, &arm_states_}) {
+      for (const auto& [id, f] : *latest) {
+        if (f->seq > *since && (job.empty() || id == job)) snaps.push_back(f);
+      }
     }
     std::sort(snaps.begin(), snaps.end(),
               [](const FramePtr& a, const FramePtr& b) { return a->seq < b->seq; });

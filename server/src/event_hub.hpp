@@ -21,6 +21,7 @@ struct OutFrame {
   std::uint64_t seq = 0;
   std::string job;
   bool snapshot = false;
+  bool arm = false;  ///< latest-wins per job, like snapshots (but no binary frame)
   std::shared_ptr<const std::string> text;    ///< the JSON event
   std::shared_ptr<const std::string> binary;  ///< the PNG, for snapshots
 };
@@ -56,15 +57,18 @@ class EventHub {
   FramePtr publish(const std::string& job, protocol::EventData data);
   FramePtr publish_snapshot(const std::string& job, const std::string& stage, std::string png,
                             int width, int height);
-  /// Forgets the job's latest snapshot (called when it finishes).
-  void forget_snapshot(const std::string& job);
+  /// An arm state: numbered and delivered like any event, but not kept in the replay buffer (only
+  /// the job's latest one is replayed), and latest-wins in each client's queue.
+  FramePtr publish_arm(const std::string& job, protocol::ArmEventData data);
+  /// Forgets the job's latest snapshot and arm state (called when it finishes).
+  void forget_latest(const std::string& job);
 
   struct Subscription {
     std::vector<FramePtr> replay;  ///< events after `since`, in order, to send before live ones
   };
   /// `job` empty = every job. `since`: replay retained events with seq > since (and the latest
-  /// snapshot); when events after `since` were already discarded, the replay starts with a resync
-  /// event.
+  /// snapshot and arm state of each job); when events after `since` were already discarded, the
+  /// replay starts with a resync event.
   Subscription subscribe(const std::shared_ptr<EventSink>& sink, const std::string& job,
                          std::optional<std::uint64_t> since);
 
@@ -89,6 +93,7 @@ class EventHub {
   std::deque<FramePtr> recent_;
   std::uint64_t discarded_up_to_ = 0;  // highest seq dropped from recent_
   std::map<std::string, FramePtr> snapshots_;
+  std::map<std::string, FramePtr> arm_states_;
   std::vector<Subscriber> subscribers_;
 };
 

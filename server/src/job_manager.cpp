@@ -102,6 +102,20 @@ class JobManager::Reporter final : public pipeline::Observer {
     m_.checkpoint_reached(id_, paused);
   }
 
+  // Already thinned to <= 10 Hz by the paint stage (latest wins there too): limiting again here
+  // could drop the last sample of a quiet spell (the arm paused, a round finished).
+  void on_arm_state(const std::string& /*stage*/, const pipeline::ArmStateEvent& e) override {
+    auto frame = m_.hub_.publish_arm(
+        id_, protocol::ArmEventData{e.state, e.stroke, e.strokes_done, e.strokes_total,
+                                    e.joints_rad, e.tool_mm, e.tool_rotation, e.force_n});
+    {
+      const std::lock_guard lock(m_.mutex_);
+      m_.last_arm_ = frame;
+    }
+    m_.mutate(
+        id_, [&](protocol::Job& j) { j.last_seq = frame->seq; }, false);
+  }
+
  private:
   JobManager& m_;
   std::string id_;
@@ -346,6 +360,15 @@ std::map<std::string, long> JobManager::counts_by_state() const {
   return counts;
 }
 
+nlohmann::json JobManager::last_arm_state() const {
+  FramePtr frame;
+  {
+    const std::lock_guard lock(mutex_);
+    frame = last_arm_;
+  }
+  return frame ? nlohmann::json::parse(*frame->text) : nlohmann::json();
+}
+
 std::size_t JobManager::queued() const {
   const std::lock_guard lock(mutex_);
   return queue_.size();
@@ -479,7 +502,7 @@ void JobManager::run_one(const std::string& id) {
         if (final_state == JobState::succeeded) j.progress = 1.0;
       },
       true);
-  if (protocol::is_terminal(final_state)) hub_.forget_snapshot(id);
+  if (protocol::is_terminal(final_state)) hub_.forget_latest(id);
   publish_state(job);
 }
 

@@ -90,6 +90,9 @@ class JobManager {
   [[nodiscard]] std::filesystem::path work_dir(const std::string& id) const;
   [[nodiscard]] std::map<std::string, long> counts_by_state() const;
   [[nodiscard]] std::size_t queued() const;
+  /// The newest arm event of any job, as it went out on the stream (GET /v1/robot); null before
+  /// the first one.
+  [[nodiscard]] nlohmann::json last_arm_state() const;
 
  private:
   struct Live {
@@ -123,6 +126,7 @@ class JobManager {
   std::vector<std::string> order_;  // submission order
   std::deque<std::string> queue_;
   std::set<std::string> submitting_keys_;
+  FramePtr last_arm_;
   bool stopping_ = false;
   std::mt19937_64 rng_;
   std::vector<std::thread> workers_;

@@ -34,6 +34,10 @@ std::string Metrics::render(const std::map<std::string, long>& jobs_by_state) co
        "a slow client got them.\n# TYPE easel_websocket_dropped_snapshots_total counter\n"
        "easel_websocket_dropped_snapshots_total "
     << dropped_snapshots.load() << "\n";
+  o << "# HELP easel_websocket_dropped_arm_states_total Arm states replaced by a newer one of the "
+       "same job before a slow client got them.\n# TYPE easel_websocket_dropped_arm_states_total "
+       "counter\neasel_websocket_dropped_arm_states_total "
+    << dropped_arm_states.load() << "\n";
   o << "# HELP easel_websocket_slow_clients_closed_total Clients closed because they fell too far "
        "behind.\n# TYPE easel_websocket_slow_clients_closed_total counter\n"
        "easel_websocket_slow_clients_closed_total "

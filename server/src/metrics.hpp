@@ -17,6 +17,7 @@ class Metrics {
   std::atomic<long> websocket_clients{0};
   std::atomic<long> http_connections{0};
   std::atomic<long> dropped_snapshots{0};       ///< replaced by a newer one before it was sent
+  std::atomic<long> dropped_arm_states{0};      ///< likewise, arm states (per job)
   std::atomic<long> slow_clients_closed{0};     ///< event queue overflowed or a write timed out
   std::atomic<long> websocket_queued_bytes{0};  ///< event frames waiting in all clients' queues
   std::atomic<long> rejected_connections{0};    ///< over the connection limit

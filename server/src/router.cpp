@@ -107,11 +107,13 @@ std::optional<std::string> idempotency_key(std::string_view raw) {
   return std::string(raw);
 }
 
-nlohmann::json robot_status(const std::shared_ptr<pipeline::Arm>& arm) {
+nlohmann::json robot_status(const std::shared_ptr<pipeline::Arm>& arm,
+                            nlohmann::json last_arm_state) {
   if (!arm) {
     return {{"driver", nullptr},
             {"connected", false},
             {"state", "unavailable"},
+            {"arm", nullptr},
             {"detail",
              "no arm driver configured (easel serve --arm): jobs paint on the 2D paint model"}};
   }
@@ -123,6 +125,7 @@ nlohmann::json robot_status(const std::shared_ptr<pipeline::Arm>& arm) {
           {"state", robot::to_string(s.driver_state)},
           {"senses_canvas", arm->can_sense()},
           {"stroke", s.stroke},
+          {"arm", std::move(last_arm_state)},
           {"detail",
            "jobs paint with '" + arm->spec() + "'" +
                (arm->can_sense() ? "" : "; it cannot sense the canvas, so no feedback rounds")},
@@ -212,7 +215,7 @@ Reply Router::handle(const Request& req) const {
 
   if (path == "/v1/robot") {
     if (method != http::verb::get) return method_not_allowed(path, "GET");
-    return json_reply(200, robot_status(options_.arm));
+    return json_reply(200, robot_status(options_.arm, jobs_.last_arm_state()));
   }
   if (path == "/v1/samples") {
     if (method != http::verb::get) return method_not_allowed(path, "GET");

@@ -1,5 +1,6 @@
 #include "websocket_session.hpp"
 
+#include <algorithm>
 #include <boost/asio/buffer.hpp>
 #include <boost/asio/dispatch.hpp>
 #include <boost/asio/post.hpp>
@@ -76,6 +77,17 @@ void WebSocketSession::enqueue(FramePtr frame) {
     snapshot_ = std::move(frame);
     return;
   }
+  if (frame->arm) {
+    const auto same_job = std::find_if(arm_states_.begin(), arm_states_.end(),
+                                       [&](const FramePtr& f) { return f->job == frame->job; });
+    if (same_job == arm_states_.end()) {
+      arm_states_.push_back(std::move(frame));
+    } else {
+      ++ctx_.metrics.dropped_arm_states;
+      *same_job = std::move(frame);
+    }
+    return;
+  }
   const std::size_t size = frame->text->size();
   if (queued_bytes_ + size > ctx_.options.websocket.max_queued_bytes) {
     // Events are never dropped silently: the client learns where it is and resumes over ?since=.
@@ -95,6 +107,7 @@ void WebSocketSession::drop_queue() {
   queued_bytes_ = 0;
   events_.clear();
   snapshot_.reset();
+  arm_states_.clear();
 }
 
 void WebSocketSession::start_close(websocket::close_code code, const std::string& reason) {
@@ -118,6 +131,9 @@ void WebSocketSession::write_next() {
     events_.pop_front();
     queued_bytes_ -= next->text->size();
     ctx_.metrics.websocket_queued_bytes -= static_cast<long>(next->text->size());
+  } else if (!arm_states_.empty() && !closing_) {
+    next = std::move(arm_states_.front());
+    arm_states_.erase(arm_states_.begin());
   } else if (snapshot_ && !closing_) {
     next = std::move(snapshot_);
     snapshot_.reset();

@@ -2,8 +2,9 @@
 // One WebSocket event stream. The hub delivers shared, immutable frames from any thread; they are
 // posted onto this session's strand and queued: stage/progress/log/job events in a FIFO bounded by
 // bytes (when it overflows the client is closed with 1008 and must resume with ?since=), snapshots
-// in a single latest-wins slot. One write at a time, each with its own deadline (Beast 1.74 has
-// none for writes).
+// in a single latest-wins slot, arm states in one latest-wins slot per job (written after the
+// FIFO, so they never delay a stage or progress event). One write at a time, each with its own
+// deadline (Beast 1.74 has none for writes).
 
 #include <boost/asio/steady_timer.hpp>
 #include <boost/beast/core/flat_buffer.hpp>
@@ -13,6 +14,7 @@
 #include <boost/beast/websocket/stream.hpp>
 #include <deque>
 #include <memory>
+#include <vector>
 
 #include "context.hpp"
 
@@ -48,8 +50,9 @@ class WebSocketSession final : public EventSink,
 
   std::deque<FramePtr> events_;
   std::size_t queued_bytes_ = 0;
-  FramePtr snapshot_;   // pending, latest-wins
-  FramePtr in_flight_;  // being written
+  FramePtr snapshot_;                 // pending, latest-wins
+  std::vector<FramePtr> arm_states_;  // pending, latest-wins per job, oldest job first
+  FramePtr in_flight_;                // being written
   bool in_flight_binary_ = false;
   bool writing_ = false;
   bool accepted_ = false;

@@ -71,6 +71,14 @@ TEST(EventJson, EveryTypeRoundTrips) {
       JobEventData{JobState::failed, "stage 'plan': boom"},
       SnapshotEventData{"paint", 1234, 64, 48},
       ResyncEventData{17, "older events were discarded"},
+      ArmEventData{"executing",
+                   12,
+                   11,
+                   667,
+                   {0.1, -1.2, 1.5, -0.3, 1.57, 0.0},
+                   {400.5, -12.0, 90.25},
+                   {3.14, 0.0, 0.01},
+                   0.31},
   };
   std::uint64_t seq = 1;
   for (const auto& data : all) {
@@ -91,6 +99,25 @@ TEST(EventJson, RejectsUnknownTypeAndMissingFields) {
   nlohmann::json k = Event{1, "j", "t", StageEventData{}};
   k.erase("status");
   EXPECT_THROW((void)k.get<Event>(), nlohmann::json::exception);
+}
+
+TEST(EventJson, ArmEventsHaveTheDashboardsShape) {
+  const Event e{
+      7, "job1", "2026-01-01T00:00:00.000Z",
+      ArmEventData{"paused", -1, 11, 667, {0.5, 1.0}, {1.0, 2.0, 3.0}, {0.0, 0.1, 0.2}, 0.31}};
+  const nlohmann::json j = e;
+  EXPECT_EQ(j, nlohmann::json::parse(R"({"seq":7,"job":"job1","time":"2026-01-01T00:00:00.000Z",
+      "type":"arm","state":"paused","stroke":-1,"strokes_done":11,"strokes_total":667,
+      "joints":[0.5,1.0],"tool_mm":[1.0,2.0,3.0],"tool_rotation":[0.0,0.1,0.2],"force_n":0.31})"));
+  nlohmann::json short_tool = j;
+  short_tool["tool_mm"] = {1.0, 2.0};
+  EXPECT_THROW((void)short_tool.get<Event>(), nlohmann::json::type_error);
+  nlohmann::json fractional = j;
+  fractional["strokes_done"] = 1.5;
+  EXPECT_THROW((void)fractional.get<Event>(), nlohmann::json::type_error);
+  nlohmann::json missing = j;
+  missing.erase("joints");
+  EXPECT_THROW((void)missing.get<Event>(), nlohmann::json::exception);
 }
 
 // Integer fields must be JSON integers that fit: a float was cast (1e300 to int is undefined

@@ -3,8 +3,10 @@
 // with a sequence number that strictly increases across the whole server; a client reconnects with
 // ?since=<seq> and receives every stage, progress, log and job event after it. A snapshot event is
 // followed immediately by one binary frame holding the PNG it describes; snapshots are latest-wins,
-// so a slow client may see fewer of them (and their seqs are then absent).
+// so a slow client may see fewer of them (and their seqs are then absent). Arm events (the arm's
+// state while a job paints with it, at most ten a second per job) are latest-wins per job too.
 
+#include <array>
 #include <cstdint>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -49,6 +51,19 @@ struct SnapshotEventData {
   int height = 0;
 };
 
+/// The arm while the job paints with it.
+struct ArmEventData {
+  std::string state;  ///< the driver's state: disconnected, idle, executing, paused, reconnecting,
+                      ///< faulted
+  int stroke = -1;    ///< stroke of the current round in progress; −1 during dips and washes
+  int strokes_done = 0;                   ///< strokes painted in this job so far (every round)
+  int strokes_total = 0;                  ///< strokes planned in the rounds started so far
+  std::vector<double> joints;             ///< joint positions, rad
+  std::array<double, 3> tool_mm{};        ///< tool tip, robot base frame, mm
+  std::array<double, 3> tool_rotation{};  ///< axis·angle, robot base frame, rad
+  double force_n = 0.0;                   ///< norm of the force at the tool, N
+};
+
 /// Sent once when a client asks to resume from a seq older than the server still holds.
 struct ResyncEventData {
   std::uint64_t oldest_seq = 0;
@@ -56,7 +71,7 @@ struct ResyncEventData {
 };
 
 using EventData = std::variant<StageEventData, ProgressEventData, LogEventData, JobEventData,
-                               SnapshotEventData, ResyncEventData>;
+                               SnapshotEventData, ResyncEventData, ArmEventData>;
 
 struct Event {
   std::uint64_t seq = 0;
@@ -65,7 +80,7 @@ struct Event {
   EventData data;
 };
 
-/// "stage", "progress", "log", "job", "snapshot" or "resync".
+/// "stage", "progress", "log", "job", "snapshot", "resync" or "arm".
 [[nodiscard]] const char* event_type(const EventData& data);
 
 /// Flat objects: {"seq", "job", "time", "type", ...fields of the data}.
