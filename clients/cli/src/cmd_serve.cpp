@@ -82,6 +82,11 @@ void register_serve(CLI::App& app, int& exit_code) {
   cmd->add_option("--retry-after", args->retry_after_s, "Retry-After seconds sent with 429")
       ->capture_default_str();
   cmd->add_option("--io-threads", o.io_threads, "I/O threads")->capture_default_str();
+  cmd->add_option("--worker-nice", o.jobs.worker_nice,
+                  "Added to the job workers' niceness, 0-19 (Linux, per thread): busy stages then "
+                  "leave the cores to the I/O threads; 0 runs them at the server's priority")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 19));
   cmd->add_option("--max-upload-mib", args->max_upload_mib, "Largest POST /v1/jobs body")
       ->capture_default_str();
   cmd->add_option("--max-connections", o.http.max_connections, "Open connections at most")

@@ -53,4 +53,12 @@ set +e
 "$easel" watch "$id" --server http://127.0.0.1:1 2>err.log; rc=$?
 set -e
 [ "$rc" -eq 2 ] && grep -q "cannot reach the server" err.log || fail "no server: exit $rc"
+# A bad serve option: the flag is named and nothing is served.
+for nice in 20 -1 x; do
+  set +e
+  "$easel" serve --port 0 --data-dir "$LIVE_DIR/unused" --worker-nice "$nice" 2>err.log; rc=$?
+  set -e
+  [ "$rc" -ne 0 ] && grep -q -- "--worker-nice" err.log ||
+    fail "serve --worker-nice $nice: exit $rc, $(cat err.log)"
+done
 echo "client commands: all checks passed"
