@@ -6,10 +6,23 @@
 
 namespace easel::server {
 
-EventHub::EventHub(std::uint64_t last_seq, std::size_t replay_capacity)
-    : seq_(last_seq), capacity_(replay_capacity == 0 ? 1 : replay_capacity) {
+EventHub::EventHub(std::uint64_t last_seq, std::size_t replay_capacity, SeqReservation reservation)
+    : seq_(last_seq),
+      reservation_(std::move(reservation)),
+      reserved_up_to_(last_seq),
+      capacity_(replay_capacity == 0 ? 1 : replay_capacity) {
+  if (reservation_.block == 0) reservation_.block = 1;
   // Events retained before a restart are gone; a client resuming from an older seq must resync.
   discarded_up_to_ = last_seq;
+}
+
+std::uint64_t EventHub::next_seq() {
+  if (reservation_.persist && seq_ >= reserved_up_to_) {
+    const std::uint64_t up_to = seq_ + reservation_.block;
+    reservation_.persist(up_to);  // first: a number is only handed out once it is durable
+    reserved_up_to_ = up_to;
+  }
+  return ++seq_;
 }
 
 FramePtr EventHub::make_frame(const std::string& job, const protocol::EventData& data,
@@ -35,7 +48,7 @@ void EventHub::fan_out(const FramePtr& frame) {
 
 FramePtr EventHub::publish(const std::string& job, protocol::EventData data) {
   const std::lock_guard lock(mutex_);
-  auto frame = make_frame(job, data, ++seq_);
+  auto frame = make_frame(job, data, next_seq());
   recent_.push_back(frame);
   while (recent_.size() > capacity_) {
     discarded_up_to_ = recent_.front()->seq;
@@ -49,7 +62,7 @@ FramePtr EventHub::publish_snapshot(const std::string& job, const std::string& s
                                     std::string png, int width, int height) {
   const std::lock_guard lock(mutex_);
   const auto bytes = static_cast<std::uint64_t>(png.size());
-  auto base = make_frame(job, protocol::SnapshotEventData{stage, bytes, width, height}, ++seq_);
+  auto base = make_frame(job, protocol::SnapshotEventData{stage, bytes, width, height}, next_seq());
   auto frame = std::make_shared<OutFrame>(*base);
   frame->snapshot = true;
   frame->binary = std::make_shared<const std::string>(std::move(png));
@@ -58,9 +71,20 @@ FramePtr EventHub::publish_snapshot(const std::string& job, const std::string& s
   return frame;
 }
 
-void EventHub::forget_snapshot(const std::string& job) {
+FramePtr EventHub::publish_arm(const std::string& job, protocol::ArmEventData data) {
+  const std::lock_guard lock(mutex_);
+  auto base = make_frame(job, data, next_seq());
+  auto frame = std::make_shared<OutFrame>(*base);
+  frame->arm = true;
+  arm_states_[job] = frame;
+  fan_out(frame);
+  return frame;
+}
+
+void EventHub::forget_latest(const std::string& job) {
   const std::lock_guard lock(mutex_);
   snapshots_.erase(job);
+  arm_states_.erase(job);
 }
 
 EventHub::Subscription EventHub::subscribe(const std::shared_ptr<EventSink>& sink,
@@ -78,10 +102,13 @@ EventHub::Subscription EventHub::subscribe(const std::shared_ptr<EventSink>& sin
                                                 "over HTTP"},
           0));
     }
-    // Snapshots are latest-wins: only the newest one per job is replayed, in seq order.
+    // Snapshots and arm states are latest-wins: only the newest of each per job is replayed, in
+    // seq order.
     std::vector<FramePtr> snaps;
-    for (const auto& [id, f] : snapshots_) {
-      if (f->seq > *since && (job.empty() || id == job)) snaps.push_back(f);
+    for (const auto* latest : {&snapshots_, &arm_states_}) {
+      for (const auto& [id, f] : *latest) {
+        if (f->seq > *since && (job.empty() || id == job)) snaps.push_back(f);
+      }
     }
     std::sort(snaps.begin(), snaps.end(),
               [](const FramePtr& a, const FramePtr& b) { return a->seq < b->seq; });

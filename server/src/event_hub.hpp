@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -20,6 +21,7 @@ struct OutFrame {
   std::uint64_t seq = 0;
   std::string job;
   bool snapshot = false;
+  bool arm = false;  ///< latest-wins per job, like snapshots (but no binary frame)
   std::shared_ptr<const std::string> text;    ///< the JSON event
   std::shared_ptr<const std::string> binary;  ///< the PNG, for snapshots
 };
@@ -35,23 +37,38 @@ class EventSink {
   virtual void go_away() = 0;
 };
 
+/// Makes sequence numbers durable without a write per event (hi/lo allocation): before the hub
+/// hands out a number above the last reservation it calls `persist(seq + block - 1)`, and a
+/// restarted hub starts above the persisted value. A crash then skips at most `block` numbers and
+/// never repeats one. `persist` runs under the hub's lock and may throw (the publish then throws
+/// and hands out nothing).
+struct SeqReservation {
+  std::function<void(std::uint64_t reserved_up_to)> persist;  ///< empty: nothing is persisted
+  std::uint64_t block = 1024;
+};
+
 class EventHub {
  public:
-  EventHub(std::uint64_t last_seq, std::size_t replay_capacity);
+  /// `last_seq`: the highest number that may have been handed out before (the persisted
+  /// reservation after a restart); the first event gets last_seq + 1.
+  EventHub(std::uint64_t last_seq, std::size_t replay_capacity, SeqReservation reservation = {});
 
   /// Assigns the next sequence number, serialises, remembers (except snapshots) and delivers.
   FramePtr publish(const std::string& job, protocol::EventData data);
   FramePtr publish_snapshot(const std::string& job, const std::string& stage, std::string png,
                             int width, int height);
-  /// Forgets the job's latest snapshot (called when it finishes).
-  void forget_snapshot(const std::string& job);
+  /// An arm state: numbered and delivered like any event, but not kept in the replay buffer (only
+  /// the job's latest one is replayed), and latest-wins in each client's queue.
+  FramePtr publish_arm(const std::string& job, protocol::ArmEventData data);
+  /// Forgets the job's latest snapshot and arm state (called when it finishes).
+  void forget_latest(const std::string& job);
 
   struct Subscription {
     std::vector<FramePtr> replay;  ///< events after `since`, in order, to send before live ones
   };
   /// `job` empty = every job. `since`: replay retained events with seq > since (and the latest
-  /// snapshot); when events after `since` were already discarded, the replay starts with a resync
-  /// event.
+  /// snapshot and arm state of each job); when events after `since` were already discarded, the
+  /// replay starts with a resync event.
   Subscription subscribe(const std::shared_ptr<EventSink>& sink, const std::string& job,
                          std::optional<std::uint64_t> since);
 
@@ -61,6 +78,7 @@ class EventHub {
 
  private:
   FramePtr make_frame(const std::string& job, const protocol::EventData& data, std::uint64_t seq);
+  std::uint64_t next_seq();             // under mutex_
   void fan_out(const FramePtr& frame);  // under mutex_
 
   struct Subscriber {
@@ -69,10 +87,13 @@ class EventHub {
   };
   mutable std::mutex mutex_;
   std::uint64_t seq_;
+  SeqReservation reservation_;
+  std::uint64_t reserved_up_to_;  // numbers up to this one are covered by a persisted reservation
   std::size_t capacity_;
   std::deque<FramePtr> recent_;
   std::uint64_t discarded_up_to_ = 0;  // highest seq dropped from recent_
   std::map<std::string, FramePtr> snapshots_;
+  std::map<std::string, FramePtr> arm_states_;
   std::vector<Subscriber> subscribers_;
 };
 
