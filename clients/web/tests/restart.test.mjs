@@ -4,7 +4,13 @@
 
 import assert from 'node:assert/strict';
 import { after, before, test } from 'node:test';
-import { freePort, launchBrowser, openPage, scratchDir, screenshot, startServer, submitSample, until } from './harness.mjs';
+import { freePort, launchBrowser, openPage, scratchDir, screenshot, startServer, submitBundledSample, until } from './harness.mjs';
+
+// The simulated arm makes the paint stage last seconds, so the kill lands while the job runs (with
+// the 2D model the whole job took ~2 s and could finish between the check and the kill, leaving
+// the page with nothing to reconnect to). Small parameters keep it short: one brush, no feedback.
+const serverArgs = ['--arm', 'sim'];
+const params = { paint: { rounds: 0 }, plan: { radii_mm: [6.0] }, colours: { k: 8 } };
 
 let servers = [];
 let browser;
@@ -23,24 +29,24 @@ after(async () => {
 
 test('a job survives a server crash and the page follows it across the restart', async () => {
   const port = await freePort();
-  const first = await startServer({ dataDir: scratch.dir, port });
+  const first = await startServer({ dataDir: scratch.dir, port, args: serverArgs });
   servers.push(first);
-  const job = await submitSample(first.url);
+  const job = await submitBundledSample(first.url, { params });
   // While the server is down the browser's reconnect attempts fail: that is the point here.
   const allow = [/WebSocket connection to .* failed/, /ERR_CONNECTION_REFUSED/, /Failed to load resource/];
   const { page, context, errors } = await openPage(browser, `${first.url}/#/jobs/${job.id}`, { allow });
   try {
-    // Kill it once a few stages are done and another one runs.
+    // Kill it while the arm paints (a few stages are done by then).
     await until(page, () => {
       const j = window.__easel.job;
-      return j && j.state === 'running' && j.ws.state === 'open' && j.timeline.filter((s) => s.status === 'succeeded').length >= 3 && j.timeline.some((s) => s.status === 'running');
-    }, null, { timeout: 60000 });
+      return j && j.state === 'running' && j.ws.state === 'open' && j.timeline.filter((s) => s.status === 'succeeded').length >= 3 && j.timeline.some((s) => s.status === 'running' && s.name === 'paint');
+    }, null, { timeout: 90000 });
     const before = await page.evaluate(() => window.__easel.job.timeline);
     await first.stop('SIGKILL');
     await until(page, () => window.__easel.job.ws.state === 'reconnecting', null, { timeout: 30000 });
     assert.equal(await page.textContent('#connection'), 'reconnecting…');
 
-    const second = await startServer({ dataDir: scratch.dir, port });
+    const second = await startServer({ dataDir: scratch.dir, port, args: serverArgs });
     servers.push(second);
     await until(page, () => window.__easel.job.ws.state === 'open' && window.__easel.job.ws.reconnects > 0, null, { timeout: 20000 });
     const final = await until(page, () => ['succeeded', 'failed', 'cancelled', 'interrupted'].includes(window.__easel.job.state) && window.__easel.job, null, { timeout: 90000 });
