@@ -182,7 +182,9 @@ std::shared_ptr<Arm> connected(std::shared_ptr<Arm> arm) {
 
 std::string arm_spec_help() {
   return "model (the 2D paint model, no arm), sim (the default simulated studio), "
-         "sim:<scene.json>, or ur://host[:dashboard,secondary,rtde]";
+         "sim:<scene.json>, or ur://host[:dashboard,secondary,rtde]?studio=<studio.json> "
+         "(a Universal Robots arm in the studio that file describes; make one with "
+         "`easel arm calibrate-canvas`)";
 }
 
 std::shared_ptr<Arm> make_arm(const std::string& spec) {
@@ -204,7 +206,13 @@ std::shared_ptr<Arm> make_arm(const std::string& spec) {
     }
   }
   if (spec.rfind("ur://", 0) == 0) {
-    auto driver = robot::make_driver(spec);  // throws invalid_argument naming the URI
+    // A real arm never paints in a guessed studio: the canvas, pots and water must be measured.
+    if (robot::parse_arm_uri(spec).studio_file.empty()) {
+      throw std::invalid_argument("arm '" + spec +
+                                  "': a real arm needs its studio file: add ?studio=<studio.json> "
+                                  "(written by `easel arm calibrate-canvas`)");
+    }
+    auto driver = robot::make_driver(spec);  // throws invalid_argument naming the URI or file
     return connected(std::make_shared<RealArm>(spec, "ur", std::move(driver)));
   }
   throw std::invalid_argument("arm '" + spec + "': expected " + arm_spec_help());

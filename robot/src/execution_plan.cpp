@@ -97,7 +97,11 @@ class Builder {
       }
       rim = studio_.paint_pots_mm[static_cast<std::size_t>(m.colour)];
     } else {
-      rim = studio_.water_mm;
+      if (!studio_.water_mm) {
+        throw std::invalid_argument(where(i, m) +
+                                    ": the studio has no water cup (water_mm) to wash in");
+      }
+      rim = *studio_.water_mm;
     }
     const Eigen::Vector3d down = studio_.container_axes.col(2);  // the brush's pointing direction
     const Eigen::Vector3d above = rim - studio_.container_clearance_mm * down;
@@ -117,6 +121,13 @@ class Builder {
     for (int r = 0; r < repeats; ++r) {
       add(inside, false);
       add(above, false);
+    }
+    if (m.kind == MotionKind::wash && studio_.dry_mm) {
+      // Blot the rinsed brush so the next dip does not thin the paint with water.
+      const Eigen::Vector3d pad = *studio_.dry_mm;
+      add(pad - studio_.container_clearance_mm * down, true);
+      add(pad + studio_.dry_press_mm * down, false);
+      add(pad - studio_.container_clearance_mm * down, false);
     }
   }
 
@@ -179,11 +190,28 @@ int ExecutionPlan::stroke_count() const {
 ExecutionPlan build_execution_plan(const planning::Trajectory& trajectory,
                                    const StudioLayout& studio,
                                    const ExecutionPlanOptions& options) {
+  const bool size_known = studio.canvas_width_mm > 0.0 && studio.canvas_height_mm > 0.0;
+  const double margin = options.canvas_margin_mm;
+  if (size_known && (trajectory.canvas_width_mm > studio.canvas_width_mm + margin ||
+                     trajectory.canvas_height_mm > studio.canvas_height_mm + margin)) {
+    throw std::invalid_argument(
+        "trajectory: planned for a " + std::to_string(trajectory.canvas_width_mm) + " x " +
+        std::to_string(trajectory.canvas_height_mm) + " mm canvas, but the studio's canvas is " +
+        std::to_string(studio.canvas_width_mm) + " x " + std::to_string(studio.canvas_height_mm) +
+        " mm");
+  }
   Builder builder(studio, options);
   for (std::size_t i = 0; i < trajectory.motions.size(); ++i) {
-    for (const auto& p : trajectory.motions[i].points) {
+    const auto& motion = trajectory.motions[i];
+    for (const auto& p : motion.points) {
       if (!std::isfinite(p.x_mm) || !std::isfinite(p.y_mm) || !std::isfinite(p.z_mm)) {
-        throw std::invalid_argument(where(i, trajectory.motions[i]) + ": a point is not finite");
+        throw std::invalid_argument(where(i, motion) + ": a point is not finite");
+      }
+      if (size_known && motion.kind == MotionKind::paint &&
+          (p.x_mm < -margin || p.y_mm < -margin || p.x_mm > studio.canvas_width_mm + margin ||
+           p.y_mm > studio.canvas_height_mm + margin)) {
+        throw std::invalid_argument(where(i, motion) + ": point (" + std::to_string(p.x_mm) + ", " +
+                                    std::to_string(p.y_mm) + ") mm is off the studio's canvas");
       }
     }
     builder.add(i, trajectory.motions[i]);

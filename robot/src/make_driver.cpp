@@ -1,5 +1,6 @@
 #include "easel/robot/make_driver.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <stdexcept>
 #include <vector>
@@ -17,21 +18,45 @@ std::uint16_t parse_port(const std::string& text, const std::string& uri, const 
   return static_cast<std::uint16_t>(value);
 }
 
+/// "studio=FILE" (the only query key so far); anything else is named.
+void parse_query(const std::string& query, const std::string& uri, ArmUri& out) {
+  std::size_t start = 0;
+  while (start <= query.size()) {
+    const std::size_t amp = std::min(query.find('&', start), query.size());
+    const std::string item = query.substr(start, amp - start);
+    const std::size_t eq = item.find('=');
+    const std::string key = item.substr(0, eq);
+    if (key != "studio") {
+      throw std::invalid_argument("arm URI '" + uri + "': unknown query parameter '" + key +
+                                  "' (known: studio=FILE)");
+    }
+    if (eq == std::string::npos || eq + 1 == item.size()) {
+      throw std::invalid_argument("arm URI '" + uri + "': studio= needs a file name");
+    }
+    out.studio_file = item.substr(eq + 1);
+    start = amp + 1;
+  }
+}
+
 }  // namespace
 
 ArmUri parse_arm_uri(const std::string& uri) {
   ArmUri out;
-  if (uri == "sim" || uri.rfind("sim://", 0) == 0) {
+  if (uri == "sim" || uri.rfind("sim://", 0) == 0 || uri.rfind("sim:", 0) == 0) {
     out.scheme = "sim";
     return out;
   }
   const std::string prefix = "ur://";
   if (uri.rfind(prefix, 0) != 0) {
     throw std::invalid_argument("arm URI '" + uri +
-                                "': expected 'sim' or 'ur://host[:dashboard,secondary,rtde]'");
+                                "': expected 'ur://host[:dashboard,secondary,rtde][?studio=FILE]'");
   }
   out.scheme = "ur";
   std::string rest = uri.substr(prefix.size());
+  if (const auto q = rest.find('?'); q != std::string::npos) {
+    parse_query(rest.substr(q + 1), uri, out);
+    rest.erase(q);
+  }
   if (!rest.empty() && rest.back() == '/') rest.pop_back();
   const auto colon = rest.find(':');
   out.host = rest.substr(0, colon);
@@ -62,18 +87,40 @@ ArmUri parse_arm_uri(const std::string& uri) {
   return out;
 }
 
+void apply_studio(const StudioConfig& studio, UrDriverOptions& options) {
+  options.studio = studio.layout;
+  options.capabilities.reach_mm = studio.reach_mm;
+  options.capabilities.max_tool_speed_mm_s = studio.max_tool_speed_mm_s;
+  options.plan.max_speed_mm_s = studio.max_tool_speed_mm_s;
+  options.script.joint_speed_rad_s = studio.joint_speed_rad_s;
+}
+
 std::unique_ptr<ArmDriver> make_driver(const std::string& uri, const DriverOptions& options) {
   const ArmUri parsed = parse_arm_uri(uri);
   if (parsed.scheme == "sim") {
     throw std::invalid_argument(
-        "arm 'sim': the simulated studio driver is not part of this build yet; use ur://host for a "
-        "Universal Robots arm");
+        "arm '" + uri +
+        "': the simulated studio is built by easel::sim, not by robot::make_driver; use "
+        "pipeline::make_arm(\"sim\") in code, or `--arm sim` / `--arm sim:<scene.json>` on "
+        "`easel run` and `easel serve`");
   }
   UrDriverOptions ur = options.ur;
+  ur.studio = options.studio;
+  if (!parsed.studio_file.empty()) {
+    try {
+      apply_studio(load_studio_file(parsed.studio_file), ur);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument("arm URI '" + uri + "': " + e.what());
+    }
+  }
   ur.host = parsed.host;
   ur.ports = parsed.ports;
-  ur.studio = options.studio;
   return std::make_unique<UrDriver>(std::move(ur));
+}
+
+std::unique_ptr<ArmDriver> make_driver(const std::string& uri) {
+  const DriverOptions defaults;
+  return make_driver(uri, defaults);
 }
 
 }  // namespace easel::robot

@@ -43,6 +43,40 @@ std::optional<Status> safety_failure(int safety_mode) {
   }
 }
 
+std::string safety_name(int safety_mode) {
+  switch (safety_mode) {
+    case detail::kSafetyNormal:
+      return "normal";
+    case detail::kSafetyReduced:
+      return "reduced";
+    case detail::kProtectiveStop:
+      return "protective_stop";
+    case detail::kRecovery:
+      return "recovery";
+    case detail::kSafeguardStop:
+      return "safeguard_stop";
+    case detail::kSystemEmergencyStop:
+      return "system_emergency_stop";
+    case detail::kRobotEmergencyStop:
+      return "robot_emergency_stop";
+    case detail::kViolation:
+      return "violation";
+    case detail::kFault:
+      return "fault";
+    default:
+      return "unknown (" + std::to_string(safety_mode) + ")";
+  }
+}
+
+void apply_sample(const detail::RtdeSample& s, ArmState& state) {
+  state.joints_rad.assign(s.q.begin(), s.q.end());
+  state.tool_position_mm = Eigen::Vector3d(s.tcp_pose[0], s.tcp_pose[1], s.tcp_pose[2]) * 1000.0;
+  state.tool_rotation_vector = Eigen::Vector3d(s.tcp_pose[3], s.tcp_pose[4], s.tcp_pose[5]);
+  state.wrench = s.tcp_force;
+  state.controller_time_s = s.timestamp_s;
+  state.safety_status = safety_name(s.safety_mode);
+}
+
 }  // namespace
 
 struct UrDriver::Links {
@@ -102,7 +136,30 @@ void UrDriver::open_links() {
   const auto sample = links_->rtde.read_sample(options_.io_timeout);
   last_register_ = sample.progress_register;
   last_runtime_state_ = sample.runtime_state;
+  {
+    std::lock_guard lock(state_mutex_);
+    apply_sample(sample, state_);
+  }
   links_->connected = true;
+}
+
+Status UrDriver::refresh_state() {
+  if (executing_) return Status::success();  // the job loop keeps state() live
+  std::lock_guard lock(dashboard_mutex_);
+  if (!links_->connected) return error(ErrorCode::not_connected, "refresh_state: connect() first");
+  try {
+    links_->rtde.close();
+    links_->rtde.connect(options_.host, options_.ports.rtde, options_.io_timeout,
+                         options_.rtde_frequency_hz, options_.script.progress_register);
+    const auto sample = links_->rtde.read_sample(options_.io_timeout);
+    last_register_ = sample.progress_register;
+    last_runtime_state_ = sample.runtime_state;
+    std::lock_guard state_lock(state_mutex_);
+    apply_sample(sample, state_);
+  } catch (const LinkError& e) {
+    return error(e.code(), e.what());
+  }
+  return Status::success();
 }
 
 Status UrDriver::check_robot_ready() {
@@ -402,15 +459,10 @@ ExecutionResult UrDriver::run_job(Job& job) {
     ArmState snapshot;
     {
       std::lock_guard lock(state_mutex_);
-      state_.joints_rad.assign(s.q.begin(), s.q.end());
-      state_.tool_position_mm =
-          Eigen::Vector3d(s.tcp_pose[0], s.tcp_pose[1], s.tcp_pose[2]) * 1000.0;
-      state_.tool_rotation_vector = Eigen::Vector3d(s.tcp_pose[3], s.tcp_pose[4], s.tcp_pose[5]);
-      state_.wrench = s.tcp_force;
+      apply_sample(s, state_);
       state_.completed_segments = job.acked;
       state_.stroke =
           job.acked < n ? job.plan.segments[static_cast<std::size_t>(job.acked)].stroke : -1;
-      state_.controller_time_s = s.timestamp_s;
       if (state_.driver_state == DriverState::executing && s.runtime_state == detail::kPaused) {
         state_.driver_state = DriverState::paused;
       } else if (state_.driver_state == DriverState::paused &&

@@ -20,7 +20,7 @@ inline StudioLayout test_studio() {
   studio.canvas = calibrate_canvas(touches).calibration;
   studio.brush.offset_mm = {0.0, 0.0, 180.0};
   studio.paint_pots_mm = {{250.0, 250.0, 40.0}, {300.0, 250.0, 40.0}, {350.0, 250.0, 40.0}};
-  studio.water_mm = {250.0, -250.0, 40.0};
+  studio.water_mm = Eigen::Vector3d(250.0, -250.0, 40.0);
   return studio;
 }
 

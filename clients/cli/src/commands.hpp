@@ -20,5 +20,6 @@ void register_get(CLI::App& app, int& exit_code);
 void register_cancel(CLI::App& app, int& exit_code);
 void register_pause(CLI::App& app, int& exit_code);
 void register_resume(CLI::App& app, int& exit_code);
+void register_arm(CLI::App& app, int& exit_code);
 
 }  // namespace easel::cli

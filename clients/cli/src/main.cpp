@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   easel::cli::register_cancel(app, exit_code);
   easel::cli::register_pause(app, exit_code);
   easel::cli::register_resume(app, exit_code);
+  easel::cli::register_arm(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

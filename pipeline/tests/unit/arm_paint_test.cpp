@@ -95,7 +95,8 @@ double mean_delta_e_inside(const cv::Mat& bgr, const cv::Mat& mask, const cv::Ma
 
 TEST(MakeArm, ParsesTheSpecAndNamesWhatIsWrong) {
   EXPECT_EQ(make_arm("model"), nullptr);
-  for (const std::string bad : {"robot", "sim:", "sim:/no/such/scene.json", "ur://", "Sim"}) {
+  for (const std::string bad : {"robot", "sim:", "sim:/no/such/scene.json", "ur://", "Sim",
+                                "ur://127.0.0.1:1,2,3", "ur://127.0.0.1?studio=/no/such.json"}) {
     try {
       (void)make_arm(bad);
       ADD_FAILURE() << bad << " was accepted";

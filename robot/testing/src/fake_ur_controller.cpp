@@ -580,6 +580,13 @@ void FakeUrController::set_silent(bool silent) {
   impl_->silent = silent;
 }
 
+void FakeUrController::set_tool_pose(const Eigen::Vector3d& position_mm,
+                                     const Eigen::Vector3d& rotation_vector) {
+  std::lock_guard lock(impl_->m);
+  impl_->pos = position_mm;
+  impl_->rotvec = rotation_vector;
+}
+
 double FakeUrController::sim_time() const {
   std::lock_guard lock(impl_->m);
   return impl_->sim_t + std::chrono::duration<double>(Clock::now() - impl_->last_advance).count() *

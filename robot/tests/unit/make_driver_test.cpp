@@ -36,12 +36,47 @@ TEST(ArmUri, ErrorsNameTheProblem) {
   EXPECT_NE(message("franka://h").find("expected"), std::string::npos);
 }
 
-TEST(MakeDriver, SimIsAClearErrorUntilTheSimulatorExists) {
+TEST(MakeDriver, SimPointsToPipelineMakeArm) {
+  for (const std::string uri : {"sim", "sim:scene.json"}) {
+    try {
+      (void)make_driver(uri);
+      FAIL() << uri << " accepted";
+    } catch (const std::invalid_argument& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("pipeline::make_arm"), std::string::npos) << what;
+      EXPECT_NE(what.find("--arm sim"), std::string::npos) << what;
+      EXPECT_EQ(what.find("not part of this build"), std::string::npos) << what;
+    }
+  }
+}
+
+TEST(ArmUri, StudioQuery) {
+  const auto a = parse_arm_uri("ur://10.0.0.2?studio=my studio.json");
+  EXPECT_EQ(a.host, "10.0.0.2");
+  EXPECT_EQ(a.studio_file, "my studio.json");
+  const auto b = parse_arm_uri("ur://h:1,2,3?studio=s.json");
+  EXPECT_EQ(b.ports.rtde, 3);
+  EXPECT_EQ(b.studio_file, "s.json");
+  auto message = [](const std::string& uri) {
+    try {
+      (void)parse_arm_uri(uri);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_NE(message("ur://h?studi=s.json").find("unknown query parameter 'studi'"),
+            std::string::npos);
+  EXPECT_NE(message("ur://h?studio=").find("studio= needs a file name"), std::string::npos);
+  EXPECT_NE(message("ur://h?studio=a.json&speed=3").find("'speed'"), std::string::npos);
+}
+
+TEST(MakeDriver, StudioFileErrorsNameTheFile) {
   try {
-    (void)make_driver("sim");
-    FAIL() << "sim accepted";
+    (void)make_driver("ur://127.0.0.1?studio=/nonexistent/studio.json");
+    FAIL() << "missing studio file accepted";
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("simulated studio"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/studio.json"), std::string::npos);
   }
 }
 

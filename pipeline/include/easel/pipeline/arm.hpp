@@ -8,7 +8,9 @@
 //   model                  no arm (the 2D paint model)
 //   sim                    the simulated studio, assets/studio/scene.json (find_resource)
 //   sim:<scene.json>       the simulated studio of another scene file
-//   ur://host[:d,s,r]      a Universal Robots arm (robot::make_driver); it cannot sense the canvas
+//   ur://host[:d,s,r]?studio=<studio.json>
+//                          a Universal Robots arm (robot::make_driver) in the studio the file
+//                          describes (robot/studio_config.hpp); it cannot sense the canvas
 
 #include <memory>
 #include <opencv2/core.hpp>

@@ -82,6 +82,10 @@ struct ArmState {
   int stroke = -1;  ///< stroke of the segment in progress (−1 during dips, washes, after the last)
   int completed_segments = 0;  ///< program segments the controller has acknowledged
   double controller_time_s = 0.0;
+  /// The arm's safety system: "normal", "reduced", "protective_stop", "recovery",
+  /// "safeguard_stop", "system_emergency_stop", "robot_emergency_stop", "violation", "fault";
+  /// empty when the driver does not know.
+  std::string safety_status;
 };
 
 struct StrokeProgress {
@@ -123,6 +127,11 @@ class ArmDriver {
   virtual Status stop() = 0;
 
   [[nodiscard]] virtual ArmState state() const = 0;
+
+  /// Reads a fresh sample from the arm into state() while no job runs (a job keeps state() live
+  /// itself), e.g. the tool pose after the user jogged the arm. Drivers whose state is always live
+  /// need not override it.
+  virtual Status refresh_state() { return Status::success(); }
 };
 
 }  // namespace easel::robot

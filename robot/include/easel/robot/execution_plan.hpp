@@ -40,10 +40,13 @@ struct ExecutionPlanOptions {
   double blend_fraction = 0.4;
   double max_speed_mm_s = 250.0;
   int max_segments = 65535;  ///< progress is counted in 16 bits on the wire
+  /// How far paint points may lie outside the studio's canvas (when its size is known).
+  double canvas_margin_mm = 2.0;
 };
 
-/// Throws std::invalid_argument naming the motion at fault (dip of a colour without a pot, speed ≤
-/// 0 or above the limit, a stroke's motions interleaved with another stroke's, too many segments).
+/// Throws std::invalid_argument naming the motion at fault (dip of a colour without a pot, a wash
+/// without water, paint off the studio's canvas, speed ≤ 0 or above the limit, a stroke's motions
+/// interleaved with another stroke's, too many segments).
 [[nodiscard]] ExecutionPlan build_execution_plan(const planning::Trajectory& trajectory,
                                                  const StudioLayout& studio,
                                                  const ExecutionPlanOptions& options = {});

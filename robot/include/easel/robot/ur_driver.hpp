@@ -56,6 +56,9 @@ class UrDriver final : public ArmDriver {
   Status resume() override;
   Status stop() override;
   [[nodiscard]] ArmState state() const override;
+  /// Reopens the RTDE stream (an idle stream may hold old samples, or have been dropped by the
+  /// controller) and takes one sample: tool pose, joints, safety.
+  Status refresh_state() override;
 
  private:
   struct Links;

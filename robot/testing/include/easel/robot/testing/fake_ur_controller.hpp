@@ -91,6 +91,8 @@ class FakeUrController {
   void set_rtde_behaviour(const RtdeBehaviour& behaviour);
   /// Accept connections on every port but never write a byte.
   void set_silent(bool silent);
+  /// Puts the tool somewhere, as jogging or freedrive on the pendant would (no program runs).
+  void set_tool_pose(const Eigen::Vector3d& position_mm, const Eigen::Vector3d& rotation_vector);
 
   [[nodiscard]] double sim_time() const;
   [[nodiscard]] std::vector<PathSample> path() const;
