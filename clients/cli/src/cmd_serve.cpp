@@ -4,6 +4,7 @@
 
 #include <pthread.h>
 
+#include <cctype>
 #include <csignal>
 #include <cstdlib>
 #include <iostream>
@@ -25,9 +26,6 @@ struct ServeArgs {
 };
 
 int serve(ServeArgs& a) {
-  if (a.options.token.empty()) {
-    if (const char* env = std::getenv("EASEL_TOKEN"); env != nullptr) a.options.token = env;
-  }
   a.options.http.upload_body_bytes = a.max_upload_mib << 20;
   a.options.jobs.retry_after = std::chrono::seconds(a.retry_after_s);
   if (a.read_timeout_s <= 0.0 || a.body_timeout_s <= 0.0) {
@@ -118,6 +116,18 @@ void register_serve(CLI::App& app, int& exit_code) {
   cmd->add_flag("--no-resume{false}", o.resume_interrupted_jobs,
                 "Mark jobs interrupted by a stop as interrupted instead of resuming them");
   o.data_dir = "easel-data";
+  cmd->allow_config_extras(CLI::config_extras_mode::error);
+  // Every flag can also come from the environment (EASEL_ + its name: --data-dir is
+  // EASEL_DATA_DIR) or from the [serve] section of the file given with `easel --config FILE`
+  // (main.cpp; keys are the flag names: `data-dir = "/var/lib/easel"`, an unknown key is an
+  // error). Precedence: command line, then the file, then the environment.
+  for (CLI::Option* option : cmd->get_options()) {
+    std::string name = option->get_single_name();
+    if (name.empty() || name == "help") continue;
+    std::string env = "EASEL_";
+    for (const char c : name) env += c == '-' ? '_' : static_cast<char>(std::toupper(c));
+    if (option->get_envname().empty()) option->envname(env);
+  }
   cmd->callback([args, &exit_code] { exit_code = serve(*args); });
 }
 

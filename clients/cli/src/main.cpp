@@ -12,6 +12,10 @@ int main(int argc, char** argv) {
       "Easel: a robot painter. It looks at an object through stereo cameras and paints it."};
   app.set_version_flag("--version", std::string("easel ") + easel::kVersion);
   app.require_subcommand(1);
+  // `easel --config easel.toml serve`: a TOML/INI file with a section per command ([serve] port =
+  // 8080); the command line and the environment win over it.
+  app.set_config("--config", "", "TOML/INI file with a [command] section of option values");
+  app.allow_config_extras(CLI::config_extras_mode::error);
   int exit_code = 0;
   easel::cli::register_run(app, exit_code);
   easel::cli::register_eval(app, exit_code);

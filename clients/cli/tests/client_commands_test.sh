@@ -61,4 +61,30 @@ for nice in 20 -1 x; do
   [ "$rc" -ne 0 ] && grep -q -- "--worker-nice" err.log ||
     fail "serve --worker-nice $nice: exit $rc, $(cat err.log)"
 done
+# Configuration from `easel --config FILE` ([serve] section) and the environment (EASEL_<FLAG>):
+# the command line wins over the file, the file over the environment.
+serve_line() { # prints the "serving on" line of an `easel ... serve` started with "$@", then stops it
+  "$easel" "$@" >serve.log 2>&1 &
+  local pid=$! i
+  for i in $(seq 1 300); do
+    grep -q "serving on" serve.log && break
+    kill -0 "$pid" 2>/dev/null || break
+    sleep 0.1
+  done
+  kill "$pid" 2>/dev/null || true
+  wait "$pid" 2>/dev/null || true
+  grep "serving on" serve.log || true
+}
+printf '[serve]\nport = 0\ndata-dir = "%s"\n' "$LIVE_DIR/from-config" >serve.toml
+serve_line --config serve.toml serve | grep -q "data in $LIVE_DIR/from-config)" ||
+  fail "the config file's data-dir was not used: $(cat serve.log)"
+EASEL_DATA_DIR="$LIVE_DIR/from-env" serve_line serve --port 0 | grep -q "data in $LIVE_DIR/from-env)" ||
+  fail "EASEL_DATA_DIR was not used: $(cat serve.log)"
+serve_line --config serve.toml serve --data-dir "$LIVE_DIR/from-cli" |
+  grep -q "data in $LIVE_DIR/from-cli)" || fail "the command line did not win: $(cat serve.log)"
+printf '[serve]\nport = 0\ncolour = 3\n' >bad.toml
+set +e
+"$easel" --config bad.toml serve 2>err.log; rc=$?
+set -e
+[ "$rc" -ne 0 ] && grep -q "serve.colour" err.log || fail "unknown config key: exit $rc, $(cat err.log)"
 echo "client commands: all checks passed"
