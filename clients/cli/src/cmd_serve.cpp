@@ -125,7 +125,8 @@ void register_serve(CLI::App& app, int& exit_code) {
     std::string name = option->get_single_name();
     if (name.empty() || name == "help") continue;
     std::string env = "EASEL_";
-    for (const char c : name) env += c == '-' ? '_' : static_cast<char>(std::toupper(c));
+    for (const unsigned char c : name)
+      env += c == '-' ? '_' : static_cast<char>(std::toupper(c));
     if (option->get_envname().empty()) option->envname(env);
   }
   cmd->callback([args, &exit_code] { exit_code = serve(*args); });
