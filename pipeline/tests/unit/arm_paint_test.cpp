@@ -12,6 +12,7 @@
 #include "easel/pipeline/errors.hpp"
 #include "easel/pipeline/job.hpp"
 #include "easel/planning/palette.hpp"
+#include "easel/testing/disc_target.hpp"
 #include "easel/testing/test_support.hpp"
 
 namespace easel::pipeline {
@@ -31,22 +32,10 @@ std::string sim_spec() {
 
 // A two-colour disc, as the segment and colour stages would leave it.
 void write_target(JobDirectory& dir) {
-  cv::Mat mask(90, 120, CV_8UC1, cv::Scalar(0));
-  cv::circle(mask, {60, 45}, 35, cv::Scalar(255), cv::FILLED);
-  cv::Mat labels(mask.size(), CV_8UC1, cv::Scalar(255));
-  labels.setTo(0, mask);
-  cv::Mat right = mask.clone();
-  right(cv::Rect(0, 0, 60, 90)).setTo(0);
-  labels.setTo(1, right);
-  dir.write_image("mask.png", mask);
-  dir.write_image("labels.png", labels);
-  nlohmann::json colours = nlohmann::json::array();
-  const int rgb[2][3] = {{200, 60, 40}, {40, 60, 140}};
-  for (const auto& c : rgb) {
-    const auto lab = perception::srgb_to_lab(cv::Vec3b(c[0], c[1], c[2]));
-    colours.push_back({{"srgb", {c[0], c[1], c[2]}}, {"lab", {lab.L, lab.a, lab.b}}});
-  }
-  dir.write_json("palette.json", {{"colours", colours}});
+  const auto target = easel::testing::disc_target();
+  dir.write_image("mask.png", target.mask);
+  dir.write_image("labels.png", target.labels);
+  dir.write_json("palette.json", target.palette);
 }
 
 struct Recorder final : Observer {

@@ -5,8 +5,8 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "easel/perception/color_space.hpp"
 #include "easel/protocol/event.hpp"
+#include "easel/testing/disc_target.hpp"
 #include "server_fixture.hpp"
 
 namespace easel::server::testing {
@@ -20,22 +20,10 @@ class DiscTargetStage final : public pipeline::Stage {
   [[nodiscard]] std::string name() const override { return "target"; }
   nlohmann::json configure(const nlohmann::json&) override { return nlohmann::json::object(); }
   void run(pipeline::StageContext& ctx) override {
-    cv::Mat mask(90, 120, CV_8UC1, cv::Scalar(0));
-    cv::circle(mask, {60, 45}, 35, cv::Scalar(255), cv::FILLED);
-    cv::Mat labels(mask.size(), CV_8UC1, cv::Scalar(255));
-    labels.setTo(0, mask);
-    cv::Mat right = mask.clone();
-    right(cv::Rect(0, 0, 60, 90)).setTo(0);
-    labels.setTo(1, right);
-    ctx.write_image("mask.png", mask);
-    ctx.write_image("labels.png", labels);
-    nlohmann::json colours = nlohmann::json::array();
-    const int rgb[2][3] = {{200, 60, 40}, {40, 60, 140}};
-    for (const auto& c : rgb) {
-      const auto lab = perception::srgb_to_lab(cv::Vec3b(c[0], c[1], c[2]));
-      colours.push_back({{"srgb", {c[0], c[1], c[2]}}, {"lab", {lab.L, lab.a, lab.b}}});
-    }
-    ctx.write_json("palette.json", {{"colours", colours}});
+    const auto target = easel::testing::disc_target();
+    ctx.write_image("mask.png", target.mask);
+    ctx.write_image("labels.png", target.labels);
+    ctx.write_json("palette.json", target.palette);
   }
 };
 
