@@ -23,9 +23,15 @@ struct ServeArgs {
   double read_timeout_s = 30.0;
   double body_timeout_s = 120.0;
   std::string arm = "model";
+  // Plain flags (not `{false}` flags on the options) so that EASEL_NO_DASHBOARD=1 and
+  // `no-dashboard = true` in a config file mean what they say.
+  bool no_dashboard = false;
+  bool no_resume = false;
 };
 
 int serve(ServeArgs& a) {
+  a.options.dashboard.enabled = !a.no_dashboard;
+  a.options.resume_interrupted_jobs = !a.no_resume;
   a.options.http.upload_body_bytes = a.max_upload_mib << 20;
   a.options.jobs.retry_after = std::chrono::seconds(a.retry_after_s);
   if (a.read_timeout_s <= 0.0 || a.body_timeout_s <= 0.0) {
@@ -112,8 +118,8 @@ void register_serve(CLI::App& app, int& exit_code) {
       ->capture_default_str();
   cmd->add_option("--web-dir", o.dashboard.dir,
                   "Dashboard folder served at / (default: clients/web found as a resource)");
-  cmd->add_flag("--no-dashboard{false}", o.dashboard.enabled, "Serve no dashboard at /");
-  cmd->add_flag("--no-resume{false}", o.resume_interrupted_jobs,
+  cmd->add_flag("--no-dashboard", args->no_dashboard, "Serve no dashboard at /");
+  cmd->add_flag("--no-resume", args->no_resume,
                 "Mark jobs interrupted by a stop as interrupted instead of resuming them");
   o.data_dir = "easel-data";
   cmd->allow_config_extras(CLI::config_extras_mode::error);

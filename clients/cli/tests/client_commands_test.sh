@@ -82,6 +82,18 @@ EASEL_DATA_DIR="$LIVE_DIR/from-env" serve_line serve --port 0 | grep -q "data in
   fail "EASEL_DATA_DIR was not used: $(cat serve.log)"
 serve_line --config serve.toml serve --data-dir "$LIVE_DIR/from-cli" |
   grep -q "data in $LIVE_DIR/from-cli)" || fail "the command line did not win: $(cat serve.log)"
+# A "no-" flag from the environment switches the feature off (EASEL_NO_DASHBOARD=1).
+EASEL_NO_DASHBOARD=1 "$easel" serve --port 0 --data-dir "$LIVE_DIR/no-dashboard" >nd.log 2>&1 &
+nd_pid=$!
+for _ in $(seq 1 300); do grep -q "serving on" nd.log && break; sleep 0.1; done
+nd_url="$(grep -o 'http://[^/ ]*' nd.log | head -1)"
+nd_page="$(curl -s "$nd_url/" || true)"
+kill "$nd_pid" 2>/dev/null || true
+wait "$nd_pid" 2>/dev/null || true
+case "$nd_page" in
+  *"<h1>Easel server</h1>"*) ;;
+  *) fail "EASEL_NO_DASHBOARD=1 still served the dashboard: $(head -c 200 <<<"$nd_page")" ;;
+esac
 printf '[serve]\nport = 0\ncolour = 3\n' >bad.toml
 set +e
 "$easel" --config bad.toml serve 2>err.log; rc=$?
