@@ -6,6 +6,9 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 #include <set>
+#include <stdexcept>
+
+#include "easel/perception/color_space.hpp"
 
 namespace easel::perception {
 namespace {
@@ -357,6 +360,28 @@ cv::Mat rectify_canvas(const cv::Mat& image, const CanvasLocation& location,
     }
   }
   return out;
+}
+
+cv::Mat missing_paint_mask(const cv::Mat& target, const cv::Mat& canvas, double delta_e,
+                           double blur_sigma) {
+  if (target.type() != CV_8UC3 || canvas.type() != CV_8UC3 || target.size() != canvas.size())
+    throw std::invalid_argument("missing paint: target and canvas must be 8-bit BGR of one size");
+  cv::Mat a, b;
+  cv::GaussianBlur(target, a, cv::Size(), blur_sigma);
+  cv::GaussianBlur(canvas, b, cv::Size(), blur_sigma);
+  cv::Mat diff;
+  cv::absdiff(bgr_to_lab(a), bgr_to_lab(b), diff);
+  diff = diff.mul(diff);
+  cv::Mat channels[3];
+  cv::split(diff, channels);
+  cv::Mat de;
+  cv::sqrt(channels[0] + channels[1] + channels[2], de);
+  return de > delta_e;
+}
+
+double mask_iou(const cv::Mat& a, const cv::Mat& b) {
+  const int united = cv::countNonZero(a | b);
+  return united == 0 ? 0.0 : static_cast<double>(cv::countNonZero(a & b)) / united;
 }
 
 }  // namespace easel::perception

@@ -1,5 +1,6 @@
 #include "easel/sim/canvas_camera.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -133,6 +134,36 @@ CanvasCamera::View CanvasCamera::sense(const cv::Mat& canvas_bgr, double px_per_
   r.px_per_mm = px_per_mm;
   v.rectified = perception::rectify_canvas(v.photo.bgr, v.location, layout_, r);
   return v;
+}
+
+CanvasLocalisationError canvas_localisation_error(const Scene& scene, const Camera& camera,
+                                                  const perception::CanvasLocation& loc) {
+  if (!loc.pose)
+    throw std::invalid_argument(
+        "canvas localisation error: the location has no pose (no intrinsics)");
+  const TrueCanvasPose truth = true_canvas_pose(scene, camera);
+  const auto& k = camera.intrinsics;
+  CanvasLocalisationError e;
+  for (int c = 0; c < 4; ++c) {
+    const Eigen::Vector3d corner(c == 1 || c == 2 ? scene.canvas.width_mm : 0.0,
+                                 c >= 2 ? scene.canvas.height_mm : 0.0, 0.0);
+    const Eigen::Vector3d in_camera = truth.R_camera_canvas * corner + truth.t_camera_canvas_mm;
+    const cv::Vec3d px =
+        loc.image_to_canvas * cv::Vec3d(k.fx * in_camera.x() / in_camera.z() + k.cx,
+                                        k.fy * in_camera.y() / in_camera.z() + k.cy, 1.0);
+    e.corner_mm =
+        std::max(e.corner_mm, std::hypot(px[0] / px[2] - corner.x(), px[1] / px[2] - corner.y()));
+    const cv::Vec3d est = loc.pose->R_camera_canvas * cv::Vec3d(corner.x(), corner.y(), 0.0) +
+                          loc.pose->t_camera_canvas_mm;
+    e.corner_3d_mm =
+        std::max(e.corner_3d_mm, (Eigen::Vector3d(est[0], est[1], est[2]) - in_camera).norm());
+  }
+  Eigen::Matrix3d r;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      r(i, j) = loc.pose->R_camera_canvas(i, j);
+  e.angle_deg = Eigen::AngleAxisd(truth.R_camera_canvas.transpose() * r).angle() * 180.0 / M_PI;
+  return e;
 }
 
 }  // namespace easel::sim

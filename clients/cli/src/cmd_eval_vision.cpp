@@ -55,24 +55,6 @@ std::pair<cv::Mat, cv::Mat> target_and_canvas(const sim::Scene& scene) {
   return {target, canvas};
 }
 
-cv::Mat missing_paint(const cv::Mat& target, const cv::Mat& canvas) {
-  cv::Mat a, b;
-  cv::GaussianBlur(target, a, cv::Size(), 1.5);
-  cv::GaussianBlur(canvas, b, cv::Size(), 1.5);
-  cv::Mat d;
-  cv::absdiff(perception::bgr_to_lab(a), perception::bgr_to_lab(b), d);
-  d = d.mul(d);
-  cv::Mat c[3];
-  cv::split(d, c);
-  cv::Mat de;
-  cv::sqrt(c[0] + c[1] + c[2], de);
-  return de > 15.0;
-}
-
-double iou(const cv::Mat& a, const cv::Mat& b) {
-  return static_cast<double>(cv::countNonZero(a & b)) / std::max(1, cv::countNonZero(a | b));
-}
-
 cv::Mat cast_and_noise(const cv::Mat& bgr, double sigma) {
   cv::Mat f;
   bgr.convertTo(f, CV_32FC3);
@@ -84,35 +66,6 @@ cv::Mat cast_and_noise(const cv::Mat& bgr, double sigma) {
   cv::Mat out;
   f.convertTo(out, CV_8UC3);
   return out;
-}
-
-struct CanvasErrors {
-  double corner_mm = 0, corner_3d_mm = 0, angle_deg = 0;
-};
-
-CanvasErrors canvas_errors(const sim::Scene& scene, const sim::Camera& camera,
-                           const perception::CanvasLocation& loc) {
-  const sim::TrueCanvasPose truth = sim::true_canvas_pose(scene, camera);
-  const auto& k = camera.intrinsics;
-  CanvasErrors e;
-  for (int c = 0; c < 4; ++c) {
-    const Eigen::Vector3d corner(c == 1 || c == 2 ? scene.canvas.width_mm : 0.0,
-                                 c >= 2 ? scene.canvas.height_mm : 0.0, 0.0);
-    const Eigen::Vector3d p = truth.R_camera_canvas * corner + truth.t_camera_canvas_mm;
-    const cv::Vec3d m = loc.image_to_canvas *
-                        cv::Vec3d(k.fx * p.x() / p.z() + k.cx, k.fy * p.y() / p.z() + k.cy, 1.0);
-    e.corner_mm =
-        std::max(e.corner_mm, std::hypot(m[0] / m[2] - corner.x(), m[1] / m[2] - corner.y()));
-    const cv::Vec3d est = loc.pose->R_camera_canvas * cv::Vec3d(corner.x(), corner.y(), 0.0) +
-                          loc.pose->t_camera_canvas_mm;
-    e.corner_3d_mm = std::max(e.corner_3d_mm, (Eigen::Vector3d(est[0], est[1], est[2]) - p).norm());
-  }
-  Eigen::Matrix3d r;
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j)
-      r(i, j) = loc.pose->R_camera_canvas(i, j);
-  e.angle_deg = Eigen::AngleAxisd(truth.R_camera_canvas.transpose() * r).angle() * 180.0 / M_PI;
-  return e;
 }
 
 int run_eval_vision(const VisionEvalArgs& args) {
@@ -128,7 +81,7 @@ int run_eval_vision(const VisionEvalArgs& args) {
   std::cout << "renderer: " << probe.gl_renderer << "\n\n";
   nlohmann::json out = {{"canvas", nlohmann::json::array()}, {"brush", nlohmann::json::array()}};
   const auto [target, canvas] = target_and_canvas(scene);
-  const cv::Mat truth_missing = missing_paint(target, canvas);
+  const cv::Mat truth_missing = perception::missing_paint_mask(target, canvas);
   cv::setRNGSeed(20261214);
 
   std::cout
@@ -158,9 +111,12 @@ int run_eval_vision(const VisionEvalArgs& args) {
               perception::rectify_canvas(photo, loc, cam.layout(), {2.0, true});
           const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
           const cv::Mat raw = perception::rectify_canvas(photo, loc, cam.layout(), {2.0, false});
-          const CanvasErrors e = canvas_errors(scene, cam.camera(), loc);
-          const double i = iou(missing_paint(target, rectified), truth_missing);
-          const double i_raw = iou(missing_paint(target, raw), truth_missing);
+          const sim::CanvasLocalisationError e =
+              sim::canvas_localisation_error(scene, cam.camera(), loc);
+          const double i = perception::mask_iou(perception::missing_paint_mask(target, rectified),
+                                                truth_missing);
+          const double i_raw =
+              perception::mask_iou(perception::missing_paint_mask(target, raw), truth_missing);
           worst_corner = std::max({worst_corner, e.corner_mm, e.corner_3d_mm});
           worst_angle = std::max(worst_angle, e.angle_deg);
           worst_iou = std::min(worst_iou, i);

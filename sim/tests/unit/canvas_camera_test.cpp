@@ -43,58 +43,6 @@ PaintedCanvas painted_canvas(const Scene& scene) {
   return p;
 }
 
-cv::Mat missing_paint(const cv::Mat& target, const cv::Mat& canvas) {
-  cv::Mat a, b;
-  cv::GaussianBlur(target, a, cv::Size(), 1.5);
-  cv::GaussianBlur(canvas, b, cv::Size(), 1.5);
-  const cv::Mat la = perception::bgr_to_lab(a), lb = perception::bgr_to_lab(b);
-  cv::Mat diff;
-  cv::absdiff(la, lb, diff);
-  diff = diff.mul(diff);
-  cv::Mat channels[3];
-  cv::split(diff, channels);
-  cv::Mat de;
-  cv::sqrt(channels[0] + channels[1] + channels[2], de);
-  return de > 15.0;
-}
-
-double iou(const cv::Mat& a, const cv::Mat& b) {
-  return static_cast<double>(cv::countNonZero(a & b)) / cv::countNonZero(a | b);
-}
-
-struct LocalisationError {
-  double corner_mm = 0.0;     // image→canvas mapping of the true corners
-  double corner_3d_mm = 0.0;  // canvas corners by the estimated pose vs the true pose
-  double angle_deg = 0.0;
-};
-
-LocalisationError localisation_error(const Scene& scene, const Camera& camera,
-                                     const perception::CanvasLocation& loc) {
-  const TrueCanvasPose truth = true_canvas_pose(scene, camera);
-  const auto& k = camera.intrinsics;
-  LocalisationError e;
-  for (int c = 0; c < 4; ++c) {
-    const Eigen::Vector3d corner(c == 1 || c == 2 ? scene.canvas.width_mm : 0.0,
-                                 c >= 2 ? scene.canvas.height_mm : 0.0, 0.0);
-    const Eigen::Vector3d in_camera = truth.R_camera_canvas * corner + truth.t_camera_canvas_mm;
-    const cv::Vec3d px =
-        loc.image_to_canvas * cv::Vec3d(k.fx * in_camera.x() / in_camera.z() + k.cx,
-                                        k.fy * in_camera.y() / in_camera.z() + k.cy, 1.0);
-    e.corner_mm =
-        std::max(e.corner_mm, std::hypot(px[0] / px[2] - corner.x(), px[1] / px[2] - corner.y()));
-    const cv::Vec3d est = loc.pose->R_camera_canvas * cv::Vec3d(corner.x(), corner.y(), 0.0) +
-                          loc.pose->t_camera_canvas_mm;
-    e.corner_3d_mm =
-        std::max(e.corner_3d_mm, (Eigen::Vector3d(est[0], est[1], est[2]) - in_camera).norm());
-  }
-  Eigen::Matrix3d r;
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j)
-      r(i, j) = loc.pose->R_camera_canvas(i, j);
-  e.angle_deg = Eigen::AngleAxisd(truth.R_camera_canvas.transpose() * r).angle() * 180.0 / M_PI;
-  return e;
-}
-
 TEST(CanvasCamera, MarkersLocateTheCanvasWithinAMillimetreAndHalfADegree) {
   EASEL_REQUIRE_RENDERER();
   const Scene scene = load_scene(test::default_scene_file());
@@ -103,12 +51,14 @@ TEST(CanvasCamera, MarkersLocateTheCanvasWithinAMillimetreAndHalfADegree) {
     CanvasCamera cam(scene, {640, 480, 0.9, tilt, 0.9});
     const CanvasCamera::View v = cam.sense(p.canvas, 2.0);
     ASSERT_TRUE(v.location.pose.has_value());
-    const LocalisationError e = localisation_error(scene, cam.camera(), v.location);
+    const CanvasLocalisationError e = canvas_localisation_error(scene, cam.camera(), v.location);
     EXPECT_LE(e.corner_mm, 1.0) << "tilt " << tilt;
     EXPECT_LE(e.corner_3d_mm, 1.0) << "tilt " << tilt;
     EXPECT_LE(e.angle_deg, 0.5) << "tilt " << tilt;
     EXPECT_EQ(v.rectified.size(), p.canvas.size());
-    EXPECT_GT(iou(missing_paint(p.target, v.rectified), missing_paint(p.target, p.canvas)), 0.9);
+    EXPECT_GT(perception::mask_iou(perception::missing_paint_mask(p.target, v.rectified),
+                                   perception::missing_paint_mask(p.target, p.canvas)),
+              0.9);
   }
 }
 
@@ -133,16 +83,16 @@ TEST(CanvasCamera, ObliqueNoisyColourShiftedPhotoGivesTheTrueResidualMap) {
   perception::CanvasLocateOptions locate;
   locate.layout = cam.layout();
   const auto loc = perception::locate_canvas(image, locate, camera_model(cam.camera()));
-  const LocalisationError e = localisation_error(scene, cam.camera(), loc);
+  const CanvasLocalisationError e = canvas_localisation_error(scene, cam.camera(), loc);
   EXPECT_LE(e.corner_mm, 1.0);
   EXPECT_LE(e.angle_deg, 0.5);
   const cv::Mat rectified = perception::rectify_canvas(image, loc, cam.layout(), {2.0, true});
-  const cv::Mat truth = missing_paint(p.target, p.canvas);
+  const cv::Mat truth = perception::missing_paint_mask(p.target, p.canvas);
   ASSERT_GT(cv::countNonZero(truth), 10000);
-  EXPECT_GE(iou(missing_paint(p.target, rectified), truth), 0.9);
+  EXPECT_GE(perception::mask_iou(perception::missing_paint_mask(p.target, rectified), truth), 0.9);
   // Without the photometric correction the cast alone looks like missing paint.
   const cv::Mat raw = perception::rectify_canvas(image, loc, cam.layout(), {2.0, false});
-  EXPECT_LT(iou(missing_paint(p.target, raw), truth), 0.9);
+  EXPECT_LT(perception::mask_iou(perception::missing_paint_mask(p.target, raw), truth), 0.9);
 }
 
 TEST(CanvasCamera, APhotoWithoutMarkersIsAClearError) {

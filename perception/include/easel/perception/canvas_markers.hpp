@@ -127,4 +127,13 @@ struct RectifyCanvasOptions {
                                      const CanvasMarkerLayout& layout,
                                      const RectifyCanvasOptions& options = {});
 
+/// Where a canvas photo lacks the target's paint: ΔE76 above `delta_e` after a Gaussian blur of
+/// `blur_sigma` px on both (so that a pixel of misregistration is not "missing"). 8-bit BGR images
+/// of one size in, a 0/255 mask out.
+[[nodiscard]] cv::Mat missing_paint_mask(const cv::Mat& target, const cv::Mat& canvas,
+                                         double delta_e = 15.0, double blur_sigma = 1.5);
+
+/// Intersection over union of two 0/non-zero masks (0 when both are empty).
+[[nodiscard]] double mask_iou(const cv::Mat& a, const cv::Mat& b);
+
 }  // namespace easel::perception

@@ -72,6 +72,16 @@ struct TrueCanvasPose {
 };
 [[nodiscard]] TrueCanvasPose true_canvas_pose(const Scene& scene, const Camera& camera);
 
+/// How far a marker-based location is from the truth, over the four canvas corners.
+struct CanvasLocalisationError {
+  double corner_mm = 0.0;     ///< the image→canvas homography applied to the true corners' pixels
+  double corner_3d_mm = 0.0;  ///< the corners placed by the estimated pose vs the true pose
+  double angle_deg = 0.0;     ///< rotation between the estimated and the true canvas axes
+};
+/// Throws std::invalid_argument when `location` has no pose (located without intrinsics).
+[[nodiscard]] CanvasLocalisationError canvas_localisation_error(
+    const Scene& scene, const Camera& camera, const perception::CanvasLocation& location);
+
 /// A renderer holding the studio without the arm (parked out of view) plus the dressed canvas, and
 /// the camera over it. Throws RendererUnavailable when there is no GL.
 class CanvasCamera {
