@@ -11,6 +11,9 @@ void validate(const FeedbackOptions& o) {
   if (!(o.delta_e_threshold > 0.0)) {
     throw std::invalid_argument("feedback: delta_e_threshold must be positive");
   }
+  if (!(o.repair_damage_per_gain >= 0.0 && o.repair_damage_per_gain < 1.0)) {
+    throw std::invalid_argument("feedback: repair_damage_per_gain must be in [0, 1)");
+  }
   if (!(o.min_feedback_radius_mm >= 0.0)) {
     throw std::invalid_argument("feedback: min_feedback_radius_mm must be >= 0");
   }
@@ -46,6 +49,7 @@ PainterFeedbackResult paint_with_feedback(const cv::Mat& labels, const cv::Mat& 
   StrokePlannerOptions touch_up = options.planner;
   touch_up.radii_mm = feedback_radii(options);
   touch_up.max_spill_fraction = options.feedback_spill_fraction;
+  touch_up.repair_damage_per_gain = options.repair_damage_per_gain;
   try {
     validate(touch_up, mapping);
   } catch (const std::invalid_argument& e) {
@@ -69,6 +73,8 @@ PainterFeedbackResult paint_with_feedback(const cv::Mat& labels, const cv::Mat& 
       }
       auto strokes = plan_strokes(labels, mask, palette, orientation, mapping,
                                   round == 0 ? options.planner : touch_up, todo);
+      // What is still wrong is narrower than every brush can repaint without spoiling more.
+      if (round > 0 && strokes.empty()) break;
       for (auto& s : strokes)
         s.round = round;
       schedule = schedule_paint(order_strokes(std::move(strokes), palette, options.ordering),

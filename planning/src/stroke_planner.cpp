@@ -17,6 +17,13 @@ std::string num(double v) {
   return s;
 }
 
+// What a footprint may cover besides the pixels it is meant for.
+struct SpillRule {
+  double max_spill = 0.0;  // share of the footprint; negative = no limit
+  bool net_gain = false;   // instead: damage <= damage_per_gain · gain (repair, smallest radius)
+  double damage_per_gain = 0.0;
+};
+
 // Pixels still to be painted (target, not yet drawn) under one footprint, with their colour.
 class Coverage {
  public:
@@ -79,6 +86,38 @@ class Coverage {
     return true;
   }
 
+  // The net-gain rule of a repair plan's smallest radius: the right pixels of other colours (and
+  // the pixels outside the mask) the footprint would cover, against the wrong pixels of its own
+  // colour it repaints.
+  [[nodiscard]] bool gain_outweighs_damage(cv::Point2d p, int colour,
+                                           double damage_per_gain) const {
+    const cv::Point c(static_cast<int>(std::lround(p.x)), static_cast<int>(std::lround(p.y)));
+    int gain = 0;
+    int damage = 0;
+    for (const auto& o : offsets_) {
+      const int x = c.x + o.x, y = c.y + o.y;
+      if (x < 0 || y < 0 || x >= labels_.cols || y >= labels_.rows ||
+          mask_.at<unsigned char>(y, x) == 0) {
+        ++damage;
+        continue;
+      }
+      const int label = labels_.at<unsigned char>(y, x);
+      if (label == colour) {
+        if (undrawn_.at<unsigned char>(y, x) != 0) ++gain;
+      } else if (target_.at<unsigned char>(y, x) == 0) {
+        ++damage;
+      }
+    }
+    return static_cast<double>(damage) <= damage_per_gain * static_cast<double>(gain);
+  }
+
+  // Whether a footprint may be painted: the spill budget (or none for the exempt radius), and in a
+  // repair plan's smallest radius the net-gain rule.
+  [[nodiscard]] bool footprint_ok(cv::Point2d p, int colour, const SpillRule& rule) const {
+    if (rule.net_gain) return gain_outweighs_damage(p, colour, rule.damage_per_gain);
+    return spill_ok(p, colour, rule.max_spill);
+  }
+
   int mark(cv::Point2d p, int colour) {
     const cv::Point c(static_cast<int>(std::lround(p.x)), static_cast<int>(std::lround(p.y)));
     int n = 0;
@@ -114,9 +153,9 @@ bool inside(cv::Point2d p, cv::Size s) {
 // Grows a stroke from its start in one direction while each next footprint holds more than
 // th_region.
 void extend(std::vector<cv::Point2d>& pts, cv::Point2d start, cv::Point2d first_dir, int colour,
-            double step, double threshold, double max_spill, double& length, double max_length,
-            const perception::OrientationField& field, Coverage& cov, cv::Size size, int& gain,
-            cv::Point2d* first_step) {
+            double step, double threshold, const SpillRule& spill, double& length,
+            double max_length, const perception::OrientationField& field, Coverage& cov,
+            cv::Size size, int& gain, cv::Point2d* first_step) {
   cv::Point2d x = start;
   cv::Point2d prev = first_dir;
   while (length + step <= max_length) {
@@ -126,7 +165,7 @@ void extend(std::vector<cv::Point2d>& pts, cv::Point2d start, cv::Point2d first_
     const cv::Point2d cand = x + step * t;
     if (!inside(cand, size)) break;
     if (cov.count(cand, colour, threshold) <= threshold) break;
-    if (!cov.spill_ok(cand, colour, max_spill)) break;
+    if (!cov.footprint_ok(cand, colour, spill)) break;
     gain += cov.mark(cand, colour);
     if (first_step != nullptr && pts.empty()) *first_step = t;
     pts.push_back(cand);
@@ -216,6 +255,9 @@ void validate(const StrokePlannerOptions& o, const CanvasMapping& mapping) {
   if (!(o.max_spill_fraction >= 0.0 && o.max_spill_fraction <= 1.0)) {
     throw std::invalid_argument("planner: max_spill_fraction must be in [0, 1]");
   }
+  if (!(o.repair_damage_per_gain >= 0.0 && o.repair_damage_per_gain < 1.0)) {
+    throw std::invalid_argument("planner: repair_damage_per_gain must be in [0, 1)");
+  }
   if (!(o.outline_radius_mm >= 0.0) || 2 * o.outline_radius_mm > canvas_min) {
     throw std::invalid_argument("planner: outline_radius_mm must be >= 0 and fit on the canvas");
   }
@@ -257,7 +299,9 @@ std::vector<Stroke> plan_strokes(const cv::Mat& labels, const cv::Mat& mask, con
 
   for (std::size_t ri = 0; ri < options.radii_mm.size(); ++ri) {
     const double r = mapping.to_px(options.radii_mm[ri]);
-    const double max_spill = ri + 1 == options.radii_mm.size() ? -1.0 : options.max_spill_fraction;
+    const bool smallest = ri + 1 == options.radii_mm.size();
+    SpillRule spill{smallest ? -1.0 : options.max_spill_fraction, smallest && !whole_mask,
+                    options.repair_damage_per_gain};
     const double threshold = options.k_region * r * r;
     const double step = std::max(0.5, options.step_factor * r);
     const int spacing =
@@ -269,7 +313,7 @@ std::vector<Stroke> plan_strokes(const cv::Mat& labels, const cv::Mat& mask, con
         const int colour = cov.label(x, y);
         const cv::Point2d start(x, y);
         if (cov.count(start, colour, threshold) <= threshold) continue;
-        if (!cov.spill_ok(start, colour, max_spill)) continue;
+        if (!cov.footprint_ok(start, colour, spill)) continue;
         Stroke s;
         s.colour = colour;
         s.radius_px = r;
@@ -279,9 +323,9 @@ std::vector<Stroke> plan_strokes(const cv::Mat& labels, const cv::Mat& mask, con
         double length = 0.0;
         std::vector<cv::Point2d> forward, backward;
         cv::Point2d first = t0;
-        extend(forward, start, t0, colour, step, threshold, max_spill, length, max_length,
-               orientation, cov, labels.size(), s.gain_px, &first);
-        extend(backward, start, -first, colour, step, threshold, max_spill, length, max_length,
+        extend(forward, start, t0, colour, step, threshold, spill, length, max_length, orientation,
+               cov, labels.size(), s.gain_px, &first);
+        extend(backward, start, -first, colour, step, threshold, spill, length, max_length,
                orientation, cov, labels.size(), s.gain_px, nullptr);
         s.points.assign(backward.rbegin(), backward.rend());
         s.points.push_back(start);

@@ -48,6 +48,9 @@ class PaintStage final : public Stage {
     r.read<double>(
         "feedback_spill_fraction", feedback_spill_fraction_,
         [](const double& v) { return v >= 0.0 && v <= 1.0; }, "in [0, 1]");
+    r.read<double>(
+        "repair_damage_per_gain", repair_damage_per_gain_,
+        [](const double& v) { return v >= 0.0 && v < 1.0; }, "in [0, 1)");
     r.read<int>(
         "snapshot_every_strokes", snapshot_every_strokes_, [](const int& v) { return v >= 1; },
         ">= 1");
@@ -90,6 +93,7 @@ class PaintStage final : public Stage {
     fo.logistics = settings.logistics;
     fo.paint = paint_;
     fo.feedback_spill_fraction = feedback_spill_fraction_;
+    fo.repair_damage_per_gain = repair_damage_per_gain_;
     fo.feedback_radii_mm = feedback_radii_mm_.empty()
                                ? default_feedback_radii(settings, plan.mapping)
                                : feedback_radii_mm_;
@@ -252,6 +256,7 @@ class PaintStage final : public Stage {
   planning::PaintModelOptions paint_;
   std::vector<double> feedback_radii_mm_;
   double feedback_spill_fraction_ = 0.0;
+  double repair_damage_per_gain_ = planning::FeedbackOptions{}.repair_damage_per_gain;
   int snapshot_every_strokes_ = 25;
 };
 

@@ -91,5 +91,44 @@ TEST(PainterFeedback, RepairStrokesAreNeverFinerThanTheSmallestFootprint) {
   }
 }
 
+// A brush wider than the detail: thin stripes of a second colour across a disc. Dabbing a sliver
+// of wrong pixels with a footprint wider than it spoils its right neighbours, which the next round
+// dabs back: the repair rounds must not trade wrong pixels around but leave fewer each round, and
+// stop once nothing the brush can repair is left.
+TEST(PainterFeedback, RepairsWithACoarseBrushNeverLeaveMoreWrongPixels) {
+  testing::Target t;
+  const cv::Size size(160, 120);
+  t.mask = cv::Mat(size, CV_8UC1, cv::Scalar(0));
+  cv::circle(t.mask, {80, 60}, 50, cv::Scalar(255), cv::FILLED);
+  t.labels = cv::Mat(size, CV_8UC1, cv::Scalar(kNoLabel));
+  t.labels.setTo(0, t.mask);
+  for (int x = 40; x < 120; x += 9) {
+    cv::Mat stripe = t.labels(cv::Rect(x, 0, 2 + (x / 9) % 3, size.height));
+    stripe.setTo(1, t.mask(cv::Rect(x, 0, stripe.cols, size.height)));
+  }
+  for (const cv::Vec3b& rgb : {cv::Vec3b(230, 200, 150), cv::Vec3b(40, 30, 90)})
+    t.palette.push_back({rgb, perception::srgb_to_lab(rgb)});
+  const perception::WindowedOrientationField field(t.mask);
+  const auto mapping = testing::unit_mapping(size);
+  FeedbackOptions o;
+  o.planner.radii_mm = {6.0, 3.0};
+  o.planner.outline = false;
+  o.feedback_radii_mm = {3.0};
+  o.max_rounds = 6;
+  RecordingPainter painter(size, t.palette, o.paint);
+  const auto run = paint_with_feedback(t.labels, t.mask, t.palette, field, mapping, painter, o);
+  ASSERT_GE(run.rounds.size(), 2U);
+  for (std::size_t k = 1; k < run.rounds.size(); ++k) {
+    EXPECT_GT(run.rounds[k].strokes, 0) << "a round that plans nothing ends the loop";
+    EXPECT_LE(run.rounds[k].score.wrong_px, run.rounds[k - 1].score.wrong_px) << "round " << k;
+  }
+  EXPECT_LT(run.rounds.size(), static_cast<std::size_t>(o.max_rounds + 1))
+      << "the loop keeps dabbing what the brush cannot repair";
+  EXPECT_LT(run.rounds.back().score.wrong_px, run.rounds.front().score.wrong_px);
+
+  o.repair_damage_per_gain = 1.0;  // a repair as bad as it is good would never settle
+  EXPECT_THROW(validate(o), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace easel::planning

@@ -27,6 +27,9 @@ struct FeedbackOptions {
   /// max_spill_fraction of the feedback rounds: what a repair stroke covers besides its target is
   /// already right, so by default it may cover none of it.
   double feedback_spill_fraction = 0.0;
+  /// The smallest feedback radius's net-gain rule (StrokePlannerOptions::repair_damage_per_gain):
+  /// it may spoil right pixels only up to this share of the wrong ones it repaints. In [0, 1).
+  double repair_damage_per_gain = 0.5;
   /// The painter's smallest footprint (mm; 0 = no limit). Feedback radii below it are dropped (a
   /// brush cannot paint them); when none is left, this radius alone is used.
   double min_feedback_radius_mm = 0.0;

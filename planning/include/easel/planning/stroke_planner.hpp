@@ -30,6 +30,13 @@ struct StrokePlannerOptions {
   /// (opaque paint would cover them); the smallest radius is exempt so that every pixel stays
   /// reachable.
   double max_spill_fraction = 0.25;
+  /// In a repair plan (a `todo` is given) the smallest radius is not exempt from spill: a footprint
+  /// may cover right pixels of other colours, or leave the mask, only up to this share of the
+  /// wrong pixels of its own colour it repaints. A brush wider than a sliver of wrong pixels would
+  /// otherwise spoil the sliver's neighbours, which the next round repaints, spoiling the first
+  /// side again: with a ratio below 1 every repair leaves fewer wrong pixels than it found. In
+  /// [0, 1).
+  double repair_damage_per_gain = 0.5;
   /// The order colours are painted in; must match the OrderingOptions used afterwards.
   ColourOrder colour_order = ColourOrder::light_to_dark;
   bool outline = true;             ///< outline strokes along the object boundary
