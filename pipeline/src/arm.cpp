@@ -53,7 +53,9 @@ class SimulatedArm final : public Arm, public SessionRecording {
   }
   [[nodiscard]] std::vector<std::uint8_t> finish_recording() override {
     if (!recorder_) return {};
-    recorder_->set_canvas_image(current().sense_canvas());
+    // The recording replays the studio as simulated, so its canvas is the simulator's own (a
+    // camera view could also fail to find the markers and lose the whole recording).
+    recorder_->set_canvas_image(current().canvas_truth());
     std::vector<std::uint8_t> bytes = recorder_->to_glb_bytes();
     recorder_.reset();
     return bytes;
