@@ -1,6 +1,6 @@
 # Developer tools that make the project's own data.
 add_executable(easel_make_sample_scene make_sample_scene/main.cpp)
-target_link_libraries(easel_make_sample_scene PRIVATE ${OpenCV_LIBS} CLI11::CLI11 easel_warnings)
+target_link_libraries(easel_make_sample_scene PRIVATE easel::sim CLI11::CLI11 easel_warnings)
 set_target_properties(easel_make_sample_scene PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bin")
 add_executable(easel_make_studio_assets make_studio_assets/main.cpp)
 target_link_libraries(easel_make_studio_assets PRIVATE CLI11::CLI11 easel_warnings)

@@ -1,21 +1,31 @@
-// `easel run`: one job from a stereo pair to a painting, written to a job directory.
+// `easel run`: one job from a stereo pair to a painting, written to a job directory. The pair is
+// the user's images, a bundled sample (--sample) or an object scene the simulator renders
+// in-process (--scene), whose ground-truth mask is then kept with the job and scored.
 
 #include <unistd.h>
 
 #include <csignal>
+#include <iomanip>
 #include <iostream>
+#include <optional>
+#include <stdexcept>
 
 #include "commands.hpp"
+#include "easel/perception/canvas_markers.hpp"
 #include "easel/pipeline/arm.hpp"
 #include "easel/pipeline/errors.hpp"
 #include "easel/pipeline/job.hpp"
+#include "easel/pipeline/job_directory.hpp"
 #include "progress_printer.hpp"
+#include "scene_inputs.hpp"
 
 namespace easel::cli {
 namespace {
 
 struct RunArgs {
   std::string left, right, background_left, background_right, calibration, params, out;
+  std::string sample, scene;
+  std::uint32_t seed = sim::ObjectSceneOptions{}.seed;
   std::string arm = "model";
   bool force = false;
   bool no_resume = false;
@@ -26,14 +36,67 @@ extern "C" void on_interrupt(int /*sig*/) {
   g_cancel.store(true);
 }
 
-int run(const RunArgs& a) {
+pipeline::JobInputs inputs_from_files(const RunArgs& a) {
+  if (a.left.empty() || a.right.empty()) {
+    throw std::invalid_argument("give LEFT and RIGHT images, --sample NAME or --scene NAME");
+  }
   pipeline::JobInputs in;
   in.left = a.left;
   in.right = a.right;
   if (!a.background_left.empty()) in.background_left = a.background_left;
   if (!a.background_right.empty()) in.background_right = a.background_right;
   if (!a.calibration.empty()) in.calibration = a.calibration;
+  return in;
+}
+
+// The job's mask against the rendered truth, kept next to it as mask_gt.png.
+void score_against_truth(const std::string& out, const cv::Mat& mask_gt) {
+  pipeline::JobDirectory dir(out);
+  dir.write_image("mask_gt.png", mask_gt);
+  if (!dir.has("mask.png")) {
+    std::cerr << "easel: no mask.png in the job, so no IoU against mask_gt.png\n";
+    return;
+  }
+  const cv::Mat mask = dir.read_image("mask.png");
+  std::cout << "mask IoU against the rendered ground truth (mask_gt.png): " << std::fixed
+            << std::setprecision(4) << perception::mask_iou(mask > 127, mask_gt > 127) << "\n";
+}
+
+int run(const RunArgs& a) {
+  const int sources = (a.left.empty() && a.right.empty() ? 0 : 1) + (a.sample.empty() ? 0 : 1) +
+                      (a.scene.empty() ? 0 : 1);
+  if (sources > 1) {
+    std::cerr << "easel: give one of LEFT RIGHT images, --sample NAME or --scene NAME\n";
+    return 2;
+  }
   try {
+    pipeline::JobInputs in;
+    std::optional<TemporaryFolder> scene_files;
+    cv::Mat mask_gt;
+    if (!a.scene.empty()) {
+      sim::ObjectSceneOptions scene;
+      try {
+        scene.object = scene_from_name(a.scene);
+      } catch (const std::invalid_argument& e) {
+        std::cerr << "easel: --scene: " << e.what() << "\n";
+        return 2;
+      }
+      scene.seed = a.seed;
+      try {
+        sim::Renderer renderer;
+        scene_files.emplace("easel-scene");
+        auto rendered = render_scene_inputs(renderer, scene, scene_files->path());
+        in = std::move(rendered.inputs);
+        mask_gt = rendered.mask_gt;
+      } catch (const sim::RendererUnavailable& e) {
+        std::cerr << "easel: " << renderer_unavailable_message(e.what()) << "\n";
+        return 3;
+      }
+    } else if (!a.sample.empty()) {
+      in = sample_inputs(a.sample);
+    } else {
+      in = inputs_from_files(a);
+    }
     if (!a.params.empty()) in.params = pipeline::load_params_file(a.params);
     pipeline::RunOptions opts;
     try {
@@ -49,6 +112,7 @@ int run(const RunArgs& a) {
     auto stages = pipeline::default_stages();
     ProgressPrinter printer(stderr, ::isatty(STDERR_FILENO) != 0);
     const auto result = pipeline::run_job(in, stages, a.out, printer, opts);
+    if (!mask_gt.empty()) score_against_truth(a.out, mask_gt);
     if (!result.succeeded) {
       std::cerr << "easel: " << result.error << "\n";
       return 1;
@@ -70,11 +134,18 @@ int run(const RunArgs& a) {
 void register_run(CLI::App& app, int& exit_code) {
   auto args = std::make_shared<RunArgs>();
   CLI::App* cmd = app.add_subcommand("run", "Run a painting job on a stereo pair");
-  cmd->add_option("left", args->left, "Left image of the stereo pair")->required();
-  cmd->add_option("right", args->right, "Right image of the stereo pair")->required();
+  cmd->add_option("left", args->left, "Left image of the stereo pair");
+  cmd->add_option("right", args->right, "Right image of the stereo pair");
   cmd->add_option("--background-left", args->background_left, "Left image of the empty scene");
   cmd->add_option("--background-right", args->background_right, "Right image of the empty scene");
   cmd->add_option("--calibration", args->calibration, "Stereo calibration (OpenCV YAML)");
+  cmd->add_option("--sample", args->sample,
+                  "A bundled sample scene (assets/samples/NAME, e.g. vase) instead of images");
+  cmd->add_option("--scene", args->scene,
+                  "Render an object scene in-process instead of images (needs OpenGL/EGL): " +
+                      scene_names_help());
+  cmd->add_option("--seed", args->seed, "--scene: texture and sensor-noise seed")
+      ->capture_default_str();
   cmd->add_option("--params", args->params, "Parameters: JSON object of stage sections");
   cmd->add_option("--out", args->out, "Job directory to write (created)")->required();
   cmd->add_option("--arm", args->arm, "What paints the plan: " + pipeline::arm_spec_help())
