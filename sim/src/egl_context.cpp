@@ -3,6 +3,8 @@
 #include <dlfcn.h>
 
 #include <cstdio>
+#include <cstdlib>
+#include <string>
 #include <vector>
 
 #include "easel/sim/renderer.hpp"
@@ -26,13 +28,22 @@ F symbol(void* library, const char* name) {
   return reinterpret_cast<F>(dlsym(library, name));
 }
 
+// $EASEL_EGL_LIBRARY names another EGL library (a vendor's libEGL outside the loader's path);
+// pointed at a file that does not exist it makes the renderer genuinely unavailable, which is how
+// the tests check that everything without GL still works.
+std::string egl_library_name() {
+  const char* override_name = std::getenv("EASEL_EGL_LIBRARY");
+  return override_name != nullptr && *override_name != '\0' ? override_name : "libEGL.so.1";
+}
+
 }  // namespace
 
 EglContext::EglContext() {
-  library_ = dlopen("libEGL.so.1", RTLD_NOW | RTLD_LOCAL);
+  const std::string library_name = egl_library_name();
+  library_ = dlopen(library_name.c_str(), RTLD_NOW | RTLD_LOCAL);
   if (library_ == nullptr) {
     const char* why = dlerror();
-    throw RendererUnavailable(std::string("renderer: cannot load libEGL.so.1 (") +
+    throw RendererUnavailable("renderer: cannot load " + library_name + " (" +
                               (why != nullptr ? why : "not found") + "); " + kInstallHint);
   }
   auto fail = [&](const std::string& what) -> RendererUnavailable {
@@ -54,7 +65,7 @@ EglContext::EglContext() {
   terminate_ = symbol<PFNEGLTERMINATEPROC>(library_, "eglTerminate");
   if (!get_proc || !get_error || !initialize || !bind_api || !choose_config || !create_context ||
       !query_string || !make_current_ || !destroy_context_ || !terminate_) {
-    throw fail("libEGL.so.1 lacks EGL 1.4 entry points");
+    throw fail(library_name + " lacks EGL 1.4 entry points");
   }
   const auto platform_display =
       reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(get_proc("eglGetPlatformDisplayEXT"));

@@ -15,6 +15,7 @@ void register_eval(CLI::App& app, int& exit_code) {
   register_eval_segment(*eval, exit_code);
   register_eval_colour(*eval, exit_code);
   register_eval_vision(*eval, exit_code);
+  register_eval_scenes(*eval, exit_code);
 }
 
 }  // namespace easel::cli

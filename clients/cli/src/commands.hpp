@@ -15,6 +15,7 @@ void register_eval_paint(CLI::App& eval, int& exit_code);
 void register_eval_segment(CLI::App& eval, int& exit_code);
 void register_eval_colour(CLI::App& eval, int& exit_code);
 void register_eval_vision(CLI::App& eval, int& exit_code);
+void register_eval_scenes(CLI::App& eval, int& exit_code);
 void register_serve(CLI::App& app, int& exit_code);
 void register_submit(CLI::App& app, int& exit_code);
 void register_watch(CLI::App& app, int& exit_code);

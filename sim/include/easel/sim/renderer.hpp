@@ -5,7 +5,8 @@
 //
 // EGL is opened at run time (dlopen of libEGL.so.1), so nothing links against GL: on a machine
 // without EGL or a GL driver, constructing a Renderer throws RendererUnavailable naming what is
-// missing and everything else keeps working.
+// missing and everything else keeps working. $EASEL_EGL_LIBRARY, when set, is opened instead of
+// libEGL.so.1 (another vendor's EGL; or a name that does not exist, to run without GL on purpose).
 //
 // Camera convention is OpenCV's (the perception module's): x right, y down, z forward; a world
 // point X projects to u = fx·x/z + cx, v = fy·y/z + cy with (x, y, z) = pose⁻¹·X, pixel centres at
