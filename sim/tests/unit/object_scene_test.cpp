@@ -73,7 +73,7 @@ TEST(ObjectScene, EveryObjectStandsWhollyInViewAndTheMaskIsWhereTheImagesDiffer)
     SCOPED_TRACE(scene_object_name(object));
     ObjectSceneOptions o;
     o.object = object;
-    o.supersample = 2;
+    o.supersample = 1;
     o.noise_sigma = 0.0;  // so "unchanged" means identical
     const ObjectScene s = render_object_scene(renderer, o);
     ASSERT_EQ(s.left.size(), cv::Size(640, 480));
@@ -115,7 +115,7 @@ TEST(ObjectScene, TheMugsHandleHasAHoleThatShowsTheBackground) {
   Renderer renderer;
   ObjectSceneOptions o;
   o.object = SceneObject::mug;
-  o.supersample = 2;
+  o.supersample = 1;
   EXPECT_GT(enclosed_background_pixels(render_object_scene(renderer, o).mask_gt), 300);
   o.object = SceneObject::ball;
   EXPECT_EQ(enclosed_background_pixels(render_object_scene(renderer, o).mask_gt), 0);

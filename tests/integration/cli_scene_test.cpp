@@ -1,0 +1,126 @@
+// `easel run --scene`, `easel eval scenes` and how both behave on a machine without GL (made so
+// genuinely: EASEL_EGL_LIBRARY names a library that does not exist).
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "cli_support.hpp"
+#include "easel/perception/canvas_markers.hpp"
+#include "easel/pipeline/job_directory.hpp"
+#include "easel/sim/renderer.hpp"
+#include "easel/testing/test_support.hpp"
+
+namespace {
+
+using easel::testing::cli::Outcome;
+using easel::testing::cli::run_cli;
+
+constexpr const char* kNoGl = "EASEL_EGL_LIBRARY=/nonexistent/libEGL-not-here.so.1 ";
+
+#define EASEL_REQUIRE_RENDERER()                                               \
+  static const easel::sim::RendererProbe probe = easel::sim::probe_renderer(); \
+  if (!probe.available) GTEST_SKIP() << "no renderer here: " << probe.reason
+
+Outcome run_cli_without_gl(const std::string& args) {
+  // run_cli prefixes the binary's path; the variable goes in front of the whole command line.
+  const std::string cmd = std::string(kNoGl) + EASEL_CLI_PATH + " " + args + " 2>&1";
+  Outcome o;
+  FILE* pipe = ::popen(cmd.c_str(), "r");
+  if (pipe == nullptr) return o;
+  std::array<char, 4096> buf{};
+  while (std::fgets(buf.data(), buf.size(), pipe) != nullptr)
+    o.output += buf.data();
+  const int status = ::pclose(pipe);
+  o.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return o;
+}
+
+TEST(CliScene, EvalScenesMeetsTheBoundOnTheVaseBallAndBottle) {
+  EASEL_REQUIRE_RENDERER();
+  const easel::testing::ScratchDir tmp;
+  const auto json = tmp / "scenes.json";
+  const Outcome o = run_cli("eval scenes --objects vase,ball,bottle --json " + json.string());
+  EXPECT_EQ(o.exit_code, 0) << o.output;
+  std::ifstream in(json);
+  const auto figures = nlohmann::json::parse(in);
+  ASSERT_EQ(figures["objects"].size(), 3U) << o.output;
+  for (const auto& row : figures["objects"]) {
+    EXPECT_GE(row["cifs_iou"].get<double>(), 0.95) << row.dump();
+    EXPECT_GE(row["rough_iou"].get<double>(), 0.9) << row.dump();
+  }
+}
+
+TEST(CliScene, RunSceneRendersTheJobsInputsAndScoresTheMaskAgainstTheTruth) {
+  EASEL_REQUIRE_RENDERER();
+  const easel::testing::ScratchDir tmp;
+  const auto out = tmp / "job";
+  // Colour reduction to planning on the paint model with coarse brushes: the perception result is
+  // what is checked here, the painting is the other tests' business.
+  const auto params = tmp / "params.json";
+  std::ofstream(params) << R"({"plan": {"radii_mm": [12]}, "paint": {"rounds": 0}})";
+  const Outcome o =
+      run_cli("run --scene ball --params " + params.string() + " --out " + out.string());
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  const easel::pipeline::JobDirectory dir(out);
+  EXPECT_EQ(dir.read_json("manifest.json")["state"], "succeeded");
+  ASSERT_TRUE(dir.has("mask_gt.png"));
+  ASSERT_TRUE(dir.has("mask.png"));
+  ASSERT_TRUE(dir.has("canvas.png"));
+  const double iou = easel::perception::mask_iou(dir.read_image("mask.png") > 127,
+                                                 dir.read_image("mask_gt.png") > 127);
+  EXPECT_GE(iou, 0.95);
+  EXPECT_NE(o.output.find("mask IoU against the rendered ground truth"), std::string::npos)
+      << o.output;
+}
+
+TEST(CliScene, UnknownSceneNamesTheKnownOnes) {
+  const easel::testing::ScratchDir tmp;
+  const Outcome o = run_cli("run --scene teapot --out " + (tmp / "job").string());
+  EXPECT_EQ(o.exit_code, 2) << o.output;
+  EXPECT_NE(o.output.find("teapot"), std::string::npos) << o.output;
+  EXPECT_NE(o.output.find("vase"), std::string::npos) << o.output;
+  EXPECT_FALSE(std::filesystem::exists(tmp / "job"));
+}
+
+TEST(CliScene, WithoutGlRunSceneSaysWhatIsMissingAndWhatWorksInstead) {
+  const easel::testing::ScratchDir tmp;
+  const Outcome o =
+      run_cli_without_gl("run --scene sample --arm sim --out " + (tmp / "job").string());
+  EXPECT_EQ(o.exit_code, 3) << o.output;
+  EXPECT_NE(o.output.find("libEGL-not-here.so.1"), std::string::npos) << o.output;
+  EXPECT_NE(o.output.find("libegl1"), std::string::npos) << "names the package: " << o.output;
+  EXPECT_NE(o.output.find("--sample vase"), std::string::npos) << o.output;
+  EXPECT_FALSE(std::filesystem::exists(tmp / "job")) << "nothing may be started";
+  const Outcome eval = run_cli_without_gl("eval scenes --objects vase");
+  EXPECT_EQ(eval.exit_code, 3) << eval.output;
+  EXPECT_NE(eval.output.find("--sample vase"), std::string::npos) << eval.output;
+}
+
+TEST(CliScene, WithoutGlTheSampleStillPaintsOnTheSimulatedArm) {
+  const easel::testing::ScratchDir tmp;
+  const auto out = tmp / "job";
+  // Few, coarse strokes and one feedback round: the round senses the canvas, which without a
+  // renderer falls back to the simulator's own canvas and says so.
+  const auto params = tmp / "params.json";
+  std::ofstream(params)
+      << R"({"plan": {"radii_mm": [14]}, "paint": {"rounds": 1, "feedback_radii_mm": [10]}})";
+  const Outcome o = run_cli_without_gl("run --sample vase --arm sim --params " + params.string() +
+                                       " --out " + out.string());
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  EXPECT_NE(o.output.find("simulator's canvas"), std::string::npos) << o.output;
+  EXPECT_NE(o.output.find("libEGL-not-here.so.1"), std::string::npos) << o.output;
+  const easel::pipeline::JobDirectory dir(out);
+  EXPECT_EQ(dir.read_json("manifest.json")["state"], "succeeded");
+  EXPECT_EQ(dir.read_json("manifest.json")["arm"], "sim");
+  const cv::Mat canvas = dir.read_image("canvas.png");
+  ASSERT_FALSE(canvas.empty());
+  cv::Mat grey;
+  cv::cvtColor(canvas, grey, cv::COLOR_BGR2GRAY);
+  EXPECT_GT(cv::countNonZero(grey < 200), static_cast<int>(grey.total() / 20)) << "paint landed";
+}
+
+}  // namespace
