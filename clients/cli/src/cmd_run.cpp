@@ -38,7 +38,8 @@ extern "C" void on_interrupt(int /*sig*/) {
 
 pipeline::JobInputs inputs_from_files(const RunArgs& a) {
   if (a.left.empty() || a.right.empty()) {
-    throw std::invalid_argument("give LEFT and RIGHT images, --sample NAME or --scene NAME");
+    throw std::invalid_argument(std::string(a.left.empty() ? "no images" : "no right image") +
+                                ": give LEFT and RIGHT images, --sample NAME or --scene NAME");
   }
   pipeline::JobInputs in;
   in.left = a.left;
@@ -67,6 +68,16 @@ int run(const RunArgs& a) {
                       (a.scene.empty() ? 0 : 1);
   if (sources > 1) {
     std::cerr << "easel: give one of LEFT RIGHT images, --sample NAME or --scene NAME\n";
+    return 2;
+  }
+  // Checked here, not by CLI11, so that a missing image is named before a missing --out.
+  if (sources == 1 && a.sample.empty() && a.scene.empty() && a.right.empty()) {
+    std::cerr
+        << "easel: no right image: give LEFT and RIGHT images, --sample NAME or --scene NAME\n";
+    return 2;
+  }
+  if (a.out.empty()) {
+    std::cerr << "easel: --out DIR is required (the job directory to write)\n";
     return 2;
   }
   try {
@@ -147,7 +158,7 @@ void register_run(CLI::App& app, int& exit_code) {
   cmd->add_option("--seed", args->seed, "--scene: texture and sensor-noise seed")
       ->capture_default_str();
   cmd->add_option("--params", args->params, "Parameters: JSON object of stage sections");
-  cmd->add_option("--out", args->out, "Job directory to write (created)")->required();
+  cmd->add_option("--out", args->out, "Job directory to write (created; required)");
   cmd->add_option("--arm", args->arm, "What paints the plan: " + pipeline::arm_spec_help())
       ->capture_default_str();
   cmd->add_flag("--force", args->force, "Replace the job directory when it is not resumed");
