@@ -6,11 +6,13 @@
 
 namespace easel::server {
 
-EventHub::EventHub(std::uint64_t last_seq, std::size_t replay_capacity, SeqReservation reservation)
+EventHub::EventHub(std::uint64_t last_seq, std::size_t replay_capacity, SeqReservation reservation,
+                   std::size_t replay_bytes)
     : seq_(last_seq),
       reservation_(std::move(reservation)),
       reserved_up_to_(last_seq),
-      capacity_(replay_capacity == 0 ? 1 : replay_capacity) {
+      capacity_(replay_capacity == 0 ? 1 : replay_capacity),
+      capacity_bytes_(replay_bytes) {
   if (reservation_.block == 0) reservation_.block = 1;
   // Events retained before a restart are gone; a client resuming from an older seq must resync.
   discarded_up_to_ = last_seq;
@@ -23,6 +25,14 @@ std::uint64_t EventHub::next_seq() {
     reserved_up_to_ = up_to;
   }
   return ++seq_;
+}
+
+std::size_t EventHub::frame_bytes(const OutFrame& frame) {
+  // Beyond the characters: OutFrame and the text's std::string, each in a make_shared block with
+  // its control block, the malloc headers of those and of the two heap buffers, and the deque
+  // slot (an estimate from the sizes of those parts on 64-bit glibc).
+  constexpr std::size_t kOverhead = 224;
+  return kOverhead + frame.job.capacity() + (frame.text ? frame.text->capacity() : 0);
 }
 
 FramePtr EventHub::make_frame(const std::string& job, const protocol::EventData& data,
@@ -50,8 +60,11 @@ FramePtr EventHub::publish(const std::string& job, protocol::EventData data) {
   const std::lock_guard lock(mutex_);
   auto frame = make_frame(job, data, next_seq());
   recent_.push_back(frame);
-  while (recent_.size() > capacity_) {
+  recent_bytes_ += frame_bytes(*frame);
+  // The newest event always stays, however large: a client resuming right after it gets it.
+  while (recent_.size() > capacity_ || (recent_bytes_ > capacity_bytes_ && recent_.size() > 1)) {
     discarded_up_to_ = recent_.front()->seq;
+    recent_bytes_ -= frame_bytes(*recent_.front());
     recent_.pop_front();
   }
   fan_out(frame);

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <deque>
 #include <functional>
+#include <limits>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -50,8 +51,14 @@ struct SeqReservation {
 class EventHub {
  public:
   /// `last_seq`: the highest number that may have been handed out before (the persisted
-  /// reservation after a restart); the first event gets last_seq + 1.
-  EventHub(std::uint64_t last_seq, std::size_t replay_capacity, SeqReservation reservation = {});
+  /// reservation after a restart); the first event gets last_seq + 1. The replay buffer keeps at
+  /// most `replay_capacity` events and about `replay_bytes` bytes of them (frame_bytes()).
+  EventHub(std::uint64_t last_seq, std::size_t replay_capacity, SeqReservation reservation = {},
+           std::size_t replay_bytes = std::numeric_limits<std::size_t>::max());
+
+  /// What a retained frame costs, as counted against `replay_bytes`: its text and job id plus a
+  /// fixed estimate of the frame's and its allocations' bookkeeping.
+  [[nodiscard]] static std::size_t frame_bytes(const OutFrame& frame);
 
   /// Assigns the next sequence number, serialises, remembers (except snapshots) and delivers.
   FramePtr publish(const std::string& job, protocol::EventData data);
@@ -90,6 +97,8 @@ class EventHub {
   SeqReservation reservation_;
   std::uint64_t reserved_up_to_;  // numbers up to this one are covered by a persisted reservation
   std::size_t capacity_;
+  std::size_t capacity_bytes_;
+  std::size_t recent_bytes_ = 0;
   std::deque<FramePtr> recent_;
   std::uint64_t discarded_up_to_ = 0;  // highest seq dropped from recent_
   std::map<std::string, FramePtr> snapshots_;

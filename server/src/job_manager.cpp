@@ -172,7 +172,8 @@ void JobManager::start() {
   {
     const std::lock_guard lock(mutex_);
     stopping_ = false;
-    for (auto& stored : store_.all()) {
+    // Finished jobs stay in the store until someone asks for them.
+    for (auto& stored : store_.unfinished()) {
       Live live;
       live.job = stored.job;
       const bool unfinished = !protocol::is_terminal(live.job.state);
@@ -194,7 +195,6 @@ void JobManager::start() {
         live.job.state = JobState::interrupted;
         interrupted.push_back(live.job);
       }
-      order_.push_back(live.job.id);
       jobs_[live.job.id] = std::move(live);
     }
   }
@@ -204,8 +204,10 @@ void JobManager::start() {
                                               "resumes after its last finished stage"});
     publish_state(j);
   }
-  for (const auto& j : interrupted)
+  for (const auto& j : interrupted) {
     publish_state(j);
+    retire(j.id);
+  }
   for (const auto& j : held) {
     hub_.publish(j.id, protocol::LogEventData{"info",
                                               "paused when the server stopped; it stays paused "
@@ -260,7 +262,8 @@ SubmitResult JobManager::submit(const Submission& submission) {
                           "Idempotency-Key was already used for a different request");
       }
       const std::lock_guard lock(mutex_);
-      return {jobs_.at(existing->job.id).job, true};
+      const auto live = jobs_.find(existing->job.id);
+      return {live == jobs_.end() ? existing->job : live->second.job, true};
     }
   }
   try {
@@ -315,36 +318,64 @@ SubmitResult JobManager::submit(const Submission& submission) {
     Live live;
     live.job = stored.job;
     jobs_[id] = std::move(live);
-    order_.push_back(id);
   }
   // The "queued" event goes out before a worker can see the job, so no watcher ever reads
   // "running" before "queued".
   publish_state(stored.job);
   {
     const std::lock_guard lock(mutex_);
-    const JobState now = jobs_.at(id).job.state;  // a cancel or pause may have come in meanwhile
+    // A cancel or pause may have come in meanwhile (a cancelled job may even have left memory).
+    const auto live = jobs_.find(id);
+    const JobState now = live == jobs_.end() ? JobState::cancelled : live->second.job.state;
     if (now == JobState::queued || now == JobState::paused) queue_.push_back(id);
   }
   wake_.notify_one();
-  const std::lock_guard lock(mutex_);
-  return {jobs_.at(id).job, false};
+  return {*get(id), false};
+}
+
+std::optional<protocol::Job> JobManager::stored_job(const std::string& id) const {
+  auto stored = store_.get(id);
+  if (!stored) return std::nullopt;
+  return std::move(stored->job);
+}
+
+PauseOutcome JobManager::evicted_outcome(const std::string& id, protocol::Job& job) const {
+  auto stored = stored_job(id);
+  if (!stored) return PauseOutcome::not_found;
+  job = std::move(*stored);
+  return PauseOutcome::already_finished;
 }
 
 std::optional<protocol::Job> JobManager::get(const std::string& id) const {
-  const std::lock_guard lock(mutex_);
-  const auto it = jobs_.find(id);
-  if (it == jobs_.end()) return std::nullopt;
-  return it->second.job;
+  {
+    const std::lock_guard lock(mutex_);
+    const auto it = jobs_.find(id);
+    if (it != jobs_.end()) return it->second.job;
+  }
+  // Not in memory: finished before the most recent ones (retire() persisted it first).
+  return stored_job(id);
 }
 
 std::vector<protocol::Job> JobManager::list(std::size_t limit,
                                             std::optional<protocol::JobState> state) const {
-  const std::lock_guard lock(mutex_);
-  std::vector<protocol::Job> out;
-  for (auto it = order_.rbegin(); it != order_.rend() && out.size() < limit; ++it) {
-    const auto& job = jobs_.at(*it).job;
-    if (!state || job.state == *state) out.push_back(job);
+  // The unfinished jobs' live view (progress, a state not yet written through) wins over the
+  // stored one; a finished job's stored view is final, so the store serves the history.
+  std::map<std::string, protocol::Job> unfinished;
+  {
+    const std::lock_guard lock(mutex_);
+    for (const auto& [id, live] : jobs_) {
+      if (!protocol::is_terminal(live.job.state)) unfinished.emplace(id, live.job);
+    }
   }
+  std::vector<protocol::Job> out;
+  if (limit == 0) return out;
+  store_.visit_newest(state, [&](const protocol::Job& stored) {
+    const auto live = unfinished.find(stored.id);
+    const bool use_live = live != unfinished.end() && !protocol::is_terminal(stored.state);
+    const protocol::Job& job = use_live ? live->second : stored;
+    if (!state || job.state == *state) out.push_back(job);
+    return out.size() < limit;
+  });
   return out;
 }
 
@@ -354,9 +385,16 @@ std::map<std::string, long> JobManager::counts_by_state() const {
                        JobState::failed, JobState::cancelled, JobState::interrupted}) {
     counts[protocol::to_string(s)] = 0;
   }
+  // Finished jobs from the store (it has every one); unfinished ones from memory, which is ahead.
+  for (const auto& [name, n] : store_.count_by_state()) {
+    if (counts.contains(name) && protocol::is_terminal(protocol::job_state_from_string(name))) {
+      counts[name] = n;
+    }
+  }
   const std::lock_guard lock(mutex_);
-  for (const auto& [id, live] : jobs_)
-    ++counts[protocol::to_string(live.job.state)];
+  for (const auto& [id, live] : jobs_) {
+    if (!protocol::is_terminal(live.job.state)) ++counts[protocol::to_string(live.job.state)];
+  }
   return counts;
 }
 
@@ -379,7 +417,13 @@ CancelOutcome JobManager::cancel(const std::string& id, protocol::Job& job) {
   {
     const std::lock_guard lock(mutex_);
     const auto it = jobs_.find(id);
-    if (it == jobs_.end()) return CancelOutcome::not_found;
+    if (it == jobs_.end()) {
+      // Only finished jobs leave memory.
+      auto stored = stored_job(id);
+      if (!stored) return CancelOutcome::not_found;
+      job = std::move(*stored);
+      return CancelOutcome::already_finished;
+    }
     auto& live = it->second;
     if (protocol::is_terminal(live.job.state)) {
       job = live.job;
@@ -406,6 +450,7 @@ CancelOutcome JobManager::cancel(const std::string& id, protocol::Job& job) {
       true);
   publish_state(job);
   job = *get(id);
+  retire(id);
   return CancelOutcome::cancelled;
 }
 
@@ -504,6 +549,16 @@ void JobManager::run_one(const std::string& id) {
       true);
   if (protocol::is_terminal(final_state)) hub_.forget_latest(id);
   publish_state(job);
+  if (protocol::is_terminal(final_state)) retire(id);
+}
+
+void JobManager::retire(const std::string& id) {
+  const std::lock_guard lock(mutex_);
+  finished_.push_back(id);
+  while (finished_.size() > options_.jobs.finished_jobs_in_memory) {
+    jobs_.erase(finished_.front());
+    finished_.pop_front();
+  }
 }
 
 std::deque<std::string>::iterator JobManager::next_runnable() {
@@ -540,7 +595,7 @@ PauseOutcome JobManager::pause(const std::string& id, protocol::Job& job) {
   {
     const std::lock_guard lock(mutex_);
     const auto it = jobs_.find(id);
-    if (it == jobs_.end()) return PauseOutcome::not_found;
+    if (it == jobs_.end()) return evicted_outcome(id, job);
     auto& live = it->second;
     job = live.job;
     if (protocol::is_terminal(live.job.state)) return PauseOutcome::already_finished;
@@ -564,7 +619,7 @@ PauseOutcome JobManager::resume(const std::string& id, protocol::Job& job) {
   {
     const std::lock_guard lock(mutex_);
     const auto it = jobs_.find(id);
-    if (it == jobs_.end()) return PauseOutcome::not_found;
+    if (it == jobs_.end()) return evicted_outcome(id, job);
     auto& live = it->second;
     job = live.job;
     if (protocol::is_terminal(live.job.state)) return PauseOutcome::already_finished;

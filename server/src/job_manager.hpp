@@ -114,6 +114,13 @@ class JobManager {
   template <class Change>
   protocol::Job mutate(const std::string& id, Change&& change, bool persist);
   void publish_state(const protocol::Job& job);
+  /// The job reached a terminal state and was persisted: it joins the most recently finished
+  /// ones, and the oldest of those beyond the bound leave memory (the store still has them).
+  void retire(const std::string& id);
+  /// The stored view of a job that is not in memory (finished long ago, or not yet inserted).
+  [[nodiscard]] std::optional<protocol::Job> stored_job(const std::string& id) const;
+  /// pause()/resume() of a job not in memory: finished (already_finished, `job` set) or unknown.
+  PauseOutcome evicted_outcome(const std::string& id, protocol::Job& job) const;
 
   const ServerOptions& options_;
   JobStore& store_;
@@ -122,8 +129,10 @@ class JobManager {
 
   mutable std::mutex mutex_;
   std::condition_variable wake_;
+  // Unfinished jobs, and the most recently finished ones (finished_, oldest first); every other
+  // job is only in the store.
   std::map<std::string, Live> jobs_;
-  std::vector<std::string> order_;  // submission order
+  std::deque<std::string> finished_;
   std::deque<std::string> queue_;
   std::set<std::string> submitting_keys_;
   FramePtr last_arm_;

@@ -97,6 +97,9 @@ JobStore::JobStore(const std::filesystem::path& file) {
          " fingerprint TEXT NOT NULL DEFAULT '',"
          " inputs TEXT NOT NULL,"
          " doc TEXT NOT NULL);");
+    // Listing by state and counting (GET /v1/jobs?state=, /metrics) read from here once
+    // finished jobs have left the manager's memory.
+    exec(db_, "CREATE INDEX IF NOT EXISTS jobs_by_state ON jobs (state, seq);");
     exec(db_,
          "CREATE TABLE IF NOT EXISTS counters (name TEXT PRIMARY KEY, value INTEGER NOT NULL);");
   } catch (const std::exception& e) {
@@ -158,6 +161,38 @@ std::vector<StoredJob> JobStore::all() const {
   std::vector<StoredJob> out;
   while (s.step())
     out.push_back(row(s));
+  return out;
+}
+
+std::vector<StoredJob> JobStore::unfinished() const {
+  const std::lock_guard lock(mutex_);
+  Statement s(db_, (std::string("SELECT ") + kColumns +
+                    " FROM jobs WHERE state IN ('queued', 'running', 'paused') ORDER BY seq")
+                       .c_str());
+  std::vector<StoredJob> out;
+  while (s.step())
+    out.push_back(row(s));
+  return out;
+}
+
+void JobStore::visit_newest(std::optional<protocol::JobState> state,
+                            const std::function<bool(const protocol::Job&)>& visit) const {
+  const std::lock_guard lock(mutex_);
+  Statement s(db_, state ? "SELECT doc FROM jobs WHERE state = ?1 OR state IN ('queued', "
+                           "'running', 'paused') ORDER BY seq DESC"
+                         : "SELECT doc FROM jobs ORDER BY seq DESC");
+  if (state) s.bind(1, std::string(protocol::to_string(*state)));
+  while (s.step()) {
+    if (!visit(nlohmann::json::parse(s.text(0)).get<protocol::Job>())) return;
+  }
+}
+
+std::map<std::string, long> JobStore::count_by_state() const {
+  const std::lock_guard lock(mutex_);
+  Statement s(db_, "SELECT state, COUNT(*) FROM jobs GROUP BY state");
+  std::map<std::string, long> out;
+  while (s.step())
+    out[s.text(0)] = static_cast<long>(s.integer(1));
   return out;
 }
 

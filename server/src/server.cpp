@@ -30,7 +30,8 @@ struct Server::Impl {
         // reservations existed has only the latter).
         hub(std::max(store.max_seq(), store.reserved_seq()), options.jobs.replay_events,
             {[this](std::uint64_t up_to) { store.reserve_seq(up_to); },
-             options.jobs.seq_reservation_block}),
+             options.jobs.seq_reservation_block},
+            options.jobs.replay_bytes),
         jobs(options, store, hub, metrics),
         router(options, jobs, metrics),
         ioc(std::max(1, options.io_threads)),

@@ -64,6 +64,35 @@ TEST(EventHub, AsksForResyncWhenEventsWereDiscarded) {
   EXPECT_EQ(hub.subscribe(std::make_shared<Collector>(), "j", 3).replay.size(), 3U);
 }
 
+TEST(EventHub, ReplayBufferIsBoundedInBytes) {
+  // Room for about three 1 KB log events, far below the event-count bound.
+  const std::string line(1000, 'x');
+  auto probe = std::make_shared<Collector>();
+  EventHub sizing(0, 100);
+  (void)sizing.subscribe(probe, "", std::nullopt);
+  sizing.publish("j", protocol::LogEventData{"info", line});
+  const std::size_t one = EventHub::frame_bytes(*probe->frames.at(0));
+  ASSERT_GT(one, line.size());
+
+  EventHub hub(0, 100, {}, 3 * one + one / 2);
+  for (int i = 0; i < 10; ++i)
+    hub.publish("j", protocol::LogEventData{"info", line});
+  const auto sub = hub.subscribe(std::make_shared<Collector>(), "j", 0);
+  // A resync notice, then the three newest events.
+  ASSERT_EQ(sub.replay.size(), 4U);
+  ASSERT_TRUE(std::holds_alternative<protocol::ResyncEventData>(parse(sub.replay[0]).data));
+  EXPECT_EQ(sub.replay[1]->seq, 8U);
+  EXPECT_EQ(sub.replay[3]->seq, 10U);
+
+  // One event larger than the whole budget is still kept (the newest always is).
+  EventHub tiny(0, 100, {}, 10);
+  tiny.publish("j", protocol::LogEventData{"info", line});
+  tiny.publish("j", protocol::LogEventData{"info", line});
+  const auto last = tiny.subscribe(std::make_shared<Collector>(), "j", 1);
+  ASSERT_EQ(last.replay.size(), 1U);
+  EXPECT_EQ(last.replay[0]->seq, 2U);
+}
+
 TEST(EventHub, ReservesSequenceNumbersBeforeHandingThemOut) {
   std::vector<std::uint64_t> reserved;
   std::uint64_t highest = 0;

@@ -5,6 +5,8 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
+#include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -41,6 +43,15 @@ class JobStore {
   [[nodiscard]] std::optional<StoredJob> find_by_idempotency_key(const std::string& key) const;
   /// Oldest first (the order in which they were submitted).
   [[nodiscard]] std::vector<StoredJob> all() const;
+  /// The jobs not in a terminal state, oldest first (what a starting server must look at).
+  [[nodiscard]] std::vector<StoredJob> unfinished() const;
+  /// Calls `visit` with jobs newest first until it returns false. With `state`, only the jobs
+  /// stored in that state or in an unfinished one (whose stored state may lag behind the live
+  /// one: the caller decides). `visit` runs under the store's lock: it must not call the store.
+  void visit_newest(std::optional<protocol::JobState> state,
+                    const std::function<bool(const protocol::Job&)>& visit) const;
+  /// How many jobs are stored in each state (states without jobs are absent).
+  [[nodiscard]] std::map<std::string, long> count_by_state() const;
   /// The largest last_seq of any job (so sequence numbers keep increasing across restarts).
   [[nodiscard]] std::uint64_t max_seq() const;
   /// The event sequence numbers handed out may reach `up_to` before the next reservation (the

@@ -41,6 +41,13 @@ struct JobLimits {
   std::size_t queue_capacity = 16;       ///< queued (not running) jobs; more → 429
   std::chrono::seconds retry_after{10};  ///< advertised with 429
   std::size_t replay_events = 20'000;    ///< events kept in memory for ?since= resumption
+  /// ... and at most about this many bytes of them (event text plus bookkeeping): events differ
+  /// in size (a log line, a stage's artifact list), and a long-lived server's memory must not
+  /// depend on which ones were recent.
+  std::size_t replay_bytes = 4ULL << 20;
+  /// Finished jobs stay in memory this long (the most recently finished ones); older ones are
+  /// read from the job store when asked for, so memory does not grow with the job history.
+  std::size_t finished_jobs_in_memory = 256;
   /// Sequence numbers are reserved in the store this many at a time (one SQLite write per block);
   /// a crash skips at most this many and never repeats one.
   std::uint64_t seq_reservation_block = 1024;
