@@ -16,6 +16,11 @@ if(EASEL_BUILD_TESTS)
   set_source_files_properties(${robot_testing_srcs} PROPERTIES COMPILE_OPTIONS -Wno-null-dereference)
   target_include_directories(easel_robot_testing PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/testing/include")
   target_link_libraries(easel_robot_testing PUBLIC easel::robot PRIVATE easel_warnings easel_sanitizers)
+  # The fake as a process for the server-level fault test (tests/fault: arm-link). Not installed.
+  add_executable(easel_fake_ur "${CMAKE_CURRENT_SOURCE_DIR}/testing/tools/fake_ur_main.cpp")
+  set_target_properties(easel_fake_ur PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bin")
+  target_link_libraries(easel_fake_ur PRIVATE easel_robot_testing nlohmann_json::nlohmann_json
+                                              easel_warnings easel_sanitizers)
   foreach(t easel_robot_unit_tests easel_robot_integration_tests)
     if(TARGET ${t})
       target_link_libraries(${t} PRIVATE easel_robot_testing)

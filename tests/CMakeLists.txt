@@ -7,7 +7,9 @@ target_compile_definitions(easel_cli_integration_tests PRIVATE EASEL_CLI_PATH="$
 add_dependencies(easel_cli_integration_tests easel)
 
 # Fault injection against a real `easel serve` (kill -9 mid-job, RLIMIT_FSIZE as a full disk, a
-# read-only data directory, slowloris): tests/fault/fault_injection.py, docs/reliability.md.
+# read-only data directory, slowloris, the arm link cut mid-paint against easel_fake_ur):
+# tests/fault/fault_injection.py, docs/reliability.md.
 add_test(NAME integration.fault_injection
-         COMMAND python3 "${CMAKE_CURRENT_SOURCE_DIR}/fault/fault_injection.py" "$<TARGET_FILE:easel>")
+         COMMAND python3 "${CMAKE_CURRENT_SOURCE_DIR}/fault/fault_injection.py" "$<TARGET_FILE:easel>"
+                 --fake-ur "$<TARGET_FILE:easel_fake_ur>")
 set_tests_properties(integration.fault_injection PROPERTIES LABELS "integration;fault" TIMEOUT 900)

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Fault injection against a real `easel serve` process: real SQLite, real TCP, real job directories.
 
-    fault_injection.py <easel binary> [test-name...]
+    fault_injection.py <easel binary> [--fake-ur <easel_fake_ur binary>] [test-name...]
 
 Tests (all by default):
   kill9         SIGKILL in the middle of a job (the bundled vase sample), restart on the same data
@@ -15,6 +15,13 @@ Tests (all by default):
   slowloris     a request header sent a byte at a time, and a body that stops halfway: the server
                 closes both at its header/body deadline (--read-timeout / --body-timeout) while
                 answering other clients at once.
+  arm-link      `easel serve --arm ur://…?studio=FILE` against the fake UR controller as a process
+                (easel_fake_ur, --fake-ur): mid-paint, every link is cut and refused for a while
+                ("drop"), later the controller is killed (SIGKILL) and restarted on the same ports
+                (a reboot). The driver reconnects with backoff and goes on from the next unexecuted
+                stroke: the job succeeds with every planned stroke executed once and the
+                reconnects counted in execution.json; the server answers throughout. Skipped,
+                saying so, without --fake-ur.
 
 Prints one line per test (PASS / SKIP with the reason) and, for the report, the figures measured;
 exits non-zero on the first failure with the server's log tail.
@@ -37,6 +44,7 @@ import urllib.error
 import urllib.request
 
 EASEL = None
+FAKE_UR = None
 FIGURES = {}
 
 
@@ -214,8 +222,9 @@ def test_kill9_noresume(scratch):
     kill_mid_job(scratch, resume=False)
 
 
-def synthetic_png(width, height, shift):
-    """A gradient with a disc, the disc moved `shift` pixels: a crude stereo pair."""
+def synthetic_png(width, height, shift, disc=True):
+    """A gradient with a disc, the disc moved `shift` pixels: a crude stereo pair (without the
+    disc: its background)."""
     import struct
     import zlib
     rows = []
@@ -223,7 +232,7 @@ def synthetic_png(width, height, shift):
     for y in range(height):
         row = bytearray(b"\x00")
         for x in range(width):
-            inside = (x - cx) ** 2 + (y - cy) ** 2 < r * r
+            inside = disc and (x - cx) ** 2 + (y - cy) ** 2 < r * r
             row += bytes((200, 40, 40) if inside else ((x * 2) % 256, (y * 2) % 256, 180))
         rows.append(bytes(row))
 
@@ -354,12 +363,152 @@ def test_slowloris(scratch):
         server.stop()
 
 
+# A flat canvas 400 × 300 mm (the planner's default) in front of the arm, with pots for up to
+# eight colours.
+ARM_STUDIO = {
+    "version": 1,
+    "canvas": {"corners_mm": {"top_left": [360, -200, 20], "top_right": [360, 200, 20],
+                              "bottom_left": [660, -200, 20]}},
+    "brush_tip_mm": [0, 0, 175],
+    "paint_pots_mm": [[250 + 60 * i, 270, 40] for i in range(8)],
+    "water_mm": [250, -280, 40],
+    "dry_mm": [170, -280, 30],
+    "container_clearance_mm": 35,
+    "dip_depth_mm": 10,
+    "reach_mm": 850,
+}
+
+
+class FakeUr:
+    """easel_fake_ur on fixed loopback ports (so a restarted one is where the driver looks)."""
+
+    def __init__(self, scratch, ports):
+        self.ports = ports
+        self.log = open(os.path.join(scratch, "fake-ur-%d.log" % time.time_ns()), "w")
+        self.process = subprocess.Popen(
+            [FAKE_UR, "--ports", ",".join(map(str, ports)), "--time-scale", "20"],
+            stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=self.log, text=True)
+        line = self.process.stdout.readline()
+        check(line, "easel_fake_ur did not start (ports %s in use?)" % (ports,))
+        check(json.loads(line)["rtde"] == ports[2], "easel_fake_ur on other ports: " + line)
+
+    def command(self, text):
+        self.process.stdin.write(text + "\n")
+        self.process.stdin.flush()
+        return json.loads(self.process.stdout.readline())
+
+    def kill9(self):
+        self.process.send_signal(signal.SIGKILL)
+        self.process.wait(timeout=10)
+
+    def stop(self):
+        if self.process.poll() is None:
+            try:
+                self.process.stdin.close()
+                self.process.wait(timeout=10)
+            except (OSError, subprocess.TimeoutExpired):
+                self.process.kill()
+                self.process.wait()
+        self.log.close()
+
+
+def free_ports(n):
+    socks = [socket.socket() for _ in range(n)]
+    try:
+        for s in socks:
+            s.bind(("127.0.0.1", 0))
+        return [s.getsockname()[1] for s in socks]
+    finally:
+        for s in socks:
+            s.close()
+
+
+def strokes_done(server):
+    robot = server.json("/v1/robot")
+    return (robot.get("arm") or {}).get("strokes_done") or 0, robot
+
+
+def wait_for_strokes(server, job_id, at_least, timeout=120):
+    deadline = time.time() + timeout
+    while time.time() < deadline:
+        done, arm = strokes_done(server)
+        if done >= at_least:
+            return done
+        job = server.json("/v1/jobs/" + job_id)
+        check(job["state"] in ("queued", "running"),
+              "the job ended (%s) before the link could be cut: %s" % (job["state"], job))
+        time.sleep(0.05)
+    raise Failure("fewer than %d strokes painted after %d s (robot: %s)" % (at_least, timeout, arm))
+
+
+def test_arm_link(scratch):
+    if not FAKE_UR:
+        return "SKIP: no --fake-ur binary given (the CTest test passes easel_fake_ur)"
+    studio = os.path.join(scratch, "studio.json")
+    with open(studio, "w") as f:
+        json.dump(ARM_STUDIO, f)
+    ports = free_ports(3)
+    fake = FakeUr(scratch, ports)
+    server = None
+    try:
+        uri = "ur://127.0.0.1:%d,%d,%d?studio=%s" % (*ports, studio)
+        server = Server(os.path.join(scratch, "data"), ["--arm", uri])
+        # The bundled sample, painted in one round with one brush (59 strokes, docs/dashboard.md).
+        params = json.dumps({"paint": {"rounds": 0}, "plan": {"radii_mm": [6.0]},
+                             "colours": {"k": 8}}).encode()
+        status, body = server.submit({"sample": (b"vase", None, None),
+                                      "params": (params, "application/json", None)})
+        check(status == 202, "submitting the arm job: %d %s" % (status, body[:300]))
+        job_id = json.loads(body)["id"]
+
+        # 1. Every link cut and refused for 400 ms, mid-paint.
+        first = wait_for_strokes(server, job_id, 2)
+        fake.command("drop 400")
+        status, _ = server.request("GET", "/healthz")
+        check(status == 200, "/healthz while the arm link is down: %d" % status)
+        # 2. The controller dies and comes back on the same ports (a reboot: no program, no
+        #    memory of the job).
+        second = wait_for_strokes(server, job_id, first + 2)
+        fake.kill9()
+        fake.stop()
+        down_at = time.time()
+        status, _ = server.request("GET", "/healthz")
+        check(status == 200, "/healthz while the controller is dead: %d" % status)
+        check(server.json("/v1/jobs/" + job_id)["state"] == "running",
+              "the job did not survive the controller's death")
+        time.sleep(0.3)
+        fake = FakeUr(scratch, ports)
+        FIGURES["arm_link_restart_outage_s"] = round(time.time() - down_at, 2)
+
+        job = server.wait(job_id, ("succeeded", "failed", "cancelled", "interrupted"))
+        check(job["state"] == "succeeded", "the arm job ended %s: %s" % (job["state"], job))
+        status, body = server.request("GET", "/v1/jobs/%s/artifacts/execution.json" % job_id)
+        check(status == 200, "execution.json: %d" % status)
+        execution = json.loads(body)
+        check(execution["strokes_executed"] == execution["strokes_planned"],
+              "strokes executed %d of %d planned" % (execution["strokes_executed"],
+                                                     execution["strokes_planned"]))
+        check(execution["reconnects"] >= 2,
+              "execution.json counts %d reconnects for two outages" % execution["reconnects"])
+        after = fake.command("status")
+        check(after["programs"] >= 1, "the restarted controller got no program: %s" % after)
+        FIGURES["arm_link_strokes"] = execution["strokes_planned"]
+        FIGURES["arm_link_cut_after_strokes"] = [first, second]
+        FIGURES["arm_link_reconnects"] = execution["reconnects"]
+        still_serving(server)
+    finally:
+        fake.stop()
+        if server:
+            server.stop()
+
+
 TESTS = {
     "kill9": test_kill9,
     "kill9-noresume": test_kill9_noresume,
     "fsize": test_fsize,
     "readonly": test_readonly,
     "slowloris": test_slowloris,
+    "arm-link": test_arm_link,
 }
 
 
@@ -368,8 +517,13 @@ def main():
     if len(sys.argv) < 2:
         print(__doc__, file=sys.stderr)
         return 2
+    global FAKE_UR
     EASEL = os.path.abspath(sys.argv[1])
-    names = sys.argv[2:] or list(TESTS)
+    args = sys.argv[2:]
+    if len(args) >= 2 and args[0] == "--fake-ur":
+        FAKE_UR = os.path.abspath(args[1])
+        args = args[2:]
+    names = args or list(TESTS)
     for name in names:
         if name not in TESTS:
             print("unknown test %r (known: %s)" % (name, ", ".join(TESTS)), file=sys.stderr)

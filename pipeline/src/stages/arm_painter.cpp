@@ -94,6 +94,7 @@ planning::SensedCanvas ArmPainter::paint(const planning::PaintSchedule& schedule
     rounds_.push_back({{"round", round},
                        {"strokes_planned", planned},
                        {"strokes_executed", executed},
+                       {"reconnects", result.reconnects},
                        {"sim_time_s", controller_s},
                        {"wall_time_s", wall_s},
                        {"cancelled", true}});
@@ -110,6 +111,7 @@ planning::SensedCanvas ArmPainter::paint(const planning::PaintSchedule& schedule
   rounds_.push_back({{"round", round},
                      {"strokes_planned", planned},
                      {"strokes_executed", executed},
+                     {"reconnects", result.reconnects},
                      {"sim_time_s", controller_s},
                      {"wall_time_s", wall_s}});
 
@@ -131,11 +133,12 @@ planning::SensedCanvas ArmPainter::paint(const planning::PaintSchedule& schedule
 }
 
 nlohmann::json ArmPainter::execution_json() const {
-  int planned = 0, executed = 0;
+  int planned = 0, executed = 0, reconnects = 0;
   double sim_s = 0.0, wall_s = 0.0;
   for (const auto& r : rounds_) {
     planned += r["strokes_planned"].get<int>();
     executed += r["strokes_executed"].get<int>();
+    reconnects += r["reconnects"].get<int>();
     sim_s += r["sim_time_s"].get<double>();
     wall_s += r["wall_time_s"].get<double>();
   }
@@ -146,6 +149,7 @@ nlohmann::json ArmPainter::execution_json() const {
           {"min_footprint_radius_mm", caps.min_footprint_radius_mm},
           {"strokes_planned", planned},
           {"strokes_executed", executed},
+          {"reconnects", reconnects},
           {"sim_time_s", sim_s},
           {"wall_time_s", wall_s},
           {"real_time_factor", wall_s > 0.0 ? sim_s / wall_s : 0.0},

@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/ip/tcp.hpp>
+#include <boost/asio/post.hpp>
 #include <boost/asio/read_until.hpp>
 #include <boost/asio/steady_timer.hpp>
 #include <boost/asio/write.hpp>
@@ -108,9 +109,11 @@ struct FakeUrController::Impl {
 
   explicit Impl(FakeUrOptions o)
       : opt(o),
-        dashboard_acceptor(io, tcp::endpoint(asio::ip::make_address("127.0.0.1"), 0)),
-        secondary_acceptor(io, tcp::endpoint(asio::ip::make_address("127.0.0.1"), 0)),
-        rtde_acceptor(io, tcp::endpoint(asio::ip::make_address("127.0.0.1"), 0)),
+        dashboard_acceptor(io,
+                           tcp::endpoint(asio::ip::make_address("127.0.0.1"), o.ports.dashboard)),
+        secondary_acceptor(io,
+                           tcp::endpoint(asio::ip::make_address("127.0.0.1"), o.ports.secondary)),
+        rtde_acceptor(io, tcp::endpoint(asio::ip::make_address("127.0.0.1"), o.ports.rtde)),
         timer(io) {
     pos = opt.home_mm;
     rotvec = Eigen::Vector3d(std::numbers::pi, 0.0, 0.0);
@@ -568,6 +571,15 @@ UrPorts FakeUrController::ports() const {
 void FakeUrController::set_fault(const FaultTrigger& fault) {
   std::lock_guard lock(impl_->m);
   impl_->fault = fault;
+}
+
+void FakeUrController::drop_links(std::chrono::milliseconds outage) {
+  // On the io thread: the sessions' sockets are only touched there.
+  asio::post(impl_->io, [impl = impl_.get(), outage] {
+    std::lock_guard lock(impl->m);
+    impl->fault = {FaultKind::drop_links, 0, 0.0, static_cast<int>(outage.count())};
+    impl->fire();
+  });
 }
 
 void FakeUrController::set_rtde_behaviour(const RtdeBehaviour& behaviour) {

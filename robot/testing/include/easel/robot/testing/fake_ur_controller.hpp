@@ -12,6 +12,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <chrono>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -27,6 +28,9 @@ struct FakeUrOptions {
   double pause_deceleration_mm_s2 = 2000.0;
   double joint_move_mm_per_rad = 300.0;
   Eigen::Vector3d home_mm{300.0, 0.0, 300.0};
+  /// 0: an ephemeral port. Fixed ports let a restarted fake (a rebooted controller) be found at
+  /// the address the driver knows.
+  UrPorts ports{0, 0, 0};
 };
 
 enum class FaultKind { none, drop_links, protective_stop, emergency_stop };
@@ -88,6 +92,9 @@ class FakeUrController {
   [[nodiscard]] UrPorts ports() const;
 
   void set_fault(const FaultTrigger& fault);
+  /// Now, not at a move: aborts the program, closes every connection and refuses new ones for
+  /// `outage` (what a drop_links fault does when it fires).
+  void drop_links(std::chrono::milliseconds outage);
   void set_rtde_behaviour(const RtdeBehaviour& behaviour);
   /// Accept connections on every port but never write a byte.
   void set_silent(bool silent);
