@@ -19,6 +19,15 @@ if(EASEL_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
                                                   -Wno-restrict)
 endif()
 
+# GCC 12 under -fsanitize=thread warns (-Wtsan) at every std::atomic_thread_fence, which Asio's
+# handler completion (std_fenced_block) uses: TSan does not model fences. Asio's handoffs also
+# go through its scheduler's mutex, which TSan does see, so a race through a fence alone would
+# still be reported as one. Only the files that instantiate Asio add this (robot, server).
+set(EASEL_ASIO_TSAN_OPTIONS "")
+if(EASEL_SANITIZE MATCHES "thread" AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set(EASEL_ASIO_TSAN_OPTIONS "-Wno-tsan")
+endif()
+
 add_library(easel_sanitizers INTERFACE)
 if(EASEL_SANITIZE)
   target_compile_options(easel_sanitizers INTERFACE -fsanitize=${EASEL_SANITIZE} -fno-omit-frame-pointer

@@ -4,7 +4,8 @@ easel_add_module(robot DEPENDS easel::planning Eigen3::Eigen Boost::headers Thre
 # Asio 1.74's scheduler trips GCC 12's -Wnull-dereference once inlined at -O3 (a false positive inside
 # Boost). Only the files that instantiate Asio get the exemption.
 set(robot_asio_sources "${CMAKE_CURRENT_SOURCE_DIR}/src/timed_socket.cpp")
-set_source_files_properties(${robot_asio_sources} PROPERTIES COMPILE_OPTIONS -Wno-null-dereference)
+set_source_files_properties(${robot_asio_sources} PROPERTIES COMPILE_OPTIONS
+                            "-Wno-null-dereference;${EASEL_ASIO_TSAN_OPTIONS}")
 
 if(EASEL_BUILD_TESTS)
   # A fake UR controller that speaks the three protocols on loopback. Tests only: not part of easel::robot.
@@ -13,7 +14,8 @@ if(EASEL_BUILD_TESTS)
     return()
   endif()
   add_library(easel_robot_testing STATIC ${robot_testing_srcs})
-  set_source_files_properties(${robot_testing_srcs} PROPERTIES COMPILE_OPTIONS -Wno-null-dereference)
+  set_source_files_properties(${robot_testing_srcs} PROPERTIES COMPILE_OPTIONS
+                              "-Wno-null-dereference;${EASEL_ASIO_TSAN_OPTIONS}")
   target_include_directories(easel_robot_testing PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/testing/include")
   target_link_libraries(easel_robot_testing PUBLIC easel::robot PRIVATE easel_warnings easel_sanitizers)
   # The fake as a process for the server-level fault test (tests/fault: arm-link). Not installed.

@@ -8,12 +8,13 @@ target_compile_definitions(easel_server PRIVATE BOOST_ASIO_NO_DEPRECATED BOOST_B
 # Set per source so it comes after the shared warning flags on the command line.
 file(GLOB_RECURSE server_all_srcs CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp"
      "${CMAKE_CURRENT_SOURCE_DIR}/tests/*.cpp")
-set_source_files_properties(${server_all_srcs} PROPERTIES COMPILE_OPTIONS -Wno-null-dereference)
+set_source_files_properties(${server_all_srcs} PROPERTIES COMPILE_OPTIONS
+                            "-Wno-null-dereference;${EASEL_ASIO_TSAN_OPTIONS}")
 # The tests build many strings as "literal" + std::to_string(...), on which GCC 12 at -O3 warns
 # falsely (-Wrestrict, GCC PR 105651).
 file(GLOB_RECURSE server_test_srcs CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/tests/*.cpp")
 set_source_files_properties(${server_test_srcs} PROPERTIES COMPILE_OPTIONS
-                            "-Wno-null-dereference;-Wno-restrict")
+                            "-Wno-null-dereference;-Wno-restrict;${EASEL_ASIO_TSAN_OPTIONS}")
 if(TARGET easel_server_integration_tests)
   target_compile_definitions(easel_server_integration_tests PRIVATE BOOST_ASIO_NO_DEPRECATED
                                                                     BOOST_BEAST_USE_STD_STRING_VIEW)
