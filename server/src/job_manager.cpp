@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <opencv2/imgcodecs.hpp>
 
 #include "clock.hpp"
@@ -153,12 +154,36 @@ protocol::Job JobManager::mutate(const std::string& id, Change&& change, bool pe
     }
     copy = live.job;
   }
-  if (persist) store_.update(copy);
+  if (persist) persist_or_keep(copy);
   return copy;
 }
 
+void JobManager::persist_or_keep(const protocol::Job& job) {
+  bool ok = true;
+  try {
+    store_.update(job);
+  } catch (const std::exception& e) {
+    // A full disk must not take the server down (this runs on worker threads): the job goes on
+    // in memory, and stays there until a later write of it succeeds.
+    ok = false;
+    std::fprintf(stderr, "easel: job %s: state not persisted: %s\n", job.id.c_str(), e.what());
+  }
+  const std::lock_guard lock(mutex_);
+  const auto it = jobs_.find(job.id);
+  if (it != jobs_.end()) it->second.unpersisted = !ok;
+}
+
 void JobManager::publish_state(const protocol::Job& job) {
-  auto frame = hub_.publish(job.id, protocol::JobEventData{job.state, job.error});
+  FramePtr frame;
+  try {
+    frame = hub_.publish(job.id, protocol::JobEventData{job.state, job.error});
+  } catch (const std::exception& e) {
+    // The hub could not reserve sequence numbers in the store: no event goes out (watchers
+    // read the state over HTTP), the state change itself stands.
+    std::fprintf(stderr, "easel: job %s: state event not sent: %s\n", job.id.c_str(), e.what());
+    persist_or_keep(job);
+    return;
+  }
   mutate(
       job.id, [&](protocol::Job& j) { j.last_seq = frame->seq; }, true);
 }
@@ -364,14 +389,19 @@ std::vector<protocol::Job> JobManager::list(std::size_t limit,
   {
     const std::lock_guard lock(mutex_);
     for (const auto& [id, live] : jobs_) {
-      if (!protocol::is_terminal(live.job.state)) unfinished.emplace(id, live.job);
+      if (!protocol::is_terminal(live.job.state) || live.unpersisted) {
+        unfinished.emplace(id, live.job);
+      }
     }
   }
   std::vector<protocol::Job> out;
   if (limit == 0) return out;
   store_.visit_newest(state, [&](const protocol::Job& stored) {
     const auto live = unfinished.find(stored.id);
-    const bool use_live = live != unfinished.end() && !protocol::is_terminal(stored.state);
+    // A stored final state is newer than a copy taken before the job ended; a final state only
+    // in memory (its write failed) is newer than the row.
+    const bool use_live = live != unfinished.end() && (!protocol::is_terminal(stored.state) ||
+                                                       protocol::is_terminal(live->second.state));
     const protocol::Job& job = use_live ? live->second : stored;
     if (!state || job.state == *state) out.push_back(job);
     return out.size() < limit;
@@ -393,7 +423,10 @@ std::map<std::string, long> JobManager::counts_by_state() const {
   }
   const std::lock_guard lock(mutex_);
   for (const auto& [id, live] : jobs_) {
-    if (!protocol::is_terminal(live.job.state)) ++counts[protocol::to_string(live.job.state)];
+    // (An unpersisted finished job is in the store under an unfinished state: counted here.)
+    if (!protocol::is_terminal(live.job.state) || live.unpersisted) {
+      ++counts[protocol::to_string(live.job.state)];
+    }
   }
   return counts;
 }
@@ -554,6 +587,9 @@ void JobManager::run_one(const std::string& id) {
 
 void JobManager::retire(const std::string& id) {
   const std::lock_guard lock(mutex_);
+  const auto it = jobs_.find(id);
+  // A job whose final state is not in the store yet (its write failed) stays in memory.
+  if (it == jobs_.end() || it->second.unpersisted) return;
   finished_.push_back(id);
   while (finished_.size() > options_.jobs.finished_jobs_in_memory) {
     jobs_.erase(finished_.front());
@@ -585,7 +621,7 @@ void JobManager::checkpoint_reached(const std::string& id, bool paused) {
       },
       false);
   if (changed) {
-    store_.update(job);
+    persist_or_keep(job);
     publish_state(job);
   }
 }

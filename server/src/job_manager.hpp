@@ -99,6 +99,7 @@ class JobManager {
     protocol::Job job;
     std::shared_ptr<pipeline::JobControl> control = std::make_shared<pipeline::JobControl>();
     bool user_cancelled = false;
+    bool unpersisted = false;  ///< the last write of this job to the store failed
     std::chrono::steady_clock::time_point started{};
   };
   class Reporter;
@@ -114,6 +115,8 @@ class JobManager {
   template <class Change>
   protocol::Job mutate(const std::string& id, Change&& change, bool persist);
   void publish_state(const protocol::Job& job);
+  /// Writes the job through; on failure (a full disk) logs, marks it unpersisted and goes on.
+  void persist_or_keep(const protocol::Job& job);
   /// The job reached a terminal state and was persisted: it joins the most recently finished
   /// ones, and the oldest of those beyond the bound leave memory (the store still has them).
   void retire(const std::string& id);

@@ -280,6 +280,10 @@ def test_fsize(scratch):
         small = still_serving(server)
         FIGURES["fsize_small_job_after"] = small["state"] + (
             ": " + small["error"] if small.get("error") else "")
+        # The database's WAL may reach the limit too: the server logs it and goes on (it used to
+        # end in std::terminate on the worker thread).
+        FIGURES["fsize_store_write_failures_logged"] = server.log_tail(1000).count(
+            "not persisted")
     finally:
         server.stop()
 
