@@ -143,16 +143,11 @@ nlohmann::json ArmPainter::execution_json() const {
     wall_s += r["wall_time_s"].get<double>();
   }
   const robot::Capabilities caps = arm_.driver().capabilities();
-  return {{"driver", arm_.spec()},
-          {"driver_name", arm_.driver_name()},
-          {"sensed", arm_.can_sense()},
-          {"min_footprint_radius_mm", caps.min_footprint_radius_mm},
-          {"strokes_planned", planned},
-          {"strokes_executed", executed},
-          {"reconnects", reconnects},
-          {"sim_time_s", sim_s},
-          {"wall_time_s", wall_s},
-          {"real_time_factor", wall_s > 0.0 ? sim_s / wall_s : 0.0},
+  return {{"driver", arm_.spec()},      {"driver_name", arm_.driver_name()},
+          {"sensed", arm_.can_sense()}, {"min_footprint_radius_mm", caps.min_footprint_radius_mm},
+          {"strokes_planned", planned}, {"strokes_executed", executed},
+          {"reconnects", reconnects},   {"sim_time_s", sim_s},
+          {"wall_time_s", wall_s},      {"real_time_factor", wall_s > 0.0 ? sim_s / wall_s : 0.0},
           {"rounds", rounds_}};
 }
 
