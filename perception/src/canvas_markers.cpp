@@ -323,9 +323,17 @@ cv::Mat rectify_canvas(const cv::Mat& image, const CanvasLocation& location,
   cv::Mat out;
   cv::warpPerspective(image, out, cv::Mat(to_px * location.image_to_canvas), size, cv::INTER_LINEAR,
                       cv::BORDER_REPLICATE);
+  std::array<MarkerLevels, 4> levels = location.levels;
+  if (options.colour_model) {
+    out = apply_colour_model(out, *options.colour_model);
+    for (auto& lv : levels) {
+      lv.black = apply_colour_model(lv.black, *options.colour_model);
+      lv.white = apply_colour_model(lv.white, *options.colour_model);
+    }
+  }
   if (!options.photometric) return out;
   for (std::size_t c = 0; c < 4; ++c) {
-    const auto& lv = location.levels[c];
+    const auto& lv = levels[c];
     for (int k = 0; k < 3; ++k) {
       if (!(lv.white[k] - lv.black[k] >= 1.0) || !std::isfinite(lv.white[k] + lv.black[k])) {
         throw std::invalid_argument("rectify_canvas: location.levels[" + std::to_string(c) +
@@ -342,7 +350,7 @@ cv::Mat rectify_canvas(const cv::Mat& image, const CanvasLocation& location,
     centre[static_cast<std::size_t>(c)] = 0.5 * (m[0] + m[2]);
   }
   const double x0 = centre[0].x, x1 = centre[1].x, y0 = centre[0].y, y1 = centre[3].y;
-  const auto& L = location.levels;
+  const auto& L = levels;
   for (int i = 0; i < out.rows; ++i) {
     const double v = ((i + 0.5) / s - y0) / (y1 - y0);
     auto* row = out.ptr<cv::Vec3b>(i);

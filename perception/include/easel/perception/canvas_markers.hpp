@@ -19,6 +19,8 @@
 #include <string>
 #include <vector>
 
+#include "easel/perception/colour_calibration.hpp"
+
 namespace easel::perception {
 
 /// Corner order everywhere: top-left, top-right, bottom-right, bottom-left (the canvas's, and
@@ -120,6 +122,12 @@ struct RectifyCanvasOptions {
   double px_per_mm = 2.0;  ///< output resolution; pixel (i, j) is centred at ((j+½)/s, (i+½)/s) mm
   /// Map each marker's measured black/white back to 0/255 per channel (see the header comment).
   bool photometric = true;
+  /// A camera colour model (colour_calibration.hpp) applied to the rectified camera values before
+  /// the photometric correction, so that the canvas comes out in sRGB like the target it is
+  /// compared with. The marker levels are mapped through it too, so the photometric correction
+  /// then only removes what changed since the chart was photographed (shading, a dimmer lamp).
+  /// None: the camera's own colours, as before.
+  std::optional<ColourModel> colour_model = std::nullopt;
 };
 
 /// The canvas in its own frame, width_mm × height_mm at px_per_mm, 8-bit BGR (bilinear).
