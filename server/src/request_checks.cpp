@@ -57,6 +57,8 @@ std::size_t body_limit_for(const RequestHeader& h, std::size_t upload_limit,
                            std::size_t small_limit) {
   const std::string_view target = h.target();
   const std::string_view path = target.substr(0, target.find('?'));
+  // Calibrations upload images too (chessboard pairs, a chart photo).
+  if (h.method() == http::verb::post && path.starts_with("/v1/calibrations/")) return upload_limit;
   return h.method() == http::verb::post && path == "/v1/jobs" ? upload_limit : small_limit;
 }
 

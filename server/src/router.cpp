@@ -219,8 +219,11 @@ Reply Router::handle(const Request& req) const {
 
   if (path == "/v1/robot") {
     if (method != http::verb::get) return method_not_allowed(path, "GET");
-    return json_reply(200, robot_status(options_.arm, jobs_.last_arm_state()));
+    nlohmann::json status = robot_status(options_.arm, jobs_.last_arm_state());
+    status["calibration"] = calibrations_->latest();
+    return json_reply(200, status);
   }
+  if (auto reply = calibrations_->handle(req, path, query)) return *reply;
   if (path == "/v1/samples") {
     if (method != http::verb::get) return method_not_allowed(path, "GET");
     return json_reply(200, {{"samples", list_samples()}});

@@ -1,6 +1,7 @@
 #pragma once
 // Maps requests to answers. Runs on the I/O threads: every route is quick (reads of in-memory
-// state, enqueueing a job, opening a file); no stage ever runs here.
+// state, enqueueing a job, opening a file); no stage ever runs here. The exception is
+// /v1/calibrations (calibration_routes.hpp), which calibrates in the request, one at a time.
 
 #include <boost/beast/http/message.hpp>
 #include <boost/beast/http/string_body.hpp>
@@ -9,6 +10,7 @@
 #include <string>
 #include <variant>
 
+#include "calibration_routes.hpp"
 #include "easel/server/options.hpp"
 #include "job_manager.hpp"
 #include "metrics.hpp"
@@ -31,7 +33,8 @@ class Router {
       : options_(options),
         jobs_(jobs),
         metrics_(metrics),
-        static_files_(options.dashboard, dashboard_bootstrap(options)) {}
+        static_files_(options.dashboard, dashboard_bootstrap(options)),
+        calibrations_(std::make_shared<CalibrationRoutes>(options.data_dir)) {}
 
   [[nodiscard]] Reply handle(const Request& req) const;
   /// For a WebSocket upgrade request: the stream to attach, or the reply refusing it.
@@ -52,6 +55,7 @@ class Router {
   JobManager& jobs_;
   Metrics& metrics_;
   StaticFiles static_files_;
+  std::shared_ptr<const CalibrationRoutes> calibrations_;
 };
 
 /// The media type of an artifact, by extension.

@@ -6,6 +6,8 @@
 //   easel calibrate --board 9x6 --square 0.025 --stereo v4l2:/dev/video0+v4l2:/dev/video2
 //     --pairs 15 --save calib-pairs --out stereo.yml
 //
+// `easel calibrate colour` (cmd_calibrate_colour.cpp) is the colour-chart calibration.
+//
 // Pairs are matched by sorted file name. Prints the RMS reprojection error and the rectified
 // epipolar error (mean |y_left − y_right| of the corners after rectification), both in pixels,
 // and which regions of each image no board view reached (calibration extrapolates badly there).
@@ -254,8 +256,18 @@ void register_calibrate(CLI::App& app, int& exit_code) {
   cmd->add_option("--alpha", args->alpha, "Rectification alpha: 0 = valid pixels only, 1 = all")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 1.0));
-  cmd->add_option("--out", args->out, "Calibration YAML to write")->required();
-  cmd->callback([args, &exit_code] { exit_code = run(*args); });
+  // Not ->required(): CLI11 would then demand it of `easel calibrate colour` as well.
+  cmd->add_option("--out", args->out, "Calibration YAML to write");
+  register_calibrate_colour(*cmd, exit_code);
+  cmd->callback([args, cmd, &exit_code] {
+    if (cmd->got_subcommand("colour")) return;
+    if (args->out.empty()) {
+      std::cerr << "easel calibrate: --out is required\n";
+      exit_code = 2;
+      return;
+    }
+    exit_code = run(*args);
+  });
 }
 
 }  // namespace easel::cli

@@ -9,6 +9,7 @@ namespace easel::cli {
 void register_run(CLI::App& app, int& exit_code);
 void register_eval(CLI::App& app, int& exit_code);
 void register_calibrate(CLI::App& app, int& exit_code);
+void register_calibrate_colour(CLI::App& calibrate, int& exit_code);
 void register_capture(CLI::App& app, int& exit_code);
 void register_eval_stereo(CLI::App& eval, int& exit_code);
 void register_eval_paint(CLI::App& eval, int& exit_code);

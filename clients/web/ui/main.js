@@ -1,5 +1,6 @@
-// The dashboard: a hash router over four views (jobs, new job, one job, replay of a recording),
-// the token prompt, and the state published for people and tests (window.__easel, window.__ready).
+// The dashboard: a hash router over its views (jobs, new job, one job, replay of a recording,
+// calibration), the token prompt, and the state published for people and tests (window.__easel,
+// window.__ready).
 
 import { Api } from './api.js';
 import { h, replace } from './dom.js';
@@ -7,6 +8,7 @@ import { mountJobList } from './jobs_view.js';
 import { mountSubmit } from './submit_view.js';
 import { mountJob } from './job_view.js';
 import { mountReplay } from './replay_view.js';
+import { mountCalibration } from './calibration_view.js';
 
 // Everything a test (or a curious person in the console) may want to read; views update it.
 const easel = {
@@ -73,6 +75,9 @@ function route() {
   } else if (hash === '/new') {
     easel.view = 'submit';
     current = mountSubmit(view, context);
+  } else if (hash === '/calibration') {
+    easel.view = 'calibration';
+    current = mountCalibration(view, context);
   } else if (hash === '/replay') {
     easel.view = 'replay';
     current = mountReplay(view, context);

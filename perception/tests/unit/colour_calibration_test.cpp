@@ -3,16 +3,17 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <iostream>
 #include <opencv2/imgproc.hpp>
 
 #include "easel/perception/color_space.hpp"
+#include "easel/testing/colour_cast.hpp"
 #include "easel/testing/test_support.hpp"
-#include "synthetic_colour.hpp"
 
 namespace easel::perception {
 namespace {
 
-using testing::ColourCast;
+using easel::testing::ColourCast;
 using ::testing::HasSubstr;
 
 // An oblique view of the chart filling about a third of a 1280×960 frame.
@@ -59,6 +60,9 @@ TEST(ColourCalibration, AnUncastChartMeasuresAsItsReference) {
 // fit removed nearly all of the cast rather than memorising one camera.
 TEST(ColourCalibration, AWarmCastWithAnotherToneCurveIsCorrected) {
   const ColourCalibration& c = warm_calibration();
+  std::cout << "warm cast: delta E2000 before " << c.before.mean << " (max " << c.before.max
+            << "), after " << c.after.mean << " (max " << c.after.max << "), gamma "
+            << c.model.gamma << "\n";
   EXPECT_GT(c.before.mean, 8.0);
   EXPECT_LT(c.after.mean, 3.0);
   EXPECT_LT(c.after.max, 8.0);
@@ -67,9 +71,39 @@ TEST(ColourCalibration, AWarmCastWithAnotherToneCurveIsCorrected) {
 
 TEST(ColourCalibration, AHeldOutCoolCastWithFlareIsCorrected) {
   const ColourCalibration& c = cool_calibration();
+  std::cout << "cool cast: delta E2000 before " << c.before.mean << " (max " << c.before.max
+            << "), after " << c.after.mean << " (max " << c.after.max << "), gamma "
+            << c.model.gamma << "\n";
   EXPECT_GT(c.before.mean, 8.0);
   EXPECT_LT(c.after.mean, 3.0);
   EXPECT_LT(c.after.max, 8.0);
+}
+
+// Casts drawn at random (seeded) from a wide family, so the bound is not met for two chosen casts
+// only: crosstalk up to 0.2 per channel pair, gains 0.6-1.3, tone curves 1.7-2.8, flare to 2 %.
+TEST(ColourCalibration, RandomCastsAreCorrected) {
+  cv::RNG rng(2026);
+  for (int trial = 0; trial < 3; ++trial) {
+    ColourCast cast;
+    for (int r = 0; r < 3; ++r) {
+      double off = 0.0;
+      for (int c = 0; c < 3; ++c) {
+        if (r == c) continue;
+        cast.mix(r, c) = rng.uniform(0.0, 0.2);
+        off += cast.mix(r, c);
+      }
+      cast.mix(r, r) = 1.0 - off;
+      cast.gain[r] = rng.uniform(0.6, 1.3);
+    }
+    cast.gamma = rng.uniform(1.7, 2.8);
+    cast.flare = rng.uniform(0.0, 0.02);
+    const ColourCalibration c = calibrate_colour(chart_photo(cast, 100 + trial));
+    std::cout << "random cast " << trial << ": gamma " << cast.gamma << ", delta E2000 before "
+              << c.before.mean << " (max " << c.before.max << "), after " << c.after.mean
+              << " (max " << c.after.max << ")\n";
+    EXPECT_LT(c.after.mean, 3.0) << "trial " << trial;
+    EXPECT_LT(c.after.mean, c.before.mean) << "trial " << trial;
+  }
 }
 
 TEST(ColourCalibration, TheModelCorrectsColoursThatAreNotOnTheChart) {
@@ -82,6 +116,8 @@ TEST(ColourCalibration, TheModelCorrectsColoursThatAreNotOnTheChart) {
   const cv::Mat photo = testing::apply_cast(scene, cast);
   const double before = mean_delta_e(photo, scene);
   const double after = mean_delta_e(apply_colour_model(photo, c.model), scene);
+  std::cout << "random colours under the cool cast: delta E2000 " << before << " -> " << after
+            << "\n";
   EXPECT_GT(before, 8.0);
   EXPECT_LT(after, 4.0);
 }

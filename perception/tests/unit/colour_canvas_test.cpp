@@ -8,7 +8,7 @@
 
 #include "easel/perception/canvas_markers.hpp"
 #include "easel/perception/colour_calibration.hpp"
-#include "synthetic_colour.hpp"
+#include "easel/testing/colour_cast.hpp"
 
 namespace easel::perception {
 namespace {

@@ -1,13 +1,30 @@
-#include "synthetic_colour.hpp"
+#pragma once
+// Project-made colour test data: a camera whose response differs from sRGB (channel crosstalk,
+// white-balance gains, flare and a tone curve that is not sRGB's), and pictures photographed by it.
+// Header-only, shared by the perception, CLI and server tests.
 
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
-namespace easel::perception::testing {
+namespace easel::testing {
 
-ColourCast warm_cast() {
+struct ColourCast {
+  cv::Matx33d mix = cv::Matx33d::eye();  ///< linear RGB crosstalk (rows: output channel)
+  cv::Vec3d gain{1.0, 1.0, 1.0};         ///< per-channel gain after the mix (RGB)
+  double flare = 0.0;                    ///< added to every linear channel
+  double gamma = 2.2;                    ///< the camera encodes v^(1/gamma)
+};
+
+/// warm_cast: a warm cast with a 2.0 tone curve. cool_cast: a cool one with different crosstalk,
+/// flare and a 2.6 tone curve. apply_cast: what the camera records for an sRGB scene (8-bit BGR in
+/// and out). photograph: `content` placed by a perspective warp onto a grey `size` scene at the
+/// given corners (TL, TR, BR, BL), blurred by `blur_sigma`, cast, and given Gaussian noise of
+/// `noise_sigma` levels (seeded).
+
+inline ColourCast warm_cast() {
   ColourCast c;
   c.mix = cv::Matx33d(0.85, 0.12, 0.03, 0.05, 0.80, 0.15, 0.02, 0.10, 0.88);
   c.gain = {1.15, 0.95, 0.65};
@@ -15,7 +32,7 @@ ColourCast warm_cast() {
   return c;
 }
 
-ColourCast cool_cast() {
+inline ColourCast cool_cast() {
   ColourCast c;
   c.mix = cv::Matx33d(0.78, 0.17, 0.05, 0.10, 0.84, 0.06, 0.00, 0.20, 0.80);
   c.gain = {0.70, 0.92, 1.10};
@@ -24,7 +41,7 @@ ColourCast cool_cast() {
   return c;
 }
 
-cv::Mat apply_cast(const cv::Mat& bgr, const ColourCast& cast) {
+inline cv::Mat apply_cast(const cv::Mat& bgr, const ColourCast& cast) {
   std::array<double, 256> lin{};
   for (int v = 0; v < 256; ++v) {
     const double s = v / 255.0;
@@ -48,8 +65,9 @@ cv::Mat apply_cast(const cv::Mat& bgr, const ColourCast& cast) {
   return out;
 }
 
-cv::Mat photograph(const cv::Mat& content, cv::Size size, const std::array<cv::Point2f, 4>& corners,
-                   const ColourCast& cast, double blur_sigma, double noise_sigma, unsigned seed) {
+inline cv::Mat photograph(const cv::Mat& content, cv::Size size,
+                          const std::array<cv::Point2f, 4>& corners, const ColourCast& cast,
+                          double blur_sigma, double noise_sigma, unsigned seed) {
   cv::Mat scene(size, CV_8UC3, cv::Scalar(150, 155, 160));
   const float w = static_cast<float>(content.cols);
   const float h = static_cast<float>(content.rows);
@@ -68,4 +86,4 @@ cv::Mat photograph(const cv::Mat& content, cv::Size size, const std::array<cv::P
   return cast_image;
 }
 
-}  // namespace easel::perception::testing
+}  // namespace easel::testing

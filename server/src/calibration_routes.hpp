@@ -1,0 +1,60 @@
+#pragma once
+// /v1/calibrations: running a calibration on uploaded images and keeping the result
+// (CalibrationStore), and the latest of each kind for GET /v1/robot.
+//
+//   POST /v1/calibrations/stereo   multipart: "options" (JSON {"board": [cols, rows],
+//                                  "square": size}) and chessboard pairs "left_<i>" / "right_<i>"
+//   POST /v1/calibrations/colour   multipart: "image" (a photo of a ColorChecker Classic), optional
+//                                  "options" (JSON {"affine": bool})
+//   POST /v1/calibrations/canvas   multipart: "image" (a photo of the canvas with its four ArUco
+//                                  markers), optional "options" (JSON {"camera": {"K": [9 numbers],
+//                                  "distortion": [...]}}) for the pose
+//   GET  /v1/calibrations          newest first: {"calibrations": [...]} (?limit=1..1000)
+//   GET  /v1/calibrations/{id}     one record; /v1/calibrations/{id}/file the calibration file
+//
+// A calibration runs on the I/O thread that received it (seconds for a stereo set), one at a
+// time: a second one meanwhile is answered 503 with Retry-After.
+
+#include <boost/beast/http/message.hpp>
+#include <boost/beast/http/string_body.hpp>
+#include <memory>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+
+#include "easel/server/calibration_store.hpp"
+#include "easel/server/options.hpp"
+#include "reply.hpp"
+
+namespace easel::server {
+
+using Request = boost::beast::http::request<boost::beast::http::string_body>;
+
+struct CalibrationLimits {
+  int max_stereo_pairs = 30;
+  int max_image_side = 4096;
+  std::int64_t max_image_pixels = 12'000'000;
+};
+
+class CalibrationRoutes {
+ public:
+  /// Opens the records in `data_dir`/easel.db.
+  CalibrationRoutes(const std::filesystem::path& data_dir, CalibrationLimits limits = {});
+
+  /// The reply for a /v1/calibrations request, or nullopt when `path` is not one.
+  [[nodiscard]] std::optional<Reply> handle(const Request& req, const std::string& path,
+                                            const std::string& query) const;
+  /// {"stereo": record or null, "colour": ..., "canvas": ...}: the latest of each kind.
+  [[nodiscard]] nlohmann::json latest() const;
+
+ private:
+  [[nodiscard]] Reply run(const Request& req, const std::string& kind,
+                          const std::string& instance) const;
+
+  CalibrationLimits limits_;
+  std::unique_ptr<CalibrationStore> store_;
+  mutable std::mutex running_;
+};
+
+}  // namespace easel::server
