@@ -27,6 +27,8 @@ tags:
     description: Live WebSocket streams
   - name: service
     description: Health, metrics and the arm
+  - name: calibration
+    description: Stereo, colour and canvas calibrations the server ran, kept in its database
 paths:
   /healthz:
     get:
@@ -83,6 +85,205 @@ paths:
                 $ref: "#/components/schemas/Robot"
         "401":
           $ref: "#/components/responses/Unauthorized"
+  /v1/calibrations/stereo:
+    post:
+      tags: [calibration]
+      operationId: calibrateStereo
+      summary: Stereo calibration from chessboard pairs
+      description: |
+        Parts: `options` (JSON `{"board": [cols, rows], "square": size, "alpha": 0..1}`) and
+        chessboard pairs `left_<i>` / `right_<i>` (PNG or JPEG, i below 30). A pair without a whole
+        board, too few usable pairs, a missing partner or a bad option is a 422 whose `errors` name
+        the part. 503 while another calibration runs.
+      requestBody:
+        required: true
+        content:
+          multipart/form-data:
+            schema:
+              type: object
+              additionalProperties:
+                type: string
+                format: binary
+      responses:
+        "201":
+          description: The calibration ran; its record (summary and file) is stored.
+          headers:
+            Location:
+              schema:
+                type: string
+          content:
+            application/json:
+              schema:
+                $ref: "#/components/schemas/Calibration"
+        "400":
+          $ref: "#/components/responses/BadRequest"
+        "401":
+          $ref: "#/components/responses/Unauthorized"
+        "405":
+          $ref: "#/components/responses/MethodNotAllowed"
+        "413":
+          $ref: "#/components/responses/TooLarge"
+        "422":
+          $ref: "#/components/responses/Unprocessable"
+        "503":
+          $ref: "#/components/responses/Unavailable"
+  /v1/calibrations/colour:
+    post:
+      tags: [calibration]
+      operationId: calibrateColour
+      summary: Colour model from a ColorChecker photo
+      description: |
+        Parts: `image` (a photo of a 24-patch ColorChecker Classic) and optional `options`
+        (JSON `{"affine": bool}`). No chart, or a chart partly out of frame, is a 422 naming
+        `image`. The summary has ΔE2000 before/after (mean, max).
+      requestBody:
+        required: true
+        content:
+          multipart/form-data:
+            schema:
+              type: object
+              additionalProperties:
+                type: string
+                format: binary
+      responses:
+        "201":
+          description: The calibration ran; its record (summary and file) is stored.
+          headers:
+            Location:
+              schema:
+                type: string
+          content:
+            application/json:
+              schema:
+                $ref: "#/components/schemas/Calibration"
+        "400":
+          $ref: "#/components/responses/BadRequest"
+        "401":
+          $ref: "#/components/responses/Unauthorized"
+        "405":
+          $ref: "#/components/responses/MethodNotAllowed"
+        "413":
+          $ref: "#/components/responses/TooLarge"
+        "422":
+          $ref: "#/components/responses/Unprocessable"
+        "503":
+          $ref: "#/components/responses/Unavailable"
+  /v1/calibrations/canvas:
+    post:
+      tags: [calibration]
+      operationId: calibrateCanvas
+      summary: Canvas pose from its ArUco markers
+      description: |
+        Parts: `image` (the canvas with its four markers) and optional `options` (JSON
+        `{"camera": {"K": [9 numbers], "distortion": [...]}}` for the pose). The summary has the
+        marker reprojection residual.
+      requestBody:
+        required: true
+        content:
+          multipart/form-data:
+            schema:
+              type: object
+              additionalProperties:
+                type: string
+                format: binary
+      responses:
+        "201":
+          description: The calibration ran; its record (summary and file) is stored.
+          headers:
+            Location:
+              schema:
+                type: string
+          content:
+            application/json:
+              schema:
+                $ref: "#/components/schemas/Calibration"
+        "400":
+          $ref: "#/components/responses/BadRequest"
+        "401":
+          $ref: "#/components/responses/Unauthorized"
+        "405":
+          $ref: "#/components/responses/MethodNotAllowed"
+        "413":
+          $ref: "#/components/responses/TooLarge"
+        "422":
+          $ref: "#/components/responses/Unprocessable"
+        "503":
+          $ref: "#/components/responses/Unavailable"
+  /v1/calibrations:
+    get:
+      tags: [calibration]
+      operationId: listCalibrations
+      summary: Calibration records, newest first
+      parameters:
+        - name: limit
+          in: query
+          required: false
+          schema:
+            type: integer
+            minimum: 1
+            maximum: 1000
+      responses:
+        "200":
+          description: The records, without their files.
+          content:
+            application/json:
+              schema:
+                type: object
+                required: [calibrations]
+                properties:
+                  calibrations:
+                    type: array
+                    items:
+                      $ref: "#/components/schemas/Calibration"
+        "400":
+          $ref: "#/components/responses/BadRequest"
+        "401":
+          $ref: "#/components/responses/Unauthorized"
+        "405":
+          $ref: "#/components/responses/MethodNotAllowed"
+  /v1/calibrations/{calibrationId}:
+    parameters:
+      - $ref: "#/components/parameters/CalibrationId"
+    get:
+      tags: [calibration]
+      operationId: getCalibration
+      summary: One calibration record
+      responses:
+        "200":
+          description: The record.
+          content:
+            application/json:
+              schema:
+                $ref: "#/components/schemas/Calibration"
+        "401":
+          $ref: "#/components/responses/Unauthorized"
+        "404":
+          $ref: "#/components/responses/NotFound"
+        "405":
+          $ref: "#/components/responses/MethodNotAllowed"
+  /v1/calibrations/{calibrationId}/file:
+    parameters:
+      - $ref: "#/components/parameters/CalibrationId"
+    get:
+      tags: [calibration]
+      operationId: getCalibrationFile
+      summary: The calibration file of a record
+      responses:
+        "200":
+          description: stereo.yml / colour.yml (OpenCV FileStorage YAML) or canvas.json.
+          content:
+            application/yaml:
+              schema:
+                type: string
+            application/json:
+              schema:
+                type: object
+        "401":
+          $ref: "#/components/responses/Unauthorized"
+        "404":
+          $ref: "#/components/responses/NotFound"
+        "405":
+          $ref: "#/components/responses/MethodNotAllowed"
   /v1/jobs:
     post:
       tags: [jobs]
@@ -459,6 +660,13 @@ components:
       schema:
         type: integer
         minimum: 0
+    CalibrationId:
+      name: calibrationId
+      in: path
+      required: true
+      schema:
+        type: integer
+        minimum: 1
     AccessToken:
       name: access_token
       in: query
@@ -653,6 +861,46 @@ components:
             - type: "null"
         capabilities:
           type: object
+        calibration:
+          description: The latest calibration record of each kind (null when there is none).
+          type: object
+          properties:
+            stereo:
+              oneOf:
+                - $ref: "#/components/schemas/Calibration"
+                - type: "null"
+            colour:
+              oneOf:
+                - $ref: "#/components/schemas/Calibration"
+                - type: "null"
+            canvas:
+              oneOf:
+                - $ref: "#/components/schemas/Calibration"
+                - type: "null"
+    Calibration:
+      type: object
+      required: [id, kind, created, summary, file_name, file_url]
+      properties:
+        id:
+          type: integer
+        kind:
+          type: string
+          enum: [stereo, colour, canvas]
+        created:
+          type: string
+          format: date-time
+        summary:
+          type: object
+          description: |
+            stereo: rms_reprojection_px, epipolar_error_px, image_size, pairs_used,
+            pairs_without_board, left_coverage / right_coverage (grid, views_per_cell,
+            covered_fraction, missing), focal_px, baseline, board, square. colour: delta_e2000
+            (before/after: mean, max), gamma, affine, chart_outline_px, image_size. canvas:
+            marker_reprojection_rms_px, canvas_corners_px, image_to_canvas_mm, image_size, pose.
+        file_name:
+          type: string
+        file_url:
+          type: string
     Problem:
       type: object
       description: RFC 9457 problem details.
