@@ -54,6 +54,13 @@ ColourChartMeasurement detect_colour_chart(const cv::Mat& bgr,
   if (!(options.max_patch_stddev > 0.0))
     throw std::invalid_argument("ColourChartDetectOptions.max_patch_stddev: must be positive");
 
+  // OpenCV builds its 8-bit Lab tables on first use; when that first use is mcc's, inside a TBB
+  // worker, LeakSanitizer reports the tables as leaked. Building them here, on the calling thread,
+  // keeps them reachable.
+  {
+    cv::Mat lab;
+    cv::cvtColor(cv::Mat(1, 1, CV_8UC3, cv::Scalar::all(0)), lab, cv::COLOR_BGR2Lab);
+  }
   const cv::Ptr<cv::mcc::CCheckerDetector> detector = cv::mcc::CCheckerDetector::create();
   bool found = false;
   try {
