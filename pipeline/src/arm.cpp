@@ -5,8 +5,10 @@
 #include <stdexcept>
 #include <utility>
 
+#include "arm_canvas.hpp"
 #include "easel/pipeline/resources.hpp"
 #include "easel/robot/make_driver.hpp"
+#include "easel/robot/studio_config.hpp"
 #include "easel/sim/pot_layout.hpp"
 #include "easel/sim/recording.hpp"
 #include "easel/sim/sim_arm.hpp"
@@ -38,8 +40,11 @@ class RecordingDriver final : public robot::ArmDriver {
 
 class SimulatedArm final : public Arm, public SessionRecording {
  public:
-  SimulatedArm(std::string spec, const std::filesystem::path& scene_file)
-      : spec_(std::move(spec)), arm_(sim::SimArm::from_scene_file(scene_file)), driver_(*this) {}
+  SimulatedArm(std::string spec, const std::filesystem::path& scene_file, CanvasSource source)
+      : spec_(std::move(spec)),
+        arm_(sim::SimArm::from_scene_file(scene_file)),
+        driver_(*this),
+        canvas_(source, photo_options(*arm_)) {}
 
   [[nodiscard]] std::string spec() const override { return spec_; }
   [[nodiscard]] std::string driver_name() const override { return "sim"; }
@@ -83,10 +88,28 @@ class SimulatedArm final : public Arm, public SessionRecording {
     const std::lock_guard lock(mutex_);
     return *arm_;
   }
-  [[nodiscard]] bool can_sense() const override { return true; }
+  [[nodiscard]] CanvasSource canvas_source() const override { return canvas_.source(); }
   [[nodiscard]] CanvasView sense_canvas() override {
-    sim::SimArm& arm = current();
-    return {arm.sense_canvas(), arm.canvas_px_per_mm()};
+    switch (canvas_.source()) {
+      case CanvasSource::rendered: {
+        sim::SimArm& arm = current();
+        return {arm.sense_canvas(), arm.canvas_px_per_mm()};
+      }
+      case CanvasSource::camera:
+        return canvas_.photograph();
+      default:
+        throw std::logic_error("arm '" + spec_ + "' takes its canvas from posted photos");
+    }
+  }
+  [[nodiscard]] CanvasInbox* canvas_inbox() override { return canvas_.inbox(); }
+  void set_canvas_camera(std::unique_ptr<robot::Camera> camera) override {
+    canvas_.set_camera(std::move(camera));
+  }
+  [[nodiscard]] std::optional<cv::Mat> simulated_canvas() const override {
+    return current().canvas_truth();
+  }
+  [[nodiscard]] const CanvasPhotoOptions& canvas_photo_options() const override {
+    return canvas_.options();
   }
   void begin_job(const planning::Palette& palette) override {
     // A pot per colour: a job with more colours than the scene gets more rows of pots.
@@ -123,6 +146,16 @@ class SimulatedArm final : public Arm, public SessionRecording {
   std::vector<Eigen::Vector3d> palette_;
   std::unique_ptr<sim::SessionRecorder> recorder_;
   double record_start_s_ = 0.0;
+  detail::ArmCanvas canvas_;
+
+  // Photos are rectified at the resolution the simulator senses at, so both sources give the
+  // feedback loop the same grid.
+  static CanvasPhotoOptions photo_options(const sim::SimArm& arm) {
+    CanvasPhotoOptions o;
+    o.layout = sim::canvas_marker_layout(arm.studio().scene());
+    o.px_per_mm = arm.canvas_px_per_mm();
+    return o;
+  }
 };
 
 robot::Status RecordingDriver::connect() {
@@ -153,20 +186,35 @@ robot::ArmState RecordingDriver::state() const {
 
 class RealArm final : public Arm {
  public:
-  RealArm(std::string spec, std::string name, std::unique_ptr<robot::ArmDriver> driver)
-      : spec_(std::move(spec)), name_(std::move(name)), driver_(std::move(driver)) {}
+  RealArm(std::string spec, std::string name, std::unique_ptr<robot::ArmDriver> driver,
+          CanvasSource source, CanvasPhotoOptions options)
+      : spec_(std::move(spec)),
+        name_(std::move(name)),
+        driver_(std::move(driver)),
+        canvas_(source, std::move(options)) {}
   [[nodiscard]] std::string spec() const override { return spec_; }
   [[nodiscard]] std::string driver_name() const override { return name_; }
   [[nodiscard]] robot::ArmDriver& driver() override { return *driver_; }
-  [[nodiscard]] bool can_sense() const override { return false; }
+  [[nodiscard]] CanvasSource canvas_source() const override { return canvas_.source(); }
   [[nodiscard]] CanvasView sense_canvas() override {
-    throw std::logic_error("arm '" + spec_ + "' has no camera to sense the canvas");
+    if (canvas_.source() != CanvasSource::camera) {
+      throw std::logic_error("arm '" + spec_ + "' has no camera to sense the canvas");
+    }
+    return canvas_.photograph();
+  }
+  [[nodiscard]] CanvasInbox* canvas_inbox() override { return canvas_.inbox(); }
+  void set_canvas_camera(std::unique_ptr<robot::Camera> camera) override {
+    canvas_.set_camera(std::move(camera));
+  }
+  [[nodiscard]] const CanvasPhotoOptions& canvas_photo_options() const override {
+    return canvas_.options();
   }
 
  private:
   std::string spec_;
   std::string name_;
   std::unique_ptr<robot::ArmDriver> driver_;
+  detail::ArmCanvas canvas_;
 };
 
 std::shared_ptr<Arm> connected(std::shared_ptr<Arm> arm) {
@@ -180,15 +228,61 @@ std::shared_ptr<Arm> connected(std::shared_ptr<Arm> arm) {
 
 }  // namespace
 
+void Arm::set_canvas_camera(std::unique_ptr<robot::Camera> /*camera*/) {
+  throw std::logic_error("arm '" + spec() + "' takes no canvas camera");
+}
+
+const CanvasPhotoOptions& Arm::canvas_photo_options() const {
+  static const CanvasPhotoOptions defaults;
+  return defaults;
+}
+
+namespace detail {
+
+SpecCanvas split_canvas_option(const std::string& spec) {
+  const auto q = spec.find('?');
+  if (q == std::string::npos) return {spec, std::nullopt};
+  SpecCanvas out{spec.substr(0, q), std::nullopt};
+  std::string rest;
+  std::string_view query = std::string_view(spec).substr(q + 1);
+  while (!query.empty()) {
+    const auto amp = query.find('&');
+    const std::string_view item = query.substr(0, amp);
+    query.remove_prefix(amp == std::string_view::npos ? query.size() : amp + 1);
+    if (item.starts_with("canvas=")) {
+      if (out.source) throw std::invalid_argument("canvas= is given twice");
+      out.source = canvas_source_from_string(std::string(item.substr(7)));
+    } else if (!item.empty()) {
+      if (!rest.empty()) rest.push_back('&');
+      rest.append(item);
+    }
+  }
+  if (!rest.empty()) {
+    out.spec.push_back('?');
+    out.spec.append(rest);
+  }
+  return out;
+}
+
+}  // namespace detail
+
 std::string arm_spec_help() {
   return "model (the 2D paint model, no arm), sim (the default simulated studio), "
          "sim:<scene.json>, or ur://host[:dashboard,secondary,rtde]?studio=<studio.json> "
          "(a Universal Robots arm in the studio that file describes; make one with "
-         "`easel arm calibrate-canvas`)";
+         "`easel arm calibrate-canvas`); each takes ?canvas=<source> (sim: rendered or posted, "
+         "ur: posted or none)";
 }
 
-std::shared_ptr<Arm> make_arm(const std::string& spec) {
-  if (spec == "model") return nullptr;
+std::shared_ptr<Arm> make_arm(const std::string& full_spec) {
+  if (full_spec == "model") return nullptr;
+  detail::SpecCanvas split;
+  try {
+    split = detail::split_canvas_option(full_spec);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument("arm '" + full_spec + "': " + e.what());
+  }
+  const std::string& spec = split.spec;
   if (spec == "sim" || spec.rfind("sim:", 0) == 0) {
     std::filesystem::path scene;
     if (spec == "sim") {
@@ -197,8 +291,13 @@ std::shared_ptr<Arm> make_arm(const std::string& spec) {
       scene = spec.substr(4);
       if (scene.empty()) throw std::invalid_argument("arm 'sim:': the scene file is missing");
     }
+    const CanvasSource source = split.source.value_or(CanvasSource::rendered);
+    if (source != CanvasSource::rendered && source != CanvasSource::posted) {
+      throw std::invalid_argument("arm '" + full_spec +
+                                  "': a simulated arm takes canvas=rendered or canvas=posted");
+    }
     try {
-      return connected(std::make_shared<SimulatedArm>(spec, scene));
+      return connected(std::make_shared<SimulatedArm>(full_spec, scene, source));
     } catch (const std::invalid_argument& e) {
       throw std::invalid_argument("arm '" + spec + "': " + e.what());
     } catch (const std::runtime_error& e) {
@@ -207,15 +306,29 @@ std::shared_ptr<Arm> make_arm(const std::string& spec) {
   }
   if (spec.rfind("ur://", 0) == 0) {
     // A real arm never paints in a guessed studio: the canvas, pots and water must be measured.
-    if (robot::parse_arm_uri(spec).studio_file.empty()) {
-      throw std::invalid_argument("arm '" + spec +
+    const std::string studio_file = robot::parse_arm_uri(spec).studio_file;
+    if (studio_file.empty()) {
+      throw std::invalid_argument("arm '" + full_spec +
                                   "': a real arm needs its studio file: add ?studio=<studio.json> "
                                   "(written by `easel arm calibrate-canvas`)");
     }
+    const CanvasSource source = split.source.value_or(CanvasSource::posted);
+    if (source != CanvasSource::posted && source != CanvasSource::none) {
+      throw std::invalid_argument("arm '" + full_spec +
+                                  "': a real arm takes canvas=posted or canvas=none (a canvas "
+                                  "camera is given with --canvas-camera)");
+    }
     auto driver = robot::make_driver(spec);  // throws invalid_argument naming the URI or file
-    return connected(std::make_shared<RealArm>(spec, "ur", std::move(driver)));
+    CanvasPhotoOptions photos;
+    const robot::StudioLayout layout = robot::load_studio_file(studio_file).layout;
+    if (layout.canvas_width_mm > 0.0 && layout.canvas_height_mm > 0.0) {
+      photos.layout.canvas_width_mm = layout.canvas_width_mm;
+      photos.layout.canvas_height_mm = layout.canvas_height_mm;
+    }
+    return connected(
+        std::make_shared<RealArm>(full_spec, "ur", std::move(driver), source, std::move(photos)));
   }
-  throw std::invalid_argument("arm '" + spec + "': expected " + arm_spec_help());
+  throw std::invalid_argument("arm '" + full_spec + "': expected " + arm_spec_help());
 }
 
 }  // namespace easel::pipeline

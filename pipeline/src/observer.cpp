@@ -60,4 +60,14 @@ void FanOutObserver::on_arm_state(const std::string& stage, const ArmStateEvent&
     t->on_arm_state(stage, state);
 }
 
+void FanOutObserver::on_canvas_requested(const std::string& stage, const CanvasRequest& request) {
+  for (auto* t : targets_)
+    t->on_canvas_requested(stage, request);
+}
+
+void FanOutObserver::on_canvas_received(const std::string& stage, const CanvasReceipt* receipt) {
+  for (auto* t : targets_)
+    t->on_canvas_received(stage, receipt);
+}
+
 }  // namespace easel::pipeline

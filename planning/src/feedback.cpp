@@ -60,6 +60,7 @@ PainterFeedbackResult paint_with_feedback(const cv::Mat& labels, const cv::Mat& 
       schedule = *initial;
     } else {
       cv::Mat todo;
+      if (round > 0 && !painter.wants_another_round()) break;
       if (round > 0) {
         // The canvas also shows where no paint is: a target colour within the threshold of the
         // paper would otherwise stay bare.

@@ -15,6 +15,13 @@ struct TypeName {
   const char* operator()(const SnapshotEventData&) const { return "snapshot"; }
   const char* operator()(const ResyncEventData&) const { return "resync"; }
   const char* operator()(const ArmEventData&) const { return "arm"; }
+  const char* operator()(const CanvasRequestedEventData&) const { return "canvas-requested"; }
+  const char* operator()(const CanvasReceivedEventData&) const { return "canvas-received"; }
+  const char* operator()(const CaptureEventData& d) const {
+    if (d.phase == "started") return "capture-started";
+    if (d.phase == "done") return "capture-done";
+    return "capture-failed";
+  }
 };
 
 struct Writer {
@@ -61,6 +68,23 @@ struct Writer {
     j["tool_mm"] = d.tool_mm;
     j["tool_rotation"] = d.tool_rotation;
     j["force_n"] = d.force_n;
+  }
+  void operator()(const CanvasRequestedEventData& d) const {
+    j["round"] = d.round;
+    j["message"] = d.message;
+    j["timeout_s"] = d.timeout_s;
+  }
+  void operator()(const CanvasReceivedEventData& d) const {
+    j["round"] = d.round;
+    j["width"] = d.width;
+    j["height"] = d.height;
+    j["reprojection_rms_px"] = d.reprojection_rms_px;
+  }
+  void operator()(const CaptureEventData& d) const {
+    j["capture"] = d.capture;
+    j["camera"] = d.camera;
+    j["background"] = d.background;
+    if (!d.error.empty()) j["error"] = d.error;
   }
 };
 
@@ -129,6 +153,18 @@ void from_json(const nlohmann::json& j, Event& e) {
     d.tool_rotation = vector3_field(j, "tool_rotation");
     d.force_n = j.at("force_n").get<double>();
     e.data = d;
+  } else if (type == "canvas-requested") {
+    e.data = CanvasRequestedEventData{detail::integer_field<int>(j, "round"),
+                                      j.at("message").get<std::string>(),
+                                      j.at("timeout_s").get<double>()};
+  } else if (type == "canvas-received") {
+    e.data = CanvasReceivedEventData{
+        detail::integer_field<int>(j, "round"), detail::integer_field<int>(j, "width"),
+        detail::integer_field<int>(j, "height"), j.at("reprojection_rms_px").get<double>()};
+  } else if (type == "capture-started" || type == "capture-done" || type == "capture-failed") {
+    e.data = CaptureEventData{type.substr(8), j.at("capture").get<std::string>(),
+                              j.at("camera").get<std::string>(), j.at("background").get<bool>(),
+                              j.value("error", std::string())};
   } else {
     throw std::invalid_argument("type: unknown event type '" + type + "'");
   }

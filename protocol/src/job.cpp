@@ -8,7 +8,7 @@
 namespace easel::protocol {
 namespace {
 
-constexpr std::array<std::pair<JobState, const char*>, 7> kStates{{
+constexpr std::array<std::pair<JobState, const char*>, 8> kStates{{
     {JobState::queued, "queued"},
     {JobState::running, "running"},
     {JobState::paused, "paused"},
@@ -16,6 +16,7 @@ constexpr std::array<std::pair<JobState, const char*>, 7> kStates{{
     {JobState::failed, "failed"},
     {JobState::cancelled, "cancelled"},
     {JobState::interrupted, "interrupted"},
+    {JobState::awaiting_canvas, "awaiting-canvas"},
 }};
 
 }  // namespace

@@ -5,7 +5,9 @@
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
+#include "easel/perception/canvas_markers.hpp"
 #include "easel/perception/color_space.hpp"
+#include "easel/pipeline/errors.hpp"
 #include "easel/planning/execution.hpp"
 #include "stages/arm_job_control.hpp"
 #include "stages/arm_state_sampler.hpp"
@@ -21,9 +23,12 @@ ArmPainter::ArmPainter(Arm& arm, StageContext& ctx, const PaintTarget& target,
       options_(std::move(options)),
       twin_(target.mask.size(), mapping.mm_per_px, options_.paint) {}
 
-cv::Mat ArmPainter::sensed_bgr() {
-  if (!arm_.can_sense()) return twin_.to_bgr();
-  const CanvasView view = arm_.sense_canvas();
+bool ArmPainter::twin_paints() const {
+  const CanvasSource source = arm_.canvas_source();
+  return source == CanvasSource::none || source == CanvasSource::posted;
+}
+
+cv::Mat ArmPainter::to_target_grid(const CanvasView& view) const {
   if (view.bgr.empty() || view.bgr.type() != CV_8UC3 || !(view.px_per_mm > 0.0)) {
     throw std::runtime_error("arm '" + arm_.spec() + "' sensed no usable canvas image");
   }
@@ -37,6 +42,84 @@ cv::Mat ArmPainter::sensed_bgr() {
   cv::warpAffine(view.bgr, out, image_to_view, target_.mask.size(),
                  cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_REPLICATE);
   return out;
+}
+
+cv::Mat ArmPainter::live_bgr() {
+  if (arm_.canvas_source() != CanvasSource::rendered) return twin_.to_bgr();
+  return to_target_grid(arm_.sense_canvas());
+}
+
+cv::Mat ArmPainter::round_bgr(int round) {
+  const auto end_feedback = [&](const std::string& why) {
+    feedback_ended_ = true;
+    feedback_end_reason_ = why;
+    ctx_.log(LogLevel::warning, "round " + std::to_string(round) + ": " + why +
+                                    "; the feedback loop ends with the rounds painted so far");
+    return twin_.to_bgr();
+  };
+  switch (arm_.canvas_source()) {
+    case CanvasSource::rendered:
+      return to_target_grid(arm_.sense_canvas());
+    case CanvasSource::camera:
+      try {
+        return to_target_grid(arm_.sense_canvas());
+      } catch (const perception::CanvasNotFound& e) {
+        return end_feedback(std::string("the canvas camera's photo: ") + e.what());
+      } catch (const robot::CameraError& e) {
+        return end_feedback(e.what());
+      }
+    case CanvasSource::posted:
+      if (auto view = await_posted_canvas(round + 1)) return to_target_grid(*view);
+      return end_feedback("no canvas photo was posted within " +
+                          std::to_string(options_.canvas_wait.count() / 1000) + " s");
+    case CanvasSource::none:
+      break;
+  }
+  return twin_.to_bgr();
+}
+
+std::optional<CanvasView> ArmPainter::await_posted_canvas(int round) {
+  CanvasInbox* inbox = arm_.canvas_inbox();
+  if (inbox == nullptr) throw std::logic_error("arm '" + arm_.spec() + "' has no canvas inbox");
+  std::string ids;
+  for (const int id : inbox->options().layout.marker_ids)
+    ids += (ids.empty() ? "" : ", ") + std::to_string(id);
+  const CanvasRequest request{round,
+                              "waiting for a photo of the canvas for feedback round " +
+                                  std::to_string(round) + "; markers " + ids + " must be visible",
+                              std::chrono::duration<double>(options_.canvas_wait).count()};
+  inbox->open(round);
+  struct Closer {
+    CanvasInbox& inbox;
+    ~Closer() { inbox.close(); }
+  } closer{*inbox};
+  ctx_.canvas_requested(request);
+  const auto deadline = std::chrono::steady_clock::now() + options_.canvas_wait;
+  try {
+    while (true) {
+      if (ctx_.pause_requested()) {
+        ctx_.checkpoint();  // holds while paused; a resumed job asks again
+        ctx_.canvas_requested(request);
+      }
+      ctx_.checkpoint();  // throws JobCancelled
+      const auto now = std::chrono::steady_clock::now();
+      if (now >= deadline) break;
+      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - now);
+      if (auto photo = inbox->take(std::min(options_.canvas_poll, left))) {
+        ++canvas_photos_;
+        ctx_.write_image("canvas_photo_round_" + std::to_string(round) + ".jpg", photo->photo);
+        const CanvasReceipt receipt{round, photo->photo.cols, photo->photo.rows,
+                                    photo->reprojection_rms_px};
+        ctx_.canvas_received(&receipt);
+        return photo->view;
+      }
+    }
+  } catch (const JobCancelled&) {
+    ctx_.canvas_received(nullptr);
+    throw;
+  }
+  ctx_.canvas_received(nullptr);
+  return std::nullopt;
 }
 
 planning::SensedCanvas ArmPainter::paint(const planning::PaintSchedule& schedule, int round) {
@@ -72,8 +155,9 @@ planning::SensedCanvas ArmPainter::paint(const planning::PaintSchedule& schedule
     ctx_.progress((round + within) / std::max(1, options_.total_rounds),
                   what + "stroke " + std::to_string(p.strokes_done) + " of " +
                       std::to_string(p.strokes_total));
-    if (arm_.can_sense() && p.strokes_done % options_.snapshot_every_strokes == 0) {
-      ctx_.snapshot(sensed_bgr());
+    if (arm_.canvas_source() == CanvasSource::rendered &&
+        p.strokes_done % options_.snapshot_every_strokes == 0) {
+      ctx_.snapshot(live_bgr());
     }
     control.between_strokes();
   };
@@ -106,14 +190,14 @@ planning::SensedCanvas ArmPainter::paint(const planning::PaintSchedule& schedule
                              " (" + std::to_string(executed) + " of " + std::to_string(planned) +
                              " strokes painted)");
   }
-  if (!arm_.can_sense()) planning::execute(schedule, target_.palette, twin_);
+  if (twin_paints()) planning::execute(schedule, target_.palette, twin_);
   rounds_.push_back({{"round", round},
                      {"strokes_planned", planned},
                      {"strokes_executed", executed},
                      {"sim_time_s", controller_s},
                      {"wall_time_s", wall_s}});
 
-  const cv::Mat bgr = sensed_bgr();
+  const cv::Mat bgr = round_bgr(round);
   images_.push_back(bgr);
   ctx_.snapshot(bgr);
   planning::SensedCanvas sensed;
@@ -143,6 +227,9 @@ nlohmann::json ArmPainter::execution_json() const {
   return {{"driver", arm_.spec()},
           {"driver_name", arm_.driver_name()},
           {"sensed", arm_.can_sense()},
+          {"canvas_source", to_string(arm_.canvas_source())},
+          {"canvas_photos", canvas_photos_},
+          {"feedback_ended", feedback_end_reason_},
           {"min_footprint_radius_mm", caps.min_footprint_radius_mm},
           {"strokes_planned", planned},
           {"strokes_executed", executed},

@@ -9,6 +9,8 @@
 
 #include <chrono>
 #include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
 #include <vector>
 
 #include "easel/pipeline/arm.hpp"
@@ -29,6 +31,11 @@ struct ArmPainterOptions {
   double paper_tolerance_delta_e = 2.0;
   /// At most one ArmStateEvent per interval (latest wins).
   std::chrono::milliseconds arm_state_interval{100};
+  /// How long a job whose canvas comes from posted photos waits for each one; then the feedback
+  /// loop ends with the rounds painted so far.
+  std::chrono::milliseconds canvas_wait{std::chrono::minutes(10)};
+  /// While it waits, pause and cancel are looked at this often.
+  std::chrono::milliseconds canvas_poll{100};
 };
 
 class ArmPainter final : public planning::Painter {
@@ -42,15 +49,29 @@ class ArmPainter final : public planning::Painter {
   /// the job is paused (before the round, or between two strokes).
   planning::SensedCanvas paint(const planning::PaintSchedule& schedule, int round) override;
 
-  /// The canvas now, BGR in the target's pixel grid (what the arm senses, or the twin).
-  [[nodiscard]] cv::Mat canvas_now() { return sensed_bgr(); }
+  /// False once a round's canvas could not be sensed (no photo in time, a photo without markers):
+  /// there is nothing to plan a feedback round from.
+  [[nodiscard]] bool wants_another_round() const override { return !feedback_ended_; }
+
+  /// The canvas now, BGR in the target's pixel grid (what the arm senses live, or the twin).
+  [[nodiscard]] cv::Mat canvas_now() { return live_bgr(); }
   /// The canvas after each round, BGR in the target's pixel grid.
   [[nodiscard]] const std::vector<cv::Mat>& round_images() const { return images_; }
   /// driver, strokes planned/executed (total and per round), sim (controller) and wall time.
   [[nodiscard]] nlohmann::json execution_json() const;
 
  private:
-  [[nodiscard]] cv::Mat sensed_bgr();
+  /// The rendered view, or the twin for every other canvas source (a camera's view of a canvas
+  /// the arm stands in front of, or a photo someone must post, is no live view).
+  [[nodiscard]] cv::Mat live_bgr();
+  /// The canvas after a round, from the arm's canvas source; the twin when it has none or could
+  /// not sense it (then feedback_ended_).
+  [[nodiscard]] cv::Mat round_bgr(int round);
+  /// Waits for a posted photo of the canvas for feedback round `round`.
+  [[nodiscard]] std::optional<CanvasView> await_posted_canvas(int round);
+  /// `view` resampled into the target's pixel grid.
+  [[nodiscard]] cv::Mat to_target_grid(const CanvasView& view) const;
+  [[nodiscard]] bool twin_paints() const;
 
   Arm& arm_;
   StageContext& ctx_;
@@ -62,6 +83,9 @@ class ArmPainter final : public planning::Painter {
   nlohmann::json rounds_ = nlohmann::json::array();
   int strokes_done_before_ = 0;     // in earlier rounds
   int strokes_planned_before_ = 0;  // in earlier rounds
+  bool feedback_ended_ = false;
+  std::string feedback_end_reason_;
+  int canvas_photos_ = 0;  // posted photos taken
 };
 
 }  // namespace easel::pipeline::stages::detail

@@ -5,6 +5,8 @@
 // feedback_strokes.json (the strokes the feedback rounds added, in the strokes.json format); with
 // an arm also execution.json (and recording.glb with the simulated one). A cancel while the arm
 // paints stops it between strokes and leaves canvas.png and execution.json of what was painted.
+// An arm whose canvas comes from posted photos waits after each round for one (canvas_wait_s) and
+// keeps it as canvas_photo_round_<k>.jpg.
 
 #include <nlohmann/json.hpp>
 
@@ -51,6 +53,9 @@ class PaintStage final : public Stage {
     r.read<int>(
         "snapshot_every_strokes", snapshot_every_strokes_, [](const int& v) { return v >= 1; },
         ">= 1");
+    r.read<double>(
+        "canvas_wait_s", canvas_wait_s_, [](const double& v) { return v > 0.0 && v <= 86400.0; },
+        "in (0, 86400]");
     r.finish();
     for (std::size_t i = 0; i < feedback_radii_mm_.size(); ++i) {
       if (!(feedback_radii_mm_[i] > 0.0) ||
@@ -145,6 +150,7 @@ class PaintStage final : public Stage {
     po.paint = paint_;
     po.snapshot_every_strokes = snapshot_every_strokes_;
     po.total_rounds = fo.max_rounds + 1;
+    po.canvas_wait = std::chrono::milliseconds(static_cast<long long>(canvas_wait_s_ * 1000.0));
     detail::ArmPainter painter(arm, ctx, target, plan.mapping, po);
     planning::PainterFeedbackResult result;
     try {
@@ -253,6 +259,7 @@ class PaintStage final : public Stage {
   std::vector<double> feedback_radii_mm_;
   double feedback_spill_fraction_ = 0.0;
   int snapshot_every_strokes_ = 25;
+  double canvas_wait_s_ = 600.0;  // for each posted canvas photo
 };
 
 }  // namespace

@@ -84,8 +84,10 @@ double mean_delta_e_inside(const cv::Mat& bgr, const cv::Mat& mask, const cv::Ma
 
 TEST(MakeArm, ParsesTheSpecAndNamesWhatIsWrong) {
   EXPECT_EQ(make_arm("model"), nullptr);
-  for (const std::string bad : {"robot", "sim:", "sim:/no/such/scene.json", "ur://", "Sim",
-                                "ur://127.0.0.1:1,2,3", "ur://127.0.0.1?studio=/no/such.json"}) {
+  for (const std::string bad :
+       {"robot", "sim:", "sim:/no/such/scene.json", "ur://", "Sim", "ur://127.0.0.1:1,2,3",
+        "ur://127.0.0.1?studio=/no/such.json", "sim?canvas=none", "sim?canvas=bogus",
+        "sim?canvas=posted&canvas=posted"}) {
     try {
       (void)make_arm(bad);
       ADD_FAILURE() << bad << " was accepted";
@@ -102,6 +104,19 @@ TEST(MakeArm, ParsesTheSpecAndNamesWhatIsWrong) {
   EXPECT_GT(arm->driver().capabilities().min_footprint_radius_mm, 0.0);
   const CanvasView view = arm->sense_canvas();
   EXPECT_EQ(view.bgr.cols, static_cast<int>(std::lround(400.0 * view.px_per_mm)));
+  EXPECT_EQ(arm->canvas_source(), CanvasSource::rendered);
+  EXPECT_EQ(arm->canvas_inbox(), nullptr);
+
+  const auto posted = make_arm("sim?canvas=posted");
+  ASSERT_NE(posted, nullptr);
+  EXPECT_EQ(posted->spec(), "sim?canvas=posted");
+  EXPECT_EQ(posted->canvas_source(), CanvasSource::posted);
+  EXPECT_TRUE(posted->can_sense());
+  ASSERT_NE(posted->canvas_inbox(), nullptr);
+  EXPECT_THROW((void)posted->sense_canvas(), std::logic_error);
+  EXPECT_EQ(posted->canvas_photo_options().layout.canvas_width_mm, 400.0);
+  EXPECT_DOUBLE_EQ(posted->canvas_photo_options().px_per_mm, view.px_per_mm);
+  ASSERT_TRUE(posted->simulated_canvas().has_value());
 }
 
 TEST(ArmPaint, SimulatedStudioPaintsThePlanAndTheFeedbackRounds) {
@@ -219,7 +234,7 @@ class BlindArm final : public Arm {
   [[nodiscard]] std::string spec() const override { return "blind://test"; }
   [[nodiscard]] std::string driver_name() const override { return "blind"; }
   [[nodiscard]] robot::ArmDriver& driver() override { return driver_; }
-  [[nodiscard]] bool can_sense() const override { return false; }
+  [[nodiscard]] CanvasSource canvas_source() const override { return CanvasSource::none; }
   [[nodiscard]] CanvasView sense_canvas() override { throw std::logic_error("blind"); }
   BlindDriver driver_;
 };

@@ -57,8 +57,9 @@ TEST(JobState, TerminalStates) {
   EXPECT_TRUE(is_terminal(JobState::succeeded));
   EXPECT_TRUE(is_terminal(JobState::interrupted));
   EXPECT_FALSE(is_terminal(JobState::paused));
-  for (const char* s :
-       {"queued", "running", "paused", "succeeded", "failed", "cancelled", "interrupted"}) {
+  EXPECT_FALSE(is_terminal(JobState::awaiting_canvas));
+  for (const char* s : {"queued", "running", "paused", "succeeded", "failed", "cancelled",
+                        "interrupted", "awaiting-canvas"}) {
     EXPECT_STREQ(to_string(job_state_from_string(s)), s);
   }
 }
@@ -79,6 +80,11 @@ TEST(EventJson, EveryTypeRoundTrips) {
                    {400.5, -12.0, 90.25},
                    {3.14, 0.0, 0.01},
                    0.31},
+      CanvasRequestedEventData{1, "post a photo", 600.0},
+      CanvasReceivedEventData{1, 1280, 960, 0.4},
+      CaptureEventData{"started", "", "dir:left+dir:right", true, ""},
+      CaptureEventData{"done", "c1", "dir:left+dir:right", false, ""},
+      CaptureEventData{"failed", "", "v4l2:/dev/video99", false, "no such device"},
   };
   std::uint64_t seq = 1;
   for (const auto& data : all) {
@@ -88,6 +94,9 @@ TEST(EventJson, EveryTypeRoundTrips) {
     const Event back = j.get<Event>();
     EXPECT_EQ(back.seq, e.seq);
     EXPECT_EQ(back.data.index(), data.index());
+    if (const auto* capture = std::get_if<CaptureEventData>(&data)) {
+      EXPECT_EQ(j.at("type"), "capture-" + capture->phase);
+    }
     EXPECT_EQ(nlohmann::json(back), j);
   }
 }

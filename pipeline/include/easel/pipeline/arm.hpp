@@ -10,22 +10,23 @@
 //   sim:<scene.json>       the simulated studio of another scene file
 //   ur://host[:d,s,r]?studio=<studio.json>
 //                          a Universal Robots arm (robot::make_driver) in the studio the file
-//                          describes (robot/studio_config.hpp); it cannot sense the canvas
+//                          describes (robot/studio_config.hpp)
+// Each takes `canvas=<source>` among its query options (canvas_photos.hpp): where the feedback
+// rounds get the canvas. sim: `rendered` (default: the simulator's canvas camera) or `posted`;
+// ur: `posted` (default: the job awaits a photo after each round, POST /v1/jobs/{id}/canvas) or
+// `none` (the open-loop plan only). set_canvas_camera() makes it `camera`.
 
 #include <memory>
 #include <opencv2/core.hpp>
+#include <optional>
 #include <string>
 
+#include "easel/pipeline/canvas_photos.hpp"
 #include "easel/planning/palette.hpp"
 #include "easel/robot/arm_driver.hpp"
+#include "easel/robot/camera.hpp"
 
 namespace easel::pipeline {
-
-/// The canvas as the arm sees it: 8-bit BGR, row 0 at the canvas's top edge, x along its width.
-struct CanvasView {
-  cv::Mat bgr;
-  double px_per_mm = 0.0;
-};
 
 class Arm {
  public:
@@ -35,10 +36,24 @@ class Arm {
   /// "sim" or "ur".
   [[nodiscard]] virtual std::string driver_name() const = 0;
   [[nodiscard]] virtual robot::ArmDriver& driver() = 0;
-  /// False for an arm without a camera: the paint stage then paints the open-loop plan only.
-  [[nodiscard]] virtual bool can_sense() const = 0;
-  /// Throws std::logic_error when can_sense() is false.
+  /// Where the feedback rounds get the canvas from.
+  [[nodiscard]] virtual CanvasSource canvas_source() const = 0;
+  /// False when the canvas comes from nowhere: the paint stage then paints the open-loop plan only.
+  [[nodiscard]] bool can_sense() const { return canvas_source() != CanvasSource::none; }
+  /// The canvas now, for `rendered` and `camera`: a camera photo goes through canvas_from_photo.
+  /// Throws std::logic_error for `none` and `posted` (the photos come through canvas_inbox()),
+  /// perception::CanvasNotFound when the camera's photo shows no markers, robot::CameraError.
   [[nodiscard]] virtual CanvasView sense_canvas() = 0;
+  /// For `posted`: where the server hands the photos to the waiting job; null otherwise.
+  [[nodiscard]] virtual CanvasInbox* canvas_inbox() { return nullptr; }
+  /// Photographs the canvas with `camera` from now on (canvas_source() becomes `camera`). Throws
+  /// std::invalid_argument for a null camera, std::logic_error for an arm that takes none.
+  virtual void set_canvas_camera(std::unique_ptr<robot::Camera> camera);
+  /// The markers around the canvas (its size from the scene or studio file) and the resolution
+  /// photos are rectified at.
+  [[nodiscard]] virtual const CanvasPhotoOptions& canvas_photo_options() const;
+  /// A simulated arm's own canvas (the ground truth its camera photographs); none for a real arm.
+  [[nodiscard]] virtual std::optional<cv::Mat> simulated_canvas() const { return std::nullopt; }
   /// Before a job's first stroke: a fresh canvas and the job's paint colours where the arm can set
   /// them (the simulated pots); a real arm's pots and canvas are the user's business.
   virtual void begin_job(const planning::Palette& /*palette*/) {}

@@ -36,6 +36,21 @@ struct ArmStateEvent {
   double force_n = 0.0;                   ///< norm of the force part of the tool wrench
 };
 
+/// The paint stage waits for a posted photo of the canvas (its arm's canvas source is `posted`).
+struct CanvasRequest {
+  int round = 0;  ///< the feedback round the photo is for (1: after the open-loop plan)
+  std::string message;
+  double timeout_s = 0.0;  ///< the feedback loop ends after this long without a photo
+};
+
+/// A posted canvas photo was located and taken.
+struct CanvasReceipt {
+  int round = 0;
+  int width = 0;  ///< of the photo
+  int height = 0;
+  double reprojection_rms_px = 0.0;
+};
+
 enum class LogLevel { debug, info, warning, error };
 [[nodiscard]] const char* to_string(LogLevel l);
 
@@ -58,6 +73,10 @@ class Observer {
   /// sample that comes too soon replaces the pending one). May come from the paint stage's helper
   /// thread.
   virtual void on_arm_state(const std::string& /*stage*/, const ArmStateEvent& /*state*/) {}
+  /// The job now waits for a canvas photo (again, after a pause while it waited).
+  virtual void on_canvas_requested(const std::string& /*stage*/, const CanvasRequest& /*r*/) {}
+  /// It took one; `receipt` is null when it stopped waiting without (timeout, cancel).
+  virtual void on_canvas_received(const std::string& /*stage*/, const CanvasReceipt* /*receipt*/) {}
 };
 
 /// Forwards every event to several observers.
@@ -70,6 +89,8 @@ class FanOutObserver final : public Observer {
   void on_log(LogLevel level, const std::string& message) override;
   void on_pause(const std::string& stage, bool paused) override;
   void on_arm_state(const std::string& stage, const ArmStateEvent& state) override;
+  void on_canvas_requested(const std::string& stage, const CanvasRequest& request) override;
+  void on_canvas_received(const std::string& stage, const CanvasReceipt* receipt) override;
 
  private:
   std::vector<Observer*> targets_;

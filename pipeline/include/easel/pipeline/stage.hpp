@@ -68,6 +68,12 @@ class StageContext {
   /// goes on again: tells the observer, as checkpoint() does. Any thread of the stage may call it.
   void report_pause(bool paused) { observer_.on_pause(stage_, paused); }
   void arm_state(const ArmStateEvent& state) { observer_.on_arm_state(stage_, state); }
+  void canvas_requested(const CanvasRequest& request) {
+    observer_.on_canvas_requested(stage_, request);
+  }
+  void canvas_received(const CanvasReceipt* receipt) {
+    observer_.on_canvas_received(stage_, receipt);
+  }
 
   /// Writes an artifact and records it as this stage's output.
   void write_image(const std::string& name, const cv::Mat& image) {

@@ -60,6 +60,9 @@ class Painter {
   virtual ~Painter() = default;
   /// `round` 0 is the open-loop plan. Throws to end the loop (the error names what failed).
   virtual SensedCanvas paint(const PaintSchedule& schedule, int round) = 0;
+  /// Asked before each feedback round: false ends the loop with the rounds painted so far (a
+  /// painter that could not sense the last round's canvas has nothing to plan from).
+  [[nodiscard]] virtual bool wants_another_round() const { return true; }
 };
 
 /// The 2D paint model as a painter: what paint_with_feedback uses.

@@ -64,6 +64,31 @@ struct ArmEventData {
   double force_n = 0.0;                   ///< norm of the force at the tool, N
 };
 
+/// A job waits for a photo of its canvas ("canvas-requested") after painting a round with an arm
+/// that has no canvas camera; "canvas-received" when a posted photo was located and taken.
+struct CanvasRequestedEventData {
+  int round = 0;  ///< the feedback round the photo is for (1: after the open-loop plan)
+  std::string message;
+  double timeout_s = 0.0;  ///< after this long without a photo the feedback loop ends
+};
+
+struct CanvasReceivedEventData {
+  int round = 0;
+  int width = 0;  ///< of the photo
+  int height = 0;
+  double reprojection_rms_px = 0.0;  ///< of the 16 marker corners through the fitted homography
+};
+
+/// A capture from the stereo camera (server-wide: `job` is empty). type "capture-started",
+/// "capture-done" or "capture-failed" by `phase`.
+struct CaptureEventData {
+  std::string phase;    ///< started | done | failed
+  std::string capture;  ///< the capture's id (empty when it failed)
+  std::string camera;   ///< the camera URI
+  bool background = false;
+  std::string error;  ///< why it failed
+};
+
 /// Sent once when a client asks to resume from a seq older than the server still holds.
 struct ResyncEventData {
   std::uint64_t oldest_seq = 0;
@@ -71,7 +96,8 @@ struct ResyncEventData {
 };
 
 using EventData = std::variant<StageEventData, ProgressEventData, LogEventData, JobEventData,
-                               SnapshotEventData, ResyncEventData, ArmEventData>;
+                               SnapshotEventData, ResyncEventData, ArmEventData,
+                               CanvasRequestedEventData, CanvasReceivedEventData, CaptureEventData>;
 
 struct Event {
   std::uint64_t seq = 0;
@@ -80,7 +106,8 @@ struct Event {
   EventData data;
 };
 
-/// "stage", "progress", "log", "job", "snapshot", "resync" or "arm".
+/// "stage", "progress", "log", "job", "snapshot", "resync", "arm", "canvas-requested",
+/// "canvas-received", "capture-started", "capture-done" or "capture-failed".
 [[nodiscard]] const char* event_type(const EventData& data);
 
 /// Flat objects: {"seq", "job", "time", "type", ...fields of the data}.

@@ -12,8 +12,19 @@ namespace easel::protocol {
 
 /// queued → running → succeeded | failed | cancelled; interrupted when a restart could not resume
 /// it. paused: held in the queue (paused before it started) or at a checkpoint of a running stage;
-/// resuming makes it queued or running again.
-enum class JobState { queued, running, paused, succeeded, failed, cancelled, interrupted };
+/// resuming makes it queued or running again. awaiting_canvas ("awaiting-canvas"): a running job
+/// whose arm has no canvas camera waits, after a painted round, for a photo of the canvas
+/// (POST /v1/jobs/{id}/canvas); it is running again once the photo arrives.
+enum class JobState {
+  queued,
+  running,
+  paused,
+  succeeded,
+  failed,
+  cancelled,
+  interrupted,
+  awaiting_canvas
+};
 
 [[nodiscard]] const char* to_string(JobState s);
 /// Throws std::invalid_argument naming the unknown value.
