@@ -103,6 +103,13 @@ put("protocol", "job-bad-state", json.dumps(dict(job, state="sleeping")))
 ev = {"seq": 5, "job": job["id"], "time": "2026-01-01T00:00:00Z"}
 put("protocol", "event-stage", json.dumps(dict(ev, type="stage", stage="plan", index=7, count=9,
                                                status="finished", ms=12.5, artifacts=["strokes.json"])))
+put("protocol", "event-canvas-requested", json.dumps(dict(ev, type="canvas-requested", round=1,
+                                                          message="post a photo", timeout_s=600.0)))
+put("protocol", "event-canvas-received", json.dumps(dict(ev, type="canvas-received", round=1, width=640,
+                                                         height=480, reprojection_rms_px=0.3)))
+put("protocol", "event-capture-failed", json.dumps(dict(ev, type="capture-failed", capture="",
+                                                        camera="v4l2:/dev/video99", background=False,
+                                                        error="no such device")))
 put("protocol", "event-progress", json.dumps(dict(ev, type="progress", stage="plan", fraction=0.2, job_progress=0.8)))
 put("protocol", "event-log", json.dumps(dict(ev, type="log", level="info", message="hello")))
 put("protocol", "event-job", json.dumps(dict(ev, type="job", state="succeeded")))
@@ -251,3 +258,22 @@ put("http", "job-artifact", http(0, "GET /v1/jobs/0123456789abcdef0123456789abcd
                                  "Host: x\r\n" + auth + "\r\nPOST /v1/jobs/0123456789abcdef0123456789abcdef:cancel HTTP/1.1\r\n"
                                  "Host: x\r\n" + auth + "Content-Length: 0\r\n\r\n"))
 put("http", "bad-token", http(0, "GET /v1/jobs HTTP/1.1\r\nHost: x\r\nAuthorization: Bearer nope\r\n\r\n"))
+photo = png(8, 6)
+put("http", "canvas-photo", http(0, ("POST /v1/jobs/0123456789abcdef0123456789abcdef/canvas HTTP/1.1\r\nHost: x\r\n" +
+                                     auth + "Content-Type: image/png\r\nContent-Length: " + str(len(photo)) +
+                                     "\r\n\r\n").encode() + photo))
+photo_form = form([(['Content-Disposition: form-data; name="photo"; filename="c.png"', "Content-Type: image/png"],
+                    photo.decode("latin-1"))]).encode("latin-1")
+put("http", "canvas-photo-form", http(0, ("POST /v1/jobs/0123456789abcdef0123456789abcdef/canvas HTTP/1.1\r\n"
+                                          "Host: x\r\n" + auth + "Content-Type: " + ct + "\r\nContent-Length: " +
+                                          str(len(photo_form)) + "\r\n\r\n").encode() + photo_form))
+put("http", "captures", http(0, "POST /v1/captures?background=true HTTP/1.1\r\nHost: x\r\n" + auth +
+                             "Content-Length: 0\r\n\r\nGET /v1/captures HTTP/1.1\r\nHost: x\r\n" + auth +
+                             "\r\nGET /v1/captures/0123456789abcdef0123456789abcdef/left.png HTTP/1.1\r\nHost: x\r\n" +
+                             auth + "\r\n"))
+capture_form = form([(['Content-Disposition: form-data; name="capture"'], "0123456789abcdef0123456789abcdef"),
+                     (['Content-Disposition: form-data; name="background_capture"'],
+                      "fedcba9876543210fedcba9876543210")]).encode("latin-1")
+put("http", "submit-capture", http(0, ("POST /v1/jobs HTTP/1.1\r\nHost: x\r\n" + auth + "Content-Type: " + ct +
+                                       "\r\nContent-Length: " + str(len(capture_form)) + "\r\n\r\n").encode() +
+                                   capture_form))

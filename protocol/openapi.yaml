@@ -27,6 +27,8 @@ tags:
     description: Live WebSocket streams
   - name: service
     description: Health, metrics and the arm
+  - name: captures
+    description: Stereo pairs from the server's camera
 paths:
   /healthz:
     get:
@@ -107,6 +109,16 @@ paths:
               type: object
               description: Either `left` + `right` (and optionally the rest), or `sample`.
               properties:
+                capture:
+                  type: string
+                  pattern: "^[0-9a-f]{32}$"
+                  description: |
+                    A stereo capture (POST /v1/captures) instead of uploaded images: its pair is the
+                    job's left and right. Not together with `sample` or uploaded images.
+                background_capture:
+                  type: string
+                  pattern: "^[0-9a-f]{32}$"
+                  description: A capture of the empty scene (with `capture`); its pair is the background.
                 sample:
                   type: string
                   pattern: "^[a-z0-9_-]{1,64}$"
@@ -323,6 +335,169 @@ paths:
           $ref: "#/components/responses/MethodNotAllowed"
         "409":
           $ref: "#/components/responses/Conflict"
+  /v1/jobs/{id}/canvas:
+    parameters:
+      - $ref: "#/components/parameters/JobId"
+    post:
+      tags: [jobs]
+      operationId: postCanvasPhoto
+      summary: A photo of the canvas for a job awaiting one
+      description: |
+        For a job in state `awaiting-canvas` (its arm has no canvas camera: `sim?canvas=posted`, or
+        a `ur://` arm without `easel serve --canvas-camera`). The photo's header is checked before it
+        is decoded; it is located by the four ArUco markers (DICT_4X4_50 ids 0-3 at the canvas
+        corners), rectified and colour-corrected, and the job plans its next round from it.
+      requestBody:
+        required: true
+        content:
+          image/png:
+            schema:
+              type: string
+              format: binary
+          image/jpeg:
+            schema:
+              type: string
+              format: binary
+          multipart/form-data:
+            schema:
+              type: object
+              properties:
+                photo:
+                  type: string
+                  format: binary
+      responses:
+        "202":
+          description: Located; the job goes on with it.
+          content:
+            application/json:
+              schema:
+                type: object
+                properties:
+                  job:
+                    type: string
+                  width:
+                    type: integer
+                  height:
+                    type: integer
+                  reprojection_rms_px:
+                    type: number
+        "400":
+          $ref: "#/components/responses/BadRequest"
+        "401":
+          $ref: "#/components/responses/Unauthorized"
+        "404":
+          $ref: "#/components/responses/NotFound"
+        "409":
+          $ref: "#/components/responses/Conflict"
+        "413":
+          $ref: "#/components/responses/TooLarge"
+        "422":
+          $ref: "#/components/responses/Unprocessable"
+  /v1/captures:
+    post:
+      tags: [captures]
+      operationId: takeCapture
+      summary: Take a stereo pair from the server's stereo camera
+      description: |
+        From `easel serve --stereo-camera URI`. Stored with its images; at most `--max-captures`
+        are kept (the oldest go first). Events capture-started, capture-done / capture-failed.
+      parameters:
+        - name: background
+          in: query
+          required: false
+          description: The empty scene (submit it as `background_capture`).
+          schema:
+            type: boolean
+      responses:
+        "201":
+          description: The capture.
+          content:
+            application/json:
+              schema:
+                $ref: "#/components/schemas/Capture"
+        "400":
+          $ref: "#/components/responses/BadRequest"
+        "401":
+          $ref: "#/components/responses/Unauthorized"
+        "409":
+          $ref: "#/components/responses/Conflict"
+        "503":
+          $ref: "#/components/responses/Unavailable"
+    get:
+      tags: [captures]
+      operationId: listCaptures
+      summary: The stored captures, newest first
+      responses:
+        "200":
+          description: The captures.
+          content:
+            application/json:
+              schema:
+                type: object
+                properties:
+                  captures:
+                    type: array
+                    items:
+                      $ref: "#/components/schemas/Capture"
+                  stereo_camera:
+                    type: [string, "null"]
+                  max_captures:
+                    type: integer
+        "401":
+          $ref: "#/components/responses/Unauthorized"
+  /v1/captures/{capture}:
+    parameters:
+      - name: capture
+        in: path
+        required: true
+        schema:
+          type: string
+          pattern: "^[0-9a-f]{32}$"
+    get:
+      tags: [captures]
+      operationId: getCapture
+      summary: One capture
+      responses:
+        "200":
+          description: The capture.
+          content:
+            application/json:
+              schema:
+                $ref: "#/components/schemas/Capture"
+        "401":
+          $ref: "#/components/responses/Unauthorized"
+        "404":
+          $ref: "#/components/responses/NotFound"
+  /v1/captures/{capture}/{image}:
+    parameters:
+      - name: capture
+        in: path
+        required: true
+        schema:
+          type: string
+          pattern: "^[0-9a-f]{32}$"
+      - name: image
+        in: path
+        required: true
+        schema:
+          type: string
+          enum: [left.png, right.png, background_left.png, background_right.png]
+    get:
+      tags: [captures]
+      operationId: getCaptureImage
+      summary: One image of a capture
+      responses:
+        "200":
+          description: The PNG.
+          content:
+            image/png:
+              schema:
+                type: string
+                format: binary
+        "401":
+          $ref: "#/components/responses/Unauthorized"
+        "404":
+          $ref: "#/components/responses/NotFound"
   /v1/samples:
     get:
       tags: [jobs]
@@ -469,7 +644,7 @@ components:
   schemas:
     JobState:
       type: string
-      enum: [queued, running, paused, succeeded, failed, cancelled, interrupted]
+      enum: [queued, running, paused, succeeded, failed, cancelled, interrupted, awaiting-canvas]
     Job:
       type: object
       required: [id, state, stage, stage_index, stage_count, progress, created, updated, artifacts, last_seq, links]
@@ -520,6 +695,34 @@ components:
               type: string
             artifacts:
               type: string
+    Capture:
+      type: object
+      required: [id, created, camera, background, width, height, skew_ms, images]
+      properties:
+        id:
+          type: string
+        created:
+          type: string
+          format: date-time
+        camera:
+          type: string
+        background:
+          type: boolean
+        width:
+          type: integer
+        height:
+          type: integer
+        skew_ms:
+          type: number
+        images:
+          type: object
+          properties:
+            left:
+              type: string
+            right:
+              type: string
+        links:
+          type: object
     Event:
       type: object
       required: [seq, job, time, type]
@@ -534,7 +737,8 @@ components:
           format: date-time
         type:
           type: string
-          enum: [stage, progress, log, job, snapshot, resync, arm]
+          enum: [stage, progress, log, job, snapshot, resync, arm, canvas-requested, canvas-received,
+                 capture-started, capture-done, capture-failed]
         stage:
           type: string
         index:

@@ -102,6 +102,29 @@ class JobManager::Reporter final : public pipeline::Observer {
     m_.checkpoint_reached(id_, paused);
   }
 
+  void on_canvas_requested(const std::string& /*stage*/,
+                           const pipeline::CanvasRequest& r) override {
+    const std::string message = "post a photo of the canvas to POST /v1/jobs/" + id_ +
+                                "/canvas; markers 0-3 must be visible (" + r.message + ")";
+    auto frame =
+        m_.hub_.publish(id_, protocol::CanvasRequestedEventData{r.round, message, r.timeout_s});
+    m_.canvas_wait_changed(id_, true, frame->seq);
+    on_log(pipeline::LogLevel::info, message);
+  }
+
+  void on_canvas_received(const std::string& /*stage*/,
+                          const pipeline::CanvasReceipt* receipt) override {
+    std::uint64_t seq = 0;
+    if (receipt != nullptr) {
+      seq = m_.hub_
+                .publish(id_, protocol::CanvasReceivedEventData{receipt->round, receipt->width,
+                                                                receipt->height,
+                                                                receipt->reprojection_rms_px})
+                ->seq;
+    }
+    m_.canvas_wait_changed(id_, false, seq);
+  }
+
   // Already thinned to <= 10 Hz by the paint stage (latest wins there too): limiting again here
   // could drop the last sample of a quiet spell (the arm paused, a round finished).
   void on_arm_state(const std::string& /*stage*/, const pipeline::ArmStateEvent& e) override {
@@ -155,6 +178,24 @@ protocol::Job JobManager::mutate(const std::string& id, Change&& change, bool pe
   }
   if (persist) store_.update(copy);
   return copy;
+}
+
+void JobManager::canvas_wait_changed(const std::string& id, bool waiting, std::uint64_t seq) {
+  bool changed = false;
+  const auto job = mutate(
+      id,
+      [&](protocol::Job& j) {
+        if (seq != 0) j.last_seq = seq;
+        if (waiting && j.state == JobState::running) {
+          j.state = JobState::awaiting_canvas;
+          changed = true;
+        } else if (!waiting && j.state == JobState::awaiting_canvas) {
+          j.state = JobState::running;
+          changed = true;
+        }
+      },
+      true);
+  if (changed) publish_state(job);
 }
 
 void JobManager::publish_state(const protocol::Job& job) {
@@ -225,7 +266,8 @@ void JobManager::stop() {
     if (stopping_ && workers_.empty()) return;
     stopping_ = true;
     for (auto& [id, live] : jobs_) {
-      if (live.job.state == JobState::running || live.job.state == JobState::paused) {
+      if (live.job.state == JobState::running || live.job.state == JobState::paused ||
+          live.job.state == JobState::awaiting_canvas) {
         // Also wakes a job paused at a checkpoint; a held (queued) one is not running at all.
         if (std::find(queue_.begin(), queue_.end(), id) == queue_.end()) {
           live.control->request_cancel();
@@ -350,8 +392,9 @@ std::vector<protocol::Job> JobManager::list(std::size_t limit,
 
 std::map<std::string, long> JobManager::counts_by_state() const {
   std::map<std::string, long> counts;
-  for (const auto s : {JobState::queued, JobState::running, JobState::paused, JobState::succeeded,
-                       JobState::failed, JobState::cancelled, JobState::interrupted}) {
+  for (const auto s :
+       {JobState::queued, JobState::running, JobState::paused, JobState::succeeded,
+        JobState::failed, JobState::cancelled, JobState::interrupted, JobState::awaiting_canvas}) {
     counts[protocol::to_string(s)] = 0;
   }
   const std::lock_guard lock(mutex_);
@@ -520,7 +563,9 @@ void JobManager::checkpoint_reached(const std::string& id, bool paused) {
         if (control.cancelled()) return;
         // Checked under the manager's lock, after resume() withdrew the pause or before it saw
         // it: both orders end in the state the control says.
-        if (paused && control.paused() && j.state == JobState::running) {
+        if (paused && control.paused() &&
+            (j.state == JobState::running || j.state == JobState::awaiting_canvas)) {
+          // A job paused while awaiting a canvas photo asks for it again once resumed.
           j.state = JobState::paused;
           changed = true;
         } else if (!paused && j.state == JobState::paused) {
@@ -546,7 +591,9 @@ PauseOutcome JobManager::pause(const std::string& id, protocol::Job& job) {
     if (protocol::is_terminal(live.job.state)) return PauseOutcome::already_finished;
     if (live.job.state == JobState::paused) return PauseOutcome::done;
     live.control->request_pause();
-    if (live.job.state == JobState::running) return PauseOutcome::requested;
+    if (live.job.state == JobState::running || live.job.state == JobState::awaiting_canvas) {
+      return PauseOutcome::requested;
+    }
     now_held = true;  // queued: it stays in the queue, and workers pass it over
   }
   if (now_held) {

@@ -114,6 +114,9 @@ class JobManager {
   template <class Change>
   protocol::Job mutate(const std::string& id, Change&& change, bool persist);
   void publish_state(const protocol::Job& job);
+  /// The paint stage began (`waiting`) or stopped waiting for a posted canvas photo; `seq` is the
+  /// canvas event's (0: none was published).
+  void canvas_wait_changed(const std::string& id, bool waiting, std::uint64_t seq);
 
   const ServerOptions& options_;
   JobStore& store_;

@@ -57,7 +57,10 @@ std::size_t body_limit_for(const RequestHeader& h, std::size_t upload_limit,
                            std::size_t small_limit) {
   const std::string_view target = h.target();
   const std::string_view path = target.substr(0, target.find('?'));
-  return h.method() == http::verb::post && path == "/v1/jobs" ? upload_limit : small_limit;
+  // A canvas photo (POST /v1/jobs/{id}/canvas) is an upload too.
+  const bool upload =
+      path == "/v1/jobs" || (path.starts_with("/v1/jobs/") && path.ends_with("/canvas"));
+  return h.method() == http::verb::post && upload ? upload_limit : small_limit;
 }
 
 }  // namespace easel::server

@@ -6,6 +6,7 @@
 #include <charconv>
 #include <map>
 
+#include "canvas_route.hpp"
 #include "easel/pipeline/image_header.hpp"
 #include "easel/pipeline/job_directory.hpp"
 #include "easel/server/multipart.hpp"
@@ -229,6 +230,9 @@ Reply Router::handle(const Request& req) const {
     return problem_reply(426, "upgrade-required", "Upgrade required",
                          "this is a WebSocket endpoint", path);
   }
+  if (path == "/v1/captures" || path.starts_with("/v1/captures/")) {
+    return captures(req, path, query);
+  }
   if (path == "/v1/jobs") {
     if (method == http::verb::post) return submit(req);
     if (method == http::verb::get) return list(req, query);
@@ -277,11 +281,32 @@ Reply Router::handle(const Request& req) const {
     return problem_reply(426, "upgrade-required", "Upgrade required",
                          "this is a WebSocket endpoint", path);
   }
+  if (tail == "/canvas") {
+    if (method != http::verb::post) return method_not_allowed(path, "POST");
+    return post_canvas_photo(req, *jobs_.get(id), options_);
+  }
   if (tail.starts_with("/artifacts/")) {
     if (method != http::verb::get) return method_not_allowed(path, "GET");
     return artifact(id, tail.substr(11), path);
   }
   return not_found(path);
+}
+
+Reply Router::captures(const Request& req, const std::string& path,
+                       const std::string& query) const {
+  const std::string rest = path.substr(12);  // after "/v1/captures"
+  if (rest.empty() && req.method() == http::verb::post) {
+    if (captures_ == nullptr) {
+      return problem_reply(409, "no-stereo-camera", "No stereo camera",
+                           "this server takes no captures", path);
+    }
+    return captures_->take(query);
+  }
+  if (req.method() != http::verb::get) {
+    return rest.empty() ? method_not_allowed(path, "GET, POST") : method_not_allowed(path, "GET");
+  }
+  if (captures_ == nullptr) return not_found(path);
+  return captures_->get(rest);
 }
 
 Reply Router::pause_or_resume(const std::string& id, bool pause,
@@ -384,6 +409,8 @@ Reply Router::submit(const Request& req) const {
   std::string fingerprint_bytes;
   std::map<std::string, ImageInfo> images;
   std::optional<std::string> sample_name;
+  std::optional<std::string> capture_id;
+  std::optional<std::string> background_capture_id;
   for (const auto& part : parts) {
     fingerprint_bytes += part.name + '\0' + fnv1a(part.body) + '\0';
     if (part.name == "left" || part.name == "right" || part.name == "background_left" ||
@@ -420,10 +447,15 @@ Reply Router::submit(const Request& req) const {
       }
     } else if (part.name == "sample") {
       sample_name = std::string(part.body);
+    } else if (part.name == "capture") {
+      capture_id = std::string(part.body);
+    } else if (part.name == "background_capture") {
+      background_capture_id = std::string(part.body);
     } else {
       return unprocessable(instance, part.name,
                            "unknown form field (expected left, right, background_left, "
-                           "background_right, calibration, params, sample)");
+                           "background_right, calibration, params, sample, capture, "
+                           "background_capture)");
     }
   }
   // The files of a bundled sample; they must outlive the submission below.
@@ -464,6 +496,39 @@ Reply Router::submit(const Request& req) const {
       }
       sub.files.push_back({f.field, f.filename, f.bytes});
     }
+  }
+  if (background_capture_id && !capture_id) {
+    return unprocessable(instance, "background_capture", "is given without a capture");
+  }
+  if (capture_id) {
+    if (sample_name || !sub.files.empty()) {
+      return unprocessable(instance, "capture",
+                           "give either a capture, a sample or uploaded images, not several");
+    }
+    for (const bool background : {false, true}) {
+      const auto& id = background ? background_capture_id : capture_id;
+      if (!id) continue;
+      const char* field = background ? "background_capture" : "capture";
+      std::optional<std::vector<SampleFile>> files;
+      try {
+        if (captures_ != nullptr) files = captures_->job_files(*id, background);
+      } catch (const std::exception& e) {
+        return problem_reply(500, "internal", "Internal error", e.what(), instance);
+      }
+      if (!files) {
+        return unprocessable(instance, field, "no capture '" + *id + "' (see GET /v1/captures)");
+      }
+      for (auto& f : *files) {
+        try {
+          images[f.field] = read_image_header(f.bytes, options_.jobs.inputs.images);
+        } catch (const ImageHeaderError& e) {
+          return unprocessable(instance, field, f.filename + ": " + e.what());
+        }
+        sample_files.push_back(std::move(f));
+      }
+    }
+    for (const auto& f : sample_files)
+      sub.files.push_back({f.field, f.filename, f.bytes});
   }
   for (const char* required : {"left", "right"}) {
     if (!images.contains(required)) return unprocessable(instance, required, "is required");

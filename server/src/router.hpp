@@ -9,6 +9,7 @@
 #include <string>
 #include <variant>
 
+#include "captures.hpp"
 #include "easel/server/options.hpp"
 #include "job_manager.hpp"
 #include "metrics.hpp"
@@ -27,10 +28,13 @@ struct EventStreamTarget {
 
 class Router {
  public:
-  Router(const ServerOptions& options, JobManager& jobs, Metrics& metrics)
+  /// Without `captures`, /v1/captures answers 409 (no stereo camera).
+  Router(const ServerOptions& options, JobManager& jobs, Metrics& metrics,
+         Captures* captures = nullptr)
       : options_(options),
         jobs_(jobs),
         metrics_(metrics),
+        captures_(captures),
         static_files_(options.dashboard, dashboard_bootstrap(options)) {}
 
   [[nodiscard]] Reply handle(const Request& req) const;
@@ -40,6 +44,8 @@ class Router {
 
  private:
   [[nodiscard]] Reply submit(const Request& req) const;
+  [[nodiscard]] Reply captures(const Request& req, const std::string& path,
+                               const std::string& query) const;
   [[nodiscard]] Reply list(const Request& req, const std::string& query) const;
   [[nodiscard]] Reply pause_or_resume(const std::string& id, bool pause,
                                       const std::string& instance) const;
@@ -51,6 +57,7 @@ class Router {
   const ServerOptions& options_;
   JobManager& jobs_;
   Metrics& metrics_;
+  Captures* captures_;
   StaticFiles static_files_;
 };
 

@@ -32,7 +32,8 @@ struct Server::Impl {
             {[this](std::uint64_t up_to) { store.reserve_seq(up_to); },
              options.jobs.seq_reservation_block}),
         jobs(options, store, hub, metrics),
-        router(options, jobs, metrics),
+        captures(options, hub),
+        router(options, jobs, metrics, &captures),
         ioc(std::max(1, options.io_threads)),
         ctx(options, router, hub, metrics, connections),
         listener(std::make_shared<Listener>(
@@ -44,6 +45,7 @@ struct Server::Impl {
   JobStore store;
   EventHub hub;
   JobManager jobs;
+  Captures captures;
   Router router;
   ConnectionRegistry connections;
   net::io_context ioc;

@@ -11,6 +11,7 @@
 
 #include "commands.hpp"
 #include "easel/pipeline/arm.hpp"
+#include "easel/robot/make_camera.hpp"
 #include "easel/server/server.hpp"
 
 namespace easel::cli {
@@ -23,6 +24,7 @@ struct ServeArgs {
   double read_timeout_s = 30.0;
   double body_timeout_s = 120.0;
   std::string arm = "model";
+  std::string canvas_camera;  // robot::make_camera URI; empty: the arm's own canvas source
   // Plain flags (not `{false}` flags on the options) so that EASEL_NO_DASHBOARD=1 and
   // `no-dashboard = true` in a config file mean what they say.
   bool no_dashboard = false;
@@ -54,6 +56,19 @@ int serve(ServeArgs& a) {
   } catch (const std::exception& e) {
     std::cerr << "easel: --arm: " << e.what() << "\n";
     return 2;
+  }
+  if (!a.canvas_camera.empty()) {
+    if (!a.options.arm) {
+      std::cerr << "easel: --canvas-camera needs an arm (--arm)\n";
+      return 2;
+    }
+    try {
+      // Opened now: an absent or busy camera is an error at start, naming the device.
+      a.options.arm->set_canvas_camera(robot::make_camera(a.canvas_camera));
+    } catch (const std::exception& e) {
+      std::cerr << "easel: --canvas-camera: " << e.what() << "\n";
+      return 2;
+    }
   }
   if (a.options.arm && a.options.jobs.workers != 1) {
     std::cerr << "easel: --arm " << a.arm
@@ -115,6 +130,15 @@ void register_serve(CLI::App& app, int& exit_code) {
       ->capture_default_str();
   cmd->add_option("--arm", args->arm,
                   "What jobs paint with: " + pipeline::arm_spec_help() + " (an arm: 1 worker)")
+      ->capture_default_str();
+  cmd->add_option("--canvas-camera", args->canvas_camera,
+                  "Camera that photographs the canvas for the feedback rounds (v4l2:/dev/video2, "
+                  "dir:PATH, ...; docs/cameras.md); without one a real arm's job awaits a posted "
+                  "photo (POST /v1/jobs/{id}/canvas)");
+  cmd->add_option("--stereo-camera", o.captures.stereo_camera,
+                  "Stereo head for POST /v1/captures (v4l2:/dev/video0+v4l2:/dev/video2, "
+                  "sbs:v4l2:0, dir:L+dir:R)");
+  cmd->add_option("--max-captures", o.captures.max_captures, "Captures kept (oldest go first)")
       ->capture_default_str();
   cmd->add_option("--web-dir", o.dashboard.dir,
                   "Dashboard folder served at / (default: clients/web found as a resource)");

@@ -3,6 +3,7 @@
 // WebSocket (reconnecting with ?since=), with HTTP polling for the ETA and as a fallback.
 
 import { ArmPanel } from './arm_panel.js';
+import { CanvasPrompt } from './canvas_prompt.js';
 import { fingerprint, formatSeconds, h, replace, shortId, timeAgo } from './dom.js';
 import { EventStream } from './events.js';
 import { Gallery } from './gallery.js';
@@ -50,11 +51,14 @@ export function mountJob(root, { api, easel, setConnection }, id) {
   const viewerHolder = h('section', { class: 'panel viewer-panel', hidden: true }, h('h2', {}, '3D replay'), h('div', { class: 'viewer' }));
   const logList = h('ol', { class: 'log' });
   const armPanel = new ArmPanel(state.arm);
+  state.canvasPrompt = {};
+  const canvasPrompt = new CanvasPrompt({ api, jobId: id, state: state.canvasPrompt });
 
   replace(root,
     h('div', { class: 'view-head' }, title, badge, meta, h('span', { class: 'spacer' }), buttons.pause, buttons.resume, buttons.cancel),
     notice,
     jobError,
+    canvasPrompt.el,
     h('div', { class: 'progress-row' }, bar, progressText, etaText),
     h('div', { class: 'job-layout' },
       h('section', { class: 'panel canvas-panel' }, h('h2', {}, 'Canvas'), h('div', { class: 'canvas-frame' }, canvas), canvasLabel),
@@ -125,6 +129,8 @@ export function mountJob(root, { api, easel, setConnection }, id) {
     gallery.add(job.artifacts);
     renderProgress();
     maybeShowRecording();
+    if (job.state === 'awaiting-canvas') canvasPrompt.request();
+    else canvasPrompt.hide();
     if (isTerminal(job.state) && !wasTerminal) finish();
   }
 
@@ -207,6 +213,13 @@ export function mountJob(root, { api, easel, setConnection }, id) {
         break;
       case 'arm':
         armPanel.update(e);
+        break;
+      case 'canvas-requested':
+        log('info', e.message, e.time);
+        canvasPrompt.request(e.round, e.message);
+        break;
+      case 'canvas-received':
+        log('info', `canvas photo for round ${e.round} taken (${e.width}×${e.height})`, e.time);
         break;
       default:
         // A newer server's event type: counted for the curious, otherwise ignored.

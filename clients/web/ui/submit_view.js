@@ -4,6 +4,7 @@
 
 import { h, replace } from './dom.js';
 import { problemBox } from './widgets.js';
+import { CapturesPanel } from './captures_panel.js';
 
 const IMAGE_FIELDS = [
   { name: 'left', label: 'Left image', required: true },
@@ -186,7 +187,16 @@ export function mountSubmit(root, { api, easel, navigate }) {
     }
   });
 
+  easel.captures = {};
+  const captures = new CapturesPanel({
+    api,
+    state: easel.captures,
+    submit: (form) => {
+      if (withParams(form)) send(form);
+    },
+  });
+
   showParamsState();
-  replace(root, h('div', { class: 'view-head' }, h('h1', {}, 'New job')), formEl);
+  replace(root, h('div', { class: 'view-head' }, h('h1', {}, 'New job')), captures.el, formEl);
   return { unmount: () => previews.forEach((u) => URL.revokeObjectURL(u)) };
 }

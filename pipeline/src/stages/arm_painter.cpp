@@ -107,7 +107,10 @@ std::optional<CanvasView> ArmPainter::await_posted_canvas(int round) {
       const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - now);
       if (auto photo = inbox->take(std::min(options_.canvas_poll, left))) {
         ++canvas_photos_;
-        ctx_.write_image("canvas_photo_round_" + std::to_string(round) + ".jpg", photo->photo);
+        const std::string k = std::to_string(round);
+        ctx_.write_image("canvas_photo_round_" + k + ".jpg", photo->photo);
+        // What the job saw, in the canvas frame at the sensing resolution.
+        ctx_.write_image("canvas_seen_round_" + k + ".png", photo->view.bgr);
         const CanvasReceipt receipt{round, photo->photo.cols, photo->photo.rows,
                                     photo->reprojection_rms_px};
         ctx_.canvas_received(&receipt);

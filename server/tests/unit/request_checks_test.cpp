@@ -55,6 +55,8 @@ TEST(Framing, PicksTheUploadLimitOnlyForJobSubmission) {
   h.method(http::verb::post);
   h.target("/v1/jobs/abc:cancel");
   EXPECT_EQ(body_limit_for(h, 1000, 10), 10U);
+  h.target("/v1/jobs/abc/canvas");  // a canvas photo is an upload
+  EXPECT_EQ(body_limit_for(h, 1000, 10), 1000U);
 }
 
 }  // namespace

@@ -62,6 +62,14 @@ struct DashboardOptions {
   std::uintmax_t max_file_bytes = 16ULL << 20;
 };
 
+/// Stereo captures (POST /v1/captures, docs/cameras.md).
+struct CaptureOptions {
+  /// A robot::make_stereo_camera URI ("v4l2:/dev/video0+v4l2:/dev/video2", "sbs:v4l2:0",
+  /// "dir:left+dir:right"); empty: POST /v1/captures answers 409.
+  std::string stereo_camera;
+  std::size_t max_captures = 20;  ///< kept under <data_dir>/captures; the oldest go first
+};
+
 /// Builds the stages of a new job. The default is pipeline::default_stages(); tests substitute
 /// their own.
 using StageFactory = std::function<pipeline::StageList()>;
@@ -83,6 +91,7 @@ struct ServerOptions {
   /// What jobs paint with (pipeline::make_arm); null = the 2D paint model. One job at a time may
   /// use an arm, so with one the server runs a single worker whatever `jobs.workers` says.
   std::shared_ptr<pipeline::Arm> arm;
+  CaptureOptions captures;
 };
 
 }  // namespace easel::server
