@@ -75,4 +75,14 @@ void ProgressPrinter::on_log(pipeline::LogLevel level, const std::string& messag
   std::fprintf(out_, "%s: %s\n", pipeline::to_string(level), message.c_str());
 }
 
+void ProgressPrinter::on_canvas_requested(const std::string& /*stage*/,
+                                          const pipeline::CanvasRequest& r) {
+  end_bar();
+  std::fprintf(out_,
+               "warning: %s; a local run cannot take posted photos, so the feedback loop ends "
+               "after %.0f s (run the arm with ?canvas=none for the open-loop plan, or use "
+               "`easel serve` and POST /v1/jobs/{id}/canvas)\n",
+               r.message.c_str(), r.timeout_s);
+}
+
 }  // namespace easel::cli

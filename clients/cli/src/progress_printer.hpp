@@ -16,6 +16,8 @@ class ProgressPrinter final : public pipeline::Observer {
   void on_stage(const pipeline::StageEvent& e) override;
   void on_progress(const std::string& stage, double fraction, const std::string& message) override;
   void on_log(pipeline::LogLevel level, const std::string& message) override;
+  /// Only `easel serve` takes posted canvas photos: a local run says what it waits for.
+  void on_canvas_requested(const std::string& stage, const pipeline::CanvasRequest& r) override;
 
  private:
   void draw(const std::string& stage, double fraction, const std::string& message);
