@@ -124,6 +124,9 @@ class JobManager {
   [[nodiscard]] std::optional<protocol::Job> stored_job(const std::string& id) const;
   /// pause()/resume() of a job not in memory: finished (already_finished, `job` set) or unknown.
   PauseOutcome evicted_outcome(const std::string& id, protocol::Job& job) const;
+  /// The paint stage began (`waiting`) or stopped waiting for a posted canvas photo; `seq` is the
+  /// canvas event's (0: none was published).
+  void canvas_wait_changed(const std::string& id, bool waiting, std::uint64_t seq);
 
   const ServerOptions& options_;
   JobStore& store_;

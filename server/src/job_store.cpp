@@ -166,9 +166,11 @@ std::vector<StoredJob> JobStore::all() const {
 
 std::vector<StoredJob> JobStore::unfinished() const {
   const std::lock_guard lock(mutex_);
-  Statement s(db_, (std::string("SELECT ") + kColumns +
-                    " FROM jobs WHERE state IN ('queued', 'running', 'paused') ORDER BY seq")
-                       .c_str());
+  Statement s(
+      db_,
+      (std::string("SELECT ") + kColumns +
+       " FROM jobs WHERE state IN ('queued', 'running', 'paused', 'awaiting-canvas') ORDER BY seq")
+          .c_str());
   std::vector<StoredJob> out;
   while (s.step())
     out.push_back(row(s));
@@ -179,7 +181,7 @@ void JobStore::visit_newest(std::optional<protocol::JobState> state,
                             const std::function<bool(const protocol::Job&)>& visit) const {
   const std::lock_guard lock(mutex_);
   Statement s(db_, state ? "SELECT doc FROM jobs WHERE state = ?1 OR state IN ('queued', "
-                           "'running', 'paused') ORDER BY seq DESC"
+                           "'running', 'paused', 'awaiting-canvas') ORDER BY seq DESC"
                          : "SELECT doc FROM jobs ORDER BY seq DESC");
   if (state) s.bind(1, std::string(protocol::to_string(*state)));
   while (s.step()) {

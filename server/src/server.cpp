@@ -33,7 +33,8 @@ struct Server::Impl {
              options.jobs.seq_reservation_block},
             options.jobs.replay_bytes),
         jobs(options, store, hub, metrics),
-        router(options, jobs, metrics),
+        captures(options, hub),
+        router(options, jobs, metrics, &captures),
         ioc(std::max(1, options.io_threads)),
         ctx(options, router, hub, metrics, connections),
         listener(std::make_shared<Listener>(
@@ -45,6 +46,7 @@ struct Server::Impl {
   JobStore store;
   EventHub hub;
   JobManager jobs;
+  Captures captures;
   Router router;
   ConnectionRegistry connections;
   net::io_context ioc;
