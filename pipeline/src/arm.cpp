@@ -107,6 +107,9 @@ class SimulatedArm final : public Arm, public SessionRecording {
   void set_canvas_camera(std::unique_ptr<robot::Camera> camera) override {
     canvas_.set_camera(std::move(camera));
   }
+  void set_canvas_colour_model(std::optional<perception::ColourModel> model) override {
+    canvas_.set_colour_model(std::move(model));
+  }
   [[nodiscard]] std::optional<cv::Mat> simulated_canvas() const override {
     return current().canvas_truth();
   }
@@ -208,6 +211,9 @@ class RealArm final : public Arm {
   void set_canvas_camera(std::unique_ptr<robot::Camera> camera) override {
     canvas_.set_camera(std::move(camera));
   }
+  void set_canvas_colour_model(std::optional<perception::ColourModel> model) override {
+    canvas_.set_colour_model(std::move(model));
+  }
   [[nodiscard]] const CanvasPhotoOptions& canvas_photo_options() const override {
     return canvas_.options();
   }
@@ -232,6 +238,10 @@ std::shared_ptr<Arm> connected(std::shared_ptr<Arm> arm) {
 
 void Arm::set_canvas_camera(std::unique_ptr<robot::Camera> /*camera*/) {
   throw std::logic_error("arm '" + spec() + "' takes no canvas camera");
+}
+
+void Arm::set_canvas_colour_model(std::optional<perception::ColourModel> model) {
+  if (model) model->validate();
 }
 
 const CanvasPhotoOptions& Arm::canvas_photo_options() const {

@@ -36,7 +36,10 @@ class ArmCanvas {
   [[nodiscard]] CanvasView photograph() {
     const std::lock_guard lock(mutex_);
     if (!camera_) throw std::logic_error("no canvas camera is set");
-    return canvas_from_photo(camera_->capture().image, inbox_.options()).view;
+    return canvas_from_photo(camera_->capture().image, inbox_.photo_options()).view;
+  }
+  void set_colour_model(std::optional<perception::ColourModel> model) {
+    inbox_.set_colour_model(std::move(model));
   }
 
  private:

@@ -49,12 +49,26 @@ LocatedCanvasPhoto canvas_from_photo(const cv::Mat& photo, const CanvasPhotoOpti
   const perception::CanvasLocation location = perception::locate_canvas(bgr, locate);
   perception::RectifyCanvasOptions rectify;
   rectify.px_per_mm = options.px_per_mm;
+  rectify.colour_model = options.colour_model;
   LocatedCanvasPhoto out;
   out.view = {perception::rectify_canvas(bgr, location, options.layout, rectify),
               options.px_per_mm};
   out.photo = bgr;
   out.reprojection_rms_px = location.reprojection_rms_px;
   return out;
+}
+
+CanvasPhotoOptions CanvasInbox::photo_options() const {
+  CanvasPhotoOptions o = options_;
+  const std::lock_guard lock(mutex_);
+  o.colour_model = colour_model_;
+  return o;
+}
+
+void CanvasInbox::set_colour_model(std::optional<perception::ColourModel> model) {
+  if (model) model->validate();
+  const std::lock_guard lock(mutex_);
+  colour_model_ = std::move(model);
 }
 
 void CanvasInbox::open(int round) {
@@ -76,7 +90,7 @@ std::optional<int> CanvasInbox::waiting_for() const {
 
 LocatedCanvasPhoto CanvasInbox::offer(const cv::Mat& photo) {
   if (!waiting_for()) throw NoCanvasRequested("no job is waiting for a canvas photo");
-  LocatedCanvasPhoto located = canvas_from_photo(photo, options_);
+  LocatedCanvasPhoto located = canvas_from_photo(photo, photo_options());
   {
     const std::lock_guard lock(mutex_);
     // The stage may have given up while the photo was being located.

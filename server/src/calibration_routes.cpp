@@ -2,6 +2,7 @@
 
 #include <boost/beast/http/field.hpp>
 #include <charconv>
+#include <cstdio>
 #include <map>
 #include <opencv2/imgcodecs.hpp>
 
@@ -305,10 +306,20 @@ Reply method_not_allowed(const std::string& instance, const std::string& allow) 
 }  // namespace
 
 CalibrationRoutes::CalibrationRoutes(const std::filesystem::path& data_dir,
-                                     CalibrationLimits limits)
-    : limits_(limits) {
+                                     std::shared_ptr<pipeline::Arm> arm, CalibrationLimits limits)
+    : limits_(limits), arm_(std::move(arm)) {
   std::filesystem::create_directories(data_dir);
   store_ = std::make_unique<CalibrationStore>(data_dir / "easel.db");
+  if (!arm_) return;
+  if (const auto colour = store_->latest("colour")) {
+    try {
+      arm_->set_canvas_colour_model(perception::parse_colour_calibration(colour->file).model);
+    } catch (const std::exception& e) {
+      // A record the server itself wrote should parse; if not, the photos go uncorrected.
+      std::fprintf(stderr, "easel: colour calibration %lld not applied: %s\n",
+                   static_cast<long long>(colour->id), e.what());
+    }
+  }
 }
 
 nlohmann::json CalibrationRoutes::latest() const {
@@ -392,6 +403,9 @@ Reply CalibrationRoutes::run(const Request& req, const std::string& kind,
     return refused(instance, kind, e.what());
   }
   const CalibrationRecord record = store_->insert(kind, c.summary, c.file_name, c.file);
+  if (kind == "colour" && arm_) {
+    arm_->set_canvas_colour_model(perception::parse_colour_calibration(c.file).model);
+  }
   Reply r = json_reply(201, record_json(record));
   r.headers.emplace_back("Location", "/v1/calibrations/" + std::to_string(record.id));
   return r;

@@ -39,8 +39,11 @@ struct CalibrationLimits {
 
 class CalibrationRoutes {
  public:
-  /// Opens the records in `data_dir`/easel.db.
-  CalibrationRoutes(const std::filesystem::path& data_dir, CalibrationLimits limits = {});
+  /// Opens the records in `data_dir`/easel.db. With an `arm`, its canvas photos are
+  /// colour-corrected by the latest colour calibration: the stored one from the start, each new one
+  /// from when it is posted.
+  CalibrationRoutes(const std::filesystem::path& data_dir,
+                    std::shared_ptr<pipeline::Arm> arm = nullptr, CalibrationLimits limits = {});
 
   /// The reply for a /v1/calibrations request, or nullopt when `path` is not one.
   [[nodiscard]] std::optional<Reply> handle(const Request& req, const std::string& path,
@@ -53,6 +56,7 @@ class CalibrationRoutes {
                           const std::string& instance) const;
 
   CalibrationLimits limits_;
+  std::shared_ptr<pipeline::Arm> arm_;
   std::unique_ptr<CalibrationStore> store_;
   mutable std::mutex running_;
 };

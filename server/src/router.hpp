@@ -38,7 +38,7 @@ class Router {
         metrics_(metrics),
         captures_(captures),
         static_files_(options.dashboard, dashboard_bootstrap(options)),
-        calibrations_(std::make_shared<CalibrationRoutes>(options.data_dir)) {}
+        calibrations_(std::make_shared<CalibrationRoutes>(options.data_dir, options.arm)) {}
 
   [[nodiscard]] Reply handle(const Request& req) const;
   /// For a WebSocket upgrade request: the stream to attach, or the reply refusing it.

@@ -79,6 +79,41 @@ TEST(CanvasInbox, HandsAnOfferedPhotoToTheWaitingStageOnly) {
   EXPECT_THROW((void)inbox.offer(photo), NoCanvasRequested);
 }
 
+TEST(CanvasInbox, ColourCorrectsPhotosWithTheColourModelLastSet) {
+  const CanvasPhotoOptions o = options();
+  cv::Mat canvas(600, 800, CV_8UC3, cv::Scalar(250, 250, 250));
+  cv::rectangle(canvas, cv::Rect(100, 100, 300, 200), cv::Scalar(40, 60, 190), -1);
+  const cv::Mat photo = photo_of_sheet(o, canvas);
+  perception::ColourModel model;
+  model.gamma = 2.0;
+  model.matrix = cv::Matx43d(0.9, 0.1, 0.0, 0.05, 0.8, 0.1, 0.0, 0.1, 0.9, 0.02, 0.0, 0.01);
+  CanvasPhotoOptions corrected = o;
+  corrected.colour_model = model;
+  const cv::Mat plain_view = canvas_from_photo(photo, o).view.bgr;
+  const cv::Mat corrected_view = canvas_from_photo(photo, corrected).view.bgr;
+  cv::Mat diff;
+  cv::absdiff(plain_view, corrected_view, diff);
+  ASSERT_GT(cv::mean(diff)[1], 2.0) << "the model is not the identity";
+
+  CanvasInbox inbox(o);
+  auto offered = [&] {
+    inbox.open(1);
+    return inbox.offer(photo).view.bgr;
+  };
+  cv::absdiff(offered(), plain_view, diff);
+  EXPECT_EQ(cv::norm(diff, cv::NORM_INF), 0.0) << "no model until one is set";
+  inbox.set_colour_model(model);
+  EXPECT_TRUE(inbox.photo_options().colour_model.has_value());
+  cv::absdiff(offered(), corrected_view, diff);
+  EXPECT_EQ(cv::norm(diff, cv::NORM_INF), 0.0);
+  inbox.set_colour_model(std::nullopt);
+  cv::absdiff(offered(), plain_view, diff);
+  EXPECT_EQ(cv::norm(diff, cv::NORM_INF), 0.0);
+
+  model.gamma = 0.0;
+  EXPECT_THROW(inbox.set_colour_model(model), std::invalid_argument);
+}
+
 TEST(CanvasSource, NamesRoundTripAndUnknownOnesAreNamed) {
   for (const auto s :
        {CanvasSource::none, CanvasSource::rendered, CanvasSource::camera, CanvasSource::posted}) {

@@ -10,6 +10,7 @@
 #include "easel/perception/canvas_markers.hpp"
 #include "easel/perception/colour_calibration.hpp"
 #include "easel/perception/stereo_calibration.hpp"
+#include "easel/pipeline/arm.hpp"
 #include "easel/testing/chessboard_rig.hpp"
 #include "easel/testing/colour_cast.hpp"
 #include "server_fixture.hpp"
@@ -99,6 +100,38 @@ TEST_F(CalibrationsTest, StereoAndColourAreRecordedShownByRobotAndSurviveARestar
   const auto one =
       http_request(port_, "GET", "/v1/calibrations/" + std::to_string(s["id"].get<int>()));
   EXPECT_EQ(one.json()["summary"], s["summary"]);
+}
+
+TEST_F(CalibrationsTest, TheLatestColourCalibrationCorrectsTheArmsCanvasPhotos) {
+  stop();
+  ServerOptions o = options();
+  o.arm = pipeline::make_arm("sim?canvas=posted");
+  const std::shared_ptr<pipeline::Arm> arm = o.arm;
+  ASSERT_NE(arm->canvas_inbox(), nullptr);
+  start(o);
+  EXPECT_FALSE(arm->canvas_inbox()->photo_options().colour_model.has_value());
+
+  const auto colour = post_form(port_, "/v1/calibrations/colour",
+                                {{"image", png(cast_chart_photo()), "image/png", "chart.png"}});
+  ASSERT_EQ(colour.status, 201) << colour.body;
+  const auto file = http_request(
+      port_, "GET", "/v1/calibrations/" + std::to_string(colour.json()["id"].get<int>()) + "/file");
+  ASSERT_EQ(file.status, 200);
+  const perception::ColourModel posted = perception::parse_colour_calibration(file.body).model;
+  const auto in_force = arm->canvas_inbox()->photo_options().colour_model;
+  ASSERT_TRUE(in_force.has_value()) << "a new colour calibration applies at once";
+  EXPECT_EQ(in_force->gamma, posted.gamma);
+  EXPECT_EQ(in_force->matrix, posted.matrix);
+
+  // A restarted server (a fresh arm) takes the stored one.
+  stop();
+  o = options();
+  o.arm = pipeline::make_arm("sim?canvas=posted");
+  const std::shared_ptr<pipeline::Arm> fresh = o.arm;
+  start(o);
+  const auto restored = fresh->canvas_inbox()->photo_options().colour_model;
+  ASSERT_TRUE(restored.has_value());
+  EXPECT_EQ(restored->matrix, posted.matrix);
 }
 
 TEST_F(CalibrationsTest, FailuresAreProblemsNamingThePart) {

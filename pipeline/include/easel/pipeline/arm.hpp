@@ -49,6 +49,12 @@ class Arm {
   /// Photographs the canvas with `camera` from now on (canvas_source() becomes `camera`). Throws
   /// std::invalid_argument for a null camera, std::logic_error for an arm that takes none.
   virtual void set_canvas_camera(std::unique_ptr<robot::Camera> camera);
+  /// Colour-corrects the canvas photos (camera or posted) located from now on with a ColorChecker
+  /// calibration's model, so they are compared with the target in the same colour space; none =
+  /// the markers' white/black correction alone. Thread-safe. Ignored by an arm without photos
+  /// (the simulator's rendered canvas has no camera colour cast). Throws std::invalid_argument for
+  /// a bad model.
+  virtual void set_canvas_colour_model(std::optional<perception::ColourModel> model);
   /// The markers around the canvas (its size from the scene or studio file) and the resolution
   /// photos are rectified at.
   [[nodiscard]] virtual const CanvasPhotoOptions& canvas_photo_options() const;

@@ -16,6 +16,7 @@
 #include <string>
 
 #include "easel/perception/canvas_markers.hpp"
+#include "easel/perception/colour_calibration.hpp"
 
 namespace easel::pipeline {
 
@@ -42,6 +43,10 @@ struct CanvasPhotoOptions {
   /// Smaller photos are refused: the markers' cells must span a few pixels for the 1 mm figure.
   int min_width = 320;
   int min_height = 240;
+  /// The camera's colour correction from a ColorChecker calibration (perception/
+  /// colour_calibration.hpp), applied before the markers' white/black correction so the photo and
+  /// the target are compared in the same colour space; none = the markers' correction alone.
+  std::optional<perception::ColourModel> colour_model = std::nullopt;
 };
 
 struct LocatedCanvasPhoto {
@@ -73,9 +78,15 @@ class NoCanvasRequested : public std::logic_error {
 /// offering thread, so a photo without markers is refused to the one who sent it.
 class CanvasInbox {
  public:
-  explicit CanvasInbox(CanvasPhotoOptions options) : options_(std::move(options)) {}
+  explicit CanvasInbox(CanvasPhotoOptions options)
+      : options_(std::move(options)), colour_model_(options_.colour_model) {}
 
+  /// The layout and limits; colour_model is the one given at construction (see photo_options()).
   [[nodiscard]] const CanvasPhotoOptions& options() const { return options_; }
+  /// The options photos are located with now: options() with the colour model last set.
+  [[nodiscard]] CanvasPhotoOptions photo_options() const;
+  /// Colour-corrects photos located from now on (a new colour calibration); none = markers only.
+  void set_colour_model(std::optional<perception::ColourModel> model);
   /// The paint stage waits for the photo of `round` from now on (drops any older photo).
   void open(int round);
   /// It no longer waits; a photo offered later is refused.
@@ -94,6 +105,7 @@ class CanvasInbox {
   std::condition_variable arrived_;
   std::optional<int> round_;
   std::optional<LocatedCanvasPhoto> photo_;
+  std::optional<perception::ColourModel> colour_model_;  // guarded by mutex_
 };
 
 }  // namespace easel::pipeline
