@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <map>
 #include <opencv2/imgcodecs.hpp>
+#include <stdexcept>
 
 #include "easel/perception/canvas_markers.hpp"
 #include "easel/perception/colour_calibration.hpp"
@@ -311,13 +312,15 @@ CalibrationRoutes::CalibrationRoutes(const std::filesystem::path& data_dir,
   std::filesystem::create_directories(data_dir);
   store_ = std::make_unique<CalibrationStore>(data_dir / "easel.db");
   if (!arm_) return;
-  if (const auto colour = store_->latest("colour")) {
+  if (const auto latest = store_->latest("colour")) {
     try {
+      const auto colour = store_->get(latest->id);  // latest() leaves the file out
+      if (!colour) throw std::runtime_error("the record is gone");
       arm_->set_canvas_colour_model(perception::parse_colour_calibration(colour->file).model);
     } catch (const std::exception& e) {
       // A record the server itself wrote should parse; if not, the photos go uncorrected.
       std::fprintf(stderr, "easel: colour calibration %lld not applied: %s\n",
-                   static_cast<long long>(colour->id), e.what());
+                   static_cast<long long>(latest->id), e.what());
     }
   }
 }
