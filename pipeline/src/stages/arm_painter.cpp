@@ -69,6 +69,8 @@ cv::Mat ArmPainter::round_bgr(int round) {
         return end_feedback(e.what());
       }
     case CanvasSource::posted:
+      // After the last round no photo is needed: nothing would be planned from it.
+      if (round + 1 >= options_.total_rounds) break;
       if (auto view = await_posted_canvas(round + 1)) return to_target_grid(*view);
       return end_feedback("no canvas photo was posted within " +
                           std::to_string(options_.canvas_wait.count() / 1000) + " s");

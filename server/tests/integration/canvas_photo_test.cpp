@@ -171,22 +171,25 @@ TEST_F(CanvasPhotoTest, APostedObliquePhotoIsWhatTheNextRoundIsPlannedFrom) {
   EXPECT_EQ(received.at("round"), 1);
   EXPECT_EQ(received.at("width"), 1280);
 
-  // Round 1 is painted; the job asks for the photo after it, which it also gets.
-  EXPECT_EQ(next_request(ws, seen).at("round"), 2);
-  ASSERT_EQ(post_photo(id, png(oblique_photo(camera, *arm_->simulated_canvas(), 12))).status, 202);
+  // Round 1, the last, is painted; nothing would be planned from a photo after it, so the job
+  // finishes without asking for one.
   (void)ws.read_until(
       [](const nlohmann::json& e) { return e.at("type") == "job" && e.at("state") == "succeeded"; },
       seen, 120s);
   std::vector<std::string> states;
+  int requests = 0;
   for (const auto& m : seen) {
-    if (!m.binary && m.json().at("type") == "job") states.push_back(m.json().at("state"));
+    if (m.binary) continue;
+    if (m.json().at("type") == "job") states.push_back(m.json().at("state"));
+    if (m.json().at("type") == "canvas-requested") ++requests;
   }
   EXPECT_THAT(states, ::testing::Contains("awaiting-canvas"));
+  EXPECT_EQ(requests, 1);
 
   const auto execution = nlohmann::json::parse(
       http_request(port_, "GET", "/v1/jobs/" + id + "/artifacts/execution.json").body);
   EXPECT_EQ(execution.at("canvas_source"), "posted");
-  EXPECT_EQ(execution.at("canvas_photos"), 2);
+  EXPECT_EQ(execution.at("canvas_photos"), 1);
   const auto feedback = nlohmann::json::parse(
       http_request(port_, "GET", "/v1/jobs/" + id + "/artifacts/feedback.json").body);
   ASSERT_EQ(feedback.at("rounds").size(), 2U);
