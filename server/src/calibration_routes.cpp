@@ -293,17 +293,6 @@ std::optional<std::int64_t> parse_id(const std::string& s) {
   return v;
 }
 
-Reply not_found(const std::string& instance, const std::string& detail) {
-  return problem_reply(404, "not-found", "Not found", detail, instance);
-}
-
-Reply method_not_allowed(const std::string& instance, const std::string& allow) {
-  Reply r = problem_reply(405, "method-not-allowed", "Method not allowed",
-                          "this resource supports " + allow, instance);
-  r.headers.emplace_back("Allow", allow);
-  return r;
-}
-
 }  // namespace
 
 CalibrationRoutes::CalibrationRoutes(const std::filesystem::path& data_dir,

@@ -48,4 +48,17 @@ inline Reply problem_reply(int status, const std::string& slug, const std::strin
   return problem_reply(protocol::make_problem(status, slug, title, detail), instance);
 }
 
+inline Reply not_found(const std::string& instance,
+                       const std::string& detail = "no such resource") {
+  return problem_reply(404, "not-found", "Not found", detail, instance);
+}
+
+/// 405 with the Allow header (`allow`: e.g. "GET, POST").
+inline Reply method_not_allowed(const std::string& instance, const std::string& allow) {
+  Reply r = problem_reply(405, "method-not-allowed", "Method not allowed",
+                          "this resource supports " + allow, instance);
+  r.headers.emplace_back("Allow", allow);
+  return r;
+}
+
 }  // namespace easel::server

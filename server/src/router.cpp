@@ -82,17 +82,6 @@ std::string fnv1a(std::string_view bytes, std::uint64_t h = 1469598103934665603U
   return buf;
 }
 
-Reply not_found(const std::string& instance, const std::string& detail = "no such resource") {
-  return problem_reply(404, "not-found", "Not found", detail, instance);
-}
-
-Reply method_not_allowed(const std::string& instance, const std::string& allow) {
-  Reply r = problem_reply(405, "method-not-allowed", "Method not allowed",
-                          "this resource supports " + allow, instance);
-  r.headers.emplace_back("Allow", allow);
-  return r;
-}
-
 Reply unprocessable(const std::string& instance, const std::string& field,
                     const std::string& reason) {
   auto p = protocol::make_problem(422, "invalid-input", "Invalid job input", field + ": " + reason);

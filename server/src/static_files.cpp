@@ -27,10 +27,6 @@ bool plain_byte(char c) {
          c == '-' || c == '.';
 }
 
-Reply not_found(const std::string& instance, const std::string& detail) {
-  return problem_reply(404, "not-found", "Not found", detail, instance);
-}
-
 // Size and modification time identify a version of a file well enough for revalidation, and cost
 // no read of the file.
 std::string entity_tag(std::uintmax_t size, fs::file_time_type mtime) {

@@ -5,6 +5,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "disc_target_stages.hpp"
 #include "easel/protocol/event.hpp"
 #include "easel/testing/disc_target.hpp"
 #include "server_fixture.hpp"
@@ -13,32 +14,6 @@ namespace easel::server::testing {
 namespace {
 
 using namespace std::chrono_literals;
-
-/// What segment and colours would leave: a two-colour disc (mask.png, labels.png, palette.json).
-class DiscTargetStage final : public pipeline::Stage {
- public:
-  [[nodiscard]] std::string name() const override { return "target"; }
-  nlohmann::json configure(const nlohmann::json&) override { return nlohmann::json::object(); }
-  void run(pipeline::StageContext& ctx) override {
-    const auto target = easel::testing::disc_target();
-    ctx.write_image("mask.png", target.mask);
-    ctx.write_image("labels.png", target.labels);
-    ctx.write_json("palette.json", target.palette);
-  }
-};
-
-StageFactory arm_stages() {
-  return [] {
-    pipeline::StageList list;
-    list.push_back(std::make_unique<DiscTargetStage>());
-    for (auto& s : pipeline::default_stages()) {
-      if (s->name() == "orientation" || s->name() == "plan" || s->name() == "paint") {
-        list.push_back(std::move(s));
-      }
-    }
-    return list;
-  };
-}
 
 // Fine brushes: a few hundred strokes, so the job is still painting when a pause or a cancel
 // sent after the third stroke arrives.
@@ -50,7 +25,7 @@ class ArmServerTest : public ServerTest {
  protected:
   void SetUp() override {
     auto o = options();
-    o.stages = arm_stages();
+    o.stages = disc_target_painting_stages();
     o.arm = pipeline::make_arm(
         "sim:" + (easel::testing::source_dir() / "assets/studio/scene.json").string());
     arm_ = o.arm;

@@ -9,6 +9,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "disc_target_stages.hpp"
 #include "easel/perception/canvas_markers.hpp"
 #include "easel/pipeline/arm.hpp"
 #include "easel/sim/canvas_camera.hpp"
@@ -20,31 +21,6 @@ namespace easel::server::testing {
 namespace {
 
 using namespace std::chrono_literals;
-
-class DiscTargetStage final : public pipeline::Stage {
- public:
-  [[nodiscard]] std::string name() const override { return "target"; }
-  nlohmann::json configure(const nlohmann::json&) override { return nlohmann::json::object(); }
-  void run(pipeline::StageContext& ctx) override {
-    const auto target = easel::testing::disc_target();
-    ctx.write_image("mask.png", target.mask);
-    ctx.write_image("labels.png", target.labels);
-    ctx.write_json("palette.json", target.palette);
-  }
-};
-
-StageFactory painting_stages() {
-  return [] {
-    pipeline::StageList list;
-    list.push_back(std::make_unique<DiscTargetStage>());
-    for (auto& s : pipeline::default_stages()) {
-      if (s->name() == "orientation" || s->name() == "plan" || s->name() == "paint") {
-        list.push_back(std::move(s));
-      }
-    }
-    return list;
-  };
-}
 
 std::string params(int rounds, double wait_s) {
   return R"({"plan": {"canvas_width_mm": 160.0, "canvas_height_mm": 120.0, "radii_mm": [6.0]},
@@ -103,7 +79,7 @@ class CanvasPhotoTest : public ServerTest {
   void SetUp() override {
     scene_file_ = easel::testing::source_dir() / "assets/studio/scene.json";
     auto o = options();
-    o.stages = painting_stages();
+    o.stages = disc_target_painting_stages();
     o.arm = pipeline::make_arm("sim:" + scene_file_.string() + "?canvas=posted");
     arm_ = o.arm;
     start(std::move(o));
