@@ -31,6 +31,9 @@ trap live_server_cleanup EXIT
 start_live_server() {
   local easel="$1"
   shift
+  # The log exists before the server is started: the background job may open it only after the
+  # first read below, and under `set -e` a failing sed there ends the calling test.
+  : >"$LIVE_DIR/server.log"
   "$easel" serve --port 0 --data-dir "$LIVE_DIR/data" "$@" 2>"$LIVE_DIR/server.log" &
   LIVE_PID=$!
   local port=""
