@@ -18,6 +18,7 @@ namespace {
 
 using easel::testing::cli::Outcome;
 using easel::testing::cli::run_cli;
+using easel::testing::cli::run_shell;
 
 constexpr const char* kNoGl = "EASEL_EGL_LIBRARY=/nonexistent/libEGL-not-here.so.1 ";
 
@@ -26,17 +27,8 @@ constexpr const char* kNoGl = "EASEL_EGL_LIBRARY=/nonexistent/libEGL-not-here.so
   if (!probe.available) GTEST_SKIP() << "no renderer here: " << probe.reason
 
 Outcome run_cli_without_gl(const std::string& args) {
-  // run_cli prefixes the binary's path; the variable goes in front of the whole command line.
-  const std::string cmd = std::string(kNoGl) + EASEL_CLI_PATH + " " + args + " 2>&1";
-  Outcome o;
-  FILE* pipe = ::popen(cmd.c_str(), "r");
-  if (pipe == nullptr) return o;
-  std::array<char, 4096> buf{};
-  while (std::fgets(buf.data(), buf.size(), pipe) != nullptr)
-    o.output += buf.data();
-  const int status = ::pclose(pipe);
-  o.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return o;
+  // The variable goes in front of the whole command line.
+  return run_shell(std::string(kNoGl) + EASEL_CLI_PATH + " " + args);
 }
 
 TEST(CliScene, EvalScenesMeetsTheBoundOnTheVaseBallAndBottle) {

@@ -16,8 +16,9 @@ struct Outcome {
   std::string output;  // stdout and stderr
 };
 
-inline Outcome run_cli(const std::string& args) {
-  const std::string cmd = std::string(EASEL_CLI_PATH) + " " + args + " 2>&1";
+/// Runs a shell command line, stdout and stderr together.
+inline Outcome run_shell(const std::string& command_line) {
+  const std::string cmd = command_line + " 2>&1";
   Outcome o;
   FILE* pipe = ::popen(cmd.c_str(), "r");
   if (pipe == nullptr) return o;
@@ -27,6 +28,10 @@ inline Outcome run_cli(const std::string& args) {
   const int status = ::pclose(pipe);
   o.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return o;
+}
+
+inline Outcome run_cli(const std::string& args) {
+  return run_shell(std::string(EASEL_CLI_PATH) + " " + args);
 }
 
 inline std::string sample(const std::string& name) {
