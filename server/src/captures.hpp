@@ -62,7 +62,6 @@ class Captures {
   std::mutex camera_mutex_;  // one capture at a time
   std::unique_ptr<robot::StereoCamera> camera_;
   mutable std::mutex store_mutex_;  // the captures directory
-  std::uint64_t counter_ = 0;
 };
 
 /// Capture ids are 32 lower-case hex digits, like job ids.

@@ -11,6 +11,7 @@
 #include <set>
 #include <sstream>
 #include <stdexcept>
+#include <string_view>
 #include <vector>
 
 namespace easel::sim {
@@ -32,7 +33,8 @@ class CapturingOutput final : public console_bridge::OutputHandler {
 // urdfdom links the parsed links and joints with shared_ptrs before it checks that they form a
 // tree with one root; when that check fails it returns null and the cycles it made leak (found by
 // fuzz/urdf_fuzz.cpp: a joint making the root a child again). So the joint graph is checked here
-// first: every joint's links exist, no link has two parent joints, exactly one link has none.
+// first: every joint names a parent and a child link, different and existing, no link has two
+// parent joints, exactly one link has none.
 // Malformed elements are left to urdfdom, which refuses them before linking anything.
 void check_joint_graph(const std::string& urdf_text) {
   TiXmlDocument doc;
@@ -50,8 +52,17 @@ void check_joint_graph(const std::string& urdf_text) {
     const char* name = j->Attribute("name");
     const char* parent = p ? p->Attribute("link") : nullptr;
     const char* child = c ? c->Attribute("link") : nullptr;
-    if (!name || !parent || !child) return;
+    if (!name) return;  // urdfdom refuses an unnamed joint before linking anything
     const std::string where = std::string("joint '") + name + "'";
+    // urdfdom takes a joint without a parent or child link when it parses it and refuses it only
+    // while linking the tree, after the joints before it (by name) were linked: with a joint
+    // whose parent is its own child among those, the cycle leaked (fuzz/urdf_fuzz.cpp).
+    if (!parent) throw std::invalid_argument(where + ": no parent link given");
+    if (!child) throw std::invalid_argument(where + ": no child link given");
+    if (std::string_view(parent) == child) {
+      throw std::invalid_argument(where + ": its parent and child are the same link '" +
+                                  std::string(child) + "'");
+    }
     if (!links.contains(parent))
       throw std::invalid_argument(where + ": no parent link '" + parent + "'");
     if (!links.contains(child))
@@ -72,6 +83,50 @@ void check_joint_graph(const std::string& urdf_text) {
     throw std::invalid_argument(
         "URDF needs exactly one root link (a link no joint has as child); " +
         (roots.empty() ? std::string("every link has a parent (a loop)") : "found " + list));
+  }
+}
+
+// TinyXML 2.6 (urdfdom's XML parser, and ours in check_joint_graph) steps over a UTF-8 lead byte's
+// whole sequence without looking at the bytes it skips: a sequence cut short by the end of the text
+// jumps over the terminating NUL and reads on past the buffer (found by fuzz/urdf_fuzz.cpp as an
+// ASan heap-buffer-overflow inside TiXmlBase::ReadName). So the text must be well-formed UTF-8 (RFC
+// 3629) without NUL bytes before either parser sees it; XML text has to be that anyway.
+void check_utf8(const std::string& text) {
+  const auto* bytes = reinterpret_cast<const unsigned char*>(text.data());
+  const std::size_t n = text.size();
+  const auto refuse = [](std::size_t at, const char* what) {
+    throw std::invalid_argument("URDF is not UTF-8 text: " + std::string(what) + " at byte " +
+                                std::to_string(at));
+  };
+  for (std::size_t i = 0; i < n;) {
+    const unsigned char c = bytes[i];
+    if (c == 0) refuse(i, "a NUL byte");
+    if (c < 0x80) {
+      ++i;
+      continue;
+    }
+    std::size_t length = 0;
+    unsigned char low = 0x80, high = 0xBF;  // the allowed range of the second byte
+    if (c >= 0xC2 && c <= 0xDF) {
+      length = 2;
+    } else if (c >= 0xE0 && c <= 0xEF) {
+      length = 3;
+      if (c == 0xE0) low = 0xA0;   // no overlong forms
+      if (c == 0xED) high = 0x9F;  // no surrogates
+    } else if (c >= 0xF0 && c <= 0xF4) {
+      length = 4;
+      if (c == 0xF0) low = 0x90;
+      if (c == 0xF4) high = 0x8F;  // nothing above U+10FFFF
+    } else {
+      refuse(i, "an invalid lead byte");
+    }
+    if (n - i < length) refuse(i, "a sequence cut short by the end of the text");
+    for (std::size_t k = 1; k < length; ++k) {
+      const unsigned char b = bytes[i + k];
+      const bool ok = k == 1 ? (b >= low && b <= high) : (b >= 0x80 && b <= 0xBF);
+      if (!ok) refuse(i, "an incomplete sequence");
+    }
+    i += length;
   }
 }
 
@@ -305,6 +360,7 @@ int RobotModel::joint_index(const std::string& joint_name) const {
 
 RobotModel parse_robot_model(const std::string& urdf_text, const fs::path& urdf_dir,
                              const RobotLoadOptions& options) {
+  check_utf8(urdf_text);
   check_joint_graph(urdf_text);
   urdf::ModelInterfaceSharedPtr parsed;
   std::string errors;

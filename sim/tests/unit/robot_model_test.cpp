@@ -122,6 +122,44 @@ TEST_F(RobotModelTest, LoopThroughTheRootIsRejectedWithoutLeaking) {
   EXPECT_NE(d.find("nowhere"), std::string::npos) << d;
 }
 
+// A joint whose parent is its own child, then (by name) a joint without a parent: urdfdom parses
+// both, links the first into a cycle, refuses the second while linking, and the cycle leaked
+// (found by fuzz/urdf_fuzz.cpp; the ASan build checks the leak).
+TEST_F(RobotModelTest, AJointOntoItselfOrWithoutParentIsRejectedWithoutLeaking) {
+  const std::string self_then_orphan =
+      R"(<robot name="r"><link name="a"/><link name="b"/>)"
+      R"(<joint name="j1" type="fixed"><parent link="a"/><child link="b"/></joint>)"
+      R"(<joint name="j2" type="fixed"><parent link="b"/><child link="b"/></joint>)"
+      R"(<joint name="j3" type="fixed"></joint></robot>)";
+  const std::string e = error_of(self_then_orphan);
+  EXPECT_NE(e.find("j2"), std::string::npos) << e;
+  EXPECT_NE(e.find("same link 'b'"), std::string::npos) << e;
+
+  const std::string orphan =
+      R"(<robot name="r"><link name="a"/><link name="b"/>)"
+      R"(<joint name="j1" type="fixed"><parent link="a"/><child link="b"/></joint>)"
+      R"(<joint name="j3" type="fixed"><child link="b"/></joint></robot>)";
+  const std::string o = error_of(orphan);
+  EXPECT_NE(o.find("joint 'j3': no parent link"), std::string::npos) << o;
+}
+
+// TinyXML skips a UTF-8 lead byte's whole sequence unchecked: one cut short by the end of the text
+// made it read past the buffer (found by fuzz/urdf_fuzz.cpp). Such text is refused first.
+TEST_F(RobotModelTest, TextThatIsNotUtf8IsRefusedBeforeAnyXmlParser) {
+  const std::string base = test::three_joint_urdf();
+  const std::string cut = error_of(base + "\xe6");
+  EXPECT_NE(cut.find("not UTF-8"), std::string::npos) << cut;
+  EXPECT_NE(cut.find("cut short"), std::string::npos) << cut;
+  EXPECT_NE(cut.find("byte " + std::to_string(base.size())), std::string::npos) << cut;
+  EXPECT_NE(error_of(base + std::string(1, '\0') + "x").find("NUL"), std::string::npos);
+  EXPECT_NE(error_of("<robot name='\xe6rt'/>").find("incomplete"), std::string::npos);
+  EXPECT_NE(error_of("<robot name='\xc0\x80'/>").find("lead byte"), std::string::npos);
+  // Well-formed multi-byte names still parse (or fail for URDF reasons, not encoding ones).
+  std::string named = base;
+  named.replace(named.find("name=\"base\""), 11, "name=\"b\xc3\xa4se\"");
+  EXPECT_EQ(error_of(named).find("UTF-8"), std::string::npos);
+}
+
 TEST_F(RobotModelTest, MalformedXmlAndBadLimitsAreErrors) {
   EXPECT_FALSE(error_of("<robot name='x'><link name='a'>").empty());
   EXPECT_FALSE(error_of("not xml at all").empty());
