@@ -12,8 +12,9 @@
 //   GET  /v1/calibrations          newest first: {"calibrations": [...]} (?limit=1..1000)
 //   GET  /v1/calibrations/{id}     one record; /v1/calibrations/{id}/file the calibration file
 //
-// A calibration runs on the I/O thread that received it (seconds for a stereo set), one at a
-// time: a second one meanwhile is answered 503 with Retry-After.
+// A calibration runs on the server's blocking pool (HttpSession: runs_long), not on an I/O thread
+// (seconds for a stereo set), one at a time: a second one meanwhile is answered 503 with
+// Retry-After.
 
 #include <boost/beast/http/message.hpp>
 #include <boost/beast/http/string_body.hpp>

@@ -3,6 +3,7 @@
 // connections that graceful shutdown walks.
 
 #include <atomic>
+#include <boost/asio/thread_pool.hpp>
 #include <memory>
 #include <mutex>
 #include <vector>
@@ -51,13 +52,16 @@ class ConnectionRegistry {
 
 struct ServerContext {
   ServerContext(const ServerOptions& o, const Router& r, EventHub& h, Metrics& m,
-                ConnectionRegistry& c)
-      : options(o), router(r), hub(h), metrics(m), connections(c) {}
+                ConnectionRegistry& c, boost::asio::thread_pool& b)
+      : options(o), router(r), hub(h), metrics(m), connections(c), blocking(b) {}
   const ServerOptions& options;
   const Router& router;
   EventHub& hub;
   Metrics& metrics;
   ConnectionRegistry& connections;
+  /// Where the long requests are handled (HttpLimits::blocking_threads, runs_long()).
+  boost::asio::thread_pool& blocking;
+  std::atomic<std::size_t> blocking_requests{0};  ///< waiting or running there
   std::atomic<std::size_t> open_connections{0};
   std::atomic<bool> stopping{false};
 };

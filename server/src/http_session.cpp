@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <boost/asio/dispatch.hpp>
+#include <boost/asio/execution/outstanding_work.hpp>
 #include <boost/asio/post.hpp>
+#include <boost/asio/prefer.hpp>
 #include <boost/beast/core/bind_handler.hpp>
 #include <boost/beast/core/string.hpp>
 #include <boost/beast/http/file_body.hpp>
@@ -153,14 +155,38 @@ void HttpSession::on_body(beast::error_code ec, std::size_t /*bytes*/) {
     r.close = true;
     return send(std::move(r), 11, false);
   }
-  Request req = body_parser_->release();
-  Reply reply;
-  try {
-    reply = ctx_.router.handle(req);
-  } catch (const std::exception& e) {
-    reply = problem_reply(500, "internal", "Internal error", e.what(), target);
+  auto req = std::make_shared<Request>(body_parser_->release());
+  if (!runs_long(*req)) {
+    Reply reply = route(*req);
+    return send(std::move(reply), req->version(), req->keep_alive());
   }
-  send(std::move(reply), req.version(), req.keep_alive());
+  if (ctx_.blocking_requests.fetch_add(1) >= ctx_.options.http.max_blocking_requests) {
+    --ctx_.blocking_requests;
+    auto r = problem_reply(503, "busy", "Server busy",
+                           "already " + std::to_string(ctx_.options.http.max_blocking_requests) +
+                               " uploads, calibrations or captures are being handled; try again",
+                           target);
+    r.headers.emplace_back("Retry-After", "1");
+    return send(std::move(r), req->version(), req->keep_alive());
+  }
+  // The answer comes back to this session's strand; the tracked executor keeps the I/O context
+  // running meanwhile (no operation of the session is pending while the pool works).
+  auto home = net::prefer(stream_.get_executor(), net::execution::outstanding_work.tracked);
+  net::post(ctx_.blocking, [self = shared_from_this(), req, home = std::move(home)]() mutable {
+    Reply reply = self->route(*req);
+    --self->ctx_.blocking_requests;
+    net::post(home, [self, req, reply = std::move(reply)]() mutable {
+      self->send(std::move(reply), req->version(), req->keep_alive());
+    });
+  });
+}
+
+Reply HttpSession::route(const Request& req) const {
+  try {
+    return ctx_.router.handle(req);
+  } catch (const std::exception& e) {
+    return problem_reply(500, "internal", "Internal error", e.what(), std::string(req.target()));
+  }
 }
 
 void HttpSession::send(Reply reply, unsigned version, bool keep_alive) {

@@ -2,7 +2,8 @@
 // One HTTP/1.1 connection (the Beast 1.74 advanced-server shape): a per-connection strand, one
 // outstanding read and one outstanding write, the session kept alive by the handlers it has
 // pending. The header is read first so limits and framing are checked before any body byte is
-// accepted.
+// accepted. Long requests (runs_long) are handled on the blocking pool and answered back on the
+// strand, so the I/O threads never wait on a calibration or an upload's checks.
 
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/beast/core/flat_buffer.hpp>
@@ -29,6 +30,8 @@ class HttpSession final : public Closable, public std::enable_shared_from_this<H
   void on_header(boost::beast::error_code ec, std::size_t bytes);
   void read_body();
   void on_body(boost::beast::error_code ec, std::size_t bytes);
+  /// The router's answer (thread-safe: called on the I/O threads and on the blocking pool).
+  [[nodiscard]] Reply route(const Request& req) const;
   void send(Reply reply, unsigned version, bool keep_alive);
   void on_write(bool close, boost::beast::error_code ec, std::size_t bytes);
   void close_gracefully();

@@ -53,15 +53,28 @@ std::optional<Reply> check_framing(const RequestHeader& h) {
   return std::nullopt;
 }
 
+namespace {
+std::string_view path_of(const RequestHeader& h) {
+  const std::string_view target = h.target();
+  return target.substr(0, target.find('?'));
+}
+// Calibrations upload images too (chessboard pairs, a chart photo), and so does a canvas photo
+// (POST /v1/jobs/{id}/canvas).
+bool is_upload(std::string_view path) {
+  return path == "/v1/jobs" || path.starts_with("/v1/calibrations/") ||
+         (path.starts_with("/v1/jobs/") && path.ends_with("/canvas"));
+}
+}  // namespace
+
+bool runs_long(const RequestHeader& h) {
+  if (h.method() != http::verb::post) return false;
+  const std::string_view path = path_of(h);
+  return is_upload(path) || path == "/v1/captures";
+}
+
 std::size_t body_limit_for(const RequestHeader& h, std::size_t upload_limit,
                            std::size_t small_limit) {
-  const std::string_view target = h.target();
-  const std::string_view path = target.substr(0, target.find('?'));
-  // Calibrations upload images too (chessboard pairs, a chart photo), and so does a canvas photo
-  // (POST /v1/jobs/{id}/canvas).
-  const bool upload = path == "/v1/jobs" || path.starts_with("/v1/calibrations/") ||
-                      (path.starts_with("/v1/jobs/") && path.ends_with("/canvas"));
-  return h.method() == http::verb::post && upload ? upload_limit : small_limit;
+  return h.method() == http::verb::post && is_upload(path_of(h)) ? upload_limit : small_limit;
 }
 
 }  // namespace easel::server

@@ -19,6 +19,12 @@ using RequestHeader = boost::beast::http::request_header<>;
 /// Content-Length or Transfer-Encoding fields, or a Host field missing on HTTP/1.1 or given twice.
 [[nodiscard]] std::optional<Reply> check_framing(const RequestHeader& header);
 
+/// True for the requests whose handling takes long (decoding and checking uploaded images, running
+/// a calibration, capturing from a camera, rectifying a canvas photo): every POST with a body of
+/// pictures and POST /v1/captures. HttpSession hands these to the blocking pool so the I/O threads
+/// keep answering everyone else meanwhile.
+[[nodiscard]] bool runs_long(const RequestHeader& header);
+
 /// The body limit of the route the header asks for.
 [[nodiscard]] std::size_t body_limit_for(const RequestHeader& header, std::size_t upload_limit,
                                          std::size_t small_limit);

@@ -35,8 +35,8 @@ struct Server::Impl {
         jobs(options, store, hub, metrics),
         captures(options, hub),
         router(options, jobs, metrics, &captures),
+        ctx(options, router, hub, metrics, connections, blocking),
         ioc(std::max(1, options.io_threads)),
-        ctx(options, router, hub, metrics, connections),
         listener(std::make_shared<Listener>(
             ioc, net::ip::tcp::endpoint(net::ip::make_address(options.bind_address), options.port),
             ctx)) {}
@@ -49,8 +49,11 @@ struct Server::Impl {
   Captures captures;
   Router router;
   ConnectionRegistry connections;
-  net::io_context ioc;
+  // Declared before ctx, which refers to it; its threads are joined in stop(). Tasks it never ran
+  // are destroyed with it, before ioc, and they hold sessions that use ctx: so ctx outlives both.
+  net::thread_pool blocking{static_cast<std::size_t>(std::max(1, options.http.blocking_threads))};
   ServerContext ctx;
+  net::io_context ioc;
   std::shared_ptr<Listener> listener;
   std::optional<net::executor_work_guard<net::io_context::executor_type>> guard;
   std::vector<std::thread> threads;
@@ -110,6 +113,9 @@ void Server::stop() {
   for (auto& t : d.threads)
     t.join();
   d.threads.clear();
+  // A long request still running finishes (its answer has nowhere to go); queued ones are dropped.
+  d.blocking.stop();
+  d.blocking.join();
 }
 
 }  // namespace easel::server

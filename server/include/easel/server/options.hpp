@@ -23,6 +23,13 @@ struct HttpLimits {
   std::chrono::milliseconds body_timeout{120'000};  ///< reading a request body
   std::chrono::milliseconds write_timeout{30'000};  ///< one HTTP response
   std::size_t max_connections = 1024;  ///< HTTP + WebSocket; beyond it new sockets are closed
+  /// Threads that handle the long requests (uploads, calibrations, captures, canvas photos) so
+  /// that the I/O threads never wait on them: health checks, reads and event streams stay prompt
+  /// while a stereo calibration runs for seconds.
+  int blocking_threads = 2;
+  /// Long requests waiting or running in that pool at once; one more is answered 503 with
+  /// Retry-After instead of queueing without bound.
+  std::size_t max_blocking_requests = 32;
 };
 
 struct WebSocketLimits {
