@@ -99,7 +99,8 @@ void chain(benchmark::State& state, int threads) {
   for (auto _ : state) {
     const auto scene = p::compute_disparity(f.left, f.right, o);
     const auto rough = p::subtract_background(scene, model, f.left, f.empty_left, {});
-    const auto trimap = p::make_trimap(rough.mask);
+    const auto trimap =
+        p::make_trimap(rough.mask, {}, {f.left, f.empty_left, rough.background_depth});
     benchmark::DoNotOptimize(trimap.labels.data);
   }
 }
@@ -120,11 +121,38 @@ void BM_BackgroundAndTrimapOnly(benchmark::State& state) {
   const auto scene = p::compute_disparity(f.left, f.right, o);
   for (auto _ : state) {
     const auto rough = p::subtract_background(scene, model, f.left, f.empty_left, {});
-    const auto trimap = p::make_trimap(rough.mask);
+    const auto trimap =
+        p::make_trimap(rough.mask, {}, {f.left, f.empty_left, rough.background_depth});
     benchmark::DoNotOptimize(trimap.labels.data);
   }
 }
 
+// The trimap alone, with and without the empty-scene rule (TrimapOptions::unchanged_delta_e):
+// what the rule costs, as a ratio in the same run.
+void trimap_only(benchmark::State& state, bool with_empty_scene) {
+  cv::setNumThreads(1);
+  const auto& f = frames();
+  const auto o = options();
+  const auto model =
+      p::build_background_model({p::compute_disparity(f.empty_left, f.empty_right, o)});
+  const auto rough =
+      p::subtract_background(p::compute_disparity(f.left, f.right, o), model, f.left, f.empty_left);
+  const p::EmptySceneEvidence evidence{f.left, f.empty_left, rough.background_depth};
+  for (auto _ : state) {
+    const auto trimap = with_empty_scene ? p::make_trimap(rough.mask, {}, evidence)
+                                         : p::make_trimap(rough.mask);
+    benchmark::DoNotOptimize(trimap.labels.data);
+  }
+}
+void BM_TrimapWithEmptyScene(benchmark::State& state) {
+  trimap_only(state, true);
+}
+void BM_TrimapFromRoughMaskOnly(benchmark::State& state) {
+  trimap_only(state, false);
+}
+
+BENCHMARK(BM_TrimapWithEmptyScene)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_TrimapFromRoughMaskOnly)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_BareStereoSGBM3WaySingleThread)
     ->Unit(benchmark::kMillisecond)
     ->MeasureProcessCPUTime()

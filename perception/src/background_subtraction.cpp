@@ -74,6 +74,15 @@ cv::Mat delta_e76_8bit(const cv::Mat& scene_bgr, const cv::Mat& background_bgr) 
 
 }  // namespace
 
+cv::Mat colour_change(const cv::Mat& scene_bgr, const cv::Mat& background_bgr) {
+  detail::require_stereo_pair(scene_bgr, background_bgr, "scene_bgr", "background_bgr");
+  if (scene_bgr.channels() != 3) {
+    throw std::invalid_argument("scene_bgr: needs 3 channels (BGR), has " +
+                                std::to_string(scene_bgr.channels()));
+  }
+  return delta_e76_8bit(scene_bgr, background_bgr);
+}
+
 BackgroundModel build_background_model(const std::vector<DisparityMap>& frames) {
   if (frames.empty()) {
     throw std::invalid_argument("background: the set of empty-scene disparities is empty");
@@ -217,6 +226,11 @@ BackgroundSubtractionResult subtract_background(const DisparityMap& scene,
 
   const cv::Mat nearer =
       scene.valid & seen & ((scene.disparity - background.disparity) > options.margin);
+  {
+    cv::Mat gap;
+    cv::absdiff(scene.disparity, background.disparity, gap);
+    result.background_depth = scene.valid & seen & (gap <= options.margin);
+  }
   const cv::Mat gated = scene.valid & ~seen & (scene.disparity >= result.gate_used.min_disparity) &
                         (scene.disparity <= result.gate_used.max_disparity);
   cv::Mat evidence = nearer | gated;

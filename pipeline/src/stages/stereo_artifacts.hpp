@@ -19,6 +19,8 @@ inline constexpr const char* kDisparityRaw = "disparity_raw.png";
 inline constexpr const char* kBackgroundDisparityRaw = "background_disparity_raw.png";
 
 inline constexpr const char* kRoughMask = "rough_mask.png";
+/// Where the scene's disparity agrees with the empty scene's (255), for the trimap.
+inline constexpr const char* kBackgroundDepth = "background_depth.png";
 inline constexpr const char* kTrimap = "trimap.png";
 
 }  // namespace easel::pipeline::stages::artifacts

@@ -1,4 +1,5 @@
-// Stage "trimap": the automatic marking (sure FG / unknown / sure BG) from the rough mask.
+// Stage "trimap": the automatic marking (sure FG / unknown / sure BG) from the rough mask, and
+// the empty scene's view for the band pixels that still show the background unchanged.
 // Not applicable when the background stage did not run: without an empty scene there is no rough
 // mask, and a trimap invented from nothing would mislead the segmentation.
 
@@ -25,6 +26,23 @@ class TrimapStage final : public Stage {
     const auto fraction = [](const double& v) { return v > 0.0 && v < 0.5; };
     r.read<double>("erosion_fraction", o.erosion_fraction, fraction, "in (0, 0.5)");
     r.read<double>("dilation_fraction", o.dilation_fraction, fraction, "in (0, 0.5)");
+    r.read<double>(
+        "unchanged_delta_e", o.unchanged_delta_e,
+        [](const double& v) { return v >= 0.0 && v <= 100.0; }, "in [0, 100] (0 = off)");
+    r.read<int>(
+        "unchanged_erosions", o.unchanged_erosions, [](const int& v) { return v >= 0 && v <= 50; },
+        "in [0, 50]");
+    r.read<int>("unchanged_margin", o.unchanged_margin, count,
+                "in [0, 1000], or -1 for a third of the erosion count");
+    r.read<int>(
+        "unchanged_window", o.unchanged_window,
+        [](const int& v) { return v >= 3 && v <= 31 && v % 2 == 1; }, "odd, in [3, 31]");
+    r.read<double>(
+        "unchanged_min_correlation", o.unchanged_min_correlation,
+        [](const double& v) { return v > 0.0 && v < 1.0; }, "in (0, 1)");
+    r.read<double>(
+        "unchanged_min_texture", o.unchanged_min_texture,
+        [](const double& v) { return v >= 0.0 && v <= 100.0; }, "in [0, 100]");
     r.finish();
     options_ = o;
     return r.resolved();
@@ -39,11 +57,21 @@ class TrimapStage final : public Stage {
   }
 
   void run(StageContext& ctx) override {
-    const auto trimap = perception::make_trimap(ctx.dir().read_image(a::kRoughMask), options_);
+    auto& dir = ctx.dir();
+    perception::EmptySceneEvidence evidence;
+    // A job directory from before background_depth.png existed resumes without the rule.
+    if (options_.unchanged_delta_e > 0.0 && dir.has(a::kView) && dir.has(a::kBackgroundView) &&
+        dir.has(a::kBackgroundDepth)) {
+      evidence.scene_bgr = dir.read_image(a::kView);
+      evidence.background_bgr = dir.read_image(a::kBackgroundView);
+      evidence.background_depth = dir.read_image(a::kBackgroundDepth);
+    }
+    const auto trimap = perception::make_trimap(dir.read_image(a::kRoughMask), options_, evidence);
     ctx.write_image(a::kTrimap, trimap.labels);
     auto& m = ctx.metrics();
     m["erosions"] = trimap.erosions;
     m["dilations"] = trimap.dilations;
+    m["unchanged_pixels"] = trimap.unchanged_pixels;
     m["sure_foreground_share"] = trimap.share(perception::kTrimapForeground);
     m["unknown_share"] = trimap.share(perception::kTrimapUnknown);
     m["sure_background_share"] = trimap.share(perception::kTrimapBackground);

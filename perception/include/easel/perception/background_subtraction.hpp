@@ -63,6 +63,11 @@ struct BackgroundSubtractionOptions {
 /// Throws std::invalid_argument naming the first bad field.
 void validate(const BackgroundSubtractionOptions& options);
 
+/// CIE76 ΔE between the scene and the empty scene per pixel (CV_32F), from OpenCV's 8-bit Lab
+/// (quantised by well under 1 ΔE). Both CV_8UC3 of the same size; throws std::invalid_argument
+/// naming the input otherwise.
+[[nodiscard]] cv::Mat colour_change(const cv::Mat& scene_bgr, const cv::Mat& background_bgr);
+
 /// Thrown when nothing survives: no pixel was nearer than the background (or every candidate was a
 /// speckle below min_component_fraction). An empty rough mask is never returned.
 class NoForegroundError : public std::runtime_error {
@@ -71,7 +76,11 @@ class NoForegroundError : public std::runtime_error {
 };
 
 struct BackgroundSubtractionResult {
-  cv::Mat mask;           ///< CV_8U, 255 = foreground
+  cv::Mat mask;  ///< CV_8U, 255 = foreground
+  /// CV_8U, 255 where the scene's disparity agrees with the empty scene's: valid in both (the
+  /// background seen in at least min_background_validity of its frames) and within `margin`. What
+  /// the trimap needs to trust a pixel that also looks unchanged (TrimapOptions).
+  cv::Mat background_depth;
   int pixels_nearer = 0;  ///< evidence from the disparity margin
   int pixels_gated = 0;   ///< evidence from the unseen-background gate
   int pixels_colour = 0;  ///< evidence from the colour cue
