@@ -1,10 +1,12 @@
 # The two commands of the README's quick start, as thin wrappers over the CMake presets.
 #   make run   installs what is missing, builds, starts the server with the simulated arm and paints the
 #              bundled sample (scripts/run-sample); the dashboard is at http://127.0.0.1:8080/
-#   make test  installs what is missing, builds, and runs every test (release, then the sanitizer unit tests)
+#   make test  installs what is missing, builds, and runs every test (release, then the unit and
+#              integration tests under ASan + UBSan)
 #   make fuzz  the libFuzzer targets: corpus replay plus FUZZ_SECONDS of fuzzing per target (not yet part of
 #              `make test`: a complete green pass has not been seen)
-#   make test-tsan  the server's unit + integration tests under ThreadSanitizer (not part of `make test`)
+#   make test-tsan  the server's unit + integration tests under ThreadSanitizer (not part of `make test`;
+#              bench time: docs/reliability.md has its figures)
 #   make run-offline  the same sample through `easel run` alone (no server, the 2D paint model)
 
 SAMPLE := assets/samples/vase

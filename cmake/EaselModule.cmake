@@ -38,13 +38,15 @@ endif()
 # Where tests and benchmarks look for the evaluation data (they skip with a message when it is absent).
 set(EASEL_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "Evaluation data folder (tests, benchmarks)")
 
-function(easel_add_test_executable target label)
+# Tests are named <label>.<module>.<Suite>.<Test> (e.g. unit.server.RouterTest.Healthz), so a
+# label and a module select with one regex: ctest -R '^integration\.server\.'.
+function(easel_add_test_executable target label module)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${target} ${T_SOURCES})
   target_link_libraries(${target} PRIVATE ${T_LIBS} GTest::gtest GTest::gmock GTest::gtest_main
                                           easel_warnings easel_sanitizers easel_test_support)
   gtest_discover_tests(${target} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60
-                       TEST_PREFIX "${label}.")
+                       TEST_PREFIX "${label}.${module}.")
 endfunction()
 
 function(easel_add_module name)
@@ -67,7 +69,7 @@ function(easel_add_module name)
     foreach(label unit integration)
       file(GLOB test_srcs CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/tests/${label}/*.cpp")
       if(test_srcs)
-        easel_add_test_executable(easel_${name}_${label}_tests ${label}
+        easel_add_test_executable(easel_${name}_${label}_tests ${label} ${name}
                                   SOURCES ${test_srcs} LIBS easel::${name} ${M_PRIVATE_DEPENDS})
       endif()
     endforeach()

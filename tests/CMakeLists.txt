@@ -1,5 +1,5 @@
 # Cross-module tests: the `easel` command end to end. Module tests live in <module>/tests/.
-easel_add_test_executable(easel_cli_integration_tests integration
+easel_add_test_executable(easel_cli_integration_tests integration cli
   SOURCES integration/cli_run_test.cpp integration/cli_arm_test.cpp integration/cli_calibrate_test.cpp
           integration/cli_calibrate_colour_test.cpp integration/cli_studio_test.cpp
           integration/cli_scene_test.cpp
