@@ -49,11 +49,12 @@ struct Server::Impl {
   Captures captures;
   Router router;
   ConnectionRegistry connections;
-  // Declared before ctx, which refers to it; its threads are joined in stop(). Tasks it never ran
-  // are destroyed with it, before ioc, and they hold sessions that use ctx: so ctx outlives both.
-  net::thread_pool blocking{static_cast<std::size_t>(std::max(1, options.http.blocking_threads))};
-  ServerContext ctx;
+  ServerContext ctx;  // refers to `blocking`, constructed below, but does not use it before start()
   net::io_context ioc;
+  // Its threads are joined in stop(); tasks it never ran are destroyed with it. Those hold sessions
+  // (sockets of ioc, a tracked executor of ioc, ctx), so it is declared after ioc and ctx and
+  // destroyed before them.
+  net::thread_pool blocking{static_cast<std::size_t>(std::max(1, options.http.blocking_threads))};
   std::shared_ptr<Listener> listener;
   std::optional<net::executor_work_guard<net::io_context::executor_type>> guard;
   std::vector<std::thread> threads;
