@@ -60,8 +60,7 @@ struct ServerContext {
   Metrics& metrics;
   ConnectionRegistry& connections;
   /// Where the long requests are handled (HttpLimits::blocking_threads, runs_long()).
-  boost::asio::thread_pool& blocking;
-  std::atomic<std::size_t> blocking_requests{0};  ///< waiting or running there
+  boost::asio::thread_pool& blocking;  ///< in-flight count: Metrics::blocking_requests
   std::atomic<std::size_t> open_connections{0};
   std::atomic<bool> stopping{false};
 };

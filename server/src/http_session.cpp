@@ -160,8 +160,9 @@ void HttpSession::on_body(beast::error_code ec, std::size_t /*bytes*/) {
     Reply reply = route(*req);
     return send(std::move(reply), req->version(), req->keep_alive());
   }
-  if (ctx_.blocking_requests.fetch_add(1) >= ctx_.options.http.max_blocking_requests) {
-    --ctx_.blocking_requests;
+  if (static_cast<std::size_t>(ctx_.metrics.blocking_requests.fetch_add(1)) >=
+      ctx_.options.http.max_blocking_requests) {
+    --ctx_.metrics.blocking_requests;
     auto r = problem_reply(503, "busy", "Server busy",
                            "already " + std::to_string(ctx_.options.http.max_blocking_requests) +
                                " uploads, calibrations or captures are being handled; try again",
@@ -174,7 +175,7 @@ void HttpSession::on_body(beast::error_code ec, std::size_t /*bytes*/) {
   auto home = net::prefer(stream_.get_executor(), net::execution::outstanding_work.tracked);
   net::post(ctx_.blocking, [self = shared_from_this(), req, home = std::move(home)]() mutable {
     Reply reply = self->route(*req);
-    --self->ctx_.blocking_requests;
+    --self->ctx_.metrics.blocking_requests;
     net::post(home, [self, req, reply = std::move(reply)]() mutable {
       self->send(std::move(reply), req->version(), req->keep_alive());
     });

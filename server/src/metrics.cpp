@@ -30,6 +30,10 @@ std::string Metrics::render(const std::map<std::string, long>& jobs_by_state) co
   o << "# HELP easel_http_connections Open HTTP connections.\n"
        "# TYPE easel_http_connections gauge\neasel_http_connections "
     << http_connections.load() << "\n";
+  o << "# HELP easel_blocking_requests Long requests (uploads, calibrations, captures) waiting or "
+       "running off the I/O threads.\n# TYPE easel_blocking_requests gauge\n"
+       "easel_blocking_requests "
+    << blocking_requests.load() << "\n";
   o << "# HELP easel_websocket_dropped_snapshots_total Snapshots replaced by a newer one before "
        "a slow client got them.\n# TYPE easel_websocket_dropped_snapshots_total counter\n"
        "easel_websocket_dropped_snapshots_total "

@@ -21,6 +21,7 @@ class Metrics {
   std::atomic<long> slow_clients_closed{0};     ///< event queue overflowed or a write timed out
   std::atomic<long> websocket_queued_bytes{0};  ///< event frames waiting in all clients' queues
   std::atomic<long> rejected_connections{0};    ///< over the connection limit
+  std::atomic<long> blocking_requests{0};       ///< long requests waiting or running in the pool
 
   /// `jobs_by_state`: state name → count.
   [[nodiscard]] std::string render(const std::map<std::string, long>& jobs_by_state) const;

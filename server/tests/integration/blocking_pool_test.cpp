@@ -57,13 +57,19 @@ std::string stereo_calibration_request(int pairs) {
 
 class BlockingPool : public ServerTest {
  protected:
-  // Sends a whole request on its own connection without reading the answer.
+  // Sends a whole request on its own connection without reading the answer, and waits until the
+  // server has handed it to the blocking pool (its gauge in /metrics, itself a short request).
   void send_unanswered(const std::string& request) {
     net::ip::tcp::resolver resolver(ioc_);
     net::connect(socket_, resolver.resolve("127.0.0.1", std::to_string(port_)));
     net::write(socket_, net::buffer(request));
-    // The body is on the loopback at once; give the server a moment to read it and start handling.
-    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(5);
+    while (http_request(port_, "GET", "/metrics").body.find("\neasel_blocking_requests 1\n") ==
+           std::string::npos) {
+      ASSERT_LT(std::chrono::steady_clock::now(), deadline)
+          << "the calibration never reached the pool";
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
   }
   http::response<http::string_body> read_answer() {
     boost::beast::flat_buffer buffer;
