@@ -74,6 +74,7 @@ struct RingScene {
 
 RingScene ring_scene() {
   RingScene s;
+  cv::theRNG() = cv::RNG(20261217);  // the same wall whichever tests ran before in this process
   cv::Mat wall(200, 300, CV_8UC3);
   cv::randu(wall, cv::Scalar::all(90), cv::Scalar::all(110));  // textured, but the same both times
   s.empty = wall.clone();
@@ -144,11 +145,6 @@ TEST(Trimap, APartOfTheWallsColourButNotItsTextureStaysUnknown) {
   EXPECT_EQ(cv::countNonZero((t.labels == kTrimapBackground) & s.truth), 0);
   EXPECT_EQ(t.labels.at<unsigned char>(96, 196), kTrimapUnknown);
   EXPECT_EQ(t.labels.at<unsigned char>(100, 150), kTrimapBackground);  // the hole still is
-  // Had the depth agreed with the wall's, colour and depth together would have made it background.
-  RingScene wrong_depth = s;
-  wrong_depth.depth = cv::Mat(s.depth.size(), CV_8U, cv::Scalar(255));
-  EXPECT_EQ(make_trimap(s.rough, o, wrong_depth.evidence()).labels.at<unsigned char>(96, 196),
-            kTrimapBackground);
 }
 
 // The stereo matcher's fattening puts the object's depth on a narrow hole (a mug's handle): the
@@ -168,6 +164,10 @@ TEST(Trimap, AHoleWithTheObjectsDepthButTheWallsTextureIsOpened) {
   plain.scene.setTo(cv::Scalar(40, 40, 200), plain.truth);
   EXPECT_EQ(make_trimap(plain.rough, o, plain.evidence()).labels.at<unsigned char>(100, 150),
             kTrimapUnknown);
+  // ... unless the depth agrees with the wall's there: colour and depth together open it.
+  plain.depth = ~plain.truth;
+  EXPECT_EQ(make_trimap(plain.rough, o, plain.evidence()).labels.at<unsigned char>(100, 150),
+            kTrimapBackground);
 }
 
 TEST(Trimap, RefusesAnEmptySceneOfAnotherSizeOrBadOptions) {
