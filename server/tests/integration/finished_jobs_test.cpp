@@ -50,7 +50,9 @@ TEST_F(FinishedJobsTest, EvictedJobsAnswerLikeJobsInMemory) {
   EXPECT_DOUBLE_EQ(old_job.json().at("progress").get<double>(), 1.0);
   EXPECT_EQ(old_job.json().at("artifacts"), new_job.at("artifacts"));
   EXPECT_GT(old_job.json().at("last_seq").get<std::uint64_t>(), 0U);
-  for (const auto& name : old_job.json().at("artifacts")) {
+  // A named copy: a range-for over .at() of the temporary json() read freed memory (ASan).
+  const nlohmann::json old_record = old_job.json();
+  for (const auto& name : old_record.at("artifacts")) {
     const auto a =
         http_request(port_, "GET", "/v1/jobs/" + evicted + "/artifacts/" + name.get<std::string>());
     EXPECT_EQ(a.status, 200) << name;

@@ -128,7 +128,8 @@ struct WsClient::Impl {
   beast::flat_buffer buffer;
 };
 
-WsClient::WsClient(std::uint16_t port, const std::string& target) : impl_(new Impl) {
+WsClient::WsClient(std::uint16_t port, const std::string& target)
+    : impl_(std::make_unique<Impl>()) {
   auto& lowest = beast::get_lowest_layer(impl_->ws);
   lowest.expires_after(std::chrono::seconds(10));
   lowest.connect(loopback(port));
@@ -138,7 +139,6 @@ WsClient::WsClient(std::uint16_t port, const std::string& target) : impl_(new Im
 WsClient::~WsClient() {
   beast::error_code ec;
   beast::get_lowest_layer(impl_->ws).socket().close(ec);
-  delete impl_;
 }
 
 WsMessage WsClient::read(std::chrono::milliseconds timeout) {

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <string>
@@ -81,7 +82,9 @@ class WsClient {
 
  private:
   struct Impl;
-  Impl* impl_;
+  // Owned, so a handshake the server refuses (the constructor throws) frees it too: with a raw
+  // pointer it leaked (LeakSanitizer, bad_requests_test under the asan-ubsan preset).
+  std::unique_ptr<Impl> impl_;
 };
 
 /// Polls GET /v1/jobs/{id} until `state` (or a terminal state) or the timeout; returns the last
