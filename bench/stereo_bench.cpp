@@ -139,8 +139,8 @@ void trimap_only(benchmark::State& state, bool with_empty_scene) {
       p::subtract_background(p::compute_disparity(f.left, f.right, o), model, f.left, f.empty_left);
   const p::EmptySceneEvidence evidence{f.left, f.empty_left, rough.background_depth};
   for (auto _ : state) {
-    const auto trimap = with_empty_scene ? p::make_trimap(rough.mask, {}, evidence)
-                                         : p::make_trimap(rough.mask);
+    const auto trimap =
+        with_empty_scene ? p::make_trimap(rough.mask, {}, evidence) : p::make_trimap(rough.mask);
     benchmark::DoNotOptimize(trimap.labels.data);
   }
 }
