@@ -73,12 +73,11 @@ struct Method {
 };
 
 Output run_easel(const cv::Mat& bgr, const perception::ColorReductionOptions& o) {
-  const perception::ClusteringInput in = perception::make_clustering_input(bgr, cv::Mat(), o.space);
+  perception::ColorClustering c = perception::cluster_and_label(bgr, cv::Mat(), o);
   Output out;
-  out.centres = perception::cluster_colors(in, o);
+  out.centres = std::move(c.centres);
   out.space = o.space;
-  out.q.labels.resize(in.points.size());
-  perception::assign_nearest(in.points, out.centres, out.q.labels);
+  out.q.labels = std::move(c.labels);
   return out;
 }
 
@@ -117,6 +116,7 @@ std::vector<Method> all_methods() {
                    if (literal) {
                      o.sample_step = 1;
                      o.refine_iterations = 0;
+                     o.color_cells = false;
                    }
                    return run_easel(bgr, o);
                  }});

@@ -57,9 +57,11 @@ struct Kernels {
   /// dmin[i] = min(dmin[i], |p_i − c|²) for all points; returns the first index of the largest
   /// dmin.
   std::size_t (*relax_and_argmax)(const ColorPoints& points, const ColorVec& c, float* dmin);
-  /// One online K-means pass (raster or reverse raster order) updating centres and counts.
-  void (*online_pass)(const ColorPoints& points, bool reverse, CentreTable& centres,
-                      std::vector<float>& counts);
+  /// One online K-means pass (raster or reverse raster order) updating centres and counts. With
+  /// `weights` (null = 1 each), point i stands for weights[i] identical consecutive pixels: the
+  /// centre moves by w/(n + w) of the way, exactly where w single steps would take it.
+  void (*online_pass)(const ColorPoints& points, const float* weights, bool reverse,
+                      CentreTable& centres, std::vector<float>& counts);
 };
 
 [[nodiscard]] const Kernels& portable_kernels();

@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "clustering_kernels.hpp"
+#include "color_cells.hpp"
 #include "lab_conversion.hpp"
 #include "point_sampling.hpp"
 #include "quality_refinement.hpp"
@@ -45,6 +47,104 @@ PaletteEntry make_entry(const ColorVec& c, ClusteringSpace space) {
   return e;
 }
 
+bool clusters_cells(const ColorReductionOptions& o) {
+  return o.color_cells && (o.method == ColorReductionMethod::kSubMdcKmeans ||
+                           o.method == ColorReductionMethod::kMdcKmeans ||
+                           o.method == ColorReductionMethod::kKmeans);
+}
+
+// `distinct`: the points are colour cells, each met once.
+std::vector<ColorVec> seed_centres(const ColorPoints& p, std::size_t probe,
+                                   const ColorReductionOptions& options, bool distinct = false) {
+  // Repeated scans stand in for the repeats of a colour in the image (sub_mdc_centres).
+  constexpr int kCellScans = 4;
+  switch (options.method) {
+    case ColorReductionMethod::kSubMdcKmeans:
+      return sub_mdc_centres(p, options.k, probe, distinct ? kCellScans : 1);
+    case ColorReductionMethod::kMdcKmeans:
+      return mdc_centres(p, options.k, probe, MdcVariant::kCached);
+    case ColorReductionMethod::kMdcKmeansNaive:
+      return mdc_centres(p, options.k, probe, MdcVariant::kNaive);
+    case ColorReductionMethod::kKmeans:
+      return first_distinct_colors(p, options.k);
+    case ColorReductionMethod::kQuality:
+      break;
+  }
+  throw std::logic_error("seed_centres: the quality mode has its own start");
+}
+
+// The cell front end (color_cells.hpp): the same steps as cluster_colors() on weighted cells.
+// Weights for the batch refinement: counts raised to `exponent` (1 = plain weighted Lloyd).
+std::vector<float> refinement_weights(const std::vector<float>& counts, float exponent) {
+  std::vector<float> w = counts;
+  if (exponent == 1.0F) return w;
+  for (float& x : w) {
+    // 0.75, the default, without a pow() per cell.
+    x = exponent == 0.75F ? std::sqrt(x * std::sqrt(x)) : std::pow(x, exponent);
+  }
+  return w;
+}
+
+// The cell front end (color_cells.hpp), coarse to fine: the method's seeds and its online passes
+// on 8-level cells, batch refinement there, then on the 4-level cells, whose table labels the
+// pixels.
+ColorClustering cluster_cells(const cv::Mat& bgr, const cv::Mat& mask,
+                              const ColorReductionOptions& options) {
+  detail::ColorCells fine =
+      detail::bin_colors(bgr, mask, static_cast<std::size_t>(options.sample_step));
+  const detail::ColorCells coarse = detail::coarsen(fine);
+  const bool lab = options.space == ClusteringSpace::kLab;
+  auto to_points = [lab](const float* r, const float* g, const float* b, std::size_t n) {
+    ColorPoints p{std::vector<float>(n), std::vector<float>(n), std::vector<float>(n)};
+    if (lab) {
+      detail::srgb_levels_to_lab_planes(r, g, b, n, p.c0.data(), p.c1.data(), p.c2.data());
+    } else {
+      std::copy_n(r, n, p.c0.begin());
+      std::copy_n(g, n, p.c1.begin());
+      std::copy_n(b, n, p.c2.begin());
+    }
+    return p;
+  };
+  auto points_of = [&](const detail::ColorCells& c) {
+    return to_points(c.mean_r.data(), c.mean_g.data(), c.mean_b.data(), c.keys.size());
+  };
+  const ColorPoints coarse_points = points_of(coarse);
+  const ColorPoints fine_points = points_of(fine);
+
+  ColorClustering out;
+  out.centres = seed_centres(coarse_points, coarse.probe, options, true);
+  OnlineKmeansOptions online;
+  online.passes = options.kmeans_passes;
+  online.order = options.order;
+  if (online.passes > 0) online_kmeans(coarse_points, coarse.weights, out.centres, online);
+  if (options.coarse_refine_iterations > 0) {
+    LloydOptions lloyd;
+    lloyd.max_iterations = options.coarse_refine_iterations;
+    lloyd.tolerance = 0.05F;
+    lloyd_kmeans(coarse_points, refinement_weights(coarse.weights, options.refine_weight_exponent),
+                 out.centres, lloyd);
+  }
+  if (options.refine_iterations > 0) {
+    LloydOptions lloyd;
+    lloyd.max_iterations = options.refine_iterations;
+    lloyd.tolerance = 0.0F;
+    lloyd_kmeans(fine_points, refinement_weights(fine.weights, options.refine_weight_exponent),
+                 out.centres, lloyd);
+  }
+
+  const detail::CentreTable table(out.centres, static_cast<int>(out.centres.size()));
+  std::vector<std::uint8_t> sampled_labels(fine.keys.size());
+  detail::kernels().nearest_range(fine_points, 0, fine.keys.size(), table, sampled_labels.data(),
+                                  nullptr);
+  out.labels = detail::label_pixels(
+      bgr, mask, fine, sampled_labels,
+      [&](const float* r, const float* g, const float* b, std::size_t n, std::uint8_t* labels) {
+        const ColorPoints q = to_points(r, g, b, n);
+        detail::kernels().nearest_range(q, 0, n, table, labels, nullptr);
+      });
+  return out;
+}
+
 }  // namespace
 
 void validate(const ColorReductionOptions& o) {
@@ -66,6 +166,16 @@ void validate(const ColorReductionOptions& o) {
   if (o.sample_step < 1 || o.sample_step > 64) {
     throw std::invalid_argument("color reduction option sample_step must be in 1..64 (got " +
                                 std::to_string(o.sample_step) + ")");
+  }
+  if (o.coarse_refine_iterations < 0 || o.coarse_refine_iterations > 1000) {
+    throw std::invalid_argument(
+        "color reduction option coarse_refine_iterations must be in 0..1000 (got " +
+        std::to_string(o.coarse_refine_iterations) + ")");
+  }
+  if (!(o.refine_weight_exponent >= 0.0F && o.refine_weight_exponent <= 1.0F)) {
+    throw std::invalid_argument(
+        "color reduction option refine_weight_exponent must be in 0..1 (got " +
+        std::to_string(o.refine_weight_exponent) + ")");
   }
   if (o.refine_iterations < 0 || o.refine_iterations > 1000) {
     throw std::invalid_argument(
@@ -158,23 +268,7 @@ std::vector<ColorVec> cluster_colors(const ClusteringInput& input,
   const ColorPoints sampled = step > 1 ? detail::every_nth(input.points, step) : ColorPoints{};
   const ColorPoints& p = step > 1 ? sampled : input.points;
   const std::size_t probe = std::min(input.probe / step, p.size() - 1);
-  std::vector<ColorVec> centres;
-  switch (options.method) {
-    case ColorReductionMethod::kSubMdcKmeans:
-      centres = sub_mdc_centres(p, options.k, probe);
-      break;
-    case ColorReductionMethod::kMdcKmeans:
-      centres = mdc_centres(p, options.k, probe, MdcVariant::kCached);
-      break;
-    case ColorReductionMethod::kMdcKmeansNaive:
-      centres = mdc_centres(p, options.k, probe, MdcVariant::kNaive);
-      break;
-    case ColorReductionMethod::kKmeans:
-      centres = first_distinct_colors(p, options.k);
-      break;
-    case ColorReductionMethod::kQuality:
-      break;  // handled above
-  }
+  std::vector<ColorVec> centres = seed_centres(p, probe, options);
   OnlineKmeansOptions online;
   online.passes = options.kmeans_passes;
   online.order = options.order;
@@ -188,6 +282,20 @@ std::vector<ColorVec> cluster_colors(const ClusteringInput& input,
   return centres;
 }
 
+ColorClustering cluster_and_label(const cv::Mat& bgr, const cv::Mat& mask,
+                                  const ColorReductionOptions& options) {
+  validate(options);
+  check_image_and_mask(bgr, mask);
+  if (clusters_cells(options)) return cluster_cells(bgr, mask, options);
+  const ClusteringInput input = make_clustering_input(bgr, mask, options.space);
+  ColorClustering out;
+  out.centres = cluster_colors(input, options);
+  std::vector<std::uint8_t> labels(input.points.size());
+  assign_nearest(input.points, out.centres, labels);
+  out.labels = std::move(labels);
+  return out;
+}
+
 ColorReduction reduce_colors(const cv::Mat& bgr, const cv::Mat& mask,
                              const ColorReductionOptions& options) {
   validate(options);
@@ -197,10 +305,9 @@ ColorReduction reduce_colors(const cv::Mat& bgr, const cv::Mat& mask,
         "color reduction option k must be at most 255 with a mask (label 255 marks outside; got " +
         std::to_string(options.k) + ")");
   }
-  const ClusteringInput input = make_clustering_input(bgr, mask, options.space);
-  const std::vector<ColorVec> centres = cluster_colors(input, options);
-  std::vector<std::uint8_t> labels(input.points.size());
-  assign_nearest(input.points, centres, labels);
+  const ColorClustering clustering = cluster_and_label(bgr, mask, options);
+  const std::vector<ColorVec>& centres = clustering.centres;
+  const std::vector<std::uint8_t>& labels = clustering.labels;
 
   std::vector<std::size_t> counts(centres.size(), 0);
   for (std::uint8_t l : labels)

@@ -268,8 +268,8 @@ EASEL_AVX2 inline double half_separation(const CentreTable& c, int w) {
   return 0.5 * std::sqrt(static_cast<double>(d2) * (1.0 - 1e-5));
 }
 
-EASEL_AVX2 void online_pass(const ColorPoints& p, bool reverse, CentreTable& c,
-                            std::vector<float>& counts) {
+EASEL_AVX2 void online_pass(const ColorPoints& p, const float* weights, bool reverse,
+                            CentreTable& c, std::vector<float>& counts) {
   // Each pixel first tries the previous pixel's winner w: when the pixel is closer to c_w than
   // (almost) half the distance from c_w to every other centre, w is its nearest centre (triangle
   // inequality) and the exhaustive search is skipped. The half separations are recorded per centre
@@ -308,8 +308,9 @@ EASEL_AVX2 void online_pass(const ColorPoints& p, bool reverse, CentreTable& c,
       }
     }
     const int m = w.index;
-    counts[static_cast<std::size_t>(m)] += 1.0F;
-    const float inv = 1.0F / counts[static_cast<std::size_t>(m)];
+    const float weight = weights != nullptr ? weights[i] : 1.0F;
+    counts[static_cast<std::size_t>(m)] += weight;
+    const float inv = weight / counts[static_cast<std::size_t>(m)];
     const float o0 = c0[m];
     const float o1 = c1[m];
     const float o2 = c2[m];

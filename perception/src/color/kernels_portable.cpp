@@ -59,14 +59,16 @@ std::size_t relax_and_argmax(const ColorPoints& p, const ColorVec& c, float* dmi
   return arg;
 }
 
-void online_pass(const ColorPoints& p, bool reverse, CentreTable& c, std::vector<float>& counts) {
+void online_pass(const ColorPoints& p, const float* weights, bool reverse, CentreTable& c,
+                 std::vector<float>& counts) {
   const std::size_t n = p.size();
   for (std::size_t step = 0; step < n; ++step) {
     const std::size_t i = reverse ? n - 1 - step : step;
     const Nearest best = nearest_of(p.c0[i], p.c1[i], p.c2[i], c);
     const int m = best.index;
-    counts[m] += 1.0F;
-    const float inv = 1.0F / counts[m];
+    const float w = weights != nullptr ? weights[i] : 1.0F;
+    counts[m] += w;
+    const float inv = w / counts[m];
     c.c0()[m] += (p.c0[i] - c.c0()[m]) * inv;
     c.c1()[m] += (p.c1[i] - c.c1()[m]) * inv;
     c.c2()[m] += (p.c2[i] - c.c2()[m]) * inv;

@@ -25,8 +25,25 @@ bool clustering_uses_simd() {
   return detail::avx2_kernels() != nullptr;
 }
 
+namespace {
+
+void check_weights(const ColorPoints& points, std::span<const float> weights, const char* who) {
+  if (weights.size() != points.size()) {
+    throw std::invalid_argument(std::string(who) + ": " + std::to_string(weights.size()) +
+                                " weights for " + std::to_string(points.size()) + " points");
+  }
+}
+
+}  // namespace
+
 void online_kmeans(const ColorPoints& points, std::vector<ColorVec>& centres,
                    const OnlineKmeansOptions& options) {
+  online_kmeans(points, {}, centres, options);
+}
+
+void online_kmeans(const ColorPoints& points, std::span<const float> weights,
+                   std::vector<ColorVec>& centres, const OnlineKmeansOptions& options) {
+  if (!weights.empty()) check_weights(points, weights, "online_kmeans");
   if (options.passes < 0) {
     throw std::invalid_argument("online_kmeans: passes must be >= 0 (got " +
                                 std::to_string(options.passes) + ")");
@@ -42,13 +59,20 @@ void online_kmeans(const ColorPoints& points, std::vector<ColorVec>& centres,
     if (pass > 0 && options.counts != CountPolicy::kAccumulate)
       counts.assign(centres.size(), start);
     const bool reverse = options.order == PassOrder::kForwardBackward && pass % 2 == 1;
-    detail::kernels().online_pass(points, reverse, table, counts);
+    detail::kernels().online_pass(points, weights.empty() ? nullptr : weights.data(), reverse,
+                                  table, counts);
   }
   centres = table.to_vector();
 }
 
 int lloyd_kmeans(const ColorPoints& points, std::vector<ColorVec>& centres,
                  const LloydOptions& options) {
+  return lloyd_kmeans(points, {}, centres, options);
+}
+
+int lloyd_kmeans(const ColorPoints& points, std::span<const float> weights,
+                 std::vector<ColorVec>& centres, const LloydOptions& options) {
+  if (!weights.empty()) check_weights(points, weights, "lloyd_kmeans");
   if (centres.empty() || centres.size() > 256) {
     throw std::invalid_argument("lloyd_kmeans: needs 1..256 centres (got " +
                                 std::to_string(centres.size()) + ")");
@@ -66,12 +90,23 @@ int lloyd_kmeans(const ColorPoints& points, std::vector<ColorVec>& centres,
     // Neighbouring pixels mostly share a label, and adding into the same sums back to back makes
     // every addition wait for the previous one: four interleaved sets of sums break that chain.
     sums.assign(4 * kSets * k, 0.0);
-    for (std::size_t i = 0; i < n; ++i) {
-      double* s = &sums[4 * (kSets * labels[i] + (i % kSets))];
-      s[0] += points.c0[i];
-      s[1] += points.c1[i];
-      s[2] += points.c2[i];
-      s[3] += 1.0;
+    if (weights.empty()) {
+      for (std::size_t i = 0; i < n; ++i) {
+        double* s = &sums[4 * (kSets * labels[i] + (i % kSets))];
+        s[0] += points.c0[i];
+        s[1] += points.c1[i];
+        s[2] += points.c2[i];
+        s[3] += 1.0;
+      }
+    } else {
+      for (std::size_t i = 0; i < n; ++i) {
+        double* s = &sums[4 * (kSets * labels[i] + (i % kSets))];
+        const double w = weights[i];
+        s[0] += w * points.c0[i];
+        s[1] += w * points.c1[i];
+        s[2] += w * points.c2[i];
+        s[3] += w;
+      }
     }
     for (std::size_t m = 0; m < k; ++m) {
       double* total = &sums[4 * kSets * m];

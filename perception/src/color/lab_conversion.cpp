@@ -2,6 +2,7 @@
 
 #include <immintrin.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 
@@ -43,22 +44,33 @@ inline float f_lab(float t) {
   return t > kThreshold ? std::cbrt(t) : kSlope * t + kBias;
 }
 
+float linear_of_level(float v) {
+  // Linear interpolation of the 256-entry table: within one 8-bit level the companding curve is
+  // straight to better than 1e-5.
+  const auto& lin = linear_table();
+  const float clamped = std::clamp(v, 0.0F, 255.0F);
+  const int i = std::min(static_cast<int>(clamped), 254);
+  const float t = clamped - static_cast<float>(i);
+  return lin[static_cast<std::size_t>(i)] +
+         (lin[static_cast<std::size_t>(i) + 1] - lin[static_cast<std::size_t>(i)]) * t;
+}
+
+void lab_of_linear(float rl, float gl, float bl, float* L, float* a, float* b) {
+  const float x = kM[0] * rl + kM[1] * gl + kM[2] * bl;
+  const float y = kM[3] * rl + kM[4] * gl + kM[5] * bl;
+  const float z = kM[6] * rl + kM[7] * gl + kM[8] * bl;
+  const float fx = f_lab(x);
+  const float fy = f_lab(y);
+  const float fz = f_lab(z);
+  *L = y > kThreshold ? 116.0F * fy - 16.0F : 903.3F * y;
+  *a = 500.0F * (fx - fy);
+  *b = 200.0F * (fy - fz);
+}
+
 void convert_portable(const cv::Vec3b* bgr, std::size_t n, float* L, float* a, float* b) {
   const auto& lin = linear_table();
-  for (std::size_t i = 0; i < n; ++i) {
-    const float bl = lin[bgr[i][0]];
-    const float gl = lin[bgr[i][1]];
-    const float rl = lin[bgr[i][2]];
-    const float x = kM[0] * rl + kM[1] * gl + kM[2] * bl;
-    const float y = kM[3] * rl + kM[4] * gl + kM[5] * bl;
-    const float z = kM[6] * rl + kM[7] * gl + kM[8] * bl;
-    const float fx = f_lab(x);
-    const float fy = f_lab(y);
-    const float fz = f_lab(z);
-    L[i] = y > kThreshold ? 116.0F * fy - 16.0F : 903.3F * y;
-    a[i] = 500.0F * (fx - fy);
-    b[i] = 200.0F * (fy - fz);
-  }
+  for (std::size_t i = 0; i < n; ++i)
+    lab_of_linear(lin[bgr[i][2]], lin[bgr[i][1]], lin[bgr[i][0]], L + i, a + i, b + i);
 }
 
 // Cube root for t in [0, ~1.1]: exponent-third bit trick (about 3 % off), then three Newton steps.
@@ -90,6 +102,25 @@ EASEL_AVX2 inline __m256 matrix_row(int k, __m256 r, __m256 g, __m256 b) {
       _mm256_fmadd_ps(_mm256_set1_ps(kM[k + 1]), g, _mm256_mul_ps(_mm256_set1_ps(kM[k + 2]), b)));
 }
 
+EASEL_AVX2 inline void lab_of_linear8(const float* rl, const float* gl, const float* bl, float* L,
+                                      float* a, float* b) {
+  const __m256 r = _mm256_load_ps(rl);
+  const __m256 g = _mm256_load_ps(gl);
+  const __m256 bb = _mm256_load_ps(bl);
+  const __m256 x = matrix_row(0, r, g, bb);
+  const __m256 y = matrix_row(3, r, g, bb);
+  const __m256 z = matrix_row(6, r, g, bb);
+  const __m256 fx = f_lab8(x);
+  const __m256 fy = f_lab8(y);
+  const __m256 fz = f_lab8(z);
+  const __m256 l_cbrt = _mm256_fmsub_ps(_mm256_set1_ps(116.0F), fy, _mm256_set1_ps(16.0F));
+  const __m256 l_lin = _mm256_mul_ps(_mm256_set1_ps(903.3F), y);
+  const __m256 above = _mm256_cmp_ps(y, _mm256_set1_ps(kThreshold), _CMP_GT_OQ);
+  _mm256_storeu_ps(L, _mm256_blendv_ps(l_lin, l_cbrt, above));
+  _mm256_storeu_ps(a, _mm256_mul_ps(_mm256_set1_ps(500.0F), _mm256_sub_ps(fx, fy)));
+  _mm256_storeu_ps(b, _mm256_mul_ps(_mm256_set1_ps(200.0F), _mm256_sub_ps(fy, fz)));
+}
+
 EASEL_AVX2 void convert_avx2(const cv::Vec3b* bgr, std::size_t n, float* L, float* a, float* b) {
   const auto& lin = linear_table();
   alignas(32) float rl[8], gl[8], bl[8];
@@ -100,23 +131,33 @@ EASEL_AVX2 void convert_avx2(const cv::Vec3b* bgr, std::size_t n, float* L, floa
       gl[l] = lin[bgr[i + l][1]];
       rl[l] = lin[bgr[i + l][2]];
     }
-    const __m256 r = _mm256_load_ps(rl);
-    const __m256 g = _mm256_load_ps(gl);
-    const __m256 bb = _mm256_load_ps(bl);
-    const __m256 x = matrix_row(0, r, g, bb);
-    const __m256 y = matrix_row(3, r, g, bb);
-    const __m256 z = matrix_row(6, r, g, bb);
-    const __m256 fx = f_lab8(x);
-    const __m256 fy = f_lab8(y);
-    const __m256 fz = f_lab8(z);
-    const __m256 l_cbrt = _mm256_fmsub_ps(_mm256_set1_ps(116.0F), fy, _mm256_set1_ps(16.0F));
-    const __m256 l_lin = _mm256_mul_ps(_mm256_set1_ps(903.3F), y);
-    const __m256 above = _mm256_cmp_ps(y, _mm256_set1_ps(kThreshold), _CMP_GT_OQ);
-    _mm256_storeu_ps(L + i, _mm256_blendv_ps(l_lin, l_cbrt, above));
-    _mm256_storeu_ps(a + i, _mm256_mul_ps(_mm256_set1_ps(500.0F), _mm256_sub_ps(fx, fy)));
-    _mm256_storeu_ps(b + i, _mm256_mul_ps(_mm256_set1_ps(200.0F), _mm256_sub_ps(fy, fz)));
+    lab_of_linear8(rl, gl, bl, L + i, a + i, b + i);
   }
   convert_portable(bgr + i, n - i, L + i, a + i, b + i);
+}
+
+EASEL_AVX2 void convert_levels_avx2(const float* r, const float* g, const float* b, std::size_t n,
+                                    float* L, float* a, float* bb) {
+  alignas(32) float rl[8], gl[8], bl[8];
+  std::size_t i = 0;
+  for (; i + 8 <= n; i += 8) {
+    for (int l = 0; l < 8; ++l) {
+      rl[l] = linear_of_level(r[i + l]);
+      gl[l] = linear_of_level(g[i + l]);
+      bl[l] = linear_of_level(b[i + l]);
+    }
+    lab_of_linear8(rl, gl, bl, L + i, a + i, bb + i);
+  }
+  for (; i < n; ++i) {
+    lab_of_linear(linear_of_level(r[i]), linear_of_level(g[i]), linear_of_level(b[i]), L + i, a + i,
+                  bb + i);
+  }
+}
+
+bool use_avx2() {
+  static const bool avx2 =
+      __builtin_cpu_supports("avx2") != 0 && __builtin_cpu_supports("fma") != 0;
+  return avx2;
 }
 
 }  // namespace
@@ -126,12 +167,22 @@ void bgr_to_lab_planes_portable(const cv::Vec3b* bgr, std::size_t n, float* L, f
 }
 
 void bgr_to_lab_planes(const cv::Vec3b* bgr, std::size_t n, float* L, float* a, float* b) {
-  static const bool avx2 =
-      __builtin_cpu_supports("avx2") != 0 && __builtin_cpu_supports("fma") != 0;
-  if (avx2) {
+  if (use_avx2()) {
     convert_avx2(bgr, n, L, a, b);
   } else {
     convert_portable(bgr, n, L, a, b);
+  }
+}
+
+void srgb_levels_to_lab_planes(const float* r, const float* g, const float* b, std::size_t n,
+                               float* L, float* a, float* bb) {
+  if (use_avx2()) {
+    convert_levels_avx2(r, g, b, n, L, a, bb);
+    return;
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    lab_of_linear(linear_of_level(r[i]), linear_of_level(g[i]), linear_of_level(b[i]), L + i, a + i,
+                  bb + i);
   }
 }
 

@@ -15,4 +15,9 @@ void bgr_to_lab_planes(const cv::Vec3b* bgr, std::size_t n, float* L, float* a, 
 /// The portable build, for tests comparing the two.
 void bgr_to_lab_planes_portable(const cv::Vec3b* bgr, std::size_t n, float* L, float* a, float* b);
 
+/// Non-integer sRGB levels (0..255, e.g. the mean colour of a cell of pixels; values outside are
+/// clamped) to CIELAB planes: the linearisation interpolates the 8-bit table.
+void srgb_levels_to_lab_planes(const float* r, const float* g, const float* b, std::size_t n,
+                               float* L, float* a, float* bb);
+
 }  // namespace easel::perception::detail

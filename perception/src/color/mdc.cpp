@@ -56,8 +56,13 @@ std::vector<ColorVec> mdc_centres(const ColorPoints& points, int k, std::size_t 
   return centres;
 }
 
-std::vector<ColorVec> sub_mdc_centres(const ColorPoints& points, int k, std::size_t probe) {
+std::vector<ColorVec> sub_mdc_centres(const ColorPoints& points, int k, std::size_t probe,
+                                      int scans) {
   check_arguments(points, k, probe, "sub_mdc_centres");
+  if (scans < 1) {
+    throw std::invalid_argument("sub_mdc_centres: scans must be >= 1 (got " +
+                                std::to_string(scans) + ")");
+  }
   const detail::Kernels& kern = detail::kernels();
   const std::size_t n = points.size();
   std::vector<float> scratch(n, std::numeric_limits<float>::infinity());
@@ -70,28 +75,33 @@ std::vector<ColorVec> sub_mdc_centres(const ColorPoints& points, int k, std::siz
   // The first centre is never replaced.
   std::vector<float> radius{std::numeric_limits<float>::infinity()};
   int weakest = 0;
-  std::size_t i = 0;
-  while (i < n) {
-    // Centres only change at an event; between events the batch kernel scans with fixed centres.
-    // An event is a pixel beyond the weakest radius (replace) or, while there is room, any pixel at
-    // non-zero distance (add).
-    const bool full = table.size() == k;
-    const float threshold = full ? radius[weakest] : 0.0F;
-    float d2 = 0.0F;
-    i = kern.first_beyond(points, i, n, table, threshold, &d2);
-    if (i == n) break;
-    if (d2 > radius[weakest]) {
-      table.set(weakest, points.at(i));
-      radius[weakest] = d2;
-    } else {
-      table.push_back(points.at(i));
-      radius.push_back(d2);
+  for (int scan = 0; scan < scans; ++scan) {
+    bool changed = false;
+    std::size_t i = 0;
+    while (i < n) {
+      // Centres only change at an event; between events the batch kernel scans with fixed
+      // centres. An event is a pixel beyond the weakest radius (replace) or, while there is room,
+      // any pixel at non-zero distance (add).
+      const bool full = table.size() == k;
+      const float threshold = full ? radius[weakest] : 0.0F;
+      float d2 = 0.0F;
+      i = kern.first_beyond(points, i, n, table, threshold, &d2);
+      if (i == n) break;
+      if (d2 > radius[weakest]) {
+        table.set(weakest, points.at(i));
+        radius[weakest] = d2;
+      } else {
+        table.push_back(points.at(i));
+        radius.push_back(d2);
+      }
+      changed = true;
+      weakest = 0;
+      for (int m = 1; m < table.size(); ++m) {
+        if (radius[m] < radius[weakest]) weakest = m;
+      }
+      ++i;
     }
-    weakest = 0;
-    for (int m = 1; m < table.size(); ++m) {
-      if (radius[m] < radius[weakest]) weakest = m;
-    }
-    ++i;
+    if (!changed) break;
   }
   return table.to_vector();
 }

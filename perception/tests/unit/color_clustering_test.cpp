@@ -3,6 +3,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -152,6 +153,62 @@ TEST(OnlineKmeans, AccumulatingCountsDifferFromPerPassRestart) {
   EXPECT_NE(a, b);
 }
 
+// A point of weight w stands for w copies of it met one after another (the colour cells' reading).
+TEST(OnlineKmeans, AWeightIsThatManyRepeatsInARow) {
+  const std::vector<ColorVec> colours = {
+      {10, 0, 0}, {12, 1, 0}, {40, 5, 5}, {11, 0, 1}, {44, 4, 6}};
+  const std::vector<float> weights = {3, 1, 7, 2, 5};
+  std::vector<ColorVec> repeated;
+  for (std::size_t i = 0; i < colours.size(); ++i)
+    repeated.insert(repeated.end(), static_cast<std::size_t>(weights[i]), colours[i]);
+  for (auto order : {PassOrder::kForward, PassOrder::kForwardBackward}) {
+    OnlineKmeansOptions o;
+    o.passes = 3;
+    o.order = order;
+    std::vector<ColorVec> a = {{0, 0, 0}, {50, 0, 0}};
+    std::vector<ColorVec> b = a;
+    online_kmeans(make_color_points(colours), weights, a, o);
+    // Backward passes reverse the cells, not the copies; copies of one colour commute anyway.
+    online_kmeans(make_color_points(repeated), b, o);
+    for (std::size_t m = 0; m < a.size(); ++m) {
+      for (int c = 0; c < 3; ++c)
+        EXPECT_NEAR(a[m][c], b[m][c], 1e-4) << "centre " << m;
+    }
+  }
+  std::vector<ColorVec> c = {{0, 0, 0}};
+  EXPECT_THROW(online_kmeans(make_color_points(colours), std::vector<float>{1, 2}, c),
+               std::invalid_argument);
+}
+
+TEST(Lloyd, AWeightIsThatManyCopies) {
+  const ColorPoints cloud = random_cloud(500, 21);
+  std::mt19937 rng(4);
+  std::uniform_int_distribution<int> count(1, 5);
+  std::vector<float> w(cloud.size());
+  std::vector<ColorVec> copies;
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    w[i] = static_cast<float>(count(rng));
+    copies.insert(copies.end(), static_cast<std::size_t>(w[i]), cloud.at(i));
+  }
+  std::vector<ColorVec> a = first_distinct_colors(cloud, 6);
+  std::vector<ColorVec> b = a;
+  LloydOptions o;
+  o.max_iterations = 5;
+  o.tolerance = 0.F;
+  EXPECT_EQ(lloyd_kmeans(cloud, w, a, o), 5);
+  lloyd_kmeans(make_color_points(copies), b, o);
+  for (std::size_t m = 0; m < a.size(); ++m) {
+    for (int c = 0; c < 3; ++c)
+      EXPECT_NEAR(a[m][c], b[m][c], 1e-3) << "centre " << m;
+  }
+  // Unit weights are the unweighted algorithm.
+  std::vector<ColorVec> u = first_distinct_colors(cloud, 6);
+  std::vector<ColorVec> v = u;
+  lloyd_kmeans(cloud, std::vector<float>(cloud.size(), 1.F), u, o);
+  lloyd_kmeans(cloud, v, o);
+  EXPECT_EQ(u, v);
+}
+
 TEST(Lloyd, LowersTheSquaredErrorOfItsStart) {
   const ColorPoints p = random_cloud(3000, 4);
   std::vector<ColorVec> c = first_distinct_colors(p, 6);
@@ -191,8 +248,8 @@ TEST_F(SimdKernels, OnlinePassMatchesPortable) {
       detail::CentreTable b(start, k);
       std::vector<float> na(start.size(), 1.F);
       std::vector<float> nb(start.size(), 1.F);
-      simd().online_pass(p, reverse, a, na);
-      portable().online_pass(p, reverse, b, nb);
+      simd().online_pass(p, nullptr, reverse, a, na);
+      portable().online_pass(p, nullptr, reverse, b, nb);
       EXPECT_EQ(a.to_vector(), b.to_vector()) << "k " << k;
       EXPECT_EQ(na, nb);
     }
@@ -272,8 +329,30 @@ TEST_F(SimdKernels, CoherentOnlinePassMatchesPortable) {
       detail::CentreTable b(start, k);
       std::vector<float> na(start.size(), 1.F);
       std::vector<float> nb(start.size(), 1.F);
-      simd().online_pass(p, reverse, a, na);
-      portable().online_pass(p, reverse, b, nb);
+      simd().online_pass(p, nullptr, reverse, a, na);
+      portable().online_pass(p, nullptr, reverse, b, nb);
+      EXPECT_EQ(a.to_vector(), b.to_vector()) << "k " << k << " reverse " << reverse;
+      EXPECT_EQ(na, nb);
+    }
+  }
+}
+
+TEST_F(SimdKernels, WeightedOnlinePassMatchesPortable) {
+  const ColorPoints p = coherent_image(20011, 12);
+  std::mt19937 rng(3);
+  std::uniform_int_distribution<int> count(1, 400);
+  std::vector<float> w(p.size());
+  for (float& x : w)
+    x = static_cast<float>(count(rng));
+  for (int k : {1, 5, 16, 64}) {
+    for (bool reverse : {false, true}) {
+      const auto start = first_distinct_colors(p, k);
+      detail::CentreTable a(start, k);
+      detail::CentreTable b(start, k);
+      std::vector<float> na(start.size(), 1.F);
+      std::vector<float> nb(start.size(), 1.F);
+      simd().online_pass(p, w.data(), reverse, a, na);
+      portable().online_pass(p, w.data(), reverse, b, nb);
       EXPECT_EQ(a.to_vector(), b.to_vector()) << "k " << k << " reverse " << reverse;
       EXPECT_EQ(na, nb);
     }
@@ -322,6 +401,56 @@ TEST(LabPlanes, AgreeWithTheFormulaAndWithOpenCv) {
     EXPECT_NEAR(bp[i], r[2], 5e-3) << i;
     const cv::Vec3f o = ocv.at<cv::Vec3f>(0, static_cast<int>(i));
     EXPECT_LT(delta_e76({L[i], a[i], b[i]}, {o[0], o[1], o[2]}), 1.0) << i;
+  }
+}
+
+// The cell front end converts mean colours (fractional levels): at whole levels it must be the
+// 8-bit conversion, and in between follow the formula.
+TEST(LabPlanes, FractionalLevelsFollowTheFormula) {
+  std::vector<cv::Vec3b> whole;
+  std::vector<float> r, g, b;
+  for (int v = 0; v < 256; v += 5) {
+    whole.emplace_back(static_cast<uchar>(255 - v), static_cast<uchar>(v / 2),
+                       static_cast<uchar>(v));
+    r.push_back(static_cast<float>(v));
+    g.push_back(static_cast<float>(v / 2));
+    b.push_back(static_cast<float>(255 - v));
+  }
+  const std::size_t n = whole.size();
+  std::vector<float> L(n), A(n), B(n), L8(n), A8(n), B8(n);
+  detail::srgb_levels_to_lab_planes(r.data(), g.data(), b.data(), n, L.data(), A.data(), B.data());
+  detail::bgr_to_lab_planes(whole.data(), n, L8.data(), A8.data(), B8.data());
+  for (std::size_t i = 0; i < n; ++i) {
+    EXPECT_NEAR(L[i], L8[i], 1e-3) << i;
+    EXPECT_NEAR(A[i], A8[i], 1e-3) << i;
+    EXPECT_NEAR(B[i], B8[i], 1e-3) << i;
+  }
+  // Half-way levels: the double-precision formula with a fractional input.
+  auto reference = [](double rr, double gg, double bb) {
+    auto lin = [](double c) {
+      const double v = c / 255.0;
+      return v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4);
+    };
+    const double x = (0.412453 * lin(rr) + 0.357580 * lin(gg) + 0.180423 * lin(bb)) / 0.950456;
+    const double y = 0.212671 * lin(rr) + 0.715160 * lin(gg) + 0.072169 * lin(bb);
+    const double z = (0.019334 * lin(rr) + 0.119193 * lin(gg) + 0.950227 * lin(bb)) / 1.088754;
+    auto f = [](double t) { return t > 0.008856 ? std::cbrt(t) : 7.787 * t + 16.0 / 116.0; };
+    return cv::Vec3d(y > 0.008856 ? 116.0 * std::cbrt(y) - 16.0 : 903.3 * y, 500.0 * (f(x) - f(y)),
+                     200.0 * (f(y) - f(z)));
+  };
+  const std::vector<float> hr = {0.5F, 100.25F, 254.5F, 37.7F, 300.F, -2.F};
+  const std::vector<float> hg = {1.5F, 3.75F, 128.5F, 200.1F, 10.F, 0.F};
+  const std::vector<float> hb = {2.5F, 250.5F, 0.5F, 64.9F, 20.F, 5.F};
+  std::vector<float> hl(hr.size()), ha(hr.size()), hbb(hr.size());
+  detail::srgb_levels_to_lab_planes(hr.data(), hg.data(), hb.data(), hr.size(), hl.data(),
+                                    ha.data(), hbb.data());
+  for (std::size_t i = 0; i < hr.size(); ++i) {
+    // Out-of-range levels are clamped to 0..255.
+    const cv::Vec3d ref = reference(std::clamp(hr[i], 0.F, 255.F), std::clamp(hg[i], 0.F, 255.F),
+                                    std::clamp(hb[i], 0.F, 255.F));
+    EXPECT_NEAR(hl[i], ref[0], 5e-3) << i;
+    EXPECT_NEAR(ha[i], ref[1], 1e-2) << i;
+    EXPECT_NEAR(hbb[i], ref[2], 1e-2) << i;
   }
 }
 

@@ -45,9 +45,11 @@ enum class MdcVariant {
 /// Sub-optimal MDC, equation (3), in one raster scan after c1 (ALGORITHMS.md §5.2): a pixel farther
 /// from its nearest centre than the weakest centre's radius replaces that centre; otherwise a pixel
 /// at non-zero distance is added while fewer than k centres exist. Never returns more than k
-/// centres.
+/// centres. `scans` > 1 repeats the scan while the previous one still changed a centre (at most
+/// that many scans): on distinct colours met once each (colour cells) a replaced colour would
+/// otherwise never get the second chance its repeats give it in an image.
 [[nodiscard]] std::vector<ColorVec> sub_mdc_centres(const ColorPoints& points, int k,
-                                                    std::size_t probe);
+                                                    std::size_t probe, int scans = 1);
 
 /// The first k distinct colours in scan order: MacQueen's start for plain K-means.
 [[nodiscard]] std::vector<ColorVec> first_distinct_colors(const ColorPoints& points, int k);
@@ -75,6 +77,11 @@ struct OnlineKmeansOptions {
 /// one thread.
 void online_kmeans(const ColorPoints& points, std::vector<ColorVec>& centres,
                    const OnlineKmeansOptions& options = {});
+/// The same on weighted points (colour cells: a point stands for `weights[i]` pixels of its colour,
+/// met one after another). Exactly equivalent to repeating each point weights[i] times in a row.
+/// `weights` has one positive entry per point.
+void online_kmeans(const ColorPoints& points, std::span<const float> weights,
+                   std::vector<ColorVec>& centres, const OnlineKmeansOptions& options = {});
 
 struct LloydOptions {
   int max_iterations = 20;
@@ -85,6 +92,9 @@ struct LloydOptions {
 /// Batch (Lloyd) k-means refinement; empty clusters keep their centre. Returns the iterations run.
 int lloyd_kmeans(const ColorPoints& points, std::vector<ColorVec>& centres,
                  const LloydOptions& options = {});
+/// The same on weighted points (each centre becomes the weighted mean of its points).
+int lloyd_kmeans(const ColorPoints& points, std::span<const float> weights,
+                 std::vector<ColorVec>& centres, const LloydOptions& options = {});
 
 /// Nearest centre of every point (lowest index on ties); returns the sum of squared distances.
 /// `labels` must have points.size() entries; at most 256 centres.

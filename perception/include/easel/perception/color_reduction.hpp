@@ -49,10 +49,30 @@ struct ColorReductionOptions {
   /// 1 = every pixel: the paper's literal method (its Tables 1–2). The default 4 makes the
   /// clustering 4× cheaper; a regular sample keeps the raster order the online pass relies on.
   int sample_step = 4;
-  /// Batch (Lloyd) iterations on the same sample after the online passes (0..1000): each makes
-  /// every centre the mean of the pixels it is nearest to, which the online pass only approximates
-  /// (its early pixels were assigned to centres that later moved). 0 = the paper's literal method.
-  int refine_iterations = 1;
+  /// The one-pass methods cluster colour cells instead of pixels (ALGORITHMS.md §5 reads the
+  /// paper per pixel; docs/perception-colour.md has the measurements). The sample's pixels are
+  /// binned into cells of the sRGB cube; a cell stands for its pixels (their mean colour, their
+  /// number as weight) and the cells are met in the order the sample first meets them. Coarse to
+  /// fine: the method's seeds and online passes run on 8×8×8-level cells, then batch refinement
+  /// (below) on those and on 4×4×4-level cells, and every pixel takes the label of its 4-level
+  /// cell. The clustering then costs a histogram plus passes over the distinct cells, and no
+  /// pixel is converted to CIELAB. false = per-pixel clustering (with sample_step 1 and both
+  /// refinements 0: the paper's literal method). The quality mode and the naive MDC always run
+  /// per pixel.
+  bool color_cells = true;
+  /// With color_cells: batch (Lloyd) iterations on the 8-level cells after the online passes
+  /// (0..1000), stopping early once no centre moves by more than 0.05.
+  int coarse_refine_iterations = 20;
+  /// Batch (Lloyd) iterations after the online passes (0..1000) on the 4-level cells, or on the
+  /// pixel sample without color_cells: each makes every centre the (weighted) mean of the points
+  /// it is nearest to, which the online pass only approximates (its early pixels were assigned to
+  /// centres that later moved). 0 = the paper's literal method.
+  int refine_iterations = 2;
+  /// With color_cells, a cell of n sampled pixels weighs n^refine_weight_exponent in the batch
+  /// refinement (0..1; 1 = its pixel count, plain k-means). Below 1 large flat areas pull the
+  /// centres less and rare colours keep theirs (libimagequant weighs its histogram the same way):
+  /// at the default 0.75 the 99th-percentile error falls and the mean error rises a little.
+  float refine_weight_exponent = 0.75F;
 };
 
 struct PaletteEntry {
@@ -88,9 +108,20 @@ struct ClusteringInput {
 [[nodiscard]] ClusteringInput make_clustering_input(const cv::Mat& bgr, const cv::Mat& mask,
                                                     ClusteringSpace space);
 
-/// The method's centres in the clustering space (no rendering): what the evaluation times.
+/// The method's centres in the clustering space from per-pixel points (no rendering; ignores
+/// options.color_cells).
 [[nodiscard]] std::vector<ColorVec> cluster_colors(const ClusteringInput& input,
                                                    const ColorReductionOptions& options);
+
+/// The centres (clustering space, in the order the method found them, unused ones included) and
+/// the nearest-centre label of every masked pixel in scan order: reduce_colors() without its
+/// rendering, which is what the evaluation times. Same errors as reduce_colors().
+struct ColorClustering {
+  std::vector<ColorVec> centres;
+  std::vector<std::uint8_t> labels;
+};
+[[nodiscard]] ColorClustering cluster_and_label(const cv::Mat& bgr, const cv::Mat& mask,
+                                                const ColorReductionOptions& options = {});
 
 /// Throws std::invalid_argument naming the option when `options` is out of range.
 void validate(const ColorReductionOptions& options);

@@ -1,0 +1,315 @@
+#include "color_cells.hpp"
+
+#include <immintrin.h>
+
+#include <algorithm>
+#include <array>
+#include <bit>
+#include <stdexcept>
+
+#define EASEL_AVX2 __attribute__((target("avx2")))
+
+namespace easel::perception::detail {
+namespace {
+
+constexpr std::size_t kCells = std::size_t{1} << 18;
+
+std::uint32_t key_of(const std::uint8_t* bgr) {
+  return (static_cast<std::uint32_t>(bgr[2] >> 2) << 12) |
+         (static_cast<std::uint32_t>(bgr[1] >> 2) << 6) | static_cast<std::uint32_t>(bgr[0] >> 2);
+}
+
+// The centre of a cell's range of levels (4q … 4q + 3) along one channel.
+float centre_level(std::uint32_t key, int channel_shift) {
+  return static_cast<float>(((key >> channel_shift) & 63U) * 4U) + 1.5F;
+}
+
+class Binner {
+ public:
+  Binner(ColorCells& cells, std::size_t samples) : cells_(cells) {
+    cells_.table.assign(kCells, 0U);
+    table_ = cells_.table.data();
+    const std::size_t most = std::min(samples, kCells);
+    cells_.keys.reserve(most);
+    sums_.reserve(most);
+  }
+
+  void sample(const std::uint8_t* bgr) {
+    const std::uint32_t key = key_of(bgr);
+    std::uint32_t slot = table_[key];
+    if (slot == 0U) {
+      cells_.keys.push_back(key);
+      sums_.push_back({});
+      slot = static_cast<std::uint32_t>(cells_.keys.size());
+      table_[key] = slot;
+    }
+    std::array<std::uint32_t, 4>& s = sums_[slot - 1];
+    ++s[0];
+    s[1] += bgr[2];
+    s[2] += bgr[1];
+    s[3] += bgr[0];
+  }
+
+  // `probe` is the probe pixel (one of the samples), or null for the last sample.
+  void finish(const std::uint8_t* probe) {
+    if (cells_.keys.empty())
+      throw std::invalid_argument("reduce_colors: the mask selects no pixel");
+    cells_.probe = probe != nullptr ? table_[key_of(probe)] - 1U : cells_.keys.size() - 1;
+    const std::size_t m = cells_.keys.size();
+    cells_.weights.resize(m);
+    cells_.mean_r.resize(m);
+    cells_.mean_g.resize(m);
+    cells_.mean_b.resize(m);
+    for (std::size_t i = 0; i < m; ++i) {
+      const auto& s = sums_[i];
+      const auto w = static_cast<float>(s[0]);
+      cells_.weights[i] = w;
+      // In double: the sums can exceed a float's exact integers, and a flat colour must come back
+      // exactly.
+      const double inv = 1.0 / static_cast<double>(s[0]);
+      cells_.mean_r[i] = static_cast<float>(static_cast<double>(s[1]) * inv);
+      cells_.mean_g[i] = static_cast<float>(static_cast<double>(s[2]) * inv);
+      cells_.mean_b[i] = static_cast<float>(static_cast<double>(s[3]) * inv);
+    }
+  }
+
+ private:
+  ColorCells& cells_;
+  std::uint32_t* table_ = nullptr;
+  std::vector<std::array<std::uint32_t, 4>> sums_;
+};
+
+// Keys of 8 consecutive BGR pixels' label cells; reads 28 bytes from p (4 past the 8th pixel).
+EASEL_AVX2 inline __m256i label_keys8(const std::uint8_t* p) {
+  const __m128i lo = _mm_loadu_si128(reinterpret_cast<const __m128i*>(p));
+  const __m128i hi = _mm_loadu_si128(reinterpret_cast<const __m128i*>(p + 12));
+  const __m256i both = _mm256_inserti128_si256(_mm256_castsi128_si256(lo), hi, 1);
+  // Each 32-bit lane gets one pixel as B | G << 8 | R << 16.
+  const __m256i spread = _mm256_shuffle_epi8(
+      both, _mm256_setr_epi8(0, 1, 2, -1, 3, 4, 5, -1, 6, 7, 8, -1, 9, 10, 11, -1, 0, 1, 2, -1, 3,
+                             4, 5, -1, 6, 7, 8, -1, 9, 10, 11, -1));
+  // The six high bits of each byte, then packed to R << 12 | G << 6 | B.
+  const __m256i high = _mm256_and_si256(_mm256_srli_epi32(spread, 2), _mm256_set1_epi32(0x3F3F3F));
+  return _mm256_or_si256(
+      _mm256_and_si256(high, _mm256_set1_epi32(0x3F)),
+      _mm256_or_si256(_mm256_and_si256(_mm256_srli_epi32(high, 2), _mm256_set1_epi32(0xFC0)),
+                      _mm256_and_si256(_mm256_srli_epi32(high, 4), _mm256_set1_epi32(0x3F000))));
+}
+
+// The label table: 16 bits per cell (half the L2 footprint of 32), 0 = not labelled, kPending =
+// met by the pass and queued, else 1 + the label. Padded by one entry so that the 32-bit gather of
+// the last entry stays inside.
+using LabelTable = std::vector<std::uint16_t>;
+constexpr std::uint16_t kPendingLabel = 0xFFFFU;
+
+// Pixels whose cell has no label yet: queued for the batch after the pass.
+struct Misses {
+  LabelTable& table;
+  std::vector<std::uint32_t> cells;  // cells to label
+  std::vector<std::size_t> pixels;   // labels to patch
+  void note(std::uint32_t key, std::size_t j) {
+    if (table[key] == 0U) {
+      table[key] = kPendingLabel;
+      cells.push_back(key);
+    }
+    pixels.push_back(j);
+  }
+};
+
+// Whole image, no mask, continuous rows; returns where the scalar tail starts.
+EASEL_AVX2 std::size_t label_flat_avx2(const std::uint8_t* px, std::size_t n, Misses& misses,
+                                       std::uint8_t* labels) {
+  const int* table = reinterpret_cast<const int*>(misses.table.data());
+  const __m256i one = _mm256_set1_epi32(1);
+  const __m256i low16 = _mm256_set1_epi32(0xFFFF);
+  const __m256i not_a_label = _mm256_set1_epi32(~0xFF);
+  alignas(32) std::uint32_t keys[8];
+  std::size_t i = 0;
+  for (; i + 10 <= n; i += 8) {
+    const __m256i k = label_keys8(px + 3 * i);
+    const __m256i entry = _mm256_and_si256(_mm256_i32gather_epi32(table, k, 2), low16);
+    const __m256i l = _mm256_sub_epi32(entry, one);
+    const __m256i bad =
+        _mm256_cmpgt_epi32(_mm256_and_si256(l, not_a_label), _mm256_setzero_si256());
+    const __m256i negative = _mm256_cmpgt_epi32(_mm256_setzero_si256(), l);
+    auto missed = static_cast<unsigned>(
+        _mm256_movemask_ps(_mm256_castsi256_ps(_mm256_or_si256(bad, negative))));
+    if (missed != 0U) {
+      _mm256_store_si256(reinterpret_cast<__m256i*>(keys), k);
+      for (; missed != 0U; missed &= missed - 1U) {
+        const auto lane = static_cast<std::size_t>(std::countr_zero(missed));
+        misses.note(keys[lane], i + lane);
+      }
+    }
+    __m128i packed = _mm_packus_epi32(_mm256_castsi256_si128(l), _mm256_extracti128_si256(l, 1));
+    packed = _mm_packus_epi16(packed, packed);
+    _mm_storel_epi64(reinterpret_cast<__m128i*>(labels + i), packed);
+  }
+  return i;
+}
+
+bool avx2() {
+  static const bool supported = __builtin_cpu_supports("avx2") != 0;
+  return supported;
+}
+
+void label_centres(const std::vector<std::uint32_t>& keys, const LevelLabeller& nearest,
+                   std::vector<std::uint8_t>& out) {
+  const std::size_t n = keys.size();
+  std::vector<float> r(n), g(n), b(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    r[i] = centre_level(keys[i], 12);
+    g[i] = centre_level(keys[i], 6);
+    b[i] = centre_level(keys[i], 0);
+  }
+  out.assign(n, 0);
+  nearest(r.data(), g.data(), b.data(), n, out.data());
+}
+
+}  // namespace
+
+ColorCells bin_colors(const cv::Mat& bgr, const cv::Mat& mask, std::size_t sample_step) {
+  const std::size_t step = std::max<std::size_t>(sample_step, 1);
+  const std::size_t centre =
+      static_cast<std::size_t>(bgr.rows / 2) * static_cast<std::size_t>(bgr.cols) +
+      static_cast<std::size_t>(bgr.cols / 2);
+  ColorCells cells;
+  const std::size_t masked =
+      mask.empty() ? bgr.total() : static_cast<std::size_t>(cv::countNonZero(mask));
+  Binner binner(cells, (masked + step - 1) / step);
+  const std::uint8_t* probe = nullptr;
+  if (mask.empty() && bgr.isContinuous()) {
+    const std::uint8_t* px = bgr.ptr<std::uint8_t>(0);
+    const std::size_t n = bgr.total();
+    for (std::size_t i = 0; i < n; i += step)
+      binner.sample(px + 3 * i);
+    const std::size_t first_after = (centre + step - 1) / step * step;
+    if (first_after < n) probe = px + 3 * first_after;
+  } else {
+    std::size_t raster = 0;
+    std::size_t taken = 0;
+    for (int y = 0; y < bgr.rows; ++y) {
+      const auto* row = bgr.ptr<std::uint8_t>(y);
+      const std::uint8_t* mrow = mask.empty() ? nullptr : mask.ptr<std::uint8_t>(y);
+      for (int x = 0; x < bgr.cols; ++x, ++raster) {
+        if (mrow != nullptr && mrow[x] == 0) continue;
+        if (taken % step == 0) {
+          binner.sample(row + 3 * x);
+          if (probe == nullptr && raster >= centre) probe = row + 3 * x;
+        }
+        ++taken;
+      }
+    }
+  }
+  binner.finish(probe);
+  return cells;
+}
+
+std::vector<std::uint8_t> label_pixels(const cv::Mat& bgr, const cv::Mat& mask, ColorCells& cells,
+                                       const std::vector<std::uint8_t>& sampled_labels,
+                                       const LevelLabeller& nearest) {
+  cells.table = {};  // the binning's table is no longer needed
+  LabelTable table(kCells + 1, 0U);
+  for (std::size_t i = 0; i < cells.keys.size(); ++i)
+    table[cells.keys[i]] = static_cast<std::uint16_t>(sampled_labels[i] + 1U);
+  const std::size_t n =
+      mask.empty() ? bgr.total() : static_cast<std::size_t>(cv::countNonZero(mask));
+  std::vector<std::uint8_t> labels(n);
+  Misses misses{table, {}, {}};
+  misses.pixels.reserve(n / 16);
+  if (mask.empty() && bgr.isContinuous()) {
+    const std::uint8_t* px = bgr.ptr<std::uint8_t>(0);
+    std::size_t i = avx2() ? label_flat_avx2(px, n, misses, labels.data()) : 0;
+    for (; i < n; ++i) {
+      const std::uint32_t key = key_of(px + 3 * i);
+      const std::uint32_t v = table[key];
+      if (v == 0U || v == kPendingLabel) {
+        misses.note(key, i);
+      } else {
+        labels[i] = static_cast<std::uint8_t>(v - 1U);
+      }
+    }
+  } else {
+    std::size_t j = 0;
+    for (int y = 0; y < bgr.rows; ++y) {
+      const auto* row = bgr.ptr<std::uint8_t>(y);
+      const std::uint8_t* mrow = mask.empty() ? nullptr : mask.ptr<std::uint8_t>(y);
+      for (int x = 0; x < bgr.cols; ++x) {
+        if (mrow != nullptr && mrow[x] == 0) continue;
+        const std::uint32_t key = key_of(row + 3 * x);
+        const std::uint32_t v = table[key];
+        if (v == 0U || v == kPendingLabel) {
+          misses.note(key, j);
+        } else {
+          labels[j] = static_cast<std::uint8_t>(v - 1U);
+        }
+        ++j;
+      }
+    }
+  }
+  if (misses.pixels.empty()) return labels;
+
+  std::vector<std::uint8_t> found;
+  label_centres(misses.cells, nearest, found);
+  for (std::size_t i = 0; i < misses.cells.size(); ++i)
+    table[misses.cells[i]] = static_cast<std::uint16_t>(found[i] + 1U);
+  // The missed pixels' colours again, to find their cells: one more look at a few pixels.
+  if (mask.empty() && bgr.isContinuous()) {
+    const std::uint8_t* px = bgr.ptr<std::uint8_t>(0);
+    for (const std::size_t i : misses.pixels)
+      labels[i] = static_cast<std::uint8_t>(table[key_of(px + 3 * i)] - 1U);
+  } else {
+    std::size_t j = 0;
+    std::size_t next = 0;
+    for (int y = 0; y < bgr.rows && next < misses.pixels.size(); ++y) {
+      const auto* row = bgr.ptr<std::uint8_t>(y);
+      const std::uint8_t* mrow = mask.empty() ? nullptr : mask.ptr<std::uint8_t>(y);
+      for (int x = 0; x < bgr.cols && next < misses.pixels.size(); ++x) {
+        if (mrow != nullptr && mrow[x] == 0) continue;
+        if (j == misses.pixels[next]) {
+          labels[j] = static_cast<std::uint8_t>(table[key_of(row + 3 * x)] - 1U);
+          ++next;
+        }
+        ++j;
+      }
+    }
+  }
+  return labels;
+}
+
+ColorCells coarsen(const ColorCells& fine) {
+  // 5-bit keys (R << 10 | G << 5 | B) index a 2^15 slot table.
+  std::vector<std::uint32_t> slot(std::size_t{1} << 15, 0U);
+  ColorCells coarse;
+  std::vector<std::array<double, 3>> sums;
+  for (std::size_t i = 0; i < fine.keys.size(); ++i) {
+    const std::uint32_t k = fine.keys[i];
+    const std::uint32_t key = ((k >> 13) << 10) | (((k >> 7) & 31U) << 5) | ((k >> 1) & 31U);
+    std::uint32_t& s = slot[key];
+    if (s == 0U) {
+      coarse.keys.push_back(key);
+      coarse.weights.push_back(0.0F);
+      sums.push_back({0.0, 0.0, 0.0});
+      s = static_cast<std::uint32_t>(coarse.keys.size());
+    }
+    const double w = fine.weights[i];
+    coarse.weights[s - 1] += fine.weights[i];
+    sums[s - 1][0] += w * fine.mean_r[i];
+    sums[s - 1][1] += w * fine.mean_g[i];
+    sums[s - 1][2] += w * fine.mean_b[i];
+    if (i == fine.probe) coarse.probe = s - 1;
+  }
+  const std::size_t m = coarse.keys.size();
+  coarse.mean_r.resize(m);
+  coarse.mean_g.resize(m);
+  coarse.mean_b.resize(m);
+  for (std::size_t i = 0; i < m; ++i) {
+    const double w = coarse.weights[i];
+    coarse.mean_r[i] = static_cast<float>(sums[i][0] / w);
+    coarse.mean_g[i] = static_cast<float>(sums[i][1] / w);
+    coarse.mean_b[i] = static_cast<float>(sums[i][2] / w);
+  }
+  return coarse;
+}
+
+}  // namespace easel::perception::detail
