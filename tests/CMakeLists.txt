@@ -2,7 +2,7 @@
 easel_add_test_executable(easel_cli_integration_tests integration cli
   SOURCES integration/cli_run_test.cpp integration/cli_arm_test.cpp integration/cli_calibrate_test.cpp
           integration/cli_calibrate_colour_test.cpp integration/cli_studio_test.cpp
-          integration/cli_scene_test.cpp
+          integration/cli_scene_test.cpp integration/cli_eval_colour_test.cpp
   LIBS easel::pipeline easel_robot_testing)
 target_compile_definitions(easel_cli_integration_tests PRIVATE EASEL_CLI_PATH="$<TARGET_FILE:easel>")
 add_dependencies(easel_cli_integration_tests easel)

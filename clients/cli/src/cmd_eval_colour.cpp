@@ -131,7 +131,7 @@ std::vector<Method> all_methods() {
   easel("mdc+k", ColorReductionMethod::kMdcKmeans, 1, PassOrder::kForward);
   easel("mdc+k-naive", ColorReductionMethod::kMdcKmeansNaive, 1, PassOrder::kForward);
   easel("sub-mdc+k-paper", ColorReductionMethod::kSubMdcKmeans, 1, PassOrder::kForward);
-  // The library's defaults: the clustering on a 1-in-4 sample, then one batch step.
+  // The library's defaults: colour cells of a 1-in-4 sample, coarse to fine (color_reduction.hpp).
   easel("sub-mdc+k", ColorReductionMethod::kSubMdcKmeans, 1, PassOrder::kForward, false);
   easel("mdc+k-fast", ColorReductionMethod::kMdcKmeans, 1, PassOrder::kForward, false);
   easel("quality", ColorReductionMethod::kQuality, 1, PassOrder::kForward);
@@ -346,8 +346,8 @@ void report(const std::map<Key, std::vector<Metrics>>& results, const nlohmann::
             {"mdc+k-naive", "MDC+K (naive MDC)", "O(N k^2) + O(N k)", "1.21", "15.83"},
             {"sub-mdc+k-paper", "sub-MDC+K", "O(N k) + O(N k)", "0.29", "1.03"},
             {"mdc+k", "MDC+K (cached MDC)", "O(N k) + O(N k)", "-", "-"},
-            {"sub-mdc+k", "sub-MDC+K, library default (1-in-4 sample + 1 batch step)",
-             "O(N k / 4) + O(N k)", "-", "-"}};
+            {"sub-mdc+k", "sub-MDC+K, library default (colour cells of a 1-in-4 sample)",
+             "O(N) + O(M k i), M cells", "-", "-"}};
   for (const auto& row : t1) {
     for (ClusteringSpace space : spaces) {
       const std::string sp = perception::to_string(space);
@@ -371,8 +371,8 @@ void report(const std::map<Key, std::vector<Metrics>>& results, const nlohmann::
             {"kmeans-15fb", "K-means, 15 iterations forward-backward", "86.895", "60.762"},
             {"mdc+k", "MDC+K", "84.769", "62.345"},
             {"sub-mdc+k-paper", "sub-MDC+K", "87.626", "63.718"},
-            {"sub-mdc+k", "sub-MDC+K, library default (1-in-4 sample + 1 batch step)", "-", "-"},
-            {"mdc+k-fast", "MDC+K, library default (1-in-4 sample + 1 batch step)", "-", "-"},
+            {"sub-mdc+k", "sub-MDC+K, library default (colour cells of a 1-in-4 sample)", "-", "-"},
+            {"mdc+k-fast", "MDC+K, library default (colour cells of a 1-in-4 sample)", "-", "-"},
             {"mdc", "MDC only (no K-means)", "-", "-"},
             {"quality", "quality mode (MDC + batch K-means)", "-", "-"},
             {"kmeans++", "OpenCV k-means++, 15 iterations", "-", "-"},
