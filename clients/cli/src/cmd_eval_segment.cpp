@@ -104,6 +104,10 @@ void apply_setting(SegmentationOptions& o, const std::string& kv) {
   const auto eq = kv.find('=');
   if (eq == std::string::npos) throw std::invalid_argument("--set expects key=value, got " + kv);
   const std::string k = kv.substr(0, eq);
+  if (k == "matting_band") {
+    o.matting_band = perception::matting_band_from_string(kv.substr(eq + 1));
+    return;
+  }
   const double v = std::stod(kv.substr(eq + 1));
   std::map<std::string, double*> d{{"edge_sigma", &o.edge_sigma},
                                    {"edge_gate", &o.edge_gate},
@@ -120,12 +124,15 @@ void apply_setting(SegmentationOptions& o, const std::string& kv) {
                                    {"final_global_weight", &o.final_global_weight},
                                    {"hole_fill_fraction", &o.hole_fill_fraction},
                                    {"cut_border_fraction", &o.cut_border_fraction},
-                                   {"matting_refine_eps", &o.matting_refine_eps}};
+                                   {"matting_refine_eps", &o.matting_refine_eps},
+                                   {"matting_mixing_ratio", &o.matting_mixing_ratio},
+                                   {"matting_mixing_min_distance", &o.matting_mixing_min_distance}};
   std::map<std::string, int*> i{{"histogram_bins", &o.histogram_bins},
                                 {"histogram_smoothing", &o.histogram_smoothing},
                                 {"max_iterations", &o.max_iterations},
                                 {"smoothing_radius", &o.smoothing_radius},
                                 {"matting_band_dilation", &o.matting_band_dilation},
+                                {"matting_probe_radius", &o.matting_probe_radius},
                                 {"matting_samples", &o.matting_samples},
                                 {"matting_search_radius", &o.matting_search_radius},
                                 {"matting_refine_radius", &o.matting_refine_radius}};
@@ -275,7 +282,8 @@ int evaluate_matting(const EvalArgs& a, const std::vector<Sample>& samples,
     std::vector<double> sad, mse, ms;
   };
   std::map<std::string, Acc> acc;
-  std::vector<std::string> order{"cifs-state-band", "cifs-fixed-band", "alphamat"};
+  std::vector<std::string> order{"cifs-state-band", "cifs-stop-band", "cifs-fixed-band",
+                                 "alphamat"};
   nlohmann::json per_image = nlohmann::json::array();
   for (std::size_t i = 0; i < samples.size(); ++i) {
     const auto& s = samples[i];
@@ -298,6 +306,14 @@ int evaluate_matting(const EvalArgs& a, const std::vector<Sample>& samples,
     double t0 = now_ms();
     const auto r = perception::segment(comp.image, trimap, o);
     record("cifs-state-band", r.alpha, now_ms() - t0);
+    // The other state band (the stopped / ambiguous pixels), unless --set chose it already.
+    if (o.matting_band != perception::MattingBand::stop_states) {
+      SegmentationOptions stops = o;
+      stops.matting_band = perception::MattingBand::stop_states;
+      t0 = now_ms();
+      const auto rs = perception::segment(comp.image, trimap, stops);
+      record("cifs-stop-band", rs.alpha, now_ms() - t0);
+    }
     // Same cut and same estimator, band from a fixed number of erosions/dilations of the cut.
     o.mode = perception::SegmentationMode::normal;
     t0 = now_ms();

@@ -8,6 +8,7 @@
 
 #include "easel/perception/color_space.hpp"
 #include "easel/perception/segmentation.hpp"
+#include "segmentation/mixing_band.hpp"
 #include "segmentation/workspace.hpp"
 
 namespace easel::perception {
@@ -91,6 +92,12 @@ void validate_options(const SegmentationOptions& o) {
           "in [0, 1]");
   require(o.matting_band_dilation >= 0 && o.matting_band_dilation <= 50, "matting_band_dilation",
           "in [0, 50]");
+  require(o.matting_mixing_ratio > 0 && o.matting_mixing_ratio <= 1, "matting_mixing_ratio",
+          "in (0, 1]");
+  require(o.matting_mixing_min_distance >= 0 && o.matting_mixing_min_distance <= 442,
+          "matting_mixing_min_distance", "in [0, 442]");
+  require(o.matting_probe_radius >= 1 && o.matting_probe_radius <= 30, "matting_probe_radius",
+          "in [1, 30]");
   require(o.matting_samples >= 1 && o.matting_samples <= 64, "matting_samples", "in [1, 64]");
   require(o.matting_search_radius >= 1 && o.matting_search_radius <= 100, "matting_search_radius",
           "in [1, 100]");
@@ -284,6 +291,16 @@ std::string to_string(SegmentationMode mode) {
   return "normal";
 }
 
+std::string to_string(MattingBand band) {
+  return band == MattingBand::stop_states ? "stop_states" : "mixing";
+}
+
+MattingBand matting_band_from_string(const std::string& name) {
+  if (name == "mixing") return MattingBand::mixing;
+  if (name == "stop_states") return MattingBand::stop_states;
+  throw std::invalid_argument("matting band must be mixing or stop_states (got \"" + name + "\")");
+}
+
 SegmentationMode segmentation_mode_from_string(const std::string& name) {
   if (name == "normal") return SegmentationMode::normal;
   if (name == "multi_cut") return SegmentationMode::multi_cut;
@@ -381,7 +398,19 @@ SegmentationResult segment(const cv::Mat& image, const cv::Mat& trimap_in,
     result.mask.data[p] = ws.label[p] == cifs::kForeground ? 255 : 0;
 
   if (o.mode == SegmentationMode::matting) {
-    const cv::Mat band = state_band(ws, stop_state, result.mask, o.matting_band_dilation);
+    cv::Mat band;
+    if (o.matting_band == MattingBand::stop_states) {
+      band = state_band(ws, stop_state, result.mask, o.matting_band_dilation);
+    } else {
+      cifs::MixingBandOptions m;
+      m.ratio = o.matting_mixing_ratio;
+      m.min_distance = o.matting_mixing_min_distance;
+      m.probe_radius = o.matting_probe_radius;
+      m.samples = o.matting_samples;
+      m.search_radius = o.matting_search_radius;
+      band =
+          cifs::mixing_band(image, result.mask, as_mat(ws.unknown_in_trimap, ws.rows, ws.cols), m);
+    }
     result.alpha = matte_band(image, result.mask, band, o);
     for (std::size_t p = 0; p < n; ++p) {
       if (band.data[p] != 0) ws.state[p] = static_cast<std::uint8_t>(PixelState::matte);

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <opencv2/imgproc.hpp>
 #include <random>
 
@@ -179,6 +180,67 @@ TEST(Segment, MattingGivesFractionalAlphaOnlyAtABlurredBoundary) {
   EXPECT_LT(mean_err, 0.5 * hard_err) << "matting must beat the hard cut on a soft edge";
   EXPECT_GT(cv::countNonZero(r.state == static_cast<int>(PixelState::matte)), 0);
   EXPECT_EQ(cv::countNonZero((r.alpha != 0) & (r.alpha != 255) & (trimap != kTrimapUnknown)), 0);
+}
+
+// A vertical boundary, sharp in the top half and blurred in the bottom half, between two
+// textured regions: the mixing band is narrow where the edge is sharp and wide where it is blurred.
+// Against the stop-state band (about a fixed width) its alpha is better at the sharp edge and
+// about as good at the blurred one.
+TEST(Segment, MixingBandFollowsTheBlurOfTheEdge) {
+  const cv::Size size(200, 120);
+  std::mt19937 rng(5);
+  std::normal_distribution<float> grain(0.F, 6.F);
+  cv::Mat img(size, CV_8UC3);
+  cv::Mat truth(size, CV_8UC1);
+  cv::Mat hard(size, CV_8UC1);
+  for (int y = 0; y < size.height; ++y) {
+    const double sigma = y < size.height / 2 ? 0.4 : 3.0;
+    for (int x = 0; x < size.width; ++x) {
+      const double a = 0.5 * std::erfc(-(x - 99.5) / (sigma * std::sqrt(2.0)));
+      // Textures: stripes and grain on both sides.
+      const cv::Vec3f f(40.F + 25.F * static_cast<float>((x / 3 + y / 5) % 2) + grain(rng),
+                        80.F + grain(rng), 190.F + grain(rng));
+      const cv::Vec3f b(170.F + grain(rng),
+                        150.F + 20.F * static_cast<float>((y / 4) % 2) + grain(rng),
+                        60.F + grain(rng));
+      const cv::Vec3f c = static_cast<float>(a) * f + static_cast<float>(1 - a) * b;
+      img.at<cv::Vec3b>(y, x) = cv::Vec3b(c);
+      truth.at<std::uint8_t>(y, x) = cv::saturate_cast<std::uint8_t>(a * 255.0);
+      hard.at<std::uint8_t>(y, x) = x >= 100 ? 255 : 0;
+    }
+  }
+  const cv::Mat trimap = band_trimap(hard, 12);
+  SegmentationOptions o;
+  o.mode = SegmentationMode::matting;
+  const auto mixing = segment(img, trimap, o);
+  o.matting_band = MattingBand::stop_states;
+  const auto stops = segment(img, trimap, o);
+  const cv::Mat band = mixing.state == static_cast<int>(PixelState::matte);
+  const cv::Rect top(0, 5, size.width, size.height / 2 - 10);
+  const cv::Rect bottom(0, size.height / 2 + 5, size.width, size.height / 2 - 10);
+  const double top_width = cv::countNonZero(band(top)) / static_cast<double>(top.height);
+  const double bottom_width = cv::countNonZero(band(bottom)) / static_cast<double>(bottom.height);
+  EXPECT_LE(top_width, 7.0);
+  EXPECT_GE(bottom_width, top_width + 4.0);
+  auto error = [&](const cv::Mat& alpha, const cv::Rect& part) {
+    cv::Mat diff;
+    cv::absdiff(alpha(part), truth(part), diff);
+    return cv::mean(diff, (trimap == kTrimapUnknown)(part))[0];
+  };
+  EXPECT_LT(error(mixing.alpha, top), error(stops.alpha, top));
+  EXPECT_LE(error(mixing.alpha, bottom), error(stops.alpha, bottom) + 0.5);
+}
+
+TEST(Segment, MattingBandOptionsAreChecked) {
+  SegmentationOptions o;
+  o.matting_mixing_ratio = 0;
+  EXPECT_THROW(validate_options(o), std::invalid_argument);
+  o = {};
+  o.matting_probe_radius = 0;
+  EXPECT_THROW(validate_options(o), std::invalid_argument);
+  EXPECT_EQ(matting_band_from_string(to_string(MattingBand::stop_states)),
+            MattingBand::stop_states);
+  EXPECT_THROW((void)matting_band_from_string("fixed"), std::invalid_argument);
 }
 
 TEST(EstimateAlpha, ProjectsOntoTheColourLine) {

@@ -45,6 +45,15 @@ class SegmentStage final : public Stage {
     r.read("smoothing_radius", o.smoothing_radius);
     r.read("hole_fill_fraction", o.hole_fill_fraction);
     r.read("cut_border_fraction", o.cut_border_fraction);
+    std::string band = to_string(o.matting_band);
+    r.read<std::string>(
+        "matting_band", band,
+        [](const std::string& b) { return b == "mixing" || b == "stop_states"; },
+        "\"mixing\" or \"stop_states\"");
+    o.matting_band = perception::matting_band_from_string(band);
+    r.read("matting_mixing_ratio", o.matting_mixing_ratio);
+    r.read("matting_mixing_min_distance", o.matting_mixing_min_distance);
+    r.read("matting_probe_radius", o.matting_probe_radius);
     r.read("matting_band_dilation", o.matting_band_dilation);
     r.read("matting_samples", o.matting_samples);
     r.read("matting_search_radius", o.matting_search_radius);

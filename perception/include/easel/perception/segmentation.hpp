@@ -20,6 +20,9 @@ inline constexpr std::uint8_t kTrimapBackground = 0;
 inline constexpr std::uint8_t kTrimapUnknown = 128;
 inline constexpr std::uint8_t kTrimapForeground = 255;
 
+/// How matting mode finds its band (SegmentationOptions::matting_band).
+enum class MattingBand { mixing, stop_states };
+
 enum class SegmentationMode {
   normal,     ///< one cut: the foreground connected to the sure foreground, small holes filled
   multi_cut,  ///< also edge-enclosed leftover regions cut as wholes (holes, separate parts)
@@ -93,8 +96,20 @@ struct SegmentationOptions {
   double cut_border_fraction = 0.8;
 
   // --- Matting mode.
+  /// Where alpha is estimated. mixing: from the colour-mixing state — near the cut, a pixel whose
+  /// colour lies near the segment between a foreground and a background sample (taken beyond
+  /// matting_probe_radius from the cut line) and far from all of them is mixed, and the band's
+  /// half-width at each cut-line pixel follows the width of the mixed zone there (narrow at sharp
+  /// edges, wide at blurred ones). stop_states: the edge-stopped and ambiguous pixels connected
+  /// to the cut line, dilated by matting_band_dilation (the earlier band; about a fixed width).
+  MattingBand matting_band = MattingBand::mixing;
+  /// mixing: the segment must pass within this fraction of the distance to the nearest sample.
+  double matting_mixing_ratio = 0.5;
+  /// mixing: and that distance must exceed this (8-bit RGB units).
+  double matting_mixing_min_distance = 10.0;
+  int matting_probe_radius = 6;  ///< mixing: px; the tested zone around the cut line
   int matting_band_dilation =
-      2;                    ///< px around the edge-stopped / ambiguous pixels and the cut line
+      2;                    ///< stop_states: px around the stopped / ambiguous pixels and the cut
   int matting_samples = 8;  ///< nearest foreground and background samples per band pixel
   int matting_search_radius = 15;  ///< px
   /// The sampled alpha is then smoothed by a guided filter (He, Sun & Tang 2010) with the grey
@@ -157,5 +172,8 @@ void validate_options(const SegmentationOptions& options);
 [[nodiscard]] std::string to_string(SegmentationMode mode);
 /// "normal", "multi_cut" or "matting"; throws std::invalid_argument otherwise.
 [[nodiscard]] SegmentationMode segmentation_mode_from_string(const std::string& name);
+[[nodiscard]] std::string to_string(MattingBand band);
+/// "mixing" or "stop_states"; throws std::invalid_argument naming the accepted values.
+[[nodiscard]] MattingBand matting_band_from_string(const std::string& name);
 
 }  // namespace easel::perception
