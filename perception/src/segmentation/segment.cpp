@@ -399,6 +399,7 @@ SegmentationResult segment(const cv::Mat& image, const cv::Mat& trimap_in,
 
   if (o.mode == SegmentationMode::matting) {
     cv::Mat band;
+    cv::Mat mixed;
     if (o.matting_band == MattingBand::stop_states) {
       band = state_band(ws, stop_state, result.mask, o.matting_band_dilation);
     } else {
@@ -408,12 +409,14 @@ SegmentationResult segment(const cv::Mat& image, const cv::Mat& trimap_in,
       m.probe_radius = o.matting_probe_radius;
       m.samples = o.matting_samples;
       m.search_radius = o.matting_search_radius;
-      band =
-          cifs::mixing_band(image, result.mask, as_mat(ws.unknown_in_trimap, ws.rows, ws.cols), m);
+      band = cifs::mixing_band(image, result.mask, as_mat(ws.unknown_in_trimap, ws.rows, ws.cols),
+                               m, &mixed);
     }
     result.alpha = matte_band(image, result.mask, band, o);
     for (std::size_t p = 0; p < n; ++p) {
-      if (band.data[p] != 0) ws.state[p] = static_cast<std::uint8_t>(PixelState::matte);
+      if (band.data[p] == 0) continue;
+      ws.state[p] = static_cast<std::uint8_t>(
+          !mixed.empty() && mixed.data[p] != 0 ? PixelState::mixed : PixelState::matte);
     }
   } else {
     result.alpha = result.mask.clone();

@@ -19,11 +19,12 @@ cv::Mat visualize_states(const cv::Mat& state, const cv::Mat& mask) {
       {220, 60, 220},   // resolved
       {230, 230, 40},   // cut
       {255, 255, 255},  // matte
+      {0, 140, 255},    // mixed
   };
   cv::Mat out(state.size(), CV_8UC3);
   for (int y = 0; y < state.rows; ++y) {
     for (int x = 0; x < state.cols; ++x) {
-      const int s = std::min<int>(state.at<std::uint8_t>(y, x), 7);
+      const int s = std::min<int>(state.at<std::uint8_t>(y, x), 8);
       cv::Vec3b c = kColours[s];
       if (mask.at<std::uint8_t>(y, x) == 0) c = c / 2;
       out.at<cv::Vec3b>(y, x) = c;

@@ -215,13 +215,17 @@ TEST(Segment, MixingBandFollowsTheBlurOfTheEdge) {
   const auto mixing = segment(img, trimap, o);
   o.matting_band = MattingBand::stop_states;
   const auto stops = segment(img, trimap, o);
-  const cv::Mat band = mixing.state == static_cast<int>(PixelState::matte);
+  const cv::Mat band = (mixing.state == static_cast<int>(PixelState::matte)) |
+                       (mixing.state == static_cast<int>(PixelState::mixed));
+  // The mixing evidence shows in the state map, mostly at the blurred half.
+  const cv::Mat mixed = mixing.state == static_cast<int>(PixelState::mixed);
   const cv::Rect top(0, 5, size.width, size.height / 2 - 10);
   const cv::Rect bottom(0, size.height / 2 + 5, size.width, size.height / 2 - 10);
   const double top_width = cv::countNonZero(band(top)) / static_cast<double>(top.height);
   const double bottom_width = cv::countNonZero(band(bottom)) / static_cast<double>(bottom.height);
   EXPECT_LE(top_width, 7.0);
   EXPECT_GE(bottom_width, top_width + 4.0);
+  EXPECT_GT(cv::countNonZero(mixed(bottom)), cv::countNonZero(mixed(top)));
   auto error = [&](const cv::Mat& alpha, const cv::Rect& part) {
     cv::Mat diff;
     cv::absdiff(alpha(part), truth(part), diff);

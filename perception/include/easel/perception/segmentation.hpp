@@ -40,6 +40,7 @@ enum class PixelState : std::uint8_t {
   resolved = 5,   ///< never confident; labelled by the final competitive pass
   cut = 6,        ///< part of an edge-enclosed region labelled as a whole (multi-cut mode)
   matte = 7,      ///< in the matting band: alpha is fractional (matting mode)
+  mixed = 8,  ///< in the band and colour-mixed: between its two sides, far from both (matting mode)
 };
 
 struct SegmentationOptions {
@@ -166,7 +167,8 @@ void validate_options(const SegmentationOptions& options);
                                  const SegmentationOptions& options);
 
 /// A colour picture of a state map (CV_8UC3) for people: seed grey, local green, global blue, edge
-/// stop red, ambiguous yellow, resolved magenta, cut cyan, matte white; foreground pixels brighter.
+/// stop red, ambiguous yellow, resolved magenta, cut cyan, matte white, mixed orange; foreground
+/// pixels brighter.
 [[nodiscard]] cv::Mat visualize_states(const cv::Mat& state, const cv::Mat& mask);
 
 [[nodiscard]] std::string to_string(SegmentationMode mode);
