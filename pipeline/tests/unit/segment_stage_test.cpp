@@ -72,6 +72,18 @@ TEST_F(SegmentStageTest, BadParametersAreRefusedByName) {
   EXPECT_THROW((void)stage->configure(nlohmann::json{{"mode", "fast"}}), ParamError);
   EXPECT_THROW((void)stage->configure(nlohmann::json{{"edge_gates", 0.5}}), ParamError);
   EXPECT_THROW((void)stage->configure(nlohmann::json{{"histogram_bins", 2.5}}), ParamError);
+  EXPECT_THROW((void)stage->configure(nlohmann::json{{"matting_band", "fixed"}}), ParamError);
+  try {
+    (void)stage->configure(nlohmann::json{{"matting_mixing_ratio", 0.0}});
+    FAIL() << "expected ParamError";
+  } catch (const ParamError& e) {
+    EXPECT_EQ(e.field(), "segment.matting_mixing_ratio");
+  }
+  // Both bands are accepted and resolved.
+  const auto resolved = stage->configure(nlohmann::json{
+      {"mode", "matting"}, {"matting_band", "stop_states"}, {"matting_probe_radius", 4}});
+  EXPECT_EQ(resolved.at("matting_band"), "stop_states");
+  EXPECT_EQ(resolved.at("matting_probe_radius"), 4);
 }
 
 TEST_F(SegmentStageTest, SkipsWithoutATrimapAndFailsOnABadOne) {
