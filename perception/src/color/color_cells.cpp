@@ -19,6 +19,10 @@ std::uint32_t key_of(const std::uint8_t* bgr) {
          (static_cast<std::uint32_t>(bgr[1] >> 2) << 6) | static_cast<std::uint32_t>(bgr[0] >> 2);
 }
 
+const std::uint8_t* pixel_at(const std::uint8_t* row, int x) {
+  return row + std::ptrdiff_t{3} * x;
+}
+
 // The centre of a cell's range of levels (4q … 4q + 3) along one channel.
 float centre_level(std::uint32_t key, int channel_shift) {
   return static_cast<float>(((key >> channel_shift) & 63U) * 4U) + 1.5F;
@@ -52,8 +56,9 @@ class Binner {
 
   // `probe` is the probe pixel (one of the samples), or null for the last sample.
   void finish(const std::uint8_t* probe) {
-    if (cells_.keys.empty())
+    if (cells_.keys.empty()) {
       throw std::invalid_argument("reduce_colors: the mask selects no pixel");
+    }
     cells_.probe = probe != nullptr ? table_[key_of(probe)] - 1U : cells_.keys.size() - 1;
     const std::size_t m = cells_.keys.size();
     cells_.weights.resize(m);
@@ -181,10 +186,13 @@ ColorCells bin_colors(const cv::Mat& bgr, const cv::Mat& mask, std::size_t sampl
   if (mask.empty() && bgr.isContinuous()) {
     const std::uint8_t* px = bgr.ptr<std::uint8_t>(0);
     const std::size_t n = bgr.total();
-    for (std::size_t i = 0; i < n; i += step)
+    for (std::size_t i = 0; i < n; i += step) {
       binner.sample(px + 3 * i);
+    }
     const std::size_t first_after = (centre + step - 1) / step * step;
-    if (first_after < n) probe = px + 3 * first_after;
+    if (first_after < n) {
+      probe = px + 3 * first_after;
+    }
   } else {
     std::size_t raster = 0;
     std::size_t taken = 0;
@@ -192,10 +200,14 @@ ColorCells bin_colors(const cv::Mat& bgr, const cv::Mat& mask, std::size_t sampl
       const auto* row = bgr.ptr<std::uint8_t>(y);
       const std::uint8_t* mrow = mask.empty() ? nullptr : mask.ptr<std::uint8_t>(y);
       for (int x = 0; x < bgr.cols; ++x, ++raster) {
-        if (mrow != nullptr && mrow[x] == 0) continue;
+        if (mrow != nullptr && mrow[x] == 0) {
+          continue;
+        }
         if (taken % step == 0) {
-          binner.sample(row + 3 * x);
-          if (probe == nullptr && raster >= centre) probe = row + 3 * x;
+          binner.sample(pixel_at(row, x));
+          if (probe == nullptr && raster >= centre) {
+            probe = pixel_at(row, x);
+          }
         }
         ++taken;
       }
@@ -210,8 +222,9 @@ std::vector<std::uint8_t> label_pixels(const cv::Mat& bgr, const cv::Mat& mask, 
                                        const LevelLabeller& nearest) {
   cells.table = {};  // the binning's table is no longer needed
   LabelTable table(kCells + 1, 0U);
-  for (std::size_t i = 0; i < cells.keys.size(); ++i)
+  for (std::size_t i = 0; i < cells.keys.size(); ++i) {
     table[cells.keys[i]] = static_cast<std::uint16_t>(sampled_labels[i] + 1U);
+  }
   const std::size_t n =
       mask.empty() ? bgr.total() : static_cast<std::size_t>(cv::countNonZero(mask));
   std::vector<std::uint8_t> labels(n);
@@ -235,8 +248,10 @@ std::vector<std::uint8_t> label_pixels(const cv::Mat& bgr, const cv::Mat& mask, 
       const auto* row = bgr.ptr<std::uint8_t>(y);
       const std::uint8_t* mrow = mask.empty() ? nullptr : mask.ptr<std::uint8_t>(y);
       for (int x = 0; x < bgr.cols; ++x) {
-        if (mrow != nullptr && mrow[x] == 0) continue;
-        const std::uint32_t key = key_of(row + 3 * x);
+        if (mrow != nullptr && mrow[x] == 0) {
+          continue;
+        }
+        const std::uint32_t key = key_of(pixel_at(row, x));
         const std::uint32_t v = table[key];
         if (v == 0U || v == kPendingLabel) {
           misses.note(key, j);
@@ -247,17 +262,21 @@ std::vector<std::uint8_t> label_pixels(const cv::Mat& bgr, const cv::Mat& mask, 
       }
     }
   }
-  if (misses.pixels.empty()) return labels;
+  if (misses.pixels.empty()) {
+    return labels;
+  }
 
   std::vector<std::uint8_t> found;
   label_centres(misses.cells, nearest, found);
-  for (std::size_t i = 0; i < misses.cells.size(); ++i)
+  for (std::size_t i = 0; i < misses.cells.size(); ++i) {
     table[misses.cells[i]] = static_cast<std::uint16_t>(found[i] + 1U);
+  }
   // The missed pixels' colours again, to find their cells: one more look at a few pixels.
   if (mask.empty() && bgr.isContinuous()) {
     const std::uint8_t* px = bgr.ptr<std::uint8_t>(0);
-    for (const std::size_t i : misses.pixels)
+    for (const std::size_t i : misses.pixels) {
       labels[i] = static_cast<std::uint8_t>(table[key_of(px + 3 * i)] - 1U);
+    }
   } else {
     std::size_t j = 0;
     std::size_t next = 0;
@@ -265,9 +284,11 @@ std::vector<std::uint8_t> label_pixels(const cv::Mat& bgr, const cv::Mat& mask, 
       const auto* row = bgr.ptr<std::uint8_t>(y);
       const std::uint8_t* mrow = mask.empty() ? nullptr : mask.ptr<std::uint8_t>(y);
       for (int x = 0; x < bgr.cols && next < misses.pixels.size(); ++x) {
-        if (mrow != nullptr && mrow[x] == 0) continue;
+        if (mrow != nullptr && mrow[x] == 0) {
+          continue;
+        }
         if (j == misses.pixels[next]) {
-          labels[j] = static_cast<std::uint8_t>(table[key_of(row + 3 * x)] - 1U);
+          labels[j] = static_cast<std::uint8_t>(table[key_of(pixel_at(row, x))] - 1U);
           ++next;
         }
         ++j;
@@ -297,7 +318,9 @@ ColorCells coarsen(const ColorCells& fine) {
     sums[s - 1][0] += w * fine.mean_r[i];
     sums[s - 1][1] += w * fine.mean_g[i];
     sums[s - 1][2] += w * fine.mean_b[i];
-    if (i == fine.probe) coarse.probe = s - 1;
+    if (i == fine.probe) {
+      coarse.probe = s - 1;
+    }
   }
   const std::size_t m = coarse.keys.size();
   coarse.mean_r.resize(m);

@@ -26,7 +26,9 @@ std::vector<Offset> offsets_by_distance(int radius) {
   std::vector<Offset> out;
   for (int dy = -radius; dy <= radius; ++dy) {
     for (int dx = -radius; dx <= radius; ++dx) {
-      if ((dx != 0 || dy != 0) && dx * dx + dy * dy <= radius * radius) out.push_back({dx, dy});
+      if ((dx != 0 || dy != 0) && dx * dx + dy * dy <= radius * radius) {
+        out.push_back({dx, dy});
+      }
     }
   }
   std::stable_sort(out.begin(), out.end(), [](const Offset& a, const Offset& b) {
@@ -49,17 +51,23 @@ bool is_mixed(const cv::Vec3f& c, const std::vector<cv::Vec3f>& fg,
     }
   }
   const auto min_distance = static_cast<float>(o.min_distance);
-  if (pure2 <= min_distance * min_distance) return false;
+  if (pure2 <= min_distance * min_distance) {
+    return false;
+  }
   const auto ratio = static_cast<float>(o.ratio);
   const float limit2 = ratio * ratio * pure2;
   for (const cv::Vec3f& f : fg) {
     for (const cv::Vec3f& b : bg) {
       const cv::Vec3f fb = f - b;
       const float len2 = fb.dot(fb);
-      if (len2 < 1.F) continue;
+      if (len2 < 1.F) {
+        continue;
+      }
       const float a = std::clamp((c - b).dot(fb) / len2, kAlphaMargin, 1.F - kAlphaMargin);
       const cv::Vec3f r = c - (a * f + (1.F - a) * b);
-      if (r.dot(r) < limit2) return true;
+      if (r.dot(r) < limit2) {
+        return true;
+      }
     }
   }
   return false;
@@ -75,7 +83,9 @@ cv::Mat mixing_band(const cv::Mat& image, const cv::Mat& mask, const cv::Mat& un
   std::vector<cv::Point> line_pixels;
   for (int y = 0; y < rows; ++y) {
     for (int x = 0; x < cols; ++x) {
-      if (unknown.at<std::uint8_t>(y, x) == 0) continue;
+      if (unknown.at<std::uint8_t>(y, x) == 0) {
+        continue;
+      }
       const std::uint8_t m = mask.at<std::uint8_t>(y, x);
       const bool on = (x > 0 && mask.at<std::uint8_t>(y, x - 1) != m) ||
                       (x + 1 < cols && mask.at<std::uint8_t>(y, x + 1) != m) ||
@@ -97,21 +107,31 @@ cv::Mat mixing_band(const cv::Mat& image, const cv::Mat& mask, const cv::Mat& un
   const auto wanted = static_cast<std::size_t>(o.samples);
   for (int y = 0; y < rows; ++y) {
     for (int x = 0; x < cols; ++x) {
-      if (probe.at<std::uint8_t>(y, x) == 0 || unknown.at<std::uint8_t>(y, x) == 0) continue;
+      if (probe.at<std::uint8_t>(y, x) == 0 || unknown.at<std::uint8_t>(y, x) == 0) {
+        continue;
+      }
       fg.clear();
       bg.clear();
       for (const Offset& d : offsets) {
         const int xx = x + d.dx;
         const int yy = y + d.dy;
-        if (xx < 0 || yy < 0 || xx >= cols || yy >= rows || probe.at<std::uint8_t>(yy, xx) != 0)
+        if (xx < 0 || yy < 0 || xx >= cols || yy >= rows || probe.at<std::uint8_t>(yy, xx) != 0) {
           continue;
+        }
         auto& side = mask.at<std::uint8_t>(yy, xx) != 0 ? fg : bg;
-        if (side.size() < wanted) side.emplace_back(image.at<cv::Vec3b>(yy, xx));
-        if (fg.size() >= wanted && bg.size() >= wanted) break;
+        if (side.size() < wanted) {
+          side.emplace_back(image.at<cv::Vec3b>(yy, xx));
+        }
+        if (fg.size() >= wanted && bg.size() >= wanted) {
+          break;
+        }
       }
-      if (fg.empty() || bg.empty()) continue;
-      if (is_mixed(cv::Vec3f(image.at<cv::Vec3b>(y, x)), fg, bg, o))
+      if (fg.empty() || bg.empty()) {
+        continue;
+      }
+      if (is_mixed(cv::Vec3f(image.at<cv::Vec3b>(y, x)), fg, bg, o)) {
         mixed.at<std::uint8_t>(y, x) = 255;
+      }
     }
   }
 
@@ -125,8 +145,9 @@ cv::Mat mixing_band(const cv::Mat& image, const cv::Mat& mask, const cv::Mat& un
         const int xx = p.x + dx;
         const int yy = p.y + dy;
         if (dx * dx + dy * dy > kCountRadius * kCountRadius || xx < 0 || yy < 0 || xx >= cols ||
-            yy >= rows)
+            yy >= rows) {
           continue;
+        }
         count += mixed.at<std::uint8_t>(yy, xx) != 0 ? 1 : 0;
         line_count += line.at<std::uint8_t>(yy, xx) != 0 ? 1 : 0;
       }
@@ -146,9 +167,13 @@ cv::Mat mixing_band(const cv::Mat& image, const cv::Mat& mask, const cv::Mat& un
       for (int dx = -kMedianRadius; dx <= kMedianRadius; ++dx) {
         const int xx = p.x + dx;
         const int yy = p.y + dy;
-        if (xx < 0 || yy < 0 || xx >= cols || yy >= rows) continue;
+        if (xx < 0 || yy < 0 || xx >= cols || yy >= rows) {
+          continue;
+        }
         const float v = across.at<float>(yy, xx);
-        if (v >= 0.F) near.push_back(v);
+        if (v >= 0.F) {
+          near.push_back(v);
+        }
       }
     }
     const auto mid = near.begin() + static_cast<std::ptrdiff_t>(near.size() / 2);
@@ -157,7 +182,9 @@ cv::Mat mixing_band(const cv::Mat& image, const cv::Mat& mask, const cv::Mat& un
     cv::circle(band, p, half_width, cv::Scalar(255), cv::FILLED);
   }
   band &= unknown != 0;
-  if (mixed_out != nullptr) *mixed_out = mixed;
+  if (mixed_out != nullptr) {
+    *mixed_out = mixed;
+  }
   return band;
 }
 
