@@ -117,20 +117,17 @@ ColorClustering cluster_cells(const cv::Mat& bgr, const cv::Mat& mask,
   online.passes = options.kmeans_passes;
   online.order = options.order;
   if (online.passes > 0) online_kmeans(coarse_points, coarse.weights, out.centres, online);
-  if (options.coarse_refine_iterations > 0) {
+  auto refine = [&](const ColorPoints& points, const std::vector<float>& counts, int iterations,
+                    float tolerance) {
+    if (iterations == 0) return;
     LloydOptions lloyd;
-    lloyd.max_iterations = options.coarse_refine_iterations;
-    lloyd.tolerance = 0.05F;
-    lloyd_kmeans(coarse_points, refinement_weights(coarse.weights, options.refine_weight_exponent),
-                 out.centres, lloyd);
-  }
-  if (options.refine_iterations > 0) {
-    LloydOptions lloyd;
-    lloyd.max_iterations = options.refine_iterations;
-    lloyd.tolerance = 0.0F;
-    lloyd_kmeans(fine_points, refinement_weights(fine.weights, options.refine_weight_exponent),
-                 out.centres, lloyd);
-  }
+    lloyd.max_iterations = iterations;
+    lloyd.tolerance = tolerance;
+    lloyd_kmeans(points, refinement_weights(counts, options.refine_weight_exponent), out.centres,
+                 lloyd);
+  };
+  refine(coarse_points, coarse.weights, options.coarse_refine_iterations, 0.05F);
+  refine(fine_points, fine.weights, options.refine_iterations, 0.0F);
 
   const detail::CentreTable table(out.centres, static_cast<int>(out.centres.size()));
   std::vector<std::uint8_t> sampled_labels(fine.keys.size());

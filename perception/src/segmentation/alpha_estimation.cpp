@@ -10,26 +10,10 @@
 #include <string>
 
 #include "easel/perception/segmentation.hpp"
+#include "segmentation/colour_samples.hpp"
 
 namespace easel::perception {
 namespace {
-
-struct Offset {
-  int dx, dy;
-};
-
-std::vector<Offset> offsets_by_distance(int radius) {
-  std::vector<Offset> out;
-  for (int dy = -radius; dy <= radius; ++dy) {
-    for (int dx = -radius; dx <= radius; ++dx) {
-      if ((dx != 0 || dy != 0) && dx * dx + dy * dy <= radius * radius) out.push_back({dx, dy});
-    }
-  }
-  std::stable_sort(out.begin(), out.end(), [](const Offset& a, const Offset& b) {
-    return a.dx * a.dx + a.dy * a.dy < b.dx * b.dx + b.dy * b.dy;
-  });
-  return out;
-}
 
 // Both functions take an image, an image-sized 8-bit map (the cut or an alpha) and the band.
 void require_matting_inputs(const std::string& function, const cv::Mat& image,
@@ -56,23 +40,14 @@ cv::Mat estimate_alpha(const cv::Mat& image, const cv::Mat& mask, const cv::Mat&
   if (search_radius < 1)
     throw std::invalid_argument("estimate_alpha: search_radius must be at least 1");
 
-  const std::vector<Offset> offsets = offsets_by_distance(search_radius);
+  const std::vector<cv::Point> offsets = cifs::offsets_by_distance(search_radius);
   cv::Mat alpha = mask.clone();
   std::vector<cv::Vec3f> fg, bg;
   for (int y = 0; y < image.rows; ++y) {
     for (int x = 0; x < image.cols; ++x) {
       if (band.at<std::uint8_t>(y, x) == 0) continue;
-      fg.clear();
-      bg.clear();
-      for (const Offset& o : offsets) {
-        const int xx = x + o.dx;
-        const int yy = y + o.dy;
-        if (xx < 0 || yy < 0 || xx >= image.cols || yy >= image.rows) continue;
-        if (band.at<std::uint8_t>(yy, xx) != 0) continue;
-        auto& list = mask.at<std::uint8_t>(yy, xx) != 0 ? fg : bg;
-        if (static_cast<int>(list.size()) < samples) list.emplace_back(image.at<cv::Vec3b>(yy, xx));
-        if (static_cast<int>(fg.size()) >= samples && static_cast<int>(bg.size()) >= samples) break;
-      }
+      cifs::nearest_samples(image, mask, band, {x, y}, offsets, static_cast<std::size_t>(samples),
+                            fg, bg);
       if (fg.empty() || bg.empty()) continue;  // nothing to mix: keep the hard label
       const cv::Vec3f c(image.at<cv::Vec3b>(y, x));
       float best_residual = std::numeric_limits<float>::infinity();

@@ -5,6 +5,8 @@
 #include <opencv2/imgproc.hpp>
 #include <vector>
 
+#include "segmentation/colour_samples.hpp"
+
 namespace easel::perception::cifs {
 namespace {
 
@@ -17,25 +19,6 @@ constexpr int kCountRadius = 6;
 constexpr int kMedianRadius = 8;
 // The band's half-width is at least 1 and at most this (px).
 constexpr int kMaxHalfWidth = 6;
-
-struct Offset {
-  int dx, dy;
-};
-
-std::vector<Offset> offsets_by_distance(int radius) {
-  std::vector<Offset> out;
-  for (int dy = -radius; dy <= radius; ++dy) {
-    for (int dx = -radius; dx <= radius; ++dx) {
-      if ((dx != 0 || dy != 0) && dx * dx + dy * dy <= radius * radius) {
-        out.push_back({dx, dy});
-      }
-    }
-  }
-  std::stable_sort(out.begin(), out.end(), [](const Offset& a, const Offset& b) {
-    return a.dx * a.dx + a.dy * a.dy < b.dx * b.dx + b.dy * b.dy;
-  });
-  return out;
-}
 
 cv::Mat disc(int radius) {
   return cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * radius + 1, 2 * radius + 1));
@@ -101,7 +84,7 @@ cv::Mat mixing_band(const cv::Mat& image, const cv::Mat& mask, const cv::Mat& un
   cv::dilate(line, probe, disc(o.probe_radius));
 
   // The mixing state of every unknown pixel near the cut.
-  const std::vector<Offset> offsets = offsets_by_distance(o.search_radius);
+  const std::vector<cv::Point> offsets = offsets_by_distance(o.search_radius);
   cv::Mat mixed(rows, cols, CV_8UC1, cv::Scalar(0));
   std::vector<cv::Vec3f> fg, bg;
   const auto wanted = static_cast<std::size_t>(o.samples);
@@ -110,22 +93,7 @@ cv::Mat mixing_band(const cv::Mat& image, const cv::Mat& mask, const cv::Mat& un
       if (probe.at<std::uint8_t>(y, x) == 0 || unknown.at<std::uint8_t>(y, x) == 0) {
         continue;
       }
-      fg.clear();
-      bg.clear();
-      for (const Offset& d : offsets) {
-        const int xx = x + d.dx;
-        const int yy = y + d.dy;
-        if (xx < 0 || yy < 0 || xx >= cols || yy >= rows || probe.at<std::uint8_t>(yy, xx) != 0) {
-          continue;
-        }
-        auto& side = mask.at<std::uint8_t>(yy, xx) != 0 ? fg : bg;
-        if (side.size() < wanted) {
-          side.emplace_back(image.at<cv::Vec3b>(yy, xx));
-        }
-        if (fg.size() >= wanted && bg.size() >= wanted) {
-          break;
-        }
-      }
+      nearest_samples(image, mask, probe, {x, y}, offsets, wanted, fg, bg);
       if (fg.empty() || bg.empty()) {
         continue;
       }

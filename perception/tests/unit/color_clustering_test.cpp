@@ -237,23 +237,27 @@ class SimdKernels : public ::testing::Test {
   }
   const detail::Kernels& simd() { return *detail::avx2_kernels(); }
   const detail::Kernels& portable() { return detail::portable_kernels(); }
+  // One online pass per k and direction from the first k distinct colours, in both builds.
+  void expect_online_passes_match(const ColorPoints& p, const float* weights,
+                                  std::initializer_list<int> ks) {
+    for (int k : ks) {
+      for (bool reverse : {false, true}) {
+        const auto start = first_distinct_colors(p, k);
+        detail::CentreTable a(start, k);
+        detail::CentreTable b(start, k);
+        std::vector<float> na(start.size(), 1.F);
+        std::vector<float> nb(start.size(), 1.F);
+        simd().online_pass(p, weights, reverse, a, na);
+        portable().online_pass(p, weights, reverse, b, nb);
+        EXPECT_EQ(a.to_vector(), b.to_vector()) << "k " << k << " reverse " << reverse;
+        EXPECT_EQ(na, nb);
+      }
+    }
+  }
 };
 
 TEST_F(SimdKernels, OnlinePassMatchesPortable) {
-  const ColorPoints p = random_cloud(20001, 5);
-  for (int k : {1, 3, 16, 40}) {
-    for (bool reverse : {false, true}) {
-      const auto start = first_distinct_colors(p, k);
-      detail::CentreTable a(start, k);
-      detail::CentreTable b(start, k);
-      std::vector<float> na(start.size(), 1.F);
-      std::vector<float> nb(start.size(), 1.F);
-      simd().online_pass(p, nullptr, reverse, a, na);
-      portable().online_pass(p, nullptr, reverse, b, nb);
-      EXPECT_EQ(a.to_vector(), b.to_vector()) << "k " << k;
-      EXPECT_EQ(na, nb);
-    }
-  }
+  expect_online_passes_match(random_cloud(20001, 5), nullptr, {1, 3, 16, 40});
 }
 
 TEST_F(SimdKernels, BatchKernelsMatchPortable) {
@@ -321,20 +325,7 @@ TEST_F(SimdKernels, CoherentNearestSearchReturnsTheExhaustiveAnswer) {
 }
 
 TEST_F(SimdKernels, CoherentOnlinePassMatchesPortable) {
-  const ColorPoints p = coherent_image(60007, 9);
-  for (int k : {1, 2, 16, 64, 200}) {
-    for (bool reverse : {false, true}) {
-      const auto start = first_distinct_colors(p, k);
-      detail::CentreTable a(start, k);
-      detail::CentreTable b(start, k);
-      std::vector<float> na(start.size(), 1.F);
-      std::vector<float> nb(start.size(), 1.F);
-      simd().online_pass(p, nullptr, reverse, a, na);
-      portable().online_pass(p, nullptr, reverse, b, nb);
-      EXPECT_EQ(a.to_vector(), b.to_vector()) << "k " << k << " reverse " << reverse;
-      EXPECT_EQ(na, nb);
-    }
-  }
+  expect_online_passes_match(coherent_image(60007, 9), nullptr, {1, 2, 16, 64, 200});
 }
 
 TEST_F(SimdKernels, WeightedOnlinePassMatchesPortable) {
@@ -344,19 +335,7 @@ TEST_F(SimdKernels, WeightedOnlinePassMatchesPortable) {
   std::vector<float> w(p.size());
   for (float& x : w)
     x = static_cast<float>(count(rng));
-  for (int k : {1, 5, 16, 64}) {
-    for (bool reverse : {false, true}) {
-      const auto start = first_distinct_colors(p, k);
-      detail::CentreTable a(start, k);
-      detail::CentreTable b(start, k);
-      std::vector<float> na(start.size(), 1.F);
-      std::vector<float> nb(start.size(), 1.F);
-      simd().online_pass(p, w.data(), reverse, a, na);
-      portable().online_pass(p, w.data(), reverse, b, nb);
-      EXPECT_EQ(a.to_vector(), b.to_vector()) << "k " << k << " reverse " << reverse;
-      EXPECT_EQ(na, nb);
-    }
-  }
+  expect_online_passes_match(p, w.data(), {1, 5, 16, 64});
 }
 
 // Textbook CIELAB (D65, sRGB companding) in double precision, OpenCV's matrix and constants.
