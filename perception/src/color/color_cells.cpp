@@ -47,7 +47,7 @@ class Binner {
       slot = static_cast<std::uint32_t>(cells_.keys.size());
       table_[key] = slot;
     }
-    std::array<std::uint32_t, 4>& s = sums_[slot - 1];
+    std::array<std::uint64_t, 4>& s = sums_[slot - 1];
     ++s[0];
     s[1] += bgr[2];
     s[2] += bgr[1];
@@ -69,7 +69,7 @@ class Binner {
       const auto& s = sums_[i];
       const auto w = static_cast<float>(s[0]);
       cells_.weights[i] = w;
-      // In double: the sums can exceed a float's exact integers, and a flat colour must come back
+      // In double: the sums exceed a float's exact integers, and a flat colour must come back
       // exactly.
       const double inv = 1.0 / static_cast<double>(s[0]);
       cells_.mean_r[i] = static_cast<float>(static_cast<double>(s[1]) * inv);
@@ -81,7 +81,8 @@ class Binner {
  private:
   ColorCells& cells_;
   std::uint32_t* table_ = nullptr;
-  std::vector<std::array<std::uint32_t, 4>> sums_;
+  // 64-bit: a cell of more than 16.8 M samples at level 255 would wrap 32 bits.
+  std::vector<std::array<std::uint64_t, 4>> sums_;
 };
 
 // Keys of 8 consecutive BGR pixels' label cells; reads 28 bytes from p (4 past the 8th pixel).
@@ -121,36 +122,47 @@ struct Misses {
   }
 };
 
-// Whole image, no mask, continuous rows; returns where the scalar tail starts.
+// Whole image, no mask, continuous rows; returns where the scalar tail starts. The pass itself has
+// no data-dependent branch (a block with a missed cell would mispredict and stall the gathers
+// behind it): each block's miss lanes go to a byte array, and the blocks with misses are handled
+// after the pass.
 EASEL_AVX2 std::size_t label_flat_avx2(const std::uint8_t* px, std::size_t n, Misses& misses,
                                        std::uint8_t* labels) {
   const int* table = reinterpret_cast<const int*>(misses.table.data());
   const __m256i one = _mm256_set1_epi32(1);
   const __m256i low16 = _mm256_set1_epi32(0xFFFF);
   const __m256i not_a_label = _mm256_set1_epi32(~0xFF);
-  alignas(32) std::uint32_t keys[8];
-  std::size_t i = 0;
-  for (; i + 10 <= n; i += 8) {
+  const std::size_t blocks = n >= 10 ? (n - 10) / 8 + 1 : 0;
+  std::vector<std::uint8_t> missed(blocks);
+  for (std::size_t block = 0; block < blocks; ++block) {
+    const std::size_t i = 8 * block;
     const __m256i k = label_keys8(px + 3 * i);
     const __m256i entry = _mm256_and_si256(_mm256_i32gather_epi32(table, k, 2), low16);
     const __m256i l = _mm256_sub_epi32(entry, one);
     const __m256i bad =
         _mm256_cmpgt_epi32(_mm256_and_si256(l, not_a_label), _mm256_setzero_si256());
     const __m256i negative = _mm256_cmpgt_epi32(_mm256_setzero_si256(), l);
-    auto missed = static_cast<unsigned>(
+    missed[block] = static_cast<std::uint8_t>(
         _mm256_movemask_ps(_mm256_castsi256_ps(_mm256_or_si256(bad, negative))));
-    if (missed != 0U) {
-      _mm256_store_si256(reinterpret_cast<__m256i*>(keys), k);
-      for (; missed != 0U; missed &= missed - 1U) {
-        const auto lane = static_cast<std::size_t>(std::countr_zero(missed));
-        misses.note(keys[lane], i + lane);
-      }
-    }
     __m128i packed = _mm_packus_epi32(_mm256_castsi256_si128(l), _mm256_extracti128_si256(l, 1));
     packed = _mm_packus_epi16(packed, packed);
     _mm_storel_epi64(reinterpret_cast<__m128i*>(labels + i), packed);
   }
-  return i;
+  // The blocks with misses, listed without a branch per block.
+  std::vector<std::uint32_t> listed(blocks);
+  std::size_t count = 0;
+  for (std::size_t block = 0; block < blocks; ++block) {
+    listed[count] = static_cast<std::uint32_t>(block);
+    count += missed[block] != 0 ? 1 : 0;
+  }
+  for (std::size_t b = 0; b < count; ++b) {
+    const std::size_t i = 8 * std::size_t{listed[b]};
+    for (unsigned lanes = missed[listed[b]]; lanes != 0U; lanes &= lanes - 1U) {
+      const auto lane = static_cast<std::size_t>(std::countr_zero(lanes));
+      misses.note(key_of(px + 3 * (i + lane)), i + lane);
+    }
+  }
+  return 8 * blocks;
 }
 
 bool avx2() {
@@ -189,13 +201,15 @@ ColorCells bin_colors(const cv::Mat& bgr, const cv::Mat& mask, std::size_t sampl
     for (std::size_t i = 0; i < n; i += step) {
       binner.sample(px + 3 * i);
     }
-    const std::size_t first_after = (centre + step - 1) / step * step;
-    if (first_after < n) {
-      probe = px + 3 * first_after;
-    }
+    // The sample at or before the centre pixel, as cluster_colors() takes it (probe / step).
+    probe = px + 3 * (std::min(centre, n - 1) / step * step);
   } else {
+    // The probe as cluster_colors() takes it: the sample at or before the first masked pixel at
+    // or after the centre (the last sample when there is none).
     std::size_t raster = 0;
     std::size_t taken = 0;
+    const std::uint8_t* last_sample = nullptr;
+    bool probe_found = false;
     for (int y = 0; y < bgr.rows; ++y) {
       const auto* row = bgr.ptr<std::uint8_t>(y);
       const std::uint8_t* mrow = mask.empty() ? nullptr : mask.ptr<std::uint8_t>(y);
@@ -205,9 +219,11 @@ ColorCells bin_colors(const cv::Mat& bgr, const cv::Mat& mask, std::size_t sampl
         }
         if (taken % step == 0) {
           binner.sample(pixel_at(row, x));
-          if (probe == nullptr && raster >= centre) {
-            probe = pixel_at(row, x);
-          }
+          last_sample = pixel_at(row, x);
+        }
+        if (!probe_found && raster >= centre) {
+          probe = last_sample;
+          probe_found = true;
         }
         ++taken;
       }
@@ -302,35 +318,36 @@ ColorCells coarsen(const ColorCells& fine) {
   // 5-bit keys (R << 10 | G << 5 | B) index a 2^15 slot table.
   std::vector<std::uint32_t> slot(std::size_t{1} << 15, 0U);
   ColorCells coarse;
-  std::vector<std::array<double, 3>> sums;
+  std::vector<std::array<double, 4>> sums;  // weight, weighted R, G, B
   for (std::size_t i = 0; i < fine.keys.size(); ++i) {
     const std::uint32_t k = fine.keys[i];
     const std::uint32_t key = ((k >> 13) << 10) | (((k >> 7) & 31U) << 5) | ((k >> 1) & 31U);
     std::uint32_t& s = slot[key];
     if (s == 0U) {
       coarse.keys.push_back(key);
-      coarse.weights.push_back(0.0F);
-      sums.push_back({0.0, 0.0, 0.0});
+      sums.push_back({0.0, 0.0, 0.0, 0.0});
       s = static_cast<std::uint32_t>(coarse.keys.size());
     }
     const double w = fine.weights[i];
-    coarse.weights[s - 1] += fine.weights[i];
-    sums[s - 1][0] += w * fine.mean_r[i];
-    sums[s - 1][1] += w * fine.mean_g[i];
-    sums[s - 1][2] += w * fine.mean_b[i];
+    sums[s - 1][0] += w;
+    sums[s - 1][1] += w * fine.mean_r[i];
+    sums[s - 1][2] += w * fine.mean_g[i];
+    sums[s - 1][3] += w * fine.mean_b[i];
     if (i == fine.probe) {
       coarse.probe = s - 1;
     }
   }
   const std::size_t m = coarse.keys.size();
+  coarse.weights.resize(m);
   coarse.mean_r.resize(m);
   coarse.mean_g.resize(m);
   coarse.mean_b.resize(m);
   for (std::size_t i = 0; i < m; ++i) {
-    const double w = coarse.weights[i];
-    coarse.mean_r[i] = static_cast<float>(sums[i][0] / w);
-    coarse.mean_g[i] = static_cast<float>(sums[i][1] / w);
-    coarse.mean_b[i] = static_cast<float>(sums[i][2] / w);
+    const double w = sums[i][0];
+    coarse.weights[i] = static_cast<float>(w);
+    coarse.mean_r[i] = static_cast<float>(sums[i][1] / w);
+    coarse.mean_g[i] = static_cast<float>(sums[i][2] / w);
+    coarse.mean_b[i] = static_cast<float>(sums[i][3] / w);
   }
   return coarse;
 }

@@ -27,8 +27,9 @@ struct ColorCells {
   std::vector<std::uint32_t> keys;
   std::vector<float> weights;
   std::vector<float> mean_r, mean_g, mean_b;
-  /// Index into `keys` of the probe cell: that of the first sampled pixel at or after the image
-  /// centre in scan order (the last sampled pixel when none is).
+  /// Index into `keys` of the probe cell: that of the sample at or before the first masked pixel
+  /// at or after the image centre in scan order (the probe cluster_colors() takes; the last sample
+  /// when no masked pixel is at or after the centre).
   std::size_t probe = 0;
   /// 2^18 entries (bin_colors only): 1 + the index into `keys` of each sampled cell, 0 elsewhere.
   std::vector<std::uint32_t> table;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -88,11 +89,17 @@ std::vector<float> refinement_weights(const std::vector<float>& counts, float ex
 // The cell front end (color_cells.hpp), coarse to fine: the method's seeds and its online passes
 // on 8-level cells, batch refinement there, then on the 4-level cells, whose table labels the
 // pixels.
-ColorClustering cluster_cells(const cv::Mat& bgr, const cv::Mat& mask,
-                              const ColorReductionOptions& options) {
+// Empty when the image has too few colours for cells (fewer than 2k occupied 4-level cells): the
+// cells would merge colours the palette has room to keep apart, so the pixels are clustered.
+std::optional<ColorClustering> cluster_cells(const cv::Mat& bgr, const cv::Mat& mask,
+                                             const ColorReductionOptions& options) {
   detail::ColorCells fine =
       detail::bin_colors(bgr, mask, static_cast<std::size_t>(options.sample_step));
-  const detail::ColorCells coarse = detail::coarsen(fine);
+  const std::size_t enough = 2 * static_cast<std::size_t>(options.k);
+  if (fine.keys.size() < enough) return std::nullopt;
+  // The seeds and the online pass need room too: on few coarse cells they run on the fine ones.
+  detail::ColorCells coarse_cells = detail::coarsen(fine);
+  const detail::ColorCells& coarse = coarse_cells.keys.size() >= enough ? coarse_cells : fine;
   const bool lab = options.space == ClusteringSpace::kLab;
   auto to_points = [lab](const float* r, const float* g, const float* b, std::size_t n) {
     ColorPoints p{std::vector<float>(n), std::vector<float>(n), std::vector<float>(n)};
@@ -283,7 +290,9 @@ ColorClustering cluster_and_label(const cv::Mat& bgr, const cv::Mat& mask,
                                   const ColorReductionOptions& options) {
   validate(options);
   check_image_and_mask(bgr, mask);
-  if (clusters_cells(options)) return cluster_cells(bgr, mask, options);
+  if (clusters_cells(options)) {
+    if (std::optional<ColorClustering> c = cluster_cells(bgr, mask, options)) return *std::move(c);
+  }
   const ClusteringInput input = make_clustering_input(bgr, mask, options.space);
   ColorClustering out;
   out.centres = cluster_colors(input, options);

@@ -32,6 +32,13 @@ void check_weights(const ColorPoints& points, std::span<const float> weights, co
     throw std::invalid_argument(std::string(who) + ": " + std::to_string(weights.size()) +
                                 " weights for " + std::to_string(points.size()) + " points");
   }
+  for (std::size_t i = 0; i < weights.size(); ++i) {
+    if (!(weights[i] > 0.0F) || !std::isfinite(weights[i])) {
+      throw std::invalid_argument(std::string(who) + ": weights[" + std::to_string(i) +
+                                  "] must be finite and positive (got " +
+                                  std::to_string(weights[i]) + ")");
+    }
+  }
 }
 
 }  // namespace

@@ -136,16 +136,26 @@ EASEL_AVX2 void convert_avx2(const cv::Vec3b* bgr, std::size_t n, float* L, floa
   convert_portable(bgr + i, n - i, L + i, a + i, b + i);
 }
 
+// linear_of_level for 8 levels: the table's two entries by gathers.
+EASEL_AVX2 inline void linear_of_level8(const float* levels, float* out) {
+  const float* lin = linear_table().data();
+  const __m256 v = _mm256_min_ps(_mm256_max_ps(_mm256_loadu_ps(levels), _mm256_setzero_ps()),
+                                 _mm256_set1_ps(255.0F));
+  const __m256i i = _mm256_min_epi32(_mm256_cvttps_epi32(v), _mm256_set1_epi32(254));
+  const __m256 t = _mm256_sub_ps(v, _mm256_cvtepi32_ps(i));
+  const __m256 lo = _mm256_i32gather_ps(lin, i, 4);
+  const __m256 hi = _mm256_i32gather_ps(lin + 1, i, 4);
+  _mm256_store_ps(out, _mm256_add_ps(lo, _mm256_mul_ps(_mm256_sub_ps(hi, lo), t)));
+}
+
 EASEL_AVX2 void convert_levels_avx2(const float* r, const float* g, const float* b, std::size_t n,
                                     float* L, float* a, float* bb) {
   alignas(32) float rl[8], gl[8], bl[8];
   std::size_t i = 0;
   for (; i + 8 <= n; i += 8) {
-    for (int l = 0; l < 8; ++l) {
-      rl[l] = linear_of_level(r[i + l]);
-      gl[l] = linear_of_level(g[i + l]);
-      bl[l] = linear_of_level(b[i + l]);
-    }
+    linear_of_level8(r + i, rl);
+    linear_of_level8(g + i, gl);
+    linear_of_level8(b + i, bl);
     lab_of_linear8(rl, gl, bl, L + i, a + i, bb + i);
   }
   for (; i < n; ++i) {

@@ -13,12 +13,10 @@ namespace {
 // A tested pixel's alpha must lie in [kAlphaMargin, 1 − kAlphaMargin] for it to count as mixed:
 // a pixel 5 % off a pure colour is noise, not mixing.
 constexpr float kAlphaMargin = 0.1F;
-// Mixed pixels are counted within this distance of a cut-line pixel (px)…
-constexpr int kCountRadius = 6;
-// …and the counts' median is taken along the line within this distance (px).
-constexpr int kMedianRadius = 8;
-// The band's half-width is at least 1 and at most this (px).
-constexpr int kMaxHalfWidth = 6;
+// Mixed pixels are counted within the probe radius of a cut-line pixel (the zone they were tested
+// in), the counts' median is taken along the line within this much more (px), and the band's
+// radius is at least 1 and at most the probe radius.
+constexpr int kMedianMargin = 2;
 
 cv::Mat disc(int radius) {
   return cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * radius + 1, 2 * radius + 1));
@@ -103,16 +101,18 @@ cv::Mat mixing_band(const cv::Mat& image, const cv::Mat& mask, const cv::Mat& un
     }
   }
 
-  // Mixed pixels across the line per unit of line length, at every cut-line pixel.
+  // Mixed pixels per cut-line pixel nearby, at every cut-line pixel.
+  const int count_radius = o.probe_radius;
+  const int median_radius = o.probe_radius + kMedianMargin;
   cv::Mat across(rows, cols, CV_32F, cv::Scalar(-1));
   for (const cv::Point& p : line_pixels) {
     int count = 0;
     int line_count = 0;
-    for (int dy = -kCountRadius; dy <= kCountRadius; ++dy) {
-      for (int dx = -kCountRadius; dx <= kCountRadius; ++dx) {
+    for (int dy = -count_radius; dy <= count_radius; ++dy) {
+      for (int dx = -count_radius; dx <= count_radius; ++dx) {
         const int xx = p.x + dx;
         const int yy = p.y + dy;
-        if (dx * dx + dy * dy > kCountRadius * kCountRadius || xx < 0 || yy < 0 || xx >= cols ||
+        if (dx * dx + dy * dy > count_radius * count_radius || xx < 0 || yy < 0 || xx >= cols ||
             yy >= rows) {
           continue;
         }
@@ -123,16 +123,18 @@ cv::Mat mixing_band(const cv::Mat& image, const cv::Mat& mask, const cv::Mat& un
     across.at<float>(p) = static_cast<float>(count) / static_cast<float>(std::max(1, line_count));
   }
 
-  // The band: a disc around each cut-line pixel. The test marks only clearly mixed pixels (alpha
-  // in [0.1, 0.9], colour far from both sides), a zone narrower than the transition, so the disc's
-  // radius is the marked zone's whole width across the line (the median along it) plus one pixel
-  // (chosen on the even-numbered composites; docs/perception-cifs.md).
+  // The band: a disc around each cut-line pixel. The cut line is two pixels thick (one on each
+  // side of the boundary), so mixed pixels per line pixel is about half the mixed zone's width
+  // across the line; the radius is that (the median along the line) plus one pixel, a band that
+  // covers the mixed zone and a pixel more on each side. (Plus one: chosen on the even-numbered
+  // composites, docs/perception-cifs.md.) Where the cut runs along the trimap's boundary the line
+  // is one pixel thick and the same zone reads twice as wide: the band errs wide there.
   cv::Mat band(rows, cols, CV_8UC1, cv::Scalar(0));
   std::vector<float> near;
   for (const cv::Point& p : line_pixels) {
     near.clear();
-    for (int dy = -kMedianRadius; dy <= kMedianRadius; ++dy) {
-      for (int dx = -kMedianRadius; dx <= kMedianRadius; ++dx) {
+    for (int dy = -median_radius; dy <= median_radius; ++dy) {
+      for (int dx = -median_radius; dx <= median_radius; ++dx) {
         const int xx = p.x + dx;
         const int yy = p.y + dy;
         if (xx < 0 || yy < 0 || xx >= cols || yy >= rows) {
@@ -146,7 +148,7 @@ cv::Mat mixing_band(const cv::Mat& image, const cv::Mat& mask, const cv::Mat& un
     }
     const auto mid = near.begin() + static_cast<std::ptrdiff_t>(near.size() / 2);
     std::nth_element(near.begin(), mid, near.end());
-    const int half_width = std::clamp(static_cast<int>(std::lround(*mid + 1.F)), 1, kMaxHalfWidth);
+    const int half_width = std::clamp(static_cast<int>(std::lround(*mid + 1.F)), 1, o.probe_radius);
     cv::circle(band, p, half_width, cv::Scalar(255), cv::FILLED);
   }
   band &= unknown != 0;

@@ -17,9 +17,11 @@ namespace easel::perception::cifs {
 struct MixingBandOptions {
   double ratio = 0.5;          ///< mixed: segment distance < ratio × nearest-sample distance
   double min_distance = 10.0;  ///< … and the nearest-sample distance above this (8-bit RGB)
-  int probe_radius = 6;        ///< px from the cut line: the tested zone; samples from beyond it
-  int samples = 8;             ///< nearest foreground and background samples per tested pixel
-  int search_radius = 15;      ///< px
+  /// px from the cut line: the tested zone (samples come from beyond it), also the largest band
+  /// radius; must be below search_radius.
+  int probe_radius = 6;
+  int samples = 8;         ///< nearest foreground and background samples per tested pixel
+  int search_radius = 15;  ///< px
 };
 
 /// `mask`: the cut (0 / 255); `unknown`: the trimap's unknown region (non-zero). Returns the band

@@ -98,6 +98,11 @@ void validate_options(const SegmentationOptions& o) {
           "matting_mixing_min_distance", "in [0, 442]");
   require(o.matting_probe_radius >= 1 && o.matting_probe_radius <= 30, "matting_probe_radius",
           "in [1, 30]");
+  // The samples lie beyond the probe radius from the cut and within the search radius of the
+  // tested pixel: with no room between the two nothing can be tested.
+  require(o.matting_band != MattingBand::mixing ||
+              o.matting_probe_radius + 2 <= o.matting_search_radius,
+          "matting_probe_radius", "at least 2 below matting_search_radius with the mixing band");
   require(o.matting_samples >= 1 && o.matting_samples <= 64, "matting_samples", "in [1, 64]");
   require(o.matting_search_radius >= 1 && o.matting_search_radius <= 100, "matting_search_radius",
           "in [1, 100]");

@@ -8,6 +8,7 @@
 #include <array>
 #include <cmath>
 #include <map>
+#include <opencv2/imgproc.hpp>
 #include <random>
 #include <string>
 
@@ -45,7 +46,7 @@ std::uint32_t key(const cv::Vec3b& bgr) {
 }
 
 TEST(ColorCells, BinsTheSampleInTheOrderItFirstMeetsEachCell) {
-  const cv::Mat img = noisy_image(37, 23, 1);  // odd sizes: the vector loop's tail is used
+  const cv::Mat img = noisy_image(37, 23, 1);
   const std::size_t step = 3;
   const detail::ColorCells cells = detail::bin_colors(img, cv::Mat(), step);
   // Recount by hand.
@@ -68,9 +69,9 @@ TEST(ColorCells, BinsTheSampleInTheOrderItFirstMeetsEachCell) {
     EXPECT_NEAR(cells.mean_g[i], s[2] / s[0], 1e-4);
     EXPECT_NEAR(cells.mean_b[i], s[3] / s[0], 1e-4);
   }
-  // The probe: the first sampled pixel at or after the centre (row 11, column 18 → index 425,
-  // sampled 426).
-  const cv::Vec3b probe = img.at<cv::Vec3b>(426 / 37, 426 % 37);
+  // The probe, as cluster_colors() takes it: the sample at or before the centre pixel (row 11,
+  // column 18 → index 425; the sample 423).
+  const cv::Vec3b probe = img.at<cv::Vec3b>(423 / 37, 423 % 37);
   EXPECT_EQ(cells.keys[cells.probe], key(probe));
 }
 
@@ -103,53 +104,63 @@ TEST(ColorCells, CoarseCellsMergeEightFineOnesWithTheirWeights) {
 }
 
 // Labels through the cells: a pixel gets the label of its cell — the sampled cells' labels as
-// given, the others' from the labeller at the cell's centre colour — with and without a mask.
+// given, the others' from the labeller at the cell's centre colour — on the whole image (the
+// vector loop), with a partial mask and on a non-continuous view (the scalar loop).
 TEST(ColorCells, EveryPixelTakesItsCellsLabel) {
-  const cv::Mat img = noisy_image(101, 37, 3);
-  for (std::size_t step : {1U, 4U, 29U}) {
-    detail::ColorCells cells = detail::bin_colors(img, cv::Mat(), step);
-    std::vector<std::uint8_t> sampled(cells.keys.size());
-    std::map<std::uint32_t, std::uint8_t> expected;
-    for (std::size_t i = 0; i < cells.keys.size(); ++i) {
-      sampled[i] = static_cast<std::uint8_t>(i % 200);
-      expected[cells.keys[i]] = sampled[i];
-    }
-    // The labeller names a colour by its levels, so the test can tell which colour it was given.
-    auto labeller = [](const float* r, const float* g, const float* b, std::size_t n,
-                       std::uint8_t* out) {
-      for (std::size_t i = 0; i < n; ++i) {
-        // Cell centres are 4q + 1.5.
-        EXPECT_EQ(std::fmod(r[i], 4.F), 1.5F);
-        out[i] = static_cast<std::uint8_t>(
-            200 + (static_cast<int>(r[i]) + static_cast<int>(g[i]) + static_cast<int>(b[i])) % 50);
+  const cv::Mat whole = noisy_image(131, 47, 3);
+  const cv::Mat view = whole(cv::Rect(7, 3, 101, 37));  // not continuous
+  cv::Mat partial(whole.size(), CV_8UC1, cv::Scalar(0));
+  cv::circle(partial, {60, 20}, 19, cv::Scalar(255), cv::FILLED);
+  struct Case {
+    cv::Mat image, mask;
+  };
+  for (const Case& c : {Case{whole, cv::Mat()}, Case{whole, partial}, Case{view, cv::Mat()}}) {
+    for (std::size_t step : {1U, 4U, 29U}) {
+      detail::ColorCells cells = detail::bin_colors(c.image, c.mask, step);
+      std::vector<std::uint8_t> sampled(cells.keys.size());
+      std::map<std::uint32_t, std::uint8_t> expected;
+      for (std::size_t i = 0; i < cells.keys.size(); ++i) {
+        sampled[i] = static_cast<std::uint8_t>(255 - i % 200);  // label 255 included
+        expected[cells.keys[i]] = sampled[i];
       }
-    };
-    detail::ColorCells copy = cells;
-    const std::vector<std::uint8_t> labels =
-        detail::label_pixels(img, cv::Mat(), copy, sampled, labeller);
-    ASSERT_EQ(labels.size(), img.total());
-    std::size_t unsampled = 0;
-    for (int y = 0; y < img.rows; ++y) {
-      for (int x = 0; x < img.cols; ++x) {
-        const cv::Vec3b p = img.at<cv::Vec3b>(y, x);
-        const std::uint8_t got = labels[static_cast<std::size_t>(y * img.cols + x)];
-        const auto it = expected.find(key(p));
-        if (it != expected.end()) {
-          EXPECT_EQ(got, it->second) << "step " << step << " at " << x << "," << y;
-        } else {
-          ++unsampled;
-          const int r = static_cast<int>((p[2] >> 2) * 4U + 1U);
-          const int g = static_cast<int>((p[1] >> 2) * 4U + 1U);
-          const int b = static_cast<int>((p[0] >> 2) * 4U + 1U);
-          EXPECT_EQ(got, 200 + (r + g + b) % 50) << "step " << step;
+      // The labeller names a colour by its levels, so the test can tell which colour it was given.
+      auto labeller = [](const float* r, const float* g, const float* b, std::size_t n,
+                         std::uint8_t* out) {
+        for (std::size_t i = 0; i < n; ++i) {
+          EXPECT_EQ(std::fmod(r[i], 4.F), 1.5F);  // cell centres are 4q + 1.5
+          out[i] = static_cast<std::uint8_t>(
+              (static_cast<int>(r[i]) + static_cast<int>(g[i]) + static_cast<int>(b[i])) % 50);
+        }
+      };
+      const std::vector<std::uint8_t> labels =
+          detail::label_pixels(c.image, c.mask, cells, sampled, labeller);
+      std::size_t j = 0;
+      std::size_t unsampled = 0;
+      for (int y = 0; y < c.image.rows; ++y) {
+        for (int x = 0; x < c.image.cols; ++x) {
+          if (!c.mask.empty() && c.mask.at<std::uint8_t>(y, x) == 0) continue;
+          ASSERT_LT(j, labels.size());
+          const cv::Vec3b p = c.image.at<cv::Vec3b>(y, x);
+          const std::uint8_t got = labels[j++];
+          const auto it = expected.find(key(p));
+          if (it != expected.end()) {
+            EXPECT_EQ(got, it->second) << "step " << step << " at " << x << "," << y;
+          } else {
+            ++unsampled;
+            const int r = static_cast<int>((p[2] >> 2) * 4U + 1U);
+            const int g = static_cast<int>((p[1] >> 2) * 4U + 1U);
+            const int b = static_cast<int>((p[0] >> 2) * 4U + 1U);
+            EXPECT_EQ(got, (r + g + b) % 50) << "step " << step;
+          }
         }
       }
-    }
-    if (step == 1) {
-      EXPECT_EQ(unsampled, 0U);
-    }
-    if (step == 29) {
-      EXPECT_GT(unsampled, 100U);
+      EXPECT_EQ(j, labels.size());
+      if (step == 1) {
+        EXPECT_EQ(unsampled, 0U);
+      }
+      if (step == 29) {
+        EXPECT_GT(unsampled, 50U);
+      }
     }
   }
 }
@@ -239,6 +250,37 @@ TEST(ColorCells, CellsAndPixelsAgreeOnANaturalLookingImage) {
   const double per_pixel = mse(pixels);
   EXPECT_LT(with_cells, 1.25 * per_pixel);
   EXPECT_GT(with_cells, 0.0);
+}
+
+// Few colours at cell resolution: the palette still gets every colour k has room for.
+TEST(ColorCells, ImagesWithFewCellsKeepTheirColours) {
+  // A low-contrast ramp: 16 grey levels in four 4-level cells (two 8-level ones).
+  cv::Mat ramp(20, 64, CV_8UC3);
+  for (int x = 0; x < ramp.cols; ++x)
+    ramp.col(x).setTo(cv::Scalar::all(240 + x / 4));
+  ColorReductionOptions o;
+  o.k = 16;
+  EXPECT_EQ(reduce_colors(ramp, cv::Mat(), o).palette.size(), 16U);
+  // Two flat colours inside one 4-level cell stay two, exactly.
+  cv::Mat two(10, 20, CV_8UC3, cv::Scalar::all(100));
+  two(cv::Rect(0, 0, 10, 10)).setTo(cv::Scalar::all(102));
+  o.k = 2;
+  const ColorReduction r = reduce_colors(two, cv::Mat(), o);
+  ASSERT_EQ(r.palette.size(), 2U);
+  EXPECT_EQ(cv::norm(r.reduced, two, cv::NORM_INF), 0.0);
+  // The automatic count can then meet a tight target on the ramp.
+  AutoColorCountOptions a;
+  a.target_p99_delta_e2000 = 0.5;
+  const AutoColorCount automatic = reduce_colors_auto(ramp, cv::Mat(), ColorReductionOptions{}, a);
+  EXPECT_TRUE(automatic.met_target);
+  EXPECT_LE(automatic.k, 16);
+  // Many fine cells but few coarse ones (k = 64 on a 256-cell gradient): the seeds move to the
+  // fine cells, so every colour k allows is found.
+  cv::Mat gradient(32, 256, CV_8UC3);
+  for (int x = 0; x < gradient.cols; ++x)
+    gradient.col(x).setTo(cv::Scalar(x, 128 + x / 8, 64));
+  o.k = 64;
+  EXPECT_EQ(reduce_colors(gradient, cv::Mat(), o).palette.size(), 64U);
 }
 
 TEST(ColorCells, RejectsBadOptionsAndEmptyMasks) {

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "../../src/color/clustering_kernels.hpp"
@@ -178,6 +179,12 @@ TEST(OnlineKmeans, AWeightIsThatManyRepeatsInARow) {
   std::vector<ColorVec> c = {{0, 0, 0}};
   EXPECT_THROW(online_kmeans(make_color_points(colours), std::vector<float>{1, 2}, c),
                std::invalid_argument);
+  for (float bad : {0.F, -1.F, std::numeric_limits<float>::quiet_NaN()}) {
+    std::vector<float> w = weights;
+    w[2] = bad;
+    EXPECT_THROW(online_kmeans(make_color_points(colours), w, c), std::invalid_argument) << bad;
+    EXPECT_THROW(lloyd_kmeans(make_color_points(colours), w, c), std::invalid_argument) << bad;
+  }
 }
 
 TEST(Lloyd, AWeightIsThatManyCopies) {

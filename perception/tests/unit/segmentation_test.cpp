@@ -242,6 +242,13 @@ TEST(Segment, MattingBandOptionsAreChecked) {
   o = {};
   o.matting_probe_radius = 0;
   EXPECT_THROW(validate_options(o), std::invalid_argument);
+  // No room for samples between the probe and the search radius.
+  o = {};
+  o.matting_probe_radius = 14;
+  o.matting_search_radius = 15;
+  EXPECT_THROW(validate_options(o), std::invalid_argument);
+  o.matting_band = MattingBand::stop_states;  // then the probe radius is unused
+  EXPECT_NO_THROW(validate_options(o));
   EXPECT_EQ(matting_band_from_string(to_string(MattingBand::stop_states)),
             MattingBand::stop_states);
   EXPECT_THROW((void)matting_band_from_string("fixed"), std::invalid_argument);

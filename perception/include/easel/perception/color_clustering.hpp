@@ -78,8 +78,9 @@ struct OnlineKmeansOptions {
 void online_kmeans(const ColorPoints& points, std::vector<ColorVec>& centres,
                    const OnlineKmeansOptions& options = {});
 /// The same on weighted points (colour cells: a point stands for `weights[i]` pixels of its colour,
-/// met one after another). Exactly equivalent to repeating each point weights[i] times in a row.
-/// `weights` has one positive entry per point.
+/// met one after another): equivalent to repeating each point weights[i] times in a row (exactly
+/// in real arithmetic, to rounding in float). `weights` has one finite positive entry per point
+/// (std::invalid_argument otherwise).
 void online_kmeans(const ColorPoints& points, std::span<const float> weights,
                    std::vector<ColorVec>& centres, const OnlineKmeansOptions& options = {});
 
@@ -92,7 +93,8 @@ struct LloydOptions {
 /// Batch (Lloyd) k-means refinement; empty clusters keep their centre. Returns the iterations run.
 int lloyd_kmeans(const ColorPoints& points, std::vector<ColorVec>& centres,
                  const LloydOptions& options = {});
-/// The same on weighted points (each centre becomes the weighted mean of its points).
+/// The same on weighted points (each centre becomes the weighted mean of its points); `weights` as
+/// for online_kmeans.
 int lloyd_kmeans(const ColorPoints& points, std::span<const float> weights,
                  std::vector<ColorVec>& centres, const LloydOptions& options = {});
 

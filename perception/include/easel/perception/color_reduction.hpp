@@ -56,9 +56,12 @@ struct ColorReductionOptions {
   /// fine: the method's seeds and online passes run on 8×8×8-level cells, then batch refinement
   /// (below) on those and on 4×4×4-level cells, and every pixel takes the label of its 4-level
   /// cell. The clustering then costs a histogram plus passes over the distinct cells, and no
-  /// pixel is converted to CIELAB. false = per-pixel clustering (with sample_step 1 and both
-  /// refinements 0: the paper's literal method). The quality mode and the naive MDC always run
-  /// per pixel.
+  /// pixel is converted to CIELAB. Colours inside one 4-level cell are one colour to the
+  /// clustering; an image with fewer than 2k occupied 4-level cells (a few flat colours, a
+  /// low-contrast ramp) is clustered per pixel instead, and the seeds and online passes move to
+  /// the 4-level cells when there are fewer than 2k 8-level ones. false = per-pixel clustering
+  /// (with sample_step 1 and both refinements 0: the paper's literal method). The quality mode
+  /// and the naive MDC always run per pixel.
   bool color_cells = true;
   /// With color_cells: batch (Lloyd) iterations on the 8-level cells after the online passes
   /// (0..1000), stopping early once no centre moves by more than 0.05.
@@ -115,7 +118,8 @@ struct ClusteringInput {
 
 /// The centres (clustering space, in the order the method found them, unused ones included) and
 /// the nearest-centre label of every masked pixel in scan order: reduce_colors() without its
-/// rendering, which is what the evaluation times. Same errors as reduce_colors().
+/// rendering, which is what the evaluation times. Same errors as reduce_colors(), except that
+/// k = 256 is allowed with a mask (there is no "outside" label here).
 struct ColorClustering {
   std::vector<ColorVec> centres;
   std::vector<std::uint8_t> labels;

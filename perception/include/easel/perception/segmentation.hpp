@@ -108,7 +108,9 @@ struct SegmentationOptions {
   double matting_mixing_ratio = 0.5;
   /// mixing: and that distance must exceed this (8-bit RGB units).
   double matting_mixing_min_distance = 10.0;
-  int matting_probe_radius = 6;  ///< mixing: px; the tested zone around the cut line
+  /// mixing: px; the tested zone around the cut line and the band's largest radius (at least 2
+  /// below matting_search_radius).
+  int matting_probe_radius = 6;
   int matting_band_dilation =
       2;                    ///< stop_states: px around the stopped / ambiguous pixels and the cut
   int matting_samples = 8;  ///< nearest foreground and background samples per band pixel
