@@ -1,4 +1,7 @@
 #include <libimagequant.h>
+#if defined(EASEL_PEERS_OPENMP)
+#include <omp.h>
+#endif
 
 #include <memory>
 #include <opencv2/imgproc.hpp>
@@ -14,6 +17,12 @@ QuantizedImage libimagequant_quantize(const cv::Mat& bgr, int k, int speed) {
     throw std::invalid_argument("libimagequant_quantize: needs 8-bit BGR");
   }
   if (k < 2 || k > 256) throw std::invalid_argument("libimagequant_quantize: k must be in 2..256");
+    // One thread, as the evaluation's protocol says: libimagequant parallelises with OpenMP, whose
+    // OMP_NUM_THREADS is read when libgomp loads (a setenv in main is too late), and a thread-CPU
+    // clock would then miss the other threads' work. This thread's parallel regions get one thread.
+#if defined(EASEL_PEERS_OPENMP)
+  omp_set_num_threads(1);
+#endif
   std::unique_ptr<liq_attr, void (*)(liq_attr*)> attr(liq_attr_create(), liq_attr_destroy);
   if (!attr) throw std::runtime_error("libimagequant: cannot create attributes");
   if (liq_set_max_colors(attr.get(), k) != LIQ_OK) throw std::runtime_error("libimagequant: bad k");
