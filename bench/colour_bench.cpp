@@ -12,30 +12,22 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
-#include <cstdio>
-#include <cstdlib>
-#include <cstring>
 #include <filesystem>
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <string>
 #include <vector>
 
+#include "bench_main.hpp"
 #include "easel/peers/colour_peers.hpp"
 #include "easel/perception/color_reduction.hpp"
-#include "easel/perception/memory_retention.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
 namespace p = easel::perception;
 
-fs::path default_data_dir() {
-  const char* shared = std::getenv("EASEL_SHARED_DIR");  // as the tests read it
-  return (shared != nullptr ? fs::path(shared) : fs::path(EASEL_SOURCE_DIR) / ".." / "shared") /
-         "data" / "kodak";
-}
-fs::path g_data_dir = default_data_dir();
+fs::path g_data_dir = easel::bench::shared_data_dir("kodak");
 constexpr std::size_t kImages = 6;
 
 // The first kImages images by name, landscape, centre-cropped to 640×480.
@@ -126,25 +118,5 @@ BENCHMARK(BM_LibimagequantDefault)
 }  // namespace
 
 int main(int argc, char** argv) {
-  // One thread for libimagequant too (its OpenMP loops), as `easel eval colour` runs it; set
-  // before the runtime starts.
-  ::setenv("OMP_NUM_THREADS", "1", 1);
-  // As the easel binary does (every method gets it); --no-retention measures without.
-  bool retain = true;
-  std::vector<char*> rest;
-  for (int i = 0; i < argc; ++i) {
-    if (std::strcmp(argv[i], "--data") == 0 && i + 1 < argc) {
-      g_data_dir = argv[++i];
-    } else if (std::strcmp(argv[i], "--no-retention") == 0) {
-      retain = false;
-    } else {
-      rest.push_back(argv[i]);
-    }
-  }
-  if (retain && !p::retain_freed_memory()) std::fprintf(stderr, "memory retention unavailable\n");
-  int rest_count = static_cast<int>(rest.size());
-  benchmark::Initialize(&rest_count, rest.data());
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
+  return easel::bench::run_benchmarks(argc, argv, g_data_dir);
 }

@@ -13,17 +13,14 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
-#include <cstdio>
-#include <cstdlib>
-#include <cstring>
 #include <filesystem>
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <string>
 #include <vector>
 
+#include "bench_main.hpp"
 #include "easel/peers/segmentation_peers.hpp"
-#include "easel/perception/memory_retention.hpp"
 #include "easel/perception/segmentation.hpp"
 #include "segment_eval_support.hpp"
 
@@ -32,12 +29,7 @@ namespace {
 namespace fs = std::filesystem;
 namespace p = easel::perception;
 
-fs::path default_data_dir() {
-  const char* shared = std::getenv("EASEL_SHARED_DIR");  // as the tests read it
-  return (shared != nullptr ? fs::path(shared) : fs::path(EASEL_SOURCE_DIR) / ".." / "shared") /
-         "data" / "grabcut";
-}
-fs::path g_data_dir = default_data_dir();
+fs::path g_data_dir = easel::bench::shared_data_dir("grabcut");
 constexpr std::size_t kImages = 4;  // GrabCut needs ~1 s per image: a few keep a run short
 
 struct Case {
@@ -122,22 +114,5 @@ BENCHMARK(BM_GrabCut)
 }  // namespace
 
 int main(int argc, char** argv) {
-  // As the easel binary does (both methods get it); --no-retention measures without.
-  bool retain = true;
-  std::vector<char*> rest;
-  for (int i = 0; i < argc; ++i) {
-    if (std::strcmp(argv[i], "--data") == 0 && i + 1 < argc) {
-      g_data_dir = argv[++i];
-    } else if (std::strcmp(argv[i], "--no-retention") == 0) {
-      retain = false;
-    } else {
-      rest.push_back(argv[i]);
-    }
-  }
-  if (retain && !p::retain_freed_memory()) std::fprintf(stderr, "memory retention unavailable\n");
-  int rest_count = static_cast<int>(rest.size());
-  benchmark::Initialize(&rest_count, rest.data());
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
+  return easel::bench::run_benchmarks(argc, argv, g_data_dir);
 }

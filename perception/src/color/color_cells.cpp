@@ -28,6 +28,24 @@ float centre_level(std::uint32_t key, int channel_shift) {
   return static_cast<float>(((key >> channel_shift) & 63U) * 4U) + 1.5F;
 }
 
+// Weights and mean colours of `cells` from per-cell sums {weight, R, G, B} (weighted sums). In
+// double: pixel sums exceed a float's exact integers, and a flat colour must come back exactly.
+template <typename T>
+void set_means(ColorCells& cells, const std::vector<std::array<T, 4>>& sums) {
+  const std::size_t m = sums.size();
+  cells.weights.resize(m);
+  cells.mean_r.resize(m);
+  cells.mean_g.resize(m);
+  cells.mean_b.resize(m);
+  for (std::size_t i = 0; i < m; ++i) {
+    const auto w = static_cast<double>(sums[i][0]);
+    cells.weights[i] = static_cast<float>(w);
+    cells.mean_r[i] = static_cast<float>(static_cast<double>(sums[i][1]) / w);
+    cells.mean_g[i] = static_cast<float>(static_cast<double>(sums[i][2]) / w);
+    cells.mean_b[i] = static_cast<float>(static_cast<double>(sums[i][3]) / w);
+  }
+}
+
 class Binner {
  public:
   Binner(ColorCells& cells, std::size_t samples) : cells_(cells) {
@@ -60,22 +78,7 @@ class Binner {
       throw std::invalid_argument("reduce_colors: the mask selects no pixel");
     }
     cells_.probe = probe != nullptr ? table_[key_of(probe)] - 1U : cells_.keys.size() - 1;
-    const std::size_t m = cells_.keys.size();
-    cells_.weights.resize(m);
-    cells_.mean_r.resize(m);
-    cells_.mean_g.resize(m);
-    cells_.mean_b.resize(m);
-    for (std::size_t i = 0; i < m; ++i) {
-      const auto& s = sums_[i];
-      const auto w = static_cast<float>(s[0]);
-      cells_.weights[i] = w;
-      // In double: the sums exceed a float's exact integers, and a flat colour must come back
-      // exactly.
-      const double inv = 1.0 / static_cast<double>(s[0]);
-      cells_.mean_r[i] = static_cast<float>(static_cast<double>(s[1]) * inv);
-      cells_.mean_g[i] = static_cast<float>(static_cast<double>(s[2]) * inv);
-      cells_.mean_b[i] = static_cast<float>(static_cast<double>(s[3]) * inv);
-    }
+    set_means(cells_, sums_);
   }
 
  private:
@@ -337,18 +340,7 @@ ColorCells coarsen(const ColorCells& fine) {
       coarse.probe = s - 1;
     }
   }
-  const std::size_t m = coarse.keys.size();
-  coarse.weights.resize(m);
-  coarse.mean_r.resize(m);
-  coarse.mean_g.resize(m);
-  coarse.mean_b.resize(m);
-  for (std::size_t i = 0; i < m; ++i) {
-    const double w = sums[i][0];
-    coarse.weights[i] = static_cast<float>(w);
-    coarse.mean_r[i] = static_cast<float>(sums[i][1] / w);
-    coarse.mean_g[i] = static_cast<float>(sums[i][2] / w);
-    coarse.mean_b[i] = static_cast<float>(sums[i][3] / w);
-  }
+  set_means(coarse, sums);
   return coarse;
 }
 

@@ -74,7 +74,6 @@ std::vector<ColorVec> seed_centres(const ColorPoints& p, std::size_t probe,
   throw std::logic_error("seed_centres: the quality mode has its own start");
 }
 
-// The cell front end (color_cells.hpp): the same steps as cluster_colors() on weighted cells.
 // Weights for the batch refinement: counts raised to `exponent` (1 = plain weighted Lloyd).
 std::vector<float> refinement_weights(const std::vector<float>& counts, float exponent) {
   std::vector<float> w = counts;
@@ -86,10 +85,9 @@ std::vector<float> refinement_weights(const std::vector<float>& counts, float ex
   return w;
 }
 
-// The cell front end (color_cells.hpp), coarse to fine: the method's seeds and its online passes
-// on 8-level cells, batch refinement there, then on the 4-level cells, whose table labels the
-// pixels.
-// Empty when the image has too few colours for cells (fewer than 2k occupied 4-level cells): the
+// The cell front end (color_cells.hpp), coarse to fine: the same steps as cluster_colors() — the
+// method's seeds and its online passes on 8-level cells, batch refinement there, then on the
+// 4-level cells, whose table labels the pixels. Empty when the image has too few colours for cells (fewer than 2k occupied 4-level cells): the
 // cells would merge colours the palette has room to keep apart, so the pixels are clustered.
 std::optional<ColorClustering> cluster_cells(const cv::Mat& bgr, const cv::Mat& mask,
                                              const ColorReductionOptions& options) {
@@ -99,7 +97,8 @@ std::optional<ColorClustering> cluster_cells(const cv::Mat& bgr, const cv::Mat& 
   if (fine.keys.size() < enough) return std::nullopt;
   // The seeds and the online pass need room too: on few coarse cells they run on the fine ones.
   detail::ColorCells coarse_cells = detail::coarsen(fine);
-  const detail::ColorCells& coarse = coarse_cells.keys.size() >= enough ? coarse_cells : fine;
+  const bool two_levels = coarse_cells.keys.size() >= enough;
+  const detail::ColorCells& coarse = two_levels ? coarse_cells : fine;
   const bool lab = options.space == ClusteringSpace::kLab;
   auto to_points = [lab](const float* r, const float* g, const float* b, std::size_t n) {
     ColorPoints p{std::vector<float>(n), std::vector<float>(n), std::vector<float>(n)};
@@ -115,8 +114,8 @@ std::optional<ColorClustering> cluster_cells(const cv::Mat& bgr, const cv::Mat& 
   auto points_of = [&](const detail::ColorCells& c) {
     return to_points(c.mean_r.data(), c.mean_g.data(), c.mean_b.data(), c.keys.size());
   };
-  const ColorPoints coarse_points = points_of(coarse);
   const ColorPoints fine_points = points_of(fine);
+  const ColorPoints coarse_points = two_levels ? points_of(coarse) : fine_points;
 
   ColorClustering out;
   out.centres = seed_centres(coarse_points, coarse.probe, options, true);
