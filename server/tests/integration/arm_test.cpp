@@ -85,7 +85,16 @@ TEST_F(ArmServerTest, TheStreamCarriesArmStatesAndTheRobotRouteTheLastOne) {
   ASSERT_TRUE(robot.at("arm").is_object()) << robot.dump();
   EXPECT_EQ(robot.at("arm").at("type"), "arm");
   EXPECT_EQ(robot.at("arm").at("job"), id);
-  EXPECT_EQ(robot.at("arm").at("seq"), arm.back().at("seq"));
+  // Arm states are latest-wins and sent after the event FIFO, so the job's last one may reach the
+  // stream after its "succeeded" event: the one the robot route reports must be that last one.
+  const auto robot_seq = robot.at("arm").at("seq").get<std::uint64_t>();
+  ASSERT_GE(robot_seq, arm.back().at("seq").get<std::uint64_t>());
+  if (robot_seq != arm.back().at("seq").get<std::uint64_t>()) {
+    const auto last = ws.read_until(
+        [&](const nlohmann::json& e) { return e.at("type") == "arm" && e.at("seq") == robot_seq; },
+        seen, 20s);
+    EXPECT_EQ(last.at("job"), id);
+  }
 }
 
 TEST_F(ArmServerTest, APauseHoldsTheArmMidRoundAndAResumeFinishesTheJob) {
