@@ -6,6 +6,7 @@
 #include <boost/asio/post.hpp>
 #include <boost/beast/core/bind_handler.hpp>
 #include <boost/beast/websocket/stream_base.hpp>
+#include <limits>
 
 namespace easel::server {
 namespace beast = boost::beast;
@@ -126,17 +127,30 @@ void WebSocketSession::start_close(websocket::close_code code, const std::string
 void WebSocketSession::write_next() {
   if (writing_ || closed_ || !accepted_) return;
   FramePtr next;
-  if (!events_.empty()) {
+  // The pending frame with the lowest seq goes first, so a client always sees seq increase: a
+  // latest-wins frame (an arm state, the snapshot) keeps its place among the events rather than
+  // waiting behind all of them (it used to arrive after newer events: seq 1052, then 1046).
+  std::uint64_t lowest = std::numeric_limits<std::uint64_t>::max();
+  if (!events_.empty()) lowest = events_.front()->seq;
+  auto arm = arm_states_.end();
+  if (!closing_) {
+    arm = std::min_element(arm_states_.begin(), arm_states_.end(),
+                           [](const FramePtr& a, const FramePtr& b) { return a->seq < b->seq; });
+  }
+  const bool arm_first = arm != arm_states_.end() && (*arm)->seq < lowest;
+  if (arm_first) lowest = (*arm)->seq;
+  const bool snapshot_first = snapshot_ && !closing_ && snapshot_->seq < lowest;
+  if (snapshot_first) {
+    next = std::move(snapshot_);
+    snapshot_.reset();
+  } else if (arm_first) {
+    next = std::move(*arm);
+    arm_states_.erase(arm);
+  } else if (!events_.empty()) {
     next = std::move(events_.front());
     events_.pop_front();
     queued_bytes_ -= next->text->size();
     ctx_.metrics.websocket_queued_bytes -= static_cast<long>(next->text->size());
-  } else if (!arm_states_.empty() && !closing_) {
-    next = std::move(arm_states_.front());
-    arm_states_.erase(arm_states_.begin());
-  } else if (snapshot_ && !closing_) {
-    next = std::move(snapshot_);
-    snapshot_.reset();
   } else if (closing_) {
     // async_close is a write too: it only starts once no frame is being written.
     closed_ = true;

@@ -51,7 +51,7 @@ class WebSocketSession final : public EventSink,
   std::deque<FramePtr> events_;
   std::size_t queued_bytes_ = 0;
   FramePtr snapshot_;                 // pending, latest-wins
-  std::vector<FramePtr> arm_states_;  // pending, latest-wins per job, oldest job first
+  std::vector<FramePtr> arm_states_;  // pending, latest-wins per job; sent in seq order
   FramePtr in_flight_;                // being written
   bool in_flight_binary_ = false;
   bool writing_ = false;
