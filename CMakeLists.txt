@@ -15,6 +15,7 @@ option(EASEL_BUILD_BENCH "Build benchmarks and evaluation programs" ON)
 option(EASEL_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (clang only; see the fuzz preset)" OFF)
 set(EASEL_SANITIZE "" CACHE STRING "Sanitizers to enable, e.g. address,undefined")
 
+include(cmake/EaselCompilerCache.cmake)
 include(cmake/EaselModule.cmake)
 
 # Third-party libraries: all from Debian packages (scripts/install-deps).
@@ -41,9 +42,12 @@ if(EASEL_BUILD_BENCH)
   find_package(benchmark REQUIRED)
 endif()
 
+include(cmake/EaselPrecompiledHeaders.cmake)
+
 if(EASEL_BUILD_TESTS)
   add_subdirectory(tests/support)
 endif()
+add_subdirectory(core)
 add_subdirectory(perception)
 add_subdirectory(planning)
 add_subdirectory(robot)

@@ -12,7 +12,7 @@ endforeach()
 # Server on loopback: wrk against GET /v1/jobs/{id}, WebSocket fan-out (docs/server.md).
 add_executable(easel_server_bench server_bench.cpp)
 target_link_libraries(easel_server_bench PRIVATE easel::server Boost::headers easel_warnings)
-target_compile_definitions(easel_server_bench PRIVATE BOOST_BEAST_USE_STD_STRING_VIEW)
+target_compile_definitions(easel_server_bench PRIVATE BOOST_ASIO_NO_DEPRECATED BOOST_BEAST_USE_STD_STRING_VIEW)
 set_source_files_properties(server_bench.cpp PROPERTIES COMPILE_OPTIONS
                             "-Wno-null-dereference;-Wno-restrict")
 # CIFS next to GrabCut on the same GrabCut-set images and band trimaps (docs/perception-cifs.md).
@@ -27,3 +27,10 @@ add_executable(easel_colour_bench colour_bench.cpp)
 target_link_libraries(easel_colour_bench PRIVATE easel::perception easel::bench_peers
                                                  benchmark::benchmark easel_warnings)
 target_compile_definitions(easel_colour_bench PRIVATE EASEL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# Precompiled headers (cmake/EaselPrecompiledHeaders.cmake).
+foreach(bench easel_stereo_bench planning_bench easel_sim_ik_bench easel_sim_studio_bench
+              easel_sim_render_bench easel_segmentation_bench easel_colour_bench)
+  easel_use_pch(${bench} core)
+endforeach()
+easel_use_pch(easel_server_bench server)

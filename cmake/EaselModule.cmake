@@ -1,10 +1,12 @@
 # Shared build settings for Easel's modules.
 #
-# easel_add_module(<name> [DEPENDS <targets>...] [PRIVATE_DEPENDS <targets>...])
+# easel_add_module(<name> [DEPENDS <targets>...] [PRIVATE_DEPENDS <targets>...] [PCH <set>])
 #   Builds library easel_<name> (alias easel::<name>) from <module>/src/**/*.cpp with public headers in
 #   <module>/include/easel/<name>/. Test sources in <module>/tests/unit/*.cpp and
 #   <module>/tests/integration/*.cpp become the executables easel_<name>_unit_tests and
 #   easel_<name>_integration_tests, registered with CTest under the labels "unit" and "integration".
+#   The library compiles with the precompiled header set <set> (default core), its tests with
+#   <set>_tests when that set exists, else tests (cmake/EaselPrecompiledHeaders.cmake).
 
 add_library(easel_warnings INTERFACE)
 target_compile_options(easel_warnings INTERFACE
@@ -35,22 +37,42 @@ if(EASEL_SANITIZE)
   target_link_options(easel_sanitizers INTERFACE -fsanitize=${EASEL_SANITIZE})
 endif()
 
+# Under a sanitizer, the test executables' own sources compile at -O0: the code under test (the
+# libraries) keeps the preset's optimisation, and gtest/Beast/json-heavy test files compile in about
+# half the time (docs/development.md). Their precompiled header sets get the same flag.
+set(EASEL_TEST_COMPILE_OPTIONS "")
+if(EASEL_SANITIZE)
+  set(EASEL_TEST_COMPILE_OPTIONS -O0)
+endif()
+
 # Where tests and benchmarks look for the evaluation data (they skip with a message when it is absent).
 set(EASEL_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "Evaluation data folder (tests, benchmarks)")
 
 # Tests are named <label>.<module>.<Suite>.<Test> (e.g. unit.server.RouterTest.Healthz), so a
 # label and a module select with one regex: ctest -R '^integration\.server\.'.
 function(easel_add_test_executable target label module)
-  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(T "" "PCH" "SOURCES;LIBS" ${ARGN})
   add_executable(${target} ${T_SOURCES})
   target_link_libraries(${target} PRIVATE ${T_LIBS} GTest::gtest GTest::gmock GTest::gtest_main
                                           easel_warnings easel_sanitizers easel_test_support)
+  target_compile_options(${target} PRIVATE ${EASEL_TEST_COMPILE_OPTIONS})
+  if(NOT T_PCH)
+    set(T_PCH tests)
+  endif()
+  easel_use_pch(${target} ${T_PCH})
   gtest_discover_tests(${target} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60
                        TEST_PREFIX "${label}.${module}.")
 endfunction()
 
 function(easel_add_module name)
-  cmake_parse_arguments(M "" "" "DEPENDS;PRIVATE_DEPENDS" ${ARGN})
+  cmake_parse_arguments(M "" "PCH" "DEPENDS;PRIVATE_DEPENDS" ${ARGN})
+  if(NOT M_PCH)
+    set(M_PCH core)
+  endif()
+  set(test_pch tests)
+  if(TARGET easel_pch_${M_PCH}_tests)
+    set(test_pch ${M_PCH}_tests)
+  endif()
   file(GLOB_RECURSE srcs CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp")
   if(srcs)
     add_library(easel_${name} ${srcs})
@@ -58,6 +80,7 @@ function(easel_add_module name)
                                              PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/src")
     target_link_libraries(easel_${name} PUBLIC ${M_DEPENDS} easel_sanitizers
                                         PRIVATE ${M_PRIVATE_DEPENDS} easel_warnings)
+    easel_use_pch(easel_${name} ${M_PCH})
   else()
     add_library(easel_${name} INTERFACE)
     target_include_directories(easel_${name} INTERFACE "${CMAKE_CURRENT_SOURCE_DIR}/include")
@@ -70,7 +93,8 @@ function(easel_add_module name)
       file(GLOB test_srcs CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/tests/${label}/*.cpp")
       if(test_srcs)
         easel_add_test_executable(easel_${name}_${label}_tests ${label} ${name}
-                                  SOURCES ${test_srcs} LIBS easel::${name} ${M_PRIVATE_DEPENDS})
+                                  SOURCES ${test_srcs} LIBS easel::${name} ${M_PRIVATE_DEPENDS}
+                                  PCH ${test_pch})
       endif()
     endforeach()
   endif()

@@ -73,4 +73,5 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   # Same GCC 12 false positives inside Asio/Beast as the server's own sources (server/CMakeLists.txt).
   set_source_files_properties(http_fuzz.cpp PROPERTIES COMPILE_OPTIONS
                               "-Wno-null-dereference;-Wno-restrict")
+  easel_use_pch(http_fuzz_replay server)
 endif()

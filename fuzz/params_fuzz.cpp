@@ -8,11 +8,17 @@
 
 #include "easel/pipeline/errors.hpp"
 #include "easel/pipeline/job.hpp"
+#include "easel/pipeline/params.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);
-  const auto params = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
-  if (params.is_discarded() || !params.is_object()) return 0;
+  nlohmann::json params;
+  try {
+    params =
+        easel::pipeline::parse_params(text, 256 * 1024);  // as the server and `easel run` read it
+  } catch (const easel::pipeline::ParamError&) {
+    return 0;
+  }
   auto stages = easel::pipeline::default_stages();
   for (auto& stage : stages) {
     const auto it = params.find(stage->name());

@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <string_view>
 
+#include "easel/core/json_reader.hpp"
 #include "easel/protocol/event.hpp"
 #include "easel/protocol/job.hpp"
 #include "easel/protocol/problem.hpp"
@@ -31,8 +32,12 @@ void parse_as(const nlohmann::json& j) {
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);
-  const auto j = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
-  if (j.is_discarded()) return 0;
+  nlohmann::json j;
+  try {
+    j = easel::core::read_json(text);  // as the clients read the server's replies
+  } catch (const easel::core::JsonError&) {
+    return 0;
+  }
   parse_as<easel::protocol::Job>(j);
   parse_as<easel::protocol::JobList>(j);
   parse_as<easel::protocol::Event>(j);

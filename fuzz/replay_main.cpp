@@ -78,7 +78,7 @@ constexpr std::array<std::uint8_t, 8> kBytes = {0x00, 0x01, 0x7f, 0x80, 0xff, '\
 
 // One byte edit of `b` (possibly using `other`, another corpus input, for splicing).
 void mutate_once(Bytes& b, const Bytes& other, Rng& rng, std::size_t max_len) {
-  const std::size_t op = rng.below(10);
+  const std::size_t op = rng.below(11);
   const auto pos = [&](std::size_t extra) { return rng.below(b.size() + extra); };
   switch (op) {
     case 0:  // flip a bit
@@ -141,6 +141,21 @@ void mutate_once(Bytes& b, const Bytes& other, Rng& rng, std::size_t max_len) {
       b.resize(pos(1));
       const std::size_t from = rng.below(other.size());
       b.insert(b.end(), other.begin() + static_cast<std::ptrdiff_t>(from), other.end());
+      break;
+    }
+    case 9: {  // nest: wrap a range in up to thousands of brackets (recursion depth, stack use)
+      const std::size_t depth = std::size_t{1} << rng.below(15);
+      const std::size_t from = pos(1);
+      const std::size_t to = from + rng.below(b.size() - from + 1);
+      const bool object = rng.below(2) == 0;
+      const std::string_view open = object ? std::string_view("{\"a\":") : std::string_view("[");
+      const char close = object ? '}' : ']';
+      b.insert(b.begin() + static_cast<std::ptrdiff_t>(to), depth,
+               static_cast<std::uint8_t>(close));
+      Bytes opens;
+      for (std::size_t i = 0; i < depth && opens.size() < max_len; ++i)
+        opens.insert(opens.end(), open.begin(), open.end());
+      b.insert(b.begin() + static_cast<std::ptrdiff_t>(from), opens.begin(), opens.end());
       break;
     }
     default:  // truncate

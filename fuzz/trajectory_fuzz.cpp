@@ -7,12 +7,17 @@
 #include <stdexcept>
 #include <string_view>
 
+#include "easel/core/json_reader.hpp"
 #include "easel/planning/trajectory.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);
-  const auto j = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
-  if (j.is_discarded()) return 0;
+  nlohmann::json j;
+  try {
+    j = easel::core::read_json(text);  // as JobDirectory::read_json reads the artifact
+  } catch (const easel::core::JsonError&) {
+    return 0;
+  }
   easel::planning::Trajectory t;
   try {
     t = j.get<easel::planning::Trajectory>();

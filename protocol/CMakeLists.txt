@@ -1,4 +1,4 @@
-easel_add_module(protocol DEPENDS nlohmann_json::nlohmann_json)
+easel_add_module(protocol DEPENDS easel::core nlohmann_json::nlohmann_json)
 if(EASEL_BUILD_TESTS)
   # The OpenAPI document is linted with the pinned @redocly/cli (protocol/package.json, installed by
   # scripts/install-deps with `npm ci`). When the tools are absent the test reports itself as skipped.

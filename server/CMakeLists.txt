@@ -1,6 +1,7 @@
 easel_add_module(server
   DEPENDS easel::pipeline easel::protocol
-  PRIVATE_DEPENDS Boost::headers SQLite::SQLite3 Threads::Threads)
+  PRIVATE_DEPENDS Boost::headers SQLite::SQLite3 Threads::Threads
+  PCH server)
 # Asio without the deprecated interfaces keeps the strand/executor model explicit (ECOSYSTEM.md §1.3).
 target_compile_definitions(easel_server PRIVATE BOOST_ASIO_NO_DEPRECATED BOOST_BEAST_USE_STD_STRING_VIEW)
 # GCC 12 at -O3 reports -Wnull-dereference inside Asio's scheduler and nlohmann's getters after
@@ -21,7 +22,8 @@ if(TARGET easel_server_integration_tests)
   target_link_libraries(easel_server_integration_tests PRIVATE Boost::headers)
 endif()
 if(TARGET easel_server_unit_tests)
-  target_compile_definitions(easel_server_unit_tests PRIVATE BOOST_BEAST_USE_STD_STRING_VIEW)
+  target_compile_definitions(easel_server_unit_tests PRIVATE BOOST_ASIO_NO_DEPRECATED
+                                                              BOOST_BEAST_USE_STD_STRING_VIEW)
   # The unit tests also cover internal pieces (event hub, framing checks, router).
   target_include_directories(easel_server_unit_tests PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/src")
   target_link_libraries(easel_server_unit_tests PRIVATE Boost::headers)
@@ -36,6 +38,17 @@ if(EASEL_BUILD_TESTS)
     set_tests_properties(integration.server.readme_curl_examples PROPERTIES LABELS integration
                          TIMEOUT 300)
   endif()
+  # Two real `easel serve` on one data directory: the second refuses within 1 s, naming the first
+  # (5 s under a sanitizer, whose binary alone takes ~0.5 s to start).
+  set(second_server_bound 1)
+  if(EASEL_SANITIZE)
+    set(second_server_bound 5)
+  endif()
+  add_test(NAME integration.server.second_server_refused
+           COMMAND python3 "${CMAKE_CURRENT_SOURCE_DIR}/tests/second_server_test.py"
+                   "$<TARGET_FILE:easel>" ${second_server_bound})
+  set_tests_properties(integration.server.second_server_refused PROPERTIES LABELS integration
+                       TIMEOUT 120)
   # A real `easel serve` killed with SIGKILL mid-job and restarted: no sequence number repeats.
   add_test(NAME integration.server.seq_after_sigkill
            COMMAND python3 "${CMAKE_CURRENT_SOURCE_DIR}/tests/seq_after_sigkill_test.py"

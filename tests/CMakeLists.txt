@@ -4,7 +4,11 @@ easel_add_test_executable(easel_cli_integration_tests integration cli
           integration/cli_calibrate_colour_test.cpp integration/cli_studio_test.cpp
           integration/cli_scene_test.cpp integration/cli_eval_colour_test.cpp
   LIBS easel::pipeline easel_robot_testing)
-target_compile_definitions(easel_cli_integration_tests PRIVATE EASEL_CLI_PATH="$<TARGET_FILE:easel>")
+# The binary's path lives in one generated file, so the test sources compile the same in every
+# clone and the compiler cache serves them (cmake/EaselCompilerCache.cmake).
+file(GENERATE OUTPUT "${CMAKE_CURRENT_BINARY_DIR}/cli_path.cpp" CONTENT
+     "namespace easel::testing::cli {\nconst char* cli_path() { return \"$<TARGET_FILE:easel>\"; }\n}\n")
+target_sources(easel_cli_integration_tests PRIVATE "${CMAKE_CURRENT_BINARY_DIR}/cli_path.cpp")
 add_dependencies(easel_cli_integration_tests easel)
 
 # Fault injection against a real `easel serve` (kill -9 mid-job, RLIMIT_FSIZE as a full disk, a

@@ -11,6 +11,8 @@ target_link_libraries(easel PRIVATE easel::pipeline easel::server easel::peer_he
                                     CLI11::CLI11 easel_warnings easel_sanitizers)
 # The CLI binary sits at the top of the build tree so scripts and tests find it in one place.
 set_target_properties(easel PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bin")
+easel_use_pch(easel cli)
+easel_use_pch(easel_segment_eval core)
 # The client commands (submit, watch, get, cancel, pause, resume) speak HTTP/WebSocket with Beast;
 # GCC 12 at -O3 warns falsely inside Asio there (-Wnull-dereference), as in server/CMakeLists.txt.
 target_link_libraries(easel PRIVATE Boost::headers)

@@ -34,7 +34,7 @@ cv::Mat read_matrix(const cv::FileStorage& fs, const std::string& key, int rows,
   try {
     node >> m;
   } catch (const cv::Exception& e) {
-    throw std::invalid_argument("calibration: field '" + key + "' is not a matrix: " + e.what());
+    throw std::invalid_argument("calibration: field '" + key + "' is not a matrix: " + e.err);
   }
   if (m.empty() || (rows > 0 && m.rows != rows) || (cols > 0 && m.cols != cols)) {
     throw std::invalid_argument("calibration: field '" + key + "' must be " + std::to_string(rows) +
@@ -193,7 +193,8 @@ StereoCalibration parse_stereo_calibration(const std::string& text) {
   try {
     fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY);
   } catch (const cv::Exception& e) {
-    throw std::invalid_argument(std::string("calibration: cannot parse: ") + e.what());
+    // e.err: OpenCV's reason without its version, source file and line (what() has them all).
+    throw std::invalid_argument("calibration: cannot parse: " + e.err);
   } catch (const std::length_error& e) {
     // FileStorage sizes a string from the input (found by fuzz/calibration_fuzz.cpp).
     throw std::invalid_argument(std::string("calibration: cannot parse: ") + e.what());
@@ -205,7 +206,7 @@ StereoCalibration parse_stereo_calibration(const std::string& text) {
   try {
     return read_calibration(fs);
   } catch (const cv::Exception& e) {
-    throw std::invalid_argument(std::string("calibration: malformed field: ") + e.what());
+    throw std::invalid_argument("calibration: malformed field: " + e.err);
   } catch (const std::length_error& e) {
     throw std::invalid_argument(std::string("calibration: malformed field: ") + e.what());
   }

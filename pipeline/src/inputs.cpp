@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 #include <vector>
 
+#include "easel/pipeline/admission.hpp"
 #include "easel/pipeline/errors.hpp"
 #include "easel/pipeline/image_header.hpp"
 #include "easel/pipeline/job_directory.hpp"
@@ -140,14 +141,7 @@ LoadedInputs load_inputs(const JobInputs& inputs, const InputLimits& limits) {
   }
   if (inputs.calibration) {
     loaded.calibration_yaml = read_bounded("calibration", *inputs.calibration, limits);
-    try {
-      const cv::FileStorage fs(loaded.calibration_yaml,
-                               cv::FileStorage::READ | cv::FileStorage::MEMORY);
-      if (!fs.isOpened())
-        throw InputError("calibration", "not an OpenCV FileStorage YAML/XML file");
-    } catch (const cv::Exception& e) {
-      throw InputError("calibration", std::string("cannot parse: ") + e.what());
-    }
+    check_calibration(loaded.calibration_yaml, loaded.left.cols, loaded.left.rows);
     loaded.description["calibration"] = {{"path", inputs.calibration->string()},
                                          {"bytes", loaded.calibration_yaml.size()},
                                          {"fingerprint", fingerprint(loaded.calibration_yaml)}};

@@ -1,11 +1,15 @@
 #include "easel/pipeline/job.hpp"
 
+#include <unistd.h>
+
 #include <chrono>
 #include <opencv2/core/version.hpp>
 #include <set>
 
+#include "easel/core/folder_lock.hpp"
 #include "easel/pipeline/errors.hpp"
 #include "easel/pipeline/job_directory.hpp"
+#include "easel/pipeline/params.hpp"
 #include "easel/pipeline/version.hpp"
 #include "inputs.hpp"
 
@@ -112,6 +116,38 @@ void write_ingest(const detail::LoadedInputs& in, StageContext& ctx) {
   if (!in.calibration_yaml.empty()) ctx.write_text("calibration.yml", in.calibration_yaml);
 }
 
+constexpr const char* kJobLock = ".easel-lock";
+
+core::FolderLock lock_job_dir(const std::filesystem::path& out) {
+  std::error_code ec;
+  std::filesystem::create_directories(out, ec);
+  if (ec || !std::filesystem::is_directory(out)) {
+    throw InputError("out", out.string() + " cannot be made a job directory" +
+                                (ec ? ": " + ec.message() : std::string(" (not a folder)")));
+  }
+  try {
+    return core::FolderLock::acquire(out / kJobLock, "easel pid " + std::to_string(::getpid()));
+  } catch (const core::FolderBusy& e) {
+    throw InputError("out", e.what());
+  }
+}
+
+bool holds_only_lock(const std::filesystem::path& out) {
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(out, ec)) {
+    if (entry.path().filename() != kJobLock) return false;
+  }
+  return true;
+}
+
+// --force: the lock file stays (removing it would let another process lock a new file while
+// this one still holds the old one).
+void remove_all_but_lock(const std::filesystem::path& out) {
+  for (const auto& entry : std::filesystem::directory_iterator(out)) {
+    if (entry.path().filename() != kJobLock) std::filesystem::remove_all(entry.path());
+  }
+}
+
 }  // namespace
 
 nlohmann::json load_params_file(const std::filesystem::path& path) {
@@ -121,15 +157,7 @@ nlohmann::json load_params_file(const std::filesystem::path& path) {
   } catch (const std::exception& e) {
     throw ParamError("params", e.what());
   }
-  if (text.size() > (1U << 20)) throw ParamError("params", "file is larger than 1 MiB");
-  try {
-    auto j = nlohmann::json::parse(text);
-    if (!j.is_object()) throw ParamError("params", "must be a JSON object of stage sections");
-    return j;
-  } catch (const nlohmann::json::exception& e) {
-    // parse_error, or out_of_range for a number beyond double (1e3000).
-    throw ParamError("params", std::string("not valid JSON: ") + e.what());
-  }
+  return parse_params(text, 1U << 20);
 }
 
 std::vector<std::string> finished_artifacts(const std::filesystem::path& dir) {
@@ -165,6 +193,8 @@ JobResult run_job(const JobInputs& inputs, StageList& stages, const std::filesys
   const nlohmann::json params = configure_all(stages, inputs.params);
   const std::string arm = options.arm ? options.arm->spec() : kModelArm;
 
+  // One process per job directory: taken before the manifest is read, held until the job ends.
+  const core::FolderLock lock = lock_job_dir(out);
   nlohmann::json manifest;
   std::error_code ec;
   if (std::filesystem::exists(out / kManifest, ec)) {
@@ -179,7 +209,7 @@ JobResult run_job(const JobInputs& inputs, StageList& stages, const std::filesys
       manifest = old;
       observer.on_log(LogLevel::info, "resuming the job in " + out.string());
     } else if (options.force) {
-      std::filesystem::remove_all(out);
+      remove_all_but_lock(out);
     } else if (same) {
       throw InputError("out",
                        out.string() +
@@ -190,7 +220,7 @@ JobResult run_job(const JobInputs& inputs, StageList& stages, const std::filesys
                                   " holds a different job (other inputs or parameters); choose "
                                   "another folder or pass --force to replace it");
     }
-  } else if (std::filesystem::exists(out, ec) && !std::filesystem::is_empty(out, ec)) {
+  } else if (!holds_only_lock(out)) {
     throw InputError("out", out.string() + " exists, is not empty and is not a job directory");
   }
   JobDirectory dir(out);

@@ -11,6 +11,8 @@
 #include <stdexcept>
 #include <vector>
 
+#include "easel/core/json_reader.hpp"
+
 namespace easel::pipeline {
 namespace {
 
@@ -136,11 +138,17 @@ void JobDirectory::write_json(const std::string& name, const nlohmann::json& val
   write_file_atomic(path(name), value.dump(2) + "\n");
 }
 
+namespace {
+// strokes.json of a large plan is a few MiB; nothing a stage writes comes near this.
+constexpr std::size_t kMaxJsonArtifactBytes = 256U << 20;
+}  // namespace
+
 nlohmann::json JobDirectory::read_json(const std::string& name) const {
   const std::string text = read_file(path(name));
   try {
-    return nlohmann::json::parse(text);
-  } catch (const nlohmann::json::exception& e) {
+    // Written by the stages, but a job folder is the user's to edit: read as untrusted.
+    return core::read_json(text, {.max_bytes = kMaxJsonArtifactBytes, .max_depth = 32});
+  } catch (const core::JsonError& e) {
     throw std::runtime_error("artifact '" + name + "' is not valid JSON: " + e.what());
   }
 }

@@ -10,6 +10,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "easel/core/json_reader.hpp"
+
 namespace easel::robot {
 namespace {
 
@@ -312,8 +314,8 @@ StudioConfig load_studio_file(const std::filesystem::path& path) {
   text << in.rdbuf();
   json j;
   try {
-    j = json::parse(text.str());
-  } catch (const json::parse_error& e) {
+    j = core::read_json(text.str(), {.max_bytes = 1 << 20, .max_depth = 8});
+  } catch (const core::JsonError& e) {
     throw std::invalid_argument("studio file '" + path.string() + "': not JSON: " + e.what());
   }
   try {

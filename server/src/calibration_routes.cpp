@@ -7,6 +7,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <stdexcept>
 
+#include "easel/core/json_reader.hpp"
 #include "easel/perception/canvas_markers.hpp"
 #include "easel/perception/colour_calibration.hpp"
 #include "easel/perception/stereo_calibration.hpp"
@@ -51,8 +52,13 @@ cv::Mat decode(const FormPart& part, const CalibrationLimits& limits) {
 
 nlohmann::json parse_options(const FormPart* part) {
   if (part == nullptr) return nlohmann::json::object();
-  nlohmann::json j = nlohmann::json::parse(part->body, nullptr, false);
-  if (j.is_discarded() || !j.is_object()) throw BadPart("options", "must be a JSON object");
+  nlohmann::json j;
+  try {
+    j = core::read_json(part->body, {.max_bytes = 64 * 1024, .max_depth = 4});
+  } catch (const core::JsonError& e) {
+    throw BadPart("options", std::string("must be a JSON object: ") + e.what());
+  }
+  if (!j.is_object()) throw BadPart("options", "must be a JSON object");
   return j;
 }
 

@@ -1,14 +1,18 @@
 #include "router.hpp"
 
 #include <algorithm>
+#include <boost/beast/core/string.hpp>
 #include <boost/beast/http/field.hpp>
 #include <boost/beast/websocket/rfc6455.hpp>
 #include <charconv>
 #include <map>
 
 #include "canvas_route.hpp"
+#include "easel/pipeline/admission.hpp"
+#include "easel/pipeline/errors.hpp"
 #include "easel/pipeline/image_header.hpp"
 #include "easel/pipeline/job_directory.hpp"
+#include "easel/pipeline/params.hpp"
 #include "easel/server/multipart.hpp"
 #include "samples.hpp"
 
@@ -62,6 +66,16 @@ bool is_job_id(const std::string& s) {
   return s.size() == 32 && std::all_of(s.begin(), s.end(), [](char c) {
            return (c >= '0' && c <= '9') || (c >= 'a' && c <= 'f');
          });
+}
+
+// RFC 6455 §4.2.1: the key is 16 random bytes in base64 (24 characters, the last two "=="); the
+// 22nd character carries 2 bits and 4 zero bits, so it is one of A, Q, g, w.
+bool is_websocket_key(std::string_view key) {
+  constexpr std::string_view kBase64 =
+      "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  if (key.size() != 24 || key.substr(22) != "==") return false;
+  if (key.substr(0, 22).find_first_not_of(kBase64) != std::string_view::npos) return false;
+  return std::string_view("AQgw").find(key[21]) != std::string_view::npos;
 }
 
 bool constant_time_equal(std::string_view a, std::string_view b) {
@@ -163,8 +177,15 @@ std::optional<Reply> Router::authorize(const http::request_header<>& req,
                                        const std::string& query) const {
   if (options_.token.empty()) return std::nullopt;
   const std::string_view auth = req[http::field::authorization];
-  const std::string expected = "Bearer " + options_.token;
-  if (constant_time_equal(auth, expected)) return std::nullopt;
+  // The scheme is case-insensitive (RFC 9110 §11.1); one or more spaces before the credentials.
+  if (const auto space = auth.find(' ');
+      space != std::string_view::npos && boost::beast::iequals(auth.substr(0, space), "Bearer")) {
+    const auto credentials = auth.find_first_not_of(' ', space);
+    if (credentials != std::string_view::npos &&
+        constant_time_equal(auth.substr(credentials), options_.token)) {
+      return std::nullopt;
+    }
+  }
   // Browsers cannot set headers on a WebSocket: the token may come as a query parameter there.
   if (boost::beast::websocket::is_upgrade(req)) {
     if (const auto q = parse_query(query);
@@ -179,6 +200,35 @@ std::optional<Reply> Router::authorize(const http::request_header<>& req,
       split_target(req.target()).path);
   r.headers.emplace_back("WWW-Authenticate", "Bearer realm=\"easel\"");
   return r;
+}
+
+std::optional<Reply> Router::refuse_cross_site(const http::request_header<>& req,
+                                               const std::string& path) const {
+  const std::string origin(req[http::field::origin]);
+  const std::string_view fetch_site = req["Sec-Fetch-Site"];
+  if (origin.empty() && fetch_site.empty()) return std::nullopt;  // not a browser's request
+  if (!origin.empty()) {
+    if (std::find(options_.allowed_origins.begin(), options_.allowed_origins.end(), origin) !=
+        options_.allowed_origins.end()) {
+      return std::nullopt;
+    }
+    const auto scheme_end = origin.find("://");
+    const bool own = scheme_end != std::string::npos &&
+                     origin.substr(scheme_end + 3) == std::string_view(req[http::field::host]);
+    if (!own) {
+      return problem_reply(403, "bad-origin", "Origin not allowed",
+                           "the Origin " + origin.substr(0, 100) +
+                               " is not this server's (allow it with --allow-origin)",
+                           path);
+    }
+  }
+  if (fetch_site == "cross-site" || fetch_site == "same-site") {
+    return problem_reply(403, "bad-origin", "Origin not allowed",
+                         "a page of another site made this request (Sec-Fetch-Site: " +
+                             std::string(fetch_site) + ")",
+                         path);
+  }
+  return std::nullopt;
 }
 
 Reply Router::handle(const Request& req) const {
@@ -206,6 +256,9 @@ Reply Router::handle(const Request& req) const {
     return not_found(path);
   }
   if (auto denied = authorize(req, query)) return *denied;
+  if (method != http::verb::get && method != http::verb::head && method != http::verb::options) {
+    if (auto refused = refuse_cross_site(req, path)) return *refused;
+  }
 
   if (path == "/v1/robot") {
     if (method != http::verb::get) return method_not_allowed(path, "GET");
@@ -429,13 +482,9 @@ Reply Router::submit(const Request& req) const {
         return unprocessable(instance, "params", "larger than the params limit");
       }
       try {
-        sub.params = nlohmann::json::parse(part.body);
-      } catch (const nlohmann::json::exception& e) {
-        // parse_error, or out_of_range for a number beyond double (1e3000).
-        return unprocessable(instance, "params", std::string("not valid JSON: ") + e.what());
-      }
-      if (!sub.params.is_object()) {
-        return unprocessable(instance, "params", "must be a JSON object of stage sections");
+        sub.params = pipeline::parse_params(part.body, options_.jobs.max_params_bytes);
+      } catch (const pipeline::ParamError& e) {
+        return unprocessable(instance, "params", e.reason());
       }
     } else if (part.name == "sample") {
       sample_name = std::string(part.body);
@@ -539,6 +588,16 @@ Reply Router::submit(const Request& req) const {
                                std::to_string(left.height));
     }
   }
+  // The calibration as the rectify stage will read it, for these images: a job that cannot be
+  // rectified is refused now, not minutes into the queue.
+  for (const auto& file : sub.files) {
+    if (file.name != "calibration") continue;
+    try {
+      pipeline::check_calibration(std::string(file.bytes), left.width, left.height);
+    } catch (const pipeline::InputError& e) {
+      return unprocessable(instance, "calibration", e.reason());
+    }
+  }
   sub.fingerprint = fnv1a(fingerprint_bytes);
 
   try {
@@ -567,15 +626,11 @@ std::variant<Reply, EventStreamTarget> Router::upgrade_target(
   const auto [path, query] = split_target(req.target());
   if (auto denied = authorize(req, query)) return *denied;
   // Cross-site WebSocket hijacking: a browser page from another origin must not attach.
-  if (const auto origin = req[http::field::origin]; !origin.empty()) {
-    const std::string host(req[http::field::host]);
-    const std::string o(origin);
-    const auto scheme_end = o.find("://");
-    const std::string origin_host = scheme_end == std::string::npos ? o : o.substr(scheme_end + 3);
-    if (origin_host != host) {
-      return problem_reply(403, "bad-origin", "Origin not allowed",
-                           "the Origin does not match the Host", path);
-    }
+  if (auto refused = refuse_cross_site(req, path)) return *refused;
+  if (!is_websocket_key(req["Sec-WebSocket-Key"])) {
+    return problem_reply(400, "bad-websocket-key", "Bad WebSocket handshake",
+                         "Sec-WebSocket-Key must be a base64-encoded 16-byte nonce (RFC 6455 §4.1)",
+                         path);
   }
   EventStreamTarget target;
   const auto q = parse_query(query);

@@ -56,6 +56,9 @@ class Router {
                                const std::string& instance) const;
   [[nodiscard]] std::optional<Reply> authorize(const boost::beast::http::request_header<>& req,
                                                const std::string& query) const;
+  /// 403 for a request a page of another origin made (ServerOptions::allowed_origins).
+  [[nodiscard]] std::optional<Reply> refuse_cross_site(
+      const boost::beast::http::request_header<>& req, const std::string& path) const;
 
   const ServerOptions& options_;
   JobManager& jobs_;

@@ -1,10 +1,14 @@
 #include "easel/server/server.hpp"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <boost/asio/executor_work_guard.hpp>
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/ip/address.hpp>
 #include <condition_variable>
+#include <optional>
+#include <string>
 #include <thread>
 
 #include "context.hpp"
@@ -20,11 +24,23 @@ std::filesystem::path prepared(const std::filesystem::path& data_dir) {
   std::filesystem::create_directories(data_dir / "jobs");
   return data_dir / "easel.db";
 }
+
+std::string holder_text(std::optional<std::uint16_t> port) {
+  std::string text = "easel serve pid " + std::to_string(::getpid());
+  if (port) text += " port " + std::to_string(*port);
+  return text;
+}
 }  // namespace
 
+core::FolderLock lock_data_dir(const std::filesystem::path& data_dir) {
+  std::filesystem::create_directories(data_dir);
+  return core::FolderLock::acquire(data_dir / "easel.lock", holder_text(std::nullopt));
+}
+
 struct Server::Impl {
-  explicit Impl(ServerOptions o)
+  Impl(ServerOptions o, core::FolderLock l)
       : options(std::move(o)),
+        lock(std::move(l)),
         store(prepared(options.data_dir)),
         // Above both the persisted reservation and any job's last_seq (a store written before
         // reservations existed has only the latter).
@@ -39,9 +55,12 @@ struct Server::Impl {
         ioc(std::max(1, options.io_threads)),
         listener(std::make_shared<Listener>(
             ioc, net::ip::tcp::endpoint(net::ip::make_address(options.bind_address), options.port),
-            ctx)) {}
+            ctx)) {
+    lock.describe(holder_text(listener->port()));
+  }
 
   ServerOptions options;
+  core::FolderLock lock;  // taken before the store is opened, released after everything else
   Metrics metrics;
   JobStore store;
   EventHub hub;
@@ -65,7 +84,10 @@ struct Server::Impl {
   bool stopped = false;
 };
 
-Server::Server(ServerOptions options) : impl_(std::make_unique<Impl>(std::move(options))) {}
+Server::Server(ServerOptions options) : Server(options, lock_data_dir(options.data_dir)) {}
+
+Server::Server(ServerOptions options, core::FolderLock data_dir_lock)
+    : impl_(std::make_unique<Impl>(std::move(options), std::move(data_dir_lock))) {}
 
 Server::~Server() {
   stop();

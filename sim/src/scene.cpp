@@ -7,6 +7,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "easel/core/json_reader.hpp"
+
 namespace easel::sim {
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -117,9 +119,8 @@ const PaintPot& Scene::pot_for(int colour) const {
 Scene parse_scene(const std::string& json_text, const fs::path& base_dir) {
   json root;
   try {
-    root = json::parse(json_text);
-  } catch (const json::exception& e) {
-    // parse_error, or out_of_range for a number beyond double (1e3000).
+    root = core::read_json(json_text, {.max_bytes = 1 << 20, .max_depth = 8});
+  } catch (const core::JsonError& e) {
     throw std::invalid_argument(std::string("scene: not valid JSON: ") + e.what());
   }
   const std::string w = "scene";

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "cli_support.hpp"
+#include "easel/core/folder_lock.hpp"
 #include "easel/pipeline/job_directory.hpp"
 #include "easel/testing/test_support.hpp"
 
@@ -118,6 +119,26 @@ TEST_F(CliRun, UnreadableParams) {
 TEST_F(CliRun, UnknownParameterName) {
   std::ofstream(tmp / "p.json") << "{\"no_such_stage\": {\"x\": 1}}";
   expect_refused(sample_pair() + " --params " + (tmp / "p.json").string(), "no_such_stage");
+}
+
+TEST_F(CliRun, ParamsNestedAHundredThousandLevelsAreRefusedInOneLine) {
+  // This nesting crashed `easel run` (rc 139) when the error message printed the value.
+  std::ofstream(tmp / "p.json") << "{\"trimap\": {\"erosions\": " << std::string(120000, '[')
+                                << std::string(120000, ']') << "}}";
+  expect_refused(sample_pair() + " --params " + (tmp / "p.json").string(), "nested deeper than");
+}
+
+TEST_F(CliRun, AJobDirectoryInUseByAnotherRunIsRefusedNamingIt) {
+  const auto out = tmp / "job";
+  std::filesystem::create_directories(out);
+  // What a running `easel run` holds (pipeline/src/job.cpp); this process plays the other run.
+  const auto held = easel::core::FolderLock::acquire(out / ".easel-lock", "easel pid 4242");
+  const Outcome o = run_cli("run " + full_sample_args() + " --out " + out.string());
+  EXPECT_EQ(o.exit_code, 2) << o.output;
+  EXPECT_EQ(count_lines(o.output), 1) << o.output;
+  EXPECT_NE(o.output.find("in use by another process (easel pid 4242)"), std::string::npos)
+      << o.output;
+  EXPECT_FALSE(std::filesystem::exists(out / "manifest.json"));
 }
 
 TEST_F(CliRun, OnlyOneBackgroundImage) {

@@ -28,7 +28,7 @@ constexpr const char* kNoGl = "EASEL_EGL_LIBRARY=/nonexistent/libEGL-not-here.so
 
 Outcome run_cli_without_gl(const std::string& args) {
   // The variable goes in front of the whole command line.
-  return run_shell(std::string(kNoGl) + EASEL_CLI_PATH + " " + args);
+  return run_shell(std::string(kNoGl) + easel::testing::cli::cli_path() + " " + args);
 }
 
 // The rendered-input bound (docs/scenes.md): CIFS IoU >= 0.95 against the id-buffer truth on at

@@ -41,7 +41,7 @@ class Cli {
       ::close(out[0]);
       ::close(out[1]);
       std::vector<char*> argv;
-      std::string exe = EASEL_CLI_PATH;
+      std::string exe = easel::testing::cli::cli_path();
       argv.push_back(exe.data());
       std::vector<std::string> copy = args;
       for (auto& a : copy)

@@ -11,6 +11,9 @@
 
 namespace easel::testing::cli {
 
+/// The `easel` binary under test (tests/CMakeLists.txt generates its definition).
+const char* cli_path();
+
 struct Outcome {
   int exit_code = -1;
   std::string output;  // stdout and stderr
@@ -31,7 +34,7 @@ inline Outcome run_shell(const std::string& command_line) {
 }
 
 inline Outcome run_cli(const std::string& args) {
-  return run_shell(std::string(EASEL_CLI_PATH) + " " + args);
+  return run_shell(std::string(cli_path()) + " " + args);
 }
 
 inline std::string sample(const std::string& name) {

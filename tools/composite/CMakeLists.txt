@@ -5,3 +5,4 @@ add_executable(easel_make_composites app/make_composites.cpp)
 target_link_libraries(easel_make_composites PRIVATE easel::composite CLI11::CLI11 easel_warnings
                                                     easel_sanitizers)
 set_target_properties(easel_make_composites PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bin")
+easel_use_pch(easel_make_composites cli)

@@ -8,6 +8,7 @@
 #include <csignal>
 #include <cstdlib>
 #include <iostream>
+#include <optional>
 
 #include "commands.hpp"
 #include "easel/pipeline/arm.hpp"
@@ -51,6 +52,14 @@ int serve(ServeArgs& a) {
   sigaddset(&signals, SIGINT);
   sigaddset(&signals, SIGTERM);
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+  // The data directory first: a second server on it must stop here, before it connects to an arm.
+  std::optional<core::FolderLock> data_dir_lock;
+  try {
+    data_dir_lock.emplace(server::lock_data_dir(a.options.data_dir));
+  } catch (const std::exception& e) {
+    std::cerr << "easel: cannot serve: " << e.what() << "\n";
+    return 2;
+  }
   try {
     a.options.arm = pipeline::make_arm(a.arm);
   } catch (const std::exception& e) {
@@ -77,7 +86,7 @@ int serve(ServeArgs& a) {
     a.options.jobs.workers = 1;
   }
   try {
-    server::Server srv(a.options);
+    server::Server srv(a.options, std::move(*data_dir_lock));
     srv.start();
     std::cerr << "easel: serving on http://" << a.options.bind_address << ":" << srv.port()
               << "/ (data in " << a.options.data_dir.string() << ")" << std::endl;
@@ -105,6 +114,9 @@ void register_serve(CLI::App& app, int& exit_code) {
   cmd->add_option("--data-dir", o.data_dir, "Job store and job directories")->capture_default_str();
   cmd->add_option("--token", o.token,
                   "Require 'Authorization: Bearer <token>' under /v1 (or set EASEL_TOKEN)");
+  cmd->add_option("--allow-origin", o.allowed_origins,
+                  "An origin (scheme://host:port) besides the server's own whose web pages may "
+                  "submit, cancel and watch jobs; repeat for more (others get 403)");
   cmd->add_option("--workers", o.jobs.workers, "Jobs running at once")->capture_default_str();
   cmd->add_option("--queue", o.jobs.queue_capacity, "Jobs waiting before 429")
       ->capture_default_str();

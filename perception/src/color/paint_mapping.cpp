@@ -5,6 +5,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "easel/core/json_reader.hpp"
+
 namespace easel::perception {
 namespace {
 
@@ -97,9 +99,8 @@ PaintSet load_paint_set(const std::filesystem::path& path) {
   text << in.rdbuf();
   nlohmann::json j;
   try {
-    j = nlohmann::json::parse(text.str());
-  } catch (const nlohmann::json::exception& e) {
-    // parse_error, or out_of_range for a number beyond double (1e3000).
+    j = core::read_json(text.str(), {.max_bytes = 1 << 20, .max_depth = 8});
+  } catch (const core::JsonError& e) {
     throw std::invalid_argument("paint set file '" + path.string() +
                                 "' is not valid JSON: " + e.what());
   }

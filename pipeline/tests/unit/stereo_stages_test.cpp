@@ -143,12 +143,20 @@ TEST_F(StereoStagesTest, CalibrationIsAppliedAndItsImageSizeChecked) {
   perception::write_stereo_calibration(tmp / "wrong.yml", simple_calibration({640, 480}));
   inputs.calibration = tmp / "wrong.yml";
   auto s2 = stereo_stages();
-  result = run_job(inputs, s2, tmp / "job2", quiet);
-  EXPECT_FALSE(result.succeeded);
-  EXPECT_NE(
-      result.error.find("left: size 320x240 differs from the calibration's image size 640x480"),
-      std::string::npos)
-      << result.error;
+  // Refused before the job directory exists (pipeline::check_calibration), not in the rectify
+  // stage.
+  try {
+    (void)run_job(inputs, s2, tmp / "job2", quiet);
+    ADD_FAILURE() << "a calibration for another image size was admitted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.input(), "calibration");
+    EXPECT_NE(
+        std::string(e.what()).find(
+            "the stereo pair: size 320x240 differs from the calibration's image size 640x480"),
+        std::string::npos)
+        << e.what();
+  }
+  EXPECT_FALSE(std::filesystem::exists(tmp / "job2"));
 }
 
 TEST_F(StereoStagesTest, TexturelessPairSaysDisparityIsInvalidEverywhere) {

@@ -101,8 +101,10 @@ TEST(Multipart, RejectsMalformedBodies) {
 
 TEST(Multipart, EnforcesThePartCount) {
   std::string body;
-  for (int i = 0; i < 9; ++i)
-    body += part("p" + std::to_string(i), "x");
+  // Names spelt out: "p" + std::to_string(i) here trips GCC 12's -O3 -Warray-bounds and
+  // -Wstringop-overflow false positives (the PR 105651 family) once inlined.
+  for (const char* name : {"p0", "p1", "p2", "p3", "p4", "p5", "p6", "p7", "p8"})
+    body += part(name, "x");
   body += "--XyZ--";
   EXPECT_THROW((void)parse_multipart(body, "XyZ"), MultipartError);
   MultipartLimits generous;

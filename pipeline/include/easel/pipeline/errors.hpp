@@ -9,24 +9,34 @@ namespace easel::pipeline {
 /// A job input (a file given by the user) is missing, unreadable or inconsistent with the others.
 class InputError : public std::runtime_error {
  public:
-  InputError(std::string input, const std::string& reason)
-      : std::runtime_error("input '" + input + "': " + reason), input_(std::move(input)) {}
+  InputError(std::string input, std::string reason)
+      : std::runtime_error("input '" + input + "': " + reason),
+        input_(std::move(input)),
+        reason_(std::move(reason)) {}
   [[nodiscard]] const std::string& input() const { return input_; }
+  /// What is wrong, without the input's name.
+  [[nodiscard]] const std::string& reason() const { return reason_; }
 
  private:
   std::string input_;
+  std::string reason_;
 };
 
 /// A parameter is unknown, of the wrong type or out of range. `field` is the dotted path, e.g.
 /// "disparity.num_disparities".
 class ParamError : public std::runtime_error {
  public:
-  ParamError(std::string field, const std::string& reason)
-      : std::runtime_error("parameter '" + field + "': " + reason), field_(std::move(field)) {}
+  ParamError(std::string field, std::string reason)
+      : std::runtime_error("parameter '" + field + "': " + reason),
+        field_(std::move(field)),
+        reason_(std::move(reason)) {}
   [[nodiscard]] const std::string& field() const { return field_; }
+  /// What is wrong, without the field's name.
+  [[nodiscard]] const std::string& reason() const { return reason_; }
 
  private:
   std::string field_;
+  std::string reason_;
 };
 
 /// A stage ran and failed.

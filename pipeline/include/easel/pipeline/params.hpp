@@ -20,9 +20,18 @@
 #include <type_traits>
 #include <utility>
 
+#include "easel/core/json_reader.hpp"
 #include "easel/pipeline/errors.hpp"
 
 namespace easel::pipeline {
+
+/// The bounds of a params.json text (an object of stage sections of parameters).
+inline constexpr int kParamsMaxDepth = 16;
+
+/// Reads params.json text: at most `max_bytes`, nested at most kParamsMaxDepth, no duplicate keys,
+/// an object at the top. Throws ParamError("params", reason) otherwise. The one reader of params
+/// for `easel run --params` and the server's `params` field.
+[[nodiscard]] nlohmann::json parse_params(std::string_view text, std::size_t max_bytes);
 
 class ParamReader {
  public:
@@ -37,25 +46,26 @@ class ParamReader {
       // The type and range are checked before converting: nlohmann casts a number to an integer
       // type unchecked, and 1e300 as int is undefined behaviour (found by fuzz/params_fuzz.cpp).
       if (!check_type(v, value)) {
-        throw ParamError(
-            prefix_ + "." + key,
-            "has the wrong type (got " + std::string(v.type_name()) + ", value " + v.dump() + ")");
+        throw ParamError(prefix_ + "." + key, "has the wrong type (got " +
+                                                  std::string(v.type_name()) + ", value " +
+                                                  core::json_excerpt(v) + ")");
       }
       if (!in_range(v, value))
-        throw ParamError(prefix_ + "." + key, "is out of range (got " + v.dump() + ")");
+        throw ParamError(prefix_ + "." + key,
+                         "is out of range (got " + core::json_excerpt(v) + ")");
       try {
         value = v.get<T>();
       } catch (const nlohmann::json::exception&) {
-        throw ParamError(
-            prefix_ + "." + key,
-            "has the wrong type (got " + std::string(v.type_name()) + ", value " + v.dump() + ")");
+        throw ParamError(prefix_ + "." + key, "has the wrong type (got " +
+                                                  std::string(v.type_name()) + ", value " +
+                                                  core::json_excerpt(v) + ")");
       }
       seen_.insert(key);
     }
     if (valid && !valid(value)) {
       throw ParamError(prefix_ + "." + key,
                        "must be " + (expectation.empty() ? std::string("valid") : expectation) +
-                           " (got " + nlohmann::json(value).dump() + ")");
+                           " (got " + core::json_excerpt(nlohmann::json(value)) + ")");
     }
     resolved_[key] = value;
   }

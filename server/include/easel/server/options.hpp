@@ -93,6 +93,12 @@ struct ServerOptions {
   std::uint16_t port = 8080;                      ///< 0 picks a free port (see Server::port())
   std::filesystem::path data_dir = "easel-data";  ///< easel.db and jobs/<id>/
   std::string token;  ///< when not empty, /v1 requires "Authorization: Bearer <token>"
+  /// Origins (scheme://host[:port]) besides the server's own whose pages may change state (POST,
+  /// PUT, DELETE, PATCH under /v1) and attach to event streams. Any other Origin, or a
+  /// Sec-Fetch-Site of cross-site or same-site, is refused with 403: a web page the user visits
+  /// must not submit or cancel jobs on a server that may drive an arm. Requests without either
+  /// header (curl, the CLI, scripts) are not browsers' and pass.
+  std::vector<std::string> allowed_origins;
   int io_threads = 2;
   HttpLimits http;
   WebSocketLimits websocket;

@@ -8,17 +8,28 @@
 //   server.stop();                           // graceful: see stop()
 
 #include <cstdint>
+#include <filesystem>
 #include <memory>
 
+#include "easel/core/folder_lock.hpp"
 #include "easel/server/options.hpp"
 
 namespace easel::server {
 
+/// Takes `data_dir` (created if absent) for this process: one server per data directory, so two
+/// never run the same job or drive the same arm. Throws core::FolderBusy naming the holder ("easel
+/// serve pid 4242 port 8080") when another process has it. Held until the lock is destroyed.
+[[nodiscard]] core::FolderLock lock_data_dir(const std::filesystem::path& data_dir);
+
 class Server {
  public:
-  /// Creates the data directory, opens the job store and binds the listening socket. Throws
-  /// std::runtime_error (or boost::system::system_error for the socket) saying what failed.
+  /// Takes the data directory (lock_data_dir), opens the job store and binds the listening socket.
+  /// Throws core::FolderBusy when another server has the data directory, std::runtime_error (or
+  /// boost::system::system_error for the socket) saying what else failed.
   explicit Server(ServerOptions options);
+  /// The same with the data directory's lock already taken (by lock_data_dir, before anything
+  /// that should not happen twice, such as connecting to an arm).
+  Server(ServerOptions options, core::FolderLock data_dir_lock);
   ~Server();  ///< stop()s if still running
   Server(const Server&) = delete;
   Server& operator=(const Server&) = delete;
