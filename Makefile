@@ -16,6 +16,14 @@ FUZZ_SECONDS ?= 20
 
 .PHONY: deps build run run-offline test test-release test-sanitizers test-tsan fuzz format clean
 
+# A fresh build folder has no CTest cost data, so ctest would start the tests in number order and
+# leave the minute-long CLI and browser tests for last, on one core. Seed it with the committed
+# costs (tests/ctest-costs/, refreshed by copying build/<preset>/Testing/Temporary/CTestCostData.txt);
+# ctest keeps its own file up to date after that.
+seed_costs = mkdir -p build/$(1)/Testing/Temporary && \
+  { [ -f build/$(1)/Testing/Temporary/CTestCostData.txt ] || \
+    cp tests/ctest-costs/$(1).txt build/$(1)/Testing/Temporary/CTestCostData.txt; }
+
 deps:
 	scripts/install-deps
 
@@ -32,11 +40,13 @@ run-offline: build
 	  --calibration $(SAMPLE)/stereo.yml --out $(OUT) --force --no-resume
 
 test-release: build
+	$(call seed_costs,release)
 	ctest --preset release -j $(JOBS)
 
 test-sanitizers: deps
 	cmake --preset asan-ubsan
 	cmake --build --preset asan-ubsan -j $(JOBS)
+	$(call seed_costs,asan-ubsan)
 	ctest --preset asan-ubsan -j $(JOBS)
 
 test-tsan: deps

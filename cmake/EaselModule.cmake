@@ -37,12 +37,14 @@ if(EASEL_SANITIZE)
   target_link_options(easel_sanitizers INTERFACE -fsanitize=${EASEL_SANITIZE})
 endif()
 
-# Under a sanitizer, the test executables' own sources compile at -O0: the code under test (the
-# libraries) keeps the preset's optimisation, and gtest/Beast/json-heavy test files compile in about
-# half the time (docs/development.md). Their precompiled header sets get the same flag.
-set(EASEL_TEST_COMPILE_OPTIONS "")
+# Under a sanitizer, glue code compiles at -O0: the test executables' own sources and the
+# command-line front ends (the `easel` binary's commands, the tools), whose speed no test measures.
+# The code under test (the libraries) keeps the preset's optimisation; gtest/Beast/CLI11/json-heavy
+# glue files compile in about half the time (docs/development.md). Their precompiled header sets
+# (tests, server_tests, cli) get the same flag, as GCC requires.
+set(EASEL_GLUE_COMPILE_OPTIONS "")
 if(EASEL_SANITIZE)
-  set(EASEL_TEST_COMPILE_OPTIONS -O0)
+  set(EASEL_GLUE_COMPILE_OPTIONS -O0)
 endif()
 
 # Where tests and benchmarks look for the evaluation data (they skip with a message when it is absent).
@@ -55,9 +57,13 @@ function(easel_add_test_executable target label module)
   add_executable(${target} ${T_SOURCES})
   target_link_libraries(${target} PRIVATE ${T_LIBS} GTest::gtest GTest::gmock GTest::gtest_main
                                           easel_warnings easel_sanitizers easel_test_support)
-  target_compile_options(${target} PRIVATE ${EASEL_TEST_COMPILE_OPTIONS})
   if(NOT T_PCH)
     set(T_PCH tests)
+  endif()
+  # The server's tests drive Beast WebSocket clients whose speed its timing tests depend on (a
+  # stalled client at -O0 under ASan drained too slowly to see its close frame): they keep -O1.
+  if(NOT T_PCH STREQUAL "server_tests")
+    target_compile_options(${target} PRIVATE ${EASEL_GLUE_COMPILE_OPTIONS})
   endif()
   easel_use_pch(${target} ${T_PCH})
   gtest_discover_tests(${target} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60

@@ -42,7 +42,7 @@ if(EASEL_PCH)
   if(EASEL_BUILD_TESTS)
     easel_pch_set(easel_pch_tests HEADERS ${EASEL_PCH_CORE_HEADERS} <gtest/gtest.h> <gmock/gmock.h>
                   LIBS ${easel_pch_core_libs} GTest::gtest GTest::gmock
-                  OPTIONS ${EASEL_TEST_COMPILE_OPTIONS})
+                  OPTIONS ${EASEL_GLUE_COMPILE_OPTIONS})
   endif()
   easel_pch_set(easel_pch_server
                 HEADERS ${EASEL_PCH_CORE_HEADERS} <boost/asio.hpp> <boost/beast/core.hpp>
@@ -50,20 +50,23 @@ if(EASEL_PCH)
                 LIBS ${easel_pch_core_libs} Boost::headers
                 DEFINES BOOST_ASIO_NO_DEPRECATED BOOST_BEAST_USE_STD_STRING_VIEW)
   easel_pch_set(easel_pch_cli HEADERS ${EASEL_PCH_CORE_HEADERS} <CLI/CLI.hpp>
-                LIBS ${easel_pch_core_libs} CLI11::CLI11)
+                LIBS ${easel_pch_core_libs} CLI11::CLI11 OPTIONS ${EASEL_GLUE_COMPILE_OPTIONS})
   if(EASEL_BUILD_TESTS)
     easel_pch_set(easel_pch_server_tests
                   HEADERS ${EASEL_PCH_CORE_HEADERS} <boost/asio.hpp> <boost/beast/core.hpp>
                           <boost/beast/http.hpp> <boost/beast/websocket.hpp> <gtest/gtest.h>
                           <gmock/gmock.h>
                   LIBS ${easel_pch_core_libs} Boost::headers GTest::gtest GTest::gmock
-                  DEFINES BOOST_ASIO_NO_DEPRECATED BOOST_BEAST_USE_STD_STRING_VIEW
-                  OPTIONS ${EASEL_TEST_COMPILE_OPTIONS})
+                  DEFINES BOOST_ASIO_NO_DEPRECATED BOOST_BEAST_USE_STD_STRING_VIEW)
   endif()
 endif()
 
 # easel_use_pch(<target> <set>): <target> compiles with the precompiled header set easel_pch_<set>.
+# The cli set is for glue code: its users compile at EASEL_GLUE_COMPILE_OPTIONS, as the set does.
 function(easel_use_pch target set)
+  if(set STREQUAL "cli")
+    target_compile_options(${target} PRIVATE ${EASEL_GLUE_COMPILE_OPTIONS})
+  endif()
   if(EASEL_PCH AND TARGET easel_pch_${set})
     target_precompile_headers(${target} REUSE_FROM easel_pch_${set})
   endif()
