@@ -9,7 +9,7 @@
 #    is a debug-info compile folder of whichever clone compiled first;
 #  * CCACHE_SLOPPINESS: the precompiled headers (cmake/EaselPrecompiledHeaders.cmake) are hashed by
 #    content, and a fresh .gch is as good as an old one (ccache's manual, "Precompiled headers");
-#  * CCACHE_MAXSIZE: the release and sanitizer builds of one commit take ~3 GB compressed; 20 GB
+#  * CCACHE_MAXSIZE: a release plus a sanitizer build of one commit took ~1 GB compressed; 20 GB
 #    keeps several commits of both.
 # EASEL_CCACHE=OFF (or a CMAKE_CXX_COMPILER_LAUNCHER of the user's) turns it off.
 option(EASEL_CCACHE "Compile through ccache when it is installed" ON)
