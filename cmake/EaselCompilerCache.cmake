@@ -9,18 +9,24 @@
 #    is a debug-info compile folder of whichever clone compiled first;
 #  * CCACHE_SLOPPINESS: the precompiled headers (cmake/EaselPrecompiledHeaders.cmake) are hashed by
 #    content, and a fresh .gch is as good as an old one (ccache's manual, "Precompiled headers");
+#  * CCACHE_PCH_EXTSUM: a user of a precompiled header set hashes the set's .gch.sum, a digest of
+#    what the .gch was built from (cmake/ccache-pch), not the .gch, whose bytes differ per compile;
 #  * CCACHE_MAXSIZE: a release plus a sanitizer build of one commit took ~1 GB compressed; 20 GB
 #    keeps several commits of both.
 # EASEL_CCACHE=OFF (or a CMAKE_CXX_COMPILER_LAUNCHER of the user's) turns it off.
 option(EASEL_CCACHE "Compile through ccache when it is installed" ON)
 find_program(EASEL_CCACHE_PROGRAM ccache)
 if(EASEL_CCACHE AND EASEL_CCACHE_PROGRAM AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
-  set(CMAKE_CXX_COMPILER_LAUNCHER
+  set(EASEL_CCACHE_ENV
       "${CMAKE_COMMAND}" -E env
       "CCACHE_BASEDIR=${PROJECT_SOURCE_DIR}"
       CCACHE_NOHASHDIR=1
       "CCACHE_SLOPPINESS=pch_defines,time_macros,include_file_mtime,include_file_ctime"
-      CCACHE_MAXSIZE=20G
+      CCACHE_PCH_EXTSUM=1
+      CCACHE_MAXSIZE=20G)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${EASEL_CCACHE_ENV} "${EASEL_CCACHE_PROGRAM}")
+  # The precompiled header sets compile through cmake/ccache-pch, which writes their .gch.sum.
+  set(EASEL_PCH_COMPILER_LAUNCHER ${EASEL_CCACHE_ENV} sh "${PROJECT_SOURCE_DIR}/cmake/ccache-pch"
       "${EASEL_CCACHE_PROGRAM}")
   message(STATUS "Compiler cache: ${EASEL_CCACHE_PROGRAM} (base ${PROJECT_SOURCE_DIR})")
 elseif(NOT EASEL_CCACHE_PROGRAM)
