@@ -22,11 +22,12 @@ class Builder {
 
   void add(std::size_t i, const planning::Motion& m) {
     check_speed(i, m);
+    const int motion = static_cast<int>(i);
     switch (m.kind) {
       case MotionKind::travel:
         // Travel after a finished stroke belongs to whatever comes next.
         if (current_.stroke >= 0 && stroke_finished_) close();
-        add_canvas_points(m);
+        add_canvas_points(m, motion);
         break;
       case MotionKind::approach:
       case MotionKind::paint:
@@ -46,6 +47,8 @@ class Builder {
     close();
     for (auto& s : plan_.segments)
       assign_blends(s);
+    plan_.joint_speed_rad_s = studio_.joint_speed_rad_s;
+    plan_.joint_acceleration_rad_s2 = studio_.joint_acceleration_rad_s2;
     return std::move(plan_);
   }
 
@@ -71,55 +74,101 @@ class Builder {
     } else if (m.kind == MotionKind::paint) {
       throw std::invalid_argument(where(i, m) + ": a paint motion needs a stroke index");
     }
-    add_canvas_points(m);
+    add_canvas_points(m, static_cast<int>(i));
+    if (m.kind == MotionKind::paint) hold_a_dab(m, static_cast<int>(i));
     stroke_finished_ = m.kind == MotionKind::retract;
     if (stroke_finished_) close();
   }
 
-  void add_canvas_points(const planning::Motion& m) {
-    for (const auto& p : m.points) {
-      Waypoint w;
-      w.position_mm = studio_.canvas.to_base(p.x_mm, p.y_mm, p.z_mm);
-      w.axes = studio_.canvas.axes;
-      w.speed_mm_s = m.speed_mm_s;
-      w.kind = m.kind;
-      push(w);
-    }
+  Waypoint canvas_waypoint(const planning::ToolPoint& p, const planning::Motion& m,
+                           int motion) const {
+    Waypoint w;
+    w.position_mm = studio_.canvas.to_base(p.x_mm, p.y_mm, p.z_mm);
+    w.axes = studio_.canvas.axes;
+    w.speed_mm_s = m.speed_mm_s;
+    w.acceleration_mm_s2 = studio_.tool_acceleration_mm_s2;
+    w.kind = m.kind;
+    w.motion = motion;
+    return w;
   }
 
-  void add_container(std::size_t i, const planning::Motion& m) {
-    Eigen::Vector3d rim;
+  void add_canvas_points(const planning::Motion& m, int motion) {
+    if (m.points.empty()) return;
+    if (in_free_space_) {
+      // From a container (or wherever the arm starts): a joint move to the transit height above
+      // the first canvas point, then straight down the canvas normal.
+      Waypoint above = canvas_waypoint(m.points.front(), m, motion);
+      above.position_mm -= studio_.canvas_clearance_mm * studio_.canvas.axes.col(2);
+      above.joint_move = true;
+      above.kind = MotionKind::travel;
+      push(above);
+      in_free_space_ = false;
+    }
+    for (const auto& p : m.points)
+      push(canvas_waypoint(p, m, motion));
+  }
+
+  // A paint motion without length would take no time on the canvas: hold the brush down there, so
+  // it is pressed, leaves its footprint and is sensed like any stroke.
+  void hold_a_dab(const planning::Motion& m, int motion) {
+    auto at = [&](std::size_t k) {
+      return studio_.canvas.to_base(m.points[k].x_mm, m.points[k].y_mm, m.points[k].z_mm);
+    };
+    double length = 0.0;
+    for (std::size_t k = 1; k < m.points.size(); ++k)
+      length += (at(k) - at(k - 1)).norm();
+    if (m.points.empty() || length >= 0.1) return;
+    Waypoint w = canvas_waypoint(m.points.back(), m, motion);
+    w.dwell_s = studio_.dab_dwell_s;
+    current_.waypoints.push_back(w);
+  }
+
+  const Eigen::Vector3d& container_rim(std::size_t i, const planning::Motion& m) const {
     if (m.kind == MotionKind::dip) {
-      if (m.colour < 0 || static_cast<std::size_t>(m.colour) >= studio_.paint_pots_mm.size()) {
+      const bool has_pot = m.colour >= 0 &&
+                           static_cast<std::size_t>(m.colour) < studio_.paint_pots_mm.size() &&
+                           studio_.paint_pots_mm[static_cast<std::size_t>(m.colour)].allFinite();
+      if (!has_pot) {
         throw std::invalid_argument(where(i, m) + ": colour " + std::to_string(m.colour) +
                                     " has no paint pot (the studio has " +
                                     std::to_string(studio_.paint_pots_mm.size()) + ")");
       }
-      rim = studio_.paint_pots_mm[static_cast<std::size_t>(m.colour)];
-    } else {
-      if (!studio_.water_mm) {
-        throw std::invalid_argument(where(i, m) +
-                                    ": the studio has no water cup (water_mm) to wash in");
-      }
-      rim = *studio_.water_mm;
+      return studio_.paint_pots_mm[static_cast<std::size_t>(m.colour)];
     }
+    if (!studio_.water_mm) {
+      throw std::invalid_argument(where(i, m) +
+                                  ": the studio has no water cup (water_mm) to wash in");
+    }
+    return *studio_.water_mm;
+  }
+
+  void add_container(std::size_t i, const planning::Motion& m) {
+    const Eigen::Vector3d rim = container_rim(i, m);
     const Eigen::Vector3d down = studio_.container_axes.col(2);  // the brush's pointing direction
     const Eigen::Vector3d above = rim - studio_.container_clearance_mm * down;
     const Eigen::Vector3d inside = rim + studio_.dip_depth_mm * down;
+    const int motion = static_cast<int>(i);
     current_.kind = m.kind;
-    auto add = [&](const Eigen::Vector3d& p, bool joint) {
+    current_.colour = m.kind == MotionKind::dip ? m.colour : -1;
+    lift_off_the_canvas(m.kind, motion);
+    auto add = [&](const Eigen::Vector3d& p, bool joint) -> Waypoint& {
       Waypoint w;
       w.position_mm = p;
       w.axes = studio_.container_axes;
       w.speed_mm_s = studio_.container_speed_mm_s;
+      w.acceleration_mm_s2 = studio_.tool_acceleration_mm_s2;
       w.joint_move = joint;
       w.kind = m.kind;
-      push(w);
+      w.motion = motion;
+      current_.waypoints.push_back(w);
+      return current_.waypoints.back();
     };
     add(above, true);
     const int repeats = m.kind == MotionKind::wash ? std::max(1, studio_.wash_repeats) : 1;
     for (int r = 0; r < repeats; ++r) {
-      add(inside, false);
+      Waypoint& bottom = add(inside, false);
+      bottom.dwell_s = studio_.dwell_s;
+      bottom.event = m.kind == MotionKind::dip ? BrushEvent::load : BrushEvent::rinse;
       add(above, false);
     }
     if (m.kind == MotionKind::wash && studio_.dry_mm) {
@@ -129,13 +178,37 @@ class Builder {
       add(pad + studio_.dry_press_mm * down, false);
       add(pad - studio_.container_clearance_mm * down, false);
     }
+    in_free_space_ = true;
+  }
+
+  // Straight back along the canvas normal before a free-space move, so the brush never swings
+  // across the canvas (a joint move's tool path is not a line).
+  void lift_off_the_canvas(MotionKind kind, int motion) {
+    if (in_free_space_) return;
+    const Waypoint* last = last_waypoint();
+    if (last == nullptr) return;
+    Waypoint w = *last;
+    w.position_mm -= studio_.canvas_clearance_mm * studio_.canvas.axes.col(2);
+    w.speed_mm_s = studio_.container_speed_mm_s;
+    w.joint_move = false;
+    w.dwell_s = 0.0;
+    w.event = BrushEvent::none;
+    w.kind = kind;
+    w.motion = motion;
+    current_.waypoints.push_back(w);
+  }
+
+  const Waypoint* last_waypoint() const {
+    if (!current_.waypoints.empty()) return &current_.waypoints.back();
+    if (!plan_.segments.empty()) return &plan_.segments.back().waypoints.back();
+    return nullptr;
   }
 
   void push(const Waypoint& w) {
     // A motion usually starts where the previous one ended; a zero-length move would only stall.
-    if (!current_.waypoints.empty() &&
-        (current_.waypoints.back().position_mm - w.position_mm).norm() < 1e-9 &&
-        current_.waypoints.back().joint_move == w.joint_move) {
+    const Waypoint* last = last_waypoint();
+    if (last != nullptr && (last->position_mm - w.position_mm).norm() < 1e-9 &&
+        last->joint_move == w.joint_move && (last->axes - w.axes).norm() < 1e-9) {
       return;
     }
     current_.waypoints.push_back(w);
@@ -160,9 +233,10 @@ class Builder {
     for (std::size_t i = 0; i < w.size(); ++i) {
       w[i].blend_mm = 0.0;
       if (i == 0 || i + 1 >= w.size()) continue;
-      // Blend only inside one polyline of one kind: contact, lift-off and container moves stop
-      // exactly.
+      // Blend only inside one polyline of one kind: contact, lift-off, dwell and container moves
+      // stop exactly.
       if (w[i].joint_move || w[i + 1].joint_move || w[i - 1].joint_move) continue;
+      if (w[i].dwell_s > 0.0) continue;
       if (w[i - 1].kind != w[i].kind || w[i + 1].kind != w[i].kind) continue;
       const double shorter = std::min((w[i].position_mm - w[i - 1].position_mm).norm(),
                                       (w[i + 1].position_mm - w[i].position_mm).norm());
@@ -175,6 +249,8 @@ class Builder {
   ExecutionPlan plan_;
   Segment current_;
   bool stroke_finished_ = false;
+  bool in_free_space_ =
+      true;  ///< the arm is away from the canvas (at the start, after a container)
   std::set<int> done_strokes_;
 };
 
@@ -184,6 +260,13 @@ int ExecutionPlan::stroke_count() const {
   int n = 0;
   for (const auto& s : segments)
     n += s.stroke >= 0 ? 1 : 0;
+  return n;
+}
+
+std::size_t ExecutionPlan::waypoint_count() const {
+  std::size_t n = 0;
+  for (const auto& s : segments)
+    n += s.waypoints.size();
   return n;
 }
 

@@ -92,7 +92,6 @@ void apply_studio(const StudioConfig& studio, UrDriverOptions& options) {
   options.capabilities.reach_mm = studio.reach_mm;
   options.capabilities.max_tool_speed_mm_s = studio.max_tool_speed_mm_s;
   options.plan.max_speed_mm_s = studio.max_tool_speed_mm_s;
-  options.script.joint_speed_rad_s = studio.joint_speed_rad_s;
 }
 
 std::unique_ptr<ArmDriver> make_driver(const std::string& uri, const DriverOptions& options) {

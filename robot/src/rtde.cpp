@@ -241,6 +241,12 @@ std::vector<std::uint8_t> encode_setup_outputs(double frequency_hz,
   return encode_frame(PackageType::setup_outputs, w.out);
 }
 
+std::vector<std::uint8_t> encode_setup_inputs(const std::vector<std::string>& names) {
+  Writer w;
+  w.text(join_commas(names));
+  return encode_frame(PackageType::setup_inputs, w.out);
+}
+
 std::vector<std::uint8_t> encode_start() {
   return encode_frame(PackageType::start, {});
 }
@@ -275,34 +281,55 @@ Parsed<ControllerVersion> parse_urcontrol_version(const Frame& frame) {
   return {v, {}};
 }
 
-Parsed<OutputRecipe> parse_setup_outputs_reply(const Frame& frame,
-                                               const std::vector<std::string>& names) {
+namespace {
+
+// 'O' and 'I' replies: recipe id, then the comma-separated types of the requested fields.
+Parsed<OutputRecipe> parse_setup_reply(const Frame& frame, const std::vector<std::string>& names,
+                                       PackageType type, const std::string& direction) {
   std::string error;
-  if (!type_is(frame, PackageType::setup_outputs, error)) return fail<OutputRecipe>(error);
+  if (!type_is(frame, type, error)) return fail<OutputRecipe>(error);
+  const std::string letter = type_letter(type);
   Reader r(frame.payload);
   OutputRecipe recipe;
-  if (!r.u8(recipe.id)) return fail<OutputRecipe>("RTDE 'O' reply is empty");
+  if (!r.u8(recipe.id)) return fail<OutputRecipe>("RTDE " + letter + " reply is empty");
   const auto types = split_commas(r.rest());
   if (types.size() != names.size()) {
-    return fail<OutputRecipe>("RTDE 'O' reply lists " + std::to_string(types.size()) +
+    return fail<OutputRecipe>("RTDE " + letter + " reply lists " + std::to_string(types.size()) +
                               " types for " + std::to_string(names.size()) + " requested fields");
   }
   for (std::size_t i = 0; i < types.size(); ++i) {
     if (types[i] == "NOT_FOUND") {
-      return fail<OutputRecipe>("the controller does not know the RTDE output field '" + names[i] +
+      return fail<OutputRecipe>("the controller does not know the RTDE " + direction + " field '" +
+                                names[i] + "'");
+    }
+    if (types[i] == "IN_USE") {
+      return fail<OutputRecipe>("another RTDE client already writes the input field '" + names[i] +
                                 "'");
     }
     const auto t = field_type_from_name(types[i]);
     if (!t) {
-      return fail<OutputRecipe>("RTDE 'O' reply gives unknown type '" + types[i] + "' for field '" +
-                                names[i] + "'");
+      return fail<OutputRecipe>("RTDE " + letter + " reply gives unknown type '" + types[i] +
+                                "' for field '" + names[i] + "'");
     }
     recipe.types.push_back(*t);
   }
-  if (recipe.id == 0)
-    return fail<OutputRecipe>("the controller refused the RTDE output recipe (id 0)");
+  if (recipe.id == 0) {
+    return fail<OutputRecipe>("the controller refused the RTDE " + direction + " recipe (id 0)");
+  }
   recipe.names = names;
   return {recipe, {}};
+}
+
+}  // namespace
+
+Parsed<OutputRecipe> parse_setup_outputs_reply(const Frame& frame,
+                                               const std::vector<std::string>& names) {
+  return parse_setup_reply(frame, names, PackageType::setup_outputs, "output");
+}
+
+Parsed<OutputRecipe> parse_setup_inputs_reply(const Frame& frame,
+                                              const std::vector<std::string>& names) {
+  return parse_setup_reply(frame, names, PackageType::setup_inputs, "input");
 }
 
 Parsed<TextMessage> parse_text_message(const Frame& frame) {
@@ -410,6 +437,14 @@ std::vector<std::uint8_t> encode_setup_outputs_reply(std::uint8_t recipe_id,
   return encode_frame(PackageType::setup_outputs, w.out);
 }
 
+std::vector<std::uint8_t> encode_setup_inputs_reply(std::uint8_t recipe_id,
+                                                    const std::vector<std::string>& types) {
+  Writer w;
+  w.u8(recipe_id);
+  w.text(join_commas(types));
+  return encode_frame(PackageType::setup_inputs, w.out);
+}
+
 std::vector<std::uint8_t> encode_text_message(const TextMessage& m) {
   if (m.message.size() > 255 || m.source.size() > 255) {
     throw std::invalid_argument("RTDE text message: message and source are limited to 255 bytes");
@@ -490,6 +525,15 @@ Parsed<OutputSetupRequest> parse_setup_outputs_request(const Frame& frame) {
     return fail<OutputSetupRequest>("RTDE 'O' request lacks the frequency");
   req.names = split_commas(r.rest());
   return {req, {}};
+}
+
+Parsed<std::vector<std::string>> parse_setup_inputs_request(const Frame& frame) {
+  std::string error;
+  if (!type_is(frame, PackageType::setup_inputs, error)) {
+    return fail<std::vector<std::string>>(error);
+  }
+  Reader r(frame.payload);
+  return {split_commas(r.rest()), {}};
 }
 
 }  // namespace easel::robot::rtde

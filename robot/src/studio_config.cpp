@@ -204,9 +204,15 @@ StudioConfig studio_from_json(const json& j) {
   s.container_clearance_mm = top.number("container_clearance_mm", s.container_clearance_mm);
   s.wash_repeats = top.integer("wash_repeats", s.wash_repeats);
   s.container_speed_mm_s = top.number("container_speed_mm_s", s.container_speed_mm_s);
+  s.canvas_clearance_mm = top.number("canvas_clearance_mm", s.canvas_clearance_mm);
+  s.dwell_s = top.number("dwell_s", s.dwell_s);
+  s.dab_dwell_s = top.number("dab_dwell_s", s.dab_dwell_s);
+  s.tool_acceleration_mm_s2 = top.number("tool_acceleration_mm_s2", s.tool_acceleration_mm_s2);
+  s.joint_acceleration_rad_s2 =
+      top.number("joint_acceleration_rad_s2", s.joint_acceleration_rad_s2);
   out.reach_mm = top.number("reach_mm", out.reach_mm);
   out.max_tool_speed_mm_s = top.number("max_tool_speed_mm_s", out.max_tool_speed_mm_s);
-  out.joint_speed_rad_s = top.number("joint_speed_rad_s", out.joint_speed_rad_s);
+  s.joint_speed_rad_s = top.number("joint_speed_rad_s", s.joint_speed_rad_s);
   top.finish();
   validate_studio(out);
   return out;
@@ -240,9 +246,14 @@ json studio_to_json(const StudioConfig& c) {
   j["container_clearance_mm"] = s.container_clearance_mm;
   j["wash_repeats"] = s.wash_repeats;
   j["container_speed_mm_s"] = s.container_speed_mm_s;
+  j["canvas_clearance_mm"] = s.canvas_clearance_mm;
+  j["dwell_s"] = s.dwell_s;
+  j["dab_dwell_s"] = s.dab_dwell_s;
+  j["tool_acceleration_mm_s2"] = s.tool_acceleration_mm_s2;
+  j["joint_acceleration_rad_s2"] = s.joint_acceleration_rad_s2;
   j["reach_mm"] = c.reach_mm;
   j["max_tool_speed_mm_s"] = c.max_tool_speed_mm_s;
-  j["joint_speed_rad_s"] = c.joint_speed_rad_s;
+  j["joint_speed_rad_s"] = s.joint_speed_rad_s;
   return j;
 }
 
@@ -253,8 +264,8 @@ void validate_studio(const StudioConfig& c) {
   check_positive(c.max_tool_speed_mm_s, "max_tool_speed_mm_s");
   if (c.max_tool_speed_mm_s > 1000.0)
     fail("max_tool_speed_mm_s", "must be at most 1000 (painting, not pick-and-place)");
-  check_positive(c.joint_speed_rad_s, "joint_speed_rad_s");
-  if (c.joint_speed_rad_s > 3.15) fail("joint_speed_rad_s", "must be at most 3.15");
+  check_positive(s.joint_speed_rad_s, "joint_speed_rad_s");
+  if (s.joint_speed_rad_s > 3.15) fail("joint_speed_rad_s", "must be at most 3.15");
   check_positive(s.dip_depth_mm, "dip_depth_mm");
   check_positive(s.container_clearance_mm, "container_clearance_mm");
   check_positive(s.dry_press_mm, "dry_press_mm");
@@ -262,6 +273,14 @@ void validate_studio(const StudioConfig& c) {
   if (s.container_speed_mm_s > c.max_tool_speed_mm_s)
     fail("container_speed_mm_s", "must not exceed max_tool_speed_mm_s");
   if (s.wash_repeats < 1 || s.wash_repeats > 20) fail("wash_repeats", "must be in 1..20");
+  check_positive(s.canvas_clearance_mm, "canvas_clearance_mm");
+  if (!(s.dwell_s >= 0.0 && s.dwell_s <= 60.0)) fail("dwell_s", "must be in 0..60");
+  if (!(s.dab_dwell_s >= 0.0 && s.dab_dwell_s <= 10.0)) fail("dab_dwell_s", "must be in 0..10");
+  check_positive(s.tool_acceleration_mm_s2, "tool_acceleration_mm_s2");
+  if (s.tool_acceleration_mm_s2 > 5000.0)
+    fail("tool_acceleration_mm_s2", "must be at most 5000 (painting, not pick-and-place)");
+  check_positive(s.joint_acceleration_rad_s2, "joint_acceleration_rad_s2");
+  if (s.joint_acceleration_rad_s2 > 10.0) fail("joint_acceleration_rad_s2", "must be at most 10");
   if (!s.brush.offset_mm.allFinite() || s.brush.offset_mm.norm() > 1000.0)
     fail("brush_tip_mm", "must be finite and within 1000 mm of the flange");
   if (!s.container_axes.allFinite()) fail("container_rotation_vector", "must be finite");

@@ -4,7 +4,9 @@
 #include <stdexcept>
 #include <thread>
 
+#include "ur_driver_links.hpp"
 #include "ur_links.hpp"
+#include "ur_safety.hpp"
 
 namespace easel::robot {
 namespace {
@@ -23,49 +25,13 @@ bool program_alive(int runtime_state) {
 
 /// Safety modes that end the job, with the code and the words a user needs.
 std::optional<Status> safety_failure(int safety_mode) {
-  switch (safety_mode) {
-    case detail::kProtectiveStop:
-      return error(ErrorCode::protective_stop,
-                   "protective stop (collision or limit); clear it on the "
-                   "pendant, then resume the job from the last finished stroke");
-    case detail::kSafeguardStop:
-      return error(ErrorCode::protective_stop, "safeguard stop (safety input opened)");
-    case detail::kSystemEmergencyStop:
-      return error(ErrorCode::emergency_stop, "system emergency stop");
-    case detail::kRobotEmergencyStop:
-      return error(ErrorCode::emergency_stop, "robot emergency stop pressed");
-    case detail::kViolation:
-      return error(ErrorCode::controller_error, "safety violation");
-    case detail::kFault:
-      return error(ErrorCode::controller_error, "safety fault");
-    default:
-      return std::nullopt;
-  }
+  const detail::SafetyModeInfo info = detail::safety_mode_info(safety_mode);
+  if (info.code == ErrorCode::successful) return std::nullopt;
+  return error(info.code, info.meaning + " (safety mode " + info.name + ")");
 }
 
 std::string safety_name(int safety_mode) {
-  switch (safety_mode) {
-    case detail::kSafetyNormal:
-      return "normal";
-    case detail::kSafetyReduced:
-      return "reduced";
-    case detail::kProtectiveStop:
-      return "protective_stop";
-    case detail::kRecovery:
-      return "recovery";
-    case detail::kSafeguardStop:
-      return "safeguard_stop";
-    case detail::kSystemEmergencyStop:
-      return "system_emergency_stop";
-    case detail::kRobotEmergencyStop:
-      return "robot_emergency_stop";
-    case detail::kViolation:
-      return "violation";
-    case detail::kFault:
-      return "fault";
-    default:
-      return "unknown (" + std::to_string(safety_mode) + ")";
-  }
+  return detail::safety_mode_info(safety_mode).name;
 }
 
 void apply_sample(const detail::RtdeSample& s, ArmState& state) {
@@ -79,12 +45,6 @@ void apply_sample(const detail::RtdeSample& s, ArmState& state) {
 
 }  // namespace
 
-struct UrDriver::Links {
-  detail::DashboardLink dashboard;
-  detail::RtdeLink rtde;
-  bool connected = false;
-};
-
 struct UrDriver::Job {
   ExecutionPlan plan;
   const ExecuteCallbacks* callbacks = nullptr;
@@ -95,6 +55,8 @@ struct UrDriver::Job {
   bool seen_running = false;
   bool awaiting_stopped = false;  ///< after a reconnect: wait until the old program is surely gone
   Clock::time_point program_sent{};
+  std::int32_t keepalive = 0;
+  Clock::time_point last_keepalive{};
   Clock::time_point last_pause_try{};
   Clock::time_point last_play_try{};
 };
@@ -126,13 +88,14 @@ ArmState UrDriver::state() const {
   return state_;
 }
 
-void UrDriver::open_links() {
+detail::RtdeSample UrDriver::open_links() {
   links_->connected = false;
   links_->dashboard.close();
   links_->rtde.close();
   links_->dashboard.connect(options_.host, options_.ports.dashboard, options_.io_timeout);
   links_->rtde.connect(options_.host, options_.ports.rtde, options_.io_timeout,
-                       options_.rtde_frequency_hz, options_.script.progress_register);
+                       options_.rtde_frequency_hz, options_.script.progress_register,
+                       options_.script.keepalive_register);
   const auto sample = links_->rtde.read_sample(options_.io_timeout);
   last_register_ = sample.progress_register;
   last_runtime_state_ = sample.runtime_state;
@@ -141,16 +104,22 @@ void UrDriver::open_links() {
     apply_sample(sample, state_);
   }
   links_->connected = true;
+  return sample;
 }
 
 Status UrDriver::refresh_state() {
   if (executing_) return Status::success();  // the job loop keeps state() live
   std::lock_guard lock(dashboard_mutex_);
   if (!links_->connected) return error(ErrorCode::not_connected, "refresh_state: connect() first");
+  return resubscribe_rtde();
+}
+
+Status UrDriver::resubscribe_rtde() {
   try {
     links_->rtde.close();
     links_->rtde.connect(options_.host, options_.ports.rtde, options_.io_timeout,
-                         options_.rtde_frequency_hz, options_.script.progress_register);
+                         options_.rtde_frequency_hz, options_.script.progress_register,
+                         options_.script.keepalive_register);
     const auto sample = links_->rtde.read_sample(options_.io_timeout);
     last_register_ = sample.progress_register;
     last_runtime_state_ = sample.runtime_state;
@@ -162,7 +131,18 @@ Status UrDriver::refresh_state() {
   return Status::success();
 }
 
-Status UrDriver::check_robot_ready() {
+Status UrDriver::check_robot_ready(const detail::RtdeSample& first) {
+  // RTDE first, as it is the same on CB3 and e-Series: nothing moves on a mode this driver
+  // cannot call safe.
+  if (first.robot_mode != detail::kRobotModeRunning) {
+    return error(ErrorCode::controller_error,
+                 "the arm is not ready (RTDE robot_mode " + std::to_string(first.robot_mode) +
+                     ", not 7 RUNNING): power it on and release the brakes");
+  }
+  if (auto failure = safety_failure(first.safety_mode)) {
+    return error(failure->code,
+                 "the arm's safety system does not allow motion: " + failure->message);
+  }
   const std::string mode = links_->dashboard.command("robotmode", options_.io_timeout);
   if (mode != "Robotmode: RUNNING") {
     return error(ErrorCode::controller_error,
@@ -182,8 +162,8 @@ Status UrDriver::connect() {
   if (executing_) return error(ErrorCode::controller_error, "connect: a job is running");
   std::lock_guard lock(dashboard_mutex_);
   try {
-    open_links();
-    if (Status ready = check_robot_ready(); !ready.ok()) {
+    const detail::RtdeSample first = open_links();
+    if (Status ready = check_robot_ready(first); !ready.ok()) {
       links_->dashboard.close();
       links_->rtde.close();
       links_->connected = false;
@@ -211,15 +191,6 @@ void UrDriver::disconnect() {
   links_->rtde.close();
   links_->connected = false;
   set_driver_state(DriverState::disconnected);
-}
-
-void UrDriver::best_effort_stop() {
-  std::lock_guard lock(dashboard_mutex_);
-  try {
-    if (links_->dashboard.is_open()) links_->dashboard.command("stop", options_.io_timeout);
-  } catch (const LinkError&) {
-    // The job ends either way; the arm's own safety or the lost link has already stopped it.
-  }
 }
 
 Status UrDriver::pause() {
@@ -261,14 +232,15 @@ Status UrDriver::resume() {
 
 Status UrDriver::stop() {
   stop_requested_ = true;
-  std::lock_guard lock(dashboard_mutex_);
-  if (!links_->dashboard.is_open()) return Status::success();
-  try {
-    links_->dashboard.command_expect("stop", "Stopped", options_.io_timeout);
-  } catch (const LinkError& e) {
-    return error(e.code(), e.what());
+  std::string problem;
+  // During a job its loop confirms from RTDE that the program stopped (ensure_arm_stopped) and
+  // ends the job with what it found; this only makes the stop sooner.
+  const std::string reply = dashboard_stop(false, problem);
+  if (executing_) return Status::success();
+  if (reply.rfind("Stopped", 0) == 0 || reply.rfind("Failed to execute: stop", 0) == 0) {
+    return Status::success();  // stopped, or nothing was running
   }
-  return Status::success();
+  return error(ErrorCode::controller_error, "stop: " + problem);
 }
 
 ExecutionResult UrDriver::execute(const planning::Trajectory& trajectory,
@@ -304,6 +276,18 @@ ExecutionResult UrDriver::execute(const planning::Trajectory& trajectory,
     executing_ = false;
     refused.status = error(ErrorCode::invalid_goal, e.what());
     return refused;
+  }
+  // The stream was not read while the arm stood idle: old samples wait in the socket, and a
+  // controller drops an RTDE client that stops reading (~10 s). A fresh subscription before the
+  // job, so it neither starts from stale state nor with a reconnect.
+  {
+    std::lock_guard lock(dashboard_mutex_);
+    if (Status fresh = resubscribe_rtde(); !fresh.ok()) {
+      executing_ = false;
+      refused.status =
+          error(fresh.code, "execute: the RTDE stream could not be reopened: " + fresh.message);
+      return refused;
+    }
   }
   set_driver_state(DriverState::executing);
   ExecutionResult result = run_job(job);
@@ -383,9 +367,46 @@ Status UrDriver::reconnect(Job& job) {
                    " attempts; last error: " + last_error);
 }
 
+// The program's watchdog stops the arm when this stops: it is written from the loop that reads
+// the controller, so a driver that hangs, dies or loses the link stops feeding it.
+void UrDriver::keep_alive(Job& job) {
+  const auto now = Clock::now();
+  if (now - job.last_keepalive < std::chrono::milliseconds(20)) return;
+  links_->rtde.write_keepalive(++job.keepalive, options_.io_timeout);
+  job.last_keepalive = now;
+}
+
+void UrDriver::acknowledge(Job& job, std::int32_t progress_register) {
+  const int n = static_cast<int>(job.plan.segments.size());
+  const Progress p = decode_progress(progress_register);
+  if (p.tag != job.tag || p.segments_done <= job.acked || p.segments_done > n) return;
+  for (int k = job.acked; k < p.segments_done; ++k) {
+    const int stroke = job.plan.segments[static_cast<std::size_t>(k)].stroke;
+    if (stroke < 0) continue;
+    job.result.strokes_done.push_back(stroke);
+    if (job.callbacks->on_stroke_done) {
+      job.callbacks->on_stroke_done(
+          {stroke, static_cast<int>(job.result.strokes_done.size()), job.plan.stroke_count()});
+    }
+  }
+  job.acked = p.segments_done;
+}
+
 ExecutionResult UrDriver::run_job(Job& job) {
   const int n = static_cast<int>(job.plan.segments.size());
-  auto finish = [&](Status s) {
+  auto finish = [&](Status s, std::chrono::milliseconds watch = std::chrono::milliseconds(0)) {
+    // Every end but the program's own completion: the arm confirmed at rest, or said not to be.
+    if (!s.ok()) {
+      const Status stopped = ensure_arm_stopped(watch);
+      // What the program finished while it was being stopped is on the canvas too.
+      if (job.tag > 0) acknowledge(job, last_register_);
+      s.message +=
+          "; " + std::to_string(job.result.strokes_done.size()) + " strokes are on the canvas";
+      if (!stopped.ok()) {
+        job.result.motion_unconfirmed = true;
+        s.message = stopped.message + "; " + s.message;
+      }
+    }
     job.result.status = std::move(s);
     return job.result;
   };
@@ -404,10 +425,7 @@ ExecutionResult UrDriver::run_job(Job& job) {
   }
   for (;;) {
     if (stop_requested_) {
-      best_effort_stop();
-      return finish(
-          error(ErrorCode::preempted,
-                "stopped after " + std::to_string(job.result.strokes_done.size()) + " strokes"));
+      return finish(error(ErrorCode::preempted, "stopped"));
     }
     detail::RtdeSample s;
     if (link_ok) {
@@ -415,6 +433,7 @@ ExecutionResult UrDriver::run_job(Job& job) {
         if (!job.program_active && !job.awaiting_stopped && !pause_requested_)
           send_job_program(job, true);
         s = links_->rtde.read_sample(options_.io_timeout);
+        keep_alive(job);
         follow_requests(job, s.runtime_state);
       } catch (const LinkError& e) {
         link_ok = false;
@@ -443,19 +462,7 @@ ExecutionResult UrDriver::run_job(Job& job) {
 
     last_runtime_state_ = s.runtime_state;
     last_register_ = s.progress_register;
-    const Progress p = decode_progress(s.progress_register);
-    if (p.tag == job.tag && p.segments_done > job.acked && p.segments_done <= n) {
-      for (int k = job.acked; k < p.segments_done; ++k) {
-        const int stroke = job.plan.segments[static_cast<std::size_t>(k)].stroke;
-        if (stroke < 0) continue;
-        job.result.strokes_done.push_back(stroke);
-        if (job.callbacks->on_stroke_done) {
-          job.callbacks->on_stroke_done(
-              {stroke, static_cast<int>(job.result.strokes_done.size()), job.plan.stroke_count()});
-        }
-      }
-      job.acked = p.segments_done;
-    }
+    acknowledge(job, s.progress_register);
     ArmState snapshot;
     {
       std::lock_guard lock(state_mutex_);
@@ -474,12 +481,7 @@ ExecutionResult UrDriver::run_job(Job& job) {
     if (job.callbacks->on_state) job.callbacks->on_state(snapshot);
     if (job.acked == n) return finish(Status::success());
 
-    if (auto failure = safety_failure(s.safety_mode)) {
-      best_effort_stop();
-      failure->message +=
-          "; " + std::to_string(job.result.strokes_done.size()) + " strokes are on the canvas";
-      return finish(*failure);
-    }
+    if (auto failure = safety_failure(s.safety_mode)) return finish(*failure);
     if (stop_requested_) continue;  // our own stop: the program ending is expected, not an error
     if (job.awaiting_stopped) {
       if (s.runtime_state == detail::kStopped) {
@@ -502,10 +504,12 @@ ExecutionResult UrDriver::run_job(Job& job) {
       return finish(error(ErrorCode::controller_error, why));
     } else if (!job.seen_running &&
                Clock::now() - job.program_sent > options_.program_start_timeout) {
+      // It may still start (a long program compiles first): watch as long again, and stop it.
       return finish(error(ErrorCode::controller_error,
                           "the program did not start within " +
                               std::to_string(options_.program_start_timeout.count()) +
-                              " ms (is the arm in remote control mode?)"));
+                              " ms (is the arm in remote control mode?)"),
+                    options_.program_start_timeout);
     }
   }
 }

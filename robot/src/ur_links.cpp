@@ -61,7 +61,7 @@ std::vector<std::string> driver_output_recipe(int progress_register) {
 }
 
 void RtdeLink::connect(const std::string& host, std::uint16_t port, Millis timeout,
-                       double frequency_hz, int progress_register) {
+                       double frequency_hz, int progress_register, int keepalive_register) {
   buffer_.clear();
   socket_.connect(host, port, timeout);
   try {
@@ -94,6 +94,21 @@ void RtdeLink::connect(const std::string& host, std::uint16_t port, Millis timeo
     if (recipe_.types != expected) {
       throw LinkError(ErrorCode::protocol_error,
                       "RTDE: the output recipe came back with unexpected field types");
+    }
+
+    // The keep-alive the control program's watchdog (rtde_set_watchdog) listens to.
+    const std::vector<std::string> inputs = {"input_int_register_" +
+                                             std::to_string(keepalive_register)};
+    socket_.write(rtde::encode_setup_inputs(inputs), timeout);
+    const auto input_recipe = rtde::parse_setup_inputs_reply(
+        await_reply(rtde::PackageType::setup_inputs, timeout), inputs);
+    if (!input_recipe.ok()) {
+      throw LinkError(ErrorCode::protocol_error, "RTDE: " + input_recipe.error);
+    }
+    input_recipe_ = *input_recipe.value;
+    if (input_recipe_.types != std::vector<rtde::FieldType>{rtde::FieldType::int32}) {
+      throw LinkError(ErrorCode::protocol_error,
+                      "RTDE: the keep-alive input came back with an unexpected type");
     }
 
     socket_.write(rtde::encode_start(), timeout);
@@ -172,6 +187,11 @@ RtdeSample RtdeLink::read_sample(Millis timeout) {
     s.progress_register = to_int(v[7][0]);
     return s;
   }
+}
+
+void RtdeLink::write_keepalive(std::int32_t counter, Millis timeout) {
+  socket_.write(rtde::encode_data_package(input_recipe_, {{static_cast<double>(counter)}}),
+                timeout);
 }
 
 void RtdeLink::close() {

@@ -51,7 +51,9 @@ enum RuntimeState {
   kPaused = 4,
   kResuming = 5
 };
-/// RTDE safety_mode values.
+/// RTDE robot_mode: RUNNING (powered, brakes released).
+inline constexpr int kRobotModeRunning = 7;
+/// RTDE safety_mode values (the rest: ur_safety.hpp).
 enum SafetyMode {
   kSafetyNormal = 1,
   kSafetyReduced = 2,
@@ -71,9 +73,12 @@ class RtdeLink {
  public:
   RtdeLink() : socket_("RTDE") {}
   /// Connects, negotiates protocol version 2, reads the controller version, sets up the output
-  /// recipe and starts the stream.
+  /// recipe and the keep-alive input (input_int_register_<keepalive_register>), starts the stream.
   void connect(const std::string& host, std::uint16_t port, Millis timeout, double frequency_hz,
-               int progress_register);
+               int progress_register, int keepalive_register);
+  /// Writes the keep-alive input: the job program stops the arm when it stops changing
+  /// (rtde_set_watchdog in urscript.cpp).
+  void write_keepalive(std::int32_t counter, Millis timeout);
   /// The next data package (text messages in between are kept in last_message()).
   RtdeSample read_sample(Millis timeout);
   void close();
@@ -87,6 +92,7 @@ class RtdeLink {
   TimedSocket socket_;
   std::vector<std::uint8_t> buffer_;
   rtde::OutputRecipe recipe_;
+  rtde::OutputRecipe input_recipe_;
   rtde::ControllerVersion version_;
   std::string last_message_;
 };

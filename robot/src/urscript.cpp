@@ -54,17 +54,24 @@ std::string generate_urscript(const ExecutionPlan& plan, const UrProgram& progra
                                 std::to_string(n) + "]");
   }
   const std::string reg = std::to_string(options.progress_register);
-  const std::string a_tool = number(options.tool_acceleration_mm_s2 / 1000.0);
   std::string s;
   s += "def " + options.program_name + "():\n";
   const Eigen::Vector3d& t = program.tip.offset_mm;
   s += "  set_tcp(" + pose_literal({t.x() / 1000.0, t.y() / 1000.0, t.z() / 1000.0, 0, 0, 0}) +
        ")\n";
+  if (options.watchdog_hz > 0.0) {
+    s += "  rtde_set_watchdog(\"input_int_register_" + std::to_string(options.keepalive_register) +
+         "\", " + number(options.watchdog_hz) + ", \"stop\")\n";
+  }
   s += "  write_output_integer_register(" + reg + ", " +
        std::to_string(encode_progress(program.tag, program.first_segment)) + ")\n";
   if (program.resume && program.first_segment < n) {
     s += "  movel(pose_trans(get_actual_tcp_pose(), p[0,0," +
-         number(-options.resume_lift_mm / 1000.0) + ",0,0,0]), a=" + a_tool +
+         number(-options.resume_lift_mm / 1000.0) + ",0,0,0]), a=" +
+         number(plan.segments[static_cast<std::size_t>(program.first_segment)]
+                    .waypoints.front()
+                    .acceleration_mm_s2 /
+                1000.0) +
          ", v=" + number(0.05) + ")\n";
   }
   for (int k = program.first_segment; k < n; ++k) {
@@ -78,12 +85,14 @@ std::string generate_urscript(const ExecutionPlan& plan, const UrProgram& progra
       const bool first_move = k == program.first_segment && i == 0;
       if (w.joint_move || first_move) {
         s += "  movej(" + pose_literal(to_ur_pose(w.position_mm, w.axes)) +
-             ", a=" + number(options.joint_acceleration_rad_s2) +
-             ", v=" + number(options.joint_speed_rad_s) + ", r=0.000000)\n";
+             ", a=" + number(plan.joint_acceleration_rad_s2) +
+             ", v=" + number(plan.joint_speed_rad_s) + ", r=0.000000)\n";
       } else {
-        s += "  movel(" + pose_literal(to_ur_pose(w.position_mm, w.axes)) + ", a=" + a_tool +
+        s += "  movel(" + pose_literal(to_ur_pose(w.position_mm, w.axes)) +
+             ", a=" + number(w.acceleration_mm_s2 / 1000.0) +
              ", v=" + number(w.speed_mm_s / 1000.0) + ", r=" + number(w.blend_mm / 1000.0) + ")\n";
       }
+      if (w.dwell_s > 0.0) s += "  sleep(" + number(w.dwell_s) + ")\n";
     }
     s += "  write_output_integer_register(" + reg + ", " +
          std::to_string(encode_progress(program.tag, k + 1)) + ")\n";

@@ -32,7 +32,8 @@ Eigen::Vector3d container_point(const Eigen::Vector3d& base, const Container& sh
 }
 
 ReachabilityReport check_reachability(const planning::Trajectory& trajectory, const Scene& scene,
-                                      const Arm& arm, const ReachabilityOptions& options) {
+                                      const Arm& arm, const ReachabilityOptions& options,
+                                      const robot::StudioMoves& moves) {
   ReachabilityReport report;
   Eigen::VectorXd q = arm.home;
   auto reached = [&](const IkTarget& target, double& error) {
@@ -72,7 +73,7 @@ ReachabilityReport check_reachability(const planning::Trajectory& trajectory, co
     if (pot == nullptr ||
         !reached(
             arm.world_target(
-                container_point(pot->position_m, scene.pot, -options.container_clearance_mm), down),
+                container_point(pot->position_m, scene.pot, -moves.container_clearance_mm), down),
             error) ||
         !reached(arm.world_target(
                      container_point(pot->position_m, scene.pot, scene.pot.depth_mm * 0.5), down),

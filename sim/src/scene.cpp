@@ -100,13 +100,20 @@ Container container_of(const json& j, const std::string& where, const fs::path& 
 
 }  // namespace
 
+robot::CanvasCalibration CanvasPlacement::frame_mm() const {
+  robot::CanvasCalibration frame;
+  frame.origin_mm = pose.translation() * 1000.0;
+  frame.axes = pose.linear();
+  return frame;
+}
+
 Eigen::Vector3d CanvasPlacement::to_world(const planning::ToolPoint& p) const {
-  return pose * Eigen::Vector3d(p.x_mm / 1000.0, p.y_mm / 1000.0, -p.z_mm / 1000.0);
+  return frame_mm().to_base(p.x_mm, p.y_mm, p.z_mm) / 1000.0;
 }
 
 planning::ToolPoint CanvasPlacement::to_canvas(const Eigen::Vector3d& world) const {
-  const Eigen::Vector3d local = pose.inverse() * world;
-  return {local.x() * 1000.0, local.y() * 1000.0, -local.z() * 1000.0};
+  const Eigen::Vector3d c = frame_mm().to_canvas(world * 1000.0);
+  return {c.x(), c.y(), c.z()};
 }
 
 const PaintPot& Scene::pot_for(int colour) const {

@@ -55,7 +55,7 @@ robot::Capabilities SimArm::capabilities() const {
   c.reach_mm = reach_m * 1000.0;
   c.force_sensing = true;
   if (max_joint_speed > 0.0) c.max_joint_speed_rad_s = max_joint_speed;
-  c.max_tool_speed_mm_s = options_.studio.paint.transfer_speed_mm_s;
+  c.max_tool_speed_mm_s = robot::ExecutionPlanOptions{}.max_speed_mm_s;
   const BrushOptions& b = options_.studio.brush;
   c.min_footprint_radius_mm = std::min(
       b.max_footprint_radius_mm, b.tip_radius_mm + b.footprint_growth * options_.min_press_mm);
@@ -149,6 +149,7 @@ robot::ExecutionResult SimArm::execute(const planning::Trajectory& trajectory,
       const std::lock_guard lock(mutex_);
       report_ = report;
     }
+    result.planned_duration_s = report.planned_duration_s;
     if (report.stopped || stop_requested_) {
       result.status = {robot::ErrorCode::preempted,
                        "sim arm: stopped after " + std::to_string(result.strokes_done.size()) +

@@ -10,8 +10,9 @@
 #include <stdexcept>
 #include <thread>
 
+#include "easel/robot/motion_profile.hpp"
+#include "easel/sim/studio_layout.hpp"
 #include "physics_world.hpp"
-#include "tool_path.hpp"
 
 namespace easel::sim {
 namespace {
@@ -57,6 +58,8 @@ struct Studio::Impl {
     const std::lock_guard lock(state_mutex);
     last_state = s;
   }
+
+  class Run;
 
   void wait_while_paused() {
     std::unique_lock lock(pause_mutex);
@@ -125,8 +128,266 @@ void Studio::clear_canvas() {
 }
 
 ReachabilityReport Studio::check(const planning::Trajectory& trajectory) const {
-  return check_reachability(trajectory, impl_->scene, impl_->arm, impl_->options.reachability);
+  return check_reachability(trajectory, impl_->scene, impl_->arm, impl_->options.reachability,
+                            impl_->options.moves);
 }
+
+robot::ExecutionPlan Studio::plan(const planning::Trajectory& trajectory) const {
+  const Impl& s = *impl_;
+  return robot::build_execution_plan(trajectory, studio_layout(s.scene, s.arm, s.options.moves));
+}
+
+namespace {
+
+IkTarget base_target(const robot::Waypoint& w) {
+  return {w.position_mm / 1000.0, w.axes.col(2)};
+}
+
+}  // namespace
+
+double Studio::estimate_duration_s(const robot::ExecutionPlan& plan) const {
+  const Impl& s = *impl_;
+  Eigen::VectorXd q = s.physics.joint_positions();
+  auto joint_travel = [&](const robot::Waypoint* from, const robot::Waypoint& to) {
+    if (from != nullptr) q = solve_ik(s.arm.chain, base_target(*from), q, s.options.tracking_ik).q;
+    const Eigen::VectorXd goal =
+        solve_ik(s.arm.chain, base_target(to), q, s.options.reachability.ik).q;
+    const double travel = (goal - q).cwiseAbs().maxCoeff();
+    q = goal;
+    return travel;
+  };
+  return robot::estimate_duration_s(plan, joint_travel);
+}
+
+// One execution of a plan: the physics steps, the paint they deposit and the per-motion traces.
+class Studio::Impl::Run {
+ public:
+  Run(Impl& s, const planning::Trajectory& trajectory, const ExecutionCallbacks& callbacks)
+      : s_(s), trajectory_(trajectory), callbacks_(callbacks) {
+    const std::lock_guard lock(s.state_mutex);
+    state_ = s.last_state;
+  }
+
+  ExecutionReport operator()(const robot::ExecutionPlan& plan) {
+    wall_start_ = std::chrono::steady_clock::now();
+    start_report(plan);
+    q_cmd_ = s_.physics.joint_positions();
+    const Eigen::Isometry3d start = s_.arm.chain.forward(q_cmd_);
+    from_position_m_ = start.translation();
+    from_axis_ = start.linear().col(2);
+    for (const robot::PlannedMove& move : robot::planned_moves(plan)) {
+      if (s_.stopping) break;
+      const robot::Segment& segment = plan.segments[move.segment];
+      if (move.joint) {
+        joint_move(segment.waypoints[move.first], move);
+      } else {
+        linear_run(segment, move);
+      }
+      finish_move(segment, move);
+    }
+    if (!s_.stopping) finish_motion(previous_motion_);
+    return finish_report();
+  }
+
+ private:
+  void start_report(const robot::ExecutionPlan& plan) {
+    report_.strokes_planned = trajectory_.stroke_count();
+    report_.plan_segments = static_cast<int>(plan.segments.size());
+    report_.motions.resize(trajectory_.motions.size());
+    for (std::size_t i = 0; i < trajectory_.motions.size(); ++i) {
+      report_.motions[i].kind = trajectory_.motions[i].kind;
+      report_.motions[i].stroke = trajectory_.motions[i].stroke;
+    }
+    steps_in_motion_.assign(trajectory_.motions.size(), 0);
+    contact_steps_.assign(trajectory_.motions.size(), 0);
+    force_sum_.assign(trajectory_.motions.size(), 0.0);
+    time_ = state_.time_s;
+  }
+
+  // movej: every joint along its straight line in joint space, the largest rotation on the
+  // trapezoidal profile, as a UR controller does.
+  void joint_move(const robot::Waypoint& to, const robot::PlannedMove& move) {
+    const Eigen::VectorXd start = q_cmd_;
+    const Eigen::VectorXd goal =
+        solve_ik(s_.arm.chain, base_target(to), start, s_.options.reachability.ik).q;
+    const Eigen::VectorXd delta = goal - start;
+    const robot::Trapezoid profile{delta.cwiseAbs().maxCoeff(), move.speed, move.acceleration};
+    const double duration = profile.duration_s();
+    const double dt = s_.physics.dt();
+    const int n = std::max(1, static_cast<int>(std::ceil(duration / dt - 1e-9)));
+    for (int i = 1; i <= n && !s_.stopping; ++i) {
+      const double u = profile.distance > 0.0
+                           ? profile.position(std::min(i * dt, duration)) / profile.distance
+                           : 1.0;
+      step(start + u * delta, to.motion);
+    }
+  }
+
+  // Linear moves blended through their interior waypoints: one trapezoidal profile over the
+  // polyline's length, the brush axis turning with the position along each piece.
+  void linear_run(const robot::Segment& segment, const robot::PlannedMove& move) {
+    std::vector<Eigen::Vector3d> points{from_position_m_};
+    std::vector<Eigen::Vector3d> axes{from_axis_};
+    std::vector<double> along{0.0};
+    for (std::size_t k = move.first; k <= move.last; ++k) {
+      points.push_back(segment.waypoints[k].position_mm / 1000.0);
+      axes.push_back(segment.waypoints[k].axes.col(2));
+      along.push_back(along.back() + (points.back() - points[points.size() - 2]).norm());
+    }
+    const robot::Trapezoid profile{along.back(), move.speed / 1000.0, move.acceleration / 1000.0};
+    const double duration = profile.duration_s();
+    const double dt = s_.physics.dt();
+    const int n = std::max(1, static_cast<int>(std::ceil(duration / dt - 1e-9)));
+    std::size_t piece = 1;
+    for (int i = 1; i <= n && !s_.stopping; ++i) {
+      const double at = profile.position(std::min(i * dt, duration));
+      while (piece + 1 < points.size() && at > along[piece])
+        ++piece;
+      const double length = along[piece] - along[piece - 1];
+      const double u = length > 0.0 ? std::clamp((at - along[piece - 1]) / length, 0.0, 1.0) : 1.0;
+      const IkTarget target{points[piece - 1] + u * (points[piece] - points[piece - 1]),
+                            ((1 - u) * axes[piece - 1] + u * axes[piece]).normalized()};
+      const int motion = segment.waypoints[move.first + piece - 1].motion;
+      step(solve_ik(s_.arm.chain, target, q_cmd_, s_.options.tracking_ik).q, motion);
+    }
+  }
+
+  void finish_move(const robot::Segment& segment, const robot::PlannedMove& move) {
+    const robot::Waypoint& last = segment.waypoints[move.last];
+    const int dwell_steps = static_cast<int>(std::lround(move.dwell_s / s_.physics.dt()));
+    for (int i = 0; i < dwell_steps && !s_.stopping; ++i)
+      step(q_cmd_, last.motion);
+    if (last.event == robot::BrushEvent::load) {
+      state_.paint_load = 1.0;
+      state_.colour = segment.colour;
+    } else if (last.event == robot::BrushEvent::rinse) {
+      state_.paint_load = 0.0;
+      state_.colour = -1;
+    }
+    from_position_m_ = last.position_mm / 1000.0;
+    from_axis_ = last.axes.col(2);
+  }
+
+  void step(const Eigen::VectorXd& q, int motion) {
+    if (s_.paused) s_.wait_while_paused();
+    if (motion != previous_motion_) {
+      finish_motion(previous_motion_);
+      previous_motion_ = motion;
+    }
+    const double dt = s_.physics.dt();
+    const Eigen::VectorXd qd = (q - q_cmd_) / dt;
+    q_cmd_ = q;
+    s_.physics.step(q_cmd_, qd);
+    time_ += dt;
+    ++report_.steps;
+    pace();
+    sense(motion);
+    if (report_.steps % std::max(1, s_.options.state_every_n_steps) == 0) {
+      s_.publish(state_);
+      if (callbacks_.on_state) callbacks_.on_state(state_);
+    }
+  }
+
+  void pace() const {
+    if (!(s_.options.playback_rate > 0.0)) return;
+    const auto due = wall_start_ +
+                     std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                         std::chrono::duration<double>(static_cast<double>(report_.steps) *
+                                                       s_.physics.dt() / s_.options.playback_rate));
+    std::this_thread::sleep_until(due);
+  }
+
+  void sense(int motion) {
+    const detail::ContactReading contact = s_.physics.canvas_contact();
+    const double compression_mm = s_.physics.bristle_compression_m() * 1000.0;
+    state_.time_s = time_;
+    state_.joints = s_.physics.joint_positions();
+    state_.tool_pose = s_.arm.tool_pose(state_.joints);
+    state_.contact_force_n = contact.normal_force_n;
+    state_.bristle_compression_mm = compression_mm;
+    state_.motion = motion;
+    state_.stroke = motion >= 0 ? trajectory_.motions[static_cast<std::size_t>(motion)].stroke : -1;
+    state_.footprint_radius_mm = 0.0;
+    if (motion >= 0) ++steps_in_motion_[static_cast<std::size_t>(motion)];
+    if (!contact.touching) {
+      last_dab_ = Eigen::Vector2d(std::nan(""), std::nan(""));
+      return;
+    }
+    const BrushOptions& b = s_.options.brush;
+    state_.footprint_radius_mm =
+        std::min(b.max_footprint_radius_mm, b.tip_radius_mm + b.footprint_growth * compression_mm);
+    const planning::ToolPoint at = s_.scene.canvas.to_canvas(contact.point_world);
+    const Eigen::Vector2d here(at.x_mm, at.y_mm);
+    const double moved = std::isnan(last_dab_.x()) ? 0.0 : (here - last_dab_).norm();
+    last_dab_ = here;
+    if (state_.paint_load > 0.0 && state_.colour >= 0) {
+      const std::lock_guard lock(s_.surface_mutex);
+      s_.surface->deposit({at.x_mm, at.y_mm, state_.footprint_radius_mm,
+                           s_.paint_rgb(state_.colour),
+                           s_.options.paint.dab_opacity * state_.paint_load, state_.paint_load});
+    }
+    state_.paint_load = std::max(0.0, state_.paint_load - moved / s_.options.paint.capacity_mm);
+    if (motion < 0) return;
+    const auto mi = static_cast<std::size_t>(motion);
+    auto& trace = report_.motions[mi];
+    trace.contact_path.push_back({at.x_mm, at.y_mm, 0.0});
+    trace.max_force_n = std::max(trace.max_force_n, contact.normal_force_n);
+    force_sum_[mi] += contact.normal_force_n;
+    ++contact_steps_[mi];
+  }
+
+  void finish_motion(int motion) {
+    if (motion < 0) return;
+    const auto mi = static_cast<std::size_t>(motion);
+    auto& trace = report_.motions[mi];
+    trace.completed = true;
+    trace.contact_fraction =
+        steps_in_motion_[mi] > 0
+            ? static_cast<double>(contact_steps_[mi]) / static_cast<double>(steps_in_motion_[mi])
+            : 0.0;
+    trace.mean_force_n =
+        contact_steps_[mi] > 0 ? force_sum_[mi] / static_cast<double>(contact_steps_[mi]) : 0.0;
+    if (callbacks_.on_motion_done) callbacks_.on_motion_done(motion, trace);
+  }
+
+  ExecutionReport finish_report() {
+    report_.stopped = s_.stopping;
+    s_.publish(state_);
+    std::set<int> executed;
+    std::set<int> incomplete;
+    for (const auto& trace : report_.motions) {
+      if (trace.kind != planning::MotionKind::paint || trace.stroke < 0) continue;
+      if (trace.completed && trace.contact_fraction >= 0.5) {
+        executed.insert(trace.stroke);
+      } else {
+        incomplete.insert(trace.stroke);
+      }
+    }
+    for (int k : incomplete)
+      executed.erase(k);
+    report_.strokes_executed = static_cast<int>(executed.size());
+    report_.sim_time_s = static_cast<double>(report_.steps) * s_.physics.dt();
+    report_.wall_time_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start_).count();
+    return std::move(report_);
+  }
+
+  Impl& s_;
+  const planning::Trajectory& trajectory_;
+  const ExecutionCallbacks& callbacks_;
+  ExecutionReport report_;
+  StudioState state_;
+  Eigen::VectorXd q_cmd_;
+  Eigen::Vector3d from_position_m_ = Eigen::Vector3d::Zero();  ///< the previous target, base frame
+  Eigen::Vector3d from_axis_ = -Eigen::Vector3d::UnitZ();
+  double time_ = 0.0;
+  int previous_motion_ = -1;
+  Eigen::Vector2d last_dab_{std::nan(""), std::nan("")};
+  std::vector<long> steps_in_motion_;
+  std::vector<long> contact_steps_;
+  std::vector<double> force_sum_;
+  std::chrono::steady_clock::time_point wall_start_;
+};
 
 ExecutionReport Studio::execute(const planning::Trajectory& trajectory,
                                 const ExecutionCallbacks& callbacks) {
@@ -145,155 +406,11 @@ ExecutionReport Studio::execute(const planning::Trajectory& trajectory,
   }
   const ReachabilityReport reach = check(trajectory);
   if (!reach.ok()) throw std::invalid_argument("trajectory refused: " + reach.summary());
-
+  const robot::ExecutionPlan execution_plan = plan(trajectory);
+  const double planned = estimate_duration_s(execution_plan);
   s.stopping = false;
-  const auto wall_start = std::chrono::steady_clock::now();
-  ExecutionReport report;
-  report.strokes_planned = trajectory.stroke_count();
-  report.motions.resize(trajectory.motions.size());
-  for (std::size_t i = 0; i < trajectory.motions.size(); ++i) {
-    report.motions[i].kind = trajectory.motions[i].kind;
-    report.motions[i].stroke = trajectory.motions[i].stroke;
-  }
-  std::vector<long> steps_in_motion(trajectory.motions.size(), 0),
-      contact_steps(trajectory.motions.size(), 0);
-  std::vector<double> force_sum(trajectory.motions.size(), 0.0);
-
-  const double dt = s.physics.dt();
-  Eigen::VectorXd q_cmd = s.physics.joint_positions();
-  const Eigen::Isometry3d start_pose = s.arm.tool_pose(q_cmd);
-  const auto segments = detail::build_tool_path(
-      trajectory, s.scene, s.options.paint, {start_pose.translation(), start_pose.linear().col(2)});
-  StudioState state;
-  {
-    const std::lock_guard lock(s.state_mutex);
-    state = s.last_state;
-  }
-  double time = state.time_s;
-  Eigen::Vector2d last_dab(std::nan(""), std::nan(""));
-
-  auto run_step = [&](const detail::PathPoint& target, int motion, bool is_motion) {
-    if (s.paused) s.wait_while_paused();
-    const IkResult ik = solve_ik(s.arm.chain, s.arm.world_target(target.position, target.axis),
-                                 q_cmd, s.options.tracking_ik);
-    const Eigen::VectorXd qd = (ik.q - q_cmd) / dt;
-    q_cmd = ik.q;
-    s.physics.step(q_cmd, qd);
-    time += dt;
-    ++report.steps;
-    if (s.options.playback_rate > 0.0) {
-      const auto due =
-          wall_start +
-          std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-              std::chrono::duration<double>(report.steps * dt / s.options.playback_rate));
-      std::this_thread::sleep_until(due);
-    }
-
-    const detail::ContactReading contact = s.physics.canvas_contact();
-    const double compression_mm = s.physics.bristle_compression_m() * 1000.0;
-    state.time_s = time;
-    state.joints = s.physics.joint_positions();
-    state.tool_pose = s.arm.tool_pose(state.joints);
-    state.contact_force_n = contact.normal_force_n;
-    state.bristle_compression_mm = compression_mm;
-    state.motion = motion;
-    state.stroke = motion >= 0 ? trajectory.motions[static_cast<std::size_t>(motion)].stroke : -1;
-    state.footprint_radius_mm = 0.0;
-    if (contact.touching) {
-      const BrushOptions& b = s.options.brush;
-      state.footprint_radius_mm = std::min(b.max_footprint_radius_mm,
-                                           b.tip_radius_mm + b.footprint_growth * compression_mm);
-      const planning::ToolPoint at = s.scene.canvas.to_canvas(contact.point_world);
-      const Eigen::Vector2d here(at.x_mm, at.y_mm);
-      const double moved = std::isnan(last_dab.x()) ? 0.0 : (here - last_dab).norm();
-      last_dab = here;
-      if (state.paint_load > 0.0 && state.colour >= 0) {
-        const std::lock_guard lock(s.surface_mutex);
-        s.surface->deposit({at.x_mm, at.y_mm, state.footprint_radius_mm, s.paint_rgb(state.colour),
-                            s.options.paint.dab_opacity * state.paint_load, state.paint_load});
-      }
-      state.paint_load = std::max(0.0, state.paint_load - moved / s.options.paint.capacity_mm);
-      if (motion >= 0 && is_motion) {
-        auto& trace = report.motions[static_cast<std::size_t>(motion)];
-        trace.contact_path.push_back({at.x_mm, at.y_mm, 0.0});
-        trace.max_force_n = std::max(trace.max_force_n, contact.normal_force_n);
-        force_sum[static_cast<std::size_t>(motion)] += contact.normal_force_n;
-        ++contact_steps[static_cast<std::size_t>(motion)];
-      }
-    } else {
-      last_dab = Eigen::Vector2d(std::nan(""), std::nan(""));
-    }
-    if (motion >= 0 && is_motion) ++steps_in_motion[static_cast<std::size_t>(motion)];
-    if (report.steps % std::max(1, s.options.state_every_n_steps) == 0) {
-      s.publish(state);
-      if (callbacks.on_state) callbacks.on_state(state);
-    }
-  };
-
-  int previous_motion = -1;
-  auto finish_motion = [&](int motion) {
-    if (motion < 0) return;
-    auto& trace = report.motions[static_cast<std::size_t>(motion)];
-    const auto mi = static_cast<std::size_t>(motion);
-    trace.completed = true;
-    trace.contact_fraction = steps_in_motion[mi] > 0
-                                 ? static_cast<double>(contact_steps[mi]) / steps_in_motion[mi]
-                                 : 0.0;
-    trace.mean_force_n = contact_steps[mi] > 0 ? force_sum[mi] / contact_steps[mi] : 0.0;
-    if (callbacks.on_motion_done) callbacks.on_motion_done(motion, trace);
-  };
-
-  for (const auto& seg : segments) {
-    if (s.stopping) break;
-    if (seg.is_motion && seg.motion != previous_motion) {
-      finish_motion(previous_motion);
-      previous_motion = seg.motion;
-    }
-    // Constant speed along the polyline; the last partial step lands exactly on the end point.
-    for (std::size_t k = 0; k + 1 < seg.points.size() && !s.stopping; ++k) {
-      const auto& a = seg.points[k];
-      const auto& b = seg.points[k + 1];
-      const double length = (b.position - a.position).norm();
-      const int n = std::max(1, static_cast<int>(std::ceil(length / (seg.speed_m_s * dt))));
-      for (int i = 1; i <= n && !s.stopping; ++i) {
-        const double u = static_cast<double>(i) / n;
-        detail::PathPoint p{a.position + u * (b.position - a.position),
-                            ((1 - u) * a.axis + u * b.axis).normalized()};
-        run_step(p, seg.motion, seg.is_motion);
-      }
-    }
-    if (seg.points.empty()) continue;
-    for (int i = 0; i < static_cast<int>(std::lround(seg.dwell_s / dt)) && !s.stopping; ++i) {
-      run_step(seg.points.back(), seg.motion, seg.is_motion);
-    }
-    if (seg.at_end == detail::SegmentEvent::load) {
-      state.paint_load = 1.0;
-      state.colour = seg.colour;
-    } else if (seg.at_end == detail::SegmentEvent::wash) {
-      state.paint_load = 0.0;
-      state.colour = -1;
-    }
-  }
-  if (!s.stopping) finish_motion(previous_motion);
-  report.stopped = s.stopping;
-  s.publish(state);
-
-  std::set<int> executed;
-  std::set<int> incomplete;
-  for (const auto& trace : report.motions) {
-    if (trace.kind != planning::MotionKind::paint || trace.stroke < 0) continue;
-    if (trace.completed && trace.contact_fraction >= 0.5) {
-      executed.insert(trace.stroke);
-    } else {
-      incomplete.insert(trace.stroke);
-    }
-  }
-  for (int k : incomplete)
-    executed.erase(k);
-  report.strokes_executed = static_cast<int>(executed.size());
-  report.sim_time_s = static_cast<double>(report.steps) * dt;
-  report.wall_time_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  ExecutionReport report = Impl::Run(s, trajectory, callbacks)(execution_plan);
+  report.planned_duration_s = planned;
   return report;
 }
 

@@ -22,6 +22,9 @@ Tests (all by default):
                 stroke: the job succeeds with every planned stroke executed once and the
                 reconnects counted in execution.json; the server answers throughout. Skipped,
                 saying so, without --fake-ur.
+  arm-kill9     the same server and fake; mid-paint the server is killed (SIGKILL): the job
+                program's watchdog (rtde_set_watchdog on the driver's keep-alive) stops the arm on
+                the controller by itself within 0.5 s. Skipped without --fake-ur.
 
 Prints one line per test (PASS / SKIP with the reason) and, for the report, the figures measured;
 exits non-zero on the first failure with the server's log tail.
@@ -506,6 +509,43 @@ def test_arm_link(scratch):
             server.stop()
 
 
+def test_arm_kill9(scratch):
+    if not FAKE_UR:
+        return "SKIP: no --fake-ur binary given (the CTest test passes easel_fake_ur)"
+    studio = os.path.join(scratch, "studio.json")
+    with open(studio, "w") as f:
+        json.dump(ARM_STUDIO, f)
+    ports = free_ports(3)
+    fake = FakeUr(scratch, ports)
+    server = None
+    try:
+        uri = "ur://127.0.0.1:%d,%d,%d?studio=%s" % (*ports, studio)
+        server = Server(os.path.join(scratch, "data"), ["--arm", uri])
+        params = json.dumps({"paint": {"rounds": 0}, "plan": {"radii_mm": [6.0]},
+                             "colours": {"k": 8}}).encode()
+        status, body = server.submit({"sample": (b"vase", None, None),
+                                      "params": (params, "application/json", None)})
+        check(status == 202, "submitting the arm job: %d %s" % (status, body[:300]))
+        wait_for_strokes(server, json.loads(body)["id"], 2)
+        check(fake.command("status")["program_running"], "no program runs mid-paint")
+        server.kill9()
+        killed_at = time.time()
+        server = None
+        while fake.command("status")["program_running"] and time.time() - killed_at < 5.0:
+            time.sleep(0.005)
+        stopped_after = time.time() - killed_at
+        after = fake.command("status")
+        check(not after["program_running"], "the arm still moves 5 s after its server died")
+        check(after["watchdog_trips"] == 1, "the watchdog did not stop it: %s" % after)
+        check(stopped_after <= 0.5, "the arm moved on for %.2f s after the server died" %
+              stopped_after)
+        FIGURES["arm_kill9_stopped_after_s"] = round(stopped_after, 3)
+    finally:
+        fake.stop()
+        if server:
+            server.stop()
+
+
 TESTS = {
     "kill9": test_kill9,
     "kill9-noresume": test_kill9_noresume,
@@ -513,6 +553,7 @@ TESTS = {
     "readonly": test_readonly,
     "slowloris": test_slowloris,
     "arm-link": test_arm_link,
+    "arm-kill9": test_arm_kill9,
 }
 
 

@@ -79,6 +79,12 @@ TEST(CliArm, SimulatedStudioPaintsTheSample) {
   }
   EXPECT_EQ(planned, ex["strokes_planned"].get<int>());
   EXPECT_NEAR(sim_s, ex["sim_time_s"].get<double>(), 1e-6);
+  // One motion program: the duration the plan predicts for a controller running UR-like
+  // trapezoidal profiles (what a UR would take) is what the simulated arm took, within 5 %.
+  const double predicted = ex["planned_duration_s"].get<double>();
+  ASSERT_GT(predicted, 0.0) << ex.dump();
+  EXPECT_NEAR(ex["sim_time_s"].get<double>() / predicted, 1.0, 0.05)
+      << "simulated " << ex["sim_time_s"] << " s, planned " << predicted << " s";
   EXPECT_EQ(ex["rounds"][0]["strokes_planned"].get<std::size_t>(),
             dir.read_json("strokes.json")["strokes"].size());
   EXPECT_NEAR(ex["real_time_factor"].get<double>(),

@@ -179,12 +179,14 @@ planning::SensedCanvas ArmPainter::paint(const planning::PaintSchedule& schedule
   const auto executed = static_cast<int>(result.strokes_done.size());
   strokes_done_before_ += executed;
   strokes_planned_before_ += planned;
-  if (!result.status.ok() && control.stopped_for_cancel()) {
+  // A cancel whose stop the arm did not confirm is no cancel: the job fails saying so.
+  if (!result.status.ok() && control.stopped_for_cancel() && !result.motion_unconfirmed) {
     rounds_.push_back({{"round", round},
                        {"strokes_planned", planned},
                        {"strokes_executed", executed},
                        {"reconnects", result.reconnects},
                        {"sim_time_s", controller_s},
+                       {"planned_duration_s", result.planned_duration_s},
                        {"wall_time_s", wall_s},
                        {"cancelled", true}});
     throw JobCancelled("in stage 'paint', " + what + "after " + std::to_string(executed) + " of " +
@@ -202,6 +204,7 @@ planning::SensedCanvas ArmPainter::paint(const planning::PaintSchedule& schedule
                      {"strokes_executed", executed},
                      {"reconnects", result.reconnects},
                      {"sim_time_s", controller_s},
+                     {"planned_duration_s", result.planned_duration_s},
                      {"wall_time_s", wall_s}});
 
   const cv::Mat bgr = round_bgr(round);
@@ -223,8 +226,9 @@ planning::SensedCanvas ArmPainter::paint(const planning::PaintSchedule& schedule
 
 nlohmann::json ArmPainter::execution_json() const {
   int planned = 0, executed = 0, reconnects = 0;
-  double sim_s = 0.0, wall_s = 0.0;
+  double sim_s = 0.0, wall_s = 0.0, planned_s = 0.0;
   for (const auto& r : rounds_) {
+    planned_s += r["planned_duration_s"].get<double>();
     planned += r["strokes_planned"].get<int>();
     executed += r["strokes_executed"].get<int>();
     reconnects += r["reconnects"].get<int>();
@@ -243,6 +247,7 @@ nlohmann::json ArmPainter::execution_json() const {
           {"strokes_executed", executed},
           {"reconnects", reconnects},
           {"sim_time_s", sim_s},
+          {"planned_duration_s", planned_s},
           {"wall_time_s", wall_s},
           {"real_time_factor", wall_s > 0.0 ? sim_s / wall_s : 0.0},
           {"rounds", rounds_}};

@@ -52,10 +52,13 @@ struct FakeUrController::Impl {
     std::array<std::uint8_t, 4096> chunk{};
     // RTDE
     std::optional<rtde::OutputRecipe> recipe;
+    std::optional<rtde::OutputRecipe> input_recipe;
     double frequency_hz = 125.0;
     bool streaming = false;
     double last_frame_sim = -1e9;
     Clock::time_point last_frame_real{};
+    // Dashboard: a session opened in local mode keeps refusing after a switch to remote.
+    bool opened_in_remote = true;
 
     void send(std::vector<std::uint8_t> data) {
       if (closed || impl.silent || out.size() > 4000) return;
@@ -143,6 +146,7 @@ struct FakeUrController::Impl {
           auto session =
               std::make_shared<Session>(*this, std::move(s), silent ? Session::Kind::silent : kind);
           sessions.push_back(session);
+          session->opened_in_remote = remote_control;
           if (session->kind == Session::Kind::dashboard) {
             session->send_text("Connected: Universal Robots Dashboard Server\n");
           }
@@ -160,6 +164,8 @@ struct FakeUrController::Impl {
       {
         std::lock_guard lock(m);
         advance_to_now();
+        start_compiled_program();
+        check_watchdog();
         stream_rtde();
       }
       schedule_tick();
@@ -178,7 +184,7 @@ struct FakeUrController::Impl {
           std::string line = s.text.substr(0, nl);
           s.text.erase(0, nl + 1);
           if (!line.empty() && line.back() == '\r') line.pop_back();
-          s.send_text(dashboard(line) + "\n");
+          s.send_text(dashboard(line, s.opened_in_remote) + "\n");
           if (line == "quit") s.close();
         }
         if (s.text.size() > 4096) s.close();
@@ -250,6 +256,41 @@ struct FakeUrController::Impl {
         s.send(rtde::encode_setup_outputs_reply(1, type_names));
         return;
       }
+      case PackageType::setup_inputs: {
+        const auto req = rtde::parse_setup_inputs_request(f);
+        if (!req.ok()) {
+          s.close();
+          return;
+        }
+        rtde::OutputRecipe recipe;
+        recipe.id = 2;
+        std::vector<std::string> type_names;
+        for (const auto& name : *req.value) {
+          const bool known = input_register_index(name) >= 0;
+          type_names.push_back(known ? "INT32" : "NOT_FOUND");
+          recipe.types.push_back(rtde::FieldType::int32);
+        }
+        recipe.names = *req.value;
+        s.input_recipe = recipe;
+        s.send(rtde::encode_setup_inputs_reply(2, type_names));
+        return;
+      }
+      case PackageType::data_package: {
+        if (!s.input_recipe) return;
+        const auto values = rtde::parse_data_package(f, *s.input_recipe);
+        if (!values.ok()) {
+          s.close();
+          return;
+        }
+        for (std::size_t i = 0; i < values.value->size(); ++i) {
+          const int idx = input_register_index(s.input_recipe->names[i]);
+          if (idx < 0) continue;
+          input_registers[static_cast<std::size_t>(idx)] =
+              static_cast<std::int32_t>((*values.value)[i][0]);
+          input_updated[static_cast<std::size_t>(idx)] = Clock::now();
+        }
+        return;
+      }
       case PackageType::start:
         s.streaming = s.recipe.has_value();
         s.send(rtde::encode_accepted(PackageType::start, s.streaming));
@@ -261,6 +302,16 @@ struct FakeUrController::Impl {
       default:
         return;
     }
+  }
+
+  static int input_register_index(const std::string& name) {
+    const std::string reg = "input_int_register_";
+    if (name.rfind(reg, 0) != 0) return -1;
+    const std::string idx = name.substr(reg.size());
+    if (idx.empty() || idx.size() > 2 || idx.find_first_not_of("0123456789") != std::string::npos)
+      return -1;
+    const int n = std::stoi(idx);
+    return n < 48 ? n : -1;
   }
 
   static std::optional<rtde::FieldType> field_type(const std::string& name) {
@@ -276,7 +327,7 @@ struct FakeUrController::Impl {
     if (name.rfind(reg, 0) == 0) {
       const std::string idx = name.substr(reg.size());
       if (!idx.empty() && idx.size() <= 2 &&
-          idx.find_first_not_of("0123456789") == std::string::npos && std::stoi(idx) < 24) {
+          idx.find_first_not_of("0123456789") == std::string::npos && std::stoi(idx) < 48) {
         return FieldType::int32;
       }
     }
@@ -324,10 +375,16 @@ struct FakeUrController::Impl {
     std::erase_if(sessions, [](const std::weak_ptr<Session>& w) { return w.expired(); });
   }
 
-  std::string dashboard(const std::string& line) {
+  std::string dashboard(const std::string& line, bool session_remote) {
     advance_to_now();  // commands take effect at the simulated instant they arrive
     commands.push_back(line);
     if (line == "robotmode") return "Robotmode: RUNNING";
+    if (line == "is in remote control") return remote_control ? "true" : "false";
+    const bool controls = line == "play" || line == "pause" || line == "stop" ||
+                          line == "unlock protective stop" || line.rfind("load ", 0) == 0;
+    if (controls && !(remote_control && session_remote)) {
+      return "Command is not allowed due to safety reasons: the robot is in local control";
+    }
     if (line == "safetystatus") {
       return std::string("Safetystatus: ") + (safety_mode == kProtective   ? "PROTECTIVE_STOP"
                                               : safety_mode == kRobotEstop ? "ROBOT_EMERGENCY_STOP"
@@ -364,6 +421,24 @@ struct FakeUrController::Impl {
   void load_program(const std::string& script) {
     advance_to_now();
     scripts.push_back(script);
+    if (!remote_control) {
+      last_script_error = "program refused: the robot is in local control";
+      return;
+    }
+    if (opt.compile_ms_per_kb > 0.0) {
+      // A long program compiles before it runs; a stop meanwhile does not cancel it (as on a real
+      // controller, where a late start runs unsupervised unless the program guards itself).
+      compiling = script;
+      compiled_at =
+          Clock::now() +
+          std::chrono::microseconds(static_cast<long long>(
+              opt.compile_ms_per_kb * 1000.0 * static_cast<double>(script.size()) / 1024.0));
+      return;
+    }
+    start_program(script);
+  }
+
+  void start_program(const std::string& script) {
     std::vector<ScriptInstruction> parsed;
     try {
       parsed = parse_urscript(script);
@@ -379,11 +454,35 @@ struct FakeUrController::Impl {
     program = std::move(parsed);
     program_id++;
     program_loaded = true;
+    sleep_until = 0.0;
     pc = 0;
     runtime_state = kPlaying;
   }
 
+  // rtde_set_watchdog: in real time, as on a controller (the keep-alives come in real time).
+  void check_watchdog() {
+    if (!program_loaded || watchdog_register < 0) return;
+    const auto last =
+        std::max(watchdog_armed_at, input_updated[static_cast<std::size_t>(watchdog_register)]);
+    if (Clock::now() - last <= watchdog_period) return;
+    watchdog_trip_times.push_back(sim_t);
+    if (watchdog_stops) {
+      abort_program();
+    } else if (runtime_state == kPlaying) {
+      pausing = true;
+      runtime_state = kPausing;
+    }
+  }
+
+  void start_compiled_program() {
+    if (compiling.empty() || Clock::now() < compiled_at) return;
+    const std::string script = std::move(compiling);
+    compiling.clear();
+    start_program(script);
+  }
+
   void abort_program() {
+    watchdog_register = -1;  // every watchdog ends with its program
     if (in_move && current_move >= 0) executed.back().completed = false;
     program_loaded = false;
     in_move = false;
@@ -435,14 +534,31 @@ struct FakeUrController::Impl {
   void step(double dt) {
     sim_t += dt;
     if (!program_loaded || runtime_state == kPaused) return;
+    if (sim_t < sleep_until) return;
     while (!in_move && pc < program.size()) {
       const auto& ins = program[pc];
+      if (ins.kind == ScriptInstruction::Kind::watchdog) {
+        const int idx = input_register_index(ins.watchdog_input);
+        watchdog_register = idx;
+        watchdog_period = std::chrono::duration_cast<Clock::duration>(
+            std::chrono::duration<double>(1.0 / ins.watchdog_hz));
+        watchdog_stops = ins.watchdog_stops;
+        watchdog_armed_at = Clock::now();
+        ++pc;
+        continue;
+      }
+      if (ins.kind == ScriptInstruction::Kind::sleep) {
+        sleep_until = sim_t + ins.sleep_s;
+        ++pc;
+        return;
+      }
       if (ins.kind == ScriptInstruction::Kind::write_register) {
         registers[static_cast<std::size_t>(ins.register_index)] = ins.register_value;
         register_log.push_back({program_id, sim_t, ins.register_value});
         ++pc;
-      } else if (ins.kind == ScriptInstruction::Kind::set_tcp) {
-        ++pc;
+      } else if (ins.kind == ScriptInstruction::Kind::set_tcp ||
+                 ins.kind == ScriptInstruction::Kind::stopj) {
+        ++pc;  // stopj: the program that replaced the moving one starts at rest
       } else {
         begin_move(ins);
       }
@@ -495,7 +611,8 @@ struct FakeUrController::Impl {
     const FaultTrigger f = fault;
     fault.kind = FaultKind::none;
     faults_fired++;
-    abort_program();
+    // A real controller keeps running its program when the PC's links go away.
+    if (f.kind != FaultKind::drop_links) abort_program();
     switch (f.kind) {
       case FaultKind::drop_links:
         for (auto& w : sessions) {
@@ -524,6 +641,9 @@ struct FakeUrController::Impl {
   FaultTrigger fault;
   RtdeBehaviour rtde_behaviour;
   bool silent = false;
+  bool remote_control = true;
+  std::string compiling;  ///< a program being compiled, started at compiled_at
+  Clock::time_point compiled_at{};
   Clock::time_point refuse_until{};
   int faults_fired = 0;
 
@@ -533,7 +653,15 @@ struct FakeUrController::Impl {
   Eigen::Vector3d rotvec = Eigen::Vector3d::Zero();
   int runtime_state = kStopped;
   int safety_mode = kNormal;
-  std::array<std::int32_t, 24> registers{};
+  std::array<std::int32_t, 48> registers{};
+  std::array<std::int32_t, 48> input_registers{};
+  std::array<Clock::time_point, 48> input_updated{};
+  int watchdog_register = -1;  ///< the armed watchdog's input register, −1 for none
+  Clock::duration watchdog_period{};
+  bool watchdog_stops = true;
+  Clock::time_point watchdog_armed_at{};
+  std::vector<double> watchdog_trip_times;
+  double sleep_until = 0.0;  ///< a sleep() of the running program holds it until then
 
   std::vector<ScriptInstruction> program;
   std::size_t pc = 0;
@@ -587,6 +715,21 @@ void FakeUrController::set_rtde_behaviour(const RtdeBehaviour& behaviour) {
   impl_->rtde_behaviour = behaviour;
 }
 
+void FakeUrController::set_remote_control(bool remote) {
+  std::lock_guard lock(impl_->m);
+  impl_->remote_control = remote;
+}
+
+bool FakeUrController::program_running() const {
+  std::lock_guard lock(impl_->m);
+  return impl_->program_loaded || !impl_->compiling.empty();
+}
+
+std::int32_t FakeUrController::input_register(int n) const {
+  std::lock_guard lock(impl_->m);
+  return n >= 0 && n < 48 ? impl_->input_registers[static_cast<std::size_t>(n)] : 0;
+}
+
 void FakeUrController::set_silent(bool silent) {
   std::lock_guard lock(impl_->m);
   impl_->silent = silent;
@@ -617,6 +760,7 @@ EASEL_FAKE_GETTER(std::vector<PauseEvent>, pauses, pause_events)
 EASEL_FAKE_GETTER(std::vector<std::string>, dashboard_commands, commands)
 EASEL_FAKE_GETTER(std::vector<std::string>, programs, scripts)
 EASEL_FAKE_GETTER(int, fault_count, faults_fired)
+EASEL_FAKE_GETTER(std::vector<double>, watchdog_trips, watchdog_trip_times)
 EASEL_FAKE_GETTER(std::string, last_script_error, last_script_error)
 #undef EASEL_FAKE_GETTER
 

@@ -112,11 +112,45 @@ std::vector<ScriptInstruction> parse_urscript(const std::string& script) {
       expect(s, pos, ",", line_no);
       const double value = number_at(s, pos, line_no);
       expect(s, pos, ")", line_no);
-      if (!(index >= 0 && index <= 23)) bad(line_no, s, "register index out of 0..23");
+      // e-Series: 0–23 for fieldbus and PLC, 24–47 for RTDE clients.
+      if (!(index >= 0 && index <= 47)) bad(line_no, s, "register index out of 0..47");
       if (!(value >= -2147483648.0 && value <= 2147483647.0))
         bad(line_no, s, "register value out of int32");
       ins.register_index = static_cast<int>(index);
       ins.register_value = static_cast<std::int32_t>(value);
+    } else if (s.rfind("rtde_set_watchdog(\"", 0) == 0) {
+      // rtde_set_watchdog("input_int_register_24", 4.000000, "stop")
+      pos = 19;
+      const auto name_end = s.find('"', pos);
+      if (name_end == std::string::npos) bad(line_no, s, "unterminated variable name");
+      ins.kind = ScriptInstruction::Kind::watchdog;
+      ins.watchdog_input = s.substr(pos, name_end - pos);
+      pos = name_end + 1;
+      expect(s, pos, ",", line_no);
+      ins.watchdog_hz = number_at(s, pos, line_no);
+      expect(s, pos, ",", line_no);
+      while (pos < s.size() && s[pos] == ' ')
+        ++pos;
+      if (s.compare(pos, 7, "\"stop\")") == 0) {
+        pos += 7;
+      } else if (s.compare(pos, 8, "\"pause\")") == 0) {
+        ins.watchdog_stops = false;
+        pos += 8;
+      } else {
+        bad(line_no, s, "watchdog action must be \"stop\" or \"pause\"");
+      }
+      if (!(ins.watchdog_hz > 0.0)) bad(line_no, s, "watchdog frequency must be > 0");
+    } else if (s.rfind("stopj(", 0) == 0) {
+      pos = 6;
+      ins.kind = ScriptInstruction::Kind::stopj;
+      if (!(number_at(s, pos, line_no) > 0.0)) bad(line_no, s, "stopj needs a deceleration > 0");
+      expect(s, pos, ")", line_no);
+    } else if (s.rfind("sleep(", 0) == 0) {
+      pos = 6;
+      ins.kind = ScriptInstruction::Kind::sleep;
+      ins.sleep_s = number_at(s, pos, line_no);
+      expect(s, pos, ")", line_no);
+      if (!(ins.sleep_s >= 0.0 && ins.sleep_s <= 3600.0)) bad(line_no, s, "sleep out of 0..3600 s");
     } else if (s.rfind("movel(pose_trans(get_actual_tcp_pose(),", 0) == 0) {
       pos = 39;
       ins.kind = ScriptInstruction::Kind::lift;

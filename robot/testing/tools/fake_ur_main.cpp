@@ -6,8 +6,10 @@
 //
 // Prints {"dashboard": D, "secondary": S, "rtde": R} on one line once it listens, then reads
 // commands from stdin, one per line, answering each with one JSON line:
-//   drop MS   abort the program, close every connection, refuse new ones for MS milliseconds
-//   status    moves received / completed, programs, faults fired, simulated time, last script error
+//   drop MS   close every connection, refuse new ones for MS milliseconds (the program keeps
+//             running, as on a real controller, until its watchdog stops it)
+//   status    moves received / completed, programs, whether one runs, watchdog trips, faults
+//             fired, simulated time, last script error
 //   quit      (or end of input) exit
 // Killing it (SIGKILL) and starting it again on the same --ports is a controller reboot.
 
@@ -68,6 +70,8 @@ nlohmann::json status_of(const FakeUrController& fake) {
   return {{"moves", moves.size()},
           {"completed_moves", completed},
           {"programs", fake.programs().size()},
+          {"program_running", fake.program_running()},
+          {"watchdog_trips", fake.watchdog_trips().size()},
           {"faults", fake.fault_count()},
           {"sim_time_s", fake.sim_time()},
           {"last_script_error", fake.last_script_error()}};

@@ -292,20 +292,22 @@ TEST(UrDriver, DroppedLinkMidStrokeReconnectsAndPaintsEveryStrokeOnce) {
   EXPECT_GE(result.reconnects, 1);
   EXPECT_EQ(result.strokes_done, iota_strokes(6));
   EXPECT_EQ(reported, iota_strokes(6));
-  // The fault struck mid-stroke: the brush was on the canvas, and stroke 2 was not yet
-  // acknowledged.
+  // The fault struck mid-stroke. The controller kept running its program through the outage (as
+  // a real one does) until its watchdog or the driver, back, stopped it: the second program
+  // resumes at the first segment not acknowledged by then — the interrupted stroke or a later
+  // one — and repaints it from its start.
   const auto programs = fake.programs();
   ASSERT_EQ(programs.size(), 2u);
   const auto second = testing::parse_urscript(programs[1]);
-  ASSERT_GE(second.size(), 3u);
-  EXPECT_EQ(decode_progress(second[1].register_value).segments_done,
-            seg);  // resumed at the interrupted stroke
-  EXPECT_EQ(second[2].kind, testing::ScriptInstruction::Kind::lift);
-  // The interrupted stroke was repainted from its start in the second program.
-  const auto line = contact_polyline(plan.segments[static_cast<std::size_t>(seg)], studio.canvas);
-  double first_point_miss = 1e9;
+  ASSERT_GE(second.size(), 4u);
+  const int resumed = decode_progress(second[2].register_value).segments_done;
+  EXPECT_GE(resumed, seg);
+  EXPECT_EQ(second[3].kind, testing::ScriptInstruction::Kind::lift);
+  const auto line =
+      contact_polyline(plan.segments[static_cast<std::size_t>(resumed)], studio.canvas);
+  double first_point_miss = line.empty() ? 0.0 : 1e9;
   for (const auto& s : fake.path()) {
-    if (s.program == 2)
+    if (s.program == 2 && !line.empty())
       first_point_miss = std::min(first_point_miss, (s.position_mm - line.front()).norm());
   }
   EXPECT_LE(first_point_miss, kTolerance_mm);
@@ -326,7 +328,8 @@ TEST(UrDriver, DroppedLinkMidStrokeReconnectsAndPaintsEveryStrokeOnce) {
       "[figures] dropped link: %d reconnect(s), resumed at segment %d, max painted deviation %.4f "
       "mm "
       "(footprint %.4f mm)\n",
-      result.reconnects, seg, figures.max_contact_deviation_mm, figures.max_footprint_deviation_mm);
+      result.reconnects, resumed, figures.max_contact_deviation_mm,
+      figures.max_footprint_deviation_mm);
 }
 
 TEST(UrDriver, ProtectiveStopEndsTheJobWithTheCanvasStateKept) {
@@ -375,6 +378,134 @@ TEST(UrDriver, StopEndsTheJobAndTheProgram) {
   EXPECT_LT(result.strokes_done.size(), 6u);
   const auto cmds = fake.dashboard_commands();
   EXPECT_NE(std::find(cmds.begin(), cmds.end(), "stop"), cmds.end());
+}
+
+// Supervision: every end of a job other than its completion leaves the arm confirmed at rest by
+// the controller, or says plainly that it could not be.
+
+TEST(UrDriver, CancelWhileTheDashboardRefusesStopsTheArmOnAFreshSession) {
+  FakeUrController fake(FakeUrOptions{.time_scale = 4.0});
+  fake.set_remote_control(false);
+  auto options = options_for(fake);
+  options.script.watchdog_hz = 0.0;  // the driver's own stop is under test, not the watchdog
+  UrDriver driver(options);
+  // Connected in local mode (the Dashboard session remembers it), then switched to remote.
+  ASSERT_TRUE(driver.connect().ok());
+  fake.set_remote_control(true);
+  ExecutionResult result;
+  std::thread job([&] { result = driver.execute(test::test_trajectory(6, 1), {}); });
+  while (driver.state().completed_segments < 2)
+    std::this_thread::sleep_for(2ms);
+  (void)driver.stop();  // refused on the old session; the job loop does not take that for a stop
+  job.join();
+  EXPECT_EQ(result.status.code, ErrorCode::preempted) << result.status.message;
+  EXPECT_FALSE(result.motion_unconfirmed) << result.status.message;
+  EXPECT_FALSE(fake.program_running());
+  EXPECT_LT(result.strokes_done.size(), 6u);
+  // What the record says was painted is what the controller acknowledged: no stroke after.
+  const auto writes = fake.register_writes();
+  ASSERT_FALSE(writes.empty());
+  const int acked = decode_progress(writes.back().value).segments_done;
+  const auto plan = build_execution_plan(test::test_trajectory(6, 1), test::test_studio());
+  int strokes = 0;
+  for (int k = 0; k < acked; ++k)
+    strokes += plan.segments[static_cast<std::size_t>(k)].stroke >= 0 ? 1 : 0;
+  EXPECT_EQ(static_cast<int>(result.strokes_done.size()), strokes);
+  // The refusal was met with a fresh session: two stops after the refused one.
+  const auto cmds = fake.dashboard_commands();
+  EXPECT_GE(std::count(cmds.begin(), cmds.end(), "stop"), 3);
+  EXPECT_NE(std::find(cmds.begin(), cmds.end(), "is in remote control"), cmds.end());
+}
+
+TEST(UrDriver, ALinkLostBeyondTheRetryBudgetEndsWithTheArmConfirmedStopped) {
+  FakeUrController fake(FakeUrOptions{.time_scale = 4.0});
+  auto options = options_for(fake);
+  options.reconnect_attempts = 2;  // spent long before the outage ends
+  options.stop_confirm_timeout = 4000ms;
+  UrDriver driver(options);
+  ASSERT_TRUE(driver.connect().ok());
+  const auto plan = build_execution_plan(test::test_trajectory(6, 1), test::test_studio());
+  fake.set_fault(
+      {FaultKind::drop_links, move_index(plan, segment_of_stroke(plan, 1), 3), 0.5, 1500});
+  const auto result = driver.execute(test::test_trajectory(6, 1), {});
+  EXPECT_EQ(result.status.code, ErrorCode::connection_failed) << result.status.message;
+  // The program's watchdog stopped the arm when the keep-alive stopped; the driver, back when
+  // the outage ended, confirmed it from RTDE.
+  EXPECT_EQ(fake.watchdog_trips().size(), 1u);
+  EXPECT_FALSE(fake.program_running());
+  EXPECT_FALSE(result.motion_unconfirmed) << result.status.message;
+  const auto writes = fake.register_writes();
+  ASSERT_FALSE(writes.empty());
+  int strokes = 0;
+  for (int k = 0; k < decode_progress(writes.back().value).segments_done; ++k)
+    strokes += plan.segments[static_cast<std::size_t>(k)].stroke >= 0 ? 1 : 0;
+  EXPECT_EQ(static_cast<int>(result.strokes_done.size()), strokes);
+}
+
+TEST(UrDriver, AnOutageLongerThanTheConfirmationSaysTheArmMayStillBeMoving) {
+  FakeUrController fake(FakeUrOptions{.time_scale = 4.0});
+  auto options = options_for(fake);
+  options.reconnect_attempts = 2;
+  options.stop_confirm_timeout = 600ms;
+  UrDriver driver(options);
+  ASSERT_TRUE(driver.connect().ok());
+  const auto plan = build_execution_plan(test::test_trajectory(6, 1), test::test_studio());
+  fake.set_fault(
+      {FaultKind::drop_links, move_index(plan, segment_of_stroke(plan, 1), 3), 0.5, 5000});
+  const auto result = driver.execute(test::test_trajectory(6, 1), {});
+  EXPECT_EQ(result.status.code, ErrorCode::connection_failed) << result.status.message;
+  // Nothing from the controller to go by: the driver must not pretend (the fake's watchdog did
+  // stop it, as a real controller's would).
+  EXPECT_TRUE(result.motion_unconfirmed);
+  EXPECT_EQ(result.status.message.rfind("the arm may still be moving: check the pendant", 0), 0u)
+      << result.status.message;
+  EXPECT_FALSE(fake.program_running());
+}
+
+TEST(UrDriver, TheWatchdogStopsTheArmWithinHalfASecondOfASilentDriver) {
+  // A driver that stops talking mid-job — hung, or its process killed — stops feeding the
+  // keep-alive; the program's watchdog (4 Hz) stops the arm on the controller by itself.
+  FakeUrController fake(FakeUrOptions{.time_scale = 2.0});
+  UrDriver driver(options_for(fake));
+  ASSERT_TRUE(driver.connect().ok());
+  double silent_for_s = -1.0;
+  ExecuteCallbacks cb;
+  cb.on_stroke_done = [&](const StrokeProgress& p) {
+    if (p.stroke != 1) return;
+    const auto silent_since = Clock::now();  // no keep-alive is written while this blocks
+    while (fake.program_running() && seconds_since(silent_since) < 3.0)
+      std::this_thread::sleep_for(5ms);
+    silent_for_s = seconds_since(silent_since);
+  };
+  const auto result = driver.execute(test::test_trajectory(6, 1), cb);
+  ASSERT_GE(silent_for_s, 0.0);
+  EXPECT_LE(silent_for_s, 0.5) << "the arm kept moving without its driver";
+  EXPECT_EQ(fake.watchdog_trips().size(), 1u);
+  EXPECT_FALSE(result.status.ok());
+  EXPECT_FALSE(result.motion_unconfirmed) << result.status.message;
+  EXPECT_NE(fake.input_register(24), 0);  // the keep-alive was being written before
+  std::printf("[figures] watchdog: the arm stopped %.0f ms after the driver fell silent\n",
+              1000 * silent_for_s);
+}
+
+TEST(UrDriver, AStartTimeoutStopsTheProgramWhenItStartsLate) {
+  // A program that compiles for longer than the start timeout starts after the job gave up.
+  FakeUrController fake(FakeUrOptions{.time_scale = 4.0, .compile_ms_per_kb = 40.0});
+  auto options = options_for(fake);
+  options.program_start_timeout = 500ms;
+  options.script.watchdog_hz = 0.0;  // the driver's own watch is under test, not the watchdog
+  UrDriver driver(options);
+  ASSERT_TRUE(driver.connect().ok());
+  const auto trajectory = test::test_trajectory(12, 1);
+  const auto result = driver.execute(trajectory, {});
+  const auto programs = fake.programs();
+  ASSERT_FALSE(programs.empty());
+  ASSERT_GT(programs.front().size() * 40 / 1024, 500u) << "the program compiles too fast";
+  EXPECT_EQ(result.status.code, ErrorCode::controller_error) << result.status.message;
+  EXPECT_NE(result.status.message.find("did not start within"), std::string::npos);
+  EXPECT_FALSE(result.motion_unconfirmed) << result.status.message;
+  std::this_thread::sleep_for(300ms);
+  EXPECT_FALSE(fake.program_running()) << "the late start was left running";
 }
 
 TEST(UrDriver, WrongProtocolVersionIsAClearError) {

@@ -63,6 +63,40 @@ TEST(Rtde, SetupOutputsReplyNamesUnknownField) {
   EXPECT_FALSE(short_list.ok());
 }
 
+TEST(Rtde, SetupInputsIsTheCommaJoinedNamesAsUrsClientSendsThem) {
+  // UR's rtde.py: payload = bytearray(",".join(variables), "utf-8") after the >HB header.
+  const auto bytes = encode_setup_inputs({"input_int_register_24", "input_int_register_25"});
+  const std::string names = "input_int_register_24,input_int_register_25";
+  ASSERT_EQ(bytes.size(), 3 + names.size());
+  EXPECT_EQ(bytes[0] * 256 + bytes[1], static_cast<int>(bytes.size()));
+  EXPECT_EQ(bytes[2], 'I');
+  EXPECT_EQ(std::string(bytes.begin() + 3, bytes.end()), names);
+  const auto req = parse_setup_inputs_request(only_frame(bytes));
+  ASSERT_TRUE(req.ok()) << req.error;
+  EXPECT_EQ(*req.value,
+            (std::vector<std::string>{"input_int_register_24", "input_int_register_25"}));
+}
+
+TEST(Rtde, SetupInputsReplyRefusesAFieldInUseOrUnknown) {
+  const std::vector<std::string> names = {"input_int_register_24"};
+  const auto good =
+      parse_setup_inputs_reply(only_frame(encode_setup_inputs_reply(2, {"INT32"})), names);
+  ASSERT_TRUE(good.ok()) << good.error;
+  EXPECT_EQ(good.value->id, 2);
+  EXPECT_EQ(good.value->types, std::vector<FieldType>{FieldType::int32});
+  const auto in_use =
+      parse_setup_inputs_reply(only_frame(encode_setup_inputs_reply(2, {"IN_USE"})), names);
+  ASSERT_FALSE(in_use.ok());
+  EXPECT_NE(in_use.error.find("another RTDE client already writes"), std::string::npos);
+  const auto unknown =
+      parse_setup_inputs_reply(only_frame(encode_setup_inputs_reply(2, {"NOT_FOUND"})), names);
+  ASSERT_FALSE(unknown.ok());
+  EXPECT_NE(unknown.error.find("input field 'input_int_register_24'"), std::string::npos);
+  // An output reply is not an input reply.
+  EXPECT_FALSE(
+      parse_setup_inputs_reply(only_frame(encode_setup_outputs_reply(2, {"INT32"})), names).ok());
+}
+
 TEST(Rtde, DataPackageRoundTrips) {
   const auto recipe = sample_recipe();
   const std::vector<Value> values = {

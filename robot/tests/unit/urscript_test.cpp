@@ -73,17 +73,57 @@ TEST(UrScript, ResumedProgramLiftsFirstAndStartsAtTheGivenSegment) {
   program.tag = 4;
   program.resume = true;
   const auto ins = testing::parse_urscript(generate_urscript(plan, program));
-  ASSERT_GE(ins.size(), 4u);
-  EXPECT_EQ(ins[1].kind, ScriptInstruction::Kind::write_register);
-  EXPECT_EQ(decode_progress(ins[1].register_value).segments_done, 2);
-  EXPECT_EQ(ins[2].kind, ScriptInstruction::Kind::lift);
-  EXPECT_LT(ins[2].pose[2], 0.0);  // backs off along −tool z: away from the canvas
-  EXPECT_EQ(ins[3].kind,
+  ASSERT_GE(ins.size(), 5u);
+  EXPECT_EQ(ins[1].kind, ScriptInstruction::Kind::watchdog);  // before anything moves
+  EXPECT_EQ(ins[2].kind, ScriptInstruction::Kind::write_register);
+  EXPECT_EQ(decode_progress(ins[2].register_value).segments_done, 2);
+  EXPECT_EQ(ins[3].kind, ScriptInstruction::Kind::lift);
+  EXPECT_LT(ins[3].pose[2], 0.0);  // backs off along −tool z: away from the canvas
+  EXPECT_EQ(ins[4].kind,
             ScriptInstruction::Kind::movej);  // reaches the segment start in free space
   const auto& first = plan.segments[2].waypoints.front().position_mm;
-  EXPECT_LT((Eigen::Vector3d(ins[3].pose[0], ins[3].pose[1], ins[3].pose[2]) * 1000 - first).norm(),
+  EXPECT_LT((Eigen::Vector3d(ins[4].pose[0], ins[4].pose[1], ins[4].pose[2]) * 1000 - first).norm(),
             1e-3);
   EXPECT_THROW((void)generate_urscript(plan, UrProgram{99, 1, false, {}}), std::invalid_argument);
+}
+
+TEST(UrScript, TheProgramGuardsItselfWithAWatchdogOnTheKeepAlive) {
+  const auto plan = build_execution_plan(test::test_trajectory(2, 1), test::test_studio());
+  UrScriptOptions options;
+  options.keepalive_register = 30;
+  options.watchdog_hz = 5.0;
+  const auto ins = testing::parse_urscript(generate_urscript(plan, UrProgram{}, options));
+  ASSERT_GE(ins.size(), 3u);
+  EXPECT_EQ(ins[1].kind, ScriptInstruction::Kind::watchdog);
+  EXPECT_EQ(ins[1].watchdog_input, "input_int_register_30");
+  EXPECT_DOUBLE_EQ(ins[1].watchdog_hz, 5.0);
+  EXPECT_TRUE(ins[1].watchdog_stops);
+  options.watchdog_hz = 0.0;
+  for (const auto& i : testing::parse_urscript(generate_urscript(plan, UrProgram{}, options)))
+    EXPECT_NE(i.kind, ScriptInstruction::Kind::watchdog);
+}
+
+TEST(UrScript, DwellsBecomeSleepsAndSpeedsComeFromThePlan) {
+  auto studio = test::test_studio();
+  studio.dwell_s = 0.4;
+  studio.joint_speed_rad_s = 0.7;
+  const auto plan = build_execution_plan(test::test_trajectory(2, 1), studio);
+  const std::string script = generate_urscript(plan, UrProgram{});
+  const auto ins = testing::parse_urscript(script);
+  int sleeps = 0;
+  for (std::size_t i = 0; i < ins.size(); ++i) {
+    if (ins[i].kind == ScriptInstruction::Kind::movej) {
+      EXPECT_NEAR(ins[i].speed, 0.7, 1e-9);
+    }
+    if (ins[i].kind != ScriptInstruction::Kind::sleep) continue;
+    ++sleeps;
+    EXPECT_NEAR(ins[i].sleep_s, 0.4, 1e-9);
+    ASSERT_GT(i, 0u);
+    EXPECT_EQ(ins[i - 1].blend_m, 0.0);  // a dwell is an exact stop
+  }
+  EXPECT_EQ(sleeps, 1);                                     // the one dip of a one-colour job
+  EXPECT_NE(script.find("a=1.200000"), std::string::npos);  // StudioMoves' tool acceleration
+  EXPECT_NE(script.find("write_output_integer_register(24,"), std::string::npos);
 }
 
 TEST(UrScript, BlendRadiiAreZeroBeforeEveryProgressWrite) {

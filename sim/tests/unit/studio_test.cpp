@@ -8,6 +8,8 @@
 #include <opencv2/imgproc.hpp>
 #include <thread>
 
+#include "easel/robot/execution_plan.hpp"
+#include "easel/sim/studio_layout.hpp"
 #include "test_trajectories.hpp"
 
 namespace easel::sim {
@@ -68,6 +70,27 @@ TEST(Studio, ForceIsZeroOffTheCanvasAndRisesWithPressure) {
   EXPECT_LT(forces[1], forces[2]);
   EXPECT_LT(footprints[0], footprints[1]);
   EXPECT_LT(footprints[1], footprints[2]);
+}
+
+TEST(Studio, ExecutesTheRobotPlanInTheTimeThePlanPredicts) {
+  Studio studio = Studio::from_scene_file(test::default_scene_file());
+  const auto trajectory = test::stroke_grid(400.0, 300.0, 2, 2, 50.0, 1.5, 3);
+  const robot::ExecutionPlan plan = studio.plan(trajectory);
+  // The plan is the robot module's, for the scene's studio as a UR driver would see it.
+  const robot::ExecutionPlan ur = robot::build_execution_plan(
+      trajectory, studio_layout(studio.scene(), studio.arm(), StudioOptions{}.moves));
+  ASSERT_EQ(plan.segments.size(), ur.segments.size());
+  ASSERT_EQ(plan.waypoint_count(), ur.waypoint_count());
+  const ExecutionReport r = studio.execute(trajectory);
+  EXPECT_EQ(r.plan_segments, static_cast<int>(plan.segments.size()));
+  EXPECT_EQ(r.strokes_executed, 4);
+  ASSERT_GT(r.planned_duration_s, 0.0);
+  std::cout << "planned " << r.planned_duration_s << " s, simulated " << r.sim_time_s << " s\n";
+  EXPECT_NEAR(r.sim_time_s / r.planned_duration_s, 1.0, 0.02);
+  // It ends where the plan ends (the tracking of the joint motors, within a millimetre or two).
+  const auto& last = plan.segments.back().waypoints.back();
+  const Eigen::Vector3d end_world = studio.arm().base_pose * (last.position_mm / 1000.0);
+  EXPECT_LT((studio.state().tool_pose.translation() - end_world).norm(), 0.002);
 }
 
 TEST(Studio, PaintsEveryStrokeAlongItsCentreline) {

@@ -103,6 +103,12 @@ struct ExecutionResult {
   Status status;
   std::vector<int> strokes_done;  ///< stroke indices acknowledged by the arm, in order
   int reconnects = 0;             ///< links re-established during the job
+  /// The execution plan's duration as estimated before it ran (robot/motion_profile.hpp); 0 when
+  /// the driver cannot tell.
+  double planned_duration_s = 0.0;
+  /// The job ended (stop, cancel, give-up, error) without the controller confirming that the arm
+  /// is at rest: it may still be moving. status.message says so first.
+  bool motion_unconfirmed = false;
 };
 
 /// Thread use: execute() blocks its caller; pause(), resume(), stop() and state() may be called

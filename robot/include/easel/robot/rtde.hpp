@@ -84,6 +84,9 @@ struct OutputRecipe {
 [[nodiscard]] std::vector<std::uint8_t> encode_get_urcontrol_version();
 [[nodiscard]] std::vector<std::uint8_t> encode_setup_outputs(double frequency_hz,
                                                              const std::vector<std::string>& names);
+/// 'I': the input fields this client will write (UR's rtde.py: the names, comma-separated). The
+/// client then writes them with encode_data_package and the reply's recipe.
+[[nodiscard]] std::vector<std::uint8_t> encode_setup_inputs(const std::vector<std::string>& names);
 [[nodiscard]] std::vector<std::uint8_t> encode_start();
 [[nodiscard]] std::vector<std::uint8_t> encode_pause();
 
@@ -108,6 +111,11 @@ struct ControllerVersion {
 [[nodiscard]] Parsed<OutputRecipe> parse_setup_outputs_reply(const Frame& frame,
                                                              const std::vector<std::string>& names);
 
+/// 'I' reply: as 'O'; a field another client already writes comes back IN_USE, reported as an
+/// error.
+[[nodiscard]] Parsed<OutputRecipe> parse_setup_inputs_reply(const Frame& frame,
+                                                            const std::vector<std::string>& names);
+
 struct TextMessage {
   std::string message;
   std::string source;
@@ -116,7 +124,8 @@ struct TextMessage {
 /// 'M' in protocol version 2: uint8 length + message, uint8 length + source, uint8 warning level.
 [[nodiscard]] Parsed<TextMessage> parse_text_message(const Frame& frame);
 
-/// 'U': recipe id, then the fields in recipe order. The size must match the recipe exactly.
+/// 'U': recipe id, then the fields in recipe order. The size must match the recipe exactly. The
+/// same layout carries a client's input data package (encode_data_package) to the controller.
 [[nodiscard]] Parsed<std::vector<Value>> parse_data_package(const Frame& frame,
                                                             const OutputRecipe& recipe);
 
@@ -125,6 +134,8 @@ struct TextMessage {
 [[nodiscard]] std::vector<std::uint8_t> encode_urcontrol_version(const ControllerVersion& version);
 /// `types` holds the type names to send back, including "NOT_FOUND" for unknown fields.
 [[nodiscard]] std::vector<std::uint8_t> encode_setup_outputs_reply(
+    std::uint8_t recipe_id, const std::vector<std::string>& types);
+[[nodiscard]] std::vector<std::uint8_t> encode_setup_inputs_reply(
     std::uint8_t recipe_id, const std::vector<std::string>& types);
 [[nodiscard]] std::vector<std::uint8_t> encode_text_message(const TextMessage& message);
 [[nodiscard]] std::vector<std::uint8_t> encode_data_package(const OutputRecipe& recipe,
@@ -137,5 +148,6 @@ struct OutputSetupRequest {
   std::vector<std::string> names;
 };
 [[nodiscard]] Parsed<OutputSetupRequest> parse_setup_outputs_request(const Frame& frame);
+[[nodiscard]] Parsed<std::vector<std::string>> parse_setup_inputs_request(const Frame& frame);
 
 }  // namespace easel::robot::rtde

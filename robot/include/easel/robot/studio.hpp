@@ -11,7 +11,25 @@
 
 namespace easel::robot {
 
-struct StudioLayout {
+/// How the arm moves at and between the studio's places. One set of numbers for the simulated and
+/// the real arm: both execute the same ExecutionPlan (execution_plan.hpp), built from these.
+struct StudioMoves {
+  double dip_depth_mm = 15.0;            ///< below the rim
+  double container_clearance_mm = 40.0;  ///< above the rim before and after a dip or wash
+  /// Lift off the canvas along its normal before a free-space move to a pot, cup or pad, and the
+  /// height the brush comes back to before it descends onto the canvas again.
+  double canvas_clearance_mm = 40.0;
+  int wash_repeats = 2;       ///< up-down rinses per wash
+  double dry_press_mm = 5.0;  ///< how far below the pad's surface the tip presses
+  double container_speed_mm_s = 150.0;
+  double dwell_s = 0.25;      ///< held at the bottom of every dip and rinse
+  double dab_dwell_s = 0.05;  ///< a paint motion without length (a dab) holds the brush down
+  double tool_acceleration_mm_s2 = 1200.0;  ///< every linear move (URScript movel a=)
+  double joint_speed_rad_s = 1.05;          ///< the free-space moves (movej v=)
+  double joint_acceleration_rad_s2 = 1.4;   ///< (movej a=)
+};
+
+struct StudioLayout : StudioMoves {
   CanvasCalibration canvas;
   /// The calibrated canvas's size (mm). When known (> 0), a trajectory planned for a larger
   /// canvas, or with canvas points off it, is refused before the arm moves.
@@ -25,14 +43,9 @@ struct StudioLayout {
   std::optional<Eigen::Vector3d> water_mm;
   /// A sponge or cloth the brush is pressed onto after every wash, surface centre (mm). Optional.
   std::optional<Eigen::Vector3d> dry_mm;
-  double dry_press_mm = 5.0;  ///< how far below the pad's surface the tip presses
   /// Brush orientation at pots, water and pad (rotation matrix, base frame). Default: tool z
   /// straight down.
   Eigen::Matrix3d container_axes = Eigen::Vector3d(1.0, -1.0, -1.0).asDiagonal();
-  double dip_depth_mm = 15.0;            ///< below the rim
-  double container_clearance_mm = 40.0;  ///< above the rim before and after a dip or wash
-  int wash_repeats = 2;                  ///< up-down rinses per wash
-  double container_speed_mm_s = 150.0;
 };
 
 }  // namespace easel::robot

@@ -28,8 +28,6 @@ struct StudioConfig {
   double reach_mm = 850.0;
   /// Cap on every planned tool speed (the planner's own speeds are used below it).
   double max_tool_speed_mm_s = 250.0;
-  /// Speed of the free-space (movej) moves between canvas, pots and water.
-  double joint_speed_rad_s = 1.05;
 };
 
 /// Parses and validates. Throws std::invalid_argument naming the field ("canvas.corners_mm.

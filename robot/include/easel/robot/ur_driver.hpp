@@ -16,6 +16,9 @@
 #include "easel/robot/urscript.hpp"
 
 namespace easel::robot {
+namespace detail {
+struct RtdeSample;
+}
 
 struct UrPorts {
   std::uint16_t dashboard = 29999;
@@ -31,6 +34,9 @@ struct UrDriverOptions {
   std::chrono::milliseconds io_timeout{1000};
   /// Time from sending a program until the controller reports it running.
   std::chrono::milliseconds program_start_timeout{3000};
+  /// How long a job's end may take to confirm, from RTDE, that the program stopped (Dashboard
+  /// stop, again on a fresh session, then a halting program) before it says it could not.
+  std::chrono::milliseconds stop_confirm_timeout{3000};
   double rtde_frequency_hz = 125.0;
   /// Reconnection after a lost link: attempts, first wait, doubling up to max_backoff.
   int reconnect_attempts = 6;
@@ -39,7 +45,9 @@ struct UrDriverOptions {
   ExecutionPlanOptions plan;
   UrScriptOptions script;
   /// UR5e reach and joint speed; the tool speed is the painting cap, far below the arm's 1 m/s.
-  Capabilities capabilities{6, 850.0, true, 250.0, 3.14};
+  /// No force sensing: the driver reads the wrench but does not use force_mode, so the brush's
+  /// contact is the planned depth alone.
+  Capabilities capabilities{6, 850.0, false, 250.0, 3.14};
 };
 
 class UrDriver final : public ArmDriver {
@@ -64,14 +72,25 @@ class UrDriver final : public ArmDriver {
   struct Links;
   struct Job;
 
-  void open_links();
-  Status check_robot_ready();
+  detail::RtdeSample open_links();
+  Status resubscribe_rtde();
+  Status check_robot_ready(const detail::RtdeSample& first);
   ExecutionResult run_job(Job& job);
+  /// Takes the progress register's word for the segments done (of this job's program only).
+  void acknowledge(Job& job, std::int32_t progress_register);
+  void keep_alive(Job& job);
   void send_job_program(Job& job, bool resume);
   void follow_requests(Job& job, int runtime_state);
   Status reconnect(Job& job);
   void set_driver_state(DriverState s);
-  void best_effort_stop();
+  /// After a stop, cancel, give-up or error: the controller's word that no program runs, or the
+  /// reason it could not be had ("the arm may still be moving: check the pendant …").
+  /// `watch`: how long to keep watching for a program that starts late (one still compiling reads
+  /// as stopped) and stop that too.
+  Status ensure_arm_stopped(std::chrono::milliseconds watch = std::chrono::milliseconds(0));
+  Status stop_and_confirm();
+  int fresh_runtime_state(std::string& problem);
+  std::string dashboard_stop(bool fresh_session, std::string& problem);
 
   UrDriverOptions options_;
   std::unique_ptr<Links> links_;

@@ -16,14 +16,20 @@
 
 namespace easel::robot {
 
+// Speeds, accelerations, blends and dwells come from the plan (StudioMoves), the same numbers the
+// simulated studio executes.
 struct UrScriptOptions {
-  double tool_acceleration_mm_s2 = 1200.0;
-  double joint_speed_rad_s = 1.05;
-  double joint_acceleration_rad_s2 = 1.4;
   /// On resumption the brush first backs off along its own axis by this much before travelling, so
   /// it never drags across the canvas from wherever the link loss left it.
   double resume_lift_mm = 15.0;
-  int progress_register = 0;  ///< output_int_register_<n>
+  /// output_int_register_<n>: 24–47 are the RTDE clients' (0–23 belong to fieldbus and PLC).
+  int progress_register = 24;
+  /// input_int_register_<n> the driver writes as a keep-alive while a job runs.
+  int keepalive_register = 24;
+  /// The program's watchdog: rtde_set_watchdog(keep-alive, this many Hz, "stop"): the controller
+  /// stops the program, and the arm, when the keep-alive has not changed for 1/f s (PC gone,
+  /// link lost, driver killed). 0 leaves the watchdog out.
+  double watchdog_hz = 4.0;
   std::string program_name = "easel_job";
 };
 

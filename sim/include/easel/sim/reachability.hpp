@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "easel/planning/trajectory.hpp"
+#include "easel/robot/studio.hpp"
 #include "easel/sim/arm.hpp"
 #include "easel/sim/scene.hpp"
 
@@ -18,8 +19,6 @@ struct ReachabilityOptions {
   /// axis_tolerance_rad).
   double position_tolerance_m = 5e-4;
   double axis_tolerance_rad = 0.01;
-  /// How far above a pot's or cup's rim the brush waits before dipping.
-  double container_clearance_mm = 30.0;
 };
 
 struct UnreachablePoint {
@@ -47,8 +46,10 @@ struct ReachabilityReport {
 [[nodiscard]] Eigen::Vector3d container_point(const Eigen::Vector3d& base, const Container& shape,
                                               double depth_into_mm);
 
+/// `moves` says how far above a pot's rim the brush waits before dipping.
 [[nodiscard]] ReachabilityReport check_reachability(const planning::Trajectory& trajectory,
                                                     const Scene& scene, const Arm& arm,
-                                                    const ReachabilityOptions& options = {});
+                                                    const ReachabilityOptions& options = {},
+                                                    const robot::StudioMoves& moves = {});
 
 }  // namespace easel::sim

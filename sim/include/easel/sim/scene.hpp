@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "easel/planning/trajectory.hpp"
+#include "easel/robot/calibration.hpp"
 
 namespace easel::sim {
 
@@ -36,6 +37,8 @@ struct CanvasPlacement {
   double height_mm = 0.0;
   double thickness_mm = 5.0;
 
+  /// The canvas frame in the world (mm): the robot module's one canvas frame and flip.
+  [[nodiscard]] robot::CanvasCalibration frame_mm() const;
   /// A canvas-frame tool point (planning convention, mm) in the world (m).
   [[nodiscard]] Eigen::Vector3d to_world(const planning::ToolPoint& p) const;
   /// A world point (m) in planning's canvas convention (mm, z = height above the surface).

@@ -14,6 +14,8 @@
 #include <vector>
 
 #include "easel/planning/trajectory.hpp"
+#include "easel/robot/execution_plan.hpp"
+#include "easel/robot/studio.hpp"
 #include "easel/sim/arm.hpp"
 #include "easel/sim/model_paint_surface.hpp"
 #include "easel/sim/paint_surface.hpp"
@@ -55,12 +57,7 @@ struct PaintOptions {
   /// Stroke length a full load paints before it runs dry (load falls linearly); the 2D paint
   /// model's default, so both run dry alike.
   double capacity_mm = planning::PaintModelOptions{}.capacity_mm;
-  double dab_opacity = 0.35;   ///< per step, scaled by the load
-  double dip_depth_mm = 20.0;  ///< how deep the tip goes below a pot's or cup's rim
-  double dwell_s = 0.25;       ///< time spent in the pot or cup
-  double dab_dwell_s = 0.05;   ///< time a paint motion without length (a dab) holds the brush down
-  double clearance_mm = 40.0;  ///< lift above the canvas or rims for transfers
-  double transfer_speed_mm_s = 250.0;
+  double dab_opacity = 0.35;    ///< per step, scaled by the load
   ModelSurfaceOptions surface;  ///< the default surface: planning's 2D paint model
 };
 
@@ -68,6 +65,9 @@ struct StudioOptions {
   PhysicsOptions physics;
   BrushOptions brush;
   PaintOptions paint;
+  /// Dip depth, clearances, dwells, accelerations: the numbers a real studio's file gives its UR
+  /// (robot::StudioLayout), so the simulated arm runs the plan the real one would.
+  robot::StudioMoves moves;
   ReachabilityOptions reachability;
   /// IK while tracking: warm-started every step, so no restarts are needed.
   IkOptions tracking_ik = [] {
@@ -116,6 +116,10 @@ struct ExecutionReport {
       0;  ///< paint motions completed with the brush on the canvas for most of their length
   bool stopped = false;
   double sim_time_s = 0.0;
+  /// The plan's duration as a UR controller would run it (robot/motion_profile.hpp), computed
+  /// before it ran: what sim_time_s is compared against.
+  double planned_duration_s = 0.0;
+  int plan_segments = 0;
   double wall_time_s = 0.0;
   long steps = 0;
   std::vector<MotionTrace> motions;  ///< one per trajectory motion, in order
@@ -147,6 +151,12 @@ class Studio {
   Studio& operator=(Studio&&) noexcept;
 
   [[nodiscard]] ReachabilityReport check(const planning::Trajectory& trajectory) const;
+  /// The execution plan execute() runs: the robot module's, built for this scene's layout
+  /// (studio_layout.hpp). Throws std::invalid_argument like robot::build_execution_plan.
+  [[nodiscard]] robot::ExecutionPlan plan(const planning::Trajectory& trajectory) const;
+  /// The plan's duration on a controller that follows robot/motion_profile.hpp's profiles, joint
+  /// moves timed with this arm's inverse kinematics from its present configuration.
+  [[nodiscard]] double estimate_duration_s(const robot::ExecutionPlan& plan) const;
   /// Runs the trajectory to the end (or until stop()). Refuses (std::invalid_argument naming the
   /// unreachable strokes) when the reachability check fails, and when the trajectory's canvas is
   /// larger than the scene's.

@@ -3,7 +3,9 @@
 // and RTDE (protocol v2) on 127.0.0.1 with ephemeral ports. It parses the URScript moves it is
 // sent, executes them in simulated time (straight lines at the commanded speed; pause decelerates
 // in place), records the executed tool path, streams RTDE, honours dashboard commands and injects
-// faults on request.
+// faults on request. Like a real controller it keeps running its program when the PC's links drop,
+// compiles long programs before running them (compile_ms_per_kb) and refuses commands in local
+// control.
 //
 // Simplifications, so tests read correctly: moves start at full speed (no acceleration ramps),
 // blend radii are recorded but not flown (the recorded path goes through every waypoint), movej is
@@ -31,6 +33,8 @@ struct FakeUrOptions {
   /// 0: an ephemeral port. Fixed ports let a restarted fake (a rebooted controller) be found at
   /// the address the driver knows.
   UrPorts ports{0, 0, 0};
+  /// >0: a program compiles this long per KiB (real time) before it runs.
+  double compile_ms_per_kb = 0.0;
 };
 
 enum class FaultKind { none, drop_links, protective_stop, emergency_stop };
@@ -96,6 +100,12 @@ class FakeUrController {
   /// `outage` (what a drop_links fault does when it fires).
   void drop_links(std::chrono::milliseconds outage);
   void set_rtde_behaviour(const RtdeBehaviour& behaviour);
+  /// Local or remote control (e-Series). In local control the secondary interface refuses
+  /// programs, and the Dashboard refuses play/pause/stop; a Dashboard session opened in local
+  /// control keeps refusing after the switch to remote (a new session is needed).
+  void set_remote_control(bool remote);
+  /// A program is loaded (playing, paused) or compiling.
+  [[nodiscard]] bool program_running() const;
   /// Accept connections on every port but never write a byte.
   void set_silent(bool silent);
   /// Puts the tool somewhere, as jogging or freedrive on the pendant would (no program runs).
@@ -109,6 +119,10 @@ class FakeUrController {
   [[nodiscard]] std::vector<std::string> dashboard_commands() const;
   [[nodiscard]] std::vector<std::string> programs() const;
   [[nodiscard]] int fault_count() const;  ///< faults fired so far
+  /// Times (simulated) a program's rtde_set_watchdog stopped or paused it.
+  [[nodiscard]] std::vector<double> watchdog_trips() const;
+  /// The last value an RTDE client wrote to input_int_register_<n>.
+  [[nodiscard]] std::int32_t input_register(int n) const;
   [[nodiscard]] std::string last_script_error() const;
 
  private:
@@ -118,12 +132,25 @@ class FakeUrController {
 
 /// One parsed URScript statement of the subset the driver emits.
 struct ScriptInstruction {
-  enum class Kind { set_tcp, write_register, movel, movej, lift } kind = Kind::movel;
+  enum class Kind {
+    set_tcp,
+    write_register,
+    movel,
+    movej,
+    lift,
+    sleep,
+    stopj,
+    watchdog
+  } kind = Kind::movel;
   std::array<double, 6> pose{};  ///< target (m, axis·angle); for lift the tool-frame offset
   double speed = 0.0;            ///< m/s for movel, rad/s for movej
   double blend_m = 0.0;
   int register_index = 0;
   std::int32_t register_value = 0;
+  double sleep_s = 0.0;
+  std::string watchdog_input;  ///< rtde_set_watchdog: the RTDE input watched
+  double watchdog_hz = 0.0;    ///< the least update frequency
+  bool watchdog_stops = true;  ///< action "stop" (else "pause")
 };
 
 /// Parses a `def name(): … end` program. Throws std::invalid_argument naming the offending line.
