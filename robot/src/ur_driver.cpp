@@ -367,6 +367,20 @@ Status UrDriver::reconnect(Job& job) {
                    " attempts; last error: " + last_error);
 }
 
+std::optional<Status> UrDriver::safety_after_stop() {
+  const auto until = Clock::now() + std::chrono::milliseconds(300);
+  while (Clock::now() < until) {
+    try {
+      const detail::RtdeSample s = links_->rtde.read_sample(options_.io_timeout);
+      last_register_ = s.progress_register;
+      if (auto failure = safety_failure(s.safety_mode)) return failure;
+    } catch (const LinkError&) {
+      return std::nullopt;  // the end is reported as it was seen; finish() confirms the stop
+    }
+  }
+  return std::nullopt;
+}
+
 // The program's watchdog stops the arm when this stops: it is written from the loop that reads
 // the controller, so a driver that hangs, dies or loses the link stops feeding it.
 void UrDriver::keep_alive(Job& job) {
@@ -497,6 +511,8 @@ ExecutionResult UrDriver::run_job(Job& job) {
     if (program_alive(s.runtime_state)) {
       job.seen_running = true;
     } else if (job.seen_running && s.runtime_state == detail::kStopped) {
+      // A safety stop may reach RTDE a few samples after the program's end: name it if it does.
+      if (auto failure = safety_after_stop()) return finish(*failure);
       std::string why = "the controller stopped the program after " + std::to_string(job.acked) +
                         " of " + std::to_string(n) + " segments";
       if (!links_->rtde.last_message().empty())

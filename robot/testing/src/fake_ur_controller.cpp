@@ -62,6 +62,13 @@ struct FakeUrController::Impl {
 
     void send(std::vector<std::uint8_t> data) {
       if (closed || impl.silent || out.size() > 4000) return;
+      // A controller drops an RTDE client that stops reading: here, once its socket buffers are
+      // full and ~1.6 s of packages (at 125 Hz) wait behind them.
+      if (kind == Kind::rtde && streaming && out.size() > 200) {
+        ++impl.rtde_dropped;
+        close();
+        return;
+      }
       out.push_back(std::move(data));
       if (!writing) write_next();
     }
@@ -147,6 +154,11 @@ struct FakeUrController::Impl {
               std::make_shared<Session>(*this, std::move(s), silent ? Session::Kind::silent : kind);
           sessions.push_back(session);
           session->opened_in_remote = remote_control;
+          if (kind == Session::Kind::rtde) {
+            // Small kernel buffers, so a client that stops reading backs up within seconds.
+            boost::system::error_code ignored;
+            session->sock.set_option(asio::socket_base::send_buffer_size(8192), ignored);
+          }
           if (session->kind == Session::Kind::dashboard) {
             session->send_text("Connected: Universal Robots Dashboard Server\n");
           }
@@ -166,6 +178,7 @@ struct FakeUrController::Impl {
         advance_to_now();
         start_compiled_program();
         check_watchdog();
+        apply_lagged_fault();
         stream_rtde();
       }
       schedule_tick();
@@ -341,7 +354,8 @@ struct FakeUrController::Impl {
     if (name == "actual_q")
       return {pos.x() / 1000, pos.y() / 1000, pos.z() / 1000, rotvec.x(), rotvec.y(), rotvec.z()};
     if (name == "actual_TCP_force") return {0, 0, 0, 0, 0, 0};
-    if (name == "runtime_state") return {static_cast<double>(runtime_state)};
+    if (name == "runtime_state")
+      return {static_cast<double>(lagged_runtime ? kPlaying : runtime_state)};
     if (name == "robot_mode") return {7.0};  // RUNNING
     if (name == "safety_mode") return {static_cast<double>(safety_mode)};
     if (name == "safety_status_bits") return {static_cast<double>(1u << (safety_mode - 1))};
@@ -457,6 +471,14 @@ struct FakeUrController::Impl {
     sleep_until = 0.0;
     pc = 0;
     runtime_state = kPlaying;
+  }
+
+  void apply_lagged_fault() {
+    if (lagged_safety_mode == 0 && !lagged_runtime) return;
+    if (Clock::now() < lagged_until) return;
+    if (lagged_safety_mode != 0) safety_mode = lagged_safety_mode;
+    lagged_safety_mode = 0;
+    lagged_runtime = false;
   }
 
   // rtde_set_watchdog: in real time, as on a controller (the keep-alives come in real time).
@@ -621,11 +643,20 @@ struct FakeUrController::Impl {
         refuse_until = Clock::now() + std::chrono::milliseconds(f.outage_ms);
         break;
       case FaultKind::protective_stop:
-        safety_mode = kProtective;
+      case FaultKind::emergency_stop: {
+        const int mode = f.kind == FaultKind::protective_stop ? kProtective : kRobotEstop;
+        if (f.field_lag_ms <= 0) {
+          safety_mode = mode;
+        } else if (f.runtime_first) {
+          lagged_safety_mode = mode;  // the program already stopped above
+          lagged_until = Clock::now() + std::chrono::milliseconds(f.field_lag_ms);
+        } else {
+          safety_mode = mode;  // the arm halted above; RTDE reports the program's end later
+          lagged_runtime = true;
+          lagged_until = Clock::now() + std::chrono::milliseconds(f.field_lag_ms);
+        }
         break;
-      case FaultKind::emergency_stop:
-        safety_mode = kRobotEstop;
-        break;
+      }
       case FaultKind::none:
         break;
     }
@@ -642,6 +673,10 @@ struct FakeUrController::Impl {
   RtdeBehaviour rtde_behaviour;
   bool silent = false;
   bool remote_control = true;
+  int rtde_dropped = 0;
+  int lagged_safety_mode = 0;   ///< a safety mode that reaches RTDE at lagged_until
+  bool lagged_runtime = false;  ///< RTDE reports the halted program as playing until lagged_until
+  Clock::time_point lagged_until{};
   std::string compiling;  ///< a program being compiled, started at compiled_at
   Clock::time_point compiled_at{};
   Clock::time_point refuse_until{};
@@ -761,6 +796,7 @@ EASEL_FAKE_GETTER(std::vector<std::string>, dashboard_commands, commands)
 EASEL_FAKE_GETTER(std::vector<std::string>, programs, scripts)
 EASEL_FAKE_GETTER(int, fault_count, faults_fired)
 EASEL_FAKE_GETTER(std::vector<double>, watchdog_trips, watchdog_trip_times)
+EASEL_FAKE_GETTER(int, rtde_clients_dropped, rtde_dropped)
 EASEL_FAKE_GETTER(std::string, last_script_error, last_script_error)
 #undef EASEL_FAKE_GETTER
 

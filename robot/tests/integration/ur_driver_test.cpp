@@ -364,6 +364,49 @@ TEST(UrDriver, EmergencyStopIsReportedAsSuch) {
   EXPECT_EQ(result.strokes_done, iota_strokes(1));
 }
 
+TEST(UrDriver, AnEmergencyStopIsNamedWhicheverFieldReachesRtdeFirst) {
+  for (const bool runtime_first : {true, false}) {
+    FakeUrController fake(FakeUrOptions{.time_scale = 40.0});
+    UrDriver driver(options_for(fake));
+    ASSERT_TRUE(driver.connect().ok());
+    const auto trajectory = test::test_trajectory(3, 1);
+    const auto plan = build_execution_plan(trajectory, test::test_studio());
+    testing::FaultTrigger fault{FaultKind::emergency_stop,
+                                move_index(plan, segment_of_stroke(plan, 1), 3), 0.2, 0};
+    fault.field_lag_ms = 60;  // several RTDE samples apart
+    fault.runtime_first = runtime_first;
+    fake.set_fault(fault);
+    const auto result = driver.execute(trajectory, {});
+    EXPECT_EQ(result.status.code, ErrorCode::emergency_stop)
+        << (runtime_first ? "program end first: " : "safety mode first: ") << result.status.message;
+    EXPECT_EQ(result.strokes_done, iota_strokes(1));
+    EXPECT_FALSE(result.motion_unconfirmed) << result.status.message;
+    std::this_thread::sleep_for(100ms);
+    EXPECT_FALSE(fake.program_running());
+  }
+}
+
+TEST(UrDriver, AnIdleArmBetweenTwoJobsNeedsNoReconnect) {
+  // A controller drops an RTDE client that stops reading; an idle driver does not read. The next
+  // job subscribes afresh instead of discovering a dead link (a reconnect, a stop, a resend).
+  FakeUrController fake(FakeUrOptions{.time_scale = 40.0});
+  UrDriver driver(options_for(fake));
+  ASSERT_TRUE(driver.connect().ok());
+  const auto first = driver.execute(test::test_trajectory(2, 1), {});
+  ASSERT_TRUE(first.status.ok()) << first.status.message;
+  const auto idle_since = Clock::now();
+  while (fake.rtde_clients_dropped() == 0 && seconds_since(idle_since) < 60.0)
+    std::this_thread::sleep_for(50ms);
+  ASSERT_EQ(fake.rtde_clients_dropped(), 1) << "the idle link was never dropped";
+  const auto second = driver.execute(test::test_trajectory(2, 1), {});
+  ASSERT_TRUE(second.status.ok()) << second.status.message;
+  EXPECT_EQ(second.reconnects, 0);
+  EXPECT_EQ(fake.programs().size(), 2u);  // one program per job, none re-sent
+  std::printf(
+      "[figures] idle link dropped by the controller after %.1f s; next job: %d reconnects\n",
+      seconds_since(idle_since), second.reconnects);
+}
+
 TEST(UrDriver, StopEndsTheJobAndTheProgram) {
   FakeUrController fake(FakeUrOptions{.time_scale = 4.0});
   UrDriver driver(options_for(fake));

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 
 #include "easel/robot/arm_driver.hpp"
@@ -79,6 +80,8 @@ class UrDriver final : public ArmDriver {
   /// Takes the progress register's word for the segments done (of this job's program only).
   void acknowledge(Job& job, std::int32_t progress_register);
   void keep_alive(Job& job);
+  /// After the program stopped on its own: a safety mode that RTDE reports within 300 ms.
+  std::optional<Status> safety_after_stop();
   void send_job_program(Job& job, bool resume);
   void follow_requests(Job& job, int runtime_state);
   Status reconnect(Job& job);

@@ -46,6 +46,10 @@ struct FaultTrigger {
   double fraction = 0.5;
   int outage_ms =
       0;  ///< drop_links: connections are refused (closed on accept) this long afterwards
+  /// protective / emergency stop: the safety mode and the program's end reach RTDE this far apart
+  /// (real ms), in either order; 0: in the same sample.
+  int field_lag_ms = 0;
+  bool runtime_first = false;  ///< the program reads stopped before the safety mode changes
 };
 
 struct RtdeBehaviour {
@@ -119,6 +123,9 @@ class FakeUrController {
   [[nodiscard]] std::vector<std::string> dashboard_commands() const;
   [[nodiscard]] std::vector<std::string> programs() const;
   [[nodiscard]] int fault_count() const;  ///< faults fired so far
+  /// RTDE clients dropped because they stopped reading (their data backed up), as a controller
+  /// does after ~10 s.
+  [[nodiscard]] int rtde_clients_dropped() const;
   /// Times (simulated) a program's rtde_set_watchdog stopped or paused it.
   [[nodiscard]] std::vector<double> watchdog_trips() const;
   /// The last value an RTDE client wrote to input_int_register_<n>.
