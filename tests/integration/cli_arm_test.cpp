@@ -51,7 +51,7 @@ const nlohmann::json& stage(const nlohmann::json& manifest, const std::string& n
 TEST(CliArm, SimulatedStudioPaintsTheSample) {
   easel::testing::ScratchDir tmp;
   const auto out = tmp / "job";
-  // The open-loop plan only: ~700 strokes, about 19 simulated minutes. The feedback rounds through
+  // The open-loop plan only: ~790 strokes, about 26 simulated minutes. The feedback rounds through
   // the arm are covered by the pipeline's unit tests; the full job is measured in docs/sim.md.
   const auto params = tmp / "params.json";
   std::ofstream(params) << R"({"paint": {"rounds": 0}})";
