@@ -1058,6 +1058,20 @@ components:
           type: boolean
         stroke:
           type: integer
+        control_program:
+          description: |
+            The program on the controller that moves the arm: its state (stopped, playing, pausing,
+            paused, resuming, stopping, unknown), whether it guards itself with a watchdog on the
+            driver's keep-alive, and the keep-alive's age in seconds (-1 when none is fed).
+          type: object
+          required: [state, watchdog_armed, keepalive_age_s]
+          properties:
+            state:
+              type: string
+            watchdog_armed:
+              type: boolean
+            keepalive_age_s:
+              type: number
         arm:
           description: The newest `arm` event of any job (as it went out on the stream); null before the first.
           oneOf:

@@ -34,6 +34,25 @@ std::string safety_name(int safety_mode) {
   return detail::safety_mode_info(safety_mode).name;
 }
 
+std::string runtime_name(int runtime_state) {
+  switch (runtime_state) {
+    case detail::kStopping:
+      return "stopping";
+    case detail::kStopped:
+      return "stopped";
+    case detail::kPlaying:
+      return "playing";
+    case detail::kPausing:
+      return "pausing";
+    case detail::kPaused:
+      return "paused";
+    case detail::kResuming:
+      return "resuming";
+    default:
+      return "unknown (" + std::to_string(runtime_state) + ")";
+  }
+}
+
 void apply_sample(const detail::RtdeSample& s, ArmState& state) {
   state.joints_rad.assign(s.q.begin(), s.q.end());
   state.tool_position_mm = Eigen::Vector3d(s.tcp_pose[0], s.tcp_pose[1], s.tcp_pose[2]) * 1000.0;
@@ -41,6 +60,11 @@ void apply_sample(const detail::RtdeSample& s, ArmState& state) {
   state.wrench = s.tcp_force;
   state.controller_time_s = s.timestamp_s;
   state.safety_status = safety_name(s.safety_mode);
+  state.control_program.state = runtime_name(s.runtime_state);
+  if (!program_alive(s.runtime_state)) {
+    state.control_program.watchdog_armed = false;
+    state.control_program.keepalive_age_s = -1.0;
+  }
 }
 
 }  // namespace
@@ -481,6 +505,13 @@ ExecutionResult UrDriver::run_job(Job& job) {
     {
       std::lock_guard lock(state_mutex_);
       apply_sample(s, state_);
+      if (job.program_active && program_alive(s.runtime_state)) {
+        state_.control_program.watchdog_armed = options_.script.watchdog_hz > 0.0;
+        state_.control_program.keepalive_age_s =
+            job.keepalive > 0
+                ? std::chrono::duration<double>(Clock::now() - job.last_keepalive).count()
+                : -1.0;
+      }
       state_.completed_segments = job.acked;
       state_.stroke =
           job.acked < n ? job.plan.segments[static_cast<std::size_t>(job.acked)].stroke : -1;

@@ -194,6 +194,8 @@ robot::ArmState SimArm::state() const {
   } else {
     a.driver_state = robot::DriverState::idle;
   }
+  // The simulated controller runs the plan itself: nothing to guard with a watchdog.
+  a.control_program.state = executing_ ? (paused_ ? "paused" : "playing") : "stopped";
   a.joints_rad.assign(s.joints.data(), s.joints.data() + s.joints.size());
   const Eigen::Isometry3d tool = base.inverse() * s.tool_pose;
   a.tool_position_mm = tool.translation() * 1000.0;

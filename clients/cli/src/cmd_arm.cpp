@@ -63,6 +63,9 @@ nlohmann::json state_json(const std::string& spec, const robot::ArmState& s) {
                                s.tool_rotation_vector.z()};
   j["wrench"] = s.wrench;
   j["controller_time_s"] = s.controller_time_s;
+  j["control_program"] = {{"state", s.control_program.state},
+                          {"watchdog_armed", s.control_program.watchdog_armed},
+                          {"keepalive_age_s", s.control_program.keepalive_age_s}};
   return j;
 }
 
@@ -87,7 +90,13 @@ int run_status(const std::string& spec, bool as_json) {
   if (s.joints_rad.empty()) std::cout << " unknown";
   for (double q : s.joints_rad)
     std::cout << " " << fixed(q, 4);
-  std::cout << "\ncontroller time (s): " << fixed(s.controller_time_s, 3) << std::endl;
+  std::cout << "\ncontroller time (s): " << fixed(s.controller_time_s, 3) << "\n"
+            << "control program: " << s.control_program.state
+            << (s.control_program.watchdog_armed ? ", watchdog armed" : ", no watchdog armed");
+  if (s.control_program.keepalive_age_s >= 0.0)
+    std::cout << ", last keep-alive " << fixed(1000.0 * s.control_program.keepalive_age_s, 0)
+              << " ms ago";
+  std::cout << std::endl;
   return 0;
 }
 

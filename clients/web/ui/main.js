@@ -92,7 +92,12 @@ async function showRobot() {
   try {
     const robot = await api.json('/v1/robot');
     pill.textContent = robot.connected ? `arm: ${robot.driver} (${robot.state})` : robot.driver ? `arm: ${robot.driver}, not connected` : 'no arm · image pipeline only';
-    pill.title = robot.detail || '';
+    const program = robot.control_program;
+    const guard = program
+      ? `\ncontrol program: ${program.state}${program.watchdog_armed ? ', watchdog armed' : ''}` +
+        (program.keepalive_age_s >= 0 ? `, last keep-alive ${Math.round(program.keepalive_age_s * 1000)} ms ago` : '')
+      : '';
+    pill.title = (robot.detail || '') + guard;
     pill.dataset.state = robot.connected ? 'ok' : 'off';
   } catch (e) {
     pill.textContent = 'arm: unknown';

@@ -139,6 +139,28 @@ std::vector<int> iota_strokes(int n) {
   return v;
 }
 
+TEST(UrDriver, StateShowsTheControlProgramItsWatchdogAndTheKeepAliveAge) {
+  FakeUrController fake(FakeUrOptions{.time_scale = 10.0});
+  UrDriver driver(options_for(fake));
+  ASSERT_TRUE(driver.connect().ok());
+  EXPECT_EQ(driver.state().control_program.state, "stopped");
+  EXPECT_FALSE(driver.state().control_program.watchdog_armed);
+  int guarded = 0;
+  double oldest_keepalive_s = 0.0;
+  ExecuteCallbacks cb;
+  cb.on_state = [&](const ArmState& s) {
+    if (s.control_program.state != "playing") return;
+    ++guarded;
+    EXPECT_TRUE(s.control_program.watchdog_armed);
+    EXPECT_GE(s.control_program.keepalive_age_s, 0.0);
+    oldest_keepalive_s = std::max(oldest_keepalive_s, s.control_program.keepalive_age_s);
+  };
+  const auto result = driver.execute(test::test_trajectory(2, 1), cb);
+  ASSERT_TRUE(result.status.ok()) << result.status.message;
+  EXPECT_GT(guarded, 10);
+  EXPECT_LT(oldest_keepalive_s, 0.1);  // fed every 20 ms while it plays
+}
+
 TEST(UrDriver, PaintsThePlannedPathAndReportsEveryStrokeOnce) {
   FakeUrController fake(FakeUrOptions{.time_scale = 40.0});
   UrDriver driver(options_for(fake));

@@ -72,6 +72,17 @@ struct Capabilities {
   double max_footprint_radius_mm = 0.0;
 };
 
+/// The program on the controller that moves the arm, as the driver last saw it.
+struct ControlProgram {
+  /// "stopped", "playing", "pausing", "paused", "resuming", "stopping"; "unknown" before the
+  /// first sample.
+  std::string state = "unknown";
+  /// It stops the arm by itself when the driver's keep-alive stops (UR: rtde_set_watchdog).
+  bool watchdog_armed = false;
+  /// Seconds since this driver last fed the watchdog; −1 when it is not feeding one.
+  double keepalive_age_s = -1.0;
+};
+
 /// A snapshot of the arm, published on every state sample.
 struct ArmState {
   DriverState driver_state = DriverState::disconnected;
@@ -83,9 +94,10 @@ struct ArmState {
   int completed_segments = 0;  ///< program segments the controller has acknowledged
   double controller_time_s = 0.0;
   /// The arm's safety system: "normal", "reduced", "protective_stop", "recovery",
-  /// "safeguard_stop", "system_emergency_stop", "robot_emergency_stop", "violation", "fault";
-  /// empty when the driver does not know.
+  /// "safeguard_stop", "system_emergency_stop", "robot_emergency_stop", "violation", "fault" (and
+  /// the e-Series' other modes, robot/src/ur_safety.cpp); empty when the driver does not know.
   std::string safety_status;
+  ControlProgram control_program;
 };
 
 struct StrokeProgress {
