@@ -448,25 +448,33 @@ def wait_for_strokes(server, job_id, at_least, timeout=120):
     raise Failure("fewer than %d strokes painted after %d s (robot: %s)" % (at_least, timeout, arm))
 
 
-def test_arm_link(scratch):
-    if not FAKE_UR:
-        return "SKIP: no --fake-ur binary given (the CTest test passes easel_fake_ur)"
+def start_fake_arm(scratch):
+    """easel_fake_ur on free ports, and the `--arm` URI with a studio file for it."""
     studio = os.path.join(scratch, "studio.json")
     with open(studio, "w") as f:
         json.dump(ARM_STUDIO, f)
     ports = free_ports(3)
-    fake = FakeUr(scratch, ports)
+    return ports, FakeUr(scratch, ports), "ur://127.0.0.1:%d,%d,%d?studio=%s" % (*ports, studio)
+
+
+def submit_arm_sample(server):
+    """The bundled sample, painted in one round with one brush (59 strokes, docs/dashboard.md)."""
+    params = json.dumps({"paint": {"rounds": 0}, "plan": {"radii_mm": [6.0]},
+                         "colours": {"k": 8}}).encode()
+    status, body = server.submit({"sample": (b"vase", None, None),
+                                  "params": (params, "application/json", None)})
+    check(status == 202, "submitting the arm job: %d %s" % (status, body[:300]))
+    return json.loads(body)["id"]
+
+
+def test_arm_link(scratch):
+    if not FAKE_UR:
+        return "SKIP: no --fake-ur binary given (the CTest test passes easel_fake_ur)"
+    ports, fake, uri = start_fake_arm(scratch)
     server = None
     try:
-        uri = "ur://127.0.0.1:%d,%d,%d?studio=%s" % (*ports, studio)
         server = Server(os.path.join(scratch, "data"), ["--arm", uri])
-        # The bundled sample, painted in one round with one brush (59 strokes, docs/dashboard.md).
-        params = json.dumps({"paint": {"rounds": 0}, "plan": {"radii_mm": [6.0]},
-                             "colours": {"k": 8}}).encode()
-        status, body = server.submit({"sample": (b"vase", None, None),
-                                      "params": (params, "application/json", None)})
-        check(status == 202, "submitting the arm job: %d %s" % (status, body[:300]))
-        job_id = json.loads(body)["id"]
+        job_id = submit_arm_sample(server)
 
         # 1. Every link cut and refused for 400 ms, mid-paint.
         first = wait_for_strokes(server, job_id, 2)
@@ -512,21 +520,11 @@ def test_arm_link(scratch):
 def test_arm_kill9(scratch):
     if not FAKE_UR:
         return "SKIP: no --fake-ur binary given (the CTest test passes easel_fake_ur)"
-    studio = os.path.join(scratch, "studio.json")
-    with open(studio, "w") as f:
-        json.dump(ARM_STUDIO, f)
-    ports = free_ports(3)
-    fake = FakeUr(scratch, ports)
+    _, fake, uri = start_fake_arm(scratch)
     server = None
     try:
-        uri = "ur://127.0.0.1:%d,%d,%d?studio=%s" % (*ports, studio)
         server = Server(os.path.join(scratch, "data"), ["--arm", uri])
-        params = json.dumps({"paint": {"rounds": 0}, "plan": {"radii_mm": [6.0]},
-                             "colours": {"k": 8}}).encode()
-        status, body = server.submit({"sample": (b"vase", None, None),
-                                      "params": (params, "application/json", None)})
-        check(status == 202, "submitting the arm job: %d %s" % (status, body[:300]))
-        wait_for_strokes(server, json.loads(body)["id"], 2)
+        wait_for_strokes(server, submit_arm_sample(server), 2)
         check(fake.command("status")["program_running"], "no program runs mid-paint")
         server.kill9()
         killed_at = time.time()
