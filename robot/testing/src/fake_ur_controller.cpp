@@ -9,12 +9,15 @@
 #include <boost/asio/write.hpp>
 #include <chrono>
 #include <deque>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <numbers>
 #include <thread>
 
 #include "easel/robot/rtde.hpp"
+#include "program_sockets.hpp"
+#include "urscript_interpreter.hpp"
 
 namespace easel::robot::testing {
 
@@ -28,6 +31,12 @@ enum : int { kStopped = 1, kPlaying = 2, kPausing = 3, kPaused = 4 };
 enum : int { kNormal = 1, kProtective = 3, kRobotEstop = 7 };
 constexpr double kSimStep = 0.002;  // s of simulated time per integration step (e-Series: 500 Hz)
 constexpr auto kTick = std::chrono::milliseconds(2);
+// Statements a program may run in one step without blocking before it fails, as a controller's
+// "runtime too much behind".
+constexpr int kStatementBudget = 100000;
+
+using urscript::BuiltinError;
+using urscript::Value;
 
 Eigen::Matrix3d rotation_of(const Eigen::Vector3d& rv) {
   const double angle = rv.norm();
@@ -35,9 +44,26 @@ Eigen::Matrix3d rotation_of(const Eigen::Vector3d& rv) {
   return Eigen::AngleAxisd(angle, rv / angle).toRotationMatrix();
 }
 
+// URScript pose_trans: p_from_to expressed in the frame p_from (position t1 + R1·t2, rotation
+// R1·R2, rotations as axis·angle vectors).
+std::vector<double> pose_trans(const std::vector<double>& from,
+                               const std::vector<double>& from_to) {
+  const Eigen::Vector3d t1(from[0], from[1], from[2]), r1(from[3], from[4], from[5]);
+  const Eigen::Vector3d t2(from_to[0], from_to[1], from_to[2]);
+  const Eigen::Vector3d r2(from_to[3], from_to[4], from_to[5]);
+  const Eigen::Matrix3d rot1 = rotation_of(r1);
+  const Eigen::Vector3d t = t1 + rot1 * t2;
+  Eigen::Vector3d r = r1;  // a pure translation keeps the rotation vector as it was
+  if (r2.norm() >= 1e-12) {
+    const Eigen::AngleAxisd aa(rot1 * rotation_of(r2));
+    r = aa.axis() * aa.angle();
+  }
+  return {t.x(), t.y(), t.z(), r.x(), r.y(), r.z()};
+}
+
 }  // namespace
 
-struct FakeUrController::Impl {
+struct FakeUrController::Impl : urscript::Host {
   struct Session : std::enable_shared_from_this<Session> {
     enum class Kind { dashboard, secondary, rtde, silent };
     Session(Impl& i, tcp::socket s, Kind k) : impl(i), sock(std::move(s)), kind(k) {}
@@ -135,7 +161,7 @@ struct FakeUrController::Impl {
     thread = std::thread([this] { io.run(); });
   }
 
-  ~Impl() {
+  ~Impl() override {
     io.stop();
     if (thread.joinable()) thread.join();
   }
@@ -406,6 +432,10 @@ struct FakeUrController::Impl {
     }
     if (line == "play") {
       if (safety_mode != kNormal || !program_loaded) return "Failed to execute: play";
+      if (runtime_state == kPaused && waiting == Waiting::socket_read &&
+          wait_deadline != Clock::time_point::max()) {
+        wait_deadline += Clock::now() - paused_since;  // a read's timeout stands still in a pause
+      }
       if (runtime_state == kPaused || runtime_state == kPausing) {
         runtime_state = kPlaying;
         pausing = false;
@@ -453,9 +483,9 @@ struct FakeUrController::Impl {
   }
 
   void start_program(const std::string& script) {
-    std::vector<ScriptInstruction> parsed;
+    CompiledScript compiled;
     try {
-      parsed = parse_urscript(script);
+      compiled = compile_urscript(script);
     } catch (const std::invalid_argument& e) {
       last_script_error = e.what();
       return;
@@ -465,11 +495,9 @@ struct FakeUrController::Impl {
       return;
     }
     abort_program();  // a new program replaces the running one, as on the real controller
-    program = std::move(parsed);
+    machine = std::make_unique<urscript::Machine>(compiled.program);
     program_id++;
     program_loaded = true;
-    sleep_until = 0.0;
-    pc = 0;
     runtime_state = kPlaying;
   }
 
@@ -504,13 +532,25 @@ struct FakeUrController::Impl {
   }
 
   void abort_program() {
-    watchdog_register = -1;  // every watchdog ends with its program
-    if (in_move && current_move >= 0) executed.back().completed = false;
-    program_loaded = false;
-    in_move = false;
+    stop_motion();
     pausing = false;
-    speed = 0.0;
+    end_program();
+  }
+
+  // The program's end (its `end`, halt, an error, a stop): its watchdog, sockets and state go.
+  void end_program() {
+    watchdog_register = -1;  // every watchdog ends with its program
+    program_loaded = false;
     runtime_state = kStopped;
+    sockets.close_all();
+    machine.reset();
+    waiting = Waiting::none;
+  }
+
+  void stop_motion() {
+    if (in_move && current_move >= 0) executed.back().completed = false;
+    in_move = false;
+    speed = 0.0;
   }
 
   // ----- simulation (io thread, m held) -----
@@ -525,23 +565,16 @@ struct FakeUrController::Impl {
     }
   }
 
-  void begin_move(const ScriptInstruction& ins) {
+  void begin_move(bool linear, const Eigen::Vector3d& target_mm, const Eigen::Vector3d& target_rv,
+                  double speed_mm_s, double blend_mm) {
     ExecutedMove mv;
     mv.program = program_id;
     mv.index = move_counter++;
+    mv.linear = linear;
     mv.start_mm = pos;
-    Eigen::Vector3d target_rv = rotvec;
-    if (ins.kind == ScriptInstruction::Kind::lift) {
-      mv.target_mm = pos + rotation_of(rotvec) *
-                               Eigen::Vector3d(ins.pose[0], ins.pose[1], ins.pose[2]) * 1000.0;
-      mv.speed_mm_s = ins.speed * 1000.0;
-    } else {
-      mv.target_mm = Eigen::Vector3d(ins.pose[0], ins.pose[1], ins.pose[2]) * 1000.0;
-      target_rv = Eigen::Vector3d(ins.pose[3], ins.pose[4], ins.pose[5]);
-      mv.linear = ins.kind == ScriptInstruction::Kind::movel;
-      mv.speed_mm_s = mv.linear ? ins.speed * 1000.0 : ins.speed * opt.joint_move_mm_per_rad;
-    }
-    mv.blend_mm = ins.blend_m * 1000.0;
+    mv.target_mm = target_mm;
+    mv.speed_mm_s = speed_mm_s;
+    mv.blend_mm = blend_mm;
     executed.push_back(mv);
     current_move = mv.index;
     move_start = mv.start_mm;
@@ -553,47 +586,33 @@ struct FakeUrController::Impl {
     in_move = true;
   }
 
+  // One 2 ms step: the program runs until it blocks (a move it starts blocks it), then the move
+  // in flight advances.
   void step(double dt) {
     sim_t += dt;
+    ++step_count;
     if (!program_loaded || runtime_state == kPaused) return;
-    if (sim_t < sleep_until) return;
-    while (!in_move && pc < program.size()) {
-      const auto& ins = program[pc];
-      if (ins.kind == ScriptInstruction::Kind::watchdog) {
-        const int idx = input_register_index(ins.watchdog_input);
-        watchdog_register = idx;
-        watchdog_period = std::chrono::duration_cast<Clock::duration>(
-            std::chrono::duration<double>(1.0 / ins.watchdog_hz));
-        watchdog_stops = ins.watchdog_stops;
-        watchdog_armed_at = Clock::now();
-        ++pc;
-        continue;
-      }
-      if (ins.kind == ScriptInstruction::Kind::sleep) {
-        sleep_until = sim_t + ins.sleep_s;
-        ++pc;
-        return;
-      }
-      if (ins.kind == ScriptInstruction::Kind::write_register) {
-        registers[static_cast<std::size_t>(ins.register_index)] = ins.register_value;
-        register_log.push_back({program_id, sim_t, ins.register_value});
-        ++pc;
-      } else if (ins.kind == ScriptInstruction::Kind::set_tcp ||
-                 ins.kind == ScriptInstruction::Kind::stopj) {
-        ++pc;  // stopj: the program that replaced the moving one starts at rest
-      } else {
-        begin_move(ins);
-      }
-    }
     if (!in_move) {
       if (pausing) {
         finish_pause();
         return;
       }
-      program_loaded = false;
-      runtime_state = kStopped;
-      return;
+      run_program();
+      if (!in_move) return;  // blocked on something else, or ended
     }
+    fly(dt);
+  }
+
+  void run_program() {
+    try {
+      if (machine->run(*this, kStatementBudget) == urscript::Machine::Status::ended) end_program();
+    } catch (const urscript::ScriptError& e) {
+      last_script_error = e.what();
+      abort_program();
+    }
+  }
+
+  void fly(double dt) {
     if (pausing) {
       speed = std::max(0.0, speed - opt.pause_deceleration_mm_s2 * dt);
     } else {
@@ -613,16 +632,187 @@ struct FakeUrController::Impl {
       rotvec = move_rotvec;
       executed.back().completed = true;
       in_move = false;
-      ++pc;
     }
     if (pausing && speed <= 0.0) finish_pause();
     if (fault.kind != FaultKind::none && current_move == fault.move_index && frac >= fault.fraction)
       fire();
   }
 
+  // ----- the program's built-ins (urscript::Host; io thread, m held) -----
+  std::optional<Value> call(urscript::Builtin fn, std::vector<Value>& a) override {
+    using urscript::Builtin;
+    switch (fn) {
+      case Builtin::set_tcp:
+        (void)a[0].as_pose("pose");
+        (void)a[1].as_string("tcp_name");
+        return Value{};
+      case Builtin::rtde_set_watchdog:
+        set_watchdog(a[0].as_string("variable_name"), a[1].as_number("min_frequency"),
+                     a[2].as_string("action"));
+        return Value{};
+      case Builtin::write_output_integer_register:
+        write_register(a[0], a[1]);
+        return Value{};
+      case Builtin::textmsg:
+        message_log.push_back(urscript::to_text(a[0]) + urscript::to_text(a[1]));
+        return Value{};
+      case Builtin::sleep:
+        if (!(a[0].as_number("t") >= 0.0)) throw BuiltinError("t must be >= 0");
+        waiting = Waiting::sleep;
+        wait_until = sim_t + a[0].number;
+        return std::nullopt;
+      case Builtin::sync:
+        waiting = Waiting::sync;
+        wait_step = step_count;
+        return std::nullopt;
+      case Builtin::stopj:
+      case Builtin::stopl:
+        if (!(a[0].as_number("a") > 0.0)) throw BuiltinError("a must be > 0");
+        if (a.size() > 1 && a[1].type != Value::Type::none) (void)a[1].as_number("aRot");
+        stop_motion();  // at once: a move blocks the program, so none of its moves is flying
+        return Value{};
+      case Builtin::get_actual_tcp_pose:
+        return Value::of_pose(
+            {pos.x() / 1000, pos.y() / 1000, pos.z() / 1000, rotvec.x(), rotvec.y(), rotvec.z()});
+      case Builtin::pose_trans:
+        return Value::of_pose(pose_trans(a[0].as_pose("p_from"), a[1].as_pose("p_from_to")));
+      case Builtin::movel:
+      case Builtin::movej:
+        start_move(fn == Builtin::movel, a);
+        waiting = Waiting::move;
+        return std::nullopt;
+      case Builtin::socket_open:
+        return open_socket(a);
+      case Builtin::socket_read_binary_integer:
+        return read_socket(a);
+      case Builtin::socket_close:
+        sockets.close(a[0].as_string("socket_name"));
+        return Value{};
+    }
+    return Value{};
+  }
+
+  // The blocked built-in's result once it has one.
+  std::optional<Value> poll() override {
+    switch (waiting) {
+      case Waiting::move:
+        if (in_move) return std::nullopt;
+        break;
+      case Waiting::sleep:
+        if (sim_t < wait_until - 1e-9) return std::nullopt;
+        break;
+      case Waiting::sync:
+        if (step_count <= wait_step) return std::nullopt;
+        break;
+      case Waiting::socket_open: {
+        const auto result = sockets.connect_result(wait_socket);
+        if (result == ProgramSockets::Connect::pending) return std::nullopt;
+        waiting = Waiting::none;
+        return Value::of_bool(result == ProgramSockets::Connect::succeeded);
+      }
+      case Waiting::socket_read:
+        return poll_read();
+      case Waiting::none:
+        break;
+    }
+    waiting = Waiting::none;
+    return Value{};
+  }
+
+  void set_watchdog(const std::string& input, double hz, const std::string& action) {
+    const int idx = input_register_index(input);
+    if (idx < 0) {
+      throw BuiltinError("variable_name '" + input +
+                         "': the fake watches input_int_register_0..47 only");
+    }
+    if (!(hz > 0.0)) throw BuiltinError("min_frequency must be > 0");
+    if (action != "stop" && action != "pause" && action != "ignore")
+      throw BuiltinError("action must be \"ignore\", \"pause\" or \"stop\", not \"" + action +
+                         "\"");
+    if (action == "ignore") {
+      watchdog_register = -1;
+      return;
+    }
+    watchdog_register = idx;
+    watchdog_period =
+        std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / hz));
+    watchdog_stops = action == "stop";
+    watchdog_armed_at = Clock::now();
+  }
+
+  void write_register(const Value& address_value, const Value& value_value) {
+    // e-Series: 0–23 for fieldbus and PLC, 24–47 for RTDE clients.
+    const auto address = static_cast<int>(address_value.as_integer("address", 0, 47));
+    const auto value = static_cast<std::int32_t>(
+        value_value.as_integer("value", std::numeric_limits<std::int32_t>::min(),
+                               std::numeric_limits<std::int32_t>::max()));
+    registers[static_cast<std::size_t>(address)] = value;
+    register_log.push_back({program_id, sim_t, value, address});
+  }
+
+  void start_move(bool linear, const std::vector<Value>& a) {
+    const std::string what = linear ? "pose" : "q";
+    if (a[0].type == Value::Type::list)
+      throw BuiltinError(what +
+                         ": joint positions are not supported by the fake, only a pose p[…]");
+    const auto& p = a[0].as_pose(what);
+    (void)a[1].as_number("a");
+    const double v = a[2].as_number("v"), t = a[3].as_number("t"), r = a[4].as_number("r");
+    if (!(t >= 0.0)) throw BuiltinError("t must be >= 0");
+    if (!(r >= 0.0)) throw BuiltinError("r must be >= 0");
+    const Eigen::Vector3d target(p[0] * 1000.0, p[1] * 1000.0, p[2] * 1000.0);
+    double speed_mm_s = (target - pos).norm() / (t > 0.0 ? t : 1.0);
+    if (t <= 0.0) {
+      if (!(v > 0.0)) throw BuiltinError("v must be > 0");
+      speed_mm_s = linear ? v * 1000.0 : v * opt.joint_move_mm_per_rad;
+    }
+    begin_move(linear, target, Eigen::Vector3d(p[3], p[4], p[5]), speed_mm_s, r * 1000.0);
+  }
+
+  std::optional<Value> open_socket(const std::vector<Value>& a) {
+    const std::string& host = a[0].as_string("address");
+    const auto port = static_cast<std::uint16_t>(a[1].as_integer("port", 1, 65535));
+    wait_socket = a[2].as_string("socket_name");
+    if (Clock::now() < refuse_until) {  // the network is down (drop_links)
+      sockets.close(wait_socket);
+      return Value::of_bool(false);
+    }
+    sockets.open(wait_socket, host, port, std::chrono::seconds(2));  // the manual's 2 s
+    waiting = Waiting::socket_open;
+    return std::nullopt;
+  }
+
+  std::optional<Value> read_socket(const std::vector<Value>& a) {
+    wait_count = static_cast<std::size_t>(a[0].as_integer("number", 1, 30));
+    wait_socket = a[1].as_string("socket_name");
+    const double timeout = a[2].as_number("timeout");  // real seconds; <= 0: wait for ever
+    wait_deadline = timeout > 0.0 ? Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                                       std::chrono::duration<double>(timeout))
+                                  : Clock::time_point::max();
+    waiting = Waiting::socket_read;
+    return poll_read();
+  }
+
+  // [n, v1, …, vn], or [0, -1, …, -1] on a timeout or a closed socket (the manual's failure).
+  std::optional<Value> poll_read() {
+    std::vector<std::int32_t> ints;
+    const auto r = sockets.read_ints(wait_socket, wait_count, ints);
+    if (r == ProgramSockets::Read::waiting && Clock::now() < wait_deadline) return std::nullopt;
+    waiting = Waiting::none;
+    std::vector<double> out(wait_count + 1, -1.0);
+    out[0] = 0.0;
+    if (r == ProgramSockets::Read::ready) {
+      out[0] = static_cast<double>(wait_count);
+      for (std::size_t i = 0; i < ints.size(); ++i)
+        out[i + 1] = ints[i];
+    }
+    return Value::of_list(std::move(out));
+  }
+
   void finish_pause() {
     pausing = false;
     runtime_state = kPaused;
+    paused_since = Clock::now();
     if (!pause_events.empty() && pause_events.back().halted_s < 0) {
       pause_events.back().halted_s = sim_t;
       pause_events.back().halted_at_mm = pos;
@@ -640,6 +830,7 @@ struct FakeUrController::Impl {
         for (auto& w : sessions) {
           if (auto s = w.lock()) s->close();
         }
+        sockets.close_all();  // the program's own links go too; it reads [0] from them next
         refuse_until = Clock::now() + std::chrono::milliseconds(f.outage_ms);
         break;
       case FaultKind::protective_stop:
@@ -696,10 +887,20 @@ struct FakeUrController::Impl {
   bool watchdog_stops = true;
   Clock::time_point watchdog_armed_at{};
   std::vector<double> watchdog_trip_times;
-  double sleep_until = 0.0;  ///< a sleep() of the running program holds it until then
 
-  std::vector<ScriptInstruction> program;
-  std::size_t pc = 0;
+  // The running program and what it waits for.
+  enum class Waiting { none, move, sleep, sync, socket_open, socket_read };
+  std::unique_ptr<urscript::Machine> machine;
+  ProgramSockets sockets{io, m};
+  Waiting waiting = Waiting::none;
+  double wait_until = 0.0;  ///< sleep: simulated
+  long long step_count = 0;
+  long long wait_step = 0;  ///< sync: the step it was called in
+  std::string wait_socket;
+  std::size_t wait_count = 0;         ///< socket read: integers
+  Clock::time_point wait_deadline{};  ///< socket read: real time
+  Clock::time_point paused_since{};
+  std::vector<std::string> message_log;
   int program_id = 0;
   bool program_loaded = false;
   bool in_move = false;
@@ -798,6 +999,7 @@ EASEL_FAKE_GETTER(int, fault_count, faults_fired)
 EASEL_FAKE_GETTER(std::vector<double>, watchdog_trips, watchdog_trip_times)
 EASEL_FAKE_GETTER(int, rtde_clients_dropped, rtde_dropped)
 EASEL_FAKE_GETTER(std::string, last_script_error, last_script_error)
+EASEL_FAKE_GETTER(std::vector<std::string>, messages, message_log)
 #undef EASEL_FAKE_GETTER
 
 }  // namespace easel::robot::testing

@@ -6,10 +6,11 @@
 //
 // Prints {"dashboard": D, "secondary": S, "rtde": R} on one line once it listens, then reads
 // commands from stdin, one per line, answering each with one JSON line:
-//   drop MS   close every connection, refuse new ones for MS milliseconds (the program keeps
-//             running, as on a real controller, until its watchdog stops it)
+//   drop MS   close every connection (the program's own sockets too), refuse new ones for MS
+//             milliseconds (the program keeps running, as on a real controller, until its
+//             watchdog stops it or it finds its socket closed)
 //   status    moves received / completed, programs, whether one runs, watchdog trips, faults
-//             fired, simulated time, last script error
+//             fired, simulated time, last script error, textmsg count and the last one
 //   quit      (or end of input) exit
 // Killing it (SIGKILL) and starting it again on the same --ports is a controller reboot.
 
@@ -67,6 +68,7 @@ nlohmann::json status_of(const FakeUrController& fake) {
   const auto moves = fake.moves();
   for (const auto& m : moves)
     completed += m.completed ? 1 : 0;
+  const auto messages = fake.messages();
   return {{"moves", moves.size()},
           {"completed_moves", completed},
           {"programs", fake.programs().size()},
@@ -74,7 +76,9 @@ nlohmann::json status_of(const FakeUrController& fake) {
           {"watchdog_trips", fake.watchdog_trips().size()},
           {"faults", fake.fault_count()},
           {"sim_time_s", fake.sim_time()},
-          {"last_script_error", fake.last_script_error()}};
+          {"last_script_error", fake.last_script_error()},
+          {"messages", messages.size()},
+          {"last_message", messages.empty() ? std::string() : messages.back()}};
 }
 
 }  // namespace

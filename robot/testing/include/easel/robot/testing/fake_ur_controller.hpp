@@ -1,16 +1,44 @@
 #pragma once
 // A fake Universal Robots controller for tests: Dashboard server, secondary interface (URScript in)
-// and RTDE (protocol v2) on 127.0.0.1 with ephemeral ports. It parses the URScript moves it is
-// sent, executes them in simulated time (straight lines at the commanded speed; pause decelerates
-// in place), records the executed tool path, streams RTDE, honours dashboard commands and injects
-// faults on request. Like a real controller it keeps running its program when the PC's links drop,
-// compiles long programs before running them (compile_ms_per_kb) and refuses commands in local
-// control.
+// and RTDE (protocol v2) on 127.0.0.1 with ephemeral ports. It runs the URScript programs it is
+// sent with a small interpreter, in simulated time: moves are flown as straight lines at the
+// commanded speed (pause decelerates in place), the executed tool path is recorded, RTDE streams
+// the state, dashboard commands are honoured and faults injected on request. Like a real
+// controller it keeps running its program when the PC's links drop, compiles long programs before
+// running them (compile_ms_per_kb) and refuses commands in local control.
+//
+// The interpreter (robot/testing/src/urscript_*.cpp) is strict: it compiles a program to a flat op
+// list before running it, and rejects at compile time anything outside the subset (the error names
+// the line: "URScript line N '…': why"):
+//   - one `def name():` … `end` per program; one statement per line; `#` comments, also after code;
+//   - statements: `[local|global] name = expr`, calls, `if`/`elif`/`else`/`end`, `while`/`end`,
+//     `break`, `halt`;
+//   - expressions: numbers, "strings" (no escapes), True/False, variables, p[6 numbers], [lists of
+//     numbers], x[i] (0-based), calls with positional and keyword arguments, and, loosest first,
+//     or, and, not, == !=, < > <= >=, + -, * /, unary - (`and`/`or` evaluate both sides);
+//   - built-ins (the manual's parameters and defaults): set_tcp, rtde_set_watchdog,
+//     write_output_integer_register, textmsg, sleep, sync, stopj, stopl, get_actual_tcp_pose,
+//     pose_trans, movel, movej (a pose target), socket_open, socket_read_binary_integer,
+//     socket_close.
+// Values are numbers (doubles: ints and floats are not told apart), booleans, strings, lists of
+// numbers and poses. A type error at run time (indexing a number, an index out of range, a
+// condition that is not a boolean, …) stops the program with last_script_error set, as does a loop
+// that runs more than 100000 statements in one 2 ms step without blocking ("runtime too much
+// behind"). Moves, sleep, sync and socket_open block the program until they complete, at a later
+// 2 ms step; so does a socket read until its data is there (it returns the manual's [0, -1, …]
+// on a timeout or a closed socket). Socket reads wait in real time (the PC sends in real time):
+// their timeouts are real seconds (standing still while the program is paused: an assumption),
+// all else is simulated time. The secondary interface takes a program to end at its first
+// unindented `end` line.
 //
 // Simplifications, so tests read correctly: moves start at full speed (no acceleration ramps),
 // blend radii are recorded but not flown (the recorded path goes through every waypoint), movej is
-// flown as a straight line at `joint_move_mm_per_rad` × its joint speed, and actual_q is a
-// placeholder (no kinematics).
+// flown as a straight line at `joint_move_mm_per_rad` × its joint speed (a move's t > 0 sets the
+// speed to length / t), stopj/stopl stop at once (a move blocks the program, so nothing of it is
+// moving then), set_tcp is checked but not applied (the pose is the TCP's), actual_q is a
+// placeholder (no kinematics), socket_open connects only to IP literals and "localhost", and a
+// program's sockets close when it ends, is stopped or replaced, and when the links drop (a
+// socket_open during a drop_links outage fails).
 
 #include <Eigen/Core>
 #include <array>
@@ -81,6 +109,7 @@ struct RegisterWrite {
   int program = 0;
   double time_s = 0.0;
   std::int32_t value = 0;
+  int address = 0;  ///< the output integer register written
 };
 
 struct PauseEvent {
@@ -131,36 +160,28 @@ class FakeUrController {
   /// The last value an RTDE client wrote to input_int_register_<n>.
   [[nodiscard]] std::int32_t input_register(int n) const;
   [[nodiscard]] std::string last_script_error() const;
+  /// What the programs' textmsg calls logged (s1 and s2 concatenated), oldest first.
+  [[nodiscard]] std::vector<std::string> messages() const;
 
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
 
-/// One parsed URScript statement of the subset the driver emits.
-struct ScriptInstruction {
-  enum class Kind {
-    set_tcp,
-    write_register,
-    movel,
-    movej,
-    lift,
-    sleep,
-    stopj,
-    watchdog
-  } kind = Kind::movel;
-  std::array<double, 6> pose{};  ///< target (m, axis·angle); for lift the tool-frame offset
-  double speed = 0.0;            ///< m/s for movel, rad/s for movej
-  double blend_m = 0.0;
-  int register_index = 0;
-  std::int32_t register_value = 0;
-  double sleep_s = 0.0;
-  std::string watchdog_input;  ///< rtde_set_watchdog: the RTDE input watched
-  double watchdog_hz = 0.0;    ///< the least update frequency
-  bool watchdog_stops = true;  ///< action "stop" (else "pause")
+struct CompiledProgram;  ///< the interpreter's op list (opaque)
+
+/// A URScript program compiled by the fake's interpreter.
+struct CompiledScript {
+  int line_count = 0;  ///< lines of source text
+  std::string name;    ///< the def's
+  /// Every function call, one per call site in source order (an outer call before the calls in
+  /// its arguments), e.g. "set_tcp", "rtde_set_watchdog", …
+  std::vector<std::string> calls;
+  std::shared_ptr<const CompiledProgram> program;
 };
 
-/// Parses a `def name(): … end` program. Throws std::invalid_argument naming the offending line.
-[[nodiscard]] std::vector<ScriptInstruction> parse_urscript(const std::string& script);
+/// Compiles a `def name(): … end` program of the subset described above. Throws
+/// std::invalid_argument naming the offending line ("URScript line N '…': why").
+[[nodiscard]] CompiledScript compile_urscript(const std::string& script);
 
 }  // namespace easel::robot::testing
