@@ -1,9 +1,18 @@
 # Arm drivers: the robot::ArmDriver interface, canvas/brush calibration and the Universal Robots driver
 # (URScript on the secondary interface, RTDE for state, Dashboard server for play/pause/stop).
 easel_add_module(robot DEPENDS easel::planning Eigen3::Eigen Boost::headers Threads::Threads)
+# The resident control program ships as robot/resources/easel_control.script; the driver sends that
+# file's text, compiled in (a change to it reconfigures).
+set(robot_control_script "${CMAKE_CURRENT_SOURCE_DIR}/resources/easel_control.script")
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${robot_control_script}")
+file(READ "${robot_control_script}" EASEL_CONTROL_SCRIPT)
+configure_file(resources/control_program_text.cpp.in
+               "${CMAKE_CURRENT_BINARY_DIR}/generated/control_program_text.cpp" @ONLY)
+target_sources(easel_robot PRIVATE "${CMAKE_CURRENT_BINARY_DIR}/generated/control_program_text.cpp")
 # Asio 1.74's scheduler trips GCC 12's -Wnull-dereference once inlined at -O3 (a false positive inside
 # Boost). Only the files that instantiate Asio get the exemption.
-set(robot_asio_sources "${CMAKE_CURRENT_SOURCE_DIR}/src/timed_socket.cpp")
+set(robot_asio_sources "${CMAKE_CURRENT_SOURCE_DIR}/src/timed_socket.cpp"
+                       "${CMAKE_CURRENT_SOURCE_DIR}/src/motion_link.cpp")
 set_source_files_properties(${robot_asio_sources} PROPERTIES COMPILE_OPTIONS
                             "-Wno-null-dereference;${EASEL_ASIO_TSAN_OPTIONS}")
 

@@ -18,7 +18,7 @@ std::uint16_t parse_port(const std::string& text, const std::string& uri, const 
   return static_cast<std::uint16_t>(value);
 }
 
-/// "studio=FILE" (the only query key so far); anything else is named.
+/// "studio=FILE" and "motion_port=N"; anything else is named.
 void parse_query(const std::string& query, const std::string& uri, ArmUri& out) {
   std::size_t start = 0;
   while (start <= query.size()) {
@@ -26,14 +26,19 @@ void parse_query(const std::string& query, const std::string& uri, ArmUri& out) 
     const std::string item = query.substr(start, amp - start);
     const std::size_t eq = item.find('=');
     const std::string key = item.substr(0, eq);
-    if (key != "studio") {
+    if (key != "studio" && key != "motion_port") {
       throw std::invalid_argument("arm URI '" + uri + "': unknown query parameter '" + key +
-                                  "' (known: studio=FILE)");
+                                  "' (known: studio=FILE, motion_port=N)");
     }
     if (eq == std::string::npos || eq + 1 == item.size()) {
-      throw std::invalid_argument("arm URI '" + uri + "': studio= needs a file name");
+      throw std::invalid_argument("arm URI '" + uri + "': " + key + "= needs a value");
     }
-    out.studio_file = item.substr(eq + 1);
+    const std::string value = item.substr(eq + 1);
+    if (key == "studio") {
+      out.studio_file = value;
+    } else {
+      out.motion_port = parse_port(value, uri, "motion");
+    }
     start = amp + 1;
   }
 }
@@ -48,8 +53,10 @@ ArmUri parse_arm_uri(const std::string& uri) {
   }
   const std::string prefix = "ur://";
   if (uri.rfind(prefix, 0) != 0) {
-    throw std::invalid_argument("arm URI '" + uri +
-                                "': expected 'ur://host[:dashboard,secondary,rtde][?studio=FILE]'");
+    throw std::invalid_argument(
+        "arm URI '" + uri +
+        "': expected "
+        "'ur://host[:dashboard,secondary,rtde][?studio=FILE&motion_port=N]'");
   }
   out.scheme = "ur";
   std::string rest = uri.substr(prefix.size());
@@ -114,6 +121,7 @@ std::unique_ptr<ArmDriver> make_driver(const std::string& uri, const DriverOptio
   }
   ur.host = parsed.host;
   ur.ports = parsed.ports;
+  if (parsed.motion_port != 0) ur.motion_port = parsed.motion_port;
   return std::make_unique<UrDriver>(std::move(ur));
 }
 

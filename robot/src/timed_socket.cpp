@@ -29,6 +29,18 @@ bool TimedSocket::is_open() const {
   return impl_->socket.is_open();
 }
 
+std::string TimedSocket::local_address() const {
+  boost::system::error_code ec;
+  const auto endpoint = impl_->socket.local_endpoint(ec);
+  return ec ? std::string() : endpoint.address().to_string();
+}
+
+std::string TimedSocket::remote_address() const {
+  boost::system::error_code ec;
+  const auto endpoint = impl_->socket.remote_endpoint(ec);
+  return ec ? std::string() : endpoint.address().to_string();
+}
+
 void TimedSocket::Impl::run(Millis timeout, const char* operation,
                             const std::function<void()>& cancel_extra) {
   io.restart();

@@ -47,6 +47,10 @@ class TimedSocket {
   void shutdown_send();
   void close();
   [[nodiscard]] bool is_open() const;
+  /// This end's address, as the peer sees it (empty when not connected).
+  [[nodiscard]] std::string local_address() const;
+  /// The peer's address (empty when not connected).
+  [[nodiscard]] std::string remote_address() const;
 
  private:
   struct Impl;  // keeps Asio out of every file that only uses the socket

@@ -71,6 +71,9 @@ void apply_sample(const detail::RtdeSample& s, ArmState& state) {
 
 struct UrDriver::Job {
   ExecutionPlan plan;
+  std::vector<MotionMessage> messages;  ///< the running program's stream
+  std::size_t sent = 0;                 ///< messages of it sent so far
+  bool motion_accepted = false;         ///< the program has connected back
   const ExecuteCallbacks* callbacks = nullptr;
   ExecutionResult result;
   int acked = 0;  ///< segments the controller has acknowledged
@@ -96,6 +99,14 @@ UrDriver::UrDriver(UrDriverOptions options)
   if (options_.reconnect_attempts < 0) {
     throw std::invalid_argument("UrDriverOptions.reconnect_attempts must be >= 0");
   }
+  if (options_.script.window_messages < 1 || options_.script.window_messages > 1024) {
+    throw std::invalid_argument("UrDriverOptions.script.window_messages must be in [1, 1024]");
+  }
+  // Every register, the watchdog and the read timeout, checked once here rather than mid-job.
+  UrProgram probe;
+  probe.host = "127.0.0.1";
+  probe.port = 1;
+  (void)control_program(probe, options_.script);
 }
 
 UrDriver::~UrDriver() {
@@ -118,8 +129,12 @@ detail::RtdeSample UrDriver::open_links() {
   links_->rtde.close();
   links_->dashboard.connect(options_.host, options_.ports.dashboard, options_.io_timeout);
   links_->rtde.connect(options_.host, options_.ports.rtde, options_.io_timeout,
-                       options_.rtde_frequency_hz, options_.script.progress_register,
-                       options_.script.keepalive_register);
+                       options_.rtde_frequency_hz, rtde_registers());
+  links_->controller_address = links_->dashboard.remote_address();
+  links_->driver_address = links_->dashboard.local_address();
+  if (!links_->motion.listening()) {
+    links_->motion.listen(links_->driver_address, options_.motion_port);
+  }
   const auto sample = links_->rtde.read_sample(options_.io_timeout);
   last_register_ = sample.progress_register;
   last_runtime_state_ = sample.runtime_state;
@@ -142,8 +157,7 @@ Status UrDriver::resubscribe_rtde() {
   try {
     links_->rtde.close();
     links_->rtde.connect(options_.host, options_.ports.rtde, options_.io_timeout,
-                         options_.rtde_frequency_hz, options_.script.progress_register,
-                         options_.script.keepalive_register);
+                         options_.rtde_frequency_hz, rtde_registers());
     const auto sample = links_->rtde.read_sample(options_.io_timeout);
     last_register_ = sample.progress_register;
     last_runtime_state_ = sample.runtime_state;
@@ -153,6 +167,15 @@ Status UrDriver::resubscribe_rtde() {
     return error(e.code(), e.what());
   }
   return Status::success();
+}
+
+detail::RtdeRegisters UrDriver::rtde_registers() const {
+  return {options_.script.progress_register, options_.script.consumed_register,
+          options_.script.keepalive_register};
+}
+
+std::string UrDriver::motion_endpoint() const {
+  return links_->driver_address + ":" + std::to_string(links_->motion.port());
 }
 
 Status UrDriver::check_robot_ready(const detail::RtdeSample& first) {
@@ -213,6 +236,7 @@ void UrDriver::disconnect() {
   std::lock_guard lock(dashboard_mutex_);
   links_->dashboard.close();
   links_->rtde.close();
+  links_->motion.close();
   links_->connected = false;
   set_driver_state(DriverState::disconnected);
 }
@@ -331,12 +355,74 @@ void UrDriver::send_job_program(Job& job, bool resume) {
   program.tag = tag;
   program.resume = resume;
   program.tip = options_.studio.brush;
-  const std::string script = generate_urscript(job.plan, program, options_.script);
-  detail::send_program(options_.host, options_.ports.secondary, script, options_.io_timeout);
+  program.host = links_->driver_address;
+  program.port = links_->motion.port();
+  job.messages = motion_messages(job.plan, program, options_.script);
+  job.sent = 0;
+  job.motion_accepted = false;
+  links_->motion.close_peer();  // an earlier program's link, if it is still open
+  detail::send_program(options_.host, options_.ports.secondary,
+                       control_program(program, options_.script), options_.io_timeout);
   job.tag = tag;
   job.program_active = true;
   job.seen_running = false;
   job.program_sent = Clock::now();
+}
+
+void UrDriver::feed_motion(Job& job, const detail::RtdeSample& sample) {
+  if (!job.program_active) return;
+  detail::MotionLink& link = links_->motion;
+  try {
+    if (!link.connected()) {
+      if (job.motion_accepted || !link.poll_accept(links_->controller_address)) return;
+      job.motion_accepted = true;
+    }
+    // The consumed count is this program's once the progress register carries its tag (the
+    // program zeroes the count before it writes the tag).
+    const bool ours = decode_progress(sample.progress_register).tag == job.tag;
+    const auto consumed =
+        static_cast<std::size_t>(ours ? std::max(0, sample.consumed_register) : 0);
+    const auto window = static_cast<std::size_t>(options_.script.window_messages);
+    while (job.sent < job.messages.size() && job.sent < consumed + window) {
+      link.send(to_wire(job.messages[job.sent]));
+      ++job.sent;
+    }
+    link.flush();
+  } catch (const LinkError&) {
+    // The program closed its end (it halted, or was stopped): RTDE says which, and the job
+    // loop reports it from there.
+  }
+}
+
+ExecutionResult UrDriver::finish_completed(Job& job) {
+  // The last segment is acknowledged before the program reads its end message and returns.
+  const auto until = Clock::now() + options_.stop_confirm_timeout;
+  while (Clock::now() < until) {
+    try {
+      const detail::RtdeSample s = links_->rtde.read_sample(options_.io_timeout);
+      keep_alive(job);
+      last_runtime_state_ = s.runtime_state;
+      if (!program_alive(s.runtime_state)) {
+        links_->motion.close_peer();
+        job.result.status = Status::success();
+        return job.result;
+      }
+      feed_motion(job, s);
+    } catch (const LinkError&) {
+      break;
+    }
+  }
+  links_->motion.close_peer();
+  const Status stopped = ensure_arm_stopped();
+  if (!stopped.ok()) {
+    job.result.motion_unconfirmed = true;
+    job.result.status = Status{stopped.code, stopped.message + "; all " +
+                                                 std::to_string(job.result.strokes_done.size()) +
+                                                 " strokes are on the canvas"};
+    return job.result;
+  }
+  job.result.status = Status::success();
+  return job.result;
 }
 
 void UrDriver::follow_requests(Job& job, int runtime_state) {
@@ -435,6 +521,7 @@ ExecutionResult UrDriver::run_job(Job& job) {
   auto finish = [&](Status s, std::chrono::milliseconds watch = std::chrono::milliseconds(0)) {
     // Every end but the program's own completion: the arm confirmed at rest, or said not to be.
     if (!s.ok()) {
+      links_->motion.close_peer();
       const Status stopped = ensure_arm_stopped(watch);
       // What the program finished while it was being stopped is on the canvas too.
       if (job.tag > 0) acknowledge(job, last_register_);
@@ -472,6 +559,7 @@ ExecutionResult UrDriver::run_job(Job& job) {
           send_job_program(job, true);
         s = links_->rtde.read_sample(options_.io_timeout);
         keep_alive(job);
+        feed_motion(job, s);
         follow_requests(job, s.runtime_state);
       } catch (const LinkError& e) {
         link_ok = false;
@@ -524,7 +612,7 @@ ExecutionResult UrDriver::run_job(Job& job) {
       snapshot = state_;
     }
     if (job.callbacks->on_state) job.callbacks->on_state(snapshot);
-    if (job.acked == n) return finish(Status::success());
+    if (job.acked == n) return finish_completed(job);
 
     if (auto failure = safety_failure(s.safety_mode)) return finish(*failure);
     if (stop_requested_) continue;  // our own stop: the program ending is expected, not an error
@@ -539,6 +627,8 @@ ExecutionResult UrDriver::run_job(Job& job) {
       continue;
     }
     if (!job.program_active) continue;
+    // Its tag in the progress register: it ran, even if it ended between two samples.
+    if (decode_progress(s.progress_register).tag == job.tag) job.seen_running = true;
     if (program_alive(s.runtime_state)) {
       job.seen_running = true;
     } else if (job.seen_running && s.runtime_state == detail::kStopped) {
@@ -546,6 +636,10 @@ ExecutionResult UrDriver::run_job(Job& job) {
       if (auto failure = safety_after_stop()) return finish(*failure);
       std::string why = "the controller stopped the program after " + std::to_string(job.acked) +
                         " of " + std::to_string(n) + " segments";
+      if (!job.motion_accepted) {
+        why += "; it never connected back to " + motion_endpoint() +
+               " for its moves (can the arm reach that address and port?)";
+      }
       if (!links_->rtde.last_message().empty())
         why += " (last controller message: " + links_->rtde.last_message() + ")";
       return finish(error(ErrorCode::controller_error, why));

@@ -20,23 +20,19 @@ constexpr const char* kHaltProgram = "def easel_halt():\n  stopj(2.0)\nend\n";
 
 // The controller's runtime state, reopening the RTDE stream when it is down; −1 when unreadable.
 int UrDriver::fresh_runtime_state(std::string& problem) {
-  for (int attempt = 0; attempt < 2; ++attempt) {
-    try {
-      if (attempt > 0) {
-        links_->rtde.close();
-        links_->rtde.connect(options_.host, options_.ports.rtde, options_.io_timeout,
-                             options_.rtde_frequency_hz, options_.script.progress_register,
-                             options_.script.keepalive_register);
-      }
-      const detail::RtdeSample s = links_->rtde.read_sample(options_.io_timeout);
-      last_runtime_state_ = s.runtime_state;
-      last_register_ = s.progress_register;
-      return s.runtime_state;
-    } catch (const detail::LinkError& e) {
-      problem = std::string("RTDE: ") + e.what();
-    }
+  try {
+    const detail::RtdeSample s = links_->rtde.read_sample(options_.io_timeout);
+    last_runtime_state_ = s.runtime_state;
+    last_register_ = s.progress_register;
+    return s.runtime_state;
+  } catch (const detail::LinkError& e) {
+    problem = std::string("RTDE: ") + e.what();
   }
-  return -1;
+  if (Status fresh = resubscribe_rtde(); !fresh.ok()) {
+    problem = "RTDE: " + fresh.message;
+    return -1;
+  }
+  return last_runtime_state_;
 }
 
 // One Dashboard `stop`, on a fresh session when asked (a session opened in local mode keeps

@@ -53,15 +53,20 @@ std::string DashboardLink::command_expect(const std::string& line, const std::st
   return reply;
 }
 
-std::vector<std::string> driver_output_recipe(int progress_register) {
-  return {"timestamp",     "actual_TCP_pose",
-          "actual_q",      "actual_TCP_force",
-          "runtime_state", "robot_mode",
-          "safety_mode",   "output_int_register_" + std::to_string(progress_register)};
+std::vector<std::string> driver_output_recipe(const RtdeRegisters& registers) {
+  return {"timestamp",
+          "actual_TCP_pose",
+          "actual_q",
+          "actual_TCP_force",
+          "runtime_state",
+          "robot_mode",
+          "safety_mode",
+          "output_int_register_" + std::to_string(registers.progress),
+          "output_int_register_" + std::to_string(registers.consumed)};
 }
 
 void RtdeLink::connect(const std::string& host, std::uint16_t port, Millis timeout,
-                       double frequency_hz, int progress_register, int keepalive_register) {
+                       double frequency_hz, const RtdeRegisters& registers) {
   buffer_.clear();
   socket_.connect(host, port, timeout);
   try {
@@ -81,7 +86,7 @@ void RtdeLink::connect(const std::string& host, std::uint16_t port, Millis timeo
     if (!version.ok()) throw LinkError(ErrorCode::protocol_error, "RTDE: " + version.error);
     version_ = *version.value;
 
-    const auto names = driver_output_recipe(progress_register);
+    const auto names = driver_output_recipe(registers);
     socket_.write(rtde::encode_setup_outputs(frequency_hz, names), timeout);
     const auto recipe = rtde::parse_setup_outputs_reply(
         await_reply(rtde::PackageType::setup_outputs, timeout), names);
@@ -90,7 +95,7 @@ void RtdeLink::connect(const std::string& host, std::uint16_t port, Millis timeo
     const std::vector<rtde::FieldType> expected = {
         rtde::FieldType::dbl,      rtde::FieldType::vector6d, rtde::FieldType::vector6d,
         rtde::FieldType::vector6d, rtde::FieldType::uint32,   rtde::FieldType::int32,
-        rtde::FieldType::int32,    rtde::FieldType::int32};
+        rtde::FieldType::int32,    rtde::FieldType::int32,    rtde::FieldType::int32};
     if (recipe_.types != expected) {
       throw LinkError(ErrorCode::protocol_error,
                       "RTDE: the output recipe came back with unexpected field types");
@@ -98,7 +103,7 @@ void RtdeLink::connect(const std::string& host, std::uint16_t port, Millis timeo
 
     // The keep-alive the control program's watchdog (rtde_set_watchdog) listens to.
     const std::vector<std::string> inputs = {"input_int_register_" +
-                                             std::to_string(keepalive_register)};
+                                             std::to_string(registers.keepalive)};
     socket_.write(rtde::encode_setup_inputs(inputs), timeout);
     const auto input_recipe = rtde::parse_setup_inputs_reply(
         await_reply(rtde::PackageType::setup_inputs, timeout), inputs);
@@ -185,6 +190,7 @@ RtdeSample RtdeLink::read_sample(Millis timeout) {
     s.robot_mode = to_int(v[5][0]);
     s.safety_mode = to_int(v[6][0]);
     s.progress_register = to_int(v[7][0]);
+    s.consumed_register = to_int(v[8][0]);
     return s;
   }
 }

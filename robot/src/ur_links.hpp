@@ -25,6 +25,9 @@ class DashboardLink {
   std::string command_expect(const std::string& line, const std::string& expected, Millis timeout);
   void close() { socket_.close(); }
   [[nodiscard]] bool is_open() const { return socket_.is_open(); }
+  /// The driver's address on the controller's network, and the controller's.
+  [[nodiscard]] std::string local_address() const { return socket_.local_address(); }
+  [[nodiscard]] std::string remote_address() const { return socket_.remote_address(); }
 
  private:
   TimedSocket socket_;
@@ -40,6 +43,7 @@ struct RtdeSample {
   int robot_mode = 0;
   int safety_mode = 0;
   std::int32_t progress_register = 0;
+  std::int32_t consumed_register = 0;  ///< motion messages the control program has read
 };
 
 /// RTDE runtime_state values (UR RTDE guide).
@@ -66,16 +70,23 @@ enum SafetyMode {
   kFault = 9,
 };
 
+/// The registers the control program and the driver share (UrScriptOptions).
+struct RtdeRegisters {
+  int progress = 24;
+  int consumed = 25;
+  int keepalive = 24;
+};
+
 /// The output recipe the driver subscribes to (names as in the UR RTDE guide).
-[[nodiscard]] std::vector<std::string> driver_output_recipe(int progress_register);
+[[nodiscard]] std::vector<std::string> driver_output_recipe(const RtdeRegisters& registers);
 
 class RtdeLink {
  public:
   RtdeLink() : socket_("RTDE") {}
   /// Connects, negotiates protocol version 2, reads the controller version, sets up the output
-  /// recipe and the keep-alive input (input_int_register_<keepalive_register>), starts the stream.
+  /// recipe and the keep-alive input (input_int_register_<registers.keepalive>), starts the stream.
   void connect(const std::string& host, std::uint16_t port, Millis timeout, double frequency_hz,
-               int progress_register, int keepalive_register);
+               const RtdeRegisters& registers);
   /// Writes the keep-alive input: the job program stops the arm when it stops changing
   /// (rtde_set_watchdog in urscript.cpp).
   void write_keepalive(std::int32_t counter, Millis timeout);

@@ -1,8 +1,11 @@
 #include "easel/robot/urscript.hpp"
 
 #include <Eigen/Geometry>
+#include <cmath>
 #include <cstdio>
 #include <stdexcept>
+
+#include "control_program_text.hpp"
 
 namespace easel::robot {
 namespace {
@@ -13,14 +16,57 @@ std::string number(double v) {
   return buf;
 }
 
-std::string pose_literal(const std::array<double, 6>& p) {
-  std::string s = "p[";
-  for (std::size_t i = 0; i < 6; ++i) {
-    if (i > 0) s.push_back(',');
-    s.append(number(p[i]));
+void replace_all(std::string& text, const std::string& key, const std::string& value) {
+  const std::string token = "{{" + key + "}}";
+  for (auto at = text.find(token); at != std::string::npos; at = text.find(token, at)) {
+    text.replace(at, token.size(), value);
+    at += value.size();
   }
-  s.push_back(']');
-  return s;
+}
+
+// The host lands inside a URScript string literal: only what an address or a name can hold.
+void check_host(const std::string& host) {
+  if (host.empty() || host.size() > 253) {
+    throw std::invalid_argument("control_program: the motion host must be 1–253 characters");
+  }
+  for (const char c : host) {
+    const bool ok = (c >= '0' && c <= '9') || (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') ||
+                    c == '.' || c == '-' || c == ':';
+    if (!ok)
+      throw std::invalid_argument("control_program: the motion host '" + host +
+                                  "' is not an address");
+  }
+}
+
+void check_register(int index, const char* what) {
+  if (index < 24 || index > 47) {
+    throw std::invalid_argument(std::string("UrScriptOptions.") + what +
+                                " must be an RTDE client register, 24..47");
+  }
+}
+
+std::int32_t micro(double v, const char* what) {
+  const double scaled = std::round(v * 1e6);
+  if (!(std::abs(scaled) <= 2147483647.0)) {
+    throw std::invalid_argument(std::string("motion_messages: ") + what + " " + number(v) +
+                                " does not fit the wire (|value| × 1e6 ≤ 2^31)");
+  }
+  return static_cast<std::int32_t>(scaled);
+}
+
+MotionMessage move_message(MotionCommand kind, const std::array<double, 6>& pose, double speed,
+                           double acceleration, double blend_m, double dwell_s,
+                           std::int32_t progress) {
+  MotionMessage m{};
+  m[0] = static_cast<std::int32_t>(kind);
+  for (std::size_t i = 0; i < 6; ++i)
+    m[1 + i] = micro(pose[i], "pose");
+  m[7] = micro(speed, "speed");
+  m[8] = micro(acceleration, "acceleration");
+  m[9] = micro(blend_m, "blend");
+  m[10] = micro(dwell_s, "dwell");
+  m[11] = progress;
+  return m;
 }
 
 }  // namespace
@@ -45,60 +91,92 @@ std::array<double, 6> to_ur_pose(const Eigen::Vector3d& position_mm, const Eigen
   return {m.x(), m.y(), m.z(), rv.x(), rv.y(), rv.z()};
 }
 
-std::string generate_urscript(const ExecutionPlan& plan, const UrProgram& program,
-                              const UrScriptOptions& options) {
+std::string control_program(const UrProgram& program, const UrScriptOptions& options) {
+  check_host(program.host);
+  check_register(options.progress_register, "progress_register");
+  check_register(options.consumed_register, "consumed_register");
+  check_register(options.keepalive_register, "keepalive_register");
+  if (options.progress_register == options.consumed_register) {
+    throw std::invalid_argument("UrScriptOptions: progress and consumed registers must differ");
+  }
+  if (!(options.watchdog_hz > 0.0 && options.watchdog_hz <= 500.0)) {
+    throw std::invalid_argument("UrScriptOptions.watchdog_hz must be in (0, 500]");
+  }
+  if (!(options.motion_read_timeout_s > 0.0 && options.motion_read_timeout_s <= 60.0)) {
+    throw std::invalid_argument("UrScriptOptions.motion_read_timeout_s must be in (0, 60]");
+  }
+  if (program.port == 0) throw std::invalid_argument("control_program: the motion port is 0");
+  const Eigen::Vector3d t = program.tip.offset_mm / 1000.0;
+  std::string s = detail::kControlProgramTemplate;
+  replace_all(s, "TCP", number(t.x()) + "," + number(t.y()) + "," + number(t.z()) + ",0,0,0");
+  replace_all(s, "KEEPALIVE_REGISTER", std::to_string(options.keepalive_register));
+  replace_all(s, "WATCHDOG_HZ", number(options.watchdog_hz));
+  replace_all(s, "CONSUMED_REGISTER", std::to_string(options.consumed_register));
+  replace_all(s, "PROGRESS_REGISTER", std::to_string(options.progress_register));
+  replace_all(s, "START_PROGRESS",
+              std::to_string(encode_progress(program.tag, program.first_segment)));
+  replace_all(s, "HOST", program.host);
+  replace_all(s, "PORT", std::to_string(program.port));
+  replace_all(s, "READ_TIMEOUT_S", number(options.motion_read_timeout_s));
+  return s;
+}
+
+std::vector<MotionMessage> motion_messages(const ExecutionPlan& plan, const UrProgram& program,
+                                           const UrScriptOptions& options) {
   const int n = static_cast<int>(plan.segments.size());
   if (program.first_segment < 0 || program.first_segment > n) {
-    throw std::invalid_argument("generate_urscript: first_segment " +
+    throw std::invalid_argument("motion_messages: first_segment " +
                                 std::to_string(program.first_segment) + " outside [0, " +
                                 std::to_string(n) + "]");
   }
-  const std::string reg = std::to_string(options.progress_register);
-  std::string s;
-  s += "def " + options.program_name + "():\n";
-  const Eigen::Vector3d& t = program.tip.offset_mm;
-  s += "  set_tcp(" + pose_literal({t.x() / 1000.0, t.y() / 1000.0, t.z() / 1000.0, 0, 0, 0}) +
-       ")\n";
-  if (options.watchdog_hz > 0.0) {
-    s += "  rtde_set_watchdog(\"input_int_register_" + std::to_string(options.keepalive_register) +
-         "\", " + number(options.watchdog_hz) + ", \"stop\")\n";
-  }
-  s += "  write_output_integer_register(" + reg + ", " +
-       std::to_string(encode_progress(program.tag, program.first_segment)) + ")\n";
+  std::vector<MotionMessage> out;
   if (program.resume && program.first_segment < n) {
-    s += "  movel(pose_trans(get_actual_tcp_pose(), p[0,0," +
-         number(-options.resume_lift_mm / 1000.0) + ",0,0,0]), a=" +
-         number(plan.segments[static_cast<std::size_t>(program.first_segment)]
-                    .waypoints.front()
-                    .acceleration_mm_s2 /
-                1000.0) +
-         ", v=" + number(0.05) + ")\n";
+    const double a = plan.segments[static_cast<std::size_t>(program.first_segment)]
+                         .waypoints.front()
+                         .acceleration_mm_s2 /
+                     1000.0;
+    out.push_back(move_message(MotionCommand::tool_lift,
+                               {0, 0, -options.resume_lift_mm / 1000.0, 0, 0, 0}, 0.05, a, 0, 0,
+                               0));
   }
   for (int k = program.first_segment; k < n; ++k) {
     const Segment& seg = plan.segments[static_cast<std::size_t>(k)];
-    s += "  # segment " + std::to_string(k) + " " + planning::to_string(seg.kind) +
-         (seg.stroke >= 0 ? " stroke " + std::to_string(seg.stroke) : std::string()) + "\n";
     for (std::size_t i = 0; i < seg.waypoints.size(); ++i) {
       const Waypoint& w = seg.waypoints[i];
       // The arm may start anywhere (first program, or after a link loss): reach the first point in
       // free space rather than along a straight line of unknown length.
-      const bool first_move = k == program.first_segment && i == 0;
-      if (w.joint_move || first_move) {
-        s += "  movej(" + pose_literal(to_ur_pose(w.position_mm, w.axes)) +
-             ", a=" + number(plan.joint_acceleration_rad_s2) +
-             ", v=" + number(plan.joint_speed_rad_s) + ", r=0.000000)\n";
+      const bool joint = w.joint_move || (k == program.first_segment && i == 0);
+      const std::int32_t progress =
+          i + 1 == seg.waypoints.size() ? encode_progress(program.tag, k + 1) : 0;
+      const auto pose = to_ur_pose(w.position_mm, w.axes);
+      if (joint) {
+        out.push_back(move_message(MotionCommand::joint, pose, plan.joint_speed_rad_s,
+                                   plan.joint_acceleration_rad_s2, 0.0, w.dwell_s, progress));
       } else {
-        s += "  movel(" + pose_literal(to_ur_pose(w.position_mm, w.axes)) +
-             ", a=" + number(w.acceleration_mm_s2 / 1000.0) +
-             ", v=" + number(w.speed_mm_s / 1000.0) + ", r=" + number(w.blend_mm / 1000.0) + ")\n";
+        out.push_back(move_message(MotionCommand::linear, pose, w.speed_mm_s / 1000.0,
+                                   w.acceleration_mm_s2 / 1000.0, w.blend_mm / 1000.0, w.dwell_s,
+                                   progress));
       }
-      if (w.dwell_s > 0.0) s += "  sleep(" + number(w.dwell_s) + ")\n";
     }
-    s += "  write_output_integer_register(" + reg + ", " +
-         std::to_string(encode_progress(program.tag, k + 1)) + ")\n";
+    if (seg.waypoints.empty()) {
+      throw std::invalid_argument("motion_messages: segment " + std::to_string(k) +
+                                  " has no waypoints");
+    }
   }
-  s += "end\n";
-  return s;
+  out.push_back(MotionMessage{});  // MotionCommand::end
+  return out;
+}
+
+std::array<std::uint8_t, kMotionMessageBytes> to_wire(const MotionMessage& m) {
+  std::array<std::uint8_t, kMotionMessageBytes> bytes{};
+  for (std::size_t i = 0; i < m.size(); ++i) {
+    const auto u = static_cast<std::uint32_t>(m[i]);
+    bytes[4 * i] = static_cast<std::uint8_t>(u >> 24);
+    bytes[4 * i + 1] = static_cast<std::uint8_t>(u >> 16);
+    bytes[4 * i + 2] = static_cast<std::uint8_t>(u >> 8);
+    bytes[4 * i + 3] = static_cast<std::uint8_t>(u);
+  }
+  return bytes;
 }
 
 }  // namespace easel::robot

@@ -773,7 +773,7 @@ struct FakeUrController::Impl : urscript::Host {
     const std::string& host = a[0].as_string("address");
     const auto port = static_cast<std::uint16_t>(a[1].as_integer("port", 1, 65535));
     wait_socket = a[2].as_string("socket_name");
-    if (Clock::now() < refuse_until) {  // the network is down (drop_links)
+    if (Clock::now() < refuse_until || opt.block_outgoing) {  // network down (drop_links), firewall
       sockets.close(wait_socket);
       return Value::of_bool(false);
     }
@@ -1001,5 +1001,10 @@ EASEL_FAKE_GETTER(int, rtde_clients_dropped, rtde_dropped)
 EASEL_FAKE_GETTER(std::string, last_script_error, last_script_error)
 EASEL_FAKE_GETTER(std::vector<std::string>, messages, message_log)
 #undef EASEL_FAKE_GETTER
+
+std::size_t FakeUrController::max_unread_motion_bytes() const {
+  std::lock_guard lock(impl_->m);
+  return impl_->sockets.max_unread_bytes();
+}
 
 }  // namespace easel::robot::testing

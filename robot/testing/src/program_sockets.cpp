@@ -1,5 +1,6 @@
 #include "program_sockets.hpp"
 
+#include <algorithm>
 #include <array>
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/asio/steady_timer.hpp>
@@ -24,6 +25,7 @@ struct ProgramSockets::Link : std::enable_shared_from_this<Link> {
   bool connected = false;
   bool reading = false;
   std::vector<std::uint8_t> buffer;
+  std::size_t max_unread = 0;  ///< the most bytes received and not yet read by the program
   std::array<std::uint8_t, 4096> chunk{};
 
   void connect(const tcp::endpoint& to, std::chrono::milliseconds timeout) {
@@ -59,6 +61,7 @@ struct ProgramSockets::Link : std::enable_shared_from_this<Link> {
           if (self->state != State::open) return;  // closed here meanwhile
           self->buffer.insert(self->buffer.end(), self->chunk.begin(),
                               self->chunk.begin() + static_cast<std::ptrdiff_t>(n));
+          self->max_unread = std::max(self->max_unread, self->buffer.size());
           if (ec) {
             self->shut(false);  // the peer closed: what it sent stays readable
             return;
@@ -122,12 +125,22 @@ void ProgramSockets::close(const std::string& name) {
   const auto it = links_.find(name);
   if (it == links_.end()) return;
   it->second->shut(true);
+  closed_max_unread_ = std::max(closed_max_unread_, it->second->max_unread);
   links_.erase(it);
 }
 
+std::size_t ProgramSockets::max_unread_bytes() const {
+  std::size_t most = closed_max_unread_;
+  for (const auto& [name, link] : links_)
+    most = std::max(most, link->max_unread);
+  return most;
+}
+
 void ProgramSockets::close_all() {
-  for (auto& [name, link] : links_)
+  for (auto& [name, link] : links_) {
     link->shut(true);
+    closed_max_unread_ = std::max(closed_max_unread_, link->max_unread);
+  }
   links_.clear();
 }
 

@@ -38,12 +38,15 @@ class ProgramSockets {
   Read read_ints(const std::string& name, std::size_t n, std::vector<std::int32_t>& out);
   void close(const std::string& name);
   void close_all();
+  /// The most bytes any socket of the program held received but not yet read.
+  [[nodiscard]] std::size_t max_unread_bytes() const;
 
  private:
   struct Link;
   boost::asio::io_context& io_;
   std::mutex& mutex_;
   std::map<std::string, std::shared_ptr<Link>> links_;
+  std::size_t closed_max_unread_ = 0;  ///< of links closed and forgotten
 };
 
 }  // namespace easel::robot::testing

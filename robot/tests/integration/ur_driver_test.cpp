@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <thread>
@@ -35,6 +36,34 @@ UrDriverOptions options_for(const FakeUrController& fake) {
   o.initial_backoff = 20ms;
   o.max_backoff = 200ms;
   return o;
+}
+
+/// The progress value a control program starts from (its tag and first segment).
+std::int32_t start_progress(const std::string& script) {
+  const std::string call = "write_output_integer_register(24, ";
+  const auto at = script.find(call);
+  return at == std::string::npos ? -1 : std::stoi(script.substr(at + call.size()));
+}
+
+/// The progress the controller last wrote (register 24; 25 counts the messages read).
+Progress last_progress(const FakeUrController& fake) {
+  Progress last;
+  for (const auto& w : fake.register_writes()) {
+    if (w.address == 24) last = decode_progress(w.value);
+  }
+  return last;
+}
+
+/// 1 when the control program stopped the arm because its motion link closed or fell silent.
+std::size_t stopped_itself(const FakeUrController& fake) {
+  for (const auto& m : fake.messages()) {
+    if (m.find("the motion link closed or fell silent") != std::string::npos) return 1;
+  }
+  return 0;
+}
+
+int line_count(const std::string& s) {
+  return static_cast<int>(std::count(s.begin(), s.end(), '\n'));
 }
 
 double seconds_since(Clock::time_point t) {
@@ -196,11 +225,52 @@ TEST(UrDriver, PaintsThePlannedPathAndReportsEveryStrokeOnce) {
   EXPECT_LE(figures.max_footprint_deviation_mm, kTolerance_mm);
   EXPECT_LE(figures.max_waypoint_miss_mm, kTolerance_mm);
   EXPECT_EQ(fake.programs().size(), 1u);
+  EXPECT_EQ(fake.moves().size(), plan.waypoint_count());  // every move streamed, none twice
   std::printf(
       "[figures] happy path: %zu segments, max painted deviation %.4f mm (footprint %.4f mm), max "
       "waypoint miss %.4f mm, %.1f s simulated in %.2f s real\n",
       plan.segments.size(), figures.max_contact_deviation_mm, figures.max_footprint_deviation_mm,
       figures.max_waypoint_miss_mm, fake.sim_time() - sim0, seconds_since(t0));
+}
+
+// The controller compiles what it is sent before it runs it: the program must not grow with the
+// painting. A job of 400 strokes (≈ 4,000 moves, the size of the bundled sample's) is one small
+// program whose moves arrive as messages, a window at a time.
+TEST(UrDriver, ABigJobIsOneSmallProgramFedItsMovesAWindowAtATime) {
+  FakeUrController fake(FakeUrOptions{.time_scale = 400.0});
+  auto options = options_for(fake);
+  options.script.window_messages = 16;
+  UrDriver driver(options);
+  ASSERT_TRUE(driver.connect().ok());
+  const auto trajectory = test::test_trajectory(400, 3);
+  const auto plan = build_execution_plan(trajectory, options.studio);
+  const auto result = driver.execute(trajectory, {});
+  ASSERT_TRUE(result.status.ok()) << result.status.message;
+  EXPECT_EQ(result.strokes_done.size(), 400u);
+  ASSERT_EQ(fake.programs().size(), 1u);
+  EXPECT_LE(line_count(fake.programs().front()), kMaxScriptLines);
+  EXPECT_EQ(fake.moves().size(), plan.waypoint_count());
+  EXPECT_LE(fake.max_unread_motion_bytes(), 16 * kMotionMessageBytes);
+  std::printf(
+      "[figures] big job: %zu moves streamed to a %d-line program, at most %zu bytes "
+      "waiting on the controller\n",
+      fake.moves().size(), line_count(fake.programs().front()), fake.max_unread_motion_bytes());
+}
+
+// A firewall between the arm and the PC: the program cannot connect back for its moves. It halts
+// at once, nothing moves, and the error says where it tried to connect.
+TEST(UrDriver, AProgramThatCannotConnectBackEndsTheJobNamingTheAddress) {
+  FakeUrController fake(FakeUrOptions{.time_scale = 20.0, .block_outgoing = true});
+  UrDriver driver(options_for(fake));
+  ASSERT_TRUE(driver.connect().ok());
+  const auto result = driver.execute(test::test_trajectory(3, 1), {});
+  EXPECT_EQ(result.status.code, ErrorCode::controller_error) << result.status.message;
+  EXPECT_NE(result.status.message.find("never connected back to 127.0.0.1:"), std::string::npos)
+      << result.status.message;
+  EXPECT_FALSE(result.motion_unconfirmed) << result.status.message;
+  EXPECT_TRUE(result.strokes_done.empty());
+  EXPECT_TRUE(fake.moves().empty());
+  EXPECT_FALSE(fake.program_running());
 }
 
 TEST(UrDriver, PauseHoldsMidStrokeWithin100msAndResumeContinues) {
@@ -320,11 +390,14 @@ TEST(UrDriver, DroppedLinkMidStrokeReconnectsAndPaintsEveryStrokeOnce) {
   // one — and repaints it from its start.
   const auto programs = fake.programs();
   ASSERT_EQ(programs.size(), 2u);
-  const auto second = testing::parse_urscript(programs[1]);
-  ASSERT_GE(second.size(), 4u);
-  const int resumed = decode_progress(second[2].register_value).segments_done;
+  const int resumed = decode_progress(start_progress(programs[1])).segments_done;
   EXPECT_GE(resumed, seg);
-  EXPECT_EQ(second[3].kind, testing::ScriptInstruction::Kind::lift);
+  // The second program's first move backs the brush off along its own axis.
+  const auto moves = fake.moves();
+  const auto lift = std::find_if(moves.begin(), moves.end(),
+                                 [](const testing::ExecutedMove& m) { return m.program == 2; });
+  ASSERT_NE(lift, moves.end());
+  EXPECT_NEAR((lift->target_mm - lift->start_mm).norm(), UrScriptOptions{}.resume_lift_mm, 1e-6);
   const auto line =
       contact_polyline(plan.segments[static_cast<std::size_t>(resumed)], studio.canvas);
   double first_point_miss = line.empty() ? 0.0 : 1e9;
@@ -452,7 +525,7 @@ TEST(UrDriver, CancelWhileTheDashboardRefusesStopsTheArmOnAFreshSession) {
   FakeUrController fake(FakeUrOptions{.time_scale = 4.0});
   fake.set_remote_control(false);
   auto options = options_for(fake);
-  options.script.watchdog_hz = 0.0;  // the driver's own stop is under test, not the watchdog
+  options.script.watchdog_hz = 0.05;  // 20 s: the driver's own stop is under test, not the watchdog
   UrDriver driver(options);
   // Connected in local mode (the Dashboard session remembers it), then switched to remote.
   ASSERT_TRUE(driver.connect().ok());
@@ -468,9 +541,7 @@ TEST(UrDriver, CancelWhileTheDashboardRefusesStopsTheArmOnAFreshSession) {
   EXPECT_FALSE(fake.program_running());
   EXPECT_LT(result.strokes_done.size(), 6u);
   // What the record says was painted is what the controller acknowledged: no stroke after.
-  const auto writes = fake.register_writes();
-  ASSERT_FALSE(writes.empty());
-  const int acked = decode_progress(writes.back().value).segments_done;
+  const int acked = last_progress(fake).segments_done;
   const auto plan = build_execution_plan(test::test_trajectory(6, 1), test::test_studio());
   int strokes = 0;
   for (int k = 0; k < acked; ++k)
@@ -494,15 +565,14 @@ TEST(UrDriver, ALinkLostBeyondTheRetryBudgetEndsWithTheArmConfirmedStopped) {
       {FaultKind::drop_links, move_index(plan, segment_of_stroke(plan, 1), 3), 0.5, 1500});
   const auto result = driver.execute(test::test_trajectory(6, 1), {});
   EXPECT_EQ(result.status.code, ErrorCode::connection_failed) << result.status.message;
-  // The program's watchdog stopped the arm when the keep-alive stopped; the driver, back when
-  // the outage ended, confirmed it from RTDE.
-  EXPECT_EQ(fake.watchdog_trips().size(), 1u);
+  // The program stopped the arm by itself — its watchdog when the keep-alive stopped, or its
+  // motion link closing, whichever came first; the driver, back when the outage ended, confirmed
+  // it from RTDE.
+  EXPECT_GE(fake.watchdog_trips().size() + stopped_itself(fake), 1u);
   EXPECT_FALSE(fake.program_running());
   EXPECT_FALSE(result.motion_unconfirmed) << result.status.message;
-  const auto writes = fake.register_writes();
-  ASSERT_FALSE(writes.empty());
   int strokes = 0;
-  for (int k = 0; k < decode_progress(writes.back().value).segments_done; ++k)
+  for (int k = 0; k < last_progress(fake).segments_done; ++k)
     strokes += plan.segments[static_cast<std::size_t>(k)].stroke >= 0 ? 1 : 0;
   EXPECT_EQ(static_cast<int>(result.strokes_done.size()), strokes);
 }
@@ -555,17 +625,17 @@ TEST(UrDriver, TheWatchdogStopsTheArmWithinHalfASecondOfASilentDriver) {
 
 TEST(UrDriver, AStartTimeoutStopsTheProgramWhenItStartsLate) {
   // A program that compiles for longer than the start timeout starts after the job gave up.
-  FakeUrController fake(FakeUrOptions{.time_scale = 4.0, .compile_ms_per_kb = 40.0});
+  FakeUrController fake(FakeUrOptions{.time_scale = 4.0, .compile_ms_per_kb = 400.0});
   auto options = options_for(fake);
   options.program_start_timeout = 500ms;
-  options.script.watchdog_hz = 0.0;  // the driver's own watch is under test, not the watchdog
+  options.script.watchdog_hz = 0.05;  // 20 s: the driver's own watch is under test
   UrDriver driver(options);
   ASSERT_TRUE(driver.connect().ok());
   const auto trajectory = test::test_trajectory(12, 1);
   const auto result = driver.execute(trajectory, {});
   const auto programs = fake.programs();
   ASSERT_FALSE(programs.empty());
-  ASSERT_GT(programs.front().size() * 40 / 1024, 500u) << "the program compiles too fast";
+  ASSERT_GT(programs.front().size() * 400 / 1024, 500u) << "the program compiles too fast";
   EXPECT_EQ(result.status.code, ErrorCode::controller_error) << result.status.message;
   EXPECT_NE(result.status.message.find("did not start within"), std::string::npos);
   EXPECT_FALSE(result.motion_unconfirmed) << result.status.message;

@@ -67,8 +67,12 @@ TEST(ArmUri, StudioQuery) {
   };
   EXPECT_NE(message("ur://h?studi=s.json").find("unknown query parameter 'studi'"),
             std::string::npos);
-  EXPECT_NE(message("ur://h?studio=").find("studio= needs a file name"), std::string::npos);
+  EXPECT_NE(message("ur://h?studio=").find("studio= needs a value"), std::string::npos);
   EXPECT_NE(message("ur://h?studio=a.json&speed=3").find("'speed'"), std::string::npos);
+  // The port the control program connects back to, for a firewall between the arm and the PC.
+  EXPECT_EQ(parse_arm_uri("ur://h?studio=s.json&motion_port=50002").motion_port, 50002);
+  EXPECT_EQ(parse_arm_uri("ur://h").motion_port, 0);
+  EXPECT_NE(message("ur://h?motion_port=70000").find("motion port '70000'"), std::string::npos);
 }
 
 TEST(MakeDriver, StudioFileErrorsNameTheFile) {

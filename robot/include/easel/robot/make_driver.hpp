@@ -27,6 +27,8 @@ struct ArmUri {
   std::string host;
   UrPorts ports;
   std::string studio_file;  ///< from "?studio=…"; empty when not given
+  /// from "?motion_port=…": the port the control program connects back to; 0 when not given
+  std::uint16_t motion_port = 0;
 };
 
 /// Throws std::invalid_argument naming what is wrong with the URI.

@@ -19,7 +19,8 @@
 namespace easel::robot {
 namespace detail {
 struct RtdeSample;
-}
+struct RtdeRegisters;
+}  // namespace detail
 
 struct UrPorts {
   std::uint16_t dashboard = 29999;
@@ -43,6 +44,9 @@ struct UrDriverOptions {
   int reconnect_attempts = 6;
   std::chrono::milliseconds initial_backoff{50};
   std::chrono::milliseconds max_backoff{1000};
+  /// The port the control program connects back to for its motion messages (on the driver's
+  /// address facing the arm); 0 takes a free port. Set one when a firewall sits between them.
+  std::uint16_t motion_port = 0;
   ExecutionPlanOptions plan;
   UrScriptOptions script;
   /// UR5e reach and joint speed; the tool speed is the painting cap, far below the arm's 1 m/s.
@@ -75,6 +79,7 @@ class UrDriver final : public ArmDriver {
 
   detail::RtdeSample open_links();
   Status resubscribe_rtde();
+  [[nodiscard]] detail::RtdeRegisters rtde_registers() const;
   Status check_robot_ready(const detail::RtdeSample& first);
   ExecutionResult run_job(Job& job);
   /// Takes the progress register's word for the segments done (of this job's program only).
@@ -83,6 +88,11 @@ class UrDriver final : public ArmDriver {
   /// After the program stopped on its own: a safety mode that RTDE reports within 300 ms.
   std::optional<Status> safety_after_stop();
   void send_job_program(Job& job, bool resume);
+  /// Sends the control program as many messages as the window allows past what it has read.
+  void feed_motion(Job& job, const detail::RtdeSample& sample);
+  /// The program painted everything: wait for it to end (it reads the end message and returns).
+  ExecutionResult finish_completed(Job& job);
+  [[nodiscard]] std::string motion_endpoint() const;
   void follow_requests(Job& job, int runtime_state);
   Status reconnect(Job& job);
   void set_driver_state(DriverState s);

@@ -63,6 +63,8 @@ struct FakeUrOptions {
   UrPorts ports{0, 0, 0};
   /// >0: a program compiles this long per KiB (real time) before it runs.
   double compile_ms_per_kb = 0.0;
+  /// A firewall between the arm and the PC: a program's socket_open fails.
+  bool block_outgoing = false;
 };
 
 enum class FaultKind { none, drop_links, protective_stop, emergency_stop };
@@ -155,6 +157,9 @@ class FakeUrController {
   /// RTDE clients dropped because they stopped reading (their data backed up), as a controller
   /// does after ~10 s.
   [[nodiscard]] int rtde_clients_dropped() const;
+  /// The most bytes a program's socket held received but not yet read by the program: what the
+  /// controller had to hold of the PC's stream.
+  [[nodiscard]] std::size_t max_unread_motion_bytes() const;
   /// Times (simulated) a program's rtde_set_watchdog stopped or paused it.
   [[nodiscard]] std::vector<double> watchdog_trips() const;
   /// The last value an RTDE client wrote to input_int_register_<n>.
