@@ -148,9 +148,20 @@ detail::RtdeSample UrDriver::open_links() {
 
 Status UrDriver::refresh_state() {
   if (executing_) return Status::success();  // the job loop keeps state() live
-  std::lock_guard lock(dashboard_mutex_);
   if (!links_->connected) return error(ErrorCode::not_connected, "refresh_state: connect() first");
-  return resubscribe_rtde();
+  if (!rtde_stale_) {
+    // The idle reader keeps state() live: two more samples and it shows the controller as it is
+    // now (the first may have waited in the socket).
+    const auto before = samples_read_.load();
+    const auto until = std::chrono::steady_clock::now() + options_.io_timeout;
+    while (samples_read_ < before + 2 && !rtde_stale_ && std::chrono::steady_clock::now() < until)
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    if (samples_read_ >= before + 2) return Status::success();
+  }
+  std::lock_guard lock(rtde_mutex_);
+  Status fresh = resubscribe_rtde();
+  if (fresh.ok()) rtde_stale_ = false;
+  return fresh;
 }
 
 Status UrDriver::resubscribe_rtde() {
@@ -158,15 +169,19 @@ Status UrDriver::resubscribe_rtde() {
     links_->rtde.close();
     links_->rtde.connect(options_.host, options_.ports.rtde, options_.io_timeout,
                          options_.rtde_frequency_hz, rtde_registers());
-    const auto sample = links_->rtde.read_sample(options_.io_timeout);
-    last_register_ = sample.progress_register;
-    last_runtime_state_ = sample.runtime_state;
-    std::lock_guard state_lock(state_mutex_);
-    apply_sample(sample, state_);
+    record_sample(links_->rtde.read_sample(options_.io_timeout));
   } catch (const LinkError& e) {
     return error(e.code(), e.what());
   }
   return Status::success();
+}
+
+void UrDriver::record_sample(const detail::RtdeSample& sample) {
+  ++samples_read_;
+  last_register_ = sample.progress_register;
+  last_runtime_state_ = sample.runtime_state;
+  std::lock_guard state_lock(state_mutex_);
+  apply_sample(sample, state_);
 }
 
 detail::RtdeRegisters UrDriver::rtde_registers() const {
@@ -207,6 +222,7 @@ Status UrDriver::check_robot_ready(const detail::RtdeSample& first) {
 
 Status UrDriver::connect() {
   if (executing_) return error(ErrorCode::controller_error, "connect: a job is running");
+  stop_idle_reader();
   std::lock_guard lock(dashboard_mutex_);
   try {
     const detail::RtdeSample first = open_links();
@@ -225,6 +241,7 @@ Status UrDriver::connect() {
     return error(e.code(), e.what());
   }
   set_driver_state(DriverState::idle);
+  start_idle_reader();
   return Status::success();
 }
 
@@ -233,6 +250,7 @@ void UrDriver::disconnect() {
   // execute() notices the stop within one RTDE sample; wait for it so the links are ours to close.
   for (int i = 0; i < 500 && executing_; ++i)
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  stop_idle_reader();
   std::lock_guard lock(dashboard_mutex_);
   links_->dashboard.close();
   links_->rtde.close();
@@ -325,20 +343,20 @@ ExecutionResult UrDriver::execute(const planning::Trajectory& trajectory,
     refused.status = error(ErrorCode::invalid_goal, e.what());
     return refused;
   }
-  // The stream was not read while the arm stood idle: old samples wait in the socket, and a
-  // controller drops an RTDE client that stops reading (~10 s). A fresh subscription before the
-  // job, so it neither starts from stale state nor with a reconnect.
-  {
-    std::lock_guard lock(dashboard_mutex_);
+  // The idle reader hands the stream over between two samples; only a stream it lost is reopened.
+  std::unique_lock rtde_lock(rtde_mutex_);
+  if (rtde_stale_) {
     if (Status fresh = resubscribe_rtde(); !fresh.ok()) {
       executing_ = false;
       refused.status =
           error(fresh.code, "execute: the RTDE stream could not be reopened: " + fresh.message);
       return refused;
     }
+    rtde_stale_ = false;
   }
   set_driver_state(DriverState::executing);
   ExecutionResult result = run_job(job);
+  rtde_lock.unlock();
   executing_ = false;
   set_driver_state(result.status.ok() || result.status.code == ErrorCode::preempted
                        ? DriverState::idle

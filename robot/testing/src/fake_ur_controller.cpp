@@ -181,6 +181,7 @@ struct FakeUrController::Impl : urscript::Host {
           sessions.push_back(session);
           session->opened_in_remote = remote_control;
           if (kind == Session::Kind::rtde) {
+            ++rtde_accepted;
             // Small kernel buffers, so a client that stops reading backs up within seconds.
             boost::system::error_code ignored;
             session->sock.set_option(asio::socket_base::send_buffer_size(8192), ignored);
@@ -865,6 +866,7 @@ struct FakeUrController::Impl : urscript::Host {
   bool silent = false;
   bool remote_control = true;
   int rtde_dropped = 0;
+  int rtde_accepted = 0;
   int lagged_safety_mode = 0;   ///< a safety mode that reaches RTDE at lagged_until
   bool lagged_runtime = false;  ///< RTDE reports the halted program as playing until lagged_until
   Clock::time_point lagged_until{};
@@ -998,6 +1000,7 @@ EASEL_FAKE_GETTER(std::vector<std::string>, programs, scripts)
 EASEL_FAKE_GETTER(int, fault_count, faults_fired)
 EASEL_FAKE_GETTER(std::vector<double>, watchdog_trips, watchdog_trip_times)
 EASEL_FAKE_GETTER(int, rtde_clients_dropped, rtde_dropped)
+EASEL_FAKE_GETTER(int, rtde_connections, rtde_accepted)
 EASEL_FAKE_GETTER(std::string, last_script_error, last_script_error)
 EASEL_FAKE_GETTER(std::vector<std::string>, messages, message_log)
 #undef EASEL_FAKE_GETTER

@@ -482,24 +482,32 @@ TEST(UrDriver, AnEmergencyStopIsNamedWhicheverFieldReachesRtdeFirst) {
 }
 
 TEST(UrDriver, AnIdleArmBetweenTwoJobsNeedsNoReconnect) {
-  // A controller drops an RTDE client that stops reading; an idle driver does not read. The next
-  // job subscribes afresh instead of discovering a dead link (a reconnect, a stop, a resend).
-  FakeUrController fake(FakeUrOptions{.time_scale = 40.0});
+  // A controller drops an RTDE client that stops reading (the fake: once ~200 packages back up).
+  // The driver reads from connect to disconnect, so a minute of idle controller time (3 s real at
+  // time_scale 20) between two jobs costs no reconnect, no new subscription and no resend.
+  FakeUrController fake(FakeUrOptions{.time_scale = 20.0});
   UrDriver driver(options_for(fake));
   ASSERT_TRUE(driver.connect().ok());
   const auto first = driver.execute(test::test_trajectory(2, 1), {});
   ASSERT_TRUE(first.status.ok()) << first.status.message;
-  const auto idle_since = Clock::now();
-  while (fake.rtde_clients_dropped() == 0 && seconds_since(idle_since) < 60.0)
-    std::this_thread::sleep_for(50ms);
-  ASSERT_EQ(fake.rtde_clients_dropped(), 1) << "the idle link was never dropped";
+  const double idle_from = fake.sim_time();
+  const double controller_time_before = driver.state().controller_time_s;
+  std::this_thread::sleep_for(3s);
+  const double idle_s = fake.sim_time() - idle_from;
+  EXPECT_GE(idle_s, 55.0);
+  // The state kept up with the controller while nothing ran.
+  EXPECT_GT(driver.state().controller_time_s, controller_time_before + 0.9 * idle_s);
+  EXPECT_TRUE(driver.refresh_state().ok());
   const auto second = driver.execute(test::test_trajectory(2, 1), {});
   ASSERT_TRUE(second.status.ok()) << second.status.message;
   EXPECT_EQ(second.reconnects, 0);
+  EXPECT_EQ(fake.rtde_clients_dropped(), 0);
+  EXPECT_EQ(fake.rtde_connections(), 1);  // one subscription from connect to the end
   EXPECT_EQ(fake.programs().size(), 2u);  // one program per job, none re-sent
   std::printf(
-      "[figures] idle link dropped by the controller after %.1f s; next job: %d reconnects\n",
-      seconds_since(idle_since), second.reconnects);
+      "[figures] idle %.0f s of controller time between two jobs: %d reconnects, %d RTDE "
+      "subscriptions, %d dropped\n",
+      idle_s, second.reconnects, fake.rtde_connections(), fake.rtde_clients_dropped());
 }
 
 TEST(UrDriver, StopEndsTheJobAndTheProgram) {

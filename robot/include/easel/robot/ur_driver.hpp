@@ -10,6 +10,7 @@
 #include <mutex>
 #include <optional>
 #include <string>
+#include <thread>
 
 #include "easel/robot/arm_driver.hpp"
 #include "easel/robot/execution_plan.hpp"
@@ -69,8 +70,8 @@ class UrDriver final : public ArmDriver {
   Status resume() override;
   Status stop() override;
   [[nodiscard]] ArmState state() const override;
-  /// Reopens the RTDE stream (an idle stream may hold old samples, or have been dropped by the
-  /// controller) and takes one sample: tool pose, joints, safety.
+  /// The RTDE stream is read from connect() to disconnect() (between jobs by the driver's own
+  /// reader), so state() is live; this reopens the stream only when that reader lost it.
   Status refresh_state() override;
 
  private:
@@ -96,6 +97,13 @@ class UrDriver final : public ArmDriver {
   void follow_requests(Job& job, int runtime_state);
   Status reconnect(Job& job);
   void set_driver_state(DriverState s);
+  /// Between jobs: reads every RTDE sample into state() (a controller drops a client that stops
+  /// reading), reopening the stream when it is lost. Stops while a job reads it.
+  void idle_read_loop();
+  void start_idle_reader();
+  /// Takes a sample into state() and the last runtime state and register.
+  void record_sample(const detail::RtdeSample& sample);
+  void stop_idle_reader();
   /// After a stop, cancel, give-up or error: the controller's word that no program runs, or the
   /// reason it could not be had ("the arm may still be moving: check the pendant …").
   /// `watch`: how long to keep watching for a program that starts late (one still compiling reads
@@ -110,6 +118,12 @@ class UrDriver final : public ArmDriver {
   mutable std::mutex
       dashboard_mutex_;  ///< guards the dashboard link (pause/resume/stop come from other threads)
   mutable std::mutex state_mutex_;
+  std::mutex rtde_mutex_;  ///< one reader of the RTDE stream at a time: the idle reader or a job
+  std::thread idle_reader_;
+  std::atomic<bool> idle_reader_stop_{false};
+  std::atomic<bool> rtde_stale_{false};
+  std::atomic<std::uint64_t> samples_read_{
+      0};  ///< the idle reader lost the stream and has not reopened it
   ArmState state_;
   std::atomic<bool> executing_{false};
   std::atomic<bool> pause_requested_{false};

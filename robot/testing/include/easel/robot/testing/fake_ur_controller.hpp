@@ -157,6 +157,8 @@ class FakeUrController {
   /// RTDE clients dropped because they stopped reading (their data backed up), as a controller
   /// does after ~10 s.
   [[nodiscard]] int rtde_clients_dropped() const;
+  /// RTDE connections accepted so far (every subscription is one).
+  [[nodiscard]] int rtde_connections() const;
   /// The most bytes a program's socket held received but not yet read by the program: what the
   /// controller had to hold of the PC's stream.
   [[nodiscard]] std::size_t max_unread_motion_bytes() const;
