@@ -886,6 +886,12 @@ components:
           format: date-time
         error:
           type: string
+        alarm:
+          type: string
+          description: >-
+            Present when the job ended without the arm's controller confirming the arm at rest
+            ("the arm may still be moving: check the pendant …"): a person must check the arm.
+            The job's state is then failed, never cancelled.
         artifacts:
           type: array
           items:
@@ -978,6 +984,9 @@ components:
             - $ref: "#/components/schemas/DriverState"
         error:
           type: string
+        alarm:
+          type: string
+          description: "`job` events: as Job.alarm."
         bytes:
           type: integer
         width:

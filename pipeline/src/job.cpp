@@ -296,6 +296,10 @@ JobResult run_job(const JobInputs& inputs, StageList& stages, const std::filesys
       record["error"] = e.what();
       manifest["state"] = "failed";
       manifest["error"] = "stage '" + name + "': " + e.what();
+      if (dynamic_cast<const ArmAlarm*>(&e) != nullptr) {
+        manifest["alarm"] = e.what();
+        result.alarm = e.what();
+      }
       dir.write_json(kManifest, manifest);
       observer.on_stage({name, i, count, StageStatus::failed, ms, ctx.written(), e.what()});
       result.manifest = manifest;

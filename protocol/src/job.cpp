@@ -58,6 +58,7 @@ void to_json(nlohmann::json& j, const Job& job) {
   };
   if (job.eta_seconds) j["eta_seconds"] = *job.eta_seconds;
   if (!job.error.empty()) j["error"] = job.error;
+  if (!job.alarm.empty()) j["alarm"] = job.alarm;
 }
 
 void from_json(const nlohmann::json& j, Job& job) {
@@ -74,6 +75,7 @@ void from_json(const nlohmann::json& j, Job& job) {
   job.eta_seconds.reset();
   if (j.contains("eta_seconds")) job.eta_seconds = j.at("eta_seconds").get<double>();
   job.error = j.value("error", std::string());
+  job.alarm = j.value("alarm", std::string());
 }
 
 void to_json(nlohmann::json& j, const JobList& list) {

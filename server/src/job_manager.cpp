@@ -221,7 +221,7 @@ void JobManager::canvas_wait_changed(const std::string& id, bool waiting, std::u
 void JobManager::publish_state(const protocol::Job& job) {
   FramePtr frame;
   try {
-    frame = hub_.publish(job.id, protocol::JobEventData{job.state, job.error});
+    frame = hub_.publish(job.id, protocol::JobEventData{job.state, job.error, job.alarm});
   } catch (const std::exception& e) {
     // The hub could not reserve sequence numbers in the store: no event goes out (watchers
     // read the state over HTTP), the state change itself stands.
@@ -595,6 +595,7 @@ void JobManager::run_one(const std::string& id) {
   Reporter reporter(*this, id);
   JobState final_state = JobState::failed;
   std::string error;
+  std::string alarm;
   try {
     auto stages = options_.stages();
     const auto result = pipeline::run_job(inputs, stages, work_dir(id), reporter, run);
@@ -606,6 +607,7 @@ void JobManager::run_one(const std::string& id) {
     } else {
       error = result.error;
     }
+    alarm = result.alarm;
   } catch (const std::exception& e) {
     error = e.what();
   }
@@ -628,6 +630,7 @@ void JobManager::run_one(const std::string& id) {
       [&](protocol::Job& j) {
         j.state = final_state;
         j.error = error;
+        j.alarm = alarm;
         if (final_state == JobState::succeeded) j.progress = 1.0;
       },
       true);

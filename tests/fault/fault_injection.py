@@ -22,9 +22,13 @@ Tests (all by default):
                 stroke: the job succeeds with every planned stroke executed once and the
                 reconnects counted in execution.json; the server answers throughout. Skipped,
                 saying so, without --fake-ur.
-  arm-kill9     the same server and fake; mid-paint the server is killed (SIGKILL): the job
-                program's watchdog (rtde_set_watchdog on the driver's keep-alive) stops the arm on
-                the controller by itself within 0.5 s. Skipped without --fake-ur.
+  arm-kill9     the same server and fake; mid-paint the server is killed (SIGKILL): the control
+                program stops the arm on the controller by itself within 0.5 s (its watchdog on the
+                driver's RTDE keep-alive, or its motion link closing). Skipped without --fake-ur.
+  arm-alarm     the same; mid-paint every link is cut and refused for longer than the driver's
+                reconnect budget and its stop confirmation: the job fails (never "cancelled")
+                with an alarm, "the arm may still be moving: check the pendant", on the job and on
+                its terminal event. Skipped without --fake-ur.
 
 Prints one line per test (PASS / SKIP with the reason) and, for the report, the figures measured;
 exits non-zero on the first failure with the server's log tail.
@@ -534,10 +538,42 @@ def test_arm_kill9(scratch):
         stopped_after = time.time() - killed_at
         after = fake.command("status")
         check(not after["program_running"], "the arm still moves 5 s after its server died")
-        check(after["watchdog_trips"] == 1, "the watchdog did not stop it: %s" % after)
+        stopped_itself = "motion link closed" in after.get("last_message", "")
+        check(after["watchdog_trips"] == 1 or stopped_itself,
+              "neither the watchdog nor the motion link stopped it: %s" % after)
         check(stopped_after <= 0.5, "the arm moved on for %.2f s after the server died" %
               stopped_after)
         FIGURES["arm_kill9_stopped_after_s"] = round(stopped_after, 3)
+    finally:
+        fake.stop()
+        if server:
+            server.stop()
+
+
+def test_arm_alarm(scratch):
+    if not FAKE_UR:
+        return "SKIP: no --fake-ur binary given (the CTest test passes easel_fake_ur)"
+    _, fake, uri = start_fake_arm(scratch)
+    server = None
+    try:
+        server = Server(os.path.join(scratch, "data"), ["--arm", uri])
+        job_id = submit_arm_sample(server)
+        wait_for_strokes(server, job_id, 2)
+        fake.command("drop 20000")  # longer than the reconnect budget (~3 s) and the confirmation
+        cut_at = time.time()
+        job = server.wait(job_id, ("succeeded", "failed", "cancelled", "interrupted"), timeout=60)
+        FIGURES["arm_alarm_after_s"] = round(time.time() - cut_at, 1)
+        check(job["state"] == "failed", "the job ended %s: %s" % (job["state"], job))
+        alarm = job.get("alarm", "")
+        check("the arm may still be moving: check the pendant" in alarm,
+              "no alarm on the job: %s" % job)
+        status, body = server.request("GET", "/v1/jobs/%s/artifacts/manifest.json" % job_id)
+        check(status == 200 and json.loads(body).get("alarm") == alarm,
+              "the manifest does not carry the alarm: %d %s" % (status, body[:300]))
+        # The controller's own guard stopped the arm meanwhile: the alarm is the driver's honest
+        # "I could not confirm it", not motion the fake still shows.
+        check(not fake.command("status")["program_running"], "the fake arm still runs")
+        still_serving(server)
     finally:
         fake.stop()
         if server:
@@ -552,6 +588,7 @@ TESTS = {
     "slowloris": test_slowloris,
     "arm-link": test_arm_link,
     "arm-kill9": test_arm_kill9,
+    "arm-alarm": test_arm_alarm,
 }
 
 

@@ -125,6 +125,8 @@ int run(const RunArgs& a) {
     const auto result = pipeline::run_job(in, stages, a.out, printer, opts);
     if (!mask_gt.empty()) score_against_truth(a.out, mask_gt);
     if (!result.succeeded) {
+      // The arm may still be moving: said first, apart from the error, so nobody misses it.
+      if (!result.alarm.empty()) std::cerr << "easel: ALARM: " << result.alarm << "\n";
       std::cerr << "easel: " << result.error << "\n";
       return 1;
     }

@@ -34,6 +34,8 @@ pipeline::StageStatus stage_status(const std::string& s) {
 
 int report(const nlohmann::json& job) {
   const std::string state = job.at("state");
+  if (job.contains("alarm"))
+    std::cerr << "easel: ALARM: " << job.at("alarm").get<std::string>() << "\n";
   std::cerr << "easel: job " << job.at("id").get<std::string>() << " " << state;
   if (job.contains("error")) std::cerr << ": " << job.at("error").get<std::string>();
   std::cerr << "\n";

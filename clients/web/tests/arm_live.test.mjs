@@ -123,3 +123,51 @@ test('arm events show in the live arm panel; unknown events are ignored; the job
     await context.close();
   }
 });
+
+// A job that ended without the arm's controller confirming the arm at rest carries an alarm
+// (protocol Job.alarm, on its terminal `job` event too). The page must put it first, as an alert,
+// apart from the job's error. The event is the documented shape, injected as above.
+test('an arm alarm on the terminal job event is shown first, as an alert', async () => {
+  const job = await submitBundledSample(server.url, { params: SMALL_JOB });
+  const paused = await post(`/v1/jobs/${job.id}:pause`);
+  assert.ok(paused.status === 200 || paused.status === 202, `pause: ${paused.status}`);
+  let route = null;
+  const { page, context, errors } = await openPage(browser, `${server.url}/#/jobs/${job.id}`, {
+    beforeGoto: (p) => p.routeWebSocket(/\/v1\/jobs\/[0-9a-f]+\/events/, (ws) => {
+      ws.connectToServer();
+      route = ws;
+    }),
+  });
+  try {
+    await until(page, () => window.__easel.job?.ws.state === 'open', null, { timeout: 20000 });
+    assert.equal(await page.locator('[data-role=job-alarm]').count(), 0, 'no alarm before');
+    const alarm = "arm 'ur://10.0.0.2' the arm may still be moving: check the pendant (the controller did not confirm within 3000 ms that the program stopped) (12 of 59 strokes painted)";
+    route.send(JSON.stringify({
+      seq: 2000000, job: job.id, time: new Date().toISOString(), type: 'job', state: 'failed',
+      error: `stage 'paint': ${alarm}`, alarm,
+    }));
+    await until(page, () => document.querySelector('[data-role=job-alarm]'), null, { timeout: 10000 });
+    const shown = await page.evaluate(() => {
+      const el = document.querySelector('[data-role=job-alarm]');
+      const err = document.querySelector('[data-role=job-error]');
+      return {
+        text: el.textContent,
+        role: el.getAttribute('role'),
+        first: err ? Boolean(el.compareDocumentPosition(err) & Node.DOCUMENT_POSITION_FOLLOWING) : false,
+        log: document.querySelector('.log').textContent,
+        state: window.__easel.job.state,
+      };
+    });
+    assert.equal(shown.role, 'alert');
+    assert.match(shown.text, /^Check the arm /);
+    assert.ok(shown.text.includes('the arm may still be moving: check the pendant'), shown.text);
+    assert.ok(shown.first, 'the alarm comes before the job error');
+    assert.ok(shown.log.includes('arm alarm:'), 'the event log names it');
+    assert.equal(shown.state, 'failed');
+    await screenshot(page, 'arm-alarm.png');
+    assert.deepEqual(errors, [], 'no console errors or page errors');
+  } finally {
+    await context.close();
+    await post(`/v1/jobs/${job.id}:cancel`);
+  }
+});

@@ -43,6 +43,7 @@ export function mountJob(root, { api, easel, setConnection }, id) {
   };
   const notice = h('div', { class: 'notice' });
   const jobError = h('div');
+  const jobAlarm = h('div');
   const bar = h('progress', { max: 1, value: 0, class: 'job-progress', 'aria-label': 'job progress' });
   const progressText = h('span', { class: 'progress-text', dataset: { role: 'progress-text' } });
   const etaText = h('span', { class: 'muted', dataset: { role: 'eta' } });
@@ -57,6 +58,7 @@ export function mountJob(root, { api, easel, setConnection }, id) {
   replace(root,
     h('div', { class: 'view-head' }, title, badge, meta, h('span', { class: 'spacer' }), buttons.pause, buttons.resume, buttons.cancel),
     notice,
+    jobAlarm,
     jobError,
     canvasPrompt.el,
     h('div', { class: 'progress-row' }, bar, progressText, etaText),
@@ -126,6 +128,9 @@ export function mountJob(root, { api, easel, setConnection }, id) {
     }
     if (job.error) replace(jobError, h('div', { class: `problem ${job.state === 'failed' ? '' : 'soft'}`, dataset: { role: 'job-error' } }, h('strong', {}, job.state), ' ', job.error));
     else replace(jobError);
+    // The arm's controller never confirmed the arm at rest: a person must look at it, before anything else.
+    if (job.alarm) replace(jobAlarm, h('div', { class: 'problem alarm', role: 'alert', dataset: { role: 'job-alarm' } }, h('strong', {}, 'Check the arm'), ' ', job.alarm));
+    else replace(jobAlarm);
     gallery.add(job.artifacts);
     renderProgress();
     maybeShowRecording();
@@ -205,7 +210,8 @@ export function mountJob(root, { api, easel, setConnection }, id) {
         break;
       case 'job':
         log(e.state === 'failed' ? 'error' : 'info', `job ${e.state}${e.error ? `: ${e.error}` : ''}`, e.time);
-        apply({ state: e.state, error: e.error || job.error });
+        if (e.alarm) log('error', `arm alarm: ${e.alarm}`, e.time);
+        apply({ state: e.state, error: e.error || job.error, alarm: e.alarm || job.alarm });
         break;
       case 'resync':
         log('warning', `resynchronising (${e.reason})`, e.time);

@@ -192,6 +192,12 @@ planning::SensedCanvas ArmPainter::paint(const planning::PaintSchedule& schedule
     throw JobCancelled("in stage 'paint', " + what + "after " + std::to_string(executed) + " of " +
                        std::to_string(planned) + " strokes");
   }
+  if (result.motion_unconfirmed) {
+    // Not a failure like the others: a person has to look at the arm.
+    throw ArmAlarm("arm '" + arm_.spec() + "' " + what + result.status.message + " (" +
+                   std::to_string(executed) + " of " + std::to_string(planned) +
+                   " strokes painted)");
+  }
   if (!result.status.ok()) {
     throw std::runtime_error("arm '" + arm_.spec() + "' " + what +
                              robot::to_string(result.status.code) + ": " + result.status.message +

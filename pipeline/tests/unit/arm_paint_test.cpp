@@ -214,6 +214,13 @@ class BlindDriver final : public robot::ArmDriver {
     robot::ExecutionResult r;
     for (const auto& m : t.motions) {
       if (m.kind != planning::MotionKind::paint) continue;
+      if (unconfirmed && r.strokes_done.size() == 2) {
+        // A driver that lost its controller and could not confirm the stop.
+        r.status = {robot::ErrorCode::connection_failed,
+                    "the arm may still be moving: check the pendant (no answer)"};
+        r.motion_unconfirmed = true;
+        break;
+      }
       r.strokes_done.push_back(m.stroke);
       if (cb.on_stroke_done) {
         cb.on_stroke_done({m.stroke, static_cast<int>(r.strokes_done.size()), t.stroke_count()});
@@ -227,6 +234,7 @@ class BlindDriver final : public robot::ArmDriver {
   robot::Status stop() override { return {}; }
   [[nodiscard]] robot::ArmState state() const override { return {}; }
   int executions = 0;
+  bool unconfirmed = false;
 };
 
 class BlindArm final : public Arm {
@@ -262,6 +270,27 @@ TEST(ArmPaint, AnArmThatCannotSensePaintsTheOpenLoopPlanOnly) {
   cv::Mat grey;
   cv::cvtColor(canvas, grey, cv::COLOR_BGR2GRAY);
   EXPECT_LT(cv::mean(grey)[0], 250.0);
+}
+
+TEST(ArmPaint, AStopTheArmDidNotConfirmIsAnAlarmNotAFailureLikeTheOthers) {
+  easel::testing::ScratchDir scratch;
+  JobDirectory dir(scratch.path());
+  write_target(dir);
+  Recorder quiet;
+  (void)run_stage("orientation", dir, nullptr, nullptr, quiet);
+  (void)run_stage("plan", dir, {{"canvas_width_mm", 160.0}, {"canvas_height_mm", 120.0}}, nullptr,
+                  quiet);
+  BlindArm arm;
+  arm.driver_.unconfirmed = true;
+  try {
+    (void)run_stage("paint", dir, {{"rounds", 0}}, &arm, quiet);
+    FAIL() << "expected an ArmAlarm";
+  } catch (const ArmAlarm& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("the arm may still be moving: check the pendant"), std::string::npos)
+        << what;
+    EXPECT_NE(what.find("(2 of "), std::string::npos) << what;  // what is on the canvas
+  }
 }
 
 TEST(ArmPaint, TheArmIsPartOfWhatMakesAJobTheSameJob) {

@@ -34,6 +34,26 @@ TEST(JobJson, RoundTripsEveryFieldAndAddsLinks) {
   EXPECT_TRUE(back.error.empty());
 }
 
+TEST(JobJson, AnArmAlarmTravelsWithTheJobAndItsEvent) {
+  Job job;
+  job.id = "0123abcd";
+  job.state = JobState::failed;
+  job.error = "stage 'paint': …";
+  job.alarm = "the arm may still be moving: check the pendant";
+  const nlohmann::json j = job;
+  EXPECT_EQ(j.at("alarm"), job.alarm);
+  EXPECT_EQ(j.get<Job>().alarm, job.alarm);
+  EXPECT_FALSE(nlohmann::json(Job{}).contains("alarm"));  // absent, not empty, when none
+  Event e;
+  e.seq = 7;
+  e.job = job.id;
+  e.time = "2026-01-01T00:00:00Z";
+  e.data = JobEventData{job.state, job.error, job.alarm};
+  const nlohmann::json ej = e;
+  EXPECT_EQ(ej.at("alarm"), job.alarm);
+  EXPECT_EQ(std::get<JobEventData>(ej.get<Event>().data).alarm, job.alarm);
+}
+
 TEST(JobJson, RejectsUnknownStateNamingIt) {
   nlohmann::json j = Job{};
   j["state"] = "sleeping";
@@ -69,7 +89,7 @@ TEST(EventJson, EveryTypeRoundTrips) {
       StageEventData{"plan", 3, 9, "succeeded", 12.0, {"strokes.json"}, ""},
       ProgressEventData{"plan", 0.25, 0.4, "routing"},
       LogEventData{"info", "hello"},
-      JobEventData{JobState::failed, "stage 'plan': boom"},
+      JobEventData{JobState::failed, "stage 'plan': boom", ""},
       SnapshotEventData{"paint", 1234, 64, 48},
       ResyncEventData{17, "older events were discarded"},
       ArmEventData{"executing",

@@ -1,5 +1,5 @@
 #pragma once
-// The three ways a job can be refused or stopped, each naming what was wrong.
+// The ways a job can be refused or stopped, each naming what was wrong.
 
 #include <stdexcept>
 #include <string>
@@ -48,6 +48,13 @@ class StageError : public std::runtime_error {
 
  private:
   std::string stage_;
+};
+
+/// The arm's controller did not confirm the arm at rest when the job ended: the job fails, and its
+/// record carries the message as an alarm (protocol::Job::alarm) for a person to check the arm.
+class ArmAlarm : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
 };
 
 }  // namespace easel::pipeline

@@ -53,6 +53,7 @@ struct JobResult {
   nlohmann::json manifest;
   bool succeeded = false;
   std::string error;  ///< one line, when not succeeded
+  std::string alarm;  ///< the ArmAlarm a stage ended with (the arm may still be moving), or empty
 };
 
 /// Parses a params.json file (an object of stage sections). Throws ParamError.

@@ -42,6 +42,7 @@ struct LogEventData {
 struct JobEventData {
   JobState state = JobState::queued;
   std::string error;
+  std::string alarm;  ///< Job::alarm
 };
 
 struct SnapshotEventData {

@@ -43,6 +43,9 @@ struct Job {
   std::string created;                ///< RFC 3339 UTC
   std::string updated;                ///< RFC 3339 UTC
   std::string error;  ///< why it failed, was cancelled or interrupted; empty otherwise
+  /// Set when the job ended without the arm's controller confirming the arm at rest: a person must
+  /// check the arm ("the arm may still be moving: check the pendant …"). Empty otherwise.
+  std::string alarm;
   std::vector<std::string> artifacts;  ///< names fetchable under /v1/jobs/{id}/artifacts/
   std::uint64_t last_seq = 0;          ///< sequence number of the job's latest event
 };
