@@ -1,6 +1,10 @@
 // Stage "disparity": SGBM (or BM) disparity of the rectified pair and, when given, of the empty
 // scene. disparity_raw.png and background_disparity_raw.png are 16-bit, value = 16 · disparity, 0 =
-// invalid; disparity.png is the colourised view.
+// invalid; disparity.png is the colourised view. A scene whose disparity is missing over more than
+// warn_invalid_fraction of the picture gets a warning (log event and the stage's metrics) saying
+// what to try.
+
+#include <opencv2/core.hpp>
 
 #include "easel/perception/disparity.hpp"
 #include "easel/pipeline/params.hpp"
@@ -11,6 +15,34 @@ namespace easel::pipeline::stages {
 namespace {
 
 namespace a = artifacts;
+
+// The bundled sample misses 20 % (occlusions, the strip left of the search range); 35 % is well
+// past what a good pair loses.
+constexpr double kWarnInvalidFraction = 0.35;
+
+std::string percent(double fraction) {
+  return std::to_string(static_cast<int>(fraction * 100.0 + 0.5)) + " %";
+}
+
+// Why so much may be missing, from where the valid disparities lie in the searched range: piled up
+// at its top, the scene comes nearer than the range reaches.
+std::string invalid_share_warning(const perception::DisparityMap& scene,
+                                  const perception::DisparityOptions& o, double invalid) {
+  const int valid = cv::countNonZero(scene.valid);
+  const double top = o.min_disparity + 0.9 * o.num_disparities;
+  const int near_top = valid == 0 ? 0 : cv::countNonZero((scene.disparity >= top) & scene.valid);
+  std::string w = "the disparity is missing on " + percent(invalid) + " of the picture";
+  if (valid > 0 && near_top > valid / 20) {
+    return w + "; " + percent(static_cast<double>(near_top) / valid) +
+           " of what was found lies at the top of the searched range: the scene may come nearer "
+           "than it reaches, try a larger num_disparities (now " +
+           std::to_string(o.num_disparities) + ")";
+  }
+  return w +
+         ": the pair may lack texture, be out of focus or not rectified (see view.png and "
+         "rectified_right.png), or lie beyond min_disparity + num_disparities (" +
+         std::to_string(o.min_disparity) + " + " + std::to_string(o.num_disparities) + ")";
+}
 
 class DisparityStage final : public Stage {
  public:
@@ -47,6 +79,10 @@ class DisparityStage final : public Stage {
     r.read<int>(
         "pre_filter_cap", o.pre_filter_cap, [](const int& v) { return v >= 1 && v <= 63; },
         "in [1, 63]");
+    double warn = kWarnInvalidFraction;
+    r.read<double>(
+        "warn_invalid_fraction", warn, [](const double& v) { return v > 0.0 && v <= 1.0; },
+        "in (0, 1]");
     r.finish();
     try {
       perception::validate(o);  // cross-field rules (e.g. BM needs block_size >= 5)
@@ -54,6 +90,7 @@ class DisparityStage final : public Stage {
       throw ParamError(name(), e.what());
     }
     options_ = o;
+    warn_invalid_fraction_ = warn;
     return r.resolved();
   }
 
@@ -75,7 +112,13 @@ class DisparityStage final : public Stage {
                                        scene, static_cast<float>(options_.min_disparity +
                                                                  options_.num_disparities)));
     ctx.write_image(a::kDisparityRaw, raw);
-    ctx.metrics()["invalid_fraction"] = scene.invalid_fraction();
+    const double invalid = scene.invalid_fraction();
+    ctx.metrics()["invalid_fraction"] = invalid;
+    if (invalid > warn_invalid_fraction_) {
+      const std::string warning = invalid_share_warning(scene, options_, invalid);
+      ctx.log(LogLevel::warning, warning);
+      ctx.metrics()["warning"] = warning;
+    }
     if (dir.has(a::kBackgroundView) && dir.has(a::kBackgroundRectifiedRight)) {
       const auto empty =
           perception::compute_disparity(dir.read_image(a::kBackgroundView),
@@ -87,6 +130,7 @@ class DisparityStage final : public Stage {
 
  private:
   perception::DisparityOptions options_;
+  double warn_invalid_fraction_ = kWarnInvalidFraction;
 };
 
 }  // namespace

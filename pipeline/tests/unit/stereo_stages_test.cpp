@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -157,6 +158,45 @@ TEST_F(StereoStagesTest, CalibrationIsAppliedAndItsImageSizeChecked) {
         << e.what();
   }
   EXPECT_FALSE(std::filesystem::exists(tmp / "job2"));
+}
+
+struct LogRecorder final : Observer {
+  void on_log(LogLevel level, const std::string& message) override {
+    if (level == LogLevel::warning) warnings.push_back(message);
+  }
+  std::vector<std::string> warnings;
+};
+
+// A good pair loses little (occlusions, the strip left of the search range) and says nothing.
+// A scene nearer than the range reaches loses most of the picture: the job still runs (some of it
+// is valid), but the disparity stage warns, in the log and its metrics, and says what to try.
+TEST_F(StereoStagesTest, MuchMissingDisparityIsAWarningThatSaysWhatToTry) {
+  auto s = stereo_stages();
+  LogRecorder good;
+  const auto fine = run_job(inputs, s, tmp / "fine", good);
+  ASSERT_TRUE(fine.succeeded) << fine.error;
+  EXPECT_LT(fine.manifest["stages"][2]["metrics"]["invalid_fraction"].get<double>(), 0.35);
+  EXPECT_FALSE(fine.manifest["stages"][2]["metrics"].contains("warning"));
+  EXPECT_TRUE(good.warnings.empty());
+
+  // The wall at disparity 30 and the disc at 44, searched over [0, 32).
+  const Views near = render(size, object, 30, 44);
+  cv::imwrite((tmp / "nl.png").string(), near.left);
+  cv::imwrite((tmp / "nr.png").string(), near.right);
+  inputs.left = tmp / "nl.png";
+  inputs.right = tmp / "nr.png";
+  auto s2 = stereo_stages();
+  LogRecorder bad;
+  const auto result = run_job(inputs, s2, tmp / "near", bad);
+  const auto& metrics = result.manifest["stages"][2]["metrics"];
+  ASSERT_TRUE(metrics.contains("invalid_fraction")) << result.manifest.dump();
+  EXPECT_GT(metrics["invalid_fraction"].get<double>(), 0.35);
+  ASSERT_EQ(bad.warnings.size(), 1U);
+  EXPECT_EQ(metrics["warning"], bad.warnings[0]);
+  EXPECT_NE(bad.warnings[0].find("the disparity is missing on "), std::string::npos)
+      << bad.warnings[0];
+  EXPECT_NE(bad.warnings[0].find("num_disparities"), std::string::npos) << bad.warnings[0];
+  std::printf("[figures] near scene: %s\n", bad.warnings[0].c_str());
 }
 
 TEST_F(StereoStagesTest, TexturelessPairSaysDisparityIsInvalidEverywhere) {
