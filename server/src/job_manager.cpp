@@ -334,7 +334,8 @@ SubmitResult JobManager::submit(const Submission& submission) {
     if (auto existing = store_.find_by_idempotency_key(key)) {
       if (existing->fingerprint != submission.fingerprint) {
         throw SubmitError(422, "idempotency-key-reused",
-                          "Idempotency-Key was already used for a different request");
+                          "Idempotency-Key was already used for a different request",
+                          "Idempotency-Key", "already used for a different request");
       }
       const std::lock_guard lock(mutex_);
       const auto live = jobs_.find(existing->job.id);
@@ -344,9 +345,10 @@ SubmitResult JobManager::submit(const Submission& submission) {
   try {
     validate_params(options_.stages, submission.params);
   } catch (const pipeline::ParamError& e) {
-    throw SubmitError(422, "invalid-params", e.what());
+    throw SubmitError(422, "invalid-params", e.what(), "params." + e.field(), e.reason());
   } catch (const std::exception& e) {
-    throw SubmitError(422, "invalid-params", std::string("params: ") + e.what());
+    throw SubmitError(422, "invalid-params", std::string("params: ") + e.what(), "params",
+                      e.what());
   }
 
   std::string id;

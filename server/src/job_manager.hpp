@@ -31,12 +31,24 @@ class SubmitError : public std::runtime_error {
  public:
   SubmitError(int status, std::string slug, const std::string& detail)
       : std::runtime_error(detail), status_(status), slug_(std::move(slug)) {}
+  /// A refusal of one field: the 422's errors[{field, reason}].
+  SubmitError(int status, std::string slug, const std::string& detail, std::string field,
+              std::string reason)
+      : std::runtime_error(detail),
+        status_(status),
+        slug_(std::move(slug)),
+        field_(std::move(field)),
+        reason_(std::move(reason)) {}
   [[nodiscard]] int status() const { return status_; }
   [[nodiscard]] const std::string& slug() const { return slug_; }
+  [[nodiscard]] const std::string& field() const { return field_; }
+  [[nodiscard]] const std::string& reason() const { return reason_; }
 
  private:
   int status_;
   std::string slug_;
+  std::string field_;
+  std::string reason_;
 };
 
 struct UploadFile {

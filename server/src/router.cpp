@@ -611,11 +611,13 @@ Reply Router::submit(const Request& req) const {
     if (result.replayed) r.headers.emplace_back("Idempotent-Replayed", "true");
     return r;
   } catch (const SubmitError& e) {
-    Reply r = problem_reply(e.status(), e.slug(),
-                            e.status() == 429   ? "Too many jobs"
-                            : e.status() == 503 ? "Service unavailable"
-                                                : "Cannot accept the job",
-                            e.what(), instance);
+    auto p = protocol::make_problem(e.status(), e.slug(),
+                                    e.status() == 429   ? "Too many jobs"
+                                    : e.status() == 503 ? "Service unavailable"
+                                                        : "Cannot accept the job",
+                                    e.what());
+    if (!e.field().empty()) p.errors.push_back({e.field(), e.reason()});
+    Reply r = problem_reply(p, instance);
     if (e.status() == 429 || e.status() == 503) {
       r.headers.emplace_back("Retry-After", std::to_string(options_.jobs.retry_after.count()));
     }

@@ -47,6 +47,15 @@ void expect_problem(const HttpResult& r, int status, const std::string& what) {
   EXPECT_EQ(j.at("status"), status) << what;
   EXPECT_FALSE(j.at("title").get<std::string>().empty()) << what;
   EXPECT_TRUE(j.contains("type")) << what;
+  if (status == 422) {
+    // docs/server.md: an invalid field is named in errors[{field, reason}].
+    ASSERT_TRUE(j.contains("errors") && j.at("errors").is_array() && !j.at("errors").empty())
+        << what << ": " << r.body;
+    for (const auto& e : j.at("errors")) {
+      EXPECT_FALSE(e.at("field").get<std::string>().empty()) << what;
+      EXPECT_FALSE(e.at("reason").get<std::string>().empty()) << what;
+    }
+  }
 }
 
 TEST_F(ServerTest, BadRequestsGetTheRightProblem) {
