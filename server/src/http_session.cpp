@@ -7,11 +7,13 @@
 #include <boost/asio/prefer.hpp>
 #include <boost/beast/core/bind_handler.hpp>
 #include <boost/beast/core/string.hpp>
+#include <boost/beast/http/empty_body.hpp>
 #include <boost/beast/http/file_body.hpp>
 #include <boost/beast/http/read.hpp>
 #include <boost/beast/http/write.hpp>
 #include <boost/beast/version.hpp>
 #include <boost/beast/websocket/rfc6455.hpp>
+#include <filesystem>
 
 #include "request_checks.hpp"
 #include "websocket_session.hpp"
@@ -195,13 +197,14 @@ void HttpSession::send(Reply reply, unsigned version, bool keep_alive) {
   auto finish = [&](auto& res) {
     res.version(version);
     res.set(http::field::server, "easel");
-    res.set(http::field::content_type, reply.content_type);
+    if (!reply.content_type.empty()) res.set(http::field::content_type, reply.content_type);
     for (const auto& [name, value] : reply.headers)
       res.set(name, value);
     res.keep_alive(keep);
     res.prepare_payload();
   };
   ctx_.metrics.count_response(reply.status);
+  if (reply.head_only) return send_head(std::move(reply), version, keep);
   stream_.expires_after(ctx_.options.http.write_timeout);
   if (reply.file) {
     http::file_body::value_type body;
@@ -222,6 +225,30 @@ void HttpSession::send(Reply reply, unsigned version, bool keep_alive) {
   auto res = std::make_shared<http::response<http::string_body>>(
       static_cast<http::status>(reply.status), version, std::move(reply.body));
   finish(*res);
+  response_ = res;
+  http::async_write(
+      stream_, *res,
+      beast::bind_front_handler(&HttpSession::on_write, shared_from_this(), res->need_eof()));
+}
+
+void HttpSession::send_head(Reply reply, unsigned version, bool keep) {
+  std::uint64_t length = reply.body.size();
+  if (reply.file) {
+    std::error_code ec;
+    length = std::filesystem::file_size(*reply.file, ec);
+    if (ec) {
+      reply = problem_reply(404, "not-found", "Not found", "the artifact cannot be opened", "");
+      length = reply.body.size();
+    }
+  }
+  auto res = std::make_shared<http::response<http::empty_body>>(
+      static_cast<http::status>(reply.status), version);
+  res->set(http::field::server, "easel");
+  if (!reply.content_type.empty()) res->set(http::field::content_type, reply.content_type);
+  for (const auto& [name, value] : reply.headers)
+    res->set(name, value);
+  res->keep_alive(keep);
+  res->content_length(length);
   response_ = res;
   http::async_write(
       stream_, *res,

@@ -33,6 +33,8 @@ class HttpSession final : public Closable, public std::enable_shared_from_this<H
   /// The router's answer (thread-safe: called on the I/O threads and on the blocking pool).
   [[nodiscard]] Reply route(const Request& req) const;
   void send(Reply reply, unsigned version, bool keep_alive);
+  /// HEAD: the headers the GET would get, its Content-Length included, and no body.
+  void send_head(Reply reply, unsigned version, bool keep);
   void on_write(bool close, boost::beast::error_code ec, std::size_t bytes);
   void close_gracefully();
   void drain();

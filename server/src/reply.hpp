@@ -18,6 +18,7 @@ struct Reply {
   std::vector<std::pair<std::string, std::string>> headers;
   std::optional<std::filesystem::path> file;  ///< sent as the body instead of `body`
   bool close = false;                         ///< close the connection after this reply
+  bool head_only = false;  ///< HEAD: the GET's headers, Content-Length included, and no body
 };
 
 // Answers echo request bytes (paths, query keys); nlohmann's dump() throws on invalid UTF-8, which

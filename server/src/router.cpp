@@ -212,10 +212,7 @@ std::optional<Reply> Router::refuse_cross_site(const http::request_header<>& req
   const std::string_view fetch_site = req["Sec-Fetch-Site"];
   if (origin.empty() && fetch_site.empty()) return std::nullopt;  // not a browser's request
   if (!origin.empty()) {
-    if (std::find(options_.allowed_origins.begin(), options_.allowed_origins.end(), origin) !=
-        options_.allowed_origins.end()) {
-      return std::nullopt;
-    }
+    if (allowed_origin(origin)) return std::nullopt;
     const auto scheme_end = origin.find("://");
     const bool own = scheme_end != std::string::npos &&
                      origin.substr(scheme_end + 3) == std::string_view(req[http::field::host]);
@@ -235,7 +232,56 @@ std::optional<Reply> Router::refuse_cross_site(const http::request_header<>& req
   return std::nullopt;
 }
 
+bool Router::allowed_origin(std::string_view origin) const {
+  return !origin.empty() &&
+         std::find(options_.allowed_origins.begin(), options_.allowed_origins.end(), origin) !=
+             options_.allowed_origins.end();
+}
+
 Reply Router::handle(const Request& req) const {
+  Reply r;
+  if (req.method() == http::verb::head) {
+    Request get = req;
+    get.method(http::verb::get);
+    r = route(get, true);
+    r.head_only = true;
+  } else if (req.method() == http::verb::options) {
+    r = preflight(req);
+  } else {
+    r = route(req, true);
+  }
+  if (const std::string_view origin = req[http::field::origin]; allowed_origin(origin)) {
+    r.headers.emplace_back("Access-Control-Allow-Origin", std::string(origin));
+    r.headers.emplace_back("Vary", "Origin");
+  }
+  return r;
+}
+
+// The route's own 405 names the methods it takes. A preflight carries no credentials (Fetch
+// standard), so it is answered without the token check; the request it announces is checked.
+Reply Router::preflight(const Request& req) const {
+  Reply probe = route(req, false);
+  if (probe.status != 405) return probe;  // 404, 400: the path itself is wrong
+  std::string allow;
+  for (const auto& [name, value] : probe.headers) {
+    if (boost::beast::iequals(name, "Allow")) allow = value;
+  }
+  if (allow.find("GET") != std::string::npos) allow += ", HEAD";
+  allow += ", OPTIONS";
+  Reply r;
+  r.status = 204;
+  r.content_type.clear();
+  r.headers.emplace_back("Allow", allow);
+  if (allowed_origin(req[http::field::origin])) {
+    r.headers.emplace_back("Access-Control-Allow-Methods", allow);
+    r.headers.emplace_back("Access-Control-Allow-Headers",
+                           "Authorization, Content-Type, Idempotency-Key");
+    r.headers.emplace_back("Access-Control-Max-Age", "600");
+  }
+  return r;
+}
+
+Reply Router::route(const Request& req, bool check_token) const {
   const auto [path, query] = split_target(req.target());
   const auto method = req.method();
   if (path.empty() || path.front() != '/') {
@@ -259,7 +305,9 @@ Reply Router::handle(const Request& req) const {
     }
     return not_found(path);
   }
-  if (auto denied = authorize(req, query)) return *denied;
+  if (check_token) {
+    if (auto denied = authorize(req, query)) return *denied;
+  }
   if (method != http::verb::get && method != http::verb::head && method != http::verb::options) {
     if (auto refused = refuse_cross_site(req, path)) return *refused;
   }

@@ -40,12 +40,18 @@ class Router {
         static_files_(options.dashboard, dashboard_bootstrap(options)),
         calibrations_(std::make_shared<CalibrationRoutes>(options.data_dir, options.arm)) {}
 
+  /// Every route: HEAD answers as GET without the body; OPTIONS answers 204 with `Allow` (and, for
+  /// an allowed origin, the CORS preflight headers); a request from an allowed origin gets
+  /// Access-Control-Allow-Origin.
   [[nodiscard]] Reply handle(const Request& req) const;
   /// For a WebSocket upgrade request: the stream to attach, or the reply refusing it.
   [[nodiscard]] std::variant<Reply, EventStreamTarget> upgrade_target(
       const boost::beast::http::request_header<>& req) const;
 
  private:
+  [[nodiscard]] Reply route(const Request& req, bool check_token) const;
+  [[nodiscard]] Reply preflight(const Request& req) const;
+  [[nodiscard]] bool allowed_origin(std::string_view origin) const;
   [[nodiscard]] Reply submit(const Request& req) const;
   [[nodiscard]] Reply captures(const Request& req, const std::string& path,
                                const std::string& query) const;

@@ -3,6 +3,8 @@
 
 #include <unistd.h>
 
+#include <algorithm>
+#include <cctype>
 #include <fstream>
 #include <iterator>
 
@@ -151,6 +153,86 @@ TEST_F(ServerTest, AWebSocketKeyMustBeASixteenByteBase64Nonce) {
     EXPECT_EQ(raw_status(answer), 400) << bad << ":\n" << answer.substr(0, 300);
   }
   // Valid keys (Beast's client makes random ones) upgrade in every WebSocket test of this suite.
+}
+
+std::string header_of(const std::string& answer, const std::string& name) {
+  const std::string head = answer.substr(0, answer.find("\r\n\r\n"));
+  std::string lower = head;
+  std::transform(lower.begin(), lower.end(), lower.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  const auto at = lower.find("\r\n" + name + ":");
+  if (at == std::string::npos) return {};
+  const auto from = head.find_first_not_of(' ', at + 2 + name.size() + 1);
+  return head.substr(from, head.find("\r\n", from) - from);
+}
+
+std::string raw_request(const std::string& method, const std::string& target,
+                        const std::string& extra = "") {
+  return method + " " + target + " HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n" + extra +
+         "\r\n";
+}
+
+// RFC 9110 §9.3.2: HEAD is GET without the body — same status and headers, Content-Length of
+// what GET would send. §9.3.7: OPTIONS says what a resource allows; a CORS preflight from an
+// allowed origin gets its answer without credentials, other origins get none.
+TEST_F(ServerTest, HeadAndOptionsAnswerOnEveryRoute) {
+  auto o = options();
+  o.allowed_origins = {"https://studio.example"};
+  start(o);
+  const std::string id = submit_job(port_).json().at("id");
+  ASSERT_EQ(wait_for_state(port_, id, "succeeded").at("state"), "succeeded");
+  for (const std::string target :
+       {"/healthz", "/metrics", "/v1/jobs", "/v1/jobs/" + id, "/v1/robot", "/v1/samples", "/",
+        "/v1/jobs/" + id + "/artifacts/sketch.png"}) {
+    const HttpResult get = http_request(port_, "GET", target);
+    const std::string head = raw_exchange(port_, raw_request("HEAD", target));
+    EXPECT_EQ(raw_status(head), get.status) << target << ":\n" << head.substr(0, 300);
+    EXPECT_EQ(header_of(head, "content-length"), std::to_string(get.body.size())) << target;
+    EXPECT_EQ(header_of(head, "content-type"), get.header("content-type")) << target;
+    EXPECT_EQ(head.substr(head.find("\r\n\r\n") + 4), "") << target << ": HEAD sent a body";
+
+    const std::string options = raw_exchange(port_, raw_request("OPTIONS", target));
+    EXPECT_EQ(raw_status(options), 204) << target << ":\n" << options.substr(0, 300);
+    const std::string allow = header_of(options, "allow");
+    for (const char* m : {"GET", "HEAD", "OPTIONS"})
+      EXPECT_NE(allow.find(m), std::string::npos) << target << ": Allow " << allow;
+    EXPECT_EQ(header_of(options, "access-control-allow-origin"), "") << target;
+  }
+  const std::string jobs_allow =
+      header_of(raw_exchange(port_, raw_request("OPTIONS", "/v1/jobs")), "allow");
+  EXPECT_NE(jobs_allow.find("POST"), std::string::npos) << jobs_allow;
+  EXPECT_EQ(raw_status(raw_exchange(port_, raw_request("OPTIONS", "/v1/nothing"))), 404);
+
+  const std::string preflight =
+      "Origin: https://studio.example\r\n"
+      "Access-Control-Request-Method: POST\r\n";
+  const std::string allowed = raw_exchange(port_, raw_request("OPTIONS", "/v1/jobs", preflight));
+  EXPECT_EQ(raw_status(allowed), 204) << allowed;
+  EXPECT_EQ(header_of(allowed, "access-control-allow-origin"), "https://studio.example");
+  EXPECT_NE(header_of(allowed, "access-control-allow-methods").find("POST"), std::string::npos);
+  EXPECT_NE(header_of(allowed, "access-control-allow-headers").find("Idempotency-Key"),
+            std::string::npos);
+  const std::string foreign = raw_exchange(
+      port_, raw_request("OPTIONS", "/v1/jobs",
+                         "Origin: http://evil.example\r\nAccess-Control-Request-Method: POST\r\n"));
+  EXPECT_EQ(header_of(foreign, "access-control-allow-origin"), "") << foreign;
+  // The allowed origin's real request can read its answer.
+  EXPECT_EQ(http_request(port_, "GET", "/v1/jobs", "", {{"Origin", "https://studio.example"}})
+                .header("access-control-allow-origin"),
+            "https://studio.example");
+}
+
+TEST_F(ServerTest, APreflightNeedsNoTokenButTheRequestItAnnouncesDoes) {
+  auto o = options();
+  o.token = "s3cret";
+  o.allowed_origins = {"https://studio.example"};
+  start(o);
+  const std::string origin = "Origin: https://studio.example\r\n";
+  EXPECT_EQ(raw_status(raw_exchange(port_, raw_request("OPTIONS", "/v1/jobs", origin))), 204);
+  EXPECT_EQ(raw_status(raw_exchange(port_, raw_request("HEAD", "/v1/jobs", origin))), 401);
+  EXPECT_EQ(raw_status(raw_exchange(
+                port_, raw_request("HEAD", "/v1/jobs", "Authorization: Bearer s3cret\r\n"))),
+            200);
 }
 
 TEST_F(ServerTest, TheBearerSchemeIsCaseInsensitive) {
