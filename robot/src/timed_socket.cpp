@@ -29,6 +29,12 @@ bool TimedSocket::is_open() const {
   return impl_->socket.is_open();
 }
 
+std::size_t TimedSocket::available() const {
+  boost::system::error_code ec;
+  const std::size_t n = impl_->socket.available(ec);
+  return ec ? 0 : n;
+}
+
 std::string TimedSocket::local_address() const {
   boost::system::error_code ec;
   const auto endpoint = impl_->socket.local_endpoint(ec);

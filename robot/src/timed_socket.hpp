@@ -47,6 +47,8 @@ class TimedSocket {
   void shutdown_send();
   void close();
   [[nodiscard]] bool is_open() const;
+  /// Bytes received and not yet read (0 when not connected).
+  [[nodiscard]] std::size_t available() const;
   /// This end's address, as the peer sees it (empty when not connected).
   [[nodiscard]] std::string local_address() const;
   /// The peer's address (empty when not connected).

@@ -150,13 +150,13 @@ Status UrDriver::refresh_state() {
   if (executing_) return Status::success();  // the job loop keeps state() live
   if (!links_->connected) return error(ErrorCode::not_connected, "refresh_state: connect() first");
   if (!rtde_stale_) {
-    // The idle reader keeps state() live: two more samples and it shows the controller as it is
-    // now (the first may have waited in the socket).
-    const auto before = samples_read_.load();
-    const auto until = std::chrono::steady_clock::now() + options_.io_timeout;
-    while (samples_read_ < before + 2 && !rtde_stale_ && std::chrono::steady_clock::now() < until)
+    // The idle reader keeps state() live, but may be behind the stream: it drops what waits in the
+    // socket and reads a sample of the controller as it is now.
+    const auto ticket = ++fresh_requested_;
+    const auto until = std::chrono::steady_clock::now() + 2 * options_.io_timeout;
+    while (fresh_served_ < ticket && !rtde_stale_ && std::chrono::steady_clock::now() < until)
       std::this_thread::sleep_for(std::chrono::milliseconds(1));
-    if (samples_read_ >= before + 2) return Status::success();
+    if (fresh_served_ >= ticket) return Status::success();
   }
   std::lock_guard lock(rtde_mutex_);
   Status fresh = resubscribe_rtde();
@@ -177,7 +177,6 @@ Status UrDriver::resubscribe_rtde() {
 }
 
 void UrDriver::record_sample(const detail::RtdeSample& sample) {
-  ++samples_read_;
   last_register_ = sample.progress_register;
   last_runtime_state_ = sample.runtime_state;
   std::lock_guard state_lock(state_mutex_);

@@ -41,7 +41,14 @@ void UrDriver::idle_read_loop() {
       continue;
     }
     try {
+      const std::uint64_t wanted = fresh_requested_;
+      if (wanted > fresh_served_) {
+        // The package partly received before the drop is as old as the drop: one more after it.
+        links_->rtde.discard_received(options_.io_timeout);
+        record_sample(links_->rtde.read_sample(options_.io_timeout));
+      }
       record_sample(links_->rtde.read_sample(options_.io_timeout));
+      if (wanted > fresh_served_) fresh_served_ = wanted;
     } catch (const detail::LinkError&) {
       rtde_stale_ = true;
     }

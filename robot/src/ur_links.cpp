@@ -195,6 +195,21 @@ RtdeSample RtdeLink::read_sample(Millis timeout) {
   }
 }
 
+void RtdeLink::discard_received(Millis timeout) {
+  // Bounded: a stream that outruns the reader still ends the loop (256 KiB, ~1,000 packages).
+  for (int reads = 0; reads < 64 && socket_.available() > 0; ++reads)
+    socket_.read_some(buffer_, timeout);
+  for (;;) {
+    auto r = rtde::next_frame(buffer_);
+    if (r.status != rtde::FrameStatus::complete) return;  // a malformed one: read_sample says so
+    if (r.frame.type == rtde::PackageType::text_message) {
+      const auto m = rtde::parse_text_message(r.frame);
+      if (m.ok()) last_message_ = m.value->source + ": " + m.value->message;
+    }
+    buffer_.erase(buffer_.begin(), buffer_.begin() + static_cast<std::ptrdiff_t>(r.consumed));
+  }
+}
+
 void RtdeLink::write_keepalive(std::int32_t counter, Millis timeout) {
   socket_.write(rtde::encode_data_package(input_recipe_, {{static_cast<double>(counter)}}),
                 timeout);

@@ -92,6 +92,9 @@ class RtdeLink {
   void write_keepalive(std::int32_t counter, Millis timeout);
   /// The next data package (text messages in between are kept in last_message()).
   RtdeSample read_sample(Millis timeout);
+  /// Drops every complete package already received (a partial one is kept), so the next
+  /// read_sample is of the controller as it is now, not as it was when a reader fell behind.
+  void discard_received(Millis timeout);
   void close();
   [[nodiscard]] const rtde::ControllerVersion& controller_version() const { return version_; }
   [[nodiscard]] const std::string& last_message() const { return last_message_; }

@@ -121,9 +121,10 @@ class UrDriver final : public ArmDriver {
   std::mutex rtde_mutex_;  ///< one reader of the RTDE stream at a time: the idle reader or a job
   std::thread idle_reader_;
   std::atomic<bool> idle_reader_stop_{false};
+  /// The idle reader lost the stream and has not reopened it.
   std::atomic<bool> rtde_stale_{false};
-  std::atomic<std::uint64_t> samples_read_{
-      0};  ///< the idle reader lost the stream and has not reopened it
+  std::atomic<std::uint64_t> fresh_requested_{0};  ///< refresh_state() tickets
+  std::atomic<std::uint64_t> fresh_served_{0};     ///< the idle reader's answers to them
   ArmState state_;
   std::atomic<bool> executing_{false};
   std::atomic<bool> pause_requested_{false};
