@@ -18,7 +18,9 @@ void UrDriver::start_idle_reader() {
 
 void UrDriver::stop_idle_reader() {
   idle_reader_stop_ = true;
-  if (idle_reader_.joinable()) idle_reader_.join();
+  if (idle_reader_.joinable()) {
+    idle_reader_.join();
+  }
 }
 
 void UrDriver::idle_read_loop() {
@@ -28,15 +30,18 @@ void UrDriver::idle_read_loop() {
       continue;
     }
     std::unique_lock lock(rtde_mutex_);
-    if (executing_ || idle_reader_stop_) continue;
+    if (executing_ || idle_reader_stop_) {
+      continue;
+    }
     if (rtde_stale_) {
       // Lost: reopen at most once a second (a powered-off or rebooting controller).
       if (resubscribe_rtde().ok()) {
         rtde_stale_ = false;
       } else {
         lock.unlock();
-        for (int i = 0; i < 100 && !idle_reader_stop_ && !executing_; ++i)
+        for (int i = 0; i < 100 && !idle_reader_stop_ && !executing_; ++i) {
           std::this_thread::sleep_for(std::chrono::milliseconds(10));
+        }
       }
       continue;
     }
@@ -48,7 +53,9 @@ void UrDriver::idle_read_loop() {
         record_sample(links_->rtde.read_sample(options_.io_timeout));
       }
       record_sample(links_->rtde.read_sample(options_.io_timeout));
-      if (wanted > fresh_served_) fresh_served_ = wanted;
+      if (wanted > fresh_served_) {
+        fresh_served_ = wanted;
+      }
     } catch (const detail::LinkError&) {
       rtde_stale_ = true;
     }

@@ -32,9 +32,10 @@ void check_host(const std::string& host) {
   for (const char c : host) {
     const bool ok = (c >= '0' && c <= '9') || (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') ||
                     c == '.' || c == '-' || c == ':';
-    if (!ok)
+    if (!ok) {
       throw std::invalid_argument("control_program: the motion host '" + host +
                                   "' is not an address");
+    }
   }
 }
 
@@ -59,8 +60,9 @@ MotionMessage move_message(MotionCommand kind, const std::array<double, 6>& pose
                            std::int32_t progress) {
   MotionMessage m{};
   m[0] = static_cast<std::int32_t>(kind);
-  for (std::size_t i = 0; i < 6; ++i)
+  for (std::size_t i = 0; i < 6; ++i) {
     m[1 + i] = micro(pose[i], "pose");
+  }
   m[7] = micro(speed, "speed");
   m[8] = micro(acceleration, "acceleration");
   m[9] = micro(blend_m, "blend");
@@ -72,7 +74,9 @@ MotionMessage move_message(MotionCommand kind, const std::array<double, 6>& pose
 }  // namespace
 
 std::int32_t encode_progress(int tag, int segments_done) {
-  if (tag < 1 || tag > kMaxProgramTag) throw std::invalid_argument("progress tag out of range");
+  if (tag < 1 || tag > kMaxProgramTag) {
+    throw std::invalid_argument("progress tag out of range");
+  }
   if (segments_done < 0 || segments_done > 65535) {
     throw std::invalid_argument("progress segments_done out of range");
   }
@@ -80,7 +84,9 @@ std::int32_t encode_progress(int tag, int segments_done) {
 }
 
 Progress decode_progress(std::int32_t value) {
-  if (value < 0) return {};
+  if (value < 0) {
+    return {};
+  }
   return {static_cast<int>(value / 65536), static_cast<int>(value % 65536)};
 }
 
@@ -105,7 +111,9 @@ std::string control_program(const UrProgram& program, const UrScriptOptions& opt
   if (!(options.motion_read_timeout_s > 0.0 && options.motion_read_timeout_s <= 60.0)) {
     throw std::invalid_argument("UrScriptOptions.motion_read_timeout_s must be in (0, 60]");
   }
-  if (program.port == 0) throw std::invalid_argument("control_program: the motion port is 0");
+  if (program.port == 0) {
+    throw std::invalid_argument("control_program: the motion port is 0");
+  }
   const Eigen::Vector3d t = program.tip.offset_mm / 1000.0;
   std::string s = detail::kControlProgramTemplate;
   replace_all(s, "TCP", number(t.x()) + "," + number(t.y()) + "," + number(t.z()) + ",0,0,0");

@@ -179,8 +179,8 @@ TEST_F(StereoStagesTest, MuchMissingDisparityIsAWarningThatSaysWhatToTry) {
   EXPECT_FALSE(fine.manifest["stages"][2]["metrics"].contains("warning"));
   EXPECT_TRUE(good.warnings.empty());
 
-  // The wall at disparity 30 and the disc at 44, searched over [0, 32).
-  const Views near = render(size, object, 30, 44);
+  // The wall at disparity 48 and the disc at 60, searched over [0, 32).
+  const Views near = render(size, object, 48, 60);
   cv::imwrite((tmp / "nl.png").string(), near.left);
   cv::imwrite((tmp / "nr.png").string(), near.right);
   inputs.left = tmp / "nl.png";

@@ -181,9 +181,9 @@ TEST_F(ServerTest, HeadAndOptionsAnswerOnEveryRoute) {
   start(o);
   const std::string id = submit_job(port_).json().at("id");
   ASSERT_EQ(wait_for_state(port_, id, "succeeded").at("state"), "succeeded");
-  for (const std::string target :
-       {"/healthz", "/metrics", "/v1/jobs", "/v1/jobs/" + id, "/v1/robot", "/v1/samples", "/",
-        "/v1/jobs/" + id + "/artifacts/sketch.png"}) {
+  for (const std::string& target :
+       std::vector<std::string>{"/healthz", "/metrics", "/v1/jobs", "/v1/jobs/" + id, "/v1/robot",
+                                "/v1/samples", "/", "/v1/jobs/" + id + "/artifacts/sketch.png"}) {
     const HttpResult get = http_request(port_, "GET", target);
     const std::string head = raw_exchange(port_, raw_request("HEAD", target));
     EXPECT_EQ(raw_status(head), get.status) << target << ":\n" << head.substr(0, 300);

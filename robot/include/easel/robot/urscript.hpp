@@ -77,7 +77,7 @@ struct Progress {
 /// progress], every quantity × 1e6 (see easel_control.script).
 enum class MotionCommand : std::int32_t { end = 0, linear = 1, joint = 2, tool_lift = 3 };
 using MotionMessage = std::array<std::int32_t, 12>;
-inline constexpr std::size_t kMotionMessageBytes = 12 * 4;
+inline constexpr std::size_t kMotionMessageBytes = std::tuple_size_v<MotionMessage> * 4;
 
 /// The resident control program with this job's values in place. Throws std::invalid_argument for
 /// a tag, register, frequency or host that the controller would not take.
