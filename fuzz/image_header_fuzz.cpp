@@ -11,11 +11,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const easel::pipeline::ImageLimits limits;
   try {
     const auto info = easel::pipeline::read_image_header(bytes, limits);
-    if (info.width <= 0 || info.height <= 0 || info.width > limits.max_width ||
-        info.height > limits.max_height ||
+    if (info.width < limits.min_width || info.height < limits.min_height ||
+        info.width > limits.max_width || info.height > limits.max_height ||
         static_cast<std::int64_t>(info.width) * info.height > limits.max_pixels) {
       __builtin_trap();
     }
+    easel::pipeline::check_image_complete(bytes, info.format);
   } catch (const easel::pipeline::ImageHeaderError&) {
   }
   return 0;

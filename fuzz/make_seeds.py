@@ -29,6 +29,17 @@ def png(w, h, color_type=2):
     return b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", ihdr) + chunk(b"IEND", b"")
 
 
+def png_pixels(w, h):
+    """A whole grey PNG (IDAT included): one that decodes, so a submission gets past admission."""
+    def chunk(kind, payload):
+        return (struct.pack(">I", len(payload)) + kind + payload +
+                struct.pack(">I", zlib.crc32(kind + payload) & 0xFFFFFFFF))
+    ihdr = struct.pack(">IIBBBBB", w, h, 8, 2, 0, 0, 0)
+    rows = (b"\x00" + b"\x80" * (3 * w)) * h
+    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", ihdr) + chunk(b"IDAT", zlib.compress(rows, 9)) +
+            chunk(b"IEND", b""))
+
+
 def jpeg(w, h, app_segments=1):
     out = b"\xff\xd8"
     for _ in range(app_segments):
@@ -238,9 +249,9 @@ auth = "Authorization: Bearer fuzz-token\r\n"
 put("http", "healthz", http(0, "GET /healthz HTTP/1.1\r\nHost: x\r\n\r\n"))
 put("http", "pipelined", http(7, "GET /v1/jobs?limit=5&state=queued HTTP/1.1\r\nHost: x\r\n" + auth + "\r\n"
                               "GET /metrics HTTP/1.1\r\nHost: x\r\n\r\nGET /v1/robot HTTP/1.1\r\nHost: x\r\n" + auth + "\r\n"))
-body = form([(left, png(8, 6).decode("latin-1")),
+body = form([(left, png_pixels(96, 72).decode("latin-1")),
              (['Content-Disposition: form-data; name="right"; filename="r.png"', "Content-Type: image/png"],
-              png(8, 6).decode("latin-1")),
+              png_pixels(96, 72).decode("latin-1")),
              (params, '{"segment":{"max_iterations":3}}')])
 body_bytes = body.encode("latin-1")
 put("http", "submit", http(0, ("POST /v1/jobs HTTP/1.1\r\nHost: x\r\n" + auth + "Content-Type: " + ct +
@@ -277,3 +288,30 @@ capture_form = form([(['Content-Disposition: form-data; name="capture"'], "01234
 put("http", "submit-capture", http(0, ("POST /v1/jobs HTTP/1.1\r\nHost: x\r\n" + auth + "Content-Type: " + ct +
                                        "\r\nContent-Length: " + str(len(capture_form)) + "\r\n\r\n").encode() +
                                    capture_form))
+
+# Nesting and width far beyond every JSON reader's bounds (core::read_json: depth and size): deep
+# arrays and objects, a wide object, inside the places each format nests values. Under the 64 KB
+# -max_len of the fuzzers; the HTTP submission carries the 120,000 levels that once crashed the
+# server whole.
+def deep_arrays(n):
+    return "[" * n + "]" * n
+
+
+def deep_objects(n):
+    return '{"a":' * n + "1" + "}" * n
+
+
+for target, wrap in [("params", '{"segment": %s}'), ("protocol", '{"jobs": [%s]}'),
+                     ("strokes", '{"canvas": %s}'), ("trajectory", '{"motions": [%s]}'),
+                     ("scene", '{"canvas": %s}')]:
+    put(target, "deep-arrays", wrap % deep_arrays(2000))
+    put(target, "deep-objects", wrap % deep_objects(2000))
+    put(target, "wide-object", wrap % ("{" + ",".join('"k%d": %d' % (i, i) for i in range(3000)) + "}"))
+deep_params = '{"sketch": {"steps": ' + deep_arrays(120000) + "}}"
+deep_form = form([(left, png_pixels(96, 72).decode("latin-1")),
+                  (['Content-Disposition: form-data; name="right"; filename="r.png"', "Content-Type: image/png"],
+                   png_pixels(96, 72).decode("latin-1")),
+                  (params, deep_params)]).encode("latin-1")
+put("http", "submit-deep-params", http(0, ("POST /v1/jobs HTTP/1.1\r\nHost: x\r\n" + auth + "Content-Type: " + ct +
+                                           "\r\nContent-Length: " + str(len(deep_form)) + "\r\n\r\n").encode() +
+                                       deep_form))

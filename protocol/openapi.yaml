@@ -93,7 +93,9 @@ paths:
       operationId: calibrateStereo
       summary: Stereo calibration from chessboard pairs
       description: |
-        Parts: `options` (JSON `{"board": [cols, rows], "square": size, "alpha": 0..1}`) and
+        Parts: `options` (JSON `{"board": [cols, rows], "square": size, "alpha": 0..1, "force":
+        false}`; an implausible result — RMS or epipolar error above 2 px, a focal length outside
+        0.25–20× the image width — is refused with 422 naming `options` unless `force`) and
         chessboard pairs `left_<i>` / `right_<i>` (PNG or JPEG, i below 30). A pair without a whole
         board, too few usable pairs, a missing partner or a bad option is a 422 whose `errors` name
         the part. 503 while another calibration runs.
@@ -1119,8 +1121,10 @@ components:
         summary:
           type: object
           description: |
-            stereo: rms_reprojection_px, epipolar_error_px, image_size, pairs_used,
-            pairs_without_board, left_coverage / right_coverage (grid, views_per_cell,
+            stereo: rms_reprojection_px, pair_errors_px (per used pair, its worse view),
+            pairs_dropped (left_<i> of pairs far above the median error, left out), problems
+            (empty unless options.force stored an implausible one), epipolar_error_px,
+            image_size, pairs_used, pairs_without_board, left_coverage / right_coverage (grid, views_per_cell,
             covered_fraction, missing), focal_px, baseline, board, square. colour: delta_e2000
             (before/after: mean, max), gamma, affine, chart_outline_px, image_size. canvas:
             marker_reprojection_rms_px, canvas_corners_px, image_to_canvas_mm, image_size, pose.

@@ -3,10 +3,13 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 #include <string>
+#include <tuple>
+#include <vector>
 
 namespace easel::perception {
 namespace {
@@ -248,13 +251,60 @@ unsigned char angle_to_byte(double theta) {
 }
 }  // namespace
 
-cv::Mat render_orientation(const OrientationField& field, cv::Size size) {
+cv::Mat render_orientation(const OrientationField& field, cv::Size size, int step) {
+  if (step < 1) throw std::invalid_argument("render_orientation: step must be >= 1");
   cv::Mat out(size, CV_8UC1, cv::Scalar(0));
+  if (size.empty()) return out;
+  // Grid coordinates: every step-th pixel, plus the last one of each axis.
+  const auto axis = [step](int n) {
+    std::vector<int> at;
+    for (int v = 0; v < n; v += step)
+      at.push_back(v);
+    if (at.back() != n - 1) at.push_back(n - 1);
+    return at;
+  };
+  const std::vector<int> xs = axis(size.width);
+  const std::vector<int> ys = axis(size.height);
+  // Per grid point: (cos 2θ, sin 2θ), or NaN where the field has no data.
+  cv::Mat grid(static_cast<int>(ys.size()), static_cast<int>(xs.size()), CV_64FC2);
+  for (int j = 0; j < grid.rows; ++j) {
+    for (int i = 0; i < grid.cols; ++i) {
+      const OrientationSample s =
+          field.at({static_cast<double>(xs[i]), static_cast<double>(ys[j])});
+      const double nan = std::numeric_limits<double>::quiet_NaN();
+      grid.at<cv::Vec2d>(j, i) =
+          s.valid ? cv::Vec2d(std::cos(2.0 * s.gradient_angle), std::sin(2.0 * s.gradient_angle))
+                  : cv::Vec2d(nan, nan);
+    }
+  }
+  std::size_t j = 0;
   for (int y = 0; y < size.height; ++y) {
+    while (j + 2 < ys.size() && ys[j + 1] <= y)
+      ++j;
+    const double ty = ys.size() == 1
+                          ? 0.0
+                          : static_cast<double>(y - ys[j]) / static_cast<double>(ys[j + 1] - ys[j]);
+    const std::size_t j1 = std::min(j + 1, ys.size() - 1);
     auto* row = out.ptr<unsigned char>(y);
+    std::size_t i = 0;
     for (int x = 0; x < size.width; ++x) {
-      const OrientationSample s = field.at({static_cast<double>(x), static_cast<double>(y)});
-      if (s.valid) row[x] = angle_to_byte(s.gradient_angle);
+      while (i + 2 < xs.size() && xs[i + 1] <= x)
+        ++i;
+      const std::size_t i1 = std::min(i + 1, xs.size() - 1);
+      const double tx =
+          xs.size() == 1 ? 0.0
+                         : static_cast<double>(x - xs[i]) / static_cast<double>(xs[i + 1] - xs[i]);
+      const cv::Vec2d& nearest = grid.at<cv::Vec2d>(static_cast<int>(ty < 0.5 ? j : j1),
+                                                    static_cast<int>(tx < 0.5 ? i : i1));
+      if (std::isnan(nearest[0])) continue;
+      cv::Vec2d sum(0.0, 0.0);
+      for (const auto& [gj, gi, w] :
+           {std::tuple{j, i, (1 - ty) * (1 - tx)}, std::tuple{j, i1, (1 - ty) * tx},
+            std::tuple{j1, i, ty * (1 - tx)}, std::tuple{j1, i1, ty * tx}}) {
+        const cv::Vec2d& v = grid.at<cv::Vec2d>(static_cast<int>(gj), static_cast<int>(gi));
+        if (!std::isnan(v[0])) sum += w * v;
+      }
+      row[x] = angle_to_byte(0.5 * std::atan2(sum[1], sum[0]));
     }
   }
   return out;

@@ -296,6 +296,139 @@ RectifiedPair rectify_pair(const cv::Mat& left, const cv::Mat& right,
   return out;
 }
 
+namespace {
+
+// Mean |y_left - y_right| of the corners once rectified.
+double rectified_epipolar_error(const std::vector<std::vector<cv::Point2f>>& left_corners,
+                                const std::vector<std::vector<cv::Point2f>>& right_corners,
+                                const StereoCalibration& c) {
+  double sum = 0.0;
+  std::size_t count = 0;
+  for (std::size_t i = 0; i < left_corners.size(); ++i) {
+    std::vector<cv::Point2f> l, r;
+    cv::undistortPoints(left_corners[i], l, c.M1, c.D1, c.R1, c.P1);
+    cv::undistortPoints(right_corners[i], r, c.M2, c.D2, c.R2, c.P2);
+    for (std::size_t k = 0; k < l.size(); ++k)
+      sum += std::abs(l[k].y - r[k].y);
+    count += l.size();
+  }
+  return count > 0 ? sum / static_cast<double>(count) : 0.0;
+}
+
+// Each pair's rig pose (right camera from left) from the two cameras' own views of the board.
+struct RigPose {
+  cv::Mat R;  // 3x3
+  cv::Mat T;  // 3x1
+};
+
+RigPose rig_pose(const cv::Mat& rvec_left, const cv::Mat& tvec_left, const cv::Mat& rvec_right,
+                 const cv::Mat& tvec_right) {
+  cv::Mat rl, rr;
+  cv::Rodrigues(rvec_left, rl);
+  cv::Rodrigues(rvec_right, rr);
+  RigPose p;
+  p.R = rr * rl.t();
+  p.T = tvec_right.reshape(1, 3) - p.R * tvec_left.reshape(1, 3);
+  return p;
+}
+
+double median_of(std::vector<double> v) {
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+
+// The rig is rigid: every pair must see the same rig pose. A pair whose pose departs from the
+// median pair's by more than max_rig_deviation of the baseline, or by more than
+// max_rig_rotation_deg, is one whose views were not taken together (or whose board was misread).
+std::vector<bool> rig_pose_outliers(const std::vector<RigPose>& poses,
+                                    const ChessboardOptions& options) {
+  std::vector<bool> out(poses.size(), false);
+  if (poses.size() < 3) return out;
+  cv::Mat t_median(3, 1, CV_64F);
+  cv::Mat r_median(3, 1, CV_64F);
+  std::vector<cv::Mat> rvecs(poses.size());
+  for (std::size_t i = 0; i < poses.size(); ++i)
+    cv::Rodrigues(poses[i].R, rvecs[i]);
+  for (int k = 0; k < 3; ++k) {
+    std::vector<double> t, r;
+    for (std::size_t i = 0; i < poses.size(); ++i) {
+      t.push_back(poses[i].T.at<double>(k));
+      r.push_back(rvecs[i].at<double>(k));
+    }
+    t_median.at<double>(k) = median_of(t);
+    r_median.at<double>(k) = median_of(r);
+  }
+  cv::Mat median_rotation;
+  cv::Rodrigues(r_median, median_rotation);
+  const double baseline = cv::norm(t_median);
+  const double max_angle = options.max_rig_rotation_deg * CV_PI / 180.0;
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    cv::Mat delta;
+    cv::Rodrigues(poses[i].R * median_rotation.t(), delta);
+    out[i] = cv::norm(poses[i].T - t_median) > options.max_rig_deviation * baseline ||
+             cv::norm(delta) > max_angle;
+  }
+  return out;
+}
+
+// The stereo solve: both cameras alone first (a joint solve from scratch converges poorly when
+// the views are few), pairs that disagree on the rig's pose left out when they are a minority,
+// then the joint refinement. Fills the calibration, its errors and the coverage; used_pairs must
+// name the pairs in the order of the corners, and names the pairs kept on return.
+void solve_stereo(std::vector<std::vector<cv::Point2f>> left_corners,
+                  std::vector<std::vector<cv::Point2f>> right_corners, cv::Size size,
+                  const ChessboardOptions& options, StereoCalibrationReport& report) {
+  std::vector<std::vector<cv::Point3f>> object(left_corners.size(), board_points(options));
+  StereoCalibration& c = report.calibration;
+  c.image_size = size;
+  std::vector<cv::Mat> rl, tl, rr, tr;
+  const int mono_flags = cv::CALIB_FIX_K3;
+  cv::calibrateCamera(object, left_corners, size, c.M1, c.D1, rl, tl, mono_flags);
+  cv::calibrateCamera(object, right_corners, size, c.M2, c.D2, rr, tr, mono_flags);
+  std::vector<RigPose> poses;
+  for (std::size_t i = 0; i < rl.size(); ++i)
+    poses.push_back(rig_pose(rl[i], tl[i], rr[i], tr[i]));
+  const std::vector<bool> outlier = rig_pose_outliers(poses, options);
+  const auto outliers = static_cast<std::size_t>(std::count(outlier.begin(), outlier.end(), true));
+  // A majority that disagrees says nothing about which pairs are right: keep all, and let
+  // calibration_problems name the disagreement.
+  const bool drop = outliers > 0 && 3 * outliers <= outlier.size() &&
+                    static_cast<int>(outlier.size() - outliers) >= options.min_pairs;
+  std::vector<int> kept;
+  for (std::size_t i = 0, k = 0; i < outlier.size(); ++i) {
+    if (outlier[i]) {
+      (drop ? report.dropped_pairs : report.disagreeing_pairs).push_back(report.used_pairs[i]);
+      if (drop) continue;
+    }
+    kept.push_back(report.used_pairs[i]);
+    if (k != i) {
+      left_corners[k] = std::move(left_corners[i]);
+      right_corners[k] = std::move(right_corners[i]);
+    }
+    ++k;
+  }
+  left_corners.resize(kept.size());
+  right_corners.resize(kept.size());
+  object.resize(kept.size());
+  report.used_pairs = std::move(kept);
+
+  cv::Mat E, F, per_view;
+  report.rms_reprojection_error =
+      cv::stereoCalibrate(object, left_corners, right_corners, c.M1, c.D1, c.M2, c.D2, size, c.R,
+                          c.T, E, F, per_view, cv::CALIB_USE_INTRINSIC_GUESS | cv::CALIB_FIX_K3,
+                          {cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 100, 1e-6});
+  c.T = c.T.reshape(1, 3);
+  report.pair_errors.clear();
+  for (int i = 0; i < per_view.rows; ++i)
+    report.pair_errors.push_back(std::max(per_view.at<double>(i, 0), per_view.at<double>(i, 1)));
+  compute_rectification(c, options.rectify_alpha);
+  report.left_coverage = board_coverage(left_corners, size);
+  report.right_coverage = board_coverage(right_corners, size);
+  report.rectified_epipolar_error = rectified_epipolar_error(left_corners, right_corners, c);
+}
+
+}  // namespace
+
 StereoCalibrationReport calibrate_stereo_from_chessboards(const std::vector<cv::Mat>& lefts,
                                                           const std::vector<cv::Mat>& rights,
                                                           const ChessboardOptions& options) {
@@ -304,6 +437,9 @@ StereoCalibrationReport calibrate_stereo_from_chessboards(const std::vector<cv::
   }
   if (!(options.square_size > 0.0)) throw std::invalid_argument("square: size must be > 0");
   if (options.min_pairs < 1) throw std::invalid_argument("min_pairs: must be >= 1");
+  if (!(options.max_rig_deviation > 0.0) || !(options.max_rig_rotation_deg > 0.0)) {
+    throw std::invalid_argument("max_rig_deviation, max_rig_rotation_deg: must be > 0");
+  }
   if (lefts.size() != rights.size()) {
     throw std::invalid_argument("right: " + std::to_string(rights.size()) + " images but " +
                                 std::to_string(lefts.size()) + " left images");
@@ -343,36 +479,49 @@ StereoCalibrationReport calibrate_stereo_from_chessboards(const std::vector<cv::
         std::to_string(report.used_pairs.size()) + " pairs (need " +
         std::to_string(options.min_pairs) + "; rejected pairs: " + rejected + ")");
   }
-  const std::vector<std::vector<cv::Point3f>> object(left_corners.size(), board_points(options));
-  StereoCalibration& c = report.calibration;
-  c.image_size = size;
-  std::vector<cv::Mat> rvecs, tvecs;
-  // Each camera alone first: a joint solve from scratch converges poorly when the views are few.
-  const int mono_flags = cv::CALIB_FIX_K3;
-  cv::calibrateCamera(object, left_corners, size, c.M1, c.D1, rvecs, tvecs, mono_flags);
-  cv::calibrateCamera(object, right_corners, size, c.M2, c.D2, rvecs, tvecs, mono_flags);
-  cv::Mat E, F;
-  report.rms_reprojection_error =
-      cv::stereoCalibrate(object, left_corners, right_corners, c.M1, c.D1, c.M2, c.D2, size, c.R,
-                          c.T, E, F, cv::CALIB_USE_INTRINSIC_GUESS | cv::CALIB_FIX_K3,
-                          {cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 100, 1e-6});
-  c.T = c.T.reshape(1, 3);
-  compute_rectification(c, options.rectify_alpha);
-  report.left_coverage = board_coverage(left_corners, size);
-  report.right_coverage = board_coverage(right_corners, size);
-
-  double sum = 0.0;
-  std::size_t count = 0;
-  for (std::size_t i = 0; i < left_corners.size(); ++i) {
-    std::vector<cv::Point2f> l, r;
-    cv::undistortPoints(left_corners[i], l, c.M1, c.D1, c.R1, c.P1);
-    cv::undistortPoints(right_corners[i], r, c.M2, c.D2, c.R2, c.P2);
-    for (std::size_t k = 0; k < l.size(); ++k)
-      sum += std::abs(l[k].y - r[k].y);
-    count += l.size();
-  }
-  report.rectified_epipolar_error = count > 0 ? sum / static_cast<double>(count) : 0.0;
+  solve_stereo(std::move(left_corners), std::move(right_corners), size, options, report);
   return report;
+}
+
+std::vector<std::string> calibration_problems(const StereoCalibrationReport& report,
+                                              const CalibrationSanity& sanity) {
+  std::vector<std::string> problems;
+  const auto px = [](double v) {
+    std::ostringstream o;
+    o.precision(3);
+    o << v << " px";
+    return o.str();
+  };
+  if (!(report.rms_reprojection_error <= sanity.max_rms_px)) {
+    problems.push_back("the RMS reprojection error is " + px(report.rms_reprojection_error) +
+                       ", above " + px(sanity.max_rms_px) +
+                       ": the boards do not fit one camera model (pairs taken at different "
+                       "moments, left and right images mismatched, a wrong --board)");
+  }
+  if (!(report.rectified_epipolar_error <= sanity.max_epipolar_px)) {
+    problems.push_back("the rectified epipolar error is " + px(report.rectified_epipolar_error) +
+                       ", above " + px(sanity.max_epipolar_px) +
+                       ": rectified rows of the two cameras do not line up");
+  }
+  if (!report.disagreeing_pairs.empty()) {
+    problems.push_back(std::to_string(report.disagreeing_pairs.size()) + " of " +
+                       std::to_string(report.used_pairs.size()) +
+                       " pairs disagree on where the right camera is from the left one: too many "
+                       "to leave out (are the left and right images of each pair taken together "
+                       "and listed in the same order?)");
+  }
+  const auto& c = report.calibration;
+  const double width = c.image_size.width;
+  for (const auto& [name, m] : {std::pair{"left", &c.M1}, std::pair{"right", &c.M2}}) {
+    const double f = m->empty() ? 0.0 : m->at<double>(0, 0);
+    if (!(f >= sanity.min_focal_ratio * width && f <= sanity.max_focal_ratio * width)) {
+      problems.push_back(std::string("the ") + name + " focal length is " + px(f) + ", outside " +
+                         px(sanity.min_focal_ratio * width) + " .. " +
+                         px(sanity.max_focal_ratio * width) + " for images " +
+                         std::to_string(c.image_size.width) + " wide");
+    }
+  }
+  return problems;
 }
 
 }  // namespace easel::perception

@@ -1,12 +1,63 @@
 #include "easel/pipeline/admission.hpp"
 
+#include <mutex>
 #include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <stdexcept>
+#include <vector>
 
 #include "easel/perception/stereo_calibration.hpp"
 #include "easel/pipeline/errors.hpp"
 
 namespace easel::pipeline {
+
+ImageInfo check_image_header(const std::string& name, std::string_view bytes,
+                             const ImageLimits& limits) {
+  try {
+    const ImageInfo info = read_image_header(bytes, limits);
+    check_image_complete(bytes, info.format);
+    return info;
+  } catch (const ImageHeaderError& e) {
+    throw InputError(name, e.what());
+  }
+}
+
+ImageInfo check_image_decodes(const std::string& name, std::string_view bytes,
+                              const ImageLimits& limits) {
+  const ImageInfo info = check_image_header(name, bytes, limits);
+  // The decoders allocate the whole picture; one at a time bounds admission's memory.
+  static std::mutex one_decode;
+  const std::lock_guard lock(one_decode);
+  const cv::Mat buf(1, static_cast<int>(bytes.size()), CV_8U,
+                    const_cast<char*>(bytes.data()));  // NOLINT(*-const-cast): imdecode reads only
+  cv::Mat decoded;
+  try {
+    decoded = cv::imdecode(buf, cv::IMREAD_COLOR);
+  } catch (const cv::Exception& e) {
+    throw InputError(name, "cannot decode the image: " + e.err);
+  }
+  if (decoded.empty()) throw InputError(name, "the image data cannot be decoded");
+  if (decoded.cols != info.width || decoded.rows != info.height) {
+    throw InputError(name, "decodes to " + std::to_string(decoded.cols) + "x" +
+                               std::to_string(decoded.rows) + ", not the header's " +
+                               std::to_string(info.width) + "x" + std::to_string(info.height));
+  }
+  return info;
+}
+
+void check_job_pixels(const std::map<std::string, ImageInfo>& images, std::int64_t max_pixels) {
+  std::int64_t total = 0;
+  for (const auto& [name, info] : images) {
+    total += static_cast<std::int64_t>(info.width) * info.height;
+    if (total > max_pixels) {
+      throw InputError(name, "the job's images hold " + std::to_string(total) +
+                                 " pixels up to this one, more than the per-job budget of " +
+                                 std::to_string(max_pixels) + " (" + std::to_string(images.size()) +
+                                 " images of " + std::to_string(info.width) + "x" +
+                                 std::to_string(info.height) + ")");
+    }
+  }
+}
 
 void check_calibration(const std::string& yaml, int width, int height) {
   try {

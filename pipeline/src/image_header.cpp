@@ -64,7 +64,48 @@ ImageInfo read_jpeg(std::string_view b) {
   }
 }
 
+// Scans entropy-coded data from `at` to the next marker that is not a stuffed byte (FF 00), a
+// restart marker (RST0-7) or fill: returns the marker's position (at its FF), or npos.
+std::size_t next_marker(std::string_view b, std::size_t at) {
+  for (; at + 1 < b.size(); ++at) {
+    if (byte(b, at) != 0xFF) continue;
+    const unsigned char m = byte(b, at + 1);
+    if (m == 0x00 || m == 0xFF || (m >= 0xD0 && m <= 0xD7)) continue;
+    return at;
+  }
+  return std::string_view::npos;
+}
+
+bool jpeg_reaches_eoi(std::string_view b) {
+  std::size_t at = 2;
+  bool in_scan = false;  // the previous segment was a start of scan (SOS): entropy data follows
+  while (true) {
+    if (in_scan) {
+      at = next_marker(b, at);
+      if (at == std::string_view::npos) return false;
+    }
+    if (at + 1 >= b.size() || byte(b, at) != 0xFF) return false;
+    while (at < b.size() && byte(b, at) == 0xFF)
+      ++at;
+    if (at >= b.size()) return false;
+    const unsigned char marker = byte(b, at++);
+    if (marker == 0xD9) return true;
+    if (marker == 0x01 || (marker >= 0xD0 && marker <= 0xD7)) continue;
+    if (at + 2 > b.size()) return false;
+    const unsigned length = be16(b, at);
+    if (length < 2) return false;
+    at += length;
+    in_scan = marker == 0xDA;
+  }
+}
+
 }  // namespace
+
+void check_image_complete(std::string_view bytes, ImageFormat format) {
+  if (format == ImageFormat::jpeg && !jpeg_reaches_eoi(bytes)) {
+    throw ImageHeaderError("JPEG is truncated: it ends before its end-of-image marker");
+  }
+}
 
 const char* to_string(ImageFormat f) {
   return f == ImageFormat::png ? "PNG" : "JPEG";
@@ -82,6 +123,12 @@ ImageInfo read_image_header(std::string_view bytes, const ImageLimits& limits) {
     throw ImageHeaderError("not an image in a format Easel reads (PNG or JPEG)");
   }
   if (info.width <= 0 || info.height <= 0) throw ImageHeaderError("image has a zero dimension");
+  if (info.width < limits.min_width || info.height < limits.min_height) {
+    throw ImageHeaderError(
+        std::string(to_string(info.format)) + " is " + std::to_string(info.width) + "x" +
+        std::to_string(info.height) + "; the smallest image Easel works on is " +
+        std::to_string(limits.min_width) + "x" + std::to_string(limits.min_height));
+  }
   if (info.width > limits.max_width || info.height > limits.max_height) {
     throw ImageHeaderError(std::string(to_string(info.format)) + " is " +
                            std::to_string(info.width) + "x" + std::to_string(info.height) +

@@ -2,6 +2,7 @@
 
 #include <cstdint>
 #include <cstdio>
+#include <map>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <vector>
@@ -36,30 +37,23 @@ std::string read_bounded(const std::string& name, const std::filesystem::path& p
   }
 }
 
-// Decodes to 8-bit BGR. The header is read first, so a PNG or JPEG claiming too many pixels (a
-// decompression bomb) or any other format is refused before a decoder allocates anything. Grey
+// Decodes to 8-bit BGR; `header` has passed check_image_header, so a PNG or JPEG claiming too
+// many pixels (a decompression bomb), a cut JPEG or any other format never reaches a decoder. Grey
 // images are replicated to three channels and an alpha channel is dropped; 16-bit images are
 // scaled to 8 bits (value / 257). Anything else is refused. The conversion is recorded.
-cv::Mat decode_image(const std::string& name, const std::filesystem::path& path,
-                     const std::string& bytes, const InputLimits& limits,
+cv::Mat decode_image(const std::string& name, const std::string& bytes, const ImageInfo& header,
                      nlohmann::json& description) {
-  ImageInfo header;
-  try {
-    header = read_image_header(bytes, limits.images);
-  } catch (const ImageHeaderError& e) {
-    throw InputError(name, path.string() + ": " + e.what());
-  }
   const std::vector<unsigned char> buf(bytes.begin(), bytes.end());
   cv::Mat raw;
   try {
     raw = cv::imdecode(buf, cv::IMREAD_UNCHANGED);
   } catch (const cv::Exception& e) {
-    throw InputError(name, std::string("cannot decode the image: ") + e.what());
+    throw InputError(name, "cannot decode the image: " + e.err);
   }
-  if (raw.empty()) throw InputError(name, path.string() + ": the image data cannot be decoded");
+  if (raw.empty()) throw InputError(name, "the image data cannot be decoded");
   if (raw.cols != header.width || raw.rows != header.height) {
     // A decoder that disagrees with the header would bypass the limits checked on it.
-    throw InputError(name, path.string() + ": decodes to " + std::to_string(raw.cols) + "x" +
+    throw InputError(name, "decodes to " + std::to_string(raw.cols) + "x" +
                                std::to_string(raw.rows) + ", not the header's " +
                                std::to_string(header.width) + "x" + std::to_string(header.height));
   }
@@ -106,43 +100,72 @@ std::string fingerprint(const std::string& bytes) {
 }
 
 LoadedInputs load_inputs(const JobInputs& inputs, const InputLimits& limits) {
-  LoadedInputs loaded;
-  loaded.description = nlohmann::json::object();
-  auto image = [&](const std::string& name, const std::filesystem::path& path) {
-    const std::string bytes = read_bounded(name, path, limits);
-    nlohmann::json d = {
-        {"path", path.string()}, {"bytes", bytes.size()}, {"fingerprint", fingerprint(bytes)}};
-    cv::Mat m = decode_image(name, path, bytes, limits, d);
-    loaded.description[name] = d;
-    return m;
-  };
-  auto same_size = [](const std::string& name, const cv::Mat& m, const std::string& ref_name,
-                      const cv::Mat& ref) {
-    if (m.size() != ref.size()) {
-      throw InputError(name, "size " + std::to_string(m.cols) + "x" + std::to_string(m.rows) +
-                                 " differs from " + ref_name + "'s " + std::to_string(ref.cols) +
-                                 "x" + std::to_string(ref.rows));
-    }
-  };
-
-  loaded.left = image("left", inputs.left);
-  loaded.right = image("right", inputs.right);
-  same_size("right", loaded.right, "left", loaded.left);
-
   if (inputs.background_left.has_value() != inputs.background_right.has_value()) {
     throw InputError(inputs.background_left ? "background_right" : "background_left",
                      "the empty-scene pair needs both background_left and background_right");
   }
+  struct File {
+    std::string bytes;
+    std::filesystem::path path;
+    ImageInfo header;
+  };
+  // Every header and the job's pixel budget before any decoder allocates.
+  std::map<std::string, File> files;
+  std::map<std::string, ImageInfo> headers;
+  // The path as given, in every refusal: `easel run`'s user named the file (the server's worker
+  // meets none of these, admission having checked the same).
+  const auto in_file = [](const InputError& e, const std::filesystem::path& path) {
+    return InputError(e.input(), path.string() + ": " + e.reason());
+  };
+  auto add = [&](const std::string& name, const std::filesystem::path& path) {
+    File f{read_bounded(name, path, limits), path, {}};
+    try {
+      f.header = check_image_header(name, f.bytes, limits.images);
+    } catch (const InputError& e) {
+      throw in_file(e, path);
+    }
+    headers[name] = f.header;
+    files.emplace(name, std::move(f));
+  };
+  add("left", inputs.left);
+  add("right", inputs.right);
   if (inputs.background_left) {
-    loaded.background_left = image("background_left", *inputs.background_left);
-    loaded.background_right = image("background_right", *inputs.background_right);
-    same_size("background_left", loaded.background_left, "left", loaded.left);
-    same_size("background_right", loaded.background_right, "left", loaded.left);
+    add("background_left", *inputs.background_left);
+    add("background_right", *inputs.background_right);
+  }
+  for (const auto& [name, header] : headers) {
+    const ImageInfo& left = headers.at("left");
+    if (header.width != left.width || header.height != left.height) {
+      throw InputError(name, "size " + std::to_string(header.width) + "x" +
+                                 std::to_string(header.height) + " differs from left's " +
+                                 std::to_string(left.width) + "x" + std::to_string(left.height));
+    }
+  }
+  check_job_pixels(headers, limits.max_job_pixels);
+
+  LoadedInputs loaded;
+  loaded.description = nlohmann::json::object();
+  for (const auto& [name, f] : files) {
+    // The file's name only: a job's record does not expose where its inputs were kept.
+    nlohmann::json d = {{"file", f.path.filename().string()},
+                        {"bytes", f.bytes.size()},
+                        {"fingerprint", fingerprint(f.bytes)}};
+    cv::Mat m;
+    try {
+      m = decode_image(name, f.bytes, f.header, d);
+    } catch (const InputError& e) {
+      throw in_file(e, f.path);
+    }
+    loaded.description[name] = d;
+    (name == "left"              ? loaded.left
+     : name == "right"           ? loaded.right
+     : name == "background_left" ? loaded.background_left
+                                 : loaded.background_right) = std::move(m);
   }
   if (inputs.calibration) {
     loaded.calibration_yaml = read_bounded("calibration", *inputs.calibration, limits);
     check_calibration(loaded.calibration_yaml, loaded.left.cols, loaded.left.rows);
-    loaded.description["calibration"] = {{"path", inputs.calibration->string()},
+    loaded.description["calibration"] = {{"file", inputs.calibration->filename().string()},
                                          {"bytes", loaded.calibration_yaml.size()},
                                          {"fingerprint", fingerprint(loaded.calibration_yaml)}};
   }

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <opencv2/core.hpp>
 #include <opencv2/core/version.hpp>
 #include <set>
 
@@ -27,27 +28,6 @@ std::string now_iso8601() {
   char buf[32];
   std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
   return buf;
-}
-
-nlohmann::json configure_all(StageList& stages, const nlohmann::json& params) {
-  if (!params.is_object()) throw ParamError("params", "must be a JSON object of stage sections");
-  std::set<std::string> names;
-  nlohmann::json resolved = nlohmann::json::object();
-  for (auto& s : stages) {
-    names.insert(s->name());
-    const nlohmann::json section =
-        params.contains(s->name()) ? params.at(s->name()) : nlohmann::json();
-    resolved[s->name()] = s->configure(section);
-  }
-  for (const auto& item : params.items()) {
-    if (!names.contains(item.key())) {
-      std::string known;
-      for (const auto& n : names)
-        known += (known.empty() ? "" : ", ") + n;
-      throw ParamError(item.key(), "is not a stage of this job (stages: " + known + ")");
-    }
-  }
-  return resolved;
 }
 
 nlohmann::json fresh_manifest(const nlohmann::json& inputs, const nlohmann::json& params,
@@ -116,6 +96,17 @@ void write_ingest(const detail::LoadedInputs& in, StageContext& ctx) {
   if (!in.calibration_yaml.empty()) ctx.write_text("calibration.yml", in.calibration_yaml);
 }
 
+// What a failed stage's record says. OpenCV's what() carries its version, source file and line
+// ("OpenCV(4.6.0) ./modules/core/src/persistence.cpp:694: error: ..."), which mean nothing to the
+// job's user: the record keeps OpenCV's reason and function; StageEvent::detail has the whole text.
+std::string failure_reason(const std::exception& e) {
+  const auto* cv_error = dynamic_cast<const cv::Exception*>(&e);
+  if (cv_error == nullptr) return e.what();
+  std::string reason = "OpenCV: " + cv_error->err;
+  if (!cv_error->func.empty()) reason += " (in " + cv_error->func + ")";
+  return reason;
+}
+
 constexpr const char* kJobLock = ".easel-lock";
 
 core::FolderLock lock_job_dir(const std::filesystem::path& out) {
@@ -149,6 +140,32 @@ void remove_all_but_lock(const std::filesystem::path& out) {
 }
 
 }  // namespace
+
+nlohmann::json configure_stages(StageList& stages, const nlohmann::json& params) {
+  if (!params.is_object()) throw ParamError("params", "must be a JSON object of stage sections");
+  std::set<std::string> names;
+  nlohmann::json resolved = nlohmann::json::object();
+  for (auto& s : stages) {
+    names.insert(s->name());
+    const nlohmann::json section =
+        params.contains(s->name()) ? params.at(s->name()) : nlohmann::json();
+    resolved[s->name()] = s->configure(section);
+  }
+  for (const auto& item : params.items()) {
+    if (!names.contains(item.key())) {
+      std::string known;
+      for (const auto& n : names)
+        known += (known.empty() ? "" : ", ") + n;
+      throw ParamError(item.key(), "is not a stage of this job (stages: " + known + ")");
+    }
+  }
+  return resolved;
+}
+
+void check_image_size(const StageList& stages, int width, int height) {
+  for (const auto& s : stages)
+    s->check_image_size(width, height);
+}
 
 nlohmann::json load_params_file(const std::filesystem::path& path) {
   std::string text;
@@ -190,7 +207,8 @@ JobResult run_job(const JobInputs& inputs, StageList& stages, const std::filesys
                   Observer& observer, const RunOptions& options) {
   // Everything that can refuse the job happens before the job directory is touched.
   const detail::LoadedInputs loaded = detail::load_inputs(inputs, options.limits);
-  const nlohmann::json params = configure_all(stages, inputs.params);
+  const nlohmann::json params = configure_stages(stages, inputs.params);
+  check_image_size(stages, loaded.left.cols, loaded.left.rows);
   const std::string arm = options.arm ? options.arm->spec() : kModelArm;
 
   // One process per job directory: taken before the manifest is read, held until the job ends.
@@ -238,7 +256,7 @@ JobResult run_job(const JobInputs& inputs, StageList& stages, const std::filesys
       // Its artifacts are named again: a kill between this manifest's write and the observer's
       // record of the stage (the server's job store) would otherwise leave them unlisted.
       observer.on_stage({name, i, count, StageStatus::skipped, 0.0, artifact_names(record),
-                         "finished in an earlier run"});
+                         "finished in an earlier run", ""});
       continue;
     }
     // A stage boundary is a checkpoint too: a pause asked for during the last stage holds here.
@@ -265,13 +283,13 @@ JobResult run_job(const JobInputs& inputs, StageList& stages, const std::filesys
                 {"reason", reason},
                 {"artifacts", nlohmann::json::array()}};
       dir.write_json(kManifest, manifest);
-      observer.on_stage({name, i, count, StageStatus::skipped, 0.0, {}, reason});
+      observer.on_stage({name, i, count, StageStatus::skipped, 0.0, {}, reason, ""});
       continue;
     }
     record["status"] = "running";
     record["started"] = now_iso8601();
     dir.write_json(kManifest, manifest);
-    observer.on_stage({name, i, count, StageStatus::running, 0.0, {}, ""});
+    observer.on_stage({name, i, count, StageStatus::running, 0.0, {}, "", ""});
     const auto t0 = std::chrono::steady_clock::now();
     try {
       if (stage == nullptr) {
@@ -282,6 +300,8 @@ JobResult run_job(const JobInputs& inputs, StageList& stages, const std::filesys
     } catch (const JobCancelled& e) {
       // Stopped at a checkpoint inside the stage: nothing of it counts, a resumed run redoes it.
       record["status"] = "cancelled";
+      record["artifacts"] = ctx.written();
+      result.unfinished_artifacts = ctx.written();
       manifest["state"] = "cancelled";
       manifest["error"] = std::string(e.what());
       dir.write_json(kManifest, manifest);
@@ -291,17 +311,20 @@ JobResult run_job(const JobInputs& inputs, StageList& stages, const std::filesys
     } catch (const std::exception& e) {
       const double ms =
           std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      const std::string reason = failure_reason(e);
       record["status"] = "failed";
+      record["artifacts"] = ctx.written();
+      result.unfinished_artifacts = ctx.written();
       record["ms"] = ms;
-      record["error"] = e.what();
+      record["error"] = reason;
       manifest["state"] = "failed";
-      manifest["error"] = "stage '" + name + "': " + e.what();
+      manifest["error"] = "stage '" + name + "': " + reason;
       if (dynamic_cast<const ArmAlarm*>(&e) != nullptr) {
         manifest["alarm"] = e.what();
         result.alarm = e.what();
       }
       dir.write_json(kManifest, manifest);
-      observer.on_stage({name, i, count, StageStatus::failed, ms, ctx.written(), e.what()});
+      observer.on_stage({name, i, count, StageStatus::failed, ms, ctx.written(), reason, e.what()});
       result.manifest = manifest;
       result.error = manifest["error"];
       return result;
@@ -313,7 +336,7 @@ JobResult run_job(const JobInputs& inputs, StageList& stages, const std::filesys
     record["artifacts"] = ctx.written();
     if (!ctx.metrics_value().empty()) record["metrics"] = ctx.metrics_value();
     dir.write_json(kManifest, manifest);
-    observer.on_stage({name, i, count, StageStatus::succeeded, ms, ctx.written(), ""});
+    observer.on_stage({name, i, count, StageStatus::succeeded, ms, ctx.written(), "", ""});
   }
   manifest["state"] = "succeeded";
   manifest["finished"] = now_iso8601();

@@ -106,7 +106,10 @@ Calibrated stereo(const std::vector<FormPart>& parts, const CalibrationLimits& l
   }
   if (options_part == nullptr) throw BadPart("options", "missing (JSON with board and square)");
   const nlohmann::json o = parse_options(options_part);
-  only_keys(o, {"board", "square", "alpha"});
+  only_keys(o, {"board", "square", "alpha", "force"});
+  if (o.contains("force") && !o["force"].is_boolean())
+    throw BadPart("options.force", "must be true or false");
+  const bool force = o.value("force", false);
   perception::ChessboardOptions options;
   if (!o.contains("board") || !o["board"].is_array() || o["board"].size() != 2 ||
       !o["board"][0].is_number_integer() || !o["board"][1].is_number_integer())
@@ -167,7 +170,21 @@ Calibrated stereo(const std::vector<FormPart>& parts, const CalibrationLimits& l
         no_board.empty() ? "options" : no_board.front(),
         std::string(e.what()) + (where.empty() ? "" : " (no whole board found in: " + where + ")"));
   }
+  // An implausible calibration is not stored: a job rectified with it would paint nonsense.
+  const auto problems = perception::calibration_problems(report);
+  if (!problems.empty() && !force) {
+    std::string all;
+    for (const auto& p : problems)
+      all += (all.empty() ? "" : "; ") + p;
+    throw BadPart("options", all + " (options.force stores it anyway)");
+  }
+  std::vector<std::string> dropped;  // the pairs' part names
+  for (const int k : report.dropped_pairs)
+    dropped.push_back("left_" + std::to_string(indices[static_cast<std::size_t>(k)]));
   nlohmann::json summary = {{"rms_reprojection_px", report.rms_reprojection_error},
+                            {"pair_errors_px", report.pair_errors},
+                            {"pairs_dropped", dropped},
+                            {"problems", problems},
                             {"epipolar_error_px", report.rectified_epipolar_error},
                             {"image_size", {size.width, size.height}},
                             {"pairs_used", report.used_pairs.size()},

@@ -23,8 +23,9 @@ namespace beast = boost::beast;
 namespace http = beast::http;
 namespace net = boost::asio;
 
-HttpSession::HttpSession(net::ip::tcp::socket&& socket, ServerContext& ctx)
-    : stream_(std::move(socket)), ctx_(ctx) {
+HttpSession::HttpSession(net::ip::tcp::socket&& socket, ServerContext& ctx, ClientSlot slot,
+                         bool over_share)
+    : stream_(std::move(socket)), ctx_(ctx), slot_(std::move(slot)), over_share_(over_share) {
   ++ctx_.open_connections;
   ++ctx_.metrics.http_connections;
 }
@@ -58,7 +59,10 @@ void HttpSession::read_header() {
   header_parser_->body_limit(
       std::max(ctx_.options.http.upload_body_bytes, ctx_.options.http.small_body_bytes));
   body_parser_.reset();
-  stream_.expires_after(ctx_.options.http.read_timeout);
+  // A refused connection gets a moment to send its request, not the whole read timeout.
+  stream_.expires_after(over_share_ ? std::min<std::chrono::milliseconds>(
+                                          ctx_.options.http.read_timeout, std::chrono::seconds(2))
+                                    : ctx_.options.http.read_timeout);
   http::async_read_header(stream_, buffer_, *header_parser_,
                           beast::bind_front_handler(&HttpSession::on_header, shared_from_this()));
 }
@@ -90,6 +94,15 @@ void HttpSession::on_header(beast::error_code ec, std::size_t /*bytes*/) {
     return send(std::move(r), 11, false);
   }
   const auto& header = header_parser_->get();
+  if (over_share_) {
+    auto r = problem_reply(503, "too-many-connections", "Too many connections",
+                           "this client already holds its share of the server's connections; "
+                           "close idle ones and try again",
+                           std::string(header.target()));
+    r.headers.emplace_back("Retry-After", "1");
+    r.close = true;
+    return send(std::move(r), header.version(), false);
+  }
   if (auto bad = check_framing(header)) return send(std::move(*bad), header.version(), false);
 
   if (beast::websocket::is_upgrade(header)) {
@@ -98,7 +111,7 @@ void HttpSession::on_header(beast::error_code ec, std::size_t /*bytes*/) {
       refuse->close = true;
       return send(std::move(*refuse), header.version(), false);
     }
-    std::make_shared<WebSocketSession>(stream_.release_socket(), ctx_,
+    std::make_shared<WebSocketSession>(stream_.release_socket(), ctx_, std::move(slot_),
                                        std::get<EventStreamTarget>(std::move(target)))
         ->run(header_parser_->release());
     return;

@@ -20,7 +20,10 @@ namespace easel::server {
 
 class HttpSession final : public Closable, public std::enable_shared_from_this<HttpSession> {
  public:
-  HttpSession(boost::asio::ip::tcp::socket&& socket, ServerContext& ctx);
+  /// `over_share`: the client holds more than its share of connections; its first request is
+  /// answered 503 and the connection closed.
+  HttpSession(boost::asio::ip::tcp::socket&& socket, ServerContext& ctx, ClientSlot slot,
+              bool over_share = false);
   ~HttpSession() override;
   void run();
   void shut() override;
@@ -42,6 +45,8 @@ class HttpSession final : public Closable, public std::enable_shared_from_this<H
   boost::beast::tcp_stream stream_;
   boost::beast::flat_buffer buffer_;
   ServerContext& ctx_;
+  ClientSlot slot_;  // given to the WebSocket session an upgrade makes
+  bool over_share_;
   std::optional<boost::beast::http::request_parser<boost::beast::http::empty_body>> header_parser_;
   std::optional<boost::beast::http::request_parser<boost::beast::http::string_body>> body_parser_;
   std::shared_ptr<void> response_;  // the message being written; must outlive async_write

@@ -19,18 +19,12 @@ namespace {
 using protocol::JobState;
 
 // The same checks run_job makes, done at submission so a bad parameter is a 422, not a failed job.
-void validate_params(const StageFactory& factory, const nlohmann::json& params) {
+// The job's parameters resolved as run_job will resolve them, and checked against the stereo
+// pair's size, before the job is queued.
+void validate_params(const StageFactory& factory, const Submission& submission) {
   auto stages = factory();
-  std::set<std::string> names;
-  for (auto& s : stages) {
-    names.insert(s->name());
-    (void)s->configure(params.contains(s->name()) ? params.at(s->name()) : nlohmann::json());
-  }
-  for (const auto& item : params.items()) {
-    if (!names.contains(item.key())) {
-      throw pipeline::ParamError(item.key(), "is not a stage of this job");
-    }
-  }
+  (void)pipeline::configure_stages(stages, submission.params);
+  if (submission.width > 0) pipeline::check_image_size(stages, submission.width, submission.height);
 }
 
 void merge_artifacts(protocol::Job& job, const std::vector<std::string>& names) {
@@ -68,6 +62,11 @@ class JobManager::Reporter final : public pipeline::Observer {
         true);
     if (e.status == pipeline::StageStatus::succeeded)
       m_.metrics_.observe_stage(e.stage, e.ms / 1000.0);
+    if (e.status == pipeline::StageStatus::failed && e.detail != e.message) {
+      // The job's clients read e.message; the library's source locations are for the operator.
+      std::fprintf(stderr, "easel: job %s: stage %s failed: %s\n", id_.c_str(), e.stage.c_str(),
+                   e.detail.c_str());
+    }
   }
 
   void on_progress(const std::string& stage, double fraction, const std::string& message) override {
@@ -343,9 +342,11 @@ SubmitResult JobManager::submit(const Submission& submission) {
     }
   }
   try {
-    validate_params(options_.stages, submission.params);
+    validate_params(options_.stages, submission);
   } catch (const pipeline::ParamError& e) {
     throw SubmitError(422, "invalid-params", e.what(), "params." + e.field(), e.reason());
+  } catch (const pipeline::InputError& e) {
+    throw SubmitError(422, "invalid-input", e.input() + ": " + e.reason(), e.input(), e.reason());
   } catch (const std::exception& e) {
     throw SubmitError(422, "invalid-params", std::string("params: ") + e.what(), "params",
                       e.what());
@@ -598,9 +599,11 @@ void JobManager::run_one(const std::string& id) {
   JobState final_state = JobState::failed;
   std::string error;
   std::string alarm;
+  std::vector<std::string> unfinished;
   try {
     auto stages = options_.stages();
     const auto result = pipeline::run_job(inputs, stages, work_dir(id), reporter, run);
+    unfinished = result.unfinished_artifacts;
     if (result.succeeded) {
       final_state = JobState::succeeded;
     } else if (result.manifest.value("state", "") == "cancelled") {
@@ -633,6 +636,7 @@ void JobManager::run_one(const std::string& id) {
         j.state = final_state;
         j.error = error;
         j.alarm = alarm;
+        merge_artifacts(j, unfinished);  // a cancelled job keeps its canvas so far
         if (final_state == JobState::succeeded) j.progress = 1.0;
       },
       true);

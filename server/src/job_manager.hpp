@@ -62,6 +62,9 @@ struct Submission {
   nlohmann::json params = nlohmann::json::object();
   std::string idempotency_key;
   std::string fingerprint;
+  /// The stereo pair's size, which the stages check (Stage::check_image_size); 0 = not known.
+  int width = 0;
+  int height = 0;
 };
 
 struct SubmitResult {

@@ -37,18 +37,32 @@ void Listener::accept() {
 
 void Listener::on_accept(beast::error_code ec, net::ip::tcp::socket socket) {
   if (ec == net::error::operation_aborted || !acceptor_.is_open()) return;
-  if (!ec) {
-    if (ctx_.open_connections.load() >= ctx_.options.http.max_connections) {
-      ++ctx_.metrics.rejected_connections;
-      beast::error_code ignored;
-      socket.close(ignored);
-    } else {
-      auto session = std::make_shared<HttpSession>(std::move(socket), ctx_);
-      ctx_.connections.add(session);
-      session->run();
-    }
-  }
+  if (!ec) admit(std::move(socket));
   accept();
+}
+
+void Listener::admit(net::ip::tcp::socket socket) {
+  // Refusals with a 503 a client may hold beyond its share; more are closed at once.
+  constexpr std::size_t kRefusalsPerClient = 16;
+  beast::error_code ec;
+  const auto peer = socket.remote_endpoint(ec);
+  ClientSlot slot;
+  if (!ec) slot = ctx_.clients.take(peer.address());
+  const std::size_t share = ctx_.options.http.max_connections_per_client != 0
+                                ? ctx_.options.http.max_connections_per_client
+                                : std::max<std::size_t>(1, ctx_.options.http.max_connections / 2);
+  if (ec || ctx_.open_connections.load() >= ctx_.options.http.max_connections ||
+      slot->rank() > share + kRefusalsPerClient) {
+    ++ctx_.metrics.rejected_connections;
+    beast::error_code ignored;
+    socket.close(ignored);
+    return;
+  }
+  const bool over_share = slot->rank() > share;
+  auto session =
+      std::make_shared<HttpSession>(std::move(socket), ctx_, std::move(slot), over_share);
+  ctx_.connections.add(session);
+  session->run();
 }
 
 }  // namespace easel::server

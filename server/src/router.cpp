@@ -96,6 +96,9 @@ std::string fnv1a(std::string_view bytes, std::uint64_t h = 1469598103934665603U
   return buf;
 }
 
+// Served with the artifacts though no stage lists it (docs/server.md).
+constexpr const char* kManifestName = "manifest.json";
+
 Reply unprocessable(const std::string& instance, const std::string& field,
                     const std::string& reason) {
   auto p = protocol::make_problem(422, "invalid-input", "Invalid job input", field + ": " + reason);
@@ -460,9 +463,15 @@ Reply Router::artifact(const std::string& id, const std::string& name,
     return problem_reply(400, "bad-artifact-name", "Invalid artifact name",
                          "artifact names are plain file names of [A-Za-z0-9_.-]", instance);
   }
+  // What the job lists (its stages' finished outputs) and its manifest, nothing else of the job
+  // directory: not the uploads, a stage's half-written files or the directory's lock.
+  const auto job = jobs_.get(id);
+  const bool listed =
+      job && (name == kManifestName || std::find(job->artifacts.begin(), job->artifacts.end(),
+                                                 name) != job->artifacts.end());
   const auto file = jobs_.work_dir(id) / name;
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(file, ec)) {
+  if (!listed || !std::filesystem::is_regular_file(file, ec)) {
     return not_found(instance, "job '" + id + "' has no artifact '" + name + "' (yet)");
   }
   Reply r;
@@ -508,17 +517,19 @@ Reply Router::submit(const Request& req) const {
   std::optional<std::string> sample_name;
   std::optional<std::string> capture_id;
   std::optional<std::string> background_capture_id;
+  std::vector<const FormPart*> uploaded_images;  // decoded once all headers passed
   for (const auto& part : parts) {
     fingerprint_bytes += part.name + '\0' + fnv1a(part.body) + '\0';
     if (part.name == "left" || part.name == "right" || part.name == "background_left" ||
         part.name == "background_right") {
       ImageInfo info;
       try {
-        info = read_image_header(part.body, options_.jobs.inputs.images);
-      } catch (const ImageHeaderError& e) {
-        return unprocessable(instance, part.name, e.what());
+        info = pipeline::check_image_header(part.name, part.body, options_.jobs.inputs.images);
+      } catch (const pipeline::InputError& e) {
+        return unprocessable(instance, e.input(), e.reason());
       }
       images[part.name] = info;
+      uploaded_images.push_back(&part);
       const char* ext = info.format == ImageFormat::png ? ".png" : ".jpg";
       sub.files.push_back({part.name, part.name + ext, part.body});
     } else if (part.name == "calibration") {
@@ -640,6 +651,17 @@ Reply Router::submit(const Request& req) const {
                                std::to_string(left.height));
     }
   }
+  try {
+    pipeline::check_job_pixels(images, options_.jobs.inputs.max_job_pixels);
+    // Samples and captures are the server's own files; what a client sent is decoded once here,
+    // so a job that cannot be decoded is refused now, not minutes into the queue.
+    for (const FormPart* part : uploaded_images)
+      (void)pipeline::check_image_decodes(part->name, part->body, options_.jobs.inputs.images);
+  } catch (const pipeline::InputError& e) {
+    return unprocessable(instance, e.input(), e.reason());
+  }
+  sub.width = left.width;
+  sub.height = left.height;
   // The calibration as the rectify stage will read it, for these images: a job that cannot be
   // rectified is refused now, not minutes into the queue.
   for (const auto& file : sub.files) {

@@ -14,10 +14,11 @@ namespace websocket = beast::websocket;
 namespace net = boost::asio;
 
 WebSocketSession::WebSocketSession(net::ip::tcp::socket&& socket, ServerContext& ctx,
-                                   EventStreamTarget target)
+                                   ClientSlot slot, EventStreamTarget target)
     : ws_(std::move(socket)),
       write_timer_(ws_.get_executor()),
       ctx_(ctx),
+      slot_(std::move(slot)),
       target_(std::move(target)) {
   ++ctx_.open_connections;
 }

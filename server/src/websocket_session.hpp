@@ -24,7 +24,8 @@ class WebSocketSession final : public EventSink,
                                public Closable,
                                public std::enable_shared_from_this<WebSocketSession> {
  public:
-  WebSocketSession(boost::asio::ip::tcp::socket&& socket, ServerContext& ctx,
+  /// `slot`: the client's connection slot, taken over from the HTTP session that upgraded.
+  WebSocketSession(boost::asio::ip::tcp::socket&& socket, ServerContext& ctx, ClientSlot slot,
                    EventStreamTarget target);
   ~WebSocketSession() override;
   void run(boost::beast::http::request<boost::beast::http::empty_body> req);
@@ -46,6 +47,7 @@ class WebSocketSession final : public EventSink,
   boost::asio::steady_timer write_timer_;
   boost::beast::flat_buffer in_;
   ServerContext& ctx_;
+  ClientSlot slot_;  // held for the connection's lifetime
   EventStreamTarget target_;
 
   std::deque<FramePtr> events_;

@@ -104,6 +104,36 @@ TEST(CliCalibrate, FilesAndTheHeadAreExclusiveAndOneIsRequired) {
   EXPECT_THAT(none.output, HasSubstr("--left and --right (or --stereo) are required"));
 }
 
+// Lefts 0..7 with rights 1..8 (a folder listing off by one): refused, nothing written, unless
+// --force; every refusal exits 2, a bad option value included, with a message a person can read.
+TEST(CliCalibrate, AnImplausibleCalibrationIsNotWrittenWithoutForce) {
+  testing::ScratchDir scratch("easel-cli-calibrate-implausible");
+  const board::Rig rig;
+  std::vector<cv::Mat> lefts, rights;
+  board::render_pairs(rig, 9, lefts, rights);
+  lefts.pop_back();
+  rights.erase(rights.begin());
+  write_pairs(scratch.path(), lefts, rights);
+  const fs::path out = scratch / "stereo.yml";
+  const std::string args = "calibrate --board 9x6 --square 0.025 --left '" +
+                           (scratch / "left").string() + "/*.png' --right '" +
+                           (scratch / "right").string() + "/*.png' --out " + out.string();
+  const auto refused = run_cli(args);
+  EXPECT_EQ(refused.exit_code, 2) << refused.output;
+  EXPECT_THAT(refused.output, HasSubstr("the RMS reprojection error is"));
+  EXPECT_THAT(refused.output, HasSubstr("nothing written"));
+  EXPECT_FALSE(fs::exists(out));
+
+  const auto forced = run_cli(args + " --force");
+  EXPECT_EQ(forced.exit_code, 0) << forced.output;
+  EXPECT_TRUE(fs::exists(out));
+
+  const auto zero = run_cli("calibrate --square 0 --left a --right b --out " + out.string());
+  EXPECT_EQ(zero.exit_code, 2) << zero.output;
+  EXPECT_THAT(zero.output, HasSubstr("must be a number > 0, not '0'"));
+  EXPECT_LT(zero.output.size(), 400U) << zero.output;
+}
+
 TEST(CliCapture, WritesTheStereoPairAndTheEmptyScenePair) {
   testing::ScratchDir scratch("easel-cli-capture");
   std::vector<cv::Mat> lefts, rights;

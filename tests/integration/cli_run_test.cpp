@@ -107,7 +107,7 @@ TEST_F(CliRun, ImageOverTheLimitIsRefusedFromItsHeader) {
 }
 
 TEST_F(CliRun, SizesDiffer) {
-  cv::imwrite((tmp / "small.png").string(), cv::Mat(10, 10, CV_8UC3, cv::Scalar::all(9)));
+  cv::imwrite((tmp / "small.png").string(), cv::Mat(20, 20, CV_8UC3, cv::Scalar::all(9)));
   expect_refused(sample("left.jpg") + " " + (tmp / "small.png").string(), "differs");
 }
 

@@ -24,6 +24,7 @@
 #include <filesystem>
 #include <iostream>
 #include <opencv2/imgcodecs.hpp>
+#include <sstream>
 #include <thread>
 
 #include "commands.hpp"
@@ -42,6 +43,7 @@ struct CalibrateArgs {
   int max_frames = 600;
   int interval_ms = 200;
   double min_motion = 0.02;
+  bool force = false;
 };
 
 std::string joined(const std::vector<std::string>& names) {
@@ -178,6 +180,16 @@ void read_pairs(const CalibrateArgs& a, std::vector<std::string>& left_files,
   }
 }
 
+std::string worst_pair(const perception::StereoCalibrationReport& report,
+                       const std::vector<std::string>& left_files) {
+  if (report.pair_errors.empty()) return "none";
+  const auto worst = std::max_element(report.pair_errors.begin(), report.pair_errors.end());
+  const auto k = static_cast<std::size_t>(worst - report.pair_errors.begin());
+  std::ostringstream o;
+  o << *worst << " px (" << left_files[static_cast<std::size_t>(report.used_pairs[k])] << ")";
+  return o.str();
+}
+
 int run(const CalibrateArgs& a) {
   try {
     perception::ChessboardOptions options;
@@ -196,20 +208,34 @@ int run(const CalibrateArgs& a) {
       read_pairs(a, left_files, right_files, lefts, rights);
     }
     const auto report = perception::calibrate_stereo_from_chessboards(lefts, rights, options);
-    perception::write_stereo_calibration(a.out, report.calibration);
     for (const int i : report.rejected_pairs) {
       std::cerr << "easel calibrate: board not found in both views of pair " << left_files[i]
                 << " / " << right_files[i] << "; pair skipped\n";
     }
+    for (const int i : report.dropped_pairs) {
+      std::cerr << "easel calibrate: pair " << left_files[i] << " / " << right_files[i]
+                << " places the right camera elsewhere than the other pairs do (its views were "
+                   "not taken together?); pair left out\n";
+    }
     const auto& c = report.calibration;
     std::cout << "pairs used: " << report.used_pairs.size() << " of " << left_files.size() << "\n"
               << "RMS reprojection error: " << report.rms_reprojection_error << " px\n"
+              << "worst pair: " << worst_pair(report, left_files) << "\n"
               << "rectified epipolar error: " << report.rectified_epipolar_error << " px\n"
               << "board coverage: left " << coverage_text(report.left_coverage) << "; right "
               << coverage_text(report.right_coverage) << "\n"
               << "focal length (left): " << c.M1.at<double>(0, 0)
-              << " px, baseline: " << c.baseline() << " (square units)\n"
-              << "wrote " << a.out << "\n";
+              << " px, baseline: " << c.baseline() << " (square units)\n";
+    const auto problems = perception::calibration_problems(report);
+    for (const auto& p : problems)
+      std::cerr << "easel calibrate: " << p << "\n";
+    if (!problems.empty() && !a.force) {
+      std::cerr << "easel calibrate: nothing written to " << a.out
+                << " (--force writes an implausible calibration anyway)\n";
+      return 2;
+    }
+    perception::write_stereo_calibration(a.out, report.calibration);
+    std::cout << "wrote " << a.out << "\n";
     if (!report.left_coverage.missing().empty() || !report.right_coverage.missing().empty())
       std::cerr << "easel calibrate: warning: the board was never seen in some regions of the "
                    "image; the calibration is extrapolated there (add views with the board in "
@@ -230,7 +256,7 @@ void register_calibrate(CLI::App& app, int& exit_code) {
       ->capture_default_str();
   cmd->add_option("--square", args->square, "Square size (the unit of the baseline)")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(positive_number());
   auto* left = cmd->add_option("--left", args->left, "Glob of the left images (quote it)");
   auto* right = cmd->add_option("--right", args->right, "Glob of the right images (quote it)");
   auto* stereo = cmd->add_option(
@@ -258,6 +284,9 @@ void register_calibrate(CLI::App& app, int& exit_code) {
       ->check(CLI::Range(0.0, 1.0));
   // Not ->required(): CLI11 would then demand it of `easel calibrate colour` as well.
   cmd->add_option("--out", args->out, "Calibration YAML to write");
+  cmd->add_flag("--force", args->force,
+                "Write the calibration even when it is implausible (RMS or epipolar error above "
+                "2 px, a focal length outside 0.25-20x the image width)");
   register_calibrate_colour(*cmd, exit_code);
   cmd->callback([args, cmd, &exit_code] {
     if (cmd->got_subcommand("colour")) return;

@@ -598,7 +598,7 @@ void register_eval_colour(CLI::App& eval, int& exit_code) {
   cmd->add_flag("--upscale", args->upscale,
                 "Enlarge images smaller than 640x480 (bicubic) instead of skipping them");
   cmd->add_option("--limit", args->limit, "Use only the first N images (0 = all)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative_number());
   cmd->callback([args, &exit_code] {
     try {
       exit_code = run_eval_colour(*args);

@@ -409,7 +409,7 @@ void register_eval_paint(CLI::App& eval, int& exit_code) {
   cmd->add_option("--dump", args->dump,
                   "Write target, canvases and residual images per image here");
   cmd->add_option("--limit", args->limit, "Evaluate only the first N images (0 = all)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative_number());
   cmd->add_option("--colours", args->colours, "Colours of the stand-in reduction")
       ->check(CLI::Range(2, 64));
   cmd->add_option("--rounds", args->rounds, "Feedback rounds after the open-loop plan")
@@ -423,7 +423,7 @@ void register_eval_paint(CLI::App& eval, int& exit_code) {
   cmd->add_option("--feedback-radii-px", args->feedback_radii_px,
                   "Brush radii of the feedback rounds");
   cmd->add_option("--mm-per-px", args->mm_per_px, "Canvas scale (brushes are 8, 4, 2 px)")
-      ->check(CLI::PositiveNumber);
+      ->check(positive_number());
   cmd->callback([args, &exit_code]() {
     try {
       exit_code = run_eval_paint(*args);

@@ -137,6 +137,12 @@ void register_serve(CLI::App& app, int& exit_code) {
       ->capture_default_str();
   cmd->add_option("--max-connections", o.http.max_connections, "Open connections at most")
       ->capture_default_str();
+  cmd->add_option("--max-connections-per-client", o.http.max_connections_per_client,
+                  "Open connections of one client address at most (0: half of --max-connections)")
+      ->capture_default_str();
+  cmd->add_option("--max-job-pixels", o.jobs.inputs.max_job_pixels,
+                  "Pixels of a job's images together (a pair, or four with the empty scene)")
+      ->capture_default_str();
   cmd->add_option("--max-image-pixels", o.jobs.inputs.images.max_pixels,
                   "Pixels per uploaded image")
       ->capture_default_str();

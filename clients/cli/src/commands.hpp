@@ -3,8 +3,30 @@
 // A command's callback sets the process exit code through `exit_code`.
 
 #include <CLI/CLI.hpp>
+#include <cmath>
+#include <string>
 
 namespace easel::cli {
+
+/// A finite number above 0 (or at least 0), refused in words: CLI11's PositiveNumber and
+/// NonNegativeNumber print the bounds of a double's range.
+inline CLI::Validator number_above(double floor, bool inclusive) {
+  return {[floor, inclusive](std::string& text) -> std::string {
+            double v = 0.0;
+            const bool ok = CLI::detail::lexical_cast(text, v) && std::isfinite(v) &&
+                            (inclusive ? v >= floor : v > floor);
+            if (ok) return {};
+            return "must be a number " + std::string(inclusive ? ">= " : "> ") +
+                   (floor == 0.0 ? "0" : std::to_string(floor)) + ", not '" + text + "'";
+          },
+          inclusive ? "NUMBER>=0" : "NUMBER>0"};
+}
+inline CLI::Validator positive_number() {
+  return number_above(0.0, false);
+}
+inline CLI::Validator non_negative_number() {
+  return number_above(0.0, true);
+}
 
 void register_run(CLI::App& app, int& exit_code);
 void register_eval(CLI::App& app, int& exit_code);

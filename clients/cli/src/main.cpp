@@ -36,7 +36,9 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // CLI11 prints the message; its own codes (105, 106, ...) differ by kind of error, the
+    // project's are 0 for --help/--version and 2 for every error in what was asked.
+    return app.exit(e) == 0 ? 0 : 2;
   }
   return exit_code;
 }

@@ -139,6 +139,28 @@ TEST(RenderOrientation, MapsHorizontalStrokesToTheMiddleAndVerticalToTheEnds) {
   EXPECT_EQ(b.at<unsigned char>(100, 100), 0);
 }
 
+// The picture evaluates the field on a grid and interpolates: it must look like the field
+// evaluated everywhere (an axial angle off by a few levels at most, away from the few pixels where
+// the axis turns fast), at a sixteenth of the evaluations.
+TEST(RenderOrientation, TheGridPictureMatchesEveryPixelsField) {
+  cv::Mat m = cv::Mat::zeros(240, 320, CV_8U);
+  cv::ellipse(m, {160, 120}, {120, 70}, 20, 0, 360, cv::Scalar(255), cv::FILLED);
+  const WindowedOrientationField field(m);
+  const cv::Mat exact = render_orientation(field, m.size(), 1);
+  const cv::Mat fast = render_orientation(field, m.size());
+  ASSERT_EQ(fast.size(), exact.size());
+  int far = 0;
+  for (int y = 0; y < m.rows; ++y) {
+    for (int x = 0; x < m.cols; ++x) {
+      const int d = std::abs(exact.at<unsigned char>(y, x) - fast.at<unsigned char>(y, x));
+      far += std::min(d, 256 - d) > 6 ? 1 : 0;  // 0 and 255 are the same axis
+    }
+  }
+  EXPECT_LT(far, m.rows * m.cols / 100) << far << " pixels more than 6 levels off";
+  EXPECT_THROW((void)render_orientation(field, m.size(), 0), std::invalid_argument);
+  EXPECT_EQ(render_orientation(field, {1, 1}).size(), cv::Size(1, 1));
+}
+
 TEST(AxialAngleDifference, TreatsOppositeDirectionsAsEqual) {
   EXPECT_NEAR(axial_angle_difference(0.1, 0.1 + kPi), 0.0, 1e-12);
   EXPECT_NEAR(axial_angle_difference(0.0, kPi / 2), kPi / 2, 1e-12);

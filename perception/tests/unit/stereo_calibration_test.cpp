@@ -109,6 +109,60 @@ TEST(StereoCalibration, TooFewBoardsIsAnErrorListingTheRejectedPairs) {
   EXPECT_THROW((void)calibrate_stereo_from_chessboards(blank, blank, bad), std::invalid_argument);
 }
 
+// The lefts of pairs 0..8 with the rights of pairs 1..9: every right view shows the board where
+// another moment put it. A calibration still comes out, far off (no camera model fits), and must
+// be called implausible rather than written.
+TEST(StereoCalibration, PairsMisalignedByOneAreImplausible) {
+  const Rig rig;
+  std::vector<cv::Mat> lefts, rights;
+  render_pairs(rig, 10, lefts, rights);
+  lefts.pop_back();
+  rights.erase(rights.begin());
+  ChessboardOptions options;
+  options.square_size = kSquare;
+  const auto report = calibrate_stereo_from_chessboards(lefts, rights, options);
+  const auto problems = calibration_problems(report);
+  std::printf(
+      "misaligned by one: RMS %.1f px, epipolar %.1f px, focal %.0f px, %zu pairs disagreeing, "
+      "%zu dropped\n",
+      report.rms_reprojection_error, report.rectified_epipolar_error,
+      report.calibration.M1.at<double>(0, 0), report.disagreeing_pairs.size(),
+      report.dropped_pairs.size());
+  ASSERT_FALSE(problems.empty());
+  EXPECT_NE(problems.front().find("RMS reprojection error"), std::string::npos) << problems.front();
+  EXPECT_EQ(report.pair_errors.size(), report.used_pairs.size());
+
+  // The aligned pairs pass every bound.
+  const auto good = calibrate_stereo_from_chessboards(
+      std::vector<cv::Mat>(lefts.begin(), lefts.end()),
+      [&] {
+        std::vector<cv::Mat> l, r;
+        render_pairs(rig, 9, l, r);
+        return r;
+      }(),
+      options);
+  EXPECT_TRUE(calibration_problems(good).empty());
+  EXPECT_TRUE(good.dropped_pairs.empty());
+}
+
+// Two right views swapped among ten pairs (each shows the board at another pair's moment): their
+// rig poses disagree with the others', they are named and left out, and the rest calibrate as if
+// they had not been there.
+TEST(StereoCalibration, PairsWhoseViewsWereNotTakenTogetherAreLeftOut) {
+  const Rig rig;
+  std::vector<cv::Mat> lefts, rights;
+  render_pairs(rig, 10, lefts, rights);
+  std::swap(rights[3], rights[7]);
+  ChessboardOptions options;
+  options.square_size = kSquare;
+  const auto report = calibrate_stereo_from_chessboards(lefts, rights, options);
+  EXPECT_EQ(report.dropped_pairs, (std::vector<int>{3, 7}));
+  EXPECT_EQ(report.used_pairs, (std::vector<int>{0, 1, 2, 4, 5, 6, 8, 9}));
+  EXPECT_LT(report.rms_reprojection_error, 0.5);
+  EXPECT_NEAR(report.calibration.M1.at<double>(0, 0), rig.focal, 0.02 * rig.focal);
+  EXPECT_TRUE(calibration_problems(report).empty());
+}
+
 std::string minimal_yaml(bool with_size, bool with_t) {
   cv::FileStorage fs(".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
   if (with_size) fs << "image_size" << std::vector<int>{320, 240};

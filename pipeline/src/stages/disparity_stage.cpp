@@ -7,6 +7,7 @@
 #include <opencv2/core.hpp>
 
 #include "easel/perception/disparity.hpp"
+#include "easel/pipeline/errors.hpp"
 #include "easel/pipeline/params.hpp"
 #include "stages.hpp"
 #include "stereo_artifacts.hpp"
@@ -92,6 +93,21 @@ class DisparityStage final : public Stage {
     options_ = o;
     warn_invalid_fraction_ = warn;
     return r.resolved();
+  }
+
+  // SGBM leaves the first min_disparity + num_disparities columns without a match: the pair must
+  // be wider than that, with a block's width to spare.
+  void check_image_size(int width, int height) const override {
+    const int needed = options_.min_disparity + options_.num_disparities + options_.block_size;
+    if (width <= needed || height < options_.block_size) {
+      throw InputError("left", "the stereo pair is " + std::to_string(width) + "x" +
+                                   std::to_string(height) +
+                                   ": the disparity search needs it wider than min_disparity + "
+                                   "num_disparities + block_size (" +
+                                   std::to_string(options_.min_disparity) + " + " +
+                                   std::to_string(options_.num_disparities) + " + " +
+                                   std::to_string(options_.block_size) + ")");
+    }
   }
 
   void run(StageContext& ctx) override {

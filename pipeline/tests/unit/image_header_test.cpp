@@ -78,5 +78,45 @@ TEST(ImageHeader, RefusesOtherFormatsAndTruncations) {
                ImageHeaderError);
 }
 
+TEST(ImageHeader, RefusesImagesBelowTheSmallestSize) {
+  EXPECT_THROW((void)read_image_header(png_header(1, 1)), ImageHeaderError);
+  EXPECT_THROW((void)read_image_header(png_header(640, 15)), ImageHeaderError);
+  EXPECT_NO_THROW((void)read_image_header(png_header(16, 16)));
+  ImageLimits tiny;
+  tiny.min_width = tiny.min_height = 1;
+  EXPECT_NO_THROW((void)read_image_header(png_header(1, 1), tiny));
+}
+
+// libjpeg decodes a cut JPEG without an error (the missing rows grey): the end-of-image marker must
+// be there, found by walking the segments, not by searching for FF D9 (an EXIF thumbnail has one).
+TEST(ImageHeader, AJpegMustReachItsEndOfImageMarker) {
+  cv::Mat img(48, 64, CV_8UC3);
+  cv::randu(img, 0, 255);
+  const auto jpg = encode(img, ".jpg");
+  EXPECT_NO_THROW(check_image_complete(jpg, ImageFormat::jpeg));
+  EXPECT_NO_THROW(check_image_complete(jpg + "trailing bytes", ImageFormat::jpeg));
+  for (const std::size_t cut : {jpg.size() - 2, jpg.size() - 1, jpg.size() / 2, std::size_t{200}}) {
+    EXPECT_THROW(check_image_complete(jpg.substr(0, cut), ImageFormat::jpeg), ImageHeaderError)
+        << cut;
+  }
+  // A thumbnail inside an APP1 segment ends in FF D9 before the main image's scan: a main image
+  // cut short is still incomplete.
+  const auto thumb = encode(cv::Mat(16, 16, CV_8UC3, cv::Scalar(9, 9, 9)), ".jpg");
+  const std::string payload = "Exif" + std::string(2, '\0') + thumb;
+  std::string app1 = "\xFF\xE1";
+  app1.push_back(static_cast<char>(((payload.size() + 2) >> 8) & 0xFF));
+  app1.push_back(static_cast<char>((payload.size() + 2) & 0xFF));
+  const std::string with_thumb = jpg.substr(0, 2) + app1 + payload + jpg.substr(2);
+  EXPECT_NO_THROW(check_image_complete(with_thumb, ImageFormat::jpeg));
+  EXPECT_THROW(
+      check_image_complete(with_thumb.substr(0, with_thumb.size() - 100), ImageFormat::jpeg),
+      ImageHeaderError);
+  cv::Mat decoded = cv::imdecode(std::vector<unsigned char>(with_thumb.begin(), with_thumb.end()),
+                                 cv::IMREAD_COLOR);
+  EXPECT_EQ(decoded.size(), img.size()) << "the test's JPEG is not one libjpeg reads";
+  // PNGs are left to their decoder.
+  EXPECT_NO_THROW(check_image_complete(png_header(20, 20), ImageFormat::png));
+}
+
 }  // namespace
 }  // namespace easel::pipeline

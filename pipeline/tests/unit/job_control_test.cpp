@@ -71,7 +71,7 @@ bool eventually(const std::function<bool()>& condition) {
 class JobControlTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    cv::imwrite((tmp / "l.png").string(), cv::Mat(8, 8, CV_8UC3, cv::Scalar(1, 2, 3)));
+    cv::imwrite((tmp / "l.png").string(), cv::Mat(16, 16, CV_8UC3, cv::Scalar(1, 2, 3)));
     inputs.left = inputs.right = tmp / "l.png";
     stages.push_back(std::make_unique<SteppingStage>("first", &first_steps, 200));
     stages.push_back(std::make_unique<SteppingStage>("second", &second_steps, 5));

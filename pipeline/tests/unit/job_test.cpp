@@ -62,10 +62,10 @@ struct Recorder final : Observer {
 class JobTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    cv::Mat img(12, 16, CV_8UC3, cv::Scalar(10, 20, 30));
+    cv::Mat img(24, 32, CV_8UC3, cv::Scalar(10, 20, 30));
     cv::imwrite((tmp / "l.png").string(), img);
     cv::imwrite((tmp / "r.png").string(), img);
-    cv::imwrite((tmp / "small.png").string(), cv::Mat(6, 8, CV_8UC3, cv::Scalar::all(0)));
+    cv::imwrite((tmp / "small.png").string(), cv::Mat(16, 20, CV_8UC3, cv::Scalar::all(0)));
     write_file_atomic(tmp / "text.png", std::string("not an image"));
     inputs.left = tmp / "l.png";
     inputs.right = tmp / "r.png";
@@ -173,7 +173,7 @@ TEST_F(JobTest, DifferentJobInSameFolderIsRefusedUnlessForced) {
   ASSERT_TRUE(run_job(inputs, s, tmp / "job", rec).succeeded);
   inputs.right = tmp / "l.png";  // same bytes: same job
   EXPECT_NO_THROW((void)run_job(inputs, s, tmp / "job", rec));
-  cv::imwrite((tmp / "r2.png").string(), cv::Mat(12, 16, CV_8UC3, cv::Scalar::all(1)));
+  cv::imwrite((tmp / "r2.png").string(), cv::Mat(24, 32, CV_8UC3, cv::Scalar::all(1)));
   inputs.right = tmp / "r2.png";
   EXPECT_THROW((void)run_job(inputs, s, tmp / "job", rec), InputError);
   RunOptions force;
@@ -207,10 +207,10 @@ TEST_F(JobTest, BadInputsAreRefusedBeforeAnythingIsWritten) {
   expect_input_error(in, s, tmp / "job", "right", "differs");
   // Over the width limit: refused from the header, before decoding, naming the file and limit.
   in = inputs;
-  cv::imwrite((tmp / "wide.png").string(), cv::Mat(2, 9000, CV_8UC3, cv::Scalar::all(3)));
+  cv::imwrite((tmp / "wide.png").string(), cv::Mat(16, 9000, CV_8UC3, cv::Scalar::all(3)));
   in.left = tmp / "wide.png";
   expect_input_error(in, s, tmp / "job", "left",
-                     (tmp / "wide.png").string() + ": PNG is 9000x2; the limit is 8192x8192");
+                     (tmp / "wide.png").string() + ": PNG is 9000x16; the limit is 8192x8192");
   in = inputs;
   in.background_left = tmp / "l.png";
   expect_input_error(in, s, tmp / "job", "background_right", "both");
@@ -230,7 +230,7 @@ TEST_F(JobTest, BadParametersAreRefusedBeforeAnythingIsWritten) {
 }
 
 TEST_F(JobTest, GreyAnd16BitInputsAreConvertedAndRecorded) {
-  cv::Mat grey16(12, 16, CV_16UC1, cv::Scalar(65535));
+  cv::Mat grey16(24, 32, CV_16UC1, cv::Scalar(65535));
   cv::imwrite((tmp / "g16.png").string(), grey16);
   inputs.left = tmp / "g16.png";
   auto s = stages();

@@ -238,5 +238,23 @@ TEST_F(StereoStagesTest, BadParametersAreRefusedNamingTheField) {
   expect_field({{"rectify", {{"alpha", 1}}}}, "rectify.alpha");
 }
 
+// A pair no wider than the disparity search is refused before the job directory is touched,
+// naming the input and the parameters that decide.
+TEST_F(StereoStagesTest, APairNarrowerThanTheDisparitySearchIsRefusedBeforeTheJob) {
+  inputs.params = {{"disparity", {{"num_disparities", 320}}}};
+  auto s = stereo_stages();
+  try {
+    (void)run_job(inputs, s, tmp / "job", quiet);
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.input(), "left");
+    EXPECT_NE(e.reason().find("num_disparities"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(std::filesystem::exists(tmp / "job"));
+  (void)configure_stages(s, {{"disparity", {{"num_disparities", 32}}}});
+  EXPECT_NO_THROW(check_image_size(s, size.width, size.height));
+  EXPECT_THROW(check_image_size(s, 36, 240), InputError);
+}
+
 }  // namespace
 }  // namespace easel::pipeline

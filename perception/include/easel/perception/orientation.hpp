@@ -118,9 +118,13 @@ class GlobalRbfOrientationField final : public OrientationField {
   cv::Vec2d poly_[3];              // constant, x, y terms
 };
 
-/// Fig. 10 rendering: θ of the field at every pixel, (−π/2, π/2] scaled to 0..255 (8-bit, one
-/// channel).
-[[nodiscard]] cv::Mat render_orientation(const OrientationField& field, cv::Size size);
+/// Fig. 10 rendering: θ of the field, (−π/2, π/2] scaled to 0..255 (8-bit, one channel). A picture
+/// for people: the field is evaluated every `step` pixels (and on the last row and column) and the
+/// doubled-angle vectors (cos 2θ, sin 2θ) interpolated bilinearly between, so opposite directions
+/// blend as the same axis; a pixel whose nearest grid sample has no data stays 0. `step` 1
+/// evaluates every pixel (the planner's values exactly); the default costs 1/16 of that.
+[[nodiscard]] cv::Mat render_orientation(const OrientationField& field, cv::Size size,
+                                         int step = 4);
 
 /// Fig. 10a: θ at the boundary pixels only (same scaling), 0 elsewhere.
 [[nodiscard]] cv::Mat render_boundary_orientation(const std::vector<BoundarySample>& samples,

@@ -62,6 +62,13 @@ struct ChessboardOptions {
   double square_size = 0.025;  ///< edge of one square, in the unit the baseline should come out in
   double rectify_alpha = 0.0;  ///< see compute_rectification
   int min_pairs = 3;           ///< pairs in which both views show the whole board
+  /// The rig is rigid, so every pair's two views, each solved alone, must place the right camera
+  /// in the same pose from the left one. A pair whose pose departs from the median pair's by more
+  /// than this share of the baseline, or by more than max_rig_rotation_deg, was not taken at one
+  /// moment (or its board was misread): it is left out, when such pairs are at most a third and
+  /// min_pairs remain. > 0.
+  double max_rig_deviation = 0.25;
+  double max_rig_rotation_deg = 5.0;  ///< > 0
 };
 
 /// Which parts of an image the board was seen in: calibration extrapolates badly into regions no
@@ -93,7 +100,25 @@ struct StereoCalibrationReport {
       0.0;                          ///< mean |y_left − y_right| of the rectified corners, pixels
   std::vector<int> used_pairs;      ///< indices into the inputs
   std::vector<int> rejected_pairs;  ///< board not found in at least one view
+  std::vector<double> pair_errors;  ///< per used pair: RMS reprojection error of its worse view, px
+  std::vector<int> dropped_pairs;   ///< disagreed on the rig's pose (max_rig_deviation): left out
+  /// Disagreed on the rig's pose but were too many to leave out: kept, and the calibration
+  /// implausible (calibration_problems).
+  std::vector<int> disagreeing_pairs;
 };
+
+/// Bounds beyond which a calibration is not worth writing. The defaults leave a good chessboard
+/// calibration (an RMS well under 1 px, OpenCV's tutorials) room to spare.
+struct CalibrationSanity {
+  double max_rms_px = 2.0;
+  double max_epipolar_px = 2.0;
+  double min_focal_ratio = 0.25;  ///< focal length / image width: a horizontal view of 127°
+  double max_focal_ratio = 20.0;  ///< a view of 2.9°
+};
+
+/// Each way `report` falls outside `sanity`, in words; empty when the calibration is plausible.
+[[nodiscard]] std::vector<std::string> calibration_problems(const StereoCalibrationReport& report,
+                                                            const CalibrationSanity& sanity = {});
 
 /// Calibrates both cameras and their relative pose from chessboard views, pair i being (lefts[i],
 /// rights[i]). Throws std::invalid_argument for mismatched counts or sizes, bad options, or fewer

@@ -32,6 +32,9 @@ struct JobInputs {
 struct InputLimits {
   std::uintmax_t max_file_bytes = 64ULL << 20;  ///< 64 MiB
   ImageLimits images;  ///< width, height and pixels, read from the image header (PNG or JPEG)
+  /// All of a job's images together (a pair, or four with the empty scene): four phone-camera
+  /// pictures of 4000x3000, or a pair of 24 MP.
+  std::int64_t max_job_pixels = 48'000'000;
 };
 
 struct RunOptions {
@@ -54,10 +57,21 @@ struct JobResult {
   bool succeeded = false;
   std::string error;  ///< one line, when not succeeded
   std::string alarm;  ///< the ArmAlarm a stage ended with (the arm may still be moving), or empty
+  /// What the stage that failed or was cancelled wrote before it stopped (the canvas painted so
+  /// far); also in its manifest record. Finished stages' artifacts are in their records.
+  std::vector<std::string> unfinished_artifacts;
 };
 
 /// Parses a params.json file (an object of stage sections). Throws ParamError.
 [[nodiscard]] nlohmann::json load_params_file(const std::filesystem::path& path);
+
+/// Configures every stage from `params` (an object of stage sections, each optional) and returns
+/// the resolved parameters, defaults filled in. Throws ParamError naming the field, or a section
+/// that names no stage. The one check of a job's parameters: run_job and the server's admission.
+nlohmann::json configure_stages(StageList& stages, const nlohmann::json& params);
+
+/// After configure_stages: each stage's check_image_size for a stereo pair of this size.
+void check_image_size(const StageList& stages, int width, int height);
 
 /// Validates the inputs (existence, size limits, decodable images, consistent sizes) and the
 /// parameters against `stages`, creates or resumes the job directory `out`, and runs. Throws

@@ -21,6 +21,9 @@ struct StageEvent {
   double ms = 0.0;                     ///< wall time, when finished
   std::vector<std::string> artifacts;  ///< files written, when finished
   std::string message;                 ///< the reason, when failed; why, when skipped
+  /// When failed: the error's whole text, with what a library adds (OpenCV's version, source file
+  /// and line) — for the operator's log, not for the job's clients.
+  std::string detail;
 };
 
 /// A sample of the arm while a stage paints with it: robot::ArmState in plain terms (observers need

@@ -116,6 +116,9 @@ class Stage {
   /// Reads this stage's section of params.json (null when absent), validates it and keeps the
   /// options. Returns the parameters with defaults filled in. Throws ParamError naming the field.
   virtual nlohmann::json configure(const nlohmann::json& section) = 0;
+  /// Refuses, before the job is accepted, a stereo pair of this size that the configured stage
+  /// cannot work on: throws InputError naming the input. Called after configure().
+  virtual void check_image_size(int /*width*/, int /*height*/) const {}
   /// Whether the stage has what it needs in this job (e.g. background images); a stage that returns
   /// false is recorded as skipped with `reason`.
   [[nodiscard]] virtual bool applicable(const JobDirectory& /*dir*/,

@@ -23,6 +23,10 @@ struct HttpLimits {
   std::chrono::milliseconds body_timeout{120'000};  ///< reading a request body
   std::chrono::milliseconds write_timeout{30'000};  ///< one HTTP response
   std::size_t max_connections = 1024;  ///< HTTP + WebSocket; beyond it new sockets are closed
+  /// One client address's share of max_connections; 0 = half of it. A client over its share gets
+  /// 503 with Retry-After to its next request (up to 16 such connections at once, then its new
+  /// sockets are closed), so one client with idle sockets cannot lock everyone else out.
+  std::size_t max_connections_per_client = 0;
   /// Threads that handle the long requests (uploads, calibrations, captures, canvas photos) so
   /// that the I/O threads never wait on them: health checks, reads and event streams stay prompt
   /// while a stereo calibration runs for seconds.
