@@ -36,7 +36,9 @@ ImageInfo check_image_decodes(const std::string& name, std::string_view bytes,
   } catch (const cv::Exception& e) {
     throw InputError(name, "cannot decode the image: " + e.err);
   }
-  if (decoded.empty()) throw InputError(name, "the image data cannot be decoded");
+  if (decoded.empty()) {
+    throw InputError(name, "the image data cannot be decoded");
+  }
   if (decoded.cols != info.width || decoded.rows != info.height) {
     throw InputError(name, "decodes to " + std::to_string(decoded.cols) + "x" +
                                std::to_string(decoded.rows) + ", not the header's " +

@@ -68,9 +68,13 @@ ImageInfo read_jpeg(std::string_view b) {
 // restart marker (RST0-7) or fill: returns the marker's position (at its FF), or npos.
 std::size_t next_marker(std::string_view b, std::size_t at) {
   for (; at + 1 < b.size(); ++at) {
-    if (byte(b, at) != 0xFF) continue;
+    if (byte(b, at) != 0xFF) {
+      continue;
+    }
     const unsigned char m = byte(b, at + 1);
-    if (m == 0x00 || m == 0xFF || (m >= 0xD0 && m <= 0xD7)) continue;
+    if (m == 0x00 || m == 0xFF || (m >= 0xD0 && m <= 0xD7)) {
+      continue;
+    }
     return at;
   }
   return std::string_view::npos;
@@ -82,18 +86,32 @@ bool jpeg_reaches_eoi(std::string_view b) {
   while (true) {
     if (in_scan) {
       at = next_marker(b, at);
-      if (at == std::string_view::npos) return false;
+      if (at == std::string_view::npos) {
+        return false;
+      }
     }
-    if (at + 1 >= b.size() || byte(b, at) != 0xFF) return false;
+    if (at + 1 >= b.size() || byte(b, at) != 0xFF) {
+      return false;
+    }
     while (at < b.size() && byte(b, at) == 0xFF)
       ++at;
-    if (at >= b.size()) return false;
+    if (at >= b.size()) {
+      return false;
+    }
     const unsigned char marker = byte(b, at++);
-    if (marker == 0xD9) return true;
-    if (marker == 0x01 || (marker >= 0xD0 && marker <= 0xD7)) continue;
-    if (at + 2 > b.size()) return false;
+    if (marker == 0xD9) {
+      return true;
+    }
+    if (marker == 0x01 || (marker >= 0xD0 && marker <= 0xD7)) {
+      continue;
+    }
+    if (at + 2 > b.size()) {
+      return false;
+    }
     const unsigned length = be16(b, at);
-    if (length < 2) return false;
+    if (length < 2) {
+      return false;
+    }
     at += length;
     in_scan = marker == 0xDA;
   }

@@ -47,7 +47,9 @@ void Listener::admit(net::ip::tcp::socket socket) {
   beast::error_code ec;
   const auto peer = socket.remote_endpoint(ec);
   ClientSlot slot;
-  if (!ec) slot = ctx_.clients.take(peer.address());
+  if (!ec) {
+    slot = ctx_.clients.take(peer.address());
+  }
   const std::size_t share = ctx_.options.http.max_connections_per_client != 0
                                 ? ctx_.options.http.max_connections_per_client
                                 : std::max<std::size_t>(1, ctx_.options.http.max_connections / 2);
