@@ -28,9 +28,15 @@ target_link_libraries(easel_colour_bench PRIVATE easel::perception easel::bench_
                                                  benchmark::benchmark easel_warnings)
 target_compile_definitions(easel_colour_bench PRIVATE EASEL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
+# The job a user runs (run_job ingest ... plan on the bundled sample), split per stage into
+# computing and file work (docs/performance.md).
+add_executable(easel_job_bench job_bench.cpp)
+target_link_libraries(easel_job_bench PRIVATE easel::pipeline benchmark::benchmark easel_warnings)
+target_compile_definitions(easel_job_bench PRIVATE EASEL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
 # Precompiled headers (cmake/EaselPrecompiledHeaders.cmake).
 foreach(bench easel_stereo_bench planning_bench easel_sim_ik_bench easel_sim_studio_bench
-              easel_sim_render_bench easel_segmentation_bench easel_colour_bench)
+              easel_sim_render_bench easel_segmentation_bench easel_colour_bench easel_job_bench)
   easel_use_pch(${bench} core)
 endforeach()
 easel_use_pch(easel_server_bench server)

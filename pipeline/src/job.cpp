@@ -107,6 +107,23 @@ std::string failure_reason(const std::exception& e) {
   return reason;
 }
 
+// A stage that failed or was cancelled: its writes still running end before the record is
+// written (their own errors add nothing to the stage's).
+void finish_writes_quietly(JobDirectory& dir) {
+  try {
+    dir.finish_writes();
+  } catch (const std::exception&) {  // NOLINT(bugprone-empty-catch): the stage's error is the news
+  }
+  dir.set_write_behind(false);
+}
+
+// What of a stage's `ms` went to its files (the rest is its computing).
+nlohmann::json io_spent(const JobDirectory::IoTimes& before, const JobDirectory::IoTimes& after) {
+  return {{"encode", after.encode_ms - before.encode_ms},
+          {"write", after.write_ms - before.write_ms},
+          {"read", after.read_ms - before.read_ms}};
+}
+
 constexpr const char* kJobLock = ".easel-lock";
 
 core::FolderLock lock_job_dir(const std::filesystem::path& out) {
@@ -291,13 +308,20 @@ JobResult run_job(const JobInputs& inputs, StageList& stages, const std::filesys
     dir.write_json(kManifest, manifest);
     observer.on_stage({name, i, count, StageStatus::running, 0.0, {}, "", ""});
     const auto t0 = std::chrono::steady_clock::now();
+    const JobDirectory::IoTimes io0 = dir.io_times();
     try {
+      // The stage's images are encoded and written beside its computing; it counts as finished
+      // only once they are on disk.
+      dir.set_write_behind(true);
       if (stage == nullptr) {
         write_ingest(loaded, ctx);
       } else {
         stage->run(ctx);
       }
+      dir.finish_writes();
+      dir.set_write_behind(false);
     } catch (const JobCancelled& e) {
+      finish_writes_quietly(dir);
       // Stopped at a checkpoint inside the stage: nothing of it counts, a resumed run redoes it.
       record["status"] = "cancelled";
       record["artifacts"] = ctx.written();
@@ -309,6 +333,7 @@ JobResult run_job(const JobInputs& inputs, StageList& stages, const std::filesys
       result.error = manifest["error"];
       return result;
     } catch (const std::exception& e) {
+      finish_writes_quietly(dir);
       const double ms =
           std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
       const std::string reason = failure_reason(e);
@@ -333,6 +358,7 @@ JobResult run_job(const JobInputs& inputs, StageList& stages, const std::filesys
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     record["status"] = "succeeded";
     record["ms"] = ms;
+    record["io_ms"] = io_spent(io0, dir.io_times());
     record["artifacts"] = ctx.written();
     if (!ctx.metrics_value().empty()) record["metrics"] = ctx.metrics_value();
     dir.write_json(kManifest, manifest);

@@ -4,8 +4,11 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <chrono>
 #include <cstring>
+#include <exception>
 #include <fstream>
+#include <future>
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 #include <stdexcept>
@@ -112,22 +115,91 @@ std::filesystem::path JobDirectory::path(const std::string& name) const {
 }
 
 bool JobDirectory::has(const std::string& name) const {
-  return std::filesystem::exists(path(name));
+  // An image still being written behind the stage is there for the stage's own reads.
+  return image_cache_.contains(name) || std::filesystem::exists(path(name));
 }
 
-void JobDirectory::write_image(const std::string& name, const cv::Mat& image) {
+namespace {
+
+// Adds the wall time of its scope to `total_ms`, under `mutex`.
+class Timed {
+ public:
+  Timed(double& total_ms, std::mutex& mutex) : total_ms_(total_ms), mutex_(mutex) {}
+  Timed(const Timed&) = delete;
+  Timed& operator=(const Timed&) = delete;
+  ~Timed() {
+    const double ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0_).count();
+    const std::lock_guard lock(mutex_);
+    total_ms_ += ms;
+  }
+
+ private:
+  double& total_ms_;
+  std::mutex& mutex_;
+  std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now();
+};
+
+}  // namespace
+
+void JobDirectory::encode_and_write(const std::string& name, const cv::Mat& image) {
   const auto p = path(name);
+  const auto t0 = std::chrono::steady_clock::now();
   std::vector<unsigned char> buf;
   if (image.empty() || !cv::imencode(p.extension().string(), image, buf)) {
     throw std::runtime_error("cannot encode artifact '" + name + "'");
   }
+  const auto t1 = std::chrono::steady_clock::now();
   write_file_atomic(p, buf);
-  image_cache_[name] = image.clone();
+  const auto t2 = std::chrono::steady_clock::now();
+  const std::lock_guard lock(io_mutex_);
+  io_.encode_ms += std::chrono::duration<double, std::milli>(t1 - t0).count();
+  io_.write_ms += std::chrono::duration<double, std::milli>(t2 - t1).count();
+}
+
+void JobDirectory::write_image(const std::string& name, const cv::Mat& image) {
+  (void)path(name);  // an invalid name is the caller's error, here and now
+  const cv::Mat kept = image.clone();
+  image_cache_[name] = kept;
+  if (!write_behind_) {
+    encode_and_write(name, kept);
+    return;
+  }
+  // The clone is never written to again: the thread reads it while the caller reads the cache.
+  writes_.push_back(
+      std::async(std::launch::async, [this, name, kept] { encode_and_write(name, kept); }));
+}
+
+void JobDirectory::finish_writes() {
+  std::exception_ptr first;
+  for (auto& w : writes_) {
+    try {
+      w.get();
+    } catch (...) {
+      if (!first) first = std::current_exception();
+    }
+  }
+  writes_.clear();
+  if (first) std::rethrow_exception(first);
+}
+
+JobDirectory::~JobDirectory() {
+  try {
+    finish_writes();
+  } catch (
+      ...) {  // NOLINT(bugprone-empty-catch): a destructor cannot report; run_job finishes first
+  }
+}
+
+JobDirectory::IoTimes JobDirectory::io_times() const {
+  const std::lock_guard lock(io_mutex_);
+  return io_;
 }
 
 cv::Mat JobDirectory::read_image(const std::string& name) const {
   if (auto it = image_cache_.find(name); it != image_cache_.end()) return it->second;
   const auto p = path(name);
+  const Timed t(io_.read_ms, io_mutex_);
   cv::Mat m = cv::imread(p.string(), cv::IMREAD_UNCHANGED);
   if (m.empty()) throw std::runtime_error("cannot read artifact '" + name + "' from " + p.string());
   image_cache_[name] = m;
@@ -135,7 +207,13 @@ cv::Mat JobDirectory::read_image(const std::string& name) const {
 }
 
 void JobDirectory::write_json(const std::string& name, const nlohmann::json& value) {
-  write_file_atomic(path(name), value.dump(2) + "\n");
+  std::string text;
+  {
+    const Timed t(io_.encode_ms, io_mutex_);
+    text = value.dump(2) + "\n";
+  }
+  const Timed t(io_.write_ms, io_mutex_);
+  write_file_atomic(path(name), text);
 }
 
 namespace {
@@ -144,6 +222,7 @@ constexpr std::size_t kMaxJsonArtifactBytes = 256U << 20;
 }  // namespace
 
 nlohmann::json JobDirectory::read_json(const std::string& name) const {
+  const Timed t(io_.read_ms, io_mutex_);
   const std::string text = read_file(path(name));
   try {
     // Written by the stages, but a job folder is the user's to edit: read as untrusted.
@@ -154,6 +233,7 @@ nlohmann::json JobDirectory::read_json(const std::string& name) const {
 }
 
 void JobDirectory::write_text(const std::string& name, const std::string& text) {
+  const Timed t(io_.write_ms, io_mutex_);
   write_file_atomic(path(name), text);
 }
 

@@ -4,7 +4,9 @@
 
 #include <unistd.h>
 
+#include <chrono>
 #include <csignal>
+#include <cstdio>
 #include <iomanip>
 #include <iostream>
 #include <optional>
@@ -29,6 +31,7 @@ struct RunArgs {
   std::string arm = "model";
   bool force = false;
   bool no_resume = false;
+  bool timings = false;
 };
 
 std::atomic<bool> g_cancel{false};
@@ -61,6 +64,27 @@ void score_against_truth(const std::string& out, const cv::Mat& mask_gt) {
   const cv::Mat mask = dir.read_image("mask.png");
   std::cout << "mask IoU against the rendered ground truth (mask_gt.png): " << std::fixed
             << std::setprecision(4) << perception::mask_iou(mask > 127, mask_gt > 127) << "\n";
+}
+
+// --timings: each stage's wall time and the time its files took (manifest io_ms), and the job's
+// wall time around run_job (inputs read, checked and decoded included). A stage's images are
+// encoded and written on threads beside its computing, so its file times may exceed its wall time.
+void print_timings(const nlohmann::json& manifest, double job_ms) {
+  std::printf("%-12s %9s   %s\n", "stage", "wall ms", "files ms: encode + write (beside it), read");
+  double to_strokes = 0.0;
+  bool past_plan = false;
+  for (const auto& stage : manifest.value("stages", nlohmann::json::array())) {
+    if (!stage.contains("ms") || !stage.at("ms").is_number()) continue;  // skipped, or earlier
+    const double ms = stage.at("ms").get<double>();
+    const nlohmann::json io = stage.value("io_ms", nlohmann::json::object());
+    const std::string name = stage.value("name", "");
+    std::printf("%-12s %9.1f   %6.1f + %6.1f, %6.1f\n", name.c_str(), ms, io.value("encode", 0.0),
+                io.value("write", 0.0), io.value("read", 0.0));
+    if (!past_plan) to_strokes += ms;
+    past_plan = past_plan || name == "plan";
+  }
+  std::printf("stereo pair to strokes (ingest ... plan): %.1f ms; the whole job: %.1f ms\n",
+              to_strokes, job_ms);
 }
 
 int run(const RunArgs& a) {
@@ -122,7 +146,11 @@ int run(const RunArgs& a) {
     (void)std::signal(SIGINT, on_interrupt);
     auto stages = pipeline::default_stages();
     ProgressPrinter printer(stderr, ::isatty(STDERR_FILENO) != 0);
+    const auto t0 = std::chrono::steady_clock::now();
     const auto result = pipeline::run_job(in, stages, a.out, printer, opts);
+    const double job_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    if (a.timings) print_timings(result.manifest, job_ms);
     if (!mask_gt.empty()) score_against_truth(a.out, mask_gt);
     if (!result.succeeded) {
       // The arm may still be moving: said first, apart from the error, so nobody misses it.
@@ -164,6 +192,9 @@ void register_run(CLI::App& app, int& exit_code) {
   cmd->add_option("--arm", args->arm, "What paints the plan: " + pipeline::arm_spec_help())
       ->capture_default_str();
   cmd->add_flag("--force", args->force, "Replace the job directory when it is not resumed");
+  cmd->add_flag("--timings", args->timings,
+                "Print each stage's wall time and the time its files took (encoding, writing, "
+                "reading)");
   cmd->add_flag("--no-resume", args->no_resume,
                 "Start from the first stage even if the job directory holds this job");
   cmd->callback([args, &exit_code] { exit_code = run(*args); });

@@ -55,5 +55,35 @@ TEST(JobDirectory, WriteIntoMissingFolderFailsWithPath) {
   }
 }
 
+// Written behind the caller: the images are there for the caller's reads at once and on disk
+// once finish_writes() returns; an image that cannot be encoded is the error finish_writes()
+// throws, after the other writes ended.
+TEST(JobDirectory, ImagesWrittenBehindAreOnDiskAfterFinishWrites) {
+  testing::ScratchDir tmp;
+  JobDirectory dir(tmp.path());
+  dir.set_write_behind(true);
+  std::vector<cv::Mat> images;
+  for (int i = 0; i < 6; ++i) {
+    images.emplace_back(120, 160, CV_8UC3, cv::Scalar(i * 40, 10, 200 - i * 30));
+    dir.write_image("img" + std::to_string(i) + ".png", images.back());
+  }
+  EXPECT_TRUE(dir.has("img3.png"));
+  EXPECT_EQ(cv::norm(dir.read_image("img3.png"), images[3], cv::NORM_INF), 0.0);
+  dir.finish_writes();
+  const JobDirectory fresh(tmp.path());
+  for (int i = 0; i < 6; ++i) {
+    const cv::Mat back = fresh.read_image("img" + std::to_string(i) + ".png");
+    EXPECT_EQ(cv::norm(back, images[static_cast<std::size_t>(i)], cv::NORM_INF), 0.0) << i;
+  }
+  EXPECT_GT(dir.io_times().encode_ms, 0.0);
+  EXPECT_GT(dir.io_times().write_ms, 0.0);
+
+  dir.write_image("fine.png", images[0]);
+  dir.write_image("empty.png", cv::Mat());  // cannot be encoded
+  EXPECT_THROW(dir.finish_writes(), std::runtime_error);
+  EXPECT_TRUE(std::filesystem::exists(tmp.path() / "fine.png"));
+  EXPECT_NO_THROW(dir.finish_writes());  // nothing left
+}
+
 }  // namespace
 }  // namespace easel::pipeline

@@ -1,15 +1,17 @@
 #pragma once
-// A job's folder of named artifacts. Every write is atomic (temporary file in the same folder, fsync,
-// rename, fsync of the folder), so a reader — or a restart after a crash — sees either the old file or
-// the new one, never half of one.
+// A job's folder of named artifacts. Every write is atomic (temporary file in the same folder,
+// fsync, rename, fsync of the folder), so a reader — or a restart after a crash — sees either the
+// old file or the new one, never half of one.
 
 #include <filesystem>
+#include <future>
 #include <map>
+#include <mutex>
+#include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <span>
 #include <string>
-
-#include <nlohmann/json.hpp>
+#include <vector>
 
 namespace easel::pipeline {
 
@@ -20,7 +22,8 @@ void write_file_atomic(const std::filesystem::path& path, const std::string& tex
 /// Reads a whole file; throws std::runtime_error naming the path when it cannot.
 [[nodiscard]] std::string read_file(const std::filesystem::path& path);
 
-/// Artifact names are plain file names: [A-Za-z0-9_.-], not starting with '.', at most 128 characters.
+/// Artifact names are plain file names: [A-Za-z0-9_.-], not starting with '.', at most 128
+/// characters.
 [[nodiscard]] bool is_valid_artifact_name(const std::string& name);
 
 class JobDirectory {
@@ -32,7 +35,9 @@ class JobDirectory {
   [[nodiscard]] std::filesystem::path path(const std::string& name) const;
   [[nodiscard]] bool has(const std::string& name) const;
 
-  /// Encodes by extension (.png, .jpg, .tiff, ...); keeps the decoded image in memory for later reads.
+  /// Encodes by extension (.png, .jpg, .tiff, ...); keeps the decoded image in memory for later
+  /// reads. With write-behind on, the encoding and the atomic write run on a thread of their own
+  /// while the caller goes on; finish_writes() waits for them.
   void write_image(const std::string& name, const cv::Mat& image);
   /// Reads with IMREAD_UNCHANGED (8- and 16-bit PNGs come back as written).
   [[nodiscard]] cv::Mat read_image(const std::string& name) const;
@@ -43,9 +48,34 @@ class JobDirectory {
   void write_text(const std::string& name, const std::string& text);
   [[nodiscard]] std::string read_text(const std::string& name) const;
 
+  /// Images written from now on are encoded and written beside the caller (run_job turns this on
+  /// while a stage runs and finishes the writes before it records the stage as finished).
+  void set_write_behind(bool on) { write_behind_ = on; }
+  /// Waits for every image write still running; throws the first one's error (the others have
+  /// ended too). Also run by the destructor, which swallows errors.
+  void finish_writes();
+  ~JobDirectory();
+  JobDirectory(const JobDirectory&) = delete;
+  JobDirectory& operator=(const JobDirectory&) = delete;
+
+  /// Wall time spent in this directory's files since it was made: what a stage's `ms` holds
+  /// besides its computing (run_job records the difference per stage, `easel run --timings`).
+  struct IoTimes {
+    double encode_ms = 0.0;  ///< images to PNG/JPEG bytes, JSON to text (summed over threads)
+    double write_ms = 0.0;   ///< atomic writes: temporary file, fsync, rename (summed over threads)
+    double read_ms = 0.0;    ///< files read and decoded (not the images kept in memory)
+  };
+  [[nodiscard]] IoTimes io_times() const;
+
  private:
+  void encode_and_write(const std::string& name, const cv::Mat& image);
+
   std::filesystem::path root_;
   mutable std::map<std::string, cv::Mat> image_cache_;
+  mutable std::mutex io_mutex_;  // io_ is added to by the writing threads
+  mutable IoTimes io_;
+  bool write_behind_ = false;
+  std::vector<std::future<void>> writes_;
 };
 
 }  // namespace easel::pipeline
