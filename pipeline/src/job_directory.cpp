@@ -176,18 +176,22 @@ void JobDirectory::finish_writes() {
     try {
       w.get();
     } catch (...) {
-      if (!first) first = std::current_exception();
+      if (!first) {
+        first = std::current_exception();
+      }
     }
   }
   writes_.clear();
-  if (first) std::rethrow_exception(first);
+  if (first) {
+    std::rethrow_exception(first);
+  }
 }
 
 JobDirectory::~JobDirectory() {
+  // A destructor cannot report: run_job finishes the writes itself and reports their errors.
   try {
     finish_writes();
-  } catch (
-      ...) {  // NOLINT(bugprone-empty-catch): a destructor cannot report; run_job finishes first
+  } catch (...) {  // NOLINT(bugprone-empty-catch)
   }
 }
 

@@ -5,6 +5,7 @@
 #include <boost/asio/connect.hpp>
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/ip/tcp.hpp>
+#include <boost/asio/write.hpp>
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
@@ -22,8 +23,9 @@ namespace net = boost::asio;
 std::string png_claiming(std::uint32_t w, std::uint32_t h) {
   std::string s("\x89PNG\r\n\x1a\n", 8);
   auto be = [&](std::uint32_t v) {
-    for (int i = 3; i >= 0; --i)
+    for (int i = 3; i >= 0; --i) {
       s.push_back(static_cast<char>((v >> (8 * i)) & 0xFF));
+    }
   };
   be(13);
   s += "IHDR";
@@ -45,15 +47,19 @@ std::string jpeg(int width, int height) {
 HttpResult submit_images(std::uint16_t port,
                          const std::vector<std::pair<std::string, std::string>>& images) {
   std::vector<FormField> fields;
-  for (const auto& [name, bytes] : images)
+  fields.reserve(images.size());
+  for (const auto& [name, bytes] : images) {
     fields.push_back({name, bytes, "application/octet-stream", name + ".img"});
+  }
   auto [type, body] = multipart(fields);
   return http_request(port, "POST", "/v1/jobs", body, {{"Content-Type", type}});
 }
 
 std::string field_of(const HttpResult& r) {
   const auto j = r.json();
-  if (!j.contains("errors") || j["errors"].empty()) return "";
+  if (!j.contains("errors") || j["errors"].empty()) {
+    return "";
+  }
   return j["errors"][0].value("field", "");
 }
 
@@ -62,8 +68,9 @@ TEST_F(ServerTest, ImagesThatDoNotDecodeWhollyAreRefusedBeforeTheJobIsQueued) {
   const std::string good = synthetic_png(64, 48, 2);
   const std::string whole_jpeg = jpeg(64, 48);
   std::string corrupt_png = synthetic_png(64, 48, 1);
-  for (std::size_t i = corrupt_png.size() / 2; i < corrupt_png.size() / 2 + 40; ++i)
+  for (std::size_t i = corrupt_png.size() / 2; i < corrupt_png.size() / 2 + 40; ++i) {
     corrupt_png[i] = static_cast<char>(corrupt_png[i] ^ 0x5A);
+  }
   struct Case {
     const char* what;
     std::string left;
