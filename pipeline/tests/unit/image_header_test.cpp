@@ -4,6 +4,8 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "easel/testing/image_bytes.hpp"
+
 namespace easel::pipeline {
 namespace {
 
@@ -13,21 +15,8 @@ std::string encode(const cv::Mat& m, const std::string& ext) {
   return {buf.begin(), buf.end()};
 }
 
-// A PNG signature and IHDR claiming the given size (no pixel data): what a decompression bomb
-// starts as.
 std::string png_header(std::uint32_t w, std::uint32_t h) {
-  std::string s("\x89PNG\r\n\x1a\n", 8);
-  auto be = [&](std::uint32_t v) {
-    for (int i = 3; i >= 0; --i)
-      s.push_back(static_cast<char>((v >> (8 * i)) & 0xFF));
-  };
-  be(13);
-  s += "IHDR";
-  be(w);
-  be(h);
-  s += std::string("\x08\x02\x00\x00\x00", 5);
-  be(0);  // CRC (not checked: the decoder checks it)
-  return s;
+  return testing::png_header_claiming(w, h);
 }
 
 TEST(ImageHeader, ReadsRealPngAndJpegSizes) {

@@ -11,30 +11,13 @@
 #include <opencv2/imgcodecs.hpp>
 #include <thread>
 
+#include "easel/testing/image_bytes.hpp"
 #include "server_fixture.hpp"
 
 namespace easel::server::testing {
 namespace {
 
 namespace net = boost::asio;
-
-// A PNG signature and IHDR claiming the given size, then a tiny IDAT and IEND: what a
-// decompression bomb looks like to a header reader.
-std::string png_claiming(std::uint32_t w, std::uint32_t h) {
-  std::string s("\x89PNG\r\n\x1a\n", 8);
-  auto be = [&](std::uint32_t v) {
-    for (int i = 3; i >= 0; --i) {
-      s.push_back(static_cast<char>((v >> (8 * i)) & 0xFF));
-    }
-  };
-  be(13);
-  s += "IHDR";
-  be(w);
-  be(h);
-  s += std::string("\x08\x02\x00\x00\x00", 5);
-  be(0);
-  return s;
-}
 
 std::string jpeg(int width, int height) {
   cv::Mat img(height, width, CV_8UC3);
@@ -97,7 +80,8 @@ TEST_F(ServerTest, ImagesThatDoNotDecodeWhollyAreRefusedBeforeTheJobIsQueued) {
 
 TEST_F(ServerTest, FourFortyMegapixelBombsAreRefusedByTheJobsPixelBudget) {
   start();
-  const std::string bomb = png_claiming(8000, 5000);  // exactly the per-image limit
+  const std::string bomb =
+      easel::testing::png_header_claiming(8000, 5000);  // exactly the per-image limit
   const HttpResult r = submit_images(
       port_,
       {{"left", bomb}, {"right", bomb}, {"background_left", bomb}, {"background_right", bomb}});
@@ -106,8 +90,9 @@ TEST_F(ServerTest, FourFortyMegapixelBombsAreRefusedByTheJobsPixelBudget) {
       << r.body;
   EXPECT_FALSE(field_of(r).empty()) << r.body;
   // A pair within the budget but whose pixel data is not there: decoded, and refused.
-  const HttpResult pair = submit_images(
-      port_, {{"left", png_claiming(4000, 3000)}, {"right", png_claiming(4000, 3000)}});
+  const HttpResult pair =
+      submit_images(port_, {{"left", easel::testing::png_header_claiming(4000, 3000)},
+                            {"right", easel::testing::png_header_claiming(4000, 3000)}});
   EXPECT_EQ(pair.status, 422) << pair.body;
   EXPECT_EQ(http_request(port_, "GET", "/v1/jobs").json().at("jobs").size(), 0U);
   EXPECT_EQ(http_request(port_, "GET", "/healthz").status, 200);
