@@ -5,6 +5,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "image_checks.hpp"
+#include "mask_cleanup.hpp"
 
 namespace easel::perception {
 namespace {
@@ -23,30 +24,6 @@ float percentile_of_valid(const cv::Mat& values, const cv::Mat& valid, double q)
   const auto k = static_cast<std::size_t>(q * static_cast<double>(v.size() - 1));
   std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
   return v[k];
-}
-
-// Background regions (4-connected) that do not touch the image border are holes of the foreground.
-void fill_enclosed_holes(cv::Mat& mask) {
-  cv::Mat labels;
-  const int n = cv::connectedComponents(~mask, labels, 4, CV_32S);
-  std::vector<char> touches_border(static_cast<std::size_t>(n), 0);
-  const int last_row = labels.rows - 1;
-  const int last_col = labels.cols - 1;
-  for (int x = 0; x <= last_col; ++x) {
-    touches_border[static_cast<std::size_t>(labels.at<int>(0, x))] = 1;
-    touches_border[static_cast<std::size_t>(labels.at<int>(last_row, x))] = 1;
-  }
-  for (int y = 0; y <= last_row; ++y) {
-    touches_border[static_cast<std::size_t>(labels.at<int>(y, 0))] = 1;
-    touches_border[static_cast<std::size_t>(labels.at<int>(y, last_col))] = 1;
-  }
-  for (int y = 0; y < labels.rows; ++y) {
-    const int* l = labels.ptr<int>(y);
-    unsigned char* m = mask.ptr<unsigned char>(y);
-    for (int x = 0; x < labels.cols; ++x) {
-      if (m[x] == 0 && touches_border[static_cast<std::size_t>(l[x])] == 0) m[x] = 255;
-    }
-  }
 }
 
 // ΔE76 per pixel from OpenCV's 8-bit Lab (L scaled by 255/100, a and b offset by 128). The
@@ -250,22 +227,13 @@ BackgroundSubtractionResult subtract_background(const DisparityMap& scene,
     evidence |= changed;
   }
 
-  const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT, {3, 3});
-  if (options.open_iterations > 0) {
-    cv::morphologyEx(evidence, evidence, cv::MORPH_OPEN, kernel, {-1, -1}, options.open_iterations);
-  }
-  if (options.close_iterations > 0) {
-    cv::morphologyEx(evidence, evidence, cv::MORPH_CLOSE, kernel, {-1, -1},
-                     options.close_iterations);
-  }
-
-  cv::Mat labels, stats, centroids;
-  const int n = cv::connectedComponentsWithStats(evidence, labels, stats, centroids, 8, CV_32S);
+  detail::open_and_close(evidence, options.open_iterations, options.close_iterations);
+  const auto components = detail::label_components(evidence);
   const double min_area = options.min_component_fraction * static_cast<double>(evidence.total());
-  std::vector<unsigned char> keep(static_cast<std::size_t>(n), 0);
-  for (int i = 1; i < n; ++i) {
-    if (stats.at<int>(i, cv::CC_STAT_AREA) >= min_area) {
-      keep[static_cast<std::size_t>(i)] = 255;
+  std::vector<char> keep(static_cast<std::size_t>(components.count()), 0);
+  for (int i = 1; i < components.count(); ++i) {
+    if (components.areas[static_cast<std::size_t>(i)] >= min_area) {
+      keep[static_cast<std::size_t>(i)] = 1;
       ++result.components_kept;
     }
   }
@@ -276,14 +244,8 @@ BackgroundSubtractionResult subtract_background(const DisparityMap& scene,
         " px, none in a component of at least " + std::to_string(static_cast<int>(min_area)) +
         " pixels (min_component_fraction)");
   }
-  result.mask = cv::Mat::zeros(size, CV_8U);
-  for (int y = 0; y < size.height; ++y) {
-    const int* l = labels.ptr<int>(y);
-    unsigned char* m = result.mask.ptr<unsigned char>(y);
-    for (int x = 0; x < size.width; ++x)
-      m[x] = keep[static_cast<std::size_t>(l[x])];
-  }
-  if (options.fill_holes) fill_enclosed_holes(result.mask);
+  result.mask = detail::mask_of(components, keep);
+  if (options.fill_holes) detail::fill_enclosed_holes(result.mask);
   return result;
 }
 

@@ -50,6 +50,29 @@ TEST(CliScene, EvalScenesMeetsTheBoundOnAtLeastFiveOfTheSixObjects) {
   EXPECT_GE(at_bound, 5) << o.output;
 }
 
+// The depth-only bound (#24, docs/perception-stereo.md): without the empty-scene pair, CIFS IoU >=
+// 0.90 on at least five of the six objects, every rough mask from depth alone.
+TEST(CliScene, EvalScenesWithoutTheEmptySceneMeetsTheDepthOnlyBound) {
+  EASEL_REQUIRE_RENDERER();
+  const easel::testing::ScratchDir tmp;
+  const auto json = tmp / "scenes.json";
+  const Outcome o = run_cli("eval scenes --no-background --min-iou 0.9 --seed 1 --keep " +
+                            (tmp / "jobs").string() + " --json " + json.string());
+  std::ifstream in(json);
+  const auto figures = nlohmann::json::parse(in);
+  EXPECT_EQ(figures["background"], "depth-only");
+  ASSERT_EQ(figures["objects"].size(), 6U) << o.output;
+  int at_bound = 0;
+  for (const auto& row : figures["objects"]) {
+    if (row["cifs_iou"].get<double>() >= 0.9) ++at_bound;
+    const easel::pipeline::JobDirectory job(tmp / "jobs" / row["object"].get<std::string>());
+    const auto manifest = job.read_json("manifest.json");
+    EXPECT_FALSE(job.has("background_view.png")) << "the empty scene was left out";
+    EXPECT_EQ(manifest["stages"][3]["metrics"]["method"], "depth-only") << row.dump();
+  }
+  EXPECT_GE(at_bound, 5) << o.output;
+}
+
 TEST(CliScene, RunSceneRendersTheJobsInputsAndScoresTheMaskAgainstTheTruth) {
   EASEL_REQUIRE_RENDERER();
   const easel::testing::ScratchDir tmp;

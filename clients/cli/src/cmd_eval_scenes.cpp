@@ -1,7 +1,8 @@
 // `easel eval scenes`: the perception stages of a real job (rectify → disparity → background →
 // trimap → segment, default parameters unless --params) on every rendered object scene, scored
 // against the renderer's id-buffer truth: the rough mask of 3D background subtraction and the
-// CIFS mask. The acceptance bound is CIFS IoU ≥ --min-iou on every object.
+// CIFS mask. The acceptance bound is CIFS IoU ≥ --min-iou on every object. --no-background leaves
+// the empty-scene pair out, so the rough mask comes from depth alone.
 
 #include <iomanip>
 #include <iostream>
@@ -24,6 +25,7 @@ struct ScenesEvalArgs {
   int supersample = sim::ObjectSceneOptions{}.supersample;
   double noise_sigma = sim::ObjectSceneOptions{}.noise_sigma;
   double min_iou = 0.95;
+  bool no_background = false;
   std::string params, json, keep;
 };
 
@@ -96,6 +98,10 @@ int run(const ScenesEvalArgs& a) {
       return 2;
     }
     rendered.inputs.params = params;
+    if (a.no_background) {
+      rendered.inputs.background_left.reset();
+      rendered.inputs.background_right.reset();
+    }
     const std::filesystem::path job =
         a.keep.empty() ? scene_dir / "job" : std::filesystem::path(a.keep) / name;
     auto stages = perception_stages();
@@ -126,12 +132,16 @@ int run(const ScenesEvalArgs& a) {
                     {"ms", ms}});
   }
   std::cout << "\nseed " << a.seed << ", supersample " << a.supersample << ", noise σ "
-            << a.noise_sigma << "; stages rectify → disparity → background → trimap → segment"
+            << a.noise_sigma << "; stages rectify → disparity → background"
+            << (a.no_background ? " (depth only, no empty scene)" : "") << " → trimap → segment"
             << (a.params.empty() ? " with default parameters" : " with " + a.params) << "\n";
   if (!a.json.empty()) {
     pipeline::write_file_atomic(
-        a.json,
-        nlohmann::json{{"seed", a.seed}, {"min_iou", a.min_iou}, {"objects", rows}}.dump(2));
+        a.json, nlohmann::json{{"seed", a.seed},
+                               {"min_iou", a.min_iou},
+                               {"background", a.no_background ? "depth-only" : "empty-scene"},
+                               {"objects", rows}}
+                    .dump(2));
   }
   return all_pass ? 0 : 1;
 }
@@ -151,6 +161,8 @@ void register_eval_scenes(CLI::App& eval, int& exit_code) {
       ->capture_default_str();
   cmd->add_option("--min-iou", args->min_iou, "The bound on every object's CIFS IoU")
       ->capture_default_str();
+  cmd->add_flag("--no-background", args->no_background,
+                "Leave the empty-scene pair out: the rough mask comes from depth alone");
   cmd->add_option("--params", args->params, "Stage parameters (JSON) instead of the defaults");
   cmd->add_option("--json", args->json, "Also write the figures as JSON to this file");
   cmd->add_option("--keep", args->keep, "Keep each object's job directory under this folder");

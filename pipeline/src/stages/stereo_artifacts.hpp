@@ -23,6 +23,8 @@ inline constexpr const char* kRoughMask = "rough_mask.png";
 inline constexpr const char* kBackgroundDepth = "background_depth.png";
 /// Where the scene's disparity says "in front of the empty scene" (255), for the trimap.
 inline constexpr const char* kForegroundDepth = "foreground_depth.png";
+/// Without an empty scene: the support planes found in the scene disparity, and the mask (picture).
+inline constexpr const char* kSupportPlanes = "support_planes.png";
 inline constexpr const char* kTrimap = "trimap.png";
 
 }  // namespace easel::pipeline::stages::artifacts

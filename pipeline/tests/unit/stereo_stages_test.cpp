@@ -107,17 +107,59 @@ TEST_F(StereoStagesTest, FullChainWritesTheMaskAndTrimap) {
   EXPECT_EQ(result.manifest["parameters"]["disparity"]["matcher"], "sgbm_3way");
 }
 
-TEST_F(StereoStagesTest, WithoutEmptySceneBackgroundAndTrimapAreSkippedWithReasons) {
+TEST_F(StereoStagesTest, WithoutEmptySceneTheRoughMaskComesFromDepthAlone) {
   auto s = stereo_stages();
   const auto result = run_job(inputs, s, tmp / "job", quiet);
   ASSERT_TRUE(result.succeeded) << result.error;
   const auto& stages = result.manifest["stages"];
-  EXPECT_EQ(stages[2]["status"], "succeeded");
+  EXPECT_EQ(stages[3]["status"], "succeeded") << stages[3].dump();
+  EXPECT_EQ(stages[3]["metrics"]["method"], "depth-only");
+  ASSERT_EQ(stages[3]["metrics"]["support_planes"].size(), 1U) << "the wall";
+  EXPECT_NEAR(stages[3]["metrics"]["support_planes"][0]["disparity_at_origin"].get<double>(), 6.0,
+              0.5);
+  EXPECT_EQ(stages[4]["status"], "succeeded") << stages[4].dump();
+  const JobDirectory dir(tmp / "job");
+  EXPECT_TRUE(dir.has("support_planes.png"));
+  EXPECT_TRUE(dir.has("trimap.png"));
+  const cv::Mat mask = dir.read_image("rough_mask.png");
+  const double iou = static_cast<double>(cv::countNonZero(mask & object)) /
+                     static_cast<double>(cv::countNonZero(mask | object));
+  EXPECT_GT(iou, 0.9);
+}
+
+TEST_F(StereoStagesTest, MethodEmptySceneWithoutThePairIsSkippedWithItsReason) {
+  inputs.params["background"] = {{"method", "empty-scene"}};
+  auto s = stereo_stages();
+  const auto result = run_job(inputs, s, tmp / "job", quiet);
+  ASSERT_TRUE(result.succeeded) << result.error;
+  const auto& stages = result.manifest["stages"];
   EXPECT_EQ(stages[3]["status"], "skipped");
-  EXPECT_NE(stages[3]["reason"].get<std::string>().find("no empty-scene pair"), std::string::npos);
+  EXPECT_NE(stages[3]["reason"].get<std::string>().find("needs an empty-scene pair"),
+            std::string::npos);
   EXPECT_EQ(stages[4]["status"], "skipped");
   EXPECT_NE(stages[4]["reason"].get<std::string>().find("no rough_mask.png"), std::string::npos);
   EXPECT_FALSE(JobDirectory(tmp / "job").has("trimap.png"));
+}
+
+TEST_F(StereoStagesTest, MethodDepthOnlyIgnoresTheEmptyScene) {
+  inputs.background_left = tmp / "bl.png";
+  inputs.background_right = tmp / "br.png";
+  inputs.params["background"] = {{"method", "depth-only"}};
+  auto s = stereo_stages();
+  const auto result = run_job(inputs, s, tmp / "job", quiet);
+  ASSERT_TRUE(result.succeeded) << result.error;
+  EXPECT_EQ(result.manifest["stages"][3]["metrics"]["method"], "depth-only");
+}
+
+TEST_F(StereoStagesTest, AnUnknownMethodIsRefusedByName) {
+  inputs.params["background"] = {{"method", "magic"}};
+  auto s = stereo_stages();
+  try {
+    (void)run_job(inputs, s, tmp / "job", quiet);
+    FAIL() << "method magic was accepted";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("background.method"), std::string::npos) << e.what();
+  }
 }
 
 perception::StereoCalibration simple_calibration(cv::Size size) {
@@ -191,8 +233,10 @@ TEST_F(StereoStagesTest, MuchMissingDisparityIsAWarningThatSaysWhatToTry) {
   const auto& metrics = result.manifest["stages"][2]["metrics"];
   ASSERT_TRUE(metrics.contains("invalid_fraction")) << result.manifest.dump();
   EXPECT_GT(metrics["invalid_fraction"].get<double>(), 0.35);
-  ASSERT_EQ(bad.warnings.size(), 1U);
+  // The disparity stage's, then the depth-only background's: the valid pixels left form no plane.
+  ASSERT_EQ(bad.warnings.size(), 2U);
   EXPECT_EQ(metrics["warning"], bad.warnings[0]);
+  EXPECT_NE(bad.warnings[1].find("no support plane"), std::string::npos) << bad.warnings[1];
   EXPECT_NE(bad.warnings[0].find("the disparity is missing on "), std::string::npos)
       << bad.warnings[0];
   EXPECT_NE(bad.warnings[0].find("num_disparities"), std::string::npos) << bad.warnings[0];
