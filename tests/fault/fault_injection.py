@@ -256,8 +256,12 @@ def still_serving(server):
     status, _ = server.request("GET", "/healthz")
     check(status == 200, "/healthz after the failure: %d" % status)
     server.json("/v1/jobs")
+    # A plain wall and nothing in front of it: the depth-only background would find no object,
+    # so the job asks for the empty-scene method and ends succeeded with nothing painted.
+    params = json.dumps({"background": {"method": "empty-scene"}}).encode()
     status, body = server.submit({"left": (synthetic_png(160, 120, 6), "image/png", "l.png"),
-                                  "right": (synthetic_png(160, 120, 0), "image/png", "r.png")})
+                                  "right": (synthetic_png(160, 120, 0), "image/png", "r.png"),
+                                  "params": (params, "application/json", None)})
     check(status == 202, "a new job after the failure: %d %s" % (status, body[:200]))
     job = server.wait(json.loads(body)["id"], ("succeeded", "failed", "cancelled", "interrupted"))
     check(job["state"] == "succeeded", "the small job after the failure: %s" % job)
