@@ -894,6 +894,12 @@ components:
             Present when the job ended without the arm's controller confirming the arm at rest
             ("the arm may still be moving: check the pendant …"): a person must check the arm.
             The job's state is then failed, never cancelled.
+        nothing_painted:
+          type: string
+          description: >-
+            Present when the job succeeded without putting any paint on the canvas, and why: a
+            stage on the way was skipped ("stage 'background' was skipped: …") or the plan had no
+            strokes. The job's manifest says the same ("painted": false, "nothing_painted").
         artifacts:
           type: array
           items:
@@ -989,6 +995,9 @@ components:
         alarm:
           type: string
           description: "`job` events: as Job.alarm."
+        nothing_painted:
+          type: string
+          description: "`job` events: as Job.nothing_painted."
         bytes:
           type: integer
         width:

@@ -1,12 +1,12 @@
 #include "inputs.hpp"
 
 #include <cstdint>
-#include <cstdio>
 #include <map>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <vector>
 
+#include "easel/core/fingerprint.hpp"
 #include "easel/pipeline/admission.hpp"
 #include "easel/pipeline/errors.hpp"
 #include "easel/pipeline/image_header.hpp"
@@ -88,17 +88,6 @@ cv::Mat decode_image(const std::string& name, const std::string& bytes, const Im
 
 }  // namespace
 
-std::string fingerprint(const std::string& bytes) {
-  std::uint64_t h = 1469598103934665603ULL;
-  for (const char c : bytes) {
-    h ^= static_cast<unsigned char>(c);
-    h *= 1099511628211ULL;
-  }
-  char out[17];
-  std::snprintf(out, sizeof out, "%016llx", static_cast<unsigned long long>(h));
-  return out;
-}
-
 LoadedInputs load_inputs(const JobInputs& inputs, const InputLimits& limits) {
   if (inputs.background_left.has_value() != inputs.background_right.has_value()) {
     throw InputError(inputs.background_left ? "background_right" : "background_left",
@@ -149,7 +138,7 @@ LoadedInputs load_inputs(const JobInputs& inputs, const InputLimits& limits) {
     // The file's name only: a job's record does not expose where its inputs were kept.
     nlohmann::json d = {{"file", f.path.filename().string()},
                         {"bytes", f.bytes.size()},
-                        {"fingerprint", fingerprint(f.bytes)}};
+                        {"fingerprint", core::fingerprint(f.bytes)}};
     cv::Mat m;
     try {
       m = decode_image(name, f.bytes, f.header, d);
@@ -165,9 +154,10 @@ LoadedInputs load_inputs(const JobInputs& inputs, const InputLimits& limits) {
   if (inputs.calibration) {
     loaded.calibration_yaml = read_bounded("calibration", *inputs.calibration, limits);
     check_calibration(loaded.calibration_yaml, loaded.left.cols, loaded.left.rows);
-    loaded.description["calibration"] = {{"file", inputs.calibration->filename().string()},
-                                         {"bytes", loaded.calibration_yaml.size()},
-                                         {"fingerprint", fingerprint(loaded.calibration_yaml)}};
+    loaded.description["calibration"] = {
+        {"file", inputs.calibration->filename().string()},
+        {"bytes", loaded.calibration_yaml.size()},
+        {"fingerprint", core::fingerprint(loaded.calibration_yaml)}};
   }
   return loaded;
 }

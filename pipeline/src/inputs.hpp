@@ -9,16 +9,13 @@
 namespace easel::pipeline::detail {
 
 struct LoadedInputs {
-  cv::Mat left, right;                            ///< 8-bit BGR
-  cv::Mat background_left, background_right;      ///< empty when not given
-  std::string calibration_yaml;                   ///< empty when not given
-  nlohmann::json description;                     ///< per input: path, bytes, fingerprint, size, conversion
+  cv::Mat left, right;                        ///< 8-bit BGR
+  cv::Mat background_left, background_right;  ///< empty when not given
+  std::string calibration_yaml;               ///< empty when not given
+  nlohmann::json description;  ///< per input: path, bytes, fingerprint, size, conversion
 };
 
 /// Throws InputError naming the input and the reason.
 [[nodiscard]] LoadedInputs load_inputs(const JobInputs& inputs, const InputLimits& limits);
-
-/// A stable 64-bit FNV-1a fingerprint in hex (change detection for resume, not security).
-[[nodiscard]] std::string fingerprint(const std::string& bytes);
 
 }  // namespace easel::pipeline::detail

@@ -366,10 +366,31 @@ JobResult run_job(const JobInputs& inputs, StageList& stages, const std::filesys
   }
   manifest["state"] = "succeeded";
   manifest["finished"] = now_iso8601();
+  result.nothing_painted = nothing_painted_reason(manifest);
+  manifest["painted"] = result.nothing_painted.empty();
+  if (!result.nothing_painted.empty()) manifest["nothing_painted"] = result.nothing_painted;
   dir.write_json(kManifest, manifest);
   result.manifest = manifest;
   result.succeeded = true;
   return result;
+}
+
+std::string nothing_painted_reason(const nlohmann::json& manifest) {
+  const auto& stages = manifest.at("stages");
+  for (const auto& record : stages) {
+    if (record.value("status", "") == "skipped") {
+      return "stage '" + record.value("name", "") +
+             "' was skipped: " + record.value("reason", "no reason recorded");
+    }
+  }
+  for (const auto& record : stages) {
+    if (record.value("name", "") != "paint") continue;
+    const auto metrics = record.value("metrics", nlohmann::json::object());
+    if (metrics.value("strokes_executed", 0) > 0) return "";
+    return "the plan has no strokes (" + std::to_string(metrics.value("strokes_planned", 0)) +
+           " planned): the mask is too small for the brushes";
+  }
+  return "this job's stages do not include paint";
 }
 
 }  // namespace easel::pipeline

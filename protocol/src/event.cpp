@@ -49,6 +49,7 @@ struct Writer {
     j["state"] = to_string(d.state);
     if (!d.error.empty()) j["error"] = d.error;
     if (!d.alarm.empty()) j["alarm"] = d.alarm;
+    if (!d.nothing_painted.empty()) j["nothing_painted"] = d.nothing_painted;
   }
   void operator()(const SnapshotEventData& d) const {
     j["stage"] = d.stage;
@@ -135,7 +136,8 @@ void from_json(const nlohmann::json& j, Event& e) {
     e.data = LogEventData{j.at("level").get<std::string>(), j.at("message").get<std::string>()};
   } else if (type == "job") {
     e.data = JobEventData{job_state_from_string(j.at("state").get<std::string>()),
-                          j.value("error", std::string()), j.value("alarm", std::string())};
+                          j.value("error", std::string()), j.value("alarm", std::string()),
+                          j.value("nothing_painted", std::string())};
   } else if (type == "snapshot") {
     e.data = SnapshotEventData{
         j.at("stage").get<std::string>(), detail::integer_field<std::uint64_t>(j, "bytes"),

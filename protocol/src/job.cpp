@@ -59,6 +59,7 @@ void to_json(nlohmann::json& j, const Job& job) {
   if (job.eta_seconds) j["eta_seconds"] = *job.eta_seconds;
   if (!job.error.empty()) j["error"] = job.error;
   if (!job.alarm.empty()) j["alarm"] = job.alarm;
+  if (!job.nothing_painted.empty()) j["nothing_painted"] = job.nothing_painted;
 }
 
 void from_json(const nlohmann::json& j, Job& job) {
@@ -76,6 +77,7 @@ void from_json(const nlohmann::json& j, Job& job) {
   if (j.contains("eta_seconds")) job.eta_seconds = j.at("eta_seconds").get<double>();
   job.error = j.value("error", std::string());
   job.alarm = j.value("alarm", std::string());
+  job.nothing_painted = j.value("nothing_painted", std::string());
 }
 
 void to_json(nlohmann::json& j, const JobList& list) {

@@ -226,7 +226,8 @@ void JobManager::canvas_wait_changed(const std::string& id, bool waiting, std::u
 void JobManager::publish_state(const protocol::Job& job) {
   FramePtr frame;
   try {
-    frame = hub_.publish(job.id, protocol::JobEventData{job.state, job.error, job.alarm});
+    frame = hub_.publish(
+        job.id, protocol::JobEventData{job.state, job.error, job.alarm, job.nothing_painted});
   } catch (const std::exception& e) {
     // The hub could not reserve sequence numbers in the store: no event goes out (watchers
     // read the state over HTTP), the state change itself stands.
@@ -605,6 +606,7 @@ void JobManager::run_one(const std::string& id) {
   JobState final_state = JobState::failed;
   std::string error;
   std::string alarm;
+  std::string nothing_painted;
   std::vector<std::string> unfinished;
   try {
     auto stages = options_.stages();
@@ -612,6 +614,7 @@ void JobManager::run_one(const std::string& id) {
     unfinished = result.unfinished_artifacts;
     if (result.succeeded) {
       final_state = JobState::succeeded;
+      nothing_painted = result.nothing_painted;
     } else if (result.manifest.value("state", "") == "cancelled") {
       final_state = JobState::cancelled;
       error = result.error;
@@ -642,6 +645,7 @@ void JobManager::run_one(const std::string& id) {
         j.state = final_state;
         j.error = error;
         j.alarm = alarm;
+        j.nothing_painted = nothing_painted;
         merge_artifacts(j, unfinished);  // a cancelled job keeps its canvas so far
         if (final_state == JobState::succeeded) j.progress = 1.0;
       },

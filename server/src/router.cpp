@@ -8,6 +8,7 @@
 #include <map>
 
 #include "canvas_route.hpp"
+#include "easel/core/fingerprint.hpp"
 #include "easel/pipeline/admission.hpp"
 #include "easel/pipeline/errors.hpp"
 #include "easel/pipeline/image_header.hpp"
@@ -84,16 +85,6 @@ bool constant_time_equal(std::string_view a, std::string_view b) {
     diff |= static_cast<unsigned char>(a[i] ^ (i < b.size() ? b[i] : 0));
   }
   return diff == 0;
-}
-
-std::string fnv1a(std::string_view bytes, std::uint64_t h = 1469598103934665603ULL) {
-  for (const unsigned char c : bytes) {
-    h ^= c;
-    h *= 1099511628211ULL;
-  }
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
-  return buf;
 }
 
 // Served with the artifacts though no stage lists it (docs/server.md).
@@ -519,7 +510,7 @@ Reply Router::submit(const Request& req) const {
   std::optional<std::string> background_capture_id;
   std::vector<const FormPart*> uploaded_images;  // decoded once all headers passed
   for (const auto& part : parts) {
-    fingerprint_bytes += part.name + '\0' + fnv1a(part.body) + '\0';
+    fingerprint_bytes += part.name + '\0' + core::fingerprint(part.body) + '\0';
     if (part.name == "left" || part.name == "right" || part.name == "background_left" ||
         part.name == "background_right") {
       ImageInfo info;
@@ -672,7 +663,7 @@ Reply Router::submit(const Request& req) const {
       return unprocessable(instance, "calibration", e.reason());
     }
   }
-  sub.fingerprint = fnv1a(fingerprint_bytes);
+  sub.fingerprint = core::fingerprint(fingerprint_bytes);
 
   try {
     const auto result = jobs_.submit(sub);

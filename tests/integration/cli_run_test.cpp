@@ -49,6 +49,48 @@ TEST_F(CliRun, VersionAndHelp) {
   EXPECT_NE(help.output.find("--background-left"), std::string::npos);
 }
 
+// The stereo pair alone, as most people have it: the rough mask comes from depth, the job paints,
+// and the mask still matches the sample's truth.
+TEST_F(CliRun, ThePairWithoutTheEmptyScenePaintsTheObject) {
+  const auto out = tmp / "job";
+  const auto params = tmp / "params.json";
+  std::ofstream(params) << R"({"plan": {"radii_mm": [12]}, "paint": {"rounds": 0}})";
+  const Outcome o = run_cli("run " + sample_pair() + " --calibration " + sample("stereo.yml") +
+                            " --params " + params.string() + " --out " + out.string());
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  EXPECT_NE(o.output.find("easel: job finished; artifacts"), std::string::npos) << o.output;
+  const easel::pipeline::JobDirectory dir(out);
+  const auto m = dir.read_json("manifest.json");
+  EXPECT_EQ(m["painted"], true);
+  EXPECT_EQ(m["stages"][3]["metrics"]["method"], "depth-only");
+  ASSERT_TRUE(dir.has("canvas.png"));
+  const cv::Mat mask = dir.read_image("mask.png") > 127;
+  const cv::Mat truth = cv::imread(sample("mask_gt.png"), cv::IMREAD_GRAYSCALE) > 127;
+  EXPECT_GE(static_cast<double>(cv::countNonZero(mask & truth)) / cv::countNonZero(mask | truth),
+            0.9);
+}
+
+// Nothing painted is said on the last line, with the reason, and in the manifest.
+TEST_F(CliRun, AJobThatPaintsNothingSaysSoOnItsLastLine) {
+  const auto out = tmp / "job";
+  const auto params = tmp / "params.json";
+  std::ofstream(params) << R"({"background": {"method": "empty-scene"}})";
+  const Outcome o =
+      run_cli("run " + sample_pair() + " --params " + params.string() + " --out " + out.string());
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  const auto last = o.output.substr(o.output.rfind('\n', o.output.size() - 2) + 1);
+  EXPECT_EQ(last.rfind("easel: job finished, but NOTHING WAS PAINTED: stage 'background' was "
+                       "skipped: method",
+                       0),
+            0U)
+      << last;
+  const auto m = easel::pipeline::JobDirectory(out).read_json("manifest.json");
+  EXPECT_EQ(m["state"], "succeeded");
+  EXPECT_EQ(m["painted"], false);
+  EXPECT_NE(m["nothing_painted"].get<std::string>().find("needs an empty-scene pair"),
+            std::string::npos);
+}
+
 TEST_F(CliRun, SampleJobWritesManifestWithEveryStageTimed) {
   const auto out = tmp / "job";
   const Outcome o = run_cli("run " + full_sample_args() + " --out " + out.string());
@@ -76,6 +118,8 @@ TEST_F(CliRun, SampleJobWritesManifestWithEveryStageTimed) {
     const double uni = cv::countNonZero(mask | truth);
     EXPECT_GE(inter / uni, 0.95) << "mask IoU against mask_gt.png";
   }
+  EXPECT_EQ(m["painted"], true);
+  EXPECT_FALSE(m.contains("nothing_painted"));
   EXPECT_TRUE(m["versions"].contains("easel"));
   // Plain lines when not on a terminal: no carriage-return redraws.
   EXPECT_EQ(o.output.find('\r'), std::string::npos);

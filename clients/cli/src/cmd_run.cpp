@@ -158,6 +158,11 @@ int run(const RunArgs& a) {
       std::cerr << "easel: " << result.error << "\n";
       return 1;
     }
+    if (!result.nothing_painted.empty()) {
+      std::cerr << "easel: job finished, but NOTHING WAS PAINTED: " << result.nothing_painted
+                << "; artifacts and manifest.json in " << a.out << "\n";
+      return 0;
+    }
     std::cerr << "easel: job finished; artifacts and manifest.json in " << a.out << "\n";
     return 0;
   } catch (const pipeline::InputError& e) {

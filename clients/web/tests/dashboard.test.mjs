@@ -4,7 +4,7 @@
 
 import assert from 'node:assert/strict';
 import { after, before, test } from 'node:test';
-import { launchBrowser, openPage, sampleFiles, scratchDir, screenshot, startServer, until } from './harness.mjs';
+import { launchBrowser, openPage, sampleFiles, scratchDir, screenshot, startServer, submitSample, until, waitForJob } from './harness.mjs';
 
 let server;
 let browser;
@@ -126,6 +126,28 @@ test('submit the sample through the form, follow it live, open every artifact', 
     await page.click('nav a[href="#/"]');
     await page.waitForSelector('.job-card[data-state=succeeded] .thumb img');
     await screenshot(page, 'job-list.png');
+    assert.deepEqual(errors, [], 'no console errors or page errors');
+  } finally {
+    await context.close();
+  }
+});
+
+// A job that succeeds without painting says so. Here the empty-scene method is asked for and no
+// empty scene is given, so the background stage is skipped: the real server ends the job succeeded
+// with nothing_painted, and the page shows it as a problem, with the reason.
+test('a job that painted nothing says so, with the reason', async () => {
+  const { left, right, calibration } = sampleFiles;
+  const job = await submitSample(server.url, { fields: { left, right, calibration }, params: { background: { method: 'empty-scene' } } });
+  const done = await waitForJob(server.url, job.id);
+  assert.equal(done.state, 'succeeded');
+  assert.match(done.nothing_painted ?? '', /^stage 'background' was skipped: /);
+  const { page, context, errors } = await openPage(browser, `${server.url}/#/jobs/${job.id}`);
+  try {
+    await until(page, () => document.querySelector('[data-role=job-nothing-painted]'), null, { timeout: 20000 });
+    const text = await page.textContent('[data-role=job-nothing-painted]');
+    assert.match(text, /^Nothing was painted /);
+    assert.ok(text.includes('needs an empty-scene pair'), text);
+    await screenshot(page, 'nothing-painted.png');
     assert.deepEqual(errors, [], 'no console errors or page errors');
   } finally {
     await context.close();

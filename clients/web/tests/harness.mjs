@@ -129,12 +129,13 @@ export const sampleFiles = {
 };
 
 /** POST /v1/jobs with the sample's files from Node (for tests whose subject is not the form). */
-export async function submitSample(url, { token, fields = sampleFiles } = {}) {
+export async function submitSample(url, { token, fields = sampleFiles, params = null } = {}) {
   const { readFile } = await import('node:fs/promises');
   const form = new FormData();
   for (const [name, file] of Object.entries(fields)) {
     form.append(name, new Blob([await readFile(file)], { type: file.endsWith('.jpg') ? 'image/jpeg' : 'application/yaml' }), path.basename(file));
   }
+  if (params) form.append('params', new Blob([JSON.stringify(params)], { type: 'application/json' }));
   const response = await fetch(`${url}/v1/jobs`, { method: 'POST', body: form, headers: token ? { Authorization: `Bearer ${token}` } : {} });
   const body = await response.json();
   if (response.status !== 202) throw new Error(`submit: ${response.status} ${JSON.stringify(body)}`);

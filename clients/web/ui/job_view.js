@@ -44,6 +44,7 @@ export function mountJob(root, { api, easel, setConnection }, id) {
   const notice = h('div', { class: 'notice' });
   const jobError = h('div');
   const jobAlarm = h('div');
+  const jobNothing = h('div');
   const bar = h('progress', { max: 1, value: 0, class: 'job-progress', 'aria-label': 'job progress' });
   const progressText = h('span', { class: 'progress-text', dataset: { role: 'progress-text' } });
   const etaText = h('span', { class: 'muted', dataset: { role: 'eta' } });
@@ -60,6 +61,7 @@ export function mountJob(root, { api, easel, setConnection }, id) {
     notice,
     jobAlarm,
     jobError,
+    jobNothing,
     canvasPrompt.el,
     h('div', { class: 'progress-row' }, bar, progressText, etaText),
     h('div', { class: 'job-layout' },
@@ -131,6 +133,9 @@ export function mountJob(root, { api, easel, setConnection }, id) {
     // The arm's controller never confirmed the arm at rest: a person must look at it, before anything else.
     if (job.alarm) replace(jobAlarm, h('div', { class: 'problem alarm', role: 'alert', dataset: { role: 'job-alarm' } }, h('strong', {}, 'Check the arm'), ' ', job.alarm));
     else replace(jobAlarm);
+    // Succeeded, but the canvas stayed blank: said as plainly as a failure, with the reason.
+    if (job.nothing_painted) replace(jobNothing, h('div', { class: 'problem', dataset: { role: 'job-nothing-painted' } }, h('strong', {}, 'Nothing was painted'), ' ', job.nothing_painted));
+    else replace(jobNothing);
     gallery.add(job.artifacts);
     renderProgress();
     maybeShowRecording();
@@ -211,7 +216,8 @@ export function mountJob(root, { api, easel, setConnection }, id) {
       case 'job':
         log(e.state === 'failed' ? 'error' : 'info', `job ${e.state}${e.error ? `: ${e.error}` : ''}`, e.time);
         if (e.alarm) log('error', `arm alarm: ${e.alarm}`, e.time);
-        apply({ state: e.state, error: e.error || job.error, alarm: e.alarm || job.alarm });
+        if (e.nothing_painted) log('warning', `nothing was painted: ${e.nothing_painted}`, e.time);
+        apply({ state: e.state, error: e.error || job.error, alarm: e.alarm || job.alarm, nothing_painted: e.nothing_painted || job.nothing_painted });
         break;
       case 'resync':
         log('warning', `resynchronising (${e.reason})`, e.time);

@@ -139,6 +139,27 @@ TEST_F(StereoStagesTest, MethodEmptySceneWithoutThePairIsSkippedWithItsReason) {
   EXPECT_EQ(stages[4]["status"], "skipped");
   EXPECT_NE(stages[4]["reason"].get<std::string>().find("no rough_mask.png"), std::string::npos);
   EXPECT_FALSE(JobDirectory(tmp / "job").has("trimap.png"));
+  // Succeeded, and says plainly that nothing was painted and why: the first skipped stage.
+  EXPECT_EQ(result.manifest["painted"], false);
+  EXPECT_EQ(result.nothing_painted.rfind("stage 'background' was skipped: method", 0), 0U)
+      << result.nothing_painted;
+  EXPECT_EQ(result.manifest["nothing_painted"], result.nothing_painted);
+}
+
+TEST(NothingPainted, TheReasonIsTheFirstSkippedStageThenAnEmptyPlanThenNoPaintStage) {
+  nlohmann::json m = {{"stages",
+                       {{{"name", "segment"}, {"status", "succeeded"}},
+                        {{"name", "paint"},
+                         {"status", "succeeded"},
+                         {"metrics", {{"strokes_planned", 12}, {"strokes_executed", 12}}}}}}};
+  EXPECT_EQ(nothing_painted_reason(m), "");
+  m["stages"][1]["metrics"] = {{"strokes_planned", 0}, {"strokes_executed", 0}};
+  EXPECT_NE(nothing_painted_reason(m).find("the plan has no strokes (0 planned)"),
+            std::string::npos);
+  m["stages"][0] = {{"name", "segment"}, {"status", "skipped"}, {"reason", "no trimap.png"}};
+  EXPECT_EQ(nothing_painted_reason(m), "stage 'segment' was skipped: no trimap.png");
+  m["stages"] = {{{"name", "segment"}, {"status", "succeeded"}}};
+  EXPECT_EQ(nothing_painted_reason(m), "this job's stages do not include paint");
 }
 
 TEST_F(StereoStagesTest, MethodDepthOnlyIgnoresTheEmptyScene) {

@@ -48,10 +48,29 @@ TEST(JobJson, AnArmAlarmTravelsWithTheJobAndItsEvent) {
   e.seq = 7;
   e.job = job.id;
   e.time = "2026-01-01T00:00:00Z";
-  e.data = JobEventData{job.state, job.error, job.alarm};
+  e.data = JobEventData{job.state, job.error, job.alarm, ""};
   const nlohmann::json ej = e;
   EXPECT_EQ(ej.at("alarm"), job.alarm);
   EXPECT_EQ(std::get<JobEventData>(ej.get<Event>().data).alarm, job.alarm);
+}
+
+TEST(JobJson, NothingPaintedIsCarriedWhenSetAndAbsentOtherwise) {
+  Job job;
+  job.id = "0123456789abcdef";
+  job.state = JobState::succeeded;
+  job.nothing_painted = "stage 'background' was skipped: no pair";
+  const nlohmann::json j = job;
+  EXPECT_EQ(j.at("nothing_painted"), job.nothing_painted);
+  EXPECT_EQ(j.get<Job>().nothing_painted, job.nothing_painted);
+  EXPECT_FALSE(nlohmann::json(Job{}).contains("nothing_painted"));
+  Event e;
+  e.seq = 8;
+  e.job = job.id;
+  e.time = "2026-01-01T00:00:00Z";
+  e.data = JobEventData{job.state, "", "", job.nothing_painted};
+  const nlohmann::json ej = e;
+  EXPECT_EQ(ej.at("nothing_painted"), job.nothing_painted);
+  EXPECT_EQ(std::get<JobEventData>(ej.get<Event>().data).nothing_painted, job.nothing_painted);
 }
 
 TEST(JobJson, RejectsUnknownStateNamingIt) {
@@ -89,7 +108,8 @@ TEST(EventJson, EveryTypeRoundTrips) {
       StageEventData{"plan", 3, 9, "succeeded", 12.0, {"strokes.json"}, ""},
       ProgressEventData{"plan", 0.25, 0.4, "routing"},
       LogEventData{"info", "hello"},
-      JobEventData{JobState::failed, "stage 'plan': boom", ""},
+      JobEventData{JobState::failed, "stage 'plan': boom", "", ""},
+      JobEventData{JobState::succeeded, "", "", "stage 'background' was skipped: no pair"},
       SnapshotEventData{"paint", 1234, 64, 48},
       ResyncEventData{17, "older events were discarded"},
       ArmEventData{"executing",

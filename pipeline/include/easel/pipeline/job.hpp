@@ -60,7 +60,14 @@ struct JobResult {
   /// What the stage that failed or was cancelled wrote before it stopped (the canvas painted so
   /// far); also in its manifest record. Finished stages' artifacts are in their records.
   std::vector<std::string> unfinished_artifacts;
+  /// A job that succeeded without putting paint on the canvas: why (the first stage on the way
+  /// that was skipped and its reason, a plan without strokes, or no paint stage). Also the
+  /// manifest's "nothing_painted", beside "painted": false. Empty when it painted.
+  std::string nothing_painted;
 };
+
+/// The reason a finished manifest painted nothing, or empty when its paint stage executed strokes.
+[[nodiscard]] std::string nothing_painted_reason(const nlohmann::json& manifest);
 
 /// Parses a params.json file (an object of stage sections). Throws ParamError.
 [[nodiscard]] nlohmann::json load_params_file(const std::filesystem::path& path);

@@ -42,7 +42,8 @@ struct LogEventData {
 struct JobEventData {
   JobState state = JobState::queued;
   std::string error;
-  std::string alarm;  ///< Job::alarm
+  std::string alarm;            ///< Job::alarm
+  std::string nothing_painted;  ///< Job::nothing_painted
 };
 
 struct SnapshotEventData {

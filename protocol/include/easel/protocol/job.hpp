@@ -46,6 +46,9 @@ struct Job {
   /// Set when the job ended without the arm's controller confirming the arm at rest: a person must
   /// check the arm ("the arm may still be moving: check the pendant …"). Empty otherwise.
   std::string alarm;
+  /// Set when the job succeeded without putting any paint on the canvas: why (a stage on the way
+  /// was skipped and its reason, or the plan had no strokes). Empty otherwise.
+  std::string nothing_painted;
   std::vector<std::string> artifacts;  ///< names fetchable under /v1/jobs/{id}/artifacts/
   std::uint64_t last_seq = 0;          ///< sequence number of the job's latest event
 };
