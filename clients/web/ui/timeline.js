@@ -5,6 +5,11 @@ import { formatMs, h, replace } from './dom.js';
 
 const EARLIER_RUN = 'finished in an earlier run';
 
+// pending → running → finished (succeeded, skipped, failed, cancelled, stopped).
+function statusRank(status) {
+  return status === 'pending' ? 0 : status === 'running' ? 1 : 2;
+}
+
 export class Timeline {
   constructor() {
     this.el = h('ol', { class: 'timeline', 'aria-label': 'stages' });
@@ -36,8 +41,10 @@ export class Timeline {
   setFromManifest(records) {
     for (const r of records) {
       const s = this.stage(r.name);
-      // Live events may be ahead of the manifest file: never step a stage back.
-      if (s.status === 'pending' || r.status !== 'pending') {
+      // Live events may be ahead of the manifest file, which is fetched when the job starts and
+      // may arrive after the first stages finished: never step a stage back (a finished stage
+      // does not become running again, a running one not pending).
+      if (statusRank(r.status) >= statusRank(s.status)) {
         s.status = r.status;
         if (typeof r.ms === 'number') s.ms = r.ms;
         if (r.started) s.startedAt = Date.parse(r.started);
