@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "arm_canvas.hpp"
+#include "easel/core/query.hpp"
 #include "easel/pipeline/resources.hpp"
 #include "easel/robot/make_driver.hpp"
 #include "easel/robot/studio_config.hpp"
@@ -255,18 +256,14 @@ SpecCanvas split_canvas_option(const std::string& spec) {
   const auto q = spec.find('?');
   if (q == std::string::npos) return {spec, std::nullopt};
   SpecCanvas out{spec.substr(0, q), std::nullopt};
-  std::string rest;
-  std::string_view query = std::string_view(spec).substr(q + 1);
-  while (!query.empty()) {
-    const auto amp = query.find('&');
-    const std::string_view item = query.substr(0, amp);
-    query.remove_prefix(amp == std::string_view::npos ? query.size() : amp + 1);
-    if (item.starts_with("canvas=")) {
+  std::string rest;  // the other items, as written, for the arm's own URI parser
+  for (const auto& item : core::parse_query(std::string_view(spec).substr(q + 1))) {
+    if (item.key == "canvas") {
       if (out.source) throw std::invalid_argument("canvas= is given twice");
-      out.source = canvas_source_from_string(std::string(item.substr(7)));
-    } else if (!item.empty()) {
+      out.source = canvas_source_from_string(item.value.value_or(""));
+    } else {
       if (!rest.empty()) rest.push_back('&');
-      rest.append(item);
+      rest.append(item.raw);
     }
   }
   if (!rest.empty()) {

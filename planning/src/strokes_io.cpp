@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <utility>
 
+#include "easel/core/json_fields.hpp"
 #include "easel/planning/ordering.hpp"
 
 namespace easel::planning {
@@ -19,40 +20,6 @@ double round3(double v) {
 
 const char* kind_name(StrokeKind k) {
   return k == StrokeKind::outline ? "outline" : "fill";
-}
-
-void require_only(const nlohmann::json& j, std::initializer_list<const char*> allowed,
-                  const std::string& where) {
-  if (!j.is_object()) throw std::invalid_argument(where + ": expected an object");
-  for (const auto& item : j.items()) {
-    if (std::none_of(allowed.begin(), allowed.end(),
-                     [&](const char* a) { return item.key() == a; })) {
-      throw std::invalid_argument(where + ": unknown field '" + item.key() + "'");
-    }
-  }
-}
-
-template <typename T>
-T field(const nlohmann::json& j, const char* key, const std::string& where) {
-  if (!j.contains(key)) throw std::invalid_argument(where + ": missing field '" + key + "'");
-  const auto& v = j.at(key);
-  if constexpr (std::is_integral_v<T>) {
-    // In range too: 2^32 as int wrapped to 0, a valid palette index.
-    const bool fits = v.is_number_unsigned()  ? std::in_range<T>(v.get<std::uint64_t>())
-                      : v.is_number_integer() ? std::in_range<T>(v.get<std::int64_t>())
-                                              : false;
-    if (!fits) throw std::invalid_argument(where + ": '" + key + "' must be an integer in range");
-  } else if constexpr (std::is_floating_point_v<T>) {
-    if (!v.is_number()) throw std::invalid_argument(where + ": '" + key + "' must be a number");
-  } else if constexpr (std::is_same_v<T, std::string>) {
-    if (!v.is_string()) throw std::invalid_argument(where + ": '" + key + "' must be a string");
-  }
-  try {
-    return v.get<T>();
-  } catch (const nlohmann::json::exception&) {
-    // e.g. an array field given as a string (found by fuzz/strokes_fuzz.cpp)
-    throw std::invalid_argument(where + ": '" + key + "' has the wrong type");
-  }
 }
 
 std::string hex(const cv::Vec3b& rgb) {
@@ -105,24 +72,25 @@ nlohmann::json strokes_to_json(const PaintSchedule& schedule, const Palette& pal
 
 ParsedStrokes strokes_from_json(const nlohmann::json& j) {
   const std::string top = "strokes.json";
-  require_only(j, {"schema", "canvas", "mapping", "palette", "strokes", "events", "summary"}, top);
-  if (field<std::string>(j, "schema", top) != kStrokesSchema) {
+  core::require_only_fields(
+      j, {"schema", "canvas", "mapping", "palette", "strokes", "events", "summary"}, top);
+  if (core::field<std::string>(j, "schema", top) != kStrokesSchema) {
     throw std::invalid_argument(top + ": 'schema' must be \"" + std::string(kStrokesSchema) + "\"");
   }
   ParsedStrokes out;
   if (!j.contains("canvas")) throw std::invalid_argument(top + ": missing field 'canvas'");
   const auto& canvas = j.at("canvas");
-  require_only(canvas, {"width_mm", "height_mm"}, top + ": canvas");
-  out.mapping.canvas_width_mm = field<double>(canvas, "width_mm", top + ": canvas");
-  out.mapping.canvas_height_mm = field<double>(canvas, "height_mm", top + ": canvas");
+  core::require_only_fields(canvas, {"width_mm", "height_mm"}, top + ": canvas");
+  out.mapping.canvas_width_mm = core::field<double>(canvas, "width_mm", top + ": canvas");
+  out.mapping.canvas_height_mm = core::field<double>(canvas, "height_mm", top + ": canvas");
   if (!j.contains("mapping")) throw std::invalid_argument(top + ": missing field 'mapping'");
   const auto& m = j.at("mapping");
   const std::string mw = top + ": mapping";
-  require_only(m, {"image_width_px", "image_height_px", "mm_per_px", "offset_mm"}, mw);
-  out.mapping.image_size = {field<int>(m, "image_width_px", mw),
-                            field<int>(m, "image_height_px", mw)};
-  out.mapping.mm_per_px = field<double>(m, "mm_per_px", mw);
-  const auto off = field<std::vector<double>>(m, "offset_mm", mw);
+  core::require_only_fields(m, {"image_width_px", "image_height_px", "mm_per_px", "offset_mm"}, mw);
+  out.mapping.image_size = {core::field<int>(m, "image_width_px", mw),
+                            core::field<int>(m, "image_height_px", mw)};
+  out.mapping.mm_per_px = core::field<double>(m, "mm_per_px", mw);
+  const auto off = core::field<std::vector<double>>(m, "offset_mm", mw);
   if (off.size() != 2) throw std::invalid_argument(mw + ": 'offset_mm' must be [x, y]");
   out.mapping.offset_mm = {off[0], off[1]};
   try {
@@ -140,21 +108,21 @@ ParsedStrokes strokes_from_json(const nlohmann::json& j) {
   const auto& strokes = j.at("strokes");
   for (std::size_t i = 0; i < strokes.size(); ++i) {
     const std::string w = top + ": strokes[" + std::to_string(i) + "]";
-    require_only(strokes[i], {"colour", "radius_mm", "kind", "round", "points_mm"}, w);
+    core::require_only_fields(strokes[i], {"colour", "radius_mm", "kind", "round", "points_mm"}, w);
     Stroke s;
-    s.colour = field<int>(strokes[i], "colour", w);
+    s.colour = core::field<int>(strokes[i], "colour", w);
     if (s.colour < 0 || s.colour >= colours) {
       throw std::invalid_argument(w + ": 'colour' is not a palette index");
     }
-    const double r_mm = field<double>(strokes[i], "radius_mm", w);
+    const double r_mm = core::field<double>(strokes[i], "radius_mm", w);
     if (!(r_mm > 0.0)) throw std::invalid_argument(w + ": 'radius_mm' must be positive");
     s.radius_px = out.mapping.to_px(r_mm);
-    const auto kind = field<std::string>(strokes[i], "kind", w);
+    const auto kind = core::field<std::string>(strokes[i], "kind", w);
     if (kind != "fill" && kind != "outline") {
       throw std::invalid_argument(w + ": 'kind' must be \"fill\" or \"outline\"");
     }
     s.kind = kind == "outline" ? StrokeKind::outline : StrokeKind::fill;
-    s.round = field<int>(strokes[i], "round", w);
+    s.round = core::field<int>(strokes[i], "round", w);
     if (!strokes[i].contains("points_mm"))
       throw std::invalid_argument(w + ": missing field 'points_mm'");
     const auto& pts = strokes[i].at("points_mm");
@@ -176,18 +144,18 @@ ParsedStrokes strokes_from_json(const nlohmann::json& j) {
   int last = 0;
   for (std::size_t i = 0; i < events.size(); ++i) {
     const std::string w = top + ": events[" + std::to_string(i) + "]";
-    require_only(events[i], {"kind", "before_stroke", "colour"}, w);
+    core::require_only_fields(events[i], {"kind", "before_stroke", "colour"}, w);
     PaintEvent e;
-    const auto kind = field<std::string>(events[i], "kind", w);
+    const auto kind = core::field<std::string>(events[i], "kind", w);
     if (kind != "dip" && kind != "wash")
       throw std::invalid_argument(w + ": 'kind' must be dip or wash");
     e.kind = kind == "dip" ? PaintEventKind::dip : PaintEventKind::wash;
-    e.before_stroke = field<int>(events[i], "before_stroke", w);
+    e.before_stroke = core::field<int>(events[i], "before_stroke", w);
     if (e.before_stroke < last || e.before_stroke > static_cast<int>(strokes.size())) {
       throw std::invalid_argument(w + ": 'before_stroke' out of range or out of order");
     }
     last = e.before_stroke;
-    e.colour = field<int>(events[i], "colour", w);
+    e.colour = core::field<int>(events[i], "colour", w);
     if (e.colour < 0 || e.colour >= colours) {
       throw std::invalid_argument(w + ": 'colour' is not a palette index");
     }

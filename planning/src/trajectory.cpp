@@ -8,6 +8,8 @@
 #include <type_traits>
 #include <utility>
 
+#include "easel/core/json_fields.hpp"
+
 namespace easel::planning {
 namespace {
 
@@ -19,38 +21,6 @@ constexpr std::array<std::pair<MotionKind, const char*>, 6> kKindNames{{
     {MotionKind::dip, "dip"},
     {MotionKind::wash, "wash"},
 }};
-
-void require_only(const nlohmann::json& j, std::initializer_list<const char*> allowed,
-                  const std::string& where) {
-  if (!j.is_object()) throw std::invalid_argument(where + ": expected an object");
-  for (const auto& item : j.items()) {
-    bool known = false;
-    for (const char* a : allowed)
-      known = known || item.key() == a;
-    if (!known) throw std::invalid_argument(where + ": unknown field '" + item.key() + "'");
-  }
-}
-
-template <typename T>
-T get_field(const nlohmann::json& j, const char* key, const std::string& where) {
-  if (!j.contains(key)) throw std::invalid_argument(where + ": missing field '" + key + "'");
-  if constexpr (std::is_integral_v<T>) {
-    // nlohmann casts any number to an integer unchecked (1e300 as int is undefined behaviour;
-    // found by fuzz/trajectory_fuzz.cpp).
-    const auto& v = j.at(key);
-    const bool fits = v.is_number_unsigned()  ? std::in_range<T>(v.get<std::uint64_t>())
-                      : v.is_number_integer() ? std::in_range<T>(v.get<std::int64_t>())
-                                              : false;
-    if (!fits) {
-      throw std::invalid_argument(where + ": field '" + key + "' must be an integer in range");
-    }
-  }
-  try {
-    return j.at(key).get<T>();
-  } catch (const nlohmann::json::exception&) {
-    throw std::invalid_argument(where + ": field '" + key + "' has the wrong type");
-  }
-}
 
 }  // namespace
 
@@ -97,14 +67,15 @@ void to_json(nlohmann::json& j, const Motion& m) {
 
 void from_json(const nlohmann::json& j, Motion& m) {
   const std::string where = "motion";
-  require_only(j, {"kind", "speed_mm_s", "points", "stroke", "colour", "radius_mm"}, where);
-  m.kind = motion_kind_from_string(get_field<std::string>(j, "kind", where));
-  m.speed_mm_s = get_field<double>(j, "speed_mm_s", where);
+  core::require_only_fields(j, {"kind", "speed_mm_s", "points", "stroke", "colour", "radius_mm"},
+                            where);
+  m.kind = motion_kind_from_string(core::field<std::string>(j, "kind", where));
+  m.speed_mm_s = core::field<double>(j, "speed_mm_s", where);
   if (!(m.speed_mm_s > 0.0)) throw std::invalid_argument(where + ": speed_mm_s must be positive");
-  m.points = j.contains("points") ? get_field<std::vector<ToolPoint>>(j, "points", where)
+  m.points = j.contains("points") ? core::field<std::vector<ToolPoint>>(j, "points", where)
                                   : std::vector<ToolPoint>{};
-  m.stroke = j.contains("stroke") ? get_field<int>(j, "stroke", where) : -1;
-  m.colour = j.contains("colour") ? get_field<int>(j, "colour", where) : -1;
+  m.stroke = j.contains("stroke") ? core::field<int>(j, "stroke", where) : -1;
+  m.colour = j.contains("colour") ? core::field<int>(j, "colour", where) : -1;
   // -1 means "none" and is written by leaving the field out, so a given index must be >= 0 (a
   // negative one would not read back as itself; found by fuzz/trajectory_fuzz.cpp).
   if (j.contains("stroke") && m.stroke < 0) {
@@ -113,7 +84,7 @@ void from_json(const nlohmann::json& j, Motion& m) {
   if (j.contains("colour") && m.colour < 0) {
     throw std::invalid_argument(where + ": colour must be >= 0 (leave it out for none)");
   }
-  m.radius_mm = j.contains("radius_mm") ? get_field<double>(j, "radius_mm", where) : 0.0;
+  m.radius_mm = j.contains("radius_mm") ? core::field<double>(j, "radius_mm", where) : 0.0;
   if (!(m.radius_mm >= 0.0)) throw std::invalid_argument(where + ": radius_mm must be >= 0");
 }
 
@@ -126,10 +97,11 @@ void to_json(nlohmann::json& j, const Trajectory& t) {
 
 void from_json(const nlohmann::json& j, Trajectory& t) {
   const std::string where = "trajectory";
-  require_only(j, {"canvas_width_mm", "canvas_height_mm", "brush_radius_mm", "motions"}, where);
-  t.canvas_width_mm = get_field<double>(j, "canvas_width_mm", where);
-  t.canvas_height_mm = get_field<double>(j, "canvas_height_mm", where);
-  t.brush_radius_mm = get_field<double>(j, "brush_radius_mm", where);
+  core::require_only_fields(
+      j, {"canvas_width_mm", "canvas_height_mm", "brush_radius_mm", "motions"}, where);
+  t.canvas_width_mm = core::field<double>(j, "canvas_width_mm", where);
+  t.canvas_height_mm = core::field<double>(j, "canvas_height_mm", where);
+  t.brush_radius_mm = core::field<double>(j, "brush_radius_mm", where);
   if (!(t.canvas_width_mm > 0.0) || !(t.canvas_height_mm > 0.0) || !(t.brush_radius_mm > 0.0)) {
     throw std::invalid_argument(where + ": canvas size and brush radius must be positive");
   }

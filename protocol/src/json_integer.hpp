@@ -8,6 +8,9 @@
 #include <string>
 #include <utility>
 
+#include "easel/core/json_fields.hpp"
+#include "easel/core/json_reader.hpp"
+
 namespace easel::protocol::detail {
 
 /// Throws nlohmann::json::type_error when j[key] is not an integer and json::out_of_range when it
@@ -19,14 +22,12 @@ T integer_field(const nlohmann::json& j, const char* key) {
     throw nlohmann::json::type_error::create(
         302, std::string("field '") + key + "' must be an integer, not " + v.type_name(), &v);
   }
-  const bool fits = v.is_number_unsigned() ? std::in_range<T>(v.get<std::uint64_t>())
-                                           : std::in_range<T>(v.get<std::int64_t>());
-  if (!fits) {
+  const auto value = core::fitting_integer<T>(v);
+  if (!value) {
     throw nlohmann::json::out_of_range::create(
-        406, std::string("field '") + key + "' is out of range: " + v.dump(), &v);
+        406, std::string("field '") + key + "' is out of range: " + core::json_excerpt(v), &v);
   }
-  return v.is_number_unsigned() ? static_cast<T>(v.get<std::uint64_t>())
-                                : static_cast<T>(v.get<std::int64_t>());
+  return *value;
 }
 
 }  // namespace easel::protocol::detail

@@ -4,6 +4,7 @@
 #include <opencv2/videoio.hpp>
 #include <stdexcept>
 
+#include "easel/core/query.hpp"
 #include "easel/robot/photo_camera.hpp"
 
 namespace easel::robot {
@@ -18,11 +19,8 @@ SplitUri split(const std::string& uri) {
   if (colon == std::string::npos || colon == 0)
     throw std::invalid_argument("camera '" + uri +
                                 "': expected SCHEME:PATH with scheme v4l2, video or dir");
-  SplitUri s{uri.substr(0, colon), uri.substr(colon + 1), ""};
-  if (const auto q = s.path.find('?'); q != std::string::npos) {
-    s.query = s.path.substr(q + 1);
-    s.path.resize(q);
-  }
+  const auto [path, query] = core::split_query(std::string_view(uri).substr(colon + 1));
+  SplitUri s{uri.substr(0, colon), std::string(path), std::string(query)};
   if (s.path.empty()) throw std::invalid_argument("camera '" + uri + "': the path is empty");
   return s;
 }
@@ -62,16 +60,13 @@ VideoCaptureOptions parse_video_capture_uri(const std::string& uri) {
   VideoCaptureOptions o;
   o.device = s.path;
   o.api = s.scheme == "v4l2" ? cv::CAP_V4L2 : cv::CAP_ANY;
-  std::size_t start = 0;
-  while (start < s.query.size()) {
-    const std::size_t amp = std::min(s.query.find('&', start), s.query.size());
-    const std::string pair = s.query.substr(start, amp - start);
-    start = amp + 1;
-    const auto eq = pair.find('=');
-    if (eq == std::string::npos)
-      throw std::invalid_argument("camera '" + uri + "': option '" + pair + "' has no value");
-    const std::string key = pair.substr(0, eq);
-    const std::string value = pair.substr(eq + 1);
+  std::map<std::string, std::string> options;
+  try {
+    options = core::parse_query_map(s.query);
+  } catch (const core::QueryError& e) {
+    throw std::invalid_argument("camera '" + uri + "': " + e.what());
+  }
+  for (const auto& [key, value] : options) {
     if (key == "width") {
       o.width = number<int>(uri, key, value);
     } else if (key == "height") {

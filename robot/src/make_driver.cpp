@@ -2,8 +2,11 @@
 
 #include <algorithm>
 #include <charconv>
+#include <map>
 #include <stdexcept>
 #include <vector>
+
+#include "easel/core/query.hpp"
 
 namespace easel::robot {
 namespace {
@@ -20,26 +23,25 @@ std::uint16_t parse_port(const std::string& text, const std::string& uri, const 
 
 /// "studio=FILE" and "motion_port=N"; anything else is named.
 void parse_query(const std::string& query, const std::string& uri, ArmUri& out) {
-  std::size_t start = 0;
-  while (start <= query.size()) {
-    const std::size_t amp = std::min(query.find('&', start), query.size());
-    const std::string item = query.substr(start, amp - start);
-    const std::size_t eq = item.find('=');
-    const std::string key = item.substr(0, eq);
+  std::map<std::string, std::string> items;
+  try {
+    items = core::parse_query_map(query);
+  } catch (const core::QueryError& e) {
+    throw std::invalid_argument("arm URI '" + uri + "': " + e.what());
+  }
+  for (const auto& [key, value] : items) {
     if (key != "studio" && key != "motion_port") {
       throw std::invalid_argument("arm URI '" + uri + "': unknown query parameter '" + key +
                                   "' (known: studio=FILE, motion_port=N)");
     }
-    if (eq == std::string::npos || eq + 1 == item.size()) {
+    if (value.empty()) {
       throw std::invalid_argument("arm URI '" + uri + "': " + key + "= needs a value");
     }
-    const std::string value = item.substr(eq + 1);
     if (key == "studio") {
       out.studio_file = value;
     } else {
       out.motion_port = parse_port(value, uri, "motion");
     }
-    start = amp + 1;
   }
 }
 

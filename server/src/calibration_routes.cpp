@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "easel/core/json_reader.hpp"
+#include "easel/core/query.hpp"
 #include "easel/perception/canvas_markers.hpp"
 #include "easel/perception/colour_calibration.hpp"
 #include "easel/perception/stereo_calibration.hpp"
@@ -353,12 +354,17 @@ std::optional<Reply> CalibrationRoutes::handle(const Request& req, const std::st
   if (path == "/v1/calibrations") {
     if (method != http::verb::get) return method_not_allowed(path, "GET");
     std::size_t limit = 100;
-    if (!query.empty()) {
+    std::map<std::string, std::string> q;
+    try {
+      q = core::parse_query_map(query);
+    } catch (const core::QueryError& e) {
+      return problem_reply(400, "bad-query", "Bad query string", e.what(), path);
+    }
+    for (const auto& [key, value] : q) {
       std::size_t v = 0;
-      const std::string value = query.starts_with("limit=") ? query.substr(6) : std::string();
       const auto [p, ec] = std::from_chars(value.data(), value.data() + value.size(), v);
-      if (value.empty() || ec != std::errc() || p != value.data() + value.size() || v == 0 ||
-          v > 1000)
+      if (key != "limit" || value.empty() || ec != std::errc() ||
+          p != value.data() + value.size() || v == 0 || v > 1000)
         return problem_reply(400, "bad-query", "Bad query string",
                              "the only parameter is limit, an integer in [1, 1000]", path);
       limit = v;

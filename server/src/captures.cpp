@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "clock.hpp"
+#include "easel/core/query.hpp"
 #include "easel/pipeline/job_directory.hpp"
 #include "easel/robot/make_camera.hpp"
 
@@ -116,13 +117,16 @@ void Captures::prune() {
 
 Reply Captures::take(const std::string& query) {
   bool background = false;
-  if (!query.empty()) {
-    if (query == "background=true") {
-      background = true;
-    } else if (query != "background=false") {
-      return capture_problem(400, "bad-query", "Bad query string",
-                             "the only query parameter is background=true|false");
+  try {
+    for (const auto& [key, value] : core::parse_query_map(query)) {
+      if (key != "background" || (value != "true" && value != "false")) {
+        return capture_problem(400, "bad-query", "Bad query string",
+                               "the only query parameter is background=true|false");
+      }
+      background = value == "true";
     }
+  } catch (const core::QueryError& e) {
+    return capture_problem(400, "bad-query", "Bad query string", e.what());
   }
   const std::string& uri = options_.captures.stereo_camera;
   if (uri.empty()) {

@@ -9,6 +9,7 @@
 
 #include "canvas_route.hpp"
 #include "easel/core/fingerprint.hpp"
+#include "easel/core/query.hpp"
 #include "easel/pipeline/admission.hpp"
 #include "easel/pipeline/errors.hpp"
 #include "easel/pipeline/image_header.hpp"
@@ -32,27 +33,8 @@ struct Target {
 };
 
 Target split_target(std::string_view target) {
-  const auto q = target.find('?');
-  return {std::string(target.substr(0, q)),
-          q == std::string_view::npos ? std::string() : std::string(target.substr(q + 1))};
-}
-
-// Only the simple key=value&... shape; no percent-decoding is needed by any parameter we accept.
-std::optional<std::map<std::string, std::string>> parse_query(const std::string& query) {
-  std::map<std::string, std::string> out;
-  std::string_view rest = query;
-  while (!rest.empty()) {
-    const auto amp = rest.find('&');
-    const std::string_view item = rest.substr(0, amp);
-    rest.remove_prefix(amp == std::string_view::npos ? rest.size() : amp + 1);
-    if (item.empty()) continue;
-    const auto eq = item.find('=');
-    if (eq == std::string_view::npos || eq == 0) return std::nullopt;
-    if (!out.emplace(std::string(item.substr(0, eq)), std::string(item.substr(eq + 1))).second) {
-      return std::nullopt;
-    }
-  }
-  return out;
+  const auto [path, query] = core::split_query(target);
+  return {std::string(path), std::string(query)};
 }
 
 std::optional<std::uint64_t> parse_uint(const std::string& s) {
@@ -186,10 +168,11 @@ std::optional<Reply> Router::authorize(const http::request_header<>& req,
   }
   // Browsers cannot set headers on a WebSocket: the token may come as a query parameter there.
   if (boost::beast::websocket::is_upgrade(req)) {
-    if (const auto q = parse_query(query);
-        q && q->contains("access_token") &&
-        constant_time_equal(q->at("access_token"), options_.token)) {
-      return std::nullopt;
+    try {
+      const auto q = core::parse_query_map(query);
+      if (q.contains("access_token") && constant_time_equal(q.at("access_token"), options_.token))
+        return std::nullopt;
+    } catch (const core::QueryError&) {  // a malformed query carries no token
     }
   }
   Reply r = problem_reply(
@@ -419,14 +402,15 @@ Reply Router::pause_or_resume(const std::string& id, bool pause,
 
 Reply Router::list(const Request& req, const std::string& query) const {
   const std::string path = split_target(req.target()).path;
-  const auto q = parse_query(query);
-  if (!q) {
-    return problem_reply(400, "bad-query", "Bad query string", "malformed or repeated parameter",
-                         path);
+  std::map<std::string, std::string> q;
+  try {
+    q = core::parse_query_map(query);
+  } catch (const core::QueryError& e) {
+    return problem_reply(400, "bad-query", "Bad query string", e.what(), path);
   }
   std::size_t limit = 100;
   std::optional<protocol::JobState> state;
-  for (const auto& [key, value] : *q) {
+  for (const auto& [key, value] : q) {
     if (key == "limit") {
       const auto v = parse_uint(value);
       if (!v || *v == 0 || *v > 1000) {
@@ -700,12 +684,13 @@ std::variant<Reply, EventStreamTarget> Router::upgrade_target(
                          path);
   }
   EventStreamTarget target;
-  const auto q = parse_query(query);
-  if (!q) {
-    return problem_reply(400, "bad-query", "Bad query string", "malformed or repeated parameter",
-                         path);
+  std::map<std::string, std::string> q;
+  try {
+    q = core::parse_query_map(query);
+  } catch (const core::QueryError& e) {
+    return problem_reply(400, "bad-query", "Bad query string", e.what(), path);
   }
-  for (const auto& [key, value] : *q) {
+  for (const auto& [key, value] : q) {
     if (key == "since") {
       target.since = parse_uint(value);
       if (!target.since) {

@@ -7,6 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "easel/core/json_fields.hpp"
 #include "easel/core/json_reader.hpp"
 
 namespace easel::sim {
@@ -14,22 +15,6 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 namespace {
-
-void require_only(const json& j, std::initializer_list<const char*> allowed,
-                  const std::string& where) {
-  if (!j.is_object()) throw std::invalid_argument(where + ": expected an object");
-  for (const auto& item : j.items()) {
-    bool known = false;
-    for (const char* a : allowed)
-      known = known || item.key() == a;
-    if (!known) throw std::invalid_argument(where + ": unknown field '" + item.key() + "'");
-  }
-}
-
-const json& field(const json& j, const char* key, const std::string& where) {
-  if (!j.contains(key)) throw std::invalid_argument(where + ": missing field '" + key + "'");
-  return j.at(key);
-}
 
 double number(const json& j, const std::string& where) {
   if (!j.is_number()) throw std::invalid_argument(where + ": expected a number");
@@ -63,8 +48,9 @@ Eigen::Matrix<double, N, 1> vector_of(const json& j, const std::string& where) {
 }
 
 Eigen::Isometry3d pose_of(const json& j, const std::string& where) {
-  require_only(j, {"xyz_m", "rpy_rad"}, where);
-  const Eigen::Vector3d xyz = vector_of<3>(field(j, "xyz_m", where), where + ".xyz_m");
+  core::require_only_fields(j, {"xyz_m", "rpy_rad"}, where);
+  const Eigen::Vector3d xyz =
+      vector_of<3>(core::required_field(j, "xyz_m", where), where + ".xyz_m");
   const Eigen::Vector3d rpy = j.contains("rpy_rad")
                                   ? vector_of<3>(j.at("rpy_rad"), where + ".rpy_rad")
                                   : Eigen::Vector3d::Zero();
@@ -85,14 +71,15 @@ fs::path path_of(const json& j, const std::string& where, const fs::path& base_d
 Container container_of(const json& j, const std::string& where, const fs::path& base_dir,
                        bool with_position) {
   if (with_position) {
-    require_only(j, {"mesh", "position_m", "radius_mm", "depth_mm"}, where);
+    core::require_only_fields(j, {"mesh", "position_m", "radius_mm", "depth_mm"}, where);
   } else {
-    require_only(j, {"mesh", "radius_mm", "depth_mm"}, where);
+    core::require_only_fields(j, {"mesh", "radius_mm", "depth_mm"}, where);
   }
   Container c;
   if (j.contains("mesh")) c.mesh = path_of(j.at("mesh"), where + ".mesh", base_dir);
   if (with_position)
-    c.position_m = vector_of<3>(field(j, "position_m", where), where + ".position_m");
+    c.position_m =
+        vector_of<3>(core::required_field(j, "position_m", where), where + ".position_m");
   if (j.contains("radius_mm")) c.radius_mm = positive(j.at("radius_mm"), where + ".radius_mm");
   if (j.contains("depth_mm")) c.depth_mm = positive(j.at("depth_mm"), where + ".depth_mm");
   return c;
@@ -131,14 +118,18 @@ Scene parse_scene(const std::string& json_text, const fs::path& base_dir) {
     throw std::invalid_argument(std::string("scene: not valid JSON: ") + e.what());
   }
   const std::string w = "scene";
-  require_only(root, {"arm", "table", "canvas", "paint_pots", "pot", "water_cup"}, w);
+  core::require_only_fields(root, {"arm", "table", "canvas", "paint_pots", "pot", "water_cup"}, w);
   Scene scene;
 
-  const json& arm = field(root, "arm", w);
-  require_only(arm, {"urdf", "base_link", "tool_link", "base_pose", "home_joints_rad"}, w + ".arm");
-  scene.arm.urdf = path_of(field(arm, "urdf", w + ".arm"), w + ".arm.urdf", base_dir);
-  scene.arm.base_link = text(field(arm, "base_link", w + ".arm"), w + ".arm.base_link");
-  scene.arm.tool_link = text(field(arm, "tool_link", w + ".arm"), w + ".arm.tool_link");
+  const json& arm = core::required_field(root, "arm", w);
+  core::require_only_fields(arm, {"urdf", "base_link", "tool_link", "base_pose", "home_joints_rad"},
+                            w + ".arm");
+  scene.arm.urdf =
+      path_of(core::required_field(arm, "urdf", w + ".arm"), w + ".arm.urdf", base_dir);
+  scene.arm.base_link =
+      text(core::required_field(arm, "base_link", w + ".arm"), w + ".arm.base_link");
+  scene.arm.tool_link =
+      text(core::required_field(arm, "tool_link", w + ".arm"), w + ".arm.tool_link");
   if (arm.contains("base_pose"))
     scene.arm.base_pose = pose_of(arm.at("base_pose"), w + ".arm.base_pose");
   if (arm.contains("home_joints_rad")) {
@@ -151,7 +142,7 @@ Scene parse_scene(const std::string& json_text, const fs::path& base_dir) {
 
   if (root.contains("table")) {
     const json& t = root.at("table");
-    require_only(t, {"mesh", "top_height_m", "size_m"}, w + ".table");
+    core::require_only_fields(t, {"mesh", "top_height_m", "size_m"}, w + ".table");
     if (t.contains("mesh")) scene.table.mesh = path_of(t.at("mesh"), w + ".table.mesh", base_dir);
     if (t.contains("top_height_m"))
       scene.table.top_height_m = number(t.at("top_height_m"), w + ".table.top_height_m");
@@ -162,24 +153,25 @@ Scene parse_scene(const std::string& json_text, const fs::path& base_dir) {
     }
   }
 
-  const json& canvas = field(root, "canvas", w);
+  const json& canvas = core::required_field(root, "canvas", w);
   const std::string wc = w + ".canvas";
-  require_only(canvas, {"pose", "width_mm", "height_mm", "thickness_mm"}, wc);
-  scene.canvas.pose = pose_of(field(canvas, "pose", wc), wc + ".pose");
-  scene.canvas.width_mm = positive(field(canvas, "width_mm", wc), wc + ".width_mm");
-  scene.canvas.height_mm = positive(field(canvas, "height_mm", wc), wc + ".height_mm");
+  core::require_only_fields(canvas, {"pose", "width_mm", "height_mm", "thickness_mm"}, wc);
+  scene.canvas.pose = pose_of(core::required_field(canvas, "pose", wc), wc + ".pose");
+  scene.canvas.width_mm = positive(core::required_field(canvas, "width_mm", wc), wc + ".width_mm");
+  scene.canvas.height_mm =
+      positive(core::required_field(canvas, "height_mm", wc), wc + ".height_mm");
   if (canvas.contains("thickness_mm"))
     scene.canvas.thickness_mm = positive(canvas.at("thickness_mm"), wc + ".thickness_mm");
 
-  const json& pots = field(root, "paint_pots", w);
+  const json& pots = core::required_field(root, "paint_pots", w);
   if (!pots.is_array() || pots.empty())
     throw std::invalid_argument(w + ".paint_pots: expected a non-empty array");
   std::set<int> colours;
   for (std::size_t i = 0; i < pots.size(); ++i) {
     const std::string wp = w + ".paint_pots[" + std::to_string(i) + "]";
-    require_only(pots[i], {"colour", "rgb", "position_m"}, wp);
+    core::require_only_fields(pots[i], {"colour", "rgb", "position_m"}, wp);
     PaintPot pot;
-    const json& colour = field(pots[i], "colour", wp);
+    const json& colour = core::required_field(pots[i], "colour", wp);
     if (!colour.is_number_integer() || colour.get<int>() < 0) {
       throw std::invalid_argument(wp + ".colour: expected a non-negative integer");
     }
@@ -188,15 +180,17 @@ Scene parse_scene(const std::string& json_text, const fs::path& base_dir) {
       throw std::invalid_argument(wp + ".colour: colour " + std::to_string(pot.colour) +
                                   " has two pots");
     }
-    pot.rgb = vector_of<3>(field(pots[i], "rgb", wp), wp + ".rgb");
+    pot.rgb = vector_of<3>(core::required_field(pots[i], "rgb", wp), wp + ".rgb");
     if ((pot.rgb.array() < 0.0).any() || (pot.rgb.array() > 1.0).any()) {
       throw std::invalid_argument(wp + ".rgb: components must lie in [0, 1]");
     }
-    pot.position_m = vector_of<3>(field(pots[i], "position_m", wp), wp + ".position_m");
+    pot.position_m =
+        vector_of<3>(core::required_field(pots[i], "position_m", wp), wp + ".position_m");
     scene.paint_pots.push_back(pot);
   }
   if (root.contains("pot")) scene.pot = container_of(root.at("pot"), w + ".pot", base_dir, false);
-  scene.water_cup = container_of(field(root, "water_cup", w), w + ".water_cup", base_dir, true);
+  scene.water_cup =
+      container_of(core::required_field(root, "water_cup", w), w + ".water_cup", base_dir, true);
   return scene;
 }
 

@@ -5,6 +5,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "easel/core/json_fields.hpp"
 #include "easel/core/json_reader.hpp"
 
 namespace easel::perception {
@@ -17,13 +18,13 @@ namespace {
 std::array<double, 3> read_triple(const nlohmann::json& v, const std::string& field,
                                   bool integers) {
   if (!v.is_array() || v.size() != 3)
-    fail(field, "must be an array of 3 numbers (got " + v.dump() + ")");
+    fail(field, "must be an array of 3 numbers (got " + core::json_excerpt(v) + ")");
   std::array<double, 3> out{};
   for (std::size_t i = 0; i < 3; ++i) {
     const bool ok = integers ? v[i].is_number_integer() : v[i].is_number();
     if (!ok) {
       fail(field, std::string("must hold ") + (integers ? "integers" : "numbers") + " (got " +
-                      v.dump() + ")");
+                      core::json_excerpt(v) + ")");
     }
     out[i] = v[i].get<double>();
   }
@@ -31,12 +32,7 @@ std::array<double, 3> read_triple(const nlohmann::json& v, const std::string& fi
 }
 
 Paint parse_paint(const nlohmann::json& j, const std::string& where) {
-  if (!j.is_object()) fail(where, "must be an object (got " + j.dump() + ")");
-  for (const auto& [key, value] : j.items()) {
-    if (key != "name" && key != "srgb" && key != "lab") {
-      fail(where + "." + key, "unknown field (expected name, srgb or lab)");
-    }
-  }
+  core::require_only_fields(j, {"name", "srgb", "lab"}, "paint set: " + where);
   Paint p;
   if (!j.contains("name") || !j["name"].is_string() || j["name"].get<std::string>().empty()) {
     fail(where + ".name", "must be a non-empty string");
@@ -49,7 +45,8 @@ Paint parse_paint(const nlohmann::json& j, const std::string& where) {
     const auto v = read_triple(j["srgb"], where + ".srgb", true);
     for (double c : v) {
       if (c < 0 || c > 255)
-        fail(where + ".srgb", "values must be in 0..255 (got " + j["srgb"].dump() + ")");
+        fail(where + ".srgb",
+             "values must be in 0..255 (got " + core::json_excerpt(j["srgb"]) + ")");
     }
     p.srgb = {static_cast<std::uint8_t>(v[0]), static_cast<std::uint8_t>(v[1]),
               static_cast<std::uint8_t>(v[2])};
@@ -58,7 +55,7 @@ Paint parse_paint(const nlohmann::json& j, const std::string& where) {
     const auto v = read_triple(j["lab"], where + ".lab", false);
     if (v[0] < 0 || v[0] > 100 || std::abs(v[1]) > 200 || std::abs(v[2]) > 200) {
       fail(where + ".lab",
-           "L must be in 0..100 and a, b in -200..200 (got " + j["lab"].dump() + ")");
+           "L must be in 0..100 and a, b in -200..200 (got " + core::json_excerpt(j["lab"]) + ")");
     }
     p.lab = {static_cast<float>(v[0]), static_cast<float>(v[1]), static_cast<float>(v[2])};
     p.srgb = lab_to_srgb(p.lab);
@@ -70,9 +67,7 @@ Paint parse_paint(const nlohmann::json& j, const std::string& where) {
 
 PaintSet parse_paint_set(const nlohmann::json& json) {
   if (!json.is_object()) fail("(top level)", "must be an object with a \"paints\" array");
-  for (const auto& [key, value] : json.items()) {
-    if (key != "name" && key != "paints") fail(key, "unknown field (expected name or paints)");
-  }
+  core::require_only_fields(json, {"name", "paints"}, "paint set");
   PaintSet set;
   if (json.contains("name")) {
     if (!json["name"].is_string()) fail("name", "must be a string");

@@ -26,9 +26,10 @@ TEST(PaintSet, ParsesSrgbAndLabPaints) {
 
 TEST(PaintSet, RejectsMalformedSetsNamingTheField) {
   EXPECT_NE(error_of(R"({"paints": [{"name": "a", "rgb": [1, 2, 3]}]})")
-                .find("paints[0].rgb: unknown field"),
+                .find("paints[0]: unknown field 'rgb' (expected name, srgb or lab)"),
             std::string::npos);
-  EXPECT_NE(error_of(R"({"paints": [], "x": 1})").find("x: unknown field"), std::string::npos);
+  EXPECT_NE(error_of(R"({"paints": [], "x": 1})").find("paint set: unknown field 'x'"),
+            std::string::npos);
   EXPECT_NE(error_of(R"({"paints": []})").find("paints: must be a non-empty array"),
             std::string::npos);
   EXPECT_NE(error_of(R"({"paints": [{"name": "a"}]})").find("exactly one of srgb or lab"),

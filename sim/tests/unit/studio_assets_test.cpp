@@ -95,9 +95,9 @@ TEST(Scene, CanvasFrameRoundTripsAndZIsHeight) {
 }
 
 TEST(Scene, StrictParsingNamesTheField) {
-  EXPECT_NE(error_of_edit([](auto& j) {
-              j["canvas"]["colour"] = 1;
-            }).find("scene.canvas: unknown field 'colour'"),
+  EXPECT_NE(error_of_edit([](auto& j) { j["canvas"]["colour"] = 1; })
+                .find("scene.canvas: unknown field 'colour' (expected pose, width_mm, height_mm or "
+                      "thickness_mm)"),
             std::string::npos);
   EXPECT_NE(error_of_edit([](auto& j) { j["canvas"].erase("width_mm"); }).find("width_mm"),
             std::string::npos);

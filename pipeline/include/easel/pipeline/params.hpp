@@ -20,6 +20,7 @@
 #include <type_traits>
 #include <utility>
 
+#include "easel/core/json_fields.hpp"
 #include "easel/core/json_reader.hpp"
 #include "easel/pipeline/errors.hpp"
 
@@ -96,8 +97,7 @@ class ParamReader {
   template <typename T>
   static bool in_range(const nlohmann::json& v, const T&) {
     if constexpr (std::is_integral_v<T> && !std::is_same_v<T, bool>) {
-      return v.is_number_unsigned() ? std::in_range<T>(v.get<std::uint64_t>())
-                                    : std::in_range<T>(v.get<std::int64_t>());
+      return core::fitting_integer<T>(v).has_value();
     } else {
       return true;
     }
