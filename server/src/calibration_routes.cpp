@@ -355,11 +355,7 @@ std::optional<Reply> CalibrationRoutes::handle(const Request& req, const std::st
     if (method != http::verb::get) return method_not_allowed(path, "GET");
     std::size_t limit = 100;
     std::map<std::string, std::string> q;
-    try {
-      q = core::parse_query_map(query);
-    } catch (const core::QueryError& e) {
-      return problem_reply(400, "bad-query", "Bad query string", e.what(), path);
-    }
+    if (auto bad = read_query(query, path, q)) return *bad;
     for (const auto& [key, value] : q) {
       std::size_t v = 0;
       const auto [p, ec] = std::from_chars(value.data(), value.data() + value.size(), v);

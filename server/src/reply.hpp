@@ -2,11 +2,14 @@
 // What a route answers, independent of Beast's message types so routes can be tested as functions.
 
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
+#include "easel/core/query.hpp"
 #include "easel/protocol/problem.hpp"
 
 namespace easel::server {
@@ -52,6 +55,18 @@ inline Reply problem_reply(int status, const std::string& slug, const std::strin
 inline Reply not_found(const std::string& instance,
                        const std::string& detail = "no such resource") {
   return problem_reply(404, "not-found", "Not found", detail, instance);
+}
+
+/// Reads `query` into `out` (key → value, core::parse_query_map); on a malformed query returns the
+/// 400 problem that says why, for the route to answer.
+inline std::optional<Reply> read_query(std::string_view query, const std::string& instance,
+                                       std::map<std::string, std::string>& out) {
+  try {
+    out = core::parse_query_map(query);
+  } catch (const core::QueryError& e) {
+    return problem_reply(400, "bad-query", "Bad query string", e.what(), instance);
+  }
+  return std::nullopt;
 }
 
 /// 405 with the Allow header (`allow`: e.g. "GET, POST").

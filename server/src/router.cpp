@@ -403,11 +403,7 @@ Reply Router::pause_or_resume(const std::string& id, bool pause,
 Reply Router::list(const Request& req, const std::string& query) const {
   const std::string path = split_target(req.target()).path;
   std::map<std::string, std::string> q;
-  try {
-    q = core::parse_query_map(query);
-  } catch (const core::QueryError& e) {
-    return problem_reply(400, "bad-query", "Bad query string", e.what(), path);
-  }
+  if (auto bad = read_query(query, path, q)) return *bad;
   std::size_t limit = 100;
   std::optional<protocol::JobState> state;
   for (const auto& [key, value] : q) {
@@ -685,11 +681,7 @@ std::variant<Reply, EventStreamTarget> Router::upgrade_target(
   }
   EventStreamTarget target;
   std::map<std::string, std::string> q;
-  try {
-    q = core::parse_query_map(query);
-  } catch (const core::QueryError& e) {
-    return problem_reply(400, "bad-query", "Bad query string", e.what(), path);
-  }
+  if (auto bad = read_query(query, path, q)) return *bad;
   for (const auto& [key, value] : q) {
     if (key == "since") {
       target.since = parse_uint(value);

@@ -3,6 +3,7 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 namespace easel::sim::detail {
 namespace {
@@ -62,26 +63,92 @@ std::vector<planning::ToolPoint> simplify_polyline(const std::vector<planning::T
   return out;
 }
 
+namespace {
+
+constexpr int kHalfCircleSegments = 8;
+
+// Points closer than `min_step_mm` to the last kept one say nothing about the stroke's shape (a
+// dab's dwell, the physics step's jitter) and would make slivers; the last point is kept as the
+// end, replacing a kept neighbour that is too close.
+std::vector<planning::ToolPoint> drop_close_points(const std::vector<planning::ToolPoint>& path,
+                                                   double min_step_mm) {
+  std::vector<planning::ToolPoint> out;
+  for (const auto& p : path) {
+    if (out.empty() ||
+        std::hypot(p.x_mm - out.back().x_mm, p.y_mm - out.back().y_mm) >= min_step_mm)
+      out.push_back(p);
+  }
+  if (out.size() >= 2 &&
+      std::hypot(path.back().x_mm - out.back().x_mm, path.back().y_mm - out.back().y_mm) > 0.0) {
+    out.back() = path.back();
+  }
+  if (out.size() == 2 &&
+      std::hypot(out[1].x_mm - out[0].x_mm, out[1].y_mm - out[0].y_mm) < min_step_mm)
+    out.pop_back();
+  return out;
+}
+
+class MeshBuilder {
+ public:
+  // A triangle below a billionth of the width squared is a sliver (collinear points): no replay
+  // shows it, and glTF viewers count it as an empty primitive.
+  MeshBuilder(double lift_mm, double width_mm)
+      : z_(-lift_mm / 1000.0), min_area_m2_(1e-9 * (width_mm / 1000.0) * (width_mm / 1000.0)) {}
+  int vertex(const Eigen::Vector2d& p_mm) {
+    mesh_.vertices.emplace_back(p_mm.x() / 1000.0, p_mm.y() / 1000.0, z_);
+    return static_cast<int>(mesh_.vertices.size()) - 1;
+  }
+  void triangle(int a, int b, int c) {
+    const Eigen::Vector3d& pa = mesh_.vertices[static_cast<std::size_t>(a)];
+    const Eigen::Vector3d ab = mesh_.vertices[static_cast<std::size_t>(b)] - pa;
+    const Eigen::Vector3d ac = mesh_.vertices[static_cast<std::size_t>(c)] - pa;
+    if (0.5 * ab.cross(ac).norm() > min_area_m2_) mesh_.triangles.emplace_back(a, b, c);
+  }
+  // A fan of `segments` triangles around `centre` from angle a0 to a1 (radians, counter-clockwise),
+  // with the area of the circular sector: the polygon's radius is raised by sqrt(θ / sin θ).
+  void fan(const Eigen::Vector2d& centre, double radius, double a0, double a1, int segments) {
+    const double step = (a1 - a0) / segments;
+    radius *= std::sqrt(step / std::sin(step));
+    const int c = vertex(centre);
+    int previous = vertex(centre + radius * Eigen::Vector2d(std::cos(a0), std::sin(a0)));
+    for (int k = 1; k <= segments; ++k) {
+      const double a = a0 + (a1 - a0) * k / segments;
+      const int next = vertex(centre + radius * Eigen::Vector2d(std::cos(a), std::sin(a)));
+      triangle(c, previous, next);
+      previous = next;
+    }
+  }
+  TriangleMesh take() { return std::move(mesh_); }
+
+ private:
+  double z_;
+  double min_area_m2_;
+  TriangleMesh mesh_;
+};
+
+}  // namespace
+
 TriangleMesh stroke_ribbon(const std::vector<planning::ToolPoint>& path_mm, double width_mm,
                            double lift_mm, double simplify_mm) {
-  const std::vector<planning::ToolPoint> path = simplify_polyline(path_mm, simplify_mm);
-  const double z = -lift_mm / 1000.0;
   const double half = 0.5 * width_mm;
-  TriangleMesh m;
-  auto vertex = [&](const Eigen::Vector2d& p_mm) {
-    m.vertices.emplace_back(p_mm.x() / 1000.0, p_mm.y() / 1000.0, z);
-  };
-  if (path.size() == 1) {
-    const Eigen::Vector2d c(path[0].x_mm, path[0].y_mm);
-    vertex(c + Eigen::Vector2d(-half, -half));
-    vertex(c + Eigen::Vector2d(half, -half));
-    vertex(c + Eigen::Vector2d(-half, half));
-    vertex(c + Eigen::Vector2d(half, half));
-    m.triangles = {{0, 1, 2}, {1, 3, 2}};
-    return m;
+  const std::vector<planning::ToolPoint> path =
+      drop_close_points(simplify_polyline(path_mm, simplify_mm), std::max(simplify_mm, 1e-3));
+  MeshBuilder m(lift_mm, width_mm);
+  auto at = [&](std::size_t i) { return Eigen::Vector2d(path[i].x_mm, path[i].y_mm); };
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+  for (std::size_t i = 0; i < path.size(); ++i)
+    centre += at(i) / static_cast<double>(path.size());
+  double extent = 0.0;
+  for (std::size_t i = 0; i < path.size(); ++i)
+    extent = std::max(extent, (at(i) - centre).norm());
+  if (extent <= kDabExtent * width_mm) {
+    // A dab (the brush pressed and lifted in place): the disc the paint model lays.
+    m.fan(centre, half + extent, 0.0, 2.0 * M_PI, 2 * kHalfCircleSegments);
+    return m.take();
   }
   const std::size_t n = path.size();
-  auto at = [&](std::size_t i) { return Eigen::Vector2d(path[i].x_mm, path[i].y_mm); };
+  std::vector<int> left(n), right(n);
+  std::vector<Eigen::Vector2d> dirs(n);
   for (std::size_t i = 0; i < n; ++i) {
     // The direction through a corner is the mean of its two segments; at a reversal (they
     // cancel) the incoming segment's direction is used.
@@ -90,16 +157,21 @@ TriangleMesh stroke_ribbon(const std::vector<planning::ToolPoint>& path_mm, doub
         i + 1 < n ? (at(i + 1) - at(i)).normalized() : Eigen::Vector2d::Zero();
     Eigen::Vector2d dir = in + out;
     if (dir.norm() < 1e-6) dir = i > 0 ? in : out;
-    dir.normalize();
-    const Eigen::Vector2d side(-dir.y(), dir.x());
-    vertex(at(i) + half * side);
-    vertex(at(i) - half * side);
+    dirs[i] = dir.normalized();
+    const Eigen::Vector2d side(-dirs[i].y(), dirs[i].x());
+    left[i] = m.vertex(at(i) + half * side);
+    right[i] = m.vertex(at(i) - half * side);
   }
-  for (int i = 0; i + 1 < static_cast<int>(n); ++i) {
-    m.triangles.emplace_back(2 * i, 2 * i + 2, 2 * i + 1);
-    m.triangles.emplace_back(2 * i + 1, 2 * i + 2, 2 * i + 3);
+  for (std::size_t i = 0; i + 1 < n; ++i) {
+    m.triangle(left[i], left[i + 1], right[i]);
+    m.triangle(right[i], left[i + 1], right[i + 1]);
   }
-  return m;
+  // Round caps: the paint model's first and last discs reach half a width past the ends.
+  const double start = std::atan2(dirs.front().y(), dirs.front().x());
+  const double end = std::atan2(dirs.back().y(), dirs.back().x());
+  m.fan(at(0), half, start + M_PI / 2.0, start + 3.0 * M_PI / 2.0, kHalfCircleSegments);
+  m.fan(at(n - 1), half, end - M_PI / 2.0, end + M_PI / 2.0, kHalfCircleSegments);
+  return m.take();
 }
 
 }  // namespace easel::sim::detail

@@ -1,5 +1,6 @@
 #pragma once
-// The mesh of a painted stroke: a flat ribbon along its polyline, lying just above the canvas.
+// The mesh of a painted stroke: a disc or a round-capped ribbon along its polyline, lying just
+// above the canvas.
 
 #include <vector>
 
@@ -13,8 +14,14 @@ namespace easel::sim::detail {
 [[nodiscard]] std::vector<planning::ToolPoint> simplify_polyline(
     const std::vector<planning::ToolPoint>& path, double tolerance_mm);
 
-/// A ribbon of `width_mm` along the (simplified) path, in canvas-frame metres at z = -lift (canvas
-/// z points into the board). A path of one point becomes a square dab of side `width_mm`.
+/// A path whose points all lie within this share of the width of their mean is a dab.
+inline constexpr double kDabExtent = 0.1;
+
+/// The stroke as the paint model lays it — discs of `width_mm` along the path — in canvas-frame
+/// metres at z = -lift (canvas z points into the board). The path is simplified, and points closer
+/// than `simplify_mm` (at least 1 µm) to the previous one are dropped. A dab (every point within
+/// kDabExtent·width of the mean: the brush pressed in place, or dwelling) becomes one disc; any
+/// other path a ribbon with round caps. No triangle of zero area is written.
 [[nodiscard]] TriangleMesh stroke_ribbon(const std::vector<planning::ToolPoint>& path_mm,
                                          double width_mm, double lift_mm, double simplify_mm);
 

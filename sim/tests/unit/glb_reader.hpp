@@ -33,6 +33,23 @@ struct Glb {
     std::memcpy(out.data(), bin.data() + v["byteOffset"].get<std::size_t>(), out.size() * 4);
     return out;
   }
+  /// An index accessor (unsigned short or unsigned int) as 32-bit indices.
+  [[nodiscard]] std::vector<std::uint32_t> indices(int accessor) const {
+    const auto& a = json["accessors"][static_cast<std::size_t>(accessor)];
+    const auto& v = json["bufferViews"][a["bufferView"].get<std::size_t>()];
+    const std::size_t count = a["count"].get<std::size_t>();
+    const std::uint8_t* at = bin.data() + v["byteOffset"].get<std::size_t>();
+    std::vector<std::uint32_t> out(count);
+    if (a["componentType"] == 5125) {
+      std::memcpy(out.data(), at, count * 4);
+    } else if (a["componentType"] == 5123) {
+      for (std::size_t i = 0; i < count; ++i)
+        out[i] = static_cast<std::uint32_t>(at[2 * i] | (at[2 * i + 1] << 8));
+    } else {
+      throw std::runtime_error("accessor is not an index accessor");
+    }
+    return out;
+  }
   [[nodiscard]] int node_named(const std::string& name) const {
     for (std::size_t i = 0; i < json["nodes"].size(); ++i)
       if (json["nodes"][i].contains("name") && json["nodes"][i].at("name") == name)

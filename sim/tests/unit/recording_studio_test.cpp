@@ -1,6 +1,9 @@
 // The recorder fed by a real Studio run through recorder_callbacks.
 #include <gtest/gtest.h>
 
+#include <cstdio>
+#include <opencv2/imgproc.hpp>
+
 #include "easel/sim/recording.hpp"
 #include "glb_reader.hpp"
 #include "test_trajectories.hpp"
@@ -55,6 +58,73 @@ TEST(RecordingStudio, CallbacksRecordEveryExecutedStrokeAndTheArmMotion) {
   const int rc = test::run_gltf_validator(dir / "recording.glb", dir / "report.json");
   if (rc == 77) GTEST_SKIP() << "glTF validator not installed (scripts/install-deps)";
   EXPECT_EQ(rc, 0) << test::read_text(dir / "report.json");
+}
+
+// Three strokes and three dabs (one-point paint motions, as the planner writes them), painted by
+// the studio. In the replay every stroke mesh has area, and together they cover what the studio's
+// own canvas shows.
+planning::Trajectory strokes_and_dabs() {
+  planning::Trajectory plan = test::stroke_grid(400.0, 300.0, 1, 3, 40.0);
+  int stroke = 3;
+  for (const double x : {100.0, 200.0, 300.0}) {
+    plan.motions.push_back({planning::MotionKind::travel, {{x, 240.0, 10.0}}, 150.0, -1, -1});
+    plan.motions.push_back(
+        {planning::MotionKind::approach, {{x, 240.0, 10.0}, {x, 240.0, -1.0}}, 40.0, stroke, 0});
+    plan.motions.push_back({planning::MotionKind::paint, {{x, 240.0, -1.0}}, 60.0, stroke, 0});
+    plan.motions.push_back(
+        {planning::MotionKind::retract, {{x, 240.0, -1.0}, {x, 240.0, 10.0}}, 40.0, stroke, 0});
+    ++stroke;
+  }
+  return plan;
+}
+
+TEST(RecordingStudio, StrokeMeshesHaveAreaAndCoverWhatTheCanvasShowsDabsIncluded) {
+  Studio studio = Studio::from_scene_file(test::default_scene_file());
+  const planning::Trajectory plan = strokes_and_dabs();
+  SessionRecorder recorder(studio.scene(), studio.arm());
+  const ExecutionReport report = studio.execute(plan, recorder_callbacks(recorder, plan));
+  ASSERT_EQ(report.strokes_executed, 6);
+  ASSERT_EQ(recorder.stroke_count(), 6);
+
+  const cv::Mat canvas = studio.canvas_image();
+  const double px_per_mm = canvas.cols / studio.scene().canvas.width_mm;
+  cv::Mat diff;
+  cv::absdiff(canvas, cv::Scalar(canvas.at<cv::Vec3b>(0, 0)), diff);
+  cv::Mat painted;
+  cv::transform(diff, painted, cv::Matx13f(1, 1, 1));
+  painted = painted > 24;  // the primed canvas is uniform; paint differs by far more
+
+  const test::Glb g = test::parse_glb(recorder.to_glb_bytes());
+  cv::Mat meshes = cv::Mat::zeros(canvas.size(), CV_8U);
+  for (int i = 0; i < recorder.stroke_count(); ++i) {
+    const auto& node =
+        g.json["nodes"][static_cast<std::size_t>(g.node_named("stroke_" + std::to_string(i)))];
+    const auto& prim = g.json["meshes"][node["mesh"].get<std::size_t>()]["primitives"][0];
+    const auto xyz = g.floats(prim["attributes"]["POSITION"].get<int>());
+    const auto idx = g.indices(prim["indices"].get<int>());
+    ASSERT_FALSE(idx.empty()) << "stroke " << i;
+    double area_mm2 = 0.0;
+    for (std::size_t t = 0; t + 2 < idx.size(); t += 3) {
+      std::vector<cv::Point> poly;
+      Eigen::Vector3d v[3];
+      for (int k = 0; k < 3; ++k) {
+        const std::size_t at = 3 * idx[t + static_cast<std::size_t>(k)];
+        v[k] = Eigen::Vector3d(xyz[at], xyz[at + 1], xyz[at + 2]) * 1000.0;
+        poly.emplace_back(static_cast<int>(std::lround(v[k].x() * px_per_mm)),
+                          static_cast<int>(std::lround(v[k].y() * px_per_mm)));
+      }
+      const double a = 0.5 * (v[1] - v[0]).cross(v[2] - v[0]).norm();
+      EXPECT_GT(a, 0.0) << "a zero-area triangle in stroke " << i;
+      area_mm2 += a;
+      cv::fillConvexPoly(meshes, poly, cv::Scalar(255));
+    }
+    const double width = recorder.strokes()[static_cast<std::size_t>(i)].width_mm;
+    EXPECT_GT(area_mm2, 0.7 * M_PI * width * width / 4.0) << "stroke " << i << " has no body";
+  }
+  const double iou =
+      static_cast<double>(cv::countNonZero(meshes & painted)) / cv::countNonZero(meshes | painted);
+  EXPECT_GE(iou, 0.95) << "the replay's strokes against the studio's canvas";
+  std::printf("[figures] replay coverage IoU against the canvas: %.3f\n", iou);
 }
 
 TEST(RecordingStudio, BadPaletteIsAClearError) {

@@ -202,11 +202,13 @@ TEST(Recording, RibbonLiesOnTheCanvasAlongTheStroke) {
   const auto& node = g.json["nodes"][static_cast<std::size_t>(g.node_named("stroke_0"))];
   const auto& prim = g.json["meshes"][node["mesh"].get<std::size_t>()]["primitives"][0];
   const auto& pos = g.json["accessors"][prim["attributes"]["POSITION"].get<std::size_t>()];
-  // Canvas frame metres: x 0.1..0.2, y 0.047..0.053, 0.3 mm above (canvas z points into it).
-  EXPECT_NEAR(pos["min"][0].get<double>(), 0.1, 1e-6);
-  EXPECT_NEAR(pos["max"][0].get<double>(), 0.2, 1e-6);
-  EXPECT_NEAR(pos["min"][1].get<double>(), 0.047, 1e-6);
-  EXPECT_NEAR(pos["max"][1].get<double>(), 0.053, 1e-6);
+  // Canvas frame metres: x 0.097..0.203 (round ends half a width past the path's ends), y
+  // 0.047..0.053, 0.3 mm above (canvas z points into it).
+  // The caps' polygons have the discs' area, so they reach 1 % further (40 µm here).
+  EXPECT_NEAR(pos["min"][0].get<double>(), 0.097, 1e-4);
+  EXPECT_NEAR(pos["max"][0].get<double>(), 0.203, 1e-4);
+  EXPECT_NEAR(pos["min"][1].get<double>(), 0.047, 1e-4);
+  EXPECT_NEAR(pos["max"][1].get<double>(), 0.053, 1e-4);
   EXPECT_NEAR(pos["min"][2].get<double>(), -0.0003, 1e-7);
   const Eigen::Isometry3d placed = node_pose(node);
   EXPECT_LT((placed.matrix() - s.scene.canvas.pose.matrix()).norm(), 1e-6);
