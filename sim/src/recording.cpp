@@ -109,7 +109,13 @@ void SessionRecorder::add_state(double t_s, const Eigen::VectorXd& joints_chain_
 
 int SessionRecorder::add_stroke(double t_s, std::vector<planning::ToolPoint> canvas_polyline_mm,
                                 double width_mm, const Eigen::Vector3d& rgb, int planned_stroke) {
-  return add_stroke({t_s, std::move(canvas_polyline_mm), width_mm, rgb, planned_stroke});
+  RecordedStroke stroke;
+  stroke.time_s = t_s;
+  stroke.path_mm = std::move(canvas_polyline_mm);
+  stroke.width_mm = width_mm;
+  stroke.rgb = rgb;
+  stroke.planned_stroke = planned_stroke;
+  return add_stroke(std::move(stroke));
 }
 
 int SessionRecorder::add_stroke(RecordedStroke stroke) {
@@ -138,6 +144,15 @@ int SessionRecorder::add_stroke(RecordedStroke stroke) {
   }
   if (!stroke.rgb.allFinite() || stroke.rgb.minCoeff() < 0.0 || stroke.rgb.maxCoeff() > 1.0) {
     throw std::invalid_argument(where + "rgb must lie in [0, 1]");
+  }
+  if (!stroke.radius_mm.empty() && stroke.radius_mm.size() != stroke.path_mm.size()) {
+    throw std::invalid_argument(where + "radius_mm has " + std::to_string(stroke.radius_mm.size()) +
+                                " values for " + std::to_string(stroke.path_mm.size()) +
+                                " path points");
+  }
+  for (const double r : stroke.radius_mm) {
+    if (!std::isfinite(r) || r <= 0.0)
+      throw std::invalid_argument(where + "radius_mm values must be positive");
   }
   strokes_.push_back(std::move(stroke));
   return static_cast<int>(strokes_.size()) - 1;

@@ -1,4 +1,6 @@
 // recorder_callbacks: a SessionRecorder fed by Studio::execute.
+#include <algorithm>
+#include <cmath>
 #include <memory>
 #include <stdexcept>
 
@@ -58,8 +60,19 @@ ExecutionCallbacks recorder_callbacks(SessionRecorder& recorder,
       const Eigen::Vector3d rgb = m.colour >= 0 && m.colour < static_cast<int>(palette.size())
                                       ? palette[static_cast<std::size_t>(m.colour)]
                                       : Eigen::Vector3d(0.5, 0.5, 0.5);
-      recorder.add_stroke(recorder.last_state_time_s(), trace.contact_path, 2.0 * radius_mm, rgb,
-                          trace.stroke);
+      RecordedStroke stroke;
+      stroke.time_s = recorder.last_state_time_s();
+      stroke.path_mm = trace.contact_path;
+      stroke.width_mm = 2.0 * radius_mm;
+      stroke.rgb = rgb;
+      stroke.planned_stroke = trace.stroke;
+      // The measured footprint at every contact point, where the studio gave one for each.
+      const bool measured =
+          trace.contact_radius_mm.size() == trace.contact_path.size() &&
+          std::all_of(trace.contact_radius_mm.begin(), trace.contact_radius_mm.end(),
+                      [](double r) { return std::isfinite(r) && r > 0.0; });
+      if (measured) stroke.radius_mm = trace.contact_radius_mm;
+      recorder.add_stroke(std::move(stroke));
     }
     if (next_done) next_done(motion, trace);
   };

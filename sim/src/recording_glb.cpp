@@ -313,8 +313,13 @@ std::vector<std::uint8_t> SessionRecorder::to_glb_bytes() const {
   for (std::size_t i = 0; i < strokes_.size(); ++i) {
     const RecordedStroke& s = strokes_[i];
     const std::string name = "stroke_" + std::to_string(i);
-    const TriangleMesh ribbon = detail::stroke_ribbon(
-        s.path_mm, s.width_mm, options_.stroke_lift_mm, options_.stroke_simplify_mm);
+    std::vector<detail::Footprint> footprints;
+    for (std::size_t k = 0; k < s.path_mm.size(); ++k) {
+      footprints.push_back({s.path_mm[k].x_mm, s.path_mm[k].y_mm,
+                            s.radius_mm.empty() ? 0.5 * s.width_mm : s.radius_mm[k]});
+    }
+    const TriangleMesh ribbon =
+        detail::stroke_mesh(footprints, options_.stroke_lift_mm, options_.stroke_simplify_mm);
     const int node = w.node(name, canvas.pose,
                             glb.add_mesh(name, ribbon,
                                          w.material("paint", {s.rgb[0], s.rgb[1], s.rgb[2], 1.0},

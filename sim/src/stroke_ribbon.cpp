@@ -8,15 +8,19 @@
 namespace easel::sim::detail {
 namespace {
 
-double distance_to_segment(const Eigen::Vector2d& p, const Eigen::Vector2d& a,
-                           const Eigen::Vector2d& b) {
-  const Eigen::Vector2d ab = b - a;
+double distance_to_segment(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                           const Eigen::Vector3d& b) {
+  const Eigen::Vector3d ab = b - a;
   const double len2 = ab.squaredNorm();
   const double u = len2 > 0.0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
   return (a + u * ab - p).norm();
 }
 
-void douglas_peucker(const std::vector<Eigen::Vector2d>& pts, std::size_t first, std::size_t last,
+double distance(const Footprint& a, const Footprint& b) {
+  return std::hypot(a.x_mm - b.x_mm, a.y_mm - b.y_mm);
+}
+
+void douglas_peucker(const std::vector<Eigen::Vector3d>& pts, std::size_t first, std::size_t last,
                      double tolerance, std::vector<bool>& keep) {
   // Iterative, so a path of thousands of points cannot exhaust the stack.
   std::vector<std::pair<std::size_t, std::size_t>> todo{{first, last}};
@@ -42,22 +46,23 @@ void douglas_peucker(const std::vector<Eigen::Vector2d>& pts, std::size_t first,
 
 }  // namespace
 
-std::vector<planning::ToolPoint> simplify_polyline(const std::vector<planning::ToolPoint>& path,
-                                                   double tolerance_mm) {
-  std::vector<planning::ToolPoint> unique;
+std::vector<Footprint> simplify_footprints(const std::vector<Footprint>& path,
+                                           double tolerance_mm) {
+  std::vector<Footprint> unique;
   for (const auto& p : path) {
-    if (unique.empty() ||
-        std::hypot(p.x_mm - unique.back().x_mm, p.y_mm - unique.back().y_mm) > 1e-9)
+    if (unique.empty() || distance(p, unique.back()) > 1e-9 ||
+        std::abs(p.radius_mm - unique.back().radius_mm) > 1e-9)
       unique.push_back(p);
   }
   if (unique.size() <= 2) return unique;
-  std::vector<Eigen::Vector2d> pts;
+  // (x, y, radius): a footprint that grows or shrinks is kept like a corner.
+  std::vector<Eigen::Vector3d> pts;
   for (const auto& p : unique)
-    pts.emplace_back(p.x_mm, p.y_mm);
+    pts.emplace_back(p.x_mm, p.y_mm, p.radius_mm);
   std::vector<bool> keep(pts.size(), false);
   keep.front() = keep.back() = true;
   douglas_peucker(pts, 0, pts.size() - 1, tolerance_mm, keep);
-  std::vector<planning::ToolPoint> out;
+  std::vector<Footprint> out;
   for (std::size_t i = 0; i < unique.size(); ++i)
     if (keep[i]) out.push_back(unique[i]);
   return out;
@@ -67,24 +72,22 @@ namespace {
 
 constexpr int kHalfCircleSegments = 8;
 
-// Points closer than `min_step_mm` to the last kept one say nothing about the stroke's shape (a
-// dab's dwell, the physics step's jitter) and would make slivers; the last point is kept as the
-// end, replacing a kept neighbour that is too close.
-std::vector<planning::ToolPoint> drop_close_points(const std::vector<planning::ToolPoint>& path,
-                                                   double min_step_mm) {
-  std::vector<planning::ToolPoint> out;
+// Footprints closer than `min_step_mm` to the last kept one say nothing about the stroke's shape
+// (a dab's dwell, the physics step's jitter) and would make slivers; of a close group the largest
+// footprint stands for it, and the path's last point stays its end.
+std::vector<Footprint> drop_close_points(const std::vector<Footprint>& path, double min_step_mm) {
+  std::vector<Footprint> out;
   for (const auto& p : path) {
-    if (out.empty() ||
-        std::hypot(p.x_mm - out.back().x_mm, p.y_mm - out.back().y_mm) >= min_step_mm)
+    if (out.empty() || distance(p, out.back()) >= min_step_mm) {
       out.push_back(p);
+    } else {
+      out.back().radius_mm = std::max(out.back().radius_mm, p.radius_mm);
+    }
   }
-  if (out.size() >= 2 &&
-      std::hypot(path.back().x_mm - out.back().x_mm, path.back().y_mm - out.back().y_mm) > 0.0) {
-    out.back() = path.back();
+  if (out.size() >= 2 && distance(path.back(), out.back()) > 0.0) {
+    out.back().x_mm = path.back().x_mm;
+    out.back().y_mm = path.back().y_mm;
   }
-  if (out.size() == 2 &&
-      std::hypot(out[1].x_mm - out[0].x_mm, out[1].y_mm - out[0].y_mm) < min_step_mm)
-    out.pop_back();
   return out;
 }
 
@@ -128,12 +131,14 @@ class MeshBuilder {
 
 }  // namespace
 
-TriangleMesh stroke_ribbon(const std::vector<planning::ToolPoint>& path_mm, double width_mm,
-                           double lift_mm, double simplify_mm) {
-  const double half = 0.5 * width_mm;
-  const std::vector<planning::ToolPoint> path =
-      drop_close_points(simplify_polyline(path_mm, simplify_mm), std::max(simplify_mm, 1e-3));
-  MeshBuilder m(lift_mm, width_mm);
+TriangleMesh stroke_mesh(const std::vector<Footprint>& footprints, double lift_mm,
+                         double simplify_mm) {
+  const std::vector<Footprint> path =
+      drop_close_points(simplify_footprints(footprints, simplify_mm), std::max(simplify_mm, 1e-3));
+  double widest = 0.0;
+  for (const auto& p : path)
+    widest = std::max(widest, 2.0 * p.radius_mm);
+  MeshBuilder m(lift_mm, widest);
   auto at = [&](std::size_t i) { return Eigen::Vector2d(path[i].x_mm, path[i].y_mm); };
   Eigen::Vector2d centre = Eigen::Vector2d::Zero();
   for (std::size_t i = 0; i < path.size(); ++i)
@@ -141,9 +146,9 @@ TriangleMesh stroke_ribbon(const std::vector<planning::ToolPoint>& path_mm, doub
   double extent = 0.0;
   for (std::size_t i = 0; i < path.size(); ++i)
     extent = std::max(extent, (at(i) - centre).norm());
-  if (extent <= kDabExtent * width_mm) {
+  if (extent <= kDabExtent * widest) {
     // A dab (the brush pressed and lifted in place): the disc the paint model lays.
-    m.fan(centre, half + extent, 0.0, 2.0 * M_PI, 2 * kHalfCircleSegments);
+    m.fan(centre, 0.5 * widest + extent, 0.0, 2.0 * M_PI, 2 * kHalfCircleSegments);
     return m.take();
   }
   const std::size_t n = path.size();
@@ -159,19 +164,40 @@ TriangleMesh stroke_ribbon(const std::vector<planning::ToolPoint>& path_mm, doub
     if (dir.norm() < 1e-6) dir = i > 0 ? in : out;
     dirs[i] = dir.normalized();
     const Eigen::Vector2d side(-dirs[i].y(), dirs[i].x());
-    left[i] = m.vertex(at(i) + half * side);
-    right[i] = m.vertex(at(i) - half * side);
+    left[i] = m.vertex(at(i) + path[i].radius_mm * side);
+    right[i] = m.vertex(at(i) - path[i].radius_mm * side);
   }
   for (std::size_t i = 0; i + 1 < n; ++i) {
     m.triangle(left[i], left[i + 1], right[i]);
     m.triangle(right[i], left[i + 1], right[i + 1]);
   }
-  // Round caps: the paint model's first and last discs reach half a width past the ends.
+  // Round caps: the paint model's first and last discs reach past the ends.
   const double start = std::atan2(dirs.front().y(), dirs.front().x());
   const double end = std::atan2(dirs.back().y(), dirs.back().x());
-  m.fan(at(0), half, start + M_PI / 2.0, start + 3.0 * M_PI / 2.0, kHalfCircleSegments);
-  m.fan(at(n - 1), half, end - M_PI / 2.0, end + M_PI / 2.0, kHalfCircleSegments);
+  m.fan(at(0), path.front().radius_mm, start + M_PI / 2.0, start + 3.0 * M_PI / 2.0,
+        kHalfCircleSegments);
+  m.fan(at(n - 1), path.back().radius_mm, end - M_PI / 2.0, end + M_PI / 2.0, kHalfCircleSegments);
   return m.take();
+}
+
+TriangleMesh stroke_ribbon(const std::vector<planning::ToolPoint>& path_mm, double width_mm,
+                           double lift_mm, double simplify_mm) {
+  std::vector<Footprint> footprints;
+  footprints.reserve(path_mm.size());
+  for (const auto& p : path_mm)
+    footprints.push_back({p.x_mm, p.y_mm, 0.5 * width_mm});
+  return stroke_mesh(footprints, lift_mm, simplify_mm);
+}
+
+std::vector<planning::ToolPoint> simplify_polyline(const std::vector<planning::ToolPoint>& path,
+                                                   double tolerance_mm) {
+  std::vector<Footprint> footprints;
+  for (const auto& p : path)
+    footprints.push_back({p.x_mm, p.y_mm, 0.0});
+  std::vector<planning::ToolPoint> out;
+  for (const auto& f : simplify_footprints(footprints, tolerance_mm))
+    out.push_back({f.x_mm, f.y_mm, 0.0});
+  return out;
 }
 
 }  // namespace easel::sim::detail

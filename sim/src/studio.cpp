@@ -331,6 +331,7 @@ class Studio::Impl::Run {
     const auto mi = static_cast<std::size_t>(motion);
     auto& trace = report_.motions[mi];
     trace.contact_path.push_back({at.x_mm, at.y_mm, 0.0});
+    trace.contact_radius_mm.push_back(state_.footprint_radius_mm);
     trace.max_force_n = std::max(trace.max_force_n, contact.normal_force_n);
     force_sum_[mi] += contact.normal_force_n;
     ++contact_steps_[mi];

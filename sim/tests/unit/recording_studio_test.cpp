@@ -1,6 +1,7 @@
 // The recorder fed by a real Studio run through recorder_callbacks.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <opencv2/imgproc.hpp>
 
@@ -79,7 +80,14 @@ planning::Trajectory strokes_and_dabs() {
 }
 
 TEST(RecordingStudio, StrokeMeshesHaveAreaAndCoverWhatTheCanvasShowsDabsIncluded) {
-  Studio studio = Studio::from_scene_file(test::default_scene_file());
+  // 8 px/mm: at the default 2 a 5 mm stroke is 10 px wide, and its edge pixels alone cost 10 % IoU.
+  StudioOptions options;
+  options.surface_factory = [](double width_mm, double height_mm) {
+    ModelSurfaceOptions surface;
+    surface.px_per_mm = 8.0;
+    return std::make_unique<ModelPaintSurface>(width_mm, height_mm, surface);
+  };
+  Studio studio = Studio::from_scene_file(test::default_scene_file(), options);
   const planning::Trajectory plan = strokes_and_dabs();
   SessionRecorder recorder(studio.scene(), studio.arm());
   const ExecutionReport report = studio.execute(plan, recorder_callbacks(recorder, plan));
@@ -118,8 +126,11 @@ TEST(RecordingStudio, StrokeMeshesHaveAreaAndCoverWhatTheCanvasShowsDabsIncluded
       area_mm2 += a;
       cv::fillConvexPoly(meshes, poly, cv::Scalar(255));
     }
-    const double width = recorder.strokes()[static_cast<std::size_t>(i)].width_mm;
-    EXPECT_GT(area_mm2, 0.7 * M_PI * width * width / 4.0) << "stroke " << i << " has no body";
+    // At least the disc of its largest measured footprint (a dab is that disc).
+    const auto& radii = recorder.strokes()[static_cast<std::size_t>(i)].radius_mm;
+    ASSERT_FALSE(radii.empty()) << "the studio measured every footprint";
+    const double r = *std::max_element(radii.begin(), radii.end());
+    EXPECT_GT(area_mm2, 0.95 * M_PI * r * r) << "stroke " << i << " has no body";
   }
   const double iou =
       static_cast<double>(cv::countNonZero(meshes & painted)) / cv::countNonZero(meshes | painted);

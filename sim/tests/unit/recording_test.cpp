@@ -262,6 +262,14 @@ TEST(Recording, BadInputIsAClearError) {
       "canvas_polyline_mm[1]");
   expect_invalid([&] { r.add_stroke(1.0, {{0, 0, 0}}, 0.0, red); }, "width_mm");
   expect_invalid([&] { r.add_stroke(1.0, {{0, 0, 0}}, 2.0, Eigen::Vector3d(1.5, 0, 0)); }, "rgb");
+  RecordedStroke mismatched;
+  mismatched.time_s = 1.0;
+  mismatched.path_mm = {{0, 0, 0}, {5, 0, 0}};
+  mismatched.width_mm = 2.0;
+  mismatched.radius_mm = {1.0};
+  expect_invalid([&] { r.add_stroke(mismatched); }, "radius_mm has 1 values for 2 path points");
+  mismatched.radius_mm = {1.0, -1.0};
+  expect_invalid([&] { r.add_stroke(mismatched); }, "radius_mm values must be positive");
   r.add_stroke(1.0, {{0, 0, 0}}, 2.0, red);
   expect_invalid([&] { r.add_stroke(0.5, {{0, 0, 0}}, 2.0, red); }, "painting order");
   RecorderOptions bad;

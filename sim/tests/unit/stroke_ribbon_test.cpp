@@ -116,6 +116,25 @@ TEST(StrokeRibbon, DwellsAtTheEndsAndRepeatedPointsLeaveNoSlivers) {
   EXPECT_GT(iou(rasterise(r), discs_along(back, 5.0)), 0.95);
 }
 
+TEST(StrokeRibbon, AFootprintThatGrowsAndShrinksIsFollowed) {
+  // The brush presses in at the start and lifts at the end: radius 1 → 3 → 1 mm over 80 mm.
+  std::vector<Footprint> path;
+  cv::Mat reference = cv::Mat::zeros(kGrid, CV_8U);
+  for (int i = 0; i <= 800; ++i) {
+    const double t = i / 800.0;
+    const Footprint f{20.0 + 80.0 * t, 30.0, 1.0 + 2.0 * std::sin(M_PI * t)};
+    path.push_back(f);
+    cv::circle(reference,
+               {static_cast<int>(std::lround(f.x_mm * kPxPerMm)),
+                static_cast<int>(std::lround(f.y_mm * kPxPerMm))},
+               static_cast<int>(std::lround(f.radius_mm * kPxPerMm)), cv::Scalar(255), cv::FILLED);
+  }
+  const TriangleMesh m = stroke_mesh(path, 0.3, 0.05);
+  expect_no_zero_area_triangles(m);
+  EXPECT_GT(iou(rasterise(m), reference), 0.97);
+  EXPECT_LT(simplify_footprints(path, 0.05).size(), 60U) << "simplified, radius included";
+}
+
 TEST(StrokeRibbon, SimplifyingKeepsTheEndsAndDropsWhatLiesOnTheLine) {
   std::vector<planning::ToolPoint> line;
   for (int i = 0; i <= 100; ++i)

@@ -63,6 +63,9 @@ struct RecordedStroke {
   double time_s = 0.0;
   std::vector<planning::ToolPoint> path_mm;
   double width_mm = 0.0;
+  /// The footprint's radius at each path point, as the studio measured it (the brush presses in
+  /// and lifts at the ends); empty: width_mm / 2 all along.
+  std::vector<double> radius_mm;
   Eigen::Vector3d rgb = Eigen::Vector3d::Zero();  ///< linear 0..1
   int planned_stroke = -1;                        ///< the trajectory's stroke index, if known
 };

@@ -107,7 +107,8 @@ struct MotionTrace {
   double mean_force_n = 0.0;      ///< over the steps in contact
   double max_force_n = 0.0;
   std::vector<planning::ToolPoint>
-      contact_path;  ///< footprint centres in the canvas frame (z = 0), mm
+      contact_path;                       ///< footprint centres in the canvas frame (z = 0), mm
+  std::vector<double> contact_radius_mm;  ///< the footprint's radius at each contact_path point
 };
 
 struct ExecutionReport {
