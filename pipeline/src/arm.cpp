@@ -1,6 +1,7 @@
 #include "easel/pipeline/arm.hpp"
 
 #include <algorithm>
+#include <array>
 #include <mutex>
 #include <stdexcept>
 #include <utility>
@@ -39,13 +40,35 @@ class RecordingDriver final : public robot::ArmDriver {
   SimulatedArm& owner_;
 };
 
+// A studio whose canvas corners, pots or water cup the arm cannot reach is refused when the arm
+// is made (before any job's perception), in one line; a plan's own strokes are still checked
+// before they run.
+void refuse_an_unreachable_studio(const sim::Studio& studio) {
+  const sim::ReachabilityReport r = studio.check_workspace();
+  if (r.ok()) return;
+  static constexpr std::array<const char*, 4> kCorners = {"top-left", "top-right", "bottom-right",
+                                                          "bottom-left"};
+  std::string what;
+  for (const int k : r.unreachable_strokes) {
+    what += what.empty() ? "canvas corners " : ", ";
+    what += kCorners.at(static_cast<std::size_t>(k));
+  }
+  for (const int colour : r.unreachable_pots)
+    what += (what.empty() ? "" : "; ") + std::string("the pot of colour ") + std::to_string(colour);
+  if (r.water_cup_unreachable) what += (what.empty() ? "" : "; ") + std::string("the water cup");
+  throw std::invalid_argument("the arm cannot reach its studio: " + what +
+                              " (move them nearer the arm's base, or the arm)");
+}
+
 class SimulatedArm final : public Arm, public SessionRecording {
  public:
   SimulatedArm(std::string spec, const std::filesystem::path& scene_file, CanvasSource source)
       : spec_(std::move(spec)),
         arm_(sim::SimArm::from_scene_file(scene_file)),
         driver_(*this),
-        canvas_(source, photo_options(*arm_)) {}
+        canvas_(source, photo_options(*arm_)) {
+    refuse_an_unreachable_studio(arm_->studio());
+  }
 
   [[nodiscard]] std::string spec() const override { return spec_; }
   [[nodiscard]] std::string driver_name() const override { return "sim"; }

@@ -1,27 +1,57 @@
 #include "easel/sim/reachability.hpp"
 
 #include <algorithm>
+#include <array>
 #include <set>
 #include <sstream>
 
+#include "easel/planning/trajectory_builder.hpp"
+
 namespace easel::sim {
 
-std::string ReachabilityReport::summary() const {
+namespace {
+
+// "4, 17-18, 30-1200": sorted distinct indices as ranges, at most `max_ranges` of them.
+std::string index_ranges(const std::vector<int>& sorted, std::size_t max_ranges = 8) {
   std::ostringstream s;
+  std::size_t ranges = 0;
+  std::size_t i = 0;
+  while (i < sorted.size()) {
+    std::size_t j = i;
+    while (j + 1 < sorted.size() && sorted[j + 1] == sorted[j] + 1)
+      ++j;
+    if (ranges == max_ranges) {
+      std::size_t rest = 0;
+      for (std::size_t k = i; k < sorted.size(); ++k)
+        rest += k == i || sorted[k] != sorted[k - 1] + 1 ? 1 : 0;
+      s << ", … and " << rest << " more range" << (rest == 1 ? "" : "s");
+      break;
+    }
+    s << (ranges > 0 ? ", " : "") << sorted[i];
+    if (j > i) s << '-' << sorted[j];
+    ++ranges;
+    i = j + 1;
+  }
+  return s.str();
+}
+
+}  // namespace
+
+std::string ReachabilityReport::summary() const {
   if (ok()) return "all reachable";
-  s << "unreachable strokes:";
-  if (unreachable_strokes.empty()) s << " none";
-  for (int k : unreachable_strokes)
-    s << ' ' << k;
+  std::ostringstream s;
+  const std::size_t n = unreachable_strokes.size();
+  if (n == 0) {
+    s << "no unreachable strokes";
+  } else {
+    s << n << " unreachable stroke" << (n == 1 ? "" : "s") << " ("
+      << index_ranges(unreachable_strokes) << ")";
+  }
   std::size_t loose = 0;
   for (const auto& p : points)
     loose += p.stroke < 0 ? 1 : 0;
   if (loose > 0) s << "; " << loose << " travel points";
-  if (!unreachable_pots.empty()) {
-    s << "; pots:";
-    for (int c : unreachable_pots)
-      s << ' ' << c;
-  }
+  if (!unreachable_pots.empty()) s << "; pots: " << index_ranges(unreachable_pots);
   if (water_cup_unreachable) s << "; water cup";
   return s.str();
 }
@@ -91,6 +121,30 @@ ReachabilityReport check_reachability(const planning::Trajectory& trajectory, co
   }
   report.unreachable_strokes.assign(strokes.begin(), strokes.end());
   return report;
+}
+
+ReachabilityReport check_workspace(const Scene& scene, const Arm& arm,
+                                   const ReachabilityOptions& options,
+                                   const robot::StudioMoves& moves) {
+  const planning::ToolPathOptions heights;
+  const double w = scene.canvas.width_mm;
+  const double h = scene.canvas.height_mm;
+  planning::Trajectory corners;
+  corners.canvas_width_mm = w;
+  corners.canvas_height_mm = h;
+  const std::array<std::pair<double, double>, 4> at = {{{0.0, 0.0}, {w, 0.0}, {w, h}, {0.0, h}}};
+  for (int k = 0; k < 4; ++k) {
+    const auto [x, y] = at[static_cast<std::size_t>(k)];
+    corners.motions.push_back({planning::MotionKind::approach,
+                               {{x, y, heights.approach_height_mm}, {x, y, heights.contact_z_mm}},
+                               heights.approach_speed_mm_s,
+                               k,
+                               -1});
+  }
+  for (const PaintPot& pot : scene.paint_pots)
+    corners.motions.push_back({planning::MotionKind::dip, {}, 50.0, -1, pot.colour});
+  corners.motions.push_back({planning::MotionKind::wash, {}, 50.0, -1, -1});
+  return check_reachability(corners, scene, arm, options, moves);
 }
 
 }  // namespace easel::sim

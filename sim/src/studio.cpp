@@ -132,6 +132,11 @@ ReachabilityReport Studio::check(const planning::Trajectory& trajectory) const {
                             impl_->options.moves);
 }
 
+ReachabilityReport Studio::check_workspace() const {
+  return sim::check_workspace(impl_->scene, impl_->arm, impl_->options.reachability,
+                              impl_->options.moves);
+}
+
 robot::ExecutionPlan Studio::plan(const planning::Trajectory& trajectory) const {
   const Impl& s = *impl_;
   return robot::build_execution_plan(trajectory, studio_layout(s.scene, s.arm, s.options.moves));

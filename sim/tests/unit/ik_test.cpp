@@ -93,7 +93,7 @@ TEST_F(IkTest, CanvasOutOfReachListsTheStrokes) {
   const ReachabilityReport report = check_reachability(t, far, *arm_);
   EXPECT_FALSE(report.ok());
   EXPECT_EQ(report.unreachable_strokes, (std::vector<int>{0, 1, 2, 3, 4, 5}));
-  EXPECT_NE(report.summary().find("unreachable strokes: 0 1 2 3 4 5"), std::string::npos)
+  EXPECT_NE(report.summary().find("6 unreachable strokes (0-5)"), std::string::npos)
       << report.summary();
 
   // Half out of reach: only the strokes on the far rows are listed.
@@ -116,6 +116,36 @@ TEST_F(IkTest, PotsOutOfReachAreListed) {
   const ReachabilityReport report = check_reachability(t, moved, *arm_);
   EXPECT_EQ(report.unreachable_pots, std::vector<int>{0});
   EXPECT_TRUE(report.unreachable_strokes.empty());
+}
+
+TEST(ReachabilitySummary, IsOneShortLineWhateverTheCount) {
+  ReachabilityReport r;
+  for (int k = 0; k < 1620; ++k)
+    if (k != 7 && k != 500) r.unreachable_strokes.push_back(k);
+  r.points.push_back({0, 0, 0, 0.1});
+  EXPECT_EQ(r.summary(), "1618 unreachable strokes (0-6, 8-499, 501-1619)");
+  r.unreachable_strokes.clear();
+  for (int k = 0; k < 40; k += 2)
+    r.unreachable_strokes.push_back(k);
+  r.unreachable_pots = {2, 3};
+  const std::string s = r.summary();
+  EXPECT_EQ(s,
+            "20 unreachable strokes (0, 2, 4, 6, 8, 10, 12, 14, … and 12 more ranges); pots: 2-3");
+  EXPECT_LT(s.size(), 120U);
+}
+
+TEST_F(IkTest, TheWorkspaceIsCheckedWithoutAPlan) {
+  EXPECT_TRUE(check_workspace(*scene_, *arm_).ok()) << check_workspace(*scene_, *arm_).summary();
+  Scene half = *scene_;
+  half.canvas.pose.translation().x() += 0.35;  // the far corners leave the arm's workspace
+  const ReachabilityReport partial = check_workspace(half, *arm_);
+  ASSERT_FALSE(partial.ok());
+  EXPECT_LT(partial.unreachable_strokes.size(), 4U) << "some corners stay in reach";
+  Scene moved = *scene_;
+  moved.paint_pots[0].position_m.x() = 3.0;
+  const ReachabilityReport pots = check_workspace(moved, *arm_);
+  EXPECT_EQ(pots.unreachable_pots, std::vector<int>{moved.paint_pots[0].colour});
+  EXPECT_TRUE(pots.unreachable_strokes.empty());
 }
 
 }  // namespace

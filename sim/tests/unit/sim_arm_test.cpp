@@ -186,7 +186,7 @@ TEST(SimArm, UnreachableTrajectoryIsAnInvalidGoalNamingTheStrokes) {
   auto arm = connected_arm(far);
   const auto r = arm->execute(test::stroke_grid(400.0, 300.0, 1, 2, 20.0), {});
   EXPECT_EQ(r.status.code, ErrorCode::invalid_goal);
-  EXPECT_NE(r.status.message.find("unreachable strokes: 0 1"), std::string::npos)
+  EXPECT_NE(r.status.message.find("2 unreachable strokes (0-1)"), std::string::npos)
       << r.status.message;
   EXPECT_TRUE(r.strokes_done.empty());
   // A canvas larger than the studio's is refused the same way, naming the sizes.

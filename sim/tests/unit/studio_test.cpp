@@ -159,7 +159,7 @@ TEST(Studio, RefusesUnreachableStrokesAndBadTrajectories) {
     (void)studio.execute(test::stroke_grid(400.0, 300.0, 1, 2, 20.0));
     FAIL() << "expected a refusal";
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("unreachable strokes: 0 1"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("2 unreachable strokes (0-1)"), std::string::npos)
         << e.what();
   }
   Studio near = Studio::from_scene_file(test::default_scene_file());

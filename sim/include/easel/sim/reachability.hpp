@@ -37,7 +37,8 @@ struct ReachabilityReport {
   [[nodiscard]] bool ok() const {
     return points.empty() && unreachable_pots.empty() && !water_cup_unreachable;
   }
-  /// One line for an error message, e.g. "unreachable strokes: 3 4 17; pots: 2".
+  /// One short line for an error message, whatever the count: "3 unreachable strokes (4, 17-18);
+  /// pots: 2", index ranges, at most eight of them ("… and 5 more ranges").
   [[nodiscard]] std::string summary() const;
 };
 
@@ -51,5 +52,15 @@ struct ReachabilityReport {
                                                     const Scene& scene, const Arm& arm,
                                                     const ReachabilityOptions& options = {},
                                                     const robot::StudioMoves& moves = {});
+
+/// The studio's workspace without a plan: the brush on the canvas's four corners (at the
+/// planner's default contact and hover heights, planning::ToolPathOptions) and every pot and the
+/// water cup, as check_reachability checks them. What can be refused before any work: an arm
+/// that cannot reach a corner will not reach every stroke of a plan that fills the canvas. The
+/// report's "strokes" are the corners, numbered 0-3 (top-left, top-right, bottom-right,
+/// bottom-left).
+[[nodiscard]] ReachabilityReport check_workspace(const Scene& scene, const Arm& arm,
+                                                 const ReachabilityOptions& options = {},
+                                                 const robot::StudioMoves& moves = {});
 
 }  // namespace easel::sim

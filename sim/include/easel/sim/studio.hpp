@@ -152,6 +152,8 @@ class Studio {
   Studio& operator=(Studio&&) noexcept;
 
   [[nodiscard]] ReachabilityReport check(const planning::Trajectory& trajectory) const;
+  /// check_workspace with this studio's options: the canvas corners, pots and water cup.
+  [[nodiscard]] ReachabilityReport check_workspace() const;
   /// The execution plan execute() runs: the robot module's, built for this scene's layout
   /// (studio_layout.hpp). Throws std::invalid_argument like robot::build_execution_plan.
   [[nodiscard]] robot::ExecutionPlan plan(const planning::Trajectory& trajectory) const;
