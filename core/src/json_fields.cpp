@@ -11,7 +11,9 @@ std::string expected_list(std::initializer_list<std::string_view> allowed) {
   std::string out;
   std::size_t i = 0;
   for (const auto name : allowed) {
-    if (i > 0) out += i + 1 == allowed.size() ? " or " : ", ";
+    if (i > 0) {
+      out += i + 1 == allowed.size() ? " or " : ", ";
+    }
     out += name;
     ++i;
   }
@@ -21,7 +23,9 @@ std::string expected_list(std::initializer_list<std::string_view> allowed) {
 // A key from the input, shortened: a 200 KB key must not come back whole in the message.
 std::string quoted_key(std::string_view key) {
   constexpr std::size_t kMax = 40;
-  if (key.size() <= kMax) return "'" + std::string(key) + "'";
+  if (key.size() <= kMax) {
+    return "'" + std::string(key) + "'";
+  }
   return "'" + std::string(key.substr(0, kMax - 3)) + "...'";
 }
 
@@ -33,7 +37,9 @@ std::string quoted_key(std::string_view key) {
 
 void require_only_fields(const nlohmann::json& j, std::initializer_list<std::string_view> allowed,
                          const std::string& where) {
-  if (!j.is_object()) not_an_object(j, where);
+  if (!j.is_object()) {
+    not_an_object(j, where);
+  }
   for (const auto& item : j.items()) {
     if (std::find(allowed.begin(), allowed.end(), item.key()) == allowed.end()) {
       throw std::invalid_argument(where + ": unknown field " + quoted_key(item.key()) +
@@ -44,9 +50,13 @@ void require_only_fields(const nlohmann::json& j, std::initializer_list<std::str
 
 const nlohmann::json& required_field(const nlohmann::json& j, std::string_view key,
                                      const std::string& where) {
-  if (!j.is_object()) not_an_object(j, where);
+  if (!j.is_object()) {
+    not_an_object(j, where);
+  }
   const auto it = j.find(key);
-  if (it == j.end()) throw std::invalid_argument(where + ": missing field " + quoted_key(key));
+  if (it == j.end()) {
+    throw std::invalid_argument(where + ": missing field " + quoted_key(key));
+  }
   return *it;
 }
 

@@ -4,9 +4,15 @@ namespace easel::core {
 namespace {
 
 int hex_digit(char c) {
-  if (c >= '0' && c <= '9') return c - '0';
-  if (c >= 'a' && c <= 'f') return c - 'a' + 10;
-  if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+  if (c >= '0' && c <= '9') {
+    return c - '0';
+  }
+  if (c >= 'a' && c <= 'f') {
+    return c - 'a' + 10;
+  }
+  if (c >= 'A' && c <= 'F') {
+    return c - 'A' + 10;
+  }
   return -1;
 }
 
@@ -20,7 +26,9 @@ std::string shown(std::string_view text) {
 
 std::pair<std::string_view, std::string_view> split_query(std::string_view uri) {
   const auto q = uri.find('?');
-  if (q == std::string_view::npos) return {uri, {}};
+  if (q == std::string_view::npos) {
+    return {uri, {}};
+  }
   return {uri.substr(0, q), uri.substr(q + 1)};
 }
 
@@ -51,13 +59,19 @@ std::vector<QueryItem> parse_query(std::string_view query) {
     const auto amp = query.find('&');
     const std::string_view raw = query.substr(0, amp);
     query.remove_prefix(amp == std::string_view::npos ? query.size() : amp + 1);
-    if (raw.empty()) continue;
+    if (raw.empty()) {
+      continue;
+    }
     const auto eq = raw.find('=');
     QueryItem item;
     item.raw = std::string(raw);
     item.key = percent_decode(raw.substr(0, eq));
-    if (item.key.empty()) throw QueryError("a query parameter without a name: " + shown(raw));
-    if (eq != std::string_view::npos) item.value = percent_decode(raw.substr(eq + 1));
+    if (item.key.empty()) {
+      throw QueryError("a query parameter without a name: " + shown(raw));
+    }
+    if (eq != std::string_view::npos) {
+      item.value = percent_decode(raw.substr(eq + 1));
+    }
     items.push_back(std::move(item));
   }
   return items;
@@ -66,9 +80,12 @@ std::vector<QueryItem> parse_query(std::string_view query) {
 std::map<std::string, std::string> parse_query_map(std::string_view query) {
   std::map<std::string, std::string> out;
   for (auto& item : parse_query(query)) {
-    if (!item.value) throw QueryError("parameter " + shown(item.key) + " has no value");
-    if (!out.emplace(item.key, std::move(*item.value)).second)
+    if (!item.value) {
+      throw QueryError("parameter " + shown(item.key) + " has no value");
+    }
+    if (!out.emplace(item.key, std::move(*item.value)).second) {
       throw QueryError("parameter " + shown(item.key) + " is given twice");
+    }
   }
   return out;
 }

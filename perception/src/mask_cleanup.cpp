@@ -6,10 +6,12 @@ namespace easel::perception::detail {
 
 void open_and_close(cv::Mat& mask, int open_iterations, int close_iterations) {
   const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT, {3, 3});
-  if (open_iterations > 0)
+  if (open_iterations > 0) {
     cv::morphologyEx(mask, mask, cv::MORPH_OPEN, kernel, {-1, -1}, open_iterations);
-  if (close_iterations > 0)
+  }
+  if (close_iterations > 0) {
     cv::morphologyEx(mask, mask, cv::MORPH_CLOSE, kernel, {-1, -1}, close_iterations);
+  }
 }
 
 void fill_enclosed_holes(cv::Mat& mask) {
@@ -30,7 +32,9 @@ void fill_enclosed_holes(cv::Mat& mask) {
     const int* l = labels.ptr<int>(y);
     unsigned char* m = mask.ptr<unsigned char>(y);
     for (int x = 0; x < labels.cols; ++x) {
-      if (m[x] == 0 && touches_border[static_cast<std::size_t>(l[x])] == 0) m[x] = 255;
+      if (m[x] == 0 && touches_border[static_cast<std::size_t>(l[x])] == 0) {
+        m[x] = 255;
+      }
     }
   }
 }
@@ -40,8 +44,9 @@ MaskComponents label_components(const cv::Mat& mask) {
   cv::Mat stats, centroids;
   const int n = cv::connectedComponentsWithStats(mask, c.labels, stats, centroids, 8, CV_32S);
   c.areas.resize(static_cast<std::size_t>(n));
-  for (int i = 0; i < n; ++i)
+  for (int i = 0; i < n; ++i) {
     c.areas[static_cast<std::size_t>(i)] = stats.at<int>(i, cv::CC_STAT_AREA);
+  }
   return c;
 }
 
@@ -50,8 +55,9 @@ cv::Mat mask_of(const MaskComponents& components, const std::vector<char>& keep)
   for (int y = 0; y < mask.rows; ++y) {
     const int* l = components.labels.ptr<int>(y);
     unsigned char* m = mask.ptr<unsigned char>(y);
-    for (int x = 0; x < mask.cols; ++x)
+    for (int x = 0; x < mask.cols; ++x) {
       m[x] = keep[static_cast<std::size_t>(l[x])] != 0 ? 255 : 0;
+    }
   }
   return mask;
 }

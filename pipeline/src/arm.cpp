@@ -45,7 +45,9 @@ class RecordingDriver final : public robot::ArmDriver {
 // before they run.
 void refuse_an_unreachable_studio(const sim::Studio& studio) {
   const sim::ReachabilityReport r = studio.check_workspace();
-  if (r.ok()) return;
+  if (r.ok()) {
+    return;
+  }
   static constexpr std::array<const char*, 4> kCorners = {"top-left", "top-right", "bottom-right",
                                                           "bottom-left"};
   std::string what;
@@ -53,9 +55,12 @@ void refuse_an_unreachable_studio(const sim::Studio& studio) {
     what += what.empty() ? "canvas corners " : ", ";
     what += kCorners.at(static_cast<std::size_t>(k));
   }
-  for (const int colour : r.unreachable_pots)
+  for (const int colour : r.unreachable_pots) {
     what += (what.empty() ? "" : "; ") + std::string("the pot of colour ") + std::to_string(colour);
-  if (r.water_cup_unreachable) what += (what.empty() ? "" : "; ") + std::string("the water cup");
+  }
+  if (r.water_cup_unreachable) {
+    what += (what.empty() ? "" : "; ") + std::string("the water cup");
+  }
   throw std::invalid_argument("the arm cannot reach its studio: " + what +
                               " (move them nearer the arm's base, or the arm)");
 }

@@ -18,17 +18,21 @@ std::string index_ranges(const std::vector<int>& sorted, std::size_t max_ranges 
   std::size_t i = 0;
   while (i < sorted.size()) {
     std::size_t j = i;
-    while (j + 1 < sorted.size() && sorted[j + 1] == sorted[j] + 1)
+    while (j + 1 < sorted.size() && sorted[j + 1] == sorted[j] + 1) {
       ++j;
+    }
     if (ranges == max_ranges) {
       std::size_t rest = 0;
-      for (std::size_t k = i; k < sorted.size(); ++k)
+      for (std::size_t k = i; k < sorted.size(); ++k) {
         rest += k == i || sorted[k] != sorted[k - 1] + 1 ? 1 : 0;
+      }
       s << ", … and " << rest << " more range" << (rest == 1 ? "" : "s");
       break;
     }
     s << (ranges > 0 ? ", " : "") << sorted[i];
-    if (j > i) s << '-' << sorted[j];
+    if (j > i) {
+      s << '-' << sorted[j];
+    }
     ++ranges;
     i = j + 1;
   }
@@ -38,7 +42,9 @@ std::string index_ranges(const std::vector<int>& sorted, std::size_t max_ranges 
 }  // namespace
 
 std::string ReachabilityReport::summary() const {
-  if (ok()) return "all reachable";
+  if (ok()) {
+    return "all reachable";
+  }
   std::ostringstream s;
   const std::size_t n = unreachable_strokes.size();
   if (n == 0) {
@@ -48,11 +54,18 @@ std::string ReachabilityReport::summary() const {
       << index_ranges(unreachable_strokes) << ")";
   }
   std::size_t loose = 0;
-  for (const auto& p : points)
+  for (const auto& p : points) {
     loose += p.stroke < 0 ? 1 : 0;
-  if (loose > 0) s << "; " << loose << " travel points";
-  if (!unreachable_pots.empty()) s << "; pots: " << index_ranges(unreachable_pots);
-  if (water_cup_unreachable) s << "; water cup";
+  }
+  if (loose > 0) {
+    s << "; " << loose << " travel points";
+  }
+  if (!unreachable_pots.empty()) {
+    s << "; pots: " << index_ranges(unreachable_pots);
+  }
+  if (water_cup_unreachable) {
+    s << "; water cup";
+  }
   return s.str();
 }
 
@@ -71,7 +84,9 @@ ReachabilityReport check_reachability(const planning::Trajectory& trajectory, co
     error = r.position_error_m;
     const bool ok = r.position_error_m <= options.position_tolerance_m &&
                     r.axis_error_rad <= options.axis_tolerance_rad;
-    if (ok) q = r.q;  // warm start the next point from the last good one
+    if (ok) {
+      q = r.q;  // warm start the next point from the last good one
+    }
     return ok;
   };
   std::set<int> strokes, pots;
@@ -80,7 +95,9 @@ ReachabilityReport check_reachability(const planning::Trajectory& trajectory, co
   for (std::size_t m = 0; m < trajectory.motions.size(); ++m) {
     const planning::Motion& motion = trajectory.motions[m];
     if (motion.kind == planning::MotionKind::dip) {
-      if (motion.colour >= 0) pots.insert(motion.colour);
+      if (motion.colour >= 0) {
+        pots.insert(motion.colour);
+      }
       continue;
     }
     if (motion.kind == planning::MotionKind::wash) {
@@ -91,14 +108,17 @@ ReachabilityReport check_reachability(const planning::Trajectory& trajectory, co
       double error = 0.0;
       if (!reached(canvas_target(arm, scene.canvas, motion.points[i]), error)) {
         report.points.push_back({static_cast<int>(m), static_cast<int>(i), motion.stroke, error});
-        if (motion.stroke >= 0) strokes.insert(motion.stroke);
+        if (motion.stroke >= 0) {
+          strokes.insert(motion.stroke);
+        }
       }
     }
   }
   for (int colour : pots) {
     const PaintPot* pot = nullptr;
-    for (const auto& p : scene.paint_pots)
+    for (const auto& p : scene.paint_pots) {
       pot = p.colour == colour ? &p : pot;
+    }
     double error = 0.0;
     if (pot == nullptr ||
         !reached(
@@ -141,8 +161,9 @@ ReachabilityReport check_workspace(const Scene& scene, const Arm& arm,
                                k,
                                -1});
   }
-  for (const PaintPot& pot : scene.paint_pots)
+  for (const PaintPot& pot : scene.paint_pots) {
     corners.motions.push_back({planning::MotionKind::dip, {}, 50.0, -1, pot.colour});
+  }
   corners.motions.push_back({planning::MotionKind::wash, {}, 50.0, -1, -1});
   return check_reachability(corners, scene, arm, options, moves);
 }

@@ -51,20 +51,28 @@ std::vector<Footprint> simplify_footprints(const std::vector<Footprint>& path,
   std::vector<Footprint> unique;
   for (const auto& p : path) {
     if (unique.empty() || distance(p, unique.back()) > 1e-9 ||
-        std::abs(p.radius_mm - unique.back().radius_mm) > 1e-9)
+        std::abs(p.radius_mm - unique.back().radius_mm) > 1e-9) {
       unique.push_back(p);
+    }
   }
-  if (unique.size() <= 2) return unique;
+  if (unique.size() <= 2) {
+    return unique;
+  }
   // (x, y, radius): a footprint that grows or shrinks is kept like a corner.
   std::vector<Eigen::Vector3d> pts;
-  for (const auto& p : unique)
+  pts.reserve(unique.size());
+  for (const auto& p : unique) {
     pts.emplace_back(p.x_mm, p.y_mm, p.radius_mm);
+  }
   std::vector<bool> keep(pts.size(), false);
   keep.front() = keep.back() = true;
   douglas_peucker(pts, 0, pts.size() - 1, tolerance_mm, keep);
   std::vector<Footprint> out;
-  for (std::size_t i = 0; i < unique.size(); ++i)
-    if (keep[i]) out.push_back(unique[i]);
+  for (std::size_t i = 0; i < unique.size(); ++i) {
+    if (keep[i]) {
+      out.push_back(unique[i]);
+    }
+  }
   return out;
 }
 
@@ -105,7 +113,9 @@ class MeshBuilder {
     const Eigen::Vector3d& pa = mesh_.vertices[static_cast<std::size_t>(a)];
     const Eigen::Vector3d ab = mesh_.vertices[static_cast<std::size_t>(b)] - pa;
     const Eigen::Vector3d ac = mesh_.vertices[static_cast<std::size_t>(c)] - pa;
-    if (0.5 * ab.cross(ac).norm() > min_area_m2_) mesh_.triangles.emplace_back(a, b, c);
+    if (0.5 * ab.cross(ac).norm() > min_area_m2_) {
+      mesh_.triangles.emplace_back(a, b, c);
+    }
   }
   // A fan of `segments` triangles around `centre` from angle a0 to a1 (radians, counter-clockwise),
   // with the area of the circular sector: the polygon's radius is raised by sqrt(θ / sin θ).
@@ -136,16 +146,19 @@ TriangleMesh stroke_mesh(const std::vector<Footprint>& footprints, double lift_m
   const std::vector<Footprint> path =
       drop_close_points(simplify_footprints(footprints, simplify_mm), std::max(simplify_mm, 1e-3));
   double widest = 0.0;
-  for (const auto& p : path)
+  for (const auto& p : path) {
     widest = std::max(widest, 2.0 * p.radius_mm);
+  }
   MeshBuilder m(lift_mm, widest);
   auto at = [&](std::size_t i) { return Eigen::Vector2d(path[i].x_mm, path[i].y_mm); };
   Eigen::Vector2d centre = Eigen::Vector2d::Zero();
-  for (std::size_t i = 0; i < path.size(); ++i)
+  for (std::size_t i = 0; i < path.size(); ++i) {
     centre += at(i) / static_cast<double>(path.size());
+  }
   double extent = 0.0;
-  for (std::size_t i = 0; i < path.size(); ++i)
+  for (std::size_t i = 0; i < path.size(); ++i) {
     extent = std::max(extent, (at(i) - centre).norm());
+  }
   if (extent <= kDabExtent * widest) {
     // A dab (the brush pressed and lifted in place): the disc the paint model lays.
     m.fan(centre, 0.5 * widest + extent, 0.0, 2.0 * M_PI, 2 * kHalfCircleSegments);
@@ -161,7 +174,9 @@ TriangleMesh stroke_mesh(const std::vector<Footprint>& footprints, double lift_m
     const Eigen::Vector2d out =
         i + 1 < n ? (at(i + 1) - at(i)).normalized() : Eigen::Vector2d::Zero();
     Eigen::Vector2d dir = in + out;
-    if (dir.norm() < 1e-6) dir = i > 0 ? in : out;
+    if (dir.norm() < 1e-6) {
+      dir = i > 0 ? in : out;
+    }
     dirs[i] = dir.normalized();
     const Eigen::Vector2d side(-dirs[i].y(), dirs[i].x());
     left[i] = m.vertex(at(i) + path[i].radius_mm * side);
@@ -184,19 +199,23 @@ TriangleMesh stroke_ribbon(const std::vector<planning::ToolPoint>& path_mm, doub
                            double lift_mm, double simplify_mm) {
   std::vector<Footprint> footprints;
   footprints.reserve(path_mm.size());
-  for (const auto& p : path_mm)
+  for (const auto& p : path_mm) {
     footprints.push_back({p.x_mm, p.y_mm, 0.5 * width_mm});
+  }
   return stroke_mesh(footprints, lift_mm, simplify_mm);
 }
 
 std::vector<planning::ToolPoint> simplify_polyline(const std::vector<planning::ToolPoint>& path,
                                                    double tolerance_mm) {
   std::vector<Footprint> footprints;
-  for (const auto& p : path)
+  footprints.reserve(path.size());
+  for (const auto& p : path) {
     footprints.push_back({p.x_mm, p.y_mm, 0.0});
+  }
   std::vector<planning::ToolPoint> out;
-  for (const auto& f : simplify_footprints(footprints, tolerance_mm))
+  for (const auto& f : simplify_footprints(footprints, tolerance_mm)) {
     out.push_back({f.x_mm, f.y_mm, 0.0});
+  }
   return out;
 }
 

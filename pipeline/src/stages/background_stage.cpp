@@ -21,6 +21,11 @@ class BackgroundStage final : public Stage {
 
   nlohmann::json configure(const nlohmann::json& section) override {
     ParamReader r(section, name());
+    // Configuring again starts from the defaults, not from the last section's values.
+    method_ = "auto";
+    depth_options_ = {};
+    min_depth_ = 0.0;
+    max_depth_ = 0.0;
     perception::BackgroundSubtractionOptions o;
     double margin = o.margin;
     r.read<double>(
@@ -67,7 +72,9 @@ class BackgroundStage final : public Stage {
   }
 
   [[nodiscard]] bool applicable(const JobDirectory& dir, std::string& reason) const override {
-    if (method_ != "empty-scene" || dir.has(a::kBackgroundDisparityRaw)) return true;
+    if (method_ != "empty-scene" || dir.has(a::kBackgroundDisparityRaw)) {
+      return true;
+    }
     reason =
         "method \"empty-scene\" needs an empty-scene pair (background_left / background_right), "
         "and none was given";
@@ -139,7 +146,9 @@ class BackgroundStage final : public Stage {
 
   [[nodiscard]] std::optional<perception::DisparityGate> workspace_gate(
       const JobDirectory& dir) const {
-    if (max_depth_ <= 0.0) return std::nullopt;
+    if (max_depth_ <= 0.0) {
+      return std::nullopt;
+    }
     if (!dir.has(a::kCalibration)) {
       throw std::runtime_error(
           "workspace_min_depth / workspace_max_depth need a calibration (depth comes from Q)");
