@@ -186,8 +186,15 @@ TEST_F(ServerTest, HeadAndOptionsAnswerOnEveryRoute) {
                                 "/v1/samples", "/", "/v1/jobs/" + id + "/artifacts/sketch.png"}) {
     const HttpResult get = http_request(port_, "GET", target);
     const std::string head = raw_exchange(port_, raw_request("HEAD", target));
+    // /metrics counts the requests themselves: its length may grow by a digit between the GET and
+    // the HEAD, so HEAD must match the GET before it or the one after it.
+    const HttpResult get_after = http_request(port_, "GET", target);
     EXPECT_EQ(raw_status(head), get.status) << target << ":\n" << head.substr(0, 300);
-    EXPECT_EQ(header_of(head, "content-length"), std::to_string(get.body.size())) << target;
+    const std::string length = header_of(head, "content-length");
+    EXPECT_TRUE(length == std::to_string(get.body.size()) ||
+                length == std::to_string(get_after.body.size()))
+        << target << ": HEAD says " << length << ", GET sent " << get.body.size() << " then "
+        << get_after.body.size();
     EXPECT_EQ(header_of(head, "content-type"), get.header("content-type")) << target;
     EXPECT_EQ(head.substr(head.find("\r\n\r\n") + 4), "") << target << ": HEAD sent a body";
 
