@@ -25,7 +25,10 @@ void validate(const FeedbackOptions& o) {
 
 SensedCanvas ModelPainter::paint(const PaintSchedule& schedule, int /*round*/) {
   execute(schedule, palette_, canvas_);
-  return {canvas_.lab(), canvas_.painted()};
+  SensedCanvas sensed;
+  sensed.lab = canvas_.lab();
+  sensed.painted = canvas_.painted();
+  return sensed;
 }
 
 std::vector<double> feedback_radii(const FeedbackOptions& o) {
@@ -95,6 +98,10 @@ PainterFeedbackResult paint_with_feedback(const cv::Mat& labels, const cv::Mat& 
     r.paint_length_mm = schedule.paint_length_mm;
     r.score = score_canvas(result.canvas.lab, result.canvas.painted, target, mask,
                            options.delta_e_threshold);
+    if (!result.canvas.truth_lab.empty()) {
+      r.truth_score = score_canvas(result.canvas.truth_lab, result.canvas.truth_painted, target,
+                                   mask, options.delta_e_threshold);
+    }
     result.rounds.push_back(r);
     result.schedules.push_back(std::move(schedule));
   }

@@ -12,11 +12,26 @@ void validate(const ToolPathOptions& o) {
   if (!(o.travel_height_mm >= o.approach_height_mm)) {
     throw std::invalid_argument("tool path: travel_height_mm must be >= approach_height_mm");
   }
+  if (!(o.hop_height_mm >= o.approach_height_mm && o.hop_height_mm <= o.travel_height_mm)) {
+    throw std::invalid_argument(
+        "tool path: hop_height_mm must be between approach_height_mm and travel_height_mm");
+  }
   if (!(o.travel_speed_mm_s > 0.0) || !(o.approach_speed_mm_s > 0.0) ||
       !(o.paint_speed_mm_s > 0.0)) {
     throw std::invalid_argument("tool path: speeds must be positive");
   }
 }
+
+namespace {
+
+// Up from the canvas to the hover height, then to `height` (once when they are the same).
+std::vector<ToolPoint> lift(cv::Point2d at, double hover, double height) {
+  std::vector<ToolPoint> points{{at.x, at.y, hover}};
+  if (height > hover) points.push_back({at.x, at.y, height});
+  return points;
+}
+
+}  // namespace
 
 Trajectory build_trajectory(const PaintSchedule& schedule, const CanvasMapping& mapping,
                             const ToolPathOptions& o) {
@@ -47,9 +62,11 @@ Trajectory build_trajectory(const PaintSchedule& schedule, const CanvasMapping& 
     }
     const cv::Point2d first = mapping.to_canvas(s.points.front());
     const cv::Point2d last = mapping.to_canvas(s.points.back());
+    // A hop when the brush is still over the canvas; from the pots it comes at the safe height.
+    const double arrive = have_position ? position.z_mm : o.travel_height_mm;
     Motion travel{MotionKind::travel, {}, o.travel_speed_mm_s, index, s.colour};
     if (have_position) travel.points.push_back(position);
-    travel.points.push_back({first.x, first.y, o.travel_height_mm});
+    travel.points.push_back({first.x, first.y, arrive});
     t.motions.push_back(travel);
     t.motions.push_back(
         {MotionKind::approach,
@@ -64,13 +81,13 @@ Trajectory build_trajectory(const PaintSchedule& schedule, const CanvasMapping& 
       paint.points.push_back({mm.x, mm.y, o.contact_z_mm});
     }
     t.motions.push_back(paint);
-    t.motions.push_back(
-        {MotionKind::retract,
-         {{last.x, last.y, o.approach_height_mm}, {last.x, last.y, o.travel_height_mm}},
-         o.approach_speed_mm_s,
-         index,
-         s.colour});
-    position = {last.x, last.y, o.travel_height_mm};
+    const bool last_of_load =
+        i + 1 == schedule.strokes.size() ||
+        (e < schedule.events.size() && schedule.events[e].before_stroke <= index + 1);
+    const double leave = last_of_load ? o.travel_height_mm : o.hop_height_mm;
+    t.motions.push_back({MotionKind::retract, lift(last, o.approach_height_mm, leave),
+                         o.approach_speed_mm_s, index, s.colour});
+    position = {last.x, last.y, leave};
     have_position = true;
   }
   return t;

@@ -82,6 +82,7 @@ planning::Trajectory SimArm::pressed_for_footprints(const planning::Trajectory& 
     if (m.kind != planning::MotionKind::paint) continue;
     const double radius = m.radius_mm > 0.0 ? m.radius_mm : trajectory.brush_radius_mm;
     const double z = -press_for_radius(radius);
+    const double contact_z = m.points.empty() ? 0.0 : m.points.back().z_mm;
     for (auto& p : m.points)
       p.z_mm = std::min(p.z_mm, z);
     // The approach must end where the paint begins, or the brush would touch down twice.
@@ -90,11 +91,12 @@ planning::Trajectory SimArm::pressed_for_footprints(const planning::Trajectory& 
       auto& touch = out.motions[i - 1].points.back();
       touch.z_mm = std::min(touch.z_mm, z);
     }
-    // Likewise the retract starts from the last paint point.
+    // Likewise a retract that starts with the last paint point starts there; one that starts
+    // with the hover point is left as it is, or the brush would not rise.
     if (i + 1 < out.motions.size() && out.motions[i + 1].kind == planning::MotionKind::retract &&
         out.motions[i + 1].stroke == m.stroke && !out.motions[i + 1].points.empty()) {
       auto& lift = out.motions[i + 1].points.front();
-      lift.z_mm = std::min(lift.z_mm, z);
+      if (lift.z_mm <= contact_z) lift.z_mm = std::min(lift.z_mm, z);
     }
   }
   return out;

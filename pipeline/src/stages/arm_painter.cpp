@@ -218,16 +218,26 @@ planning::SensedCanvas ArmPainter::paint(const planning::PaintSchedule& schedule
   ctx_.snapshot(bgr);
   planning::SensedCanvas sensed;
   sensed.lab = perception::bgr_to_lab(bgr);
+  sensed.painted = painted_pixels(sensed.lab);
+  if (const std::optional<cv::Mat> truth = arm_.simulated_canvas()) {
+    const cv::Mat grid =
+        to_target_grid({*truth, static_cast<double>(truth->cols) / mapping_.canvas_width_mm});
+    sensed.truth_lab = perception::bgr_to_lab(grid);
+    sensed.truth_painted = painted_pixels(sensed.truth_lab);
+  }
+  return sensed;
+}
+
+cv::Mat ArmPainter::painted_pixels(const cv::Mat& lab) const {
   const cv::Scalar paper(options_.paint.paper.L, options_.paint.paper.a, options_.paint.paper.b);
   cv::Mat diff;
-  cv::absdiff(sensed.lab, paper, diff);
+  cv::absdiff(lab, paper, diff);
   diff = diff.mul(diff);
   cv::Mat channels[3];
   cv::split(diff, channels);
   cv::Mat distance;
   cv::sqrt(channels[0] + channels[1] + channels[2], distance);
-  sensed.painted = distance > options_.paper_tolerance_delta_e;
-  return sensed;
+  return distance > options_.paper_tolerance_delta_e;
 }
 
 nlohmann::json ArmPainter::execution_json() const {

@@ -72,6 +72,8 @@ class ArmPainter final : public planning::Painter {
   /// `view` resampled into the target's pixel grid.
   [[nodiscard]] cv::Mat to_target_grid(const CanvasView& view) const;
   [[nodiscard]] bool twin_paints() const;
+  /// Where a sensed canvas (Lab) has paint: farther than the paper tolerance from the paper.
+  [[nodiscard]] cv::Mat painted_pixels(const cv::Mat& lab) const;
 
   Arm& arm_;
   StageContext& ctx_;

@@ -219,13 +219,15 @@ class PaintStage final : public Stage {
   }
 
   static nlohmann::json round_json(const planning::FeedbackRound& r) {
-    return {{"round", r.round},
-            {"strokes", r.strokes},
-            {"dips", r.dips},
-            {"washes", r.washes},
-            {"travel_mm", r.travel_mm},
-            {"paint_length_mm", r.paint_length_mm},
-            {"score", score_json(r.score)}};
+    nlohmann::json j = {{"round", r.round},
+                        {"strokes", r.strokes},
+                        {"dips", r.dips},
+                        {"washes", r.washes},
+                        {"travel_mm", r.travel_mm},
+                        {"paint_length_mm", r.paint_length_mm},
+                        {"score", score_json(r.score)}};
+    if (r.truth_score) j["truth_score"] = score_json(*r.truth_score);
+    return j;
   }
 
   static int planned_strokes(const std::vector<planning::FeedbackRound>& rounds) {

@@ -59,6 +59,7 @@ nlohmann::json PlanSettings::to_json(const planning::CanvasMapping& m) const {
           {"window_radius_px", orientation(m).window_radius_px},
           {"tool",
            {{"travel_height_mm", tool.travel_height_mm},
+            {"hop_height_mm", tool.hop_height_mm},
             {"approach_height_mm", tool.approach_height_mm},
             {"contact_z_mm", tool.contact_z_mm},
             {"travel_speed_mm_s", tool.travel_speed_mm_s},
@@ -87,6 +88,8 @@ PlanSettings PlanSettings::from_json(const nlohmann::json& j) {
       const auto& t = j.at("tool");
       s.tool.travel_height_mm = t.at("travel_height_mm").get<double>();
       s.tool.approach_height_mm = t.at("approach_height_mm").get<double>();
+      // Plans written before hops went up to the travel height between every two strokes.
+      s.tool.hop_height_mm = t.value("hop_height_mm", s.tool.travel_height_mm);
       s.tool.contact_z_mm = t.at("contact_z_mm").get<double>();
       s.tool.travel_speed_mm_s = t.at("travel_speed_mm_s").get<double>();
       s.tool.approach_speed_mm_s = t.at("approach_speed_mm_s").get<double>();

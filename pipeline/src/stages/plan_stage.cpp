@@ -44,6 +44,7 @@ class PlanStage final : public Stage {
         "window_radius_px", s.window_radius_px, [](const double& v) { return v >= 0.0; },
         ">= 0 (0 = twice the largest brush radius)");
     r.read<double>("travel_height_mm", s.tool.travel_height_mm);
+    r.read<double>("hop_height_mm", s.tool.hop_height_mm);
     r.read<double>("approach_height_mm", s.tool.approach_height_mm);
     r.read<double>("contact_z_mm", s.tool.contact_z_mm);
     r.read<double>("paint_speed_mm_s", s.tool.paint_speed_mm_s, positive, "positive");

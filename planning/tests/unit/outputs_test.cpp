@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
+#include <set>
 
 #include "easel/planning/ordering.hpp"
 #include "easel/planning/stroke_planner.hpp"
@@ -97,7 +98,9 @@ TEST(TrajectoryBuilder, ApproachesPaintsAndRetractsEveryStroke) {
   o.travel_height_mm = 25.0;
   o.approach_height_mm = 4.0;
   o.contact_z_mm = -0.5;
+  o.hop_height_mm = 9.0;
   const Trajectory t = build_trajectory(p.schedule, p.mapping, o);
+  int hops = 0;
   EXPECT_EQ(t.stroke_count(), static_cast<int>(p.schedule.strokes.size()));
   EXPECT_DOUBLE_EQ(t.brush_radius_mm, 12.0);
   int dips = 0, washes = 0;
@@ -110,7 +113,17 @@ TEST(TrajectoryBuilder, ApproachesPaintsAndRetractsEveryStroke) {
       EXPECT_EQ(t.motions[i - 1].kind, MotionKind::approach);
       EXPECT_DOUBLE_EQ(t.motions[i - 1].points.front().z_mm, 4.0);
       EXPECT_EQ(t.motions[i + 1].kind, MotionKind::retract);
-      EXPECT_DOUBLE_EQ(t.motions[i + 1].points.back().z_mm, 25.0);
+      EXPECT_DOUBLE_EQ(t.motions[i + 1].points.front().z_mm, 4.0) << "lifts to the hover height";
+      // To the pots (or the end) at the travel height; to the next stroke of the load, a hop.
+      const bool to_pots = i + 2 >= t.motions.size() || t.motions[i + 2].kind == MotionKind::dip ||
+                           t.motions[i + 2].kind == MotionKind::wash;
+      EXPECT_DOUBLE_EQ(t.motions[i + 1].points.back().z_mm, to_pots ? 25.0 : 9.0) << i;
+      if (!to_pots) {
+        ++hops;
+        ASSERT_EQ(t.motions[i + 2].kind, MotionKind::travel);
+        for (const auto& q : t.motions[i + 2].points)
+          EXPECT_DOUBLE_EQ(q.z_mm, 9.0) << "a hop stays at the hop height";
+      }
       for (const auto& q : m.points)
         EXPECT_DOUBLE_EQ(q.z_mm, -0.5);
       EXPECT_GT(m.radius_mm, 0.0);
@@ -118,8 +131,17 @@ TEST(TrajectoryBuilder, ApproachesPaintsAndRetractsEveryStroke) {
   }
   EXPECT_EQ(dips, p.schedule.dips);
   EXPECT_EQ(washes, p.schedule.washes);
+  std::set<int> reloads;  // strokes with a dip or wash before them
+  for (const auto& ev : p.schedule.events)
+    if (ev.before_stroke > 0) reloads.insert(ev.before_stroke);
+  EXPECT_EQ(hops, static_cast<int>(p.schedule.strokes.size() - reloads.size()) - 1)
+      << "every stroke but the last of each load hops to the next";
+  EXPECT_GT(hops, 0);
   // The driver's JSON reader accepts what the builder writes.
   EXPECT_EQ(nlohmann::json(t).get<Trajectory>(), t);
+  o.hop_height_mm = 30.0;
+  EXPECT_THROW((void)build_trajectory(p.schedule, p.mapping, o), std::invalid_argument);
+  o.hop_height_mm = 9.0;
   o.approach_height_mm = 30.0;
   EXPECT_THROW((void)build_trajectory(p.schedule, p.mapping, o), std::invalid_argument);
 }

@@ -6,6 +6,7 @@
 // Who executes and senses is a Painter: the 2D paint model (digital feedback, ModelPainter) or an
 // arm with a camera (or the simulated studio's canvas texture).
 
+#include <optional>
 #include <vector>
 
 #include "easel/perception/orientation.hpp"
@@ -48,13 +49,20 @@ struct FeedbackRound {
   int washes = 0;
   double travel_mm = 0;
   double paint_length_mm = 0;
-  CanvasScore score;  ///< after this round's strokes
+  CanvasScore score;  ///< after this round's strokes, as sensed
+  /// The same against the painter's ground truth, when it has one (a simulator's own canvas):
+  /// what was painted, without what sensing adds (blur at colour edges, noise).
+  std::optional<CanvasScore> truth_score;
 };
 
 /// A canvas as the loop sees it, in the target's pixel grid.
 struct SensedCanvas {
   cv::Mat lab;      ///< CV_32FC3, true-scale Lab
   cv::Mat painted;  ///< CV_8UC1, 255 where there is paint
+  /// The canvas as it really is, in the same grid and types, when the painter knows it (a
+  /// simulator); empty otherwise. Only scored, never planned from.
+  cv::Mat truth_lab;
+  cv::Mat truth_painted;
 };
 
 /// Executes one round's schedule on top of what is already on the canvas and senses the result.
