@@ -304,8 +304,39 @@ CanvasLocation locate_canvas(const cv::Mat& image, const CanvasLocateOptions& op
   return out;
 }
 
-cv::Mat rectify_canvas(const cv::Mat& image, const CanvasLocation& location,
-                       const CanvasMarkerLayout& layout, const RectifyCanvasOptions& options) {
+namespace {
+
+// sRGB encoding in tables: 8-bit level to linear light, and linear light (in 1/4096 steps) back.
+struct LinearLight {
+  static constexpr int kSteps = 4096;
+  std::array<double, 256> linear{};
+  std::array<uchar, kSteps + 1> encode{};
+  LinearLight() {
+    for (int v = 0; v < 256; ++v)
+      linear[static_cast<std::size_t>(v)] = srgb_to_linear(v / 255.0);
+    for (int i = 0; i <= kSteps; ++i) {
+      encode[static_cast<std::size_t>(i)] =
+          cv::saturate_cast<uchar>(255.0 * linear_to_srgb(static_cast<double>(i) / kSteps));
+    }
+  }
+  [[nodiscard]] uchar to_level(double t) const {
+    return encode[static_cast<std::size_t>(std::lround(std::clamp(t, 0.0, 1.0) * kSteps))];
+  }
+  static const LinearLight& get() {
+    static const LinearLight tables;
+    return tables;
+  }
+};
+
+cv::Vec3d linear_of(const cv::Vec3d& level) {
+  return {srgb_to_linear(level[0] / 255.0), srgb_to_linear(level[1] / 255.0),
+          srgb_to_linear(level[2] / 255.0)};
+}
+
+// The photo warped into the canvas frame, the colour model applied to it and to the marker levels.
+cv::Mat warp_to_canvas(const cv::Mat& image, const CanvasLocation& location,
+                       const CanvasMarkerLayout& layout, const RectifyCanvasOptions& options,
+                       std::array<MarkerLevels, 4>& levels) {
   layout.validate();
   if (image.empty() || image.type() != CV_8UC3) {
     throw std::invalid_argument("rectify_canvas: image must be 8-bit BGR");
@@ -323,7 +354,7 @@ cv::Mat rectify_canvas(const cv::Mat& image, const CanvasLocation& location,
   cv::Mat out;
   cv::warpPerspective(image, out, cv::Mat(to_px * location.image_to_canvas), size, cv::INTER_LINEAR,
                       cv::BORDER_REPLICATE);
-  std::array<MarkerLevels, 4> levels = location.levels;
+  levels = location.levels;
   if (options.colour_model) {
     out = apply_colour_model(out, *options.colour_model);
     for (auto& lv : levels) {
@@ -331,7 +362,11 @@ cv::Mat rectify_canvas(const cv::Mat& image, const CanvasLocation& location,
       lv.white = apply_colour_model(lv.white, *options.colour_model);
     }
   }
-  if (!options.photometric) return out;
+  return out;
+}
+
+// A location from locate_canvas has them; a hand-made one may not.
+void check_levels(const std::array<MarkerLevels, 4>& levels) {
   for (std::size_t c = 0; c < 4; ++c) {
     const auto& lv = levels[c];
     for (int k = 0; k < 3; ++k) {
@@ -342,15 +377,24 @@ cv::Mat rectify_canvas(const cv::Mat& image, const CanvasLocation& location,
       }
     }
   }
+}
 
-  // Bilinear in the rectangle of the four marker centres (which encloses the canvas).
+// Each marker's black and white back to 0 and 255, bilinear in the rectangle of the four marker
+// centres (which encloses the canvas), in linear light: a lamp's brightness and the ambient
+// light scale and offset linear values, so an offset-and-stretch of the encoded 8-bit values
+// would leave the mid-tones off.
+void correct_by_markers(cv::Mat& out, const std::array<MarkerLevels, 4>& levels,
+                        const CanvasMarkerLayout& layout, double s) {
+  const LinearLight& light = LinearLight::get();
+  std::array<cv::Vec3d, 4> black, white;
   std::array<cv::Point2d, 4> centre;
-  for (int c = 0; c < 4; ++c) {
+  for (std::size_t c = 0; c < 4; ++c) {
+    black[c] = linear_of(levels[c].black);
+    white[c] = linear_of(levels[c].white);
     const auto m = layout.marker_corners_mm(static_cast<CanvasCorner>(c));
-    centre[static_cast<std::size_t>(c)] = 0.5 * (m[0] + m[2]);
+    centre[c] = 0.5 * (m[0] + m[2]);
   }
   const double x0 = centre[0].x, x1 = centre[1].x, y0 = centre[0].y, y1 = centre[3].y;
-  const auto& L = levels;
   for (int i = 0; i < out.rows; ++i) {
     const double v = ((i + 0.5) / s - y0) / (y1 - y0);
     auto* row = out.ptr<cv::Vec3b>(i);
@@ -358,14 +402,85 @@ cv::Mat rectify_canvas(const cv::Mat& image, const CanvasLocation& location,
       const double u = ((j + 0.5) / s - x0) / (x1 - x0);
       const double w[4] = {(1 - u) * (1 - v), u * (1 - v), u * v, (1 - u) * v};
       for (int k = 0; k < 3; ++k) {
-        double black = 0.0, white = 0.0;
+        double b = 0.0, h = 0.0;
         for (std::size_t c = 0; c < 4; ++c) {
-          black += w[c] * L[c].black[k];
-          white += w[c] * L[c].white[k];
+          b += w[c] * black[c][k];
+          h += w[c] * white[c][k];
         }
-        row[j][k] = cv::saturate_cast<uchar>((row[j][k] - black) * 255.0 / (white - black));
+        row[j][k] = light.to_level((light.linear[row[j][k]] - b) / (h - b));
       }
     }
+  }
+}
+
+// Divided by the blank canvas in linear light, times the paper; the markers' whites now against
+// then give the change of exposure.
+void correct_by_flat_field(cv::Mat& out, const std::array<MarkerLevels, 4>& levels,
+                           const FlatField& flat) {
+  if (flat.linear.type() != CV_32FC3 || flat.linear.size() != out.size()) {
+    throw std::invalid_argument(
+        "RectifyCanvasOptions.flat_field: a flat field of the same canvas at the same px_per_mm "
+        "is needed (from flat_field_from_blank)");
+  }
+  const LinearLight& light = LinearLight::get();
+  cv::Vec3d gain;
+  for (int k = 0; k < 3; ++k) {
+    double now = 0.0, then = 0.0;
+    for (std::size_t c = 0; c < 4; ++c) {
+      now += linear_of(levels[c].white)[k];
+      then += linear_of(flat.levels[c].white)[k];
+    }
+    gain[k] = (then / now) * srgb_to_linear(flat.paper_bgr[k] / 255.0);
+  }
+  for (int i = 0; i < out.rows; ++i) {
+    auto* row = out.ptr<cv::Vec3b>(i);
+    const auto* blank = flat.linear.ptr<cv::Vec3f>(i);
+    for (int j = 0; j < out.cols; ++j) {
+      for (int k = 0; k < 3; ++k) {
+        const double b = std::max(static_cast<double>(blank[j][k]), 1e-4);
+        row[j][k] = light.to_level(light.linear[row[j][k]] / b * gain[k]);
+      }
+    }
+  }
+}
+
+}  // namespace
+
+FlatField flat_field_from_blank(const cv::Mat& photo, const CanvasLocation& location,
+                                const CanvasMarkerLayout& layout,
+                                const RectifyCanvasOptions& options, const cv::Vec3d& paper_bgr) {
+  for (int k = 0; k < 3; ++k) {
+    if (!(paper_bgr[k] > 0.0 && paper_bgr[k] <= 255.0)) {
+      throw std::invalid_argument("flat_field_from_blank: paper_bgr must be in (0, 255]");
+    }
+  }
+  FlatField flat;
+  const cv::Mat blank = warp_to_canvas(photo, location, layout, options, flat.levels);
+  check_levels(flat.levels);
+  const LinearLight& light = LinearLight::get();
+  flat.linear.create(blank.size(), CV_32FC3);
+  for (int i = 0; i < blank.rows; ++i) {
+    const auto* src = blank.ptr<cv::Vec3b>(i);
+    auto* dst = flat.linear.ptr<cv::Vec3f>(i);
+    for (int j = 0; j < blank.cols; ++j) {
+      for (int k = 0; k < 3; ++k)
+        dst[j][k] = static_cast<float>(light.linear[src[j][k]]);
+    }
+  }
+  flat.paper_bgr = paper_bgr;
+  return flat;
+}
+
+cv::Mat rectify_canvas(const cv::Mat& image, const CanvasLocation& location,
+                       const CanvasMarkerLayout& layout, const RectifyCanvasOptions& options) {
+  std::array<MarkerLevels, 4> levels;
+  cv::Mat out = warp_to_canvas(image, location, layout, options, levels);
+  if (!options.photometric) return out;
+  check_levels(levels);
+  if (options.flat_field) {
+    correct_by_flat_field(out, levels, *options.flat_field);
+  } else {
+    correct_by_markers(out, levels, layout, options.px_per_mm);
   }
   return out;
 }

@@ -1,5 +1,6 @@
 #include "easel/perception/color_space.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <opencv2/imgproc.hpp>
@@ -39,6 +40,16 @@ cv::Vec3b lab_to_srgb(const Lab& lab) {
   const cv::Mat px(1, 1, CV_32FC3, cv::Scalar(lab.L, lab.a, lab.b));
   const cv::Vec3b bgr = lab_to_bgr(px).at<cv::Vec3b>(0, 0);
   return {bgr[2], bgr[1], bgr[0]};
+}
+
+double srgb_to_linear(double v) {
+  v = std::clamp(v, 0.0, 1.0);
+  return v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4);
+}
+
+double linear_to_srgb(double v) {
+  v = std::clamp(v, 0.0, 1.0);
+  return v <= 0.0031308 ? 12.92 * v : 1.055 * std::pow(v, 1.0 / 2.4) - 0.055;
 }
 
 double delta_e76(const Lab& x, const Lab& y) {

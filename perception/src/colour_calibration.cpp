@@ -124,16 +124,11 @@ double linearise(double v, double gamma) {
   return v >= 0.0 ? std::pow(v, gamma) : -std::pow(-v, gamma);
 }
 
-double srgb_encode(double v) {
-  v = std::clamp(v, 0.0, 1.0);
-  return v <= 0.0031308 ? 12.92 * v : 1.055 * std::pow(v, 1.0 / 2.4) - 0.055;
-}
-
 cv::Vec3d correct_rgb01(const cv::Vec3d& rgb, const ColourModel& model) {
   const cv::Matx14d x(linearise(rgb[0], model.gamma), linearise(rgb[1], model.gamma),
                       linearise(rgb[2], model.gamma), 1.0);
   const cv::Matx13d y = x * model.matrix;
-  return {srgb_encode(y(0)), srgb_encode(y(1)), srgb_encode(y(2))};
+  return {linear_to_srgb(y(0)), linear_to_srgb(y(1)), linear_to_srgb(y(2))};
 }
 
 cv::Vec3b round_rgb(const cv::Vec3d& rgb255) {
@@ -177,7 +172,7 @@ cv::Mat apply_colour_model(const cv::Mat& bgr8, const ColourModel& model) {
   std::array<uchar, kSteps + 1> encode{};
   for (int i = 0; i <= kSteps; ++i) {
     encode[static_cast<std::size_t>(i)] =
-        cv::saturate_cast<uchar>(255.0 * srgb_encode(static_cast<double>(i) / kSteps));
+        cv::saturate_cast<uchar>(255.0 * linear_to_srgb(static_cast<double>(i) / kSteps));
   }
   const cv::Matx43d& M = model.matrix;
   cv::Mat out(bgr8.size(), CV_8UC3);

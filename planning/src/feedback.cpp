@@ -1,6 +1,9 @@
 #include "easel/planning/feedback.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
 #include <stdexcept>
 #include <string>
 
@@ -17,6 +20,14 @@ void validate(const FeedbackOptions& o) {
   if (!(o.min_feedback_radius_mm >= 0.0)) {
     throw std::invalid_argument("feedback: min_feedback_radius_mm must be >= 0");
   }
+  if (o.max_strokes < 0) throw std::invalid_argument("feedback: max_strokes must be >= 0");
+  if (!(o.max_round_share >= 0.0)) {
+    throw std::invalid_argument("feedback: max_round_share must be >= 0");
+  }
+  if (!(o.min_repair_gain_mm2 >= 0.0) || !(o.min_colour_gain_mm2 >= 0.0)) {
+    throw std::invalid_argument(
+        "feedback: min_repair_gain_mm2 and min_colour_gain_mm2 must be >= 0");
+  }
   validate(o.paint);
   if (!(o.logistics.dip_interval_mm > 0.0)) {
     throw std::invalid_argument("feedback: logistics.dip_interval_mm must be positive");
@@ -30,6 +41,39 @@ SensedCanvas ModelPainter::paint(const PaintSchedule& schedule, int /*round*/) {
   sensed.painted = canvas_.painted();
   return sensed;
 }
+
+int round0_strokes(const FeedbackOptions& o) {
+  if (o.max_strokes <= 0) return std::numeric_limits<int>::max();
+  return std::max(1, static_cast<int>(std::lround(o.max_strokes / (1.0 + o.max_round_share))));
+}
+
+namespace {
+
+// What a feedback round may paint of its plan (each of its strokes is worth its touch-down:
+// min_repair_gain_mm2): colours worth their wash and dip, and no more than the round's share
+// of the budget — the most useful first.
+std::vector<Stroke> worth_painting(std::vector<Stroke> strokes, const FeedbackOptions& o,
+                                   const CanvasMapping& mapping, int round0, int painted) {
+  if (o.min_colour_gain_mm2 > 0.0) {
+    const double px_area = mapping.mm_per_px * mapping.mm_per_px;
+    std::map<int, double> colour_gain;
+    for (const auto& s : strokes)
+      colour_gain[s.colour] += s.gain_px * px_area;
+    std::erase_if(strokes,
+                  [&](const Stroke& s) { return colour_gain[s.colour] < o.min_colour_gain_mm2; });
+  }
+  std::size_t cap = strokes.size();
+  if (o.max_round_share > 0.0) {
+    cap = std::min(cap, static_cast<std::size_t>(std::max(
+                            1.0, std::floor(o.max_round_share * static_cast<double>(round0)))));
+  }
+  if (o.max_strokes > 0) {
+    cap = std::min(cap, static_cast<std::size_t>(std::max(0, o.max_strokes - painted)));
+  }
+  return keep_best_strokes(std::move(strokes), cap);
+}
+
+}  // namespace
 
 std::vector<double> feedback_radii(const FeedbackOptions& o) {
   std::vector<double> radii =
@@ -53,6 +97,7 @@ PainterFeedbackResult paint_with_feedback(const cv::Mat& labels, const cv::Mat& 
   touch_up.radii_mm = feedback_radii(options);
   touch_up.max_spill_fraction = options.feedback_spill_fraction;
   touch_up.repair_damage_per_gain = options.repair_damage_per_gain;
+  touch_up.min_gain_mm2 = options.min_repair_gain_mm2;
   try {
     validate(touch_up, mapping);
   } catch (const std::invalid_argument& e) {
@@ -60,6 +105,7 @@ PainterFeedbackResult paint_with_feedback(const cv::Mat& labels, const cv::Mat& 
   }
   const cv::Mat target = target_lab(labels, mask, palette, options.paint.paper);
   PainterFeedbackResult result;
+  int painted = 0;  // strokes of the rounds so far
 
   for (int round = 0; round <= options.max_rounds; ++round) {
     PaintSchedule schedule;
@@ -77,7 +123,15 @@ PainterFeedbackResult paint_with_feedback(const cv::Mat& labels, const cv::Mat& 
       }
       auto strokes = plan_strokes(labels, mask, palette, orientation, mapping,
                                   round == 0 ? options.planner : touch_up, todo);
-      // What is still wrong is narrower than every brush can repaint without spoiling more.
+      if (round == 0) {
+        strokes = keep_best_strokes(std::move(strokes),
+                                    static_cast<std::size_t>(round0_strokes(options)));
+      } else {
+        strokes = worth_painting(std::move(strokes), options, mapping,
+                                 result.rounds.front().strokes, painted);
+      }
+      // What is still wrong is narrower than every brush can repaint without spoiling more, or
+      // not worth a stroke, or the budget is spent.
       if (round > 0 && strokes.empty()) break;
       for (auto& s : strokes)
         s.round = round;
@@ -92,6 +146,7 @@ PainterFeedbackResult paint_with_feedback(const cv::Mat& labels, const cv::Mat& 
     FeedbackRound r;
     r.round = round;
     r.strokes = static_cast<int>(schedule.strokes.size());
+    painted += r.strokes;
     r.dips = schedule.dips;
     r.washes = schedule.washes;
     r.travel_mm = schedule.travel_mm;

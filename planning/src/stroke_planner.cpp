@@ -128,9 +128,18 @@ class Coverage {
       if (u != 0 && labels_.at<unsigned char>(y, x) == colour) {
         u = 0;
         ++n;
+        marked_.emplace_back(x, y);
       }
     }
     return n;
+  }
+
+  // The pixels marked since the last call are kept (a stroke worth painting) or given back.
+  void commit() { marked_.clear(); }
+  void undo() {
+    for (const auto& p : marked_)
+      undrawn_.at<unsigned char>(p) = 255;
+    marked_.clear();
   }
 
   [[nodiscard]] bool undrawn(int x, int y) const { return undrawn_.at<unsigned char>(y, x) != 0; }
@@ -144,6 +153,7 @@ class Coverage {
   std::vector<int> rank_;
   bool repair_ = false;
   std::vector<cv::Point> offsets_;
+  std::vector<cv::Point> marked_;
 };
 
 bool inside(cv::Point2d p, cv::Size s) {
@@ -258,6 +268,7 @@ void validate(const StrokePlannerOptions& o, const CanvasMapping& mapping) {
   if (!(o.repair_damage_per_gain >= 0.0 && o.repair_damage_per_gain < 1.0)) {
     throw std::invalid_argument("planner: repair_damage_per_gain must be in [0, 1)");
   }
+  if (!(o.min_gain_mm2 >= 0.0)) throw std::invalid_argument("planner: min_gain_mm2 must be >= 0");
   if (!(o.outline_radius_mm >= 0.0) || 2 * o.outline_radius_mm > canvas_min) {
     throw std::invalid_argument("planner: outline_radius_mm must be >= 0 and fit on the canvas");
   }
@@ -289,12 +300,14 @@ std::vector<Stroke> plan_strokes(const cv::Mat& labels, const cv::Mat& mask, con
   Coverage cov(labels, inside_mask, target, rank, !todo.empty());
   std::vector<Stroke> strokes;
   const double max_length = mapping.to_px(options.max_stroke_length_mm);
+  const double min_gain_px = options.min_gain_mm2 / (mapping.mm_per_px * mapping.mm_per_px);
 
   if (options.outline && whole_mask) {
     const double r = mapping.to_px(options.outline_radius_mm > 0.0 ? options.outline_radius_mm
                                                                    : options.radii_mm.back());
     plan_outlines(labels, target, r, options.step_factor * r, options.k_region * r * r, max_length,
                   cov, strokes);
+    cov.commit();
   }
 
   for (std::size_t ri = 0; ri < options.radii_mm.size(); ++ri) {
@@ -327,6 +340,11 @@ std::vector<Stroke> plan_strokes(const cv::Mat& labels, const cv::Mat& mask, con
                cov, labels.size(), s.gain_px, &first);
         extend(backward, start, -first, colour, step, threshold, spill, length, max_length,
                orientation, cov, labels.size(), s.gain_px, nullptr);
+        if (s.gain_px < min_gain_px) {  // not worth a touch-down: its pixels stay to be painted
+          cov.undo();
+          continue;
+        }
+        cov.commit();
         s.points.assign(backward.rbegin(), backward.rend());
         s.points.push_back(start);
         s.points.insert(s.points.end(), forward.begin(), forward.end());
@@ -335,6 +353,23 @@ std::vector<Stroke> plan_strokes(const cv::Mat& labels, const cv::Mat& mask, con
     }
   }
   return strokes;
+}
+
+std::vector<Stroke> keep_best_strokes(std::vector<Stroke> strokes, std::size_t n) {
+  if (strokes.size() <= n) return strokes;
+  std::vector<std::size_t> order(strokes.size());
+  for (std::size_t i = 0; i < order.size(); ++i)
+    order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return strokes[a].gain_px > strokes[b].gain_px;
+  });
+  order.resize(n);
+  std::sort(order.begin(), order.end());
+  std::vector<Stroke> kept;
+  kept.reserve(n);
+  for (const std::size_t i : order)
+    kept.push_back(std::move(strokes[i]));
+  return kept;
 }
 
 }  // namespace easel::planning

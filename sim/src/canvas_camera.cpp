@@ -112,7 +112,8 @@ TrueCanvasPose true_canvas_pose(const Scene& scene, const Camera& camera) {
 CanvasCamera::CanvasCamera(const Scene& scene, CanvasCameraOptions camera,
                            perception::CanvasMarkerLayout markers)
     : layout_(canvas_marker_layout(scene, markers)),
-      camera_(canvas_camera(scene, camera, layout_)) {
+      camera_(canvas_camera(scene, camera, layout_)),
+      use_flat_field_(camera.flat_field) {
   const StudioMeshes props = add_studio_props(renderer_, scene);
   const cv::Mat blank(2, 2, CV_8UC3, cv::Scalar::all(255));
   dressing_ = dress_canvas(renderer_, scene, layout_, blank, props.last_id + 1);
@@ -125,13 +126,24 @@ RenderResult CanvasCamera::photograph(const cv::Mat& canvas_bgr) {
 
 CanvasCamera::View CanvasCamera::sense(const cv::Mat& canvas_bgr, double px_per_mm,
                                        const perception::RectifyCanvasOptions& rectify) {
-  View v;
-  v.photo = photograph(canvas_bgr);
   perception::CanvasLocateOptions locate;
   locate.layout = layout_;
-  v.location = perception::locate_canvas(v.photo.bgr, locate, camera_model(camera_));
   perception::RectifyCanvasOptions r = rectify;
   r.px_per_mm = px_per_mm;
+  if (use_flat_field_ && r.photometric && !r.flat_field) {
+    if (!flat_ || flat_px_per_mm_ != px_per_mm) {
+      // The studio's blank (paper white) canvas, as a studio photographs it before painting.
+      const cv::Mat blank(canvas_bgr.size(), CV_8UC3, cv::Scalar::all(255));
+      const RenderResult photo = photograph(blank);
+      const auto where = perception::locate_canvas(photo.bgr, locate, camera_model(camera_));
+      flat_ = perception::flat_field_from_blank(photo.bgr, where, layout_, r);
+      flat_px_per_mm_ = px_per_mm;
+    }
+    r.flat_field = flat_;
+  }
+  View v;
+  v.photo = photograph(canvas_bgr);
+  v.location = perception::locate_canvas(v.photo.bgr, locate, camera_model(camera_));
   v.rectified = perception::rectify_canvas(v.photo.bgr, v.location, layout_, r);
   return v;
 }

@@ -37,6 +37,7 @@ struct PaintEvalArgs {
   int limit = 0;
   int colours = 8;
   int rounds = 3;
+  int budget = 800;  // strokes of the budgeted run, feedback included
   double mm_per_px = 1.0;
   int median = 5;
   double max_spill = 0.25;
@@ -94,13 +95,35 @@ nlohmann::json score_json(const planning::CanvasScore& s) {
           {"uncovered_px", s.uncovered_px},       {"wrong_px", s.wrong_px}};
 }
 
-// The `budget` most useful strokes of a plan (largest planned gain), re-ordered for painting.
-std::vector<planning::Stroke> best_strokes(std::vector<planning::Stroke> plan, int budget) {
-  if (static_cast<int>(plan.size()) <= budget) return plan;
-  std::stable_sort(plan.begin(), plan.end(),
-                   [](const auto& a, const auto& b) { return a.gain_px > b.gain_px; });
-  plan.resize(static_cast<std::size_t>(budget));
-  return plan;
+nlohmann::json round_json(const planning::FeedbackRound& r) {
+  return {{"round", r.round},   {"strokes", r.strokes},     {"dips", r.dips},
+          {"washes", r.washes}, {"travel_mm", r.travel_mm}, {"score", score_json(r.score)}};
+}
+
+// The whole painting, feedback included, within `budget` strokes (FeedbackOptions::max_strokes).
+nlohmann::json budgeted_run(const Reduced& target, const cv::Mat& mask,
+                            const perception::OrientationField& field,
+                            const planning::CanvasMapping& mapping, planning::FeedbackOptions fo,
+                            int budget) {
+  fo.max_strokes = budget;
+  const auto fb =
+      planning::paint_with_feedback(target.labels, mask, target.palette, field, mapping, fo);
+  nlohmann::json rounds = nlohmann::json::array();
+  int strokes = 0;
+  double largest_share = 0.0;
+  for (const auto& r : fb.rounds) {
+    rounds.push_back(round_json(r));
+    strokes += r.strokes;
+    if (r.round > 0 && fb.rounds[0].strokes > 0) {
+      largest_share =
+          std::max(largest_share, static_cast<double>(r.strokes) / fb.rounds[0].strokes);
+    }
+  }
+  return {{"budget", budget},
+          {"strokes", strokes},
+          {"largest_round_share", largest_share},
+          {"rounds", rounds},
+          {"score", score_json(fb.rounds.back().score)}};
 }
 
 nlohmann::json evaluate_one(const fs::path& image_path, const fs::path& mask_path,
@@ -175,8 +198,9 @@ nlohmann::json evaluate_one(const fs::path& image_path, const fs::path& mask_pat
   for (const int n : kBudgets) {
     planning::Canvas ours(mask.size(), mapping.mm_per_px, fo.paint);
     const auto sched = planning::schedule_paint(
-        planning::order_strokes(best_strokes(plan, n), target.palette, fo.ordering), mapping,
-        fo.logistics);
+        planning::order_strokes(planning::keep_best_strokes(plan, static_cast<std::size_t>(n)),
+                                target.palette, fo.ordering),
+        mapping, fo.logistics);
     planning::execute(sched, target.palette, ours);
     planning::Canvas theirs(mask.size(), mapping.mm_per_px, fo.paint);
     std::vector<planning::Stroke> first(
@@ -200,15 +224,10 @@ nlohmann::json evaluate_one(const fs::path& image_path, const fs::path& mask_pat
   const auto fb = planning::paint_with_feedback(target.labels, mask, target.palette, field, mapping,
                                                 fo, &ordered);
   nlohmann::json rounds = nlohmann::json::array();
-  for (const auto& r : fb.rounds) {
-    rounds.push_back({{"round", r.round},
-                      {"strokes", r.strokes},
-                      {"dips", r.dips},
-                      {"washes", r.washes},
-                      {"travel_mm", r.travel_mm},
-                      {"score", score_json(r.score)}});
-  }
+  for (const auto& r : fb.rounds)
+    rounds.push_back(round_json(r));
   out["feedback"] = {{"rounds", rounds}, {"ms", ms_since(t0)}};
+  out["budgeted"] = budgeted_run(target, mask, field, mapping, fo, args.budget);
   if (!args.dump.empty()) {
     const fs::path d = fs::path(args.dump) / image_path.stem();
     fs::create_directories(d);
@@ -229,6 +248,52 @@ double mean_of(const nlohmann::json& results,
   for (const auto& r : results)
     s += f(r);
   return results.empty() ? 0.0 : s / static_cast<double>(results.size());
+}
+
+void print_budgeted(const nlohmann::json& results, std::ostream& os) {
+  if (results.empty()) return;
+  const auto budget = results[0]["budgeted"]["budget"].get<int>();
+  os << "\n### Budget of " << budget << " strokes, feedback included (mean)\n\n"
+     << "| round | strokes | ΔE76 | covered % |\n|---|---|---|---|\n";
+  std::size_t most_rounds = 0;
+  for (const auto& r : results)
+    most_rounds = std::max(most_rounds, r["budgeted"]["rounds"].size());
+  for (std::size_t k = 0; k < most_rounds; ++k) {
+    const auto at = [&](const nlohmann::json& r) -> const nlohmann::json& {
+      const auto& rr = r["budgeted"]["rounds"];
+      return rr[std::min(k, rr.size() - 1)];
+    };
+    os << "| " << k << " | "
+       << mean_of(results,
+                  [&](const auto& r) {
+                    return k < r["budgeted"]["rounds"].size()
+                               ? at(r)["strokes"].template get<double>()
+                               : 0.0;
+                  })
+       << " | "
+       << mean_of(results,
+                  [&](const auto& r) {
+                    return at(r)["score"]["mean_delta_e76"].template get<double>();
+                  })
+       << " | "
+       << mean_of(results,
+                  [&](const auto& r) {
+                    return at(r)["score"]["covered_percent"].template get<double>();
+                  })
+       << " |\n";
+  }
+  int within = 0, most_strokes = 0;
+  double worst = 0.0, largest_share = 0.0;
+  for (const auto& r : results) {
+    const double de = r["budgeted"]["score"]["mean_delta_e76"].get<double>();
+    within += de <= 3.0;
+    worst = std::max(worst, de);
+    most_strokes = std::max(most_strokes, r["budgeted"]["strokes"].get<int>());
+    largest_share = std::max(largest_share, r["budgeted"]["largest_round_share"].get<double>());
+  }
+  os << "\nΔE76 ≤ 3.0 on " << within << "/" << results.size() << " images (worst " << worst
+     << "); most strokes on an image " << most_strokes << "; largest feedback round "
+     << largest_share << " × round 0\n";
 }
 
 void print_summary(const nlohmann::json& results, int rounds, std::ostream& os) {
@@ -313,6 +378,7 @@ void print_summary(const nlohmann::json& results, int rounds, std::ostream& os) 
                   })
        << " | " << max_de << " | " << min_cov << " |\n";
   }
+  print_budgeted(results, os);
   int halving = 0;
   for (const auto& r : results) {
     const auto& rr = r["feedback"]["rounds"];
@@ -408,6 +474,9 @@ void register_eval_paint(CLI::App& eval, int& exit_code) {
   cmd->add_option("--json", args->json, "Write the per-image results here");
   cmd->add_option("--dump", args->dump,
                   "Write target, canvases and residual images per image here");
+  cmd->add_option("--budget", args->budget,
+                  "Strokes of the budgeted run, feedback rounds included (default 800)")
+      ->check(CLI::Range(1, 1000000));
   cmd->add_option("--limit", args->limit, "Evaluate only the first N images (0 = all)")
       ->check(non_negative_number());
   cmd->add_option("--colours", args->colours, "Colours of the stand-in reduction")

@@ -53,6 +53,11 @@ class PaintStage final : public Stage {
     r.read<double>(
         "repair_damage_per_gain", repair_damage_per_gain_,
         [](const double& v) { return v >= 0.0 && v < 1.0; }, "in [0, 1)");
+    const auto non_negative = [](const double& v) { return v >= 0.0; };
+    r.read<double>("max_round_share", feedback_.max_round_share, non_negative,
+                   ">= 0 (0 = no limit)");
+    r.read<double>("min_repair_gain_mm2", feedback_.min_repair_gain_mm2, non_negative, ">= 0");
+    r.read<double>("min_colour_gain_mm2", feedback_.min_colour_gain_mm2, non_negative, ">= 0");
     r.read<int>(
         "snapshot_every_strokes", snapshot_every_strokes_, [](const int& v) { return v >= 1; },
         ">= 1");
@@ -90,7 +95,8 @@ class PaintStage final : public Stage {
     }
     const auto settings = detail::PlanSettings::from_json(strokes_json["summary"]["planner"]);
 
-    planning::FeedbackOptions fo;
+    planning::FeedbackOptions fo = feedback_;
+    fo.max_strokes = settings.stroke_budget;
     fo.max_rounds = rounds_;
     fo.delta_e_threshold = delta_e_threshold_;
     fo.planner = settings.planner;
@@ -260,6 +266,7 @@ class PaintStage final : public Stage {
   }
 
   int rounds_ = 3;
+  planning::FeedbackOptions feedback_;  // the stroke economy of the rounds
   double delta_e_threshold_ = 5.0;
   planning::PaintModelOptions paint_;
   std::vector<double> feedback_radii_mm_;

@@ -18,6 +18,7 @@ void PlanSettings::finish() {
     throw std::invalid_argument("dip_interval_mm must exceed the largest brush diameter");
   }
   if (!(window_radius_px >= 0.0)) throw std::invalid_argument("window_radius_px must be >= 0");
+  if (stroke_budget < 0) throw std::invalid_argument("stroke_budget must be >= 0 (0 = no limit)");
 }
 
 planning::StrokePlannerOptions PlanSettings::planner_for(const planning::CanvasMapping&) const {
@@ -50,6 +51,7 @@ nlohmann::json PlanSettings::to_json(const planning::CanvasMapping& m) const {
           {"step_factor", p.step_factor},
           {"start_spacing_factor", p.start_spacing_factor},
           {"max_spill_fraction", p.max_spill_fraction},
+          {"min_stroke_gain_mm2", p.min_gain_mm2},
           {"max_stroke_length_mm", p.max_stroke_length_mm},
           {"outline", p.outline},
           {"outline_radius_mm", p.outline_radius_mm},
@@ -57,6 +59,7 @@ nlohmann::json PlanSettings::to_json(const planning::CanvasMapping& m) const {
           {"dip_interval_mm", logistics.dip_interval_mm},
           {"wash_between_colours", logistics.wash_between_colours},
           {"window_radius_px", orientation(m).window_radius_px},
+          {"stroke_budget", stroke_budget},
           {"tool",
            {{"travel_height_mm", tool.travel_height_mm},
             {"hop_height_mm", tool.hop_height_mm},
@@ -75,6 +78,7 @@ PlanSettings PlanSettings::from_json(const nlohmann::json& j) {
     s.planner.step_factor = j.at("step_factor").get<double>();
     s.planner.start_spacing_factor = j.at("start_spacing_factor").get<double>();
     s.planner.max_spill_fraction = j.at("max_spill_fraction").get<double>();
+    s.planner.min_gain_mm2 = j.value("min_stroke_gain_mm2", 0.0);  // none before it existed
     s.planner.max_stroke_length_mm = j.at("max_stroke_length_mm").get<double>();
     s.planner.outline = j.at("outline").get<bool>();
     s.planner.outline_radius_mm = j.at("outline_radius_mm").get<double>();
@@ -83,6 +87,7 @@ PlanSettings PlanSettings::from_json(const nlohmann::json& j) {
     s.logistics.dip_interval_mm = j.at("dip_interval_mm").get<double>();
     s.logistics.wash_between_colours = j.at("wash_between_colours").get<bool>();
     s.window_radius_px = j.at("window_radius_px").get<double>();
+    s.stroke_budget = j.value("stroke_budget", 0);  // plans written before budgets had none
     // Plans written before the tool path was recorded used the defaults.
     if (j.contains("tool")) {
       const auto& t = j.at("tool");

@@ -27,6 +27,9 @@ struct PlanSettings {
   planning::PaintLogisticsOptions logistics;
   double window_radius_px = 0.0;  ///< 0 = twice the largest brush radius
   planning::ToolPathOptions tool;
+  /// Strokes of the whole painting, feedback rounds included (0 = no limit): the plan keeps its
+  /// planning::round0_strokes() most useful ones, the paint stage's rounds share the rest.
+  int stroke_budget = 0;
 
   /// Checks everything that does not need the image; throws std::invalid_argument naming the field.
   void finish();

@@ -6,6 +6,7 @@
 
 #include "easel/pipeline/errors.hpp"
 #include "easel/pipeline/params.hpp"
+#include "easel/planning/feedback.hpp"
 #include "easel/planning/logistics.hpp"
 #include "easel/planning/ordering.hpp"
 #include "easel/planning/stroke_planner.hpp"
@@ -35,6 +36,7 @@ class PlanStage final : public Stage {
     r.read<double>("step_factor", s.planner.step_factor);
     r.read<double>("start_spacing_factor", s.planner.start_spacing_factor);
     r.read<double>("max_spill_fraction", s.planner.max_spill_fraction);
+    r.read<double>("min_stroke_gain_mm2", s.planner.min_gain_mm2);
     r.read<bool>("outline", s.planner.outline);
     r.read<double>("outline_radius_mm", s.planner.outline_radius_mm);
     r.read<std::string>("colour_order", s.colour_order);
@@ -43,6 +45,7 @@ class PlanStage final : public Stage {
     r.read<double>(
         "window_radius_px", s.window_radius_px, [](const double& v) { return v >= 0.0; },
         ">= 0 (0 = twice the largest brush radius)");
+    r.read<int>("stroke_budget", s.stroke_budget);
     r.read<double>("travel_height_mm", s.tool.travel_height_mm);
     r.read<double>("hop_height_mm", s.tool.hop_height_mm);
     r.read<double>("approach_height_mm", s.tool.approach_height_mm);
@@ -69,8 +72,12 @@ class PlanStage final : public Stage {
                                                        s.canvas_height_mm, s.margin_mm);
     const auto t0 = std::chrono::steady_clock::now();
     const perception::WindowedOrientationField field(target.mask, s.orientation(mapping));
-    auto strokes = planning::plan_strokes(target.labels, target.mask, target.palette, field,
-                                          mapping, s.planner_for(mapping));
+    planning::FeedbackOptions budget;
+    budget.max_strokes = s.stroke_budget;
+    auto strokes = planning::keep_best_strokes(
+        planning::plan_strokes(target.labels, target.mask, target.palette, field, mapping,
+                               s.planner_for(mapping)),
+        static_cast<std::size_t>(planning::round0_strokes(budget)));
     const double plan_ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     ctx.progress(0.5, std::to_string(strokes.size()) + " strokes planned");

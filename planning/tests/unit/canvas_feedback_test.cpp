@@ -63,6 +63,11 @@ TEST(Feedback, EachRoundAtLeastHalvesTheUncoveredAreaAndEndsNearTheTarget) {
   o.logistics.dip_interval_mm = 80.0;
   o.paint.capacity_mm = 100.0;  // the open-loop plan runs the brush half dry: gaps to find
   o.feedback_radii_mm = {3.0, 1.5, 0.5};
+  // Every stroke that helps, however small (the economy rules are tested below).
+  o.planner.min_gain_mm2 = 0.0;
+  o.max_round_share = 0.0;
+  o.min_colour_gain_mm2 = 0.0;
+  o.min_repair_gain_mm2 = 0.0;
   const auto r = paint_with_feedback(t.labels, t.mask, t.palette, field,
                                      testing::unit_mapping(t.mask.size()), o);
   ASSERT_GE(r.rounds.size(), 2U);
@@ -74,6 +79,59 @@ TEST(Feedback, EachRoundAtLeastHalvesTheUncoveredAreaAndEndsNearTheTarget) {
   EXPECT_GE(r.rounds.back().score.covered_percent, 99.0);
   EXPECT_LE(r.rounds.back().score.mean_delta_e76, 3.0);
   EXPECT_LT(r.rounds.back().score.mean_delta_e76, r.rounds[0].score.mean_delta_e76);
+}
+
+// The same half-dry painting with the default stroke economy, and with a budget.
+TEST(Feedback, TheStrokeEconomyPaintsAsWellWithFewerStrokesAndKeepsTheBudget) {
+  const auto t = testing::three_band_ellipse({200, 150});
+  const perception::WindowedOrientationField field(t.mask);
+  const auto mapping = testing::unit_mapping(t.mask.size());
+  FeedbackOptions o;
+  o.planner.radii_mm = {6.0, 3.0, 1.5};
+  o.planner.max_stroke_length_mm = 60.0;
+  o.logistics.dip_interval_mm = 80.0;
+  o.paint.capacity_mm = 100.0;
+  o.feedback_radii_mm = {3.0, 1.5, 0.5};
+  FeedbackOptions every = o;
+  every.planner.min_gain_mm2 = 0.0;
+  every.max_round_share = 0.0;
+  every.min_colour_gain_mm2 = 0.0;
+  every.min_repair_gain_mm2 = 0.0;
+  const auto all = paint_with_feedback(t.labels, t.mask, t.palette, field, mapping, every);
+  const auto lean = paint_with_feedback(t.labels, t.mask, t.palette, field, mapping, o);
+  const auto total = [](const auto& result) {
+    int n = 0;
+    for (const auto& r : result.rounds)
+      n += r.strokes;
+    return n;
+  };
+  EXPECT_LT(total(lean), total(all));
+  EXPECT_LE(lean.rounds.back().score.mean_delta_e76, all.rounds.back().score.mean_delta_e76 + 1.0);
+  EXPECT_GE(lean.rounds.back().score.covered_percent, 99.0);
+  for (std::size_t k = 1; k < lean.rounds.size(); ++k)
+    EXPECT_LE(2 * lean.rounds[k].strokes, lean.rounds[0].strokes) << "round " << k;
+
+  o.max_strokes = total(lean) / 2;
+  const auto budgeted = paint_with_feedback(t.labels, t.mask, t.palette, field, mapping, o);
+  EXPECT_LE(total(budgeted), o.max_strokes);
+  EXPECT_EQ(budgeted.rounds[0].strokes, round0_strokes(o)) << "round 0 keeps two thirds";
+  EXPECT_GT(budgeted.rounds.size(), 1U) << "and the feedback rounds share the rest";
+  EXPECT_LT(budgeted.rounds.back().score.mean_delta_e76, budgeted.rounds[0].score.mean_delta_e76);
+}
+
+TEST(StrokePlanner, KeepBestStrokesKeepsTheLargestGainsInPlannedOrder) {
+  std::vector<Stroke> plan(5);
+  const int gains[] = {4, 9, 1, 9, 6};
+  for (int i = 0; i < 5; ++i) {
+    plan[static_cast<std::size_t>(i)].gain_px = gains[i];
+    plan[static_cast<std::size_t>(i)].colour = i;
+  }
+  const auto kept = keep_best_strokes(plan, 3);
+  ASSERT_EQ(kept.size(), 3U);
+  EXPECT_EQ(kept[0].colour, 1);
+  EXPECT_EQ(kept[1].colour, 3);
+  EXPECT_EQ(kept[2].colour, 4);
+  EXPECT_EQ(keep_best_strokes(plan, 9).size(), 5U);
 }
 
 TEST(Feedback, RejectsBadOptions) {

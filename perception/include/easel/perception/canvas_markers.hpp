@@ -118,6 +118,17 @@ class CanvasNotFound : public std::runtime_error {
 [[nodiscard]] CanvasLocation locate_canvas(const cv::Mat& image, const CanvasLocateOptions& options,
                                            const std::optional<CameraModel>& camera = std::nullopt);
 
+/// How the light falls across the canvas: a photo of the blank canvas, rectified without
+/// photometric correction, in linear light. A lamp's fall-off and the lens's vignetting are not
+/// bilinear between the four markers (the simulated studio's headlight left the paints in the
+/// canvas's middle 6 % too bright in linear light, 1.6 ΔE76); dividing by the blank canvas removes
+/// them, as a flat field does for any camera. Make one with flat_field_from_blank().
+struct FlatField {
+  cv::Mat linear;                            ///< CV_32FC3 (BGR), the blank canvas, canvas frame
+  std::array<MarkerLevels, 4> levels;        ///< the marker levels of that photo (for exposure)
+  cv::Vec3d paper_bgr{255.0, 255.0, 255.0};  ///< what the blank canvas really is
+};
+
 struct RectifyCanvasOptions {
   double px_per_mm = 2.0;  ///< output resolution; pixel (i, j) is centred at ((j+½)/s, (i+½)/s) mm
   /// Map each marker's measured black/white back to 0/255 per channel (see the header comment).
@@ -128,7 +139,18 @@ struct RectifyCanvasOptions {
   /// then only removes what changed since the chart was photographed (shading, a dimmer lamp).
   /// None: the camera's own colours, as before.
   std::optional<ColourModel> colour_model = std::nullopt;
+  /// With `photometric`: divide by this blank canvas (same px_per_mm and layout) instead of
+  /// interpolating the marker levels, the markers only scaling for a change of exposure since.
+  std::optional<FlatField> flat_field = std::nullopt;
 };
+
+/// The blank canvas of `photo` (same light as the photos it will correct) as a flat field at
+/// `options.px_per_mm` (its colour model applied; `photometric` and `flat_field` are not used).
+/// `paper_bgr` is the blank canvas's true colour. Throws std::invalid_argument for a bad image.
+[[nodiscard]] FlatField flat_field_from_blank(const cv::Mat& photo, const CanvasLocation& location,
+                                              const CanvasMarkerLayout& layout,
+                                              const RectifyCanvasOptions& options = {},
+                                              const cv::Vec3d& paper_bgr = {255.0, 255.0, 255.0});
 
 /// The canvas in its own frame, width_mm × height_mm at px_per_mm, 8-bit BGR (bilinear).
 [[nodiscard]] cv::Mat rectify_canvas(const cv::Mat& image, const CanvasLocation& location,

@@ -26,6 +26,11 @@ struct Lab {
 [[nodiscard]] Lab srgb_to_lab(const cv::Vec3b& rgb);
 [[nodiscard]] cv::Vec3b lab_to_srgb(const Lab& lab);
 
+/// The sRGB transfer function, one channel in [0, 1]: encoded value to linear light, and back
+/// (the input clamped to [0, 1]). Light adds and scales in linear values, not in encoded ones.
+[[nodiscard]] double srgb_to_linear(double encoded);
+[[nodiscard]] double linear_to_srgb(double linear);
+
 /// CIE76 colour difference: Euclidean distance in Lab.
 [[nodiscard]] double delta_e76(const Lab& x, const Lab& y);
 

@@ -34,6 +34,21 @@ struct FeedbackOptions {
   /// The painter's smallest footprint (mm; 0 = no limit). Feedback radii below it are dropped (a
   /// brush cannot paint them); when none is left, this radius alone is used.
   double min_feedback_radius_mm = 0.0;
+  /// Strokes of all rounds together, round 0 included (0 = no limit). A round 0 plan larger than
+  /// the budget is cut to its most useful strokes (largest gain) with round0_strokes(); the
+  /// feedback rounds share what is left, most useful first.
+  int max_strokes = 0;
+  /// A feedback round paints at most this share of round 0's strokes (0 = no limit), its most
+  /// useful ones: the rest waits for the next round, planned from what is sensed then.
+  double max_round_share = 0.5;
+  /// A repair stroke must repaint at least this much (mm²) of wrong pixels of its colour. One
+  /// that repaints less is not worth a touch-down: on an arm it costs as much time as a long one,
+  /// and what it would fix is mostly the edge between two colours, which a brush cannot place
+  /// more finely. 0 = every stroke.
+  double min_repair_gain_mm2 = 1.0;
+  /// In a feedback round, a colour whose repair strokes together repaint less than this (mm²)
+  /// is left out of the round: its wash and dip would cost more than it gains. 0 = none left out.
+  double min_colour_gain_mm2 = 20.0;
   OrderingOptions ordering;
   PaintLogisticsOptions logistics;
   PaintModelOptions paint;
@@ -89,6 +104,10 @@ class ModelPainter final : public Painter {
   Canvas canvas_;
   const Palette& palette_;
 };
+
+/// How many strokes round 0 may paint under `max_strokes` (with `max_round_share` reserved for
+/// one feedback round): max_strokes / (1 + max_round_share); no limit (INT_MAX) without a budget.
+[[nodiscard]] int round0_strokes(const FeedbackOptions& options);
 
 /// The radii the feedback rounds use: feedback_radii_mm (or planner.radii_mm) without those
 /// below min_feedback_radius_mm (or that radius alone when none is left).

@@ -37,6 +37,12 @@ struct StrokePlannerOptions {
   /// side again: with a ratio below 1 every repair leaves fewer wrong pixels than it found. In
   /// [0, 1).
   double repair_damage_per_gain = 0.5;
+  /// A fill stroke must paint at least this much (mm²) of its colour's pixels first, or it is not
+  /// planned and its pixels stay for other strokes: on an arm a dab costs a touch-down like a
+  /// long stroke, and a dab on a speck smaller than the brush spoils more than it paints (on the
+  /// sample, 500 of round 0's 787 strokes were such dabs; without them round 0 was as good).
+  /// 0 = every stroke above th_region.
+  double min_gain_mm2 = 3.0;
   /// The order colours are painted in; must match the OrderingOptions used afterwards.
   ColourOrder colour_order = ColourOrder::light_to_dark;
   bool outline = true;             ///< outline strokes along the object boundary
@@ -58,5 +64,10 @@ void validate(const StrokePlannerOptions& options, const CanvasMapping& mapping)
                                                const CanvasMapping& mapping,
                                                const StrokePlannerOptions& options = {},
                                                const cv::Mat& todo = {});
+
+/// The `n` strokes of largest planned gain (Stroke::gain_px; ties keep the planned order), in
+/// the order they were planned: a plan cut to a stroke budget. All of them when there are no more
+/// than `n`.
+[[nodiscard]] std::vector<Stroke> keep_best_strokes(std::vector<Stroke> strokes, std::size_t n);
 
 }  // namespace easel::planning

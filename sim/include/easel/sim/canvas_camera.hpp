@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <memory>
 #include <opencv2/core.hpp>
+#include <optional>
 
 #include "easel/perception/canvas_markers.hpp"
 #include "easel/sim/renderer.hpp"
@@ -55,6 +56,10 @@ struct CanvasCameraOptions {
   double tilt_deg = 0.0;
   /// Share of the image the canvas with its markers spans (the focal length is chosen for it).
   double fill = 0.9;
+  /// Photograph the blank canvas once, before the first sense(), and correct every photo by it
+  /// (perception::FlatField): the headlight's fall-off across the canvas is not bilinear between
+  /// the markers. false = the marker levels alone.
+  bool flat_field = true;
 };
 
 /// A pinhole camera looking at the canvas centre from outside the canvas (its image upright:
@@ -102,7 +107,10 @@ class CanvasCamera {
   [[nodiscard]] RenderResult photograph(const cv::Mat& canvas_bgr);
 
   [[nodiscard]] const Camera& camera() const { return camera_; }
-  void set_camera(const Camera& camera) { camera_ = camera; }
+  void set_camera(const Camera& camera) {
+    camera_ = camera;
+    flat_.reset();  // another view, another fall-off
+  }
   [[nodiscard]] const perception::CanvasMarkerLayout& layout() const { return layout_; }
   [[nodiscard]] Renderer& renderer() { return renderer_; }
 
@@ -111,6 +119,9 @@ class CanvasCamera {
   perception::CanvasMarkerLayout layout_;
   Camera camera_;
   CanvasDressing dressing_;
+  bool use_flat_field_ = true;
+  std::optional<perception::FlatField> flat_;  // of the blank canvas, at flat_px_per_mm_
+  double flat_px_per_mm_ = 0.0;
 };
 
 }  // namespace easel::sim
