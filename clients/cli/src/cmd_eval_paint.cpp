@@ -38,6 +38,7 @@ struct PaintEvalArgs {
   int colours = 8;
   int rounds = 3;
   int budget = 800;  // strokes of the budgeted run, feedback included
+  double round_share = planning::FeedbackOptions{}.max_round_share;
   double mm_per_px = 1.0;
   int median = 5;
   double max_spill = 0.25;
@@ -140,6 +141,7 @@ nlohmann::json evaluate_one(const fs::path& image_path, const fs::path& mask_pat
 
   planning::FeedbackOptions fo;
   fo.max_rounds = args.rounds;
+  fo.max_round_share = args.round_share;
   fo.planner.radii_mm = {8 * args.mm_per_px, 4 * args.mm_per_px, 2 * args.mm_per_px};
   fo.planner.max_spill_fraction = args.max_spill;
   fo.planner.k_region = args.k_region;
@@ -477,6 +479,9 @@ void register_eval_paint(CLI::App& eval, int& exit_code) {
   cmd->add_option("--budget", args->budget,
                   "Strokes of the budgeted run, feedback rounds included (default 800)")
       ->check(CLI::Range(1, 1000000));
+  cmd->add_option("--round-share", args->round_share,
+                  "Largest feedback round as a share of round 0 (0 = no limit; default 0.5)")
+      ->check(CLI::Range(0.0, 100.0));
   cmd->add_option("--limit", args->limit, "Evaluate only the first N images (0 = all)")
       ->check(non_negative_number());
   cmd->add_option("--colours", args->colours, "Colours of the stand-in reduction")
