@@ -379,44 +379,71 @@ void check_levels(const std::array<MarkerLevels, 4>& levels) {
   }
 }
 
-// Each marker's black and white back to 0 and 255, bilinear in the rectangle of the four marker
-// centres (which encloses the canvas), in linear light: a lamp's brightness and the ambient
-// light scale and offset linear values, so an offset-and-stretch of the encoded 8-bit values
-// would leave the mid-tones off.
-void correct_by_markers(cv::Mat& out, const std::array<MarkerLevels, 4>& levels,
-                        const CanvasMarkerLayout& layout, double s) {
-  const LinearLight& light = LinearLight::get();
-  std::array<cv::Vec3d, 4> black, white;
-  std::array<cv::Point2d, 4> centre;
-  for (std::size_t c = 0; c < 4; ++c) {
-    black[c] = linear_of(levels[c].black);
-    white[c] = linear_of(levels[c].white);
-    const auto m = layout.marker_corners_mm(static_cast<CanvasCorner>(c));
-    centre[c] = 0.5 * (m[0] + m[2]);
+// The four markers' black and white levels, bilinear in the rectangle of the marker centres
+// (which encloses the canvas): in encoded 8-bit values, or in linear light.
+class MarkerLight {
+ public:
+  MarkerLight(const std::array<MarkerLevels, 4>& levels, const CanvasMarkerLayout& layout,
+              double px_per_mm, bool linear)
+      : s_(px_per_mm) {
+    std::array<cv::Point2d, 4> centre;
+    for (std::size_t c = 0; c < 4; ++c) {
+      black_[c] = linear ? linear_of(levels[c].black) : levels[c].black;
+      white_[c] = linear ? linear_of(levels[c].white) : levels[c].white;
+      const auto m = layout.marker_corners_mm(static_cast<CanvasCorner>(c));
+      centre[c] = 0.5 * (m[0] + m[2]);
+    }
+    x0_ = centre[0].x;
+    x1_ = centre[1].x;
+    y0_ = centre[0].y;
+    y1_ = centre[3].y;
   }
-  const double x0 = centre[0].x, x1 = centre[1].x, y0 = centre[0].y, y1 = centre[3].y;
+  // Black and white at output pixel (i, j).
+  void at(int i, int j, cv::Vec3d& black, cv::Vec3d& white) const {
+    const double v = ((i + 0.5) / s_ - y0_) / (y1_ - y0_);
+    const double u = ((j + 0.5) / s_ - x0_) / (x1_ - x0_);
+    const double w[4] = {(1 - u) * (1 - v), u * (1 - v), u * v, (1 - u) * v};
+    black = cv::Vec3d::all(0.0);
+    white = cv::Vec3d::all(0.0);
+    for (std::size_t c = 0; c < 4; ++c) {
+      black += w[c] * black_[c];
+      white += w[c] * white_[c];
+    }
+  }
+  // What the markers' white shows above their black, over all four.
+  [[nodiscard]] cv::Vec3d contrast() const {
+    cv::Vec3d sum = cv::Vec3d::all(0.0);
+    for (std::size_t c = 0; c < 4; ++c)
+      sum += white_[c] - black_[c];
+    return sum;
+  }
+
+ private:
+  double s_, x0_ = 0, x1_ = 1, y0_ = 0, y1_ = 1;
+  std::array<cv::Vec3d, 4> black_, white_;
+};
+
+// Each marker's black and white back to 0 and 255, in the photo's encoded values (`markers`
+// not linear): it undoes a camera's gain and offset of those values exactly.
+void correct_by_markers(cv::Mat& out, const MarkerLight& markers) {
+  cv::Vec3d black, white;
   for (int i = 0; i < out.rows; ++i) {
-    const double v = ((i + 0.5) / s - y0) / (y1 - y0);
     auto* row = out.ptr<cv::Vec3b>(i);
     for (int j = 0; j < out.cols; ++j) {
-      const double u = ((j + 0.5) / s - x0) / (x1 - x0);
-      const double w[4] = {(1 - u) * (1 - v), u * (1 - v), u * v, (1 - u) * v};
+      markers.at(i, j, black, white);
       for (int k = 0; k < 3; ++k) {
-        double b = 0.0, h = 0.0;
-        for (std::size_t c = 0; c < 4; ++c) {
-          b += w[c] * black[c][k];
-          h += w[c] * white[c][k];
-        }
-        row[j][k] = light.to_level((light.linear[row[j][k]] - b) / (h - b));
+        row[j][k] =
+            cv::saturate_cast<uchar>((row[j][k] - black[k]) * 255.0 / (white[k] - black[k]));
       }
     }
   }
 }
 
-// Divided by the blank canvas in linear light, times the paper; the markers' whites now against
-// then give the change of exposure.
-void correct_by_flat_field(cv::Mat& out, const std::array<MarkerLevels, 4>& levels,
-                           const FlatField& flat) {
+// Above the markers' black, divided by the blank canvas above its markers' black (dark frame and
+// flat field), times the paper; the markers' contrast now against then gives the change of
+// exposure. In linear light (`now` and `then` linear), where a lamp's fall-off is a gain.
+void correct_by_flat_field(cv::Mat& out, const MarkerLight& now, const FlatField& flat,
+                           const MarkerLight& then) {
   if (flat.linear.type() != CV_32FC3 || flat.linear.size() != out.size()) {
     throw std::invalid_argument(
         "RectifyCanvasOptions.flat_field: a flat field of the same canvas at the same px_per_mm "
@@ -425,20 +452,18 @@ void correct_by_flat_field(cv::Mat& out, const std::array<MarkerLevels, 4>& leve
   const LinearLight& light = LinearLight::get();
   cv::Vec3d gain;
   for (int k = 0; k < 3; ++k) {
-    double now = 0.0, then = 0.0;
-    for (std::size_t c = 0; c < 4; ++c) {
-      now += linear_of(levels[c].white)[k];
-      then += linear_of(flat.levels[c].white)[k];
-    }
-    gain[k] = (then / now) * srgb_to_linear(flat.paper_bgr[k] / 255.0);
+    gain[k] = then.contrast()[k] / now.contrast()[k] * srgb_to_linear(flat.paper_bgr[k] / 255.0);
   }
+  cv::Vec3d black_now, black_then, white;
   for (int i = 0; i < out.rows; ++i) {
     auto* row = out.ptr<cv::Vec3b>(i);
     const auto* blank = flat.linear.ptr<cv::Vec3f>(i);
     for (int j = 0; j < out.cols; ++j) {
+      now.at(i, j, black_now, white);
+      then.at(i, j, black_then, white);
       for (int k = 0; k < 3; ++k) {
-        const double b = std::max(static_cast<double>(blank[j][k]), 1e-4);
-        row[j][k] = light.to_level(light.linear[row[j][k]] / b * gain[k]);
+        const double lit = std::max(blank[j][k] - black_then[k], 1e-4);
+        row[j][k] = light.to_level((light.linear[row[j][k]] - black_now[k]) / lit * gain[k]);
       }
     }
   }
@@ -477,10 +502,14 @@ cv::Mat rectify_canvas(const cv::Mat& image, const CanvasLocation& location,
   cv::Mat out = warp_to_canvas(image, location, layout, options, levels);
   if (!options.photometric) return out;
   check_levels(levels);
-  if (options.flat_field) {
-    correct_by_flat_field(out, levels, *options.flat_field);
+  const bool flat = options.flat_field.has_value();
+  const MarkerLight markers(levels, layout, options.px_per_mm, flat);
+  if (flat) {
+    check_levels(options.flat_field->levels);
+    correct_by_flat_field(out, markers, *options.flat_field,
+                          MarkerLight(options.flat_field->levels, layout, options.px_per_mm, true));
   } else {
-    correct_by_markers(out, levels, layout, options.px_per_mm);
+    correct_by_markers(out, markers);
   }
   return out;
 }

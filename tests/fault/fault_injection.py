@@ -456,6 +456,16 @@ def wait_for_strokes(server, job_id, at_least, timeout=120):
     raise Failure("fewer than %d strokes painted after %d s (robot: %s)" % (at_least, timeout, arm))
 
 
+def wait_for_arm_state(server, accept, timeout=30):
+    deadline = time.time() + timeout
+    while time.time() < deadline:
+        state = ((server.json("/v1/robot").get("arm") or {}).get("state"))
+        if accept(state):
+            return state
+        time.sleep(0.02)
+    raise Failure("the arm's state did not change within %d s" % timeout)
+
+
 def start_fake_arm(scratch):
     """easel_fake_ur on free ports, and the `--arm` URI with a studio file for it."""
     studio = os.path.join(scratch, "studio.json")
@@ -490,8 +500,11 @@ def test_arm_link(scratch):
         status, _ = server.request("GET", "/healthz")
         check(status == 200, "/healthz while the arm link is down: %d" % status)
         # 2. The controller dies and comes back on the same ports (a reboot: no program, no
-        #    memory of the job).
-        second = wait_for_strokes(server, job_id, first + 2)
+        #    memory of the job) — once the driver is back from the first outage, or the two would
+        #    be one reconnection (strokes take well under a second each).
+        time.sleep(0.5)
+        wait_for_arm_state(server, lambda state: state != "reconnecting")
+        second = wait_for_strokes(server, job_id, strokes_done(server)[0] + 2)
         fake.kill9()
         fake.stop()
         down_at = time.time()

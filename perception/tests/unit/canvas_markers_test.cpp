@@ -3,8 +3,11 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <iostream>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
+
+#include "easel/perception/color_space.hpp"
 
 namespace easel::perception {
 namespace {
@@ -163,6 +166,79 @@ TEST(CanvasMarkers, ObliqueNoisyColourShiftedPhotoLocatesWithinAMillimetreAndRec
   const cv::Mat raw = rectify_canvas(image, loc, l, {2.0, false});
   cv::absdiff(raw, expected, diff);
   EXPECT_GT(cv::mean(diff, ~far_from_edges)[0], 10.0);
+}
+
+// A spot lamp left of the middle, in linear light as light works: the middle is lit twice as
+// much as the markers at the corners, which a bilinear blend of the four cannot follow.
+cv::Mat lit_by_a_lamp(const cv::Mat& photo) {
+  cv::Mat out(photo.size(), CV_8UC3);
+  const cv::Point2d lamp(0.4 * photo.cols, 0.5 * photo.rows);
+  const double reach = 0.25 * photo.cols;
+  for (int i = 0; i < photo.rows; ++i) {
+    for (int j = 0; j < photo.cols; ++j) {
+      const double d = cv::norm(cv::Point2d(j, i) - lamp) / reach;
+      const double light = 0.5 + 0.5 * std::exp(-d * d);
+      for (int k = 0; k < 3; ++k) {
+        const double albedo = srgb_to_linear(photo.at<cv::Vec3b>(i, j)[k] / 255.0);
+        out.at<cv::Vec3b>(i, j)[k] =
+            cv::saturate_cast<uchar>(255.0 * linear_to_srgb(0.02 + 0.95 * light * albedo));
+      }
+    }
+  }
+  return out;
+}
+
+// Over the painted blocks (not the paper, which clips to white either way), away from edges.
+double mean_delta_e_away_from_edges(const cv::Mat& a, const cv::Mat& b) {
+  cv::Mat gray, edges;
+  cv::cvtColor(b, gray, cv::COLOR_BGR2GRAY);
+  cv::Canny(gray, edges, 10, 30);
+  cv::dilate(edges, edges, cv::Mat::ones(15, 15, CV_8U));
+  edges |= gray > 250;
+  const cv::Mat la = bgr_to_lab(a), lb = bgr_to_lab(b);
+  double sum = 0.0;
+  int n = 0;
+  for (int i = 0; i < a.rows; ++i) {
+    for (int j = 0; j < a.cols; ++j) {
+      if (edges.at<uchar>(i, j) != 0) continue;
+      const auto p = la.at<cv::Vec3f>(i, j), q = lb.at<cv::Vec3f>(i, j);
+      sum += delta_e76({p[0], p[1], p[2]}, {q[0], q[1], q[2]});
+      ++n;
+    }
+  }
+  return sum / n;
+}
+
+TEST(CanvasMarkers, AFlatFieldFromTheBlankCanvasRemovesALampsFallOff) {
+  const CanvasMarkerLayout l;
+  const cv::Mat picture = test_picture(l, 3.0);
+  const CameraModel cam = camera();
+  const cv::Mat blank_picture(picture.size(), CV_8UC3, cv::Scalar::all(255));
+  const cv::Mat painted = lit_by_a_lamp(
+      photograph(draw_canvas_with_markers(l, 3.0, picture), cam, 20.0, 850.0, l).image);
+  const cv::Mat blank = lit_by_a_lamp(
+      photograph(draw_canvas_with_markers(l, 3.0, blank_picture), cam, 20.0, 850.0, l).image);
+  const CanvasLocation where_blank = locate_canvas(blank, {}, cam);
+  const CanvasLocation where = locate_canvas(painted, {}, cam);
+  RectifyCanvasOptions o{2.0, true};
+  const cv::Mat by_markers = rectify_canvas(painted, where, l, o);
+  o.flat_field = flat_field_from_blank(blank, where_blank, l, o);
+  const cv::Mat flat = rectify_canvas(painted, where, l, o);
+  cv::Mat expected;
+  cv::resize(picture, expected, flat.size(), 0, 0, cv::INTER_AREA);
+  const double markers_only = mean_delta_e_away_from_edges(by_markers, expected);
+  const double with_flat = mean_delta_e_away_from_edges(flat, expected);
+  std::cout << "mean ΔE76 of the painted blocks: markers only " << markers_only
+            << ", with the flat field " << with_flat << "\n";
+  EXPECT_GT(markers_only, 4.0) << "the fall-off is not bilinear between the markers";
+  EXPECT_LT(with_flat, 1.0);
+  // A darker exposure later: the markers scale the flat field.
+  cv::Mat dimmer;
+  painted.convertTo(dimmer, -1, 0.8);
+  const CanvasLocation where_dim = locate_canvas(dimmer, {}, cam);
+  EXPECT_LT(mean_delta_e_away_from_edges(rectify_canvas(dimmer, where_dim, l, o), expected), 2.5);
+  o.flat_field->linear = cv::Mat(10, 10, CV_32FC3);
+  EXPECT_THROW((void)rectify_canvas(painted, where, l, o), std::invalid_argument);
 }
 
 TEST(CanvasMarkers, APhotoWithoutAMarkerNamesTheMissingIds) {
