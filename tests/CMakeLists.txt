@@ -11,6 +11,12 @@ file(GENERATE OUTPUT "${CMAKE_CURRENT_BINARY_DIR}/cli_path.cpp" CONTENT
 target_sources(easel_cli_integration_tests PRIVATE "${CMAKE_CURRENT_BINARY_DIR}/cli_path.cpp")
 add_dependencies(easel_cli_integration_tests easel)
 
+# The README's figures for its main job (the sample on the simulated arm), from the job itself.
+add_test(NAME integration.readme_sample_figures
+         COMMAND python3 "${CMAKE_CURRENT_SOURCE_DIR}/integration/readme_sample_figures.py"
+                 "$<TARGET_FILE:easel>" "${PROJECT_SOURCE_DIR}")
+set_tests_properties(integration.readme_sample_figures PROPERTIES LABELS integration TIMEOUT 600)
+
 # Fault injection against a real `easel serve` (kill -9 mid-job, RLIMIT_FSIZE as a full disk, a
 # read-only data directory, slowloris, the arm link cut mid-paint against easel_fake_ur):
 # tests/fault/fault_injection.py, docs/reliability.md.

@@ -67,6 +67,17 @@ TEST(SimArm, PressesEachPaintMotionForItsFootprint) {
               (b.max_footprint_radius_mm - b.tip_radius_mm) / b.footprint_growth, 1e-12);
 }
 
+TEST(SimArm, ARetractThatStartsAtTheHoverHeightStillRises) {
+  auto arm = connected_arm();
+  auto plan = test::stroke_grid(400.0, 300.0, 1, 1, 20.0, 0.0);
+  auto& retract = plan.motions[4];
+  ASSERT_EQ(retract.kind, planning::MotionKind::retract);
+  retract.points = {{retract.points.back().x_mm, retract.points.back().y_mm, 5.0}};
+  const auto pressed = arm->pressed_for_footprints(plan);
+  ASSERT_EQ(pressed.motions[4].points.size(), 1U);
+  EXPECT_DOUBLE_EQ(pressed.motions[4].points.front().z_mm, 5.0) << "a hop's retract";
+}
+
 TEST(SimArm, ExecutesAndReportsStrokesInOrder) {
   auto arm = connected_arm();
   const cv::Mat blank = arm->sense_canvas().clone();
