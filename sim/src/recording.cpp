@@ -45,11 +45,12 @@ bool has_unloaded_visual(const RobotModel& model) {
   return false;
 }
 
-// The visuals of `model` with their meshes, read again from the URDF.
-void load_visuals(RobotModel& model, const std::filesystem::path& urdf, RobotLoadOptions options) {
+// The visuals of `model` with their meshes, read again from the URDF (and the scene's tool).
+void load_visuals(RobotModel& model, const Scene& scene, RobotLoadOptions options) {
   options.load_visual_meshes = true;
   options.load_collision_meshes = false;
-  const RobotModel full = load_robot_model(urdf, options);
+  const RobotModel full = load_scene_robot(scene, options);
+  const std::filesystem::path& urdf = scene.arm.urdf;
   for (auto& link : model.links) {
     const Link& source = full.links[static_cast<std::size_t>(full.link_index(link.name))];
     if (source.visuals.size() != link.visuals.size()) {
@@ -70,8 +71,7 @@ SessionRecorder::SessionRecorder(const Scene& scene, const Arm& arm, RecorderOpt
   require_finite_non_negative(options_.stroke_simplify_mm, "RecorderOptions.stroke_simplify_mm");
   require_finite_non_negative(options_.canvas_image_lift_mm,
                               "RecorderOptions.canvas_image_lift_mm");
-  if (has_unloaded_visual(arm_.model))
-    load_visuals(arm_.model, scene_.arm.urdf, options_.visual_load);
+  if (has_unloaded_visual(arm_.model)) load_visuals(arm_.model, scene_, options_.visual_load);
   // Validates the tessellation options too.
   (void)shape_mesh(SphereShape{1.0}, options_.tessellation);
   if (options_.include_props) {

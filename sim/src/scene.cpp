@@ -68,6 +68,20 @@ fs::path path_of(const json& j, const std::string& where, const fs::path& base_d
   return p.is_absolute() ? p : (base_dir / p).lexically_normal();
 }
 
+ToolMount tool_of(const json& j, const std::string& where, const fs::path& base_dir) {
+  core::require_only_fields(j, {"mount_link", "mount_pose", "tcp_mm", "mesh"}, where);
+  ToolMount tool;
+  tool.mount_link = text(core::required_field(j, "mount_link", where), where + ".mount_link");
+  if (j.contains("mount_pose"))
+    tool.mount_pose = pose_of(j.at("mount_pose"), where + ".mount_pose");
+  if (j.contains("tcp_mm")) {
+    tool.tcp_mm = positive(j.at("tcp_mm"), where + ".tcp_mm");
+    if (tool.tcp_mm > 1000.0) throw std::invalid_argument(where + ".tcp_mm: above 1000 mm");
+  }
+  if (j.contains("mesh")) tool.mesh = path_of(j.at("mesh"), where + ".mesh", base_dir);
+  return tool;
+}
+
 Container container_of(const json& j, const std::string& where, const fs::path& base_dir,
                        bool with_position) {
   if (with_position) {
@@ -118,7 +132,8 @@ Scene parse_scene(const std::string& json_text, const fs::path& base_dir) {
     throw std::invalid_argument(std::string("scene: not valid JSON: ") + e.what());
   }
   const std::string w = "scene";
-  core::require_only_fields(root, {"arm", "table", "canvas", "paint_pots", "pot", "water_cup"}, w);
+  core::require_only_fields(
+      root, {"arm", "tool", "table", "canvas", "paint_pots", "pot", "water_cup"}, w);
   Scene scene;
 
   const json& arm = core::required_field(root, "arm", w);
@@ -128,8 +143,17 @@ Scene parse_scene(const std::string& json_text, const fs::path& base_dir) {
       path_of(core::required_field(arm, "urdf", w + ".arm"), w + ".arm.urdf", base_dir);
   scene.arm.base_link =
       text(core::required_field(arm, "base_link", w + ".arm"), w + ".arm.base_link");
-  scene.arm.tool_link =
-      text(core::required_field(arm, "tool_link", w + ".arm"), w + ".arm.tool_link");
+  if (root.contains("tool")) {
+    scene.tool = tool_of(root.at("tool"), w + ".tool", base_dir);
+    if (arm.contains("tool_link")) {
+      throw std::invalid_argument(w + ".arm.tool_link: not with " + w +
+                                  ".tool (the mounted tool's tip is the tool link)");
+    }
+    scene.arm.tool_link = kToolTipLink;
+  } else {
+    scene.arm.tool_link =
+        text(core::required_field(arm, "tool_link", w + ".arm"), w + ".arm.tool_link");
+  }
   if (arm.contains("base_pose"))
     scene.arm.base_pose = pose_of(arm.at("base_pose"), w + ".arm.base_pose");
   if (arm.contains("home_joints_rad")) {

@@ -12,6 +12,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <sstream>
 #include <string>
 
 #include "cli_support.hpp"
@@ -127,6 +128,64 @@ TEST(CliArm, SimulatedStudioPaintsTheSample) {
   const double bare =
       mean_delta_e_inside(cv::Mat(mask.size(), CV_8UC3, cv::Scalar::all(255)), target, mask);
   EXPECT_LT(painted, 0.5 * bare) << "painted " << painted << ", bare canvas " << bare;
+}
+
+// The studio's scene with another arm standing where its own stands and the default brush on that
+// arm's flange (scene.tool). Mesh paths made absolute, so the file can live in a scratch folder.
+std::filesystem::path foreign_arm_scene(const std::filesystem::path& dir, const nlohmann::json& arm,
+                                        const std::string& flange) {
+  const auto studio = easel::testing::source_dir() / "assets" / "studio";
+  nlohmann::json scene = nlohmann::json::parse(std::ifstream(studio / "scene.json"));
+  for (const char* prop : {"table", "pot", "water_cup"}) {
+    if (scene[prop].contains("mesh"))
+      scene[prop]["mesh"] = (studio / scene[prop]["mesh"].get<std::string>()).string();
+  }
+  scene["arm"] = arm;
+  scene["tool"] = {{"mount_link", flange}};
+  const auto file = dir / "scene.json";
+  std::ofstream(file) << scene.dump(1);
+  return file;
+}
+
+void paints_the_sample_with_the_mounted_brush(const std::filesystem::path& scene) {
+  const auto dir = scene.parent_path();
+  std::ofstream(dir / "params.json") << R"({"paint": {"rounds": 0}})";
+  const Outcome o =
+      run_cli("run " + full_sample_args() + " --arm sim:" + scene.string() + " --params " +
+              (dir / "params.json").string() + " --out " + (dir / "job").string());
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  const easel::pipeline::JobDirectory job(dir / "job");
+  const auto ex = job.read_json("execution.json");
+  EXPECT_GT(ex["strokes_planned"].get<int>(), 200);
+  EXPECT_EQ(ex["strokes_executed"], ex["strokes_planned"]);
+  std::ifstream glb(dir / "job" / "recording.glb", std::ios::binary);
+  std::ostringstream read;
+  read << glb.rdbuf();
+  const std::string bytes = read.str();
+  EXPECT_NE(bytes.find("\"link_easel_tool\""), std::string::npos) << "the brush is in the replay";
+  EXPECT_NE(bytes.find("\"visual_easel_tool_1\""), std::string::npos) << "with its bristles";
+}
+
+TEST(CliArm, AUr5PaintsTheSampleWithTheDefaultBrushOnItsFlange) {
+  EASEL_REQUIRE_SHARED(ur5, "data/ur5");
+  easel::testing::ScratchDir tmp;
+  paints_the_sample_with_the_mounted_brush(
+      foreign_arm_scene(tmp.path(),
+                        {{"urdf", (ur5 / "urdf" / "ur5_robot.urdf").string()},
+                         {"base_link", "base_link"},
+                         {"home_joints_rad", {0.0, -1.57, 1.57, -1.57, -1.57, 0.0}}},
+                        "tool0"));
+}
+
+TEST(CliArm, APandaPaintsTheSampleWithTheDefaultBrushOnItsHand) {
+  EASEL_REQUIRE_SHARED(panda, "data/franka_panda");
+  easel::testing::ScratchDir tmp;
+  paints_the_sample_with_the_mounted_brush(
+      foreign_arm_scene(tmp.path(),
+                        {{"urdf", (panda / "urdf" / "panda.urdf").string()},
+                         {"base_link", "panda_link0"},
+                         {"home_joints_rad", {0.0, 0.2, 0.0, -2.0, 0.0, 2.2, 0.785}}},
+                        "panda_hand_tcp"));
 }
 
 TEST(CliArm, BadArmIsRefusedNamingTheFlag) {

@@ -15,14 +15,16 @@ id="$("$easel" submit --sample vase --params params.json --server "$EASEL_URL")"
 [[ "$id" =~ ^[0-9a-f]{32}$ ]] || fail "submit printed '$id', not a job id"
 state="$("$easel" pause "$id" --server "$EASEL_URL")"
 [[ "$state" == paused* || "$state" == "running (pause requested)" ]] || fail "pause: '$state'"
-# The job takes half a second once resumed: watch attaches while it is held, replays its events
-# so far (ingest), and then follows it live to the end.
+# The job takes a few seconds once resumed: watch attaches while it is held (in the queue, or at
+# the checkpoint after ingest: the pause can land before the job starts), shows that it is held
+# and what it did so far, and then follows it live to the end.
 "$easel" watch "$id" --server "$EASEL_URL" 2>watch.log &
 watcher=$!
-for _ in $(seq 100); do grep -q "ingest" watch.log && break; sleep 0.1; done
-grep -q "ingest" watch.log || fail "watch did not replay the held job's first stage: $(cat watch.log)"
+for _ in $(seq 100); do grep -q "ingest\|paused" watch.log && break; sleep 0.1; done
+grep -q "ingest\|paused" watch.log || fail "watch showed nothing of the held job: $(cat watch.log)"
 "$easel" resume "$id" --server "$EASEL_URL" >/dev/null
 wait "$watcher" || fail "watch exited $? ($(tail -3 watch.log))"
+grep -q "ingest" watch.log || fail "watch did not show the job's first stage: $(cat watch.log)"
 grep -q "succeeded" watch.log || fail "watch did not report success"
 grep -q "paint" watch.log || fail "watch showed no progress of the paint stage: $(cat watch.log)"
 

@@ -1,5 +1,6 @@
 // The project's own studio under assets/studio: the arm loads, its chain is 6-DOF, and the scene
 // file parses strictly.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -7,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "easel/sim/arm.hpp"
 #include "easel/sim/kinematics.hpp"
 #include "easel/sim/robot_model.hpp"
 #include "easel/sim/scene.hpp"
@@ -122,6 +124,46 @@ TEST(Scene, StrictParsingNamesTheField) {
   // nlohmann reports a number beyond double as out_of_range (fuzz/corpus/scene/regress-1e3000).
   EXPECT_THROW((void)parse_scene(R"({"arm": 1e3000})", studio_dir()), std::invalid_argument);
   EXPECT_THROW((void)load_scene(studio_dir() / "absent.json"), std::invalid_argument);
+}
+
+TEST(Scene, AMountedToolReplacesTheToolLinkAndIsChecked) {
+  nlohmann::json j = nlohmann::json::parse(scene_text());
+  j["arm"].erase("tool_link");
+  j["tool"] = {{"mount_link", "flange_link"}, {"tcp_mm", 100.0}};
+  const Scene scene = parse_scene(j.dump(), studio_dir());
+  ASSERT_TRUE(scene.tool.has_value());
+  EXPECT_EQ(scene.arm.tool_link, kToolTipLink);
+  EXPECT_EQ(scene.tool->mount_link, "flange_link");
+  EXPECT_DOUBLE_EQ(scene.tool->tcp_mm, 100.0);
+  EXPECT_TRUE(scene.tool->mesh.empty()) << "the default brush";
+  // On the studio's own arm the brush is mounted a second time, at the flange.
+  RobotLoadOptions no_meshes;
+  no_meshes.load_visual_meshes = false;
+  const Arm arm = load_arm(scene, no_meshes);
+  EXPECT_EQ(arm.chain.tip_link(), kToolTipLink);
+  EXPECT_EQ(
+      arm.model.links[static_cast<std::size_t>(arm.model.link_index(kToolLink))].visuals.size(),
+      2U);
+
+  EXPECT_NE(error_of_edit([](auto& j) {
+              j["tool"] = {{"mount_link", "flange_link"}};
+            }).find("scene.arm.tool_link: not with scene.tool"),
+            std::string::npos);
+  EXPECT_NE(error_of_edit([](auto& j) {
+              j["arm"].erase("tool_link");
+              j["tool"] = {{"mount_link", "flange_link"}, {"tcp_mm", -1}};
+            }).find("scene.tool.tcp_mm"),
+            std::string::npos);
+  EXPECT_NE(error_of_edit([](auto& j) {
+              j["arm"].erase("tool_link");
+              j["tool"] = {{"flange", "x"}};
+            }).find("scene.tool: unknown field 'flange'"),
+            std::string::npos);
+  Scene elsewhere = scene;
+  elsewhere.tool->mount_link = "no_such_link";
+  EXPECT_THAT([&] { (void)load_arm(elsewhere, no_meshes); },
+              ::testing::ThrowsMessage<std::invalid_argument>(::testing::HasSubstr(
+                  "scene.tool.mount_link: the arm has no link 'no_such_link'")));
 }
 
 }  // namespace

@@ -27,8 +27,16 @@ struct Arm {
   }
 };
 
-/// Loads the scene's URDF and cuts the chain. Throws std::invalid_argument naming the problem (URDF
-/// errors, missing links, a home configuration of the wrong size or outside the limits).
+/// The scene's robot: its URDF, with the scene's tool (if any) mounted: kToolLink fixed to the
+/// mount link at mount_pose, with the tool's visual (the default brush, a handle and bristles,
+/// when it names no mesh; the mesh is read only with options.load_visual_meshes), and kToolTipLink
+/// tcp_mm further along its +z. Throws std::invalid_argument naming the field (an unknown mount
+/// link, a URDF that already has the tool's link names).
+[[nodiscard]] RobotModel load_scene_robot(const Scene& scene, const RobotLoadOptions& options = {});
+
+/// Loads the scene's robot (load_scene_robot) and cuts the chain. Throws std::invalid_argument
+/// naming the problem (URDF errors, missing links, a home configuration of the wrong size or
+/// outside the limits).
 [[nodiscard]] Arm load_arm(const Scene& scene, const RobotLoadOptions& options = {});
 
 /// The IK target for a trajectory point: the tip at the point, the brush axis into the canvas.

@@ -8,6 +8,7 @@
 
 #include <Eigen/Geometry>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -24,6 +25,19 @@ struct ArmPlacement {
   Eigen::Isometry3d base_pose = Eigen::Isometry3d::Identity();
   std::vector<double> home_joints_rad;  ///< one per movable joint of the base -> tool chain
 };
+
+/// A tool on the arm's flange, for an arm whose description ends at a bare flange (a UR5's tool0,
+/// a Panda's hand): the scene adds it to the robot as two fixed links, kToolLink (the tool, with
+/// its visual) and kToolTipLink (the bristles' tip, the chain's tool link).
+struct ToolMount {
+  std::string mount_link;                                        ///< the flange link
+  Eigen::Isometry3d mount_pose = Eigen::Isometry3d::Identity();  ///< tool base in mount_link
+  double tcp_mm = 145.0;  ///< tool base to the bristles' tip, along the tool's +z (the brush axis)
+  std::filesystem::path mesh;  ///< the tool's visual, absolute after loading; empty = the brush
+};
+
+inline constexpr const char* kToolLink = "easel_tool";
+inline constexpr const char* kToolTipLink = "easel_tool_tip";
 
 struct TablePlacement {
   std::filesystem::path mesh;  ///< optional (empty: none); for renderers
@@ -63,6 +77,8 @@ struct Container {
 
 struct Scene {
   ArmPlacement arm;
+  /// Mounted on the arm (then arm.tool_link is kToolTipLink); none: the URDF has its own brush.
+  std::optional<ToolMount> tool;
   TablePlacement table;
   CanvasPlacement canvas;
   std::vector<PaintPot> paint_pots;
