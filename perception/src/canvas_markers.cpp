@@ -38,18 +38,23 @@ cv::Vec3d median_at(const cv::Mat& bgr, const cv::Matx33d& canvas_to_image,
   std::array<std::vector<double>, 3> values;
   for (const auto& p : points_mm) {
     const cv::Point2d q = apply(canvas_to_image, p);
-    if (q.x < 0.0 || q.y < 0.0 || q.x > bgr.cols - 1.0 || q.y > bgr.rows - 1.0) continue;
+    if (q.x < 0.0 || q.y < 0.0 || q.x > bgr.cols - 1.0 || q.y > bgr.rows - 1.0) {
+      continue;
+    }
     cv::Mat patch;
     cv::getRectSubPix(bgr, cv::Size(1, 1),
                       cv::Point2f(static_cast<float>(q.x), static_cast<float>(q.y)), patch, CV_32F);
     const auto v = patch.at<cv::Vec3f>(0, 0);
-    for (int k = 0; k < 3; ++k)
+    for (int k = 0; k < 3; ++k) {
       values[static_cast<std::size_t>(k)].push_back(v[k]);
+    }
   }
   cv::Vec3d out;
   for (int k = 0; k < 3; ++k) {
     auto& v = values[static_cast<std::size_t>(k)];
-    if (v.empty()) throw CanvasNotFound("locate_canvas: a marker's border lies outside the image");
+    if (v.empty()) {
+      throw CanvasNotFound("locate_canvas: a marker's border lies outside the image");
+    }
     std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
     out[k] = v[v.size() / 2];
   }
@@ -181,7 +186,9 @@ CanvasLocation locate_canvas(const cv::Mat& image, const CanvasLocateOptions& op
                              const std::optional<CameraModel>& camera) {
   const CanvasMarkerLayout& layout = options.layout;
   layout.validate();
-  if (image.empty()) throw std::invalid_argument("locate_canvas: image is empty");
+  if (image.empty()) {
+    throw std::invalid_argument("locate_canvas: image is empty");
+  }
   if (image.depth() != CV_8U || (image.channels() != 1 && image.channels() != 3)) {
     throw std::invalid_argument("locate_canvas: image must be 8-bit gray or BGR");
   }
@@ -209,19 +216,24 @@ CanvasLocation locate_canvas(const cv::Mat& image, const CanvasLocateOptions& op
   std::array<bool, 4> found{};
   for (std::size_t d = 0; d < ids.size(); ++d) {
     for (std::size_t c = 0; c < 4; ++c) {
-      if (ids[d] != layout.marker_ids[c]) continue;
+      if (ids[d] != layout.marker_ids[c]) {
+        continue;
+      }
       if (found[c]) {
         throw CanvasNotFound("locate_canvas: marker id " + std::to_string(ids[d]) + " (" +
                              kCornerNames[c] + ") is seen twice");
       }
       found[c] = true;
-      for (std::size_t k = 0; k < 4; ++k)
+      for (std::size_t k = 0; k < 4; ++k) {
         out.marker_corners_px[c][k] = corners[d][k];
+      }
     }
   }
   std::string missing;
   for (std::size_t c = 0; c < 4; ++c) {
-    if (found[c]) continue;
+    if (found[c]) {
+      continue;
+    }
     missing += (missing.empty() ? "" : ", ") + std::to_string(layout.marker_ids[c]) + " (" +
                kCornerNames[c] + ")";
   }
@@ -239,7 +251,9 @@ CanvasLocation locate_canvas(const cv::Mat& image, const CanvasLocateOptions& op
     }
   }
   const cv::Mat h = cv::findHomography(image_points, canvas_points, 0);
-  if (h.empty()) throw CanvasNotFound("locate_canvas: the marker corners are degenerate");
+  if (h.empty()) {
+    throw CanvasNotFound("locate_canvas: the marker corners are degenerate");
+  }
   out.image_to_canvas = cv::Matx33d(h);
   out.canvas_to_image = out.image_to_canvas.inv();
   double sq = 0.0;
@@ -255,9 +269,10 @@ CanvasLocation locate_canvas(const cv::Mat& image, const CanvasLocateOptions& op
         std::to_string(out.reprojection_rms_px) + " px RMS > " +
         std::to_string(options.max_reprojection_rms_px) + "); wrong layout or a misdetection");
   }
-  for (int c = 0; c < 4; ++c)
+  for (int c = 0; c < 4; ++c) {
     out.canvas_corners_px[static_cast<std::size_t>(c)] =
         apply(out.canvas_to_image, canvas_corner_mm(layout, c));
+  }
 
   // One border cell (ArUco's black frame) is size / (bits + 2) wide.
   const double cell_mm = layout.marker_size_mm / (dictionary_of(layout)->markerSize + 2);
@@ -277,8 +292,9 @@ CanvasLocation locate_canvas(const cv::Mat& image, const CanvasLocateOptions& op
 
   if (camera) {
     std::vector<cv::Point3d> object;
-    for (const auto& p : canvas_points)
+    for (const auto& p : canvas_points) {
       object.emplace_back(p.x, p.y, 0.0);
+    }
     cv::Mat rvec, tvec;
     const cv::Mat K(camera->K);
     const cv::Mat dist = camera->distortion.empty() ? cv::Mat() : cv::Mat(camera->distortion);
@@ -312,8 +328,9 @@ struct LinearLight {
   std::array<double, 256> linear{};
   std::array<uchar, kSteps + 1> encode{};
   LinearLight() {
-    for (int v = 0; v < 256; ++v)
+    for (int v = 0; v < 256; ++v) {
       linear[static_cast<std::size_t>(v)] = srgb_to_linear(v / 255.0);
+    }
     for (int i = 0; i <= kSteps; ++i) {
       encode[static_cast<std::size_t>(i)] =
           cv::saturate_cast<uchar>(255.0 * linear_to_srgb(static_cast<double>(i) / kSteps));
@@ -413,8 +430,9 @@ class MarkerLight {
   // What the markers' white shows above their black, over all four.
   [[nodiscard]] cv::Vec3d contrast() const {
     cv::Vec3d sum = cv::Vec3d::all(0.0);
-    for (std::size_t c = 0; c < 4; ++c)
+    for (std::size_t c = 0; c < 4; ++c) {
       sum += white_[c] - black_[c];
+    }
     return sum;
   }
 
@@ -488,8 +506,9 @@ FlatField flat_field_from_blank(const cv::Mat& photo, const CanvasLocation& loca
     const auto* src = blank.ptr<cv::Vec3b>(i);
     auto* dst = flat.linear.ptr<cv::Vec3f>(i);
     for (int j = 0; j < blank.cols; ++j) {
-      for (int k = 0; k < 3; ++k)
+      for (int k = 0; k < 3; ++k) {
         dst[j][k] = static_cast<float>(light.linear[src[j][k]]);
+      }
     }
   }
   flat.paper_bgr = paper_bgr;
@@ -500,7 +519,9 @@ cv::Mat rectify_canvas(const cv::Mat& image, const CanvasLocation& location,
                        const CanvasMarkerLayout& layout, const RectifyCanvasOptions& options) {
   std::array<MarkerLevels, 4> levels;
   cv::Mat out = warp_to_canvas(image, location, layout, options, levels);
-  if (!options.photometric) return out;
+  if (!options.photometric) {
+    return out;
+  }
   check_levels(levels);
   const bool flat = options.flat_field.has_value();
   const MarkerLight markers(levels, layout, options.px_per_mm, flat);
@@ -516,8 +537,9 @@ cv::Mat rectify_canvas(const cv::Mat& image, const CanvasLocation& location,
 
 cv::Mat missing_paint_mask(const cv::Mat& target, const cv::Mat& canvas, double delta_e,
                            double blur_sigma) {
-  if (target.type() != CV_8UC3 || canvas.type() != CV_8UC3 || target.size() != canvas.size())
+  if (target.type() != CV_8UC3 || canvas.type() != CV_8UC3 || target.size() != canvas.size()) {
     throw std::invalid_argument("missing paint: target and canvas must be 8-bit BGR of one size");
+  }
   cv::Mat a, b;
   cv::GaussianBlur(target, a, cv::Size(), blur_sigma);
   cv::GaussianBlur(canvas, b, cv::Size(), blur_sigma);

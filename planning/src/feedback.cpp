@@ -10,7 +10,9 @@
 namespace easel::planning {
 
 void validate(const FeedbackOptions& o) {
-  if (o.max_rounds < 0) throw std::invalid_argument("feedback: max_rounds must be >= 0");
+  if (o.max_rounds < 0) {
+    throw std::invalid_argument("feedback: max_rounds must be >= 0");
+  }
   if (!(o.delta_e_threshold > 0.0)) {
     throw std::invalid_argument("feedback: delta_e_threshold must be positive");
   }
@@ -20,7 +22,9 @@ void validate(const FeedbackOptions& o) {
   if (!(o.min_feedback_radius_mm >= 0.0)) {
     throw std::invalid_argument("feedback: min_feedback_radius_mm must be >= 0");
   }
-  if (o.max_strokes < 0) throw std::invalid_argument("feedback: max_strokes must be >= 0");
+  if (o.max_strokes < 0) {
+    throw std::invalid_argument("feedback: max_strokes must be >= 0");
+  }
   if (!(o.max_round_share >= 0.0)) {
     throw std::invalid_argument("feedback: max_round_share must be >= 0");
   }
@@ -43,7 +47,9 @@ SensedCanvas ModelPainter::paint(const PaintSchedule& schedule, int /*round*/) {
 }
 
 int round0_strokes(const FeedbackOptions& o) {
-  if (o.max_strokes <= 0) return std::numeric_limits<int>::max();
+  if (o.max_strokes <= 0) {
+    return std::numeric_limits<int>::max();
+  }
   return std::max(1, static_cast<int>(std::lround(o.max_strokes / (1.0 + o.max_round_share))));
 }
 
@@ -57,8 +63,9 @@ std::vector<Stroke> worth_painting(std::vector<Stroke> strokes, const FeedbackOp
   if (o.min_colour_gain_mm2 > 0.0) {
     const double px_area = mapping.mm_per_px * mapping.mm_per_px;
     std::map<int, double> colour_gain;
-    for (const auto& s : strokes)
+    for (const auto& s : strokes) {
       colour_gain[s.colour] += s.gain_px * px_area;
+    }
     std::erase_if(strokes,
                   [&](const Stroke& s) { return colour_gain[s.colour] < o.min_colour_gain_mm2; });
   }
@@ -78,9 +85,13 @@ std::vector<Stroke> worth_painting(std::vector<Stroke> strokes, const FeedbackOp
 std::vector<double> feedback_radii(const FeedbackOptions& o) {
   std::vector<double> radii =
       o.feedback_radii_mm.empty() ? o.planner.radii_mm : o.feedback_radii_mm;
-  if (!(o.min_feedback_radius_mm > 0.0)) return radii;
+  if (!(o.min_feedback_radius_mm > 0.0)) {
+    return radii;
+  }
   std::erase_if(radii, [&](double r) { return r < o.min_feedback_radius_mm; });
-  if (radii.empty()) radii.push_back(o.min_feedback_radius_mm);
+  if (radii.empty()) {
+    radii.push_back(o.min_feedback_radius_mm);
+  }
   return radii;
 }
 
@@ -113,13 +124,17 @@ PainterFeedbackResult paint_with_feedback(const cv::Mat& labels, const cv::Mat& 
       schedule = *initial;
     } else {
       cv::Mat todo;
-      if (round > 0 && !painter.wants_another_round()) break;
+      if (round > 0 && !painter.wants_another_round()) {
+        break;
+      }
       if (round > 0) {
         // The canvas also shows where no paint is: a target colour within the threshold of the
         // paper would otherwise stay bare.
         todo = wrong_pixels(result.canvas.lab, target, mask, options.delta_e_threshold) |
                ((result.canvas.painted == 0) & (mask > 0));
-        if (cv::countNonZero(todo) == 0) break;
+        if (cv::countNonZero(todo) == 0) {
+          break;
+        }
       }
       auto strokes = plan_strokes(labels, mask, palette, orientation, mapping,
                                   round == 0 ? options.planner : touch_up, todo);
@@ -132,9 +147,12 @@ PainterFeedbackResult paint_with_feedback(const cv::Mat& labels, const cv::Mat& 
       }
       // What is still wrong is narrower than every brush can repaint without spoiling more, or
       // not worth a stroke, or the budget is spent.
-      if (round > 0 && strokes.empty()) break;
-      for (auto& s : strokes)
+      if (round > 0 && strokes.empty()) {
+        break;
+      }
+      for (auto& s : strokes) {
         s.round = round;
+      }
       schedule = schedule_paint(order_strokes(std::move(strokes), palette, options.ordering),
                                 mapping, options.logistics);
     }

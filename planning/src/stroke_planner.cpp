@@ -13,7 +13,9 @@ namespace {
 std::string num(double v) {
   std::string s = std::to_string(v);
   s.erase(s.find_last_not_of('0') + 1);
-  if (!s.empty() && s.back() == '.') s.pop_back();
+  if (!s.empty() && s.back() == '.') {
+    s.pop_back();
+  }
   return s;
 }
 
@@ -44,7 +46,9 @@ class Coverage {
     const int ri = static_cast<int>(std::floor(r));
     for (int dy = -ri; dy <= ri; ++dy) {
       for (int dx = -ri; dx <= ri; ++dx) {
-        if (dx * dx + dy * dy <= r * r) offsets_.emplace_back(dx, dy);
+        if (dx * dx + dy * dy <= r * r) {
+          offsets_.emplace_back(dx, dy);
+        }
       }
     }
   }
@@ -56,9 +60,13 @@ class Coverage {
     int n = 0;
     for (const auto& o : offsets_) {
       const int x = c.x + o.x, y = c.y + o.y;
-      if (x < 0 || y < 0 || x >= labels_.cols || y >= labels_.rows) continue;
+      if (x < 0 || y < 0 || x >= labels_.cols || y >= labels_.rows) {
+        continue;
+      }
       if (undrawn_.at<unsigned char>(y, x) != 0 && labels_.at<unsigned char>(y, x) == colour) {
-        if (++n > enough) return n;
+        if (++n > enough) {
+          return n;
+        }
       }
     }
     return n;
@@ -67,7 +75,9 @@ class Coverage {
   // Whether the footprint stays within the spill budget: pixels outside the image or the mask, or
   // of a colour painted before `colour`, would be covered by this paint.
   [[nodiscard]] bool spill_ok(cv::Point2d p, int colour, double max_spill) const {
-    if (max_spill < 0.0) return true;
+    if (max_spill < 0.0) {
+      return true;
+    }
     const cv::Point c(static_cast<int>(std::lround(p.x)), static_cast<int>(std::lround(p.y)));
     const double allowed = max_spill * static_cast<double>(offsets_.size());
     const int own = rank_[static_cast<std::size_t>(colour)];
@@ -81,7 +91,9 @@ class Coverage {
         spilt = rank_[static_cast<std::size_t>(label)] < own ||
                 (repair_ && label != colour && target_.at<unsigned char>(y, x) == 0);
       }
-      if (spilt && ++n > allowed) return false;
+      if (spilt && ++n > allowed) {
+        return false;
+      }
     }
     return true;
   }
@@ -103,7 +115,9 @@ class Coverage {
       }
       const int label = labels_.at<unsigned char>(y, x);
       if (label == colour) {
-        if (undrawn_.at<unsigned char>(y, x) != 0) ++gain;
+        if (undrawn_.at<unsigned char>(y, x) != 0) {
+          ++gain;
+        }
       } else if (target_.at<unsigned char>(y, x) == 0) {
         ++damage;
       }
@@ -114,7 +128,9 @@ class Coverage {
   // Whether a footprint may be painted: the spill budget (or none for the exempt radius), and in a
   // repair plan's smallest radius the net-gain rule.
   [[nodiscard]] bool footprint_ok(cv::Point2d p, int colour, const SpillRule& rule) const {
-    if (rule.net_gain) return gain_outweighs_damage(p, colour, rule.damage_per_gain);
+    if (rule.net_gain) {
+      return gain_outweighs_damage(p, colour, rule.damage_per_gain);
+    }
     return spill_ok(p, colour, rule.max_spill);
   }
 
@@ -123,7 +139,9 @@ class Coverage {
     int n = 0;
     for (const auto& o : offsets_) {
       const int x = c.x + o.x, y = c.y + o.y;
-      if (x < 0 || y < 0 || x >= labels_.cols || y >= labels_.rows) continue;
+      if (x < 0 || y < 0 || x >= labels_.cols || y >= labels_.rows) {
+        continue;
+      }
       auto& u = undrawn_.at<unsigned char>(y, x);
       if (u != 0 && labels_.at<unsigned char>(y, x) == colour) {
         u = 0;
@@ -137,8 +155,9 @@ class Coverage {
   // The pixels marked since the last call are kept (a stroke worth painting) or given back.
   void commit() { marked_.clear(); }
   void undo() {
-    for (const auto& p : marked_)
+    for (const auto& p : marked_) {
       undrawn_.at<unsigned char>(p) = 255;
+    }
     marked_.clear();
   }
 
@@ -171,13 +190,23 @@ void extend(std::vector<cv::Point2d>& pts, cv::Point2d start, cv::Point2d first_
   while (length + step <= max_length) {
     const auto o = field.at(x);
     cv::Point2d t = o.valid ? o.tangent : prev;
-    if (t.dot(prev) < 0) t = -t;
+    if (t.dot(prev) < 0) {
+      t = -t;
+    }
     const cv::Point2d cand = x + step * t;
-    if (!inside(cand, size)) break;
-    if (cov.count(cand, colour, threshold) <= threshold) break;
-    if (!cov.footprint_ok(cand, colour, spill)) break;
+    if (!inside(cand, size)) {
+      break;
+    }
+    if (cov.count(cand, colour, threshold) <= threshold) {
+      break;
+    }
+    if (!cov.footprint_ok(cand, colour, spill)) {
+      break;
+    }
     gain += cov.mark(cand, colour);
-    if (first_step != nullptr && pts.empty()) *first_step = t;
+    if (first_step != nullptr && pts.empty()) {
+      *first_step = t;
+    }
     pts.push_back(cand);
     length += step;
     prev = t;
@@ -200,7 +229,9 @@ void plan_outlines(const cv::Mat& labels, const cv::Mat& target, double r, doubl
     double since = step;
     for (std::size_t i = 0; i <= contour.size(); ++i) {
       const cv::Point2d p(contour[i % contour.size()]);
-      if (i > 0) since += cv::norm(p - cv::Point2d(contour[i - 1]));
+      if (i > 0) {
+        since += cv::norm(p - cv::Point2d(contour[i - 1]));
+      }
       if (since >= step) {
         samples.push_back(p);
         since = 0.0;
@@ -208,14 +239,18 @@ void plan_outlines(const cv::Mat& labels, const cv::Mat& target, double r, doubl
     }
     Stroke current;
     auto flush = [&]() {
-      if (current.points.size() >= 2 || current.gain_px > threshold) out.push_back(current);
+      if (current.points.size() >= 2 || current.gain_px > threshold) {
+        out.push_back(current);
+      }
       current = Stroke{};
     };
     for (const auto& p : samples) {
       const int c = labels.at<unsigned char>(static_cast<int>(p.y), static_cast<int>(p.x));
       const bool breaks = !current.points.empty() &&
                           (c != current.colour || path_length(current.points) + step > max_length);
-      if (breaks) flush();
+      if (breaks) {
+        flush();
+      }
       if (current.points.empty()) {
         current.colour = c;
         current.radius_px = r;
@@ -224,7 +259,9 @@ void plan_outlines(const cv::Mat& labels, const cv::Mat& target, double r, doubl
       current.points.push_back(p);
       current.gain_px += cov.mark(p, c);
     }
-    if (!current.points.empty()) flush();
+    if (!current.points.empty()) {
+      flush();
+    }
   }
 }
 
@@ -238,12 +275,16 @@ void validate(const StrokePlannerOptions& o, const CanvasMapping& mapping) {
         "footprint (got " +
         num(o.k_region) + ")");
   }
-  if (o.radii_mm.empty()) throw std::invalid_argument("planner: radii_mm is empty");
+  if (o.radii_mm.empty()) {
+    throw std::invalid_argument("planner: radii_mm is empty");
+  }
   const double canvas_min = std::min(mapping.canvas_width_mm, mapping.canvas_height_mm);
   for (std::size_t i = 0; i < o.radii_mm.size(); ++i) {
     const double r = o.radii_mm[i];
     const std::string field = "planner: radii_mm[" + std::to_string(i) + "] = " + num(r);
-    if (!(r > 0.0)) throw std::invalid_argument(field + " must be positive");
+    if (!(r > 0.0)) {
+      throw std::invalid_argument(field + " must be positive");
+    }
     if (2 * r > canvas_min) {
       throw std::invalid_argument(
           field + ": the brush (diameter " + num(2 * r) + " mm) is larger than the canvas (" +
@@ -268,7 +309,9 @@ void validate(const StrokePlannerOptions& o, const CanvasMapping& mapping) {
   if (!(o.repair_damage_per_gain >= 0.0 && o.repair_damage_per_gain < 1.0)) {
     throw std::invalid_argument("planner: repair_damage_per_gain must be in [0, 1)");
   }
-  if (!(o.min_gain_mm2 >= 0.0)) throw std::invalid_argument("planner: min_gain_mm2 must be >= 0");
+  if (!(o.min_gain_mm2 >= 0.0)) {
+    throw std::invalid_argument("planner: min_gain_mm2 must be >= 0");
+  }
   if (!(o.outline_radius_mm >= 0.0) || 2 * o.outline_radius_mm > canvas_min) {
     throw std::invalid_argument("planner: outline_radius_mm must be >= 0 and fit on the canvas");
   }
@@ -294,8 +337,9 @@ std::vector<Stroke> plan_strokes(const cv::Mat& labels, const cv::Mat& mask, con
   const bool whole_mask = todo.empty();
   std::vector<int> rank(256, -1);  // labels outside the palette never occur inside the mask
   const auto sequence = colour_sequence(palette, options.colour_order);
-  for (std::size_t i = 0; i < sequence.size(); ++i)
+  for (std::size_t i = 0; i < sequence.size(); ++i) {
     rank[static_cast<std::size_t>(sequence[i])] = static_cast<int>(i);
+  }
   const cv::Mat inside_mask = mask > 0;
   Coverage cov(labels, inside_mask, target, rank, !todo.empty());
   std::vector<Stroke> strokes;
@@ -322,11 +366,17 @@ std::vector<Stroke> plan_strokes(const cv::Mat& labels, const cv::Mat& mask, con
     cov.set_radius(r);
     for (int y = 0; y < labels.rows; y += spacing) {
       for (int x = 0; x < labels.cols; x += spacing) {
-        if (!cov.undrawn(x, y)) continue;
+        if (!cov.undrawn(x, y)) {
+          continue;
+        }
         const int colour = cov.label(x, y);
         const cv::Point2d start(x, y);
-        if (cov.count(start, colour, threshold) <= threshold) continue;
-        if (!cov.footprint_ok(start, colour, spill)) continue;
+        if (cov.count(start, colour, threshold) <= threshold) {
+          continue;
+        }
+        if (!cov.footprint_ok(start, colour, spill)) {
+          continue;
+        }
         Stroke s;
         s.colour = colour;
         s.radius_px = r;
@@ -356,10 +406,13 @@ std::vector<Stroke> plan_strokes(const cv::Mat& labels, const cv::Mat& mask, con
 }
 
 std::vector<Stroke> keep_best_strokes(std::vector<Stroke> strokes, std::size_t n) {
-  if (strokes.size() <= n) return strokes;
+  if (strokes.size() <= n) {
+    return strokes;
+  }
   std::vector<std::size_t> order(strokes.size());
-  for (std::size_t i = 0; i < order.size(); ++i)
+  for (std::size_t i = 0; i < order.size(); ++i) {
     order[i] = i;
+  }
   std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
     return strokes[a].gain_px > strokes[b].gain_px;
   });
@@ -367,8 +420,9 @@ std::vector<Stroke> keep_best_strokes(std::vector<Stroke> strokes, std::size_t n
   std::sort(order.begin(), order.end());
   std::vector<Stroke> kept;
   kept.reserve(n);
-  for (const std::size_t i : order)
+  for (const std::size_t i : order) {
     kept.push_back(std::move(strokes[i]));
+  }
   return kept;
 }
 

@@ -27,7 +27,9 @@ namespace {
 // Up from the canvas to the hover height, then to `height` (once when they are the same).
 std::vector<ToolPoint> lift(cv::Point2d at, double hover, double height) {
   std::vector<ToolPoint> points{{at.x, at.y, hover}};
-  if (height > hover) points.push_back({at.x, at.y, height});
+  if (height > hover) {
+    points.push_back({at.x, at.y, height});
+  }
   return points;
 }
 
@@ -41,8 +43,9 @@ Trajectory build_trajectory(const PaintSchedule& schedule, const CanvasMapping& 
   t.canvas_width_mm = mapping.canvas_width_mm;
   t.canvas_height_mm = mapping.canvas_height_mm;
   double largest = 0.0;
-  for (const auto& s : schedule.strokes)
+  for (const auto& s : schedule.strokes) {
     largest = std::max(largest, mapping.to_mm(s.radius_px));
+  }
   t.brush_radius_mm = largest > 0.0 ? largest : mapping.mm_per_px;
 
   std::size_t e = 0;
@@ -65,7 +68,9 @@ Trajectory build_trajectory(const PaintSchedule& schedule, const CanvasMapping& 
     // A hop when the brush is still over the canvas; from the pots it comes at the safe height.
     const double arrive = have_position ? position.z_mm : o.travel_height_mm;
     Motion travel{MotionKind::travel, {}, o.travel_speed_mm_s, index, s.colour};
-    if (have_position) travel.points.push_back(position);
+    if (have_position) {
+      travel.points.push_back(position);
+    }
     travel.points.push_back({first.x, first.y, arrive});
     t.motions.push_back(travel);
     t.motions.push_back(

@@ -87,7 +87,9 @@ void mount_tool(RobotModel& model, const ToolMount& tool, const RobotLoadOptions
 
 RobotModel load_scene_robot(const Scene& scene, const RobotLoadOptions& options) {
   RobotModel model = load_robot_model(scene.arm.urdf, options);
-  if (scene.tool) mount_tool(model, *scene.tool, options);
+  if (scene.tool) {
+    mount_tool(model, *scene.tool, options);
+  }
   return model;
 }
 
@@ -96,8 +98,9 @@ Arm load_arm(const Scene& scene, const RobotLoadOptions& options) {
   KinematicChain chain(model, scene.arm.base_link, scene.arm.tool_link);
   Arm arm{std::move(model), std::move(chain), scene.arm.base_pose, Eigen::VectorXd::Zero(0)};
   const int dof = arm.chain.dof();
-  if (dof == 0)
+  if (dof == 0) {
     throw std::invalid_argument("scene.arm: the chain from base_link to tool_link has no joints");
+  }
   if (scene.arm.home_joints_rad.empty()) {
     arm.home = 0.5 * (arm.chain.lower_limits() + arm.chain.upper_limits());
   } else {

@@ -19,29 +19,38 @@ void require_finite_non_negative(double v, const std::string& field) {
 
 // A container (pot, cup) mesh: the scene's file, or a cylinder standing on its base centre.
 TriangleMesh container_mesh(const Container& c, const TessellationOptions& tess) {
-  if (!c.mesh.empty()) return load_mesh(c.mesh);
+  if (!c.mesh.empty()) {
+    return load_mesh(c.mesh);
+  }
   TriangleMesh m = shape_mesh(CylinderShape{c.radius_mm / 1000.0, c.depth_mm / 1000.0}, tess);
-  for (auto& v : m.vertices)
+  for (auto& v : m.vertices) {
     v.z() += c.depth_mm / 2000.0;
+  }
   return m;
 }
 
 TriangleMesh table_mesh(const TablePlacement& t, const TessellationOptions& tess) {
-  if (!t.mesh.empty()) return load_mesh(t.mesh);
+  if (!t.mesh.empty()) {
+    return load_mesh(t.mesh);
+  }
   constexpr double kThickness = 0.03;
   TriangleMesh m =
       shape_mesh(BoxShape{Eigen::Vector3d(t.size_m.x(), t.size_m.y(), kThickness)}, tess);
-  for (auto& v : m.vertices)
+  for (auto& v : m.vertices) {
     v.z() += t.top_height_m - kThickness / 2.0;
+  }
   return m;
 }
 
 bool has_unloaded_visual(const RobotModel& model) {
-  for (const auto& link : model.links)
-    for (const auto& g : link.visuals)
+  for (const auto& link : model.links) {
+    for (const auto& g : link.visuals) {
       if (const auto* m = std::get_if<MeshShape>(&g.shape);
-          m != nullptr && m->mesh.vertices.empty())
+          m != nullptr && m->mesh.vertices.empty()) {
         return true;
+      }
+    }
+  }
   return false;
 }
 
@@ -71,7 +80,9 @@ SessionRecorder::SessionRecorder(const Scene& scene, const Arm& arm, RecorderOpt
   require_finite_non_negative(options_.stroke_simplify_mm, "RecorderOptions.stroke_simplify_mm");
   require_finite_non_negative(options_.canvas_image_lift_mm,
                               "RecorderOptions.canvas_image_lift_mm");
-  if (has_unloaded_visual(arm_.model)) load_visuals(arm_.model, scene_, options_.visual_load);
+  if (has_unloaded_visual(arm_.model)) {
+    load_visuals(arm_.model, scene_, options_.visual_load);
+  }
   // Validates the tessellation options too.
   (void)shape_mesh(SphereShape{1.0}, options_.tessellation);
   if (options_.include_props) {
@@ -130,7 +141,9 @@ int SessionRecorder::add_stroke(RecordedStroke stroke) {
         where + "t_s = " + std::to_string(stroke.time_s) + " is before the previous stroke's " +
         std::to_string(strokes_.back().time_s) + " (strokes come in painting order)");
   }
-  if (stroke.path_mm.empty()) throw std::invalid_argument(where + "canvas_polyline_mm is empty");
+  if (stroke.path_mm.empty()) {
+    throw std::invalid_argument(where + "canvas_polyline_mm is empty");
+  }
   for (std::size_t i = 0; i < stroke.path_mm.size(); ++i) {
     const auto& p = stroke.path_mm[i];
     if (!std::isfinite(p.x_mm) || !std::isfinite(p.y_mm) || !std::isfinite(p.z_mm)) {
@@ -151,15 +164,18 @@ int SessionRecorder::add_stroke(RecordedStroke stroke) {
                                 " path points");
   }
   for (const double r : stroke.radius_mm) {
-    if (!std::isfinite(r) || r <= 0.0)
+    if (!std::isfinite(r) || r <= 0.0) {
       throw std::invalid_argument(where + "radius_mm values must be positive");
+    }
   }
   strokes_.push_back(std::move(stroke));
   return static_cast<int>(strokes_.size()) - 1;
 }
 
 void SessionRecorder::set_canvas_image(const cv::Mat& bgr) {
-  if (bgr.empty()) throw std::invalid_argument("SessionRecorder::set_canvas_image: empty image");
+  if (bgr.empty()) {
+    throw std::invalid_argument("SessionRecorder::set_canvas_image: empty image");
+  }
   if (bgr.depth() != CV_8U || (bgr.channels() != 1 && bgr.channels() != 3)) {
     throw std::invalid_argument(
         "SessionRecorder::set_canvas_image: expected 8-bit BGR or grey, got type " +
@@ -189,7 +205,9 @@ void SessionRecorder::write_glb(const std::filesystem::path& path) const {
     out.write(reinterpret_cast<const char*>(bytes.data()),
               static_cast<std::streamsize>(bytes.size()));
     out.close();
-    if (!out) throw std::runtime_error("SessionRecorder::write_glb: cannot write " + tmp.string());
+    if (!out) {
+      throw std::runtime_error("SessionRecorder::write_glb: cannot write " + tmp.string());
+    }
   }
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);

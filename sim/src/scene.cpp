@@ -17,15 +17,21 @@ using nlohmann::json;
 namespace {
 
 double number(const json& j, const std::string& where) {
-  if (!j.is_number()) throw std::invalid_argument(where + ": expected a number");
+  if (!j.is_number()) {
+    throw std::invalid_argument(where + ": expected a number");
+  }
   const double v = j.get<double>();
-  if (!std::isfinite(v)) throw std::invalid_argument(where + ": not finite");
+  if (!std::isfinite(v)) {
+    throw std::invalid_argument(where + ": not finite");
+  }
   return v;
 }
 
 double positive(const json& j, const std::string& where) {
   const double v = number(j, where);
-  if (v <= 0.0) throw std::invalid_argument(where + ": must be positive");
+  if (v <= 0.0) {
+    throw std::invalid_argument(where + ": must be positive");
+  }
   return v;
 }
 
@@ -42,8 +48,9 @@ Eigen::Matrix<double, N, 1> vector_of(const json& j, const std::string& where) {
     throw std::invalid_argument(where + ": expected an array of " + std::to_string(N) + " numbers");
   }
   Eigen::Matrix<double, N, 1> v;
-  for (int i = 0; i < N; ++i)
+  for (int i = 0; i < N; ++i) {
     v[i] = number(j[static_cast<std::size_t>(i)], where);
+  }
   return v;
 }
 
@@ -72,13 +79,18 @@ ToolMount tool_of(const json& j, const std::string& where, const fs::path& base_
   core::require_only_fields(j, {"mount_link", "mount_pose", "tcp_mm", "mesh"}, where);
   ToolMount tool;
   tool.mount_link = text(core::required_field(j, "mount_link", where), where + ".mount_link");
-  if (j.contains("mount_pose"))
+  if (j.contains("mount_pose")) {
     tool.mount_pose = pose_of(j.at("mount_pose"), where + ".mount_pose");
+  }
   if (j.contains("tcp_mm")) {
     tool.tcp_mm = positive(j.at("tcp_mm"), where + ".tcp_mm");
-    if (tool.tcp_mm > 1000.0) throw std::invalid_argument(where + ".tcp_mm: above 1000 mm");
+    if (tool.tcp_mm > 1000.0) {
+      throw std::invalid_argument(where + ".tcp_mm: above 1000 mm");
+    }
   }
-  if (j.contains("mesh")) tool.mesh = path_of(j.at("mesh"), where + ".mesh", base_dir);
+  if (j.contains("mesh")) {
+    tool.mesh = path_of(j.at("mesh"), where + ".mesh", base_dir);
+  }
   return tool;
 }
 
@@ -90,12 +102,19 @@ Container container_of(const json& j, const std::string& where, const fs::path& 
     core::require_only_fields(j, {"mesh", "radius_mm", "depth_mm"}, where);
   }
   Container c;
-  if (j.contains("mesh")) c.mesh = path_of(j.at("mesh"), where + ".mesh", base_dir);
-  if (with_position)
+  if (j.contains("mesh")) {
+    c.mesh = path_of(j.at("mesh"), where + ".mesh", base_dir);
+  }
+  if (with_position) {
     c.position_m =
         vector_of<3>(core::required_field(j, "position_m", where), where + ".position_m");
-  if (j.contains("radius_mm")) c.radius_mm = positive(j.at("radius_mm"), where + ".radius_mm");
-  if (j.contains("depth_mm")) c.depth_mm = positive(j.at("depth_mm"), where + ".depth_mm");
+  }
+  if (j.contains("radius_mm")) {
+    c.radius_mm = positive(j.at("radius_mm"), where + ".radius_mm");
+  }
+  if (j.contains("depth_mm")) {
+    c.depth_mm = positive(j.at("depth_mm"), where + ".depth_mm");
+  }
   return c;
 }
 
@@ -119,7 +138,9 @@ planning::ToolPoint CanvasPlacement::to_canvas(const Eigen::Vector3d& world) con
 
 const PaintPot& Scene::pot_for(int colour) const {
   for (const auto& p : paint_pots) {
-    if (p.colour == colour) return p;
+    if (p.colour == colour) {
+      return p;
+    }
   }
   throw std::invalid_argument("scene has no paint pot for colour " + std::to_string(colour));
 }
@@ -154,26 +175,33 @@ Scene parse_scene(const std::string& json_text, const fs::path& base_dir) {
     scene.arm.tool_link =
         text(core::required_field(arm, "tool_link", w + ".arm"), w + ".arm.tool_link");
   }
-  if (arm.contains("base_pose"))
+  if (arm.contains("base_pose")) {
     scene.arm.base_pose = pose_of(arm.at("base_pose"), w + ".arm.base_pose");
+  }
   if (arm.contains("home_joints_rad")) {
     const json& home = arm.at("home_joints_rad");
-    if (!home.is_array())
+    if (!home.is_array()) {
       throw std::invalid_argument(w + ".arm.home_joints_rad: expected an array");
-    for (const auto& v : home)
+    }
+    for (const auto& v : home) {
       scene.arm.home_joints_rad.push_back(number(v, w + ".arm.home_joints_rad"));
+    }
   }
 
   if (root.contains("table")) {
     const json& t = root.at("table");
     core::require_only_fields(t, {"mesh", "top_height_m", "size_m"}, w + ".table");
-    if (t.contains("mesh")) scene.table.mesh = path_of(t.at("mesh"), w + ".table.mesh", base_dir);
-    if (t.contains("top_height_m"))
+    if (t.contains("mesh")) {
+      scene.table.mesh = path_of(t.at("mesh"), w + ".table.mesh", base_dir);
+    }
+    if (t.contains("top_height_m")) {
       scene.table.top_height_m = number(t.at("top_height_m"), w + ".table.top_height_m");
+    }
     if (t.contains("size_m")) {
       scene.table.size_m = vector_of<2>(t.at("size_m"), w + ".table.size_m");
-      if ((scene.table.size_m.array() <= 0.0).any())
+      if ((scene.table.size_m.array() <= 0.0).any()) {
         throw std::invalid_argument(w + ".table.size_m: must be positive");
+      }
     }
   }
 
@@ -184,12 +212,14 @@ Scene parse_scene(const std::string& json_text, const fs::path& base_dir) {
   scene.canvas.width_mm = positive(core::required_field(canvas, "width_mm", wc), wc + ".width_mm");
   scene.canvas.height_mm =
       positive(core::required_field(canvas, "height_mm", wc), wc + ".height_mm");
-  if (canvas.contains("thickness_mm"))
+  if (canvas.contains("thickness_mm")) {
     scene.canvas.thickness_mm = positive(canvas.at("thickness_mm"), wc + ".thickness_mm");
+  }
 
   const json& pots = core::required_field(root, "paint_pots", w);
-  if (!pots.is_array() || pots.empty())
+  if (!pots.is_array() || pots.empty()) {
     throw std::invalid_argument(w + ".paint_pots: expected a non-empty array");
+  }
   std::set<int> colours;
   for (std::size_t i = 0; i < pots.size(); ++i) {
     const std::string wp = w + ".paint_pots[" + std::to_string(i) + "]";
@@ -212,7 +242,9 @@ Scene parse_scene(const std::string& json_text, const fs::path& base_dir) {
         vector_of<3>(core::required_field(pots[i], "position_m", wp), wp + ".position_m");
     scene.paint_pots.push_back(pot);
   }
-  if (root.contains("pot")) scene.pot = container_of(root.at("pot"), w + ".pot", base_dir, false);
+  if (root.contains("pot")) {
+    scene.pot = container_of(root.at("pot"), w + ".pot", base_dir, false);
+  }
   scene.water_cup =
       container_of(core::required_field(root, "water_cup", w), w + ".water_cup", base_dir, true);
   return scene;
@@ -220,7 +252,9 @@ Scene parse_scene(const std::string& json_text, const fs::path& base_dir) {
 
 Scene load_scene(const fs::path& scene_file) {
   std::ifstream in(scene_file);
-  if (!in) throw std::invalid_argument("scene '" + scene_file.string() + "': cannot open file");
+  if (!in) {
+    throw std::invalid_argument("scene '" + scene_file.string() + "': cannot open file");
+  }
   std::ostringstream s;
   s << in.rdbuf();
   return parse_scene(s.str(), scene_file.parent_path());

@@ -49,12 +49,15 @@ robot::Capabilities SimArm::capabilities() const {
   double max_joint_speed = 0.0;
   for (const auto& j : chain.joints()) {
     reach_m += j.origin.translation().norm();
-    if (std::isfinite(j.limits.velocity) && j.limits.velocity > 0.0)
+    if (std::isfinite(j.limits.velocity) && j.limits.velocity > 0.0) {
       max_joint_speed = std::max(max_joint_speed, j.limits.velocity);
+    }
   }
   c.reach_mm = reach_m * 1000.0;
   c.force_sensing = true;
-  if (max_joint_speed > 0.0) c.max_joint_speed_rad_s = max_joint_speed;
+  if (max_joint_speed > 0.0) {
+    c.max_joint_speed_rad_s = max_joint_speed;
+  }
   c.max_tool_speed_mm_s = robot::ExecutionPlanOptions{}.max_speed_mm_s;
   const BrushOptions& b = options_.studio.brush;
   c.min_footprint_radius_mm = std::min(
@@ -79,12 +82,15 @@ planning::Trajectory SimArm::pressed_for_footprints(const planning::Trajectory& 
   planning::Trajectory out = trajectory;
   for (std::size_t i = 0; i < out.motions.size(); ++i) {
     auto& m = out.motions[i];
-    if (m.kind != planning::MotionKind::paint) continue;
+    if (m.kind != planning::MotionKind::paint) {
+      continue;
+    }
     const double radius = m.radius_mm > 0.0 ? m.radius_mm : trajectory.brush_radius_mm;
     const double z = -press_for_radius(radius);
     const double contact_z = m.points.empty() ? 0.0 : m.points.back().z_mm;
-    for (auto& p : m.points)
+    for (auto& p : m.points) {
       p.z_mm = std::min(p.z_mm, z);
+    }
     // The approach must end where the paint begins, or the brush would touch down twice.
     if (i > 0 && out.motions[i - 1].kind == planning::MotionKind::approach &&
         out.motions[i - 1].stroke == m.stroke && !out.motions[i - 1].points.empty()) {
@@ -96,7 +102,9 @@ planning::Trajectory SimArm::pressed_for_footprints(const planning::Trajectory& 
     if (i + 1 < out.motions.size() && out.motions[i + 1].kind == planning::MotionKind::retract &&
         out.motions[i + 1].stroke == m.stroke && !out.motions[i + 1].points.empty()) {
       auto& lift = out.motions[i + 1].points.front();
-      if (lift.z_mm <= contact_z) lift.z_mm = std::min(lift.z_mm, z);
+      if (lift.z_mm <= contact_z) {
+        lift.z_mm = std::min(lift.z_mm, z);
+      }
     }
   }
   return out;
@@ -127,8 +135,12 @@ robot::ExecutionResult SimArm::execute(const planning::Trajectory& trajectory,
   ExecutionCallbacks cb;
   cb.on_state = [&](const StudioState& s) {
     // stop() may have landed before the studio started (and reset its flag): repeat it.
-    if (stop_requested_) studio_.stop();
-    if (observers.on_state) observers.on_state(s);
+    if (stop_requested_) {
+      studio_.stop();
+    }
+    if (observers.on_state) {
+      observers.on_state(s);
+    }
     if (callbacks.on_state) {
       robot::ArmState a = state();
       callbacks.on_state(a);
@@ -136,9 +148,15 @@ robot::ExecutionResult SimArm::execute(const planning::Trajectory& trajectory,
   };
   cb.on_motion_done = [&](int motion, const MotionTrace& trace) {
     ++completed_segments_;
-    if (observers.on_motion_done) observers.on_motion_done(motion, trace);
-    if (trace.kind != planning::MotionKind::paint || trace.stroke < 0) return;
-    if (!trace.completed || trace.contact_fraction < 0.5) return;
+    if (observers.on_motion_done) {
+      observers.on_motion_done(motion, trace);
+    }
+    if (trace.kind != planning::MotionKind::paint || trace.stroke < 0) {
+      return;
+    }
+    if (!trace.completed || trace.contact_fraction < 0.5) {
+      return;
+    }
     result.strokes_done.push_back(trace.stroke);
     if (callbacks.on_stroke_done) {
       callbacks.on_stroke_done({trace.stroke, static_cast<int>(result.strokes_done.size()), total});
@@ -167,7 +185,9 @@ robot::ExecutionResult SimArm::execute(const planning::Trajectory& trajectory,
 }
 
 robot::Status SimArm::pause() {
-  if (!executing_) return {robot::ErrorCode::invalid_goal, "sim arm: nothing is executing"};
+  if (!executing_) {
+    return {robot::ErrorCode::invalid_goal, "sim arm: nothing is executing"};
+  }
   paused_ = true;
   studio_.pause();
   return robot::Status::success();
@@ -212,7 +232,9 @@ robot::ArmState SimArm::state() const {
 
 cv::Mat SimArm::sense_canvas() const {
   cv::Mat truth = studio_.canvas_image();
-  if (options_.canvas_sensing == CanvasSensing::truth) return truth;
+  if (options_.canvas_sensing == CanvasSensing::truth) {
+    return truth;
+  }
   const std::lock_guard lock(camera_mutex_);
   if (!camera_tried_) {
     camera_tried_ = true;
@@ -240,11 +262,16 @@ cv::Mat SimArm::canvas_truth() const {
 }
 
 std::string SimArm::canvas_sensing_source() const {
-  if (options_.canvas_sensing == CanvasSensing::truth)
+  if (options_.canvas_sensing == CanvasSensing::truth) {
     return "simulator canvas (canvas_sensing = truth)";
+  }
   const std::lock_guard lock(camera_mutex_);
-  if (!camera_tried_) return "camera (not used yet)";
-  if (camera_) return "camera, located by ArUco markers and rectified";
+  if (!camera_tried_) {
+    return "camera (not used yet)";
+  }
+  if (camera_) {
+    return "camera, located by ArUco markers and rectified";
+  }
   return "simulator canvas (no renderer: " + camera_unavailable_ + ")";
 }
 

@@ -59,15 +59,18 @@ struct Reduced {
 // Stand-in for the colour module: k-means in Lab over the masked pixels (fixed seed, k-means++).
 Reduced stand_in_kmeans_reduction(const cv::Mat& bgr, const cv::Mat& mask, int k, int median) {
   cv::Mat smooth = bgr;
-  if (median > 1) cv::medianBlur(bgr, smooth, median);
+  if (median > 1) {
+    cv::medianBlur(bgr, smooth, median);
+  }
   const cv::Mat lab = perception::bgr_to_lab(smooth);
   std::vector<cv::Point> where;
   cv::findNonZero(mask, where);
   cv::Mat samples(static_cast<int>(where.size()), 3, CV_32F);
   for (std::size_t i = 0; i < where.size(); ++i) {
     const auto v = lab.at<cv::Vec3f>(where[i]);
-    for (int c = 0; c < 3; ++c)
+    for (int c = 0; c < 3; ++c) {
       samples.at<float>(static_cast<int>(i), c) = v[c];
+    }
   }
   cv::Mat assignment, centres;
   cv::setRNGSeed(12345);
@@ -147,8 +150,9 @@ nlohmann::json evaluate_one(const fs::path& image_path, const fs::path& mask_pat
   fo.planner.k_region = args.k_region;
   fo.planner.max_stroke_length_mm = fo.logistics.dip_interval_mm - 2 * fo.planner.radii_mm.front();
   fo.feedback_radii_mm.clear();
-  for (const double r : args.feedback_radii_px)
+  for (const double r : args.feedback_radii_px) {
     fo.feedback_radii_mm.push_back(r * args.mm_per_px);
+  }
   const planning::CanvasMapping mapping = planning::fit_image_to_canvas(
       mask.size(), mask.cols * args.mm_per_px, mask.rows * args.mm_per_px);
   const cv::Mat target_lab =
@@ -226,8 +230,9 @@ nlohmann::json evaluate_one(const fs::path& image_path, const fs::path& mask_pat
   const auto fb = planning::paint_with_feedback(target.labels, mask, target.palette, field, mapping,
                                                 fo, &ordered);
   nlohmann::json rounds = nlohmann::json::array();
-  for (const auto& r : fb.rounds)
+  for (const auto& r : fb.rounds) {
     rounds.push_back(round_json(r));
+  }
   out["feedback"] = {{"rounds", rounds}, {"ms", ms_since(t0)}};
   out["budgeted"] = budgeted_run(target, mask, field, mapping, fo, args.budget);
   if (!args.dump.empty()) {
@@ -247,19 +252,23 @@ nlohmann::json evaluate_one(const fs::path& image_path, const fs::path& mask_pat
 double mean_of(const nlohmann::json& results,
                const std::function<double(const nlohmann::json&)>& f) {
   double s = 0.0;
-  for (const auto& r : results)
+  for (const auto& r : results) {
     s += f(r);
+  }
   return results.empty() ? 0.0 : s / static_cast<double>(results.size());
 }
 
 void print_budgeted(const nlohmann::json& results, std::ostream& os) {
-  if (results.empty()) return;
+  if (results.empty()) {
+    return;
+  }
   const auto budget = results[0]["budgeted"]["budget"].get<int>();
   os << "\n### Budget of " << budget << " strokes, feedback included (mean)\n\n"
      << "| round | strokes | ΔE76 | covered % |\n|---|---|---|---|\n";
   std::size_t most_rounds = 0;
-  for (const auto& r : results)
+  for (const auto& r : results) {
     most_rounds = std::max(most_rounds, r["budgeted"]["rounds"].size());
+  }
   for (std::size_t k = 0; k < most_rounds; ++k) {
     const auto at = [&](const nlohmann::json& r) -> const nlohmann::json& {
       const auto& rr = r["budgeted"]["rounds"];
@@ -429,18 +438,22 @@ int run_eval_paint(const PaintEvalArgs& args) {
     std::string ext = e.path().extension().string();
     std::transform(ext.begin(), ext.end(), ext.begin(),
                    [](unsigned char c) { return std::tolower(c); });
-    if (ext == ".jpg" || ext == ".png" || ext == ".bmp" || ext == ".jpeg")
+    if (ext == ".jpg" || ext == ".png" || ext == ".bmp" || ext == ".jpeg") {
       images.push_back(e.path());
+    }
   }
   std::sort(images.begin(), images.end());
-  if (args.limit > 0 && static_cast<int>(images.size()) > args.limit)
+  if (args.limit > 0 && static_cast<int>(images.size()) > args.limit) {
     images.resize(static_cast<std::size_t>(args.limit));
+  }
   nlohmann::json results = nlohmann::json::array();
   for (const auto& img : images) {
     fs::path mask;
     for (const char* ext : {".bmp", ".png"}) {
       const fs::path candidate = fs::path(args.masks) / (img.stem().string() + ext);
-      if (fs::exists(candidate)) mask = candidate;
+      if (fs::exists(candidate)) {
+        mask = candidate;
+      }
     }
     if (mask.empty()) {
       std::cerr << "eval paint: no mask for " << img.filename() << ", skipped\n";

@@ -130,7 +130,9 @@ class PaintStage final : public Stage {
       ctx.progress(static_cast<double>(k + 1) / static_cast<double>(result.rounds.size()),
                    "round " + std::to_string(k));
       rounds.push_back(round_json(result.rounds[k]));
-      if (k > 0) append(added, result.schedules[k]);
+      if (k > 0) {
+        append(added, result.schedules[k]);
+      }
     }
     ctx.write_image("canvas.png", result.canvas.to_bgr());
     write_feedback(ctx, fo, rounds, added, target.palette, plan.mapping);
@@ -154,7 +156,9 @@ class PaintStage final : public Stage {
     }
     arm.begin_job(target.palette);
     auto* recording = dynamic_cast<SessionRecording*>(&arm);
-    if (recording != nullptr) recording->start_recording();
+    if (recording != nullptr) {
+      recording->start_recording();
+    }
     detail::ArmPainterOptions po;
     po.tool = settings.tool;
     po.paint = paint_;
@@ -186,7 +190,9 @@ class PaintStage final : public Stage {
     for (std::size_t k = 0; k < result.rounds.size(); ++k) {
       ctx.write_image("canvas_round_" + std::to_string(k) + ".png", painter.round_images()[k]);
       rounds.push_back(round_json(result.rounds[k]));
-      if (k > 0) append(added, result.schedules[k]);
+      if (k > 0) {
+        append(added, result.schedules[k]);
+      }
     }
     ctx.write_image("canvas.png", painter.round_images().back());
     write_feedback(ctx, fo, rounds, added, target.palette, plan.mapping);
@@ -232,14 +238,17 @@ class PaintStage final : public Stage {
                         {"travel_mm", r.travel_mm},
                         {"paint_length_mm", r.paint_length_mm},
                         {"score", score_json(r.score)}};
-    if (r.truth_score) j["truth_score"] = score_json(*r.truth_score);
+    if (r.truth_score) {
+      j["truth_score"] = score_json(*r.truth_score);
+    }
     return j;
   }
 
   static int planned_strokes(const std::vector<planning::FeedbackRound>& rounds) {
     int n = 0;
-    for (const auto& r : rounds)
+    for (const auto& r : rounds) {
       n += r.strokes;
+    }
     return n;
   }
 
@@ -260,8 +269,9 @@ class PaintStage final : public Stage {
   static std::vector<double> default_feedback_radii(const detail::PlanSettings& s,
                                                     const planning::CanvasMapping& m) {
     std::vector<double> r = s.planner.radii_mm;
-    while (m.to_px(r.back() / 2.0) >= 0.5)
+    while (m.to_px(r.back() / 2.0) >= 0.5) {
       r.push_back(r.back() / 2.0);
+    }
     return r;
   }
 

@@ -17,8 +17,12 @@ void PlanSettings::finish() {
   if (!(logistics.dip_interval_mm > 2.0 * planner.radii_mm.front())) {
     throw std::invalid_argument("dip_interval_mm must exceed the largest brush diameter");
   }
-  if (!(window_radius_px >= 0.0)) throw std::invalid_argument("window_radius_px must be >= 0");
-  if (stroke_budget < 0) throw std::invalid_argument("stroke_budget must be >= 0 (0 = no limit)");
+  if (!(window_radius_px >= 0.0)) {
+    throw std::invalid_argument("window_radius_px must be >= 0");
+  }
+  if (stroke_budget < 0) {
+    throw std::invalid_argument("stroke_budget must be >= 0 (0 = no limit)");
+  }
 }
 
 planning::StrokePlannerOptions PlanSettings::planner_for(const planning::CanvasMapping&) const {
