@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "easel/perception/color_space.hpp"
+#include "easel/testing/paint_colour_error.hpp"
 
 namespace easel::perception {
 namespace {
@@ -79,15 +80,15 @@ TEST(CanvasMarkers, BadLayoutsNameTheField) {
   CanvasMarkerLayout l;
   l.marker_ids = {0, 1, 1, 3};
   EXPECT_THAT([&] { l.validate(); },
-              testing::ThrowsMessage<std::invalid_argument>(testing::HasSubstr("used twice")));
+              ::testing::ThrowsMessage<std::invalid_argument>(::testing::HasSubstr("used twice")));
   l = {};
   l.marker_ids[2] = 50;
-  EXPECT_THAT([&] { l.validate(); },
-              testing::ThrowsMessage<std::invalid_argument>(testing::HasSubstr("marker_ids[2]")));
+  EXPECT_THAT([&] { l.validate(); }, ::testing::ThrowsMessage<std::invalid_argument>(
+                                         ::testing::HasSubstr("marker_ids[2]")));
   l = {};
   l.margin_mm = 20.0;
   EXPECT_THAT([&] { l.validate(); },
-              testing::ThrowsMessage<std::invalid_argument>(testing::HasSubstr("margin_mm")));
+              ::testing::ThrowsMessage<std::invalid_argument>(::testing::HasSubstr("margin_mm")));
   l = {};
   l.canvas_width_mm = 0.0;
   EXPECT_THROW(l.validate(), std::invalid_argument);
@@ -188,27 +189,6 @@ cv::Mat lit_by_a_lamp(const cv::Mat& photo) {
   return out;
 }
 
-// Over the painted blocks (not the paper, which clips to white either way), away from edges.
-double mean_delta_e_away_from_edges(const cv::Mat& a, const cv::Mat& b) {
-  cv::Mat gray, edges;
-  cv::cvtColor(b, gray, cv::COLOR_BGR2GRAY);
-  cv::Canny(gray, edges, 10, 30);
-  cv::dilate(edges, edges, cv::Mat::ones(15, 15, CV_8U));
-  edges |= gray > 250;
-  const cv::Mat la = bgr_to_lab(a), lb = bgr_to_lab(b);
-  double sum = 0.0;
-  int n = 0;
-  for (int i = 0; i < a.rows; ++i) {
-    for (int j = 0; j < a.cols; ++j) {
-      if (edges.at<uchar>(i, j) != 0) continue;
-      const auto p = la.at<cv::Vec3f>(i, j), q = lb.at<cv::Vec3f>(i, j);
-      sum += delta_e76({p[0], p[1], p[2]}, {q[0], q[1], q[2]});
-      ++n;
-    }
-  }
-  return sum / n;
-}
-
 TEST(CanvasMarkers, AFlatFieldFromTheBlankCanvasRemovesALampsFallOff) {
   const CanvasMarkerLayout l;
   const cv::Mat picture = test_picture(l, 3.0);
@@ -226,8 +206,8 @@ TEST(CanvasMarkers, AFlatFieldFromTheBlankCanvasRemovesALampsFallOff) {
   const cv::Mat flat = rectify_canvas(painted, where, l, o);
   cv::Mat expected;
   cv::resize(picture, expected, flat.size(), 0, 0, cv::INTER_AREA);
-  const double markers_only = mean_delta_e_away_from_edges(by_markers, expected);
-  const double with_flat = mean_delta_e_away_from_edges(flat, expected);
+  const double markers_only = easel::testing::paint_colour_error(by_markers, expected, 7);
+  const double with_flat = easel::testing::paint_colour_error(flat, expected, 7);
   std::cout << "mean ΔE76 of the painted blocks: markers only " << markers_only
             << ", with the flat field " << with_flat << "\n";
   EXPECT_GT(markers_only, 4.0) << "the fall-off is not bilinear between the markers";
@@ -236,7 +216,9 @@ TEST(CanvasMarkers, AFlatFieldFromTheBlankCanvasRemovesALampsFallOff) {
   cv::Mat dimmer;
   painted.convertTo(dimmer, -1, 0.8);
   const CanvasLocation where_dim = locate_canvas(dimmer, {}, cam);
-  EXPECT_LT(mean_delta_e_away_from_edges(rectify_canvas(dimmer, where_dim, l, o), expected), 2.5);
+  EXPECT_LT(
+      easel::testing::paint_colour_error(rectify_canvas(dimmer, where_dim, l, o), expected, 7),
+      2.5);
   o.flat_field->linear = cv::Mat(10, 10, CV_32FC3);
   EXPECT_THROW((void)rectify_canvas(painted, where, l, o), std::invalid_argument);
 }
@@ -253,11 +235,11 @@ TEST(CanvasMarkers, APhotoWithoutAMarkerNamesTheMissingIds) {
                 cv::Scalar(255, 255, 255), -1);
   EXPECT_THAT(
       [&] { (void)locate_canvas(sheet.bgr, {}); },
-      testing::ThrowsMessage<CanvasNotFound>(testing::AllOf(
-          testing::HasSubstr("not found: id 3 (bottom-left)"), testing::HasSubstr("saw 3"))));
+      ::testing::ThrowsMessage<CanvasNotFound>(::testing::AllOf(
+          ::testing::HasSubstr("not found: id 3 (bottom-left)"), ::testing::HasSubstr("saw 3"))));
   const cv::Mat blank(480, 640, CV_8UC3, cv::Scalar(128, 128, 128));
   EXPECT_THAT([&] { (void)locate_canvas(blank, {}); },
-              testing::ThrowsMessage<CanvasNotFound>(testing::HasSubstr(
+              ::testing::ThrowsMessage<CanvasNotFound>(::testing::HasSubstr(
                   "id 0 (top-left), 1 (top-right), 2 (bottom-right), 3 (bottom-left)")));
   EXPECT_THROW((void)locate_canvas(cv::Mat(), {}), std::invalid_argument);
   // A hand-made location without measured levels cannot be corrected photometrically.
@@ -267,7 +249,7 @@ TEST(CanvasMarkers, APhotoWithoutAMarkerNamesTheMissingIds) {
       [&] {
         (void)rectify_canvas(blank, bare, l, {2.0, true});
       },
-      testing::ThrowsMessage<std::invalid_argument>(testing::HasSubstr("levels[0]")));
+      ::testing::ThrowsMessage<std::invalid_argument>(::testing::HasSubstr("levels[0]")));
   EXPECT_EQ(rectify_canvas(blank, bare, l, {2.0, false}).size(), cv::Size(800, 600));
 }
 

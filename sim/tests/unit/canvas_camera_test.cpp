@@ -10,6 +10,7 @@
 
 #include "easel/perception/color_space.hpp"
 #include "easel/sim/sim_arm.hpp"
+#include "easel/testing/paint_colour_error.hpp"
 #include "test_trajectories.hpp"
 
 namespace easel::sim {
@@ -96,27 +97,6 @@ TEST(CanvasCamera, ObliqueNoisyColourShiftedPhotoGivesTheTrueResidualMap) {
   EXPECT_LT(perception::mask_iou(perception::missing_paint_mask(p.target, raw), truth), 0.9);
 }
 
-// Mean ΔE76 between two canvases over the non-paper pixels at least 3 px from a colour edge.
-double interior_delta_e(const cv::Mat& seen, const cv::Mat& truth) {
-  cv::Mat gray, edges;
-  cv::cvtColor(truth, gray, cv::COLOR_BGR2GRAY);
-  cv::Canny(gray, edges, 10, 30);
-  cv::dilate(edges, edges, cv::Mat::ones(7, 7, CV_8U));
-  edges |= gray > 250;
-  const cv::Mat a = perception::bgr_to_lab(seen), b = perception::bgr_to_lab(truth);
-  double sum = 0.0;
-  int n = 0;
-  for (int i = 0; i < a.rows; ++i) {
-    for (int j = 0; j < a.cols; ++j) {
-      if (edges.at<uchar>(i, j) != 0) continue;
-      const auto p = a.at<cv::Vec3f>(i, j), q = b.at<cv::Vec3f>(i, j);
-      sum += perception::delta_e76({p[0], p[1], p[2]}, {q[0], q[1], q[2]});
-      ++n;
-    }
-  }
-  return sum / n;
-}
-
 TEST(CanvasCamera, TheBlankCanvasFlatFieldGivesThePaintsTheirTrueColours) {
   EASEL_REQUIRE_RENDERER();
   const Scene scene = load_scene(test::default_scene_file());
@@ -126,8 +106,10 @@ TEST(CanvasCamera, TheBlankCanvasFlatFieldGivesThePaintsTheirTrueColours) {
   CanvasCamera markers_only(scene, o);
   o.flat_field = true;
   CanvasCamera flat(scene, o);
-  const double before = interior_delta_e(markers_only.sense(p.canvas, 2.0).rectified, p.canvas);
-  const double after = interior_delta_e(flat.sense(p.canvas, 2.0).rectified, p.canvas);
+  const double before =
+      easel::testing::paint_colour_error(markers_only.sense(p.canvas, 2.0).rectified, p.canvas, 3);
+  const double after =
+      easel::testing::paint_colour_error(flat.sense(p.canvas, 2.0).rectified, p.canvas, 3);
   std::printf("canvas camera, mean ΔE76 of the paints: markers only %.2f, flat field %.2f\n",
               before, after);
   EXPECT_LT(after, 0.5);
