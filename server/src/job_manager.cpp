@@ -9,6 +9,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "clock.hpp"
+#include "easel/perception/color_space.hpp"
 #include "easel/pipeline/errors.hpp"
 #include "easel/pipeline/job.hpp"
 #include "easel/pipeline/job_directory.hpp"
@@ -549,6 +550,9 @@ CancelOutcome JobManager::cancel(const std::string& id, protocol::Job& job) {
 }
 
 void JobManager::worker_loop() {
+  // OpenCV builds its colour-conversion tables on the first float BGR→Lab conversion, whatever
+  // the image size: ~100 ms the first job would otherwise spend in its background stage.
+  (void)perception::bgr_to_lab(cv::Mat(1, 1, CV_8UC3, cv::Scalar::all(128)));
   if (options_.jobs.worker_nice != 0) {
     // Per thread on Linux: only this worker (and threads it starts) runs at the lower priority.
     const auto tid = static_cast<id_t>(::syscall(SYS_gettid));
