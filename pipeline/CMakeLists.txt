@@ -8,3 +8,7 @@ target_include_directories(easel_pipeline PUBLIC "${CMAKE_CURRENT_BINARY_DIR}/ge
 # (the compiler cache keys on the command line, cmake/EaselCompilerCache.cmake).
 set_source_files_properties(src/resources.cpp PROPERTIES
                             COMPILE_DEFINITIONS "EASEL_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}\"")
+if(TARGET easel_pipeline_unit_tests)
+  # The unit tests also cover internal pieces of the stages (the paint stage's pace).
+  target_include_directories(easel_pipeline_unit_tests PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/src")
+endif()

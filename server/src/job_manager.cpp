@@ -56,6 +56,10 @@ class JobManager::Reporter final : public pipeline::Observer {
     auto frame = m_.hub_.publish(
         id_, protocol::StageEventData{e.stage, e.index, e.count, pipeline::to_string(e.status),
                                       e.ms, e.artifacts, e.message});
+    if (e.status == pipeline::StageStatus::succeeded) {
+      m_.metrics_.observe_stage(e.stage, e.ms / 1000.0);
+      m_.stage_durations_.record(e.index, e.stage, e.ms / 1000.0);
+    }
     m_.mutate(
         id_,
         [&](protocol::Job& j) {
@@ -66,9 +70,14 @@ class JobManager::Reporter final : public pipeline::Observer {
           merge_artifacts(j, e.artifacts);
           j.last_seq = frame->seq;
         },
-        true);
-    if (e.status == pipeline::StageStatus::succeeded)
-      m_.metrics_.observe_stage(e.stage, e.ms / 1000.0);
+        true,
+        [&](StageClock& clock) {
+          if (e.status == pipeline::StageStatus::running) {
+            clock = {e.index, e.stage, std::chrono::steady_clock::now(), 0.0};
+          } else if (finished) {
+            clock.fraction = 1.0;
+          }
+        });
     if (e.status == pipeline::StageStatus::failed && e.detail != e.message) {
       // The job's clients read e.message; the library's source locations are for the operator.
       std::fprintf(stderr, "easel: job %s: stage %s failed: %s\n", id_.c_str(), e.stage.c_str(),
@@ -87,7 +96,7 @@ class JobManager::Reporter final : public pipeline::Observer {
           j.progress = job_progress;
           j.last_seq = frame->seq;
         },
-        false);
+        false, [&](StageClock& clock) { clock.fraction = fraction; });
   }
 
   void on_snapshot(const std::string& stage, const cv::Mat& bgr) override {
@@ -170,20 +179,20 @@ JobManager::~JobManager() {
   stop();
 }
 
-template <class Change>
-protocol::Job JobManager::mutate(const std::string& id, Change&& change, bool persist) {
+template <class Change, class Clock>
+protocol::Job JobManager::mutate(const std::string& id, Change&& change, bool persist,
+                                 Clock&& stage_clock) {
   protocol::Job copy;
   {
     const std::lock_guard lock(mutex_);
     auto& live = jobs_.at(id);
     change(live.job);
+    stage_clock(live.stage);
     live.job.updated = rfc3339_now();
-    if (live.job.state == JobState::running && live.job.progress > 0.02) {
-      const double elapsed =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - live.started).count();
-      live.job.eta_seconds = elapsed / live.job.progress * (1.0 - live.job.progress);
-    } else {
-      live.job.eta_seconds.reset();
+    live.job.eta_seconds.reset();
+    if (live.job.state == JobState::running) {
+      live.job.eta_seconds =
+          estimate_eta(live.stage, stage_durations_, std::chrono::steady_clock::now());
     }
     copy = live.job;
   }

@@ -21,6 +21,7 @@
 #include "easel/protocol/job.hpp"
 #include "easel/server/job_store.hpp"
 #include "easel/server/options.hpp"
+#include "eta.hpp"
 #include "event_hub.hpp"
 #include "metrics.hpp"
 
@@ -116,6 +117,7 @@ class JobManager {
     bool user_cancelled = false;
     bool unpersisted = false;  ///< the last write of this job to the store failed
     std::chrono::steady_clock::time_point started{};
+    StageClock stage;  ///< for the ETA
   };
   class Reporter;
 
@@ -127,8 +129,13 @@ class JobManager {
   std::deque<std::string>::iterator next_runnable();
   std::string new_id();
   /// Applies `change` to the in-memory job under the lock, then persists and returns a copy.
+  /// `stage_clock` updates the job's StageClock under the same lock, before the ETA is estimated.
+  template <class Change, class Clock>
+  protocol::Job mutate(const std::string& id, Change&& change, bool persist, Clock&& stage_clock);
   template <class Change>
-  protocol::Job mutate(const std::string& id, Change&& change, bool persist);
+  protocol::Job mutate(const std::string& id, Change&& change, bool persist) {
+    return mutate(id, std::forward<Change>(change), persist, [](StageClock&) {});
+  }
   void publish_state(const protocol::Job& job);
   /// Writes the job through; on failure (a full disk) logs, marks it unpersisted and goes on.
   void persist_or_keep(const protocol::Job& job);
@@ -147,6 +154,7 @@ class JobManager {
   JobStore& store_;
   EventHub& hub_;
   Metrics& metrics_;
+  StageDurations stage_durations_;  ///< what the ETA expects of the stages still to come
 
   mutable std::mutex mutex_;
   std::condition_variable wake_;

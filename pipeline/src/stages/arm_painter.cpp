@@ -1,7 +1,9 @@
 #include "stages/arm_painter.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
@@ -21,7 +23,43 @@ ArmPainter::ArmPainter(Arm& arm, StageContext& ctx, const PaintTarget& target,
       target_(target),
       mapping_(mapping),
       options_(std::move(options)),
-      twin_(target.mask.size(), mapping.mm_per_px, options_.paint) {}
+      twin_(target.mask.size(), mapping.mm_per_px, options_.paint),
+      pace_() {}
+
+int ArmPainter::expected_strokes(int round, int planned) const {
+  const int so_far = strokes_planned_before_ + planned;
+  const int per_round =
+      options_.round_share > 0.0
+          ? static_cast<int>(std::max(1.0, std::floor(options_.round_share * round0_strokes_)))
+          : round0_strokes_;
+  const int rounds_left = std::max(0, options_.total_rounds - 1 - round);
+  int total = so_far + per_round * rounds_left;
+  if (options_.max_strokes > 0) total = std::min(total, std::max(so_far, options_.max_strokes));
+  return std::max(1, total);
+}
+
+double ArmPainter::time_fraction(int round, int planned, int done_in_round, int trips_in_round,
+                                 int trips_left_in_round) const {
+  const auto now = std::chrono::steady_clock::now();
+  const int rounds_left = std::max(0, options_.total_rounds - 1 - round);
+  const int to_come = expected_strokes(round, planned) - strokes_planned_before_ - planned;
+  PaintPace::Left l;
+  l.strokes_in_round = planned - done_in_round;
+  l.trips_in_round = trips_left_in_round;
+  l.rounds = to_come > 0 ? rounds_left : 0;
+  l.strokes_per_round = rounds_left > 0 ? std::max(0, to_come) / rounds_left : 0;
+  // Each round to come dips and washes as this repair round does; after round 0, once per colour
+  // (a dip each, a wash between two).
+  l.trips_per_round = round > 0 ? trips_in_round : 2 * static_cast<int>(target_.palette.size()) - 1;
+  const double elapsed = pace_.elapsed(now);
+  double left = pace_.seconds_left(l, now);
+  // After the last stroke the stage still senses the canvas, as between two rounds, and writes
+  // what it painted; before the first pause between rounds, about a tenth of the painting's time
+  // (the sample with the simulated arm).
+  constexpr double kAfterTheLastStroke = 0.10;
+  left += pace_.gap().value_or(kAfterTheLastStroke * (elapsed + left));
+  return elapsed + left > 0.0 ? std::clamp(elapsed / (elapsed + left), 0.0, 1.0) : 0.0;
+}
 
 bool ArmPainter::twin_paints() const {
   const CanvasSource source = arm_.canvas_source();
@@ -140,6 +178,15 @@ planning::SensedCanvas ArmPainter::paint(const planning::PaintSchedule& schedule
   std::atomic<int> done_in_round{0};
   const int done_before = strokes_done_before_;
   const int total = strokes_planned_before_ + planned;
+  if (round == 0) round0_strokes_ = planned;
+  pace_.round_started(wall_start, round > 0);
+  // Dips and washes of this round before each stroke (schedule events come in stroke order).
+  const auto trips_before = [&](int stroke) {
+    return static_cast<int>(
+        std::count_if(schedule.events.begin(), schedule.events.end(),
+                      [&](const planning::PaintEvent& e) { return e.before_stroke <= stroke; }));
+  };
+  const int trips = static_cast<int>(schedule.events.size());
   ArmStateSampler sampler(ctx_, options_.arm_state_interval);
   const auto sample = [&](const robot::ArmState& s) {
     sampler.offer(to_arm_state_event(s, done_before + done_in_round.load(), total));
@@ -155,9 +202,9 @@ planning::SensedCanvas ArmPainter::paint(const planning::PaintSchedule& schedule
   robot::ExecuteCallbacks cb;
   cb.on_stroke_done = [&](const robot::StrokeProgress& p) {
     done_in_round = p.strokes_done;
-    const double within =
-        p.strokes_total > 0 ? static_cast<double>(p.strokes_done) / p.strokes_total : 1.0;
-    ctx_.progress((round + within) / std::max(1, options_.total_rounds),
+    const int trips_done = trips_before(p.strokes_done - 1);
+    pace_.progress(done_before + p.strokes_done, trips_done_before_ + trips_done);
+    ctx_.progress(time_fraction(round, planned, p.strokes_done, trips, trips - trips_done),
                   what + "stroke " + std::to_string(p.strokes_done) + " of " +
                       std::to_string(p.strokes_total));
     if (arm_.canvas_source() == CanvasSource::rendered &&
@@ -167,6 +214,7 @@ planning::SensedCanvas ArmPainter::paint(const planning::PaintSchedule& schedule
     control.between_strokes();
   };
   cb.on_state = [&](const robot::ArmState& s) {
+    pace_.arm_state(std::chrono::steady_clock::now(), s.stroke < 0);
     sample(s);
     if (s.stroke < 0) control.between_strokes();  // in a dip or a wash
   };
@@ -175,6 +223,8 @@ planning::SensedCanvas ArmPainter::paint(const planning::PaintSchedule& schedule
   sampler.flush();
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  pace_.round_finished(std::chrono::steady_clock::now());
+  trips_done_before_ += trips;
   const double controller_s = driver.state().controller_time_s - controller_start;
   const auto executed = static_cast<int>(result.strokes_done.size());
   strokes_done_before_ += executed;

@@ -17,6 +17,7 @@
 #include "easel/pipeline/stage.hpp"
 #include "easel/planning/feedback.hpp"
 #include "easel/planning/trajectory_builder.hpp"
+#include "stages/paint_pace.hpp"
 #include "stages/planning_inputs.hpp"
 
 namespace easel::pipeline::stages::detail {
@@ -26,6 +27,10 @@ struct ArmPainterOptions {
   planning::PaintModelOptions paint;  ///< paper colour; the twin of an arm that cannot sense
   int snapshot_every_strokes = 25;
   int total_rounds = 1;  ///< for progress fractions
+  /// The feedback loop's limits (planning::FeedbackOptions max_round_share, max_strokes): how many
+  /// strokes the rounds still to come may paint, so progress counts strokes of the whole painting.
+  double round_share = 0.5;
+  int max_strokes = 0;
   /// A sensed pixel counts as painted when its ΔE76 to the paper exceeds this (camera noise and
   /// 8-bit rounding stay below it).
   double paper_tolerance_delta_e = 2.0;
@@ -72,6 +77,14 @@ class ArmPainter final : public planning::Painter {
   /// `view` resampled into the target's pixel grid.
   [[nodiscard]] cv::Mat to_target_grid(const CanvasView& view) const;
   [[nodiscard]] bool twin_paints() const;
+  /// Strokes of the whole painting as far as they can be known in `round` (planning `planned`):
+  /// those of the rounds so far, and for each round still to come as many as one may paint.
+  [[nodiscard]] int expected_strokes(int round, int planned) const;
+  /// The stage's progress as a share of its time: elapsed / (elapsed + what is left), what is left
+  /// timed by pace_ (strokes and trips to the pots of this round and the rounds to come), plus
+  /// what the stage does after its last stroke. The server's ETA extrapolates this share.
+  [[nodiscard]] double time_fraction(int round, int planned, int done_in_round, int trips_in_round,
+                                     int trips_left_in_round) const;
   /// Where a sensed canvas (Lab) has paint: farther than the paper tolerance from the paper.
   [[nodiscard]] cv::Mat painted_pixels(const cv::Mat& lab) const;
 
@@ -85,6 +98,9 @@ class ArmPainter final : public planning::Painter {
   nlohmann::json rounds_ = nlohmann::json::array();
   int strokes_done_before_ = 0;     // in earlier rounds
   int strokes_planned_before_ = 0;  // in earlier rounds
+  int round0_strokes_ = 0;
+  int trips_done_before_ = 0;  // dips and washes in earlier rounds
+  PaintPace pace_;
   bool feedback_ended_ = false;
   std::string feedback_end_reason_;
   int canvas_photos_ = 0;  // posted photos taken
