@@ -254,6 +254,10 @@ std::filesystem::path JobManager::work_dir(const std::string& id) const {
 }
 
 void JobManager::start() {
+  // OpenCV builds its colour-conversion tables on the first float BGR→Lab conversion, whatever
+  // the image size: ~100 ms the first job would otherwise spend in its background stage. Here,
+  // before the workers start, so that no job waits for it.
+  (void)perception::bgr_to_lab(cv::Mat(1, 1, CV_8UC3, cv::Scalar::all(128)));
   std::vector<protocol::Job> requeued, interrupted, held;
   {
     const std::lock_guard lock(mutex_);
@@ -559,9 +563,6 @@ CancelOutcome JobManager::cancel(const std::string& id, protocol::Job& job) {
 }
 
 void JobManager::worker_loop() {
-  // OpenCV builds its colour-conversion tables on the first float BGR→Lab conversion, whatever
-  // the image size: ~100 ms the first job would otherwise spend in its background stage.
-  (void)perception::bgr_to_lab(cv::Mat(1, 1, CV_8UC3, cv::Scalar::all(128)));
   if (options_.jobs.worker_nice != 0) {
     // Per thread on Linux: only this worker (and threads it starts) runs at the lower priority.
     const auto tid = static_cast<id_t>(::syscall(SYS_gettid));

@@ -134,8 +134,10 @@ TEST_F(ServerTest, PagesOfOtherOriginsCannotSubmitOrCancelJobs) {
   EXPECT_EQ(submit_from(port_, {{"Origin", own}, {"Sec-Fetch-Site", "same-origin"}}).status, 202);
   EXPECT_EQ(submit_from(port_, {{"Origin", "https://studio.example"}}).status, 202);
   EXPECT_EQ(submit_from(port_, {}).status, 202);
-  EXPECT_EQ(http_request(port_, "POST", "/v1/jobs/" + id + ":cancel", "", {{"Origin", own}}).status,
-            202);
+  // 202 while it runs, 200 when it was still queued (cancelled at once): accepted either way.
+  EXPECT_THAT(
+      http_request(port_, "POST", "/v1/jobs/" + id + ":cancel", "", {{"Origin", own}}).status,
+      ::testing::AnyOf(200, 202));
   control_->gate_open = true;
 }
 
