@@ -5,7 +5,9 @@
 namespace easel::server {
 
 void StageDurations::record(int index, const std::string& name, double seconds) {
-  if (!(seconds >= 0.0)) return;
+  if (!(seconds >= 0.0)) {
+    return;
+  }
   const std::lock_guard lock(mutex_);
   order_[index] = name;
   Sum& s = sums_[name];
@@ -16,7 +18,9 @@ void StageDurations::record(int index, const std::string& name, double seconds) 
 std::optional<double> StageDurations::mean(const std::string& name) const {
   const std::lock_guard lock(mutex_);
   const auto it = sums_.find(name);
-  if (it == sums_.end() || it->second.count == 0) return std::nullopt;
+  if (it == sums_.end() || it->second.count == 0) {
+    return std::nullopt;
+  }
   return it->second.seconds / it->second.count;
 }
 
@@ -25,14 +29,18 @@ double StageDurations::after(int index) const {
   double total = 0.0;
   for (auto it = order_.upper_bound(index); it != order_.end(); ++it) {
     const auto s = sums_.find(it->second);
-    if (s != sums_.end() && s->second.count > 0) total += s->second.seconds / s->second.count;
+    if (s != sums_.end() && s->second.count > 0) {
+      total += s->second.seconds / s->second.count;
+    }
   }
   return total;
 }
 
 std::optional<double> estimate_eta(const StageClock& clock, const StageDurations& history,
                                    SteadyTime now, double min_fraction) {
-  if (clock.index < 0) return std::nullopt;
+  if (clock.index < 0) {
+    return std::nullopt;
+  }
   const double elapsed = std::max(0.0, std::chrono::duration<double>(now - clock.started).count());
   const double f = std::clamp(clock.fraction, 0.0, 1.0);
   double left = 0.0;

@@ -30,7 +30,9 @@ void PaintPace::round_started(Clock::time_point now, bool repair) {
 
 void PaintPace::round_finished(Clock::time_point now) {
   const std::lock_guard lock(mutex_);
-  if (!in_round_) return;
+  if (!in_round_) {
+    return;
+  }
   const double round_s = std::max(0.0, seconds(now - round_start_));
   painting_s_ += round_s;
   const int strokes = strokes_done_ - round_first_stroke_;
@@ -94,7 +96,9 @@ double PaintPace::elapsed(Clock::time_point now) const {
 
 std::optional<double> PaintPace::gap() const {
   const std::lock_guard lock(mutex_);
-  if (gaps_ == 0) return std::nullopt;
+  if (gaps_ == 0) {
+    return std::nullopt;
+  }
   return gaps_s_ / gaps_;
 }
 
