@@ -69,18 +69,21 @@ std::vector<Stroke> worth_painting(std::vector<Stroke> strokes, const FeedbackOp
     std::erase_if(strokes,
                   [&](const Stroke& s) { return colour_gain[s.colour] < o.min_colour_gain_mm2; });
   }
-  std::size_t cap = strokes.size();
-  if (o.max_round_share > 0.0) {
-    cap = std::min(cap, static_cast<std::size_t>(std::max(
-                            1.0, std::floor(o.max_round_share * static_cast<double>(round0)))));
-  }
-  if (o.max_strokes > 0) {
-    cap = std::min(cap, static_cast<std::size_t>(std::max(0, o.max_strokes - painted)));
-  }
-  return keep_best_strokes(std::move(strokes), cap);
+  return keep_best_strokes(std::move(strokes),
+                           static_cast<std::size_t>(round_stroke_cap(o, round0, painted)));
 }
 
 }  // namespace
+
+int round_stroke_cap(const FeedbackOptions& o, int round0_strokes, int painted) {
+  int cap = std::numeric_limits<int>::max();
+  if (o.max_round_share > 0.0) {
+    cap = static_cast<int>(
+        std::max(1.0, std::floor(o.max_round_share * static_cast<double>(round0_strokes))));
+  }
+  if (o.max_strokes > 0) cap = std::min(cap, std::max(0, o.max_strokes - painted));
+  return cap;
+}
 
 std::vector<double> feedback_radii(const FeedbackOptions& o) {
   std::vector<double> radii =

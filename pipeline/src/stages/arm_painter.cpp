@@ -4,6 +4,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
@@ -27,14 +28,12 @@ ArmPainter::ArmPainter(Arm& arm, StageContext& ctx, const PaintTarget& target,
       pace_() {}
 
 int ArmPainter::expected_strokes(int round, int planned) const {
-  const int so_far = strokes_planned_before_ + planned;
-  const int per_round =
-      options_.round_share > 0.0
-          ? static_cast<int>(std::max(1.0, std::floor(options_.round_share * round0_strokes_)))
-          : round0_strokes_;
-  const int rounds_left = std::max(0, options_.total_rounds - 1 - round);
-  int total = so_far + per_round * rounds_left;
-  if (options_.max_strokes > 0) total = std::min(total, std::max(so_far, options_.max_strokes));
+  int total = strokes_planned_before_ + planned;
+  for (int r = round + 1; r < options_.total_rounds; ++r) {
+    const int cap = planning::round_stroke_cap(options_.feedback, round0_strokes_, total);
+    // Without a share limit a repair round is guessed as large as round 0.
+    total += cap == std::numeric_limits<int>::max() ? round0_strokes_ : cap;
+  }
   return std::max(1, total);
 }
 

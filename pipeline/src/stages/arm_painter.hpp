@@ -27,10 +27,9 @@ struct ArmPainterOptions {
   planning::PaintModelOptions paint;  ///< paper colour; the twin of an arm that cannot sense
   int snapshot_every_strokes = 25;
   int total_rounds = 1;  ///< for progress fractions
-  /// The feedback loop's limits (planning::FeedbackOptions max_round_share, max_strokes): how many
-  /// strokes the rounds still to come may paint, so progress counts strokes of the whole painting.
-  double round_share = 0.5;
-  int max_strokes = 0;
+  /// The feedback loop's stroke limits (max_round_share, max_strokes; planning::round_stroke_cap):
+  /// how many strokes the rounds still to come may paint, for the progress of the whole painting.
+  planning::FeedbackOptions feedback;
   /// A sensed pixel counts as painted when its ΔE76 to the paper exceeds this (camera noise and
   /// 8-bit rounding stay below it).
   double paper_tolerance_delta_e = 2.0;

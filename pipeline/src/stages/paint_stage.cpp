@@ -164,8 +164,7 @@ class PaintStage final : public Stage {
     po.paint = paint_;
     po.snapshot_every_strokes = snapshot_every_strokes_;
     po.total_rounds = fo.max_rounds + 1;
-    po.round_share = fo.max_round_share;
-    po.max_strokes = fo.max_strokes;
+    po.feedback = fo;
     po.canvas_wait = std::chrono::milliseconds(static_cast<long long>(canvas_wait_s_ * 1000.0));
     detail::ArmPainter painter(arm, ctx, target, plan.mapping, po);
     planning::PainterFeedbackResult result;

@@ -109,6 +109,10 @@ class ModelPainter final : public Painter {
 /// one feedback round): max_strokes / (1 + max_round_share); no limit (INT_MAX) without a budget.
 [[nodiscard]] int round0_strokes(const FeedbackOptions& options);
 
+/// The most strokes a feedback round may paint: max_round_share of round 0's `round0_strokes` (at
+/// least 1), within what max_strokes leaves after the `painted` ones; INT_MAX without limits.
+[[nodiscard]] int round_stroke_cap(const FeedbackOptions& options, int round0_strokes, int painted);
+
 /// The radii the feedback rounds use: feedback_radii_mm (or planner.radii_mm) without those
 /// below min_feedback_radius_mm (or that radius alone when none is left).
 [[nodiscard]] std::vector<double> feedback_radii(const FeedbackOptions& options);
