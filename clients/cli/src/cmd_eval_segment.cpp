@@ -18,6 +18,7 @@
 
 #include "commands.hpp"
 #include "easel/peers/segmentation_peers.hpp"
+#include "easel/perception/guidance.hpp"
 #include "easel/perception/segmentation.hpp"
 #include "segment_eval_support.hpp"
 
@@ -25,6 +26,7 @@ namespace easel::cli {
 namespace {
 
 namespace fs = std::filesystem;
+using perception::GuidanceOptions;
 using perception::SegmentationOptions;
 
 struct EvalArgs {
@@ -100,10 +102,11 @@ std::vector<Sample> load_samples(const EvalArgs& a) {
   return out;
 }
 
-void apply_setting(SegmentationOptions& o, const std::string& kv) {
+void apply_setting(GuidanceOptions& g, const std::string& kv) {
   const auto eq = kv.find('=');
   if (eq == std::string::npos) throw std::invalid_argument("--set expects key=value, got " + kv);
   const std::string k = kv.substr(0, eq);
+  SegmentationOptions& o = g.segmentation;
   if (k == "matting_band") {
     o.matting_band = perception::matting_band_from_string(kv.substr(eq + 1));
     return;
@@ -126,7 +129,10 @@ void apply_setting(SegmentationOptions& o, const std::string& kv) {
                                    {"cut_border_fraction", &o.cut_border_fraction},
                                    {"matting_refine_eps", &o.matting_refine_eps},
                                    {"matting_mixing_ratio", &o.matting_mixing_ratio},
-                                   {"matting_mixing_min_distance", &o.matting_mixing_min_distance}};
+                                   {"matting_mixing_min_distance", &o.matting_mixing_min_distance},
+                                   {"box.seed_llr", &g.box.seed_llr},
+                                   {"box.inner_fraction", &g.box.inner_fraction},
+                                   {"box.llr_blur", &g.box.llr_blur}};
   std::map<std::string, int*> i{{"histogram_bins", &o.histogram_bins},
                                 {"histogram_smoothing", &o.histogram_smoothing},
                                 {"max_iterations", &o.max_iterations},
@@ -135,7 +141,13 @@ void apply_setting(SegmentationOptions& o, const std::string& kv) {
                                 {"matting_probe_radius", &o.matting_probe_radius},
                                 {"matting_samples", &o.matting_samples},
                                 {"matting_search_radius", &o.matting_search_radius},
-                                {"matting_refine_radius", &o.matting_refine_radius}};
+                                {"matting_refine_radius", &o.matting_refine_radius},
+                                {"box.histogram_bins", &g.box.histogram_bins},
+                                {"box.seed_opening", &g.box.seed_opening},
+                                {"box.cut_margin", &g.box.cut_margin},
+                                {"box.rounds", &g.box.rounds},
+                                {"marking.background_max", &g.marking.background_max},
+                                {"marking.foreground_min", &g.marking.foreground_min}};
   if (auto it = d.find(k); it != d.end()) {
     *it->second = v;
   } else if (auto jt = i.find(k); jt != i.end()) {
@@ -145,28 +157,57 @@ void apply_setting(SegmentationOptions& o, const std::string& kv) {
   }
 }
 
-cv::Mat make_trimap(const std::string& protocol, const Sample& s) {
+// What a protocol gives the methods: a trimap, or a person's guidance (a box, scribbles) that
+// each method turns into its own constraints. `trimap`'s unknown region is where error_band is
+// scored (the box's inside; all but the scribbles).
+struct Prompt {
+  cv::Mat trimap;
+  perception::Guidance guidance;
+};
+
+Prompt make_prompt(const std::string& protocol, const Sample& s, const GuidanceOptions& g) {
   const auto colon = protocol.find(':');
   const std::string kind = protocol.substr(0, colon);
   const std::string arg = colon == std::string::npos ? "" : protocol.substr(colon + 1);
-  if (kind == "band") return segeval::band_trimap(s.gt, std::stoi(arg));
-  if (kind == "noisy") return segeval::noisy_trimap(s.gt, static_cast<unsigned>(std::stoul(arg)));
-  if (kind == "file") {
+  Prompt p;
+  if (kind == "band") {
+    p.trimap = segeval::band_trimap(s.gt, std::stoi(arg));
+  } else if (kind == "noisy") {
+    p.trimap = segeval::noisy_trimap(s.gt, static_cast<unsigned>(std::stoul(arg)));
+  } else if (kind == "file") {
     for (const auto& e : fs::directory_iterator(arg)) {
-      if (e.path().stem().string() == s.name)
-        return cv::imread(e.path().string(), cv::IMREAD_GRAYSCALE);
+      if (e.path().stem().string() == s.name) {
+        p.trimap = perception::read_marking(cv::imread(e.path().string(), cv::IMREAD_UNCHANGED),
+                                            e.path().string(), g.marking);
+        return p;
+      }
     }
     throw std::invalid_argument("--trimap file:" + arg + ": no trimap for " + s.name);
+  } else if (kind == "box") {
+    p.guidance.box = segeval::gt_box(s.gt, std::stoi(arg));
+    p.trimap = cv::Mat(s.gt.size(), CV_8UC1, cv::Scalar(0));
+    p.trimap(*p.guidance.box).setTo(128);
+  } else if (kind == "scribbles") {
+    p.guidance.scribbles = segeval::gt_scribbles(s.gt, std::stoi(arg));
+    p.trimap = p.guidance.scribbles;
+  } else {
+    throw std::invalid_argument(
+        "--trimap must be band:R, noisy:SEED, file:DIR, box:MARGIN or scribbles:EROSION (got " +
+        protocol + ")");
   }
-  throw std::invalid_argument("--trimap must be band:R, noisy:SEED or file:DIR (got " + protocol +
-                              ")");
+  return p;
 }
 
-// A method turns (image, trimap) into a 0/255 mask.
-cv::Mat run_method(const std::string& m, const SegmentationOptions& base, const cv::Mat& image,
-                   const cv::Mat& trimap) {
-  if (m == "grabcut") return peers::grabcut_segment(image, trimap);
-  SegmentationOptions o = base;
+// A method turns a prompt into a 0/255 mask.
+cv::Mat run_method(const std::string& m, const GuidanceOptions& g, const cv::Mat& image,
+                   const Prompt& prompt) {
+  const bool guided = !prompt.guidance.empty();
+  if (m == "grabcut") {
+    if (prompt.guidance.box) return peers::grabcut_box(image, *prompt.guidance.box);
+    if (guided) return peers::grabcut_scribbles(image, prompt.guidance.scribbles);
+    return peers::grabcut_segment(image, prompt.trimap);
+  }
+  SegmentationOptions o = g.segmentation;
   if (m == "cifs") {
   } else if (m == "cifs-multi") {
     o.mode = perception::SegmentationMode::multi_cut;
@@ -181,15 +222,20 @@ cv::Mat run_method(const std::string& m, const SegmentationOptions& base, const 
         "--methods: unknown method " + m +
         " (cifs, cifs-multi, cifs-no-local, cifs-no-global, cifs-no-edge, grabcut)");
   }
-  return perception::segment(image, trimap, o).mask;
+  if (!guided) return perception::segment(image, prompt.trimap, o).mask;
+  GuidanceOptions go = g;
+  go.segmentation = o;
+  return perception::segment(image, perception::guided_trimap(image, {}, prompt.guidance, go), o)
+      .mask;
 }
 
-bool usable(const cv::Mat& trimap) {
-  return cv::countNonZero(trimap == 255) > 0 && cv::countNonZero(trimap == 0) > 0;
+bool usable(const Prompt& p) {
+  if (p.guidance.box) return true;
+  return cv::countNonZero(p.trimap == 255) > 0 && cv::countNonZero(p.trimap == 0) > 0;
 }
 
 int evaluate_masks(const EvalArgs& a, const std::vector<Sample>& samples,
-                   const SegmentationOptions& base, nlohmann::json& report) {
+                   const GuidanceOptions& base, nlohmann::json& report) {
   for (const auto& protocol : a.trimaps) {
     struct Acc {
       std::vector<double> band, all, iou, bf, thin, ms, hole_recall;
@@ -198,8 +244,9 @@ int evaluate_masks(const EvalArgs& a, const std::vector<Sample>& samples,
     nlohmann::json per_image = nlohmann::json::array();
     int skipped = 0;
     for (const auto& s : samples) {
-      const cv::Mat trimap = make_trimap(protocol, s);
-      if (!usable(trimap)) {
+      const Prompt prompt = make_prompt(protocol, s, base);
+      const cv::Mat& trimap = prompt.trimap;
+      if (!usable(prompt)) {
         ++skipped;
         continue;
       }
@@ -208,7 +255,7 @@ int evaluate_masks(const EvalArgs& a, const std::vector<Sample>& samples,
       nlohmann::json row = {{"image", s.name}, {"width", s.image.cols}, {"height", s.image.rows}};
       for (const auto& m : a.methods) {
         const double t0 = now_ms();
-        const cv::Mat mask = run_method(m, base, s.image, trimap);
+        const cv::Mat mask = run_method(m, base, s.image, prompt);
         const double ms = now_ms() - t0;
         const auto sc = segeval::score_mask(mask, s.gt, trimap);
         if (!a.dump.empty()) {
@@ -292,7 +339,7 @@ int evaluate_matting(const EvalArgs& a, const std::vector<Sample>& samples,
     const auto comp = segeval::make_composite(s.image, s.gt, other, sigma);
     const cv::Mat trimap =
         segeval::trimap_from_mask(comp.binary, a.matting_radius, a.matting_radius);
-    if (!usable(trimap)) continue;
+    if (!usable(Prompt{trimap, {}})) continue;
     nlohmann::json row = {{"image", s.name}, {"feather_sigma", sigma}};
     auto record = [&](const std::string& m, const cv::Mat& alpha, double ms) {
       const auto sc = segeval::score_alpha(alpha, comp.alpha, trimap);
@@ -347,9 +394,10 @@ int evaluate_matting(const EvalArgs& a, const std::vector<Sample>& samples,
 
 int run_eval(const EvalArgs& a) {
   try {
-    SegmentationOptions base;
+    GuidanceOptions base;
     for (const auto& kv : a.settings)
       apply_setting(base, kv);
+    perception::validate(base);
     if (a.subset != "all" && a.subset != "even" && a.subset != "odd") {
       throw std::invalid_argument("--subset must be all, even or odd");
     }
@@ -357,7 +405,7 @@ int run_eval(const EvalArgs& a) {
     cv::setNumThreads(1);
     const auto samples = load_samples(a);
     nlohmann::json report = {{"images", a.images}, {"subset", a.subset}, {"settings", a.settings}};
-    const int rc = a.matting ? evaluate_matting(a, samples, base, report)
+    const int rc = a.matting ? evaluate_matting(a, samples, base.segmentation, report)
                              : evaluate_masks(a, samples, base, report);
     if (!a.json.empty()) {
       std::ofstream out(a.json);
@@ -384,7 +432,8 @@ void register_eval_segment(CLI::App& eval, int& exit_code) {
       ->required()
       ->check(CLI::ExistingDirectory);
   cmd->add_option("--trimap", a->trimaps,
-                  "Trimap protocols: band:R, noisy:SEED, file:DIR (comma list)")
+                  "Trimap protocols: band:R, noisy:SEED, file:DIR, box:MARGIN, scribbles:EROSION "
+                  "(comma list)")
       ->delimiter(',');
   cmd->add_option(
          "--methods", a->methods,

@@ -17,7 +17,44 @@ cv::Mat inner_boundary(const cv::Mat& binary) {
   return binary & ~eroded;
 }
 
+// Lantuéjoul's skeleton: the union over k of erode^k(X) minus its opening, with a 3×3 cross.
+cv::Mat skeleton(const cv::Mat& region) {
+  const cv::Mat cross = cv::getStructuringElement(cv::MORPH_CROSS, cv::Size(3, 3));
+  cv::Mat skel = cv::Mat::zeros(region.size(), CV_8UC1);
+  cv::Mat x = region.clone();
+  while (cv::countNonZero(x) > 0) {
+    cv::Mat opened;
+    // Outside the image is not the region, so the skeleton lies between the object and the
+    // image's edge, not along the edge.
+    cv::morphologyEx(x, opened, cv::MORPH_OPEN, cross, cv::Point(-1, -1), 1, cv::BORDER_CONSTANT,
+                     cv::Scalar(0));
+    skel |= x & ~opened;
+    cv::erode(x, x, cross, cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, cv::Scalar(0));
+  }
+  return skel;
+}
+
 }  // namespace
+
+cv::Rect gt_box(const cv::Mat& gt, int margin) {
+  const cv::Rect tight = cv::boundingRect(gt >= 128);
+  const cv::Rect wide(tight.x - margin, tight.y - margin, tight.width + 2 * margin,
+                      tight.height + 2 * margin);
+  return wide & cv::Rect(cv::Point(), gt.size());
+}
+
+cv::Mat gt_scribbles(const cv::Mat& gt, int erosion, int width) {
+  cv::Mat out(gt.size(), CV_8UC1, cv::Scalar(128));
+  const int half = std::max(0, (width - 1) / 2);
+  for (const int value : {0, 255}) {
+    cv::Mat region;
+    cv::erode(gt == value, region, disc(erosion), cv::Point(-1, -1), 1, cv::BORDER_REPLICATE);
+    cv::Mat stroke = skeleton(region);
+    if (half > 0) cv::dilate(stroke, stroke, disc(half));
+    out.setTo(value, stroke & region);
+  }
+  return out;
+}
 
 cv::Mat trimap_from_mask(const cv::Mat& mask, int erode_radius, int dilate_radius) {
   const cv::Mat fg = mask != 0;

@@ -17,6 +17,15 @@ namespace easel::cli::segeval {
 /// (≥ 128) by `radius`, so the ignore pixels are always inside the band.
 [[nodiscard]] cv::Mat band_trimap(const cv::Mat& gt, int radius);
 
+/// The box protocol: the tight box of the GT foreground (>= 128) widened by `margin` px on every
+/// side, clipped to the image.
+[[nodiscard]] cv::Rect gt_box(const cv::Mat& gt, int margin);
+
+/// The scribble protocol: the morphological skeleton (Lantuéjoul) of the GT foreground (255)
+/// eroded by a disc of `erosion`, and of the GT background (0) eroded likewise, each drawn `width`
+/// px wide and kept inside its eroded region. Trimap values: 255 / 0 marked, 128 unmarked.
+[[nodiscard]] cv::Mat gt_scribbles(const cv::Mat& gt, int erosion, int width = 3);
+
 struct NoiseOptions {
   double jitter_px = 4.0;  ///< amplitude of the smooth boundary displacement
   int jitter_cell = 24;    ///< px between independent jitter values

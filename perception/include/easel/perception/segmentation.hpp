@@ -13,12 +13,9 @@
 #include <opencv2/core.hpp>
 #include <string>
 
-namespace easel::perception {
+#include "easel/perception/trimap_labels.hpp"
 
-/// Trimap values (8-bit single channel), the convention of the whole pipeline.
-inline constexpr std::uint8_t kTrimapBackground = 0;
-inline constexpr std::uint8_t kTrimapUnknown = 128;
-inline constexpr std::uint8_t kTrimapForeground = 255;
+namespace easel::perception {
 
 /// How matting mode finds its band (SegmentationOptions::matting_band).
 enum class MattingBand { mixing, stop_states };

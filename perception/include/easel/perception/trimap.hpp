@@ -11,11 +11,9 @@
 
 #include <opencv2/core.hpp>
 
-namespace easel::perception {
+#include "easel/perception/trimap_labels.hpp"
 
-constexpr unsigned char kTrimapBackground = 0;
-constexpr unsigned char kTrimapUnknown = 128;
-constexpr unsigned char kTrimapForeground = 255;
+namespace easel::perception {
 
 struct TrimapOptions {
   /// n_e and n_d; a negative value means "scaled to the image": round(fraction · min(width,

@@ -1,0 +1,97 @@
+#pragma once
+// A person's corrections to the cut: a box around the object, scribbles (foreground / background /
+// unmarked), a trimap, or a mask. All in the view's pixels (the rectified left image). They turn
+// into the trimap CIFS runs on, combined with the automatic trimap when there is one:
+//   1. the base: the user's trimap if given; else the automatic trimap (of the user's mask, or of
+//      the background stage's rough mask); else all unknown;
+//   2. a box: everything outside it is sure background;
+//   3. scribbles override whatever is under them;
+//   4. when no sure foreground lies inside the box, seeds are found there from colour (box_seeds
+//      below), on the pixels still unknown;
+//   5. with no sure background anywhere, the image's outer frame (1 px) is taken as background.
+// A trimap without any sure foreground after this is refused, naming what was given.
+
+#include <opencv2/core.hpp>
+#include <optional>
+#include <string>
+
+#include "easel/perception/segmentation.hpp"
+#include "easel/perception/trimap_labels.hpp"
+
+namespace easel::perception {
+
+/// How a drawn or exported grey picture (scribbles, a trimap) is read: at most `background_max`
+/// is background, at least `foreground_min` foreground, anything between unknown / unmarked. The
+/// defaults split the range in thirds, so 0/128/255 trimaps read exactly and an alphamat-style
+/// trimap (a grey unknown with noise or resampling halos) reads as meant.
+struct MarkingThresholds {
+  int background_max = 63;
+  int foreground_min = 192;
+};
+
+/// Throws std::invalid_argument naming the field: 0 <= background_max < foreground_min <= 255.
+void validate(const MarkingThresholds& thresholds);
+
+/// `picture`: 8-bit, 1, 3 or 4 channels (colour is read as its grey, an alpha channel of 0 means
+/// unmarked). Returns CV_8UC1 of kTrimapBackground / kTrimapUnknown / kTrimapForeground. Throws
+/// std::invalid_argument naming `name` for an empty or non-8-bit picture.
+[[nodiscard]] cv::Mat read_marking(const cv::Mat& picture, const std::string& name,
+                                   const MarkingThresholds& thresholds = {});
+
+struct Guidance {
+  std::optional<cv::Rect> box;  ///< the object lies inside; must overlap the image
+  cv::Mat scribbles;            ///< CV_8UC1 trimap values (read_marking); empty = none
+  cv::Mat trimap;               ///< CV_8UC1 trimap values (read_marking); empty = none
+  [[nodiscard]] bool empty() const { return !box && scribbles.empty() && trimap.empty(); }
+};
+
+/// Foreground seeds inside a box from colour alone, for when nothing else marks the object: the
+/// box's pixels against the pixels outside it, in smoothed CIELAB histograms (a pixel's log
+/// likelihood ratio, foreground = the box's colours, background = the outside's), iterated with
+/// CIFS itself: each round's cut gives the next round's colour models and seeds, as GrabCut
+/// re-estimates its GMMs.
+struct BoxSeedOptions {
+  int histogram_bins = 32;  ///< per Lab axis
+  /// Seeds are pixels whose colour is at least this much more likely (LLR) foreground...
+  double seed_llr = 1.0;
+  /// ... and, in the first round, at least this share of the box's smaller side from its border
+  /// (the box's rim is mostly background: the object touches it only at a few points).
+  double inner_fraction = 0.15;
+  /// Seed sets are opened by this radius (px) so that isolated pixels of a shared colour do not
+  /// become sure foreground.
+  int seed_opening = 2;
+  /// After a round, the cut eroded by this (px) seeds the next round's foreground, and the
+  /// outside of the cut dilated by it its background, where the colour agrees.
+  int cut_margin = 6;
+  int rounds = 3;  ///< CIFS rounds (1 = seeds from colour only)
+  /// The LLR map is smoothed by a Gaussian of this sigma (px) before it is thresholded: a seed
+  /// is a region whose colours favour the box, not a pixel that happens to (0 = off).
+  double llr_blur = 3.0;
+};
+
+/// Throws std::invalid_argument naming the first bad field.
+void validate(const BoxSeedOptions& options);
+
+struct GuidanceOptions {
+  MarkingThresholds marking;
+  BoxSeedOptions box;
+  SegmentationOptions segmentation;  ///< used by box_seeds' rounds
+};
+
+/// Throws std::invalid_argument naming the first bad field.
+void validate(const GuidanceOptions& options);
+
+/// The trimap inside `box` (clipped to the image) from colour: sure background outside, seeds
+/// inside, unknown elsewhere. `image_bgr`: CV_8UC3. Throws std::invalid_argument when the box does
+/// not overlap the image, leaves no pixel outside it, or no seed is found.
+[[nodiscard]] cv::Mat box_seeds(const cv::Mat& image_bgr, const cv::Rect& box,
+                                const GuidanceOptions& options = {});
+
+/// The trimap CIFS runs on (the rules at the top of this file). `automatic`: the trimap of the
+/// rough mask (CV_8UC1 trimap values), or empty when there is none. Throws std::invalid_argument
+/// naming the guidance at fault ("box", "scribbles", "trimap") or "guidance" when nothing marks
+/// any foreground.
+[[nodiscard]] cv::Mat guided_trimap(const cv::Mat& image_bgr, const cv::Mat& automatic,
+                                    const Guidance& guidance, const GuidanceOptions& options = {});
+
+}  // namespace easel::perception

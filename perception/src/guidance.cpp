@@ -1,0 +1,316 @@
+#include "easel/perception/guidance.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "image_checks.hpp"
+
+namespace easel::perception {
+namespace {
+
+[[noreturn]] void fail(const std::string& field, const std::string& what) {
+  throw std::invalid_argument("guidance option '" + field + "' must be " + what);
+}
+
+// Smoothed CIELAB histograms of two pixel sets and the log likelihood ratio of every pixel's
+// colour under them (foreground over background).
+class ColourRatio {
+ public:
+  ColourRatio(const cv::Mat& image_bgr, int bins) : bins_(bins) {
+    cv::Mat f, lab;
+    image_bgr.convertTo(f, CV_32F, 1.0 / 255.0);
+    cv::cvtColor(f, lab, cv::COLOR_BGR2Lab);
+    bin_.resize(lab.total());
+    const auto axis = [bins](float v, float lo, float hi) {
+      const int b = static_cast<int>((v - lo) / (hi - lo) * static_cast<float>(bins));
+      return std::clamp(b, 0, bins - 1);
+    };
+    std::size_t i = 0;
+    for (int y = 0; y < lab.rows; ++y) {
+      const auto* row = lab.ptr<cv::Vec3f>(y);
+      for (int x = 0; x < lab.cols; ++x, ++i) {
+        bin_[i] = (axis(row[x][0], 0.F, 100.F) * bins + axis(row[x][1], -128.F, 128.F)) * bins +
+                  axis(row[x][2], -128.F, 128.F);
+      }
+    }
+    size_ = image_bgr.size();
+  }
+
+  // CV_32F LLR per pixel for the non-zero pixels of `foreground` and `background` (CV_8UC1).
+  [[nodiscard]] cv::Mat llr(const cv::Mat& foreground, const cv::Mat& background) const {
+    const std::vector<float> f = histogram(foreground);
+    const std::vector<float> b = histogram(background);
+    cv::Mat out(size_, CV_32F);
+    auto* o = out.ptr<float>();
+    for (std::size_t i = 0; i < bin_.size(); ++i)
+      o[i] = std::log(f[bin_[i]]) - std::log(b[bin_[i]]);
+    return out;
+  }
+
+ private:
+  // Normalised, one 3×3×3 box pass, and a floor so that an unseen colour is unlikely, not
+  // impossible (the floor is one count spread over the whole histogram).
+  [[nodiscard]] std::vector<float> histogram(const cv::Mat& set) const {
+    const int n = bins_ * bins_ * bins_;
+    std::vector<float> h(static_cast<std::size_t>(n), 0.F);
+    const auto* m = set.ptr<std::uint8_t>();
+    double total = 0;
+    for (std::size_t i = 0; i < bin_.size(); ++i) {
+      if (m[i] != 0) {
+        h[bin_[i]] += 1.F;
+        total += 1;
+      }
+    }
+    std::vector<float> s(h.size(), 0.F);
+    for (int l = 0; l < bins_; ++l) {
+      for (int a = 0; a < bins_; ++a) {
+        for (int b = 0; b < bins_; ++b) {
+          float sum = 0;
+          for (int dl = -1; dl <= 1; ++dl) {
+            for (int da = -1; da <= 1; ++da) {
+              for (int db = -1; db <= 1; ++db) {
+                const int ll = l + dl;
+                const int aa = a + da;
+                const int bb = b + db;
+                if (ll < 0 || aa < 0 || bb < 0 || ll >= bins_ || aa >= bins_ || bb >= bins_)
+                  continue;
+                sum += h[static_cast<std::size_t>((ll * bins_ + aa) * bins_ + bb)];
+              }
+            }
+          }
+          s[static_cast<std::size_t>((l * bins_ + a) * bins_ + b)] = sum / 27.F;
+        }
+      }
+    }
+    const auto norm = static_cast<float>(std::max(1.0, total));
+    const float floor = 1.F / static_cast<float>(n);
+    for (auto& v : s)
+      v = v / norm + floor / norm;
+    return s;
+  }
+
+  int bins_;
+  cv::Size size_;
+  std::vector<int> bin_;
+};
+
+cv::Mat disc(int radius) {
+  return cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * radius + 1, 2 * radius + 1));
+}
+
+void open_in_place(cv::Mat& set, int radius) {
+  if (radius > 0) cv::morphologyEx(set, set, cv::MORPH_OPEN, disc(radius));
+}
+
+cv::Rect clip_box(const cv::Rect& box, const cv::Size& size) {
+  const cv::Rect clipped = box & cv::Rect(cv::Point(), size);
+  if (clipped.empty()) {
+    throw std::invalid_argument("box: " + std::to_string(box.x) + "," + std::to_string(box.y) +
+                                "," + std::to_string(box.width) + "," + std::to_string(box.height) +
+                                " does not overlap the " + detail::size_text(size) + " image");
+  }
+  if (clipped.area() == static_cast<int>(size.area())) {
+    throw std::invalid_argument(
+        "box: covers the whole image, so nothing is known to be background");
+  }
+  return clipped;
+}
+
+void require_marking(const cv::Mat& marking, const cv::Size& size, const std::string& name) {
+  detail::require_mask(marking, name);
+  if (marking.size() != size) {
+    throw std::invalid_argument(name + ": size " + detail::size_text(marking.size()) +
+                                " differs from the image's " + detail::size_text(size));
+  }
+}
+
+// Round-0 seeds: the colours that favour the box, away from its rim.
+cv::Mat first_seeds(const cv::Mat& llr, const cv::Mat& inside, const cv::Rect& box,
+                    const BoxSeedOptions& o) {
+  const int inset = static_cast<int>(
+      std::floor(o.inner_fraction * static_cast<double>(std::min(box.width, box.height))));
+  cv::Mat inner = cv::Mat::zeros(inside.size(), CV_8UC1);
+  const cv::Rect core(box.x + inset, box.y + inset, std::max(1, box.width - 2 * inset),
+                      std::max(1, box.height - 2 * inset));
+  inner(core).setTo(255);
+  cv::Mat seeds = (llr > o.seed_llr) & inner;
+  open_in_place(seeds, o.seed_opening);
+  if (cv::countNonZero(seeds) > 0) return seeds;
+  // Nothing stands out (an object of the surroundings' colours): the inner box's most
+  // foreground-like colours, the best tenth of them.
+  std::vector<float> values;
+  for (int y = core.y; y < core.y + core.height; ++y) {
+    for (int x = core.x; x < core.x + core.width; ++x)
+      values.push_back(llr.at<float>(y, x));
+  }
+  std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(values.size() / 10),
+                   values.end(), std::greater<>());
+  const float cut = values[values.size() / 10];
+  return (llr >= cut) & inner;
+}
+
+}  // namespace
+
+void validate(const MarkingThresholds& t) {
+  if (t.background_max < 0 || t.background_max > 254) fail("background_max", "in [0, 254]");
+  if (t.foreground_min <= t.background_max || t.foreground_min > 255) {
+    fail("foreground_min", "above background_max and at most 255");
+  }
+}
+
+void validate(const BoxSeedOptions& o) {
+  if (o.histogram_bins < 4 || o.histogram_bins > 64) fail("box.histogram_bins", "in [4, 64]");
+  if (!(o.seed_llr >= 0.0 && o.seed_llr <= 20.0)) fail("box.seed_llr", "in [0, 20]");
+  if (!(o.inner_fraction >= 0.0 && o.inner_fraction < 0.5)) {
+    fail("box.inner_fraction", "in [0, 0.5)");
+  }
+  if (o.seed_opening < 0 || o.seed_opening > 20) fail("box.seed_opening", "in [0, 20]");
+  if (o.cut_margin < 0 || o.cut_margin > 100) fail("box.cut_margin", "in [0, 100]");
+  if (o.rounds < 1 || o.rounds > 10) fail("box.rounds", "in [1, 10]");
+  if (!(o.llr_blur >= 0.0 && o.llr_blur <= 20.0)) fail("box.llr_blur", "in [0, 20]");
+}
+
+void validate(const GuidanceOptions& o) {
+  validate(o.marking);
+  validate(o.box);
+  validate_options(o.segmentation);
+}
+
+cv::Mat read_marking(const cv::Mat& picture, const std::string& name,
+                     const MarkingThresholds& thresholds) {
+  validate(thresholds);
+  if (picture.empty()) throw std::invalid_argument(name + ": image is empty");
+  if (picture.depth() != CV_8U) {
+    throw std::invalid_argument(name + ": must be an 8-bit picture");
+  }
+  cv::Mat grey;
+  cv::Mat unmarked;
+  switch (picture.channels()) {
+    case 1:
+      grey = picture;
+      break;
+    case 3:
+      cv::cvtColor(picture, grey, cv::COLOR_BGR2GRAY);
+      break;
+    case 4: {
+      cv::cvtColor(picture, grey, cv::COLOR_BGRA2GRAY);
+      cv::Mat alpha;
+      cv::extractChannel(picture, alpha, 3);
+      unmarked = alpha == 0;
+      break;
+    }
+    default:
+      throw std::invalid_argument(name + ": expected 1, 3 or 4 channels, got " +
+                                  std::to_string(picture.channels()));
+  }
+  cv::Mat out(grey.size(), CV_8UC1, cv::Scalar(kTrimapUnknown));
+  out.setTo(kTrimapBackground, grey <= thresholds.background_max);
+  out.setTo(kTrimapForeground, grey >= thresholds.foreground_min);
+  if (!unmarked.empty()) out.setTo(kTrimapUnknown, unmarked);
+  return out;
+}
+
+cv::Mat box_seeds(const cv::Mat& image_bgr, const cv::Rect& box, const GuidanceOptions& options) {
+  validate(options);
+  detail::require_8bit_image(image_bgr, "image");
+  if (image_bgr.channels() != 3) throw std::invalid_argument("image: must be 8-bit BGR");
+  const cv::Rect b = clip_box(box, image_bgr.size());
+  const BoxSeedOptions& o = options.box;
+  cv::Mat inside = cv::Mat::zeros(image_bgr.size(), CV_8UC1);
+  inside(b).setTo(255);
+  const ColourRatio ratio(image_bgr, o.histogram_bins);
+  cv::Mat foreground_set = inside.clone();
+  cv::Mat background_set = ~inside;
+  cv::Mat cut;
+  cv::Mat previous;
+  for (int round = 0;; ++round) {
+    cv::Mat llr = ratio.llr(foreground_set, background_set);
+    if (o.llr_blur > 0) cv::GaussianBlur(llr, llr, cv::Size(), o.llr_blur);
+    cv::Mat trimap(image_bgr.size(), CV_8UC1, cv::Scalar(kTrimapBackground));
+    trimap.setTo(kTrimapUnknown, inside);
+    if (round == 0) {
+      trimap.setTo(kTrimapForeground, first_seeds(llr, inside, b, o));
+    } else {
+      cv::Mat core;
+      cv::erode(cut, core, disc(o.cut_margin));
+      cv::Mat seeds = core & (llr > o.seed_llr);
+      open_in_place(seeds, o.seed_opening);
+      if (cv::countNonZero(seeds) == 0) seeds = core;
+      cv::Mat reach;
+      cv::dilate(cut, reach, disc(o.cut_margin));
+      cv::Mat away = inside & ~reach & (llr < -o.seed_llr);
+      open_in_place(away, o.seed_opening);
+      trimap.setTo(kTrimapBackground, away);
+      trimap.setTo(kTrimapForeground, seeds);
+    }
+    if (cv::countNonZero(trimap == kTrimapForeground) == 0) {
+      // The last cut was too thin to erode: its round's seeds stand.
+      if (!previous.empty()) return previous;
+      throw std::invalid_argument("box: no part of it can be told from its surroundings");
+    }
+    if (round + 1 >= o.rounds) return trimap;
+    previous = trimap;
+    cut = segment(image_bgr, trimap, options.segmentation).mask;
+    if (cv::countNonZero(cut) == 0) return trimap;
+    foreground_set = cut & inside;
+    background_set = ~cut;
+  }
+}
+
+cv::Mat guided_trimap(const cv::Mat& image_bgr, const cv::Mat& automatic, const Guidance& guidance,
+                      const GuidanceOptions& options) {
+  validate(options);
+  detail::require_8bit_image(image_bgr, "image");
+  if (image_bgr.channels() != 3) throw std::invalid_argument("image: must be 8-bit BGR");
+  const cv::Size size = image_bgr.size();
+  cv::Mat t;
+  if (!guidance.trimap.empty()) {
+    require_marking(guidance.trimap, size, "trimap");
+    t = guidance.trimap.clone();
+  } else if (!automatic.empty()) {
+    require_marking(automatic, size, "automatic trimap");
+    t = automatic.clone();
+  } else {
+    t = cv::Mat(size, CV_8UC1, cv::Scalar(kTrimapUnknown));
+  }
+  std::optional<cv::Rect> box;
+  if (guidance.box) {
+    box = clip_box(*guidance.box, size);
+    cv::Mat outside(size, CV_8UC1, cv::Scalar(255));
+    outside(*box).setTo(0);
+    t.setTo(kTrimapBackground, outside);
+  }
+  if (!guidance.scribbles.empty()) {
+    require_marking(guidance.scribbles, size, "scribbles");
+    t.setTo(kTrimapForeground, guidance.scribbles == kTrimapForeground);
+    t.setTo(kTrimapBackground, guidance.scribbles == kTrimapBackground);
+  }
+  if (box && cv::countNonZero(t(*box) == kTrimapForeground) == 0) {
+    const cv::Mat seeds = box_seeds(image_bgr, *box, options);
+    const cv::Mat open = t == kTrimapUnknown;
+    t.setTo(kTrimapForeground, open & (seeds == kTrimapForeground));
+    t.setTo(kTrimapBackground, open & (seeds == kTrimapBackground));
+  }
+  if (cv::countNonZero(t == kTrimapForeground) == 0) {
+    throw std::invalid_argument(
+        "guidance: nothing marks the object as sure foreground (give a box around it, or "
+        "foreground scribbles on it)");
+  }
+  if (cv::countNonZero(t == kTrimapBackground) == 0) {
+    cv::Mat frame(size, CV_8UC1, cv::Scalar(255));
+    frame(cv::Rect(1, 1, std::max(0, size.width - 2), std::max(0, size.height - 2))).setTo(0);
+    t.setTo(kTrimapBackground, frame & (t != kTrimapForeground));
+    if (cv::countNonZero(t == kTrimapBackground) == 0) {
+      throw std::invalid_argument(
+          "guidance: nothing marks the background (the whole image border is marked "
+          "foreground; add background scribbles)");
+    }
+  }
+  return t;
+}
+
+}  // namespace easel::perception
