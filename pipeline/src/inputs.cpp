@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "easel/core/fingerprint.hpp"
+#include "easel/perception/guidance.hpp"
 #include "easel/pipeline/admission.hpp"
 #include "easel/pipeline/errors.hpp"
 #include "easel/pipeline/image_header.hpp"
@@ -86,6 +87,36 @@ cv::Mat decode_image(const std::string& name, const std::string& bytes, const Im
   return bgr;
 }
 
+bool is_guidance(const std::string& name) {
+  return name == "scribbles" || name == "trimap" || name == "mask";
+}
+
+// A guidance picture (decoded to BGR like every input) as the trimap stage reads it; a trimap or
+// a mask that marks no foreground at all is refused now rather than when the stage runs.
+void store_guidance(const std::string& name, const cv::Mat& bgr, LoadedInputs& loaded) {
+  if (name == "mask") {
+    cv::Mat grey;
+    cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
+    loaded.mask = grey > 127;
+    if (cv::countNonZero(loaded.mask) == 0) {
+      throw InputError(name, "marks no foreground (no pixel above 127)");
+    }
+    return;
+  }
+  cv::Mat marking = perception::read_marking(bgr, name);
+  const perception::MarkingThresholds t;
+  if (name == "trimap" && cv::countNonZero(marking == perception::kTrimapForeground) == 0) {
+    throw InputError(name, "marks no sure foreground (no pixel at or above " +
+                               std::to_string(t.foreground_min) + ")");
+  }
+  if (name == "scribbles" && cv::countNonZero(marking != perception::kTrimapUnknown) == 0) {
+    throw InputError(name, "marks nothing (no pixel at or below " +
+                               std::to_string(t.background_max) + " or at or above " +
+                               std::to_string(t.foreground_min) + ")");
+  }
+  (name == "trimap" ? loaded.trimap : loaded.scribbles) = std::move(marking);
+}
+
 }  // namespace
 
 LoadedInputs load_inputs(const JobInputs& inputs, const InputLimits& limits) {
@@ -122,6 +153,10 @@ LoadedInputs load_inputs(const JobInputs& inputs, const InputLimits& limits) {
     add("background_left", *inputs.background_left);
     add("background_right", *inputs.background_right);
   }
+  const GuidanceInputs& g = inputs.guidance;
+  if (g.scribbles) add("scribbles", *g.scribbles);
+  if (g.trimap) add("trimap", *g.trimap);
+  if (g.mask) add("mask", *g.mask);
   for (const auto& [name, header] : headers) {
     const ImageInfo& left = headers.at("left");
     if (header.width != left.width || header.height != left.height) {
@@ -146,10 +181,25 @@ LoadedInputs load_inputs(const JobInputs& inputs, const InputLimits& limits) {
       throw in_file(e, f.path);
     }
     loaded.description[name] = d;
+    if (is_guidance(name)) {
+      try {
+        store_guidance(name, m, loaded);
+      } catch (const InputError& e) {
+        throw in_file(e, f.path);
+      }
+      continue;
+    }
     (name == "left"              ? loaded.left
      : name == "right"           ? loaded.right
      : name == "background_left" ? loaded.background_left
                                  : loaded.background_right) = std::move(m);
+  }
+  if (g.box) {
+    loaded.box = parse_box(*g.box, loaded.left.cols, loaded.left.rows);
+    const cv::Rect& b = *loaded.box;
+    const std::string text = std::to_string(b.x) + "," + std::to_string(b.y) + "," +
+                             std::to_string(b.width) + "," + std::to_string(b.height);
+    loaded.description["box"] = {{"box", {b.x, b.y, b.width, b.height}}, {"fingerprint", text}};
   }
   if (inputs.calibration) {
     loaded.calibration_yaml = read_bounded("calibration", *inputs.calibration, limits);

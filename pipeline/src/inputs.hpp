@@ -2,6 +2,7 @@
 // Reading and checking the user's input files (private to the pipeline).
 
 #include <opencv2/core.hpp>
+#include <optional>
 #include <string>
 
 #include "easel/pipeline/job.hpp"
@@ -12,7 +13,11 @@ struct LoadedInputs {
   cv::Mat left, right;                        ///< 8-bit BGR
   cv::Mat background_left, background_right;  ///< empty when not given
   std::string calibration_yaml;               ///< empty when not given
-  nlohmann::json description;  ///< per input: path, bytes, fingerprint, size, conversion
+  // Guidance (JobInputs::guidance), empty when not given.
+  std::optional<cv::Rect> box;  ///< clipped to the image
+  cv::Mat scribbles, trimap;    ///< CV_8UC1 trimap values (perception::read_marking)
+  cv::Mat mask;                 ///< CV_8UC1 0 / 255
+  nlohmann::json description;   ///< per input: path, bytes, fingerprint, size, conversion
 };
 
 /// Throws InputError naming the input and the reason.

@@ -13,6 +13,7 @@
 #include "easel/pipeline/params.hpp"
 #include "easel/pipeline/version.hpp"
 #include "inputs.hpp"
+#include "stages/stereo_artifacts.hpp"
 
 namespace easel::pipeline {
 namespace {
@@ -94,6 +95,14 @@ void write_ingest(const detail::LoadedInputs& in, StageContext& ctx) {
     ctx.write_image("background_right.png", in.background_right);
   }
   if (!in.calibration_yaml.empty()) ctx.write_text("calibration.yml", in.calibration_yaml);
+  namespace a = stages::artifacts;
+  if (in.box) {
+    const nlohmann::json box = {{"box", {in.box->x, in.box->y, in.box->width, in.box->height}}};
+    ctx.write_text(a::kGuidanceBox, box.dump() + "\n");
+  }
+  if (!in.scribbles.empty()) ctx.write_image(a::kGuidanceScribbles, in.scribbles);
+  if (!in.trimap.empty()) ctx.write_image(a::kGuidanceTrimap, in.trimap);
+  if (!in.mask.empty()) ctx.write_image(a::kGuidanceMask, in.mask);
 }
 
 // What a failed stage's record says. OpenCV's what() carries its version, source file and line

@@ -27,6 +27,7 @@ namespace {
 struct RunArgs {
   std::string left, right, background_left, background_right, calibration, params, out;
   std::string sample, scene;
+  std::string box, scribbles, trimap, mask;
   std::uint32_t seed = sim::ObjectSceneOptions{}.seed;
   std::string arm = "model";
   bool force = false;
@@ -51,6 +52,13 @@ pipeline::JobInputs inputs_from_files(const RunArgs& a) {
   if (!a.background_right.empty()) in.background_right = a.background_right;
   if (!a.calibration.empty()) in.calibration = a.calibration;
   return in;
+}
+
+void add_guidance(const RunArgs& a, pipeline::GuidanceInputs& g) {
+  if (!a.box.empty()) g.box = a.box;
+  if (!a.scribbles.empty()) g.scribbles = a.scribbles;
+  if (!a.trimap.empty()) g.trimap = a.trimap;
+  if (!a.mask.empty()) g.mask = a.mask;
 }
 
 // The job's mask against the rendered truth, kept next to it as mask_gt.png.
@@ -133,6 +141,7 @@ int run(const RunArgs& a) {
       in = inputs_from_files(a);
     }
     if (!a.params.empty()) in.params = pipeline::load_params_file(a.params);
+    add_guidance(a, in.guidance);
     pipeline::RunOptions opts;
     try {
       opts.arm = pipeline::make_arm(a.arm);
@@ -193,6 +202,17 @@ void register_run(CLI::App& app, int& exit_code) {
   cmd->add_option("--seed", args->seed, "--scene: texture and sensor-noise seed")
       ->capture_default_str();
   cmd->add_option("--params", args->params, "Parameters: JSON object of stage sections");
+  cmd->add_option("--box", args->box,
+                  "Guidance: the object lies inside x,y,width,height (pixels of LEFT)");
+  cmd->add_option("--scribbles", args->scribbles,
+                  "Guidance: a picture of LEFT's size, dark = background, light = foreground, "
+                  "mid grey = unmarked");
+  cmd->add_option("--trimap", args->trimap,
+                  "Guidance: a trimap of LEFT's size (0 / 128 / 255, or alphamat-style) to "
+                  "segment on instead of the automatic one");
+  cmd->add_option("--mask", args->mask,
+                  "Guidance: the object's mask (> 127 foreground) instead of the background "
+                  "stage's rough mask");
   cmd->add_option("--out", args->out, "Job directory to write (created; required)");
   cmd->add_option("--arm", args->arm, "What paints the plan: " + pipeline::arm_spec_help())
       ->capture_default_str();

@@ -27,4 +27,11 @@ inline constexpr const char* kForegroundDepth = "foreground_depth.png";
 inline constexpr const char* kSupportPlanes = "support_planes.png";
 inline constexpr const char* kTrimap = "trimap.png";
 
+// A person's guidance (JobInputs::guidance), written by the ingest stage when given.
+/// {"box": [x, y, width, height]} (pixels of the view).
+inline constexpr const char* kGuidanceBox = "guidance_box.json";
+inline constexpr const char* kGuidanceScribbles = "guidance_scribbles.png";  ///< trimap values
+inline constexpr const char* kGuidanceTrimap = "guidance_trimap.png";        ///< trimap values
+inline constexpr const char* kGuidanceMask = "guidance_mask.png";            ///< 0 / 255
+
 }  // namespace easel::pipeline::stages::artifacts

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <map>
+#include <opencv2/core/types.hpp>
 #include <string>
 #include <string_view>
 
@@ -26,6 +27,12 @@ namespace easel::pipeline {
 /// The job's images together hold at most `max_pixels` (InputLimits::max_job_pixels); the error
 /// names the image that goes over (the names in map order, as `easel run` and the API list them).
 void check_job_pixels(const std::map<std::string, ImageInfo>& images, std::int64_t max_pixels);
+
+/// A guidance box, "x,y,width,height" in pixels of a `width` x `height` image: four integers,
+/// width and height positive, overlapping the image and not covering all of it (then nothing
+/// would be known to be background). Returns the box clipped to the image. Throws InputError
+/// naming "box".
+[[nodiscard]] cv::Rect parse_box(std::string_view text, int width, int height);
 
 /// The stereo calibration as the rectify stage reads it (perception::parse_stereo_calibration),
 /// for a stereo pair of `width` x `height`: unparsable text, a missing or malformed field, or

@@ -19,12 +19,28 @@ namespace easel::pipeline {
 
 /// What the user gives: a stereo pair, optionally the empty scene and a calibration, and
 /// parameters.
+/// A person's corrections to the cut (perception/guidance.hpp), in the pixels of the left image
+/// (the view the later stages segment). Any combination; docs/perception-guidance.md.
+struct GuidanceInputs {
+  std::optional<std::string> box;  ///< "x,y,width,height" (parse_box); the object lies inside
+  /// A picture of the left image's size: dark (<= 63) background, light (>= 192) foreground,
+  /// anything between unmarked (perception::MarkingThresholds).
+  std::optional<std::filesystem::path> scribbles;
+  /// 0 / 128 / 255, or an alphamat-style trimap (read with the same thresholds); replaces the
+  /// automatic trimap.
+  std::optional<std::filesystem::path> trimap;
+  /// The object's mask (> 127 foreground); replaces the background stage's rough mask.
+  std::optional<std::filesystem::path> mask;
+  [[nodiscard]] bool empty() const { return !box && !scribbles && !trimap && !mask; }
+};
+
 struct JobInputs {
   std::filesystem::path left;
   std::filesystem::path right;
   std::optional<std::filesystem::path> background_left;
   std::optional<std::filesystem::path> background_right;
   std::optional<std::filesystem::path> calibration;  ///< OpenCV FileStorage YAML
+  GuidanceInputs guidance;
   nlohmann::json params = nlohmann::json::object();  ///< {"<stage>": {<parameter>: value}}
 };
 
