@@ -353,6 +353,34 @@ paths:
                 params:
                   type: object
                   description: Parameters, one section per stage name; validated before queueing.
+                box:
+                  type: string
+                  pattern: "^-?[0-9]{1,9},-?[0-9]{1,9},[0-9]{1,9},[0-9]{1,9}$"
+                  description: |
+                    Guidance: the object lies inside this box, `x,y,width,height` in pixels of the
+                    left image. Must overlap the image and not cover all of it (422 otherwise).
+                    Outside it is background; with nothing else marking the object, seeds are
+                    found inside it from colour. Goes with any source of images.
+                scribbles:
+                  type: string
+                  contentMediaType: image/png
+                  description: |
+                    Guidance: a picture of the left image's size; dark (grey <= 63) marks
+                    background, light (>= 192) foreground, anything between is unmarked. Marked
+                    pixels are hard constraints of the segmentation.
+                trimap:
+                  type: string
+                  contentMediaType: image/png
+                  description: |
+                    Guidance: a trimap of the left image's size to segment on instead of the
+                    automatic one: 0 / 128 / 255, or alphamat-style (read with the thresholds of
+                    `scribbles`). One without sure foreground is refused (422).
+                mask:
+                  type: string
+                  contentMediaType: image/png
+                  description: |
+                    Guidance: the object's mask (grey > 127) instead of the background stage's
+                    rough mask; the trimap is made from it. An empty mask is refused (422).
             encoding:
               left:
                 contentType: image/png, image/jpeg
@@ -364,6 +392,12 @@ paths:
                 contentType: image/png, image/jpeg
               params:
                 contentType: application/json
+              scribbles:
+                contentType: image/png, image/jpeg
+              trimap:
+                contentType: image/png, image/jpeg
+              mask:
+                contentType: image/png, image/jpeg
       responses:
         "202":
           description: Accepted and queued.

@@ -5,9 +5,11 @@
 #include <mutex>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <stdexcept>
 #include <vector>
 
+#include "easel/perception/guidance.hpp"
 #include "easel/perception/stereo_calibration.hpp"
 #include "easel/pipeline/errors.hpp"
 
@@ -24,9 +26,12 @@ ImageInfo check_image_header(const std::string& name, std::string_view bytes,
   }
 }
 
-ImageInfo check_image_decodes(const std::string& name, std::string_view bytes,
-                              const ImageLimits& limits) {
-  const ImageInfo info = check_image_header(name, bytes, limits);
+namespace {
+
+// check_image_header, then the pixels decoded to 8-bit BGR and found to have the header's size.
+cv::Mat decode_checked(const std::string& name, std::string_view bytes, const ImageLimits& limits,
+                       ImageInfo& info) {
+  info = check_image_header(name, bytes, limits);
   // The decoders allocate the whole picture; one at a time bounds admission's memory.
   static std::mutex one_decode;
   const std::lock_guard lock(one_decode);
@@ -46,6 +51,50 @@ ImageInfo check_image_decodes(const std::string& name, std::string_view bytes,
                                std::to_string(decoded.rows) + ", not the header's " +
                                std::to_string(info.width) + "x" + std::to_string(info.height));
   }
+  return decoded;
+}
+
+}  // namespace
+
+ImageInfo check_image_decodes(const std::string& name, std::string_view bytes,
+                              const ImageLimits& limits) {
+  ImageInfo info;
+  (void)decode_checked(name, bytes, limits, info);
+  return info;
+}
+
+cv::Mat read_guidance_picture(const std::string& name, const cv::Mat& bgr) {
+  if (name == "mask") {
+    cv::Mat grey;
+    cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
+    cv::Mat mask = grey > 127;
+    if (cv::countNonZero(mask) == 0) {
+      throw InputError(name, "marks no foreground (no pixel above 127)");
+    }
+    return mask;
+  }
+  if (name != "scribbles" && name != "trimap") {
+    throw std::invalid_argument("read_guidance_picture: not a guidance picture: " + name);
+  }
+  cv::Mat marking = perception::read_marking(bgr, name);
+  const perception::MarkingThresholds t;
+  if (name == "trimap" && cv::countNonZero(marking == perception::kTrimapForeground) == 0) {
+    throw InputError(name, "marks no sure foreground (no pixel at or above " +
+                               std::to_string(t.foreground_min) + ")");
+  }
+  if (name == "scribbles" && cv::countNonZero(marking != perception::kTrimapUnknown) == 0) {
+    throw InputError(name, "marks nothing (no pixel at or below " +
+                               std::to_string(t.background_max) + " or at or above " +
+                               std::to_string(t.foreground_min) + ")");
+  }
+  return marking;
+}
+
+ImageInfo check_guidance_decodes(const std::string& name, std::string_view bytes,
+                                 const ImageLimits& limits) {
+  ImageInfo info;
+  const cv::Mat bgr = decode_checked(name, bytes, limits, info);
+  (void)read_guidance_picture(name, bgr);
   return info;
 }
 

@@ -7,7 +7,6 @@
 #include <vector>
 
 #include "easel/core/fingerprint.hpp"
-#include "easel/perception/guidance.hpp"
 #include "easel/pipeline/admission.hpp"
 #include "easel/pipeline/errors.hpp"
 #include "easel/pipeline/image_header.hpp"
@@ -91,32 +90,6 @@ bool is_guidance(const std::string& name) {
   return name == "scribbles" || name == "trimap" || name == "mask";
 }
 
-// A guidance picture (decoded to BGR like every input) as the trimap stage reads it; a trimap or
-// a mask that marks no foreground at all is refused now rather than when the stage runs.
-void store_guidance(const std::string& name, const cv::Mat& bgr, LoadedInputs& loaded) {
-  if (name == "mask") {
-    cv::Mat grey;
-    cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
-    loaded.mask = grey > 127;
-    if (cv::countNonZero(loaded.mask) == 0) {
-      throw InputError(name, "marks no foreground (no pixel above 127)");
-    }
-    return;
-  }
-  cv::Mat marking = perception::read_marking(bgr, name);
-  const perception::MarkingThresholds t;
-  if (name == "trimap" && cv::countNonZero(marking == perception::kTrimapForeground) == 0) {
-    throw InputError(name, "marks no sure foreground (no pixel at or above " +
-                               std::to_string(t.foreground_min) + ")");
-  }
-  if (name == "scribbles" && cv::countNonZero(marking != perception::kTrimapUnknown) == 0) {
-    throw InputError(name, "marks nothing (no pixel at or below " +
-                               std::to_string(t.background_max) + " or at or above " +
-                               std::to_string(t.foreground_min) + ")");
-  }
-  (name == "trimap" ? loaded.trimap : loaded.scribbles) = std::move(marking);
-}
-
 }  // namespace
 
 LoadedInputs load_inputs(const JobInputs& inputs, const InputLimits& limits) {
@@ -183,7 +156,10 @@ LoadedInputs load_inputs(const JobInputs& inputs, const InputLimits& limits) {
     loaded.description[name] = d;
     if (is_guidance(name)) {
       try {
-        store_guidance(name, m, loaded);
+        cv::Mat g = read_guidance_picture(name, m);
+        (name == "mask"     ? loaded.mask
+         : name == "trimap" ? loaded.trimap
+                            : loaded.scribbles) = std::move(g);
       } catch (const InputError& e) {
         throw in_file(e, f.path);
       }

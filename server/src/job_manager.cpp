@@ -411,6 +411,7 @@ SubmitResult JobManager::submit(const Submission& submission) {
     stored.inputs[f.name] = f.filename;
   }
   stored.inputs["params"] = submission.params;
+  if (!submission.box.empty()) stored.inputs["box"] = submission.box;
   store_.insert(stored);
   {
     const std::lock_guard lock(mutex_);
@@ -610,6 +611,10 @@ void JobManager::run_one(const std::string& id) {
   inputs.background_right = file("background_right");
   inputs.calibration = file("calibration");
   inputs.params = spec.value("params", nlohmann::json::object());
+  inputs.guidance.scribbles = file("scribbles");
+  inputs.guidance.trimap = file("trimap");
+  inputs.guidance.mask = file("mask");
+  if (spec.contains("box")) inputs.guidance.box = spec.at("box").get<std::string>();
 
   pipeline::RunOptions run;
   run.resume = true;

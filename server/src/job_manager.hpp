@@ -60,6 +60,8 @@ struct UploadFile {
 
 struct Submission {
   std::vector<UploadFile> files;
+  /// The guidance box as parse_box clipped it ("x,y,width,height"); empty when none was given.
+  std::string box;
   nlohmann::json params = nlohmann::json::object();
   std::string idempotency_key;
   std::string fingerprint;

@@ -45,6 +45,11 @@ std::optional<std::uint64_t> parse_uint(const std::string& s) {
   return v;
 }
 
+// The guidance pictures a job may carry (JobInputs::guidance), checked like its images.
+bool is_guidance_picture(const std::string& name) {
+  return name == "scribbles" || name == "trimap" || name == "mask";
+}
+
 bool is_job_id(const std::string& s) {
   return s.size() == 32 && std::all_of(s.begin(), s.end(), [](char c) {
            return (c >= '0' && c <= '9') || (c >= 'a' && c <= 'f');
@@ -489,10 +494,11 @@ Reply Router::submit(const Request& req) const {
   std::optional<std::string> capture_id;
   std::optional<std::string> background_capture_id;
   std::vector<const FormPart*> uploaded_images;  // decoded once all headers passed
+  std::optional<std::string> box;
   for (const auto& part : parts) {
     fingerprint_bytes += part.name + '\0' + core::fingerprint(part.body) + '\0';
     if (part.name == "left" || part.name == "right" || part.name == "background_left" ||
-        part.name == "background_right") {
+        part.name == "background_right" || is_guidance_picture(part.name)) {
       ImageInfo info;
       try {
         info = pipeline::check_image_header(part.name, part.body, options_.jobs.inputs.images);
@@ -520,6 +526,8 @@ Reply Router::submit(const Request& req) const {
       } catch (const pipeline::ParamError& e) {
         return unprocessable(instance, "params", e.reason());
       }
+    } else if (part.name == "box") {
+      box = std::string(part.body.substr(0, 65));  // parse_box refuses anything longer than 64
     } else if (part.name == "sample") {
       sample_name = std::string(part.body);
     } else if (part.name == "capture") {
@@ -530,16 +538,20 @@ Reply Router::submit(const Request& req) const {
       return unprocessable(instance, part.name,
                            "unknown form field (expected left, right, background_left, "
                            "background_right, calibration, params, sample, capture, "
-                           "background_capture)");
+                           "background_capture, box, scribbles, trimap, mask)");
     }
   }
   // The files of a bundled sample; they must outlive the submission below.
   std::vector<SampleFile> sample_files;
+  // Guidance goes with any source of images; the stereo images come from one source.
+  const auto uploaded_stereo = std::find_if(sub.files.begin(), sub.files.end(), [](const auto& f) {
+    return !is_guidance_picture(f.name);
+  });
   if (sample_name) {
-    if (!sub.files.empty()) {
+    if (uploaded_stereo != sub.files.end()) {
       return unprocessable(instance, "sample",
                            "give either a sample or uploaded images, not both (" +
-                               sub.files.front().name + " was uploaded too)");
+                               uploaded_stereo->name + " was uploaded too)");
     }
     if (!is_valid_sample_name(*sample_name)) {
       return unprocessable(instance, "sample",
@@ -576,7 +588,7 @@ Reply Router::submit(const Request& req) const {
     return unprocessable(instance, "background_capture", "is given without a capture");
   }
   if (capture_id) {
-    if (sample_name || !sub.files.empty()) {
+    if (sample_name || uploaded_stereo != sub.files.end()) {
       return unprocessable(instance, "capture",
                            "give either a capture, a sample or uploaded images, not several");
     }
@@ -626,8 +638,18 @@ Reply Router::submit(const Request& req) const {
     pipeline::check_job_pixels(images, options_.jobs.inputs.max_job_pixels);
     // Samples and captures are the server's own files; what a client sent is decoded once here,
     // so a job that cannot be decoded is refused now, not minutes into the queue.
-    for (const FormPart* part : uploaded_images)
-      (void)pipeline::check_image_decodes(part->name, part->body, options_.jobs.inputs.images);
+    for (const FormPart* part : uploaded_images) {
+      if (is_guidance_picture(part->name)) {
+        (void)pipeline::check_guidance_decodes(part->name, part->body, options_.jobs.inputs.images);
+      } else {
+        (void)pipeline::check_image_decodes(part->name, part->body, options_.jobs.inputs.images);
+      }
+    }
+    if (box) {
+      const cv::Rect b = pipeline::parse_box(*box, left.width, left.height);
+      sub.box = std::to_string(b.x) + "," + std::to_string(b.y) + "," + std::to_string(b.width) +
+                "," + std::to_string(b.height);
+    }
   } catch (const pipeline::InputError& e) {
     return unprocessable(instance, e.input(), e.reason());
   }

@@ -5,7 +5,7 @@
 
 #include <cstdint>
 #include <map>
-#include <opencv2/core/types.hpp>
+#include <opencv2/core.hpp>
 #include <string>
 #include <string_view>
 
@@ -23,6 +23,16 @@ namespace easel::pipeline {
 /// most one image's pixels (3 bytes each) however many requests arrive together.
 [[nodiscard]] ImageInfo check_image_decodes(const std::string& name, std::string_view bytes,
                                             const ImageLimits& limits);
+
+/// A guidance picture (JobInputs::guidance: "scribbles", "trimap" or "mask"), decoded to 8-bit
+/// BGR, as the trimap stage reads it: trimap values (perception::read_marking) for scribbles and
+/// a trimap, 0 / 255 for a mask. A trimap or mask that marks no foreground, or scribbles that mark
+/// nothing, are refused (InputError naming `name`).
+[[nodiscard]] cv::Mat read_guidance_picture(const std::string& name, const cv::Mat& bgr);
+
+/// check_image_decodes for a guidance picture, then read_guidance_picture on its pixels.
+[[nodiscard]] ImageInfo check_guidance_decodes(const std::string& name, std::string_view bytes,
+                                               const ImageLimits& limits);
 
 /// The job's images together hold at most `max_pixels` (InputLimits::max_job_pixels); the error
 /// names the image that goes over (the names in map order, as `easel run` and the API list them).
