@@ -8,6 +8,7 @@
 
 #include "../../src/stages/stages.hpp"
 #include "easel/perception/stereo_calibration.hpp"
+#include "easel/pipeline/admission.hpp"
 #include "easel/pipeline/errors.hpp"
 #include "easel/pipeline/job.hpp"
 #include "easel/testing/test_support.hpp"
@@ -319,6 +320,108 @@ TEST_F(StereoStagesTest, APairNarrowerThanTheDisparitySearchIsRefusedBeforeTheJo
   (void)configure_stages(s, {{"disparity", {{"num_disparities", 32}}}});
   EXPECT_NO_THROW(check_image_size(s, size.width, size.height));
   EXPECT_THROW(check_image_size(s, 36, 240), InputError);
+}
+
+}  // namespace
+}  // namespace easel::pipeline
+
+namespace easel::pipeline {
+namespace {
+
+// --- A person's guidance (JobInputs::guidance) through ingest and the trimap stage.
+
+TEST_F(StereoStagesTest, AGuidanceMaskReplacesTheRoughMask) {
+  cv::Mat square = cv::Mat::zeros(size, CV_8UC1);
+  square(cv::Rect(20, 20, 80, 80)).setTo(255);
+  cv::imwrite((tmp / "mask.png").string(), square);
+  inputs.guidance.mask = tmp / "mask.png";
+  auto s = stereo_stages();
+  const auto result = run_job(inputs, s, tmp / "job", quiet);
+  ASSERT_TRUE(result.succeeded) << result.error;
+  const auto& trimap_stage = result.manifest["stages"][4];
+  EXPECT_EQ(trimap_stage["metrics"]["rough_mask"], "guidance_mask.png") << trimap_stage.dump();
+  EXPECT_EQ(trimap_stage["metrics"]["guidance"], nlohmann::json::array({"mask"}));
+  const cv::Mat trimap = JobDirectory(tmp / "job").read_image("trimap.png");
+  EXPECT_EQ(trimap.at<std::uint8_t>(60, 60), 255) << "the person's square";
+  EXPECT_EQ(trimap.at<std::uint8_t>(120, 170), 0) << "the disc the depth found";
+  EXPECT_TRUE(result.manifest["inputs"].contains("mask"));
+}
+
+TEST_F(StereoStagesTest, ABoxAndScribblesCorrectTheRoughMask) {
+  cv::Mat scribbles(size, CV_8UC1, cv::Scalar(128));
+  cv::line(scribbles, {150, 120}, {190, 120}, cv::Scalar(0), 5);  // "this is not the object"
+  cv::imwrite((tmp / "scribbles.png").string(), scribbles);
+  inputs.guidance.scribbles = tmp / "scribbles.png";
+  inputs.guidance.box = "100,50,100,140";  // cuts off the disc's right side
+  auto s = stereo_stages();
+  const auto result = run_job(inputs, s, tmp / "job", quiet);
+  ASSERT_TRUE(result.succeeded) << result.error;
+  EXPECT_EQ(result.manifest["stages"][4]["metrics"]["guidance"],
+            nlohmann::json::array({"box", "scribbles"}));
+  const cv::Mat trimap = JobDirectory(tmp / "job").read_image("trimap.png");
+  EXPECT_EQ(trimap.at<std::uint8_t>(120, 170), 0) << "under the background scribble";
+  EXPECT_EQ(trimap.at<std::uint8_t>(120, 215), 0) << "right of the box";
+  EXPECT_EQ(trimap.at<std::uint8_t>(90, 150), 255) << "the disc inside the box";
+  EXPECT_EQ(result.manifest["inputs"]["box"]["box"], nlohmann::json::array({100, 50, 100, 140}));
+}
+
+TEST_F(StereoStagesTest, ABoxAloneMakesTheTrimapWhenNoRoughMaskExists) {
+  inputs.params["background"] = {{"method", "empty-scene"}};  // skipped: no pair
+  inputs.guidance.box = "100,50,140,140";
+  auto s = stereo_stages();
+  const auto result = run_job(inputs, s, tmp / "job", quiet);
+  ASSERT_TRUE(result.succeeded) << result.error;
+  const auto& stages = result.manifest["stages"];
+  EXPECT_EQ(stages[3]["status"], "skipped");
+  EXPECT_EQ(stages[4]["status"], "succeeded") << stages[4].dump();
+  EXPECT_EQ(stages[4]["metrics"]["rough_mask"], "none");
+  const cv::Mat trimap = JobDirectory(tmp / "job").read_image("trimap.png");
+  EXPECT_EQ(cv::countNonZero(trimap(cv::Rect(0, 0, 100, 240)) != 0), 0) << "left of the box";
+  EXPECT_GT(cv::countNonZero(trimap == 255), 0);
+}
+
+TEST_F(StereoStagesTest, GuidanceThatCannotBeUsedIsRefusedBeforeTheJobNamingIt) {
+  const auto refused_input = [&](const JobInputs& in) -> std::string {
+    auto s = stereo_stages();
+    try {
+      (void)run_job(in, s, tmp / "refused", quiet);
+    } catch (const InputError& e) {
+      EXPECT_FALSE(std::filesystem::exists(tmp / "refused")) << e.what();
+      return e.input();
+    }
+    return "accepted";
+  };
+  JobInputs off = inputs;
+  off.guidance.box = "400,10,20,20";
+  EXPECT_EQ(refused_input(off), "box");
+  JobInputs garbled = inputs;
+  garbled.guidance.box = "10,10,20";
+  EXPECT_EQ(refused_input(garbled), "box");
+  cv::imwrite((tmp / "grey.png").string(), cv::Mat(size, CV_8UC1, cv::Scalar(128)));
+  JobInputs no_foreground = inputs;
+  no_foreground.guidance.trimap = tmp / "grey.png";
+  EXPECT_EQ(refused_input(no_foreground), "trimap");
+  JobInputs unmarked = inputs;
+  unmarked.guidance.scribbles = tmp / "grey.png";
+  EXPECT_EQ(refused_input(unmarked), "scribbles");
+  cv::imwrite((tmp / "small.png").string(), cv::Mat(10, 10, CV_8UC1, cv::Scalar(255)));
+  JobInputs small = inputs;
+  small.guidance.mask = tmp / "small.png";
+  EXPECT_EQ(refused_input(small), "mask");
+}
+
+TEST(ParseBox, ReadsFourIntegersAndClipsToTheImage) {
+  EXPECT_EQ(parse_box("10,20,30,40", 100, 100), cv::Rect(10, 20, 30, 40));
+  EXPECT_EQ(parse_box("-10,90,30,40", 100, 100), cv::Rect(0, 90, 20, 10));
+  for (const char* bad : {"", "10,20,30", "10,20,30,40,", "a,b,c,d", "10, 20,30,40", "1,1,0,5",
+                          "1,1,5,-5", "200,200,5,5", "0,0,100,100", "99999999999,0,1,1"}) {
+    try {
+      (void)parse_box(bad, 100, 100);
+      ADD_FAILURE() << "'" << bad << "' was accepted";
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.input(), "box") << bad;
+    }
+  }
 }
 
 }  // namespace
