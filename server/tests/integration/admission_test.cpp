@@ -169,3 +169,70 @@ TEST_F(ServerTest, OneClientsIdleSocketsDoNotLockOthersOut) {
 
 }  // namespace
 }  // namespace easel::server::testing
+
+namespace easel::server::testing {
+namespace {
+
+std::string grey_png(int width, int height, int value) {
+  std::vector<unsigned char> buf;
+  EXPECT_TRUE(cv::imencode(".png", cv::Mat(height, width, CV_8UC1, cv::Scalar(value)), buf));
+  return {buf.begin(), buf.end()};
+}
+
+HttpResult submit_with(std::uint16_t port, const std::vector<FormField>& extra) {
+  std::vector<FormField> fields = {
+      {"left", synthetic_png(64, 48, 1), "image/png", "l.png"},
+      {"right", synthetic_png(64, 48, 2), "image/png", "r.png"},
+  };
+  fields.insert(fields.end(), extra.begin(), extra.end());
+  auto [type, body] = multipart(fields);
+  return http_request(port, "POST", "/v1/jobs", body, {{"Content-Type", type}});
+}
+
+TEST_F(ServerTest, GuidanceIsCheckedBeforeTheJobIsQueuedAndReachesTheJob) {
+  start();
+  struct Case {
+    const char* what;
+    FormField field;
+    const char* expect;
+  };
+  const std::vector<Case> cases = {
+      {"a box of three numbers", {"box", "1,2,3", "", ""}, "four integers"},
+      {"a box beside the image", {"box", "100,0,10,10", "", ""}, "does not overlap"},
+      {"a box over the whole image", {"box", "0,0,64,48", "", ""}, "whole image"},
+      {"scribbles of another size",
+       {"scribbles", grey_png(32, 24, 255), "image/png", "s.png"},
+       "is 32x24 but left is 64x48"},
+      {"scribbles that mark nothing",
+       {"scribbles", grey_png(64, 48, 128), "image/png", "s.png"},
+       "marks nothing"},
+      {"a trimap without foreground",
+       {"trimap", grey_png(64, 48, 0), "image/png", "t.png"},
+       "no sure foreground"},
+      {"an empty mask", {"mask", grey_png(64, 48, 0), "image/png", "m.png"}, "no foreground"},
+  };
+  for (const auto& c : cases) {
+    const HttpResult r = submit_with(port_, {c.field});
+    EXPECT_EQ(r.status, 422) << c.what << ": " << r.body;
+    EXPECT_EQ(field_of(r), c.field.name) << c.what << ": " << r.body;
+    EXPECT_NE(r.json().value("detail", "").find(c.expect), std::string::npos)
+        << c.what << ": " << r.body;
+  }
+  EXPECT_EQ(http_request(port_, "GET", "/v1/jobs").json().at("jobs").size(), 0U);
+
+  const HttpResult ok = submit_with(
+      port_,
+      {{"box", "-4,8,40,30", "", ""}, {"scribbles", grey_png(64, 48, 255), "image/png", "s.png"}});
+  ASSERT_EQ(ok.status, 202) << ok.body;
+  const std::string id = ok.json().at("id");
+  (void)wait_for_state(port_, id, "succeeded");
+  const auto box = http_request(port_, "GET", "/v1/jobs/" + id + "/artifacts/guidance_box.json");
+  ASSERT_EQ(box.status, 200) << box.body;
+  EXPECT_EQ(box.json().at("box"), nlohmann::json::array({0, 8, 36, 30})) << "clipped";
+  const auto scribbles =
+      http_request(port_, "GET", "/v1/jobs/" + id + "/artifacts/guidance_scribbles.png");
+  EXPECT_EQ(scribbles.status, 200);
+}
+
+}  // namespace
+}  // namespace easel::server::testing
