@@ -290,6 +290,12 @@ cv::Mat guided_trimap(const cv::Mat& image_bgr, const cv::Mat& automatic, const 
     t.setTo(kTrimapBackground, guidance.scribbles == kTrimapBackground);
   }
   if (box && cv::countNonZero(t(*box) == kTrimapForeground) == 0) {
+    // The person says the object is in the box, and nothing there says so: what the automatic
+    // trimap marked inside it (all background) is not believed, the scribbles are.
+    cv::Mat inside = cv::Mat::zeros(size, CV_8UC1);
+    inside(*box).setTo(255);
+    if (!guidance.scribbles.empty()) inside &= guidance.scribbles == kTrimapUnknown;
+    t.setTo(kTrimapUnknown, inside);
     const cv::Mat seeds = box_seeds(image_bgr, *box, options);
     const cv::Mat open = t == kTrimapUnknown;
     t.setTo(kTrimapForeground, open & (seeds == kTrimapForeground));

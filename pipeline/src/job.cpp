@@ -13,6 +13,7 @@
 #include "easel/pipeline/params.hpp"
 #include "easel/pipeline/version.hpp"
 #include "inputs.hpp"
+#include "rerun.hpp"
 #include "stages/stereo_artifacts.hpp"
 
 namespace easel::pipeline {
@@ -87,6 +88,28 @@ bool finished_with_artifacts(const nlohmann::json& stage, const JobDirectory& di
   return true;
 }
 
+// The person's guidance as the trimap stage reads it, through a StageContext (the ingest stage) or
+// a JobDirectory (a rerun that took the parent's ingest). Returns the artifacts written.
+template <typename Writer>
+std::vector<std::string> write_guidance(const detail::LoadedInputs& in, Writer& w) {
+  namespace a = stages::artifacts;
+  std::vector<std::string> written;
+  if (in.box) {
+    const nlohmann::json box = {{"box", {in.box->x, in.box->y, in.box->width, in.box->height}}};
+    w.write_text(a::kGuidanceBox, box.dump() + "\n");
+    written.emplace_back(a::kGuidanceBox);
+  }
+  const std::pair<const char*, const cv::Mat*> pictures[] = {{a::kGuidanceScribbles, &in.scribbles},
+                                                             {a::kGuidanceTrimap, &in.trimap},
+                                                             {a::kGuidanceMask, &in.mask}};
+  for (const auto& [name, picture] : pictures) {
+    if (picture->empty()) continue;
+    w.write_image(name, *picture);
+    written.emplace_back(name);
+  }
+  return written;
+}
+
 void write_ingest(const detail::LoadedInputs& in, StageContext& ctx) {
   ctx.write_image("left.png", in.left);
   ctx.write_image("right.png", in.right);
@@ -95,20 +118,15 @@ void write_ingest(const detail::LoadedInputs& in, StageContext& ctx) {
     ctx.write_image("background_right.png", in.background_right);
   }
   if (!in.calibration_yaml.empty()) ctx.write_text("calibration.yml", in.calibration_yaml);
-  namespace a = stages::artifacts;
-  if (in.box) {
-    const nlohmann::json box = {{"box", {in.box->x, in.box->y, in.box->width, in.box->height}}};
-    ctx.write_text(a::kGuidanceBox, box.dump() + "\n");
-  }
-  if (!in.scribbles.empty()) ctx.write_image(a::kGuidanceScribbles, in.scribbles);
-  if (!in.trimap.empty()) ctx.write_image(a::kGuidanceTrimap, in.trimap);
-  if (!in.mask.empty()) ctx.write_image(a::kGuidanceMask, in.mask);
+  (void)write_guidance(in, ctx);
 }
 
 // What a failed stage's record says. OpenCV's what() carries its version, source file and line
 // ("OpenCV(4.6.0) ./modules/core/src/persistence.cpp:694: error: ..."), which mean nothing to the
 // job's user: the record keeps OpenCV's reason and function; StageEvent::detail has the whole text.
 std::string failure_reason(const std::exception& e) {
+  // The job's error names the stage already.
+  if (const auto* stage_error = dynamic_cast<const StageError*>(&e)) return stage_error->reason();
   const auto* cv_error = dynamic_cast<const cv::Exception*>(&e);
   if (cv_error == nullptr) return e.what();
   std::string reason = "OpenCV: " + cv_error->err;
@@ -131,6 +149,23 @@ nlohmann::json io_spent(const JobDirectory::IoTimes& before, const JobDirectory:
   return {{"encode", after.encode_ms - before.encode_ms},
           {"write", after.write_ms - before.write_ms},
           {"read", after.read_ms - before.read_ms}};
+}
+
+// A rerun's new job directory: the parent's stages before the first the change affects, and, when
+// the parent's ingest was taken, this job's own guidance beside it.
+void start_from_parent(const detail::RerunPlan& plan, const detail::LoadedInputs& loaded,
+                       JobDirectory& dir, nlohmann::json& manifest, Observer& observer) {
+  detail::apply_rerun(plan, dir, manifest);
+  if (plan.reused > 0) {
+    for (const auto& name : write_guidance(loaded, dir))
+      manifest["stages"][0]["artifacts"].push_back(name);
+  }
+  observer.on_log(LogLevel::info,
+                  "rerun of " + plan.parent.filename().string() + ": " +
+                      std::to_string(plan.reused) + " stage(s) reused" +
+                      (plan.first_redone.empty()
+                           ? std::string(", nothing changed")
+                           : ", from '" + plan.first_redone + "' on again (" + plan.why + ")"));
 }
 
 constexpr const char* kJobLock = ".easel-lock";
@@ -236,6 +271,13 @@ JobResult run_job(const JobInputs& inputs, StageList& stages, const std::filesys
   const nlohmann::json params = configure_stages(stages, inputs.params);
   check_image_size(stages, loaded.left.cols, loaded.left.rows);
   const std::string arm = options.arm ? options.arm->spec() : kModelArm;
+  std::optional<detail::RerunPlan> rerun;
+  if (options.parent) {
+    rerun = detail::plan_rerun(*options.parent, loaded.description, params, arm, stages,
+                               options.from_stage);
+  } else if (options.from_stage) {
+    throw InputError("from_stage", "a stage to start from needs the job to rerun (parent)");
+  }
 
   // One process per job directory: taken before the manifest is read, held until the job ends.
   const core::FolderLock lock = lock_job_dir(out);
@@ -268,7 +310,10 @@ JobResult run_job(const JobInputs& inputs, StageList& stages, const std::filesys
     throw InputError("out", out.string() + " exists, is not empty and is not a job directory");
   }
   JobDirectory dir(out);
-  if (manifest.is_null()) manifest = fresh_manifest(loaded.description, params, arm, stages);
+  if (manifest.is_null()) {
+    manifest = fresh_manifest(loaded.description, params, arm, stages);
+    if (rerun) start_from_parent(*rerun, loaded, dir, manifest, observer);
+  }
   manifest["state"] = "running";
   manifest.erase("error");
   dir.write_json(kManifest, manifest);
@@ -282,7 +327,10 @@ JobResult run_job(const JobInputs& inputs, StageList& stages, const std::filesys
       // Its artifacts are named again: a kill between this manifest's write and the observer's
       // record of the stage (the server's job store) would otherwise leave them unlisted.
       observer.on_stage({name, i, count, StageStatus::skipped, 0.0, artifact_names(record),
-                         "finished in an earlier run", ""});
+                         record.contains("reused_from")
+                             ? "reused from job " + record.value("reused_from", "")
+                             : "finished in an earlier run",
+                         ""});
       continue;
     }
     // A stage boundary is a checkpoint too: a pause asked for during the last stage holds here.
@@ -386,6 +434,14 @@ JobResult run_job(const JobInputs& inputs, StageList& stages, const std::filesys
 
 std::string nothing_painted_reason(const nlohmann::json& manifest) {
   const auto& stages = manifest.at("stages");
+  // Strokes on the canvas: painted, whatever was skipped on the way (the background stage, when
+  // the person's guidance marked the object).
+  for (const auto& record : stages) {
+    if (record.value("name", "") == "paint" &&
+        record.value("metrics", nlohmann::json::object()).value("strokes_executed", 0) > 0) {
+      return "";
+    }
+  }
   for (const auto& record : stages) {
     if (record.value("status", "") == "skipped") {
       return "stage '" + record.value("name", "") +

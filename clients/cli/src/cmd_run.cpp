@@ -28,6 +28,7 @@ struct RunArgs {
   std::string left, right, background_left, background_right, calibration, params, out;
   std::string sample, scene;
   std::string box, scribbles, trimap, mask;
+  std::string from, from_stage;
   std::uint32_t seed = sim::ObjectSceneOptions{}.seed;
   std::string arm = "model";
   bool force = false;
@@ -51,6 +52,20 @@ pipeline::JobInputs inputs_from_files(const RunArgs& a) {
   if (!a.background_left.empty()) in.background_left = a.background_left;
   if (!a.background_right.empty()) in.background_right = a.background_right;
   if (!a.calibration.empty()) in.calibration = a.calibration;
+  return in;
+}
+
+// --from JOB: the parent's images, parameters and guidance; new guidance replaces all of its.
+pipeline::JobInputs rerun_inputs(const RunArgs& a) {
+  if (!a.left.empty() || !a.background_left.empty() || !a.calibration.empty()) {
+    throw std::invalid_argument(
+        "--from: a rerun takes the images and calibration of the job it reruns; give no LEFT, "
+        "RIGHT, --background-* or --calibration");
+  }
+  pipeline::JobInputs in = pipeline::inputs_of_job(a.from);
+  if (!a.box.empty() || !a.scribbles.empty() || !a.trimap.empty() || !a.mask.empty()) {
+    in.guidance = {};
+  }
   return in;
 }
 
@@ -137,10 +152,20 @@ int run(const RunArgs& a) {
       }
     } else if (!a.sample.empty()) {
       in = sample_inputs(a.sample);
+    } else if (!a.from.empty()) {
+      in = rerun_inputs(a);
     } else {
       in = inputs_from_files(a);
     }
-    if (!a.params.empty()) in.params = pipeline::load_params_file(a.params);
+    if (!a.params.empty()) {
+      // A rerun's parameters change the parent's (RFC 7386 merge patch); a new job's are these.
+      const nlohmann::json given = pipeline::load_params_file(a.params);
+      if (a.from.empty()) {
+        in.params = given;
+      } else {
+        in.params.merge_patch(given);
+      }
+    }
     add_guidance(a, in.guidance);
     pipeline::RunOptions opts;
     try {
@@ -149,6 +174,8 @@ int run(const RunArgs& a) {
       std::cerr << "easel: --arm: " << e.what() << "\n";
       return 2;
     }
+    if (!a.from.empty()) opts.parent = a.from;
+    if (!a.from_stage.empty()) opts.from_stage = a.from_stage;
     opts.force = a.force;
     opts.resume = !a.no_resume;
     opts.cancel = &g_cancel;
@@ -202,6 +229,13 @@ void register_run(CLI::App& app, int& exit_code) {
   cmd->add_option("--seed", args->seed, "--scene: texture and sensor-noise seed")
       ->capture_default_str();
   cmd->add_option("--params", args->params, "Parameters: JSON object of stage sections");
+  cmd->add_option("--from", args->from,
+                  "Rerun the job in this directory with other guidance or --params: its finished "
+                  "stages before the first the change affects are reused (into --out)")
+      ->check(CLI::ExistingDirectory);
+  cmd->add_option("--from-stage", args->from_stage,
+                  "With --from: run this stage and those after it again even if nothing they "
+                  "read changed");
   cmd->add_option("--box", args->box,
                   "Guidance: the object lies inside x,y,width,height (pixels of LEFT)");
   cmd->add_option("--scribbles", args->scribbles,

@@ -33,6 +33,7 @@ nlohmann::json score_json(const planning::CanvasScore& s) {
 class PaintStage final : public Stage {
  public:
   [[nodiscard]] std::string name() const override { return "paint"; }
+  [[nodiscard]] bool reads_arm() const override { return true; }
 
   nlohmann::json configure(const nlohmann::json& section) override {
     ParamReader r(section, name());

@@ -19,6 +19,7 @@ namespace a = artifacts;
 class TrimapStage final : public Stage {
  public:
   [[nodiscard]] std::string name() const override { return "trimap"; }
+  [[nodiscard]] bool reads_guidance() const override { return true; }
 
   nlohmann::json configure(const nlohmann::json& section) override {
     ParamReader r(section, name());

@@ -147,7 +147,7 @@ TEST_F(StereoStagesTest, MethodEmptySceneWithoutThePairIsSkippedWithItsReason) {
   EXPECT_EQ(result.manifest["nothing_painted"], result.nothing_painted);
 }
 
-TEST(NothingPainted, TheReasonIsTheFirstSkippedStageThenAnEmptyPlanThenNoPaintStage) {
+TEST(NothingPainted, NoStrokesThenTheFirstSkippedStageThenAnEmptyPlanThenNoPaintStage) {
   nlohmann::json m = {{"stages",
                        {{{"name", "segment"}, {"status", "succeeded"}},
                         {{"name", "paint"},
@@ -161,6 +161,12 @@ TEST(NothingPainted, TheReasonIsTheFirstSkippedStageThenAnEmptyPlanThenNoPaintSt
   EXPECT_EQ(nothing_painted_reason(m), "stage 'segment' was skipped: no trimap.png");
   m["stages"] = {{{"name", "segment"}, {"status", "succeeded"}}};
   EXPECT_EQ(nothing_painted_reason(m), "this job's stages do not include paint");
+  // A skipped stage the job did without (the guidance marked the object) is not the news.
+  m["stages"] = {{{"name", "background"}, {"status", "skipped"}, {"reason", "no empty scene"}},
+                 {{"name", "paint"},
+                  {"status", "succeeded"},
+                  {"metrics", {{"strokes_planned", 3}, {"strokes_executed", 3}}}}};
+  EXPECT_EQ(nothing_painted_reason(m), "");
 }
 
 TEST_F(StereoStagesTest, MethodDepthOnlyIgnoresTheEmptyScene) {

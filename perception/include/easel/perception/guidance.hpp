@@ -6,8 +6,8 @@
 //      the background stage's rough mask); else all unknown;
 //   2. a box: everything outside it is sure background;
 //   3. scribbles override whatever is under them;
-//   4. when no sure foreground lies inside the box, seeds are found there from colour (box_seeds
-//      below), on the pixels still unknown;
+//   4. when no sure foreground lies inside the box, the box's pixels not scribbled are made
+//      unknown and seeds are found there from colour (box_seeds below);
 //   5. with no sure background anywhere, the image's outer frame (1 px) is taken as background.
 // A trimap without any sure foreground after this is refused, naming what was given.
 

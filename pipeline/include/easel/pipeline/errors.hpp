@@ -42,12 +42,16 @@ class ParamError : public std::runtime_error {
 /// A stage ran and failed.
 class StageError : public std::runtime_error {
  public:
-  StageError(std::string stage, const std::string& reason)
-      : std::runtime_error("stage '" + stage + "': " + reason), stage_(std::move(stage)) {}
+  StageError(std::string stage, std::string reason)
+      : std::runtime_error("stage '" + stage + "': " + reason),
+        stage_(std::move(stage)),
+        reason_(std::move(reason)) {}
   [[nodiscard]] const std::string& stage() const { return stage_; }
+  [[nodiscard]] const std::string& reason() const { return reason_; }
 
  private:
   std::string stage_;
+  std::string reason_;
 };
 
 /// The arm's controller did not confirm the arm at rest when the job ended: the job fails, and its

@@ -53,6 +53,12 @@ struct InputLimits {
   std::int64_t max_job_pixels = 48'000'000;
 };
 
+/// The inputs of a rerun of the job in `parent` (RunOptions::parent): the images and calibration
+/// its ingest stage kept, its parameters, and its guidance; the caller then changes what the rerun
+/// changes (new guidance replaces all of the old; parameters are merged, RFC 7386). Throws
+/// InputError naming "parent" when `parent` holds no finished ingest.
+[[nodiscard]] JobInputs inputs_of_job(const std::filesystem::path& parent);
+
 struct RunOptions {
   bool resume = true;  ///< continue after the last finished stage when the job directory matches
   bool force = false;  ///< replace an existing job directory that is not resumed (another job, or
@@ -61,6 +67,14 @@ struct RunOptions {
   /// The arm the paint stage paints with (make_arm); null paints on the 2D paint model. Its spec
   /// is recorded in the manifest ("arm") and is part of what makes a job the same job.
   std::shared_ptr<Arm> arm;
+  /// A rerun: the finished job directory these inputs come from (the same images; other guidance
+  /// or parameters). The new job starts with the parent's finished stages up to the first that the
+  /// change affects (its parameters differ, or it reads the guidance or the arm and they differ),
+  /// their artifacts linked, not recomputed; the manifest records the parent. Only when the job
+  /// directory does not already hold this job.
+  std::optional<std::filesystem::path> parent;
+  /// With `parent`: redo this stage and those after it even if nothing they read changed.
+  std::optional<std::string> from_stage;
   const std::atomic<bool>* cancel = nullptr;  ///< checked between stages and at checkpoints
   /// Pause, resume and cancel from another thread (job_control.hpp): consulted between stages and
   /// at every StageContext::checkpoint(). Either this, `cancel`, both or neither may be given.

@@ -127,6 +127,11 @@ class Stage {
   }
   /// Throws (anything) on failure; the message becomes the job's error.
   virtual void run(StageContext& ctx) = 0;
+  /// What the stage reads besides its own parameters and the artifacts of the stages before it,
+  /// so that a rerun (RunOptions::parent) knows which change it must redo: the person's guidance
+  /// (JobInputs::guidance), or the arm (RunOptions::arm).
+  [[nodiscard]] virtual bool reads_guidance() const { return false; }
+  [[nodiscard]] virtual bool reads_arm() const { return false; }
 };
 
 using StageList = std::vector<std::unique_ptr<Stage>>;
