@@ -934,6 +934,12 @@ components:
             Present when the job succeeded without putting any paint on the canvas, and why: a
             stage on the way was skipped ("stage 'background' was skipped: …") or the plan had no
             strokes. The job's manifest says the same ("painted": false, "nothing_painted").
+        parent:
+          type: string
+          pattern: "^[0-9a-f]{32}$"
+          description: >-
+            The job this one reruns (POST /v1/jobs/{id}:rerun). Its manifest lists the stages
+            taken from the parent as they were ("reused_from").
         artifacts:
           type: array
           items:

@@ -161,8 +161,8 @@ void start_from_parent(const detail::RerunPlan& plan, const detail::LoadedInputs
       manifest["stages"][0]["artifacts"].push_back(name);
   }
   observer.on_log(LogLevel::info,
-                  "rerun of " + plan.parent.filename().string() + ": " +
-                      std::to_string(plan.reused) + " stage(s) reused" +
+                  "rerun of " + plan.parent_id + ": " + std::to_string(plan.reused) +
+                      " stage(s) reused" +
                       (plan.first_redone.empty()
                            ? std::string(", nothing changed")
                            : ", from '" + plan.first_redone + "' on again (" + plan.why + ")"));
@@ -274,7 +274,7 @@ JobResult run_job(const JobInputs& inputs, StageList& stages, const std::filesys
   std::optional<detail::RerunPlan> rerun;
   if (options.parent) {
     rerun = detail::plan_rerun(*options.parent, loaded.description, params, arm, stages,
-                               options.from_stage);
+                               options.from_stage, options.parent_id);
   } else if (options.from_stage) {
     throw InputError("from_stage", "a stage to start from needs the job to rerun (parent)");
   }

@@ -50,9 +50,10 @@ bool is_guidance_artifact(const std::string& name) {
 
 RerunPlan plan_rerun(const fs::path& parent, const nlohmann::json& inputs,
                      const nlohmann::json& params, const std::string& arm, const StageList& stages,
-                     const std::optional<std::string>& from_stage) {
+                     const std::optional<std::string>& from_stage, const std::string& parent_id) {
   RerunPlan plan;
   plan.parent = parent;
+  plan.parent_id = parent_id.empty() ? parent.filename().string() : parent_id;
   try {
     plan.parent_manifest = nlohmann::json::parse(read_file(parent / "manifest.json"));
   } catch (const std::exception& e) {
@@ -100,7 +101,7 @@ RerunPlan plan_rerun(const fs::path& parent, const nlohmann::json& inputs,
 }
 
 void apply_rerun(const RerunPlan& plan, JobDirectory& dir, nlohmann::json& manifest) {
-  const std::string parent_id = plan.parent.filename().string();
+  const std::string& parent_id = plan.parent_id;
   for (int i = 0; i < plan.reused; ++i) {
     nlohmann::json record = plan.parent_manifest["stages"][static_cast<std::size_t>(i)];
     nlohmann::json kept = nlohmann::json::array();

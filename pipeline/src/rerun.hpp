@@ -14,6 +14,7 @@ namespace easel::pipeline::detail {
 
 struct RerunPlan {
   std::filesystem::path parent;
+  std::string parent_id;  ///< as the manifest names it
   nlohmann::json parent_manifest;
   int reused = 0;            ///< manifest stage records (ingest first) taken from the parent
   std::string first_redone;  ///< the first stage run again ("" when every stage is reused)
@@ -27,7 +28,8 @@ struct RerunPlan {
 [[nodiscard]] RerunPlan plan_rerun(const std::filesystem::path& parent,
                                    const nlohmann::json& inputs, const nlohmann::json& params,
                                    const std::string& arm, const StageList& stages,
-                                   const std::optional<std::string>& from_stage);
+                                   const std::optional<std::string>& from_stage,
+                                   const std::string& parent_id);
 
 /// Links the reused stages' artifacts into `dir` (hard links, else copies) and puts their records
 /// into `manifest` marked reused_from; the parent's guidance pictures are left out (the new job

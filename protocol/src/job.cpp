@@ -60,7 +60,19 @@ void to_json(nlohmann::json& j, const Job& job) {
   if (!job.error.empty()) j["error"] = job.error;
   if (!job.alarm.empty()) j["alarm"] = job.alarm;
   if (!job.nothing_painted.empty()) j["nothing_painted"] = job.nothing_painted;
+  if (!job.parent.empty()) j["parent"] = job.parent;
 }
+
+namespace {
+
+// Absent = empty. Out of line: GCC's -Wnull-dereference sees a null in json::value's inlined
+// string path when several of these are inlined into one function (a false positive).
+[[gnu::noinline]] std::string optional_string(const nlohmann::json& j, const char* key) {
+  const auto it = j.find(key);
+  return it == j.end() ? std::string() : it->get<std::string>();
+}
+
+}  // namespace
 
 void from_json(const nlohmann::json& j, Job& job) {
   job.id = j.at("id").get<std::string>();
@@ -75,9 +87,10 @@ void from_json(const nlohmann::json& j, Job& job) {
   job.last_seq = detail::integer_field<std::uint64_t>(j, "last_seq");
   job.eta_seconds.reset();
   if (j.contains("eta_seconds")) job.eta_seconds = j.at("eta_seconds").get<double>();
-  job.error = j.value("error", std::string());
-  job.alarm = j.value("alarm", std::string());
-  job.nothing_painted = j.value("nothing_painted", std::string());
+  job.error = optional_string(j, "error");
+  job.alarm = optional_string(j, "alarm");
+  job.nothing_painted = optional_string(j, "nothing_painted");
+  job.parent = optional_string(j, "parent");
 }
 
 void to_json(nlohmann::json& j, const JobList& list) {

@@ -253,6 +253,33 @@ std::filesystem::path JobManager::work_dir(const std::string& id) const {
   return options_.data_dir / "jobs" / id / "work";
 }
 
+std::optional<RerunSource> JobManager::rerun_source(const std::string& id) const {
+  const auto job = get(id);
+  if (!job) return std::nullopt;
+  if (!protocol::is_terminal(job->state)) {
+    throw SubmitError(409, "job-not-finished",
+                      "job " + id + " is " + protocol::to_string(job->state) +
+                          "; a rerun starts from a finished job");
+  }
+  const auto stored = store_.get(id);
+  if (!stored) return std::nullopt;
+  RerunSource source;
+  const auto uploads = options_.data_dir / "jobs" / id / "uploads";
+  for (const char* field : {"left", "right", "background_left", "background_right", "calibration",
+                            "scribbles", "trimap", "mask"}) {
+    if (!stored->inputs.contains(field)) continue;
+    const std::string filename = stored->inputs.at(field).get<std::string>();
+    try {
+      source.files.push_back({field, filename, pipeline::read_file(uploads / filename)});
+    } catch (const std::exception&) {
+      throw SubmitError(409, "job-gone", "job " + id + "'s uploads are gone (" + filename + ")");
+    }
+  }
+  source.params = stored->inputs.value("params", nlohmann::json::object());
+  source.box = stored->inputs.value("box", std::string());
+  return source;
+}
+
 void JobManager::start() {
   // OpenCV builds its colour-conversion tables on the first float BGR→Lab conversion, whatever
   // the image size: ~100 ms the first job would otherwise spend in its background stage. Here,
@@ -412,6 +439,10 @@ SubmitResult JobManager::submit(const Submission& submission) {
   }
   stored.inputs["params"] = submission.params;
   if (!submission.box.empty()) stored.inputs["box"] = submission.box;
+  if (!submission.parent.empty()) {
+    stored.inputs["parent"] = submission.parent;
+    stored.job.parent = submission.parent;
+  }
   store_.insert(stored);
   {
     const std::lock_guard lock(mutex_);
@@ -621,6 +652,16 @@ void JobManager::run_one(const std::string& id) {
   run.limits = options_.jobs.inputs;
   run.control = control.get();
   run.arm = options_.arm;
+  if (spec.contains("parent")) {
+    // The parent's finished stages are reused while its work folder lasts; without it the
+    // rerun runs every stage.
+    const std::string parent_id = spec.at("parent").get<std::string>();
+    const auto parent = work_dir(parent_id);
+    if (std::filesystem::exists(parent / "manifest.json")) {
+      run.parent = parent;
+      run.parent_id = parent_id;
+    }
+  }
   Reporter reporter(*this, id);
   JobState final_state = JobState::failed;
   std::string error;

@@ -24,6 +24,7 @@
 #include "eta.hpp"
 #include "event_hub.hpp"
 #include "metrics.hpp"
+#include "samples.hpp"
 
 namespace easel::server {
 
@@ -62,6 +63,8 @@ struct Submission {
   std::vector<UploadFile> files;
   /// The guidance box as parse_box clipped it ("x,y,width,height"); empty when none was given.
   std::string box;
+  /// A rerun: the job whose finished stages this one may reuse (pipeline RunOptions::parent).
+  std::string parent;
   nlohmann::json params = nlohmann::json::object();
   std::string idempotency_key;
   std::string fingerprint;
@@ -73,6 +76,13 @@ struct Submission {
 struct SubmitResult {
   protocol::Job job;
   bool replayed = false;  ///< an earlier request with the same Idempotency-Key made this job
+};
+
+/// What a rerun of a job starts from: its uploaded files and what it was submitted with.
+struct RerunSource {
+  std::vector<SampleFile> files;  ///< stereo pair, empty scene, calibration, guidance pictures
+  nlohmann::json params = nlohmann::json::object();
+  std::string box;  ///< its guidance box, empty when none
 };
 
 enum class CancelOutcome { cancelled, requested, not_found, already_finished };
@@ -106,6 +116,9 @@ class JobManager {
   /// A job held in the queue becomes queued again; a paused running job goes on.
   PauseOutcome resume(const std::string& id, protocol::Job& job);
   [[nodiscard]] std::filesystem::path work_dir(const std::string& id) const;
+  /// What a rerun of job `id` starts from; nullopt when there is no such job. Throws SubmitError
+  /// (409) when the job has not finished, or its uploads are gone.
+  [[nodiscard]] std::optional<RerunSource> rerun_source(const std::string& id) const;
   [[nodiscard]] std::map<std::string, long> counts_by_state() const;
   [[nodiscard]] std::size_t queued() const;
   /// The newest arm event of any job, as it went out on the stream (GET /v1/robot); null before

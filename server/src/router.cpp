@@ -331,10 +331,12 @@ Reply Router::route(const Request& req, bool check_token) const {
   const std::string id = head;
   if (!is_job_id(id) || !jobs_.get(id)) return not_found(path, "no job '" + id + "'");
   if (!action.empty()) {
-    if (!tail.empty() || (action != "cancel" && action != "pause" && action != "resume")) {
+    if (!tail.empty() ||
+        (action != "cancel" && action != "pause" && action != "resume" && action != "rerun")) {
       return not_found(path);
     }
     if (method != http::verb::post) return method_not_allowed(path, "POST");
+    if (action == "rerun") return submit(req, id);
     if (action != "cancel") return pause_or_resume(id, action == "pause", path);
     protocol::Job job;
     switch (jobs_.cancel(id, job)) {
@@ -456,19 +458,23 @@ Reply Router::artifact(const std::string& id, const std::string& name,
   return r;
 }
 
-Reply Router::submit(const Request& req) const {
-  const std::string instance = "/v1/jobs";
+Reply Router::submit(const Request& req, const std::string& parent) const {
+  const std::string instance = parent.empty() ? "/v1/jobs" : "/v1/jobs/" + parent + ":rerun";
   const std::string content_type(req[http::field::content_type]);
+  // A rerun that changes nothing has nothing to send.
+  const bool no_form = !parent.empty() && req.body().empty();
   std::string boundary;
-  try {
-    boundary = multipart_boundary(content_type);
-  } catch (const MultipartError& e) {
-    const bool not_multipart = content_type.find("multipart/form-data") == std::string::npos;
-    if (not_multipart) {
-      return problem_reply(415, "unsupported-media-type", "Unsupported media type",
-                           "POST /v1/jobs takes multipart/form-data", instance);
+  if (!no_form) {
+    try {
+      boundary = multipart_boundary(content_type);
+    } catch (const MultipartError& e) {
+      const bool not_multipart = content_type.find("multipart/form-data") == std::string::npos;
+      if (not_multipart) {
+        return problem_reply(415, "unsupported-media-type", "Unsupported media type",
+                             instance + " takes multipart/form-data", instance);
+      }
+      return problem_reply(400, "bad-multipart", "Malformed multipart body", e.what(), instance);
     }
-    return problem_reply(400, "bad-multipart", "Malformed multipart body", e.what(), instance);
   }
   std::string key;
   if (const auto raw = req["Idempotency-Key"]; !raw.empty()) {
@@ -480,10 +486,12 @@ Reply Router::submit(const Request& req) const {
     key = *k;
   }
   std::vector<FormPart> parts;
-  try {
-    parts = parse_multipart(req.body(), boundary, options_.jobs.multipart);
-  } catch (const MultipartError& e) {
-    return problem_reply(400, "bad-multipart", "Malformed multipart body", e.what(), instance);
+  if (!no_form) {
+    try {
+      parts = parse_multipart(req.body(), boundary, options_.jobs.multipart);
+    } catch (const MultipartError& e) {
+      return problem_reply(400, "bad-multipart", "Malformed multipart body", e.what(), instance);
+    }
   }
 
   Submission sub;
@@ -495,8 +503,15 @@ Reply Router::submit(const Request& req) const {
   std::optional<std::string> background_capture_id;
   std::vector<const FormPart*> uploaded_images;  // decoded once all headers passed
   std::optional<std::string> box;
+  bool new_params = false;
   for (const auto& part : parts) {
     fingerprint_bytes += part.name + '\0' + core::fingerprint(part.body) + '\0';
+    if (!parent.empty() && part.name != "params" && part.name != "box" &&
+        !is_guidance_picture(part.name)) {
+      return unprocessable(instance, part.name,
+                           "a rerun takes the images and calibration of job " + parent +
+                               "; send only params, box, scribbles, trimap and mask");
+    }
     if (part.name == "left" || part.name == "right" || part.name == "background_left" ||
         part.name == "background_right" || is_guidance_picture(part.name)) {
       ImageInfo info;
@@ -523,6 +538,7 @@ Reply Router::submit(const Request& req) const {
       }
       try {
         sub.params = pipeline::parse_params(part.body, options_.jobs.max_params_bytes);
+        new_params = true;
       } catch (const pipeline::ParamError& e) {
         return unprocessable(instance, "params", e.reason());
       }
@@ -541,8 +557,19 @@ Reply Router::submit(const Request& req) const {
                            "background_capture, box, scribbles, trimap, mask)");
     }
   }
-  // The files of a bundled sample; they must outlive the submission below.
+  // The files of a bundled sample, a capture or a rerun's parent; they must outlive the
+  // submission below.
   std::vector<SampleFile> sample_files;
+  if (!parent.empty()) {
+    const bool new_guidance = box || std::any_of(sub.files.begin(), sub.files.end(), [](auto& f) {
+                                return is_guidance_picture(f.name);
+                              });
+    if (auto refused = add_rerun_source(parent, instance, new_guidance, new_params, sub, images,
+                                        sample_files)) {
+      return *refused;
+    }
+    if (!new_guidance && !sub.box.empty()) box = sub.box;
+  }
   // Guidance goes with any source of images; the stereo images come from one source.
   const auto uploaded_stereo = std::find_if(sub.files.begin(), sub.files.end(), [](const auto& f) {
     return !is_guidance_picture(f.name);
@@ -688,6 +715,40 @@ Reply Router::submit(const Request& req) const {
   } catch (const std::exception& e) {
     return problem_reply(500, "internal", "Internal error", e.what(), instance);
   }
+}
+
+std::optional<Reply> Router::add_rerun_source(const std::string& parent,
+                                              const std::string& instance, bool new_guidance,
+                                              bool new_params, Submission& sub,
+                                              std::map<std::string, ImageInfo>& images,
+                                              std::vector<SampleFile>& files) const {
+  std::optional<RerunSource> source;
+  try {
+    source = jobs_.rerun_source(parent);
+  } catch (const SubmitError& e) {
+    return problem_reply(e.status(), e.slug(), "Cannot rerun the job", e.what(), instance);
+  }
+  if (!source) return not_found(instance, "no job '" + parent + "'");
+  for (auto& f : source->files) {
+    if (new_guidance && is_guidance_picture(f.field)) continue;
+    if (f.field != "calibration") {
+      try {
+        images[f.field] = read_image_header(f.bytes, options_.jobs.inputs.images);
+      } catch (const ImageHeaderError& e) {
+        return problem_reply(500, "internal", "Internal error",
+                             "job " + parent + "'s " + f.filename + ": " + e.what(), instance);
+      }
+    }
+    files.push_back(std::move(f));
+  }
+  for (const auto& f : files)
+    sub.files.push_back({f.field, f.filename, f.bytes});
+  nlohmann::json params = source->params;
+  if (new_params) params.merge_patch(sub.params);
+  sub.params = std::move(params);
+  if (!new_guidance) sub.box = source->box;
+  sub.parent = parent;
+  return std::nullopt;
 }
 
 std::variant<Reply, EventStreamTarget> Router::upgrade_target(

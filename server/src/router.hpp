@@ -52,7 +52,16 @@ class Router {
   [[nodiscard]] Reply route(const Request& req, bool check_token) const;
   [[nodiscard]] Reply preflight(const Request& req) const;
   [[nodiscard]] bool allowed_origin(std::string_view origin) const;
-  [[nodiscard]] Reply submit(const Request& req) const;
+  /// POST /v1/jobs, or with `parent` POST /v1/jobs/{parent}:rerun: the parent's images, its
+  /// parameters merged with the new ones (RFC 7386), and new guidance or else the parent's.
+  [[nodiscard]] Reply submit(const Request& req, const std::string& parent = {}) const;
+  /// Adds the files of the job a rerun starts from to `sub` and `images`; a reply when it cannot.
+  [[nodiscard]] std::optional<Reply> add_rerun_source(const std::string& parent,
+                                                      const std::string& instance,
+                                                      bool new_guidance, bool new_params,
+                                                      Submission& sub,
+                                                      std::map<std::string, pipeline::ImageInfo>& images,
+                                                      std::vector<SampleFile>& files) const;
   [[nodiscard]] Reply captures(const Request& req, const std::string& path,
                                const std::string& query) const;
   [[nodiscard]] Reply list(const Request& req, const std::string& query) const;

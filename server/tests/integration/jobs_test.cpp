@@ -166,3 +166,74 @@ TEST_F(ServerTest, FullQueueAnswers429AndCancelWorks) {
 
 }  // namespace
 }  // namespace easel::server::testing
+
+namespace easel::server::testing {
+namespace {
+
+// No fields: an empty body (a rerun that changes nothing).
+HttpResult rerun(std::uint16_t port, const std::string& id, const std::vector<FormField>& fields) {
+  if (fields.empty()) return http_request(port, "POST", "/v1/jobs/" + id + ":rerun", "");
+  auto [type, body] = multipart(fields);
+  return http_request(port, "POST", "/v1/jobs/" + id + ":rerun", body, {{"Content-Type", type}});
+}
+
+TEST_F(ServerTest, ARerunReusesTheParentsStagesUpToTheFirstItsChangeAffects) {
+  start();
+  const auto sub = submit_job(port_, R"({"sketch": {"steps": 2}})");
+  ASSERT_EQ(sub.status, 202) << sub.body;
+  const std::string parent = sub.json().at("id");
+  (void)wait_for_state(port_, parent, "succeeded");
+  ASSERT_EQ(control_->sketch_runs.load(), 1);
+
+  // The same parameters: every stage is the parent's.
+  const auto same = rerun(port_, parent, {});
+  ASSERT_EQ(same.status, 202) << same.body;
+  const std::string child = same.json().at("id");
+  EXPECT_EQ(same.json().at("parent"), parent);
+  (void)wait_for_state(port_, child, "succeeded");
+  EXPECT_EQ(control_->sketch_runs.load(), 1) << "the sketch stage ran again";
+  const auto manifest =
+      http_request(port_, "GET", "/v1/jobs/" + child + "/artifacts/manifest.json").json();
+  EXPECT_EQ(manifest.at("parent"), parent);
+  for (const auto& stage : manifest.at("stages")) {
+    EXPECT_EQ(stage.value("reused_from", ""), parent) << stage.dump();
+  }
+  EXPECT_EQ(http_request(port_, "GET", "/v1/jobs/" + child + "/artifacts/sketch.png").status, 200);
+
+  // New parameters for the sketch stage: ingest is reused, sketch and what follows run again.
+  const auto changed =
+      rerun(port_, child, {{"params", R"({"sketch": {"steps": 3}})", "application/json", ""}});
+  ASSERT_EQ(changed.status, 202) << changed.body;
+  const std::string grandchild = changed.json().at("id");
+  (void)wait_for_state(port_, grandchild, "succeeded");
+  EXPECT_EQ(control_->sketch_runs.load(), 2);
+  const auto m2 =
+      http_request(port_, "GET", "/v1/jobs/" + grandchild + "/artifacts/manifest.json").json();
+  EXPECT_EQ(m2.at("stages")[0].value("reused_from", ""), child);
+  EXPECT_FALSE(m2.at("stages")[1].contains("reused_from"));
+  EXPECT_EQ(m2.at("parameters").at("sketch").at("steps"), 3);
+}
+
+TEST_F(ServerTest, ARerunIsRefusedForImagesAnUnknownJobOrAJobStillRunning) {
+  start();
+  const auto sub = submit_job(port_, "{}");
+  ASSERT_EQ(sub.status, 202) << sub.body;
+  const std::string id = sub.json().at("id");
+  (void)wait_for_state(port_, id, "succeeded");
+  const auto images = rerun(port_, id, {{"left", synthetic_png(64, 48, 1), "image/png", "l.png"}});
+  EXPECT_EQ(images.status, 422) << images.body;
+  EXPECT_EQ(images.json().at("errors")[0].at("field"), "left");
+  EXPECT_EQ(rerun(port_, std::string(32, 'a'), {}).status, 404);
+
+  control_->gate_open = false;
+  const auto held = submit_job(port_, "{}");
+  const std::string running = held.json().at("id");
+  (void)wait_for_state(port_, running, "running");
+  const auto busy = rerun(port_, running, {});
+  EXPECT_EQ(busy.status, 409) << busy.body;
+  control_->gate_open = true;
+  (void)wait_for_state(port_, running, "succeeded");
+}
+
+}  // namespace
+}  // namespace easel::server::testing

@@ -73,6 +73,8 @@ struct RunOptions {
   /// their artifacts linked, not recomputed; the manifest records the parent. Only when the job
   /// directory does not already hold this job.
   std::optional<std::filesystem::path> parent;
+  /// How the manifest names the parent (reused_from, parent); empty: the parent folder's name.
+  std::string parent_id;
   /// With `parent`: redo this stage and those after it even if nothing they read changed.
   std::optional<std::string> from_stage;
   const std::atomic<bool>* cancel = nullptr;  ///< checked between stages and at checkpoints

@@ -49,6 +49,8 @@ struct Job {
   /// Set when the job succeeded without putting any paint on the canvas: why (a stage on the way
   /// was skipped and its reason, or the plan had no strokes). Empty otherwise.
   std::string nothing_painted;
+  /// The job this one reruns (POST /v1/jobs/{id}:rerun); empty for a job of its own.
+  std::string parent;
   std::vector<std::string> artifacts;  ///< names fetchable under /v1/jobs/{id}/artifacts/
   std::uint64_t last_seq = 0;          ///< sequence number of the job's latest event
 };
