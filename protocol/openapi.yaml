@@ -512,6 +512,79 @@ paths:
           $ref: "#/components/responses/NotFound"
         "409":
           $ref: "#/components/responses/Conflict"
+  /v1/jobs/{id}:rerun:
+    parameters:
+      - $ref: "#/components/parameters/JobId"
+    post:
+      tags: [jobs]
+      operationId: rerunJob
+      summary: Rerun a finished job with other guidance or parameters
+      description: |
+        A new job (202, its `parent` the job named) from the finished job's images and
+        calibration, with the fields sent: `params` is merged into the job's parameters (JSON
+        merge patch, RFC 7386); any of `box`, `scribbles`, `trimap`, `mask` replaces all of the
+        job's guidance (none sent keeps it). Admitted through the same checks as POST /v1/jobs.
+        The new job takes the parent's finished stages up to the first the change affects (its
+        parameters changed, or it reads the guidance or the arm and they changed) as they are;
+        its manifest marks them `reused_from`. An empty body reruns the job unchanged.
+      requestBody:
+        required: false
+        content:
+          multipart/form-data:
+            schema:
+              type: object
+              additionalProperties: false
+              properties:
+                params:
+                  type: object
+                  description: Parameters merged into the parent's (RFC 7386).
+                box:
+                  type: string
+                  pattern: "^-?[0-9]{1,9},-?[0-9]{1,9},[0-9]{1,9},[0-9]{1,9}$"
+                  description: As in POST /v1/jobs.
+                scribbles:
+                  type: string
+                  contentMediaType: image/png
+                  description: As in POST /v1/jobs.
+                trimap:
+                  type: string
+                  contentMediaType: image/png
+                  description: As in POST /v1/jobs.
+                mask:
+                  type: string
+                  contentMediaType: image/png
+                  description: As in POST /v1/jobs.
+            encoding:
+              params:
+                contentType: application/json
+              scribbles:
+                contentType: image/png, image/jpeg
+              trimap:
+                contentType: image/png, image/jpeg
+              mask:
+                contentType: image/png, image/jpeg
+      responses:
+        "202":
+          description: The new job, accepted and queued.
+          headers:
+            Location:
+              description: The new job's URL.
+              schema:
+                type: string
+          content:
+            application/json:
+              schema:
+                $ref: "#/components/schemas/Job"
+        "400":
+          $ref: "#/components/responses/BadRequest"
+        "401":
+          $ref: "#/components/responses/Unauthorized"
+        "404":
+          $ref: "#/components/responses/NotFound"
+        "409":
+          $ref: "#/components/responses/Conflict"
+        "422":
+          $ref: "#/components/responses/Unprocessable"
   /v1/jobs/{id}:pause:
     parameters:
       - $ref: "#/components/parameters/JobId"
