@@ -65,6 +65,7 @@ class PaintStage final : public Stage {
     r.read<double>(
         "canvas_wait_s", canvas_wait_s_, [](const double& v) { return v > 0.0 && v <= 86400.0; },
         "in (0, 86400]");
+    r.read<bool>("preview", preview_);
     r.finish();
     for (std::size_t i = 0; i < feedback_radii_mm_.size(); ++i) {
       if (!(feedback_radii_mm_[i] > 0.0) ||
@@ -76,6 +77,14 @@ class PaintStage final : public Stage {
   }
 
   [[nodiscard]] bool applicable(const JobDirectory& dir, std::string& reason) const override {
+    if (preview_) {
+      // The dashboard's editor: the cut and the plan for a person to look at, then a rerun with
+      // preview false paints them (every stage before this one reused).
+      reason =
+          "a preview: the strokes are planned (strokes.json, strokes.svg); rerun with "
+          "paint.preview false to paint them";
+      return false;
+    }
     return detail::has_all(dir, {"mask.png", "labels.png", "palette.json", "strokes.json"}, reason);
   }
 
@@ -286,6 +295,7 @@ class PaintStage final : public Stage {
   double repair_damage_per_gain_ = planning::FeedbackOptions{}.repair_damage_per_gain;
   int snapshot_every_strokes_ = 25;
   double canvas_wait_s_ = 600.0;  // for each posted canvas photo
+  bool preview_ = false;          // plan only: the stage is skipped, saying so
 };
 
 }  // namespace
