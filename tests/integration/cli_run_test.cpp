@@ -190,6 +190,68 @@ TEST_F(CliRun, OnlyOneBackgroundImage) {
                  "background_right");
 }
 
+double iou_with_truth(const std::filesystem::path& job) {
+  const cv::Mat mask = easel::pipeline::JobDirectory(job).read_image("mask.png") > 127;
+  const cv::Mat truth = cv::imread(sample("mask_gt.png"), cv::IMREAD_GRAYSCALE) > 127;
+  return static_cast<double>(cv::countNonZero(mask & truth)) / cv::countNonZero(mask | truth);
+}
+
+// No empty scene and no rough mask (method empty-scene is skipped): a box alone marks the object.
+TEST_F(CliRun, ABoxAloneMarksTheObjectWhenThereIsNoRoughMask) {
+  const auto out = tmp / "job";
+  const auto params = tmp / "params.json";
+  std::ofstream(params) << R"({"background": {"method": "empty-scene"},
+                               "plan": {"radii_mm": [12]}, "paint": {"rounds": 0}})";
+  const Outcome o =
+      run_cli("run " + sample_pair() + " --calibration " + sample("stereo.yml") + " --params " +
+              params.string() + " --box 205,85,210,315 --out " + out.string());
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  EXPECT_NE(o.output.find("easel: job finished; artifacts"), std::string::npos) << o.output;
+  const auto m = easel::pipeline::JobDirectory(out).read_json("manifest.json");
+  EXPECT_EQ(m["painted"], true);
+  EXPECT_EQ(m["stages"][3]["status"], "skipped");
+  EXPECT_EQ(m["stages"][4]["metrics"]["rough_mask"], "none");
+  EXPECT_GE(iou_with_truth(out), 0.8);
+}
+
+// A rerun with scribbles: the stages before the trimap are the parent's, linked not recomputed;
+// background scribbles across the vase's middle take it out of the mask.
+TEST_F(CliRun, ARerunWithScribblesReusesTheStagesBeforeTheTrimap) {
+  const auto parent = tmp / "parent";
+  const auto params = tmp / "params.json";
+  std::ofstream(params) << R"({"plan": {"radii_mm": [12]}, "paint": {"rounds": 0}})";
+  ASSERT_EQ(run_cli("run " + sample_pair() + " --calibration " + sample("stereo.yml") +
+                    " --params " + params.string() + " --out " + parent.string())
+                .exit_code,
+            0);
+  const cv::Mat view = easel::pipeline::JobDirectory(parent).read_image("view.png");
+  cv::Mat scribbles(view.size(), CV_8UC1, cv::Scalar(128));
+  cv::rectangle(scribbles, cv::Rect(0, 0, view.cols, 240), cv::Scalar(0), cv::FILLED);
+  const auto marks = tmp / "marks.png";
+  ASSERT_TRUE(cv::imwrite(marks.string(), scribbles));
+  const auto child = tmp / "child";
+  const Outcome o = run_cli("run --from " + parent.string() + " --scribbles " + marks.string() +
+                            " --out " + child.string());
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  EXPECT_NE(o.output.find("4 stage(s) reused, from 'trimap' on again (the guidance changed)"),
+            std::string::npos)
+      << o.output;
+  const auto m = easel::pipeline::JobDirectory(child).read_json("manifest.json");
+  EXPECT_EQ(m["parent"], "parent");
+  EXPECT_EQ(m["stages"][2]["reused_from"], "parent");
+  EXPECT_FALSE(m["stages"][4].contains("reused_from"));
+  const cv::Mat mask = easel::pipeline::JobDirectory(child).read_image("mask.png");
+  EXPECT_EQ(cv::countNonZero(mask.rowRange(0, 240)), 0) << "above the line is background";
+  EXPECT_GT(cv::countNonZero(mask.rowRange(240, mask.rows)), 0);
+  // A stage that does not exist is refused before anything is written.
+  expect_refused("--from " + parent.string() + " --from-stage nope", "from_stage");
+}
+
+TEST_F(CliRun, ABadBoxIsRefusedNamingIt) {
+  expect_refused(sample_pair() + " --box 1,2,3", "box");
+  expect_refused(sample_pair() + " --box 5000,0,10,10", "does not overlap");
+}
+
 TEST_F(CliRun, MissingRequiredArgument) {
   const Outcome o = run_cli("run " + sample("left.jpg"));
   EXPECT_NE(o.exit_code, 0);

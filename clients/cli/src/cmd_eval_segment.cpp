@@ -30,7 +30,7 @@ using perception::GuidanceOptions;
 using perception::SegmentationOptions;
 
 struct EvalArgs {
-  std::string images, masks, json, dump;
+  std::string images, masks, alphas, json, dump;
   std::vector<std::string> trimaps{"band:10"};
   std::vector<std::string> methods{"cifs", "grabcut"};
   std::vector<std::string> settings;
@@ -46,6 +46,7 @@ struct EvalArgs {
 struct Sample {
   std::string name;
   cv::Mat image, gt;
+  cv::Mat alpha;  ///< --alphas: the reference alpha (CV_8UC1); empty otherwise
 };
 
 // CPU time of the calling thread: OpenCV runs single-threaded here (setNumThreads(1)), so this is
@@ -72,9 +73,10 @@ double mean(const std::vector<double>& v) {
   return s / static_cast<double>(v.size());
 }
 
+// --alphas: the reference alphas stand in for the masks (alpha >= 128 is foreground).
 std::vector<Sample> load_samples(const EvalArgs& a) {
   std::map<std::string, fs::path> masks;
-  for (const auto& e : fs::directory_iterator(a.masks))
+  for (const auto& e : fs::directory_iterator(a.alphas.empty() ? a.masks : a.alphas))
     masks[e.path().stem().string()] = e.path();
   std::vector<fs::path> images;
   for (const auto& e : fs::directory_iterator(a.images)) {
@@ -90,7 +92,11 @@ std::vector<Sample> load_samples(const EvalArgs& a) {
     if (a.subset == "even" && index % 2 != 0) continue;
     if (a.subset == "odd" && index % 2 != 1) continue;
     Sample s{path.stem().string(), cv::imread(path.string(), cv::IMREAD_COLOR),
-             cv::imread(it->second.string(), cv::IMREAD_GRAYSCALE)};
+             cv::imread(it->second.string(), cv::IMREAD_GRAYSCALE), cv::Mat()};
+    if (!a.alphas.empty() && !s.gt.empty()) {
+      s.alpha = s.gt;
+      s.gt = (s.alpha >= 128) & 255;
+    }
     if (s.image.empty() || s.gt.empty() || s.image.size() != s.gt.size()) {
       std::cerr << "easel eval segment: skipping " << s.name << " (unreadable or size mismatch)\n";
       continue;
@@ -334,13 +340,20 @@ int evaluate_matting(const EvalArgs& a, const std::vector<Sample>& samples,
   nlohmann::json per_image = nlohmann::json::array();
   for (std::size_t i = 0; i < samples.size(); ++i) {
     const auto& s = samples[i];
-    const auto& other = samples[(i + 1) % samples.size()].image;
     const double sigma = a.feathers[i % a.feathers.size()];
-    const auto comp = segeval::make_composite(s.image, s.gt, other, sigma);
-    const cv::Mat trimap =
-        segeval::trimap_from_mask(comp.binary, a.matting_radius, a.matting_radius);
+    segeval::Composite comp;
+    cv::Mat trimap;
+    if (s.alpha.empty()) {
+      comp = segeval::make_composite(s.image, s.gt, samples[(i + 1) % samples.size()].image, sigma);
+      trimap = segeval::trimap_from_mask(comp.binary, a.matting_radius, a.matting_radius);
+    } else {
+      // Given images, trimaps and reference alphas (an alpha matting benchmark's layout).
+      comp = {s.image, s.alpha, s.gt};
+      trimap = make_prompt(a.trimaps.front(), s, GuidanceOptions{}).trimap;
+    }
     if (!usable(Prompt{trimap, {}})) continue;
-    nlohmann::json row = {{"image", s.name}, {"feather_sigma", sigma}};
+    nlohmann::json row = {{"image", s.name}};
+    if (s.alpha.empty()) row["feather_sigma"] = sigma;
     auto record = [&](const std::string& m, const cv::Mat& alpha, double ms) {
       const auto sc = segeval::score_alpha(alpha, comp.alpha, trimap);
       acc[m].sad.push_back(sc.sad);
@@ -375,8 +388,10 @@ int evaluate_matting(const EvalArgs& a, const std::vector<Sample>& samples,
     }
     per_image.push_back(row);
   }
-  std::cout << "\n### matting on composites (trimap r = " << a.matting_radius << ", fixed band ±"
-            << a.fixed_band_width
+  std::cout << "\n### matting on "
+            << (a.alphas.empty() ? "composites (trimap r = " + std::to_string(a.matting_radius)
+                                 : "given trimaps (" + a.trimaps.front() + ", alphas " + a.alphas)
+            << ", fixed band ±" << a.fixed_band_width
             << " px)\n\n| method | SAD (×1000, mean) | MSE (mean) | median CPU ms |\n"
             << "|---|---|---|---|\n";
   nlohmann::json summary = nlohmann::json::object();
@@ -400,6 +415,15 @@ int run_eval(const EvalArgs& a) {
     perception::validate(base);
     if (a.subset != "all" && a.subset != "even" && a.subset != "odd") {
       throw std::invalid_argument("--subset must be all, even or odd");
+    }
+    if (a.masks.empty() && a.alphas.empty()) {
+      throw std::invalid_argument("--masks (or, with --matting, --alphas) is required");
+    }
+    if (!a.alphas.empty() &&
+        (!a.matting || a.trimaps.size() != 1 || a.trimaps.front().rfind("file:", 0) != 0)) {
+      throw std::invalid_argument(
+          "--alphas goes with --matting and one --trimap file:DIR (the trimaps the alphas are "
+          "scored in)");
     }
     // One thread for every method, as in ALGORITHMS.md §4.4, so times compare algorithms.
     cv::setNumThreads(1);
@@ -429,7 +453,10 @@ void register_eval_segment(CLI::App& eval, int& exit_code) {
       ->required()
       ->check(CLI::ExistingDirectory);
   cmd->add_option("--masks", a->masks, "Folder of GT masks (same stem; 0 BG, 255 FG, 128 ignore)")
-      ->required()
+      ->check(CLI::ExistingDirectory);
+  cmd->add_option("--alphas", a->alphas,
+                  "With --matting and --trimap file:DIR: folder of reference alphas (same stem) "
+                  "to score matting on the given images and trimaps instead of composites")
       ->check(CLI::ExistingDirectory);
   cmd->add_option("--trimap", a->trimaps,
                   "Trimap protocols: band:R, noisy:SEED, file:DIR, box:MARGIN, scribbles:EROSION "
