@@ -137,8 +137,8 @@ cv::Mat first_seeds(const cv::Mat& llr, const cv::Mat& inside, const cv::Rect& b
   const cv::Rect core(box.x + inset, box.y + inset, std::max(1, box.width - 2 * inset),
                       std::max(1, box.height - 2 * inset));
   inner(core).setTo(255);
-  cv::Mat seeds = (llr > o.seed_llr) & inner;
-  open_in_place(seeds, o.seed_opening);
+  cv::Mat seeds = (llr > o.first_seed_llr) & inner;
+  if (o.first_seed_erosion > 0) cv::erode(seeds, seeds, disc(o.first_seed_erosion));
   if (cv::countNonZero(seeds) > 0) return seeds;
   // Nothing stands out (an object of the surroundings' colours): the inner box's most
   // foreground-like colours, the best tenth of them.
@@ -172,6 +172,12 @@ void validate(const BoxSeedOptions& o) {
   if (o.cut_margin < 0 || o.cut_margin > 100) fail("box.cut_margin", "in [0, 100]");
   if (o.rounds < 1 || o.rounds > 10) fail("box.rounds", "in [1, 10]");
   if (!(o.llr_blur >= 0.0 && o.llr_blur <= 20.0)) fail("box.llr_blur", "in [0, 20]");
+  if (!(o.first_seed_llr >= 0.0 && o.first_seed_llr <= 20.0)) {
+    fail("box.first_seed_llr", "in [0, 20]");
+  }
+  if (o.first_seed_erosion < 0 || o.first_seed_erosion > 20) {
+    fail("box.first_seed_erosion", "in [0, 20]");
+  }
 }
 
 void validate(const GuidanceOptions& o) {

@@ -138,7 +138,8 @@ void apply_setting(GuidanceOptions& g, const std::string& kv) {
                                    {"matting_mixing_min_distance", &o.matting_mixing_min_distance},
                                    {"box.seed_llr", &g.box.seed_llr},
                                    {"box.inner_fraction", &g.box.inner_fraction},
-                                   {"box.llr_blur", &g.box.llr_blur}};
+                                   {"box.llr_blur", &g.box.llr_blur},
+                                   {"box.first_seed_llr", &g.box.first_seed_llr}};
   std::map<std::string, int*> i{{"histogram_bins", &o.histogram_bins},
                                 {"histogram_smoothing", &o.histogram_smoothing},
                                 {"max_iterations", &o.max_iterations},
@@ -151,6 +152,7 @@ void apply_setting(GuidanceOptions& g, const std::string& kv) {
                                 {"box.histogram_bins", &g.box.histogram_bins},
                                 {"box.seed_opening", &g.box.seed_opening},
                                 {"box.cut_margin", &g.box.cut_margin},
+                                {"box.first_seed_erosion", &g.box.first_seed_erosion},
                                 {"box.rounds", &g.box.rounds},
                                 {"marking.background_max", &g.marking.background_max},
                                 {"marking.foreground_min", &g.marking.foreground_min}};

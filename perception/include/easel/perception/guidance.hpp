@@ -52,17 +52,24 @@ struct Guidance {
 /// re-estimates its GMMs.
 struct BoxSeedOptions {
   int histogram_bins = 32;  ///< per Lab axis
-  /// Seeds are pixels whose colour is at least this much more likely (LLR) foreground...
+  /// First round: seeds are the pixels whose colour is at least this much more likely (LLR) in
+  /// the box than outside it (the box's model still holds its background: a lower bar than
+  /// later rounds'; 0.3-1.0 measured, docs/perception-guidance.md) ...
+  double first_seed_llr = 0.5;
+  /// ... at least this share of the box's smaller side from its border (the box's rim is mostly
+  /// background: the object touches it only at a few points) ...
+  double inner_fraction = 0.2;
+  /// ... eroded by this radius (px), so that a seed is a region and not a stray pixel of a
+  /// colour the object shares with its surroundings.
+  int first_seed_erosion = 2;
+  /// Later rounds: the bar (LLR, foreground = the last cut) for seeds inside the cut and, negated,
+  /// for background seeds in the box outside it.
   double seed_llr = 1.0;
-  /// ... and, in the first round, at least this share of the box's smaller side from its border
-  /// (the box's rim is mostly background: the object touches it only at a few points).
-  double inner_fraction = 0.15;
-  /// Seed sets are opened by this radius (px) so that isolated pixels of a shared colour do not
-  /// become sure foreground.
+  /// Later rounds' seed sets are opened by this radius (px).
   int seed_opening = 2;
   /// After a round, the cut eroded by this (px) seeds the next round's foreground, and the
   /// outside of the cut dilated by it its background, where the colour agrees.
-  int cut_margin = 6;
+  int cut_margin = 3;
   int rounds = 3;  ///< CIFS rounds (1 = seeds from colour only)
   /// The LLR map is smoothed by a Gaussian of this sigma (px) before it is thresholded: a seed
   /// is a region whose colours favour the box, not a pixel that happens to (0 = off).
