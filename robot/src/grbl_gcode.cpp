@@ -8,7 +8,8 @@ namespace easel::robot::grbl {
 namespace {
 
 std::string number(double value, int decimals) {
-  char buffer[64];
+  if (!std::isfinite(value)) throw std::invalid_argument("G-code: a value is not finite");
+  char buffer[400];  // DBL_MAX has 309 digits
   std::snprintf(buffer, sizeof buffer, "%.*f", decimals, value);
   std::string text = buffer;
   if (text.find('.') != std::string::npos) {
@@ -20,7 +21,7 @@ std::string number(double value, int decimals) {
 }
 
 std::string fixed3(double value) {
-  char buffer[64];
+  char buffer[400];
   std::snprintf(buffer, sizeof buffer, "%.3f", value);
   return buffer;
 }
