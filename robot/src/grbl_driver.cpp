@@ -1,10 +1,11 @@
 // GrblDriver: options, the link, connect (status, alarm, settings, homing), pause/resume/stop
 // requests and state. The job loop is in grbl_driver_job.cpp.
 
+#include "easel/robot/grbl_driver.hpp"
+
 #include <cmath>
 #include <stdexcept>
 
-#include "easel/robot/grbl_driver.hpp"
 #include "grbl_driver_detail.hpp"
 #include "grbl_link.hpp"
 
@@ -16,8 +17,8 @@ using Clock = std::chrono::steady_clock;
 
 void validate(const GrblDriverOptions& o) {
   auto positive = [](std::chrono::milliseconds d, const char* name) {
-    if (d.count() <= 0) throw std::invalid_argument(std::string("GrblDriverOptions.") + name +
-                                                    " must be > 0 ms");
+    if (d.count() <= 0)
+      throw std::invalid_argument(std::string("GrblDriverOptions.") + name + " must be > 0 ms");
   };
   if (o.host.empty() == o.device.empty()) {
     throw std::invalid_argument(

@@ -117,8 +117,7 @@ ExecutionResult GrblDriver::execute(const planning::Trajectory& trajectory,
     }
     job.plan = build_execution_plan(trajectory, options_.studio, options_.plan);
     if (options_.travel != GrblTravel::unchecked) {
-      const auto limits =
-          grbl::travel_limits(settings(), options_.travel == GrblTravel::positive);
+      const auto limits = grbl::travel_limits(settings(), options_.travel == GrblTravel::positive);
       if (std::string outside = grbl::check_travel(job.plan, limits); !outside.empty()) {
         throw std::invalid_argument(outside);
       }
@@ -189,8 +188,8 @@ void GrblDriver::acknowledge_line(Job& job) {
   if (stroke < 0) return;
   job.result.strokes_done.push_back(stroke);
   if (job.callbacks->on_stroke_done) {
-    job.callbacks->on_stroke_done({stroke, static_cast<int>(job.result.strokes_done.size()),
-                                   job.strokes_total});
+    job.callbacks->on_stroke_done(
+        {stroke, static_cast<int>(job.result.strokes_done.size()), job.strokes_total});
   }
 }
 
@@ -205,9 +204,9 @@ bool GrblDriver::handle_job_line(Job& job, const std::string& line) {
     case MessageKind::error: {
       const auto tag = job.window.answered();
       const std::string text = tag ? job.lines[static_cast<std::size_t>(*tag)].text : "?";
-      job.result = end_job(job, {ErrorCode::controller_error, "GRBL refused line '" + text +
-                                                                  "': " + grbl::describe_error(m.code) +
-                                                                  where});
+      job.result = end_job(
+          job, {ErrorCode::controller_error,
+                "GRBL refused line '" + text + "': " + grbl::describe_error(m.code) + where});
       return false;
     }
     case MessageKind::alarm: {
@@ -219,13 +218,14 @@ bool GrblDriver::handle_job_line(Job& job, const std::string& line) {
       return false;
     }
     case MessageKind::welcome:
-      job.result = end_job(job, {ErrorCode::controller_error,
-                                 "GRBL reset during the job (it greeted again: '" + line + "')" +
-                                     where});
+      job.result =
+          end_job(job, {ErrorCode::controller_error,
+                        "GRBL reset during the job (it greeted again: '" + line + "')" + where});
       return false;
     case MessageKind::status: {
       grbl::StatusParse parsed = grbl::parse_status(line);
-      if (!parsed.status) throw LinkError(ErrorCode::protocol_error, link_->peer() + ": " + parsed.error);
+      if (!parsed.status)
+        throw LinkError(ErrorCode::protocol_error, link_->peer() + ": " + parsed.error);
       job.last_report = Clock::now();
       const grbl::Status& s = *parsed.status;
       const std::size_t seg = static_cast<std::size_t>(job.acked);
@@ -246,10 +246,9 @@ ExecutionResult GrblDriver::run_job(Job& job) {
   job.next_query = Clock::now();
   while (true) {
     if (stop_requested_) {
-      return end_job(job, {ErrorCode::preempted, "stopped after " + std::to_string(job.acked) +
-                                                     " of " +
-                                                     std::to_string(job.plan.segments.size()) +
-                                                     " segments"});
+      return end_job(
+          job, {ErrorCode::preempted, "stopped after " + std::to_string(job.acked) + " of " +
+                                          std::to_string(job.plan.segments.size()) + " segments"});
     }
     try {
       stream_lines(job);
@@ -325,9 +324,8 @@ ExecutionResult GrblDriver::end_job(Job& job, Status status) {
 ExecutionResult GrblDriver::after_link_loss(Job& job, const std::string& why) {
   set_driver_state(DriverState::reconnecting);
   link_->close();
-  const std::string lost = "the link to GRBL was lost after " + std::to_string(job.acked) +
-                           " of " + std::to_string(job.plan.segments.size()) + " segments (" +
-                           why + ")";
+  const std::string lost = "the link to GRBL was lost after " + std::to_string(job.acked) + " of " +
+                           std::to_string(job.plan.segments.size()) + " segments (" + why + ")";
   Millis backoff = options_.reconnect_backoff;
   for (int attempt = 0; attempt < options_.reconnect_attempts; ++attempt) {
     std::this_thread::sleep_for(backoff);
@@ -339,8 +337,8 @@ ExecutionResult GrblDriver::after_link_loss(Job& job, const std::string& why) {
       const Status held = hold_and_reset(false);
       if (!held.ok()) continue;
       job.result.status = {ErrorCode::connection_failed,
-                           lost + "; reconnected and put the machine in feed hold: " +
-                               held.message +
+                           lost +
+                               "; reconnected and put the machine in feed hold: " + held.message +
                                ". The rest of the job was not painted; connect() again resets "
                                "the hold and flushes what is queued"};
       set_driver_state(DriverState::faulted);

@@ -130,10 +130,9 @@ TravelLimits travel_limits(const Settings& settings, bool positive_space) {
     const int number = setting::max_travel_x + axis;
     const auto travel = settings.get(number);
     if (!travel || !(*travel > 0.0)) {
-      throw std::invalid_argument("GRBL setting $" + std::to_string(number) +
-                                  " (maximum travel) is " +
-                                  (travel ? std::to_string(*travel) : std::string("missing")) +
-                                  ": it must be > 0 mm");
+      throw std::invalid_argument(
+          "GRBL setting $" + std::to_string(number) + " (maximum travel) is " +
+          (travel ? std::to_string(*travel) : std::string("missing")) + ": it must be > 0 mm");
     }
     limits.min_mm[axis] = positive_space ? 0.0 : -*travel;
     limits.max_mm[axis] = positive_space ? *travel : 0.0;

@@ -30,8 +30,8 @@ int remaining_ms(Clock::time_point until) {
 
 /// Non-blocking connect to one address, finished within the deadline; the fd or −1 with `problem`.
 int connect_one(const addrinfo& ai, Clock::time_point until, std::string& problem) {
-  const int fd = ::socket(ai.ai_family, ai.ai_socktype | SOCK_NONBLOCK | SOCK_CLOEXEC,
-                          ai.ai_protocol);
+  const int fd =
+      ::socket(ai.ai_family, ai.ai_socktype | SOCK_NONBLOCK | SOCK_CLOEXEC, ai.ai_protocol);
   if (fd < 0) {
     problem = errno_text();
     return -1;
@@ -138,8 +138,8 @@ void GrblLink::open_serial(const std::string& device, int baud) {
   if (::tcsetattr(fd, TCSANOW, &tty) != 0) {
     const std::string why = errno_text();
     ::close(fd);
-    throw LinkError(ErrorCode::connection_failed, peer_ + ": cannot set " + std::to_string(baud) +
-                                                      " baud raw mode: " + why);
+    throw LinkError(ErrorCode::connection_failed,
+                    peer_ + ": cannot set " + std::to_string(baud) + " baud raw mode: " + why);
   }
   ::tcflush(fd, TCIOFLUSH);
   std::lock_guard lock(mutex_);

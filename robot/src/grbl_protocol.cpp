@@ -93,8 +93,8 @@ std::vector<std::string_view> split(std::string_view text, char sep) {
   std::size_t start = 0;
   while (true) {
     const std::size_t at = text.find(sep, start);
-    out.push_back(text.substr(start, at == std::string_view::npos ? text.size() - start
-                                                                   : at - start));
+    out.push_back(
+        text.substr(start, at == std::string_view::npos ? text.size() - start : at - start));
     if (at == std::string_view::npos) return out;
     start = at + 1;
   }
@@ -160,8 +160,7 @@ std::string parse_field(std::string_view field, Status& s) {
     if (!parse_int(value, line)) return bad;
     s.line_number = line;
   } else if (type == "Pn") {
-    if (value.empty() || value.find_first_not_of("XYZAPDHRS") != std::string_view::npos)
-      return bad;
+    if (value.empty() || value.find_first_not_of("XYZAPDHRS") != std::string_view::npos) return bad;
     s.pins = std::string(value);
   }
   return {};  // Ov, A and any field a later version adds
@@ -311,9 +310,9 @@ bool StreamWindow::fits(std::size_t bytes) const {
 
 void StreamWindow::sent(std::size_t bytes, int tag) {
   if (!fits(bytes)) {
-    throw std::logic_error("StreamWindow: a " + std::to_string(bytes) + "-byte line does not fit (" +
-                           std::to_string(in_flight_) + " of " + std::to_string(capacity_) +
-                           " bytes in flight)");
+    throw std::logic_error("StreamWindow: a " + std::to_string(bytes) +
+                           "-byte line does not fit (" + std::to_string(in_flight_) + " of " +
+                           std::to_string(capacity_) + " bytes in flight)");
   }
   in_flight_ += bytes;
   lines_.push_back({bytes, tag});

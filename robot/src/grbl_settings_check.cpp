@@ -31,9 +31,8 @@ std::vector<Place> studio_places(const StudioLayout& s) {
     places.push_back({"canvas top-right corner", s.canvas.to_base(w, 0, 0)});
     places.push_back({"canvas bottom-left corner", s.canvas.to_base(0, h, 0)});
     places.push_back({"canvas bottom-right corner", s.canvas.to_base(w, h, 0)});
-    places.push_back(
-        {"the lift off the canvas", s.canvas.to_base(0, 0, 0) -
-                                        s.canvas_clearance_mm * s.canvas.axes.col(2)});
+    places.push_back({"the lift off the canvas",
+                      s.canvas.to_base(0, 0, 0) - s.canvas_clearance_mm * s.canvas.axes.col(2)});
   }
   const Eigen::Vector3d down = s.container_axes.col(2);
   auto container = [&](const std::string& name, const Eigen::Vector3d& rim, double depth) {
@@ -55,9 +54,8 @@ std::string check_studio_travel(const StudioLayout& studio, const grbl::TravelLi
       const double v = p.position_mm[a];
       if (v >= limits.min_mm[a] - 1e-6 && v <= limits.max_mm[a] + 1e-6) continue;
       return "the studio's " + p.name + " is at " + kAxes[a] + "=" + mm(v) +
-             " mm, outside the machine's " + kAxes[a] + " travel [" + mm(limits.min_mm[a]) +
-             ", " + mm(limits.max_mm[a]) + "] ($" +
-             std::to_string(grbl::setting::max_travel_x + a) + ")";
+             " mm, outside the machine's " + kAxes[a] + " travel [" + mm(limits.min_mm[a]) + ", " +
+             mm(limits.max_mm[a]) + "] ($" + std::to_string(grbl::setting::max_travel_x + a) + ")";
     }
   }
   return {};

@@ -24,6 +24,23 @@ inline StudioLayout test_studio() {
   return studio;
 }
 
+/// A plotter's studio in GRBL's default machine space (X, Y, Z in [−travel, 0], the fake GRBL's
+/// 400 × 300 × 100 mm): the canvas flat on the bed, x along +X, y along −Y, the brush pointing
+/// down; two pots and the water cup at the right edge.
+inline StudioLayout plotter_studio() {
+  StudioLayout s;
+  s.canvas.origin_mm = Eigen::Vector3d(-350.0, -30.0, -60.0);
+  s.canvas.axes = Eigen::Vector3d(1.0, -1.0, -1.0).asDiagonal();
+  s.canvas_width_mm = 300.0;
+  s.canvas_height_mm = 200.0;
+  s.paint_pots_mm = {{-25.0, -40.0, -50.0}, {-25.0, -90.0, -50.0}, {-25.0, -140.0, -50.0}};
+  s.water_mm = Eigen::Vector3d(-25.0, -200.0, -50.0);
+  s.container_clearance_mm = 25.0;
+  s.dip_depth_mm = 10.0;
+  s.canvas_clearance_mm = 30.0;
+  return s;
+}
+
 /// `strokes` short curved strokes in `colours` colours: dip, strokes, wash, dip, strokes, …
 inline planning::Trajectory test_trajectory(int strokes, int colours = 2, int points_per_stroke = 8,
                                             double speed_mm_s = 60.0) {

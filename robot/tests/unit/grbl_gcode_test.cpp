@@ -1,36 +1,23 @@
 // The execution plan as G-code for a GRBL gantry: the same plan as the other arms.
 
+#include "easel/robot/grbl_gcode.hpp"
+
 #include <gtest/gtest.h>
 
 #include <regex>
 
 #include "../test_scenes.hpp"
-#include "easel/robot/grbl_gcode.hpp"
 
 namespace easel::robot::grbl {
 namespace {
 
-/// A plotter's studio in GRBL's default machine space (X, Y, Z in [−travel, 0]): the canvas flat
-/// on the bed, x along +X, y along −Y, the brush pointing down.
-StudioLayout plotter_studio() {
-  StudioLayout s;
-  s.canvas.origin_mm = Eigen::Vector3d(-350.0, -30.0, -60.0);
-  s.canvas.axes = Eigen::Vector3d(1.0, -1.0, -1.0).asDiagonal();
-  s.canvas_width_mm = 300.0;
-  s.canvas_height_mm = 200.0;
-  s.paint_pots_mm = {{-40.0, -40.0, -50.0}, {-40.0, -90.0, -50.0}};
-  s.water_mm = Eigen::Vector3d(-40.0, -150.0, -50.0);
-  s.container_clearance_mm = 25.0;
-  s.dip_depth_mm = 10.0;
-  s.canvas_clearance_mm = 30.0;
-  return s;
-}
+using test::plotter_studio;
 
 Eigen::Vector3d parse_xyz(const std::string& line, const Eigen::Vector3d& previous) {
   Eigen::Vector3d p = previous;
   static const std::regex word("([XYZ])(-?[0-9.]+)");
-  for (auto it = std::sregex_iterator(line.begin(), line.end(), word);
-       it != std::sregex_iterator(); ++it) {
+  for (auto it = std::sregex_iterator(line.begin(), line.end(), word); it != std::sregex_iterator();
+       ++it) {
     p[(*it)[1].str()[0] - 'X'] = std::stod((*it)[2].str());
   }
   return p;
@@ -78,7 +65,7 @@ TEST(GrblGcode, FeedsComeFromThePlanAndRapidsRiseBeforeTheyCross) {
   // The first move starts low: it rises to the pot's approach height before crossing.
   ASSERT_GE(lines.size(), 3u);
   EXPECT_EQ(lines[1].text, "G53G0Z-25");
-  EXPECT_EQ(lines[2].text, "G53G0X-40Y-40");
+  EXPECT_EQ(lines[2].text, "G53G0X-25Y-40");
   bool paint_feed = false;
   for (const auto& l : lines)
     paint_feed = paint_feed || l.text.find("F3600") != std::string::npos;  // 60 mm/s

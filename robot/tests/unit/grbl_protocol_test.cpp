@@ -1,8 +1,8 @@
 // GRBL 1.1 protocol pieces: codes, status reports, line kinds, settings, character counting.
 
-#include <gtest/gtest.h>
-
 #include "easel/robot/grbl_protocol.hpp"
+
+#include <gtest/gtest.h>
 
 namespace easel::robot::grbl {
 namespace {
@@ -71,8 +71,7 @@ TEST(GrblStatus, MalformedReportsAreNamed) {
             std::string::npos);
   EXPECT_NE(parse_status("<Idle|MPos:0,x,0>").error.find("malformed MPos"), std::string::npos);
   EXPECT_NE(parse_status("<Idle|FS:0,0>").error.find("without MPos or WPos"), std::string::npos);
-  EXPECT_NE(parse_status("<Idle|MPos:0,0,0|Bf:15>").error.find("malformed Bf"),
-            std::string::npos);
+  EXPECT_NE(parse_status("<Idle|MPos:0,0,0|Bf:15>").error.find("malformed Bf"), std::string::npos);
   EXPECT_NE(parse_status("<Idle|MPos:0,0,0|Pn:Q>").error.find("malformed Pn"), std::string::npos);
   // A field a later GRBL adds is skipped.
   EXPECT_TRUE(parse_status("<Idle|MPos:0,0,0|Zz:7>").status);

@@ -143,7 +143,8 @@ class GrblDriver final : public ArmDriver {
   grbl::PositionTracker positions_;
   grbl::Settings settings_;
   Capabilities capabilities_;
-  mutable std::mutex write_mutex_;  ///< the link's writes (pause/resume/stop come from other threads)
+  mutable std::mutex
+      write_mutex_;  ///< the link's writes (pause/resume/stop come from other threads)
   mutable std::mutex state_mutex_;
   ArmState state_;
   std::optional<grbl::Status> last_status_;

@@ -53,10 +53,10 @@ enum class State { idle, run, hold, jog, alarm, door, check, home, sleep };
 struct Status {
   State state = State::idle;
   int substate = -1;  ///< Hold:0 complete / Hold:1 decelerating; Door:0…3; −1 when absent
-  std::optional<Eigen::Vector3d> machine_mm;  ///< MPos
-  std::optional<Eigen::Vector3d> work_mm;     ///< WPos
+  std::optional<Eigen::Vector3d> machine_mm;      ///< MPos
+  std::optional<Eigen::Vector3d> work_mm;         ///< WPos
   std::optional<Eigen::Vector3d> work_offset_mm;  ///< WCO (WPos = MPos − WCO)
-  std::optional<double> feed_mm_min;          ///< FS (or F without a variable spindle)
+  std::optional<double> feed_mm_min;              ///< FS (or F without a variable spindle)
   std::optional<double> spindle_rpm;
   std::optional<int> planner_blocks_free;  ///< Bf
   std::optional<int> rx_bytes_free;        ///< Bf
