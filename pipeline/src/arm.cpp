@@ -307,8 +307,9 @@ std::string arm_spec_help() {
   return "model (the 2D paint model, no arm), sim (the default simulated studio), "
          "sim:<scene.json>, or ur://host[:dashboard,secondary,rtde]?studio=<studio.json> "
          "(a Universal Robots arm in the studio that file describes; make one with "
-         "`easel arm calibrate-canvas`); each takes ?canvas=<source> (sim: rendered or posted, "
-         "ur: posted or none)";
+         "`easel arm calibrate-canvas`), grbl+tcp://host:port?studio=<studio.json> or "
+         "grbl:///dev/ttyUSB0?studio=<studio.json> (a GRBL plotter or gantry); each takes "
+         "?canvas=<source> (sim: rendered or posted, ur and grbl: posted or none)";
 }
 
 std::shared_ptr<Arm> make_arm(const std::string& full_spec) {
@@ -341,9 +342,11 @@ std::shared_ptr<Arm> make_arm(const std::string& full_spec) {
       throw std::invalid_argument("arm '" + spec + "': " + e.what());
     }
   }
-  if (spec.rfind("ur://", 0) == 0) {
+  if (spec.rfind("ur://", 0) == 0 || spec.rfind("grbl://", 0) == 0 ||
+      spec.rfind("grbl+tcp://", 0) == 0) {
     // A real arm never paints in a guessed studio: the canvas, pots and water must be measured.
-    const std::string studio_file = robot::parse_arm_uri(spec).studio_file;
+    const robot::ArmUri uri = robot::parse_arm_uri(spec);
+    const std::string& studio_file = uri.studio_file;
     if (studio_file.empty()) {
       throw std::invalid_argument("arm '" + full_spec +
                                   "': a real arm needs its studio file: add ?studio=<studio.json> "
@@ -362,8 +365,8 @@ std::shared_ptr<Arm> make_arm(const std::string& full_spec) {
       photos.layout.canvas_width_mm = layout.canvas_width_mm;
       photos.layout.canvas_height_mm = layout.canvas_height_mm;
     }
-    return connected(
-        std::make_shared<RealArm>(full_spec, "ur", std::move(driver), source, std::move(photos)));
+    return connected(std::make_shared<RealArm>(full_spec, uri.scheme == "ur" ? "ur" : "grbl",
+                                               std::move(driver), source, std::move(photos)));
   }
   throw std::invalid_argument("arm '" + full_spec + "': expected " + arm_spec_help());
 }

@@ -231,7 +231,9 @@ bool GrblDriver::handle_job_line(Job& job, const std::string& line) {
       const std::size_t seg = static_cast<std::size_t>(job.acked);
       const int stroke = seg < job.plan.segments.size() ? job.plan.segments[seg].stroke : -1;
       record_status(s, stroke, job.acked);
-      const bool held = s.state == grbl::State::hold || s.state == grbl::State::door;
+      // Paused once the machine is at rest in its hold (Hold:0, or a door it stopped for).
+      const bool held = (s.state == grbl::State::hold && s.substate == 0) ||
+                        (s.state == grbl::State::door && (s.substate == 0 || s.substate == 1));
       set_driver_state(held ? DriverState::paused : DriverState::executing);
       if (job.callbacks->on_state) job.callbacks->on_state(state());
       return true;
@@ -263,7 +265,14 @@ ExecutionResult GrblDriver::run_job(Job& job) {
       return after_link_loss(job, e.what());
     }
     if (job.answered == job.lines.size()) {
-      // The last line is the dwell that ends the last segment: every motion has finished.
+      // The last line is the dwell that ends the last segment: every motion has finished. One
+      // more report, so that state() has where the job ended.
+      try {
+        const grbl::Status last = wait_status(options_.io_timeout);
+        record_status(last, -1, job.acked);
+      } catch (const LinkError&) {
+        // Painted and acknowledged; the next job's first report finds the link's state.
+      }
       set_driver_state(DriverState::idle);
       job.result.status = Status::success();
       return job.result;
@@ -332,10 +341,13 @@ ExecutionResult GrblDriver::after_link_loss(Job& job, const std::string& why) {
     backoff *= 2;
     try {
       open_link();
-      ++job.result.reconnects;
       // Hold first, look after: a bridge's controller runs what it had queued meanwhile.
       const Status held = hold_and_reset(false);
-      if (!held.ok()) continue;
+      if (!held.ok()) {
+        link_->close();  // accepted and dropped (still down), or silent: try again
+        continue;
+      }
+      ++job.result.reconnects;
       job.result.status = {ErrorCode::connection_failed,
                            lost +
                                "; reconnected and put the machine in feed hold: " + held.message +

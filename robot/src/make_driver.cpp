@@ -21,7 +21,55 @@ std::uint16_t parse_port(const std::string& text, const std::string& uri, const 
   return static_cast<std::uint16_t>(value);
 }
 
-/// "studio=FILE" and "motion_port=N"; anything else is named.
+bool parse_flag(const std::string& value, const std::string& uri, const std::string& key) {
+  if (value == "1" || value == "true") return true;
+  if (value == "0" || value == "false") return false;
+  throw std::invalid_argument("arm URI '" + uri + "': " + key + "='" + value +
+                              "' is not 1, 0, true or false");
+}
+
+GrblTravel parse_travel(const std::string& value, const std::string& uri) {
+  if (value == "negative") return GrblTravel::negative;
+  if (value == "positive") return GrblTravel::positive;
+  if (value == "unchecked") return GrblTravel::unchecked;
+  throw std::invalid_argument("arm URI '" + uri + "': travel='" + value +
+                              "' is not negative, positive or unchecked");
+}
+
+/// The query keys each scheme takes; anything else is named.
+std::string known_keys(const std::string& scheme) {
+  if (scheme == "ur") return "studio=FILE, motion_port=N";
+  if (scheme == "grbl")
+    return "studio=FILE, baud=N, home=1, unlock=1, travel=negative|positive|unchecked";
+  return "studio=FILE, home=1, unlock=1, travel=negative|positive|unchecked";
+}
+
+void parse_item(const std::string& key, const std::string& value, const std::string& uri,
+                ArmUri& out) {
+  const bool grbl = out.scheme != "ur";
+  if (key == "studio") {
+    out.studio_file = value;
+  } else if (key == "motion_port" && !grbl) {
+    out.motion_port = parse_port(value, uri, "motion");
+  } else if (key == "baud" && out.scheme == "grbl") {
+    int baud = 0;
+    const auto [end, ec] = std::from_chars(value.data(), value.data() + value.size(), baud);
+    if (ec != std::errc() || end != value.data() + value.size()) {
+      throw std::invalid_argument("arm URI '" + uri + "': baud='" + value + "' is not a number");
+    }
+    out.baud = baud;
+  } else if (key == "home" && grbl) {
+    out.home = parse_flag(value, uri, key);
+  } else if (key == "unlock" && grbl) {
+    out.unlock = parse_flag(value, uri, key);
+  } else if (key == "travel" && grbl) {
+    out.travel = parse_travel(value, uri);
+  } else {
+    throw std::invalid_argument("arm URI '" + uri + "': unknown query parameter '" + key +
+                                "' (known: " + known_keys(out.scheme) + ")");
+  }
+}
+
 void parse_query(const std::string& query, const std::string& uri, ArmUri& out) {
   std::map<std::string, std::string> items;
   try {
@@ -30,19 +78,35 @@ void parse_query(const std::string& query, const std::string& uri, ArmUri& out) 
     throw std::invalid_argument("arm URI '" + uri + "': " + e.what());
   }
   for (const auto& [key, value] : items) {
-    if (key != "studio" && key != "motion_port") {
-      throw std::invalid_argument("arm URI '" + uri + "': unknown query parameter '" + key +
-                                  "' (known: studio=FILE, motion_port=N)");
-    }
     if (value.empty()) {
       throw std::invalid_argument("arm URI '" + uri + "': " + key + "= needs a value");
     }
-    if (key == "studio") {
-      out.studio_file = value;
-    } else {
-      out.motion_port = parse_port(value, uri, "motion");
-    }
+    parse_item(key, value, uri, out);
   }
+}
+
+/// "grbl+tcp://HOST:PORT" or "grbl:///dev/ttyUSB0" (the query already removed).
+void parse_grbl_target(const std::string& rest, const std::string& uri, ArmUri& out) {
+  if (out.scheme == "grbl") {
+    if (rest.empty() || rest.front() != '/') {
+      throw std::invalid_argument("arm URI '" + uri +
+                                  "': expected a serial device path, e.g. grbl:///dev/ttyUSB0");
+    }
+    out.device = rest;
+    return;
+  }
+  const auto colon = rest.rfind(':');
+  if (colon == std::string::npos || colon == 0) {
+    throw std::invalid_argument("arm URI '" + uri + "': expected grbl+tcp://HOST:PORT");
+  }
+  out.host = rest.substr(0, colon);
+  if (out.host.find_first_of("/?#@ ") != std::string::npos) {
+    throw std::invalid_argument("arm URI '" + uri + "': host '" + out.host +
+                                "' contains invalid characters");
+  }
+  std::string port = rest.substr(colon + 1);
+  if (!port.empty() && port.back() == '/') port.pop_back();
+  out.port = parse_port(port, uri, "GRBL");
 }
 
 }  // namespace
@@ -53,12 +117,25 @@ ArmUri parse_arm_uri(const std::string& uri) {
     out.scheme = "sim";
     return out;
   }
+  for (const std::string scheme : {"grbl+tcp", "grbl"}) {
+    const std::string prefix = scheme + "://";
+    if (uri.rfind(prefix, 0) != 0) continue;
+    out.scheme = scheme;
+    std::string rest = uri.substr(prefix.size());
+    if (const auto q = rest.find('?'); q != std::string::npos) {
+      parse_query(rest.substr(q + 1), uri, out);
+      rest.erase(q);
+    }
+    parse_grbl_target(rest, uri, out);
+    return out;
+  }
   const std::string prefix = "ur://";
   if (uri.rfind(prefix, 0) != 0) {
     throw std::invalid_argument(
         "arm URI '" + uri +
         "': expected "
-        "'ur://host[:dashboard,secondary,rtde][?studio=FILE&motion_port=N]'");
+        "'ur://host[:dashboard,secondary,rtde][?studio=FILE&motion_port=N]', "
+        "'grbl+tcp://host:port[?studio=FILE]' or 'grbl:///dev/ttyUSB0[?baud=115200&studio=FILE]'");
   }
   out.scheme = "ur";
   std::string rest = uri.substr(prefix.size());
@@ -103,8 +180,45 @@ void apply_studio(const StudioConfig& studio, UrDriverOptions& options) {
   options.plan.max_speed_mm_s = studio.max_tool_speed_mm_s;
 }
 
+void apply_studio(const StudioConfig& studio, GrblDriverOptions& options) {
+  options.studio = studio.layout;
+  options.capabilities.max_tool_speed_mm_s = studio.max_tool_speed_mm_s;
+  options.plan.max_speed_mm_s = studio.max_tool_speed_mm_s;
+}
+
+namespace {
+
+std::unique_ptr<ArmDriver> make_grbl(const std::string& uri, const ArmUri& parsed,
+                                     const DriverOptions& options) {
+  GrblDriverOptions grbl = options.grbl;
+  grbl.studio = options.studio;
+  if (!parsed.studio_file.empty()) {
+    try {
+      apply_studio(load_studio_file(parsed.studio_file), grbl);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument("arm URI '" + uri + "': " + e.what());
+    }
+  }
+  grbl.host = parsed.host;
+  grbl.port = parsed.port;
+  grbl.device = parsed.device;
+  grbl.baud = parsed.baud;
+  grbl.home = parsed.home;
+  grbl.unlock = parsed.unlock;
+  grbl.travel = parsed.travel;
+  try {
+    return std::make_unique<GrblDriver>(std::move(grbl));
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument("arm URI '" + uri + "': " + e.what());
+  }
+}
+
+}  // namespace
+
 std::unique_ptr<ArmDriver> make_driver(const std::string& uri, const DriverOptions& options) {
   const ArmUri parsed = parse_arm_uri(uri);
+  if (parsed.scheme == "grbl" || parsed.scheme == "grbl+tcp")
+    return make_grbl(uri, parsed, options);
   if (parsed.scheme == "sim") {
     throw std::invalid_argument(
         "arm '" + uri +

@@ -38,7 +38,8 @@ struct ConnectedArm {
 
 ConnectedArm connect_arm(const std::string& spec) {
   ConnectedArm arm;
-  if (spec.rfind("ur://", 0) == 0) {
+  if (spec.rfind("ur://", 0) == 0 || spec.rfind("grbl://", 0) == 0 ||
+      spec.rfind("grbl+tcp://", 0) == 0) {
     arm.real = robot::make_driver(spec);
     const robot::Status s = arm.real->connect();
     if (!s.ok()) {
@@ -248,7 +249,8 @@ void register_arm(CLI::App& app, int& exit_code) {
   CLI::App* st = arm->add_subcommand(
       "status", "Connect to an arm and print its driver state, safety, tool pose and joints");
   st->add_option("--arm", status->arm,
-                 "The arm: ur://host[:dashboard,secondary,rtde], sim or sim:<scene.json>")
+                 "The arm: ur://host[:dashboard,secondary,rtde], grbl+tcp://host:port, "
+                 "grbl:///dev/ttyUSB0[?baud=N], sim or sim:<scene.json>")
       ->required();
   st->add_flag("--json", status->json, "Print one JSON object");
   st->callback([status, &exit_code] {

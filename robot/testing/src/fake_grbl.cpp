@@ -43,6 +43,7 @@ struct FakeGrbl::Impl {
   std::uint16_t port = 0;
   int connections = 0;
   std::string unsent;
+  bool silent = false;
   long drop_at_line = -1;  ///< machine.lines_received() at which the link drops
   std::chrono::milliseconds refuse_for{0};
   Clock::time_point refuse_until{};
@@ -132,6 +133,10 @@ void FakeGrbl::Impl::tick() {
   if (client_fd >= 0 && (fds[1].revents & (POLLIN | POLLHUP | POLLERR)) != 0) read_client(now);
   const double dt = std::chrono::duration<double>(now - last_tick).count();
   last_tick = now;
+  if (silent) {
+    (void)machine.take_output();
+    return;
+  }
   machine.step(dt * options.time_scale, now);
   send_output();
 }
@@ -213,6 +218,17 @@ void FakeGrbl::drop_link_after_lines(int n, std::chrono::milliseconds refuse_for
   std::lock_guard lock(impl_->mutex);
   impl_->drop_at_line = impl_->machine.lines_received() + n;
   impl_->refuse_for = refuse_for;
+}
+
+void FakeGrbl::set_time_scale(double time_scale) {
+  if (!(time_scale > 0.0)) throw std::invalid_argument("FakeGrbl: time_scale must be > 0");
+  std::lock_guard lock(impl_->mutex);
+  impl_->options.time_scale = time_scale;
+}
+
+void FakeGrbl::set_silent(bool silent) {
+  std::lock_guard lock(impl_->mutex);
+  impl_->silent = silent;
 }
 
 void FakeGrbl::set_pins(const std::string& pins) {

@@ -94,5 +94,64 @@ TEST(MakeDriver, UrDriverStartsDisconnected) {
   EXPECT_EQ(r.status.code, ErrorCode::not_connected);
 }
 
+TEST(ArmUri, GrblOverTcpAndSerial) {
+  const auto tcp = parse_arm_uri("grbl+tcp://192.168.4.1:23?studio=plotter.json&home=1");
+  EXPECT_EQ(tcp.scheme, "grbl+tcp");
+  EXPECT_EQ(tcp.host, "192.168.4.1");
+  EXPECT_EQ(tcp.port, 23);
+  EXPECT_EQ(tcp.studio_file, "plotter.json");
+  EXPECT_TRUE(tcp.home);
+  EXPECT_FALSE(tcp.unlock);
+  const auto serial = parse_arm_uri("grbl:///dev/ttyUSB0?baud=57600&unlock=true&travel=positive");
+  EXPECT_EQ(serial.scheme, "grbl");
+  EXPECT_EQ(serial.device, "/dev/ttyUSB0");
+  EXPECT_EQ(serial.baud, 57600);
+  EXPECT_TRUE(serial.unlock);
+  EXPECT_EQ(serial.travel, GrblTravel::positive);
+  EXPECT_EQ(parse_arm_uri("grbl:///dev/ttyACM0").baud, 115200);
+  EXPECT_EQ(parse_arm_uri("grbl+tcp://h:23?travel=unchecked").travel, GrblTravel::unchecked);
+}
+
+TEST(ArmUri, GrblErrorsNameTheProblem) {
+  auto message = [](const std::string& uri) {
+    try {
+      (void)parse_arm_uri(uri);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_NE(message("grbl+tcp://host").find("expected grbl+tcp://HOST:PORT"), std::string::npos);
+  EXPECT_NE(message("grbl+tcp://host:0").find("GRBL port '0'"), std::string::npos);
+  EXPECT_NE(message("grbl://ttyUSB0").find("serial device path"), std::string::npos);
+  EXPECT_NE(message("grbl+tcp://h:23?baud=9600").find("unknown query parameter 'baud'"),
+            std::string::npos);  // a TCP link has no baud rate
+  EXPECT_NE(message("grbl+tcp://h:23?motion_port=5").find("'motion_port'"), std::string::npos);
+  EXPECT_NE(message("grbl:///dev/ttyUSB0?home=yes").find("home='yes' is not 1, 0"),
+            std::string::npos);
+  EXPECT_NE(message("grbl:///dev/ttyUSB0?travel=up").find("travel='up'"), std::string::npos);
+  EXPECT_NE(message("ur://h?home=1").find("unknown query parameter 'home'"), std::string::npos);
+}
+
+TEST(MakeDriver, GrblDriverStartsDisconnectedAndRefusesABadBaudRate) {
+  auto driver = make_driver("grbl+tcp://127.0.0.1:1");
+  ASSERT_NE(driver, nullptr);
+  EXPECT_EQ(driver->state().driver_state, DriverState::disconnected);
+  EXPECT_EQ(driver->capabilities().degrees_of_freedom, 3);
+  EXPECT_EQ(driver->execute(planning::Trajectory{}, {}).status.code, ErrorCode::not_connected);
+  EXPECT_EQ(driver->connect().code, ErrorCode::connection_failed);  // nothing listens on port 1
+  try {
+    (void)make_driver("grbl:///dev/ttyUSB0?baud=12345");
+    FAIL() << "baud 12345 accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("baud rate 12345"), std::string::npos) << e.what();
+  }
+  // A serial device that is not there is refused on connect, naming it.
+  auto missing = make_driver("grbl:///nonexistent/ttyUSB9");
+  const Status s = missing->connect();
+  EXPECT_EQ(s.code, ErrorCode::connection_failed);
+  EXPECT_NE(s.message.find("/nonexistent/ttyUSB9"), std::string::npos) << s.message;
+}
+
 }  // namespace
 }  // namespace easel::robot

@@ -11,10 +11,12 @@
 //   ur://host[:d,s,r]?studio=<studio.json>
 //                          a Universal Robots arm (robot::make_driver) in the studio the file
 //                          describes (robot/studio_config.hpp)
+//   grbl+tcp://host:port?studio=<studio.json>, grbl:///dev/ttyUSB0?studio=<studio.json>
+//                          a GRBL 1.1 plotter or gantry (robot/grbl_driver.hpp), the same way
 // Each takes `canvas=<source>` among its query options (canvas_photos.hpp): where the feedback
 // rounds get the canvas. sim: `rendered` (default: the simulator's canvas camera) or `posted`;
-// ur: `posted` (default: the job awaits a photo after each round, POST /v1/jobs/{id}/canvas) or
-// `none` (the open-loop plan only). set_canvas_camera() makes it `camera`.
+// ur and grbl: `posted` (default: the job awaits a photo after each round, POST
+// /v1/jobs/{id}/canvas) or `none` (the open-loop plan only). set_canvas_camera() makes it `camera`.
 
 #include <memory>
 #include <opencv2/core.hpp>
@@ -33,7 +35,7 @@ class Arm {
   virtual ~Arm() = default;
   /// The spec it was made from: part of what makes a job the same job.
   [[nodiscard]] virtual std::string spec() const = 0;
-  /// "sim" or "ur".
+  /// "sim", "ur" or "grbl".
   [[nodiscard]] virtual std::string driver_name() const = 0;
   [[nodiscard]] virtual robot::ArmDriver& driver() = 0;
   /// Where the feedback rounds get the canvas from.

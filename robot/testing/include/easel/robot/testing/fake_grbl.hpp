@@ -92,6 +92,10 @@ class FakeGrbl {
   /// Closes the connection when the n-th line (counted from now) has arrived, then refuses new
   /// connections for `refuse_for` (real time). The machine keeps running what it has.
   void drop_link_after_lines(int n, std::chrono::milliseconds refuse_for);
+  /// Changes the simulated time's rate from now on (a test measures at 1× and then finishes fast).
+  void set_time_scale(double time_scale);
+  /// A controller that hangs: it keeps the connection but answers nothing (and stops moving).
+  void set_silent(bool silent);
   /// Input pins reported as triggered (Pn:), e.g. "H" for the feed-hold button.
   void set_pins(const std::string& pins);
 
