@@ -32,6 +32,11 @@ if(EASEL_BUILD_TESTS)
   set_target_properties(easel_fake_ur PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bin")
   target_link_libraries(easel_fake_ur PRIVATE easel_robot_testing nlohmann_json::nlohmann_json
                                               easel_warnings easel_sanitizers)
+  # The fake GRBL as a process, for `easel run/serve --arm grbl+tcp://…` against it (docs/robot.md).
+  add_executable(easel_fake_grbl "${CMAKE_CURRENT_SOURCE_DIR}/testing/tools/fake_grbl_main.cpp")
+  set_target_properties(easel_fake_grbl PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bin")
+  target_link_libraries(easel_fake_grbl PRIVATE easel_robot_testing nlohmann_json::nlohmann_json
+                                                easel_warnings easel_sanitizers)
   foreach(t easel_robot_unit_tests easel_robot_integration_tests)
     if(TARGET ${t})
       target_link_libraries(${t} PRIVATE easel_robot_testing)

@@ -8,6 +8,7 @@
 #include <netinet/in.h>
 #include <poll.h>
 #include <sys/socket.h>
+#include <termios.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -26,6 +27,7 @@ using detail::Clock;
 struct FakeGrbl::Impl {
   explicit Impl(const FakeGrblOptions& o) : options(o), machine(o) {}
   void listen();
+  void open_pty();
   void run();
   void tick();
   void accept_client(Clock::time_point now);
@@ -40,6 +42,8 @@ struct FakeGrbl::Impl {
   std::atomic<bool> stop{false};
   int listen_fd = -1;
   int client_fd = -1;
+  int pty_slave_fd = -1;  ///< kept open so that the pty stays raw between the driver's opens
+  std::string device;
   std::uint16_t port = 0;
   int connections = 0;
   std::string unsent;
@@ -50,7 +54,27 @@ struct FakeGrbl::Impl {
   Clock::time_point last_tick{};
 };
 
+void FakeGrbl::Impl::open_pty() {
+  client_fd = ::posix_openpt(O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
+  if (client_fd < 0 || ::grantpt(client_fd) != 0 || ::unlockpt(client_fd) != 0) {
+    throw std::runtime_error(std::string("FakeGrbl: no pseudo-terminal: ") + std::strerror(errno));
+  }
+  device = ::ptsname(client_fd);
+  pty_slave_fd = ::open(device.c_str(), O_RDWR | O_NOCTTY | O_CLOEXEC);
+  termios tty{};
+  if (pty_slave_fd < 0 || ::tcgetattr(pty_slave_fd, &tty) != 0) {
+    throw std::runtime_error("FakeGrbl: cannot open " + device + ": " + std::strerror(errno));
+  }
+  ::cfmakeraw(&tty);
+  ::tcsetattr(pty_slave_fd, TCSANOW, &tty);
+  connections = 1;
+}
+
 void FakeGrbl::Impl::listen() {
+  if (options.serial_pty) {
+    open_pty();
+    return;
+  }
   listen_fd = ::socket(AF_INET, SOCK_STREAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
   const int one = 1;
   ::setsockopt(listen_fd, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one);
@@ -71,6 +95,7 @@ void FakeGrbl::Impl::listen() {
 }
 
 void FakeGrbl::Impl::close_client() {
+  if (options.serial_pty) return;  // a serial line stays
   if (client_fd >= 0) ::close(client_fd);
   client_fd = -1;
   unsent.clear();
@@ -90,7 +115,9 @@ void FakeGrbl::Impl::accept_client(Clock::time_point now) {
 
 void FakeGrbl::Impl::read_client(Clock::time_point now) {
   char buffer[4096];
-  const ssize_t n = ::recv(client_fd, buffer, sizeof buffer, 0);
+  const ssize_t n = options.serial_pty ? ::read(client_fd, buffer, sizeof buffer)
+                                       : ::recv(client_fd, buffer, sizeof buffer, 0);
+  if (options.serial_pty && n <= 0) return;
   if (n == 0 || (n < 0 && errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR)) {
     close_client();
     return;
@@ -114,7 +141,9 @@ void FakeGrbl::Impl::send_output() {
     return;
   }
   while (!unsent.empty()) {
-    const ssize_t n = ::send(client_fd, unsent.data(), unsent.size(), MSG_NOSIGNAL);
+    const ssize_t n = options.serial_pty
+                          ? ::write(client_fd, unsent.data(), unsent.size())
+                          : ::send(client_fd, unsent.data(), unsent.size(), MSG_NOSIGNAL);
     if (n <= 0) {
       if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) return;
       close_client();
@@ -126,7 +155,7 @@ void FakeGrbl::Impl::send_output() {
 
 void FakeGrbl::Impl::tick() {
   pollfd fds[2] = {{listen_fd, POLLIN, 0}, {client_fd, POLLIN, 0}};
-  ::poll(fds, client_fd >= 0 ? 2 : 1, 1);
+  ::poll(fds, 2, 1);  // a negative fd (no listener, no client) is skipped
   std::lock_guard lock(mutex);
   const auto now = Clock::now();
   if ((fds[0].revents & POLLIN) != 0) accept_client(now);
@@ -156,12 +185,18 @@ FakeGrbl::FakeGrbl(FakeGrblOptions options) : impl_(std::make_unique<Impl>(optio
 FakeGrbl::~FakeGrbl() {
   impl_->stop = true;
   impl_->thread.join();
+  impl_->options.serial_pty = false;  // now close the pty too
   impl_->close_client();
-  ::close(impl_->listen_fd);
+  if (impl_->listen_fd >= 0) ::close(impl_->listen_fd);
+  if (impl_->pty_slave_fd >= 0) ::close(impl_->pty_slave_fd);
 }
 
 std::uint16_t FakeGrbl::port() const {
   return impl_->port;
+}
+
+std::string FakeGrbl::device() const {
+  return impl_->device;
 }
 
 std::vector<std::string> FakeGrbl::violations() const {

@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "../test_scenes.hpp"
+#include "easel/robot/make_driver.hpp"
 #include "easel/robot/testing/fake_grbl.hpp"
 
 namespace easel::robot {
@@ -109,6 +110,20 @@ TEST(GrblDriver, PaintsEveryStrokeOfThePlanWithoutOverflowingTheRxBuffer) {
       "128 bytes; worst waypoint miss %.4f mm; %.1f s simulated in %.2f s real\n",
       plan.segments.size(), fake.lines().size(), bytes, fake.max_rx_fill(), worst,
       fake.sim_time_s(), real_s);
+}
+
+TEST(GrblDriver, PaintsOverASerialDeviceOpenedRawWithTermios) {
+  FakeGrblOptions fo = fake_options(40.0);
+  fo.serial_pty = true;  // a pseudo-terminal stands in for /dev/ttyUSB0
+  FakeGrbl fake(fo);
+  DriverOptions options;
+  options.studio = test::plotter_studio();
+  auto driver = make_driver("grbl://" + fake.device() + "?baud=115200", options);
+  ASSERT_TRUE(driver->connect().ok());
+  const ExecutionResult r = driver->execute(test::test_trajectory(3, 1), {});
+  ASSERT_TRUE(r.status.ok()) << r.status.message;
+  EXPECT_EQ(r.strokes_done, (std::vector<int>{0, 1, 2}));
+  expect_no_violation(fake);
 }
 
 TEST(GrblDriver, ConnectRefusesAStudioOutsideTheMachinesTravel) {

@@ -47,6 +47,9 @@ struct FakeGrblOptions {
   Eigen::Vector3d start_mm = Eigen::Vector3d::Zero();        ///< machine position at power-up
   Eigen::Vector3d work_offset_mm = Eigen::Vector3d::Zero();  ///< WCO (reported with $10=0)
   std::uint16_t port = 0;                                    ///< 0: an ephemeral port
+  /// A pseudo-terminal instead of TCP: device() is the serial device to open (as a USB-serial
+  /// adapter's /dev/ttyUSB0). The link cannot be dropped then.
+  bool serial_pty = false;
 };
 
 struct FakeGrblMove {
@@ -72,6 +75,8 @@ class FakeGrbl {
   FakeGrbl& operator=(const FakeGrbl&) = delete;
 
   [[nodiscard]] std::uint16_t port() const;
+  /// The pseudo-terminal's device path with serial_pty; empty otherwise.
+  [[nodiscard]] std::string device() const;
 
   /// Protocol violations by the host (RX overflow, ...). A test asserts this is empty.
   [[nodiscard]] std::vector<std::string> violations() const;
