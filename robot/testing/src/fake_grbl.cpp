@@ -266,6 +266,21 @@ void FakeGrbl::set_silent(bool silent) {
   impl_->silent = silent;
 }
 
+void FakeGrbl::refuse_lines_containing(const std::string& text, int code) {
+  std::lock_guard lock(impl_->mutex);
+  impl_->machine.refuse(text, code);
+}
+
+void FakeGrbl::press_feed_hold_button(bool pressed) {
+  std::lock_guard lock(impl_->mutex);
+  impl_->machine.hold_button(pressed, Clock::now());
+}
+
+void FakeGrbl::press_cycle_start_button() {
+  std::lock_guard lock(impl_->mutex);
+  impl_->machine.start_button(Clock::now());
+}
+
 void FakeGrbl::set_pins(const std::string& pins) {
   std::lock_guard lock(impl_->mutex);
   impl_->machine.set_pins(pins);

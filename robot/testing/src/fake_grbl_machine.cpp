@@ -321,9 +321,22 @@ GrblMachine::Outcome GrblMachine::execute_system(const std::string& line) {
   return Outcome::answered;
 }
 
+void GrblMachine::hold_button(bool pressed, Clock::time_point now) {
+  if (pressed) {
+    if (pins_.find('H') == std::string::npos) pins_ += 'H';
+    feed_hold(now);
+  } else {
+    pins_.erase(std::remove(pins_.begin(), pins_.end(), 'H'), pins_.end());
+  }
+}
+
 GrblMachine::Outcome GrblMachine::execute_gcode(const std::string& line, Clock::time_point now) {
   if (state_ == State::alarm) {
     write_line("error:9");
+    return Outcome::answered;
+  }
+  if (!refused_text_.empty() && line.find(refused_text_) != std::string::npos) {
+    write_line("error:" + std::to_string(refused_code_));
     return Outcome::answered;
   }
   Words w = parse_words(line);

@@ -28,6 +28,13 @@ class GrblMachine {
   std::string take_output();
   void raise_alarm(int code, Clock::time_point now);
   void set_pins(std::string pins) { pins_ = std::move(pins); }
+  void refuse(std::string text, int code) {
+    refused_text_ = std::move(text);
+    refused_code_ = code;
+  }
+  /// The machine's buttons act as the real-time commands do.
+  void hold_button(bool pressed, Clock::time_point now);
+  void start_button(Clock::time_point now) { cycle_start(now); }
   /// A new host connected: the first report carries WCO again.
   void connected() { reports_ = 0; }
 
@@ -92,6 +99,8 @@ class GrblMachine {
   int reports_ = 0;
   long lines_received_ = 0;
   std::string pins_;
+  std::string refused_text_;
+  int refused_code_ = 0;
   std::string output_;
 };
 

@@ -333,6 +333,52 @@ TEST(GrblDriver, AHardLimitAlarmEndsTheJobWithWhatIsOnTheCanvas) {
   expect_no_violation(fake);
 }
 
+TEST(GrblDriver, AnErrorFromGrblEndsTheJobNamingTheLineAndStopsTheMachine) {
+  FakeGrbl fake(fake_options(20.0));
+  GrblDriver driver(options_for(fake));
+  ASSERT_TRUE(driver.connect().ok());
+  fake.refuse_lines_containing("G4P0.25", 22);  // the dwell in the second pot
+  std::atomic<int> done{0};
+  ExecuteCallbacks cb;
+  cb.on_stroke_done = [&](const StrokeProgress&) { ++done; };
+  const ExecutionResult r = driver.execute(test::test_trajectory(4, 2), cb);
+  EXPECT_EQ(r.status.code, ErrorCode::controller_error);
+  EXPECT_TRUE(
+      contains(r.status.message, "GRBL refused line 'G4P0.25': error:22 (Undefined feed rate"))
+      << r.status.message;
+  EXPECT_TRUE(contains(r.status.message, "confirmed Idle")) << r.status.message;
+  EXPECT_FALSE(r.motion_unconfirmed);
+  EXPECT_EQ(fake.state(), "Idle");
+  EXPECT_TRUE(r.strokes_done.empty());  // the first dip's dwell already fails
+  expect_no_violation(fake);
+}
+
+TEST(GrblDriver, AHoldFromTheMachinesButtonIsReportedAndNeverOverridden) {
+  FakeGrbl fake(fake_options(10.0));
+  GrblDriver driver(options_for(fake));
+  ASSERT_TRUE(driver.connect().ok());
+  std::atomic<int> done{0};
+  ExecuteCallbacks cb;
+  cb.on_stroke_done = [&](const StrokeProgress&) {
+    if (++done == 1) fake.press_feed_hold_button(true);
+  };
+  ExecutionResult r;
+  std::thread job([&] { r = driver.execute(test::test_trajectory(3, 1), cb); });
+  const auto until = Clock::now() + 5s;
+  while (driver.state().driver_state != DriverState::paused && Clock::now() < until)
+    std::this_thread::sleep_for(2ms);
+  EXPECT_EQ(driver.state().driver_state, DriverState::paused);
+  EXPECT_TRUE(contains(driver.state().safety_status, "pins H")) << driver.state().safety_status;
+  std::this_thread::sleep_for(300ms);
+  EXPECT_EQ(fake.state(), "Hold:0");  // the driver did not send '~' by itself
+  EXPECT_EQ(done.load(), 1);
+  fake.press_feed_hold_button(false);
+  fake.press_cycle_start_button();
+  job.join();
+  ASSERT_TRUE(r.status.ok()) << r.status.message;
+  EXPECT_EQ(r.strokes_done, (std::vector<int>{0, 1, 2}));
+}
+
 TEST(GrblDriver, ALinkDroppedMidJobLeavesTheMachineInFeedHoldAndSaysSo) {
   FakeGrbl fake(fake_options(10.0));
   GrblDriver driver(options_for(fake));

@@ -101,6 +101,11 @@ class FakeGrbl {
   void set_time_scale(double time_scale);
   /// A controller that hangs: it keeps the connection but answers nothing (and stops moving).
   void set_silent(bool silent);
+  /// Answers every line containing `text` with error:`code` instead of running it.
+  void refuse_lines_containing(const std::string& text, int code);
+  /// The machine's own feed-hold button (Pn:H while pressed) and cycle-start button.
+  void press_feed_hold_button(bool pressed);
+  void press_cycle_start_button();
   /// Input pins reported as triggered (Pn:), e.g. "H" for the feed-hold button.
   void set_pins(const std::string& pins);
 
