@@ -14,6 +14,7 @@
 #include "../test_scenes.hpp"
 #include "easel/robot/make_driver.hpp"
 #include "easel/robot/testing/fake_grbl.hpp"
+#include "easel/testing/test_support.hpp"
 
 namespace easel::robot {
 namespace {
@@ -123,6 +124,21 @@ TEST(GrblDriver, PaintsOverASerialDeviceOpenedRawWithTermios) {
   const ExecutionResult r = driver->execute(test::test_trajectory(3, 1), {});
   ASSERT_TRUE(r.status.ok()) << r.status.message;
   EXPECT_EQ(r.strokes_done, (std::vector<int>{0, 1, 2}));
+  expect_no_violation(fake);
+}
+
+TEST(GrblDriver, TheBundledPlotterStudioFitsTheSettingsItsDocsGive) {
+  FakeGrblOptions fo = fake_options(40.0);
+  fo.settings = {{130, 600.0}, {131, 450.0}, {132, 80.0}};  // docs/robot.md, "GRBL"
+  FakeGrbl fake(fo);
+  const auto studio = easel::testing::source_dir() / "assets/studio/grbl-plotter.json";
+  auto driver = make_driver("grbl+tcp://127.0.0.1:" + std::to_string(fake.port()) +
+                            "?studio=" + studio.string());
+  const Status connected = driver->connect();
+  ASSERT_TRUE(connected.ok()) << connected.message;
+  const ExecutionResult r = driver->execute(test::test_trajectory(4, 3), {});
+  ASSERT_TRUE(r.status.ok()) << r.status.message;
+  EXPECT_EQ(r.strokes_done.size(), 4u);
   expect_no_violation(fake);
 }
 
