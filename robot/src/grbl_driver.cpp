@@ -122,7 +122,9 @@ grbl::Status GrblDriver::wait_status(std::chrono::milliseconds timeout, int* ala
       if (m.kind != MessageKind::status) continue;
       grbl::StatusParse parsed = grbl::parse_status(line);
       if (!parsed.status) {
-        throw LinkError(ErrorCode::protocol_error, link_->peer() + ": " + parsed.error);
+        throw LinkError(ErrorCode::protocol_error,
+                        link_->peer() + ": " + parsed.error +
+                            " (not a GRBL 1.1 report: GRBL 0.9 and older report differently)");
       }
       record_status(*parsed.status, -1, state().completed_segments);
       return *parsed.status;
@@ -199,9 +201,13 @@ Status GrblDriver::connect() {
 Status GrblDriver::prepare_machine() {
   int alarm = 0;
   grbl::Status s = wait_status(options_.connect_timeout, &alarm);
-  if (s.state == grbl::State::hold || s.state == grbl::State::door) {
+  if (s.state == grbl::State::door) {
+    return {ErrorCode::controller_error,
+            "GRBL reports its safety door open (Door:" + std::to_string(s.substate) +
+                "): close it, then connect"};
+  }
+  if (s.state == grbl::State::hold) {
     // A job that lost its link left the machine held with lines queued: flush them.
-    if (!s.at_rest()) s = wait_status(options_.stop_confirm_timeout);
     if (Status reset = hold_and_reset(true); !reset.ok()) return reset;
     s = *last_status();
   }

@@ -232,8 +232,7 @@ bool GrblDriver::handle_job_line(Job& job, const std::string& line) {
       const int stroke = seg < job.plan.segments.size() ? job.plan.segments[seg].stroke : -1;
       record_status(s, stroke, job.acked);
       // Paused once the machine is at rest in its hold (Hold:0, or a door it stopped for).
-      const bool held = (s.state == grbl::State::hold && s.substate == 0) ||
-                        (s.state == grbl::State::door && (s.substate == 0 || s.substate == 1));
+      const bool held = s.at_rest() && s.state != grbl::State::idle;
       set_driver_state(held ? DriverState::paused : DriverState::executing);
       if (job.callbacks->on_state) job.callbacks->on_state(state());
       return true;

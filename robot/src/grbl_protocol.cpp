@@ -209,7 +209,8 @@ std::string to_string(State state) {
 }
 
 bool Status::at_rest() const {
-  return state == State::idle || (state == State::hold && substate == 0);
+  return state == State::idle || (state == State::hold && substate == 0) ||
+         (state == State::door && (substate == 0 || substate == 1));
 }
 
 StatusParse parse_status(std::string_view line) {

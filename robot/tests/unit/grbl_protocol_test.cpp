@@ -53,6 +53,9 @@ TEST(GrblStatus, HoldCompleteAndIdleAreAtRest) {
   EXPECT_TRUE(parse_status("<Idle|MPos:0.000,0.000,0.000|FS:0,0>").status->at_rest());
   EXPECT_FALSE(parse_status("<Run|MPos:0,0,0|F:500>").status->at_rest());
   EXPECT_FALSE(parse_status("<Alarm|MPos:0,0,0>").status->at_rest());
+  EXPECT_TRUE(parse_status("<Door:1|MPos:0,0,0>").status->at_rest());   // stopped, ajar
+  EXPECT_FALSE(parse_status("<Door:2|MPos:0,0,0>").status->at_rest());  // still retracting
+  EXPECT_FALSE(parse_status("<Hold:1|MPos:0,0,0>").status->at_rest());
 }
 
 TEST(GrblStatus, WorkPositionNeedsTheOffsetForTheMachinePosition) {

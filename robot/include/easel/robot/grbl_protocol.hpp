@@ -63,7 +63,8 @@ struct Status {
   std::optional<long> line_number;         ///< Ln
   std::string pins;                        ///< Pn: triggered inputs, e.g. "XP"; empty when none
 
-  /// At rest and holding nothing back: Idle, or a finished feed hold (Hold:0).
+  /// Not moving: Idle, a finished feed hold (Hold:0), or stopped for the safety door (Door:0
+  /// closed and ready to resume, Door:1 still ajar).
   [[nodiscard]] bool at_rest() const;
 };
 
