@@ -62,7 +62,6 @@ struct GrblDriver::Job {
   int strokes_total = 0;
   Clock::time_point next_query{};
   Clock::time_point last_report{};
-  bool paused_seen = false;
 };
 
 namespace detail {

@@ -17,7 +17,6 @@ namespace easel::robot::detail {
 
 class GrblLink {
  public:
-  /// `peer` names the link in error messages ("GRBL at 127.0.0.1:23", "GRBL on /dev/ttyUSB0").
   GrblLink() = default;
   ~GrblLink();
   GrblLink(const GrblLink&) = delete;
@@ -33,6 +32,7 @@ class GrblLink {
   std::string read_some(Millis timeout);
   void close();
   [[nodiscard]] bool is_open() const { return fd_ >= 0; }
+  /// Names the link in error messages ("GRBL at 127.0.0.1:23", "GRBL on /dev/ttyUSB0").
   [[nodiscard]] const std::string& peer() const { return peer_; }
 
  private:

@@ -158,8 +158,9 @@ void FakeGrbl::Impl::tick() {
   ::poll(fds, 2, 1);  // a negative fd (no listener, no client) is skipped
   std::lock_guard lock(mutex);
   const auto now = Clock::now();
-  if ((fds[0].revents & POLLIN) != 0) accept_client(now);
+  // Reads first: a client that closed before the next one connected has gone (one at a time).
   if (client_fd >= 0 && (fds[1].revents & (POLLIN | POLLHUP | POLLERR)) != 0) read_client(now);
+  if ((fds[0].revents & POLLIN) != 0) accept_client(now);
   const double dt = std::chrono::duration<double>(now - last_tick).count();
   last_tick = now;
   if (silent) {

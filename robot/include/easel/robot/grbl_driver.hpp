@@ -138,13 +138,12 @@ class GrblDriver final : public ArmDriver {
   ExecutionResult after_link_loss(Job& job, const std::string& why);
 
   GrblDriverOptions options_;
+  /// Thread-safe for writes and close (pause/resume/stop write from other threads).
   std::unique_ptr<detail::GrblLink> link_;
   std::unique_ptr<grbl::LineReader> reader_;
   grbl::PositionTracker positions_;
   grbl::Settings settings_;
   Capabilities capabilities_;
-  mutable std::mutex
-      write_mutex_;  ///< the link's writes (pause/resume/stop come from other threads)
   mutable std::mutex state_mutex_;
   ArmState state_;
   std::optional<grbl::Status> last_status_;
