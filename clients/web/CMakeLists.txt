@@ -3,7 +3,7 @@
 # <build>/test-artifacts/e2e/. Skipped (exit 77) without chromium or node_modules.
 if(EASEL_BUILD_TESTS)
   set(easel_e2e_artifacts "${PROJECT_BINARY_DIR}/test-artifacts/e2e")
-  foreach(name dashboard replay restart auth_controls recording arm_live calibration captures)
+  foreach(name dashboard replay restart auth_controls recording arm_live calibration captures editor)
     add_test(NAME e2e.web.${name}
              COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/tests/run-e2e.sh" "${name}.test.mjs")
     set_tests_properties(e2e.web.${name} PROPERTIES

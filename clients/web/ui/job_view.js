@@ -1,9 +1,11 @@
 // One job: its live canvas first, then the stage timeline, progress with ETA, the controls, the
-// 3D replay when the job recorded one, every artifact, and the log. Live through the job's
+// cut editor once the job has finished with a view, the 3D replay when the job recorded one, every
+// artifact, and the log. Live through the job's
 // WebSocket (reconnecting with ?since=), with HTTP polling for the ETA and as a fallback.
 
 import { ArmPanel } from './arm_panel.js';
 import { CanvasPrompt } from './canvas_prompt.js';
+import { CutEditor } from './cut_editor.js';
 import { fingerprint, formatSeconds, h, replace, shortId, timeAgo } from './dom.js';
 import { EventStream } from './events.js';
 import { Gallery } from './gallery.js';
@@ -13,7 +15,7 @@ import { isTerminal, problemBox, stateBadge } from './widgets.js';
 
 const FINAL_PICTURES = ['canvas.png', 'reduced.png', 'view.png', 'left.png'];
 
-export function mountJob(root, { api, easel, setConnection }, id) {
+export function mountJob(root, { api, easel, setConnection, navigate }, id) {
   const urls = new ObjectUrls(api);
   const timeline = new Timeline();
   const state = {
@@ -55,6 +57,8 @@ export function mountJob(root, { api, easel, setConnection }, id) {
   const armPanel = new ArmPanel(state.arm);
   state.canvasPrompt = {};
   const canvasPrompt = new CanvasPrompt({ api, jobId: id, state: state.canvasPrompt });
+  state.editor = {};
+  const editor = new CutEditor({ api, jobId: id, state: state.editor, navigate });
 
   replace(root,
     h('div', { class: 'view-head' }, title, badge, meta, h('span', { class: 'spacer' }), buttons.pause, buttons.resume, buttons.cancel),
@@ -67,6 +71,7 @@ export function mountJob(root, { api, easel, setConnection }, id) {
     h('div', { class: 'job-layout' },
       h('section', { class: 'panel canvas-panel' }, h('h2', {}, 'Canvas'), h('div', { class: 'canvas-frame' }, canvas), canvasLabel),
       h('section', { class: 'panel' }, h('h2', {}, 'Stages'), timeline.el)),
+    editor.el,
     armPanel.el,
     viewerHolder,
     h('section', { class: 'panel' }, h('h2', {}, 'Artifacts'), gallery.el),
@@ -123,7 +128,8 @@ export function mountJob(root, { api, easel, setConnection }, id) {
     if ('id' in j && !('eta_seconds' in j)) delete job.eta_seconds;
     Object.assign(state, { state: job.state, stage: job.stage, stageIndex: job.stage_index, stageCount: job.stage_count, artifacts: [...job.artifacts] });
     replace(badge, stateBadge(job.state));
-    meta.textContent = `created ${timeAgo(job.created)}`;
+    replace(meta, `created ${timeAgo(job.created)}`,
+      job.parent ? [' · rerun of ', h('a', { href: `#/jobs/${job.parent}`, class: 'mono', dataset: { role: 'job-parent' } }, shortId(job.parent))] : null);
     for (const [verb, button] of Object.entries(buttons)) {
       // An interrupted job may still be resumable; the server decides (and says why not).
       button.disabled = isTerminal(job.state) && !(verb === 'resume' && job.state === 'interrupted');
@@ -142,6 +148,8 @@ export function mountJob(root, { api, easel, setConnection }, id) {
     if (job.state === 'awaiting-canvas') canvasPrompt.request();
     else canvasPrompt.hide();
     if (isTerminal(job.state) && !wasTerminal) finish();
+    // A finished job's cut can be corrected (a rerun starts from a finished job).
+    if (isTerminal(job.state) && job.artifacts.includes('view.png')) editor.open(job);
   }
 
   async function loadManifest() {
@@ -354,6 +362,7 @@ export function mountJob(root, { api, easel, setConnection }, id) {
       gallery.dispose();
       viewer?.dispose();
       armPanel.dispose();
+      editor.dispose();
       urls.clear();
     },
   };
