@@ -12,11 +12,15 @@ import { launchBrowser, openPage, scratchDir, screenshot, startServer, submitBun
 let server;
 let browser;
 let scratch;
+let original; // the sample, painted once: the job every test edits
 
 before(async () => {
   scratch = scratchDir('editor');
   server = await startServer({ dataDir: scratch.dir });
   browser = await launchBrowser();
+  const submitted = await submitBundledSample(server.url);
+  original = await waitForJob(server.url, submitted.id);
+  assert.equal(original.state, 'succeeded', JSON.stringify(original));
 });
 
 after(async () => {
@@ -51,26 +55,42 @@ function newestMask(page) {
   }, null, { timeout: 30000 });
 }
 
+const sleep = (ms) => new Promise((resolve) => setTimeout(resolve, ms));
+
+/** The original job's page with the editor ready. A superseded preview is cancelled; one that finished meanwhile answers 409, which Chromium logs. */
+async function openEditor() {
+  const opened = await openPage(browser, `${server.url}/#/jobs/${original.id}`, { allow: [/status of 409 \(Conflict\)/] });
+  const editor = await until(opened.page, () => window.__easel.job?.editor?.ready && window.__easel.job.editor.mask?.shownAt && window.__easel.job.editor, null, { timeout: 30000 });
+  await opened.page.locator('[data-role=cut-editor]').scrollIntoViewIfNeeded();
+  return { ...opened, editor, toClient: await viewToClient(opened.page) };
+}
+
+/** A finished job's events as the server replays them (?since=0), read by the page for a while. */
+function serverEvents(page, id) {
+  return page.evaluate(async (jobId) => {
+    const events = [];
+    const url = new URL(`/v1/jobs/${jobId}/events?since=0`, location.href);
+    url.protocol = 'ws:';
+    const socket = new WebSocket(url);
+    socket.onmessage = (m) => typeof m.data === 'string' && events.push(JSON.parse(m.data));
+    await new Promise((resolve) => setTimeout(resolve, 600));
+    socket.close();
+    return events.map(({ type, stage, status, state, time }) => ({ type, stage, status, state, time }));
+  }, id);
+}
+
 /** The overlay's RGBA at a view pixel: transparent inside the mask, darkened outside. */
 function overlayAt(page, [x, y]) {
   return page.$eval('[data-role=cut-mask]', (c, [px, py]) => [...c.getContext('2d').getImageData(px, py, 1, 1).data], [x, y]);
 }
 
 test('box and scribbles over the view change the mask; Paint paints the newest preview', async (t) => {
-  const submitted = await submitBundledSample(server.url);
-  const original = await waitForJob(server.url, submitted.id);
-  assert.equal(original.state, 'succeeded', JSON.stringify(original));
-
-  // A superseded preview is cancelled; one that finished meanwhile answers 409, which Chromium logs.
-  const { page, context, errors } = await openPage(browser, `${server.url}/#/jobs/${original.id}`, { allow: [/status of 409 \(Conflict\)/] });
+  const { page, context, errors, editor: opened, toClient } = await openEditor();
   try {
-    const opened = await until(page, () => window.__easel.job?.editor?.ready && window.__easel.job.editor.mask?.shownAt && window.__easel.job.editor, null, { timeout: 30000 });
     assert.equal(opened.mask.job, original.id, 'the editor starts with the job\'s own mask');
     const before = opened.mask.pixels;
     assert.ok(before > 10000, `the sample's mask keeps the vase (${before} px)`);
     assert.match(await page.textContent('[data-role=cut-keys]'), /Ctrl\+Z.*undo.*Del.*clear/, 'the keys are shown');
-    await page.locator('[data-role=cut-editor]').scrollIntoViewIfNeeded();
-    const toClient = await viewToClient(page);
 
     // The vase spans x 218–405, y 92–390 of the 640×480 view; its white rim is y ≈ 95–115.
     const rim = [312, 104];
@@ -113,6 +133,17 @@ test('box and scribbles over the view change the mask; Paint paints the newest p
       `${shown.previews} previews sent, ${shown.cancelled} superseded; in the page (ms): ${Object.entries(shown.mask.steps).map(([k, v]) => `${k} ${v}`).join(', ')}; ` +
       `preview job stages (ms): ${stageMs}`);
     t.diagnostic(`editor preview round trip: ${shown.mask.ms} ms`);
+    // The same round trip on the server's clock (its events' times, same machine): when the job
+    // was queued, its first stage started, its mask's stage ended, against the page's mouseup.
+    const events = await serverEvents(page, shown.latest.id);
+    const changedEpoch = await page.evaluate((e) => performance.timeOrigin + e.changedAt, shown);
+    const since = (find) => {
+      const e = events.find(find);
+      return e ? `${Math.round(Date.parse(e.time) - changedEpoch)}` : '?';
+    };
+    console.log(`editor preview on the server's clock (ms after the mouseup): queued ${since((e) => e.type === 'job' && e.state === 'queued')}, ` +
+      `first stage started ${since((e) => e.type === 'stage' && e.status === 'running')}, mask written ${since((e) => e.type === 'stage' && e.stage === 'segment' && e.status === 'succeeded')}, ` +
+      `strokes written ${since((e) => e.type === 'stage' && e.stage === 'plan' && e.status === 'succeeded')}; mask on the screen ${shown.mask.ms}`);
     await screenshot(page, 'editor.png');
 
     // Clear (Del) goes back to the job's own cut; undo (Ctrl+Z) brings the marks back.
@@ -143,6 +174,68 @@ test('box and scribbles over the view change the mask; Paint paints the newest p
     assert.deepEqual(redone, ['paint'], `only the paint stage ran again: ${redone}`);
     await until(page, () => window.__easel.job.canvasSource === 'canvas.png', null, { timeout: 15000 });
     await screenshot(page, 'editor-painted.png', { fullPage: true });
+    assert.deepEqual(errors, [], 'no console errors or page errors');
+  } finally {
+    await context.close();
+  }
+});
+
+// The network decides which answer comes first: here the page is made to hear of an older preview
+// late — its mask.png held back, then its POST's 202 held back — while a newer one is shown.
+test('a preview heard of late never replaces a newer one', async () => {
+  const { page, context, errors, toClient } = await openEditor();
+  try {
+    const editor = () => page.evaluate(() => window.__easel.job.editor);
+    const jobOf = (url) => new URL(url).pathname.split('/')[3];
+
+    // 1. The first preview's mask.png arrives 1.5 s late.
+    let heldMask = null;
+    await page.route((url) => url.pathname.endsWith('/artifacts/mask.png') && !url.pathname.includes(original.id), async (route) => {
+      if (heldMask === null) {
+        heldMask = jobOf(route.request().url());
+        await sleep(1500);
+      }
+      await route.continue();
+    });
+    await drag(page, toClient, [[200, 78], [425, 405]]);
+    while (heldMask === null) await sleep(20);
+    await drag(page, toClient, [[190, 70], [430, 410]]);
+    const newer = await newestMask(page);
+    assert.notEqual(newer.mask.job, heldMask);
+    await sleep(2000);
+    const afterMask = await editor();
+    assert.equal(afterMask.mask.job, newer.mask.job, 'the late mask did not replace the newer one');
+    assert.ok(!afterMask.masksShown.some((m) => m.job === heldMask), `the late mask was never shown: ${JSON.stringify(afterMask.masksShown)}`);
+    await page.unrouteAll({ behavior: 'wait' });
+
+    // 2. The next preview's 202 arrives 1.5 s late (the server has the job at once).
+    let heldJob = null;
+    await page.route((url) => url.pathname.endsWith(':rerun'), async (route) => {
+      if (heldJob !== null) return route.continue();
+      heldJob = 'pending';
+      const response = await route.fetch();
+      heldJob = (await response.json()).id;
+      await sleep(1500);
+      await route.fulfill({ response });
+    });
+    await page.keyboard.press('x');
+    await drag(page, toClient, [[310, 180], [312, 340]]);
+    while (heldJob === null || heldJob === 'pending') await sleep(20);
+    await page.keyboard.press('x');
+    await drag(page, toClient, [[268, 104], [356, 104]]);
+    const newest = await newestMask(page);
+    assert.notEqual(newest.mask.job, heldJob);
+    await sleep(2000);
+    const afterPost = await editor();
+    assert.equal(afterPost.mask.job, newest.mask.job, 'the late preview did not replace the newer one');
+    assert.ok(!afterPost.masksShown.some((m) => m.job === heldJob), 'the late preview was never shown');
+    assert.equal(afterPost.latest.id, newest.mask.job, 'the newest preview is the one Paint would paint');
+    const generations = afterPost.masksShown.map((m) => m.generation);
+    assert.deepEqual(generations, [...generations].sort((a, b) => a - b), `masks were shown in generation order: ${generations}`);
+    // Heard of after a newer one, it was cancelled (or had already finished: 409).
+    const late = await waitForJob(server.url, heldJob);
+    assert.ok(['cancelled', 'succeeded'].includes(late.state), late.state);
+    await page.unrouteAll({ behavior: 'wait' });
     assert.deepEqual(errors, [], 'no console errors or page errors');
   } finally {
     await context.close();
