@@ -49,6 +49,7 @@ export class CutEditor {
     this.own = null; // {mask, strokes} of this job itself, shown when nothing is marked
     this.opened = false;
     this.disposed = false;
+    this.painting = false; // Paint pressed: waiting for the preview, or sending the painting rerun
     this.strokesUrl = null;
     this.state = Object.assign(state, {
       visible: false, ready: false, pending: false, tool: this.tool, marks: this.marks.summary(), generation: 0, previews: 0, cancelled: 0,
@@ -109,12 +110,17 @@ export class CutEditor {
       for (const c of [this.viewCanvas, this.maskCanvas, this.marksCanvas]) Object.assign(c, { width: view.width, height: view.height });
       this.viewCanvas.getContext('2d').drawImage(view, 0, 0);
       view.close();
-      this.own = { mask: job.artifacts.includes('mask.png'), strokes: job.artifacts.includes('strokes.svg') };
-      await this.showOwn(0);
-      this.state.ready = true;
-      this.status.textContent = 'this job\'s cut; mark a box or scribbles to correct it';
     } catch (e) {
       this.status.textContent = `view.png: ${e.message}`;
+      return;
+    }
+    this.own = { mask: job.artifacts.includes('mask.png'), strokes: job.artifacts.includes('strokes.svg') };
+    this.state.ready = true;
+    try {
+      await this.showOwn(0);
+      if (this.isNewest(0)) this.status.textContent = 'this job\'s cut; mark a box or scribbles to correct it';
+    } catch (e) {
+      this.status.textContent = `this job's cut: ${e.message}`;
     }
   }
 
@@ -275,6 +281,7 @@ export class CutEditor {
       return this.showOwn(generation);
     }
     this.status.textContent = `preview ${generation}: sending…`;
+    this.state.previews += 1;
     let job;
     try {
       const body = await this.previewForm();
@@ -285,7 +292,6 @@ export class CutEditor {
       if (this.isNewest(generation)) this.showProblem(e);
       return;
     }
-    this.state.previews += 1;
     if (!this.isNewest(generation)) {
       this.cancel(job.id);
       return;
@@ -297,7 +303,7 @@ export class CutEditor {
       onProgress: (run, what) => this.onProgress(run, what),
     });
     this.publishLatest();
-    this.paintButton.disabled = false;
+    this.paintButton.disabled = this.painting;
   }
 
   async previewForm() {
@@ -358,6 +364,7 @@ export class CutEditor {
     if (this.own.mask) await this.showMask(this.jobId, generation, null);
     else if (this.isNewest(generation)) this.clearMask(generation);
     if (this.own.strokes) await this.showStrokes(this.jobId, generation, null);
+    else if (this.isNewest(generation)) this.clearStrokes();
   }
 
   async bitmap(jobId, name) {
@@ -396,16 +403,25 @@ export class CutEditor {
   async showStrokes(jobId, generation, clock) {
     const blob = await this.api.blob(this.api.artifactPath(jobId, 'strokes.svg'));
     if (!this.isNewest(generation)) return;
+    // Decoded aside, then shown if still the newest. An <img>: no script in the SVG can run.
     const url = URL.createObjectURL(blob);
-    // An <img>: no script in the SVG can run.
+    const decoded = new Image();
+    decoded.src = url;
+    await decoded.decode().catch(() => {});
+    if (!this.isNewest(generation)) return URL.revokeObjectURL(url);
+    this.clearStrokes();
     this.strokesImg.src = url;
-    await this.strokesImg.decode().catch(() => {});
-    if (this.strokesUrl) URL.revokeObjectURL(this.strokesUrl);
     this.strokesUrl = url;
-    if (!this.isNewest(generation)) return;
     const ms = clock ? Math.round(performance.now() - clock.changed) : null;
     this.state.strokes = { generation, job: jobId, shownAt: performance.now(), ms };
     this.strokesStatus.textContent = jobId === this.jobId ? '(this job\'s)' : `(preview ${generation}${ms === null ? '' : `, ${ms} ms`})`;
+  }
+
+  clearStrokes() {
+    if (this.strokesUrl) URL.revokeObjectURL(this.strokesUrl);
+    this.strokesUrl = null;
+    this.strokesImg.removeAttribute('src');
+    this.strokesStatus.textContent = '';
   }
 
   showProblem(e) {
@@ -417,14 +433,27 @@ export class CutEditor {
 
   /** Reruns the newest preview with paint.preview false (once it has finished) and opens that job. */
   async paint() {
+    if (this.painting) return;
+    this.painting = true;
     this.paintButton.disabled = true;
+    try {
+      await this.paintNewest();
+    } finally {
+      this.painting = false;
+    }
+  }
+
+  async paintNewest() {
     if (this.timer) {
       clearTimeout(this.timer);
       await this.preview();
     }
     for (;;) {
       const run = this.latest;
-      if (!run) return;
+      if (!run) {
+        this.status.textContent = 'nothing to paint: mark a box or scribbles first';
+        return;
+      }
       this.status.textContent = `preview ${run.generation}: waiting for it to finish before painting…`;
       const done = await run.done;
       if (this.disposed) return;
