@@ -46,8 +46,9 @@ class ColourRatio {
     const std::vector<float> b = histogram(background);
     cv::Mat out(size_, CV_32F);
     auto* o = out.ptr<float>();
-    for (std::size_t i = 0; i < bin_.size(); ++i)
+    for (std::size_t i = 0; i < bin_.size(); ++i) {
       o[i] = std::log(f[bin_[i]]) - std::log(b[bin_[i]]);
+    }
     return out;
   }
 
@@ -65,32 +66,36 @@ class ColourRatio {
         total += 1;
       }
     }
-    std::vector<float> s(h.size(), 0.F);
-    for (int l = 0; l < bins_; ++l) {
-      for (int a = 0; a < bins_; ++a) {
-        for (int b = 0; b < bins_; ++b) {
-          float sum = 0;
-          for (int dl = -1; dl <= 1; ++dl) {
-            for (int da = -1; da <= 1; ++da) {
-              for (int db = -1; db <= 1; ++db) {
-                const int ll = l + dl;
-                const int aa = a + da;
-                const int bb = b + db;
-                if (ll < 0 || aa < 0 || bb < 0 || ll >= bins_ || aa >= bins_ || bb >= bins_)
-                  continue;
-                sum += h[static_cast<std::size_t>((ll * bins_ + aa) * bins_ + bb)];
-              }
-            }
-          }
-          s[static_cast<std::size_t>((l * bins_ + a) * bins_ + b)] = sum / 27.F;
-        }
-      }
-    }
+    box_smooth(h);
     const auto norm = static_cast<float>(std::max(1.0, total));
     const float floor = 1.F / static_cast<float>(n);
-    for (auto& v : s)
+    for (auto& v : h) {
       v = v / norm + floor / norm;
-    return s;
+    }
+    return h;
+  }
+
+  // One 3×3×3 box mean (zero outside the histogram), as three 1-D passes.
+  void box_smooth(std::vector<float>& h) const {
+    const auto n = static_cast<std::size_t>(bins_);
+    std::vector<float> t(h.size());
+    for (const std::size_t stride : {n * n, n, std::size_t{1}}) {
+      for (std::size_t i = 0; i < h.size(); ++i) {
+        const std::size_t coord = (i / stride) % n;
+        float v = h[i];
+        if (coord > 0) {
+          v += h[i - stride];
+        }
+        if (coord + 1 < n) {
+          v += h[i + stride];
+        }
+        t[i] = v;
+      }
+      h.swap(t);
+    }
+    for (auto& v : h) {
+      v /= 27.F;
+    }
   }
 
   int bins_;
@@ -103,7 +108,9 @@ cv::Mat disc(int radius) {
 }
 
 void open_in_place(cv::Mat& set, int radius) {
-  if (radius > 0) cv::morphologyEx(set, set, cv::MORPH_OPEN, disc(radius));
+  if (radius > 0) {
+    cv::morphologyEx(set, set, cv::MORPH_OPEN, disc(radius));
+  }
 }
 
 cv::Rect clip_box(const cv::Rect& box, const cv::Size& size) {
@@ -138,14 +145,19 @@ cv::Mat first_seeds(const cv::Mat& llr, const cv::Mat& inside, const cv::Rect& b
                       std::max(1, box.height - 2 * inset));
   inner(core).setTo(255);
   cv::Mat seeds = (llr > o.first_seed_llr) & inner;
-  if (o.first_seed_erosion > 0) cv::erode(seeds, seeds, disc(o.first_seed_erosion));
-  if (cv::countNonZero(seeds) > 0) return seeds;
+  if (o.first_seed_erosion > 0) {
+    cv::erode(seeds, seeds, disc(o.first_seed_erosion));
+  }
+  if (cv::countNonZero(seeds) > 0) {
+    return seeds;
+  }
   // Nothing stands out (an object of the surroundings' colours): the inner box's most
   // foreground-like colours, the best tenth of them.
   std::vector<float> values;
   for (int y = core.y; y < core.y + core.height; ++y) {
-    for (int x = core.x; x < core.x + core.width; ++x)
+    for (int x = core.x; x < core.x + core.width; ++x) {
       values.push_back(llr.at<float>(y, x));
+    }
   }
   std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(values.size() / 10),
                    values.end(), std::greater<>());
@@ -156,22 +168,36 @@ cv::Mat first_seeds(const cv::Mat& llr, const cv::Mat& inside, const cv::Rect& b
 }  // namespace
 
 void validate(const MarkingThresholds& t) {
-  if (t.background_max < 0 || t.background_max > 254) fail("background_max", "in [0, 254]");
+  if (t.background_max < 0 || t.background_max > 254) {
+    fail("background_max", "in [0, 254]");
+  }
   if (t.foreground_min <= t.background_max || t.foreground_min > 255) {
     fail("foreground_min", "above background_max and at most 255");
   }
 }
 
 void validate(const BoxSeedOptions& o) {
-  if (o.histogram_bins < 4 || o.histogram_bins > 64) fail("box.histogram_bins", "in [4, 64]");
-  if (!(o.seed_llr >= 0.0 && o.seed_llr <= 20.0)) fail("box.seed_llr", "in [0, 20]");
+  if (o.histogram_bins < 4 || o.histogram_bins > 64) {
+    fail("box.histogram_bins", "in [4, 64]");
+  }
+  if (!(o.seed_llr >= 0.0 && o.seed_llr <= 20.0)) {
+    fail("box.seed_llr", "in [0, 20]");
+  }
   if (!(o.inner_fraction >= 0.0 && o.inner_fraction < 0.5)) {
     fail("box.inner_fraction", "in [0, 0.5)");
   }
-  if (o.seed_opening < 0 || o.seed_opening > 20) fail("box.seed_opening", "in [0, 20]");
-  if (o.cut_margin < 0 || o.cut_margin > 100) fail("box.cut_margin", "in [0, 100]");
-  if (o.rounds < 1 || o.rounds > 10) fail("box.rounds", "in [1, 10]");
-  if (!(o.llr_blur >= 0.0 && o.llr_blur <= 20.0)) fail("box.llr_blur", "in [0, 20]");
+  if (o.seed_opening < 0 || o.seed_opening > 20) {
+    fail("box.seed_opening", "in [0, 20]");
+  }
+  if (o.cut_margin < 0 || o.cut_margin > 100) {
+    fail("box.cut_margin", "in [0, 100]");
+  }
+  if (o.rounds < 1 || o.rounds > 10) {
+    fail("box.rounds", "in [1, 10]");
+  }
+  if (!(o.llr_blur >= 0.0 && o.llr_blur <= 20.0)) {
+    fail("box.llr_blur", "in [0, 20]");
+  }
   if (!(o.first_seed_llr >= 0.0 && o.first_seed_llr <= 20.0)) {
     fail("box.first_seed_llr", "in [0, 20]");
   }
@@ -189,7 +215,9 @@ void validate(const GuidanceOptions& o) {
 cv::Mat read_marking(const cv::Mat& picture, const std::string& name,
                      const MarkingThresholds& thresholds) {
   validate(thresholds);
-  if (picture.empty()) throw std::invalid_argument(name + ": image is empty");
+  if (picture.empty()) {
+    throw std::invalid_argument(name + ": image is empty");
+  }
   if (picture.depth() != CV_8U) {
     throw std::invalid_argument(name + ": must be an 8-bit picture");
   }
@@ -216,14 +244,18 @@ cv::Mat read_marking(const cv::Mat& picture, const std::string& name,
   cv::Mat out(grey.size(), CV_8UC1, cv::Scalar(kTrimapUnknown));
   out.setTo(kTrimapBackground, grey <= thresholds.background_max);
   out.setTo(kTrimapForeground, grey >= thresholds.foreground_min);
-  if (!unmarked.empty()) out.setTo(kTrimapUnknown, unmarked);
+  if (!unmarked.empty()) {
+    out.setTo(kTrimapUnknown, unmarked);
+  }
   return out;
 }
 
 cv::Mat box_seeds(const cv::Mat& image_bgr, const cv::Rect& box, const GuidanceOptions& options) {
   validate(options);
   detail::require_8bit_image(image_bgr, "image");
-  if (image_bgr.channels() != 3) throw std::invalid_argument("image: must be 8-bit BGR");
+  if (image_bgr.channels() != 3) {
+    throw std::invalid_argument("image: must be 8-bit BGR");
+  }
   const cv::Rect b = clip_box(box, image_bgr.size());
   const BoxSeedOptions& o = options.box;
   cv::Mat inside = cv::Mat::zeros(image_bgr.size(), CV_8UC1);
@@ -235,7 +267,9 @@ cv::Mat box_seeds(const cv::Mat& image_bgr, const cv::Rect& box, const GuidanceO
   cv::Mat previous;
   for (int round = 0;; ++round) {
     cv::Mat llr = ratio.llr(foreground_set, background_set);
-    if (o.llr_blur > 0) cv::GaussianBlur(llr, llr, cv::Size(), o.llr_blur);
+    if (o.llr_blur > 0) {
+      cv::GaussianBlur(llr, llr, cv::Size(), o.llr_blur);
+    }
     cv::Mat trimap(image_bgr.size(), CV_8UC1, cv::Scalar(kTrimapBackground));
     trimap.setTo(kTrimapUnknown, inside);
     if (round == 0) {
@@ -245,7 +279,9 @@ cv::Mat box_seeds(const cv::Mat& image_bgr, const cv::Rect& box, const GuidanceO
       cv::erode(cut, core, disc(o.cut_margin));
       cv::Mat seeds = core & (llr > o.seed_llr);
       open_in_place(seeds, o.seed_opening);
-      if (cv::countNonZero(seeds) == 0) seeds = core;
+      if (cv::countNonZero(seeds) == 0) {
+        seeds = core;
+      }
       cv::Mat reach;
       cv::dilate(cut, reach, disc(o.cut_margin));
       cv::Mat away = inside & ~reach & (llr < -o.seed_llr);
@@ -255,13 +291,19 @@ cv::Mat box_seeds(const cv::Mat& image_bgr, const cv::Rect& box, const GuidanceO
     }
     if (cv::countNonZero(trimap == kTrimapForeground) == 0) {
       // The last cut was too thin to erode: its round's seeds stand.
-      if (!previous.empty()) return previous;
+      if (!previous.empty()) {
+        return previous;
+      }
       throw std::invalid_argument("box: no part of it can be told from its surroundings");
     }
-    if (round + 1 >= o.rounds) return trimap;
+    if (round + 1 >= o.rounds) {
+      return trimap;
+    }
     previous = trimap;
     cut = segment(image_bgr, trimap, options.segmentation).mask;
-    if (cv::countNonZero(cut) == 0) return trimap;
+    if (cv::countNonZero(cut) == 0) {
+      return trimap;
+    }
     foreground_set = cut & inside;
     background_set = ~cut;
   }
@@ -271,7 +313,9 @@ cv::Mat guided_trimap(const cv::Mat& image_bgr, const cv::Mat& automatic, const 
                       const GuidanceOptions& options) {
   validate(options);
   detail::require_8bit_image(image_bgr, "image");
-  if (image_bgr.channels() != 3) throw std::invalid_argument("image: must be 8-bit BGR");
+  if (image_bgr.channels() != 3) {
+    throw std::invalid_argument("image: must be 8-bit BGR");
+  }
   const cv::Size size = image_bgr.size();
   cv::Mat t;
   if (!guidance.trimap.empty()) {
@@ -300,7 +344,9 @@ cv::Mat guided_trimap(const cv::Mat& image_bgr, const cv::Mat& automatic, const 
     // trimap marked inside it (all background) is not believed, the scribbles are.
     cv::Mat inside = cv::Mat::zeros(size, CV_8UC1);
     inside(*box).setTo(255);
-    if (!guidance.scribbles.empty()) inside &= guidance.scribbles == kTrimapUnknown;
+    if (!guidance.scribbles.empty()) {
+      inside &= guidance.scribbles == kTrimapUnknown;
+    }
     t.setTo(kTrimapUnknown, inside);
     const cv::Mat seeds = box_seeds(image_bgr, *box, options);
     const cv::Mat open = t == kTrimapUnknown;

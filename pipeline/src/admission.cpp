@@ -116,29 +116,41 @@ cv::Rect parse_box(std::string_view text, int width, int height) {
   const auto refuse = [&](const std::string& why) {
     throw InputError("box", "'" + std::string(text.substr(0, 64)) + "': " + why);
   };
-  if (text.size() > 64) refuse("longer than 64 characters");
+  if (text.size() > 64) {
+    refuse("longer than 64 characters");
+  }
   std::array<int, 4> v{};
   std::size_t at = 0;
   for (std::size_t i = 0; i < v.size(); ++i) {
     const char* first = text.data() + at;
     const char* last = text.data() + text.size();
     const auto [end, ec] = std::from_chars(first, last, v[i]);
-    if (ec != std::errc() || end == first) refuse("expected four integers x,y,width,height");
+    if (ec != std::errc() || end == first) {
+      refuse("expected four integers x,y,width,height");
+    }
     at = static_cast<std::size_t>(end - text.data());
     if (i + 1 < v.size()) {
-      if (at >= text.size() || text[at] != ',') refuse("expected four integers x,y,width,height");
+      if (at >= text.size() || text[at] != ',') {
+        refuse("expected four integers x,y,width,height");
+      }
       ++at;
     }
   }
-  if (at != text.size()) refuse("expected four integers x,y,width,height");
-  if (v[2] <= 0 || v[3] <= 0) refuse("width and height must be positive");
+  if (at != text.size()) {
+    refuse("expected four integers x,y,width,height");
+  }
+  if (v[2] <= 0 || v[3] <= 0) {
+    refuse("width and height must be positive");
+  }
   const cv::Rect image(0, 0, width, height);
   const cv::Rect box = cv::Rect(v[0], v[1], v[2], v[3]) & image;
   if (box.empty()) {
     refuse("does not overlap the " + std::to_string(width) + "x" + std::to_string(height) +
            " image");
   }
-  if (box == image) refuse("covers the whole image, so nothing is known to be background");
+  if (box == image) {
+    refuse("covers the whole image, so nothing is known to be background");
+  }
   return box;
 }
 

@@ -18,14 +18,19 @@ namespace {
 std::string read_bounded(const std::string& name, const std::filesystem::path& path,
                          const InputLimits& limits) {
   std::error_code ec;
-  if (!std::filesystem::exists(path, ec))
+  if (!std::filesystem::exists(path, ec)) {
     throw InputError(name, "file not found: " + path.string());
+  }
   if (!std::filesystem::is_regular_file(path, ec)) {
     throw InputError(name, "not a regular file: " + path.string());
   }
   const auto size = std::filesystem::file_size(path, ec);
-  if (ec) throw InputError(name, "cannot read " + path.string() + ": " + ec.message());
-  if (size == 0) throw InputError(name, "file is empty: " + path.string());
+  if (ec) {
+    throw InputError(name, "cannot read " + path.string() + ": " + ec.message());
+  }
+  if (size == 0) {
+    throw InputError(name, "file is empty: " + path.string());
+  }
   if (size > limits.max_file_bytes) {
     throw InputError(name, "file is " + std::to_string(size) + " bytes, more than the limit of " +
                                std::to_string(limits.max_file_bytes));
@@ -50,7 +55,9 @@ cv::Mat decode_image(const std::string& name, const std::string& bytes, const Im
   } catch (const cv::Exception& e) {
     throw InputError(name, "cannot decode the image: " + e.err);
   }
-  if (raw.empty()) throw InputError(name, "the image data cannot be decoded");
+  if (raw.empty()) {
+    throw InputError(name, "the image data cannot be decoded");
+  }
   if (raw.cols != header.width || raw.rows != header.height) {
     // A decoder that disagrees with the header would bypass the limits checked on it.
     throw InputError(name, "decodes to " + std::to_string(raw.cols) + "x" +
@@ -127,9 +134,15 @@ LoadedInputs load_inputs(const JobInputs& inputs, const InputLimits& limits) {
     add("background_right", *inputs.background_right);
   }
   const GuidanceInputs& g = inputs.guidance;
-  if (g.scribbles) add("scribbles", *g.scribbles);
-  if (g.trimap) add("trimap", *g.trimap);
-  if (g.mask) add("mask", *g.mask);
+  if (g.scribbles) {
+    add("scribbles", *g.scribbles);
+  }
+  if (g.trimap) {
+    add("trimap", *g.trimap);
+  }
+  if (g.mask) {
+    add("mask", *g.mask);
+  }
   for (const auto& [name, header] : headers) {
     const ImageInfo& left = headers.at("left");
     if (header.width != left.width || header.height != left.height) {

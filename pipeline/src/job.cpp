@@ -45,8 +45,9 @@ nlohmann::json fresh_manifest(const nlohmann::json& inputs, const nlohmann::json
       {"stages", nlohmann::json::array()},
   };
   m["stages"].push_back({{"name", kIngest}, {"status", "pending"}});
-  for (const auto& s : stages)
+  for (const auto& s : stages) {
     m["stages"].push_back({{"name", s->name()}, {"status", "pending"}});
+  }
   return m;
 }
 
@@ -54,8 +55,9 @@ nlohmann::json fresh_manifest(const nlohmann::json& inputs, const nlohmann::json
 // job).
 nlohmann::json identity(const nlohmann::json& inputs) {
   nlohmann::json id = nlohmann::json::object();
-  for (const auto& item : inputs.items())
+  for (const auto& item : inputs.items()) {
     id[item.key()] = item.value().value("fingerprint", "");
+  }
   return id;
 }
 
@@ -80,10 +82,13 @@ std::vector<std::string> artifact_names(const nlohmann::json& stage) {
 }
 
 bool finished_with_artifacts(const nlohmann::json& stage, const JobDirectory& dir) {
-  if (stage.value("status", "") != "succeeded" && stage.value("status", "") != "skipped")
+  if (stage.value("status", "") != "succeeded" && stage.value("status", "") != "skipped") {
     return false;
+  }
   for (const auto& a : artifact_names(stage)) {
-    if (!dir.has(a)) return false;
+    if (!dir.has(a)) {
+      return false;
+    }
   }
   return true;
 }
@@ -103,7 +108,9 @@ std::vector<std::string> write_guidance(const detail::LoadedInputs& in, Writer& 
                                                              {a::kGuidanceTrimap, &in.trimap},
                                                              {a::kGuidanceMask, &in.mask}};
   for (const auto& [name, picture] : pictures) {
-    if (picture->empty()) continue;
+    if (picture->empty()) {
+      continue;
+    }
     w.write_image(name, *picture);
     written.emplace_back(name);
   }
@@ -117,7 +124,9 @@ void write_ingest(const detail::LoadedInputs& in, StageContext& ctx) {
     ctx.write_image("background_left.png", in.background_left);
     ctx.write_image("background_right.png", in.background_right);
   }
-  if (!in.calibration_yaml.empty()) ctx.write_text("calibration.yml", in.calibration_yaml);
+  if (!in.calibration_yaml.empty()) {
+    ctx.write_text("calibration.yml", in.calibration_yaml);
+  }
   (void)write_guidance(in, ctx);
 }
 
@@ -126,11 +135,17 @@ void write_ingest(const detail::LoadedInputs& in, StageContext& ctx) {
 // job's user: the record keeps OpenCV's reason and function; StageEvent::detail has the whole text.
 std::string failure_reason(const std::exception& e) {
   // The job's error names the stage already.
-  if (const auto* stage_error = dynamic_cast<const StageError*>(&e)) return stage_error->reason();
+  if (const auto* stage_error = dynamic_cast<const StageError*>(&e)) {
+    return stage_error->reason();
+  }
   const auto* cv_error = dynamic_cast<const cv::Exception*>(&e);
-  if (cv_error == nullptr) return e.what();
+  if (cv_error == nullptr) {
+    return e.what();
+  }
   std::string reason = "OpenCV: " + cv_error->err;
-  if (!cv_error->func.empty()) reason += " (in " + cv_error->func + ")";
+  if (!cv_error->func.empty()) {
+    reason += " (in " + cv_error->func + ")";
+  }
   return reason;
 }
 
@@ -157,8 +172,9 @@ void start_from_parent(const detail::RerunPlan& plan, const detail::LoadedInputs
                        JobDirectory& dir, nlohmann::json& manifest, Observer& observer) {
   detail::apply_rerun(plan, dir, manifest);
   if (plan.reused > 0) {
-    for (const auto& name : write_guidance(loaded, dir))
+    for (const auto& name : write_guidance(loaded, dir)) {
       manifest["stages"][0]["artifacts"].push_back(name);
+    }
   }
   observer.on_log(LogLevel::info,
                   "rerun of " + plan.parent_id + ": " + std::to_string(plan.reused) +
@@ -187,7 +203,9 @@ core::FolderLock lock_job_dir(const std::filesystem::path& out) {
 bool holds_only_lock(const std::filesystem::path& out) {
   std::error_code ec;
   for (const auto& entry : std::filesystem::directory_iterator(out, ec)) {
-    if (entry.path().filename() != kJobLock) return false;
+    if (entry.path().filename() != kJobLock) {
+      return false;
+    }
   }
   return true;
 }
@@ -196,14 +214,18 @@ bool holds_only_lock(const std::filesystem::path& out) {
 // this one still holds the old one).
 void remove_all_but_lock(const std::filesystem::path& out) {
   for (const auto& entry : std::filesystem::directory_iterator(out)) {
-    if (entry.path().filename() != kJobLock) std::filesystem::remove_all(entry.path());
+    if (entry.path().filename() != kJobLock) {
+      std::filesystem::remove_all(entry.path());
+    }
   }
 }
 
 }  // namespace
 
 nlohmann::json configure_stages(StageList& stages, const nlohmann::json& params) {
-  if (!params.is_object()) throw ParamError("params", "must be a JSON object of stage sections");
+  if (!params.is_object()) {
+    throw ParamError("params", "must be a JSON object of stage sections");
+  }
   std::set<std::string> names;
   nlohmann::json resolved = nlohmann::json::object();
   for (auto& s : stages) {
@@ -215,8 +237,9 @@ nlohmann::json configure_stages(StageList& stages, const nlohmann::json& params)
   for (const auto& item : params.items()) {
     if (!names.contains(item.key())) {
       std::string known;
-      for (const auto& n : names)
+      for (const auto& n : names) {
         known += (known.empty() ? "" : ", ") + n;
+      }
       throw ParamError(item.key(), "is not a stage of this job (stages: " + known + ")");
     }
   }
@@ -224,8 +247,9 @@ nlohmann::json configure_stages(StageList& stages, const nlohmann::json& params)
 }
 
 void check_image_size(const StageList& stages, int width, int height) {
-  for (const auto& s : stages)
+  for (const auto& s : stages) {
     s->check_image_size(width, height);
+  }
 }
 
 nlohmann::json load_params_file(const std::filesystem::path& path) {
@@ -243,7 +267,9 @@ std::vector<std::string> finished_artifacts(const std::filesystem::path& dir) {
   constexpr std::uintmax_t kMaxManifestBytes = 16ULL << 20;
   std::error_code ec;
   const auto size = std::filesystem::file_size(dir / kManifest, ec);
-  if (ec || size > kMaxManifestBytes) return {};
+  if (ec || size > kMaxManifestBytes) {
+    return {};
+  }
   // The file is ours but may be damaged (wrong types, names that are not artifact names), and the
   // file system may refuse a path (a loop of symbolic links): then nothing is listed, and one
   // damaged job directory never stops a server's start.
@@ -252,9 +278,13 @@ std::vector<std::string> finished_artifacts(const std::filesystem::path& dir) {
     const JobDirectory job_dir(dir);
     std::vector<std::string> names;
     for (const auto& stage : manifest.at("stages")) {
-      if (!finished_with_artifacts(stage, job_dir)) continue;
+      if (!finished_with_artifacts(stage, job_dir)) {
+        continue;
+      }
       for (auto& name : artifact_names(stage)) {
-        if (!is_valid_artifact_name(name)) return {};
+        if (!is_valid_artifact_name(name)) {
+          return {};
+        }
         names.push_back(std::move(name));
       }
     }
@@ -312,7 +342,9 @@ JobResult run_job(const JobInputs& inputs, StageList& stages, const std::filesys
   JobDirectory dir(out);
   if (manifest.is_null()) {
     manifest = fresh_manifest(loaded.description, params, arm, stages);
-    if (rerun) start_from_parent(*rerun, loaded, dir, manifest, observer);
+    if (rerun) {
+      start_from_parent(*rerun, loaded, dir, manifest, observer);
+    }
   }
   manifest["state"] = "running";
   manifest.erase("error");
@@ -417,7 +449,9 @@ JobResult run_job(const JobInputs& inputs, StageList& stages, const std::filesys
     record["ms"] = ms;
     record["io_ms"] = io_spent(io0, dir.io_times());
     record["artifacts"] = ctx.written();
-    if (!ctx.metrics_value().empty()) record["metrics"] = ctx.metrics_value();
+    if (!ctx.metrics_value().empty()) {
+      record["metrics"] = ctx.metrics_value();
+    }
     dir.write_json(kManifest, manifest);
     observer.on_stage({name, i, count, StageStatus::succeeded, ms, ctx.written(), "", ""});
   }
@@ -425,7 +459,9 @@ JobResult run_job(const JobInputs& inputs, StageList& stages, const std::filesys
   manifest["finished"] = now_iso8601();
   result.nothing_painted = nothing_painted_reason(manifest);
   manifest["painted"] = result.nothing_painted.empty();
-  if (!result.nothing_painted.empty()) manifest["nothing_painted"] = result.nothing_painted;
+  if (!result.nothing_painted.empty()) {
+    manifest["nothing_painted"] = result.nothing_painted;
+  }
   dir.write_json(kManifest, manifest);
   result.manifest = manifest;
   result.succeeded = true;
@@ -449,9 +485,13 @@ std::string nothing_painted_reason(const nlohmann::json& manifest) {
     }
   }
   for (const auto& record : stages) {
-    if (record.value("name", "") != "paint") continue;
+    if (record.value("name", "") != "paint") {
+      continue;
+    }
     const auto metrics = record.value("metrics", nlohmann::json::object());
-    if (metrics.value("strokes_executed", 0) > 0) return "";
+    if (metrics.value("strokes_executed", 0) > 0) {
+      return "";
+    }
     return "the plan has no strokes (" + std::to_string(metrics.value("strokes_planned", 0)) +
            " planned): the mask is too small for the brushes";
   }

@@ -18,17 +18,23 @@ nlohmann::json guidance_identity(const nlohmann::json& inputs) {
   nlohmann::json id = nlohmann::json::object();
   for (const auto key : kGuidanceInputs) {
     const std::string k(key);
-    if (inputs.contains(k)) id[k] = inputs.at(k).value("fingerprint", "");
+    if (inputs.contains(k)) {
+      id[k] = inputs.at(k).value("fingerprint", "");
+    }
   }
   return id;
 }
 
 bool finished(const nlohmann::json& record, const fs::path& parent) {
   const std::string status = record.value("status", "");
-  if (status != "succeeded" && status != "skipped") return false;
+  if (status != "succeeded" && status != "skipped") {
+    return false;
+  }
   for (const auto& a : record.value("artifacts", nlohmann::json::array())) {
     std::error_code ec;
-    if (!a.is_string() || !fs::is_regular_file(parent / a.get<std::string>(), ec)) return false;
+    if (!a.is_string() || !fs::is_regular_file(parent / a.get<std::string>(), ec)) {
+      return false;
+    }
   }
   return true;
 }
@@ -37,7 +43,9 @@ void link_or_copy(const fs::path& from, const fs::path& to) {
   std::error_code ec;
   fs::remove(to, ec);
   fs::create_hard_link(from, to, ec);
-  if (ec) fs::copy_file(from, to, fs::copy_options::overwrite_existing);
+  if (ec) {
+    fs::copy_file(from, to, fs::copy_options::overwrite_existing);
+  }
 }
 
 }  // namespace
@@ -64,9 +72,12 @@ RerunPlan plan_rerun(const fs::path& parent, const nlohmann::json& inputs,
     throw InputError("parent", parent.string() + " was run with other stages");
   }
   bool known = !from_stage;
-  for (const auto& s : stages)
+  for (const auto& s : stages) {
     known = known || s->name() == *from_stage;
-  if (!known) throw InputError("from_stage", "no stage named '" + *from_stage + "'");
+  }
+  if (!known) {
+    throw InputError("from_stage", "no stage named '" + *from_stage + "'");
+  }
   const auto old_params = plan.parent_manifest.value("parameters", nlohmann::json::object());
   const bool guidance_changed =
       guidance_identity(plan.parent_manifest.value("inputs", nlohmann::json::object())) !=
@@ -107,7 +118,9 @@ void apply_rerun(const RerunPlan& plan, JobDirectory& dir, nlohmann::json& manif
     nlohmann::json kept = nlohmann::json::array();
     for (const auto& a : record.value("artifacts", nlohmann::json::array())) {
       const std::string name = a.get<std::string>();
-      if (i == 0 && is_guidance_artifact(name)) continue;
+      if (i == 0 && is_guidance_artifact(name)) {
+        continue;
+      }
       link_or_copy(plan.parent / name, dir.path(name));
       kept.push_back(name);
     }
@@ -138,7 +151,9 @@ JobInputs inputs_of_job(const std::filesystem::path& parent) {
   in.left = dir.path(a::kLeft);
   in.right = dir.path(a::kRight);
   const auto optional = [&](const char* name) -> std::optional<std::filesystem::path> {
-    if (!dir.has(name)) return std::nullopt;
+    if (!dir.has(name)) {
+      return std::nullopt;
+    }
     return dir.path(name);
   };
   in.background_left = optional(a::kBackgroundLeft);

@@ -49,9 +49,15 @@ pipeline::JobInputs inputs_from_files(const RunArgs& a) {
   pipeline::JobInputs in;
   in.left = a.left;
   in.right = a.right;
-  if (!a.background_left.empty()) in.background_left = a.background_left;
-  if (!a.background_right.empty()) in.background_right = a.background_right;
-  if (!a.calibration.empty()) in.calibration = a.calibration;
+  if (!a.background_left.empty()) {
+    in.background_left = a.background_left;
+  }
+  if (!a.background_right.empty()) {
+    in.background_right = a.background_right;
+  }
+  if (!a.calibration.empty()) {
+    in.calibration = a.calibration;
+  }
   return in;
 }
 
@@ -70,10 +76,18 @@ pipeline::JobInputs rerun_inputs(const RunArgs& a) {
 }
 
 void add_guidance(const RunArgs& a, pipeline::GuidanceInputs& g) {
-  if (!a.box.empty()) g.box = a.box;
-  if (!a.scribbles.empty()) g.scribbles = a.scribbles;
-  if (!a.trimap.empty()) g.trimap = a.trimap;
-  if (!a.mask.empty()) g.mask = a.mask;
+  if (!a.box.empty()) {
+    g.box = a.box;
+  }
+  if (!a.scribbles.empty()) {
+    g.scribbles = a.scribbles;
+  }
+  if (!a.trimap.empty()) {
+    g.trimap = a.trimap;
+  }
+  if (!a.mask.empty()) {
+    g.mask = a.mask;
+  }
 }
 
 // The job's mask against the rendered truth, kept next to it as mask_gt.png.
@@ -97,13 +111,17 @@ void print_timings(const nlohmann::json& manifest, double job_ms) {
   double to_strokes = 0.0;
   bool past_plan = false;
   for (const auto& stage : manifest.value("stages", nlohmann::json::array())) {
-    if (!stage.contains("ms") || !stage.at("ms").is_number()) continue;  // skipped, or earlier
+    if (!stage.contains("ms") || !stage.at("ms").is_number()) {
+      continue;  // skipped, or earlier
+    }
     const double ms = stage.at("ms").get<double>();
     const nlohmann::json io = stage.value("io_ms", nlohmann::json::object());
     const std::string name = stage.value("name", "");
     std::printf("%-12s %9.1f   %6.1f + %6.1f, %6.1f\n", name.c_str(), ms, io.value("encode", 0.0),
                 io.value("write", 0.0), io.value("read", 0.0));
-    if (!past_plan) to_strokes += ms;
+    if (!past_plan) {
+      to_strokes += ms;
+    }
     past_plan = past_plan || name == "plan";
   }
   std::printf("stereo pair to strokes (ingest ... plan): %.1f ms; the whole job: %.1f ms\n",
@@ -174,8 +192,12 @@ int run(const RunArgs& a) {
       std::cerr << "easel: --arm: " << e.what() << "\n";
       return 2;
     }
-    if (!a.from.empty()) opts.parent = a.from;
-    if (!a.from_stage.empty()) opts.from_stage = a.from_stage;
+    if (!a.from.empty()) {
+      opts.parent = a.from;
+    }
+    if (!a.from_stage.empty()) {
+      opts.from_stage = a.from_stage;
+    }
     opts.force = a.force;
     opts.resume = !a.no_resume;
     opts.cancel = &g_cancel;
@@ -186,11 +208,17 @@ int run(const RunArgs& a) {
     const auto result = pipeline::run_job(in, stages, a.out, printer, opts);
     const double job_ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    if (a.timings) print_timings(result.manifest, job_ms);
-    if (!mask_gt.empty()) score_against_truth(a.out, mask_gt);
+    if (a.timings) {
+      print_timings(result.manifest, job_ms);
+    }
+    if (!mask_gt.empty()) {
+      score_against_truth(a.out, mask_gt);
+    }
     if (!result.succeeded) {
       // The arm may still be moving: said first, apart from the error, so nobody misses it.
-      if (!result.alarm.empty()) std::cerr << "easel: ALARM: " << result.alarm << "\n";
+      if (!result.alarm.empty()) {
+        std::cerr << "easel: ALARM: " << result.alarm << "\n";
+      }
       std::cerr << "easel: " << result.error << "\n";
       return 1;
     }

@@ -56,7 +56,9 @@ class TrimapStage final : public Stage {
   }
 
   [[nodiscard]] bool applicable(const JobDirectory& dir, std::string& reason) const override {
-    if (dir.has(a::kRoughMask) || has_guidance(dir)) return true;
+    if (dir.has(a::kRoughMask) || has_guidance(dir)) {
+      return true;
+    }
     reason =
         "no rough_mask.png and no guidance: the background stage did not run, so there is no "
         "automatic marking to erode and dilate";
@@ -76,7 +78,9 @@ class TrimapStage final : public Stage {
     if (!rough.empty() && (cv::countNonZero(rough) > 0 || !has_guidance(dir))) {
       labels = automatic_trimap(dir, rough, !user_mask, m);
     }
-    if (has_guidance(dir)) labels = apply_guidance(dir, labels, m);
+    if (has_guidance(dir)) {
+      labels = apply_guidance(dir, labels, m);
+    }
     ctx.write_image(a::kTrimap, labels);
     m["sure_foreground_share"] = share(labels, perception::kTrimapForeground);
     m["unknown_share"] = share(labels, perception::kTrimapUnknown);
@@ -111,9 +115,13 @@ class TrimapStage final : public Stage {
       g.trimap = dir.read_image(a::kGuidanceTrimap);
       used.push_back("trimap");
     }
-    if (dir.has(a::kGuidanceMask)) used.push_back("mask");
+    if (dir.has(a::kGuidanceMask)) {
+      used.push_back("mask");
+    }
     m["guidance"] = used;
-    if (g.empty()) return automatic;
+    if (g.empty()) {
+      return automatic;
+    }
     try {
       return perception::guided_trimap(dir.read_image(a::kView), automatic, g, guidance_);
     } catch (const std::invalid_argument& e) {
@@ -131,8 +139,9 @@ class TrimapStage final : public Stage {
       evidence.scene_bgr = dir.read_image(a::kView);
       evidence.background_bgr = dir.read_image(a::kBackgroundView);
       evidence.background_depth = dir.read_image(a::kBackgroundDepth);
-      if (dir.has(a::kForegroundDepth))
+      if (dir.has(a::kForegroundDepth)) {
         evidence.foreground_depth = dir.read_image(a::kForegroundDepth);
+      }
     }
     const auto trimap = perception::make_trimap(rough, options_, evidence);
     m["erosions"] = trimap.erosions;
