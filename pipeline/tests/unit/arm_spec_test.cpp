@@ -27,7 +27,7 @@ TEST(ArmSpec, AGrblMachineNeedsItsStudioFileAsAUrArmDoes) {
 
 TEST(ArmSpec, AGrblMachineTakesThePostedCanvasOrNone) {
   const std::string studio =
-      (easel::testing::source_dir() / "assets/studio/grbl-plotter.json").string();
+      (easel::testing::source_dir() / "assets/grbl/plotter-studio.json").string();
   EXPECT_NE(refusal("grbl+tcp://127.0.0.1:1?studio=" + studio + "&canvas=rendered")
                 .find("canvas=posted or canvas=none"),
             std::string::npos);

@@ -131,7 +131,7 @@ TEST(GrblDriver, TheBundledPlotterStudioFitsTheSettingsItsDocsGive) {
   FakeGrblOptions fo = fake_options(40.0);
   fo.settings = {{130, 600.0}, {131, 450.0}, {132, 80.0}};  // docs/robot.md, "GRBL"
   FakeGrbl fake(fo);
-  const auto studio = easel::testing::source_dir() / "assets/studio/grbl-plotter.json";
+  const auto studio = easel::testing::source_dir() / "assets/grbl/plotter-studio.json";
   auto driver = make_driver("grbl+tcp://127.0.0.1:" + std::to_string(fake.port()) +
                             "?studio=" + studio.string());
   const Status connected = driver->connect();
