@@ -77,11 +77,6 @@ double PaintPace::seconds_left(const Left& left, Clock::time_point now) const {
   }
   const double per_round_stroke = repair_ ? per_repair_stroke : per_stroke;
   const double per_gap = gaps_ > 0 ? gaps_s_ / gaps_ : 0.0;
-  fprintf(stderr,
-          "painting %.2f trips %.2f (%d) strokes %d per_stroke %.4f per_trip %.4f gap %.2f left "
-          "s%d t%d r%d spr%d\n",
-          painting, trips, trips_done_, strokes_done_, per_stroke, per_trip, per_gap,
-          left.strokes_in_round, left.trips_in_round, left.rounds, left.strokes_per_round);
   const double rounds = std::max(0, left.rounds);
   return per_round_stroke * std::max(0, left.strokes_in_round) +
          per_repair_stroke * rounds * std::max(0, left.strokes_per_round) +
