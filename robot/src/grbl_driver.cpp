@@ -271,7 +271,8 @@ Status GrblDriver::refresh_state() {
 }
 
 Status GrblDriver::pause() {
-  if (!executing_) return {ErrorCode::invalid_goal, "pause: no job is running"};
+  const std::lock_guard lock(control_mutex_);
+  if (!accepting_) return {ErrorCode::invalid_goal, "pause: no job is running"};
   pause_requested_ = true;
   try {
     write(std::string(1, grbl::kFeedHold));
@@ -282,7 +283,8 @@ Status GrblDriver::pause() {
 }
 
 Status GrblDriver::resume() {
-  if (!executing_) return {ErrorCode::invalid_goal, "resume: no job is running"};
+  const std::lock_guard lock(control_mutex_);
+  if (!accepting_) return {ErrorCode::invalid_goal, "resume: no job is running"};
   pause_requested_ = false;
   try {
     write(std::string(1, grbl::kCycleStart));
@@ -293,8 +295,10 @@ Status GrblDriver::resume() {
 }
 
 Status GrblDriver::stop() {
+  const std::lock_guard lock(control_mutex_);
   stop_requested_ = true;
-  if (!executing_) return Status::success();
+  // Not accepting: no job, or it is ending (its loop confirms the machine at rest itself).
+  if (!accepting_) return Status::success();
   // The job loop confirms the stop and ends the job; the hold sent here makes it sooner.
   try {
     write(std::string(1, grbl::kFeedHold));
@@ -302,6 +306,11 @@ Status GrblDriver::stop() {
     // The loop finds the link down and says what it could and could not confirm.
   }
   return Status::success();
+}
+
+void GrblDriver::accept_requests(bool on) {
+  const std::lock_guard lock(control_mutex_);
+  accepting_ = on;
 }
 
 }  // namespace easel::robot

@@ -139,12 +139,14 @@ ExecutionResult GrblDriver::execute(const planning::Trajectory& trajectory,
     job.lines = grbl::plan_gcode(job.plan, options_.gcode, 0, positions_.machine_position(start));
     job.strokes_total = job.plan.stroke_count();
     set_driver_state(DriverState::executing);
+    accept_requests(true);
     result = run_job(job);
   } catch (const std::invalid_argument& e) {
     result.status = {ErrorCode::invalid_goal, e.what()};
   } catch (const LinkError& e) {
     result.status = {e.code(), e.what()};
   }
+  accept_requests(false);
   executing_ = false;
   return result;
 }
@@ -262,20 +264,35 @@ ExecutionResult GrblDriver::run_job(Job& job) {
       }
       return after_link_loss(job, e.what());
     }
-    if (job.answered == job.lines.size()) {
-      // The last line is the dwell that ends the last segment: every motion has finished. One
-      // more report, so that state() has where the job ended.
-      try {
-        const grbl::Status last = wait_status(options_.io_timeout);
-        record_status(last, -1, job.acked);
-      } catch (const LinkError&) {
-        // Painted and acknowledged; the next job's first report finds the link's state.
-      }
-      set_driver_state(DriverState::idle);
-      job.result.status = Status::success();
-      return job.result;
-    }
+    if (job.answered == job.lines.size()) return finish_job(job);
   }
+}
+
+ExecutionResult GrblDriver::finish_job(Job& job) {
+  // The last line is the dwell that ends the last segment: every motion has finished.
+  accept_requests(false);
+  try {
+    // One more report, so that state() has where the job ended.
+    grbl::Status last = wait_status(options_.io_timeout);
+    // A pause that came as the job ended (its `!` may be picked up after this report): nothing
+    // is left to hold, so cycle start releases it (`~` on an Idle machine does nothing).
+    const auto until = Clock::now() + options_.stop_confirm_timeout;
+    if (pause_requested_ || last.state == grbl::State::hold) {
+      // One `~` is enough: the `!` went before it on the same stream, and a hold still
+      // decelerating resumes once complete. A machine still held is refused by the next job.
+      write(std::string(1, grbl::kCycleStart));
+      do {
+        std::this_thread::sleep_for(options_.confirm_interval);
+        last = wait_status(options_.io_timeout);
+      } while (last.state == grbl::State::hold && Clock::now() < until);
+    }
+    record_status(last, -1, job.acked);
+  } catch (const LinkError&) {
+    // Painted and acknowledged; the next job's first report finds the link's state.
+  }
+  set_driver_state(DriverState::idle);
+  job.result.status = Status::success();
+  return job.result;
 }
 
 Status GrblDriver::hold_and_reset(bool reset) {
@@ -315,6 +332,7 @@ Status GrblDriver::hold_and_reset(bool reset) {
 }
 
 ExecutionResult GrblDriver::end_job(Job& job, Status status) {
+  accept_requests(false);  // hold_and_reset's own `!` and reset come last
   const Status confirmed = hold_and_reset(true);
   job.result.status = status;
   if (!confirmed.ok()) {
@@ -329,6 +347,7 @@ ExecutionResult GrblDriver::end_job(Job& job, Status status) {
 }
 
 ExecutionResult GrblDriver::after_link_loss(Job& job, const std::string& why) {
+  accept_requests(false);  // no writes from other threads while the link is reopened
   set_driver_state(DriverState::reconnecting);
   link_->close();
   const std::string lost = "the link to GRBL was lost after " + std::to_string(job.acked) + " of " +

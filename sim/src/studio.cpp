@@ -103,12 +103,20 @@ void Studio::set_palette(std::vector<Eigen::Vector3d> rgb) {
 void Studio::pause() {
   impl_->paused = true;
 }
+// The flags change under pause_mutex: set between the waiter's look at them and its sleep, the
+// notification would be lost (a pause and resume from another thread mid-stroke).
 void Studio::resume() {
-  impl_->paused = false;
+  {
+    const std::lock_guard lock(impl_->pause_mutex);
+    impl_->paused = false;
+  }
   impl_->pause_cv.notify_all();
 }
 void Studio::stop() {
-  impl_->stopping = true;
+  {
+    const std::lock_guard lock(impl_->pause_mutex);
+    impl_->stopping = true;
+  }
   impl_->pause_cv.notify_all();
 }
 

@@ -193,7 +193,7 @@ planning::SensedCanvas ArmPainter::paint(const planning::PaintSchedule& schedule
   // A held arm may send no samples (the simulated one does not step): then the watcher reads the
   // state itself, so watchers see it paused.
   const auto quiet_for = 2 * options_.arm_state_interval;
-  ArmJobControl control(driver, ctx_, [&] {
+  ArmJobControl control(driver, ctx_, options_.hold, [&] {
     if (std::chrono::steady_clock::now() - sampler.last_offer() > quiet_for) sample(driver.state());
     sampler.flush_if_due();
   });
@@ -215,7 +215,7 @@ planning::SensedCanvas ArmPainter::paint(const planning::PaintSchedule& schedule
   cb.on_state = [&](const robot::ArmState& s) {
     pace_.arm_state(std::chrono::steady_clock::now(), s.stroke < 0);
     sample(s);
-    if (s.stroke < 0) control.between_strokes();  // in a dip or a wash
+    control.sampled(s.stroke < 0);  // between strokes: in a dip or a wash
   };
   const robot::ExecutionResult result = driver.execute(trajectory, cb);
   sample(driver.state());

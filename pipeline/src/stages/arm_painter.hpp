@@ -3,7 +3,8 @@
 // (planning::build_trajectory with the plan's tool settings), the arm paints it stroke by stroke,
 // and the arm's view of the canvas is resampled into the target's pixel grid for the feedback
 // loop. An arm without a camera is followed by the 2D paint model instead. While a round runs, the
-// job's pause and cancel reach the arm between strokes (arm_job_control.hpp) and the arm's state
+// job's pause and cancel reach the arm between strokes, or at once (options.hold,
+// arm_job_control.hpp) and the arm's state
 // goes to the observer at most ten times a second (arm_state_sampler.hpp). Private to the
 // pipeline's stages.
 
@@ -17,6 +18,7 @@
 #include "easel/pipeline/stage.hpp"
 #include "easel/planning/feedback.hpp"
 #include "easel/planning/trajectory_builder.hpp"
+#include "stages/arm_job_control.hpp"
 #include "stages/paint_pace.hpp"
 #include "stages/planning_inputs.hpp"
 
@@ -40,6 +42,8 @@ struct ArmPainterOptions {
   std::chrono::milliseconds canvas_wait{std::chrono::minutes(10)};
   /// While it waits, pause and cancel are looked at this often.
   std::chrono::milliseconds canvas_poll{100};
+  /// When a pause or a cancel reaches the arm during a round (arm_job_control.hpp).
+  HoldPolicy hold = HoldPolicy::between_strokes;
 };
 
 class ArmPainter final : public planning::Painter {
@@ -48,9 +52,10 @@ class ArmPainter final : public planning::Painter {
              const planning::CanvasMapping& mapping, ArmPainterOptions options);
 
   /// Throws std::runtime_error naming the arm and its error code when the arm refuses or fails,
-  /// and JobCancelled when the job was cancelled (before the round, or between two of its strokes:
-  /// the arm is stopped there and the strokes done so far stay on the canvas). Holds still while
-  /// the job is paused (before the round, or between two strokes).
+  /// and JobCancelled when the job was cancelled (before the round, or between two of its strokes,
+  /// or mid-stroke with HoldPolicy::at_once: the arm is stopped there and the strokes done so far
+  /// stay on the canvas). Holds still while the job is paused (before the round, or between two
+  /// strokes, or mid-stroke with at_once).
   planning::SensedCanvas paint(const planning::PaintSchedule& schedule, int round) override;
 
   /// False once a round's canvas could not be sensed (no photo in time, a photo without markers):

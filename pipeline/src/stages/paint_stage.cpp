@@ -4,7 +4,8 @@
 // (arm_painter.hpp). Writes canvas.png (final), canvas_round_<k>.png, feedback.json and
 // feedback_strokes.json (the strokes the feedback rounds added, in the strokes.json format); with
 // an arm also execution.json (and recording.glb with the simulated one). A cancel while the arm
-// paints stops it between strokes and leaves canvas.png and execution.json of what was painted.
+// paints stops it between strokes (or at once, mid-stroke, with `hold` "at_once") and leaves
+// canvas.png and execution.json of what was painted.
 // An arm whose canvas comes from posted photos waits after each round for one (canvas_wait_s) and
 // keeps it as canvas_photo_round_<k>.jpg.
 
@@ -66,6 +67,13 @@ class PaintStage final : public Stage {
         "canvas_wait_s", canvas_wait_s_, [](const double& v) { return v > 0.0 && v <= 86400.0; },
         "in (0, 86400]");
     r.read<bool>("preview", preview_);
+    // When the job's pause and cancel reach an arm mid-round (arm_job_control.hpp); the one place
+    // the text is checked.
+    std::string hold = detail::to_string(hold_);
+    r.read<std::string>(
+        "hold", hold, [](const std::string& h) { return h == "between_strokes" || h == "at_once"; },
+        "\"between_strokes\" or \"at_once\"");
+    hold_ = detail::hold_policy_from_string(hold);
     r.finish();
     for (std::size_t i = 0; i < feedback_radii_mm_.size(); ++i) {
       if (!(feedback_radii_mm_[i] > 0.0) ||
@@ -176,14 +184,16 @@ class PaintStage final : public Stage {
     po.total_rounds = fo.max_rounds + 1;
     po.feedback = fo;
     po.canvas_wait = std::chrono::milliseconds(static_cast<long long>(canvas_wait_s_ * 1000.0));
+    po.hold = hold_;
     detail::ArmPainter painter(arm, ctx, target, plan.mapping, po);
     planning::PainterFeedbackResult result;
     try {
       result = planning::paint_with_feedback(target.labels, target.mask, target.palette, field,
                                              plan.mapping, painter, fo, &plan.schedule);
     } catch (const JobCancelled&) {
-      // The arm stopped between strokes: what it painted is the job's canvas for now (the stage
-      // counts as not run, so a resumed job paints again from a fresh canvas).
+      // The arm stopped (between strokes, or mid-stroke with hold at_once): what it painted is the
+      // job's canvas for now (the stage counts as not run, so a resumed job paints again from a
+      // fresh canvas).
       const cv::Mat canvas = painter.canvas_now();
       ctx.write_image("canvas.png", canvas);
       ctx.snapshot(canvas);
@@ -296,6 +306,9 @@ class PaintStage final : public Stage {
   int snapshot_every_strokes_ = 25;
   double canvas_wait_s_ = 600.0;  // for each posted canvas photo
   bool preview_ = false;          // plan only: the stage is skipped, saying so
+  // between_strokes: a pause or cancel waits for the end of the stroke under way (no brush held
+  // on the canvas); at_once: within about 10 ms, mid-stroke (arm_job_control.hpp).
+  detail::HoldPolicy hold_ = detail::HoldPolicy::between_strokes;
 };
 
 }  // namespace

@@ -135,6 +135,12 @@ class GrblDriver final : public ArmDriver {
   /// and nothing is queued; or the reason it could not be had.
   Status hold_and_reset(bool reset);
   ExecutionResult end_job(Job& job, Status status);
+  /// Opens (a job's loop runs) or closes (it is ending: confirming a stop, the last report, a
+  /// lost link) the job to pause(), resume() and stop() from other threads. Once it returns with
+  /// `on` false, no `!` or `~` of theirs reaches the machine in this job.
+  void accept_requests(bool on);
+  /// Every line answered: the last report, and a hold that raced the job's end released.
+  ExecutionResult finish_job(Job& job);
   ExecutionResult after_link_loss(Job& job, const std::string& why);
 
   GrblDriverOptions options_;
@@ -151,6 +157,10 @@ class GrblDriver final : public ArmDriver {
   std::atomic<bool> executing_{false};
   std::atomic<bool> pause_requested_{false};
   std::atomic<bool> stop_requested_{false};
+  /// Serializes pause(), resume() and stop() (checks and writes) against the job opening and
+  /// closing to them: a `!` written after the job's last report would leave the machine in Hold.
+  std::mutex control_mutex_;
+  bool accepting_ = false;  ///< guarded by control_mutex_
 };
 
 }  // namespace easel::robot
