@@ -1,18 +1,21 @@
-// The job's pause and cancel reach the arm while it paints a round (between strokes), and the arm's
-// state reaches the observer, thinned to at most ten samples a second. The simulated studio
-// (make_arm("sim:...")) paints a small two-colour disc.
+// The job's pause and cancel reach the arm while it paints a round (between strokes, or mid-stroke
+// with paint.hold at_once), and the arm's state reaches the observer, thinned to at most ten
+// samples a second. The simulated studio (make_arm("sim:...")) paints a small two-colour disc.
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <condition_variable>
+#include <functional>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 #include <thread>
 
 #include "easel/pipeline/arm.hpp"
+#include "easel/pipeline/errors.hpp"
 #include "easel/pipeline/job.hpp"
 #include "easel/testing/disc_target.hpp"
 #include "easel/testing/test_support.hpp"
@@ -92,6 +95,78 @@ struct Watcher final : Observer {
   std::vector<ArmStateEvent> arm;
 };
 
+// The simulated arm, with a gate in its state samples: at the first one that shows stroke
+// `gate_stroke` under way with the brush on the canvas, `at_gate` runs on the arm's own thread and
+// the arm goes no further until pause() or stop() has been called on it (or 10 s). So "the stroke
+// under way" is certain whatever the speeds of the simulation and of the machine running it.
+class GatedDriver final : public robot::ArmDriver {
+ public:
+  explicit GatedDriver(Arm& inner) : inner_(inner) {}
+  robot::Status connect() override { return inner_.driver().connect(); }
+  void disconnect() override { inner_.driver().disconnect(); }
+  [[nodiscard]] robot::Capabilities capabilities() const override {
+    return inner_.driver().capabilities();
+  }
+  robot::ExecutionResult execute(const planning::Trajectory& t,
+                                 const robot::ExecuteCallbacks& cb) override {
+    robot::ExecuteCallbacks gated = cb;
+    gated.on_state = [&](const robot::ArmState& s) {
+      const double force = std::hypot(s.wrench[0], s.wrench[1], s.wrench[2]);
+      if (!gate_passed && s.stroke == gate_stroke && force > 0.0) {
+        gate_passed = true;
+        gate_state = s;
+        if (at_gate) at_gate();
+        std::unique_lock lock(mutex_);
+        (void)called_.wait_for(lock, 10s, [&] { return calls_ > 0; });
+      }
+      if (cb.on_state) cb.on_state(s);
+    };
+    return inner_.driver().execute(t, gated);
+  }
+  robot::Status pause() override { return noted(inner_.driver().pause()); }
+  robot::Status resume() override { return inner_.driver().resume(); }
+  robot::Status stop() override { return noted(inner_.driver().stop()); }
+  [[nodiscard]] robot::ArmState state() const override { return inner_.driver().state(); }
+
+  int gate_stroke = -1;
+  std::function<void()> at_gate;
+  bool gate_passed = false;    // written and read on the arm's thread, read after the job
+  robot::ArmState gate_state;  // the sample the gate opened at
+
+ private:
+  robot::Status noted(robot::Status s) {
+    {
+      const std::lock_guard lock(mutex_);
+      ++calls_;
+    }
+    called_.notify_all();
+    return s;
+  }
+  Arm& inner_;
+  std::mutex mutex_;
+  std::condition_variable called_;
+  int calls_ = 0;  // pause() and stop() calls
+};
+
+class GatedArm final : public Arm {
+ public:
+  explicit GatedArm(std::shared_ptr<Arm> inner) : inner_(std::move(inner)), driver_(*inner_) {}
+  [[nodiscard]] std::string spec() const override { return inner_->spec(); }
+  [[nodiscard]] std::string driver_name() const override { return inner_->driver_name(); }
+  [[nodiscard]] robot::ArmDriver& driver() override { return driver_; }
+  [[nodiscard]] CanvasSource canvas_source() const override { return inner_->canvas_source(); }
+  [[nodiscard]] CanvasView sense_canvas() override { return inner_->sense_canvas(); }
+  [[nodiscard]] std::optional<cv::Mat> simulated_canvas() const override {
+    return inner_->simulated_canvas();
+  }
+  void begin_job(const planning::Palette& palette) override { inner_->begin_job(palette); }
+  GatedDriver& gated() { return driver_; }
+
+ private:
+  std::shared_ptr<Arm> inner_;
+  GatedDriver driver_;
+};
+
 struct PaintRun {
   easel::testing::ScratchDir scratch;
   JobDirectory dir{scratch.path()};
@@ -100,10 +175,18 @@ struct PaintRun {
   Watcher watcher;
   std::unique_ptr<Stage> stage = take("paint");
 
-  PaintRun() {
+  explicit PaintRun(const std::string& hold = "between_strokes") {
     prepare_job(dir);
-    (void)stage->configure({{"rounds", 0}});
+    (void)stage->configure({{"rounds", 0}, {"hold", hold}});
     watcher.control = &control;
+  }
+  /// The arm gated at stroke `stroke` (GatedDriver), where `at_gate` runs.
+  GatedDriver& gate(int stroke, std::function<void()> at_gate) {
+    auto gated = std::make_shared<GatedArm>(arm);
+    gated->gated().gate_stroke = stroke;
+    gated->gated().at_gate = std::move(at_gate);
+    arm = gated;
+    return gated->gated();
   }
   void run() {
     StageContext ctx(dir, watcher, "paint", &control);
@@ -208,6 +291,91 @@ TEST(ArmControl, ACancelWhilePausedStopsTheHeldArm) {
   EXPECT_THROW(std::rethrow_exception(failure), JobCancelled);
   EXPECT_EQ(r.watcher.pauses, (std::vector<bool>{true, false}));
   EXPECT_EQ(r.dir.read_json("execution.json")["strokes_executed"], 2);
+}
+
+// paint.hold at_once: a pause asked for while a stroke is under way holds the arm in that stroke.
+TEST(ArmControl, AtOnceAPauseHoldsTheArmMidStrokeUntilResumed) {
+  PaintRun r("at_once");
+  constexpr int kStroke = 3;
+  int strokes_at_gate = -1;
+  GatedDriver& gate = r.gate(kStroke, [&] {
+    const std::lock_guard lock(r.watcher.mutex);
+    strokes_at_gate = r.watcher.strokes;
+    r.control.request_pause();
+  });
+  std::exception_ptr failure;
+  std::thread job([&] {
+    try {
+      r.run();
+    } catch (...) {
+      failure = std::current_exception();
+    }
+  });
+  ASSERT_TRUE(r.watcher.wait_for([&] { return !r.watcher.pauses.empty(); }))
+      << "the observer never heard the pause";
+  EXPECT_TRUE(r.watcher.pauses.front());
+  EXPECT_EQ(strokes_at_gate, kStroke) << "the pause was asked for during stroke " << kStroke;
+  const robot::ArmState held = r.arm->driver().state();
+  EXPECT_EQ(held.driver_state, robot::DriverState::paused);
+  EXPECT_EQ(held.stroke, kStroke) << "held in the stroke the pause was asked in";
+  EXPECT_EQ(held.completed_segments, gate.gate_state.completed_segments);
+  std::this_thread::sleep_for(300ms);
+  {
+    const std::lock_guard lock(r.watcher.mutex);
+    EXPECT_EQ(r.watcher.strokes, kStroke) << "the stroke under way did not finish while held";
+  }
+  EXPECT_EQ(r.arm->driver().state().controller_time_s, held.controller_time_s)
+      << "the simulated arm did not move while held";
+  r.control.resume();
+  job.join();
+  ASSERT_FALSE(failure) << "the stage failed after the resume";
+  EXPECT_EQ(r.watcher.pauses, (std::vector<bool>{true, false}));
+  const nlohmann::json ex = r.dir.read_json("execution.json");
+  EXPECT_EQ(ex["strokes_executed"], ex["strokes_planned"]) << "the held stroke was finished too";
+  EXPECT_EQ(ex["strokes_planned"].get<int>(), r.planned_strokes());
+  EXPECT_FALSE(ex.contains("cancelled"));
+}
+
+TEST(ArmControl, AtOnceACancelStopsTheArmMidStroke) {
+  PaintRun r("at_once");
+  constexpr int kStroke = 4;
+  GatedDriver& gate = r.gate(kStroke, [&] { r.control.request_cancel(); });
+  EXPECT_THROW(r.run(), JobCancelled);
+  EXPECT_TRUE(gate.gate_passed);
+  const nlohmann::json ex = r.dir.read_json("execution.json");
+  EXPECT_TRUE(ex.value("cancelled", false));
+  EXPECT_EQ(ex["strokes_executed"].get<int>(), kStroke)
+      << "the stroke under way when the cancel came was not finished";
+  EXPECT_EQ(r.arm->driver().state().driver_state, robot::DriverState::idle) << "stopped";
+  EXPECT_TRUE(r.watcher.pauses.empty());
+}
+
+TEST(ArmControl, AtOnceACancelWhilePausedMidStrokeStopsTheHeldArm) {
+  PaintRun r("at_once");
+  (void)r.gate(2, [&] { r.control.request_pause(); });
+  std::exception_ptr failure;
+  std::thread job([&] {
+    try {
+      r.run();
+    } catch (...) {
+      failure = std::current_exception();
+    }
+  });
+  ASSERT_TRUE(r.watcher.wait_for([&] { return !r.watcher.pauses.empty(); }));
+  r.control.request_cancel();
+  job.join();
+  ASSERT_TRUE(failure);
+  EXPECT_THROW(std::rethrow_exception(failure), JobCancelled);
+  EXPECT_EQ(r.watcher.pauses, (std::vector<bool>{true, false}));
+  EXPECT_EQ(r.dir.read_json("execution.json")["strokes_executed"], 2) << "stroke 2 not finished";
+}
+
+TEST(ArmControl, TheHoldParameterIsCheckedInConfigure) {
+  auto stage = take("paint");
+  EXPECT_EQ(stage->configure(nullptr)["hold"], "between_strokes") << "the documented default";
+  EXPECT_EQ(stage->configure({{"hold", "at_once"}})["hold"], "at_once");
+  EXPECT_THROW((void)stage->configure({{"hold", "now"}}), ParamError);
+  EXPECT_THROW((void)stage->configure({{"hold", true}}), ParamError);
 }
 
 TEST(ArmControl, TheObserverSeesTheArmAtMostTenTimesASecond) {
