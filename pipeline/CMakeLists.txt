@@ -11,4 +11,8 @@ set_source_files_properties(src/resources.cpp PROPERTIES
 if(TARGET easel_pipeline_unit_tests)
   # The unit tests also cover internal pieces of the stages (the paint stage's pace).
   target_include_directories(easel_pipeline_unit_tests PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/src")
+  # The paint stage's pause and cancel on a GRBL machine: the fake GRBL (arm_control_test.cpp).
+  if(TARGET easel_robot_testing)
+    target_link_libraries(easel_pipeline_unit_tests PRIVATE easel_robot_testing)
+  endif()
 endif()

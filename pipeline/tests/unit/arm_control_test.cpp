@@ -17,6 +17,7 @@
 #include "easel/pipeline/arm.hpp"
 #include "easel/pipeline/errors.hpp"
 #include "easel/pipeline/job.hpp"
+#include "easel/robot/testing/fake_grbl.hpp"
 #include "easel/testing/disc_target.hpp"
 #include "easel/testing/test_support.hpp"
 
@@ -111,8 +112,8 @@ class GatedDriver final : public robot::ArmDriver {
                                  const robot::ExecuteCallbacks& cb) override {
     robot::ExecuteCallbacks gated = cb;
     gated.on_state = [&](const robot::ArmState& s) {
-      const double force = std::hypot(s.wrench[0], s.wrench[1], s.wrench[2]);
-      if (!gate_passed && s.stroke == gate_stroke && force > 0.0) {
+      if (every_sample) every_sample(s);
+      if (!gate_passed && s.stroke == gate_stroke && brush_down(s)) {
         gate_passed = true;
         gate_state = s;
         if (at_gate) at_gate();
@@ -129,7 +130,12 @@ class GatedDriver final : public robot::ArmDriver {
   [[nodiscard]] robot::ArmState state() const override { return inner_.driver().state(); }
 
   int gate_stroke = -1;
+  /// The brush is on the canvas (default: the simulated arm feels the canvas).
+  std::function<bool(const robot::ArmState&)> brush_down = [](const robot::ArmState& s) {
+    return std::hypot(s.wrench[0], s.wrench[1], s.wrench[2]) > 0.0;
+  };
   std::function<void()> at_gate;
+  std::function<void(const robot::ArmState&)> every_sample;  // optional, before the gate
   bool gate_passed = false;    // written and read on the arm's thread, read after the job
   robot::ArmState gate_state;  // the sample the gate opened at
 
@@ -368,6 +374,107 @@ TEST(ArmControl, AtOnceACancelWhilePausedMidStrokeStopsTheHeldArm) {
   EXPECT_THROW(std::rethrow_exception(failure), JobCancelled);
   EXPECT_EQ(r.watcher.pauses, (std::vector<bool>{true, false}));
   EXPECT_EQ(r.dir.read_json("execution.json")["strokes_executed"], 2) << "stroke 2 not finished";
+}
+
+// The same on a GRBL machine (the fake, over TCP) in the bundled plotter studio: the canvas is at
+// machine Z -70, so a brush below -69 mm is on it. The fake runs at 4x until the gate opens (the
+// first status report of the stroke on the canvas), at a quarter of real time from there (the rest
+// of the stroke then lasts far longer than the watcher's 10 ms), then fast again.
+struct GrblPaintRun {
+  robot::testing::FakeGrbl fake{[] {
+    robot::testing::FakeGrblOptions o;
+    o.time_scale = 4.0;
+    o.settings = {{130, 600.0}, {131, 450.0}, {132, 80.0}};
+    return o;
+  }()};
+  PaintRun r{"at_once"};
+
+  GatedDriver* gate = nullptr;
+
+  explicit GrblPaintRun(int stroke) {
+    const std::string studio =
+        (easel::testing::source_dir() / "assets/studio/grbl-plotter.json").string();
+    r.arm = make_arm("grbl+tcp://127.0.0.1:" + std::to_string(fake.port()) + "?studio=" + studio +
+                     "&canvas=none");
+    gate = &r.gate(stroke, {});
+    gate->brush_down = [this](const robot::ArmState& s) {
+      if (s.tool_position_mm.z() >= -69.0) return false;
+      fake.set_time_scale(0.25);  // the gate opens: slow while the hold is asked for
+      return true;
+    };
+  }
+  [[nodiscard]] bool fake_reaches(const std::string& state) const {
+    for (int i = 0; i < 1000 && fake.state() != state; ++i)
+      std::this_thread::sleep_for(10ms);
+    return fake.state() == state;
+  }
+};
+
+TEST(ArmControl, AtOnceAPauseHoldsAGrblMachineMidStrokeUntilResumed) {
+  constexpr int kStroke = 3;
+  int strokes_at_gate = -1;
+  GrblPaintRun g(kStroke);
+  g.gate->at_gate = [&] {
+    const std::lock_guard lock(g.r.watcher.mutex);
+    strokes_at_gate = g.r.watcher.strokes;
+    g.r.control.request_pause();
+  };
+  std::exception_ptr failure;
+  std::thread job([&] {
+    try {
+      g.r.run();
+    } catch (...) {
+      failure = std::current_exception();
+    }
+  });
+  ASSERT_TRUE(g.r.watcher.wait_for([&] { return !g.r.watcher.pauses.empty(); }));
+  EXPECT_EQ(strokes_at_gate, kStroke);
+  // The fake's own word: held at rest, the brush still on the canvas, the stroke unfinished.
+  ASSERT_TRUE(g.fake_reaches("Hold:0")) << g.fake.state();
+  EXPECT_LT(g.fake.position_mm().z(), -69.0) << "held mid-stroke, on the canvas";
+  {
+    const std::lock_guard lock(g.r.watcher.mutex);
+    EXPECT_EQ(g.r.watcher.strokes, kStroke) << "the stroke under way was not finished";
+  }
+  for (int i = 0; i < 100 && g.r.arm->driver().state().driver_state != robot::DriverState::paused;
+       ++i)
+    std::this_thread::sleep_for(10ms);  // the driver's next status report
+  EXPECT_EQ(g.r.arm->driver().state().driver_state, robot::DriverState::paused);
+  g.r.control.resume();
+  ASSERT_TRUE(g.r.watcher.wait_for([&] { return g.r.watcher.pauses.size() == 2; }));
+  g.fake.set_time_scale(40.0);
+  job.join();
+  ASSERT_FALSE(failure) << "the stage failed after the resume";
+  const nlohmann::json ex = g.r.dir.read_json("execution.json");
+  EXPECT_EQ(ex["strokes_executed"], ex["strokes_planned"]);
+  EXPECT_EQ(ex["strokes_planned"].get<int>(), g.r.planned_strokes());
+  EXPECT_EQ(g.fake.state(), "Idle");
+  EXPECT_TRUE(g.fake.violations().empty());
+}
+
+TEST(ArmControl, AtOnceACancelStopsAGrblMachineMidStrokeConfirmed) {
+  constexpr int kStroke = 3;
+  GrblPaintRun g(kStroke);
+  g.gate->at_gate = [&] { g.r.control.request_cancel(); };
+  const auto asked = std::chrono::steady_clock::now();
+  EXPECT_THROW(g.r.run(), JobCancelled);
+  EXPECT_TRUE(g.gate->gate_passed);
+  const nlohmann::json ex = g.r.dir.read_json("execution.json");
+  EXPECT_TRUE(ex.value("cancelled", false));
+  EXPECT_EQ(ex["strokes_executed"].get<int>(), kStroke) << "stroke " << kStroke << " unfinished";
+  // Stopped and confirmed: held at rest, reset, Idle; no ALARM:3 (a reset in motion).
+  EXPECT_EQ(g.fake.state(), "Idle");
+  bool reset = false, alarm3 = false;
+  for (const auto& e : g.fake.events()) {
+    reset = reset || (e.what == "reset" && e.at >= asked);
+    alarm3 = alarm3 || e.what == "alarm:3";
+  }
+  EXPECT_TRUE(reset);
+  EXPECT_FALSE(alarm3);
+  const std::size_t moves = g.fake.moves().size();
+  std::this_thread::sleep_for(100ms);
+  EXPECT_EQ(g.fake.moves().size(), moves) << "nothing was left queued";
+  EXPECT_TRUE(g.fake.violations().empty());
 }
 
 TEST(ArmControl, TheHoldParameterIsCheckedInConfigure) {

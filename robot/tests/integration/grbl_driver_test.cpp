@@ -271,6 +271,33 @@ TEST(GrblDriver, PauseHoldsWithinAStatusReportAndResumeFinishesTheJob) {
       ms_between(resume_asked, *resumed));
 }
 
+// A pause (or a stop) from another thread may come as the job ends: a `!` after the last line
+// would leave an Idle machine in Hold:0, and the next job would be refused. The driver closes the
+// job to requests before its last report and releases a hold that raced it.
+TEST(GrblDriver, APauseAsTheJobEndsLeavesTheMachineIdleForTheNextJob) {
+  FakeGrbl fake(fake_options(40.0));
+  GrblDriver driver(options_for(fake));
+  ASSERT_TRUE(driver.connect().ok());
+  const planning::Trajectory t = test::test_trajectory(2, 1, 8, 60.0);
+  bool paused_last = false;
+  ExecuteCallbacks cb;
+  cb.on_stroke_done = [&](const StrokeProgress& p) {
+    // The last stroke's closing dwell is the job's last line: every line is answered here.
+    if (p.strokes_done == p.strokes_total) paused_last = driver.pause().ok();
+  };
+  const ExecutionResult r = driver.execute(t, cb);
+  ASSERT_TRUE(r.status.ok()) << r.status.message;
+  EXPECT_TRUE(paused_last) << "the pause reached the machine";
+  EXPECT_TRUE(event_after(fake, "feed_hold", Clock::time_point{}).has_value());
+  EXPECT_EQ(fake.state(), "Idle");
+  EXPECT_EQ(driver.state().driver_state, DriverState::idle);
+  EXPECT_FALSE(driver.pause().ok()) << "no job runs";
+  EXPECT_FALSE(driver.resume().ok()) << "no job runs";
+  const ExecutionResult again = driver.execute(t, {});
+  EXPECT_TRUE(again.status.ok()) << again.status.message;
+  expect_no_violation(fake);
+}
+
 TEST(GrblDriver, StopIsConfirmedIdleAfterHoldAndResetAndFlushesTheQueue) {
   FakeGrbl fake(fake_options(1.0));
   GrblDriver driver(options_for(fake));
