@@ -393,7 +393,7 @@ struct GrblPaintRun {
 
   explicit GrblPaintRun(int stroke) {
     const std::string studio =
-        (easel::testing::source_dir() / "assets/studio/grbl-plotter.json").string();
+        (easel::testing::source_dir() / "assets/grbl/plotter-studio.json").string();
     r.arm = make_arm("grbl+tcp://127.0.0.1:" + std::to_string(fake.port()) + "?studio=" + studio +
                      "&canvas=none");
     gate = &r.gate(stroke, {});
