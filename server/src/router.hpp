@@ -56,12 +56,10 @@ class Router {
   /// parameters merged with the new ones (RFC 7386), and new guidance or else the parent's.
   [[nodiscard]] Reply submit(const Request& req, const std::string& parent = {}) const;
   /// Adds the files of the job a rerun starts from to `sub` and `images`; a reply when it cannot.
-  [[nodiscard]] std::optional<Reply> add_rerun_source(const std::string& parent,
-                                                      const std::string& instance,
-                                                      bool new_guidance, bool new_params,
-                                                      Submission& sub,
-                                                      std::map<std::string, pipeline::ImageInfo>& images,
-                                                      std::vector<SampleFile>& files) const;
+  [[nodiscard]] std::optional<Reply> add_rerun_source(
+      const std::string& parent, const std::string& instance, bool new_guidance, bool new_params,
+      Submission& sub, std::map<std::string, pipeline::ImageInfo>& images,
+      std::vector<SampleFile>& files) const;
   [[nodiscard]] Reply captures(const Request& req, const std::string& path,
                                const std::string& query) const;
   [[nodiscard]] Reply list(const Request& req, const std::string& query) const;
