@@ -1,5 +1,6 @@
 #include "easel/pipeline/admission.hpp"
 
+#include <algorithm>
 #include <array>
 #include <charconv>
 #include <mutex>
@@ -110,6 +111,16 @@ void check_job_pixels(const std::map<std::string, ImageInfo>& images, std::int64
                                  std::to_string(info.height) + ")");
     }
   }
+}
+
+bool is_guidance_picture(std::string_view name) {
+  return std::find(kGuidancePictures.begin(), kGuidancePictures.end(), name) !=
+         kGuidancePictures.end();
+}
+
+std::string box_text(const cv::Rect& box) {
+  return std::to_string(box.x) + "," + std::to_string(box.y) + "," + std::to_string(box.width) +
+         "," + std::to_string(box.height);
 }
 
 cv::Rect parse_box(std::string_view text, int width, int height) {

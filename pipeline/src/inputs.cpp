@@ -93,10 +93,6 @@ cv::Mat decode_image(const std::string& name, const std::string& bytes, const Im
   return bgr;
 }
 
-bool is_guidance(const std::string& name) {
-  return name == "scribbles" || name == "trimap" || name == "mask";
-}
-
 }  // namespace
 
 LoadedInputs load_inputs(const JobInputs& inputs, const InputLimits& limits) {
@@ -167,7 +163,7 @@ LoadedInputs load_inputs(const JobInputs& inputs, const InputLimits& limits) {
       throw in_file(e, f.path);
     }
     loaded.description[name] = d;
-    if (is_guidance(name)) {
+    if (is_guidance_picture(name)) {
       try {
         cv::Mat g = read_guidance_picture(name, m);
         (name == "mask"     ? loaded.mask
@@ -186,9 +182,8 @@ LoadedInputs load_inputs(const JobInputs& inputs, const InputLimits& limits) {
   if (g.box) {
     loaded.box = parse_box(*g.box, loaded.left.cols, loaded.left.rows);
     const cv::Rect& b = *loaded.box;
-    const std::string text = std::to_string(b.x) + "," + std::to_string(b.y) + "," +
-                             std::to_string(b.width) + "," + std::to_string(b.height);
-    loaded.description["box"] = {{"box", {b.x, b.y, b.width, b.height}}, {"fingerprint", text}};
+    loaded.description["box"] = {{"box", {b.x, b.y, b.width, b.height}},
+                                 {"fingerprint", box_text(b)}};
   }
   if (inputs.calibration) {
     loaded.calibration_yaml = read_bounded("calibration", *inputs.calibration, limits);

@@ -1,8 +1,6 @@
 #include "rerun.hpp"
 
-#include <array>
-#include <string_view>
-
+#include "easel/pipeline/admission.hpp"
 #include "easel/pipeline/errors.hpp"
 #include "easel/pipeline/job.hpp"
 #include "stages/stereo_artifacts.hpp"
@@ -12,14 +10,11 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr std::array<std::string_view, 4> kGuidanceInputs = {"box", "scribbles", "trimap", "mask"};
-
 nlohmann::json guidance_identity(const nlohmann::json& inputs) {
   nlohmann::json id = nlohmann::json::object();
-  for (const auto key : kGuidanceInputs) {
-    const std::string k(key);
-    if (inputs.contains(k)) {
-      id[k] = inputs.at(k).value("fingerprint", "");
+  for (const auto& item : inputs.items()) {
+    if (item.key() == "box" || is_guidance_picture(item.key())) {
+      id[item.key()] = item.value().value("fingerprint", "");
     }
   }
   return id;
@@ -166,8 +161,7 @@ JobInputs inputs_of_job(const std::filesystem::path& parent) {
   if (dir.has(a::kGuidanceBox)) {
     try {
       const auto b = dir.read_json(a::kGuidanceBox).at("box").get<std::vector<int>>();
-      in.guidance.box = std::to_string(b.at(0)) + "," + std::to_string(b.at(1)) + "," +
-                        std::to_string(b.at(2)) + "," + std::to_string(b.at(3));
+      in.guidance.box = box_text(cv::Rect(b.at(0), b.at(1), b.at(2), b.at(3)));
     } catch (const std::exception& e) {
       throw InputError("parent", std::string(a::kGuidanceBox) + ": " + e.what());
     }

@@ -10,6 +10,7 @@
 
 #include "clock.hpp"
 #include "easel/perception/color_space.hpp"
+#include "easel/pipeline/admission.hpp"
 #include "easel/pipeline/errors.hpp"
 #include "easel/pipeline/job.hpp"
 #include "easel/pipeline/job_directory.hpp"
@@ -265,8 +266,11 @@ std::optional<RerunSource> JobManager::rerun_source(const std::string& id) const
   if (!stored) return std::nullopt;
   RerunSource source;
   const auto uploads = options_.data_dir / "jobs" / id / "uploads";
-  for (const char* field : {"left", "right", "background_left", "background_right", "calibration",
-                            "scribbles", "trimap", "mask"}) {
+  std::vector<std::string> fields = {"left", "right", "background_left", "background_right",
+                                     "calibration"};
+  fields.insert(fields.end(), pipeline::kGuidancePictures.begin(),
+                pipeline::kGuidancePictures.end());
+  for (const auto& field : fields) {
     if (!stored->inputs.contains(field)) continue;
     const std::string filename = stored->inputs.at(field).get<std::string>();
     try {

@@ -23,6 +23,7 @@ namespace http = boost::beast::http;
 using pipeline::ImageFormat;
 using pipeline::ImageHeaderError;
 using pipeline::ImageInfo;
+using pipeline::is_guidance_picture;
 using pipeline::read_image_header;
 
 namespace {
@@ -43,11 +44,6 @@ std::optional<std::uint64_t> parse_uint(const std::string& s) {
   const auto [p, ec] = std::from_chars(s.data(), end, v);
   if (s.empty() || ec != std::errc() || p != end) return std::nullopt;
   return v;
-}
-
-// The guidance pictures a job may carry (JobInputs::guidance), checked like its images.
-bool is_guidance_picture(const std::string& name) {
-  return name == "scribbles" || name == "trimap" || name == "mask";
 }
 
 bool is_job_id(const std::string& s) {
@@ -674,8 +670,7 @@ Reply Router::submit(const Request& req, const std::string& parent) const {
     }
     if (box) {
       const cv::Rect b = pipeline::parse_box(*box, left.width, left.height);
-      sub.box = std::to_string(b.x) + "," + std::to_string(b.y) + "," + std::to_string(b.width) +
-                "," + std::to_string(b.height);
+      sub.box = pipeline::box_text(b);
     }
   } catch (const pipeline::InputError& e) {
     return unprocessable(instance, e.input(), e.reason());

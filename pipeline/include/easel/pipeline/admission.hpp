@@ -3,6 +3,7 @@
 // before `easel run` touches the job directory), so an admitted job fails only for reasons no check
 // could know. Each throws InputError naming the input.
 
+#include <array>
 #include <cstdint>
 #include <map>
 #include <opencv2/core.hpp>
@@ -37,6 +38,14 @@ namespace easel::pipeline {
 /// The job's images together hold at most `max_pixels` (InputLimits::max_job_pixels); the error
 /// names the image that goes over (the names in map order, as `easel run` and the API list them).
 void check_job_pixels(const std::map<std::string, ImageInfo>& images, std::int64_t max_pixels);
+
+/// The guidance pictures a job may carry (JobInputs::guidance), by input / form-field name.
+inline constexpr std::array<std::string_view, 3> kGuidancePictures = {"scribbles", "trimap",
+                                                                      "mask"};
+[[nodiscard]] bool is_guidance_picture(std::string_view name);
+
+/// "x,y,width,height": a box as parse_box reads it.
+[[nodiscard]] std::string box_text(const cv::Rect& box);
 
 /// A guidance box, "x,y,width,height" in pixels of a `width` x `height` image: four integers,
 /// width and height positive, overlapping the image and not covering all of it (then nothing
