@@ -66,7 +66,13 @@ function(easel_add_test_executable target label module)
     target_compile_options(${target} PRIVATE ${EASEL_GLUE_COMPILE_OPTIONS})
   endif()
   easel_use_pch(${target} ${T_PCH})
-  gtest_discover_tests(${target} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60
+  # A module may give its tests an environment: set EASEL_TEST_ENVIRONMENT ("NAME=value" items)
+  # before easel_add_module (the server's integration tests get their protocol checker so).
+  set(environment)
+  if(EASEL_TEST_ENVIRONMENT)
+    set(environment ENVIRONMENT "${EASEL_TEST_ENVIRONMENT}")
+  endif()
+  gtest_discover_tests(${target} PROPERTIES LABELS ${label} ${environment} DISCOVERY_TIMEOUT 60
                        TEST_PREFIX "${label}.${module}.")
 endfunction()
 

@@ -5,4 +5,8 @@ if(EASEL_BUILD_TESTS)
   add_test(NAME unit.protocol.openapi_lint
            COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/tests/lint-openapi.sh" "${CMAKE_CURRENT_SOURCE_DIR}")
   set_tests_properties(unit.protocol.openapi_lint PROPERTIES LABELS unit SKIP_RETURN_CODE 77 TIMEOUT 120)
+  # The checker the server's integration tests run on their traffic fails on injected drift.
+  add_test(NAME unit.protocol.traffic_checker
+           COMMAND python3 "${CMAKE_CURRENT_SOURCE_DIR}/tests/check_traffic_test.py")
+  set_tests_properties(unit.protocol.traffic_checker PROPERTIES LABELS unit TIMEOUT 60)
 endif()

@@ -45,6 +45,7 @@ paths:
             application/json:
               schema:
                 type: object
+                additionalProperties: false
                 required: [status, queued]
                 properties:
                   status:
@@ -55,6 +56,8 @@ paths:
                     minimum: 0
         "405":
           $ref: "#/components/responses/MethodNotAllowed"
+        "503":
+          $ref: "#/components/responses/Unavailable"
   /metrics:
     get:
       tags: [service]
@@ -71,6 +74,8 @@ paths:
                 type: string
         "405":
           $ref: "#/components/responses/MethodNotAllowed"
+        "503":
+          $ref: "#/components/responses/Unavailable"
   /v1/robot:
     get:
       tags: [service]
@@ -87,6 +92,8 @@ paths:
                 $ref: "#/components/schemas/Robot"
         "401":
           $ref: "#/components/responses/Unauthorized"
+        "503":
+          $ref: "#/components/responses/Unavailable"
   /v1/calibrations/stereo:
     post:
       tags: [calibration]
@@ -123,6 +130,8 @@ paths:
           $ref: "#/components/responses/BadRequest"
         "401":
           $ref: "#/components/responses/Unauthorized"
+        "403":
+          $ref: "#/components/responses/Forbidden"
         "405":
           $ref: "#/components/responses/MethodNotAllowed"
         "413":
@@ -164,6 +173,8 @@ paths:
           $ref: "#/components/responses/BadRequest"
         "401":
           $ref: "#/components/responses/Unauthorized"
+        "403":
+          $ref: "#/components/responses/Forbidden"
         "405":
           $ref: "#/components/responses/MethodNotAllowed"
         "413":
@@ -205,6 +216,8 @@ paths:
           $ref: "#/components/responses/BadRequest"
         "401":
           $ref: "#/components/responses/Unauthorized"
+        "403":
+          $ref: "#/components/responses/Forbidden"
         "405":
           $ref: "#/components/responses/MethodNotAllowed"
         "413":
@@ -233,6 +246,7 @@ paths:
             application/json:
               schema:
                 type: object
+                additionalProperties: false
                 required: [calibrations]
                 properties:
                   calibrations:
@@ -245,6 +259,8 @@ paths:
           $ref: "#/components/responses/Unauthorized"
         "405":
           $ref: "#/components/responses/MethodNotAllowed"
+        "503":
+          $ref: "#/components/responses/Unavailable"
   /v1/calibrations/{calibrationId}:
     parameters:
       - $ref: "#/components/parameters/CalibrationId"
@@ -265,6 +281,8 @@ paths:
           $ref: "#/components/responses/NotFound"
         "405":
           $ref: "#/components/responses/MethodNotAllowed"
+        "503":
+          $ref: "#/components/responses/Unavailable"
   /v1/calibrations/{calibrationId}/file:
     parameters:
       - $ref: "#/components/parameters/CalibrationId"
@@ -288,6 +306,8 @@ paths:
           $ref: "#/components/responses/NotFound"
         "405":
           $ref: "#/components/responses/MethodNotAllowed"
+        "503":
+          $ref: "#/components/responses/Unavailable"
   /v1/jobs:
     post:
       tags: [jobs]
@@ -414,6 +434,8 @@ paths:
           $ref: "#/components/responses/BadRequest"
         "401":
           $ref: "#/components/responses/Unauthorized"
+        "403":
+          $ref: "#/components/responses/Forbidden"
         "409":
           $ref: "#/components/responses/Conflict"
         "413":
@@ -449,6 +471,7 @@ paths:
             application/json:
               schema:
                 type: object
+                additionalProperties: false
                 required: [jobs]
                 properties:
                   jobs:
@@ -459,6 +482,8 @@ paths:
           $ref: "#/components/responses/BadRequest"
         "401":
           $ref: "#/components/responses/Unauthorized"
+        "503":
+          $ref: "#/components/responses/Unavailable"
   /v1/jobs/{id}:
     parameters:
       - $ref: "#/components/parameters/JobId"
@@ -482,6 +507,8 @@ paths:
           $ref: "#/components/responses/Unauthorized"
         "404":
           $ref: "#/components/responses/NotFound"
+        "503":
+          $ref: "#/components/responses/Unavailable"
   /v1/jobs/{id}:cancel:
     parameters:
       - $ref: "#/components/parameters/JobId"
@@ -508,10 +535,16 @@ paths:
                 $ref: "#/components/schemas/Job"
         "401":
           $ref: "#/components/responses/Unauthorized"
+        "403":
+          $ref: "#/components/responses/Forbidden"
         "404":
           $ref: "#/components/responses/NotFound"
         "409":
           $ref: "#/components/responses/Conflict"
+        "413":
+          $ref: "#/components/responses/TooLarge"
+        "503":
+          $ref: "#/components/responses/Unavailable"
   /v1/jobs/{id}:rerun:
     parameters:
       - $ref: "#/components/parameters/JobId"
@@ -579,12 +612,18 @@ paths:
           $ref: "#/components/responses/BadRequest"
         "401":
           $ref: "#/components/responses/Unauthorized"
+        "403":
+          $ref: "#/components/responses/Forbidden"
         "404":
           $ref: "#/components/responses/NotFound"
         "409":
           $ref: "#/components/responses/Conflict"
+        "413":
+          $ref: "#/components/responses/TooLarge"
         "422":
           $ref: "#/components/responses/Unprocessable"
+        "503":
+          $ref: "#/components/responses/Unavailable"
   /v1/jobs/{id}:pause:
     parameters:
       - $ref: "#/components/parameters/JobId"
@@ -613,12 +652,18 @@ paths:
                 $ref: "#/components/schemas/Job"
         "401":
           $ref: "#/components/responses/Unauthorized"
+        "403":
+          $ref: "#/components/responses/Forbidden"
         "404":
           $ref: "#/components/responses/NotFound"
         "405":
           $ref: "#/components/responses/MethodNotAllowed"
         "409":
           $ref: "#/components/responses/Conflict"
+        "413":
+          $ref: "#/components/responses/TooLarge"
+        "503":
+          $ref: "#/components/responses/Unavailable"
   /v1/jobs/{id}:resume:
     parameters:
       - $ref: "#/components/parameters/JobId"
@@ -639,12 +684,18 @@ paths:
                 $ref: "#/components/schemas/Job"
         "401":
           $ref: "#/components/responses/Unauthorized"
+        "403":
+          $ref: "#/components/responses/Forbidden"
         "404":
           $ref: "#/components/responses/NotFound"
         "405":
           $ref: "#/components/responses/MethodNotAllowed"
         "409":
           $ref: "#/components/responses/Conflict"
+        "413":
+          $ref: "#/components/responses/TooLarge"
+        "503":
+          $ref: "#/components/responses/Unavailable"
   /v1/jobs/{id}/canvas:
     parameters:
       - $ref: "#/components/parameters/JobId"
@@ -682,6 +733,7 @@ paths:
             application/json:
               schema:
                 type: object
+                additionalProperties: false
                 properties:
                   job:
                     type: string
@@ -691,10 +743,14 @@ paths:
                     type: integer
                   reprojection_rms_px:
                     type: number
+                  detail:
+                    type: string
         "400":
           $ref: "#/components/responses/BadRequest"
         "401":
           $ref: "#/components/responses/Unauthorized"
+        "403":
+          $ref: "#/components/responses/Forbidden"
         "404":
           $ref: "#/components/responses/NotFound"
         "409":
@@ -703,6 +759,8 @@ paths:
           $ref: "#/components/responses/TooLarge"
         "422":
           $ref: "#/components/responses/Unprocessable"
+        "503":
+          $ref: "#/components/responses/Unavailable"
   /v1/captures:
     post:
       tags: [captures]
@@ -729,8 +787,12 @@ paths:
           $ref: "#/components/responses/BadRequest"
         "401":
           $ref: "#/components/responses/Unauthorized"
+        "403":
+          $ref: "#/components/responses/Forbidden"
         "409":
           $ref: "#/components/responses/Conflict"
+        "413":
+          $ref: "#/components/responses/TooLarge"
         "503":
           $ref: "#/components/responses/Unavailable"
     get:
@@ -744,6 +806,7 @@ paths:
             application/json:
               schema:
                 type: object
+                additionalProperties: false
                 properties:
                   captures:
                     type: array
@@ -755,6 +818,8 @@ paths:
                     type: integer
         "401":
           $ref: "#/components/responses/Unauthorized"
+        "503":
+          $ref: "#/components/responses/Unavailable"
   /v1/captures/{capture}:
     parameters:
       - name: capture
@@ -778,6 +843,8 @@ paths:
           $ref: "#/components/responses/Unauthorized"
         "404":
           $ref: "#/components/responses/NotFound"
+        "503":
+          $ref: "#/components/responses/Unavailable"
   /v1/captures/{capture}/{image}:
     parameters:
       - name: capture
@@ -808,6 +875,8 @@ paths:
           $ref: "#/components/responses/Unauthorized"
         "404":
           $ref: "#/components/responses/NotFound"
+        "503":
+          $ref: "#/components/responses/Unavailable"
   /v1/samples:
     get:
       tags: [jobs]
@@ -821,6 +890,7 @@ paths:
             application/json:
               schema:
                 type: object
+                additionalProperties: false
                 required: [samples]
                 properties:
                   samples:
@@ -831,6 +901,8 @@ paths:
           $ref: "#/components/responses/Unauthorized"
         "405":
           $ref: "#/components/responses/MethodNotAllowed"
+        "503":
+          $ref: "#/components/responses/Unavailable"
   /v1/jobs/{id}/artifacts/{name}:
     parameters:
       - $ref: "#/components/parameters/JobId"
@@ -853,9 +925,35 @@ paths:
               schema:
                 type: string
                 contentMediaType: image/png
+            image/jpeg:
+              schema:
+                type: string
+                contentMediaType: image/jpeg
+            text/plain:
+              schema:
+                type: string
             application/json:
               schema:
                 type: object
+            text/csv:
+              schema:
+                type: string
+            image/tiff:
+              schema:
+                type: string
+            model/gltf-binary:
+              schema:
+                type: string
+                description: recording.glb, the 3D replay of a job painted on the simulated arm.
+            model/gltf+json:
+              schema:
+                type: object
+            application/vnd.mcap:
+              schema:
+                type: string
+            text/html:
+              schema:
+                type: string
             image/svg+xml:
               schema:
                 type: string
@@ -871,6 +969,8 @@ paths:
           $ref: "#/components/responses/Unauthorized"
         "404":
           $ref: "#/components/responses/NotFound"
+        "503":
+          $ref: "#/components/responses/Unavailable"
   /v1/jobs/{id}/events:
     parameters:
       - $ref: "#/components/parameters/JobId"
@@ -901,6 +1001,8 @@ paths:
           $ref: "#/components/responses/NotFound"
         "426":
           $ref: "#/components/responses/UpgradeRequired"
+        "503":
+          $ref: "#/components/responses/Unavailable"
   /v1/events:
     parameters:
       - $ref: "#/components/parameters/Since"
@@ -922,6 +1024,8 @@ paths:
           $ref: "#/components/responses/Forbidden"
         "426":
           $ref: "#/components/responses/UpgradeRequired"
+        "503":
+          $ref: "#/components/responses/Unavailable"
 components:
   securitySchemes:
     bearer:
@@ -964,6 +1068,7 @@ components:
       enum: [queued, running, paused, succeeded, failed, cancelled, interrupted, awaiting-canvas]
     Job:
       type: object
+      additionalProperties: false
       required: [id, state, stage, stage_index, stage_count, progress, created, updated, artifacts, last_seq, links]
       properties:
         id:
@@ -1022,6 +1127,7 @@ components:
           minimum: 0
         links:
           type: object
+          additionalProperties: false
           required: [self, events, artifacts]
           properties:
             self:
@@ -1032,6 +1138,7 @@ components:
               type: string
     Capture:
       type: object
+      additionalProperties: false
       required: [id, created, camera, background, width, height, skew_ms, images]
       properties:
         id:
@@ -1059,6 +1166,37 @@ components:
         links:
           type: object
     Event:
+      description: |
+        One frame of an event stream. `type` says which of the shapes below it has; every shape
+        carries `seq` (strictly increasing per server), `job` (the job's id; a capture's events
+        carry the capture's), `time` and `type`, and nothing that is not listed.
+      oneOf:
+        - $ref: "#/components/schemas/StageEvent"
+        - $ref: "#/components/schemas/ProgressEvent"
+        - $ref: "#/components/schemas/LogEvent"
+        - $ref: "#/components/schemas/JobEvent"
+        - $ref: "#/components/schemas/SnapshotEvent"
+        - $ref: "#/components/schemas/ResyncEvent"
+        - $ref: "#/components/schemas/ArmEvent"
+        - $ref: "#/components/schemas/CanvasRequestedEvent"
+        - $ref: "#/components/schemas/CanvasReceivedEvent"
+        - $ref: "#/components/schemas/CaptureEvent"
+      discriminator:
+        propertyName: type
+        mapping:
+          stage: "#/components/schemas/StageEvent"
+          progress: "#/components/schemas/ProgressEvent"
+          log: "#/components/schemas/LogEvent"
+          job: "#/components/schemas/JobEvent"
+          snapshot: "#/components/schemas/SnapshotEvent"
+          resync: "#/components/schemas/ResyncEvent"
+          arm: "#/components/schemas/ArmEvent"
+          canvas-requested: "#/components/schemas/CanvasRequestedEvent"
+          canvas-received: "#/components/schemas/CanvasReceivedEvent"
+          capture-started: "#/components/schemas/CaptureEvent"
+          capture-done: "#/components/schemas/CaptureEvent"
+          capture-failed: "#/components/schemas/CaptureEvent"
+    EventHeader:
       type: object
       required: [seq, job, time, type]
       properties:
@@ -1072,70 +1210,147 @@ components:
           format: date-time
         type:
           type: string
-          enum: [stage, progress, log, job, snapshot, resync, arm, canvas-requested, canvas-received,
-                 capture-started, capture-done, capture-failed]
+    StageEvent:
+      description: A stage started (`running`) or ended.
+      allOf:
+        - $ref: "#/components/schemas/EventHeader"
+      required: [stage, index, count, status, ms, artifacts]
+      properties:
+        type:
+          const: stage
         stage:
           type: string
         index:
           type: integer
+          minimum: 0
         count:
           type: integer
+          minimum: 0
         status:
           type: string
           enum: [running, succeeded, failed, skipped]
         ms:
           type: number
+          minimum: 0
         artifacts:
           type: array
           items:
             type: string
         message:
           type: string
+      unevaluatedProperties: false
+    ProgressEvent:
+      description: Progress within a stage.
+      allOf:
+        - $ref: "#/components/schemas/EventHeader"
+      required: [stage, fraction, job_progress]
+      properties:
+        type:
+          const: progress
+        stage:
+          type: string
         fraction:
           type: number
+          minimum: 0
+          maximum: 1
         job_progress:
           type: number
+          minimum: 0
+          maximum: 1
+        message:
+          type: string
+      unevaluatedProperties: false
+    LogEvent:
+      allOf:
+        - $ref: "#/components/schemas/EventHeader"
+      required: [level, message]
+      properties:
+        type:
+          const: log
         level:
           type: string
           enum: [debug, info, warning, error]
+        message:
+          type: string
+      unevaluatedProperties: false
+    JobEvent:
+      description: The job's state changed.
+      allOf:
+        - $ref: "#/components/schemas/EventHeader"
+      required: [state]
+      properties:
+        type:
+          const: job
         state:
-          description: "`job` events: the job's state; `arm` events: the arm driver's state."
-          anyOf:
-            - $ref: "#/components/schemas/JobState"
-            - $ref: "#/components/schemas/DriverState"
+          $ref: "#/components/schemas/JobState"
         error:
           type: string
         alarm:
           type: string
-          description: "`job` events: as Job.alarm."
+          description: As Job.alarm.
         nothing_painted:
           type: string
-          description: "`job` events: as Job.nothing_painted."
+          description: As Job.nothing_painted.
+      unevaluatedProperties: false
+    SnapshotEvent:
+      description: A canvas snapshot; the next frame on the stream is its PNG, `bytes` long.
+      allOf:
+        - $ref: "#/components/schemas/EventHeader"
+      required: [stage, bytes, width, height]
+      properties:
+        type:
+          const: snapshot
+        stage:
+          type: string
         bytes:
           type: integer
+          minimum: 1
         width:
           type: integer
+          minimum: 1
         height:
           type: integer
+          minimum: 1
+      unevaluatedProperties: false
+    ResyncEvent:
+      description: Events before `oldest_seq` are gone; fetch the job to catch up.
+      allOf:
+        - $ref: "#/components/schemas/EventHeader"
+      required: [oldest_seq, reason]
+      properties:
+        type:
+          const: resync
         oldest_seq:
           type: integer
+          minimum: 0
         reason:
           type: string
+      unevaluatedProperties: false
+    ArmEvent:
+      description: The arm's state while a job paints (at most 10 a second).
+      allOf:
+        - $ref: "#/components/schemas/EventHeader"
+      required: [state, stroke, strokes_done, strokes_total, joints, tool_mm, tool_rotation, force_n]
+      properties:
+        type:
+          const: arm
+        state:
+          $ref: "#/components/schemas/DriverState"
         stroke:
           type: integer
           minimum: -1
-          description: "`arm`: the stroke of the current round in progress; -1 during dips and washes."
+          description: The stroke of the current round in progress; -1 during dips and washes.
         strokes_done:
           type: integer
           minimum: 0
-          description: "`arm`: strokes painted in this job so far, every round included."
+          description: Strokes painted in this job so far, every round included.
         strokes_total:
           type: integer
           minimum: 0
-          description: "`arm`: strokes planned in the rounds started so far."
+          description: Strokes planned in the rounds started so far.
         joints:
           type: array
-          description: "`arm`: joint positions, rad."
+          description: Joint positions, rad.
           items:
             type: number
         tool_mm:
@@ -1145,7 +1360,63 @@ components:
         force_n:
           type: number
           minimum: 0
-          description: "`arm`: norm of the force at the tool, N."
+          description: Norm of the force at the tool, N.
+      unevaluatedProperties: false
+    CanvasRequestedEvent:
+      description: The job waits for a photo of the canvas (POST /v1/jobs/{id}/canvas) for `round`.
+      allOf:
+        - $ref: "#/components/schemas/EventHeader"
+      required: [round, message, timeout_s]
+      properties:
+        type:
+          const: canvas-requested
+        round:
+          type: integer
+          minimum: 0
+        message:
+          type: string
+        timeout_s:
+          type: number
+          minimum: 0
+      unevaluatedProperties: false
+    CanvasReceivedEvent:
+      description: A canvas photo for `round` was accepted and registered.
+      allOf:
+        - $ref: "#/components/schemas/EventHeader"
+      required: [round, width, height, reprojection_rms_px]
+      properties:
+        type:
+          const: canvas-received
+        round:
+          type: integer
+          minimum: 0
+        width:
+          type: integer
+          minimum: 1
+        height:
+          type: integer
+          minimum: 1
+        reprojection_rms_px:
+          type: number
+          minimum: 0
+      unevaluatedProperties: false
+    CaptureEvent:
+      description: A capture (POST /v1/captures) started, was stored, or failed (`error`).
+      allOf:
+        - $ref: "#/components/schemas/EventHeader"
+      required: [capture, camera, background]
+      properties:
+        type:
+          enum: [capture-started, capture-done, capture-failed]
+        capture:
+          type: string
+        camera:
+          type: string
+        background:
+          type: boolean
+        error:
+          type: string
+      unevaluatedProperties: false
     DriverState:
       type: string
       enum: [disconnected, idle, executing, paused, reconnecting, faulted]
@@ -1160,6 +1431,7 @@ components:
       maxItems: 3
     Sample:
       type: object
+      additionalProperties: false
       required: [name, inputs, description]
       properties:
         name:
@@ -1175,6 +1447,7 @@ components:
           type: string
     Robot:
       type: object
+      additionalProperties: false
       required: [driver, connected, state, detail]
       properties:
         driver:
@@ -1230,6 +1503,7 @@ components:
                 - type: "null"
     Calibration:
       type: object
+      additionalProperties: false
       required: [id, kind, created, summary, file_name, file_url]
       properties:
         id:
@@ -1256,6 +1530,7 @@ components:
           type: string
     Problem:
       type: object
+      additionalProperties: false
       description: RFC 9457 problem details.
       required: [type, title, status]
       properties:
@@ -1277,6 +1552,7 @@ components:
           type: array
           items:
             type: object
+            additionalProperties: false
             required: [field, reason]
             properties:
               field:
@@ -1301,7 +1577,9 @@ components:
           schema:
             $ref: "#/components/schemas/Problem"
     Forbidden:
-      description: The WebSocket Origin does not match the Host.
+      description: >-
+        The Origin does not match the Host: a page of another origin may neither open an event
+        stream nor send a request that changes something (every POST).
       content:
         application/problem+json:
           schema:
@@ -1363,7 +1641,10 @@ components:
           schema:
             $ref: "#/components/schemas/Problem"
     Unavailable:
-      description: The server is shutting down.
+      description: >-
+        The server is shutting down, this client holds its share of the connections, the server is
+        busy, or (calibrations, captures) the resource the request needs is in use or absent;
+        Retry-After says when to try again.
       headers:
         Retry-After:
           schema:

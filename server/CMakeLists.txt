@@ -1,7 +1,12 @@
+# Every response and event the integration tests receive is checked against the OpenAPI document
+# (server/tests/integration/protocol_traffic.hpp, protocol/tests/check_traffic.py).
+set(EASEL_TEST_ENVIRONMENT
+    "EASEL_PROTOCOL_CHECK=python3 '${PROJECT_SOURCE_DIR}/protocol/tests/check_traffic.py' --spec '${PROJECT_SOURCE_DIR}/protocol/openapi.yaml'")
 easel_add_module(server
   DEPENDS easel::pipeline easel::protocol
   PRIVATE_DEPENDS Boost::headers SQLite::SQLite3 Threads::Threads
   PCH server)
+unset(EASEL_TEST_ENVIRONMENT)
 # Asio without the deprecated interfaces keeps the strand/executor model explicit (ECOSYSTEM.md §1.3).
 target_compile_definitions(easel_server PRIVATE BOOST_ASIO_NO_DEPRECATED BOOST_BEAST_USE_STD_STRING_VIEW)
 # GCC 12 at -O3 reports -Wnull-dereference inside Asio's scheduler and nlohmann's getters after

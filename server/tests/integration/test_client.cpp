@@ -13,6 +13,8 @@
 #include <stdexcept>
 #include <thread>
 
+#include "protocol_traffic.hpp"
+
 namespace easel::server::testing {
 namespace beast = boost::beast;
 namespace http = beast::http;
@@ -54,6 +56,7 @@ HttpResult http_request(std::uint16_t port, const std::string& method, const std
   r.body = parser.get().body();
   beast::error_code ec;
   stream.socket().shutdown(tcp::socket::shutdown_both, ec);
+  record_http(method, target, r);
   return r;
 }
 
@@ -126,6 +129,7 @@ struct WsClient::Impl {
   net::io_context ioc;
   beast::websocket::stream<beast::tcp_stream> ws{ioc};
   beast::flat_buffer buffer;
+  std::string target;
 };
 
 WsClient::WsClient(std::uint16_t port, const std::string& target)
@@ -134,6 +138,7 @@ WsClient::WsClient(std::uint16_t port, const std::string& target)
   lowest.expires_after(std::chrono::seconds(10));
   lowest.connect(loopback(port));
   impl_->ws.handshake("127.0.0.1:" + std::to_string(port), target);
+  impl_->target = target;
 }
 
 WsClient::~WsClient() {
@@ -149,6 +154,7 @@ WsMessage WsClient::read(std::chrono::milliseconds timeout) {
   WsMessage m;
   m.binary = impl_->ws.got_binary();
   m.data = beast::buffers_to_string(impl_->buffer.data());
+  record_ws(impl_->target, m);
   return m;
 }
 
