@@ -13,6 +13,7 @@ Only Debian's python3-requests and python3-websockets (10.x) are needed.
 import asyncio
 import json
 import sys
+import time
 
 import requests
 import websockets
@@ -23,16 +24,31 @@ TERMINAL_STATES = ("succeeded", "failed", "cancelled", "interrupted")
 
 
 class EaselError(Exception):
-    """The server answered with an error. `problem` is its RFC 9457 problem object (or None)."""
+    """The server answered with an error, or could not be reached (`status` None). `problem` is
+    the answer's RFC 9457 problem object (or None)."""
 
     def __init__(self, status, problem, text):
         self.status = status
         self.problem = problem
-        if problem:
+        if status is None:
+            message = text
+        elif problem:
             message = f"{problem.get('title', 'error')} ({status}): {problem.get('detail', '')}"
         else:
             message = f"HTTP {status}: {text[:200]}"
         super().__init__(message)
+
+
+def _unreachable(server, error):
+    """One line for a failed connection (requests' own message is a page of nested causes)."""
+    reason = error.__class__.__name__
+    text = str(error)
+    for known in ("Connection refused", "Name or service not known", "timed out",
+                  "Connection reset by peer", "Remote end closed connection"):
+        if known in text:
+            reason = known.lower()
+            break
+    return EaselError(None, None, f"cannot reach the server at {server}: {reason}")
 
 
 class ProgressBar:
@@ -77,7 +93,11 @@ class EaselClient:
 
     # -- HTTP ------------------------------------------------------------------------------
     def _request(self, method, path, **kwargs):
-        response = self.session.request(method, self.server + path, timeout=self.timeout, **kwargs)
+        try:
+            response = self.session.request(method, self.server + path, timeout=self.timeout,
+                                            **kwargs)
+        except requests.RequestException as error:
+            raise _unreachable(self.server, error) from None
         if response.status_code >= 400:
             problem = None
             if response.headers.get("Content-Type", "").startswith("application/problem+json"):
@@ -143,24 +163,47 @@ class EaselClient:
         return path
 
     # -- events ----------------------------------------------------------------------------
-    def follow(self, job_id, on_event, since=0):
+    def follow(self, job_id, on_event, since=0, reconnects=5):
         """Calls `on_event(event)` for each event of the job (from `since`) until it returns
-        False. Snapshot PNGs are passed as `on_event({"type": "snapshot_png", "png": bytes})`."""
-        uri = "ws://" + self.server[len("http://"):] + f"/v1/jobs/{job_id}/events?since={since}"
+        False. Snapshot PNGs are passed as `on_event({"type": "snapshot_png", "png": bytes})`.
+        When the stream drops, it is opened again with `since` = the last sequence number seen
+        (up to `reconnects` times in a row, 0.5 s, 1 s, 2 s … apart), so no event is lost or
+        repeated; EaselError when the server cannot be reached."""
+        base = "ws://" + self.server[len("http://"):] + f"/v1/jobs/{job_id}/events?since="
         headers = {"Authorization": f"Bearer {self.token}"} if self.token else {}
+        state = {"since": since, "done": False}
 
-        async def run():
-            async with websockets.connect(uri, extra_headers=headers, max_size=64 << 20,
-                                          ping_interval=20) as ws:
+        async def stream():
+            async with websockets.connect(base + str(state["since"]), extra_headers=headers,
+                                          max_size=64 << 20, ping_interval=20) as ws:
                 async for message in ws:
                     if isinstance(message, bytes):
                         event = {"type": "snapshot_png", "png": message}
                     else:
                         event = json.loads(message)
+                        state["since"] = max(state["since"], event.get("seq", 0))
                     if on_event(event) is False:
+                        state["done"] = True
                         return
 
-        asyncio.run(run())
+        failures = 0
+        while not state["done"]:
+            seen = state["since"]
+            try:
+                asyncio.run(stream())
+                if state["done"]:
+                    return
+                error = "the server closed the event stream"
+            except websockets.exceptions.InvalidStatusCode as refused:
+                raise EaselError(refused.status_code, None,
+                                 f"the event stream was refused ({refused.status_code})") from None
+            except (OSError, asyncio.TimeoutError, websockets.exceptions.WebSocketException) as e:
+                error = f"{e.__class__.__name__}: {e}"
+            failures = 0 if state["since"] > seen else failures + 1
+            if failures > reconnects:
+                raise EaselError(None, None, f"the event stream of job {job_id} dropped and could "
+                                             f"not be opened again ({error})")
+            time.sleep(0.5 * 2 ** max(failures - 1, 0))
 
     def wait(self, job_id, progress=True, stream=sys.stderr):
         """Follows the job to its end (with a progress bar when `progress`); returns the job."""
