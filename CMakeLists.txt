@@ -61,8 +61,8 @@ add_subdirectory(clients/web)
 add_subdirectory(clients/python)
 add_subdirectory(docker)
 add_subdirectory(tools)
-# The peers that evaluation programs compare against; built in every preset because the CLI links them.
-add_subdirectory(bench/peers)
+# easel-eval and the peers it compares with (the docs' figures come from it; `easel eval` runs it).
+add_subdirectory(eval)
 if(EASEL_BUILD_TESTS)
   add_subdirectory(tests)
 endif()

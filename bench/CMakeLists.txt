@@ -24,7 +24,7 @@ target_compile_definitions(easel_segmentation_bench PRIVATE EASEL_SOURCE_DIR="${
 # sub-MDC+K (colour cells and per pixel) next to Wu and libimagequant on Kodak crops
 # (docs/perception-colour.md).
 add_executable(easel_colour_bench colour_bench.cpp)
-target_link_libraries(easel_colour_bench PRIVATE easel::perception easel::bench_peers
+target_link_libraries(easel_colour_bench PRIVATE easel::perception easel::colour_peers
                                                  benchmark::benchmark easel_warnings)
 target_compile_definitions(easel_colour_bench PRIVATE EASEL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

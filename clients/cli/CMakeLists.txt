@@ -1,18 +1,18 @@
-# The segmentation evaluation's protocol (trimaps from ground truth, scores, composites): the CLI's
-# `eval segment` and bench/segmentation_bench.cpp share it.
-add_library(easel_segment_eval STATIC src/segment_eval_support.cpp)
-target_include_directories(easel_segment_eval PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/src")
-target_link_libraries(easel_segment_eval PUBLIC opencv_core opencv_imgproc
-                                         PRIVATE easel_warnings easel_sanitizers)
+# What `easel` and `easel-eval` (eval/) share: the number validators of commands.hpp and the job
+# inputs that are not the user's images (a bundled sample, a rendered object scene).
+add_library(easel_cli_common STATIC src/scene_inputs.cpp)
+target_include_directories(easel_cli_common PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/src")
+target_link_libraries(easel_cli_common PUBLIC easel::pipeline easel::sim CLI11::CLI11
+                                       PRIVATE easel_warnings easel_sanitizers)
+easel_use_pch(easel_cli_common core)
 file(GLOB cli_srcs CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp")
-list(FILTER cli_srcs EXCLUDE REGEX "segment_eval_support\\.cpp$")
+list(FILTER cli_srcs EXCLUDE REGEX "scene_inputs\\.cpp$")
 add_executable(easel ${cli_srcs})
-target_link_libraries(easel PRIVATE easel::pipeline easel::server easel::peer_hertzmann easel::segmentation_peers easel_segment_eval
-                                    CLI11::CLI11 easel_warnings easel_sanitizers)
+target_link_libraries(easel PRIVATE easel::pipeline easel::server easel_cli_common CLI11::CLI11
+                                    easel_warnings easel_sanitizers)
 # The CLI binary sits at the top of the build tree so scripts and tests find it in one place.
 set_target_properties(easel PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bin")
 easel_use_pch(easel cli)
-easel_use_pch(easel_segment_eval core)
 # The client commands (submit, watch, get, cancel, pause, resume) speak HTTP/WebSocket with Beast;
 # GCC 12 at -O3 warns falsely inside Asio there (-Wnull-dereference), as in server/CMakeLists.txt.
 target_link_libraries(easel PRIVATE Boost::headers)

@@ -1,0 +1,32 @@
+// `easel-eval <what>`: evaluation programs over folders of data with ground truth. Each prints a
+// Markdown table and can write JSON; each runs the peers it is compared with in the same run.
+// A program of its own so that the product, `easel`, links no peer (libimagequant, OpenMP, the
+// GrabCut and alphamat peers): `easel eval …` runs this binary from beside itself.
+
+#include <CLI/CLI.hpp>
+
+#include "commands.hpp"
+#include "easel/perception/memory_retention.hpp"
+#include "easel/pipeline/version.hpp"
+
+int main(int argc, char** argv) {
+  // Evaluations handle images one after another: keep freed temporaries for the next one.
+  (void)easel::perception::retain_freed_memory();
+  CLI::App app{"Evaluate a stage against ground truth and its peers", "easel eval"};
+  app.set_version_flag("--version", std::string("easel-eval ") + easel::kVersion);
+  app.require_subcommand(1);
+  int exit_code = 0;
+  easel::cli::register_eval_stereo(app, exit_code);
+  easel::cli::register_eval_paint(app, exit_code);
+  easel::cli::register_eval_segment(app, exit_code);
+  easel::cli::register_eval_colour(app, exit_code);
+  easel::cli::register_eval_vision(app, exit_code);
+  easel::cli::register_eval_scenes(app, exit_code);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // As `easel`: 0 for --help/--version, 2 for every error in what was asked.
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+  return exit_code;
+}
