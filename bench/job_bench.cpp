@@ -4,7 +4,8 @@
 // job. Per stage: its wall time from the manifest and the part of it spent encoding, writing and
 // reading files (io_ms), as counters; "to_strokes_ms" is their sum, "job_ms" the whole run_job
 // call (inputs read, checked and decoded included). In the same run, the kernels alone (disparity
-// of the rectified pair) for the ratio docs/performance.md reports.
+// of the rectified pair) for the ratio docs/performance.md reports. The job runs with OpenCV's
+// pool at one thread and at two (the argument): what the second core buys per stage.
 //
 //   ./build/release/bench/easel_job_bench --benchmark_repetitions=5
 //   --benchmark_report_aggregates_only
@@ -14,6 +15,7 @@
 #include <chrono>
 #include <filesystem>
 #include <map>
+#include <opencv2/core/utility.hpp>
 #include <string>
 
 #include "easel/perception/disparity.hpp"
@@ -44,6 +46,8 @@ easel::pipeline::StageList stages_to_plan() {
 }
 
 void BM_JobToStrokes(benchmark::State& state) {
+  const int threads_before = cv::getNumThreads();
+  cv::setNumThreads(static_cast<int>(state.range(0)));
   const JobInputs in = sample();
   const fs::path out = fs::temp_directory_path() / "easel-job-bench";
   easel::pipeline::Observer quiet;
@@ -80,8 +84,14 @@ void BM_JobToStrokes(benchmark::State& state) {
   state.counters["to_strokes_ms"] = to_strokes / n;
   state.counters["job_ms"] = job / n;
   fs::remove_all(out);
+  cv::setNumThreads(threads_before);
 }
-BENCHMARK(BM_JobToStrokes)->Unit(benchmark::kMillisecond)->Iterations(5);
+BENCHMARK(BM_JobToStrokes)
+    ->ArgName("threads")
+    ->Arg(2)
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(5);
 
 // The disparity kernel on the job's own rectified pair, for the stage/kernel ratio.
 void BM_DisparityKernelOnTheSample(benchmark::State& state) {

@@ -162,6 +162,10 @@ LoadedInputs load_inputs(const JobInputs& inputs, const InputLimits& limits) {
     } catch (const InputError& e) {
       throw in_file(e, f.path);
     }
+    if (f.header.format == ImageFormat::png && d["conversions"].empty() &&
+        !is_guidance_picture(name)) {
+      loaded.uploaded_png[name] = f.bytes;
+    }
     loaded.description[name] = d;
     if (is_guidance_picture(name)) {
       try {

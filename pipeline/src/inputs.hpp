@@ -1,6 +1,7 @@
 #pragma once
 // Reading and checking the user's input files (private to the pipeline).
 
+#include <map>
 #include <opencv2/core.hpp>
 #include <optional>
 #include <string>
@@ -18,6 +19,9 @@ struct LoadedInputs {
   cv::Mat scribbles, trimap;    ///< CV_8UC1 trimap values (perception::read_marking)
   cv::Mat mask;                 ///< CV_8UC1 0 / 255
   nlohmann::json description;   ///< per input: path, bytes, fingerprint, size, conversion
+  /// The uploaded bytes of the scene and empty-scene images that are PNGs needing no conversion:
+  /// ingest stores them as they came instead of encoding the decoded image again.
+  std::map<std::string, std::string> uploaded_png;
 };
 
 /// Throws InputError naming the input and the reason.

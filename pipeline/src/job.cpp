@@ -118,11 +118,18 @@ std::vector<std::string> write_guidance(const detail::LoadedInputs& in, Writer& 
 }
 
 void write_ingest(const detail::LoadedInputs& in, StageContext& ctx) {
-  ctx.write_image("left.png", in.left);
-  ctx.write_image("right.png", in.right);
+  const auto store = [&](const std::string& input, const cv::Mat& image) {
+    if (const auto it = in.uploaded_png.find(input); it != in.uploaded_png.end()) {
+      ctx.write_image(input + ".png", image, it->second);
+    } else {
+      ctx.write_image(input + ".png", image);
+    }
+  };
+  store("left", in.left);
+  store("right", in.right);
   if (!in.background_left.empty()) {
-    ctx.write_image("background_left.png", in.background_left);
-    ctx.write_image("background_right.png", in.background_right);
+    store("background_left", in.background_left);
+    store("background_right", in.background_right);
   }
   if (!in.calibration_yaml.empty()) {
     ctx.write_text("calibration.yml", in.calibration_yaml);
@@ -324,6 +331,8 @@ JobResult run_job(const JobInputs& inputs, StageList& stages, const std::filesys
     if (same && options.resume) {
       manifest = old;
       observer.on_log(LogLevel::info, "resuming the job in " + out.string());
+      // The writes a kill cut short; their stages are redone.
+      (void)remove_unfinished_writes(out);
     } else if (options.force) {
       remove_all_but_lock(out);
     } else if (same) {

@@ -38,9 +38,15 @@ class Fd {
   int fd_;
 };
 
+void sync_folder(const std::filesystem::path& dir) {
+  const Fd dir_fd(::open(dir.c_str(), O_RDONLY | O_DIRECTORY));
+  if (dir_fd.get() >= 0) (void)::fsync(dir_fd.get());
+}
+
 }  // namespace
 
-void write_file_atomic(const std::filesystem::path& path, std::span<const unsigned char> bytes) {
+void write_file_atomic(const std::filesystem::path& path, std::span<const unsigned char> bytes,
+                       FolderSync folder) {
   const auto dir = path.has_parent_path() ? path.parent_path() : std::filesystem::path(".");
   // Built by appending: GCC 12 at -O3 warns falsely (-Wrestrict) on chained string concatenation.
   std::string leaf(".");
@@ -75,13 +81,30 @@ void write_file_atomic(const std::filesystem::path& path, std::span<const unsign
     errno = saved;
     fail("cannot rename into place", path);
   }
-  const Fd dir_fd(::open(dir.c_str(), O_RDONLY | O_DIRECTORY));
-  if (dir_fd.get() >= 0) (void)::fsync(dir_fd.get());
+  if (folder == FolderSync::now) {
+    sync_folder(dir);
+  }
 }
 
-void write_file_atomic(const std::filesystem::path& path, const std::string& text) {
-  write_file_atomic(path,
-                    std::span(reinterpret_cast<const unsigned char*>(text.data()), text.size()));
+void write_file_atomic(const std::filesystem::path& path, const std::string& text,
+                       FolderSync folder) {
+  write_file_atomic(
+      path, std::span(reinterpret_cast<const unsigned char*>(text.data()), text.size()), folder);
+}
+
+std::size_t remove_unfinished_writes(const std::filesystem::path& dir) {
+  std::size_t removed = 0;
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
+    const std::string name = entry.path().filename().string();
+    // The template of write_file_atomic: ".<name>.tmp-XXXXXX".
+    const auto mark = name.rfind(".tmp-");
+    if (name.front() == '.' && mark != std::string::npos && name.size() == mark + 11 &&
+        entry.is_regular_file(ec) && std::filesystem::remove(entry.path(), ec)) {
+      ++removed;
+    }
+  }
+  return removed;
 }
 
 std::string read_file(const std::filesystem::path& path) {
@@ -142,7 +165,8 @@ class Timed {
 
 }  // namespace
 
-void JobDirectory::encode_and_write(const std::string& name, const cv::Mat& image) {
+void JobDirectory::encode_and_write(const std::string& name, const cv::Mat& image,
+                                    FolderSync folder) {
   const auto p = path(name);
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<unsigned char> buf;
@@ -150,11 +174,17 @@ void JobDirectory::encode_and_write(const std::string& name, const cv::Mat& imag
     throw std::runtime_error("cannot encode artifact '" + name + "'");
   }
   const auto t1 = std::chrono::steady_clock::now();
-  write_file_atomic(p, buf);
+  write_file_atomic(p, buf, folder);
   const auto t2 = std::chrono::steady_clock::now();
   const std::lock_guard lock(io_mutex_);
   io_.encode_ms += std::chrono::duration<double, std::milli>(t1 - t0).count();
   io_.write_ms += std::chrono::duration<double, std::milli>(t2 - t1).count();
+}
+
+void JobDirectory::write_encoded(const std::string& name, const std::string& encoded,
+                                 FolderSync folder) {
+  const Timed t(io_.write_ms, io_mutex_);
+  write_file_atomic(path(name), encoded, folder);
 }
 
 void JobDirectory::write_image(const std::string& name, const cv::Mat& image) {
@@ -162,16 +192,30 @@ void JobDirectory::write_image(const std::string& name, const cv::Mat& image) {
   const cv::Mat kept = image.clone();
   image_cache_[name] = kept;
   if (!write_behind_) {
-    encode_and_write(name, kept);
+    encode_and_write(name, kept, FolderSync::now);
     return;
   }
   // The clone is never written to again: the thread reads it while the caller reads the cache.
-  writes_.push_back(
-      std::async(std::launch::async, [this, name, kept] { encode_and_write(name, kept); }));
+  writes_.push_back(std::async(std::launch::async, [this, name, kept] {
+    encode_and_write(name, kept, FolderSync::by_caller);
+  }));
+}
+
+void JobDirectory::write_image(const std::string& name, const cv::Mat& image, std::string encoded) {
+  (void)path(name);
+  image_cache_[name] = image.clone();
+  if (!write_behind_) {
+    write_encoded(name, encoded, FolderSync::now);
+    return;
+  }
+  writes_.push_back(std::async(std::launch::async, [this, name, bytes = std::move(encoded)] {
+    write_encoded(name, bytes, FolderSync::by_caller);
+  }));
 }
 
 void JobDirectory::finish_writes() {
   std::exception_ptr first;
+  const bool wrote = !writes_.empty();
   for (auto& w : writes_) {
     try {
       w.get();
@@ -184,6 +228,10 @@ void JobDirectory::finish_writes() {
   writes_.clear();
   if (first) {
     std::rethrow_exception(first);
+  }
+  if (wrote) {
+    const Timed t(io_.write_ms, io_mutex_);
+    sync_folder(root_);
   }
 }
 

@@ -8,6 +8,10 @@ Tests (all by default):
                 directory: the job resumes and succeeds; every artifact of a stage finished before
                 the kill has the same sha256 afterwards; PRAGMA integrity_check is "ok".
   kill9-noresume  the same with --no-resume: the job is marked interrupted with the reason.
+  kill9-writes  SIGKILL while a stage's images are being written behind it (a temporary file of
+                an artifact seen in the job's folder, and still there after the kill): the
+                restarted server resumes the job to the same strokes as an uninterrupted job of
+                the same sample.
   fsize         the server runs with RLIMIT_FSIZE (SIGXFSZ ignored), as on a full disk: the job
                 fails with a reason naming the write; /healthz, listings and a later job still work.
   readonly      the job directories made read-only (chmod): the same. Skipped, saying so, when the
@@ -223,6 +227,92 @@ def kill_mid_job(scratch, resume):
 
 def test_kill9(scratch):
     kill_mid_job(scratch, resume=True)
+
+
+def strokes_of(server, job_id):
+    """The planned strokes and their palette (strokes.json without its timing summary)."""
+    status, body = server.request("GET", "/v1/jobs/%s/artifacts/strokes.json" % job_id)
+    check(status == 200, "strokes.json of job %s: %d" % (job_id, status))
+    plan = json.loads(body)
+    return {key: plan.get(key) for key in ("canvas", "palette", "strokes", "events")}
+
+
+# One feedback-free round keeps each job short; the stages before paint are the standard job's.
+ONE_ROUND = json.dumps({"paint": {"rounds": 0}}).encode()
+
+
+def submit_one_round(server):
+    status, body = server.submit({"sample": (b"vase", None, None),
+                                  "params": (ONE_ROUND, "application/json", None)})
+    check(status == 202, "submitting the sample: %d %s" % (status, body[:300]))
+    return json.loads(body)["id"]
+
+
+def temporaries(work, images_only=False):
+    """The temporary files of atomic writes in a job's folder (of images only: those written
+    behind the stage)."""
+    mark = ".png.tmp-" if images_only else ".tmp-"
+    try:
+        return [n for n in os.listdir(work) if mark in n and not n.startswith(".manifest")]
+    except FileNotFoundError:
+        return []
+
+
+def kill_during_a_write(data, attempts=12):
+    """Submits the sample and SIGKILLs the server while a stage's image is being written behind
+    it (a temporary file of an artifact in the job's folder). When the write had ended between
+    the look and the kill, the server is started again (resuming the job) and the next write is
+    tried. Returns the job whose folder kept a temporary file, and the number of kills."""
+    job_id = None
+    for attempt in range(1, attempts + 1):
+        server = Server(data)
+        try:
+            if job_id is None:
+                job_id = submit_one_round(server)
+            work = os.path.join(data, "jobs", job_id, "work")
+            deadline = time.time() + 120
+            next_look = 0.0
+            while not temporaries(work, images_only=True):
+                # The job's state only now and then: the folder is watched as closely as it can be.
+                if time.time() >= next_look:
+                    check(time.time() < deadline, "no artifact write seen in 120 s")
+                    check(server.process.poll() is None, "the server exited during the job")
+                    state = server.json("/v1/jobs/" + job_id)["state"]
+                    check(state in ("queued", "running"),
+                          "the job ended (%s) before a kill landed during a write" % state)
+                    next_look = time.time() + 0.2
+            server.kill9()
+        finally:
+            server.stop()
+        cut = temporaries(work, images_only=True)
+        if cut:
+            FIGURES["kill9_writes_cut"] = sorted(n.split(".tmp-")[0].lstrip(".") for n in cut)
+            return job_id, attempt
+    raise Failure("no kill landed during a write in %d attempts" % attempts)
+
+
+def test_kill9_writes(scratch):
+    """SIGKILL while a stage's images are written behind it: the restart resumes the job to the
+    same strokes as an uninterrupted job of the same sample, and leaves no temporary file."""
+    data = os.path.join(scratch, "data")
+    job_id, kills = kill_during_a_write(data)
+    FIGURES["kill9_writes_kills"] = kills
+    check(integrity(data) == "ok", "integrity_check after SIGKILL: " + integrity(data))
+    server = Server(data)
+    try:
+        job = server.wait(job_id, ("succeeded", "failed", "interrupted", "cancelled"))
+        check(job["state"] == "succeeded", "resumed job ended %s: %s" % (job["state"], job))
+        resumed = strokes_of(server, job_id)
+        reference_id = submit_one_round(server)
+        reference = server.wait(reference_id, ("succeeded", "failed", "interrupted", "cancelled"))
+        check(reference["state"] == "succeeded", "reference job: %s" % reference)
+        check(resumed == strokes_of(server, reference_id),
+              "the resumed job planned other strokes than an uninterrupted one")
+        FIGURES["kill9_writes_strokes"] = len(resumed["strokes"] or [])
+    finally:
+        server.stop()
+    left = temporaries(os.path.join(data, "jobs", job_id, "work"))
+    check(not left, "temporary files of the cut writes left after the resume: %s" % left)
 
 
 def test_kill9_noresume(scratch):
@@ -600,6 +690,7 @@ def test_arm_alarm(scratch):
 TESTS = {
     "kill9": test_kill9,
     "kill9-noresume": test_kill9_noresume,
+    "kill9-writes": test_kill9_writes,
     "fsize": test_fsize,
     "readonly": test_readonly,
     "slowloris": test_slowloris,

@@ -2,6 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <string>
+#include <vector>
+
 #include "easel/testing/test_support.hpp"
 
 namespace easel::pipeline {
@@ -83,6 +87,22 @@ TEST(JobDirectory, ImagesWrittenBehindAreOnDiskAfterFinishWrites) {
   EXPECT_THROW(dir.finish_writes(), std::runtime_error);
   EXPECT_TRUE(std::filesystem::exists(tmp.path() / "fine.png"));
   EXPECT_NO_THROW(dir.finish_writes());  // nothing left
+}
+
+TEST(JobDirectory, TheTemporariesOfCutWritesAreRemovedAndNothingElse) {
+  testing::ScratchDir tmp;
+  for (const char* name : {".left.png.tmp-a1B2c3", "left.png", ".hidden", ".x.tmp-toolong1",
+                           "notes.tmp-abcdef", ".manifest.json.tmp-Zz9Yy8"}) {
+    write_file_atomic(tmp.path() / name, std::string("x"));
+  }
+  EXPECT_EQ(remove_unfinished_writes(tmp.path()), 2U);
+  std::vector<std::string> left;
+  for (const auto& e : std::filesystem::directory_iterator(tmp.path())) {
+    left.push_back(e.path().filename().string());
+  }
+  std::sort(left.begin(), left.end());
+  EXPECT_EQ(left, (std::vector<std::string>{".hidden", ".x.tmp-toolong1", "left.png",
+                                            "notes.tmp-abcdef"}));
 }
 
 }  // namespace

@@ -244,6 +244,24 @@ TEST_F(JobTest, GreyAnd16BitInputsAreConvertedAndRecorded) {
   EXPECT_EQ(m["inputs"]["left"]["conversions"].size(), 2U);
 }
 
+TEST_F(JobTest, PngUploadsAreStoredAsTheyCameAndOthersAsTheirDecodedImage) {
+  // A PNG written at the slowest, smallest setting: a re-encoded copy would differ in its bytes.
+  cv::Mat scene(24, 32, CV_8UC3);
+  cv::randu(scene, 0, 255);
+  cv::imwrite((tmp / "best.png").string(), scene, {cv::IMWRITE_PNG_COMPRESSION, 9});
+  cv::imwrite((tmp / "scene.jpg").string(), scene);
+  inputs.left = tmp / "best.png";
+  inputs.right = tmp / "scene.jpg";
+  auto s = stages();
+  Recorder rec;
+  ASSERT_TRUE(run_job(inputs, s, tmp / "job", rec).succeeded);
+  EXPECT_EQ(read_file(tmp / "job" / "left.png"), read_file(tmp / "best.png"));
+  const cv::Mat right = cv::imread((tmp / "job" / "right.png").string(), cv::IMREAD_UNCHANGED);
+  const cv::Mat jpeg = cv::imread((tmp / "scene.jpg").string(), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(right.type(), CV_8UC3);
+  EXPECT_EQ(cv::norm(right, jpeg, cv::NORM_INF), 0.0) << "the decoded JPEG, losslessly";
+}
+
 TEST_F(JobTest, CancelStopsBetweenStages) {
   auto s = stages();
   Recorder rec;

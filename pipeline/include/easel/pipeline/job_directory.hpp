@@ -16,8 +16,18 @@
 namespace easel::pipeline {
 
 /// Writes `bytes` to `path` atomically. Throws std::runtime_error with the path and errno text.
-void write_file_atomic(const std::filesystem::path& path, std::span<const unsigned char> bytes);
-void write_file_atomic(const std::filesystem::path& path, const std::string& text);
+/// When the folder's entry for a new file is flushed: at once (fsync of the folder after the
+/// rename), or by the caller later — one fsync of the folder covers every rename before it, so a
+/// stage that writes several files flushes its folder once, before it is recorded as finished.
+enum class FolderSync { now, by_caller };
+
+void write_file_atomic(const std::filesystem::path& path, std::span<const unsigned char> bytes,
+                       FolderSync folder = FolderSync::now);
+void write_file_atomic(const std::filesystem::path& path, const std::string& text,
+                       FolderSync folder = FolderSync::now);
+/// Removes the temporary files of atomic writes a killed process left in `dir` (never an artifact:
+/// their names start with '.'); returns how many. Only for a folder no other process writes in.
+std::size_t remove_unfinished_writes(const std::filesystem::path& dir);
 
 /// Reads a whole file; throws std::runtime_error naming the path when it cannot.
 [[nodiscard]] std::string read_file(const std::filesystem::path& path);
@@ -39,6 +49,9 @@ class JobDirectory {
   /// reads. With write-behind on, the encoding and the atomic write run on a thread of their own
   /// while the caller goes on; finish_writes() waits for them.
   void write_image(const std::string& name, const cv::Mat& image);
+  /// The same with the image's bytes already encoded (an upload stored as it came): `encoded` is
+  /// written as it is and must decode (IMREAD_UNCHANGED) to `image`.
+  void write_image(const std::string& name, const cv::Mat& image, std::string encoded);
   /// Reads with IMREAD_UNCHANGED (8- and 16-bit PNGs come back as written).
   [[nodiscard]] cv::Mat read_image(const std::string& name) const;
 
@@ -51,8 +64,9 @@ class JobDirectory {
   /// Images written from now on are encoded and written beside the caller (run_job turns this on
   /// while a stage runs and finishes the writes before it records the stage as finished).
   void set_write_behind(bool on) { write_behind_ = on; }
-  /// Waits for every image write still running; throws the first one's error (the others have
-  /// ended too). Also run by the destructor, which swallows errors.
+  /// Waits for every image write still running and flushes the folder once for them all; throws
+  /// the first one's error (the others have ended too). Also run by the destructor, which swallows
+  /// errors.
   void finish_writes();
   ~JobDirectory();
   JobDirectory(const JobDirectory&) = delete;
@@ -68,7 +82,8 @@ class JobDirectory {
   [[nodiscard]] IoTimes io_times() const;
 
  private:
-  void encode_and_write(const std::string& name, const cv::Mat& image);
+  void encode_and_write(const std::string& name, const cv::Mat& image, FolderSync folder);
+  void write_encoded(const std::string& name, const std::string& encoded, FolderSync folder);
 
   std::filesystem::path root_;
   mutable std::map<std::string, cv::Mat> image_cache_;

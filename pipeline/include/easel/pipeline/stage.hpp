@@ -80,6 +80,11 @@ class StageContext {
     dir_.write_image(name, image);
     written_.push_back(name);
   }
+  /// `encoded` is `image` already in the name's format (JobDirectory::write_image).
+  void write_image(const std::string& name, const cv::Mat& image, std::string encoded) {
+    dir_.write_image(name, image, std::move(encoded));
+    written_.push_back(name);
+  }
   void write_json(const std::string& name, const nlohmann::json& value) {
     dir_.write_json(name, value);
     written_.push_back(name);
