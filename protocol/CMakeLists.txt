@@ -9,4 +9,9 @@ if(EASEL_BUILD_TESTS)
   add_test(NAME unit.protocol.traffic_checker
            COMMAND python3 "${CMAKE_CURRENT_SOURCE_DIR}/tests/check_traffic_test.py")
   set_tests_properties(unit.protocol.traffic_checker PROPERTIES LABELS unit TIMEOUT 60)
+  # The dashboard's and the Python client's event types are the document's, spelled in one place.
+  add_test(NAME unit.protocol.client_event_types
+           COMMAND python3 "${CMAKE_CURRENT_SOURCE_DIR}/tests/client_event_types_test.py"
+                   "${PROJECT_SOURCE_DIR}")
+  set_tests_properties(unit.protocol.client_event_types PROPERTIES LABELS unit TIMEOUT 60)
 endif()

@@ -18,9 +18,30 @@ import time
 import requests
 import websockets
 
-__all__ = ["EaselClient", "EaselError", "ProgressBar"]
+__all__ = ["EaselClient", "EaselError", "EventType", "ProgressBar", "SNAPSHOT_PNG"]
 
 TERMINAL_STATES = ("succeeded", "failed", "cancelled", "interrupted")
+
+
+class EventType:
+    """The types of the server's events, as protocol/openapi.yaml names them (Event's
+    discriminator; unit.protocol.client_event_types checks this list against the document)."""
+    STAGE = "stage"
+    PROGRESS = "progress"
+    LOG = "log"
+    JOB = "job"
+    SNAPSHOT = "snapshot"
+    RESYNC = "resync"
+    ARM = "arm"
+    CANVAS_REQUESTED = "canvas-requested"
+    CANVAS_RECEIVED = "canvas-received"
+    CAPTURE_STARTED = "capture-started"
+    CAPTURE_DONE = "capture-done"
+    CAPTURE_FAILED = "capture-failed"
+
+
+# Not the server's: what follow() passes for the binary frame (the PNG) after a snapshot event.
+SNAPSHOT_PNG = "snapshot_png"
 
 
 class EaselError(Exception):
@@ -165,7 +186,7 @@ class EaselClient:
     # -- events ----------------------------------------------------------------------------
     def follow(self, job_id, on_event, since=0, reconnects=5):
         """Calls `on_event(event)` for each event of the job (from `since`) until it returns
-        False. Snapshot PNGs are passed as `on_event({"type": "snapshot_png", "png": bytes})`.
+        False. Snapshot PNGs are passed as `on_event({"type": SNAPSHOT_PNG, "png": bytes})`.
         When the stream drops, it is opened again with `since` = the last sequence number seen
         (up to `reconnects` times in a row, 0.5 s, 1 s, 2 s … apart), so no event is lost or
         repeated; EaselError when the server cannot be reached."""
@@ -178,7 +199,7 @@ class EaselClient:
                                           max_size=64 << 20, ping_interval=20) as ws:
                 async for message in ws:
                     if isinstance(message, bytes):
-                        event = {"type": "snapshot_png", "png": message}
+                        event = {"type": SNAPSHOT_PNG, "png": message}
                     else:
                         event = json.loads(message)
                         state["since"] = max(state["since"], event.get("seq", 0))
@@ -214,17 +235,17 @@ class EaselClient:
 
         def on_event(event):
             kind = event["type"]
-            if bar and kind == "progress":
+            if bar and kind == EventType.PROGRESS:
                 bar.update(event["job_progress"], f"{event['stage']} {event.get('message', '')}")
-            elif bar and kind == "stage" and event["status"] in ("running", "succeeded"):
+            elif bar and kind == EventType.STAGE and event["status"] in ("running", "succeeded"):
                 done = event["index"] + (1 if event["status"] == "succeeded" else 0)
                 bar.update(done / max(event["count"], 1), f"{event['stage']} {event['status']}")
-            elif kind == "job":
+            elif kind == EventType.JOB:
                 if bar and event["state"] == "paused":
                     bar.update(self.job(job_id)["progress"], "paused")
                 if event["state"] in TERMINAL_STATES:
                     return False
-            elif kind == "resync" and self.job(job_id)["state"] in TERMINAL_STATES:
+            elif kind == EventType.RESYNC and self.job(job_id)["state"] in TERMINAL_STATES:
                 return False
             return True
 

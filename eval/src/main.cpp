@@ -22,11 +22,5 @@ int main(int argc, char** argv) {
   easel::cli::register_eval_colour(app, exit_code);
   easel::cli::register_eval_vision(app, exit_code);
   easel::cli::register_eval_scenes(app, exit_code);
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    // As `easel`: 0 for --help/--version, 2 for every error in what was asked.
-    return app.exit(e) == 0 ? 0 : 2;
-  }
-  return exit_code;
+  return easel::cli::parse_and_run(app, argc, argv, exit_code);
 }

@@ -28,6 +28,18 @@ inline CLI::Validator non_negative_number() {
   return number_above(0.0, true);
 }
 
+/// Parses the command line and runs the chosen command; the process's exit status. CLI11's own
+/// codes (105, 106, ...) differ by kind of error; the project's are 0 for --help/--version and 2
+/// for every error in what was asked, else what the command set in `exit_code`.
+inline int parse_and_run(CLI::App& app, int argc, char** argv, const int& exit_code) {
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;  // CLI11 prints the message
+  }
+  return exit_code;
+}
+
 void register_run(CLI::App& app, int& exit_code);
 void register_eval(CLI::App& app, int& exit_code);
 void register_calibrate(CLI::App& app, int& exit_code);

@@ -33,12 +33,5 @@ int main(int argc, char** argv) {
   easel::cli::register_pause(app, exit_code);
   easel::cli::register_resume(app, exit_code);
   easel::cli::register_arm(app, exit_code);
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    // CLI11 prints the message; its own codes (105, 106, ...) differ by kind of error, the
-    // project's are 0 for --help/--version and 2 for every error in what was asked.
-    return app.exit(e) == 0 ? 0 : 2;
-  }
-  return exit_code;
+  return easel::cli::parse_and_run(app, argc, argv, exit_code);
 }

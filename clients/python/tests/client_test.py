@@ -6,6 +6,7 @@ seen, through a real TCP proxy that cuts the first connection: no event lost, no
     EASEL_URL=http://127.0.0.1:PORT client_test.py <source dir>
 """
 
+import json
 import os
 import socket
 import subprocess
@@ -15,7 +16,9 @@ import unittest
 
 SOURCE = sys.argv.pop(1)
 sys.path.insert(0, os.path.join(SOURCE, "clients", "python"))
-from easel_client import EaselClient, EaselError  # noqa: E402
+sys.path.insert(0, os.path.join(SOURCE, "protocol", "tests"))
+import check_traffic  # noqa: E402
+from easel_client import SNAPSHOT_PNG, EaselClient, EaselError, EventType  # noqa: E402
 
 QUICK = {"paint": {"rounds": 0}, "plan": {"radii_mm": [6.0]}, "colours": {"k": 8}}
 
@@ -94,26 +97,50 @@ class PythonClient(unittest.TestCase):
         client = EaselClient(f"http://127.0.0.1:{proxy.port}")
         through_cut, whole = [], []
 
-        def collect(into):
+        def collect(into, frames=None):
             def on_event(event):
-                if event["type"] == "snapshot_png":
+                if frames is not None:
+                    frames.append(event)
+                if event["type"] == SNAPSHOT_PNG:
                     return True
                 into.append((event["seq"], event["type"]))
-                return not (event["type"] == "job" and
+                return not (event["type"] == EventType.JOB and
                             event["state"] in ("succeeded", "failed", "cancelled"))
             return on_event
 
         client.follow(job["id"], collect(through_cut))
+        frames = []
         self.assertGreaterEqual(proxy.connections, 2, "the stream was never cut")
         seqs = [seq for seq, _ in through_cut]
         self.assertEqual(seqs, sorted(set(seqs)), "events repeated or out of order")
-        EaselClient(url).follow(job["id"], collect(whole))
+        EaselClient(url).follow(job["id"], collect(whole, frames))
+        self.assertEqual(self.disagreements(frames, job["id"]), [])
         # Snapshots and arm states are latest-wins (a client may miss intermediate ones, the
         # spec says); every other event must have come through the cut.
-        kept = ("snapshot", "arm")
+        kept = (EventType.SNAPSHOT, EventType.ARM)
         self.assertEqual([e for e in through_cut if e[1] not in kept],
                          [e for e in whole if e[1] not in kept],
                          "the reconnected stream lost events")
+
+    @staticmethod
+    def disagreements(frames, job_id):
+        """The whole stream as the client saw it, checked against protocol/openapi.yaml."""
+        target = f"/v1/jobs/{job_id}/events?since=0"
+        records = []
+        for e in frames:
+            if e["type"] == SNAPSHOT_PNG:
+                records.append({"kind": "ws", "target": target, "binary_bytes": len(e["png"]),
+                                "png": e["png"].startswith(b"\x89PNG\r\n\x1a\n")})
+            else:
+                records.append({"kind": "ws", "target": target, "text": json.dumps(e)})
+        path = os.path.join(os.environ.get("TMPDIR", "/tmp"), f"client-traffic-{os.getpid()}.jsonl")
+        with open(path, "w", encoding="utf-8") as f:
+            f.writelines(json.dumps(r) + "\n" for r in records)
+        try:
+            spec = check_traffic.Spec(os.path.join(SOURCE, "protocol", "openapi.yaml"))
+            return check_traffic.check_files(spec, [path])[1]
+        finally:
+            os.remove(path)
 
     def test_a_stream_that_cannot_be_opened_again_is_an_easel_error(self):
         client = EaselClient(f"http://127.0.0.1:{closed_port()}")

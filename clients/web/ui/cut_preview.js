@@ -2,6 +2,7 @@
 // slow HTTP poll as a fallback: it reports mask.png and strokes.svg as soon as the stage that
 // writes them has succeeded, and resolves `done` with the finished job.
 
+import { EventType } from './event_types.js';
 import { EventStream } from './events.js';
 import { isTerminal } from './widgets.js';
 
@@ -40,7 +41,7 @@ export class PreviewRun {
 
   onEvent(e) {
     if (this.stopped) return;
-    if (e.type === 'stage') {
+    if (e.type === EventType.stage) {
       this.state = 'running';
       // A stage reused from the parent is reported "skipped" with the parent's files: not news.
       if (e.status === 'succeeded') for (const name of e.artifacts ?? []) this.found(name);
@@ -48,7 +49,7 @@ export class PreviewRun {
         this.clock.started ??= performance.now();
         this.onProgress(this, `${e.stage}…`);
       }
-    } else if (e.type === 'job' && isTerminal(e.state)) {
+    } else if (e.type === EventType.job && isTerminal(e.state)) {
       this.poll();
     }
   }

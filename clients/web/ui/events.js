@@ -2,6 +2,7 @@
 // it reconnects with exponential backoff and asks for everything after the last seq it saw
 // (?since=), so no stage, progress or job event is lost and none is shown twice.
 
+import { EventType } from './event_types.js';
 export class EventStream {
   /**
    * @param {import('./api.js').Api} api
@@ -90,15 +91,15 @@ export class EventStream {
       } catch {
         return;
       }
-      pendingSnapshot = event.type === 'snapshot' ? event : null;
+      pendingSnapshot = event.type === EventType.snapshot ? event : null;
       // Arm state is latest-wins and not kept for replay: its seq neither resumes the stream nor
       // hides other events; the arm panel drops an arm event older than the one it shows.
-      if (event.type === 'arm') {
+      if (event.type === EventType.arm) {
         this.onEvent(event);
         return;
       }
       // A replay after reconnecting may repeat the newest snapshot; other events are never repeated.
-      if (event.type !== 'snapshot' && this.lastSeq !== null && event.seq <= this.lastSeq) return;
+      if (event.type !== EventType.snapshot && this.lastSeq !== null && event.seq <= this.lastSeq) return;
       if (typeof event.seq === 'number') this.lastSeq = Math.max(this.lastSeq ?? 0, event.seq);
       this.onEvent(event);
     };

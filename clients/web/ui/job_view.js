@@ -7,6 +7,7 @@ import { ArmPanel } from './arm_panel.js';
 import { CanvasPrompt } from './canvas_prompt.js';
 import { CutEditor } from './cut_editor.js';
 import { fingerprint, formatSeconds, h, replace, shortId, timeAgo } from './dom.js';
+import { EventType } from './event_types.js';
 import { EventStream } from './events.js';
 import { Gallery } from './gallery.js';
 import { ObjectUrls } from './thumbs.js';
@@ -193,7 +194,7 @@ export function mountJob(root, { api, easel, setConnection, navigate }, id) {
     state.lastSeq = stream?.lastSeq ?? state.lastSeq;
     if (!job) return;
     switch (e.type) {
-      case 'stage': {
+      case EventType.stage: {
         timeline.onStageEvent(e);
         publishTimeline();
         const finished = e.status === 'succeeded' || e.status === 'skipped';
@@ -213,32 +214,32 @@ export function mountJob(root, { api, easel, setConnection, navigate }, id) {
         apply(job);
         break;
       }
-      case 'progress':
+      case EventType.progress:
         timeline.onProgress(e);
         job.progress = e.job_progress;
         renderProgress();
         break;
-      case 'log':
+      case EventType.log:
         log(e.level, e.message, e.time);
         break;
-      case 'job':
+      case EventType.job:
         log(e.state === 'failed' ? 'error' : 'info', `job ${e.state}${e.error ? `: ${e.error}` : ''}`, e.time);
         if (e.alarm) log('error', `arm alarm: ${e.alarm}`, e.time);
         if (e.nothing_painted) log('warning', `nothing was painted: ${e.nothing_painted}`, e.time);
         apply({ state: e.state, error: e.error || job.error, alarm: e.alarm || job.alarm, nothing_painted: e.nothing_painted || job.nothing_painted });
         break;
-      case 'resync':
+      case EventType.resync:
         log('warning', `resynchronising (${e.reason})`, e.time);
         refresh().then(loadManifest);
         break;
-      case 'arm':
+      case EventType.arm:
         armPanel.update(e);
         break;
-      case 'canvas-requested':
+      case EventType.canvasRequested:
         log('info', e.message, e.time);
         canvasPrompt.request(e.round, e.message);
         break;
-      case 'canvas-received':
+      case EventType.canvasReceived:
         log('info', `canvas photo for round ${e.round} taken (${e.width}×${e.height})`, e.time);
         break;
       default:
