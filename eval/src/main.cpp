@@ -4,23 +4,40 @@
 // GrabCut and alphamat peers): `easel eval …` runs this binary from beside itself.
 
 #include <CLI/CLI.hpp>
+#include <exception>
+#include <iostream>
 
 #include "commands.hpp"
 #include "easel/perception/memory_retention.hpp"
 #include "easel/pipeline/version.hpp"
 
-int main(int argc, char** argv) {
+namespace easel::cli {
+namespace {
+
+int run_eval(int argc, char** argv) {
   // Evaluations handle images one after another: keep freed temporaries for the next one.
-  (void)easel::perception::retain_freed_memory();
+  (void)perception::retain_freed_memory();
   CLI::App app{"Evaluate a stage against ground truth and its peers", "easel eval"};
-  app.set_version_flag("--version", std::string("easel-eval ") + easel::kVersion);
+  app.set_version_flag("--version", std::string("easel-eval ") + kVersion);
   app.require_subcommand(1);
   int exit_code = 0;
-  easel::cli::register_eval_stereo(app, exit_code);
-  easel::cli::register_eval_paint(app, exit_code);
-  easel::cli::register_eval_segment(app, exit_code);
-  easel::cli::register_eval_colour(app, exit_code);
-  easel::cli::register_eval_vision(app, exit_code);
-  easel::cli::register_eval_scenes(app, exit_code);
-  return easel::cli::parse_and_run(app, argc, argv, exit_code);
+  register_eval_stereo(app, exit_code);
+  register_eval_paint(app, exit_code);
+  register_eval_segment(app, exit_code);
+  register_eval_colour(app, exit_code);
+  register_eval_vision(app, exit_code);
+  register_eval_scenes(app, exit_code);
+  return parse_and_run(app, argc, argv, exit_code);
+}
+
+}  // namespace
+}  // namespace easel::cli
+
+int main(int argc, char** argv) {
+  try {
+    return easel::cli::run_eval(argc, argv);
+  } catch (const std::exception& e) {
+    std::cerr << "easel eval: " << e.what() << "\n";
+    return 2;
+  }
 }

@@ -27,7 +27,9 @@ class Fd {
  public:
   explicit Fd(int fd) : fd_(fd) {}
   ~Fd() {
-    if (fd_ >= 0) ::close(fd_);
+    if (fd_ >= 0) {
+      ::close(fd_);
+    }
   }
   Fd(const Fd&) = delete;
   Fd& operator=(const Fd&) = delete;
@@ -40,7 +42,9 @@ class Fd {
 
 void sync_folder(const std::filesystem::path& dir) {
   const Fd dir_fd(::open(dir.c_str(), O_RDONLY | O_DIRECTORY));
-  if (dir_fd.get() >= 0) (void)::fsync(dir_fd.get());
+  if (dir_fd.get() >= 0) {
+    (void)::fsync(dir_fd.get());
+  }
 }
 
 }  // namespace
@@ -55,13 +59,17 @@ void write_file_atomic(const std::filesystem::path& path, std::span<const unsign
   std::vector<char> name(tmpl.begin(), tmpl.end());
   name.push_back('\0');
   Fd fd(::mkstemp(name.data()));
-  if (fd.get() < 0) fail("cannot create a temporary file for", path);
+  if (fd.get() < 0) {
+    fail("cannot create a temporary file for", path);
+  }
   const std::filesystem::path tmp(name.data());
   std::size_t written = 0;
   while (written < bytes.size()) {
     const ssize_t n = ::write(fd.get(), bytes.data() + written, bytes.size() - written);
     if (n < 0) {
-      if (errno == EINTR) continue;
+      if (errno == EINTR) {
+        continue;
+      }
       const int saved = errno;
       ::unlink(tmp.c_str());
       errno = saved;
@@ -109,19 +117,27 @@ std::size_t remove_unfinished_writes(const std::filesystem::path& dir) {
 
 std::string read_file(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error("cannot open '" + path.string() + "'");
+  if (!in) {
+    throw std::runtime_error("cannot open '" + path.string() + "'");
+  }
   std::ostringstream s;
   s << in.rdbuf();
-  if (in.bad()) throw std::runtime_error("cannot read '" + path.string() + "'");
+  if (in.bad()) {
+    throw std::runtime_error("cannot read '" + path.string() + "'");
+  }
   return s.str();
 }
 
 bool is_valid_artifact_name(const std::string& name) {
-  if (name.empty() || name.size() > 128 || name.front() == '.') return false;
+  if (name.empty() || name.size() > 128 || name.front() == '.') {
+    return false;
+  }
   for (const char c : name) {
     const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
                     c == '_' || c == '-' || c == '.';
-    if (!ok) return false;
+    if (!ok) {
+      return false;
+    }
   }
   return true;
 }
@@ -249,11 +265,15 @@ JobDirectory::IoTimes JobDirectory::io_times() const {
 }
 
 cv::Mat JobDirectory::read_image(const std::string& name) const {
-  if (auto it = image_cache_.find(name); it != image_cache_.end()) return it->second;
+  if (auto it = image_cache_.find(name); it != image_cache_.end()) {
+    return it->second;
+  }
   const auto p = path(name);
   const Timed t(io_.read_ms, io_mutex_);
   cv::Mat m = cv::imread(p.string(), cv::IMREAD_UNCHANGED);
-  if (m.empty()) throw std::runtime_error("cannot read artifact '" + name + "' from " + p.string());
+  if (m.empty()) {
+    throw std::runtime_error("cannot read artifact '" + name + "' from " + p.string());
+  }
   image_cache_[name] = m;
   return m;
 }

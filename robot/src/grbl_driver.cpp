@@ -17,8 +17,9 @@ using Clock = std::chrono::steady_clock;
 
 void validate(const GrblDriverOptions& o) {
   auto positive = [](std::chrono::milliseconds d, const char* name) {
-    if (d.count() <= 0)
+    if (d.count() <= 0) {
       throw std::invalid_argument(std::string("GrblDriverOptions.") + name + " must be > 0 ms");
+    }
   };
   if (o.host.empty() == o.device.empty()) {
     throw std::invalid_argument(
@@ -118,8 +119,12 @@ grbl::Status GrblDriver::wait_status(std::chrono::milliseconds timeout, int* ala
     }
     for (const std::string& line : read_lines(std::chrono::milliseconds(20))) {
       const grbl::Message m = grbl::classify(line);
-      if (m.kind == MessageKind::alarm && alarm != nullptr) *alarm = m.code;
-      if (m.kind != MessageKind::status) continue;
+      if (m.kind == MessageKind::alarm && alarm != nullptr) {
+        *alarm = m.code;
+      }
+      if (m.kind != MessageKind::status) {
+        continue;
+      }
       grbl::StatusParse parsed = grbl::parse_status(line);
       if (!parsed.status) {
         throw LinkError(ErrorCode::protocol_error,
@@ -143,7 +148,9 @@ std::vector<std::string> GrblDriver::command(const std::string& line,
   while (Clock::now() < until) {
     for (const std::string& reply : read_lines(std::chrono::milliseconds(50))) {
       const grbl::Message m = grbl::classify(reply);
-      if (m.kind == MessageKind::ok) return pushed;
+      if (m.kind == MessageKind::ok) {
+        return pushed;
+      }
       if (m.kind == MessageKind::error) {
         throw LinkError(ErrorCode::controller_error,
                         "GRBL refused '" + line + "': " + grbl::describe_error(m.code));
@@ -169,7 +176,9 @@ void GrblDriver::record_status(const grbl::Status& report, int stroke, int segme
   const auto position = positions_.machine_position(report);
   std::lock_guard lock(state_mutex_);
   last_status_ = report;
-  if (position) state_.tool_position_mm = *position;
+  if (position) {
+    state_.tool_position_mm = *position;
+  }
   state_.tool_rotation_vector = Eigen::Vector3d(M_PI, 0.0, 0.0);  // a gantry's brush points down
   state_.stroke = stroke;
   state_.completed_segments = segments_done;
@@ -208,7 +217,9 @@ Status GrblDriver::prepare_machine() {
   }
   if (s.state == grbl::State::hold) {
     // A job that lost its link left the machine held with lines queued: flush them.
-    if (Status reset = hold_and_reset(true); !reset.ok()) return reset;
+    if (Status reset = hold_and_reset(true); !reset.ok()) {
+      return reset;
+    }
     s = *last_status();
   }
   if (s.state == grbl::State::alarm) {
@@ -225,8 +236,12 @@ Status GrblDriver::prepare_machine() {
     return {ErrorCode::controller_error,
             "GRBL is busy (" + grbl::to_string(s.state) + "): wait for it to finish, then connect"};
   }
-  if (Status checked = read_and_check_settings(); !checked.ok()) return checked;
-  if (options_.home) command("$H", options_.homing_timeout);
+  if (Status checked = read_and_check_settings(); !checked.ok()) {
+    return checked;
+  }
+  if (options_.home) {
+    command("$H", options_.homing_timeout);
+  }
   s = wait_status(options_.io_timeout);
   if (s.state != grbl::State::idle) {
     return {ErrorCode::controller_error,
@@ -239,7 +254,9 @@ Status GrblDriver::read_and_check_settings() {
   grbl::Settings settings;
   for (const std::string& line : command("$$", options_.io_timeout)) {
     const grbl::Message m = grbl::classify(line);
-    if (m.kind == MessageKind::setting) settings.values[m.code] = m.value;
+    if (m.kind == MessageKind::setting) {
+      settings.values[m.code] = m.value;
+    }
   }
   Capabilities caps = options_.capabilities;
   const std::string problem = detail::check_settings(settings, options_, caps);
@@ -248,20 +265,28 @@ Status GrblDriver::read_and_check_settings() {
     settings_ = settings;
     capabilities_ = caps;
   }
-  if (!problem.empty()) return {ErrorCode::controller_error, problem};
+  if (!problem.empty()) {
+    return {ErrorCode::controller_error, problem};
+  }
   return Status::success();
 }
 
 void GrblDriver::disconnect() {
-  if (executing_) stop();
+  if (executing_) {
+    stop();
+  }
   link_->close();
   connected_ = false;
   set_driver_state(DriverState::disconnected);
 }
 
 Status GrblDriver::refresh_state() {
-  if (executing_) return Status::success();  // the job keeps state() live
-  if (!connected_) return {ErrorCode::not_connected, "refresh_state: connect() first"};
+  if (executing_) {
+    return Status::success();  // the job keeps state() live
+  }
+  if (!connected_) {
+    return {ErrorCode::not_connected, "refresh_state: connect() first"};
+  }
   try {
     (void)wait_status(options_.io_timeout);
   } catch (const LinkError& e) {
@@ -272,7 +297,9 @@ Status GrblDriver::refresh_state() {
 
 Status GrblDriver::pause() {
   const std::lock_guard lock(control_mutex_);
-  if (!accepting_) return {ErrorCode::invalid_goal, "pause: no job is running"};
+  if (!accepting_) {
+    return {ErrorCode::invalid_goal, "pause: no job is running"};
+  }
   pause_requested_ = true;
   try {
     write(std::string(1, grbl::kFeedHold));
@@ -284,7 +311,9 @@ Status GrblDriver::pause() {
 
 Status GrblDriver::resume() {
   const std::lock_guard lock(control_mutex_);
-  if (!accepting_) return {ErrorCode::invalid_goal, "resume: no job is running"};
+  if (!accepting_) {
+    return {ErrorCode::invalid_goal, "resume: no job is running"};
+  }
   pause_requested_ = false;
   try {
     write(std::string(1, grbl::kCycleStart));
@@ -298,7 +327,9 @@ Status GrblDriver::stop() {
   const std::lock_guard lock(control_mutex_);
   stop_requested_ = true;
   // Not accepting: no job, or it is ending (its loop confirms the machine at rest itself).
-  if (!accepting_) return Status::success();
+  if (!accepting_) {
+    return Status::success();
+  }
   // The job loop confirms the stop and ends the job; the hold sent here makes it sooner.
   try {
     write(std::string(1, grbl::kFeedHold));

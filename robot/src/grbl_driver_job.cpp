@@ -20,7 +20,9 @@ using Millis = std::chrono::milliseconds;
 namespace {
 
 std::string position_text(const std::optional<Eigen::Vector3d>& p) {
-  if (!p) return "an unknown position";
+  if (!p) {
+    return "an unknown position";
+  }
   char buffer[96];
   std::snprintf(buffer, sizeof buffer, "X%.3f Y%.3f Z%.3f", p->x(), p->y(), p->z());
   return buffer;
@@ -28,7 +30,9 @@ std::string position_text(const std::optional<Eigen::Vector3d>& p) {
 
 std::string state_text(const grbl::Status& s) {
   std::string text = grbl::to_string(s.state);
-  if (s.substate >= 0) text.append(":").append(std::to_string(s.substate));
+  if (s.substate >= 0) {
+    text.append(":").append(std::to_string(s.substate));
+  }
   return text;
 }
 
@@ -70,7 +74,9 @@ std::string grbl_safety(const grbl::Status& report) {
   std::string text = report.state == grbl::State::alarm  ? "alarm"
                      : report.state == grbl::State::door ? "door"
                                                          : "normal";
-  if (!report.pins.empty()) text += ", pins " + report.pins;
+  if (!report.pins.empty()) {
+    text += ", pins " + report.pins;
+  }
   return text;
 }
 
@@ -154,7 +160,9 @@ ExecutionResult GrblDriver::execute(const planning::Trajectory& trajectory,
 void GrblDriver::stream_lines(Job& job) {
   while (job.next < job.lines.size()) {
     const std::string& text = job.lines[job.next].text;
-    if (!job.window.fits(text.size() + 1)) return;
+    if (!job.window.fits(text.size() + 1)) {
+      return;
+    }
     write(text + "\n");
     job.window.sent(text.size() + 1, static_cast<int>(job.next));
     ++job.next;
@@ -167,7 +175,9 @@ void GrblDriver::poll_status(Job& job) {
     throw LinkError(ErrorCode::timeout, link_->peer() + ": no status report for " +
                                             std::to_string(options_.io_timeout.count()) + " ms");
   }
-  if (now < job.next_query) return;
+  if (now < job.next_query) {
+    return;
+  }
   write(std::string(1, grbl::kStatusQuery));
   // Faster while a hold is asked for and not yet complete, so that it is confirmed quickly.
   const auto last = last_status();
@@ -183,10 +193,14 @@ void GrblDriver::acknowledge_line(Job& job) {
   }
   ++job.answered;
   const grbl::GcodeLine& line = job.lines[static_cast<std::size_t>(*tag)];
-  if (!line.completes_segment) return;
+  if (!line.completes_segment) {
+    return;
+  }
   job.acked = line.segment + 1;
   const int stroke = job.plan.segments[static_cast<std::size_t>(line.segment)].stroke;
-  if (stroke < 0) return;
+  if (stroke < 0) {
+    return;
+  }
   job.result.strokes_done.push_back(stroke);
   if (job.callbacks->on_stroke_done) {
     job.callbacks->on_stroke_done(
@@ -225,8 +239,9 @@ bool GrblDriver::handle_job_line(Job& job, const std::string& line) {
       return false;
     case MessageKind::status: {
       grbl::StatusParse parsed = grbl::parse_status(line);
-      if (!parsed.status)
+      if (!parsed.status) {
         throw LinkError(ErrorCode::protocol_error, link_->peer() + ": " + parsed.error);
+      }
       job.last_report = Clock::now();
       const grbl::Status& s = *parsed.status;
       const std::size_t seg = static_cast<std::size_t>(job.acked);
@@ -235,7 +250,9 @@ bool GrblDriver::handle_job_line(Job& job, const std::string& line) {
       // Paused once the machine is at rest in its hold (Hold:0, or a door it stopped for).
       const bool held = s.at_rest() && s.state != grbl::State::idle;
       set_driver_state(held ? DriverState::paused : DriverState::executing);
-      if (job.callbacks->on_state) job.callbacks->on_state(state());
+      if (job.callbacks->on_state) {
+        job.callbacks->on_state(state());
+      }
       return true;
     }
     default:
@@ -256,7 +273,9 @@ ExecutionResult GrblDriver::run_job(Job& job) {
       stream_lines(job);
       poll_status(job);
       for (const std::string& line : read_lines(Millis(5))) {
-        if (!handle_job_line(job, line)) return job.result;
+        if (!handle_job_line(job, line)) {
+          return job.result;
+        }
       }
     } catch (const LinkError& e) {
       if (e.code() == ErrorCode::protocol_error) {
@@ -264,7 +283,9 @@ ExecutionResult GrblDriver::run_job(Job& job) {
       }
       return after_link_loss(job, e.what());
     }
-    if (job.answered == job.lines.size()) return finish_job(job);
+    if (job.answered == job.lines.size()) {
+      return finish_job(job);
+    }
   }
 }
 
@@ -309,7 +330,9 @@ Status GrblDriver::hold_and_reset(bool reset) {
       s = wait_status(left());
     }
     seen = state_text(s);
-    if (!s.at_rest() && s.state != grbl::State::alarm) throw LinkError(ErrorCode::timeout, seen);
+    if (!s.at_rest() && s.state != grbl::State::alarm) {
+      throw LinkError(ErrorCode::timeout, seen);
+    }
     if (reset && s.state != grbl::State::alarm) {
       // At rest, a soft reset flushes the queued lines and keeps the position (no alarm).
       write(std::string(1, grbl::kSoftReset));
@@ -331,7 +354,7 @@ Status GrblDriver::hold_and_reset(bool reset) {
                                      position_text(positions_.machine_position(*last_status()))};
 }
 
-ExecutionResult GrblDriver::end_job(Job& job, Status status) {
+ExecutionResult GrblDriver::end_job(Job& job, const Status& status) {
   accept_requests(false);  // hold_and_reset's own `!` and reset come last
   const Status confirmed = hold_and_reset(true);
   job.result.status = status;

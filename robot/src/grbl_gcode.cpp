@@ -8,14 +8,19 @@ namespace easel::robot::grbl {
 namespace {
 
 std::string number(double value, int decimals) {
-  if (!std::isfinite(value)) throw std::invalid_argument("G-code: a value is not finite");
+  if (!std::isfinite(value)) {
+    throw std::invalid_argument("G-code: a value is not finite");
+  }
   char buffer[400];  // DBL_MAX has 309 digits
   std::snprintf(buffer, sizeof buffer, "%.*f", decimals, value);
   std::string text = buffer;
   if (text.find('.') != std::string::npos) {
-    while (text.back() == '0')
+    while (text.back() == '0') {
       text.pop_back();
-    if (text.back() == '.') text.pop_back();
+    }
+    if (text.back() == '.') {
+      text.pop_back();
+    }
   }
   return text == "-0" ? "0" : text;
 }
@@ -54,9 +59,13 @@ class Writer {
     const std::string xy = axis('X', to.x()) + axis('Y', to.y());
     const std::string z = axis('Z', to.z());
     const bool rise_first = !at || to.z() >= at->z();
-    if (rise_first) line(prefix("G0") + z, segment);
+    if (rise_first) {
+      line(prefix("G0") + z, segment);
+    }
     line(prefix("G0") + xy, segment);
-    if (!rise_first) line(prefix("G0") + z, segment);
+    if (!rise_first) {
+      line(prefix("G0") + z, segment);
+    }
     at = to;
   }
 
@@ -115,7 +124,9 @@ std::vector<GcodeLine> plan_gcode(const ExecutionPlan& plan, const GcodeOptions&
       }
       first_move = false;
       const bool last = i + 1 == waypoints.size();
-      if (w.dwell_s > 0.0) writer.dwell(w.dwell_s, segment, last);
+      if (w.dwell_s > 0.0) {
+        writer.dwell(w.dwell_s, segment, last);
+      }
     }
     if (waypoints.empty() || !(waypoints.back().dwell_s > 0.0)) {
       writer.dwell(options.sync_dwell_s, segment, true);
@@ -148,8 +159,9 @@ std::string check_travel(const ExecutionPlan& plan, const TravelLimits& limits) 
     for (std::size_t i = 0; i < waypoints.size(); ++i) {
       const Eigen::Vector3d& p = waypoints[i].position_mm;
       for (int a = 0; a < 3; ++a) {
-        if (p[a] >= limits.min_mm[a] - kTolerance && p[a] <= limits.max_mm[a] + kTolerance)
+        if (p[a] >= limits.min_mm[a] - kTolerance && p[a] <= limits.max_mm[a] + kTolerance) {
           continue;
+        }
         return "segment " + std::to_string(s) + " waypoint " + std::to_string(i) + " (" +
                planning::to_string(waypoints[i].kind) + ") goes to " + kAxes[a] + "=" +
                fixed3(p[a]) + " mm, outside the machine's " + kAxes[a] + " travel [" +

@@ -100,8 +100,9 @@ void GrblLink::open_tcp(const std::string& host, std::uint16_t port, Millis time
   const auto until = Clock::now() + timeout;
   std::string problem = "no address";
   int fd = -1;
-  for (const addrinfo* ai = found; ai != nullptr && fd < 0; ai = ai->ai_next)
+  for (const addrinfo* ai = found; ai != nullptr && fd < 0; ai = ai->ai_next) {
     fd = connect_one(*ai, until, problem);
+  }
   ::freeaddrinfo(found);
   if (fd < 0) {
     const ErrorCode code =
@@ -153,7 +154,9 @@ void GrblLink::fail(const std::string& what) {
 
 void GrblLink::write(std::string_view bytes, Millis timeout) {
   std::lock_guard lock(mutex_);
-  if (fd_ < 0) throw LinkError(ErrorCode::not_connected, peer_ + ": not connected");
+  if (fd_ < 0) {
+    throw LinkError(ErrorCode::not_connected, peer_ + ": not connected");
+  }
   const auto until = Clock::now() + timeout;
   while (!bytes.empty()) {
     const int fd = fd_;
@@ -172,23 +175,31 @@ void GrblLink::write(std::string_view bytes, Millis timeout) {
       throw LinkError(ErrorCode::timeout, peer_ + ": write not taken within " +
                                               std::to_string(timeout.count()) + " ms");
     }
-    if ((p.revents & (POLLERR | POLLHUP)) != 0) fail("the link closed (write)");
+    if ((p.revents & (POLLERR | POLLHUP)) != 0) {
+      fail("the link closed (write)");
+    }
   }
 }
 
 std::string GrblLink::read_some(Millis timeout) {
   const int fd = fd_;
-  if (fd < 0) throw LinkError(ErrorCode::not_connected, peer_ + ": not connected");
+  if (fd < 0) {
+    throw LinkError(ErrorCode::not_connected, peer_ + ": not connected");
+  }
   pollfd p{fd, POLLIN, 0};
   const int ready = ::poll(&p, 1, static_cast<int>(timeout.count()));
   if (ready < 0 && errno != EINTR) {
     std::lock_guard lock(mutex_);
     fail("poll failed: " + errno_text());
   }
-  if (ready <= 0) return {};
+  if (ready <= 0) {
+    return {};
+  }
   char buffer[4096];
   const ssize_t n = ::read(fd, buffer, sizeof buffer);
-  if (n > 0) return std::string(buffer, static_cast<std::size_t>(n));
+  if (n > 0) {
+    return std::string(buffer, static_cast<std::size_t>(n));
+  }
   if (n == 0 && (!serial_ || (p.revents & POLLHUP) != 0)) {
     std::lock_guard lock(mutex_);
     fail("the peer closed the connection");
@@ -209,7 +220,9 @@ void GrblLink::close() {
 void GrblLink::close_locked() {
   const int fd = fd_.exchange(-1);
   if (fd >= 0) {
-    if (!serial_) ::shutdown(fd, SHUT_RDWR);
+    if (!serial_) {
+      ::shutdown(fd, SHUT_RDWR);
+    }
     ::close(fd);
   }
 }

@@ -64,26 +64,34 @@ constexpr std::array<Code, 10> kAlarms{{
 template <std::size_t N>
 std::optional<Code> find(const std::array<Code, N>& table, int code) {
   for (const Code& c : table) {
-    if (c.code == code) return c;
+    if (c.code == code) {
+      return c;
+    }
   }
   return std::nullopt;
 }
 
 std::string describe(const char* prefix, const std::optional<Code>& c, int code) {
   std::string out = prefix + std::to_string(code);
-  if (!c) return out + " (undocumented)";
+  if (!c) {
+    return out + " (undocumented)";
+  }
   return out + " (" + std::string(c->name) + ": " + std::string(c->meaning) + ")";
 }
 
 bool parse_double(std::string_view text, double& out) {
-  if (text.empty()) return false;
+  if (text.empty()) {
+    return false;
+  }
   const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), out);
   return ec == std::errc() && end == text.data() + text.size();
 }
 
 template <typename T>
 bool parse_int(std::string_view text, T& out) {
-  if (text.empty()) return false;
+  if (text.empty()) {
+    return false;
+  }
   const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), out);
   return ec == std::errc() && end == text.data() + text.size();
 }
@@ -95,7 +103,9 @@ std::vector<std::string_view> split(std::string_view text, char sep) {
     const std::size_t at = text.find(sep, start);
     out.push_back(
         text.substr(start, at == std::string_view::npos ? text.size() - start : at - start));
-    if (at == std::string_view::npos) return out;
+    if (at == std::string_view::npos) {
+      return out;
+    }
     start = at + 1;
   }
 }
@@ -103,9 +113,13 @@ std::vector<std::string_view> split(std::string_view text, char sep) {
 /// Three (or four: a later A axis, ignored) comma-separated numbers.
 bool parse_vector(std::string_view text, Eigen::Vector3d& out) {
   const auto parts = split(text, ',');
-  if (parts.size() < 3 || parts.size() > 4) return false;
+  if (parts.size() < 3 || parts.size() > 4) {
+    return false;
+  }
   for (int i = 0; i < 3; ++i) {
-    if (!parse_double(parts[static_cast<std::size_t>(i)], out[i])) return false;
+    if (!parse_double(parts[static_cast<std::size_t>(i)], out[i])) {
+      return false;
+    }
   }
   return true;
 }
@@ -123,7 +137,9 @@ std::optional<State> parse_state(std::string_view name) {
       {"Sleep", State::sleep},
   }};
   for (const auto& [text, state] : kStates) {
-    if (text == name) return state;
+    if (text == name) {
+      return state;
+    }
   }
   return std::nullopt;
 }
@@ -131,36 +147,51 @@ std::optional<State> parse_state(std::string_view name) {
 /// One `type:values` field after the state; returns an error text or empty.
 std::string parse_field(std::string_view field, Status& s) {
   const std::size_t colon = field.find(':');
-  if (colon == std::string_view::npos) return {};  // unknown shape: a later GRBL's field
+  if (colon == std::string_view::npos) {
+    return {};  // unknown shape: a later GRBL's field
+  }
   const std::string_view type = field.substr(0, colon);
   const std::string_view value = field.substr(colon + 1);
-  const std::string bad = "malformed " + std::string(type) + " field '" + std::string(field) + "'";
+  std::string bad = "malformed " + std::string(type) + " field '" + std::string(field) + "'";
   Eigen::Vector3d v;
   if (type == "MPos" || type == "WPos" || type == "WCO") {
-    if (!parse_vector(value, v)) return bad;
+    if (!parse_vector(value, v)) {
+      return bad;
+    }
     (type == "MPos" ? s.machine_mm : type == "WPos" ? s.work_mm : s.work_offset_mm) = v;
   } else if (type == "FS" || type == "F") {
     const auto parts = split(value, ',');
     double feed = 0.0;
     double rpm = 0.0;
-    if (parts.size() != (type == "FS" ? 2u : 1u) || !parse_double(parts[0], feed)) return bad;
-    if (type == "FS" && !parse_double(parts[1], rpm)) return bad;
+    if (parts.size() != (type == "FS" ? 2u : 1u) || !parse_double(parts[0], feed)) {
+      return bad;
+    }
+    if (type == "FS" && !parse_double(parts[1], rpm)) {
+      return bad;
+    }
     s.feed_mm_min = feed;
-    if (type == "FS") s.spindle_rpm = rpm;
+    if (type == "FS") {
+      s.spindle_rpm = rpm;
+    }
   } else if (type == "Bf") {
     const auto parts = split(value, ',');
     int blocks = 0;
     int bytes = 0;
-    if (parts.size() != 2 || !parse_int(parts[0], blocks) || !parse_int(parts[1], bytes))
+    if (parts.size() != 2 || !parse_int(parts[0], blocks) || !parse_int(parts[1], bytes)) {
       return bad;
+    }
     s.planner_blocks_free = blocks;
     s.rx_bytes_free = bytes;
   } else if (type == "Ln") {
     long line = 0;
-    if (!parse_int(value, line)) return bad;
+    if (!parse_int(value, line)) {
+      return bad;
+    }
     s.line_number = line;
   } else if (type == "Pn") {
-    if (value.empty() || value.find_first_not_of("XYZAPDHRS") != std::string_view::npos) return bad;
+    if (value.empty() || value.find_first_not_of("XYZAPDHRS") != std::string_view::npos) {
+      return bad;
+    }
     s.pins = std::string(value);
   }
   return {};  // Ov, A and any field a later version adds
@@ -244,9 +275,15 @@ StatusParse parse_status(std::string_view line) {
 }
 
 std::optional<Eigen::Vector3d> PositionTracker::machine_position(const Status& report) {
-  if (report.work_offset_mm) offset_ = report.work_offset_mm;
-  if (report.machine_mm) return report.machine_mm;
-  if (report.work_mm && offset_) return *report.work_mm + *offset_;
+  if (report.work_offset_mm) {
+    offset_ = report.work_offset_mm;
+  }
+  if (report.machine_mm) {
+    return report.machine_mm;
+  }
+  if (report.work_mm && offset_) {
+    return *report.work_mm + *offset_;
+  }
   return std::nullopt;
 }
 
@@ -280,7 +317,9 @@ Message classify(std::string_view line) {
 
 std::optional<double> Settings::get(int number) const {
   const auto it = values.find(number);
-  if (it == values.end()) return std::nullopt;
+  if (it == values.end()) {
+    return std::nullopt;
+  }
   return it->second;
 }
 
@@ -288,7 +327,9 @@ std::vector<std::string> LineReader::feed(std::string_view bytes) {
   std::vector<std::string> lines;
   for (char c : bytes) {
     if (c == '\n') {
-      if (!partial_.empty() && partial_.back() == '\r') partial_.pop_back();
+      if (!partial_.empty() && partial_.back() == '\r') {
+        partial_.pop_back();
+      }
       lines.push_back(std::move(partial_));
       partial_.clear();
     } else if (partial_.size() >= max_line_) {
@@ -302,7 +343,9 @@ std::vector<std::string> LineReader::feed(std::string_view bytes) {
 }
 
 StreamWindow::StreamWindow(std::size_t rx_buffer_bytes) : capacity_(rx_buffer_bytes) {
-  if (capacity_ == 0) throw std::invalid_argument("StreamWindow: the RX buffer size must be > 0");
+  if (capacity_ == 0) {
+    throw std::invalid_argument("StreamWindow: the RX buffer size must be > 0");
+  }
 }
 
 bool StreamWindow::fits(std::size_t bytes) const {
@@ -320,7 +363,9 @@ void StreamWindow::sent(std::size_t bytes, int tag) {
 }
 
 std::optional<int> StreamWindow::answered() {
-  if (lines_.empty()) return std::nullopt;
+  if (lines_.empty()) {
+    return std::nullopt;
+  }
   const Line line = lines_.front();
   lines_.pop_front();
   in_flight_ -= line.bytes;

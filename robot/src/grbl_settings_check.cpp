@@ -40,10 +40,15 @@ std::vector<Place> studio_places(const StudioLayout& s) {
     places.push_back({name + " approach", rim - s.container_clearance_mm * down});
     places.push_back({name + " bottom", rim + depth * down});
   };
-  for (std::size_t i = 0; i < s.paint_pots_mm.size(); ++i)
+  for (std::size_t i = 0; i < s.paint_pots_mm.size(); ++i) {
     container("paint_pots_mm[" + std::to_string(i) + "]", s.paint_pots_mm[i], s.dip_depth_mm);
-  if (s.water_mm) container("water_mm", *s.water_mm, s.dip_depth_mm);
-  if (s.dry_mm) container("dry_mm", *s.dry_mm, s.dry_press_mm);
+  }
+  if (s.water_mm) {
+    container("water_mm", *s.water_mm, s.dip_depth_mm);
+  }
+  if (s.dry_mm) {
+    container("dry_mm", *s.dry_mm, s.dry_press_mm);
+  }
   return places;
 }
 
@@ -52,7 +57,9 @@ std::string check_studio_travel(const StudioLayout& studio, const grbl::TravelLi
   for (const Place& p : studio_places(studio)) {
     for (int a = 0; a < 3; ++a) {
       const double v = p.position_mm[a];
-      if (v >= limits.min_mm[a] - 1e-6 && v <= limits.max_mm[a] + 1e-6) continue;
+      if (v >= limits.min_mm[a] - 1e-6 && v <= limits.max_mm[a] + 1e-6) {
+        continue;
+      }
       return "the studio's " + p.name + " is at " + kAxes[a] + "=" + mm(v) +
              " mm, outside the machine's " + kAxes[a] + " travel [" + mm(limits.min_mm[a]) + ", " +
              mm(limits.max_mm[a]) + "] ($" + std::to_string(grbl::setting::max_travel_x + a) + ")";
@@ -65,7 +72,9 @@ std::string check_studio_travel(const StudioLayout& studio, const grbl::TravelLi
 
 std::string check_settings(const grbl::Settings& settings, const GrblDriverOptions& options,
                            Capabilities& caps) {
-  if (settings.values.empty()) return "GRBL answered $$ without any setting";
+  if (settings.values.empty()) {
+    return "GRBL answered $$ without any setting";
+  }
   if (settings.get(grbl::setting::report_inches).value_or(0.0) != 0.0) {
     return "GRBL reports in inches ($13=1): set $13=0 (the driver reads millimetres)";
   }
@@ -81,8 +90,9 @@ std::string check_settings(const grbl::Settings& settings, const GrblDriverOptio
              mm(1.0 / *steps) + " mm is coarser than max_step_mm " + mm(options.max_step_mm);
     }
     const auto rate = settings.get(grbl::setting::max_rate_x + a);
-    if (rate && *rate > 0.0 && (slowest_mm_min == 0.0 || *rate < slowest_mm_min))
+    if (rate && *rate > 0.0 && (slowest_mm_min == 0.0 || *rate < slowest_mm_min)) {
       slowest_mm_min = *rate;
+    }
   }
   if (slowest_mm_min > 0.0) {
     caps.max_tool_speed_mm_s = std::min(caps.max_tool_speed_mm_s, slowest_mm_min / 60.0);
@@ -90,7 +100,9 @@ std::string check_settings(const grbl::Settings& settings, const GrblDriverOptio
   if (options.home && settings.get(grbl::setting::homing).value_or(0.0) == 0.0) {
     return "home=1 needs homing enabled on the controller ($22=1; it is 0)";
   }
-  if (options.travel == GrblTravel::unchecked) return {};
+  if (options.travel == GrblTravel::unchecked) {
+    return {};
+  }
   grbl::TravelLimits limits;
   try {
     limits = grbl::travel_limits(settings, options.travel == GrblTravel::positive);

@@ -36,6 +36,7 @@ void register_eval(CLI::App& app, int& exit_code) {
       args.push_back(a);
     }
     std::vector<char*> argv;
+    argv.reserve(args.size() + 1);
     for (auto& a : args) {
       argv.push_back(a.data());
     }

@@ -6,8 +6,12 @@
 namespace easel::pipeline::stages::detail {
 
 HoldPolicy hold_policy_from_string(const std::string& text) {
-  if (text == "between_strokes") return HoldPolicy::between_strokes;
-  if (text == "at_once") return HoldPolicy::at_once;
+  if (text == "between_strokes") {
+    return HoldPolicy::between_strokes;
+  }
+  if (text == "at_once") {
+    return HoldPolicy::at_once;
+  }
   throw std::invalid_argument("'" + text + "' is not one of between_strokes, at_once");
 }
 
@@ -29,7 +33,9 @@ ArmJobControl::~ArmJobControl() {
   wake_.notify_all();
   watcher_.join();
   // execute() returned while the arm was held (a driver error): the job is no longer waiting.
-  if (reported_) ctx_.report_pause(false);
+  if (reported_) {
+    ctx_.report_pause(false);
+  }
   if (!stop_refused_.empty()) {
     ctx_.log(LogLevel::warning, "the arm refused to stop for the cancel (" + stop_refused_ + ")");
   }
@@ -39,9 +45,13 @@ void ArmJobControl::between_strokes() {
   running_ = true;
   // at_once: the watcher does it all, and the driver's thread never waits for its lock (the
   // watcher may be in a driver call that blocks, e.g. a UR dashboard command).
-  if (policy_ == HoldPolicy::at_once) return;
+  if (policy_ == HoldPolicy::at_once) {
+    return;
+  }
   const std::lock_guard lock(mutex_);
-  if (stopped_) return;
+  if (stopped_) {
+    return;
+  }
   if (ctx_.cancel_requested()) {
     stop_for_cancel();  // execute() returns preempted; the strokes done so far stay painted
     wake_.notify_all();
@@ -55,7 +65,9 @@ void ArmJobControl::between_strokes() {
 
 void ArmJobControl::sampled(bool between) {
   running_ = true;
-  if (between) between_strokes();
+  if (between) {
+    between_strokes();
+  }
 }
 
 bool ArmJobControl::stopped_for_cancel() const {
@@ -71,7 +83,9 @@ void ArmJobControl::stop_for_cancel() {
 }
 
 void ArmJobControl::act_at_once() {
-  if (!running_ || stopped_ || arm_paused_) return;
+  if (!running_ || stopped_ || arm_paused_) {
+    return;
+  }
   if (ctx_.cancel_requested()) {
     stop_for_cancel();  // mid-stroke: the stroke stays as far as it was painted
   } else if (ctx_.pause_requested() && driver_.pause().ok()) {
@@ -83,14 +97,20 @@ void ArmJobControl::watch() {
   std::unique_lock lock(mutex_);
   while (!done_) {
     wake_.wait_for(lock, std::chrono::milliseconds(10));
-    if (done_) break;
+    if (done_) {
+      break;
+    }
     if (tick_) {
       lock.unlock();
       tick_();
       lock.lock();
     }
-    if (policy_ == HoldPolicy::at_once) act_at_once();
-    if (!arm_paused_) continue;
+    if (policy_ == HoldPolicy::at_once) {
+      act_at_once();
+    }
+    if (!arm_paused_) {
+      continue;
+    }
     // Observer calls happen without the lock: the server's observer takes its own locks.
     if (!reported_) {
       reported_ = true;

@@ -95,15 +95,21 @@ void FakeGrbl::Impl::listen() {
 }
 
 void FakeGrbl::Impl::close_client() {
-  if (options.serial_pty) return;  // a serial line stays
-  if (client_fd >= 0) ::close(client_fd);
+  if (options.serial_pty) {
+    return;  // a serial line stays
+  }
+  if (client_fd >= 0) {
+    ::close(client_fd);
+  }
   client_fd = -1;
   unsent.clear();
 }
 
 void FakeGrbl::Impl::accept_client(Clock::time_point now) {
   const int fd = ::accept4(listen_fd, nullptr, nullptr, SOCK_NONBLOCK | SOCK_CLOEXEC);
-  if (fd < 0) return;
+  if (fd < 0) {
+    return;
+  }
   if (now < refuse_until || client_fd >= 0) {
     ::close(fd);  // an outage, or the one serial port is taken
     return;
@@ -117,7 +123,9 @@ void FakeGrbl::Impl::read_client(Clock::time_point now) {
   char buffer[4096];
   const ssize_t n = options.serial_pty ? ::read(client_fd, buffer, sizeof buffer)
                                        : ::recv(client_fd, buffer, sizeof buffer, 0);
-  if (options.serial_pty && n <= 0) return;
+  if (options.serial_pty && n <= 0) {
+    return;
+  }
   if (n == 0 || (n < 0 && errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR)) {
     close_client();
     return;
@@ -145,7 +153,9 @@ void FakeGrbl::Impl::send_output() {
                           ? ::write(client_fd, unsent.data(), unsent.size())
                           : ::send(client_fd, unsent.data(), unsent.size(), MSG_NOSIGNAL);
     if (n <= 0) {
-      if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) return;
+      if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) {
+        return;
+      }
       close_client();
       return;
     }
@@ -159,8 +169,12 @@ void FakeGrbl::Impl::tick() {
   std::lock_guard lock(mutex);
   const auto now = Clock::now();
   // Reads first: a client that closed before the next one connected has gone (one at a time).
-  if (client_fd >= 0 && (fds[1].revents & (POLLIN | POLLHUP | POLLERR)) != 0) read_client(now);
-  if ((fds[0].revents & POLLIN) != 0) accept_client(now);
+  if (client_fd >= 0 && (fds[1].revents & (POLLIN | POLLHUP | POLLERR)) != 0) {
+    read_client(now);
+  }
+  if ((fds[0].revents & POLLIN) != 0) {
+    accept_client(now);
+  }
   const double dt = std::chrono::duration<double>(now - last_tick).count();
   last_tick = now;
   if (silent) {
@@ -173,12 +187,15 @@ void FakeGrbl::Impl::tick() {
 
 void FakeGrbl::Impl::run() {
   last_tick = Clock::now();
-  while (!stop)
+  while (!stop) {
     tick();
+  }
 }
 
-FakeGrbl::FakeGrbl(FakeGrblOptions options) : impl_(std::make_unique<Impl>(options)) {
-  if (!(options.time_scale > 0.0)) throw std::invalid_argument("FakeGrbl: time_scale must be > 0");
+FakeGrbl::FakeGrbl(const FakeGrblOptions& options) : impl_(std::make_unique<Impl>(options)) {
+  if (!(options.time_scale > 0.0)) {
+    throw std::invalid_argument("FakeGrbl: time_scale must be > 0");
+  }
   impl_->listen();
   impl_->thread = std::thread([this] { impl_->run(); });
 }
@@ -188,8 +205,12 @@ FakeGrbl::~FakeGrbl() {
   impl_->thread.join();
   impl_->options.serial_pty = false;  // now close the pty too
   impl_->close_client();
-  if (impl_->listen_fd >= 0) ::close(impl_->listen_fd);
-  if (impl_->pty_slave_fd >= 0) ::close(impl_->pty_slave_fd);
+  if (impl_->listen_fd >= 0) {
+    ::close(impl_->listen_fd);
+  }
+  if (impl_->pty_slave_fd >= 0) {
+    ::close(impl_->pty_slave_fd);
+  }
 }
 
 std::uint16_t FakeGrbl::port() const {
@@ -257,7 +278,9 @@ void FakeGrbl::drop_link_after_lines(int n, std::chrono::milliseconds refuse_for
 }
 
 void FakeGrbl::set_time_scale(double time_scale) {
-  if (!(time_scale > 0.0)) throw std::invalid_argument("FakeGrbl: time_scale must be > 0");
+  if (!(time_scale > 0.0)) {
+    throw std::invalid_argument("FakeGrbl: time_scale must be > 0");
+  }
   std::lock_guard lock(impl_->mutex);
   impl_->options.time_scale = time_scale;
 }

@@ -8,13 +8,17 @@
 namespace easel::robot::testing::detail {
 namespace {
 
-const std::map<int, double> kDefaults{
-    {0, 10},     {1, 25},     {2, 0},      {3, 0},     {4, 0},      {5, 0},      {6, 0},
-    {10, 1},     {11, 0.010}, {12, 0.002}, {13, 0},    {20, 0},     {21, 0},     {22, 0},
-    {23, 0},     {24, 25},    {25, 500},   {26, 250},  {27, 1},     {30, 1000},  {31, 0},
-    {32, 0},     {100, 80},   {101, 80},   {102, 80},  {110, 6000}, {111, 6000}, {112, 6000},
-    {120, 2000}, {121, 2000}, {122, 2000}, {130, 400}, {131, 300},  {132, 100},
-};
+// The settings the fake starts with ($0 … $132), built on first use.
+const std::map<int, double>& default_settings() {
+  static const std::map<int, double> defaults{
+      {0, 10},     {1, 25},     {2, 0},      {3, 0},     {4, 0},      {5, 0},      {6, 0},
+      {10, 1},     {11, 0.010}, {12, 0.002}, {13, 0},    {20, 0},     {21, 0},     {22, 0},
+      {23, 0},     {24, 25},    {25, 500},   {26, 250},  {27, 1},     {30, 1000},  {31, 0},
+      {32, 0},     {100, 80},   {101, 80},   {102, 80},  {110, 6000}, {111, 6000}, {112, 6000},
+      {120, 2000}, {121, 2000}, {122, 2000}, {130, 400}, {131, 300},  {132, 100},
+  };
+  return defaults;
+}
 
 std::string fixed(double v, int decimals = 3) {
   char buffer[64];
@@ -43,8 +47,9 @@ Words parse_words(const std::string& line) {
     }
     std::size_t end = i;
     while (end < line.size() && (std::isdigit(static_cast<unsigned char>(line[end])) ||
-                                 line[end] == '.' || line[end] == '-' || line[end] == '+'))
+                                 line[end] == '.' || line[end] == '-' || line[end] == '+')) {
       ++end;
+    }
     if (end == i) {
       w.error = "error:2";
       break;
@@ -54,7 +59,9 @@ Words parse_words(const std::string& line) {
     if (letter == 'G') {
       w.g.push_back(value);
     } else if (std::string("XYZFP").find(letter) != std::string::npos) {
-      if (w.values.count(letter)) w.error = "error:25";
+      if (w.values.count(letter)) {
+        w.error = "error:25";
+      }
       w.values[letter] = value;
     } else {
       w.error = "error:20";
@@ -65,11 +72,15 @@ Words parse_words(const std::string& line) {
 
 }  // namespace
 
-GrblMachine::GrblMachine(const FakeGrblOptions& options) : options_(options), settings_(kDefaults) {
-  for (const auto& [n, v] : options.settings)
+GrblMachine::GrblMachine(const FakeGrblOptions& options)
+    : options_(options), settings_(default_settings()) {
+  for (const auto& [n, v] : options.settings) {
     settings_[n] = v;
+  }
   position_ = planned_end_ = options.start_mm;
-  if (options.start_in_alarm) state_ = State::alarm;
+  if (options.start_in_alarm) {
+    state_ = State::alarm;
+  }
 }
 
 double GrblMachine::setting(int n) const {
@@ -111,7 +122,9 @@ void GrblMachine::receive(char c, Clock::time_point now) {
   }
   rx_.push_back(c);
   max_rx = std::max(max_rx, rx_.size());
-  if (c == '\n') ++lines_received_;
+  if (c == '\n') {
+    ++lines_received_;
+  }
 }
 
 void GrblMachine::feed_hold(Clock::time_point now) {
@@ -130,7 +143,9 @@ void GrblMachine::feed_hold(Clock::time_point now) {
 }
 
 void GrblMachine::cycle_start(Clock::time_point now) {
-  if (state_ != State::hold) return;
+  if (state_ != State::hold) {
+    return;
+  }
   if (!hold_complete_) {
     resume_after_hold_ = true;
     return;
@@ -140,8 +155,9 @@ void GrblMachine::cycle_start(Clock::time_point now) {
 }
 
 void GrblMachine::flush() {
-  for (const Block& b : planner_)
+  for (const Block& b : planner_) {
     moves[b.move].to_mm = b.from + (b.to - b.from).normalized() * b.done_mm;
+  }
   planner_.clear();
   rx_.clear();
   pending_ = Pending::none;
@@ -165,7 +181,9 @@ void GrblMachine::soft_reset(Clock::time_point now) {
     state_ = State::idle;
   }
   output_ += "\r\nGrbl 1.1h ['$' for help]\r\n";
-  if (state_ == State::alarm) write_line("[MSG:'$H'|'$X' to unlock]");
+  if (state_ == State::alarm) {
+    write_line("[MSG:'$H'|'$X' to unlock]");
+  }
 }
 
 void GrblMachine::alarm(int code, Clock::time_point now) {
@@ -184,7 +202,9 @@ void GrblMachine::advance(double dt_s, double speed_override, bool use_override)
   while (left_s > 0.0 && !planner_.empty()) {
     Block& b = planner_.front();
     const double speed = use_override ? speed_override : b.speed_mm_s;
-    if (!(speed > 0.0)) return;
+    if (!(speed > 0.0)) {
+      return;
+    }
     const double length = (b.to - b.from).norm();
     const double remaining = length - b.done_mm;
     if (speed * left_s >= remaining) {
@@ -203,7 +223,9 @@ void GrblMachine::advance(double dt_s, double speed_override, bool use_override)
 void GrblMachine::step_motion(double dt_s, Clock::time_point now) {
   if (state_ == State::run) {
     advance(dt_s, 0.0, false);
-    if (planner_.empty() && pending_ == Pending::none) state_ = State::idle;
+    if (planner_.empty() && pending_ == Pending::none) {
+      state_ = State::idle;
+    }
   } else if (state_ == State::hold && !hold_complete_) {
     const double deceleration = slowest(120);
     const double v_end = std::max(0.0, hold_speed_ - deceleration * dt_s);
@@ -223,15 +245,23 @@ void GrblMachine::step_motion(double dt_s, Clock::time_point now) {
 void GrblMachine::step_pending(double dt_s) {
   if (pending_ == Pending::homing) {
     pending_left_s_ -= dt_s;
-    if (pending_left_s_ > 0.0) return;
+    if (pending_left_s_ > 0.0) {
+      return;
+    }
     position_ = planned_end_ = Eigen::Vector3d::Zero();
     state_ = State::idle;
   } else if (pending_ == Pending::dwell) {
     // G4 synchronises: it starts once every motion before it has finished.
-    if (!planner_.empty() || state_ == State::hold) return;
+    if (!planner_.empty() || state_ == State::hold) {
+      return;
+    }
     pending_left_s_ -= dt_s;
-    if (pending_left_s_ > 0.0) return;
-    if (state_ == State::run) state_ = State::idle;
+    if (pending_left_s_ > 0.0) {
+      return;
+    }
+    if (state_ == State::run) {
+      state_ = State::idle;
+    }
   } else {
     return;
   }
@@ -256,21 +286,33 @@ void GrblMachine::step(double dt_s, Clock::time_point now) {
 void GrblMachine::run_lines(Clock::time_point now) {
   while (pending_ == Pending::none) {
     const auto end = std::find(rx_.begin(), rx_.end(), '\n');
-    if (end == rx_.end()) return;
+    if (end == rx_.end()) {
+      return;
+    }
     std::string line(rx_.begin(), end);
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (execute(line, now) == Outcome::wait) return;
-    if (pending_ != Pending::none) return;  // answered when it completes
+    if (!line.empty() && line.back() == '\r') {
+      line.pop_back();
+    }
+    if (execute(line, now) == Outcome::wait) {
+      return;
+    }
+    if (pending_ != Pending::none) {
+      return;  // answered when it completes
+    }
     // Answered: its bytes leave the RX buffer (erase only what is still there after an alarm).
     const auto again = std::find(rx_.begin(), rx_.end(), '\n');
-    if (again != rx_.end()) rx_.erase(rx_.begin(), again + 1);
+    if (again != rx_.end()) {
+      rx_.erase(rx_.begin(), again + 1);
+    }
   }
 }
 
 GrblMachine::Outcome GrblMachine::execute(const std::string& raw, Clock::time_point now) {
   std::string line;
   for (char c : raw) {
-    if (c != ' ') line.push_back(static_cast<char>(std::toupper(static_cast<unsigned char>(c))));
+    if (c != ' ') {
+      line.push_back(static_cast<char>(std::toupper(static_cast<unsigned char>(c))));
+    }
   }
   if (raw.size() > 79) {
     lines.push_back(raw);
@@ -283,7 +325,9 @@ GrblMachine::Outcome GrblMachine::execute(const std::string& raw, Clock::time_po
     return Outcome::answered;
   }
   const Outcome outcome = line.front() == '$' ? execute_system(line) : execute_gcode(line, now);
-  if (outcome == Outcome::answered) lines.push_back(raw);
+  if (outcome == Outcome::answered) {
+    lines.push_back(raw);
+  }
   return outcome;
 }
 
@@ -323,7 +367,9 @@ GrblMachine::Outcome GrblMachine::execute_system(const std::string& line) {
 
 void GrblMachine::hold_button(bool pressed, Clock::time_point now) {
   if (pressed) {
-    if (pins_.find('H') == std::string::npos) pins_ += 'H';
+    if (pins_.find('H') == std::string::npos) {
+      pins_ += 'H';
+    }
     feed_hold(now);
   } else {
     pins_.erase(std::remove(pins_.begin(), pins_.end(), 'H'), pins_.end());
@@ -345,7 +391,9 @@ GrblMachine::Outcome GrblMachine::execute_gcode(const std::string& line, Clock::
   std::optional<bool> rapid;
   for (double g : w.g) {
     if (g == 0.0 || g == 1.0) {
-      if (rapid) w.error = "error:21";
+      if (rapid) {
+        w.error = "error:21";
+      }
       rapid = g == 0.0;
     } else if (g == 4.0) {
       dwell = true;
@@ -356,10 +404,14 @@ GrblMachine::Outcome GrblMachine::execute_gcode(const std::string& line, Clock::
     }
   }
   const bool axes = w.values.count('X') || w.values.count('Y') || w.values.count('Z');
-  if (w.error.empty() && dwell && !w.values.count('P')) w.error = "error:28";
+  if (w.error.empty() && dwell && !w.values.count('P')) {
+    w.error = "error:28";
+  }
   const bool use_rapid = rapid.value_or(rapid_mode_);
   const std::optional<double> feed = w.values.count('F') ? w.values['F'] : feed_mm_min_;
-  if (w.error.empty() && axes && !use_rapid && !feed) w.error = "error:22";
+  if (w.error.empty() && axes && !use_rapid && !feed) {
+    w.error = "error:22";
+  }
   if (!w.error.empty()) {
     write_line(w.error);
     return Outcome::answered;
@@ -369,7 +421,9 @@ GrblMachine::Outcome GrblMachine::execute_gcode(const std::string& line, Clock::
     pending_left_s_ = w.values['P'];
     return Outcome::answered;
   }
-  if (axes && planner_.size() >= options_.planner_blocks) return Outcome::wait;
+  if (axes && planner_.size() >= options_.planner_blocks) {
+    return Outcome::wait;
+  }
   feed_mm_min_ = feed;
   rapid_mode_ = use_rapid;
   if (!axes) {
@@ -380,7 +434,9 @@ GrblMachine::Outcome GrblMachine::execute_gcode(const std::string& line, Clock::
   const Eigen::Vector3d offset = machine ? Eigen::Vector3d::Zero() : options_.work_offset_mm;
   for (int a = 0; a < 3; ++a) {
     const char letter = static_cast<char>('X' + a);
-    if (w.values.count(letter)) target[a] = w.values[letter] + offset[a];
+    if (w.values.count(letter)) {
+      target[a] = w.values[letter] + offset[a];
+    }
   }
   if (setting(20) != 0.0) {
     for (int a = 0; a < 3; ++a) {
@@ -415,8 +471,12 @@ void GrblMachine::report() {
   }
   const bool running = state_ == State::run && !planner_.empty();
   s += "|FS:" + fixed(running ? planner_.front().speed_mm_s * 60.0 : 0.0, 0) + ",0";
-  if (!pins_.empty()) s += "|Pn:" + pins_;
-  if (reports_ % 10 == 0) s += "|WCO:" + vector_text(options_.work_offset_mm);
+  if (!pins_.empty()) {
+    s += "|Pn:" + pins_;
+  }
+  if (reports_ % 10 == 0) {
+    s += "|WCO:" + vector_text(options_.work_offset_mm);
+  }
   ++reports_;
   write_line(s + ">");
 }

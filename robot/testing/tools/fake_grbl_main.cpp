@@ -36,11 +36,15 @@ FakeGrblOptions parse_args(const std::vector<std::string>& args) {
   FakeGrblOptions o;
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
-    if (i + 1 >= args.size()) throw std::invalid_argument(a + ": needs a value");
+    if (i + 1 >= args.size()) {
+      throw std::invalid_argument(a + ": needs a value");
+    }
     const std::string& value = args[++i];
     if (a == "--time-scale") {
       o.time_scale = std::stod(value);
-      if (!(o.time_scale > 0.0)) throw std::invalid_argument("--time-scale must be > 0");
+      if (!(o.time_scale > 0.0)) {
+        throw std::invalid_argument("--time-scale must be > 0");
+      }
     } else if (a == "--port") {
       unsigned port = 0;
       const auto [end, ec] = std::from_chars(value.data(), value.data() + value.size(), port);
@@ -66,8 +70,9 @@ FakeGrblOptions parse_args(const std::vector<std::string>& args) {
 nlohmann::json status_of(const FakeGrbl& fake) {
   const auto moves = fake.moves();
   int completed = 0;
-  for (const auto& m : moves)
+  for (const auto& m : moves) {
     completed += m.completed ? 1 : 0;
+  }
   nlohmann::json events = nlohmann::json::array();
   for (const auto& e : fake.events()) {
     const auto ns =
@@ -99,7 +104,9 @@ int main(int argc, char** argv) {
       std::istringstream in(line);
       std::string command;
       in >> command;
-      if (command == "quit") break;
+      if (command == "quit") {
+        break;
+      }
       if (command == "status") {
         std::cout << status_of(fake).dump() << std::endl;
       } else if (command == "drop") {

@@ -32,7 +32,9 @@ class TrafficLog {
   [[nodiscard]] const std::filesystem::path& path() const { return path_; }
 
   void append(const nlohmann::json& record) {
-    if (!enabled()) return;
+    if (!enabled()) {
+      return;
+    }
     const std::lock_guard lock(mutex_);
     std::ofstream out(path_, std::ios::app);
     out << record.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) << '\n';
@@ -41,7 +43,9 @@ class TrafficLog {
  private:
   TrafficLog() {
     const char* command = std::getenv("EASEL_PROTOCOL_CHECK");
-    if (command == nullptr || *command == '\0') return;
+    if (command == nullptr || *command == '\0') {
+      return;
+    }
     command_ = command;
     path_ = std::filesystem::temp_directory_path() /
             ("easel-traffic-" + std::to_string(::getpid()) + ".jsonl");
@@ -58,23 +62,30 @@ class TrafficCheck : public ::testing::Environment {
  public:
   void TearDown() override {
     auto& log = TrafficLog::instance();
-    if (!log.enabled() || !std::filesystem::exists(log.path())) return;
+    if (!log.enabled() || !std::filesystem::exists(log.path())) {
+      return;
+    }
     const std::string command = log.command() + " '" + log.path().string() + "' 2>&1";
     std::string output;
     FILE* pipe = ::popen(command.c_str(), "r");
     ASSERT_NE(pipe, nullptr) << "could not run " << command;
     std::array<char, 4096> buf{};
-    while (std::fgets(buf.data(), static_cast<int>(buf.size()), pipe) != nullptr)
+    while (std::fgets(buf.data(), static_cast<int>(buf.size()), pipe) != nullptr) {
       output += buf.data();
+    }
     const int status = ::pclose(pipe);
     EXPECT_EQ(status, 0)
         << "responses or events disagree with protocol/openapi.yaml (traffic kept in " << log.path()
         << "):\n"
         << output;
-    if (status == 0) std::filesystem::remove(log.path());
+    if (status == 0) {
+      std::filesystem::remove(log.path());
+    }
   }
 };
 
+// GoogleTest's registration idiom: before main, and gtest owns the environment.
+// NOLINTNEXTLINE(cert-err58-cpp)
 [[maybe_unused]] ::testing::Environment* const kTrafficCheck =
     ::testing::AddGlobalTestEnvironment(new TrafficCheck);
 
@@ -82,7 +93,9 @@ class TrafficCheck : public ::testing::Environment {
 
 void record_http(const std::string& method, const std::string& target, const HttpResult& result) {
   auto& log = TrafficLog::instance();
-  if (!log.enabled()) return;
+  if (!log.enabled()) {
+    return;
+  }
   const std::string type = result.header("content-type");
   nlohmann::json record = {{"kind", "http"},
                            {"method", method},
@@ -99,7 +112,9 @@ void record_http(const std::string& method, const std::string& target, const Htt
 
 void record_ws(const std::string& target, const WsMessage& message) {
   auto& log = TrafficLog::instance();
-  if (!log.enabled()) return;
+  if (!log.enabled()) {
+    return;
+  }
   nlohmann::json record = {{"kind", "ws"}, {"target", target}};
   if (message.binary) {
     record["binary_bytes"] = message.data.size();

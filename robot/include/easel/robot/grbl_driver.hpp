@@ -134,7 +134,7 @@ class GrblDriver final : public ArmDriver {
   /// Feed hold, wait for rest, soft reset, wait for Idle: the controller's word that nothing moves
   /// and nothing is queued; or the reason it could not be had.
   Status hold_and_reset(bool reset);
-  ExecutionResult end_job(Job& job, Status status);
+  ExecutionResult end_job(Job& job, const Status& status);
   /// Opens (a job's loop runs) or closes (it is ending: confirming a stop, the last report, a
   /// lost link) the job to pause(), resume() and stop() from other threads. Once it returns with
   /// `on` false, no `!` or `~` of theirs reaches the machine in this job.

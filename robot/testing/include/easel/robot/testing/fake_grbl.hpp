@@ -69,7 +69,7 @@ struct FakeGrblEvent {
 
 class FakeGrbl {
  public:
-  explicit FakeGrbl(FakeGrblOptions options = {});
+  explicit FakeGrbl(const FakeGrblOptions& options = {});
   ~FakeGrbl();
   FakeGrbl(const FakeGrbl&) = delete;
   FakeGrbl& operator=(const FakeGrbl&) = delete;
