@@ -61,14 +61,14 @@ class EaselError(Exception):
 
 
 def _unreachable(server, error):
-    """One line for a failed connection (requests' own message is a page of nested causes)."""
-    reason = error.__class__.__name__
-    text = str(error)
-    for known in ("Connection refused", "Name or service not known", "timed out",
-                  "Connection reset by peer", "Remote end closed connection"):
-        if known in text:
-            reason = known.lower()
+    """One line for a failed connection: the operating system's reason (requests' own message is
+    a page of nested causes), found down the chain of exceptions that led to it."""
+    reason, cause = error.__class__.__name__, error
+    while cause is not None:
+        if isinstance(cause, OSError) and cause.strerror:
+            reason = cause.strerror.lower()
             break
+        cause = cause.__cause__ or cause.__context__
     return EaselError(None, None, f"cannot reach the server at {server}: {reason}")
 
 

@@ -151,7 +151,7 @@ LoadedInputs load_inputs(const JobInputs& inputs, const InputLimits& limits) {
 
   LoadedInputs loaded;
   loaded.description = nlohmann::json::object();
-  for (const auto& [name, f] : files) {
+  for (auto& [name, f] : files) {
     // The file's name only: a job's record does not expose where its inputs were kept.
     nlohmann::json d = {{"file", f.path.filename().string()},
                         {"bytes", f.bytes.size()},
@@ -164,7 +164,7 @@ LoadedInputs load_inputs(const JobInputs& inputs, const InputLimits& limits) {
     }
     if (f.header.format == ImageFormat::png && d["conversions"].empty() &&
         !is_guidance_picture(name)) {
-      loaded.uploaded_png[name] = f.bytes;
+      loaded.uploaded_png[name] = std::move(f.bytes);  // read no further here
     }
     loaded.description[name] = d;
     if (is_guidance_picture(name)) {

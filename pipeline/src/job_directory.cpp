@@ -8,10 +8,12 @@
 #include <cstring>
 #include <exception>
 #include <fstream>
+#include <functional>
 #include <future>
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 #include <stdexcept>
+#include <string_view>
 #include <vector>
 
 #include "easel/core/json_reader.hpp"
@@ -49,12 +51,18 @@ void sync_folder(const std::filesystem::path& dir) {
 
 }  // namespace
 
+// write_file_atomic's temporary: ".<name>" + kTemporaryMark + six mkstemp characters.
+constexpr std::string_view kTemporaryMark = ".tmp-";
+constexpr std::size_t kTemporaryRandom = 6;
+
 void write_file_atomic(const std::filesystem::path& path, std::span<const unsigned char> bytes,
                        FolderSync folder) {
   const auto dir = path.has_parent_path() ? path.parent_path() : std::filesystem::path(".");
   // Built by appending: GCC 12 at -O3 warns falsely (-Wrestrict) on chained string concatenation.
   std::string leaf(".");
-  leaf.append(path.filename().string()).append(".tmp-XXXXXX");
+  leaf.append(path.filename().string())
+      .append(kTemporaryMark)
+      .append(std::string(kTemporaryRandom, 'X'));
   const std::string tmpl = (dir / leaf).string();
   std::vector<char> name(tmpl.begin(), tmpl.end());
   name.push_back('\0');
@@ -105,9 +113,9 @@ std::size_t remove_unfinished_writes(const std::filesystem::path& dir) {
   std::error_code ec;
   for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
     const std::string name = entry.path().filename().string();
-    // The template of write_file_atomic: ".<name>.tmp-XXXXXX".
-    const auto mark = name.rfind(".tmp-");
-    if (name.front() == '.' && mark != std::string::npos && name.size() == mark + 11 &&
+    const auto mark = name.rfind(kTemporaryMark);
+    if (name.front() == '.' && mark != std::string::npos &&
+        name.size() == mark + kTemporaryMark.size() + kTemporaryRandom &&
         entry.is_regular_file(ec) && std::filesystem::remove(entry.path(), ec)) {
       ++removed;
     }
@@ -203,30 +211,30 @@ void JobDirectory::write_encoded(const std::string& name, const std::string& enc
   write_file_atomic(path(name), encoded, folder);
 }
 
+void JobDirectory::write_now_or_behind(std::function<void(FolderSync)> write) {
+  if (!write_behind_) {
+    write(FolderSync::now);
+    return;
+  }
+  writes_.push_back(
+      std::async(std::launch::async, [write = std::move(write)] { write(FolderSync::by_caller); }));
+}
+
 void JobDirectory::write_image(const std::string& name, const cv::Mat& image) {
   (void)path(name);  // an invalid name is the caller's error, here and now
   const cv::Mat kept = image.clone();
   image_cache_[name] = kept;
-  if (!write_behind_) {
-    encode_and_write(name, kept, FolderSync::now);
-    return;
-  }
-  // The clone is never written to again: the thread reads it while the caller reads the cache.
-  writes_.push_back(std::async(std::launch::async, [this, name, kept] {
-    encode_and_write(name, kept, FolderSync::by_caller);
-  }));
+  // The clone is never written to again: a thread may read it while the caller reads the cache.
+  write_now_or_behind(
+      [this, name, kept](FolderSync folder) { encode_and_write(name, kept, folder); });
 }
 
 void JobDirectory::write_image(const std::string& name, const cv::Mat& image, std::string encoded) {
   (void)path(name);
   image_cache_[name] = image.clone();
-  if (!write_behind_) {
-    write_encoded(name, encoded, FolderSync::now);
-    return;
-  }
-  writes_.push_back(std::async(std::launch::async, [this, name, bytes = std::move(encoded)] {
-    write_encoded(name, bytes, FolderSync::by_caller);
-  }));
+  write_now_or_behind([this, name, bytes = std::move(encoded)](FolderSync folder) {
+    write_encoded(name, bytes, folder);
+  });
 }
 
 void JobDirectory::finish_writes() {

@@ -167,8 +167,7 @@ def check_http(spec, record):
         return [f"{name}: media type {got or 'none'} is not one of {sorted(content)}"]
     if head or got not in JSON_TYPES or "schema" not in content[got]:
         return []
-    operation = spec.doc["paths"][template][method.lower()]
-    raw = operation["responses"][key]
+    raw = operations[method.lower()]["responses"][key]
     if "$ref" in raw:
         base = [p.replace("~1", "/").replace("~0", "~") for p in raw["$ref"][2:].split("/")]
         return check_body(spec, name, record, pointer(*base, "content", got, "schema"))

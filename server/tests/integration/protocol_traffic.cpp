@@ -36,8 +36,9 @@ class TrafficLog {
       return;
     }
     const std::lock_guard lock(mutex_);
-    std::ofstream out(path_, std::ios::app);
-    out << record.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) << '\n';
+    // Flushed per record: the checker reads the file while this process still runs.
+    out_ << record.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) << '\n'
+         << std::flush;
   }
 
  private:
@@ -49,11 +50,12 @@ class TrafficLog {
     command_ = command;
     path_ = std::filesystem::temp_directory_path() /
             ("easel-traffic-" + std::to_string(::getpid()) + ".jsonl");
-    std::filesystem::remove(path_);
+    out_.open(path_, std::ios::trunc);
   }
 
   std::string command_;
   std::filesystem::path path_;
+  std::ofstream out_;  // open for the whole process: a stream of thousands of frames is recorded
   std::mutex mutex_;
 };
 
@@ -62,7 +64,9 @@ class TrafficCheck : public ::testing::Environment {
  public:
   void TearDown() override {
     auto& log = TrafficLog::instance();
-    if (!log.enabled() || !std::filesystem::exists(log.path())) {
+    std::error_code ec;
+    if (!log.enabled() || std::filesystem::file_size(log.path(), ec) == 0 || ec) {
+      std::filesystem::remove(log.path(), ec);  // nothing recorded: nothing to check
       return;
     }
     const std::string command = log.command() + " '" + log.path().string() + "' 2>&1";

@@ -4,6 +4,7 @@
 // old file or the new one, never half of one.
 
 #include <filesystem>
+#include <functional>
 #include <future>
 #include <map>
 #include <mutex>
@@ -84,6 +85,9 @@ class JobDirectory {
  private:
   void encode_and_write(const std::string& name, const cv::Mat& image, FolderSync folder);
   void write_encoded(const std::string& name, const std::string& encoded, FolderSync folder);
+  /// Runs `write` here (flushing the folder) or, with write-behind on, on a thread of its own
+  /// (finish_writes flushes the folder once for them all).
+  void write_now_or_behind(std::function<void(FolderSync)> write);
 
   std::filesystem::path root_;
   mutable std::map<std::string, cv::Mat> image_cache_;
