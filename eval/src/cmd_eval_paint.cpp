@@ -44,6 +44,8 @@ struct PaintEvalArgs {
   double max_spill = 0.25;
   double k_region = 0.5;
   std::string dump;
+  /// Brushes of round 0, and Hertzmann's R list, so both paint with the same radii.
+  std::vector<double> radii_px{8.0, 4.0, 2.0};
   std::vector<double> feedback_radii_px{8.0, 4.0, 2.0, 1.0, 0.5};
 };
 
@@ -108,10 +110,13 @@ nlohmann::json round_json(const planning::FeedbackRound& r) {
 nlohmann::json budgeted_run(const Reduced& target, const cv::Mat& mask,
                             const perception::OrientationField& field,
                             const planning::CanvasMapping& mapping, planning::FeedbackOptions fo,
-                            int budget) {
+                            int budget, const std::string& dump_png) {
   fo.max_strokes = budget;
   const auto fb =
       planning::paint_with_feedback(target.labels, mask, target.palette, field, mapping, fo);
+  if (!dump_png.empty()) {
+    cv::imwrite(dump_png, fb.canvas.to_bgr());
+  }
   nlohmann::json rounds = nlohmann::json::array();
   int strokes = 0;
   double largest_share = 0.0;
@@ -145,7 +150,10 @@ nlohmann::json evaluate_one(const fs::path& image_path, const fs::path& mask_pat
   planning::FeedbackOptions fo;
   fo.max_rounds = args.rounds;
   fo.max_round_share = args.round_share;
-  fo.planner.radii_mm = {8 * args.mm_per_px, 4 * args.mm_per_px, 2 * args.mm_per_px};
+  fo.planner.radii_mm.clear();
+  for (const double r : args.radii_px) {
+    fo.planner.radii_mm.push_back(r * args.mm_per_px);
+  }
   fo.planner.max_spill_fraction = args.max_spill;
   fo.planner.k_region = args.k_region;
   fo.planner.max_stroke_length_mm = fo.logistics.dip_interval_mm - 2 * fo.planner.radii_mm.front();
@@ -193,8 +201,10 @@ nlohmann::json evaluate_one(const fs::path& image_path, const fs::path& mask_pat
   t0 = Clock::now();
   planning::Canvas hz_canvas(mask.size(), mapping.mm_per_px, fo.paint);
   const cv::Mat reduced_bgr = perception::lab_to_bgr(target_lab);
+  peers::HertzmannOptions ho;
+  ho.radii_px = args.radii_px;
   const auto hz = peers::hertzmann_paint(reduced_bgr, mask, target.palette, mapping, fo.logistics,
-                                         {}, hz_canvas);
+                                         ho, hz_canvas);
   out["hertzmann"] = {{"strokes", hz.size()},
                       {"ms", ms_since(t0)},
                       {"full", score_json(planning::score_canvas(hz_canvas, target_lab, mask,
@@ -234,10 +244,13 @@ nlohmann::json evaluate_one(const fs::path& image_path, const fs::path& mask_pat
     rounds.push_back(round_json(r));
   }
   out["feedback"] = {{"rounds", rounds}, {"ms", ms_since(t0)}};
-  out["budgeted"] = budgeted_run(target, mask, field, mapping, fo, args.budget);
+  const fs::path d = fs::path(args.dump) / image_path.stem();
   if (!args.dump.empty()) {
-    const fs::path d = fs::path(args.dump) / image_path.stem();
     fs::create_directories(d);
+  }
+  out["budgeted"] = budgeted_run(target, mask, field, mapping, fo, args.budget,
+                                 args.dump.empty() ? "" : (d / "budgeted.png").string());
+  if (!args.dump.empty()) {
     cv::imwrite((d / "target.png").string(), reduced_bgr);
     cv::imwrite((d / "canvas.png").string(), fb.canvas.to_bgr());
     cv::imwrite((d / "hertzmann.png").string(), hz_canvas.to_bgr());
@@ -507,6 +520,9 @@ void register_eval_paint(CLI::App& eval, int& exit_code) {
   cmd->add_option("--median", args->median,
                   "Median filter before the stand-in reduction (1 = none)")
       ->check(CLI::Range(1, 15));
+  cmd->add_option("--radii-px", args->radii_px,
+                  "Brush radii of round 0 and of the Hertzmann baseline (large to small; default "
+                  "8 4 2)");
   cmd->add_option("--feedback-radii-px", args->feedback_radii_px,
                   "Brush radii of the feedback rounds");
   cmd->add_option("--mm-per-px", args->mm_per_px, "Canvas scale (brushes are 8, 4, 2 px)")
