@@ -44,8 +44,11 @@ struct PaintEvalArgs {
   double max_spill = 0.25;
   double k_region = 0.5;
   std::string dump;
-  /// Brushes of round 0, and Hertzmann's R list, so both paint with the same radii.
-  std::vector<double> radii_px{8.0, 4.0, 2.0};
+  bool worth_by_pixels = false;  // rank strokes by pixels painted, not by error removed
+  /// Brushes of round 0, and Hertzmann's R list, so both paint with the same radii. 16 px: the
+  /// masks are up to 116k px, and under a budget of 800 strokes 8 px brushes left them bare in
+  /// places (docs/planning.md, "Budget").
+  std::vector<double> radii_px{16.0, 8.0, 4.0, 2.0};
   std::vector<double> feedback_radii_px{8.0, 4.0, 2.0, 1.0, 0.5};
 };
 
@@ -150,6 +153,7 @@ nlohmann::json evaluate_one(const fs::path& image_path, const fs::path& mask_pat
   planning::FeedbackOptions fo;
   fo.max_rounds = args.rounds;
   fo.max_round_share = args.round_share;
+  fo.worth_by_error = !args.worth_by_pixels;
   fo.planner.radii_mm.clear();
   for (const double r : args.radii_px) {
     fo.planner.radii_mm.push_back(r * args.mm_per_px);
@@ -177,8 +181,10 @@ nlohmann::json evaluate_one(const fs::path& image_path, const fs::path& mask_pat
   const perception::WindowedOrientationField field(mask, oo);
   const double orientation_ms = ms_since(t0);
   t0 = Clock::now();
-  auto plan =
-      planning::plan_strokes(target.labels, mask, target.palette, field, mapping, fo.planner);
+  // Ranked for the budgets as the feedback loop ranks round 0 (FeedbackOptions::worth_by_error).
+  auto plan = planning::plan_strokes(
+      target.labels, mask, target.palette, field, mapping, fo.planner, {},
+      fo.worth_by_error ? planning::delta_e76_image(fo.paint.paper, target_lab, mask) : cv::Mat{});
   const double plan_ms = ms_since(t0);
   t0 = Clock::now();
   planning::OrderingOptions unordered = fo.ordering;
@@ -508,6 +514,8 @@ void register_eval_paint(CLI::App& eval, int& exit_code) {
   cmd->add_option("--round-share", args->round_share,
                   "Largest feedback round as a share of round 0 (0 = no limit; default 0.5)")
       ->check(CLI::Range(0.0, 100.0));
+  cmd->add_flag("--worth-by-pixels", args->worth_by_pixels,
+                "Rank strokes for budgets by the pixels they paint, not by the ΔE76 they remove");
   cmd->add_option("--limit", args->limit, "Evaluate only the first N images (0 = all)")
       ->check(non_negative_number());
   cmd->add_option("--colours", args->colours, "Colours of the stand-in reduction")
@@ -522,10 +530,10 @@ void register_eval_paint(CLI::App& eval, int& exit_code) {
       ->check(CLI::Range(1, 15));
   cmd->add_option("--radii-px", args->radii_px,
                   "Brush radii of round 0 and of the Hertzmann baseline (large to small; default "
-                  "8 4 2)");
+                  "16 8 4 2)");
   cmd->add_option("--feedback-radii-px", args->feedback_radii_px,
                   "Brush radii of the feedback rounds");
-  cmd->add_option("--mm-per-px", args->mm_per_px, "Canvas scale (brushes are 8, 4, 2 px)")
+  cmd->add_option("--mm-per-px", args->mm_per_px, "Canvas scale (brushes are --radii-px px)")
       ->check(positive_number());
   cmd->callback([args, &exit_code]() {
     try {

@@ -65,6 +65,29 @@ cv::Mat wrong_pixels(const cv::Mat& canvas_lab, const cv::Mat& target, const cv:
   return out;
 }
 
+cv::Mat delta_e76_image(const cv::Mat& canvas_lab, const cv::Mat& target, const cv::Mat& mask) {
+  if (target.size() != canvas_lab.size() || mask.size() != canvas_lab.size() ||
+      target.type() != CV_32FC3 || canvas_lab.type() != CV_32FC3 || mask.type() != CV_8UC1) {
+    throw std::invalid_argument("score: canvas, target (CV_32FC3) and mask (CV_8UC1) sizes differ");
+  }
+  cv::Mat out(mask.size(), CV_32FC1, cv::Scalar(0));
+  for (int y = 0; y < mask.rows; ++y) {
+    const auto* m = mask.ptr<unsigned char>(y);
+    const auto* c = canvas_lab.ptr<cv::Vec3f>(y);
+    const auto* t = target.ptr<cv::Vec3f>(y);
+    auto* o = out.ptr<float>(y);
+    for (int x = 0; x < mask.cols; ++x) {
+      if (m[x] != 0) o[x] = static_cast<float>(cv::norm(c[x] - t[x]));
+    }
+  }
+  return out;
+}
+
+cv::Mat delta_e76_image(const perception::Lab& canvas, const cv::Mat& target, const cv::Mat& mask) {
+  return delta_e76_image(cv::Mat(target.size(), CV_32FC3, cv::Scalar(canvas.L, canvas.a, canvas.b)),
+                         target, mask);
+}
+
 CanvasScore score_canvas(const cv::Mat& canvas_lab, const cv::Mat& painted, const cv::Mat& target,
                          const cv::Mat& mask, double thr) {
   const cv::Mat wrong = wrong_pixels(canvas_lab, target, mask, thr);

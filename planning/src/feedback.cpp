@@ -139,8 +139,13 @@ PainterFeedbackResult paint_with_feedback(const cv::Mat& labels, const cv::Mat& 
           break;
         }
       }
+      cv::Mat error;
+      if (options.worth_by_error) {
+        error = round == 0 ? delta_e76_image(options.paint.paper, target, mask)
+                           : delta_e76_image(result.canvas.lab, target, mask);
+      }
       auto strokes = plan_strokes(labels, mask, palette, orientation, mapping,
-                                  round == 0 ? options.planner : touch_up, todo);
+                                  round == 0 ? options.planner : touch_up, todo, error);
       if (round == 0) {
         strokes = keep_best_strokes(std::move(strokes),
                                     static_cast<std::size_t>(round0_strokes(options)));

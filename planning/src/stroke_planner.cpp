@@ -32,11 +32,12 @@ class Coverage {
   // `rank[c]` is colour c's place in the painting order.
   // In a repair (feedback) round, pixels outside `target` are already right whatever their colour,
   // so covering any of them with another colour is spill too.
-  Coverage(const cv::Mat& labels, const cv::Mat& mask, const cv::Mat& target, std::vector<int> rank,
-           bool repair)
+  Coverage(const cv::Mat& labels, const cv::Mat& mask, const cv::Mat& target, const cv::Mat& error,
+           std::vector<int> rank, bool repair)
       : labels_(labels),
         mask_(mask),
         target_(target),
+        error_(error),
         undrawn_(target.clone()),
         rank_(std::move(rank)),
         repair_(repair) {}
@@ -147,18 +148,24 @@ class Coverage {
         u = 0;
         ++n;
         marked_.emplace_back(x, y);
+        marked_error_ += error_.empty() ? 1.0 : error_.at<float>(y, x);
       }
     }
     return n;
   }
 
   // The pixels marked since the last call are kept (a stroke worth painting) or given back.
-  void commit() { marked_.clear(); }
+  // What the pixels marked since the last commit or undo are worth (their error, or their count).
+  [[nodiscard]] double marked_worth() const { return marked_error_; }
+  void commit() {
+    marked_.clear();
+    marked_error_ = 0.0;
+  }
   void undo() {
     for (const auto& p : marked_) {
       undrawn_.at<unsigned char>(p) = 255;
     }
-    marked_.clear();
+    commit();
   }
 
   [[nodiscard]] bool undrawn(int x, int y) const { return undrawn_.at<unsigned char>(y, x) != 0; }
@@ -168,11 +175,13 @@ class Coverage {
   const cv::Mat& labels_;
   const cv::Mat& mask_;
   const cv::Mat& target_;
+  const cv::Mat& error_;
   cv::Mat undrawn_;
   std::vector<int> rank_;
   bool repair_ = false;
   std::vector<cv::Point> offsets_;
   std::vector<cv::Point> marked_;
+  double marked_error_ = 0.0;
 };
 
 bool inside(cv::Point2d p, cv::Size s) {
@@ -257,7 +266,9 @@ void plan_outlines(const cv::Mat& labels, const cv::Mat& target, double r, doubl
         current.kind = StrokeKind::outline;
       }
       current.points.push_back(p);
+      const double before = cov.marked_worth();
       current.gain_px += cov.mark(p, c);
+      current.worth += cov.marked_worth() - before;
     }
     if (!current.points.empty()) {
       flush();
@@ -320,7 +331,7 @@ void validate(const StrokePlannerOptions& o, const CanvasMapping& mapping) {
 std::vector<Stroke> plan_strokes(const cv::Mat& labels, const cv::Mat& mask, const Palette& palette,
                                  const perception::OrientationField& orientation,
                                  const CanvasMapping& mapping, const StrokePlannerOptions& options,
-                                 const cv::Mat& todo) {
+                                 const cv::Mat& todo, const cv::Mat& error) {
   validate_target(labels, mask, palette);
   validate(options, mapping);
   if (mapping.image_size != mask.size()) {
@@ -334,6 +345,9 @@ std::vector<Stroke> plan_strokes(const cv::Mat& labels, const cv::Mat& mask, con
     }
     target &= (todo > 0);
   }
+  if (!error.empty() && (error.size() != mask.size() || error.type() != CV_32FC1)) {
+    throw std::invalid_argument("planner: error must be a float image of the mask's size");
+  }
   const bool whole_mask = todo.empty();
   std::vector<int> rank(256, -1);  // labels outside the palette never occur inside the mask
   const auto sequence = colour_sequence(palette, options.colour_order);
@@ -341,7 +355,7 @@ std::vector<Stroke> plan_strokes(const cv::Mat& labels, const cv::Mat& mask, con
     rank[static_cast<std::size_t>(sequence[i])] = static_cast<int>(i);
   }
   const cv::Mat inside_mask = mask > 0;
-  Coverage cov(labels, inside_mask, target, rank, !todo.empty());
+  Coverage cov(labels, inside_mask, target, error, rank, !todo.empty());
   std::vector<Stroke> strokes;
   const double max_length = mapping.to_px(options.max_stroke_length_mm);
   const double min_gain_px = options.min_gain_mm2 / (mapping.mm_per_px * mapping.mm_per_px);
@@ -394,6 +408,7 @@ std::vector<Stroke> plan_strokes(const cv::Mat& labels, const cv::Mat& mask, con
           cov.undo();
           continue;
         }
+        s.worth = cov.marked_worth();
         cov.commit();
         s.points.assign(backward.rbegin(), backward.rend());
         s.points.push_back(start);
@@ -414,7 +429,7 @@ std::vector<Stroke> keep_best_strokes(std::vector<Stroke> strokes, std::size_t n
     order[i] = i;
   }
   std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-    return strokes[a].gain_px > strokes[b].gain_px;
+    return strokes[a].worth > strokes[b].worth;
   });
   order.resize(n);
   std::sort(order.begin(), order.end());

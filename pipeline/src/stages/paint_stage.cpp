@@ -60,6 +60,7 @@ class PaintStage final : public Stage {
                    ">= 0 (0 = no limit)");
     r.read<double>("min_repair_gain_mm2", feedback_.min_repair_gain_mm2, non_negative, ">= 0");
     r.read<double>("min_colour_gain_mm2", feedback_.min_colour_gain_mm2, non_negative, ">= 0");
+    r.read<bool>("worth_by_error", feedback_.worth_by_error);
     r.read<int>(
         "snapshot_every_strokes", snapshot_every_strokes_, [](const int& v) { return v >= 1; },
         ">= 1");

@@ -119,11 +119,36 @@ TEST(Feedback, TheStrokeEconomyPaintsAsWellWithFewerStrokesAndKeepsTheBudget) {
   EXPECT_LT(budgeted.rounds.back().score.mean_delta_e76, budgeted.rounds[0].score.mean_delta_e76);
 }
 
-TEST(StrokePlanner, KeepBestStrokesKeepsTheLargestGainsInPlannedOrder) {
+TEST(Feedback, UnderABudgetStrokesThatRemoveMoreErrorGoFirst) {
+  // The first band's colour is near the paper, the others far from it: by pixels, the budget
+  // would spend strokes on the wide light band that leave the canvas nearly as wrong as paper.
+  const auto t = testing::three_band_ellipse({200, 150});
+  const perception::WindowedOrientationField field(t.mask);
+  const auto mapping = testing::unit_mapping(t.mask.size());
+  FeedbackOptions o;
+  o.max_rounds = 0;
+  o.planner.radii_mm = {6.0, 3.0, 1.5};
+  o.planner.max_stroke_length_mm = 60;
+  o.max_strokes = 12;
+  const auto by_error = paint_with_feedback(t.labels, t.mask, t.palette, field, mapping, o);
+  o.worth_by_error = false;
+  const auto by_pixels = paint_with_feedback(t.labels, t.mask, t.palette, field, mapping, o);
+  ASSERT_EQ(by_error.rounds[0].strokes, by_pixels.rounds[0].strokes);
+  EXPECT_LT(by_error.rounds[0].score.mean_delta_e76, by_pixels.rounds[0].score.mean_delta_e76);
+
+  const cv::Mat target = target_lab(t.labels, t.mask, t.palette, o.paint.paper);
+  const cv::Mat e = delta_e76_image(o.paint.paper, target, t.mask);
+  const cv::Vec3f at = target.at<cv::Vec3f>(75, 100);
+  const cv::Vec3f paper(o.paint.paper.L, o.paint.paper.a, o.paint.paper.b);
+  EXPECT_NEAR(e.at<float>(75, 100), cv::norm(at - paper), 1e-3);
+  EXPECT_EQ(e.at<float>(0, 0), 0.0F) << "outside the mask";
+}
+
+TEST(StrokePlanner, KeepBestStrokesKeepsTheMostWorthInPlannedOrder) {
   std::vector<Stroke> plan(5);
   const int gains[] = {4, 9, 1, 9, 6};
   for (int i = 0; i < 5; ++i) {
-    plan[static_cast<std::size_t>(i)].gain_px = gains[i];
+    plan[static_cast<std::size_t>(i)].worth = gains[i];
     plan[static_cast<std::size_t>(i)].colour = i;
   }
   const auto kept = keep_best_strokes(plan, 3);

@@ -112,6 +112,27 @@ TEST(StrokePlanner, RestrictsItselfToTheTodoRegion) {
   }
 }
 
+TEST(StrokePlanner, AStrokeIsWorthTheErrorOfThePixelsItPaintsFirst) {
+  const auto t = three_band_ellipse();
+  const perception::WindowedOrientationField field(t.mask);
+  const auto mapping = unit_mapping(t.mask.size());
+  for (const auto& s : plan_strokes(t.labels, t.mask, t.palette, field, mapping, small_brushes())) {
+    EXPECT_DOUBLE_EQ(s.worth, s.gain_px) << "without an error image, the pixels it paints";
+  }
+  // Colour 2's pixels are ten times as wrong as the others: its strokes are worth ten per pixel.
+  cv::Mat error(t.mask.size(), CV_32FC1, cv::Scalar(1.0));
+  error.setTo(10.0, t.labels == 2);
+  const auto weighted =
+      plan_strokes(t.labels, t.mask, t.palette, field, mapping, small_brushes(), {}, error);
+  ASSERT_FALSE(weighted.empty());
+  for (const auto& s : weighted) {
+    EXPECT_DOUBLE_EQ(s.worth, (s.colour == 2 ? 10.0 : 1.0) * s.gain_px);
+  }
+  EXPECT_THROW((void)plan_strokes(t.labels, t.mask, t.palette, field, mapping, small_brushes(), {},
+                                  cv::Mat(t.mask.size(), CV_8UC1, cv::Scalar(1))),
+               std::invalid_argument);
+}
+
 TEST(StrokePlanner, RejectsKRegionOutsideZeroToPi) {
   const auto t = three_band_ellipse();
   const perception::WindowedOrientationField field(t.mask);

@@ -40,4 +40,12 @@ struct CanvasScore {
 [[nodiscard]] cv::Mat wrong_pixels(const cv::Mat& canvas_lab, const cv::Mat& target_lab,
                                    const cv::Mat& mask, double delta_e_threshold);
 
+/// Each mask pixel's ΔE76 between `canvas_lab` and `target_lab` (CV_32FC1, 0 outside the mask):
+/// the error a stroke removes by painting the pixel right (plan_strokes' `error`).
+[[nodiscard]] cv::Mat delta_e76_image(const cv::Mat& canvas_lab, const cv::Mat& target_lab,
+                                      const cv::Mat& mask);
+/// The same for a canvas of one colour, e.g. the bare paper before round 0.
+[[nodiscard]] cv::Mat delta_e76_image(const perception::Lab& canvas, const cv::Mat& target_lab,
+                                      const cv::Mat& mask);
+
 }  // namespace easel::planning

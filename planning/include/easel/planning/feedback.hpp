@@ -38,6 +38,11 @@ struct FeedbackOptions {
   /// the budget is cut to its most useful strokes (largest gain) with round0_strokes(); the
   /// feedback rounds share what is left, most useful first.
   int max_strokes = 0;
+  /// Rank strokes (for the budget and the round caps) by the error they remove — each pixel they
+  /// paint first counts with its ΔE76 on the canvas before the round (the paper's in round 0) —
+  /// instead of by the pixels they paint: the mean ΔE76 is what the budget buys, and a bare
+  /// pixel (ΔE to the paper) is worth more than one a near colour already covers.
+  bool worth_by_error = true;
   /// A feedback round paints at most this share of round 0's strokes (0 = no limit), its most
   /// useful ones: the rest waits for the next round, planned from what is sensed then.
   double max_round_share = 0.5;

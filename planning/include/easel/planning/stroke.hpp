@@ -18,7 +18,11 @@ struct Stroke {
   StrokeKind kind = StrokeKind::fill;
   std::vector<cv::Point2d> points;  ///< centre line, pixel centres at integers; one point = a dab
   int round = 0;                    ///< 0 = open-loop plan, k = k-th feedback round
-  int gain_px = 0;  ///< target pixels this stroke was planned to cover first (its usefulness)
+  int gain_px = 0;                  ///< target pixels this stroke was planned to cover first
+  /// What the stroke is worth, by which a budget keeps strokes: the ΔE76 its first-covered pixels
+  /// had before it (summed; the error it removes by painting them right) when the planner was
+  /// given an error image, else gain_px.
+  double worth = 0.0;
 };
 
 [[nodiscard]] double path_length(const std::vector<cv::Point2d>& points);

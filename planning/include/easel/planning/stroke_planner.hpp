@@ -55,19 +55,20 @@ void validate(const StrokePlannerOptions& options, const CanvasMapping& mapping)
 
 /// Plans strokes for the target. `todo` (optional, CV_8UC1, nonzero = still to paint) restricts
 /// planning to part of the mask — the feedback loop passes the pixels whose colour is still wrong;
-/// empty = the whole mask. Strokes come out grouped by nothing in particular: order them with
-/// order_strokes(). Throws std::invalid_argument for a bad target (validate_target), bad options or
-/// a `todo` whose size differs from the mask.
+/// empty = the whole mask. `error` (optional, CV_32FC1, the mask's size): each pixel's ΔE76 on the
+/// canvas now; a stroke's Stroke::worth is then the error of the pixels it covers first, else its
+/// gain_px. Strokes come out grouped by nothing in particular: order them with order_strokes().
+/// Throws std::invalid_argument for a bad target (validate_target), bad options or a `todo` or
+/// `error` whose size or type is wrong.
 [[nodiscard]] std::vector<Stroke> plan_strokes(const cv::Mat& labels, const cv::Mat& mask,
                                                const Palette& palette,
                                                const perception::OrientationField& orientation,
                                                const CanvasMapping& mapping,
                                                const StrokePlannerOptions& options = {},
-                                               const cv::Mat& todo = {});
+                                               const cv::Mat& todo = {}, const cv::Mat& error = {});
 
-/// The `n` strokes of largest planned gain (Stroke::gain_px; ties keep the planned order), in
-/// the order they were planned: a plan cut to a stroke budget. All of them when there are no more
-/// than `n`.
+/// The `n` strokes of largest worth (Stroke::worth; ties keep the planned order), in the order
+/// they were planned: a plan cut to a stroke budget. All of them when there are no more than `n`.
 [[nodiscard]] std::vector<Stroke> keep_best_strokes(std::vector<Stroke> strokes, std::size_t n);
 
 }  // namespace easel::planning
