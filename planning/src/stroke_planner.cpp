@@ -154,9 +154,9 @@ class Coverage {
     return n;
   }
 
-  // The pixels marked since the last call are kept (a stroke worth painting) or given back.
   // What the pixels marked since the last commit or undo are worth (their error, or their count).
   [[nodiscard]] double marked_worth() const { return marked_error_; }
+  // The pixels marked since the last call are kept (a stroke worth painting) or given back.
   void commit() {
     marked_.clear();
     marked_error_ = 0.0;
