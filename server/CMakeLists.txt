@@ -54,6 +54,14 @@ if(EASEL_BUILD_TESTS)
                    "$<TARGET_FILE:easel>" ${second_server_bound})
   set_tests_properties(integration.server.second_server_refused PROPERTIES LABELS integration
                        TIMEOUT 120)
+  # The ETA a client reads (GET /v1/jobs/{id}) against the time the job really took, from feedback
+  # round 1 on: a real `easel serve` paints the sample with the simulated arm paced at 10 simulated
+  # seconds per wall second (an arm's clock, ~100 s; unpaced the rounds after the first take ~3 s,
+  # too short a horizon to judge). bench/eta-accuracy, issue #27: within 30 %.
+  add_test(NAME integration.server.eta_accuracy
+           COMMAND python3 "${PROJECT_SOURCE_DIR}/bench/eta-accuracy" "$<TARGET_FILE:easel>"
+                   --arm "sim?playback_rate=10" --max-error 0.3)
+  set_tests_properties(integration.server.eta_accuracy PROPERTIES LABELS integration TIMEOUT 600)
   # A real `easel serve` killed with SIGKILL mid-job and restarted: no sequence number repeats.
   add_test(NAME integration.server.seq_after_sigkill
            COMMAND python3 "${CMAKE_CURRENT_SOURCE_DIR}/tests/seq_after_sigkill_test.py"

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <mutex>
 #include <stdexcept>
 #include <utility>
@@ -67,9 +68,11 @@ void refuse_an_unreachable_studio(const sim::Studio& studio) {
 
 class SimulatedArm final : public Arm, public SessionRecording {
  public:
-  SimulatedArm(std::string spec, const std::filesystem::path& scene_file, CanvasSource source)
+  SimulatedArm(std::string spec, const std::filesystem::path& scene_file,
+               const sim::SimArmOptions& options, CanvasSource source)
       : spec_(std::move(spec)),
-        arm_(sim::SimArm::from_scene_file(scene_file)),
+        options_(options),
+        arm_(sim::SimArm::from_scene_file(scene_file, options)),
         driver_(*this),
         canvas_(source, photo_options(*arm_)) {
     refuse_an_unreachable_studio(arm_->studio());
@@ -156,7 +159,8 @@ class SimulatedArm final : public Arm, public SessionRecording {
                              [&](const sim::PaintPot& p) { return p.colour == colour; });
         });
     if (!enough) {
-      auto bigger = std::make_unique<sim::SimArm>(sim::with_pots_for_colours(scene, colours));
+      auto bigger =
+          std::make_unique<sim::SimArm>(sim::with_pots_for_colours(scene, colours), options_);
       (void)bigger->connect();
       // Another thread (the server's /v1/robot) may still hold the old driver: keep it alive.
       const std::lock_guard lock(mutex_);
@@ -173,6 +177,7 @@ class SimulatedArm final : public Arm, public SessionRecording {
 
  private:
   std::string spec_;
+  sim::SimArmOptions options_;
   mutable std::mutex mutex_;  // guards arm_ against begin_job swapping it
   std::unique_ptr<sim::SimArm> arm_;
   std::vector<std::unique_ptr<sim::SimArm>> retired_;
@@ -301,11 +306,39 @@ SpecCanvas split_canvas_option(const std::string& spec) {
   return out;
 }
 
+SimSpec parse_sim_spec(const std::string& spec) {
+  const auto [head, query] = core::split_query(spec);
+  SimSpec out;
+  if (head == "sim") {
+    out.scene = find_resource("assets/studio/scene.json");
+  } else {
+    out.scene = std::string(head.substr(4));
+    if (out.scene.empty()) throw std::invalid_argument("the scene file is missing");
+  }
+  for (const auto& [key, value] : core::parse_query_map(query)) {
+    if (key != "playback_rate") {
+      throw std::invalid_argument("'" + key +
+                                  "' is not an option of a simulated arm (it takes canvas= and "
+                                  "playback_rate=)");
+    }
+    const auto rate = core::parse_number<double>(value);
+    if (!rate || !std::isfinite(*rate) || *rate < 0.0) {
+      throw std::invalid_argument("playback_rate='" + value +
+                                  "' must be a number >= 0 (simulated seconds per wall-clock "
+                                  "second; 0 = as fast as the machine allows)");
+    }
+    out.options.studio.playback_rate = *rate;
+  }
+  return out;
+}
+
 }  // namespace detail
 
 std::string arm_spec_help() {
   return "model (the 2D paint model, no arm), sim (the default simulated studio), "
-         "sim:<scene.json>, or ur://host[:dashboard,secondary,rtde]?studio=<studio.json> "
+         "sim:<scene.json> (either with ?playback_rate=R: R simulated seconds per wall-clock "
+         "second, 1 = as a real arm would take), or "
+         "ur://host[:dashboard,secondary,rtde]?studio=<studio.json> "
          "(a Universal Robots arm in the studio that file describes; make one with "
          "`easel arm calibrate-canvas`), grbl+tcp://host:port?studio=<studio.json> or "
          "grbl:///dev/ttyUSB0?studio=<studio.json> (a GRBL plotter or gantry); each takes "
@@ -321,13 +354,12 @@ std::shared_ptr<Arm> make_arm(const std::string& full_spec) {
     throw std::invalid_argument("arm '" + full_spec + "': " + e.what());
   }
   const std::string& spec = split.spec;
-  if (spec == "sim" || spec.rfind("sim:", 0) == 0) {
-    std::filesystem::path scene;
-    if (spec == "sim") {
-      scene = find_resource("assets/studio/scene.json");
-    } else {
-      scene = spec.substr(4);
-      if (scene.empty()) throw std::invalid_argument("arm 'sim:': the scene file is missing");
+  if (spec == "sim" || spec.rfind("sim?", 0) == 0 || spec.rfind("sim:", 0) == 0) {
+    detail::SimSpec sim;
+    try {
+      sim = detail::parse_sim_spec(spec);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument("arm '" + full_spec + "': " + e.what());
     }
     const CanvasSource source = split.source.value_or(CanvasSource::rendered);
     if (source != CanvasSource::rendered && source != CanvasSource::posted) {
@@ -335,7 +367,7 @@ std::shared_ptr<Arm> make_arm(const std::string& full_spec) {
                                   "': a simulated arm takes canvas=rendered or canvas=posted");
     }
     try {
-      return connected(std::make_shared<SimulatedArm>(full_spec, scene, source));
+      return connected(std::make_shared<SimulatedArm>(full_spec, sim.scene, sim.options, source));
     } catch (const std::invalid_argument& e) {
       throw std::invalid_argument("arm '" + spec + "': " + e.what());
     } catch (const std::runtime_error& e) {

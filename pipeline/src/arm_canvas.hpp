@@ -2,6 +2,7 @@
 // What both arms (simulated and real) do with canvas photos: keep the canvas source, the canvas
 // camera when one is set, and the inbox of posted photos. Private to arm.cpp.
 
+#include <filesystem>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -10,6 +11,7 @@
 
 #include "easel/pipeline/arm.hpp"
 #include "easel/pipeline/canvas_photos.hpp"
+#include "easel/sim/sim_arm.hpp"
 
 namespace easel::pipeline::detail {
 
@@ -56,5 +58,14 @@ struct SpecCanvas {
   std::optional<CanvasSource> source;
 };
 [[nodiscard]] SpecCanvas split_canvas_option(const std::string& spec);
+
+/// A simulated arm's spec without its canvas option: "sim" (the bundled studio) or
+/// "sim:<scene.json>", either with "?playback_rate=R". Throws std::invalid_argument naming what is
+/// wrong (an unknown option, a rate that is not a number >= 0, no scene file).
+struct SimSpec {
+  std::filesystem::path scene;
+  sim::SimArmOptions options;
+};
+[[nodiscard]] SimSpec parse_sim_spec(const std::string& spec);
 
 }  // namespace easel::pipeline::detail

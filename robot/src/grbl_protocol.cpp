@@ -1,8 +1,9 @@
 #include "easel/robot/grbl_protocol.hpp"
 
 #include <array>
-#include <charconv>
 #include <stdexcept>
+
+#include "easel/core/query.hpp"
 
 namespace easel::robot::grbl {
 namespace {
@@ -80,20 +81,16 @@ std::string describe(const char* prefix, const std::optional<Code>& c, int code)
 }
 
 bool parse_double(std::string_view text, double& out) {
-  if (text.empty()) {
-    return false;
-  }
-  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), out);
-  return ec == std::errc() && end == text.data() + text.size();
+  const auto value = core::parse_number<double>(text);
+  out = value.value_or(out);
+  return value.has_value();
 }
 
 template <typename T>
 bool parse_int(std::string_view text, T& out) {
-  if (text.empty()) {
-    return false;
-  }
-  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), out);
-  return ec == std::errc() && end == text.data() + text.size();
+  const auto value = core::parse_number<T>(text);
+  out = value.value_or(out);
+  return value.has_value();
 }
 
 std::vector<std::string_view> split(std::string_view text, char sep) {

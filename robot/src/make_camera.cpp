@@ -1,6 +1,5 @@
 #include "easel/robot/make_camera.hpp"
 
-#include <charconv>
 #include <opencv2/videoio.hpp>
 #include <stdexcept>
 
@@ -27,15 +26,13 @@ SplitUri split(const std::string& uri) {
 
 template <typename T>
 T number(const std::string& uri, const std::string& key, const std::string& text) {
-  T value{};
-  const char* end = text.data() + text.size();
-  const auto [ptr, ec] = std::from_chars(text.data(), end, value);
-  if (ec != std::errc{} || ptr != end || text.empty())
+  const std::optional<T> value = core::parse_number<T>(text);
+  if (!value)
     throw std::invalid_argument("camera '" + uri + "': `" + key + "` must be a number, got '" +
                                 text + "'");
-  if (value < T{0})
+  if (*value < T{0})
     throw std::invalid_argument("camera '" + uri + "': `" + key + "` must not be negative");
-  return value;
+  return *value;
 }
 
 // lock | auto | <value>: sets the lock flag and, for a value, the manual setting.

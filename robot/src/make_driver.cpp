@@ -1,7 +1,6 @@
 #include "easel/robot/make_driver.hpp"
 
 #include <algorithm>
-#include <charconv>
 #include <map>
 #include <stdexcept>
 #include <vector>
@@ -12,13 +11,12 @@ namespace easel::robot {
 namespace {
 
 std::uint16_t parse_port(const std::string& text, const std::string& uri, const char* which) {
-  int value = 0;
-  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
-  if (ec != std::errc() || end != text.data() + text.size() || value < 1 || value > 65535) {
+  const auto value = core::parse_number<int>(text);
+  if (!value || *value < 1 || *value > 65535) {
     throw std::invalid_argument("arm URI '" + uri + "': " + which + " port '" + text +
                                 "' is not a number in 1..65535");
   }
-  return static_cast<std::uint16_t>(value);
+  return static_cast<std::uint16_t>(*value);
 }
 
 bool parse_flag(const std::string& value, const std::string& uri, const std::string& key) {
@@ -52,12 +50,11 @@ void parse_item(const std::string& key, const std::string& value, const std::str
   } else if (key == "motion_port" && !grbl) {
     out.motion_port = parse_port(value, uri, "motion");
   } else if (key == "baud" && out.scheme == "grbl") {
-    int baud = 0;
-    const auto [end, ec] = std::from_chars(value.data(), value.data() + value.size(), baud);
-    if (ec != std::errc() || end != value.data() + value.size()) {
+    const auto baud = core::parse_number<int>(value);
+    if (!baud) {
       throw std::invalid_argument("arm URI '" + uri + "': baud='" + value + "' is not a number");
     }
-    out.baud = baud;
+    out.baud = *baud;
   } else if (key == "home" && grbl) {
     out.home = parse_flag(value, uri, key);
   } else if (key == "unlock" && grbl) {

@@ -2,9 +2,9 @@
 
 #include <sqlite3.h>
 
-#include <chrono>
-#include <ctime>
 #include <stdexcept>
+
+#include "clock.hpp"
 
 namespace easel::server {
 namespace {
@@ -46,15 +46,6 @@ class Query {
   sqlite3* db_;
   sqlite3_stmt* stmt_ = nullptr;
 };
-
-std::string now_rfc3339() {
-  const std::time_t t = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buf;
-}
 
 CalibrationRecord read_row(const Query& q, bool with_file) {
   CalibrationRecord r;
@@ -113,7 +104,7 @@ CalibrationRecord CalibrationStore::insert(const std::string& kind, const nlohma
                                            const std::string& file_name, const std::string& file) {
   if (!is_calibration_kind(kind))
     throw std::invalid_argument("calibration kind: must be stereo, colour or canvas");
-  CalibrationRecord r{0, kind, now_rfc3339(), summary, file_name, file};
+  CalibrationRecord r{0, kind, rfc3339_now(), summary, file_name, file};
   const std::lock_guard lock(mutex_);
   Query q(db_,
           "INSERT INTO calibrations (kind, created, summary, file_name, file) VALUES (?, ?, ?, ?, "

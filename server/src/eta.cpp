@@ -41,11 +41,16 @@ std::optional<double> estimate_eta(const StageClock& clock, const StageDurations
   if (clock.index < 0) {
     return std::nullopt;
   }
-  const double elapsed = std::max(0.0, std::chrono::duration<double>(now - clock.started).count());
+  const auto seconds = [](SteadyTime from, SteadyTime to) {
+    return std::max(0.0, std::chrono::duration<double>(to - from).count());
+  };
+  const double elapsed = seconds(clock.started, now);
   const double f = std::clamp(clock.fraction, 0.0, 1.0);
   double left = 0.0;
   if (f >= min_fraction) {
-    left = elapsed * (1.0 - f) / f;
+    const SteadyTime reported = clock.reported.value_or(now);
+    const double at_report = seconds(clock.started, reported) * (1.0 - f) / f;
+    left = std::max(0.0, at_report - seconds(reported, now));
   } else if (const auto mean = history.mean(clock.name)) {
     left = std::max(0.0, *mean - elapsed);
   } else {

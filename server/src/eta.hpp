@@ -1,9 +1,11 @@
 #pragma once
-// How long a running job still takes: what is left of the current stage at the rate it has gone so
-// far (its elapsed time over the share it reports done), plus the stages after it at their mean
-// duration on this server. Stages are not equal: on the sample with the simulated arm the paint
-// stage is 95 % of the job, so counting each stage as a tenth of the job (what progress does) gave
-// ETAs off by 20×.
+// How long a running job still takes: what is left of the current stage at the rate it had gone
+// when it last reported (its elapsed time over the share it reported done), counted down since,
+// plus the stages after it at their mean duration on this server. Counted down, not
+// re-extrapolated: between two reports (a trip to the pots, the pause between rounds) the share
+// done stands still, and elapsed × (1 − f) / f would grow the ETA while the time passes. Stages are
+// not equal: on the sample with the simulated arm the paint stage is 95 % of the job, so counting
+// each stage as a tenth of the job (what progress does) gave ETAs off by 20×.
 
 #include <chrono>
 #include <map>
@@ -21,6 +23,8 @@ struct StageClock {
   std::string name;
   SteadyTime started{};
   double fraction = 0.0;
+  /// When `fraction` was reported; unset = now.
+  std::optional<SteadyTime> reported;
 };
 
 /// Stage durations seen on this server (all jobs), and the stage order they came in. Thread-safe.

@@ -74,7 +74,7 @@ class JobManager::Reporter final : public pipeline::Observer {
         true,
         [&](StageClock& clock) {
           if (e.status == pipeline::StageStatus::running) {
-            clock = {e.index, e.stage, std::chrono::steady_clock::now(), 0.0};
+            clock = {e.index, e.stage, std::chrono::steady_clock::now(), 0.0, std::nullopt};
           } else if (finished) {
             clock.fraction = 1.0;
           }
@@ -97,7 +97,11 @@ class JobManager::Reporter final : public pipeline::Observer {
           j.progress = job_progress;
           j.last_seq = frame->seq;
         },
-        false, [&](StageClock& clock) { clock.fraction = fraction; });
+        false,
+        [&](StageClock& clock) {
+          clock.fraction = fraction;
+          clock.reported = std::chrono::steady_clock::now();
+        });
   }
 
   void on_snapshot(const std::string& stage, const cv::Mat& bgr) override {

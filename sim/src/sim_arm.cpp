@@ -163,6 +163,7 @@ robot::ExecutionResult SimArm::execute(const planning::Trajectory& trajectory,
     }
   };
 
+  cb.on_planned = callbacks.on_planned;
   try {
     const ExecutionReport report = studio_.execute(pressed_for_footprints(trajectory), cb);
     {

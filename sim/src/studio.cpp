@@ -422,6 +422,7 @@ ExecutionReport Studio::execute(const planning::Trajectory& trajectory,
   if (!reach.ok()) throw std::invalid_argument("trajectory refused: " + reach.summary());
   const robot::ExecutionPlan execution_plan = plan(trajectory);
   const double planned = estimate_duration_s(execution_plan);
+  if (callbacks.on_planned) callbacks.on_planned(planned);
   s.stopping = false;
   ExecutionReport report = Impl::Run(s, trajectory, callbacks)(execution_plan);
   report.planned_duration_s = planned;

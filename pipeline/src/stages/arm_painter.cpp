@@ -44,6 +44,7 @@ double ArmPainter::time_fraction(int round, int planned, int done_in_round, int 
   const int to_come = expected_strokes(round, planned) - strokes_planned_before_ - planned;
   PaintPace::Left l;
   l.strokes_in_round = planned - done_in_round;
+  l.strokes_planned_in_round = planned;
   l.trips_in_round = trips_left_in_round;
   l.rounds = to_come > 0 ? rounds_left : 0;
   l.strokes_per_round = rounds_left > 0 ? std::max(0, to_come) / rounds_left : 0;
@@ -212,8 +213,11 @@ planning::SensedCanvas ArmPainter::paint(const planning::PaintSchedule& schedule
     }
     control.between_strokes();
   };
+  cb.on_planned = [&](double arm_seconds) { pace_.round_planned(arm_seconds); };
   cb.on_state = [&](const robot::ArmState& s) {
-    pace_.arm_state(std::chrono::steady_clock::now(), s.stroke < 0);
+    const auto now = std::chrono::steady_clock::now();
+    pace_.arm_state(now, s.stroke < 0);
+    pace_.arm_clock(now, s.controller_time_s);
     sample(s);
     control.sampled(s.stroke < 0);  // between strokes: in a dip or a wash
   };

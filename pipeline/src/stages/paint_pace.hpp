@@ -2,8 +2,12 @@
 // How long the rest of a painting on an arm takes, from how it has gone so far. Strokes and trips
 // to the pots are timed apart: a repair round is mostly short dabs, yet it dips and washes for
 // every colour as round 0 does, so a pace per stroke alone is off by half at the start of round 1.
-// Also timed: the pause between rounds (sensing the canvas, planning the repairs). Thread-safe:
-// the arm's callbacks may come from its driver's thread.
+// Also timed: the pause between rounds (sensing the canvas, planning the repairs). When the arm
+// says how long a round's plan takes on its own clock (its motion profiles, within 1 % of the
+// simulator's run) and reports that clock, the round's rest and the repair rounds to come are
+// read from the plan instead, at the rate the arm's clock runs against the wall (1 for a real
+// arm; a paced or free-running simulator otherwise). Thread-safe: the arm's callbacks may come
+// from its driver's thread.
 
 #include <chrono>
 #include <mutex>
@@ -20,6 +24,10 @@ class PaintPace {
   /// `repair`: a feedback round (not round 0).
   void round_started(Clock::time_point now, bool repair);
   void round_finished(Clock::time_point now);
+  /// The current round's plan takes `arm_seconds` on the arm's clock.
+  void round_planned(double arm_seconds);
+  /// The arm's clock (ArmState::controller_time_s) at `now`.
+  void arm_clock(Clock::time_point now, double controller_time_s);
   /// Every arm state: the time since the previous one counts as a trip to the pots when the
   /// previous one was in a dip or a wash (`in_container`).
   void arm_state(Clock::time_point now, bool in_container);
@@ -31,7 +39,8 @@ class PaintPace {
     int trips_in_round = 0;    ///< dips and washes of the current round still to come
     int rounds = 0;            ///< feedback rounds after this one
     int strokes_per_round = 0;
-    int trips_per_round = 0;  ///< of each round to come
+    int trips_per_round = 0;           ///< of each round to come
+    int strokes_planned_in_round = 0;  ///< the current round's plan, done or not
   };
   /// Seconds still to go, before what the stage does after its last stroke.
   [[nodiscard]] double seconds_left(const Left& left, Clock::time_point now) const;
@@ -41,6 +50,12 @@ class PaintPace {
   [[nodiscard]] std::optional<double> gap() const;
 
  private:
+  [[nodiscard]] double measured_seconds_left(const Left& left, Clock::time_point now) const;
+  [[nodiscard]] std::optional<double> planned_seconds_left(const Left& left,
+                                                           Clock::time_point now) const;
+  /// Wall seconds per second of the arm's clock, from what the rounds have run so far.
+  [[nodiscard]] std::optional<double> wall_per_arm_second() const;
+
   mutable std::mutex mutex_;
   Clock::time_point start_;
   Clock::time_point round_start_{};
@@ -60,6 +75,12 @@ class PaintPace {
   int gaps_ = 0;
   int strokes_done_ = 0;
   int trips_done_ = 0;
+  // The plan and the arm's clock, for arms that tell them.
+  std::optional<double> round_plan_s_;
+  bool clock_seen_ = false;  // in this round
+  double clock_first_ = 0.0, clock_last_ = 0.0;
+  Clock::time_point clock_first_wall_{}, clock_last_wall_{};
+  double finished_arm_s_ = 0.0, finished_wall_s_ = 0.0;  // clocked time of finished rounds
 };
 
 }  // namespace easel::pipeline::stages::detail

@@ -1,8 +1,10 @@
-// make_arm's real-arm specs: a GRBL machine is made the way a UR arm is (a studio file required,
-// the canvas source checked, the driver connected), through robot::make_driver.
+// make_arm's specs: a GRBL machine is made the way a UR arm is (a studio file required, the
+// canvas source checked, the driver connected), through robot::make_driver; a simulated arm's
+// options (playback_rate) are read and checked before the studio is built.
 
 #include <gtest/gtest.h>
 
+#include "arm_canvas.hpp"
 #include "easel/pipeline/arm.hpp"
 #include "easel/testing/test_support.hpp"
 
@@ -35,6 +37,30 @@ TEST(ArmSpec, AGrblMachineTakesThePostedCanvasOrNone) {
   const std::string why = refusal("grbl+tcp://127.0.0.1:1?studio=" + studio + "&canvas=none");
   EXPECT_NE(why.find("connection_failed"), std::string::npos) << why;
   EXPECT_NE(why.find("GRBL at 127.0.0.1:1"), std::string::npos) << why;
+}
+
+TEST(ArmSpec, ASimulatedArmTakesAPlaybackRate) {
+  EXPECT_EQ(detail::parse_sim_spec("sim").options.studio.playback_rate, 0.0);
+  const detail::SimSpec paced = detail::parse_sim_spec("sim:scene.json?playback_rate=2.5");
+  EXPECT_EQ(paced.scene, std::filesystem::path("scene.json"));
+  EXPECT_EQ(paced.options.studio.playback_rate, 2.5);
+  EXPECT_EQ(detail::parse_sim_spec("sim?playback_rate=1").options.studio.playback_rate, 1.0);
+  // With the canvas option beside it, as a user writes it.
+  const auto arm = make_arm("sim?canvas=posted&playback_rate=50");
+  ASSERT_NE(arm, nullptr);
+  EXPECT_EQ(arm->canvas_source(), CanvasSource::posted);
+}
+
+TEST(ArmSpec, ASimulatedArmRefusesAnUnknownOptionOrABadRateNamingIt) {
+  for (const std::string rate : {"-1", "fast", "", "1x", "inf", "nan"}) {
+    const std::string why = refusal("sim?playback_rate=" + rate);
+    EXPECT_NE(why.find("playback_rate='" + rate + "' must be a number >= 0"), std::string::npos)
+        << why;
+    EXPECT_EQ(why.rfind("arm 'sim?playback_rate=", 0), 0U) << why;
+  }
+  EXPECT_NE(refusal("sim?speed=2").find("'speed' is not an option of a simulated arm"),
+            std::string::npos);
+  EXPECT_NE(refusal("sim:?playback_rate=1").find("the scene file is missing"), std::string::npos);
 }
 
 }  // namespace

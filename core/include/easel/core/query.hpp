@@ -10,6 +10,7 @@
 // space by it). Malformed input throws QueryError with a message that names the item, for the
 // caller to put behind its own context ("arm URI 'ur://…': …", an HTTP 400).
 
+#include <charconv>
 #include <map>
 #include <optional>
 #include <stdexcept>
@@ -45,5 +46,18 @@ struct QueryItem {
 /// parse_query as key → value, for the queries whose keys are names: each key once and with a
 /// value. Throws QueryError ("parameter 'limit' is given twice", "parameter 'limit' has no value").
 [[nodiscard]] std::map<std::string, std::string> parse_query_map(std::string_view query);
+
+/// `text` as a number when all of it is one ("12", "0.5", "-3"; not "", " 1", "1x" or "0x10"), for
+/// the values of a query; nullopt otherwise. The caller names the item in its own message.
+template <typename T>
+[[nodiscard]] std::optional<T> parse_number(std::string_view text) {
+  T value{};
+  const char* const end = text.data() + text.size();
+  const auto [ptr, ec] = std::from_chars(text.data(), end, value);
+  if (text.empty() || ec != std::errc{} || ptr != end) {
+    return std::nullopt;
+  }
+  return value;
+}
 
 }  // namespace easel::core

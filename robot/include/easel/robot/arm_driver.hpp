@@ -109,6 +109,10 @@ struct StrokeProgress {
 struct ExecuteCallbacks {
   std::function<void(const StrokeProgress&)> on_stroke_done;  ///< once per stroke, in order
   std::function<void(const ArmState&)> on_state;              ///< every state sample
+  /// Once, before the first motion, with the plan's duration on the arm's own clock
+  /// (ArmState::controller_time_s) as estimated from its motion profiles; drivers that cannot
+  /// tell do not call it.
+  std::function<void(double planned_duration_s)> on_planned;
 };
 
 struct ExecutionResult {

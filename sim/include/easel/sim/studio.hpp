@@ -133,6 +133,9 @@ struct ExecutionReport {
 struct ExecutionCallbacks {
   std::function<void(const StudioState&)> on_state;
   std::function<void(int motion, const MotionTrace&)> on_motion_done;
+  /// Before the first step: the plan's duration in simulated seconds (ExecutionReport's
+  /// planned_duration_s).
+  std::function<void(double planned_duration_s)> on_planned;
 };
 
 /// Mean distance (mm) from the painted footprint centres to the planned paint polylines of their
