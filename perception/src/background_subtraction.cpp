@@ -4,6 +4,7 @@
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
+#include "easel/perception/lab_tables.hpp"
 #include "image_checks.hpp"
 #include "mask_cleanup.hpp"
 
@@ -31,6 +32,7 @@ float percentile_of_valid(const cv::Mat& values, const cv::Mat& valid, double q)
 // under 1, which is far below the thresholds it is compared with.
 cv::Mat delta_e76_8bit(const cv::Mat& scene_bgr, const cv::Mat& background_bgr) {
   cv::Mat a, b;
+  await_lab_tables();
   cv::cvtColor(scene_bgr, a, cv::COLOR_BGR2Lab);
   cv::cvtColor(background_bgr, b, cv::COLOR_BGR2Lab);
   cv::Mat delta(a.size(), CV_32F);

@@ -6,6 +6,8 @@
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
+#include "easel/perception/lab_tables.hpp"
+
 namespace easel::perception {
 
 cv::Mat bgr_to_lab(const cv::Mat& bgr8) {
@@ -15,6 +17,7 @@ cv::Mat bgr_to_lab(const cv::Mat& bgr8) {
   cv::Mat bgr32;
   bgr8.convertTo(bgr32, CV_32FC3, 1.0 / 255.0);
   cv::Mat lab;
+  await_lab_tables();
   cv::cvtColor(bgr32, lab, cv::COLOR_BGR2Lab);
   return lab;
 }
@@ -24,6 +27,7 @@ cv::Mat lab_to_bgr(const cv::Mat& lab32) {
     throw std::invalid_argument("lab_to_bgr: expected a non-empty float 3-channel Lab image");
   }
   cv::Mat bgr32;
+  await_lab_tables();
   cv::cvtColor(lab32, bgr32, cv::COLOR_Lab2BGR);
   cv::Mat bgr8;
   bgr32.convertTo(bgr8, CV_8UC3, 255.0);

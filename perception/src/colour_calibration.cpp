@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "easel/perception/color_space.hpp"
+#include "easel/perception/lab_tables.hpp"
 #include "filestorage_guard.hpp"
 
 namespace easel::perception {
@@ -54,13 +55,9 @@ ColourChartMeasurement detect_colour_chart(const cv::Mat& bgr,
   if (!(options.max_patch_stddev > 0.0))
     throw std::invalid_argument("ColourChartDetectOptions.max_patch_stddev: must be positive");
 
-  // OpenCV builds its 8-bit Lab tables on first use; when that first use is mcc's, inside a TBB
-  // worker, LeakSanitizer reports the tables as leaked. Building them here, on the calling thread,
-  // keeps them reachable.
-  {
-    cv::Mat lab;
-    cv::cvtColor(cv::Mat(1, 1, CV_8UC3, cv::Scalar::all(0)), lab, cv::COLOR_BGR2Lab);
-  }
+  // mcc converts to Lab inside TBB workers: the tables must be built before (lab_tables.hpp;
+  // built in a worker, LeakSanitizer also reported them as leaked).
+  await_lab_tables();
   const cv::Ptr<cv::mcc::CCheckerDetector> detector = cv::mcc::CCheckerDetector::create();
   bool found = false;
   try {

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "easel/perception/lab_tables.hpp"
 #include "image_checks.hpp"
 
 namespace easel::perception {
@@ -23,6 +24,7 @@ class ColourRatio {
   ColourRatio(const cv::Mat& image_bgr, int bins) : bins_(bins) {
     cv::Mat f, lab;
     image_bgr.convertTo(f, CV_32F, 1.0 / 255.0);
+    await_lab_tables();
     cv::cvtColor(f, lab, cv::COLOR_BGR2Lab);
     bin_.resize(lab.total());
     const auto axis = [bins](float v, float lo, float hi) {

@@ -313,7 +313,9 @@ SimSpec parse_sim_spec(const std::string& spec) {
     out.scene = find_resource("assets/studio/scene.json");
   } else {
     out.scene = std::string(head.substr(4));
-    if (out.scene.empty()) throw std::invalid_argument("the scene file is missing");
+    if (out.scene.empty()) {
+      throw std::invalid_argument("the scene file is missing");
+    }
   }
   for (const auto& [key, value] : core::parse_query_map(query)) {
     if (key != "playback_rate") {

@@ -9,7 +9,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "clock.hpp"
-#include "easel/perception/color_space.hpp"
+#include "easel/perception/lab_tables.hpp"
 #include "easel/pipeline/admission.hpp"
 #include "easel/pipeline/errors.hpp"
 #include "easel/pipeline/job.hpp"
@@ -289,10 +289,9 @@ std::optional<RerunSource> JobManager::rerun_source(const std::string& id) const
 }
 
 void JobManager::start() {
-  // OpenCV builds its colour-conversion tables on the first float BGR→Lab conversion, whatever
-  // the image size: ~100 ms the first job would otherwise spend in its background stage. Here,
-  // before the workers start, so that no job waits for it.
-  (void)perception::bgr_to_lab(cv::Mat(1, 1, CV_8UC3, cv::Scalar::all(128)));
+  // OpenCV's Lab tables (~100 ms, lab_tables.hpp), built while the server starts rather than in
+  // its first job's background stage.
+  perception::start_building_lab_tables();
   std::vector<protocol::Job> requeued, interrupted, held;
   {
     const std::lock_guard lock(mutex_);
