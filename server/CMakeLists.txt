@@ -57,11 +57,17 @@ if(EASEL_BUILD_TESTS)
   # The ETA a client reads (GET /v1/jobs/{id}) against the time the job really took, from feedback
   # round 1 on: a real `easel serve` paints the sample with the simulated arm paced at 10 simulated
   # seconds per wall second (an arm's clock, ~100 s; unpaced the rounds after the first take ~3 s,
-  # too short a horizon to judge). bench/eta-accuracy, issue #27: within 30 %.
-  add_test(NAME integration.server.eta_accuracy
-           COMMAND python3 "${PROJECT_SOURCE_DIR}/bench/eta-accuracy" "$<TARGET_FILE:easel>"
-                   --arm "sim?playback_rate=10" --max-error 0.3)
-  set_tests_properties(integration.server.eta_accuracy PROPERTIES LABELS integration TIMEOUT 600)
+  # too short a horizon to judge). bench/eta-accuracy, issue #27: within 30 %. Not in a sanitizer
+  # build: there the computing between and after the rounds (sensing, planning the repairs, the
+  # recording) is ~5x slower while the arm's paced clock is not, which no job on a real build sees
+  # (measured: 47 %, the last round's end 1.4 s late).
+  if(NOT EASEL_SANITIZE)
+    add_test(NAME integration.server.eta_accuracy
+             COMMAND python3 "${PROJECT_SOURCE_DIR}/bench/eta-accuracy" "$<TARGET_FILE:easel>"
+                     --arm "sim?playback_rate=10" --max-error 0.3)
+    set_tests_properties(integration.server.eta_accuracy PROPERTIES LABELS integration
+                         TIMEOUT 600)
+  endif()
   # A real `easel serve` killed with SIGKILL mid-job and restarted: no sequence number repeats.
   add_test(NAME integration.server.seq_after_sigkill
            COMMAND python3 "${CMAKE_CURRENT_SOURCE_DIR}/tests/seq_after_sigkill_test.py"
