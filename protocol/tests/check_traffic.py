@@ -7,8 +7,13 @@ Each line of a traffic file is one record, written by the integration tests' cli
 
     {"kind": "http", "method": "GET", "target": "/v1/jobs/…?x=1", "status": 200,
      "content_type": "application/json", "body": "…"}          (body only for text)
+    ("body_unavailable": true instead of a body when the recorder could not read it: a browser
+    hands none for some responses; path, method, status and media type are still checked)
     {"kind": "ws", "target": "/v1/jobs/…/events", "text": "…"}  (a text frame)
     {"kind": "ws", "target": "…", "binary_bytes": 1234, "png": true}
+
+A ws record may name its connection (`"stream": 3`) when several connections to one target are
+recorded into one file (the browser tests' pages): a snapshot's PNG is looked for on its own.
 
 The spec is the contract: a response whose path, method, status or media type the spec does not
 document is an error, and every JSON body (every event) is validated with a real JSON Schema
@@ -162,10 +167,11 @@ def check_http(spec, record):
             return [f"{name}: the spec documents no body for {status}, got {got or 'no type'}"]
         return []
     if got not in {media_type(m) for m in content}:
-        if not record.get("body") and not record.get("body_bytes"):
+        if not (record.get("body") or record.get("body_bytes") or record.get("body_unavailable")):
             return []
         return [f"{name}: media type {got or 'none'} is not one of {sorted(content)}"]
-    if head or got not in JSON_TYPES or "schema" not in content[got]:
+    if head or record.get("body_unavailable") or got not in JSON_TYPES or \
+            "schema" not in content[got]:
         return []
     raw = operations[method.lower()]["responses"][key]
     if "$ref" in raw:
@@ -200,7 +206,8 @@ class EventStreams:
         key, response = self.spec.response(template, "GET", 101)
         if response is None:
             return [f"WS {target}: the spec documents no 101 for GET {template}"]
-        expected = self.pending_snapshot.pop(target, None)
+        stream = record.get("stream", target)
+        expected = self.pending_snapshot.pop(stream, None)
         if "binary_bytes" in record:
             if expected is None:
                 return [f"WS {target}: a binary frame that no snapshot event announced"]
@@ -223,7 +230,7 @@ class EventStreams:
         name = f"WS {target} event {event.get('seq')} ({event.get('type')})"
         problems += [f"{name}: {describe(e)}" for e in self.spec.validate(schema, event)]
         if event.get("type") == "snapshot" and isinstance(event.get("bytes"), int):
-            self.pending_snapshot[target] = event["bytes"]
+            self.pending_snapshot[stream] = event["bytes"]
         return problems
 
 

@@ -102,6 +102,23 @@ class TrafficChecker(unittest.TestCase):
                                                            "binary_bytes": 99, "png": True}),
                           "99 bytes")
 
+    def test_connections_to_one_stream_are_told_apart(self):
+        # Two pages on one job's events: each snapshot's PNG comes on its own connection.
+        def on(stream, record):
+            return dict(record, stream=stream)
+        png = {"kind": "ws", "target": EVENTS, "binary_bytes": 1200, "png": True}
+        self.assertEqual(problems(on(1, text(SNAPSHOT_EVENT)), on(2, text(STAGE_EVENT)),
+                                  on(1, png)), [])
+        self.assert_names(problems(on(1, text(SNAPSHOT_EVENT)), on(1, text(STAGE_EVENT))),
+                          "PNG was due")
+
+    def test_a_body_the_recorder_could_not_read_is_checked_but_for_its_body(self):
+        unread = {"kind": "http", "method": "GET", "target": f"/v1/jobs/{JOB_ID}", "status": 200,
+                  "content_type": "application/json", "body_unavailable": True}
+        self.assertEqual(problems(unread), [])
+        self.assert_names(problems(dict(unread, status=418)), "no 418")
+        self.assert_names(problems(dict(unread, content_type="text/html")), "media type")
+
 
 if __name__ == "__main__":
     unittest.main()

@@ -7,9 +7,12 @@
 //                         sim`), for the tests that can use one (scripts/e2e, the compose runner)
 //   EASEL_E2E_ARTIFACTS   folder for screenshots (created)
 //   EASEL_CHROMIUM        the browser (default /usr/bin/chromium)
+//   EASEL_PROTOCOL_TRAFFIC a file (JSON lines) where every page records the API responses and
+//                         WebSocket frames it receives, for protocol/tests/check_traffic.py
+//                         (run-e2e.sh sets it and runs the checker after the test)
 
 import { spawn } from 'node:child_process';
-import { mkdirSync, mkdtempSync, rmSync } from 'node:fs';
+import { appendFileSync, mkdirSync, mkdtempSync, rmSync } from 'node:fs';
 import { createServer } from 'node:net';
 import { tmpdir } from 'node:os';
 import path from 'node:path';
@@ -101,10 +104,47 @@ export async function openPage(browser, url, { allow = [], token = null, beforeG
     const text = m.text();
     if (!allow.some((re) => re.test(text))) errors.push(`console: ${text}`);
   });
+  recordTraffic(page);
   if (beforeGoto) await beforeGoto(page, context);
   await page.goto(url);
   await page.waitForFunction(() => window.__ready !== undefined, null, { timeout: 15000 });
   return { page, context, errors };
+}
+
+const trafficFile = process.env.EASEL_PROTOCOL_TRAFFIC;
+const pngSignature = Buffer.from([0x89, 0x50, 0x4e, 0x47, 0x0d, 0x0a, 0x1a, 0x0a]);
+let sockets = 0;
+
+function record(entry) {
+  appendFileSync(trafficFile, `${JSON.stringify(entry)}\n`);
+}
+
+/** The page's API traffic in check_traffic.py's records: what the dashboard really received. */
+function recordTraffic(page) {
+  if (!trafficFile) return;
+  page.on('response', async (response) => {
+    const url = new URL(response.url());
+    if (!/^https?:$/.test(url.protocol) || !(url.pathname.startsWith('/v1/') || url.pathname === '/healthz')) return;
+    const contentType = response.headers()['content-type'] || '';
+    const entry = { kind: 'http', method: response.request().method(), target: url.pathname + url.search, status: response.status(), content_type: contentType };
+    if (/json|text|yaml/.test(contentType)) {
+      // Chromium hands no body for some responses (a page that navigated on, an artifact opened in
+      // a tab of its own): then the record says so, and the rest of it is still checked.
+      const body = await response.text().catch(() => '');
+      if (body !== '' || response.headers()['content-length'] === '0') entry.body = body;
+      else entry.body_unavailable = true;
+    }
+    record(entry);
+  });
+  page.on('websocket', (socket) => {
+    const url = new URL(socket.url());
+    const target = url.pathname + url.search;
+    const stream = `${process.pid}-${(sockets += 1)}`;
+    socket.on('framereceived', ({ payload }) => {
+      if (typeof payload === 'string') record({ kind: 'ws', target, stream, text: payload });
+      else record({ kind: 'ws', target, stream, binary_bytes: payload.length, png: payload.subarray(0, 8).equals(pngSignature) });
+    });
+  });
 }
 
 export async function screenshot(page, name, options = {}) {

@@ -20,4 +20,18 @@ if ! command -v node >/dev/null 2>&1; then
   exit 77
 fi
 cd "$here/.."
-exec node --test --test-reporter=spec "tests/$test_file"
+# Every API response and WebSocket frame the pages receive is checked against the OpenAPI spec
+# after the test (protocol/tests/check_traffic.py: a real JSON Schema validator).
+traffic="$(mktemp "${TMPDIR:-/tmp}/easel-e2e-traffic-XXXXXX.jsonl")"
+status=0
+EASEL_PROTOCOL_TRAFFIC="$traffic" node --test --test-reporter=spec "tests/$test_file" || status=$?
+if [ "$status" -eq 0 ] && [ -s "$traffic" ]; then
+  if python3 ../../protocol/tests/check_traffic.py "$traffic"; then
+    echo "e2e: $(wc -l < "$traffic") responses and frames of the pages agree with protocol/openapi.yaml"
+  else
+    echo "e2e: the pages' traffic disagrees with protocol/openapi.yaml (kept in $traffic)" >&2
+    exit 1
+  fi
+fi
+rm -f "$traffic"
+exit "$status"
