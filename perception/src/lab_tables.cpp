@@ -1,6 +1,5 @@
 #include "easel/perception/lab_tables.hpp"
 
-#include <future>
 #include <mutex>
 #include <opencv2/imgproc.hpp>
 
@@ -9,7 +8,9 @@ namespace {
 
 std::once_flag built;
 
-void build_once() {
+}  // namespace
+
+void await_lab_tables() {
   std::call_once(built, [] {
     // One pixel each way, 8-bit and float: every table the conversions use.
     cv::Mat lab;
@@ -21,15 +22,11 @@ void build_once() {
   });
 }
 
-}  // namespace
+LabTablesInBackground::LabTablesInBackground()
+    : building_(std::async(std::launch::async, await_lab_tables)) {}
 
-void start_building_lab_tables() {
-  // Held for the process's life: its destructor, at exit, waits for the thread.
-  static const std::future<void> building = std::async(std::launch::async, build_once);
-}
-
-void await_lab_tables() {
-  build_once();
+LabTablesInBackground::~LabTablesInBackground() {
+  building_.wait();
 }
 
 }  // namespace easel::perception

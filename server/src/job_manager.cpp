@@ -289,9 +289,9 @@ std::optional<RerunSource> JobManager::rerun_source(const std::string& id) const
 }
 
 void JobManager::start() {
-  // OpenCV's Lab tables (~100 ms, lab_tables.hpp), built while the server starts rather than in
-  // its first job's background stage.
-  perception::start_building_lab_tables();
+  // OpenCV's Lab tables (~100 ms, lab_tables.hpp), built before the workers start rather than in
+  // the first job's background stage.
+  perception::await_lab_tables();
   std::vector<protocol::Job> requeued, interrupted, held;
   {
     const std::lock_guard lock(mutex_);

@@ -5,7 +5,6 @@
 #include <iostream>
 
 #include "commands.hpp"
-#include "easel/perception/lab_tables.hpp"
 #include "easel/perception/memory_retention.hpp"
 #include "easel/pipeline/version.hpp"
 
@@ -13,9 +12,6 @@ int main(int argc, char** argv) {
   // Every command handles images one after another (a server, jobs, evaluations): keep freed
   // image temporaries for the next one instead of faulting in fresh pages each time.
   (void)easel::perception::retain_freed_memory();
-  // A job's stages reach their first colour conversion ~150 ms in: OpenCV's Lab tables are built
-  // beside ingest, rectify and disparity instead of inside the background stage.
-  easel::perception::start_building_lab_tables();
   CLI::App app{
       "Easel: a robot painter. It looks at an object through stereo cameras and paints it."};
   app.set_version_flag("--version", std::string("easel ") + easel::kVersion);

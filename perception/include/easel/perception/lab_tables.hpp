@@ -2,16 +2,30 @@
 // OpenCV's CIELAB conversion tables. OpenCV builds them on the first BGR↔Lab conversion of the
 // process, 8-bit or float, whatever the image size: ~100 ms of software floating point, and not
 // thread-safe (an unguarded static flag). A fresh `easel run` spent them inside its background
-// stage. Every Lab conversion in Easel therefore first calls await_lab_tables(); a program that
-// will convert colours calls start_building_lab_tables() when it starts, so the tables are built
-// on a thread of their own while the first stages of a job run.
+// stage. Every Lab conversion in Easel therefore first calls await_lab_tables(); a command that
+// runs a job holds a LabTablesInBackground while it does, so the tables are built on a thread of
+// their own beside the job's first stages.
+
+#include <future>
 
 namespace easel::perception {
 
-/// Starts building the tables on a thread of its own, once per process; returns at once.
-void start_building_lab_tables();
-
-/// Returns once the tables are built (building them on this thread when nobody has started).
+/// Returns once the tables are built (building them on this thread when no one else is).
 void await_lab_tables();
+
+/// Builds the tables on a thread of its own while it lives. Its destructor waits for that thread,
+/// so no conversion is left running into the process's exit.
+class LabTablesInBackground {
+ public:
+  LabTablesInBackground();
+  ~LabTablesInBackground();
+  LabTablesInBackground(const LabTablesInBackground&) = delete;
+  LabTablesInBackground& operator=(const LabTablesInBackground&) = delete;
+  LabTablesInBackground(LabTablesInBackground&&) = delete;
+  LabTablesInBackground& operator=(LabTablesInBackground&&) = delete;
+
+ private:
+  std::future<void> building_;
+};
 
 }  // namespace easel::perception
