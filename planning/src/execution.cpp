@@ -43,32 +43,11 @@ CanvasScore score_canvas(const Canvas& canvas, const cv::Mat& target, const cv::
   return score_canvas(canvas.lab(), canvas.painted(), target, mask, thr);
 }
 
-cv::Mat wrong_pixels(const cv::Mat& canvas_lab, const cv::Mat& target, const cv::Mat& mask,
-                     double thr) {
-  if (target.size() != canvas_lab.size() || mask.size() != canvas_lab.size() ||
-      target.type() != CV_32FC3 || canvas_lab.type() != CV_32FC3 || mask.type() != CV_8UC1) {
-    throw std::invalid_argument("score: canvas, target (CV_32FC3) and mask (CV_8UC1) sizes differ");
-  }
-  cv::Mat out(mask.size(), CV_8UC1, cv::Scalar(0));
-  const auto thr2 = static_cast<float>(thr * thr);
-  for (int y = 0; y < mask.rows; ++y) {
-    const auto* m = mask.ptr<unsigned char>(y);
-    const auto* c = canvas_lab.ptr<cv::Vec3f>(y);
-    const auto* t = target.ptr<cv::Vec3f>(y);
-    auto* o = out.ptr<unsigned char>(y);
-    for (int x = 0; x < mask.cols; ++x) {
-      if (m[x] == 0) continue;
-      const cv::Vec3f d = c[x] - t[x];
-      if (d.dot(d) > thr2) o[x] = 255;
-    }
-  }
-  return out;
-}
-
 cv::Mat delta_e76_image(const cv::Mat& canvas_lab, const cv::Mat& target, const cv::Mat& mask) {
   if (target.size() != canvas_lab.size() || mask.size() != canvas_lab.size() ||
       target.type() != CV_32FC3 || canvas_lab.type() != CV_32FC3 || mask.type() != CV_8UC1) {
-    throw std::invalid_argument("score: canvas, target (CV_32FC3) and mask (CV_8UC1) sizes differ");
+    throw std::invalid_argument(
+        "canvas and target (CV_32FC3) and mask (CV_8UC1) must be of one size");
   }
   cv::Mat out(mask.size(), CV_32FC1, cv::Scalar(0));
   for (int y = 0; y < mask.rows; ++y) {
@@ -81,6 +60,11 @@ cv::Mat delta_e76_image(const cv::Mat& canvas_lab, const cv::Mat& target, const 
     }
   }
   return out;
+}
+
+cv::Mat wrong_pixels(const cv::Mat& canvas_lab, const cv::Mat& target, const cv::Mat& mask,
+                     double thr) {
+  return (delta_e76_image(canvas_lab, target, mask) > thr) & (mask != 0);
 }
 
 cv::Mat delta_e76_image(const perception::Lab& canvas, const cv::Mat& target, const cv::Mat& mask) {

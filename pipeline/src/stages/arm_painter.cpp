@@ -215,9 +215,7 @@ planning::SensedCanvas ArmPainter::paint(const planning::PaintSchedule& schedule
   };
   cb.on_planned = [&](double arm_seconds) { pace_.round_planned(arm_seconds); };
   cb.on_state = [&](const robot::ArmState& s) {
-    const auto now = std::chrono::steady_clock::now();
-    pace_.arm_state(now, s.stroke < 0);
-    pace_.arm_clock(now, s.controller_time_s);
+    pace_.arm_state(std::chrono::steady_clock::now(), s.stroke < 0, s.controller_time_s);
     sample(s);
     control.sampled(s.stroke < 0);  // between strokes: in a dip or a wash
   };

@@ -56,21 +56,8 @@ void PaintPace::round_planned(double arm_seconds) {
   }
 }
 
-void PaintPace::arm_clock(Clock::time_point now, double controller_time_s) {
-  const std::lock_guard lock(mutex_);
-  if (!in_round_) {
-    return;
-  }
-  if (!clock_seen_) {
-    clock_seen_ = true;
-    clock_first_ = controller_time_s;
-    clock_first_wall_ = now;
-  }
-  clock_last_ = controller_time_s;
-  clock_last_wall_ = now;
-}
-
-void PaintPace::arm_state(Clock::time_point now, bool in_container) {
+void PaintPace::arm_state(Clock::time_point now, bool in_container,
+                          std::optional<double> controller_time_s) {
   const std::lock_guard lock(mutex_);
   if (in_container_) {
     const double d = std::max(0.0, seconds(now - last_state_));
@@ -79,6 +66,16 @@ void PaintPace::arm_state(Clock::time_point now, bool in_container) {
   }
   last_state_ = now;
   in_container_ = in_container;
+  if (!in_round_ || !controller_time_s) {
+    return;
+  }
+  if (!clock_seen_) {
+    clock_seen_ = true;
+    clock_first_ = *controller_time_s;
+    clock_first_wall_ = now;
+  }
+  clock_last_ = *controller_time_s;
+  clock_last_wall_ = now;
 }
 
 void PaintPace::progress(int strokes_done, int trips_done) {

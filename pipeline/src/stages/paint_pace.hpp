@@ -26,11 +26,12 @@ class PaintPace {
   void round_finished(Clock::time_point now);
   /// The current round's plan takes `arm_seconds` on the arm's clock.
   void round_planned(double arm_seconds);
-  /// The arm's clock (ArmState::controller_time_s) at `now`.
-  void arm_clock(Clock::time_point now, double controller_time_s);
   /// Every arm state: the time since the previous one counts as a trip to the pots when the
   /// previous one was in a dip or a wash (`in_container`).
-  void arm_state(Clock::time_point now, bool in_container);
+  /// `controller_time_s`: the arm's clock (ArmState::controller_time_s) at `now`, for arms that
+  /// tell their plan's duration (round_planned).
+  void arm_state(Clock::time_point now, bool in_container,
+                 std::optional<double> controller_time_s = std::nullopt);
   /// Strokes, and dips and washes, done in all rounds so far.
   void progress(int strokes_done, int trips_done);
 

@@ -54,11 +54,11 @@ TEST(PaintPace, ARoundsPlanOnTheArmsClockSetsWhatIsLeft) {
   const Clock::time_point t1 = t0 + 10s + 500ms;  // a 0.5 s pause between the rounds
   pace.round_started(t1, true);
   pace.round_planned(100.0);
-  pace.arm_clock(t1, 40.0);
+  pace.arm_state(t1, false, 40.0);
   // No rate yet (the clock has not moved): what was measured decides.
   PaintPace::Left left{20, 0, 2, 10, 0, 20};
   const double measured = pace.seconds_left(left, t1);
-  pace.arm_clock(t1 + 1s, 65.0);
+  pace.arm_state(t1 + 1s, false, 65.0);
   // 75 s of the plan left at 0.04 s a second: 3 s; then 2 rounds of 10 strokes at this round's
   // 5 s (0.2 s of wall) a stroke and a pause each.
   left.strokes_in_round = 15;
@@ -67,7 +67,7 @@ TEST(PaintPace, ARoundsPlanOnTheArmsClockSetsWhatIsLeft) {
   // Half a second later with no new sample of the clock, half a second less.
   EXPECT_DOUBLE_EQ(pace.seconds_left(left, t1 + 1500ms), 2.5 + 2 * (10 * 0.2 + 0.5));
   // Past the plan's end the round has nothing left, whatever the strokes say.
-  pace.arm_clock(t1 + 5s, 150.0);
+  pace.arm_state(t1 + 5s, false, 150.0);
   left.rounds = 0;
   EXPECT_DOUBLE_EQ(pace.seconds_left(left, t1 + 5s), 0.0);
 }
@@ -79,10 +79,10 @@ TEST(PaintPace, InRoundZeroTheRoundsToComeStayMeasured) {
   PaintPace pace(t0);
   pace.round_started(t0, false);
   pace.round_planned(20.0);
-  pace.arm_clock(t0, 0.0);
+  pace.arm_state(t0, false, 0.0);
   for (int s = 0; s < 5; ++s)
     pace.progress(s + 1, 0);
-  pace.arm_clock(t0 + 5s, 5.0);  // a real arm: its clock runs with the wall
+  pace.arm_state(t0 + 5s, false, 5.0);  // a real arm: its clock runs with the wall
   const PaintPace::Left left{5, 0, 1, 4, 0, 10};
   // 15 s of the plan left; a round of 4 strokes at round 0's measured 1 s a stroke.
   EXPECT_DOUBLE_EQ(pace.seconds_left(left, t0 + 5s), 15.0 + 4 * 1.0);
