@@ -61,7 +61,7 @@ void BM_JobToStrokes(benchmark::State& state) {
     const auto t0 = std::chrono::steady_clock::now();
     const auto result = easel::pipeline::run_job(in, stages, out, quiet, options);
     job += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    if (!result.succeeded) {
+    if (!result.succeeded()) {
       state.SkipWithError(result.error.c_str());
       break;
     }

@@ -117,12 +117,12 @@ int run(const ScenesEvalArgs& a) {
     if (!a.keep.empty()) pipeline::JobDirectory(job).write_image("mask_gt.png", rendered.mask_gt);
     const double rough = iou_or_nan(dir, "rough_mask.png", rendered.mask_gt);
     const double cifs = iou_or_nan(dir, "mask.png", rendered.mask_gt);
-    const bool pass = result.succeeded && cifs >= a.min_iou;
+    const bool pass = result.succeeded() && cifs >= a.min_iou;
     all_pass = all_pass && pass;
     std::cout << "| " << name << " | " << cv::countNonZero(rendered.mask_gt) << " | "
               << fixed(rough, 4) << " | " << fixed(cifs, 4) << " | " << (pass ? "yes" : "**no**")
               << " | " << fixed(ms, 0) << " |\n";
-    if (!result.succeeded)
+    if (!result.succeeded())
       std::cerr << "easel eval scenes: " << name << ": " << result.error << "\n";
     rows.push_back({{"object", name},
                     {"object_pixels", cv::countNonZero(rendered.mask_gt)},

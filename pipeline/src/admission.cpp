@@ -179,4 +179,60 @@ void check_calibration(const std::string& yaml, int width, int height) {
   }
 }
 
+namespace {
+
+std::string size_text(const ImageInfo& info) {
+  return std::to_string(info.width) + "x" + std::to_string(info.height);
+}
+
+// The images present as the pipeline needs them, before any header is read.
+void check_image_set(const std::map<std::string, ImageBytes>& images) {
+  for (const auto& [name, image] : images) {
+    if (name != "left" && name != "right" && name != "background_left" &&
+        name != "background_right" && !is_guidance_picture(name)) {
+      throw InputError(name,
+                       "is not an input image (expected left, right, background_left, "
+                       "background_right, scribbles, trimap or mask)");
+    }
+  }
+  for (const char* required : {"left", "right"}) {
+    if (!images.contains(required)) throw InputError(required, "is required");
+  }
+  const bool left = images.contains("background_left");
+  if (left != images.contains("background_right")) {
+    throw InputError(left ? "background_right" : "background_left",
+                     "the empty-scene pair needs both background_left and background_right");
+  }
+}
+
+}  // namespace
+
+AdmittedInputs admit_inputs(const InputBytes& inputs, const InputLimits& limits) {
+  check_image_set(inputs.images);
+  AdmittedInputs admitted;
+  // Every header and the job's pixel budget before any decoder allocates.
+  for (const auto& [name, image] : inputs.images) {
+    admitted.images[name] = check_image_header(name, image.bytes, limits.images);
+  }
+  const ImageInfo& left = admitted.images.at("left");
+  for (const auto& [name, info] : admitted.images) {
+    if (info.width != left.width || info.height != left.height) {
+      throw InputError(name, "is " + size_text(info) + " but left is " + size_text(left));
+    }
+  }
+  check_job_pixels(admitted.images, limits.max_job_pixels);
+  for (const auto& [name, image] : inputs.images) {
+    if (!image.check_decodes) continue;
+    (void)(is_guidance_picture(name) ? check_guidance_decodes(name, image.bytes, limits.images)
+                                     : check_image_decodes(name, image.bytes, limits.images));
+  }
+  admitted.width = left.width;
+  admitted.height = left.height;
+  if (inputs.box) admitted.box = parse_box(*inputs.box, left.width, left.height);
+  if (inputs.calibration) {
+    check_calibration(std::string(*inputs.calibration), left.width, left.height);
+  }
+  return admitted;
+}
+
 }  // namespace easel::pipeline

@@ -93,105 +93,99 @@ cv::Mat decode_image(const std::string& name, const std::string& bytes, const Im
   return bgr;
 }
 
-}  // namespace
-
-LoadedInputs load_inputs(const JobInputs& inputs, const InputLimits& limits) {
-  if (inputs.background_left.has_value() != inputs.background_right.has_value()) {
-    throw InputError(inputs.background_left ? "background_right" : "background_left",
-                     "the empty-scene pair needs both background_left and background_right");
+// The decoded image in its place in `loaded` (guidance pictures as the trimap stage reads them).
+void decode_into(LoadedInputs& loaded, const std::string& name, std::string& bytes,
+                 const ImageInfo& header, nlohmann::json& description) {
+  cv::Mat m = decode_image(name, bytes, header, description);
+  if (is_guidance_picture(name)) {
+    cv::Mat g = read_guidance_picture(name, m);
+    (name == "mask"     ? loaded.mask
+     : name == "trimap" ? loaded.trimap
+                        : loaded.scribbles) = std::move(g);
+    return;
   }
-  struct File {
-    std::string bytes;
-    std::filesystem::path path;
-    ImageInfo header;
-  };
-  // Every header and the job's pixel budget before any decoder allocates.
-  std::map<std::string, File> files;
-  std::map<std::string, ImageInfo> headers;
-  // The path as given, in every refusal: `easel run`'s user named the file (the server's worker
-  // meets none of these, admission having checked the same).
-  const auto in_file = [](const InputError& e, const std::filesystem::path& path) {
-    return InputError(e.input(), path.string() + ": " + e.reason());
-  };
-  auto add = [&](const std::string& name, const std::filesystem::path& path) {
-    File f{read_bounded(name, path, limits), path, {}};
-    try {
-      f.header = check_image_header(name, f.bytes, limits.images);
-    } catch (const InputError& e) {
-      throw in_file(e, path);
-    }
-    headers[name] = f.header;
-    files.emplace(name, std::move(f));
+  if (header.format == ImageFormat::png && description["conversions"].empty()) {
+    loaded.uploaded_png[name] = std::move(bytes);  // ingest stores it as it came; read no further
+  }
+  (name == "left"              ? loaded.left
+   : name == "right"           ? loaded.right
+   : name == "background_left" ? loaded.background_left
+                               : loaded.background_right) = std::move(m);
+}
+
+// The input files read, within limits.max_file_bytes each, by input name.
+struct InputFiles {
+  std::map<std::string, std::filesystem::path> paths;
+  std::map<std::string, std::string> bytes;
+  std::string calibration_yaml;  ///< empty when not given
+};
+
+InputFiles read_input_files(const JobInputs& inputs, const InputLimits& limits) {
+  InputFiles files;
+  auto add = [&](const std::string& name, const std::optional<std::filesystem::path>& path) {
+    if (!path) return;
+    files.bytes[name] = read_bounded(name, *path, limits);
+    files.paths[name] = *path;
   };
   add("left", inputs.left);
   add("right", inputs.right);
-  if (inputs.background_left) {
-    add("background_left", *inputs.background_left);
-    add("background_right", *inputs.background_right);
+  add("background_left", inputs.background_left);
+  add("background_right", inputs.background_right);
+  add("scribbles", inputs.guidance.scribbles);
+  add("trimap", inputs.guidance.trimap);
+  add("mask", inputs.guidance.mask);
+  if (inputs.calibration) {
+    files.calibration_yaml = read_bounded("calibration", *inputs.calibration, limits);
   }
-  const GuidanceInputs& g = inputs.guidance;
-  if (g.scribbles) {
-    add("scribbles", *g.scribbles);
+  return files;
+}
+
+}  // namespace
+
+LoadedInputs load_inputs(const JobInputs& inputs, const InputLimits& limits) {
+  InputFiles files = read_input_files(inputs, limits);
+  // The path as given, in every refusal: `easel run`'s user named the file (the server's worker
+  // meets none of these, admission having checked the same).
+  const auto in_file = [&](const InputError& e) {
+    const auto path = files.paths.find(e.input());
+    if (path == files.paths.end()) return e;
+    return InputError(e.input(), path->second.string() + ": " + e.reason());
+  };
+  InputBytes bytes;
+  for (const auto& [name, content] : files.bytes) {
+    bytes.images[name] = {content, false};  // decoded below, once
   }
-  if (g.trimap) {
-    add("trimap", *g.trimap);
+  if (inputs.calibration) bytes.calibration = files.calibration_yaml;
+  if (inputs.guidance.box) bytes.box = *inputs.guidance.box;
+  AdmittedInputs admitted;
+  try {
+    admitted = admit_inputs(bytes, limits);
+  } catch (const InputError& e) {
+    throw in_file(e);
   }
-  if (g.mask) {
-    add("mask", *g.mask);
-  }
-  for (const auto& [name, header] : headers) {
-    const ImageInfo& left = headers.at("left");
-    if (header.width != left.width || header.height != left.height) {
-      throw InputError(name, "size " + std::to_string(header.width) + "x" +
-                                 std::to_string(header.height) + " differs from left's " +
-                                 std::to_string(left.width) + "x" + std::to_string(left.height));
-    }
-  }
-  check_job_pixels(headers, limits.max_job_pixels);
 
   LoadedInputs loaded;
   loaded.description = nlohmann::json::object();
-  for (auto& [name, f] : files) {
+  for (auto& [name, content] : files.bytes) {
     // The file's name only: a job's record does not expose where its inputs were kept.
-    nlohmann::json d = {{"file", f.path.filename().string()},
-                        {"bytes", f.bytes.size()},
-                        {"fingerprint", core::fingerprint(f.bytes)}};
-    cv::Mat m;
+    nlohmann::json d = {{"file", files.paths.at(name).filename().string()},
+                        {"bytes", content.size()},
+                        {"fingerprint", core::fingerprint(content)}};
     try {
-      m = decode_image(name, f.bytes, f.header, d);
+      decode_into(loaded, name, content, admitted.images.at(name), d);
     } catch (const InputError& e) {
-      throw in_file(e, f.path);
-    }
-    if (f.header.format == ImageFormat::png && d["conversions"].empty() &&
-        !is_guidance_picture(name)) {
-      loaded.uploaded_png[name] = std::move(f.bytes);  // read no further here
+      throw in_file(e);
     }
     loaded.description[name] = d;
-    if (is_guidance_picture(name)) {
-      try {
-        cv::Mat g = read_guidance_picture(name, m);
-        (name == "mask"     ? loaded.mask
-         : name == "trimap" ? loaded.trimap
-                            : loaded.scribbles) = std::move(g);
-      } catch (const InputError& e) {
-        throw in_file(e, f.path);
-      }
-      continue;
-    }
-    (name == "left"              ? loaded.left
-     : name == "right"           ? loaded.right
-     : name == "background_left" ? loaded.background_left
-                                 : loaded.background_right) = std::move(m);
   }
-  if (g.box) {
-    loaded.box = parse_box(*g.box, loaded.left.cols, loaded.left.rows);
-    const cv::Rect& b = *loaded.box;
+  if (admitted.box) {
+    const cv::Rect& b = *admitted.box;
+    loaded.box = b;
     loaded.description["box"] = {{"box", {b.x, b.y, b.width, b.height}},
                                  {"fingerprint", box_text(b)}};
   }
   if (inputs.calibration) {
-    loaded.calibration_yaml = read_bounded("calibration", *inputs.calibration, limits);
-    check_calibration(loaded.calibration_yaml, loaded.left.cols, loaded.left.rows);
+    loaded.calibration_yaml = files.calibration_yaml;
     loaded.description["calibration"] = {
         {"file", inputs.calibration->filename().string()},
         {"bytes", loaded.calibration_yaml.size()},

@@ -382,6 +382,7 @@ JobResult run_job(const JobInputs& inputs, StageList& stages, const std::filesys
     }
     if (cancel_requested(options)) {
       manifest["state"] = "cancelled";
+      result.outcome = JobOutcome::cancelled;
       manifest["error"] = "cancelled before stage '" + name + "'";
       dir.write_json(kManifest, manifest);
       result.manifest = manifest;
@@ -425,6 +426,7 @@ JobResult run_job(const JobInputs& inputs, StageList& stages, const std::filesys
       record["artifacts"] = ctx.written();
       result.unfinished_artifacts = ctx.written();
       manifest["state"] = "cancelled";
+      result.outcome = JobOutcome::cancelled;
       manifest["error"] = std::string(e.what());
       dir.write_json(kManifest, manifest);
       result.manifest = manifest;
@@ -473,7 +475,7 @@ JobResult run_job(const JobInputs& inputs, StageList& stages, const std::filesys
   }
   dir.write_json(kManifest, manifest);
   result.manifest = manifest;
-  result.succeeded = true;
+  result.outcome = JobOutcome::succeeded;
   return result;
 }
 

@@ -626,25 +626,23 @@ void JobManager::worker_loop() {
   }
 }
 
-void JobManager::run_one(const std::string& id) {
-  const auto stored = store_.get(id);
-  std::shared_ptr<pipeline::JobControl> control;
-  {
-    const std::lock_guard lock(mutex_);
-    control = jobs_.at(id).control;
-  }
-  publish_state(mutate(
-      id, [](protocol::Job& j) { j.error.clear(); }, true));
+namespace {
 
-  pipeline::JobInputs inputs;
-  const auto uploads = options_.data_dir / "jobs" / id / "uploads";
-  const nlohmann::json spec = stored ? stored->inputs : nlohmann::json::object();
+// The job's inputs from its stored record: the uploads it lists, its params and guidance.
+pipeline::JobInputs job_inputs(const StoredJob& stored, const std::filesystem::path& uploads) {
+  const nlohmann::json& spec = stored.inputs;
   auto file = [&](const char* name) -> std::optional<std::filesystem::path> {
     if (!spec.contains(name)) return std::nullopt;
     return uploads / spec.at(name).get<std::string>();
   };
-  inputs.left = file("left").value_or(uploads / "left.png");
-  inputs.right = file("right").value_or(uploads / "right.png");
+  pipeline::JobInputs inputs;
+  for (const char* required : {"left", "right"}) {
+    if (!spec.contains(required)) {
+      throw std::runtime_error(std::string("the job's record lists no ") + required + " image");
+    }
+  }
+  inputs.left = *file("left");
+  inputs.right = *file("right");
   inputs.background_left = file("background_left");
   inputs.background_right = file("background_right");
   inputs.calibration = file("calibration");
@@ -653,46 +651,61 @@ void JobManager::run_one(const std::string& id) {
   inputs.guidance.trimap = file("trimap");
   inputs.guidance.mask = file("mask");
   if (spec.contains("box")) inputs.guidance.box = spec.at("box").get<std::string>();
+  return inputs;
+}
 
+}  // namespace
+
+pipeline::RunOptions JobManager::run_options(const StoredJob& stored,
+                                             pipeline::JobControl* control) const {
   pipeline::RunOptions run;
   run.resume = true;
   run.limits = options_.jobs.inputs;
-  run.control = control.get();
+  run.control = control;
   run.arm = options_.arm;
-  if (spec.contains("parent")) {
+  if (stored.inputs.contains("parent")) {
     // The parent's finished stages are reused while its work folder lasts; without it the
     // rerun runs every stage.
-    const std::string parent_id = spec.at("parent").get<std::string>();
+    const std::string parent_id = stored.inputs.at("parent").get<std::string>();
     const auto parent = work_dir(parent_id);
     if (std::filesystem::exists(parent / "manifest.json")) {
       run.parent = parent;
       run.parent_id = parent_id;
     }
   }
-  Reporter reporter(*this, id);
-  JobState final_state = JobState::failed;
-  std::string error;
-  std::string alarm;
-  std::string nothing_painted;
-  std::vector<std::string> unfinished;
-  try {
-    auto stages = options_.stages();
-    const auto result = pipeline::run_job(inputs, stages, work_dir(id), reporter, run);
-    unfinished = result.unfinished_artifacts;
-    if (result.succeeded) {
-      final_state = JobState::succeeded;
-      nothing_painted = result.nothing_painted;
-    } else if (result.manifest.value("state", "") == "cancelled") {
-      final_state = JobState::cancelled;
-      error = result.error;
-    } else {
-      error = result.error;
-    }
-    alarm = result.alarm;
-  } catch (const std::exception& e) {
-    error = e.what();
-  }
+  return run;
+}
 
+void JobManager::run_one(const std::string& id) {
+  std::shared_ptr<pipeline::JobControl> control;
+  {
+    const std::lock_guard lock(mutex_);
+    control = jobs_.at(id).control;
+  }
+  publish_state(mutate(
+      id, [](protocol::Job& j) { j.error.clear(); }, true));
+  pipeline::JobResult result;
+  try {
+    const auto stored = store_.get(id);
+    if (!stored) throw std::runtime_error("the job's record is missing from the job store");
+    const auto inputs = job_inputs(*stored, options_.data_dir / "jobs" / id / "uploads");
+    Reporter reporter(*this, id);
+    auto stages = options_.stages();
+    result = pipeline::run_job(inputs, stages, work_dir(id), reporter,
+                               run_options(*stored, control.get()));
+  } catch (const std::exception& e) {
+    result.outcome = pipeline::JobOutcome::failed;
+    result.error = e.what();
+  }
+  finish_run(id, *control, result);
+}
+
+void JobManager::finish_run(const std::string& id, const pipeline::JobControl& control,
+                            const pipeline::JobResult& result) {
+  JobState final_state = result.succeeded()                                  ? JobState::succeeded
+                         : result.outcome == pipeline::JobOutcome::cancelled ? JobState::cancelled
+                                                                             : JobState::failed;
+  std::string error = result.succeeded() ? std::string() : result.error;
   bool user_cancelled = false;
   bool stopping = false;
   {
@@ -703,7 +716,7 @@ void JobManager::run_one(const std::string& id) {
   if (final_state == JobState::cancelled && !user_cancelled && stopping) {
     // Stopped by shutdown at a checkpoint: the job directory holds every finished stage, and
     // the next start resumes it (a paused job stays paused). Not a user-visible failure.
-    final_state = control->paused() ? JobState::paused : JobState::queued;
+    final_state = control.paused() ? JobState::paused : JobState::queued;
     error.clear();
   }
   const auto job = mutate(
@@ -711,9 +724,9 @@ void JobManager::run_one(const std::string& id) {
       [&](protocol::Job& j) {
         j.state = final_state;
         j.error = error;
-        j.alarm = alarm;
-        j.nothing_painted = nothing_painted;
-        merge_artifacts(j, unfinished);  // a cancelled job keeps its canvas so far
+        j.alarm = result.alarm;
+        j.nothing_painted = result.succeeded() ? result.nothing_painted : std::string();
+        merge_artifacts(j, result.unfinished_artifacts);  // a cancelled job keeps its canvas so far
         if (final_state == JobState::succeeded) j.progress = 1.0;
       },
       true);

@@ -138,6 +138,12 @@ class JobManager {
 
   void worker_loop();
   void run_one(const std::string& id);
+  /// How run_one runs the stored job: resumed, with its parent's finished stages when it has one.
+  [[nodiscard]] pipeline::RunOptions run_options(const StoredJob& stored,
+                                                 pipeline::JobControl* control) const;
+  /// The job's state from how its run ended (a shutdown's cancel queues it again), published.
+  void finish_run(const std::string& id, const pipeline::JobControl& control,
+                  const pipeline::JobResult& result);
   /// The job thread reached a checkpoint with a pause pending (paused) or left it (resumed).
   void checkpoint_reached(const std::string& id, bool paused);
   /// The first queued job that is not held by a pause; queue_.end() when none. Under mutex_.

@@ -22,6 +22,8 @@ namespace easel::server {
 
 using Request = boost::beast::http::request<boost::beast::http::string_body>;
 
+struct SubmitForm;  // submit_route.cpp
+
 /// Where a WebSocket client wants events from.
 struct EventStreamTarget {
   std::string job;  ///< empty: every job
@@ -53,13 +55,30 @@ class Router {
   [[nodiscard]] Reply preflight(const Request& req) const;
   [[nodiscard]] bool allowed_origin(std::string_view origin) const;
   /// POST /v1/jobs, or with `parent` POST /v1/jobs/{parent}:rerun: the parent's images, its
-  /// parameters merged with the new ones (RFC 7386), and new guidance or else the parent's.
+  /// parameters merged with the new ones (RFC 7386), and new guidance or else the parent's
+  /// (submit_route.cpp).
   [[nodiscard]] Reply submit(const Request& req, const std::string& parent = {}) const;
-  /// Adds the files of the job a rerun starts from to `sub` and `images`; a reply when it cannot.
-  [[nodiscard]] std::optional<Reply> add_rerun_source(
-      const std::string& parent, const std::string& instance, bool new_guidance, bool new_params,
-      Submission& sub, std::map<std::string, pipeline::ImageInfo>& images,
-      std::vector<SampleFile>& files) const;
+  /// The files of a bundled sample, a capture or a rerun's parent that the form asks for, into
+  /// `files`; a reply when the form asks for several sources or one that does not exist.
+  [[nodiscard]] std::optional<Reply> add_own_files(const SubmitForm& form,
+                                                   const std::string& parent,
+                                                   const std::string& instance, Submission& sub,
+                                                   std::vector<SampleFile>& files) const;
+  [[nodiscard]] std::optional<Reply> add_sample(const std::string& name,
+                                                const std::string& instance,
+                                                std::vector<SampleFile>& files) const;
+  /// The files of the job a rerun starts from into `files`, its parameters and box into `sub`.
+  [[nodiscard]] std::optional<Reply> add_rerun_source(const std::string& parent,
+                                                      const std::string& instance,
+                                                      bool new_guidance, bool new_params,
+                                                      Submission& sub,
+                                                      std::vector<SampleFile>& files) const;
+  /// Every input checked (pipeline::admit_inputs) and `sub` completed; a reply when refused.
+  [[nodiscard]] std::optional<Reply> admit(const SubmitForm& form,
+                                           const std::vector<SampleFile>& own_files,
+                                           const std::string& instance, Submission& sub) const;
+  /// Hands `sub` to the job manager: 202 with the job, or the refusal.
+  [[nodiscard]] Reply queue(const Submission& sub, const std::string& instance) const;
   [[nodiscard]] Reply captures(const Request& req, const std::string& path,
                                const std::string& query) const;
   [[nodiscard]] Reply list(const Request& req, const std::string& query) const;

@@ -152,7 +152,8 @@ TEST_F(CliRun, ImageOverTheLimitIsRefusedFromItsHeader) {
 
 TEST_F(CliRun, SizesDiffer) {
   cv::imwrite((tmp / "small.png").string(), cv::Mat(20, 20, CV_8UC3, cv::Scalar::all(9)));
-  expect_refused(sample("left.jpg") + " " + (tmp / "small.png").string(), "differs");
+  expect_refused(sample("left.jpg") + " " + (tmp / "small.png").string(),
+                 "is 20x20 but left is 640x480");
 }
 
 TEST_F(CliRun, UnreadableParams) {

@@ -215,7 +215,7 @@ int run(const RunArgs& a) {
     if (!mask_gt.empty()) {
       score_against_truth(a.out, mask_gt);
     }
-    if (!result.succeeded) {
+    if (!result.succeeded()) {
       // The arm may still be moving: said first, apart from the error, so nobody misses it.
       if (!result.alarm.empty()) {
         std::cerr << "easel: ALARM: " << result.alarm << "\n";

@@ -306,9 +306,9 @@ TEST(ArmPaint, TheArmIsPartOfWhatMakesAJobTheSameJob) {
   RunOptions with_arm;
   with_arm.arm = std::make_shared<BlindArm>();
   const auto out = scratch.path() / "job";
-  ASSERT_TRUE(run_job(in, none, out, quiet, with_arm).succeeded);
+  ASSERT_TRUE(run_job(in, none, out, quiet, with_arm).succeeded());
   EXPECT_EQ(JobDirectory(out).read_json("manifest.json")["arm"], "blind://test");
-  EXPECT_TRUE(run_job(in, none, out, quiet, with_arm).succeeded) << "same arm: resumed";
+  EXPECT_TRUE(run_job(in, none, out, quiet, with_arm).succeeded()) << "same arm: resumed";
   EXPECT_THROW((void)run_job(in, none, out, quiet, RunOptions{}), InputError)
       << "the model is another job";
 }

@@ -121,7 +121,7 @@ TEST_F(JobControlTest, PauseHoldsAStageAtACheckpointAndResumeFinishesIt) {
   EXPECT_EQ(recorder.seen(), std::vector<std::string>{"first:paused"});
   EXPECT_TRUE(control.resume());
   worker.join();
-  EXPECT_TRUE(result.succeeded) << result.error;
+  EXPECT_TRUE(result.succeeded()) << result.error;
   EXPECT_EQ(first_steps.load(), 200);
   EXPECT_EQ(second_steps.load(), 5);
   EXPECT_EQ(recorder.seen(), (std::vector<std::string>{"first:paused", "first:resumed"}));
@@ -135,7 +135,7 @@ TEST_F(JobControlTest, CancelWhilePausedStopsTheJobAsCancelled) {
   ASSERT_TRUE(eventually([&] { return control.waiting(); }));
   control.request_cancel();
   worker.join();
-  EXPECT_FALSE(result.succeeded);
+  EXPECT_FALSE(result.succeeded());
   EXPECT_EQ(result.manifest["state"], "cancelled");
   EXPECT_NE(result.error.find("while paused"), std::string::npos) << result.error;
   EXPECT_EQ(second_steps.load(), 0);
@@ -153,7 +153,7 @@ TEST_F(JobControlTest, APausedStageBoundaryHoldsBeforeTheNextStage) {
   EXPECT_EQ(first_steps.load(), 0);
   control.resume();
   worker.join();
-  EXPECT_TRUE(result.succeeded) << result.error;
+  EXPECT_TRUE(result.succeeded()) << result.error;
 }
 
 TEST_F(JobControlTest, TheLegacyCancelFlagStopsAtACheckpointToo) {

@@ -85,7 +85,7 @@ TEST_F(JobTest, RunsStagesAndWritesManifest) {
   auto s = stages();
   Recorder rec;
   const auto result = run_job(inputs, s, tmp / "job", rec);
-  ASSERT_TRUE(result.succeeded) << result.error;
+  ASSERT_TRUE(result.succeeded()) << result.error;
   const auto m = JobDirectory(tmp / "job").read_json("manifest.json");
   EXPECT_EQ(m["state"], "succeeded");
   ASSERT_EQ(m["stages"].size(), 3U);
@@ -104,7 +104,7 @@ TEST_F(JobTest, FailedStageIsRecordedAndRerunResumes) {
   auto s = stages();
   Recorder rec;
   auto result = run_job(inputs, s, tmp / "job", rec);
-  EXPECT_FALSE(result.succeeded);
+  EXPECT_FALSE(result.succeeded());
   EXPECT_NE(result.error.find("asked to fail"), std::string::npos);
   auto m = JobDirectory(tmp / "job").read_json("manifest.json");
   EXPECT_EQ(m["state"], "failed");
@@ -115,7 +115,7 @@ TEST_F(JobTest, FailedStageIsRecordedAndRerunResumes) {
   auto s2 = stages();
   Recorder rec2;
   result = run_job(inputs, s2, tmp / "job", rec2);
-  EXPECT_FALSE(result.succeeded);
+  EXPECT_FALSE(result.succeeded());
   EXPECT_EQ(rec2.events.front(), "ingest:skipped");
   EXPECT_EQ(runs, 2);
 }
@@ -126,10 +126,10 @@ TEST_F(JobTest, ResumedRunNamesTheArtifactsOfStagesItSkips) {
   inputs.params = {{"invert", {{"fail", true}}}};
   auto s = stages();
   Recorder first;
-  ASSERT_FALSE(run_job(inputs, s, tmp / "job", first).succeeded);
+  ASSERT_FALSE(run_job(inputs, s, tmp / "job", first).succeeded());
   auto s2 = stages();
   Recorder resumed;
-  ASSERT_FALSE(run_job(inputs, s2, tmp / "job", resumed).succeeded);
+  ASSERT_FALSE(run_job(inputs, s2, tmp / "job", resumed).succeeded());
   ASSERT_EQ(resumed.events.front(), "ingest:skipped");
   EXPECT_EQ(resumed.artifacts["ingest"], (std::vector<std::string>{"left.png", "right.png"}));
   EXPECT_EQ(resumed.artifacts["ingest"], first.artifacts["ingest"]);
@@ -139,7 +139,7 @@ TEST_F(JobTest, FinishedArtifactsAreReadFromTheManifest) {
   inputs.params = {{"invert", {{"fail", true}}}};
   auto s = stages();
   Recorder rec;
-  ASSERT_FALSE(run_job(inputs, s, tmp / "job", rec).succeeded);
+  ASSERT_FALSE(run_job(inputs, s, tmp / "job", rec).succeeded());
   EXPECT_EQ(finished_artifacts(tmp / "job"), (std::vector<std::string>{"left.png", "right.png"}));
 
   // A finished stage whose file is gone is not listed; nor is anything of a damaged manifest.
@@ -162,15 +162,15 @@ TEST_F(JobTest, FinishedArtifactsAreReadFromTheManifest) {
 TEST_F(JobTest, FinishedJobRerunsNothing) {
   auto s = stages();
   Recorder rec;
-  ASSERT_TRUE(run_job(inputs, s, tmp / "job", rec).succeeded);
-  ASSERT_TRUE(run_job(inputs, s, tmp / "job", rec).succeeded);
+  ASSERT_TRUE(run_job(inputs, s, tmp / "job", rec).succeeded());
+  ASSERT_TRUE(run_job(inputs, s, tmp / "job", rec).succeeded());
   EXPECT_EQ(runs, 1);
 }
 
 TEST_F(JobTest, DifferentJobInSameFolderIsRefusedUnlessForced) {
   auto s = stages();
   Recorder rec;
-  ASSERT_TRUE(run_job(inputs, s, tmp / "job", rec).succeeded);
+  ASSERT_TRUE(run_job(inputs, s, tmp / "job", rec).succeeded());
   inputs.right = tmp / "l.png";  // same bytes: same job
   EXPECT_NO_THROW((void)run_job(inputs, s, tmp / "job", rec));
   cv::imwrite((tmp / "r2.png").string(), cv::Mat(24, 32, CV_8UC3, cv::Scalar::all(1)));
@@ -178,7 +178,7 @@ TEST_F(JobTest, DifferentJobInSameFolderIsRefusedUnlessForced) {
   EXPECT_THROW((void)run_job(inputs, s, tmp / "job", rec), InputError);
   RunOptions force;
   force.force = true;
-  EXPECT_TRUE(run_job(inputs, s, tmp / "job", rec, force).succeeded);
+  EXPECT_TRUE(run_job(inputs, s, tmp / "job", rec, force).succeeded());
 }
 
 void expect_input_error(const JobInputs& in, StageList& s, const std::filesystem::path& out,
@@ -204,7 +204,7 @@ TEST_F(JobTest, BadInputsAreRefusedBeforeAnythingIsWritten) {
   expect_input_error(in, s, tmp / "job", "right", "not an image");
   in = inputs;
   in.right = tmp / "small.png";
-  expect_input_error(in, s, tmp / "job", "right", "differs");
+  expect_input_error(in, s, tmp / "job", "right", "but left is 32x24");
   // Over the width limit: refused from the header, before decoding, naming the file and limit.
   in = inputs;
   cv::imwrite((tmp / "wide.png").string(), cv::Mat(16, 9000, CV_8UC3, cv::Scalar::all(3)));
@@ -235,7 +235,7 @@ TEST_F(JobTest, GreyAnd16BitInputsAreConvertedAndRecorded) {
   inputs.left = tmp / "g16.png";
   auto s = stages();
   Recorder rec;
-  ASSERT_TRUE(run_job(inputs, s, tmp / "job", rec).succeeded);
+  ASSERT_TRUE(run_job(inputs, s, tmp / "job", rec).succeeded());
   const JobDirectory dir(tmp / "job");
   const cv::Mat left = dir.read_image("left.png");
   EXPECT_EQ(left.type(), CV_8UC3);
@@ -254,7 +254,7 @@ TEST_F(JobTest, PngUploadsAreStoredAsTheyCameAndOthersAsTheirDecodedImage) {
   inputs.right = tmp / "scene.jpg";
   auto s = stages();
   Recorder rec;
-  ASSERT_TRUE(run_job(inputs, s, tmp / "job", rec).succeeded);
+  ASSERT_TRUE(run_job(inputs, s, tmp / "job", rec).succeeded());
   EXPECT_EQ(read_file(tmp / "job" / "left.png"), read_file(tmp / "best.png"));
   const cv::Mat right = cv::imread((tmp / "job" / "right.png").string(), cv::IMREAD_UNCHANGED);
   const cv::Mat jpeg = cv::imread((tmp / "scene.jpg").string(), cv::IMREAD_UNCHANGED);
@@ -269,7 +269,7 @@ TEST_F(JobTest, CancelStopsBetweenStages) {
   RunOptions o;
   o.cancel = &cancel;
   const auto r = run_job(inputs, s, tmp / "job", rec, o);
-  EXPECT_FALSE(r.succeeded);
+  EXPECT_FALSE(r.succeeded());
   EXPECT_EQ(r.manifest["state"], "cancelled");
   EXPECT_EQ(runs, 0);
 }

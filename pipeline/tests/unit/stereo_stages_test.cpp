@@ -84,7 +84,7 @@ TEST_F(StereoStagesTest, FullChainWritesTheMaskAndTrimap) {
   inputs.background_right = tmp / "br.png";
   auto s = stereo_stages();
   const auto result = run_job(inputs, s, tmp / "job", quiet);
-  ASSERT_TRUE(result.succeeded) << result.error;
+  ASSERT_TRUE(result.succeeded()) << result.error;
   const JobDirectory dir(tmp / "job");
   for (const char* name :
        {"view.png", "rectified_right.png", "background_view.png", "disparity.png",
@@ -111,7 +111,7 @@ TEST_F(StereoStagesTest, FullChainWritesTheMaskAndTrimap) {
 TEST_F(StereoStagesTest, WithoutEmptySceneTheRoughMaskComesFromDepthAlone) {
   auto s = stereo_stages();
   const auto result = run_job(inputs, s, tmp / "job", quiet);
-  ASSERT_TRUE(result.succeeded) << result.error;
+  ASSERT_TRUE(result.succeeded()) << result.error;
   const auto& stages = result.manifest["stages"];
   EXPECT_EQ(stages[3]["status"], "succeeded") << stages[3].dump();
   EXPECT_EQ(stages[3]["metrics"]["method"], "depth-only");
@@ -132,7 +132,7 @@ TEST_F(StereoStagesTest, MethodEmptySceneWithoutThePairIsSkippedWithItsReason) {
   inputs.params["background"] = {{"method", "empty-scene"}};
   auto s = stereo_stages();
   const auto result = run_job(inputs, s, tmp / "job", quiet);
-  ASSERT_TRUE(result.succeeded) << result.error;
+  ASSERT_TRUE(result.succeeded()) << result.error;
   const auto& stages = result.manifest["stages"];
   EXPECT_EQ(stages[3]["status"], "skipped");
   EXPECT_NE(stages[3]["reason"].get<std::string>().find("needs an empty-scene pair"),
@@ -175,7 +175,7 @@ TEST_F(StereoStagesTest, MethodDepthOnlyIgnoresTheEmptyScene) {
   inputs.params["background"] = {{"method", "depth-only"}};
   auto s = stereo_stages();
   const auto result = run_job(inputs, s, tmp / "job", quiet);
-  ASSERT_TRUE(result.succeeded) << result.error;
+  ASSERT_TRUE(result.succeeded()) << result.error;
   EXPECT_EQ(result.manifest["stages"][3]["metrics"]["method"], "depth-only");
 }
 
@@ -208,7 +208,7 @@ TEST_F(StereoStagesTest, CalibrationIsAppliedAndItsImageSizeChecked) {
   inputs.calibration = tmp / "ok.yml";
   auto s = stereo_stages();
   auto result = run_job(inputs, s, tmp / "job", quiet);
-  ASSERT_TRUE(result.succeeded) << result.error;
+  ASSERT_TRUE(result.succeeded()) << result.error;
   EXPECT_EQ(result.manifest["stages"][1]["metrics"]["rectified"], true);
 
   perception::write_stereo_calibration(tmp / "wrong.yml", simple_calibration({640, 480}));
@@ -244,7 +244,7 @@ TEST_F(StereoStagesTest, MuchMissingDisparityIsAWarningThatSaysWhatToTry) {
   auto s = stereo_stages();
   LogRecorder good;
   const auto fine = run_job(inputs, s, tmp / "fine", good);
-  ASSERT_TRUE(fine.succeeded) << fine.error;
+  ASSERT_TRUE(fine.succeeded()) << fine.error;
   EXPECT_LT(fine.manifest["stages"][2]["metrics"]["invalid_fraction"].get<double>(), 0.35);
   EXPECT_FALSE(fine.manifest["stages"][2]["metrics"].contains("warning"));
   EXPECT_TRUE(good.warnings.empty());
@@ -277,7 +277,7 @@ TEST_F(StereoStagesTest, TexturelessPairSaysDisparityIsInvalidEverywhere) {
   inputs.left = inputs.right = tmp / "flat.png";
   auto s = stereo_stages();
   const auto result = run_job(inputs, s, tmp / "job", quiet);
-  EXPECT_FALSE(result.succeeded);
+  EXPECT_FALSE(result.succeeded());
   EXPECT_NE(result.error.find("invalid everywhere"), std::string::npos) << result.error;
 }
 
@@ -286,7 +286,7 @@ TEST_F(StereoStagesTest, EmptySceneEqualToSceneSaysNoObject) {
   inputs.background_right = tmp / "r.png";
   auto s = stereo_stages();
   const auto result = run_job(inputs, s, tmp / "job", quiet);
-  EXPECT_FALSE(result.succeeded);
+  EXPECT_FALSE(result.succeeded());
   EXPECT_NE(result.error.find("found no object"), std::string::npos) << result.error;
 }
 
@@ -343,7 +343,7 @@ TEST_F(StereoStagesTest, AGuidanceMaskReplacesTheRoughMask) {
   inputs.guidance.mask = tmp / "mask.png";
   auto s = stereo_stages();
   const auto result = run_job(inputs, s, tmp / "job", quiet);
-  ASSERT_TRUE(result.succeeded) << result.error;
+  ASSERT_TRUE(result.succeeded()) << result.error;
   const auto& trimap_stage = result.manifest["stages"][4];
   EXPECT_EQ(trimap_stage["metrics"]["rough_mask"], "guidance_mask.png") << trimap_stage.dump();
   EXPECT_EQ(trimap_stage["metrics"]["guidance"], nlohmann::json::array({"mask"}));
@@ -361,7 +361,7 @@ TEST_F(StereoStagesTest, ABoxAndScribblesCorrectTheRoughMask) {
   inputs.guidance.box = "100,50,100,140";  // cuts off the disc's right side
   auto s = stereo_stages();
   const auto result = run_job(inputs, s, tmp / "job", quiet);
-  ASSERT_TRUE(result.succeeded) << result.error;
+  ASSERT_TRUE(result.succeeded()) << result.error;
   EXPECT_EQ(result.manifest["stages"][4]["metrics"]["guidance"],
             nlohmann::json::array({"box", "scribbles"}));
   const cv::Mat trimap = JobDirectory(tmp / "job").read_image("trimap.png");
@@ -376,7 +376,7 @@ TEST_F(StereoStagesTest, ABoxAloneMakesTheTrimapWhenNoRoughMaskExists) {
   inputs.guidance.box = "100,50,140,140";
   auto s = stereo_stages();
   const auto result = run_job(inputs, s, tmp / "job", quiet);
-  ASSERT_TRUE(result.succeeded) << result.error;
+  ASSERT_TRUE(result.succeeded()) << result.error;
   const auto& stages = result.manifest["stages"];
   EXPECT_EQ(stages[3]["status"], "skipped");
   EXPECT_EQ(stages[4]["status"], "succeeded") << stages[4].dump();

@@ -9,6 +9,7 @@
 #include <optional>
 #include <string>
 
+#include "easel/pipeline/admission.hpp"
 #include "easel/pipeline/arm.hpp"
 #include "easel/pipeline/image_header.hpp"
 #include "easel/pipeline/job_control.hpp"
@@ -44,15 +45,6 @@ struct JobInputs {
   nlohmann::json params = nlohmann::json::object();  ///< {"<stage>": {<parameter>: value}}
 };
 
-/// Limits applied to every input file before it is decoded.
-struct InputLimits {
-  std::uintmax_t max_file_bytes = 64ULL << 20;  ///< 64 MiB
-  ImageLimits images;  ///< width, height and pixels, read from the image header (PNG or JPEG)
-  /// All of a job's images together (a pair, or four with the empty scene): four phone-camera
-  /// pictures of 4000x3000, or a pair of 24 MP.
-  std::int64_t max_job_pixels = 48'000'000;
-};
-
 /// The inputs of a rerun of the job in `parent` (RunOptions::parent): the images and calibration
 /// its ingest stage kept, its parameters, and its guidance; the caller then changes what the rerun
 /// changes (new guidance replaces all of the old; parameters are merged, RFC 7386). Throws
@@ -84,9 +76,17 @@ struct RunOptions {
 };
 
 /// What run_job returns: the final manifest (also at <dir>/manifest.json).
+/// How a run of a job ended (the manifest's "state" says the same to people and tools).
+enum class JobOutcome {
+  succeeded,  ///< every stage finished or was skipped
+  failed,     ///< a stage failed: `error` says which and why
+  cancelled,  ///< stopped at a checkpoint (RunOptions::cancel or JobControl); resumable
+};
+
 struct JobResult {
   nlohmann::json manifest;
-  bool succeeded = false;
+  JobOutcome outcome = JobOutcome::failed;
+  [[nodiscard]] bool succeeded() const { return outcome == JobOutcome::succeeded; }
   std::string error;  ///< one line, when not succeeded
   std::string alarm;  ///< the ArmAlarm a stage ended with (the arm may still be moving), or empty
   /// What the stage that failed or was cancelled wrote before it stopped (the canvas painted so
