@@ -87,10 +87,7 @@ std::optional<Reply> read_part(const FormPart& part, const std::string& parent,
                          "a rerun takes the images and calibration of job " + parent +
                              "; send only params, box, scribbles, trimap and mask");
   }
-  const bool repeated = (is_image_field(part.name) && form.images.contains(part.name)) ||
-                        (part.name == "calibration" && form.calibration) ||
-                        (part.name == "params" && form.params) || (part.name == "box" && form.box);
-  if (repeated) return unprocessable(instance, part.name, "is given more than once");
+  // Each name comes once: parse_multipart refuses a repeated one.
   if (is_image_field(part.name)) {
     form.images[part.name] = part.body;
   } else if (part.name == "calibration") {
