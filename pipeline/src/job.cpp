@@ -301,6 +301,187 @@ std::vector<std::string> finished_artifacts(const std::filesystem::path& dir) {
   }
 }
 
+namespace {
+
+// The manifest a run starts from: the job directory's own when it holds this job and may resume,
+// a fresh one otherwise (the directory emptied with `force`, or refused naming "out").
+nlohmann::json open_manifest(const std::filesystem::path& out, const nlohmann::json& description,
+                             const nlohmann::json& params, const std::string& arm,
+                             const RunOptions& options, Observer& observer) {
+  std::error_code ec;
+  if (!std::filesystem::exists(out / kManifest, ec)) {
+    if (!holds_only_lock(out)) {
+      throw InputError("out", out.string() + " exists, is not empty and is not a job directory");
+    }
+    return nullptr;
+  }
+  nlohmann::json old;
+  try {
+    old = nlohmann::json::parse(read_file(out / kManifest));
+  } catch (const std::exception&) {
+    old = nlohmann::json();
+  }
+  const bool same = same_job(old, description, params, arm);
+  if (same && options.resume) {
+    observer.on_log(LogLevel::info, "resuming the job in " + out.string());
+    // The writes a kill cut short; their stages are redone.
+    (void)remove_unfinished_writes(out);
+    return old;
+  }
+  if (options.force) {
+    remove_all_but_lock(out);
+    return nullptr;
+  }
+  if (same) {
+    throw InputError("out", out.string() +
+                                " already holds this job; allow resuming or pass --force to run "
+                                "it again from the start");
+  }
+  throw InputError("out", out.string() +
+                              " holds a different job (other inputs or parameters); choose "
+                              "another folder or pass --force to replace it");
+}
+
+// One run of a job's stages over its directory.
+struct JobRun {
+  const detail::LoadedInputs& loaded;
+  StageList& stages;
+  Observer& observer;
+  const RunOptions& options;
+  JobDirectory& dir;
+  nlohmann::json& manifest;
+  JobResult& result;
+  int count;  ///< the stages and ingest
+};
+
+// The run ends here with `outcome` and `error` (the manifest written).
+void end_run(JobRun& run, JobOutcome outcome, const std::string& error) {
+  run.manifest["state"] = outcome == JobOutcome::cancelled ? "cancelled" : "failed";
+  run.manifest["error"] = error;
+  run.dir.write_json(kManifest, run.manifest);
+  run.result.outcome = outcome;
+  run.result.manifest = run.manifest;
+  run.result.error = error;
+}
+
+enum class Due {
+  run,       ///< the stage is to run
+  finished,  ///< it finished in an earlier run (or was reused from the parent)
+  stop,      ///< a cancel ended the run before it
+};
+
+// Whether stage `i` runs: a pause asked for holds here first; a cancel ends the run.
+Due stage_due(JobRun& run, int i, const std::string& name) {
+  auto& record = run.manifest["stages"][static_cast<std::size_t>(i)];
+  if (finished_with_artifacts(record, run.dir)) {
+    // Its artifacts are named again: a kill between this manifest's write and the observer's
+    // record of the stage (the server's job store) would otherwise leave them unlisted.
+    run.observer.on_stage({name, i, run.count, StageStatus::skipped, 0.0, artifact_names(record),
+                           record.contains("reused_from")
+                               ? "reused from job " + record.value("reused_from", "")
+                               : "finished in an earlier run",
+                           ""});
+    return Due::finished;
+  }
+  // A stage boundary is a checkpoint too: a pause asked for during the last stage holds here.
+  JobControl* control = run.options.control;
+  if (control != nullptr && control->paused() && !control->cancelled()) {
+    run.observer.on_pause(name, true);
+    (void)control->wait_while_paused();
+    run.observer.on_pause(name, false);
+  }
+  if (cancel_requested(run.options)) {
+    end_run(run, JobOutcome::cancelled, "cancelled before stage '" + name + "'");
+    return Due::stop;
+  }
+  return Due::run;
+}
+
+// The stage failed with `e` after `ms`: recorded, the run ended.
+void stage_failed(JobRun& run, int i, const std::string& name, const StageContext& ctx,
+                  const std::exception& e, double ms) {
+  auto& record = run.manifest["stages"][static_cast<std::size_t>(i)];
+  const std::string reason = failure_reason(e);
+  record["status"] = "failed";
+  record["artifacts"] = ctx.written();
+  record["ms"] = ms;
+  record["error"] = reason;
+  run.result.unfinished_artifacts = ctx.written();
+  if (dynamic_cast<const ArmAlarm*>(&e) != nullptr) {
+    run.manifest["alarm"] = e.what();
+    run.result.alarm = e.what();
+  }
+  end_run(run, JobOutcome::failed, "stage '" + name + "': " + reason);
+  run.observer.on_stage(
+      {name, i, run.count, StageStatus::failed, ms, ctx.written(), reason, e.what()});
+}
+
+// Stage `i` (0: ingest) run, skipped when not applicable, or the run ended: false then.
+bool run_stage(JobRun& run, int i) {
+  auto& record = run.manifest["stages"][static_cast<std::size_t>(i)];
+  const std::string name = record["name"];
+  const Due due = stage_due(run, i, name);
+  if (due != Due::run) return due == Due::finished;
+  Stage* stage = i == 0 ? nullptr : run.stages[static_cast<std::size_t>(i - 1)].get();
+  JobDirectory& dir = run.dir;
+  StageContext ctx(dir, run.observer, name, run.options.control, run.options.cancel);
+  ctx.set_arm(run.options.arm.get());
+  std::string reason;
+  if (stage != nullptr && !stage->applicable(dir, reason)) {
+    record = {{"name", name},
+              {"status", "skipped"},
+              {"reason", reason},
+              {"artifacts", nlohmann::json::array()}};
+    dir.write_json(kManifest, run.manifest);
+    run.observer.on_stage({name, i, run.count, StageStatus::skipped, 0.0, {}, reason, ""});
+    return true;
+  }
+  record["status"] = "running";
+  record["started"] = now_iso8601();
+  dir.write_json(kManifest, run.manifest);
+  run.observer.on_stage({name, i, run.count, StageStatus::running, 0.0, {}, "", ""});
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto since = [&] {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  };
+  const JobDirectory::IoTimes io0 = dir.io_times();
+  try {
+    // The stage's images are encoded and written beside its computing; it counts as finished
+    // only once they are on disk.
+    dir.set_write_behind(true);
+    if (stage == nullptr) {
+      write_ingest(run.loaded, ctx);
+    } else {
+      stage->run(ctx);
+    }
+    dir.finish_writes();
+    dir.set_write_behind(false);
+  } catch (const JobCancelled& e) {
+    finish_writes_quietly(dir);
+    // Stopped at a checkpoint inside the stage: nothing of it counts, a resumed run redoes it.
+    record["status"] = "cancelled";
+    record["artifacts"] = ctx.written();
+    run.result.unfinished_artifacts = ctx.written();
+    end_run(run, JobOutcome::cancelled, e.what());
+    return false;
+  } catch (const std::exception& e) {
+    finish_writes_quietly(dir);
+    stage_failed(run, i, name, ctx, e, since());
+    return false;
+  }
+  const double ms = since();
+  record["status"] = "succeeded";
+  record["ms"] = ms;
+  record["io_ms"] = io_spent(io0, dir.io_times());
+  record["artifacts"] = ctx.written();
+  if (!ctx.metrics_value().empty()) record["metrics"] = ctx.metrics_value();
+  dir.write_json(kManifest, run.manifest);
+  run.observer.on_stage({name, i, run.count, StageStatus::succeeded, ms, ctx.written(), "", ""});
+  return true;
+}
+
+}  // namespace
+
 JobResult run_job(const JobInputs& inputs, StageList& stages, const std::filesystem::path& out,
                   Observer& observer, const RunOptions& options) {
   // Everything that can refuse the job happens before the job directory is touched.
@@ -318,36 +499,7 @@ JobResult run_job(const JobInputs& inputs, StageList& stages, const std::filesys
 
   // One process per job directory: taken before the manifest is read, held until the job ends.
   const core::FolderLock lock = lock_job_dir(out);
-  nlohmann::json manifest;
-  std::error_code ec;
-  if (std::filesystem::exists(out / kManifest, ec)) {
-    nlohmann::json old;
-    try {
-      old = nlohmann::json::parse(read_file(out / kManifest));
-    } catch (const std::exception&) {
-      old = nlohmann::json();
-    }
-    const bool same = same_job(old, loaded.description, params, arm);
-    if (same && options.resume) {
-      manifest = old;
-      observer.on_log(LogLevel::info, "resuming the job in " + out.string());
-      // The writes a kill cut short; their stages are redone.
-      (void)remove_unfinished_writes(out);
-    } else if (options.force) {
-      remove_all_but_lock(out);
-    } else if (same) {
-      throw InputError("out",
-                       out.string() +
-                           " already holds this job; allow resuming or pass --force to run it "
-                           "again from the start");
-    } else {
-      throw InputError("out", out.string() +
-                                  " holds a different job (other inputs or parameters); choose "
-                                  "another folder or pass --force to replace it");
-    }
-  } else if (!holds_only_lock(out)) {
-    throw InputError("out", out.string() + " exists, is not empty and is not a job directory");
-  }
+  nlohmann::json manifest = open_manifest(out, loaded.description, params, arm, options, observer);
   JobDirectory dir(out);
   if (manifest.is_null()) {
     manifest = fresh_manifest(loaded.description, params, arm, stages);
@@ -359,112 +511,11 @@ JobResult run_job(const JobInputs& inputs, StageList& stages, const std::filesys
   manifest.erase("error");
   dir.write_json(kManifest, manifest);
 
-  const int count = static_cast<int>(stages.size()) + 1;
   JobResult result;
-  for (int i = 0; i < count; ++i) {
-    auto& record = manifest["stages"][static_cast<std::size_t>(i)];
-    const std::string name = record["name"];
-    if (finished_with_artifacts(record, dir)) {
-      // Its artifacts are named again: a kill between this manifest's write and the observer's
-      // record of the stage (the server's job store) would otherwise leave them unlisted.
-      observer.on_stage({name, i, count, StageStatus::skipped, 0.0, artifact_names(record),
-                         record.contains("reused_from")
-                             ? "reused from job " + record.value("reused_from", "")
-                             : "finished in an earlier run",
-                         ""});
-      continue;
-    }
-    // A stage boundary is a checkpoint too: a pause asked for during the last stage holds here.
-    if (options.control != nullptr && options.control->paused() && !options.control->cancelled()) {
-      observer.on_pause(name, true);
-      (void)options.control->wait_while_paused();
-      observer.on_pause(name, false);
-    }
-    if (cancel_requested(options)) {
-      manifest["state"] = "cancelled";
-      result.outcome = JobOutcome::cancelled;
-      manifest["error"] = "cancelled before stage '" + name + "'";
-      dir.write_json(kManifest, manifest);
-      result.manifest = manifest;
-      result.error = manifest["error"];
-      return result;
-    }
-    Stage* stage = i == 0 ? nullptr : stages[static_cast<std::size_t>(i - 1)].get();
-    StageContext ctx(dir, observer, name, options.control, options.cancel);
-    ctx.set_arm(options.arm.get());
-    std::string reason;
-    if (stage != nullptr && !stage->applicable(dir, reason)) {
-      record = {{"name", name},
-                {"status", "skipped"},
-                {"reason", reason},
-                {"artifacts", nlohmann::json::array()}};
-      dir.write_json(kManifest, manifest);
-      observer.on_stage({name, i, count, StageStatus::skipped, 0.0, {}, reason, ""});
-      continue;
-    }
-    record["status"] = "running";
-    record["started"] = now_iso8601();
-    dir.write_json(kManifest, manifest);
-    observer.on_stage({name, i, count, StageStatus::running, 0.0, {}, "", ""});
-    const auto t0 = std::chrono::steady_clock::now();
-    const JobDirectory::IoTimes io0 = dir.io_times();
-    try {
-      // The stage's images are encoded and written beside its computing; it counts as finished
-      // only once they are on disk.
-      dir.set_write_behind(true);
-      if (stage == nullptr) {
-        write_ingest(loaded, ctx);
-      } else {
-        stage->run(ctx);
-      }
-      dir.finish_writes();
-      dir.set_write_behind(false);
-    } catch (const JobCancelled& e) {
-      finish_writes_quietly(dir);
-      // Stopped at a checkpoint inside the stage: nothing of it counts, a resumed run redoes it.
-      record["status"] = "cancelled";
-      record["artifacts"] = ctx.written();
-      result.unfinished_artifacts = ctx.written();
-      manifest["state"] = "cancelled";
-      result.outcome = JobOutcome::cancelled;
-      manifest["error"] = std::string(e.what());
-      dir.write_json(kManifest, manifest);
-      result.manifest = manifest;
-      result.error = manifest["error"];
-      return result;
-    } catch (const std::exception& e) {
-      finish_writes_quietly(dir);
-      const double ms =
-          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-      const std::string reason = failure_reason(e);
-      record["status"] = "failed";
-      record["artifacts"] = ctx.written();
-      result.unfinished_artifacts = ctx.written();
-      record["ms"] = ms;
-      record["error"] = reason;
-      manifest["state"] = "failed";
-      manifest["error"] = "stage '" + name + "': " + reason;
-      if (dynamic_cast<const ArmAlarm*>(&e) != nullptr) {
-        manifest["alarm"] = e.what();
-        result.alarm = e.what();
-      }
-      dir.write_json(kManifest, manifest);
-      observer.on_stage({name, i, count, StageStatus::failed, ms, ctx.written(), reason, e.what()});
-      result.manifest = manifest;
-      result.error = manifest["error"];
-      return result;
-    }
-    const double ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    record["status"] = "succeeded";
-    record["ms"] = ms;
-    record["io_ms"] = io_spent(io0, dir.io_times());
-    record["artifacts"] = ctx.written();
-    if (!ctx.metrics_value().empty()) {
-      record["metrics"] = ctx.metrics_value();
-    }
-    dir.write_json(kManifest, manifest);
-    observer.on_stage({name, i, count, StageStatus::succeeded, ms, ctx.written(), "", ""});
+  JobRun run{loaded, stages,   observer, options,
+             dir,    manifest, result,   static_cast<int>(stages.size()) + 1};
+  for (int i = 0; i < run.count; ++i) {
+    if (!run_stage(run, i)) return result;
   }
   manifest["state"] = "succeeded";
   manifest["finished"] = now_iso8601();
