@@ -196,7 +196,9 @@ void check_image_set(const std::map<std::string, ImageBytes>& images) {
     }
   }
   for (const char* required : {"left", "right"}) {
-    if (!images.contains(required)) throw InputError(required, "is required");
+    if (!images.contains(required)) {
+      throw InputError(required, "is required");
+    }
   }
   const bool left = images.contains("background_left");
   if (left != images.contains("background_right")) {
@@ -222,13 +224,17 @@ AdmittedInputs admit_inputs(const InputBytes& inputs, const InputLimits& limits)
   }
   check_job_pixels(admitted.images, limits.max_job_pixels);
   for (const auto& [name, image] : inputs.images) {
-    if (!image.check_decodes) continue;
+    if (!image.check_decodes) {
+      continue;
+    }
     (void)(is_guidance_picture(name) ? check_guidance_decodes(name, image.bytes, limits.images)
                                      : check_image_decodes(name, image.bytes, limits.images));
   }
   admitted.width = left.width;
   admitted.height = left.height;
-  if (inputs.box) admitted.box = parse_box(*inputs.box, left.width, left.height);
+  if (inputs.box) {
+    admitted.box = parse_box(*inputs.box, left.width, left.height);
+  }
   if (inputs.calibration) {
     check_calibration(std::string(*inputs.calibration), left.width, left.height);
   }

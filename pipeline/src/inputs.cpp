@@ -123,7 +123,9 @@ struct InputFiles {
 InputFiles read_input_files(const JobInputs& inputs, const InputLimits& limits) {
   InputFiles files;
   auto add = [&](const std::string& name, const std::optional<std::filesystem::path>& path) {
-    if (!path) return;
+    if (!path) {
+      return;
+    }
     files.bytes[name] = read_bounded(name, *path, limits);
     files.paths[name] = *path;
   };
@@ -148,15 +150,21 @@ LoadedInputs load_inputs(const JobInputs& inputs, const InputLimits& limits) {
   // meets none of these, admission having checked the same).
   const auto in_file = [&](const InputError& e) {
     const auto path = files.paths.find(e.input());
-    if (path == files.paths.end()) return e;
+    if (path == files.paths.end()) {
+      return e;
+    }
     return InputError(e.input(), path->second.string() + ": " + e.reason());
   };
   InputBytes bytes;
   for (const auto& [name, content] : files.bytes) {
     bytes.images[name] = {content, false};  // decoded below, once
   }
-  if (inputs.calibration) bytes.calibration = files.calibration_yaml;
-  if (inputs.guidance.box) bytes.box = *inputs.guidance.box;
+  if (inputs.calibration) {
+    bytes.calibration = files.calibration_yaml;
+  }
+  if (inputs.guidance.box) {
+    bytes.box = *inputs.guidance.box;
+  }
   AdmittedInputs admitted;
   try {
     admitted = admit_inputs(bytes, limits);

@@ -421,7 +421,9 @@ bool run_stage(JobRun& run, int i) {
   auto& record = run.manifest["stages"][static_cast<std::size_t>(i)];
   const std::string name = record["name"];
   const Due due = stage_due(run, i, name);
-  if (due != Due::run) return due == Due::finished;
+  if (due != Due::run) {
+    return due == Due::finished;
+  }
   Stage* stage = i == 0 ? nullptr : run.stages[static_cast<std::size_t>(i - 1)].get();
   JobDirectory& dir = run.dir;
   StageContext ctx(dir, run.observer, name, run.options.control, run.options.cancel);
@@ -474,7 +476,9 @@ bool run_stage(JobRun& run, int i) {
   record["ms"] = ms;
   record["io_ms"] = io_spent(io0, dir.io_times());
   record["artifacts"] = ctx.written();
-  if (!ctx.metrics_value().empty()) record["metrics"] = ctx.metrics_value();
+  if (!ctx.metrics_value().empty()) {
+    record["metrics"] = ctx.metrics_value();
+  }
   dir.write_json(kManifest, run.manifest);
   run.observer.on_stage({name, i, run.count, StageStatus::succeeded, ms, ctx.written(), "", ""});
   return true;
@@ -515,7 +519,9 @@ JobResult run_job(const JobInputs& inputs, StageList& stages, const std::filesys
   JobRun run{loaded, stages,   observer, options,
              dir,    manifest, result,   static_cast<int>(stages.size()) + 1};
   for (int i = 0; i < run.count; ++i) {
-    if (!run_stage(run, i)) return result;
+    if (!run_stage(run, i)) {
+      return result;
+    }
   }
   manifest["state"] = "succeeded";
   manifest["finished"] = now_iso8601();

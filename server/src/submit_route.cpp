@@ -37,9 +37,13 @@ std::optional<std::string> idempotency_key(std::string_view raw) {
   if (raw.size() >= 2 && raw.front() == '"' && raw.back() == '"') {
     raw = raw.substr(1, raw.size() - 2);
   }
-  if (raw.empty() || raw.size() > 255) return std::nullopt;
+  if (raw.empty() || raw.size() > 255) {
+    return std::nullopt;
+  }
   for (const char c : raw) {
-    if (c < 0x21 || c > 0x7e || c == '"' || c == '\\') return std::nullopt;
+    if (c < 0x21 || c > 0x7e || c == '"' || c == '\\') {
+      return std::nullopt;
+    }
   }
   return std::string(raw);
 }
@@ -68,7 +72,9 @@ struct SubmitForm {
   /// The first uploaded file that is not guidance (it excludes a sample or a capture), or "".
   [[nodiscard]] std::string stereo_upload() const {
     for (const auto& [name, bytes] : images) {
-      if (!is_guidance_picture(name)) return name;
+      if (!is_guidance_picture(name)) {
+        return name;
+      }
     }
     return calibration ? "calibration" : "";
   }
@@ -136,7 +142,9 @@ std::optional<Reply> read_form(const Request& req, const std::string& parent,
     }
     form.idempotency_key = *key;
   }
-  if (!parent.empty() && req.body().empty()) return std::nullopt;  // a rerun that changes nothing
+  if (!parent.empty() && req.body().empty()) {
+    return std::nullopt;  // a rerun that changes nothing
+  }
   const std::string content_type(req[http::field::content_type]);
   try {
     const std::string boundary = multipart_boundary(content_type);
@@ -149,7 +157,9 @@ std::optional<Reply> read_form(const Request& req, const std::string& parent,
     return problem_reply(400, "bad-multipart", "Malformed multipart body", e.what(), instance);
   }
   for (const auto& part : form.parts) {
-    if (auto refused = read_part(part, parent, instance, limits, form)) return refused;
+    if (auto refused = read_part(part, parent, instance, limits, form)) {
+      return refused;
+    }
   }
   return std::nullopt;
 }
@@ -159,15 +169,23 @@ std::optional<Reply> read_form(const Request& req, const std::string& parent,
 Reply Router::submit(const Request& req, const std::string& parent) const {
   const std::string instance = parent.empty() ? "/v1/jobs" : "/v1/jobs/" + parent + ":rerun";
   SubmitForm form;
-  if (auto refused = read_form(req, parent, instance, options_.jobs, form)) return *refused;
+  if (auto refused = read_form(req, parent, instance, options_.jobs, form)) {
+    return *refused;
+  }
   Submission sub;
   sub.idempotency_key = form.idempotency_key;
-  if (form.params) sub.params = *form.params;
+  if (form.params) {
+    sub.params = *form.params;
+  }
   // The server's own files: a bundled sample, a capture or the rerun's parent. `sub` points into
   // them, so they live until the job is queued.
   std::vector<SampleFile> own_files;
-  if (auto refused = add_own_files(form, parent, instance, sub, own_files)) return *refused;
-  if (auto refused = admit(form, own_files, instance, sub)) return *refused;
+  if (auto refused = add_own_files(form, parent, instance, sub, own_files)) {
+    return *refused;
+  }
+  if (auto refused = admit(form, own_files, instance, sub)) {
+    return *refused;
+  }
   sub.fingerprint = core::fingerprint(form.fingerprint_bytes);
   return queue(sub, instance);
 }
@@ -191,26 +209,33 @@ std::optional<Reply> Router::add_own_files(const SubmitForm& form, const std::st
   if (form.background_capture && !form.capture) {
     return unprocessable(instance, "background_capture", "is given without a capture");
   }
-  if (!form.capture) return std::nullopt;
+  if (!form.capture) {
+    return std::nullopt;
+  }
   if (!uploaded.empty()) {
     return unprocessable(instance, "capture",
                          "give either a capture, a sample or uploaded images, not several");
   }
   for (const bool background : {false, true}) {
     const auto& id = background ? form.background_capture : form.capture;
-    if (!id) continue;
+    if (!id) {
+      continue;
+    }
     const char* field = background ? "background_capture" : "capture";
     std::optional<std::vector<SampleFile>> capture;
     try {
-      if (captures_ != nullptr) capture = captures_->job_files(*id, background);
+      if (captures_ != nullptr) {
+        capture = captures_->job_files(*id, background);
+      }
     } catch (const std::exception& e) {
       return problem_reply(500, "internal", "Internal error", e.what(), instance);
     }
     if (!capture) {
       return unprocessable(instance, field, "no capture '" + *id + "' (see GET /v1/captures)");
     }
-    for (auto& f : *capture)
+    for (auto& f : *capture) {
       files.push_back(std::move(f));
+    }
   }
   return std::nullopt;
 }
@@ -225,8 +250,9 @@ std::optional<Reply> Router::add_sample(const std::string& name, const std::stri
     auto loaded = load_sample(name);
     if (!loaded) {
       std::string known;
-      for (const auto& item : list_samples())
+      for (const auto& item : list_samples()) {
         known += (known.empty() ? "" : ", ") + item.at("name").get<std::string>();
+      }
       return unprocessable(
           instance, "sample",
           "no sample named '" + name + "' (available: " + (known.empty() ? "none" : known) + ")");
@@ -248,15 +274,23 @@ std::optional<Reply> Router::add_rerun_source(const std::string& parent,
   } catch (const SubmitError& e) {
     return problem_reply(e.status(), e.slug(), "Cannot rerun the job", e.what(), instance);
   }
-  if (!source) return not_found(instance, "no job '" + parent + "'");
+  if (!source) {
+    return not_found(instance, "no job '" + parent + "'");
+  }
   for (auto& f : source->files) {
-    if (new_guidance && is_guidance_picture(f.field)) continue;
+    if (new_guidance && is_guidance_picture(f.field)) {
+      continue;
+    }
     files.push_back(std::move(f));
   }
   nlohmann::json params = source->params;
-  if (new_params) params.merge_patch(sub.params);
+  if (new_params) {
+    params.merge_patch(sub.params);
+  }
   sub.params = std::move(params);
-  if (!new_guidance) sub.box = source->box;
+  if (!new_guidance) {
+    sub.box = source->box;
+  }
   sub.parent = parent;
   return std::nullopt;
 }
@@ -274,7 +308,9 @@ std::optional<Reply> Router::admit(const SubmitForm& form, const std::vector<Sam
   for (const auto& [name, bytes] : form.images) {
     inputs.images[name] = {bytes, true};
   }
-  if (form.calibration) inputs.calibration = *form.calibration;
+  if (form.calibration) {
+    inputs.calibration = *form.calibration;
+  }
   if (form.box) {
     inputs.box = *form.box;
   } else if (!sub.box.empty()) {
@@ -293,7 +329,9 @@ std::optional<Reply> Router::admit(const SubmitForm& form, const std::vector<Sam
     const bool png = admitted.images.at(name).format == pipeline::ImageFormat::png;
     sub.files.push_back({name, name + (png ? ".png" : ".jpg"), bytes});
   }
-  if (form.calibration) sub.files.push_back({"calibration", "calibration.yml", *form.calibration});
+  if (form.calibration) {
+    sub.files.push_back({"calibration", "calibration.yml", *form.calibration});
+  }
   sub.box = admitted.box ? pipeline::box_text(*admitted.box) : std::string();
   sub.width = admitted.width;
   sub.height = admitted.height;
@@ -305,7 +343,9 @@ Reply Router::queue(const Submission& sub, const std::string& instance) const {
     const auto result = jobs_.submit(sub);
     Reply r = json_reply(202, result.job);
     r.headers.emplace_back("Location", "/v1/jobs/" + result.job.id);
-    if (result.replayed) r.headers.emplace_back("Idempotent-Replayed", "true");
+    if (result.replayed) {
+      r.headers.emplace_back("Idempotent-Replayed", "true");
+    }
     return r;
   } catch (const SubmitError& e) {
     auto p = protocol::make_problem(e.status(), e.slug(),
@@ -313,7 +353,9 @@ Reply Router::queue(const Submission& sub, const std::string& instance) const {
                                     : e.status() == 503 ? "Service unavailable"
                                                         : "Cannot accept the job",
                                     e.what());
-    if (!e.field().empty()) p.errors.push_back({e.field(), e.reason()});
+    if (!e.field().empty()) {
+      p.errors.push_back({e.field(), e.reason()});
+    }
     Reply r = problem_reply(p, instance);
     if (e.status() == 429 || e.status() == 503) {
       r.headers.emplace_back("Retry-After", std::to_string(options_.jobs.retry_after.count()));

@@ -51,9 +51,10 @@ class ParamReader {
                                                   std::string(v.type_name()) + ", value " +
                                                   core::json_excerpt(v) + ")");
       }
-      if (!in_range(v, value))
+      if (!in_range(v, value)) {
         throw ParamError(prefix_ + "." + key,
                          "is out of range (got " + core::json_excerpt(v) + ")");
+      }
       try {
         value = v.get<T>();
       } catch (const nlohmann::json::exception&) {

@@ -43,15 +43,23 @@ class StageContext {
   /// the job is neither paused nor cancelled, blocks while it is paused (the observer hears
   /// on_pause), and throws JobCancelled when it is cancelled. Cheap enough to call per stroke.
   void checkpoint() {
-    if (cancel_ != nullptr && cancel_->load()) throw JobCancelled("in stage '" + stage_ + "'");
-    if (control_ == nullptr) return;
+    if (cancel_ != nullptr && cancel_->load()) {
+      throw JobCancelled("in stage '" + stage_ + "'");
+    }
+    if (control_ == nullptr) {
+      return;
+    }
     if (control_->paused() && !control_->cancelled()) {
       observer_.on_pause(stage_, true);
       const bool go_on = control_->wait_while_paused();
       observer_.on_pause(stage_, false);
-      if (!go_on) throw JobCancelled("in stage '" + stage_ + "' while paused");
+      if (!go_on) {
+        throw JobCancelled("in stage '" + stage_ + "' while paused");
+      }
     }
-    if (control_->cancelled()) throw JobCancelled("in stage '" + stage_ + "'");
+    if (control_->cancelled()) {
+      throw JobCancelled("in stage '" + stage_ + "'");
+    }
   }
 
   /// Non-blocking views of the job's control, for a stage that hands pause and cancel on to
