@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <mutex>
+#include <optional>
 #include <stdexcept>
 #include <utility>
 
@@ -306,30 +307,63 @@ SpecCanvas split_canvas_option(const std::string& spec) {
   return out;
 }
 
+namespace {
+
+// The bundled simulated machines: the studio's 6-axis arm, or the 3-axis gantry of the plotter
+// studio (docs/robot.md) with that studio file's moves, the file a real GRBL gantry paints with:
+// one set of clearances, dips and speeds for both.
+void use_bundled_robot(SimSpec& out, const std::string& name) {
+  if (name == "arm") {
+    out.scene = find_resource("assets/studio/scene.json");
+  } else if (name == "gantry") {
+    out.scene = find_resource("assets/gantry/scene.json");
+    const robot::StudioConfig plotter =
+        robot::load_studio_file(find_resource("assets/grbl/plotter-studio.json"));
+    out.options.studio.moves = static_cast<const robot::StudioMoves&>(plotter.layout);
+  } else {
+    throw std::invalid_argument("robot='" + name +
+                                "' is not a bundled simulated machine (arm or gantry)");
+  }
+}
+
+double playback_rate(const std::string& value) {
+  const auto rate = core::parse_number<double>(value);
+  if (!rate || !std::isfinite(*rate) || *rate < 0.0) {
+    throw std::invalid_argument("playback_rate='" + value +
+                                "' must be a number >= 0 (simulated seconds per wall-clock "
+                                "second; 0 = as fast as the machine allows)");
+  }
+  return *rate;
+}
+
+}  // namespace
+
 SimSpec parse_sim_spec(const std::string& spec) {
   const auto [head, query] = core::split_query(spec);
   SimSpec out;
-  if (head == "sim") {
-    out.scene = find_resource("assets/studio/scene.json");
-  } else {
-    out.scene = std::string(head.substr(4));
-    if (out.scene.empty()) {
-      throw std::invalid_argument("the scene file is missing");
+  std::optional<std::string> bundled;  // robot=
+  for (const auto& [key, value] : core::parse_query_map(query)) {
+    if (key == "playback_rate") {
+      out.options.studio.playback_rate = playback_rate(value);
+    } else if (key == "robot") {
+      bundled = value;
+    } else {
+      throw std::invalid_argument("'" + key +
+                                  "' is not an option of a simulated arm (it takes canvas=, "
+                                  "playback_rate= and, without a scene file, robot=)");
     }
   }
-  for (const auto& [key, value] : core::parse_query_map(query)) {
-    if (key != "playback_rate") {
-      throw std::invalid_argument("'" + key +
-                                  "' is not an option of a simulated arm (it takes canvas= and "
-                                  "playback_rate=)");
-    }
-    const auto rate = core::parse_number<double>(value);
-    if (!rate || !std::isfinite(*rate) || *rate < 0.0) {
-      throw std::invalid_argument("playback_rate='" + value +
-                                  "' must be a number >= 0 (simulated seconds per wall-clock "
-                                  "second; 0 = as fast as the machine allows)");
-    }
-    out.options.studio.playback_rate = *rate;
+  if (head == "sim") {
+    use_bundled_robot(out, bundled.value_or("arm"));
+    return out;
+  }
+  if (bundled) {
+    throw std::invalid_argument(
+        "robot= picks a bundled studio; a scene file (sim:<scene.json>) names its own robot");
+  }
+  out.scene = std::string(head.substr(4));
+  if (out.scene.empty()) {
+    throw std::invalid_argument("the scene file is missing");
   }
   return out;
 }
@@ -337,7 +371,8 @@ SimSpec parse_sim_spec(const std::string& spec) {
 }  // namespace detail
 
 std::string arm_spec_help() {
-  return "model (the 2D paint model, no arm), sim (the default simulated studio), "
+  return "model (the 2D paint model, no arm), sim (the default simulated studio: a 6-axis "
+         "arm; sim?robot=gantry: a 3-axis gantry in the plotter studio), "
          "sim:<scene.json> (either with ?playback_rate=R: R simulated seconds per wall-clock "
          "second, 1 = as a real arm would take), or "
          "ur://host[:dashboard,secondary,rtde]?studio=<studio.json> "

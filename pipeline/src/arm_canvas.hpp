@@ -59,9 +59,11 @@ struct SpecCanvas {
 };
 [[nodiscard]] SpecCanvas split_canvas_option(const std::string& spec);
 
-/// A simulated arm's spec without its canvas option: "sim" (the bundled studio) or
-/// "sim:<scene.json>", either with "?playback_rate=R". Throws std::invalid_argument naming what is
-/// wrong (an unknown option, a rate that is not a number >= 0, no scene file).
+/// A simulated arm's spec without its canvas option: "sim" (the bundled studio's arm), "sim?robot=
+/// gantry" (the bundled gantry in the plotter studio, with that studio file's moves) or
+/// "sim:<scene.json>", each with "?playback_rate=R". Throws std::invalid_argument naming what is
+/// wrong (an unknown option or robot, a rate that is not a number >= 0, no scene file, robot= with
+/// a scene file).
 struct SimSpec {
   std::filesystem::path scene;
   sim::SimArmOptions options;

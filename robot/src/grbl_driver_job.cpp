@@ -36,21 +36,6 @@ std::string state_text(const grbl::Status& s) {
   return text;
 }
 
-/// A gantry cannot turn its brush: the canvas and the containers must be approached straight
-/// down −Z.
-std::string check_brush_down(const StudioLayout& studio) {
-  const Eigen::Vector3d down(0.0, 0.0, -1.0);
-  if (studio.canvas.axes.col(2).dot(down) < 0.99) {
-    return "a gantry's brush points straight down (-Z), but the studio's canvas normal "
-           "(into the canvas) is not within 8 degrees of it: is the canvas flat on the bed?";
-  }
-  if (studio.container_axes.col(2).dot(down) < 0.99) {
-    return "a gantry's brush points straight down (-Z): container_rotation_vector must keep the "
-           "tool z pointing down";
-  }
-  return {};
-}
-
 }  // namespace
 
 struct GrblDriver::Job {
@@ -117,7 +102,9 @@ ExecutionResult GrblDriver::execute(const planning::Trajectory& trajectory,
   Job job(options_.rx_buffer_bytes);
   job.callbacks = &callbacks;
   try {
-    if (std::string down = check_brush_down(options_.studio); !down.empty()) {
+    // A gantry cannot turn its brush: the canvas and the containers are approached down -Z.
+    if (std::string down = fixed_brush_problem(options_.studio, -Eigen::Vector3d::UnitZ());
+        !down.empty()) {
       throw std::invalid_argument(down);
     }
     job.plan = build_execution_plan(trajectory, options_.studio, options_.plan);

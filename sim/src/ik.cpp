@@ -1,6 +1,7 @@
 #include "easel/sim/ik.hpp"
 
 #include <Eigen/Cholesky>
+#include <Eigen/QR>
 #include <algorithm>
 #include <cmath>
 #include <random>
@@ -62,6 +63,26 @@ Attempt descend(const KinematicChain& chain, const IkTarget& target, Eigen::Vect
   return a;
 }
 
+// A chain of prismatic joints (a gantry) moves its tip by J q with a constant J and never turns
+// it: the closest position is one least-squares solve from the seed (minimum norm, so a redundant
+// axis stays where it was), clamped to the travel. No iteration, no restarts: the answer is exact,
+// and a target beyond the travel or with another brush axis is simply not reached.
+Attempt translate(const KinematicChain& chain, const IkTarget& target, const Eigen::VectorXd& seed,
+                  const IkOptions& o, const Eigen::VectorXd& lo, const Eigen::VectorXd& hi) {
+  Attempt a;
+  const Eigen::Isometry3d from = chain.forward(seed);
+  const Eigen::MatrixXd axes = chain.jacobian(seed).topRows<3>();
+  a.q = seed + axes.completeOrthogonalDecomposition().solve(target.position - from.translation());
+  clamp_to_limits(a.q, lo, hi);
+  const Eigen::Isometry3d tip = chain.forward(a.q);
+  const Eigen::Vector3d z = tip.linear().col(2);
+  a.position_error = (target.position - tip.translation()).norm();
+  a.axis_error = std::atan2(z.cross(target.tool_axis).norm(), z.dot(target.tool_axis));
+  a.iterations = 1;
+  a.converged = a.position_error <= o.position_tolerance_m && a.axis_error <= o.axis_tolerance_rad;
+  return a;
+}
+
 bool better(const Attempt& a, const Attempt& b) {
   if (a.converged != b.converged) return a.converged;
   return a.position_error + 0.1 * a.axis_error < b.position_error + 0.1 * b.axis_error;
@@ -86,6 +107,10 @@ IkResult solve_ik(const KinematicChain& chain, const IkTarget& target, const Eig
   Eigen::VectorXd start = seed;
   clamp_to_limits(start, lo, hi);
 
+  if (chain.translates_only() && chain.dof() > 0) {
+    Attempt a = translate(chain, t, start, options, lo, hi);
+    return {std::move(a.q), a.converged, a.position_error, a.axis_error, a.iterations};
+  }
   Attempt best = descend(chain, t, start, options, lo, hi);
   int iterations = best.iterations;
   // Restarts: deterministic (fixed seed) perturbations of the seed, growing in size, inside the

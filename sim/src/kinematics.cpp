@@ -64,6 +64,11 @@ Eigen::VectorXd KinematicChain::upper_limits() const {
   return v;
 }
 
+bool KinematicChain::translates_only() const {
+  return std::all_of(joints_.begin(), joints_.end(),
+                     [](const ChainJoint& j) { return j.type == JointType::prismatic; });
+}
+
 std::vector<Eigen::Isometry3d> KinematicChain::frames(const Eigen::VectorXd& q) const {
   if (q.size() != dof()) {
     throw std::invalid_argument("chain " + base_link_ + " -> " + tip_link_ + ": expected " +

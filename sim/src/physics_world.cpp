@@ -245,11 +245,22 @@ void PhysicsWorld::build(const Arm& arm, const Scene& scene) {
         shapes_.push_back(std::move(shape));
       }
     }
-    if (compound->getNumChildShapes() == 0) continue;
+    int mask = arm_mask;
+    if (compound->getNumChildShapes() == 0) {
+      if (gi == 0) continue;  // the base is fixed: nothing to solve for it
+      // Bullet solves a multibody constraint (a joint's motor, its limits) only in the simulation
+      // island of the link's collider: a link without one hangs limp, its motor and limits
+      // silently dropped (a URDF with visuals only, like the gantry's). Such a link gets a
+      // millimetre sphere that collides with nothing.
+      auto point = std::make_unique<btSphereShape>(1e-3);
+      compound->addChildShape(btTransform::getIdentity(), point.get());
+      shapes_.push_back(std::move(point));
+      mask = 0;
+    }
     auto collider =
         std::make_unique<btMultiBodyLinkCollider>(body_.get(), static_cast<int>(gi) - 1);
     collider->setCollisionShape(compound.get());
-    world_->addCollisionObject(collider.get(), kArmGroup, arm_mask);
+    world_->addCollisionObject(collider.get(), kArmGroup, mask);
     if (gi == 0) {
       body_->setBaseCollider(collider.get());
     } else {

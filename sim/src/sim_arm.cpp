@@ -49,6 +49,9 @@ robot::Capabilities SimArm::capabilities() const {
   double max_joint_speed = 0.0;
   for (const auto& j : chain.joints()) {
     reach_m += j.origin.translation().norm();
+    if (j.type == JointType::prismatic) {  // a gantry's axis reaches as far as it travels
+      reach_m += std::max(std::abs(j.limits.lower), std::abs(j.limits.upper));
+    }
     if (std::isfinite(j.limits.velocity) && j.limits.velocity > 0.0) {
       max_joint_speed = std::max(max_joint_speed, j.limits.velocity);
     }

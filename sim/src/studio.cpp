@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "easel/robot/motion_profile.hpp"
+#include "easel/robot/studio.hpp"
 #include "easel/sim/studio_layout.hpp"
 #include "physics_world.hpp"
 
@@ -24,6 +25,17 @@ RobotLoadOptions physics_load_options() {
   return o;
 }
 
+// A chain that only translates (a gantry) cannot turn its brush: the studio must present the
+// canvas and the containers along it, the check GrblDriver makes of a real gantry's studio.
+void refuse_a_studio_the_brush_cannot_face(const Scene& scene, const Arm& arm,
+                                           const robot::StudioMoves& moves) {
+  if (!arm.chain.translates_only()) return;
+  const Eigen::Vector3d brush_axis = arm.chain.forward(arm.home).linear().col(2);
+  const std::string problem =
+      robot::fixed_brush_problem(studio_layout(scene, arm, moves), brush_axis);
+  if (!problem.empty()) throw std::invalid_argument("scene: " + problem);
+}
+
 }  // namespace
 
 struct Studio::Impl {
@@ -32,6 +44,7 @@ struct Studio::Impl {
         options(std::move(o)),
         arm(load_arm(scene, physics_load_options())),
         physics(arm, scene, options.physics, options.brush) {
+    refuse_a_studio_the_brush_cannot_face(scene, arm, options.moves);
     reset_surface();
     last_state.joints = arm.home;
     last_state.tool_pose = arm.tool_pose(arm.home);

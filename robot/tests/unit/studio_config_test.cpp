@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+#include <cmath>
 #include <fstream>
 #include <limits>
 
@@ -177,6 +179,34 @@ TEST(StudioConfig, FilesNameThemselvesInErrors) {
   save_studio_file(path, studio_from_json(studio_json()));
   EXPECT_EQ(load_studio_file(path).layout.paint_pots_mm.size(), 2U);
   EXPECT_THROW((void)load_studio_file(tmp / "missing.json"), std::invalid_argument);
+}
+
+// The plotter's studio suits a brush that cannot turn (GrblDriver and the simulated gantry ask the
+// same question); a canvas tilted 10 degrees on the bed, or containers approached sideways, do not.
+TEST(StudioConfig, AFixedBrushNeedsTheCanvasAndContainersAlongIt) {
+  const auto plotter = easel::testing::source_dir() / "assets/grbl/plotter-studio.json";
+  StudioLayout layout = load_studio_file(plotter).layout;
+  const Eigen::Vector3d down = -Eigen::Vector3d::UnitZ();
+  EXPECT_EQ(fixed_brush_problem(layout, down), "");
+  EXPECT_NE(fixed_brush_problem(layout, Eigen::Vector3d::UnitX()), "") << "a brush along +X";
+
+  const Eigen::Matrix3d tilt =
+      Eigen::AngleAxisd(10.0 * M_PI / 180.0, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  StudioLayout tilted = layout;
+  tilted.canvas.axes = tilt * layout.canvas.axes;
+  const std::string canvas = fixed_brush_problem(tilted, down);
+  EXPECT_NE(canvas.find("canvas normal (into the canvas) is not within 8 degrees"),
+            std::string::npos)
+      << canvas;
+  EXPECT_NE(canvas.find("[0.00, 0.00, -1.00]"), std::string::npos) << canvas;
+  tilted.canvas.axes =
+      Eigen::AngleAxisd(7.0 * M_PI / 180.0, Eigen::Vector3d::UnitX()) * layout.canvas.axes;
+  EXPECT_EQ(fixed_brush_problem(tilted, down), "") << "7 degrees is within the tolerance";
+
+  StudioLayout sideways = layout;
+  sideways.container_axes = tilt * layout.container_axes;
+  EXPECT_NE(fixed_brush_problem(sideways, down).find("container_rotation_vector"),
+            std::string::npos);
 }
 
 TEST(StudioPlan, WashBlotsOnThePadAndNeedsWater) {

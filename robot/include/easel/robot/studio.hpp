@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "easel/robot/calibration.hpp"
@@ -47,5 +48,12 @@ struct StudioLayout : StudioMoves {
   /// straight down.
   Eigen::Matrix3d container_axes = Eigen::Vector3d(1.0, -1.0, -1.0).asDiagonal();
 };
+
+/// A machine whose brush cannot turn (a gantry: its axes only translate) paints only where the
+/// studio's tool z is its brush's: the canvas's into-canvas axis and `container_axes`' z within
+/// 8 degrees (cosine 0.99) of `brush_axis` (base frame, unit; a gantry's is -Z). Empty when they
+/// are; otherwise what is wrong, for the refusal (GrblDriver::execute, sim::Studio).
+[[nodiscard]] std::string fixed_brush_problem(const StudioLayout& studio,
+                                              const Eigen::Vector3d& brush_axis);
 
 }  // namespace easel::robot

@@ -36,6 +36,9 @@ struct IkResult {
   int iterations = 0;  ///< over all attempts
 };
 
+/// A chain that only translates (KinematicChain::translates_only: a gantry) is solved in closed
+/// form instead: one least-squares step from the seed, clamped to the limits (iterations = 1; its
+/// brush axis is fixed, so a target with another axis does not converge).
 /// Throws std::invalid_argument when seed.size() != chain.dof() or the axis has zero length.
 [[nodiscard]] IkResult solve_ik(const KinematicChain& chain, const IkTarget& target,
                                 const Eigen::VectorXd& seed, const IkOptions& options = {});

@@ -41,6 +41,9 @@ class KinematicChain {
 
   [[nodiscard]] Eigen::VectorXd lower_limits() const;
   [[nodiscard]] Eigen::VectorXd upper_limits() const;
+  /// Every joint prismatic (a Cartesian gantry): the tip moves without turning, its position is
+  /// affine in q and its orientation the same everywhere.
+  [[nodiscard]] bool translates_only() const;
 
   /// The tip pose in the base frame. Throws std::invalid_argument when q.size() != dof().
   [[nodiscard]] Eigen::Isometry3d forward(const Eigen::VectorXd& q) const;
