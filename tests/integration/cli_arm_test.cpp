@@ -1,4 +1,5 @@
-// `easel run --arm` as a user runs it: the bundled sample painted by the simulated studio.
+// `easel run --arm` as a user runs it: the bundled sample painted by the simulated studio (the
+// 6-axis arm, foreign arms with the default brush, the 3-axis gantry).
 
 #include <gtest/gtest.h>
 #include <sys/wait.h>
@@ -13,7 +14,9 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
+#include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "cli_support.hpp"
 #include "easel/perception/color_space.hpp"
@@ -49,6 +52,57 @@ const nlohmann::json& stage(const nlohmann::json& manifest, const std::string& n
   throw std::runtime_error("no stage " + name);
 }
 
+// The JSON chunk of a glTF binary (recording.glb).
+nlohmann::json glb_json(const std::filesystem::path& glb_path) {
+  std::string glb(std::filesystem::file_size(glb_path), '\0');
+  std::ifstream(glb_path, std::ios::binary)
+      .read(glb.data(), static_cast<std::streamsize>(glb.size()));
+  EXPECT_GT(glb.size(), 20U);
+  EXPECT_EQ(glb.substr(0, 4), "glTF");
+  EXPECT_EQ(glb.substr(16, 4), "JSON");
+  std::uint32_t json_bytes = 0;
+  std::memcpy(&json_bytes, glb.data() + 12, sizeof json_bytes);
+  if (glb.size() < 20U + json_bytes) throw std::runtime_error("recording.glb is cut short");
+  return nlohmann::json::parse(glb.substr(20, json_bytes));
+}
+
+// The Khronos validator accepts the file (when it is installed; it exits 77 when not).
+void expect_the_validator_accepts(const std::filesystem::path& glb_path,
+                                  const std::filesystem::path& scratch) {
+  const auto validator = easel::testing::source_dir() / "tools/gltf-validate/validate.sh";
+  const auto report = scratch / "validator.txt";
+  const int validated = std::system(
+      (validator.string() + " " + glb_path.string() + " >" + report.string() + " 2>&1").c_str());
+  if (WIFEXITED(validated) && WEXITSTATUS(validated) != 77) {
+    std::string text(std::filesystem::file_size(report), '\0');
+    std::ifstream(report).read(text.data(), static_cast<std::streamsize>(text.size()));
+    EXPECT_EQ(WEXITSTATUS(validated), 0) << text;
+  }
+}
+
+// The painting is not blank and is far closer to the target than the bare canvas.
+void expect_far_closer_than_bare(const easel::pipeline::JobDirectory& dir) {
+  const cv::Mat mask = dir.read_image("mask.png");
+  const cv::Mat labels = dir.read_image("labels.png");
+  const auto palette = easel::planning::palette_from_json(dir.read_json("palette.json"));
+  const cv::Mat target = easel::planning::target_lab(labels, mask, palette, {100.F, 0.F, 0.F});
+  const cv::Mat canvas = dir.read_image("canvas.png");
+  ASSERT_EQ(canvas.size(), mask.size());
+  const double painted = mean_delta_e_inside(canvas, target, mask);
+  const double bare =
+      mean_delta_e_inside(cv::Mat(mask.size(), CV_8UC3, cv::Scalar::all(255)), target, mask);
+  EXPECT_LT(painted, 0.5 * bare) << "painted " << painted << ", bare canvas " << bare;
+}
+
+// One motion program: the duration the plan predicts for a controller running UR-like
+// trapezoidal profiles is what the simulated machine took, within 5 %.
+void expect_the_plan_predicts_the_time(const nlohmann::json& ex) {
+  const double predicted = ex["planned_duration_s"].get<double>();
+  ASSERT_GT(predicted, 0.0) << ex.dump();
+  EXPECT_NEAR(ex["sim_time_s"].get<double>() / predicted, 1.0, 0.05)
+      << "simulated " << ex["sim_time_s"] << " s, planned " << predicted << " s";
+}
+
 TEST(CliArm, SimulatedStudioPaintsTheSample) {
   easel::testing::ScratchDir tmp;
   const auto out = tmp / "job";
@@ -80,12 +134,7 @@ TEST(CliArm, SimulatedStudioPaintsTheSample) {
   }
   EXPECT_EQ(planned, ex["strokes_planned"].get<int>());
   EXPECT_NEAR(sim_s, ex["sim_time_s"].get<double>(), 1e-6);
-  // One motion program: the duration the plan predicts for a controller running UR-like
-  // trapezoidal profiles (what a UR would take) is what the simulated arm took, within 5 %.
-  const double predicted = ex["planned_duration_s"].get<double>();
-  ASSERT_GT(predicted, 0.0) << ex.dump();
-  EXPECT_NEAR(ex["sim_time_s"].get<double>() / predicted, 1.0, 0.05)
-      << "simulated " << ex["sim_time_s"] << " s, planned " << predicted << " s";
+  expect_the_plan_predicts_the_time(ex);
   EXPECT_EQ(ex["rounds"][0]["strokes_planned"].get<std::size_t>(),
             dir.read_json("strokes.json")["strokes"].size());
   EXPECT_NEAR(ex["real_time_factor"].get<double>(),
@@ -95,39 +144,71 @@ TEST(CliArm, SimulatedStudioPaintsTheSample) {
   // which the Khronos validator accepts (when it is installed).
   const auto glb_path = out / "recording.glb";
   ASSERT_TRUE(std::filesystem::exists(glb_path));
-  std::string glb(std::filesystem::file_size(glb_path), '\0');
-  std::ifstream(glb_path, std::ios::binary)
-      .read(glb.data(), static_cast<std::streamsize>(glb.size()));
-  ASSERT_GT(glb.size(), 20U);
-  ASSERT_EQ(glb.substr(0, 4), "glTF");
-  ASSERT_EQ(glb.substr(16, 4), "JSON");
-  std::uint32_t json_bytes = 0;
-  std::memcpy(&json_bytes, glb.data() + 12, sizeof json_bytes);
-  ASSERT_LE(20U + json_bytes, glb.size());
-  const auto gltf = nlohmann::json::parse(glb.substr(20, json_bytes));
+  const auto gltf = glb_json(glb_path);
   EXPECT_EQ(gltf["asset"]["extras"]["easel"]["strokes_executed"], m["strokes_executed"]);
-  const auto validator = easel::testing::source_dir() / "tools/gltf-validate/validate.sh";
-  const int validated = std::system((validator.string() + " " + glb_path.string() + " >" +
-                                     (tmp / "validator.txt").string() + " 2>&1")
-                                        .c_str());
-  if (WIFEXITED(validated) && WEXITSTATUS(validated) != 77) {
-    std::string text(std::filesystem::file_size(tmp / "validator.txt"), '\0');
-    std::ifstream(tmp / "validator.txt")
-        .read(text.data(), static_cast<std::streamsize>(text.size()));
-    EXPECT_EQ(WEXITSTATUS(validated), 0) << text;
-  }
+  expect_the_validator_accepts(glb_path, tmp.path());
+  expect_far_closer_than_bare(dir);
+}
 
-  // The painting is not blank and is far closer to the target than the bare canvas.
-  const cv::Mat mask = dir.read_image("mask.png");
-  const cv::Mat labels = dir.read_image("labels.png");
-  const auto palette = easel::planning::palette_from_json(dir.read_json("palette.json"));
-  const cv::Mat target = easel::planning::target_lab(labels, mask, palette, {100.F, 0.F, 0.F});
-  const cv::Mat canvas = dir.read_image("canvas.png");
-  ASSERT_EQ(canvas.size(), mask.size());
-  const double painted = mean_delta_e_inside(canvas, target, mask);
-  const double bare =
-      mean_delta_e_inside(cv::Mat(mask.size(), CV_8UC3, cv::Scalar::all(255)), target, mask);
-  EXPECT_LT(painted, 0.5 * bare) << "painted " << painted << ", bare canvas " << bare;
+// How far a node's animated `path` ("translation", "rotation") ranges in each component over the
+// session: max - min of its output accessor (glTF accessors carry both). Empty when not animated.
+std::vector<double> animated_range(const nlohmann::json& gltf, const std::string& node,
+                                   const std::string& path) {
+  const auto& nodes = gltf["nodes"];
+  for (const auto& animation : gltf["animations"]) {
+    for (const auto& channel : animation["channels"]) {
+      const auto& target = channel["target"];
+      if (target["path"] != path || nodes[target["node"].get<std::size_t>()]["name"] != node) {
+        continue;
+      }
+      const auto& sampler = animation["samplers"][channel["sampler"].get<std::size_t>()];
+      const auto& accessor = gltf["accessors"][sampler["output"].get<std::size_t>()];
+      std::vector<double> range;
+      for (std::size_t k = 0; k < accessor["min"].size(); ++k)
+        range.push_back(accessor["max"][k].get<double>() - accessor["min"][k].get<double>());
+      return range;
+    }
+  }
+  return {};
+}
+
+// The bundled 3-axis gantry (sim?robot=gantry) paints the sample's open-loop plan in the plotter
+// studio, by the same execution plan, and the replay shows a gantry: its bridge moves along Y
+// only, its carriage along X across the canvas, its Z slide up and down, and nothing turns.
+TEST(CliArm, TheSimulatedGantryPaintsTheSampleAndItsReplayShowsTheGantry) {
+  easel::testing::ScratchDir tmp;
+  const auto out = tmp / "job";
+  std::ofstream(tmp / "params.json") << R"({"paint": {"rounds": 0}})";
+  const Outcome o = run_cli("run " + full_sample_args() + " --arm 'sim?robot=gantry' --params " +
+                            (tmp / "params.json").string() + " --out " + out.string());
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  const easel::pipeline::JobDirectory dir(out);
+  EXPECT_EQ(dir.read_json("manifest.json")["arm"], "sim?robot=gantry");
+  const auto ex = dir.read_json("execution.json");
+  EXPECT_GT(ex["strokes_planned"].get<int>(), 200);
+  EXPECT_EQ(ex["strokes_executed"], ex["strokes_planned"]) << "every stroke painted";
+  expect_the_plan_predicts_the_time(ex);
+
+  const auto glb_path = out / "recording.glb";
+  const auto gltf = glb_json(glb_path);
+  EXPECT_EQ(gltf["asset"]["extras"]["easel"]["strokes_executed"], ex["strokes_executed"]);
+  expect_the_validator_accepts(glb_path, tmp.path());
+  // Link poses are in the gantry's base frame (z up), metres.
+  const auto bridge = animated_range(gltf, "link_bridge", "translation");
+  const auto carriage = animated_range(gltf, "link_carriage", "translation");
+  const auto slide = animated_range(gltf, "link_z_slide", "translation");
+  ASSERT_EQ(bridge.size(), 3U) << "the bridge is animated";
+  ASSERT_EQ(carriage.size(), 3U);
+  ASSERT_EQ(slide.size(), 3U);
+  EXPECT_EQ(bridge[0], 0.0);
+  EXPECT_GT(bridge[1], 0.25) << "along Y over the canvas's 300 mm";
+  EXPECT_GT(carriage[0], 0.3) << "along X over the canvas's 400 mm";
+  EXPECT_GT(slide[2], 0.04) << "the brush down into the pots and up";
+  for (const char* link : {"link_bridge", "link_carriage", "link_z_slide", "link_easel_tool"}) {
+    for (const double turn : animated_range(gltf, link, "rotation"))
+      EXPECT_EQ(turn, 0.0) << link << " turns";
+  }
+  expect_far_closer_than_bare(dir);
 }
 
 // The studio's scene with another arm standing where its own stands and the default brush on that

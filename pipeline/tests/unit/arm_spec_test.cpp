@@ -6,6 +6,7 @@
 
 #include "arm_canvas.hpp"
 #include "easel/pipeline/arm.hpp"
+#include "easel/robot/studio.hpp"
 #include "easel/testing/test_support.hpp"
 
 namespace easel::pipeline {
@@ -61,6 +62,35 @@ TEST(ArmSpec, ASimulatedArmRefusesAnUnknownOptionOrABadRateNamingIt) {
   EXPECT_NE(refusal("sim?speed=2").find("'speed' is not an option of a simulated arm"),
             std::string::npos);
   EXPECT_NE(refusal("sim:?playback_rate=1").find("the scene file is missing"), std::string::npos);
+}
+
+// sim?robot=gantry: the bundled gantry, moving as the plotter studio file says (the file a real
+// GRBL gantry paints with), not with the 6-axis arm's defaults.
+TEST(ArmSpec, ASimulatedGantryIsTheBundledOneInThePlotterStudio) {
+  const detail::SimSpec gantry = detail::parse_sim_spec("sim?robot=gantry&playback_rate=2");
+  EXPECT_EQ(gantry.scene.filename(), "scene.json");
+  EXPECT_EQ(gantry.scene.parent_path().filename(), "gantry");
+  EXPECT_EQ(gantry.options.studio.playback_rate, 2.0);
+  const auto& moves = gantry.options.studio.moves;
+  EXPECT_EQ(moves.container_clearance_mm, 30.0);
+  EXPECT_EQ(moves.container_speed_mm_s, 100.0);
+  EXPECT_EQ(moves.joint_speed_rad_s, 0.15) << "the gantry's rapids, m/s";
+  const detail::SimSpec arm = detail::parse_sim_spec("sim?robot=arm");
+  EXPECT_EQ(arm.scene, detail::parse_sim_spec("sim").scene);
+  EXPECT_EQ(arm.options.studio.moves.container_clearance_mm,
+            robot::StudioMoves{}.container_clearance_mm);
+
+  const auto made = make_arm("sim?robot=gantry");
+  ASSERT_NE(made, nullptr);
+  EXPECT_EQ(made->driver().capabilities().degrees_of_freedom, 3);
+  EXPECT_EQ(made->spec(), "sim?robot=gantry");
+
+  EXPECT_NE(refusal("sim?robot=scara").find("robot='scara' is not a bundled simulated machine"),
+            std::string::npos);
+  EXPECT_NE(refusal("sim:scene.json?robot=gantry")
+                .find("a scene file (sim:<scene.json>) names "
+                      "its own robot"),
+            std::string::npos);
 }
 
 }  // namespace
