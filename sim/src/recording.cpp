@@ -17,18 +17,6 @@ void require_finite_non_negative(double v, const std::string& field) {
   }
 }
 
-// A container (pot, cup) mesh: the scene's file, or a cylinder standing on its base centre.
-TriangleMesh container_mesh(const Container& c, const TessellationOptions& tess) {
-  if (!c.mesh.empty()) {
-    return load_mesh(c.mesh);
-  }
-  TriangleMesh m = shape_mesh(CylinderShape{c.radius_mm / 1000.0, c.depth_mm / 1000.0}, tess);
-  for (auto& v : m.vertices) {
-    v.z() += c.depth_mm / 2000.0;
-  }
-  return m;
-}
-
 TriangleMesh table_mesh(const TablePlacement& t, const TessellationOptions& tess) {
   if (!t.mesh.empty()) {
     return load_mesh(t.mesh);

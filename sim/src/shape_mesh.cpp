@@ -1,5 +1,6 @@
 #include "easel/sim/shape_mesh.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
@@ -96,6 +97,21 @@ TriangleMesh shape_mesh(const Shape& shape, const TessellationOptions& options) 
     TriangleMesh operator()(const MeshShape& m) const { return m.mesh; }
   };
   return std::visit(Visitor{options}, shape);
+}
+
+TriangleMesh container_mesh(const Container& container, const TessellationOptions& options) {
+  if (!container.mesh.empty()) return load_mesh(container.mesh);
+  const double depth = container.depth_mm / 1000.0;
+  TriangleMesh m = shape_mesh(CylinderShape{container.radius_mm / 1000.0, depth}, options);
+  for (auto& v : m.vertices)
+    v.z() += depth / 2.0;
+  // No lid: a closed cylinder hid the paint and the water inside it.
+  const auto top = [&](int i) {
+    return m.vertices[static_cast<std::size_t>(i)].z() > depth - 1e-9;
+  };
+  std::erase_if(m.triangles,
+                [&](const Eigen::Vector3i& t) { return top(t[0]) && top(t[1]) && top(t[2]); });
+  return m;
 }
 
 }  // namespace easel::sim

@@ -33,14 +33,6 @@ std::vector<Eigen::Isometry3d> arm_link_poses(const Arm& arm, const Eigen::Vecto
   return poses;
 }
 
-TriangleMesh container(const Container& c, const TessellationOptions& t) {
-  if (!c.mesh.empty()) return load_mesh(c.mesh);
-  TriangleMesh m = shape_mesh(CylinderShape{c.radius_mm / 1000.0, c.depth_mm / 1000.0}, t);
-  for (auto& v : m.vertices)
-    v.z() += c.depth_mm / 2000.0;
-  return m;
-}
-
 }  // namespace
 
 StudioMeshes add_studio_props(Renderer& r, const Scene& scene, std::uint32_t first_id,
@@ -69,10 +61,10 @@ StudioMeshes add_studio_props(Renderer& r, const Scene& scene, std::uint32_t fir
   out.canvas =
       add(shape_mesh(BoxShape{board}), {0.96, 0.95, 0.92}, scene.canvas.pose * at(0.5 * board))
           .second;
-  const TriangleMesh pot = container(scene.pot, tessellation);
+  const TriangleMesh pot = container_mesh(scene.pot, tessellation);
   for (const auto& p : scene.paint_pots)
     out.pots.push_back(add(pot, p.rgb, at(p.position_m)).second);
-  out.water_cup = add(container(scene.water_cup, tessellation), {0.80, 0.86, 0.92},
+  out.water_cup = add(container_mesh(scene.water_cup, tessellation), {0.80, 0.86, 0.92},
                       at(scene.water_cup.position_m))
                       .second;
   return out;

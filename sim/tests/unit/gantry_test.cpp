@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "easel/robot/studio_config.hpp"
+#include "easel/sim/shape_mesh.hpp"
 #include "easel/sim/sim_arm.hpp"
 #include "easel/sim/studio.hpp"
 #include "easel/sim/studio_layout.hpp"
@@ -123,6 +124,30 @@ TEST(Gantry, SimArmReportsItsTravelAsReach) {
   // The farthest the tip gets from the machine's zero is the travel's diagonal.
   EXPECT_GE(c.reach_mm, std::sqrt(600.0 * 600.0 + 450.0 * 450.0 + 80.0 * 80.0));
   EXPECT_NEAR(c.max_joint_speed_rad_s, 0.15, 1e-12) << "m/s: the URDF's axis rate";
+}
+
+// The gantry's pots and cup have no meshes: the recorder and the renderer draw cylinders, open at
+// the top so the paint and the water inside show in the replay (a lid hid them).
+TEST(Gantry, ContainersWithoutMeshesAreOpenCylinders) {
+  const Scene scene = load_scene(gantry_scene_file());
+  ASSERT_TRUE(scene.pot.mesh.empty());
+  const TriangleMesh pot = container_mesh(scene.pot);
+  const double depth = scene.pot.depth_mm / 1000.0;
+  int lid = 0;
+  int floor = 0;
+  for (const Eigen::Vector3i& t : pot.triangles) {
+    const auto at = [&](double z) {
+      return std::abs(pot.vertices[static_cast<std::size_t>(t[0])].z() - z) < 1e-12 &&
+             std::abs(pot.vertices[static_cast<std::size_t>(t[1])].z() - z) < 1e-12 &&
+             std::abs(pot.vertices[static_cast<std::size_t>(t[2])].z() - z) < 1e-12;
+    };
+    lid += at(depth) ? 1 : 0;
+    floor += at(0.0) ? 1 : 0;
+  }
+  EXPECT_EQ(lid, 0);
+  EXPECT_GE(floor, 3) << "it still has a bottom";
+  EXPECT_NEAR(pot.max_corner().z(), depth, 1e-12);
+  EXPECT_NEAR(pot.max_corner().x(), scene.pot.radius_mm / 1000.0, 1e-12);
 }
 
 }  // namespace
