@@ -8,13 +8,15 @@
 #   make test-tsan  the server's unit + integration tests under ThreadSanitizer (not part of `make test`;
 #              bench time: docs/reliability.md has its figures)
 #   make run-offline  the same sample through `easel run` alone (no server, the 2D paint model)
+#   make test-containers  only the container e2e (CTest label container, part of `make test`): the
+#              images of docker/ built with podman on local Debian bases, the compose file run
 
 SAMPLE := assets/samples/vase
 OUT    ?= out/sample
 JOBS   ?= $(shell nproc)
 FUZZ_SECONDS ?= 20
 
-.PHONY: deps build run run-offline test test-release test-sanitizers test-tsan fuzz format clean
+.PHONY: deps build run run-offline test test-release test-containers test-sanitizers test-tsan fuzz format clean
 
 # A fresh build folder has no CTest cost data, so ctest would start the tests in number order and
 # leave the minute-long CLI and browser tests for last, on one core. Seed it with the committed
@@ -42,6 +44,9 @@ run-offline: build
 test-release: build
 	$(call seed_costs,release)
 	ctest --preset release -j $(JOBS)
+
+test-containers: build
+	ctest --preset release -L container
 
 test-sanitizers: deps
 	cmake --preset asan-ubsan
