@@ -43,7 +43,23 @@ if have "$debian"; then
 else
   built=1
   log "mmdebstrap --variant=minbase bookworm (Debian archive)"
-  timeout 600 mmdebstrap --quiet --variant=minbase bookworm "$work/rootfs.tar" >&2
+  # What the official Debian images set for dpkg and apt (debuerreotype's docker-apt-speedup and
+  # no-languages), kept in the image (/etc/{dpkg/dpkg.cfg.d,apt/apt.conf.d}/99mmdebstrap) so the
+  # Dockerfile's apt-get has them too: no fsync per file (a failed build layer is thrown away
+  # whole), no translations; and apt retries, so that one dropped connection to the archive does not
+  # fail a test. (Not slim's path-exclude of documentation: dpkg 1.21 then failed to unpack passwd
+  # into the excluded /usr/share/man/fi during mmdebstrap's setup.)
+  slim=(--dpkgopt=force-unsafe-io --aptopt='Acquire::Retries "3"' --aptopt='Acquire::Languages "none"')
+  # With only stdin, stdout and stderr open: mmdebstrap hands apt a pipe on the lowest free file
+  # descriptor and has dash redirect to it (`cat >&N`), and dash takes single digits only; under
+  # CTest, with its descriptors and our locks inherited, N was 11 and mmdebstrap failed.
+  (
+    for fd in /proc/"$BASHPID"/fd/*; do
+      fd="${fd##*/}"
+      if [ "$fd" -gt 2 ]; then eval "exec $fd>&-"; fi
+    done
+    exec timeout 600 mmdebstrap --variant=minbase "${slim[@]}" bookworm "$work/rootfs.tar" >&2
+  )
   timeout 120 podman import --quiet --change 'CMD ["bash"]' "$work/rootfs.tar" "$debian" >/dev/null
   rm -f "$work/rootfs.tar"
 fi

@@ -20,7 +20,7 @@
 # Without systemd podman cannot schedule health checks (it logs "unable to get systemd
 # connection to add healthchecks"); `podman healthcheck run <container>` runs one on demand.
 easel_container_cache="${EASEL_CONTAINER_CACHE:-${XDG_CACHE_HOME:-$HOME/.cache}/easel/containers}"
-mkdir -p "$easel_container_cache/storage" "$easel_container_cache/run" "$easel_container_cache/networks"
+mkdir -p "$easel_container_cache"/{storage,run,networks,work}
 cat >"$easel_container_cache/containers.conf" <<EOF
 # Written by docker/podman-env.sh; rewritten each time it is sourced.
 [containers]

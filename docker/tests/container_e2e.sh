@@ -99,14 +99,21 @@ image_build() { # <target> <tag> <context> <log>
     fail "podman build --target $1 (log: $4): $(tail -n 5 "$artifacts/$4")"
 }
 # podman-compose 1.0.3 names a service's image <project>_<service> and, with --no-build, runs it.
-log "runtime image from $build/bin/easel (target runtime-prebuilt; log: build-runtime.log)"
+# The two builds run side by side: on a cold cache both spend most of their time waiting for the
+# archive and in dpkg.
+log "runtime image from $build/bin/easel (target runtime-prebuilt; log: build-runtime.log) and e2e image (target e2e; log: build-e2e.log)"
 "$src/docker/stage-install.sh" "$build" "$work/stage" >/dev/null
-image_build runtime-prebuilt "localhost/${project}_server:latest" "$work/stage" build-runtime.log
+image_build runtime-prebuilt "localhost/${project}_server:latest" "$work/stage" build-runtime.log &
+runtime_build=$!
+image_build e2e "localhost/${project}_e2e:latest" "$src" build-e2e.log &
+e2e_build=$!
+status=0
+wait "$runtime_build" || status=1
+wait "$e2e_build" || status=1
+[ "$status" -eq 0 ] || fail "an image did not build"
 version="$(timeout 60 podman run --rm --entrypoint /opt/easel/bin/easel "localhost/${project}_server:latest" --version 2>"$work/version.err")" ||
   fail "easel does not start in the runtime image (a shared library missing from its package list?): $(cat "$work/version.err")"
-log "the image's easel: $version"
-log "e2e image (target e2e; log: build-e2e.log)"
-image_build e2e "localhost/${project}_e2e:latest" "$src" build-e2e.log
+log "images built; the image's easel: $version"
 # The images these tags named before: no tag, no child (the layer cache stays).
 podman image prune -f >/dev/null 2>&1 || true
 
