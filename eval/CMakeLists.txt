@@ -20,3 +20,8 @@ set_target_properties(easel-eval PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_
 easel_use_pch(easel-eval cli)
 # `easel eval` finds it beside itself: build both whenever easel is built.
 add_dependencies(easel easel-eval)
+
+if(EASEL_BUILD_TESTS)
+  easel_add_test_executable(easel_eval_unit_tests unit eval
+    SOURCES tests/segment_eval_support_test.cpp LIBS easel_segment_eval opencv_core)
+endif()

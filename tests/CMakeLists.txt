@@ -3,6 +3,7 @@ easel_add_test_executable(easel_cli_integration_tests integration cli
   SOURCES integration/cli_run_test.cpp integration/cli_arm_test.cpp integration/cli_calibrate_test.cpp
           integration/cli_calibrate_colour_test.cpp integration/cli_studio_test.cpp
           integration/cli_scene_test.cpp integration/cli_eval_colour_test.cpp
+          integration/cli_eval_segment_test.cpp
   LIBS easel::pipeline easel_robot_testing)
 # The binary's path lives in one generated file, so the test sources compile the same in every
 # clone and the compiler cache serves them (cmake/EaselCompilerCache.cmake).

@@ -1,6 +1,8 @@
 // `easel eval segment`: CIFS against OpenCV GrabCut (and the ablations) on a folder of images with
 // GT masks, on identical trimaps in the same run; or (--matting) CIFS matting against a
-// fixed-erosion band and OpenCV contrib's information-flow matting on composites with known alpha.
+// fixed-erosion band and OpenCV contrib's information-flow matting, on composites with known alpha
+// or (--alphas) on given images, trimaps and reference alphas, as an alpha matting benchmark has
+// them.
 
 #include <time.h>
 
@@ -30,7 +32,7 @@ using perception::GuidanceOptions;
 using perception::SegmentationOptions;
 
 struct EvalArgs {
-  std::string images, masks, alphas, json, dump;
+  std::string images, masks, alphas, json, dump, save_composites;
   std::vector<std::string> trimaps{"band:10"};
   std::vector<std::string> methods{"cifs", "grabcut"};
   std::vector<std::string> settings;
@@ -94,8 +96,10 @@ std::vector<Sample> load_samples(const EvalArgs& a) {
     Sample s{path.stem().string(), cv::imread(path.string(), cv::IMREAD_COLOR),
              cv::imread(it->second.string(), cv::IMREAD_GRAYSCALE), cv::Mat()};
     if (!a.alphas.empty() && !s.gt.empty()) {
+      // A new matrix for the mask: assigning the expression to s.gt would write it into the
+      // buffer s.alpha shares and binarise the reference.
       s.alpha = s.gt;
-      s.gt = (s.alpha >= 128) & 255;
+      s.gt = cv::Mat((s.alpha >= 128) & 255);
     }
     if (s.image.empty() || s.gt.empty() || s.image.size() != s.gt.size()) {
       std::cerr << "easel eval segment: skipping " << s.name << " (unreadable or size mismatch)\n";
@@ -187,6 +191,12 @@ Prompt make_prompt(const std::string& protocol, const Sample& s, const GuidanceO
       if (e.path().stem().string() == s.name) {
         p.trimap = perception::read_marking(cv::imread(e.path().string(), cv::IMREAD_UNCHANGED),
                                             e.path().string(), g.marking);
+        if (p.trimap.size() != s.image.size()) {
+          throw std::invalid_argument(
+              "--trimap " + e.path().string() + ": size " + std::to_string(p.trimap.cols) + "x" +
+              std::to_string(p.trimap.rows) + " differs from the image's " +
+              std::to_string(s.image.cols) + "x" + std::to_string(s.image.rows));
+        }
         return p;
       }
     }
@@ -331,8 +341,43 @@ int evaluate_masks(const EvalArgs& a, const std::vector<Sample>& samples,
   return 0;
 }
 
+// What one matting sample is scored on: the image, its reference alpha and the trimap whose
+// unknown region the scores cover.
+struct MattingCase {
+  segeval::Composite comp;
+  cv::Mat trimap;
+};
+
+MattingCase matting_case(const EvalArgs& a, const std::vector<Sample>& samples, std::size_t i,
+                         const GuidanceOptions& g) {
+  const auto& s = samples[i];
+  if (!s.alpha.empty()) {
+    // Given images, trimaps and reference alphas (an alpha matting benchmark's layout).
+    return {{s.image, s.alpha, s.gt}, make_prompt(a.trimaps.front(), s, g).trimap};
+  }
+  const double sigma = a.feathers[i % a.feathers.size()];
+  MattingCase c;
+  c.comp = segeval::make_composite(s.image, s.gt, samples[(i + 1) % samples.size()].image, sigma);
+  c.trimap = segeval::trimap_from_mask(c.comp.binary, a.matting_radius, a.matting_radius);
+  return c;
+}
+
+// --save-composites DIR: the composites in a matting benchmark's layout (DIR/images,
+// DIR/trimaps, DIR/alphas, the same stem), so that `--alphas` can be run on them.
+void save_composite(const std::string& dir, const std::string& name, const MattingCase& c) {
+  for (const auto& [sub, picture] : {std::pair<std::string, const cv::Mat&>{"images", c.comp.image},
+                                     {"trimaps", c.trimap},
+                                     {"alphas", c.comp.alpha}}) {
+    const fs::path folder = fs::path(dir) / sub;
+    fs::create_directories(folder);
+    const std::string path = (folder / (name + ".png")).string();
+    if (!cv::imwrite(path, picture))
+      throw std::runtime_error("--save-composites: cannot write " + path);
+  }
+}
+
 int evaluate_matting(const EvalArgs& a, const std::vector<Sample>& samples,
-                     const SegmentationOptions& base, nlohmann::json& report) {
+                     const GuidanceOptions& g, nlohmann::json& report) {
   struct Acc {
     std::vector<double> sad, mse, ms;
   };
@@ -340,52 +385,47 @@ int evaluate_matting(const EvalArgs& a, const std::vector<Sample>& samples,
   std::vector<std::string> order{"cifs-state-band", "cifs-stop-band", "cifs-fixed-band",
                                  "alphamat"};
   nlohmann::json per_image = nlohmann::json::array();
+  int skipped = 0;
   for (std::size_t i = 0; i < samples.size(); ++i) {
     const auto& s = samples[i];
-    const double sigma = a.feathers[i % a.feathers.size()];
-    segeval::Composite comp;
-    cv::Mat trimap;
-    if (s.alpha.empty()) {
-      comp = segeval::make_composite(s.image, s.gt, samples[(i + 1) % samples.size()].image, sigma);
-      trimap = segeval::trimap_from_mask(comp.binary, a.matting_radius, a.matting_radius);
-    } else {
-      // Given images, trimaps and reference alphas (an alpha matting benchmark's layout).
-      comp = {s.image, s.alpha, s.gt};
-      trimap = make_prompt(a.trimaps.front(), s, GuidanceOptions{}).trimap;
+    const MattingCase c = matting_case(a, samples, i, g);
+    if (!usable(Prompt{c.trimap, {}})) {
+      ++skipped;
+      continue;
     }
-    if (!usable(Prompt{trimap, {}})) continue;
-    nlohmann::json row = {{"image", s.name}};
-    if (s.alpha.empty()) row["feather_sigma"] = sigma;
+    if (!a.save_composites.empty()) save_composite(a.save_composites, s.name, c);
+    nlohmann::json row = {{"image", s.name}, {"unknown_pixels", cv::countNonZero(c.trimap == 128)}};
+    if (s.alpha.empty()) row["feather_sigma"] = a.feathers[i % a.feathers.size()];
     auto record = [&](const std::string& m, const cv::Mat& alpha, double ms) {
-      const auto sc = segeval::score_alpha(alpha, comp.alpha, trimap);
+      const auto sc = segeval::score_alpha(alpha, c.comp.alpha, c.trimap);
       acc[m].sad.push_back(sc.sad);
       acc[m].mse.push_back(sc.mse);
       acc[m].ms.push_back(ms);
       row[m] = {{"sad", sc.sad}, {"mse", sc.mse}, {"ms", ms}};
     };
-    SegmentationOptions o = base;
+    const cv::Mat& image = c.comp.image;
+    SegmentationOptions o = g.segmentation;
     o.mode = perception::SegmentationMode::matting;
     double t0 = now_ms();
-    const auto r = perception::segment(comp.image, trimap, o);
+    const auto r = perception::segment(image, c.trimap, o);
     record("cifs-state-band", r.alpha, now_ms() - t0);
     // The other state band (the stopped / ambiguous pixels), unless --set chose it already.
     if (o.matting_band != perception::MattingBand::stop_states) {
       SegmentationOptions stops = o;
       stops.matting_band = perception::MattingBand::stop_states;
       t0 = now_ms();
-      const auto rs = perception::segment(comp.image, trimap, stops);
+      const auto rs = perception::segment(image, c.trimap, stops);
       record("cifs-stop-band", rs.alpha, now_ms() - t0);
     }
     // Same cut and same estimator, band from a fixed number of erosions/dilations of the cut.
     o.mode = perception::SegmentationMode::normal;
     t0 = now_ms();
-    const auto cut = perception::segment(comp.image, trimap, o);
-    const cv::Mat band = segeval::fixed_band(cut.mask, trimap, a.fixed_band_width);
-    const cv::Mat fixed_alpha = perception::matte_band(comp.image, cut.mask, band, o);
-    record("cifs-fixed-band", fixed_alpha, now_ms() - t0);
+    const auto cut = perception::segment(image, c.trimap, o);
+    const cv::Mat band = segeval::fixed_band(cut.mask, c.trimap, a.fixed_band_width);
+    record("cifs-fixed-band", perception::matte_band(image, cut.mask, band, o), now_ms() - t0);
     if (a.alphamat) {
       t0 = now_ms();
-      const cv::Mat am = peers::alphamat_alpha(comp.image, trimap);
+      const cv::Mat am = peers::alphamat_alpha(image, c.trimap);
       record("alphamat", am, now_ms() - t0);
     }
     per_image.push_back(row);
@@ -393,8 +433,9 @@ int evaluate_matting(const EvalArgs& a, const std::vector<Sample>& samples,
   std::cout << "\n### matting on "
             << (a.alphas.empty() ? "composites (trimap r = " + std::to_string(a.matting_radius)
                                  : "given trimaps (" + a.trimaps.front() + ", alphas " + a.alphas)
-            << ", fixed band ±" << a.fixed_band_width
-            << " px)\n\n| method | SAD (×1000, mean) | MSE (mean) | median CPU ms |\n"
+            << ", fixed band ±" << a.fixed_band_width << " px; " << per_image.size() << " images"
+            << (skipped > 0 ? ", " + std::to_string(skipped) + " skipped: no sure FG/BG" : "")
+            << ")\n\n| method | SAD (×1000, mean) | MSE (mean) | median CPU ms |\n"
             << "|---|---|---|---|\n";
   nlohmann::json summary = nlohmann::json::object();
   for (const auto& m : order) {
@@ -405,7 +446,7 @@ int evaluate_matting(const EvalArgs& a, const std::vector<Sample>& samples,
               << median(r.ms) << " |\n";
     summary[m] = {{"sad", mean(r.sad)}, {"mse", mean(r.mse)}, {"median_ms", median(r.ms)}};
   }
-  report["matting"] = {{"summary", summary}, {"images", per_image}};
+  report["matting"] = {{"summary", summary}, {"images", per_image}, {"skipped", skipped}};
   return 0;
 }
 
@@ -427,11 +468,15 @@ int run_eval(const EvalArgs& a) {
           "--alphas goes with --matting and one --trimap file:DIR (the trimaps the alphas are "
           "scored in)");
     }
+    if (!a.save_composites.empty() && (!a.matting || !a.alphas.empty())) {
+      throw std::invalid_argument(
+          "--save-composites goes with --matting on composites (no --alphas)");
+    }
     // One thread for every method, as in ALGORITHMS.md §4.4, so times compare algorithms.
     cv::setNumThreads(1);
     const auto samples = load_samples(a);
     nlohmann::json report = {{"images", a.images}, {"subset", a.subset}, {"settings", a.settings}};
-    const int rc = a.matting ? evaluate_matting(a, samples, base.segmentation, report)
+    const int rc = a.matting ? evaluate_matting(a, samples, base, report)
                              : evaluate_masks(a, samples, base, report);
     if (!a.json.empty()) {
       std::ofstream out(a.json);
@@ -476,13 +521,18 @@ void register_eval_segment(CLI::App& eval, int& exit_code) {
   cmd->add_option("--dump", a->dump,
                   "Write an error picture per image and method into this folder");
   cmd->add_flag("--matting", a->matting,
-                "Matting evaluation on composites with known alpha instead");
+                "Matting evaluation instead: SAD (thousands, alpha in [0, 1]) and MSE over the "
+                "trimap's unknown region, on composites with known alpha or (--alphas) on given "
+                "images, trimaps and alphas");
   cmd->add_option("--feather", a->feathers, "Feather sigmas (px) cycled over the composites")
       ->delimiter(',');
   cmd->add_option("--fixed-band", a->fixed_band_width, "Half-width (px) of the fixed-erosion band");
   cmd->add_option("--matting-trimap", a->matting_radius,
                   "Erosion/dilation radius of the matting trimap");
   cmd->add_flag("!--no-alphamat", a->alphamat, "Skip the alphamat peer (slow)");
+  cmd->add_option("--save-composites", a->save_composites,
+                  "With --matting on composites: also write them as DIR/images, DIR/trimaps and "
+                  "DIR/alphas, the layout --alphas reads");
   cmd->callback([a, &exit_code] { exit_code = run_eval(*a); });
 }
 
