@@ -143,9 +143,7 @@ void apply_setting(GuidanceOptions& g, const std::string& kv) {
                                    {"box.seed_llr", &g.box.seed_llr},
                                    {"box.inner_fraction", &g.box.inner_fraction},
                                    {"box.llr_blur", &g.box.llr_blur},
-                                   {"box.first_seed_llr", &g.box.first_seed_llr},
-                                   {"box.take_back_llr", &g.box.take_back_llr},
-                                   {"box.cut_smoothness", &g.box.cut_smoothness}};
+                                   {"box.first_seed_llr", &g.box.first_seed_llr}};
   std::map<std::string, int*> i{{"histogram_bins", &o.histogram_bins},
                                 {"histogram_smoothing", &o.histogram_smoothing},
                                 {"max_iterations", &o.max_iterations},
@@ -160,18 +158,12 @@ void apply_setting(GuidanceOptions& g, const std::string& kv) {
                                 {"box.cut_margin", &g.box.cut_margin},
                                 {"box.first_seed_erosion", &g.box.first_seed_erosion},
                                 {"box.rounds", &g.box.rounds},
-                                {"box.colour_iterations", &g.box.colour_iterations},
-                                {"box.cut_iterations", &g.box.cut_iterations},
-                                {"box.cut_cells", &g.box.cut_cells},
-                                {"box.cut_band", &g.box.cut_band},
                                 {"marking.background_max", &g.marking.background_max},
                                 {"marking.foreground_min", &g.marking.foreground_min}};
   if (auto it = d.find(k); it != d.end()) {
     *it->second = v;
   } else if (auto jt = i.find(k); jt != i.end()) {
     *jt->second = static_cast<int>(v);
-  } else if (k == "box.cut_then_rounds") {
-    g.box.cut_then_rounds = v != 0;
   } else {
     throw std::invalid_argument("--set: unknown CIFS option " + k);
   }

@@ -7,7 +7,6 @@
 #include <string>
 #include <vector>
 
-#include "box_cut.hpp"
 #include "easel/perception/lab_tables.hpp"
 #include "image_checks.hpp"
 
@@ -168,52 +167,6 @@ cv::Mat first_seeds(const cv::Mat& llr, const cv::Mat& inside, const cv::Rect& b
   return (llr >= cut) & inner;
 }
 
-cv::Mat colour_llr(const ColourRatio& ratio, const cv::Mat& inside, cv::Mat& foreground,
-                   cv::Mat& background, const BoxSeedOptions& o, int iterations) {
-  cv::Mat llr;
-  for (int pass = 0;; ++pass) {
-    llr = ratio.llr(foreground, background);
-    if (o.llr_blur > 0) {
-      cv::GaussianBlur(llr, llr, cv::Size(), o.llr_blur);
-    }
-    if (pass >= iterations) {
-      return llr;
-    }
-    const cv::Mat next = inside & (llr > 0);
-    if (cv::countNonZero(next) == 0) {
-      return llr;
-    }
-    foreground = next;
-    background = ~next;
-  }
-}
-
-cv::Mat graph_cut_trimap(const cv::Mat& image_bgr, const cv::Rect& box, const cv::Mat& inside,
-                         const ColourRatio& ratio, const BoxSeedOptions& o) {
-  const int scale = std::max(
-      1, static_cast<int>(std::ceil(std::sqrt(static_cast<double>(box.area()) / o.cut_cells))));
-  const detail::BoxCutGrid grid = detail::make_box_grid(image_bgr, box, scale, o.cut_smoothness);
-  cv::Mat foreground = inside.clone();
-  cv::Mat background = ~inside;
-  cv::Mat cut;
-  for (int i = 0; i < o.cut_iterations; ++i) {
-    const cv::Mat next = detail::box_cut(grid, ratio.llr(foreground, background), image_bgr.size());
-    if (cv::countNonZero(next) == 0) break;
-    cut = next;
-    foreground = cut;
-    background = ~cut;
-  }
-  if (cut.empty()) return {};
-  cv::Mat core, reach;
-  cv::erode(cut, core, disc(o.cut_band));
-  cv::dilate(cut, reach, disc(o.cut_band));
-  if (cv::countNonZero(core) == 0) core = cut;
-  cv::Mat trimap(image_bgr.size(), CV_8UC1, cv::Scalar(kTrimapBackground));
-  trimap.setTo(kTrimapUnknown, inside & reach);
-  trimap.setTo(kTrimapForeground, core);
-  return trimap;
-}
-
 }  // namespace
 
 void validate(const MarkingThresholds& t) {
@@ -310,26 +263,19 @@ cv::Mat box_seeds(const cv::Mat& image_bgr, const cv::Rect& box, const GuidanceO
   cv::Mat inside = cv::Mat::zeros(image_bgr.size(), CV_8UC1);
   inside(b).setTo(255);
   const ColourRatio ratio(image_bgr, o.histogram_bins);
-  cv::Mat cut_trimap;
-  if (o.cut_iterations > 0) {
-    cut_trimap = graph_cut_trimap(image_bgr, b, inside, ratio, o);
-    if (!cut_trimap.empty() && !o.cut_then_rounds) return cut_trimap;
-  }
   cv::Mat foreground_set = inside.clone();
   cv::Mat background_set = ~inside;
   cv::Mat cut;
   cv::Mat previous;
   for (int round = 0;; ++round) {
-    const cv::Mat llr = colour_llr(ratio, inside, foreground_set, background_set, o,
-                                   round == 0 ? o.colour_iterations : 0);
+    cv::Mat llr = ratio.llr(foreground_set, background_set);
+    if (o.llr_blur > 0) {
+      cv::GaussianBlur(llr, llr, cv::Size(), o.llr_blur);
+    }
     cv::Mat trimap(image_bgr.size(), CV_8UC1, cv::Scalar(kTrimapBackground));
     trimap.setTo(kTrimapUnknown, inside);
     if (round == 0) {
-      if (!cut_trimap.empty()) {
-        trimap = cut_trimap;
-      } else {
-        trimap.setTo(kTrimapForeground, first_seeds(llr, inside, b, o));
-      }
+      trimap.setTo(kTrimapForeground, first_seeds(llr, inside, b, o));
     } else {
       cv::Mat core;
       cv::erode(cut, core, disc(o.cut_margin));
@@ -341,9 +287,6 @@ cv::Mat box_seeds(const cv::Mat& image_bgr, const cv::Rect& box, const GuidanceO
       cv::Mat reach;
       cv::dilate(cut, reach, disc(o.cut_margin));
       cv::Mat away = inside & ~reach & (llr < -o.seed_llr);
-      if (o.take_back_llr > 0) {
-        away |= inside & (llr < -o.take_back_llr);
-      }
       open_in_place(away, o.seed_opening);
       trimap.setTo(kTrimapBackground, away);
       trimap.setTo(kTrimapForeground, seeds);

@@ -74,14 +74,6 @@ struct BoxSeedOptions {
   /// The LLR map is smoothed by a Gaussian of this sigma (px) before it is thresholded: a seed
   /// is a region whose colours favour the box, not a pixel that happens to (0 = off).
   double llr_blur = 3.0;
-  // PROTOTYPES (all measured worse; reverted in the next commit):
-  int colour_iterations = 0;   ///< round-0 hard EM passes on colour alone
-  double take_back_llr = 0.0;  ///< later rounds: background seeds anywhere in the box below −this
-  int cut_iterations = 0;      ///< graph-cut iterations (0 = off)
-  double cut_smoothness = 50.0;
-  int cut_cells = 20000;
-  int cut_band = 4;
-  bool cut_then_rounds = false;  ///< the graph cut's trimap as round 0, then the CIFS rounds
 };
 
 /// Throws std::invalid_argument naming the first bad field.
