@@ -143,7 +143,10 @@ void apply_setting(GuidanceOptions& g, const std::string& kv) {
                                    {"box.seed_llr", &g.box.seed_llr},
                                    {"box.inner_fraction", &g.box.inner_fraction},
                                    {"box.llr_blur", &g.box.llr_blur},
-                                   {"box.first_seed_llr", &g.box.first_seed_llr}};
+                                   {"box.first_seed_llr", &g.box.first_seed_llr},
+                                   {"box.cut_smoothness", &g.box.cut_smoothness},
+                                   {"box.gmm_variance_floor", &g.box.gmm_variance_floor},
+                                   {"box.select_margin", &g.box.select_margin}};
   std::map<std::string, int*> i{{"histogram_bins", &o.histogram_bins},
                                 {"histogram_smoothing", &o.histogram_smoothing},
                                 {"max_iterations", &o.max_iterations},
@@ -158,6 +161,12 @@ void apply_setting(GuidanceOptions& g, const std::string& kv) {
                                 {"box.cut_margin", &g.box.cut_margin},
                                 {"box.first_seed_erosion", &g.box.first_seed_erosion},
                                 {"box.rounds", &g.box.rounds},
+                                {"box.cut_iterations", &g.box.cut_iterations},
+                                {"box.cut_cells", &g.box.cut_cells},
+                                {"box.gmm_components", &g.box.gmm_components},
+                                {"box.cut_band", &g.box.cut_band},
+                                {"box.cut_select", &g.box.cut_select},
+                                {"box.energy_refits", &g.box.energy_refits},
                                 {"marking.background_max", &g.marking.background_max},
                                 {"marking.foreground_min", &g.marking.foreground_min}};
   if (auto it = d.find(k); it != d.end()) {

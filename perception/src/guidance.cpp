@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "box_cut.hpp"
+#include "colour_gmm.hpp"
 #include "easel/perception/lab_tables.hpp"
 #include "image_checks.hpp"
 
@@ -167,6 +169,25 @@ cv::Mat first_seeds(const cv::Mat& llr, const cv::Mat& inside, const cv::Rect& b
   return (llr >= cut) & inner;
 }
 
+// Round 0's trimap from the coarse cut: its inside `band` px in from its line is sure
+// foreground, the box beyond `band` px out sure background, the band between unknown. Empty when
+// the cut found nothing.
+cv::Mat cut_trimap(const cv::Mat& image_bgr, const cv::Mat& cut, const cv::Mat& inside,
+                   const BoxSeedOptions& o) {
+  if (cut.empty() || cv::countNonZero(cut) == 0) return {};
+  cv::Mat core = cut.clone();
+  cv::Mat reach = cut.clone();
+  if (o.cut_band > 0) {
+    cv::erode(cut, core, disc(o.cut_band));
+    cv::dilate(cut, reach, disc(o.cut_band));
+  }
+  if (cv::countNonZero(core) == 0) core = cut;  // thinner than the band: the cut itself
+  cv::Mat trimap(image_bgr.size(), CV_8UC1, cv::Scalar(kTrimapBackground));
+  trimap.setTo(kTrimapUnknown, inside & reach);
+  trimap.setTo(kTrimapForeground, core);
+  return trimap;
+}
+
 }  // namespace
 
 void validate(const MarkingThresholds& t) {
@@ -267,6 +288,8 @@ cv::Mat box_seeds(const cv::Mat& image_bgr, const cv::Rect& box, const GuidanceO
   cv::Mat background_set = ~inside;
   cv::Mat cut;
   cv::Mat previous;
+  const cv::Mat coarse = o.cut_iterations > 0 ? detail::coarse_box_cut(image_bgr, b, o) : cv::Mat();
+  const cv::Mat from_cut = cut_trimap(image_bgr, coarse, inside, o);
   for (int round = 0;; ++round) {
     cv::Mat llr = ratio.llr(foreground_set, background_set);
     if (o.llr_blur > 0) {
@@ -274,7 +297,9 @@ cv::Mat box_seeds(const cv::Mat& image_bgr, const cv::Rect& box, const GuidanceO
     }
     cv::Mat trimap(image_bgr.size(), CV_8UC1, cv::Scalar(kTrimapBackground));
     trimap.setTo(kTrimapUnknown, inside);
-    if (round == 0) {
+    if (round == 0 && !from_cut.empty() && o.cut_select == 0) {
+      trimap = from_cut;
+    } else if (round == 0) {
       trimap.setTo(kTrimapForeground, first_seeds(llr, inside, b, o));
     } else {
       cv::Mat core;
@@ -299,6 +324,13 @@ cv::Mat box_seeds(const cv::Mat& image_bgr, const cv::Rect& box, const GuidanceO
       throw std::invalid_argument("box: no part of it can be told from its surroundings");
     }
     if (round + 1 >= o.rounds) {
+      if (o.cut_select != 0 && !from_cut.empty() && !cut.empty()) {
+        const double t1 = static_cast<double>(cv::getTickCount());
+        const double ec = detail::box_cut_energy(image_bgr, b, coarse, o);
+        const double er = detail::box_cut_energy(image_bgr, b, cut, o);
+        if (getenv("BOXDBG")) fprintf(stderr, "energy %.1f ms rel %.4f\n", (cv::getTickCount() - t1) / cv::getTickFrequency() * 1e3, (er - ec) / std::abs(er));
+        if (ec < er * (1 - o.select_margin)) return from_cut;
+      }
       return trimap;
     }
     previous = trimap;

@@ -74,6 +74,21 @@ struct BoxSeedOptions {
   /// The LLR map is smoothed by a Gaussian of this sigma (px) before it is thresholded: a seed
   /// is a region whose colours favour the box, not a pixel that happens to (0 = off).
   double llr_blur = 3.0;
+  /// Round 0 from GrabCut's energy instead of seeds (0 = off): this many iterations of two
+  /// Gaussian mixtures (foreground = the box, then each cut; background = the rest) and a
+  /// contrast-sensitive graph cut on a grid of the box coarse enough to be cheap; round 0's trimap
+  /// is that cut with a band of `cut_band` px either side of its line left unknown to CIFS.
+  int cut_iterations = 0;
+  int cut_cells = 20000;            ///< the grid has at most this many cells in the box
+  double cut_smoothness = 50.0;     ///< GrabCut's γ, per pixel of boundary
+  int gmm_components = 5;           ///< per side, full covariance (GrabCut's five)
+  double gmm_variance_floor = 1.0;  ///< added to each covariance's diagonal (BGR units²)
+  int cut_band = 4;                 ///< px either side of the cut's line left unknown
+  /// PROTOTYPE: 1 = run the rounds too and keep whichever of their cut and the graph cut has the
+  /// lower GrabCut energy (mixtures fitted to each).
+  int cut_select = 0;
+  int energy_refits = 2;
+  double select_margin = 0.0;
 };
 
 /// Throws std::invalid_argument naming the first bad field.

@@ -1,0 +1,46 @@
+#pragma once
+// A Gaussian mixture over colours with full covariances, as GrabCut's colour models (Rother,
+// Kolmogorov and Blake 2004; OpenCV's grabcut.cpp): started by k-means, then each refit assigns
+// every sample to its most likely component and re-estimates the components from their samples.
+// Broad where histograms are sharp: a colour the object shares with a little of its surroundings
+// stays near neutral instead of being claimed by the side that has more of it.
+
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "easel/perception/color_clustering.hpp"
+
+namespace easel::perception::detail {
+
+class ColourGmm {
+ public:
+  static constexpr int kMaxComponents = 16;
+  /// `components` in [1, kMaxComponents]; `variance_floor` is added to every covariance's diagonal
+  /// (squared colour units), so that a flat region's component is not a spike no other colour can
+  /// reach.
+  ColourGmm(int components, double variance_floor);
+
+  /// k-means on `points` (max-distance start, Lloyd refinement: color_clustering.hpp), then one
+  /// fit. Fewer distinct colours than components leave the extra components empty.
+  void initialise(const ColorPoints& points);
+  /// GrabCut's iteration: each point to its most likely component, then the fit.
+  void refit(const ColorPoints& points);
+
+  /// −log of the mixture's density at `colour` (its constant (2π)^{3/2} left out, as GrabCut's).
+  [[nodiscard]] double neg_log_density(const cv::Vec3f& colour) const;
+
+ private:
+  struct Component {
+    double log_weight = 0;  ///< log(weight) − ½ log det Σ
+    cv::Vec3d mean;
+    cv::Matx33d inverse;
+  };
+  void fit(const ColorPoints& points, const std::vector<std::uint8_t>& labels);
+  [[nodiscard]] double log_term(const Component& c, const cv::Vec3f& colour) const;
+
+  int components_;
+  double variance_floor_;
+  std::vector<Component> fitted_;  ///< only the components that have samples
+};
+
+}  // namespace easel::perception::detail
