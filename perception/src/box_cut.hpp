@@ -7,19 +7,40 @@
 
 #include <opencv2/core.hpp>
 
+#include "colour_gmm.hpp"
 #include "easel/perception/guidance.hpp"
 
 namespace easel::perception::detail {
 
-/// The cut (CV_8UC1 0/255, the image's size, zero outside `box`) after `o.cut_iterations`
-/// iterations, or an empty Mat when the grid has too few cells outside the box to model the
-/// background. `box` must lie inside the image and leave pixels outside it.
-[[nodiscard]] cv::Mat coarse_box_cut(const cv::Mat& image_bgr, const cv::Rect& box,
-                                     const BoxSeedOptions& o);
+/// The grid of one box: the image averaged over cells of `scale` × `scale` pixels aligned with the
+/// box's corner (at most `o.cut_cells` in the box), and GrabCut's Potts weights between them.
+class BoxCut {
+ public:
+  /// `box` must lie inside `image_bgr` (CV_8UC3) and leave pixels outside it.
+  BoxCut(const cv::Mat& image_bgr, const cv::Rect& box, const BoxSeedOptions& o);
 
-/// GrabCut's energy of `mask` (CV_8UC1, non-zero = foreground) on the same grid, with the
-/// mixtures fitted to `mask` itself: lower is a better-separated, shorter-bounded labelling.
-[[nodiscard]] double box_cut_energy(const cv::Mat& image_bgr, const cv::Rect& box,
-                                    const cv::Mat& mask, const BoxSeedOptions& o);
+  /// The cut (CV_8UC1 0/255, the image's size, zero outside the box) after `o.cut_iterations`
+  /// of GrabCut's iterations from the box, or an empty Mat when the grid has too few cells
+  /// outside the box to model the background.
+  [[nodiscard]] cv::Mat cut() const;
+
+  /// GrabCut's energy of `mask` (CV_8UC1 of the image's size, non-zero = foreground) on this grid,
+  /// with the mixtures fitted to `mask` itself: lower is a labelling that separates the colours
+  /// better with a shorter, more contrast-following boundary.
+  [[nodiscard]] double energy(const cv::Mat& mask) const;
+
+ private:
+  [[nodiscard]] cv::Mat cells_of(const cv::Mat& mask) const;
+  [[nodiscard]] cv::Mat cut_cells(const ColourGmm& fg, const ColourGmm& bg) const;
+
+  BoxSeedOptions o_;
+  cv::Size image_size_;
+  cv::Rect box_;  ///< in pixels
+  int scale_ = 1;
+  cv::Point origin_;  ///< the pixel at cell (0, 0)'s corner
+  cv::Mat colour_;    ///< CV_32FC3 cell means (BGR)
+  cv::Rect cells_;    ///< the box in cells
+  cv::Mat weights_;   ///< CV_32FC4 Potts weights to the E, S, SE, SW neighbours
+};
 
 }  // namespace easel::perception::detail

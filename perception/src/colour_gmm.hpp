@@ -31,12 +31,12 @@ class ColourGmm {
 
  private:
   struct Component {
-    double log_weight = 0;  ///< log(weight) − ½ log det Σ
-    cv::Vec3d mean;
-    cv::Matx33d inverse;
+    float log_weight = 0;  ///< log(weight) − ½ log det Σ
+    cv::Vec3f mean;
+    float a00, a01, a02, a11, a12, a22;  ///< Σ⁻¹'s upper triangle
   };
   void fit(const ColorPoints& points, const std::vector<std::uint8_t>& labels);
-  [[nodiscard]] double log_term(const Component& c, const cv::Vec3f& colour) const;
+  [[nodiscard]] static float log_term(const Component& c, const cv::Vec3f& colour);
 
   int components_;
   double variance_floor_;

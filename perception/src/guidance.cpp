@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <ctime>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -288,7 +290,19 @@ cv::Mat box_seeds(const cv::Mat& image_bgr, const cv::Rect& box, const GuidanceO
   cv::Mat background_set = ~inside;
   cv::Mat cut;
   cv::Mat previous;
-  const cv::Mat coarse = o.cut_iterations > 0 ? detail::coarse_box_cut(image_bgr, b, o) : cv::Mat();
+  timespec ta{}, tb{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ta);
+  std::optional<detail::BoxCut> grid;
+  cv::Mat coarse;
+  if (o.cut_iterations > 0) {
+    grid.emplace(image_bgr, b, o);
+    coarse = grid->cut();
+  }
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &tb);
+  const auto cpu_ms = [](timespec a, timespec b) {
+    return (b.tv_sec - a.tv_sec) * 1e3 + (b.tv_nsec - a.tv_nsec) / 1e6;
+  };
+  if (getenv("BOXDBG")) fprintf(stderr, "cut %.1f ", cpu_ms(ta, tb));
   const cv::Mat from_cut = cut_trimap(image_bgr, coarse, inside, o);
   for (int round = 0;; ++round) {
     cv::Mat llr = ratio.llr(foreground_set, background_set);
@@ -325,10 +339,12 @@ cv::Mat box_seeds(const cv::Mat& image_bgr, const cv::Rect& box, const GuidanceO
     }
     if (round + 1 >= o.rounds) {
       if (o.cut_select != 0 && !from_cut.empty() && !cut.empty()) {
-        const double t1 = static_cast<double>(cv::getTickCount());
-        const double ec = detail::box_cut_energy(image_bgr, b, coarse, o);
-        const double er = detail::box_cut_energy(image_bgr, b, cut, o);
-        if (getenv("BOXDBG")) fprintf(stderr, "energy %.1f ms rel %.4f\n", (cv::getTickCount() - t1) / cv::getTickFrequency() * 1e3, (er - ec) / std::abs(er));
+        clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ta);
+        const double ec = grid->energy(coarse);
+        const double er = grid->energy(cut);
+        clock_gettime(CLOCK_THREAD_CPUTIME_ID, &tb);
+        if (getenv("BOXDBG"))
+          fprintf(stderr, "energy %.1f rel %.4f\n", cpu_ms(ta, tb), (er - ec) / std::abs(er));
         if (ec < er * (1 - o.select_margin)) return from_cut;
       }
       return trimap;
