@@ -166,6 +166,8 @@ void apply_setting(GuidanceOptions& g, const std::string& kv) {
                                 {"box.gmm_components", &g.box.gmm_components},
                                 {"box.cut_band", &g.box.cut_band},
                                 {"box.cut_select", &g.box.cut_select},
+                                {"box.gmm_pixels", &g.box.gmm_pixels},
+                                {"box.gmm_fit_samples", &g.box.gmm_fit_samples},
                                 {"box.energy_refits", &g.box.energy_refits},
                                 {"marking.background_max", &g.marking.background_max},
                                 {"marking.foreground_min", &g.marking.foreground_min}};

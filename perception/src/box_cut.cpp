@@ -85,13 +85,62 @@ BoxCut::BoxCut(const cv::Mat& image_bgr, const cv::Rect& box, const BoxSeedOptio
   // The box and a one-cell rim: the rim's pairs are the box's edges to its fixed background.
   const cv::Rect reach(cells_.x - 1, cells_.y - 1, cells_.width + 2, cells_.height + 2);
   weights_ = potts_weights(colour_, reach & cv::Rect(cv::Point(), size), o.cut_smoothness, s);
+  const std::vector<int> offsets =
+      s == 1 ? std::vector<int>{0} : std::vector<int>{s / 4, (3 * s) / 4};
+  for (int cy = 0; cy < size.height; ++cy) {
+    for (const int oy : offsets) {
+      const auto* row = image_bgr.ptr<cv::Vec3b>(origin_.y + cy * s + oy);
+      for (int cx = 0; cx < size.width; ++cx) {
+        for (const int ox : offsets) {
+          const int x = origin_.x + cx * s + ox;
+          samples_.c0.push_back(row[x][0]);
+          samples_.c1.push_back(row[x][1]);
+          samples_.c2.push_back(row[x][2]);
+          sample_cell_.push_back(cy * size.width + cx);
+          sample_pixel_.emplace_back(x, origin_.y + cy * s + oy);
+        }
+      }
+    }
+  }
+  fit_every_ = std::max<std::size_t>(
+      1, samples_.size() / static_cast<std::size_t>(std::max(1, o.gmm_fit_samples)));
+}
+
+template <typename F>
+void BoxCut::split(F&& foreground, ColorPoints& fg, ColorPoints& bg) const {
+  for (std::size_t i = 0; i < samples_.size(); i += fit_every_) {
+    ColorPoints& to = foreground(i) ? fg : bg;
+    to.c0.push_back(samples_.c0[i]);
+    to.c1.push_back(samples_.c1[i]);
+    to.c2.push_back(samples_.c2[i]);
+  }
+}
+
+cv::Mat BoxCut::unaries(const ColourGmm& gmm) const {
+  const auto area = static_cast<float>(scale_ * scale_);
+  cv::Mat cost(colour_.size(), CV_32F, cv::Scalar(0));
+  auto* c = cost.ptr<float>();
+  if (o_.gmm_pixels == 0) {
+    for (int i = 0; i < static_cast<int>(colour_.total()); ++i) {
+      c[i] = area * static_cast<float>(gmm.neg_log_density(colour_.ptr<cv::Vec3f>()[i]));
+    }
+    return cost;
+  }
+  const float per_sample =
+      area * static_cast<float>(colour_.total()) / static_cast<float>(samples_.size());
+  for (std::size_t i = 0; i < samples_.size(); ++i) {
+    const int cell = sample_cell_[i];
+    if (!cells_.contains(cv::Point(cell % colour_.cols, cell / colour_.cols))) continue;
+    c[cell] += per_sample * static_cast<float>(gmm.neg_log_density(
+                                cv::Vec3f(samples_.c0[i], samples_.c1[i], samples_.c2[i])));
+  }
+  return cost;
 }
 
 // One max-flow over the box's cells; cells outside the box are fixed background, so a Potts edge
 // to one adds to the cell's cost of being foreground. Returns the box's cells, 255 = foreground.
-cv::Mat BoxCut::cut_cells(const ColourGmm& fg, const ColourGmm& bg) const {
+cv::Mat BoxCut::cut_cells(const cv::Mat& fg_cost, const cv::Mat& bg_cost) const {
   const cv::Rect& b = cells_;
-  const double area = static_cast<double>(scale_) * scale_;
   cv::detail::GCGraph<float> graph(static_cast<unsigned>(b.area()),
                                    static_cast<unsigned>(8 * b.area()));
   for (int i = 0; i < b.area(); ++i)
@@ -99,10 +148,9 @@ cv::Mat BoxCut::cut_cells(const ColourGmm& fg, const ColourGmm& bg) const {
   const auto id = [&](int x, int y) { return (y - b.y) * b.width + (x - b.x); };
   for (int y = b.y; y < b.y + b.height; ++y) {
     for (int x = b.x; x < b.x + b.width; ++x) {
-      const cv::Vec3f& c = colour_.at<cv::Vec3f>(y, x);
       // The cost of labelling it background, and of labelling it foreground.
-      const auto source = static_cast<float>(area * bg.neg_log_density(c));
-      auto sink = static_cast<float>(area * fg.neg_log_density(c));
+      const float source = bg_cost.at<float>(y, x);
+      float sink = fg_cost.at<float>(y, x);
       for (int k = 0; k < 4; ++k) {
         for (const int sign : {1, -1}) {
           const int u = x + sign * kDx[k], v = y + sign * kDy[k];
@@ -134,9 +182,14 @@ cv::Mat BoxCut::cut() const {
   ColourGmm fg(o_.gmm_components, o_.gmm_variance_floor);
   ColourGmm bg(o_.gmm_components, o_.gmm_variance_floor);
   for (int i = 0; i < o_.cut_iterations; ++i) {
-    const ColorPoints f = points_where(colour_, label);
+    ColorPoints f, b;
+    if (o_.gmm_pixels != 0) {
+      split([&](std::size_t k) { return label.ptr<std::uint8_t>()[sample_cell_[k]] != 0; }, f, b);
+    } else {
+      f = points_where(colour_, label);
+      b = points_where(colour_, ~label);
+    }
     if (f.size() == 0) break;
-    const ColorPoints b = points_where(colour_, ~label);
     if (i == 0) {
       fg.initialise(f);
       bg.initialise(b);
@@ -144,7 +197,7 @@ cv::Mat BoxCut::cut() const {
       fg.refit(f);
       bg.refit(b);
     }
-    cut_cells(fg, bg).copyTo(label(cells_));
+    cut_cells(unaries(fg), unaries(bg)).copyTo(label(cells_));
   }
   cv::Mat up;
   cv::resize(label, up, label.size() * scale_, 0, 0, cv::INTER_NEAREST);
@@ -169,20 +222,26 @@ double BoxCut::energy(const cv::Mat& mask) const {
   const cv::Mat label = cells_of(mask);
   ColourGmm fg(o_.gmm_components, o_.gmm_variance_floor);
   ColourGmm bg(o_.gmm_components, o_.gmm_variance_floor);
-  const ColorPoints f = points_where(colour_, label);
-  const ColorPoints b = points_where(colour_, ~label);
+  ColorPoints f, b;
+  if (o_.gmm_pixels != 0) {
+    split([&](std::size_t k) { return mask.at<std::uint8_t>(sample_pixel_[k]) != 0; }, f, b);
+  } else {
+    f = points_where(colour_, label);
+    b = points_where(colour_, ~label);
+  }
   fg.initialise(f);
   bg.initialise(b);
   for (int i = 0; i < o_.energy_refits; ++i) {
     fg.refit(f);
     bg.refit(b);
   }
-  const double area = static_cast<double>(scale_) * scale_;
+  const cv::Mat fg_cost = unaries(fg);
+  const cv::Mat bg_cost = unaries(bg);
   double e = 0;
   for (int y = 0; y < colour_.rows; ++y) {
     for (int x = 0; x < colour_.cols; ++x) {
       const bool in = label.at<std::uint8_t>(y, x) != 0;
-      e += area * (in ? fg : bg).neg_log_density(colour_.at<cv::Vec3f>(y, x));
+      e += (in ? fg_cost : bg_cost).at<float>(y, x);
       for (int k = 0; k < 4; ++k) {
         const int u = x + kDx[k], v = y + kDy[k];
         if (u < 0 || v < 0 || u >= label.cols || v >= label.rows) continue;

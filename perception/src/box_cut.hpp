@@ -31,7 +31,13 @@ class BoxCut {
 
  private:
   [[nodiscard]] cv::Mat cells_of(const cv::Mat& mask) const;
-  [[nodiscard]] cv::Mat cut_cells(const ColourGmm& fg, const ColourGmm& bg) const;
+  /// −log density × pixels per cell (CV_32F, the grid's size): the cell's mean colour, or the mean
+  /// over its pixel samples when `o.gmm_pixels`.
+  [[nodiscard]] cv::Mat unaries(const ColourGmm& gmm) const;
+  /// The fitting samples split by `foreground(sample index)`.
+  template <typename F>
+  void split(F&& foreground, ColorPoints& fg, ColorPoints& bg) const;
+  [[nodiscard]] cv::Mat cut_cells(const cv::Mat& fg_cost, const cv::Mat& bg_cost) const;
 
   BoxSeedOptions o_;
   cv::Size image_size_;
@@ -41,6 +47,11 @@ class BoxCut {
   cv::Mat colour_;    ///< CV_32FC3 cell means (BGR)
   cv::Rect cells_;    ///< the box in cells
   cv::Mat weights_;   ///< CV_32FC4 Potts weights to the E, S, SE, SW neighbours
+  /// Pixel samples (2 × 2 per cell, or each pixel of 1-px cells) and the cell each lies in.
+  ColorPoints samples_;
+  std::vector<int> sample_cell_;
+  std::vector<cv::Point> sample_pixel_;
+  std::size_t fit_every_ = 1;  ///< the mixtures are fitted on every this-th sample
 };
 
 }  // namespace easel::perception::detail

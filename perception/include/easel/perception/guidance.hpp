@@ -89,6 +89,8 @@ struct BoxSeedOptions {
   int cut_select = 0;
   int energy_refits = 2;
   double select_margin = 0.0;
+  int gmm_pixels = 0;
+  int gmm_fit_samples = 30000;
 };
 
 /// Throws std::invalid_argument naming the first bad field.
