@@ -165,8 +165,6 @@ void apply_setting(GuidanceOptions& g, const std::string& kv) {
                                 {"box.cut_cells", &g.box.cut_cells},
                                 {"box.gmm_components", &g.box.gmm_components},
                                 {"box.cut_band", &g.box.cut_band},
-                                {"box.cut_select", &g.box.cut_select},
-                                {"box.gmm_pixels", &g.box.gmm_pixels},
                                 {"box.gmm_fit_samples", &g.box.gmm_fit_samples},
                                 {"box.energy_refits", &g.box.energy_refits},
                                 {"marking.background_max", &g.marking.background_max},
@@ -175,6 +173,8 @@ void apply_setting(GuidanceOptions& g, const std::string& kv) {
     *it->second = v;
   } else if (auto jt = i.find(k); jt != i.end()) {
     *jt->second = static_cast<int>(v);
+  } else if (k == "box.choose_by_energy") {
+    g.box.choose_by_energy = v != 0;
   } else {
     throw std::invalid_argument("--set: unknown CIFS option " + k);
   }

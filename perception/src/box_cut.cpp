@@ -12,25 +12,6 @@ namespace {
 constexpr int kDx[4] = {1, 0, 1, -1};
 constexpr int kDy[4] = {0, 1, 1, 1};
 
-ColorPoints points_where(const cv::Mat& colour, const cv::Mat& set) {
-  ColorPoints p;
-  const auto n = static_cast<std::size_t>(cv::countNonZero(set));
-  p.c0.reserve(n);
-  p.c1.reserve(n);
-  p.c2.reserve(n);
-  for (int y = 0; y < colour.rows; ++y) {
-    const auto* c = colour.ptr<cv::Vec3f>(y);
-    const auto* m = set.ptr<std::uint8_t>(y);
-    for (int x = 0; x < colour.cols; ++x) {
-      if (m[x] == 0) continue;
-      p.c0.push_back(c[x][0]);
-      p.c1.push_back(c[x][1]);
-      p.c2.push_back(c[x][2]);
-    }
-  }
-  return p;
-}
-
 float squared(const cv::Vec3f& a, const cv::Vec3f& b) {
   const cv::Vec3f d = a - b;
   return d.dot(d);
@@ -120,12 +101,6 @@ cv::Mat BoxCut::unaries(const ColourGmm& gmm) const {
   const auto area = static_cast<float>(scale_ * scale_);
   cv::Mat cost(colour_.size(), CV_32F, cv::Scalar(0));
   auto* c = cost.ptr<float>();
-  if (o_.gmm_pixels == 0) {
-    for (int i = 0; i < static_cast<int>(colour_.total()); ++i) {
-      c[i] = area * static_cast<float>(gmm.neg_log_density(colour_.ptr<cv::Vec3f>()[i]));
-    }
-    return cost;
-  }
   const float per_sample =
       area * static_cast<float>(colour_.total()) / static_cast<float>(samples_.size());
   for (std::size_t i = 0; i < samples_.size(); ++i) {
@@ -183,12 +158,7 @@ cv::Mat BoxCut::cut() const {
   ColourGmm bg(o_.gmm_components, o_.gmm_variance_floor);
   for (int i = 0; i < o_.cut_iterations; ++i) {
     ColorPoints f, b;
-    if (o_.gmm_pixels != 0) {
-      split([&](std::size_t k) { return label.ptr<std::uint8_t>()[sample_cell_[k]] != 0; }, f, b);
-    } else {
-      f = points_where(colour_, label);
-      b = points_where(colour_, ~label);
-    }
+    split([&](std::size_t k) { return label.ptr<std::uint8_t>()[sample_cell_[k]] != 0; }, f, b);
     if (f.size() == 0) break;
     if (i == 0) {
       fg.initialise(f);
@@ -223,12 +193,7 @@ double BoxCut::energy(const cv::Mat& mask) const {
   ColourGmm fg(o_.gmm_components, o_.gmm_variance_floor);
   ColourGmm bg(o_.gmm_components, o_.gmm_variance_floor);
   ColorPoints f, b;
-  if (o_.gmm_pixels != 0) {
-    split([&](std::size_t k) { return mask.at<std::uint8_t>(sample_pixel_[k]) != 0; }, f, b);
-  } else {
-    f = points_where(colour_, label);
-    b = points_where(colour_, ~label);
-  }
+  split([&](std::size_t k) { return mask.at<std::uint8_t>(sample_pixel_[k]) != 0; }, f, b);
   fg.initialise(f);
   bg.initialise(b);
   for (int i = 0; i < o_.energy_refits; ++i) {

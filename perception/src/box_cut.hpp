@@ -24,15 +24,17 @@ class BoxCut {
   /// outside the box to model the background.
   [[nodiscard]] cv::Mat cut() const;
 
-  /// GrabCut's energy of `mask` (CV_8UC1 of the image's size, non-zero = foreground) on this grid,
-  /// with the mixtures fitted to `mask` itself: lower is a labelling that separates the colours
-  /// better with a shorter, more contrast-following boundary.
+  /// GrabCut's energy of `mask` (CV_8UC1 of the image's size, non-zero = foreground) over the
+  /// box's cells, with the mixtures fitted to `mask` itself (k-means, `o.energy_refits` refits):
+  /// lower is a labelling that separates the colours better with a shorter, more
+  /// contrast-following boundary.
   [[nodiscard]] double energy(const cv::Mat& mask) const;
 
  private:
   [[nodiscard]] cv::Mat cells_of(const cv::Mat& mask) const;
-  /// −log density × pixels per cell (CV_32F, the grid's size): the cell's mean colour, or the mean
-  /// over its pixel samples when `o.gmm_pixels`.
+  /// −log density summed over each box cell's pixels, estimated from its pixel samples (CV_32F,
+  /// the grid's size, zero outside the box). The samples, not the cell's mean colour: a mean
+  /// averages a texture (a fish's scales, coral) into a colour neither side has.
   [[nodiscard]] cv::Mat unaries(const ColourGmm& gmm) const;
   /// The fitting samples split by `foreground(sample index)`.
   template <typename F>

@@ -190,6 +190,36 @@ cv::Mat cut_trimap(const cv::Mat& image_bgr, const cv::Mat& cut, const cv::Mat& 
   return trimap;
 }
 
+void validate_cut(const BoxSeedOptions& o) {
+  if (o.cut_iterations < 0 || o.cut_iterations > 20) {
+    fail("box.cut_iterations", "in [0, 20]");
+  }
+  if (o.cut_cells < 100 || o.cut_cells > 1000000) {
+    fail("box.cut_cells", "in [100, 1000000]");
+  }
+  if (!(o.cut_smoothness >= 0.0 && o.cut_smoothness <= 1000.0)) {
+    fail("box.cut_smoothness", "in [0, 1000]");
+  }
+  if (o.gmm_components < 1 || o.gmm_components > detail::ColourGmm::kMaxComponents) {
+    fail("box.gmm_components", "in [1, 16]");
+  }
+  if (!(o.gmm_variance_floor > 0.0 && o.gmm_variance_floor <= 1000.0)) {
+    fail("box.gmm_variance_floor", "in (0, 1000]");
+  }
+  if (o.gmm_fit_samples < 100 || o.gmm_fit_samples > 10000000) {
+    fail("box.gmm_fit_samples", "in [100, 10000000]");
+  }
+  if (o.cut_band < 0 || o.cut_band > 100) {
+    fail("box.cut_band", "in [0, 100]");
+  }
+  if (!(o.select_margin >= 0.0 && o.select_margin < 1.0)) {
+    fail("box.select_margin", "in [0, 1)");
+  }
+  if (o.energy_refits < 0 || o.energy_refits > 20) {
+    fail("box.energy_refits", "in [0, 20]");
+  }
+}
+
 }  // namespace
 
 void validate(const MarkingThresholds& t) {
@@ -229,6 +259,7 @@ void validate(const BoxSeedOptions& o) {
   if (o.first_seed_erosion < 0 || o.first_seed_erosion > 20) {
     fail("box.first_seed_erosion", "in [0, 20]");
   }
+  validate_cut(o);
 }
 
 void validate(const GuidanceOptions& o) {
@@ -290,19 +321,12 @@ cv::Mat box_seeds(const cv::Mat& image_bgr, const cv::Rect& box, const GuidanceO
   cv::Mat background_set = ~inside;
   cv::Mat cut;
   cv::Mat previous;
-  timespec ta{}, tb{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ta);
   std::optional<detail::BoxCut> grid;
   cv::Mat coarse;
   if (o.cut_iterations > 0) {
     grid.emplace(image_bgr, b, o);
     coarse = grid->cut();
   }
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &tb);
-  const auto cpu_ms = [](timespec a, timespec b) {
-    return (b.tv_sec - a.tv_sec) * 1e3 + (b.tv_nsec - a.tv_nsec) / 1e6;
-  };
-  if (getenv("BOXDBG")) fprintf(stderr, "cut %.1f ", cpu_ms(ta, tb));
   const cv::Mat from_cut = cut_trimap(image_bgr, coarse, inside, o);
   for (int round = 0;; ++round) {
     cv::Mat llr = ratio.llr(foreground_set, background_set);
@@ -311,7 +335,7 @@ cv::Mat box_seeds(const cv::Mat& image_bgr, const cv::Rect& box, const GuidanceO
     }
     cv::Mat trimap(image_bgr.size(), CV_8UC1, cv::Scalar(kTrimapBackground));
     trimap.setTo(kTrimapUnknown, inside);
-    if (round == 0 && !from_cut.empty() && o.cut_select == 0) {
+    if (round == 0 && !from_cut.empty() && !o.choose_by_energy) {
       trimap = from_cut;
     } else if (round == 0) {
       trimap.setTo(kTrimapForeground, first_seeds(llr, inside, b, o));
@@ -338,14 +362,9 @@ cv::Mat box_seeds(const cv::Mat& image_bgr, const cv::Rect& box, const GuidanceO
       throw std::invalid_argument("box: no part of it can be told from its surroundings");
     }
     if (round + 1 >= o.rounds) {
-      if (o.cut_select != 0 && !from_cut.empty() && !cut.empty()) {
-        clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ta);
-        const double ec = grid->energy(coarse);
-        const double er = grid->energy(cut);
-        clock_gettime(CLOCK_THREAD_CPUTIME_ID, &tb);
-        if (getenv("BOXDBG"))
-          fprintf(stderr, "energy %.1f rel %.4f\n", cpu_ms(ta, tb), (er - ec) / std::abs(er));
-        if (ec < er * (1 - o.select_margin)) return from_cut;
+      if (o.choose_by_energy && !from_cut.empty() && !cut.empty() &&
+          grid->energy(coarse) < (1 - o.select_margin) * grid->energy(cut)) {
+        return from_cut;  // the rounds' cut lies in a worse basin of GrabCut's energy
       }
       return trimap;
     }

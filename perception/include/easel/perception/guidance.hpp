@@ -70,27 +70,29 @@ struct BoxSeedOptions {
   /// After a round, the cut eroded by this (px) seeds the next round's foreground, and the
   /// outside of the cut dilated by it its background, where the colour agrees.
   int cut_margin = 3;
-  int rounds = 3;  ///< CIFS rounds (1 = seeds from colour only)
+  int rounds = 2;  ///< CIFS rounds (1 = seeds from colour only)
   /// The LLR map is smoothed by a Gaussian of this sigma (px) before it is thresholded: a seed
   /// is a region whose colours favour the box, not a pixel that happens to (0 = off).
   double llr_blur = 3.0;
-  /// Round 0 from GrabCut's energy instead of seeds (0 = off): this many iterations of two
-  /// Gaussian mixtures (foreground = the box, then each cut; background = the rest) and a
-  /// contrast-sensitive graph cut on a grid of the box coarse enough to be cheap; round 0's trimap
-  /// is that cut with a band of `cut_band` px either side of its line left unknown to CIFS.
-  int cut_iterations = 0;
-  int cut_cells = 20000;            ///< the grid has at most this many cells in the box
+  /// GrabCut's energy on a coarse grid of the box (0 = off, the rounds alone): this many
+  /// iterations of two Gaussian mixtures (foreground = the box, then each cut; background = the
+  /// rest, fitted on pixel samples) and a contrast-sensitive graph cut between the grid's cells.
+  /// Its trimap is the cut with a band of `cut_band` px either side of its line left unknown.
+  /// It fixes the rounds' whole-region failures (a region lost to a bad seed, docs/
+  /// perception-guidance.md); the rounds are better on easy images, hence `choose_by_energy`.
+  int cut_iterations = 3;
+  int cut_cells = 5000;             ///< the grid has at most this many cells in the box
   double cut_smoothness = 50.0;     ///< GrabCut's γ, per pixel of boundary
   int gmm_components = 5;           ///< per side, full covariance (GrabCut's five)
   double gmm_variance_floor = 1.0;  ///< added to each covariance's diagonal (BGR units²)
+  int gmm_fit_samples = 30000;      ///< the mixtures are fitted on about this many pixel samples
   int cut_band = 4;                 ///< px either side of the cut's line left unknown
-  /// PROTOTYPE: 1 = run the rounds too and keep whichever of their cut and the graph cut has the
-  /// lower GrabCut energy (mixtures fitted to each).
-  int cut_select = 0;
-  int energy_refits = 2;
-  double select_margin = 0.0;
-  int gmm_pixels = 0;
-  int gmm_fit_samples = 30000;
+  /// true: the rounds run too, and the cut's trimap is taken only when its GrabCut energy (with
+  /// mixtures fitted to each labelling) is below the rounds' last cut's by `select_margin` of
+  /// it; false: the cut's trimap is round 0 of the rounds.
+  bool choose_by_energy = true;
+  double select_margin = 0.04;
+  int energy_refits = 0;  ///< refits of the mixtures after k-means when an energy is measured
 };
 
 /// Throws std::invalid_argument naming the first bad field.
