@@ -6,6 +6,7 @@
 
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
+#include <string>
 
 namespace easel::perception {
 namespace {
@@ -77,6 +78,44 @@ TEST(Guidance, ABoxAloneFindsAnObjectThatDiffersFromItsSurroundings) {
       << "left of the box is not all background";
   const cv::Mat mask = segment(s.image, t).mask;
   EXPECT_GT(iou(mask, s.object), 0.95);
+}
+
+TEST(Guidance, TheBoxCutsTrimapAsRoundZeroFindsTheObjectToo) {
+  const Scene s = scene();
+  Guidance g;
+  g.box = cv::Rect(60, 30, 120, 120);
+  GuidanceOptions o;
+  o.box.choose_by_energy = false;  // the coarse cut's trimap, then the rounds
+  const cv::Mat t = guided_trimap(s.image, {}, g, o);
+  EXPECT_EQ(cv::countNonZero((t == kTrimapForeground) & ~s.object), 0) << "a seed on the wall";
+  EXPECT_GT(iou(segment(s.image, t).mask, s.object), 0.95);
+  o.box.cut_iterations = 0;  // the rounds alone, as before the cut
+  EXPECT_GT(iou(segment(s.image, guided_trimap(s.image, {}, g, o)).mask, s.object), 0.95);
+}
+
+TEST(Guidance, RefusesABadBoxCutOptionNamingIt) {
+  const Scene s = scene();
+  Guidance g;
+  g.box = cv::Rect(60, 30, 120, 120);
+  const auto message = [&](auto&& spoil) {
+    GuidanceOptions o;
+    spoil(o.box);
+    try {
+      (void)guided_trimap(s.image, {}, g, o);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_NE(message([](BoxSeedOptions& b) { b.cut_cells = 10; }).find("box.cut_cells"),
+            std::string::npos);
+  EXPECT_NE(message([](BoxSeedOptions& b) { b.gmm_components = 17; }).find("box.gmm_components"),
+            std::string::npos);
+  EXPECT_NE(message([](BoxSeedOptions& b) { b.select_margin = 1.0; }).find("box.select_margin"),
+            std::string::npos);
+  EXPECT_NE(
+      message([](BoxSeedOptions& b) { b.gmm_variance_floor = 0; }).find("box.gmm_variance_floor"),
+      std::string::npos);
 }
 
 TEST(Guidance, ScribblesOverrideTheAutomaticTrimap) {
