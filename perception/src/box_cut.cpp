@@ -200,13 +200,21 @@ double BoxCut::energy(const cv::Mat& mask) const {
     fg.refit(f);
     bg.refit(b);
   }
-  const cv::Mat fg_cost = unaries(fg);
-  const cv::Mat bg_cost = unaries(bg);
+  // Each of the box's samples under its own side's mixture (the side the fit gave it), so a
+  // boundary cell is not charged for its other side's pixels; the Potts term on the cells.
+  const float per_sample = static_cast<float>(scale_ * scale_) *
+                           static_cast<float>(colour_.total()) /
+                           static_cast<float>(samples_.size());
   double e = 0;
+  for (std::size_t i = 0; i < samples_.size(); ++i) {
+    const int cell = sample_cell_[i];
+    if (!cells_.contains(cv::Point(cell % colour_.cols, cell / colour_.cols))) continue;
+    const cv::Vec3f c(samples_.c0[i], samples_.c1[i], samples_.c2[i]);
+    e += per_sample * (mask.at<std::uint8_t>(sample_pixel_[i]) != 0 ? fg : bg).neg_log_density(c);
+  }
   for (int y = 0; y < colour_.rows; ++y) {
     for (int x = 0; x < colour_.cols; ++x) {
       const bool in = label.at<std::uint8_t>(y, x) != 0;
-      e += (in ? fg_cost : bg_cost).at<float>(y, x);
       for (int k = 0; k < 4; ++k) {
         const int u = x + kDx[k], v = y + kDy[k];
         if (u < 0 || v < 0 || u >= label.cols || v >= label.rows) continue;

@@ -69,6 +69,11 @@ Scene scene() {
   s.object = cv::Mat::zeros(size, CV_8UC1);
   cv::circle(s.object, {100, 80}, 40, cv::Scalar(255), cv::FILLED);
   s.image.setTo(cv::Scalar(40, 60, 170), s.object);
+  // A camera's noise: no colour is exactly repeated (the energy's boundary cells are measured
+  // under their cell's side's mixture, so a noiseless colour there would be infinitely unlikely).
+  cv::Mat noise(size, CV_8UC3);
+  rng.fill(noise, cv::RNG::NORMAL, cv::Scalar::all(0), cv::Scalar::all(6));
+  cv::add(s.image, noise, s.image, cv::noArray(), CV_8UC3);
   return s;
 }
 
