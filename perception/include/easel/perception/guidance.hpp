@@ -49,7 +49,8 @@ struct Guidance {
 /// box's pixels against the pixels outside it, in smoothed CIELAB histograms (a pixel's log
 /// likelihood ratio, foreground = the box's colours, background = the outside's), iterated with
 /// CIFS itself: each round's cut gives the next round's colour models and seeds, as GrabCut
-/// re-estimates its GMMs.
+/// re-estimates its GMMs; and a graph cut of GrabCut's energy on a coarse grid of the box, taken
+/// instead when its energy is clearly lower (docs/perception-guidance.md).
 struct BoxSeedOptions {
   int histogram_bins = 32;  ///< per Lab axis
   /// First round: seeds are the pixels whose colour is at least this much more likely (LLR) in
