@@ -33,7 +33,7 @@ class ColourGmm {
   struct Component {
     float log_weight = 0;  ///< log(weight) − ½ log det Σ
     cv::Vec3f mean;
-    float a00, a01, a02, a11, a12, a22;  ///< Σ⁻¹'s upper triangle
+    float a00 = 0, a01 = 0, a02 = 0, a11 = 0, a12 = 0, a22 = 0;  ///< Σ⁻¹'s upper triangle
   };
   void fit(const ColorPoints& points, const std::vector<std::uint8_t>& labels);
   [[nodiscard]] static float log_term(const Component& c, const cv::Vec3f& colour);
