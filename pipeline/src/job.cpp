@@ -560,8 +560,12 @@ std::string nothing_painted_reason(const nlohmann::json& manifest) {
     if (metrics.value("strokes_executed", 0) > 0) {
       return "";
     }
-    return "the plan has no strokes (" + std::to_string(metrics.value("strokes_planned", 0)) +
-           " planned): the mask is too small for the brushes";
+    const int planned = metrics.value("strokes_planned", 0);
+    if (planned > 0) {
+      return "none of the " + std::to_string(planned) +
+             " planned strokes was executed (see execution.json)";
+    }
+    return "the plan has no strokes (0 planned): the mask is too small for the brushes";
   }
   return "this job's stages do not include paint";
 }

@@ -147,7 +147,7 @@ TEST_F(StereoStagesTest, MethodEmptySceneWithoutThePairIsSkippedWithItsReason) {
   EXPECT_EQ(result.manifest["nothing_painted"], result.nothing_painted);
 }
 
-TEST(NothingPainted, NoStrokesThenTheFirstSkippedStageThenAnEmptyPlanThenNoPaintStage) {
+TEST(NothingPainted, NoStrokesThenTheFirstSkippedStageThenAPlanNotExecutedOrEmptyThenNoPaintStage) {
   nlohmann::json m = {{"stages",
                        {{{"name", "segment"}, {"status", "succeeded"}},
                         {{"name", "paint"},
@@ -157,6 +157,10 @@ TEST(NothingPainted, NoStrokesThenTheFirstSkippedStageThenAnEmptyPlanThenNoPaint
   m["stages"][1]["metrics"] = {{"strokes_planned", 0}, {"strokes_executed", 0}};
   EXPECT_NE(nothing_painted_reason(m).find("the plan has no strokes (0 planned)"),
             std::string::npos);
+  // A plan whose strokes the arm did not execute is not an empty plan.
+  m["stages"][1]["metrics"] = {{"strokes_planned", 274}, {"strokes_executed", 0}};
+  EXPECT_EQ(nothing_painted_reason(m),
+            "none of the 274 planned strokes was executed (see execution.json)");
   m["stages"][0] = {{"name", "segment"}, {"status", "skipped"}, {"reason", "no trimap.png"}};
   EXPECT_EQ(nothing_painted_reason(m), "stage 'segment' was skipped: no trimap.png");
   m["stages"] = {{{"name", "segment"}, {"status", "succeeded"}}};
