@@ -248,11 +248,15 @@ Reply Router::route(const Request& req, bool check_token) const {
                          "the request target must be an absolute path", std::string(req.target()));
   }
   if (path == "/healthz") {
-    if (method != http::verb::get) return method_not_allowed(path, "GET");
+    if (method != http::verb::get) {
+      return method_not_allowed(path, "GET");
+    }
     return json_reply(200, {{"status", "ok"}, {"queued", jobs_.queued()}});
   }
   if (path == "/metrics") {
-    if (method != http::verb::get) return method_not_allowed(path, "GET");
+    if (method != http::verb::get) {
+      return method_not_allowed(path, "GET");
+    }
     Reply r;
     r.content_type = "text/plain; version=0.0.4; charset=utf-8";
     r.body = metrics_.render(jobs_.counts_by_state());
@@ -265,21 +269,36 @@ Reply Router::route(const Request& req, bool check_token) const {
     return not_found(path);
   }
   if (check_token) {
-    if (auto denied = authorize(req, query)) return *denied;
+    if (auto denied = authorize(req, query)) {
+      return *denied;
+    }
   }
   if (method != http::verb::get && method != http::verb::head && method != http::verb::options) {
-    if (auto refused = refuse_cross_site(req, path)) return *refused;
+    if (auto refused = refuse_cross_site(req, path)) {
+      return *refused;
+    }
   }
+  return route_v1(req, path, query);
+}
 
+Reply Router::route_v1(const Request& req, const std::string& path,
+                       const std::string& query) const {
+  const auto method = req.method();
   if (path == "/v1/robot") {
-    if (method != http::verb::get) return method_not_allowed(path, "GET");
+    if (method != http::verb::get) {
+      return method_not_allowed(path, "GET");
+    }
     nlohmann::json status = robot_status(options_.arm, jobs_.last_arm_state());
     status["calibration"] = calibrations_->latest();
     return json_reply(200, status);
   }
-  if (auto reply = calibrations_->handle(req, path, query)) return *reply;
+  if (auto reply = calibrations_->handle(req, path, query)) {
+    return *reply;
+  }
   if (path == "/v1/samples") {
-    if (method != http::verb::get) return method_not_allowed(path, "GET");
+    if (method != http::verb::get) {
+      return method_not_allowed(path, "GET");
+    }
     return json_reply(200, {{"samples", list_samples()}});
   }
   if (path == "/v1/events") {
@@ -290,49 +309,60 @@ Reply Router::route(const Request& req, bool check_token) const {
     return captures(req, path, query);
   }
   if (path == "/v1/jobs") {
-    if (method == http::verb::post) return submit(req);
-    if (method == http::verb::get) return list(req, query);
+    if (method == http::verb::post) {
+      return submit(req);
+    }
+    if (method == http::verb::get) {
+      return list(req, query);
+    }
     return method_not_allowed(path, "GET, POST");
   }
-  if (!path.starts_with("/v1/jobs/")) return not_found(path);
-  std::string rest = path.substr(9);
-  // /v1/jobs/{id}, /v1/jobs/{id}:cancel, /v1/jobs/{id}/events, /v1/jobs/{id}/artifacts/{name}
+  if (!path.starts_with("/v1/jobs/")) {
+    return not_found(path);
+  }
+  return route_job(req, path);
+}
+
+Reply Router::route_job(const Request& req, const std::string& path) const {
+  const auto method = req.method();
+  // /v1/jobs/{id}, /v1/jobs/{id}:ACTION, /v1/jobs/{id}/events, /canvas, /artifacts/{name}
+  const std::string rest = path.substr(9);
   const auto slash = rest.find('/');
-  std::string head = rest.substr(0, slash);
+  std::string id = rest.substr(0, slash);
   const std::string tail = slash == std::string::npos ? std::string() : rest.substr(slash);
   std::string action;
-  if (const auto colon = head.find(':'); colon != std::string::npos) {
-    action = head.substr(colon + 1);
-    head = head.substr(0, colon);
+  if (const auto colon = id.find(':'); colon != std::string::npos) {
+    action = id.substr(colon + 1);
+    id = id.substr(0, colon);
   }
-  const std::string id = head;
-  if (!is_job_id(id) || !jobs_.get(id)) return not_found(path, "no job '" + id + "'");
+  if (!is_job_id(id) || !jobs_.get(id)) {
+    return not_found(path, "no job '" + id + "'");
+  }
   if (!action.empty()) {
     if (!tail.empty() ||
         (action != "cancel" && action != "pause" && action != "resume" && action != "rerun")) {
       return not_found(path);
     }
-    if (method != http::verb::post) return method_not_allowed(path, "POST");
-    if (action == "rerun") return submit(req, id);
-    if (action != "cancel") return pause_or_resume(id, action == "pause", path);
-    protocol::Job job;
-    switch (jobs_.cancel(id, job)) {
-      case CancelOutcome::not_found:
-        return not_found(path, "no job '" + id + "'");
-      case CancelOutcome::already_finished:
-        return problem_reply(409, "job-finished", "Job already finished",
-                             std::string("the job is ") + protocol::to_string(job.state), path);
-      case CancelOutcome::cancelled:
-        return json_reply(200, job);
-      case CancelOutcome::requested:
-        return json_reply(202, job);
+    if (method != http::verb::post) {
+      return method_not_allowed(path, "POST");
     }
+    if (action == "rerun") {
+      return submit(req, id);
+    }
+    if (action != "cancel") {
+      return pause_or_resume(id, action == "pause", path);
+    }
+    return cancel(id, path);
   }
   if (tail.empty()) {
-    if (method != http::verb::get) return method_not_allowed(path, "GET");
+    if (method != http::verb::get) {
+      return method_not_allowed(path, "GET");
+    }
     const auto job = jobs_.get(id);
     Reply r = json_reply(200, *job);
-    if (!protocol::is_terminal(job->state)) r.headers.emplace_back("Retry-After", "1");
+    if (!protocol::is_terminal(job->state)) {
+      r.headers.emplace_back("Retry-After", "1");
+    }
     return r;
   }
   if (tail == "/events") {
@@ -340,14 +370,34 @@ Reply Router::route(const Request& req, bool check_token) const {
                          "this is a WebSocket endpoint", path);
   }
   if (tail == "/canvas") {
-    if (method != http::verb::post) return method_not_allowed(path, "POST");
+    if (method != http::verb::post) {
+      return method_not_allowed(path, "POST");
+    }
     return post_canvas_photo(req, *jobs_.get(id), options_);
   }
   if (tail.starts_with("/artifacts/")) {
-    if (method != http::verb::get) return method_not_allowed(path, "GET");
+    if (method != http::verb::get) {
+      return method_not_allowed(path, "GET");
+    }
     return artifact(id, tail.substr(11), path);
   }
   return not_found(path);
+}
+
+Reply Router::cancel(const std::string& id, const std::string& instance) const {
+  protocol::Job job;
+  switch (jobs_.cancel(id, job)) {
+    case CancelOutcome::not_found:
+      return not_found(instance, "no job '" + id + "'");
+    case CancelOutcome::already_finished:
+      return problem_reply(409, "job-finished", "Job already finished",
+                           std::string("the job is ") + protocol::to_string(job.state), instance);
+    case CancelOutcome::cancelled:
+      return json_reply(200, job);
+    case CancelOutcome::requested:
+      break;
+  }
+  return json_reply(202, job);
 }
 
 Reply Router::captures(const Request& req, const std::string& path,

@@ -52,6 +52,12 @@ class Router {
 
  private:
   [[nodiscard]] Reply route(const Request& req, bool check_token) const;
+  /// The /v1 routes, once the token and the origin have passed.
+  [[nodiscard]] Reply route_v1(const Request& req, const std::string& path,
+                               const std::string& query) const;
+  /// /v1/jobs/{id} and below.
+  [[nodiscard]] Reply route_job(const Request& req, const std::string& path) const;
+  [[nodiscard]] Reply cancel(const std::string& id, const std::string& instance) const;
   [[nodiscard]] Reply preflight(const Request& req) const;
   [[nodiscard]] bool allowed_origin(std::string_view origin) const;
   /// POST /v1/jobs, or with `parent` POST /v1/jobs/{parent}:rerun: the parent's images, its
