@@ -382,19 +382,70 @@ std::string JobManager::new_id() {
   return id;
 }
 
-SubmitResult JobManager::submit(const Submission& submission) {
+std::optional<SubmitResult> JobManager::replay(const Submission& submission) const {
   const std::string& key = submission.idempotency_key;
-  if (!key.empty()) {
-    if (auto existing = store_.find_by_idempotency_key(key)) {
-      if (existing->fingerprint != submission.fingerprint) {
-        throw SubmitError(422, "idempotency-key-reused",
-                          "Idempotency-Key was already used for a different request",
-                          "Idempotency-Key", "already used for a different request");
-      }
-      const std::lock_guard lock(mutex_);
-      const auto live = jobs_.find(existing->job.id);
-      return {live == jobs_.end() ? existing->job : live->second.job, true};
-    }
+  if (key.empty()) {
+    return std::nullopt;
+  }
+  auto existing = store_.find_by_idempotency_key(key);
+  if (!existing) {
+    return std::nullopt;
+  }
+  if (existing->fingerprint != submission.fingerprint) {
+    throw SubmitError(422, "idempotency-key-reused",
+                      "Idempotency-Key was already used for a different request", "Idempotency-Key",
+                      "already used for a different request");
+  }
+  const std::lock_guard lock(mutex_);
+  const auto live = jobs_.find(existing->job.id);
+  return SubmitResult{live == jobs_.end() ? existing->job : live->second.job, true};
+}
+
+std::string JobManager::reserve_id(const std::string& key) {
+  const std::lock_guard lock(mutex_);
+  if (stopping_) {
+    throw SubmitError(503, "shutting-down", "the server is shutting down");
+  }
+  if (queue_.size() >= options_.jobs.queue_capacity) {
+    throw SubmitError(
+        429, "queue-full",
+        "the job queue is full (" + std::to_string(queue_.size()) + " jobs waiting); retry later");
+  }
+  if (!key.empty() && !submitting_keys_.insert(key).second) {
+    throw SubmitError(409, "idempotency-key-in-flight",
+                      "a request with this Idempotency-Key is still being processed");
+  }
+  return new_id();
+}
+
+StoredJob JobManager::store_submission(const std::string& id, const Submission& submission) {
+  StoredJob stored;
+  stored.job.id = id;
+  stored.job.state = JobState::queued;
+  stored.job.created = stored.job.updated = rfc3339_now();
+  stored.idempotency_key = submission.idempotency_key;
+  stored.fingerprint = submission.fingerprint;
+  const auto uploads = options_.data_dir / "jobs" / id / "uploads";
+  std::filesystem::create_directories(uploads);
+  for (const auto& f : submission.files) {
+    pipeline::write_file_atomic(uploads / f.filename, std::string(f.bytes));
+    stored.inputs[f.name] = f.filename;
+  }
+  stored.inputs["params"] = submission.params;
+  if (!submission.box.empty()) {
+    stored.inputs["box"] = submission.box;
+  }
+  if (!submission.parent.empty()) {
+    stored.inputs["parent"] = submission.parent;
+    stored.job.parent = submission.parent;
+  }
+  store_.insert(stored);
+  return stored;
+}
+
+SubmitResult JobManager::submit(const Submission& submission) {
+  if (auto replayed = replay(submission)) {
+    return *replayed;
   }
   try {
     validate_params(options_.stages, submission);
@@ -406,51 +457,20 @@ SubmitResult JobManager::submit(const Submission& submission) {
     throw SubmitError(422, "invalid-params", std::string("params: ") + e.what(), "params",
                       e.what());
   }
-
-  std::string id;
-  {
-    const std::lock_guard lock(mutex_);
-    if (stopping_) throw SubmitError(503, "shutting-down", "the server is shutting down");
-    if (queue_.size() >= options_.jobs.queue_capacity) {
-      throw SubmitError(429, "queue-full",
-                        "the job queue is full (" + std::to_string(queue_.size()) +
-                            " jobs waiting); retry later");
-    }
-    if (!key.empty() && !submitting_keys_.insert(key).second) {
-      throw SubmitError(409, "idempotency-key-in-flight",
-                        "a request with this Idempotency-Key is still being processed");
-    }
-    id = new_id();
-  }
+  const std::string& key = submission.idempotency_key;
+  const std::string id = reserve_id(key);
   struct KeyRelease {
     JobManager& m;
     const std::string& key;
     ~KeyRelease() {
-      if (key.empty()) return;
+      if (key.empty()) {
+        return;
+      }
       const std::lock_guard lock(m.mutex_);
       m.submitting_keys_.erase(key);
     }
   } release{*this, key};
-
-  StoredJob stored;
-  stored.job.id = id;
-  stored.job.state = JobState::queued;
-  stored.job.created = stored.job.updated = rfc3339_now();
-  stored.idempotency_key = key;
-  stored.fingerprint = submission.fingerprint;
-  const auto uploads = options_.data_dir / "jobs" / id / "uploads";
-  std::filesystem::create_directories(uploads);
-  for (const auto& f : submission.files) {
-    pipeline::write_file_atomic(uploads / f.filename, std::string(f.bytes));
-    stored.inputs[f.name] = f.filename;
-  }
-  stored.inputs["params"] = submission.params;
-  if (!submission.box.empty()) stored.inputs["box"] = submission.box;
-  if (!submission.parent.empty()) {
-    stored.inputs["parent"] = submission.parent;
-    stored.job.parent = submission.parent;
-  }
-  store_.insert(stored);
+  const StoredJob stored = store_submission(id, submission);
   {
     const std::lock_guard lock(mutex_);
     Live live;
@@ -465,7 +485,9 @@ SubmitResult JobManager::submit(const Submission& submission) {
     // A cancel or pause may have come in meanwhile (a cancelled job may even have left memory).
     const auto live = jobs_.find(id);
     const JobState now = live == jobs_.end() ? JobState::cancelled : live->second.job.state;
-    if (now == JobState::queued || now == JobState::paused) queue_.push_back(id);
+    if (now == JobState::queued || now == JobState::paused) {
+      queue_.push_back(id);
+    }
   }
   wake_.notify_one();
   return {*get(id), false};

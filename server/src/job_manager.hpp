@@ -138,6 +138,14 @@ class JobManager {
 
   void worker_loop();
   void run_one(const std::string& id);
+  /// The job an earlier request with the same Idempotency-Key made (a different request with the
+  /// key is refused), or nothing.
+  [[nodiscard]] std::optional<SubmitResult> replay(const Submission& submission) const;
+  /// A new job's id, when the server takes jobs and the queue has room; `key` (if any) marked in
+  /// flight.
+  [[nodiscard]] std::string reserve_id(const std::string& key);
+  /// The uploads written and the job's record inserted in the store.
+  StoredJob store_submission(const std::string& id, const Submission& submission);
   /// How run_one runs the stored job: resumed, with its parent's finished stages when it has one.
   [[nodiscard]] pipeline::RunOptions run_options(const StoredJob& stored,
                                                  pipeline::JobControl* control) const;
