@@ -169,16 +169,27 @@ planning::SensedCanvas ArmPainter::paint(const planning::PaintSchedule& schedule
   ctx_.checkpoint();  // between rounds: waits while paused, throws JobCancelled
   const planning::Trajectory trajectory =
       planning::build_trajectory(schedule, mapping_, options_.tool);
+  const RoundRun run = execute_round(schedule, trajectory, round);
+  end_round(run, round);
+  if (twin_paints()) {
+    planning::execute(schedule, target_.palette, twin_);
+  }
+  return sense_round(round);
+}
+
+ArmPainter::RoundRun ArmPainter::execute_round(const planning::PaintSchedule& schedule,
+                                               const planning::Trajectory& trajectory, int round) {
   const int planned = trajectory.stroke_count();
   robot::ArmDriver& driver = arm_.driver();
   const double controller_start = driver.state().controller_time_s;
   const auto wall_start = std::chrono::steady_clock::now();
   const std::string what = "round " + std::to_string(round) + ": ";
-
   std::atomic<int> done_in_round{0};
   const int done_before = strokes_done_before_;
   const int total = strokes_planned_before_ + planned;
-  if (round == 0) round0_strokes_ = planned;
+  if (round == 0) {
+    round0_strokes_ = planned;
+  }
   pace_.round_started(wall_start, round > 0);
   // Dips and washes of this round before each stroke (schedule events come in stroke order).
   const auto trips_before = [&](int stroke) {
@@ -195,7 +206,9 @@ planning::SensedCanvas ArmPainter::paint(const planning::PaintSchedule& schedule
   // state itself, so watchers see it paused.
   const auto quiet_for = 2 * options_.arm_state_interval;
   ArmJobControl control(driver, ctx_, options_.hold, [&] {
-    if (std::chrono::steady_clock::now() - sampler.last_offer() > quiet_for) sample(driver.state());
+    if (std::chrono::steady_clock::now() - sampler.last_offer() > quiet_for) {
+      sample(driver.state());
+    }
     sampler.flush_if_due();
   });
 
@@ -219,51 +232,54 @@ planning::SensedCanvas ArmPainter::paint(const planning::PaintSchedule& schedule
     sample(s);
     control.sampled(s.stroke < 0);  // between strokes: in a dip or a wash
   };
-  const robot::ExecutionResult result = driver.execute(trajectory, cb);
+  RoundRun run;
+  run.result = driver.execute(trajectory, cb);
   sample(driver.state());
   sampler.flush();
-  const double wall_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  run.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   pace_.round_finished(std::chrono::steady_clock::now());
   trips_done_before_ += trips;
-  const double controller_s = driver.state().controller_time_s - controller_start;
+  run.controller_s = driver.state().controller_time_s - controller_start;
+  run.planned = planned;
+  run.stopped_for_cancel = control.stopped_for_cancel();
+  return run;
+}
+
+void ArmPainter::end_round(const RoundRun& run, int round) {
+  const robot::ExecutionResult& result = run.result;
   const auto executed = static_cast<int>(result.strokes_done.size());
   strokes_done_before_ += executed;
-  strokes_planned_before_ += planned;
+  strokes_planned_before_ += run.planned;
+  nlohmann::json record = {{"round", round},
+                           {"strokes_planned", run.planned},
+                           {"strokes_executed", executed},
+                           {"reconnects", result.reconnects},
+                           {"sim_time_s", run.controller_s},
+                           {"planned_duration_s", result.planned_duration_s},
+                           {"wall_time_s", run.wall_s}};
+  const std::string what = "round " + std::to_string(round) + ": ";
+  const std::string painted =
+      " (" + std::to_string(executed) + " of " + std::to_string(run.planned) + " strokes painted)";
   // A cancel whose stop the arm did not confirm is no cancel: the job fails saying so.
-  if (!result.status.ok() && control.stopped_for_cancel() && !result.motion_unconfirmed) {
-    rounds_.push_back({{"round", round},
-                       {"strokes_planned", planned},
-                       {"strokes_executed", executed},
-                       {"reconnects", result.reconnects},
-                       {"sim_time_s", controller_s},
-                       {"planned_duration_s", result.planned_duration_s},
-                       {"wall_time_s", wall_s},
-                       {"cancelled", true}});
+  if (!result.status.ok() && run.stopped_for_cancel && !result.motion_unconfirmed) {
+    record["cancelled"] = true;
+    rounds_.push_back(std::move(record));
     throw JobCancelled("in stage 'paint', " + what + "after " + std::to_string(executed) + " of " +
-                       std::to_string(planned) + " strokes");
+                       std::to_string(run.planned) + " strokes");
   }
   if (result.motion_unconfirmed) {
     // Not a failure like the others: a person has to look at the arm.
-    throw ArmAlarm("arm '" + arm_.spec() + "' " + what + result.status.message + " (" +
-                   std::to_string(executed) + " of " + std::to_string(planned) +
-                   " strokes painted)");
+    throw ArmAlarm("arm '" + arm_.spec() + "' " + what + result.status.message + painted);
   }
   if (!result.status.ok()) {
     throw std::runtime_error("arm '" + arm_.spec() + "' " + what +
                              robot::to_string(result.status.code) + ": " + result.status.message +
-                             " (" + std::to_string(executed) + " of " + std::to_string(planned) +
-                             " strokes painted)");
+                             painted);
   }
-  if (twin_paints()) planning::execute(schedule, target_.palette, twin_);
-  rounds_.push_back({{"round", round},
-                     {"strokes_planned", planned},
-                     {"strokes_executed", executed},
-                     {"reconnects", result.reconnects},
-                     {"sim_time_s", controller_s},
-                     {"planned_duration_s", result.planned_duration_s},
-                     {"wall_time_s", wall_s}});
+  rounds_.push_back(std::move(record));
+}
 
+planning::SensedCanvas ArmPainter::sense_round(int round) {
   const cv::Mat bgr = round_bgr(round);
   images_.push_back(bgr);
   ctx_.snapshot(bgr);

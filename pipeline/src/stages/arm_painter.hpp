@@ -70,6 +70,23 @@ class ArmPainter final : public planning::Painter {
   [[nodiscard]] nlohmann::json execution_json() const;
 
  private:
+  /// How one round's execute() went.
+  struct RoundRun {
+    robot::ExecutionResult result;
+    int planned = 0;                  ///< strokes in the round's trajectory
+    double wall_s = 0.0;              ///< execute()'s wall-clock time
+    double controller_s = 0.0;        ///< the arm's own clock over it
+    bool stopped_for_cancel = false;  ///< ArmJobControl stopped the arm for the job's cancel
+  };
+  /// The round's trajectory on the arm, with the job's pause and cancel handed to it, its progress
+  /// reported and its state sampled.
+  [[nodiscard]] RoundRun execute_round(const planning::PaintSchedule& schedule,
+                                       const planning::Trajectory& trajectory, int round);
+  /// The round recorded for execution.json; throws JobCancelled, ArmAlarm or std::runtime_error
+  /// when it did not finish.
+  void end_round(const RoundRun& run, int round);
+  /// The canvas after the round, sensed (and the simulator's truth beside it when there is one).
+  [[nodiscard]] planning::SensedCanvas sense_round(int round);
   /// The rendered view, or the twin for every other canvas source (a camera's view of a canvas
   /// the arm stands in front of, or a photo someone must post, is no live view).
   [[nodiscard]] cv::Mat live_bgr();
