@@ -65,15 +65,11 @@ void BM_JobToStrokes(benchmark::State& state) {
       state.SkipWithError(result.error.c_str());
       break;
     }
-    for (const auto& s : result.manifest.at("stages")) {
-      if (!s.contains("ms") || !s.at("ms").is_number()) continue;
-      const auto name = s.at("name").get<std::string>();
-      stage_ms[name] += s.at("ms").get<double>();
-      to_strokes += s.at("ms").get<double>();
-      const nlohmann::json io = s.value("io_ms", nlohmann::json::object());
-      for (const auto& [kind, ms] : io.items()) {
-        if (ms.is_number()) io_ms[name] += ms.get<double>();
-      }
+    for (const auto& s : result.manifest.stages) {
+      if (!s.ms) continue;
+      stage_ms[s.name] += *s.ms;
+      to_strokes += *s.ms;
+      if (s.io_ms) io_ms[s.name] += s.io_ms->encode_ms + s.io_ms->write_ms + s.io_ms->read_ms;
     }
   }
   const auto n = static_cast<double>(state.iterations());

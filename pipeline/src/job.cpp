@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <opencv2/core.hpp>
 #include <opencv2/core/version.hpp>
@@ -10,6 +11,7 @@
 #include "easel/core/folder_lock.hpp"
 #include "easel/pipeline/errors.hpp"
 #include "easel/pipeline/job_directory.hpp"
+#include "easel/pipeline/manifest.hpp"
 #include "easel/pipeline/params.hpp"
 #include "easel/pipeline/version.hpp"
 #include "inputs.hpp"
@@ -32,21 +34,18 @@ std::string now_iso8601() {
   return buf;
 }
 
-nlohmann::json fresh_manifest(const nlohmann::json& inputs, const nlohmann::json& params,
-                              const std::string& arm, const StageList& stages) {
-  nlohmann::json m = {
-      {"format", "easel-job-manifest/1"},
-      {"state", "running"},
-      {"created", now_iso8601()},
-      {"versions", {{"easel", kVersion}, {"opencv", CV_VERSION}}},
-      {"inputs", inputs},
-      {"parameters", params},
-      {"arm", arm},
-      {"stages", nlohmann::json::array()},
-  };
-  m["stages"].push_back({{"name", kIngest}, {"status", "pending"}});
+Manifest fresh_manifest(const nlohmann::json& inputs, const nlohmann::json& params,
+                        const std::string& arm, const StageList& stages) {
+  Manifest m;
+  m.created = now_iso8601();
+  m.easel_version = kVersion;
+  m.opencv_version = CV_VERSION;
+  m.inputs = inputs;
+  m.parameters = params;
+  m.arm = arm;
+  m.stages.push_back(StageRecord::of(kIngest));
   for (const auto& s : stages) {
-    m["stages"].push_back({{"name", s->name()}, {"status", "pending"}});
+    m.stages.push_back(StageRecord::of(s->name()));
   }
   return m;
 }
@@ -63,12 +62,10 @@ nlohmann::json identity(const nlohmann::json& inputs) {
 
 // Painting the same plan with another arm is another job (the canvas differs). Manifests written
 // before the arm was recorded painted on the model.
-bool same_job(const nlohmann::json& old_manifest, const nlohmann::json& inputs,
+bool same_job(const Manifest& old_manifest, const nlohmann::json& inputs,
               const nlohmann::json& params, const std::string& arm) {
-  return old_manifest.contains("inputs") && identity(old_manifest["inputs"]) == identity(inputs) &&
-         old_manifest.value("parameters", nlohmann::json()) == params &&
-         old_manifest.value("arm", std::string(kModelArm)) == arm &&
-         old_manifest.value("stages", nlohmann::json::array()).size() > 0;
+  return identity(old_manifest.inputs) == identity(inputs) && old_manifest.parameters == params &&
+         old_manifest.arm == arm && !old_manifest.stages.empty();
 }
 
 bool cancel_requested(const RunOptions& options) {
@@ -76,21 +73,9 @@ bool cancel_requested(const RunOptions& options) {
          (options.control != nullptr && options.control->cancelled());
 }
 
-// The artifacts a manifest stage record names (throws on a record of the wrong shape).
-std::vector<std::string> artifact_names(const nlohmann::json& stage) {
-  return stage.value("artifacts", nlohmann::json::array()).get<std::vector<std::string>>();
-}
-
-bool finished_with_artifacts(const nlohmann::json& stage, const JobDirectory& dir) {
-  if (stage.value("status", "") != "succeeded" && stage.value("status", "") != "skipped") {
-    return false;
-  }
-  for (const auto& a : artifact_names(stage)) {
-    if (!dir.has(a)) {
-      return false;
-    }
-  }
-  return true;
+bool finished_with_artifacts(const StageRecord& stage, const JobDirectory& dir) {
+  return stage.finished() && std::all_of(stage.artifacts.begin(), stage.artifacts.end(),
+                                         [&](const std::string& a) { return dir.has(a); });
 }
 
 // The person's guidance as the trimap stage reads it, through a StageContext (the ingest stage) or
@@ -167,20 +152,19 @@ void finish_writes_quietly(JobDirectory& dir) {
 }
 
 // What of a stage's `ms` went to its files (the rest is its computing).
-nlohmann::json io_spent(const JobDirectory::IoTimes& before, const JobDirectory::IoTimes& after) {
-  return {{"encode", after.encode_ms - before.encode_ms},
-          {"write", after.write_ms - before.write_ms},
-          {"read", after.read_ms - before.read_ms}};
+IoSpent io_spent(const JobDirectory::IoTimes& before, const JobDirectory::IoTimes& after) {
+  return {after.encode_ms - before.encode_ms, after.write_ms - before.write_ms,
+          after.read_ms - before.read_ms};
 }
 
 // A rerun's new job directory: the parent's stages before the first the change affects, and, when
 // the parent's ingest was taken, this job's own guidance beside it.
 void start_from_parent(const detail::RerunPlan& plan, const detail::LoadedInputs& loaded,
-                       JobDirectory& dir, nlohmann::json& manifest, Observer& observer) {
+                       JobDirectory& dir, Manifest& manifest, Observer& observer) {
   detail::apply_rerun(plan, dir, manifest);
   if (plan.reused > 0) {
-    for (const auto& name : write_guidance(loaded, dir)) {
-      manifest["stages"][0]["artifacts"].push_back(name);
+    for (auto& name : write_guidance(loaded, dir)) {
+      manifest.stages.front().artifacts.push_back(std::move(name));
     }
   }
   observer.on_log(LogLevel::info,
@@ -270,29 +254,22 @@ nlohmann::json load_params_file(const std::filesystem::path& path) {
 }
 
 std::vector<std::string> finished_artifacts(const std::filesystem::path& dir) {
-  // A manifest is a few KiB; anything much larger is not one of ours.
-  constexpr std::uintmax_t kMaxManifestBytes = 16ULL << 20;
-  std::error_code ec;
-  const auto size = std::filesystem::file_size(dir / kManifest, ec);
-  if (ec || size > kMaxManifestBytes) {
-    return {};
-  }
   // The file is ours but may be damaged (wrong types, names that are not artifact names), and the
   // file system may refuse a path (a loop of symbolic links): then nothing is listed, and one
   // damaged job directory never stops a server's start.
   try {
-    const auto manifest = nlohmann::json::parse(read_file(dir / kManifest));
+    const Manifest manifest = read_manifest(dir);
     const JobDirectory job_dir(dir);
     std::vector<std::string> names;
-    for (const auto& stage : manifest.at("stages")) {
+    for (const auto& stage : manifest.stages) {
       if (!finished_with_artifacts(stage, job_dir)) {
         continue;
       }
-      for (auto& name : artifact_names(stage)) {
+      for (const auto& name : stage.artifacts) {
         if (!is_valid_artifact_name(name)) {
           return {};
         }
-        names.push_back(std::move(name));
+        names.push_back(name);
       }
     }
     return names;
@@ -304,24 +281,24 @@ std::vector<std::string> finished_artifacts(const std::filesystem::path& dir) {
 namespace {
 
 // The manifest a run starts from: the job directory's own when it holds this job and may resume,
-// a fresh one otherwise (the directory emptied with `force`, or refused naming "out").
-nlohmann::json open_manifest(const std::filesystem::path& out, const nlohmann::json& description,
-                             const nlohmann::json& params, const std::string& arm,
-                             const RunOptions& options, Observer& observer) {
+// none otherwise (the directory emptied with `force`, or refused naming "out").
+std::optional<Manifest> open_manifest(const std::filesystem::path& out,
+                                      const nlohmann::json& description,
+                                      const nlohmann::json& params, const std::string& arm,
+                                      const RunOptions& options, Observer& observer) {
   std::error_code ec;
   if (!std::filesystem::exists(out / kManifest, ec)) {
     if (!holds_only_lock(out)) {
       throw InputError("out", out.string() + " exists, is not empty and is not a job directory");
     }
-    return nullptr;
+    return std::nullopt;
   }
-  nlohmann::json old;
+  std::optional<Manifest> old;
   try {
-    old = nlohmann::json::parse(read_file(out / kManifest));
-  } catch (const std::exception&) {
-    old = nlohmann::json();
+    old = read_manifest(out);
+  } catch (const std::exception&) {  // NOLINT(bugprone-empty-catch): unreadable is another job
   }
-  const bool same = same_job(old, description, params, arm);
+  const bool same = old && same_job(*old, description, params, arm);
   if (same && options.resume) {
     observer.on_log(LogLevel::info, "resuming the job in " + out.string());
     // The writes a kill cut short; their stages are redone.
@@ -330,7 +307,7 @@ nlohmann::json open_manifest(const std::filesystem::path& out, const nlohmann::j
   }
   if (options.force) {
     remove_all_but_lock(out);
-    return nullptr;
+    return std::nullopt;
   }
   if (same) {
     throw InputError("out", out.string() +
@@ -349,16 +326,17 @@ struct JobRun {
   Observer& observer;
   const RunOptions& options;
   JobDirectory& dir;
-  nlohmann::json& manifest;
+  Manifest& manifest;
   JobResult& result;
   int count;  ///< the stages and ingest
 };
 
 // The run ends here with `outcome` and `error` (the manifest written).
 void end_run(JobRun& run, JobOutcome outcome, const std::string& error) {
-  run.manifest["state"] = outcome == JobOutcome::cancelled ? "cancelled" : "failed";
-  run.manifest["error"] = error;
-  run.dir.write_json(kManifest, run.manifest);
+  run.manifest.state =
+      outcome == JobOutcome::cancelled ? ManifestState::cancelled : ManifestState::failed;
+  run.manifest.error = error;
+  run.dir.write_json(kManifest, to_json(run.manifest));
   run.result.outcome = outcome;
   run.result.manifest = run.manifest;
   run.result.error = error;
@@ -372,14 +350,13 @@ enum class Due {
 
 // Whether stage `i` runs: a pause asked for holds here first; a cancel ends the run.
 Due stage_due(JobRun& run, int i, const std::string& name) {
-  auto& record = run.manifest["stages"][static_cast<std::size_t>(i)];
+  const StageRecord& record = run.manifest.stages[static_cast<std::size_t>(i)];
   if (finished_with_artifacts(record, run.dir)) {
     // Its artifacts are named again: a kill between this manifest's write and the observer's
     // record of the stage (the server's job store) would otherwise leave them unlisted.
-    run.observer.on_stage({name, i, run.count, StageStatus::skipped, 0.0, artifact_names(record),
-                           record.contains("reused_from")
-                               ? "reused from job " + record.value("reused_from", "")
-                               : "finished in an earlier run",
+    run.observer.on_stage({name, i, run.count, StageStatus::skipped, 0.0, record.artifacts,
+                           !record.reused_from.empty() ? "reused from job " + record.reused_from
+                                                       : "finished in an earlier run",
                            ""});
     return Due::finished;
   }
@@ -400,15 +377,15 @@ Due stage_due(JobRun& run, int i, const std::string& name) {
 // The stage failed with `e` after `ms`: recorded, the run ended.
 void stage_failed(JobRun& run, int i, const std::string& name, const StageContext& ctx,
                   const std::exception& e, double ms) {
-  auto& record = run.manifest["stages"][static_cast<std::size_t>(i)];
+  StageRecord& record = run.manifest.stages[static_cast<std::size_t>(i)];
   const std::string reason = failure_reason(e);
-  record["status"] = "failed";
-  record["artifacts"] = ctx.written();
-  record["ms"] = ms;
-  record["error"] = reason;
+  record.status = StageState::failed;
+  record.artifacts = ctx.written();
+  record.ms = ms;
+  record.error = reason;
   run.result.unfinished_artifacts = ctx.written();
   if (dynamic_cast<const ArmAlarm*>(&e) != nullptr) {
-    run.manifest["alarm"] = e.what();
+    run.manifest.alarm = e.what();
     run.result.alarm = e.what();
   }
   end_run(run, JobOutcome::failed, "stage '" + name + "': " + reason);
@@ -418,8 +395,8 @@ void stage_failed(JobRun& run, int i, const std::string& name, const StageContex
 
 // Stage `i` (0: ingest) run, skipped when not applicable, or the run ended: false then.
 bool run_stage(JobRun& run, int i) {
-  auto& record = run.manifest["stages"][static_cast<std::size_t>(i)];
-  const std::string name = record["name"];
+  StageRecord& record = run.manifest.stages[static_cast<std::size_t>(i)];
+  const std::string name = record.name;
   const Due due = stage_due(run, i, name);
   if (due != Due::run) {
     return due == Due::finished;
@@ -430,17 +407,16 @@ bool run_stage(JobRun& run, int i) {
   ctx.set_arm(run.options.arm.get());
   std::string reason;
   if (stage != nullptr && !stage->applicable(dir, reason)) {
-    record = {{"name", name},
-              {"status", "skipped"},
-              {"reason", reason},
-              {"artifacts", nlohmann::json::array()}};
-    dir.write_json(kManifest, run.manifest);
+    record = StageRecord::of(name, StageState::skipped);
+    record.reason = reason;
+    dir.write_json(kManifest, to_json(run.manifest));
     run.observer.on_stage({name, i, run.count, StageStatus::skipped, 0.0, {}, reason, ""});
     return true;
   }
-  record["status"] = "running";
-  record["started"] = now_iso8601();
-  dir.write_json(kManifest, run.manifest);
+  // A record left by an earlier run (failed, cancelled) says nothing about this one.
+  record = StageRecord::of(name, StageState::running);
+  record.started = now_iso8601();
+  dir.write_json(kManifest, to_json(run.manifest));
   run.observer.on_stage({name, i, run.count, StageStatus::running, 0.0, {}, "", ""});
   const auto t0 = std::chrono::steady_clock::now();
   const auto since = [&] {
@@ -461,8 +437,8 @@ bool run_stage(JobRun& run, int i) {
   } catch (const JobCancelled& e) {
     finish_writes_quietly(dir);
     // Stopped at a checkpoint inside the stage: nothing of it counts, a resumed run redoes it.
-    record["status"] = "cancelled";
-    record["artifacts"] = ctx.written();
+    record.status = StageState::cancelled;
+    record.artifacts = ctx.written();
     run.result.unfinished_artifacts = ctx.written();
     end_run(run, JobOutcome::cancelled, e.what());
     return false;
@@ -472,14 +448,14 @@ bool run_stage(JobRun& run, int i) {
     return false;
   }
   const double ms = since();
-  record["status"] = "succeeded";
-  record["ms"] = ms;
-  record["io_ms"] = io_spent(io0, dir.io_times());
-  record["artifacts"] = ctx.written();
+  record.status = StageState::succeeded;
+  record.ms = ms;
+  record.io_ms = io_spent(io0, dir.io_times());
+  record.artifacts = ctx.written();
   if (!ctx.metrics_value().empty()) {
-    record["metrics"] = ctx.metrics_value();
+    record.metrics = ctx.metrics_value();
   }
-  dir.write_json(kManifest, run.manifest);
+  dir.write_json(kManifest, to_json(run.manifest));
   run.observer.on_stage({name, i, run.count, StageStatus::succeeded, ms, ctx.written(), "", ""});
   return true;
 }
@@ -503,17 +479,24 @@ JobResult run_job(const JobInputs& inputs, StageList& stages, const std::filesys
 
   // One process per job directory: taken before the manifest is read, held until the job ends.
   const core::FolderLock lock = lock_job_dir(out);
-  nlohmann::json manifest = open_manifest(out, loaded.description, params, arm, options, observer);
+  std::optional<Manifest> resumed =
+      open_manifest(out, loaded.description, params, arm, options, observer);
   JobDirectory dir(out);
-  if (manifest.is_null()) {
+  Manifest manifest;
+  if (resumed) {
+    manifest = std::move(*resumed);
+  } else {
     manifest = fresh_manifest(loaded.description, params, arm, stages);
     if (rerun) {
       start_from_parent(*rerun, loaded, dir, manifest, observer);
     }
   }
-  manifest["state"] = "running";
-  manifest.erase("error");
-  dir.write_json(kManifest, manifest);
+  manifest.state = ManifestState::running;
+  manifest.error.clear();
+  manifest.finished.clear();
+  manifest.painted.reset();
+  manifest.nothing_painted.clear();
+  dir.write_json(kManifest, to_json(manifest));
 
   JobResult result;
   JobRun run{loaded, stages,   observer, options,
@@ -523,51 +506,42 @@ JobResult run_job(const JobInputs& inputs, StageList& stages, const std::filesys
       return result;
     }
   }
-  manifest["state"] = "succeeded";
-  manifest["finished"] = now_iso8601();
+  manifest.state = ManifestState::succeeded;
+  manifest.finished = now_iso8601();
   result.nothing_painted = nothing_painted_reason(manifest);
-  manifest["painted"] = result.nothing_painted.empty();
-  if (!result.nothing_painted.empty()) {
-    manifest["nothing_painted"] = result.nothing_painted;
-  }
-  dir.write_json(kManifest, manifest);
+  manifest.painted = result.nothing_painted.empty();
+  manifest.nothing_painted = result.nothing_painted;
+  dir.write_json(kManifest, to_json(manifest));
   result.manifest = manifest;
   result.outcome = JobOutcome::succeeded;
   return result;
 }
 
-std::string nothing_painted_reason(const nlohmann::json& manifest) {
-  const auto& stages = manifest.at("stages");
+std::string nothing_painted_reason(const Manifest& manifest) {
+  const auto executed = [](const StageRecord& r) {
+    return r.metrics.is_object() ? r.metrics.value("strokes_executed", 0) : 0;
+  };
+  const StageRecord* paint = manifest.stage("paint");
   // Strokes on the canvas: painted, whatever was skipped on the way (the background stage, when
   // the person's guidance marked the object).
-  for (const auto& record : stages) {
-    if (record.value("name", "") == "paint" &&
-        record.value("metrics", nlohmann::json::object()).value("strokes_executed", 0) > 0) {
-      return "";
+  if (paint != nullptr && executed(*paint) > 0) {
+    return "";
+  }
+  for (const auto& record : manifest.stages) {
+    if (record.status == StageState::skipped) {
+      return "stage '" + record.name + "' was skipped: " +
+             (record.reason.empty() ? std::string("no reason recorded") : record.reason);
     }
   }
-  for (const auto& record : stages) {
-    if (record.value("status", "") == "skipped") {
-      return "stage '" + record.value("name", "") +
-             "' was skipped: " + record.value("reason", "no reason recorded");
-    }
+  if (paint == nullptr) {
+    return "this job's stages do not include paint";
   }
-  for (const auto& record : stages) {
-    if (record.value("name", "") != "paint") {
-      continue;
-    }
-    const auto metrics = record.value("metrics", nlohmann::json::object());
-    if (metrics.value("strokes_executed", 0) > 0) {
-      return "";
-    }
-    const int planned = metrics.value("strokes_planned", 0);
-    if (planned > 0) {
-      return "none of the " + std::to_string(planned) +
-             " planned strokes was executed (see execution.json)";
-    }
-    return "the plan has no strokes (0 planned): the mask is too small for the brushes";
+  const int planned = paint->metrics.is_object() ? paint->metrics.value("strokes_planned", 0) : 0;
+  if (planned > 0) {
+    return "none of the " + std::to_string(planned) +
+           " planned strokes was executed (see execution.json)";
   }
-  return "this job's stages do not include paint";
+  return "the plan has no strokes (0 planned): the mask is too small for the brushes";
 }
 
 }  // namespace easel::pipeline

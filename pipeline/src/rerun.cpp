@@ -1,5 +1,7 @@
 #include "rerun.hpp"
 
+#include <algorithm>
+
 #include "easel/pipeline/admission.hpp"
 #include "easel/pipeline/errors.hpp"
 #include "easel/pipeline/job.hpp"
@@ -20,18 +22,12 @@ nlohmann::json guidance_identity(const nlohmann::json& inputs) {
   return id;
 }
 
-bool finished(const nlohmann::json& record, const fs::path& parent) {
-  const std::string status = record.value("status", "");
-  if (status != "succeeded" && status != "skipped") {
-    return false;
-  }
-  for (const auto& a : record.value("artifacts", nlohmann::json::array())) {
-    std::error_code ec;
-    if (!a.is_string() || !fs::is_regular_file(parent / a.get<std::string>(), ec)) {
-      return false;
-    }
-  }
-  return true;
+bool finished(const StageRecord& record, const fs::path& parent) {
+  return record.finished() &&
+         std::all_of(record.artifacts.begin(), record.artifacts.end(), [&](const std::string& a) {
+           std::error_code ec;
+           return is_valid_artifact_name(a) && fs::is_regular_file(parent / a, ec);
+         });
 }
 
 void link_or_copy(const fs::path& from, const fs::path& to) {
@@ -58,11 +54,11 @@ RerunPlan plan_rerun(const fs::path& parent, const nlohmann::json& inputs,
   plan.parent = parent;
   plan.parent_id = parent_id.empty() ? parent.filename().string() : parent_id;
   try {
-    plan.parent_manifest = nlohmann::json::parse(read_file(parent / "manifest.json"));
+    plan.parent_manifest = read_manifest(parent);
   } catch (const std::exception& e) {
     throw InputError("parent", parent.string() + " is not a job directory: " + e.what());
   }
-  const auto& old_stages = plan.parent_manifest.value("stages", nlohmann::json::array());
+  const auto& old_stages = plan.parent_manifest.stages;
   if (old_stages.size() != stages.size() + 1) {
     throw InputError("parent", parent.string() + " was run with other stages");
   }
@@ -73,16 +69,15 @@ RerunPlan plan_rerun(const fs::path& parent, const nlohmann::json& inputs,
   if (!known) {
     throw InputError("from_stage", "no stage named '" + *from_stage + "'");
   }
-  const auto old_params = plan.parent_manifest.value("parameters", nlohmann::json::object());
+  const nlohmann::json& old_params = plan.parent_manifest.parameters;
   const bool guidance_changed =
-      guidance_identity(plan.parent_manifest.value("inputs", nlohmann::json::object())) !=
-      guidance_identity(inputs);
-  const bool arm_changed = plan.parent_manifest.value("arm", std::string()) != arm;
+      guidance_identity(plan.parent_manifest.inputs) != guidance_identity(inputs);
+  const bool arm_changed = plan.parent_manifest.arm != arm;
   std::size_t first = stages.size() + 1;
   for (std::size_t i = 0; i < stages.size() && first > stages.size(); ++i) {
     const Stage& s = *stages[i];
     const std::string name = s.name();
-    if (old_stages[i + 1].value("name", "") != name) {
+    if (old_stages[i + 1].name != name) {
       throw InputError("parent", parent.string() + " was run with other stages");
     }
     if (from_stage && *from_stage == name) {
@@ -106,24 +101,23 @@ RerunPlan plan_rerun(const fs::path& parent, const nlohmann::json& inputs,
   return plan;
 }
 
-void apply_rerun(const RerunPlan& plan, JobDirectory& dir, nlohmann::json& manifest) {
-  const std::string& parent_id = plan.parent_id;
+void apply_rerun(const RerunPlan& plan, JobDirectory& dir, Manifest& manifest) {
   for (int i = 0; i < plan.reused; ++i) {
-    nlohmann::json record = plan.parent_manifest["stages"][static_cast<std::size_t>(i)];
-    nlohmann::json kept = nlohmann::json::array();
-    for (const auto& a : record.value("artifacts", nlohmann::json::array())) {
-      const std::string name = a.get<std::string>();
+    const auto at = static_cast<std::size_t>(i);
+    StageRecord record = plan.parent_manifest.stages[at];
+    std::vector<std::string> kept;
+    for (const auto& name : record.artifacts) {
       if (i == 0 && is_guidance_artifact(name)) {
         continue;
       }
       link_or_copy(plan.parent / name, dir.path(name));
       kept.push_back(name);
     }
-    record["artifacts"] = kept;
-    record["reused_from"] = parent_id;
-    manifest["stages"][static_cast<std::size_t>(i)] = record;
+    record.artifacts = std::move(kept);
+    record.reused_from = plan.parent_id;
+    manifest.stages[at] = std::move(record);
   }
-  manifest["parent"] = parent_id;
+  manifest.parent = plan.parent_id;
 }
 
 }  // namespace easel::pipeline::detail
@@ -132,9 +126,9 @@ namespace easel::pipeline {
 
 JobInputs inputs_of_job(const std::filesystem::path& parent) {
   namespace a = stages::artifacts;
-  nlohmann::json manifest;
+  Manifest manifest;
   try {
-    manifest = nlohmann::json::parse(read_file(parent / "manifest.json"));
+    manifest = read_manifest(parent);
   } catch (const std::exception& e) {
     throw InputError("parent", parent.string() + " is not a job directory: " + e.what());
   }
@@ -154,7 +148,7 @@ JobInputs inputs_of_job(const std::filesystem::path& parent) {
   in.background_left = optional(a::kBackgroundLeft);
   in.background_right = optional(a::kBackgroundRight);
   in.calibration = optional(a::kCalibration);
-  in.params = manifest.value("parameters", nlohmann::json::object());
+  in.params = manifest.parameters;
   in.guidance.scribbles = optional(a::kGuidanceScribbles);
   in.guidance.trimap = optional(a::kGuidanceTrimap);
   in.guidance.mask = optional(a::kGuidanceMask);

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "easel/pipeline/job_directory.hpp"
+#include "easel/pipeline/manifest.hpp"
 #include "easel/pipeline/stage.hpp"
 
 namespace easel::pipeline::detail {
@@ -15,7 +16,7 @@ namespace easel::pipeline::detail {
 struct RerunPlan {
   std::filesystem::path parent;
   std::string parent_id;  ///< as the manifest names it
-  nlohmann::json parent_manifest;
+  Manifest parent_manifest;
   int reused = 0;            ///< manifest stage records (ingest first) taken from the parent
   std::string first_redone;  ///< the first stage run again ("" when every stage is reused)
   std::string why;           ///< what changed for it
@@ -34,7 +35,7 @@ struct RerunPlan {
 /// Links the reused stages' artifacts into `dir` (hard links, else copies) and puts their records
 /// into `manifest` marked reused_from; the parent's guidance pictures are left out (the new job
 /// writes its own). Records the parent in the manifest.
-void apply_rerun(const RerunPlan& plan, JobDirectory& dir, nlohmann::json& manifest);
+void apply_rerun(const RerunPlan& plan, JobDirectory& dir, Manifest& manifest);
 
 /// The guidance artifacts of the ingest stage (stereo_artifacts.hpp).
 [[nodiscard]] bool is_guidance_artifact(const std::string& name);

@@ -107,23 +107,21 @@ void score_against_truth(const std::string& out, const cv::Mat& mask_gt) {
 // --timings: each stage's wall time and the time its files took (manifest io_ms), and the job's
 // wall time around run_job (inputs read, checked and decoded included). A stage's images are
 // encoded and written on threads beside its computing, so its file times may exceed its wall time.
-void print_timings(const nlohmann::json& manifest, double job_ms) {
+void print_timings(const pipeline::Manifest& manifest, double job_ms) {
   std::printf("%-12s %9s   %s\n", "stage", "wall ms", "files ms: encode + write (beside it), read");
   double to_strokes = 0.0;
   bool past_plan = false;
-  for (const auto& stage : manifest.value("stages", nlohmann::json::array())) {
-    if (!stage.contains("ms") || !stage.at("ms").is_number()) {
+  for (const auto& stage : manifest.stages) {
+    if (!stage.ms) {
       continue;  // skipped, or earlier
     }
-    const double ms = stage.at("ms").get<double>();
-    const nlohmann::json io = stage.value("io_ms", nlohmann::json::object());
-    const std::string name = stage.value("name", "");
-    std::printf("%-12s %9.1f   %6.1f + %6.1f, %6.1f\n", name.c_str(), ms, io.value("encode", 0.0),
-                io.value("write", 0.0), io.value("read", 0.0));
+    const pipeline::IoSpent io = stage.io_ms.value_or(pipeline::IoSpent{});
+    std::printf("%-12s %9.1f   %6.1f + %6.1f, %6.1f\n", stage.name.c_str(), *stage.ms, io.encode_ms,
+                io.write_ms, io.read_ms);
     if (!past_plan) {
-      to_strokes += ms;
+      to_strokes += *stage.ms;
     }
-    past_plan = past_plan || name == "plan";
+    past_plan = past_plan || stage.name == "plan";
   }
   std::printf("stereo pair to strokes (ingest ... plan): %.1f ms; the whole job: %.1f ms\n",
               to_strokes, job_ms);

@@ -136,11 +136,11 @@ TEST_F(JobControlTest, CancelWhilePausedStopsTheJobAsCancelled) {
   control.request_cancel();
   worker.join();
   EXPECT_FALSE(result.succeeded());
-  EXPECT_EQ(result.manifest["state"], "cancelled");
+  EXPECT_EQ(result.manifest.state, ManifestState::cancelled);
   EXPECT_NE(result.error.find("while paused"), std::string::npos) << result.error;
   EXPECT_EQ(second_steps.load(), 0);
   // The interrupted stage is not recorded as finished, so a resumed run redoes it.
-  EXPECT_EQ(result.manifest["stages"][1]["status"], "cancelled");
+  EXPECT_EQ(result.manifest.stages[1].status, StageState::cancelled);
 }
 
 TEST_F(JobControlTest, APausedStageBoundaryHoldsBeforeTheNextStage) {
@@ -165,7 +165,7 @@ TEST_F(JobControlTest, TheLegacyCancelFlagStopsAtACheckpointToo) {
   ASSERT_TRUE(eventually([&] { return first_steps.load() >= 2; }));
   cancel = true;
   worker.join();
-  EXPECT_EQ(result.manifest["state"], "cancelled");
+  EXPECT_EQ(result.manifest.state, ManifestState::cancelled);
   EXPECT_LT(first_steps.load(), 200);
 }
 

@@ -97,6 +97,9 @@ TEST_F(JobTest, RunsStagesAndWritesManifest) {
   EXPECT_EQ(m["parameters"]["invert"]["fail"], false) << "defaults are filled in";
   EXPECT_TRUE(std::filesystem::exists(tmp / "job" / "inverted.png"));
   EXPECT_EQ(rec.events.front(), "ingest:running");
+  // The file is the typed record, read back to the same record and written to the same JSON.
+  EXPECT_EQ(read_manifest(tmp / "job"), result.manifest);
+  EXPECT_EQ(to_json(manifest_from_json(m)), m);
 }
 
 TEST_F(JobTest, FailedStageIsRecordedAndRerunResumes) {
@@ -270,7 +273,7 @@ TEST_F(JobTest, CancelStopsBetweenStages) {
   o.cancel = &cancel;
   const auto r = run_job(inputs, s, tmp / "job", rec, o);
   EXPECT_FALSE(r.succeeded());
-  EXPECT_EQ(r.manifest["state"], "cancelled");
+  EXPECT_EQ(r.manifest.state, ManifestState::cancelled);
   EXPECT_EQ(runs, 0);
 }
 

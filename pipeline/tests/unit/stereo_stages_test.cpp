@@ -102,17 +102,17 @@ TEST_F(StereoStagesTest, FullChainWritesTheMaskAndTrimap) {
   EXPECT_EQ(cv::countNonZero((trimap != 0) & (trimap != 128) & (trimap != 255)), 0);
   EXPECT_EQ(cv::countNonZero((trimap == 255) & ~object), 0) << "sure foreground outside the object";
   EXPECT_EQ(cv::countNonZero((trimap == 0) & object), 0) << "sure background inside the object";
-  const auto& stages = result.manifest["stages"];
+  const auto stages = to_json(result.manifest)["stages"];
   EXPECT_EQ(stages[1]["metrics"]["rectified"], false);
   EXPECT_EQ(stages[4]["metrics"]["erosions"], 5);
-  EXPECT_EQ(result.manifest["parameters"]["disparity"]["matcher"], "sgbm_3way");
+  EXPECT_EQ(to_json(result.manifest)["parameters"]["disparity"]["matcher"], "sgbm_3way");
 }
 
 TEST_F(StereoStagesTest, WithoutEmptySceneTheRoughMaskComesFromDepthAlone) {
   auto s = stereo_stages();
   const auto result = run_job(inputs, s, tmp / "job", quiet);
   ASSERT_TRUE(result.succeeded()) << result.error;
-  const auto& stages = result.manifest["stages"];
+  const auto stages = to_json(result.manifest)["stages"];
   EXPECT_EQ(stages[3]["status"], "succeeded") << stages[3].dump();
   EXPECT_EQ(stages[3]["metrics"]["method"], "depth-only");
   ASSERT_EQ(stages[3]["metrics"]["support_planes"].size(), 1U) << "the wall";
@@ -133,7 +133,7 @@ TEST_F(StereoStagesTest, MethodEmptySceneWithoutThePairIsSkippedWithItsReason) {
   auto s = stereo_stages();
   const auto result = run_job(inputs, s, tmp / "job", quiet);
   ASSERT_TRUE(result.succeeded()) << result.error;
-  const auto& stages = result.manifest["stages"];
+  const auto stages = to_json(result.manifest)["stages"];
   EXPECT_EQ(stages[3]["status"], "skipped");
   EXPECT_NE(stages[3]["reason"].get<std::string>().find("needs an empty-scene pair"),
             std::string::npos);
@@ -141,35 +141,39 @@ TEST_F(StereoStagesTest, MethodEmptySceneWithoutThePairIsSkippedWithItsReason) {
   EXPECT_NE(stages[4]["reason"].get<std::string>().find("no rough_mask.png"), std::string::npos);
   EXPECT_FALSE(JobDirectory(tmp / "job").has("trimap.png"));
   // Succeeded, and says plainly that nothing was painted and why: the first skipped stage.
-  EXPECT_EQ(result.manifest["painted"], false);
+  EXPECT_EQ(to_json(result.manifest)["painted"], false);
   EXPECT_EQ(result.nothing_painted.rfind("stage 'background' was skipped: method", 0), 0U)
       << result.nothing_painted;
-  EXPECT_EQ(result.manifest["nothing_painted"], result.nothing_painted);
+  EXPECT_EQ(to_json(result.manifest)["nothing_painted"], result.nothing_painted);
 }
 
 TEST(NothingPainted, NoStrokesThenTheFirstSkippedStageThenAPlanNotExecutedOrEmptyThenNoPaintStage) {
-  nlohmann::json m = {{"stages",
-                       {{{"name", "segment"}, {"status", "succeeded"}},
-                        {{"name", "paint"},
-                         {"status", "succeeded"},
-                         {"metrics", {{"strokes_planned", 12}, {"strokes_executed", 12}}}}}}};
+  const auto paint = [](int planned, int executed) {
+    StageRecord r = StageRecord::of("paint", StageState::succeeded);
+    r.metrics = {{"strokes_planned", planned}, {"strokes_executed", executed}};
+    return r;
+  };
+  const auto skipped = [](const std::string& name, const std::string& reason) {
+    StageRecord r = StageRecord::of(name, StageState::skipped);
+    r.reason = reason;
+    return r;
+  };
+  Manifest m;
+  m.stages = {StageRecord::of("segment", StageState::succeeded), paint(12, 12)};
   EXPECT_EQ(nothing_painted_reason(m), "");
-  m["stages"][1]["metrics"] = {{"strokes_planned", 0}, {"strokes_executed", 0}};
+  m.stages[1] = paint(0, 0);
   EXPECT_NE(nothing_painted_reason(m).find("the plan has no strokes (0 planned)"),
             std::string::npos);
   // A plan whose strokes the arm did not execute is not an empty plan.
-  m["stages"][1]["metrics"] = {{"strokes_planned", 274}, {"strokes_executed", 0}};
+  m.stages[1] = paint(274, 0);
   EXPECT_EQ(nothing_painted_reason(m),
             "none of the 274 planned strokes was executed (see execution.json)");
-  m["stages"][0] = {{"name", "segment"}, {"status", "skipped"}, {"reason", "no trimap.png"}};
+  m.stages[0] = skipped("segment", "no trimap.png");
   EXPECT_EQ(nothing_painted_reason(m), "stage 'segment' was skipped: no trimap.png");
-  m["stages"] = {{{"name", "segment"}, {"status", "succeeded"}}};
+  m.stages = {StageRecord::of("segment", StageState::succeeded)};
   EXPECT_EQ(nothing_painted_reason(m), "this job's stages do not include paint");
   // A skipped stage the job did without (the guidance marked the object) is not the news.
-  m["stages"] = {{{"name", "background"}, {"status", "skipped"}, {"reason", "no empty scene"}},
-                 {{"name", "paint"},
-                  {"status", "succeeded"},
-                  {"metrics", {{"strokes_planned", 3}, {"strokes_executed", 3}}}}};
+  m.stages = {skipped("background", "no empty scene"), paint(3, 3)};
   EXPECT_EQ(nothing_painted_reason(m), "");
 }
 
@@ -180,7 +184,7 @@ TEST_F(StereoStagesTest, MethodDepthOnlyIgnoresTheEmptyScene) {
   auto s = stereo_stages();
   const auto result = run_job(inputs, s, tmp / "job", quiet);
   ASSERT_TRUE(result.succeeded()) << result.error;
-  EXPECT_EQ(result.manifest["stages"][3]["metrics"]["method"], "depth-only");
+  EXPECT_EQ(to_json(result.manifest)["stages"][3]["metrics"]["method"], "depth-only");
 }
 
 TEST_F(StereoStagesTest, AnUnknownMethodIsRefusedByName) {
@@ -213,7 +217,7 @@ TEST_F(StereoStagesTest, CalibrationIsAppliedAndItsImageSizeChecked) {
   auto s = stereo_stages();
   auto result = run_job(inputs, s, tmp / "job", quiet);
   ASSERT_TRUE(result.succeeded()) << result.error;
-  EXPECT_EQ(result.manifest["stages"][1]["metrics"]["rectified"], true);
+  EXPECT_EQ(to_json(result.manifest)["stages"][1]["metrics"]["rectified"], true);
 
   perception::write_stereo_calibration(tmp / "wrong.yml", simple_calibration({640, 480}));
   inputs.calibration = tmp / "wrong.yml";
@@ -249,8 +253,8 @@ TEST_F(StereoStagesTest, MuchMissingDisparityIsAWarningThatSaysWhatToTry) {
   LogRecorder good;
   const auto fine = run_job(inputs, s, tmp / "fine", good);
   ASSERT_TRUE(fine.succeeded()) << fine.error;
-  EXPECT_LT(fine.manifest["stages"][2]["metrics"]["invalid_fraction"].get<double>(), 0.35);
-  EXPECT_FALSE(fine.manifest["stages"][2]["metrics"].contains("warning"));
+  EXPECT_LT(to_json(fine.manifest)["stages"][2]["metrics"]["invalid_fraction"].get<double>(), 0.35);
+  EXPECT_FALSE(to_json(fine.manifest)["stages"][2]["metrics"].contains("warning"));
   EXPECT_TRUE(good.warnings.empty());
 
   // The wall at disparity 48 and the disc at 60, searched over [0, 32).
@@ -262,8 +266,8 @@ TEST_F(StereoStagesTest, MuchMissingDisparityIsAWarningThatSaysWhatToTry) {
   auto s2 = stereo_stages();
   LogRecorder bad;
   const auto result = run_job(inputs, s2, tmp / "near", bad);
-  const auto& metrics = result.manifest["stages"][2]["metrics"];
-  ASSERT_TRUE(metrics.contains("invalid_fraction")) << result.manifest.dump();
+  const auto metrics = to_json(result.manifest)["stages"][2]["metrics"];
+  ASSERT_TRUE(metrics.contains("invalid_fraction")) << to_json(result.manifest).dump();
   EXPECT_GT(metrics["invalid_fraction"].get<double>(), 0.35);
   // The disparity stage's, then the depth-only background's: the valid pixels left form no plane.
   ASSERT_EQ(bad.warnings.size(), 2U);
@@ -348,13 +352,13 @@ TEST_F(StereoStagesTest, AGuidanceMaskReplacesTheRoughMask) {
   auto s = stereo_stages();
   const auto result = run_job(inputs, s, tmp / "job", quiet);
   ASSERT_TRUE(result.succeeded()) << result.error;
-  const auto& trimap_stage = result.manifest["stages"][4];
+  const auto trimap_stage = to_json(result.manifest)["stages"][4];
   EXPECT_EQ(trimap_stage["metrics"]["rough_mask"], "guidance_mask.png") << trimap_stage.dump();
   EXPECT_EQ(trimap_stage["metrics"]["guidance"], nlohmann::json::array({"mask"}));
   const cv::Mat trimap = JobDirectory(tmp / "job").read_image("trimap.png");
   EXPECT_EQ(trimap.at<std::uint8_t>(60, 60), 255) << "the person's square";
   EXPECT_EQ(trimap.at<std::uint8_t>(120, 170), 0) << "the disc the depth found";
-  EXPECT_TRUE(result.manifest["inputs"].contains("mask"));
+  EXPECT_TRUE(to_json(result.manifest)["inputs"].contains("mask"));
 }
 
 TEST_F(StereoStagesTest, ABoxAndScribblesCorrectTheRoughMask) {
@@ -366,13 +370,14 @@ TEST_F(StereoStagesTest, ABoxAndScribblesCorrectTheRoughMask) {
   auto s = stereo_stages();
   const auto result = run_job(inputs, s, tmp / "job", quiet);
   ASSERT_TRUE(result.succeeded()) << result.error;
-  EXPECT_EQ(result.manifest["stages"][4]["metrics"]["guidance"],
+  EXPECT_EQ(to_json(result.manifest)["stages"][4]["metrics"]["guidance"],
             nlohmann::json::array({"box", "scribbles"}));
   const cv::Mat trimap = JobDirectory(tmp / "job").read_image("trimap.png");
   EXPECT_EQ(trimap.at<std::uint8_t>(120, 170), 0) << "under the background scribble";
   EXPECT_EQ(trimap.at<std::uint8_t>(120, 215), 0) << "right of the box";
   EXPECT_EQ(trimap.at<std::uint8_t>(90, 150), 255) << "the disc inside the box";
-  EXPECT_EQ(result.manifest["inputs"]["box"]["box"], nlohmann::json::array({100, 50, 100, 140}));
+  EXPECT_EQ(to_json(result.manifest)["inputs"]["box"]["box"],
+            nlohmann::json::array({100, 50, 100, 140}));
 }
 
 TEST_F(StereoStagesTest, ABoxAloneMakesTheTrimapWhenNoRoughMaskExists) {
@@ -381,7 +386,7 @@ TEST_F(StereoStagesTest, ABoxAloneMakesTheTrimapWhenNoRoughMaskExists) {
   auto s = stereo_stages();
   const auto result = run_job(inputs, s, tmp / "job", quiet);
   ASSERT_TRUE(result.succeeded()) << result.error;
-  const auto& stages = result.manifest["stages"];
+  const auto stages = to_json(result.manifest)["stages"];
   EXPECT_EQ(stages[3]["status"], "skipped");
   EXPECT_EQ(stages[4]["status"], "succeeded") << stages[4].dump();
   EXPECT_EQ(stages[4]["metrics"]["rough_mask"], "none");

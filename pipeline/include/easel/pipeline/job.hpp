@@ -13,6 +13,7 @@
 #include "easel/pipeline/arm.hpp"
 #include "easel/pipeline/image_header.hpp"
 #include "easel/pipeline/job_control.hpp"
+#include "easel/pipeline/manifest.hpp"
 #include "easel/pipeline/observer.hpp"
 #include "easel/pipeline/stage.hpp"
 
@@ -84,7 +85,7 @@ enum class JobOutcome {
 };
 
 struct JobResult {
-  nlohmann::json manifest;
+  Manifest manifest;
   JobOutcome outcome = JobOutcome::failed;
   [[nodiscard]] bool succeeded() const { return outcome == JobOutcome::succeeded; }
   std::string error;  ///< one line, when not succeeded
@@ -99,7 +100,7 @@ struct JobResult {
 };
 
 /// The reason a finished manifest painted nothing, or empty when its paint stage executed strokes.
-[[nodiscard]] std::string nothing_painted_reason(const nlohmann::json& manifest);
+[[nodiscard]] std::string nothing_painted_reason(const Manifest& manifest);
 
 /// Parses a params.json file (an object of stage sections). Throws ParamError.
 [[nodiscard]] nlohmann::json load_params_file(const std::filesystem::path& path);
