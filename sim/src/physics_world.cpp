@@ -29,6 +29,31 @@ btTransform bt(const Eigen::Isometry3d& t) {
   return btTransform(bt_quat(t.linear()), bt(t.translation()));
 }
 
+// The collision shape of one piece of a link's geometry (a primitive, or a convex hull of at most
+// ~200 of a mesh's vertices), or null for an empty mesh.
+std::unique_ptr<btCollisionShape> collision_shape(const Geometry& geometry) {
+  if (const auto* b = std::get_if<BoxShape>(&geometry.shape)) {
+    return std::make_unique<btBoxShape>(bt(b->size / 2.0));
+  }
+  if (const auto* c = std::get_if<CylinderShape>(&geometry.shape)) {
+    return std::make_unique<btCylinderShapeZ>(btVector3(c->radius, c->radius, c->length / 2.0));
+  }
+  if (const auto* s = std::get_if<SphereShape>(&geometry.shape)) {
+    return std::make_unique<btSphereShape>(s->radius);
+  }
+  if (const auto* m = std::get_if<MeshShape>(&geometry.shape)) {
+    if (m->mesh.vertices.empty()) return nullptr;
+    auto hull = std::make_unique<btConvexHullShape>();
+    const std::size_t stride = std::max<std::size_t>(1, m->mesh.vertices.size() / 200);
+    for (std::size_t v = 0; v < m->mesh.vertices.size(); v += stride)
+      hull->addPoint(bt(m->mesh.vertices[v]), false);
+    hull->recalcLocalAabb();
+    hull->setMargin(0.001);
+    return hull;
+  }
+  return nullptr;
+}
+
 }  // namespace
 
 // A rigid group: a link moved by a non-fixed joint (or the root) with every link fixed to it.
@@ -75,12 +100,21 @@ PhysicsWorld::~PhysicsWorld() {
   if (body_) world_->removeMultiBody(body_.get());
 }
 
-void PhysicsWorld::build(const Arm& arm, const Scene& scene) {
+struct PhysicsWorld::Grouping {
+  std::vector<Group> groups;  ///< the base's first
+  std::vector<int> group_of;  ///< per model link, -1 for links outside the simulation
+  std::vector<Eigen::Isometry3d> pose_in_group;  ///< per model link
+};
+
+PhysicsWorld::Grouping PhysicsWorld::group_links(const Arm& arm) {
   const RobotModel& model = arm.model;
   const int base_link = model.link_index(arm.chain.base_link());
-  std::vector<Group> groups;
-  std::vector<int> group_of(model.links.size(), -1);
-  std::vector<Eigen::Isometry3d> pose_in_group(model.links.size(), Eigen::Isometry3d::Identity());
+  Grouping grouping;
+  std::vector<Group>& groups = grouping.groups;
+  std::vector<int>& group_of = grouping.group_of;
+  std::vector<Eigen::Isometry3d>& pose_in_group = grouping.pose_in_group;
+  group_of.assign(model.links.size(), -1);
+  pose_in_group.assign(model.links.size(), Eigen::Isometry3d::Identity());
 
   // Walk the subtree below the chain's base; the base's own ancestors stay out of the simulation.
   groups.push_back({});
@@ -129,10 +163,26 @@ void PhysicsWorld::build(const Arm& arm, const Scene& scene) {
                    in.mass * (d.squaredNorm() * Eigen::Matrix3d::Identity() - d * d.transpose());
     }
   }
+  return grouping;
+}
 
+void PhysicsWorld::build(const Arm& arm, const Scene& scene) {
+  const Grouping grouping = group_links(arm);
+  add_multibody(arm, grouping);
+  add_motors_and_limits(arm.model, grouping.groups);
+  add_link_colliders(arm.model, grouping.groups);
+  add_bristle_collider();
+  add_canvas(scene.canvas);
+  reset(arm.home);
+}
+
+void PhysicsWorld::add_multibody(const Arm& arm, const Grouping& grouping) {
+  const RobotModel& model = arm.model;
+  const std::vector<Group>& groups = grouping.groups;
   const int tool_link = model.link_index(arm.chain.tip_link());
-  const int tool_group = group_of[static_cast<std::size_t>(tool_link)];
-  const Eigen::Isometry3d tool_in_group = pose_in_group[static_cast<std::size_t>(tool_link)];
+  const int tool_group = grouping.group_of[static_cast<std::size_t>(tool_link)];
+  const Eigen::Isometry3d tool_in_group =
+      grouping.pose_in_group[static_cast<std::size_t>(tool_link)];
 
   const int n_links = static_cast<int>(groups.size());  // groups 1.. plus the bristle
   auto diag = [](const Group& g) {
@@ -184,7 +234,11 @@ void PhysicsWorld::build(const Arm& arm, const Scene& scene) {
   chain_link_.clear();
   for (const auto& cj : arm.chain.joints())
     chain_link_.push_back(link_of_joint[static_cast<std::size_t>(cj.model_joint)]);
+}
 
+void PhysicsWorld::add_motors_and_limits(const RobotModel& model,
+                                         const std::vector<Group>& groups) {
+  const int n_links = static_cast<int>(groups.size());  // groups 1.. plus the bristle
   // Motors and limits for every arm joint; the bristle is a spring instead.
   motors_.assign(static_cast<std::size_t>(n_links), nullptr);
   for (std::size_t gi = 1; gi < groups.size(); ++gi) {
@@ -212,7 +266,9 @@ void PhysicsWorld::build(const Arm& arm, const Scene& scene) {
   }
   bristle_damping_ = 2.0 * brush_.damping_ratio *
                      std::sqrt(brush_.stiffness_n_per_mm * 1000.0 * brush_.tip_mass_kg);
+}
 
+void PhysicsWorld::add_link_colliders(const RobotModel& model, const std::vector<Group>& groups) {
   // Colliders: compound shapes of the links' collision geometry (primitives or convex hulls of
   // meshes).
   const int arm_mask = physics_.arm_collides ? kCanvasGroup : 0;
@@ -220,24 +276,7 @@ void PhysicsWorld::build(const Arm& arm, const Scene& scene) {
     auto compound = std::make_unique<btCompoundShape>();
     for (const auto& [link, pose] : groups[gi].members) {
       for (const Geometry& geometry : model.links[static_cast<std::size_t>(link)].collisions) {
-        std::unique_ptr<btCollisionShape> shape;
-        if (const auto* b = std::get_if<BoxShape>(&geometry.shape)) {
-          shape = std::make_unique<btBoxShape>(bt(b->size / 2.0));
-        } else if (const auto* c = std::get_if<CylinderShape>(&geometry.shape)) {
-          shape =
-              std::make_unique<btCylinderShapeZ>(btVector3(c->radius, c->radius, c->length / 2.0));
-        } else if (const auto* s = std::get_if<SphereShape>(&geometry.shape)) {
-          shape = std::make_unique<btSphereShape>(s->radius);
-        } else if (const auto* m = std::get_if<MeshShape>(&geometry.shape)) {
-          if (m->mesh.vertices.empty()) continue;
-          auto hull = std::make_unique<btConvexHullShape>();
-          const std::size_t stride = std::max<std::size_t>(1, m->mesh.vertices.size() / 200);
-          for (std::size_t v = 0; v < m->mesh.vertices.size(); v += stride)
-            hull->addPoint(bt(m->mesh.vertices[v]), false);
-          hull->recalcLocalAabb();
-          hull->setMargin(0.001);
-          shape = std::move(hull);
-        }
+        std::unique_ptr<btCollisionShape> shape = collision_shape(geometry);
         if (!shape) continue;
         // Child frames relative to the group's centre of mass, which is Bullet's link frame origin.
         compound->addChildShape(bt(Eigen::Translation3d(-groups[gi].com) * pose * geometry.origin),
@@ -269,36 +308,35 @@ void PhysicsWorld::build(const Arm& arm, const Scene& scene) {
     shapes_.push_back(std::move(compound));
     colliders_.push_back(std::move(collider));
   }
-  {
-    const double r = brush_.tip_radius_mm / 1000.0;
-    auto tip = std::make_unique<btCompoundShape>();
-    auto sphere = std::make_unique<btSphereShape>(r);
-    tip->addChildShape(btTransform(btQuaternion::getIdentity(), btVector3(0, 0, -r)), sphere.get());
-    auto collider = std::make_unique<btMultiBodyLinkCollider>(body_.get(), bristle_link_);
-    collider->setCollisionShape(tip.get());
-    collider->setFriction(0.05);  // wet bristles glide
-    world_->addCollisionObject(collider.get(), kBristleGroup, kCanvasGroup);
-    body_->getLink(bristle_link_).m_collider = collider.get();
-    bristle_collider_ = collider.get();
-    shapes_.push_back(std::move(sphere));
-    shapes_.push_back(std::move(tip));
-    colliders_.push_back(std::move(collider));
-  }
-  {
-    const CanvasPlacement& c = scene.canvas;
-    const Eigen::Vector3d half(c.width_mm / 2000.0, c.height_mm / 2000.0, c.thickness_mm / 2000.0);
-    auto box = std::make_unique<btBoxShape>(bt(half));
-    box->setMargin(0.0005);
-    canvas_ = std::make_unique<btCollisionObject>();
-    canvas_->setCollisionShape(box.get());
-    canvas_->setWorldTransform(
-        bt(c.pose *
-           Eigen::Translation3d(half)));  // z into the canvas: the box lies behind the surface
-    canvas_->setFriction(0.05);
-    world_->addCollisionObject(canvas_.get(), kCanvasGroup, kBristleGroup | kArmGroup);
-    shapes_.push_back(std::move(box));
-  }
-  reset(arm.home);
+}
+
+void PhysicsWorld::add_bristle_collider() {
+  const double r = brush_.tip_radius_mm / 1000.0;
+  auto tip = std::make_unique<btCompoundShape>();
+  auto sphere = std::make_unique<btSphereShape>(r);
+  tip->addChildShape(btTransform(btQuaternion::getIdentity(), btVector3(0, 0, -r)), sphere.get());
+  auto collider = std::make_unique<btMultiBodyLinkCollider>(body_.get(), bristle_link_);
+  collider->setCollisionShape(tip.get());
+  collider->setFriction(0.05);  // wet bristles glide
+  world_->addCollisionObject(collider.get(), kBristleGroup, kCanvasGroup);
+  body_->getLink(bristle_link_).m_collider = collider.get();
+  bristle_collider_ = collider.get();
+  shapes_.push_back(std::move(sphere));
+  shapes_.push_back(std::move(tip));
+  colliders_.push_back(std::move(collider));
+}
+
+void PhysicsWorld::add_canvas(const CanvasPlacement& c) {
+  const Eigen::Vector3d half(c.width_mm / 2000.0, c.height_mm / 2000.0, c.thickness_mm / 2000.0);
+  auto box = std::make_unique<btBoxShape>(bt(half));
+  box->setMargin(0.0005);
+  canvas_ = std::make_unique<btCollisionObject>();
+  canvas_->setCollisionShape(box.get());
+  canvas_->setWorldTransform(bt(
+      c.pose * Eigen::Translation3d(half)));  // z into the canvas: the box lies behind the surface
+  canvas_->setFriction(0.05);
+  world_->addCollisionObject(canvas_.get(), kCanvasGroup, kBristleGroup | kArmGroup);
+  shapes_.push_back(std::move(box));
 }
 
 void PhysicsWorld::reset(const Eigen::VectorXd& q) {

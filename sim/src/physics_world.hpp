@@ -47,7 +47,16 @@ class PhysicsWorld {
 
  private:
   struct Group;
+  struct Grouping;
+  /// The links below the chain's base as rigid groups (one per movable joint), with their mass.
+  [[nodiscard]] static Grouping group_links(const Arm& arm);
   void build(const Arm& arm, const Scene& scene);
+  /// The multibody: a Bullet link per group but the base's, and the bristle on the tool's group.
+  void add_multibody(const Arm& arm, const Grouping& grouping);
+  void add_motors_and_limits(const RobotModel& model, const std::vector<Group>& groups);
+  void add_link_colliders(const RobotModel& model, const std::vector<Group>& groups);
+  void add_bristle_collider();
+  void add_canvas(const CanvasPlacement& canvas);
 
   PhysicsOptions physics_;
   BrushOptions brush_;

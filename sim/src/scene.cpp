@@ -145,18 +145,10 @@ const PaintPot& Scene::pot_for(int colour) const {
   throw std::invalid_argument("scene has no paint pot for colour " + std::to_string(colour));
 }
 
-Scene parse_scene(const std::string& json_text, const fs::path& base_dir) {
-  json root;
-  try {
-    root = core::read_json(json_text, {.max_bytes = 1 << 20, .max_depth = 8});
-  } catch (const core::JsonError& e) {
-    throw std::invalid_argument(std::string("scene: not valid JSON: ") + e.what());
-  }
-  const std::string w = "scene";
-  core::require_only_fields(
-      root, {"arm", "tool", "table", "canvas", "paint_pots", "pot", "water_cup"}, w);
-  Scene scene;
+namespace {
 
+// The scene's sections, each read into `scene` (`w` is "scene").
+void read_arm(const json& root, const fs::path& base_dir, const std::string& w, Scene& scene) {
   const json& arm = core::required_field(root, "arm", w);
   core::require_only_fields(arm, {"urdf", "base_link", "tool_link", "base_pose", "home_joints_rad"},
                             w + ".arm");
@@ -187,24 +179,27 @@ Scene parse_scene(const std::string& json_text, const fs::path& base_dir) {
       scene.arm.home_joints_rad.push_back(number(v, w + ".arm.home_joints_rad"));
     }
   }
+}
 
-  if (root.contains("table")) {
-    const json& t = root.at("table");
-    core::require_only_fields(t, {"mesh", "top_height_m", "size_m"}, w + ".table");
-    if (t.contains("mesh")) {
-      scene.table.mesh = path_of(t.at("mesh"), w + ".table.mesh", base_dir);
-    }
-    if (t.contains("top_height_m")) {
-      scene.table.top_height_m = number(t.at("top_height_m"), w + ".table.top_height_m");
-    }
-    if (t.contains("size_m")) {
-      scene.table.size_m = vector_of<2>(t.at("size_m"), w + ".table.size_m");
-      if ((scene.table.size_m.array() <= 0.0).any()) {
-        throw std::invalid_argument(w + ".table.size_m: must be positive");
-      }
+void read_table(const json& root, const fs::path& base_dir, const std::string& w, Scene& scene) {
+  if (!root.contains("table")) return;
+  const json& t = root.at("table");
+  core::require_only_fields(t, {"mesh", "top_height_m", "size_m"}, w + ".table");
+  if (t.contains("mesh")) {
+    scene.table.mesh = path_of(t.at("mesh"), w + ".table.mesh", base_dir);
+  }
+  if (t.contains("top_height_m")) {
+    scene.table.top_height_m = number(t.at("top_height_m"), w + ".table.top_height_m");
+  }
+  if (t.contains("size_m")) {
+    scene.table.size_m = vector_of<2>(t.at("size_m"), w + ".table.size_m");
+    if ((scene.table.size_m.array() <= 0.0).any()) {
+      throw std::invalid_argument(w + ".table.size_m: must be positive");
     }
   }
+}
 
+void read_canvas(const json& root, const std::string& w, Scene& scene) {
   const json& canvas = core::required_field(root, "canvas", w);
   const std::string wc = w + ".canvas";
   core::require_only_fields(canvas, {"pose", "width_mm", "height_mm", "thickness_mm"}, wc);
@@ -215,7 +210,9 @@ Scene parse_scene(const std::string& json_text, const fs::path& base_dir) {
   if (canvas.contains("thickness_mm")) {
     scene.canvas.thickness_mm = positive(canvas.at("thickness_mm"), wc + ".thickness_mm");
   }
+}
 
+void read_paint_pots(const json& root, const std::string& w, Scene& scene) {
   const json& pots = core::required_field(root, "paint_pots", w);
   if (!pots.is_array() || pots.empty()) {
     throw std::invalid_argument(w + ".paint_pots: expected a non-empty array");
@@ -225,11 +222,11 @@ Scene parse_scene(const std::string& json_text, const fs::path& base_dir) {
     const std::string wp = w + ".paint_pots[" + std::to_string(i) + "]";
     core::require_only_fields(pots[i], {"colour", "rgb", "position_m"}, wp);
     PaintPot pot;
-    const json& colour = core::required_field(pots[i], "colour", wp);
-    if (!colour.is_number_integer() || colour.get<int>() < 0) {
+    const auto colour = core::fitting_integer<int>(core::required_field(pots[i], "colour", wp));
+    if (!colour || *colour < 0) {
       throw std::invalid_argument(wp + ".colour: expected a non-negative integer");
     }
-    pot.colour = colour.get<int>();
+    pot.colour = *colour;
     if (!colours.insert(pot.colour).second) {
       throw std::invalid_argument(wp + ".colour: colour " + std::to_string(pot.colour) +
                                   " has two pots");
@@ -242,6 +239,25 @@ Scene parse_scene(const std::string& json_text, const fs::path& base_dir) {
         vector_of<3>(core::required_field(pots[i], "position_m", wp), wp + ".position_m");
     scene.paint_pots.push_back(pot);
   }
+}
+
+}  // namespace
+
+Scene parse_scene(const std::string& json_text, const fs::path& base_dir) {
+  json root;
+  try {
+    root = core::read_json(json_text, {.max_bytes = 1 << 20, .max_depth = 8});
+  } catch (const core::JsonError& e) {
+    throw std::invalid_argument(std::string("scene: not valid JSON: ") + e.what());
+  }
+  const std::string w = "scene";
+  core::require_only_fields(
+      root, {"arm", "tool", "table", "canvas", "paint_pots", "pot", "water_cup"}, w);
+  Scene scene;
+  read_arm(root, base_dir, w, scene);
+  read_table(root, base_dir, w, scene);
+  read_canvas(root, w, scene);
+  read_paint_pots(root, w, scene);
   if (root.contains("pot")) {
     scene.pot = container_of(root.at("pot"), w + ".pot", base_dir, false);
   }
