@@ -85,12 +85,18 @@ BoxCut::BoxCut(const cv::Mat& image_bgr, const cv::Rect& box, const BoxSeedOptio
   }
   fit_every_ = std::max<std::size_t>(
       1, samples_.size() / static_cast<std::size_t>(std::max(1, o.gmm_fit_samples)));
+  for (std::size_t i = 0; i < samples_.size(); ++i) {
+    const int cell = sample_cell_[i];
+    if (cells_.contains(cv::Point(cell % size.width, cell / size.width))) box_samples_.push_back(i);
+  }
+  per_sample_ = static_cast<float>(s * s) * static_cast<float>(colour_.total()) /
+                static_cast<float>(std::max<std::size_t>(1, samples_.size()));
 }
 
 template <typename F>
-void BoxCut::split(F&& foreground, ColorPoints& fg, ColorPoints& bg) const {
+void BoxCut::split(F&& foreground, ColourPoints& fg, ColourPoints& bg) const {
   for (std::size_t i = 0; i < samples_.size(); i += fit_every_) {
-    ColorPoints& to = foreground(i) ? fg : bg;
+    ColourPoints& to = foreground(i) ? fg : bg;
     to.c0.push_back(samples_.c0[i]);
     to.c1.push_back(samples_.c1[i]);
     to.c2.push_back(samples_.c2[i]);
@@ -98,16 +104,11 @@ void BoxCut::split(F&& foreground, ColorPoints& fg, ColorPoints& bg) const {
 }
 
 cv::Mat BoxCut::unaries(const ColourGmm& gmm) const {
-  const auto area = static_cast<float>(scale_ * scale_);
   cv::Mat cost(colour_.size(), CV_32F, cv::Scalar(0));
   auto* c = cost.ptr<float>();
-  const float per_sample =
-      area * static_cast<float>(colour_.total()) / static_cast<float>(samples_.size());
-  for (std::size_t i = 0; i < samples_.size(); ++i) {
-    const int cell = sample_cell_[i];
-    if (!cells_.contains(cv::Point(cell % colour_.cols, cell / colour_.cols))) continue;
-    c[cell] += per_sample * static_cast<float>(gmm.neg_log_density(
-                                cv::Vec3f(samples_.c0[i], samples_.c1[i], samples_.c2[i])));
+  for (const std::size_t i : box_samples_) {
+    c[sample_cell_[i]] += per_sample_ * static_cast<float>(gmm.neg_log_density(cv::Vec3f(
+                                            samples_.c0[i], samples_.c1[i], samples_.c2[i])));
   }
   return cost;
 }
@@ -157,7 +158,7 @@ cv::Mat BoxCut::cut() const {
   ColourGmm fg(o_.gmm_components, o_.gmm_variance_floor);
   ColourGmm bg(o_.gmm_components, o_.gmm_variance_floor);
   for (int i = 0; i < o_.cut_iterations; ++i) {
-    ColorPoints f, b;
+    ColourPoints f, b;
     split([&](std::size_t k) { return label.ptr<std::uint8_t>()[sample_cell_[k]] != 0; }, f, b);
     if (f.size() == 0) break;
     if (i == 0) {
@@ -192,7 +193,7 @@ double BoxCut::energy(const cv::Mat& mask) const {
   const cv::Mat label = cells_of(mask);
   ColourGmm fg(o_.gmm_components, o_.gmm_variance_floor);
   ColourGmm bg(o_.gmm_components, o_.gmm_variance_floor);
-  ColorPoints f, b;
+  ColourPoints f, b;
   split([&](std::size_t k) { return mask.at<std::uint8_t>(sample_pixel_[k]) != 0; }, f, b);
   fg.initialise(f);
   bg.initialise(b);
@@ -202,15 +203,10 @@ double BoxCut::energy(const cv::Mat& mask) const {
   }
   // Each of the box's samples under its own side's mixture (the side the fit gave it), so a
   // boundary cell is not charged for its other side's pixels; the Potts term on the cells.
-  const float per_sample = static_cast<float>(scale_ * scale_) *
-                           static_cast<float>(colour_.total()) /
-                           static_cast<float>(samples_.size());
   double e = 0;
-  for (std::size_t i = 0; i < samples_.size(); ++i) {
-    const int cell = sample_cell_[i];
-    if (!cells_.contains(cv::Point(cell % colour_.cols, cell / colour_.cols))) continue;
+  for (const std::size_t i : box_samples_) {
     const cv::Vec3f c(samples_.c0[i], samples_.c1[i], samples_.c2[i]);
-    e += per_sample * (mask.at<std::uint8_t>(sample_pixel_[i]) != 0 ? fg : bg).neg_log_density(c);
+    e += per_sample_ * (mask.at<std::uint8_t>(sample_pixel_[i]) != 0 ? fg : bg).neg_log_density(c);
   }
   for (int y = 0; y < colour_.rows; ++y) {
     for (int x = 0; x < colour_.cols; ++x) {

@@ -38,7 +38,7 @@ class BoxCut {
   [[nodiscard]] cv::Mat unaries(const ColourGmm& gmm) const;
   /// The fitting samples split by `foreground(sample index)`.
   template <typename F>
-  void split(F&& foreground, ColorPoints& fg, ColorPoints& bg) const;
+  void split(F&& foreground, ColourPoints& fg, ColourPoints& bg) const;
   [[nodiscard]] cv::Mat cut_cells(const cv::Mat& fg_cost, const cv::Mat& bg_cost) const;
 
   BoxSeedOptions o_;
@@ -50,10 +50,12 @@ class BoxCut {
   cv::Rect cells_;    ///< the box in cells
   cv::Mat weights_;   ///< CV_32FC4 Potts weights to the E, S, SE, SW neighbours
   /// Pixel samples (2 × 2 per cell, or each pixel of 1-px cells) and the cell each lies in.
-  ColorPoints samples_;
+  ColourPoints samples_;
   std::vector<int> sample_cell_;
   std::vector<cv::Point> sample_pixel_;
-  std::size_t fit_every_ = 1;  ///< the mixtures are fitted on every this-th sample
+  std::vector<std::size_t> box_samples_;  ///< the samples whose cell is in the box
+  float per_sample_ = 1;                  ///< the pixels one sample stands for
+  std::size_t fit_every_ = 1;             ///< the mixtures are fitted on every this-th sample
 };
 
 }  // namespace easel::perception::detail

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <ctime>
 #include <opencv2/imgproc.hpp>
 #include <optional>
 #include <stdexcept>
@@ -201,7 +200,7 @@ void validate_cut(const BoxSeedOptions& o) {
     fail("box.cut_smoothness", "in [0, 1000]");
   }
   if (o.gmm_components < 1 || o.gmm_components > detail::ColourGmm::kMaxComponents) {
-    fail("box.gmm_components", "in [1, 16]");
+    fail("box.gmm_components", "in [1, " + std::to_string(detail::ColourGmm::kMaxComponents) + "]");
   }
   if (!(o.gmm_variance_floor > 0.0 && o.gmm_variance_floor <= 1000.0)) {
     fail("box.gmm_variance_floor", "in (0, 1000]");

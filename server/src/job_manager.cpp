@@ -499,11 +499,11 @@ std::optional<protocol::Job> JobManager::stored_job(const std::string& id) const
   return std::move(stored->job);
 }
 
-PauseOutcome JobManager::evicted_outcome(const std::string& id, protocol::Job& job) const {
+JobActionOutcome JobManager::evicted_outcome(const std::string& id, protocol::Job& job) const {
   auto stored = stored_job(id);
-  if (!stored) return PauseOutcome::not_found;
+  if (!stored) return JobActionOutcome::not_found;
   job = std::move(*stored);
-  return PauseOutcome::already_finished;
+  return JobActionOutcome::already_finished;
 }
 
 std::optional<protocol::Job> JobManager::get(const std::string& id) const {
@@ -581,7 +581,7 @@ std::size_t JobManager::queued() const {
   return queue_.size();
 }
 
-CancelOutcome JobManager::cancel(const std::string& id, protocol::Job& job) {
+JobActionOutcome JobManager::cancel(const std::string& id, protocol::Job& job) {
   bool was_queued = false;
   {
     const std::lock_guard lock(mutex_);
@@ -589,14 +589,14 @@ CancelOutcome JobManager::cancel(const std::string& id, protocol::Job& job) {
     if (it == jobs_.end()) {
       // Only finished jobs leave memory.
       auto stored = stored_job(id);
-      if (!stored) return CancelOutcome::not_found;
+      if (!stored) return JobActionOutcome::not_found;
       job = std::move(*stored);
-      return CancelOutcome::already_finished;
+      return JobActionOutcome::already_finished;
     }
     auto& live = it->second;
     if (protocol::is_terminal(live.job.state)) {
       job = live.job;
-      return CancelOutcome::already_finished;
+      return JobActionOutcome::already_finished;
     }
     live.user_cancelled = true;
     live.control->request_cancel();
@@ -608,7 +608,7 @@ CancelOutcome JobManager::cancel(const std::string& id, protocol::Job& job) {
   }
   if (!was_queued) {
     job = *get(id);
-    return CancelOutcome::requested;
+    return JobActionOutcome::requested;
   }
   job = mutate(
       id,
@@ -620,7 +620,7 @@ CancelOutcome JobManager::cancel(const std::string& id, protocol::Job& job) {
   publish_state(job);
   job = *get(id);
   retire(id);
-  return CancelOutcome::cancelled;
+  return JobActionOutcome::done;
 }
 
 void JobManager::worker_loop() {
@@ -800,7 +800,7 @@ void JobManager::checkpoint_reached(const std::string& id, bool paused) {
   }
 }
 
-PauseOutcome JobManager::pause(const std::string& id, protocol::Job& job) {
+JobActionOutcome JobManager::pause(const std::string& id, protocol::Job& job) {
   bool now_held = false;
   {
     const std::lock_guard lock(mutex_);
@@ -808,11 +808,11 @@ PauseOutcome JobManager::pause(const std::string& id, protocol::Job& job) {
     if (it == jobs_.end()) return evicted_outcome(id, job);
     auto& live = it->second;
     job = live.job;
-    if (protocol::is_terminal(live.job.state)) return PauseOutcome::already_finished;
-    if (live.job.state == JobState::paused) return PauseOutcome::done;
+    if (protocol::is_terminal(live.job.state)) return JobActionOutcome::already_finished;
+    if (live.job.state == JobState::paused) return JobActionOutcome::done;
     live.control->request_pause();
     if (live.job.state == JobState::running || live.job.state == JobState::awaiting_canvas) {
-      return PauseOutcome::requested;
+      return JobActionOutcome::requested;
     }
     now_held = true;  // queued: it stays in the queue, and workers pass it over
   }
@@ -822,10 +822,10 @@ PauseOutcome JobManager::pause(const std::string& id, protocol::Job& job) {
     publish_state(job);
     job = *get(id);
   }
-  return PauseOutcome::done;
+  return JobActionOutcome::done;
 }
 
-PauseOutcome JobManager::resume(const std::string& id, protocol::Job& job) {
+JobActionOutcome JobManager::resume(const std::string& id, protocol::Job& job) {
   bool was_held = false;
   bool was_paused = false;
   {
@@ -834,13 +834,13 @@ PauseOutcome JobManager::resume(const std::string& id, protocol::Job& job) {
     if (it == jobs_.end()) return evicted_outcome(id, job);
     auto& live = it->second;
     job = live.job;
-    if (protocol::is_terminal(live.job.state)) return PauseOutcome::already_finished;
+    if (protocol::is_terminal(live.job.state)) return JobActionOutcome::already_finished;
     // Also withdraws a pause a running job has not reached yet.
     live.control->resume();
     was_paused = live.job.state == JobState::paused;
     was_held = was_paused && std::find(queue_.begin(), queue_.end(), id) != queue_.end();
   }
-  if (!was_paused) return PauseOutcome::done;
+  if (!was_paused) return JobActionOutcome::done;
   bool changed = false;
   job = mutate(
       id,
@@ -854,7 +854,7 @@ PauseOutcome JobManager::resume(const std::string& id, protocol::Job& job) {
   job = *get(id);
   // Only now may a worker take it: the reply and the events say "queued" before "running".
   if (was_held) wake_.notify_all();
-  return PauseOutcome::done;
+  return JobActionOutcome::done;
 }
 
 }  // namespace easel::server

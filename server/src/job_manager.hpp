@@ -85,10 +85,10 @@ struct RerunSource {
   std::string box;  ///< its guidance box, empty when none
 };
 
-enum class CancelOutcome { cancelled, requested, not_found, already_finished };
-/// done: the job is now paused / no longer paused (or already was: both calls are idempotent);
-/// requested: a running job pauses at its next checkpoint.
-enum class PauseOutcome { done, requested, not_found, already_finished };
+/// What a cancel, pause or resume did. done: the job is now cancelled / paused / no longer paused
+/// (pause and resume are idempotent: also when it already was); requested: a running job acts at
+/// its next checkpoint.
+enum class JobActionOutcome { done, requested, not_found, already_finished };
 
 class JobManager {
  public:
@@ -109,12 +109,12 @@ class JobManager {
   /// Newest first; `state` filters when given.
   [[nodiscard]] std::vector<protocol::Job> list(std::size_t limit,
                                                 std::optional<protocol::JobState> state) const;
-  CancelOutcome cancel(const std::string& id, protocol::Job& job);
+  JobActionOutcome cancel(const std::string& id, protocol::Job& job);
   /// A queued job is held in the queue (paused at once); a running one pauses at its next
   /// checkpoint (between stages, or where a stage calls StageContext::checkpoint()).
-  PauseOutcome pause(const std::string& id, protocol::Job& job);
+  JobActionOutcome pause(const std::string& id, protocol::Job& job);
   /// A job held in the queue becomes queued again; a paused running job goes on.
-  PauseOutcome resume(const std::string& id, protocol::Job& job);
+  JobActionOutcome resume(const std::string& id, protocol::Job& job);
   [[nodiscard]] std::filesystem::path work_dir(const std::string& id) const;
   /// What a rerun of job `id` starts from; nullopt when there is no such job. Throws SubmitError
   /// (409) when the job has not finished, or its uploads are gone.
@@ -174,7 +174,7 @@ class JobManager {
   /// The stored view of a job that is not in memory (finished long ago, or not yet inserted).
   [[nodiscard]] std::optional<protocol::Job> stored_job(const std::string& id) const;
   /// pause()/resume() of a job not in memory: finished (already_finished, `job` set) or unknown.
-  PauseOutcome evicted_outcome(const std::string& id, protocol::Job& job) const;
+  JobActionOutcome evicted_outcome(const std::string& id, protocol::Job& job) const;
   /// The paint stage began (`waiting`) or stopped waiting for a posted canvas photo; `seq` is the
   /// canvas event's (0: none was published).
   void canvas_wait_changed(const std::string& id, bool waiting, std::uint64_t seq);

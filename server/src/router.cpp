@@ -109,6 +109,23 @@ nlohmann::json robot_status(const std::shared_ptr<pipeline::Arm>& arm,
             {"max_footprint_radius_mm", c.max_footprint_radius_mm}}}};
 }
 
+// 200 with the job when the action is done, 202 when a running job acts at its next checkpoint.
+Reply job_action_reply(JobActionOutcome outcome, const protocol::Job& job, const std::string& id,
+                       const std::string& instance) {
+  switch (outcome) {
+    case JobActionOutcome::not_found:
+      return not_found(instance, "no job '" + id + "'");
+    case JobActionOutcome::already_finished:
+      return problem_reply(409, "job-finished", "Job already finished",
+                           std::string("the job is ") + protocol::to_string(job.state), instance);
+    case JobActionOutcome::requested:
+      return json_reply(202, job);
+    case JobActionOutcome::done:
+      break;
+  }
+  return json_reply(200, job);
+}
+
 }  // namespace
 
 std::string media_type_for(const std::string& name) {
@@ -386,18 +403,8 @@ Reply Router::route_job(const Request& req, const std::string& path) const {
 
 Reply Router::cancel(const std::string& id, const std::string& instance) const {
   protocol::Job job;
-  switch (jobs_.cancel(id, job)) {
-    case CancelOutcome::not_found:
-      return not_found(instance, "no job '" + id + "'");
-    case CancelOutcome::already_finished:
-      return problem_reply(409, "job-finished", "Job already finished",
-                           std::string("the job is ") + protocol::to_string(job.state), instance);
-    case CancelOutcome::cancelled:
-      return json_reply(200, job);
-    case CancelOutcome::requested:
-      break;
-  }
-  return json_reply(202, job);
+  const JobActionOutcome outcome = jobs_.cancel(id, job);
+  return job_action_reply(outcome, job, id, instance);
 }
 
 Reply Router::captures(const Request& req, const std::string& path,
@@ -420,18 +427,8 @@ Reply Router::captures(const Request& req, const std::string& path,
 Reply Router::pause_or_resume(const std::string& id, bool pause,
                               const std::string& instance) const {
   protocol::Job job;
-  switch (pause ? jobs_.pause(id, job) : jobs_.resume(id, job)) {
-    case PauseOutcome::not_found:
-      return not_found(instance, "no job '" + id + "'");
-    case PauseOutcome::already_finished:
-      return problem_reply(409, "job-finished", "Job already finished",
-                           std::string("the job is ") + protocol::to_string(job.state), instance);
-    case PauseOutcome::requested:
-      return json_reply(202, job);
-    case PauseOutcome::done:
-      break;
-  }
-  return json_reply(200, job);
+  const JobActionOutcome outcome = pause ? jobs_.pause(id, job) : jobs_.resume(id, job);
+  return job_action_reply(outcome, job, id, instance);
 }
 
 Reply Router::list(const Request& req, const std::string& query) const {

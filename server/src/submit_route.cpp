@@ -58,7 +58,6 @@ bool is_image_field(std::string_view name) {
 // What a client's form carried; the bodies point into the request.
 struct SubmitForm {
   std::string idempotency_key;
-  std::vector<FormPart> parts;
   std::map<std::string, std::string_view> images;  ///< stereo, empty scene and guidance pictures
   std::optional<std::string_view> calibration;
   std::optional<nlohmann::json> params;
@@ -146,9 +145,10 @@ std::optional<Reply> read_form(const Request& req, const std::string& parent,
     return std::nullopt;  // a rerun that changes nothing
   }
   const std::string content_type(req[http::field::content_type]);
+  std::vector<FormPart> parts;
   try {
     const std::string boundary = multipart_boundary(content_type);
-    form.parts = parse_multipart(req.body(), boundary, limits.multipart);
+    parts = parse_multipart(req.body(), boundary, limits.multipart);
   } catch (const MultipartError& e) {
     if (content_type.find("multipart/form-data") == std::string::npos) {
       return problem_reply(415, "unsupported-media-type", "Unsupported media type",
@@ -156,7 +156,7 @@ std::optional<Reply> read_form(const Request& req, const std::string& parent,
     }
     return problem_reply(400, "bad-multipart", "Malformed multipart body", e.what(), instance);
   }
-  for (const auto& part : form.parts) {
+  for (const auto& part : parts) {
     if (auto refused = read_part(part, parent, instance, limits, form)) {
       return refused;
     }
