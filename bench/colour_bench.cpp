@@ -20,7 +20,7 @@
 
 #include "bench_main.hpp"
 #include "easel/peers/colour_peers.hpp"
-#include "easel/perception/color_reduction.hpp"
+#include "easel/perception/colour_reduction.hpp"
 
 namespace {
 
@@ -74,9 +74,9 @@ void run_over_images(benchmark::State& state, Quantizer quantize_one) {
 }
 
 void BM_SubMdcCells(benchmark::State& state) {
-  const p::ColorReductionOptions options;  // the library default: colour cells, CIELAB
+  const p::ColourReductionOptions options;  // the library default: colour cells, CIELAB
   run_over_images(state, [&](const cv::Mat& img, int k) {
-    p::ColorReductionOptions o = options;
+    p::ColourReductionOptions o = options;
     o.k = k;
     return p::cluster_and_label(img, cv::Mat(), o).labels;
   });
@@ -84,9 +84,9 @@ void BM_SubMdcCells(benchmark::State& state) {
 
 void BM_SubMdcPerPixel(benchmark::State& state) {
   run_over_images(state, [](const cv::Mat& img, int k) {
-    p::ColorReductionOptions o;
+    p::ColourReductionOptions o;
     o.k = k;
-    o.color_cells = false;
+    o.colour_cells = false;
     return p::cluster_and_label(img, cv::Mat(), o).labels;
   });
 }

@@ -31,13 +31,13 @@
 
 #include "commands.hpp"
 #include "easel/peers/colour_peers.hpp"
-#include "easel/perception/color_reduction.hpp"
+#include "easel/perception/colour_reduction.hpp"
 
 namespace easel::cli {
 namespace {
 
 using perception::ClusteringSpace;
-using perception::ColorReductionMethod;
+using perception::ColourReductionMethod;
 
 // CPU time of this thread: the machine is shared, and wall time would charge other processes' work
 // to whichever method happens to be running.
@@ -62,7 +62,7 @@ struct EvalColourArgs {
 /// converted to a display (8-bit sRGB) palette after the timer stops.
 struct Output {
   peers::QuantizedImage q;
-  std::vector<perception::ColorVec> centres;
+  std::vector<perception::ColourVec> centres;
   ClusteringSpace space = ClusteringSpace::kRgb;
 };
 
@@ -72,8 +72,8 @@ struct Method {
   std::function<Output(const cv::Mat&, int, ClusteringSpace)> run;
 };
 
-Output run_easel(const cv::Mat& bgr, const perception::ColorReductionOptions& o) {
-  perception::ColorClustering c = perception::cluster_and_label(bgr, cv::Mat(), o);
+Output run_easel(const cv::Mat& bgr, const perception::ColourReductionOptions& o) {
+  perception::ColourClustering c = perception::cluster_and_label(bgr, cv::Mat(), o);
   Output out;
   out.centres = std::move(c.centres);
   out.space = o.space;
@@ -104,10 +104,10 @@ Output peer(peers::QuantizedImage q) {
 std::vector<Method> all_methods() {
   std::vector<Method> m;
   // The paper's rows (Tables 1-2) run the literal methods: every pixel, no batch refinement.
-  auto easel = [&](const std::string& name, ColorReductionMethod method, int passes,
+  auto easel = [&](const std::string& name, ColourReductionMethod method, int passes,
                    perception::PassOrder order, bool literal = true) {
     m.push_back({name, false, [=](const cv::Mat& bgr, int k, ClusteringSpace space) {
-                   perception::ColorReductionOptions o;
+                   perception::ColourReductionOptions o;
                    o.method = method;
                    o.k = k;
                    o.space = space;
@@ -116,25 +116,25 @@ std::vector<Method> all_methods() {
                    if (literal) {
                      o.sample_step = 1;
                      o.refine_iterations = 0;
-                     o.color_cells = false;
+                     o.colour_cells = false;
                    }
                    return run_easel(bgr, o);
                  }});
   };
   using perception::PassOrder;
-  easel("kmeans-1", ColorReductionMethod::kKmeans, 1, PassOrder::kForward);
-  easel("kmeans-2", ColorReductionMethod::kKmeans, 2, PassOrder::kForward);
-  easel("kmeans-2fb", ColorReductionMethod::kKmeans, 2, PassOrder::kForwardBackward);
-  easel("kmeans-15", ColorReductionMethod::kKmeans, 15, PassOrder::kForward);
-  easel("kmeans-15fb", ColorReductionMethod::kKmeans, 15, PassOrder::kForwardBackward);
-  easel("mdc", ColorReductionMethod::kMdcKmeans, 0, PassOrder::kForward);
-  easel("mdc+k", ColorReductionMethod::kMdcKmeans, 1, PassOrder::kForward);
-  easel("mdc+k-naive", ColorReductionMethod::kMdcKmeansNaive, 1, PassOrder::kForward);
-  easel("sub-mdc+k-paper", ColorReductionMethod::kSubMdcKmeans, 1, PassOrder::kForward);
-  // The library's defaults: colour cells of a 1-in-4 sample, coarse to fine (color_reduction.hpp).
-  easel("sub-mdc+k", ColorReductionMethod::kSubMdcKmeans, 1, PassOrder::kForward, false);
-  easel("mdc+k-fast", ColorReductionMethod::kMdcKmeans, 1, PassOrder::kForward, false);
-  easel("quality", ColorReductionMethod::kQuality, 1, PassOrder::kForward);
+  easel("kmeans-1", ColourReductionMethod::kKmeans, 1, PassOrder::kForward);
+  easel("kmeans-2", ColourReductionMethod::kKmeans, 2, PassOrder::kForward);
+  easel("kmeans-2fb", ColourReductionMethod::kKmeans, 2, PassOrder::kForwardBackward);
+  easel("kmeans-15", ColourReductionMethod::kKmeans, 15, PassOrder::kForward);
+  easel("kmeans-15fb", ColourReductionMethod::kKmeans, 15, PassOrder::kForwardBackward);
+  easel("mdc", ColourReductionMethod::kMdcKmeans, 0, PassOrder::kForward);
+  easel("mdc+k", ColourReductionMethod::kMdcKmeans, 1, PassOrder::kForward);
+  easel("mdc+k-naive", ColourReductionMethod::kMdcKmeansNaive, 1, PassOrder::kForward);
+  easel("sub-mdc+k-paper", ColourReductionMethod::kSubMdcKmeans, 1, PassOrder::kForward);
+  // The library's defaults: colour cells of a 1-in-4 sample, coarse to fine (colour_reduction.hpp).
+  easel("sub-mdc+k", ColourReductionMethod::kSubMdcKmeans, 1, PassOrder::kForward, false);
+  easel("mdc+k-fast", ColourReductionMethod::kMdcKmeans, 1, PassOrder::kForward, false);
+  easel("quality", ColourReductionMethod::kQuality, 1, PassOrder::kForward);
   m.push_back({"kmeans++", false, [](const cv::Mat& bgr, int k, ClusteringSpace s) {
                  return peer(peers::opencv_kmeans(bgr, k, s, 15));
                }});
@@ -193,14 +193,14 @@ struct Metrics {
   std::size_t colours = 0;
 };
 
-Metrics measure(const cv::Mat& bgr, const perception::ColorPoints& lab,
+Metrics measure(const cv::Mat& bgr, const perception::ColourPoints& lab,
                 const peers::QuantizedImage& q) {
   Metrics m;
   // Exact Lab of every palette colour (as rendered, 8-bit).
   cv::Mat pal(1, static_cast<int>(q.palette_bgr.size()), CV_8UC3);
   for (std::size_t i = 0; i < q.palette_bgr.size(); ++i)
     pal.at<cv::Vec3b>(0, static_cast<int>(i)) = q.palette_bgr[i];
-  const perception::ColorPoints pl =
+  const perception::ColourPoints pl =
       perception::make_clustering_input(pal, cv::Mat(), ClusteringSpace::kLab).points;
   std::vector<double> de2000(lab.size());
   std::vector<double> de76(lab.size());
@@ -528,7 +528,7 @@ int run_eval_colour(const EvalColourArgs& args) {
       continue;
     }
     used_images.push_back(file.filename().string());
-    const perception::ColorPoints lab =
+    const perception::ColourPoints lab =
         perception::make_clustering_input(img, cv::Mat(), ClusteringSpace::kLab).points;
     {
       std::vector<double> t;

@@ -19,7 +19,7 @@
 
 #include "commands.hpp"
 #include "easel/peers/hertzmann.hpp"
-#include "easel/perception/color_space.hpp"
+#include "easel/perception/colour_space.hpp"
 #include "easel/perception/orientation.hpp"
 #include "easel/planning/feedback.hpp"
 #include "easel/planning/stroke_planner.hpp"

@@ -15,7 +15,7 @@
 #include "commands.hpp"
 #include "easel/perception/brush_tip.hpp"
 #include "easel/perception/canvas_markers.hpp"
-#include "easel/perception/color_space.hpp"
+#include "easel/perception/colour_space.hpp"
 #include "easel/pipeline/resources.hpp"
 #include "easel/sim/brush_view.hpp"
 #include "easel/sim/canvas_camera.hpp"

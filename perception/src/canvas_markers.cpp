@@ -8,7 +8,7 @@
 #include <set>
 #include <stdexcept>
 
-#include "easel/perception/color_space.hpp"
+#include "easel/perception/colour_space.hpp"
 
 namespace easel::perception {
 namespace {

@@ -10,7 +10,7 @@
 #include <sstream>
 #include <vector>
 
-#include "easel/perception/color_space.hpp"
+#include "easel/perception/colour_space.hpp"
 #include "easel/perception/lab_tables.hpp"
 #include "filestorage_guard.hpp"
 

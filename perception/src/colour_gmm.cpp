@@ -10,10 +10,10 @@ namespace easel::perception::detail {
 ColourGmm::ColourGmm(int components, double variance_floor)
     : components_(components), variance_floor_(variance_floor) {}
 
-void ColourGmm::initialise(const ColorPoints& points) {
+void ColourGmm::initialise(const ColourPoints& points) {
   fitted_.clear();
   if (points.size() == 0) return;
-  std::vector<ColorVec> centres = mdc_centres(points, components_, points.size() / 2);
+  std::vector<ColourVec> centres = mdc_centres(points, components_, points.size() / 2);
   LloydOptions lloyd;
   lloyd.max_iterations = 10;  // GrabCut's k-means runs ten iterations
   lloyd_kmeans(points, centres, lloyd);
@@ -22,7 +22,7 @@ void ColourGmm::initialise(const ColorPoints& points) {
   fit(points, labels);
 }
 
-void ColourGmm::refit(const ColorPoints& points) {
+void ColourGmm::refit(const ColourPoints& points) {
   if (fitted_.empty() || points.size() == 0) {
     initialise(points);
     return;
@@ -42,7 +42,7 @@ void ColourGmm::refit(const ColorPoints& points) {
   fit(points, labels);
 }
 
-void ColourGmm::fit(const ColorPoints& points, const std::vector<std::uint8_t>& labels) {
+void ColourGmm::fit(const ColourPoints& points, const std::vector<std::uint8_t>& labels) {
   const int k_max = 1 + *std::max_element(labels.begin(), labels.end());
   std::vector<cv::Vec3d> sum(static_cast<std::size_t>(k_max));
   std::vector<cv::Matx33d> products(static_cast<std::size_t>(k_max), cv::Matx33d::zeros());

@@ -8,7 +8,7 @@
 #include <opencv2/core.hpp>
 #include <vector>
 
-#include "easel/perception/color_clustering.hpp"
+#include "easel/perception/colour_clustering.hpp"
 
 namespace easel::perception::detail {
 
@@ -20,11 +20,11 @@ class ColourGmm {
   /// reach.
   ColourGmm(int components, double variance_floor);
 
-  /// k-means on `points` (max-distance start, Lloyd refinement: color_clustering.hpp), then one
+  /// k-means on `points` (max-distance start, Lloyd refinement: colour_clustering.hpp), then one
   /// fit. Fewer distinct colours than components leave the extra components empty.
-  void initialise(const ColorPoints& points);
+  void initialise(const ColourPoints& points);
   /// GrabCut's iteration: each point to its most likely component, then the fit.
-  void refit(const ColorPoints& points);
+  void refit(const ColourPoints& points);
 
   /// −log of the mixture's density at `colour` (its constant (2π)^{3/2} left out, as GrabCut's).
   [[nodiscard]] double neg_log_density(const cv::Vec3f& colour) const;
@@ -35,7 +35,7 @@ class ColourGmm {
     cv::Vec3f mean;
     float a00 = 0, a01 = 0, a02 = 0, a11 = 0, a12 = 0, a22 = 0;  ///< Σ⁻¹'s upper triangle
   };
-  void fit(const ColorPoints& points, const std::vector<std::uint8_t>& labels);
+  void fit(const ColourPoints& points, const std::vector<std::uint8_t>& labels);
   [[nodiscard]] static float log_term(const Component& c, const cv::Vec3f& colour);
 
   int components_;

@@ -19,7 +19,7 @@
 #include <vector>
 
 #include "cli_support.hpp"
-#include "easel/perception/color_space.hpp"
+#include "easel/perception/colour_space.hpp"
 #include "easel/pipeline/job_directory.hpp"
 #include "easel/planning/palette.hpp"
 #include "easel/testing/test_support.hpp"

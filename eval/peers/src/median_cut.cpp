@@ -98,7 +98,7 @@ QuantizedImage median_cut(const cv::Mat& bgr, int k) {
     upper.shrink();
     boxes.push_back(std::move(upper));
   }
-  std::vector<perception::ColorVec> centres;
+  std::vector<perception::ColourVec> centres;
   QuantizedImage out;
   for (const Box& b : boxes) {
     std::array<long long, 3> s{0, 0, 0};
@@ -107,8 +107,8 @@ QuantizedImage median_cut(const cv::Mat& bgr, int k) {
         s[a] += c.sum[a];
     }
     const auto n = static_cast<double>(b.population);
-    const perception::ColorVec rgb{static_cast<float>(s[0] / n), static_cast<float>(s[1] / n),
-                                   static_cast<float>(s[2] / n)};
+    const perception::ColourVec rgb{static_cast<float>(s[0] / n), static_cast<float>(s[1] / n),
+                                    static_cast<float>(s[2] / n)};
     out.palette_bgr.emplace_back(cv::saturate_cast<uchar>(rgb[2]), cv::saturate_cast<uchar>(rgb[1]),
                                  cv::saturate_cast<uchar>(rgb[0]));
     centres.push_back({static_cast<float>(out.palette_bgr.back()[2]),

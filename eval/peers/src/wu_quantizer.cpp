@@ -243,7 +243,7 @@ QuantizedImage wu_quantize(const cv::Mat& bgr, int k, bool nearest_remap) {
   }
   const perception::ClusteringInput in =
       perception::make_clustering_input(bgr, cv::Mat(), perception::ClusteringSpace::kRgb);
-  std::vector<perception::ColorVec> centres;
+  std::vector<perception::ColourVec> centres;
   for (const auto& c : out.palette_bgr) {
     centres.push_back(
         {static_cast<float>(c[2]), static_cast<float>(c[1]), static_cast<float>(c[0])});

@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "easel/perception/color_reduction.hpp"
+#include "easel/perception/colour_reduction.hpp"
 
 namespace easel::perception {
 
@@ -38,9 +38,9 @@ double p99_delta_e2000(const cv::Mat& original_bgr, const cv::Mat& reduced_bgr,
   return errors[static_cast<std::size_t>(rank)];
 }
 
-AutoColorCount reduce_colors_auto(const cv::Mat& bgr, const cv::Mat& mask,
-                                  const ColorReductionOptions& options,
-                                  const AutoColorCountOptions& auto_options) {
+AutoColourCount reduce_colours_auto(const cv::Mat& bgr, const cv::Mat& mask,
+                                    const ColourReductionOptions& options,
+                                    const AutoColourCountOptions& auto_options) {
   const int limit = mask.empty() ? 256 : 255;
   if (auto_options.min_k < 1 || auto_options.max_k > limit ||
       auto_options.min_k > auto_options.max_k) {
@@ -52,15 +52,15 @@ AutoColorCount reduce_colors_auto(const cv::Mat& bgr, const cv::Mat& mask,
   if (!(auto_options.target_p99_delta_e2000 > 0.0)) {
     throw std::invalid_argument("automatic colour count: target_p99_delta_e2000 must be > 0");
   }
-  std::map<int, AutoColorCount> tried;
-  auto attempt = [&](int k) -> const AutoColorCount& {
+  std::map<int, AutoColourCount> tried;
+  auto attempt = [&](int k) -> const AutoColourCount& {
     auto it = tried.find(k);
     if (it != tried.end()) return it->second;
-    ColorReductionOptions o = options;
+    ColourReductionOptions o = options;
     o.k = k;
-    AutoColorCount a;
+    AutoColourCount a;
     a.k = k;
-    a.reduction = reduce_colors(bgr, mask, o);
+    a.reduction = reduce_colours(bgr, mask, o);
     a.p99_delta_e2000 = p99_delta_e2000(bgr, a.reduction.reduced, mask);
     a.met_target = a.p99_delta_e2000 < auto_options.target_p99_delta_e2000;
     return tried.emplace(k, std::move(a)).first->second;

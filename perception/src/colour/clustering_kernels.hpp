@@ -8,7 +8,7 @@
 #include <span>
 #include <vector>
 
-#include "easel/perception/color_clustering.hpp"
+#include "easel/perception/colour_clustering.hpp"
 
 namespace easel::perception::detail {
 
@@ -19,13 +19,13 @@ inline constexpr float kFarAway = 1e15F;
 class CentreTable {
  public:
   /// Room for `capacity` centres (sub-MDC grows the table up to k).
-  CentreTable(std::span<const ColorVec> centres, int capacity);
+  CentreTable(std::span<const ColourVec> centres, int capacity);
   [[nodiscard]] int size() const { return size_; }
   [[nodiscard]] int padded() const { return static_cast<int>(c0_.size()); }
-  void set(int m, const ColorVec& c);
-  void push_back(const ColorVec& c);
-  [[nodiscard]] ColorVec at(int m) const { return {c0_[m], c1_[m], c2_[m]}; }
-  [[nodiscard]] std::vector<ColorVec> to_vector() const;
+  void set(int m, const ColourVec& c);
+  void push_back(const ColourVec& c);
+  [[nodiscard]] ColourVec at(int m) const { return {c0_[m], c1_[m], c2_[m]}; }
+  [[nodiscard]] std::vector<ColourVec> to_vector() const;
   [[nodiscard]] const float* c0() const { return c0_.data(); }
   [[nodiscard]] const float* c1() const { return c1_.data(); }
   [[nodiscard]] const float* c2() const { return c2_.data(); }
@@ -48,19 +48,19 @@ inline float squared_distance(float x0, float x1, float x2, float y0, float y1, 
 struct Kernels {
   /// Nearest centre (lowest index on ties) of points [begin, end): labels and/or squared distances
   /// (either may be null). Returns the sum of squared distances.
-  double (*nearest_range)(const ColorPoints& points, std::size_t begin, std::size_t end,
+  double (*nearest_range)(const ColourPoints& points, std::size_t begin, std::size_t end,
                           const CentreTable& centres, std::uint8_t* labels, float* d2);
   /// The first point in [begin, end) whose squared distance to its nearest centre exceeds
   /// `threshold` (end when none); its squared distance goes to *d2.
-  std::size_t (*first_beyond)(const ColorPoints& points, std::size_t begin, std::size_t end,
+  std::size_t (*first_beyond)(const ColourPoints& points, std::size_t begin, std::size_t end,
                               const CentreTable& centres, float threshold, float* d2);
   /// dmin[i] = min(dmin[i], |p_i − c|²) for all points; returns the first index of the largest
   /// dmin.
-  std::size_t (*relax_and_argmax)(const ColorPoints& points, const ColorVec& c, float* dmin);
+  std::size_t (*relax_and_argmax)(const ColourPoints& points, const ColourVec& c, float* dmin);
   /// One online K-means pass (raster or reverse raster order) updating centres and counts. With
   /// `weights` (null = 1 each), point i stands for weights[i] identical consecutive pixels: the
   /// centre moves by w/(n + w) of the way, exactly where w single steps would take it.
-  void (*online_pass)(const ColorPoints& points, const float* weights, bool reverse,
+  void (*online_pass)(const ColourPoints& points, const float* weights, bool reverse,
                       CentreTable& centres, std::vector<float>& counts);
 };
 

@@ -1,4 +1,4 @@
-#include "color_cells.hpp"
+#include "colour_cells.hpp"
 
 #include <immintrin.h>
 
@@ -31,7 +31,7 @@ float centre_level(std::uint32_t key, int channel_shift) {
 // Weights and mean colours of `cells` from per-cell sums {weight, R, G, B} (weighted sums). In
 // double: pixel sums exceed a float's exact integers, and a flat colour must come back exactly.
 template <typename T>
-void set_means(ColorCells& cells, const std::vector<std::array<T, 4>>& sums) {
+void set_means(ColourCells& cells, const std::vector<std::array<T, 4>>& sums) {
   const std::size_t m = sums.size();
   cells.weights.resize(m);
   cells.mean_r.resize(m);
@@ -48,7 +48,7 @@ void set_means(ColorCells& cells, const std::vector<std::array<T, 4>>& sums) {
 
 class Binner {
  public:
-  Binner(ColorCells& cells, std::size_t samples) : cells_(cells) {
+  Binner(ColourCells& cells, std::size_t samples) : cells_(cells) {
     cells_.table.assign(kCells, 0U);
     table_ = cells_.table.data();
     const std::size_t most = std::min(samples, kCells);
@@ -75,14 +75,14 @@ class Binner {
   // `probe` is the probe pixel (one of the samples), or null for the last sample.
   void finish(const std::uint8_t* probe) {
     if (cells_.keys.empty()) {
-      throw std::invalid_argument("reduce_colors: the mask selects no pixel");
+      throw std::invalid_argument("reduce_colours: the mask selects no pixel");
     }
     cells_.probe = probe != nullptr ? table_[key_of(probe)] - 1U : cells_.keys.size() - 1;
     set_means(cells_, sums_);
   }
 
  private:
-  ColorCells& cells_;
+  ColourCells& cells_;
   std::uint32_t* table_ = nullptr;
   // 64-bit: a cell of more than 16.8 M samples at level 255 would wrap 32 bits.
   std::vector<std::array<std::uint64_t, 4>> sums_;
@@ -188,12 +188,12 @@ void label_centres(const std::vector<std::uint32_t>& keys, const LevelLabeller& 
 
 }  // namespace
 
-ColorCells bin_colors(const cv::Mat& bgr, const cv::Mat& mask, std::size_t sample_step) {
+ColourCells bin_colours(const cv::Mat& bgr, const cv::Mat& mask, std::size_t sample_step) {
   const std::size_t step = std::max<std::size_t>(sample_step, 1);
   const std::size_t centre =
       static_cast<std::size_t>(bgr.rows / 2) * static_cast<std::size_t>(bgr.cols) +
       static_cast<std::size_t>(bgr.cols / 2);
-  ColorCells cells;
+  ColourCells cells;
   const std::size_t masked =
       mask.empty() ? bgr.total() : static_cast<std::size_t>(cv::countNonZero(mask));
   Binner binner(cells, (masked + step - 1) / step);
@@ -204,10 +204,10 @@ ColorCells bin_colors(const cv::Mat& bgr, const cv::Mat& mask, std::size_t sampl
     for (std::size_t i = 0; i < n; i += step) {
       binner.sample(px + 3 * i);
     }
-    // The sample at or before the centre pixel, as cluster_colors() takes it (probe / step).
+    // The sample at or before the centre pixel, as cluster_colours() takes it (probe / step).
     probe = px + 3 * (std::min(centre, n - 1) / step * step);
   } else {
-    // The probe as cluster_colors() takes it: the sample at or before the first masked pixel at
+    // The probe as cluster_colours() takes it: the sample at or before the first masked pixel at
     // or after the centre (the last sample when there is none).
     std::size_t raster = 0;
     std::size_t taken = 0;
@@ -236,7 +236,7 @@ ColorCells bin_colors(const cv::Mat& bgr, const cv::Mat& mask, std::size_t sampl
   return cells;
 }
 
-std::vector<std::uint8_t> label_pixels(const cv::Mat& bgr, const cv::Mat& mask, ColorCells& cells,
+std::vector<std::uint8_t> label_pixels(const cv::Mat& bgr, const cv::Mat& mask, ColourCells& cells,
                                        const std::vector<std::uint8_t>& sampled_labels,
                                        const LevelLabeller& nearest) {
   cells.table = {};  // the binning's table is no longer needed
@@ -317,10 +317,10 @@ std::vector<std::uint8_t> label_pixels(const cv::Mat& bgr, const cv::Mat& mask, 
   return labels;
 }
 
-ColorCells coarsen(const ColorCells& fine) {
+ColourCells coarsen(const ColourCells& fine) {
   // 5-bit keys (R << 10 | G << 5 | B) index a 2^15 slot table.
   std::vector<std::uint32_t> slot(std::size_t{1} << 15, 0U);
-  ColorCells coarse;
+  ColourCells coarse;
   std::vector<std::array<double, 4>> sums;  // weight, weighted R, G, B
   for (std::size_t i = 0; i < fine.keys.size(); ++i) {
     const std::uint32_t k = fine.keys[i];

@@ -1,6 +1,6 @@
 #pragma once
 // Colour cells: the front end that makes the one-pass methods cost a histogram instead of a
-// per-pixel clustering (ColorReductionOptions::color_cells).
+// per-pixel clustering (ColourReductionOptions::colour_cells).
 //
 // Every 8-bit colour falls in one of 2^18 cells of 4×4×4 sRGB levels (the six high bits of R, G
 // and B). Clustering: the sample's pixels (every step-th masked pixel in scan order) are binned;
@@ -21,24 +21,24 @@
 
 namespace easel::perception::detail {
 
-struct ColorCells {
+struct ColourCells {
   /// Cells the sample meets, in the order it first meets them (key = R << 12 | G << 6 | B of the
   /// six high bits); per cell the number of sampled pixels in it and their mean sRGB levels.
   std::vector<std::uint32_t> keys;
   std::vector<float> weights;
   std::vector<float> mean_r, mean_g, mean_b;
   /// Index into `keys` of the probe cell: that of the sample at or before the first masked pixel
-  /// at or after the image centre in scan order (the probe cluster_colors() takes; the last sample
+  /// at or after the image centre in scan order (the probe cluster_colours() takes; the last sample
   /// when no masked pixel is at or after the centre).
   std::size_t probe = 0;
-  /// 2^18 entries (bin_colors only): 1 + the index into `keys` of each sampled cell, 0 elsewhere.
+  /// 2^18 entries (bin_colours only): 1 + the index into `keys` of each sampled cell, 0 elsewhere.
   std::vector<std::uint32_t> table;
 };
 
 /// Bins the sample of the masked pixels (all pixels when `mask` is empty; the caller has validated
 /// both). Throws std::invalid_argument when the mask selects no pixel.
-[[nodiscard]] ColorCells bin_colors(const cv::Mat& bgr, const cv::Mat& mask,
-                                    std::size_t sample_step);
+[[nodiscard]] ColourCells bin_colours(const cv::Mat& bgr, const cv::Mat& mask,
+                                      std::size_t sample_step);
 
 /// Labels `n` colours given as sRGB levels (planes R, G, B): the clustering's nearest centre.
 using LevelLabeller = std::function<void(const float* r, const float* g, const float* b,
@@ -46,13 +46,13 @@ using LevelLabeller = std::function<void(const float* r, const float* g, const f
 
 /// The same cells merged 2×2×2 into cells of 8×8×8 levels (5-bit keys; in the order the fine
 /// cells first meet them; no table).
-[[nodiscard]] ColorCells coarsen(const ColorCells& fine);
+[[nodiscard]] ColourCells coarsen(const ColourCells& fine);
 
 /// The label of every masked pixel in scan order through the cells: `sampled_labels` holds the
 /// labels of cells.keys; `nearest` labels the cells only unsampled pixels fall in. Uses up
 /// cells.table.
 [[nodiscard]] std::vector<std::uint8_t> label_pixels(
-    const cv::Mat& bgr, const cv::Mat& mask, ColorCells& cells,
+    const cv::Mat& bgr, const cv::Mat& mask, ColourCells& cells,
     const std::vector<std::uint8_t>& sampled_labels, const LevelLabeller& nearest);
 
 }  // namespace easel::perception::detail

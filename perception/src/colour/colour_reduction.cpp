@@ -1,4 +1,4 @@
-#include "easel/perception/color_reduction.hpp"
+#include "easel/perception/colour_reduction.hpp"
 
 #include <algorithm>
 #include <array>
@@ -8,7 +8,7 @@
 #include <string>
 
 #include "clustering_kernels.hpp"
-#include "color_cells.hpp"
+#include "colour_cells.hpp"
 #include "lab_conversion.hpp"
 #include "point_sampling.hpp"
 #include "quality_refinement.hpp"
@@ -19,21 +19,21 @@ namespace {
 void check_image_and_mask(const cv::Mat& bgr, const cv::Mat& mask) {
   if (bgr.empty() || bgr.type() != CV_8UC3) {
     throw std::invalid_argument(
-        "reduce_colors: image must be a non-empty 8-bit 3-channel (BGR) image");
+        "reduce_colours: image must be a non-empty 8-bit 3-channel (BGR) image");
   }
   if (mask.empty()) return;
   if (mask.type() != CV_8UC1) {
-    throw std::invalid_argument("reduce_colors: mask must be 8-bit single-channel (got type " +
+    throw std::invalid_argument("reduce_colours: mask must be 8-bit single-channel (got type " +
                                 std::to_string(mask.type()) + ")");
   }
   if (mask.size() != bgr.size()) {
-    throw std::invalid_argument("reduce_colors: mask is " + std::to_string(mask.cols) + "x" +
+    throw std::invalid_argument("reduce_colours: mask is " + std::to_string(mask.cols) + "x" +
                                 std::to_string(mask.rows) + " but the image is " +
                                 std::to_string(bgr.cols) + "x" + std::to_string(bgr.rows));
   }
 }
 
-PaletteEntry make_entry(const ColorVec& c, ClusteringSpace space) {
+PaletteEntry make_entry(const ColourVec& c, ClusteringSpace space) {
   PaletteEntry e;
   if (space == ClusteringSpace::kLab) {
     e.lab = {c[0], c[1], c[2]};
@@ -48,27 +48,27 @@ PaletteEntry make_entry(const ColorVec& c, ClusteringSpace space) {
   return e;
 }
 
-bool clusters_cells(const ColorReductionOptions& o) {
-  return o.color_cells && (o.method == ColorReductionMethod::kSubMdcKmeans ||
-                           o.method == ColorReductionMethod::kMdcKmeans ||
-                           o.method == ColorReductionMethod::kKmeans);
+bool clusters_cells(const ColourReductionOptions& o) {
+  return o.colour_cells && (o.method == ColourReductionMethod::kSubMdcKmeans ||
+                            o.method == ColourReductionMethod::kMdcKmeans ||
+                            o.method == ColourReductionMethod::kKmeans);
 }
 
 // `distinct`: the points are colour cells, each met once.
-std::vector<ColorVec> seed_centres(const ColorPoints& p, std::size_t probe,
-                                   const ColorReductionOptions& options, bool distinct = false) {
+std::vector<ColourVec> seed_centres(const ColourPoints& p, std::size_t probe,
+                                    const ColourReductionOptions& options, bool distinct = false) {
   // Repeated scans stand in for the repeats of a colour in the image (sub_mdc_centres).
   constexpr int kCellScans = 4;
   switch (options.method) {
-    case ColorReductionMethod::kSubMdcKmeans:
+    case ColourReductionMethod::kSubMdcKmeans:
       return sub_mdc_centres(p, options.k, probe, distinct ? kCellScans : 1);
-    case ColorReductionMethod::kMdcKmeans:
+    case ColourReductionMethod::kMdcKmeans:
       return mdc_centres(p, options.k, probe, MdcVariant::kCached);
-    case ColorReductionMethod::kMdcKmeansNaive:
+    case ColourReductionMethod::kMdcKmeansNaive:
       return mdc_centres(p, options.k, probe, MdcVariant::kNaive);
-    case ColorReductionMethod::kKmeans:
-      return first_distinct_colors(p, options.k);
-    case ColorReductionMethod::kQuality:
+    case ColourReductionMethod::kKmeans:
+      return first_distinct_colours(p, options.k);
+    case ColourReductionMethod::kQuality:
       break;
   }
   throw std::logic_error("seed_centres: the quality mode has its own start");
@@ -85,23 +85,24 @@ std::vector<float> refinement_weights(const std::vector<float>& counts, float ex
   return w;
 }
 
-// The cell front end (color_cells.hpp), coarse to fine: the same steps as cluster_colors() — the
+// The cell front end (colour_cells.hpp), coarse to fine: the same steps as cluster_colours() — the
 // method's seeds and its online passes on 8-level cells, batch refinement there, then on the
-// 4-level cells, whose table labels the pixels. Empty when the image has too few colours for cells (fewer than 2k occupied 4-level cells): the
-// cells would merge colours the palette has room to keep apart, so the pixels are clustered.
-std::optional<ColorClustering> cluster_cells(const cv::Mat& bgr, const cv::Mat& mask,
-                                             const ColorReductionOptions& options) {
-  detail::ColorCells fine =
-      detail::bin_colors(bgr, mask, static_cast<std::size_t>(options.sample_step));
+// 4-level cells, whose table labels the pixels. Empty when the image has too few colours for cells
+// (fewer than 2k occupied 4-level cells): the cells would merge colours the palette has room to
+// keep apart, so the pixels are clustered.
+std::optional<ColourClustering> cluster_cells(const cv::Mat& bgr, const cv::Mat& mask,
+                                              const ColourReductionOptions& options) {
+  detail::ColourCells fine =
+      detail::bin_colours(bgr, mask, static_cast<std::size_t>(options.sample_step));
   const std::size_t enough = 2 * static_cast<std::size_t>(options.k);
   if (fine.keys.size() < enough) return std::nullopt;
   // The seeds and the online pass need room too: on few coarse cells they run on the fine ones.
-  detail::ColorCells coarse_cells = detail::coarsen(fine);
+  detail::ColourCells coarse_cells = detail::coarsen(fine);
   const bool two_levels = coarse_cells.keys.size() >= enough;
-  const detail::ColorCells& coarse = two_levels ? coarse_cells : fine;
+  const detail::ColourCells& coarse = two_levels ? coarse_cells : fine;
   const bool lab = options.space == ClusteringSpace::kLab;
   auto to_points = [lab](const float* r, const float* g, const float* b, std::size_t n) {
-    ColorPoints p{std::vector<float>(n), std::vector<float>(n), std::vector<float>(n)};
+    ColourPoints p{std::vector<float>(n), std::vector<float>(n), std::vector<float>(n)};
     if (lab) {
       detail::srgb_levels_to_lab_planes(r, g, b, n, p.c0.data(), p.c1.data(), p.c2.data());
     } else {
@@ -111,19 +112,19 @@ std::optional<ColorClustering> cluster_cells(const cv::Mat& bgr, const cv::Mat& 
     }
     return p;
   };
-  auto points_of = [&](const detail::ColorCells& c) {
+  auto points_of = [&](const detail::ColourCells& c) {
     return to_points(c.mean_r.data(), c.mean_g.data(), c.mean_b.data(), c.keys.size());
   };
-  const ColorPoints fine_points = points_of(fine);
-  const ColorPoints coarse_points = two_levels ? points_of(coarse) : fine_points;
+  const ColourPoints fine_points = points_of(fine);
+  const ColourPoints coarse_points = two_levels ? points_of(coarse) : fine_points;
 
-  ColorClustering out;
+  ColourClustering out;
   out.centres = seed_centres(coarse_points, coarse.probe, options, true);
   OnlineKmeansOptions online;
   online.passes = options.kmeans_passes;
   online.order = options.order;
   if (online.passes > 0) online_kmeans(coarse_points, coarse.weights, out.centres, online);
-  auto refine = [&](const ColorPoints& points, const std::vector<float>& counts, int iterations,
+  auto refine = [&](const ColourPoints& points, const std::vector<float>& counts, int iterations,
                     float tolerance) {
     if (iterations == 0) return;
     LloydOptions lloyd;
@@ -142,7 +143,7 @@ std::optional<ColorClustering> cluster_cells(const cv::Mat& bgr, const cv::Mat& 
   out.labels = detail::label_pixels(
       bgr, mask, fine, sampled_labels,
       [&](const float* r, const float* g, const float* b, std::size_t n, std::uint8_t* labels) {
-        const ColorPoints q = to_points(r, g, b, n);
+        const ColourPoints q = to_points(r, g, b, n);
         detail::kernels().nearest_range(q, 0, n, table, labels, nullptr);
       });
   return out;
@@ -150,39 +151,39 @@ std::optional<ColorClustering> cluster_cells(const cv::Mat& bgr, const cv::Mat& 
 
 }  // namespace
 
-void validate(const ColorReductionOptions& o) {
+void validate(const ColourReductionOptions& o) {
   if (o.k < 1 || o.k > 256) {
-    throw std::invalid_argument("color reduction option k must be in 1..256 (got " +
+    throw std::invalid_argument("colour reduction option k must be in 1..256 (got " +
                                 std::to_string(o.k) + ")");
   }
-  const int min_passes = o.method == ColorReductionMethod::kKmeans ? 1 : 0;
+  const int min_passes = o.method == ColourReductionMethod::kKmeans ? 1 : 0;
   if (o.kmeans_passes < min_passes || o.kmeans_passes > 1000) {
-    throw std::invalid_argument("color reduction option kmeans_passes must be in " +
+    throw std::invalid_argument("colour reduction option kmeans_passes must be in " +
                                 std::to_string(min_passes) + "..1000 for " + to_string(o.method) +
                                 " (got " + std::to_string(o.kmeans_passes) + ")");
   }
   if (o.quality_iterations < 0 || o.quality_iterations > 1000) {
     throw std::invalid_argument(
-        "color reduction option quality_iterations must be in 0..1000 (got " +
+        "colour reduction option quality_iterations must be in 0..1000 (got " +
         std::to_string(o.quality_iterations) + ")");
   }
   if (o.sample_step < 1 || o.sample_step > 64) {
-    throw std::invalid_argument("color reduction option sample_step must be in 1..64 (got " +
+    throw std::invalid_argument("colour reduction option sample_step must be in 1..64 (got " +
                                 std::to_string(o.sample_step) + ")");
   }
   if (o.coarse_refine_iterations < 0 || o.coarse_refine_iterations > 1000) {
     throw std::invalid_argument(
-        "color reduction option coarse_refine_iterations must be in 0..1000 (got " +
+        "colour reduction option coarse_refine_iterations must be in 0..1000 (got " +
         std::to_string(o.coarse_refine_iterations) + ")");
   }
   if (!(o.refine_weight_exponent >= 0.0F && o.refine_weight_exponent <= 1.0F)) {
     throw std::invalid_argument(
-        "color reduction option refine_weight_exponent must be in 0..1 (got " +
+        "colour reduction option refine_weight_exponent must be in 0..1 (got " +
         std::to_string(o.refine_weight_exponent) + ")");
   }
   if (o.refine_iterations < 0 || o.refine_iterations > 1000) {
     throw std::invalid_argument(
-        "color reduction option refine_iterations must be in 0..1000 (got " +
+        "colour reduction option refine_iterations must be in 0..1000 (got " +
         std::to_string(o.refine_iterations) + ")");
   }
 }
@@ -195,9 +196,9 @@ ClusteringInput make_clustering_input(const cv::Mat& bgr, const cv::Mat& mask,
       static_cast<std::size_t>(bgr.cols / 2);
   const std::size_t n =
       mask.empty() ? bgr.total() : static_cast<std::size_t>(cv::countNonZero(mask));
-  if (n == 0) throw std::invalid_argument("reduce_colors: the mask selects no pixel");
+  if (n == 0) throw std::invalid_argument("reduce_colours: the mask selects no pixel");
   ClusteringInput in;
-  ColorPoints& p = in.points;
+  ColourPoints& p = in.points;
   p.c0.reserve(n);
   p.c1.reserve(n);
   p.c2.reserve(n);
@@ -256,22 +257,22 @@ ClusteringInput make_clustering_input(const cv::Mat& bgr, const cv::Mat& mask,
   return in;
 }
 
-std::vector<ColorVec> cluster_colors(const ClusteringInput& input,
-                                     const ColorReductionOptions& options) {
+std::vector<ColourVec> cluster_colours(const ClusteringInput& input,
+                                       const ColourReductionOptions& options) {
   validate(options);
-  if (options.method == ColorReductionMethod::kQuality) {
+  if (options.method == ColourReductionMethod::kQuality) {
     // MDC's extreme colours are found as well on the sample the refinement starts on.
-    const ColorPoints sample = detail::quality_sample(input.points);
-    std::vector<ColorVec> centres =
+    const ColourPoints sample = detail::quality_sample(input.points);
+    std::vector<ColourVec> centres =
         mdc_centres(sample, options.k, std::min(input.probe / 8, sample.size() - 1));
     detail::refine_for_quality(input.points, sample, centres, options.quality_iterations);
     return centres;
   }
   const auto step = static_cast<std::size_t>(options.sample_step);
-  const ColorPoints sampled = step > 1 ? detail::every_nth(input.points, step) : ColorPoints{};
-  const ColorPoints& p = step > 1 ? sampled : input.points;
+  const ColourPoints sampled = step > 1 ? detail::every_nth(input.points, step) : ColourPoints{};
+  const ColourPoints& p = step > 1 ? sampled : input.points;
   const std::size_t probe = std::min(input.probe / step, p.size() - 1);
-  std::vector<ColorVec> centres = seed_centres(p, probe, options);
+  std::vector<ColourVec> centres = seed_centres(p, probe, options);
   OnlineKmeansOptions online;
   online.passes = options.kmeans_passes;
   online.order = options.order;
@@ -285,33 +286,33 @@ std::vector<ColorVec> cluster_colors(const ClusteringInput& input,
   return centres;
 }
 
-ColorClustering cluster_and_label(const cv::Mat& bgr, const cv::Mat& mask,
-                                  const ColorReductionOptions& options) {
+ColourClustering cluster_and_label(const cv::Mat& bgr, const cv::Mat& mask,
+                                   const ColourReductionOptions& options) {
   validate(options);
   check_image_and_mask(bgr, mask);
   if (clusters_cells(options)) {
-    if (std::optional<ColorClustering> c = cluster_cells(bgr, mask, options)) return *std::move(c);
+    if (std::optional<ColourClustering> c = cluster_cells(bgr, mask, options)) return *std::move(c);
   }
   const ClusteringInput input = make_clustering_input(bgr, mask, options.space);
-  ColorClustering out;
-  out.centres = cluster_colors(input, options);
+  ColourClustering out;
+  out.centres = cluster_colours(input, options);
   std::vector<std::uint8_t> labels(input.points.size());
   assign_nearest(input.points, out.centres, labels);
   out.labels = std::move(labels);
   return out;
 }
 
-ColorReduction reduce_colors(const cv::Mat& bgr, const cv::Mat& mask,
-                             const ColorReductionOptions& options) {
+ColourReduction reduce_colours(const cv::Mat& bgr, const cv::Mat& mask,
+                               const ColourReductionOptions& options) {
   validate(options);
   check_image_and_mask(bgr, mask);
   if (!mask.empty() && options.k > 255) {
     throw std::invalid_argument(
-        "color reduction option k must be at most 255 with a mask (label 255 marks outside; got " +
+        "colour reduction option k must be at most 255 with a mask (label 255 marks outside; got " +
         std::to_string(options.k) + ")");
   }
-  const ColorClustering clustering = cluster_and_label(bgr, mask, options);
-  const std::vector<ColorVec>& centres = clustering.centres;
+  const ColourClustering clustering = cluster_and_label(bgr, mask, options);
+  const std::vector<ColourVec>& centres = clustering.centres;
   const std::vector<std::uint8_t>& labels = clustering.labels;
 
   std::vector<std::size_t> counts(centres.size(), 0);
@@ -319,7 +320,7 @@ ColorReduction reduce_colors(const cv::Mat& bgr, const cv::Mat& mask,
     ++counts[l];
   // Unused centres are dropped: the robot has no use for a paint it never applies.
   std::vector<std::uint8_t> remap(centres.size(), 0);
-  ColorReduction r;
+  ColourReduction r;
   for (std::size_t m = 0; m < centres.size(); ++m) {
     if (counts[m] == 0) continue;
     remap[m] = static_cast<std::uint8_t>(r.palette.size());
@@ -329,7 +330,7 @@ ColorReduction reduce_colors(const cv::Mat& bgr, const cv::Mat& mask,
     r.palette.push_back(e);
   }
 
-  r.labels = cv::Mat(bgr.size(), CV_8UC1, cv::Scalar(ColorReduction::kOutsideMask));
+  r.labels = cv::Mat(bgr.size(), CV_8UC1, cv::Scalar(ColourReduction::kOutsideMask));
   r.reduced = cv::Mat(bgr.size(), CV_8UC3, cv::Scalar::all(255));
   std::size_t i = 0;
   for (int y = 0; y < bgr.rows; ++y) {
@@ -347,17 +348,17 @@ ColorReduction reduce_colors(const cv::Mat& bgr, const cv::Mat& mask,
   return r;
 }
 
-std::string to_string(ColorReductionMethod method) {
+std::string to_string(ColourReductionMethod method) {
   switch (method) {
-    case ColorReductionMethod::kSubMdcKmeans:
+    case ColourReductionMethod::kSubMdcKmeans:
       return "sub-mdc+k";
-    case ColorReductionMethod::kMdcKmeans:
+    case ColourReductionMethod::kMdcKmeans:
       return "mdc+k";
-    case ColorReductionMethod::kMdcKmeansNaive:
+    case ColourReductionMethod::kMdcKmeansNaive:
       return "mdc+k-naive";
-    case ColorReductionMethod::kKmeans:
+    case ColourReductionMethod::kKmeans:
       return "kmeans";
-    case ColorReductionMethod::kQuality:
+    case ColourReductionMethod::kQuality:
       return "quality";
   }
   return "?";
@@ -367,10 +368,10 @@ std::string to_string(ClusteringSpace space) {
   return space == ClusteringSpace::kLab ? "lab" : "rgb";
 }
 
-ColorReductionMethod parse_color_reduction_method(const std::string& name) {
-  for (auto m : {ColorReductionMethod::kSubMdcKmeans, ColorReductionMethod::kMdcKmeans,
-                 ColorReductionMethod::kMdcKmeansNaive, ColorReductionMethod::kKmeans,
-                 ColorReductionMethod::kQuality}) {
+ColourReductionMethod parse_colour_reduction_method(const std::string& name) {
+  for (auto m : {ColourReductionMethod::kSubMdcKmeans, ColourReductionMethod::kMdcKmeans,
+                 ColourReductionMethod::kMdcKmeansNaive, ColourReductionMethod::kKmeans,
+                 ColourReductionMethod::kQuality}) {
     if (to_string(m) == name) return m;
   }
   throw std::invalid_argument("unknown colour reduction method '" + name +

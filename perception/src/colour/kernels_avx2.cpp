@@ -70,7 +70,7 @@ void safe_radii(const CentreTable& c, float* radius2) {
   }
 }
 
-EASEL_AVX2 double nearest_range(const ColorPoints& p, std::size_t begin, std::size_t end,
+EASEL_AVX2 double nearest_range(const ColourPoints& p, std::size_t begin, std::size_t end,
                                 const CentreTable& c, std::uint8_t* labels, float* d2) {
   const int k = c.size();
   const float* c0 = c.c0();
@@ -130,7 +130,7 @@ EASEL_AVX2 double nearest_range(const ColorPoints& p, std::size_t begin, std::si
   return sse;
 }
 
-EASEL_AVX2 std::size_t first_beyond(const ColorPoints& p, std::size_t begin, std::size_t end,
+EASEL_AVX2 std::size_t first_beyond(const ColourPoints& p, std::size_t begin, std::size_t end,
                                     const CentreTable& c, float threshold, float* d2) {
   const int k = c.size();
   const float* c0 = c.c0();
@@ -166,7 +166,7 @@ EASEL_AVX2 std::size_t first_beyond(const ColorPoints& p, std::size_t begin, std
   return end;
 }
 
-EASEL_AVX2 std::size_t relax_and_argmax(const ColorPoints& p, const ColorVec& c, float* dmin) {
+EASEL_AVX2 std::size_t relax_and_argmax(const ColourPoints& p, const ColourVec& c, float* dmin) {
   const std::size_t n = p.size();
   const __m256 y0 = _mm256_set1_ps(c[0]);
   const __m256 y1 = _mm256_set1_ps(c[1]);
@@ -268,7 +268,7 @@ EASEL_AVX2 inline double half_separation(const CentreTable& c, int w) {
   return 0.5 * std::sqrt(static_cast<double>(d2) * (1.0 - 1e-5));
 }
 
-EASEL_AVX2 void online_pass(const ColorPoints& p, const float* weights, bool reverse,
+EASEL_AVX2 void online_pass(const ColourPoints& p, const float* weights, bool reverse,
                             CentreTable& c, std::vector<float>& counts) {
   // Each pixel first tries the previous pixel's winner w: when the pixel is closer to c_w than
   // (almost) half the distance from c_w to every other centre, w is its nearest centre (triangle

@@ -21,8 +21,8 @@ Nearest nearest_of(float x0, float x1, float x2, const CentreTable& c) {
   return best;
 }
 
-double nearest_range(const ColorPoints& p, std::size_t begin, std::size_t end, const CentreTable& c,
-                     std::uint8_t* labels, float* d2) {
+double nearest_range(const ColourPoints& p, std::size_t begin, std::size_t end,
+                     const CentreTable& c, std::uint8_t* labels, float* d2) {
   double sse = 0.0;
   for (std::size_t i = begin; i < end; ++i) {
     const Nearest n = nearest_of(p.c0[i], p.c1[i], p.c2[i], c);
@@ -33,7 +33,7 @@ double nearest_range(const ColorPoints& p, std::size_t begin, std::size_t end, c
   return sse;
 }
 
-std::size_t first_beyond(const ColorPoints& p, std::size_t begin, std::size_t end,
+std::size_t first_beyond(const ColourPoints& p, std::size_t begin, std::size_t end,
                          const CentreTable& c, float threshold, float* d2) {
   for (std::size_t i = begin; i < end; ++i) {
     const Nearest n = nearest_of(p.c0[i], p.c1[i], p.c2[i], c);
@@ -45,7 +45,7 @@ std::size_t first_beyond(const ColorPoints& p, std::size_t begin, std::size_t en
   return end;
 }
 
-std::size_t relax_and_argmax(const ColorPoints& p, const ColorVec& c, float* dmin) {
+std::size_t relax_and_argmax(const ColourPoints& p, const ColourVec& c, float* dmin) {
   std::size_t arg = 0;
   float best = -1.0F;
   for (std::size_t i = 0; i < p.size(); ++i) {
@@ -59,7 +59,7 @@ std::size_t relax_and_argmax(const ColorPoints& p, const ColorVec& c, float* dmi
   return arg;
 }
 
-void online_pass(const ColorPoints& p, const float* weights, bool reverse, CentreTable& c,
+void online_pass(const ColourPoints& p, const float* weights, bool reverse, CentreTable& c,
                  std::vector<float>& counts) {
   const std::size_t n = p.size();
   for (std::size_t step = 0; step < n; ++step) {

@@ -8,12 +8,12 @@
 
 namespace easel::perception {
 
-ColorPoints make_color_points(std::span<const ColorVec> colors) {
-  ColorPoints p;
-  p.c0.reserve(colors.size());
-  p.c1.reserve(colors.size());
-  p.c2.reserve(colors.size());
-  for (const ColorVec& c : colors) {
+ColourPoints make_colour_points(std::span<const ColourVec> colours) {
+  ColourPoints p;
+  p.c0.reserve(colours.size());
+  p.c1.reserve(colours.size());
+  p.c2.reserve(colours.size());
+  for (const ColourVec& c : colours) {
     p.c0.push_back(c[0]);
     p.c1.push_back(c[1]);
     p.c2.push_back(c[2]);
@@ -27,7 +27,7 @@ bool clustering_uses_simd() {
 
 namespace {
 
-void check_weights(const ColorPoints& points, std::span<const float> weights, const char* who) {
+void check_weights(const ColourPoints& points, std::span<const float> weights, const char* who) {
   if (weights.size() != points.size()) {
     throw std::invalid_argument(std::string(who) + ": " + std::to_string(weights.size()) +
                                 " weights for " + std::to_string(points.size()) + " points");
@@ -43,13 +43,13 @@ void check_weights(const ColorPoints& points, std::span<const float> weights, co
 
 }  // namespace
 
-void online_kmeans(const ColorPoints& points, std::vector<ColorVec>& centres,
+void online_kmeans(const ColourPoints& points, std::vector<ColourVec>& centres,
                    const OnlineKmeansOptions& options) {
   online_kmeans(points, {}, centres, options);
 }
 
-void online_kmeans(const ColorPoints& points, std::span<const float> weights,
-                   std::vector<ColorVec>& centres, const OnlineKmeansOptions& options) {
+void online_kmeans(const ColourPoints& points, std::span<const float> weights,
+                   std::vector<ColourVec>& centres, const OnlineKmeansOptions& options) {
   if (!weights.empty()) check_weights(points, weights, "online_kmeans");
   if (options.passes < 0) {
     throw std::invalid_argument("online_kmeans: passes must be >= 0 (got " +
@@ -72,13 +72,13 @@ void online_kmeans(const ColorPoints& points, std::span<const float> weights,
   centres = table.to_vector();
 }
 
-int lloyd_kmeans(const ColorPoints& points, std::vector<ColorVec>& centres,
+int lloyd_kmeans(const ColourPoints& points, std::vector<ColourVec>& centres,
                  const LloydOptions& options) {
   return lloyd_kmeans(points, {}, centres, options);
 }
 
-int lloyd_kmeans(const ColorPoints& points, std::span<const float> weights,
-                 std::vector<ColorVec>& centres, const LloydOptions& options) {
+int lloyd_kmeans(const ColourPoints& points, std::span<const float> weights,
+                 std::vector<ColourVec>& centres, const LloydOptions& options) {
   if (!weights.empty()) check_weights(points, weights, "lloyd_kmeans");
   if (centres.empty() || centres.size() > 256) {
     throw std::invalid_argument("lloyd_kmeans: needs 1..256 centres (got " +
@@ -126,8 +126,8 @@ int lloyd_kmeans(const ColorPoints& points, std::span<const float> weights,
     for (std::size_t m = 0; m < k; ++m) {
       const double* s = &sums[4 * kSets * m];
       if (s[3] == 0.0) continue;  // an empty cluster keeps its centre
-      const ColorVec c{static_cast<float>(s[0] / s[3]), static_cast<float>(s[1] / s[3]),
-                       static_cast<float>(s[2] / s[3])};
+      const ColourVec c{static_cast<float>(s[0] / s[3]), static_cast<float>(s[1] / s[3]),
+                        static_cast<float>(s[2] / s[3])};
       const float d = std::sqrt(
           detail::squared_distance(c[0], c[1], c[2], centres[m][0], centres[m][1], centres[m][2]));
       moved = std::max(moved, d);
@@ -138,7 +138,7 @@ int lloyd_kmeans(const ColorPoints& points, std::span<const float> weights,
   return iteration;
 }
 
-double assign_nearest(const ColorPoints& points, std::span<const ColorVec> centres,
+double assign_nearest(const ColourPoints& points, std::span<const ColourVec> centres,
                       std::span<std::uint8_t> labels) {
   if (centres.empty() || centres.size() > 256) {
     throw std::invalid_argument("assign_nearest: needs 1..256 centres (got " +

@@ -1,9 +1,10 @@
 #pragma once
 // 8-bit BGR to true-scale CIELAB (D65, sRGB companding) written straight into channel planes. Same
-// formulas and constants as OpenCV's float conversion (color_space.hpp's bgr_to_lab), but evaluated
-// exactly (a 256-entry sRGB linearisation table and a real cube root) where OpenCV interpolates a
-// lookup table: it matches the double-precision formula to 0.005 and OpenCV to within a few tenths
-// of ΔE (tested). The AVX2 build converts 8 pixels at a time with a Newton-refined cube root.
+// formulas and constants as OpenCV's float conversion (colour_space.hpp's bgr_to_lab), but
+// evaluated exactly (a 256-entry sRGB linearisation table and a real cube root) where OpenCV
+// interpolates a lookup table: it matches the double-precision formula to 0.005 and OpenCV to
+// within a few tenths of ΔE (tested). The AVX2 build converts 8 pixels at a time with a
+// Newton-refined cube root.
 
 #include <cstddef>
 #include <opencv2/core.hpp>

@@ -9,7 +9,7 @@
 namespace easel::perception {
 namespace {
 
-void check_arguments(const ColorPoints& points, int k, std::size_t probe, const char* who) {
+void check_arguments(const ColourPoints& points, int k, std::size_t probe, const char* who) {
   if (k < 1 || k > 256) {
     throw std::invalid_argument(std::string(who) + ": k must be in 1..256 (got " +
                                 std::to_string(k) + ")");
@@ -23,15 +23,15 @@ void check_arguments(const ColorPoints& points, int k, std::size_t probe, const 
 
 }  // namespace
 
-std::vector<ColorVec> mdc_centres(const ColorPoints& points, int k, std::size_t probe,
-                                  MdcVariant variant) {
+std::vector<ColourVec> mdc_centres(const ColourPoints& points, int k, std::size_t probe,
+                                   MdcVariant variant) {
   check_arguments(points, k, probe, "mdc_centres");
   const detail::Kernels& kern = detail::kernels();
   const std::size_t n = points.size();
   std::vector<float> dmin(n, std::numeric_limits<float>::infinity());
   // The probe is only a starting point: the first centre is the colour farthest from it.
   const std::size_t first = kern.relax_and_argmax(points, points.at(probe), dmin.data());
-  std::vector<ColorVec> centres{points.at(first)};
+  std::vector<ColourVec> centres{points.at(first)};
   if (variant == MdcVariant::kCached) {
     dmin.assign(n, std::numeric_limits<float>::infinity());
     std::size_t next = kern.relax_and_argmax(points, centres.back(), dmin.data());
@@ -56,8 +56,8 @@ std::vector<ColorVec> mdc_centres(const ColorPoints& points, int k, std::size_t 
   return centres;
 }
 
-std::vector<ColorVec> sub_mdc_centres(const ColorPoints& points, int k, std::size_t probe,
-                                      int scans) {
+std::vector<ColourVec> sub_mdc_centres(const ColourPoints& points, int k, std::size_t probe,
+                                       int scans) {
   check_arguments(points, k, probe, "sub_mdc_centres");
   if (scans < 1) {
     throw std::invalid_argument("sub_mdc_centres: scans must be >= 1 (got " +
@@ -69,7 +69,7 @@ std::vector<ColorVec> sub_mdc_centres(const ColorPoints& points, int k, std::siz
   const std::size_t first = kern.relax_and_argmax(points, points.at(probe), scratch.data());
   scratch = {};
 
-  detail::CentreTable table(std::span<const ColorVec>(), k);
+  detail::CentreTable table(std::span<const ColourVec>(), k);
   table.push_back(points.at(first));
   // radius[m] = d_max of centre m (squared): its separation when it was created or last replaced.
   // The first centre is never replaced.
@@ -106,16 +106,16 @@ std::vector<ColorVec> sub_mdc_centres(const ColorPoints& points, int k, std::siz
   return table.to_vector();
 }
 
-std::vector<ColorVec> first_distinct_colors(const ColorPoints& points, int k) {
+std::vector<ColourVec> first_distinct_colours(const ColourPoints& points, int k) {
   if (k < 1 || k > 256) {
-    throw std::invalid_argument("first_distinct_colors: k must be in 1..256 (got " +
+    throw std::invalid_argument("first_distinct_colours: k must be in 1..256 (got " +
                                 std::to_string(k) + ")");
   }
-  std::vector<ColorVec> out;
+  std::vector<ColourVec> out;
   for (std::size_t i = 0; i < points.size() && static_cast<int>(out.size()) < k; ++i) {
-    const ColorVec c = points.at(i);
+    const ColourVec c = points.at(i);
     bool seen = false;
-    for (const ColorVec& o : out)
+    for (const ColourVec& o : out)
       seen = seen || o == c;
     if (!seen) out.push_back(c);
   }

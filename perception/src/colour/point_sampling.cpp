@@ -4,9 +4,9 @@
 
 namespace easel::perception::detail {
 
-ColorPoints every_nth(const ColorPoints& points, std::size_t step) {
+ColourPoints every_nth(const ColourPoints& points, std::size_t step) {
   step = std::max<std::size_t>(step, 1);
-  ColorPoints s;
+  ColourPoints s;
   const std::size_t n = (points.size() + step - 1) / step;
   s.c0.reserve(n);
   s.c1.reserve(n);

@@ -5,11 +5,11 @@
 
 #include <cstddef>
 
-#include "easel/perception/color_clustering.hpp"
+#include "easel/perception/colour_clustering.hpp"
 
 namespace easel::perception::detail {
 
 /// Points 0, step, 2·step, … (all of them when step <= 1).
-[[nodiscard]] ColorPoints every_nth(const ColorPoints& points, std::size_t step);
+[[nodiscard]] ColourPoints every_nth(const ColourPoints& points, std::size_t step);
 
 }  // namespace easel::perception::detail

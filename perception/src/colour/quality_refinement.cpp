@@ -22,7 +22,7 @@ struct ClusterStats {
   double total = 0.0;
 };
 
-ClusterStats cluster_stats(const ColorPoints& s, const std::vector<ColorVec>& c) {
+ClusterStats cluster_stats(const ColourPoints& s, const std::vector<ColourVec>& c) {
   const std::size_t k = c.size();
   ClusterStats st;
   st.removal_cost.assign(k, 0.0);
@@ -56,12 +56,12 @@ ClusterStats cluster_stats(const ColorPoints& s, const std::vector<ColorVec>& c)
 
 }  // namespace
 
-ColorPoints quality_sample(const ColorPoints& points) {
+ColourPoints quality_sample(const ColourPoints& points) {
   return every_nth(points, 8);
 }
 
-void refine_for_quality(const ColorPoints& points, const ColorPoints& s,
-                        std::vector<ColorVec>& centres, int full_iterations) {
+void refine_for_quality(const ColourPoints& points, const ColourPoints& s,
+                        std::vector<ColourVec>& centres, int full_iterations) {
   constexpr int kRelocations = 4;
   LloydOptions coarse;
   coarse.max_iterations = 20;
@@ -77,7 +77,7 @@ void refine_for_quality(const ColorPoints& points, const ColorPoints& s,
         if (st.sse[j] > st.sse[grow]) grow = j;
       }
       if (drop == grow) break;
-      std::vector<ColorVec> trial = centres;
+      std::vector<ColourVec> trial = centres;
       trial[drop] = s.at(st.worst[grow]);
       LloydOptions local = coarse;
       local.max_iterations = 8;

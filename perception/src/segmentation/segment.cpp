@@ -6,7 +6,7 @@
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
-#include "easel/perception/color_space.hpp"
+#include "easel/perception/colour_space.hpp"
 #include "easel/perception/segmentation.hpp"
 #include "segmentation/mixing_band.hpp"
 #include "segmentation/workspace.hpp"

@@ -13,8 +13,8 @@
 namespace easel::perception::detail {
 namespace {
 
-ColorPoints two_clusters(int n) {
-  ColorPoints p;
+ColourPoints two_clusters(int n) {
+  ColourPoints p;
   cv::RNG rng(3);
   for (int i = 0; i < n; ++i) {
     const float base = i % 2 == 0 ? 40.F : 200.F;
@@ -38,7 +38,7 @@ TEST(ColourGmm, AMixtureKeepsTwoModesApartWhereOneGaussianWouldPeakBetweenThem) 
 }
 
 TEST(ColourGmm, FewerDistinctColoursThanComponentsStillGiveAFiniteDensity) {
-  ColorPoints p;
+  ColourPoints p;
   for (int i = 0; i < 50; ++i) {
     p.c0.push_back(10.F);
     p.c1.push_back(20.F);

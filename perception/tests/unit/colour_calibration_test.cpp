@@ -6,7 +6,7 @@
 #include <iostream>
 #include <opencv2/imgproc.hpp>
 
-#include "easel/perception/color_space.hpp"
+#include "easel/perception/colour_space.hpp"
 #include "easel/testing/colour_cast.hpp"
 #include "easel/testing/test_support.hpp"
 

@@ -1,7 +1,7 @@
-// The colour-cell front end of the one-pass methods (src/color/color_cells.hpp) and its use by
+// The colour-cell front end of the one-pass methods (src/colour/colour_cells.hpp) and its use by
 // cluster_and_label().
 
-#include "../../src/color/color_cells.hpp"
+#include "../../src/colour/colour_cells.hpp"
 
 #include <gtest/gtest.h>
 
@@ -12,7 +12,7 @@
 #include <random>
 #include <string>
 
-#include "easel/perception/color_reduction.hpp"
+#include "easel/perception/colour_reduction.hpp"
 
 namespace easel::perception {
 namespace {
@@ -45,10 +45,10 @@ std::uint32_t key(const cv::Vec3b& bgr) {
          (static_cast<std::uint32_t>(bgr[1] >> 2) << 6) | static_cast<std::uint32_t>(bgr[0] >> 2);
 }
 
-TEST(ColorCells, BinsTheSampleInTheOrderItFirstMeetsEachCell) {
+TEST(ColourCells, BinsTheSampleInTheOrderItFirstMeetsEachCell) {
   const cv::Mat img = noisy_image(37, 23, 1);
   const std::size_t step = 3;
-  const detail::ColorCells cells = detail::bin_colors(img, cv::Mat(), step);
+  const detail::ColourCells cells = detail::bin_colours(img, cv::Mat(), step);
   // Recount by hand.
   std::vector<std::uint32_t> order;
   std::map<std::uint32_t, std::array<double, 4>> sums;
@@ -69,16 +69,16 @@ TEST(ColorCells, BinsTheSampleInTheOrderItFirstMeetsEachCell) {
     EXPECT_NEAR(cells.mean_g[i], s[2] / s[0], 1e-4);
     EXPECT_NEAR(cells.mean_b[i], s[3] / s[0], 1e-4);
   }
-  // The probe, as cluster_colors() takes it: the sample at or before the centre pixel (row 11,
+  // The probe, as cluster_colours() takes it: the sample at or before the centre pixel (row 11,
   // column 18 → index 425; the sample 423).
   const cv::Vec3b probe = img.at<cv::Vec3b>(423 / 37, 423 % 37);
   EXPECT_EQ(cells.keys[cells.probe], key(probe));
 }
 
-TEST(ColorCells, CoarseCellsMergeEightFineOnesWithTheirWeights) {
+TEST(ColourCells, CoarseCellsMergeEightFineOnesWithTheirWeights) {
   const cv::Mat img = noisy_image(64, 40, 2);
-  const detail::ColorCells fine = detail::bin_colors(img, cv::Mat(), 2);
-  const detail::ColorCells coarse = detail::coarsen(fine);
+  const detail::ColourCells fine = detail::bin_colours(img, cv::Mat(), 2);
+  const detail::ColourCells coarse = detail::coarsen(fine);
   EXPECT_LT(coarse.keys.size(), fine.keys.size());
   double fine_total = 0, coarse_total = 0, fine_r = 0, coarse_r = 0;
   for (std::size_t i = 0; i < fine.keys.size(); ++i) {
@@ -106,7 +106,7 @@ TEST(ColorCells, CoarseCellsMergeEightFineOnesWithTheirWeights) {
 // Labels through the cells: a pixel gets the label of its cell — the sampled cells' labels as
 // given, the others' from the labeller at the cell's centre colour — on the whole image (the
 // vector loop), with a partial mask and on a non-continuous view (the scalar loop).
-TEST(ColorCells, EveryPixelTakesItsCellsLabel) {
+TEST(ColourCells, EveryPixelTakesItsCellsLabel) {
   const cv::Mat whole = noisy_image(131, 47, 3);
   const cv::Mat view = whole(cv::Rect(7, 3, 101, 37));  // not continuous
   cv::Mat partial(whole.size(), CV_8UC1, cv::Scalar(0));
@@ -116,7 +116,7 @@ TEST(ColorCells, EveryPixelTakesItsCellsLabel) {
   };
   for (const Case& c : {Case{whole, cv::Mat()}, Case{whole, partial}, Case{view, cv::Mat()}}) {
     for (std::size_t step : {1U, 4U, 29U}) {
-      detail::ColorCells cells = detail::bin_colors(c.image, c.mask, step);
+      detail::ColourCells cells = detail::bin_colours(c.image, c.mask, step);
       std::vector<std::uint8_t> sampled(cells.keys.size());
       std::map<std::uint32_t, std::uint8_t> expected;
       for (std::size_t i = 0; i < cells.keys.size(); ++i) {
@@ -165,33 +165,33 @@ TEST(ColorCells, EveryPixelTakesItsCellsLabel) {
   }
 }
 
-TEST(ColorCells, AFullMaskTakesTheSamePathAsNoMask) {
+TEST(ColourCells, AFullMaskTakesTheSamePathAsNoMask) {
   // The unmasked image takes the vector loops, a mask the scalar ones: same answer.
   const cv::Mat img = noisy_image(90, 50, 4);
   const cv::Mat full(img.size(), CV_8UC1, cv::Scalar(255));
-  for (auto method : {ColorReductionMethod::kSubMdcKmeans, ColorReductionMethod::kMdcKmeans,
-                      ColorReductionMethod::kKmeans}) {
+  for (auto method : {ColourReductionMethod::kSubMdcKmeans, ColourReductionMethod::kMdcKmeans,
+                      ColourReductionMethod::kKmeans}) {
     for (auto space : {ClusteringSpace::kRgb, ClusteringSpace::kLab}) {
-      ColorReductionOptions o;
+      ColourReductionOptions o;
       o.method = method;
       o.space = space;
       o.k = 12;
       o.sample_step = 5;
-      const ColorClustering a = cluster_and_label(img, cv::Mat(), o);
-      const ColorClustering b = cluster_and_label(img, full, o);
+      const ColourClustering a = cluster_and_label(img, cv::Mat(), o);
+      const ColourClustering b = cluster_and_label(img, full, o);
       EXPECT_EQ(a.centres, b.centres) << to_string(method) << " " << to_string(space);
       EXPECT_EQ(a.labels, b.labels) << to_string(method) << " " << to_string(space);
     }
   }
 }
 
-TEST(ColorCells, LabelsAreTheNearestCentreOfTheCellColour) {
+TEST(ColourCells, LabelsAreTheNearestCentreOfTheCellColour) {
   // Against a per-pixel assignment: a pixel may only differ where it lies within a cell's width of
   // the boundary between two centres, and then by little.
   const cv::Mat img = noisy_image(160, 120, 5);
-  ColorReductionOptions o;
+  ColourReductionOptions o;
   o.k = 16;
-  const ColorClustering c = cluster_and_label(img, cv::Mat(), o);
+  const ColourClustering c = cluster_and_label(img, cv::Mat(), o);
   ASSERT_EQ(c.labels.size(), img.total());
   const ClusteringInput in = make_clustering_input(img, cv::Mat(), ClusteringSpace::kLab);
   std::vector<std::uint8_t> exact(img.total());
@@ -201,7 +201,7 @@ TEST(ColorCells, LabelsAreTheNearestCentreOfTheCellColour) {
     if (exact[i] == c.labels[i]) continue;
     ++differ;
     auto d = [&](std::uint8_t l) {
-      const ColorVec& m = c.centres[l];
+      const ColourVec& m = c.centres[l];
       return std::hypot(in.points.c0[i] - m[0], in.points.c1[i] - m[1], in.points.c2[i] - m[2]);
     };
     // At most twice the largest CIELAB diameter of a cell (5.7 ΔE76, near saturated blue).
@@ -210,15 +210,15 @@ TEST(ColorCells, LabelsAreTheNearestCentreOfTheCellColour) {
   EXPECT_LT(differ, exact.size() / 20);
 }
 
-TEST(ColorCells, FlatColoursKeepTheirExactValue) {
+TEST(ColourCells, FlatColoursKeepTheirExactValue) {
   // Cells stand at their pixels' mean colour, not the cell centre.
   cv::Mat img(30, 40, CV_8UC3, cv::Scalar(13, 201, 99));
   img(cv::Rect(0, 0, 20, 30)).setTo(cv::Scalar(250, 2, 61));
   for (auto space : {ClusteringSpace::kRgb, ClusteringSpace::kLab}) {
-    ColorReductionOptions o;
+    ColourReductionOptions o;
     o.k = 2;
     o.space = space;
-    const ColorReduction r = reduce_colors(img, cv::Mat(), o);
+    const ColourReduction r = reduce_colours(img, cv::Mat(), o);
     ASSERT_EQ(r.palette.size(), 2U);
     cv::Mat diff;
     cv::absdiff(img, r.reduced, diff);
@@ -228,18 +228,18 @@ TEST(ColorCells, FlatColoursKeepTheirExactValue) {
   }
 }
 
-TEST(ColorCells, CellsAndPixelsAgreeOnANaturalLookingImage) {
+TEST(ColourCells, CellsAndPixelsAgreeOnANaturalLookingImage) {
   // The cell front end is an approximation of the per-pixel method: its error stays close.
   const cv::Mat img = noisy_image(200, 150, 6);
-  ColorReductionOptions cells;
-  ColorReductionOptions pixels = cells;
-  pixels.color_cells = false;
-  auto mse = [&](const ColorReductionOptions& o) {
-    const ColorClustering c = cluster_and_label(img, cv::Mat(), o);
+  ColourReductionOptions cells;
+  ColourReductionOptions pixels = cells;
+  pixels.colour_cells = false;
+  auto mse = [&](const ColourReductionOptions& o) {
+    const ColourClustering c = cluster_and_label(img, cv::Mat(), o);
     const ClusteringInput in = make_clustering_input(img, cv::Mat(), ClusteringSpace::kLab);
     double se = 0;
     for (std::size_t i = 0; i < c.labels.size(); ++i) {
-      const ColorVec& m = c.centres[c.labels[i]];
+      const ColourVec& m = c.centres[c.labels[i]];
       const double d0 = in.points.c0[i] - m[0], d1 = in.points.c1[i] - m[1],
                    d2 = in.points.c2[i] - m[2];
       se += d0 * d0 + d1 * d1 + d2 * d2;
@@ -253,25 +253,26 @@ TEST(ColorCells, CellsAndPixelsAgreeOnANaturalLookingImage) {
 }
 
 // Few colours at cell resolution: the palette still gets every colour k has room for.
-TEST(ColorCells, ImagesWithFewCellsKeepTheirColours) {
+TEST(ColourCells, ImagesWithFewCellsKeepTheirColours) {
   // A low-contrast ramp: 16 grey levels in four 4-level cells (two 8-level ones).
   cv::Mat ramp(20, 64, CV_8UC3);
   for (int x = 0; x < ramp.cols; ++x)
     ramp.col(x).setTo(cv::Scalar::all(240 + x / 4));
-  ColorReductionOptions o;
+  ColourReductionOptions o;
   o.k = 16;
-  EXPECT_EQ(reduce_colors(ramp, cv::Mat(), o).palette.size(), 16U);
+  EXPECT_EQ(reduce_colours(ramp, cv::Mat(), o).palette.size(), 16U);
   // Two flat colours inside one 4-level cell stay two, exactly.
   cv::Mat two(10, 20, CV_8UC3, cv::Scalar::all(100));
   two(cv::Rect(0, 0, 10, 10)).setTo(cv::Scalar::all(102));
   o.k = 2;
-  const ColorReduction r = reduce_colors(two, cv::Mat(), o);
+  const ColourReduction r = reduce_colours(two, cv::Mat(), o);
   ASSERT_EQ(r.palette.size(), 2U);
   EXPECT_EQ(cv::norm(r.reduced, two, cv::NORM_INF), 0.0);
   // The automatic count can then meet a tight target on the ramp.
-  AutoColorCountOptions a;
+  AutoColourCountOptions a;
   a.target_p99_delta_e2000 = 0.5;
-  const AutoColorCount automatic = reduce_colors_auto(ramp, cv::Mat(), ColorReductionOptions{}, a);
+  const AutoColourCount automatic =
+      reduce_colours_auto(ramp, cv::Mat(), ColourReductionOptions{}, a);
   EXPECT_TRUE(automatic.met_target);
   EXPECT_LE(automatic.k, 16);
   // Many fine cells but few coarse ones (k = 64 on a 256-cell gradient): the seeds move to the
@@ -280,12 +281,12 @@ TEST(ColorCells, ImagesWithFewCellsKeepTheirColours) {
   for (int x = 0; x < gradient.cols; ++x)
     gradient.col(x).setTo(cv::Scalar(x, 128 + x / 8, 64));
   o.k = 64;
-  EXPECT_EQ(reduce_colors(gradient, cv::Mat(), o).palette.size(), 64U);
+  EXPECT_EQ(reduce_colours(gradient, cv::Mat(), o).palette.size(), 64U);
 }
 
-TEST(ColorCells, RejectsBadOptionsAndEmptyMasks) {
+TEST(ColourCells, RejectsBadOptionsAndEmptyMasks) {
   const cv::Mat img = noisy_image(20, 10, 7);
-  ColorReductionOptions o;
+  ColourReductionOptions o;
   o.coarse_refine_iterations = -1;
   try {
     (void)cluster_and_label(img, cv::Mat(), o);

@@ -1,4 +1,4 @@
-#include "easel/perception/color_space.hpp"
+#include "easel/perception/colour_space.hpp"
 
 #include <gtest/gtest.h>
 

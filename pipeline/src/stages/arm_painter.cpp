@@ -9,7 +9,7 @@
 #include <stdexcept>
 
 #include "easel/perception/canvas_markers.hpp"
-#include "easel/perception/color_space.hpp"
+#include "easel/perception/colour_space.hpp"
 #include "easel/pipeline/errors.hpp"
 #include "easel/planning/execution.hpp"
 #include "stages/arm_job_control.hpp"

@@ -14,7 +14,7 @@
 #include <opencv2/imgproc.hpp>
 #include <optional>
 
-#include "easel/perception/color_reduction.hpp"
+#include "easel/perception/colour_reduction.hpp"
 #include "easel/perception/paint_mapping.hpp"
 #include "easel/pipeline/params.hpp"
 #include "stages.hpp"
@@ -35,7 +35,7 @@ class ColoursStage final : public Stage {
         "method", method,
         [](const std::string& m) {
           try {
-            (void)perception::parse_color_reduction_method(m);
+            (void)perception::parse_colour_reduction_method(m);
             return true;
           } catch (const std::invalid_argument&) {
             return false;
@@ -63,7 +63,7 @@ class ColoursStage final : public Stage {
     nlohmann::json paints;
     r.read<nlohmann::json>("paints", paints);
     r.finish();
-    options_.method = perception::parse_color_reduction_method(method);
+    options_.method = perception::parse_colour_reduction_method(method);
     options_.space = perception::parse_clustering_space(space);
     options_.order = order == "forward" ? perception::PassOrder::kForward
                                         : perception::PassOrder::kForwardBackward;
@@ -98,10 +98,10 @@ class ColoursStage final : public Stage {
       if (mask.type() != CV_8UC1) throw std::runtime_error("mask.png must be an 8-bit image");
     }
     ctx.progress(0.1, "reducing colours");
-    perception::ColorReduction r;
+    perception::ColourReduction r;
     nlohmann::json out = nlohmann::json::object();
     if (auto_k_) {
-      auto a = perception::reduce_colors_auto(view, mask, options_, auto_options_);
+      auto a = perception::reduce_colours_auto(view, mask, options_, auto_options_);
       out["auto_k"] = {{"k", a.k},
                        {"met_target", a.met_target},
                        {"p99_de2000", a.p99_delta_e2000},
@@ -109,7 +109,7 @@ class ColoursStage final : public Stage {
       ctx.metrics()["p99_de2000"] = a.p99_delta_e2000;
       r = std::move(a.reduction);
     } else {
-      r = perception::reduce_colors(view, mask, options_);
+      r = perception::reduce_colours(view, mask, options_);
     }
     ctx.progress(0.8, "writing the palette");
     std::vector<perception::PaintMatch> matches;
@@ -144,9 +144,9 @@ class ColoursStage final : public Stage {
   }
 
  private:
-  perception::ColorReductionOptions options_;
+  perception::ColourReductionOptions options_;
   bool auto_k_ = false;
-  perception::AutoColorCountOptions auto_options_;
+  perception::AutoColourCountOptions auto_options_;
   std::optional<perception::PaintSet> paints_;
 };
 

@@ -8,7 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "easel/perception/color_space.hpp"
+#include "easel/perception/colour_space.hpp"
 #include "easel/sim/sim_arm.hpp"
 #include "easel/testing/paint_colour_error.hpp"
 #include "test_trajectories.hpp"

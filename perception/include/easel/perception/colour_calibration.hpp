@@ -7,7 +7,7 @@
 // linear RGB — because ccm itself cannot be saved or rebuilt from a matrix.
 //
 // Applying a model: camera value v ∈ [0, 1] (RGB) → sign(v)·|v|^gamma → [r g b 1]·M (linear sRGB)
-// → sRGB companding → 8 bits. The ΔE figures are CIEDE2000 (color_space.hpp, D65) between the
+// → sRGB companding → 8 bits. The ΔE figures are CIEDE2000 (colour_space.hpp, D65) between the
 // chart's published sRGB values and the measured (before) or corrected (after) patch means.
 
 #include <array>

@@ -17,8 +17,8 @@
 #include <string>
 #include <vector>
 
-#include "easel/perception/color_reduction.hpp"
-#include "easel/perception/color_space.hpp"
+#include "easel/perception/colour_reduction.hpp"
+#include "easel/perception/colour_space.hpp"
 
 namespace easel::perception {
 

@@ -18,7 +18,7 @@
 #include <opencv2/core.hpp>
 #include <vector>
 
-#include "easel/perception/color_space.hpp"
+#include "easel/perception/colour_space.hpp"
 
 namespace easel::planning {
 

@@ -5,7 +5,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "easel/perception/color_space.hpp"
+#include "easel/perception/colour_space.hpp"
 
 namespace easel::testing {
 
