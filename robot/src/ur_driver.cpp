@@ -533,44 +533,145 @@ void UrDriver::acknowledge(Job& job, std::int32_t progress_register) {
   job.acked = p.segments_done;
 }
 
+ExecutionResult UrDriver::end_job(Job& job, Status s, std::chrono::milliseconds watch) {
+  if (!s.ok()) {
+    links_->motion.close_peer();
+    const Status stopped = ensure_arm_stopped(watch);
+    // What the program finished while it was being stopped is on the canvas too.
+    if (job.tag > 0) acknowledge(job, last_register_);
+    s.message +=
+        "; " + std::to_string(job.result.strokes_done.size()) + " strokes are on the canvas";
+    if (!stopped.ok()) {
+      job.result.motion_unconfirmed = true;
+      s.message = stopped.message + "; " + s.message;
+    }
+  }
+  job.result.status = std::move(s);
+  return job.result;
+}
+
+// The link's last failure, and how often it failed without the program getting further.
+struct UrDriver::LinkLoss {
+  bool lost = false;
+  std::string error;
+  ErrorCode code = ErrorCode::connection_failed;
+  int acked_at_last = -1;
+  int without_progress = 0;
+
+  void record(const LinkError& e) {
+    lost = true;
+    error = e.what();
+    code = e.code();
+  }
+};
+
+std::optional<Status> UrDriver::recover_link(Job& job, LinkLoss& loss) {
+  // A link that comes back but fails again before any progress is not worth reconnecting
+  // forever.
+  loss.without_progress = job.acked == loss.acked_at_last ? loss.without_progress + 1 : 1;
+  loss.acked_at_last = job.acked;
+  if (loss.without_progress > std::max(1, options_.reconnect_attempts)) {
+    return error(loss.code, "the link keeps failing without progress (" +
+                                std::to_string(loss.without_progress - 1) +
+                                " reconnects): " + loss.error);
+  }
+  Status r = reconnect(job);
+  if (!r.ok()) {
+    return error(r.code, r.message + " (first failure: " + loss.error + ")");
+  }
+  loss.lost = false;
+  return std::nullopt;
+}
+
+void UrDriver::publish_sample(Job& job, const detail::RtdeSample& s) {
+  const int n = static_cast<int>(job.plan.segments.size());
+  last_runtime_state_ = s.runtime_state;
+  last_register_ = s.progress_register;
+  acknowledge(job, s.progress_register);
+  ArmState snapshot;
+  {
+    std::lock_guard lock(state_mutex_);
+    apply_sample(s, state_);
+    if (job.program_active && program_alive(s.runtime_state)) {
+      state_.control_program.watchdog_armed = options_.script.watchdog_hz > 0.0;
+      state_.control_program.keepalive_age_s =
+          job.keepalive > 0
+              ? std::chrono::duration<double>(Clock::now() - job.last_keepalive).count()
+              : -1.0;
+    }
+    state_.completed_segments = job.acked;
+    state_.stroke =
+        job.acked < n ? job.plan.segments[static_cast<std::size_t>(job.acked)].stroke : -1;
+    if (state_.driver_state == DriverState::executing && s.runtime_state == detail::kPaused) {
+      state_.driver_state = DriverState::paused;
+    } else if (state_.driver_state == DriverState::paused && s.runtime_state == detail::kPlaying) {
+      state_.driver_state = DriverState::executing;
+    }
+    snapshot = state_;
+  }
+  if (job.callbacks->on_state) job.callbacks->on_state(snapshot);
+}
+
+std::optional<std::pair<Status, std::chrono::milliseconds>> UrDriver::program_verdict(
+    Job& job, const detail::RtdeSample& s) {
+  using Verdict = std::pair<Status, std::chrono::milliseconds>;
+  const std::chrono::milliseconds no_watch(0);
+  const int n = static_cast<int>(job.plan.segments.size());
+  if (job.awaiting_stopped) {
+    if (s.runtime_state == detail::kStopped) {
+      job.awaiting_stopped = false;
+    } else if (Clock::now() - job.program_sent > options_.program_start_timeout) {
+      return Verdict{error(ErrorCode::controller_error,
+                           "after reconnecting, the old program did not stop within " +
+                               std::to_string(options_.program_start_timeout.count()) + " ms"),
+                     no_watch};
+    }
+    return std::nullopt;
+  }
+  if (!job.program_active) return std::nullopt;
+  // Its tag in the progress register: it ran, even if it ended between two samples.
+  if (decode_progress(s.progress_register).tag == job.tag) job.seen_running = true;
+  if (program_alive(s.runtime_state)) {
+    job.seen_running = true;
+  } else if (job.seen_running && s.runtime_state == detail::kStopped) {
+    // A safety stop may reach RTDE a few samples after the program's end: name it if it does.
+    if (auto failure = safety_after_stop()) return Verdict{*failure, no_watch};
+    std::string why = "the controller stopped the program after " + std::to_string(job.acked) +
+                      " of " + std::to_string(n) + " segments";
+    if (!job.motion_accepted) {
+      why += "; it never connected back to " + motion_endpoint() +
+             " for its moves (can the arm reach that address and port?)";
+    }
+    if (!links_->rtde.last_message().empty())
+      why += " (last controller message: " + links_->rtde.last_message() + ")";
+    return Verdict{error(ErrorCode::controller_error, why), no_watch};
+  } else if (!job.seen_running &&
+             Clock::now() - job.program_sent > options_.program_start_timeout) {
+    // It may still start (a long program compiles first): watch as long again, and stop it.
+    return Verdict{error(ErrorCode::controller_error,
+                         "the program did not start within " +
+                             std::to_string(options_.program_start_timeout.count()) +
+                             " ms (is the arm in remote control mode?)"),
+                   options_.program_start_timeout};
+  }
+  return std::nullopt;
+}
+
 ExecutionResult UrDriver::run_job(Job& job) {
   const int n = static_cast<int>(job.plan.segments.size());
-  auto finish = [&](Status s, std::chrono::milliseconds watch = std::chrono::milliseconds(0)) {
-    // Every end but the program's own completion: the arm confirmed at rest, or said not to be.
-    if (!s.ok()) {
-      links_->motion.close_peer();
-      const Status stopped = ensure_arm_stopped(watch);
-      // What the program finished while it was being stopped is on the canvas too.
-      if (job.tag > 0) acknowledge(job, last_register_);
-      s.message +=
-          "; " + std::to_string(job.result.strokes_done.size()) + " strokes are on the canvas";
-      if (!stopped.ok()) {
-        job.result.motion_unconfirmed = true;
-        s.message = stopped.message + "; " + s.message;
-      }
-    }
-    job.result.status = std::move(s);
-    return job.result;
-  };
-  if (n == 0) return finish(Status::success());
-  bool link_ok = true;
-  std::string link_error;
-  ErrorCode link_code = ErrorCode::connection_failed;
-  int acked_at_last_loss = -1;
-  int losses_without_progress = 0;
+  if (n == 0) return end_job(job, Status::success());
+  LinkLoss loss;
   try {
     send_job_program(job, false);
   } catch (const LinkError& e) {
-    link_ok = false;
-    link_error = e.what();
-    link_code = e.code();
+    loss.record(e);
   }
   for (;;) {
     if (stop_requested_) {
-      return finish(error(ErrorCode::preempted, "stopped"));
+      return end_job(job, error(ErrorCode::preempted, "stopped"));
     }
     detail::RtdeSample s;
-    if (link_ok) {
+    if (!loss.lost) {
       try {
         if (!job.program_active && !job.awaiting_stopped && !pause_requested_)
           send_job_program(job, true);
@@ -579,95 +680,20 @@ ExecutionResult UrDriver::run_job(Job& job) {
         feed_motion(job, s);
         follow_requests(job, s.runtime_state);
       } catch (const LinkError& e) {
-        link_ok = false;
-        link_error = e.what();
-        link_code = e.code();
+        loss.record(e);
       }
     }
-    if (!link_ok) {
+    if (loss.lost) {
       if (stop_requested_) continue;
-      // A link that comes back but fails again before any progress is not worth reconnecting
-      // forever.
-      losses_without_progress = job.acked == acked_at_last_loss ? losses_without_progress + 1 : 1;
-      acked_at_last_loss = job.acked;
-      if (losses_without_progress > std::max(1, options_.reconnect_attempts)) {
-        return finish(error(link_code, "the link keeps failing without progress (" +
-                                           std::to_string(losses_without_progress - 1) +
-                                           " reconnects): " + link_error));
-      }
-      Status r = reconnect(job);
-      if (!r.ok()) {
-        return finish(error(r.code, r.message + " (first failure: " + link_error + ")"));
-      }
-      link_ok = true;
+      if (auto failure = recover_link(job, loss)) return end_job(job, *failure);
       continue;
     }
-
-    last_runtime_state_ = s.runtime_state;
-    last_register_ = s.progress_register;
-    acknowledge(job, s.progress_register);
-    ArmState snapshot;
-    {
-      std::lock_guard lock(state_mutex_);
-      apply_sample(s, state_);
-      if (job.program_active && program_alive(s.runtime_state)) {
-        state_.control_program.watchdog_armed = options_.script.watchdog_hz > 0.0;
-        state_.control_program.keepalive_age_s =
-            job.keepalive > 0
-                ? std::chrono::duration<double>(Clock::now() - job.last_keepalive).count()
-                : -1.0;
-      }
-      state_.completed_segments = job.acked;
-      state_.stroke =
-          job.acked < n ? job.plan.segments[static_cast<std::size_t>(job.acked)].stroke : -1;
-      if (state_.driver_state == DriverState::executing && s.runtime_state == detail::kPaused) {
-        state_.driver_state = DriverState::paused;
-      } else if (state_.driver_state == DriverState::paused &&
-                 s.runtime_state == detail::kPlaying) {
-        state_.driver_state = DriverState::executing;
-      }
-      snapshot = state_;
-    }
-    if (job.callbacks->on_state) job.callbacks->on_state(snapshot);
+    publish_sample(job, s);
     if (job.acked == n) return finish_completed(job);
-
-    if (auto failure = safety_failure(s.safety_mode)) return finish(*failure);
+    if (auto failure = safety_failure(s.safety_mode)) return end_job(job, *failure);
     if (stop_requested_) continue;  // our own stop: the program ending is expected, not an error
-    if (job.awaiting_stopped) {
-      if (s.runtime_state == detail::kStopped) {
-        job.awaiting_stopped = false;
-      } else if (Clock::now() - job.program_sent > options_.program_start_timeout) {
-        return finish(error(ErrorCode::controller_error,
-                            "after reconnecting, the old program did not stop within " +
-                                std::to_string(options_.program_start_timeout.count()) + " ms"));
-      }
-      continue;
-    }
-    if (!job.program_active) continue;
-    // Its tag in the progress register: it ran, even if it ended between two samples.
-    if (decode_progress(s.progress_register).tag == job.tag) job.seen_running = true;
-    if (program_alive(s.runtime_state)) {
-      job.seen_running = true;
-    } else if (job.seen_running && s.runtime_state == detail::kStopped) {
-      // A safety stop may reach RTDE a few samples after the program's end: name it if it does.
-      if (auto failure = safety_after_stop()) return finish(*failure);
-      std::string why = "the controller stopped the program after " + std::to_string(job.acked) +
-                        " of " + std::to_string(n) + " segments";
-      if (!job.motion_accepted) {
-        why += "; it never connected back to " + motion_endpoint() +
-               " for its moves (can the arm reach that address and port?)";
-      }
-      if (!links_->rtde.last_message().empty())
-        why += " (last controller message: " + links_->rtde.last_message() + ")";
-      return finish(error(ErrorCode::controller_error, why));
-    } else if (!job.seen_running &&
-               Clock::now() - job.program_sent > options_.program_start_timeout) {
-      // It may still start (a long program compiles first): watch as long again, and stop it.
-      return finish(error(ErrorCode::controller_error,
-                          "the program did not start within " +
-                              std::to_string(options_.program_start_timeout.count()) +
-                              " ms (is the arm in remote control mode?)"),
-                    options_.program_start_timeout);
+    if (auto verdict = program_verdict(job, s)) {
+      return end_job(job, verdict->first, verdict->second);
     }
   }
 }

@@ -11,6 +11,7 @@
 #include <optional>
 #include <string>
 #include <thread>
+#include <utility>
 
 #include "easel/robot/arm_driver.hpp"
 #include "easel/robot/execution_plan.hpp"
@@ -83,6 +84,19 @@ class UrDriver final : public ArmDriver {
   [[nodiscard]] detail::RtdeRegisters rtde_registers() const;
   Status check_robot_ready(const detail::RtdeSample& first);
   ExecutionResult run_job(Job& job);
+  /// Every end but the program's own completion: the arm confirmed at rest (watching `watch` for
+  /// a program that starts late), or the result says it could not be (motion_unconfirmed).
+  ExecutionResult end_job(Job& job, Status s,
+                          std::chrono::milliseconds watch = std::chrono::milliseconds(0));
+  struct LinkLoss;
+  /// After a lost link: reconnected (nullopt), or why the job ends.
+  std::optional<Status> recover_link(Job& job, LinkLoss& loss);
+  /// The sample into state() and the job's callbacks.
+  void publish_sample(Job& job, const detail::RtdeSample& s);
+  /// What the sample says of the job's program: nullopt to go on; else why the job ends and how
+  /// long to watch for a late start.
+  std::optional<std::pair<Status, std::chrono::milliseconds>> program_verdict(
+      Job& job, const detail::RtdeSample& s);
   /// Takes the progress register's word for the segments done (of this job's program only).
   void acknowledge(Job& job, std::int32_t progress_register);
   void keep_alive(Job& job);
