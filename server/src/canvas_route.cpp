@@ -2,6 +2,8 @@
 
 #include <boost/beast/http/field.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <optional>
+#include <string_view>
 
 #include "easel/perception/canvas_markers.hpp"
 #include "easel/pipeline/canvas_photos.hpp"
@@ -29,43 +31,41 @@ Reply not_awaiting(const std::string& instance, const protocol::Job& job, const 
 
 }  // namespace
 
-Reply post_canvas_photo(const Request& req, const protocol::Job& job,
-                        const ServerOptions& options) {
-  const std::string instance = "/v1/jobs/" + job.id + "/canvas";
-  pipeline::CanvasInbox* inbox = options.arm ? options.arm->canvas_inbox() : nullptr;
-  if (inbox == nullptr) {
-    return not_awaiting(instance, job,
-                        options.arm ? "the arm '" + options.arm->spec() +
-                                          "' does not take posted canvas photos (its canvas "
-                                          "source is " +
-                                          pipeline::to_string(options.arm->canvas_source()) + ")"
-                                    : "no arm is configured (easel serve --arm)");
-  }
-  if (job.state != protocol::JobState::awaiting_canvas) {
-    return not_awaiting(instance, job, "only a job in state awaiting-canvas takes a photo");
-  }
+namespace {
 
-  // The photo: the whole body (image/png, image/jpeg), or the "photo" part of a form.
-  std::string_view photo = req.body();
+// The photo: the whole body (image/png, image/jpeg), or the "photo" part of a form. A refusal
+// when the form is malformed or has another field.
+std::optional<Reply> photo_bytes(const Request& req, const ServerOptions& options,
+                                 const std::string& instance, std::string_view& photo) {
+  photo = req.body();
   const std::string content_type(req[http::field::content_type]);
-  if (content_type.find("multipart/form-data") != std::string::npos) {
-    std::vector<FormPart> parts;
-    try {
-      parts = parse_multipart(req.body(), multipart_boundary(content_type), options.jobs.multipart);
-    } catch (const MultipartError& e) {
-      return problem_reply(400, "bad-multipart", "Malformed multipart body", e.what(), instance);
-    }
-    photo = {};
-    for (const auto& part : parts) {
-      if (part.name != "photo") {
-        auto p = protocol::make_problem(422, "invalid-input", "Invalid canvas photo",
-                                        part.name + ": unknown form field (expected photo)");
-        p.errors.push_back({part.name, "unknown form field (expected photo)"});
-        return problem_reply(p, instance);
-      }
-      photo = part.body;
-    }
+  if (content_type.find("multipart/form-data") == std::string::npos) {
+    return std::nullopt;
   }
+  std::vector<FormPart> parts;
+  try {
+    parts = parse_multipart(req.body(), multipart_boundary(content_type), options.jobs.multipart);
+  } catch (const MultipartError& e) {
+    return problem_reply(400, "bad-multipart", "Malformed multipart body", e.what(), instance);
+  }
+  photo = {};
+  for (const auto& part : parts) {
+    if (part.name != "photo") {
+      auto p = protocol::make_problem(422, "invalid-input", "Invalid canvas photo",
+                                      part.name + ": unknown form field (expected photo)");
+      p.errors.push_back({part.name, "unknown form field (expected photo)"});
+      return problem_reply(p, instance);
+    }
+    photo = part.body;
+  }
+  return std::nullopt;
+}
+
+// The photo checked (present, its header, at least the inbox's size) and decoded into `bgr`, or
+// the refusal.
+std::optional<Reply> decode_photo(std::string_view photo, const ServerOptions& options,
+                                  const pipeline::CanvasPhotoOptions& limits,
+                                  const std::string& instance, cv::Mat& bgr) {
   if (photo.empty()) {
     return invalid_photo(instance, "invalid-input", "Invalid canvas photo",
                          "is required (a PNG or JPEG body, or a form field 'photo')");
@@ -76,14 +76,12 @@ Reply post_canvas_photo(const Request& req, const protocol::Job& job,
   } catch (const pipeline::ImageHeaderError& e) {
     return invalid_photo(instance, "invalid-input", "Invalid canvas photo", e.what());
   }
-  const pipeline::CanvasPhotoOptions& limits = inbox->options();
   if (info.width < limits.min_width || info.height < limits.min_height) {
     return invalid_photo(instance, "photo-too-small", "Canvas photo too small",
                          std::to_string(info.width) + "x" + std::to_string(info.height) +
                              " is smaller than the minimum " + std::to_string(limits.min_width) +
                              "x" + std::to_string(limits.min_height));
   }
-  cv::Mat bgr;
   try {
     const cv::Mat bytes(1, static_cast<int>(photo.size()), CV_8U,
                         const_cast<char*>(photo.data()));  // imdecode only reads it
@@ -95,8 +93,14 @@ Reply post_canvas_photo(const Request& req, const protocol::Job& job,
     return invalid_photo(instance, "invalid-input", "Invalid canvas photo",
                          "the image data does not decode");
   }
+  return std::nullopt;
+}
+
+// The decoded photo handed to the waiting paint stage: 202 once it located the canvas.
+Reply offer_photo(pipeline::CanvasInbox& inbox, const cv::Mat& bgr, const protocol::Job& job,
+                  const std::string& instance) {
   try {
-    const pipeline::LocatedCanvasPhoto located = inbox->offer(bgr);
+    const pipeline::LocatedCanvasPhoto located = inbox.offer(bgr);
     Reply r = json_reply(202, {{"job", job.id},
                                {"width", bgr.cols},
                                {"height", bgr.rows},
@@ -113,6 +117,34 @@ Reply post_canvas_photo(const Request& req, const protocol::Job& job,
   } catch (const cv::Exception& e) {
     return invalid_photo(instance, "invalid-input", "Invalid canvas photo", e.what());
   }
+}
+
+}  // namespace
+
+Reply post_canvas_photo(const Request& req, const protocol::Job& job,
+                        const ServerOptions& options) {
+  const std::string instance = "/v1/jobs/" + job.id + "/canvas";
+  pipeline::CanvasInbox* inbox = options.arm ? options.arm->canvas_inbox() : nullptr;
+  if (inbox == nullptr) {
+    return not_awaiting(instance, job,
+                        options.arm ? "the arm '" + options.arm->spec() +
+                                          "' does not take posted canvas photos (its canvas "
+                                          "source is " +
+                                          pipeline::to_string(options.arm->canvas_source()) + ")"
+                                    : "no arm is configured (easel serve --arm)");
+  }
+  if (job.state != protocol::JobState::awaiting_canvas) {
+    return not_awaiting(instance, job, "only a job in state awaiting-canvas takes a photo");
+  }
+  std::string_view photo;
+  if (auto refused = photo_bytes(req, options, instance, photo)) {
+    return *refused;
+  }
+  cv::Mat bgr;
+  if (auto refused = decode_photo(photo, options, inbox->options(), instance, bgr)) {
+    return *refused;
+  }
+  return offer_photo(*inbox, bgr, job, instance);
 }
 
 }  // namespace easel::server

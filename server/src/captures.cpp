@@ -115,8 +115,11 @@ void Captures::prune() {
   }
 }
 
-Reply Captures::take(const std::string& query) {
-  bool background = false;
+namespace {
+
+// `?background=true|false`, the only query a capture takes; a refusal for anything else.
+std::optional<Reply> read_capture_query(const std::string& query, bool& background) {
+  background = false;
   try {
     for (const auto& [key, value] : core::parse_query_map(query)) {
       if (key != "background" || (value != "true" && value != "false")) {
@@ -127,6 +130,32 @@ Reply Captures::take(const std::string& query) {
     }
   } catch (const core::QueryError& e) {
     return capture_problem(400, "bad-query", "Bad query string", e.what());
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+void Captures::store(const CaptureRecord& c, const cv::Mat& left, const cv::Mat& right) {
+  const std::lock_guard store_lock(store_mutex_);
+  std::filesystem::create_directories(dir(c.id));
+  const auto& names = kViews[c.background ? 1 : 0];
+  for (int v = 0; v < 2; ++v) {
+    std::vector<unsigned char> png;
+    if (!cv::imencode(".png", v == 0 ? left : right, png)) {
+      throw std::runtime_error("PNG encoding failed");
+    }
+    pipeline::write_file_atomic(dir(c.id) / names[v], std::string(png.begin(), png.end()));
+  }
+  // The record last: a capture is listed only once its images are complete.
+  pipeline::write_file_atomic(dir(c.id) / "capture.json", nlohmann::json(c).dump(2));
+  prune();
+}
+
+Reply Captures::take(const std::string& query) {
+  bool background = false;
+  if (auto refused = read_capture_query(query, background)) {
+    return *refused;
   }
   const std::string& uri = options_.captures.stereo_camera;
   if (uri.empty()) {
@@ -176,19 +205,7 @@ Reply Captures::take(const std::string& query) {
   c.height = left.rows;
   c.skew_ms = static_cast<double>(frame.skew.count()) / 1000.0;
   try {
-    const std::lock_guard store_lock(store_mutex_);
-    std::filesystem::create_directories(dir(c.id));
-    const auto& names = kViews[background ? 1 : 0];
-    for (int v = 0; v < 2; ++v) {
-      std::vector<unsigned char> png;
-      if (!cv::imencode(".png", v == 0 ? left : right, png)) {
-        throw std::runtime_error("PNG encoding failed");
-      }
-      pipeline::write_file_atomic(dir(c.id) / names[v], std::string(png.begin(), png.end()));
-    }
-    // The record last: a capture is listed only once its images are complete.
-    pipeline::write_file_atomic(dir(c.id) / "capture.json", nlohmann::json(c).dump(2));
-    prune();
+    store(c, left, right);
   } catch (const std::exception& e) {
     std::error_code ec;
     std::filesystem::remove_all(dir(c.id), ec);

@@ -54,6 +54,8 @@ class Captures {
  private:
   [[nodiscard]] std::filesystem::path dir(const std::string& id) const;
   [[nodiscard]] std::vector<CaptureRecord> records() const;  // newest first
+  /// The pair as PNGs, then the record (atomic writes), then the oldest beyond max_captures go.
+  void store(const CaptureRecord& c, const cv::Mat& left, const cv::Mat& right);
   void prune();
 
   const ServerOptions& options_;
