@@ -358,10 +358,10 @@ int RobotModel::joint_index(const std::string& joint_name) const {
   throw std::invalid_argument("robot '" + name + "' has no joint '" + joint_name + "'");
 }
 
-RobotModel parse_robot_model(const std::string& urdf_text, const fs::path& urdf_dir,
-                             const RobotLoadOptions& options) {
-  check_utf8(urdf_text);
-  check_joint_graph(urdf_text);
+namespace {
+
+// urdfdom's model of the text; its console output (the reasons it refuses a file) captured.
+urdf::ModelInterfaceSharedPtr parse_with_urdfdom(const std::string& urdf_text) {
   urdf::ModelInterfaceSharedPtr parsed;
   std::string errors;
   {
@@ -380,29 +380,11 @@ RobotModel parse_robot_model(const std::string& urdf_text, const fs::path& urdf_
     throw std::invalid_argument("URDF rejected: " +
                                 (errors.empty() ? std::string("malformed file") : errors));
   }
+  return parsed;
+}
 
-  // urdfdom links point at their children with shared_ptrs; a URDF with a loop makes a cycle that
-  // would leak. Cutting those pointers when done (we read only the name-keyed maps) frees every
-  // link and joint.
-  struct CutLinkPointers {
-    urdf::ModelInterface& m;
-    ~CutLinkPointers() {
-      for (auto& [name, link] : m.links_) {
-        link->child_links.clear();
-        link->child_joints.clear();
-        link->parent_joint.reset();
-      }
-    }
-  } cut{*parsed};
-
-  RobotModel model;
-  model.name = parsed->getName();
-  // Links in file-independent (name) order; urdfdom keeps them in a std::map.
-  for (const auto& [name, link] : parsed->links_)
-    model.links.push_back(convert_link(*link, urdf_dir, options));
-  for (const auto& [name, joint] : parsed->joints_)
-    model.joints.push_back(convert_joint(*joint, model));
-
+// Each joint's child and parent link told of it; the links must form one tree.
+void link_the_tree(RobotModel& model) {
   for (std::size_t j = 0; j < model.joints.size(); ++j) {
     Joint& joint = model.joints[j];
     Link& child = model.links[static_cast<std::size_t>(joint.child_link)];
@@ -438,6 +420,10 @@ RobotModel parse_robot_model(const std::string& urdf_text, const fs::path& urdf_
       }
     }
   }
+}
+
+// A link a joint moves must weigh something, or the simulation's motor moves nothing.
+void check_moving_mass(const RobotModel& model, const RobotLoadOptions& options) {
   for (const Joint& joint : model.joints) {
     if (!joint.movable()) continue;
     if (rigid_group_mass(model, joint.child_link) <= options.min_moving_mass_kg) {
@@ -446,6 +432,38 @@ RobotModel parse_robot_model(const std::string& urdf_text, const fs::path& urdf_
                                   "' (moved by joint '" + joint.name + "') has zero mass");
     }
   }
+}
+
+}  // namespace
+
+RobotModel parse_robot_model(const std::string& urdf_text, const fs::path& urdf_dir,
+                             const RobotLoadOptions& options) {
+  check_utf8(urdf_text);
+  check_joint_graph(urdf_text);
+  const urdf::ModelInterfaceSharedPtr parsed = parse_with_urdfdom(urdf_text);
+  // urdfdom links point at their children with shared_ptrs; a URDF with a loop makes a cycle that
+  // would leak. Cutting those pointers when done (we read only the name-keyed maps) frees every
+  // link and joint.
+  struct CutLinkPointers {
+    urdf::ModelInterface& m;
+    ~CutLinkPointers() {
+      for (auto& [name, link] : m.links_) {
+        link->child_links.clear();
+        link->child_joints.clear();
+        link->parent_joint.reset();
+      }
+    }
+  } cut{*parsed};
+
+  RobotModel model;
+  model.name = parsed->getName();
+  // Links in file-independent (name) order; urdfdom keeps them in a std::map.
+  for (const auto& [name, link] : parsed->links_)
+    model.links.push_back(convert_link(*link, urdf_dir, options));
+  for (const auto& [name, joint] : parsed->joints_)
+    model.joints.push_back(convert_joint(*joint, model));
+  link_the_tree(model);
+  check_moving_mass(model, options);
   return model;
 }
 
