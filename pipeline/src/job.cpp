@@ -69,8 +69,7 @@ bool same_job(const Manifest& old_manifest, const nlohmann::json& inputs,
 }
 
 bool cancel_requested(const RunOptions& options) {
-  return (options.cancel != nullptr && options.cancel->load()) ||
-         (options.control != nullptr && options.control->cancelled());
+  return options.control != nullptr && options.control->cancelled();
 }
 
 bool finished_with_artifacts(const StageRecord& stage, const JobDirectory& dir) {
@@ -403,7 +402,7 @@ bool run_stage(JobRun& run, int i) {
   }
   Stage* stage = i == 0 ? nullptr : run.stages[static_cast<std::size_t>(i - 1)].get();
   JobDirectory& dir = run.dir;
-  StageContext ctx(dir, run.observer, name, run.options.control, run.options.cancel);
+  StageContext ctx(dir, run.observer, name, run.options.control);
   ctx.set_arm(run.options.arm.get());
   std::string reason;
   if (stage != nullptr && !stage->applicable(dir, reason)) {

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <string>
 
 #include "cli_support.hpp"
@@ -19,6 +20,7 @@ namespace {
 using easel::testing::cli::full_sample_args;
 using easel::testing::cli::Outcome;
 using easel::testing::cli::run_cli;
+using easel::testing::cli::run_shell;
 using easel::testing::cli::sample;
 using easel::testing::cli::sample_pair;
 
@@ -184,6 +186,26 @@ TEST_F(CliRun, AJobDirectoryInUseByAnotherRunIsRefusedNamingIt) {
   EXPECT_NE(o.output.find("in use by another process (easel pid 4242)"), std::string::npos)
       << o.output;
   EXPECT_FALSE(std::filesystem::exists(out / "manifest.json"));
+}
+
+// Ctrl+C reaches the job through its one cancellation token: the run stops at the next
+// checkpoint, says so, and leaves a resumable job directory.
+TEST_F(CliRun, CtrlCCancelsTheJobAndLeavesItResumable) {
+  const auto out = tmp / "job";
+  // The handler is installed before the job directory is made: once the manifest exists, an
+  // interrupt is the job's to handle.
+  const std::string script = std::string(easel::testing::cli::cli_path()) + " run " +
+                             full_sample_args() + " --out " + out.string() +
+                             " & pid=$!; while [ ! -f " + (out / "manifest.json").string() +
+                             " ]; do sleep 0.01; done; kill -INT $pid; wait $pid; echo exit=$?";
+  const Outcome o = run_shell("sh -c '" + script + "'");
+  EXPECT_NE(o.output.find("exit=1"), std::string::npos) << o.output;
+  EXPECT_NE(o.output.find("cancelled"), std::string::npos) << o.output;
+  const auto manifest = easel::pipeline::JobDirectory(out).read_json("manifest.json");
+  EXPECT_EQ(manifest["state"], "cancelled") << manifest.dump(2);
+  const Outcome resumed = run_cli("run " + full_sample_args() + " --out " + out.string());
+  EXPECT_EQ(resumed.exit_code, 0) << resumed.output;
+  EXPECT_NE(resumed.output.find("resuming"), std::string::npos) << resumed.output;
 }
 
 TEST_F(CliRun, OnlyOneBackgroundImage) {

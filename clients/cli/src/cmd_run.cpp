@@ -4,6 +4,7 @@
 
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -11,6 +12,8 @@
 #include <iostream>
 #include <optional>
 #include <stdexcept>
+#include <stop_token>
+#include <thread>
 
 #include "commands.hpp"
 #include "easel/perception/canvas_markers.hpp"
@@ -37,10 +40,31 @@ struct RunArgs {
   bool timings = false;
 };
 
-std::atomic<bool> g_cancel{false};
+std::atomic<bool> g_interrupted{false};
 extern "C" void on_interrupt(int /*sig*/) {
-  g_cancel.store(true);
+  g_interrupted.store(true);
 }
+
+// Ctrl+C cancels the job through its one token: a signal handler may only set an atomic, so a
+// thread hands it on (JobControl locks and notifies, which a handler must not).
+class InterruptToCancel {
+ public:
+  explicit InterruptToCancel(pipeline::JobControl& control)
+      : watcher_([&control](const std::stop_token& stop) {
+          while (!stop.stop_requested()) {
+            if (g_interrupted.load()) {
+              control.request_cancel();
+              return;
+            }
+            std::this_thread::sleep_for(std::chrono::milliseconds(20));
+          }
+        }) {
+    (void)std::signal(SIGINT, on_interrupt);
+  }
+
+ private:
+  std::jthread watcher_;
+};
 
 pipeline::JobInputs inputs_from_files(const RunArgs& a) {
   if (a.left.empty() || a.right.empty()) {
@@ -199,8 +223,9 @@ int run(const RunArgs& a) {
     }
     opts.force = a.force;
     opts.resume = !a.no_resume;
-    opts.cancel = &g_cancel;
-    (void)std::signal(SIGINT, on_interrupt);
+    pipeline::JobControl control;
+    opts.control = &control;
+    const InterruptToCancel interrupt(control);
     auto stages = pipeline::default_stages();
     ProgressPrinter printer(stderr, ::isatty(STDERR_FILENO) != 0);
     const auto t0 = std::chrono::steady_clock::now();

@@ -268,9 +268,10 @@ TEST_F(JobTest, PngUploadsAreStoredAsTheyCameAndOthersAsTheirDecodedImage) {
 TEST_F(JobTest, CancelStopsBetweenStages) {
   auto s = stages();
   Recorder rec;
-  std::atomic<bool> cancel{true};
+  JobControl control;
+  control.request_cancel();
   RunOptions o;
-  o.cancel = &cancel;
+  o.control = &control;
   const auto r = run_job(inputs, s, tmp / "job", rec, o);
   EXPECT_FALSE(r.succeeded());
   EXPECT_EQ(r.manifest.state, ManifestState::cancelled);

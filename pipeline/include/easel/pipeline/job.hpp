@@ -70,9 +70,8 @@ struct RunOptions {
   std::string parent_id;
   /// With `parent`: redo this stage and those after it even if nothing they read changed.
   std::optional<std::string> from_stage;
-  const std::atomic<bool>* cancel = nullptr;  ///< checked between stages and at checkpoints
   /// Pause, resume and cancel from another thread (job_control.hpp): consulted between stages and
-  /// at every StageContext::checkpoint(). Either this, `cancel`, both or neither may be given.
+  /// at every StageContext::checkpoint(); the one cancellation token (the CLI's Ctrl+C too).
   JobControl* control = nullptr;
 };
 
@@ -81,7 +80,7 @@ struct RunOptions {
 enum class JobOutcome {
   succeeded,  ///< every stage finished or was skipped
   failed,     ///< a stage failed: `error` says which and why
-  cancelled,  ///< stopped at a checkpoint (RunOptions::cancel or JobControl); resumable
+  cancelled,  ///< stopped at a checkpoint (RunOptions::control); resumable
 };
 
 struct JobResult {

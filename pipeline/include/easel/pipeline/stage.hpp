@@ -23,14 +23,10 @@ class Arm;  // arm.hpp
 
 class StageContext {
  public:
-  /// `control` and `cancel` (both optional) are what checkpoint() consults.
+  /// `control` (optional) is what checkpoint() consults.
   StageContext(JobDirectory& dir, Observer& observer, std::string stage,
-               JobControl* control = nullptr, const std::atomic<bool>* cancel = nullptr)
-      : dir_(dir),
-        observer_(observer),
-        stage_(std::move(stage)),
-        control_(control),
-        cancel_(cancel) {}
+               JobControl* control = nullptr)
+      : dir_(dir), observer_(observer), stage_(std::move(stage)), control_(control) {}
 
   [[nodiscard]] JobDirectory& dir() { return dir_; }
   void progress(double fraction, const std::string& message = "") {
@@ -43,9 +39,6 @@ class StageContext {
   /// the job is neither paused nor cancelled, blocks while it is paused (the observer hears
   /// on_pause), and throws JobCancelled when it is cancelled. Cheap enough to call per stroke.
   void checkpoint() {
-    if (cancel_ != nullptr && cancel_->load()) {
-      throw JobCancelled("in stage '" + stage_ + "'");
-    }
     if (control_ == nullptr) {
       return;
     }
@@ -63,11 +56,10 @@ class StageContext {
   }
 
   /// Non-blocking views of the job's control, for a stage that hands pause and cancel on to
-  /// something that runs by itself (the arm): a cancel was asked for (either flag); a pause is
+  /// something that runs by itself (the arm): a cancel was asked for; a pause is
   /// pending (and no cancel).
   [[nodiscard]] bool cancel_requested() const {
-    return (cancel_ != nullptr && cancel_->load()) ||
-           (control_ != nullptr && control_->cancelled());
+    return control_ != nullptr && control_->cancelled();
   }
   [[nodiscard]] bool pause_requested() const {
     return control_ != nullptr && control_->paused() && !control_->cancelled();
@@ -117,7 +109,6 @@ class StageContext {
   std::string stage_;
   Arm* arm_ = nullptr;
   JobControl* control_;
-  const std::atomic<bool>* cancel_;
   std::vector<std::string> written_;
   nlohmann::json metrics_ = nlohmann::json::object();
 };
