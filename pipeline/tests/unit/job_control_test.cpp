@@ -156,16 +156,16 @@ TEST_F(JobControlTest, APausedStageBoundaryHoldsBeforeTheNextStage) {
   EXPECT_TRUE(result.succeeded()) << result.error;
 }
 
-TEST_F(JobControlTest, TheLegacyCancelFlagStopsAtACheckpointToo) {
-  std::atomic<bool> cancel{false};
-  run.control = nullptr;
-  run.cancel = &cancel;
+// The one cancellation token, asked while a stage runs (not paused): the stage stops at its next
+// checkpoint.
+TEST_F(JobControlTest, ACancelStopsARunningStageAtItsNextCheckpoint) {
   JobResult result;
   auto worker = start(result);
   ASSERT_TRUE(eventually([&] { return first_steps.load() >= 2; }));
-  cancel = true;
+  control.request_cancel();
   worker.join();
   EXPECT_EQ(result.manifest.state, ManifestState::cancelled);
+  EXPECT_EQ(result.manifest.stages[1].status, StageState::cancelled);
   EXPECT_LT(first_steps.load(), 200);
 }
 
