@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <map>
 #include <opencv2/core.hpp>
 #include <opencv2/core/version.hpp>
 #include <set>
@@ -52,10 +53,13 @@ Manifest fresh_manifest(const nlohmann::json& inputs, const nlohmann::json& para
 
 // The inputs as they identify a job: fingerprints and sizes, not paths (a moved file is the same
 // job).
-nlohmann::json identity(const nlohmann::json& inputs) {
-  nlohmann::json id = nlohmann::json::object();
-  for (const auto& item : inputs.items()) {
-    id[item.key()] = item.value().value("fingerprint", "");
+std::map<std::string, std::string> identity(const nlohmann::json& inputs) {
+  std::map<std::string, std::string> id;
+  for (const auto& [name, input] : inputs.items()) {
+    const auto fingerprint = input.is_object() ? input.find("fingerprint") : input.end();
+    id[name] = fingerprint != input.end() && fingerprint->is_string()
+                   ? fingerprint->get<std::string>()
+                   : std::string();
   }
   return id;
 }
