@@ -32,7 +32,9 @@ E state_from(const std::array<std::pair<E, std::string_view>, N>& table, const n
              std::string_view key, const std::string& where) {
   const std::string text = core::field<std::string>(j, key, where);
   for (const auto& [value, name] : table) {
-    if (name == text) return value;
+    if (name == text) {
+      return value;
+    }
   }
   std::string known;
   for (const auto& entry : table) {
@@ -58,8 +60,12 @@ nlohmann::json object_field(const nlohmann::json& j, std::string_view key,
 
 nlohmann::json to_json(const StageRecord& r) {
   nlohmann::json j = {{"name", r.name}, {"status", to_string(r.status)}};
-  if (!r.started.empty()) j["started"] = r.started;
-  if (r.ms) j["ms"] = *r.ms;
+  if (!r.started.empty()) {
+    j["started"] = r.started;
+  }
+  if (r.ms) {
+    j["ms"] = *r.ms;
+  }
   if (r.io_ms) {
     j["io_ms"] = {
         {"encode", r.io_ms->encode_ms}, {"write", r.io_ms->write_ms}, {"read", r.io_ms->read_ms}};
@@ -67,10 +73,18 @@ nlohmann::json to_json(const StageRecord& r) {
   if (r.status != StageState::pending && r.status != StageState::running) {
     j["artifacts"] = r.artifacts;
   }
-  if (!r.metrics.is_null()) j["metrics"] = r.metrics;
-  if (!r.reason.empty()) j["reason"] = r.reason;
-  if (!r.error.empty()) j["error"] = r.error;
-  if (!r.reused_from.empty()) j["reused_from"] = r.reused_from;
+  if (!r.metrics.is_null()) {
+    j["metrics"] = r.metrics;
+  }
+  if (!r.reason.empty()) {
+    j["reason"] = r.reason;
+  }
+  if (!r.error.empty()) {
+    j["error"] = r.error;
+  }
+  if (!r.reused_from.empty()) {
+    j["reused_from"] = r.reused_from;
+  }
   return j;
 }
 
@@ -83,7 +97,9 @@ StageRecord stage_from_json(const nlohmann::json& j, const std::string& where) {
   r.name = core::field<std::string>(j, "name", where);
   r.status = state_from(kStageStates, j, "status", where);
   r.started = optional_field<std::string>(j, "started", where);
-  if (j.contains("ms")) r.ms = core::field<double>(j, "ms", where);
+  if (j.contains("ms")) {
+    r.ms = core::field<double>(j, "ms", where);
+  }
   if (j.contains("io_ms")) {
     const nlohmann::json& io = j.at("io_ms");
     const std::string at = where + ".io_ms";
@@ -92,7 +108,9 @@ StageRecord stage_from_json(const nlohmann::json& j, const std::string& where) {
                       core::field<double>(io, "read", at)};
   }
   r.artifacts = optional_field<std::vector<std::string>>(j, "artifacts", where);
-  if (j.contains("metrics")) r.metrics = object_field(j, "metrics", where);
+  if (j.contains("metrics")) {
+    r.metrics = object_field(j, "metrics", where);
+  }
   r.reason = optional_field<std::string>(j, "reason", where);
   r.error = optional_field<std::string>(j, "error", where);
   r.reused_from = optional_field<std::string>(j, "reused_from", where);
@@ -133,12 +151,24 @@ nlohmann::json to_json(const Manifest& m) {
   for (const auto& s : m.stages) {
     j["stages"].push_back(to_json(s));
   }
-  if (!m.finished.empty()) j["finished"] = m.finished;
-  if (!m.parent.empty()) j["parent"] = m.parent;
-  if (!m.error.empty()) j["error"] = m.error;
-  if (!m.alarm.empty()) j["alarm"] = m.alarm;
-  if (m.painted) j["painted"] = *m.painted;
-  if (!m.nothing_painted.empty()) j["nothing_painted"] = m.nothing_painted;
+  if (!m.finished.empty()) {
+    j["finished"] = m.finished;
+  }
+  if (!m.parent.empty()) {
+    j["parent"] = m.parent;
+  }
+  if (!m.error.empty()) {
+    j["error"] = m.error;
+  }
+  if (!m.alarm.empty()) {
+    j["alarm"] = m.alarm;
+  }
+  if (m.painted) {
+    j["painted"] = *m.painted;
+  }
+  if (!m.nothing_painted.empty()) {
+    j["nothing_painted"] = m.nothing_painted;
+  }
   return j;
 }
 
@@ -163,14 +193,18 @@ Manifest manifest_from_json(const nlohmann::json& j) {
   m.parameters = object_field(j, "parameters", where);
   m.arm = optional_field<std::string>(j, "arm", where, "model");
   const nlohmann::json& stages = core::required_field(j, "stages", where);
-  if (!stages.is_array()) throw std::invalid_argument(where + ": field 'stages' must be an array");
+  if (!stages.is_array()) {
+    throw std::invalid_argument(where + ": field 'stages' must be an array");
+  }
   for (std::size_t i = 0; i < stages.size(); ++i) {
     m.stages.push_back(stage_from_json(stages[i], where + ".stages[" + std::to_string(i) + "]"));
   }
   m.parent = optional_field<std::string>(j, "parent", where);
   m.error = optional_field<std::string>(j, "error", where);
   m.alarm = optional_field<std::string>(j, "alarm", where);
-  if (j.contains("painted")) m.painted = core::field<bool>(j, "painted", where);
+  if (j.contains("painted")) {
+    m.painted = core::field<bool>(j, "painted", where);
+  }
   m.nothing_painted = optional_field<std::string>(j, "nothing_painted", where);
   return m;
 }

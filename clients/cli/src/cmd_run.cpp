@@ -151,7 +151,8 @@ void print_timings(const pipeline::Manifest& manifest, double job_ms) {
               to_strokes, job_ms);
 }
 
-int run(const RunArgs& a) {
+// The exit code of a command line that names its images wrongly, or 0.
+int refuse_sources(const RunArgs& a) {
   const int sources = (a.left.empty() && a.right.empty() ? 0 : 1) + (a.sample.empty() ? 0 : 1) +
                       (a.scene.empty() ? 0 : 1);
   if (sources > 1) {
@@ -168,46 +169,82 @@ int run(const RunArgs& a) {
     std::cerr << "easel: --out DIR is required (the job directory to write)\n";
     return 2;
   }
+  return 0;
+}
+
+// The job's inputs from the command line (a rendered scene's files live in `scene_files`, its
+// truth in `mask_gt`): 0, or the exit code of a refusal already printed.
+int job_inputs(const RunArgs& a, pipeline::JobInputs& in,
+               std::optional<TemporaryFolder>& scene_files, cv::Mat& mask_gt) {
+  if (!a.scene.empty()) {
+    sim::ObjectSceneOptions scene;
+    try {
+      scene.object = scene_from_name(a.scene);
+    } catch (const std::invalid_argument& e) {
+      std::cerr << "easel: --scene: " << e.what() << "\n";
+      return 2;
+    }
+    scene.seed = a.seed;
+    try {
+      sim::Renderer renderer;
+      scene_files.emplace("easel-scene");
+      auto rendered = render_scene_inputs(renderer, scene, scene_files->path());
+      in = std::move(rendered.inputs);
+      mask_gt = rendered.mask_gt;
+    } catch (const sim::RendererUnavailable& e) {
+      std::cerr << "easel: " << renderer_unavailable_message(e.what()) << "\n";
+      return 3;
+    }
+  } else if (!a.sample.empty()) {
+    in = sample_inputs(a.sample);
+  } else if (!a.from.empty()) {
+    in = rerun_inputs(a);
+  } else {
+    in = inputs_from_files(a);
+  }
+  if (!a.params.empty()) {
+    // A rerun's parameters change the parent's (RFC 7386 merge patch); a new job's are these.
+    const nlohmann::json given = pipeline::load_params_file(a.params);
+    if (a.from.empty()) {
+      in.params = given;
+    } else {
+      in.params.merge_patch(given);
+    }
+  }
+  add_guidance(a, in.guidance);
+  return 0;
+}
+
+// The run's last lines and exit code.
+int report(const pipeline::JobResult& result, const RunArgs& a) {
+  if (!result.succeeded()) {
+    // The arm may still be moving: said first, apart from the error, so nobody misses it.
+    if (!result.alarm.empty()) {
+      std::cerr << "easel: ALARM: " << result.alarm << "\n";
+    }
+    std::cerr << "easel: " << result.error << "\n";
+    return 1;
+  }
+  if (!result.nothing_painted.empty()) {
+    std::cerr << "easel: job finished, but NOTHING WAS PAINTED: " << result.nothing_painted
+              << "; artifacts and manifest.json in " << a.out << "\n";
+    return 0;
+  }
+  std::cerr << "easel: job finished; artifacts and manifest.json in " << a.out << "\n";
+  return 0;
+}
+
+int run(const RunArgs& a) {
+  if (const int refused = refuse_sources(a); refused != 0) {
+    return refused;
+  }
   try {
     pipeline::JobInputs in;
     std::optional<TemporaryFolder> scene_files;
     cv::Mat mask_gt;
-    if (!a.scene.empty()) {
-      sim::ObjectSceneOptions scene;
-      try {
-        scene.object = scene_from_name(a.scene);
-      } catch (const std::invalid_argument& e) {
-        std::cerr << "easel: --scene: " << e.what() << "\n";
-        return 2;
-      }
-      scene.seed = a.seed;
-      try {
-        sim::Renderer renderer;
-        scene_files.emplace("easel-scene");
-        auto rendered = render_scene_inputs(renderer, scene, scene_files->path());
-        in = std::move(rendered.inputs);
-        mask_gt = rendered.mask_gt;
-      } catch (const sim::RendererUnavailable& e) {
-        std::cerr << "easel: " << renderer_unavailable_message(e.what()) << "\n";
-        return 3;
-      }
-    } else if (!a.sample.empty()) {
-      in = sample_inputs(a.sample);
-    } else if (!a.from.empty()) {
-      in = rerun_inputs(a);
-    } else {
-      in = inputs_from_files(a);
+    if (const int refused = job_inputs(a, in, scene_files, mask_gt); refused != 0) {
+      return refused;
     }
-    if (!a.params.empty()) {
-      // A rerun's parameters change the parent's (RFC 7386 merge patch); a new job's are these.
-      const nlohmann::json given = pipeline::load_params_file(a.params);
-      if (a.from.empty()) {
-        in.params = given;
-      } else {
-        in.params.merge_patch(given);
-      }
-    }
-    add_guidance(a, in.guidance);
     pipeline::RunOptions opts;
     try {
       opts.arm = pipeline::make_arm(a.arm);
@@ -238,26 +275,8 @@ int run(const RunArgs& a) {
     if (!mask_gt.empty()) {
       score_against_truth(a.out, mask_gt);
     }
-    if (!result.succeeded()) {
-      // The arm may still be moving: said first, apart from the error, so nobody misses it.
-      if (!result.alarm.empty()) {
-        std::cerr << "easel: ALARM: " << result.alarm << "\n";
-      }
-      std::cerr << "easel: " << result.error << "\n";
-      return 1;
-    }
-    if (!result.nothing_painted.empty()) {
-      std::cerr << "easel: job finished, but NOTHING WAS PAINTED: " << result.nothing_painted
-                << "; artifacts and manifest.json in " << a.out << "\n";
-      return 0;
-    }
-    std::cerr << "easel: job finished; artifacts and manifest.json in " << a.out << "\n";
-    return 0;
-  } catch (const pipeline::InputError& e) {
-    std::cerr << "easel: " << e.what() << "\n";
-  } catch (const pipeline::ParamError& e) {
-    std::cerr << "easel: " << e.what() << "\n";
-  } catch (const std::exception& e) {
+    return report(result, a);
+  } catch (const std::exception& e) {  // InputError and ParamError name the input themselves
     std::cerr << "easel: " << e.what() << "\n";
   }
   return 2;

@@ -144,6 +144,7 @@ TEST_F(JobTest, FinishedArtifactsAreReadFromTheManifest) {
   Recorder rec;
   ASSERT_FALSE(run_job(inputs, s, tmp / "job", rec).succeeded());
   EXPECT_EQ(finished_artifacts(tmp / "job"), (std::vector<std::string>{"left.png", "right.png"}));
+  const nlohmann::json written = JobDirectory(tmp / "job").read_json("manifest.json");
 
   // A finished stage whose file is gone is not listed; nor is anything of a damaged manifest.
   std::filesystem::remove(tmp / "job" / "right.png");
@@ -155,9 +156,15 @@ TEST_F(JobTest, FinishedArtifactsAreReadFromTheManifest) {
     write_file_atomic(tmp / "job" / "manifest.json", text);
     EXPECT_TRUE(finished_artifacts(tmp / "job").empty()) << text;
   }
+  // A manifest that is not one (no format, no state) lists nothing; the job's own does.
   write_file_atomic(
       tmp / "job" / "manifest.json",
       std::string(R"({"stages": [{"status": "succeeded", "artifacts": ["left.png"]}]})"));
+  EXPECT_TRUE(finished_artifacts(tmp / "job").empty());
+  nlohmann::json one_stage = written;
+  one_stage["stages"] = nlohmann::json::parse(
+      R"([{"name": "ingest", "status": "succeeded", "artifacts": ["left.png"]}])");
+  write_file_atomic(tmp / "job" / "manifest.json", one_stage.dump());
   EXPECT_EQ(finished_artifacts(tmp / "job"), std::vector<std::string>{"left.png"});
   EXPECT_TRUE(finished_artifacts(tmp / "nowhere").empty());
 }

@@ -14,7 +14,7 @@ inline std::string three_joint_urdf(const std::string& mesh_uri = "meshes/part.o
   return R"(<?xml version="1.0"?>
 <robot name="tri">
   <gazebo><plugin name="ignored" filename="none.so"/></gazebo>
-  <material name="red"><colour rgba="1 0 0 1"/></material>
+  <material name="red"><color rgba="1 0 0 1"/></material>
   <link name="base">
     <collision><geometry><box size="0.2 0.2 0.1"/></geometry></collision>
     <inertial><mass value="5"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial>
