@@ -13,6 +13,7 @@
 #include "colour_gmm.hpp"
 #include "easel/perception/lab_tables.hpp"
 #include "image_checks.hpp"
+#include "scribble_cut.hpp"
 
 namespace easel::perception {
 namespace {
@@ -220,7 +221,98 @@ void validate_cut(const BoxSeedOptions& o) {
   }
 }
 
+// The trimap of a cut: its inside `band` px in from its line sure foreground, beyond `band` px out
+// sure background, the band between unknown; `t`'s sure pixels kept.
+cv::Mat banded(const cv::Mat& cut, const cv::Mat& t, int band) {
+  cv::Mat core = cut.clone();
+  cv::Mat reach = cut.clone();
+  if (band > 0) {
+    cv::erode(cut, core, disc(band));
+    cv::dilate(cut, reach, disc(band));
+  }
+  cv::Mat out(t.size(), CV_8UC1, cv::Scalar(kTrimapBackground));
+  out.setTo(kTrimapUnknown, reach);
+  out.setTo(kTrimapForeground, core);
+  t.copyTo(out, t != kTrimapUnknown);
+  return out;
+}
+
+// The scribbles' trimap `t` (sure where marked, unknown elsewhere) refined by GrabCut's energy on
+// a coarse grid, started from CIFS's cut of `t` (and each later round from CIFS's cut of the last
+// round's trimap): the last cut's trimap when its energy is lower than CIFS's first cut's, else
+// `t` itself.
+cv::Mat scribble_cut_trimap(const cv::Mat& image_bgr, const cv::Mat& t,
+                            const GuidanceOptions& options) {
+  const ScribbleCutOptions& o = options.scribbles;
+  const cv::Mat cifs = segment(image_bgr, t, options.segmentation).mask;
+  const detail::ScribbleCut grid(image_bgr, t, o);
+  cv::Mat start = cifs;
+  cv::Mat trimap;
+  std::optional<ColourRatio> ratio;
+  if (o.histogram_bins > 0) ratio.emplace(image_bgr, o.histogram_bins);
+  for (int round = 0; round < o.rounds; ++round) {
+    cv::Mat cut;
+    if (ratio) {
+      cut = start;
+      for (int i = 0; i < o.cut_iterations && cv::countNonZero(cut) > 0; ++i) {
+        cut = grid.cut_by_llr(ratio->llr(cut, cut == 0));
+      }
+    } else {
+      cut = grid.cut(start);
+    }
+    if (cut.empty() || cv::countNonZero(cut) == 0) break;
+    trimap = banded(cut, t, o.cut_band);
+    if (o.consensus) {
+      // Where the cut and CIFS disagree, CIFS decides again from the sure rest.
+      cv::Mat differ = cut != cifs;
+      if (o.cut_band > 0) cv::dilate(differ, differ, disc(o.cut_band));
+      trimap.setTo(kTrimapUnknown, differ & (t == kTrimapUnknown));
+    }
+    start = round + 1 < o.rounds || o.compare_refined
+                ? segment(image_bgr, trimap, options.segmentation).mask
+                : cut;
+  }
+  if (trimap.empty() || cv::countNonZero(trimap == kTrimapForeground) == 0) return t;
+  if (o.choose_by_energy && !(grid.energy(start) < (1 - o.select_margin) * grid.energy(cifs))) {
+    return t;  // CIFS's own cut lies in as good a basin of GrabCut's energy
+  }
+  return trimap;
+}
+
 }  // namespace
+
+void validate(const ScribbleCutOptions& o) {
+  if (o.cut_iterations < 0 || o.cut_iterations > 20) {
+    fail("scribbles.cut_iterations", "in [0, 20]");
+  }
+  if (o.cut_cells < 100 || o.cut_cells > 10000000) {
+    fail("scribbles.cut_cells", "in [100, 10000000]");
+  }
+  if (!(o.cut_smoothness >= 0.0 && o.cut_smoothness <= 1000.0)) {
+    fail("scribbles.cut_smoothness", "in [0, 1000]");
+  }
+  if (o.gmm_components < 1 || o.gmm_components > detail::ColourGmm::kMaxComponents) {
+    fail("scribbles.gmm_components", "in [1, 16]");
+  }
+  if (!(o.gmm_variance_floor > 0.0 && o.gmm_variance_floor <= 1000.0)) {
+    fail("scribbles.gmm_variance_floor", "in (0, 1000]");
+  }
+  if (o.gmm_fit_samples < 100 || o.gmm_fit_samples > 10000000) {
+    fail("scribbles.gmm_fit_samples", "in [100, 10000000]");
+  }
+  if (o.cut_band < 0 || o.cut_band > 100) {
+    fail("scribbles.cut_band", "in [0, 100]");
+  }
+  if (!(o.select_margin >= 0.0 && o.select_margin < 1.0)) {
+    fail("scribbles.select_margin", "in [0, 1)");
+  }
+  if (o.rounds < 1 || o.rounds > 10) {
+    fail("scribbles.rounds", "in [1, 10]");
+  }
+  if (o.histogram_bins != 0 && (o.histogram_bins < 4 || o.histogram_bins > 64)) {
+    fail("scribbles.histogram_bins", "0 or in [4, 64]");
+  }
+}
 
 void validate(const MarkingThresholds& t) {
   if (t.background_max < 0 || t.background_max > 254) {
@@ -265,6 +357,7 @@ void validate(const BoxSeedOptions& o) {
 void validate(const GuidanceOptions& o) {
   validate(o.marking);
   validate(o.box);
+  validate(o.scribbles);
   validate_options(o.segmentation);
 }
 
@@ -436,6 +529,12 @@ cv::Mat guided_trimap(const cv::Mat& image_bgr, const cv::Mat& automatic, const 
           "guidance: nothing marks the background (the whole image border is marked "
           "foreground; add background scribbles)");
     }
+  }
+  // Scribbles alone: the only case the grid's cut was measured in (docs/perception-guidance.md);
+  // a rough mask's or a person's trimap already says where the line is.
+  if (!box && !guidance.scribbles.empty() && guidance.trimap.empty() && automatic.empty() &&
+      options.scribbles.cut_iterations > 0) {
+    return scribble_cut_trimap(image_bgr, t, options);
   }
   return t;
 }

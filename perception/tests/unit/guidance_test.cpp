@@ -137,11 +137,60 @@ TEST(Guidance, ScribblesAloneTakeTheImageBorderAsBackgroundWhenNoneIsMarked) {
   Guidance g;
   g.scribbles = cv::Mat(s.image.size(), CV_8UC1, cv::Scalar(kTrimapUnknown));
   cv::line(g.scribbles, {100, 90}, {140, 90}, cv::Scalar(kTrimapForeground), 3);
-  const cv::Mat t = guided_trimap(s.image, {}, g);
+  GuidanceOptions o;
+  o.scribbles.cut_iterations = 0;  // the frame rule alone, before the grid's cut
+  const cv::Mat t = guided_trimap(s.image, {}, g, o);
   EXPECT_EQ(t.at<std::uint8_t>(0, 0), kTrimapBackground);
   EXPECT_EQ(t.at<std::uint8_t>(179, 239), kTrimapBackground);
   EXPECT_EQ(t.at<std::uint8_t>(1, 1), kTrimapUnknown);
   EXPECT_GT(iou(segment(s.image, t).mask, s.object), 0.95);
+  EXPECT_GT(iou(segment(s.image, guided_trimap(s.image, {}, g)).mask, s.object), 0.95);
+}
+
+TEST(Guidance, ScribblesAloneLeaveOnlyABandAroundTheGridsCutUnknown) {
+  const Scene s = scene();
+  Guidance g;
+  g.scribbles = cv::Mat(s.image.size(), CV_8UC1, cv::Scalar(kTrimapUnknown));
+  cv::line(g.scribbles, {100, 90}, {140, 90}, cv::Scalar(kTrimapForeground), 3);
+  cv::line(g.scribbles, {20, 20}, {20, 160}, cv::Scalar(kTrimapBackground), 3);
+  const cv::Mat t = guided_trimap(s.image, {}, g);
+  EXPECT_EQ(t.at<std::uint8_t>(90, 120), kTrimapForeground) << "the scribble";
+  EXPECT_EQ(t.at<std::uint8_t>(90, 90), kTrimapForeground) << "the disc, unmarked";
+  EXPECT_EQ(t.at<std::uint8_t>(10, 200), kTrimapBackground) << "the wall, unmarked";
+  // Unknown: the band of cut_band (4) px either side of the disc's rim of 2π·50 px, and a
+  // cell's worth more.
+  EXPECT_LT(cv::countNonZero(t == kTrimapUnknown), 2 * 5 * 2 * 3.15 * 50 * 1.5);
+  EXPECT_EQ(cv::countNonZero((t == kTrimapForeground) & ~s.object), 0) << "sure FG on the wall";
+  EXPECT_GT(iou(segment(s.image, t).mask, s.object), 0.95);
+}
+
+TEST(Guidance, RefusesABadScribbleCutOptionNamingIt) {
+  const Scene s = scene();
+  Guidance g;
+  g.scribbles = cv::Mat(s.image.size(), CV_8UC1, cv::Scalar(kTrimapUnknown));
+  cv::line(g.scribbles, {100, 90}, {140, 90}, cv::Scalar(kTrimapForeground), 3);
+  const auto message = [&](auto&& spoil) {
+    GuidanceOptions o;
+    spoil(o.scribbles);
+    try {
+      (void)guided_trimap(s.image, {}, g, o);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_NE(message([](ScribbleCutOptions& c) { c.cut_cells = 10; }).find("scribbles.cut_cells"),
+            std::string::npos);
+  EXPECT_NE(message([](ScribbleCutOptions& c) {
+              c.cut_iterations = -1;
+            }).find("scribbles.cut_iterations"),
+            std::string::npos);
+  EXPECT_NE(
+      message([](ScribbleCutOptions& c) { c.select_margin = 1.0; }).find("scribbles.select_margin"),
+      std::string::npos);
+  EXPECT_NE(
+      message([](ScribbleCutOptions& c) { c.gmm_components = 0; }).find("scribbles.gmm_components"),
+      std::string::npos);
 }
 
 TEST(Guidance, AUserTrimapReplacesTheAutomaticOne) {

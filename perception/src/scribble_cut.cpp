@@ -1,0 +1,295 @@
+#include "scribble_cut.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/imgproc/detail/gcgraph.hpp>
+
+#include "easel/perception/trimap_labels.hpp"
+
+namespace easel::perception::detail {
+namespace {
+
+// The forward half of the 8-neighbourhood: E, S, SE, SW.
+constexpr int kDx[4] = {1, 0, 1, -1};
+constexpr int kDy[4] = {0, 1, 1, 1};
+constexpr std::uint8_t kFree = 0, kFixedBackground = 1, kFixedForeground = 2;
+
+// GrabCut's Potts weights γ/dist · exp(−β|Δc|²) to the forward neighbours (CV_32FC4),
+// β = 1 / (2 ⟨|Δc|²⟩) over all pairs; times the cell's side, the length of boundary a cut between
+// two cells stands for (as BoxCut's).
+cv::Mat potts_weights(const cv::Mat& colour, double smoothness, int scale) {
+  const auto each_pair = [&](auto&& f) {
+    for (int y = 0; y < colour.rows; ++y) {
+      for (int x = 0; x < colour.cols; ++x) {
+        for (int k = 0; k < 4; ++k) {
+          const int u = x + kDx[k], v = y + kDy[k];
+          if (u < 0 || u >= colour.cols || v >= colour.rows) continue;
+          const cv::Vec3f d = colour.at<cv::Vec3f>(y, x) - colour.at<cv::Vec3f>(v, u);
+          f(x, y, k, d.dot(d));
+        }
+      }
+    }
+  };
+  double total = 0;
+  double pairs = 0;
+  each_pair([&](int, int, int, float d2) {
+    total += d2;
+    pairs += 1;
+  });
+  const double beta = total > 0 ? pairs / (2 * total) : 0.0;
+  cv::Mat w(colour.size(), CV_32FC4, cv::Scalar::all(0));
+  each_pair([&](int x, int y, int k, float d2) {
+    const double distance = k < 2 ? 1.0 : std::sqrt(2.0);
+    w.at<cv::Vec4f>(y, x)[k] =
+        static_cast<float>(smoothness * scale * std::exp(-beta * d2) / distance);
+  });
+  return w;
+}
+
+// Per cell, whether any pixel of `set` (CV_8UC1 0/255) lies in it.
+cv::Mat any_in_cells(const cv::Mat& set, int scale, const cv::Size& grid) {
+  cv::Mat padded;
+  cv::copyMakeBorder(set, padded, 0, grid.height * scale - set.rows, 0,
+                     grid.width * scale - set.cols, cv::BORDER_CONSTANT, cv::Scalar(0));
+  cv::Mat f;
+  padded.convertTo(f, CV_32F);  // a float mean: one pixel in a large cell does not round to 0
+  cv::Mat cells;
+  cv::resize(f, cells, grid, 0, 0, cv::INTER_AREA);
+  return cells > 0;
+}
+
+}  // namespace
+
+ScribbleCut::ScribbleCut(const cv::Mat& image_bgr, const cv::Mat& trimap,
+                         const ScribbleCutOptions& o)
+    : o_(o), image_size_(image_bgr.size()), trimap_(trimap) {
+  scale_ = std::max(1, static_cast<int>(std::ceil(
+                           std::sqrt(static_cast<double>(image_size_.area()) / o.cut_cells))));
+  const int s = scale_;
+  const cv::Size grid((image_bgr.cols + s - 1) / s, (image_bgr.rows + s - 1) / s);
+  cv::Mat padded;
+  cv::copyMakeBorder(image_bgr, padded, 0, grid.height * s - image_bgr.rows, 0,
+                     grid.width * s - image_bgr.cols, cv::BORDER_REPLICATE);
+  cv::Mat f;
+  padded.convertTo(f, CV_32F);
+  cv::resize(f, colour_, grid, 0, 0, cv::INTER_AREA);
+  weights_ = potts_weights(colour_, o.cut_smoothness, s);
+  const cv::Mat fg = any_in_cells(trimap == kTrimapForeground, s, grid);
+  const cv::Mat bg = any_in_cells(trimap == kTrimapBackground, s, grid);
+  fixed_ = cv::Mat(grid, CV_8UC1, cv::Scalar(kFree));
+  fixed_.setTo(kFixedForeground, fg & ~bg);
+  fixed_.setTo(kFixedBackground, bg & ~fg);
+  const std::vector<int> offsets =
+      s == 1 ? std::vector<int>{0} : std::vector<int>{s / 4, (3 * s) / 4};
+  for (int cy = 0; cy < grid.height; ++cy) {
+    for (const int oy : offsets) {
+      const int y = std::min(cy * s + oy, image_bgr.rows - 1);
+      const auto* row = image_bgr.ptr<cv::Vec3b>(y);
+      for (int cx = 0; cx < grid.width; ++cx) {
+        for (const int ox : offsets) {
+          const int x = std::min(cx * s + ox, image_bgr.cols - 1);
+          samples_.c0.push_back(row[x][0]);
+          samples_.c1.push_back(row[x][1]);
+          samples_.c2.push_back(row[x][2]);
+          sample_cell_.push_back(cy * grid.width + cx);
+          sample_pixel_.emplace_back(x, y);
+        }
+      }
+    }
+  }
+  fit_every_ = std::max<std::size_t>(
+      1, samples_.size() / static_cast<std::size_t>(std::max(1, o.gmm_fit_samples)));
+}
+
+template <typename F>
+void ScribbleCut::split(F&& foreground, ColorPoints& fg, ColorPoints& bg) const {
+  for (std::size_t i = 0; i < samples_.size(); i += fit_every_) {
+    ColorPoints& to = foreground(i) ? fg : bg;
+    to.c0.push_back(samples_.c0[i]);
+    to.c1.push_back(samples_.c1[i]);
+    to.c2.push_back(samples_.c2[i]);
+  }
+}
+
+// −log density summed over each cell's pixels, estimated from its samples (CV_32F, the grid).
+cv::Mat ScribbleCut::unaries(const ColourGmm& gmm) const {
+  cv::Mat cost(colour_.size(), CV_32F, cv::Scalar(0));
+  auto* c = cost.ptr<float>();
+  const float per_sample = static_cast<float>(scale_ * scale_) *
+                           static_cast<float>(colour_.total()) /
+                           static_cast<float>(samples_.size());
+  for (std::size_t i = 0; i < samples_.size(); ++i) {
+    c[sample_cell_[i]] += per_sample * static_cast<float>(gmm.neg_log_density(cv::Vec3f(
+                                           samples_.c0[i], samples_.c1[i], samples_.c2[i])));
+  }
+  return cost;
+}
+
+// One max-flow over the free cells; a Potts edge to a fixed cell adds to the free cell's cost of
+// taking the other label. Returns the grid's labels, 255 = foreground.
+cv::Mat ScribbleCut::cut_cells(const cv::Mat& fg_cost, const cv::Mat& bg_cost) const {
+  cv::Mat id(colour_.size(), CV_32S, cv::Scalar(-1));
+  int n = 0;
+  for (int i = 0; i < static_cast<int>(colour_.total()); ++i) {
+    if (fixed_.ptr<std::uint8_t>()[i] == kFree) id.ptr<int>()[i] = n++;
+  }
+  cv::detail::GCGraph<float> graph(static_cast<unsigned>(n), static_cast<unsigned>(8 * n));
+  for (int i = 0; i < n; ++i)
+    graph.addVtx();
+  for (int y = 0; y < colour_.rows; ++y) {
+    for (int x = 0; x < colour_.cols; ++x) {
+      const int me = id.at<int>(y, x);
+      if (me < 0) continue;
+      float source = bg_cost.at<float>(y, x);  // the cost of labelling it background
+      float sink = fg_cost.at<float>(y, x);    // ... and foreground
+      for (int k = 0; k < 4; ++k) {
+        for (const int sign : {1, -1}) {
+          const int u = x + sign * kDx[k], v = y + sign * kDy[k];
+          if (u < 0 || v < 0 || u >= colour_.cols || v >= colour_.rows) continue;
+          const float w =
+              sign > 0 ? weights_.at<cv::Vec4f>(y, x)[k] : weights_.at<cv::Vec4f>(v, u)[k];
+          const std::uint8_t other = fixed_.at<std::uint8_t>(v, u);
+          if (other == kFixedForeground) {
+            source += w;
+          } else if (other == kFixedBackground) {
+            sink += w;
+          } else if (sign > 0) {
+            graph.addEdges(me, id.at<int>(v, u), w, w);
+          }
+        }
+      }
+      graph.addTermWeights(me, source, sink);
+    }
+  }
+  graph.maxFlow();
+  cv::Mat label(colour_.size(), CV_8UC1, cv::Scalar(0));
+  for (int i = 0; i < static_cast<int>(colour_.total()); ++i) {
+    const std::uint8_t f = fixed_.ptr<std::uint8_t>()[i];
+    const int v = id.ptr<int>()[i];
+    const bool in = f == kFree ? graph.inSourceSegment(v) : f == kFixedForeground;
+    label.ptr<std::uint8_t>()[i] = in ? 255 : 0;
+  }
+  return label;
+}
+
+cv::Mat ScribbleCut::cut(const cv::Mat& start) const {
+  ColourGmm fg(o_.gmm_components, o_.gmm_variance_floor);
+  ColourGmm bg(o_.gmm_components, o_.gmm_variance_floor);
+  cv::Mat label;
+  for (int i = 0; i < o_.cut_iterations; ++i) {
+    ColorPoints f, b;
+    if (i == 0) {
+      split([&](std::size_t k) { return start.at<std::uint8_t>(sample_pixel_[k]) != 0; }, f, b);
+    } else {
+      split([&](std::size_t k) { return label.ptr<std::uint8_t>()[sample_cell_[k]] != 0; }, f, b);
+    }
+    const auto least = static_cast<std::size_t>(4 * o_.gmm_components);
+    if (f.size() < least || b.size() < least) break;
+    if (i == 0) {
+      fg.initialise(f);
+      bg.initialise(b);
+    } else {
+      fg.refit(f);
+      bg.refit(b);
+    }
+    label = cut_cells(unaries(fg), unaries(bg));
+  }
+  if (label.empty()) return {};
+  return finish(label);
+}
+
+cv::Mat ScribbleCut::cut_by_llr(const cv::Mat& llr) const {
+  cv::Mat fg_cost(colour_.size(), CV_32F, cv::Scalar(0));
+  cv::Mat bg_cost(colour_.size(), CV_32F, cv::Scalar(0));
+  auto* f = fg_cost.ptr<float>();
+  auto* b = bg_cost.ptr<float>();
+  const float per_sample = static_cast<float>(scale_ * scale_) *
+                           static_cast<float>(colour_.total()) /
+                           static_cast<float>(samples_.size());
+  for (std::size_t i = 0; i < samples_.size(); ++i) {
+    const float v = llr.at<float>(sample_pixel_[i]);
+    f[sample_cell_[i]] += per_sample * std::max(0.F, -v);
+    b[sample_cell_[i]] += per_sample * std::max(0.F, v);
+  }
+  return finish(cut_cells(fg_cost, bg_cost));
+}
+
+cv::Mat ScribbleCut::finish(const cv::Mat& label) const {
+  cv::Mat up;
+  cv::resize(label, up, label.size() * scale_, 0, 0, cv::INTER_NEAREST);
+  cv::Mat mask = up(cv::Rect(cv::Point(), image_size_)).clone();
+  mask.setTo(255, trimap_ == kTrimapForeground);
+  mask.setTo(0, trimap_ == kTrimapBackground);
+  return marked_components(mask);
+}
+
+// Only the foreground components holding sure foreground: the colours of another thing beyond
+// the background strokes (a second person's jeans) say "object", the person did not (as CIFS
+// keeps only the components of its seeds).
+cv::Mat ScribbleCut::marked_components(const cv::Mat& mask) const {
+  cv::Mat labels;
+  const int n = cv::connectedComponents(mask, labels, 8, CV_32S);
+  std::vector<std::uint8_t> keep(static_cast<std::size_t>(n), 0);
+  for (int y = 0; y < mask.rows; ++y) {
+    const auto* t = trimap_.ptr<std::uint8_t>(y);
+    const auto* l = labels.ptr<int>(y);
+    for (int x = 0; x < mask.cols; ++x) {
+      if (t[x] == kTrimapForeground) keep[static_cast<std::size_t>(l[x])] = 1;
+    }
+  }
+  keep[0] = 0;
+  cv::Mat out(mask.size(), CV_8UC1, cv::Scalar(0));
+  for (int y = 0; y < mask.rows; ++y) {
+    const auto* l = labels.ptr<int>(y);
+    auto* o = out.ptr<std::uint8_t>(y);
+    for (int x = 0; x < mask.cols; ++x) {
+      if (keep[static_cast<std::size_t>(l[x])] != 0) o[x] = 255;
+    }
+  }
+  return out;
+}
+
+// The cells of a full-resolution mask, by majority.
+cv::Mat ScribbleCut::cells_of(const cv::Mat& mask) const {
+  cv::Mat padded;
+  cv::copyMakeBorder(mask != 0, padded, 0, colour_.rows * scale_ - mask.rows, 0,
+                     colour_.cols * scale_ - mask.cols, cv::BORDER_REPLICATE);
+  cv::Mat f;
+  padded.convertTo(f, CV_32F);
+  cv::Mat small;
+  cv::resize(f, small, colour_.size(), 0, 0, cv::INTER_AREA);
+  return small > 127.5;
+}
+
+double ScribbleCut::energy(const cv::Mat& mask) const {
+  ColourGmm fg(o_.gmm_components, o_.gmm_variance_floor);
+  ColourGmm bg(o_.gmm_components, o_.gmm_variance_floor);
+  ColorPoints f, b;
+  split([&](std::size_t k) { return mask.at<std::uint8_t>(sample_pixel_[k]) != 0; }, f, b);
+  fg.initialise(f);
+  bg.initialise(b);
+  const float per_sample = static_cast<float>(scale_ * scale_) *
+                           static_cast<float>(colour_.total()) /
+                           static_cast<float>(samples_.size());
+  double e = 0;
+  for (std::size_t i = 0; i < samples_.size(); ++i) {
+    const cv::Vec3f c(samples_.c0[i], samples_.c1[i], samples_.c2[i]);
+    e += per_sample * (mask.at<std::uint8_t>(sample_pixel_[i]) != 0 ? fg : bg).neg_log_density(c);
+  }
+  const cv::Mat label = cells_of(mask);
+  for (int y = 0; y < label.rows; ++y) {
+    for (int x = 0; x < label.cols; ++x) {
+      const bool in = label.at<std::uint8_t>(y, x) != 0;
+      for (int k = 0; k < 4; ++k) {
+        const int u = x + kDx[k], v = y + kDy[k];
+        if (u < 0 || u >= label.cols || v >= label.rows) continue;
+        if ((label.at<std::uint8_t>(v, u) != 0) != in) e += weights_.at<cv::Vec4f>(y, x)[k];
+      }
+    }
+  }
+  return e;
+}
+
+}  // namespace easel::perception::detail

@@ -1,0 +1,63 @@
+#pragma once
+// GrabCut's energy (Rother, Kolmogorov and Blake 2004) over the whole image on a coarse grid, with
+// a trimap's sure pixels fixed: for scribbles, where CIFS's region growing cannot take back a
+// region it lost early (a dark cockpit enclosed by a car, grown into from the road), and a
+// global cut with colour mixtures fitted to CIFS's own result can. As BoxCut (box_cut.hpp), its
+// line is only as good as the grid, so CIFS draws the boundary in a band around it.
+
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "colour_gmm.hpp"
+#include "easel/perception/guidance.hpp"
+
+namespace easel::perception::detail {
+
+class ScribbleCut {
+ public:
+  /// `image_bgr` CV_8UC3; `trimap` CV_8UC1 trimap values of its size: a cell holding sure
+  /// foreground and no sure background is fixed foreground, and the other way round.
+  ScribbleCut(const cv::Mat& image_bgr, const cv::Mat& trimap, const ScribbleCutOptions& o);
+
+  /// The cut (CV_8UC1 0/255, the image's size) after `o.cut_iterations` of GrabCut's iterations,
+  /// the first with mixtures fitted to `start` (non-zero = foreground); the trimap's sure pixels
+  /// keep their label, and only the foreground components that hold sure foreground are
+  /// kept. Empty when `start` leaves too few samples on a side to fit its mixture.
+  [[nodiscard]] cv::Mat cut(const cv::Mat& start) const;
+
+  /// One cut with the colour term from a per-pixel log likelihood ratio (CV_32F, the image's
+  /// size, foreground over background), the rest as cut().
+  [[nodiscard]] cv::Mat cut_by_llr(const cv::Mat& llr) const;
+
+  /// GrabCut's energy of `mask` (non-zero = foreground) with the mixtures fitted to it: each
+  /// pixel sample under its own side's mixture, the Potts term on the cells (by majority).
+  [[nodiscard]] double energy(const cv::Mat& mask) const;
+
+  [[nodiscard]] int scale() const { return scale_; }
+
+ private:
+  [[nodiscard]] cv::Mat unaries(const ColourGmm& gmm) const;
+  [[nodiscard]] cv::Mat cut_cells(const cv::Mat& fg_cost, const cv::Mat& bg_cost) const;
+  [[nodiscard]] cv::Mat cells_of(const cv::Mat& mask) const;
+  [[nodiscard]] cv::Mat marked_components(const cv::Mat& mask) const;
+  /// The grid's labels at full resolution, the sure pixels restored, the marked components.
+  [[nodiscard]] cv::Mat finish(const cv::Mat& label) const;
+  /// The fitting samples (every `fit_every_`-th) split by `foreground(sample index)`.
+  template <typename F>
+  void split(F&& foreground, ColorPoints& fg, ColorPoints& bg) const;
+
+  ScribbleCutOptions o_;
+  cv::Size image_size_;
+  int scale_ = 1;
+  cv::Mat colour_;   ///< CV_32FC3 cell means (BGR), the image padded by replication
+  cv::Mat fixed_;    ///< CV_8UC1 per cell: 0 free, 1 fixed background, 2 fixed foreground
+  cv::Mat weights_;  ///< CV_32FC4 Potts weights to the E, S, SE, SW neighbours
+  cv::Mat trimap_;   ///< the sure pixels, restored over the cut at full resolution
+  /// Pixel samples (2 × 2 per cell, or each pixel of 1-px cells) and the cell each lies in.
+  ColorPoints samples_;
+  std::vector<int> sample_cell_;
+  std::vector<cv::Point> sample_pixel_;
+  std::size_t fit_every_ = 1;
+};
+
+}  // namespace easel::perception::detail

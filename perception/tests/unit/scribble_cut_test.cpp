@@ -1,0 +1,94 @@
+// GrabCut's energy over the whole image on a coarse grid, with a trimap's sure pixels fixed
+// (perception/src/scribble_cut.hpp): what the scribble guidance refines CIFS's cut with.
+
+#include "scribble_cut.hpp"
+
+#include <gtest/gtest.h>
+
+#include <opencv2/imgproc.hpp>
+
+#include "easel/perception/trimap_labels.hpp"
+
+namespace easel::perception::detail {
+namespace {
+
+// A textured wall (two colours in speckles) with a red-brown disc in front of it, and scribbles:
+// a stroke across the disc, a frame of strokes on the wall.
+struct Scene {
+  cv::Mat image, object, scribbles;
+};
+Scene scene() {
+  Scene s;
+  const cv::Size size(200, 160);
+  cv::RNG rng(11);
+  s.image = cv::Mat(size, CV_8UC3);
+  for (int y = 0; y < size.height; ++y) {
+    for (int x = 0; x < size.width; ++x) {
+      s.image.at<cv::Vec3b>(y, x) =
+          rng.uniform(0, 2) == 0 ? cv::Vec3b(120, 140, 110) : cv::Vec3b(160, 150, 180);
+    }
+  }
+  s.object = cv::Mat::zeros(size, CV_8UC1);
+  cv::circle(s.object, {100, 80}, 40, cv::Scalar(255), cv::FILLED);
+  s.image.setTo(cv::Scalar(40, 60, 170), s.object);
+  cv::Mat noise(size, CV_8UC3);
+  rng.fill(noise, cv::RNG::NORMAL, cv::Scalar::all(0), cv::Scalar::all(6));
+  cv::add(s.image, noise, s.image, cv::noArray(), CV_8UC3);
+  s.scribbles = cv::Mat(size, CV_8UC1, cv::Scalar(kTrimapUnknown));
+  cv::line(s.scribbles, {80, 80}, {120, 80}, cv::Scalar(kTrimapForeground), 3);
+  cv::rectangle(s.scribbles, cv::Rect(20, 10, 160, 140), cv::Scalar(kTrimapBackground), 3);
+  return s;
+}
+
+double iou(const cv::Mat& a, const cv::Mat& b) {
+  return static_cast<double>(cv::countNonZero(a & b)) /
+         static_cast<double>(cv::countNonZero(a | b));
+}
+
+cv::Mat left_half(const cv::Mat& object) {
+  cv::Mat half = object.clone();
+  half(cv::Rect(100, 0, 100, object.rows)).setTo(0);
+  return half;
+}
+
+TEST(ScribbleCut, TakesBackTheHalfOfTheObjectItsStartLost) {
+  const Scene s = scene();
+  ScribbleCutOptions o;
+  o.cut_cells = 2000;  // 4 x 4 px cells
+  const ScribbleCut grid(s.image, s.scribbles, o);
+  EXPECT_EQ(grid.scale(), 4);
+  const cv::Mat cut = grid.cut(left_half(s.object));
+  ASSERT_FALSE(cut.empty());
+  EXPECT_GT(iou(cut, s.object), 0.9);
+}
+
+TEST(ScribbleCut, KeepsTheScribbledPixelsWhateverTheirColour) {
+  Scene s = scene();
+  // A foreground stroke on the wall, away from the disc: the colours say background, the
+  // person says foreground.
+  cv::line(s.scribbles, {150, 30}, {170, 30}, cv::Scalar(kTrimapForeground), 3);
+  const ScribbleCut grid(s.image, s.scribbles, ScribbleCutOptions{});
+  const cv::Mat cut = grid.cut(s.object);
+  ASSERT_FALSE(cut.empty());
+  EXPECT_EQ(cv::countNonZero((s.scribbles == kTrimapForeground) & (cut == 0)), 0);
+  EXPECT_EQ(cv::countNonZero((s.scribbles == kTrimapBackground) & (cut != 0)), 0);
+}
+
+TEST(ScribbleCut, TheObjectHasALowerEnergyThanHalfOfItOrAShiftedDisc) {
+  const Scene s = scene();
+  const ScribbleCut grid(s.image, s.scribbles, ScribbleCutOptions{});
+  cv::Mat shifted = cv::Mat::zeros(s.image.size(), CV_8UC1);
+  cv::circle(shifted, {110, 90}, 40, cv::Scalar(255), cv::FILLED);
+  const double object = grid.energy(s.object);
+  EXPECT_LT(object, grid.energy(left_half(s.object)));
+  EXPECT_LT(object, grid.energy(shifted));
+}
+
+TEST(ScribbleCut, AStartWithNoForegroundGivesNoCut) {
+  const Scene s = scene();
+  const ScribbleCut grid(s.image, s.scribbles, ScribbleCutOptions{});
+  EXPECT_TRUE(grid.cut(cv::Mat::zeros(s.image.size(), CV_8UC1)).empty());
+}
+
+}  // namespace
+}  // namespace easel::perception::detail
