@@ -8,7 +8,9 @@
 //   3. scribbles override whatever is under them;
 //   4. when no sure foreground lies inside the box, the box's pixels not scribbled are made
 //      unknown and seeds are found there from colour (box_seeds below);
-//   5. with no sure background anywhere, the image's outer frame (1 px) is taken as background.
+//   5. with no sure background anywhere, the image's outer frame (1 px) is taken as background;
+//   6. scribbles alone (no box, trimap or rough mask): refined by a graph cut over the whole
+//      image (ScribbleCutOptions below).
 // A trimap without any sure foreground after this is refused, naming what was given.
 
 #include <opencv2/core.hpp>
