@@ -249,7 +249,9 @@ cv::Mat scribble_cut_trimap(const cv::Mat& image_bgr, const cv::Mat& t,
   cv::Mat start = cifs;
   cv::Mat trimap;
   std::optional<ColourRatio> ratio;
-  if (o.histogram_bins > 0) ratio.emplace(image_bgr, o.histogram_bins);
+  if (o.histogram_bins > 0) {
+    ratio.emplace(image_bgr, o.histogram_bins);
+  }
   for (int round = 0; round < o.rounds; ++round) {
     cv::Mat cut;
     if (ratio) {
@@ -260,19 +262,25 @@ cv::Mat scribble_cut_trimap(const cv::Mat& image_bgr, const cv::Mat& t,
     } else {
       cut = grid.cut(start);
     }
-    if (cut.empty() || cv::countNonZero(cut) == 0) break;
+    if (cut.empty() || cv::countNonZero(cut) == 0) {
+      break;
+    }
     trimap = banded(cut, t, o.cut_band);
     if (o.consensus) {
       // Where the cut and CIFS disagree, CIFS decides again from the sure rest.
       cv::Mat differ = cut != cifs;
-      if (o.cut_band > 0) cv::dilate(differ, differ, disc(o.cut_band));
+      if (o.cut_band > 0) {
+        cv::dilate(differ, differ, disc(o.cut_band));
+      }
       trimap.setTo(kTrimapUnknown, differ & (t == kTrimapUnknown));
     }
     start = round + 1 < o.rounds || o.compare_refined
                 ? segment(image_bgr, trimap, options.segmentation).mask
                 : cut;
   }
-  if (trimap.empty() || cv::countNonZero(trimap == kTrimapForeground) == 0) return t;
+  if (trimap.empty() || cv::countNonZero(trimap == kTrimapForeground) == 0) {
+    return t;
+  }
   if (o.choose_by_energy && !(grid.energy(start) < (1 - o.select_margin) * grid.energy(cifs))) {
     return t;  // CIFS's own cut lies in as good a basin of GrabCut's energy
   }

@@ -25,7 +25,9 @@ cv::Mat potts_weights(const cv::Mat& colour, double smoothness, int scale) {
       for (int x = 0; x < colour.cols; ++x) {
         for (int k = 0; k < 4; ++k) {
           const int u = x + kDx[k], v = y + kDy[k];
-          if (u < 0 || u >= colour.cols || v >= colour.rows) continue;
+          if (u < 0 || u >= colour.cols || v >= colour.rows) {
+            continue;
+          }
           const cv::Vec3f d = colour.at<cv::Vec3f>(y, x) - colour.at<cv::Vec3f>(v, u);
           f(x, y, k, d.dot(d));
         }
@@ -133,21 +135,28 @@ cv::Mat ScribbleCut::cut_cells(const cv::Mat& fg_cost, const cv::Mat& bg_cost) c
   cv::Mat id(colour_.size(), CV_32S, cv::Scalar(-1));
   int n = 0;
   for (int i = 0; i < static_cast<int>(colour_.total()); ++i) {
-    if (fixed_.ptr<std::uint8_t>()[i] == kFree) id.ptr<int>()[i] = n++;
+    if (fixed_.ptr<std::uint8_t>()[i] == kFree) {
+      id.ptr<int>()[i] = n++;
+    }
   }
   cv::detail::GCGraph<float> graph(static_cast<unsigned>(n), static_cast<unsigned>(8 * n));
-  for (int i = 0; i < n; ++i)
+  for (int i = 0; i < n; ++i) {
     graph.addVtx();
+  }
   for (int y = 0; y < colour_.rows; ++y) {
     for (int x = 0; x < colour_.cols; ++x) {
       const int me = id.at<int>(y, x);
-      if (me < 0) continue;
+      if (me < 0) {
+        continue;
+      }
       float source = bg_cost.at<float>(y, x);  // the cost of labelling it background
       float sink = fg_cost.at<float>(y, x);    // ... and foreground
       for (int k = 0; k < 4; ++k) {
         for (const int sign : {1, -1}) {
           const int u = x + sign * kDx[k], v = y + sign * kDy[k];
-          if (u < 0 || v < 0 || u >= colour_.cols || v >= colour_.rows) continue;
+          if (u < 0 || v < 0 || u >= colour_.cols || v >= colour_.rows) {
+            continue;
+          }
           const float w =
               sign > 0 ? weights_.at<cv::Vec4f>(y, x)[k] : weights_.at<cv::Vec4f>(v, u)[k];
           const std::uint8_t other = fixed_.at<std::uint8_t>(v, u);
@@ -185,8 +194,10 @@ cv::Mat ScribbleCut::cut(const cv::Mat& start) const {
     } else {
       split([&](std::size_t k) { return label.ptr<std::uint8_t>()[sample_cell_[k]] != 0; }, f, b);
     }
-    const auto least = static_cast<std::size_t>(4 * o_.gmm_components);
-    if (f.size() < least || b.size() < least) break;
+    const std::size_t least = 4 * static_cast<std::size_t>(o_.gmm_components);
+    if (f.size() < least || b.size() < least) {
+      break;
+    }
     if (i == 0) {
       fg.initialise(f);
       bg.initialise(b);
@@ -196,7 +207,9 @@ cv::Mat ScribbleCut::cut(const cv::Mat& start) const {
     }
     label = cut_cells(unaries(fg), unaries(bg));
   }
-  if (label.empty()) return {};
+  if (label.empty()) {
+    return {};
+  }
   return finish(label);
 }
 
@@ -236,7 +249,9 @@ cv::Mat ScribbleCut::marked_components(const cv::Mat& mask) const {
     const auto* t = trimap_.ptr<std::uint8_t>(y);
     const auto* l = labels.ptr<int>(y);
     for (int x = 0; x < mask.cols; ++x) {
-      if (t[x] == kTrimapForeground) keep[static_cast<std::size_t>(l[x])] = 1;
+      if (t[x] == kTrimapForeground) {
+        keep[static_cast<std::size_t>(l[x])] = 1;
+      }
     }
   }
   keep[0] = 0;
@@ -245,7 +260,9 @@ cv::Mat ScribbleCut::marked_components(const cv::Mat& mask) const {
     const auto* l = labels.ptr<int>(y);
     auto* o = out.ptr<std::uint8_t>(y);
     for (int x = 0; x < mask.cols; ++x) {
-      if (keep[static_cast<std::size_t>(l[x])] != 0) o[x] = 255;
+      if (keep[static_cast<std::size_t>(l[x])] != 0) {
+        o[x] = 255;
+      }
     }
   }
   return out;
@@ -284,8 +301,12 @@ double ScribbleCut::energy(const cv::Mat& mask) const {
       const bool in = label.at<std::uint8_t>(y, x) != 0;
       for (int k = 0; k < 4; ++k) {
         const int u = x + kDx[k], v = y + kDy[k];
-        if (u < 0 || u >= label.cols || v >= label.rows) continue;
-        if ((label.at<std::uint8_t>(v, u) != 0) != in) e += weights_.at<cv::Vec4f>(y, x)[k];
+        if (u < 0 || u >= label.cols || v >= label.rows) {
+          continue;
+        }
+        if ((label.at<std::uint8_t>(v, u) != 0) != in) {
+          e += weights_.at<cv::Vec4f>(y, x)[k];
+        }
       }
     }
   }
