@@ -148,7 +148,8 @@ void apply_setting(GuidanceOptions& g, const std::string& kv) {
                                    {"box.gmm_variance_floor", &g.box.gmm_variance_floor},
                                    {"box.select_margin", &g.box.select_margin},
                                    {"scribbles.cut_smoothness", &g.scribbles.cut_smoothness},
-                                   {"scribbles.select_margin", &g.scribbles.select_margin}};
+                                   {"scribbles.select_margin", &g.scribbles.select_margin},
+                                   {"scribbles.geodesic_weight", &g.scribbles.geodesic_weight}};
   std::map<std::string, int*> i{{"histogram_bins", &o.histogram_bins},
                                 {"histogram_smoothing", &o.histogram_smoothing},
                                 {"max_iterations", &o.max_iterations},

@@ -314,6 +314,9 @@ void validate(const ScribbleCutOptions& o) {
   if (!(o.select_margin >= 0.0 && o.select_margin < 1.0)) {
     fail("scribbles.select_margin", "in [0, 1)");
   }
+  if (!(o.geodesic_weight >= 0.0 && o.geodesic_weight <= 1000.0)) {
+    fail("scribbles.geodesic_weight", "in [0, 1000]");
+  }
   if (o.rounds < 1 || o.rounds > 10) {
     fail("scribbles.rounds", "in [1, 10]");
   }

@@ -3,8 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/imgproc/detail/gcgraph.hpp>
+#include <queue>
+#include <utility>
 
 #include "easel/perception/trimap_labels.hpp"
 
@@ -62,6 +65,43 @@ cv::Mat any_in_cells(const cv::Mat& set, int scale, const cv::Size& grid) {
   return cells > 0;
 }
 
+// Geodesic distance over the grid from the cells where `seed` is non-zero: a step to an
+// 8-neighbour costs its colour difference (BGR) plus one, so a flat region is crossed cheaply
+// and an edge dearly (Bai and Sapiro 2007).
+cv::Mat geodesic(const cv::Mat& colour, const cv::Mat& seed) {
+  cv::Mat d(colour.size(), CV_32F, cv::Scalar(std::numeric_limits<float>::infinity()));
+  using Item = std::pair<float, int>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<>> queue;
+  for (int i = 0; i < static_cast<int>(colour.total()); ++i) {
+    if (seed.ptr<std::uint8_t>()[i] != 0) {
+      d.ptr<float>()[i] = 0;
+      queue.emplace(0.F, i);
+    }
+  }
+  while (!queue.empty()) {
+    const auto [dist, i] = queue.top();
+    queue.pop();
+    if (dist > d.ptr<float>()[i]) {
+      continue;
+    }
+    const int x = i % colour.cols, y = i / colour.cols;
+    for (int k = 0; k < 8; ++k) {
+      const int u = x + (k < 4 ? kDx[k] : -kDx[k - 4]), v = y + (k < 4 ? kDy[k] : -kDy[k - 4]);
+      if (u < 0 || v < 0 || u >= colour.cols || v >= colour.rows) {
+        continue;
+      }
+      const cv::Vec3f c = colour.at<cv::Vec3f>(y, x) - colour.at<cv::Vec3f>(v, u);
+      const float next = dist + std::sqrt(c.dot(c)) + 1.F;
+      float& there = d.at<float>(v, u);
+      if (next < there) {
+        there = next;
+        queue.emplace(next, v * colour.cols + u);
+      }
+    }
+  }
+  return d;
+}
+
 }  // namespace
 
 ScribbleCut::ScribbleCut(const cv::Mat& image_bgr, const cv::Mat& trimap,
@@ -83,6 +123,19 @@ ScribbleCut::ScribbleCut(const cv::Mat& image_bgr, const cv::Mat& trimap,
   fixed_ = cv::Mat(grid, CV_8UC1, cv::Scalar(kFree));
   fixed_.setTo(kFixedForeground, fg & ~bg);
   fixed_.setTo(kFixedBackground, bg & ~fg);
+  if (o.geodesic_weight > 0) {
+    // A cell geodesically nearer the foreground strokes than the background ones leans
+    // foreground: D_f / (D_f + D_b) of the weight against it, D_b / (D_f + D_b) against
+    // background (Price, Morse and Cohen 2010's geodesic graph cut, simplified).
+    const cv::Mat df = geodesic(colour_, fixed_ == kFixedForeground);
+    const cv::Mat db = geodesic(colour_, fixed_ == kFixedBackground);
+    const cv::Mat sum = df + db + 1e-3F;
+    const double w = o.geodesic_weight * s * s;
+    prior_fg_ = w * df / sum;
+    prior_bg_ = w * db / sum;
+    prior_fg_.setTo(0, prior_fg_ != prior_fg_);  // unreachable from one side: no lean
+    prior_bg_.setTo(0, prior_bg_ != prior_bg_);
+  }
   const std::vector<int> offsets =
       s == 1 ? std::vector<int>{0} : std::vector<int>{s / 4, (3 * s) / 4};
   for (int cy = 0; cy < grid.height; ++cy) {
@@ -205,7 +258,7 @@ cv::Mat ScribbleCut::cut(const cv::Mat& start) const {
       fg.refit(f);
       bg.refit(b);
     }
-    label = cut_cells(unaries(fg), unaries(bg));
+    label = cut_cells(with_prior(unaries(fg), prior_fg_), with_prior(unaries(bg), prior_bg_));
   }
   if (label.empty()) {
     return {};
@@ -226,7 +279,11 @@ cv::Mat ScribbleCut::cut_by_llr(const cv::Mat& llr) const {
     f[sample_cell_[i]] += per_sample * std::max(0.F, -v);
     b[sample_cell_[i]] += per_sample * std::max(0.F, v);
   }
-  return finish(cut_cells(fg_cost, bg_cost));
+  return finish(cut_cells(with_prior(fg_cost, prior_fg_), with_prior(bg_cost, prior_bg_)));
+}
+
+cv::Mat ScribbleCut::with_prior(const cv::Mat& cost, const cv::Mat& prior) {
+  return prior.empty() ? cost : cv::Mat(cost + prior);
 }
 
 cv::Mat ScribbleCut::finish(const cv::Mat& label) const {

@@ -42,6 +42,8 @@ class ScribbleCut {
   [[nodiscard]] cv::Mat marked_components(const cv::Mat& mask) const;
   /// The grid's labels at full resolution, the sure pixels restored, the marked components.
   [[nodiscard]] cv::Mat finish(const cv::Mat& label) const;
+  /// `cost` plus the geodesic prior's cost (empty: none).
+  [[nodiscard]] static cv::Mat with_prior(const cv::Mat& cost, const cv::Mat& prior);
   /// The fitting samples (every `fit_every_`-th) split by `foreground(sample index)`.
   template <typename F>
   void split(F&& foreground, ColorPoints& fg, ColorPoints& bg) const;
@@ -53,6 +55,7 @@ class ScribbleCut {
   cv::Mat fixed_;    ///< CV_8UC1 per cell: 0 free, 1 fixed background, 2 fixed foreground
   cv::Mat weights_;  ///< CV_32FC4 Potts weights to the E, S, SE, SW neighbours
   cv::Mat trimap_;   ///< the sure pixels, restored over the cut at full resolution
+  cv::Mat prior_fg_, prior_bg_;  ///< CV_32F geodesic costs of each label per cell, or empty
   /// Pixel samples (2 × 2 per cell, or each pixel of 1-px cells) and the cell each lies in.
   ColorPoints samples_;
   std::vector<int> sample_cell_;

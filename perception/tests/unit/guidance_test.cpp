@@ -157,10 +157,10 @@ TEST(Guidance, ScribblesAloneLeaveOnlyABandAroundTheGridsCutUnknown) {
   EXPECT_EQ(t.at<std::uint8_t>(90, 120), kTrimapForeground) << "the scribble";
   EXPECT_EQ(t.at<std::uint8_t>(90, 90), kTrimapForeground) << "the disc, unmarked";
   EXPECT_EQ(t.at<std::uint8_t>(10, 200), kTrimapBackground) << "the wall, unmarked";
-  // Unknown: the band of cut_band (3) px either side of the disc's rim of 2π·50 px, a cell's
-  // worth more, and where the grid's cut and CIFS's first cut disagree (a little of the rim):
-  // well under a band of 5 px either side.
-  EXPECT_LT(cv::countNonZero(t == kTrimapUnknown), 2 * 5 * 2 * 3.15 * 50 * 1.5);
+  // Unknown: the band of cut_band px either side of the disc's rim of 2π·50 px, and a cell's
+  // worth more.
+  const double band = GuidanceOptions{}.scribbles.cut_band + 2;
+  EXPECT_LT(cv::countNonZero(t == kTrimapUnknown), 2 * band * 2 * 3.15 * 50);
   EXPECT_EQ(cv::countNonZero((t == kTrimapForeground) & ~s.object), 0) << "sure FG on the wall";
   EXPECT_GT(iou(segment(s.image, t).mask, s.object), 0.95);
 }

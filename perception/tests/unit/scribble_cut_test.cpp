@@ -84,6 +84,28 @@ TEST(ScribbleCut, TheObjectHasALowerEnergyThanHalfOfItOrAShiftedDisc) {
   EXPECT_LT(object, grid.energy(shifted));
 }
 
+TEST(ScribbleCut, TheGeodesicLeanGivesAPixelTheSideOfTheNearerStrokes) {
+  // A flat wall and colours that say nothing (a log likelihood ratio of 0 everywhere): without
+  // the lean the cheapest cut hugs the foreground stroke, with it the line lies between the
+  // strokes.
+  const Scene s = scene();
+  cv::Mat wall(s.image.size(), CV_8UC3, cv::Scalar(120, 140, 110));
+  cv::Mat noise(wall.size(), CV_8UC3);
+  cv::RNG(5).fill(noise, cv::RNG::NORMAL, cv::Scalar::all(0), cv::Scalar::all(2));
+  cv::add(wall, noise, wall, cv::noArray(), CV_8UC3);
+  const cv::Mat neutral = cv::Mat::zeros(wall.size(), CV_32F);
+  ScribbleCutOptions o;
+  const cv::Mat with_lean = ScribbleCut(wall, s.scribbles, o).cut_by_llr(neutral);
+  o.geodesic_weight = 0;
+  const cv::Mat without = ScribbleCut(wall, s.scribbles, o).cut_by_llr(neutral);
+  ASSERT_FALSE(with_lean.empty());
+  ASSERT_FALSE(without.empty());
+  // 20 px above the stroke, 50 px below the frame's top stroke; 10 px below the frame.
+  EXPECT_EQ(with_lean.at<std::uint8_t>(60, 100), 255);
+  EXPECT_EQ(with_lean.at<std::uint8_t>(20, 100), 0);
+  EXPECT_EQ(without.at<std::uint8_t>(60, 100), 0);
+}
+
 TEST(ScribbleCut, AStartWithNoForegroundGivesNoCut) {
   const Scene s = scene();
   const ScribbleCut grid(s.image, s.scribbles, ScribbleCutOptions{});

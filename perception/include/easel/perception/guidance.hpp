@@ -117,7 +117,7 @@ struct ScribbleCutOptions {
   int gmm_components = 5;           ///< per side, full covariance (GrabCut's five)
   double gmm_variance_floor = 1.0;  ///< added to each covariance's diagonal (BGR units²)
   int gmm_fit_samples = 30000;      ///< the mixtures are fitted on about this many pixel samples
-  int cut_band = 3;                 ///< px either side of the cut's line left unknown
+  int cut_band = 6;                 ///< px either side of the cut's line left unknown
   /// true: the cut's trimap is taken only when its GrabCut energy is below CIFS's cut's by
   /// `select_margin` of it; false (the default): always. The energies were within a few per
   /// cent either way, and a margin of 2-10 % kept CIFS's cut on every image (measured).
@@ -133,7 +133,12 @@ struct ScribbleCutOptions {
   int histogram_bins = 0;
   /// true: where the cut and CIFS's first cut disagree (widened by `cut_band`) is left unknown
   /// too, for CIFS to decide again with the agreed rest sure.
-  bool consensus = true;
+  bool consensus = false;
+  /// Per pixel, the weight of a lean towards the side whose strokes are geodesically nearer
+  /// (colour-difference steps over the grid; 0 = off): a region the colours cannot place is
+  /// the side of the strokes it is reached from without crossing an edge (3-8 measured within
+  /// 0.004 on GrabCut-50's halves, docs/perception-guidance.md).
+  double geodesic_weight = 5.0;
 };
 
 /// Throws std::invalid_argument naming the first bad field ("scribbles.<field>").
