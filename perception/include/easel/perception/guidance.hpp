@@ -104,20 +104,22 @@ void validate(const BoxSeedOptions& options);
 /// Scribbles alone (no box, no trimap, no rough mask): CIFS on the scribbles, then GrabCut's
 /// energy over the whole image on a coarse grid, its two colour mixtures fitted to CIFS's cut
 /// (not to the scribbled pixels alone: a few strokes sample the object's colours too thinly),
-/// the scribbled cells fixed, a contrast-sensitive Potts term between 8-neighbour cells. Its
-/// trimap (the cut's line ± `cut_band` px unknown, the scribbles kept) is what CIFS then runs on
-/// when its energy is lower than CIFS's own cut's (docs/perception-guidance.md).
+/// the scribbled cells fixed, a contrast-sensitive Potts term between 8-neighbour cells, a lean
+/// towards the side whose strokes are geodesically nearer, and only the foreground components
+/// holding a foreground stroke kept. Its trimap (the cut's line ± `cut_band` px unknown, the
+/// scribbles kept) is what CIFS then runs on (docs/perception-guidance.md).
 struct ScribbleCutOptions {
   /// GrabCut iterations of the grid's cut (0 = off: CIFS on the scribbles alone, as before
   /// 2026-12-24); the first fits the mixtures to CIFS's cut, each later one to the last cut.
   int cut_iterations = 2;
   int cut_cells = 20000;  ///< the grid has at most this many cells
-  /// GrabCut's γ, per pixel of boundary (half the box's: 10-50 measured equal within 0.001)
+  /// GrabCut's γ, per pixel of boundary (half the box's; with the lean 12 lost 0.001 and 50
+  /// 0.007 of IoU on GrabCut-50's even half)
   double cut_smoothness = 25.0;
   int gmm_components = 5;           ///< per side, full covariance (GrabCut's five)
   double gmm_variance_floor = 1.0;  ///< added to each covariance's diagonal (BGR units²)
   int gmm_fit_samples = 30000;      ///< the mixtures are fitted on about this many pixel samples
-  int cut_band = 6;                 ///< px either side of the cut's line left unknown
+  int cut_band = 6;  ///< px either side of the cut's line left unknown (2-8 measured)
   /// true: the cut's trimap is taken only when its GrabCut energy is below CIFS's cut's by
   /// `select_margin` of it; false (the default): always. The energies were within a few per
   /// cent either way, and a margin of 2-10 % kept CIFS's cut on every image (measured).
