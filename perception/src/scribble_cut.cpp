@@ -159,9 +159,9 @@ ScribbleCut::ScribbleCut(const cv::Mat& image_bgr, const cv::Mat& trimap,
 }
 
 template <typename F>
-void ScribbleCut::split(F&& foreground, ColorPoints& fg, ColorPoints& bg) const {
+void ScribbleCut::split(F&& foreground, ColourPoints& fg, ColourPoints& bg) const {
   for (std::size_t i = 0; i < samples_.size(); i += fit_every_) {
-    ColorPoints& to = foreground(i) ? fg : bg;
+    ColourPoints& to = foreground(i) ? fg : bg;
     to.c0.push_back(samples_.c0[i]);
     to.c1.push_back(samples_.c1[i]);
     to.c2.push_back(samples_.c2[i]);
@@ -241,7 +241,7 @@ cv::Mat ScribbleCut::cut(const cv::Mat& start) const {
   ColourGmm bg(o_.gmm_components, o_.gmm_variance_floor);
   cv::Mat label;
   for (int i = 0; i < o_.cut_iterations; ++i) {
-    ColorPoints f, b;
+    ColourPoints f, b;
     if (i == 0) {
       split([&](std::size_t k) { return start.at<std::uint8_t>(sample_pixel_[k]) != 0; }, f, b);
     } else {
@@ -340,7 +340,7 @@ cv::Mat ScribbleCut::cells_of(const cv::Mat& mask) const {
 double ScribbleCut::energy(const cv::Mat& mask) const {
   ColourGmm fg(o_.gmm_components, o_.gmm_variance_floor);
   ColourGmm bg(o_.gmm_components, o_.gmm_variance_floor);
-  ColorPoints f, b;
+  ColourPoints f, b;
   split([&](std::size_t k) { return mask.at<std::uint8_t>(sample_pixel_[k]) != 0; }, f, b);
   fg.initialise(f);
   bg.initialise(b);

@@ -46,7 +46,7 @@ class ScribbleCut {
   [[nodiscard]] static cv::Mat with_prior(const cv::Mat& cost, const cv::Mat& prior);
   /// The fitting samples (every `fit_every_`-th) split by `foreground(sample index)`.
   template <typename F>
-  void split(F&& foreground, ColorPoints& fg, ColorPoints& bg) const;
+  void split(F&& foreground, ColourPoints& fg, ColourPoints& bg) const;
 
   ScribbleCutOptions o_;
   cv::Size image_size_;
@@ -57,7 +57,7 @@ class ScribbleCut {
   cv::Mat trimap_;   ///< the sure pixels, restored over the cut at full resolution
   cv::Mat prior_fg_, prior_bg_;  ///< CV_32F geodesic costs of each label per cell, or empty
   /// Pixel samples (2 × 2 per cell, or each pixel of 1-px cells) and the cell each lies in.
-  ColorPoints samples_;
+  ColourPoints samples_;
   std::vector<int> sample_cell_;
   std::vector<cv::Point> sample_pixel_;
   std::size_t fit_every_ = 1;
