@@ -5,50 +5,9 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/imgproc/detail/gcgraph.hpp>
 
+#include "grid_cut.hpp"
+
 namespace easel::perception::detail {
-namespace {
-
-// The forward half of the 8-neighbourhood: E, S, SE, SW.
-constexpr int kDx[4] = {1, 0, 1, -1};
-constexpr int kDy[4] = {0, 1, 1, 1};
-
-float squared(const cv::Vec3f& a, const cv::Vec3f& b) {
-  const cv::Vec3f d = a - b;
-  return d.dot(d);
-}
-
-// GrabCut's Potts weights γ/dist · exp(−β|Δc|²) between the cells of `r` and their forward
-// neighbours in it (CV_32FC4), β = 1 / (2 ⟨|Δc|²⟩) over the same pairs; times the cell's side,
-// the length of boundary a cut between two cells stands for.
-cv::Mat potts_weights(const cv::Mat& colour, const cv::Rect& r, double smoothness, int scale) {
-  const auto each_pair = [&](auto&& f) {
-    for (int y = r.y; y < r.y + r.height; ++y) {
-      for (int x = r.x; x < r.x + r.width; ++x) {
-        for (int k = 0; k < 4; ++k) {
-          const int u = x + kDx[k], v = y + kDy[k];
-          if (!r.contains(cv::Point(u, v))) continue;
-          f(x, y, k, squared(colour.at<cv::Vec3f>(y, x), colour.at<cv::Vec3f>(v, u)));
-        }
-      }
-    }
-  };
-  double total = 0;
-  double pairs = 0;
-  each_pair([&](int, int, int, float d2) {
-    total += d2;
-    pairs += 1;
-  });
-  const double beta = total > 0 ? pairs / (2 * total) : 0.0;
-  cv::Mat w(colour.size(), CV_32FC4, cv::Scalar::all(0));
-  each_pair([&](int x, int y, int k, float d2) {
-    const double distance = k < 2 ? 1.0 : std::sqrt(2.0);
-    w.at<cv::Vec4f>(y, x)[k] =
-        static_cast<float>(smoothness * scale * std::exp(-beta * d2) / distance);
-  });
-  return w;
-}
-
-}  // namespace
 
 BoxCut::BoxCut(const cv::Mat& image_bgr, const cv::Rect& box, const BoxSeedOptions& o)
     : o_(o), image_size_(image_bgr.size()), box_(box) {

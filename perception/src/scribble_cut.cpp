@@ -10,48 +10,12 @@
 #include <utility>
 
 #include "easel/perception/trimap_labels.hpp"
+#include "grid_cut.hpp"
 
 namespace easel::perception::detail {
 namespace {
 
-// The forward half of the 8-neighbourhood: E, S, SE, SW.
-constexpr int kDx[4] = {1, 0, 1, -1};
-constexpr int kDy[4] = {0, 1, 1, 1};
 constexpr std::uint8_t kFree = 0, kFixedBackground = 1, kFixedForeground = 2;
-
-// GrabCut's Potts weights γ/dist · exp(−β|Δc|²) to the forward neighbours (CV_32FC4),
-// β = 1 / (2 ⟨|Δc|²⟩) over all pairs; times the cell's side, the length of boundary a cut between
-// two cells stands for (as BoxCut's).
-cv::Mat potts_weights(const cv::Mat& colour, double smoothness, int scale) {
-  const auto each_pair = [&](auto&& f) {
-    for (int y = 0; y < colour.rows; ++y) {
-      for (int x = 0; x < colour.cols; ++x) {
-        for (int k = 0; k < 4; ++k) {
-          const int u = x + kDx[k], v = y + kDy[k];
-          if (u < 0 || u >= colour.cols || v >= colour.rows) {
-            continue;
-          }
-          const cv::Vec3f d = colour.at<cv::Vec3f>(y, x) - colour.at<cv::Vec3f>(v, u);
-          f(x, y, k, d.dot(d));
-        }
-      }
-    }
-  };
-  double total = 0;
-  double pairs = 0;
-  each_pair([&](int, int, int, float d2) {
-    total += d2;
-    pairs += 1;
-  });
-  const double beta = total > 0 ? pairs / (2 * total) : 0.0;
-  cv::Mat w(colour.size(), CV_32FC4, cv::Scalar::all(0));
-  each_pair([&](int x, int y, int k, float d2) {
-    const double distance = k < 2 ? 1.0 : std::sqrt(2.0);
-    w.at<cv::Vec4f>(y, x)[k] =
-        static_cast<float>(smoothness * scale * std::exp(-beta * d2) / distance);
-  });
-  return w;
-}
 
 // Per cell, whether any pixel of `set` (CV_8UC1 0/255) lies in it.
 cv::Mat any_in_cells(const cv::Mat& set, int scale, const cv::Size& grid) {
@@ -117,7 +81,7 @@ ScribbleCut::ScribbleCut(const cv::Mat& image_bgr, const cv::Mat& trimap,
   cv::Mat f;
   padded.convertTo(f, CV_32F);
   cv::resize(f, colour_, grid, 0, 0, cv::INTER_AREA);
-  weights_ = potts_weights(colour_, o.cut_smoothness, s);
+  weights_ = potts_weights(colour_, cv::Rect(cv::Point(), colour_.size()), o.cut_smoothness, s);
   const cv::Mat fg = any_in_cells(trimap == kTrimapForeground, s, grid);
   const cv::Mat bg = any_in_cells(trimap == kTrimapBackground, s, grid);
   fixed_ = cv::Mat(grid, CV_8UC1, cv::Scalar(kFree));
