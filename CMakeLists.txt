@@ -31,6 +31,8 @@ pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
 pkg_check_modules(URDFDOM REQUIRED IMPORTED_TARGET urdfdom)
 find_package(assimp 5.2 REQUIRED)
 find_package(SQLite3 REQUIRED)
+# The shared job store (easel serve --store postgresql://…, docs/fleet.md): libpq from libpq-dev.
+pkg_check_modules(LIBPQ REQUIRED IMPORTED_TARGET libpq)
 # The sim renderer compiles against the EGL/GL headers only (it dlopens libEGL at run time).
 find_package(OpenGL REQUIRED COMPONENTS EGL)
 if(EASEL_BUILD_TESTS)

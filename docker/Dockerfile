@@ -53,7 +53,7 @@ FROM ${DEBIAN_SLIM_IMAGE} AS runtime-base
 RUN apt-get update \
  && apt-get install -y --no-install-recommends \
       libbullet3.24 liburdfdom-model3.0 libconsole-bridge1.0 libassimp5 libtinyxml2.6.2v5 \
-      libsqlite3-0 libopencv-core406 libopencv-imgproc406 libopencv-imgcodecs406 \
+      libsqlite3-0 libpq5 libopencv-core406 libopencv-imgproc406 libopencv-imgcodecs406 \
       libopencv-calib3d406 libopencv-contrib406 libopencv-videoio406 curl ca-certificates \
  && rm -rf /var/lib/apt/lists/* \
  && useradd --system --create-home --home-dir /var/lib/easel --shell /usr/sbin/nologin easel

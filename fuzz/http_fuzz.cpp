@@ -74,9 +74,9 @@ struct World {
 
   World()
       : options(make_options()),
-        store(options.data_dir / "easel.db"),
-        hub(store.max_seq(), 64),
-        jobs(options, store, hub, metrics),
+        store(open_job_store(parse_store_uri("", options.data_dir))),
+        hub(store->max_seq(), 64),
+        jobs(options, *store, hub, metrics),
         router(options, jobs, metrics) {
     // A few retained events so ?since= has something to replay or resync from.
     for (int i = 0; i < 80; ++i) {
@@ -91,7 +91,7 @@ struct World {
 
   ServerOptions options;
   Metrics metrics;
-  JobStore store;
+  std::unique_ptr<JobStore> store;
   EventHub hub;
   JobManager jobs;  // never started: submissions are validated and queued, none runs
   Router router;

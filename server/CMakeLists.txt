@@ -4,7 +4,7 @@ set(EASEL_TEST_ENVIRONMENT
     "EASEL_PROTOCOL_CHECK=python3 '${PROJECT_SOURCE_DIR}/protocol/tests/check_traffic.py' --spec '${PROJECT_SOURCE_DIR}/protocol/openapi.yaml'")
 easel_add_module(server
   DEPENDS easel::pipeline easel::protocol
-  PRIVATE_DEPENDS Boost::headers SQLite::SQLite3 Threads::Threads
+  PRIVATE_DEPENDS Boost::headers SQLite::SQLite3 PkgConfig::LIBPQ Threads::Threads
   PCH server)
 unset(EASEL_TEST_ENVIRONMENT)
 # Asio without the deprecated interfaces keeps the strand/executor model explicit (ECOSYSTEM.md §1.3).
@@ -24,14 +24,14 @@ set_source_files_properties(${server_test_srcs} PROPERTIES COMPILE_OPTIONS
 if(TARGET easel_server_integration_tests)
   target_compile_definitions(easel_server_integration_tests PRIVATE BOOST_ASIO_NO_DEPRECATED
                                                                     BOOST_BEAST_USE_STD_STRING_VIEW)
-  target_link_libraries(easel_server_integration_tests PRIVATE Boost::headers)
+  target_link_libraries(easel_server_integration_tests PRIVATE Boost::headers easel_test_postgres)
 endif()
 if(TARGET easel_server_unit_tests)
   target_compile_definitions(easel_server_unit_tests PRIVATE BOOST_ASIO_NO_DEPRECATED
                                                               BOOST_BEAST_USE_STD_STRING_VIEW)
   # The unit tests also cover internal pieces (event hub, framing checks, router).
   target_include_directories(easel_server_unit_tests PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/src")
-  target_link_libraries(easel_server_unit_tests PRIVATE Boost::headers)
+  target_link_libraries(easel_server_unit_tests PRIVATE Boost::headers easel_test_postgres)
 endif()
 if(EASEL_BUILD_TESTS)
   # README.md's curl examples, run against a live `easel serve` (server/tests/readme_curl_examples.py).
@@ -68,6 +68,13 @@ if(EASEL_BUILD_TESTS)
     set_tests_properties(integration.server.eta_accuracy PROPERTIES LABELS integration
                          TIMEOUT 600)
   endif()
+  # `easel serve --store`: bad and unreachable store URIs refused at start (within 2 s, 6 s under a
+  # sanitizer), and a real PostgreSQL database holding a real server's jobs.
+  add_test(NAME integration.server.store_option
+           COMMAND python3 "${CMAKE_CURRENT_SOURCE_DIR}/tests/store_option_test.py"
+                   "$<TARGET_FILE:easel>" "$<TARGET_FILE:easel-test-postgres>"
+                   $<IF:$<BOOL:${EASEL_SANITIZE}>,6,2>)
+  set_tests_properties(integration.server.store_option PROPERTIES LABELS integration TIMEOUT 300)
   # A real `easel serve` killed with SIGKILL mid-job and restarted: no sequence number repeats.
   add_test(NAME integration.server.seq_after_sigkill
            COMMAND python3 "${CMAKE_CURRENT_SOURCE_DIR}/tests/seq_after_sigkill_test.py"

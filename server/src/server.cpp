@@ -20,9 +20,9 @@ namespace easel::server {
 namespace net = boost::asio;
 
 namespace {
-std::filesystem::path prepared(const std::filesystem::path& data_dir) {
+const std::filesystem::path& prepared(const std::filesystem::path& data_dir) {
   std::filesystem::create_directories(data_dir / "jobs");
-  return data_dir / "easel.db";
+  return data_dir;
 }
 
 std::string holder_text(std::optional<std::uint16_t> port) {
@@ -41,14 +41,14 @@ struct Server::Impl {
   Impl(ServerOptions o, core::FolderLock l)
       : options(std::move(o)),
         lock(std::move(l)),
-        store(prepared(options.data_dir)),
+        store(open_job_store(parse_store_uri(options.store, prepared(options.data_dir)))),
         // Above both the persisted reservation and any job's last_seq (a store written before
         // reservations existed has only the latter).
-        hub(std::max(store.max_seq(), store.reserved_seq()), options.jobs.replay_events,
-            {[this](std::uint64_t up_to) { store.reserve_seq(up_to); },
+        hub(std::max(store->max_seq(), store->reserved_seq()), options.jobs.replay_events,
+            {[this](std::uint64_t up_to) { store->reserve_seq(up_to); },
              options.jobs.seq_reservation_block},
             options.jobs.replay_bytes),
-        jobs(options, store, hub, metrics),
+        jobs(options, *store, hub, metrics),
         captures(options, hub),
         router(options, jobs, metrics, &captures),
         ctx(options, router, hub, metrics, connections, blocking),
@@ -57,12 +57,14 @@ struct Server::Impl {
             ioc, net::ip::tcp::endpoint(net::ip::make_address(options.bind_address), options.port),
             ctx)) {
     lock.describe(holder_text(listener->port()));
+    // Before start() looks at the unfinished jobs: they are this server's to run.
+    store->lock_for_serving(holder_text(listener->port()));
   }
 
   ServerOptions options;
   core::FolderLock lock;  // taken before the store is opened, released after everything else
   Metrics metrics;
-  JobStore store;
+  std::unique_ptr<JobStore> store;
   EventHub hub;
   JobManager jobs;
   Captures captures;

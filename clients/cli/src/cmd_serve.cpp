@@ -13,6 +13,7 @@
 #include "commands.hpp"
 #include "easel/pipeline/arm.hpp"
 #include "easel/robot/make_camera.hpp"
+#include "easel/server/job_store.hpp"
 #include "easel/server/server.hpp"
 
 namespace easel::cli {
@@ -60,6 +61,14 @@ int serve(ServeArgs& a) {
     std::cerr << "easel: cannot serve: " << e.what() << "\n";
     return 2;
   }
+  std::string store_display;
+  try {
+    // Checked before an arm is connected; the store itself is opened by the server.
+    store_display = server::parse_store_uri(a.options.store, a.options.data_dir).display;
+  } catch (const std::exception& e) {
+    std::cerr << "easel: --store: " << e.what() << "\n";
+    return 2;
+  }
   try {
     a.options.arm = pipeline::make_arm(a.arm);
   } catch (const std::exception& e) {
@@ -89,7 +98,9 @@ int serve(ServeArgs& a) {
     server::Server srv(a.options, std::move(*data_dir_lock));
     srv.start();
     std::cerr << "easel: serving on http://" << a.options.bind_address << ":" << srv.port()
-              << "/ (data in " << a.options.data_dir.string() << ")" << std::endl;
+              << "/ (data in " << a.options.data_dir.string()
+              << (a.options.store.empty() ? std::string() : ", jobs in " + store_display) << ")"
+              << std::endl;
     int sig = 0;
     sigwait(&signals, &sig);
     std::cerr << "easel: " << (sig == SIGTERM ? "SIGTERM" : "SIGINT")
@@ -97,6 +108,9 @@ int serve(ServeArgs& a) {
     srv.stop();
     std::cerr << "easel: stopped" << std::endl;
     return 0;
+  } catch (const server::StoreError& e) {
+    std::cerr << "easel: --store: " << e.what() << "\n";
+    return 2;
   } catch (const std::exception& e) {
     std::cerr << "easel: cannot serve: " << e.what() << "\n";
     return 2;
@@ -111,7 +125,12 @@ void register_serve(CLI::App& app, int& exit_code) {
   CLI::App* cmd = app.add_subcommand("serve", "Run the HTTP + WebSocket API server");
   cmd->add_option("--port", o.port, "TCP port (0 picks a free one)")->capture_default_str();
   cmd->add_option("--bind", o.bind_address, "Address to listen on")->capture_default_str();
-  cmd->add_option("--data-dir", o.data_dir, "Job store and job directories")->capture_default_str();
+  cmd->add_option("--data-dir", o.data_dir, "Job directories (and the job store, unless --store)")
+      ->capture_default_str();
+  cmd->add_option("--store", o.store,
+                  "Where the job list is kept: a SQLite file (PATH or sqlite:PATH; default "
+                  "<data-dir>/easel.db) or a PostgreSQL database "
+                  "(postgresql://user:password@host:port/dbname; docs/fleet.md)");
   cmd->add_option("--token", o.token,
                   "Require 'Authorization: Bearer <token>' under /v1 (or set EASEL_TOKEN)");
   cmd->add_option("--allow-origin", o.allowed_origins,

@@ -71,12 +71,12 @@ TEST_F(ServerTest, RestartWithoutResumeMarksTheJobInterrupted) {
 // What a SIGKILL can leave: a stage's manifest says it finished, the store's record of the job
 // lists none of its artifacts yet. Either way the restarted server lists them.
 void forget_stored_artifacts(const std::filesystem::path& data_dir, const std::string& id) {
-  JobStore store(data_dir / "easel.db");
-  auto stored = store.get(id);
+  const auto store = open_job_store(parse_store_uri("", data_dir));
+  auto stored = store->get(id);
   ASSERT_TRUE(stored.has_value());
   ASSERT_FALSE(stored->job.artifacts.empty());
   stored->job.artifacts.clear();
-  store.update(stored->job);
+  store->update(stored->job);
 }
 
 class RestartArtifactsTest : public ServerTest {

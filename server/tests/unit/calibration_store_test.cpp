@@ -12,7 +12,7 @@ TEST(CalibrationStore, RecordsPersistBesideTheJobsNewestFirst) {
   testing::ScratchDir dir;
   std::int64_t colour_id = 0;
   {
-    JobStore jobs(dir / "easel.db");  // the same file, its own tables
+    const auto jobs = open_job_store(parse_store_uri("", dir.path()));  // same file, own tables
     CalibrationStore store(dir / "easel.db");
     const auto a = store.insert("stereo", {{"rms_reprojection_px", 0.2}}, "stereo.yml", "M1: []");
     const auto b = store.insert("colour", {{"gamma", 2.2}}, "colour.yml", std::string("a\0b", 3));
@@ -21,7 +21,7 @@ TEST(CalibrationStore, RecordsPersistBesideTheJobsNewestFirst) {
     EXPECT_LT(a.id, b.id);
     EXPECT_LT(b.id, c.id);
     EXPECT_EQ(a.created.size(), 20u);  // 2026-01-02T03:04:05Z
-    EXPECT_EQ(jobs.all().size(), 0u);
+    EXPECT_EQ(jobs->all().size(), 0u);
   }
   CalibrationStore store(dir / "easel.db");
   const auto list = store.list();

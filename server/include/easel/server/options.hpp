@@ -96,6 +96,10 @@ struct ServerOptions {
   std::string bind_address = "127.0.0.1";
   std::uint16_t port = 8080;                      ///< 0 picks a free port (see Server::port())
   std::filesystem::path data_dir = "easel-data";  ///< easel.db and jobs/<id>/
+  /// Where the job list is kept (parse_store_uri): empty for `data_dir`/easel.db, "sqlite:PATH",
+  /// or "postgresql://user:password@host:port/dbname" for a PostgreSQL database (docs/fleet.md).
+  /// The job directories stay under `data_dir` either way.
+  std::string store;
   std::string token;  ///< when not empty, /v1 requires "Authorization: Bearer <token>"
   /// Origins (scheme://host[:port]) besides the server's own whose pages may change state (POST,
   /// PUT, DELETE, PATCH under /v1) and attach to event streams. Any other Origin, or a

@@ -1,6 +1,7 @@
 #pragma once
-// The Easel HTTP + WebSocket server: one port, a few I/O threads, a worker pool for jobs, a SQLite
-// job store and the job directories under ServerOptions::data_dir.
+// The Easel HTTP + WebSocket server: one port, a few I/O threads, a worker pool for jobs, a job
+// store (SQLite in the data directory, or PostgreSQL: ServerOptions::store) and the job
+// directories under ServerOptions::data_dir.
 //
 //   easel::server::Server server(options);   // opens the store, binds the port (throws on failure)
 //   server.start();                          // serves in background threads
@@ -24,7 +25,8 @@ namespace easel::server {
 class Server {
  public:
   /// Takes the data directory (lock_data_dir), opens the job store and binds the listening socket.
-  /// Throws core::FolderBusy when another server has the data directory, std::runtime_error (or
+  /// Throws core::FolderBusy when another server has the data directory, StoreError when the job
+  /// store cannot be opened or another server uses it, std::runtime_error (or
   /// boost::system::system_error for the socket) saying what else failed.
   explicit Server(ServerOptions options);
   /// The same with the data directory's lock already taken (by lock_data_dir, before anything

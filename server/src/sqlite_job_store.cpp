@@ -1,8 +1,10 @@
-#include "easel/server/job_store.hpp"
+#include "sqlite_job_store.hpp"
 
 #include <sqlite3.h>
 
 #include <stdexcept>
+
+#include "store_rows.hpp"
 
 namespace easel::server {
 namespace {
@@ -60,27 +62,22 @@ void exec(sqlite3* db, const char* sql) {
   }
 }
 
-constexpr const char* kColumns = "doc, idempotency_key, fingerprint, inputs";
+constexpr const char* kColumns = kStoredColumns;
 
 StoredJob row(const Statement& s) {
-  StoredJob j;
-  j.job = nlohmann::json::parse(s.text(0)).get<protocol::Job>();
-  j.idempotency_key = s.text(1);
-  j.fingerprint = s.text(2);
-  j.inputs = nlohmann::json::parse(s.text(3));
-  return j;
+  return decode_stored_job(s.text(0), s.text(1), s.text(2), s.text(3));
 }
 
 }  // namespace
 
-JobStore::JobStore(const std::filesystem::path& file) {
+SqliteJobStore::SqliteJobStore(const std::filesystem::path& file) : file_(file) {
   if (sqlite3_open_v2(file.c_str(), &db_,
                       SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX,
                       nullptr) != SQLITE_OK) {
     const std::string msg = db_ != nullptr ? sqlite3_errmsg(db_) : "out of memory";
     sqlite3_close(db_);
     db_ = nullptr;
-    throw std::runtime_error("job store " + file.string() + ": " + msg);
+    throw StoreError("job store " + file.string() + ": " + msg);
   }
   sqlite3_busy_timeout(db_, 5000);
   try {
@@ -105,15 +102,15 @@ JobStore::JobStore(const std::filesystem::path& file) {
   } catch (const std::exception& e) {
     sqlite3_close(db_);
     db_ = nullptr;
-    throw std::runtime_error(file.string() + ": " + e.what());
+    throw StoreError(file.string() + ": " + e.what());
   }
 }
 
-JobStore::~JobStore() {
+SqliteJobStore::~SqliteJobStore() {
   sqlite3_close(db_);
 }
 
-void JobStore::insert(const StoredJob& job) {
+void SqliteJobStore::insert(const StoredJob& job) {
   const std::lock_guard lock(mutex_);
   Statement s(db_,
               "INSERT INTO jobs (id, state, last_seq, idempotency_key, fingerprint, inputs, doc) "
@@ -129,7 +126,7 @@ void JobStore::insert(const StoredJob& job) {
   (void)s.step();
 }
 
-void JobStore::update(const protocol::Job& job) {
+void SqliteJobStore::update(const protocol::Job& job) {
   const std::lock_guard lock(mutex_);
   Statement s(db_, "UPDATE jobs SET state = ?2, last_seq = ?3, doc = ?4 WHERE id = ?1");
   s.bind(1, job.id).bind(2, std::string(protocol::to_string(job.state)));
@@ -138,7 +135,7 @@ void JobStore::update(const protocol::Job& job) {
   if (sqlite3_changes(db_) != 1) throw std::out_of_range("job store: no job '" + job.id + "'");
 }
 
-std::optional<StoredJob> JobStore::get(const std::string& id) const {
+std::optional<StoredJob> SqliteJobStore::get(const std::string& id) const {
   const std::lock_guard lock(mutex_);
   Statement s(db_, (std::string("SELECT ") + kColumns + " FROM jobs WHERE id = ?1").c_str());
   s.bind(1, id);
@@ -146,7 +143,7 @@ std::optional<StoredJob> JobStore::get(const std::string& id) const {
   return row(s);
 }
 
-std::optional<StoredJob> JobStore::find_by_idempotency_key(const std::string& key) const {
+std::optional<StoredJob> SqliteJobStore::find_by_idempotency_key(const std::string& key) const {
   const std::lock_guard lock(mutex_);
   Statement s(
       db_, (std::string("SELECT ") + kColumns + " FROM jobs WHERE idempotency_key = ?1").c_str());
@@ -155,7 +152,7 @@ std::optional<StoredJob> JobStore::find_by_idempotency_key(const std::string& ke
   return row(s);
 }
 
-std::vector<StoredJob> JobStore::all() const {
+std::vector<StoredJob> SqliteJobStore::all() const {
   const std::lock_guard lock(mutex_);
   Statement s(db_, (std::string("SELECT ") + kColumns + " FROM jobs ORDER BY seq").c_str());
   std::vector<StoredJob> out;
@@ -164,32 +161,30 @@ std::vector<StoredJob> JobStore::all() const {
   return out;
 }
 
-std::vector<StoredJob> JobStore::unfinished() const {
+std::vector<StoredJob> SqliteJobStore::unfinished() const {
   const std::lock_guard lock(mutex_);
-  Statement s(
-      db_,
-      (std::string("SELECT ") + kColumns +
-       " FROM jobs WHERE state IN ('queued', 'running', 'paused', 'awaiting-canvas') ORDER BY seq")
-          .c_str());
+  Statement s(db_, (std::string("SELECT ") + kColumns + " FROM jobs WHERE state IN " +
+                    kUnfinishedStates + " ORDER BY seq")
+                       .c_str());
   std::vector<StoredJob> out;
   while (s.step())
     out.push_back(row(s));
   return out;
 }
 
-void JobStore::visit_newest(std::optional<protocol::JobState> state,
-                            const std::function<bool(const protocol::Job&)>& visit) const {
+void SqliteJobStore::visit_newest(std::optional<protocol::JobState> state,
+                                  const std::function<bool(const protocol::Job&)>& visit) const {
   const std::lock_guard lock(mutex_);
-  Statement s(db_, state ? "SELECT doc FROM jobs WHERE state = ?1 OR state IN ('queued', "
-                           "'running', 'paused', 'awaiting-canvas') ORDER BY seq DESC"
-                         : "SELECT doc FROM jobs ORDER BY seq DESC");
+  const std::string by_state = std::string("SELECT doc FROM jobs WHERE state = ?1 OR state IN ") +
+                               kUnfinishedStates + " ORDER BY seq DESC";
+  Statement s(db_, state ? by_state.c_str() : "SELECT doc FROM jobs ORDER BY seq DESC");
   if (state) s.bind(1, std::string(protocol::to_string(*state)));
   while (s.step()) {
     if (!visit(nlohmann::json::parse(s.text(0)).get<protocol::Job>())) return;
   }
 }
 
-std::map<std::string, long> JobStore::count_by_state() const {
+std::map<std::string, long> SqliteJobStore::count_by_state() const {
   const std::lock_guard lock(mutex_);
   Statement s(db_, "SELECT state, COUNT(*) FROM jobs GROUP BY state");
   std::map<std::string, long> out;
@@ -198,13 +193,13 @@ std::map<std::string, long> JobStore::count_by_state() const {
   return out;
 }
 
-std::uint64_t JobStore::max_seq() const {
+std::uint64_t SqliteJobStore::max_seq() const {
   const std::lock_guard lock(mutex_);
   Statement s(db_, "SELECT COALESCE(MAX(last_seq), 0) FROM jobs");
   return s.step() ? static_cast<std::uint64_t>(s.integer(0)) : 0;
 }
 
-void JobStore::reserve_seq(std::uint64_t up_to) {
+void SqliteJobStore::reserve_seq(std::uint64_t up_to) {
   const std::lock_guard lock(mutex_);
   Statement s(db_,
               "INSERT INTO counters (name, value) VALUES ('reserved_seq', ?1) "
@@ -213,10 +208,21 @@ void JobStore::reserve_seq(std::uint64_t up_to) {
   (void)s.step();
 }
 
-std::uint64_t JobStore::reserved_seq() const {
+std::uint64_t SqliteJobStore::reserved_seq() const {
   const std::lock_guard lock(mutex_);
   Statement s(db_, "SELECT value FROM counters WHERE name = 'reserved_seq'");
   return s.step() ? static_cast<std::uint64_t>(s.integer(0)) : 0;
+}
+
+void SqliteJobStore::lock_for_serving(std::string_view holder) {
+  try {
+    serving_.emplace(core::FolderLock::acquire(file_.string() + ".lock", holder));
+  } catch (const core::FolderBusy& e) {
+    throw StoreError("job store " + file_.string() + " is in use by " +
+                     (e.holder().empty() ? std::string("another process") : e.holder()));
+  } catch (const std::exception& e) {
+    throw StoreError("job store " + file_.string() + ": " + e.what());
+  }
 }
 
 }  // namespace easel::server

@@ -1,0 +1,79 @@
+// A real server with its jobs in PostgreSQL (ServerOptions::store): a job submitted over HTTP
+// runs, is listed, is a row of the database, and is still there after a restart; a second
+// server on the same database, or a store that cannot be reached, is refused at start.
+
+#include "easel/server/job_store.hpp"
+#include "easel/testing/postgres_server.hpp"
+#include "server_fixture.hpp"
+
+namespace easel::server::testing {
+namespace {
+
+std::string database_of(const std::string& uri) {
+  return uri.substr(uri.rfind('/') + 1);
+}
+
+bool lists(std::uint16_t port, const std::string& id) {
+  const auto page = http_request(port, "GET", "/v1/jobs?limit=50").json();
+  for (const auto& j : page.at("jobs"))
+    if (j.at("id") == id) return true;
+  return false;
+}
+
+TEST_F(ServerTest, RunsJobsKeptInPostgresql) {
+  EASEL_REQUIRE_POSTGRES(pg);
+  auto o = options();
+  o.store = pg->create_database();
+  const std::string db = database_of(o.store);
+  start(o);
+  const auto sub = submit_job(port_, R"({"sketch": {"steps": 4}})");
+  ASSERT_EQ(sub.status, 202) << sub.body;
+  const std::string id = sub.json().at("id");
+  EXPECT_EQ(wait_for_state(port_, id, "succeeded").at("state"), "succeeded");
+  EXPECT_TRUE(lists(port_, id));
+  EXPECT_EQ(pg->query(db, "SELECT state FROM jobs WHERE id = '" + id + "'"), "succeeded");
+  EXPECT_EQ(pg->query(db, "SELECT count(*) FROM jobs"), "1");
+
+  stop();
+  start(o);  // the job list comes back from the database
+  const auto job = http_request(port_, "GET", "/v1/jobs/" + id);
+  ASSERT_EQ(job.status, 200);
+  EXPECT_EQ(job.json().at("state"), "succeeded");
+  EXPECT_TRUE(lists(port_, id));
+  const auto metrics = http_request(port_, "GET", "/metrics").body;
+  EXPECT_NE(metrics.find("state=\"succeeded\"} 1"), std::string::npos) << metrics;
+}
+
+TEST_F(ServerTest, ASecondServerOnTheSameDatabaseIsRefusedNamingTheFirst) {
+  EASEL_REQUIRE_POSTGRES(pg);
+  auto o = options();
+  o.store = pg->create_database();
+  start(o);
+  auto other = o;
+  other.data_dir = scratch_.path() / "other-data";  // its own folder: only the store is shared
+  try {
+    Server second(other);
+    FAIL() << "two servers on one store";
+  } catch (const StoreError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("easel serve pid"), std::string::npos) << what;
+    EXPECT_NE(what.find(redact_store_uri(o.store)), std::string::npos) << what;
+    EXPECT_EQ(what.find(pg->password()), std::string::npos) << what;
+  }
+}
+
+TEST_F(ServerTest, AStoreThatCannotBeReachedIsAnErrorAtStart) {
+  auto o = options();
+  o.store = "postgresql://easel:hunter2@127.0.0.1:1/jobs";
+  try {
+    Server server(o);
+    FAIL() << "started without its store";
+  } catch (const StoreError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("postgresql://easel:***@127.0.0.1:1/jobs"), std::string::npos) << what;
+    EXPECT_EQ(what.find("hunter2"), std::string::npos) << what;
+  }
+}
+
+}  // namespace
+}  // namespace easel::server::testing
