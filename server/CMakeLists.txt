@@ -68,12 +68,17 @@ if(EASEL_BUILD_TESTS)
     set_tests_properties(integration.server.eta_accuracy PROPERTIES LABELS integration
                          TIMEOUT 600)
   endif()
-  # `easel serve --store`: bad and unreachable store URIs refused at start (within 2 s, 6 s under a
-  # sanitizer), and a real PostgreSQL database holding a real server's jobs.
+  # `easel serve --store`: bad and unreachable store URIs refused at start, and a real PostgreSQL
+  # database holding a real server's jobs. The bound tells a refusal from a hang, not a fast one
+  # from a slow one: the process start alone took 2.9 s on these 2 cores at load average 7.
+  set(store_option_bound 10)
+  if(EASEL_SANITIZE)
+    set(store_option_bound 20)
+  endif()
   add_test(NAME integration.server.store_option
            COMMAND python3 "${CMAKE_CURRENT_SOURCE_DIR}/tests/store_option_test.py"
                    "$<TARGET_FILE:easel>" "$<TARGET_FILE:easel-test-postgres>"
-                   $<IF:$<BOOL:${EASEL_SANITIZE}>,6,2>)
+                   ${store_option_bound})
   set_tests_properties(integration.server.store_option PROPERTIES LABELS integration TIMEOUT 300)
   # A real `easel serve` killed with SIGKILL mid-job and restarted: no sequence number repeats.
   add_test(NAME integration.server.seq_after_sigkill

@@ -4,7 +4,7 @@ and never the password, within a bound; a real PostgreSQL database (easel-test-p
 the jobs of a real `easel serve`, which runs a submitted sample job to success and lists it; a
 second server with its own data directory on the same database is refused, naming the first.
 
-    store_option_test.py <easel binary> <easel-test-postgres binary> [bound in seconds, default 2]
+    store_option_test.py <easel binary> <easel-test-postgres binary> [bound in seconds, default 10]
 
 The PostgreSQL part is skipped (the rest still runs) when easel-test-postgres exits 77: no
 PostgreSQL installed.
@@ -110,7 +110,7 @@ def with_postgres(easel, helper, tmp, bound):
                 listed = [j["id"] for j in get(port, "/v1/jobs?limit=10")["jobs"]]
                 if job not in listed:
                     fail(f"the job is not listed: {listed}")
-                said = refused(easel, uri, os.path.join(tmp, "b"), bound + 3,
+                said = refused(easel, uri, os.path.join(tmp, "b"), bound,
                                [f"easel serve pid {server.pid} port {port}"])
                 if password in said:
                     fail("the refusal printed the password")
@@ -127,7 +127,7 @@ def with_postgres(easel, helper, tmp, bound):
 
 def main():
     easel, helper = sys.argv[1], sys.argv[2]
-    bound = float(sys.argv[3]) if len(sys.argv) > 3 else 2.0
+    bound = float(sys.argv[3]) if len(sys.argv) > 3 else 10.0
     with tempfile.TemporaryDirectory(prefix="easel-store-option-") as tmp:
         data = os.path.join(tmp, "data")
         refused(easel, "mysql://u:hunter2@h/db", data, bound, ["unknown scheme 'mysql'"])

@@ -7,6 +7,7 @@
 #include <netinet/in.h>
 #include <pwd.h>
 #include <signal.h>
+#include <sys/file.h>
 #include <sys/prctl.h>
 #include <sys/socket.h>
 #include <sys/wait.h>
@@ -16,6 +17,7 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <functional>
 #include <random>
 #include <sstream>
 #include <stdexcept>
@@ -64,7 +66,8 @@ std::string pg_config_bindir() {
   return out;
 }
 
-// Runs `args` with stdout and stderr into `log_fd`, as `as`, dying with this thread.
+// Runs `args` (a program found on PATH unless the first is a path) with stdout and stderr into
+// `log_fd`, as `as`, dying with this thread.
 pid_t spawn(const Account& as, const std::vector<std::string>& args, int log_fd) {
   std::vector<std::string> copy = args;
   std::vector<char*> argv;
@@ -91,7 +94,7 @@ pid_t spawn(const Account& as, const std::vector<std::string>& args, int log_fd)
     // After setuid, which clears it.
     ::prctl(PR_SET_PDEATHSIG, SIGKILL);
     if (::getppid() != parent) ::_exit(125);
-    ::execv(argv[0], argv.data());
+    ::execvp(argv[0], argv.data());
     ::_exit(127);
   }
   return pid;
@@ -151,6 +154,63 @@ void hand_over(const fs::path& p, const Account& as) {
     throw std::system_error(errno, std::generic_category(), "chown " + p.string());
 }
 
+// Runs `args` as `as` to its end (at most 120 s), its output into `log`. Throws with the log
+// when it fails.
+void run_to_end(const Account& as, const std::vector<std::string>& args, const fs::path& log,
+                const std::string& what) {
+  const int fd = open_log(log);
+  const pid_t pid = spawn(as, args, fd);
+  ::close(fd);
+  const auto status = wait_exit(pid, std::chrono::seconds(120));
+  if (!status) {
+    ::kill(pid, SIGKILL);
+    ::waitpid(pid, nullptr, 0);
+  }
+  if (status != 0)
+    throw std::runtime_error("PostgreSQL test server: " + what + " failed:\n" + read_file(log));
+}
+
+// initdb takes seconds, most of a server's start: it runs once per PostgreSQL installation and
+// user into a template folder under the temp directory, which every server copies. Made under
+// a lock (test processes start together) and published by a rename, so a half-made one is
+// never seen; a stale one from an interrupted run is made again. Delete it freely.
+fs::path cluster_template(const fs::path& bin, const Account& as, const std::string& user) {
+  // v1: the initdb options below; a change of them needs a new name.
+  const fs::path dir =
+      fs::temp_directory_path() /
+      ("easel-pg-template-v1-" + std::to_string(std::hash<std::string>{}(bin.string())) + "-" +
+       std::to_string(as.switch_user ? as.uid : ::geteuid()));
+  if (fs::exists(dir / "password")) return dir;
+  const int lock = ::open((dir.string() + ".lock").c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0600);
+  if (lock < 0 || ::flock(lock, LOCK_EX) != 0) {
+    if (lock >= 0) ::close(lock);
+    throw std::system_error(errno, std::generic_category(), "lock " + dir.string() + ".lock");
+  }
+  struct Unlock {
+    int fd;
+    ~Unlock() { ::close(fd); }
+  } unlock{lock};
+  if (fs::exists(dir / "password")) return dir;  // made by another process meanwhile
+  const fs::path draft = dir.string() + ".draft";
+  fs::remove_all(draft);
+  fs::create_directory(draft);
+  fs::permissions(draft, fs::perms::owner_all);
+  hand_over(draft, as);
+  const std::string password = random_hex(24);
+  { std::ofstream(draft / "pwfile") << password << "\n"; }
+  hand_over(draft / "pwfile", as);
+  run_to_end(as,
+             {(bin / "initdb").string(), "-D", (draft / "data").string(), "-U", user,
+              "--pwfile=" + (draft / "pwfile").string(), "--auth-host=scram-sha-256",
+              "--auth-local=trust", "-E", "UTF8", "--no-locale", "--no-sync"},
+             draft / "initdb.log", "initdb");
+  fs::remove(draft / "pwfile");
+  { std::ofstream(draft / "password") << password; }
+  fs::remove_all(dir);
+  fs::rename(draft, dir);
+  return dir;
+}
+
 }  // namespace
 
 std::optional<fs::path> PostgresServer::find_binaries(std::string& why_not) {
@@ -183,34 +243,20 @@ PostgresServer* PostgresServer::shared(std::string& why_not) {
   return server.get();
 }
 
-PostgresServer::PostgresServer(const fs::path& bin) : bin_(bin), password_(random_hex(24)) {
+PostgresServer::PostgresServer(const fs::path& bin) : bin_(bin) {
   std::string why_not;
   const auto as = server_account(why_not);
   if (!as) throw std::runtime_error("PostgreSQL test server: " + why_not);
+  const fs::path from = cluster_template(bin_, *as, user_);
+  password_ = read_file(from / "password");
   dir_ = fs::temp_directory_path() / ("easel-pg-" + random_hex(12));
   fs::create_directory(dir_);
   fs::permissions(dir_, fs::perms::owner_all);
   hand_over(dir_, *as);
   try {
-    { std::ofstream(dir_ / "pwfile") << password_ << "\n"; }
-    hand_over(dir_ / "pwfile", *as);
-    const int log = open_log(dir_ / "initdb.log");
-    const pid_t pid =
-        spawn(*as,
-              {(bin_ / "initdb").string(), "-D", (dir_ / "data").string(), "-U", user_,
-               "--pwfile=" + (dir_ / "pwfile").string(), "--auth-host=scram-sha-256",
-               "--auth-local=trust", "-E", "UTF8", "--no-locale", "--no-sync"},
-              log);
-    ::close(log);
-    const auto status = wait_exit(pid, std::chrono::seconds(120));
-    if (!status) {
-      ::kill(pid, SIGKILL);
-      ::waitpid(pid, nullptr, 0);
-    }
-    if (status != 0) {
-      throw std::runtime_error("PostgreSQL test server: initdb failed:\n" +
-                               read_file(dir_ / "initdb.log"));
-    }
+    // As the server's user, so that the copy is its own; -a keeps the modes postgres insists on.
+    run_to_end(*as, {"cp", "-a", (from / "data").string(), (dir_ / "data").string()},
+               dir_ / "copy.log", "copying the cluster template");
     start_postmaster();
   } catch (...) {
     std::error_code ec;
