@@ -1,6 +1,8 @@
 #include "postgres_job_store.hpp"
 
+#include <chrono>
 #include <limits>
+#include <thread>
 
 #include "pg_schema.hpp"
 #include "store_rows.hpp"
@@ -10,6 +12,8 @@ namespace {
 
 // "easelSrv" in ASCII: held by the one server using the database (lock_for_serving).
 constexpr const char* kServingLock = "7305246950017954422";
+// How long lock_for_serving waits for a holder that is going away.
+constexpr std::chrono::seconds kServingLockWait{2};
 // Jobs read per round trip by visit_newest: a page of GET /v1/jobs rarely needs more.
 constexpr int kVisitPage = 128;
 
@@ -148,7 +152,15 @@ void PostgresJobStore::lock_for_serving(std::string_view holder) {
 
 void PostgresJobStore::take_serving_lock() {
   (void)c_.exec("SELECT set_config('application_name', $1, false)", {holder_});
-  if (c_.exec("SELECT pg_try_advisory_lock($1::bigint)", {kServingLock}).text(0, 0) == "t") return;
+  // A server that just stopped closed its connection, but its backend may not have exited and
+  // released the lock yet (milliseconds): a restart right after a stop waits for it, briefly.
+  const auto deadline = std::chrono::steady_clock::now() + kServingLockWait;
+  for (;;) {
+    if (c_.exec("SELECT pg_try_advisory_lock($1::bigint)", {kServingLock}).text(0, 0) == "t")
+      return;
+    if (std::chrono::steady_clock::now() >= deadline) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
   // Who has it: the lock's session, found through pg_locks (a bigint key is split into classid,
   // the high half, and objid, the low half, with objsubid 1).
   const auto r = c_.exec(
