@@ -877,6 +877,36 @@ paths:
           $ref: "#/components/responses/NotFound"
         "503":
           $ref: "#/components/responses/Unavailable"
+  /v1/nodes:
+    get:
+      tags: [service]
+      operationId: listNodes
+      summary: The servers sharing this server's job store
+      description: |
+        Every `easel serve` registered in the job store (docs/fleet.md), this one included
+        (`self`), with the kind of arm it paints with and its last heartbeat. A node whose
+        heartbeat is older than its lease has stopped or lost the store; its jobs are taken over
+        by the others. A server with its own SQLite store lists itself.
+      responses:
+        "200":
+          description: The nodes, by name.
+          content:
+            application/json:
+              schema:
+                type: object
+                additionalProperties: false
+                required: [nodes]
+                properties:
+                  nodes:
+                    type: array
+                    items:
+                      $ref: "#/components/schemas/Node"
+        "401":
+          $ref: "#/components/responses/Unauthorized"
+        "405":
+          $ref: "#/components/responses/MethodNotAllowed"
+        "503":
+          $ref: "#/components/responses/Unavailable"
   /v1/samples:
     get:
       tags: [jobs]
@@ -1118,6 +1148,13 @@ components:
           description: >-
             The job this one reruns (POST /v1/jobs/{id}:rerun). Its manifest lists the stages
             taken from the parent as they were ("reused_from").
+        node:
+          type: string
+          minLength: 1
+          description: >-
+            The server that runs the job, or ran it last (`easel serve --node`; servers sharing a
+            PostgreSQL job store each take jobs from the one queue). Absent until a server takes
+            the job from the queue.
         artifacts:
           type: array
           items:
@@ -1429,6 +1466,28 @@ components:
         type: number
       minItems: 3
       maxItems: 3
+    Node:
+      type: object
+      additionalProperties: false
+      required: [name, address, arm, heartbeat, self]
+      properties:
+        name:
+          type: string
+          minLength: 1
+          description: "`easel serve --node`: unique among the live nodes."
+        address:
+          type: string
+          description: host:port its API answers on.
+        arm:
+          type: string
+          enum: ["", sim, ur, grbl]
+          description: The kind of arm it paints with; empty for the 2D paint model.
+        heartbeat:
+          type: string
+          format: date-time
+        self:
+          type: boolean
+          description: The server that answered.
     Sample:
       type: object
       additionalProperties: false

@@ -31,7 +31,9 @@ if(TARGET easel_server_unit_tests)
                                                               BOOST_BEAST_USE_STD_STRING_VIEW)
   # The unit tests also cover internal pieces (event hub, framing checks, router).
   target_include_directories(easel_server_unit_tests PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/src")
-  target_link_libraries(easel_server_unit_tests PRIVATE Boost::headers easel_test_postgres)
+  # job_store_test makes a database as stores before the fleet columns did (sqlite3 directly).
+  target_link_libraries(easel_server_unit_tests PRIVATE Boost::headers easel_test_postgres
+                                                        SQLite::SQLite3)
 endif()
 if(EASEL_BUILD_TESTS)
   # README.md's curl examples, run against a live `easel serve` (server/tests/readme_curl_examples.py).
@@ -80,6 +82,16 @@ if(EASEL_BUILD_TESTS)
                    "$<TARGET_FILE:easel>" "$<TARGET_FILE:easel-test-postgres>"
                    ${store_option_bound})
   set_tests_properties(integration.server.store_option PROPERTIES LABELS integration TIMEOUT 300)
+  # A fleet: three real `easel serve` on one PostgreSQL run 30 jobs, each once; a node SIGKILLed
+  # while painting has its job finished by another (docs/fleet.md). Five processes at once: not
+  # under a sanitizer, where the release run's minute would be ten.
+  if(NOT EASEL_SANITIZE)
+    add_test(NAME integration.server.fleet
+             COMMAND python3 "${CMAKE_CURRENT_SOURCE_DIR}/tests/fleet_test.py"
+                     "$<TARGET_FILE:easel>" "$<TARGET_FILE:easel-test-postgres>" 30)
+    set_tests_properties(integration.server.fleet PROPERTIES LABELS integration
+                         SKIP_RETURN_CODE 77 TIMEOUT 900)
+  endif()
   # A real `easel serve` killed with SIGKILL mid-job and restarted: no sequence number repeats.
   add_test(NAME integration.server.seq_after_sigkill
            COMMAND python3 "${CMAKE_CURRENT_SOURCE_DIR}/tests/seq_after_sigkill_test.py"

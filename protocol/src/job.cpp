@@ -61,6 +61,7 @@ void to_json(nlohmann::json& j, const Job& job) {
   if (!job.alarm.empty()) j["alarm"] = job.alarm;
   if (!job.nothing_painted.empty()) j["nothing_painted"] = job.nothing_painted;
   if (!job.parent.empty()) j["parent"] = job.parent;
+  if (!job.node.empty()) j["node"] = job.node;
 }
 
 namespace {
@@ -91,6 +92,7 @@ void from_json(const nlohmann::json& j, Job& job) {
   job.alarm = optional_string(j, "alarm");
   job.nothing_painted = optional_string(j, "nothing_painted");
   job.parent = optional_string(j, "parent");
+  job.node = optional_string(j, "node");
 }
 
 void to_json(nlohmann::json& j, const JobList& list) {

@@ -206,9 +206,27 @@ protocol::Job JobManager::mutate(const std::string& id, Change&& change, bool pe
 }
 
 void JobManager::persist_or_keep(const protocol::Job& job) {
+  Hold hold = Hold::keep;
+  {
+    const std::lock_guard lock(mutex_);
+    const auto it = jobs_.find(job.id);
+    if (it != jobs_.end() && it->second.lost) return;
+    if (it != jobs_.end() && it->second.released) hold = Hold::release;
+  }
   bool ok = true;
   try {
-    store_.update(job);
+    store_.update(job, node(), hold);
+  } catch (const JobNotHeld& e) {
+    // Its lease ran out (this node lost the store for longer than a lease) and another node took
+    // the job over: this node stops its run and writes nothing more of it.
+    std::fprintf(stderr, "easel: job %s: %s; stopping it here\n", job.id.c_str(), e.what());
+    const std::lock_guard lock(mutex_);
+    const auto it = jobs_.find(job.id);
+    if (it != jobs_.end()) {
+      it->second.lost = true;
+      it->second.control->request_cancel();
+    }
+    return;
   } catch (const std::exception& e) {
     // A full disk must not take the server down (this runs on worker threads): the job goes on
     // in memory, and stays there until a later write of it succeeds.
@@ -254,8 +272,12 @@ void JobManager::publish_state(const protocol::Job& job) {
       job.id, [&](protocol::Job& j) { j.last_seq = frame->seq; }, true);
 }
 
+std::filesystem::path JobManager::jobs_root() const {
+  return options_.fleet.jobs_dir.empty() ? options_.data_dir / "jobs" : options_.fleet.jobs_dir;
+}
+
 std::filesystem::path JobManager::work_dir(const std::string& id) const {
-  return options_.data_dir / "jobs" / id / "work";
+  return jobs_root() / id / "work";
 }
 
 std::optional<RerunSource> JobManager::rerun_source(const std::string& id) const {
@@ -269,7 +291,7 @@ std::optional<RerunSource> JobManager::rerun_source(const std::string& id) const
   const auto stored = store_.get(id);
   if (!stored) return std::nullopt;
   RerunSource source;
-  const auto uploads = options_.data_dir / "jobs" / id / "uploads";
+  const auto uploads = jobs_root() / id / "uploads";
   std::vector<std::string> fields = {"left", "right", "background_left", "background_right",
                                      "calibration"};
   fields.insert(fields.end(), pipeline::kGuidancePictures.begin(),
@@ -292,60 +314,53 @@ void JobManager::start() {
   // OpenCV's Lab tables (~100 ms, lab_tables.hpp), built before the workers start rather than in
   // the first job's background stage.
   perception::await_lab_tables();
-  std::vector<protocol::Job> requeued, interrupted, held;
   {
     const std::lock_guard lock(mutex_);
     stopping_ = false;
-    // Finished jobs stay in the store until someone asks for them.
-    for (auto& stored : store_.unfinished()) {
-      Live live;
-      live.job = stored.job;
-      const bool unfinished = !protocol::is_terminal(live.job.state);
-      // A kill between a stage's manifest write and the store's record of that stage leaves
-      // finished artifacts out of the stored list; the manifest is the authority.
-      if (unfinished)
-        merge_artifacts(live.job, pipeline::finished_artifacts(work_dir(live.job.id)));
-      if (unfinished && options_.resume_interrupted_jobs && live.job.state == JobState::paused) {
-        // Paused before the stop: it stays paused (held in the queue) until someone resumes it,
-        // and then continues after its last finished stage.
-        live.control->request_pause();
-        live.job.error.clear();
-        queue_.push_back(live.job.id);
-        held.push_back(live.job);
-      } else if (unfinished && options_.resume_interrupted_jobs) {
-        live.job.state = JobState::queued;
-        live.job.error.clear();
-        queue_.push_back(live.job.id);
-        requeued.push_back(live.job);
-      } else if (unfinished) {
-        live.job.error = std::string("the server stopped while the job was ") +
-                         protocol::to_string(live.job.state) + "; it was not resumed";
-        live.job.state = JobState::interrupted;
-        interrupted.push_back(live.job);
-      }
-      jobs_[live.job.id] = std::move(live);
-    }
+    beating_ = true;
   }
-  for (const auto& j : requeued) {
-    hub_.publish(j.id, protocol::LogEventData{"info",
-                                              "queued again after a server restart; it "
-                                              "resumes after its last finished stage"});
-    publish_state(j);
-  }
-  for (const auto& j : interrupted) {
-    publish_state(j);
-    retire(j.id);
-  }
-  for (const auto& j : held) {
-    hub_.publish(j.id, protocol::LogEventData{"info",
-                                              "paused when the server stopped; it stays paused "
-                                              "until resumed"});
-    publish_state(j);
-  }
+  const auto& fleet = options_.fleet;
+  store_.register_node(
+      {node(), fleet.home, fleet.address, options_.arm ? options_.arm->driver_name() : "", ""},
+      fleet.lease);
+  recover_own_jobs();
   // One arm paints one job at a time.
   const int workers = options_.arm ? 1 : std::max(1, options_.jobs.workers);
   for (int i = 0; i < workers; ++i) {
     workers_.emplace_back([this] { worker_loop(); });
+  }
+  heartbeat_ = std::thread([this] { heartbeat_loop(); });
+}
+
+void JobManager::recover_own_jobs() {
+  (void)store_.release_held(node());
+  // The jobs this node ran when it stopped (it released them then, or it was killed): they carry
+  // its name. Jobs that never ran wait in the queue either way.
+  for (auto& stored : store_.unfinished()) {
+    const protocol::Job& job = stored.job;
+    if (job.node != node()) continue;
+    if (!options_.resume_interrupted_jobs) {
+      const std::string was = protocol::to_string(job.state);
+      bool changed = false;
+      try {
+        const auto now = store_.change_unheld(job.id, [&](protocol::Job& j) {
+          if (protocol::is_terminal(j.state)) return false;
+          j.error = "the server stopped while the job was " + was + "; it was not resumed";
+          j.state = JobState::interrupted;
+          merge_artifacts(j, pipeline::finished_artifacts(work_dir(j.id)));
+          j.updated = rfc3339_now();
+          changed = true;
+          return true;
+        });
+        if (now && changed) (void)announce_unheld(*now);
+      } catch (const JobNotHeld&) {
+        // Another node took it meanwhile: it is that node's now.
+      }
+    } else if (job.state == JobState::paused) {
+      hub_.publish(job.id, protocol::LogEventData{"info",
+                                                  "paused when the server stopped; it stays "
+                                                  "paused until resumed"});
+    }
   }
 }
 
@@ -355,13 +370,8 @@ void JobManager::stop() {
     if (stopping_ && workers_.empty()) return;
     stopping_ = true;
     for (auto& [id, live] : jobs_) {
-      if (live.job.state == JobState::running || live.job.state == JobState::paused ||
-          live.job.state == JobState::awaiting_canvas) {
-        // Also wakes a job paused at a checkpoint; a held (queued) one is not running at all.
-        if (std::find(queue_.begin(), queue_.end(), id) == queue_.end()) {
-          live.control->request_cancel();
-        }
-      }
+      // Also wakes a job paused at a checkpoint.
+      if (!live.released && !protocol::is_terminal(live.job.state)) live.control->request_cancel();
     }
   }
   wake_.notify_all();
@@ -369,6 +379,13 @@ void JobManager::stop() {
     if (w.joinable()) w.join();
   }
   workers_.clear();
+  // The leases are renewed until the last run has reached its boundary and released its job.
+  {
+    const std::lock_guard lock(mutex_);
+    beating_ = false;
+  }
+  beat_wake_.notify_all();
+  if (heartbeat_.joinable()) heartbeat_.join();
 }
 
 std::string JobManager::new_id() {
@@ -402,14 +419,16 @@ std::optional<SubmitResult> JobManager::replay(const Submission& submission) con
 }
 
 std::string JobManager::reserve_id(const std::string& key) {
+  // The store's queue is every node's: read outside the lock (a store round trip).
+  const std::size_t waiting = queued();
   const std::lock_guard lock(mutex_);
   if (stopping_) {
     throw SubmitError(503, "shutting-down", "the server is shutting down");
   }
-  if (queue_.size() >= options_.jobs.queue_capacity) {
+  if (waiting >= options_.jobs.queue_capacity) {
     throw SubmitError(
         429, "queue-full",
-        "the job queue is full (" + std::to_string(queue_.size()) + " jobs waiting); retry later");
+        "the job queue is full (" + std::to_string(waiting) + " jobs waiting); retry later");
   }
   if (!key.empty() && !submitting_keys_.insert(key).second) {
     throw SubmitError(409, "idempotency-key-in-flight",
@@ -418,14 +437,14 @@ std::string JobManager::reserve_id(const std::string& key) {
   return new_id();
 }
 
-StoredJob JobManager::store_submission(const std::string& id, const Submission& submission) {
+StoredJob JobManager::submission_row(const std::string& id, const Submission& submission) {
   StoredJob stored;
   stored.job.id = id;
   stored.job.state = JobState::queued;
   stored.job.created = stored.job.updated = rfc3339_now();
   stored.idempotency_key = submission.idempotency_key;
   stored.fingerprint = submission.fingerprint;
-  const auto uploads = options_.data_dir / "jobs" / id / "uploads";
+  const auto uploads = jobs_root() / id / "uploads";
   std::filesystem::create_directories(uploads);
   for (const auto& f : submission.files) {
     pipeline::write_file_atomic(uploads / f.filename, std::string(f.bytes));
@@ -439,7 +458,6 @@ StoredJob JobManager::store_submission(const std::string& id, const Submission& 
     stored.inputs["parent"] = submission.parent;
     stored.job.parent = submission.parent;
   }
-  store_.insert(stored);
   return stored;
 }
 
@@ -470,24 +488,20 @@ SubmitResult JobManager::submit(const Submission& submission) {
       m.submitting_keys_.erase(key);
     }
   } release{*this, key};
-  const StoredJob stored = store_submission(id, submission);
-  {
-    const std::lock_guard lock(mutex_);
-    Live live;
-    live.job = stored.job;
-    jobs_[id] = std::move(live);
+  StoredJob stored = submission_row(id, submission);
+  // The "queued" event goes out before the row exists, so no worker of any node can announce
+  // "running" first.
+  try {
+    stored.job.last_seq =
+        hub_.publish(id, protocol::JobEventData{stored.job.state, "", "", ""})->seq;
+  } catch (const std::exception& e) {
+    // The hub could not reserve sequence numbers in the store: watchers read the state over HTTP.
+    std::fprintf(stderr, "easel: job %s: state event not sent: %s\n", id.c_str(), e.what());
   }
-  // The "queued" event goes out before a worker can see the job, so no watcher ever reads
-  // "running" before "queued".
-  publish_state(stored.job);
+  store_.insert(stored);
   {
     const std::lock_guard lock(mutex_);
-    // A cancel or pause may have come in meanwhile (a cancelled job may even have left memory).
-    const auto live = jobs_.find(id);
-    const JobState now = live == jobs_.end() ? JobState::cancelled : live->second.job.state;
-    if (now == JobState::queued || now == JobState::paused) {
-      queue_.push_back(id);
-    }
+    work_posted_ = true;
   }
   wake_.notify_one();
   return {*get(id), false};
@@ -497,13 +511,6 @@ std::optional<protocol::Job> JobManager::stored_job(const std::string& id) const
   auto stored = store_.get(id);
   if (!stored) return std::nullopt;
   return std::move(stored->job);
-}
-
-JobActionOutcome JobManager::evicted_outcome(const std::string& id, protocol::Job& job) const {
-  auto stored = stored_job(id);
-  if (!stored) return JobActionOutcome::not_found;
-  job = std::move(*stored);
-  return JobActionOutcome::already_finished;
 }
 
 std::optional<protocol::Job> JobManager::get(const std::string& id) const {
@@ -551,18 +558,9 @@ std::map<std::string, long> JobManager::counts_by_state() const {
         JobState::failed, JobState::cancelled, JobState::interrupted, JobState::awaiting_canvas}) {
     counts[protocol::to_string(s)] = 0;
   }
-  // Finished jobs from the store (it has every one); unfinished ones from memory, which is ahead.
+  // The store has every node's jobs; a state change is written before anyone hears of it.
   for (const auto& [name, n] : store_.count_by_state()) {
-    if (counts.contains(name) && protocol::is_terminal(protocol::job_state_from_string(name))) {
-      counts[name] = n;
-    }
-  }
-  const std::lock_guard lock(mutex_);
-  for (const auto& [id, live] : jobs_) {
-    // (An unpersisted finished job is in the store under an unfinished state: counted here.)
-    if (!protocol::is_terminal(live.job.state) || live.unpersisted) {
-      ++counts[protocol::to_string(live.job.state)];
-    }
+    if (counts.contains(name)) counts[name] = n;
   }
   return counts;
 }
@@ -576,51 +574,122 @@ nlohmann::json JobManager::last_arm_state() const {
   return frame ? nlohmann::json::parse(*frame->text) : nlohmann::json();
 }
 
+protocol::NodeList JobManager::nodes() const {
+  protocol::NodeList list;
+  for (auto& n : store_.nodes())
+    list.nodes.push_back({n.name, n.address, n.arm, n.heartbeat, n.name == node()});
+  return list;
+}
+
 std::size_t JobManager::queued() const {
-  const std::lock_guard lock(mutex_);
-  return queue_.size();
+  const auto counts = store_.count_by_state();
+  const auto it = counts.find(protocol::to_string(JobState::queued));
+  return it == counts.end() ? 0 : static_cast<std::size_t>(it->second);
 }
 
 JobActionOutcome JobManager::cancel(const std::string& id, protocol::Job& job) {
-  bool was_queued = false;
   {
     const std::lock_guard lock(mutex_);
     const auto it = jobs_.find(id);
-    if (it == jobs_.end()) {
-      // Only finished jobs leave memory.
-      auto stored = stored_job(id);
-      if (!stored) return JobActionOutcome::not_found;
-      job = std::move(*stored);
+    if (it != jobs_.end() && protocol::is_terminal(it->second.job.state)) {
+      job = it->second.job;
       return JobActionOutcome::already_finished;
     }
-    auto& live = it->second;
-    if (protocol::is_terminal(live.job.state)) {
+    if (it != jobs_.end() && !it->second.released) {
+      // Running here: it stops at its next checkpoint.
+      auto& live = it->second;
+      live.user_cancelled = true;
+      live.control->request_cancel();
       job = live.job;
-      return JobActionOutcome::already_finished;
-    }
-    live.user_cancelled = true;
-    live.control->request_cancel();
-    const auto q = std::find(queue_.begin(), queue_.end(), id);
-    if (q != queue_.end()) {
-      queue_.erase(q);
-      was_queued = true;
+      return JobActionOutcome::requested;
     }
   }
-  if (!was_queued) {
-    job = *get(id);
-    return JobActionOutcome::requested;
+  return act_in_store(id, JobRequest::cancel, job);
+}
+
+namespace {
+
+// What a cancel, pause or resume does to a job nobody holds; false when it changes nothing.
+bool change_waiting_job(protocol::Job& j, JobRequest what) {
+  switch (what) {
+    case JobRequest::cancel:
+      j.error = j.node.empty() ? "cancelled before it started" : "cancelled while it waited to resume";
+      j.state = JobState::cancelled;
+      return true;
+    case JobRequest::pause:
+      // Held in the queue; a job released by a stopped node (running) waits there too.
+      if (j.state == JobState::paused) return false;
+      j.state = JobState::paused;
+      return true;
+    case JobRequest::resume:
+      if (j.state != JobState::paused) return false;
+      j.state = JobState::queued;
+      return true;
   }
-  job = mutate(
-      id,
-      [](protocol::Job& j) {
-        j.state = JobState::cancelled;
-        j.error = "cancelled before it started";
-      },
-      true);
-  publish_state(job);
-  job = *get(id);
-  retire(id);
-  return JobActionOutcome::done;
+  return false;
+}
+
+}  // namespace
+
+JobActionOutcome JobManager::act_in_store(const std::string& id, JobRequest what,
+                                          protocol::Job& job) {
+  // A holder may release the job between the two steps (its run ended): then look again.
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    try {
+      bool finished = false;
+      bool changed = false;
+      const auto stored = store_.change_unheld(id, [&](protocol::Job& j) {
+        finished = protocol::is_terminal(j.state);
+        changed = !finished && change_waiting_job(j, what);
+        if (changed) j.updated = rfc3339_now();
+        return changed;
+      });
+      if (!stored) return JobActionOutcome::not_found;
+      job = *stored;
+      if (finished) return JobActionOutcome::already_finished;
+      if (changed) job = announce_unheld(job);
+      if (changed && what == JobRequest::resume) {
+        {
+          const std::lock_guard lock(mutex_);
+          work_posted_ = true;
+        }
+        wake_.notify_all();
+      }
+      return JobActionOutcome::done;
+    } catch (const JobNotHeld& e) {
+      // Another node runs it (or this one, in the moment between its claim and its memory):
+      // its holder acts at its next heartbeat.
+      if (store_.request(id, e.holder(), what)) {
+        job = stored_job(id).value_or(job);
+        return JobActionOutcome::requested;
+      }
+    }
+  }
+  job = stored_job(id).value_or(job);
+  return JobActionOutcome::requested;
+}
+
+protocol::Job JobManager::announce_unheld(const protocol::Job& job) {
+  FramePtr frame;
+  try {
+    frame = hub_.publish(
+        job.id, protocol::JobEventData{job.state, job.error, job.alarm, job.nothing_painted});
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "easel: job %s: state event not sent: %s\n", job.id.c_str(), e.what());
+    return job;
+  }
+  try {
+    if (auto now = store_.change_unheld(job.id, [&](protocol::Job& j) {
+          if (j.last_seq >= frame->seq) return false;
+          j.last_seq = frame->seq;
+          return true;
+        })) {
+      return *now;
+    }
+  } catch (const std::exception& e) {
+    // Claimed meanwhile (a resumed job): its holder writes its own events' numbers.
+  }
+  return job;
 }
 
 void JobManager::worker_loop() {
@@ -631,20 +700,179 @@ void JobManager::worker_loop() {
     (void)::setpriority(PRIO_PROCESS, tid,
                         std::clamp(current + options_.jobs.worker_nice, -20, 19));
   }
-  while (true) {
-    std::string id;
+  std::string last_error;
+  bool look_again = false;  // a job just ended: the queue may hold more at once
+  while (look_again || wait_for_work()) {
+    look_again = false;
+    std::optional<Claim> claim;
+    try {
+      claim = store_.claim(node(), options_.fleet.lease);
+      last_error.clear();
+    } catch (const std::exception& e) {
+      // The store is unreachable: said once, tried again at the next poll.
+      if (e.what() != last_error) std::fprintf(stderr, "easel: cannot claim jobs: %s\n", e.what());
+      last_error = e.what();
+      continue;
+    }
+    if (!claim) continue;
+    look_again = true;
+    const std::string id = claim->job.job.id;
+    if (adopt(std::move(*claim))) run_one(id);
+  }
+}
+
+bool JobManager::wait_for_work() {
+  std::unique_lock lock(mutex_);
+  wake_.wait_for(lock, options_.fleet.poll, [this] { return stopping_ || work_posted_; });
+  work_posted_ = false;
+  return !stopping_;
+}
+
+std::string JobManager::not_resumable(const Claim& claim) const {
+  const protocol::Job& job = claim.job.job;
+  if (!options_.resume_interrupted_jobs) {
+    return std::string("the server stopped while the job was ") + protocol::to_string(job.state) +
+           "; it was not resumed";
+  }
+  if (claim.taken_from.empty() || job.stage != "paint") return {};
+  // The canvas is physical: strokes painted on a real arm are not on another arm's canvas, and a
+  // simulated canvas is not a real one.
+  std::string theirs;
+  for (const auto& n : store_.nodes()) {
+    if (n.name == claim.taken_from) theirs = n.arm;
+  }
+  const std::string mine = options_.arm ? options_.arm->driver_name() : "";
+  const auto real = [](const std::string& kind) { return !kind.empty() && kind != "sim"; };
+  if (!real(theirs) && !real(mine)) return {};
+  return "node '" + claim.taken_from +
+         "' stopped while the job was painting with a real arm; a canvas is physical, so the job "
+         "is not resumed on another arm: rerun it with a new canvas";
+}
+
+bool JobManager::adopt(Claim claim) {
+  protocol::Job job = std::move(claim.job.job);
+  const std::string id = job.id;
+  const bool ran_before = !job.node.empty() || job.state != JobState::queued;
+  // A kill between a stage's manifest write and the store's record of that stage leaves finished
+  // artifacts out of the stored list; the manifest is the authority.
+  if (ran_before) merge_artifacts(job, pipeline::finished_artifacts(work_dir(id)));
+  std::optional<JobState> settle_as;
+  std::string why = not_resumable(claim);
+  if (claim.request == JobRequest::cancel) {
+    settle_as = JobState::cancelled;
+    why = "cancelled while its node had it";
+  } else if (job.state == JobState::paused || claim.request == JobRequest::pause) {
+    settle_as = JobState::paused;  // held in the queue again, by nobody
+    why.clear();
+  } else if (ran_before && !why.empty()) {
+    settle_as = JobState::interrupted;
+  }
+  job.node = node();
+  {
+    const std::lock_guard lock(mutex_);
+    Live live;
+    live.job = job;
+    live.claimed = std::chrono::steady_clock::now();
+    if (settle_as) {
+      live.job.state = *settle_as;
+      live.job.error = why;
+      live.released = true;
+    } else {
+      live.job.state = JobState::running;
+      live.started = live.claimed;
+      if (stopping_) live.control->request_cancel();  // claimed as the server stops: back it goes
+    }
+    job = live.job;
+    jobs_[id] = std::move(live);
+  }
+  if (settle_as) {
+    settle(id, job);
+    return false;
+  }
+  // The operator's record of who ran what (a fleet's logs together say it once per run).
+  std::fprintf(stderr, "easel: job %s: running on node %s%s\n", id.c_str(), node().c_str(),
+               claim.taken_from.empty() ? ""
+                                        : (", taken over from node " + claim.taken_from).c_str());
+  if (ran_before) {
+    const std::string from = claim.taken_from.empty()
+                                 ? std::string("queued again after a server restart")
+                                 : "taken over from node '" + claim.taken_from +
+                                       "', whose lease expired";
+    hub_.publish(id, protocol::LogEventData{"info", from + "; it resumes after its last "
+                                                          "finished stage"});
+  }
+  return true;
+}
+
+void JobManager::settle(const std::string& id, const protocol::Job& job) {
+  if (job.state == JobState::paused) {
+    hub_.publish(id, protocol::LogEventData{"info",
+                                            "paused when its server stopped; it stays paused "
+                                            "until resumed"});
+  }
+  publish_state(job);  // written with the job given up (Live::released)
+  if (protocol::is_terminal(job.state)) {
+    retire(id);
+    return;
+  }
+  const std::lock_guard lock(mutex_);
+  jobs_.erase(id);  // waiting in the store again, nobody's
+}
+
+void JobManager::heartbeat_loop() {
+  std::string last_error;
+  for (;;) {
     {
       std::unique_lock lock(mutex_);
-      wake_.wait(lock, [this] { return stopping_ || next_runnable() != queue_.end(); });
-      if (stopping_) return;
-      const auto next = next_runnable();
-      id = *next;
-      queue_.erase(next);
-      auto& live = jobs_.at(id);
-      live.job.state = JobState::running;
-      live.started = std::chrono::steady_clock::now();
+      beat_wake_.wait_for(lock, options_.fleet.heartbeat, [this] { return !beating_; });
+      if (!beating_) return;
     }
-    run_one(id);
+    const auto asked = std::chrono::steady_clock::now();
+    try {
+      const Renewal renewal = store_.renew(node(), options_.fleet.lease);
+      last_error.clear();
+      apply_renewal(renewal, asked);
+    } catch (const std::exception& e) {
+      if (e.what() != last_error) std::fprintf(stderr, "easel: cannot renew leases: %s\n", e.what());
+      last_error = e.what();
+    }
+  }
+}
+
+void JobManager::apply_renewal(const Renewal& renewal,
+                               std::chrono::steady_clock::time_point asked) {
+  const std::set<std::string> held(renewal.held.begin(), renewal.held.end());
+  std::vector<std::string> lost;
+  {
+    const std::lock_guard lock(mutex_);
+    for (auto& [id, live] : jobs_) {
+      // A job claimed after the renewal was asked for may not be in its list yet.
+      if (live.released || live.lost || live.claimed > asked || held.contains(id)) continue;
+      if (protocol::is_terminal(live.job.state)) continue;
+      live.lost = true;
+      live.control->request_cancel();
+      lost.push_back(id);
+    }
+  }
+  for (const auto& id : lost) {
+    std::fprintf(stderr,
+                 "easel: job %s: its lease expired and another node took it over; stopping it "
+                 "here\n",
+                 id.c_str());
+  }
+  for (const auto& [id, what] : renewal.requests) {
+    protocol::Job job;
+    switch (what) {
+      case JobRequest::cancel:
+        (void)cancel(id, job);
+        break;
+      case JobRequest::pause:
+        (void)pause(id, job);
+        break;
+      case JobRequest::resume:
+        (void)resume(id, job);
+        break;
+    }
   }
 }
 
@@ -710,7 +938,7 @@ void JobManager::run_one(const std::string& id) {
   try {
     const auto stored = store_.get(id);
     if (!stored) throw std::runtime_error("the job's record is missing from the job store");
-    const auto inputs = job_inputs(*stored, options_.data_dir / "jobs" / id / "uploads");
+    const auto inputs = job_inputs(*stored, jobs_root() / id / "uploads");
     Reporter reporter(*this, id);
     auto stages = options_.stages();
     result = pipeline::run_job(inputs, stages, work_dir(id), reporter,
@@ -732,8 +960,15 @@ void JobManager::finish_run(const std::string& id, const pipeline::JobControl& c
   bool stopping = false;
   {
     const std::lock_guard lock(mutex_);
-    user_cancelled = jobs_.at(id).user_cancelled;
+    auto& live = jobs_.at(id);
+    if (live.lost) {
+      // Another node has the job now: this one forgets it without a word to the store.
+      jobs_.erase(id);
+      return;
+    }
+    user_cancelled = live.user_cancelled;
     stopping = stopping_;
+    live.released = true;  // the write below gives the job up
   }
   if (final_state == JobState::cancelled && !user_cancelled && stopping) {
     // Stopped by shutdown at a checkpoint: the job directory holds every finished stage, and
@@ -751,10 +986,16 @@ void JobManager::finish_run(const std::string& id, const pipeline::JobControl& c
         merge_artifacts(j, result.unfinished_artifacts);  // a cancelled job keeps its canvas so far
         if (final_state == JobState::succeeded) j.progress = 1.0;
       },
-      true);
+      false);
   if (protocol::is_terminal(final_state)) hub_.forget_latest(id);
-  publish_state(job);
-  if (protocol::is_terminal(final_state)) retire(id);
+  publish_state(job);  // the one write of the final state, with the job given up
+  if (protocol::is_terminal(final_state)) {
+    retire(id);
+    return;
+  }
+  // Queued again by a stop: it waits in the store for this node's next start, or another node.
+  const std::lock_guard lock(mutex_);
+  jobs_.erase(id);
 }
 
 void JobManager::retire(const std::string& id) {
@@ -767,11 +1008,6 @@ void JobManager::retire(const std::string& id) {
     jobs_.erase(finished_.front());
     finished_.pop_front();
   }
-}
-
-std::deque<std::string>::iterator JobManager::next_runnable() {
-  return std::find_if(queue_.begin(), queue_.end(),
-                      [this](const std::string& id) { return !jobs_.at(id).control->paused(); });
 }
 
 void JobManager::checkpoint_reached(const std::string& id, bool paused) {
@@ -801,59 +1037,52 @@ void JobManager::checkpoint_reached(const std::string& id, bool paused) {
 }
 
 JobActionOutcome JobManager::pause(const std::string& id, protocol::Job& job) {
-  bool now_held = false;
   {
     const std::lock_guard lock(mutex_);
     const auto it = jobs_.find(id);
-    if (it == jobs_.end()) return evicted_outcome(id, job);
-    auto& live = it->second;
-    job = live.job;
-    if (protocol::is_terminal(live.job.state)) return JobActionOutcome::already_finished;
-    if (live.job.state == JobState::paused) return JobActionOutcome::done;
-    live.control->request_pause();
-    if (live.job.state == JobState::running || live.job.state == JobState::awaiting_canvas) {
-      return JobActionOutcome::requested;
+    if (it != jobs_.end()) {
+      auto& live = it->second;
+      job = live.job;
+      if (protocol::is_terminal(live.job.state)) return JobActionOutcome::already_finished;
+      if (!live.released) {
+        if (live.job.state == JobState::paused) return JobActionOutcome::done;
+        live.control->request_pause();
+        return JobActionOutcome::requested;
+      }
     }
-    now_held = true;  // queued: it stays in the queue, and workers pass it over
   }
-  if (now_held) {
-    job = mutate(
-        id, [](protocol::Job& j) { j.state = JobState::paused; }, true);
-    publish_state(job);
-    job = *get(id);
-  }
-  return JobActionOutcome::done;
+  return act_in_store(id, JobRequest::pause, job);
 }
 
 JobActionOutcome JobManager::resume(const std::string& id, protocol::Job& job) {
-  bool was_held = false;
   bool was_paused = false;
   {
     const std::lock_guard lock(mutex_);
     const auto it = jobs_.find(id);
-    if (it == jobs_.end()) return evicted_outcome(id, job);
-    auto& live = it->second;
-    job = live.job;
-    if (protocol::is_terminal(live.job.state)) return JobActionOutcome::already_finished;
-    // Also withdraws a pause a running job has not reached yet.
-    live.control->resume();
-    was_paused = live.job.state == JobState::paused;
-    was_held = was_paused && std::find(queue_.begin(), queue_.end(), id) != queue_.end();
+    if (it == jobs_.end() || it->second.released) {
+      // Held in the queue, run by another node, or unknown.
+    } else {
+      auto& live = it->second;
+      job = live.job;
+      if (protocol::is_terminal(live.job.state)) return JobActionOutcome::already_finished;
+      // Also withdraws a pause a running job has not reached yet.
+      live.control->resume();
+      was_paused = live.job.state == JobState::paused;
+      if (!was_paused) return JobActionOutcome::done;
+    }
   }
-  if (!was_paused) return JobActionOutcome::done;
+  if (!was_paused) return act_in_store(id, JobRequest::resume, job);
   bool changed = false;
   job = mutate(
       id,
       [&](protocol::Job& j) {
         if (j.state != JobState::paused) return;
-        j.state = was_held ? JobState::queued : JobState::running;
+        j.state = JobState::running;
         changed = true;
       },
       true);
   if (changed) publish_state(job);
   job = *get(id);
-  // Only now may a worker take it: the reply and the events say "queued" before "running".
-  if (was_held) wake_.notify_all();
   return JobActionOutcome::done;
 }
 

@@ -1,7 +1,9 @@
 #pragma once
-// Jobs from submission to a finished job directory: a bounded FIFO feeds a small pool of worker
-// threads that call pipeline::run_job. The I/O threads only enqueue and read; they never run a
-// stage.
+// Jobs from submission to a finished job directory. The job store is the queue: a submission is a
+// queued row, and a small pool of worker threads claims rows (JobStore::claim, held by a lease
+// that a heartbeat thread renews) and calls pipeline::run_job. Several servers sharing a store
+// take jobs from the one queue (docs/fleet.md). The I/O threads only submit and read; they never
+// run a stage.
 
 #include <atomic>
 #include <condition_variable>
@@ -19,6 +21,7 @@
 #include <vector>
 
 #include "easel/protocol/job.hpp"
+#include "easel/protocol/node.hpp"
 #include "easel/server/job_store.hpp"
 #include "easel/server/options.hpp"
 #include "eta.hpp"
@@ -97,10 +100,12 @@ class JobManager {
   JobManager(const JobManager&) = delete;
   JobManager& operator=(const JobManager&) = delete;
 
-  /// Loads the store, re-queues (or marks interrupted) unfinished jobs, starts the workers.
+  /// Registers this node in the store, gives up the jobs it held before a restart (they resume, or
+  /// are marked interrupted), starts the workers and the heartbeat. Throws StoreError when the
+  /// node's name is another live node's.
   void start();
-  /// Refuses new jobs, asks running ones to stop at the next stage boundary (they are left queued,
-  /// so they resume on the next start) and joins the workers.
+  /// Refuses new jobs, asks running ones to stop at the next stage boundary (they are left queued
+  /// and released, so they resume on the next start or on another node) and joins the workers.
   void stop();
 
   /// Throws SubmitError (429 queue full, 409 / 422 idempotency conflicts, 503 shutting down).
@@ -111,7 +116,8 @@ class JobManager {
                                                 std::optional<protocol::JobState> state) const;
   JobActionOutcome cancel(const std::string& id, protocol::Job& job);
   /// A queued job is held in the queue (paused at once); a running one pauses at its next
-  /// checkpoint (between stages, or where a stage calls StageContext::checkpoint()).
+  /// checkpoint (between stages, or where a stage calls StageContext::checkpoint()). A job that
+  /// another node runs is asked through the store (requested). Likewise cancel and resume.
   JobActionOutcome pause(const std::string& id, protocol::Job& job);
   /// A job held in the queue becomes queued again; a paused running job goes on.
   JobActionOutcome resume(const std::string& id, protocol::Job& job);
@@ -120,32 +126,63 @@ class JobManager {
   /// (409) when the job has not finished, or its uploads are gone.
   [[nodiscard]] std::optional<RerunSource> rerun_source(const std::string& id) const;
   [[nodiscard]] std::map<std::string, long> counts_by_state() const;
+  /// Jobs waiting in the store's queue (of every node).
   [[nodiscard]] std::size_t queued() const;
+  /// The servers registered in the store (GET /v1/nodes), this one marked.
+  [[nodiscard]] protocol::NodeList nodes() const;
+  /// This server's name among the nodes of its store.
+  [[nodiscard]] const std::string& node() const { return options_.fleet.node; }
   /// The newest arm event of any job, as it went out on the stream (GET /v1/robot); null before
   /// the first one.
   [[nodiscard]] nlohmann::json last_arm_state() const;
 
  private:
+  // A job this node holds (runs), or one it finished recently.
   struct Live {
     protocol::Job job;
     std::shared_ptr<pipeline::JobControl> control = std::make_shared<pipeline::JobControl>();
     bool user_cancelled = false;
     bool unpersisted = false;  ///< the last write of this job to the store failed
+    bool released = false;     ///< its run ended: the next write gives the job up in the store
+    bool lost = false;  ///< its lease expired and another node took it: nothing more is written
     std::chrono::steady_clock::time_point started{};
     StageClock stage;  ///< for the ETA
+    std::chrono::steady_clock::time_point claimed{};  ///< when this node took it
   };
   class Reporter;
 
   void worker_loop();
+  /// Waits until a submission wakes the worker or the poll interval passes; false when stopping.
+  bool wait_for_work();
+  /// Takes a claimed job into memory: true when it is to run now, false when it was settled
+  /// instead (taken over while paused: held again; not resumable: interrupted; cancelled).
+  bool adopt(Claim claim);
+  /// Why a taken-over job must not run here (a real arm's canvas), or empty.
+  [[nodiscard]] std::string not_resumable(const Claim& claim) const;
   void run_one(const std::string& id);
+  void heartbeat_loop();
+  /// Acts on a heartbeat asked for at `asked`: jobs whose leases were lost stop, requests of
+  /// other nodes are done.
+  void apply_renewal(const Renewal& renewal, std::chrono::steady_clock::time_point asked);
+  /// The jobs this node ran before it started again: given up, and marked interrupted when they
+  /// are not to resume.
+  void recover_own_jobs();
+  /// cancel/pause/resume of a job this node does not hold: changed in the store when nobody
+  /// holds it, asked of its holder otherwise.
+  JobActionOutcome act_in_store(const std::string& id, JobRequest what, protocol::Job& job);
+  /// The job event of a change made in the store to a job nobody holds, and its last_seq.
+  protocol::Job announce_unheld(const protocol::Job& job);
+  /// Writes a job this node settled without running it and gives it up in the store.
+  void settle(const std::string& id, const protocol::Job& job);
+  [[nodiscard]] std::filesystem::path jobs_root() const;
   /// The job an earlier request with the same Idempotency-Key made (a different request with the
   /// key is refused), or nothing.
   [[nodiscard]] std::optional<SubmitResult> replay(const Submission& submission) const;
   /// A new job's id, when the server takes jobs and the queue has room; `key` (if any) marked in
   /// flight.
   [[nodiscard]] std::string reserve_id(const std::string& key);
-  /// The uploads written and the job's record inserted in the store.
-  StoredJob store_submission(const std::string& id, const Submission& submission);
+  /// The uploads written to the job directory, and the job's row (not yet inserted).
+  StoredJob submission_row(const std::string& id, const Submission& submission);
   /// How run_one runs the stored job: resumed, with its parent's finished stages when it has one.
   [[nodiscard]] pipeline::RunOptions run_options(const StoredJob& stored,
                                                  pipeline::JobControl* control) const;
@@ -154,8 +191,6 @@ class JobManager {
                   const pipeline::JobResult& result);
   /// The job thread reached a checkpoint with a pause pending (paused) or left it (resumed).
   void checkpoint_reached(const std::string& id, bool paused);
-  /// The first queued job that is not held by a pause; queue_.end() when none. Under mutex_.
-  std::deque<std::string>::iterator next_runnable();
   std::string new_id();
   /// Applies `change` to the in-memory job under the lock, then persists and returns a copy.
   /// `stage_clock` updates the job's StageClock under the same lock, before the ETA is estimated.
@@ -171,10 +206,9 @@ class JobManager {
   /// The job reached a terminal state and was persisted: it joins the most recently finished
   /// ones, and the oldest of those beyond the bound leave memory (the store still has them).
   void retire(const std::string& id);
-  /// The stored view of a job that is not in memory (finished long ago, or not yet inserted).
+  /// The stored view of a job that is not in memory (queued, run by another node, or finished
+  /// long ago).
   [[nodiscard]] std::optional<protocol::Job> stored_job(const std::string& id) const;
-  /// pause()/resume() of a job not in memory: finished (already_finished, `job` set) or unknown.
-  JobActionOutcome evicted_outcome(const std::string& id, protocol::Job& job) const;
   /// The paint stage began (`waiting`) or stopped waiting for a posted canvas photo; `seq` is the
   /// canvas event's (0: none was published).
   void canvas_wait_changed(const std::string& id, bool waiting, std::uint64_t seq);
@@ -187,16 +221,19 @@ class JobManager {
 
   mutable std::mutex mutex_;
   std::condition_variable wake_;
-  // Unfinished jobs, and the most recently finished ones (finished_, oldest first); every other
-  // job is only in the store.
+  bool work_posted_ = false;  ///< a submission or resume since a worker last looked
+  // The jobs this node holds, and the most recently finished ones (finished_, oldest first);
+  // every other job is only in the store.
   std::map<std::string, Live> jobs_;
   std::deque<std::string> finished_;
-  std::deque<std::string> queue_;
   std::set<std::string> submitting_keys_;
   FramePtr last_arm_;
   bool stopping_ = false;
+  bool beating_ = false;  ///< the heartbeat runs (until the workers have stopped)
+  std::condition_variable beat_wake_;
   std::mt19937_64 rng_;
   std::vector<std::thread> workers_;
+  std::thread heartbeat_;
 };
 
 }  // namespace easel::server

@@ -26,8 +26,24 @@ CREATE INDEX jobs_by_state ON jobs (state, seq);
 CREATE TABLE counters (name TEXT PRIMARY KEY, value BIGINT NOT NULL);
 )sql";
 
+// A fleet (docs/fleet.md): who holds each job until when (the database's clock, so the nodes'
+// clocks need not agree), what another node asked of it, and the registered nodes.
+constexpr const char* kClaimsAndNodes = R"sql(
+ALTER TABLE jobs ADD COLUMN claimed_by TEXT, ADD COLUMN lease_until TIMESTAMPTZ,
+  ADD COLUMN request TEXT;
+CREATE INDEX jobs_by_holder ON jobs (claimed_by) WHERE claimed_by IS NOT NULL;
+CREATE TABLE nodes (
+  name TEXT PRIMARY KEY,
+  home TEXT NOT NULL,
+  address TEXT NOT NULL,
+  arm TEXT NOT NULL,
+  started TIMESTAMPTZ NOT NULL DEFAULT now(),
+  heartbeat TIMESTAMPTZ NOT NULL DEFAULT now());
+)sql";
+
 constexpr std::array kMigrations{
     Migration{1, "jobs and counters", kJobsAndCounters},
+    Migration{2, "claims, leases and nodes", kClaimsAndNodes},
 };
 
 }  // namespace

@@ -10,10 +10,6 @@
 namespace easel::server {
 namespace {
 
-// "easelSrv" in ASCII: held by the one server using the database (lock_for_serving).
-constexpr const char* kServingLock = "7305246950017954422";
-// How long lock_for_serving waits for a holder that is going away.
-constexpr std::chrono::seconds kServingLockWait{2};
 // Jobs read per round trip by visit_newest: a page of GET /v1/jobs rarely needs more.
 constexpr int kVisitPage = 128;
 
@@ -36,16 +32,31 @@ std::string number(std::uint64_t v) {
   return std::to_string(v);
 }
 
+std::string milliseconds(std::chrono::milliseconds d) {
+  return std::to_string(d.count());
+}
+
+// `lease` from now on the database's clock, as SQL with the lease in parameter $N.
+std::string lease_from_now(int n) {
+  return "now() + $" + std::to_string(n) + "::bigint * interval '1 millisecond'";
+}
+
+// Why a fenced write changed no row: the job is absent or another node holds it.
+[[noreturn]] void refuse_write(pg::Connection& c, const std::string& id) {
+  const auto r = c.exec("SELECT claimed_by FROM jobs WHERE id = $1", {id});
+  if (r.rows() == 0) throw std::out_of_range("job store: no job '" + id + "'");
+  throw JobNotHeld(id, r.null(0, 0) ? std::string() : r.text(0, 0));
+}
+
+pg::Param node_param(std::string_view node) {
+  return node.empty() ? pg::Param() : pg::Param(std::string(node));
+}
+
 }  // namespace
 
 PostgresJobStore::PostgresJobStore(const std::string& conninfo, const std::string& display)
     : c_(conninfo, display) {
   schema_version_ = pg::migrate(c_);
-  // A session lock dies with its connection: a server whose connection was made again holds it
-  // again before its next statement, or learns that another server took the database meanwhile.
-  c_.on_reconnect = [this] {
-    if (!holder_.empty()) take_serving_lock();
-  };
 }
 
 void PostgresJobStore::insert(const StoredJob& job) {
@@ -58,12 +69,33 @@ void PostgresJobStore::insert(const StoredJob& job) {
        job.inputs.dump(), nlohmann::json(job.job).dump()});
 }
 
-void PostgresJobStore::update(const protocol::Job& job) {
+void PostgresJobStore::update(const protocol::Job& job, std::string_view node, Hold hold) {
   const std::lock_guard lock(mutex_);
-  const auto r = c_.exec("UPDATE jobs SET state = $2, last_seq = $3, doc = $4 WHERE id = $1",
+  const std::string release =
+      hold == Hold::release ? ", claimed_by = NULL, lease_until = NULL, request = NULL" : "";
+  const auto r = c_.exec(("UPDATE jobs SET state = $2, last_seq = $3, doc = $4" + release +
+                          " WHERE id = $1 AND claimed_by IS NOT DISTINCT FROM $5")
+                             .c_str(),
                          {job.id, std::string(protocol::to_string(job.state)), number(job.last_seq),
-                          nlohmann::json(job).dump()});
-  if (r.affected() != 1) throw std::out_of_range("job store: no job '" + job.id + "'");
+                          nlohmann::json(job).dump(), node_param(node)});
+  if (r.affected() != 1) refuse_write(c_, job.id);
+}
+
+std::optional<protocol::Job> PostgresJobStore::change_unheld(
+    const std::string& id, const std::function<bool(protocol::Job&)>& change) {
+  const std::lock_guard lock(mutex_);
+  pg::Transaction t(c_);
+  const auto r = c_.exec("SELECT doc, claimed_by FROM jobs WHERE id = $1 FOR UPDATE", {id});
+  if (r.rows() == 0) return std::nullopt;
+  if (!r.null(0, 1)) throw JobNotHeld(id, r.text(0, 1));
+  auto job = nlohmann::json::parse(r.text(0, 0)).get<protocol::Job>();
+  if (change(job)) {
+    (void)c_.exec("UPDATE jobs SET state = $2, last_seq = $3, doc = $4 WHERE id = $1",
+                  {job.id, std::string(protocol::to_string(job.state)), number(job.last_seq),
+                   nlohmann::json(job).dump()});
+  }
+  t.commit();
+  return job;
 }
 
 std::optional<StoredJob> PostgresJobStore::get(const std::string& id) const {
@@ -139,41 +171,103 @@ std::uint64_t PostgresJobStore::reserved_seq() const {
   return r.rows() == 0 ? 0 : static_cast<std::uint64_t>(r.integer(0, 0));
 }
 
-void PostgresJobStore::lock_for_serving(std::string_view holder) {
+void PostgresJobStore::register_node(const NodeRecord& node, std::chrono::milliseconds lease) {
   const std::lock_guard lock(mutex_);
-  holder_ = holder;
-  try {
-    take_serving_lock();
-  } catch (...) {
-    holder_.clear();
-    throw;
-  }
+  // The same home is this node again (its data directory's lock says the old process is gone);
+  // another home may take the name only from a node that stopped beating.
+  const auto r = c_.exec(
+      "INSERT INTO nodes (name, home, address, arm) VALUES ($1, $2, $3, $4) "
+      "ON CONFLICT (name) DO UPDATE SET home = excluded.home, address = excluded.address, "
+      "arm = excluded.arm, started = now(), heartbeat = now() "
+      "WHERE nodes.home = excluded.home OR nodes.heartbeat < now() - $5::bigint * interval '1 "
+      "millisecond'",
+      {node.name, node.home, node.address, node.arm, milliseconds(lease)});
+  if (r.affected() == 1) return;
+  const auto held = c_.exec(
+      "SELECT address, round(extract(epoch FROM now() - heartbeat) * 1000)::bigint "
+      "FROM nodes WHERE name = $1",
+      {node.name});
+  const std::string who = held.rows() == 0 ? std::string("another server")
+                                           : "the server at " + held.text(0, 0) +
+                                                 " (its heartbeat " + held.text(0, 1) + " ms ago)";
+  throw StoreError("job store " + c_.display() + ": the node name '" + node.name +
+                   "' is in use by " + who + ": give this server another --node");
 }
 
-void PostgresJobStore::take_serving_lock() {
-  (void)c_.exec("SELECT set_config('application_name', $1, false)", {holder_});
-  // A server that just stopped closed its connection, but its backend may not have exited and
-  // released the lock yet (milliseconds): a restart right after a stop waits for it, briefly.
-  const auto deadline = std::chrono::steady_clock::now() + kServingLockWait;
-  for (;;) {
-    if (c_.exec("SELECT pg_try_advisory_lock($1::bigint)", {kServingLock}).text(0, 0) == "t")
-      return;
-    if (std::chrono::steady_clock::now() >= deadline) break;
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-  // Who has it: the lock's session, found through pg_locks (a bigint key is split into classid,
-  // the high half, and objid, the low half, with objsubid 1).
+std::vector<NodeRecord> PostgresJobStore::nodes() const {
+  const std::lock_guard lock(mutex_);
   const auto r = c_.exec(
-      "SELECT a.application_name, COALESCE(host(a.client_addr), 'a local socket') "
-      "FROM pg_locks l JOIN pg_stat_activity a ON a.pid = l.pid "
-      "WHERE l.locktype = 'advisory' AND l.granted AND l.objsubid = 1 "
-      "AND l.database = (SELECT oid FROM pg_database WHERE datname = current_database()) "
-      "AND ((l.classid::bigint << 32) | l.objid::bigint) = $1::bigint",
-      {kServingLock});
-  const std::string who =
-      r.rows() == 0 ? std::string("another server") : "'" + r.text(0, 0) + "' from " + r.text(0, 1);
-  throw StoreError("job store " + c_.display() + " is in use by " + who +
-                   ": one easel serve per store until servers claim jobs (docs/fleet.md)");
+      "SELECT name, home, address, arm, "
+      "to_char(heartbeat AT TIME ZONE 'UTC', 'YYYY-MM-DD\"T\"HH24:MI:SS.MS\"Z\"') "
+      "FROM nodes ORDER BY name");
+  std::vector<NodeRecord> out;
+  for (int i = 0; i < r.rows(); ++i)
+    out.push_back({r.text(i, 0), r.text(i, 1), r.text(i, 2), r.text(i, 3), r.text(i, 4)});
+  return out;
+}
+
+std::vector<StoredJob> PostgresJobStore::release_held(std::string_view node) {
+  const std::lock_guard lock(mutex_);
+  return stored_rows(c_.exec((std::string("UPDATE jobs SET claimed_by = NULL, lease_until = NULL "
+                                          "WHERE claimed_by = $1 RETURNING ") +
+                              kStoredColumns)
+                                 .c_str(),
+                             {std::string(node)}));
+}
+
+std::optional<Claim> PostgresJobStore::claim(std::string_view node,
+                                             std::chrono::milliseconds lease) {
+  const std::lock_guard lock(mutex_);
+  // One statement: the row is locked by the first claimer, and SKIP LOCKED lets the others pass
+  // on to the next job rather than wait for it (and then find it taken).
+  const std::string sql = "WITH next AS (SELECT seq, claimed_by, request FROM jobs WHERE " +
+                          claimable_condition("lease_until < now()") +
+                          " ORDER BY seq LIMIT 1 FOR UPDATE SKIP LOCKED) "
+                          "UPDATE jobs j SET claimed_by = $1, lease_until = " +
+                          lease_from_now(2) +
+                          ", request = NULL FROM next WHERE j.seq = next.seq RETURNING j.doc, "
+                          "j.idempotency_key, j.fingerprint, j.inputs, next.claimed_by, "
+                          "next.request";
+  const auto r = c_.exec(sql.c_str(), {std::string(node), milliseconds(lease)});
+  if (r.rows() == 0) return std::nullopt;
+  Claim claim{decode_stored_job(r.text(0, 0), r.text(0, 1), r.text(0, 2), r.text(0, 3)),
+              r.null(0, 4) ? std::string() : r.text(0, 4), stored_request(r.null(0, 5), r.text(0, 5))};
+  return claim;
+}
+
+Renewal PostgresJobStore::renew(std::string_view node, std::chrono::milliseconds lease) {
+  const std::lock_guard lock(mutex_);
+  pg::Transaction t(c_);
+  (void)c_.exec("UPDATE nodes SET heartbeat = now() WHERE name = $1", {std::string(node)});
+  // The requests as they were before this statement cleared them (RETURNING shows the new row).
+  const auto r = c_.exec(("WITH mine AS (SELECT id, request FROM jobs WHERE claimed_by = $1 FOR "
+                          "UPDATE) UPDATE jobs j SET lease_until = " +
+                          lease_from_now(2) +
+                          ", request = NULL FROM mine WHERE j.id = mine.id RETURNING j.id, "
+                          "mine.request")
+                             .c_str(),
+                         {std::string(node), milliseconds(lease)});
+  t.commit();
+  Renewal out;
+  for (int i = 0; i < r.rows(); ++i) {
+    out.held.push_back(r.text(i, 0));
+    if (auto request = stored_request(r.null(i, 1), r.text(i, 1)))
+      out.requests.emplace_back(r.text(i, 0), *request);
+  }
+  return out;
+}
+
+bool PostgresJobStore::request(const std::string& id, std::string_view holder, JobRequest what) {
+  const std::lock_guard lock(mutex_);
+  // A cancel is never overwritten by a later pause or resume.
+  return c_.exec("UPDATE jobs SET request = CASE WHEN request = 'cancel' THEN request ELSE $3 END "
+                 "WHERE id = $1 AND claimed_by = $2",
+                 {id, std::string(holder), std::string(to_string(what))})
+             .affected() == 1;
+}
+
+void PostgresJobStore::lock_for_serving(std::string_view /*holder*/) {
+  // Servers sharing a PostgreSQL store claim jobs one by one: there is nothing to take.
 }
 
 }  // namespace easel::server

@@ -18,7 +18,9 @@ class PostgresJobStore final : public JobStore {
   PostgresJobStore(const std::string& conninfo, const std::string& display);
 
   void insert(const StoredJob& job) override;
-  void update(const protocol::Job& job) override;
+  void update(const protocol::Job& job, std::string_view node, Hold hold) override;
+  std::optional<protocol::Job> change_unheld(
+      const std::string& id, const std::function<bool(protocol::Job&)>& change) override;
   [[nodiscard]] std::optional<StoredJob> get(const std::string& id) const override;
   [[nodiscard]] std::optional<StoredJob> find_by_idempotency_key(
       const std::string& key) const override;
@@ -31,20 +33,22 @@ class PostgresJobStore final : public JobStore {
   [[nodiscard]] std::uint64_t max_seq() const override;
   void reserve_seq(std::uint64_t up_to) override;
   [[nodiscard]] std::uint64_t reserved_seq() const override;
-  /// A session advisory lock on the database, taken again if the connection is made again; the
-  /// holder's text becomes the connection's application_name, so a refused server can name it.
+  void register_node(const NodeRecord& node, std::chrono::milliseconds lease) override;
+  [[nodiscard]] std::vector<NodeRecord> nodes() const override;
+  std::vector<StoredJob> release_held(std::string_view node) override;
+  std::optional<Claim> claim(std::string_view node, std::chrono::milliseconds lease) override;
+  Renewal renew(std::string_view node, std::chrono::milliseconds lease) override;
+  bool request(const std::string& id, std::string_view holder, JobRequest what) override;
+  /// Nothing: servers sharing the database claim its jobs one by one.
   void lock_for_serving(std::string_view holder) override;
 
   /// The schema version after open (pg::migrations().size()).
   [[nodiscard]] int schema_version() const { return schema_version_; }
 
  private:
-  void take_serving_lock();
-
   mutable std::mutex mutex_;
   mutable pg::Connection c_;
   int schema_version_ = 0;
-  std::string holder_;  // non-empty once lock_for_serving succeeded
 };
 
 }  // namespace easel::server

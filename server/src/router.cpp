@@ -312,6 +312,12 @@ Reply Router::route_v1(const Request& req, const std::string& path,
   if (auto reply = calibrations_->handle(req, path, query)) {
     return *reply;
   }
+  if (path == "/v1/nodes") {
+    if (method != http::verb::get) {
+      return method_not_allowed(path, "GET");
+    }
+    return json_reply(200, jobs_.nodes());
+  }
   if (path == "/v1/samples") {
     if (method != http::verb::get) {
       return method_not_allowed(path, "GET");
@@ -390,7 +396,15 @@ Reply Router::route_job(const Request& req, const std::string& path) const {
     if (method != http::verb::post) {
       return method_not_allowed(path, "POST");
     }
-    return post_canvas_photo(req, *jobs_.get(id), options_);
+    const auto job = jobs_.get(id);
+    if (!job->node.empty() && job->node != jobs_.node() && !protocol::is_terminal(job->state)) {
+      // The photo goes to the arm that paints the job, which is another server's.
+      return problem_reply(409, "job-on-another-node", "Job runs on another server",
+                           "job " + id + " runs on node '" + job->node +
+                               "': post the canvas photo to that server",
+                           path);
+    }
+    return post_canvas_photo(req, *job, options_);
   }
   if (tail.starts_with("/artifacts/")) {
     if (method != http::verb::get) {

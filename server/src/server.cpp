@@ -8,10 +8,13 @@
 #include <boost/asio/ip/address.hpp>
 #include <condition_variable>
 #include <optional>
+#include <random>
+#include <stdexcept>
 #include <string>
 #include <thread>
 
 #include "context.hpp"
+#include "easel/pipeline/job_directory.hpp"
 #include "easel/server/job_store.hpp"
 #include "job_manager.hpp"
 #include "listener.hpp"
@@ -20,9 +23,47 @@ namespace easel::server {
 namespace net = boost::asio;
 
 namespace {
-const std::filesystem::path& prepared(const std::filesystem::path& data_dir) {
-  std::filesystem::create_directories(data_dir / "jobs");
-  return data_dir;
+
+// The data directory's identity, kept in <data_dir>/node: a random name made on first start, so a
+// restarted server is the same node of its store and takes its jobs back at once.
+std::string data_dir_identity(const std::filesystem::path& data_dir) {
+  const auto file = data_dir / "node";
+  if (std::filesystem::exists(file)) {
+    std::string id = pipeline::read_file(file);
+    while (!id.empty() && (id.back() == '\n' || id.back() == '\r' || id.back() == ' '))
+      id.pop_back();
+    if (!id.empty()) return id;
+  }
+  static constexpr char kHex[] = "0123456789abcdef";
+  std::random_device random;
+  std::string id = "node-";
+  for (int i = 0; i < 8; ++i)
+    id.push_back(kHex[random() & 0xFU]);
+  pipeline::write_file_atomic(file, id + "\n");
+  return id;
+}
+
+// The fleet options checked and completed: the node's name and home, the job directories' root.
+ServerOptions resolved(ServerOptions o) {
+  auto& fleet = o.fleet;
+  if (fleet.lease <= std::chrono::milliseconds(0))
+    throw std::invalid_argument("fleet.lease: must be positive");
+  if (fleet.heartbeat <= std::chrono::milliseconds(0) || fleet.heartbeat * 2 > fleet.lease)
+    throw std::invalid_argument("fleet.heartbeat: must be positive and at most half of the lease");
+  if (fleet.poll <= std::chrono::milliseconds(0))
+    throw std::invalid_argument("fleet.poll: must be positive");
+  const bool printable = std::all_of(fleet.node.begin(), fleet.node.end(), [](char c) {
+    return c > ' ' && c < 0x7f;
+  });
+  if (fleet.node.size() > 64 || !printable) {
+    throw std::invalid_argument(
+        "fleet.node: at most 64 printable characters without spaces, got '" + fleet.node + "'");
+  }
+  fleet.home = data_dir_identity(o.data_dir);
+  if (fleet.node.empty()) fleet.node = fleet.home;
+  if (fleet.jobs_dir.empty()) fleet.jobs_dir = o.data_dir / "jobs";
+  std::filesystem::create_directories(fleet.jobs_dir);
+  return o;
 }
 
 std::string holder_text(std::optional<std::uint16_t> port) {
@@ -39,9 +80,9 @@ core::FolderLock lock_data_dir(const std::filesystem::path& data_dir) {
 
 struct Server::Impl {
   Impl(ServerOptions o, core::FolderLock l)
-      : options(std::move(o)),
+      : options(resolved(std::move(o))),
         lock(std::move(l)),
-        store(open_job_store(parse_store_uri(options.store, prepared(options.data_dir)))),
+        store(open_job_store(parse_store_uri(options.store, options.data_dir))),
         // Above both the persisted reservation and any job's last_seq (a store written before
         // reservations existed has only the latter).
         hub(std::max(store->max_seq(), store->reserved_seq()), options.jobs.replay_events,
@@ -57,8 +98,9 @@ struct Server::Impl {
             ioc, net::ip::tcp::endpoint(net::ip::make_address(options.bind_address), options.port),
             ctx)) {
     lock.describe(holder_text(listener->port()));
-    // Before start() looks at the unfinished jobs: they are this server's to run.
+    // A SQLite store serves one server; a PostgreSQL one a fleet, whose nodes claim jobs.
     store->lock_for_serving(holder_text(listener->port()));
+    options.fleet.address = options.bind_address + ":" + std::to_string(listener->port());
   }
 
   ServerOptions options;
@@ -97,6 +139,10 @@ Server::~Server() {
 
 std::uint16_t Server::port() const {
   return impl_->listener->port();
+}
+
+const std::string& Server::node() const {
+  return impl_->options.fleet.node;
 }
 
 void Server::start() {

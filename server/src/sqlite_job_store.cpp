@@ -2,6 +2,8 @@
 
 #include <sqlite3.h>
 
+#include <chrono>
+#include <ctime>
 #include <stdexcept>
 
 #include "store_rows.hpp"
@@ -68,6 +70,63 @@ StoredJob row(const Statement& s) {
   return decode_stored_job(s.text(0), s.text(1), s.text(2), s.text(3));
 }
 
+// The lease clock: milliseconds of the system clock (one server uses a SQLite store at a time,
+// so every lease in it was set by this clock).
+std::int64_t now_ms() {
+  return std::chrono::duration_cast<std::chrono::milliseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+bool has_column(sqlite3* db, const char* table, const std::string& column) {
+  Statement s(db, (std::string("SELECT 1 FROM pragma_table_info('") + table + "') WHERE name = ?1")
+                      .c_str());
+  s.bind(1, column);
+  return s.step();
+}
+
+// A database made before the fleet columns existed gains them (SQLite has no ADD COLUMN IF NOT
+// EXISTS); new columns are NULL, which is what a job nobody holds has.
+void add_fleet_columns(sqlite3* db) {
+  for (const char* column : {"claimed_by TEXT", "lease_until INTEGER", "request TEXT"}) {
+    const std::string name(column, std::string_view(column).find(' '));
+    if (!has_column(db, "jobs", name)) exec(db, (std::string("ALTER TABLE jobs ADD COLUMN ") + column).c_str());
+  }
+  exec(db,
+       "CREATE TABLE IF NOT EXISTS nodes (name TEXT PRIMARY KEY, home TEXT NOT NULL,"
+       " address TEXT NOT NULL, arm TEXT NOT NULL, started INTEGER NOT NULL,"
+       " heartbeat INTEGER NOT NULL);");
+}
+
+// BEGIN IMMEDIATE … COMMIT, rolled back when left by an exception: the write lock is taken at
+// the start, so two connections claiming at once are ordered, not both reading the same row.
+class WriteTransaction {
+ public:
+  explicit WriteTransaction(sqlite3* db) : db_(db) { exec(db_, "BEGIN IMMEDIATE"); }
+  ~WriteTransaction() {
+    if (open_) sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
+  }
+  WriteTransaction(const WriteTransaction&) = delete;
+  WriteTransaction& operator=(const WriteTransaction&) = delete;
+  void commit() {
+    exec(db_, "COMMIT");
+    open_ = false;
+  }
+
+ private:
+  sqlite3* db_;
+  bool open_ = true;
+};
+
+std::string rfc3339_from_ms(std::int64_t ms) {
+  const std::time_t t = static_cast<std::time_t>(ms / 1000);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char text[32];
+  const auto n = std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%S", &tm);
+  return std::string(text, n) + "." + std::to_string(1000 + ms % 1000).substr(1) + "Z";
+}
+
 }  // namespace
 
 SqliteJobStore::SqliteJobStore(const std::filesystem::path& file) : file_(file) {
@@ -99,6 +158,7 @@ SqliteJobStore::SqliteJobStore(const std::filesystem::path& file) : file_(file) 
     exec(db_, "CREATE INDEX IF NOT EXISTS jobs_by_state ON jobs (state, seq);");
     exec(db_,
          "CREATE TABLE IF NOT EXISTS counters (name TEXT PRIMARY KEY, value INTEGER NOT NULL);");
+    add_fleet_columns(db_);
   } catch (const std::exception& e) {
     sqlite3_close(db_);
     db_ = nullptr;
@@ -126,13 +186,48 @@ void SqliteJobStore::insert(const StoredJob& job) {
   (void)s.step();
 }
 
-void SqliteJobStore::update(const protocol::Job& job) {
+void SqliteJobStore::update(const protocol::Job& job, std::string_view node, Hold hold) {
   const std::lock_guard lock(mutex_);
-  Statement s(db_, "UPDATE jobs SET state = ?2, last_seq = ?3, doc = ?4 WHERE id = ?1");
+  const std::string release =
+      hold == Hold::release ? ", claimed_by = NULL, lease_until = NULL, request = NULL" : "";
+  Statement s(db_, ("UPDATE jobs SET state = ?2, last_seq = ?3, doc = ?4" + release +
+                    " WHERE id = ?1 AND claimed_by IS ?5")
+                       .c_str());
   s.bind(1, job.id).bind(2, std::string(protocol::to_string(job.state)));
   s.bind(3, static_cast<std::int64_t>(job.last_seq)).bind(4, nlohmann::json(job).dump());
+  if (node.empty()) {
+    s.bind_null(5);
+  } else {
+    s.bind(5, std::string(node));
+  }
   (void)s.step();
-  if (sqlite3_changes(db_) != 1) throw std::out_of_range("job store: no job '" + job.id + "'");
+  if (sqlite3_changes(db_) == 1) return;
+  Statement holder(db_, "SELECT claimed_by FROM jobs WHERE id = ?1");
+  holder.bind(1, job.id);
+  if (!holder.step()) throw std::out_of_range("job store: no job '" + job.id + "'");
+  throw JobNotHeld(job.id, holder.text(0));
+}
+
+std::optional<protocol::Job> SqliteJobStore::change_unheld(
+    const std::string& id, const std::function<bool(protocol::Job&)>& change) {
+  const std::lock_guard lock(mutex_);
+  WriteTransaction t(db_);
+  protocol::Job job;
+  {
+    Statement s(db_, "SELECT doc, claimed_by FROM jobs WHERE id = ?1");
+    s.bind(1, id);
+    if (!s.step()) return std::nullopt;
+    if (!s.text(1).empty()) throw JobNotHeld(id, s.text(1));
+    job = nlohmann::json::parse(s.text(0)).get<protocol::Job>();
+  }
+  if (change(job)) {
+    Statement w(db_, "UPDATE jobs SET state = ?2, last_seq = ?3, doc = ?4 WHERE id = ?1");
+    w.bind(1, job.id).bind(2, std::string(protocol::to_string(job.state)));
+    w.bind(3, static_cast<std::int64_t>(job.last_seq)).bind(4, nlohmann::json(job).dump());
+    (void)w.step();
+  }
+  t.commit();
+  return job;
 }
 
 std::optional<StoredJob> SqliteJobStore::get(const std::string& id) const {
@@ -212,6 +307,109 @@ std::uint64_t SqliteJobStore::reserved_seq() const {
   const std::lock_guard lock(mutex_);
   Statement s(db_, "SELECT value FROM counters WHERE name = 'reserved_seq'");
   return s.step() ? static_cast<std::uint64_t>(s.integer(0)) : 0;
+}
+
+void SqliteJobStore::register_node(const NodeRecord& node, std::chrono::milliseconds lease) {
+  const std::lock_guard lock(mutex_);
+  const std::int64_t now = now_ms();
+  Statement s(db_,
+              "INSERT INTO nodes (name, home, address, arm, started, heartbeat) "
+              "VALUES (?1, ?2, ?3, ?4, ?5, ?5) ON CONFLICT (name) DO UPDATE SET "
+              "home = excluded.home, address = excluded.address, arm = excluded.arm, "
+              "started = excluded.started, heartbeat = excluded.heartbeat "
+              "WHERE nodes.home = excluded.home OR nodes.heartbeat < ?6");
+  s.bind(1, node.name).bind(2, node.home).bind(3, node.address).bind(4, node.arm);
+  s.bind(5, now).bind(6, now - lease.count());
+  (void)s.step();
+  if (sqlite3_changes(db_) == 1) return;
+  throw StoreError("job store " + file_.string() + ": the node name '" + node.name +
+                   "' is in use by a live server: give this server another --node");
+}
+
+std::vector<NodeRecord> SqliteJobStore::nodes() const {
+  const std::lock_guard lock(mutex_);
+  Statement s(db_, "SELECT name, home, address, arm, heartbeat FROM nodes ORDER BY name");
+  std::vector<NodeRecord> out;
+  while (s.step())
+    out.push_back({s.text(0), s.text(1), s.text(2), s.text(3), rfc3339_from_ms(s.integer(4))});
+  return out;
+}
+
+std::vector<StoredJob> SqliteJobStore::release_held(std::string_view /*node*/) {
+  const std::lock_guard lock(mutex_);
+  // One server at a time (lock_for_serving): whoever held a job before this one started is gone.
+  WriteTransaction t(db_);
+  std::vector<StoredJob> out;
+  {
+    Statement s(db_, (std::string("SELECT ") + kColumns +
+                      " FROM jobs WHERE claimed_by IS NOT NULL ORDER BY seq")
+                         .c_str());
+    while (s.step())
+      out.push_back(row(s));
+  }
+  exec(db_, "UPDATE jobs SET claimed_by = NULL, lease_until = NULL WHERE claimed_by IS NOT NULL");
+  t.commit();
+  return out;
+}
+
+std::optional<Claim> SqliteJobStore::claim(std::string_view node, std::chrono::milliseconds lease) {
+  const std::lock_guard lock(mutex_);
+  const std::int64_t now = now_ms();
+  WriteTransaction t(db_);
+  std::optional<Claim> claim;
+  std::int64_t seq = 0;
+  {
+    Statement s(db_, (std::string("SELECT ") + kColumns +
+                      ", seq, claimed_by, request FROM jobs WHERE " +
+                      claimable_condition("lease_until < ?1") + " ORDER BY seq LIMIT 1")
+                         .c_str());
+    s.bind(1, now);
+    if (!s.step()) return std::nullopt;
+    claim = Claim{row(s), s.text(5), stored_request(s.text(6).empty(), s.text(6))};
+    seq = s.integer(4);
+  }
+  {
+    Statement w(db_,
+                "UPDATE jobs SET claimed_by = ?2, lease_until = ?3, request = NULL WHERE seq = ?1");
+    w.bind(1, seq).bind(2, std::string(node)).bind(3, now + lease.count());
+    (void)w.step();
+  }
+  t.commit();
+  return claim;
+}
+
+Renewal SqliteJobStore::renew(std::string_view node, std::chrono::milliseconds lease) {
+  const std::lock_guard lock(mutex_);
+  const std::int64_t now = now_ms();
+  WriteTransaction t(db_);
+  Renewal out;
+  {
+    Statement beat(db_, "UPDATE nodes SET heartbeat = ?2 WHERE name = ?1");
+    beat.bind(1, std::string(node)).bind(2, now);
+    (void)beat.step();
+    Statement s(db_, "SELECT id, request FROM jobs WHERE claimed_by = ?1 ORDER BY seq");
+    s.bind(1, std::string(node));
+    while (s.step()) {
+      out.held.push_back(s.text(0));
+      if (auto request = stored_request(s.text(1).empty(), s.text(1)))
+        out.requests.emplace_back(s.text(0), *request);
+    }
+    Statement w(db_, "UPDATE jobs SET lease_until = ?2, request = NULL WHERE claimed_by = ?1");
+    w.bind(1, std::string(node)).bind(2, now + lease.count());
+    (void)w.step();
+  }
+  t.commit();
+  return out;
+}
+
+bool SqliteJobStore::request(const std::string& id, std::string_view holder, JobRequest what) {
+  const std::lock_guard lock(mutex_);
+  Statement s(db_,
+              "UPDATE jobs SET request = CASE WHEN request = 'cancel' THEN request ELSE ?3 END "
+              "WHERE id = ?1 AND claimed_by = ?2");
+  s.bind(1, id).bind(2, std::string(holder)).bind(3, std::string(to_string(what)));
+  (void)s.step();
+  return sqlite3_changes(db_) == 1;
 }
 
 void SqliteJobStore::lock_for_serving(std::string_view holder) {

@@ -20,7 +20,9 @@ class SqliteJobStore final : public JobStore {
   ~SqliteJobStore() override;
 
   void insert(const StoredJob& job) override;
-  void update(const protocol::Job& job) override;
+  void update(const protocol::Job& job, std::string_view node, Hold hold) override;
+  std::optional<protocol::Job> change_unheld(
+      const std::string& id, const std::function<bool(protocol::Job&)>& change) override;
   [[nodiscard]] std::optional<StoredJob> get(const std::string& id) const override;
   [[nodiscard]] std::optional<StoredJob> find_by_idempotency_key(
       const std::string& key) const override;
@@ -32,8 +34,15 @@ class SqliteJobStore final : public JobStore {
   [[nodiscard]] std::uint64_t max_seq() const override;
   void reserve_seq(std::uint64_t up_to) override;
   [[nodiscard]] std::uint64_t reserved_seq() const override;
+  void register_node(const NodeRecord& node, std::chrono::milliseconds lease) override;
+  [[nodiscard]] std::vector<NodeRecord> nodes() const override;
+  std::vector<StoredJob> release_held(std::string_view node) override;
+  std::optional<Claim> claim(std::string_view node, std::chrono::milliseconds lease) override;
+  Renewal renew(std::string_view node, std::chrono::milliseconds lease) override;
+  bool request(const std::string& id, std::string_view holder, JobRequest what) override;
   /// A lock file beside the database (<file>.lock): the data directory's own lock does not cover
-  /// a database elsewhere (`--store sqlite:PATH`) that two data directories could name.
+  /// a database elsewhere (`--store sqlite:PATH`) that two data directories could name. Leases
+  /// are kept on this process's clock, which is every holder's while the lock is held.
   void lock_for_serving(std::string_view holder) override;
 
  private:

@@ -2,6 +2,7 @@
 // What both job store backends share: the columns a StoredJob is read from, the states a starting
 // server must look at, and the decoding of a row, so SQLite and PostgreSQL cannot drift apart.
 
+#include <optional>
 #include <string>
 
 #include "easel/server/job_store.hpp"
@@ -14,6 +15,15 @@ inline constexpr const char* kStoredColumns = "doc, idempotency_key, fingerprint
 inline constexpr const char* kUnfinishedStates =
     "('queued', 'running', 'paused', 'awaiting-canvas')";
 
+/// The jobs a node may claim (JobStore::claim), given `expired` (an SQL condition: the holder's
+/// lease ran out): waiting in the queue, left running by a holder that released them, or held by
+/// a node whose lease expired. Paused jobs nobody holds are held back in the queue.
+inline std::string claimable_condition(const std::string& expired) {
+  return std::string("state IN ") + kUnfinishedStates +
+         " AND ((claimed_by IS NULL AND state <> 'paused') OR (claimed_by IS NOT NULL AND " +
+         expired + "))";
+}
+
 inline StoredJob decode_stored_job(const std::string& doc, std::string idempotency_key,
                                    std::string fingerprint, const std::string& inputs) {
   StoredJob j;
@@ -22,6 +32,16 @@ inline StoredJob decode_stored_job(const std::string& doc, std::string idempoten
   j.fingerprint = std::move(fingerprint);
   j.inputs = nlohmann::json::parse(inputs);
   return j;
+}
+
+}  // namespace easel::server
+
+namespace easel::server {
+
+/// A request column's text (NULL: none) as a JobRequest.
+inline std::optional<JobRequest> stored_request(bool null, const std::string& text) {
+  if (null || text.empty()) return std::nullopt;
+  return job_request_from_string(text);
 }
 
 }  // namespace easel::server

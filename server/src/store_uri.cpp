@@ -1,4 +1,5 @@
-// Store URIs: which backend, where, and how to name it without its password; the factory.
+// Store URIs: which backend, where, and how to name it without its password; the factory; the
+// names of the requests one node makes of another's job.
 
 #include <libpq-fe.h>
 
@@ -150,6 +151,25 @@ std::unique_ptr<JobStore> open_job_store(const StoreLocation& where) {
   } catch (const std::exception& e) {
     throw StoreError("job store " + where.display + ": " + e.what());
   }
+}
+
+const char* to_string(JobRequest r) {
+  switch (r) {
+    case JobRequest::cancel:
+      return "cancel";
+    case JobRequest::pause:
+      return "pause";
+    case JobRequest::resume:
+      return "resume";
+  }
+  return "cancel";
+}
+
+JobRequest job_request_from_string(std::string_view s) {
+  if (s == "cancel") return JobRequest::cancel;
+  if (s == "pause") return JobRequest::pause;
+  if (s == "resume") return JobRequest::resume;
+  throw std::invalid_argument("unknown job request '" + std::string(s) + "'");
 }
 
 }  // namespace easel::server

@@ -2,7 +2,8 @@
 """`easel serve --store`: a store URI it cannot use is an error at start that names the option
 and never the password, within a bound; a real PostgreSQL database (easel-test-postgres) holds
 the jobs of a real `easel serve`, which runs a submitted sample job to success and lists it; a
-second server with its own data directory on the same database is refused, naming the first.
+second server with its own data directory on the same database under the first's --node name is
+refused, naming the first's address (one under a name of its own joins: docs/fleet.md).
 
     store_option_test.py <easel binary> <easel-test-postgres binary> [bound in seconds, default 10]
 
@@ -26,10 +27,10 @@ def fail(message):
     sys.exit(1)
 
 
-def refused(easel, store, data_dir, bound, expect):
+def refused(easel, store, data_dir, bound, expect, extra=()):
     began = time.monotonic()
     r = subprocess.run([easel, "serve", "--port", "0", "--no-dashboard", "--data-dir", data_dir,
-                        "--store", store], capture_output=True, text=True, timeout=30)
+                        "--store", store, *extra], capture_output=True, text=True, timeout=30)
     took = time.monotonic() - began
     said = r.stdout + r.stderr
     if r.returncode != 2:
@@ -45,9 +46,10 @@ def refused(easel, store, data_dir, bound, expect):
     return said
 
 
-def start_server(easel, data_dir, store, log):
+def start_server(easel, data_dir, store, log, extra=()):
     process = subprocess.Popen([easel, "serve", "--port", "0", "--no-dashboard", "--data-dir",
-                                data_dir, "--store", store], stdout=log, stderr=subprocess.STDOUT)
+                                data_dir, "--store", store, *extra], stdout=log,
+                               stderr=subprocess.STDOUT)
     deadline = time.monotonic() + 60
     while time.monotonic() < deadline:
         log.flush()
@@ -95,7 +97,8 @@ def with_postgres(easel, helper, tmp, bound):
             fail(f"easel-test-postgres exited with {pg.returncode}")
         password = re.match(r"postgresql://[^:]+:([^@]+)@", uri).group(1)
         with open(os.path.join(tmp, "serve.log"), "w+") as log:
-            server, port, shown = start_server(easel, os.path.join(tmp, "a"), uri, log)
+            server, port, shown = start_server(easel, os.path.join(tmp, "a"), uri, log,
+                                               ["--node", "studio"])
             try:
                 if password in shown or "***" not in shown:
                     fail(f"the serving line shows the store as {shown!r}")
@@ -111,7 +114,7 @@ def with_postgres(easel, helper, tmp, bound):
                 if job not in listed:
                     fail(f"the job is not listed: {listed}")
                 said = refused(easel, uri, os.path.join(tmp, "b"), bound,
-                               [f"easel serve pid {server.pid} port {port}"])
+                               ["'studio'", f"127.0.0.1:{port}"], ["--node", "studio"])
                 if password in said:
                     fail("the refusal printed the password")
                 print(f"job {job} succeeded with its record in PostgreSQL")

@@ -31,6 +31,8 @@ struct ServeArgs {
   // `no-dashboard = true` in a config file mean what they say.
   bool no_dashboard = false;
   bool no_resume = false;
+  double lease_s = 15.0;
+  double heartbeat_s = 3.0;
 };
 
 int serve(ServeArgs& a) {
@@ -46,6 +48,9 @@ int serve(ServeArgs& a) {
       std::chrono::milliseconds(static_cast<long long>(a.read_timeout_s * 1000.0));
   a.options.http.body_timeout =
       std::chrono::milliseconds(static_cast<long long>(a.body_timeout_s * 1000.0));
+  a.options.fleet.lease = std::chrono::milliseconds(static_cast<long long>(a.lease_s * 1000.0));
+  a.options.fleet.heartbeat =
+      std::chrono::milliseconds(static_cast<long long>(a.heartbeat_s * 1000.0));
   // Block the stop signals in every thread (the server's threads inherit the mask) and wait for
   // them here, so no handler runs in signal context.
   sigset_t signals;
@@ -99,8 +104,8 @@ int serve(ServeArgs& a) {
     srv.start();
     std::cerr << "easel: serving on http://" << a.options.bind_address << ":" << srv.port()
               << "/ (data in " << a.options.data_dir.string()
-              << (a.options.store.empty() ? std::string() : ", jobs in " + store_display) << ")"
-              << std::endl;
+              << (a.options.store.empty() ? std::string() : ", jobs in " + store_display)
+              << ") as node " << srv.node() << std::endl;
     int sig = 0;
     sigwait(&signals, &sig);
     std::cerr << "easel: " << (sig == SIGTERM ? "SIGTERM" : "SIGINT")
@@ -110,6 +115,16 @@ int serve(ServeArgs& a) {
     return 0;
   } catch (const server::StoreError& e) {
     std::cerr << "easel: --store: " << e.what() << "\n";
+    return 2;
+  } catch (const std::invalid_argument& e) {
+    // The options the server checks itself: "fleet.lease: …" is --lease.
+    std::string what = e.what();
+    for (const auto& [field, flag] : {std::pair{"fleet.lease", "--lease"},
+                                      {"fleet.heartbeat", "--heartbeat"},
+                                      {"fleet.node", "--node"}}) {
+      if (what.starts_with(field)) what = flag + what.substr(std::string_view(field).size());
+    }
+    std::cerr << "easel: " << what << "\n";
     return 2;
   } catch (const std::exception& e) {
     std::cerr << "easel: cannot serve: " << e.what() << "\n";
@@ -131,6 +146,19 @@ void register_serve(CLI::App& app, int& exit_code) {
                   "Where the job list is kept: a SQLite file (PATH or sqlite:PATH; default "
                   "<data-dir>/easel.db) or a PostgreSQL database "
                   "(postgresql://user:password@host:port/dbname; docs/fleet.md)");
+  cmd->add_option("--node", o.fleet.node,
+                  "This server's name among those sharing the --store (default: a random name "
+                  "kept in <data-dir>/node)");
+  cmd->add_option("--jobs-dir", o.fleet.jobs_dir,
+                  "Job directories (default <data-dir>/jobs); servers sharing a PostgreSQL "
+                  "--store share it (docs/fleet.md)");
+  cmd->add_option("--lease", args->lease_s,
+                  "Seconds a job this server runs stays its without a heartbeat; then another "
+                  "server sharing the --store takes it over")
+      ->capture_default_str();
+  cmd->add_option("--heartbeat", args->heartbeat_s,
+                  "Seconds between this server's lease renewals (at most half of --lease)")
+      ->capture_default_str();
   cmd->add_option("--token", o.token,
                   "Require 'Authorization: Bearer <token>' under /v1 (or set EASEL_TOKEN)");
   cmd->add_option("--allow-origin", o.allowed_origins,

@@ -130,7 +130,9 @@ export function mountJob(root, { api, easel, setConnection, navigate }, id) {
     Object.assign(state, { state: job.state, stage: job.stage, stageIndex: job.stage_index, stageCount: job.stage_count, artifacts: [...job.artifacts] });
     replace(badge, stateBadge(job.state));
     replace(meta, `created ${timeAgo(job.created)}`,
-      job.parent ? [' · rerun of ', h('a', { href: `#/jobs/${job.parent}`, class: 'mono', dataset: { role: 'job-parent' } }, shortId(job.parent))] : null);
+      job.parent ? [' · rerun of ', h('a', { href: `#/jobs/${job.parent}`, class: 'mono', dataset: { role: 'job-parent' } }, shortId(job.parent))] : null,
+      // Servers sharing a job store: which one runs it (docs/fleet.md).
+      job.node ? [' · on ', h('span', { class: 'mono', dataset: { role: 'job-node' } }, job.node)] : null);
     for (const [verb, button] of Object.entries(buttons)) {
       // An interrupted job may still be resumable; the server decides (and says why not).
       button.disabled = isTerminal(job.state) && !(verb === 'resume' && job.state === 'interrupted');

@@ -1,6 +1,9 @@
 // A real server with its jobs in PostgreSQL (ServerOptions::store): a job submitted over HTTP
-// runs, is listed, is a row of the database, and is still there after a restart; a second
-// server on the same database, or a store that cannot be reached, is refused at start.
+// runs, is listed, is a row of the database, and is still there after a restart; two servers
+// share its queue; a second server under a live one's name, or a store that cannot be reached,
+// is refused at start.
+
+#include <set>
 
 #include "easel/server/job_store.hpp"
 #include "easel/testing/postgres_server.hpp"
@@ -44,19 +47,66 @@ TEST_F(ServerTest, RunsJobsKeptInPostgresql) {
   EXPECT_NE(metrics.find("state=\"succeeded\"} 1"), std::string::npos) << metrics;
 }
 
-TEST_F(ServerTest, ASecondServerOnTheSameDatabaseIsRefusedNamingTheFirst) {
+// Two servers, each with its own data directory, share the database and the job directories:
+// jobs submitted to one are run by both, each once, and either answers for any of them.
+TEST_F(ServerTest, TwoServersOnOneDatabaseShareTheQueue) {
   EASEL_REQUIRE_POSTGRES(pg);
   auto o = options();
   o.store = pg->create_database();
+  o.fleet.jobs_dir = scratch_.path() / "shared-jobs";
+  o.fleet.node = "first";
+  start(o);
+  auto other = o;
+  other.data_dir = scratch_.path() / "other-data";
+  other.fleet.node = "second";
+  Server second(other);
+  second.start();
+  std::vector<std::string> ids;
+  for (int i = 0; i < 6; ++i) {
+    const auto sub = submit_job(port_, R"({"sketch": {"steps": 4}})");
+    ASSERT_EQ(sub.status, 202) << sub.body;
+    ids.push_back(sub.json().at("id"));
+  }
+  std::set<std::string> nodes;
+  for (const auto& id : ids) {
+    const auto job = wait_for_state(second.port(), id, "succeeded");
+    EXPECT_EQ(job.at("state"), "succeeded") << id;
+    nodes.insert(job.value("node", std::string()));
+    EXPECT_EQ(http_request(port_, "GET", "/v1/jobs/" + id + "/artifacts/summary.json").status,
+              200);
+  }
+  for (const auto& n : nodes)
+    EXPECT_TRUE(n == "first" || n == "second") << n;
+  const auto listed = http_request(second.port(), "GET", "/v1/nodes").json().at("nodes");
+  ASSERT_EQ(listed.size(), 2U) << listed.dump();
+  EXPECT_EQ(listed[0].at("name"), "first");
+  EXPECT_EQ(listed[0].at("self"), false);
+  EXPECT_EQ(listed[0].at("address"), "127.0.0.1:" + std::to_string(port_));
+  EXPECT_EQ(listed[1].at("name"), "second");
+  EXPECT_EQ(listed[1].at("self"), true);
+  EXPECT_EQ(control_->sketch_runs.load(), 6) << "each job ran once";
+  const std::string db = database_of(o.store);
+  EXPECT_EQ(pg->query(db, "SELECT count(*) FROM nodes"), "2");
+  EXPECT_EQ(pg->query(db, "SELECT count(*) FROM jobs WHERE claimed_by IS NOT NULL"), "0");
+  second.stop();
+}
+
+TEST_F(ServerTest, AServerNamedAsALiveOneIsRefusedNamingIt) {
+  EASEL_REQUIRE_POSTGRES(pg);
+  auto o = options();
+  o.store = pg->create_database();
+  o.fleet.node = "studio";
   start(o);
   auto other = o;
   other.data_dir = scratch_.path() / "other-data";  // its own folder: only the store is shared
   try {
     Server second(other);
-    FAIL() << "two servers on one store";
+    second.start();
+    FAIL() << "two live servers under one name";
   } catch (const StoreError& e) {
     const std::string what = e.what();
-    EXPECT_NE(what.find("easel serve pid"), std::string::npos) << what;
+    EXPECT_NE(what.find("'studio'"), std::string::npos) << what;
+    EXPECT_NE(what.find("127.0.0.1:" + std::to_string(port_)), std::string::npos) << what;
     EXPECT_NE(what.find(redact_store_uri(o.store)), std::string::npos) << what;
     EXPECT_EQ(what.find(pg->password()), std::string::npos) << what;
   }

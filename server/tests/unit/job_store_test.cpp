@@ -6,7 +6,12 @@
 
 #include <gtest/gtest.h>
 
+#include <sqlite3.h>
+
 #include <algorithm>
+#include <chrono>
+#include <map>
+#include <thread>
 
 #include "easel/testing/postgres_server.hpp"
 #include "easel/testing/test_support.hpp"
@@ -178,10 +183,218 @@ TEST_P(JobStoreTest, KeepsDocumentsByteForByte) {
   EXPECT_EQ(back->job.error, j.job.error);
 }
 
-TEST_P(JobStoreTest, OneServerAtATime) {
-  auto first = open();
+using namespace std::chrono_literals;
+
+// Claims from several connections at once (each a node of its own, as servers sharing the store
+// are): every job is taken exactly once. A double claim — two connections reading the same
+// oldest row before either marks it — shows as an id counted twice.
+TEST_P(JobStoreTest, ClaimsEachJobOnceAmongConcurrentClaimers) {
+  constexpr int kJobs = 40;
+  constexpr int kNodes = 4;
+  {
+    const auto store = open();
+    for (int i = 0; i < kJobs; ++i)
+      store->insert(make("job-" + std::to_string(i)));
+  }
+  std::vector<std::vector<std::string>> taken(kNodes);
+  std::vector<std::string> errors(kNodes);
+  std::vector<std::thread> nodes;
+  for (int n = 0; n < kNodes; ++n) {
+    nodes.emplace_back([&, n] {
+      try {
+        const auto store = open();
+        while (auto claim = store->claim("node-" + std::to_string(n), 60s))
+          taken[static_cast<std::size_t>(n)].push_back(claim->job.job.id);
+      } catch (const std::exception& e) {
+        errors[static_cast<std::size_t>(n)] = e.what();
+      }
+    });
+  }
+  for (auto& t : nodes)
+    t.join();
+  std::map<std::string, int> times;
+  for (const auto& ids : taken)
+    for (const auto& id : ids)
+      ++times[id];
+  for (const auto& e : errors)
+    EXPECT_EQ(e, "");
+  EXPECT_EQ(times.size(), static_cast<std::size_t>(kJobs));
+  for (const auto& [id, n] : times)
+    EXPECT_EQ(n, 1) << id << " was claimed " << n << " times";
+  EXPECT_FALSE(open()->claim("late", 60s).has_value()) << "every job is held";
+}
+
+TEST_P(JobStoreTest, ClaimsTheOldestQueuedJobAndHoldsBackPausedOnes) {
+  const auto store = open();
+  store->insert(make_in("paused", JobState::paused));
+  store->insert(make("first"));
+  store->insert(make("second"));
+  store->insert(make_in("done", JobState::succeeded));
+  auto claim = store->claim("a", 60s);
+  ASSERT_TRUE(claim.has_value());
+  EXPECT_EQ(claim->job.job.id, "first");
+  EXPECT_EQ(claim->taken_from, "");
+  EXPECT_EQ(claim->job.inputs, make("first").inputs);
+  EXPECT_EQ(store->claim("a", 60s)->job.job.id, "second");
+  EXPECT_FALSE(store->claim("a", 60s).has_value()) << "paused and finished jobs are not taken";
+  // Resumed (by any node), the paused job is taken next.
+  ASSERT_TRUE(store->change_unheld("paused", [](protocol::Job& j) {
+    j.state = JobState::queued;
+    return true;
+  }));
+  EXPECT_EQ(store->claim("b", 60s)->job.job.id, "paused");
+}
+
+TEST_P(JobStoreTest, AnExpiredLeaseIsTakenOverAndTheOldHolderWritesNoMore) {
+  const auto store = open();
+  store->insert(make("a"));
+  auto mine = store->claim("old", 300ms);
+  ASSERT_TRUE(mine.has_value());
+  mine->job.job.state = JobState::running;
+  store->update(mine->job.job, "old");
+  EXPECT_FALSE(store->claim("new", 60s).has_value()) << "the lease is still running";
+  std::this_thread::sleep_for(600ms);
+  const auto taken = store->claim("new", 60s);
+  ASSERT_TRUE(taken.has_value());
+  EXPECT_EQ(taken->taken_from, "old");
+  EXPECT_EQ(taken->job.job.state, JobState::running);
+  try {
+    store->update(mine->job.job, "old");
+    FAIL() << "a node whose lease expired wrote the job";
+  } catch (const JobNotHeld& e) {
+    EXPECT_EQ(e.holder(), "new");
+  }
+  EXPECT_TRUE(store->renew("old", 60s).held.empty());
+  EXPECT_EQ(store->renew("new", 60s).held, std::vector<std::string>{"a"});
+  EXPECT_THROW(store->update(make("missing").job, "new"), std::out_of_range);
+}
+
+TEST_P(JobStoreTest, ARenewedLeaseIsNotTakenOver) {
+  const auto store = open();
+  store->insert(make("a"));
+  ASSERT_TRUE(store->claim("old", 400ms).has_value());
+  for (int i = 0; i < 4; ++i) {
+    std::this_thread::sleep_for(200ms);
+    EXPECT_EQ(store->renew("old", 400ms).held.size(), 1U);
+  }
+  EXPECT_FALSE(store->claim("new", 60s).has_value());
+}
+
+TEST_P(JobStoreTest, AReleasedJobIsClaimableAtOnce) {
+  const auto store = open();
+  store->insert(make("a"));
+  auto claim = store->claim("a-node", 60s);
+  ASSERT_TRUE(claim.has_value());
+  claim->job.job.state = JobState::running;  // a stop left it between stages
+  store->update(claim->job.job, "a-node", Hold::release);
+  const auto again = store->claim("b-node", 60s);
+  ASSERT_TRUE(again.has_value());
+  EXPECT_EQ(again->taken_from, "") << "released, not expired";
+  EXPECT_EQ(again->job.job.state, JobState::running);
+}
+
+TEST_P(JobStoreTest, ChangesOnlyJobsNobodyHolds) {
+  const auto store = open();
+  store->insert(make("a"));
+  ASSERT_TRUE(store->claim("holder", 60s).has_value());
+  bool called = false;
+  try {
+    (void)store->change_unheld("a", [&](protocol::Job&) { return called = true; });
+    FAIL() << "changed a held job";
+  } catch (const JobNotHeld& e) {
+    EXPECT_EQ(e.holder(), "holder");
+  }
+  EXPECT_FALSE(called);
+  EXPECT_FALSE(store->change_unheld("missing", [](protocol::Job&) { return true; }));
+  store->insert(make("b"));
+  const auto b = store->change_unheld("b", [](protocol::Job& j) {
+    j.state = JobState::cancelled;
+    j.error = "cancelled before it started";
+    return true;
+  });
+  ASSERT_TRUE(b.has_value());
+  EXPECT_EQ(store->get("b")->job.error, "cancelled before it started");
+  EXPECT_FALSE(store->claim("other", 60s).has_value()) << "a cancelled job is not taken";
+}
+
+TEST_P(JobStoreTest, RequestsReachTheHolderOnceAndACancelIsNotOverwritten) {
+  const auto store = open();
+  store->insert(make("a"));
+  ASSERT_TRUE(store->claim("holder", 60s).has_value());
+  EXPECT_TRUE(store->request("a", "holder", JobRequest::cancel));
+  EXPECT_TRUE(store->request("a", "holder", JobRequest::resume));
+  EXPECT_FALSE(store->request("a", "someone-else", JobRequest::pause));
+  const auto renewal = store->renew("holder", 60s);
+  ASSERT_EQ(renewal.requests.size(), 1U);
+  EXPECT_EQ(renewal.requests[0].first, "a");
+  EXPECT_EQ(renewal.requests[0].second, JobRequest::cancel);
+  EXPECT_TRUE(store->renew("holder", 60s).requests.empty()) << "a request is delivered once";
+}
+
+TEST_P(JobStoreTest, AJobsRequestOutlivesItsHoldersDeath) {
+  const auto store = open();
+  store->insert(make("a"));
+  ASSERT_TRUE(store->claim("dead", 200ms).has_value());
+  EXPECT_TRUE(store->request("a", "dead", JobRequest::cancel));
+  std::this_thread::sleep_for(400ms);
+  const auto taken = store->claim("alive", 60s);
+  ASSERT_TRUE(taken.has_value());
+  EXPECT_EQ(taken->request, JobRequest::cancel);
+}
+
+TEST_P(JobStoreTest, ARestartedNodeReleasesWhatItHeld) {
+  const auto store = open();
+  store->insert(make("a"));
+  store->insert(make("b"));
+  ASSERT_TRUE(store->claim("n", 60s).has_value());
+  ASSERT_TRUE(store->claim("n", 60s).has_value());
+  const auto released = store->release_held("n");
+  ASSERT_EQ(released.size(), 2U);
+  EXPECT_EQ(released[0].job.id, "a");
+  const auto again = store->claim("n", 60s);
+  ASSERT_TRUE(again.has_value());
+  EXPECT_EQ(again->job.job.id, "a");
+  EXPECT_EQ(again->taken_from, "");
+}
+
+TEST_P(JobStoreTest, RegistersNodesAndRefusesALiveNamesake) {
+  const auto store = open();
+  store->register_node({"studio-1", "home-1", "127.0.0.1:8080", "sim", ""}, 60s);
+  store->register_node({"studio-1", "home-1", "127.0.0.1:8081", "sim", ""}, 60s);  // restarted
+  try {
+    store->register_node({"studio-1", "home-2", "127.0.0.1:9090", "", ""}, 60s);
+    FAIL() << "two live nodes share a name";
+  } catch (const StoreError& e) {
+    EXPECT_NE(std::string(e.what()).find("studio-1"), std::string::npos) << e.what();
+  }
+  store->register_node({"studio-2", "home-2", "127.0.0.1:9090", "", ""}, 60s);
+  const auto nodes = store->nodes();
+  ASSERT_EQ(nodes.size(), 2U);
+  EXPECT_EQ(nodes[0].name, "studio-1");
+  EXPECT_EQ(nodes[0].address, "127.0.0.1:8081");
+  EXPECT_EQ(nodes[0].arm, "sim");
+  EXPECT_EQ(nodes[1].arm, "");
+  EXPECT_EQ(nodes[0].heartbeat.size(), std::string("2026-12-25T00:00:00.000Z").size())
+      << nodes[0].heartbeat;
+  // A name whose node stopped beating may be taken by another home.
+  std::this_thread::sleep_for(300ms);
+  EXPECT_NO_THROW(store->register_node({"studio-1", "home-3", "127.0.0.1:7070", "", ""}, 200ms));
+}
+
+INSTANTIATE_TEST_SUITE_P(Backends, JobStoreTest,
+                         ::testing::Values(Backend::sqlite, Backend::postgresql),
+                         [](const ::testing::TestParamInfo<Backend>& info) {
+                           return info.param == Backend::sqlite ? "sqlite" : "postgresql";
+                         });
+
+// SQLite only.
+
+TEST(SqliteJobStore, OneServerAtATime) {
+  testing::ScratchDir dir;
+  const std::string uri = "sqlite:" + (dir / "easel.db").string();
+  auto first = open_job_store(parse_store_uri(uri, dir.path()));
   first->lock_for_serving("easel serve pid 1 port 8080");
-  const auto second = open();
+  const auto second = open_job_store(parse_store_uri(uri, dir.path()));
   try {
     second->lock_for_serving("easel serve pid 2 port 8081");
     FAIL() << "a second server took the store";
@@ -195,13 +408,26 @@ TEST_P(JobStoreTest, OneServerAtATime) {
   EXPECT_NO_THROW(second->lock_for_serving("easel serve pid 2 port 8081"));
 }
 
-INSTANTIATE_TEST_SUITE_P(Backends, JobStoreTest,
-                         ::testing::Values(Backend::sqlite, Backend::postgresql),
-                         [](const ::testing::TestParamInfo<Backend>& info) {
-                           return info.param == Backend::sqlite ? "sqlite" : "postgresql";
-                         });
-
-// SQLite only.
+TEST(SqliteJobStore, GainsTheFleetColumnsWhenMadeBeforeThem) {
+  testing::ScratchDir dir;
+  const auto file = dir / "easel.db";
+  {
+    // The jobs table as stores before the fleet made it.
+    sqlite3* db = nullptr;
+    ASSERT_EQ(sqlite3_open(file.c_str(), &db), SQLITE_OK);
+    ASSERT_EQ(sqlite3_exec(db,
+                           "CREATE TABLE jobs (seq INTEGER PRIMARY KEY AUTOINCREMENT, id TEXT NOT "
+                           "NULL UNIQUE, state TEXT NOT NULL, last_seq INTEGER NOT NULL DEFAULT 0, "
+                           "idempotency_key TEXT UNIQUE, fingerprint TEXT NOT NULL DEFAULT '', "
+                           "inputs TEXT NOT NULL, doc TEXT NOT NULL);",
+                           nullptr, nullptr, nullptr),
+              SQLITE_OK);
+    sqlite3_close(db);
+  }
+  const auto store = open_job_store(parse_store_uri(file.string(), dir.path()));
+  store->insert(make("a"));
+  EXPECT_EQ(store->claim("n", 60s)->job.job.id, "a");
+}
 
 TEST(SqliteJobStore, UsesWal) {
   testing::ScratchDir dir;

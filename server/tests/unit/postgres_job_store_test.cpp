@@ -114,18 +114,18 @@ TEST(PostgresJobStore, ConnectionErrorsNameTheStoreButNotThePassword) {
   }
 }
 
-TEST(PostgresJobStore, MakesALostConnectionAgainAndHoldsItsLockAgain) {
+TEST(PostgresJobStore, MakesALostConnectionAgain) {
   EASEL_REQUIRE_POSTGRES(pg);
   const std::string uri = pg->create_database();
   const auto store = open(uri);
-  store->lock_for_serving("easel serve pid 7");
   StoredJob job;
   job.job.id = "a";
   store->insert(job);
-  // What a restarted server or a network cut does to the store's session.
+  // What a restarted server or a network cut does to the store's session (pg->query runs on a
+  // connection of its own, which it spares).
   EXPECT_EQ(pg->query(database_of(uri),
                       "SELECT count(pg_terminate_backend(pid, 5000)) FROM pg_stat_activity "
-                      "WHERE application_name = 'easel serve pid 7'"),
+                      "WHERE datname = current_database() AND pid <> pg_backend_pid()"),
             "1");
   // The first statement after the cut may be the one that finds it; the next one works.
   bool worked = false;
@@ -136,8 +136,7 @@ TEST(PostgresJobStore, MakesALostConnectionAgainAndHoldsItsLockAgain) {
     }
   }
   EXPECT_TRUE(worked);
-  const auto other = open(uri);
-  EXPECT_THROW(other->lock_for_serving("easel serve pid 8"), StoreError);
+  EXPECT_TRUE(store->claim("n", std::chrono::seconds(60)).has_value());
 }
 
 }  // namespace

@@ -51,6 +51,9 @@ struct Job {
   std::string nothing_painted;
   /// The job this one reruns (POST /v1/jobs/{id}:rerun); empty for a job of its own.
   std::string parent;
+  /// The server (fleet node, `easel serve --node`) that runs the job or ran it last; empty until
+  /// one takes it from the queue.
+  std::string node;
   std::vector<std::string> artifacts;  ///< names fetchable under /v1/jobs/{id}/artifacts/
   std::uint64_t last_seq = 0;          ///< sequence number of the job's latest event
 };

@@ -8,6 +8,7 @@
 //   auto where = parse_store_uri(options.store, options.data_dir);   // "" → <data_dir>/easel.db
 //   std::unique_ptr<JobStore> store = open_job_store(where);
 
+#include <chrono>
 #include <cstdint>
 #include <filesystem>
 #include <functional>
@@ -30,6 +31,57 @@ struct StoredJob {
   std::string fingerprint;      ///< of the request body, to tell a replay from a key reuse
   nlohmann::json inputs = nlohmann::json::object();  ///< which uploads exist, and the params
 };
+
+/// One server of the fleet sharing a store (docs/fleet.md), as it registers itself.
+struct NodeRecord {
+  std::string name;     ///< unique among the live nodes of the store (--node)
+  std::string home;     ///< its data directory's identity: the same node after a restart
+  std::string address;  ///< where its API answers (host:port), for people and the dashboard
+  std::string arm;      ///< the arm's kind ("sim", "ur", "grbl"); empty: the 2D paint model
+  std::string heartbeat;  ///< RFC 3339 (the store's clock) as read back; ignored when written
+};
+
+/// What another node asked of a job that this node holds: the holder acts on it (docs/fleet.md).
+enum class JobRequest { cancel, pause, resume };
+[[nodiscard]] const char* to_string(JobRequest r);
+/// Throws std::invalid_argument for another text.
+[[nodiscard]] JobRequest job_request_from_string(std::string_view s);
+
+/// A job a node took from the store to run, and whom from: `taken_from` names the node whose
+/// lease expired (it died or lost the store), empty when the job was waiting in the queue or its
+/// holder released it at a stop.
+struct Claim {
+  StoredJob job;
+  std::string taken_from;
+  /// Asked of the job while its previous holder had it, and not acted on (JobStore::request).
+  std::optional<JobRequest> request;
+};
+
+/// What renewing a node's leases found.
+struct Renewal {
+  /// The jobs it holds now: one it believes it runs and is not here was taken by another node
+  /// after its lease expired.
+  std::vector<std::string> held;
+  std::vector<std::pair<std::string, JobRequest>> requests;  ///< asked of its jobs since the last
+};
+
+/// A job written by a node that does not hold it (its lease expired and another node took it),
+/// or, for a write that needs the job unheld, held by a node.
+class JobNotHeld : public std::runtime_error {
+ public:
+  JobNotHeld(const std::string& id, std::string holder)
+      : std::runtime_error("job " + id +
+                           (holder.empty() ? std::string(" is held by no node")
+                                           : " is held by node '" + holder + "'")),
+        holder_(std::move(holder)) {}
+  [[nodiscard]] const std::string& holder() const { return holder_; }
+
+ private:
+  std::string holder_;
+};
+
+/// What JobStore::update does with the writer's hold on the job.
+enum class Hold { keep, release };
 
 /// A store URI that cannot be used (bad syntax, unknown scheme) or a store that cannot be opened
 /// (file not creatable, server unreachable, schema too new). The message names the store as
@@ -67,8 +119,18 @@ class JobStore {
 
   /// Throws std::runtime_error when the id or the idempotency key exists already.
   virtual void insert(const StoredJob& job) = 0;
-  /// Replaces the API view of an existing job. Throws std::out_of_range when it does not exist.
-  virtual void update(const protocol::Job& job) = 0;
+  /// Replaces the API view of a job `node` holds (a job nobody holds when `node` is empty) and,
+  /// with Hold::release, gives it up in the same write. Throws std::out_of_range when the job
+  /// does not exist, JobNotHeld when another node holds it: a node whose lease expired writes
+  /// nothing more of the job another node took over.
+  virtual void update(const protocol::Job& job, std::string_view node = {},
+                      Hold hold = Hold::keep) = 0;
+  /// Under the row's lock: when no node holds job `id`, calls `change` with its stored view and
+  /// writes it back if `change` returns true. Returns the view as stored after it, or throws
+  /// JobNotHeld (without calling `change`) naming the holder; nullopt when there is no such job.
+  /// How a node cancels, pauses or resumes a job no node runs, without racing a claim.
+  virtual std::optional<protocol::Job> change_unheld(
+      const std::string& id, const std::function<bool(protocol::Job&)>& change) = 0;
 
   [[nodiscard]] virtual std::optional<StoredJob> get(const std::string& id) const = 0;
   [[nodiscard]] virtual std::optional<StoredJob> find_by_idempotency_key(
@@ -92,9 +154,30 @@ class JobStore {
   virtual void reserve_seq(std::uint64_t up_to) = 0;
   /// The last reservation; 0 when none was made.
   [[nodiscard]] virtual std::uint64_t reserved_seq() const = 0;
-  /// Taken by a server before it looks at the unfinished jobs, held while the store lives: until
-  /// servers claim jobs one by one (docs/fleet.md), one server per store, or two would run the
-  /// same job. Throws StoreError naming the store when another one holds it.
+
+  /// Registers the node, or renews a registration of the same `home`. Throws StoreError when a
+  /// node of another home holds the name and its heartbeat is younger than `lease`.
+  virtual void register_node(const NodeRecord& node, std::chrono::milliseconds lease) = 0;
+  /// The registered nodes, by name.
+  [[nodiscard]] virtual std::vector<NodeRecord> nodes() const = 0;
+  /// Drops the holds `node` had before it started again (a restart after a crash or a stop):
+  /// its jobs become claimable at once rather than when their leases run out. Returns them.
+  virtual std::vector<StoredJob> release_held(std::string_view node) = 0;
+  /// Takes the oldest claimable job for `node` with a lease of `lease` (the store's clock):
+  /// a queued job nobody holds, a running or awaiting-canvas one nobody holds (its holder
+  /// released it at a stop), or one whose holder's lease expired. Paused jobs nobody holds stay
+  /// in the queue, held back. Each job is taken by one node even when several claim at once.
+  virtual std::optional<Claim> claim(std::string_view node, std::chrono::milliseconds lease) = 0;
+  /// The node's heartbeat: its registration and the leases of every job it holds extended to
+  /// `lease` from now; returns what it lost, and what other nodes asked of its jobs.
+  virtual Renewal renew(std::string_view node, std::chrono::milliseconds lease) = 0;
+  /// Asks `holder`, which holds job `id`, to act (cancel, pause, resume) at its next heartbeat.
+  /// false when `holder` no longer holds it (it finished or released it meanwhile).
+  virtual bool request(const std::string& id, std::string_view holder, JobRequest what) = 0;
+
+  /// Taken by a SQLite server before it looks at the unfinished jobs, held while the store lives:
+  /// a SQLite store serves one server (its file is local). Throws StoreError naming the store
+  /// when another one holds it. PostgreSQL stores serve a fleet: nothing to take.
   virtual void lock_for_serving(std::string_view holder) = 0;
 };
 

@@ -88,6 +88,32 @@ struct CaptureOptions {
   std::size_t max_captures = 20;  ///< kept under <data_dir>/captures; the oldest go first
 };
 
+/// One server among several sharing a job store (docs/fleet.md). Every server is a node, the one
+/// of a SQLite store too: it claims the jobs it runs from the store and holds each with a lease.
+struct FleetOptions {
+  /// This server's name among the nodes; unique among those alive. Empty: the data directory's
+  /// own (a random "node-…" made on first start and kept in <data_dir>/node).
+  std::string node;
+  /// Where the job directories are (uploads, artifacts, manifests); empty: <data_dir>/jobs. Nodes
+  /// that share a PostgreSQL store share this folder (a network file system or a shared volume),
+  /// since a job may finish on another node than the one it was submitted to.
+  std::filesystem::path jobs_dir;
+  /// How long a claimed job stays this node's without a heartbeat. After it, another node takes
+  /// the job over and resumes it from its finished stages.
+  std::chrono::milliseconds lease{15'000};
+  /// How often the node renews its leases and reads what other nodes asked of its jobs (a
+  /// cancel, a pause); a third of the lease or less.
+  std::chrono::milliseconds heartbeat{3'000};
+  /// How often an idle worker looks in the store for a job (a submission to this node wakes it
+  /// at once; one to another node is seen within this).
+  std::chrono::milliseconds poll{500};
+  /// Where the node's API answers, as registered (host:port); the server fills it in.
+  std::string address;
+  /// The data directory's identity (the contents of <data_dir>/node); the server fills it in. A
+  /// node registering with the name and home it had is itself after a restart.
+  std::string home;
+};
+
 /// Builds the stages of a new job. The default is pipeline::default_stages(); tests substitute
 /// their own.
 using StageFactory = std::function<pipeline::StageList()>;
@@ -98,7 +124,7 @@ struct ServerOptions {
   std::filesystem::path data_dir = "easel-data";  ///< easel.db and jobs/<id>/
   /// Where the job list is kept (parse_store_uri): empty for `data_dir`/easel.db, "sqlite:PATH",
   /// or "postgresql://user:password@host:port/dbname" for a PostgreSQL database (docs/fleet.md).
-  /// The job directories stay under `data_dir` either way.
+  /// The job directories are `fleet.jobs_dir` either way.
   std::string store;
   std::string token;  ///< when not empty, /v1 requires "Authorization: Bearer <token>"
   /// Origins (scheme://host[:port]) besides the server's own whose pages may change state (POST,
@@ -113,13 +139,15 @@ struct ServerOptions {
   JobLimits jobs;
   DashboardOptions dashboard;
   StageFactory stages = pipeline::default_stages;
-  /// On start, a job found queued or running is queued again and resumes from its last finished
-  /// stage (true), or is marked interrupted with the reason (false).
+  /// On start, a job this node was running when it stopped is queued again and resumes from its
+  /// last finished stage (true), or is marked interrupted with the reason (false). Jobs waiting in
+  /// the queue stay queued either way.
   bool resume_interrupted_jobs = true;
   /// What jobs paint with (pipeline::make_arm); null = the 2D paint model. One job at a time may
   /// use an arm, so with one the server runs a single worker whatever `jobs.workers` says.
   std::shared_ptr<pipeline::Arm> arm;
   CaptureOptions captures;
+  FleetOptions fleet;
 };
 
 }  // namespace easel::server

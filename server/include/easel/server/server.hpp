@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <string>
 
 #include "easel/core/folder_lock.hpp"
 #include "easel/server/options.hpp"
@@ -26,7 +27,8 @@ class Server {
  public:
   /// Takes the data directory (lock_data_dir), opens the job store and binds the listening socket.
   /// Throws core::FolderBusy when another server has the data directory, StoreError when the job
-  /// store cannot be opened or another server uses it, std::runtime_error (or
+  /// store cannot be opened or another server uses it (a SQLite store), std::invalid_argument
+  /// naming a bad option ("fleet.lease: …"), std::runtime_error (or
   /// boost::system::system_error for the socket) saying what else failed.
   explicit Server(ServerOptions options);
   /// The same with the data directory's lock already taken (by lock_data_dir, before anything
@@ -38,6 +40,9 @@ class Server {
 
   /// The port actually bound (useful with ServerOptions::port = 0).
   [[nodiscard]] std::uint16_t port() const;
+  /// This server's name among the nodes of its store (ServerOptions::fleet.node, or the data
+  /// directory's own).
+  [[nodiscard]] const std::string& node() const;
   /// Recovers unfinished jobs and starts the I/O threads and the workers. Returns immediately.
   void start();
   /// Stops accepting connections, refuses new jobs with 503, lets running jobs reach their next
