@@ -613,7 +613,8 @@ namespace {
 bool change_waiting_job(protocol::Job& j, JobRequest what) {
   switch (what) {
     case JobRequest::cancel:
-      j.error = j.node.empty() ? "cancelled before it started" : "cancelled while it waited to resume";
+      j.error =
+          j.node.empty() ? "cancelled before it started" : "cancelled while it waited to resume";
       j.state = JobState::cancelled;
       return true;
     case JobRequest::pause:
@@ -702,7 +703,7 @@ void JobManager::worker_loop() {
   }
   std::string last_error;
   bool look_again = false;  // a job just ended: the queue may hold more at once
-  while (look_again || wait_for_work()) {
+  while (look_again ? !stopping() : wait_for_work()) {
     look_again = false;
     std::optional<Claim> claim;
     try {
@@ -719,6 +720,11 @@ void JobManager::worker_loop() {
     const std::string id = claim->job.job.id;
     if (adopt(std::move(*claim))) run_one(id);
   }
+}
+
+bool JobManager::stopping() const {
+  const std::lock_guard lock(mutex_);
+  return stopping_;
 }
 
 bool JobManager::wait_for_work() {
@@ -776,7 +782,6 @@ bool JobManager::adopt(Claim claim) {
     if (settle_as) {
       live.job.state = *settle_as;
       live.job.error = why;
-      live.released = true;
     } else {
       live.job.state = JobState::running;
       live.started = live.claimed;
@@ -790,16 +795,16 @@ bool JobManager::adopt(Claim claim) {
     return false;
   }
   // The operator's record of who ran what (a fleet's logs together say it once per run).
-  std::fprintf(stderr, "easel: job %s: running on node %s%s\n", id.c_str(), node().c_str(),
-               claim.taken_from.empty() ? ""
-                                        : (", taken over from node " + claim.taken_from).c_str());
+  std::fprintf(
+      stderr, "easel: job %s: running on node %s%s\n", id.c_str(), node().c_str(),
+      claim.taken_from.empty() ? "" : (", taken over from node " + claim.taken_from).c_str());
   if (ran_before) {
-    const std::string from = claim.taken_from.empty()
-                                 ? std::string("queued again after a server restart")
-                                 : "taken over from node '" + claim.taken_from +
-                                       "', whose lease expired";
+    const std::string from =
+        claim.taken_from.empty()
+            ? std::string("queued again after a server restart")
+            : "taken over from node '" + claim.taken_from + "', whose lease expired";
     hub_.publish(id, protocol::LogEventData{"info", from + "; it resumes after its last "
-                                                          "finished stage"});
+                                                           "finished stage"});
   }
   return true;
 }
@@ -810,7 +815,12 @@ void JobManager::settle(const std::string& id, const protocol::Job& job) {
                                             "paused when its server stopped; it stays paused "
                                             "until resumed"});
   }
-  publish_state(job);  // written with the job given up (Live::released)
+  persist_or_keep(job);  // stored before anyone hears of it
+  {
+    const std::lock_guard lock(mutex_);
+    jobs_.at(id).released = true;  // the event's write gives the job up
+  }
+  publish_state(job);
   if (protocol::is_terminal(job.state)) {
     retire(id);
     return;
@@ -833,7 +843,8 @@ void JobManager::heartbeat_loop() {
       last_error.clear();
       apply_renewal(renewal, asked);
     } catch (const std::exception& e) {
-      if (e.what() != last_error) std::fprintf(stderr, "easel: cannot renew leases: %s\n", e.what());
+      if (e.what() != last_error)
+        std::fprintf(stderr, "easel: cannot renew leases: %s\n", e.what());
       last_error = e.what();
     }
   }
@@ -968,7 +979,6 @@ void JobManager::finish_run(const std::string& id, const pipeline::JobControl& c
     }
     user_cancelled = live.user_cancelled;
     stopping = stopping_;
-    live.released = true;  // the write below gives the job up
   }
   if (final_state == JobState::cancelled && !user_cancelled && stopping) {
     // Stopped by shutdown at a checkpoint: the job directory holds every finished stage, and
@@ -986,9 +996,13 @@ void JobManager::finish_run(const std::string& id, const pipeline::JobControl& c
         merge_artifacts(j, result.unfinished_artifacts);  // a cancelled job keeps its canvas so far
         if (final_state == JobState::succeeded) j.progress = 1.0;
       },
-      false);
+      true);  // stored before anyone hears of it: a client listing on the event finds it
+  {
+    const std::lock_guard lock(mutex_);
+    jobs_.at(id).released = true;  // the event's write gives the job up
+  }
   if (protocol::is_terminal(final_state)) hub_.forget_latest(id);
-  publish_state(job);  // the one write of the final state, with the job given up
+  publish_state(job);
   if (protocol::is_terminal(final_state)) {
     retire(id);
     return;

@@ -146,7 +146,7 @@ class JobManager {
     bool released = false;     ///< its run ended: the next write gives the job up in the store
     bool lost = false;  ///< its lease expired and another node took it: nothing more is written
     std::chrono::steady_clock::time_point started{};
-    StageClock stage;  ///< for the ETA
+    StageClock stage;                                 ///< for the ETA
     std::chrono::steady_clock::time_point claimed{};  ///< when this node took it
   };
   class Reporter;
@@ -154,6 +154,7 @@ class JobManager {
   void worker_loop();
   /// Waits until a submission wakes the worker or the poll interval passes; false when stopping.
   bool wait_for_work();
+  [[nodiscard]] bool stopping() const;
   /// Takes a claimed job into memory: true when it is to run now, false when it was settled
   /// instead (taken over while paused: held again; not resumable: interrupted; cancelled).
   bool adopt(Claim claim);

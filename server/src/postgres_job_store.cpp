@@ -231,7 +231,8 @@ std::optional<Claim> PostgresJobStore::claim(std::string_view node,
   const auto r = c_.exec(sql.c_str(), {std::string(node), milliseconds(lease)});
   if (r.rows() == 0) return std::nullopt;
   Claim claim{decode_stored_job(r.text(0, 0), r.text(0, 1), r.text(0, 2), r.text(0, 3)),
-              r.null(0, 4) ? std::string() : r.text(0, 4), stored_request(r.null(0, 5), r.text(0, 5))};
+              r.null(0, 4) ? std::string() : r.text(0, 4),
+              stored_request(r.null(0, 5), r.text(0, 5))};
   return claim;
 }
 
@@ -260,9 +261,10 @@ Renewal PostgresJobStore::renew(std::string_view node, std::chrono::milliseconds
 bool PostgresJobStore::request(const std::string& id, std::string_view holder, JobRequest what) {
   const std::lock_guard lock(mutex_);
   // A cancel is never overwritten by a later pause or resume.
-  return c_.exec("UPDATE jobs SET request = CASE WHEN request = 'cancel' THEN request ELSE $3 END "
-                 "WHERE id = $1 AND claimed_by = $2",
-                 {id, std::string(holder), std::string(to_string(what))})
+  return c_.exec(
+               "UPDATE jobs SET request = CASE WHEN request = 'cancel' THEN request ELSE $3 END "
+               "WHERE id = $1 AND claimed_by = $2",
+               {id, std::string(holder), std::string(to_string(what))})
              .affected() == 1;
 }
 

@@ -399,10 +399,10 @@ Reply Router::route_job(const Request& req, const std::string& path) const {
     const auto job = jobs_.get(id);
     if (!job->node.empty() && job->node != jobs_.node() && !protocol::is_terminal(job->state)) {
       // The photo goes to the arm that paints the job, which is another server's.
-      return problem_reply(409, "job-on-another-node", "Job runs on another server",
-                           "job " + id + " runs on node '" + job->node +
-                               "': post the canvas photo to that server",
-                           path);
+      return problem_reply(
+          409, "job-on-another-node", "Job runs on another server",
+          "job " + id + " runs on node '" + job->node + "': post the canvas photo to that server",
+          path);
     }
     return post_canvas_photo(req, *job, options_);
   }

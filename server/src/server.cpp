@@ -52,9 +52,8 @@ ServerOptions resolved(ServerOptions o) {
     throw std::invalid_argument("fleet.heartbeat: must be positive and at most half of the lease");
   if (fleet.poll <= std::chrono::milliseconds(0))
     throw std::invalid_argument("fleet.poll: must be positive");
-  const bool printable = std::all_of(fleet.node.begin(), fleet.node.end(), [](char c) {
-    return c > ' ' && c < 0x7f;
-  });
+  const bool printable =
+      std::all_of(fleet.node.begin(), fleet.node.end(), [](char c) { return c > ' ' && c < 0x7f; });
   if (fleet.node.size() > 64 || !printable) {
     throw std::invalid_argument(
         "fleet.node: at most 64 printable characters without spaces, got '" + fleet.node + "'");

@@ -79,8 +79,9 @@ std::int64_t now_ms() {
 }
 
 bool has_column(sqlite3* db, const char* table, const std::string& column) {
-  Statement s(db, (std::string("SELECT 1 FROM pragma_table_info('") + table + "') WHERE name = ?1")
-                      .c_str());
+  Statement s(
+      db,
+      (std::string("SELECT 1 FROM pragma_table_info('") + table + "') WHERE name = ?1").c_str());
   s.bind(1, column);
   return s.step();
 }
@@ -90,7 +91,8 @@ bool has_column(sqlite3* db, const char* table, const std::string& column) {
 void add_fleet_columns(sqlite3* db) {
   for (const char* column : {"claimed_by TEXT", "lease_until INTEGER", "request TEXT"}) {
     const std::string name(column, std::string_view(column).find(' '));
-    if (!has_column(db, "jobs", name)) exec(db, (std::string("ALTER TABLE jobs ADD COLUMN ") + column).c_str());
+    if (!has_column(db, "jobs", name))
+      exec(db, (std::string("ALTER TABLE jobs ADD COLUMN ") + column).c_str());
   }
   exec(db,
        "CREATE TABLE IF NOT EXISTS nodes (name TEXT PRIMARY KEY, home TEXT NOT NULL,"
@@ -359,10 +361,10 @@ std::optional<Claim> SqliteJobStore::claim(std::string_view node, std::chrono::m
   std::optional<Claim> claim;
   std::int64_t seq = 0;
   {
-    Statement s(db_, (std::string("SELECT ") + kColumns +
-                      ", seq, claimed_by, request FROM jobs WHERE " +
-                      claimable_condition("lease_until < ?1") + " ORDER BY seq LIMIT 1")
-                         .c_str());
+    Statement s(db_,
+                (std::string("SELECT ") + kColumns + ", seq, claimed_by, request FROM jobs WHERE " +
+                 claimable_condition("lease_until < ?1") + " ORDER BY seq LIMIT 1")
+                    .c_str());
     s.bind(1, now);
     if (!s.step()) return std::nullopt;
     claim = Claim{row(s), s.text(5), stored_request(s.text(6).empty(), s.text(6))};

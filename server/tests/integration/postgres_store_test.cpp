@@ -72,8 +72,7 @@ TEST_F(ServerTest, TwoServersOnOneDatabaseShareTheQueue) {
     const auto job = wait_for_state(second.port(), id, "succeeded");
     EXPECT_EQ(job.at("state"), "succeeded") << id;
     nodes.insert(job.value("node", std::string()));
-    EXPECT_EQ(http_request(port_, "GET", "/v1/jobs/" + id + "/artifacts/summary.json").status,
-              200);
+    EXPECT_EQ(http_request(port_, "GET", "/v1/jobs/" + id + "/artifacts/summary.json").status, 200);
   }
   for (const auto& n : nodes)
     EXPECT_TRUE(n == "first" || n == "second") << n;

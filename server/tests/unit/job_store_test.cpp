@@ -5,7 +5,6 @@
 #include "easel/server/job_store.hpp"
 
 #include <gtest/gtest.h>
-
 #include <sqlite3.h>
 
 #include <algorithm>

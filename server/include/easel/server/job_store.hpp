@@ -34,10 +34,10 @@ struct StoredJob {
 
 /// One server of the fleet sharing a store (docs/fleet.md), as it registers itself.
 struct NodeRecord {
-  std::string name;     ///< unique among the live nodes of the store (--node)
-  std::string home;     ///< its data directory's identity: the same node after a restart
-  std::string address;  ///< where its API answers (host:port), for people and the dashboard
-  std::string arm;      ///< the arm's kind ("sim", "ur", "grbl"); empty: the 2D paint model
+  std::string name;       ///< unique among the live nodes of the store (--node)
+  std::string home;       ///< its data directory's identity: the same node after a restart
+  std::string address;    ///< where its API answers (host:port), for people and the dashboard
+  std::string arm;        ///< the arm's kind ("sim", "ur", "grbl"); empty: the 2D paint model
   std::string heartbeat;  ///< RFC 3339 (the store's clock) as read back; ignored when written
 };
 
