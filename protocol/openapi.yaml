@@ -370,6 +370,19 @@ paths:
                 calibration:
                   type: string
                   description: Stereo calibration, OpenCV FileStorage YAML.
+                arm:
+                  type: string
+                  enum: [model, sim, ur, grbl]
+                  description: |
+                    The kind of arm the job must be painted with: only a server of the job store
+                    with such an arm takes it (docs/fleet.md; `model` is the 2D paint model).
+                    Refused (422) when no registered server has one.
+                node:
+                  type: string
+                  pattern: "^[!-~]{1,64}$"
+                  description: |
+                    The server (`easel serve --node`) that must paint the job; with `arm`, both
+                    must hold. Refused (422) when no registered server has the name.
                 params:
                   type: object
                   description: Parameters, one section per stage name; validated before queueing.
@@ -568,6 +581,14 @@ paths:
               type: object
               additionalProperties: false
               properties:
+                arm:
+                  type: string
+                  enum: [model, sim, ur, grbl]
+                  description: As in POST /v1/jobs (not taken from the parent).
+                node:
+                  type: string
+                  pattern: "^[!-~]{1,64}$"
+                  description: As in POST /v1/jobs (not taken from the parent).
                 params:
                   type: object
                   description: Parameters merged into the parent's (RFC 7386).
@@ -1148,6 +1169,14 @@ components:
           description: >-
             The job this one reruns (POST /v1/jobs/{id}:rerun). Its manifest lists the stages
             taken from the parent as they were ("reused_from").
+        requested_arm:
+          type: string
+          enum: [model, sim, ur, grbl]
+          description: The kind of arm the job asked for (POST /v1/jobs `arm`); absent for any.
+        requested_node:
+          type: string
+          minLength: 1
+          description: The server the job asked for (POST /v1/jobs `node`); absent for any.
         node:
           type: string
           minLength: 1

@@ -62,6 +62,8 @@ void to_json(nlohmann::json& j, const Job& job) {
   if (!job.nothing_painted.empty()) j["nothing_painted"] = job.nothing_painted;
   if (!job.parent.empty()) j["parent"] = job.parent;
   if (!job.node.empty()) j["node"] = job.node;
+  if (!job.requested_arm.empty()) j["requested_arm"] = job.requested_arm;
+  if (!job.requested_node.empty()) j["requested_node"] = job.requested_node;
 }
 
 namespace {
@@ -93,6 +95,8 @@ void from_json(const nlohmann::json& j, Job& job) {
   job.nothing_painted = optional_string(j, "nothing_painted");
   job.parent = optional_string(j, "parent");
   job.node = optional_string(j, "node");
+  job.requested_arm = optional_string(j, "requested_arm");
+  job.requested_node = optional_string(j, "requested_node");
 }
 
 void to_json(nlohmann::json& j, const JobList& list) {

@@ -29,6 +29,11 @@ void validate_params(const StageFactory& factory, const Submission& submission) 
   if (submission.width > 0) pipeline::check_image_size(stages, submission.width, submission.height);
 }
 
+// What a node's arm (NodeRecord::arm, empty for the 2D model) is called in a job's request.
+std::string arm_kind(const std::string& arm) {
+  return arm.empty() ? "model" : arm;
+}
+
 void merge_artifacts(protocol::Job& job, const std::vector<std::string>& names) {
   for (const auto& name : names) {
     if (std::find(job.artifacts.begin(), job.artifacts.end(), name) == job.artifacts.end())
@@ -37,6 +42,19 @@ void merge_artifacts(protocol::Job& job, const std::vector<std::string>& names) 
 }
 
 }  // namespace
+
+std::optional<std::string> arm_request_problem(const std::string& arm) {
+  for (const char* kind : {"model", "sim", "ur", "grbl"})
+    if (arm == kind) return std::nullopt;
+  return "'" + arm.substr(0, 64) + "' is not a kind of arm (model, sim, ur or grbl)";
+}
+
+std::optional<std::string> node_name_problem(const std::string& name) {
+  const bool printable =
+      std::all_of(name.begin(), name.end(), [](char c) { return c > ' ' && c < 0x7f; });
+  if (!name.empty() && name.size() <= 64 && printable) return std::nullopt;
+  return "a node name is 1 to 64 printable characters without spaces";
+}
 
 // Turns the pipeline's callbacks (on the worker thread) into job state and hub events.
 class JobManager::Reporter final : public pipeline::Observer {
@@ -458,6 +476,8 @@ StoredJob JobManager::submission_row(const std::string& id, const Submission& su
     stored.inputs["parent"] = submission.parent;
     stored.job.parent = submission.parent;
   }
+  stored.job.requested_arm = submission.arm;
+  stored.job.requested_node = submission.node;
   return stored;
 }
 
@@ -475,6 +495,7 @@ SubmitResult JobManager::submit(const Submission& submission) {
     throw SubmitError(422, "invalid-params", std::string("params: ") + e.what(), "params",
                       e.what());
   }
+  check_fleet_request(submission);
   const std::string& key = submission.idempotency_key;
   const std::string id = reserve_id(key);
   struct KeyRelease {
@@ -505,6 +526,30 @@ SubmitResult JobManager::submit(const Submission& submission) {
   }
   wake_.notify_one();
   return {*get(id), false};
+}
+
+void JobManager::check_fleet_request(const Submission& submission) const {
+  if (submission.arm.empty() && submission.node.empty()) return;
+  // Registered nodes, stopped ones too: a job may wait for its arm's server to come back.
+  const auto nodes = store_.nodes();
+  std::string known;
+  bool kind_found = submission.arm.empty(), node_found = submission.node.empty(), both = false;
+  for (const auto& n : nodes) {
+    const bool kind = submission.arm.empty() || arm_kind(n.arm) == submission.arm;
+    const bool named = submission.node.empty() || n.name == submission.node;
+    kind_found = kind_found || kind;
+    node_found = node_found || named;
+    both = both || (kind && named);
+    known += (known.empty() ? "" : ", ") + n.name + " (" + arm_kind(n.arm) + ")";
+  }
+  if (both) return;
+  const bool blame_node = !node_found || (kind_found && !submission.node.empty());
+  const std::string field = blame_node ? "node" : "arm";
+  const std::string reason =
+      blame_node && !node_found ? "no server of this store is named '" + submission.node + "'"
+      : blame_node ? "server '" + submission.node + "' does not paint with " + submission.arm
+                   : "no server of this store paints with " + submission.arm;
+  throw SubmitError(422, "no-such-arm", reason + " (servers: " + known + ")", field, reason);
 }
 
 std::optional<protocol::Job> JobManager::stored_job(const std::string& id) const {
@@ -707,7 +752,8 @@ void JobManager::worker_loop() {
     look_again = false;
     std::optional<Claim> claim;
     try {
-      claim = store_.claim(node(), options_.fleet.lease);
+      claim = store_.claim(node(), arm_kind(options_.arm ? options_.arm->driver_name() : ""),
+                           options_.fleet.lease);
       last_error.clear();
     } catch (const std::exception& e) {
       // The store is unreachable: said once, tried again at the next poll.

@@ -31,6 +31,11 @@
 
 namespace easel::server {
 
+/// Why `arm` is not a kind of arm a job may ask for (model, sim, ur, grbl), or nullopt.
+[[nodiscard]] std::optional<std::string> arm_request_problem(const std::string& arm);
+/// Why `name` is not a node name (1-64 printable characters without spaces), or nullopt.
+[[nodiscard]] std::optional<std::string> node_name_problem(const std::string& name);
+
 /// Why a submission was refused; `status` is the HTTP status to answer with.
 class SubmitError : public std::runtime_error {
  public:
@@ -71,6 +76,10 @@ struct Submission {
   nlohmann::json params = nlohmann::json::object();
   std::string idempotency_key;
   std::string fingerprint;
+  /// The kind of arm the job asks for ("model", "sim", "ur", "grbl") and the server it asks for by
+  /// name (ServerOptions::fleet.node); empty: any. Only a node that has them claims the job.
+  std::string arm;
+  std::string node;
   /// The stereo pair's size, which the stages check (Stage::check_image_size); 0 = not known.
   int width = 0;
   int height = 0;
@@ -182,6 +191,8 @@ class JobManager {
   /// A new job's id, when the server takes jobs and the queue has room; `key` (if any) marked in
   /// flight.
   [[nodiscard]] std::string reserve_id(const std::string& key);
+  /// 422 naming `arm` or `node` when no registered node of the store could run the job.
+  void check_fleet_request(const Submission& submission) const;
   /// The uploads written to the job directory, and the job's row (not yet inserted).
   StoredJob submission_row(const std::string& id, const Submission& submission);
   /// How run_one runs the stored job: resumed, with its parent's finished stages when it has one.

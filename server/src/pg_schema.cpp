@@ -41,9 +41,15 @@ CREATE TABLE nodes (
   heartbeat TIMESTAMPTZ NOT NULL DEFAULT now());
 )sql";
 
+// What a job asks to be painted with: an arm kind, a node by name (NULL: any).
+constexpr const char* kArmRequests = R"sql(
+ALTER TABLE jobs ADD COLUMN wants_arm TEXT, ADD COLUMN wants_node TEXT;
+)sql";
+
 constexpr std::array kMigrations{
     Migration{1, "jobs and counters", kJobsAndCounters},
     Migration{2, "claims, leases and nodes", kClaimsAndNodes},
+    Migration{3, "arm requests", kArmRequests},
 };
 
 }  // namespace

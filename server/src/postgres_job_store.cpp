@@ -62,11 +62,12 @@ PostgresJobStore::PostgresJobStore(const std::string& conninfo, const std::strin
 void PostgresJobStore::insert(const StoredJob& job) {
   const std::lock_guard lock(mutex_);
   (void)c_.exec(
-      "INSERT INTO jobs (id, state, last_seq, idempotency_key, fingerprint, inputs, doc) "
-      "VALUES ($1, $2, $3, $4, $5, $6, $7)",
+      "INSERT INTO jobs (id, state, last_seq, idempotency_key, fingerprint, inputs, doc, "
+      "wants_arm, wants_node) VALUES ($1, $2, $3, $4, $5, $6, $7, $8, $9)",
       {job.job.id, std::string(protocol::to_string(job.job.state)), number(job.job.last_seq),
        job.idempotency_key.empty() ? pg::Param() : pg::Param(job.idempotency_key), job.fingerprint,
-       job.inputs.dump(), nlohmann::json(job.job).dump()});
+       job.inputs.dump(), nlohmann::json(job.job).dump(), wanted(job.job.requested_arm),
+       wanted(job.job.requested_node)});
 }
 
 void PostgresJobStore::update(const protocol::Job& job, std::string_view node, Hold hold) {
@@ -215,20 +216,20 @@ std::vector<StoredJob> PostgresJobStore::release_held(std::string_view node) {
                              {std::string(node)}));
 }
 
-std::optional<Claim> PostgresJobStore::claim(std::string_view node,
+std::optional<Claim> PostgresJobStore::claim(std::string_view node, std::string_view arm,
                                              std::chrono::milliseconds lease) {
   const std::lock_guard lock(mutex_);
   // One statement: the row is locked by the first claimer, and SKIP LOCKED lets the others pass
   // on to the next job rather than wait for it (and then find it taken).
   const std::string sql = "WITH next AS (SELECT seq, claimed_by, request FROM jobs WHERE " +
-                          claimable_condition("lease_until < now()") +
+                          claimable_condition("lease_until < now()", "$1", "$3") +
                           " ORDER BY seq LIMIT 1 FOR UPDATE SKIP LOCKED) "
                           "UPDATE jobs j SET claimed_by = $1, lease_until = " +
                           lease_from_now(2) +
                           ", request = NULL FROM next WHERE j.seq = next.seq RETURNING j.doc, "
                           "j.idempotency_key, j.fingerprint, j.inputs, next.claimed_by, "
                           "next.request";
-  const auto r = c_.exec(sql.c_str(), {std::string(node), milliseconds(lease)});
+  const auto r = c_.exec(sql.c_str(), {std::string(node), milliseconds(lease), std::string(arm)});
   if (r.rows() == 0) return std::nullopt;
   Claim claim{decode_stored_job(r.text(0, 0), r.text(0, 1), r.text(0, 2), r.text(0, 3)),
               r.null(0, 4) ? std::string() : r.text(0, 4),

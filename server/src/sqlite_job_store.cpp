@@ -55,6 +55,14 @@ class Statement {
   sqlite3_stmt* stmt_ = nullptr;
 };
 
+void bind_optional(Statement& s, int i, const std::optional<std::string>& value) {
+  if (value) {
+    s.bind(i, *value);
+  } else {
+    s.bind_null(i);
+  }
+}
+
 void exec(sqlite3* db, const char* sql) {
   char* err = nullptr;
   if (sqlite3_exec(db, sql, nullptr, nullptr, &err) != SQLITE_OK) {
@@ -78,21 +86,25 @@ std::int64_t now_ms() {
       .count();
 }
 
-bool has_column(sqlite3* db, const char* table, const std::string& column) {
-  Statement s(
-      db,
-      (std::string("SELECT 1 FROM pragma_table_info('") + table + "') WHERE name = ?1").c_str());
-  s.bind(1, column);
+bool has_column(sqlite3* db, const std::string& table, const std::string& column) {
+  Statement s(db, "SELECT 1 FROM pragma_table_info(?1) WHERE name = ?2");
+  s.bind(1, table).bind(2, column);
   return s.step();
 }
 
 // A database made before the fleet columns existed gains them (SQLite has no ADD COLUMN IF NOT
 // EXISTS); new columns are NULL, which is what a job nobody holds has.
 void add_fleet_columns(sqlite3* db) {
-  for (const char* column : {"claimed_by TEXT", "lease_until INTEGER", "request TEXT"}) {
-    const std::string name(column, std::string_view(column).find(' '));
-    if (!has_column(db, "jobs", name))
-      exec(db, (std::string("ALTER TABLE jobs ADD COLUMN ") + column).c_str());
+  struct Column {
+    const char* name;
+    const char* add;
+  };
+  for (const Column c : {Column{"claimed_by", "ALTER TABLE jobs ADD COLUMN claimed_by TEXT"},
+                         Column{"lease_until", "ALTER TABLE jobs ADD COLUMN lease_until INTEGER"},
+                         Column{"request", "ALTER TABLE jobs ADD COLUMN request TEXT"},
+                         Column{"wants_arm", "ALTER TABLE jobs ADD COLUMN wants_arm TEXT"},
+                         Column{"wants_node", "ALTER TABLE jobs ADD COLUMN wants_node TEXT"}}) {
+    if (!has_column(db, "jobs", c.name)) exec(db, c.add);
   }
   exec(db,
        "CREATE TABLE IF NOT EXISTS nodes (name TEXT PRIMARY KEY, home TEXT NOT NULL,"
@@ -175,8 +187,8 @@ SqliteJobStore::~SqliteJobStore() {
 void SqliteJobStore::insert(const StoredJob& job) {
   const std::lock_guard lock(mutex_);
   Statement s(db_,
-              "INSERT INTO jobs (id, state, last_seq, idempotency_key, fingerprint, inputs, doc) "
-              "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)");
+              "INSERT INTO jobs (id, state, last_seq, idempotency_key, fingerprint, inputs, doc, "
+              "wants_arm, wants_node) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)");
   s.bind(1, job.job.id).bind(2, std::string(protocol::to_string(job.job.state)));
   s.bind(3, static_cast<std::int64_t>(job.job.last_seq));
   if (job.idempotency_key.empty()) {
@@ -185,6 +197,8 @@ void SqliteJobStore::insert(const StoredJob& job) {
     s.bind(4, job.idempotency_key);
   }
   s.bind(5, job.fingerprint).bind(6, job.inputs.dump()).bind(7, nlohmann::json(job.job).dump());
+  bind_optional(s, 8, wanted(job.job.requested_arm));
+  bind_optional(s, 9, wanted(job.job.requested_node));
   (void)s.step();
 }
 
@@ -354,7 +368,8 @@ std::vector<StoredJob> SqliteJobStore::release_held(std::string_view /*node*/) {
   return out;
 }
 
-std::optional<Claim> SqliteJobStore::claim(std::string_view node, std::chrono::milliseconds lease) {
+std::optional<Claim> SqliteJobStore::claim(std::string_view node, std::string_view arm,
+                                           std::chrono::milliseconds lease) {
   const std::lock_guard lock(mutex_);
   const std::int64_t now = now_ms();
   WriteTransaction t(db_);
@@ -363,9 +378,9 @@ std::optional<Claim> SqliteJobStore::claim(std::string_view node, std::chrono::m
   {
     Statement s(db_,
                 (std::string("SELECT ") + kColumns + ", seq, claimed_by, request FROM jobs WHERE " +
-                 claimable_condition("lease_until < ?1") + " ORDER BY seq LIMIT 1")
+                 claimable_condition("lease_until < ?1", "?2", "?3") + " ORDER BY seq LIMIT 1")
                     .c_str());
-    s.bind(1, now);
+    s.bind(1, now).bind(2, std::string(node)).bind(3, std::string(arm));
     if (!s.step()) return std::nullopt;
     claim = Claim{row(s), s.text(5), stored_request(s.text(6).empty(), s.text(6))};
     seq = s.integer(4);

@@ -37,7 +37,8 @@ class SqliteJobStore final : public JobStore {
   void register_node(const NodeRecord& node, std::chrono::milliseconds lease) override;
   [[nodiscard]] std::vector<NodeRecord> nodes() const override;
   std::vector<StoredJob> release_held(std::string_view node) override;
-  std::optional<Claim> claim(std::string_view node, std::chrono::milliseconds lease) override;
+  std::optional<Claim> claim(std::string_view node, std::string_view arm,
+                             std::chrono::milliseconds lease) override;
   Renewal renew(std::string_view node, std::chrono::milliseconds lease) override;
   bool request(const std::string& id, std::string_view holder, JobRequest what) override;
   /// A lock file beside the database (<file>.lock): the data directory's own lock does not cover

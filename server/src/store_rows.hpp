@@ -18,10 +18,18 @@ inline constexpr const char* kUnfinishedStates =
 /// The jobs a node may claim (JobStore::claim), given `expired` (an SQL condition: the holder's
 /// lease ran out): waiting in the queue, left running by a holder that released them, or held by
 /// a node whose lease expired. Paused jobs nobody holds are held back in the queue.
-inline std::string claimable_condition(const std::string& expired) {
+/// `node` and `arm` are the SQL parameters naming the claiming node and its arm's kind.
+inline std::string claimable_condition(const std::string& expired, const std::string& node,
+                                       const std::string& arm) {
   return std::string("state IN ") + kUnfinishedStates +
          " AND ((claimed_by IS NULL AND state <> 'paused') OR (claimed_by IS NOT NULL AND " +
-         expired + "))";
+         expired + ")) AND (wants_arm IS NULL OR wants_arm = " + arm +
+         ") AND (wants_node IS NULL OR wants_node = " + node + ")";
+}
+
+/// A job's request as its column holds it: NULL for "any".
+inline std::optional<std::string> wanted(const std::string& value) {
+  return value.empty() ? std::nullopt : std::optional<std::string>(value);
 }
 
 inline StoredJob decode_stored_job(const std::string& doc, std::string idempotency_key,

@@ -62,7 +62,8 @@ struct SubmitForm {
   std::optional<std::string_view> calibration;
   std::optional<nlohmann::json> params;
   std::optional<std::string> box, sample, capture, background_capture;
-  std::string fingerprint_bytes;  ///< every part's name and content fingerprint
+  std::optional<std::string> arm, node;  ///< what the job asks to be painted with (a fleet)
+  std::string fingerprint_bytes;         ///< every part's name and content fingerprint
 
   [[nodiscard]] bool new_guidance() const {
     return box || std::any_of(images.begin(), images.end(),
@@ -86,11 +87,11 @@ std::optional<Reply> read_part(const FormPart& part, const std::string& parent,
                                const std::string& instance, const JobLimits& limits,
                                SubmitForm& form) {
   form.fingerprint_bytes += part.name + '\0' + core::fingerprint(part.body) + '\0';
-  if (!parent.empty() && part.name != "params" && part.name != "box" &&
-      !is_guidance_picture(part.name)) {
+  if (!parent.empty() && part.name != "params" && part.name != "box" && part.name != "arm" &&
+      part.name != "node" && !is_guidance_picture(part.name)) {
     return unprocessable(instance, part.name,
                          "a rerun takes the images and calibration of job " + parent +
-                             "; send only params, box, scribbles, trimap and mask");
+                             "; send only params, box, scribbles, trimap, mask, arm and node");
   }
   // Each name comes once: parse_multipart refuses a repeated one.
   if (is_image_field(part.name)) {
@@ -120,11 +121,17 @@ std::optional<Reply> read_part(const FormPart& part, const std::string& parent,
     form.capture = std::string(part.body);
   } else if (part.name == "background_capture") {
     form.background_capture = std::string(part.body);
+  } else if (part.name == "arm" || part.name == "node") {
+    const std::string value(part.body.substr(0, 65));
+    if (auto why = part.name == "arm" ? arm_request_problem(value) : node_name_problem(value)) {
+      return unprocessable(instance, part.name, *why);
+    }
+    (part.name == "arm" ? form.arm : form.node) = value;
   } else {
     return unprocessable(instance, part.name,
                          "unknown form field (expected left, right, background_left, "
                          "background_right, calibration, params, sample, capture, "
-                         "background_capture, box, scribbles, trimap, mask)");
+                         "background_capture, box, scribbles, trimap, mask, arm, node)");
   }
   return std::nullopt;
 }
@@ -186,6 +193,8 @@ Reply Router::submit(const Request& req, const std::string& parent) const {
   if (auto refused = admit(form, own_files, instance, sub)) {
     return *refused;
   }
+  sub.arm = form.arm.value_or("");
+  sub.node = form.node.value_or("");
   sub.fingerprint = core::fingerprint(form.fingerprint_bytes);
   return queue(sub, instance);
 }

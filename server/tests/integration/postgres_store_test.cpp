@@ -90,6 +90,53 @@ TEST_F(ServerTest, TwoServersOnOneDatabaseShareTheQueue) {
   second.stop();
 }
 
+HttpResult submit_asking(std::uint16_t port, const std::string& field, const std::string& value) {
+  auto [type, body] = multipart({{"left", synthetic_png(64, 48, 1), "image/png", "left.png"},
+                                 {"right", synthetic_png(64, 48, 2), "image/png", "right.png"},
+                                 {field, value, "", ""}});
+  return http_request(port, "POST", "/v1/jobs", body, {{"Content-Type", type}});
+}
+
+// A job asking for a server by name, or for a kind of arm, is run only where it can be; one
+// that no registered server could run is refused before it is queued, naming the field.
+TEST_F(ServerTest, AJobAskingForAServerOrAnArmRunsOnlyThere) {
+  EASEL_REQUIRE_POSTGRES(pg);
+  auto o = options();
+  o.store = pg->create_database();
+  o.fleet.jobs_dir = scratch_.path() / "shared-jobs";
+  o.fleet.node = "first";
+  start(o);
+  auto other = o;
+  other.data_dir = scratch_.path() / "other-data";
+  other.fleet.node = "second";
+  Server second(other);
+  second.start();
+  std::vector<std::string> ids;
+  for (int i = 0; i < 3; ++i) {
+    const auto sub = submit_asking(port_, "node", "second");
+    ASSERT_EQ(sub.status, 202) << sub.body;
+    EXPECT_EQ(sub.json().at("requested_node"), "second");
+    ids.push_back(sub.json().at("id"));
+  }
+  for (const auto& id : ids) {
+    const auto job = wait_for_state(port_, id, "succeeded");
+    EXPECT_EQ(job.value("node", std::string()), "second") << id;
+  }
+  const auto model = submit_asking(second.port(), "arm", "model");
+  ASSERT_EQ(model.status, 202) << model.body;
+  EXPECT_EQ(wait_for_state(port_, model.json().at("id"), "succeeded").at("state"), "succeeded");
+  const auto ur = submit_asking(port_, "arm", "ur");
+  EXPECT_EQ(ur.status, 422) << ur.body;
+  EXPECT_EQ(ur.json().at("errors")[0].at("field"), "arm") << ur.body;
+  const auto nobody = submit_asking(port_, "node", "third");
+  EXPECT_EQ(nobody.status, 422) << nobody.body;
+  EXPECT_EQ(nobody.json().at("errors")[0].at("field"), "node") << nobody.body;
+  const auto bad = submit_asking(port_, "arm", "crane");
+  EXPECT_EQ(bad.status, 422) << bad.body;
+  EXPECT_EQ(pg->query(database_of(o.store), "SELECT count(*) FROM jobs"), "4") << "none queued";
+  second.stop();
+}
+
 TEST_F(ServerTest, AServerNamedAsALiveOneIsRefusedNamingIt) {
   EASEL_REQUIRE_POSTGRES(pg);
   auto o = options();

@@ -202,7 +202,7 @@ TEST_P(JobStoreTest, ClaimsEachJobOnceAmongConcurrentClaimers) {
     nodes.emplace_back([&, n] {
       try {
         const auto store = open();
-        while (auto claim = store->claim("node-" + std::to_string(n), 60s))
+        while (auto claim = store->claim("node-" + std::to_string(n), "model", 60s))
           taken[static_cast<std::size_t>(n)].push_back(claim->job.job.id);
       } catch (const std::exception& e) {
         errors[static_cast<std::size_t>(n)] = e.what();
@@ -220,7 +220,7 @@ TEST_P(JobStoreTest, ClaimsEachJobOnceAmongConcurrentClaimers) {
   EXPECT_EQ(times.size(), static_cast<std::size_t>(kJobs));
   for (const auto& [id, n] : times)
     EXPECT_EQ(n, 1) << id << " was claimed " << n << " times";
-  EXPECT_FALSE(open()->claim("late", 60s).has_value()) << "every job is held";
+  EXPECT_FALSE(open()->claim("late", "model", 60s).has_value()) << "every job is held";
 }
 
 TEST_P(JobStoreTest, ClaimsTheOldestQueuedJobAndHoldsBackPausedOnes) {
@@ -229,31 +229,32 @@ TEST_P(JobStoreTest, ClaimsTheOldestQueuedJobAndHoldsBackPausedOnes) {
   store->insert(make("first"));
   store->insert(make("second"));
   store->insert(make_in("done", JobState::succeeded));
-  auto claim = store->claim("a", 60s);
+  auto claim = store->claim("a", "model", 60s);
   ASSERT_TRUE(claim.has_value());
   EXPECT_EQ(claim->job.job.id, "first");
   EXPECT_EQ(claim->taken_from, "");
   EXPECT_EQ(claim->job.inputs, make("first").inputs);
-  EXPECT_EQ(store->claim("a", 60s)->job.job.id, "second");
-  EXPECT_FALSE(store->claim("a", 60s).has_value()) << "paused and finished jobs are not taken";
+  EXPECT_EQ(store->claim("a", "model", 60s)->job.job.id, "second");
+  EXPECT_FALSE(store->claim("a", "model", 60s).has_value())
+      << "paused and finished jobs are not taken";
   // Resumed (by any node), the paused job is taken next.
   ASSERT_TRUE(store->change_unheld("paused", [](protocol::Job& j) {
     j.state = JobState::queued;
     return true;
   }));
-  EXPECT_EQ(store->claim("b", 60s)->job.job.id, "paused");
+  EXPECT_EQ(store->claim("b", "model", 60s)->job.job.id, "paused");
 }
 
 TEST_P(JobStoreTest, AnExpiredLeaseIsTakenOverAndTheOldHolderWritesNoMore) {
   const auto store = open();
   store->insert(make("a"));
-  auto mine = store->claim("old", 300ms);
+  auto mine = store->claim("old", "model", 300ms);
   ASSERT_TRUE(mine.has_value());
   mine->job.job.state = JobState::running;
   store->update(mine->job.job, "old");
-  EXPECT_FALSE(store->claim("new", 60s).has_value()) << "the lease is still running";
+  EXPECT_FALSE(store->claim("new", "model", 60s).has_value()) << "the lease is still running";
   std::this_thread::sleep_for(600ms);
-  const auto taken = store->claim("new", 60s);
+  const auto taken = store->claim("new", "model", 60s);
   ASSERT_TRUE(taken.has_value());
   EXPECT_EQ(taken->taken_from, "old");
   EXPECT_EQ(taken->job.job.state, JobState::running);
@@ -271,22 +272,22 @@ TEST_P(JobStoreTest, AnExpiredLeaseIsTakenOverAndTheOldHolderWritesNoMore) {
 TEST_P(JobStoreTest, ARenewedLeaseIsNotTakenOver) {
   const auto store = open();
   store->insert(make("a"));
-  ASSERT_TRUE(store->claim("old", 400ms).has_value());
+  ASSERT_TRUE(store->claim("old", "model", 400ms).has_value());
   for (int i = 0; i < 4; ++i) {
     std::this_thread::sleep_for(200ms);
     EXPECT_EQ(store->renew("old", 400ms).held.size(), 1U);
   }
-  EXPECT_FALSE(store->claim("new", 60s).has_value());
+  EXPECT_FALSE(store->claim("new", "model", 60s).has_value());
 }
 
 TEST_P(JobStoreTest, AReleasedJobIsClaimableAtOnce) {
   const auto store = open();
   store->insert(make("a"));
-  auto claim = store->claim("a-node", 60s);
+  auto claim = store->claim("a-node", "model", 60s);
   ASSERT_TRUE(claim.has_value());
   claim->job.job.state = JobState::running;  // a stop left it between stages
   store->update(claim->job.job, "a-node", Hold::release);
-  const auto again = store->claim("b-node", 60s);
+  const auto again = store->claim("b-node", "model", 60s);
   ASSERT_TRUE(again.has_value());
   EXPECT_EQ(again->taken_from, "") << "released, not expired";
   EXPECT_EQ(again->job.job.state, JobState::running);
@@ -295,7 +296,7 @@ TEST_P(JobStoreTest, AReleasedJobIsClaimableAtOnce) {
 TEST_P(JobStoreTest, ChangesOnlyJobsNobodyHolds) {
   const auto store = open();
   store->insert(make("a"));
-  ASSERT_TRUE(store->claim("holder", 60s).has_value());
+  ASSERT_TRUE(store->claim("holder", "model", 60s).has_value());
   bool called = false;
   try {
     (void)store->change_unheld("a", [&](protocol::Job&) { return called = true; });
@@ -313,13 +314,13 @@ TEST_P(JobStoreTest, ChangesOnlyJobsNobodyHolds) {
   });
   ASSERT_TRUE(b.has_value());
   EXPECT_EQ(store->get("b")->job.error, "cancelled before it started");
-  EXPECT_FALSE(store->claim("other", 60s).has_value()) << "a cancelled job is not taken";
+  EXPECT_FALSE(store->claim("other", "model", 60s).has_value()) << "a cancelled job is not taken";
 }
 
 TEST_P(JobStoreTest, RequestsReachTheHolderOnceAndACancelIsNotOverwritten) {
   const auto store = open();
   store->insert(make("a"));
-  ASSERT_TRUE(store->claim("holder", 60s).has_value());
+  ASSERT_TRUE(store->claim("holder", "model", 60s).has_value());
   EXPECT_TRUE(store->request("a", "holder", JobRequest::cancel));
   EXPECT_TRUE(store->request("a", "holder", JobRequest::resume));
   EXPECT_FALSE(store->request("a", "someone-else", JobRequest::pause));
@@ -333,10 +334,10 @@ TEST_P(JobStoreTest, RequestsReachTheHolderOnceAndACancelIsNotOverwritten) {
 TEST_P(JobStoreTest, AJobsRequestOutlivesItsHoldersDeath) {
   const auto store = open();
   store->insert(make("a"));
-  ASSERT_TRUE(store->claim("dead", 200ms).has_value());
+  ASSERT_TRUE(store->claim("dead", "model", 200ms).has_value());
   EXPECT_TRUE(store->request("a", "dead", JobRequest::cancel));
   std::this_thread::sleep_for(400ms);
-  const auto taken = store->claim("alive", 60s);
+  const auto taken = store->claim("alive", "model", 60s);
   ASSERT_TRUE(taken.has_value());
   EXPECT_EQ(taken->request, JobRequest::cancel);
 }
@@ -345,15 +346,36 @@ TEST_P(JobStoreTest, ARestartedNodeReleasesWhatItHeld) {
   const auto store = open();
   store->insert(make("a"));
   store->insert(make("b"));
-  ASSERT_TRUE(store->claim("n", 60s).has_value());
-  ASSERT_TRUE(store->claim("n", 60s).has_value());
+  ASSERT_TRUE(store->claim("n", "model", 60s).has_value());
+  ASSERT_TRUE(store->claim("n", "model", 60s).has_value());
   const auto released = store->release_held("n");
   ASSERT_EQ(released.size(), 2U);
   EXPECT_EQ(released[0].job.id, "a");
-  const auto again = store->claim("n", 60s);
+  const auto again = store->claim("n", "model", 60s);
   ASSERT_TRUE(again.has_value());
   EXPECT_EQ(again->job.job.id, "a");
   EXPECT_EQ(again->taken_from, "");
+}
+
+TEST_P(JobStoreTest, ClaimsOnlyJobsTheNodesArmCanRun) {
+  const auto store = open();
+  auto wants_ur = make("wants-ur");
+  wants_ur.job.requested_arm = "ur";
+  auto wants_b = make("wants-b");
+  wants_b.job.requested_node = "b";
+  auto wants_sim_on_a = make("wants-sim-on-a");
+  wants_sim_on_a.job.requested_arm = "sim";
+  wants_sim_on_a.job.requested_node = "a";
+  store->insert(wants_ur);
+  store->insert(wants_b);
+  store->insert(wants_sim_on_a);
+  store->insert(make("any"));
+  EXPECT_EQ(store->claim("a", "sim", 60s)->job.job.id, "wants-sim-on-a");
+  EXPECT_EQ(store->claim("a", "sim", 60s)->job.job.id, "any");
+  EXPECT_FALSE(store->claim("a", "sim", 60s).has_value()) << "the others are for another arm";
+  EXPECT_EQ(store->claim("b", "model", 60s)->job.job.id, "wants-b");
+  EXPECT_EQ(store->claim("c", "ur", 60s)->job.job.id, "wants-ur");
+  EXPECT_EQ(store->get("wants-ur")->job.requested_arm, "ur");
 }
 
 TEST_P(JobStoreTest, RegistersNodesAndRefusesALiveNamesake) {
@@ -425,7 +447,7 @@ TEST(SqliteJobStore, GainsTheFleetColumnsWhenMadeBeforeThem) {
   }
   const auto store = open_job_store(parse_store_uri(file.string(), dir.path()));
   store->insert(make("a"));
-  EXPECT_EQ(store->claim("n", 60s)->job.job.id, "a");
+  EXPECT_EQ(store->claim("n", "model", 60s)->job.job.id, "a");
 }
 
 TEST(SqliteJobStore, UsesWal) {

@@ -136,7 +136,7 @@ TEST(PostgresJobStore, MakesALostConnectionAgain) {
     }
   }
   EXPECT_TRUE(worked);
-  EXPECT_TRUE(store->claim("n", std::chrono::seconds(60)).has_value());
+  EXPECT_TRUE(store->claim("n", "model", std::chrono::seconds(60)).has_value());
 }
 
 }  // namespace

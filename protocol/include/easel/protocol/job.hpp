@@ -54,6 +54,9 @@ struct Job {
   /// The server (fleet node, `easel serve --node`) that runs the job or ran it last; empty until
   /// one takes it from the queue.
   std::string node;
+  /// What the job asked to be painted with (POST /v1/jobs fields `arm` and `node`); empty: any.
+  std::string requested_arm;
+  std::string requested_node;
   std::vector<std::string> artifacts;  ///< names fetchable under /v1/jobs/{id}/artifacts/
   std::uint64_t last_seq = 0;          ///< sequence number of the job's latest event
 };

@@ -163,11 +163,14 @@ class JobStore {
   /// Drops the holds `node` had before it started again (a restart after a crash or a stop):
   /// its jobs become claimable at once rather than when their leases run out. Returns them.
   virtual std::vector<StoredJob> release_held(std::string_view node) = 0;
-  /// Takes the oldest claimable job for `node` with a lease of `lease` (the store's clock):
+  /// Takes the oldest claimable job for `node`, whose arm is of kind `arm` ("model", "sim", …),
+  /// with a lease of `lease` (the store's clock); jobs asking for another arm kind or another
+  /// node (Job::requested_arm, requested_node) are left to those. Claimable:
   /// a queued job nobody holds, a running or awaiting-canvas one nobody holds (its holder
   /// released it at a stop), or one whose holder's lease expired. Paused jobs nobody holds stay
   /// in the queue, held back. Each job is taken by one node even when several claim at once.
-  virtual std::optional<Claim> claim(std::string_view node, std::chrono::milliseconds lease) = 0;
+  virtual std::optional<Claim> claim(std::string_view node, std::string_view arm,
+                                     std::chrono::milliseconds lease) = 0;
   /// The node's heartbeat: its registration and the leases of every job it holds extended to
   /// `lease` from now; returns what it lost, and what other nodes asked of its jobs.
   virtual Renewal renew(std::string_view node, std::chrono::milliseconds lease) = 0;
