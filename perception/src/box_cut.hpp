@@ -9,6 +9,7 @@
 
 #include "colour_gmm.hpp"
 #include "easel/perception/guidance.hpp"
+#include "grid_cut.hpp"
 
 namespace easel::perception::detail {
 
@@ -32,30 +33,17 @@ class BoxCut {
 
  private:
   [[nodiscard]] cv::Mat cells_of(const cv::Mat& mask) const;
-  /// −log density summed over each box cell's pixels, estimated from its pixel samples (CV_32F,
-  /// the grid's size, zero outside the box). The samples, not the cell's mean colour: a mean
-  /// averages a texture (a fish's scales, coral) into a colour neither side has.
-  [[nodiscard]] cv::Mat unaries(const ColourGmm& gmm) const;
-  /// The fitting samples split by `foreground(sample index)`.
-  template <typename F>
-  void split(F&& foreground, ColourPoints& fg, ColourPoints& bg) const;
-  [[nodiscard]] cv::Mat cut_cells(const cv::Mat& fg_cost, const cv::Mat& bg_cost) const;
 
   BoxSeedOptions o_;
   cv::Size image_size_;
   cv::Rect box_;  ///< in pixels
   int scale_ = 1;
-  cv::Point origin_;  ///< the pixel at cell (0, 0)'s corner
-  cv::Mat colour_;    ///< CV_32FC3 cell means (BGR)
-  cv::Rect cells_;    ///< the box in cells
-  cv::Mat weights_;   ///< CV_32FC4 Potts weights to the E, S, SE, SW neighbours
-  /// Pixel samples (2 × 2 per cell, or each pixel of 1-px cells) and the cell each lies in.
-  ColourPoints samples_;
-  std::vector<int> sample_cell_;
-  std::vector<cv::Point> sample_pixel_;
-  std::vector<std::size_t> box_samples_;  ///< the samples whose cell is in the box
-  float per_sample_ = 1;                  ///< the pixels one sample stands for
-  std::size_t fit_every_ = 1;             ///< the mixtures are fitted on every this-th sample
+  cv::Point origin_;     ///< the pixel at cell (0, 0)'s corner
+  cv::Mat colour_;       ///< CV_32FC3 cell means (BGR)
+  cv::Rect cells_;       ///< the box in cells
+  cv::Mat fixed_;        ///< CV_8UC1 per cell: the box's cells free, the rest fixed background
+  cv::Mat weights_;      ///< CV_32FC4 Potts weights to the E, S, SE, SW neighbours
+  GridSamples samples_;  ///< scored in the box's cells
 };
 
 }  // namespace easel::perception::detail

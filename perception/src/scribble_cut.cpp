@@ -5,7 +5,6 @@
 #include <cstdint>
 #include <limits>
 #include <opencv2/imgproc.hpp>
-#include <opencv2/imgproc/detail/gcgraph.hpp>
 #include <queue>
 #include <utility>
 
@@ -14,8 +13,6 @@
 
 namespace easel::perception::detail {
 namespace {
-
-constexpr std::uint8_t kFree = 0, kFixedBackground = 1, kFixedForeground = 2;
 
 // Per cell, whether any pixel of `set` (CV_8UC1 0/255) lies in it.
 cv::Mat any_in_cells(const cv::Mat& set, int scale, const cv::Size& grid) {
@@ -84,7 +81,7 @@ ScribbleCut::ScribbleCut(const cv::Mat& image_bgr, const cv::Mat& trimap,
   weights_ = potts_weights(colour_, cv::Rect(cv::Point(), colour_.size()), o.cut_smoothness, s);
   const cv::Mat fg = any_in_cells(trimap == kTrimapForeground, s, grid);
   const cv::Mat bg = any_in_cells(trimap == kTrimapBackground, s, grid);
-  fixed_ = cv::Mat(grid, CV_8UC1, cv::Scalar(kFree));
+  fixed_ = cv::Mat(grid, CV_8UC1, cv::Scalar(kFreeCell));
   fixed_.setTo(kFixedForeground, fg & ~bg);
   fixed_.setTo(kFixedBackground, bg & ~fg);
   if (o.geodesic_weight > 0) {
@@ -100,104 +97,8 @@ ScribbleCut::ScribbleCut(const cv::Mat& image_bgr, const cv::Mat& trimap,
     prior_fg_.setTo(0, prior_fg_ != prior_fg_);  // unreachable from one side: no lean
     prior_bg_.setTo(0, prior_bg_ != prior_bg_);
   }
-  const std::vector<int> offsets =
-      s == 1 ? std::vector<int>{0} : std::vector<int>{s / 4, (3 * s) / 4};
-  for (int cy = 0; cy < grid.height; ++cy) {
-    for (const int oy : offsets) {
-      const int y = std::min(cy * s + oy, image_bgr.rows - 1);
-      const auto* row = image_bgr.ptr<cv::Vec3b>(y);
-      for (int cx = 0; cx < grid.width; ++cx) {
-        for (const int ox : offsets) {
-          const int x = std::min(cx * s + ox, image_bgr.cols - 1);
-          samples_.c0.push_back(row[x][0]);
-          samples_.c1.push_back(row[x][1]);
-          samples_.c2.push_back(row[x][2]);
-          sample_cell_.push_back(cy * grid.width + cx);
-          sample_pixel_.emplace_back(x, y);
-        }
-      }
-    }
-  }
-  fit_every_ = std::max<std::size_t>(
-      1, samples_.size() / static_cast<std::size_t>(std::max(1, o.gmm_fit_samples)));
-}
-
-template <typename F>
-void ScribbleCut::split(F&& foreground, ColourPoints& fg, ColourPoints& bg) const {
-  for (std::size_t i = 0; i < samples_.size(); i += fit_every_) {
-    ColourPoints& to = foreground(i) ? fg : bg;
-    to.c0.push_back(samples_.c0[i]);
-    to.c1.push_back(samples_.c1[i]);
-    to.c2.push_back(samples_.c2[i]);
-  }
-}
-
-// −log density summed over each cell's pixels, estimated from its samples (CV_32F, the grid).
-cv::Mat ScribbleCut::unaries(const ColourGmm& gmm) const {
-  cv::Mat cost(colour_.size(), CV_32F, cv::Scalar(0));
-  auto* c = cost.ptr<float>();
-  const float per_sample = static_cast<float>(scale_ * scale_) *
-                           static_cast<float>(colour_.total()) /
-                           static_cast<float>(samples_.size());
-  for (std::size_t i = 0; i < samples_.size(); ++i) {
-    c[sample_cell_[i]] += per_sample * static_cast<float>(gmm.neg_log_density(cv::Vec3f(
-                                           samples_.c0[i], samples_.c1[i], samples_.c2[i])));
-  }
-  return cost;
-}
-
-// One max-flow over the free cells; a Potts edge to a fixed cell adds to the free cell's cost of
-// taking the other label. Returns the grid's labels, 255 = foreground.
-cv::Mat ScribbleCut::cut_cells(const cv::Mat& fg_cost, const cv::Mat& bg_cost) const {
-  cv::Mat id(colour_.size(), CV_32S, cv::Scalar(-1));
-  int n = 0;
-  for (int i = 0; i < static_cast<int>(colour_.total()); ++i) {
-    if (fixed_.ptr<std::uint8_t>()[i] == kFree) {
-      id.ptr<int>()[i] = n++;
-    }
-  }
-  cv::detail::GCGraph<float> graph(static_cast<unsigned>(n), static_cast<unsigned>(8 * n));
-  for (int i = 0; i < n; ++i) {
-    graph.addVtx();
-  }
-  for (int y = 0; y < colour_.rows; ++y) {
-    for (int x = 0; x < colour_.cols; ++x) {
-      const int me = id.at<int>(y, x);
-      if (me < 0) {
-        continue;
-      }
-      float source = bg_cost.at<float>(y, x);  // the cost of labelling it background
-      float sink = fg_cost.at<float>(y, x);    // ... and foreground
-      for (int k = 0; k < 4; ++k) {
-        for (const int sign : {1, -1}) {
-          const int u = x + sign * kDx[k], v = y + sign * kDy[k];
-          if (u < 0 || v < 0 || u >= colour_.cols || v >= colour_.rows) {
-            continue;
-          }
-          const float w =
-              sign > 0 ? weights_.at<cv::Vec4f>(y, x)[k] : weights_.at<cv::Vec4f>(v, u)[k];
-          const std::uint8_t other = fixed_.at<std::uint8_t>(v, u);
-          if (other == kFixedForeground) {
-            source += w;
-          } else if (other == kFixedBackground) {
-            sink += w;
-          } else if (sign > 0) {
-            graph.addEdges(me, id.at<int>(v, u), w, w);
-          }
-        }
-      }
-      graph.addTermWeights(me, source, sink);
-    }
-  }
-  graph.maxFlow();
-  cv::Mat label(colour_.size(), CV_8UC1, cv::Scalar(0));
-  for (int i = 0; i < static_cast<int>(colour_.total()); ++i) {
-    const std::uint8_t f = fixed_.ptr<std::uint8_t>()[i];
-    const int v = id.ptr<int>()[i];
-    const bool in = f == kFree ? graph.inSourceSegment(v) : f == kFixedForeground;
-    label.ptr<std::uint8_t>()[i] = in ? 255 : 0;
-  }
-  return label;
+  samples_ =
+      GridSamples(image_bgr, cv::Point(), s, grid, cv::Rect(cv::Point(), grid), o.gmm_fit_samples);
 }
 
 cv::Mat ScribbleCut::cut(const cv::Mat& start) const {
@@ -207,9 +108,9 @@ cv::Mat ScribbleCut::cut(const cv::Mat& start) const {
   for (int i = 0; i < o_.cut_iterations; ++i) {
     ColourPoints f, b;
     if (i == 0) {
-      split([&](std::size_t k) { return start.at<std::uint8_t>(sample_pixel_[k]) != 0; }, f, b);
+      samples_.split_by_pixels(start, f, b);
     } else {
-      split([&](std::size_t k) { return label.ptr<std::uint8_t>()[sample_cell_[k]] != 0; }, f, b);
+      samples_.split_by_cells(label, f, b);
     }
     const std::size_t least = 4 * static_cast<std::size_t>(o_.gmm_components);
     if (f.size() < least || b.size() < least) {
@@ -222,7 +123,8 @@ cv::Mat ScribbleCut::cut(const cv::Mat& start) const {
       fg.refit(f);
       bg.refit(b);
     }
-    label = cut_cells(with_prior(unaries(fg), prior_fg_), with_prior(unaries(bg), prior_bg_));
+    label = cut_grid(fixed_, weights_, with_prior(samples_.unaries(fg), prior_fg_),
+                     with_prior(samples_.unaries(bg), prior_bg_));
   }
   if (label.empty()) {
     return {};
@@ -235,15 +137,13 @@ cv::Mat ScribbleCut::cut_by_llr(const cv::Mat& llr) const {
   cv::Mat bg_cost(colour_.size(), CV_32F, cv::Scalar(0));
   auto* f = fg_cost.ptr<float>();
   auto* b = bg_cost.ptr<float>();
-  const float per_sample = static_cast<float>(scale_ * scale_) *
-                           static_cast<float>(colour_.total()) /
-                           static_cast<float>(samples_.size());
-  for (std::size_t i = 0; i < samples_.size(); ++i) {
-    const float v = llr.at<float>(sample_pixel_[i]);
-    f[sample_cell_[i]] += per_sample * std::max(0.F, -v);
-    b[sample_cell_[i]] += per_sample * std::max(0.F, v);
-  }
-  return finish(cut_cells(with_prior(fg_cost, prior_fg_), with_prior(bg_cost, prior_bg_)));
+  samples_.for_each_scored([&](int cell, const cv::Point& pixel, float per_sample) {
+    const float v = llr.at<float>(pixel);
+    f[cell] += per_sample * std::max(0.F, -v);
+    b[cell] += per_sample * std::max(0.F, v);
+  });
+  return finish(
+      cut_grid(fixed_, weights_, with_prior(fg_cost, prior_fg_), with_prior(bg_cost, prior_bg_)));
 }
 
 cv::Mat ScribbleCut::with_prior(const cv::Mat& cost, const cv::Mat& prior) {
@@ -305,33 +205,10 @@ double ScribbleCut::energy(const cv::Mat& mask) const {
   ColourGmm fg(o_.gmm_components, o_.gmm_variance_floor);
   ColourGmm bg(o_.gmm_components, o_.gmm_variance_floor);
   ColourPoints f, b;
-  split([&](std::size_t k) { return mask.at<std::uint8_t>(sample_pixel_[k]) != 0; }, f, b);
+  samples_.split_by_pixels(mask, f, b);
   fg.initialise(f);
   bg.initialise(b);
-  const float per_sample = static_cast<float>(scale_ * scale_) *
-                           static_cast<float>(colour_.total()) /
-                           static_cast<float>(samples_.size());
-  double e = 0;
-  for (std::size_t i = 0; i < samples_.size(); ++i) {
-    const cv::Vec3f c(samples_.c0[i], samples_.c1[i], samples_.c2[i]);
-    e += per_sample * (mask.at<std::uint8_t>(sample_pixel_[i]) != 0 ? fg : bg).neg_log_density(c);
-  }
-  const cv::Mat label = cells_of(mask);
-  for (int y = 0; y < label.rows; ++y) {
-    for (int x = 0; x < label.cols; ++x) {
-      const bool in = label.at<std::uint8_t>(y, x) != 0;
-      for (int k = 0; k < 4; ++k) {
-        const int u = x + kDx[k], v = y + kDy[k];
-        if (u < 0 || u >= label.cols || v >= label.rows) {
-          continue;
-        }
-        if ((label.at<std::uint8_t>(v, u) != 0) != in) {
-          e += weights_.at<cv::Vec4f>(y, x)[k];
-        }
-      }
-    }
-  }
-  return e;
+  return samples_.data_energy(mask, fg, bg) + boundary_energy(cells_of(mask), weights_);
 }
 
 }  // namespace easel::perception::detail

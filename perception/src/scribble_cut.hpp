@@ -10,6 +10,7 @@
 
 #include "colour_gmm.hpp"
 #include "easel/perception/guidance.hpp"
+#include "grid_cut.hpp"
 
 namespace easel::perception::detail {
 
@@ -36,17 +37,12 @@ class ScribbleCut {
   [[nodiscard]] int scale() const { return scale_; }
 
  private:
-  [[nodiscard]] cv::Mat unaries(const ColourGmm& gmm) const;
-  [[nodiscard]] cv::Mat cut_cells(const cv::Mat& fg_cost, const cv::Mat& bg_cost) const;
   [[nodiscard]] cv::Mat cells_of(const cv::Mat& mask) const;
   [[nodiscard]] cv::Mat marked_components(const cv::Mat& mask) const;
   /// The grid's labels at full resolution, the sure pixels restored, the marked components.
   [[nodiscard]] cv::Mat finish(const cv::Mat& label) const;
   /// `cost` plus the geodesic prior's cost (empty: none).
   [[nodiscard]] static cv::Mat with_prior(const cv::Mat& cost, const cv::Mat& prior);
-  /// The fitting samples (every `fit_every_`-th) split by `foreground(sample index)`.
-  template <typename F>
-  void split(F&& foreground, ColourPoints& fg, ColourPoints& bg) const;
 
   ScribbleCutOptions o_;
   cv::Size image_size_;
@@ -56,11 +52,7 @@ class ScribbleCut {
   cv::Mat weights_;  ///< CV_32FC4 Potts weights to the E, S, SE, SW neighbours
   cv::Mat trimap_;   ///< the sure pixels, restored over the cut at full resolution
   cv::Mat prior_fg_, prior_bg_;  ///< CV_32F geodesic costs of each label per cell, or empty
-  /// Pixel samples (2 × 2 per cell, or each pixel of 1-px cells) and the cell each lies in.
-  ColourPoints samples_;
-  std::vector<int> sample_cell_;
-  std::vector<cv::Point> sample_pixel_;
-  std::size_t fit_every_ = 1;
+  GridSamples samples_;
 };
 
 }  // namespace easel::perception::detail

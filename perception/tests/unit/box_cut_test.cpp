@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "colour_gmm.hpp"
+#include "grid_scene.hpp"
 
 namespace easel::perception::detail {
 namespace {
@@ -51,39 +52,11 @@ TEST(ColourGmm, FewerDistinctColoursThanComponentsStillGiveAFiniteDensity) {
   EXPECT_LT(gmm.neg_log_density({10, 20, 30}), gmm.neg_log_density({250, 0, 250}));
 }
 
-// A textured wall (two colours in speckles) with a red-brown disc in front of it.
-struct Scene {
-  cv::Mat image, object;
-};
-Scene scene() {
-  Scene s;
-  const cv::Size size(200, 160);
-  cv::RNG rng(11);
-  s.image = cv::Mat(size, CV_8UC3);
-  for (int y = 0; y < size.height; ++y) {
-    for (int x = 0; x < size.width; ++x) {
-      s.image.at<cv::Vec3b>(y, x) =
-          rng.uniform(0, 2) == 0 ? cv::Vec3b(120, 140, 110) : cv::Vec3b(160, 150, 180);
-    }
-  }
-  s.object = cv::Mat::zeros(size, CV_8UC1);
-  cv::circle(s.object, {100, 80}, 40, cv::Scalar(255), cv::FILLED);
-  s.image.setTo(cv::Scalar(40, 60, 170), s.object);
-  // A camera's noise: no colour is exactly repeated (the energy's boundary cells are measured
-  // under their cell's side's mixture, so a noiseless colour there would be infinitely unlikely).
-  cv::Mat noise(size, CV_8UC3);
-  rng.fill(noise, cv::RNG::NORMAL, cv::Scalar::all(0), cv::Scalar::all(6));
-  cv::add(s.image, noise, s.image, cv::noArray(), CV_8UC3);
-  return s;
-}
-
-double iou(const cv::Mat& a, const cv::Mat& b) {
-  return static_cast<double>(cv::countNonZero(a & b)) /
-         static_cast<double>(cv::countNonZero(a | b));
-}
+using perception::testing::disc_on_textured_wall;
+using perception::testing::iou;
 
 TEST(BoxCut, CutsTheObjectOutOfATexturedWallOnACoarseGrid) {
-  const Scene s = scene();
+  const auto s = disc_on_textured_wall();
   BoxSeedOptions o;
   o.cut_cells = 400;  // 4 x 4 px cells: the cut is only as fine as its grid
   const BoxCut grid(s.image, cv::Rect(50, 30, 100, 100), o);
@@ -94,7 +67,7 @@ TEST(BoxCut, CutsTheObjectOutOfATexturedWallOnACoarseGrid) {
 }
 
 TEST(BoxCut, TheObjectHasALowerEnergyThanTheBoxOrAShiftedDisc) {
-  const Scene s = scene();
+  const auto s = disc_on_textured_wall();
   const cv::Rect box(50, 30, 100, 100);
   const BoxCut grid(s.image, box, BoxSeedOptions{});
   cv::Mat whole_box = cv::Mat::zeros(s.image.size(), CV_8UC1);
@@ -107,7 +80,7 @@ TEST(BoxCut, TheObjectHasALowerEnergyThanTheBoxOrAShiftedDisc) {
 }
 
 TEST(BoxCut, ABoxThatLeavesTooLittleOutsideGivesNoCut) {
-  const Scene s = scene();
+  const auto s = disc_on_textured_wall();
   BoxSeedOptions o;
   o.cut_cells = 100;  // 18 px cells: the 1-px rim outside the box is no cell of its own
   const BoxCut grid(s.image, cv::Rect(1, 1, 198, 158), o);

@@ -8,41 +8,24 @@
 #include <opencv2/imgproc.hpp>
 
 #include "easel/perception/trimap_labels.hpp"
+#include "grid_scene.hpp"
 
 namespace easel::perception::detail {
 namespace {
 
-// A textured wall (two colours in speckles) with a red-brown disc in front of it, and scribbles:
-// a stroke across the disc, a frame of strokes on the wall.
+using perception::testing::iou;
+
+// The disc on its textured wall (grid_scene.hpp), and scribbles: a stroke across the disc, a
+// frame of strokes on the wall.
 struct Scene {
   cv::Mat image, object, scribbles;
 };
 Scene scene() {
-  Scene s;
-  const cv::Size size(200, 160);
-  cv::RNG rng(11);
-  s.image = cv::Mat(size, CV_8UC3);
-  for (int y = 0; y < size.height; ++y) {
-    for (int x = 0; x < size.width; ++x) {
-      s.image.at<cv::Vec3b>(y, x) =
-          rng.uniform(0, 2) == 0 ? cv::Vec3b(120, 140, 110) : cv::Vec3b(160, 150, 180);
-    }
-  }
-  s.object = cv::Mat::zeros(size, CV_8UC1);
-  cv::circle(s.object, {100, 80}, 40, cv::Scalar(255), cv::FILLED);
-  s.image.setTo(cv::Scalar(40, 60, 170), s.object);
-  cv::Mat noise(size, CV_8UC3);
-  rng.fill(noise, cv::RNG::NORMAL, cv::Scalar::all(0), cv::Scalar::all(6));
-  cv::add(s.image, noise, s.image, cv::noArray(), CV_8UC3);
-  s.scribbles = cv::Mat(size, CV_8UC1, cv::Scalar(kTrimapUnknown));
+  const auto disc = perception::testing::disc_on_textured_wall();
+  Scene s{disc.image, disc.object, cv::Mat(disc.image.size(), CV_8UC1, cv::Scalar(kTrimapUnknown))};
   cv::line(s.scribbles, {80, 80}, {120, 80}, cv::Scalar(kTrimapForeground), 3);
   cv::rectangle(s.scribbles, cv::Rect(20, 10, 160, 140), cv::Scalar(kTrimapBackground), 3);
   return s;
-}
-
-double iou(const cv::Mat& a, const cv::Mat& b) {
-  return static_cast<double>(cv::countNonZero(a & b)) /
-         static_cast<double>(cv::countNonZero(a | b));
 }
 
 cv::Mat left_half(const cv::Mat& object) {
