@@ -148,7 +148,6 @@ void apply_setting(GuidanceOptions& g, const std::string& kv) {
                                    {"box.gmm_variance_floor", &g.box.gmm_variance_floor},
                                    {"box.select_margin", &g.box.select_margin},
                                    {"scribbles.cut_smoothness", &g.scribbles.cut_smoothness},
-                                   {"scribbles.select_margin", &g.scribbles.select_margin},
                                    {"scribbles.geodesic_weight", &g.scribbles.geodesic_weight}};
   std::map<std::string, int*> i{{"histogram_bins", &o.histogram_bins},
                                 {"histogram_smoothing", &o.histogram_smoothing},
@@ -175,8 +174,6 @@ void apply_setting(GuidanceOptions& g, const std::string& kv) {
                                 {"scribbles.gmm_components", &g.scribbles.gmm_components},
                                 {"scribbles.gmm_fit_samples", &g.scribbles.gmm_fit_samples},
                                 {"scribbles.cut_band", &g.scribbles.cut_band},
-                                {"scribbles.rounds", &g.scribbles.rounds},
-                                {"scribbles.histogram_bins", &g.scribbles.histogram_bins},
                                 {"marking.background_max", &g.marking.background_max},
                                 {"marking.foreground_min", &g.marking.foreground_min}};
   if (auto it = d.find(k); it != d.end()) {
@@ -185,12 +182,6 @@ void apply_setting(GuidanceOptions& g, const std::string& kv) {
     *jt->second = static_cast<int>(v);
   } else if (k == "box.choose_by_energy") {
     g.box.choose_by_energy = v != 0;
-  } else if (k == "scribbles.choose_by_energy") {
-    g.scribbles.choose_by_energy = v != 0;
-  } else if (k == "scribbles.compare_refined") {
-    g.scribbles.compare_refined = v != 0;
-  } else if (k == "scribbles.consensus") {
-    g.scribbles.consensus = v != 0;
   } else {
     throw std::invalid_argument("--set: unknown CIFS option " + k);
   }

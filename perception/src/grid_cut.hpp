@@ -65,14 +65,6 @@ class GridSamples {
   [[nodiscard]] double data_energy(const cv::Mat& mask, const ColourGmm& fg,
                                    const ColourGmm& bg) const;
 
-  /// Calls `f(cell index, pixel, pixels one sample stands for)` for each scored sample in order.
-  template <typename F>
-  void for_each_scored(F&& f) const {
-    for (const std::size_t i : scored_) {
-      f(cell_[i], pixel_[i], per_sample_);
-    }
-  }
-
  private:
   template <typename F>
   void split(F&& foreground, ColourPoints& fg, ColourPoints& bg) const;

@@ -237,51 +237,19 @@ cv::Mat banded(const cv::Mat& cut, const cv::Mat& t, int band) {
 }
 
 // The scribbles' trimap `t` (sure where marked, unknown elsewhere) refined by GrabCut's energy on
-// a coarse grid, started from CIFS's cut of `t` (and each later round from CIFS's cut of the last
-// round's trimap): the last cut's trimap when its energy is lower than CIFS's first cut's, else
-// `t` itself.
+// a coarse grid, its mixtures first fitted to CIFS's cut of `t`: the cut's line ± `cut_band` px
+// unknown, the rest sure; `t` itself when the cut finds no object.
 cv::Mat scribble_cut_trimap(const cv::Mat& image_bgr, const cv::Mat& t,
                             const GuidanceOptions& options) {
   const ScribbleCutOptions& o = options.scribbles;
   const cv::Mat cifs = segment(image_bgr, t, options.segmentation).mask;
-  const detail::ScribbleCut grid(image_bgr, t, o);
-  cv::Mat start = cifs;
-  cv::Mat trimap;
-  std::optional<ColourRatio> ratio;
-  if (o.histogram_bins > 0) {
-    ratio.emplace(image_bgr, o.histogram_bins);
-  }
-  for (int round = 0; round < o.rounds; ++round) {
-    cv::Mat cut;
-    if (ratio) {
-      cut = start;
-      for (int i = 0; i < o.cut_iterations && cv::countNonZero(cut) > 0; ++i) {
-        cut = grid.cut_by_llr(ratio->llr(cut, cut == 0));
-      }
-    } else {
-      cut = grid.cut(start);
-    }
-    if (cut.empty() || cv::countNonZero(cut) == 0) {
-      break;
-    }
-    trimap = banded(cut, t, o.cut_band);
-    if (o.consensus) {
-      // Where the cut and CIFS disagree, CIFS decides again from the sure rest.
-      cv::Mat differ = cut != cifs;
-      if (o.cut_band > 0) {
-        cv::dilate(differ, differ, disc(o.cut_band));
-      }
-      trimap.setTo(kTrimapUnknown, differ & (t == kTrimapUnknown));
-    }
-    start = round + 1 < o.rounds || o.compare_refined
-                ? segment(image_bgr, trimap, options.segmentation).mask
-                : cut;
-  }
-  if (trimap.empty() || cv::countNonZero(trimap == kTrimapForeground) == 0) {
+  const cv::Mat cut = detail::ScribbleCut(image_bgr, t, o).cut(cifs);
+  if (cut.empty() || cv::countNonZero(cut) == 0) {
     return t;
   }
-  if (o.choose_by_energy && !(grid.energy(start) < (1 - o.select_margin) * grid.energy(cifs))) {
-    return t;  // CIFS's own cut lies in as good a basin of GrabCut's energy
+  cv::Mat trimap = banded(cut, t, o.cut_band);
+  if (cv::countNonZero(trimap == kTrimapForeground) == 0) {
+    return t;
   }
   return trimap;
 }
@@ -310,17 +278,8 @@ void validate(const ScribbleCutOptions& o) {
   if (o.cut_band < 0 || o.cut_band > 100) {
     fail("scribbles.cut_band", "in [0, 100]");
   }
-  if (!(o.select_margin >= 0.0 && o.select_margin < 1.0)) {
-    fail("scribbles.select_margin", "in [0, 1)");
-  }
   if (!(o.geodesic_weight >= 0.0 && o.geodesic_weight <= 1000.0)) {
     fail("scribbles.geodesic_weight", "in [0, 1000]");
-  }
-  if (o.rounds < 1 || o.rounds > 10) {
-    fail("scribbles.rounds", "in [1, 10]");
-  }
-  if (o.histogram_bins != 0 && (o.histogram_bins < 4 || o.histogram_bins > 64)) {
-    fail("scribbles.histogram_bins", "0 or in [4, 64]");
   }
 }
 

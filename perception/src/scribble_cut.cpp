@@ -132,20 +132,6 @@ cv::Mat ScribbleCut::cut(const cv::Mat& start) const {
   return finish(label);
 }
 
-cv::Mat ScribbleCut::cut_by_llr(const cv::Mat& llr) const {
-  cv::Mat fg_cost(colour_.size(), CV_32F, cv::Scalar(0));
-  cv::Mat bg_cost(colour_.size(), CV_32F, cv::Scalar(0));
-  auto* f = fg_cost.ptr<float>();
-  auto* b = bg_cost.ptr<float>();
-  samples_.for_each_scored([&](int cell, const cv::Point& pixel, float per_sample) {
-    const float v = llr.at<float>(pixel);
-    f[cell] += per_sample * std::max(0.F, -v);
-    b[cell] += per_sample * std::max(0.F, v);
-  });
-  return finish(
-      cut_grid(fixed_, weights_, with_prior(fg_cost, prior_fg_), with_prior(bg_cost, prior_bg_)));
-}
-
 cv::Mat ScribbleCut::with_prior(const cv::Mat& cost, const cv::Mat& prior) {
   return prior.empty() ? cost : cv::Mat(cost + prior);
 }
@@ -187,28 +173,6 @@ cv::Mat ScribbleCut::marked_components(const cv::Mat& mask) const {
     }
   }
   return out;
-}
-
-// The cells of a full-resolution mask, by majority.
-cv::Mat ScribbleCut::cells_of(const cv::Mat& mask) const {
-  cv::Mat padded;
-  cv::copyMakeBorder(mask != 0, padded, 0, colour_.rows * scale_ - mask.rows, 0,
-                     colour_.cols * scale_ - mask.cols, cv::BORDER_REPLICATE);
-  cv::Mat f;
-  padded.convertTo(f, CV_32F);
-  cv::Mat small;
-  cv::resize(f, small, colour_.size(), 0, 0, cv::INTER_AREA);
-  return small > 127.5;
-}
-
-double ScribbleCut::energy(const cv::Mat& mask) const {
-  ColourGmm fg(o_.gmm_components, o_.gmm_variance_floor);
-  ColourGmm bg(o_.gmm_components, o_.gmm_variance_floor);
-  ColourPoints f, b;
-  samples_.split_by_pixels(mask, f, b);
-  fg.initialise(f);
-  bg.initialise(b);
-  return samples_.data_energy(mask, fg, bg) + boundary_energy(cells_of(mask), weights_);
 }
 
 }  // namespace easel::perception::detail

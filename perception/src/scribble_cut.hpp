@@ -26,18 +26,9 @@ class ScribbleCut {
   /// kept. Empty when `start` leaves too few samples on a side to fit its mixture.
   [[nodiscard]] cv::Mat cut(const cv::Mat& start) const;
 
-  /// One cut with the colour term from a per-pixel log likelihood ratio (CV_32F, the image's
-  /// size, foreground over background), the rest as cut().
-  [[nodiscard]] cv::Mat cut_by_llr(const cv::Mat& llr) const;
-
-  /// GrabCut's energy of `mask` (non-zero = foreground) with the mixtures fitted to it: each
-  /// pixel sample under its own side's mixture, the Potts term on the cells (by majority).
-  [[nodiscard]] double energy(const cv::Mat& mask) const;
-
   [[nodiscard]] int scale() const { return scale_; }
 
  private:
-  [[nodiscard]] cv::Mat cells_of(const cv::Mat& mask) const;
   [[nodiscard]] cv::Mat marked_components(const cv::Mat& mask) const;
   /// The grid's labels at full resolution, the sure pixels restored, the marked components.
   [[nodiscard]] cv::Mat finish(const cv::Mat& label) const;
@@ -48,7 +39,7 @@ class ScribbleCut {
   cv::Size image_size_;
   int scale_ = 1;
   cv::Mat colour_;   ///< CV_32FC3 cell means (BGR), the image padded by replication
-  cv::Mat fixed_;    ///< CV_8UC1 per cell: 0 free, 1 fixed background, 2 fixed foreground
+  cv::Mat fixed_;    ///< CV_8UC1 per cell: kFreeCell, kFixedBackground or kFixedForeground
   cv::Mat weights_;  ///< CV_32FC4 Potts weights to the E, S, SE, SW neighbours
   cv::Mat trimap_;   ///< the sure pixels, restored over the cut at full resolution
   cv::Mat prior_fg_, prior_bg_;  ///< CV_32F geodesic costs of each label per cell, or empty

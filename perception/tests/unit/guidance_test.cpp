@@ -186,9 +186,10 @@ TEST(Guidance, RefusesABadScribbleCutOptionNamingIt) {
               c.cut_iterations = -1;
             }).find("scribbles.cut_iterations"),
             std::string::npos);
-  EXPECT_NE(
-      message([](ScribbleCutOptions& c) { c.select_margin = 1.0; }).find("scribbles.select_margin"),
-      std::string::npos);
+  EXPECT_NE(message([](ScribbleCutOptions& c) {
+              c.geodesic_weight = -1;
+            }).find("scribbles.geodesic_weight"),
+            std::string::npos);
   EXPECT_NE(
       message([](ScribbleCutOptions& c) { c.gmm_components = 0; }).find("scribbles.gmm_components"),
       std::string::npos);

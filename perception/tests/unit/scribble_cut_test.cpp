@@ -57,30 +57,20 @@ TEST(ScribbleCut, KeepsTheScribbledPixelsWhateverTheirColour) {
   EXPECT_EQ(cv::countNonZero((s.scribbles == kTrimapBackground) & (cut != 0)), 0);
 }
 
-TEST(ScribbleCut, TheObjectHasALowerEnergyThanHalfOfItOrAShiftedDisc) {
-  const Scene s = scene();
-  const ScribbleCut grid(s.image, s.scribbles, ScribbleCutOptions{});
-  cv::Mat shifted = cv::Mat::zeros(s.image.size(), CV_8UC1);
-  cv::circle(shifted, {110, 90}, 40, cv::Scalar(255), cv::FILLED);
-  const double object = grid.energy(s.object);
-  EXPECT_LT(object, grid.energy(left_half(s.object)));
-  EXPECT_LT(object, grid.energy(shifted));
-}
-
 TEST(ScribbleCut, TheGeodesicLeanGivesAPixelTheSideOfTheNearerStrokes) {
-  // A flat wall and colours that say nothing (a log likelihood ratio of 0 everywhere): without
-  // the lean the cheapest cut hugs the foreground stroke, with it the line lies between the
-  // strokes.
+  // A flat wall: both mixtures, fitted to a start around the foreground stroke, model the same
+  // colours, so they say nothing; the lean puts the line between the strokes.
   const Scene s = scene();
   cv::Mat wall(s.image.size(), CV_8UC3, cv::Scalar(120, 140, 110));
   cv::Mat noise(wall.size(), CV_8UC3);
   cv::RNG(5).fill(noise, cv::RNG::NORMAL, cv::Scalar::all(0), cv::Scalar::all(2));
   cv::add(wall, noise, wall, cv::noArray(), CV_8UC3);
-  const cv::Mat neutral = cv::Mat::zeros(wall.size(), CV_32F);
+  cv::Mat start = cv::Mat::zeros(wall.size(), CV_8UC1);
+  cv::circle(start, {100, 80}, 25, cv::Scalar(255), cv::FILLED);
   ScribbleCutOptions o;
-  const cv::Mat with_lean = ScribbleCut(wall, s.scribbles, o).cut_by_llr(neutral);
+  const cv::Mat with_lean = ScribbleCut(wall, s.scribbles, o).cut(start);
   o.geodesic_weight = 0;
-  const cv::Mat without = ScribbleCut(wall, s.scribbles, o).cut_by_llr(neutral);
+  const cv::Mat without = ScribbleCut(wall, s.scribbles, o).cut(start);
   ASSERT_FALSE(with_lean.empty());
   ASSERT_FALSE(without.empty());
   // 20 px above the stroke, 50 px below the frame's top stroke; 10 px below the frame.

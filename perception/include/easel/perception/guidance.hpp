@@ -120,22 +120,6 @@ struct ScribbleCutOptions {
   double gmm_variance_floor = 1.0;  ///< added to each covariance's diagonal (BGR units²)
   int gmm_fit_samples = 30000;      ///< the mixtures are fitted on about this many pixel samples
   int cut_band = 6;  ///< px either side of the cut's line left unknown (2-8 measured)
-  /// true: the cut's trimap is taken only when its GrabCut energy is below CIFS's cut's by
-  /// `select_margin` of it; false (the default): always. The energies were within a few per
-  /// cent either way, and a margin of 2-10 % kept CIFS's cut on every image (measured).
-  bool choose_by_energy = false;
-  double select_margin = 0.0;
-  /// Cuts in a row, each later one's mixtures fitted to CIFS's cut of the last one's trimap.
-  int rounds = 1;
-  /// true: the energy compared with CIFS's first cut's is that of CIFS's cut of the grid's
-  /// trimap (one CIFS run more, both lines drawn at full resolution); false: the grid's cut's.
-  bool compare_refined = false;
-  /// 0: the colour term from the two mixtures; otherwise from smoothed CIELAB histograms of this
-  /// many bins per axis (the box's ColourRatio), re-estimated from each cut.
-  int histogram_bins = 0;
-  /// true: where the cut and CIFS's first cut disagree (widened by `cut_band`) is left unknown
-  /// too, for CIFS to decide again with the agreed rest sure.
-  bool consensus = false;
   /// Per pixel, the weight of a lean towards the side whose strokes are geodesically nearer
   /// (colour-difference steps over the grid; 0 = off): a region the colours cannot place is
   /// the side of the strokes it is reached from without crossing an edge (3-8 measured within
