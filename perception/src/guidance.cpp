@@ -243,7 +243,9 @@ cv::Mat scribble_cut_trimap(const cv::Mat& image_bgr, const cv::Mat& t,
                             const GuidanceOptions& options) {
   const ScribbleCutOptions& o = options.scribbles;
   const cv::Mat cifs = segment(image_bgr, t, options.segmentation).mask;
-  const cv::Mat cut = detail::ScribbleCut(image_bgr, t, o).cut(cifs);
+  cv::Mat im = image_bgr;
+  if (o.x_lab) cv::cvtColor(image_bgr, im, cv::COLOR_BGR2Lab);
+  const cv::Mat cut = detail::ScribbleCut(im, t, o).cut(cifs);
   if (cut.empty() || cv::countNonZero(cut) == 0) {
     return t;
   }

@@ -29,7 +29,7 @@ cv::Mat any_in_cells(const cv::Mat& set, int scale, const cv::Size& grid) {
 // Geodesic distance over the grid from the cells where `seed` is non-zero: a step to an
 // 8-neighbour costs its colour difference (BGR) plus one, so a flat region is crossed cheaply
 // and an edge dearly (Bai and Sapiro 2007).
-cv::Mat geodesic(const cv::Mat& colour, const cv::Mat& seed) {
+cv::Mat geodesic(const cv::Mat& colour, const cv::Mat& seed, float colour_scale) {
   cv::Mat d(colour.size(), CV_32F, cv::Scalar(std::numeric_limits<float>::infinity()));
   using Item = std::pair<float, int>;
   std::priority_queue<Item, std::vector<Item>, std::greater<>> queue;
@@ -52,7 +52,7 @@ cv::Mat geodesic(const cv::Mat& colour, const cv::Mat& seed) {
         continue;
       }
       const cv::Vec3f c = colour.at<cv::Vec3f>(y, x) - colour.at<cv::Vec3f>(v, u);
-      const float next = dist + std::sqrt(c.dot(c)) + 1.F;
+      const float next = dist + colour_scale * std::sqrt(c.dot(c)) + 1.F;
       float& there = d.at<float>(v, u);
       if (next < there) {
         there = next;
@@ -67,7 +67,7 @@ cv::Mat geodesic(const cv::Mat& colour, const cv::Mat& seed) {
 
 ScribbleCut::ScribbleCut(const cv::Mat& image_bgr, const cv::Mat& trimap,
                          const ScribbleCutOptions& o)
-    : o_(o), image_size_(image_bgr.size()), trimap_(trimap) {
+    : o_(o), image_size_(image_bgr.size()), trimap_(trimap), image_(image_bgr) {
   scale_ = std::max(1, static_cast<int>(std::ceil(
                            std::sqrt(static_cast<double>(image_size_.area()) / o.cut_cells))));
   const int s = scale_;
@@ -88,8 +88,17 @@ ScribbleCut::ScribbleCut(const cv::Mat& image_bgr, const cv::Mat& trimap,
     // A cell geodesically nearer the foreground strokes than the background ones leans
     // foreground: D_f / (D_f + D_b) of the weight against it, D_b / (D_f + D_b) against
     // background (Price, Morse and Cohen 2010's geodesic graph cut, simplified).
-    const cv::Mat df = geodesic(colour_, fixed_ == kFixedForeground);
-    const cv::Mat db = geodesic(colour_, fixed_ == kFixedBackground);
+    cv::Mat df = geodesic(colour_, fixed_ == kFixedForeground, static_cast<float>(o.x_geo_colour));
+    cv::Mat db = geodesic(colour_, fixed_ == kFixedBackground, static_cast<float>(o.x_geo_colour));
+    nearer_fg_ = df < db;
+    if (o.x_geo_power != 1.0) {
+      const float big = 1e30F;
+      df.setTo(big, df > big);
+      db.setTo(big, db > big);
+      cv::Mat dfs = df / 100.F, dbs = db / 100.F;
+      cv::pow(dfs, o.x_geo_power, df);
+      cv::pow(dbs, o.x_geo_power, db);
+    }
     const cv::Mat sum = df + db + 1e-3F;
     const double w = o.geodesic_weight * s * s;
     prior_fg_ = w * df / sum;
@@ -107,7 +116,15 @@ cv::Mat ScribbleCut::cut(const cv::Mat& start) const {
   cv::Mat label;
   for (int i = 0; i < o_.cut_iterations; ++i) {
     ColourPoints f, b;
-    if (i == 0) {
+    if (i == 0 && o_.x_start > 0) {
+      cv::Mat up;
+      cv::resize(nearer_fg_, up, nearer_fg_.size() * scale_, 0, 0, cv::INTER_NEAREST);
+      cv::Mat geo = up(cv::Rect(cv::Point(), image_size_));
+      cv::Mat m = o_.x_start == 1   ? geo
+                  : o_.x_start == 2 ? (geo & (start != 0))
+                                    : (geo | (start != 0));
+      samples_.split_by_pixels(m, f, b);
+    } else if (i == 0) {
       samples_.split_by_pixels(start, f, b);
     } else {
       samples_.split_by_cells(label, f, b);
@@ -129,7 +146,71 @@ cv::Mat ScribbleCut::cut(const cv::Mat& start) const {
   if (label.empty()) {
     return {};
   }
-  return finish(label);
+  if (o_.x_refine <= 0) {
+    return finish(label);
+  }
+  if (o_.x_refit) {
+    ColourPoints f, b;
+    samples_.split_by_cells(label, f, b);
+    fg.refit(f);
+    bg.refit(b);
+  }
+  cv::Mat m = restore(refine(finish(label), fg, bg));
+  for (int i = 1; i < o_.x_refine_iters; ++i) {
+    ColourPoints f, b;
+    samples_.split_by_pixels(m, f, b);
+    fg.refit(f);
+    bg.refit(b);
+    m = restore(refine(m, fg, bg));
+  }
+  return m;
+}
+
+// EXPERIMENT: a pixel-level cut in a band around the coarse cut's line.
+cv::Mat ScribbleCut::refine(const cv::Mat& coarse, const ColourGmm& fg, const ColourGmm& bg) const {
+  const cv::Mat disc = cv::getStructuringElement(
+      cv::MORPH_ELLIPSE, cv::Size(2 * o_.x_refine + 1, 2 * o_.x_refine + 1));
+  cv::Mat inner, outer;
+  cv::erode(coarse, inner, disc);
+  cv::dilate(coarse, outer, disc);
+  cv::Mat fixed(image_size_, CV_8UC1, cv::Scalar(kFixedBackground));
+  fixed.setTo(kFreeCell, outer);
+  fixed.setTo(kFixedForeground, inner);
+  fixed.setTo(kFixedForeground, trimap_ == kTrimapForeground);
+  fixed.setTo(kFixedBackground, trimap_ == kTrimapBackground);
+  cv::Mat f;
+  image_.convertTo(f, CV_32F);
+  const cv::Mat weights = potts_weights(f, cv::Rect(cv::Point(), image_size_),
+                                        o_.cut_smoothness * o_.x_refine_gamma, 1);
+  cv::Mat pf, pb;
+  if (!prior_fg_.empty()) {
+    cv::resize(prior_fg_, pf, prior_fg_.size() * scale_, 0, 0, cv::INTER_LINEAR);
+    cv::resize(prior_bg_, pb, prior_bg_.size() * scale_, 0, 0, cv::INTER_LINEAR);
+    const double per_pixel = o_.x_refine_lean / (scale_ * scale_);
+    pf = pf(cv::Rect(cv::Point(), image_size_)) * per_pixel;
+    pb = pb(cv::Rect(cv::Point(), image_size_)) * per_pixel;
+  }
+  cv::Mat fc(image_size_, CV_32F, cv::Scalar(0)), bc(image_size_, CV_32F, cv::Scalar(0));
+  for (int y = 0; y < image_size_.height; ++y) {
+    for (int x = 0; x < image_size_.width; ++x) {
+      if (fixed.at<std::uint8_t>(y, x) != kFreeCell) continue;
+      const cv::Vec3f c = f.at<cv::Vec3f>(y, x);
+      fc.at<float>(y, x) = static_cast<float>(fg.neg_log_density(c));
+      bc.at<float>(y, x) = static_cast<float>(bg.neg_log_density(c));
+      if (!pf.empty()) {
+        fc.at<float>(y, x) += pf.at<float>(y, x);
+        bc.at<float>(y, x) += pb.at<float>(y, x);
+      }
+    }
+  }
+  return cut_grid(fixed, weights, fc, bc);
+}
+
+cv::Mat ScribbleCut::restore(const cv::Mat& full) const {
+  cv::Mat mask = full.clone();
+  mask.setTo(255, trimap_ == kTrimapForeground);
+  mask.setTo(0, trimap_ == kTrimapBackground);
+  return marked_components(mask);
 }
 
 cv::Mat ScribbleCut::with_prior(const cv::Mat& cost, const cv::Mat& prior) {

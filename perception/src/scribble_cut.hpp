@@ -29,6 +29,9 @@ class ScribbleCut {
   [[nodiscard]] int scale() const { return scale_; }
 
  private:
+  [[nodiscard]] cv::Mat refine(const cv::Mat& coarse, const ColourGmm& fg,
+                               const ColourGmm& bg) const;
+  [[nodiscard]] cv::Mat restore(const cv::Mat& full) const;
   [[nodiscard]] cv::Mat marked_components(const cv::Mat& mask) const;
   /// The grid's labels at full resolution, the sure pixels restored, the marked components.
   [[nodiscard]] cv::Mat finish(const cv::Mat& label) const;
@@ -44,6 +47,8 @@ class ScribbleCut {
   cv::Mat trimap_;   ///< the sure pixels, restored over the cut at full resolution
   cv::Mat prior_fg_, prior_bg_;  ///< CV_32F geodesic costs of each label per cell, or empty
   GridSamples samples_;
+  cv::Mat nearer_fg_;
+  cv::Mat image_;
 };
 
 }  // namespace easel::perception::detail

@@ -125,6 +125,15 @@ struct ScribbleCutOptions {
   /// the side of the strokes it is reached from without crossing an edge (3-8 measured within
   /// 0.004 on GrabCut-50's halves, docs/perception-guidance.md).
   double geodesic_weight = 5.0;
+  double x_geo_colour = 1.0;  // EXPERIMENT
+  double x_geo_power = 1.0;   // EXPERIMENT
+  int x_lab = 0;              // EXPERIMENT
+  int x_start = 0;            // EXPERIMENT
+  int x_refine = 0;           // EXPERIMENT
+  int x_refit = 0;            // EXPERIMENT
+  double x_refine_gamma = 1;  // EXPERIMENT
+  double x_refine_lean = 1;   // EXPERIMENT
+  int x_refine_iters = 1;     // EXPERIMENT
 };
 
 /// Throws std::invalid_argument naming the first bad field ("scribbles.<field>").
