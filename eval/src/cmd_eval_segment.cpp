@@ -148,11 +148,7 @@ void apply_setting(GuidanceOptions& g, const std::string& kv) {
                                    {"box.gmm_variance_floor", &g.box.gmm_variance_floor},
                                    {"box.select_margin", &g.box.select_margin},
                                    {"scribbles.cut_smoothness", &g.scribbles.cut_smoothness},
-                                   {"scribbles.geodesic_weight", &g.scribbles.geodesic_weight},
-                                   {"scribbles.x_geo_colour", &g.scribbles.x_geo_colour},
-                                   {"scribbles.x_geo_power", &g.scribbles.x_geo_power},
-                                   {"scribbles.x_refine_gamma", &g.scribbles.x_refine_gamma},
-                                   {"scribbles.x_refine_lean", &g.scribbles.x_refine_lean}};
+                                   {"scribbles.geodesic_weight", &g.scribbles.geodesic_weight}};
   std::map<std::string, int*> i{{"histogram_bins", &o.histogram_bins},
                                 {"histogram_smoothing", &o.histogram_smoothing},
                                 {"max_iterations", &o.max_iterations},
@@ -178,11 +174,7 @@ void apply_setting(GuidanceOptions& g, const std::string& kv) {
                                 {"scribbles.gmm_components", &g.scribbles.gmm_components},
                                 {"scribbles.gmm_fit_samples", &g.scribbles.gmm_fit_samples},
                                 {"scribbles.cut_band", &g.scribbles.cut_band},
-                                {"scribbles.x_lab", &g.scribbles.x_lab},
-                                {"scribbles.x_start", &g.scribbles.x_start},
-                                {"scribbles.x_refine", &g.scribbles.x_refine},
-                                {"scribbles.x_refit", &g.scribbles.x_refit},
-                                {"scribbles.x_refine_iters", &g.scribbles.x_refine_iters},
+                                {"scribbles.refine_band", &g.scribbles.refine_band},
                                 {"marking.background_max", &g.marking.background_max},
                                 {"marking.foreground_min", &g.marking.foreground_min}};
   if (auto it = d.find(k); it != d.end()) {

@@ -243,9 +243,7 @@ cv::Mat scribble_cut_trimap(const cv::Mat& image_bgr, const cv::Mat& t,
                             const GuidanceOptions& options) {
   const ScribbleCutOptions& o = options.scribbles;
   const cv::Mat cifs = segment(image_bgr, t, options.segmentation).mask;
-  cv::Mat im = image_bgr;
-  if (o.x_lab) cv::cvtColor(image_bgr, im, cv::COLOR_BGR2Lab);
-  const cv::Mat cut = detail::ScribbleCut(im, t, o).cut(cifs);
+  const cv::Mat cut = detail::ScribbleCut(image_bgr, t, o).cut(cifs);
   if (cut.empty() || cv::countNonZero(cut) == 0) {
     return t;
   }
@@ -279,6 +277,9 @@ void validate(const ScribbleCutOptions& o) {
   }
   if (o.cut_band < 0 || o.cut_band > 100) {
     fail("scribbles.cut_band", "in [0, 100]");
+  }
+  if (o.refine_band < 0 || o.refine_band > 200) {
+    fail("scribbles.refine_band", "in [0, 200]");
   }
   if (!(o.geodesic_weight >= 0.0 && o.geodesic_weight <= 1000.0)) {
     fail("scribbles.geodesic_weight", "in [0, 1000]");

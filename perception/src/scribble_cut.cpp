@@ -29,7 +29,7 @@ cv::Mat any_in_cells(const cv::Mat& set, int scale, const cv::Size& grid) {
 // Geodesic distance over the grid from the cells where `seed` is non-zero: a step to an
 // 8-neighbour costs its colour difference (BGR) plus one, so a flat region is crossed cheaply
 // and an edge dearly (Bai and Sapiro 2007).
-cv::Mat geodesic(const cv::Mat& colour, const cv::Mat& seed, float colour_scale) {
+cv::Mat geodesic(const cv::Mat& colour, const cv::Mat& seed) {
   cv::Mat d(colour.size(), CV_32F, cv::Scalar(std::numeric_limits<float>::infinity()));
   using Item = std::pair<float, int>;
   std::priority_queue<Item, std::vector<Item>, std::greater<>> queue;
@@ -52,7 +52,7 @@ cv::Mat geodesic(const cv::Mat& colour, const cv::Mat& seed, float colour_scale)
         continue;
       }
       const cv::Vec3f c = colour.at<cv::Vec3f>(y, x) - colour.at<cv::Vec3f>(v, u);
-      const float next = dist + colour_scale * std::sqrt(c.dot(c)) + 1.F;
+      const float next = dist + std::sqrt(c.dot(c)) + 1.F;
       float& there = d.at<float>(v, u);
       if (next < there) {
         there = next;
@@ -67,7 +67,7 @@ cv::Mat geodesic(const cv::Mat& colour, const cv::Mat& seed, float colour_scale)
 
 ScribbleCut::ScribbleCut(const cv::Mat& image_bgr, const cv::Mat& trimap,
                          const ScribbleCutOptions& o)
-    : o_(o), image_size_(image_bgr.size()), trimap_(trimap), image_(image_bgr) {
+    : o_(o), image_size_(image_bgr.size()), image_(image_bgr), trimap_(trimap) {
   scale_ = std::max(1, static_cast<int>(std::ceil(
                            std::sqrt(static_cast<double>(image_size_.area()) / o.cut_cells))));
   const int s = scale_;
@@ -88,17 +88,8 @@ ScribbleCut::ScribbleCut(const cv::Mat& image_bgr, const cv::Mat& trimap,
     // A cell geodesically nearer the foreground strokes than the background ones leans
     // foreground: D_f / (D_f + D_b) of the weight against it, D_b / (D_f + D_b) against
     // background (Price, Morse and Cohen 2010's geodesic graph cut, simplified).
-    cv::Mat df = geodesic(colour_, fixed_ == kFixedForeground, static_cast<float>(o.x_geo_colour));
-    cv::Mat db = geodesic(colour_, fixed_ == kFixedBackground, static_cast<float>(o.x_geo_colour));
-    nearer_fg_ = df < db;
-    if (o.x_geo_power != 1.0) {
-      const float big = 1e30F;
-      df.setTo(big, df > big);
-      db.setTo(big, db > big);
-      cv::Mat dfs = df / 100.F, dbs = db / 100.F;
-      cv::pow(dfs, o.x_geo_power, df);
-      cv::pow(dbs, o.x_geo_power, db);
-    }
+    const cv::Mat df = geodesic(colour_, fixed_ == kFixedForeground);
+    const cv::Mat db = geodesic(colour_, fixed_ == kFixedBackground);
     const cv::Mat sum = df + db + 1e-3F;
     const double w = o.geodesic_weight * s * s;
     prior_fg_ = w * df / sum;
@@ -116,15 +107,7 @@ cv::Mat ScribbleCut::cut(const cv::Mat& start) const {
   cv::Mat label;
   for (int i = 0; i < o_.cut_iterations; ++i) {
     ColourPoints f, b;
-    if (i == 0 && o_.x_start > 0) {
-      cv::Mat up;
-      cv::resize(nearer_fg_, up, nearer_fg_.size() * scale_, 0, 0, cv::INTER_NEAREST);
-      cv::Mat geo = up(cv::Rect(cv::Point(), image_size_));
-      cv::Mat m = o_.x_start == 1   ? geo
-                  : o_.x_start == 2 ? (geo & (start != 0))
-                                    : (geo | (start != 0));
-      samples_.split_by_pixels(m, f, b);
-    } else if (i == 0) {
+    if (i == 0) {
       samples_.split_by_pixels(start, f, b);
     } else {
       samples_.split_by_cells(label, f, b);
@@ -146,81 +129,82 @@ cv::Mat ScribbleCut::cut(const cv::Mat& start) const {
   if (label.empty()) {
     return {};
   }
-  if (o_.x_refine <= 0) {
-    return finish(label);
-  }
-  if (o_.x_refit) {
-    ColourPoints f, b;
-    samples_.split_by_cells(label, f, b);
-    fg.refit(f);
-    bg.refit(b);
-  }
-  cv::Mat m = restore(refine(finish(label), fg, bg));
-  for (int i = 1; i < o_.x_refine_iters; ++i) {
-    ColourPoints f, b;
-    samples_.split_by_pixels(m, f, b);
-    fg.refit(f);
-    bg.refit(b);
-    m = restore(refine(m, fg, bg));
-  }
-  return m;
+  cv::Mat up;
+  cv::resize(label, up, label.size() * scale_, 0, 0, cv::INTER_NEAREST);
+  const cv::Mat coarse = restore(up(cv::Rect(cv::Point(), image_size_)));
+  return o_.refine_band > 0 ? restore(refine(coarse, fg, bg)) : coarse;
 }
 
-// EXPERIMENT: a pixel-level cut in a band around the coarse cut's line.
+// A grid's cell places the line only to within its side (3-4 px), and CIFS, given a wide band
+// around such a line, draws its own from seeds grown inward and outward; a cut over single
+// pixels near the line, with the grid's mixtures and lean, lands it on the edge first, so CIFS
+// needs only a narrow band.
 cv::Mat ScribbleCut::refine(const cv::Mat& coarse, const ColourGmm& fg, const ColourGmm& bg) const {
-  const cv::Mat disc = cv::getStructuringElement(
-      cv::MORPH_ELLIPSE, cv::Size(2 * o_.x_refine + 1, 2 * o_.x_refine + 1));
+  const int r = o_.refine_band;
+  const cv::Mat disc = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * r + 1, 2 * r + 1));
   cv::Mat inner, outer;
   cv::erode(coarse, inner, disc);
   cv::dilate(coarse, outer, disc);
   cv::Mat fixed(image_size_, CV_8UC1, cv::Scalar(kFixedBackground));
   fixed.setTo(kFreeCell, outer);
   fixed.setTo(kFixedForeground, inner);
+  // The grid's fixed cells stay fixed, not only their scribbled pixels: a stroke claims its
+  // cell there, and freeing the rest of the cell let a small hole around a background stroke
+  // fill (hole recall on GrabCut-50's scribbles:5 0.74 against 0.84 with the cells fixed).
+  cv::Mat cells;
+  cv::resize(fixed_, cells, fixed_.size() * scale_, 0, 0, cv::INTER_NEAREST);
+  cells = cells(cv::Rect(cv::Point(), image_size_));
+  fixed.setTo(kFixedForeground, cells == kFixedForeground);
+  fixed.setTo(kFixedBackground, cells == kFixedBackground);
   fixed.setTo(kFixedForeground, trimap_ == kTrimapForeground);
   fixed.setTo(kFixedBackground, trimap_ == kTrimapBackground);
-  cv::Mat f;
-  image_.convertTo(f, CV_32F);
-  const cv::Mat weights = potts_weights(f, cv::Rect(cv::Point(), image_size_),
-                                        o_.cut_smoothness * o_.x_refine_gamma, 1);
-  cv::Mat pf, pb;
-  if (!prior_fg_.empty()) {
-    cv::resize(prior_fg_, pf, prior_fg_.size() * scale_, 0, 0, cv::INTER_LINEAR);
-    cv::resize(prior_bg_, pb, prior_bg_.size() * scale_, 0, 0, cv::INTER_LINEAR);
-    const double per_pixel = o_.x_refine_lean / (scale_ * scale_);
-    pf = pf(cv::Rect(cv::Point(), image_size_)) * per_pixel;
-    pb = pb(cv::Rect(cv::Point(), image_size_)) * per_pixel;
+  const cv::Mat free = fixed == kFreeCell;
+  if (cv::countNonZero(free) == 0) {
+    return coarse;
   }
-  cv::Mat fc(image_size_, CV_32F, cv::Scalar(0)), bc(image_size_, CV_32F, cv::Scalar(0));
-  for (int y = 0; y < image_size_.height; ++y) {
-    for (int x = 0; x < image_size_.width; ++x) {
-      if (fixed.at<std::uint8_t>(y, x) != kFreeCell) continue;
-      const cv::Vec3f c = f.at<cv::Vec3f>(y, x);
-      fc.at<float>(y, x) = static_cast<float>(fg.neg_log_density(c));
-      bc.at<float>(y, x) = static_cast<float>(bg.neg_log_density(c));
-      if (!pf.empty()) {
-        fc.at<float>(y, x) += pf.at<float>(y, x);
-        bc.at<float>(y, x) += pb.at<float>(y, x);
+  // The free pixels and their neighbours: the only pairs the cut weighs.
+  const cv::Rect box = cv::boundingRect(free);
+  const cv::Rect reach = cv::Rect(box.x - 1, box.y - 1, box.width + 2, box.height + 2) &
+                         cv::Rect(cv::Point(), image_size_);
+  cv::Mat colour;
+  image_(reach).convertTo(colour, CV_32F);
+  cv::Mat weights(image_size_, CV_32FC4, cv::Scalar::all(0));
+  potts_weights(colour, cv::Rect(cv::Point(), reach.size()), o_.cut_smoothness, 1)
+      .copyTo(weights(reach));
+  return cut_grid(fixed, weights, pixel_costs(colour, fixed(reach), fg, prior_fg_, reach),
+                  pixel_costs(colour, fixed(reach), bg, prior_bg_, reach));
+}
+
+// Per pixel of `reach` that `fixed` leaves free: −log density under `gmm` plus the lean (the
+// cell's, interpolated, per pixel); zero elsewhere. CV_32F of the image.
+cv::Mat ScribbleCut::pixel_costs(const cv::Mat& colour, const cv::Mat& fixed, const ColourGmm& gmm,
+                                 const cv::Mat& prior, const cv::Rect& reach) const {
+  cv::Mat lean;
+  if (!prior.empty()) {
+    cv::resize(prior, lean, prior.size() * scale_, 0, 0, cv::INTER_LINEAR);
+    lean = lean(reach) / static_cast<double>(scale_ * scale_);
+  }
+  cv::Mat cost(image_size_, CV_32F, cv::Scalar(0));
+  for (int y = 0; y < reach.height; ++y) {
+    const auto* c = colour.ptr<cv::Vec3f>(y);
+    const auto* f = fixed.ptr<std::uint8_t>(y);
+    auto* out = cost.ptr<float>(reach.y + y) + reach.x;
+    for (int x = 0; x < reach.width; ++x) {
+      if (f[x] == kFreeCell) {
+        out[x] = static_cast<float>(gmm.neg_log_density(c[x])) +
+                 (lean.empty() ? 0.F : lean.at<float>(y, x));
       }
     }
   }
-  return cut_grid(fixed, weights, fc, bc);
-}
-
-cv::Mat ScribbleCut::restore(const cv::Mat& full) const {
-  cv::Mat mask = full.clone();
-  mask.setTo(255, trimap_ == kTrimapForeground);
-  mask.setTo(0, trimap_ == kTrimapBackground);
-  return marked_components(mask);
+  return cost;
 }
 
 cv::Mat ScribbleCut::with_prior(const cv::Mat& cost, const cv::Mat& prior) {
   return prior.empty() ? cost : cv::Mat(cost + prior);
 }
 
-cv::Mat ScribbleCut::finish(const cv::Mat& label) const {
-  cv::Mat up;
-  cv::resize(label, up, label.size() * scale_, 0, 0, cv::INTER_NEAREST);
-  cv::Mat mask = up(cv::Rect(cv::Point(), image_size_)).clone();
+cv::Mat ScribbleCut::restore(const cv::Mat& labels) const {
+  cv::Mat mask = labels.clone();
   mask.setTo(255, trimap_ == kTrimapForeground);
   mask.setTo(0, trimap_ == kTrimapBackground);
   return marked_components(mask);

@@ -186,6 +186,9 @@ TEST(Guidance, RefusesABadScribbleCutOptionNamingIt) {
               c.cut_iterations = -1;
             }).find("scribbles.cut_iterations"),
             std::string::npos);
+  EXPECT_NE(
+      message([](ScribbleCutOptions& c) { c.refine_band = -1; }).find("scribbles.refine_band"),
+      std::string::npos);
   EXPECT_NE(message([](ScribbleCutOptions& c) {
               c.geodesic_weight = -1;
             }).find("scribbles.geodesic_weight"),

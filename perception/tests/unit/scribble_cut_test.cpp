@@ -45,6 +45,22 @@ TEST(ScribbleCut, TakesBackTheHalfOfTheObjectItsStartLost) {
   EXPECT_GT(iou(cut, s.object), 0.9);
 }
 
+TEST(ScribbleCut, ThePixelRefinementPutsTheLineOnTheEdgeRatherThanOnTheGrid) {
+  // 8 x 8 px cells: the grid's line is off the disc's rim by up to a cell.
+  const Scene s = scene();
+  ScribbleCutOptions o;
+  o.cut_cells = 500;
+  const cv::Mat refined = ScribbleCut(s.image, s.scribbles, o).cut(s.object);
+  o.refine_band = 0;
+  const cv::Mat grid = ScribbleCut(s.image, s.scribbles, o).cut(s.object);
+  ASSERT_FALSE(refined.empty());
+  ASSERT_FALSE(grid.empty());
+  const int wrong_refined = cv::countNonZero(refined != s.object);
+  const int wrong_grid = cv::countNonZero(grid != s.object);
+  EXPECT_LT(2 * wrong_refined, wrong_grid);
+  EXPECT_GT(iou(refined, s.object), 0.99);
+}
+
 TEST(ScribbleCut, KeepsTheScribbledPixelsWhateverTheirColour) {
   Scene s = scene();
   // A foreground stroke on the wall, away from the disc: the colours say background, the

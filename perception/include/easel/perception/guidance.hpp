@@ -106,8 +106,9 @@ void validate(const BoxSeedOptions& options);
 /// (not to the scribbled pixels alone: a few strokes sample the object's colours too thinly),
 /// the scribbled cells fixed, a contrast-sensitive Potts term between 8-neighbour cells, a lean
 /// towards the side whose strokes are geodesically nearer, and only the foreground components
-/// holding a foreground stroke kept. Its trimap (the cut's line ± `cut_band` px unknown, the
-/// scribbles kept) is what CIFS then runs on (docs/perception-guidance.md).
+/// holding a foreground stroke kept; the line is then redrawn over single pixels near where it
+/// lies. Its trimap (the line ± `cut_band` px unknown, the scribbles kept) is what CIFS then runs
+/// on (docs/perception-guidance.md).
 struct ScribbleCutOptions {
   /// GrabCut iterations of the grid's cut (0 = off: CIFS on the scribbles alone, as before
   /// 2026-12-24); the first fits the mixtures to CIFS's cut, each later one to the last cut.
@@ -119,21 +120,18 @@ struct ScribbleCutOptions {
   int gmm_components = 5;           ///< per side, full covariance (GrabCut's five)
   double gmm_variance_floor = 1.0;  ///< added to each covariance's diagonal (BGR units²)
   int gmm_fit_samples = 30000;      ///< the mixtures are fitted on about this many pixel samples
-  int cut_band = 6;  ///< px either side of the cut's line left unknown (2-8 measured)
+  /// px either side of the refined line left unknown for CIFS (2-5 measured with the
+  /// refinement; 6 was the default without it)
+  int cut_band = 3;
+  /// px either side of the grid's line within which a cut over single pixels redraws it (the
+  /// grid's mixtures and lean, GrabCut's Potts weights between pixels; 0 = off, the grid's line
+  /// as before 2026-12-25; 10-25 measured, docs/perception-guidance.md)
+  int refine_band = 15;
   /// Per pixel, the weight of a lean towards the side whose strokes are geodesically nearer
   /// (colour-difference steps over the grid; 0 = off): a region the colours cannot place is
   /// the side of the strokes it is reached from without crossing an edge (3-8 measured within
   /// 0.004 on GrabCut-50's halves, docs/perception-guidance.md).
   double geodesic_weight = 5.0;
-  double x_geo_colour = 1.0;  // EXPERIMENT
-  double x_geo_power = 1.0;   // EXPERIMENT
-  int x_lab = 0;              // EXPERIMENT
-  int x_start = 0;            // EXPERIMENT
-  int x_refine = 0;           // EXPERIMENT
-  int x_refit = 0;            // EXPERIMENT
-  double x_refine_gamma = 1;  // EXPERIMENT
-  double x_refine_lean = 1;   // EXPERIMENT
-  int x_refine_iters = 1;     // EXPERIMENT
 };
 
 /// Throws std::invalid_argument naming the first bad field ("scribbles.<field>").
