@@ -5,7 +5,6 @@
 #include <cstdint>
 #include <limits>
 #include <opencv2/imgproc.hpp>
-#include <opencv2/imgproc/detail/gcgraph.hpp>
 #include <queue>
 #include <utility>
 
@@ -14,8 +13,6 @@
 
 namespace easel::perception::detail {
 namespace {
-
-constexpr std::uint8_t kFree = 0, kFixedBackground = 1, kFixedForeground = 2;
 
 // Per cell, whether any pixel of `set` (CV_8UC1 0/255) lies in it.
 cv::Mat any_in_cells(const cv::Mat& set, int scale, const cv::Size& grid) {
@@ -70,7 +67,7 @@ cv::Mat geodesic(const cv::Mat& colour, const cv::Mat& seed) {
 
 ScribbleCut::ScribbleCut(const cv::Mat& image_bgr, const cv::Mat& trimap,
                          const ScribbleCutOptions& o)
-    : o_(o), image_size_(image_bgr.size()), trimap_(trimap) {
+    : o_(o), image_size_(image_bgr.size()), image_(image_bgr), trimap_(trimap) {
   scale_ = std::max(1, static_cast<int>(std::ceil(
                            std::sqrt(static_cast<double>(image_size_.area()) / o.cut_cells))));
   const int s = scale_;
@@ -84,7 +81,7 @@ ScribbleCut::ScribbleCut(const cv::Mat& image_bgr, const cv::Mat& trimap,
   weights_ = potts_weights(colour_, cv::Rect(cv::Point(), colour_.size()), o.cut_smoothness, s);
   const cv::Mat fg = any_in_cells(trimap == kTrimapForeground, s, grid);
   const cv::Mat bg = any_in_cells(trimap == kTrimapBackground, s, grid);
-  fixed_ = cv::Mat(grid, CV_8UC1, cv::Scalar(kFree));
+  fixed_ = cv::Mat(grid, CV_8UC1, cv::Scalar(kFreeCell));
   fixed_.setTo(kFixedForeground, fg & ~bg);
   fixed_.setTo(kFixedBackground, bg & ~fg);
   if (o.geodesic_weight > 0) {
@@ -100,104 +97,8 @@ ScribbleCut::ScribbleCut(const cv::Mat& image_bgr, const cv::Mat& trimap,
     prior_fg_.setTo(0, prior_fg_ != prior_fg_);  // unreachable from one side: no lean
     prior_bg_.setTo(0, prior_bg_ != prior_bg_);
   }
-  const std::vector<int> offsets =
-      s == 1 ? std::vector<int>{0} : std::vector<int>{s / 4, (3 * s) / 4};
-  for (int cy = 0; cy < grid.height; ++cy) {
-    for (const int oy : offsets) {
-      const int y = std::min(cy * s + oy, image_bgr.rows - 1);
-      const auto* row = image_bgr.ptr<cv::Vec3b>(y);
-      for (int cx = 0; cx < grid.width; ++cx) {
-        for (const int ox : offsets) {
-          const int x = std::min(cx * s + ox, image_bgr.cols - 1);
-          samples_.c0.push_back(row[x][0]);
-          samples_.c1.push_back(row[x][1]);
-          samples_.c2.push_back(row[x][2]);
-          sample_cell_.push_back(cy * grid.width + cx);
-          sample_pixel_.emplace_back(x, y);
-        }
-      }
-    }
-  }
-  fit_every_ = std::max<std::size_t>(
-      1, samples_.size() / static_cast<std::size_t>(std::max(1, o.gmm_fit_samples)));
-}
-
-template <typename F>
-void ScribbleCut::split(F&& foreground, ColourPoints& fg, ColourPoints& bg) const {
-  for (std::size_t i = 0; i < samples_.size(); i += fit_every_) {
-    ColourPoints& to = foreground(i) ? fg : bg;
-    to.c0.push_back(samples_.c0[i]);
-    to.c1.push_back(samples_.c1[i]);
-    to.c2.push_back(samples_.c2[i]);
-  }
-}
-
-// −log density summed over each cell's pixels, estimated from its samples (CV_32F, the grid).
-cv::Mat ScribbleCut::unaries(const ColourGmm& gmm) const {
-  cv::Mat cost(colour_.size(), CV_32F, cv::Scalar(0));
-  auto* c = cost.ptr<float>();
-  const float per_sample = static_cast<float>(scale_ * scale_) *
-                           static_cast<float>(colour_.total()) /
-                           static_cast<float>(samples_.size());
-  for (std::size_t i = 0; i < samples_.size(); ++i) {
-    c[sample_cell_[i]] += per_sample * static_cast<float>(gmm.neg_log_density(cv::Vec3f(
-                                           samples_.c0[i], samples_.c1[i], samples_.c2[i])));
-  }
-  return cost;
-}
-
-// One max-flow over the free cells; a Potts edge to a fixed cell adds to the free cell's cost of
-// taking the other label. Returns the grid's labels, 255 = foreground.
-cv::Mat ScribbleCut::cut_cells(const cv::Mat& fg_cost, const cv::Mat& bg_cost) const {
-  cv::Mat id(colour_.size(), CV_32S, cv::Scalar(-1));
-  int n = 0;
-  for (int i = 0; i < static_cast<int>(colour_.total()); ++i) {
-    if (fixed_.ptr<std::uint8_t>()[i] == kFree) {
-      id.ptr<int>()[i] = n++;
-    }
-  }
-  cv::detail::GCGraph<float> graph(static_cast<unsigned>(n), static_cast<unsigned>(8 * n));
-  for (int i = 0; i < n; ++i) {
-    graph.addVtx();
-  }
-  for (int y = 0; y < colour_.rows; ++y) {
-    for (int x = 0; x < colour_.cols; ++x) {
-      const int me = id.at<int>(y, x);
-      if (me < 0) {
-        continue;
-      }
-      float source = bg_cost.at<float>(y, x);  // the cost of labelling it background
-      float sink = fg_cost.at<float>(y, x);    // ... and foreground
-      for (int k = 0; k < 4; ++k) {
-        for (const int sign : {1, -1}) {
-          const int u = x + sign * kDx[k], v = y + sign * kDy[k];
-          if (u < 0 || v < 0 || u >= colour_.cols || v >= colour_.rows) {
-            continue;
-          }
-          const float w =
-              sign > 0 ? weights_.at<cv::Vec4f>(y, x)[k] : weights_.at<cv::Vec4f>(v, u)[k];
-          const std::uint8_t other = fixed_.at<std::uint8_t>(v, u);
-          if (other == kFixedForeground) {
-            source += w;
-          } else if (other == kFixedBackground) {
-            sink += w;
-          } else if (sign > 0) {
-            graph.addEdges(me, id.at<int>(v, u), w, w);
-          }
-        }
-      }
-      graph.addTermWeights(me, source, sink);
-    }
-  }
-  graph.maxFlow();
-  cv::Mat label(colour_.size(), CV_8UC1, cv::Scalar(0));
-  for (int i = 0; i < static_cast<int>(colour_.total()); ++i) {
-    const std::uint8_t f = fixed_.ptr<std::uint8_t>()[i];
-    const int v = id.ptr<int>()[i];
-    const bool in = f == kFree ? graph.inSourceSegment(v) : f == kFixedForeground;
-    label.ptr<std::uint8_t>()[i] = in ? 255 : 0;
-  }
-  return label;
+  samples_ =
+      GridSamples(image_bgr, cv::Point(), s, grid, cv::Rect(cv::Point(), grid), o.gmm_fit_samples);
 }
 
 cv::Mat ScribbleCut::cut(const cv::Mat& start) const {
@@ -207,9 +108,9 @@ cv::Mat ScribbleCut::cut(const cv::Mat& start) const {
   for (int i = 0; i < o_.cut_iterations; ++i) {
     ColourPoints f, b;
     if (i == 0) {
-      split([&](std::size_t k) { return start.at<std::uint8_t>(sample_pixel_[k]) != 0; }, f, b);
+      samples_.split_by_pixels(start, f, b);
     } else {
-      split([&](std::size_t k) { return label.ptr<std::uint8_t>()[sample_cell_[k]] != 0; }, f, b);
+      samples_.split_by_cells(label, f, b);
     }
     const std::size_t least = 4 * static_cast<std::size_t>(o_.gmm_components);
     if (f.size() < least || b.size() < least) {
@@ -222,38 +123,88 @@ cv::Mat ScribbleCut::cut(const cv::Mat& start) const {
       fg.refit(f);
       bg.refit(b);
     }
-    label = cut_cells(with_prior(unaries(fg), prior_fg_), with_prior(unaries(bg), prior_bg_));
+    label = cut_grid(fixed_, weights_, with_prior(samples_.unaries(fg), prior_fg_),
+                     with_prior(samples_.unaries(bg), prior_bg_));
   }
   if (label.empty()) {
     return {};
   }
-  return finish(label);
+  cv::Mat up;
+  cv::resize(label, up, label.size() * scale_, 0, 0, cv::INTER_NEAREST);
+  const cv::Mat coarse = restore(up(cv::Rect(cv::Point(), image_size_)));
+  return o_.refine_band > 0 ? restore(refine(coarse, fg, bg)) : coarse;
 }
 
-cv::Mat ScribbleCut::cut_by_llr(const cv::Mat& llr) const {
-  cv::Mat fg_cost(colour_.size(), CV_32F, cv::Scalar(0));
-  cv::Mat bg_cost(colour_.size(), CV_32F, cv::Scalar(0));
-  auto* f = fg_cost.ptr<float>();
-  auto* b = bg_cost.ptr<float>();
-  const float per_sample = static_cast<float>(scale_ * scale_) *
-                           static_cast<float>(colour_.total()) /
-                           static_cast<float>(samples_.size());
-  for (std::size_t i = 0; i < samples_.size(); ++i) {
-    const float v = llr.at<float>(sample_pixel_[i]);
-    f[sample_cell_[i]] += per_sample * std::max(0.F, -v);
-    b[sample_cell_[i]] += per_sample * std::max(0.F, v);
+// A grid's cell places the line only to within its side (3-4 px), and CIFS, given a wide band
+// around such a line, draws its own from seeds grown inward and outward; a cut over single
+// pixels near the line, with the grid's mixtures and lean, lands it on the edge first, so CIFS
+// needs only a narrow band.
+cv::Mat ScribbleCut::refine(const cv::Mat& coarse, const ColourGmm& fg, const ColourGmm& bg) const {
+  const int r = o_.refine_band;
+  const cv::Mat disc = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * r + 1, 2 * r + 1));
+  cv::Mat inner, outer;
+  cv::erode(coarse, inner, disc);
+  cv::dilate(coarse, outer, disc);
+  cv::Mat fixed(image_size_, CV_8UC1, cv::Scalar(kFixedBackground));
+  fixed.setTo(kFreeCell, outer);
+  fixed.setTo(kFixedForeground, inner);
+  // The grid's fixed cells stay fixed, not only their scribbled pixels: a stroke claims its
+  // cell there, and freeing the rest of the cell let a small hole around a background stroke
+  // fill (hole recall on GrabCut-50's scribbles:5 0.74 against 0.84 with the cells fixed).
+  cv::Mat cells;
+  cv::resize(fixed_, cells, fixed_.size() * scale_, 0, 0, cv::INTER_NEAREST);
+  cells = cells(cv::Rect(cv::Point(), image_size_));
+  fixed.setTo(kFixedForeground, cells == kFixedForeground);
+  fixed.setTo(kFixedBackground, cells == kFixedBackground);
+  fixed.setTo(kFixedForeground, trimap_ == kTrimapForeground);
+  fixed.setTo(kFixedBackground, trimap_ == kTrimapBackground);
+  const cv::Mat free = fixed == kFreeCell;
+  if (cv::countNonZero(free) == 0) {
+    return coarse;
   }
-  return finish(cut_cells(with_prior(fg_cost, prior_fg_), with_prior(bg_cost, prior_bg_)));
+  // The free pixels and their neighbours: the only pairs the cut weighs.
+  const cv::Rect box = cv::boundingRect(free);
+  const cv::Rect reach = cv::Rect(box.x - 1, box.y - 1, box.width + 2, box.height + 2) &
+                         cv::Rect(cv::Point(), image_size_);
+  cv::Mat colour;
+  image_(reach).convertTo(colour, CV_32F);
+  cv::Mat weights(image_size_, CV_32FC4, cv::Scalar::all(0));
+  potts_weights(colour, cv::Rect(cv::Point(), reach.size()), o_.cut_smoothness, 1)
+      .copyTo(weights(reach));
+  return cut_grid(fixed, weights, pixel_costs(colour, fixed(reach), fg, prior_fg_, reach),
+                  pixel_costs(colour, fixed(reach), bg, prior_bg_, reach));
+}
+
+// Per pixel of `reach` that `fixed` leaves free: −log density under `gmm` plus the lean (the
+// cell's, interpolated, per pixel); zero elsewhere. CV_32F of the image.
+cv::Mat ScribbleCut::pixel_costs(const cv::Mat& colour, const cv::Mat& fixed, const ColourGmm& gmm,
+                                 const cv::Mat& prior, const cv::Rect& reach) const {
+  cv::Mat lean;
+  if (!prior.empty()) {
+    cv::resize(prior, lean, prior.size() * scale_, 0, 0, cv::INTER_LINEAR);
+    lean = lean(reach) / static_cast<double>(scale_ * scale_);
+  }
+  cv::Mat cost(image_size_, CV_32F, cv::Scalar(0));
+  for (int y = 0; y < reach.height; ++y) {
+    const auto* c = colour.ptr<cv::Vec3f>(y);
+    const auto* f = fixed.ptr<std::uint8_t>(y);
+    auto* out = cost.ptr<float>(reach.y + y) + reach.x;
+    for (int x = 0; x < reach.width; ++x) {
+      if (f[x] == kFreeCell) {
+        out[x] = static_cast<float>(gmm.neg_log_density(c[x])) +
+                 (lean.empty() ? 0.F : lean.at<float>(y, x));
+      }
+    }
+  }
+  return cost;
 }
 
 cv::Mat ScribbleCut::with_prior(const cv::Mat& cost, const cv::Mat& prior) {
   return prior.empty() ? cost : cv::Mat(cost + prior);
 }
 
-cv::Mat ScribbleCut::finish(const cv::Mat& label) const {
-  cv::Mat up;
-  cv::resize(label, up, label.size() * scale_, 0, 0, cv::INTER_NEAREST);
-  cv::Mat mask = up(cv::Rect(cv::Point(), image_size_)).clone();
+cv::Mat ScribbleCut::restore(const cv::Mat& labels) const {
+  cv::Mat mask = labels.clone();
   mask.setTo(255, trimap_ == kTrimapForeground);
   mask.setTo(0, trimap_ == kTrimapBackground);
   return marked_components(mask);
@@ -287,51 +238,6 @@ cv::Mat ScribbleCut::marked_components(const cv::Mat& mask) const {
     }
   }
   return out;
-}
-
-// The cells of a full-resolution mask, by majority.
-cv::Mat ScribbleCut::cells_of(const cv::Mat& mask) const {
-  cv::Mat padded;
-  cv::copyMakeBorder(mask != 0, padded, 0, colour_.rows * scale_ - mask.rows, 0,
-                     colour_.cols * scale_ - mask.cols, cv::BORDER_REPLICATE);
-  cv::Mat f;
-  padded.convertTo(f, CV_32F);
-  cv::Mat small;
-  cv::resize(f, small, colour_.size(), 0, 0, cv::INTER_AREA);
-  return small > 127.5;
-}
-
-double ScribbleCut::energy(const cv::Mat& mask) const {
-  ColourGmm fg(o_.gmm_components, o_.gmm_variance_floor);
-  ColourGmm bg(o_.gmm_components, o_.gmm_variance_floor);
-  ColourPoints f, b;
-  split([&](std::size_t k) { return mask.at<std::uint8_t>(sample_pixel_[k]) != 0; }, f, b);
-  fg.initialise(f);
-  bg.initialise(b);
-  const float per_sample = static_cast<float>(scale_ * scale_) *
-                           static_cast<float>(colour_.total()) /
-                           static_cast<float>(samples_.size());
-  double e = 0;
-  for (std::size_t i = 0; i < samples_.size(); ++i) {
-    const cv::Vec3f c(samples_.c0[i], samples_.c1[i], samples_.c2[i]);
-    e += per_sample * (mask.at<std::uint8_t>(sample_pixel_[i]) != 0 ? fg : bg).neg_log_density(c);
-  }
-  const cv::Mat label = cells_of(mask);
-  for (int y = 0; y < label.rows; ++y) {
-    for (int x = 0; x < label.cols; ++x) {
-      const bool in = label.at<std::uint8_t>(y, x) != 0;
-      for (int k = 0; k < 4; ++k) {
-        const int u = x + kDx[k], v = y + kDy[k];
-        if (u < 0 || u >= label.cols || v >= label.rows) {
-          continue;
-        }
-        if ((label.at<std::uint8_t>(v, u) != 0) != in) {
-          e += weights_.at<cv::Vec4f>(y, x)[k];
-        }
-      }
-    }
-  }
-  return e;
 }
 
 }  // namespace easel::perception::detail
