@@ -2,9 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <opencv2/imgproc.hpp>
+#include <vector>
 
-#include "easel/perception/lab_tables.hpp"
+#include "colour/lab_conversion.hpp"
 #include "image_checks.hpp"
 #include "mask_cleanup.hpp"
 
@@ -27,24 +27,25 @@ float percentile_of_valid(const cv::Mat& values, const cv::Mat& valid, double q)
   return v[k];
 }
 
-// ΔE76 per pixel from OpenCV's 8-bit Lab (L scaled by 255/100, a and b offset by 128). The
-// table-driven 8-bit conversion is ~20× faster than the float bgr_to_lab and quantises ΔE by well
-// under 1, which is far below the thresholds it is compared with.
-cv::Mat delta_e76_8bit(const cv::Mat& scene_bgr, const cv::Mat& background_bgr) {
-  cv::Mat a, b;
-  await_lab_tables();
-  cv::cvtColor(scene_bgr, a, cv::COLOR_BGR2Lab);
-  cv::cvtColor(background_bgr, b, cv::COLOR_BGR2Lab);
-  cv::Mat delta(a.size(), CV_32F);
-  constexpr float kL = 100.F / 255.F;
-  for (int y = 0; y < a.rows; ++y) {
-    const auto* pa = a.ptr<cv::Vec3b>(y);
-    const auto* pb = b.ptr<cv::Vec3b>(y);
+// ΔE76 per pixel, both images converted a row at a time (colour/lab_conversion.hpp).
+cv::Mat delta_e76(const cv::Mat& scene_bgr, const cv::Mat& background_bgr) {
+  const auto cols = static_cast<std::size_t>(scene_bgr.cols);
+  std::vector<float> planes(6 * cols);
+  float* const l1 = planes.data();
+  float* const a1 = l1 + cols;
+  float* const b1 = a1 + cols;
+  float* const l2 = b1 + cols;
+  float* const a2 = l2 + cols;
+  float* const b2 = a2 + cols;
+  cv::Mat delta(scene_bgr.size(), CV_32F);
+  for (int y = 0; y < scene_bgr.rows; ++y) {
+    detail::bgr_to_lab_planes(scene_bgr.ptr<cv::Vec3b>(y), cols, l1, a1, b1);
+    detail::bgr_to_lab_planes(background_bgr.ptr<cv::Vec3b>(y), cols, l2, a2, b2);
     auto* d = delta.ptr<float>(y);
-    for (int x = 0; x < a.cols; ++x) {
-      const float dl = kL * static_cast<float>(pa[x][0] - pb[x][0]);
-      const auto da = static_cast<float>(pa[x][1] - pb[x][1]);
-      const auto db = static_cast<float>(pa[x][2] - pb[x][2]);
+    for (std::size_t x = 0; x < cols; ++x) {
+      const float dl = l1[x] - l2[x];
+      const float da = a1[x] - a2[x];
+      const float db = b1[x] - b2[x];
       d[x] = std::sqrt(dl * dl + da * da + db * db);
     }
   }
@@ -59,7 +60,7 @@ cv::Mat colour_change(const cv::Mat& scene_bgr, const cv::Mat& background_bgr) {
     throw std::invalid_argument("scene_bgr: needs 3 channels (BGR), has " +
                                 std::to_string(scene_bgr.channels()));
   }
-  return delta_e76_8bit(scene_bgr, background_bgr);
+  return delta_e76(scene_bgr, background_bgr);
 }
 
 BackgroundModel build_background_model(const std::vector<DisparityMap>& frames) {

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <fstream>
 #include <limits>
+#include <mutex>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/mcc.hpp>
 #include <opencv2/mcc/ccm.hpp>
@@ -11,10 +12,29 @@
 #include <vector>
 
 #include "easel/perception/colour_space.hpp"
-#include "easel/perception/lab_tables.hpp"
 #include "filestorage_guard.hpp"
 
 namespace easel::perception {
+namespace {
+
+// mcc is the one caller of OpenCV's own Lab conversion left (Easel converts with
+// colour/lab_conversion.hpp). OpenCV builds its tables on the first conversion of the process
+// behind an unguarded static flag, and mcc converts inside TBB workers: two of them could race into
+// the build (and LeakSanitizer reported tables built in a worker as leaked). One conversion here,
+// once, on the calling thread, builds them first.
+void build_opencv_lab_tables() {
+  static std::once_flag built;
+  std::call_once(built, [] {
+    cv::Mat lab;
+    cv::Mat bgr;
+    cv::cvtColor(cv::Mat(1, 1, CV_8UC3, cv::Scalar::all(128)), lab, cv::COLOR_BGR2Lab);
+    cv::cvtColor(lab, bgr, cv::COLOR_Lab2BGR);
+    cv::cvtColor(cv::Mat(1, 1, CV_32FC3, cv::Scalar::all(0.5)), lab, cv::COLOR_BGR2Lab);
+    cv::cvtColor(lab, bgr, cv::COLOR_Lab2BGR);
+  });
+}
+
+}  // namespace
 
 const std::array<cv::Vec3b, 24>& colorchecker_classic_srgb() {
   // X-Rite's published sRGB values for the ColorChecker Classic (D65).
@@ -55,9 +75,7 @@ ColourChartMeasurement detect_colour_chart(const cv::Mat& bgr,
   if (!(options.max_patch_stddev > 0.0))
     throw std::invalid_argument("ColourChartDetectOptions.max_patch_stddev: must be positive");
 
-  // mcc converts to Lab inside TBB workers: the tables must be built before (lab_tables.hpp;
-  // built in a worker, LeakSanitizer also reported them as leaked).
-  await_lab_tables();
+  build_opencv_lab_tables();
   const cv::Ptr<cv::mcc::CCheckerDetector> detector = cv::mcc::CCheckerDetector::create();
   bool found = false;
   try {

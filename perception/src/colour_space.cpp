@@ -3,10 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
-#include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
-#include "easel/perception/lab_tables.hpp"
+#include "colour/lab_conversion.hpp"
 
 namespace easel::perception {
 
@@ -14,11 +13,11 @@ cv::Mat bgr_to_lab(const cv::Mat& bgr8) {
   if (bgr8.empty() || bgr8.type() != CV_8UC3) {
     throw std::invalid_argument("bgr_to_lab: expected a non-empty 8-bit 3-channel image");
   }
-  cv::Mat bgr32;
-  bgr8.convertTo(bgr32, CV_32FC3, 1.0 / 255.0);
-  cv::Mat lab;
-  await_lab_tables();
-  cv::cvtColor(bgr32, lab, cv::COLOR_BGR2Lab);
+  cv::Mat lab(bgr8.size(), CV_32FC3);
+  for (int y = 0; y < bgr8.rows; ++y) {
+    detail::bgr_to_lab_pixels(bgr8.ptr<cv::Vec3b>(y), static_cast<std::size_t>(bgr8.cols),
+                              lab.ptr<cv::Vec3f>(y));
+  }
   return lab;
 }
 
@@ -26,23 +25,25 @@ cv::Mat lab_to_bgr(const cv::Mat& lab32) {
   if (lab32.empty() || lab32.type() != CV_32FC3) {
     throw std::invalid_argument("lab_to_bgr: expected a non-empty float 3-channel Lab image");
   }
-  cv::Mat bgr32;
-  await_lab_tables();
-  cv::cvtColor(lab32, bgr32, cv::COLOR_Lab2BGR);
-  cv::Mat bgr8;
-  bgr32.convertTo(bgr8, CV_8UC3, 255.0);
+  cv::Mat bgr8(lab32.size(), CV_8UC3);
+  for (int y = 0; y < lab32.rows; ++y) {
+    detail::lab_to_bgr_pixels(lab32.ptr<cv::Vec3f>(y), static_cast<std::size_t>(lab32.cols),
+                              bgr8.ptr<cv::Vec3b>(y));
+  }
   return bgr8;
 }
 
 Lab srgb_to_lab(const cv::Vec3b& rgb) {
-  const cv::Mat px(1, 1, CV_8UC3, cv::Scalar(rgb[2], rgb[1], rgb[0]));
-  const cv::Vec3f v = bgr_to_lab(px).at<cv::Vec3f>(0, 0);
-  return {v[0], v[1], v[2]};
+  const cv::Vec3b bgr(rgb[2], rgb[1], rgb[0]);
+  cv::Vec3f lab;
+  detail::bgr_to_lab_pixels(&bgr, 1, &lab);
+  return {lab[0], lab[1], lab[2]};
 }
 
 cv::Vec3b lab_to_srgb(const Lab& lab) {
-  const cv::Mat px(1, 1, CV_32FC3, cv::Scalar(lab.L, lab.a, lab.b));
-  const cv::Vec3b bgr = lab_to_bgr(px).at<cv::Vec3b>(0, 0);
+  const cv::Vec3f px(lab.L, lab.a, lab.b);
+  cv::Vec3b bgr;
+  detail::lab_to_bgr_pixels(&px, 1, &bgr);
   return {bgr[2], bgr[1], bgr[0]};
 }
 

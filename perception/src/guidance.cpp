@@ -10,7 +10,7 @@
 
 #include "box_cut.hpp"
 #include "colour_gmm.hpp"
-#include "easel/perception/lab_tables.hpp"
+#include "easel/perception/colour_space.hpp"
 #include "image_checks.hpp"
 #include "scribble_cut.hpp"
 
@@ -26,10 +26,7 @@ namespace {
 class ColourRatio {
  public:
   ColourRatio(const cv::Mat& image_bgr, int bins) : bins_(bins) {
-    cv::Mat f, lab;
-    image_bgr.convertTo(f, CV_32F, 1.0 / 255.0);
-    await_lab_tables();
-    cv::cvtColor(f, lab, cv::COLOR_BGR2Lab);
+    const cv::Mat lab = bgr_to_lab(image_bgr);
     bin_.resize(lab.total());
     const auto axis = [bins](float v, float lo, float hi) {
       const int b = static_cast<int>((v - lo) / (hi - lo) * static_cast<float>(bins));

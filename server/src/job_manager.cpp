@@ -9,7 +9,6 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "clock.hpp"
-#include "easel/perception/lab_tables.hpp"
 #include "easel/pipeline/admission.hpp"
 #include "easel/pipeline/errors.hpp"
 #include "easel/pipeline/job.hpp"
@@ -289,9 +288,6 @@ std::optional<RerunSource> JobManager::rerun_source(const std::string& id) const
 }
 
 void JobManager::start() {
-  // OpenCV's Lab tables (~100 ms, lab_tables.hpp), built before the workers start rather than in
-  // the first job's background stage.
-  perception::await_lab_tables();
   std::vector<protocol::Job> requeued, interrupted, held;
   {
     const std::lock_guard lock(mutex_);

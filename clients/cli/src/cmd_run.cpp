@@ -17,7 +17,6 @@
 
 #include "commands.hpp"
 #include "easel/perception/canvas_markers.hpp"
-#include "easel/perception/lab_tables.hpp"
 #include "easel/pipeline/arm.hpp"
 #include "easel/pipeline/errors.hpp"
 #include "easel/pipeline/job.hpp"
@@ -327,12 +326,7 @@ void register_run(CLI::App& app, int& exit_code) {
                 "reading)");
   cmd->add_flag("--no-resume", args->no_resume,
                 "Start from the first stage even if the job directory holds this job");
-  cmd->callback([args, &exit_code] {
-    // The job's stages reach their first colour conversion ~150 ms in: OpenCV's Lab tables are
-    // built beside ingest, rectify and disparity instead of inside the background stage.
-    const perception::LabTablesInBackground lab_tables;
-    exit_code = run(*args);
-  });
+  cmd->callback([args, &exit_code] { exit_code = run(*args); });
 }
 
 }  // namespace easel::cli

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 
 #define EASEL_AVX2 __attribute__((target("avx2,fma")))
 
@@ -26,6 +27,14 @@ constexpr float kM[9] = {static_cast<float>(0.412453 / kWx),
 constexpr float kThreshold = 0.008856F;
 constexpr float kSlope = 7.787F;
 constexpr float kBias = 16.0F / 116.0F;
+// OpenCV's XYZ→sRGB (D65) matrix with each column multiplied by the white point (x, z relative).
+constexpr float kInverse[9] = {
+    static_cast<float>(3.240479 * kWx),  -1.53715F,  static_cast<float>(-0.498535 * kWz),
+    static_cast<float>(-0.969256 * kWx), 1.875991F,  static_cast<float>(0.041556 * kWz),
+    static_cast<float>(0.055648 * kWx),  -0.204043F, static_cast<float>(1.057311 * kWz)};
+// The inverse's thresholds, OpenCV's too: L of 8 is y = (6/29)^3, f of 6/29 is t = (6/29)^3.
+constexpr float kLThreshold = 8.0F;
+constexpr float kFThreshold = 6.0F / 29.0F;
 
 const std::array<float, 256>& linear_table() {
   static const std::array<float, 256> table = [] {
@@ -164,6 +173,73 @@ EASEL_AVX2 void convert_levels_avx2(const float* r, const float* g, const float*
   }
 }
 
+// The 8-bit level of a linear value is the k with boundary[k] <= v < boundary[k + 1], where
+// boundary[k] is the linear value of the encoded level k - 1/2: the double formula rounded. A
+// table over 4096 equal steps of linear light gives the level at each step's start; the sRGB curve
+// is steepest at 0 (12.92 × 255 levels per unit), 0.8 levels a step, so the loop below moves up
+// at most once.
+constexpr int kLevelSteps = 4096;
+
+struct LevelTable {
+  std::array<float, 257> boundary{};
+  std::array<std::uint8_t, kLevelSteps + 1> at_step{};
+};
+
+const LevelTable& level_table() {
+  static const LevelTable table = [] {
+    LevelTable t;
+    t.boundary[0] = 0.0F;
+    for (int k = 1; k < 256; ++k) {
+      const double v = (k - 0.5) / 255.0;
+      t.boundary[static_cast<std::size_t>(k)] =
+          static_cast<float>(v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4));
+    }
+    t.boundary[256] = 2.0F;  // above every clipped value
+    std::size_t k = 0;
+    for (int s = 0; s <= kLevelSteps; ++s) {
+      const float v = static_cast<float>(s) / kLevelSteps;
+      while (v >= t.boundary[k + 1])
+        ++k;
+      t.at_step[static_cast<std::size_t>(s)] = static_cast<std::uint8_t>(k);
+    }
+    return t;
+  }();
+  return table;
+}
+
+std::uint8_t level_of_linear(float v) {
+  if (!(v > 0.0F)) return 0;  // NaN too
+  if (v >= 1.0F) return 255;
+  const LevelTable& t = level_table();
+  // v × 4096 is exact in float, so the step's start is at or below v.
+  std::size_t k = t.at_step[static_cast<std::size_t>(v * kLevelSteps)];
+  while (v >= t.boundary[k + 1])
+    ++k;
+  return static_cast<std::uint8_t>(k);
+}
+
+float inverse_f_lab(float f) {
+  return f <= kFThreshold ? (f - kBias) / kSlope : f * f * f;
+}
+
+cv::Vec3b bgr_of_lab(const cv::Vec3f& lab) {
+  float y = 0.0F;
+  float fy = 0.0F;
+  if (lab[0] <= kLThreshold) {
+    y = lab[0] / 903.3F;
+    fy = kSlope * y + kBias;
+  } else {
+    fy = (lab[0] + 16.0F) / 116.0F;
+    y = fy * fy * fy;
+  }
+  const float x = inverse_f_lab(lab[1] / 500.0F + fy);
+  const float z = inverse_f_lab(fy - lab[2] / 200.0F);
+  const float r = kInverse[0] * x + kInverse[1] * y + kInverse[2] * z;
+  const float g = kInverse[3] * x + kInverse[4] * y + kInverse[5] * z;
+  const float b = kInverse[6] * x + kInverse[7] * y + kInverse[8] * z;
+  return {level_of_linear(b), level_of_linear(g), level_of_linear(r)};
+}
+
 bool use_avx2() {
   static const bool avx2 =
       __builtin_cpu_supports("avx2") != 0 && __builtin_cpu_supports("fma") != 0;
@@ -194,6 +270,25 @@ void srgb_levels_to_lab_planes(const float* r, const float* g, const float* b, s
     lab_of_linear(linear_of_level(r[i]), linear_of_level(g[i]), linear_of_level(b[i]), L + i, a + i,
                   bb + i);
   }
+}
+
+void bgr_to_lab_pixels(const cv::Vec3b* bgr, std::size_t n, cv::Vec3f* lab) {
+  // Planes a chunk at a time, for the 8-wide path, then interleaved.
+  constexpr std::size_t kChunk = 512;
+  alignas(32) std::array<float, kChunk> L{};
+  alignas(32) std::array<float, kChunk> a{};
+  alignas(32) std::array<float, kChunk> b{};
+  for (std::size_t i = 0; i < n; i += kChunk) {
+    const std::size_t m = std::min(kChunk, n - i);
+    bgr_to_lab_planes(bgr + i, m, L.data(), a.data(), b.data());
+    for (std::size_t j = 0; j < m; ++j)
+      lab[i + j] = {L[j], a[j], b[j]};
+  }
+}
+
+void lab_to_bgr_pixels(const cv::Vec3f* lab, std::size_t n, cv::Vec3b* bgr) {
+  for (std::size_t i = 0; i < n; ++i)
+    bgr[i] = bgr_of_lab(lab[i]);
 }
 
 }  // namespace easel::perception::detail

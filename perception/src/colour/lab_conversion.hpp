@@ -1,10 +1,14 @@
 #pragma once
-// 8-bit BGR to true-scale CIELAB (D65, sRGB companding) written straight into channel planes. Same
-// formulas and constants as OpenCV's float conversion (colour_space.hpp's bgr_to_lab), but
-// evaluated exactly (a 256-entry sRGB linearisation table and a real cube root) where OpenCV
-// interpolates a lookup table: it matches the double-precision formula to 0.005 and OpenCV to
-// within a few tenths of ΔE (tested). The AVX2 build converts 8 pixels at a time with a
-// Newton-refined cube root.
+// Easel's one sRGB <-> CIELAB (D65) conversion: colour_space.hpp's bgr_to_lab / lab_to_bgr and the
+// colour reduction's planes all come here, and no job calls OpenCV's cvtColor Lab codes (whose
+// first call of a process builds its tables in software floating point, ~100 ms, and is not
+// thread-safe). Same formulas and constants as OpenCV's float conversion, evaluated exactly where
+// OpenCV interpolates its tables: 8-bit BGR to Lab through a 256-entry linearisation table, the
+// matrix and a real cube root (the AVX2 build: 8 pixels at a time, a Newton-refined cube root);
+// Lab to 8-bit BGR through the inverse matrix and the 8-bit level whose interval holds the linear
+// value (a table of the 255 level boundaries in linear light), so the level is the rounded
+// double-precision formula's. lab_conversion_test.cpp bounds both against the double formula and
+// OpenCV on every 8-bit colour.
 
 #include <cstddef>
 #include <opencv2/core.hpp>
@@ -12,6 +16,13 @@
 namespace easel::perception::detail {
 
 void bgr_to_lab_planes(const cv::Vec3b* bgr, std::size_t n, float* L, float* a, float* b);
+
+/// The same, interleaved (L, a, b per pixel, as a CV_32FC3 row).
+void bgr_to_lab_pixels(const cv::Vec3b* bgr, std::size_t n, cv::Vec3f* lab);
+
+/// True-scale Lab (L, a, b per pixel) to 8-bit BGR; colours outside sRGB are clipped per channel
+/// in linear light, as OpenCV does.
+void lab_to_bgr_pixels(const cv::Vec3f* lab, std::size_t n, cv::Vec3b* bgr);
 
 /// The portable build, for tests comparing the two.
 void bgr_to_lab_planes_portable(const cv::Vec3b* bgr, std::size_t n, float* L, float* a, float* b);

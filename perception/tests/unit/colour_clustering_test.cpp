@@ -9,8 +9,6 @@
 #include <random>
 
 #include "../../src/colour/clustering_kernels.hpp"
-#include "../../src/colour/lab_conversion.hpp"
-#include "easel/perception/colour_space.hpp"
 
 namespace easel::perception {
 namespace {
@@ -343,101 +341,6 @@ TEST_F(SimdKernels, WeightedOnlinePassMatchesPortable) {
   for (float& x : w)
     x = static_cast<float>(count(rng));
   expect_online_passes_match(p, w.data(), {1, 5, 16, 64});
-}
-
-// Textbook CIELAB (D65, sRGB companding) in double precision, OpenCV's matrix and constants.
-cv::Vec3d reference_lab(const cv::Vec3b& bgr) {
-  auto lin = [](int c) {
-    const double v = c / 255.0;
-    return v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4);
-  };
-  const double r = lin(bgr[2]), g = lin(bgr[1]), b = lin(bgr[0]);
-  const double x = (0.412453 * r + 0.357580 * g + 0.180423 * b) / 0.950456;
-  const double y = 0.212671 * r + 0.715160 * g + 0.072169 * b;
-  const double z = (0.019334 * r + 0.119193 * g + 0.950227 * b) / 1.088754;
-  auto f = [](double t) { return t > 0.008856 ? std::cbrt(t) : 7.787 * t + 16.0 / 116.0; };
-  const double L = y > 0.008856 ? 116.0 * std::cbrt(y) - 16.0 : 903.3 * y;
-  return {L, 500.0 * (f(x) - f(y)), 200.0 * (f(y) - f(z))};
-}
-
-TEST(LabPlanes, AgreeWithTheFormulaAndWithOpenCv) {
-  std::vector<cv::Vec3b> colours;
-  for (int b = 0; b < 256; b += 15) {
-    for (int g = 0; g < 256; g += 15) {
-      for (int r = 0; r < 256; r += 15)
-        colours.emplace_back(b, g, r);
-    }
-  }
-  colours.emplace_back(255, 255, 255);
-  colours.emplace_back(0, 0, 0);
-  colours.emplace_back(1, 2, 3);
-  const std::size_t n = colours.size();
-  std::vector<float> L(n), a(n), b(n), Lp(n), ap(n), bp(n);
-  detail::bgr_to_lab_planes(colours.data(), n, L.data(), a.data(), b.data());
-  detail::bgr_to_lab_planes_portable(colours.data(), n, Lp.data(), ap.data(), bp.data());
-  // OpenCV's float conversion interpolates a lookup table, so it is only close (a few tenths).
-  const cv::Mat ocv = bgr_to_lab(cv::Mat(1, static_cast<int>(n), CV_8UC3, colours.data()));
-  for (std::size_t i = 0; i < n; ++i) {
-    const cv::Vec3d r = reference_lab(colours[i]);
-    EXPECT_NEAR(L[i], r[0], 2e-3) << i;
-    EXPECT_NEAR(a[i], r[1], 5e-3) << i;
-    EXPECT_NEAR(b[i], r[2], 5e-3) << i;
-    EXPECT_NEAR(Lp[i], r[0], 2e-3) << i;
-    EXPECT_NEAR(ap[i], r[1], 5e-3) << i;
-    EXPECT_NEAR(bp[i], r[2], 5e-3) << i;
-    const cv::Vec3f o = ocv.at<cv::Vec3f>(0, static_cast<int>(i));
-    EXPECT_LT(delta_e76({L[i], a[i], b[i]}, {o[0], o[1], o[2]}), 1.0) << i;
-  }
-}
-
-// The cell front end converts mean colours (fractional levels): at whole levels it must be the
-// 8-bit conversion, and in between follow the formula.
-TEST(LabPlanes, FractionalLevelsFollowTheFormula) {
-  std::vector<cv::Vec3b> whole;
-  std::vector<float> r, g, b;
-  for (int v = 0; v < 256; v += 5) {
-    whole.emplace_back(static_cast<uchar>(255 - v), static_cast<uchar>(v / 2),
-                       static_cast<uchar>(v));
-    r.push_back(static_cast<float>(v));
-    g.push_back(static_cast<float>(v / 2));
-    b.push_back(static_cast<float>(255 - v));
-  }
-  const std::size_t n = whole.size();
-  std::vector<float> L(n), A(n), B(n), L8(n), A8(n), B8(n);
-  detail::srgb_levels_to_lab_planes(r.data(), g.data(), b.data(), n, L.data(), A.data(), B.data());
-  detail::bgr_to_lab_planes(whole.data(), n, L8.data(), A8.data(), B8.data());
-  for (std::size_t i = 0; i < n; ++i) {
-    EXPECT_NEAR(L[i], L8[i], 1e-3) << i;
-    EXPECT_NEAR(A[i], A8[i], 1e-3) << i;
-    EXPECT_NEAR(B[i], B8[i], 1e-3) << i;
-  }
-  // Half-way levels: the double-precision formula with a fractional input.
-  auto reference = [](double rr, double gg, double bb) {
-    auto lin = [](double c) {
-      const double v = c / 255.0;
-      return v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4);
-    };
-    const double x = (0.412453 * lin(rr) + 0.357580 * lin(gg) + 0.180423 * lin(bb)) / 0.950456;
-    const double y = 0.212671 * lin(rr) + 0.715160 * lin(gg) + 0.072169 * lin(bb);
-    const double z = (0.019334 * lin(rr) + 0.119193 * lin(gg) + 0.950227 * lin(bb)) / 1.088754;
-    auto f = [](double t) { return t > 0.008856 ? std::cbrt(t) : 7.787 * t + 16.0 / 116.0; };
-    return cv::Vec3d(y > 0.008856 ? 116.0 * std::cbrt(y) - 16.0 : 903.3 * y, 500.0 * (f(x) - f(y)),
-                     200.0 * (f(y) - f(z)));
-  };
-  const std::vector<float> hr = {0.5F, 100.25F, 254.5F, 37.7F, 300.F, -2.F};
-  const std::vector<float> hg = {1.5F, 3.75F, 128.5F, 200.1F, 10.F, 0.F};
-  const std::vector<float> hb = {2.5F, 250.5F, 0.5F, 64.9F, 20.F, 5.F};
-  std::vector<float> hl(hr.size()), ha(hr.size()), hbb(hr.size());
-  detail::srgb_levels_to_lab_planes(hr.data(), hg.data(), hb.data(), hr.size(), hl.data(),
-                                    ha.data(), hbb.data());
-  for (std::size_t i = 0; i < hr.size(); ++i) {
-    // Out-of-range levels are clamped to 0..255.
-    const cv::Vec3d ref = reference(std::clamp(hr[i], 0.F, 255.F), std::clamp(hg[i], 0.F, 255.F),
-                                    std::clamp(hb[i], 0.F, 255.F));
-    EXPECT_NEAR(hl[i], ref[0], 5e-3) << i;
-    EXPECT_NEAR(ha[i], ref[1], 1e-2) << i;
-    EXPECT_NEAR(hbb[i], ref[2], 1e-2) << i;
-  }
 }
 
 }  // namespace

@@ -63,9 +63,9 @@ struct BackgroundSubtractionOptions {
 /// Throws std::invalid_argument naming the first bad field.
 void validate(const BackgroundSubtractionOptions& options);
 
-/// CIE76 ΔE between the scene and the empty scene per pixel (CV_32F), from OpenCV's 8-bit Lab
-/// (quantised by well under 1 ΔE). Both CV_8UC3 of the same size; throws std::invalid_argument
-/// naming the input otherwise.
+/// CIE76 ΔE between the scene and the empty scene per pixel (CV_32F), from colour_space.hpp's
+/// float Lab. Both CV_8UC3 of the same size; throws std::invalid_argument naming the input
+/// otherwise.
 [[nodiscard]] cv::Mat colour_change(const cv::Mat& scene_bgr, const cv::Mat& background_bgr);
 
 /// Thrown when nothing survives: no pixel was nearer than the background (or every candidate was a

@@ -3,8 +3,9 @@
 // feedback.
 //
 // Lab is CIE L*a*b* with the D65 white point and sRGB companding, at true scale: L in [0, 100], a
-// and b roughly in [-128, 128]. This is what OpenCV's float conversion produces, so ΔE values are
-// comparable with the literature.
+// and b roughly in [-128, 128]: OpenCV's float conversion's formulas and constants, so ΔE values
+// are comparable with the literature, but evaluated exactly rather than through OpenCV's tables
+// (src/colour/lab_conversion.hpp has the why and the error bounds).
 
 #include <opencv2/core.hpp>
 
