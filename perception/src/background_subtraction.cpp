@@ -216,7 +216,7 @@ BackgroundSubtractionResult subtract_background(const DisparityMap& scene,
   cv::Mat evidence = nearer | gated;
   result.foreground_depth = evidence.clone();
   cv::Mat delta_e;
-  if (uses_colour) delta_e = delta_e76_8bit(scene_bgr, background_bgr);
+  if (uses_colour) delta_e = delta_e76(scene_bgr, background_bgr);
   if (options.colour_veto) {
     const cv::Mat unchanged = evidence & (delta_e < options.veto_delta_e);
     result.pixels_vetoed = cv::countNonZero(unchanged);
