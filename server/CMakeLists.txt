@@ -67,8 +67,12 @@ if(EASEL_BUILD_TESTS)
     add_test(NAME integration.server.eta_accuracy
              COMMAND python3 "${PROJECT_SOURCE_DIR}/bench/eta-accuracy" "$<TARGET_FILE:easel>"
                      --arm "sim?playback_rate=10" --max-error 0.3)
+    # Alone: it judges predicted against real wall time, and a test beside it on the 2 cores
+    # (container.e2e's image builds, a CLI run) stretches the paint stage's last seconds after
+    # the final stroke, which the ETA does not model (worst errors of 53-69 % seen that way, 64 %
+    # at load average 5; within the bound when it ran beside the light tests).
     set_tests_properties(integration.server.eta_accuracy PROPERTIES LABELS integration
-                         TIMEOUT 600)
+                         TIMEOUT 600 RUN_SERIAL TRUE)
   endif()
   # `easel serve --store`: bad and unreachable store URIs refused at start, and a real PostgreSQL
   # database holding a real server's jobs. The bound tells a refusal from a hang, not a fast one
