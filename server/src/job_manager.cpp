@@ -273,15 +273,21 @@ void JobManager::canvas_wait_changed(const std::string& id, bool waiting, std::u
   if (changed) publish_state(job);
 }
 
-void JobManager::publish_state(const protocol::Job& job) {
-  FramePtr frame;
+FramePtr JobManager::publish_job_event(const protocol::Job& job) {
   try {
-    frame = hub_.publish(
+    return hub_.publish(
         job.id, protocol::JobEventData{job.state, job.error, job.alarm, job.nothing_painted});
   } catch (const std::exception& e) {
     // The hub could not reserve sequence numbers in the store: no event goes out (watchers
     // read the state over HTTP), the state change itself stands.
     std::fprintf(stderr, "easel: job %s: state event not sent: %s\n", job.id.c_str(), e.what());
+    return nullptr;
+  }
+}
+
+void JobManager::publish_state(const protocol::Job& job) {
+  const FramePtr frame = publish_job_event(job);
+  if (!frame) {
     persist_or_keep(job);
     return;
   }
@@ -712,14 +718,8 @@ JobActionOutcome JobManager::act_in_store(const std::string& id, JobRequest what
 }
 
 protocol::Job JobManager::announce_unheld(const protocol::Job& job) {
-  FramePtr frame;
-  try {
-    frame = hub_.publish(
-        job.id, protocol::JobEventData{job.state, job.error, job.alarm, job.nothing_painted});
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "easel: job %s: state event not sent: %s\n", job.id.c_str(), e.what());
-    return job;
-  }
+  const FramePtr frame = publish_job_event(job);
+  if (!frame) return job;
   try {
     if (auto now = store_.change_unheld(job.id, [&](protocol::Job& j) {
           if (j.last_seq >= frame->seq) return false;
@@ -728,7 +728,7 @@ protocol::Job JobManager::announce_unheld(const protocol::Job& job) {
         })) {
       return *now;
     }
-  } catch (const std::exception& e) {
+  } catch (const std::exception&) {
     // Claimed meanwhile (a resumed job): its holder writes its own events' numbers.
   }
   return job;

@@ -212,6 +212,8 @@ class JobManager {
   protocol::Job mutate(const std::string& id, Change&& change, bool persist) {
     return mutate(id, std::forward<Change>(change), persist, [](StageClock&) {});
   }
+  /// The job's state event; null (and logged) when the hub could not number it.
+  FramePtr publish_job_event(const protocol::Job& job);
   void publish_state(const protocol::Job& job);
   /// Writes the job through; on failure (a full disk) logs, marks it unpersisted and goes on.
   void persist_or_keep(const protocol::Job& job);

@@ -47,19 +47,32 @@ TEST_F(ServerTest, RunsJobsKeptInPostgresql) {
   EXPECT_NE(metrics.find("state=\"succeeded\"} 1"), std::string::npos) << metrics;
 }
 
+// The fixture's server as node "first" on a fresh database, with a job folder a second node can
+// share; and that second node's options (its own data directory, the name "second").
+class FleetTest : public ServerTest {
+ protected:
+  ServerOptions start_first(easel::testing::PostgresServer& pg) {
+    auto o = options();
+    o.store = pg.create_database();
+    o.fleet.jobs_dir = scratch_.path() / "shared-jobs";
+    o.fleet.node = "first";
+    start(o);
+    return o;
+  }
+  ServerOptions second_of(const ServerOptions& first) {
+    auto other = first;
+    other.data_dir = scratch_.path() / "other-data";
+    other.fleet.node = "second";
+    return other;
+  }
+};
+
 // Two servers, each with its own data directory, share the database and the job directories:
 // jobs submitted to one are run by both, each once, and either answers for any of them.
-TEST_F(ServerTest, TwoServersOnOneDatabaseShareTheQueue) {
+TEST_F(FleetTest, TwoServersOnOneDatabaseShareTheQueue) {
   EASEL_REQUIRE_POSTGRES(pg);
-  auto o = options();
-  o.store = pg->create_database();
-  o.fleet.jobs_dir = scratch_.path() / "shared-jobs";
-  o.fleet.node = "first";
-  start(o);
-  auto other = o;
-  other.data_dir = scratch_.path() / "other-data";
-  other.fleet.node = "second";
-  Server second(other);
+  const auto o = start_first(*pg);
+  Server second(second_of(o));
   second.start();
   std::vector<std::string> ids;
   for (int i = 0; i < 6; ++i) {
@@ -99,17 +112,10 @@ HttpResult submit_asking(std::uint16_t port, const std::string& field, const std
 
 // A job asking for a server by name, or for a kind of arm, is run only where it can be; one
 // that no registered server could run is refused before it is queued, naming the field.
-TEST_F(ServerTest, AJobAskingForAServerOrAnArmRunsOnlyThere) {
+TEST_F(FleetTest, AJobAskingForAServerOrAnArmRunsOnlyThere) {
   EASEL_REQUIRE_POSTGRES(pg);
-  auto o = options();
-  o.store = pg->create_database();
-  o.fleet.jobs_dir = scratch_.path() / "shared-jobs";
-  o.fleet.node = "first";
-  start(o);
-  auto other = o;
-  other.data_dir = scratch_.path() / "other-data";
-  other.fleet.node = "second";
-  Server second(other);
+  const auto o = start_first(*pg);
+  Server second(second_of(o));
   second.start();
   std::vector<std::string> ids;
   for (int i = 0; i < 3; ++i) {
