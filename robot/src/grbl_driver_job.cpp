@@ -323,10 +323,17 @@ Status GrblDriver::hold_and_reset(bool reset) {
     if (reset && s.state != grbl::State::alarm) {
       // At rest, a soft reset flushes the queued lines and keeps the position (no alarm).
       write(std::string(1, grbl::kSoftReset));
-      std::this_thread::sleep_for(options_.confirm_interval);
-      s = wait_status(left());
+      // A report already on its way when the reset went out still shows the hold: poll until
+      // the reset's own state (Idle) or the deadline, as for the hold.
+      const auto reset_done = [](const grbl::Status& st) {
+        return st.state == grbl::State::idle || st.state == grbl::State::alarm;
+      };
+      do {
+        std::this_thread::sleep_for(options_.confirm_interval);
+        s = wait_status(left());
+      } while (!reset_done(s) && Clock::now() < until);
       seen = state_text(s);
-      if (s.state != grbl::State::idle && s.state != grbl::State::alarm) {
+      if (!reset_done(s)) {
         throw LinkError(ErrorCode::timeout, seen);
       }
     }

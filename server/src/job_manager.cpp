@@ -629,9 +629,7 @@ protocol::NodeList JobManager::nodes() const {
 }
 
 std::size_t JobManager::queued() const {
-  const auto counts = store_.count_by_state();
-  const auto it = counts.find(protocol::to_string(JobState::queued));
-  return it == counts.end() ? 0 : static_cast<std::size_t>(it->second);
+  return static_cast<std::size_t>(store_.count_waiting());
 }
 
 JobActionOutcome JobManager::cancel(const std::string& id, protocol::Job& job) {

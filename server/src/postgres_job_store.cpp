@@ -152,6 +152,13 @@ std::map<std::string, long> PostgresJobStore::count_by_state() const {
   return out;
 }
 
+long PostgresJobStore::count_waiting() const {
+  const std::lock_guard lock(mutex_);
+  return static_cast<long>(
+      c_.exec("SELECT COUNT(*) FROM jobs WHERE state = 'queued' AND claimed_by IS NULL")
+          .integer(0, 0));
+}
+
 std::uint64_t PostgresJobStore::max_seq() const {
   const std::lock_guard lock(mutex_);
   return static_cast<std::uint64_t>(

@@ -30,6 +30,7 @@ class PostgresJobStore final : public JobStore {
   void visit_newest(std::optional<protocol::JobState> state,
                     const std::function<bool(const protocol::Job&)>& visit) const override;
   [[nodiscard]] std::map<std::string, long> count_by_state() const override;
+  [[nodiscard]] long count_waiting() const override;
   [[nodiscard]] std::uint64_t max_seq() const override;
   void reserve_seq(std::uint64_t up_to) override;
   [[nodiscard]] std::uint64_t reserved_seq() const override;

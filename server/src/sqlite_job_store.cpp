@@ -304,6 +304,12 @@ std::map<std::string, long> SqliteJobStore::count_by_state() const {
   return out;
 }
 
+long SqliteJobStore::count_waiting() const {
+  const std::lock_guard lock(mutex_);
+  Statement s(db_, "SELECT COUNT(*) FROM jobs WHERE state = 'queued' AND claimed_by IS NULL");
+  return s.step() ? static_cast<long>(s.integer(0)) : 0;
+}
+
 std::uint64_t SqliteJobStore::max_seq() const {
   const std::lock_guard lock(mutex_);
   Statement s(db_, "SELECT COALESCE(MAX(last_seq), 0) FROM jobs");

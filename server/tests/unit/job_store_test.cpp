@@ -245,6 +245,20 @@ TEST_P(JobStoreTest, ClaimsTheOldestQueuedJobAndHoldsBackPausedOnes) {
   EXPECT_EQ(store->claim("b", "model", 60s)->job.job.id, "paused");
 }
 
+TEST_P(JobStoreTest, AClaimedJobStopsWaitingInTheClaimsOwnWrite) {
+  const auto store = open();
+  store->insert(make("first"));
+  store->insert(make("second"));
+  store->insert(make_in("paused", JobState::paused));
+  store->insert(make_in("running", JobState::running));
+  EXPECT_EQ(store->count_waiting(), 2);
+  // The claimer shows the job running before it stores that: the queue is shorter already.
+  ASSERT_TRUE(store->claim("a", "model", 60s).has_value());
+  EXPECT_EQ(store->count_waiting(), 1);
+  ASSERT_TRUE(store->claim("a", "model", 60s).has_value());
+  EXPECT_EQ(store->count_waiting(), 0);
+}
+
 TEST_P(JobStoreTest, AnExpiredLeaseIsTakenOverAndTheOldHolderWritesNoMore) {
   const auto store = open();
   store->insert(make("a"));

@@ -146,6 +146,9 @@ class JobStore {
                             const std::function<bool(const protocol::Job&)>& visit) const = 0;
   /// How many jobs are stored in each state (states without jobs are absent).
   [[nodiscard]] virtual std::map<std::string, long> count_by_state() const = 0;
+  /// How many queued jobs no node has claimed: the queue's depth as every node sees it. A claimed
+  /// job stops waiting in the claim's own write, before its node shows it running.
+  [[nodiscard]] virtual long count_waiting() const = 0;
   /// The largest last_seq of any job (so sequence numbers keep increasing across restarts).
   [[nodiscard]] virtual std::uint64_t max_seq() const = 0;
   /// The event sequence numbers handed out may reach `up_to` before the next reservation (the
