@@ -7,8 +7,9 @@
 namespace easel::server {
 
 EventHub::EventHub(std::uint64_t last_seq, std::size_t replay_capacity, SeqReservation reservation,
-                   std::size_t replay_bytes)
-    : seq_(last_seq),
+                   std::size_t replay_bytes, EventLog* log)
+    : log_(log),
+      seq_(last_seq),
       reservation_(std::move(reservation)),
       reserved_up_to_(last_seq),
       capacity_(replay_capacity == 0 ? 1 : replay_capacity),
@@ -56,9 +57,15 @@ void EventHub::fan_out(const FramePtr& frame) {
   subscribers_.resize(live);
 }
 
-FramePtr EventHub::publish(const std::string& job, protocol::EventData data) {
-  const std::lock_guard lock(mutex_);
-  auto frame = make_frame(job, data, next_seq());
+void EventHub::remember(const FramePtr& frame) {
+  if (frame->snapshot) {
+    snapshots_[frame->job] = frame;
+    return;
+  }
+  if (frame->arm) {
+    arm_states_[frame->job] = frame;
+    return;
+  }
   recent_.push_back(frame);
   recent_bytes_ += frame_bytes(*frame);
   // The newest event always stays, however large: a client resuming right after it gets it.
@@ -67,31 +74,80 @@ FramePtr EventHub::publish(const std::string& job, protocol::EventData data) {
     recent_bytes_ -= frame_bytes(*recent_.front());
     recent_.pop_front();
   }
+}
+
+namespace {
+FramePtr with_kind(const FramePtr& base, FrameKind kind, std::string png) {
+  if (kind == FrameKind::event) return base;
+  auto frame = std::make_shared<OutFrame>(*base);
+  frame->snapshot = kind == FrameKind::snapshot;
+  frame->arm = kind == FrameKind::arm;
+  if (frame->snapshot) frame->binary = std::make_shared<const std::string>(std::move(png));
+  return frame;
+}
+}  // namespace
+
+FramePtr EventHub::append_to_log(const std::string& job, const protocol::EventData& data,
+                                 FrameKind kind, std::string png) {
+  const FramePtr unnumbered = make_frame(job, data, 0);
+  const std::uint64_t seq = log_->append({0, job, kind, *unnumbered->text, png});
+  return with_kind(make_frame(job, data, seq), kind, std::move(png));
+}
+
+FramePtr EventHub::publish(const std::string& job, protocol::EventData data) {
+  if (log_ != nullptr) return append_to_log(job, data, FrameKind::event, {});
+  const std::lock_guard lock(mutex_);
+  auto frame = make_frame(job, data, next_seq());
+  remember(frame);
   fan_out(frame);
   return frame;
 }
 
 FramePtr EventHub::publish_snapshot(const std::string& job, const std::string& stage,
                                     std::string png, int width, int height) {
-  const std::lock_guard lock(mutex_);
   const auto bytes = static_cast<std::uint64_t>(png.size());
-  auto base = make_frame(job, protocol::SnapshotEventData{stage, bytes, width, height}, next_seq());
-  auto frame = std::make_shared<OutFrame>(*base);
-  frame->snapshot = true;
-  frame->binary = std::make_shared<const std::string>(std::move(png));
-  snapshots_[job] = frame;
+  const protocol::SnapshotEventData data{stage, bytes, width, height};
+  if (log_ != nullptr) return append_to_log(job, data, FrameKind::snapshot, std::move(png));
+  const std::lock_guard lock(mutex_);
+  auto frame = with_kind(make_frame(job, data, next_seq()), FrameKind::snapshot, std::move(png));
+  remember(frame);
   fan_out(frame);
   return frame;
 }
 
 FramePtr EventHub::publish_arm(const std::string& job, protocol::ArmEventData data) {
+  if (log_ != nullptr) return append_to_log(job, data, FrameKind::arm, {});
   const std::lock_guard lock(mutex_);
-  auto base = make_frame(job, data, next_seq());
-  auto frame = std::make_shared<OutFrame>(*base);
-  frame->arm = true;
-  arm_states_[job] = frame;
+  auto frame = with_kind(make_frame(job, data, next_seq()), FrameKind::arm, {});
+  remember(frame);
   fan_out(frame);
   return frame;
+}
+
+void EventHub::deliver(const LoggedEvent& event) {
+  auto base = std::make_shared<OutFrame>();
+  base->seq = event.seq;
+  base->job = event.job;
+  base->text = std::make_shared<const std::string>(event.text);
+  const FramePtr frame = with_kind(base, event.kind, event.png);
+  // Another node's job that ended: its latest snapshot and arm state are not replayed any more
+  // (the node that ran it forgot them itself; this one learns of the end only here).
+  bool ended = false;
+  if (event.kind == FrameKind::event && event.text.find(R"("type":"job")") != std::string::npos) {
+    try {
+      const auto j = nlohmann::json::parse(event.text);
+      ended = protocol::is_terminal(protocol::job_state_from_string(j.value("state", "")));
+    } catch (const std::exception&) {  // NOLINT(bugprone-empty-catch): a newer node's state
+    }
+  }
+  const std::lock_guard lock(mutex_);
+  seq_ = std::max(seq_, event.seq);
+  remember(frame);
+  fan_out(frame);
+  if (ended) {
+    snapshots_.erase(event.job);
+    arm_states_.erase(event.job);
+  }
 }
 
 void EventHub::forget_latest(const std::string& job) {

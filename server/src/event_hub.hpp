@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "easel/protocol/event.hpp"
+#include "event_log.hpp"
 
 namespace easel::server {
 
@@ -53,8 +54,13 @@ class EventHub {
   /// `last_seq`: the highest number that may have been handed out before (the persisted
   /// reservation after a restart); the first event gets last_seq + 1. The replay buffer keeps at
   /// most `replay_capacity` events and about `replay_bytes` bytes of them (frame_bytes()).
+  ///
+  /// With a `log` (a fleet's store) the log numbers the events and `reservation` is unused: a
+  /// publish appends to the log and returns the frame it will be, and the frames reach this
+  /// hub's clients when the log's reader hands them to deliver(), every node's in one order.
   EventHub(std::uint64_t last_seq, std::size_t replay_capacity, SeqReservation reservation = {},
-           std::size_t replay_bytes = std::numeric_limits<std::size_t>::max());
+           std::size_t replay_bytes = std::numeric_limits<std::size_t>::max(),
+           EventLog* log = nullptr);
 
   /// What a retained frame costs, as counted against `replay_bytes`: its text and job id plus a
   /// fixed estimate of the frame's and its allocations' bookkeeping.
@@ -69,6 +75,9 @@ class EventHub {
   FramePtr publish_arm(const std::string& job, protocol::ArmEventData data);
   /// Forgets the job's latest snapshot and arm state (called when it finishes).
   void forget_latest(const std::string& job);
+  /// A frame the log recorded (any node's), in the log's order: remembered and delivered like a
+  /// frame this hub numbered. A job's terminal state forgets its latest snapshot and arm state.
+  void deliver(const LoggedEvent& event);
 
   struct Subscription {
     std::vector<FramePtr> replay;  ///< events after `since`, in order, to send before live ones
@@ -85,13 +94,18 @@ class EventHub {
 
  private:
   FramePtr make_frame(const std::string& job, const protocol::EventData& data, std::uint64_t seq);
-  std::uint64_t next_seq();             // under mutex_
-  void fan_out(const FramePtr& frame);  // under mutex_
+  /// Numbers the frame in the log (outside mutex_: the log orders the fleet's appends).
+  FramePtr append_to_log(const std::string& job, const protocol::EventData& data, FrameKind kind,
+                         std::string png);
+  void remember(const FramePtr& frame);  // under mutex_: into the replay buffer or the latest
+  std::uint64_t next_seq();              // under mutex_
+  void fan_out(const FramePtr& frame);   // under mutex_
 
   struct Subscriber {
     std::weak_ptr<EventSink> sink;
     std::string job;
   };
+  EventLog* log_;
   mutable std::mutex mutex_;
   std::uint64_t seq_;
   SeqReservation reservation_;

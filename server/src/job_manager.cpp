@@ -65,11 +65,11 @@ class JobManager::Reporter final : public pipeline::Observer {
         e.status == pipeline::StageStatus::succeeded || e.status == pipeline::StageStatus::skipped;
     index_ = e.index;
     count_ = std::max(1, e.count);
-    // Listed before the event goes out: a client fetches an artifact as soon as it hears of it, and
-    // the artifacts route serves only what the job lists.
+    // Listed, and stored, before the event goes out: a client (of any node) fetches an artifact
+    // as soon as it hears of it, and the artifacts route serves only what the job lists.
     if (!e.artifacts.empty()) {
       m_.mutate(
-          id_, [&](protocol::Job& j) { merge_artifacts(j, e.artifacts); }, false);
+          id_, [&](protocol::Job& j) { merge_artifacts(j, e.artifacts); }, true);
     }
     auto frame = m_.hub_.publish(
         id_, protocol::StageEventData{e.stage, e.index, e.count, pipeline::to_string(e.status),

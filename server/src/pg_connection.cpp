@@ -1,5 +1,7 @@
 #include "pg_connection.hpp"
 
+#include <poll.h>
+
 #include <array>
 #include <charconv>
 #include <vector>
@@ -121,6 +123,26 @@ Result Connection::exec(const char* sql, std::initializer_list<Param> params) {
 void Connection::exec_script(const char* sql) {
   reconnect_if_lost();
   (void)check(PQexec(conn_, sql));
+}
+
+bool Connection::wait_for_notification(std::chrono::milliseconds timeout) {
+  reconnect_if_lost();
+  const auto drain = [this] {
+    bool any = false;
+    while (PGnotify* n = PQnotifies(conn_)) {
+      PQfreemem(n);
+      any = true;
+    }
+    return any;
+  };
+  if (PQconsumeInput(conn_) == 0) return true;
+  if (drain()) return true;
+  pollfd fd{PQsocket(conn_), POLLIN, 0};
+  if (fd.fd < 0) return true;
+  const int ready = ::poll(&fd, 1, static_cast<int>(timeout.count()));
+  if (ready <= 0) return false;  // the timeout, or a signal: the caller looks again anyway
+  if (PQconsumeInput(conn_) == 0) return true;
+  return drain();
 }
 
 Transaction::Transaction(Connection& c) : c_(c) {

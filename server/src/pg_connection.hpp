@@ -4,6 +4,7 @@
 
 #include <libpq-fe.h>
 
+#include <chrono>
 #include <cstdint>
 #include <functional>
 #include <initializer_list>
@@ -60,6 +61,11 @@ class Connection {
   Result exec(const char* sql, std::initializer_list<Param> params = {});
   /// Several statements without parameters (a migration's script).
   void exec_script(const char* sql);
+
+  /// Waits until the server sends a notification on a channel this connection LISTENs to, or
+  /// until `timeout`; true when one came (all that came are consumed), or when the connection was
+  /// lost (the caller's next statement reconnects, and must not trust notifications alone).
+  bool wait_for_notification(std::chrono::milliseconds timeout);
 
   [[nodiscard]] const std::string& display() const { return display_; }
 

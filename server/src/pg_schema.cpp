@@ -46,10 +46,44 @@ constexpr const char* kArmRequests = R"sql(
 ALTER TABLE jobs ADD COLUMN wants_arm TEXT, ADD COLUMN wants_node TEXT;
 )sql";
 
+// The fleet's events (event_log.hpp): numbered by one sequence that starts above every number a
+// server handed out before, and appended under a transaction-scoped advisory lock ("easelEv1"),
+// so numbers commit in their order and a reader reading "after n" never misses a smaller one
+// committed later. The NOTIFY wakes the readers; the table is the record.
+constexpr const char* kEvents = R"sql(
+CREATE SEQUENCE events_seq;
+SELECT setval('events_seq', GREATEST(1,
+  (SELECT COALESCE(MAX(value), 0) FROM counters WHERE name = 'reserved_seq'),
+  (SELECT COALESCE(MAX(last_seq), 0) FROM jobs)));
+CREATE TABLE events (
+  seq BIGINT PRIMARY KEY,
+  job TEXT NOT NULL,
+  kind TEXT NOT NULL,
+  doc TEXT NOT NULL,
+  png BYTEA,
+  node TEXT NOT NULL,
+  created TIMESTAMPTZ NOT NULL DEFAULT now());
+CREATE INDEX events_latest ON events (job, kind, seq) WHERE kind <> 'event';
+CREATE INDEX events_by_age ON events (created);
+CREATE FUNCTION easel_append_event(p_job TEXT, p_kind TEXT, p_doc TEXT, p_png BYTEA,
+                                   p_node TEXT) RETURNS BIGINT LANGUAGE plpgsql AS $$
+DECLARE
+  n BIGINT;
+BEGIN
+  PERFORM pg_advisory_xact_lock(7305246950017037873);
+  n := nextval('events_seq');
+  INSERT INTO events (seq, job, kind, doc, png, node) VALUES (n, p_job, p_kind, p_doc, p_png, p_node);
+  PERFORM pg_notify('easel_events', '');
+  RETURN n;
+END
+$$;
+)sql";
+
 constexpr std::array kMigrations{
     Migration{1, "jobs and counters", kJobsAndCounters},
     Migration{2, "claims, leases and nodes", kClaimsAndNodes},
     Migration{3, "arm requests", kArmRequests},
+    Migration{4, "the fleet's events", kEvents},
 };
 
 }  // namespace

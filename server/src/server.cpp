@@ -16,6 +16,7 @@
 #include "context.hpp"
 #include "easel/pipeline/job_directory.hpp"
 #include "easel/server/job_store.hpp"
+#include "event_feed.hpp"
 #include "job_manager.hpp"
 #include "listener.hpp"
 
@@ -82,12 +83,15 @@ struct Server::Impl {
       : options(resolved(std::move(o))),
         lock(std::move(l)),
         store(open_job_store(parse_store_uri(options.store, options.data_dir))),
+        log(open_event_log(parse_store_uri(options.store, options.data_dir), options.fleet.node)),
         // Above both the persisted reservation and any job's last_seq (a store written before
-        // reservations existed has only the latter).
-        hub(std::max(store->max_seq(), store->reserved_seq()), options.jobs.replay_events,
+        // reservations existed has only the latter); a fleet's log numbers its own.
+        start_events(hub_start(log.get(), std::max(store->max_seq(), store->reserved_seq()),
+                               options.jobs.replay_events)),
+        hub(start_events.last_seq, options.jobs.replay_events,
             {[this](std::uint64_t up_to) { store->reserve_seq(up_to); },
              options.jobs.seq_reservation_block},
-            options.jobs.replay_bytes),
+            options.jobs.replay_bytes, log.get()),
         jobs(options, *store, hub, metrics),
         captures(options, hub),
         router(options, jobs, metrics, &captures),
@@ -96,6 +100,9 @@ struct Server::Impl {
         listener(std::make_shared<Listener>(
             ioc, net::ip::tcp::endpoint(net::ip::make_address(options.bind_address), options.port),
             ctx)) {
+    for (const auto& e : start_events.replay)
+      hub.deliver(e);
+    start_events.replay = {};
     lock.describe(holder_text(listener->port()));
     // A SQLite store serves one server; a PostgreSQL one a fleet, whose nodes claim jobs.
     store->lock_for_serving(holder_text(listener->port()));
@@ -106,7 +113,10 @@ struct Server::Impl {
   core::FolderLock lock;  // taken before the store is opened, released after everything else
   Metrics metrics;
   std::unique_ptr<JobStore> store;
+  std::unique_ptr<EventLog> log;  // a fleet's (PostgreSQL): every node's events, one order
+  HubStart start_events;
   EventHub hub;
+  std::optional<EventFeed> feed;  // while started, with a log
   JobManager jobs;
   Captures captures;
   Router router;
@@ -148,6 +158,10 @@ void Server::start() {
   auto& d = *impl_;
   if (d.started) return;
   d.started = true;
+  if (d.log) {
+    const std::uint64_t after = d.hub.last_seq();
+    d.feed.emplace(*d.log, d.hub, after);
+  }
   d.jobs.start();
   d.guard.emplace(d.ioc.get_executor());
   d.listener->run();
@@ -169,7 +183,8 @@ void Server::stop() {
   d.stopped = true;
   d.ctx.stopping = true;
   d.listener->stop();
-  d.jobs.stop();  // waits for the running stages to reach a boundary
+  d.jobs.stop();   // waits for the running stages to reach a boundary
+  d.feed.reset();  // after the last events are delivered
   d.hub.close_all();
   d.connections.shut_all();
   d.guard.reset();

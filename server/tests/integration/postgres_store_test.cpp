@@ -5,6 +5,7 @@
 
 #include <set>
 
+#include "easel/protocol/job.hpp"
 #include "easel/server/job_store.hpp"
 #include "easel/testing/postgres_server.hpp"
 #include "server_fixture.hpp"
@@ -140,6 +141,73 @@ TEST_F(FleetTest, AJobAskingForAServerOrAnArmRunsOnlyThere) {
   const auto bad = submit_asking(port_, "arm", "crane");
   EXPECT_EQ(bad.status, 422) << bad.body;
   EXPECT_EQ(pg->query(database_of(o.store), "SELECT count(*) FROM jobs"), "4") << "none queued";
+  second.stop();
+}
+
+// The events of one job as a client saw them: every numbered event but the latest-wins kinds
+// (snapshots and arm states, which a slow client may skip), up to the job's end.
+std::vector<std::string> events_of_job(WsClient& ws, const std::string& id) {
+  std::vector<WsMessage> seen;
+  (void)ws.read_until(
+      [&](const nlohmann::json& e) {
+        return e.value("job", "") == id && e.at("type") == "job" &&
+               protocol::is_terminal(protocol::job_state_from_string(e.at("state")));
+      },
+      seen, std::chrono::seconds(30));
+  std::vector<std::string> out;
+  for (const auto& m : seen) {
+    if (m.binary) continue;
+    const auto e = m.json();
+    if (e.value("job", "") != id || e.at("type") == "snapshot" || e.at("type") == "arm") continue;
+    out.push_back(m.data);
+  }
+  return out;
+}
+
+std::uint64_t seq_of(const std::string& event) {
+  return nlohmann::json::parse(event).at("seq").get<std::uint64_t>();
+}
+
+// A WebSocket client of one node sees every event of a job another node runs, in the order and
+// with the numbers that node's own clients see; and `since=` on either node resumes after the
+// same event.
+TEST_F(FleetTest, EveryNodeStreamsEveryJobsEventsInOneOrder) {
+  EASEL_REQUIRE_POSTGRES(pg);
+  const auto o = start_first(*pg);
+  Server second(second_of(o));
+  second.start();
+  WsClient here(port_, "/v1/events");
+  WsClient there(second.port(), "/v1/events");
+  auto [type, body] = multipart({{"left", synthetic_png(64, 48, 1), "image/png", "left.png"},
+                                 {"right", synthetic_png(64, 48, 2), "image/png", "right.png"},
+                                 {"params", R"({"sketch": {"steps": 6}})", "application/json", ""},
+                                 {"node", "second", "", ""}});
+  const auto sub = http_request(port_, "POST", "/v1/jobs", body, {{"Content-Type", type}});
+  ASSERT_EQ(sub.status, 202) << sub.body;
+  const std::string id = sub.json().at("id");
+  const auto seen_here = events_of_job(here, id);
+  const auto seen_there = events_of_job(there, id);
+  EXPECT_EQ(seen_here, seen_there) << "the node running the job and the other one differ";
+  ASSERT_GE(seen_here.size(), 10U);  // queued, running, stages, six progress steps, succeeded
+  int progress = 0;
+  for (std::size_t i = 1; i < seen_here.size(); ++i) {
+    EXPECT_GT(seq_of(seen_here[i]), seq_of(seen_here[i - 1]));
+    progress += nlohmann::json::parse(seen_here[i]).at("type") == "progress" ? 1 : 0;
+  }
+  EXPECT_EQ(progress, 6);
+  EXPECT_EQ(nlohmann::json::parse(seen_here.front()).at("state"), "queued");
+  EXPECT_EQ(nlohmann::json::parse(seen_here.back()).at("state"), "succeeded");
+  EXPECT_EQ(wait_for_state(port_, id, "succeeded").value("node", ""), "second");
+
+  const std::size_t mid = seen_here.size() / 2;
+  const std::vector<std::string> rest(seen_here.begin() + static_cast<std::ptrdiff_t>(mid) + 1,
+                                      seen_here.end());
+  const std::string since =
+      "/v1/jobs/" + id + "/events?since=" + std::to_string(seq_of(seen_here[mid]));
+  for (const std::uint16_t port : {port_, second.port()}) {
+    WsClient resumed(port, since);
+    EXPECT_EQ(events_of_job(resumed, id), rest) << "port " << port;
+  }
   second.stop();
 }
 
