@@ -60,10 +60,14 @@ export function startServer({ dataDir, port = 0, args = [] }) {
       clearTimeout(timer);
       reject(new Error(`easel serve exited (${code ?? signal}):\n${log.join('')}`));
     });
+    let started = false;
     const onData = (chunk) => {
       log.push(chunk.toString());
-      const m = log.join('').match(/serving on (http:\/\/[^/\s]+:(\d+))\//);
+      // Once: the server's later lines (a job's node, "stopping") must not find the first line
+      // again and drop the listener stop() waits on.
+      const m = started ? null : log.join('').match(/serving on (http:\/\/[^/\s]+:(\d+))\//);
       if (m) {
+        started = true;
         clearTimeout(timer);
         child.removeAllListeners('exit');
         const stop = (signal = 'SIGTERM') => new Promise((done) => {

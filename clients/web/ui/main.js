@@ -1,5 +1,5 @@
 // The dashboard: a hash router over its views (jobs, new job, one job, replay of a recording,
-// calibration), the token prompt, and the state published for people and tests (window.__easel,
+// calibration, the servers and arms), the token prompt, and the state published for people and tests (window.__easel,
 // window.__ready).
 
 import { Api } from './api.js';
@@ -9,6 +9,7 @@ import { mountSubmit } from './submit_view.js';
 import { mountJob } from './job_view.js';
 import { mountReplay } from './replay_view.js';
 import { mountCalibration } from './calibration_view.js';
+import { mountNodes } from './nodes_view.js';
 
 // Everything a test (or a curious person in the console) may want to read; views update it.
 const easel = {
@@ -19,6 +20,7 @@ const easel = {
   submit: null,
   viewer: null,
   gallery: null,
+  nodes: [],
   errors: [],
 };
 window.__easel = easel;
@@ -78,6 +80,9 @@ function route() {
   } else if (hash === '/calibration') {
     easel.view = 'calibration';
     current = mountCalibration(view, context);
+  } else if (hash === '/nodes') {
+    easel.view = 'nodes';
+    current = mountNodes(view, context);
   } else if (hash === '/replay') {
     easel.view = 'replay';
     current = mountReplay(view, context);

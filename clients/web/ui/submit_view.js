@@ -1,10 +1,37 @@
 // The submit form: the stereo pair (and optionally the empty scene and a calibration) as pictures
-// you can see before sending, the parameters as JSON prefilled with every stage's defaults, and a
-// button for the bundled sample scene.
+// you can see before sending, the parameters as JSON prefilled with every stage's defaults, a
+// button for the bundled sample scene, and — when several servers share the job store — which
+// arm or server is to paint it.
 
 import { h, replace } from './dom.js';
 import { problemBox } from './widgets.js';
 import { CapturesPanel } from './captures_panel.js';
+import { armOf, armText } from './nodes_view.js';
+
+/** The arm and server pickers, filled from GET /v1/nodes; hidden for a lone server. */
+function wherePanel(api, easel) {
+  const arm = h('select', { name: 'arm', 'aria-label': 'arm kind' }, h('option', { value: '' }, 'any arm'));
+  const node = h('select', { name: 'node', 'aria-label': 'server' }, h('option', { value: '' }, 'any server'));
+  const el = h('section', { class: 'panel', hidden: true, dataset: { role: 'where' } },
+    h('h2', {}, 'Where to paint'),
+    h('p', { class: 'muted small' }, 'Several servers share this job store: the first free one that can run the job takes it, unless you choose.'),
+    h('div', { class: 'row' }, h('label', {}, 'Arm ', arm), h('label', {}, 'Server ', node)));
+  api.json('/v1/nodes').then(({ nodes }) => {
+    easel.submit.nodes = nodes.map((n) => n.name);
+    if (nodes.length < 2) return;
+    for (const kind of [...new Set(nodes.map(armOf))].sort()) arm.append(h('option', { value: kind }, armText(kind)));
+    for (const n of nodes) node.append(h('option', { value: n.name }, `${n.name} (${armText(armOf(n))})`));
+    el.hidden = false;
+  }, () => {});
+  return {
+    el,
+    /** Adds the chosen arm and server to a submission. */
+    addTo(form) {
+      if (arm.value) form.append('arm', arm.value);
+      if (node.value) form.append('node', node.value);
+    },
+  };
+}
 
 const IMAGE_FIELDS = [
   { name: 'left', label: 'Left image', required: true },
@@ -47,7 +74,8 @@ export function mountSubmit(root, { api, easel, navigate }) {
   const defaults = easel.bootstrap.params ?? {};
   const defaultsText = JSON.stringify(defaults, null, 2);
   const previews = [];
-  easel.submit = { state: 'idle', problem: null, job: null };
+  easel.submit = { state: 'idle', problem: null, job: null, nodes: [] };
+  const where = wherePanel(api, easel);
 
   const inputs = {};
   const zones = IMAGE_FIELDS.map((f) => {
@@ -122,7 +150,8 @@ export function mountSubmit(root, { api, easel, navigate }) {
     }
   }
 
-  function withParams(form) {
+  /** The form's parameters and where to paint, added to a submission (null: not valid). */
+  function withChoices(form) {
     const p = showParamsState();
     if (p.error) {
       replace(status, problemBox({ problem: { title: 'Parameters are not valid JSON', detail: p.error } }));
@@ -130,6 +159,7 @@ export function mountSubmit(root, { api, easel, navigate }) {
     }
     const changed = changedParams(p.value, defaults);
     if (Object.keys(changed).length > 0) form.append('params', JSON.stringify(changed));
+    where.addTo(form);
     return form;
   }
 
@@ -138,6 +168,7 @@ export function mountSubmit(root, { api, easel, navigate }) {
       h('h2', {}, 'Pictures'),
       h('div', { class: 'drop-grid' }, zones),
       h('label', { class: 'calibration', for: 'file-calibration' }, h('span', { class: 'drop-label' }, 'Calibration'), calibration, calibrationName)),
+    where.el,
     h('section', { class: 'panel' },
       h('h2', {}, 'Parameters'),
       h('p', { class: 'muted small' }, 'One section per stage, prefilled with the defaults; only changed values are sent.'),
@@ -158,12 +189,12 @@ export function mountSubmit(root, { api, easel, navigate }) {
       const file = inputs[name].files[0];
       if (file) form.append(name, file, file.name);
     }
-    if (withParams(form)) send(form);
+    if (withChoices(form)) send(form);
   });
   sampleButton.addEventListener('click', () => {
     const form = new FormData();
     form.append('sample', 'vase');
-    if (withParams(form)) send(form);
+    if (withChoices(form)) send(form);
   });
 
   // Drop several files at once anywhere on the form: they go to the fields their names suggest.
@@ -192,7 +223,7 @@ export function mountSubmit(root, { api, easel, navigate }) {
     api,
     state: easel.captures,
     submit: (form) => {
-      if (withParams(form)) send(form);
+      if (withChoices(form)) send(form);
     },
   });
 
