@@ -30,6 +30,14 @@ std::string error_message(int status, const std::string& body) {
     const auto p = nlohmann::json::parse(body);
     std::string msg = p.value("title", "error") + " (" + std::to_string(status) + ")";
     if (p.contains("detail")) msg += ": " + p.at("detail").get<std::string>();
+    // Which inputs were wrong, as the problem names them (its `errors`), so the user knows
+    // which flag to change.
+    std::string fields;
+    for (const auto& e : p.value("errors", nlohmann::json::array())) {
+      if (!e.is_object() || !e.contains("field") || !e.at("field").is_string()) continue;
+      fields += (fields.empty() ? "" : ", ") + e.at("field").get<std::string>();
+    }
+    if (!fields.empty()) msg += " [field: " + fields + "]";
     return msg;
   } catch (const std::exception&) {
     return "HTTP " + std::to_string(status) + (body.empty() ? "" : ": " + body.substr(0, 200));

@@ -13,6 +13,7 @@ struct SubmitArgs {
   ClientArgs client;
   std::string left, right, background_left, background_right, calibration, params, sample;
   std::string idempotency_key;
+  std::string arm, node;  // where a fleet is to paint it (empty: any server that can)
   bool watch = false;
 };
 
@@ -51,6 +52,9 @@ int submit(const SubmitArgs& a) {
   if (!a.params.empty()) {
     parts.push_back({"params", read_input_file(a.params, "--params"), "", "application/json"});
   }
+  // Checked by the server, which knows its fleet (a 422 naming the field).
+  if (!a.arm.empty()) parts.push_back({"arm", a.arm, "", ""});
+  if (!a.node.empty()) parts.push_back({"node", a.node, "", ""});
   std::map<std::string, std::string> headers;
   if (!a.idempotency_key.empty()) headers["Idempotency-Key"] = "\"" + a.idempotency_key + "\"";
   const ApiClient client = a.client.client();
@@ -76,6 +80,10 @@ void register_submit(CLI::App& app, int& exit_code) {
   cmd->add_option("--sample", args->sample, "A bundled sample scene instead of images (e.g. vase)");
   cmd->add_option("--idempotency-key", args->idempotency_key,
                   "Retrying with the same key returns the same job");
+  cmd->add_option("--arm", args->arm,
+                  "Paint with this kind of arm: model, sim, ur or grbl (default: any server)");
+  cmd->add_option("--node", args->node,
+                  "Run on the server of this name (`easel serve --node`; default: any)");
   cmd->add_flag("--watch", args->watch, "Follow the job and exit with its outcome (as `watch`)");
   add_client_options(*cmd, args->client);
   cmd->callback(

@@ -48,6 +48,16 @@ set +e
 set -e
 [ "$rc" -eq 2 ] && grep -q "404" err.log || fail "missing artifact: exit $rc, $(cat err.log)"
 
+# Where to paint: a kind of arm no server of this store has is refused, naming the field; the
+# kind it has (the 2D paint model) is accepted.
+set +e
+"$easel" submit --sample vase --arm ur --server "$EASEL_URL" 2>err.log; rc=$?
+set -e
+[ "$rc" -eq 2 ] && grep -q "arm" err.log && grep -q "422" err.log ||
+  fail "submit --arm ur to a server without one: exit $rc, $(cat err.log)"
+id3="$("$easel" submit --sample vase --params params.json --arm model --server "$EASEL_URL")"
+"$easel" cancel "$id3" --server "$EASEL_URL" >/dev/null
+
 # A cancelled job: watch exits 3.
 id2="$("$easel" submit --sample vase --params params.json --server "$EASEL_URL")"
 "$easel" cancel "$id2" --server "$EASEL_URL" >/dev/null
