@@ -90,8 +90,9 @@ FramePtr with_kind(const FramePtr& base, FrameKind kind, std::string png) {
 FramePtr EventHub::append_to_log(const std::string& job, const protocol::EventData& data,
                                  FrameKind kind, std::string png) {
   const FramePtr unnumbered = make_frame(job, data, 0);
-  const std::uint64_t seq = log_->append({0, job, kind, *unnumbered->text, png});
-  return with_kind(make_frame(job, data, seq), kind, std::move(png));
+  LoggedEvent logged{0, job, kind, *unnumbered->text, std::move(png)};
+  const std::uint64_t seq = log_->append(logged);
+  return with_kind(make_frame(job, data, seq), kind, std::move(logged.png));
 }
 
 FramePtr EventHub::publish(const std::string& job, protocol::EventData data) {
