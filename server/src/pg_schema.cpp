@@ -49,7 +49,8 @@ ALTER TABLE jobs ADD COLUMN wants_arm TEXT, ADD COLUMN wants_node TEXT;
 // The fleet's events (event_log.hpp): numbered by one sequence that starts above every number a
 // server handed out before, and appended under a transaction-scoped advisory lock ("easelEv1"),
 // so numbers commit in their order and a reader reading "after n" never misses a smaller one
-// committed later. The NOTIFY wakes the readers; the table is the record.
+// committed later. The NOTIFY wakes the readers; the table is the record. A job's snapshot or arm
+// state replaces the one before it.
 constexpr const char* kEvents = R"sql(
 CREATE SEQUENCE events_seq;
 SELECT setval('events_seq', GREATEST(1,
@@ -73,6 +74,11 @@ BEGIN
   PERFORM pg_advisory_xact_lock(7305246950017037873);
   n := nextval('events_seq');
   INSERT INTO events (seq, job, kind, doc, png, node) VALUES (n, p_job, p_kind, p_doc, p_png, p_node);
+  -- Snapshots (10 a second, with their picture) and arm states are latest-wins: the one before
+  -- goes now, not at the next prune (a reader that had not read it skips it, as a slow client does).
+  IF p_kind <> 'event' THEN
+    DELETE FROM events WHERE job = p_job AND kind = p_kind AND seq < n;
+  END IF;
   PERFORM pg_notify('easel_events', '');
   RETURN n;
 END

@@ -103,6 +103,8 @@ TEST(PostgresEventLog, AnAppendWakesAWaitingReader) {
   EXPECT_EQ(reader->read_after(0, 10).size(), 1U);
 }
 
+// A snapshot replaces the job's one before it as it is appended (not at the next prune: ten a
+// second, each with its picture, would otherwise pile up between prunes).
 TEST(PostgresEventLog, KeepsTheLatestSnapshotOfEachJobWithItsBytesAndForgetsOldEvents) {
   EASEL_REQUIRE_POSTGRES(pg);
   const Fleet fleet(pg->create_database());
@@ -112,7 +114,6 @@ TEST(PostgresEventLog, KeepsTheLatestSnapshotOfEachJobWithItsBytesAndForgetsOldE
   const auto last = log->append(event("j", 3, FrameKind::snapshot));
   (void)log->append(event("k", 4, FrameKind::snapshot));
   (void)log->append(event("j", 5, FrameKind::arm));
-  log->prune(3600s);
   auto kept = log->read_after(0, 100);
   ASSERT_EQ(kept.size(), 4U);
   EXPECT_EQ(kept[1].seq, last);
