@@ -1,8 +1,11 @@
 #include "event_hub.hpp"
 
 #include <algorithm>
+#include <chrono>
+#include <thread>
 
 #include "clock.hpp"
+#include "easel/server/job_store.hpp"
 
 namespace easel::server {
 
@@ -91,7 +94,19 @@ FramePtr EventHub::append_to_log(const std::string& job, const protocol::EventDa
                                  FrameKind kind, std::string png) {
   const FramePtr unnumbered = make_frame(job, data, 0);
   LoggedEvent logged{0, job, kind, *unnumbered->text, std::move(png)};
-  const std::uint64_t seq = log_->append(logged);
+  // A store that restarts (a failover, an upgrade) is back within seconds, and its connection is
+  // made again by the next statement: a job must not fail for that. About 3 s in all, then the
+  // publish throws as a lone hub's does when its reservation cannot be written.
+  std::uint64_t seq = 0;
+  for (auto backoff = std::chrono::milliseconds(100);; backoff *= 2) {
+    try {
+      seq = log_->append(logged);
+      break;
+    } catch (const StoreError&) {
+      if (backoff > std::chrono::milliseconds(1600)) throw;
+      std::this_thread::sleep_for(backoff);
+    }
+  }
   return with_kind(make_frame(job, data, seq), kind, std::move(logged.png));
 }
 

@@ -2,6 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
+
+#include "easel/server/job_store.hpp"
+
 namespace easel::server {
 namespace {
 
@@ -177,6 +181,57 @@ TEST(EventHub, ForgetsClosedClientsWithoutWaitingForAnEvent) {
   auto next = std::make_shared<Collector>();
   (void)hub.subscribe(next, "", std::nullopt);  // an idle server: no publish in between
   EXPECT_EQ(freed, 1);
+}
+
+// A log whose store is away for the first `failures` appends (a restart), then numbers from 1000.
+class FlakyLog final : public EventLog {
+ public:
+  explicit FlakyLog(int failures) : failures_(failures) {}
+  std::uint64_t append(const LoggedEvent& e) override {
+    ++calls;
+    if (failures_-- > 0) throw StoreError("job store: connection lost");
+    appended.push_back(e);
+    return 1000 + appended.size();
+  }
+  std::vector<LoggedEvent> read_after(std::uint64_t /*after*/, std::size_t /*limit*/) override {
+    return {};
+  }
+  std::vector<LoggedEvent> read_newest(std::size_t /*limit*/) override { return {}; }
+  bool wait(std::chrono::milliseconds /*timeout*/) override { return false; }
+  void prune(std::chrono::seconds /*age*/) override {}
+  int calls = 0;
+  std::vector<LoggedEvent> appended;
+
+ private:
+  int failures_;
+};
+
+// With a fleet's log the hub numbers nothing itself: the log's number is the event's, the frame
+// goes to clients only when the log's reader delivers it, and a store away for a moment (a
+// restart) is waited for rather than failing the job; one away for good makes the publish throw.
+TEST(EventHub, WithALogTheLogNumbersAndDeliversAndAShortOutageIsWaitedFor) {
+  FlakyLog log(2);
+  EventHub hub(0, 50, {}, std::numeric_limits<std::size_t>::max(), &log);
+  auto all = std::make_shared<Collector>();
+  (void)hub.subscribe(all, "", std::nullopt);
+  const auto frame = hub.publish("j", protocol::LogEventData{"info", "a"});
+  EXPECT_EQ(log.calls, 3);
+  ASSERT_EQ(log.appended.size(), 1U);
+  EXPECT_EQ(frame->seq, 1001U);
+  EXPECT_EQ(parse(frame).seq, 1001U);
+  EXPECT_TRUE(all->frames.empty()) << "delivered before the log's reader had it";
+  LoggedEvent back = log.appended[0];
+  back.seq = frame->seq;
+  back.text = *frame->text;
+  hub.deliver(back);
+  ASSERT_EQ(all->frames.size(), 1U);
+  EXPECT_EQ(parse(all->frames[0]).seq, 1001U);
+  EXPECT_EQ(hub.last_seq(), 1001U);
+
+  FlakyLog down(100);
+  EventHub stranded(0, 50, {}, std::numeric_limits<std::size_t>::max(), &down);
+  EXPECT_THROW(stranded.publish("j", protocol::LogEventData{"info", "b"}), StoreError);
+  EXPECT_EQ(down.calls, 6);
 }
 
 }  // namespace
