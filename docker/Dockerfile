@@ -13,6 +13,8 @@
 #                     HEALTHCHECK on /healthz (no easel files yet)
 #   runtime           runtime-base + the build stage's docker/stage-install.sh tree
 #   runtime-prebuilt  runtime-base + a docker/stage-install.sh tree given as the build context
+#   postgres          Debian bookworm slim + Debian's PostgreSQL 15: the job store of a fleet of
+#                     nodes (compose profile fleet); HEALTHCHECK pg_isready
 #   e2e               the end-to-end runner: scripts/e2e against $EASEL_URL (compose: the server service)
 # The base images are build arguments, so the same file builds on Docker Hub's images (the
 # defaults) or on local ones made from the Debian archive (docker/local-bases.sh; docker/README.md).
@@ -57,6 +59,9 @@ RUN apt-get update \
       libopencv-calib3d406 libopencv-contrib406 libopencv-videoio406 curl ca-certificates \
  && rm -rf /var/lib/apt/lists/* \
  && useradd --system --create-home --home-dir /var/lib/easel --shell /usr/sbin/nologin easel
+# The job folder the nodes of a fleet share (--jobs-dir; compose mounts one volume here in each):
+# a volume new to the container takes its owner from this folder, so the server may write it.
+RUN install -d -o easel -g easel /var/lib/easel-jobs
 USER easel
 WORKDIR /var/lib/easel
 VOLUME ["/var/lib/easel"]
@@ -72,6 +77,34 @@ COPY --from=build /opt/easel /opt/easel
 # The context is a docker/stage-install.sh tree (bin/easel, share/easel/...), root-owned as in runtime.
 FROM runtime-base AS runtime-prebuilt
 COPY . /opt/easel
+
+# The job store of a fleet (docs/fleet.md): bookworm's PostgreSQL, whose package would make and
+# start a cluster at install; the cluster is made on the volume at the first start instead
+# (docker/postgres/entrypoint.sh: Easel's role and database, scram-sha-256 over TCP).
+FROM ${DEBIAN_SLIM_IMAGE} AS postgres
+SHELL ["/bin/bash", "-o", "pipefail", "-c"]
+# hadolint ignore=DL3008
+RUN apt-get update \
+ && apt-get install -y --no-install-recommends postgresql-common \
+ && sed -i 's/^#\?create_main_cluster = .*/create_main_cluster = false/' /etc/postgresql-common/createcluster.conf \
+ && grep -qx 'create_main_cluster = false' /etc/postgresql-common/createcluster.conf \
+ && apt-get install -y --no-install-recommends postgresql-15 \
+ && rm -rf /var/lib/apt/lists/* \
+ && install -d -o postgres -g postgres -m 0700 /var/lib/postgresql \
+ && install -d -o postgres -g postgres -m 2775 /run/postgresql
+COPY docker/postgres/entrypoint.sh /usr/local/bin/easel-postgres-entrypoint
+USER postgres
+ENV PATH=/usr/lib/postgresql/15/bin:$PATH \
+    PGDATA=/var/lib/postgresql/15/data
+VOLUME ["/var/lib/postgresql"]
+EXPOSE 5432
+# SIGINT is PostgreSQL's fast shutdown; SIGTERM's smart one waits for every client to leave, and
+# the nodes never do.
+STOPSIGNAL SIGINT
+# Over TCP: during the first start's set-up the server listens on its socket alone.
+HEALTHCHECK --interval=5s --timeout=3s --start-period=30s --retries=3 \
+  CMD ["pg_isready", "--quiet", "--host=127.0.0.1", "--port=5432"]
+ENTRYPOINT ["/usr/local/bin/easel-postgres-entrypoint"]
 
 FROM ${NODE_IMAGE} AS e2e
 # Debian's chromium drives the browser test; Debian's requests + websockets serve the Python client;
