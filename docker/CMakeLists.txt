@@ -4,7 +4,9 @@
 # The images built and the compose file run with podman (docker/tests/container_e2e.sh, label
 # container; `make test-containers`): base images from the Debian archive, cached outside the build
 # in ~/.cache/easel/containers (docker/podman-env.sh), the runtime image from this build's `easel`,
-# the e2e service against the compose server, the data surviving a new server container. Skipped
+# the e2e service against the compose server, the data surviving a new server container, and the
+# fleet profile (PostgreSQL and two nodes: docker/tests/fleet_check.py, the e2e service against a
+# node). Skipped
 # (exit 77) only when podman cannot run containers on the host. One browser and one pipeline at a
 # time with the other e2e tests (RESOURCE_LOCK). Its time, cold and warm: docs/development.md.
 if(EASEL_BUILD_TESTS)

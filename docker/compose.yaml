@@ -8,10 +8,10 @@
 #
 # The "fleet" profile: two nodes sharing one PostgreSQL job store and one job folder (docs/fleet.md),
 #   docker compose -f docker/compose.yaml --profile fleet up -d node-a node-b   # :8081 and :8082
-#   docker compose -f docker/compose.yaml run --rm fleet-e2e                     # scripts/e2e against node-a
+#   docker compose -f docker/compose.yaml --profile fleet run --rm fleet-e2e     # scripts/e2e against node-a
 # postgres is Debian's PostgreSQL (the Dockerfile's postgres stage), not published on the host; its
-# role's password is EASEL_DB_PASSWORD (the default is for a local try only), read by the nodes
-# through libpq's PGPASSWORD so it is in no command line. Each node has its own data volume and
+# role's password is EASEL_DB_PASSWORD (the default is for a local try only), which the nodes
+# hand libpq as PGPASSWORD, so their --store URI carries none. Each node has its own data volume and
 # both mount fleet-jobs as --jobs-dir; EASEL_NODE_A_PORT and EASEL_NODE_B_PORT (defaults 8081,
 # 8082) are their host ports. A node exits when the store cannot be reached, so it waits for
 # postgres to be healthy, and restarts.

@@ -44,7 +44,8 @@ if command -v shellcheck >/dev/null 2>&1; then
   echo "docker-lint: shellcheck on the e2e, staging and container-test scripts"
   (cd "$root" && shellcheck -x "$root/scripts/e2e" "$root/docker/stage-install.sh" "$here/lint.sh" \
     "$root/clients/web/tests/e2e_local_server.sh" "$root/docker/local-bases.sh" \
-    "$root/docker/podman-env.sh" "$root/docker/tests/container_e2e.sh") || failed=1
+    "$root/docker/podman-env.sh" "$root/docker/tests/container_e2e.sh" \
+    "$root/docker/postgres/entrypoint.sh") || failed=1
 else
   echo "docker-lint: shellcheck is absent; the shell scripts were not checked" >&2
 fi
