@@ -6,9 +6,9 @@
 # in ~/.cache/easel/containers (docker/podman-env.sh), the runtime image from this build's `easel`,
 # the e2e service against the compose server, the data surviving a new server container, and the
 # fleet profile (PostgreSQL and two nodes: docker/tests/fleet_check.py, the e2e service against a
-# node). Skipped
-# (exit 77) only when podman cannot run containers on the host. One browser and one pipeline at a
-# time with the other e2e tests (RESOURCE_LOCK). Its time, cold and warm: docs/development.md.
+# node). Skipped (exit 77) only when podman cannot run containers on the host. One browser and one
+# pipeline at a time with the other e2e tests (RESOURCE_LOCK). Its time, cold and warm:
+# docs/development.md (before the fleet part) and docker/README.md (with it, warm).
 if(EASEL_BUILD_TESTS)
   add_test(NAME lint.docker COMMAND "${PROJECT_SOURCE_DIR}/tools/docker-lint/lint.sh")
   set_tests_properties(lint.docker PROPERTIES LABELS lint SKIP_RETURN_CODE 77 TIMEOUT 60)
