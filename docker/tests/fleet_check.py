@@ -77,6 +77,7 @@ def main():
     args = parser.parse_args()
     deadline = time.monotonic() + args.timeout
     # The WebSocket follow below has no deadline of its own.
+    signal.signal(signal.SIGALRM, lambda *_: fail(f"the checks took more than {args.timeout + 10} s"))
     signal.alarm(args.timeout + 10)
     a = EaselClient(args.url_a)
     b = EaselClient(args.url_b)
