@@ -70,7 +70,8 @@ services:
     ports:
       - '127.0.0.1:${EASEL_NODE_A_PORT:-8081}:8080'
     command: ["serve", "--arm", "sim", "--bind", "0.0.0.0", "--port", "8080", "--data-dir", "/var/lib/easel/data",
-              "--jobs-dir", "/var/lib/easel-jobs", "--store", "postgresql://easel@postgres:5432/easel", "--node", "node-a"]
+              "--jobs-dir", "/var/lib/easel-jobs", "--store", "postgresql://easel@postgres:5432/easel", "--node", "node-a",
+              "--advertise", "node-a:8080"]
     restart: unless-stopped
     healthcheck:
       test: ["CMD", "curl", "-fsS", "-o", "/dev/null", "http://127.0.0.1:8080/healthz"]
@@ -97,7 +98,8 @@ services:
     ports:
       - '127.0.0.1:${EASEL_NODE_B_PORT:-8082}:8080'
     command: ["serve", "--arm", "sim", "--bind", "0.0.0.0", "--port", "8080", "--data-dir", "/var/lib/easel/data",
-              "--jobs-dir", "/var/lib/easel-jobs", "--store", "postgresql://easel@postgres:5432/easel", "--node", "node-b"]
+              "--jobs-dir", "/var/lib/easel-jobs", "--store", "postgresql://easel@postgres:5432/easel", "--node", "node-b",
+              "--advertise", "node-b:8080"]
     restart: unless-stopped
     healthcheck:
       test: ["CMD", "curl", "-fsS", "-o", "/dev/null", "http://127.0.0.1:8080/healthz"]

@@ -91,6 +91,11 @@ def main():
         arms = {n["name"]: n["arm"] for n in nodes}
         if arms.get(name_a) != "sim" or arms.get(name_b) != "sim":
             fail(f"{label}'s /v1/nodes does not list {name_a} and {name_b} with the simulated arm: {nodes}")
+        # What compose tells each node to advertise (--advertise), not the 0.0.0.0 it binds.
+        addresses = {n["name"]: n["address"] for n in nodes}
+        for name in (name_a, name_b):
+            if addresses.get(name) != f"{name}:8080":
+                fail(f"{label}'s /v1/nodes gives {name} the address {addresses.get(name)!r}, not {name}:8080")
     print(f"fleet_check: nodes {name_a} (A) and {name_b} (B), each listed by both")
 
     # 2. N jobs submitted to A, run by both.

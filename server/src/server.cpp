@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <boost/asio/executor_work_guard.hpp>
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/ip/address.hpp>
@@ -44,6 +45,18 @@ std::string data_dir_identity(const std::filesystem::path& data_dir) {
   return id;
 }
 
+// What a node registers as its address when not told (FleetOptions::address): an address it
+// listens on that others can use.
+std::string advertised_address(const std::string& bind, std::uint16_t port) {
+  std::string host = bind;
+  if (bind == "0.0.0.0" || bind == "::") {
+    std::array<char, 256> name{};
+    host = ::gethostname(name.data(), name.size() - 1) == 0 && name[0] != '\0' ? name.data() : bind;
+  }
+  if (host.find(':') != std::string::npos) host = "[" + host + "]";
+  return host + ":" + std::to_string(port);
+}
+
 // The fleet options checked and completed: the node's name and home, the job directories' root.
 ServerOptions resolved(ServerOptions o) {
   auto& fleet = o.fleet;
@@ -55,6 +68,12 @@ ServerOptions resolved(ServerOptions o) {
     throw std::invalid_argument("fleet.poll: must be positive");
   const bool printable =
       std::all_of(fleet.node.begin(), fleet.node.end(), [](char c) { return c > ' ' && c < 0x7f; });
+  const bool address_printable = std::all_of(fleet.address.begin(), fleet.address.end(),
+                                             [](char c) { return c > ' ' && c < 0x7f; });
+  if (fleet.address.size() > 255 || !address_printable) {
+    throw std::invalid_argument(
+        "fleet.address: at most 255 printable characters without spaces (host:port)");
+  }
   if (fleet.node.size() > 64 || !printable) {
     throw std::invalid_argument(
         "fleet.node: at most 64 printable characters without spaces, got '" + fleet.node + "'");
@@ -106,7 +125,8 @@ struct Server::Impl {
     lock.describe(holder_text(listener->port()));
     // A SQLite store serves one server; a PostgreSQL one a fleet, whose nodes claim jobs.
     store->lock_for_serving(holder_text(listener->port()));
-    options.fleet.address = options.bind_address + ":" + std::to_string(listener->port());
+    if (options.fleet.address.empty())
+      options.fleet.address = advertised_address(options.bind_address, listener->port());
   }
 
   ServerOptions options;

@@ -121,7 +121,8 @@ int serve(ServeArgs& a) {
     std::string what = e.what();
     for (const auto& [field, flag] : {std::pair{"fleet.lease", "--lease"},
                                       {"fleet.heartbeat", "--heartbeat"},
-                                      {"fleet.node", "--node"}}) {
+                                      {"fleet.node", "--node"},
+                                      {"fleet.address", "--advertise"}}) {
       if (what.starts_with(field)) what = flag + what.substr(std::string_view(field).size());
     }
     std::cerr << "easel: " << what << "\n";
@@ -149,6 +150,9 @@ void register_serve(CLI::App& app, int& exit_code) {
   cmd->add_option("--node", o.fleet.node,
                   "This server's name among those sharing the --store (default: a random name "
                   "kept in <data-dir>/node)");
+  cmd->add_option("--advertise", o.fleet.address,
+                  "host:port other servers and people reach this one at, as GET /v1/nodes lists "
+                  "it (default: --bind and --port; this host's name when --bind is 0.0.0.0)");
   cmd->add_option("--jobs-dir", o.fleet.jobs_dir,
                   "Job directories (default <data-dir>/jobs); servers sharing a PostgreSQL "
                   "--store share it (docs/fleet.md)");

@@ -3,6 +3,8 @@
 // share its queue; a second server under a live one's name, or a store that cannot be reached,
 // is refused at start.
 
+#include <unistd.h>
+
 #include <set>
 
 #include "easel/protocol/job.hpp"
@@ -209,6 +211,29 @@ TEST_F(FleetTest, EveryNodeStreamsEveryJobsEventsInOneOrder) {
     EXPECT_EQ(events_of_job(resumed, id), rest) << "port " << port;
   }
   second.stop();
+}
+
+// The address a node registers: the one it was told to advertise; else, listening on every
+// interface, this host's name (what a container is reached by on its network), not 0.0.0.0.
+TEST_F(ServerTest, ANodeRegistersAnAddressOthersCanUse) {
+  auto o = options();
+  o.fleet.address = "studio-1.example:9000";
+  start(o);
+  auto nodes = http_request(port_, "GET", "/v1/nodes").json().at("nodes");
+  ASSERT_EQ(nodes.size(), 1U);
+  EXPECT_EQ(nodes[0].at("address"), "studio-1.example:9000");
+  stop();
+  o.fleet.address.clear();
+  o.bind_address = "0.0.0.0";
+  start(o);
+  nodes = http_request(port_, "GET", "/v1/nodes").json().at("nodes");
+  ASSERT_EQ(nodes.size(), 1U);
+  char host[256] = {};
+  ASSERT_EQ(::gethostname(host, sizeof host - 1), 0);
+  EXPECT_EQ(nodes[0].at("address"), std::string(host) + ":" + std::to_string(port_));
+  stop();
+  o.fleet.address = "two words";
+  EXPECT_THROW(start(o), std::invalid_argument);
 }
 
 TEST_F(ServerTest, AServerNamedAsALiveOneIsRefusedNamingIt) {

@@ -107,7 +107,9 @@ struct FleetOptions {
   /// How often an idle worker looks in the store for a job (a submission to this node wakes it
   /// at once; one to another node is seen within this).
   std::chrono::milliseconds poll{500};
-  /// Where the node's API answers, as registered (host:port); the server fills it in.
+  /// Where the node's API answers for people and other nodes, as registered (host:port). Empty:
+  /// the bind address and port, or this host's name and the port when it listens on every
+  /// interface (0.0.0.0, ::: a container's name on its network).
   std::string address;
   /// The data directory's identity (the contents of <data_dir>/node); the server fills it in. A
   /// node registering with the name and home it had is itself after a restart.
