@@ -4,7 +4,10 @@
 
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
 #include <limits>
+#include <sstream>
+#include <string>
 
 #if defined(__GLIBC__)
 #include <malloc.h>
@@ -35,6 +38,42 @@ TEST(MemoryRetention, KeepsAFreedLargeBlockInTheHeap) {
   EXPECT_LT(during.hblkhd, mapped_before + kBytes / 2) << "served by a mapping of its own";
   std::free(block);
   EXPECT_GE(mallinfo2().fordblks, during.fordblks + kBytes / 2) << "given back to the kernel";
+}
+
+// The bytes of the process's heap mappings whose flags include `hg` (MADV_HUGEPAGE).
+std::size_t heap_bytes_marked_for_huge_pages() {
+  std::ifstream smaps("/proc/self/smaps");
+  std::string line;
+  bool in_heap = false;
+  std::size_t size_kb = 0;
+  std::size_t marked = 0;
+  while (std::getline(smaps, line)) {
+    if (line.find("[heap]") != std::string::npos) {
+      in_heap = true;
+    } else if (in_heap && line.rfind("Size:", 0) == 0) {
+      std::istringstream(line.substr(5)) >> size_kb;
+    } else if (in_heap && line.rfind("VmFlags:", 0) == 0) {
+      if ((line + " ").find(" hg ") != std::string::npos) marked += size_kb << 10;
+      in_heap = false;
+    }
+  }
+  return marked;
+}
+
+// The first call grows the main heap by huge_page_heap_bytes of untouched address space marked
+// for transparent huge pages (all but the partial 2 MiB pages at its ends); without the mark the
+// main thread's image buffers fault in 4 KiB at a time.
+TEST(MemoryRetention, MarksTheGrownHeapForHugePages) {
+  std::ifstream thp("/sys/kernel/mm/transparent_hugepage/enabled");
+  std::string modes;
+  std::getline(thp, modes);
+  if (modes.empty() || modes.find("[never]") != std::string::npos) {
+    GTEST_SKIP() << "transparent huge pages are off on this kernel";
+  }
+  ASSERT_TRUE(retain_freed_memory());
+  const MemoryRetention defaults;
+  EXPECT_GE(heap_bytes_marked_for_huge_pages(),
+            defaults.huge_page_heap_bytes - (std::size_t{4} << 20));
 }
 #else
 TEST(MemoryRetention, IsUnavailableUnderSanitizersAndOtherLibraries) {

@@ -17,6 +17,11 @@ struct MemoryRetention {
   /// Free memory at the top of a heap is kept up to this size instead of being returned to the
   /// kernel. Default: 256 MiB (bounds the RSS that freed temporaries can hold).
   std::size_t trim_threshold_bytes = std::size_t{256} << 20;
+  /// The main heap is grown once by this much address space, marked for transparent huge pages
+  /// (MADV_HUGEPAGE), so the main thread's first touches of image buffers fault 2 MiB at a time.
+  /// 0 leaves the heap as it is; it must be below `trim_threshold_bytes` (or it would be trimmed
+  /// at once). Default: 128 MiB (the sample job's heap peaks at ~42 MiB).
+  std::size_t huge_page_heap_bytes = std::size_t{128} << 20;
 };
 
 /// Applies `retention` to the C library's allocator (glibc's mallopt). Returns false, changing
