@@ -5,7 +5,9 @@
 // reading files (io_ms), as counters; "to_strokes_ms" is their sum, "job_ms" the whole run_job
 // call (inputs read, checked and decoded included). In the same run, the kernels alone (disparity
 // of the rectified pair) for the ratio docs/performance.md reports. The job runs with OpenCV's
-// pool at one thread and at two (the argument): what the second core buys per stage.
+// pool at one thread and at two (the argument): what the second core buys per stage. Memory is
+// kept for reuse and the heap marked for huge pages as the easel binary does at start
+// (`--no-retention` leaves glibc's defaults: every stage's buffers fresh pages again).
 //
 //   ./build/release/bench/easel_job_bench --benchmark_repetitions=5
 //   --benchmark_report_aggregates_only
@@ -18,6 +20,7 @@
 #include <opencv2/core/utility.hpp>
 #include <string>
 
+#include "bench_main.hpp"
 #include "easel/perception/disparity.hpp"
 #include "easel/pipeline/job.hpp"
 #include "easel/pipeline/job_directory.hpp"
@@ -111,4 +114,7 @@ BENCHMARK(BM_DisparityKernelOnTheSample)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  std::filesystem::path no_data;
+  return easel::bench::run_benchmarks(argc, argv, no_data);
+}
