@@ -10,6 +10,7 @@
 #include <fstream>
 #include <functional>
 #include <future>
+#include <memory>
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 #include <stdexcept>
@@ -190,10 +191,9 @@ class Timed {
 }  // namespace
 
 void JobDirectory::encode_and_write(const std::string& name, const cv::Mat& image,
-                                    FolderSync folder) {
+                                    std::vector<unsigned char>& buf, FolderSync folder) {
   const auto p = path(name);
   const auto t0 = std::chrono::steady_clock::now();
-  std::vector<unsigned char> buf;
   if (image.empty() || !cv::imencode(p.extension().string(), image, buf)) {
     throw std::runtime_error("cannot encode artifact '" + name + "'");
   }
@@ -224,9 +224,15 @@ void JobDirectory::write_image(const std::string& name, const cv::Mat& image) {
   (void)path(name);  // an invalid name is the caller's error, here and now
   const cv::Mat kept = image.clone();
   image_cache_[name] = kept;
+  // Room for the encoded bytes is taken here, by the caller's thread: its heap is the one marked
+  // for huge pages (perception::retain_freed_memory), where a writing thread's own arena would
+  // fault the growing buffer in 4 KiB at a time. A PNG seldom exceeds its raw pixels; when it
+  // does, the vector grows as usual.
+  auto buf = std::make_shared<std::vector<unsigned char>>();
+  buf->reserve(image.total() * image.elemSize() + static_cast<std::size_t>(image.rows) + 4096);
   // The clone is never written to again: a thread may read it while the caller reads the cache.
   write_now_or_behind(
-      [this, name, kept](FolderSync folder) { encode_and_write(name, kept, folder); });
+      [this, name, kept, buf](FolderSync folder) { encode_and_write(name, kept, *buf, folder); });
 }
 
 void JobDirectory::write_image(const std::string& name, const cv::Mat& image, std::string encoded) {

@@ -83,7 +83,9 @@ class JobDirectory {
   [[nodiscard]] IoTimes io_times() const;
 
  private:
-  void encode_and_write(const std::string& name, const cv::Mat& image, FolderSync folder);
+  /// Encodes into `buf` (its capacity reused: no reallocation while the encoder appends).
+  void encode_and_write(const std::string& name, const cv::Mat& image,
+                        std::vector<unsigned char>& buf, FolderSync folder);
   void write_encoded(const std::string& name, const std::string& encoded, FolderSync folder);
   /// Runs `write` here (flushing the folder) or, with write-behind on, on a thread of its own
   /// (finish_writes flushes the folder once for them all).
