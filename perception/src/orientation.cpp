@@ -156,12 +156,20 @@ void WindowedOrientationField::accumulate(cv::Point2d p, double radius, cv::Vec2
   const int y1 = std::min(cells_y_ - 1, static_cast<int>(std::floor((p.y + radius) / cell_px_)));
   const bool aggregate = radius > 4.0 * cell_px_;
   const double inv_r = 1.0 / radius;
+  // phi = 1 - d / r, zero from d = r on: the squared distance rules out the samples beyond the
+  // window before any square root, and the coordinates are image-sized, so sqrt needs none of
+  // std::hypot's care against overflow (hypot was most of this loop's time).
+  const double r2 = radius * radius;
+  const auto weight = [&](double dx, double dy) {
+    const double d2 = dx * dx + dy * dy;
+    return d2 >= r2 ? 0.0 : 1.0 - std::sqrt(d2) * inv_r;
+  };
   for (int cy = y0; cy <= y1; ++cy) {
     for (int cx = x0; cx <= x1; ++cx) {
       const Cell& c = cells_[static_cast<std::size_t>(cy * cells_x_ + cx)];
       if (c.count == 0) continue;
       if (aggregate) {
-        const double phi = 1.0 - std::hypot(c.centroid.x - p.x, c.centroid.y - p.y) * inv_r;
+        const double phi = weight(c.centroid.x - p.x, c.centroid.y - p.y);
         if (phi <= 0.0) continue;
         s += phi * c.doubled_sum;
         w += phi * c.weight_sum;
@@ -169,7 +177,7 @@ void WindowedOrientationField::accumulate(cv::Point2d p, double radius, cv::Vec2
       }
       for (int i = c.first; i < c.first + c.count; ++i) {
         const BoundarySample& q = samples_[static_cast<std::size_t>(i)];
-        const double phi = 1.0 - std::hypot(q.position.x - p.x, q.position.y - p.y) * inv_r;
+        const double phi = weight(q.position.x - p.x, q.position.y - p.y);
         if (phi <= 0.0) continue;
         s[0] += phi * q.doubled[0];
         s[1] += phi * q.doubled[1];
