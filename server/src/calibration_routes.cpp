@@ -310,14 +310,14 @@ nlohmann::json record_json(const CalibrationRecord& r) {
           {"file_url", "/v1/calibrations/" + std::to_string(r.id) + "/file"}};
 }
 
-std::optional<std::int64_t> parse_id(const std::string& s) {
+}  // namespace
+
+std::optional<std::int64_t> parse_calibration_id(std::string_view s) {
   std::int64_t v = 0;
   const auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
   if (s.empty() || ec != std::errc() || p != s.data() + s.size() || v <= 0) return std::nullopt;
   return v;
 }
-
-}  // namespace
 
 CalibrationRoutes::CalibrationRoutes(const std::filesystem::path& data_dir,
                                      std::shared_ptr<pipeline::Arm> arm, CalibrationLimits limits)
@@ -347,42 +347,42 @@ nlohmann::json CalibrationRoutes::latest() const {
   return out;
 }
 
-std::optional<Reply> CalibrationRoutes::handle(const Request& req, const std::string& path,
-                                               const std::string& query) const {
-  if (path != "/v1/calibrations" && !path.starts_with("/v1/calibrations/")) return std::nullopt;
-  const auto method = req.method();
-  if (path == "/v1/calibrations") {
-    if (method != http::verb::get) return method_not_allowed(path, "GET");
-    std::size_t limit = 100;
-    std::map<std::string, std::string> q;
-    if (auto bad = read_query(query, path, q)) return *bad;
-    for (const auto& [key, value] : q) {
-      std::size_t v = 0;
-      const auto [p, ec] = std::from_chars(value.data(), value.data() + value.size(), v);
-      if (key != "limit" || value.empty() || ec != std::errc() ||
-          p != value.data() + value.size() || v == 0 || v > 1000)
-        return problem_reply(400, "bad-query", "Bad query string",
-                             "the only parameter is limit, an integer in [1, 1000]", path);
-      limit = v;
+Reply CalibrationRoutes::list(const std::string& query, const std::string& instance) const {
+  std::size_t limit = 100;
+  std::map<std::string, std::string> q;
+  if (auto bad = read_query(query, instance, q)) {
+    return *bad;
+  }
+  for (const auto& [key, value] : q) {
+    std::size_t v = 0;
+    const auto [p, ec] = std::from_chars(value.data(), value.data() + value.size(), v);
+    if (key != "limit" || value.empty() || ec != std::errc() || p != value.data() + value.size() ||
+        v == 0 || v > 1000) {
+      return problem_reply(400, "bad-query", "Bad query string",
+                           "the only parameter is limit, an integer in [1, 1000]", instance);
     }
-    nlohmann::json list = nlohmann::json::array();
-    for (const auto& r : store_->list(limit))
-      list.push_back(record_json(r));
-    return json_reply(200, {{"calibrations", list}});
+    limit = v;
   }
-  const std::string rest = path.substr(17);
-  if (rest == "stereo" || rest == "colour" || rest == "canvas") {
-    if (method != http::verb::post) return method_not_allowed(path, "POST");
-    return run(req, rest, path);
+  nlohmann::json list = nlohmann::json::array();
+  for (const auto& r : store_->list(limit)) {
+    list.push_back(record_json(r));
   }
-  const auto slash = rest.find('/');
-  const auto id = parse_id(rest.substr(0, slash));
-  const std::string tail = slash == std::string::npos ? std::string() : rest.substr(slash);
-  if (!id || (!tail.empty() && tail != "/file")) return not_found(path, "no such resource");
-  if (method != http::verb::get) return method_not_allowed(path, "GET");
-  const auto record = store_->get(*id);
-  if (!record) return not_found(path, "no calibration " + std::to_string(*id));
-  if (tail.empty()) return json_reply(200, record_json(*record));
+  return json_reply(200, {{"calibrations", list}});
+}
+
+Reply CalibrationRoutes::record(std::int64_t id, const std::string& instance) const {
+  const auto record = store_->get(id);
+  if (!record) {
+    return not_found(instance, "no calibration " + std::to_string(id));
+  }
+  return json_reply(200, record_json(*record));
+}
+
+Reply CalibrationRoutes::file(std::int64_t id, const std::string& instance) const {
+  const auto record = store_->get(id);
+  if (!record) {
+    return not_found(instance, "no calibration " + std::to_string(id));
+  }
   Reply r;
   r.content_type = record->file_name.ends_with(".json") ? "application/json" : "application/yaml";
   r.body = record->file;
@@ -391,8 +391,8 @@ std::optional<Reply> CalibrationRoutes::handle(const Request& req, const std::st
   return r;
 }
 
-Reply CalibrationRoutes::run(const Request& req, const std::string& kind,
-                             const std::string& instance) const {
+Reply CalibrationRoutes::calibrate(const Request& req, const std::string& kind,
+                                   const std::string& instance) const {
   std::vector<FormPart> parts;
   try {
     const auto boundary = multipart_boundary(req[http::field::content_type]);

@@ -23,6 +23,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <string_view>
 
 #include "easel/server/calibration_store.hpp"
 #include "easel/server/options.hpp"
@@ -38,6 +39,9 @@ struct CalibrationLimits {
   std::int64_t max_image_pixels = 12'000'000;
 };
 
+/// A calibration record's id as a path names it (a positive integer), or nullopt.
+[[nodiscard]] std::optional<std::int64_t> parse_calibration_id(std::string_view text);
+
 class CalibrationRoutes {
  public:
   /// Opens the records in `data_dir`/easel.db. With an `arm`, its canvas photos are
@@ -46,16 +50,19 @@ class CalibrationRoutes {
   CalibrationRoutes(const std::filesystem::path& data_dir,
                     std::shared_ptr<pipeline::Arm> arm = nullptr, CalibrationLimits limits = {});
 
-  /// The reply for a /v1/calibrations request, or nullopt when `path` is not one.
-  [[nodiscard]] std::optional<Reply> handle(const Request& req, const std::string& path,
-                                            const std::string& query) const;
+  // The routes' answers (the router's table names the paths); `instance` is the request's path.
+  /// GET /v1/calibrations: newest first, ?limit=.
+  [[nodiscard]] Reply list(const std::string& query, const std::string& instance) const;
+  /// POST /v1/calibrations/{stereo,colour,canvas}: runs the calibration of `kind` and keeps it.
+  [[nodiscard]] Reply calibrate(const Request& req, const std::string& kind,
+                                const std::string& instance) const;
+  /// GET /v1/calibrations/{id} and its /file.
+  [[nodiscard]] Reply record(std::int64_t id, const std::string& instance) const;
+  [[nodiscard]] Reply file(std::int64_t id, const std::string& instance) const;
   /// {"stereo": record or null, "colour": ..., "canvas": ...}: the latest of each kind.
   [[nodiscard]] nlohmann::json latest() const;
 
  private:
-  [[nodiscard]] Reply run(const Request& req, const std::string& kind,
-                          const std::string& instance) const;
-
   CalibrationLimits limits_;
   std::shared_ptr<pipeline::Arm> arm_;
   std::unique_ptr<CalibrationStore> store_;

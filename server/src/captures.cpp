@@ -219,36 +219,39 @@ Reply Captures::take(const std::string& query) {
   return r;
 }
 
-Reply Captures::get(const std::string& rest) const {
-  const std::string instance = "/v1/captures" + rest;
-  if (rest.empty() || rest == "/") {
-    nlohmann::json list = nlohmann::json::array();
-    {
-      const std::lock_guard lock(store_mutex_);
-      for (const auto& c : records())
-        list.push_back(with_links(c));
+Reply Captures::list() const {
+  nlohmann::json list = nlohmann::json::array();
+  {
+    const std::lock_guard lock(store_mutex_);
+    for (const auto& c : records()) {
+      list.push_back(with_links(c));
     }
-    return json_reply(200,
-                      {{"captures", list},
-                       {"stereo_camera", options_.captures.stereo_camera.empty()
-                                             ? nlohmann::json()
-                                             : nlohmann::json(options_.captures.stereo_camera)},
-                       {"max_captures", options_.captures.max_captures}});
   }
-  const std::string tail = rest.substr(1);
-  const auto slash = tail.find('/');
-  const std::string id = tail.substr(0, slash);
+  return json_reply(200, {{"captures", list},
+                          {"stereo_camera", options_.captures.stereo_camera.empty()
+                                                ? nlohmann::json()
+                                                : nlohmann::json(options_.captures.stereo_camera)},
+                          {"max_captures", options_.captures.max_captures}});
+}
+
+Reply Captures::record(const std::string& id, const std::string& instance) const {
+  const std::lock_guard lock(store_mutex_);
+  if (is_capture_id(id)) {
+    for (const auto& c : records()) {
+      if (c.id == id) {
+        return json_reply(200, with_links(c));
+      }
+    }
+  }
+  return problem_reply(404, "not-found", "Not found", "no capture '" + id + "'", instance);
+}
+
+Reply Captures::image(const std::string& id, const std::string& name,
+                      const std::string& instance) const {
   const std::lock_guard lock(store_mutex_);
   if (!is_capture_id(id) || !std::filesystem::is_regular_file(dir(id) / "capture.json")) {
     return problem_reply(404, "not-found", "Not found", "no capture '" + id + "'", instance);
   }
-  if (slash == std::string::npos) {
-    for (const auto& c : records()) {
-      if (c.id == id) return json_reply(200, with_links(c));
-    }
-    return problem_reply(404, "not-found", "Not found", "no capture '" + id + "'", instance);
-  }
-  const std::string name = tail.substr(slash + 1);
   const bool known = std::any_of(std::begin(kViews), std::end(kViews), [&](const auto& pair) {
     return name == pair[0] || name == pair[1];
   });

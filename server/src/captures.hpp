@@ -44,8 +44,12 @@ class Captures {
   /// configured, or one under way) or 503 (the device is absent, busy or delivers nothing) with
   /// the reason naming the device.
   [[nodiscard]] Reply take(const std::string& query);
-  /// GET /v1/captures (newest first), GET /v1/captures/{id}, GET /v1/captures/{id}/{image}.
-  [[nodiscard]] Reply get(const std::string& rest) const;
+  /// GET /v1/captures: newest first.
+  [[nodiscard]] Reply list() const;
+  /// GET /v1/captures/{id} and GET /v1/captures/{id}/{image}; `instance` is the request's path.
+  [[nodiscard]] Reply record(const std::string& id, const std::string& instance) const;
+  [[nodiscard]] Reply image(const std::string& id, const std::string& name,
+                            const std::string& instance) const;
   /// The files a job submitted from capture `id` gets: left/right, or background_left/right when
   /// `as_background`. std::nullopt when there is no such capture.
   [[nodiscard]] std::optional<std::vector<SampleFile>> job_files(const std::string& id,

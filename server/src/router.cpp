@@ -6,6 +6,8 @@
 #include <boost/beast/websocket/rfc6455.hpp>
 #include <charconv>
 #include <map>
+#include <utility>
+#include <vector>
 
 #include "canvas_route.hpp"
 #include "easel/core/fingerprint.hpp"
@@ -42,7 +44,9 @@ std::optional<std::uint64_t> parse_uint(const std::string& s) {
   std::uint64_t v = 0;
   const auto* end = s.data() + s.size();
   const auto [p, ec] = std::from_chars(s.data(), end, v);
-  if (s.empty() || ec != std::errc() || p != end) return std::nullopt;
+  if (s.empty() || ec != std::errc() || p != end) {
+    return std::nullopt;
+  }
   return v;
 }
 
@@ -57,8 +61,12 @@ bool is_job_id(const std::string& s) {
 bool is_websocket_key(std::string_view key) {
   constexpr std::string_view kBase64 =
       "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  if (key.size() != 24 || key.substr(22) != "==") return false;
-  if (key.substr(0, 22).find_first_not_of(kBase64) != std::string_view::npos) return false;
+  if (key.size() != 24 || key.substr(22) != "==") {
+    return false;
+  }
+  if (key.substr(0, 22).find_first_not_of(kBase64) != std::string_view::npos) {
+    return false;
+  }
   return std::string_view("AQgw").find(key[21]) != std::string_view::npos;
 }
 
@@ -147,14 +155,18 @@ std::string media_type_for(const std::string& name) {
   const auto dot = name.rfind('.');
   if (dot != std::string::npos) {
     const auto it = types.find(name.substr(dot));
-    if (it != types.end()) return it->second;
+    if (it != types.end()) {
+      return it->second;
+    }
   }
   return "application/octet-stream";
 }
 
 std::optional<Reply> Router::authorize(const http::request_header<>& req,
                                        const std::string& query) const {
-  if (options_.token.empty()) return std::nullopt;
+  if (options_.token.empty()) {
+    return std::nullopt;
+  }
   const std::string_view auth = req[http::field::authorization];
   // The scheme is case-insensitive (RFC 9110 §11.1); one or more spaces before the credentials.
   if (const auto space = auth.find(' ');
@@ -169,8 +181,9 @@ std::optional<Reply> Router::authorize(const http::request_header<>& req,
   if (boost::beast::websocket::is_upgrade(req)) {
     try {
       const auto q = core::parse_query_map(query);
-      if (q.contains("access_token") && constant_time_equal(q.at("access_token"), options_.token))
+      if (q.contains("access_token") && constant_time_equal(q.at("access_token"), options_.token)) {
         return std::nullopt;
+      }
     } catch (const core::QueryError&) {  // a malformed query carries no token
     }
   }
@@ -186,9 +199,13 @@ std::optional<Reply> Router::refuse_cross_site(const http::request_header<>& req
                                                const std::string& path) const {
   const std::string origin(req[http::field::origin]);
   const std::string_view fetch_site = req["Sec-Fetch-Site"];
-  if (origin.empty() && fetch_site.empty()) return std::nullopt;  // not a browser's request
+  if (origin.empty() && fetch_site.empty()) {
+    return std::nullopt;  // not a browser's request
+  }
   if (!origin.empty()) {
-    if (allowed_origin(origin)) return std::nullopt;
+    if (allowed_origin(origin)) {
+      return std::nullopt;
+    }
     const auto scheme_end = origin.find("://");
     const bool own = scheme_end != std::string::npos &&
                      origin.substr(scheme_end + 3) == std::string_view(req[http::field::host]);
@@ -237,12 +254,18 @@ Reply Router::handle(const Request& req) const {
 // standard), so it is answered without the token check; the request it announces is checked.
 Reply Router::preflight(const Request& req) const {
   Reply probe = route(req, false);
-  if (probe.status != 405) return probe;  // 404, 400: the path itself is wrong
+  if (probe.status != 405) {
+    return probe;  // 404, 400: the path itself is wrong
+  }
   std::string allow;
   for (const auto& [name, value] : probe.headers) {
-    if (boost::beast::iequals(name, "Allow")) allow = value;
+    if (boost::beast::iequals(name, "Allow")) {
+      allow = value;
+    }
   }
-  if (allow.find("GET") != std::string::npos) allow += ", HEAD";
+  if (allow.find("GET") != std::string::npos) {
+    allow += ", HEAD";
+  }
   allow += ", OPTIONS";
   Reply r;
   r.status = 204;
@@ -257,6 +280,45 @@ Reply Router::preflight(const Request& req) const {
   return r;
 }
 
+// The API's routes; every path and method is in protocol/openapi.yaml, and every one of the
+// document's in here (route_table_test.cpp). HEAD and OPTIONS are handle()'s, for every route.
+const RouteTable<Router::Handler>& Router::routes() {
+  using http::verb;
+  static const RouteTable<Handler> table = {
+      {verb::get, "/healthz", &Router::health},
+      {verb::get, "/metrics", &Router::prometheus},
+      {verb::get, "/v1/robot", &Router::robot},
+      {verb::get, "/v1/nodes", &Router::nodes},
+      {verb::get, "/v1/samples", &Router::samples},
+      {verb::get, "/v1/events", &Router::needs_upgrade},
+      {verb::get, "/v1/jobs", &Router::list},
+      {verb::post, "/v1/jobs", &Router::submit_job},
+      {verb::get, "/v1/jobs/{id}", &Router::get_job},
+      {verb::post, "/v1/jobs/{id}:rerun", &Router::rerun},
+      {verb::post, "/v1/jobs/{id}:cancel", &Router::cancel},
+      {verb::post, "/v1/jobs/{id}:pause", &Router::pause},
+      {verb::post, "/v1/jobs/{id}:resume", &Router::resume},
+      {verb::get, "/v1/jobs/{id}/events", &Router::needs_upgrade},
+      {verb::post, "/v1/jobs/{id}/canvas", &Router::canvas},
+      {verb::get, "/v1/jobs/{id}/artifacts/{name}", &Router::artifact},
+      {verb::get, "/v1/calibrations", &Router::calibrations},
+      {verb::post, "/v1/calibrations/stereo", &Router::calibrate_stereo},
+      {verb::post, "/v1/calibrations/colour", &Router::calibrate_colour},
+      {verb::post, "/v1/calibrations/canvas", &Router::calibrate_canvas},
+      {verb::get, "/v1/calibrations/{calibrationId}", &Router::calibration},
+      {verb::get, "/v1/calibrations/{calibrationId}/file", &Router::calibration_file},
+      {verb::get, "/v1/captures", &Router::captures},
+      {verb::post, "/v1/captures", &Router::take_capture},
+      {verb::get, "/v1/captures/{capture}", &Router::capture},
+      {verb::get, "/v1/captures/{capture}/{image}", &Router::capture_image},
+  };
+  return table;
+}
+
+std::vector<std::pair<http::verb, std::string>> Router::route_list() {
+  return routes().routes();
+}
+
 Reply Router::route(const Request& req, bool check_token) const {
   const auto [path, query] = split_target(req.target());
   const auto method = req.method();
@@ -264,191 +326,153 @@ Reply Router::route(const Request& req, bool check_token) const {
     return problem_reply(400, "bad-target", "Bad request target",
                          "the request target must be an absolute path", std::string(req.target()));
   }
-  if (path == "/healthz") {
-    if (method != http::verb::get) {
-      return method_not_allowed(path, "GET");
-    }
-    return json_reply(200, {{"status", "ok"}, {"queued", jobs_.queued()}});
-  }
-  if (path == "/metrics") {
-    if (method != http::verb::get) {
-      return method_not_allowed(path, "GET");
-    }
-    Reply r;
-    r.content_type = "text/plain; version=0.0.4; charset=utf-8";
-    r.body = metrics_.render(jobs_.counts_by_state());
-    return r;
-  }
-  if (path != "/v1" && !path.starts_with("/v1/")) {
-    if (auto page = static_files_.handle(method, path, req[http::field::if_none_match])) {
-      return *page;
-    }
-    return not_found(path);
-  }
-  if (check_token) {
+  // /healthz and /metrics stay open for probes; the token and the origin guard /v1 only, before
+  // anything of it is told (an unknown /v1 path is a 401 without the token).
+  const bool v1 = path == "/v1" || path.starts_with("/v1/");
+  if (v1 && check_token) {
     if (auto denied = authorize(req, query)) {
       return *denied;
     }
   }
-  if (method != http::verb::get && method != http::verb::head && method != http::verb::options) {
+  const bool safe =
+      method == http::verb::get || method == http::verb::head || method == http::verb::options;
+  if (v1 && !safe) {
     if (auto refused = refuse_cross_site(req, path)) {
       return *refused;
     }
   }
-  return route_v1(req, path, query);
-}
-
-Reply Router::route_v1(const Request& req, const std::string& path,
-                       const std::string& query) const {
-  const auto method = req.method();
-  if (path == "/v1/robot") {
-    if (method != http::verb::get) {
-      return method_not_allowed(path, "GET");
-    }
-    nlohmann::json status = robot_status(options_.arm, jobs_.last_arm_state());
-    status["calibration"] = calibrations_->latest();
-    return json_reply(200, status);
-  }
-  if (auto reply = calibrations_->handle(req, path, query)) {
+  if (auto reply = dispatch(req, path, query)) {
     return *reply;
   }
-  if (path == "/v1/nodes") {
-    if (method != http::verb::get) {
-      return method_not_allowed(path, "GET");
+  if (!v1) {
+    if (auto page = static_files_.handle(method, path, req[http::field::if_none_match])) {
+      return *page;
     }
-    return json_reply(200, jobs_.nodes());
-  }
-  if (path == "/v1/samples") {
-    if (method != http::verb::get) {
-      return method_not_allowed(path, "GET");
-    }
-    return json_reply(200, {{"samples", list_samples()}});
-  }
-  if (path == "/v1/events") {
-    return problem_reply(426, "upgrade-required", "Upgrade required",
-                         "this is a WebSocket endpoint", path);
-  }
-  if (path == "/v1/captures" || path.starts_with("/v1/captures/")) {
-    return captures(req, path, query);
-  }
-  if (path == "/v1/jobs") {
-    if (method == http::verb::post) {
-      return submit(req);
-    }
-    if (method == http::verb::get) {
-      return list(req, query);
-    }
-    return method_not_allowed(path, "GET, POST");
-  }
-  if (!path.starts_with("/v1/jobs/")) {
-    return not_found(path);
-  }
-  return route_job(req, path);
-}
-
-Reply Router::route_job(const Request& req, const std::string& path) const {
-  const auto method = req.method();
-  // /v1/jobs/{id}, /v1/jobs/{id}:ACTION, /v1/jobs/{id}/events, /canvas, /artifacts/{name}
-  const std::string rest = path.substr(9);
-  const auto slash = rest.find('/');
-  std::string id = rest.substr(0, slash);
-  const std::string tail = slash == std::string::npos ? std::string() : rest.substr(slash);
-  std::string action;
-  if (const auto colon = id.find(':'); colon != std::string::npos) {
-    action = id.substr(colon + 1);
-    id = id.substr(0, colon);
-  }
-  if (!is_job_id(id) || !jobs_.get(id)) {
-    return not_found(path, "no job '" + id + "'");
-  }
-  if (!action.empty()) {
-    if (!tail.empty() ||
-        (action != "cancel" && action != "pause" && action != "resume" && action != "rerun")) {
-      return not_found(path);
-    }
-    if (method != http::verb::post) {
-      return method_not_allowed(path, "POST");
-    }
-    if (action == "rerun") {
-      return submit(req, id);
-    }
-    if (action != "cancel") {
-      return pause_or_resume(id, action == "pause", path);
-    }
-    return cancel(id, path);
-  }
-  if (tail.empty()) {
-    if (method != http::verb::get) {
-      return method_not_allowed(path, "GET");
-    }
-    const auto job = jobs_.get(id);
-    Reply r = json_reply(200, *job);
-    if (!protocol::is_terminal(job->state)) {
-      r.headers.emplace_back("Retry-After", "1");
-    }
-    return r;
-  }
-  if (tail == "/events") {
-    return problem_reply(426, "upgrade-required", "Upgrade required",
-                         "this is a WebSocket endpoint", path);
-  }
-  if (tail == "/canvas") {
-    if (method != http::verb::post) {
-      return method_not_allowed(path, "POST");
-    }
-    const auto job = jobs_.get(id);
-    if (!job->node.empty() && job->node != jobs_.node() && !protocol::is_terminal(job->state)) {
-      // The photo goes to the arm that paints the job, which is another server's.
-      return problem_reply(
-          409, "job-on-another-node", "Job runs on another server",
-          "job " + id + " runs on node '" + job->node + "': post the canvas photo to that server",
-          path);
-    }
-    return post_canvas_photo(req, *job, options_);
-  }
-  if (tail.starts_with("/artifacts/")) {
-    if (method != http::verb::get) {
-      return method_not_allowed(path, "GET");
-    }
-    return artifact(id, tail.substr(11), path);
   }
   return not_found(path);
 }
 
-Reply Router::cancel(const std::string& id, const std::string& instance) const {
-  protocol::Job job;
-  const JobActionOutcome outcome = jobs_.cancel(id, job);
-  return job_action_reply(outcome, job, id, instance);
+std::optional<Reply> Router::dispatch(const Request& req, const std::string& path,
+                                      const std::string& query) const {
+  const auto found = routes().find(req.method(), path);
+  if (!found) {
+    return std::nullopt;
+  }
+  // A path that names nothing is 404 whatever the method.
+  if (auto refused = refuse_parameters(found->params, path)) {
+    return *refused;
+  }
+  if (!found->handler) {
+    return method_not_allowed(path, found->allow);
+  }
+  return (this->*(*found->handler))(RouteCall{req, path, query, found->params});
 }
 
-Reply Router::captures(const Request& req, const std::string& path,
-                       const std::string& query) const {
-  const std::string rest = path.substr(12);  // after "/v1/captures"
-  if (rest.empty() && req.method() == http::verb::post) {
-    if (captures_ == nullptr) {
-      return problem_reply(409, "no-stereo-camera", "No stereo camera",
-                           "this server takes no captures", path);
+std::optional<Reply> Router::refuse_parameters(const PathParams& params,
+                                               const std::string& path) const {
+  if (const auto id = params.find("id"); id != params.end()) {
+    if (!is_job_id(id->second) || !jobs_.get(id->second)) {
+      return not_found(path, "no job '" + id->second + "'");
     }
-    return captures_->take(query);
   }
-  if (req.method() != http::verb::get) {
-    return rest.empty() ? method_not_allowed(path, "GET, POST") : method_not_allowed(path, "GET");
+  if (const auto id = params.find("calibrationId"); id != params.end()) {
+    if (!parse_calibration_id(id->second)) {
+      return not_found(path);
+    }
   }
-  if (captures_ == nullptr) return not_found(path);
-  return captures_->get(rest);
+  return std::nullopt;
 }
 
-Reply Router::pause_or_resume(const std::string& id, bool pause,
-                              const std::string& instance) const {
+Reply Router::health(const RouteCall& /*call*/) const {
+  return json_reply(200, {{"status", "ok"}, {"queued", jobs_.queued()}});
+}
+
+Reply Router::prometheus(const RouteCall& /*call*/) const {
+  Reply r;
+  r.content_type = "text/plain; version=0.0.4; charset=utf-8";
+  r.body = metrics_.render(jobs_.counts_by_state());
+  return r;
+}
+
+Reply Router::robot(const RouteCall& /*call*/) const {
+  nlohmann::json status = robot_status(options_.arm, jobs_.last_arm_state());
+  status["calibration"] = calibrations_->latest();
+  return json_reply(200, status);
+}
+
+Reply Router::nodes(const RouteCall& /*call*/) const {
+  return json_reply(200, jobs_.nodes());
+}
+
+Reply Router::samples(const RouteCall& /*call*/) const {
+  return json_reply(200, {{"samples", list_samples()}});
+}
+
+Reply Router::needs_upgrade(const RouteCall& call) const {
+  return problem_reply(426, "upgrade-required", "Upgrade required", "this is a WebSocket endpoint",
+                       call.path);
+}
+
+Reply Router::submit_job(const RouteCall& call) const {
+  return submit(call.req);
+}
+
+Reply Router::get_job(const RouteCall& call) const {
+  const auto job = jobs_.get(call.param("id"));
+  if (!job) {
+    return not_found(call.path, "no job '" + call.param("id") + "'");
+  }
+  Reply r = json_reply(200, *job);
+  if (!protocol::is_terminal(job->state)) {
+    r.headers.emplace_back("Retry-After", "1");
+  }
+  return r;
+}
+
+Reply Router::rerun(const RouteCall& call) const {
+  return submit(call.req, call.param("id"));
+}
+
+Reply Router::cancel(const RouteCall& call) const {
   protocol::Job job;
-  const JobActionOutcome outcome = pause ? jobs_.pause(id, job) : jobs_.resume(id, job);
-  return job_action_reply(outcome, job, id, instance);
+  const JobActionOutcome outcome = jobs_.cancel(call.param("id"), job);
+  return job_action_reply(outcome, job, call.param("id"), call.path);
 }
 
-Reply Router::list(const Request& req, const std::string& query) const {
-  const std::string path = split_target(req.target()).path;
+Reply Router::pause(const RouteCall& call) const {
+  protocol::Job job;
+  const JobActionOutcome outcome = jobs_.pause(call.param("id"), job);
+  return job_action_reply(outcome, job, call.param("id"), call.path);
+}
+
+Reply Router::resume(const RouteCall& call) const {
+  protocol::Job job;
+  const JobActionOutcome outcome = jobs_.resume(call.param("id"), job);
+  return job_action_reply(outcome, job, call.param("id"), call.path);
+}
+
+Reply Router::canvas(const RouteCall& call) const {
+  const std::string& id = call.param("id");
+  const auto job = jobs_.get(id);
+  if (!job) {
+    return not_found(call.path, "no job '" + id + "'");
+  }
+  if (!job->node.empty() && job->node != jobs_.node() && !protocol::is_terminal(job->state)) {
+    // The photo goes to the arm that paints the job, which is another server's.
+    return problem_reply(
+        409, "job-on-another-node", "Job runs on another server",
+        "job " + id + " runs on node '" + job->node + "': post the canvas photo to that server",
+        call.path);
+  }
+  return post_canvas_photo(call.req, *job, options_);
+}
+
+Reply Router::list(const RouteCall& call) const {
+  const std::string& path = call.path;
   std::map<std::string, std::string> q;
-  if (auto bad = read_query(query, path, q)) return *bad;
+  if (auto bad = read_query(call.query, path, q)) {
+    return *bad;
+  }
   std::size_t limit = 100;
   std::optional<protocol::JobState> state;
   for (const auto& [key, value] : q) {
@@ -473,11 +497,12 @@ Reply Router::list(const Request& req, const std::string& query) const {
   return json_reply(200, protocol::JobList{jobs_.list(limit, state)});
 }
 
-Reply Router::artifact(const std::string& id, const std::string& name,
-                       const std::string& instance) const {
+Reply Router::artifact(const RouteCall& call) const {
+  const std::string& id = call.param("id");
+  const std::string& name = call.param("name");
   if (!pipeline::is_valid_artifact_name(name)) {
     return problem_reply(400, "bad-artifact-name", "Invalid artifact name",
-                         "artifact names are plain file names of [A-Za-z0-9_.-]", instance);
+                         "artifact names are plain file names of [A-Za-z0-9_.-]", call.path);
   }
   // What the job lists (its stages' finished outputs) and its manifest, nothing else of the job
   // directory: not the uploads, a stage's half-written files or the directory's lock.
@@ -488,7 +513,7 @@ Reply Router::artifact(const std::string& id, const std::string& name,
   const auto file = jobs_.work_dir(id) / name;
   std::error_code ec;
   if (!listed || !std::filesystem::is_regular_file(file, ec)) {
-    return not_found(instance, "job '" + id + "' has no artifact '" + name + "' (yet)");
+    return not_found(call.path, "job '" + id + "' has no artifact '" + name + "' (yet)");
   }
   Reply r;
   r.content_type = media_type_for(name);
@@ -496,12 +521,69 @@ Reply Router::artifact(const std::string& id, const std::string& name,
   return r;
 }
 
+Reply Router::calibrations(const RouteCall& call) const {
+  return calibrations_->list(call.query, call.path);
+}
+
+Reply Router::calibrate_stereo(const RouteCall& call) const {
+  return calibrations_->calibrate(call.req, "stereo", call.path);
+}
+
+Reply Router::calibrate_colour(const RouteCall& call) const {
+  return calibrations_->calibrate(call.req, "colour", call.path);
+}
+
+Reply Router::calibrate_canvas(const RouteCall& call) const {
+  return calibrations_->calibrate(call.req, "canvas", call.path);
+}
+
+Reply Router::calibration(const RouteCall& call) const {
+  return calibrations_->record(*parse_calibration_id(call.param("calibrationId")), call.path);
+}
+
+Reply Router::calibration_file(const RouteCall& call) const {
+  return calibrations_->file(*parse_calibration_id(call.param("calibrationId")), call.path);
+}
+
+Reply Router::take_capture(const RouteCall& call) const {
+  if (captures_ == nullptr) {
+    return problem_reply(409, "no-stereo-camera", "No stereo camera",
+                         "this server takes no captures", call.path);
+  }
+  return captures_->take(call.query);
+}
+
+Reply Router::captures(const RouteCall& call) const {
+  if (captures_ == nullptr) {
+    return not_found(call.path);
+  }
+  return captures_->list();
+}
+
+Reply Router::capture(const RouteCall& call) const {
+  if (captures_ == nullptr) {
+    return not_found(call.path);
+  }
+  return captures_->record(call.param("capture"), call.path);
+}
+
+Reply Router::capture_image(const RouteCall& call) const {
+  if (captures_ == nullptr) {
+    return not_found(call.path);
+  }
+  return captures_->image(call.param("capture"), call.param("image"), call.path);
+}
+
 std::variant<Reply, EventStreamTarget> Router::upgrade_target(
     const http::request_header<>& req) const {
   const auto [path, query] = split_target(req.target());
-  if (auto denied = authorize(req, query)) return *denied;
+  if (auto denied = authorize(req, query)) {
+    return *denied;
+  }
   // Cross-site WebSocket hijacking: a browser page from another origin must not attach.
-  if (auto refused = refuse_cross_site(req, path)) return *refused;
+  if (auto refused = refuse_cross_site(req, path)) {
+    return *refused;
+  }
   if (!is_websocket_key(req["Sec-WebSocket-Key"])) {
     return problem_reply(400, "bad-websocket-key", "Bad WebSocket handshake",
                          "Sec-WebSocket-Key must be a base64-encoded 16-byte nonce (RFC 6455 §4.1)",
@@ -509,7 +591,9 @@ std::variant<Reply, EventStreamTarget> Router::upgrade_target(
   }
   EventStreamTarget target;
   std::map<std::string, std::string> q;
-  if (auto bad = read_query(query, path, q)) return *bad;
+  if (auto bad = read_query(query, path, q)) {
+    return *bad;
+  }
   for (const auto& [key, value] : q) {
     if (key == "since") {
       target.since = parse_uint(value);
@@ -522,12 +606,18 @@ std::variant<Reply, EventStreamTarget> Router::upgrade_target(
                            "unknown query parameter '" + key + "'", path);
     }
   }
-  if (req.method() != http::verb::get) return method_not_allowed(path, "GET");
-  if (path == "/v1/events") return target;
-  if (path.starts_with("/v1/jobs/") && path.ends_with("/events")) {
-    const std::string id = path.substr(9, path.size() - 9 - 7);
-    if (!is_job_id(id) || !jobs_.get(id)) return not_found(path, "no job '" + id + "'");
-    target.job = id;
+  if (req.method() != http::verb::get) {
+    return method_not_allowed(path, "GET");
+  }
+  // The streams are the table's routes that a plain GET would answer with 426.
+  if (const auto found = routes().find(http::verb::get, path);
+      found && found->handler == &Router::needs_upgrade) {
+    if (auto refused = refuse_parameters(found->params, path)) {
+      return *refused;
+    }
+    if (const auto id = found->params.find("id"); id != found->params.end()) {
+      target.job = id->second;
+    }
     return target;
   }
   return problem_reply(400, "no-websocket-here", "WebSocket not offered here",

@@ -1,14 +1,18 @@
 #pragma once
-// Maps requests to answers. Runs on the I/O threads: every route is quick (reads of in-memory
-// state, enqueueing a job, opening a file); no stage ever runs here. The exception is
-// /v1/calibrations (calibration_routes.hpp), which calibrates in the request, one at a time.
+// Maps requests to answers through one table of routes (router.cpp, route_table.hpp). Runs on the
+// I/O threads, where every route is quick (reads of in-memory state, enqueueing a job, opening a
+// file), and on the blocking pool for the long requests (request_checks.hpp: uploads, calibrations,
+// captures); no stage ever runs here.
 
 #include <boost/beast/http/message.hpp>
 #include <boost/beast/http/string_body.hpp>
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <variant>
+#include <vector>
 
 #include "calibration_routes.hpp"
 #include "captures.hpp"
@@ -16,6 +20,7 @@
 #include "job_manager.hpp"
 #include "metrics.hpp"
 #include "reply.hpp"
+#include "route_table.hpp"
 #include "static_files.hpp"
 
 namespace easel::server {
@@ -50,14 +55,61 @@ class Router {
   [[nodiscard]] std::variant<Reply, EventStreamTarget> upgrade_target(
       const boost::beast::http::request_header<>& req) const;
 
+  /// Every route as (method, pattern): what protocol/openapi.yaml must list.
+  [[nodiscard]] static std::vector<std::pair<boost::beast::http::verb, std::string>> route_list();
+
  private:
+  /// What a route's handler gets: the request, its path and query, the pattern's parameters.
+  struct RouteCall {
+    const Request& req;
+    const std::string& path;
+    const std::string& query;
+    const PathParams& params;
+    /// The value of one of the pattern's parameters.
+    [[nodiscard]] const std::string& param(std::string_view name) const {
+      return params.find(name)->second;
+    }
+  };
+  using Handler = Reply (Router::*)(const RouteCall&) const;
+  [[nodiscard]] static const RouteTable<Handler>& routes();
+
   [[nodiscard]] Reply route(const Request& req, bool check_token) const;
-  /// The /v1 routes, once the token and the origin have passed.
-  [[nodiscard]] Reply route_v1(const Request& req, const std::string& path,
-                               const std::string& query) const;
-  /// /v1/jobs/{id} and below.
-  [[nodiscard]] Reply route_job(const Request& req, const std::string& path) const;
-  [[nodiscard]] Reply cancel(const std::string& id, const std::string& instance) const;
+  /// The table's answer for `path`: the route's reply, 404 when a parameter names nothing, 405
+  /// when the resource takes other methods; nullopt when no route's pattern matches.
+  [[nodiscard]] std::optional<Reply> dispatch(const Request& req, const std::string& path,
+                                              const std::string& query) const;
+  /// 404 when a parameter of the path names nothing: {id} a job, {calibrationId} a calibration.
+  [[nodiscard]] std::optional<Reply> refuse_parameters(const PathParams& params,
+                                                       const std::string& path) const;
+
+  // The routes' handlers, in the table's order (router.cpp).
+  [[nodiscard]] Reply health(const RouteCall& call) const;
+  [[nodiscard]] Reply prometheus(const RouteCall& call) const;
+  [[nodiscard]] Reply robot(const RouteCall& call) const;
+  [[nodiscard]] Reply nodes(const RouteCall& call) const;
+  [[nodiscard]] Reply samples(const RouteCall& call) const;
+  /// The event streams answer a plain GET with 426 (a WebSocket upgrade is upgrade_target's).
+  [[nodiscard]] Reply needs_upgrade(const RouteCall& call) const;
+  [[nodiscard]] Reply list(const RouteCall& call) const;
+  [[nodiscard]] Reply submit_job(const RouteCall& call) const;
+  [[nodiscard]] Reply get_job(const RouteCall& call) const;
+  [[nodiscard]] Reply rerun(const RouteCall& call) const;
+  [[nodiscard]] Reply cancel(const RouteCall& call) const;
+  [[nodiscard]] Reply pause(const RouteCall& call) const;
+  [[nodiscard]] Reply resume(const RouteCall& call) const;
+  [[nodiscard]] Reply canvas(const RouteCall& call) const;
+  [[nodiscard]] Reply artifact(const RouteCall& call) const;
+  [[nodiscard]] Reply calibrations(const RouteCall& call) const;
+  [[nodiscard]] Reply calibrate_stereo(const RouteCall& call) const;
+  [[nodiscard]] Reply calibrate_colour(const RouteCall& call) const;
+  [[nodiscard]] Reply calibrate_canvas(const RouteCall& call) const;
+  [[nodiscard]] Reply calibration(const RouteCall& call) const;
+  [[nodiscard]] Reply calibration_file(const RouteCall& call) const;
+  [[nodiscard]] Reply take_capture(const RouteCall& call) const;
+  [[nodiscard]] Reply captures(const RouteCall& call) const;
+  [[nodiscard]] Reply capture(const RouteCall& call) const;
+  [[nodiscard]] Reply capture_image(const RouteCall& call) const;
+
   [[nodiscard]] Reply preflight(const Request& req) const;
   [[nodiscard]] bool allowed_origin(std::string_view origin) const;
   /// POST /v1/jobs, or with `parent` POST /v1/jobs/{parent}:rerun: the parent's images, its
@@ -85,13 +137,6 @@ class Router {
                                            const std::string& instance, Submission& sub) const;
   /// Hands `sub` to the job manager: 202 with the job, or the refusal.
   [[nodiscard]] Reply queue(const Submission& sub, const std::string& instance) const;
-  [[nodiscard]] Reply captures(const Request& req, const std::string& path,
-                               const std::string& query) const;
-  [[nodiscard]] Reply list(const Request& req, const std::string& query) const;
-  [[nodiscard]] Reply pause_or_resume(const std::string& id, bool pause,
-                                      const std::string& instance) const;
-  [[nodiscard]] Reply artifact(const std::string& id, const std::string& name,
-                               const std::string& instance) const;
   [[nodiscard]] std::optional<Reply> authorize(const boost::beast::http::request_header<>& req,
                                                const std::string& query) const;
   /// 403 for a request a page of another origin made (ServerOptions::allowed_origins).
