@@ -47,28 +47,37 @@ cv::Mat decode(const FormPart& part, const CalibrationLimits& limits) {
   const cv::Mat bytes(1, static_cast<int>(part.body.size()), CV_8U,
                       const_cast<char*>(part.body.data()));
   cv::Mat image = cv::imdecode(bytes, cv::IMREAD_COLOR);
-  if (image.empty()) throw BadPart(part.name, "the image does not decode");
+  if (image.empty()) {
+    throw BadPart(part.name, "the image does not decode");
+  }
   return image;
 }
 
 nlohmann::json parse_options(const FormPart* part) {
-  if (part == nullptr) return nlohmann::json::object();
+  if (part == nullptr) {
+    return nlohmann::json::object();
+  }
   nlohmann::json j;
   try {
     j = core::read_json(part->body, {.max_bytes = 64 * 1024, .max_depth = 4});
   } catch (const core::JsonError& e) {
     throw BadPart("options", std::string("must be a JSON object: ") + e.what());
   }
-  if (!j.is_object()) throw BadPart("options", "must be a JSON object");
+  if (!j.is_object()) {
+    throw BadPart("options", "must be a JSON object");
+  }
   return j;
 }
 
 void only_keys(const nlohmann::json& j, std::initializer_list<const char*> keys) {
   for (const auto& [key, value] : j.items()) {
     bool known = false;
-    for (const char* k : keys)
+    for (const char* k : keys) {
       known = known || key == k;
-    if (!known) throw BadPart("options." + key, "unknown option");
+    }
+    if (!known) {
+      throw BadPart("options." + key, "unknown option");
+    }
   }
 }
 
@@ -85,88 +94,152 @@ struct Calibrated {
   std::string file;
 };
 
-Calibrated stereo(const std::vector<FormPart>& parts, const CalibrationLimits& limits) {
-  const FormPart* options_part = nullptr;
+// The options part and the chessboard pairs "left_<i>" / "right_<i>" of a stereo calibration.
+struct StereoParts {
+  const FormPart* options = nullptr;
   std::map<int, const FormPart*> lefts, rights;
+};
+
+StereoParts stereo_parts(const std::vector<FormPart>& parts, const CalibrationLimits& limits) {
+  StereoParts sorted;
+  const FormPart*& options_part = sorted.options;
+  auto& lefts = sorted.lefts;
+  auto& rights = sorted.rights;
   for (const auto& part : parts) {
     if (part.name == "options") {
       options_part = &part;
       continue;
     }
     const bool left = part.name.starts_with("left_");
-    if (!left && !part.name.starts_with("right_"))
+    if (!left && !part.name.starts_with("right_")) {
       throw BadPart(part.name, "unknown part (expected options, left_<i>, right_<i>)");
+    }
     const std::string digits = part.name.substr(left ? 5 : 6);
     int index = -1;
     const auto [p, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), index);
     if (digits.empty() || ec != std::errc() || p != digits.data() + digits.size() || index < 0 ||
-        index >= limits.max_stereo_pairs)
+        index >= limits.max_stereo_pairs) {
       throw BadPart(part.name,
                     "the pair index must be 0.." + std::to_string(limits.max_stereo_pairs - 1));
+    }
     (left ? lefts : rights)[index] = &part;
   }
-  if (options_part == nullptr) throw BadPart("options", "missing (JSON with board and square)");
-  const nlohmann::json o = parse_options(options_part);
-  only_keys(o, {"board", "square", "alpha", "force"});
-  if (o.contains("force") && !o["force"].is_boolean())
-    throw BadPart("options.force", "must be true or false");
-  const bool force = o.value("force", false);
+  if (options_part == nullptr) {
+    throw BadPart("options", "missing (JSON with board and square)");
+  }
+  return sorted;
+}
+
+perception::ChessboardOptions chessboard_options(const nlohmann::json& o) {
   perception::ChessboardOptions options;
   if (!o.contains("board") || !o["board"].is_array() || o["board"].size() != 2 ||
-      !o["board"][0].is_number_integer() || !o["board"][1].is_number_integer())
+      !o["board"][0].is_number_integer() || !o["board"][1].is_number_integer()) {
     throw BadPart("options.board", "must be [cols, rows] of inner corners");
+  }
   options.inner_corners = {o["board"][0].get<int>(), o["board"][1].get<int>()};
   if (options.inner_corners.width < 2 || options.inner_corners.height < 2 ||
-      options.inner_corners.width > 100 || options.inner_corners.height > 100)
+      options.inner_corners.width > 100 || options.inner_corners.height > 100) {
     throw BadPart("options.board", "each count must be in [2, 100]");
-  if (!o.contains("square") || !o["square"].is_number() || !(o["square"].get<double>() > 0.0))
+  }
+  if (!o.contains("square") || !o["square"].is_number() || !(o["square"].get<double>() > 0.0)) {
     throw BadPart("options.square", "must be a positive number (the baseline's unit)");
+  }
   options.square_size = o["square"].get<double>();
   if (o.contains("alpha")) {
-    if (!o["alpha"].is_number() || o["alpha"].get<double>() < 0.0 || o["alpha"].get<double>() > 1)
+    if (!o["alpha"].is_number() || o["alpha"].get<double>() < 0.0 || o["alpha"].get<double>() > 1) {
       throw BadPart("options.alpha", "must be a number in [0, 1]");
+    }
     options.rectify_alpha = o["alpha"].get<double>();
   }
 
+  return options;
+}
+
+// The pairs decoded, each left with its right, all of one size.
+struct StereoPairs {
   std::vector<cv::Mat> left_images, right_images;
   std::vector<int> indices;
+};
+
+StereoPairs decode_pairs(const StereoParts& sorted, const CalibrationLimits& limits) {
+  const auto& lefts = sorted.lefts;
+  const auto& rights = sorted.rights;
+  StereoPairs decoded;
+  auto& left_images = decoded.left_images;
+  auto& right_images = decoded.right_images;
+  auto& indices = decoded.indices;
   for (const auto& [i, part] : lefts) {
-    if (!rights.contains(i))
+    if (!rights.contains(i)) {
       throw BadPart("right_" + std::to_string(i),
                     "missing (left_" + std::to_string(i) + " has no partner)");
+    }
     left_images.push_back(decode(*part, limits));
     right_images.push_back(decode(*rights.at(i), limits));
     indices.push_back(i);
   }
   for (const auto& [i, part] : rights) {
-    if (!lefts.contains(i))
+    if (!lefts.contains(i)) {
       throw BadPart("left_" + std::to_string(i),
                     "missing (right_" + std::to_string(i) + " has no partner)");
+    }
   }
-  if (left_images.empty()) throw BadPart("left_0", "no chessboard pairs were sent");
+  if (left_images.empty()) {
+    throw BadPart("left_0", "no chessboard pairs were sent");
+  }
   const cv::Size size = left_images.front().size();
   for (std::size_t k = 0; k < left_images.size(); ++k) {
     const std::string n = std::to_string(indices[k]);
-    if (left_images[k].size() != size) throw BadPart("left_" + n, "differs in size from left_0");
-    if (right_images[k].size() != size) throw BadPart("right_" + n, "differs in size from left_0");
+    if (left_images[k].size() != size) {
+      throw BadPart("left_" + n, "differs in size from left_0");
+    }
+    if (right_images[k].size() != size) {
+      throw BadPart("right_" + n, "differs in size from left_0");
+    }
   }
-  // Which pairs show no whole board in a view, named before calibrating so that a failure for too
-  // few pairs says which ones to retake.
+  return decoded;
+}
+
+// Which pairs show no whole board in a view, named before calibrating so that a failure for too
+// few pairs says which ones to retake.
+std::vector<std::string> pairs_without_board(const StereoPairs& pairs, cv::Size inner_corners) {
+  const auto& left_images = pairs.left_images;
+  const auto& right_images = pairs.right_images;
+  const auto& indices = pairs.indices;
   std::vector<std::string> no_board;
   for (std::size_t k = 0; k < left_images.size(); ++k) {
     const std::string n = std::to_string(indices[k]);
-    if (perception::find_chessboard(left_images[k], options.inner_corners).empty())
+    if (perception::find_chessboard(left_images[k], inner_corners).empty()) {
       no_board.push_back("left_" + n);
-    else if (perception::find_chessboard(right_images[k], options.inner_corners).empty())
+    } else if (perception::find_chessboard(right_images[k], inner_corners).empty()) {
       no_board.push_back("right_" + n);
+    }
   }
+  return no_board;
+}
+
+Calibrated stereo(const std::vector<FormPart>& parts, const CalibrationLimits& limits) {
+  const StereoParts sorted = stereo_parts(parts, limits);
+  const nlohmann::json o = parse_options(sorted.options);
+  only_keys(o, {"board", "square", "alpha", "force"});
+  if (o.contains("force") && !o["force"].is_boolean()) {
+    throw BadPart("options.force", "must be true or false");
+  }
+  const bool force = o.value("force", false);
+  const perception::ChessboardOptions options = chessboard_options(o);
+  const StereoPairs pairs = decode_pairs(sorted, limits);
+  const auto& left_images = pairs.left_images;
+  const auto& right_images = pairs.right_images;
+  const auto& indices = pairs.indices;
+  const cv::Size size = left_images.front().size();
+  const std::vector<std::string> no_board = pairs_without_board(pairs, options.inner_corners);
   perception::StereoCalibrationReport report;
   try {
     report = perception::calibrate_stereo_from_chessboards(left_images, right_images, options);
   } catch (const std::invalid_argument& e) {
     std::string where;
-    for (const auto& n : no_board)
+    for (const auto& n : no_board) {
       where += (where.empty() ? "" : ", ") + n;
+    }
     throw BadPart(
         no_board.empty() ? "options" : no_board.front(),
         std::string(e.what()) + (where.empty() ? "" : " (no whole board found in: " + where + ")"));
@@ -175,13 +248,15 @@ Calibrated stereo(const std::vector<FormPart>& parts, const CalibrationLimits& l
   const auto problems = perception::calibration_problems(report);
   if (!problems.empty() && !force) {
     std::string all;
-    for (const auto& p : problems)
+    for (const auto& p : problems) {
       all += (all.empty() ? "" : "; ") + p;
+    }
     throw BadPart("options", all + " (options.force stores it anyway)");
   }
   std::vector<std::string> dropped;  // the pairs' part names
-  for (const int k : report.dropped_pairs)
+  for (const int k : report.dropped_pairs) {
     dropped.push_back("left_" + std::to_string(indices[static_cast<std::size_t>(k)]));
+  }
   nlohmann::json summary = {{"rms_reprojection_px", report.rms_reprojection_error},
                             {"pair_errors_px", report.pair_errors},
                             {"pairs_dropped", dropped},
@@ -202,14 +277,17 @@ Calibrated stereo(const std::vector<FormPart>& parts, const CalibrationLimits& l
 const FormPart* image_part(const std::vector<FormPart>& parts, const FormPart*& options) {
   const FormPart* image = nullptr;
   for (const auto& part : parts) {
-    if (part.name == "image")
+    if (part.name == "image") {
       image = &part;
-    else if (part.name == "options")
+    } else if (part.name == "options") {
       options = &part;
-    else
+    } else {
       throw BadPart(part.name, "unknown part (expected image and options)");
+    }
   }
-  if (image == nullptr) throw BadPart("image", "missing");
+  if (image == nullptr) {
+    throw BadPart("image", "missing");
+  }
   return image;
 }
 
@@ -220,7 +298,9 @@ Calibrated colour(const std::vector<FormPart>& parts, const CalibrationLimits& l
   only_keys(o, {"affine"});
   perception::ColourFitOptions fit;
   if (o.contains("affine")) {
-    if (!o["affine"].is_boolean()) throw BadPart("options.affine", "must be true or false");
+    if (!o["affine"].is_boolean()) {
+      throw BadPart("options.affine", "must be true or false");
+    }
     fit.affine = o["affine"].get<bool>();
   }
   const cv::Mat photo = decode(*image, limits);
@@ -231,8 +311,9 @@ Calibrated colour(const std::vector<FormPart>& parts, const CalibrationLimits& l
     throw BadPart("image", e.what());
   }
   nlohmann::json outline = nlohmann::json::array();
-  for (const auto& p : c.outline_px)
+  for (const auto& p : c.outline_px) {
     outline.push_back({p.x, p.y});
+  }
   const nlohmann::json summary = {{"delta_e2000",
                                    {{"before", {{"mean", c.before.mean}, {"max", c.before.max}}},
                                     {"after", {{"mean", c.after.mean}, {"max", c.after.max}}}}},
@@ -251,19 +332,24 @@ Calibrated canvas(const std::vector<FormPart>& parts, const CalibrationLimits& l
   std::optional<perception::CameraModel> camera;
   if (o.contains("camera")) {
     const auto& c = o["camera"];
-    if (!c.is_object() || !c.contains("K") || !c["K"].is_array() || c["K"].size() != 9)
+    if (!c.is_object() || !c.contains("K") || !c["K"].is_array() || c["K"].size() != 9) {
       throw BadPart("options.camera.K", "must be 9 numbers (row-major 3x3)");
+    }
     perception::CameraModel m;
     for (int i = 0; i < 9; ++i) {
-      if (!c["K"][static_cast<std::size_t>(i)].is_number())
+      if (!c["K"][static_cast<std::size_t>(i)].is_number()) {
         throw BadPart("options.camera.K", "must be 9 numbers (row-major 3x3)");
+      }
       m.K.val[i] = c["K"][static_cast<std::size_t>(i)].get<double>();
     }
     if (c.contains("distortion")) {
-      if (!c["distortion"].is_array() || c["distortion"].size() > 14)
+      if (!c["distortion"].is_array() || c["distortion"].size() > 14) {
         throw BadPart("options.camera.distortion", "must be at most 14 numbers");
+      }
       for (const auto& d : c["distortion"]) {
-        if (!d.is_number()) throw BadPart("options.camera.distortion", "must be numbers");
+        if (!d.is_number()) {
+          throw BadPart("options.camera.distortion", "must be numbers");
+        }
         m.distortion.push_back(d.get<double>());
       }
     }
@@ -279,11 +365,13 @@ Calibrated canvas(const std::vector<FormPart>& parts, const CalibrationLimits& l
     throw BadPart(camera ? "options.camera" : "image", e.what());
   }
   nlohmann::json corners = nlohmann::json::array();
-  for (const auto& p : loc.canvas_corners_px)
+  for (const auto& p : loc.canvas_corners_px) {
     corners.push_back({p.x, p.y});
+  }
   nlohmann::json h = nlohmann::json::array();
-  for (int i = 0; i < 9; ++i)
+  for (int i = 0; i < 9; ++i) {
     h.push_back(loc.image_to_canvas.val[i]);
+  }
   nlohmann::json summary = {{"marker_reprojection_rms_px", loc.reprojection_rms_px},
                             {"canvas_corners_px", corners},
                             {"image_to_canvas_mm", h},
@@ -291,8 +379,9 @@ Calibrated canvas(const std::vector<FormPart>& parts, const CalibrationLimits& l
                             {"pose", nullptr}};
   if (loc.pose) {
     nlohmann::json R = nlohmann::json::array();
-    for (int i = 0; i < 9; ++i)
+    for (int i = 0; i < 9; ++i) {
       R.push_back(loc.pose->R_camera_canvas.val[i]);
+    }
     const auto& t = loc.pose->t_camera_canvas_mm;
     summary["pose"] = {{"R_camera_canvas", R},
                        {"t_camera_canvas_mm", {t[0], t[1], t[2]}},
@@ -315,7 +404,9 @@ nlohmann::json record_json(const CalibrationRecord& r) {
 std::optional<std::int64_t> parse_calibration_id(std::string_view s) {
   std::int64_t v = 0;
   const auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-  if (s.empty() || ec != std::errc() || p != s.data() + s.size() || v <= 0) return std::nullopt;
+  if (s.empty() || ec != std::errc() || p != s.data() + s.size() || v <= 0) {
+    return std::nullopt;
+  }
   return v;
 }
 
@@ -324,11 +415,15 @@ CalibrationRoutes::CalibrationRoutes(const std::filesystem::path& data_dir,
     : limits_(limits), arm_(std::move(arm)) {
   std::filesystem::create_directories(data_dir);
   store_ = std::make_unique<CalibrationStore>(data_dir / "easel.db");
-  if (!arm_) return;
+  if (!arm_) {
+    return;
+  }
   if (const auto latest = store_->latest("colour")) {
     try {
       const auto colour = store_->get(latest->id);  // latest() leaves the file out
-      if (!colour) throw std::runtime_error("the record is gone");
+      if (!colour) {
+        throw std::runtime_error("the record is gone");
+      }
       arm_->set_canvas_colour_model(perception::parse_colour_calibration(colour->file).model);
     } catch (const std::exception& e) {
       // A record the server itself wrote should parse; if not, the photos go uncorrected.
