@@ -136,15 +136,17 @@ bool JobRunner::wait_for_work() {
 }
 
 bool JobRunner::adopt(Claim claim) {
+  const bool ran_before = !claim.job.job.node.empty() || claim.job.job.state != JobState::queued;
+  // Judged on the claim as it came, before its job is moved out of it (a moved-from stage would
+  // never read "paint").
+  const auto settlement = fleet_.settlement(claim, ran_before);
   protocol::Job job = std::move(claim.job.job);
   const std::string id = job.id;
-  const bool ran_before = !job.node.empty() || job.state != JobState::queued;
   // A kill between a stage's manifest write and the store's record of that stage leaves finished
   // artifacts out of the stored list; the manifest is the authority.
   if (ran_before) {
     merge_artifacts(job, pipeline::finished_artifacts(work_dir(options_, id)));
   }
-  const auto settlement = fleet_.settlement(claim, ran_before);
   job.node = fleet_.node();
   job.state = settlement ? settlement->state : JobState::running;
   if (settlement) {

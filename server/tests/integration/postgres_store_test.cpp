@@ -1,11 +1,13 @@
 // A real server with its jobs in PostgreSQL (ServerOptions::store): a job submitted over HTTP
 // runs, is listed, is a row of the database, and is still there after a restart; two servers
 // share its queue; a second server under a live one's name, or a store that cannot be reached,
-// is refused at start.
+// is refused at start; a job a real arm was painting is not taken over by another arm.
 
 #include <unistd.h>
 
+#include <chrono>
 #include <set>
+#include <thread>
 
 #include "easel/protocol/job.hpp"
 #include "easel/server/job_store.hpp"
@@ -234,6 +236,37 @@ TEST_F(ServerTest, ANodeRegistersAnAddressOthersCanUse) {
   stop();
   o.fleet.address = "two words";
   EXPECT_THROW(start(o), std::invalid_argument);
+}
+
+// A job that a node with a real arm was painting when it died: the node that takes it over does
+// not paint the rest on another canvas (docs/fleet.md), it marks the job interrupted.
+TEST_F(ServerTest, AJobARealArmWasPaintingIsInterruptedWhenTakenOver) {
+  using namespace std::chrono_literals;
+  EASEL_REQUIRE_POSTGRES(pg);
+  auto o = options();
+  o.store = pg->create_database();
+  const std::string id = "0123456789abcdef0123456789abcdef";
+  {
+    const auto store = open_job_store(parse_store_uri(o.store, o.data_dir));
+    StoredJob stored;
+    stored.job.id = id;
+    stored.job.created = stored.job.updated = "2026-12-25T00:00:00Z";
+    stored.inputs = {{"left", "left.png"}, {"right", "right.png"}, {"params", {}}};
+    store->insert(stored);
+    store->register_node({"studio-ur", "elsewhere", "192.0.2.1:8080", "ur", ""}, 1ms);
+    auto claim = store->claim("studio-ur", "ur", 1ms);
+    ASSERT_TRUE(claim.has_value());
+    protocol::Job& painting = claim->job.job;
+    painting.state = protocol::JobState::running;
+    painting.stage = "paint";
+    painting.node = "studio-ur";
+    store->update(painting, "studio-ur");
+  }
+  std::this_thread::sleep_for(50ms);  // the dead node's lease runs out
+  start(o);
+  const auto job = wait_for_state(port_, id, "interrupted");
+  EXPECT_EQ(job.at("state"), "interrupted") << job.dump();
+  EXPECT_NE(job.value("error", "").find("a canvas is physical"), std::string::npos) << job.dump();
 }
 
 TEST_F(ServerTest, AServerNamedAsALiveOneIsRefusedNamingIt) {
