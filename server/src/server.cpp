@@ -66,6 +66,8 @@ ServerOptions resolved(ServerOptions o) {
     throw std::invalid_argument("fleet.heartbeat: must be positive and at most half of the lease");
   if (fleet.poll <= std::chrono::milliseconds(0))
     throw std::invalid_argument("fleet.poll: must be positive");
+  if (parse_store_uri(o.store, o.data_dir).kind == StoreLocation::Kind::postgresql)
+    o.jobs.snapshot_interval = std::max(o.jobs.snapshot_interval, fleet.snapshot_interval);
   const bool printable =
       std::all_of(fleet.node.begin(), fleet.node.end(), [](char c) { return c > ' ' && c < 0x7f; });
   const bool address_printable = std::all_of(fleet.address.begin(), fleet.address.end(),

@@ -107,6 +107,10 @@ struct FleetOptions {
   /// How often an idle worker looks in the store for a job (a submission to this node wakes it
   /// at once; one to another node is seen within this).
   std::chrono::milliseconds poll{500};
+  /// With a PostgreSQL store every snapshot (a PNG of the canvas) goes through the store to every
+  /// node: at most one per job per this interval, if longer than JobLimits::snapshot_interval.
+  /// At 10 a second they cost a node ~20 % of its jobs per minute (bench/fleet-throughput).
+  std::chrono::milliseconds snapshot_interval{1000};
   /// Where the node's API answers for people and other nodes, as registered (host:port). Empty:
   /// the bind address and port, or this host's name and the port when it listens on every
   /// interface (0.0.0.0, ::: a container's name on its network).
